@@ -1,0 +1,79 @@
+//! One typed error for every fallible path in cascal.
+//!
+//! Each variant carries where the problem is (a file, a row and column, or a JSON field path)
+//! and what was expected, so the message that reaches a user (CLI stderr or a JS `Error`)
+//! names the place at fault.
+
+use std::fmt;
+
+/// Every error cascal returns.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Error {
+    /// A spec or option field is missing, has the wrong type or an invalid value.
+    /// `field` is a path such as `kernel.factors[0].lengthscale[1]`.
+    InvalidField { field: String, expected: String },
+    /// A CSV cell or line could not be read. `line` and `column` are 1-based as in an editor;
+    /// `column` is 0 when the whole line is at fault.
+    Csv { source: String, line: usize, column: usize, message: String },
+    /// Arrays that must agree in length or dimension do not.
+    ShapeMismatch { field: String, expected: String, found: String },
+    /// A matrix that must be positive definite is not, even after the allowed jitter.
+    NotPositiveDefinite { what: String, max_jitter: f64 },
+    /// A request whose dense memory would exceed the budget.
+    TooLarge { what: String, bytes: u64, budget: u64 },
+    /// A numerical procedure produced a non-finite value it cannot recover from.
+    Numerical { what: String },
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    pub fn field(field: impl Into<String>, expected: impl Into<String>) -> Self {
+        Error::InvalidField { field: field.into(), expected: expected.into() }
+    }
+
+    pub fn shape(field: impl Into<String>, expected: impl Into<String>, found: impl Into<String>) -> Self {
+        Error::ShapeMismatch { field: field.into(), expected: expected.into(), found: found.into() }
+    }
+
+    /// Prefix the field path of an `InvalidField`/`ShapeMismatch` with `parent`, so errors
+    /// raised deep inside a spec name their full location (`kernel.terms[1].variance`).
+    pub fn within(self, parent: &str) -> Self {
+        let join = |f: String| if f.is_empty() { parent.to_string() } else if f.starts_with('[') { format!("{parent}{f}") } else { format!("{parent}.{f}") };
+        match self {
+            Error::InvalidField { field, expected } => Error::InvalidField { field: join(field), expected },
+            Error::ShapeMismatch { field, expected, found } => Error::ShapeMismatch { field: join(field), expected, found },
+            other => other,
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::InvalidField { field, expected } => write!(f, "{field}: expected {expected}"),
+            Error::Csv { source, line, column, message } => {
+                if *column == 0 {
+                    write!(f, "{source}: line {line}: {message}")
+                } else {
+                    write!(f, "{source}: line {line}, column {column}: {message}")
+                }
+            }
+            Error::ShapeMismatch { field, expected, found } => write!(f, "{field}: expected {expected}, found {found}"),
+            Error::NotPositiveDefinite { what, max_jitter } => write!(
+                f,
+                "{what} is not positive definite even with jitter {max_jitter:.3e} added to its diagonal; \
+                 check for duplicate inputs with different targets, or raise the noise lower bound"
+            ),
+            Error::TooLarge { what, bytes, budget } => write!(
+                f,
+                "{what} needs about {:.1} MB of dense memory, over the budget of {:.1} MB",
+                *bytes as f64 / 1e6,
+                *budget as f64 / 1e6
+            ),
+            Error::Numerical { what } => write!(f, "numerical failure: {what}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}

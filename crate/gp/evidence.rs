@@ -1,0 +1,69 @@
+//! Log marginal likelihood (thesis eq. 2.37) and its analytic gradient.
+//!
+//! log p(y | X, θ) = −½ rᵀ K̃⁻¹ r − ½ log|K̃| − (N/2) log 2π, with r = y − m(X) and
+//! K̃ = K(X, X) + Σ. Its gradient is ∂/∂θ_j = ½ tr((ααᵀ − K̃⁻¹) ∂K̃/∂θ_j), α = K̃⁻¹ r
+//! (Rasmussen & Williams eq. 5.9).
+
+use super::noise::Noise;
+use crate::error::Result;
+use crate::kernels::{kernel_matrix_symmetric, Kernel};
+use crate::linalg::{Cholesky, JitterPolicy};
+use crate::points::Points;
+
+/// ln(2π)
+const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// The factorised training covariance and everything prediction needs.
+#[derive(Clone, Debug)]
+pub struct Posterior {
+    pub chol: Cholesky,
+    /// α = K̃⁻¹ (y − m(X))
+    pub alpha: Vec<f64>,
+    pub lml: f64,
+}
+
+/// K̃ = K(X, X) + Σ, factorised, and the log marginal likelihood.
+pub fn posterior(kernel: &dyn Kernel, noise: &Noise, x: &Points, residual: &[f64], jitter: JitterPolicy) -> Result<Posterior> {
+    let mut k = kernel_matrix_symmetric(kernel, x);
+    noise.add_to(&mut k);
+    let chol = Cholesky::new(k.as_ref(), jitter, "the training covariance K(X, X) + Σ")?;
+    let alpha = chol.solve_vec(residual);
+    let fit: f64 = residual.iter().zip(&alpha).map(|(r, a)| r * a).sum();
+    let lml = -0.5 * fit - 0.5 * chol.log_det() - 0.5 * residual.len() as f64 * LN_2PI;
+    Ok(Posterior { chol, alpha, lml })
+}
+
+/// Log marginal likelihood and its gradient with respect to the GP's theta
+/// (kernel theta, then the learned noise variance's log if it is free).
+pub fn lml_gradient(kernel: &dyn Kernel, noise: &Noise, x: &Points, post: &Posterior) -> Vec<f64> {
+    let n = x.len();
+    let nk = kernel.n_theta();
+    let mut grad = vec![0.0; nk + noise.n_theta()];
+    // W = ααᵀ − K̃⁻¹, symmetric; only the lower triangle is read.
+    let w = post.chol.inverse();
+    let alpha = &post.alpha;
+    let mut kg = vec![0.0; nk];
+    let mut trace_w = 0.0;
+    for j in 0..n {
+        let xj = x.row(j);
+        for i in j..n {
+            let wij = alpha[i] * alpha[j] - w[(i, j)];
+            if i == j {
+                trace_w += wij;
+            }
+            if nk > 0 {
+                kernel.eval_grad(x.row(i), xj, i == j, &mut kg);
+                // Off-diagonal pairs appear twice in the trace.
+                let weight = if i == j { 0.5 * wij } else { wij };
+                for (g, d) in grad.iter_mut().zip(&kg) {
+                    *g += weight * d;
+                }
+            }
+        }
+    }
+    if noise.n_theta() == 1 {
+        // ∂K̃/∂ln σn² = σn² I
+        grad[nk] = 0.5 * noise.homoscedastic_variance() * trace_w;
+    }
+    grad
+}

@@ -1,0 +1,320 @@
+//! A Gaussian-process model conditioned on training data: fitting (with optional
+//! hyperparameter optimisation), prediction (eq. 2.26), posterior sampling (App. A.4) and
+//! a JSON model file that reloads to bit-identical predictions.
+
+use super::evidence::{lml_gradient, posterior, Posterior};
+use super::mean::Mean;
+use super::noise::Noise;
+use crate::error::{Error, Result};
+use crate::kernels::{kernel_diagonal, kernel_matrix, parse_kernel, Kernel, KernelExt};
+use crate::linalg::{Cholesky, JitterPolicy};
+use crate::optimize::{maximize, OptimizeOptions, OptimizeReport};
+use crate::points::Points;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use serde_json::{json, Value};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitOptions {
+    /// `None`: keep the given hyperparameters.
+    pub optimize: Option<OptimizeOptions>,
+    pub jitter: JitterPolicy,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions { optimize: Some(OptimizeOptions::default()), jitter: JitterPolicy::default() }
+    }
+}
+
+/// How the fit went: reported on the model, never silent.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct FitReport {
+    /// Absolute jitter added to the diagonal of K(X, X) + Σ at the final hyperparameters.
+    pub jitter: f64,
+    pub log_marginal_likelihood: f64,
+    pub optimizer: Option<OptimizeReport>,
+    pub warnings: Vec<String>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prediction {
+    pub mean: Vec<f64>,
+    /// Predictive variance of the latent function (white-noise kernel terms included on the
+    /// diagonal, as scikit-learn does; the likelihood noise Σ is not).
+    pub variance: Vec<f64>,
+    /// Row-major M × M predictive covariance, when asked for.
+    pub cov: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Debug)]
+pub struct GpModel {
+    kernel: Box<dyn Kernel>,
+    mean: Mean,
+    noise: Noise,
+    x: Points,
+    y: Vec<f64>,
+    jitter_policy: JitterPolicy,
+    post: Posterior,
+    report: FitReport,
+}
+
+/// Posterior samples: `n` rows of M values, and the jitter their covariance needed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Samples {
+    pub values: Vec<f64>,
+    pub n: usize,
+    pub jitter: f64,
+}
+
+impl GpModel {
+    /// Condition a GP on (x, y), optimising hyperparameters when `options.optimize` is set.
+    pub fn fit(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions) -> Result<Self> {
+        validate(&x, &y, kernel.as_ref(), &mean, &noise)?;
+        let residual = residual(&x, &y, &mean);
+        let mut kernel = kernel;
+        let mut noise = noise;
+        let mut warnings = Vec::new();
+        let mut optimizer = None;
+        let n_theta = kernel.n_theta() + noise.n_theta();
+        if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
+            let mut bounds = kernel.bounds_vec();
+            noise.bounds(&mut bounds);
+            let theta0 = theta_of(kernel.as_ref(), &noise);
+            let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
+                let (k, nz) = with_theta(kernel.as_ref(), &noise, theta);
+                let post = posterior(k.as_ref(), &nz, &x, &residual, options.jitter)?;
+                let grad = lml_gradient(k.as_ref(), &nz, &x, &post);
+                Ok((post.lml, grad))
+            };
+            let report = maximize(&objective, &theta0, &bounds, opts)?;
+            let (k, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
+            kernel = k;
+            noise = nz;
+            let failed: usize = report.starts.iter().map(|s| s.failed_evaluations).sum();
+            if failed > 0 {
+                warnings.push(format!("{failed} optimiser evaluations failed (indefinite covariance or non-finite values) and were skipped"));
+            }
+            for (path, at) in at_bounds(kernel.as_ref(), &noise, &report.theta, &bounds) {
+                warnings.push(format!("{path} ended at its {at} bound; consider widening it"));
+            }
+            optimizer = Some(report);
+        }
+        let post = posterior(kernel.as_ref(), &noise, &x, &residual, options.jitter)?;
+        if post.chol.jitter > 0.0 {
+            warnings.push(format!("jitter {:.3e} was added to the diagonal of K(X, X) + Σ to make it positive definite", post.chol.jitter));
+        }
+        let report = FitReport { jitter: post.chol.jitter, log_marginal_likelihood: post.lml, optimizer, warnings };
+        Ok(GpModel { kernel, mean, noise, x, y, jitter_policy: options.jitter, post, report })
+    }
+
+    pub fn kernel(&self) -> &dyn Kernel {
+        self.kernel.as_ref()
+    }
+    pub fn mean(&self) -> Mean {
+        self.mean
+    }
+    pub fn noise(&self) -> &Noise {
+        &self.noise
+    }
+    pub fn train_x(&self) -> &Points {
+        &self.x
+    }
+    pub fn train_y(&self) -> &[f64] {
+        &self.y
+    }
+    pub fn report(&self) -> &FitReport {
+        &self.report
+    }
+    pub fn jitter(&self) -> f64 {
+        self.post.chol.jitter
+    }
+    pub fn log_marginal_likelihood(&self) -> f64 {
+        self.post.lml
+    }
+    /// Log-space hyperparameters: kernel theta, then the learned noise's log variance if free.
+    pub fn theta(&self) -> Vec<f64> {
+        theta_of(self.kernel.as_ref(), &self.noise)
+    }
+    pub fn bounds(&self) -> Vec<(f64, f64)> {
+        let mut b = self.kernel.bounds_vec();
+        self.noise.bounds(&mut b);
+        b
+    }
+
+    /// Log marginal likelihood and its gradient at another theta, on this model's data.
+    pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
+        let n = self.kernel.n_theta() + self.noise.n_theta();
+        if theta.len() != n {
+            return Err(Error::shape("theta", format!("{n} log-space values"), theta.len().to_string()));
+        }
+        if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
+            return Err(Error::field(format!("theta[{i}]"), "a finite number"));
+        }
+        let (k, nz) = with_theta(self.kernel.as_ref(), &self.noise, theta);
+        let residual = residual(&self.x, &self.y, &self.mean);
+        let post = posterior(k.as_ref(), &nz, &self.x, &residual, self.jitter_policy)?;
+        let grad = lml_gradient(k.as_ref(), &nz, &self.x, &post);
+        Ok((post.lml, grad))
+    }
+
+    fn check_query(&self, xq: &Points) -> Result<()> {
+        if xq.dims() != self.x.dims() {
+            return Err(Error::shape("xq", format!("{} columns like the training inputs", self.x.dims()), format!("{} columns", xq.dims())));
+        }
+        Ok(())
+    }
+
+    /// Predictive mean and variance (and covariance when `with_cov`) at `xq`, eq. (2.26).
+    pub fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
+        self.check_query(xq)?;
+        let m = xq.len();
+        let ks = kernel_matrix(self.kernel.as_ref(), &self.x, xq); // N × M
+        let mean: Vec<f64> = (0..m)
+            .map(|j| {
+                let col = ks.col(j);
+                self.mean.eval(xq.row(j)) + (0..self.x.len()).map(|i| col[i] * self.post.alpha[i]).sum::<f64>()
+            })
+            .collect();
+        let mut v = ks;
+        self.post.chol.solve_lower_in_place(&mut v); // v = L⁻¹ K(X, xq)
+        let prior_var = kernel_diagonal(self.kernel.as_ref(), xq);
+        let variance: Vec<f64> = (0..m)
+            .map(|j| {
+                let c = v.col(j);
+                let s: f64 = (0..c.nrows()).map(|i| c[i] * c[i]).sum();
+                (prior_var[j] - s).max(0.0)
+            })
+            .collect();
+        let cov = with_cov.then(|| {
+            let mut kqq = crate::kernels::kernel_matrix_symmetric(self.kernel.as_ref(), xq);
+            matmul(kqq.as_mut(), Accum::Add, v.transpose(), v.as_ref(), -1.0, Par::Seq);
+            let mut out = vec![0.0; m * m];
+            for i in 0..m {
+                for j in 0..m {
+                    // Symmetrise: the product's rounding can leave the two triangles apart.
+                    out[i * m + j] = 0.5 * (kqq[(i, j)] + kqq[(j, i)]);
+                }
+            }
+            out
+        });
+        Ok(Prediction { mean, variance, cov })
+    }
+
+    /// `n` posterior samples of f(xq) via the Cholesky factor of the predictive covariance
+    /// (App. A.4): f = μ + L z, z ~ N(0, I) from a generator seeded with `seed`.
+    pub fn sample(&self, xq: &Points, n: usize, seed: u64) -> Result<Samples> {
+        let p = self.predict(xq, true)?;
+        let m = xq.len();
+        let cov = p.cov.expect("asked for covariance");
+        let c = Mat::from_fn(m, m, |i, j| cov[i * m + j]);
+        let chol = Cholesky::new(c.as_ref(), self.jitter_policy, "the predictive covariance at the sample points")?;
+        let l = chol.l();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let mut values = Vec::with_capacity(n * m);
+        let mut z = vec![0.0; m];
+        for _ in 0..n {
+            z.iter_mut().for_each(|z| *z = StandardNormal.sample(&mut rng));
+            for i in 0..m {
+                let lz: f64 = (0..=i).map(|k| l[(i, k)] * z[k]).sum();
+                values.push(p.mean[i] + lz);
+            }
+        }
+        Ok(Samples { values, n, jitter: chol.jitter })
+    }
+
+    /// The model file: specs with fitted values, the training data and the jitter policy.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "format": "cascal.gp",
+            "version": 1,
+            "kernel": self.kernel.to_spec(),
+            "mean": self.mean.to_spec(),
+            "noise": self.noise.to_spec(),
+            "x": {"dims": self.x.dims(), "data": self.x.data()},
+            "y": self.y,
+            "jitter": self.jitter_policy,
+            "fit": {
+                "logMarginalLikelihood": self.post.lml,
+                "jitter": self.post.chol.jitter,
+                "warnings": self.report.warnings,
+            },
+        })
+    }
+
+    /// Reload a model file: the same specs and data conditioned again with the same
+    /// arithmetic, so predictions are bit-identical to the saved model's.
+    pub fn from_json(v: &Value) -> Result<Self> {
+        let obj = v.as_object().ok_or_else(|| Error::field("model", "a cascal.gp model object"))?;
+        if obj.get("format").and_then(Value::as_str) != Some("cascal.gp") {
+            return Err(Error::field("format", "\"cascal.gp\""));
+        }
+        if obj.get("version").and_then(Value::as_u64) != Some(1) {
+            return Err(Error::field("version", "1"));
+        }
+        let get = |k: &str| obj.get(k).ok_or_else(|| Error::field(k, "present in the model file"));
+        let kernel = parse_kernel(get("kernel")?).map_err(|e| e.within("kernel"))?;
+        let mean = Mean::from_spec(get("mean")?)?;
+        let noise = Noise::from_spec(get("noise")?)?;
+        let x = crate::spec::points_from_json(get("x")?, "x")?;
+        let y = crate::spec::f64_list(get("y")?, "y")?;
+        let jitter: JitterPolicy = serde_json::from_value(get("jitter")?.clone()).map_err(|e| Error::field("jitter", format!("{{initialRelative, growth, maxRelative}} ({e})")))?;
+        GpModel::fit(x, y, kernel, mean, noise, &FitOptions { optimize: None, jitter })
+    }
+}
+
+fn validate(x: &Points, y: &[f64], kernel: &dyn Kernel, mean: &Mean, noise: &Noise) -> Result<()> {
+    if x.is_empty() {
+        return Err(Error::field("x", "at least one training point"));
+    }
+    if x.len() != y.len() {
+        return Err(Error::shape("y", format!("{} values, one per row of x", x.len()), y.len().to_string()));
+    }
+    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        return Err(Error::field(format!("y[{i}]"), format!("a finite number (got {})", y[i])));
+    }
+    kernel.check_input_dims(x.dims()).map_err(|e| e.within("kernel"))?;
+    mean.check_input_dims(x.dims())?;
+    noise.check_len(x.len())
+}
+
+fn residual(x: &Points, y: &[f64], mean: &Mean) -> Vec<f64> {
+    (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect()
+}
+
+fn theta_of(kernel: &dyn Kernel, noise: &Noise) -> Vec<f64> {
+    let mut t = kernel.theta_vec();
+    noise.theta(&mut t);
+    t
+}
+
+fn with_theta(kernel: &dyn Kernel, noise: &Noise, theta: &[f64]) -> (Box<dyn Kernel>, Noise) {
+    let mut k = kernel.clone_box();
+    let used = k.set_theta(theta);
+    let mut nz = noise.clone();
+    nz.set_theta(&theta[used..]);
+    (k, nz)
+}
+
+/// Free hyperparameters whose optimum sits on a bound (within 1e-3 in log space: the
+/// logistic reparametrisation approaches a bound but never lands on it).
+fn at_bounds(kernel: &dyn Kernel, noise: &Noise, theta: &[f64], bounds: &[(f64, f64)]) -> Vec<(String, &'static str)> {
+    let mut names: Vec<String> = kernel.hyperparameter_list().into_iter().filter(|h| !h.fixed).map(|h| format!("kernel.{}", h.path)).collect();
+    if noise.n_theta() == 1 {
+        names.push("noise.variance".into());
+    }
+    let mut out = Vec::new();
+    for ((t, (lo, hi)), name) in theta.iter().zip(bounds).zip(names) {
+        if hi > lo {
+            if (t - lo).abs() < 1e-3 {
+                out.push((name, "lower"));
+            } else if (hi - t).abs() < 1e-3 {
+                out.push((name, "upper"));
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,234 @@
+//! Likelihood covariance Σ of the targets (thesis eq. 2.30/2.33): a fixed part (none, per-point
+//! variances, or a full N × N covariance such as a cascade's propagated predictive covariance)
+//! plus an optional homoscedastic σn² that may be learned.
+
+use crate::error::{Error, Result};
+use faer::Mat;
+use serde_json::{json, Map, Value};
+
+/// Default bounds of a learned noise variance. Calibration data are often nearly noise-free
+/// (the thesis uses σn² = 1e-8), so the lower bound is far below scikit-learn's 1e-5.
+pub const DEFAULT_NOISE_BOUNDS: (f64, f64) = (1e-12, 1e2);
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnedNoise {
+    pub variance: f64,
+    pub bounds: (f64, f64),
+    pub fixed: bool,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum FixedNoise {
+    None,
+    /// One variance per training point.
+    PerPoint(Vec<f64>),
+    /// Row-major N × N covariance.
+    Full { n: usize, cov: Vec<f64> },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Noise {
+    pub fixed: FixedNoise,
+    pub learned: Option<LearnedNoise>,
+}
+
+impl Default for Noise {
+    fn default() -> Self {
+        Noise::gaussian(1e-6)
+    }
+}
+
+impl Noise {
+    pub fn gaussian(variance: f64) -> Self {
+        Noise { fixed: FixedNoise::None, learned: Some(LearnedNoise { variance, bounds: DEFAULT_NOISE_BOUNDS, fixed: false }) }
+    }
+
+    /// A fixed full covariance, optionally plus a diagonal σn² (learned unless `fixed`).
+    pub fn full(n: usize, cov: Vec<f64>, learned: Option<LearnedNoise>) -> Self {
+        Noise { fixed: FixedNoise::Full { n, cov }, learned }
+    }
+
+    pub fn n_theta(&self) -> usize {
+        matches!(&self.learned, Some(l) if !l.fixed) as usize
+    }
+    pub fn theta(&self, out: &mut Vec<f64>) {
+        if let Some(l) = self.learned.as_ref().filter(|l| !l.fixed) {
+            out.push(l.variance.ln());
+        }
+    }
+    pub fn bounds(&self, out: &mut Vec<(f64, f64)>) {
+        if let Some(l) = self.learned.as_ref().filter(|l| !l.fixed) {
+            out.push((l.bounds.0.ln(), l.bounds.1.ln()));
+        }
+    }
+    pub fn set_theta(&mut self, theta: &[f64]) -> usize {
+        match self.learned.as_mut().filter(|l| !l.fixed) {
+            Some(l) => {
+                l.variance = theta[0].exp().clamp(l.bounds.0, l.bounds.1);
+                1
+            }
+            None => 0,
+        }
+    }
+    /// σn² added to the diagonal (0 without a homoscedastic part).
+    pub fn homoscedastic_variance(&self) -> f64 {
+        self.learned.as_ref().map_or(0.0, |l| l.variance)
+    }
+
+    /// Add Σ to `k` (N × N).
+    pub fn add_to(&self, k: &mut Mat<f64>) {
+        let n = k.nrows();
+        match &self.fixed {
+            FixedNoise::None => {}
+            FixedNoise::PerPoint(v) => (0..n).for_each(|i| k[(i, i)] += v[i]),
+            FixedNoise::Full { cov, .. } => {
+                for j in 0..n {
+                    for i in 0..n {
+                        k[(i, j)] += cov[i * n + j];
+                    }
+                }
+            }
+        }
+        let s = self.homoscedastic_variance();
+        (0..n).for_each(|i| k[(i, i)] += s);
+    }
+
+    pub fn check_len(&self, n: usize) -> Result<()> {
+        match &self.fixed {
+            FixedNoise::PerPoint(v) if v.len() != n => Err(Error::shape("noise.variances", format!("{n} values, one per training point"), v.len().to_string())),
+            FixedNoise::Full { n: m, .. } if *m != n => Err(Error::shape("noise.covariance", format!("an {n} × {n} matrix"), format!("{m} × {m}"))),
+            _ => Ok(()),
+        }
+    }
+
+    pub fn from_spec(spec: &Value) -> Result<Self> {
+        let obj = spec.as_object().ok_or_else(|| Error::field("noise", "an object such as {\"type\": \"gaussian\", \"variance\": 1e-6}"))?;
+        let ty = obj.get("type").and_then(Value::as_str).ok_or_else(|| Error::field("noise.type", "one of gaussian, fixed, full, none"))?;
+        let learned_keys = ["variance", "fixed", "bounds"];
+        let own: &[&str] = match ty {
+            "gaussian" | "none" => &[],
+            "fixed" => &["variances"],
+            "full" => &["covariance"],
+            other => return Err(Error::field("noise.type", format!("one of gaussian, fixed, full, none (got \"{other}\")"))),
+        };
+        for k in obj.keys() {
+            let ok = k == "type" || own.contains(&k.as_str()) || (ty != "none" && learned_keys.contains(&k.as_str()));
+            if !ok {
+                return Err(Error::field(format!("noise.{k}"), format!("no such field for {ty} noise")));
+            }
+        }
+        let learned = if ty == "none" {
+            None
+        } else if ty == "gaussian" || obj.contains_key("variance") {
+            Some(learned_from(obj, ty == "gaussian")?)
+        } else {
+            None
+        };
+        let fixed = match ty {
+            "fixed" => {
+                let v = non_negative_list(obj.get("variances"), "noise.variances")?;
+                FixedNoise::PerPoint(v)
+            }
+            "full" => {
+                let cov = covariance(obj.get("covariance"))?;
+                let n = (cov.len() as f64).sqrt().round() as usize;
+                FixedNoise::Full { n, cov }
+            }
+            _ => FixedNoise::None,
+        };
+        Ok(Noise { fixed, learned })
+    }
+
+    pub fn to_spec(&self) -> Value {
+        let mut m = Map::new();
+        match &self.fixed {
+            FixedNoise::None => {
+                m.insert("type".into(), Value::from(if self.learned.is_some() { "gaussian" } else { "none" }));
+            }
+            FixedNoise::PerPoint(v) => {
+                m.insert("type".into(), Value::from("fixed"));
+                m.insert("variances".into(), Value::from(v.clone()));
+            }
+            FixedNoise::Full { cov, .. } => {
+                m.insert("type".into(), Value::from("full"));
+                m.insert("covariance".into(), Value::from(cov.clone()));
+            }
+        }
+        if let Some(l) = &self.learned {
+            m.insert("variance".into(), Value::from(l.variance));
+            m.insert("fixed".into(), Value::from(l.fixed));
+            m.insert("bounds".into(), json!([l.bounds.0, l.bounds.1]));
+        }
+        Value::Object(m)
+    }
+}
+
+fn learned_from(obj: &Map<String, Value>, default_present: bool) -> Result<LearnedNoise> {
+    let variance = match obj.get("variance") {
+        None if default_present => 1e-6,
+        v => v.and_then(Value::as_f64).filter(|v| v.is_finite() && *v >= 0.0).ok_or_else(|| Error::field("noise.variance", "a finite number >= 0"))?,
+    };
+    let fixed = match obj.get("fixed") {
+        None => false,
+        Some(v) => v.as_bool().ok_or_else(|| Error::field("noise.fixed", "true or false"))?,
+    };
+    let bounds = match obj.get("bounds") {
+        None => DEFAULT_NOISE_BOUNDS,
+        Some(Value::Array(b)) if b.len() == 2 => {
+            let lo = b[0].as_f64().filter(|v| v.is_finite() && *v > 0.0);
+            let hi = b[1].as_f64().filter(|v| v.is_finite() && *v > 0.0);
+            match (lo, hi) {
+                (Some(lo), Some(hi)) if lo <= hi => (lo, hi),
+                _ => return Err(Error::field("noise.bounds", "[lo, hi] with 0 < lo <= hi, both finite")),
+            }
+        }
+        Some(_) => return Err(Error::field("noise.bounds", "[lo, hi] with 0 < lo <= hi, both finite")),
+    };
+    if !fixed && (variance < bounds.0 || variance > bounds.1) {
+        return Err(Error::field("noise.variance", format!("a value inside noise.bounds [{:e}, {:e}] (got {variance:e}), or set fixed: true", bounds.0, bounds.1)));
+    }
+    Ok(LearnedNoise { variance, bounds, fixed })
+}
+
+fn non_negative_list(v: Option<&Value>, field: &str) -> Result<Vec<f64>> {
+    let a = v.and_then(Value::as_array).ok_or_else(|| Error::field(field, "a list of variances >= 0, one per training point"))?;
+    a.iter()
+        .enumerate()
+        .map(|(i, x)| x.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| Error::field(format!("{field}[{i}]"), "a finite variance >= 0")))
+        .collect()
+}
+
+/// A covariance given as N × N nested lists or as a flat row-major list of N² numbers.
+fn covariance(v: Option<&Value>) -> Result<Vec<f64>> {
+    let field = "noise.covariance";
+    let a = v.and_then(Value::as_array).ok_or_else(|| Error::field(field, "an N × N matrix (nested lists or flat row-major)"))?;
+    let mut out = Vec::new();
+    let nested = a.first().is_some_and(Value::is_array);
+    if nested {
+        let n = a.len();
+        for (i, row) in a.iter().enumerate() {
+            let r = row.as_array().filter(|r| r.len() == n).ok_or_else(|| Error::shape(format!("{field}[{i}]"), format!("{n} numbers (square matrix)"), "another length or type"))?;
+            for (j, x) in r.iter().enumerate() {
+                out.push(x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}[{i}][{j}]"), "a finite number"))?);
+            }
+        }
+    } else {
+        for (i, x) in a.iter().enumerate() {
+            out.push(x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}[{i}]"), "a finite number"))?);
+        }
+        let n = (out.len() as f64).sqrt().round() as usize;
+        if n * n != out.len() {
+            return Err(Error::shape(field, "N² numbers (a square matrix, row-major)", format!("{} numbers", out.len())));
+        }
+    }
+    let n = (out.len() as f64).sqrt().round() as usize;
+    for i in 0..n {
+        for j in 0..i {
+            let (a, b) = (out[i * n + j], out[j * n + i]);
+            if (a - b).abs() > 1e-12 * (a.abs() + b.abs()).max(f64::MIN_POSITIVE) {
+                return Err(Error::field(format!("{field}[{i}][{j}]"), format!("a symmetric matrix (entry [{j}][{i}] is {b})")));
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,99 @@
+//! CSV tables: a header row, then one numeric row per sample. Comma, semicolon or tab
+//! delimited (detected from the header when not given), quoted fields, blank lines and CRLF.
+//! Non-numeric cells, NaN/Inf, ragged rows and duplicate column names are errors naming the
+//! file, line and column: a calibration must never silently read a zero.
+
+use super::units::AngleUnit;
+use crate::error::{Error, Result};
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CsvOptions {
+    /// `None`: detect from the header line.
+    pub delimiter: Option<u8>,
+    /// Unit per column name (converted to radians); columns not listed are read as they are.
+    pub units: Vec<(String, AngleUnit)>,
+    /// Unit for every column not listed in `units`.
+    pub default_unit: Option<AngleUnit>,
+}
+
+/// A parsed table, column-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    pub columns: Vec<String>,
+    pub data: Vec<Vec<f64>>,
+    pub rows: usize,
+}
+
+impl Table {
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns.iter().position(|c| c == name).map(|i| self.data[i].as_slice())
+    }
+}
+
+fn detect_delimiter(text: &str) -> u8 {
+    let header = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+    let count = |c: char| header.chars().filter(|&h| h == c).count();
+    [(b'\t', count('\t')), (b';', count(';')), (b',', count(','))].into_iter().max_by_key(|&(_, n)| n).filter(|&(_, n)| n > 0).map_or(b',', |(d, _)| d)
+}
+
+/// Parse `text`; `source` (a file name) prefixes every error.
+pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let delimiter = options.delimiter.unwrap_or_else(|| detect_delimiter(text));
+    let mut reader = ::csv::ReaderBuilder::new().delimiter(delimiter).has_headers(true).flexible(true).trim(::csv::Trim::All).from_reader(text.as_bytes());
+    let err = |line: u64, column: usize, message: String| Error::Csv { source: source.to_string(), line: line as usize, column, message };
+    let headers = reader.headers().map_err(|e| err(e.position().map_or(1, |p| p.line()), 0, format!("cannot read the header row: {e}")))?.clone();
+    let header_line = reader.position().line().max(1);
+    let columns: Vec<String> = headers.iter().map(str::to_string).collect();
+    if columns.is_empty() || columns.iter().all(|c| c.is_empty()) {
+        return Err(err(header_line, 0, "expected a header row naming the columns".into()));
+    }
+    for (j, c) in columns.iter().enumerate() {
+        if c.is_empty() {
+            return Err(err(header_line, j + 1, "expected a column name, found an empty header cell".into()));
+        }
+        if let Some(k) = columns[..j].iter().position(|p| p == c) {
+            return Err(err(header_line, j + 1, format!("column name \"{c}\" repeats column {}", k + 1)));
+        }
+    }
+    for (name, _) in &options.units {
+        if !columns.contains(name) {
+            return Err(Error::field(format!("units.{name}"), format!("a column of {source} (columns: {})", columns.join(", "))));
+        }
+    }
+    let scale: Vec<f64> = columns
+        .iter()
+        .map(|c| options.units.iter().find(|(n, _)| n == c).map(|(_, u)| *u).or(options.default_unit).map_or(1.0, AngleUnit::to_rad))
+        .collect();
+    let mut data: Vec<Vec<f64>> = vec![Vec::new(); columns.len()];
+    let mut record = ::csv::StringRecord::new();
+    loop {
+        match reader.read_record(&mut record) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => return Err(err(e.position().map_or(0, |p| p.line()), 0, format!("malformed CSV: {e}"))),
+        }
+        let line = record.position().map_or(0, |p| p.line());
+        if record.len() == 1 && record[0].is_empty() {
+            continue; // a line holding only whitespace
+        }
+        if record.len() != columns.len() {
+            return Err(err(line, 0, format!("expected {} fields like the header, found {}", columns.len(), record.len())));
+        }
+        for (j, cell) in record.iter().enumerate() {
+            let v: f64 = cell.parse().map_err(|_| {
+                let shown = if cell.is_empty() { "an empty cell".to_string() } else { format!("\"{cell}\"") };
+                err(line, j + 1, format!("column \"{}\": expected a number, found {shown}", columns[j]))
+            })?;
+            if !v.is_finite() {
+                return Err(err(line, j + 1, format!("column \"{}\": expected a finite number, found \"{cell}\"", columns[j])));
+            }
+            data[j].push(v * scale[j]);
+        }
+    }
+    let rows = data[0].len();
+    if rows == 0 {
+        return Err(err(header_line, 0, "expected at least one data row after the header".into()));
+    }
+    Ok(Table { columns, data, rows })
+}

@@ -1,0 +1,26 @@
+//! Constant kernel k(a, b) = c.
+
+use super::{leaf_core_accessors, LeafCore, LeafKernel};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constant {
+    pub core: LeafCore,
+}
+
+impl LeafKernel for Constant {
+    const TYPE: &'static str = "constant";
+    const PARAMS: &'static [(&'static str, f64, bool)] = &[("value", 1.0, false)];
+    leaf_core_accessors!();
+
+    #[inline]
+    fn value(&self, _a: &[f64], _b: &[f64], _same: bool) -> f64 {
+        self.core.params[0].values[0]
+    }
+
+    #[inline]
+    fn value_grad(&self, _a: &[f64], _b: &[f64], _same: bool, g: &mut [f64]) -> f64 {
+        let v = self.core.params[0].values[0];
+        g[0] = v;
+        v
+    }
+}

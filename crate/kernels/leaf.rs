@@ -1,0 +1,261 @@
+//! What every leaf kernel shares: its active dimensions and its hyperparameters, and the
+//! generic plumbing (theta, bounds, spec round-trip) built on them. A leaf kernel only says
+//! how to evaluate itself and its gradient; see [`LeafKernel`].
+
+use super::hyperparameter::{Hyperparameter, HyperparameterInfo, DEFAULT_BOUNDS};
+use crate::error::{Error, Result};
+use serde_json::{Map, Value};
+
+/// Active dimensions and hyperparameters of one leaf kernel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LeafCore {
+    /// Input dimensions the kernel sees (GPyTorch's `active_dims`); `None` means all.
+    pub dims: Option<Vec<usize>>,
+    pub params: Vec<Hyperparameter>,
+}
+
+impl LeafCore {
+    /// Global input dimension of local active dimension `k`.
+    #[inline]
+    pub fn dim(&self, k: usize) -> usize {
+        match &self.dims {
+            Some(d) => d[k],
+            None => k,
+        }
+    }
+
+    /// Number of active dimensions for inputs of `input_dims` columns.
+    #[inline]
+    pub fn n_active(&self, input_dims: usize) -> usize {
+        match &self.dims {
+            Some(d) => d.len(),
+            None => input_dims,
+        }
+    }
+
+    /// Offset of each parameter's values inside a leaf's full gradient vector.
+    pub fn offsets(&self) -> Vec<usize> {
+        let mut off = 0;
+        self.params
+            .iter()
+            .map(|p| {
+                let o = off;
+                off += p.values.len();
+                o
+            })
+            .collect()
+    }
+
+    pub fn n_values(&self) -> usize {
+        self.params.iter().map(|p| p.values.len()).sum()
+    }
+
+    pub fn param(&self, name: &str) -> &Hyperparameter {
+        self.params.iter().find(|p| p.name == name).expect("leaf parameter names are fixed at construction")
+    }
+
+    /// Smallest number of input columns this leaf needs (1 + its largest active dimension), and
+    /// the exact count it needs when it has per-dimension values but no explicit dims.
+    pub fn required_dims(&self) -> (usize, Option<usize>) {
+        let per_dim = self.params.iter().filter(|p| p.values.len() > 1).map(|p| p.values.len()).max();
+        match &self.dims {
+            Some(d) => (d.iter().max().map_or(0, |m| m + 1), None),
+            None => (per_dim.unwrap_or(1), per_dim),
+        }
+    }
+
+    pub fn theta(&self, out: &mut Vec<f64>) {
+        for p in self.params.iter().filter(|p| !p.fixed) {
+            out.extend(p.values.iter().map(|v| v.ln()));
+        }
+    }
+
+    pub fn bounds(&self, out: &mut Vec<(f64, f64)>) {
+        for p in self.params.iter().filter(|p| !p.fixed) {
+            out.extend(std::iter::repeat((p.bounds.0.ln(), p.bounds.1.ln())).take(p.values.len()));
+        }
+    }
+
+    pub fn set_theta(&mut self, theta: &[f64]) -> usize {
+        let mut used = 0;
+        for p in self.params.iter_mut().filter(|p| !p.fixed) {
+            for v in p.values.iter_mut() {
+                // exp(ln(lo)) can round just below lo; keep values inside their bounds so a
+                // fitted spec always parses again.
+                *v = theta[used].exp().clamp(p.bounds.0, p.bounds.1);
+                used += 1;
+            }
+        }
+        used
+    }
+
+    pub fn n_theta(&self) -> usize {
+        self.params.iter().map(|p| p.n_free()).sum()
+    }
+
+    pub fn hyperparameters(&self, prefix: &str, out: &mut Vec<HyperparameterInfo>) {
+        for p in &self.params {
+            for (k, v) in p.values.iter().enumerate() {
+                let path = if p.per_dim { format!("{prefix}{}[{k}]", p.name) } else { format!("{prefix}{}", p.name) };
+                out.push(HyperparameterInfo { path, name: p.name.to_string(), value: *v, bounds: [p.bounds.0, p.bounds.1], fixed: p.fixed });
+            }
+        }
+    }
+
+    /// Copy the free entries of a leaf's full gradient (one entry per value, fixed ones
+    /// included) into `out`, which holds only the free entries.
+    #[inline]
+    pub fn compact_gradient(&self, full: &[f64], out: &mut [f64]) {
+        let mut i = 0;
+        let mut o = 0;
+        for p in &self.params {
+            let n = p.values.len();
+            if !p.fixed {
+                out[o..o + n].copy_from_slice(&full[i..i + n]);
+                o += n;
+            }
+            i += n;
+        }
+    }
+
+    pub fn to_spec(&self, kind: &str) -> Value {
+        let mut m = Map::new();
+        m.insert("type".into(), Value::from(kind));
+        if let Some(d) = &self.dims {
+            m.insert("dims".into(), Value::from(d.clone()));
+        }
+        let mut bounds = Map::new();
+        let mut fixed = Vec::new();
+        for p in &self.params {
+            let v = if p.per_dim { Value::from(p.values.clone()) } else { Value::from(p.values[0]) };
+            m.insert(p.name.into(), v);
+            if p.bounds != DEFAULT_BOUNDS {
+                bounds.insert(p.name.into(), Value::from(vec![p.bounds.0, p.bounds.1]));
+            }
+            if p.fixed {
+                fixed.push(Value::from(p.name));
+            }
+        }
+        if !bounds.is_empty() {
+            m.insert("bounds".into(), Value::Object(bounds));
+        }
+        if !fixed.is_empty() {
+            m.insert("fixed".into(), Value::Array(fixed));
+        }
+        Value::Object(m)
+    }
+
+    /// Read a leaf spec: `dims`, each named parameter (number or list, default `defaults`),
+    /// `bounds` and `fixed`. Unknown fields are errors so a typo never goes unnoticed.
+    pub fn from_spec(spec: &Map<String, Value>, names: &[(&'static str, f64, bool)]) -> Result<Self> {
+        for key in spec.keys() {
+            let known = key == "type" || key == "dims" || key == "bounds" || key == "fixed" || names.iter().any(|(n, _, _)| n == key);
+            if !known {
+                let allowed: Vec<&str> = names.iter().map(|(n, _, _)| *n).collect();
+                return Err(Error::field(key.as_str(), format!("no such field; a leaf takes type, dims, bounds, fixed, {}", allowed.join(", "))));
+            }
+        }
+        let dims = match spec.get("dims") {
+            None | Some(Value::Null) => None,
+            Some(Value::Array(a)) => {
+                let mut d = Vec::with_capacity(a.len());
+                for (i, v) in a.iter().enumerate() {
+                    let k = v.as_u64().filter(|&k| k < 1 << 16).ok_or_else(|| Error::field(format!("dims[{i}]"), "a non-negative integer input dimension"))?;
+                    if d.contains(&(k as usize)) {
+                        return Err(Error::field(format!("dims[{i}]"), "each dimension at most once"));
+                    }
+                    d.push(k as usize);
+                }
+                if d.is_empty() {
+                    return Err(Error::field("dims", "a non-empty list of input dimensions"));
+                }
+                Some(d)
+            }
+            Some(_) => return Err(Error::field("dims", "a list of input dimensions, e.g. [0, 1]")),
+        };
+        let fixed_names: Vec<String> = match spec.get("fixed") {
+            None | Some(Value::Null) => vec![],
+            Some(Value::Array(a)) => a
+                .iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    v.as_str()
+                        .filter(|s| names.iter().any(|(n, _, _)| n == s))
+                        .map(str::to_string)
+                        .ok_or_else(|| Error::field(format!("fixed[{i}]"), format!("one of the hyperparameter names {:?}", names.iter().map(|n| n.0).collect::<Vec<_>>())))
+                })
+                .collect::<Result<_>>()?,
+            Some(_) => return Err(Error::field("fixed", "a list of hyperparameter names")),
+        };
+        let bounds_spec = match spec.get("bounds") {
+            None | Some(Value::Null) => Map::new(),
+            Some(Value::Object(b)) => b.clone(),
+            Some(_) => return Err(Error::field("bounds", "an object {name: [lo, hi]}")),
+        };
+        for key in bounds_spec.keys() {
+            if !names.iter().any(|(n, _, _)| n == key) {
+                return Err(Error::field(format!("bounds.{key}"), "a hyperparameter of this kernel"));
+            }
+        }
+        let mut params = Vec::with_capacity(names.len());
+        for &(name, default, may_be_list) in names {
+            let (values, per_dim) = match spec.get(name) {
+                None | Some(Value::Null) => (vec![default], false),
+                Some(Value::Array(a)) if may_be_list => {
+                    if a.is_empty() {
+                        return Err(Error::field(name, "a positive number or a non-empty list of them"));
+                    }
+                    let v = a
+                        .iter()
+                        .enumerate()
+                        .map(|(i, v)| positive(v).ok_or_else(|| Error::field(format!("{name}[{i}]"), "a finite number > 0")))
+                        .collect::<Result<Vec<f64>>>()?;
+                    (v, true)
+                }
+                Some(v) => {
+                    let x = positive(v).ok_or_else(|| Error::field(name, if may_be_list { "a finite number > 0, or a list of them (one per dimension)" } else { "a finite number > 0" }))?;
+                    (vec![x], false)
+                }
+            };
+            let bounds = match bounds_spec.get(name) {
+                None => DEFAULT_BOUNDS,
+                Some(Value::Array(b)) if b.len() == 2 => {
+                    let lo = positive(&b[0]);
+                    let hi = positive(&b[1]);
+                    match (lo, hi) {
+                        (Some(lo), Some(hi)) if lo <= hi => (lo, hi),
+                        _ => return Err(Error::field(format!("bounds.{name}"), "[lo, hi] with 0 < lo <= hi, both finite")),
+                    }
+                }
+                Some(_) => return Err(Error::field(format!("bounds.{name}"), "[lo, hi] with 0 < lo <= hi, both finite")),
+            };
+            let fixed = fixed_names.iter().any(|f| f == name);
+            if !fixed {
+                for (k, v) in values.iter().enumerate() {
+                    if *v < bounds.0 || *v > bounds.1 {
+                        let field = if per_dim { format!("{name}[{k}]") } else { name.to_string() };
+                        return Err(Error::field(field, format!("a value inside its bounds [{:e}, {:e}] (got {v:e}); widen bounds.{name} or fix it", bounds.0, bounds.1)));
+                    }
+                }
+            }
+            params.push(Hyperparameter { name, values, per_dim, bounds, fixed });
+        }
+        let core = LeafCore { dims, params };
+        if let Some(d) = &core.dims {
+            for p in &core.params {
+                if p.values.len() > 1 && p.values.len() != d.len() {
+                    return Err(Error::shape(p.name, format!("{} values, one per entry of dims", d.len()), format!("{}", p.values.len())));
+                }
+            }
+        }
+        let lens: Vec<usize> = core.params.iter().map(|p| p.values.len()).filter(|&n| n > 1).collect();
+        if lens.windows(2).any(|w| w[0] != w[1]) {
+            return Err(Error::shape("lengthscale", "the same number of per-dimension values for every parameter", format!("{lens:?}")));
+        }
+        Ok(core)
+    }
+}
+
+fn positive(v: &Value) -> Option<f64> {
+    v.as_f64().filter(|x| x.is_finite() && *x > 0.0)
+}

@@ -1,0 +1,200 @@
+//! Covariance functions.
+//!
+//! Every kernel knows its hyperparameters (natural values, bounds, fixed flags), exposes the
+//! free ones as a log-space vector `theta` with log-space bounds, and evaluates itself together
+//! with its analytic gradient with respect to `theta` — the design of scikit-learn's
+//! `gaussian_process/kernels.py`. Leaves live one per file and see only their active input
+//! dimensions (GPyTorch's `active_dims`); [`Sum`] and [`Product`] are kernels too.
+
+mod constant;
+mod hyperparameter;
+mod leaf;
+mod linear;
+mod matern32;
+mod matern52;
+mod matrix;
+mod periodic;
+mod product;
+mod se;
+mod spec;
+mod sum;
+mod white;
+
+pub use constant::Constant;
+pub use hyperparameter::{Hyperparameter, HyperparameterInfo, DEFAULT_BOUNDS};
+pub use leaf::LeafCore;
+pub use linear::Linear;
+pub use matern32::Matern32;
+pub use matern52::Matern52;
+pub use matrix::{kernel_diagonal, kernel_matrix, kernel_matrix_symmetric};
+pub use periodic::Periodic;
+pub use product::Product;
+pub use se::SquaredExponential;
+pub use spec::parse_kernel;
+pub use sum::Sum;
+pub use white::White;
+
+use crate::error::{Error, Result};
+use serde_json::Value;
+
+/// A covariance function k(a, b) over rows of an N × D input matrix.
+pub trait Kernel: std::fmt::Debug + Send + Sync {
+    /// k(a, b). `same` is true only when `a` and `b` are the same point of the same set
+    /// (the diagonal of k(X, X)); white noise contributes only there.
+    fn eval(&self, a: &[f64], b: &[f64], same: bool) -> f64;
+
+    /// k(a, b) and ∂k/∂theta written into `grad` (length [`Kernel::n_theta`]).
+    fn eval_grad(&self, a: &[f64], b: &[f64], same: bool, grad: &mut [f64]) -> f64;
+
+    /// Number of free (non-fixed) log-space hyperparameters.
+    fn n_theta(&self) -> usize;
+    /// Append the free hyperparameters, as natural logarithms.
+    fn theta(&self, out: &mut Vec<f64>);
+    /// Set the free hyperparameters from log-space values; returns how many it consumed.
+    fn set_theta(&mut self, theta: &[f64]) -> usize;
+    /// Append log-space bounds of the free hyperparameters.
+    fn bounds(&self, out: &mut Vec<(f64, f64)>);
+    /// Append every hyperparameter (fixed too) with its path under `prefix`.
+    fn hyperparameters(&self, prefix: &str, out: &mut Vec<HyperparameterInfo>);
+    /// Check that inputs with `input_dims` columns are valid for this kernel.
+    fn check_input_dims(&self, input_dims: usize) -> Result<()>;
+    /// The smallest number of input columns the kernel can work on.
+    fn min_input_dims(&self) -> usize;
+    /// The spec this kernel was built from, with current values.
+    fn to_spec(&self) -> Value;
+    fn clone_box(&self) -> Box<dyn Kernel>;
+}
+
+impl Clone for Box<dyn Kernel> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
+/// Convenience accessors on any kernel.
+pub trait KernelExt: Kernel {
+    fn theta_vec(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(self.n_theta());
+        self.theta(&mut v);
+        v
+    }
+    fn bounds_vec(&self) -> Vec<(f64, f64)> {
+        let mut v = Vec::with_capacity(self.n_theta());
+        self.bounds(&mut v);
+        v
+    }
+    fn hyperparameter_list(&self) -> Vec<HyperparameterInfo> {
+        let mut v = Vec::new();
+        self.hyperparameters("", &mut v);
+        v
+    }
+}
+impl<K: Kernel + ?Sized> KernelExt for K {}
+
+/// The part of a kernel that is specific to one leaf type; [`Kernel`] follows for free.
+pub trait LeafKernel: Clone + std::fmt::Debug + Send + Sync + 'static {
+    /// The `type` name in specs.
+    const TYPE: &'static str;
+    /// Hyperparameters in spec order: (name, default value, may be given per dimension).
+    const PARAMS: &'static [(&'static str, f64, bool)];
+
+    fn from_core(core: LeafCore) -> Self;
+    fn core(&self) -> &LeafCore;
+    fn core_mut(&mut self) -> &mut LeafCore;
+
+    fn value(&self, a: &[f64], b: &[f64], same: bool) -> f64;
+    /// Value and gradient with respect to the natural log of every value of every parameter
+    /// (fixed ones included), laid out as [`LeafCore::offsets`].
+    fn value_grad(&self, a: &[f64], b: &[f64], same: bool, grad_all: &mut [f64]) -> f64;
+}
+
+/// Largest number of hyperparameter values a leaf may carry (ARD over this many dimensions
+/// per parameter); keeps gradient scratch on the stack.
+pub const MAX_LEAF_VALUES: usize = 96;
+
+impl<T: LeafKernel> Kernel for T {
+    #[inline]
+    fn eval(&self, a: &[f64], b: &[f64], same: bool) -> f64 {
+        self.value(a, b, same)
+    }
+
+    #[inline]
+    fn eval_grad(&self, a: &[f64], b: &[f64], same: bool, grad: &mut [f64]) -> f64 {
+        let core = self.core();
+        let n_values = core.n_values();
+        if core.n_theta() == n_values {
+            grad.iter_mut().for_each(|g| *g = 0.0);
+            return self.value_grad(a, b, same, grad);
+        }
+        let mut full = [0.0; MAX_LEAF_VALUES];
+        let v = self.value_grad(a, b, same, &mut full[..n_values]);
+        core.compact_gradient(&full[..n_values], grad);
+        v
+    }
+
+    fn n_theta(&self) -> usize {
+        self.core().n_theta()
+    }
+    fn theta(&self, out: &mut Vec<f64>) {
+        self.core().theta(out)
+    }
+    fn set_theta(&mut self, theta: &[f64]) -> usize {
+        self.core_mut().set_theta(theta)
+    }
+    fn bounds(&self, out: &mut Vec<(f64, f64)>) {
+        self.core().bounds(out)
+    }
+    fn hyperparameters(&self, prefix: &str, out: &mut Vec<HyperparameterInfo>) {
+        self.core().hyperparameters(prefix, out)
+    }
+    fn check_input_dims(&self, input_dims: usize) -> Result<()> {
+        let (min, exact) = self.core().required_dims();
+        if input_dims < min {
+            return Err(Error::shape("dims", format!("inputs with at least {min} columns for this {} kernel", T::TYPE), format!("{input_dims} columns")));
+        }
+        if let Some(exact) = exact {
+            if exact != input_dims {
+                return Err(Error::shape(
+                    "lengthscale",
+                    format!("one value per input column ({input_dims}), or set dims"),
+                    format!("{exact} values"),
+                ));
+            }
+        }
+        Ok(())
+    }
+    fn min_input_dims(&self) -> usize {
+        self.core().required_dims().0
+    }
+    fn to_spec(&self) -> Value {
+        self.core().to_spec(T::TYPE)
+    }
+    fn clone_box(&self) -> Box<dyn Kernel> {
+        Box::new(self.clone())
+    }
+}
+
+/// Build a leaf from its spec object.
+pub(crate) fn leaf_from_spec<T: LeafKernel>(spec: &serde_json::Map<String, Value>) -> Result<T> {
+    let core = LeafCore::from_spec(spec, T::PARAMS)?;
+    if core.n_values() > MAX_LEAF_VALUES {
+        return Err(Error::field("lengthscale", format!("at most {MAX_LEAF_VALUES} hyperparameter values per kernel leaf")));
+    }
+    Ok(T::from_core(core))
+}
+
+/// Generates the `from_core`/`core`/`core_mut` boilerplate of a leaf kernel.
+macro_rules! leaf_core_accessors {
+    () => {
+        fn from_core(core: $crate::kernels::LeafCore) -> Self {
+            Self { core }
+        }
+        fn core(&self) -> &$crate::kernels::LeafCore {
+            &self.core
+        }
+        fn core_mut(&mut self) -> &mut $crate::kernels::LeafCore {
+            &mut self.core
+        }
+    };
+}
+pub(crate) use leaf_core_accessors;

@@ -1,0 +1,49 @@
+//! Squared exponential (RBF) kernel, thesis eq. (2.36) with ARD lengthscales:
+//! k(a, b) = σ² · exp(−½ Σ_d (a_d − b_d)² / ℓ_d²).
+
+use super::{leaf_core_accessors, LeafCore, LeafKernel};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SquaredExponential {
+    pub core: LeafCore,
+}
+
+impl LeafKernel for SquaredExponential {
+    const TYPE: &'static str = "se";
+    const PARAMS: &'static [(&'static str, f64, bool)] = &[("variance", 1.0, false), ("lengthscale", 1.0, true)];
+    leaf_core_accessors!();
+
+    #[inline]
+    fn value(&self, a: &[f64], b: &[f64], _same: bool) -> f64 {
+        let c = &self.core;
+        let ls = &c.params[1];
+        let mut r2 = 0.0;
+        for k in 0..c.n_active(a.len()) {
+            let d = c.dim(k);
+            let t = (a[d] - b[d]) / ls.at(k);
+            r2 += t * t;
+        }
+        c.params[0].values[0] * (-0.5 * r2).exp()
+    }
+
+    #[inline]
+    fn value_grad(&self, a: &[f64], b: &[f64], _same: bool, g: &mut [f64]) -> f64 {
+        let c = &self.core;
+        let ls = &c.params[1];
+        let mut r2 = 0.0;
+        for k in 0..c.n_active(a.len()) {
+            let d = c.dim(k);
+            let t = (a[d] - b[d]) / ls.at(k);
+            let t2 = t * t;
+            r2 += t2;
+            // ∂(−½t²)/∂ln ℓ = t²; multiplied by k below.
+            g[1 + ls.slot(k)] += t2;
+        }
+        let v = c.params[0].values[0] * (-0.5 * r2).exp();
+        g[0] = v;
+        for x in &mut g[1..] {
+            *x *= v;
+        }
+        v
+    }
+}

@@ -1,0 +1,48 @@
+//! Kernel specs (JSON, `../shared/API.md`) → kernels, with field-level errors.
+
+use super::*;
+use serde_json::Value;
+
+/// Deepest nesting of sums and products accepted (keeps hostile specs from exhausting the stack).
+const MAX_DEPTH: usize = 32;
+
+/// Build a kernel from its JSON spec. Errors name the field path inside the spec.
+pub fn parse_kernel(spec: &Value) -> Result<Box<dyn Kernel>> {
+    parse(spec, 0)
+}
+
+fn parse(spec: &Value, depth: usize) -> Result<Box<dyn Kernel>> {
+    if depth > MAX_DEPTH {
+        return Err(Error::field("", format!("kernels nested at most {MAX_DEPTH} deep")));
+    }
+    let obj = spec.as_object().ok_or_else(|| Error::field("", "a kernel object such as {\"type\": \"se\", \"lengthscale\": 1.0}"))?;
+    let ty = obj.get("type").and_then(Value::as_str).ok_or_else(|| Error::field("type", TYPES))?;
+    match ty {
+        "se" | "rbf" => boxed::<SquaredExponential>(obj),
+        "matern32" => boxed::<Matern32>(obj),
+        "matern52" => boxed::<Matern52>(obj),
+        "periodic" => boxed::<Periodic>(obj),
+        "linear" => boxed::<Linear>(obj),
+        "constant" => boxed::<Constant>(obj),
+        "white" => boxed::<White>(obj),
+        "sum" => Ok(Box::new(Sum::new(children(obj, "terms", depth)?))),
+        "product" => Ok(Box::new(Product::new(children(obj, "factors", depth)?))),
+        other => Err(Error::field("type", format!("{TYPES} (got \"{other}\")"))),
+    }
+}
+
+fn boxed<T: LeafKernel>(obj: &serde_json::Map<String, Value>) -> Result<Box<dyn Kernel>> {
+    Ok(Box::new(leaf_from_spec::<T>(obj)?))
+}
+
+const TYPES: &str = "one of se, rbf, matern32, matern52, periodic, linear, constant, white, sum, product";
+
+fn children(obj: &serde_json::Map<String, Value>, key: &str, depth: usize) -> Result<Vec<Box<dyn Kernel>>> {
+    for k in obj.keys() {
+        if k != "type" && k != key {
+            return Err(Error::field(k.as_str(), format!("no such field; a {} takes only type and {key}", obj["type"].as_str().unwrap_or(""))));
+        }
+    }
+    let list = obj.get(key).and_then(Value::as_array).filter(|l| !l.is_empty()).ok_or_else(|| Error::field(key, "a non-empty list of kernels"))?;
+    list.iter().enumerate().map(|(i, c)| parse(c, depth + 1).map_err(|e| e.within(&format!("{key}[{i}]")))).collect()
+}

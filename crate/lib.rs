@@ -1,0 +1,20 @@
+//! cascal — cascaded Gaussian-process calibration of precision position sensors.
+//!
+//! The core (everything but [`wasm`]) knows nothing of JavaScript; the wasm binding layer and
+//! the CLI are thin shells over it. Thesis equation numbers in comments refer to
+//! `../shared/seed/000_fe9b9775e1fb6a2f.txt`.
+
+pub mod error;
+pub mod kernels;
+pub mod gp;
+pub mod io;
+pub mod linalg;
+pub mod optimize;
+pub mod points;
+pub mod spec;
+
+pub use error::{Error, Result};
+pub use points::Points;
+
+/// The crate version, as `version()` reports it.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

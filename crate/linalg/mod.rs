@@ -1,0 +1,100 @@
+//! Dense linear-algebra helpers over faer: Cholesky with reported jitter escalation, and the
+//! few solves the GP needs.
+
+use crate::error::{Error, Result};
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef, Side};
+
+/// How much jitter may be added to a diagonal before giving up.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct JitterPolicy {
+    /// First jitter tried, relative to the mean of the diagonal.
+    pub initial_relative: f64,
+    /// Factor between attempts.
+    pub growth: f64,
+    /// Largest jitter tried, relative to the mean of the diagonal.
+    pub max_relative: f64,
+}
+
+impl Default for JitterPolicy {
+    fn default() -> Self {
+        // 1e-10·mean(diag), ×10 per attempt, up to 1e-4·mean(diag) (7 attempts): large enough
+        // to rescue duplicate inputs, small enough never to be mistaken for modelled noise.
+        JitterPolicy { initial_relative: 1e-10, growth: 10.0, max_relative: 1e-4 }
+    }
+}
+
+/// A Cholesky factor L (lower) of A + jitter·I.
+#[derive(Clone, Debug)]
+pub struct Cholesky {
+    pub llt: faer::linalg::solvers::Llt<f64>,
+    /// Absolute jitter that was added to the diagonal (0 when none was needed).
+    pub jitter: f64,
+}
+
+impl Cholesky {
+    /// Factor `a` (symmetric; the lower triangle is read), escalating jitter per `policy`.
+    /// `what` names the matrix in the error.
+    pub fn new(a: MatRef<'_, f64>, policy: JitterPolicy, what: &str) -> Result<Self> {
+        let n = a.nrows();
+        if let Some(bad) = (0..n).find(|&i| !a[(i, i)].is_finite()) {
+            return Err(Error::Numerical { what: format!("{what} has a non-finite diagonal entry at {bad}") });
+        }
+        if let Ok(llt) = a.llt(Side::Lower) {
+            if llt_is_finite(&llt) {
+                return Ok(Cholesky { llt, jitter: 0.0 });
+            }
+        }
+        let mean_diag = if n == 0 { 1.0 } else { (0..n).map(|i| a[(i, i)].abs()).sum::<f64>() / n as f64 };
+        let scale = if mean_diag > 0.0 { mean_diag } else { 1.0 };
+        let mut rel = policy.initial_relative;
+        let mut work = a.to_owned();
+        while rel <= policy.max_relative * (1.0 + 1e-12) {
+            let jitter = rel * scale;
+            for i in 0..n {
+                work[(i, i)] = a[(i, i)] + jitter;
+            }
+            if let Ok(llt) = work.llt(Side::Lower) {
+                if llt_is_finite(&llt) {
+                    return Ok(Cholesky { llt, jitter });
+                }
+            }
+            rel *= policy.growth;
+        }
+        Err(Error::NotPositiveDefinite { what: what.to_string(), max_jitter: policy.max_relative * scale })
+    }
+
+    pub fn l(&self) -> MatRef<'_, f64> {
+        self.llt.L()
+    }
+
+    /// log|A| = 2 Σ log L_ii.
+    pub fn log_det(&self) -> f64 {
+        let l = self.l();
+        2.0 * (0..l.nrows()).map(|i| l[(i, i)].ln()).sum::<f64>()
+    }
+
+    /// A⁻¹ b.
+    pub fn solve_vec(&self, b: &[f64]) -> Vec<f64> {
+        let mut m = Mat::from_fn(b.len(), 1, |i, _| b[i]);
+        self.llt.solve_in_place(m.as_mut());
+        (0..b.len()).map(|i| m[(i, 0)]).collect()
+    }
+
+    /// L⁻¹ B, in place.
+    pub fn solve_lower_in_place(&self, b: &mut Mat<f64>) {
+        self.l().solve_lower_triangular_in_place(b.as_mut());
+    }
+
+    /// A⁻¹ (symmetric), from the factor.
+    pub fn inverse(&self) -> Mat<f64> {
+        use faer::linalg::solvers::DenseSolveCore;
+        self.llt.inverse()
+    }
+}
+
+fn llt_is_finite(llt: &faer::linalg::solvers::Llt<f64>) -> bool {
+    let l = llt.L();
+    (0..l.nrows()).all(|i| l[(i, i)].is_finite() && l[(i, i)] > 0.0)
+}

@@ -1,0 +1,121 @@
+//! JSON requests shared by the JS bindings and the CLI: inputs, fit requests and options.
+//! Every error names the field at fault.
+
+use crate::error::{Error, Result};
+use crate::gp::{FitOptions, Mean, Noise};
+use crate::kernels::{parse_kernel, Kernel};
+use crate::linalg::JitterPolicy;
+use crate::optimize::OptimizeOptions;
+use crate::points::Points;
+use serde_json::Value;
+
+/// A list of finite numbers.
+pub fn f64_list(v: &Value, field: &str) -> Result<Vec<f64>> {
+    let a = v.as_array().ok_or_else(|| Error::field(field, "a list of numbers"))?;
+    a.iter()
+        .enumerate()
+        .map(|(i, x)| x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}[{i}]"), format!("a finite number (got {x})"))))
+        .collect()
+}
+
+/// Inputs as `number[][]` (rows), `number[]` (one dimension) or `{data: number[], dims: D}`.
+pub fn points_from_json(v: &Value, field: &str) -> Result<Points> {
+    match v {
+        Value::Array(rows) if rows.first().is_some_and(Value::is_array) => {
+            let dims = rows[0].as_array().map_or(0, Vec::len);
+            let mut data = Vec::with_capacity(rows.len() * dims);
+            for (i, r) in rows.iter().enumerate() {
+                let r = r.as_array().ok_or_else(|| Error::field(format!("{field}[{i}]"), "a row of numbers"))?;
+                if r.len() != dims {
+                    return Err(Error::shape(format!("{field}[{i}]"), format!("{dims} values like row 0"), r.len().to_string()));
+                }
+                for (j, x) in r.iter().enumerate() {
+                    data.push(x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}[{i}][{j}]"), format!("a finite number (got {x})")))?);
+                }
+            }
+            Points::new(data, dims, field)
+        }
+        Value::Array(_) => Points::from_column(f64_list(v, field)?, field),
+        Value::Object(o) => {
+            let dims = o.get("dims").and_then(Value::as_u64).filter(|&d| d >= 1 && d < 1 << 16).ok_or_else(|| Error::field(format!("{field}.dims"), "a positive integer"))? as usize;
+            let data = f64_list(o.get("data").ok_or_else(|| Error::field(format!("{field}.data"), "a row-major list of numbers"))?, &format!("{field}.data"))?;
+            Points::new(data, dims, field)
+        }
+        _ => Err(Error::field(field, "rows (number[][]), a column (number[]) or {data, dims}")),
+    }
+}
+
+/// `optimize: false | {restarts?, maxIter?, seed?}`; absent means the defaults.
+pub fn optimize_options(v: Option<&Value>, field: &str) -> Result<Option<OptimizeOptions>> {
+    let mut o = OptimizeOptions::default();
+    match v {
+        None | Some(Value::Null) | Some(Value::Bool(true)) => Ok(Some(o)),
+        Some(Value::Bool(false)) => Ok(None),
+        Some(Value::Object(m)) => {
+            for (k, val) in m {
+                let n = || val.as_u64().ok_or_else(|| Error::field(format!("{field}.{k}"), "a non-negative integer"));
+                match k.as_str() {
+                    "restarts" => o.restarts = n()?.min(10_000) as usize,
+                    "maxIter" => o.max_iter = n()?,
+                    "seed" => o.seed = n()?,
+                    _ => return Err(Error::field(format!("{field}.{k}"), "no such option; use restarts, maxIter, seed")),
+                }
+            }
+            Ok(Some(o))
+        }
+        Some(_) => Err(Error::field(field, "false or {restarts, maxIter, seed}")),
+    }
+}
+
+pub fn jitter_policy(v: Option<&Value>) -> Result<JitterPolicy> {
+    match v {
+        None | Some(Value::Null) => Ok(JitterPolicy::default()),
+        Some(v) => {
+            let p: JitterPolicy = serde_json::from_value(v.clone()).map_err(|e| Error::field("jitter", format!("{{initialRelative, growth, maxRelative}} ({e})")))?;
+            let ok = p.initial_relative > 0.0 && p.growth > 1.0 && p.max_relative >= p.initial_relative && p.max_relative.is_finite();
+            if !ok {
+                return Err(Error::field("jitter", "0 < initialRelative <= maxRelative (finite) and growth > 1"));
+            }
+            Ok(p)
+        }
+    }
+}
+
+/// A parsed `GpModel.fit` request.
+#[derive(Debug, Clone)]
+pub struct FitRequest {
+    pub x: Points,
+    pub y: Vec<f64>,
+    pub kernel: Box<dyn Kernel>,
+    pub mean: Mean,
+    pub noise: Noise,
+    pub options: FitOptions,
+}
+
+impl FitRequest {
+    pub fn from_json(v: &Value) -> Result<Self> {
+        let obj = v.as_object().ok_or_else(|| Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}"))?;
+        for k in obj.keys() {
+            if !["x", "y", "kernel", "mean", "noise", "optimize", "jitter"].contains(&k.as_str()) {
+                return Err(Error::field(k.as_str(), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter"));
+            }
+        }
+        let x = points_from_json(obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?, "x")?;
+        let y = f64_list(obj.get("y").ok_or_else(|| Error::field("y", "training targets"))?, "y")?;
+        let kernel = parse_kernel(obj.get("kernel").ok_or_else(|| Error::field("kernel", "a kernel spec"))?).map_err(|e| e.within("kernel"))?;
+        let mean = match obj.get("mean") {
+            None | Some(Value::Null) => Mean::Zero,
+            Some(m) => Mean::from_spec(m)?,
+        };
+        let noise = match obj.get("noise") {
+            None | Some(Value::Null) => Noise::default(),
+            Some(n) => Noise::from_spec(n)?,
+        };
+        let options = FitOptions { optimize: optimize_options(obj.get("optimize"), "optimize")?, jitter: jitter_policy(obj.get("jitter"))? };
+        Ok(FitRequest { x, y, kernel, mean, noise, options })
+    }
+
+    pub fn fit(self) -> Result<crate::gp::GpModel> {
+        crate::gp::GpModel::fit(self.x, self.y, self.kernel, self.mean, self.noise, &self.options)
+    }
+}

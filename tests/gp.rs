@@ -1,0 +1,294 @@
+//! The GP engine: closed forms, gradients of the log marginal likelihood against finite
+//! differences, optimisation, likelihood variants, jitter, sampling, and model files.
+
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+
+mod common;
+use cascal::gp::{FixedNoise, FitOptions, GpModel, LearnedNoise, Mean, Noise};
+use cascal::kernels::parse_kernel;
+use cascal::optimize::OptimizeOptions;
+use cascal::spec::FitRequest;
+use cascal::Points;
+use common::*;
+use serde_json::json;
+
+const LN_2PI: f64 = 1.8378770664093453;
+
+fn no_opt() -> FitOptions {
+    FitOptions { optimize: None, ..FitOptions::default() }
+}
+
+fn fixed_noise(v: f64) -> Noise {
+    let mut n = Noise::gaussian(v);
+    n.learned.as_mut().unwrap().fixed = true;
+    n
+}
+
+#[test]
+fn one_point_gp_closed_form() {
+    let (s2, sn2, y, x0) = (1.7, 0.3, 2.5, 0.4);
+    let k = parse_kernel(&json!({"type": "se", "variance": s2, "lengthscale": 0.8})).unwrap();
+    let model = GpModel::fit(Points::from_column(vec![x0], "x").unwrap(), vec![y], k, Mean::Input(0), fixed_noise(sn2), &no_opt()).unwrap();
+    let r = y - x0;
+    let lml = -0.5 * r * r / (s2 + sn2) - 0.5 * (s2 + sn2).ln() - 0.5 * LN_2PI;
+    assert_close(model.log_marginal_likelihood(), lml, 1e-14, 0.0, "lml");
+    let xq = 1.1;
+    let kq = s2 * (-0.5 * ((xq - x0) / 0.8f64).powi(2)).exp();
+    let p = model.predict(&Points::from_column(vec![x0, xq], "xq").unwrap(), true).unwrap();
+    assert_close(p.mean[0], x0 + s2 / (s2 + sn2) * r, 1e-14, 0.0, "mean at the point");
+    assert_close(p.mean[1], xq + kq / (s2 + sn2) * r, 1e-14, 0.0, "mean away");
+    assert_close(p.variance[0], s2 - s2 * s2 / (s2 + sn2), 1e-13, 0.0, "var at the point");
+    assert_close(p.variance[1], s2 - kq * kq / (s2 + sn2), 1e-13, 0.0, "var away");
+    let cov = p.cov.unwrap();
+    assert_close(cov[1], kq - s2 * kq / (s2 + sn2), 1e-13, 0.0, "cov");
+}
+
+/// LML of a 3-point case with the 3 × 3 inverse and determinant written out by cofactors.
+#[test]
+fn three_point_lml_by_cofactors() {
+    let x = [0.0, 0.5, 1.3];
+    let y = [0.2, -0.4, 0.9];
+    let (s2, l, sn2, c) = (0.9, 0.6, 0.05, 0.1);
+    let k = |a: f64, b: f64| s2 * (-0.5 * ((a - b) / l).powi(2)).exp();
+    let mut a = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            a[i][j] = k(x[i], x[j]) + if i == j { sn2 } else { 0.0 };
+        }
+    }
+    let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    let cof = |i: usize, j: usize| {
+        let r: Vec<usize> = (0..3).filter(|&r| r != i).collect();
+        let cc: Vec<usize> = (0..3).filter(|&cc| cc != j).collect();
+        let m = a[r[0]][cc[0]] * a[r[1]][cc[1]] - a[r[0]][cc[1]] * a[r[1]][cc[0]];
+        if (i + j) % 2 == 0 { m } else { -m }
+    };
+    let r: Vec<f64> = y.iter().map(|v| v - c).collect();
+    let mut quad = 0.0;
+    for i in 0..3 {
+        for j in 0..3 {
+            quad += r[i] * cof(j, i) / det * r[j];
+        }
+    }
+    let lml = -0.5 * quad - 0.5 * det.ln() - 1.5 * LN_2PI;
+    let kern = parse_kernel(&json!({"type": "se", "variance": s2, "lengthscale": l})).unwrap();
+    let model = GpModel::fit(Points::from_column(x.to_vec(), "x").unwrap(), y.to_vec(), kern, Mean::Constant(c), fixed_noise(sn2), &no_opt()).unwrap();
+    assert_close(model.log_marginal_likelihood(), lml, 1e-13, 0.0, "3-point lml");
+}
+
+fn check_lml_gradient(model: &GpModel, what: &str) {
+    let theta = model.theta();
+    let (v, g) = model.log_marginal_likelihood_at(&theta).unwrap();
+    assert_close(v, model.log_marginal_likelihood(), 1e-12, 0.0, "lml at own theta");
+    let gmax = g.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for t in 0..theta.len() {
+        let h = 1e-5;
+        let mut tp = theta.clone();
+        tp[t] += h;
+        let fp = model.log_marginal_likelihood_at(&tp).unwrap().0;
+        tp[t] -= 2.0 * h;
+        let fm = model.log_marginal_likelihood_at(&tp).unwrap().0;
+        let fd = (fp - fm) / (2.0 * h);
+        // 1e-6 relative; components far below the largest are compared at 1e-6 of it.
+        assert_close(g[t], fd, 1e-6, 1e-7 * gmax.max(1.0), &format!("{what}: dLML/dtheta[{t}]"));
+    }
+}
+
+fn lml_specs() -> Vec<(serde_json::Value, usize)> {
+    vec![
+        (json!({"type": "se", "variance": 1.3, "lengthscale": 0.4}), 1),
+        (json!({"type": "se", "variance": 0.9, "lengthscale": [0.5, 0.8]}), 2),
+        (json!({"type": "matern32", "variance": 1.1, "lengthscale": [0.6, 0.3]}), 2),
+        (json!({"type": "matern52", "variance": 0.7, "lengthscale": 0.5}), 1),
+        (json!({"type": "periodic", "variance": 1.2, "lengthscale": 0.9, "period": 0.7}), 1),
+        (json!({"type": "periodic", "variance": 0.8, "lengthscale": [0.9, 1.3], "period": [1.1, 2.3]}), 2),
+        (json!({"type": "sum", "terms": [{"type": "linear", "lengthscale": 0.7}, {"type": "constant", "value": 0.3}]}), 1),
+        (json!({"type": "sum", "terms": [{"type": "se", "dims": [0], "lengthscale": 0.5}, {"type": "white", "variance": 0.02}, {"type": "matern52", "dims": [1], "lengthscale": 0.9}]}), 2),
+        (json!({"type": "product", "factors": [
+            {"type": "periodic", "dims": [0], "period": 1.0, "lengthscale": 0.8, "variance": 0.5, "fixed": ["period"]},
+            {"type": "periodic", "dims": [0, 1], "period": 3.0, "lengthscale": [1.0, 1.2]}]}), 2),
+        (json!({"type": "product", "factors": [
+            {"type": "periodic", "dims": [0, 1], "period": 6.283185307179586, "lengthscale": [1.1, 0.9], "variance": 0.7, "fixed": ["period"]},
+            {"type": "linear", "dims": [2, 3], "lengthscale": [0.8, 1.2]}]}), 4),
+    ]
+}
+
+#[test]
+fn lml_gradient_matches_finite_differences_for_every_kernel() {
+    for (spec, d) in lml_specs() {
+        let x = points(25, d, 11, 2.0);
+        let y: Vec<f64> = (0..x.len()).map(|i| (3.0 * x.row(i)[0]).sin() + 0.1 * x.row(i).iter().sum::<f64>()).collect();
+        let kernel = parse_kernel(&spec).unwrap();
+        let model = GpModel::fit(x, y, kernel, Mean::Zero, Noise::gaussian(0.01), &no_opt()).unwrap();
+        check_lml_gradient(&model, &spec.to_string());
+    }
+}
+
+#[test]
+fn lml_gradient_with_every_likelihood() {
+    let x = points(20, 1, 5, 3.0);
+    let n = x.len();
+    let y: Vec<f64> = (0..n).map(|i| x.row(i)[0] + 0.05 * (5.0 * x.row(i)[0]).cos()).collect();
+    let spec = json!({"type": "se", "variance": 0.01, "lengthscale": 0.7});
+    // a full covariance: SE-correlated errors plus a small diagonal
+    let mut cov = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            cov[i * n + j] = 1e-3 * (-(x.row(i)[0] - x.row(j)[0]).powi(2)).exp() + if i == j { 1e-4 } else { 0.0 };
+        }
+    }
+    let per_point: Vec<f64> = (0..n).map(|i| 1e-3 * (1.0 + i as f64 / n as f64)).collect();
+    let learned = Some(LearnedNoise { variance: 1e-3, bounds: (1e-12, 1.0), fixed: false });
+    let noises = [
+        Noise::gaussian(1e-3),
+        Noise { fixed: FixedNoise::PerPoint(per_point), learned: None },
+        Noise { fixed: FixedNoise::Full { n, cov: cov.clone() }, learned: None },
+        Noise::full(n, cov, learned),
+    ];
+    for noise in noises {
+        let kernel = parse_kernel(&spec).unwrap();
+        let model = GpModel::fit(x.clone(), y.clone(), kernel, Mean::Input(0), noise.clone(), &no_opt()).unwrap();
+        check_lml_gradient(&model, &format!("{:?}", noise.to_spec()["type"]));
+    }
+}
+
+#[test]
+fn likelihood_forms_agree_where_they_must() {
+    let x = points(15, 1, 9, 2.0);
+    let n = x.len();
+    let y: Vec<f64> = (0..n).map(|i| (2.0 * x.row(i)[0]).sin()).collect();
+    let k = || parse_kernel(&json!({"type": "matern52", "lengthscale": 0.6})).unwrap();
+    let v = 0.02;
+    let diag: Vec<f64> = (0..n * n).map(|i| if i / n == i % n { v } else { 0.0 }).collect();
+    let a = GpModel::fit(x.clone(), y.clone(), k(), Mean::Zero, fixed_noise(v), &no_opt()).unwrap();
+    let b = GpModel::fit(x.clone(), y.clone(), k(), Mean::Zero, Noise { fixed: FixedNoise::PerPoint(vec![v; n]), learned: None }, &no_opt()).unwrap();
+    let c = GpModel::fit(x.clone(), y.clone(), k(), Mean::Zero, Noise { fixed: FixedNoise::Full { n, cov: diag }, learned: None }, &no_opt()).unwrap();
+    assert_close(a.log_marginal_likelihood(), b.log_marginal_likelihood(), 1e-13, 0.0, "per-point");
+    assert_close(a.log_marginal_likelihood(), c.log_marginal_likelihood(), 1e-13, 0.0, "full");
+}
+
+fn bench_data(n: usize) -> (Points, Vec<f64>) {
+    let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
+    let pi = std::f64::consts::PI;
+    let y = (0..n).map(|k| (2.0 * pi * 3.0 * x[k]).sin() + 0.3 * (2.0 * pi * 7.3 * x[k] + 0.4).sin() + 0.05 * (1234.567 * k as f64).sin()).collect();
+    (Points::from_column(x, "x").unwrap(), y)
+}
+
+#[test]
+fn optimisation_finds_a_stationary_maximum_inside_the_bounds() {
+    let (x, y) = bench_data(120);
+    let kernel = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap();
+    let start = GpModel::fit(x.clone(), y.clone(), kernel.clone(), Mean::Zero, Noise::gaussian(1e-2), &no_opt()).unwrap();
+    let opts = FitOptions { optimize: Some(OptimizeOptions { restarts: 2, max_iter: 200, seed: 1 }), ..FitOptions::default() };
+    let model = GpModel::fit(x.clone(), y.clone(), kernel, Mean::Zero, Noise::gaussian(1e-2), &opts).unwrap();
+    assert!(model.log_marginal_likelihood() > start.log_marginal_likelihood() + 1.0);
+    let theta = model.theta();
+    for (t, (lo, hi)) in theta.iter().zip(model.bounds()) {
+        assert!(*t > lo && *t < hi);
+    }
+    // interior optimum: the gradient vanishes (relative to the LML's scale)
+    let (_, g) = model.log_marginal_likelihood_at(&theta).unwrap();
+    for gi in &g {
+        assert!(gi.abs() < 1e-3, "gradient at optimum {g:?}");
+    }
+    // the deterministic "noise" term 0.05·sin(1234.567k) has variance 0.05²/2
+    let noise = model.noise().homoscedastic_variance();
+    assert!(noise > 0.5 * 0.00125 && noise < 2.0 * 0.00125, "noise {noise}");
+    let report = model.report().optimizer.as_ref().unwrap();
+    assert_eq!(report.starts.len(), 3);
+    // a seeded fit is reproducible
+    let again = GpModel::fit(x, y, parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap(), Mean::Zero, Noise::gaussian(1e-2), &opts).unwrap();
+    assert_eq!(again.theta(), theta);
+}
+
+#[test]
+fn duplicate_noise_free_inputs_escalate_jitter_and_report_it() {
+    let x = Points::from_column(vec![0.0, 0.5, 0.5, 1.0], "x").unwrap();
+    let y = vec![0.0, 0.3, 0.3, 0.1];
+    let k = parse_kernel(&json!({"type": "se", "lengthscale": 0.5})).unwrap();
+    let noise = Noise { fixed: FixedNoise::None, learned: None };
+    let m = GpModel::fit(x, y, k, Mean::Zero, noise, &no_opt()).unwrap();
+    assert!(m.jitter() > 0.0 && m.jitter() <= 1e-4);
+    assert!(m.report().warnings.iter().any(|w| w.contains("jitter")));
+    assert!(m.log_marginal_likelihood().is_finite());
+}
+
+#[test]
+fn samples_are_seeded_and_follow_the_predictive_distribution() {
+    let (x, y) = bench_data(30);
+    let k = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.15})).unwrap();
+    let model = GpModel::fit(x, y, k, Mean::Zero, fixed_noise(1e-2), &no_opt()).unwrap();
+    let xq = Points::from_column(vec![0.05, 0.33, 0.5, 1.2], "xq").unwrap();
+    let n = 20000;
+    let s = model.sample(&xq, n, 42).unwrap();
+    assert_eq!(s.values, model.sample(&xq, n, 42).unwrap().values);
+    assert_ne!(s.values, model.sample(&xq, n, 43).unwrap().values);
+    let p = model.predict(&xq, true).unwrap();
+    let m = xq.len();
+    let cov = p.cov.unwrap();
+    for i in 0..m {
+        let mean_i = (0..n).map(|r| s.values[r * m + i]).sum::<f64>() / n as f64;
+        let se = (p.variance[i] / n as f64).sqrt();
+        assert!((mean_i - p.mean[i]).abs() < 5.0 * se + 1e-12, "sample mean {i}");
+        for j in 0..m {
+            let c = (0..n).map(|r| (s.values[r * m + i] - p.mean[i]) * (s.values[r * m + j] - p.mean[j])).sum::<f64>() / n as f64;
+            let sd = ((cov[i * m + i] * cov[j * m + j] + cov[i * m + j].powi(2)) / n as f64).sqrt();
+            assert!((c - cov[i * m + j]).abs() < 5.0 * sd + 1e-12, "sample cov {i},{j}: {c} vs {}", cov[i * m + j]);
+        }
+    }
+}
+
+#[test]
+fn saved_models_reload_to_bit_identical_predictions() {
+    let (x, y) = bench_data(60);
+    let req = FitRequest::from_json(&json!({
+        "x": x.data(), "y": y,
+        "kernel": {"type": "sum", "terms": [{"type": "se", "lengthscale": 0.2}, {"type": "periodic", "period": 0.33, "lengthscale": [1.0], "fixed": ["period"]}]},
+        "mean": {"type": "constant", "value": 0.1},
+        "noise": {"type": "gaussian", "variance": 1e-3},
+        "optimize": {"restarts": 1, "seed": 3}
+    })).unwrap();
+    let model = req.fit().unwrap();
+    let text = serde_json::to_string(&model.to_json()).unwrap();
+    let back = GpModel::from_json(&serde_json::from_str(&text).unwrap()).unwrap();
+    let xq = Points::from_column((0..50).map(|i| i as f64 / 37.0).collect(), "xq").unwrap();
+    let (a, b) = (model.predict(&xq, true).unwrap(), back.predict(&xq, true).unwrap());
+    assert_eq!(a.mean.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.mean.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert_eq!(a.variance.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.variance.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert_eq!(a.cov, b.cov);
+    assert_eq!(model.log_marginal_likelihood().to_bits(), back.log_marginal_likelihood().to_bits());
+    let (mut ja, mut jb) = (model.to_json(), back.to_json());
+    // the optimiser's warnings are history, not state: the reloaded model was not optimised
+    ja.as_object_mut().unwrap().remove("fit");
+    jb.as_object_mut().unwrap().remove("fit");
+    assert_eq!(ja, jb);
+}
+
+#[test]
+fn bad_fit_requests_name_the_field() {
+    let base = json!({"x": [[0.0], [1.0], [2.0]], "y": [0.0, 1.0, 0.5], "kernel": {"type": "se"}});
+    let cases = [
+        (json!({"y": [0.0, 1.0]}), "y"),
+        (json!({"x": [[0.0], [1.0, 2.0], [2.0]]}), "x[1]"),
+        (json!({"x": [[0.0], [1.0], ["nan"]]}), "x[2][0]"),
+        (json!({"kernel": {"type": "se", "dims": [3]}}), "kernel.dims"),
+        (json!({"mean": {"type": "input", "dim": 2}}), "mean.dim"),
+        (json!({"noise": {"type": "fixed", "variances": [1.0]}}), "noise.variances"),
+        (json!({"noise": {"type": "gaussian", "variance": -1.0}}), "noise.variance"),
+        (json!({"optimize": {"restart": 2}}), "optimize.restart"),
+        (json!({"kernal": {}}), "kernal"),
+    ];
+    for (patch, field) in cases {
+        let mut req = base.clone();
+        for (k, v) in patch.as_object().unwrap() {
+            req[k] = v.clone();
+        }
+        let e = FitRequest::from_json(&req).and_then(|r| r.fit()).expect_err(&patch.to_string());
+        let f = match &e {
+            cascal::Error::InvalidField { field, .. } | cascal::Error::ShapeMismatch { field, .. } => field.clone(),
+            other => panic!("{patch}: {other}"),
+        };
+        assert_eq!(f, field, "{patch}: {e}");
+    }
+}
