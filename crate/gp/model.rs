@@ -7,7 +7,7 @@ use super::mean::Mean;
 use super::noise::Noise;
 use crate::error::{Error, Result};
 use crate::kernels::{kernel_diagonal, kernel_matrix, parse_kernel, Kernel, KernelExt};
-use crate::linalg::{Cholesky, JitterPolicy};
+use crate::linalg::{check_dense, Cholesky, JitterPolicy};
 use crate::optimize::{maximize, OptimizeOptions, OptimizeReport};
 use crate::points::Points;
 use faer::linalg::matmul::matmul;
@@ -74,6 +74,8 @@ impl GpModel {
     /// Condition a GP on (x, y), optimising hyperparameters when `options.optimize` is set.
     pub fn fit(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions) -> Result<Self> {
         validate(&x, &y, kernel.as_ref(), &mean, &noise)?;
+        // K̃, its factor, and K̃⁻¹ for the gradient
+        check_dense("the training covariance", x.len(), x.len(), 3)?;
         let residual = residual(&x, &y, &mean);
         let mut kernel = kernel;
         let mut noise = noise;
@@ -172,6 +174,10 @@ impl GpModel {
     pub fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
         self.check_query(xq)?;
         let m = xq.len();
+        check_dense("the cross-covariance K(X, xq)", self.x.len(), m, 1)?;
+        if with_cov {
+            check_dense("the predictive covariance", m, m, 2)?;
+        }
         let ks = kernel_matrix(self.kernel.as_ref(), &self.x, xq); // N × M
         let mean: Vec<f64> = (0..m)
             .map(|j| {
@@ -207,8 +213,9 @@ impl GpModel {
     /// `n` posterior samples of f(xq) via the Cholesky factor of the predictive covariance
     /// (App. A.4): f = μ + L z, z ~ N(0, I) from a generator seeded with `seed`.
     pub fn sample(&self, xq: &Points, n: usize, seed: u64) -> Result<Samples> {
-        let p = self.predict(xq, true)?;
         let m = xq.len();
+        check_dense("the samples", n, m, 1)?;
+        let p = self.predict(xq, true)?;
         let cov = p.cov.expect("asked for covariance");
         let c = Mat::from_fn(m, m, |i, j| cov[i * m + j]);
         let chol = Cholesky::new(c.as_ref(), self.jitter_policy, "the predictive covariance at the sample points")?;

@@ -98,3 +98,18 @@ fn llt_is_finite(llt: &faer::linalg::solvers::Llt<f64>) -> bool {
     let l = llt.L();
     (0..l.nrows()).all(|i| l[(i, i)].is_finite() && l[(i, i)] > 0.0)
 }
+
+/// Dense-memory budget per request: 1 GB in wasm (a 32-bit address space of at most 4 GB),
+/// 8 GB natively.
+pub const DENSE_BUDGET_BYTES: u64 = if cfg!(target_arch = "wasm32") { 1 << 30 } else { 8 << 30 };
+
+/// Fail fast, naming the size, when `copies` dense `rows × cols` f64 matrices would exceed
+/// the budget: a clear error instead of an allocation failure that aborts the process (or
+/// poisons the wasm instance).
+pub fn check_dense(what: &str, rows: usize, cols: usize, copies: usize) -> Result<()> {
+    let bytes = (rows as u128) * (cols as u128) * (copies as u128) * 8;
+    if bytes > DENSE_BUDGET_BYTES as u128 {
+        return Err(Error::TooLarge { what: format!("{what} ({rows} × {cols}, {copies} dense copies)"), bytes: bytes.min(u64::MAX as u128) as u64, budget: DENSE_BUDGET_BYTES });
+    }
+    Ok(())
+}

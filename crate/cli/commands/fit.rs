@@ -1,0 +1,111 @@
+//! `cascal fit` and `cascal predict`.
+
+use super::io::{columns, json_arg, read_csv, read_json, write_text};
+use cascal::gp::GpModel;
+use cascal::spec::FitRequest;
+use clap::Args;
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct FitArgs {
+    /// CSV file with the training data.
+    pub data: PathBuf,
+    /// Input columns, comma separated (e.g. ptb_z,ptb_x).
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub x: Vec<String>,
+    /// Target column (e.g. theo_z).
+    #[arg(long)]
+    pub y: String,
+    /// Kernel spec: inline JSON or a file.
+    #[arg(long)]
+    pub kernel: String,
+    /// Mean spec (inline JSON or file); default zero.
+    #[arg(long)]
+    pub mean: Option<String>,
+    /// Noise spec (inline JSON or file); default a learned gaussian.
+    #[arg(long)]
+    pub noise: Option<String>,
+    /// Optimiser restarts after the initial point.
+    #[arg(long, default_value_t = 2)]
+    pub restarts: u64,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Keep the given hyperparameters.
+    #[arg(long)]
+    pub no_optimize: bool,
+    /// Unit of every column (rad, mrad, urad, deg, arcsec); converted to radians.
+    #[arg(long)]
+    pub units: Option<String>,
+    /// Where to write the model file.
+    #[arg(long, short)]
+    pub out: PathBuf,
+}
+
+pub fn fit(a: FitArgs) -> Result<String, String> {
+    let table = read_csv(&a.data, a.units.as_deref())?;
+    let x = columns(&table, &a.x, &a.data)?;
+    let y = table.column(&a.y).ok_or_else(|| format!("{}: no column \"{}\" (columns: {})", a.data.display(), a.y, table.columns.join(", ")))?.to_vec();
+    let mut req = json!({
+        "x": {"dims": x.dims(), "data": x.data()},
+        "y": y,
+        "kernel": json_arg(&a.kernel)?,
+        "optimize": if a.no_optimize { json!(false) } else { json!({"restarts": a.restarts, "seed": a.seed}) },
+    });
+    if let Some(m) = &a.mean {
+        req["mean"] = json_arg(m)?;
+    }
+    if let Some(n) = &a.noise {
+        req["noise"] = json_arg(n)?;
+    }
+    let model = FitRequest::from_json(&req).and_then(FitRequest::fit).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&model.to_json()).map_err(|e| e.to_string())?;
+    write_text(&a.out, &text)?;
+    for w in &model.report().warnings {
+        eprintln!("cascal: warning: {w}");
+    }
+    Ok(format!(
+        "fit {} points × {} dims: log marginal likelihood {:.6}, jitter {:.1e}, noise variance {:.3e} -> {}",
+        x.len(),
+        x.dims(),
+        model.log_marginal_likelihood(),
+        model.jitter(),
+        model.noise().homoscedastic_variance(),
+        a.out.display()
+    ))
+}
+
+#[derive(Args)]
+pub struct PredictArgs {
+    /// Model file written by `cascal fit`.
+    pub model: PathBuf,
+    /// CSV file with the query inputs.
+    pub data: PathBuf,
+    /// Input columns, comma separated, in the model's order.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub x: Vec<String>,
+    #[arg(long)]
+    pub units: Option<String>,
+    /// Output CSV (columns: inputs, mean, std).
+    #[arg(long, short)]
+    pub out: PathBuf,
+}
+
+pub fn predict(a: PredictArgs) -> Result<String, String> {
+    let model = GpModel::from_json(&read_json(&a.model)?).map_err(|e| format!("{}: {e}", a.model.display()))?;
+    let table = read_csv(&a.data, a.units.as_deref())?;
+    let xq = columns(&table, &a.x, &a.data)?;
+    let p = model.predict(&xq, false).map_err(|e| e.to_string())?;
+    let mut out = String::new();
+    out.push_str(&a.x.join(","));
+    out.push_str(",mean,std\n");
+    for i in 0..xq.len() {
+        for v in xq.row(i) {
+            out.push_str(&format!("{v},"));
+        }
+        out.push_str(&format!("{},{}\n", p.mean[i], p.variance[i].sqrt()));
+    }
+    write_text(&a.out, &out)?;
+    let max_std = p.variance.iter().fold(0.0f64, |m, v| m.max(v.sqrt()));
+    Ok(format!("predicted {} points, largest std {:.3e} -> {}", xq.len(), max_std, a.out.display()))
+}

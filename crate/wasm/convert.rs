@@ -1,0 +1,110 @@
+//! JS ↔ core conversion. JS values become `serde_json::Value` (typed arrays become number
+//! lists; NaN, ±Infinity and unsupported types are rejected with the path of the value), and
+//! results become plain objects with `Float64Array`s for bulk data.
+
+use crate::error::Error;
+use js_sys::{Array, Float64Array, Object, Reflect};
+use serde_json::{Map, Number, Value};
+use wasm_bindgen::{JsCast, JsValue};
+
+const MAX_DEPTH: usize = 64;
+
+/// A core error as a JS `Error` whose message names the field, row or column.
+pub fn js_error(e: Error) -> JsValue {
+    js_sys::Error::new(&e.to_string()).into()
+}
+
+fn join(path: &str, key: &str) -> String {
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
+    }
+}
+
+/// Convert a JS value to JSON. `path` names it in errors (`x[3][0]`).
+pub fn to_json(v: &JsValue, path: &str) -> Result<Value, JsValue> {
+    walk(v, path, 0).map_err(js_error)
+}
+
+fn number(x: f64, path: &str) -> Result<Value, Error> {
+    // JS has one number type; whole numbers become JSON integers so integer fields
+    // (dims, seeds, counts) read as integers.
+    if x.fract() == 0.0 && x.abs() < 9_007_199_254_740_992.0 {
+        return Ok(Value::Number(Number::from(x as i64)));
+    }
+    Number::from_f64(x).map(Value::Number).ok_or_else(|| Error::field(path, format!("a finite number (got {x})")))
+}
+
+fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
+    if depth > MAX_DEPTH {
+        return Err(Error::field(path, format!("values nested at most {MAX_DEPTH} deep")));
+    }
+    if v.is_undefined() || v.is_null() {
+        return Ok(Value::Null);
+    }
+    if let Some(x) = v.as_f64() {
+        return number(x, path);
+    }
+    if let Some(b) = v.as_bool() {
+        return Ok(Value::Bool(b));
+    }
+    if let Some(s) = v.as_string() {
+        return Ok(Value::String(s));
+    }
+    if let Some(a) = v.dyn_ref::<Float64Array>() {
+        let data = a.to_vec();
+        return data.iter().enumerate().map(|(i, x)| number(*x, &format!("{path}[{i}]"))).collect::<Result<Vec<_>, _>>().map(Value::Array);
+    }
+    if js_sys::ArrayBuffer::is_view(v) && !v.is_instance_of::<js_sys::DataView>() {
+        // other typed arrays (Float32Array, Int32Array, ...): read through a Float64Array copy
+        let data = Float64Array::new(v).to_vec();
+        return data.iter().enumerate().map(|(i, x)| number(*x, &format!("{path}[{i}]"))).collect::<Result<Vec<_>, _>>().map(Value::Array);
+    }
+    if Array::is_array(v) {
+        let a: &Array = v.unchecked_ref();
+        let mut out = Vec::with_capacity(a.length() as usize);
+        for (i, item) in a.iter().enumerate() {
+            out.push(walk(&item, &format!("{path}[{i}]"), depth + 1)?);
+        }
+        return Ok(Value::Array(out));
+    }
+    if v.is_function() || v.is_symbol() || v.is_bigint() {
+        return Err(Error::field(path, "a number, string, boolean, array or plain object"));
+    }
+    if v.is_object() {
+        let o: &Object = v.unchecked_ref();
+        let mut m = Map::new();
+        for entry in Object::entries(o).iter() {
+            let pair: Array = entry.unchecked_into();
+            let key = pair.get(0).as_string().unwrap_or_default();
+            let val = pair.get(1);
+            if val.is_undefined() || val.is_function() {
+                continue; // absent options and methods (e.g. onProgress callbacks) are not data
+            }
+            let p = join(path, &key);
+            m.insert(key, walk(&val, &p, depth + 1)?);
+        }
+        return Ok(Value::Object(m));
+    }
+    Err(Error::field(path, "a number, string, boolean, array or plain object"))
+}
+
+/// A fresh JS object from (key, value) pairs.
+pub fn object(pairs: &[(&str, JsValue)]) -> JsValue {
+    let o = Object::new();
+    for (k, v) in pairs {
+        // Reflect.set on a fresh plain object cannot fail.
+        let _ = Reflect::set(&o, &JsValue::from_str(k), v);
+    }
+    o.into()
+}
+
+pub fn f64s(v: &[f64]) -> JsValue {
+    Float64Array::from(v).into()
+}
+
+/// Any serialisable core value as a plain JS object (maps become objects).
+pub fn plain<T: serde::Serialize + ?Sized>(v: &T) -> Result<JsValue, JsValue> {
+    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(|e| js_sys::Error::new(&format!("internal: cannot convert a result to JS: {e}")).into())
+}

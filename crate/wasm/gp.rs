@@ -1,0 +1,111 @@
+//! `GpModel` for JavaScript.
+
+use super::convert::{f64s, js_error, object, plain, to_json};
+use crate::error::Error;
+use crate::gp::GpModel;
+use crate::spec::{points_from_json, FitRequest};
+use js_sys::Float64Array;
+use serde_json::Value;
+use wasm_bindgen::prelude::*;
+
+/// A fitted Gaussian-process model.
+#[wasm_bindgen(js_name = GpModel)]
+pub struct JsGpModel {
+    inner: GpModel,
+}
+
+#[wasm_bindgen(js_class = GpModel)]
+impl JsGpModel {
+    /// Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?}`.
+    pub fn fit(#[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue) -> Result<JsGpModel, JsValue> {
+        let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+        Ok(JsGpModel { inner: req.fit().map_err(js_error)? })
+    }
+
+    /// Predictive mean and variance at `xq`; `{cov: true}` adds the row-major covariance.
+    #[wasm_bindgen(unchecked_return_type = "Prediction")]
+    pub fn predict(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "{cov?: boolean} | undefined")] options: JsValue,
+    ) -> Result<JsValue, JsValue> {
+        let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
+        let opts = to_json(&options, "options")?;
+        let cov = match opts.get("cov") {
+            None | Some(Value::Null) => false,
+            Some(Value::Bool(b)) => *b,
+            Some(_) => return Err(js_error(Error::field("options.cov", "true or false"))),
+        };
+        let p = self.inner.predict(&xq, cov).map_err(js_error)?;
+        let mut pairs = vec![("mean", f64s(&p.mean)), ("variance", f64s(&p.variance))];
+        if let Some(c) = &p.cov {
+            pairs.push(("cov", f64s(c)));
+        }
+        Ok(object(&pairs))
+    }
+
+    /// `n` posterior samples at `xq` (row-major n × M) from a generator seeded with `seed`.
+    pub fn sample(&self, #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue, n: f64, seed: f64) -> Result<Float64Array, JsValue> {
+        let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
+        let n = whole(n, "n")?;
+        let seed = whole(seed, "seed")?;
+        let s = self.inner.sample(&xq, n as usize, seed).map_err(js_error)?;
+        Ok(Float64Array::from(s.values.as_slice()))
+    }
+
+    #[wasm_bindgen(js_name = logMarginalLikelihood)]
+    pub fn log_marginal_likelihood(&self) -> f64 {
+        self.inner.log_marginal_likelihood()
+    }
+
+    /// The kernel spec with fitted values.
+    #[wasm_bindgen(unchecked_return_type = "KernelSpec")]
+    pub fn kernel(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.kernel().to_spec())
+    }
+
+    /// The noise spec with fitted values.
+    #[wasm_bindgen(unchecked_return_type = "NoiseSpec")]
+    pub fn noise(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.noise().to_spec())
+    }
+
+    #[wasm_bindgen(unchecked_return_type = "MeanSpec")]
+    pub fn mean(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.mean().to_spec())
+    }
+
+    /// Jitter used, final log marginal likelihood, optimiser starts and warnings.
+    pub fn report(&self) -> Result<JsValue, JsValue> {
+        plain(self.inner.report())
+    }
+
+    /// Absolute jitter added to the training covariance's diagonal.
+    pub fn jitter(&self) -> f64 {
+        self.inner.jitter()
+    }
+
+    /// The model file as a plain object (so `JSON.stringify(model)` writes it).
+    #[wasm_bindgen(js_name = toJSON)]
+    pub fn to_json(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.to_json())
+    }
+
+    /// Load a model file (JSON text or the object `toJSON` returned).
+    #[wasm_bindgen(js_name = fromJSON)]
+    pub fn from_json(model: JsValue) -> Result<JsGpModel, JsValue> {
+        let v = match model.as_string() {
+            Some(text) => serde_json::from_str(&text).map_err(|e| js_error(Error::field("model", format!("JSON text ({e})"))))?,
+            None => to_json(&model, "model")?,
+        };
+        Ok(JsGpModel { inner: GpModel::from_json(&v).map_err(js_error)? })
+    }
+}
+
+fn whole(x: f64, field: &str) -> Result<u64, JsValue> {
+    if x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x <= 9_007_199_254_740_991.0 {
+        Ok(x as u64)
+    } else {
+        Err(js_error(Error::field(field, "a non-negative whole number")))
+    }
+}

@@ -1,0 +1,140 @@
+//! The JavaScript interface (`pkg/cascal.js`). A thin shell: each export converts its
+//! arguments, calls the core, and converts the result; every core error becomes a JS
+//! `Error` with the core's field-level message.
+
+mod convert;
+mod gp;
+
+use crate::error::Error;
+use crate::io::{parse_csv, AngleUnit, CsvOptions};
+use crate::kernels::{kernel_matrix, kernel_matrix_symmetric, parse_kernel, KernelExt};
+use crate::spec::points_from_json;
+use convert::{f64s, js_error, object, plain, to_json};
+use js_sys::Float64Array;
+use serde_json::Value;
+use wasm_bindgen::prelude::*;
+
+pub use gp::JsGpModel;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_TYPES: &'static str = r#"
+/** Inputs: rows (number[][]), one column (number[] | Float64Array) or row-major {data, dims}. */
+export type Points = number[][] | number[] | Float64Array | { data: number[] | Float64Array; dims: number };
+/** A kernel spec, see API.md: leaves se|rbf|matern32|matern52|periodic|linear|constant|white, composites sum|product. */
+export type KernelSpec =
+  | { type: "se" | "rbf" | "matern32" | "matern52"; variance?: number; lengthscale?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
+  | { type: "periodic"; variance?: number; lengthscale?: number | number[]; period?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
+  | { type: "linear"; lengthscale?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
+  | { type: "constant"; value?: number; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
+  | { type: "white"; variance?: number; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
+  | { type: "sum"; terms: KernelSpec[] }
+  | { type: "product"; factors: KernelSpec[] };
+export type MeanSpec = { type: "zero" } | { type: "constant"; value: number } | { type: "input"; dim?: number };
+export type NoiseSpec =
+  | { type: "gaussian"; variance?: number; fixed?: boolean; bounds?: [number, number] }
+  | { type: "fixed"; variances: number[] | Float64Array; variance?: number; fixed?: boolean; bounds?: [number, number] }
+  | { type: "full"; covariance: number[] | number[][] | Float64Array; variance?: number; fixed?: boolean; bounds?: [number, number] }
+  | { type: "none" };
+export interface OptimizeOptions { restarts?: number; maxIter?: number; seed?: number }
+export interface JitterPolicy { initialRelative: number; growth: number; maxRelative: number }
+export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy }
+export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
+export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
+export interface Prediction { mean: Float64Array; variance: Float64Array; cov?: Float64Array }
+export interface CsvTable { columns: string[]; rows: number; data: Record<string, Float64Array> }
+export interface CsvOptions { delimiter?: "," | ";" | "\t"; units?: string | Record<string, string>; name?: string }
+"#;
+
+/// The crate version.
+#[wasm_bindgen]
+pub fn version() -> String {
+    crate::VERSION.to_string()
+}
+
+/// Parse CSV text: `{columns, rows, data: {name: Float64Array}}`. `options.units` is one unit
+/// for every column or `{column: unit}` (rad, mrad, urad, deg, arcsec; converted to radians);
+/// `options.name` names the file in errors.
+#[wasm_bindgen(js_name = parseCsv, unchecked_return_type = "CsvTable")]
+pub fn parse_csv_js(text: &str, #[wasm_bindgen(unchecked_param_type = "CsvOptions | undefined")] options: JsValue) -> Result<JsValue, JsValue> {
+    let opts = to_json(&options, "options")?;
+    let (name, csv_options) = csv_options(&opts).map_err(js_error)?;
+    let table = parse_csv(text, &name, &csv_options).map_err(js_error)?;
+    let data = js_sys::Object::new();
+    for (c, values) in table.columns.iter().zip(&table.data) {
+        let _ = js_sys::Reflect::set(&data, &JsValue::from_str(c), &f64s(values));
+    }
+    let columns: js_sys::Array = table.columns.iter().map(|c| JsValue::from_str(c)).collect();
+    Ok(object(&[("columns", columns.into()), ("rows", JsValue::from(table.rows as u32)), ("data", data.into())]))
+}
+
+fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {
+    let mut o = CsvOptions::default();
+    let mut name = "CSV".to_string();
+    let Some(m) = v.as_object() else {
+        return if v.is_null() { Ok((name, o)) } else { Err(Error::field("options", "an object {delimiter?, units?, name?}")) };
+    };
+    for (k, val) in m {
+        match k.as_str() {
+            "name" => name = val.as_str().ok_or_else(|| Error::field("options.name", "a file name"))?.to_string(),
+            "delimiter" => {
+                o.delimiter = Some(match val.as_str() {
+                    Some(",") => b',',
+                    Some(";") => b';',
+                    Some("\t") => b'\t',
+                    _ => return Err(Error::field("options.delimiter", "\",\", \";\" or \"\\t\"")),
+                })
+            }
+            "units" => match val {
+                Value::String(s) => o.default_unit = Some(AngleUnit::parse(s, "options.units")?),
+                Value::Object(per) => {
+                    for (col, u) in per {
+                        let f = format!("options.units.{col}");
+                        let u = u.as_str().ok_or_else(|| Error::field(&f, "a unit name"))?;
+                        o.units.push((col.clone(), AngleUnit::parse(u, &f)?));
+                    }
+                }
+                _ => return Err(Error::field("options.units", "a unit for all columns, or {column: unit}")),
+            },
+            _ => return Err(Error::field(format!("options.{k}"), "no such option; use delimiter, units, name")),
+        }
+    }
+    Ok((name, o))
+}
+
+/// Validate a kernel spec and name every hyperparameter.
+#[wasm_bindgen(js_name = kernelInfo, unchecked_return_type = "KernelInfo")]
+pub fn kernel_info(#[wasm_bindgen(unchecked_param_type = "KernelSpec")] kernel: JsValue) -> Result<JsValue, JsValue> {
+    let k = parse_kernel(&to_json(&kernel, "kernel")?).map_err(|e| js_error(e.within("kernel")))?;
+    let hp = plain(&k.hyperparameter_list())?;
+    Ok(object(&[("hyperparameters", hp), ("inputDims", JsValue::from(k.min_input_dims() as u32))]))
+}
+
+/// K(xa, xb) row-major (`xb` omitted: K(xa, xa) with white noise on its diagonal).
+#[wasm_bindgen(js_name = kernelMatrix)]
+pub fn kernel_matrix_js(
+    #[wasm_bindgen(unchecked_param_type = "KernelSpec")] kernel: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Points")] xa: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Points | undefined")] xb: JsValue,
+) -> Result<Float64Array, JsValue> {
+    let k = parse_kernel(&to_json(&kernel, "kernel")?).map_err(|e| js_error(e.within("kernel")))?;
+    let a = points_from_json(&to_json(&xa, "xa")?, "xa").map_err(js_error)?;
+    k.check_input_dims(a.dims()).map_err(|e| js_error(e.within("kernel")))?;
+    let m = if xb.is_undefined() || xb.is_null() {
+        crate::linalg::check_dense("kernelMatrix", a.len(), a.len(), 1).map_err(js_error)?;
+        kernel_matrix_symmetric(k.as_ref(), &a)
+    } else {
+        let b = points_from_json(&to_json(&xb, "xb")?, "xb").map_err(js_error)?;
+        if b.dims() != a.dims() {
+            return Err(js_error(Error::shape("xb", format!("{} columns like xa", a.dims()), format!("{} columns", b.dims()))));
+        }
+        crate::linalg::check_dense("kernelMatrix", a.len(), b.len(), 1).map_err(js_error)?;
+        kernel_matrix(k.as_ref(), &a, &b)
+    };
+    let mut out = Vec::with_capacity(m.nrows() * m.ncols());
+    for i in 0..m.nrows() {
+        for j in 0..m.ncols() {
+            out.push(m[(i, j)]);
+        }
+    }
+    Ok(Float64Array::from(out.as_slice()))
+}
