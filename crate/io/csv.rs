@@ -42,8 +42,21 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
     let delimiter = options.delimiter.unwrap_or_else(|| detect_delimiter(text));
     let mut reader = ::csv::ReaderBuilder::new().delimiter(delimiter).has_headers(true).flexible(true).trim(::csv::Trim::All).from_reader(text.as_bytes());
     let err = |line: u64, column: usize, message: String| Error::Csv { source: source.to_string(), line: line as usize, column, message };
-    let headers = reader.headers().map_err(|e| err(e.position().map_or(1, |p| p.line()), 0, format!("cannot read the header row: {e}")))?.clone();
-    let header_line = reader.position().line().max(1);
+    // The csv crate's own line counter skips blank lines; count newlines up to the record's
+    // byte offset instead so the line matches what an editor shows.
+    // A record's offset can point at blank lines before it, so skip those first.
+    let bytes = text.as_bytes();
+    let line_at = |pos: Option<&::csv::Position>| {
+        pos.map_or(0, |p| {
+            let mut at = (p.byte() as usize).min(bytes.len());
+            while at < bytes.len() && (bytes[at] == b'\n' || bytes[at] == b'\r') {
+                at += 1;
+            }
+            1 + bytes[..at].iter().filter(|&&b| b == b'\n').count() as u64
+        })
+    };
+    let headers = reader.headers().map_err(|e| err(line_at(e.position()).max(1), 0, format!("cannot read the header row: {e}")))?.clone();
+    let header_line = line_at(headers.position()).max(1);
     let columns: Vec<String> = headers.iter().map(str::to_string).collect();
     if columns.is_empty() || columns.iter().all(|c| c.is_empty()) {
         return Err(err(header_line, 0, "expected a header row naming the columns".into()));
@@ -71,9 +84,9 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
         match reader.read_record(&mut record) {
             Ok(false) => break,
             Ok(true) => {}
-            Err(e) => return Err(err(e.position().map_or(0, |p| p.line()), 0, format!("malformed CSV: {e}"))),
+            Err(e) => return Err(err(line_at(e.position()), 0, format!("malformed CSV: {e}"))),
         }
-        let line = record.position().map_or(0, |p| p.line());
+        let line = line_at(record.position());
         if record.len() == 1 && record[0].is_empty() {
             continue; // a line holding only whitespace
         }

@@ -1,0 +1,44 @@
+//! Benchmark (not a test): hyperparameter optimisation of a 1-D SE GP at N = 250…2000,
+//! natively. Same data, kernel, bounds and restarts as tests/bench/sklearn_bench.py and
+//! tests/node/bench_gp.mjs; tests/bench/compare_gp.py runs all three side by side.
+//!
+//! Run: cargo bench --bench gp_fit [-- 250 500]     (prints one JSON object per size)
+
+use cascal::gp::{FitOptions, GpModel, Mean, Noise};
+use cascal::kernels::parse_kernel;
+use cascal::optimize::OptimizeOptions;
+use cascal::Points;
+use serde_json::json;
+use std::time::Instant;
+
+/// tests/bench/sklearn_bench.py's data, evaluated in the same order.
+fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let pi = std::f64::consts::PI;
+    let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
+    let y = (0..n).map(|k| (2.0 * pi * 3.0 * x[k]).sin() + 0.3 * (2.0 * pi * 7.3 * x[k] + 0.4).sin() + 0.05 * (1234.567 * k as f64).sin()).collect();
+    (x, y)
+}
+
+fn main() {
+    let sizes: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let sizes = if sizes.is_empty() { vec![250, 500, 1000, 2000] } else { sizes };
+    for n in sizes {
+        let (x, y) = data(n);
+        // ConstantKernel(1, (1e-5, 1e5)) * RBF(0.1, (1e-5, 1e5)) + WhiteKernel(1e-2, (1e-5, 1e5))
+        let kernel = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap();
+        let mut noise = Noise::gaussian(1e-2);
+        noise.learned.as_mut().unwrap().bounds = (1e-5, 1e5);
+        let options = FitOptions { optimize: Some(OptimizeOptions { restarts: 2, max_iter: 200, seed: 0 }), ..FitOptions::default() };
+        let t = Instant::now();
+        let model = GpModel::fit(Points::from_column(x, "x").unwrap(), y, kernel, Mean::Zero, noise, &options).unwrap();
+        let seconds = t.elapsed().as_secs_f64();
+        let spec = model.kernel().to_spec();
+        let evaluations: usize = model.report().optimizer.as_ref().map_or(0, |r| r.starts.iter().map(|s| s.evaluations).sum());
+        println!(
+            "{}",
+            json!({"tool": "native", "n": n, "seconds": seconds, "lml": model.log_marginal_likelihood(),
+                   "variance": spec["variance"], "lengthscale": spec["lengthscale"],
+                   "noise": model.noise().homoscedastic_variance(), "evaluations": evaluations})
+        );
+    }
+}
