@@ -67,7 +67,8 @@ impl fmt::Display for Error {
             ),
             Error::TooLarge { what, bytes, budget } => write!(
                 f,
-                "{what} needs about {:.1} MB of dense memory, over the budget of {:.1} MB",
+                "{what} needs about {:.1} MB of dense memory, over the budget of {:.1} MB; \
+                 use fewer points (a subset, or one model per region), or skip the full covariance",
                 *bytes as f64 / 1e6,
                 *budget as f64 / 1e6
             ),

@@ -210,6 +210,20 @@ impl GpModel {
         Ok(Prediction { mean, variance, cov })
     }
 
+    /// Predictive mean only at `xq` (eq. 2.26): m(xq) + K(xq, X) α, without the O(N²M)
+    /// triangular solve that the variance needs. Used where only the mean matters (the
+    /// Monte Carlo cost J over 2000 points, eq. 2.27).
+    pub fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
+        self.check_query(xq)?;
+        let n = self.x.len();
+        Ok((0..xq.len())
+            .map(|j| {
+                let q = xq.row(j);
+                self.mean.eval(q) + (0..n).map(|i| self.kernel.eval(self.x.row(i), q, false) * self.post.alpha[i]).sum::<f64>()
+            })
+            .collect())
+    }
+
     /// `n` posterior samples of f(xq) via the Cholesky factor of the predictive covariance
     /// (App. A.4): f = μ + L z, z ~ N(0, I) from a generator seeded with `seed`.
     pub fn sample(&self, xq: &Points, n: usize, seed: u64) -> Result<Samples> {
