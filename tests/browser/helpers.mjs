@@ -1,0 +1,44 @@
+// Shared set-up of the browser tests: Debian's Chromium driven by playwright-core, a record
+// of every request the page makes, long tasks observed from the first script on.
+import { createRequire } from 'node:module';
+import { mkdirSync } from 'node:fs';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+const require = createRequire(new URL('../../web/package.json', import.meta.url));
+const { chromium } = require('playwright-core');
+
+export const repo = fileURLToPath(new URL('../../', import.meta.url));
+export const artifacts = fileURLToPath(new URL('./artifacts/', import.meta.url));
+mkdirSync(artifacts, { recursive: true });
+export const singleFileUrl = (hash = '') => pathToFileURL(`${repo}pkg/cascal.html`).href + hash;
+
+export async function launch() {
+  return chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    headless: true,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+}
+
+// A page that records requests (url scheme) and long tasks (PerformanceObserver, buffered).
+export async function openPage(browser, { width = 1280, height = 900 } = {}) {
+  const context = await browser.newContext({ viewport: { width, height }, acceptDownloads: true });
+  const page = await context.newPage();
+  const requests = [];
+  context.on('request', (r) => requests.push(r.url()));
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.addInitScript(() => {
+    window.__longTasks = [];
+    new PerformanceObserver((list) => { for (const e of list.getEntries()) window.__longTasks.push({ start: e.startTime, duration: e.duration }); })
+      .observe({ type: 'longtask', buffered: true });
+  });
+  return { context, page, requests, errors };
+}
+
+export async function waitReady(page, state = 'done', timeout = 60000) {
+  await page.waitForFunction((s) => document.body.dataset.ready === s, state, { timeout });
+}
+
+export const raw = (page, sel) => page.$eval(sel, (e) => Number(e.dataset.raw));

@@ -1,0 +1,124 @@
+// The page: left nav of views, a status bar, hash parameters (#view=…&demo=…&data=…&embed),
+// and re-rendering of the current view when the state changes.
+import { state, set, subscribe } from './store.js';
+import * as app from './app.js';
+import { DEMOS } from './demos.js';
+import { presetKernel } from './kernels.js';
+import { openText } from './views/data.js';
+import { esc } from './dom.js';
+import * as data from './views/data.js';
+import * as model from './views/model.js';
+import * as fit from './views/fit.js';
+import * as calibration from './views/calibration.js';
+import * as spectra from './views/spectra.js';
+import * as kinematics from './views/kinematics.js';
+import * as montecarlo from './views/montecarlo.js';
+import * as exporter from './views/export.js';
+import { mode } from './platform.js';
+
+// To add a view (e.g. the 2-DOF CPA case once simulateCpa/cpaPreset land): write a module
+// exporting {id, title, needs?, render(root, ctx)} and list it here.
+const VIEWS = [data, model, fit, calibration, spectra, kinematics, montecarlo, exporter];
+
+const ctx = {
+  ...app,
+  openText,
+  rerender: () => renderView(),
+  presetFor: (stage, nd) => presetKernel(stage.preset === 'custom' ? 'ptb' : stage.preset, nd, stage.teeth),
+  loadDemo: async (demoId) => {
+    const d = DEMOS.find((x) => x.id === demoId);
+    if (!d) throw new Error(`#demo=${demoId}: unknown demo (known: ${DEMOS.map((x) => x.id).join(', ')})`);
+    if (!d.available()) throw new Error(`demo ${d.label}: ${d.note()}`);
+    const r = await d.load(ctx);
+    if (r && r.fit) for (const s of state.stages) await app.fitStage(s);
+  },
+};
+
+function renderNav() {
+  const nav = document.getElementById('nav');
+  nav.innerHTML = VIEWS.map((v) => {
+    const off = v.needs && !app.has(...v.needs);
+    return `<a href="#view=${v.id}" data-view="${v.id}" class="${state.view === v.id ? 'active' : ''} ${off ? 'unavailable' : ''}" title="${off ? esc(`needs ${v.needs.join(', ')} (not in this build)`) : ''}">${esc(v.title)}</a>`;
+  }).join('');
+  nav.querySelectorAll('a').forEach((a) => {
+    a.onclick = (e) => { e.preventDefault(); set({ view: a.dataset.view }); };
+  });
+}
+
+let rendering = false;
+function renderView() {
+  if (rendering) return;
+  rendering = true;
+  try {
+    renderNav();
+    const v = VIEWS.find((x) => x.id === state.view) || VIEWS[0];
+    const root = document.getElementById('view');
+    root.dataset.view = v.id;
+    v.render(root, ctx);
+  } finally {
+    rendering = false;
+  }
+}
+
+function hashParams() {
+  const h = location.hash.replace(/^#/, '');
+  const out = {};
+  for (const part of h.split('&')) {
+    if (!part) continue;
+    const i = part.indexOf('=');
+    out[decodeURIComponent(i < 0 ? part : part.slice(0, i))] = i < 0 ? '' : decodeURIComponent(part.slice(i + 1));
+  }
+  return out;
+}
+
+// data=<data: URL of a CSV> (base64 or percent-encoded): decoded here, never fetched.
+function decodeDataUrl(url) {
+  const m = /^data:([^,]*?)(;base64)?,(.*)$/s.exec(url);
+  if (!m) throw new Error('#data=: expected a data: URL (data:text/csv;base64,…)');
+  if (!m[2]) return decodeURIComponent(m[3]);
+  const bin = atob(m[3]);
+  return new TextDecoder().decode(Uint8Array.from(bin, (c) => c.charCodeAt(0)));
+}
+
+async function boot() {
+  const t0 = performance.now();
+  app.bindStatus(document);
+  const params = hashParams();
+  if ('embed' in params) document.body.classList.add('embed');
+  if (params.view && VIEWS.some((v) => v.id === params.view)) state.view = params.view;
+  subscribe(() => renderView());
+  renderView();
+  window.__uiReadyAt = performance.now();
+  try {
+    const info = await app.startEngine();
+    document.getElementById('engine').textContent = `cascal ${info.version} · ${mode} · ${info.exports.length} API exports`;
+    app.status(`engine ready in ${(performance.now() - t0).toFixed(0)} ms`, 'ok');
+  } catch (e) {
+    app.status(`engine failed to start: ${e.message}`, 'error');
+    return;
+  }
+  window.__engineReadyAt = performance.now();
+  document.body.dataset.ready = 'engine';
+  renderView();
+  try {
+    if (params.data) await openText(params.name || 'inline.csv', decodeDataUrl(params.data), params.units ? { ...Object.fromEntries(decodeUnits(params.units)) } : {});
+    if (params.data && 'fit' in params) for (const s of state.stages) await app.fitStage(s);
+    if (params.demo) await ctx.loadDemo(params.demo);
+  } catch (e) {
+    app.status(e.message, 'error');
+  }
+  document.body.dataset.ready = 'done';
+  renderView();
+}
+
+// units=col:unit,col:unit
+function decodeUnits(s) {
+  return s.split(',').filter(Boolean).map((p) => p.split(':'));
+}
+
+window.addEventListener('hashchange', () => {
+  const p = hashParams();
+  if (p.view && p.view !== state.view && VIEWS.some((v) => v.id === p.view)) set({ view: p.view });
+});
+window.cascalApp = { state, ctx };
+boot();

@@ -1,0 +1,150 @@
+// Plots: uPlot line/scatter charts with axis labels and units, a 99 % band, PNG export;
+// and a canvas heatmap with a colour bar. Every plot registers itself for PNG export.
+import uPlot from 'uplot';
+
+const registry = new Map(); // id -> {title, toCanvas()}
+export function plots() { return registry; }
+
+const COLORS = ['#1f5fa8', '#c2461b', '#2f8a3b', '#7a3fa0', '#a07a00', '#227a7a'];
+export const color = (i) => COLORS[i % COLORS.length];
+
+function sizeOf(el, height) {
+  return { width: Math.max(320, el.clientWidth || 640), height };
+}
+
+// series: [{label, stroke, points?: true (markers only), band?: [lowerIdx, upperIdx] }]
+// data: [x, y1, y2, ...] (aligned; nulls allowed).
+export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = [], height = 300, xLog = false, yLog = false }) {
+  el.innerHTML = '';
+  el.classList.add('plot');
+  const head = document.createElement('div');
+  head.className = 'plot-head';
+  head.innerHTML = `<span class="plot-title"></span><button class="small" data-png>PNG</button>`;
+  head.querySelector('.plot-title').textContent = title;
+  el.appendChild(head);
+  const body = document.createElement('div');
+  el.appendChild(body);
+  const opts = {
+    ...sizeOf(el, height),
+    scales: { x: { time: false, distr: xLog ? 3 : 1 }, y: { distr: yLog ? 3 : 1 } },
+    axes: [
+      { label: xLabel, stroke: '#333', grid: { stroke: '#e4e4e4' }, size: 42 },
+      { label: yLabel, stroke: '#333', grid: { stroke: '#e4e4e4' }, size: 70 },
+    ],
+    legend: { live: true },
+    cursor: { drag: { x: true, y: false } },
+    series: [{ label: xLabel }, ...series.map((s, i) => ({
+      label: s.label,
+      stroke: s.stroke || color(i),
+      width: s.points ? 0 : (s.width ?? 1.5),
+      dash: s.dash,
+      spanGaps: !s.points,
+      paths: s.points ? () => null : undefined,
+      points: s.points ? { show: true, size: s.size || 5, fill: s.stroke || color(i), stroke: s.stroke || color(i) } : { show: false },
+      fill: s.fill,
+    }))],
+    bands: bands.map((b) => ({ series: b.series, fill: b.fill || 'rgba(31,95,168,0.15)' })),
+  };
+  const u = new uPlot(opts, data, body);
+  const ro = new ResizeObserver(() => u.setSize(sizeOf(el, height)));
+  ro.observe(el);
+  const entry = { title, toCanvas: () => withTitle(u.ctx.canvas, title) };
+  if (id) registry.set(id, entry);
+  head.querySelector('[data-png]').onclick = () => downloadCanvas(entry.toCanvas(), `${id || 'plot'}.png`);
+  return u;
+}
+
+function withTitle(src, title) {
+  const c = document.createElement('canvas');
+  const pad = 28 * (window.devicePixelRatio || 1);
+  c.width = src.width; c.height = src.height + pad;
+  const g = c.getContext('2d');
+  g.fillStyle = '#fff'; g.fillRect(0, 0, c.width, c.height);
+  g.fillStyle = '#222'; g.font = `${14 * (window.devicePixelRatio || 1)}px sans-serif`;
+  g.fillText(title, 8, pad * 0.7);
+  g.drawImage(src, 0, pad);
+  return c;
+}
+
+export function downloadCanvas(canvas, name) {
+  canvas.toBlob((blob) => download(blob, name), 'image/png');
+}
+
+export function download(blob, name) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+// Perceptually ordered colour map (viridis anchor points, linearly interpolated).
+const VIRIDIS = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+function cmap(t) {
+  const x = Math.min(1, Math.max(0, t)) * (VIRIDIS.length - 1);
+  const i = Math.min(VIRIDIS.length - 2, Math.floor(x));
+  const f = x - i;
+  return VIRIDIS[i].map((a, k) => Math.round(a + f * (VIRIDIS[i + 1][k] - a)));
+}
+
+// values: row-major ny × nx (row 0 at y[0]); drawn with y increasing upwards.
+export function heatmap(el, { id, title, xLabel, yLabel, zLabel, x, y, values, format = (v) => v.toPrecision(3), height = 300 }) {
+  el.innerHTML = '';
+  el.classList.add('plot');
+  const dpr = window.devicePixelRatio || 1;
+  const W = Math.max(320, el.clientWidth || 480), H = height;
+  const c = document.createElement('canvas');
+  c.width = W * dpr; c.height = H * dpr; c.style.width = `${W}px`; c.style.height = `${H}px`;
+  const head = document.createElement('div');
+  head.className = 'plot-head';
+  head.innerHTML = `<span class="plot-title"></span><button class="small" data-png>PNG</button>`;
+  head.querySelector('.plot-title').textContent = title;
+  el.append(head, c);
+  const g = c.getContext('2d');
+  g.scale(dpr, dpr);
+  g.fillStyle = '#fff'; g.fillRect(0, 0, W, H);
+  const L = 70, R = 90, T = 10, B = 44, pw = W - L - R, ph = H - T - B;
+  const nx = x.length, ny = y.length;
+  let lo = Infinity, hi = -Infinity;
+  for (const v of values) { if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }
+  const span = hi > lo ? hi - lo : 1;
+  const img = document.createElement('canvas');
+  img.width = nx; img.height = ny;
+  const ig = img.getContext('2d');
+  const data = ig.createImageData(nx, ny);
+  for (let r = 0; r < ny; r++) for (let q = 0; q < nx; q++) {
+    const v = values[r * nx + q];
+    const [cr, cg, cb] = Number.isFinite(v) ? cmap((v - lo) / span) : [200, 200, 200];
+    const o = ((ny - 1 - r) * nx + q) * 4;
+    data.data[o] = cr; data.data[o + 1] = cg; data.data[o + 2] = cb; data.data[o + 3] = 255;
+  }
+  ig.putImageData(data, 0, 0);
+  g.imageSmoothingEnabled = false;
+  g.drawImage(img, L, T, pw, ph);
+  g.strokeStyle = '#333'; g.strokeRect(L, T, pw, ph);
+  g.fillStyle = '#333'; g.font = '11px sans-serif';
+  const ticks = (a, b, n) => Array.from({ length: n }, (_, i) => a + (i * (b - a)) / (n - 1));
+  g.textAlign = 'center';
+  for (const t of ticks(x[0], x[nx - 1], 5)) {
+    const px = L + ((t - x[0]) / (x[nx - 1] - x[0] || 1)) * pw;
+    g.fillText(t.toPrecision(3), px, T + ph + 14);
+  }
+  g.fillText(xLabel, L + pw / 2, H - 8);
+  g.textAlign = 'right';
+  for (const t of ticks(y[0], y[ny - 1], 5)) {
+    const py = T + ph - ((t - y[0]) / (y[ny - 1] - y[0] || 1)) * ph;
+    g.fillText(t.toPrecision(3), L - 4, py + 4);
+  }
+  g.save(); g.translate(14, T + ph / 2); g.rotate(-Math.PI / 2); g.textAlign = 'center'; g.fillText(yLabel, 0, 0); g.restore();
+  const cx = L + pw + 14;
+  for (let i = 0; i < ph; i++) { const [cr, cg, cb] = cmap(1 - i / ph); g.fillStyle = `rgb(${cr},${cg},${cb})`; g.fillRect(cx, T + i, 12, 1); }
+  g.fillStyle = '#333'; g.textAlign = 'left';
+  g.fillText(format(hi), cx + 16, T + 8);
+  g.fillText(format(lo), cx + 16, T + ph);
+  g.save(); g.translate(W - 8, T + ph / 2); g.rotate(-Math.PI / 2); g.textAlign = 'center'; g.fillText(zLabel, 0, 0); g.restore();
+  const entry = { title, toCanvas: () => withTitle(c, title) };
+  if (id) registry.set(id, entry);
+  head.querySelector('[data-png]').onclick = () => downloadCanvas(entry.toCanvas(), `${id || 'heatmap'}.png`);
+}

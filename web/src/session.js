@@ -1,0 +1,39 @@
+// The session file: every input (CSV texts, units, roles, kernel specs, options) and every
+// fitted model file, so re-opening restores the identical state without re-fitting (model
+// files re-condition with the same arithmetic, so predictions are bit-identical).
+import { state, set } from './store.js';
+import { engine, tables, caps } from './app.js';
+
+export const FORMAT = 'cascal-session';
+const SAVED = ['view', 'datasets', 'stages', 'propagation', 'fits', 'display', 'sweep', 'mc'];
+
+export function sessionJSON() {
+  const s = { format: FORMAT, version: 1, engine: caps.version };
+  for (const k of SAVED) s[k] = state[k];
+  return JSON.stringify(s, null, 1);
+}
+
+// Validates and re-parses everything first; state changes only if all of it succeeds.
+export async function openSession(text, name = 'session.json') {
+  let s;
+  try { s = JSON.parse(text); } catch (e) { throw new Error(`${name}: not JSON (${e.message})`); }
+  if (!s || s.format !== FORMAT) throw new Error(`${name}: field "format": expected "${FORMAT}"`);
+  for (const k of ['datasets', 'stages', 'fits']) if (typeof s[k] !== 'object' || s[k] === null) throw new Error(`${name}: field "${k}": missing`);
+  const parsed = new Map();
+  for (const [i, d] of s.datasets.entries()) {
+    try { parsed.set(d.id, await engine.call('parseCsv', { text: d.text, name: d.name, units: d.units || {} })); } catch (e) { throw new Error(`${name}: datasets[${i}]: ${e.message}`); }
+  }
+  for (const [i, st] of s.stages.entries()) {
+    const t = parsed.get(st.dataset);
+    if (!t) throw new Error(`${name}: stages[${i}].dataset: no dataset "${st.dataset}"`);
+    for (const c of [...st.inputs, st.target]) if (!t.columns.includes(c)) throw new Error(`${name}: stages[${i}]: column "${c}" not in ${t.columns.join(', ')}`);
+  }
+  for (const [sid, f] of Object.entries(s.fits)) {
+    try { await engine.call('load', { ref: { key: f.key, json: f.json, kind: 'gp' } }); } catch (e) { throw new Error(`${name}: fits.${sid}: ${e.message}`); }
+  }
+  tables.clear();
+  for (const [k, v] of parsed) tables.set(k, v);
+  const patch = {};
+  for (const k of SAVED) if (k in s) patch[k] = s[k];
+  set(patch);
+}

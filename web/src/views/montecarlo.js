@@ -1,0 +1,89 @@
+// Monte Carlo: Cases 2.1/2.2 spread over workers by shards of runs (monteCarloCase2's
+// firstRun keeps every run's seed independent of the sharding), live progress, PDF and CDF
+// of the cost J per method (thesis Figures 2.12–2.13).
+import { state, set } from '../store.js';
+import { has, runJob, status } from '../app.js';
+import { pool } from '../worker-client.js';
+import { linePlot, color } from '../plot.js';
+import { num } from '../units.js';
+import { esc } from '../dom.js';
+
+export const id = 'montecarlo';
+export const title = 'Monte Carlo';
+export const needs = ['monteCarloCase2'];
+let last = null;
+
+export function render(root, app) {
+  if (!has(...needs)) {
+    root.innerHTML = `<section class="card"><h2>Monte Carlo</h2><p class="muted">Not available in this build: <code>monteCarloCase2</code> is not in pkg/cascal.js. This view runs Cases 2.1/2.2 over workers once it is.</p></section>`;
+    return;
+  }
+  const mc = state.mc;
+  const maxWorkers = Math.max(1, navigator.hardwareConcurrency || 2);
+  root.innerHTML = `
+    <section class="card"><h2>Monte Carlo, Cases 2.1 / 2.2</h2>
+      <div class="row">
+        <label>Case <select id="mc-case">${['2.1', '2.2'].map((c) => `<option ${mc.case === c ? 'selected' : ''}>${c}</option>`).join('')}</select></label>
+        <label>runs <input id="mc-runs" type="number" min="1" max="100000" value="${mc.runs}"></label>
+        <label>workers <input id="mc-workers" type="number" min="1" max="${maxWorkers}" value="${Math.min(mc.workers, maxWorkers)}"></label>
+        <label>seed <input id="mc-seed" type="number" min="0" value="${mc.seed}"></label>
+        <button id="mc-go" class="primary">Run</button>
+      </div>
+      <div class="muted small">navigator.hardwareConcurrency = ${navigator.hardwareConcurrency}; each worker runs a shard of consecutive runs.</div>
+    </section>
+    <section class="card"><h2>Summary of J</h2><div id="mc-summary">${last ? '' : '<p class="muted">No run yet.</p>'}</div></section>
+    <section class="card two"><div id="mc-pdf"></div><div id="mc-cdf"></div></section>`;
+  const q = (s) => root.querySelector(s);
+  q('#mc-go').onclick = async () => {
+    const spec = { case: q('#mc-case').value, runs: Math.round(Number(q('#mc-runs').value)), workers: Math.round(Number(q('#mc-workers').value)), seed: Math.round(Number(q('#mc-seed').value)) };
+    if (!(spec.runs >= 1 && spec.workers >= 1 && spec.seed >= 0)) { status('Monte Carlo: runs, workers ≥ 1 and seed ≥ 0 expected', 'error'); return; }
+    set({ mc: spec });
+    try { last = await runMonteCarlo(spec); } catch { return; }
+    app.rerender();
+  };
+  if (last) show(root, last);
+}
+
+export async function runMonteCarlo({ case: c, runs, workers, seed }) {
+  const n = Math.min(workers, runs);
+  const p = pool(n, 'mc');
+  const shards = Array.from({ length: n }, (_, k) => {
+    const first = Math.floor((k * runs) / n), end = Math.floor(((k + 1) * runs) / n);
+    return { firstRun: first, runs: end - first };
+  });
+  const done = new Array(n).fill(0);
+  try {
+    return await runJob(`Monte Carlo ${c}, ${runs} runs on ${n} workers`, async (_eng, onProgress) => {
+      const results = await p.run(shards.map((sh, k) => (engine) => engine.call('monteCarlo', { spec: { case: c, seed, ...sh } }, {
+        onProgress: ({ done: d }) => { done[k] = d; onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); },
+      }).then((r) => { done[k] = sh.runs; onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); return r; })));
+      const J = {};
+      for (const r of results) for (const [m, v] of Object.entries(r.J)) J[m] = J[m] ? Float64Array.from([...J[m], ...v]) : Float64Array.from(v);
+      return { case: c, runs, workers: n, J };
+    }, { onCancel: () => p.cancel() });
+  } finally {
+    p.close();
+  }
+}
+
+function quantile(sorted, q) {
+  const pos = (sorted.length - 1) * q, i = Math.floor(pos), f = pos - i;
+  return i + 1 < sorted.length ? sorted[i] * (1 - f) + sorted[i + 1] * f : sorted[i];
+}
+
+function show(root, res) {
+  const methods = Object.keys(res.J);
+  const sorted = Object.fromEntries(methods.map((m) => [m, Float64Array.from(res.J[m]).sort()]));
+  root.querySelector('#mc-summary').innerHTML = `<p class="small muted">Case ${res.case}, ${res.runs} runs on ${res.workers} workers</p>
+    <table class="kv"><tr><th>method</th><th>median</th><th>q25</th><th>q75</th><th>mean</th></tr>
+    ${methods.map((m) => { const s = sorted[m]; const mean = s.reduce((a, b) => a + b, 0) / s.length; return `<tr><td>${esc(m)}</td><td data-raw="${quantile(s, 0.5)}">${num(quantile(s, 0.5))}</td><td>${num(quantile(s, 0.25))}</td><td>${num(quantile(s, 0.75))}</td><td>${num(mean)}</td></tr>`; }).join('')}</table>`;
+  // Empirical CDF on a common log-spaced axis, and a histogram density on log bins.
+  const all = methods.flatMap((m) => Array.from(sorted[m])).filter((v) => v > 0);
+  const lo = Math.log10(Math.min(...all)), hi = Math.log10(Math.max(...all));
+  const nb = 30, edges = Array.from({ length: nb + 1 }, (_, i) => 10 ** (lo + ((hi - lo) * i) / nb));
+  const mids = edges.slice(0, -1).map((e, i) => Math.sqrt(e * edges[i + 1]));
+  const pdf = methods.map((m) => { const h = new Array(nb).fill(0); for (const v of sorted[m]) { const b = Math.min(nb - 1, Math.max(0, Math.floor(((Math.log10(v) - lo) / (hi - lo || 1)) * nb))); h[b] += 1; } return h.map((c, i) => c / sorted[m].length / (edges[i + 1] - edges[i])); });
+  const cdf = methods.map((m) => mids.map((x) => { let k = 0; while (k < sorted[m].length && sorted[m][k] <= x) k++; return k / sorted[m].length; }));
+  linePlot(root.querySelector('#mc-pdf'), { id: 'mc-pdf', title: `PDF of J, Case ${res.case}`, xLabel: 'J', yLabel: 'density', xLog: true, series: methods.map((m, i) => ({ label: m, stroke: color(i) })), data: [mids, ...pdf] });
+  linePlot(root.querySelector('#mc-cdf'), { id: 'mc-cdf', title: `CDF of J, Case ${res.case}`, xLabel: 'J', yLabel: 'P(J ≤ x)', xLog: true, series: methods.map((m, i) => ({ label: m, stroke: color(i) })), data: [mids, ...cdf] });
+}

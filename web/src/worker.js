@@ -1,0 +1,120 @@
+// The compute worker: every call into the wasm engine runs here, never on the page's thread.
+// Started from a blob: URL by worker-client.js; the page posts the wasm bytes and we
+// instantiate synchronously (initSync), so no URL is ever fetched from inside the worker.
+import * as cascal from '../../pkg/cascal.js';
+
+// Models live in the worker by key; the page keeps each model's JSON file and re-sends it
+// when a fresh worker (after a cancel) does not know the key. Loading a model file
+// re-conditions with the same arithmetic, so predictions stay bit-identical.
+const models = new Map();
+
+function modelFor(ref) {
+  if (models.has(ref.key)) return models.get(ref.key);
+  const cls = ref.kind === 'cascade' ? cascal.Cascade : cascal.GpModel;
+  const m = cls.fromJSON(typeof ref.json === 'string' ? ref.json : JSON.stringify(ref.json));
+  models.set(ref.key, m);
+  return m;
+}
+
+// Typed arrays go back as transferables (no copy); plain JSON values pass through.
+function transferables(value, out = new Set()) {
+  if (ArrayBuffer.isView(value)) out.add(value.buffer);
+  else if (value && typeof value === 'object') for (const v of Object.values(value)) transferables(v, out);
+  return out;
+}
+
+function rms(values) {
+  let s = 0;
+  for (const v of values) s += v * v;
+  return Math.sqrt(s / values.length);
+}
+
+const ops = {
+  init({ wasm }) {
+    cascal.initSync({ module: wasm });
+    const exports = Object.keys(cascal).filter((k) => !k.startsWith('__') && k !== 'default' && k !== 'initSync');
+    return { version: cascal.version(), exports };
+  },
+  parseCsv({ text, name, units }) {
+    return cascal.parseCsv(text, { name, units });
+  },
+  kernelInfo({ kernel }) {
+    return cascal.kernelInfo(kernel);
+  },
+  // One GP stage: fit, then everything the fit view shows (residuals at the training inputs).
+  fit({ key, request }) {
+    const started = performance.now();
+    const model = cascal.GpModel.fit(request);
+    const seconds = (performance.now() - started) / 1000;
+    models.set(key, model);
+    const train = model.predict(request.x, {});
+    const residual = new Float64Array(request.y.length);
+    for (let i = 0; i < residual.length; i++) residual[i] = request.y[i] - train.mean[i];
+    return {
+      key,
+      json: model.toJSON(),
+      kernel: model.kernel(),
+      noise: model.noise(),
+      mean: model.mean(),
+      lml: model.logMarginalLikelihood(),
+      jitter: model.jitter(),
+      report: model.report(),
+      residual,
+      residualRms: rms(residual),
+      trainMean: train.mean,
+      trainVariance: train.variance,
+      seconds,
+    };
+  },
+  load({ ref }) {
+    const m = modelFor(ref);
+    return { kernel: m.kernel(), noise: m.noise(), mean: m.mean(), lml: m.logMarginalLikelihood(), jitter: m.jitter(), report: m.report() };
+  },
+  predict({ ref, xq, cov }) {
+    return modelFor(ref).predict(xq, { cov: !!cov });
+  },
+  sample({ ref, xq, n, seed }) {
+    return modelFor(ref).sample(xq, n, seed);
+  },
+  // Any free function of the API by name (spectra, kinematics, simulations, ...): the page
+  // checks the name against `exports` from init first, so a missing one fails loudly here.
+  call({ fn, args }) {
+    if (typeof cascal[fn] !== 'function') throw new Error(`${fn} is not in this build of pkg/cascal.js`);
+    return cascal[fn](...args);
+  },
+  // A cascade fit (fitCascade) or the lookup baseline; both kept by key like GP models.
+  fitCascade({ key, request, xq }) {
+    const c = cascal.fitCascade(request);
+    models.set(key, c);
+    const out = { key, json: c.toJSON() };
+    if (xq) out.prediction = c.predict(xq, {});
+    return out;
+  },
+  lookupPredict({ request, xq }) {
+    const lut = cascal.fitLookupCascade(request);
+    const p = lut.predict(xq);
+    if (typeof lut.free === 'function') lut.free();
+    return p;
+  },
+  // One shard of a Monte Carlo study, reporting progress as runs finish.
+  monteCarlo({ spec }, progress) {
+    const onProgress = (a, b) => progress(typeof a === 'object' ? { done: a.done, total: a.total } : { done: a, total: b });
+    return cascal.monteCarloCase2({ ...spec, onProgress });
+  },
+  // Posterior uncertainty PSD of a model this worker holds (uncertaintyPsd takes the model).
+  posteriorPsd({ ref, grid, options }) {
+    return cascal.uncertaintyPsd(modelFor(ref), grid, options);
+  },
+};
+
+self.onmessage = (event) => {
+  const { id, op, args } = event.data;
+  const progress = (p) => self.postMessage({ id, progress: p });
+  try {
+    if (!ops[op]) throw new Error(`unknown worker operation ${op}`);
+    const result = ops[op](args, progress);
+    self.postMessage({ id, result }, [...transferables(result)]);
+  } catch (e) {
+    self.postMessage({ id, error: String(e && e.message ? e.message : e) });
+  }
+};
