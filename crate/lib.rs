@@ -4,13 +4,19 @@
 //! the CLI are thin shells over it. Thesis equation numbers in comments refer to
 //! `../shared/seed/000_fe9b9775e1fb6a2f.txt`.
 
+pub mod cascade;
 pub mod error;
 pub mod kernels;
 pub mod gp;
+pub mod hall;
 pub mod io;
 pub mod linalg;
+pub mod lookup;
+pub mod ops;
 pub mod optimize;
 pub mod points;
+pub mod simulate;
+pub mod spectra;
 pub mod spec;
 
 pub use error::{Error, Result};

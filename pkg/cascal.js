@@ -1,6 +1,99 @@
 /* @ts-self-types="./cascal.d.ts" */
 
 /**
+ * A fitted cascade f̂_{1→n}.
+ */
+export class Cascade {
+    static __wrap(ptr) {
+        const obj = Object.create(Cascade.prototype);
+        obj.__wbg_ptr = ptr;
+        CascadeFinalization.register(obj, obj.__wbg_ptr, obj);
+        return obj;
+    }
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        CascadeFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_cascade_free(ptr, 0);
+    }
+    /**
+     * Load a cascade file (JSON text or the object `toJSON` returned).
+     * @param {any} file
+     * @returns {Cascade}
+     */
+    static fromJSON(file) {
+        const ret = wasm.cascade_fromJSON(file);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return Cascade.__wrap(ret[0]);
+    }
+    /**
+     * @returns {number}
+     */
+    get nStages() {
+        const ret = wasm.cascade_nStages(this.__wbg_ptr);
+        return ret >>> 0;
+    }
+    /**
+     * Mean and variance of the final stage at `xq`; `{cov: true}` adds the covariance.
+     * @param {Points} xq
+     * @param {{cov?: boolean} | undefined} options
+     * @returns {Prediction}
+     */
+    predict(xq, options) {
+        const ret = wasm.cascade_predict(this.__wbg_ptr, xq, options);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * @returns {string}
+     */
+    get propagation() {
+        let deferred1_0;
+        let deferred1_1;
+        try {
+            const ret = wasm.cascade_propagation(this.__wbg_ptr);
+            deferred1_0 = ret[0];
+            deferred1_1 = ret[1];
+            return getStringFromWasm0(ret[0], ret[1]);
+        } finally {
+            wasm.__wbindgen_free(deferred1_0, deferred1_1, 1);
+        }
+    }
+    /**
+     * Stage `k` as a `GpModel` (0 = the first-stage regression).
+     * @param {number} k
+     * @returns {GpModel}
+     */
+    stage(k) {
+        const ret = wasm.cascade_stage(this.__wbg_ptr, k);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return GpModel.__wrap(ret[0]);
+    }
+    /**
+     * The cascade file as a plain object (`JSON.stringify(cascade)` writes it).
+     * @returns {any}
+     */
+    toJSON() {
+        const ret = wasm.cascade_toJSON(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+}
+if (Symbol.dispose) Cascade.prototype[Symbol.dispose] = Cascade.prototype.free;
+
+/**
  * A fitted Gaussian-process model.
  */
 export class GpModel {
@@ -140,8 +233,277 @@ export class GpModel {
         }
         return takeFromExternrefTable0(ret[0]);
     }
+    /**
+     * The PSD of this model's modelling uncertainty on `grid` (Algorithm 2, or its exact
+     * expectation): Σ = predictive covariance (+ σn²I unless includeNoise is false).
+     * @param {Points} grid
+     * @param {UncertaintyPsdOptions | undefined} options
+     * @returns {UncertaintyPsdResult}
+     */
+    uncertaintyPsd(grid, options) {
+        const ret = wasm.gpmodel_uncertaintyPsd(this.__wbg_ptr, grid, options);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
 }
 if (Symbol.dispose) GpModel.prototype[Symbol.dispose] = GpModel.prototype.free;
+
+/**
+ * A cascade of lookup tables (Alternative 2, 1-D).
+ */
+export class LookupCascade {
+    static __wrap(ptr) {
+        const obj = Object.create(LookupCascade.prototype);
+        obj.__wbg_ptr = ptr;
+        LookupCascadeFinalization.register(obj, obj.__wbg_ptr, obj);
+        return obj;
+    }
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        LookupCascadeFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_lookupcascade_free(ptr, 0);
+    }
+    /**
+     * @param {number[] | Float64Array} xq
+     * @returns {{mean: Float64Array}}
+     */
+    predict(xq) {
+        const ret = wasm.lookupcascade_predict(this.__wbg_ptr, xq);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+}
+if (Symbol.dispose) LookupCascade.prototype[Symbol.dispose] = LookupCascade.prototype.free;
+
+/**
+ * A fitted inverse optical kinematic model F̂(φ) (GP or OLS).
+ */
+export class OpsInverse {
+    static __wrap(ptr) {
+        const obj = Object.create(OpsInverse.prototype);
+        obj.__wbg_ptr = ptr;
+        OpsInverseFinalization.register(obj, obj.__wbg_ptr, obj);
+        return obj;
+    }
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        OpsInverseFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_opsinverse_free(ptr, 0);
+    }
+    /**
+     * Relative RMS error on held-out data, split at |cos φx| = `threshold` (default 0.3).
+     * @param {AlignmentData} heldout
+     * @param {number | null} [threshold]
+     * @returns {InverseAccuracy}
+     */
+    accuracy(heldout, threshold) {
+        const ret = wasm.opsinverse_accuracy(this.__wbg_ptr, heldout, !isLikeNone(threshold), isLikeNone(threshold) ? 0 : threshold);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Hyperparameters (GP) or coefficients (OLS).
+     * @returns {any}
+     */
+    describe() {
+        const ret = wasm.opsinverse_describe(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Fit time in milliseconds.
+     * @returns {number}
+     */
+    get fitTimeMs() {
+        const ret = wasm.opsinverse_fitTimeMs(this.__wbg_ptr);
+        return ret;
+    }
+    /**
+     * F̂(φ) = [[f11, f12], [f21, f22]] in rad/m.
+     * @param {[number, number]} phi
+     * @returns {[[number, number], [number, number]]}
+     */
+    matrix(phi) {
+        const ret = wasm.opsinverse_matrix(this.__wbg_ptr, phi);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Δθ̂ for every row of `data` (only phiZ, phiX, xOps, yOps are used; dtheta* may be zeros).
+     * @param {AlignmentData} data
+     * @returns {{dthetaZ: Float64Array, dthetaX: Float64Array}}
+     */
+    predict(data) {
+        const ret = wasm.opsinverse_predict(this.__wbg_ptr, data);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Closed-loop alignment (PTB master, CPA slave) driven by this F̂.
+     * @param {OpsGeometry} geometry_js
+     * @param {ClosedLoopSpec} spec
+     * @returns {ClosedLoopRun}
+     */
+    simulateClosedLoop(geometry_js, spec) {
+        const ret = wasm.opsinverse_simulateClosedLoop(this.__wbg_ptr, geometry_js, spec);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+}
+if (Symbol.dispose) OpsInverse.prototype[Symbol.dispose] = OpsInverse.prototype.free;
+
+/**
+ * Cumulative power (low → high frequency), total power, RMS and 1σ/2σ/3σ levels.
+ * @param {number[] | Float64Array} freq
+ * @param {number[] | Float64Array} psd
+ * @param {{rule?: "bins" | "trapezoid"} | undefined} options
+ * @returns {CumulativePowerResult}
+ */
+export function cumulativePower(freq, psd, options) {
+    const ret = wasm.cumulativePower(freq, psd, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Dynamic error budget (Procedure 2, eq. 3.1–3.3).
+ * @param {BudgetSpec} spec
+ * @returns {BudgetResult}
+ */
+export function errorBudget(spec) {
+    const ret = wasm.errorBudget(spec);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Fit `{stages, propagation?, optimize?, warmStart?, jitter?}`.
+ * @param {CascadeRequest} request
+ * @returns {Cascade}
+ */
+export function fitCascade(request) {
+    const ret = wasm.fitCascade(request);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return Cascade.__wrap(ret[0]);
+}
+
+/**
+ * Fit `{stages: [{input, target}, {input, reference}, ...], interpolation: "cubic" | "linear"}`.
+ * @param {LookupRequest} request
+ * @returns {LookupCascade}
+ */
+export function fitLookupCascade(request) {
+    const ret = wasm.fitLookupCascade(request);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return LookupCascade.__wrap(ret[0]);
+}
+
+/**
+ * Fit F̂ to alignment data: `{method: "gp" | "ols", target?, order?, optimize?}`.
+ * @param {AlignmentData} data
+ * @param {OpsInverseOptions} options
+ * @returns {OpsInverse}
+ */
+export function fitOpsInverse(data, options) {
+    const ret = wasm.fitOpsInverse(data, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return OpsInverse.__wrap(ret[0]);
+}
+
+/**
+ * det G_opt over φz × φx, row-major with φz outer.
+ * @param {OpsGeometry} geometry_js
+ * @param {DeterminantGrid} grid
+ * @returns {DeterminantMap}
+ */
+export function gainDeterminantMap(geometry_js, grid) {
+    const ret = wasm.gainDeterminantMap(geometry_js, grid);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Unwrapped rotor angle φ = unwrap(atan2(d1, d2))/teeth (eq. C.2–C.3);
+ * `{correct: true}` first removes the fitted channel offsets, amplitudes and phase error.
+ * @param {number[] | Float64Array} d1
+ * @param {number[] | Float64Array} d2
+ * @param {number} teeth
+ * @param {{correct?: boolean} | undefined} options
+ * @returns {Float64Array}
+ */
+export function hallAngle(d1, d2, teeth, options) {
+    const ret = wasm.hallAngle(d1, d2, teeth, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * The Lissajous-ellipse fit of the two Hall channels (offsets, amplitudes, phase error).
+ * @param {number[] | Float64Array} d1
+ * @param {number[] | Float64Array} d2
+ * @returns {HallEllipse}
+ */
+export function hallEllipse(d1, d2) {
+    const ret = wasm.hallEllipse(d1, d2);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Per-tooth error of a Hall angle against a reference encoder (Figure C.4), motor-phase rad.
+ * @param {number[] | Float64Array} hall_phi
+ * @param {number[] | Float64Array} reference
+ * @param {number} teeth
+ * @param {{bins?: number} | undefined} options
+ * @returns {ToothErrorStats}
+ */
+export function hallToothStats(hall_phi, reference, teeth, options) {
+    const ret = wasm.hallToothStats(hall_phi, reference, teeth, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
 
 /**
  * Validate a kernel spec and name every hyperparameter.
@@ -172,6 +534,78 @@ export function kernelMatrix(kernel, xa, xb) {
 }
 
 /**
+ * The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs`
+ * (number[] for 1-D, rows for D dimensions).
+ * @param {KernelSpec} kernel
+ * @param {Points} freqs
+ * @param {KernelPsdOptions | undefined} options
+ * @returns {KernelPsdResult}
+ */
+export function kernelPsd(kernel, freqs, options) {
+    const ret = wasm.kernelPsd(kernel, freqs, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Monte Carlo shard `firstRun .. firstRun + runs` of Case 2.1/2.2, single-threaded;
+ * `onProgress(done, total)` is called after every run.
+ * @param {MonteCarloOptions} options
+ * @returns {MonteCarloResult}
+ */
+export function monteCarloCase2(options) {
+    const ret = wasm.monteCarloCase2(options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * The default optical set-up (see `crate::ops::geometry` for every choice).
+ * @returns {OpsGeometry}
+ */
+export function opsDefaultGeometry() {
+    const ret = wasm.opsDefaultGeometry();
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Trace at CPA orientation `phi = [φz, φx]` and PTB orientation `theta = [θz, θx]`.
+ * @param {OpsGeometry} geometry_js
+ * @param {[number, number]} phi
+ * @param {[number, number]} theta
+ * @returns {OpsForward}
+ */
+export function opsForward(geometry_js, phi, theta) {
+    const ret = wasm.opsForward(geometry_js, phi, theta);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * G_opt, det, cond and F_opt (when well conditioned) at φ*.
+ * @param {OpsGeometry} geometry_js
+ * @param {[number, number]} phi
+ * @param {OpticalGainOptions | undefined} options
+ * @returns {OpticalGain}
+ */
+export function opticalGain(geometry_js, phi, options) {
+    const ret = wasm.opticalGain(geometry_js, phi, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
  * Parse CSV text: `{columns, rows, data: {name: Float64Array}}`. `options.units` is one unit
  * for every column or `{column: unit}` (rad, mrad, urad, deg, arcsec; converted to radians);
  * `options.name` names the file in errors.
@@ -183,6 +617,111 @@ export function parseCsv(text, options) {
     const ptr0 = passStringToWasm0(text, wasm.__wbindgen_malloc, wasm.__wbindgen_realloc);
     const len0 = WASM_VECTOR_LEN;
     const ret = wasm.parseCsv(ptr0, len0, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * scipy.signal.periodogram (window "boxcar" by default; `dx` or `fs` required).
+ * @param {number[] | Float64Array} signal_values
+ * @param {EstimatorOptions} options
+ * @returns {Psd}
+ */
+export function periodogram(signal_values, options) {
+    const ret = wasm.periodogram(signal_values, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples.
+ * @param {OpsGeometry} geometry_js
+ * @param {string} _case
+ * @param {number} n
+ * @returns {PrincipalCase}
+ */
+export function principalCase(geometry_js, _case, n) {
+    const val2 = +n;
+    const ptr0 = passStringToWasm0(_case, wasm.__wbindgen_malloc, wasm.__wbindgen_realloc);
+    const len0 = WASM_VECTOR_LEN;
+    const ret = wasm.principalCase(geometry_js, ptr0, len0, val2);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Thesis Figure 4.10: aligned orientations, PTB perturbations, recorded readings.
+ * @param {OpsGeometry} geometry_js
+ * @param {AlignmentSpec} spec
+ * @returns {AlignmentData}
+ */
+export function simulateAlignmentData(geometry_js, spec) {
+    const ret = wasm.simulateAlignmentData(geometry_js, spec);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?, run?}` →
+ * `{d2: {y2, y3}, d1: {y1, y2}, rejections, truth: {y1, y3}}` (truth: the J grid and f_{1→3}).
+ * @param {{case: "2.1" | "2.2"; seed: number; n1?: number; run?: number}} options
+ * @returns {any}
+ */
+export function simulateCase2(options) {
+    const ret = wasm.simulateCase2(options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Closed-loop alignment driven by the true F_opt of the forward model (damped by 1e−3·σ_max
+ * near the singular elevations).
+ * @param {OpsGeometry} geometry_js
+ * @param {ClosedLoopSpec} spec
+ * @returns {ClosedLoopRun}
+ */
+export function simulateOpsClosedLoop(geometry_js, spec) {
+    const ret = wasm.simulateOpsClosedLoop(geometry_js, spec);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Spatial → temporal (§3.4): `temporalPsd({freq, psd}, {speed})` (S_t(f) = S_x(f/v)/|v|), or
+ * `temporalPsd(model, {trajectory, ...uncertaintyPsd options})` (Procedure 3).
+ * @param {Psd | GpModel} source
+ * @param {{speed: number} | (UncertaintyPsdOptions & {trajectory: Trajectory})} options
+ * @returns {Psd | UncertaintyPsdResult}
+ */
+export function temporalPsd(source, options) {
+    const ret = wasm.temporalPsd(source, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * `uncertaintyPsd(model | {cov}, grid, options)`.
+ * @param {GpModel | {cov: Float64Array | number[] | number[][]}} source
+ * @param {Points | undefined} grid
+ * @param {UncertaintyPsdOptions | undefined} options
+ * @returns {UncertaintyPsdResult}
+ */
+export function uncertaintyPsd(source, grid, options) {
+    const ret = wasm.uncertaintyPsd(source, grid, options);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -204,6 +743,20 @@ export function version() {
     } finally {
         wasm.__wbindgen_free(deferred1_0, deferred1_1, 1);
     }
+}
+
+/**
+ * scipy.signal.welch (window "hann" by default; `dx` or `fs` required).
+ * @param {number[] | Float64Array} signal_values
+ * @param {EstimatorOptions} options
+ * @returns {Psd}
+ */
+export function welch(signal_values, options) {
+    const ret = wasm.welch(signal_values, options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
 }
 function __wbg_get_imports() {
     const import0 = {
@@ -270,10 +823,18 @@ function __wbg_get_imports() {
         __wbg___wbindgen_throw_4c88d8bf264fd984: function(arg0, arg1) {
             throw new Error(getStringFromWasm0(arg0, arg1));
         },
+        __wbg_call_fc92fee6137d452d: function() { return handleError(function (arg0, arg1, arg2, arg3) {
+            const ret = arg0.call(arg1, arg2, arg3);
+            return ret;
+        }, arguments); },
         __wbg_entries_7bb1459bd9b5c2b9: function(arg0) {
             const ret = Object.entries(arg0);
             return ret;
         },
+        __wbg_get_2080c49015e35254: function() { return handleError(function (arg0, arg1) {
+            const ret = Reflect.get(arg0, arg1);
+            return ret;
+        }, arguments); },
         __wbg_get_d7176cfb76d71114: function(arg0, arg1) {
             const ret = arg0[arg1 >>> 0];
             return ret;
@@ -282,6 +843,10 @@ function __wbg_get_imports() {
             const ret = arg0[arg1 >>> 0];
             return ret;
         },
+        __wbg_has_2c4d5cf25ec8c1cf: function() { return handleError(function (arg0, arg1) {
+            const ret = Reflect.has(arg0, arg1);
+            return ret;
+        }, arguments); },
         __wbg_instanceof_DataView_c848a927e99fc10e: function(arg0) {
             let result;
             try {
@@ -340,6 +905,10 @@ function __wbg_get_imports() {
         },
         __wbg_new_from_slice_aaf85a9746711968: function(arg0, arg1) {
             const ret = new Float64Array(getArrayF64FromWasm0(arg0, arg1));
+            return ret;
+        },
+        __wbg_now_463ac581d2fc7ea3: function() {
+            const ret = Date.now();
             return ret;
         },
         __wbg_now_e7c6795a7f81e10f: function(arg0) {
@@ -422,9 +991,18 @@ function __wbg_get_imports() {
     };
 }
 
+const CascadeFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_cascade_free(ptr, 1));
 const GpModelFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_gpmodel_free(ptr, 1));
+const LookupCascadeFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_lookupcascade_free(ptr, 1));
+const OpsInverseFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_opsinverse_free(ptr, 1));
 
 function addToExternrefTable0(obj) {
     const idx = wasm.__externref_table_alloc();

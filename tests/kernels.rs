@@ -4,7 +4,7 @@
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
 mod common;
-use cascal::kernels::{kernel_matrix_symmetric, parse_kernel, Kernel, KernelExt};
+use cascal::kernels::{kernel_matrix_symmetric, parse_kernel, KernelExt};
 use common::*;
 use serde_json::json;
 

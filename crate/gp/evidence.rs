@@ -67,3 +67,67 @@ pub fn lml_gradient(kernel: &dyn Kernel, noise: &Noise, x: &Points, post: &Poste
     }
     grad
 }
+
+/// Largest gradient cache (bytes) [`posterior_with_gradient`] keeps; above it the two-pass
+/// [`posterior`] + [`lml_gradient`] path is used.
+const GRAD_CACHE_BYTES: usize = 64 << 20;
+
+/// [`posterior`] and [`lml_gradient`] in one pass over the pairs: k(x_i, x_j) and ∂k/∂θ come
+/// from one `eval_grad` call per pair (one exp for the SE kernel instead of two), and the
+/// gradient then only reads the cached ∂K/∂θ. Same value and gradient as the two-pass path
+/// up to rounding: this is what the optimiser calls on every evaluation.
+pub fn posterior_with_gradient(kernel: &dyn Kernel, noise: &Noise, x: &Points, residual: &[f64], jitter: JitterPolicy) -> Result<(Posterior, Vec<f64>)> {
+    let n = x.len();
+    let nk = kernel.n_theta();
+    let pairs = n * (n + 1) / 2;
+    if nk == 0 || pairs.saturating_mul(nk).saturating_mul(8) > GRAD_CACHE_BYTES {
+        let post = posterior(kernel, noise, x, residual, jitter)?;
+        let g = lml_gradient(kernel, noise, x, &post);
+        return Ok((post, g));
+    }
+    let mut k = faer::Mat::<f64>::zeros(n, n);
+    // dk[p * nk + t]: ∂k/∂θ_t of pair p, pairs in the column-major lower-triangle order below.
+    let mut dk = vec![0.0; pairs * nk];
+    let mut p = 0;
+    for j in 0..n {
+        let xj = x.row(j);
+        for i in j..n {
+            let v = kernel.eval_grad(x.row(i), xj, i == j, &mut dk[p * nk..(p + 1) * nk]);
+            k[(i, j)] = v;
+            k[(j, i)] = v;
+            p += 1;
+        }
+    }
+    noise.add_to(&mut k);
+    let chol = Cholesky::new(k.as_ref(), jitter, "the training covariance K(X, X) + Σ")?;
+    let alpha = chol.solve_vec(residual);
+    let fit: f64 = residual.iter().zip(&alpha).map(|(r, a)| r * a).sum();
+    let lml = -0.5 * fit - 0.5 * chol.log_det() - 0.5 * n as f64 * LN_2PI;
+    let post = Posterior { chol, alpha, lml };
+    let w = post.chol.inverse();
+    let alpha = &post.alpha;
+    let mut grad = vec![0.0; nk + noise.n_theta()];
+    let mut trace_w = 0.0;
+    let mut p = 0;
+    for j in 0..n {
+        let aj = alpha[j];
+        let wc = w.col(j);
+        for i in j..n {
+            let wij = alpha[i] * aj - wc[i];
+            let weight = if i == j {
+                trace_w += wij;
+                0.5 * wij
+            } else {
+                wij
+            };
+            for (g, d) in grad[..nk].iter_mut().zip(&dk[p * nk..(p + 1) * nk]) {
+                *g += weight * d;
+            }
+            p += 1;
+        }
+    }
+    if noise.n_theta() == 1 {
+        grad[nk] = 0.5 * noise.homoscedastic_variance() * trace_w;
+    }
+    Ok((post, grad))
+}

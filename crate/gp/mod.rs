@@ -5,7 +5,7 @@ mod mean;
 mod model;
 mod noise;
 
-pub use evidence::{lml_gradient, posterior, Posterior};
+pub use evidence::{lml_gradient, posterior, posterior_with_gradient, Posterior};
 pub use mean::Mean;
 pub use model::{FitOptions, FitReport, GpModel, Prediction};
 pub use noise::{FixedNoise, LearnedNoise, Noise, DEFAULT_NOISE_BOUNDS};

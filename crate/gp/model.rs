@@ -2,7 +2,7 @@
 //! hyperparameter optimisation), prediction (eq. 2.26), posterior sampling (App. A.4) and
 //! a JSON model file that reloads to bit-identical predictions.
 
-use super::evidence::{lml_gradient, posterior, Posterior};
+use super::evidence::{lml_gradient, posterior, posterior_with_gradient, Posterior};
 use super::mean::Mean;
 use super::noise::Noise;
 use crate::error::{Error, Result};
@@ -88,8 +88,7 @@ impl GpModel {
             let theta0 = theta_of(kernel.as_ref(), &noise);
             let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
                 let (k, nz) = with_theta(kernel.as_ref(), &noise, theta);
-                let post = posterior(k.as_ref(), &nz, &x, &residual, options.jitter)?;
-                let grad = lml_gradient(k.as_ref(), &nz, &x, &post);
+                let (post, grad) = posterior_with_gradient(k.as_ref(), &nz, &x, &residual, options.jitter)?;
                 Ok((post.lml, grad))
             };
             let report = maximize(&objective, &theta0, &bounds, opts)?;
@@ -208,6 +207,12 @@ impl GpModel {
             out
         });
         Ok(Prediction { mean, variance, cov })
+    }
+
+    /// α = K̃⁻¹ (y − m(X)), the weights of the predictive mean (eq. 2.26), for callers with a
+    /// faster way to evaluate Σ_i k(xq, x_i) α_i (the Monte Carlo's equidistant J grid).
+    pub fn alpha(&self) -> &[f64] {
+        &self.post.alpha
     }
 
     /// Predictive mean only at `xq` (eq. 2.26): m(xq) + K(xq, X) α, without the O(N²M)

@@ -14,6 +14,13 @@ pub struct JsGpModel {
     inner: GpModel,
 }
 
+impl JsGpModel {
+    /// The core model, for bindings in other files (spectra).
+    pub(crate) fn inner(&self) -> &GpModel {
+        &self.inner
+    }
+}
+
 #[wasm_bindgen(js_class = GpModel)]
 impl JsGpModel {
     /// Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?}`.

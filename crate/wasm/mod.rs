@@ -2,8 +2,11 @@
 //! arguments, calls the core, and converts the result; every core error becomes a JS
 //! `Error` with the core's field-level message.
 
+mod cascade;
 mod convert;
 mod gp;
+mod ops;
+mod spectra;
 
 use crate::error::Error;
 use crate::io::{parse_csv, AngleUnit, CsvOptions};
@@ -14,7 +17,22 @@ use js_sys::Float64Array;
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
 
+pub use cascade::{JsCascade, JsLookupCascade};
 pub use gp::JsGpModel;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_CASCADE_TYPES: &'static str = r#"
+/** Stage 0: {input, target}; later stages: {input, reference} (readings of the sensor above). */
+export interface CascadeStage { input: Points; target?: number[] | Float64Array; reference?: Points; kernel?: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false }
+export type Propagation = "full" | "literal" | "diagonal" | "none";
+export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy }
+export interface LookupRequest { stages: { input: number[] | Float64Array; target?: number[] | Float64Array; reference?: number[] | Float64Array }[]; interpolation?: "cubic" | "linear" }
+export type McMethod = "full" | "literal" | "diagonal" | "none" | "lookup";
+export interface MonteCarloOptions { case: "2.1" | "2.2"; runs: number; firstRun?: number; seed: number; n1?: number; methods?: McMethod[]; restarts0?: number; restarts1?: number; maxIter?: number; onProgress?: (done: number, total: number) => void }
+export interface McSummary { median: number; q25: number; q75: number; mean: number; min: number; max: number; failures: number }
+/** J[method][r] is run firstRun + r (NaN where that method's fit failed; counted in summary.failures). */
+export interface MonteCarloResult { case: string; seed: number; firstRun: number; runs: number; rejections: number; J: Record<string, Float64Array>; summary: Record<string, McSummary>; winRate: Record<string, number | null>; distribution: { edges: number[]; pdf: Record<string, number[]>; cdf: Record<string, number[]> }; errors: string[] }
+"#;
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_TYPES: &'static str = r#"

@@ -1,8 +1,13 @@
 //! Subcommands.
 
+mod budget;
+mod cascade;
 mod demo;
 mod fit;
 mod io;
+mod mc;
+mod ops;
+mod psd;
 
 use clap::{Parser, Subcommand};
 
@@ -21,6 +26,16 @@ enum Command {
     Predict(fit::PredictArgs),
     /// Fit the bundled demo calibration and print a summary.
     Demo(demo::DemoArgs),
+    /// Fit a cascade from CSV files and a JSON spec; writes the cascade file (JSON).
+    Cascade(cascade::CascadeArgs),
+    /// The thesis Chapter 2 Monte Carlo (Case 2.1 / 2.2); progress on stderr, summary on stdout.
+    Mc(mc::McArgs),
+    /// A PSD from a JSON spec: prior kernel spectrum, welch/periodogram of a signal, or a model's uncertainty PSD (Chapter 3).
+    Psd(psd::PsdArgs),
+    /// A dynamic error budget (thesis eq. 3.1–3.3) from a JSON spec; writes JSON or CSV.
+    Budget(budget::BudgetArgs),
+    /// OPS optical kinematics (thesis §4.3–4.4, App. D): geometry, forward, gain-map, dataset, fit.
+    Ops(ops::OpsArgs),
 }
 
 pub fn run() -> i32 {
@@ -29,6 +44,11 @@ pub fn run() -> i32 {
         Command::Fit(a) => fit::fit(a),
         Command::Predict(a) => fit::predict(a),
         Command::Demo(a) => demo::demo(a),
+        Command::Cascade(a) => cascade::cascade(a),
+        Command::Mc(a) => mc::mc(a),
+        Command::Psd(a) => psd::psd(a),
+        Command::Budget(a) => budget::budget(a),
+        Command::Ops(a) => ops::ops(a),
     };
     match result {
         Ok(summary) => {

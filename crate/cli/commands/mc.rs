@@ -1,0 +1,82 @@
+//! `cascal mc`: the thesis §2.5 Monte Carlo (Cases 2.1/2.2) on all cores; progress on stderr,
+//! a summary table on stdout, everything (per-run J, summaries, win rates, PDF/CDF) in --out.
+
+use super::io::write_text;
+use cascal::simulate::{monte_carlo_case2_parallel, Case, McOptions, Method};
+use clap::Args;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct McArgs {
+    /// "2.1" (equidistant D2, N2 = 40) or "2.2" (limited reach, N2 = 64).
+    #[arg(long)]
+    pub case: String,
+    #[arg(long, default_value_t = 5000)]
+    pub runs: usize,
+    /// Index of the first run (for shards: any split gives identical per-run results).
+    #[arg(long, default_value_t = 0)]
+    pub first_run: u64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Points in D1.
+    #[arg(long, default_value_t = 100)]
+    pub n1: usize,
+    /// Methods, comma separated: full, literal, diagonal, none, lookup.
+    #[arg(long, value_delimiter = ',', default_value = "full,none,lookup")]
+    pub methods: Vec<String>,
+    /// Random restarts of stage 0 / of stage 1 (stage 1 also starts from stage 0's optimum).
+    #[arg(long, default_value_t = 2)]
+    pub restarts0: usize,
+    #[arg(long, default_value_t = 0)]
+    pub restarts1: usize,
+    /// Output JSON file.
+    #[arg(long, short)]
+    pub out: PathBuf,
+}
+
+pub fn mc(a: McArgs) -> Result<String, String> {
+    let case = Case::parse(&a.case, "--case").map_err(|e| e.to_string())?;
+    let mut opts = McOptions::new(case, a.runs, a.seed);
+    opts.first_run = a.first_run;
+    if a.n1 < 3 {
+        return Err("--n1: expected at least 3".into());
+    }
+    opts.n1 = a.n1;
+    opts.effort.restarts0 = a.restarts0;
+    opts.effort.restarts1 = a.restarts1;
+    opts.methods = a.methods.iter().enumerate().map(|(i, m)| Method::parse(m, &format!("--methods[{i}]"))).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+    let t0 = Instant::now();
+    let last = Mutex::new(0.0f64);
+    let progress = |done: usize, total: usize| {
+        let el = t0.elapsed().as_secs_f64();
+        let mut l = last.lock().unwrap_or_else(|e| e.into_inner());
+        if done == total || el - *l > 1.0 {
+            *l = el;
+            eprint!("\rcascal mc: {done}/{total} runs, {el:.1} s");
+            let _ = std::io::stderr().flush();
+        }
+    };
+    let res = monte_carlo_case2_parallel(&opts, &progress);
+    let wall = t0.elapsed().as_secs_f64();
+    eprintln!();
+    let text = serde_json::to_string(&res.to_json()).map_err(|e| e.to_string())?;
+    write_text(&a.out, &text)?;
+    println!("Case {} — {} runs (first {}), seed {}, N1 = {}, {} draws rejected (Assumption 1)", case.name(), res.runs, a.first_run, a.seed, a.n1, res.rejections);
+    println!("{:>9} {:>12} {:>12} {:>12} {:>12} {:>9}", "method", "median J", "q25", "q75", "mean", "failures");
+    for m in 0..res.methods.len() {
+        let s = res.summary(m);
+        println!("{:>9} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>9}", res.methods[m].name(), s.median, s.q25, s.q75, s.mean, s.failures);
+    }
+    for a_ in 0..res.methods.len() {
+        for b in a_ + 1..res.methods.len() {
+            println!("{} beats {} in {:.1} % of runs", res.methods[a_].name(), res.methods[b].name(), 100.0 * res.win_rate(a_, b));
+        }
+    }
+    for e in res.errors.iter().take(5) {
+        eprintln!("cascal mc: {e}");
+    }
+    Ok(format!("{} runs in {wall:.1} s ({:.4} s/run wall, {} threads) -> {}", res.runs, wall / res.runs.max(1) as f64, rayon::current_num_threads(), a.out.display()))
+}

@@ -1,0 +1,243 @@
+//! Alternative 2 of thesis §2.5.1: lookup tables. A table of f̂_{2→3} is made from D2; the
+//! virtual data set D'1 = {ȳ1, f̂_{2→3}(ȳ2)} then gives a table of f̂_{1→3}. Between entries
+//! the table interpolates with a cubic spline (Case 2.1) or linearly (Case 2.2), here for a
+//! cascade of any depth, 1-D only.
+//!
+//! - Cubic: not-a-knot end conditions, as scipy.interpolate.CubicSpline's default
+//!   (`bc_type="not-a-knot"`, `extrapolate=True`: outside the table the end cubics continue).
+//!   With exactly 3 entries the not-a-knot spline is the parabola through them, as in scipy.
+//! - Linear: piecewise linear, extrapolated linearly with the end segments' slopes
+//!   (scipy.interpolate.interp1d(kind="linear", fill_value="extrapolate")).
+//!
+//! Table inputs must be strictly increasing as given (a lookup table is indexed by them); the
+//! error names the first entry that is not.
+
+use crate::error::{Error, Result};
+use serde_json::Value;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interpolation {
+    Cubic,
+    Linear,
+}
+
+impl Interpolation {
+    pub fn parse(s: &str, field: &str) -> Result<Self> {
+        match s {
+            "cubic" => Ok(Interpolation::Cubic),
+            "linear" => Ok(Interpolation::Linear),
+            other => Err(Error::field(field, format!("\"cubic\" or \"linear\" (got \"{other}\")"))),
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Cubic => "cubic",
+            Interpolation::Linear => "linear",
+        }
+    }
+}
+
+/// A 1-D interpolating table: on [x_i, x_{i+1}], y = y_i + b_i t + c_i t² + d_i t³ with
+/// t = x − x_i (c = d = 0 for linear tables).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl Table {
+    /// Build from strictly increasing `x`; `field` names the arrays in errors.
+    pub fn new(x: &[f64], y: &[f64], kind: Interpolation, field: &str) -> Result<Table> {
+        let n = x.len();
+        if n < 3 {
+            return Err(Error::shape(format!("{field}.input"), "at least 3 table entries", n.to_string()));
+        }
+        if y.len() != n {
+            return Err(Error::shape(format!("{field}.target"), format!("{n} values, one per input"), y.len().to_string()));
+        }
+        for (name, v) in [("input", x), ("target", y)] {
+            if let Some(i) = v.iter().position(|t| !t.is_finite()) {
+                return Err(Error::field(format!("{field}.{name}[{i}]"), format!("a finite number (got {})", v[i])));
+            }
+        }
+        if let Some(i) = (1..n).find(|&i| x[i] <= x[i - 1]) {
+            return Err(Error::field(format!("{field}.input[{i}]"), format!("strictly increasing lookup-table inputs ({} follows {})", x[i], x[i - 1])));
+        }
+        let m = n - 1;
+        let h: Vec<f64> = (0..m).map(|i| x[i + 1] - x[i]).collect();
+        let slope: Vec<f64> = (0..m).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
+        let (b, c, d) = match kind {
+            Interpolation::Linear => (slope, vec![0.0; m], vec![0.0; m]),
+            Interpolation::Cubic => cubic_not_a_knot(&h, &slope),
+        };
+        Ok(Table { x: x.to_vec(), y: y.to_vec(), b, c, d })
+    }
+
+    pub fn eval(&self, q: f64) -> f64 {
+        let m = self.x.len() - 1;
+        // interval i with x_i <= q < x_{i+1}; the end intervals extend outwards.
+        let i = match self.x.partition_point(|&v| v <= q) {
+            0 => 0,
+            p => (p - 1).min(m - 1),
+        };
+        let t = q - self.x[i];
+        self.y[i] + t * (self.b[i] + t * (self.c[i] + t * self.d[i]))
+    }
+
+    pub fn eval_many(&self, q: &[f64]) -> Vec<f64> {
+        q.iter().map(|&v| self.eval(v)).collect()
+    }
+
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+}
+
+/// Not-a-knot cubic spline coefficients from the second derivatives M_i (moment form):
+/// h_{i−1} M_{i−1} + 2(h_{i−1}+h_i) M_i + h_i M_{i+1} = 6 (s_i − s_{i−1}), with the end
+/// conditions d³S continuous at x_1 and x_{n−2}, i.e. (M_1 − M_0)/h_0 = (M_2 − M_1)/h_1 (and
+/// mirrored), eliminated into the first and last rows. The system is solved densely with
+/// partial pivoting (faer LU): n ≤ a few hundred in lookup tables, and the modified end rows
+/// are not diagonally dominant, so plain Thomas elimination is not safe.
+fn cubic_not_a_knot(h: &[f64], s: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let m = h.len(); // intervals; n = m + 1 knots
+    let mut mom = vec![0.0; m + 1];
+    if m == 2 {
+        // Three knots: the parabola through them (scipy's special case); S'' = constant.
+        let c2 = (s[1] - s[0]) / (h[0] + h[1]);
+        mom = vec![2.0 * c2; 3];
+    } else {
+        // Unknowns M_1..M_{m−1} (k = m − 1 of them).
+        let k = m - 1;
+        let mut a = faer::Mat::<f64>::zeros(k, k);
+        let mut r = faer::Mat::<f64>::zeros(k, 1);
+        for row in 0..k {
+            let i = row + 1; // knot index
+            r[(row, 0)] = 6.0 * (s[i] - s[i - 1]);
+            let (hl, hr) = (h[i - 1], h[i]);
+            // coefficients of M_{i−1}, M_i, M_{i+1}
+            let (mut cl, mut cc, mut cr) = (hl, 2.0 * (hl + hr), hr);
+            if i == 1 {
+                // M_0 = ((h0 + h1) M_1 − h0 M_2) / h1
+                cc += cl * (h[0] + h[1]) / h[1];
+                cr -= cl * h[0] / h[1];
+                cl = 0.0;
+            }
+            if i == m - 1 {
+                // M_m = ((h_{m−1} + h_{m−2}) M_{m−1} − h_{m−1} M_{m−2}) / h_{m−2}; i ≥ 2 here
+                // (m = 2 is the parabola above), so M_{m−2} is a remaining unknown.
+                let (hp, hq) = (h[m - 1], h[m - 2]);
+                cc += cr * (hp + hq) / hq;
+                cl -= cr * hp / hq;
+                cr = 0.0;
+            }
+            if row > 0 {
+                a[(row, row - 1)] += cl;
+            }
+            a[(row, row)] += cc;
+            if row + 1 < k {
+                a[(row, row + 1)] += cr;
+            }
+        }
+        use faer::linalg::solvers::Solve;
+        a.partial_piv_lu().solve_in_place(r.as_mut());
+        for row in 0..k {
+            mom[row + 1] = r[(row, 0)];
+        }
+        mom[0] = ((h[0] + h[1]) * mom[1] - h[0] * mom[2]) / h[1];
+        mom[m] = ((h[m - 1] + h[m - 2]) * mom[m - 1] - h[m - 1] * mom[m - 2]) / h[m - 2];
+    }
+    let b = (0..m).map(|i| s[i] - h[i] * (2.0 * mom[i] + mom[i + 1]) / 6.0).collect();
+    let c = (0..m).map(|i| 0.5 * mom[i]).collect();
+    let d = (0..m).map(|i| (mom[i + 1] - mom[i]) / (6.0 * h[i])).collect();
+    (b, c, d)
+}
+
+/// A cascade of lookup tables (Alternative 2), stage 0 against the reference, each later
+/// stage against the virtual targets of the table above at its reference readings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LookupCascade {
+    pub interpolation: Interpolation,
+    pub tables: Vec<Table>,
+}
+
+/// One stage's data: inputs and either the reference targets (stage 0) or the readings of the
+/// sensor above (later stages).
+#[derive(Clone, Debug)]
+pub struct LookupStage {
+    pub input: Vec<f64>,
+    pub target_or_reference: Vec<f64>,
+}
+
+impl LookupCascade {
+    pub fn fit(stages: &[LookupStage], interpolation: Interpolation) -> Result<LookupCascade> {
+        if stages.is_empty() {
+            return Err(Error::field("stages", "at least one stage"));
+        }
+        let mut tables: Vec<Table> = Vec::with_capacity(stages.len());
+        for (k, s) in stages.iter().enumerate() {
+            let at = format!("stages[{k}]");
+            let y = match tables.last() {
+                None => s.target_or_reference.clone(),
+                Some(t) => {
+                    if s.target_or_reference.len() != s.input.len() {
+                        return Err(Error::shape(format!("{at}.reference"), format!("{} values, one per input", s.input.len()), s.target_or_reference.len().to_string()));
+                    }
+                    if let Some(i) = s.target_or_reference.iter().position(|v| !v.is_finite()) {
+                        return Err(Error::field(format!("{at}.reference[{i}]"), "a finite number"));
+                    }
+                    t.eval_many(&s.target_or_reference)
+                }
+            };
+            tables.push(Table::new(&s.input, &y, interpolation, &at)?);
+        }
+        Ok(LookupCascade { interpolation, tables })
+    }
+
+    pub fn predict(&self, q: &[f64]) -> Vec<f64> {
+        self.tables.last().expect("at least one table").eval_many(q)
+    }
+
+    /// `{stages: [{input, target | reference}], interpolation}` (1-D inputs only).
+    pub fn from_request(v: &Value) -> Result<LookupCascade> {
+        let obj = v.as_object().ok_or_else(|| Error::field("lookup", "an object {stages, interpolation}"))?;
+        if let Some(k) = obj.keys().find(|k| !["stages", "interpolation"].contains(&k.as_str())) {
+            return Err(Error::field(k.as_str(), "no such field; fitLookupCascade takes stages, interpolation"));
+        }
+        let interp = match obj.get("interpolation") {
+            None | Some(Value::Null) => Interpolation::Cubic,
+            Some(Value::String(s)) => Interpolation::parse(s, "interpolation")?,
+            Some(_) => return Err(Error::field("interpolation", "\"cubic\" or \"linear\"")),
+        };
+        let list = obj.get("stages").and_then(Value::as_array).filter(|l| !l.is_empty()).ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
+        let mut stages = Vec::new();
+        for (k, s) in list.iter().enumerate() {
+            let at = format!("stages[{k}]");
+            let so = s.as_object().ok_or_else(|| Error::field(&at, "a stage {input, target | reference}"))?;
+            let key = if k == 0 { "target" } else { "reference" };
+            let other = if k == 0 { "reference" } else { "target" };
+            if so.contains_key(other) {
+                return Err(Error::field(format!("{at}.{other}"), format!("absent: stage {k} takes {key}")));
+            }
+            if let Some(bad) = so.keys().find(|x| x.as_str() != "input" && x.as_str() != key) {
+                return Err(Error::field(format!("{at}.{bad}"), format!("no such field; a lookup stage takes input, {key}")));
+            }
+            let one_d = |name: &str| -> Result<Vec<f64>> {
+                let f = format!("{at}.{name}");
+                let p = crate::spec::points_from_json(so.get(name).ok_or_else(|| Error::field(&f, "a list of numbers"))?, &f)?;
+                if p.dims() != 1 {
+                    return Err(Error::shape(&f, "1 column (lookup tables are 1-D)", format!("{} columns", p.dims())));
+                }
+                Ok(p.data().to_vec())
+            };
+            stages.push(LookupStage { input: one_d("input")?, target_or_reference: one_d(key)? });
+        }
+        LookupCascade::fit(&stages, interp)
+    }
+}

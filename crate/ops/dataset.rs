@@ -1,0 +1,226 @@
+//! Simulated alignment data, the three-step procedure of thesis §4.4.1 / Figure 4.10:
+//!
+//! 1. choose CPA orientations φ_k and align the PTB with them (θ* = φ*, which puts the spot
+//!    on the OPS origin: with encoder errors η = 0 as in §4.4.1 the aligned PTB angle is the
+//!    CPA angle itself; `tests/ops.rs` checks the spot is at the origin to 1e−12);
+//! 2. perturb the PTB, θ = φ + Δθ;
+//! 3. record D = {φ_k, x_ops,k, y_ops,k, Δθ_k}, with optional white OPS noise ε_opt (eq. 4.7).
+
+use super::forward::{spot, spot_at};
+use super::geometry::OpsGeometry;
+use crate::error::{Error, Result};
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+use serde_json::{Map, Value};
+use std::f64::consts::PI;
+
+/// How the CPA orientations of step 1 are chosen, and how step 2 perturbs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AlignmentSpec {
+    pub orientations: Vec<[f64; 2]>,
+    /// PTB perturbations per orientation (step 2).
+    pub perturbations: usize,
+    /// Each Δθ component is uniform on [−perturbation, perturbation] (radians).
+    pub perturbation: f64,
+    /// Standard deviation of the white OPS noise added to x_ops and y_ops (metres).
+    pub ops_noise: f64,
+    pub seed: u64,
+}
+
+/// The data set D, column-wise (CSV columns phi_z, phi_x, x_ops, y_ops, dtheta_z, dtheta_x).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct AlignmentData {
+    pub phi_z: Vec<f64>,
+    pub phi_x: Vec<f64>,
+    pub x_ops: Vec<f64>,
+    pub y_ops: Vec<f64>,
+    pub dtheta_z: Vec<f64>,
+    pub dtheta_x: Vec<f64>,
+    /// Perturbations whose ray missed, with the orientation index and the reason.
+    pub skipped: Vec<(usize, String)>,
+    /// Largest |spot| over the aligned orientations of step 1 (metres).
+    pub aligned_residual: f64,
+}
+
+pub const COLUMNS: [&str; 6] = ["phi_z", "phi_x", "x_ops", "y_ops", "dtheta_z", "dtheta_x"];
+
+impl AlignmentData {
+    pub fn len(&self) -> usize {
+        self.phi_z.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.phi_z.is_empty()
+    }
+    pub fn columns(&self) -> [&Vec<f64>; 6] {
+        [&self.phi_z, &self.phi_x, &self.x_ops, &self.y_ops, &self.dtheta_z, &self.dtheta_x]
+    }
+
+    /// Build from the six columns (e.g. read from CSV); lengths must agree and values be finite.
+    pub fn from_columns(cols: [Vec<f64>; 6]) -> Result<Self> {
+        let n = cols[0].len();
+        for (c, name) in cols.iter().zip(COLUMNS) {
+            if c.len() != n {
+                return Err(Error::shape(name, format!("{n} values like phi_z"), format!("{} values", c.len())));
+            }
+            if let Some(i) = c.iter().position(|x| !x.is_finite()) {
+                return Err(Error::field(format!("{name}[{i}]"), "a finite number"));
+            }
+        }
+        if n == 0 {
+            return Err(Error::field("phi_z", "at least one row"));
+        }
+        let [phi_z, phi_x, x_ops, y_ops, dtheta_z, dtheta_x] = cols;
+        Ok(AlignmentData { phi_z, phi_x, x_ops, y_ops, dtheta_z, dtheta_x, skipped: vec![], aligned_residual: 0.0 })
+    }
+
+    /// From `{phiZ, phiX, xOps, yOps, dthetaZ, dthetaX}` (arrays; the shape
+    /// `simulateAlignmentData` returns).
+    pub fn from_json(v: &Value, field: &str) -> Result<Self> {
+        const KEYS: [&str; 6] = ["phiZ", "phiX", "xOps", "yOps", "dthetaZ", "dthetaX"];
+        let o = v.as_object().ok_or_else(|| Error::field(field, format!("an object with arrays {}", KEYS.join(", "))))?;
+        let mut cols: [Vec<f64>; 6] = Default::default();
+        for (i, k) in KEYS.iter().enumerate() {
+            let path = format!("{field}.{k}");
+            cols[i] = crate::spec::f64_list(o.get(*k).ok_or_else(|| Error::field(&path, "an array of numbers"))?, &path)?;
+        }
+        Self::from_columns(cols).map_err(|e| e.within(field))
+    }
+
+    /// Keep the rows `keep` returns true for.
+    pub fn filter(&self, keep: impl Fn(usize) -> bool) -> Self {
+        let mut out = AlignmentData { aligned_residual: self.aligned_residual, ..Default::default() };
+        for i in (0..self.len()).filter(|&i| keep(i)) {
+            out.phi_z.push(self.phi_z[i]);
+            out.phi_x.push(self.phi_x[i]);
+            out.x_ops.push(self.x_ops[i]);
+            out.y_ops.push(self.y_ops[i]);
+            out.dtheta_z.push(self.dtheta_z[i]);
+            out.dtheta_x.push(self.dtheta_x[i]);
+        }
+        out
+    }
+}
+
+fn count(v: &Value, path: &str, max: usize) -> Result<usize> {
+    v.as_u64().filter(|n| *n >= 1 && *n as usize <= max).map(|n| n as usize).ok_or_else(|| Error::field(path, format!("a whole number between 1 and {max}")))
+}
+
+fn number(v: &Value, path: &str, what: &str, ok: impl Fn(f64) -> bool) -> Result<f64> {
+    v.as_f64().filter(|x| x.is_finite() && ok(*x)).ok_or_else(|| Error::field(path, what.to_string()))
+}
+
+impl AlignmentSpec {
+    /// `{phi: [[φz, φx], ...]} | {grid: {phiZ: n, phiX: n}} | {random: n}` (exactly one), with
+    /// `perturbationsPerOrientation` (default 1), `perturbation` (default 5e−3 rad),
+    /// `opsNoise` (default 0 m), `seed` (default 0) and `minAbsCosPhiX` (default 0: keep
+    /// orientations with |cos φ_x| at least this, to leave out the singular band).
+    pub fn from_json(v: &Value) -> Result<Self> {
+        Self::parse(v).map_err(|e| e.within("spec"))
+    }
+
+    fn parse(v: &Value) -> Result<Self> {
+        const KEYS: [&str; 8] = ["phi", "grid", "random", "perturbationsPerOrientation", "perturbation", "opsNoise", "seed", "minAbsCosPhiX"];
+        let o: &Map<String, Value> = v.as_object().ok_or_else(|| Error::field("", "an object {phi | grid | random, perturbationsPerOrientation?, perturbation?, opsNoise?, seed?, minAbsCosPhiX?}"))?;
+        for k in o.keys() {
+            if !KEYS.contains(&k.as_str()) {
+                return Err(Error::field(k.as_str(), format!("no such field; use {}", KEYS.join(", "))));
+            }
+        }
+        let seed = match o.get("seed") {
+            None | Some(Value::Null) => 0,
+            Some(s) => s.as_u64().ok_or_else(|| Error::field("seed", "a whole number ≥ 0"))?,
+        };
+        let given: Vec<&str> = ["phi", "grid", "random"].into_iter().filter(|k| o.get(*k).is_some_and(|v| !v.is_null())).collect();
+        if given.len() != 1 {
+            return Err(Error::field("phi", format!("exactly one of phi, grid, random (got {})", if given.is_empty() { "none".to_string() } else { given.join(", ") })));
+        }
+        let mut orientations = Vec::new();
+        match given[0] {
+            "phi" => {
+                let rows = o["phi"].as_array().ok_or_else(|| Error::field("phi", "a list of [φz, φx] pairs"))?;
+                for (i, r) in rows.iter().enumerate() {
+                    let a = r.as_array().filter(|a| a.len() == 2).ok_or_else(|| Error::field(format!("phi[{i}]"), "a pair [φz, φx] in radians"))?;
+                    let z = number(&a[0], &format!("phi[{i}][0]"), "a finite angle in radians", |_| true)?;
+                    let x = number(&a[1], &format!("phi[{i}][1]"), "a finite angle in radians", |_| true)?;
+                    orientations.push([z, x]);
+                }
+            }
+            "grid" => {
+                let g = o["grid"].as_object().ok_or_else(|| Error::field("grid", "an object {phiZ: n, phiX: n}"))?;
+                let nz = count(g.get("phiZ").unwrap_or(&Value::Null), "grid.phiZ", 10_000)?;
+                let nx = count(g.get("phiX").unwrap_or(&Value::Null), "grid.phiX", 10_000)?;
+                for i in 0..nz {
+                    for j in 0..nx {
+                        orientations.push([2.0 * PI * i as f64 / nz as f64, 2.0 * PI * j as f64 / nx as f64]);
+                    }
+                }
+            }
+            _ => {
+                let n = count(&o["random"], "random", 1_000_000)?;
+                let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
+                for _ in 0..n {
+                    orientations.push([rng.random::<f64>() * 2.0 * PI, rng.random::<f64>() * 2.0 * PI]);
+                }
+            }
+        }
+        if let Some(m) = o.get("minAbsCosPhiX").filter(|v| !v.is_null()) {
+            let m = number(m, "minAbsCosPhiX", "a number in [0, 1)", |x| (0.0..1.0).contains(&x))?;
+            orientations.retain(|p| p[1].cos().abs() >= m);
+            if orientations.is_empty() {
+                return Err(Error::field("minAbsCosPhiX", "a bound that keeps at least one orientation"));
+            }
+        }
+        let perturbations = match o.get("perturbationsPerOrientation") {
+            None | Some(Value::Null) => 1,
+            Some(v) => count(v, "perturbationsPerOrientation", 10_000)?,
+        };
+        let perturbation = match o.get("perturbation") {
+            None | Some(Value::Null) => 5e-3,
+            Some(v) => number(v, "perturbation", "a positive angle in radians, below 0.1", |x| x > 0.0 && x < 0.1)?,
+        };
+        let ops_noise = match o.get("opsNoise") {
+            None | Some(Value::Null) => 0.0,
+            Some(v) => number(v, "opsNoise", "a standard deviation ≥ 0 in metres", |x| x >= 0.0)?,
+        };
+        crate::linalg::check_dense("simulateAlignmentData", orientations.len(), perturbations * 6, 1)?;
+        Ok(AlignmentSpec { orientations, perturbations, perturbation, ops_noise, seed })
+    }
+}
+
+/// Run the three-step procedure on the forward model.
+pub fn simulate_alignment_data(g: &OpsGeometry, spec: &AlignmentSpec) -> Result<AlignmentData> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(spec.seed);
+    let noise = Normal::new(0.0, spec.ops_noise).map_err(|_| Error::field("spec.opsNoise", "a standard deviation ≥ 0"))?;
+    let mut out = AlignmentData::default();
+    for (k, &phi) in spec.orientations.iter().enumerate() {
+        // Step 1: aligned PTB.
+        match spot(g, phi, phi) {
+            Ok(s) => out.aligned_residual = out.aligned_residual.max(s[0].hypot(s[1])),
+            Err(f) => {
+                out.skipped.push((k, format!("aligned trace: {f}")));
+                continue;
+            }
+        }
+        for _ in 0..spec.perturbations {
+            // Step 2: perturb the PTB.
+            let dt = [spec.perturbation * (2.0 * rng.random::<f64>() - 1.0), spec.perturbation * (2.0 * rng.random::<f64>() - 1.0)];
+            let (ex, ey) = (noise.sample(&mut rng), noise.sample(&mut rng));
+            match spot_at(g, phi, dt) {
+                // Step 3: record.
+                Ok(s) => {
+                    out.phi_z.push(phi[0]);
+                    out.phi_x.push(phi[1]);
+                    out.x_ops.push(s[0] + ex);
+                    out.y_ops.push(s[1] + ey);
+                    out.dtheta_z.push(dt[0]);
+                    out.dtheta_x.push(dt[1]);
+                }
+                Err(f) => out.skipped.push((k, f.to_string())),
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::Numerical { what: format!("no perturbation reached the OPS (first reason: {})", out.skipped.first().map(|s| s.1.as_str()).unwrap_or("none")) });
+    }
+    Ok(out)
+}

@@ -1,0 +1,76 @@
+//! Spatial → temporal spectra (§3.4).
+//!
+//! - Constant speed v, x = v·t (eq. 3.26–3.27): f = |v|·ξ and S_t(f) = S_x(f/|v|)/|v|, the
+//!   change of variables that keeps ∫S_t df = ∫S_x dξ (the variance is a property of the
+//!   process, not of how fast it is traversed). Lines keep their power and move to |v|ξ.
+//! - Arbitrary motion (Procedure 3): sample the modelling uncertainty along x(t) on a uniform
+//!   time grid and run Algorithm 2 with Δt in place of Δx — i.e. [`super::uncertainty_psd`] on
+//!   the covariance of ε(x(t_k)); [`Trajectory`] builds the path.
+
+use super::estimator::Spectrum;
+use crate::error::{Error, Result};
+use crate::points::Points;
+use serde_json::Value;
+
+/// S_x(ξ) → S_t(f) at constant speed `speed` (units of x per second).
+pub fn constant_speed_psd(spatial: &Spectrum, speed: f64) -> Result<Spectrum> {
+    if !(speed.is_finite() && speed != 0.0) {
+        return Err(Error::field("speed", format!("a finite, non-zero speed (got {speed})")));
+    }
+    let v = speed.abs();
+    Ok(Spectrum { freq: spatial.freq.iter().map(|xi| xi * v).collect(), psd: spatial.psd.iter().map(|s| s / v).collect() })
+}
+
+/// A motion x(t) sampled at uniform times: positions (M × D) and Δt.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    pub t: Vec<f64>,
+    pub x: Points,
+    pub dt: f64,
+}
+
+impl Trajectory {
+    /// `{t: [...], x: [...] | [[...]]}` (samples; t must be uniform), or a generated profile:
+    /// `{profile: "constant", x0, speed, dt, samples}` (x = x0 + v t) or
+    /// `{profile: "sine", center, amplitude, frequency, dt, samples, phase?}`
+    /// (x = c + a sin(2πft + φ)).
+    pub fn from_json(v: &Value, field: &str) -> Result<Self> {
+        let obj = v.as_object().ok_or_else(|| Error::field(field, "{t, x} samples or {profile, ...}"))?;
+        let get = |k: &str| -> Result<f64> {
+            obj.get(k).and_then(Value::as_f64).filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}.{k}"), "a finite number"))
+        };
+        if let Some(p) = obj.get("profile") {
+            let dt = get("dt")?;
+            if dt <= 0.0 {
+                return Err(Error::field(format!("{field}.dt"), "a time step > 0"));
+            }
+            let n = obj.get("samples").and_then(Value::as_u64).filter(|&n| (2..=1 << 22).contains(&n)).ok_or_else(|| Error::field(format!("{field}.samples"), "a whole number of samples, 2 to 4194304"))? as usize;
+            let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+            let x: Vec<f64> = match p.as_str() {
+                Some("constant") => {
+                    let (x0, speed) = (get("x0")?, get("speed")?);
+                    t.iter().map(|t| x0 + speed * t).collect()
+                }
+                Some("sine") => {
+                    let (c, a, f) = (get("center")?, get("amplitude")?, get("frequency")?);
+                    let phase = obj.get("phase").and_then(Value::as_f64).unwrap_or(0.0);
+                    t.iter().map(|t| c + a * (2.0 * std::f64::consts::PI * f * t + phase).sin()).collect()
+                }
+                _ => return Err(Error::field(format!("{field}.profile"), "\"constant\" or \"sine\"")),
+            };
+            return Ok(Trajectory { t, x: Points::from_column(x, &format!("{field}.x"))?, dt });
+        }
+        let t = crate::spec::f64_list(obj.get("t").ok_or_else(|| Error::field(format!("{field}.t"), "sample times"))?, &format!("{field}.t"))?;
+        let x = crate::spec::points_from_json(obj.get("x").ok_or_else(|| Error::field(format!("{field}.x"), "positions, one row per time"))?, &format!("{field}.x"))?;
+        Trajectory::new(t, x, field)
+    }
+
+    pub fn new(t: Vec<f64>, x: Points, field: &str) -> Result<Self> {
+        if t.len() != x.len() {
+            return Err(Error::shape(format!("{field}.x"), format!("{} rows, one per time", t.len()), format!("{} rows", x.len())));
+        }
+        let tp = Points::from_column(t.clone(), &format!("{field}.t"))?;
+        let dt = super::uncertainty::grid_spacing(&tp, &format!("{field}.t"))?;
+        Ok(Trajectory { t, x, dt })
+    }
+}

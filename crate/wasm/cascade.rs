@@ -1,0 +1,186 @@
+//! `fitCascade` / `Cascade`, `fitLookupCascade`, `simulateCase2`, `monteCarloCase2` for
+//! JavaScript.
+
+use super::convert::{f64s, js_error, object, plain, to_json};
+use super::gp::JsGpModel;
+use crate::cascade::{Cascade, CascadeRequest};
+use crate::error::Error;
+use crate::lookup::LookupCascade;
+use crate::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
+use crate::spec::points_from_json;
+use serde_json::Value;
+use wasm_bindgen::prelude::*;
+
+fn cov_option(options: &JsValue) -> Result<bool, JsValue> {
+    let opts = to_json(options, "options")?;
+    match opts.get("cov") {
+        None | Some(Value::Null) => Ok(false),
+        Some(Value::Bool(b)) => Ok(*b),
+        Some(_) => Err(js_error(Error::field("options.cov", "true or false"))),
+    }
+}
+
+/// A fitted cascade f̂_{1→n}.
+#[wasm_bindgen(js_name = Cascade)]
+pub struct JsCascade {
+    inner: Cascade,
+}
+
+/// Fit `{stages, propagation?, optimize?, warmStart?, jitter?}`.
+#[wasm_bindgen(js_name = fitCascade)]
+pub fn fit_cascade(#[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue) -> Result<JsCascade, JsValue> {
+    let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    Ok(JsCascade { inner: req.fit().map_err(js_error)? })
+}
+
+#[wasm_bindgen(js_class = Cascade)]
+impl JsCascade {
+    /// Mean and variance of the final stage at `xq`; `{cov: true}` adds the covariance.
+    #[wasm_bindgen(unchecked_return_type = "Prediction")]
+    pub fn predict(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "{cov?: boolean} | undefined")] options: JsValue,
+    ) -> Result<JsValue, JsValue> {
+        let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
+        let p = self.inner.predict(&xq, cov_option(&options)?).map_err(js_error)?;
+        let mut pairs = vec![("mean", f64s(&p.mean)), ("variance", f64s(&p.variance))];
+        if let Some(c) = &p.cov {
+            pairs.push(("cov", f64s(c)));
+        }
+        Ok(object(&pairs))
+    }
+
+    /// Stage `k` as a `GpModel` (0 = the first-stage regression).
+    pub fn stage(&self, k: f64) -> Result<JsGpModel, JsValue> {
+        if !(k.is_finite() && k >= 0.0 && k.fract() == 0.0) {
+            return Err(js_error(Error::field("k", "a non-negative whole stage index")));
+        }
+        let s = self.inner.stage(k as usize).map_err(js_error)?;
+        JsGpModel::from_json(plain(&s.model.to_json())?)
+    }
+
+    #[wasm_bindgen(getter, js_name = nStages)]
+    pub fn n_stages(&self) -> u32 {
+        self.inner.n_stages() as u32
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn propagation(&self) -> String {
+        self.inner.propagation().name().to_string()
+    }
+
+    /// The cascade file as a plain object (`JSON.stringify(cascade)` writes it).
+    #[wasm_bindgen(js_name = toJSON)]
+    pub fn to_json(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.to_json())
+    }
+
+    /// Load a cascade file (JSON text or the object `toJSON` returned).
+    #[wasm_bindgen(js_name = fromJSON)]
+    pub fn from_json(file: JsValue) -> Result<JsCascade, JsValue> {
+        let v = match file.as_string() {
+            Some(text) => serde_json::from_str(&text).map_err(|e| js_error(Error::field("cascade", format!("JSON text ({e})"))))?,
+            None => to_json(&file, "cascade")?,
+        };
+        Ok(JsCascade { inner: Cascade::from_json(&v).map_err(js_error)? })
+    }
+}
+
+/// A cascade of lookup tables (Alternative 2, 1-D).
+#[wasm_bindgen(js_name = LookupCascade)]
+pub struct JsLookupCascade {
+    inner: LookupCascade,
+}
+
+/// Fit `{stages: [{input, target}, {input, reference}, ...], interpolation: "cubic" | "linear"}`.
+#[wasm_bindgen(js_name = fitLookupCascade)]
+pub fn fit_lookup_cascade(#[wasm_bindgen(unchecked_param_type = "LookupRequest")] request: JsValue) -> Result<JsLookupCascade, JsValue> {
+    Ok(JsLookupCascade { inner: LookupCascade::from_request(&to_json(&request, "")?).map_err(js_error)? })
+}
+
+#[wasm_bindgen(js_class = LookupCascade)]
+impl JsLookupCascade {
+    #[wasm_bindgen(unchecked_return_type = "{mean: Float64Array}")]
+    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] xq: JsValue) -> Result<JsValue, JsValue> {
+        let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
+        if xq.dims() != 1 {
+            return Err(js_error(Error::shape("xq", "1 column (lookup tables are 1-D)", format!("{} columns", xq.dims()))));
+        }
+        Ok(object(&[("mean", f64s(&self.inner.predict(xq.data())))]))
+    }
+}
+
+fn whole(v: Option<&Value>, field: &str, default: Option<u64>) -> Result<u64, JsValue> {
+    match v {
+        None | Some(Value::Null) => default.ok_or_else(|| js_error(Error::field(field, "a non-negative whole number"))),
+        Some(x) => x.as_u64().ok_or_else(|| js_error(Error::field(field, "a non-negative whole number"))),
+    }
+}
+
+/// One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?, run?}` →
+/// `{d2: {y2, y3}, d1: {y1, y2}, rejections, truth: {y1, y3}}` (truth: the J grid and f_{1→3}).
+#[wasm_bindgen(js_name = simulateCase2)]
+pub fn simulate_case2_js(#[wasm_bindgen(unchecked_param_type = "{case: \"2.1\" | \"2.2\"; seed: number; n1?: number; run?: number}")] options: JsValue) -> Result<JsValue, JsValue> {
+    let o = to_json(&options, "options")?;
+    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {case, seed, n1?, run?}")))?;
+    if let Some(k) = obj.keys().find(|k| !["case", "seed", "n1", "run"].contains(&k.as_str())) {
+        return Err(js_error(Error::field(k.as_str(), "no such option; use case, seed, n1, run")));
+    }
+    let case = Case::parse(obj.get("case").and_then(Value::as_str).unwrap_or(""), "case").map_err(js_error)?;
+    let seed = whole(obj.get("seed"), "seed", None)?;
+    let n1 = whole(obj.get("n1"), "n1", Some(100))?.min(1 << 20) as usize;
+    let run = whole(obj.get("run"), "run", Some(0))?;
+    let d = simulate_case2(case, seed, run, n1).map_err(js_error)?;
+    let (gy1, gy3) = d.j_grid();
+    Ok(object(&[
+        ("case", JsValue::from_str(case.name())),
+        ("d2", object(&[("y2", f64s(&d.d2_y2)), ("y3", f64s(&d.d2_y3))])),
+        ("d1", object(&[("y1", f64s(&d.d1_y1)), ("y2", f64s(&d.d1_y2))])),
+        ("truth", object(&[("y1", f64s(&gy1)), ("y3", f64s(&gy3))])),
+        ("rejections", JsValue::from(d.rejections as u32)),
+    ]))
+}
+
+/// Monte Carlo shard `firstRun .. firstRun + runs` of Case 2.1/2.2, single-threaded;
+/// `onProgress(done, total)` is called after every run.
+#[wasm_bindgen(js_name = monteCarloCase2, unchecked_return_type = "MonteCarloResult")]
+pub fn monte_carlo_case2_js(#[wasm_bindgen(unchecked_param_type = "MonteCarloOptions")] options: JsValue) -> Result<JsValue, JsValue> {
+    let on_progress = js_sys::Reflect::get(&options, &JsValue::from_str("onProgress")).unwrap_or(JsValue::UNDEFINED);
+    let callback: Option<js_sys::Function> = if on_progress.is_undefined() || on_progress.is_null() {
+        None
+    } else {
+        Some(on_progress.dyn_into().map_err(|_| js_error(Error::field("onProgress", "a function (done, total)")))?)
+    };
+    let opts = McOptions::from_json(&to_json(&options, "")?).map_err(js_error)?;
+    let mut thrown: Option<JsValue> = None;
+    let res = monte_carlo_case2(&opts, &mut |done, total| {
+        if let (Some(f), None) = (&callback, &thrown) {
+            if let Err(e) = f.call2(&JsValue::NULL, &JsValue::from(done as u32), &JsValue::from(total as u32)) {
+                thrown = Some(e);
+            }
+        }
+    });
+    if let Some(e) = thrown {
+        // The callback threw: surface it instead of silently continuing.
+        return Err(e);
+    }
+    let full = res.to_json();
+    let j = js_sys::Object::new();
+    for (m, method) in res.methods.iter().enumerate() {
+        let _ = js_sys::Reflect::set(&j, &JsValue::from_str(method.name()), &f64s(&res.j[m]));
+    }
+    let pairs = [
+        ("case", JsValue::from_str(res.case.name())),
+        ("seed", JsValue::from(res.seed as f64)),
+        ("firstRun", JsValue::from(res.first_run as f64)),
+        ("runs", JsValue::from(res.runs as u32)),
+        ("rejections", JsValue::from(res.rejections as f64)),
+        ("J", j.into()),
+        ("summary", plain(&full["summary"])?),
+        ("winRate", plain(&full["winRate"])?),
+        ("distribution", plain(&full["distribution"])?),
+        ("errors", plain(&full["errors"])?),
+    ];
+    Ok(object(&pairs))
+}

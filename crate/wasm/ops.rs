@@ -1,0 +1,356 @@
+//! JS bindings for the OPS optical kinematics (crate::ops) and Hall decoding (crate::hall).
+
+use super::convert::{f64s, js_error, object, plain, to_json};
+use crate::error::Error;
+use crate::hall;
+use crate::ops::closed_loop::{simulate_closed_loop, ClosedLoopRun, ClosedLoopSpec};
+use crate::ops::dataset::{simulate_alignment_data, AlignmentData, AlignmentSpec};
+use crate::ops::gain::{check_angles, determinant_map, optical_gain, principal_case, GainMethod, CENTRAL_STEP, DEFAULT_MAX_COND};
+use crate::ops::geometry::OpsGeometry;
+use crate::ops::inverse::{accuracy, InverseFitSpec, InverseModel};
+use crate::ops::trace;
+use crate::spec::f64_list;
+use js_sys::Array;
+use serde_json::Value;
+use std::f64::consts::PI;
+use wasm_bindgen::prelude::*;
+
+#[wasm_bindgen(typescript_custom_section)]
+const OPS_TS_TYPES: &'static str = r#"
+/** Optical set-up (metres). Every field is optional in inputs: omitted fields keep the default. */
+export interface OpsMirror { center?: [number, number, number]; normal?: [number, number, number]; radius?: number }
+export interface OpsGeometry {
+  units?: "m";
+  laser?: { position?: [number, number, number]; direction?: [number, number, number] };
+  staticMirror?: OpsMirror;
+  cpa?: { azimuthOffset?: [number, number, number]; elevationOffset?: [number, number, number]; azimuthMirror?: OpsMirror; elevationMirror?: OpsMirror };
+  ptb?: { mirrorOffset?: [number, number, number]; mirror?: OpsMirror };
+  ops?: { center?: [number, number, number]; normal?: [number, number, number]; xAxis?: [number, number, number]; halfWidth?: number };
+}
+export interface OpsPathPoint { surface: string; point: [number, number, number] }
+/** x, y in metres on the OPS; null with `reason` when the ray does not reach the sensor. */
+export interface OpsForward { x: number | null; y: number | null; valid: boolean; reason?: string; path: OpsPathPoint[] }
+export interface OpticalGainOptions { method?: "analytic" | "central"; step?: number; maxCond?: number }
+export interface OpticalGain { G: [[number, number], [number, number]]; det: number; cond: number; singularValues: [number, number]; inverse?: [[number, number], [number, number]]; reason?: string; returnLength: number }
+/** phiZ / phiX: angle lists, or a count n for the grid 2πk/n. */
+export interface DeterminantGrid { phiZ: number[] | Float64Array | number; phiX: number[] | Float64Array | number }
+export interface DeterminantMap { det: Float64Array; phiZ: Float64Array; phiX: Float64Array; failures: { i: number; j: number; reason: string }[] }
+export interface PrincipalCase { x: Float64Array; y: Float64Array; phiZ: Float64Array; phiX: Float64Array; deltaTheta: [number, number]; winding: number }
+export interface AlignmentSpec { phi?: [number, number][]; grid?: { phiZ: number; phiX: number }; random?: number; perturbationsPerOrientation?: number; perturbation?: number; opsNoise?: number; seed?: number; minAbsCosPhiX?: number }
+export interface AlignmentData { phiZ: Float64Array; phiX: Float64Array; xOps: Float64Array; yOps: Float64Array; dthetaZ: Float64Array; dthetaX: Float64Array; skipped?: { orientation: number; reason: string }[]; alignedResidual?: number }
+export interface OpsInverseOptions { method: "gp" | "ols"; target?: "gain" | "inverse" | "inverseOverCos"; order?: [number, number]; optimize?: OptimizeOptions | false; noiseVariance?: number }
+export interface InverseAccuracy { relativeRmsWellConditioned: number; rowsWellConditioned: number; relativeRmsNearSingular: number | null; rowsNearSingular: number; threshold: number }
+export interface ClosedLoopSpec { trajectory: { from: [number, number]; to: [number, number]; steps: number } | { theta: [number, number][] }; phi0?: [number, number]; gain?: number; opsNoise?: number; seed?: number }
+export interface ClosedLoopRun { thetaZ: Float64Array; thetaX: Float64Array; phiZ: Float64Array; phiX: Float64Array; errorZ: Float64Array; errorX: Float64Array; misalignment: Float64Array; xOps: Float64Array; yOps: Float64Array; valid: boolean[]; lost: { step: number; reason: string }[]; rmsMisalignment: number; maxMisalignment: number }
+export interface HallEllipse { offsetSin: number; offsetCos: number; amplitudeSin: number; amplitudeCos: number; phase: number }
+export interface ToothErrorStats { psi: number[]; count: number[]; mean: (number | null)[]; lower: (number | null)[]; upper: (number | null)[]; toothMean: (number | null)[]; rms: number }
+"#;
+
+fn geometry(v: &JsValue) -> Result<OpsGeometry, JsValue> {
+    OpsGeometry::from_json(&to_json(v, "geometry")?).map_err(js_error)
+}
+
+fn angle_pair(v: &JsValue, field: &str) -> Result<[f64; 2], JsValue> {
+    let list = f64_list(&to_json(v, field)?, field).map_err(js_error)?;
+    if list.len() != 2 {
+        return Err(js_error(Error::shape(field, format!("[{field}_z, {field}_x] (2 angles in radians)"), format!("{} values", list.len()))));
+    }
+    let out = [list[0], list[1]];
+    check_angles(&out, field).map_err(js_error)?;
+    Ok(out)
+}
+
+/// The default optical set-up (see `crate::ops::geometry` for every choice).
+#[wasm_bindgen(js_name = opsDefaultGeometry, unchecked_return_type = "OpsGeometry")]
+pub fn ops_default_geometry() -> Result<JsValue, JsValue> {
+    plain(&OpsGeometry::default().to_json())
+}
+
+/// Trace at CPA orientation `phi = [φz, φx]` and PTB orientation `theta = [θz, θx]`.
+#[wasm_bindgen(js_name = opsForward, unchecked_return_type = "OpsForward")]
+pub fn ops_forward(
+    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "[number, number]")] phi: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "[number, number]")] theta: JsValue,
+) -> Result<JsValue, JsValue> {
+    let g = geometry(&geometry_js)?;
+    let phi = angle_pair(&phi, "phi")?;
+    let theta = angle_pair(&theta, "theta")?;
+    Ok(match trace(&g, phi, theta) {
+        Ok(t) => object(&[("x", t.x.into()), ("y", t.y.into()), ("valid", true.into()), ("path", plain(&t.path)?)]),
+        Err(e) => object(&[("x", JsValue::NULL), ("y", JsValue::NULL), ("valid", false.into()), ("reason", e.failure.to_string().into()), ("path", plain(&e.path)?)]),
+    })
+}
+
+/// G_opt, det, cond and F_opt (when well conditioned) at φ*.
+#[wasm_bindgen(js_name = opticalGain, unchecked_return_type = "OpticalGain")]
+pub fn optical_gain_js(
+    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "[number, number]")] phi: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "OpticalGainOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let g = geometry(&geometry_js)?;
+    let phi = angle_pair(&phi, "phi")?;
+    let opts = to_json(&options, "options")?;
+    let mut method = GainMethod::Analytic;
+    let mut max_cond = DEFAULT_MAX_COND;
+    if let Some(o) = opts.as_object() {
+        for (k, v) in o {
+            match k.as_str() {
+                "method" => match v.as_str() {
+                    Some("analytic") => {}
+                    Some("central") => method = GainMethod::Central(CENTRAL_STEP),
+                    _ => return Err(js_error(Error::field("options.method", "\"analytic\" or \"central\""))),
+                },
+                "step" | "maxCond" => {}
+                _ => return Err(js_error(Error::field(format!("options.{k}"), "no such option; use method, step, maxCond"))),
+            }
+        }
+        if let Some(s) = o.get("step").filter(|v| !v.is_null()) {
+            let h = s.as_f64().filter(|h| *h > 0.0 && *h < 0.1).ok_or_else(|| js_error(Error::field("options.step", "a central-difference step in (0, 0.1) rad")))?;
+            method = GainMethod::Central(h);
+        }
+        if let Some(c) = o.get("maxCond").filter(|v| !v.is_null()) {
+            max_cond = c.as_f64().filter(|c| *c >= 1.0).ok_or_else(|| js_error(Error::field("options.maxCond", "a condition number ≥ 1")))?;
+        }
+    } else if !opts.is_null() {
+        return Err(js_error(Error::field("options", "an object {method?, step?, maxCond?}")));
+    }
+    let o = optical_gain(&g, phi, method, max_cond).map_err(js_error)?;
+    let mut pairs = vec![("G", plain(&o.g)?), ("det", o.det.into()), ("cond", o.cond.into()), ("singularValues", plain(&o.singular_values)?), ("returnLength", o.return_length.into())];
+    if let Some(f) = &o.inverse {
+        pairs.push(("inverse", plain(f)?));
+    }
+    if let Some(r) = &o.reason {
+        pairs.push(("reason", r.as_str().into()));
+    }
+    Ok(object(&pairs))
+}
+
+fn angle_grid(v: Option<&Value>, field: &str) -> Result<Vec<f64>, Error> {
+    match v {
+        Some(Value::Number(n)) => {
+            let n = n.as_u64().filter(|n| (1..=4096).contains(n)).ok_or_else(|| Error::field(field, "a grid size between 1 and 4096, or a list of angles"))?;
+            Ok((0..n).map(|k| 2.0 * PI * k as f64 / n as f64).collect())
+        }
+        Some(list) => f64_list(list, field),
+        None => Err(Error::field(field, "a list of angles (radians) or a grid size")),
+    }
+}
+
+/// det G_opt over φz × φx, row-major with φz outer.
+#[wasm_bindgen(js_name = gainDeterminantMap, unchecked_return_type = "DeterminantMap")]
+pub fn gain_determinant_map(
+    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "DeterminantGrid")] grid: JsValue,
+) -> Result<JsValue, JsValue> {
+    let g = geometry(&geometry_js)?;
+    let spec = to_json(&grid, "grid")?;
+    let pz = angle_grid(spec.get("phiZ"), "grid.phiZ").map_err(js_error)?;
+    let px = angle_grid(spec.get("phiX"), "grid.phiX").map_err(js_error)?;
+    let m = determinant_map(&g, &pz, &px).map_err(|e| js_error(e.within("grid")))?;
+    let failures: Array = m.failures.iter().map(|(i, j, r)| object(&[("i", (*i as u32).into()), ("j", (*j as u32).into()), ("reason", r.as_str().into())])).collect();
+    Ok(object(&[("det", f64s(&m.det)), ("phiZ", f64s(&m.phi_z)), ("phiX", f64s(&m.phi_x)), ("failures", failures.into())]))
+}
+
+/// Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples.
+#[wasm_bindgen(js_name = principalCase, unchecked_return_type = "PrincipalCase")]
+pub fn principal_case_js(#[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue, case: &str, n: f64) -> Result<JsValue, JsValue> {
+    let g = geometry(&geometry_js)?;
+    if !(n.is_finite() && n.fract() == 0.0 && n >= 0.0) {
+        return Err(js_error(Error::field("n", "a whole number of samples")));
+    }
+    let p = principal_case(&g, case, n as usize).map_err(js_error)?;
+    Ok(object(&[("x", f64s(&p.x)), ("y", f64s(&p.y)), ("phiZ", f64s(&p.phi_z)), ("phiX", f64s(&p.phi_x)), ("deltaTheta", plain(&p.delta_theta)?), ("winding", p.winding.into())]))
+}
+
+fn data_js(d: &AlignmentData) -> JsValue {
+    let skipped: Array = d.skipped.iter().map(|(k, r)| object(&[("orientation", (*k as u32).into()), ("reason", r.as_str().into())])).collect();
+    object(&[
+        ("phiZ", f64s(&d.phi_z)),
+        ("phiX", f64s(&d.phi_x)),
+        ("xOps", f64s(&d.x_ops)),
+        ("yOps", f64s(&d.y_ops)),
+        ("dthetaZ", f64s(&d.dtheta_z)),
+        ("dthetaX", f64s(&d.dtheta_x)),
+        ("skipped", skipped.into()),
+        ("alignedResidual", d.aligned_residual.into()),
+    ])
+}
+
+fn data_from_js(v: &JsValue, field: &str) -> Result<AlignmentData, JsValue> {
+    let mut j = to_json(v, field)?;
+    if let Some(o) = j.as_object_mut() {
+        // The simulator's report fields ride along harmlessly.
+        o.remove("skipped");
+        o.remove("alignedResidual");
+    }
+    AlignmentData::from_json(&j, field).map_err(js_error)
+}
+
+/// Thesis Figure 4.10: aligned orientations, PTB perturbations, recorded readings.
+#[wasm_bindgen(js_name = simulateAlignmentData, unchecked_return_type = "AlignmentData")]
+pub fn simulate_alignment_data_js(
+    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "AlignmentSpec")] spec: JsValue,
+) -> Result<JsValue, JsValue> {
+    let g = geometry(&geometry_js)?;
+    let spec = AlignmentSpec::from_json(&to_json(&spec, "spec")?).map_err(js_error)?;
+    let d = simulate_alignment_data(&g, &spec).map_err(js_error)?;
+    Ok(data_js(&d))
+}
+
+fn run_js(r: &ClosedLoopRun) -> Result<JsValue, JsValue> {
+    let lost: Array = r.lost.iter().map(|(k, s)| object(&[("step", (*k as u32).into()), ("reason", s.as_str().into())])).collect();
+    Ok(object(&[
+        ("thetaZ", f64s(&r.theta_z)),
+        ("thetaX", f64s(&r.theta_x)),
+        ("phiZ", f64s(&r.phi_z)),
+        ("phiX", f64s(&r.phi_x)),
+        ("errorZ", f64s(&r.error_z)),
+        ("errorX", f64s(&r.error_x)),
+        ("misalignment", f64s(&r.misalignment)),
+        ("xOps", f64s(&r.x_ops)),
+        ("yOps", f64s(&r.y_ops)),
+        ("valid", plain(&r.valid)?),
+        ("lost", lost.into()),
+        ("rmsMisalignment", r.rms_misalignment.into()),
+        ("maxMisalignment", r.max_misalignment.into()),
+    ]))
+}
+
+/// A fitted inverse optical kinematic model F̂(φ) (GP or OLS).
+#[wasm_bindgen(js_name = OpsInverse)]
+pub struct JsOpsInverse {
+    inner: InverseModel,
+    fit_ms: f64,
+}
+
+/// Fit F̂ to alignment data: `{method: "gp" | "ols", target?, order?, optimize?}`.
+#[wasm_bindgen(js_name = fitOpsInverse)]
+pub fn fit_ops_inverse(
+    #[wasm_bindgen(unchecked_param_type = "AlignmentData")] data: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "OpsInverseOptions")] options: JsValue,
+) -> Result<JsOpsInverse, JsValue> {
+    let d = data_from_js(&data, "data")?;
+    let spec = InverseFitSpec::from_json(&to_json(&options, "options")?).map_err(js_error)?;
+    let (inner, fit_ms) = spec.fit(&d).map_err(js_error)?;
+    Ok(JsOpsInverse { inner, fit_ms })
+}
+
+#[wasm_bindgen(js_class = OpsInverse)]
+impl JsOpsInverse {
+    /// F̂(φ) = [[f11, f12], [f21, f22]] in rad/m.
+    #[wasm_bindgen(unchecked_return_type = "[[number, number], [number, number]]")]
+    pub fn matrix(&self, #[wasm_bindgen(unchecked_param_type = "[number, number]")] phi: JsValue) -> Result<JsValue, JsValue> {
+        let phi = angle_pair(&phi, "phi")?;
+        plain(&self.inner.matrix(phi).map_err(js_error)?)
+    }
+
+    /// Δθ̂ for every row of `data` (only phiZ, phiX, xOps, yOps are used; dtheta* may be zeros).
+    #[wasm_bindgen(unchecked_return_type = "{dthetaZ: Float64Array, dthetaX: Float64Array}")]
+    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "AlignmentData")] data: JsValue) -> Result<JsValue, JsValue> {
+        let d = data_from_js(&data, "data")?;
+        let p = self.inner.predict(&d).map_err(js_error)?;
+        let z: Vec<f64> = p.iter().map(|v| v[0]).collect();
+        let x: Vec<f64> = p.iter().map(|v| v[1]).collect();
+        Ok(object(&[("dthetaZ", f64s(&z)), ("dthetaX", f64s(&x))]))
+    }
+
+    /// Relative RMS error on held-out data, split at |cos φx| = `threshold` (default 0.3).
+    #[wasm_bindgen(unchecked_return_type = "InverseAccuracy")]
+    pub fn accuracy(&self, #[wasm_bindgen(unchecked_param_type = "AlignmentData")] heldout: JsValue, threshold: Option<f64>) -> Result<JsValue, JsValue> {
+        let d = data_from_js(&heldout, "heldout")?;
+        let t = threshold.unwrap_or(0.3);
+        if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
+            return Err(js_error(Error::field("threshold", "a |cos φx| threshold in [0, 1]")));
+        }
+        plain(&accuracy(&self.inner, &d, t).map_err(js_error)?)
+    }
+
+    /// Fit time in milliseconds.
+    #[wasm_bindgen(getter, js_name = fitTimeMs)]
+    pub fn fit_time_ms(&self) -> f64 {
+        self.fit_ms
+    }
+
+    /// Hyperparameters (GP) or coefficients (OLS).
+    pub fn describe(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.describe())
+    }
+
+    /// Closed-loop alignment (PTB master, CPA slave) driven by this F̂.
+    #[wasm_bindgen(js_name = simulateClosedLoop, unchecked_return_type = "ClosedLoopRun")]
+    pub fn simulate_closed_loop(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "ClosedLoopSpec")] spec: JsValue,
+    ) -> Result<JsValue, JsValue> {
+        let g = geometry(&geometry_js)?;
+        let spec = ClosedLoopSpec::from_json(&to_json(&spec, "spec")?).map_err(js_error)?;
+        run_js(&simulate_closed_loop(&g, &self.inner, &spec).map_err(js_error)?)
+    }
+}
+
+/// Closed-loop alignment driven by the true F_opt of the forward model (damped by 1e−3·σ_max
+/// near the singular elevations).
+#[wasm_bindgen(js_name = simulateOpsClosedLoop, unchecked_return_type = "ClosedLoopRun")]
+pub fn simulate_ops_closed_loop(
+    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "ClosedLoopSpec")] spec: JsValue,
+) -> Result<JsValue, JsValue> {
+    let g = geometry(&geometry_js)?;
+    let spec = ClosedLoopSpec::from_json(&to_json(&spec, "spec")?).map_err(js_error)?;
+    run_js(&simulate_closed_loop(&g, &InverseModel::exact(&g, 1e-3), &spec).map_err(js_error)?)
+}
+
+fn signal(v: &JsValue, field: &str) -> Result<Vec<f64>, JsValue> {
+    f64_list(&to_json(v, field)?, field).map_err(js_error)
+}
+
+/// Unwrapped rotor angle φ = unwrap(atan2(d1, d2))/teeth (eq. C.2–C.3);
+/// `{correct: true}` first removes the fitted channel offsets, amplitudes and phase error.
+#[wasm_bindgen(js_name = hallAngle)]
+pub fn hall_angle_js(
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] d1: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] d2: JsValue,
+    teeth: f64,
+    #[wasm_bindgen(unchecked_param_type = "{correct?: boolean} | undefined")] options: JsValue,
+) -> Result<js_sys::Float64Array, JsValue> {
+    let (a, b) = (signal(&d1, "d1")?, signal(&d2, "d2")?);
+    let opts = to_json(&options, "options")?;
+    let correct = match opts.get("correct") {
+        None | Some(Value::Null) => false,
+        Some(Value::Bool(c)) => *c,
+        Some(_) => return Err(js_error(Error::field("options.correct", "true or false"))),
+    };
+    let phi = if correct { hall::hall_angle_corrected(&a, &b, teeth).map_err(js_error)?.0 } else { hall::hall_angle(&a, &b, teeth).map_err(js_error)? };
+    Ok(js_sys::Float64Array::from(phi.as_slice()))
+}
+
+/// The Lissajous-ellipse fit of the two Hall channels (offsets, amplitudes, phase error).
+#[wasm_bindgen(js_name = hallEllipse, unchecked_return_type = "HallEllipse")]
+pub fn hall_ellipse(
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] d1: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] d2: JsValue,
+) -> Result<JsValue, JsValue> {
+    let (a, b) = (signal(&d1, "d1")?, signal(&d2, "d2")?);
+    plain(&hall::EllipseCorrection::fit(&a, &b).map_err(js_error)?)
+}
+
+/// Per-tooth error of a Hall angle against a reference encoder (Figure C.4), motor-phase rad.
+#[wasm_bindgen(js_name = hallToothStats, unchecked_return_type = "ToothErrorStats")]
+pub fn hall_tooth_stats(
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] hall_phi: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] reference: JsValue,
+    teeth: f64,
+    #[wasm_bindgen(unchecked_param_type = "{bins?: number} | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let (h, r) = (signal(&hall_phi, "hall")?, signal(&reference, "reference")?);
+    let opts = to_json(&options, "options")?;
+    let bins = match opts.get("bins") {
+        None | Some(Value::Null) => 64,
+        Some(b) => b.as_u64().ok_or_else(|| js_error(Error::field("options.bins", "a whole number of phase bins")))? as usize,
+    };
+    plain(&hall::tooth_error_stats(&h, &r, teeth, bins).map_err(js_error)?)
+}

@@ -1,0 +1,320 @@
+//! Spectra and the error budget for JavaScript (thesis Chapter 3): kernelPsd, welch,
+//! periodogram, uncertaintyPsd (also as GpModel.prototype.uncertaintyPsd), temporalPsd,
+//! cumulativePower, errorBudget.
+
+use super::convert::{f64s, js_error, object, to_json};
+use super::gp::JsGpModel;
+use crate::error::Error;
+use crate::spec::{f64_list, points_from_json};
+use crate::spectra::budget::{error_budget, BudgetResult, BudgetSpec, ErrorPart};
+use crate::spectra::spec::{estimator_options, integration_rule, uncertainty_options};
+use crate::spectra::uncertainty::grid_spacing;
+use crate::spectra::*;
+use serde_json::Value;
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_SPECTRA: &'static str = r#"
+/** Frequencies are in cycles per unit of input (1/m, 1/rad, Hz); one-sided PSDs double every bin but DC and Nyquist (scipy.signal). */
+export interface KernelPsdOptions { oneSided?: boolean; dx?: number | number[] }
+export interface KernelPsdResult { freq: Float64Array; psd: Float64Array; dims: number; variance: number; lines?: { freq: Float64Array; power: Float64Array } }
+export interface EstimatorOptions { dx?: number; fs?: number; nperseg?: number; noverlap?: number; nfft?: number; window?: "hann" | "hamming" | "boxcar"; detrend?: "constant" | "linear" | "none" | false; scaling?: "density" | "spectrum"; average?: "mean" | "median"; oneSided?: boolean }
+export interface Psd { freq: Float64Array; psd: Float64Array }
+export interface UncertaintyPsdOptions extends EstimatorOptions { method?: "exact" | "montecarlo"; samples?: number; seed?: number; includeNoise?: boolean; jitter?: JitterPolicy }
+export interface UncertaintyPsdResult extends Psd { stderr?: Float64Array; totalPower: number; jitter?: number; noiseVariance: number; segments: number; nperseg: number; dt?: number }
+export type Trajectory = { t: number[] | Float64Array; x: Points } | { profile: "constant"; x0: number; speed: number; dt: number; samples: number } | { profile: "sine"; center: number; amplitude: number; frequency: number; dt: number; samples: number; phase?: number };
+export interface CumulativePowerResult { freq: Float64Array; cumulative: Float64Array; total: number; rms: number; sigma1: number; sigma2: number; sigma3: number; rule: "bins" | "trapezoid" }
+export type TransferFunction = { num: number[]; den: number[] } | { zeros: (number | [number, number])[]; poles: (number | [number, number])[]; gain: number } | { freq: number[] | Float64Array; re: number[] | Float64Array; im: number[] | Float64Array };
+export type SourcePsd = { freq: number[] | Float64Array; psd: number[] | Float64Array } | { white: number } | { kernel: KernelSpec; speed: number; dx?: number };
+export interface BudgetSource { name: string; at: "reference" | "input" | "output" | "sensor"; psd: SourcePsd }
+export interface BudgetSpec { freq: number[] | Float64Array | { from: number; to: number; points: number }; plant: TransferFunction; controller: TransferFunction; sources: BudgetSource[] }
+export interface ErrorPart { psd: Float64Array; variance: number; rms: number }
+export interface FrequencyResponse { re: Float64Array; im: Float64Array; magnitude: Float64Array }
+export interface BudgetContribution { name: string; at: string; psd: Float64Array; variance: number; rms: number; share: number; rank: number; performance: ErrorPart; knowledge: ErrorPart }
+export interface BudgetResult { freq: Float64Array; sensitivity: FrequencyResponse; complementary: FrequencyResponse; processSensitivity: FrequencyResponse; contributions: BudgetContribution[]; total: ErrorPart; performance: ErrorPart; knowledge: ErrorPart; cumulative: Float64Array; ranking: string[]; warnings: string[] }
+"#;
+
+/// The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs`
+/// (number[] for 1-D, rows for D dimensions).
+#[wasm_bindgen(js_name = kernelPsd, unchecked_return_type = "KernelPsdResult")]
+pub fn kernel_psd_js(
+    #[wasm_bindgen(unchecked_param_type = "KernelSpec")] kernel: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Points")] freqs: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "KernelPsdOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let k = to_json(&kernel, "kernel")?;
+    let f = points_from_json(&to_json(&freqs, "freqs")?, "freqs").map_err(js_error)?;
+    let o = to_json(&options, "options")?;
+    let mut opts = KernelPsdOptions::default();
+    if let Some(m) = o.as_object() {
+        for (key, v) in m {
+            match key.as_str() {
+                "oneSided" => opts.one_sided = v.as_bool().ok_or_else(|| js_error(Error::field("options.oneSided", "true or false")))?,
+                "dx" => {
+                    opts.dx = Some(match v {
+                        Value::Array(_) => f64_list(v, "options.dx").map_err(js_error)?,
+                        _ => vec![v.as_f64().ok_or_else(|| js_error(Error::field("options.dx", "a grid spacing or one per dimension")))?],
+                    })
+                }
+                _ => return Err(js_error(Error::field(format!("options.{key}"), "no such option; use oneSided, dx"))),
+            }
+        }
+    } else if !o.is_null() {
+        return Err(js_error(Error::field("options", "an options object {oneSided?, dx?}")));
+    }
+    let s = kernel_psd(&k, &f, &opts).map_err(js_error)?;
+    let mut pairs = vec![("freq", f64s(s.freq.data())), ("psd", f64s(&s.psd)), ("dims", JsValue::from(f.dims() as u32)), ("variance", JsValue::from(s.variance))];
+    if !s.lines.is_empty() {
+        let lf: Vec<f64> = s.lines.iter().flat_map(|l| l.freq.iter().copied()).collect();
+        let lp: Vec<f64> = s.lines.iter().map(|l| l.power).collect();
+        pairs.push(("lines", object(&[("freq", f64s(&lf)), ("power", f64s(&lp))])));
+    }
+    Ok(object(&pairs))
+}
+
+fn signal(v: &JsValue) -> Result<Vec<f64>, JsValue> {
+    f64_list(&to_json(v, "signal")?, "signal").map_err(js_error)
+}
+
+fn psd_object(s: &Spectrum) -> JsValue {
+    object(&[("freq", f64s(&s.freq)), ("psd", f64s(&s.psd))])
+}
+
+/// scipy.signal.welch (window "hann" by default; `dx` or `fs` required).
+#[wasm_bindgen(unchecked_return_type = "Psd")]
+pub fn welch(
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] signal_values: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "EstimatorOptions")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let x = signal(&signal_values)?;
+    let o = estimator_options(&to_json(&options, "options")?, false).map_err(js_error)?;
+    Ok(psd_object(&crate::spectra::welch(&x, &o).map_err(js_error)?))
+}
+
+/// scipy.signal.periodogram (window "boxcar" by default; `dx` or `fs` required).
+#[wasm_bindgen(unchecked_return_type = "Psd")]
+pub fn periodogram(
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] signal_values: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "EstimatorOptions")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let x = signal(&signal_values)?;
+    let o = estimator_options(&to_json(&options, "options")?, true).map_err(js_error)?;
+    Ok(psd_object(&crate::spectra::periodogram(&x, &o).map_err(js_error)?))
+}
+
+fn uncertainty_object(u: &UncertaintyPsd, dt: Option<f64>) -> JsValue {
+    let mut pairs = vec![
+        ("freq", f64s(&u.freq)),
+        ("psd", f64s(&u.psd)),
+        ("totalPower", JsValue::from(u.total_power)),
+        ("noiseVariance", JsValue::from(u.noise_variance)),
+        ("segments", JsValue::from(u.segments as u32)),
+        ("nperseg", JsValue::from(u.nperseg as u32)),
+    ];
+    if let Some(se) = &u.stderr {
+        pairs.push(("stderr", f64s(se)));
+    }
+    if let Some(j) = u.jitter {
+        pairs.push(("jitter", JsValue::from(j)));
+    }
+    if let Some(dt) = dt {
+        pairs.push(("dt", JsValue::from(dt)));
+    }
+    object(&pairs)
+}
+
+fn model_psd(model: &crate::gp::GpModel, grid: &crate::Points, options: &Value, dx: Option<f64>) -> Result<UncertaintyPsd, Error> {
+    let dx = match (options.get("dx"), dx) {
+        (Some(_), _) => None,
+        (None, Some(d)) => Some(d),
+        (None, None) => Some(grid_spacing(grid, "grid")?),
+    };
+    let (opts, _) = uncertainty_options(options, dx, &[])?;
+    let cov = Covariance::from_model(model, grid, opts.include_noise)?;
+    uncertainty_psd(&cov, &opts)
+}
+
+#[wasm_bindgen(js_class = GpModel)]
+impl JsGpModel {
+    /// The PSD of this model's modelling uncertainty on `grid` (Algorithm 2, or its exact
+    /// expectation): Σ = predictive covariance (+ σn²I unless includeNoise is false).
+    #[wasm_bindgen(js_name = uncertaintyPsd, unchecked_return_type = "UncertaintyPsdResult")]
+    pub fn uncertainty_psd_method(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Points")] grid: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "UncertaintyPsdOptions | undefined")] options: JsValue,
+    ) -> Result<JsValue, JsValue> {
+        let g = points_from_json(&to_json(&grid, "grid")?, "grid").map_err(js_error)?;
+        let o = to_json(&options, "options")?;
+        Ok(uncertainty_object(&model_psd(self.inner(), &g, &o, None).map_err(js_error)?, None))
+    }
+}
+
+/// Whether `v` is a GpModel instance (wasm-bindgen classes keep their pointer in __wbg_ptr).
+fn is_model(v: &JsValue) -> bool {
+    v.is_object() && js_sys::Reflect::has(v, &JsValue::from_str("__wbg_ptr")).unwrap_or(false) && js_sys::Reflect::get(v, &JsValue::from_str("uncertaintyPsd")).map(|f| f.is_function()).unwrap_or(false)
+}
+
+/// Call `model.uncertaintyPsd(grid, options)` on a GpModel instance.
+fn call_model(model: &JsValue, grid: &JsValue, options: &JsValue) -> Result<JsValue, JsValue> {
+    let f: js_sys::Function = js_sys::Reflect::get(model, &JsValue::from_str("uncertaintyPsd"))?.unchecked_into();
+    f.call2(model, grid, options)
+}
+
+fn explicit_psd(source: &Value, grid: &JsValue, options: &Value) -> Result<UncertaintyPsd, Error> {
+    let obj = source.as_object().ok_or_else(|| Error::field("source", "a GpModel or {cov}"))?;
+    if let Some(k) = obj.keys().find(|k| k.as_str() != "cov") {
+        return Err(Error::field(format!("source.{k}"), "no such field; an explicit covariance is {cov} (give dx in options)"));
+    }
+    let cov_v = obj.get("cov").ok_or_else(|| Error::field("source.cov", "the M × M covariance (row-major Float64Array, or rows)"))?;
+    let flat = match cov_v {
+        Value::Array(rows) if rows.first().is_some_and(Value::is_array) => {
+            let p = points_from_json(cov_v, "source.cov")?;
+            p.data().to_vec()
+        }
+        _ => f64_list(cov_v, "source.cov")?,
+    };
+    let cov = Covariance::explicit(flat, "source.cov")?;
+    let dx = if options.get("dx").is_some() || grid.is_undefined() || grid.is_null() {
+        None
+    } else {
+        let g = points_from_json(&super::convert::to_json(grid, "grid").map_err(|_| Error::field("grid", "grid points"))?, "grid")?;
+        if g.len() != cov.m {
+            return Err(Error::shape("grid", format!("{} points, one per row of cov", cov.m), g.len().to_string()));
+        }
+        Some(grid_spacing(&g, "grid")?)
+    };
+    let (opts, _) = uncertainty_options(options, dx, &[])?;
+    if options.get("includeNoise").is_some() {
+        return Err(Error::field("options.includeNoise", "absent for an explicit covariance (add the noise to cov's diagonal yourself)"));
+    }
+    uncertainty_psd(&cov, &opts)
+}
+
+/// `uncertaintyPsd(model | {cov}, grid, options)`.
+#[wasm_bindgen(js_name = uncertaintyPsd, unchecked_return_type = "UncertaintyPsdResult")]
+pub fn uncertainty_psd_js(
+    #[wasm_bindgen(unchecked_param_type = "GpModel | {cov: Float64Array | number[] | number[][]}")] source: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Points | undefined")] grid: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "UncertaintyPsdOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    if is_model(&source) {
+        return call_model(&source, &grid, &options);
+    }
+    let s = to_json(&source, "source")?;
+    let o = to_json(&options, "options")?;
+    Ok(uncertainty_object(&explicit_psd(&s, &grid, &o).map_err(js_error)?, None))
+}
+
+/// Spatial → temporal (§3.4): `temporalPsd({freq, psd}, {speed})` (S_t(f) = S_x(f/v)/|v|), or
+/// `temporalPsd(model, {trajectory, ...uncertaintyPsd options})` (Procedure 3).
+#[wasm_bindgen(js_name = temporalPsd, unchecked_return_type = "Psd | UncertaintyPsdResult")]
+pub fn temporal_psd_js(
+    #[wasm_bindgen(unchecked_param_type = "Psd | GpModel")] source: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "{speed: number} | (UncertaintyPsdOptions & {trajectory: Trajectory})")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let mut o = to_json(&options, "options")?;
+    if is_model(&source) {
+        let traj_v = o.as_object_mut().and_then(|m| m.remove("trajectory")).ok_or_else(|| js_error(Error::field("options.trajectory", "the motion x(t): {t, x} or {profile, ...}")))?;
+        let traj = Trajectory::from_json(&traj_v, "options.trajectory").map_err(js_error)?;
+        if o.get("dx").is_some() {
+            return Err(js_error(Error::field("options.dx", "absent: the trajectory's Δt is the sample spacing")));
+        }
+        let grid = JsValue::from(object(&[("data", f64s(traj.x.data())), ("dims", JsValue::from(traj.x.dims() as u32))]));
+        let mut opts = o.clone();
+        if let Some(m) = opts.as_object_mut() {
+            m.insert("dx".into(), Value::from(traj.dt));
+        }
+        let opts_js = super::convert::plain(&opts)?;
+        let r = call_model(&source, &grid, &opts_js)?;
+        let _ = js_sys::Reflect::set(&r, &JsValue::from_str("dt"), &JsValue::from(traj.dt));
+        return Ok(r);
+    }
+    let s = to_json(&source, "source")?;
+    let freq = f64_list(s.get("freq").ok_or_else(|| js_error(Error::field("source.freq", "a spatial PSD {freq, psd}")))?, "source.freq").map_err(js_error)?;
+    let psd = f64_list(s.get("psd").ok_or_else(|| js_error(Error::field("source.psd", "a spatial PSD {freq, psd}")))?, "source.psd").map_err(js_error)?;
+    crate::spectra::cumulative::check_psd(&freq, &psd, "source").map_err(js_error)?;
+    let speed = o.get("speed").and_then(Value::as_f64).ok_or_else(|| js_error(Error::field("options.speed", "the constant speed v (input units per second); for other motions pass a GpModel and options.trajectory")))?;
+    if let Some(k) = o.as_object().and_then(|m| m.keys().find(|k| k.as_str() != "speed").cloned()) {
+        return Err(js_error(Error::field(format!("options.{k}"), "no such option for a constant speed; use speed")));
+    }
+    Ok(psd_object(&constant_speed_psd(&Spectrum { freq, psd }, speed).map_err(js_error)?))
+}
+
+/// Cumulative power (low → high frequency), total power, RMS and 1σ/2σ/3σ levels.
+#[wasm_bindgen(js_name = cumulativePower, unchecked_return_type = "CumulativePowerResult")]
+pub fn cumulative_power_js(
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] freq: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] psd: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "{rule?: \"bins\" | \"trapezoid\"} | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let f = f64_list(&to_json(&freq, "freq")?, "freq").map_err(js_error)?;
+    let p = f64_list(&to_json(&psd, "psd")?, "psd").map_err(js_error)?;
+    let rule = integration_rule(&to_json(&options, "options")?).map_err(js_error)?;
+    let c = cumulative_power(&f, &p, rule).map_err(js_error)?;
+    Ok(object(&[
+        ("freq", f64s(&f)),
+        ("cumulative", f64s(&c.cumulative)),
+        ("total", JsValue::from(c.total)),
+        ("rms", JsValue::from(c.rms)),
+        ("sigma1", JsValue::from(c.rms)),
+        ("sigma2", JsValue::from(2.0 * c.rms)),
+        ("sigma3", JsValue::from(3.0 * c.rms)),
+        ("rule", JsValue::from_str(c.rule.name())),
+    ]))
+}
+
+fn response(h: &[rustfft::num_complex::Complex64]) -> JsValue {
+    let re: Vec<f64> = h.iter().map(|c| c.re).collect();
+    let im: Vec<f64> = h.iter().map(|c| c.im).collect();
+    let mag: Vec<f64> = h.iter().map(|c| c.norm()).collect();
+    object(&[("re", f64s(&re)), ("im", f64s(&im)), ("magnitude", f64s(&mag))])
+}
+
+fn part(p: &ErrorPart) -> JsValue {
+    object(&[("psd", f64s(&p.psd)), ("variance", JsValue::from(p.variance)), ("rms", JsValue::from(p.rms))])
+}
+
+fn budget_object(r: &BudgetResult) -> JsValue {
+    let contributions: js_sys::Array = r
+        .contributions
+        .iter()
+        .map(|c| {
+            object(&[
+                ("name", JsValue::from_str(&c.name)),
+                ("at", JsValue::from_str(c.at.name())),
+                ("psd", f64s(&c.total.psd)),
+                ("variance", JsValue::from(c.total.variance)),
+                ("rms", JsValue::from(c.total.rms)),
+                ("share", JsValue::from(c.share)),
+                ("rank", JsValue::from(c.rank as u32)),
+                ("performance", part(&c.performance)),
+                ("knowledge", part(&c.knowledge)),
+            ])
+        })
+        .collect();
+    let ranking: js_sys::Array = r.ranking.iter().map(|n| JsValue::from_str(n)).collect();
+    let warnings: js_sys::Array = r.warnings.iter().map(|n| JsValue::from_str(n)).collect();
+    object(&[
+        ("freq", f64s(&r.freq)),
+        ("sensitivity", response(&r.sensitivity)),
+        ("complementary", response(&r.complementary)),
+        ("processSensitivity", response(&r.process_sensitivity)),
+        ("contributions", contributions.into()),
+        ("total", part(&r.total)),
+        ("performance", part(&r.performance)),
+        ("knowledge", part(&r.knowledge)),
+        ("cumulative", f64s(&r.cumulative)),
+        ("ranking", ranking.into()),
+        ("warnings", warnings.into()),
+    ])
+}
+
+/// Dynamic error budget (Procedure 2, eq. 3.1–3.3).
+#[wasm_bindgen(js_name = errorBudget, unchecked_return_type = "BudgetResult")]
+pub fn error_budget_js(#[wasm_bindgen(unchecked_param_type = "BudgetSpec")] spec: JsValue) -> Result<JsValue, JsValue> {
+    let v = to_json(&spec, "")?;
+    let s = BudgetSpec::from_json(&v).map_err(js_error)?;
+    Ok(budget_object(&error_budget(&s).map_err(js_error)?))
+}

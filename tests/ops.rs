@@ -1,0 +1,331 @@
+//! OPS optical kinematics (thesis §4.3–4.4, Appendix D): forward model, optical gain,
+//! singularities, principal cases, alignment data, inverse models and closed loop.
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+#[allow(dead_code)]
+mod common;
+
+use cascal::ops::gain::{det2, CENTRAL_STEP};
+use cascal::ops::*;
+use serde_json::json;
+use std::f64::consts::PI;
+
+fn grid(n: usize) -> Vec<f64> {
+    (0..n).map(|k| 2.0 * PI * k as f64 / n as f64).collect()
+}
+
+#[test]
+fn aligned_systems_put_the_spot_at_the_origin_on_a_64x64_grid() {
+    let g = OpsGeometry::default();
+    let mut worst: f64 = 0.0;
+    for &z in &grid(64) {
+        for &x in &grid(64) {
+            let s = spot(&g, [z, x], [z, x]).unwrap_or_else(|f| panic!("aligned trace at [{z}, {x}] failed: {f}"));
+            worst = worst.max(s[0].hypot(s[1]));
+        }
+    }
+    println!("max |spot| aligned over 64x64: {worst:e} m");
+    assert!(worst <= 1e-12, "aligned spot {worst:e} m off the origin");
+}
+
+#[test]
+fn the_printed_appendix_d_frames_do_not_align() {
+    // As printed: n_ca = [0,-1,1], n_ce = [1,1,0], T_φx offset [0,-b,0], T_m offset [0,0,-c].
+    let printed = OpsGeometry::from_json(&json!({
+        "cpa": {"elevationOffset": [0, -0.05, 0], "azimuthMirror": {"normal": [0, -1, 1]}, "elevationMirror": {"normal": [1, 1, 0]}},
+        "ptb": {"mirrorOffset": [0, 0, -0.2]}
+    }))
+    .unwrap();
+    let mut aligned = 0;
+    let mut total = 0;
+    for &z in &grid(8) {
+        for &x in &grid(8) {
+            total += 1;
+            if let Ok(s) = spot(&printed, [z, x], [z, x]) {
+                if s[0].hypot(s[1]) < 1e-9 {
+                    aligned += 1;
+                }
+            }
+        }
+    }
+    println!("printed frames: {aligned} of {total} aligned orientations reach the OPS origin");
+    assert!(aligned < total / 2, "the printed frames unexpectedly align at {aligned}/{total} orientations");
+}
+
+#[test]
+fn the_spot_is_linear_in_the_misalignment() {
+    // Eq. 4.7: spot = G_opt Δθ* + O(|Δθ*|²); the relative linearisation error must shrink in
+    // proportion to |Δθ*|.
+    let g = OpsGeometry::default();
+    let mut worst = [0.0_f64; 3];
+    for &z in &grid(8) {
+        for &x in &grid(8) {
+            for (k, mag) in [1e-2, 5e-3, 2.5e-3].iter().enumerate() {
+                for dir in [[1.0, 0.0], [0.0, 1.0], [0.6, -0.8]] {
+                    let (e, _) = linearisation_error(&g, [z, x], [mag * dir[0], mag * dir[1]]).unwrap();
+                    worst[k] = worst[k].max(e);
+                }
+            }
+        }
+    }
+    println!("linearisation error (relative to sigma_max |dtheta|): |dtheta| = 1e-2: {:.3e}, 5e-3: {:.3e}, 2.5e-3: {:.3e}", worst[0], worst[1], worst[2]);
+    assert!(worst[0] < 0.05, "linearisation error {:.3e} at |Δθ| = 1e-2", worst[0]);
+    for k in 0..2 {
+        let ratio = worst[k] / worst[k + 1];
+        assert!((1.8..2.2).contains(&ratio), "halving Δθ should halve the relative error, ratio {ratio}");
+    }
+}
+
+#[test]
+fn principal_cases_trace_the_periods_of_figure_4_5() {
+    let g = OpsGeometry::default();
+    for (case, periods) in [("A", 1.0), ("B", 1.0), ("C", 2.0), ("D", 1.0)] {
+        let p = principal_case(&g, case, 256).unwrap();
+        println!("case {case}: winding about the centroid {:.6}", p.winding);
+        common::assert_close(p.winding.abs(), periods, 0.0, 1e-9, &format!("case {case} periods"));
+    }
+    // Case C passes the origin exactly at the singular elevations and nowhere else.
+    let c = principal_case(&g, "C", 256).unwrap();
+    let r: Vec<f64> = c.x.iter().zip(&c.y).map(|(x, y)| x.hypot(*y)).collect();
+    let rmax = r.iter().cloned().fold(0.0, f64::max);
+    let near: Vec<usize> = (0..r.len()).filter(|&k| r[k] < 1e-3 * rmax).collect();
+    assert_eq!(near, vec![64, 192], "case C near-origin samples");
+    assert!(r[64] < 1e-12 && r[192] < 1e-12, "case C at the singular elevations: {:e}, {:e}", r[64], r[192]);
+    // A, B, D keep away from the origin.
+    for case in ["A", "B", "D"] {
+        let p = principal_case(&g, case, 256).unwrap();
+        let rmin = p.x.iter().zip(&p.y).map(|(x, y)| x.hypot(*y)).fold(f64::INFINITY, f64::min);
+        assert!(rmin > 1e-3, "case {case} comes within {rmin:e} m of the origin");
+    }
+}
+
+#[test]
+fn analytic_gain_matches_central_differences() {
+    let g = OpsGeometry::default();
+    let mut worst: f64 = 0.0;
+    for &z in &grid(16) {
+        for &x in &grid(16) {
+            let a = optical_gain(&g, [z, x], GainMethod::Analytic, 1e6).unwrap();
+            let c = optical_gain(&g, [z, x], GainMethod::Central(CENTRAL_STEP), 1e6).unwrap();
+            for r in 0..2 {
+                for k in 0..2 {
+                    worst = worst.max((a.g[r][k] - c.g[r][k]).abs() / a.singular_values[0]);
+                }
+            }
+        }
+    }
+    println!("analytic vs central-difference G_opt: max |diff|/sigma_max = {worst:.3e}");
+    assert!(worst < 1e-8, "analytic and central-difference gains differ by {worst:e}");
+}
+
+#[test]
+fn gain_has_the_closed_form_singular_values_2l_and_2l_cos() {
+    // A tilt δ of the PTB normal deviates the retro-reflected beam by 2δ; the azimuth stage
+    // tilts the normal by Δθz·|cos φx|, the elevation stage by Δθx, in orthogonal directions;
+    // the flat mirrors after it preserve angles and lengths. So σ(G) = {2L, 2L|cos φx|}, with
+    // L the Rx path length from the PTB mirror to the OPS, and |det G| = 4L²|cos φx|.
+    let g = OpsGeometry::default();
+    for &z in &grid(12) {
+        for &x in &grid(12) {
+            let o = optical_gain(&g, [z, x], GainMethod::Analytic, 1e6).unwrap();
+            let l = o.return_length;
+            let tag = format!("phi = [{z:.3}, {x:.3}]");
+            common::assert_close(o.singular_values[0], 2.0 * l, 1e-12, 0.0, &format!("{tag} sigma_max"));
+            common::assert_close(o.singular_values[1], 2.0 * l * x.cos().abs(), 1e-10, 1e-15, &format!("{tag} sigma_min"));
+            common::assert_close(o.det.abs(), 4.0 * l * l * x.cos().abs(), 1e-10, 1e-15, &format!("{tag} |det|"));
+            // L = (c − a sin φx) + b + (z_s + a) + d_ops for the default geometry.
+            common::assert_close(l, 0.2 - 0.06 * x.sin() + 0.05 + 0.10 + 0.05, 1e-12, 0.0, &format!("{tag} L"));
+        }
+    }
+}
+
+#[test]
+fn determinant_vanishes_exactly_at_zenith_and_nadir() {
+    let g = OpsGeometry::default();
+    let (pz, px) = (grid(64), grid(64));
+    let map = determinant_map(&g, &pz, &px).unwrap();
+    assert!(map.failures.is_empty(), "{:?}", map.failures.first());
+    let mut min_elsewhere = f64::INFINITY;
+    let mut max_singular: f64 = 0.0;
+    for i in 0..64 {
+        for j in 0..64 {
+            let d = map.det[i * 64 + j].abs();
+            if j == 16 || j == 48 {
+                max_singular = max_singular.max(d);
+            } else {
+                min_elsewhere = min_elsewhere.min(d);
+            }
+        }
+    }
+    println!("|det G| at phi_x = pi/2, 3pi/2: <= {max_singular:.3e}; elsewhere >= {min_elsewhere:.3e} (m/rad)^2");
+    // Zero to rounding: cos(π/2) in f64 is 6.1e−17 and 4L² < 1.
+    assert!(max_singular <= 1e-15);
+    assert!(min_elsewhere >= 0.04);
+    // The gain guard refuses an inverse there and gives one elsewhere with G·F = I.
+    let s = optical_gain(&g, [0.7, PI / 2.0], GainMethod::Analytic, 1e6).unwrap();
+    assert!(s.inverse.is_none() && s.reason.as_deref().unwrap().contains("singular"));
+    let o = optical_gain(&g, [0.3, 0.7], GainMethod::Analytic, 1e6).unwrap();
+    let f = o.inverse.unwrap();
+    for r in 0..2 {
+        for c in 0..2 {
+            let v = o.g[r][0] * f[0][c] + o.g[r][1] * f[1][c];
+            common::assert_close(v, if r == c { 1.0 } else { 0.0 }, 0.0, 1e-12, "G·F");
+        }
+    }
+    common::assert_close(o.det, det2(&o.g), 0.0, 0.0, "det");
+}
+
+#[test]
+fn failed_traces_say_why() {
+    let base = OpsGeometry::default();
+    let reason = |geom: serde_json::Value, phi: [f64; 2], theta: [f64; 2]| -> String {
+        let g = OpsGeometry::from_json(&geom).unwrap();
+        let e = trace(&g, phi, theta).expect_err("trace should fail");
+        assert!(!e.path.is_empty());
+        e.failure.to_string()
+    };
+    let r = reason(json!({"ptb": {"mirror": {"radius": 0.001}}}), [0.3, 0.7], [0.3, 0.7]);
+    assert!(r.contains("misses the PTB mirror"), "{r}");
+    let r = reason(json!({"ptb": {"mirror": {"normal": [0, -1, 0]}}}), [0.3, 0.7], [0.3, 0.7]);
+    assert!(r.contains("PTB mirror from behind"), "{r}");
+    let r = reason(json!({"laser": {"direction": [1, 0, 0]}}), [0.0, 0.0], [0.0, 0.0]);
+    assert!(r.contains("parallel to the static mirror"), "{r}");
+    let r = reason(json!({"laser": {"position": [0, -0.3, -0.26]}}), [0.0, 0.0], [0.0, 0.0]);
+    assert!(r.contains("static mirror plane lies behind"), "{r}");
+    let e = trace(&base, [0.0, 0.0], [0.02, 0.0]).unwrap_err();
+    assert!(e.failure.to_string().contains("outside the OPS sensitive area"), "{}", e.failure);
+    // Never NaN: every successful trace is finite.
+    let t = trace(&base, [1.0, 2.0], [1.001, 2.002]).unwrap();
+    assert!(t.x.is_finite() && t.y.is_finite());
+}
+
+#[test]
+fn geometry_json_round_trips_and_names_bad_fields() {
+    let g = OpsGeometry::default();
+    assert_eq!(OpsGeometry::from_json(&g.to_json()).unwrap(), g);
+    assert_eq!(OpsGeometry::from_json(&json!({})).unwrap(), g);
+    let err = |v: serde_json::Value| OpsGeometry::from_json(&v).unwrap_err().to_string();
+    assert!(err(json!({"ptb": {"mirror": {"radius": -1}}})).starts_with("geometry.ptb.mirror.radius: expected a positive"));
+    assert!(err(json!({"laser": {"direction": [0, 0, 0]}})).starts_with("geometry.laser.direction: expected a non-zero"));
+    assert!(err(json!({"ops": {"center": [0, 1]}})).starts_with("geometry.ops.center: expected a 3-vector"));
+    assert!(err(json!({"ops": {"center": [0, "a", 1]}})).starts_with("geometry.ops.center[1]: expected a finite number"));
+    assert!(err(json!({"cpa": {"b": 0.05}})).starts_with("geometry.cpa.b: expected no such field"));
+    assert!(err(json!({"ops": {"xAxis": [0, 1, 0]}})).starts_with("geometry.ops.xAxis: expected a direction in the sensor plane"));
+    assert!(err(json!([1, 2])).starts_with("geometry: expected an object"));
+}
+
+fn train_and_heldout() -> (AlignmentData, AlignmentData, OpsGeometry) {
+    let g = OpsGeometry::default();
+    let train = simulate_alignment_data(&g, &AlignmentSpec::from_json(&json!({"random": 200, "perturbationsPerOrientation": 2, "perturbation": 5e-3, "opsNoise": 1e-6, "seed": 1})).unwrap()).unwrap();
+    let heldout = simulate_alignment_data(&g, &AlignmentSpec::from_json(&json!({"random": 400, "perturbation": 5e-3, "seed": 99})).unwrap()).unwrap();
+    (train, heldout, g)
+}
+
+#[test]
+fn alignment_data_follow_the_three_step_procedure() {
+    let g = OpsGeometry::default();
+    let spec = AlignmentSpec::from_json(&json!({"grid": {"phiZ": 6, "phiX": 5}, "perturbationsPerOrientation": 3, "perturbation": 4e-3, "seed": 7})).unwrap();
+    let d = simulate_alignment_data(&g, &spec).unwrap();
+    assert_eq!(d.len(), 90);
+    assert!(d.skipped.is_empty());
+    assert!(d.aligned_residual <= 1e-12);
+    assert_eq!(simulate_alignment_data(&g, &spec).unwrap(), d, "same seed, same data");
+    for i in 0..d.len() {
+        assert!(d.dtheta_z[i].abs() <= 4e-3 && d.dtheta_x[i].abs() <= 4e-3);
+        let s = spot_at(&g, [d.phi_z[i], d.phi_x[i]], [d.dtheta_z[i], d.dtheta_x[i]]).unwrap();
+        assert_eq!([s[0], s[1]], [d.x_ops[i], d.y_ops[i]]);
+    }
+    // OPS noise: the residual to the noiseless reading has the requested spread.
+    let noisy = simulate_alignment_data(&g, &AlignmentSpec::from_json(&json!({"random": 500, "opsNoise": 1e-5, "seed": 3})).unwrap()).unwrap();
+    let mut sq = 0.0;
+    for i in 0..noisy.len() {
+        let s = spot_at(&g, [noisy.phi_z[i], noisy.phi_x[i]], [noisy.dtheta_z[i], noisy.dtheta_x[i]]).unwrap();
+        sq += (noisy.x_ops[i] - s[0]).powi(2) + (noisy.y_ops[i] - s[1]).powi(2);
+    }
+    common::assert_close((sq / (2.0 * noisy.len() as f64)).sqrt(), 1e-5, 0.1, 0.0, "OPS noise std");
+    let e = AlignmentSpec::from_json(&json!({"grid": {"phiZ": 4}, "random": 3})).unwrap_err().to_string();
+    assert!(e.starts_with("spec.phi: expected exactly one of phi, grid, random"), "{e}");
+    let e = AlignmentSpec::from_json(&json!({"phi": [[0, 1], [2]]})).unwrap_err().to_string();
+    assert!(e.starts_with("spec.phi[1]: expected a pair"), "{e}");
+}
+
+#[test]
+fn ols_fourier_inverse_recovers_f_opt_on_held_out_orientations() {
+    let (train, heldout, g) = train_and_heldout();
+    for (target, floor) in [(FourierTarget::Gain, 0.05), (FourierTarget::InverseOverCos, 0.05), (FourierTarget::Inverse, f64::INFINITY)] {
+        let t0 = inverse::now_ms();
+        let m = InverseModel::fit_fourier(&train, [3, 3], target).unwrap();
+        let ms = inverse::now_ms() - t0;
+        let a = accuracy(&m, &heldout, 0.3).unwrap();
+        // F̂ against the true F_opt at the held-out orientations with |cos φx| ≥ 0.3.
+        let mut worst: f64 = 0.0;
+        for i in (0..heldout.len()).filter(|&i| heldout.phi_x[i].cos().abs() >= 0.3).take(100) {
+            let phi = [heldout.phi_z[i], heldout.phi_x[i]];
+            let f = optical_gain(&g, phi, GainMethod::Analytic, 1e6).unwrap().inverse.unwrap();
+            let fh = m.matrix(phi).unwrap();
+            let num: f64 = (0..4).map(|k| (f[k / 2][k % 2] - fh[k / 2][k % 2]).powi(2)).sum::<f64>().sqrt();
+            let den: f64 = (0..4).map(|k| f[k / 2][k % 2].powi(2)).sum::<f64>().sqrt();
+            worst = worst.max(num / den);
+        }
+        println!(
+            "OLS order [3,3] target {}: relative RMS {:.4} where |cos phi_x| >= 0.3 ({} rows), {:?} near the singularities ({} rows); max |F̂ − F|/|F| = {worst:.4}; fit {ms:.1} ms on {} rows",
+            target.name(), a.relative_rms_well_conditioned, a.rows_well_conditioned, a.relative_rms_near_singular, a.rows_near_singular, train.len()
+        );
+        assert!(a.relative_rms_well_conditioned <= floor, "{} misses the 5 % floor: {}", target.name(), a.relative_rms_well_conditioned);
+        if floor.is_finite() {
+            assert!(worst <= 0.05, "F̂ entries off by {worst}");
+        }
+    }
+}
+
+#[test]
+fn gp_inverse_with_the_thesis_kernel_recovers_f_opt() {
+    let (train, heldout, _) = train_and_heldout();
+    let mut o = GpInverseOptions::default();
+    o.target = FourierTarget::Gain;
+    let t0 = inverse::now_ms();
+    let m = InverseModel::fit_gp(&train, &o).unwrap();
+    let ms = inverse::now_ms() - t0;
+    let a = accuracy(&m, &heldout, 0.3).unwrap();
+    println!(
+        "GP periodic x linear, target gain: relative RMS {:.4} where |cos phi_x| >= 0.3, {:?} near the singularities; fit {ms:.0} ms on {} rows\n{}",
+        a.relative_rms_well_conditioned, a.relative_rms_near_singular, train.len(), m.describe()
+    );
+    assert!(a.relative_rms_well_conditioned <= 0.05);
+}
+
+#[test]
+fn closed_loop_tracking_has_the_integrator_lag() {
+    // Away from the singularities a ramp of v per step leaves e = v/κ (see closed_loop.rs).
+    let g = OpsGeometry::default();
+    let v = [2e-4, 1e-4];
+    let steps = 200;
+    let spec = ClosedLoopSpec::from_json(&json!({"trajectory": {"from": [0.2, 0.3], "to": [0.2 + v[0] * (steps - 1) as f64, 0.3 + v[1] * (steps - 1) as f64], "steps": steps}, "gain": 0.5})).unwrap();
+    let (train, _, _) = train_and_heldout();
+    let models = [("true", InverseModel::exact(&g, 1e-3)), ("ols", InverseModel::fit_fourier(&train, [3, 3], FourierTarget::Gain).unwrap())];
+    for (name, m) in &models {
+        let run = simulate_closed_loop(&g, m, &spec).unwrap();
+        assert!(run.lost.is_empty());
+        let last = steps - 1;
+        println!("closed loop ({name}): final error [{:.4e}, {:.4e}] vs v/κ = [{:.1e}, {:.1e}]", run.error_z[last], run.error_x[last], v[0] / 0.5, v[1] / 0.5);
+        common::assert_close(run.error_z[last], v[0] / 0.5, 0.02, 0.0, &format!("{name} azimuth lag"));
+        common::assert_close(run.error_x[last], v[1] / 0.5, 0.02, 0.0, &format!("{name} elevation lag"));
+    }
+}
+
+#[test]
+fn closed_loop_through_zenith() {
+    // The master crosses φx = π/2 while turning in azimuth: Δθz is unobservable there.
+    let g = OpsGeometry::default();
+    let spec = ClosedLoopSpec::from_json(&json!({"trajectory": {"from": [0.0, 1.2], "to": [0.6, 1.95], "steps": 300}, "gain": 0.5, "opsNoise": 1e-6, "seed": 2})).unwrap();
+    let run = simulate_closed_loop(&g, &InverseModel::exact(&g, 1e-3), &spec).unwrap();
+    let near: Vec<usize> = (0..300).filter(|&k| run.phi_x[k].cos().abs() < 0.05).collect();
+    let max_near = near.iter().map(|&k| run.error_z[k].abs()).fold(0.0, f64::max);
+    // The ramp's steady azimuth lag away from the singularity: v_z/κ.
+    let lag = 0.6 / 299.0 / 0.5;
+    println!("zenith crossing (true model): max |e_z| near zenith {max_near:.3e} vs ramp lag {lag:.3e}, lost steps {}, max misalignment {:.3e}, final |e| {:.3e}", run.lost.len(), run.max_misalignment, run.misalignment[299]);
+    assert!(!near.is_empty() && max_near > 3.0 * lag, "the azimuth error should grow where it is unobservable");
+    // ... and the loop recovers the lag after the crossing.
+    common::assert_close(run.error_z[299], lag, 0.2, 0.0, "azimuth lag after the crossing");
+    assert!(run.misalignment.iter().all(|m| m.is_finite()));
+}
