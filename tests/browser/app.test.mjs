@@ -25,6 +25,8 @@ after(async () => {
 
 const local = (u) => /^(file|blob|data):/.test(u);
 const shot = (page, name) => page.screenshot({ path: `${artifacts}${name}.png`, fullPage: true });
+// The view scrolls inside its own pane, so plots below the fold get their own picture.
+const shotEl = (page, sel, name) => page.locator(sel).screenshot({ path: `${artifacts}${name}.png` });
 
 // A 1-D calibration CSV in degrees with names the page does not know (so roles are mapped by
 // hand): a reading with a two-harmonic error against a noisy reference; deterministic LCG.
@@ -252,19 +254,167 @@ test('a long fit can be cancelled and the previous results stay', async () => {
   await context.close();
 });
 
-test('Monte Carlo with 2 workers', { skip: exported.has('monteCarloCase2') ? false : 'monteCarloCase2 is not in this build of pkg/' }, async () => {
+test('Monte Carlo view finishes a small run with 2 workers', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#view=montecarlo'));
+  await waitReady(page);
+  await page.locator('#mc-case').selectOption('2.1');
+  await page.locator('#mc-runs').fill('4');
+  await page.locator('#mc-workers').fill('2');
+  await page.locator('#mc-seed').fill('1');
+  await page.click('#mc-go');
+  // Two shards of 2 runs run at once: two distinct workers named mc-0, mc-1 exist meanwhile.
+  await page.locator('#mc-summary table').waitFor({ timeout: 120000 });
+  assert.match(await page.textContent('#mc-summary'), /4 runs on 2 workers/);
+  // The unsharded run in Node: every shard's runs are seeded by run index, so the page's
+  // medians over the two shards equal the engine's own summary of one 4-run study.
+  const direct = cascal.monteCarloCase2({ case: '2.1', runs: 4, seed: 1 });
+  const shown = await page.$$eval('#mc-summary tr[data-method]', (rows) => rows.map((r) => [r.dataset.method, Number(r.querySelector('[data-raw]').dataset.raw)]));
+  assert.deepEqual(shown.map((r) => r[0]), Object.keys(direct.J));
+  for (const [m, med] of shown) assert.equal(med, direct.summary[m].median, `median J of ${m}`);
+  const J = await page.evaluate(() => window.cascalApp.lastMonteCarlo && Object.fromEntries(Object.entries(window.cascalApp.lastMonteCarlo.J).map(([k, v]) => [k, Array.from(v)])));
+  for (const m of Object.keys(direct.J)) assert.deepEqual(J[m], Array.from(direct.J[m]), `J of ${m}, run by run`);
+  await page.locator('#mc-pdf canvas').waitFor();
+  await page.locator('#mc-cdf canvas').waitFor();
+  await shot(page, 'montecarlo');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('Monte Carlo run can be cancelled', async () => {
   const { context, page } = await openPage(browser);
   await page.goto(singleFileUrl('#view=montecarlo'));
   await waitReady(page);
-  await page.locator('#mc-runs').fill('4');
+  await page.locator('#mc-runs').fill('400');
   await page.locator('#mc-workers').fill('2');
   await page.click('#mc-go');
-  await page.locator('#mc-summary table').waitFor({ timeout: 120000 });
-  const direct = cascal.monteCarloCase2({ case: '2.1', runs: 4, seed: 1 });
-  const shown = await page.$$eval('#mc-summary [data-raw]', (els) => els.map((e) => Number(e.dataset.raw)));
-  const med = (a) => { const s = Float64Array.from(a).sort(); return (s[1] + s[2]) / 2; };
-  assert.deepEqual(shown, Object.keys(direct.J).map((k) => med(direct.J[k])));
-  await shot(page, 'montecarlo');
+  await page.locator('#status-cancel:not([hidden])').waitFor();
+  await page.waitForFunction(() => Number(document.getElementById('status-progress').value) >= 1, null, { timeout: 30000 });
+  await shot(page, 'montecarlo-running');
+  await page.click('#status-cancel');
+  await page.waitForFunction(() => /cancelled/.test(document.getElementById('status-text').textContent));
+  assert.equal(await page.locator('#mc-summary table').count(), 0);
+  await context.close();
+});
+
+// J of eq. 2.27, summed in the same order as the worker.
+const rmsTo = (mean, truth) => { let s = 0; for (let i = 0; i < truth.length; i++) s += (mean[i] - truth[i]) ** 2; return Math.sqrt(s / truth.length); };
+
+test('Case 2.1 demo: cascade (full) beside Alternative 1 and the lookup table; J equals the Node API', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#demo=case2.1&view=fit'));
+  await waitReady(page);
+  assert.equal(await page.evaluate(() => window.cascalApp.state.stages.length), 2);
+  assert.equal(await page.inputValue('#fit-propagation'), 'full');
+  const t0 = await page.evaluate(() => performance.now());
+  await page.click('#fit-cascade');
+  await page.locator('table.baselines').waitFor({ timeout: 120000 });
+  const t1 = await page.evaluate(() => performance.now());
+  const long = await page.evaluate(([a, b]) => window.__longTasks.filter((t) => t.start + t.duration >= a && t.start <= b), [t0, t1]);
+  const worst = Math.max(0, ...long.map((t) => t.duration));
+  console.log(`# Case 2.1 cascade + baselines: ${(t1 - t0).toFixed(0)} ms; longest main-thread task ${worst.toFixed(0)} ms`);
+  assert.ok(worst <= 100, `long task of ${worst} ms during the cascade fit`);
+  const shown = await page.$$eval('table.baselines tr[data-method]', (rows) => rows.map((r) => [r.dataset.method, Number(r.querySelector('[data-k=J]').dataset.raw)]));
+  assert.deepEqual(shown.map((r) => r[0]), ['full', 'none', 'lookup']);
+  // Independent replay: the same simulated data and stage settings through the Node API.
+  const st = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state)));
+  const d = cascal.simulateCase2({ case: '2.1', seed: 1 });
+  const stage = (s, input, y, k) => ({ input, [k === 0 ? 'target' : 'reference']: y, kernel: s.kernel, mean: { type: 'input', dim: 0 }, noise: s.noise, optimize: s.optimize });
+  const stages = [stage(st.stages[0], d.d2.y2, d.d2.y3, 0), stage(st.stages[1], d.d1.y1, d.d1.y2, 1)];
+  for (const [method, J] of shown.slice(0, 2)) {
+    const c = cascal.fitCascade({ stages, propagation: method });
+    assert.equal(J, rmsTo(c.predict(d.truth.y1, {}).mean, d.truth.y3), `J of ${method}`);
+  }
+  const lut = cascal.fitLookupCascade({ stages: [{ input: d.d2.y2, target: d.d2.y3 }, { input: d.d1.y1, reference: d.d1.y2 }] });
+  assert.equal(shown[2][1], rmsTo(lut.predict(d.truth.y1).mean, d.truth.y3), 'J of the lookup table');
+  await page.locator('#plot-cascade canvas').waitFor();
+  await shot(page, 'fit-case2.1-baselines');
+  // Another propagation mode invalidates the comparison and refits in that mode.
+  await page.locator('#fit-propagation').selectOption('diagonal');
+  await page.locator('table.baselines').waitFor({ state: 'detached' });
+  await page.click('#fit-cascade');
+  await page.locator('table.baselines tr[data-method=diagonal]').waitFor({ timeout: 120000 });
+  const diagJ = await raw(page, 'table.baselines tr[data-method=diagonal] [data-k=J]');
+  assert.equal(diagJ, rmsTo(cascal.fitCascade({ stages, propagation: 'diagonal' }).predict(d.truth.y1, {}).mean, d.truth.y3));
+  await page.click('#nav a[data-view=model]');
+  assert.equal(await page.inputValue('#propagation'), 'diagonal');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('Case 2.2 and alignment demos load their data sets', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#demo=case2.2&view=data'));
+  await waitReady(page);
+  const d = cascal.simulateCase2({ case: '2.2', seed: 1 });
+  const rows = await page.evaluate(() => window.cascalApp.state.datasets.map((x) => [x.name, x.rows]));
+  assert.deepEqual(rows, [['case2.2_D2.csv', d.d2.y2.length], ['case2.2_D1.csv', d.d1.y1.length]]);
+  await page.click('[data-demo=alignment]');
+  await page.waitForFunction(() => window.cascalApp.state.datasets.some((x) => x.name === 'alignment.csv'));
+  const g = cascal.opsDefaultGeometry();
+  const a = cascal.simulateAlignmentData(g, { grid: { phiZ: 12, phiX: 8 }, perturbationsPerOrientation: 2, seed: 1 });
+  const al = await page.evaluate(() => { const x = window.cascalApp.state.datasets.find((y) => y.name === 'alignment.csv'); return { rows: x.rows, text: x.text }; });
+  assert.equal(al.rows, a.phiZ.length);
+  const second = al.text.split('\n')[1].split(',').map(Number);
+  assert.deepEqual(second, [a.phiZ[0], a.phiX[0], a.xOps[0], a.yOps[0], a.dthetaZ[0], a.dthetaX[0]]);
+  await shot(page, 'data-demos');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('Spectra view: exact posterior power equals the Node API; MC, temporal PSD and budget drawn', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#demo=bench&view=spectra'));
+  await waitReady(page);
+  await page.locator('#sp-note [data-k=power]').waitFor({ timeout: 60000 });
+  for (const id of ['sp-psd', 'sp-cum', 'sp-temporal', 'sp-budget-plot']) await page.locator(`#${id} canvas`).waitFor();
+  const shown = await raw(page, '#sp-note [data-k=power]');
+  const st = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state)));
+  const fit = Object.values(st.fits)[0];
+  const model = cascal.GpModel.fromJSON(JSON.stringify(fit.json));
+  const t = cascal.parseCsv(readFileSync(`${repo}web/demo/bench_vs_reference.csv`, 'utf8'), {});
+  let lo = Infinity, hi = -Infinity;
+  for (const v of t.data.y2) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  const m = 512, dx = (hi - lo) / m;
+  const exact = cascal.uncertaintyPsd(model, Float64Array.from({ length: m }, (_, i) => lo + i * dx), { method: 'exact' });
+  assert.equal(shown, exact.totalPower);
+  const total = await raw(page, '#sp-budget [data-k=total]');
+  assert.ok(Number.isFinite(total) && total > 0, `budget total ${total}`);
+  assert.equal(await page.locator('#sp-budget tbody tr').count(), 4);
+  await shot(page, 'view-spectra-computed');
+  await shotEl(page, '#sp-temporal', 'spectra-temporal');
+  await shotEl(page, '#sp-budget-plot', 'spectra-budget-plot');
+  await shotEl(page, '#sp-budget', 'spectra-budget-table');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('Kinematics view: cases, det map, inverse fit accuracy equals the Node API, closed loop', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#view=kinematics'));
+  await waitReady(page);
+  await page.locator('#kin-cases canvas').first().waitFor();
+  await page.locator('#kin-det canvas').waitFor();
+  await page.click('#kin-fit');
+  await page.locator('#kin-acc [data-k=rel-well]').waitFor({ timeout: 60000 });
+  const g = cascal.opsDefaultGeometry();
+  const data = cascal.simulateAlignmentData(g, { grid: { phiZ: 12, phiX: 8 }, perturbationsPerOrientation: 2, seed: 1 });
+  const heldout = cascal.simulateAlignmentData(g, { random: 200, seed: 2 });
+  const inv = cascal.fitOpsInverse(data, { method: 'ols' });
+  const acc = inv.accuracy(heldout);
+  assert.equal(await raw(page, '#kin-acc [data-k=rel-well]'), acc.relativeRmsWellConditioned);
+  assert.equal(await raw(page, '#kin-acc [data-k=rel-sing]'), acc.relativeRmsNearSingular);
+  const theta = [];
+  for (let k = 0; k < 20; k++) theta.push([0.004, 0.002]);
+  for (let k = 1; k <= 80; k++) theta.push([0.004 + (0.296 * k) / 80, 0.002 + (0.098 * k) / 80]);
+  const loop = inv.simulateClosedLoop(g, { trajectory: { theta }, phi0: [0, 0], gain: 1 });
+  assert.equal(loop.lost.length, 0);
+  assert.equal(await raw(page, '#kin-acc [data-k=loop-rms]'), loop.rmsMisalignment);
+  for (const id of ['kin-data', 'kin-err', 'kin-loop']) await page.locator(`#${id} canvas`).waitFor();
+  await page.waitForTimeout(200);
+  await shot(page, 'view-kinematics-fitted');
+  for (const id of ['kin-data', 'kin-err', 'kin-loop']) await shotEl(page, `#${id}`, `kinematics-${id.slice(4)}`);
+  assert.deepEqual(errors, []);
   await context.close();
 });
 

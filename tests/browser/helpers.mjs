@@ -38,7 +38,8 @@ export async function openPage(browser, { width = 1280, height = 900 } = {}) {
 }
 
 export async function waitReady(page, state = 'done', timeout = 60000) {
-  await page.waitForFunction((s) => document.body.dataset.ready === s, state, { timeout });
+  // 'engine' is passed on the way to 'done'; a fast demo can get there between two polls.
+  await page.waitForFunction((s) => document.body.dataset.ready === s || (s === 'engine' && document.body.dataset.ready === 'done'), state, { timeout });
 }
 
 export const raw = (page, sel) => page.$eval(sel, (e) => Number(e.dataset.raw));

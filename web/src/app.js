@@ -110,8 +110,8 @@ export function newStage(dataset) {
 
 export function updateStage(id, patch) {
   const fits = { ...state.fits };
-  delete fits[id]; // a changed model invalidates its fit
-  set({ stages: state.stages.map((s) => (s.id === id ? { ...s, ...patch } : s)), fits });
+  delete fits[id]; // a changed model invalidates its fit (and the cascade built on it)
+  set({ stages: state.stages.map((s) => (s.id === id ? { ...s, ...patch } : s)), fits, cascade: null });
 }
 
 export function stageInputs(stage) {
@@ -156,3 +156,90 @@ export function stageLabel(stage) {
 }
 
 export const modelRef = (fit) => ({ key: fit.key, json: fit.json, kind: 'gp' });
+
+// ---- cascades (thesis Algorithm 1) and their baselines ----------------------------------
+// Stage 0 regresses its target on its input; stage k ≥ 1 regresses the readings of the
+// sensor above (its `reference`) on its own readings. The stage settings of the Model view
+// are passed as they are; the propagation mode is the Model view's selector.
+export function cascadeRequest(propagation = state.propagation) {
+  return {
+    propagation,
+    stages: state.stages.map((s, k) => {
+      const r = fitRequest(s);
+      const stage = { input: r.x, kernel: r.kernel, mean: r.mean, noise: r.noise, optimize: r.optimize };
+      if (k === 0) stage.target = r.y; else stage.reference = r.y;
+      return stage;
+    }),
+  };
+}
+
+// Alternative 2 (§2.5): a cascade of 1-D lookup tables, possible only when every stage has
+// one input angle.
+export function lookupRequest() {
+  if (!state.stages.every((s) => s.inputs.length === 1)) return null;
+  return {
+    stages: state.stages.map((s, k) => {
+      const r = fitRequest(s);
+      return k === 0 ? { input: r.x, target: r.y } : { input: r.x, reference: r.y };
+    }),
+  };
+}
+
+// The query points of a cascade comparison: the truth grid of a simulated case (J of eq. 2.27
+// is the RMS error there), else the last stage's own inputs.
+export function cascadeQuery() {
+  const last = state.stages[state.stages.length - 1];
+  if (state.truth && state.truth.stages === state.stages.length) return { xq: Float64Array.from(state.truth.y1), truth: Float64Array.from(state.truth.y3), label: state.truth.label };
+  return { xq: stageInputs(last).x, truth: null, label: `the ${tables.get(last.dataset).rows} inputs of the last stage` };
+}
+
+export async function fitCascadeBaselines() {
+  const { xq, truth, label } = cascadeQuery();
+  const request = cascadeRequest(state.propagation);
+  const lookup = lookupRequest();
+  const key = newId('c');
+  const r = await runJob(`Fitting the cascade (${state.propagation}) and baselines`, (eng, onProgress) =>
+    eng.call('cascadeBaselines', { key, request, lookup, xq, truth }, { onProgress }));
+  set({ cascade: { ...r, key, label, propagation: state.propagation, stages: state.stages.length } });
+  return r;
+}
+
+// ---- simulated demos ----------------------------------------------------------------------
+const csvOf = (cols) => {
+  const names = Object.keys(cols);
+  const n = cols[names[0]].length;
+  const lines = [names.join(',')];
+  for (let i = 0; i < n; i++) lines.push(names.map((c) => cols[c][i]).join(','));
+  return lines.join('\n') + '\n';
+};
+
+// Case 2.1/2.2 (eq. 2.38): D2 = (y2 → y3) is stage 0, D1 = (y1 → y2) is stage 1; the truth
+// f_{1→3} on the J grid is kept so the Fit view can report J for every method.
+export async function loadCase2(which, seed = 1) {
+  const d = await engine.call('call', { fn: 'simulateCase2', args: [{ case: which, seed }] });
+  const reset = { datasets: [], stages: [], fits: {}, cascade: null };
+  set(reset);
+  tables.clear();
+  await loadDataset(`case${which}_D2.csv`, csvOf({ y2: d.d2.y2, y3: d.d2.y3 }));
+  await loadDataset(`case${which}_D1.csv`, csvOf({ y1: d.d1.y1, y2: d.d1.y2 }));
+  // Case 2's functions are smooth and non-periodic on [0, 1]: a squared exponential per stage,
+  // with the starting values, bounds and noise of the Monte Carlo study (crate/simulate:
+  // se_kernel(1e-3, 0.3), sim_noise()), so one run here compares with the Monte Carlo view.
+  const kernel = { type: 'se', dims: [0], variance: 1e-3, lengthscale: 0.3, bounds: { variance: [1e-8, 1], lengthscale: [1e-2, 10] } };
+  const noise = { type: 'gaussian', variance: 1e-6, fixed: false, bounds: [1e-12, 1e-2] };
+  const stages = state.stages.map((s, k) => ({ ...s, preset: 'custom', kernel: { ...kernel }, noise: { ...noise }, optimize: { restarts: k === 0 ? 2 : 0, maxIter: 200, seed: k + 1 } }));
+  set({ stages, truth: { label: `the 2000-point J grid of Case ${which} (seed ${seed})`, y1: Array.from(d.truth.y1), y3: Array.from(d.truth.y3), stages: 2 } });
+  status(`Case ${which}: D2 ${d.d2.y2.length} points, D1 ${d.d1.y1.length} points (simulateCase2, seed ${seed})`, 'ok');
+  return { fit: false };
+}
+
+// The alignment data set of the OPS (§5): PTB/CPA orientations, spot positions and the
+// perturbations Δθ, from the default geometry.
+export const ALIGNMENT_SPEC = { grid: { phiZ: 12, phiX: 8 }, perturbationsPerOrientation: 2, seed: 1 };
+export async function loadAlignment() {
+  const g = await engine.call('call', { fn: 'opsDefaultGeometry', args: [] });
+  const a = await engine.call('call', { fn: 'simulateAlignmentData', args: [g, ALIGNMENT_SPEC] });
+  await loadDataset('alignment.csv', csvOf({ phi_z: a.phiZ, phi_x: a.phiX, x_ops: a.xOps, y_ops: a.yOps, dtheta_z: a.dthetaZ, dtheta_x: a.dthetaX }));
+  status(`alignment data: ${a.phiZ.length} rows (simulateAlignmentData on opsDefaultGeometry)`, 'ok');
+  return { fit: false };
+}

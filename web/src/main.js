@@ -15,6 +15,7 @@ import * as kinematics from './views/kinematics.js';
 import * as montecarlo from './views/montecarlo.js';
 import * as exporter from './views/export.js';
 import { mode } from './platform.js';
+import { disposePlots } from './plot.js';
 
 // To add a view (e.g. the 2-DOF CPA case once simulateCpa/cpaPreset land): write a module
 // exporting {id, title, needs?, render(root, ctx)} and list it here.
@@ -54,7 +55,11 @@ function renderView() {
     const v = VIEWS.find((x) => x.id === state.view) || VIEWS[0];
     const root = document.getElementById('view');
     root.dataset.view = v.id;
+    const t0 = performance.now();
+    disposePlots();
     v.render(root, ctx);
+    // Kept for the browser test's long-task diagnosis: how long each view render took.
+    (window.__renders ||= []).push({ view: v.id, start: t0, ms: performance.now() - t0 });
   } finally {
     rendering = false;
   }
@@ -120,5 +125,5 @@ window.addEventListener('hashchange', () => {
   const p = hashParams();
   if (p.view && p.view !== state.view && VIEWS.some((v) => v.id === p.view)) set({ view: p.view });
 });
-window.cascalApp = { state, ctx };
+window.cascalApp = { state, ctx, get lastMonteCarlo() { return montecarlo.lastResult(); } };
 boot();

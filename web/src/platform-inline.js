@@ -1,5 +1,5 @@
 // The single-file build's engine source (see build.mjs): the worker bundle and the wasm
-// module are inlined as strings, so pkg/cascal.html needs no URL at all (file:// works).
+// module (gzip, base64) are inlined as strings, so pkg/cascal.html needs no URL at all (file:// works).
 import workerBundle from 'cascal:worker-bundle';
 import wasmBase64 from 'cascal:wasm-base64';
 
@@ -12,10 +12,11 @@ export function workerSource() {
 let bytes;
 export async function wasmBytes() {
   if (!bytes) {
+    // build.mjs stores the module gzip-compressed; the browser's DecompressionStream inflates it.
     const bin = atob(wasmBase64);
-    const out = new Uint8Array(bin.length);
-    for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
-    bytes = out.buffer;
+    const gz = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) gz[i] = bin.charCodeAt(i);
+    bytes = await new Response(new Blob([gz]).stream().pipeThrough(new DecompressionStream('gzip'))).arrayBuffer();
   }
   return bytes;
 }

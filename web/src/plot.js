@@ -4,9 +4,32 @@ import uPlot from 'uplot';
 
 const registry = new Map(); // id -> {title, toCanvas()}
 export function plots() { return registry; }
+const live = new Set(); // dispose functions of the plots on screen
+
+// Called by the page before a view re-renders: every plot of the old view goes.
+export function disposePlots() {
+  for (const d of live) d();
+  live.clear();
+}
 
 const COLORS = ['#1f5fa8', '#c2461b', '#2f8a3b', '#7a3fa0', '#a07a00', '#227a7a'];
 export const color = (i) => COLORS[i % COLORS.length];
+
+// uPlot's default tick labels round tiny values (PSDs ~1e-9 rad²·rad) to "0": switch to
+// exponent notation outside [1e-3, 1e5], and keep a log axis's decade labels readable.
+function tickLabels(u, splits, axisIdx) {
+  // Decided per axis from its largest tick (a linear axis reads evenly), and per tick for
+  // ticks far below it (a log axis spanning decades).
+  const span = Math.max(...splits.map((v) => Math.abs(v ?? 0)));
+  const axisExpo = span !== 0 && (span < 1e-3 || span >= 1e5);
+  const log = u.scales[axisIdx === 0 ? 'x' : 'y']?.distr === 3;
+  return splits.map((v) => {
+    if (v === null || v === undefined) return '';
+    if (v === 0) return '0';
+    if (axisExpo || (log && Math.abs(v) < 1e-3)) return v.toExponential(Math.abs(v) === 10 ** Math.round(Math.log10(Math.abs(v))) ? 0 : 1);
+    return String(Number(v.toPrecision(6)));
+  });
+}
 
 function sizeOf(el, height) {
   return { width: Math.max(320, el.clientWidth || 640), height };
@@ -28,8 +51,8 @@ export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = 
     ...sizeOf(el, height),
     scales: { x: { time: false, distr: xLog ? 3 : 1 }, y: { distr: yLog ? 3 : 1 } },
     axes: [
-      { label: xLabel, stroke: '#333', grid: { stroke: '#e4e4e4' }, size: 42 },
-      { label: yLabel, stroke: '#333', grid: { stroke: '#e4e4e4' }, size: 70 },
+      { label: xLabel, stroke: '#333', grid: { stroke: '#e4e4e4' }, size: 42, values: tickLabels },
+      { label: yLabel, stroke: '#333', grid: { stroke: '#e4e4e4' }, size: 70, values: tickLabels },
     ],
     legend: { live: true },
     cursor: { drag: { x: true, y: false } },
@@ -45,8 +68,19 @@ export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = 
     }))],
     bands: bands.map((b) => ({ series: b.series, fill: b.fill || 'rgba(31,95,168,0.15)' })),
   };
-  const u = new uPlot(opts, data, body);
-  const ro = new ResizeObserver(() => u.setSize(sizeOf(el, height)));
+  // uPlot's log-axis ticks come from a table ending near 1e-16; below it the tick search never
+  // ends ("Invalid array length"). Callers scale their units; this guard drops what is left.
+  if (yLog) data = [data[0], ...data.slice(1).map((col) => Array.from(col, (v) => (v === null || v === undefined || !(v > 1e-15) ? null : v)))];
+  let u;
+  try { u = new uPlot(opts, data, body); } catch (e) { throw new Error(`plot "${title}": ${e.message}`); }
+  // A plot whose view was replaced is destroyed (its observer too): a detached uPlot that is
+  // still resized redraws with a zero-size axis and its tick search never ends.
+  const ro = new ResizeObserver(() => {
+    if (!el.isConnected || !body.isConnected) { ro.disconnect(); u.destroy(); live.delete(dispose); return; }
+    u.setSize(sizeOf(el, height));
+  });
+  const dispose = () => { ro.disconnect(); u.destroy(); };
+  live.add(dispose);
   ro.observe(el);
   const entry = { title, toCanvas: () => withTitle(u.ctx.canvas, title) };
   if (id) registry.set(id, entry);

@@ -5,7 +5,7 @@ import { state, set } from './store.js';
 import { engine, tables, caps } from './app.js';
 
 export const FORMAT = 'cascal-session';
-const SAVED = ['view', 'datasets', 'stages', 'propagation', 'fits', 'display', 'sweep', 'mc'];
+const SAVED = ['view', 'datasets', 'stages', 'propagation', 'truth', 'fits', 'display', 'sweep', 'mc'];
 
 export function sessionJSON() {
   const s = { format: FORMAT, version: 1, engine: caps.version };
@@ -35,5 +35,7 @@ export async function openSession(text, name = 'session.json') {
   for (const [k, v] of parsed) tables.set(k, v);
   const patch = {};
   for (const k of SAVED) if (k in s) patch[k] = s[k];
+  if (!('truth' in s)) patch.truth = null;
+  patch.cascade = null;
   set(patch);
 }

@@ -7,6 +7,8 @@ export const state = {
   datasets: [],        // [{id, name, text, units: {column: unit}, table?: {columns, rows}}]
   stages: [],          // [{id, dataset, inputs: [col], target, meanDim, preset, teeth, kernel, noise, optimize}]
   propagation: 'full',
+  cascade: null,       // the Fit view's cascade vs baselines (derived: not saved)
+  truth: null,         // a simulated case's f_{1→3} on its J grid {label, y1, y3, stages}
   fits: {},            // stage id -> fit result summary (+ model JSON)
   display: { errorUnit: 'urad', angleUnit: 'rad' },
   sweep: { stage: null, axis: 0, fixed: 0, points: 400 },

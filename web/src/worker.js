@@ -82,19 +82,65 @@ const ops = {
     if (typeof cascal[fn] !== 'function') throw new Error(`${fn} is not in this build of pkg/cascal.js`);
     return cascal[fn](...args);
   },
-  // A cascade fit (fitCascade) or the lookup baseline; both kept by key like GP models.
-  fitCascade({ key, request, xq }) {
-    const c = cascal.fitCascade(request);
-    models.set(key, c);
-    const out = { key, json: c.toJSON() };
-    if (xq) out.prediction = c.predict(xq, {});
+  // The cascade in the chosen propagation mode beside its baselines (thesis §2.5):
+  // Alternative 1 = propagation "none" (stages fitted independently, no uncertainty passed
+  // on) and Alternative 2 = the lookup-table cascade. Predictions at `xq`; with `truth`
+  // (a simulated case) also J = RMS(f̂ − f) of eq. 2.27.
+  cascadeBaselines({ key, request, lookup, xq, truth }, progress) {
+    const methods = [request.propagation || 'full'];
+    if (methods[0] !== 'none') methods.push('none');
+    const total = methods.length + (lookup ? 1 : 0);
+    const out = { methods: [], xq };
+    const score = (mean) => {
+      if (!truth) return null;
+      let s = 0;
+      for (let i = 0; i < truth.length; i++) s += (mean[i] - truth[i]) ** 2;
+      return Math.sqrt(s / truth.length);
+    };
+    methods.forEach((propagation, k) => {
+      const t0 = performance.now();
+      const c = cascal.fitCascade({ ...request, propagation });
+      const seconds = (performance.now() - t0) / 1000;
+      const p = c.predict(xq, {});
+      const stages = [];
+      for (let s = 0; s < c.nStages; s++) {
+        const m = c.stage(s);
+        stages.push({ lml: m.logMarginalLikelihood(), kernel: m.kernel(), noise: m.noise(), jitter: m.jitter() });
+        m.free();
+      }
+      // The cascade stays in this worker by key; its file (~0.2 MB) is not shipped to the page.
+      if (k === 0) models.set(key, c); else c.free();
+      out.methods.push({ name: propagation === 'none' ? 'none (Alternative 1)' : propagation, propagation, mean: p.mean, variance: p.variance, J: score(p.mean), seconds, stages });
+      progress({ done: k + 1, total });
+    });
+    if (lookup) {
+      const t0 = performance.now();
+      const lut = cascal.fitLookupCascade(lookup);
+      const p = lut.predict(xq);
+      lut.free();
+      out.methods.push({ name: 'lookup table (Alternative 2)', propagation: 'lookup', mean: p.mean, variance: null, J: score(p.mean), seconds: (performance.now() - t0) / 1000, stages: [] });
+      progress({ done: total, total });
+    }
     return out;
   },
-  lookupPredict({ request, xq }) {
-    const lut = cascal.fitLookupCascade(request);
-    const p = lut.predict(xq);
-    if (typeof lut.free === 'function') lut.free();
-    return p;
+  // The inverse optical kinematic model F̂(φ) (thesis §5): fit on an alignment data set,
+  // its error on held-out orientations, and the closed-loop alignment it drives beside the
+  // loop driven by the exact kinematics.
+  opsInverseStudy({ geometry, spec, heldoutSpec, method, closedLoop }) {
+    const data = cascal.simulateAlignmentData(geometry, spec);
+    const heldout = cascal.simulateAlignmentData(geometry, heldoutSpec);
+    const inv = cascal.fitOpsInverse(data, { method });
+    const out = {
+      method, data, heldout,
+      fitTimeMs: inv.fitTimeMs,
+      describe: inv.describe(),
+      accuracy: inv.accuracy(heldout),
+      prediction: inv.predict(heldout),
+      loop: inv.simulateClosedLoop(geometry, closedLoop),
+      exactLoop: cascal.simulateOpsClosedLoop(geometry, closedLoop),
+    };
+    inv.free();
+    return out;
   },
   // One shard of a Monte Carlo study, reporting progress as runs finish.
   monteCarlo({ spec }, progress) {

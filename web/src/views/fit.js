@@ -1,8 +1,9 @@
 // Fit: run each stage's GP fit in the job worker; show fitted hyperparameters, log marginal
 // likelihood, jitter, residual RMS, optimiser report and warnings; baselines beside it when
 // the cascade and lookup APIs are in this build.
-import { state } from '../store.js';
-import { fitStage, stageLabel, engine, has, fitRequest, jobRunning } from '../app.js';
+import { state, set } from '../store.js';
+import { fitStage, stageLabel, engine, has, fitRequest, jobRunning, fitCascadeBaselines, cascadeQuery, lookupRequest } from '../app.js';
+import { linePlot, color } from '../plot.js';
 import { num, angle } from '../units.js';
 import { esc } from '../dom.js';
 
@@ -18,7 +19,7 @@ export function render(root, app) {
       <span class="muted small">Runs in a worker; Cancel in the status bar stops it.</span></div>
     </section>
     <div id="fit-cards"></div>
-    <section class="card"><h2>Baselines</h2><div id="baselines"></div></section>`;
+    <section class="card"><h2>Cascade and baselines</h2><div id="baselines"></div></section>`;
   root.querySelector('#fit-all').onclick = async () => {
     for (const s of state.stages) {
       try { await fitStage(s); } catch { break; }
@@ -27,7 +28,7 @@ export function render(root, app) {
   };
   const cards = root.querySelector('#fit-cards');
   state.stages.forEach((s) => cards.appendChild(stageResult(s, app)));
-  baselines(root.querySelector('#baselines'));
+  baselines(root.querySelector('#baselines'), app);
 }
 
 function stageResult(stage, app) {
@@ -65,17 +66,55 @@ function stageResult(stage, app) {
   return card;
 }
 
-// Alternative 1 (propagation "none") and the lookup table (Alternative 2) compare cascades of
-// two or more stages (thesis §2.5); the page uses them where the API exists.
-function baselines(el) {
+// The cascade in the Model view's propagation mode beside Alternative 1 (propagation "none")
+// and the lookup-table cascade (Alternative 2), thesis §2.5, for two or more stages. On a
+// simulated case the truth is known and J (eq. 2.27) ranks them.
+function baselines(el, app) {
   const missing = ['fitCascade', 'fitLookupCascade'].filter((n) => !has(n));
   if (missing.length) {
-    el.innerHTML = `<p class="muted">Not available in this build: ${missing.join(', ')} ${missing.length > 1 ? 'are' : 'is'} not in pkg/. The Monte Carlo view compares all methods on Cases 2.1/2.2 when they land.</p>`;
+    el.innerHTML = `<p class="muted">Not available in this build: ${missing.join(', ')} ${missing.length > 1 ? 'are' : 'is'} not in pkg/.</p>`;
     return;
   }
   if (state.stages.length < 2) {
-    el.innerHTML = '<p class="muted">Baselines compare cascades: add a second stage (open a second CSV, e.g. device vs bench) or load a Case 2 demo. The Monte Carlo view compares all methods on Cases 2.1/2.2.</p>';
+    el.innerHTML = '<p class="muted">Baselines compare cascades: add a second stage (open a second CSV, e.g. device vs bench) or load a Case 2 demo (Data view).</p>';
     return;
   }
-  el.innerHTML = '<p class="muted">Use the Monte Carlo view to compare full propagation, Alternative 1 and the lookup table.</p>';
+  const c = state.cascade;
+  const q = cascadeQuery();
+  const eu = state.display.errorUnit;
+  const lutNote = lookupRequest() ? '' : '<p class="muted small">The lookup table needs one input angle per stage; not shown.</p>';
+  el.innerHTML = `<div class="row"><label>propagation <select id="fit-propagation">${['full', 'literal', 'diagonal', 'none'].map((p) => `<option ${state.propagation === p ? 'selected' : ''}>${p}</option>`).join('')}</select></label>
+    <button id="fit-cascade" class="primary" ${jobRunning() ? 'disabled' : ''}>Fit cascade and baselines</button>
+    <span class="muted small">${state.stages.length} stages; compared on ${esc(q.label)}</span></div>${lutNote}
+    ${c ? `<table class="kv baselines"><thead><tr><th>method</th><th>${c.methods[0].J === null ? 'RMS difference to the first row' : 'J = RMS(f̂ − f) (eq. 2.27)'}</th><th>mean σ̂</th><th>stage log marginal likelihoods</th><th>time</th></tr></thead><tbody>
+      ${c.methods.map((m) => {
+        const score = m.J !== null ? m.J : rmsDiff(m.mean, c.methods[0].mean);
+        const sig = m.variance ? Math.sqrt(Array.from(m.variance).reduce((a, v) => a + v, 0) / m.variance.length) : null;
+        return `<tr data-method="${esc(m.propagation)}"><td>${esc(m.name)}</td><td data-raw="${score}" data-k="J">${angle(score, eu)}</td><td>${sig === null ? '—' : angle(sig, eu)}</td><td>${m.stages.map((s) => num(s.lml, 6)).join(' · ') || '—'}</td><td>${m.seconds.toFixed(2)} s</td></tr>`;
+      }).join('')}</tbody></table><div id="plot-cascade"></div>` : '<p class="muted">Not fitted yet.</p>'}`;
+  el.querySelector('#fit-propagation').onchange = (e) => set({ propagation: e.target.value, cascade: null });
+  // Success re-renders through the store (set); only a failure needs an explicit re-render.
+  el.querySelector('#fit-cascade').onclick = async () => { try { await fitCascadeBaselines(); } catch { app.rerender(); } };
+  if (c && q.xq.length === c.xq.length && !(q.xq.dims)) {
+    // Estimates along the query (sorted), and the truth when the case is simulated.
+    // At most ~500 points per curve: the plot is for the eye, and drawing all 2000 of the J
+    // grid four times cost a 40 ms main-thread task.
+    const sortedIdx = Array.from(c.xq, (x, i) => [x, i]).sort((a, b) => a[0] - b[0]).map((p) => p[1]);
+    const stride = Math.max(1, Math.ceil(sortedIdx.length / 500));
+    const order = sortedIdx.filter((_, k) => k % stride === 0 || k === sortedIdx.length - 1);
+    const x = order.map((i) => c.xq[i]);
+    const series = c.methods.map((m, k) => ({ label: m.name, stroke: color(k) }));
+    const data = [x, ...c.methods.map((m) => order.map((i) => m.mean[i] - c.xq[i]))];
+    if (q.truth) { series.push({ label: 'truth f − y₁', stroke: '#000', dash: [4, 4] }); data.push(order.map((i) => q.truth[i] - c.xq[i])); }
+    // Drawn in its own task after the table: the view's layout and uPlot's first draw in one
+    // task came close to the 100 ms long-task floor on a loaded machine.
+    const target = el.querySelector('#plot-cascade');
+    setTimeout(() => { if (target.isConnected) linePlot(target, { id: 'cascade', title: 'Cascade estimate f̂₁→ₙ(y) − y per method', xLabel: 'last-stage input (rad)', yLabel: 'f̂ − y (rad)', series, data }); }, 0);
+  }
+}
+
+function rmsDiff(a, b) {
+  let s = 0;
+  for (let i = 0; i < a.length; i++) s += (a[i] - b[i]) ** 2;
+  return Math.sqrt(s / a.length);
 }

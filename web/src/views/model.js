@@ -23,7 +23,7 @@ export function render(root, app) {
     </section>
     <div id="stage-cards"></div>`;
   const prop = root.querySelector('#propagation');
-  prop.onchange = () => set({ propagation: prop.value });
+  prop.onchange = () => set({ propagation: prop.value, cascade: null });
   const cards = root.querySelector('#stage-cards');
   state.stages.forEach((s) => cards.appendChild(stageCard(s, app)));
 }

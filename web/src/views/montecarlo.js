@@ -12,6 +12,7 @@ export const id = 'montecarlo';
 export const title = 'Monte Carlo';
 export const needs = ['monteCarloCase2'];
 let last = null;
+export const lastResult = () => last;
 
 export function render(root, app) {
   if (!has(...needs)) {
@@ -57,33 +58,46 @@ export async function runMonteCarlo({ case: c, runs, workers, seed }) {
       const results = await p.run(shards.map((sh, k) => (engine) => engine.call('monteCarlo', { spec: { case: c, seed, ...sh } }, {
         onProgress: ({ done: d }) => { done[k] = d; onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); },
       }).then((r) => { done[k] = sh.runs; onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); return r; })));
+      // Shards are consecutive runs in order, so concatenating gives run 0 … runs−1.
       const J = {};
       for (const r of results) for (const [m, v] of Object.entries(r.J)) J[m] = J[m] ? Float64Array.from([...J[m], ...v]) : Float64Array.from(v);
-      return { case: c, runs, workers: n, J };
+      const rejections = results.reduce((a, r) => a + r.rejections, 0);
+      const errors = results.flatMap((r) => r.errors || []);
+      return { case: c, runs, workers: n, seed, J, rejections, errors };
     }, { onCancel: () => p.cancel() });
   } finally {
     p.close();
   }
 }
 
-function quantile(sorted, q) {
-  const pos = (sorted.length - 1) * q, i = Math.floor(pos), f = pos - i;
-  return i + 1 < sorted.length ? sorted[i] * (1 - f) + sorted[i + 1] * f : sorted[i];
+// Linear interpolation between order statistics, the same rule as the engine's summary
+// (crate/simulate quantile), so a sharded run reports the numbers of an unsharded one.
+function quantile(sorted, p) {
+  const h = (sorted.length - 1) * p, lo = Math.floor(h), hi = Math.ceil(h);
+  return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
 }
 
 function show(root, res) {
   const methods = Object.keys(res.J);
-  const sorted = Object.fromEntries(methods.map((m) => [m, Float64Array.from(res.J[m]).sort()]));
-  root.querySelector('#mc-summary').innerHTML = `<p class="small muted">Case ${res.case}, ${res.runs} runs on ${res.workers} workers</p>
-    <table class="kv"><tr><th>method</th><th>median</th><th>q25</th><th>q75</th><th>mean</th></tr>
-    ${methods.map((m) => { const s = sorted[m]; const mean = s.reduce((a, b) => a + b, 0) / s.length; return `<tr><td>${esc(m)}</td><td data-raw="${quantile(s, 0.5)}">${num(quantile(s, 0.5))}</td><td>${num(quantile(s, 0.25))}</td><td>${num(quantile(s, 0.75))}</td><td>${num(mean)}</td></tr>`; }).join('')}</table>`;
+  // A failed fit is J = NaN for that run and method: counted, left out of the statistics.
+  const sorted = Object.fromEntries(methods.map((m) => [m, Float64Array.from(res.J[m]).filter((v) => Number.isFinite(v)).sort()]));
+  const failures = Object.fromEntries(methods.map((m) => [m, res.J[m].length - sorted[m].length]));
+  root.querySelector('#mc-summary').innerHTML = `<p class="small muted">Case ${res.case}, ${res.runs} runs on ${res.workers} workers, seed ${res.seed}${res.rejections ? `, ${res.rejections} rejected draws` : ''}${res.errors.length ? ` · <span class="warn">${esc(res.errors.slice(0, 3).join('; '))}</span>` : ''}</p>
+    <table class="kv"><tr><th>method</th><th>median J</th><th>q25</th><th>q75</th><th>mean</th><th>failures</th></tr>
+    ${methods.map((m) => { const s = sorted[m]; const mean = s.reduce((a, b) => a + b, 0) / s.length; return `<tr data-method="${esc(m)}"><td>${esc(m)}</td><td data-raw="${quantile(s, 0.5)}">${num(quantile(s, 0.5))}</td><td>${num(quantile(s, 0.25))}</td><td>${num(quantile(s, 0.75))}</td><td>${num(mean)}</td><td>${failures[m]}</td></tr>`; }).join('')}</table>`;
   // Empirical CDF on a common log-spaced axis, and a histogram density on log bins.
   const all = methods.flatMap((m) => Array.from(sorted[m])).filter((v) => v > 0);
+  if (!all.length) return;
   const lo = Math.log10(Math.min(...all)), hi = Math.log10(Math.max(...all));
-  const nb = 30, edges = Array.from({ length: nb + 1 }, (_, i) => 10 ** (lo + ((hi - lo) * i) / nb));
+  // Rice's rule for the bin count; a log J axis only when J spans more than a decade.
+  const total = Math.max(...methods.map((m) => sorted[m].length));
+  const xLog = hi - lo > 1;
+  const nb = Math.max(4, Math.min(40, Math.ceil(2 * Math.cbrt(total)))), edges = Array.from({ length: nb + 1 }, (_, i) => 10 ** (lo + ((hi - lo) * i) / nb));
   const mids = edges.slice(0, -1).map((e, i) => Math.sqrt(e * edges[i + 1]));
   const pdf = methods.map((m) => { const h = new Array(nb).fill(0); for (const v of sorted[m]) { const b = Math.min(nb - 1, Math.max(0, Math.floor(((Math.log10(v) - lo) / (hi - lo || 1)) * nb))); h[b] += 1; } return h.map((c, i) => c / sorted[m].length / (edges[i + 1] - edges[i])); });
-  const cdf = methods.map((m) => mids.map((x) => { let k = 0; while (k < sorted[m].length && sorted[m][k] <= x) k++; return k / sorted[m].length; }));
-  linePlot(root.querySelector('#mc-pdf'), { id: 'mc-pdf', title: `PDF of J, Case ${res.case}`, xLabel: 'J', yLabel: 'density', xLog: true, series: methods.map((m, i) => ({ label: m, stroke: color(i) })), data: [mids, ...pdf] });
-  linePlot(root.querySelector('#mc-cdf'), { id: 'mc-cdf', title: `CDF of J, Case ${res.case}`, xLabel: 'J', yLabel: 'P(J ≤ x)', xLog: true, series: methods.map((m, i) => ({ label: m, stroke: color(i) })), data: [mids, ...cdf] });
+  // The empirical CDF is a step function: evaluate it on a fine log grid so the steps show.
+  const fine = Array.from({ length: 241 }, (_, i) => 10 ** (lo + ((hi - lo) * i) / 240));
+  const cdf = methods.map((m) => fine.map((x) => { let k = 0; while (k < sorted[m].length && sorted[m][k] <= x) k++; return k / sorted[m].length; }));
+  linePlot(root.querySelector('#mc-pdf'), { id: 'mc-pdf', title: `PDF of J, Case ${res.case}`, xLabel: 'J', yLabel: 'density', xLog, series: methods.map((m, i) => ({ label: m, stroke: color(i) })), data: [mids, ...pdf] });
+  linePlot(root.querySelector('#mc-cdf'), { id: 'mc-cdf', title: `CDF of J, Case ${res.case}`, xLabel: 'J', yLabel: 'P(J ≤ x)', xLog, series: methods.map((m, i) => ({ label: m, stroke: color(i) })), data: [fine, ...cdf] });
 }

@@ -1,15 +1,21 @@
-// Spectra and budget: prior (kernel) PSD vs the posterior uncertainty PSD of a fitted 1-D
-// stage with the noise floor, and the cumulative power. Uses kernelPsd / uncertaintyPsd /
-// cumulativePower when this build of pkg/ has them.
+// Spectra and budget (thesis §3): prior (kernel) PSD vs the posterior uncertainty PSD of a
+// fitted 1-D stage, exact (Σ's expectation) and Monte Carlo (Algorithm 2), with the noise
+// floor; the cumulative power; the temporal PSD for a scanning speed (§3.4, S_t(f) =
+// S_x(f/v)/|v|); and a small error budget of a control loop fed by that PSD.
 import { state } from '../store.js';
 import { has, engine, stageLabel, stageInputs, modelRef } from '../app.js';
-import { linePlot } from '../plot.js';
+import { linePlot, color } from '../plot.js';
 import { num } from '../units.js';
 import { esc } from '../dom.js';
 
 export const id = 'spectra';
 export const title = 'Spectra';
-export const needs = ['kernelPsd', 'uncertaintyPsd', 'cumulativePower'];
+export const needs = ['kernelPsd', 'uncertaintyPsd', 'cumulativePower', 'temporalPsd', 'errorBudget'];
+
+// The view's own settings (not part of the model; kept across re-renders).
+const opts = { stage: null, points: 512, samples: 64, seed: 1, speed: 1,
+  plant: '{"num": [1], "den": [1, 0, 0]}', controller: '{"zeros": [-10], "poles": [-1000], "gain": 100000}', disturbance: 1e-6 };
+export let lastSpectra = null;
 
 export function render(root) {
   const missing = needs.filter((n) => !has(n));
@@ -18,33 +24,124 @@ export function render(root) {
     return;
   }
   const fitted = state.stages.filter((s) => state.fits[s.id] && s.inputs.length === 1);
-  if (!fitted.length) { root.innerHTML = '<section class="card"><h2>Spectra</h2><p>Fit a stage with one input angle first.</p></section>'; return; }
-  const stage = fitted[0];
-  root.innerHTML = `<section class="card"><h2>Spectra of ${esc(stageLabel(stage))}</h2><div class="muted small" id="sp-note"></div></section>
-    <section class="card"><div id="sp-psd"></div></section><section class="card"><div id="sp-cum"></div></section>`;
-  draw(root, stage).catch((e) => { root.querySelector('#sp-note').innerHTML = `<span class="error">${esc(e.message)}</span>`; });
+  if (!fitted.length) { root.innerHTML = '<section class="card"><h2>Spectra</h2><p>Fit a stage with one input angle first (Fit view).</p></section>'; return; }
+  const stage = fitted.find((s) => s.id === opts.stage) || fitted[0];
+  opts.stage = stage.id;
+  root.innerHTML = `<section class="card"><h2>Spectra and budget</h2>
+      <div class="row">
+        <label>stage <select id="sp-stage">${fitted.map((s) => `<option value="${s.id}" ${s.id === stage.id ? 'selected' : ''}>${esc(stageLabel(s))}</option>`).join('')}</select></label>
+        <label>grid points <input id="sp-points" type="number" min="16" max="4096" value="${opts.points}"></label>
+        <label>MC samples <input id="sp-samples" type="number" min="2" max="2000" value="${opts.samples}"></label>
+        <label>seed <input id="sp-seed" type="number" min="0" value="${opts.seed}"></label>
+        <label>speed v (rad/s) <input id="sp-speed" value="${opts.speed}"></label>
+        <button id="sp-go" class="primary">Compute</button>
+      </div>
+      <div class="muted small" id="sp-note">computing…</div></section>
+    <section class="card two"><div id="sp-psd"></div><div id="sp-cum"></div></section>
+    <section class="card two"><div id="sp-temporal"></div><div id="sp-budget-plot"></div></section>
+    <section class="card"><h2>Error budget</h2>
+      <div class="row small">
+        <label>plant P(s) <input id="sp-plant" size="34" value='${esc(opts.plant)}'></label>
+        <label>controller C(s) <input id="sp-controller" size="44" value='${esc(opts.controller)}'></label>
+        <label>input disturbance (white, per Hz) <input id="sp-dist" size="8" value="${opts.disturbance}"></label>
+      </div>
+      <div id="sp-budget"></div></section>`;
+  const q = (s) => root.querySelector(s);
+  q('#sp-stage').onchange = () => { opts.stage = q('#sp-stage').value; render(root); };
+  q('#sp-go').onclick = () => {
+    Object.assign(opts, { points: Math.round(Number(q('#sp-points').value)), samples: Math.round(Number(q('#sp-samples').value)), seed: Math.round(Number(q('#sp-seed').value)),
+      speed: Number(q('#sp-speed').value), plant: q('#sp-plant').value, controller: q('#sp-controller').value, disturbance: Number(q('#sp-dist').value) });
+    render(root);
+  };
+  draw(root, stage).catch((e) => { q('#sp-note').innerHTML = `<span class="error">${esc(e.message)}</span>`; });
 }
+
+const call = (fn, ...args) => engine.call('call', { fn, args });
+const U2 = 1e12; // rad² → µrad² on the plots (the tables and exports stay in rad)
 
 async function draw(root, stage) {
   const fit = state.fits[stage.id];
   const { cols } = stageInputs(stage);
   let lo = Infinity, hi = -Infinity;
   for (const v of cols[0]) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
-  const m = 512, dx = (hi - lo) / (m - 1);
+  // An equidistant grid over the stage's input range: the PSD's frequency axis is k/(m·dx).
+  const m = opts.points, dx = (hi - lo) / m;
   const grid = Float64Array.from({ length: m }, (_, i) => lo + i * dx);
-  const post = await engine.call('posteriorPsd', { ref: modelRef(fit), grid, options: { method: 'exact' } });
-  const freq = Float64Array.from(post.freq).filter((f) => f > 0);
-  const prior = await engine.call('call', { fn: 'kernelPsd', args: [fit.kernel, freq, { oneSided: true }] });
-  const p0 = post.freq[0] > 0 ? 0 : 1;
-  const postPsd = Array.from(post.psd).slice(p0);
-  const floor = fit.noise.variance * 2 * dx; // one-sided white-noise density at sample spacing dx
+  const ref = modelRef(fit);
+  const exact = await engine.call('posteriorPsd', { ref, grid, options: { method: 'exact' } });
+  const mc = await engine.call('posteriorPsd', { ref, grid, options: { method: 'montecarlo', samples: opts.samples, seed: opts.seed } });
+  const prior = await call('kernelPsd', fit.kernel, exact.freq, { oneSided: true, dx });
+  // A periodic kernel's spectrum is lines (power per line, rad²): spread each into its bin
+  // as a density (÷ bin width) so prior and posterior share units (rad²·rad).
+  const df = exact.freq[1] - exact.freq[0];
+  const priorDensity = Float64Array.from(prior.psd, (v) => Math.max(0, v));
+  if (prior.lines) prior.lines.freq.forEach((f, i) => { const k = Math.round(f / df); if (k < priorDensity.length) priorDensity[k] += prior.lines.power[i] / df; });
+  // White noise σn² sampled at dx has the one-sided density 2σn²·dx (DC and Nyquist: σn²·dx).
+  const floor = 2 * exact.noiseVariance * dx;
+  const k0 = 1; // log axes: leave out f = 0
+  const f = Array.from(exact.freq).slice(k0);
+  // Positive values within 15 decades of the largest: the exact PSD without noise reaches
+  // denormals (~1e-320) at high frequency, where uPlot's log ticks (10^k underflows to 0)
+  // loop until the array overflows.
+  // Plotted in µrad² (×1e12): uPlot's log ticks come from a table that ends near 1e-16, and
+  // PSDs in rad² reach far below it. Positive values within 15 decades of the largest only.
+  const pos = (a) => { const top = Math.max(...a); return Array.from(a).slice(k0).map((v) => (v > 0 && v > top * 1e-15 ? v * U2 : null)); };
+  // The prior of a smooth kernel falls by tens of decades; below 1e-3 × the noise floor it
+  // only squeezes the interesting range, so it is cut there.
+  const priorShown = pos(priorDensity).map((v) => (v !== null && v >= 2e-3 * exact.noiseVariance * dx * U2 ? v : null));
   linePlot(root.querySelector('#sp-psd'), {
-    id: 'psd', title: 'Prior vs posterior PSD of the sensor error', xLabel: 'spatial frequency (cycles/rad)', yLabel: 'PSD (rad²·rad)', xLog: true, yLog: true,
-    series: [{ label: 'prior k(τ)' }, { label: 'posterior (exact)' }, { label: 'noise floor', dash: [4, 4] }],
-    data: [Array.from(freq), Array.from(prior.psd), postPsd, Array.from(freq, () => floor)],
+    id: 'psd', title: 'Prior vs posterior PSD of the sensor error', xLabel: 'spatial frequency (cycles/rad)', yLabel: 'PSD (µrad²·rad)', xLog: true, yLog: true,
+    series: [{ label: 'prior k(τ)', stroke: color(0) }, { label: 'posterior, exact', stroke: color(1) }, { label: `posterior, MC (${opts.samples})`, stroke: color(2), points: true, size: 3 }, { label: 'noise floor 2σn²dx', stroke: '#555', dash: [4, 4] }],
+    data: [f, priorShown, pos(exact.psd), pos(mc.psd), f.map(() => floor * U2)],
   });
-  const cum = await engine.call('call', { fn: 'cumulativePower', args: [post.freq, post.psd] });
-  const cumArr = Array.from(cum.cumulative || cum.power || cum).slice(p0);
-  linePlot(root.querySelector('#sp-cum'), { id: 'psd-cumulative', title: 'Cumulative power of the posterior uncertainty', xLabel: 'spatial frequency (cycles/rad)', yLabel: 'power (rad²)', xLog: true, series: [{ label: 'cumulative' }], data: [Array.from(freq), cumArr] });
-  root.querySelector('#sp-note').textContent = `total posterior power ${num(post.totalPower)} rad² on ${m} points, spacing ${num(dx)} rad`;
+  const cumExact = await call('cumulativePower', exact.freq, exact.psd, { rule: 'bins' });
+  const cumPrior = await call('cumulativePower', exact.freq, priorDensity, { rule: 'bins' });
+  linePlot(root.querySelector('#sp-cum'), {
+    id: 'psd-cumulative', title: 'Cumulative power', xLabel: 'spatial frequency (cycles/rad)', yLabel: 'power (µrad²)', xLog: true,
+    series: [{ label: 'prior', stroke: color(0) }, { label: 'posterior, exact', stroke: color(1) }], data: [f, Array.from(cumPrior.cumulative, (v) => v * U2).slice(k0), Array.from(cumExact.cumulative, (v) => v * U2).slice(k0)],
+  });
+  const v = opts.speed;
+  if (!(Number.isFinite(v) && v !== 0)) throw new Error('speed v: expected a non-zero number (rad/s)');
+  // The budget lists sensor noise as its own source, so the calibration source is the
+  // modelling uncertainty alone (includeNoise: false), else σn² would be counted twice.
+  const model = await engine.call('posteriorPsd', { ref, grid, options: { method: 'exact', includeNoise: false } });
+  const temporal = await call('temporalPsd', { freq: model.freq, psd: model.psd }, { speed: v });
+  linePlot(root.querySelector('#sp-temporal'), {
+    id: 'psd-temporal', title: `Temporal PSD at v = ${num(v)} rad/s`, xLabel: 'frequency (Hz)', yLabel: 'PSD (µrad²/Hz)', xLog: true, yLog: true,
+    series: [{ label: 'modelling uncertainty (noise excluded)', stroke: color(1) }], data: [Array.from(temporal.freq).slice(k0), pos(temporal.psd)],
+  });
+  await budget(root, temporal, exact.noiseVariance * 2 * dx / Math.abs(v));
+  lastSpectra = { exact, mc, model, prior: priorDensity, floor, cumulative: cumExact, temporal, dx };
+  root.querySelector('#sp-note').innerHTML = `<span data-k="power" data-raw="${exact.totalPower}">total posterior power ${num(exact.totalPower)} rad²</span> (MC ${num(mc.totalPower)}) · RMS ${num(cumExact.rms)} rad, 3σ ${num(cumExact.sigma3)} rad · ${m} points, dx = ${num(dx)} rad · σn² = ${num(exact.noiseVariance)} rad²`;
+}
+
+async function budget(root, temporal, noiseLevel) {
+  const el = root.querySelector('#sp-budget');
+  let plant, controller;
+  try { plant = JSON.parse(opts.plant); controller = JSON.parse(opts.controller); } catch (e) { el.innerHTML = `<p class="error">plant/controller: not JSON (${esc(e.message)})</p>`; return; }
+  const fmax = temporal.freq[temporal.freq.length - 1];
+  const spec = {
+    freq: { from: Math.max(fmax / 1e4, 1e-3), to: fmax, points: 200 }, plant, controller,
+    sources: [
+      { name: 'calibration uncertainty (GP posterior, noise excluded)', at: 'sensor', psd: { freq: temporal.freq, psd: temporal.psd } },
+      { name: 'sensor noise (σn², white)', at: 'sensor', psd: { white: noiseLevel } },
+      { name: 'input disturbance (white)', at: 'input', psd: { white: opts.disturbance } },
+    ],
+  };
+  let b;
+  try { b = await call('errorBudget', spec); } catch (e) { el.innerHTML = `<p class="error">${esc(e.message)}</p>`; return; }
+  el.innerHTML = `<table class="kv budget"><thead><tr><th>rank</th><th>source</th><th>enters at</th><th>RMS error</th><th>share of variance</th></tr></thead><tbody>
+    ${[...b.contributions].sort((a, c) => a.rank - c.rank).map((c) => `<tr><td>${c.rank}</td><td>${esc(c.name)}</td><td>${esc(c.at)}</td><td data-raw="${c.rms}">${num(c.rms)}</td><td>${(100 * c.share).toFixed(2)} %</td></tr>`).join('')}
+    <tr><th></th><th>total</th><th></th><th data-raw="${b.total.rms}" data-k="total">${num(b.total.rms)}</th><th>100 %</th></tr></tbody></table>
+    ${b.warnings.map((w) => `<div class="warn small">⚠ ${esc(w)}</div>`).join('')}`;
+  // Stacked cumulative variance: each source's running integral, added up in rank order.
+  const order = [...b.contributions].sort((a, c) => c.rank - a.rank);
+  const fr = Array.from(b.freq);
+  const dfs = fr.map((x, i) => (i + 1 < fr.length ? fr[i + 1] - x : x - fr[i - 1]));
+  let base = fr.map(() => 0);
+  const layers = order.map((c) => { let acc = 0; const run = fr.map((_, i) => (acc += c.psd[i] * dfs[i] * U2)); base = base.map((v, i) => v + run[i]); return base.slice(); });
+  linePlot(root.querySelector('#sp-budget-plot'), {
+    id: 'budget-cumulative', title: 'Error budget: stacked cumulative variance', xLabel: 'frequency (Hz)', yLabel: 'variance (µrad²)', xLog: true,
+    series: order.map((c, i) => ({ label: c.name, stroke: color(i + 3), fill: `${color(i + 3)}33` })), data: [fr, ...layers],
+  });
 }
