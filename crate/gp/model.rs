@@ -86,9 +86,15 @@ impl GpModel {
             let mut bounds = kernel.bounds_vec();
             noise.bounds(&mut bounds);
             let theta0 = theta_of(kernel.as_ref(), &noise);
+            // One scratch kernel and noise, overwritten by every evaluation (set_theta sets every
+            // free value), instead of cloning both — with a cascade's N × N Σ — per evaluation.
+            let scratch = std::cell::RefCell::new((kernel.clone_box(), noise.clone()));
             let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
-                let (k, nz) = with_theta(kernel.as_ref(), &noise, theta);
-                let (post, grad) = posterior_with_gradient(k.as_ref(), &nz, &x, &residual, options.jitter)?;
+                let mut s = scratch.borrow_mut();
+                let (k, nz) = &mut *s;
+                let used = k.set_theta(theta);
+                nz.set_theta(&theta[used..]);
+                let (post, grad) = posterior_with_gradient(k.as_ref(), nz, &x, &residual, options.jitter)?;
                 Ok((post.lml, grad))
             };
             let report = maximize(&objective, &theta0, &bounds, opts)?;

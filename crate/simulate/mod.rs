@@ -7,9 +7,9 @@
 //!
 //! Choices where the thesis is silent (listed in the report too):
 //! - ε is drawn independently for every reading of every sensor.
-//! - Assumption 1 (strictly increasing maps) is checked as g_i′(y*) > 0 on 2001 equidistant
+//! - Assumption 1 (strictly increasing maps) is checked as g_i′(y*) > 0 on 1001 equidistant
 //!   points of [0, 1] (the largest |ω| in practice is ≲ 12, so features are ≳ 0.1 wide, far
-//!   wider than the 5e−4 spacing) plus g_i(0) < … < g_i(1) on the same grid; a draw that
+//!   wider than the 1e−3 spacing) plus g_i(0) < … < g_i(1) on the same grid; a draw that
 //!   fails for either sensor is discarded whole and redrawn, and the discards are counted.
 //! - Case 2.1: D2 at y* = k/39, k = 0..39 (N2 = 40). Case 2.2: y* = k/99 with indices 0–7,
 //!   40–59 and 92–99 removed, N2 = 64 (8 + 20 + 8 = 36 removed: the thesis's "10 % on either
@@ -46,7 +46,7 @@ use serde_json::{json, Value};
 
 pub const N_SINES: usize = 10;
 pub const J_POINTS: usize = 2000;
-const MONOTONE_GRID: usize = 2001;
+const MONOTONE_GRID: usize = 1001;
 const MAX_DRAWS: usize = 100_000;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
