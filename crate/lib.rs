@@ -5,6 +5,7 @@
 //! `../shared/seed/000_fe9b9775e1fb6a2f.txt`.
 
 pub mod cascade;
+pub mod cpa;
 pub mod error;
 pub mod kernels;
 pub mod gp;
@@ -18,6 +19,7 @@ pub mod points;
 pub mod simulate;
 pub mod spectra;
 pub mod spec;
+pub mod structured;
 
 pub use error::{Error, Result};
 pub use points::Points;

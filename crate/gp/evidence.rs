@@ -24,7 +24,11 @@ pub struct Posterior {
 
 /// K̃ = K(X, X) + Σ, factorised, and the log marginal likelihood.
 pub fn posterior(kernel: &dyn Kernel, noise: &Noise, x: &Points, residual: &[f64], jitter: JitterPolicy) -> Result<Posterior> {
-    let mut k = kernel_matrix_symmetric(kernel, x);
+    condition(kernel_matrix_symmetric(kernel, x), noise, residual, jitter)
+}
+
+/// Add Σ to a kernel matrix K(X, X), factorise, and evaluate eq. (2.37).
+fn condition(mut k: faer::Mat<f64>, noise: &Noise, residual: &[f64], jitter: JitterPolicy) -> Result<Posterior> {
     noise.add_to(&mut k);
     let chol = Cholesky::new(k.as_ref(), jitter, "the training covariance K(X, X) + Σ")?;
     let alpha = chol.solve_vec(residual);
@@ -98,12 +102,7 @@ pub fn posterior_with_gradient(kernel: &dyn Kernel, noise: &Noise, x: &Points, r
             p += 1;
         }
     }
-    noise.add_to(&mut k);
-    let chol = Cholesky::new(k.as_ref(), jitter, "the training covariance K(X, X) + Σ")?;
-    let alpha = chol.solve_vec(residual);
-    let fit: f64 = residual.iter().zip(&alpha).map(|(r, a)| r * a).sum();
-    let lml = -0.5 * fit - 0.5 * chol.log_det() - 0.5 * n as f64 * LN_2PI;
-    let post = Posterior { chol, alpha, lml };
+    let post = condition(k, noise, residual, jitter)?;
     let w = post.chol.inverse();
     let alpha = &post.alpha;
     let mut grad = vec![0.0; nk + noise.n_theta()];

@@ -1,0 +1,356 @@
+//! The fixed Fourier basis of a product of periodic kernels.
+//!
+//! One periodic leaf factorises over its active dimensions, and each factor is a Fourier
+//! series with fixed frequencies j/p and Bessel weights (see `spectra::bessel`):
+//!   σ² exp(−2 sin²(πτ/p)/ℓ²) = σ² Σ_{j∈ℤ} e^{−z} I_|j|(z) e^{i 2π j τ/p},  z = 1/ℓ².
+//! A product of such leaves is a sum over order tuples (one order per leaf dimension, a
+//! "slot") of Π σ²_leaf Π_slot e^{−z} I_|j|(z) times e^{i 2π f·τ}, where f_d sums j/p over the
+//! slots acting on input dimension d. Tuples with the same f are merged (e.g. the thesis's
+//! k_H(φ_i; p/n)·k_L(φ; p) puts n·j_H + j_L on the same line), and ±f pair into one cos and one
+//! sin feature, so k(a, b) = Σ_cols λ_col φ_col(a) φ_col(b) with real features.
+//!
+//! Truncation, fixed for a whole optimisation: a tuple is kept when the product of its slots'
+//! ENVELOPE weights is ≥ `tol`, the envelope being the largest normalised weight e^{−z}I_j(z)
+//! over the slot's whole lengthscale range [ℓ_lo, ℓ_hi] (fixed lengthscales: their value).
+//! So every neglected tuple has normalised weight < tol at every hyperparameter inside the
+//! bounds. Short lengthscales need many orders (≈ 7.4/ℓ per slot at tol = 1e-12), which is why
+//! the lower bound, not the start value, decides the basis size. The neglected fraction of the
+//! prior variance at the current hyperparameters is reported ([`FourierBasis::neglected`]).
+
+use crate::error::{Error, Result};
+use crate::kernels::{Hyperparameter, Kernel, LeafCore, LeafKernel, Periodic};
+use crate::spectra::bessel::ive_orders;
+use serde_json::Value;
+use std::collections::HashMap;
+
+/// Points of the log-z grid on which the envelope of e^{−z}I_j(z) is taken.
+const ENVELOPE_GRID: usize = 96;
+/// Most order tuples enumerated before giving up on the structured path.
+pub const MAX_TUPLES: usize = 2_000_000;
+
+/// One periodic leaf of the product.
+#[derive(Clone, Debug)]
+struct Leaf {
+    core: LeafCore,
+    /// Offset of this leaf's free hyperparameters in the kernel's theta.
+    theta_offset: usize,
+}
+
+/// One (leaf, active dimension) pair: one Fourier series factor.
+#[derive(Clone, Debug)]
+struct Slot {
+    leaf: usize,
+    /// Local active dimension k of the leaf.
+    local: usize,
+    /// Global input dimension.
+    dim: usize,
+    period: f64,
+    /// Largest order kept.
+    jmax: usize,
+}
+
+/// Fourier basis of a periodic-product kernel and the map from hyperparameters to feature
+/// prior variances.
+#[derive(Clone, Debug)]
+pub struct FourierBasis {
+    input_dims: usize,
+    leaves: Vec<Leaf>,
+    slots: Vec<Slot>,
+    /// Frequency vector (cycles per unit of input) of each merged frequency; index 0 is f = 0
+    /// when present.
+    freqs: Vec<Vec<f64>>,
+    /// (frequency index, order per slot) for every kept tuple with f in the canonical half space.
+    tuples: Vec<(usize, Vec<i32>)>,
+    /// Number of theta entries of the kernel.
+    n_theta: usize,
+    tol: f64,
+}
+
+/// Why a kernel has no Fourier basis here (the caller then uses the dense path).
+pub type NotStructured = String;
+
+fn collect_leaves(spec: &Value, out: &mut Vec<LeafCore>) -> std::result::Result<(), NotStructured> {
+    let ty = spec.get("type").and_then(Value::as_str).unwrap_or("");
+    match ty {
+        "periodic" => {
+            let obj = spec.as_object().ok_or("a periodic leaf that is not an object")?;
+            let core = LeafCore::from_spec(obj, Periodic::PARAMS).map_err(|e| e.to_string())?;
+            if !core.param("period").fixed {
+                return Err("a periodic leaf with a free period (the Fourier frequencies j/p must be fixed)".into());
+            }
+            out.push(core);
+            Ok(())
+        }
+        "product" => {
+            for f in spec.get("factors").and_then(Value::as_array).ok_or("a product without factors")? {
+                collect_leaves(f, out)?;
+            }
+            Ok(())
+        }
+        other => Err(format!("a \"{other}\" kernel (only products of periodic kernels with fixed periods have a fixed Fourier basis)")),
+    }
+}
+
+fn free_count(core: &LeafCore) -> usize {
+    core.params.iter().map(Hyperparameter::n_free).sum()
+}
+
+/// Normalised weights e^{−z}I_j(z), j = 0..=jmax, at one lengthscale.
+fn weights(lengthscale: f64, jmax: usize) -> Result<Vec<f64>> {
+    ive_orders(1.0 / (lengthscale * lengthscale), jmax)
+}
+
+impl FourierBasis {
+    /// The basis of `kernel` for inputs with `input_dims` columns, or why there is none.
+    /// `max_features` caps the number of real feature columns (beyond it the structured path
+    /// is slower than dense anyway).
+    pub fn new(kernel: &dyn Kernel, input_dims: usize, tol: f64, max_features: usize) -> Result<std::result::Result<FourierBasis, NotStructured>> {
+        if !(tol > 0.0 && tol < 1.0) {
+            return Err(Error::field("tolerance", format!("a number in (0, 1) (got {tol})")));
+        }
+        let mut cores = Vec::new();
+        if let Err(why) = collect_leaves(&kernel.to_spec(), &mut cores) {
+            return Ok(Err(why));
+        }
+        let mut leaves = Vec::new();
+        let mut off = 0;
+        for core in cores {
+            let n = free_count(&core);
+            leaves.push(Leaf { core, theta_offset: off });
+            off += n;
+        }
+        if off != kernel.n_theta() {
+            return Ok(Err(format!("a kernel whose theta layout ({} entries) does not match its periodic leaves ({off})", kernel.n_theta())));
+        }
+        // Per slot: envelope over the lengthscale range, and the orders it keeps.
+        let mut slots = Vec::new();
+        let mut envelopes: Vec<Vec<f64>> = Vec::new();
+        for (li, leaf) in leaves.iter().enumerate() {
+            let c = &leaf.core;
+            let ls = c.param("lengthscale");
+            let period = c.param("period");
+            for k in 0..c.n_active(input_dims) {
+                let dim = c.dim(k);
+                if dim >= input_dims {
+                    return Err(Error::shape("dims", format!("input dimensions below {input_dims}"), dim.to_string()));
+                }
+                let (lo, hi) = if ls.fixed { (ls.at(k), ls.at(k)) } else { (ls.bounds.0.min(ls.at(k)), ls.bounds.1.max(ls.at(k))) };
+                // Orders with any weight at the shortest lengthscale (see bessel::start_order).
+                let z_max = 1.0 / (lo * lo);
+                let j_all = (200.0 * z_max).sqrt().ceil() as usize + 40;
+                if j_all > 100_000 {
+                    return Ok(Err(format!("a periodic lengthscale lower bound {lo:e} (needs ≈ {j_all} Fourier orders; raise bounds.lengthscale)")));
+                }
+                let mut env = weights(lo, j_all)?;
+                if hi > lo {
+                    let (a, b) = ((1.0 / (hi * hi)).ln(), z_max.ln());
+                    for g in 0..ENVELOPE_GRID {
+                        let z = (a + (b - a) * g as f64 / (ENVELOPE_GRID - 1) as f64).exp();
+                        for (e, w) in env.iter_mut().zip(ive_orders(z, j_all)?) {
+                            *e = e.max(w);
+                        }
+                    }
+                }
+                // e^{−z}I_j decreases in j, and for orders this high it increases in z on the
+                // range (its maximum sits near z = j² > z_max), so the tail is below tol too.
+                let jmax = env.iter().rposition(|&w| w >= tol).unwrap_or(0);
+                env.truncate(jmax + 1);
+                slots.push(Slot { leaf: li, local: k, dim, period: period.at(k), jmax });
+                envelopes.push(env);
+            }
+        }
+        // Enumerate tuples with envelope product ≥ tol (every envelope is ≤ 1, so a partial
+        // product below tol can be pruned), keep the canonical half space, merge equal f.
+        let mut key_of: HashMap<Vec<i64>, usize> = HashMap::new();
+        let mut freqs: Vec<Vec<f64>> = Vec::new();
+        let mut tuples: Vec<(usize, Vec<i32>)> = Vec::new();
+        let mut orders = vec![0i32; slots.len()];
+        let mut count = 0usize;
+        let mut stack_ok = true;
+        #[allow(clippy::too_many_arguments)]
+        fn rec(
+            s: usize,
+            partial: f64,
+            tol: f64,
+            slots: &[Slot],
+            env: &[Vec<f64>],
+            orders: &mut Vec<i32>,
+            input_dims: usize,
+            key_of: &mut HashMap<Vec<i64>, usize>,
+            freqs: &mut Vec<Vec<f64>>,
+            tuples: &mut Vec<(usize, Vec<i32>)>,
+            count: &mut usize,
+            ok: &mut bool,
+        ) {
+            if !*ok {
+                return;
+            }
+            if s == slots.len() {
+                *count += 1;
+                if *count > MAX_TUPLES {
+                    *ok = false;
+                    return;
+                }
+                let mut f = vec![0.0; input_dims];
+                for (sl, &j) in slots.iter().zip(orders.iter()) {
+                    f[sl.dim] += j as f64 / sl.period;
+                }
+                // canonical half space: first non-zero component positive (or f = 0)
+                let first = f.iter().find(|v| v.abs() > 1e-12);
+                if matches!(first, Some(v) if *v < 0.0) {
+                    return;
+                }
+                let key: Vec<i64> = f.iter().map(|v| (v * 1e9).round() as i64).collect();
+                let idx = *key_of.entry(key).or_insert_with(|| {
+                    freqs.push(f.iter().map(|v| if v.abs() > 1e-12 { *v } else { 0.0 }).collect());
+                    freqs.len() - 1
+                });
+                tuples.push((idx, orders.clone()));
+                return;
+            }
+            let jmax = slots[s].jmax as i32;
+            for j in -jmax..=jmax {
+                let p = partial * env[s][j.unsigned_abs() as usize];
+                if p < tol {
+                    continue;
+                }
+                orders[s] = j;
+                rec(s + 1, p, tol, slots, env, orders, input_dims, key_of, freqs, tuples, count, ok);
+            }
+        }
+        rec(0, 1.0, tol, &slots, &envelopes, &mut orders, input_dims, &mut key_of, &mut freqs, &mut tuples, &mut count, &mut stack_ok);
+        if !stack_ok {
+            return Ok(Err(format!("more than {MAX_TUPLES} Fourier order combinations above the tolerance (raise the lengthscale lower bounds)")));
+        }
+        let basis = FourierBasis { input_dims, leaves, slots, freqs, tuples, n_theta: off, tol };
+        if basis.n_columns() > max_features {
+            return Ok(Err(format!("{} Fourier features (more than the {max_features} allowed; raise the lengthscale lower bounds or the tolerance)", basis.n_columns())));
+        }
+        Ok(Ok(basis))
+    }
+
+    pub fn tolerance(&self) -> f64 {
+        self.tol
+    }
+    pub fn input_dims(&self) -> usize {
+        self.input_dims
+    }
+    pub fn n_frequencies(&self) -> usize {
+        self.freqs.len()
+    }
+    /// Real feature columns: 1 for f = 0, 2 (cos, sin) for every other frequency.
+    pub fn n_columns(&self) -> usize {
+        self.freqs.iter().map(|f| if is_zero(f) { 1 } else { 2 }).sum()
+    }
+    /// Largest order kept per slot (leaf dimension), in leaf order.
+    pub fn orders_per_slot(&self) -> Vec<usize> {
+        self.slots.iter().map(|s| s.jmax).collect()
+    }
+
+    /// Column layout: (frequency index, is_sin) per column.
+    fn columns(&self) -> Vec<(usize, bool)> {
+        let mut out = Vec::with_capacity(self.n_columns());
+        for (i, f) in self.freqs.iter().enumerate() {
+            out.push((i, false));
+            if !is_zero(f) {
+                out.push((i, true));
+            }
+        }
+        out
+    }
+
+    /// Feature matrix Φ (rows × columns) of `rows` points stored row-major in `x`.
+    pub fn features(&self, x: &[f64], rows: usize) -> faer::Mat<f64> {
+        let cols = self.columns();
+        let d = self.input_dims;
+        faer::Mat::from_fn(rows, cols.len(), |r, c| {
+            let (fi, sin) = cols[c];
+            let f = &self.freqs[fi];
+            let arg: f64 = 2.0 * std::f64::consts::PI * (0..d).map(|k| f[k] * x[r * d + k]).sum::<f64>();
+            if sin {
+                arg.sin()
+            } else {
+                arg.cos()
+            }
+        })
+    }
+
+    /// Prior variance λ of every column at `kernel`'s current hyperparameters, and, when
+    /// `grad` is set, ∂λ/∂θ (theta-major: grad[t][col]).
+    pub fn column_variances(&self, kernel: &dyn Kernel, grad: bool) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+        let spec = kernel.to_spec();
+        let mut cores = Vec::new();
+        collect_leaves(&spec, &mut cores).map_err(|why| Error::field("kernel", format!("the kernel the basis was built for (got {why})")))?;
+        if cores.len() != self.leaves.len() {
+            return Err(Error::field("kernel", "the kernel the basis was built for (leaf count changed)"));
+        }
+        // Per slot: weights w_j and dw_j/d ln ℓ for j = 0..=jmax.
+        let mut w: Vec<Vec<f64>> = Vec::with_capacity(self.slots.len());
+        let mut dw: Vec<Vec<f64>> = Vec::with_capacity(self.slots.len());
+        for s in &self.slots {
+            let l = cores[s.leaf].param("lengthscale").at(s.local);
+            let z = 1.0 / (l * l);
+            let all = weights(l, s.jmax + 1)?;
+            // d/dz e^{−z}I_j(z) = e^{−z}((I_{j−1} + I_{j+1})/2 − I_j), I_{−1} = I_1; dz/d ln ℓ = −2z.
+            let d: Vec<f64> = (0..=s.jmax)
+                .map(|j| {
+                    let lower = if j == 0 { all[1] } else { all[j - 1] };
+                    -2.0 * z * (0.5 * (lower + all[j + 1]) - all[j])
+                })
+                .collect();
+            w.push(all[..=s.jmax].to_vec());
+            dw.push(d);
+        }
+        let variances: Vec<f64> = cores.iter().map(|c| c.param("variance").values[0]).collect();
+        let scale: f64 = variances.iter().product();
+        let nf = self.freqs.len();
+        let mut lam_f = vec![0.0; nf];
+        let mut dlam_f = if grad { vec![vec![0.0; nf]; self.n_theta] } else { vec![] };
+        let ns = self.slots.len();
+        let mut ws = vec![0.0; ns];
+        for (fi, ord) in &self.tuples {
+            for s in 0..ns {
+                ws[s] = w[s][ord[s].unsigned_abs() as usize];
+            }
+            let value = scale * ws.iter().product::<f64>();
+            lam_f[*fi] += value;
+            if grad {
+                for (li, leaf) in self.leaves.iter().enumerate() {
+                    let c = &cores[li];
+                    let mut t = leaf.theta_offset;
+                    if !c.param("variance").fixed {
+                        dlam_f[t][*fi] += value; // ∂/∂ ln σ²
+                        t += 1;
+                    }
+                    let ls = c.param("lengthscale");
+                    if !ls.fixed {
+                        for (s, sl) in self.slots.iter().enumerate().filter(|(_, sl)| sl.leaf == li) {
+                            let others: f64 = (0..ns).filter(|&q| q != s).map(|q| ws[q]).product();
+                            dlam_f[t + ls.slot(sl.local)][*fi] += scale * others * dw[s][ord[s].unsigned_abs() as usize];
+                        }
+                    }
+                }
+            }
+        }
+        // ±f pair up: the cos and sin columns of f ≠ 0 each carry 2λ(f).
+        let cols = self.columns();
+        let factor = |fi: usize| if is_zero(&self.freqs[fi]) { 1.0 } else { 2.0 };
+        let lam = cols.iter().map(|&(fi, _)| factor(fi) * lam_f[fi]).collect();
+        let dlam = dlam_f.iter().map(|d| cols.iter().map(|&(fi, _)| factor(fi) * d[fi]).collect()).collect();
+        Ok((lam, dlam))
+    }
+
+    /// Fraction of the prior variance k(0) left out by the truncation at `kernel`'s current
+    /// hyperparameters: 1 − Σ_cols λ / Π σ².
+    pub fn neglected(&self, kernel: &dyn Kernel) -> Result<f64> {
+        let (lam, _) = self.column_variances(kernel, false)?;
+        let mut cores = Vec::new();
+        collect_leaves(&kernel.to_spec(), &mut cores).map_err(|why| Error::field("kernel", why))?;
+        let total: f64 = cores.iter().map(|c| c.param("variance").values[0]).product();
+        Ok((1.0 - lam.iter().sum::<f64>() / total).max(0.0))
+    }
+}
+
+fn is_zero(f: &[f64]) -> bool {
+    f.iter().all(|v| *v == 0.0)
+}

@@ -1,0 +1,406 @@
+//! Exact-in-feature-space GP regression for products of periodic kernels (issue 6, "Speed").
+//!
+//! With the fixed Fourier basis Φ (N × M, [`FourierBasis`]) the kernel is K = Φ Λ(θ) Φᵀ with a
+//! diagonal Λ that alone depends on the hyperparameters, so the GP is Bayesian linear
+//! regression. The likelihood covariance is S = σ² I + F Fᵀ, where the optional N × R factor F
+//! carries a low-rank propagated covariance (a cascade's stage-above predictive covariance at
+//! the reference readings, eq. 2.34, expressed in that stage's features). With G = [Φ F] and
+//! E = diag(√λ, 1_R) the marginal covariance is C = σ² I + G E E Gᵀ, and with
+//! A = I + E GᵀG E / σ² (K × K, K = M + R), g = E Gᵀ r, v = A⁻¹ g (r = y − m(X)):
+//! - rᵀC⁻¹r = (rᵀr − gᵀv/σ²)/σ²                  (Woodbury)
+//! - log|C| = N log σ² + log|A|                      (matrix-determinant lemma)
+//! - ∂LML/∂ln λ_m = ½ v_m²/σ⁴ − ½ (1 − (A⁻¹)_mm)   (R&W eq. 5.9 with ∂C/∂λ_m = φ_m φ_mᵀ)
+//! - ∂LML/∂ln σ² = ½ σ² αᵀα − ½ σ² tr C⁻¹, αᵀα = (rᵀr − 2gᵀv/σ² + vᵀ(A − I)v/σ²)/σ⁴,
+//!   tr C⁻¹ = (N − K + tr A⁻¹)/σ²,
+//! so GᵀG, Gᵀr and rᵀr (O(N K²), independent of θ) are computed once and every LML+gradient
+//! evaluation costs O(K³). Posterior weights: mean E v/σ² (Φ block), covariance E (A⁻¹)_ΦΦ E,
+//! so the predictive variance at x is ψᵀ (A⁻¹)_ΦΦ ψ with ψ = E φ(x).
+//!
+//! Accuracy: exact for the truncated kernel; the truncation leaves out at most `tolerance`
+//! normalised weight per order combination anywhere inside the lengthscale bounds (see
+//! [`basis`]). Kernels without the structure (sums, non-periodic leaves, free periods, too many
+//! features) use the dense `GpModel` (with its memory guard) through [`fit_auto`].
+
+pub mod basis;
+
+pub use basis::FourierBasis;
+
+use crate::error::{Error, Result};
+use crate::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise};
+use crate::kernels::{Kernel, KernelExt};
+use crate::linalg::check_dense;
+use crate::optimize::{maximize, OptimizeReport};
+use crate::points::Points;
+use faer::linalg::matmul::matmul;
+use faer::linalg::solvers::DenseSolveCore;
+use faer::{Accum, Mat, Par, Side};
+
+const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// Default truncation tolerance (normalised weight per order combination).
+pub const DEFAULT_TOLERANCE: f64 = 1e-12;
+/// Default cap on feature columns: above it O(K³) per evaluation stops paying off.
+pub const DEFAULT_MAX_FEATURES: usize = 3000;
+
+/// Options of the structured engine.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StructuredOptions {
+    pub tolerance: f64,
+    pub max_features: usize,
+    pub fit: FitOptions,
+}
+
+impl Default for StructuredOptions {
+    fn default() -> Self {
+        StructuredOptions { tolerance: DEFAULT_TOLERANCE, max_features: DEFAULT_MAX_FEATURES, fit: FitOptions::default() }
+    }
+}
+
+/// The θ-independent precomputation.
+#[derive(Clone, Debug)]
+struct Gram {
+    /// GᵀG (K × K)
+    gtg: Mat<f64>,
+    /// Gᵀ r
+    gtr: Vec<f64>,
+    rtr: f64,
+    n: usize,
+    m: usize,
+}
+
+/// The factorised posterior at one θ.
+#[derive(Clone, Debug)]
+struct Evaluation {
+    lml: f64,
+    grad: Vec<f64>,
+    /// √λ per Φ column
+    e: Vec<f64>,
+    /// v = A⁻¹ g
+    v: Vec<f64>,
+    /// A⁻¹ (K × K)
+    a_inv: Mat<f64>,
+    s: f64,
+}
+
+/// A fitted structured GP.
+#[derive(Clone, Debug)]
+pub struct StructuredGp {
+    basis: FourierBasis,
+    kernel: Box<dyn Kernel>,
+    mean: Mean,
+    noise: LearnedNoise,
+    low_rank: Option<Mat<f64>>,
+    x: Points,
+    y: Vec<f64>,
+    gram: Gram,
+    eval: Evaluation,
+    /// Posterior weight covariance E (A⁻¹)_ΦΦ E (M × M).
+    weight_cov: Mat<f64>,
+    optimizer: Option<OptimizeReport>,
+}
+
+fn gram(phi: &Mat<f64>, low_rank: Option<&Mat<f64>>, r: &[f64]) -> Gram {
+    let n = phi.nrows();
+    let m = phi.ncols();
+    let rr = low_rank.map_or(0, |f| f.ncols());
+    let g = match low_rank {
+        None => phi.clone(),
+        Some(f) => Mat::from_fn(n, m + rr, |i, j| if j < m { phi[(i, j)] } else { f[(i, j - m)] }),
+    };
+    let k = m + rr;
+    let mut gtg = Mat::<f64>::zeros(k, k);
+    matmul(gtg.as_mut(), Accum::Replace, g.transpose(), g.as_ref(), 1.0, Par::Seq);
+    let gtr = (0..k).map(|j| (0..n).map(|i| g[(i, j)] * r[i]).sum()).collect();
+    Gram { gtg, gtr, rtr: r.iter().map(|v| v * v).sum(), n, m }
+}
+
+/// LML and gradient (kernel theta, then ln σ² when `noise_free`) at column variances λ.
+fn evaluate(gram: &Gram, lam: &[f64], dlam: &[Vec<f64>], s: f64, noise_free: bool) -> Result<Evaluation> {
+    let k = gram.gtg.nrows();
+    let m = gram.m;
+    let n = gram.n as f64;
+    if !(s.is_finite() && s > 0.0) {
+        return Err(Error::field("noise.variance", "a finite variance > 0 (the structured engine needs σ² > 0)"));
+    }
+    let e: Vec<f64> = lam.iter().map(|l| l.max(0.0).sqrt()).collect();
+    let ek = |i: usize| if i < m { e[i] } else { 1.0 };
+    let a = Mat::from_fn(k, k, |i, j| ek(i) * gram.gtg[(i, j)] * ek(j) / s + if i == j { 1.0 } else { 0.0 });
+    let llt = a.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite { what: "I + E GᵀG E / σ² (structured GP)".into(), max_jitter: 0.0 })?;
+    let g: Vec<f64> = (0..k).map(|i| ek(i) * gram.gtr[i]).collect();
+    let mut vm = Mat::from_fn(k, 1, |i, _| g[i]);
+    faer::linalg::solvers::Solve::solve_in_place(&llt, vm.as_mut());
+    let v: Vec<f64> = (0..k).map(|i| vm[(i, 0)]).collect();
+    let l = llt.L();
+    let log_det_a = 2.0 * (0..k).map(|i| l[(i, i)].ln()).sum::<f64>();
+    let gv: f64 = g.iter().zip(&v).map(|(a, b)| a * b).sum();
+    let fit = (gram.rtr - gv / s) / s;
+    let lml = -0.5 * fit - 0.5 * (n * s.ln() + log_det_a) - 0.5 * n * LN_2PI;
+    if !lml.is_finite() {
+        return Err(Error::Numerical { what: "the structured log marginal likelihood is not finite".into() });
+    }
+    let a_inv = llt.inverse();
+    // ∂LML/∂ln λ_m, then the chain rule through λ(θ).
+    let n_theta = dlam.len();
+    let mut grad = vec![0.0; n_theta + noise_free as usize];
+    for col in 0..m {
+        if lam[col] <= 1e-300 {
+            continue;
+        }
+        let d_ln = 0.5 * v[col] * v[col] / (s * s) - 0.5 * (1.0 - a_inv[(col, col)]);
+        let per_lambda = d_ln / lam[col];
+        for (t, d) in dlam.iter().enumerate() {
+            grad[t] += per_lambda * d[col];
+        }
+    }
+    if noise_free {
+        // vᵀ(A − I)v = vᵀg − vᵀv
+        let vv: f64 = v.iter().map(|x| x * x).sum();
+        let ata = (gram.rtr - 2.0 * gv / s + (gv - vv) / s) / (s * s);
+        let tr_a_inv: f64 = (0..k).map(|i| a_inv[(i, i)]).sum();
+        let tr_c_inv = (n - k as f64 + tr_a_inv) / s;
+        grad[n_theta] = 0.5 * s * ata - 0.5 * s * tr_c_inv;
+    }
+    Ok(Evaluation { lml, grad, e, v, a_inv, s })
+}
+
+fn with_theta(kernel: &dyn Kernel, noise: &LearnedNoise, theta: &[f64]) -> (Box<dyn Kernel>, LearnedNoise) {
+    let mut k = kernel.clone_box();
+    let used = k.set_theta(theta);
+    let mut nz = noise.clone();
+    if !nz.fixed {
+        nz.variance = theta[used].exp().clamp(nz.bounds.0, nz.bounds.1);
+    }
+    (k, nz)
+}
+
+impl StructuredGp {
+    /// Fit on (x, y) with likelihood covariance σ² I + F Fᵀ (`low_rank` = F, N × R), or return
+    /// why the kernel has no usable Fourier basis.
+    pub fn fit(
+        x: Points,
+        y: Vec<f64>,
+        kernel: Box<dyn Kernel>,
+        mean: Mean,
+        noise: LearnedNoise,
+        low_rank: Option<Mat<f64>>,
+        options: &StructuredOptions,
+    ) -> Result<std::result::Result<StructuredGp, String>> {
+        if x.is_empty() || x.len() != y.len() {
+            return Err(Error::shape("y", format!("{} values, one per row of x (and at least one)", x.len()), y.len().to_string()));
+        }
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(Error::field(format!("y[{i}]"), format!("a finite number (got {})", y[i])));
+        }
+        kernel.check_input_dims(x.dims()).map_err(|e| e.within("kernel"))?;
+        mean.check_input_dims(x.dims())?;
+        if let Some(f) = &low_rank {
+            if f.nrows() != x.len() {
+                return Err(Error::shape("noise.lowRank", format!("{} rows, one per training point", x.len()), f.nrows().to_string()));
+            }
+            if let Some(bad) = (0..f.ncols()).flat_map(|j| (0..f.nrows()).map(move |i| (i, j))).find(|&(i, j)| !f[(i, j)].is_finite()) {
+                return Err(Error::field(format!("noise.lowRank[{}][{}]", bad.0, bad.1), "a finite number"));
+            }
+        }
+        let basis = match FourierBasis::new(kernel.as_ref(), x.dims(), options.tolerance, options.max_features)? {
+            Ok(b) => b,
+            Err(why) => return Ok(Err(why)),
+        };
+        let k = basis.n_columns() + low_rank.as_ref().map_or(0, |f| f.ncols());
+        check_dense("the structured features [Φ F]", x.len(), k, 2)?;
+        check_dense("the structured Gram matrix", k, k, 4)?;
+        let r: Vec<f64> = (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect();
+        let phi = basis.features(x.data(), x.len());
+        let gram = gram(&phi, low_rank.as_ref(), &r);
+        drop(phi);
+        let mut kernel = kernel;
+        let mut noise = noise;
+        let n_theta = kernel.n_theta() + (!noise.fixed) as usize;
+        let mut optimizer = None;
+        if let (Some(opts), true) = (options.fit.optimize.as_ref(), n_theta > 0) {
+            let mut bounds = kernel.bounds_vec();
+            let mut theta0 = kernel.theta_vec();
+            if !noise.fixed {
+                bounds.push((noise.bounds.0.ln(), noise.bounds.1.ln()));
+                theta0.push(noise.variance.ln());
+            }
+            let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
+                let (kk, nz) = with_theta(kernel.as_ref(), &noise, theta);
+                let (lam, dlam) = basis.column_variances(kk.as_ref(), true)?;
+                let ev = evaluate(&gram, &lam, &dlam, nz.variance, !nz.fixed)?;
+                Ok((ev.lml, ev.grad))
+            };
+            let report = maximize(&objective, &theta0, &bounds, opts)?;
+            let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
+            kernel = kk;
+            noise = nz;
+            optimizer = Some(report);
+        }
+        let (lam, dlam) = basis.column_variances(kernel.as_ref(), true)?;
+        let eval = evaluate(&gram, &lam, &dlam, noise.variance, !noise.fixed)?;
+        let m = basis.n_columns();
+        let weight_cov = Mat::from_fn(m, m, |i, j| eval.e[i] * eval.a_inv[(i, j)] * eval.e[j]);
+        Ok(Ok(StructuredGp { basis, kernel, mean, noise, low_rank, x, y, gram, eval, weight_cov, optimizer }))
+    }
+
+    pub fn basis(&self) -> &FourierBasis {
+        &self.basis
+    }
+    pub fn kernel(&self) -> &dyn Kernel {
+        self.kernel.as_ref()
+    }
+    pub fn noise(&self) -> &LearnedNoise {
+        &self.noise
+    }
+    pub fn train_x(&self) -> &Points {
+        &self.x
+    }
+    pub fn train_y(&self) -> &[f64] {
+        &self.y
+    }
+    /// The factor F of the low-rank likelihood term σ² I + F Fᵀ, when one was given.
+    pub fn low_rank(&self) -> Option<&Mat<f64>> {
+        self.low_rank.as_ref()
+    }
+    pub fn optimizer(&self) -> Option<&OptimizeReport> {
+        self.optimizer.as_ref()
+    }
+    pub fn log_marginal_likelihood(&self) -> f64 {
+        self.eval.lml
+    }
+    /// Gradient of the LML at the fitted theta (kernel theta, then ln σ² if free).
+    pub fn gradient(&self) -> &[f64] {
+        &self.eval.grad
+    }
+    /// Kernel theta, then ln σ² if free.
+    pub fn theta(&self) -> Vec<f64> {
+        let mut t = self.kernel.theta_vec();
+        if !self.noise.fixed {
+            t.push(self.noise.variance.ln());
+        }
+        t
+    }
+    /// Fraction of the prior variance the truncated basis leaves out at the fitted θ.
+    pub fn neglected_variance(&self) -> Result<f64> {
+        self.basis.neglected(self.kernel.as_ref())
+    }
+
+    /// LML and gradient at another theta on the same data, O(K³).
+    pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
+        let n = self.kernel.n_theta() + (!self.noise.fixed) as usize;
+        if theta.len() != n {
+            return Err(Error::shape("theta", format!("{n} log-space values"), theta.len().to_string()));
+        }
+        if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
+            return Err(Error::field(format!("theta[{i}]"), "a finite number"));
+        }
+        let (k, nz) = with_theta(self.kernel.as_ref(), &self.noise, theta);
+        let (lam, dlam) = self.basis.column_variances(k.as_ref(), true)?;
+        let ev = evaluate(&self.gram, &lam, &dlam, nz.variance, !nz.fixed)?;
+        Ok((ev.lml, ev.grad))
+    }
+
+    fn check_query(&self, xq: &Points) -> Result<()> {
+        if xq.dims() != self.x.dims() {
+            return Err(Error::shape("xq", format!("{} columns like the training inputs", self.x.dims()), format!("{} columns", xq.dims())));
+        }
+        Ok(())
+    }
+
+    /// Predictive mean and latent variance at `xq` (O(Q M²)).
+    pub fn predict(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
+        self.check_query(xq)?;
+        let m = self.basis.n_columns();
+        check_dense("the query features", xq.len(), m, 2)?;
+        let phi = self.basis.features(xq.data(), xq.len());
+        let w: Vec<f64> = (0..m).map(|c| self.eval.e[c] * self.eval.v[c] / self.eval.s).collect();
+        let mean = (0..xq.len()).map(|i| self.mean.eval(xq.row(i)) + (0..m).map(|c| phi[(i, c)] * w[c]).sum::<f64>()).collect();
+        let mut pw = Mat::<f64>::zeros(xq.len(), m);
+        matmul(pw.as_mut(), Accum::Replace, phi.as_ref(), self.weight_cov.as_ref(), 1.0, Par::Seq);
+        let var = (0..xq.len()).map(|i| (0..m).map(|c| pw[(i, c)] * phi[(i, c)]).sum::<f64>().max(0.0)).collect();
+        Ok((mean, var))
+    }
+
+    /// A factor F_q (Q × M) of the predictive covariance at `xq`: cov = F_q F_qᵀ. A later
+    /// cascade stage passes it as its `low_rank` term (eq. 2.34 without forming Q × Q).
+    pub fn predictive_factor(&self, xq: &Points) -> Result<Mat<f64>> {
+        self.check_query(xq)?;
+        let m = self.basis.n_columns();
+        check_dense("the predictive covariance factor", xq.len(), m, 2)?;
+        // weight_cov = E (A⁻¹)_ΦΦ E is PSD: its Cholesky factor (with jitter for the directions
+        // the data pinned down to rounding) gives the factor.
+        let chol = crate::linalg::Cholesky::new(self.weight_cov.as_ref(), crate::linalg::JitterPolicy { initial_relative: 1e-14, growth: 10.0, max_relative: 1e-8 }, "the posterior weight covariance")?;
+        let phi = self.basis.features(xq.data(), xq.len());
+        let mut out = Mat::<f64>::zeros(xq.len(), m);
+        matmul(out.as_mut(), Accum::Replace, phi.as_ref(), chol.l(), 1.0, Par::Seq);
+        Ok(out)
+    }
+}
+
+/// A thinner factor F' (N × R') with F' F'ᵀ = F Fᵀ up to `rel_tol` · ‖F Fᵀ‖₂: the eigenpairs
+/// of FᵀF (R × R) below `rel_tol` times the largest are dropped, F' = F U_kept, and the
+/// dropped part F U_d U_dᵀ Fᵀ has spectral norm = the largest dropped eigenvalue. A stage
+/// above with M₀ features has a propagated covariance of numerical rank far below M₀ once its
+/// data pinned most directions down; this keeps K = M + R' of the next stage small.
+pub fn compress_factor(f: &Mat<f64>, rel_tol: f64) -> Result<Mat<f64>> {
+    if !(rel_tol >= 0.0 && rel_tol < 1.0) {
+        return Err(Error::field("relTol", format!("a number in [0, 1) (got {rel_tol})")));
+    }
+    let r = f.ncols();
+    if r == 0 {
+        return Ok(f.clone());
+    }
+    let mut ftf = Mat::<f64>::zeros(r, r);
+    matmul(ftf.as_mut(), Accum::Replace, f.transpose(), f.as_ref(), 1.0, Par::Seq);
+    let evd = ftf.self_adjoint_eigen(Side::Lower).map_err(|_| Error::Numerical { what: "eigendecomposition of FᵀF".into() })?;
+    let s = evd.S();
+    let u = evd.U();
+    let max = (0..r).map(|i| s[i]).fold(0.0, f64::max);
+    let keep: Vec<usize> = (0..r).filter(|&i| s[i] > rel_tol * max && s[i] > 0.0).collect();
+    let uk = Mat::from_fn(r, keep.len(), |i, j| u[(i, keep[j])]);
+    let mut out = Mat::<f64>::zeros(f.nrows(), keep.len());
+    matmul(out.as_mut(), Accum::Replace, f.as_ref(), uk.as_ref(), 1.0, Par::Seq);
+    Ok(out)
+}
+
+/// A fit by the structured engine when the kernel allows it, else by the dense `GpModel`.
+#[derive(Clone, Debug)]
+pub enum AutoFit {
+    Structured(Box<StructuredGp>),
+    /// Dense exact fit and why the structured path did not apply.
+    Dense(Box<GpModel>, String),
+}
+
+/// Fit with the structured engine if `kernel` is a periodic product with a small enough
+/// basis; otherwise the dense exact `GpModel` (whose `check_dense` guard names the size).
+/// The dense path receives σ² I + F Fᵀ as a full covariance.
+pub fn fit_auto(
+    x: Points,
+    y: Vec<f64>,
+    kernel: Box<dyn Kernel>,
+    mean: Mean,
+    noise: LearnedNoise,
+    low_rank: Option<Mat<f64>>,
+    options: &StructuredOptions,
+) -> Result<AutoFit> {
+    match StructuredGp::fit(x.clone(), y.clone(), kernel.clone(), mean, noise.clone(), low_rank.clone(), options)? {
+        Ok(s) => Ok(AutoFit::Structured(Box::new(s))),
+        Err(why) => {
+            let n = x.len();
+            let dense_noise = match low_rank {
+                None => Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise) },
+                Some(f) => {
+                    check_dense("the propagated covariance F Fᵀ", n, n, 1)?;
+                    let mut cov = vec![0.0; n * n];
+                    for i in 0..n {
+                        for j in 0..n {
+                            cov[i * n + j] = (0..f.ncols()).map(|c| f[(i, c)] * f[(j, c)]).sum();
+                        }
+                    }
+                    Noise::full(n, cov, Some(noise))
+                }
+            };
+            let m = GpModel::fit(x, y, kernel, mean, dense_noise, &options.fit)?;
+            Ok(AutoFit::Dense(Box::new(m), why))
+        }
+    }
+}

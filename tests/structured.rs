@@ -1,0 +1,300 @@
+//! Structured (Fourier-feature, exact in feature space) GP for periodic-product kernels,
+//! against the dense exact GpModel, finite differences and the kernel itself.
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+mod common;
+
+use cascal::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise, DEFAULT_NOISE_BOUNDS};
+use cascal::kernels::{kernel_matrix_symmetric, parse_kernel, Kernel, KernelExt};
+use cascal::structured::{compress_factor, fit_auto, AutoFit, FourierBasis, StructuredGp, StructuredOptions};
+use cascal::Points;
+use common::{assert_close, lcg, points};
+use faer::Mat;
+use serde_json::json;
+use std::f64::consts::PI;
+
+/// The thesis's stage-1 kernel (eq. 4.32) for axis 0 with n = 4 teeth.
+fn cpa_kernel(ls_h: f64, ls_l: [f64; 2]) -> Box<dyn Kernel> {
+    cpa_kernel_bounded(ls_h, ls_l, 0.7)
+}
+
+fn cpa_kernel_bounded(ls_h: f64, ls_l: [f64; 2], lo: f64) -> Box<dyn Kernel> {
+    parse_kernel(&json!({"type": "product", "factors": [
+        {"type": "periodic", "dims": [0], "period": 2.0 * PI / 4.0, "lengthscale": ls_h, "variance": 0.5,
+         "fixed": ["period"], "bounds": {"lengthscale": [lo, 10.0], "variance": [1e-6, 1e2]}},
+        {"type": "periodic", "dims": [0, 1], "period": 2.0 * PI, "lengthscale": ls_l, "variance": 2.0,
+         "fixed": ["period"], "bounds": {"lengthscale": [lo, 10.0], "variance": [1e-6, 1e2]}}]}))
+    .unwrap()
+}
+
+fn data(n: usize, seed: u64) -> (Points, Vec<f64>) {
+    let x = points(n, 2, seed, 2.0 * PI);
+    let e = lcg(seed + 99, n);
+    let y = (0..n)
+        .map(|i| {
+            let r = x.row(i);
+            r[0] + 0.3 * (4.0 * r[0]).sin() + 0.2 * r[1].cos() * r[0].sin() + 0.05 * (8.0 * r[0] + 1.0).cos() + 0.01 * (e[i] - 0.5)
+        })
+        .collect();
+    (x, y)
+}
+
+fn noise(v: f64) -> LearnedNoise {
+    LearnedNoise { variance: v, bounds: DEFAULT_NOISE_BOUNDS, fixed: false }
+}
+
+fn no_opt() -> StructuredOptions {
+    StructuredOptions { fit: FitOptions { optimize: None, ..FitOptions::default() }, ..StructuredOptions::default() }
+}
+
+fn fit_structured(x: &Points, y: &[f64], k: Box<dyn Kernel>, s2: f64, f: Option<Mat<f64>>, o: &StructuredOptions) -> StructuredGp {
+    StructuredGp::fit(x.clone(), y.to_vec(), k, Mean::Input(0), noise(s2), f, o).unwrap().expect("a periodic product is structured")
+}
+
+#[test]
+fn basis_reproduces_the_kernel() {
+    // At the lower bounds (most orders) and at longer lengthscales, Φ Λ Φᵀ = K to ~tol.
+    for (lh, ll) in [(0.7, [0.7, 0.7]), (1.3, [2.0, 0.9]), (9.0, [9.0, 9.0])] {
+        let k = cpa_kernel(lh, ll);
+        let b = FourierBasis::new(k.as_ref(), 2, 1e-12, 100_000).unwrap().unwrap();
+        let x = points(30, 2, 3, 2.0 * PI);
+        let phi = b.features(x.data(), x.len());
+        let (lam, _) = b.column_variances(k.as_ref(), false).unwrap();
+        let kd = kernel_matrix_symmetric(k.as_ref(), &x);
+        let mut worst: f64 = 0.0;
+        for i in 0..30 {
+            for j in 0..30 {
+                let s: f64 = (0..lam.len()).map(|c| phi[(i, c)] * lam[c] * phi[(j, c)]).sum();
+                worst = worst.max((s - kd[(i, j)]).abs());
+            }
+        }
+        assert!(worst < 1e-9, "ℓ = {lh}, {ll:?}: max |ΦΛΦᵀ − K| = {worst:e} with {} columns", b.n_columns());
+        assert!(b.neglected(k.as_ref()).unwrap() < 1e-9);
+    }
+}
+
+#[test]
+fn gradient_of_column_variances_matches_finite_differences() {
+    let k = cpa_kernel(1.1, [0.9, 1.7]);
+    let b = FourierBasis::new(k.as_ref(), 2, 1e-12, 100_000).unwrap().unwrap();
+    let (_, d) = b.column_variances(k.as_ref(), true).unwrap();
+    let t0 = k.theta_vec();
+    assert_eq!(d.len(), t0.len());
+    let h = 1e-6;
+    for t in 0..t0.len() {
+        let mut kp = k.clone();
+        let mut km = k.clone();
+        let mut tp = t0.clone();
+        let mut tm = t0.clone();
+        tp[t] += h;
+        tm[t] -= h;
+        kp.set_theta(&tp);
+        km.set_theta(&tm);
+        let (lp, _) = b.column_variances(kp.as_ref(), false).unwrap();
+        let (lm, _) = b.column_variances(km.as_ref(), false).unwrap();
+        for c in 0..lp.len() {
+            let fd = (lp[c] - lm[c]) / (2.0 * h);
+            assert_close(d[t][c], fd, 1e-5, 1e-12, &format!("∂λ[{c}]/∂θ[{t}]"));
+        }
+    }
+}
+
+/// Dense and structured fits at the same hyperparameters: LML within 1e-4 relative, mean
+/// within 1 % of the dense model's error RMS, std within 1 % relative (issue 6 floors).
+#[test]
+fn matches_the_dense_gp() {
+    let (x, y) = data(120, 11);
+    let (xq, yq) = data(200, 12);
+    for (lh, ll, s2) in [(0.8, [0.8, 1.5], 1e-4), (2.0, [3.0, 3.0], 1e-6)] {
+        let s = fit_structured(&x, &y, cpa_kernel(lh, ll), s2, None, &no_opt());
+        let d = GpModel::fit(x.clone(), y.clone(), cpa_kernel(lh, ll), Mean::Input(0), Noise::gaussian(s2), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+        assert_eq!(d.jitter(), 0.0);
+        assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-4, 0.0, "LML");
+        let (mean, var) = s.predict(&xq).unwrap();
+        let p = d.predict(&xq, false).unwrap();
+        let err_rms = (yq.iter().zip(&p.mean).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / yq.len() as f64).sqrt();
+        let diff_rms = (mean.iter().zip(&p.mean).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / yq.len() as f64).sqrt();
+        assert!(diff_rms <= 0.01 * err_rms, "mean: structured vs dense RMS {diff_rms:e}, dense error RMS {err_rms:e}");
+        for i in 0..xq.len() {
+            assert_close(var[i].sqrt(), p.variance[i].sqrt(), 0.01, 0.0, &format!("std at {i}"));
+        }
+        let std_rel = (0..xq.len()).map(|i| (var[i].sqrt() / p.variance[i].sqrt() - 1.0).abs()).fold(0.0, f64::max);
+        println!(
+            "ℓ_H {lh}, ℓ_L {ll:?}, σ² {s2:e}: {} columns; LML rel diff {:.1e}; mean diff RMS / dense error RMS {:.1e}; max std rel diff {std_rel:.1e}",
+            s.basis().n_columns(),
+            (s.log_marginal_likelihood() / d.log_marginal_likelihood() - 1.0).abs(),
+            diff_rms / err_rms
+        );
+        // LML gradient equals the dense analytic gradient
+        let (_, gd) = d.log_marginal_likelihood_at(&d.theta()).unwrap();
+        assert_eq!(s.theta(), d.theta());
+        for (t, (a, b)) in s.gradient().iter().zip(&gd).enumerate() {
+            assert_close(*a, *b, 1e-5, 1e-6 * gd.iter().map(|g| g.abs()).fold(0.0, f64::max), &format!("gradient[{t}]"));
+        }
+    }
+}
+
+#[test]
+fn lml_gradient_matches_finite_differences() {
+    let (x, y) = data(80, 21);
+    let f = Mat::from_fn(80, 3, |i, j| 1e-3 * ((i * 7 + j * 13) as f64).sin());
+    let s = fit_structured(&x, &y, cpa_kernel(1.2, [0.9, 2.5]), 3e-5, Some(f), &no_opt());
+    let t0 = s.theta();
+    let (l0, g) = s.log_marginal_likelihood_at(&t0).unwrap();
+    assert_close(l0, s.log_marginal_likelihood(), 1e-10, 0.0, "LML at own theta (exp∘ln round trip)");
+    let h = 1e-5;
+    for t in 0..t0.len() {
+        let mut tp = t0.clone();
+        let mut tm = t0.clone();
+        tp[t] += h;
+        tm[t] -= h;
+        let fd = (s.log_marginal_likelihood_at(&tp).unwrap().0 - s.log_marginal_likelihood_at(&tm).unwrap().0) / (2.0 * h);
+        assert_close(g[t], fd, 1e-5, 1e-5, &format!("∂LML/∂θ[{t}]"));
+    }
+}
+
+/// The low-rank term F Fᵀ of the likelihood equals the dense path with the full covariance.
+#[test]
+fn low_rank_noise_matches_dense_full_covariance() {
+    let (x, y) = data(90, 31);
+    let n = x.len();
+    let f = Mat::from_fn(n, 4, |i, j| 2e-3 * (((i + 1) * (j + 2)) as f64).cos());
+    let mut cov = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            cov[i * n + j] = (0..4).map(|c| f[(i, c)] * f[(j, c)]).sum();
+        }
+    }
+    let s = fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-5, Some(f), &no_opt());
+    let d = GpModel::fit(x.clone(), y.clone(), cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), Noise::full(n, cov, Some(noise(1e-5))), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-6, 0.0, "LML with low-rank noise");
+    let (xq, _) = data(50, 32);
+    let (mean, var) = s.predict(&xq).unwrap();
+    let p = d.predict(&xq, false).unwrap();
+    for i in 0..50 {
+        assert_close(mean[i], p.mean[i], 1e-7, 1e-9, "mean");
+        assert_close(var[i].sqrt(), p.variance[i].sqrt(), 1e-4, 0.0, "std");
+    }
+}
+
+#[test]
+fn predictive_factor_reproduces_the_dense_covariance() {
+    let (x, y) = data(60, 41);
+    let s = fit_structured(&x, &y, cpa_kernel(1.0, [1.5, 1.5]), 1e-4, None, &no_opt());
+    let d = GpModel::fit(x.clone(), y.clone(), cpa_kernel(1.0, [1.5, 1.5]), Mean::Input(0), Noise::gaussian(1e-4), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    let (xq, _) = data(25, 42);
+    let fq = s.predictive_factor(&xq).unwrap();
+    let cov = d.predict(&xq, true).unwrap().cov.unwrap();
+    let scale = cov.iter().cloned().fold(0.0, f64::max);
+    for i in 0..25 {
+        for j in 0..25 {
+            let c: f64 = (0..fq.ncols()).map(|k| fq[(i, k)] * fq[(j, k)]).sum();
+            assert_close(c, cov[i * 25 + j], 0.0, 1e-6 * scale, &format!("cov[{i}][{j}]"));
+        }
+    }
+}
+
+/// Optimised by the structured engine: reaches at least the dense optimiser's LML from the
+/// same start (both are maximising the same function up to the truncation).
+#[test]
+fn optimisation_reaches_the_dense_optimum() {
+    // Lower bound 1.5 keeps the basis small (this test is about the optimiser, not size).
+    let (x, y) = data(100, 51);
+    let opts = StructuredOptions::default();
+    let k = || cpa_kernel_bounded(2.0, [2.0, 2.0], 1.5);
+    let s = fit_structured(&x, &y, k(), 1e-4, None, &opts);
+    let d = GpModel::fit(x.clone(), y.clone(), k(), Mean::Input(0), Noise::gaussian(1e-4), &FitOptions::default()).unwrap();
+    let ls = s.log_marginal_likelihood();
+    let ld = d.log_marginal_likelihood();
+    assert!(ls >= ld - 1e-4 * ld.abs(), "structured optimum {ls} vs dense {ld}");
+    // and the structured LML at the structured optimum is the dense LML there
+    let dd = GpModel::fit(x.clone(), y.clone(), s.kernel().clone_box(), Mean::Input(0), Noise::gaussian(s.noise().variance), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    assert_close(ls, dd.log_marginal_likelihood(), 1e-4, 0.0, "LML at the structured optimum");
+}
+
+#[test]
+fn falls_back_to_dense_without_the_structure() {
+    let (x, y) = data(40, 61);
+    let cases = [
+        (json!({"type": "se", "lengthscale": 1.0}), "\"se\""),
+        (json!({"type": "sum", "terms": [{"type": "periodic", "period": 6.283185307179586, "fixed": ["period"]}, {"type": "periodic", "period": 1.0, "fixed": ["period"]}]}), "\"sum\""),
+        (json!({"type": "periodic", "period": 6.283185307179586}), "free period"),
+        (json!({"type": "periodic", "period": 6.283185307179586, "fixed": ["period"]}), "lengthscale lower bound"),
+    ];
+    for (spec, why_has) in cases {
+        let k = parse_kernel(&spec).unwrap();
+        match fit_auto(x.clone(), y.clone(), k, Mean::Input(0), noise(1e-4), None, &no_opt()).unwrap() {
+            AutoFit::Dense(m, why) => {
+                assert!(why.contains(why_has), "{spec}: {why}");
+                assert!(m.log_marginal_likelihood().is_finite());
+            }
+            AutoFit::Structured(_) => panic!("{spec} has no fixed Fourier basis"),
+        }
+    }
+    match fit_auto(x, y, cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), noise(1e-4), None, &no_opt()).unwrap() {
+        AutoFit::Structured(s) => assert!(s.basis().n_columns() > 10),
+        AutoFit::Dense(_, why) => panic!("structured expected: {why}"),
+    }
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let (x, mut y) = data(20, 71);
+    let e = StructuredGp::fit(x.clone(), y[..19].to_vec(), cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), noise(1e-4), None, &no_opt()).unwrap_err();
+    assert!(e.to_string().contains("y"), "{e}");
+    y[3] = f64::NAN;
+    let e = StructuredGp::fit(x.clone(), y.clone(), cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), noise(1e-4), None, &no_opt()).unwrap_err();
+    assert!(e.to_string().contains("y[3]"), "{e}");
+    y[3] = 0.0;
+    let f = Mat::from_fn(19, 2, |_, _| 0.0);
+    let e = StructuredGp::fit(x.clone(), y.clone(), cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), noise(1e-4), Some(f), &no_opt()).unwrap_err();
+    assert!(e.to_string().contains("noise.lowRank"), "{e}");
+    let s = fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-4, None, &no_opt());
+    assert!(s.predict(&points(3, 3, 1, 1.0)).unwrap_err().to_string().contains("xq"));
+    assert!(s.log_marginal_likelihood_at(&[0.0]).unwrap_err().to_string().contains("theta"));
+}
+
+/// Basis sizes of the CPA stage-1 kernel for lower lengthscale bounds (printed; the size at
+/// the preset's bound 0.7 is asserted so a change in truncation shows up).
+#[test]
+fn basis_size_of_the_cpa_kernel() {
+    for lo in [0.5, 0.7, 1.0] {
+        let b = |tol: f64| {
+            let k = parse_kernel(&json!({"type": "product", "factors": [
+                {"type": "periodic", "dims": [0], "period": 2.0 * PI / 4.0, "lengthscale": 1.0, "fixed": ["period"], "bounds": {"lengthscale": [lo, 10.0]}},
+                {"type": "periodic", "dims": [0, 1], "period": 2.0 * PI, "lengthscale": [1.0, 1.0], "fixed": ["period"], "bounds": {"lengthscale": [lo, 10.0]}}]}))
+            .unwrap();
+            FourierBasis::new(k.as_ref(), 2, tol, 1_000_000).unwrap().unwrap()
+        };
+        for tol in [1e-12, 1e-8] {
+            let basis = b(tol);
+            println!("ℓ_lo = {lo}, tol = {tol:e}: {} columns, {} frequencies, orders per slot {:?}", basis.n_columns(), basis.n_frequencies(), basis.orders_per_slot());
+            if lo == 0.7 && tol == 1e-12 {
+                // the cpaPreset stage-1 bound: under the default 3000-column cap
+                assert_eq!(basis.n_columns(), 1999);
+                assert_eq!(basis.orders_per_slot(), vec![14, 14, 14]);
+            }
+        }
+    }
+}
+
+#[test]
+fn compressed_factor_keeps_the_covariance() {
+    // rank-3 covariance written with 8 columns
+    let q = lcg(6, 150);
+    let base = Mat::from_fn(50, 3, |i, j| q[i * 3 + j] - 0.5);
+    let r = lcg(5, 24);
+    let mix = Mat::from_fn(3, 8, |i, j| r[i * 8 + j] - 0.5);
+    let f = &base * &mix;
+    let c = compress_factor(&f, 1e-12).unwrap();
+    assert_eq!(c.ncols(), 3);
+    let full = &f * f.transpose();
+    let thin = &c * c.transpose();
+    let scale = (0..50).map(|i| full[(i, i)]).fold(0.0, f64::max);
+    for i in 0..50 {
+        for j in 0..50 {
+            assert_close(thin[(i, j)], full[(i, j)], 0.0, 1e-12 * scale, "F'F'ᵀ = FFᵀ");
+        }
+    }
+    assert!(compress_factor(&f, 1.5).is_err());
+}
