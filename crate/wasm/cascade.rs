@@ -1,7 +1,7 @@
 //! `fitCascade` / `Cascade`, `fitLookupCascade`, `simulateCase2`, `monteCarloCase2` for
 //! JavaScript.
 
-use super::convert::{f64s, js_error, object, plain, to_json};
+use super::convert::{f64s, file_json, js_error, object, plain, to_json};
 use super::gp::JsGpModel;
 use crate::cascade::{Cascade, CascadeRequest};
 use crate::error::Error;
@@ -79,10 +79,7 @@ impl JsCascade {
     /// Load a cascade file (JSON text or the object `toJSON` returned).
     #[wasm_bindgen(js_name = fromJSON)]
     pub fn from_json(file: JsValue) -> Result<JsCascade, JsValue> {
-        let v = match file.as_string() {
-            Some(text) => serde_json::from_str(&text).map_err(|e| js_error(Error::field("cascade", format!("JSON text ({e})"))))?,
-            None => to_json(&file, "cascade")?,
-        };
+        let v = file_json(&file, "cascade")?;
         Ok(JsCascade { inner: Cascade::from_json(&v).map_err(js_error)? })
     }
 }

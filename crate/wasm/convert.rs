@@ -90,6 +90,14 @@ fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
     Err(Error::field(path, "a number, string, boolean, array or plain object"))
 }
 
+/// A saved file given as JSON text or as the object its `toJSON` returned; `field` names it.
+pub fn file_json(v: &JsValue, field: &str) -> Result<Value, JsValue> {
+    match v.as_string() {
+        Some(text) => serde_json::from_str(&text).map_err(|e| js_error(Error::field(field, format!("JSON text ({e})")))),
+        None => to_json(v, field),
+    }
+}
+
 /// A fresh JS object from (key, value) pairs.
 pub fn object(pairs: &[(&str, JsValue)]) -> JsValue {
     let o = Object::new();

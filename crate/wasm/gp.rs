@@ -1,6 +1,6 @@
 //! `GpModel` for JavaScript.
 
-use super::convert::{f64s, js_error, object, plain, to_json};
+use super::convert::{f64s, file_json, js_error, object, plain, to_json};
 use crate::error::Error;
 use crate::gp::GpModel;
 use crate::spec::{points_from_json, FitRequest};
@@ -101,10 +101,7 @@ impl JsGpModel {
     /// Load a model file (JSON text or the object `toJSON` returned).
     #[wasm_bindgen(js_name = fromJSON)]
     pub fn from_json(model: JsValue) -> Result<JsGpModel, JsValue> {
-        let v = match model.as_string() {
-            Some(text) => serde_json::from_str(&text).map_err(|e| js_error(Error::field("model", format!("JSON text ({e})"))))?,
-            None => to_json(&model, "model")?,
-        };
+        let v = file_json(&model, "model")?;
         Ok(JsGpModel { inner: GpModel::from_json(&v).map_err(js_error)? })
     }
 }
