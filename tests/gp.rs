@@ -99,6 +99,7 @@ fn lml_specs() -> Vec<(serde_json::Value, usize)> {
     vec![
         (json!({"type": "se", "variance": 1.3, "lengthscale": 0.4}), 1),
         (json!({"type": "se", "variance": 0.9, "lengthscale": [0.5, 0.8]}), 2),
+        (json!({"type": "se", "variance": 0.9, "lengthscale": [0.5, 0.8], "dims": [2, 0], "fixed": ["variance"]}), 3),
         (json!({"type": "matern32", "variance": 1.1, "lengthscale": [0.6, 0.3]}), 2),
         (json!({"type": "matern52", "variance": 0.7, "lengthscale": 0.5}), 1),
         (json!({"type": "periodic", "variance": 1.2, "lengthscale": 0.9, "period": 0.7}), 1),

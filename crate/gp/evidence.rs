@@ -92,16 +92,7 @@ pub fn posterior_with_gradient(kernel: &dyn Kernel, noise: &Noise, x: &Points, r
     let mut k = faer::Mat::<f64>::zeros(n, n);
     // dk[p * nk + t]: ∂k/∂θ_t of pair p, pairs in the column-major lower-triangle order below.
     let mut dk = vec![0.0; pairs * nk];
-    let mut p = 0;
-    for j in 0..n {
-        let xj = x.row(j);
-        for i in j..n {
-            let v = kernel.eval_grad(x.row(i), xj, i == j, &mut dk[p * nk..(p + 1) * nk]);
-            k[(i, j)] = v;
-            k[(j, i)] = v;
-            p += 1;
-        }
-    }
+    kernel.gram_with_grad(x, &mut k, &mut dk);
     let post = condition(k, noise, residual, jitter)?;
     let w = post.chol.inverse();
     let alpha = &post.alpha;

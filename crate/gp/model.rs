@@ -2,7 +2,7 @@
 //! hyperparameter optimisation), prediction (eq. 2.26), posterior sampling (App. A.4) and
 //! a JSON model file that reloads to bit-identical predictions.
 
-use super::evidence::{lml_gradient, posterior, posterior_with_gradient, Posterior};
+use super::evidence::{posterior, posterior_with_gradient, Posterior};
 use super::mean::Mean;
 use super::noise::Noise;
 use crate::error::{Error, Result};
@@ -163,8 +163,8 @@ impl GpModel {
         }
         let (k, nz) = with_theta(self.kernel.as_ref(), &self.noise, theta);
         let residual = residual(&self.x, &self.y, &self.mean);
-        let post = posterior(k.as_ref(), &nz, &self.x, &residual, self.jitter_policy)?;
-        let grad = lml_gradient(k.as_ref(), &nz, &self.x, &post);
+        // The optimiser's one-pass path, so that gradient tests cover what fitting runs.
+        let (post, grad) = posterior_with_gradient(k.as_ref(), &nz, &self.x, &residual, self.jitter_policy)?;
         Ok((post.lml, grad))
     }
 

@@ -46,6 +46,14 @@ pub trait Kernel: std::fmt::Debug + Send + Sync {
     /// k(a, b) and ∂k/∂theta written into `grad` (length [`Kernel::n_theta`]).
     fn eval_grad(&self, a: &[f64], b: &[f64], same: bool, grad: &mut [f64]) -> f64;
 
+    /// k(X, X) (both triangles) and ∂k/∂theta of every pair of its lower triangle, pairs in
+    /// column-major order (`dk[p·n_theta..(p+1)·n_theta]` for pair p). The default calls
+    /// [`Kernel::eval_grad`] per pair; leaves override it with a loop the compiler can inline
+    /// (the optimiser's hot path: no dynamic dispatch per pair).
+    fn gram_with_grad(&self, x: &crate::points::Points, k: &mut faer::Mat<f64>, dk: &mut [f64]) {
+        gram_with_grad_by(x, self.n_theta(), k, dk, |a, b, same, g| self.eval_grad(a, b, same, g));
+    }
+
     /// Number of free (non-fixed) log-space hyperparameters.
     fn n_theta(&self) -> usize;
     /// Append the free hyperparameters, as natural logarithms.
@@ -106,6 +114,16 @@ pub trait LeafKernel: Clone + std::fmt::Debug + Send + Sync + 'static {
     /// Value and gradient with respect to the natural log of every value of every parameter
     /// (fixed ones included), laid out as [`LeafCore::offsets`].
     fn value_grad(&self, a: &[f64], b: &[f64], same: bool, grad_all: &mut [f64]) -> f64;
+
+    /// k(X, X) and the full per-value gradient of every lower-triangle pair (layout of
+    /// [`Kernel::gram_with_grad`] with [`LeafCore::n_values`] entries per pair). Leaves on
+    /// the optimiser's hot path override it to hoist per-pair bookkeeping out of the loop.
+    fn gram_with_grad_all(&self, x: &crate::points::Points, k: &mut faer::Mat<f64>, dk: &mut [f64]) {
+        gram_with_grad_by(x, self.core().n_values(), k, dk, |a, b, same, g| {
+            g.iter_mut().for_each(|v| *v = 0.0);
+            self.value_grad(a, b, same, g)
+        });
+    }
 }
 
 /// Largest number of hyperparameter values a leaf may carry (ARD over this many dimensions
@@ -130,6 +148,21 @@ impl<T: LeafKernel> Kernel for T {
         let v = self.value_grad(a, b, same, &mut full[..n_values]);
         core.compact_gradient(&full[..n_values], grad);
         v
+    }
+
+    fn gram_with_grad(&self, x: &crate::points::Points, k: &mut faer::Mat<f64>, dk: &mut [f64]) {
+        let core = self.core();
+        let n_values = core.n_values();
+        if core.n_theta() == n_values {
+            self.gram_with_grad_all(x, k, dk);
+        } else {
+            gram_with_grad_by(x, core.n_theta(), k, dk, |a, b, same, g| {
+                let mut full = [0.0; MAX_LEAF_VALUES];
+                let v = self.value_grad(a, b, same, &mut full[..n_values]);
+                core.compact_gradient(&full[..n_values], g);
+                v
+            });
+        }
     }
 
     fn n_theta(&self) -> usize {
@@ -171,6 +204,24 @@ impl<T: LeafKernel> Kernel for T {
     }
     fn clone_box(&self) -> Box<dyn Kernel> {
         Box::new(self.clone())
+    }
+}
+
+/// The pair loop of [`Kernel::gram_with_grad`], generic over the per-pair evaluation so that
+/// leaves get it monomorphised.
+#[inline]
+pub(crate) fn gram_with_grad_by(x: &crate::points::Points, nt: usize, k: &mut faer::Mat<f64>, dk: &mut [f64], mut pair: impl FnMut(&[f64], &[f64], bool, &mut [f64]) -> f64) {
+    let n = x.len();
+    debug_assert!(k.nrows() == n && k.ncols() == n && dk.len() == n * (n + 1) / 2 * nt);
+    let mut p = 0;
+    for j in 0..n {
+        let xj = x.row(j);
+        for i in j..n {
+            let v = pair(x.row(i), xj, i == j, &mut dk[p * nt..(p + 1) * nt]);
+            k[(i, j)] = v;
+            k[(j, i)] = v;
+            p += 1;
+        }
     }
 }
 

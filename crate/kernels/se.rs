@@ -46,4 +46,30 @@ impl LeafKernel for SquaredExponential {
         }
         v
     }
+
+    /// The same pair loop as [`LeafKernel::value_grad`] with the active dimensions, inverse
+    /// lengthscales and gradient slots looked up once per matrix instead of once per pair.
+    fn gram_with_grad_all(&self, x: &crate::points::Points, k: &mut faer::Mat<f64>, dk: &mut [f64]) {
+        let c = &self.core;
+        let ls = &c.params[1];
+        let variance = c.params[0].values[0];
+        let active: Vec<(usize, f64, usize)> = (0..c.n_active(x.dims())).map(|k| (c.dim(k), 1.0 / ls.at(k), 1 + ls.slot(k))).collect();
+        let nv = c.n_values();
+        super::gram_with_grad_by(x, nv, k, dk, |a, b, _, g| {
+            g.iter_mut().for_each(|v| *v = 0.0);
+            let mut r2 = 0.0;
+            for &(d, inv, slot) in &active {
+                let t = (a[d] - b[d]) * inv;
+                let t2 = t * t;
+                r2 += t2;
+                g[slot] += t2;
+            }
+            let v = variance * (-0.5 * r2).exp();
+            g[0] = v;
+            for x in &mut g[1..] {
+                *x *= v;
+            }
+            v
+        });
+    }
 }
