@@ -60,17 +60,27 @@ struct Reparam<'a> {
     f: &'a Objective<'a>,
     bounds: &'a [(f64, f64)],
     track: &'a Tracker,
+    /// The solver sees −f/scale: L-BFGS's first step is the raw negative gradient, and a
+    /// log-likelihood gradient of a few hundred would throw it to the saturated ends of the
+    /// logistic map and cost a dozen line-search evaluations to come back. Dividing by the
+    /// start's gradient norm makes that first step unit length in u; later steps are
+    /// scale-free (L-BFGS rescales by sᵀy/yᵀy), and the tolerances are scaled to match.
+    scale: f64,
 }
 
 /// What a start has seen, kept outside the problem that argmin's executor consumes.
 #[derive(Default)]
 struct Tracker {
-    /// Last evaluation, so cost and gradient at the same u cost one evaluation.
-    cache: RefCell<Option<(Vec<f64>, f64, Vec<f64>)>>,
+    /// Recent evaluations, newest last: cost and gradient at the same u cost one evaluation,
+    /// and so does the solver's return to a line-search trial point that was not the last one.
+    cache: RefCell<Vec<(Vec<f64>, f64, Vec<f64>)>>,
     best: RefCell<Option<(Vec<f64>, f64)>>,
     evaluations: RefCell<usize>,
     failures: RefCell<usize>,
 }
+
+/// How many recent evaluations a start remembers.
+const EVALUATION_CACHE: usize = 8;
 
 fn logistic(u: f64) -> f64 {
     1.0 / (1.0 + (-u).exp())
@@ -97,10 +107,8 @@ impl Reparam<'_> {
 
     /// −f and −∇_u f at u.
     fn eval(&self, u: &[f64]) -> std::result::Result<(f64, Vec<f64>), argmin::core::Error> {
-        if let Some((cu, c, g)) = self.track.cache.borrow().as_ref() {
-            if cu.as_slice() == u {
-                return Ok((*c, g.clone()));
-            }
+        if let Some((_, c, g)) = self.track.cache.borrow().iter().rev().find(|(cu, _, _)| cu.as_slice() == u) {
+            return Ok((*c, g.clone()));
         }
         *self.track.evaluations.borrow_mut() += 1;
         let theta = self.theta(u);
@@ -119,15 +127,19 @@ impl Reparam<'_> {
                     .zip(self.bounds)
                     .map(|((g, u), (lo, hi))| {
                         let s = logistic(*u);
-                        -g * (hi - lo) * s * (1.0 - s)
+                        -g * (hi - lo) * s * (1.0 - s) / self.scale
                     })
                     .collect();
                 let mut best = self.track.best.borrow_mut();
                 if best.as_ref().is_none_or(|(_, b)| v > *b) {
                     *best = Some((theta, v));
                 }
-                *self.track.cache.borrow_mut() = Some((u.to_vec(), -v, gu.clone()));
-                Ok((-v, gu))
+                let mut cache = self.track.cache.borrow_mut();
+                if cache.len() == EVALUATION_CACHE {
+                    cache.remove(0);
+                }
+                cache.push((u.to_vec(), -v / self.scale, gu.clone()));
+                Ok((-v / self.scale, gu))
             }
             Err(e) => {
                 *self.track.failures.borrow_mut() += 1;
@@ -174,7 +186,7 @@ pub fn maximize(f: &Objective<'_>, theta0: &[f64], bounds: &[(f64, f64)], option
 
 fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: u64) -> StartReport {
     let track = Tracker::default();
-    let problem = Reparam { f, bounds, track: &track };
+    let mut problem = Reparam { f, bounds, track: &track, scale: 1.0 };
     let u0 = problem.u_of(start);
     let mut report = StartReport {
         start: start.to_vec(),
@@ -188,11 +200,15 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
     let first = problem.eval(&u0);
     let termination = match first {
         Err(e) => format!("start point failed: {e}"),
-        Ok((c0, _)) => {
+        Ok((c0, g0)) => {
+            problem.scale = g0.iter().map(|g| g * g).sum::<f64>().sqrt().max(1.0);
+            // Cached values were unscaled.
+            track.cache.borrow_mut().clear();
             // Stop on a relative change of the objective of ~2e-9 (scikit-learn's factr = 1e7)
-            // or a tiny gradient in u.
-            let tol_cost = 2.2e-9 * c0.abs().max(1.0);
-            let solver = LBFGS::new(MoreThuenteLineSearch::new(), 10).with_tolerance_grad(1e-8).and_then(|s| s.with_tolerance_cost(tol_cost));
+            // or a tiny gradient in u, both in the unscaled objective.
+            let tol_cost = 2.2e-9 * c0.abs().max(1.0) / problem.scale;
+            let tol_grad = 1e-8 / problem.scale;
+            let solver = LBFGS::new(MoreThuenteLineSearch::new(), 10).with_tolerance_grad(tol_grad).and_then(|s| s.with_tolerance_cost(tol_cost));
             match solver {
                 Err(e) => format!("solver setup failed: {e}"),
                 Ok(solver) => {
