@@ -27,6 +27,16 @@ fn cpa_kernel_bounded(ls_h: f64, ls_l: [f64; 2], lo: f64) -> Box<dyn Kernel> {
     .unwrap()
 }
 
+/// The sum k_H + k_L over the same leaves (issue 6 compares it with the product).
+fn cpa_sum_kernel(ls_h: f64, ls_l: [f64; 2]) -> Box<dyn Kernel> {
+    parse_kernel(&json!({"type": "sum", "terms": [
+        {"type": "periodic", "dims": [0], "period": 2.0 * PI / 4.0, "lengthscale": ls_h, "variance": 0.5,
+         "fixed": ["period"], "bounds": {"lengthscale": [0.7, 10.0], "variance": [1e-6, 1e2]}},
+        {"type": "periodic", "dims": [0, 1], "period": 2.0 * PI, "lengthscale": ls_l, "variance": 2.0,
+         "fixed": ["period"], "bounds": {"lengthscale": [0.7, 10.0], "variance": [1e-6, 1e2]}}]}))
+    .unwrap()
+}
+
 fn data(n: usize, seed: u64) -> (Points, Vec<f64>) {
     let x = points(n, 2, seed, 2.0 * PI);
     let e = lcg(seed + 99, n);
@@ -54,8 +64,8 @@ fn fit_structured(x: &Points, y: &[f64], k: Box<dyn Kernel>, s2: f64, f: Option<
 #[test]
 fn basis_reproduces_the_kernel() {
     // At the lower bounds (most orders) and at longer lengthscales, Φ Λ Φᵀ = K to ~tol.
-    for (lh, ll) in [(0.7, [0.7, 0.7]), (1.3, [2.0, 0.9]), (9.0, [9.0, 9.0])] {
-        let k = cpa_kernel(lh, ll);
+    for (lh, ll, sum) in [(0.7, [0.7, 0.7], false), (1.3, [2.0, 0.9], false), (9.0, [9.0, 9.0], false), (0.7, [0.7, 0.7], true), (1.3, [2.0, 0.9], true)] {
+        let k = if sum { cpa_sum_kernel(lh, ll) } else { cpa_kernel(lh, ll) };
         let b = FourierBasis::new(k.as_ref(), 2, 1e-12, 100_000).unwrap().unwrap();
         let x = points(30, 2, 3, 2.0 * PI);
         let phi = b.features(x.data(), x.len());
@@ -75,26 +85,27 @@ fn basis_reproduces_the_kernel() {
 
 #[test]
 fn gradient_of_column_variances_matches_finite_differences() {
-    let k = cpa_kernel(1.1, [0.9, 1.7]);
-    let b = FourierBasis::new(k.as_ref(), 2, 1e-12, 100_000).unwrap().unwrap();
-    let (_, d) = b.column_variances(k.as_ref(), true).unwrap();
-    let t0 = k.theta_vec();
-    assert_eq!(d.len(), t0.len());
-    let h = 1e-6;
-    for t in 0..t0.len() {
-        let mut kp = k.clone();
-        let mut km = k.clone();
-        let mut tp = t0.clone();
-        let mut tm = t0.clone();
-        tp[t] += h;
-        tm[t] -= h;
-        kp.set_theta(&tp);
-        km.set_theta(&tm);
-        let (lp, _) = b.column_variances(kp.as_ref(), false).unwrap();
-        let (lm, _) = b.column_variances(km.as_ref(), false).unwrap();
-        for c in 0..lp.len() {
-            let fd = (lp[c] - lm[c]) / (2.0 * h);
-            assert_close(d[t][c], fd, 1e-5, 1e-12, &format!("∂λ[{c}]/∂θ[{t}]"));
+    for k in [cpa_kernel(1.1, [0.9, 1.7]), cpa_sum_kernel(1.1, [0.9, 1.7])] {
+        let b = FourierBasis::new(k.as_ref(), 2, 1e-12, 100_000).unwrap().unwrap();
+        let (_, d) = b.column_variances(k.as_ref(), true).unwrap();
+        let t0 = k.theta_vec();
+        assert_eq!(d.len(), t0.len());
+        let h = 1e-6;
+        for t in 0..t0.len() {
+            let mut kp = k.clone();
+            let mut km = k.clone();
+            let mut tp = t0.clone();
+            let mut tm = t0.clone();
+            tp[t] += h;
+            tm[t] -= h;
+            kp.set_theta(&tp);
+            km.set_theta(&tm);
+            let (lp, _) = b.column_variances(kp.as_ref(), false).unwrap();
+            let (lm, _) = b.column_variances(km.as_ref(), false).unwrap();
+            for c in 0..lp.len() {
+                let fd = (lp[c] - lm[c]) / (2.0 * h);
+                assert_close(d[t][c], fd, 1e-5, 1e-12, &format!("∂λ[{c}]/∂θ[{t}]"));
+            }
         }
     }
 }
@@ -105,9 +116,10 @@ fn gradient_of_column_variances_matches_finite_differences() {
 fn matches_the_dense_gp() {
     let (x, y) = data(120, 11);
     let (xq, yq) = data(200, 12);
-    for (lh, ll, s2) in [(0.8, [0.8, 1.5], 1e-4), (2.0, [3.0, 3.0], 1e-6)] {
-        let s = fit_structured(&x, &y, cpa_kernel(lh, ll), s2, None, &no_opt());
-        let d = GpModel::fit(x.clone(), y.clone(), cpa_kernel(lh, ll), Mean::Input(0), Noise::gaussian(s2), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    for (lh, ll, s2, sum) in [(0.8, [0.8, 1.5], 1e-4, false), (2.0, [3.0, 3.0], 1e-6, false), (0.8, [0.8, 1.5], 1e-4, true), (2.0, [3.0, 3.0], 1e-6, true)] {
+        let kern = || if sum { cpa_sum_kernel(lh, ll) } else { cpa_kernel(lh, ll) };
+        let s = fit_structured(&x, &y, kern(), s2, None, &no_opt());
+        let d = GpModel::fit(x.clone(), y.clone(), kern(), Mean::Input(0), Noise::gaussian(s2), &FitOptions { optimize: None, ..Default::default() }).unwrap();
         assert_eq!(d.jitter(), 0.0);
         assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-4, 0.0, "LML");
         let (mean, var) = s.predict(&xq).unwrap();
@@ -120,7 +132,8 @@ fn matches_the_dense_gp() {
         }
         let std_rel = (0..xq.len()).map(|i| (var[i].sqrt() / p.variance[i].sqrt() - 1.0).abs()).fold(0.0, f64::max);
         println!(
-            "ℓ_H {lh}, ℓ_L {ll:?}, σ² {s2:e}: {} columns; LML rel diff {:.1e}; mean diff RMS / dense error RMS {:.1e}; max std rel diff {std_rel:.1e}",
+            "{} ℓ_H {lh}, ℓ_L {ll:?}, σ² {s2:e}: {} columns; LML rel diff {:.1e}; mean diff RMS / dense error RMS {:.1e}; max std rel diff {std_rel:.1e}",
+            if sum { "k_H + k_L" } else { "k_H · k_L" },
             s.basis().n_columns(),
             (s.log_marginal_likelihood() / d.log_marginal_likelihood() - 1.0).abs(),
             diff_rms / err_rms
@@ -217,7 +230,7 @@ fn falls_back_to_dense_without_the_structure() {
     let (x, y) = data(40, 61);
     let cases = [
         (json!({"type": "se", "lengthscale": 1.0}), "\"se\""),
-        (json!({"type": "sum", "terms": [{"type": "periodic", "period": 6.283185307179586, "fixed": ["period"]}, {"type": "periodic", "period": 1.0, "fixed": ["period"]}]}), "\"sum\""),
+        (json!({"type": "sum", "terms": [{"type": "periodic", "period": 6.283185307179586, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0]}}, {"type": "se", "lengthscale": 1.0}]}), "\"se\""),
         (json!({"type": "periodic", "period": 6.283185307179586}), "free period"),
         (json!({"type": "periodic", "period": 6.283185307179586, "fixed": ["period"]}), "lengthscale lower bound"),
     ];

@@ -1,4 +1,4 @@
-//! The fixed Fourier basis of a product of periodic kernels.
+//! The fixed Fourier basis of a product of periodic kernels, or of a sum of such products.
 //!
 //! One periodic leaf factorises over its active dimensions, and each factor is a Fourier
 //! series with fixed frequencies j/p and Bessel weights (see `spectra::bessel`):
@@ -49,10 +49,10 @@ struct Slot {
     jmax: usize,
 }
 
-/// Fourier basis of a periodic-product kernel and the map from hyperparameters to feature
-/// prior variances.
+/// Fourier basis of one product of periodic kernels (one term of a [`FourierBasis`]) and the
+/// map from its hyperparameters to feature prior variances.
 #[derive(Clone, Debug)]
-pub struct FourierBasis {
+struct ProductBasis {
     input_dims: usize,
     leaves: Vec<Leaf>,
     slots: Vec<Slot>,
@@ -61,9 +61,8 @@ pub struct FourierBasis {
     freqs: Vec<Vec<f64>>,
     /// (frequency index, order per slot) for every kept tuple with f in the canonical half space.
     tuples: Vec<(usize, Vec<i32>)>,
-    /// Number of theta entries of the kernel.
+    /// Number of theta entries of the product.
     n_theta: usize,
-    tol: f64,
 }
 
 /// Why a kernel has no Fourier basis here (the caller then uses the dense path).
@@ -100,16 +99,12 @@ fn weights(lengthscale: f64, jmax: usize) -> Result<Vec<f64>> {
     ive_orders(1.0 / (lengthscale * lengthscale), jmax)
 }
 
-impl FourierBasis {
-    /// The basis of `kernel` for inputs with `input_dims` columns, or why there is none.
-    /// `max_features` caps the number of real feature columns (beyond it the structured path
-    /// is slower than dense anyway).
-    pub fn new(kernel: &dyn Kernel, input_dims: usize, tol: f64, max_features: usize) -> Result<std::result::Result<FourierBasis, NotStructured>> {
-        if !(tol > 0.0 && tol < 1.0) {
-            return Err(Error::field("tolerance", format!("a number in (0, 1) (got {tol})")));
-        }
+impl ProductBasis {
+    /// The basis of the product kernel `spec` for inputs with `input_dims` columns, or why
+    /// there is none.
+    fn new(spec: &Value, input_dims: usize, tol: f64, max_features: usize) -> Result<std::result::Result<ProductBasis, NotStructured>> {
         let mut cores = Vec::new();
-        if let Err(why) = collect_leaves(&kernel.to_spec(), &mut cores) {
+        if let Err(why) = collect_leaves(spec, &mut cores) {
             return Ok(Err(why));
         }
         let mut leaves = Vec::new();
@@ -118,9 +113,6 @@ impl FourierBasis {
             let n = free_count(&core);
             leaves.push(Leaf { core, theta_offset: off });
             off += n;
-        }
-        if off != kernel.n_theta() {
-            return Ok(Err(format!("a kernel whose theta layout ({} entries) does not match its periodic leaves ({off})", kernel.n_theta())));
         }
         // Per slot: envelope over the lengthscale range, and the orders it keeps.
         let mut slots = Vec::new();
@@ -222,28 +214,19 @@ impl FourierBasis {
         if !stack_ok {
             return Ok(Err(format!("more than {MAX_TUPLES} Fourier order combinations above the tolerance (raise the lengthscale lower bounds)")));
         }
-        let basis = FourierBasis { input_dims, leaves, slots, freqs, tuples, n_theta: off, tol };
+        let basis = ProductBasis { input_dims, leaves, slots, freqs, tuples, n_theta: off };
         if basis.n_columns() > max_features {
             return Ok(Err(format!("{} Fourier features (more than the {max_features} allowed; raise the lengthscale lower bounds or the tolerance)", basis.n_columns())));
         }
         Ok(Ok(basis))
     }
 
-    pub fn tolerance(&self) -> f64 {
-        self.tol
-    }
-    pub fn input_dims(&self) -> usize {
-        self.input_dims
-    }
-    pub fn n_frequencies(&self) -> usize {
-        self.freqs.len()
-    }
     /// Real feature columns: 1 for f = 0, 2 (cos, sin) for every other frequency.
-    pub fn n_columns(&self) -> usize {
+    fn n_columns(&self) -> usize {
         self.freqs.iter().map(|f| if is_zero(f) { 1 } else { 2 }).sum()
     }
     /// Largest order kept per slot (leaf dimension), in leaf order.
-    pub fn orders_per_slot(&self) -> Vec<usize> {
+    fn orders_per_slot(&self) -> Vec<usize> {
         self.slots.iter().map(|s| s.jmax).collect()
     }
 
@@ -259,28 +242,24 @@ impl FourierBasis {
         out
     }
 
-    /// Feature matrix Φ (rows × columns) of `rows` points stored row-major in `x`.
-    pub fn features(&self, x: &[f64], rows: usize) -> faer::Mat<f64> {
-        let cols = self.columns();
+    /// Feature columns of `rows` points stored row-major in `x`, written into `out` from
+    /// column `first` on.
+    fn write_features(&self, x: &[f64], rows: usize, out: &mut faer::Mat<f64>, first: usize) {
         let d = self.input_dims;
-        faer::Mat::from_fn(rows, cols.len(), |r, c| {
-            let (fi, sin) = cols[c];
+        for (c, (fi, sin)) in self.columns().into_iter().enumerate() {
             let f = &self.freqs[fi];
-            let arg: f64 = 2.0 * std::f64::consts::PI * (0..d).map(|k| f[k] * x[r * d + k]).sum::<f64>();
-            if sin {
-                arg.sin()
-            } else {
-                arg.cos()
+            for r in 0..rows {
+                let arg: f64 = 2.0 * std::f64::consts::PI * (0..d).map(|k| f[k] * x[r * d + k]).sum::<f64>();
+                out[(r, first + c)] = if sin { arg.sin() } else { arg.cos() };
             }
-        })
+        }
     }
 
-    /// Prior variance λ of every column at `kernel`'s current hyperparameters, and, when
-    /// `grad` is set, ∂λ/∂θ (theta-major: grad[t][col]).
-    pub fn column_variances(&self, kernel: &dyn Kernel, grad: bool) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
-        let spec = kernel.to_spec();
+    /// Prior variance λ of every column at the hyperparameters in `spec`, and, when `grad`
+    /// is set, ∂λ/∂θ over this product's theta (theta-major: grad[t][col]).
+    fn column_variances(&self, spec: &Value, grad: bool) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
         let mut cores = Vec::new();
-        collect_leaves(&spec, &mut cores).map_err(|why| Error::field("kernel", format!("the kernel the basis was built for (got {why})")))?;
+        collect_leaves(spec, &mut cores).map_err(|why| Error::field("kernel", format!("the kernel the basis was built for (got {why})")))?;
         if cores.len() != self.leaves.len() {
             return Err(Error::field("kernel", "the kernel the basis was built for (leaf count changed)"));
         }
@@ -340,13 +319,126 @@ impl FourierBasis {
         Ok((lam, dlam))
     }
 
+    /// Prior variance k(0) of the product at the hyperparameters in `spec`: Π σ².
+    fn total_variance(spec: &Value) -> Result<f64> {
+        let mut cores = Vec::new();
+        collect_leaves(spec, &mut cores).map_err(|why| Error::field("kernel", why))?;
+        Ok(cores.iter().map(|c| c.param("variance").values[0]).product())
+    }
+}
+
+/// Fixed Fourier basis of a periodic-product kernel or of a sum of such products (thesis
+/// k_H·k_L, or k_H + k_L): the columns of a sum are the terms' columns side by side, each with
+/// its own prior variance, so K = Σ_terms Φ_t Λ_t Φ_tᵀ = Φ Λ Φᵀ still holds. Terms may share a
+/// frequency (both contain f = 0, say); that only repeats a column, which the Woodbury form
+/// (A = I + E GᵀG E/σ²) tolerates.
+#[derive(Clone, Debug)]
+pub struct FourierBasis {
+    input_dims: usize,
+    terms: Vec<ProductBasis>,
+    /// Offset of each term's theta in the kernel's theta.
+    theta_offsets: Vec<usize>,
+    n_theta: usize,
+    tol: f64,
+}
+
+/// The product terms of a kernel spec: the terms of a sum, or the kernel itself.
+fn product_terms(spec: &Value) -> Vec<&Value> {
+    match (spec.get("type").and_then(Value::as_str), spec.get("terms").and_then(Value::as_array)) {
+        (Some("sum"), Some(terms)) => terms.iter().collect(),
+        _ => vec![spec],
+    }
+}
+
+impl FourierBasis {
+    /// The basis of `kernel` for inputs with `input_dims` columns, or why there is none.
+    /// `max_features` caps the number of real feature columns (beyond it the structured path
+    /// is slower than dense anyway).
+    pub fn new(kernel: &dyn Kernel, input_dims: usize, tol: f64, max_features: usize) -> Result<std::result::Result<FourierBasis, NotStructured>> {
+        if !(tol > 0.0 && tol < 1.0) {
+            return Err(Error::field("tolerance", format!("a number in (0, 1) (got {tol})")));
+        }
+        let spec = kernel.to_spec();
+        let mut terms = Vec::new();
+        let mut theta_offsets = Vec::new();
+        let mut off = 0;
+        let mut columns = 0;
+        for term in product_terms(&spec) {
+            let basis = match ProductBasis::new(term, input_dims, tol, max_features)? {
+                Ok(b) => b,
+                Err(why) => return Ok(Err(why)),
+            };
+            columns += basis.n_columns();
+            if columns > max_features {
+                return Ok(Err(format!("{columns}+ Fourier features (more than the {max_features} allowed; raise the lengthscale lower bounds or the tolerance)")));
+            }
+            theta_offsets.push(off);
+            off += basis.n_theta;
+            terms.push(basis);
+        }
+        if off != kernel.n_theta() {
+            return Ok(Err(format!("a kernel whose theta layout ({} entries) does not match its periodic leaves ({off})", kernel.n_theta())));
+        }
+        Ok(Ok(FourierBasis { input_dims, terms, theta_offsets, n_theta: off, tol }))
+    }
+
+    pub fn tolerance(&self) -> f64 {
+        self.tol
+    }
+    pub fn input_dims(&self) -> usize {
+        self.input_dims
+    }
+    pub fn n_frequencies(&self) -> usize {
+        self.terms.iter().map(|t| t.freqs.len()).sum()
+    }
+    /// Real feature columns: 1 for f = 0, 2 (cos, sin) for every other frequency, per term.
+    pub fn n_columns(&self) -> usize {
+        self.terms.iter().map(ProductBasis::n_columns).sum()
+    }
+    /// Largest order kept per slot (leaf dimension), in leaf order, terms one after another.
+    pub fn orders_per_slot(&self) -> Vec<usize> {
+        self.terms.iter().flat_map(ProductBasis::orders_per_slot).collect()
+    }
+
+    /// Feature matrix Φ (rows × columns) of `rows` points stored row-major in `x`.
+    pub fn features(&self, x: &[f64], rows: usize) -> faer::Mat<f64> {
+        let mut out = faer::Mat::zeros(rows, self.n_columns());
+        let mut first = 0;
+        for t in &self.terms {
+            t.write_features(x, rows, &mut out, first);
+            first += t.n_columns();
+        }
+        out
+    }
+
+    /// Prior variance λ of every column at `kernel`'s current hyperparameters, and, when
+    /// `grad` is set, ∂λ/∂θ (theta-major: grad[t][col]).
+    pub fn column_variances(&self, kernel: &dyn Kernel, grad: bool) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+        let spec = kernel.to_spec();
+        let specs = product_terms(&spec);
+        if specs.len() != self.terms.len() {
+            return Err(Error::field("kernel", "the kernel the basis was built for (term count changed)"));
+        }
+        let m = self.n_columns();
+        let mut lam = Vec::with_capacity(m);
+        let mut dlam = if grad { vec![vec![0.0; m]; self.n_theta] } else { vec![] };
+        for ((t, term), off) in self.terms.iter().zip(specs).zip(&self.theta_offsets) {
+            let first = lam.len();
+            let (l, d) = t.column_variances(term, grad)?;
+            lam.extend(l);
+            for (k, dk) in d.into_iter().enumerate() {
+                dlam[off + k][first..first + dk.len()].copy_from_slice(&dk);
+            }
+        }
+        Ok((lam, dlam))
+    }
+
     /// Fraction of the prior variance k(0) left out by the truncation at `kernel`'s current
-    /// hyperparameters: 1 − Σ_cols λ / Π σ².
+    /// hyperparameters: 1 − Σ_cols λ / Σ_terms Π σ².
     pub fn neglected(&self, kernel: &dyn Kernel) -> Result<f64> {
         let (lam, _) = self.column_variances(kernel, false)?;
-        let mut cores = Vec::new();
-        collect_leaves(&kernel.to_spec(), &mut cores).map_err(|why| Error::field("kernel", why))?;
-        let total: f64 = cores.iter().map(|c| c.param("variance").values[0]).product();
+        let spec = kernel.to_spec();
+        let total: f64 = product_terms(&spec).into_iter().map(ProductBasis::total_variance).sum::<Result<f64>>()?;
         Ok((1.0 - lam.iter().sum::<f64>() / total).max(0.0))
     }
 }
