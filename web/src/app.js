@@ -33,11 +33,21 @@ export function status(text, kind = 'info') {
 }
 
 let currentJob = null;
+// Every button that starts a computation carries data-compute (and data-off when it is
+// unavailable for another reason): while a job runs they are all disabled, on every view,
+// and re-enabled when it finishes, fails or is cancelled. main.js calls this after each render.
+export function syncBusy(root = document) {
+  const busy = currentJob !== null;
+  if (busy) document.body.dataset.busy = currentJob; else delete document.body.dataset.busy;
+  root.querySelectorAll('[data-compute]').forEach((b) => { b.disabled = busy || b.hasAttribute('data-off'); });
+}
+
 // Runs `work(engine, onProgress)` on the job worker with a progress bar (indeterminate until
 // the work reports {done, total}) and a Cancel button that terminates the worker.
 export async function runJob(label, work, { engine: eng = jobEngine, onCancel } = {}) {
   if (currentJob) throw new Error(`busy: ${currentJob} is running`);
   currentJob = label;
+  syncBusy();
   const t0 = performance.now();
   status(`${label} …`, 'busy');
   progressEl.hidden = false;
@@ -58,6 +68,7 @@ export async function runJob(label, work, { engine: eng = jobEngine, onCancel } 
     progressEl.hidden = true;
     cancelBtn.hidden = true;
     currentJob = null;
+    syncBusy();
   }
 }
 export const jobRunning = () => currentJob !== null;
@@ -74,10 +85,13 @@ export async function loadDataset(name, text, units = {}, { replaceId } = {}) {
   const datasets = existing ? state.datasets.map((d) => (d.id === id ? dataset : d)) : [...state.datasets, dataset];
   let stages = state.stages;
   const fits = { ...state.fits };
+  const previousFits = { ...state.previousFits };
   if (existing) {
-    // Columns may have changed: keep stages whose columns still exist, drop stale fits.
+    // Columns may have changed: keep stages whose columns still exist; their fits become
+    // previous fits (shown in the Fit view for comparison, used nowhere else).
     stages = stages.map((s) => {
       if (s.dataset !== id) return s;
+      if (fits[s.id]) previousFits[s.id] = fits[s.id];
       delete fits[s.id];
       const ok = [...s.inputs, s.target].every((c) => table.columns.includes(c));
       return ok ? s : newStage(dataset);
@@ -85,7 +99,7 @@ export async function loadDataset(name, text, units = {}, { replaceId } = {}) {
   } else {
     stages = [...stages, newStage(dataset)];
   }
-  set({ datasets, stages, fits });
+  set({ datasets, stages, fits, previousFits });
   return dataset;
 }
 
@@ -108,10 +122,14 @@ export function newStage(dataset) {
   };
 }
 
+// A changed model invalidates its fit (and the cascade built on it). The Fit view keeps
+// showing it as the previous fit, so a refit that fails leaves the last results on screen.
 export function updateStage(id, patch) {
   const fits = { ...state.fits };
-  delete fits[id]; // a changed model invalidates its fit (and the cascade built on it)
-  set({ stages: state.stages.map((s) => (s.id === id ? { ...s, ...patch } : s)), fits, cascade: null });
+  const previousFits = { ...state.previousFits };
+  if (fits[id]) previousFits[id] = fits[id];
+  delete fits[id];
+  set({ stages: state.stages.map((s) => (s.id === id ? { ...s, ...patch } : s)), fits, previousFits, cascade: null });
 }
 
 export function stageInputs(stage) {
@@ -137,15 +155,29 @@ export function fitRequest(stage) {
   };
 }
 
+// The last failure of each stage's fit (message), shown on its Fit card; not saved.
+export const fitErrors = new Map();
+
+// On failure or cancel, state is left as it was (the previous results stay) and the error
+// is kept for the Fit card.
 export async function fitStage(stage) {
   const request = fitRequest(stage);
   const key = newId('m');
-  const r = await runJob(`Fitting ${stageLabel(stage)}`, (eng) => eng.call('fit', { key, request }));
+  let r;
+  try {
+    r = await runJob(`Fitting ${stageLabel(stage)}`, (eng) => eng.call('fit', { key, request }));
+  } catch (e) {
+    if (!e.cancelled) fitErrors.set(stage.id, e.message);
+    throw e;
+  }
+  fitErrors.delete(stage.id);
   const fit = {
     key, json: r.json, kernel: r.kernel, noise: r.noise, mean: r.mean, lml: r.lml, jitter: r.jitter,
     report: r.report, residualRms: r.residualRms, residual: Array.from(r.residual), seconds: r.seconds, n: request.y.length,
   };
-  set({ fits: { ...state.fits, [stage.id]: fit } });
+  const previousFits = { ...state.previousFits };
+  delete previousFits[stage.id];
+  set({ fits: { ...state.fits, [stage.id]: fit }, previousFits });
   return fit;
 }
 
@@ -217,7 +249,7 @@ const csvOf = (cols) => {
 // f_{1→3} on the J grid is kept so the Fit view can report J for every method.
 export async function loadCase2(which, seed = 1) {
   const d = await engine.call('call', { fn: 'simulateCase2', args: [{ case: which, seed }] });
-  const reset = { datasets: [], stages: [], fits: {}, cascade: null };
+  const reset = { datasets: [], stages: [], fits: {}, previousFits: {}, cascade: null };
   set(reset);
   tables.clear();
   await loadDataset(`case${which}_D2.csv`, csvOf({ y2: d.d2.y2, y3: d.d2.y3 }));

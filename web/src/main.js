@@ -16,6 +16,7 @@ import * as montecarlo from './views/montecarlo.js';
 import * as exporter from './views/export.js';
 import { mode } from './platform.js';
 import { disposePlots } from './plot.js';
+import { autosave, startAutosave } from './autosave.js';
 
 // To add a view (e.g. the 2-DOF CPA case once simulateCpa/cpaPreset land): write a module
 // exporting {id, title, needs?, render(root, ctx)} and list it here.
@@ -58,6 +59,7 @@ function renderView() {
     const t0 = performance.now();
     disposePlots();
     v.render(root, ctx);
+    app.syncBusy();
     // Kept for the browser test's long-task diagnosis: how long each view render took.
     (window.__renders ||= []).push({ view: v.id, start: t0, ms: performance.now() - t0 });
   } finally {
@@ -105,6 +107,8 @@ async function boot() {
   window.__engineReadyAt = performance.now();
   document.body.dataset.ready = 'engine';
   renderView();
+  // Not in embed mode: several embedded copies on one origin would overwrite each other.
+  if (!('embed' in params)) await startAutosave(document.getElementById('banner'), () => renderView());
   try {
     if (params.data) await openText(params.name || 'inline.csv', decodeDataUrl(params.data), params.units ? { ...Object.fromEntries(decodeUnits(params.units)) } : {});
     if (params.data && 'fit' in params) for (const s of state.stages) await app.fitStage(s);
@@ -125,5 +129,5 @@ window.addEventListener('hashchange', () => {
   const p = hashParams();
   if (p.view && p.view !== state.view && VIEWS.some((v) => v.id === p.view)) set({ view: p.view });
 });
-window.cascalApp = { state, ctx, get lastMonteCarlo() { return montecarlo.lastResult(); } };
+window.cascalApp = { state, ctx, autosave, get lastMonteCarlo() { return montecarlo.lastResult(); }, get lastSpectra() { return spectra.lastSpectra; } };
 boot();

@@ -35,15 +35,53 @@ function sizeOf(el, height) {
   return { width: Math.max(320, el.clientWidth || 640), height };
 }
 
+// For display only (callers never pass the decimated data on): at most ~maxPoints of the
+// rows of [x, y1, y2, ...] (x ascending, as uPlot needs), keeping per bucket of consecutive
+// rows the first, the last and each series' smallest and largest value, so the drawn
+// envelope, extremes and outliers are those of the full data. Returns the row indices kept.
+export function decimate(data, maxPoints) {
+  const n = data[0].length;
+  if (n <= maxPoints) return null;
+  const ys = data.slice(1);
+  const perBucket = 2 + 2 * ys.length;
+  const buckets = Math.max(1, Math.floor(maxPoints / perBucket));
+  const keep = [];
+  for (let b = 0; b < buckets; b++) {
+    const a = Math.floor((b * n) / buckets), e = Math.floor(((b + 1) * n) / buckets);
+    if (e <= a) continue;
+    const pick = new Set([a, e - 1]);
+    for (const y of ys) {
+      let lo = -1, hi = -1;
+      for (let i = a; i < e; i++) {
+        const v = y[i];
+        if (v === null || v === undefined || Number.isNaN(v)) continue;
+        if (lo < 0 || v < y[lo]) lo = i;
+        if (hi < 0 || v > y[hi]) hi = i;
+      }
+      if (lo >= 0) { pick.add(lo); pick.add(hi); }
+    }
+    keep.push(...[...pick].sort((p, q) => p - q));
+  }
+  return keep;
+}
+
 // series: [{label, stroke, points?: true (markers only), band?: [lowerIdx, upperIdx] }]
-// data: [x, y1, y2, ...] (aligned; nulls allowed).
-export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = [], height = 300, xLog = false, yLog = false }) {
+// data: [x, y1, y2, ...] (aligned; nulls allowed). More than maxPoints rows are decimated
+// for drawing (decimate above); the plot element records how many it shows (data-shown of
+// data-total) and says so in its title line.
+export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = [], height = 300, xLog = false, yLog = false, maxPoints = 4000 }) {
   el.innerHTML = '';
   el.classList.add('plot');
+  const total = data[0].length;
+  const keep = decimate(data, maxPoints);
+  if (keep) data = data.map((col) => keep.map((i) => col[i]));
+  el.dataset.total = total;
+  el.dataset.shown = data[0].length;
   const head = document.createElement('div');
   head.className = 'plot-head';
-  head.innerHTML = `<span class="plot-title"></span><button class="small" data-png>PNG</button>`;
+  head.innerHTML = `<span class="plot-title"></span><span class="muted small" data-k="decimated"></span><button class="small" data-png>PNG</button>`;
   head.querySelector('.plot-title').textContent = title;
+  if (keep) head.querySelector('[data-k="decimated"]').textContent = `showing ${data[0].length} of ${total} points (min/max per bucket; display only)`;
   el.appendChild(head);
   const body = document.createElement('div');
   el.appendChild(body);

@@ -1,16 +1,20 @@
-// The session file: every input (CSV texts, units, roles, kernel specs, options) and every
-// fitted model file, so re-opening restores the identical state without re-fitting (model
-// files re-condition with the same arithmetic, so predictions are bit-identical).
+// The session file: every input (CSV texts, units, roles, kernel specs, options), every
+// fitted model file and the cascade comparison's results, so re-opening restores the
+// identical state without re-fitting (model files re-condition with the same arithmetic, so
+// predictions are bit-identical; the cascade's predictions and J are stored as numbers,
+// which JSON round-trips exactly). The autosave (autosave.js) stores this same text.
 import { state, set } from './store.js';
 import { engine, tables, caps } from './app.js';
 
 export const FORMAT = 'cascal-session';
-const SAVED = ['view', 'datasets', 'stages', 'propagation', 'truth', 'fits', 'display', 'sweep', 'mc'];
+const SAVED = ['view', 'datasets', 'stages', 'propagation', 'truth', 'fits', 'previousFits', 'cascade', 'display', 'sweep', 'mc', 'spectra'];
+// Typed arrays (the cascade's xq, means, variances) are written as plain arrays.
+const plainArrays = (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v) : v);
 
-export function sessionJSON() {
+export function sessionJSON(space = 1) {
   const s = { format: FORMAT, version: 1, engine: caps.version };
   for (const k of SAVED) s[k] = state[k];
-  return JSON.stringify(s, null, 1);
+  return JSON.stringify(s, plainArrays, space);
 }
 
 // Validates and re-parses everything first; state changes only if all of it succeeds.
@@ -31,11 +35,17 @@ export async function openSession(text, name = 'session.json') {
   for (const [sid, f] of Object.entries(s.fits)) {
     try { await engine.call('load', { ref: { key: f.key, json: f.json, kind: 'gp' } }); } catch (e) { throw new Error(`${name}: fits.${sid}: ${e.message}`); }
   }
+  const c = s.cascade;
+  if (c !== undefined && c !== null && !(Array.isArray(c.methods) && c.methods.every((m) => Array.isArray(m.mean) && typeof m.name === 'string') && c.xq)) {
+    throw new Error(`${name}: field "cascade": expected null or {methods: [{name, mean, …}], xq, …}`);
+  }
   tables.clear();
   for (const [k, v] of parsed) tables.set(k, v);
   const patch = {};
   for (const k of SAVED) if (k in s) patch[k] = s[k];
   if (!('truth' in s)) patch.truth = null;
-  patch.cascade = null;
+  patch.cascade = s.cascade ?? null;
+  patch.previousFits = s.previousFits ?? {};
+  if (s.spectra) patch.spectra = { ...state.spectra, ...s.spectra };
   set(patch);
 }

@@ -151,6 +151,11 @@ const ops = {
   posteriorPsd({ ref, grid, options }) {
     return cascal.uncertaintyPsd(modelFor(ref), grid, options);
   },
+  // The same along a motion x(t) sampled at uniform times (Procedure 3): temporalPsd(model,
+  // {trajectory: {t, x}, ...}) with Δt as the sample spacing; frequencies in Hz.
+  trajectoryPsd({ ref, trajectory, options }) {
+    return cascal.temporalPsd(modelFor(ref), { ...options, trajectory });
+  },
 };
 
 self.onmessage = (event) => {

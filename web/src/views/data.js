@@ -1,7 +1,8 @@
 // Data: open CSVs (picker, drag-and-drop, demos), preview, column roles and units.
 import { state } from '../store.js';
 import { loadDataset, tables, updateStage, status } from '../app.js';
-import { UNITS, unitNames, num } from '../units.js';
+import { UNITS, unitNames, num, toUnit, label } from '../units.js';
+import { linePlot } from '../plot.js';
 import { DEMOS } from '../demos.js';
 import { esc } from '../dom.js';
 
@@ -33,7 +34,7 @@ export function render(root, app) {
       </div>
       <div class="row">
         <span>Demos:</span>
-        ${DEMOS.map((d) => `<button class="small" data-demo="${d.id}" ${d.available() ? '' : 'disabled'} title="${esc(d.note())}">${esc(d.label)}</button>`).join('')}
+        ${DEMOS.map((d) => `<button class="small" data-demo="${d.id}" data-compute ${d.available() ? '' : 'data-off disabled'} title="${esc(d.note())}">${esc(d.label)}</button>`).join('')}
       </div>
       <div class="muted small">${DEMOS.filter((d) => !d.available()).map((d) => `${esc(d.label)}: ${esc(d.note())}`).join(' · ')}</div>
       <div id="data-error" class="error" ${lastError ? '' : 'hidden'}>${esc(lastError || '')}</div>
@@ -91,7 +92,13 @@ function datasetCard(ds, app) {
       <thead><tr>${ds.columns.map((c) => `<th>${esc(c)}<br><select data-unit="${esc(c)}">${unitNames.map((u) => `<option value="${u}" ${u === unitOf(c) ? 'selected' : ''}>${UNITS[u].label}</option>`).join('')}</select></th>`).join('')}</tr></thead>
       <tbody>${Array.from({ length: preview }, (_, i) => `<tr>${ds.columns.map((c) => `<td>${num(t.data[c][i] / UNITS[unitOf(c)].factor, 8)}</td>`).join('')}</tr>`).join('')}</tbody>
     </table></div>
-    <div class="muted small">Showing ${preview} of ${ds.rows} rows, in the file's units; the engine receives radians.</div>`;
+    <div class="muted small">Showing ${preview} of ${ds.rows} rows, in the file's units; the engine receives radians (all ${ds.rows} rows; only the plot below is thinned for drawing).</div>
+    ${stage ? '<div data-k="overview"></div>' : ''}`;
+  // The overview plot is drawn after the card is on screen (a large file's preview first).
+  if (stage) {
+    const el = card.querySelector('[data-k="overview"]');
+    setTimeout(() => { if (el.isConnected) overview(el, ds, stage, t); }, 0);
+  }
   card.querySelectorAll('[data-unit]').forEach((sel) => {
     sel.onchange = async () => {
       const units = { ...ds.units, [sel.dataset.unit]: sel.value };
@@ -114,4 +121,30 @@ function datasetCard(ds, app) {
     });
   }
   return card;
+}
+
+// The target against the first input (or, with the calibration mean m(x) = x₁, the sensor
+// error target − x₁) for every row, sorted by the input; linePlot thins it for drawing only.
+const sortedRows = new WeakMap(); // table -> {column, order}
+function overview(el, ds, stage, t) {
+  const xc = stage.inputs[0];
+  const x = t.data[xc], y = t.data[stage.target];
+  if (!x || !y) return;
+  let cached = sortedRows.get(t);
+  if (!cached || cached.column !== xc) {
+    const order = new Uint32Array(x.length).map((_, i) => i).sort((a, b) => x[a] - x[b]);
+    cached = { column: xc, order };
+    sortedRows.set(t, cached);
+  }
+  const { order } = cached;
+  const xu = ds.units[xc] || 'rad', yu = ds.units[stage.target] || 'rad', eu = state.display.errorUnit;
+  const err = stage.meanDim === 0;
+  const xs = Array.from(order, (i) => toUnit(x[i], xu));
+  const ys = Array.from(order, (i) => (err ? toUnit(y[i] - x[i], eu) : toUnit(y[i], yu)));
+  linePlot(el, {
+    id: `data-${ds.id}`, title: `${ds.name}: ${err ? `${stage.target} − ${xc}` : stage.target} against ${xc}`, height: 220,
+    xLabel: `${xc} (${label(xu)})`, yLabel: err ? `${stage.target} − ${xc} (${label(eu)})` : `${stage.target} (${label(yu)})`,
+    series: [{ label: err ? 'error' : stage.target, stroke: '#1f5fa8', points: true, size: 3 }],
+    data: [xs, ys],
+  });
 }

@@ -2,7 +2,7 @@
 // likelihood, jitter, residual RMS, optimiser report and warnings; baselines beside it when
 // the cascade and lookup APIs are in this build.
 import { state, set } from '../store.js';
-import { fitStage, stageLabel, engine, has, fitRequest, jobRunning, fitCascadeBaselines, cascadeQuery, lookupRequest } from '../app.js';
+import { fitStage, fitErrors, stageLabel, engine, has, fitRequest, fitCascadeBaselines, cascadeQuery, lookupRequest } from '../app.js';
 import { linePlot, color } from '../plot.js';
 import { num, angle } from '../units.js';
 import { esc } from '../dom.js';
@@ -15,14 +15,14 @@ export function render(root, app) {
   root.innerHTML = `
     <section class="card">
       <h2>Fit</h2>
-      <div class="row"><button id="fit-all" class="primary" ${jobRunning() ? 'disabled' : ''}>Fit all stages</button>
+      <div class="row"><button id="fit-all" class="primary" data-compute>Fit all stages</button>
       <span class="muted small">Runs in a worker; Cancel in the status bar stops it.</span></div>
     </section>
     <div id="fit-cards"></div>
     <section class="card"><h2>Cascade and baselines</h2><div id="baselines"></div></section>`;
   root.querySelector('#fit-all').onclick = async () => {
     for (const s of state.stages) {
-      try { await fitStage(s); } catch { break; }
+      try { await fitStage(s); } catch { app.rerender(); break; }
       app.rerender();
     }
   };
@@ -35,9 +35,15 @@ function stageResult(stage, app) {
   const card = document.createElement('section');
   card.className = 'card';
   card.dataset.stage = stage.id;
-  const fit = state.fits[stage.id];
+  // A stage whose settings changed since its fit shows that fit as "previous" until a refit
+  // succeeds; a failed refit leaves it (and its numbers) on screen with the error.
+  const current = state.fits[stage.id];
+  const fit = current || state.previousFits?.[stage.id];
+  const failed = fitErrors.get(stage.id);
   const eu = state.display.errorUnit;
-  card.innerHTML = `<h2>${esc(stageLabel(stage))} <button class="small" data-fit ${jobRunning() ? 'disabled' : ''}>Fit</button></h2>
+  card.innerHTML = `<h2>${esc(stageLabel(stage))} <button class="small" data-fit data-compute>Fit</button></h2>
+    ${failed ? `<div class="error" data-k="fit-error">Last fit failed: ${esc(failed)}</div>` : ''}
+    ${fit && !current ? '<div class="warn small" data-k="stale">⚠ Previous fit: the model or data settings changed since. Fit again to update it; Calibration, Spectra and Export use current fits only.</div>' : ''}
     ${fit ? `
     <table class="kv">
       <tr><th>log marginal likelihood</th><td data-raw="${fit.lml}" data-k="lml">${num(fit.lml, 8)}</td></tr>
@@ -54,8 +60,11 @@ function stageResult(stage, app) {
     : '<p class="muted">Not fitted yet.</p>'}`;
   card.querySelector('[data-fit]').onclick = async () => { try { await fitStage(stage); } catch { /* status bar */ } app.rerender(); };
   if (fit) {
-    const req = fitRequest(stage);
-    card.querySelector('[data-k="request"]').textContent = JSON.stringify({ ...req, x: `${stage.inputs.join(', ')} (${req.y.length} rows, rad)`, y: `${stage.target} (rad)` }, null, 1);
+    // The request shows the current settings, so it is left out for a previous fit.
+    if (current) {
+      const req = fitRequest(stage);
+      card.querySelector('[data-k="request"]').textContent = JSON.stringify({ ...req, x: `${stage.inputs.join(', ')} (${req.y.length} rows, rad)`, y: `${stage.target} (rad)` }, null, 1);
+    } else card.querySelector('details').hidden = true;
     engine.call('kernelInfo', { kernel: fit.kernel }).then((info) => {
       card.querySelector('[data-k="hyper"]').innerHTML = info.hyperparameters.map((h) => {
         const atBound = !h.fixed && (Math.abs(Math.log(h.value / h.bounds[0])) < 1e-3 || Math.abs(Math.log(h.value / h.bounds[1])) < 1e-3);
@@ -84,7 +93,7 @@ function baselines(el, app) {
   const eu = state.display.errorUnit;
   const lutNote = lookupRequest() ? '' : '<p class="muted small">The lookup table needs one input angle per stage; not shown.</p>';
   el.innerHTML = `<div class="row"><label>propagation <select id="fit-propagation">${['full', 'literal', 'diagonal', 'none'].map((p) => `<option ${state.propagation === p ? 'selected' : ''}>${p}</option>`).join('')}</select></label>
-    <button id="fit-cascade" class="primary" ${jobRunning() ? 'disabled' : ''}>Fit cascade and baselines</button>
+    <button id="fit-cascade" class="primary" data-compute>Fit cascade and baselines</button>
     <span class="muted small">${state.stages.length} stages; compared on ${esc(q.label)}</span></div>${lutNote}
     ${c ? `<table class="kv baselines"><thead><tr><th>method</th><th>${c.methods[0].J === null ? 'RMS difference to the first row' : 'J = RMS(f̂ − f) (eq. 2.27)'}</th><th>mean σ̂</th><th>stage log marginal likelihoods</th><th>time</th></tr></thead><tbody>
       ${c.methods.map((m) => {

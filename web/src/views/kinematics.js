@@ -1,7 +1,7 @@
 // Kinematics of the optical position sensor (OPS), thesis §5: principal cases A–D of the spot,
 // the det(G_opt) map with its singular band, an alignment data set, the inverse-model fit F̂
 // with its error on held-out orientations, and the closed-loop alignment trace.
-import { has, engine, runJob, jobRunning, ALIGNMENT_SPEC } from '../app.js';
+import { has, engine, runJob, ALIGNMENT_SPEC } from '../app.js';
 import { linePlot, heatmap, color } from '../plot.js';
 import { num } from '../units.js';
 import { esc } from '../dom.js';
@@ -32,7 +32,7 @@ export function render(root, app) {
     <section class="card two"><div id="kin-det"></div><div id="kin-det-line"></div></section>
     <section class="card"><h2>Inverse model F̂(φ) and closed-loop alignment</h2>
       <div class="row"><label>method <select id="kin-method">${['ols', 'gp'].map((m) => `<option ${m === method ? 'selected' : ''}>${m}</option>`).join('')}</select></label>
-      <button id="kin-fit" class="primary" ${jobRunning() ? 'disabled' : ''}>Fit inverse model</button>
+      <button id="kin-fit" class="primary" data-compute>Fit inverse model</button>
       <span class="muted small">alignment set: ${ALIGNMENT_SPEC.grid.phiZ}×${ALIGNMENT_SPEC.grid.phiX} orientations × ${ALIGNMENT_SPEC.perturbationsPerOrientation} perturbations (seed ${ALIGNMENT_SPEC.seed}); held out: ${HELDOUT.random} random orientations. GP takes several seconds (Cancel in the status bar).</span></div>
       <div id="kin-acc">${study ? '' : '<p class="muted">Not fitted yet.</p>'}</div></section>
     <section class="card two"><div id="kin-data"></div><div id="kin-err"></div></section>

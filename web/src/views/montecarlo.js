@@ -28,7 +28,7 @@ export function render(root, app) {
         <label>runs <input id="mc-runs" type="number" min="1" max="100000" value="${mc.runs}"></label>
         <label>workers <input id="mc-workers" type="number" min="1" max="${maxWorkers}" value="${Math.min(mc.workers, maxWorkers)}"></label>
         <label>seed <input id="mc-seed" type="number" min="0" value="${mc.seed}"></label>
-        <button id="mc-go" class="primary">Run</button>
+        <button id="mc-go" class="primary" data-compute>Run</button>
       </div>
       <div class="muted small">navigator.hardwareConcurrency = ${navigator.hardwareConcurrency}; each worker runs a shard of consecutive runs.</div>
     </section>

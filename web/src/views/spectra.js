@@ -1,21 +1,21 @@
 // Spectra and budget (thesis §3): prior (kernel) PSD vs the posterior uncertainty PSD of a
 // fitted 1-D stage, exact (Σ's expectation) and Monte Carlo (Algorithm 2), with the noise
 // floor; the cumulative power; the temporal PSD for a scanning speed (§3.4, S_t(f) =
-// S_x(f/v)/|v|); and a small error budget of a control loop fed by that PSD.
-import { state } from '../store.js';
-import { has, engine, stageLabel, stageInputs, modelRef } from '../app.js';
-import { linePlot, color } from '../plot.js';
-import { num } from '../units.js';
+// S_x(f/v)/|v|) or along a measured trajectory x(t) (Procedure 3); CSV exports of the
+// spectra and the budget; and a small error budget of a control loop fed by that PSD.
+import { state, set } from '../store.js';
+import { has, engine, stageLabel, stageInputs, modelRef, status, syncBusy } from '../app.js';
+import { linePlot, color, download } from '../plot.js';
+import { num, UNITS, unitNames } from '../units.js';
 import { esc } from '../dom.js';
 
 export const id = 'spectra';
 export const title = 'Spectra';
 export const needs = ['kernelPsd', 'uncertaintyPsd', 'cumulativePower', 'temporalPsd', 'errorBudget'];
 
-// The view's own settings (not part of the model; kept across re-renders).
-const opts = { stage: null, points: 512, samples: 64, seed: 1, speed: 1,
-  plant: '{"num": [1], "den": [1, 0, 0]}', controller: '{"zeros": [-10], "poles": [-1000], "gain": 100000}', disturbance: 1e-6 };
+// Settings live in state.spectra (saved in the session and the autosave).
 export let lastSpectra = null;
+let generation = 0; // a re-render while computing abandons the older computation
 
 export function render(root) {
   const missing = needs.filter((n) => !has(n));
@@ -25,18 +25,37 @@ export function render(root) {
   }
   const fitted = state.stages.filter((s) => state.fits[s.id] && s.inputs.length === 1);
   if (!fitted.length) { root.innerHTML = '<section class="card"><h2>Spectra</h2><p>Fit a stage with one input angle first (Fit view).</p></section>'; return; }
+  const opts = state.spectra;
   const stage = fitted.find((s) => s.id === opts.stage) || fitted[0];
-  opts.stage = stage.id;
+  const tr = opts.trajectory;
+  const traj = opts.motion === 'trajectory';
   root.innerHTML = `<section class="card"><h2>Spectra and budget</h2>
       <div class="row">
         <label>stage <select id="sp-stage">${fitted.map((s) => `<option value="${s.id}" ${s.id === stage.id ? 'selected' : ''}>${esc(stageLabel(s))}</option>`).join('')}</select></label>
         <label>grid points <input id="sp-points" type="number" min="16" max="4096" value="${opts.points}"></label>
         <label>MC samples <input id="sp-samples" type="number" min="2" max="2000" value="${opts.samples}"></label>
         <label>seed <input id="sp-seed" type="number" min="0" value="${opts.seed}"></label>
-        <label>speed v (rad/s) <input id="sp-speed" value="${opts.speed}"></label>
-        <button id="sp-go" class="primary">Compute</button>
+        <button id="sp-go" class="primary" data-compute>Compute</button>
       </div>
-      <div class="muted small" id="sp-note">computing…</div></section>
+      <div class="row">
+        <label>motion <select id="sp-motion">
+          <option value="speed" ${traj ? '' : 'selected'}>constant speed</option>
+          <option value="trajectory" ${traj ? 'selected' : ''}>trajectory CSV (t, x(t))</option></select></label>
+        <label ${traj ? 'hidden' : ''}>speed v (rad/s) <input id="sp-speed" value="${opts.speed}"></label>
+        <span ${traj ? '' : 'hidden'} class="row">
+          <label class="button small">Open trajectory CSV…<input type="file" id="sp-traj-input" accept=".csv,.txt,text/csv" hidden></label>
+          ${tr ? `<span data-k="traj-name">${esc(tr.name)}</span>
+          <label>time (s) <select id="sp-traj-t">${tr.columns.map((c) => `<option ${c === tr.time ? 'selected' : ''}>${esc(c)}</option>`).join('')}</select></label>
+          <label>position <select id="sp-traj-x">${tr.columns.map((c) => `<option ${c === tr.position ? 'selected' : ''}>${esc(c)}</option>`).join('')}</select></label>
+          <label>in <select id="sp-traj-unit">${unitNames.map((u) => `<option value="${u}" ${u === tr.unit ? 'selected' : ''}>${UNITS[u].label}</option>`).join('')}</select></label>` : '<span class="muted small">uniform sample times t (s) and the sensor angle x(t)</span>'}
+        </span>
+      </div>
+      <div class="muted small" id="sp-note">computing…</div>
+      <div class="row small" id="sp-export" hidden>Export CSV:
+        <button class="small" data-csv="psd">spatial PSD</button>
+        <button class="small" data-csv="temporal">temporal PSD</button>
+        <button class="small" data-csv="budget">error budget</button>
+        <button class="small" data-csv="budget-spectra">budget spectra</button></div></section>
     <section class="card two"><div id="sp-psd"></div><div id="sp-cum"></div></section>
     <section class="card two"><div id="sp-temporal"></div><div id="sp-budget-plot"></div></section>
     <section class="card"><h2>Error budget</h2>
@@ -47,19 +66,48 @@ export function render(root) {
       </div>
       <div id="sp-budget"></div></section>`;
   const q = (s) => root.querySelector(s);
-  q('#sp-stage').onchange = () => { opts.stage = q('#sp-stage').value; render(root); };
-  q('#sp-go').onclick = () => {
-    Object.assign(opts, { points: Math.round(Number(q('#sp-points').value)), samples: Math.round(Number(q('#sp-samples').value)), seed: Math.round(Number(q('#sp-seed').value)),
-      speed: Number(q('#sp-speed').value), plant: q('#sp-plant').value, controller: q('#sp-controller').value, disturbance: Number(q('#sp-dist').value) });
-    render(root);
+  const upd = (patch) => set({ spectra: { ...state.spectra, ...patch } });
+  q('#sp-stage').onchange = () => upd({ stage: q('#sp-stage').value });
+  q('#sp-motion').onchange = () => upd({ motion: q('#sp-motion').value });
+  q('#sp-go').onclick = () => upd({ stage: stage.id, points: Math.round(Number(q('#sp-points').value)), samples: Math.round(Number(q('#sp-samples').value)), seed: Math.round(Number(q('#sp-seed').value)),
+    speed: Number(q('#sp-speed').value), plant: q('#sp-plant').value, controller: q('#sp-controller').value, disturbance: Number(q('#sp-dist').value) });
+  q('#sp-traj-input').onchange = async (e) => {
+    const f = e.target.files[0];
+    if (!f) return;
+    try { upd({ motion: 'trajectory', trajectory: await trajectoryFile(f.name, await f.text()) }); status(`${f.name}: trajectory loaded`, 'ok'); } catch (err) { status(err.message, 'error'); q('#sp-note').innerHTML = `<span class="error">${esc(err.message)}</span>`; }
   };
-  draw(root, stage).catch((e) => { q('#sp-note').innerHTML = `<span class="error">${esc(e.message)}</span>`; });
+  if (tr) {
+    const cols = () => ({ ...tr, time: q('#sp-traj-t').value, position: q('#sp-traj-x').value, unit: q('#sp-traj-unit').value });
+    ['#sp-traj-t', '#sp-traj-x', '#sp-traj-unit'].forEach((sel) => { q(sel).onchange = () => upd({ trajectory: cols() }); });
+  }
+  root.querySelectorAll('[data-csv]').forEach((b) => {
+    b.onclick = () => { if (lastSpectra && (lastSpectra.budget || !b.dataset.csv.startsWith('budget'))) download(new Blob([CSV[b.dataset.csv](lastSpectra)], { type: 'text/csv' }), `cascal-${b.dataset.csv}.csv`); };
+  });
+  const go = q('#sp-go');
+  const token = ++generation;
+  go.setAttribute('data-off', '');
+  draw(root, stage, token)
+    .then(() => { if (token === generation) q('#sp-export').hidden = false; })
+    .catch((e) => { if (token === generation && !e.superseded) q('#sp-note').innerHTML = `<span class="error">${esc(e.message)}</span>`; })
+    .finally(() => { if (token === generation) { go.removeAttribute('data-off'); syncBusy(root); } });
+}
+
+// A trajectory file: parsed in the worker (so a malformed file is named with line and
+// column); the time column is "t"/"time…" if there is one, the position the next column.
+async function trajectoryFile(name, text) {
+  const t = await engine.call('parseCsv', { text, name, units: {} });
+  if (t.columns.length < 2) throw new Error(`${name}: a trajectory needs two columns (time in s, position), found ${t.columns.length}`);
+  const time = t.columns.find((c) => /^(t|time)\b/i.test(c)) || t.columns[0];
+  const position = t.columns.find((c) => c !== time);
+  return { name, text, columns: t.columns, time, position, unit: 'rad', rows: t.rows };
 }
 
 const call = (fn, ...args) => engine.call('call', { fn, args });
 const U2 = 1e12; // rad² → µrad² on the plots (the tables and exports stay in rad)
 
-async function draw(root, stage) {
+async function draw(root, stage, token) {
+  const opts = state.spectra;
+  const alive = () => { if (token !== generation) throw Object.assign(new Error('superseded'), { superseded: true }); };
   const fit = state.fits[stage.id];
   const { cols } = stageInputs(stage);
   let lo = Infinity, hi = -Infinity;
@@ -71,6 +119,7 @@ async function draw(root, stage) {
   const exact = await engine.call('posteriorPsd', { ref, grid, options: { method: 'exact' } });
   const mc = await engine.call('posteriorPsd', { ref, grid, options: { method: 'montecarlo', samples: opts.samples, seed: opts.seed } });
   const prior = await call('kernelPsd', fit.kernel, exact.freq, { oneSided: true, dx });
+  alive();
   // A periodic kernel's spectrum is lines (power per line, rad²): spread each into its bin
   // as a density (÷ bin width) so prior and posterior share units (rad²·rad).
   const df = exact.freq[1] - exact.freq[0];
@@ -96,29 +145,79 @@ async function draw(root, stage) {
   });
   const cumExact = await call('cumulativePower', exact.freq, exact.psd, { rule: 'bins' });
   const cumPrior = await call('cumulativePower', exact.freq, priorDensity, { rule: 'bins' });
+  alive();
   linePlot(root.querySelector('#sp-cum'), {
     id: 'psd-cumulative', title: 'Cumulative power', xLabel: 'spatial frequency (cycles/rad)', yLabel: 'power (µrad²)', xLog: true,
     series: [{ label: 'prior', stroke: color(0) }, { label: 'posterior, exact', stroke: color(1) }], data: [f, Array.from(cumPrior.cumulative, (v) => v * U2).slice(k0), Array.from(cumExact.cumulative, (v) => v * U2).slice(k0)],
   });
-  const v = opts.speed;
-  if (!(Number.isFinite(v) && v !== 0)) throw new Error('speed v: expected a non-zero number (rad/s)');
   // The budget lists sensor noise as its own source, so the calibration source is the
   // modelling uncertainty alone (includeNoise: false), else σn² would be counted twice.
   const model = await engine.call('posteriorPsd', { ref, grid, options: { method: 'exact', includeNoise: false } });
-  const temporal = await call('temporalPsd', { freq: model.freq, psd: model.psd }, { speed: v });
+  let temporal, dt, motion;
+  if (opts.motion === 'trajectory') {
+    // Procedure 3 (§3.4): the modelling uncertainty sampled along x(t) at uniform Δt, its
+    // exact expected PSD (temporalPsd(model, {trajectory})), in rad²/Hz.
+    const tr = opts.trajectory;
+    if (!tr) throw new Error('trajectory: open a CSV with the sample times t (s) and the sensor angle x(t)');
+    const t = await engine.call('parseCsv', { text: tr.text, name: tr.name, units: { [tr.position]: tr.unit } });
+    const x = t.data[tr.position];
+    let xlo = Infinity, xhi = -Infinity;
+    for (const v of x) { xlo = Math.min(xlo, v); xhi = Math.max(xhi, v); }
+    temporal = await engine.call('trajectoryPsd', { ref, trajectory: { t: t.data[tr.time], x }, options: { method: 'exact', includeNoise: false } });
+    dt = temporal.dt;
+    const outside = xlo < lo || xhi > hi;
+    motion = { kind: 'trajectory', label: `along ${tr.name} (${t.rows} samples, Δt = ${num(dt)} s)`,
+      note: `trajectory ${esc(tr.name)}: ${t.rows} samples, Δt = ${num(dt)} s, x ∈ [${num(xlo)}, ${num(xhi)}] rad${outside ? ` <span class="warn">(leaves the training range [${num(lo)}, ${num(hi)}] rad: the uncertainty there is the prior's)</span>` : ''}` };
+  } else {
+    const v = opts.speed;
+    if (!(Number.isFinite(v) && v !== 0)) throw new Error('speed v: expected a non-zero number (rad/s)');
+    temporal = await call('temporalPsd', { freq: model.freq, psd: model.psd }, { speed: v });
+    dt = dx / Math.abs(v);
+    motion = { kind: 'speed', label: `at v = ${num(v)} rad/s`, note: `v = ${num(v)} rad/s` };
+  }
+  alive();
   linePlot(root.querySelector('#sp-temporal'), {
-    id: 'psd-temporal', title: `Temporal PSD at v = ${num(v)} rad/s`, xLabel: 'frequency (Hz)', yLabel: 'PSD (µrad²/Hz)', xLog: true, yLog: true,
+    id: 'psd-temporal', title: `Temporal PSD ${motion.label}`, xLabel: 'frequency (Hz)', yLabel: 'PSD (µrad²/Hz)', xLog: true, yLog: true,
     series: [{ label: 'modelling uncertainty (noise excluded)', stroke: color(1) }], data: [Array.from(temporal.freq).slice(k0), pos(temporal.psd)],
   });
-  await budget(root, temporal, exact.noiseVariance * 2 * dx / Math.abs(v));
-  lastSpectra = { exact, mc, model, prior: priorDensity, floor, cumulative: cumExact, temporal, dx };
-  root.querySelector('#sp-note').innerHTML = `<span data-k="power" data-raw="${exact.totalPower}">total posterior power ${num(exact.totalPower)} rad²</span> (MC ${num(mc.totalPower)}) · RMS ${num(cumExact.rms)} rad, 3σ ${num(cumExact.sigma3)} rad · ${m} points, dx = ${num(dx)} rad · σn² = ${num(exact.noiseVariance)} rad²`;
+  // White sensor noise σn² sampled every Δt: one-sided density 2σn²Δt (rad²/Hz).
+  const noiseLevel = exact.noiseVariance * 2 * dt;
+  const b = await budget(root, temporal, noiseLevel, alive);
+  alive();
+  lastSpectra = { exact, mc, model, prior: priorDensity, floor, cumulative: cumExact, temporal, noiseLevel, budget: b, dx, motion };
+  root.querySelector('#sp-note').innerHTML = `<span data-k="power" data-raw="${exact.totalPower}">total posterior power ${num(exact.totalPower)} rad²</span> (MC ${num(mc.totalPower)}) · RMS ${num(cumExact.rms)} rad, 3σ ${num(cumExact.sigma3)} rad · ${m} points, dx = ${num(dx)} rad · σn² = ${num(exact.noiseVariance)} rad² · <span data-k="temporal-power" data-raw="${temporal.totalPower ?? ''}">${motion.note}</span>`;
 }
 
-async function budget(root, temporal, noiseLevel) {
+// CSV exports of the results on screen: values in rad-based SI units named in each header,
+// every number written with JS's shortest round-trip form (re-reads to the same double).
+const cell = (v) => {
+  if (typeof v === 'number') return String(v);
+  const t = String(v ?? '');
+  return /[",\r\n]/.test(t) ? `"${t.replace(/"/g, '""')}"` : t;
+};
+const csvText = (header, rows) => [header, ...rows].map((r) => r.map(cell).join(',')).join('\n') + '\n';
+const CSV = {
+  psd: (r) => csvText(
+    ['frequency [cycles/rad]', 'prior PSD [rad^2*rad]', 'posterior PSD exact [rad^2*rad]', 'posterior PSD Monte Carlo [rad^2*rad]', 'posterior PSD Monte Carlo stderr [rad^2*rad]', 'noise floor 2*sigma_n^2*dx [rad^2*rad]', 'cumulative posterior power exact [rad^2]'],
+    Array.from(r.exact.freq, (f, i) => [f, r.prior[i], r.exact.psd[i], r.mc.psd[i], r.mc.stderr ? r.mc.stderr[i] : '', r.floor, r.cumulative.cumulative[i]])),
+  temporal: (r) => csvText(
+    ['frequency [Hz]', 'modelling uncertainty PSD, noise excluded [rad^2/Hz]', 'sensor noise PSD [rad^2/Hz]'],
+    Array.from(r.temporal.freq, (f, i) => [f, r.temporal.psd[i], r.noiseLevel])),
+  budget: (r) => csvText(
+    ['rank', 'source', 'enters at', 'RMS error [rad]', 'variance [rad^2]', 'share of variance [1]'],
+    [...[...r.budget.contributions].sort((a, c) => a.rank - c.rank).map((c) => [c.rank, c.name, c.at, c.rms, c.variance, c.share]), ['', 'total', '', r.budget.total.rms, r.budget.total.variance, 1]]),
+  'budget-spectra': (r) => {
+    const cs = [...r.budget.contributions].sort((a, c) => a.rank - c.rank);
+    return csvText(['frequency [Hz]', ...cs.map((c) => `${c.name}: error PSD [rad^2/Hz]`), 'cumulative total variance [rad^2]'],
+      Array.from(r.budget.freq, (f, i) => [f, ...cs.map((c) => c.psd[i]), r.budget.cumulative[i]]));
+  },
+};
+
+async function budget(root, temporal, noiseLevel, alive) {
+  const opts = state.spectra;
   const el = root.querySelector('#sp-budget');
   let plant, controller;
-  try { plant = JSON.parse(opts.plant); controller = JSON.parse(opts.controller); } catch (e) { el.innerHTML = `<p class="error">plant/controller: not JSON (${esc(e.message)})</p>`; return; }
+  try { plant = JSON.parse(opts.plant); controller = JSON.parse(opts.controller); } catch (e) { el.innerHTML = `<p class="error">plant/controller: not JSON (${esc(e.message)})</p>`; return null; }
   const fmax = temporal.freq[temporal.freq.length - 1];
   const spec = {
     freq: { from: Math.max(fmax / 1e4, 1e-3), to: fmax, points: 200 }, plant, controller,
@@ -129,8 +228,9 @@ async function budget(root, temporal, noiseLevel) {
     ],
   };
   let b;
-  try { b = await call('errorBudget', spec); } catch (e) { el.innerHTML = `<p class="error">${esc(e.message)}</p>`; return; }
-  el.innerHTML = `<table class="kv budget"><thead><tr><th>rank</th><th>source</th><th>enters at</th><th>RMS error</th><th>share of variance</th></tr></thead><tbody>
+  try { b = await call('errorBudget', spec); } catch (e) { alive(); el.innerHTML = `<p class="error">${esc(e.message)}</p>`; return null; }
+  alive();
+  el.innerHTML = `<table class="kv budget"><thead><tr><th>rank</th><th>source</th><th>enters at</th><th>RMS error (rad)</th><th>share of variance</th></tr></thead><tbody>
     ${[...b.contributions].sort((a, c) => a.rank - c.rank).map((c) => `<tr><td>${c.rank}</td><td>${esc(c.name)}</td><td>${esc(c.at)}</td><td data-raw="${c.rms}">${num(c.rms)}</td><td>${(100 * c.share).toFixed(2)} %</td></tr>`).join('')}
     <tr><th></th><th>total</th><th></th><th data-raw="${b.total.rms}" data-k="total">${num(b.total.rms)}</th><th>100 %</th></tr></tbody></table>
     ${b.warnings.map((w) => `<div class="warn small">⚠ ${esc(w)}</div>`).join('')}`;
@@ -144,4 +244,5 @@ async function budget(root, temporal, noiseLevel) {
     id: 'budget-cumulative', title: 'Error budget: stacked cumulative variance', xLabel: 'frequency (Hz)', yLabel: 'variance (µrad²)', xLog: true,
     series: order.map((c, i) => ({ label: c.name, stroke: color(i + 3), fill: `${color(i + 3)}33` })), data: [fr, ...layers],
   });
+  return b;
 }
