@@ -311,3 +311,37 @@ fn compressed_factor_keeps_the_covariance() {
     }
     assert!(compress_factor(&f, 1.5).is_err());
 }
+
+/// k-fold CV by Gram downdates equals refitting on each fold's complement at the same
+/// hyperparameters and predicting the fold (with and without a low-rank noise term).
+#[test]
+fn cross_validation_equals_refitting_without_each_fold() {
+    let (x, y) = data(60, 81);
+    let n = x.len();
+    let f = Mat::from_fn(n, 2, |i, j| 3e-3 * (((i + 3) * (j + 1)) as f64).sin());
+    for low_rank in [None, Some(f)] {
+        let s = fit_structured(&x, &y, cpa_sum_kernel(1.1, [1.3, 0.9]), 2e-4, low_rank.clone(), &no_opt());
+        let cv = s.cross_validate(4, 9).unwrap();
+        assert_eq!(cv.fold_rms.len(), 4);
+        // Rebuild the same folds: the CV deals a seeded shuffle round-robin.
+        use rand::seq::SliceRandom;
+        use rand::SeedableRng;
+        let mut order: Vec<usize> = (0..n).collect();
+        order.shuffle(&mut rand::rngs::StdRng::seed_from_u64(9));
+        let mut sq = 0.0;
+        for fold in 0..4 {
+            let held: Vec<usize> = order.iter().enumerate().filter(|(i, _)| i % 4 == fold).map(|(_, &r)| r).collect();
+            let kept: Vec<usize> = (0..n).filter(|i| !held.contains(i)).collect();
+            let sub = |rows: &[usize]| Points::new(rows.iter().flat_map(|&r| x.row(r).to_vec()).collect(), 2, "x").unwrap();
+            let lr = low_rank.as_ref().map(|f| Mat::from_fn(kept.len(), f.ncols(), |i, j| f[(kept[i], j)]));
+            let m = fit_structured(&sub(&kept), &kept.iter().map(|&i| y[i]).collect::<Vec<_>>(), s.kernel().clone_box(), 2e-4, lr, &no_opt());
+            let (mean, _) = m.predict(&sub(&held)).unwrap();
+            let fold_sq: f64 = held.iter().zip(&mean).map(|(&i, p)| (y[i] - p).powi(2)).sum();
+            assert_close(cv.fold_rms[fold], (fold_sq / held.len() as f64).sqrt(), 1e-7, 0.0, &format!("fold {fold} RMS"));
+            sq += fold_sq;
+        }
+        assert_close(cv.rms, (sq / n as f64).sqrt(), 1e-7, 0.0, "CV RMS");
+    }
+    let s = fit_structured(&x, &y, cpa_sum_kernel(1.1, [1.3, 0.9]), 2e-4, None, &no_opt());
+    assert!(s.cross_validate(1, 0).unwrap_err().to_string().contains("folds"));
+}

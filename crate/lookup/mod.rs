@@ -12,6 +12,10 @@
 //! Table inputs must be strictly increasing as given (a lookup table is indexed by them); the
 //! error names the first entry that is not.
 
+mod periodic_grid;
+
+pub use periodic_grid::PeriodicGridTable;
+
 use crate::error::{Error, Result};
 use serde_json::Value;
 

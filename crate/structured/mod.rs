@@ -336,6 +336,61 @@ impl StructuredGp {
     }
 }
 
+/// k-fold cross-validation of a fitted model (see [`StructuredGp::cross_validate`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct CrossValidation {
+    pub folds: usize,
+    pub seed: u64,
+    /// RMS of (held-out target − predictive mean of the model fitted without its fold).
+    pub rms: f64,
+    pub fold_rms: Vec<f64>,
+}
+
+impl StructuredGp {
+    /// k-fold cross-validation at the fitted hyperparameters: points are dealt into `folds`
+    /// folds by a seeded shuffle; for each fold the posterior without it is the same Woodbury
+    /// form with the fold's rows of G = [Φ F] taken out of GᵀG and Gᵀr (O(N_f K² + K³) per
+    /// fold, no refactorisation of the other N − N_f rows), and its predictive mean is compared
+    /// with the fold's targets. Hyperparameters are not re-optimised per fold (they were
+    /// chosen on all data, so this slightly flatters the model; it still measures accuracy
+    /// between training inputs, which the training-point fit cannot).
+    pub fn cross_validate(&self, folds: usize, seed: u64) -> Result<CrossValidation> {
+        use rand::seq::SliceRandom;
+        use rand::SeedableRng;
+        let n = self.x.len();
+        if folds < 2 || folds > n {
+            return Err(Error::field("folds", format!("a number of folds in 2..={n} (got {folds})")));
+        }
+        let mut order: Vec<usize> = (0..n).collect();
+        order.shuffle(&mut rand::rngs::StdRng::seed_from_u64(seed));
+        let m = self.basis.n_columns();
+        let rr = self.low_rank.as_ref().map_or(0, |f| f.ncols());
+        let k = m + rr;
+        let (lam, _) = self.basis.column_variances(self.kernel.as_ref(), false)?;
+        let mut sq_total = 0.0;
+        let mut fold_rms = Vec::with_capacity(folds);
+        for f in 0..folds {
+            let rows: Vec<usize> = order.iter().enumerate().filter(|(i, _)| i % folds == f).map(|(_, &r)| r).collect();
+            let xf = Points::new(rows.iter().flat_map(|&r| self.x.row(r).to_vec()).collect(), self.x.dims(), "x")?;
+            let phi = self.basis.features(xf.data(), rows.len());
+            let g = Mat::from_fn(rows.len(), k, |i, j| if j < m { phi[(i, j)] } else { self.low_rank.as_ref().map_or(0.0, |lr| lr[(rows[i], j - m)]) });
+            let r: Vec<f64> = rows.iter().map(|&i| self.y[i] - self.mean.eval(self.x.row(i))).collect();
+            let mut gtg = self.gram.gtg.clone();
+            matmul(gtg.as_mut(), Accum::Add, g.transpose(), g.as_ref(), -1.0, Par::Seq);
+            let gtr: Vec<f64> = (0..k).map(|j| self.gram.gtr[j] - (0..rows.len()).map(|i| g[(i, j)] * r[i]).sum::<f64>()).collect();
+            let rtr = self.gram.rtr - r.iter().map(|v| v * v).sum::<f64>();
+            let reduced = Gram { gtg, gtr, rtr, n: n - rows.len(), m };
+            let ev = evaluate(&reduced, &lam, &[], self.eval.s, false).map_err(|e| e.within(&format!("fold {f}")))?;
+            let w: Vec<f64> = (0..m).map(|c| ev.e[c] * ev.v[c] / ev.s).collect();
+            let sq: f64 = (0..rows.len()).map(|i| (r[i] - (0..m).map(|c| phi[(i, c)] * w[c]).sum::<f64>()).powi(2)).sum();
+            sq_total += sq;
+            fold_rms.push((sq / rows.len() as f64).sqrt());
+        }
+        Ok(CrossValidation { folds, seed, rms: (sq_total / n as f64).sqrt(), fold_rms })
+    }
+}
+
 /// A thinner factor F' (N × R') with F' F'ᵀ = F Fᵀ up to `rel_tol` · ‖F Fᵀ‖₂: the eigenpairs
 /// of FᵀF (R × R) below `rel_tol` times the largest are dropped, F' = F U_kept, and the
 /// dropped part F U_d U_dᵀ Fᵀ has spectral norm = the largest dropped eigenvalue. A stage
