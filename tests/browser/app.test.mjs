@@ -6,6 +6,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync, statSync } from 'node:fs';
+import { createHash } from 'node:crypto';
 import * as cascal from '../../pkg/cascal.js';
 import { launch, openPage, singleFileUrl, waitReady, artifacts, raw, repo } from './helpers.mjs';
 import { startServer } from '../../web/serve.mjs';
@@ -443,5 +444,504 @@ test('embed: #data= inline CSV with units and fit', async () => {
   const m = cascal.GpModel.fit({ x: t.data.a, y: t.data.b, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize });
   assert.equal(r.lml, m.logMarginalLikelihood());
   await shot(page, 'embed-inline-data');
+  await context.close();
+});
+
+// ---- busy state, failed fits, sessions with the cascade, CSV exports, trajectories, autosave,
+// CSP and markup in CSVs, large files -------------------------------------------------------
+
+// Every compute button ([data-compute]) on the current view: [name, disabled].
+const computeButtons = (page) => page.$$eval('[data-compute]', (bs) => bs.map((b) => [b.id || (b.dataset.demo ? `demo:${b.dataset.demo}` : 'stage-fit'), b.disabled, b.hasAttribute('data-off')]));
+const allEnabled = (list) => list.every(([, disabled, off]) => disabled === off);
+const allDisabled = (list) => list.length > 0 && list.every(([, disabled]) => disabled);
+
+test('compute buttons are disabled while a job runs and re-enabled after cancel, failure and success; a failed fit keeps the previous results', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#demo=bench&view=fit'));
+  await waitReady(page);
+  const before = await fitResults(page, 0);
+  assert.ok(allEnabled(await computeButtons(page)), 'idle: enabled');
+  await uploadAndMap(page, 'long.csv', syntheticCsv(400));
+  await page.click('#nav a[data-view=fit]');
+  await page.locator('#fit-cards section').nth(1).locator('[data-fit]').click();
+  await page.locator('#status-cancel:not([hidden])').waitFor();
+  const during = await computeButtons(page);
+  assert.deepEqual(during.map((b) => b[0]).sort(), ['fit-all', 'fit-cascade', 'stage-fit', 'stage-fit']);
+  assert.ok(allDisabled(during), `fit view while fitting: ${JSON.stringify(during)}`);
+  await shot(page, 'busy-fit-view');
+  // Other views drawn while the job runs have theirs disabled too.
+  for (const [view, sel] of [['kinematics', '#kin-fit'], ['montecarlo', '#mc-go'], ['data', '[data-demo=bench]']]) {
+    await page.click(`#nav a[data-view=${view}]`);
+    await page.locator(sel).waitFor();
+    assert.ok(allDisabled(await computeButtons(page)), `${view} view while fitting`);
+  }
+  await page.click('#status-cancel');
+  await page.waitForFunction(() => /cancelled/.test(document.getElementById('status-text').textContent));
+  const afterCancel = await computeButtons(page);
+  assert.ok(allEnabled(afterCancel), `after cancel: ${JSON.stringify(afterCancel)}`);
+  assert.ok(afterCancel.some(([n, d, off]) => n === 'demo:cpa' && d && off) || !afterCancel.some(([n]) => n === 'demo:cpa'), 'an unavailable demo stays disabled');
+  // A malformed model (noise bounds lower > upper): the fit fails in the worker, the
+  // previous results stay on screen with the error, the buttons come back.
+  await page.click('#nav a[data-view=model]');
+  const card = page.locator('#stage-cards section').first();
+  await card.locator('[data-k=nlo]').fill('1');
+  await card.locator('[data-k=nlo]').dispatchEvent('change');
+  await page.click('#nav a[data-view=fit]');
+  await page.locator('#fit-cards section').first().locator('[data-k=stale]').waitFor();
+  assert.deepEqual(await fitResults(page, 0), before, 'previous fit shown after the settings changed');
+  await page.locator('#fit-cards section').first().locator('[data-fit]').click();
+  await page.locator('#fit-cards section').first().locator('[data-k=fit-error]').waitFor();
+  assert.match(await page.textContent('#fit-cards section [data-k=fit-error]'), /noise\.bounds/);
+  assert.equal(await page.$eval('#status-text', (e) => e.dataset.kind), 'error');
+  assert.deepEqual(await fitResults(page, 0), before, 'failed fit: previous LML, noise, jitter, RMS and hyperparameters stay');
+  assert.ok(allEnabled(await computeButtons(page)), 'after failure');
+  await shot(page, 'fit-failed-previous-kept');
+  // Back to valid bounds: the refit succeeds (same seed, same numbers) and replaces it.
+  await page.click('#nav a[data-view=model]');
+  await card.locator('[data-k=nlo]').fill('1e-14');
+  await card.locator('[data-k=nlo]').dispatchEvent('change');
+  await page.click('#nav a[data-view=fit]');
+  await page.locator('#fit-cards section').first().locator('[data-fit]').click();
+  await page.waitForFunction(() => /done/.test(document.getElementById('status-text').textContent));
+  await page.locator('#fit-cards section').first().locator('[data-k=stale]').waitFor({ state: 'detached' });
+  assert.equal(await page.locator('#fit-cards section [data-k=fit-error]').count(), 0);
+  assert.deepEqual(await fitResults(page, 0), before);
+  assert.ok(allEnabled(await computeButtons(page)), 'after success');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+// Everything the Fit view shows as numbers: stage cards and the cascade table, as text and raw.
+async function fitViewNumbers(page) {
+  await page.locator('#fit-cards [data-path]').first().waitFor();
+  return page.evaluate(() => ({
+    text: document.getElementById('view').innerText,
+    raw: [...document.querySelectorAll('#view [data-raw]')].map((e) => `${e.dataset.k || e.dataset.path}=${e.dataset.raw}`),
+    cascade: JSON.stringify(window.cascalApp.state.cascade, (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v) : v)),
+  }));
+}
+
+test('session JSON with the cascade comparison: export, reload, import gives identical numbers', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#demo=case2.1&view=fit'));
+  await waitReady(page);
+  await page.click('#fit-all');
+  await page.waitForFunction(() => Object.keys(window.cascalApp.state.fits).length === 2, null, { timeout: 120000 });
+  await page.click('#fit-cascade');
+  await page.locator('table.baselines').waitFor({ timeout: 120000 });
+  await page.locator('#plot-cascade canvas').waitFor();
+  const first = await fitViewNumbers(page);
+  assert.equal(first.raw.filter((r) => r.startsWith('J=')).length, 3);
+  await page.click('#nav a[data-view=export]');
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#save-session')]);
+  const sessionPath = `${artifacts}session-cascade.json`;
+  await dl.saveAs(sessionPath);
+  const saved = JSON.parse(readFileSync(sessionPath, 'utf8'));
+  assert.equal(saved.cascade.methods.length, 3);
+  assert.equal(saved.cascade.methods[0].mean.length, 2000);
+  await page.reload();
+  await waitReady(page);
+  assert.equal(await page.evaluate(() => window.cascalApp.state.datasets.length), 2, 'the #demo hash reloads the demo, unfitted');
+  assert.equal(await page.evaluate(() => window.cascalApp.state.cascade), null);
+  await page.click('#nav a[data-view=export]');
+  await page.setInputFiles('#open-session', sessionPath);
+  await page.waitForFunction(() => window.cascalApp.state.cascade !== null);
+  await page.click('#nav a[data-view=fit]');
+  await page.locator('#plot-cascade canvas').waitFor();
+  const second = await fitViewNumbers(page);
+  assert.deepEqual(second.raw, first.raw);
+  assert.equal(second.text, first.text);
+  assert.equal(second.cascade, first.cascade);
+  await shot(page, 'session-cascade-reopened');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+// RFC 4180 CSV (quoted cells with commas and doubled quotes) → rows of strings.
+function parseCsvText(text) {
+  const rows = [];
+  let row = [], cell = '', q = false;
+  for (let i = 0; i < text.length; i++) {
+    const c = text[i];
+    if (q) { if (c === '"' && text[i + 1] === '"') { cell += '"'; i++; } else if (c === '"') q = false; else cell += c; continue; }
+    if (c === '"') q = true;
+    else if (c === ',') { row.push(cell); cell = ''; }
+    else if (c === '\n') { row.push(cell); rows.push(row); row = []; cell = ''; }
+    else cell += c;
+  }
+  if (cell || row.length) { row.push(cell); rows.push(row); }
+  return rows;
+}
+
+async function downloadCsv(page, kind) {
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-csv="${kind}"]`)]);
+  const path = `${artifacts}spectra-${kind}.csv`;
+  await dl.saveAs(path);
+  const rows = parseCsvText(readFileSync(path, 'utf8'));
+  return { header: rows[0], rows: rows.slice(1), col: (name) => rows.slice(1).map((r) => Number(r[rows[0].indexOf(name)])) };
+}
+
+// The bench demo's stage-0 model and the Spectra view's grid, replayed in Node.
+function benchSpectra(st) {
+  const model = cascal.GpModel.fromJSON(JSON.stringify(Object.values(st.fits)[0].json));
+  const t = cascal.parseCsv(readFileSync(`${repo}web/demo/bench_vs_reference.csv`, 'utf8'), {});
+  let lo = Infinity, hi = -Infinity;
+  for (const v of t.data.y2) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  const m = st.spectra.points, dx = (hi - lo) / m;
+  const grid = Float64Array.from({ length: m }, (_, i) => lo + i * dx);
+  return { model, grid, dx, lo, hi };
+}
+
+const budgetSpec = (st, temporal, noiseLevel) => {
+  const fmax = temporal.freq[temporal.freq.length - 1];
+  return { freq: { from: Math.max(fmax / 1e4, 1e-3), to: fmax, points: 200 }, plant: JSON.parse(st.spectra.plant), controller: JSON.parse(st.spectra.controller),
+    sources: [
+      { name: 'calibration uncertainty (GP posterior, noise excluded)', at: 'sensor', psd: { freq: temporal.freq, psd: temporal.psd } },
+      { name: 'sensor noise (σn², white)', at: 'sensor', psd: { white: noiseLevel } },
+      { name: 'input disturbance (white)', at: 'input', psd: { white: st.spectra.disturbance } },
+    ] };
+};
+
+test('Spectra CSV exports: PSDs and error budget with units in the headers equal the page and the Node API', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#demo=bench&view=spectra'));
+  await waitReady(page);
+  await page.locator('#sp-export:not([hidden])').waitFor({ timeout: 60000 });
+  const st = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state)));
+  const { model, grid, dx } = benchSpectra(st);
+  const exact = cascal.uncertaintyPsd(model, grid, { method: 'exact' });
+  const mc = cascal.uncertaintyPsd(model, grid, { method: 'montecarlo', samples: st.spectra.samples, seed: st.spectra.seed });
+  const cum = cascal.cumulativePower(exact.freq, exact.psd, { rule: 'bins' });
+  const psd = await downloadCsv(page, 'psd');
+  assert.deepEqual(psd.header, ['frequency [cycles/rad]', 'prior PSD [rad^2*rad]', 'posterior PSD exact [rad^2*rad]', 'posterior PSD Monte Carlo [rad^2*rad]',
+    'posterior PSD Monte Carlo stderr [rad^2*rad]', 'noise floor 2*sigma_n^2*dx [rad^2*rad]', 'cumulative posterior power exact [rad^2]']);
+  assert.equal(psd.rows.length, exact.freq.length);
+  assert.deepEqual(psd.col('frequency [cycles/rad]'), Array.from(exact.freq));
+  assert.deepEqual(psd.col('posterior PSD exact [rad^2*rad]'), Array.from(exact.psd));
+  assert.deepEqual(psd.col('posterior PSD Monte Carlo [rad^2*rad]'), Array.from(mc.psd));
+  assert.deepEqual(psd.col('cumulative posterior power exact [rad^2]'), Array.from(cum.cumulative));
+  assert.equal(psd.col('noise floor 2*sigma_n^2*dx [rad^2*rad]')[0], 2 * exact.noiseVariance * dx);
+  // The page's own numbers (what it drew) are the same.
+  const shownPsd = await page.evaluate(() => Array.from(window.cascalApp.lastSpectra.exact.psd));
+  assert.deepEqual(psd.col('posterior PSD exact [rad^2*rad]'), shownPsd);
+  assert.equal(await raw(page, '#sp-note [data-k=power]'), exact.totalPower);
+  // Temporal PSD at the page's speed (noise excluded) and the budget it feeds.
+  const noNoise = cascal.uncertaintyPsd(model, grid, { method: 'exact', includeNoise: false });
+  const temporal = cascal.temporalPsd({ freq: noNoise.freq, psd: noNoise.psd }, { speed: st.spectra.speed });
+  const tcsv = await downloadCsv(page, 'temporal');
+  assert.deepEqual(tcsv.header, ['frequency [Hz]', 'modelling uncertainty PSD, noise excluded [rad^2/Hz]', 'sensor noise PSD [rad^2/Hz]']);
+  assert.deepEqual(tcsv.col('frequency [Hz]'), Array.from(temporal.freq));
+  assert.deepEqual(tcsv.col('modelling uncertainty PSD, noise excluded [rad^2/Hz]'), Array.from(temporal.psd));
+  const b = cascal.errorBudget(budgetSpec(st, temporal, exact.noiseVariance * 2 * dx / Math.abs(st.spectra.speed)));
+  const bcsv = await downloadCsv(page, 'budget');
+  assert.deepEqual(bcsv.header, ['rank', 'source', 'enters at', 'RMS error [rad]', 'variance [rad^2]', 'share of variance [1]']);
+  assert.equal(bcsv.rows.length, b.contributions.length + 1);
+  const shownRms = await page.$$eval('#sp-budget tbody tr [data-raw]', (es) => es.map((e) => Number(e.dataset.raw)));
+  assert.deepEqual(bcsv.col('RMS error [rad]'), shownRms, 'CSV RMS column = the table on the page (sources, then total)');
+  for (const r of bcsv.rows.slice(0, -1)) {
+    const c = b.contributions.find((x) => x.name === r[1]);
+    assert.ok(c, `source ${r[1]} (quoted name with a comma parsed whole)`);
+    assert.equal(Number(r[3]), c.rms);
+    assert.equal(Number(r[0]), c.rank);
+  }
+  assert.deepEqual(bcsv.rows.at(-1).slice(0, 4), ['', 'total', '', String(b.total.rms)]);
+  const scsv = await downloadCsv(page, 'budget-spectra');
+  assert.equal(scsv.header[0], 'frequency [Hz]');
+  assert.equal(scsv.header.length, b.contributions.length + 2);
+  assert.ok(scsv.header.slice(1, -1).every((h) => h.endsWith(': error PSD [rad^2/Hz]')));
+  assert.deepEqual(scsv.col('frequency [Hz]'), Array.from(b.freq));
+  const first = [...b.contributions].sort((x, y) => x.rank - y.rank)[0];
+  assert.deepEqual(scsv.col(`${first.name}: error PSD [rad^2/Hz]`), Array.from(first.psd));
+  await shot(page, 'spectra-export');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('Spectra: temporal PSD along a trajectory CSV (t, x(t)) equals temporalPsd(model, {trajectory}) in Node', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#demo=bench&view=spectra'));
+  await waitReady(page);
+  await page.locator('#sp-export:not([hidden])').waitFor({ timeout: 60000 });
+  await page.locator('#sp-motion').selectOption('trajectory');
+  // A sinusoidal scan inside the training range, sampled every 5 ms, in degrees.
+  const n = 800, dt = 0.005;
+  const lines = ['time_s,angle_deg'];
+  for (let k = 0; k < n; k++) { const t = k * dt; lines.push(`${t},${(180 / Math.PI) * (3 + 1.5 * Math.sin(2 * Math.PI * 0.5 * t))}`); }
+  const text = lines.join('\n') + '\n';
+  const path = `${artifacts}trajectory.csv`;
+  writeFileSync(path, text);
+  await page.setInputFiles('#sp-traj-input', path);
+  await page.locator('#sp-traj-unit').selectOption('deg');
+  await page.waitForFunction(() => window.cascalApp.state.spectra.trajectory?.unit === 'deg');
+  await page.waitForFunction(() => /trajectory trajectory\.csv/.test(document.getElementById('sp-note').textContent) && !document.getElementById('sp-export').hidden, null, { timeout: 60000 });
+  assert.equal(await page.inputValue('#sp-traj-t'), 'time_s');
+  assert.equal(await page.inputValue('#sp-traj-x'), 'angle_deg');
+  const st = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state)));
+  const { model, grid } = benchSpectra(st);
+  const tab = cascal.parseCsv(text, { name: 'trajectory.csv', units: { angle_deg: 'deg' } });
+  const direct = cascal.temporalPsd(model, { trajectory: { t: tab.data.time_s, x: tab.data.angle_deg }, method: 'exact', includeNoise: false });
+  assert.ok(Math.abs(direct.dt - dt) < 1e-12, `dt ${direct.dt}`);
+  assert.equal(await raw(page, '#sp-note [data-k=temporal-power]'), direct.totalPower);
+  const tcsv = await downloadCsv(page, 'temporal');
+  assert.deepEqual(tcsv.col('frequency [Hz]'), Array.from(direct.freq));
+  assert.deepEqual(tcsv.col('modelling uncertainty PSD, noise excluded [rad^2/Hz]'), Array.from(direct.psd));
+  // Nyquist of 5 ms sampling is 100 Hz; the budget uses the trajectory's PSD and 2σn²Δt.
+  assert.equal(direct.freq[direct.freq.length - 1], 100);
+  const exact = cascal.uncertaintyPsd(model, grid, { method: 'exact' });
+  assert.equal(tcsv.col('sensor noise PSD [rad^2/Hz]')[0], 2 * exact.noiseVariance * direct.dt);
+  const b = cascal.errorBudget(budgetSpec(st, direct, 2 * exact.noiseVariance * direct.dt));
+  assert.equal(await raw(page, '#sp-budget [data-k=total]'), b.total.rms);
+  assert.match(await page.textContent('.plot-title >> nth=2'), /along trajectory\.csv \(800 samples/);
+  await shotEl(page, '#sp-temporal', 'spectra-temporal-trajectory');
+  await shot(page, 'spectra-trajectory');
+  // A non-uniform time column is refused by the engine with its field name.
+  const bad = `${artifacts}trajectory-bad.csv`;
+  writeFileSync(bad, 't,x\n0,3\n0.1,3.1\n0.3,3.2\n0.4,3.3\n');
+  await page.setInputFiles('#sp-traj-input', bad);
+  await page.waitForFunction(() => /trajectory/.test(document.querySelector('#sp-note .error')?.textContent || ''), null, { timeout: 30000 });
+  console.log(`# non-uniform trajectory: ${await page.textContent('#sp-note .error')}`);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('autosave to IndexedDB: fit, reload, Restore gives identical numbers; Dismiss leaves the page empty', async () => {
+  const { context, page, errors } = await openPage(browser);
+  const url = `http://127.0.0.1:${server.port}/web/index.html#view=data`;
+  await page.goto(url);
+  await waitReady(page);
+  assert.equal(await page.locator('#banner').isHidden(), true, 'nothing saved yet: no banner');
+  await uploadAndMap(page, 'autosave.csv', syntheticCsv(120, 7));
+  await page.click('#nav a[data-view=fit]');
+  await page.click('#fit-all');
+  const first = await fitResults(page, 0);
+  const stages = await page.evaluate(() => JSON.stringify(window.cascalApp.state.stages));
+  await page.waitForFunction(() => { const a = window.cascalApp.autosave; return a.armed && !a.pending && a.saves > 0; });
+  assert.match(await page.textContent('#autosave'), /autosaved/);
+  await page.reload();
+  await waitReady(page);
+  await page.locator('#banner:not([hidden])').waitFor();
+  assert.match(await page.textContent('#banner'), /1 data set, 1 fitted stage/);
+  assert.equal(await page.evaluate(() => window.cascalApp.state.datasets.length), 0);
+  await shot(page, 'autosave-banner');
+  await page.click('#autosave-restore');
+  await page.waitForFunction(() => window.cascalApp.state.datasets.length === 1);
+  assert.equal(await page.locator('#banner').isHidden(), true);
+  assert.equal(await page.evaluate(() => window.cascalApp.state.view), 'fit', 'the view is restored too');
+  assert.deepEqual(await fitResults(page, 0), first);
+  assert.equal(await page.evaluate(() => JSON.stringify(window.cascalApp.state.stages)), stages);
+  await shot(page, 'autosave-restored');
+  // Dismiss: the banner goes, nothing is loaded.
+  await page.reload();
+  await waitReady(page);
+  await page.locator('#banner:not([hidden])').waitFor();
+  await page.click('#autosave-dismiss');
+  assert.equal(await page.locator('#banner').isHidden(), true);
+  assert.equal(await page.evaluate(() => window.cascalApp.state.datasets.length), 0);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+const cspOf = (html) => /<meta http-equiv="Content-Security-Policy" content="([^"]+)">/.exec(html)?.[1];
+const sha = (text) => `'sha256-${createHash('sha256').update(text, 'utf8').digest('base64')}'`;
+
+test('CSP: strict policy in the single file and the served page, enforced, no violations; no eval or new Function in the bundle', async () => {
+  const single = readFileSync(`${repo}pkg/cascal.html`, 'utf8');
+  const served = readFileSync(`${repo}web/index.html`, 'utf8');
+  for (const [name, html] of [['pkg/cascal.html', single], ['web/index.html', served]]) {
+    const csp = cspOf(html);
+    assert.ok(csp, `${name}: CSP meta`);
+    console.log(`# ${name} CSP: ${csp.replace(/'sha256-[^']+'/g, "'sha256-…'")}`);
+    const d = Object.fromEntries(csp.split(';').map((p) => p.trim().split(/\s+/)).map(([k, ...v]) => [k, v]));
+    assert.deepEqual(d['default-src'], ["'none'"]);
+    assert.ok(!/'unsafe-eval'|'unsafe-inline'|'unsafe-hashes'/.test(csp), `${name}: no 'unsafe-eval' / 'unsafe-inline'`);
+    assert.ok(d['script-src'].includes("'wasm-unsafe-eval'"));
+    assert.ok(d['worker-src'].includes('blob:'));
+    assert.ok(!d['script-src'].includes('blob:') && !d['script-src'].includes('data:'));
+    assert.ok(html.indexOf('Content-Security-Policy') < html.indexOf('<script'), `${name}: the policy comes before any script`);
+  }
+  // The single file allows exactly its inline script and style, by hash; it fetches nothing.
+  const csp = cspOf(single);
+  const scripts = [...single.matchAll(/<script>([\s\S]*?)<\/script>/g)].map((m) => m[1]);
+  const styles = [...single.matchAll(/<style>([\s\S]*?)<\/style>/g)].map((m) => m[1]);
+  assert.equal(scripts.length, 1);
+  assert.equal(styles.length, 1);
+  assert.ok(csp.includes(`script-src ${sha(scripts[0])} 'wasm-unsafe-eval'`));
+  assert.ok(csp.includes(`style-src ${sha(styles[0])};`));
+  assert.ok(csp.includes("connect-src 'none'"));
+  const importMap = /<script type="importmap">([\s\S]*?)<\/script>/.exec(served)[1];
+  assert.ok(cspOf(served).includes(sha(importMap)));
+  // No eval / new Function anywhere in the built file (app, uPlot, worker, wasm-bindgen glue).
+  assert.equal(/\beval\s*\(|new\s+Function\b|[^\w.$]Function\s*\(/.exec(single), null);
+  // Enforced in the browser: both pages work (workers, wasm, demo fit, spectra) with no
+  // violation, and an injected inline script and new Function are refused.
+  for (const url of [singleFileUrl('#demo=bench&view=spectra'), `http://127.0.0.1:${server.port}/web/index.html#demo=bench&view=spectra`]) {
+    const { context, page, errors } = await openPage(browser);
+    await page.addInitScript(() => {
+      window.__csp = [];
+      document.addEventListener('securitypolicyviolation', (e) => window.__csp.push(`${e.violatedDirective} ${e.blockedURI}`));
+    });
+    await page.goto(url);
+    await waitReady(page);
+    await page.locator('#sp-export:not([hidden])').waitFor({ timeout: 60000 });
+    await page.click('#nav a[data-view=calibration]');
+    await page.locator('#plot-eta canvas').waitFor();
+    assert.deepEqual(await page.evaluate(() => window.__csp), [], `${url}: no CSP violations`);
+    // (DevTools' own evaluation is exempt from the eval check, so new Function is not probed
+    // here; the grep above covers it.) Inline script, inline handler and inline style attribute:
+    const probe = await page.evaluate(async () => {
+      const s = document.createElement('script');
+      s.textContent = 'window.__inlineRan = true';
+      document.head.appendChild(s);
+      const box = document.createElement('div');
+      box.innerHTML = '<img src="data:," onload="window.__handlerRan = true"><span style="display: inline-block; width: 123px"></span>';
+      document.body.appendChild(box);
+      await new Promise((r) => setTimeout(r, 300));
+      const r = { inline: window.__inlineRan === true, handler: window.__handlerRan === true, style: box.querySelector('span').getBoundingClientRect().width === 123 };
+      box.remove();
+      return r;
+    });
+    assert.deepEqual(probe, { inline: false, handler: false, style: false }, url);
+    await page.waitForFunction(() => window.__csp.length >= 3);
+    console.log(`# ${url.slice(0, 30)}…: probes refused: ${await page.evaluate(() => window.__csp.join(' | '))}`);
+    const violations = errors.filter((e) => !/Content Security Policy/.test(e));
+    assert.deepEqual(violations, [], `${url}: errors other than the probes' CSP reports`);
+    await context.close();
+  }
+});
+
+test('CSV names and cells are rendered as text: markup in a header or a cell never runs', async () => {
+  const { context, page, errors } = await openPage(browser);
+  const dialogs = [];
+  page.on('dialog', (d) => { dialogs.push(d.message()); d.dismiss().catch(() => {}); });
+  await page.goto(singleFileUrl('#view=data'));
+  await waitReady(page);
+  const evil = '<img src=x onerror=alert(1)>';
+  const path = `${artifacts}markup-header.csv`;
+  writeFileSync(path, `angle,${evil}\n${Array.from({ length: 20 }, (_, i) => `${i * 0.3},${i * 0.3 + 1e-4 * Math.sin(i)}`).join('\n')}\n`);
+  await page.setInputFiles('#csv-input', path);
+  await page.waitForFunction(() => window.cascalApp.state.datasets.length === 1);
+  await page.locator('#datasets table.preview th').nth(1).waitFor();
+  assert.equal((await page.locator('#datasets table.preview th').nth(1).innerText()).split('\n')[0], evil, 'the header shows the markup literally');
+  assert.equal(await page.locator('[data-role=target] option', { hasText: evil }).count(), 1);
+  for (const view of ['model', 'fit', 'export', 'data']) {
+    await page.click(`#nav a[data-view=${view}]`);
+    await page.waitForTimeout(150);
+    assert.equal(await page.evaluate(() => document.querySelectorAll('img, [onerror]').length), 0, `${view}: no element made from the markup`);
+  }
+  assert.ok((await page.textContent('#view')).includes(evil));
+  // A cell with markup: the parse error names it, shown as text.
+  const cellPath = `${artifacts}markup-cell.csv`;
+  writeFileSync(cellPath, `y2,y3\n0.1,0.1\n0.2,${evil}\n`);
+  await page.setInputFiles('#csv-input', cellPath);
+  await page.locator('#data-error:not([hidden])').waitFor();
+  const msg = await page.textContent('#data-error');
+  assert.ok(msg.includes(evil), msg);
+  assert.match(msg, /line 3/);
+  assert.ok((await page.textContent('#status-text')).includes(evil));
+  await page.waitForTimeout(300);
+  assert.equal(await page.evaluate(() => document.querySelectorAll('img, [onerror]').length), 0);
+  assert.deepEqual(dialogs, []);
+  await shot(page, 'markup-as-text');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a 100 000-row, 3-column CSV is parsed and previewed within 1 s; plots thin it for display only, the fit request has every row', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#view=data'));
+  await waitReady(page);
+  const n = 100000;
+  const lines = ['y2,y3,temperature_c'];
+  let s = 11;
+  const u = () => ((s = (s * 1103515245 + 12345) % 2147483648) / 2147483648);
+  for (let i = 0; i < n; i++) { const x = (2 * Math.PI * i) / n; lines.push(`${x},${x + 2e-5 * Math.sin(3 * x) + 1e-6 * (u() - 0.5)},${(20 + u()).toFixed(3)}`); }
+  lines[1 + 54321] = `${(2 * Math.PI * 54321) / n},${(2 * Math.PI * 54321) / n + 5e-4},20.5`; // one outlier the thinned plot must keep
+  const path = `${artifacts}large.csv`;
+  writeFileSync(path, lines.join('\n') + '\n');
+  console.log(`# large CSV: ${n} rows, ${(statSync(path).size / 1048576).toFixed(1)} MB`);
+  await page.evaluate(() => {
+    window.__t = {};
+    document.addEventListener('change', (e) => { if (e.target.id === 'csv-input') window.__t.change = performance.now(); }, true);
+    new MutationObserver((_, obs) => {
+      if (document.querySelector('#datasets table.preview tbody tr')) { window.__t.preview = performance.now(); obs.disconnect(); }
+    }).observe(document.getElementById('view'), { childList: true, subtree: true });
+  });
+  await page.setInputFiles('#csv-input', path);
+  await page.waitForFunction(() => window.__t.preview, null, { timeout: 30000 });
+  const t = await page.evaluate(() => window.__t);
+  const ms = t.preview - t.change;
+  console.log(`# 100 000-row CSV: file selected → preview shown in ${ms.toFixed(0)} ms`);
+  assert.ok(ms <= 1000, `${ms} ms`);
+  assert.deepEqual(await page.evaluate(() => window.cascalApp.state.datasets.map((d) => [d.rows, d.columns])), [[n, ['y2', 'y3', 'temperature_c']]]);
+  assert.equal(await page.locator('#datasets table.preview tbody tr').count(), 12);
+  // The fit request is built from every row (decimation is for drawing only).
+  const req = await page.evaluate(() => { const r = window.cascalApp.ctx.fitRequest(window.cascalApp.state.stages[0]); return { nx: r.x.length, ny: r.y.length, y54321: r.y[54321] }; });
+  assert.deepEqual(req, { nx: n, ny: n, y54321: (2 * Math.PI * 54321) / n + 5e-4 });
+  const plot = page.locator('#datasets [data-k=overview]');
+  await plot.locator('canvas').waitFor();
+  const shown = await plot.evaluate((el) => ({ total: Number(el.dataset.total), shown: Number(el.dataset.shown), note: el.querySelector('[data-k=decimated]').textContent }));
+  console.log(`# overview plot: ${shown.shown} of ${shown.total} points drawn`);
+  assert.equal(shown.total, n);
+  assert.ok(shown.shown <= 4000 && shown.shown >= 1000, `${shown.shown} points drawn`);
+  assert.match(shown.note, /display only/);
+  // Min/max per bucket keeps the outlier (500 µrad above the others).
+  const max = await plot.evaluate((el) => Number(el.dataset.ymax));
+  assert.ok(max > 400 && max < 600, `largest drawn error ${max} µrad`);
+  const long = await page.evaluate(() => Math.max(0, ...window.__longTasks.map((x) => x.duration)));
+  console.log(`# longest main-thread task while loading it: ${long.toFixed(0)} ms`);
+  await shot(page, 'large-csv');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('large CSVs are parsed in blocks by the engine: same numbers and the same error lines as one whole-file parseCsv', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#view=data'));
+  await waitReady(page);
+  // 12 000 rows with CRLF line ends, blank and whitespace-only lines, units in degrees.
+  const lines = ['enc_deg;ref_deg;t'];
+  for (let i = 0; i < 12000; i++) {
+    lines.push(`${(i * 0.03).toFixed(4)};${(i * 0.03 + 1e-3 * Math.sin(i)).toPrecision(12)};${i}`);
+    if (i % 997 === 5) lines.push('');
+    if (i % 1409 === 7) lines.push('   ');
+  }
+  const text = lines.join('\r\n') + '\r\n\r\n';
+  assert.ok(text.length > 200000);
+  const path = `${artifacts}blocks.csv`;
+  writeFileSync(path, text);
+  await page.setInputFiles('#csv-input', path);
+  await page.waitForFunction(() => window.cascalApp.state.datasets.length === 1, null, { timeout: 30000 });
+  await page.locator('#datasets [data-unit=enc_deg]').selectOption('deg');
+  await page.waitForFunction(() => window.cascalApp.state.datasets[0].units.enc_deg === 'deg');
+  const shown = await page.evaluate(() => {
+    const t = window.cascalApp.ctx.tables.get(window.cascalApp.state.datasets[0].id);
+    return { columns: t.columns, rows: t.rows, data: Object.fromEntries(Object.entries(t.data).map(([k, v]) => [k, Array.from(v)])) };
+  });
+  const whole = cascal.parseCsv(text, { name: 'blocks.csv', units: { enc_deg: 'deg' } });
+  assert.deepEqual(shown.columns, whole.columns);
+  assert.equal(shown.rows, 12000);
+  for (const c of whole.columns) assert.deepEqual(shown.data[c], Array.from(whole.data[c]), `column ${c}`);
+  // A bad cell deep in the file: the message (file, line, column) equals the whole-file one.
+  const bad = text.split('\r\n');
+  bad[9000] = bad[9000].replace(/;[^;]*$/, ';12x');
+  const badText = bad.join('\r\n');
+  let expected;
+  try { cascal.parseCsv(badText, { name: 'blocks-bad.csv' }); } catch (e) { expected = e.message; }
+  assert.match(expected, /line 9001, column 3/);
+  const badPath = `${artifacts}blocks-bad.csv`;
+  writeFileSync(badPath, badText);
+  await page.setInputFiles('#csv-input', badPath);
+  await page.locator('#data-error:not([hidden])').waitFor({ timeout: 30000 });
+  assert.equal(await page.textContent('#data-error'), expected);
+  // A ragged row (no column in the message) is moved to its file line too.
+  const ragged = text.split('\r\n');
+  ragged[5000] = '1;2';
+  try { cascal.parseCsv(ragged.join('\r\n'), { name: 'blocks-ragged.csv' }); } catch (e) { expected = e.message; }
+  writeFileSync(`${artifacts}blocks-ragged.csv`, ragged.join('\r\n'));
+  await page.setInputFiles('#csv-input', `${artifacts}blocks-ragged.csv`);
+  await page.waitForFunction(() => /blocks-ragged/.test(document.getElementById('data-error').textContent), null, { timeout: 30000 });
+  assert.equal(await page.textContent('#data-error'), expected);
+  console.log(`# block parse error lines match: ${expected}`);
+  assert.deepEqual(errors, []);
   await context.close();
 });

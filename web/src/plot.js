@@ -77,6 +77,11 @@ export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = 
   if (keep) data = data.map((col) => keep.map((i) => col[i]));
   el.dataset.total = total;
   el.dataset.shown = data[0].length;
+  // The drawn y range (tests check that thinning kept the extremes).
+  let ylo = Infinity, yhi = -Infinity;
+  for (const col of data.slice(1)) for (const v of col) if (v !== null && v !== undefined && Number.isFinite(v)) { ylo = Math.min(ylo, v); yhi = Math.max(yhi, v); }
+  el.dataset.ymin = ylo;
+  el.dataset.ymax = yhi;
   const head = document.createElement('div');
   head.className = 'plot-head';
   head.innerHTML = `<span class="plot-title"></span><span class="muted small" data-k="decimated"></span><button class="small" data-png>PNG</button>`;
