@@ -69,15 +69,18 @@ export function render(root) {
   q('#cal-n').onchange = () => { const v = Math.round(Number(q('#cal-n').value)); if (v >= 10 && v <= 5000) upd({ points: v }); };
   q('#cal-eu').onchange = () => set({ display: { ...state.display, errorUnit: q('#cal-eu').value } });
   q('#cal-au').onchange = () => set({ display: { ...state.display, angleUnit: q('#cal-au').value } });
-  draw(root, stage, axis, fixed).catch((e) => { q('#cal-summary').innerHTML = `<span class="error">${esc(e.message)}</span>`; });
+  // Stops (and reports nothing) once this render has been replaced while it awaited the engine.
+  const summary = q('#cal-summary');
+  draw(root, stage, axis, fixed, () => summary.isConnected).catch((e) => { if (summary.isConnected) summary.innerHTML = `<span class="error">${esc(e.message)}</span>`; });
 }
 
-async function draw(root, stage, axis, fixed) {
+async function draw(root, stage, axis, fixed, live = () => true) {
   const fit = state.fits[stage.id];
   const { errorUnit: eu, angleUnit: au } = state.display;
   const { xs, xq } = sweepGrid(stage, axis, fixed, state.sweep.points);
   const md = stage.meanDim;
   const p = await engine.call('predict', { ref: modelRef(fit), xq });
+  if (!live()) return;
   const n = xs.length;
   const base = (i) => (md === null ? 0 : (xq.data ? xq.data[i * xq.dims + md] : xs[i]));
   const eta = new Float64Array(n), lo = new Float64Array(n), hi = new Float64Array(n);
@@ -116,7 +119,7 @@ async function draw(root, stage, axis, fixed) {
     data: [order.map((i) => txU[i]), order.map((i) => toUnit(fit.residual[i], eu))],
   });
   root.querySelector('#cal-summary').textContent = `${n} sweep points · max σ on the sweep ${num(toUnit(maxSigma, eu))} ${label(eu)} · training RMS residual ${num(toUnit(fit.residualRms, eu))} ${label(eu)}`;
-  if (stage.inputs.length > 1) await drawHeatmaps(root, stage, fit, cols);
+  if (stage.inputs.length > 1) await drawHeatmaps(root, stage, fit, cols, live);
 }
 
 export function grid2(cols, n) {
@@ -129,11 +132,12 @@ export function grid2(cols, n) {
   return { gx, gy, xq: { data, dims: 2 } };
 }
 
-async function drawHeatmaps(root, stage, fit, cols) {
+async function drawHeatmaps(root, stage, fit, cols, live) {
   const { errorUnit: eu } = state.display;
   const n = 60;
   const { gx, gy, xq } = grid2(cols, n);
   const p = await engine.call('predict', { ref: modelRef(fit), xq });
+  if (!live()) return;
   const md = stage.meanDim;
   const corr = new Float64Array(n * n), sig = new Float64Array(n * n);
   for (let i = 0; i < n * n; i++) {

@@ -45,7 +45,10 @@ export function render(root, app) {
     } catch { return; }
     app.rerender();
   };
-  draw(root).catch((e) => { root.querySelector('#kin-note').innerHTML = `<span class="error">${esc(e.message)}</span>`; });
+  // A render replaced while draw() awaits the engine (the user moved on) leaves its note
+  // detached: draw() then stops instead of writing into whatever view is on screen.
+  const note = root.querySelector('#kin-note');
+  draw(root, () => note.isConnected).catch((e) => { if (note.isConnected) note.innerHTML = `<span class="error">${esc(e.message)}</span>`; });
   if (study) drawStudy(root, study);
 }
 
@@ -57,11 +60,12 @@ function scatterData(curves) {
   return [all.map((p) => p[0]), ...curves.map((_, k) => all.map((p) => (p[1] === k ? p[2] : null)))];
 }
 
-async function draw(root) {
+async function draw(root, live) {
   const call = (fn, ...args) => engine.call('call', { fn, args });
   const geometry = await call('opsDefaultGeometry');
   const cases = [];
   for (const c of ['A', 'B', 'C', 'D']) cases.push(await call('principalCase', geometry, c, 200));
+  if (!live()) return;
   const mm = (a) => Array.from(a, (v) => v * 1e3);
   // One small plot per case: A and B (and C and D) trace the same curve with other phases,
   // so on one plot the later case hides the earlier one. Points are coloured per case and the
@@ -85,6 +89,7 @@ async function draw(root) {
   const phiZ = Array.from({ length: n }, (_, i) => (2 * Math.PI * i) / n);
   const phiX = Array.from({ length: n }, (_, i) => (2 * Math.PI * i) / n);
   const map = await call('gainDeterminantMap', geometry, { phiZ, phiX });
+  if (!live()) return;
   // map.det is row-major with φz outer: transpose to rows of φx for the heatmap.
   const vals = new Float64Array(n * n);
   let minAbs = Infinity;
