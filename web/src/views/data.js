@@ -92,7 +92,7 @@ function datasetCard(ds, app) {
       <thead><tr>${ds.columns.map((c) => `<th>${esc(c)}<br><select data-unit="${esc(c)}">${unitNames.map((u) => `<option value="${u}" ${u === unitOf(c) ? 'selected' : ''}>${UNITS[u].label}</option>`).join('')}</select></th>`).join('')}</tr></thead>
       <tbody>${Array.from({ length: preview }, (_, i) => `<tr>${ds.columns.map((c) => `<td>${num(t.data[c][i] / UNITS[unitOf(c)].factor, 8)}</td>`).join('')}</tr>`).join('')}</tbody>
     </table></div>
-    <div class="muted small">Showing ${preview} of ${ds.rows} rows, in the file's units; the engine receives radians (all ${ds.rows} rows; only the plot below is thinned for drawing).</div>
+    <div class="muted small">Showing ${preview} of ${ds.rows} rows, in the file's units; the engine receives radians (all ${ds.rows} rows; plots of more than 4000 points are thinned for drawing only).</div>
     ${stage ? '<div data-k="overview"></div>' : ''}`;
   // The overview plot is drawn after the card is on screen (a large file's preview first).
   if (stage) {
