@@ -28,6 +28,10 @@
 //! PTB c_k, d_k (k = 1..3, interleaved c₁ d₁ c₂ d₂ …); for axis z then x the CPA a_H,k, b_H,k
 //! (interleaved) then a_L,1, b_L,1; then the theodolite noise for every stage-0 point, z then x.
 
+mod calibrate;
+
+pub use calibrate::{calibrate_axis, AxisCalibration, CpaFitOptions, CpaLookup};
+
 use crate::error::{Error, Result};
 use crate::points::Points;
 use rand::SeedableRng;
@@ -249,16 +253,49 @@ pub fn simulate_cpa(opts: CpaOptions) -> Result<CpaSimulation> {
     Ok(CpaSimulation { options: opts, errors, stage0, stage1, held_out })
 }
 
+/// Structure of the stage-1 kernel: the thesis's product k_H·k_L (eq. 4.32) or the sum
+/// k_H + k_L (same leaves).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum KernelForm {
+    Product,
+    #[default]
+    Sum,
+}
+
+impl KernelForm {
+    pub fn parse(s: &str, field: &str) -> Result<Self> {
+        match s {
+            "product" => Ok(KernelForm::Product),
+            "sum" => Ok(KernelForm::Sum),
+            other => Err(Error::field(field, format!("\"sum\" or \"product\" (got \"{other}\")"))),
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelForm::Product => "product",
+            KernelForm::Sum => "sum",
+        }
+    }
+}
+
+/// [`cpa_preset_form`] with the default kernel form.
+pub fn cpa_preset(teeth: usize, axis: usize) -> Result<Value> {
+    cpa_preset_form(teeth, axis, KernelForm::default())
+}
+
 /// The recommended stage specs for calibrating CPA axis `axis` (0 = z, 1 = x), thesis
 /// eq. 4.30–4.32: stage 0 (PTB vs theodolite) periodic over both angles, p = 2π, mean θ_i;
-/// stage 1 (CPA vs PTB) periodic_H(angle i, p_H = 2π/n) × periodic_L(both angles, p = 2π),
-/// mean φ_i. Periods are fixed (they are known from the mechanics).
+/// stage 1 (CPA vs PTB) periodic_H(angle i, p_H = 2π/n) combined with periodic_L(both angles,
+/// p = 2π) — as the thesis's product, or as a sum — mean φ_i. Periods are fixed (known from
+/// the mechanics).
 ///
-/// Status: the lengthscale bounds below encode the harmonic content of §4.5.4 (at most the
-/// 3rd harmonic of each period) and keep the fixed Fourier basis of the structured engine
-/// small (stage 1 at ℓ ≥ 0.7: 1999 feature columns at tolerance 1e-12, under the 3000 cap); they are a first choice, NOT yet the measured, generalising default that issue 6
-/// asks for (held-out vs training RMS over ≥ 5 seeds has not been run).
-pub fn cpa_preset(teeth: usize, axis: usize) -> Result<Value> {
+/// Lengthscale bounds encode the expected harmonic content (§4.5.4: a few harmonics of each
+/// period): ℓ ≥ 0.7 on every periodic leaf keeps the weight of harmonics beyond ~10 below
+/// 1e-12 of the variance, which both bounds the fixed Fourier basis of the structured engine
+/// and keeps maximum marginal likelihood away from the short-lengthscale optimum that
+/// reproduces the training grid but not the points between (issue 6; measured in
+/// `cargo bench --bench cpa`, see README).
+pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm) -> Result<Value> {
     if teeth == 0 || teeth > 10_000 {
         return Err(Error::field("teeth", format!("a number of rotor teeth in 1..=10000 (got {teeth})")));
     }
@@ -273,8 +310,12 @@ pub fn cpa_preset(teeth: usize, axis: usize) -> Result<Value> {
         "mean": {"type": "input", "dim": axis},
         "noise": {"type": "gaussian", "variance": 1e-6, "bounds": [1e-10, 1e-2]},
     });
+    let (combine, list) = match form {
+        KernelForm::Product => ("product", "factors"),
+        KernelForm::Sum => ("sum", "terms"),
+    };
     let stage1 = json!({
-        "kernel": {"type": "product", "factors": [
+        "kernel": {"type": combine, list: [
             {"type": "periodic", "dims": [axis], "period": two_pi / teeth as f64, "lengthscale": 1.0,
              "variance": 1e-2, "fixed": ["period"],
              "bounds": {"lengthscale": [0.7, 10.0], "variance": [1e-6, 1e2]}},

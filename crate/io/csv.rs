@@ -37,6 +37,33 @@ fn detect_delimiter(text: &str) -> u8 {
 }
 
 /// Parse `text`; `source` (a file name) prefixes every error.
+/// Line numbers of byte offsets, counted incrementally: records come in increasing offset
+/// order, so each newline is counted once (a fresh count from the start per record made
+/// parsing quadratic in the number of rows).
+struct LineCounter<'a> {
+    bytes: &'a [u8],
+    /// Offset up to which newlines have been counted, and their count.
+    at: usize,
+    newlines: u64,
+}
+
+impl LineCounter<'_> {
+    /// 1-based line of the first non-blank byte at or after `offset`.
+    fn line_at(&mut self, offset: usize) -> u64 {
+        let mut at = offset.min(self.bytes.len());
+        while at < self.bytes.len() && (self.bytes[at] == b'\n' || self.bytes[at] == b'\r') {
+            at += 1;
+        }
+        if at < self.at {
+            self.at = 0;
+            self.newlines = 0;
+        }
+        self.newlines += self.bytes[self.at..at].iter().filter(|&&b| b == b'\n').count() as u64;
+        self.at = at;
+        1 + self.newlines
+    }
+}
+
 pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let delimiter = options.delimiter.unwrap_or_else(|| detect_delimiter(text));
@@ -45,16 +72,8 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
     // The csv crate's own line counter skips blank lines; count newlines up to the record's
     // byte offset instead so the line matches what an editor shows.
     // A record's offset can point at blank lines before it, so skip those first.
-    let bytes = text.as_bytes();
-    let line_at = |pos: Option<&::csv::Position>| {
-        pos.map_or(0, |p| {
-            let mut at = (p.byte() as usize).min(bytes.len());
-            while at < bytes.len() && (bytes[at] == b'\n' || bytes[at] == b'\r') {
-                at += 1;
-            }
-            1 + bytes[..at].iter().filter(|&&b| b == b'\n').count() as u64
-        })
-    };
+    let mut lines = LineCounter { bytes: text.as_bytes(), at: 0, newlines: 0 };
+    let mut line_at = |pos: Option<&::csv::Position>| pos.map_or(0, |p| lines.line_at(p.byte() as usize));
     let headers = reader.headers().map_err(|e| err(line_at(e.position()).max(1), 0, format!("cannot read the header row: {e}")))?.clone();
     let header_line = line_at(headers.position()).max(1);
     let columns: Vec<String> = headers.iter().map(str::to_string).collect();

@@ -4,6 +4,7 @@
 
 mod cascade;
 mod convert;
+mod cpa;
 mod gp;
 mod ops;
 mod spectra;
@@ -27,6 +28,7 @@ export interface CascadeStage { input: Points; target?: number[] | Float64Array;
 export type Propagation = "full" | "literal" | "diagonal" | "none";
 export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy }
 export interface LookupRequest { stages: { input: number[] | Float64Array; target?: number[] | Float64Array; reference?: number[] | Float64Array }[]; interpolation?: "cubic" | "linear" }
+export interface CpaRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1; teeth?: number; form?: "sum" | "product"; propagation?: "full" | "none"; optimize?: OptimizeOptions; cvFolds?: number }
 export type McMethod = "full" | "literal" | "diagonal" | "none" | "lookup";
 export interface MonteCarloOptions { case: "2.1" | "2.2"; runs: number; firstRun?: number; seed: number; n1?: number; methods?: McMethod[]; restarts0?: number; restarts1?: number; maxIter?: number; onProgress?: (done: number, total: number) => void }
 export interface McSummary { median: number; q25: number; q75: number; mean: number; min: number; max: number; failures: number }

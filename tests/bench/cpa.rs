@@ -1,22 +1,26 @@
-//! First benchmark of the 2-DOF CPA cascade (thesis §4.5.4) with the structured engine for
-//! stage 1 (CPA vs PTB, N1 points). Not a test: prints timings and accuracies.
+//! Benchmark (not a test) of the 2-DOF CPA cascade at the thesis's scale (§4.5.4, N1 = 6400):
+//! for each seed, axis, stage-1 kernel form (k_H + k_L, k_H·k_L) and propagation mode
+//! ("none", "full"), the structured cascade's training-grid RMS, held-out (cell-centre) RMS and
+//! 5-fold cross-validation RMS against the 2-D periodic bilinear lookup-table cascade and no
+//! calibration, plus fit times. Ends with the issue-6 floor per (form, mode, axis): held-out
+//! RMS ≤ the lookup table's and ≤ 1.3 × its own training RMS on every seed.
 //!
-//! Per axis: stage 0 (PTB vs theodolite, 25 points) dense exact with the preset kernel and
-//! maximum marginal likelihood; its predictive covariance at the 6400 PTB readings expressed in
-//! its own Fourier features (structured refit at the fitted θ, factor compressed to rank R');
-//! stage 1 structured, propagation "none" (σ² I) and "full" (σ² I + F Fᵀ), maximum marginal
-//! likelihood. Reports training-grid RMS, held-out (cell-centre) RMS and the uncalibrated RMS.
+//!     cargo bench --bench cpa                                    # seeds 0-4, sum, none+full
+//!     CPA_SEEDS=0,1 CPA_FORMS=product,sum CPA_MODES=full cargo bench --bench cpa
 //!
-//! `cargo bench --bench cpa` (env: CPA_SEED, CPA_N1, CPA_RESTARTS, CPA_MAXITER, CPA_AXES).
+//! Env: CPA_SEEDS, CPA_FORMS, CPA_MODES, CPA_N1 (6400), CPA_MAXITER (60), CPA_RESTARTS (0),
+//! CPA_TEETH (4).
 
-use cascal::cpa::{cpa_preset, simulate_cpa, CpaOptions};
-use cascal::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise};
-use cascal::kernels::parse_kernel;
+use cascal::cascade::Propagation;
+use cascal::cpa::{calibrate_axis, simulate_cpa, CpaFitOptions, CpaLookup, CpaOptions, KernelForm};
 use cascal::optimize::OptimizeOptions;
-use cascal::structured::{compress_factor, StructuredGp, StructuredOptions};
 use std::time::Instant;
 
-fn env(name: &str, default: u64) -> u64 {
+fn env_list(name: &str, default: &str) -> Vec<String> {
+    std::env::var(name).unwrap_or_else(|_| default.into()).split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()
+}
+
+fn env_num(name: &str, default: u64) -> u64 {
     std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }
 
@@ -25,69 +29,70 @@ fn rms(a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn main() {
-    let seed = env("CPA_SEED", 0);
-    let n1 = env("CPA_N1", 6400) as usize;
-    let opt = OptimizeOptions { restarts: env("CPA_RESTARTS", 0) as usize, max_iter: env("CPA_MAXITER", 30), seed };
-    let axes = env("CPA_AXES", 2) as usize;
-    let t = Instant::now();
-    let sim = simulate_cpa(CpaOptions { seed, n1, ..CpaOptions::default() }).unwrap();
-    println!("simulateCpa seed {seed}, n1 {n1}: {:.3} s", t.elapsed().as_secs_f64());
-    for axis in 0..axes {
-        let preset = cpa_preset(4, axis).unwrap();
-        let st = &preset["stages"];
-        let t0 = Instant::now();
-        let fit = FitOptions { optimize: Some(opt), ..FitOptions::default() };
-        let m0 = GpModel::fit(sim.stage0.ptb.clone(), sim.stage0.theodolite[axis].clone(), parse_kernel(&st[0]["kernel"]).unwrap(), Mean::Input(axis), Noise::from_spec(&st[0]["noise"]).unwrap(), &fit).unwrap();
-        let s0_time = t0.elapsed().as_secs_f64();
-        let held_ptb = m0.predict_mean(&sim.held_out.ptb).unwrap();
-        println!(
-            "axis {axis} stage 0 (dense, N2 = 25): {s0_time:.3} s, LML {:.3}, PTB held-out RMS {:.3e} (uncalibrated {:.3e})",
-            m0.log_marginal_likelihood(),
-            rms(&held_ptb, &sim.held_out.truth_axis(axis)),
-            rms(&sim.held_out.ptb.column(axis), &sim.held_out.truth_axis(axis))
-        );
-        let t1 = Instant::now();
-        let s0_noise = LearnedNoise { variance: m0.noise().homoscedastic_variance(), bounds: (1e-12, 1.0), fixed: true };
-        let no_opt = StructuredOptions { fit: FitOptions { optimize: None, ..FitOptions::default() }, ..StructuredOptions::default() };
-        let s0 = StructuredGp::fit(sim.stage0.ptb.clone(), sim.stage0.theodolite[axis].clone(), m0.kernel().clone_box(), Mean::Input(axis), s0_noise, None, &no_opt).unwrap().expect("stage-0 kernel is structured");
-        let factor = s0.predictive_factor(&sim.stage1.ptb).unwrap();
-        let thin = compress_factor(&factor, 1e-12).unwrap();
-        println!(
-            "axis {axis} stage-0 covariance factor: {} features → rank {} ({:.3} s); structured vs dense stage-0 LML {:.6} vs {:.6}",
-            factor.ncols(),
-            thin.ncols(),
-            t1.elapsed().as_secs_f64(),
-            s0.log_marginal_likelihood(),
-            m0.log_marginal_likelihood()
-        );
-        let targets = m0.predict_mean(&sim.stage1.ptb).unwrap();
-        for (mode, f) in [("none", None), ("full", Some(thin.clone()))] {
-            let t2 = Instant::now();
-            let k1 = parse_kernel(&st[1]["kernel"]).unwrap();
-            let nz = LearnedNoise { variance: 1e-8, bounds: (1e-12, 1e-2), fixed: false };
-            let so = StructuredOptions { fit: fit.clone(), ..StructuredOptions::default() };
-            let m1 = StructuredGp::fit(sim.stage1.cpa.clone(), targets.clone(), k1, Mean::Input(axis), nz, f, &so).unwrap().expect("stage-1 kernel is structured");
-            let fit_time = t2.elapsed().as_secs_f64();
-            let evals: usize = m1.optimizer().map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum());
-            let t3 = Instant::now();
-            let (train, _) = m1.predict(&sim.stage1.cpa).unwrap();
-            let (held, var) = m1.predict(&sim.held_out.cpa).unwrap();
-            let pred_time = t3.elapsed().as_secs_f64();
-            println!(
-                "axis {axis} stage 1 [{mode}] structured: {} columns + rank {}, fit {fit_time:.2} s ({evals} LML evaluations), predict 2×{n1} {pred_time:.2} s, LML {:.2}, neglected prior variance {:.1e}",
-                m1.basis().n_columns(),
-                m1.low_rank().map_or(0, |f| f.ncols()),
-                m1.log_marginal_likelihood(),
-                m1.neglected_variance().unwrap()
-            );
-            println!(
-                "    training-grid RMS {:.3e}, held-out RMS {:.3e}, uncalibrated held-out RMS {:.3e}, mean predictive std at held-out {:.3e}; θ = {:?}",
-                rms(&train, &sim.stage1.truth_axis(axis)),
-                rms(&held, &sim.held_out.truth_axis(axis)),
-                rms(&sim.held_out.cpa.column(axis), &sim.held_out.truth_axis(axis)),
-                var.iter().map(|v| v.sqrt()).sum::<f64>() / var.len() as f64,
-                m1.theta().iter().map(|t| format!("{:.3}", t.exp())).collect::<Vec<_>>()
-            );
+    let seeds: Vec<u64> = env_list("CPA_SEEDS", "0,1,2,3,4").iter().map(|s| s.parse().expect("CPA_SEEDS: numbers")).collect();
+    let forms: Vec<KernelForm> = env_list("CPA_FORMS", "sum").iter().map(|s| KernelForm::parse(s, "CPA_FORMS").unwrap()).collect();
+    let modes: Vec<Propagation> = env_list("CPA_MODES", "none,full").iter().map(|s| Propagation::parse(s, "CPA_MODES").unwrap()).collect();
+    let n1 = env_num("CPA_N1", 6400) as usize;
+    let teeth = env_num("CPA_TEETH", 4) as usize;
+    let max_iter = env_num("CPA_MAXITER", 60);
+    let restarts = env_num("CPA_RESTARTS", 0) as usize;
+    // (form, mode, axis) → per seed (held-out, training, lookup held-out)
+    let mut table: Vec<((KernelForm, Propagation, usize), Vec<(f64, f64, f64)>)> = Vec::new();
+    println!("seed axis form     mode   columns+rank  fit s (stage0/prop/stage1/cv)  evals   train RMS   held RMS    5-fold CV   lookup held  uncal held  θ");
+    for &seed in &seeds {
+        let sim = simulate_cpa(CpaOptions { seed, teeth, n1, ..CpaOptions::default() }).unwrap();
+        for axis in 0..2 {
+            let truth_held = sim.held_out.truth_axis(axis);
+            let lookup = CpaLookup::fit(&sim.stage0.ptb, &sim.stage0.theodolite[axis], &sim.stage1.cpa, &sim.stage1.ptb, axis).unwrap();
+            let lookup_held = rms(&lookup.predict(&sim.held_out.cpa), &truth_held);
+            let uncal = rms(&sim.held_out.cpa.column(axis), &truth_held);
+            for &form in &forms {
+                for &mode in &modes {
+                    let opts = CpaFitOptions { axis, teeth, form, propagation: mode, optimize: OptimizeOptions { restarts, max_iter, seed }, cv_folds: 5 };
+                    let t = Instant::now();
+                    let cal = calibrate_axis(&sim.stage0.ptb, &sim.stage0.theodolite[axis], &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
+                    let wall = t.elapsed().as_secs_f64();
+                    let (train, _) = cal.stage1.predict(&sim.stage1.cpa).unwrap();
+                    let (held, _) = cal.stage1.predict(&sim.held_out.cpa).unwrap();
+                    let train_rms = rms(&train, &sim.stage1.truth_axis(axis));
+                    let held_rms = rms(&held, &truth_held);
+                    let evals: usize = cal.stage1.optimizer().map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum());
+                    let s = cal.seconds;
+                    println!(
+                        "{seed:>4} {axis:>4} {:<8} {:<6} {:>5}+{:<6}  {wall:>6.2} ({:.2}/{:.2}/{:.2}/{:.2})  {evals:>6}   {train_rms:.3e}   {held_rms:.3e}   {:.3e}   {lookup_held:.3e}   {uncal:.3e}   {:?}",
+                        form.name(),
+                        mode.name(),
+                        cal.stage1.basis().n_columns(),
+                        cal.propagated_rank,
+                        s[0],
+                        s[1],
+                        s[2],
+                        s[3],
+                        cal.cross_validation.as_ref().map_or(f64::NAN, |c| c.rms),
+                        cal.stage1.theta().iter().map(|t| format!("{:.3}", t.exp())).collect::<Vec<_>>()
+                    );
+                    let key = (form, mode, axis);
+                    match table.iter_mut().find(|(k, _)| *k == key) {
+                        Some((_, v)) => v.push((held_rms, train_rms, lookup_held)),
+                        None => table.push((key, vec![(held_rms, train_rms, lookup_held)])),
+                    }
+                }
+            }
         }
+    }
+    println!("\nfloor per (form, mode, axis) over {} seeds: held ≤ lookup held and held ≤ 1.3 × train", seeds.len());
+    for ((form, mode, axis), v) in &table {
+        let vs_lookup = v.iter().filter(|(h, _, l)| h <= l).count();
+        let vs_train = v.iter().filter(|(h, t, _)| *h <= 1.3 * t).count();
+        let worst_ratio = v.iter().map(|(h, t, _)| h / t).fold(0.0, f64::max);
+        let mean_held = v.iter().map(|x| x.0).sum::<f64>() / v.len() as f64;
+        let mean_lookup = v.iter().map(|x| x.2).sum::<f64>() / v.len() as f64;
+        println!(
+            "{:<8} {:<6} axis {axis}: held ≤ lookup on {vs_lookup}/{n}, held ≤ 1.3 train on {vs_train}/{n} (worst held/train {worst_ratio:.2}); mean held {mean_held:.3e} vs lookup {mean_lookup:.3e}  {}",
+            form.name(),
+            mode.name(),
+            if vs_lookup == v.len() && vs_train == v.len() { "PASS" } else { "FAIL" },
+            n = v.len()
+        );
     }
 }

@@ -1,0 +1,157 @@
+//! The 2-DOF CPA cascade of thesis §4.5 per output axis, at the thesis's scale: stage 0 (PTB
+//! against the theodolite, a few dozen points) by the dense exact GP, stage 1 (CPA against the
+//! PTB's virtual targets, N1 = 6400) by the structured Fourier-feature GP, with the stage-0
+//! predictive covariance at the stage-1 PTB readings as a low-rank likelihood term (eq. 2.34,
+//! mode "full") or not at all (mode "none", Alternative 1). Every fit reports k-fold
+//! cross-validation next to its training-point fit. The lookup-table baseline is the 2-D
+//! periodic bilinear table cascade ([`CpaLookup`]).
+
+use super::{cpa_preset_form, KernelForm};
+use crate::cascade::Propagation;
+use crate::error::{Error, Result};
+use crate::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise};
+use crate::kernels::parse_kernel;
+use crate::lookup::PeriodicGridTable;
+use crate::optimize::OptimizeOptions;
+use crate::points::Points;
+use crate::structured::{compress_factor, CrossValidation, StructuredGp, StructuredOptions};
+use std::f64::consts::PI;
+
+/// Eigen-directions of the propagated stage-0 covariance below this fraction of its largest
+/// eigenvalue are dropped (their variance is < 1e-9 of the largest, far below any σ² the
+/// stage can learn); this keeps the stage-1 Woodbury system small.
+pub const PROPAGATED_RANK_TOL: f64 = 1e-9;
+
+/// How to calibrate one axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CpaFitOptions {
+    pub axis: usize,
+    pub teeth: usize,
+    pub form: KernelForm,
+    /// `Full` or `None` (the structured stage supports these two).
+    pub propagation: Propagation,
+    pub optimize: OptimizeOptions,
+    /// Folds of the cross-validation of stage 1 (0: none).
+    pub cv_folds: usize,
+}
+
+impl Default for CpaFitOptions {
+    fn default() -> Self {
+        CpaFitOptions { axis: 0, teeth: 4, form: KernelForm::default(), propagation: Propagation::Full, optimize: OptimizeOptions { restarts: 0, max_iter: 60, seed: 0 }, cv_folds: 5 }
+    }
+}
+
+/// One calibrated axis.
+#[derive(Clone, Debug)]
+pub struct AxisCalibration {
+    pub options: CpaFitOptions,
+    pub stage0: GpModel,
+    pub stage1: StructuredGp,
+    /// Rank of the propagated stage-0 covariance term (0 in mode "none").
+    pub propagated_rank: usize,
+    pub cross_validation: Option<CrossValidation>,
+    /// Wall seconds: stage 0, propagation, stage 1, cross-validation.
+    pub seconds: [f64; 4],
+}
+
+fn now() -> f64 {
+    // Instant is unavailable in wasm32-unknown-unknown; timings there come from JS.
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use std::time::{SystemTime, UNIX_EPOCH};
+        SystemTime::now().duration_since(UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        0.0
+    }
+}
+
+/// Calibrate axis `opts.axis`: stage 0 on (`ptb0`, `theodolite0`), stage 1 on (`cpa1`, `ptb1`).
+pub fn calibrate_axis(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &Points, opts: &CpaFitOptions) -> Result<AxisCalibration> {
+    if !matches!(opts.propagation, Propagation::Full | Propagation::None) {
+        return Err(Error::field(
+            "propagation",
+            format!("\"full\" or \"none\" for the structured CPA stage (got \"{}\"; \"diagonal\" and \"literal\" need the dense engine, use fitCascade)", opts.propagation.name()),
+        ));
+    }
+    if ptb0.dims() != 2 || cpa1.dims() != 2 || ptb1.dims() != 2 {
+        return Err(Error::shape("stages", "2-D readings (φ_z, φ_x) in every stage", format!("{}, {}, {} columns", ptb0.dims(), cpa1.dims(), ptb1.dims())));
+    }
+    if cpa1.len() != ptb1.len() {
+        return Err(Error::shape("stages[1].reference", format!("{} rows, one per CPA reading", cpa1.len()), ptb1.len().to_string()));
+    }
+    let preset = cpa_preset_form(opts.teeth, opts.axis, opts.form)?;
+    let st = &preset["stages"];
+    let fit = FitOptions { optimize: Some(opts.optimize), ..FitOptions::default() };
+    let t0 = now();
+    let k0 = parse_kernel(&st[0]["kernel"]).map_err(|e| e.within("stages[0].kernel"))?;
+    let n0 = Noise::from_spec(&st[0]["noise"]).map_err(|e| e.within("stages[0].noise"))?;
+    let m0 = GpModel::fit(ptb0.clone(), theodolite0.to_vec(), k0, Mean::Input(opts.axis), n0, &fit).map_err(|e| e.within("stages[0]"))?;
+    let t1 = now();
+    // Virtual targets f̂_{2→3}(θ̄) and, for "full", their covariance as a factor in stage 0's
+    // own Fourier features (rank ≤ its feature count, compressed to numerical rank).
+    let targets = m0.predict_mean(ptb1).map_err(|e| e.within("stages[1].reference"))?;
+    let factor = if opts.propagation == Propagation::Full {
+        let s0_noise = LearnedNoise { variance: m0.noise().homoscedastic_variance(), bounds: (1e-300, f64::MAX), fixed: true };
+        let no_opt = StructuredOptions { fit: FitOptions { optimize: None, ..FitOptions::default() }, ..StructuredOptions::default() };
+        let s0 = StructuredGp::fit(ptb0.clone(), theodolite0.to_vec(), m0.kernel().clone_box(), Mean::Input(opts.axis), s0_noise, None, &no_opt)?
+            .map_err(|why| Error::field("stages[0].kernel", format!("a kernel with a Fourier basis for the propagated covariance (got {why})")))?;
+        Some(compress_factor(&s0.predictive_factor(ptb1)?, PROPAGATED_RANK_TOL)?)
+    } else {
+        None
+    };
+    let propagated_rank = factor.as_ref().map_or(0, |f| f.ncols());
+    let t2 = now();
+    let k1 = parse_kernel(&st[1]["kernel"]).map_err(|e| e.within("stages[1].kernel"))?;
+    let nz = Noise::from_spec(&st[1]["noise"]).map_err(|e| e.within("stages[1].noise"))?.learned.ok_or_else(|| Error::field("stages[1].noise", "a gaussian noise σ²"))?;
+    let so = StructuredOptions { fit, ..StructuredOptions::default() };
+    let m1 = StructuredGp::fit(cpa1.clone(), targets, k1, Mean::Input(opts.axis), nz, factor, &so)
+        .map_err(|e| e.within("stages[1]"))?
+        .map_err(|why| Error::field("stages[1].kernel", format!("a kernel with a Fourier basis (got {why})")))?;
+    let t3 = now();
+    let cross_validation = if opts.cv_folds >= 2 { Some(m1.cross_validate(opts.cv_folds, opts.optimize.seed)?) } else { None };
+    let t4 = now();
+    Ok(AxisCalibration { options: opts.clone(), stage0: m0, stage1: m1, propagated_rank, cross_validation, seconds: [t1 - t0, t2 - t1, t3 - t2, t4 - t3] })
+}
+
+/// The lookup-table cascade (Alternative 2) on regular grids: stage 0 tabulates the
+/// theodolite-minus-PTB correction at the √N2 × √N2 nodes, stage 1 the virtual-target-minus-
+/// CPA correction at the √N1 × √N1 nodes; both interpolate bilinearly and periodically.
+#[derive(Clone, Debug)]
+pub struct CpaLookup {
+    pub axis: usize,
+    pub stage0: PeriodicGridTable,
+    pub stage1: PeriodicGridTable,
+}
+
+fn side_of(n: usize, field: &str) -> Result<usize> {
+    let side = (n as f64).sqrt().round() as usize;
+    if side < 2 || side * side != n {
+        return Err(Error::field(field, format!("a square grid of readings (got {n} rows)")));
+    }
+    Ok(side)
+}
+
+impl CpaLookup {
+    /// Rows in grid order (φ_z outer), as `simulateCpa` produces them.
+    pub fn fit(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &Points, axis: usize) -> Result<CpaLookup> {
+        let (s0, s1) = (side_of(ptb0.len(), "stages[0].input")?, side_of(cpa1.len(), "stages[1].input")?);
+        let period = [2.0 * PI, 2.0 * PI];
+        let c0: Vec<f64> = (0..ptb0.len()).map(|i| theodolite0[i] - ptb0.row(i)[axis]).collect();
+        let stage0 = PeriodicGridTable::new([s0, s0], period, c0, "stages[0]")?;
+        let c1: Vec<f64> = (0..cpa1.len())
+            .map(|i| {
+                let r = ptb1.row(i);
+                let target = r[axis] + stage0.eval([r[0], r[1]]);
+                target - cpa1.row(i)[axis]
+            })
+            .collect();
+        let stage1 = PeriodicGridTable::new([s1, s1], period, c1, "stages[1]")?;
+        Ok(CpaLookup { axis, stage0, stage1 })
+    }
+
+    pub fn predict(&self, cpa: &Points) -> Vec<f64> {
+        (0..cpa.len()).map(|i| cpa.row(i)[self.axis] + self.stage1.eval([cpa.row(i)[0], cpa.row(i)[1]])).collect()
+    }
+}

@@ -1,0 +1,186 @@
+//! `simulateCpa`, `cpaPreset`, `fitCpa` → `CpaCalibration` and `fitCpaLookup` for JavaScript:
+//! the 2-DOF CPA case of thesis §4.5 at the thesis's scale (structured stage 1).
+
+use super::convert::{f64s, js_error, object, plain, to_json};
+use crate::cascade::Propagation;
+use crate::cpa::{calibrate_axis, cpa_preset_form, simulate_cpa, AxisCalibration, CpaFitOptions, CpaLookup, CpaOptions, CpaSet, KernelForm};
+use crate::error::Error;
+use crate::optimize::OptimizeOptions;
+use crate::points::Points;
+use crate::spec::{f64_list, points_from_json};
+use js_sys::Float64Array;
+use serde_json::{Map, Value};
+use wasm_bindgen::prelude::*;
+
+fn check_keys(obj: &Map<String, Value>, allowed: &[&str], what: &str) -> Result<(), JsValue> {
+    match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
+        Some(k) => Err(js_error(Error::field(k.as_str(), format!("no such {what} option; use {}", allowed.join(", "))))),
+        None => Ok(()),
+    }
+}
+
+fn whole(v: Option<&Value>, field: &str, default: u64, max: u64) -> Result<u64, JsValue> {
+    match v {
+        None | Some(Value::Null) => Ok(default),
+        Some(x) => x.as_u64().filter(|n| *n <= max).ok_or_else(|| js_error(Error::field(field, format!("a whole number in 0..={max}")))),
+    }
+}
+
+fn set_js(s: &CpaSet) -> JsValue {
+    let pts = |p: &Points| object(&[("data", f64s(p.data())), ("dims", JsValue::from(p.dims() as u32))]);
+    object(&[
+        ("truth", pts(&s.truth)),
+        ("ptb", pts(&s.ptb)),
+        ("cpa", pts(&s.cpa)),
+        ("theodolite", object(&[("z", f64s(&s.theodolite[0])), ("x", f64s(&s.theodolite[1]))])),
+    ])
+}
+
+/// Simulate the §4.5.4 case: `{seed, teeth?: 4, n2?: 25, n1?: 6400}` → stage0 (PTB vs
+/// theodolite), stage1 (CPA vs PTB) and heldOut (cell centres), each {truth, ptb, cpa,
+/// theodolite} with row-major 2-column points (φ_z, φ_x) in radians.
+#[wasm_bindgen(js_name = simulateCpa)]
+pub fn simulate_cpa_js(#[wasm_bindgen(unchecked_param_type = "{seed: number; teeth?: number; n2?: number; n1?: number}")] options: JsValue) -> Result<JsValue, JsValue> {
+    let o = to_json(&options, "options")?;
+    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {seed, teeth?, n2?, n1?}")))?;
+    check_keys(obj, &["seed", "teeth", "n2", "n1"], "simulateCpa")?;
+    let d = CpaOptions::default();
+    let opts = CpaOptions {
+        seed: whole(obj.get("seed"), "seed", d.seed, u64::MAX)?,
+        teeth: whole(obj.get("teeth"), "teeth", d.teeth as u64, 10_000)? as usize,
+        n2: whole(obj.get("n2"), "n2", d.n2 as u64, 1_000_000)? as usize,
+        n1: whole(obj.get("n1"), "n1", d.n1 as u64, 4_000_000)? as usize,
+    };
+    let sim = simulate_cpa(opts).map_err(js_error)?;
+    Ok(object(&[("stage0", set_js(&sim.stage0)), ("stage1", set_js(&sim.stage1)), ("heldOut", set_js(&sim.held_out))]))
+}
+
+/// The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
+#[wasm_bindgen(js_name = cpaPreset)]
+pub fn cpa_preset_js(#[wasm_bindgen(unchecked_param_type = "{teeth?: number; axis: number; form?: \"sum\" | \"product\"}")] options: JsValue) -> Result<JsValue, JsValue> {
+    let o = to_json(&options, "options")?;
+    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {teeth?, axis, form?}")))?;
+    check_keys(obj, &["teeth", "axis", "form"], "cpaPreset")?;
+    let form = match obj.get("form") {
+        None | Some(Value::Null) => KernelForm::default(),
+        Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
+    };
+    let axis = obj.get("axis").and_then(Value::as_u64).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))?;
+    let preset = cpa_preset_form(whole(obj.get("teeth"), "teeth", 4, 10_000)? as usize, axis as usize, form).map_err(js_error)?;
+    plain(&preset)
+}
+
+/// Stage data of a CPA request: stage0 {input, target}, stage1 {input, reference}.
+fn stages(obj: &Map<String, Value>) -> Result<(Points, Vec<f64>, Points, Points), JsValue> {
+    let s0 = obj.get("stage0").and_then(Value::as_object).ok_or_else(|| js_error(Error::field("stage0", "an object {input, target}: PTB readings and the theodolite's for this axis")))?;
+    let s1 = obj.get("stage1").and_then(Value::as_object).ok_or_else(|| js_error(Error::field("stage1", "an object {input, reference}: CPA readings and the PTB's")))?;
+    let get = |o: &Map<String, Value>, k: &str, at: &str| o.get(k).cloned().ok_or_else(|| js_error(Error::field(format!("{at}.{k}"), "present")));
+    let ptb0 = points_from_json(&get(s0, "input", "stage0")?, "stage0.input").map_err(js_error)?;
+    let target = f64_list(&get(s0, "target", "stage0")?, "stage0.target").map_err(js_error)?;
+    if target.len() != ptb0.len() {
+        return Err(js_error(Error::shape("stage0.target", format!("{} values, one per row of stage0.input", ptb0.len()), target.len().to_string())));
+    }
+    let cpa1 = points_from_json(&get(s1, "input", "stage1")?, "stage1.input").map_err(js_error)?;
+    let ptb1 = points_from_json(&get(s1, "reference", "stage1")?, "stage1.reference").map_err(js_error)?;
+    Ok((ptb0, target, cpa1, ptb1))
+}
+
+/// One calibrated CPA axis (stage 0 dense, stage 1 structured).
+#[wasm_bindgen(js_name = CpaCalibration)]
+pub struct JsCpaCalibration {
+    inner: AxisCalibration,
+}
+
+/// Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
+/// propagation?: "full" | "none", optimize?, cvFolds?}`.
+#[wasm_bindgen(js_name = fitCpa)]
+pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue) -> Result<JsCpaCalibration, JsValue> {
+    let o = to_json(&request, "")?;
+    let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis, ...}")))?;
+    check_keys(obj, &["stage0", "stage1", "axis", "teeth", "form", "propagation", "optimize", "cvFolds"], "fitCpa")?;
+    let (ptb0, target, cpa1, ptb1) = stages(obj)?;
+    let d = CpaFitOptions::default();
+    let axis = obj.get("axis").and_then(Value::as_u64).filter(|a| *a <= 1).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))? as usize;
+    let form = match obj.get("form") {
+        None | Some(Value::Null) => d.form,
+        Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
+    };
+    let propagation = match obj.get("propagation") {
+        None | Some(Value::Null) => d.propagation,
+        Some(v) => Propagation::parse(v.as_str().unwrap_or(""), "propagation").map_err(js_error)?,
+    };
+    let mut optimize = d.optimize;
+    if let Some(op) = obj.get("optimize").filter(|v| !v.is_null()) {
+        let op = op.as_object().ok_or_else(|| js_error(Error::field("optimize", "an object {restarts?, maxIter?, seed?}")))?;
+        check_keys(op, &["restarts", "maxIter", "seed"], "optimize")?;
+        optimize = OptimizeOptions {
+            restarts: whole(op.get("restarts"), "optimize.restarts", optimize.restarts as u64, 100)? as usize,
+            max_iter: whole(op.get("maxIter"), "optimize.maxIter", optimize.max_iter, 10_000)?,
+            seed: whole(op.get("seed"), "optimize.seed", optimize.seed, u64::MAX)?,
+        };
+    }
+    let opts = CpaFitOptions { axis, teeth: whole(obj.get("teeth"), "teeth", d.teeth as u64, 10_000)? as usize, form, propagation, optimize, cv_folds: whole(obj.get("cvFolds"), "cvFolds", d.cv_folds as u64, 1000)? as usize };
+    Ok(JsCpaCalibration { inner: calibrate_axis(&ptb0, &target, &cpa1, &ptb1, &opts).map_err(js_error)? })
+}
+
+#[wasm_bindgen(js_class = CpaCalibration)]
+impl JsCpaCalibration {
+    /// Calibrated angle (mean) and its latent predictive variance at CPA readings `xq`.
+    #[wasm_bindgen(unchecked_return_type = "{mean: Float64Array; variance: Float64Array}")]
+    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue) -> Result<JsValue, JsValue> {
+        let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
+        let (mean, var) = self.inner.stage1.predict(&xq).map_err(js_error)?;
+        Ok(object(&[("mean", f64s(&mean)), ("variance", f64s(&var))]))
+    }
+
+    /// What was fitted: both stages' hyperparameters and LML, basis size, propagated rank,
+    /// cross-validation, timings.
+    #[wasm_bindgen(js_name = toJSON)]
+    pub fn to_json(&self) -> Result<JsValue, JsValue> {
+        let c = &self.inner;
+        let s1 = &c.stage1;
+        let summary = serde_json::json!({
+            "axis": c.options.axis,
+            "teeth": c.options.teeth,
+            "form": c.options.form.name(),
+            "propagation": c.options.propagation.name(),
+            "stage0": {"kernel": c.stage0.kernel().to_spec(), "noiseVariance": c.stage0.noise().homoscedastic_variance(), "logMarginalLikelihood": c.stage0.log_marginal_likelihood(), "jitter": c.stage0.jitter()},
+            "stage1": {"kernel": s1.kernel().to_spec(), "noiseVariance": s1.noise().variance, "logMarginalLikelihood": s1.log_marginal_likelihood(),
+                       "featureColumns": s1.basis().n_columns(), "propagatedRank": c.propagated_rank, "neglectedPriorVariance": s1.neglected_variance().map_err(js_error)?},
+            "crossValidation": c.cross_validation,
+        });
+        plain(&summary)
+    }
+}
+
+/// The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one axis; rows in grid
+/// order (φ_z outer) as simulateCpa returns them.
+#[wasm_bindgen(js_name = CpaLookup)]
+pub struct JsCpaLookup {
+    inner: CpaLookup,
+}
+
+#[wasm_bindgen(js_name = fitCpaLookup)]
+pub fn fit_cpa_lookup(#[wasm_bindgen(unchecked_param_type = "{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}")] request: JsValue) -> Result<JsCpaLookup, JsValue> {
+    let o = to_json(&request, "")?;
+    let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis}")))?;
+    check_keys(obj, &["stage0", "stage1", "axis"], "fitCpaLookup")?;
+    let (ptb0, target, cpa1, ptb1) = stages(obj)?;
+    let axis = obj.get("axis").and_then(Value::as_u64).filter(|a| *a <= 1).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))? as usize;
+    if ptb0.dims() != 2 || cpa1.dims() != 2 || ptb1.dims() != 2 || cpa1.len() != ptb1.len() {
+        return Err(js_error(Error::shape("stages", "2-D readings, as many PTB references as CPA readings", format!("{}/{}/{} columns", ptb0.dims(), cpa1.dims(), ptb1.dims()))));
+    }
+    Ok(JsCpaLookup { inner: CpaLookup::fit(&ptb0, &target, &cpa1, &ptb1, axis).map_err(js_error)? })
+}
+
+#[wasm_bindgen(js_class = CpaLookup)]
+impl JsCpaLookup {
+    /// Calibrated angle at CPA readings `xq`.
+    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue) -> Result<Float64Array, JsValue> {
+        let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
+        if xq.dims() != 2 {
+            return Err(js_error(Error::shape("xq", "2 columns (φ_z, φ_x)", format!("{} columns", xq.dims()))));
+        }
+        Ok(Float64Array::from(&self.inner.predict(&xq)[..]))
+    }
+}
