@@ -3,7 +3,11 @@
 use wasm_bindgen_test::wasm_bindgen_test as test;
 mod common;
 
-use cascal::cpa::{cpa_preset, simulate_cpa, CpaOptions, THEODOLITE_NOISE_VAR};
+use cascal::cascade::Propagation;
+use cascal::cpa::{calibrate_axis, cpa_preset, cpa_preset_form, simulate_cpa, CpaFitOptions, CpaLookup, CpaOptions, KernelForm, THEODOLITE_NOISE_VAR};
+use cascal::gp::{FitOptions, GpModel, Mean, Noise};
+use cascal::optimize::OptimizeOptions;
+use cascal::Points;
 use cascal::kernels::parse_kernel;
 use common::assert_close;
 use std::f64::consts::PI;
@@ -123,7 +127,7 @@ fn bad_options_are_typed_errors() {
 fn preset_is_eq_4_30_to_4_32() {
     for axis in 0..2 {
         let p = cpa_preset(4, axis).unwrap();
-        assert_eq!(p["propagation"], "full");
+        assert_eq!(p["propagation"], "none");
         let st = p["stages"].as_array().unwrap();
         assert_eq!(st.len(), 2);
         for s in st {
@@ -132,9 +136,11 @@ fn preset_is_eq_4_30_to_4_32() {
         }
         let k0 = parse_kernel(&st[0]["kernel"]).unwrap();
         let k1 = parse_kernel(&st[1]["kernel"]).unwrap();
-        // stage 0: variance + 2 lengthscales free; stage 1: 2 × variance + 1 + 2 lengthscales.
+        // stage 0: variance + 2 lengthscales free; stage 1 (product): σ_H² + 1 + 2
+        // lengthscales (σ_L² is fixed: only σ_H²·σ_L² is identifiable).
         assert_eq!(k0.n_theta(), 3);
-        assert_eq!(k1.n_theta(), 5);
+        assert_eq!(k1.n_theta(), 4);
+        assert_eq!(parse_kernel(&cpa_preset_form(4, axis, KernelForm::Sum).unwrap()["stages"][1]["kernel"]).unwrap().n_theta(), 5);
         let f = &st[1]["kernel"]["factors"];
         assert_eq!(f[0]["dims"][0], axis);
         assert_close(f[0]["period"].as_f64().unwrap(), PI / 2.0, 1e-15, 0.0, "p_H = 2π/n");
@@ -144,5 +150,88 @@ fn preset_is_eq_4_30_to_4_32() {
         b[axis] += PI / 2.0;
         let h = parse_kernel(&f[0]).unwrap();
         assert_close(h.eval(&a, &b, false), h.eval(&a, &a, false), 1e-12, 0.0, "H periodic in p_H");
+    }
+}
+
+fn rms(a: &[f64], b: &[f64]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+}
+
+/// The structured CPA cascade on a 40 × 40 grid with n = 2 teeth (the grid must sample the
+/// kernel's highest harmonics above their Nyquist rate — with 4 teeth that takes the thesis's
+/// 80 × 80 grid, which `cargo bench --bench cpa` runs): both modes calibrate, the calibration
+/// holds between the training points (held-out RMS within 1.3× the training RMS, far below
+/// the uncalibrated error), and 5-fold CV is reported.
+#[test]
+fn calibration_generalises_between_grid_points() {
+    let s = simulate_cpa(CpaOptions { seed: 2, teeth: 2, n2: 25, n1: 1600 }).unwrap();
+    for axis in 0..2 {
+        for mode in [Propagation::None, Propagation::Full] {
+            let opts = CpaFitOptions { axis, teeth: 2, propagation: mode, optimize: OptimizeOptions { restarts: 0, max_iter: 15, seed: 1 }, ..CpaFitOptions::default() };
+            let c = calibrate_axis(&s.stage0.ptb, &s.stage0.theodolite[axis], &s.stage1.cpa, &s.stage1.ptb, &opts).unwrap();
+            let (train, _) = c.stage1.predict(&s.stage1.cpa).unwrap();
+            let (held, var) = c.stage1.predict(&s.held_out.cpa).unwrap();
+            let (tr, he) = (rms(&train, &s.stage1.truth_axis(axis)), rms(&held, &s.held_out.truth_axis(axis)));
+            let uncal = rms(&s.held_out.cpa.column(axis), &s.held_out.truth_axis(axis));
+            assert!(he <= 1.3 * tr && he < 0.3 * uncal, "axis {axis} {mode:?}: train {tr:e}, held {he:e}, uncalibrated {uncal:e}");
+            assert!(var.iter().all(|v| v.is_finite() && *v >= 0.0));
+            assert_eq!(c.cross_validation.as_ref().unwrap().fold_rms.len(), 5);
+            assert_eq!(c.propagated_rank > 0, mode == Propagation::Full);
+        }
+        let bad = CpaFitOptions { axis, propagation: Propagation::Diagonal, ..CpaFitOptions::default() };
+        let e = calibrate_axis(&s.stage0.ptb, &s.stage0.theodolite[axis], &s.stage1.cpa, &s.stage1.ptb, &bad).unwrap_err().to_string();
+        assert!(e.contains("propagation") && e.contains("diagonal"), "{e}");
+    }
+}
+
+/// The bilinear periodic table reproduces its nodes and interpolates linearly between them.
+#[test]
+fn lookup_table_cascade_hits_its_nodes() {
+    let s = simulate_cpa(CpaOptions { seed: 3, teeth: 4, n2: 25, n1: 400 }).unwrap();
+    let l = CpaLookup::fit(&s.stage0.ptb, &s.stage0.theodolite[0], &s.stage1.cpa, &s.stage1.ptb, 0).unwrap();
+    // at node (i, j) the stage-1 table holds target − reading, so querying the node position
+    // returns reading(node) + target − reading.
+    for r in [0usize, 17, 233, 399] {
+        let node = l.stage1.node(r / 20, r % 20);
+        let c = l.stage1.eval(node);
+        let target = s.stage1.ptb.row(r)[0] + l.stage0.eval([s.stage1.ptb.row(r)[0], s.stage1.ptb.row(r)[1]]);
+        assert_close(c, target - s.stage1.cpa.row(r)[0], 1e-12, 1e-15, "node value");
+        // periodic: one period further is the same value
+        assert_close(l.stage1.eval([node[0] + 2.0 * PI, node[1] - 2.0 * PI]), c, 1e-12, 1e-15, "periodic");
+    }
+    // halfway between two nodes along x: the mean of the two
+    let (a, b) = (l.stage1.eval(l.stage1.node(3, 4)), l.stage1.eval(l.stage1.node(3, 5)));
+    let mid = [l.stage1.node(3, 4)[0], 0.5 * (l.stage1.node(3, 4)[1] + l.stage1.node(3, 5)[1])];
+    assert_close(l.stage1.eval(mid), 0.5 * (a + b), 1e-12, 1e-15, "bilinear");
+    let e = CpaLookup::fit(&s.stage0.ptb, &s.stage0.theodolite[0], &Points::new(vec![0.0; 6], 2, "x").unwrap(), &Points::new(vec![0.0; 6], 2, "x").unwrap(), 0).unwrap_err().to_string();
+    assert!(e.contains("square grid"), "{e}");
+}
+
+/// Figures 4.14–4.15: for the stage-0 (PTB) model fitted on the 5 × 5 grid, a pure azimuth
+/// sweep at θ_x = π (midway between grid lines) has a larger mean predictive variance than
+/// the diagonal sweep θ_z = θ_x (through the grid nodes).
+#[test]
+fn ptb_model_is_less_certain_between_grid_lines() {
+    for seed in 0..3 {
+        let s = simulate_cpa(CpaOptions { seed, teeth: 4, n2: 25, n1: 400 }).unwrap();
+        let st = cpa_preset(4, 0).unwrap();
+        let m = GpModel::fit(
+            s.stage0.ptb.clone(),
+            s.stage0.theodolite[0].clone(),
+            parse_kernel(&st["stages"][0]["kernel"]).unwrap(),
+            Mean::Input(0),
+            Noise::from_spec(&st["stages"][0]["noise"]).unwrap(),
+            &FitOptions::default(),
+        )
+        .unwrap();
+        let sweep = |f: &dyn Fn(f64) -> [f64; 2]| {
+            let pts: Vec<f64> = (0..200).flat_map(|k| f(2.0 * PI * k as f64 / 200.0)).collect();
+            let p = m.predict(&Points::new(pts, 2, "sweep").unwrap(), false).unwrap();
+            p.variance.iter().sum::<f64>() / p.variance.len() as f64
+        };
+        let azimuth = sweep(&|t| [t, PI]);
+        let diagonal = sweep(&|t| [t, t]);
+        assert!(azimuth > diagonal, "seed {seed}: mean variance azimuth sweep {azimuth:e} vs diagonal {diagonal:e}");
+        println!("seed {seed}: stage-0 mean predictive variance, azimuth sweep at θx = π {azimuth:.3e}, diagonal {diagonal:.3e} (ratio {:.2})", azimuth / diagonal);
     }
 }

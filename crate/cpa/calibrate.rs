@@ -33,11 +33,13 @@ pub struct CpaFitOptions {
     pub optimize: OptimizeOptions,
     /// Folds of the cross-validation of stage 1 (0: none).
     pub cv_folds: usize,
+    /// Truncation tolerance of the stage-1 Fourier basis (see `structured::basis`).
+    pub tolerance: f64,
 }
 
 impl Default for CpaFitOptions {
     fn default() -> Self {
-        CpaFitOptions { axis: 0, teeth: 4, form: KernelForm::default(), propagation: Propagation::Full, optimize: OptimizeOptions { restarts: 0, max_iter: 60, seed: 0 }, cv_folds: 5 }
+        CpaFitOptions { axis: 0, teeth: 4, form: KernelForm::default(), propagation: Propagation::None, optimize: OptimizeOptions { restarts: 0, max_iter: 60, seed: 0 }, cv_folds: 5, tolerance: 1e-10 }
     }
 }
 
@@ -105,7 +107,7 @@ pub fn calibrate_axis(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &
     let t2 = now();
     let k1 = parse_kernel(&st[1]["kernel"]).map_err(|e| e.within("stages[1].kernel"))?;
     let nz = Noise::from_spec(&st[1]["noise"]).map_err(|e| e.within("stages[1].noise"))?.learned.ok_or_else(|| Error::field("stages[1].noise", "a gaussian noise σ²"))?;
-    let so = StructuredOptions { fit, ..StructuredOptions::default() };
+    let so = StructuredOptions { fit, tolerance: opts.tolerance, ..StructuredOptions::default() };
     let m1 = StructuredGp::fit(cpa1.clone(), targets, k1, Mean::Input(opts.axis), nz, factor, &so)
         .map_err(|e| e.within("stages[1]"))?
         .map_err(|why| Error::field("stages[1].kernel", format!("a kernel with a Fourier basis (got {why})")))?;

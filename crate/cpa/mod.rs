@@ -257,8 +257,8 @@ pub fn simulate_cpa(opts: CpaOptions) -> Result<CpaSimulation> {
 /// k_H + k_L (same leaves).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum KernelForm {
-    Product,
     #[default]
+    Product,
     Sum,
 }
 
@@ -296,6 +296,7 @@ pub fn cpa_preset(teeth: usize, axis: usize) -> Result<Value> {
 /// reproduces the training grid but not the points between (issue 6; measured in
 /// `cargo bench --bench cpa`, see README).
 pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm) -> Result<Value> {
+    const STAGE1_LENGTHSCALE_MIN: f64 = 1.0;
     if teeth == 0 || teeth > 10_000 {
         return Err(Error::field("teeth", format!("a number of rotor teeth in 1..=10000 (got {teeth})")));
     }
@@ -310,21 +311,30 @@ pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm) -> Result<Va
         "mean": {"type": "input", "dim": axis},
         "noise": {"type": "gaussian", "variance": 1e-6, "bounds": [1e-10, 1e-2]},
     });
-    let (combine, list) = match form {
-        KernelForm::Product => ("product", "factors"),
-        KernelForm::Sum => ("sum", "terms"),
+    let high = |variance: f64, vbounds: [f64; 2]| {
+        json!({"type": "periodic", "dims": [axis], "period": two_pi / teeth as f64, "lengthscale": 1.0,
+               "variance": variance, "fixed": ["period"],
+               "bounds": {"lengthscale": [STAGE1_LENGTHSCALE_MIN, 10.0], "variance": vbounds}})
+    };
+    let low = |variance: f64, fixed: &[&str], vbounds: [f64; 2]| {
+        json!({"type": "periodic", "dims": [0, 1], "period": two_pi, "lengthscale": [1.0, 1.0],
+               "variance": variance, "fixed": fixed,
+               "bounds": {"lengthscale": [STAGE1_LENGTHSCALE_MIN, 10.0], "variance": vbounds}})
+    };
+    // Error amplitudes of §4.5.4 are ~1e-2 rad (variance ~1e-4); variance bounds up to 1e-1
+    // leave a factor of 1000. In the product only σ_H²·σ_L² is identifiable, so σ_L² is
+    // fixed at 1 and σ_H² carries the amplitude.
+    let kernel = match form {
+        KernelForm::Product => json!({"type": "product", "factors": [high(1e-4, [1e-8, 1e-1]), low(1.0, &["period", "variance"], [1e-8, 1e-1])]}),
+        KernelForm::Sum => json!({"type": "sum", "terms": [high(1e-4, [1e-8, 1e-1]), low(1e-4, &["period"], [1e-8, 1e-1])]}),
     };
     let stage1 = json!({
-        "kernel": {"type": combine, list: [
-            {"type": "periodic", "dims": [axis], "period": two_pi / teeth as f64, "lengthscale": 1.0,
-             "variance": 1e-2, "fixed": ["period"],
-             "bounds": {"lengthscale": [0.7, 10.0], "variance": [1e-6, 1e2]}},
-            {"type": "periodic", "dims": [0, 1], "period": two_pi, "lengthscale": [1.0, 1.0],
-             "variance": 1e-2, "fixed": ["period"],
-             "bounds": {"lengthscale": [0.7, 10.0], "variance": [1e-6, 1e2]}},
-        ]},
+        "kernel": kernel,
         "mean": {"type": "input", "dim": axis},
-        "noise": {"type": "gaussian", "variance": 1e-8, "bounds": [1e-12, 1e-2]},
+        // σ² ≥ 1e-7 (σ ≥ 3e-4 rad, a third of the stage-0 accuracy): the virtual targets are
+        // noise-free readings, and without a floor the likelihood is maximised by
+        // interpolating whatever the kernel cannot represent between the grid points.
+        "noise": {"type": "gaussian", "variance": 1e-6, "bounds": [1e-7, 1e-2]},
     });
-    Ok(json!({"stages": [stage0, stage1], "propagation": "full"}))
+    Ok(json!({"stages": [stage0, stage1], "propagation": "none"}))
 }

@@ -119,7 +119,7 @@ pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsV
             seed: whole(op.get("seed"), "optimize.seed", optimize.seed, u64::MAX)?,
         };
     }
-    let opts = CpaFitOptions { axis, teeth: whole(obj.get("teeth"), "teeth", d.teeth as u64, 10_000)? as usize, form, propagation, optimize, cv_folds: whole(obj.get("cvFolds"), "cvFolds", d.cv_folds as u64, 1000)? as usize };
+    let opts = CpaFitOptions { axis, teeth: whole(obj.get("teeth"), "teeth", d.teeth as u64, 10_000)? as usize, form, propagation, optimize, cv_folds: whole(obj.get("cvFolds"), "cvFolds", d.cv_folds as u64, 1000)? as usize, tolerance: d.tolerance };
     Ok(JsCpaCalibration { inner: calibrate_axis(&ptb0, &target, &cpa1, &ptb1, &opts).map_err(js_error)? })
 }
 

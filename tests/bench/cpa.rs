@@ -30,12 +30,13 @@ fn rms(a: &[f64], b: &[f64]) -> f64 {
 
 fn main() {
     let seeds: Vec<u64> = env_list("CPA_SEEDS", "0,1,2,3,4").iter().map(|s| s.parse().expect("CPA_SEEDS: numbers")).collect();
-    let forms: Vec<KernelForm> = env_list("CPA_FORMS", "sum").iter().map(|s| KernelForm::parse(s, "CPA_FORMS").unwrap()).collect();
+    let forms: Vec<KernelForm> = env_list("CPA_FORMS", "product").iter().map(|s| KernelForm::parse(s, "CPA_FORMS").unwrap()).collect();
     let modes: Vec<Propagation> = env_list("CPA_MODES", "none,full").iter().map(|s| Propagation::parse(s, "CPA_MODES").unwrap()).collect();
     let n1 = env_num("CPA_N1", 6400) as usize;
     let teeth = env_num("CPA_TEETH", 4) as usize;
     let max_iter = env_num("CPA_MAXITER", 60);
     let restarts = env_num("CPA_RESTARTS", 0) as usize;
+    let env_tol: f64 = std::env::var("CPA_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(CpaFitOptions::default().tolerance);
     // (form, mode, axis) → per seed (held-out, training, lookup held-out)
     let mut table: Vec<((KernelForm, Propagation, usize), Vec<(f64, f64, f64)>)> = Vec::new();
     println!("seed axis form     mode   columns+rank  fit s (stage0/prop/stage1/cv)  evals   train RMS   held RMS    5-fold CV   lookup held  uncal held  θ");
@@ -48,7 +49,7 @@ fn main() {
             let uncal = rms(&sim.held_out.cpa.column(axis), &truth_held);
             for &form in &forms {
                 for &mode in &modes {
-                    let opts = CpaFitOptions { axis, teeth, form, propagation: mode, optimize: OptimizeOptions { restarts, max_iter, seed }, cv_folds: 5 };
+                    let opts = CpaFitOptions { axis, teeth, form, propagation: mode, optimize: OptimizeOptions { restarts, max_iter, seed }, cv_folds: 5, tolerance: env_tol };
                     let t = Instant::now();
                     let cal = calibrate_axis(&sim.stage0.ptb, &sim.stage0.theodolite[axis], &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
                     let wall = t.elapsed().as_secs_f64();
