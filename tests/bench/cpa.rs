@@ -28,6 +28,40 @@ fn rms(a: &[f64], b: &[f64]) -> f64 {
     (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
 }
 
+/// The structured stage 1 against the dense exact GP at the same hyperparameters (and the
+/// same propagated covariance, as a full matrix): LML relative difference, mean difference
+/// relative to the dense model's error RMS, worst relative std difference at held-out points.
+fn dense_check(cal: &cascal::cpa::AxisCalibration, sim: &cascal::cpa::CpaSimulation) {
+    use cascal::gp::{FitOptions, GpModel, Noise};
+    let s1 = &cal.stage1;
+    let n = s1.train_x().len();
+    let t = Instant::now();
+    let noise = match s1.low_rank() {
+        None => Noise::gaussian(s1.noise().variance),
+        Some(f) => {
+            let ff = f * f.transpose();
+            Noise::full(n, (0..n * n).map(|k| ff[(k / n, k % n)]).collect(), Some(cascal::gp::LearnedNoise { fixed: true, ..s1.noise().clone() }))
+        }
+    };
+    let mean = cascal::gp::Mean::Input(cal.options.axis);
+    let d = GpModel::fit(s1.train_x().clone(), s1.train_y().to_vec(), s1.kernel().clone_box(), mean, noise, &FitOptions { optimize: None, ..FitOptions::default() }).unwrap();
+    let truth = sim.held_out.truth_axis(cal.options.axis);
+    let p = d.predict(&sim.held_out.cpa, false).unwrap();
+    let (m, v) = s1.predict(&sim.held_out.cpa).unwrap();
+    let err = rms(&p.mean, &truth);
+    let diff = rms(&m, &p.mean);
+    let std_rel = (0..v.len()).map(|i| (v[i].sqrt() / p.variance[i].sqrt() - 1.0).abs()).fold(0.0, f64::max);
+    println!(
+        "    dense check (N = {n}, {:.1} s): LML structured {:.6} dense {:.6} (rel {:.1e}); mean diff RMS / dense error RMS {:.1e}; max std rel diff {std_rel:.1e}; dense jitter {:e}",
+        t.elapsed().as_secs_f64(),
+        s1.log_marginal_likelihood(),
+        d.log_marginal_likelihood(),
+        (s1.log_marginal_likelihood() / d.log_marginal_likelihood() - 1.0).abs(),
+        diff / err,
+        d.jitter()
+    );
+}
+
 fn main() {
     let seeds: Vec<u64> = env_list("CPA_SEEDS", "0,1,2,3,4").iter().map(|s| s.parse().expect("CPA_SEEDS: numbers")).collect();
     let forms: Vec<KernelForm> = env_list("CPA_FORMS", "product").iter().map(|s| KernelForm::parse(s, "CPA_FORMS").unwrap()).collect();
@@ -72,6 +106,17 @@ fn main() {
                         cal.cross_validation.as_ref().map_or(f64::NAN, |c| c.rms),
                         cal.stage1.theta().iter().map(|t| format!("{:.3}", t.exp())).collect::<Vec<_>>()
                     );
+                    // Figures 4.14–4.15 for stage 1: mean predictive variance along a pure azimuth
+                    // sweep at φ_x = π and along the diagonal.
+                    let sweep = |f: &dyn Fn(f64) -> [f64; 2]| {
+                        let pts: Vec<f64> = (0..400).flat_map(|k| f(2.0 * std::f64::consts::PI * k as f64 / 400.0)).collect();
+                        let (_, v) = cal.stage1.predict(&cascal::Points::new(pts, 2, "sweep").unwrap()).unwrap();
+                        v.iter().sum::<f64>() / v.len() as f64
+                    };
+                    println!("    stage-1 mean predictive variance: azimuth sweep at φx = π {:.3e}, diagonal {:.3e}", sweep(&|t| [t, std::f64::consts::PI]), sweep(&|t| [t, t]));
+                    if std::env::var("CPA_DENSE_CHECK").is_ok() {
+                        dense_check(&cal, &sim);
+                    }
                     let key = (form, mode, axis);
                     match table.iter_mut().find(|(k, _)| *k == key) {
                         Some((_, v)) => v.push((held_rms, train_rms, lookup_held)),
