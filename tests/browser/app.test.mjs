@@ -479,7 +479,8 @@ test('compute buttons are disabled while a job runs and re-enabled after cancel,
   await page.waitForFunction(() => /cancelled/.test(document.getElementById('status-text').textContent));
   const afterCancel = await computeButtons(page);
   assert.ok(allEnabled(afterCancel), `after cancel: ${JSON.stringify(afterCancel)}`);
-  assert.ok(afterCancel.some(([n, d, off]) => n === 'demo:cpa' && d && off) || !afterCancel.some(([n]) => n === 'demo:cpa'), 'an unavailable demo stays disabled');
+  // Every demo is available in this build (the CPA demo too): all enabled again.
+  assert.ok(afterCancel.some(([n, d, off]) => n === 'demo:cpa' && !d && !off), 'the CPA demo is enabled after cancel');
   // A malformed model (noise bounds lower > upper): the fit fails in the worker, the
   // previous results stay on screen with the error, the buttons come back.
   await page.click('#nav a[data-view=model]');
@@ -942,6 +943,63 @@ test('large CSVs are parsed in blocks by the engine: same numbers and the same e
   await page.waitForFunction(() => /blocks-ragged/.test(document.getElementById('data-error').textContent), null, { timeout: 30000 });
   assert.equal(await page.textContent('#data-error'), expected);
   console.log(`# block parse error lines match: ${expected}`);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+// The 2-DOF CPA demo from the single file, with N1 = 1600 and a short optimizer run (the
+// default optimizer takes minutes per axis on this machine): the page's numbers equal the
+// same simulateCpa/fitCpa/fitCpaLookup calls in Node, and the cascade beats the raw reading.
+test('CPA demo (N1 = 1600) from file:// matches fitCpa and fitCpaLookup in Node', async () => {
+  const { context, page, errors } = await openPage(browser, { height: 1100 });
+  const spec = { seed: 0, teeth: 4, n1: 1600, propagation: 'none', form: 'product', optimize: { restarts: 0, maxIter: 3 } };
+  await page.goto(singleFileUrl(`#demo=cpa&n1=${spec.n1}&restarts=0&maxIter=3`));
+  await page.locator('#status-cancel:not([hidden])').waitFor();
+  assert.equal(await page.locator('#cpa-run').isDisabled(), true, 'the run button is disabled while the job runs');
+  const t0 = performance.now();
+  // The main thread stays free while the worker fits: a timer still fires on time.
+  const lag = await page.evaluate(() => new Promise((res) => { const a = performance.now(); setTimeout(() => res(performance.now() - a - 200), 200); }));
+  assert.ok(lag < 150, `timer late by ${lag} ms while fitting`);
+  await waitReady(page, 'done', 900000);
+  await page.locator('[data-k="x-uncalibrated-held"]').waitFor();
+  const shown = await page.evaluate(() => Object.fromEntries([...document.querySelectorAll('[data-k][data-raw]')].filter((e) => /^(z|x)-/.test(e.dataset.k)).map((e) => [e.dataset.k, e.dataset.raw])));
+  const hyper = await page.evaluate(() => Object.fromEntries([...document.querySelectorAll('[data-hyper]')].map((e) => [e.dataset.hyper, Number(e.dataset.raw)])));
+  console.log(`# CPA in the browser (N1 = ${spec.n1}, ${JSON.stringify(spec.optimize)}): fit z ${Number(shown['z-cascade-seconds']).toFixed(2)} s, x ${Number(shown['x-cascade-seconds']).toFixed(2)} s; job ${((performance.now() - t0) / 1000).toFixed(1)} s after start`);
+  await shot(page, 'cpa-demo');
+  await shotEl(page, '#cpa-sweep-az-z', 'cpa-sweep-az-z');
+  const sim = cascal.simulateCpa({ seed: spec.seed, teeth: spec.teeth, n1: spec.n1 });
+  const rms = (a, b) => { let s = 0; for (let i = 0; i < a.length; i++) s += (a[i] - b[i]) ** 2; return Math.sqrt(s / a.length); };
+  const col = (p, i) => Float64Array.from({ length: p.data.length / 2 }, (_, r) => p.data[r * 2 + i]);
+  const close = (a, b, what) => assert.ok(Math.abs(a - b) <= 1e-9 * Math.abs(b), `${what}: page ${a} vs Node ${b}`);
+  for (const [axis, name] of [[0, 'z'], [1, 'x']]) {
+    const stage0 = { input: sim.stage0.ptb, target: axis ? sim.stage0.theodolite.x : sim.stage0.theodolite.z };
+    const stage1 = { input: sim.stage1.cpa, reference: sim.stage1.ptb };
+    const cal = cascal.fitCpa({ stage0, stage1, axis, teeth: spec.teeth, form: spec.form, propagation: spec.propagation, optimize: spec.optimize });
+    const j = cal.toJSON();
+    const lut = cascal.fitCpaLookup({ stage0, stage1, axis });
+    const tTrain = col(sim.stage1.truth, axis), tHeld = col(sim.heldOut.truth, axis);
+    const want = {
+      'cascade-train': rms(cal.predict(sim.stage1.cpa).mean, tTrain), 'cascade-held': rms(cal.predict(sim.heldOut.cpa).mean, tHeld), 'cascade-cv': j.crossValidation.rms,
+      'lookup-train': rms(lut.predict(sim.stage1.cpa), tTrain), 'lookup-held': rms(lut.predict(sim.heldOut.cpa), tHeld),
+      'uncalibrated-train': rms(col(sim.stage1.cpa, axis), tTrain), 'uncalibrated-held': rms(col(sim.heldOut.cpa, axis), tHeld),
+    };
+    for (const [k, v] of Object.entries(want)) close(Number(shown[`${name}-${k}`]), v, `${name} ${k}`);
+    assert.equal(Number(shown[`${name}-cascade-features`]), j.stage1.featureColumns);
+    assert.equal(Number(shown[`${name}-cascade-rank`]), j.stage1.propagatedRank);
+    close(hyper[`${name}:stage1.noiseVariance`], j.stage1.noiseVariance, `${name} stage-1 noise`);
+    close(hyper[`${name}:stage0.logMarginalLikelihood`], j.stage0.logMarginalLikelihood, `${name} stage-0 LML`);
+    close(hyper[`${name}:stage1.logMarginalLikelihood`], j.stage1.logMarginalLikelihood, `${name} stage-1 LML`);
+    assert.ok(want['cascade-held'] < want['uncalibrated-held'], `${name}: cascade held-out RMS ${want['cascade-held']} vs uncalibrated ${want['uncalibrated-held']}`);
+    // The warning appears exactly where held-out RMS > 1.3 × training RMS.
+    for (const m of ['cascade', 'lookup', 'uncalibrated']) {
+      const warned = await page.locator(`[data-k="${name}-${m}-warning"]`).count();
+      assert.equal(warned, Number(shown[`${name}-${m}-held`]) > 1.3 * Number(shown[`${name}-${m}-train`]) ? 1 : 0, `${name} ${m} warning`);
+    }
+    console.log(`# CPA ${name}: held-out RMS cascade ${want['cascade-held'].toExponential(3)}, lookup ${want['lookup-held'].toExponential(3)}, uncalibrated ${want['uncalibrated-held'].toExponential(3)} rad; train cascade ${want['cascade-train'].toExponential(3)}, CV ${j.crossValidation.rms.toExponential(3)}`);
+    cal.free(); lut.free();
+  }
+  assert.equal(await page.locator('#cpa-results .plot canvas').count() >= 6, true, 'four sweeps and two heatmaps drawn');
+  assert.equal(await page.locator('#cpa-run').isDisabled(), false, 'the run button is enabled again');
   assert.deepEqual(errors, []);
   await context.close();
 });

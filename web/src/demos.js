@@ -2,6 +2,7 @@
 // is shown disabled with that reason, never faked.
 import { has } from './app.js';
 import { demoCsv } from './platform.js';
+import { runStudy, hashOverrides } from './views/cpa.js';
 
 export const DEMOS = [
   {
@@ -25,8 +26,10 @@ export const DEMOS = [
     load: (app) => app.loadAlignment(),
   },
   {
-    id: 'cpa', label: '2-DOF CPA (N1 = 6400)', needs: ['simulateCpa', 'cpaPreset'],
-    available: () => has('simulateCpa', 'cpaPreset'), note: () => (has('simulateCpa') ? 'simulateCpa + cpaPreset' : 'needs simulateCpa and cpaPreset, not in this build of pkg/'),
-    load: () => { throw new Error('the CPA demo needs simulateCpa/cpaPreset (not in this build)'); },
+    // Settings from the CPA view (seed 0, 4 teeth, N1 = 6400, propagation none, product
+    // kernel by default); a link may override them: #demo=cpa&n1=1600&propagation=full&….
+    id: 'cpa', label: '2-DOF CPA (N1 = 6400)', needs: ['simulateCpa', 'cpaPreset', 'fitCpa', 'fitCpaLookup'],
+    available: () => has('simulateCpa', 'cpaPreset', 'fitCpa', 'fitCpaLookup'), note: () => (has('simulateCpa', 'fitCpa', 'fitCpaLookup') ? 'simulateCpa, then fitCpa and fitCpaLookup per axis (CPA view); minutes per axis at N1 = 6400' : 'needs simulateCpa, fitCpa and fitCpaLookup, not in this build of pkg/'),
+    load: async () => { await runStudy(hashOverrides()); return { fit: false }; },
   },
 ];

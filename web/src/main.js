@@ -13,14 +13,14 @@ import * as calibration from './views/calibration.js';
 import * as spectra from './views/spectra.js';
 import * as kinematics from './views/kinematics.js';
 import * as montecarlo from './views/montecarlo.js';
+import * as cpa from './views/cpa.js';
 import * as exporter from './views/export.js';
 import { mode } from './platform.js';
 import { disposePlots } from './plot.js';
 import { autosave, startAutosave } from './autosave.js';
 
-// To add a view (e.g. the 2-DOF CPA case once simulateCpa/cpaPreset land): write a module
-// exporting {id, title, needs?, render(root, ctx)} and list it here.
-const VIEWS = [data, model, fit, calibration, spectra, kinematics, montecarlo, exporter];
+// To add a view: write a module exporting {id, title, needs?, render(root, ctx)} and list it here.
+const VIEWS = [data, model, fit, calibration, spectra, kinematics, cpa, montecarlo, exporter];
 
 const ctx = {
   ...app,
@@ -129,5 +129,5 @@ window.addEventListener('hashchange', () => {
   const p = hashParams();
   if (p.view && p.view !== state.view && VIEWS.some((v) => v.id === p.view)) set({ view: p.view });
 });
-window.cascalApp = { state, ctx, autosave, get lastMonteCarlo() { return montecarlo.lastResult(); }, get lastSpectra() { return spectra.lastSpectra; } };
+window.cascalApp = { state, ctx, autosave, get lastMonteCarlo() { return montecarlo.lastResult(); }, get lastSpectra() { return spectra.lastSpectra; }, get lastCpa() { return cpa.lastStudy(); } };
 boot();
