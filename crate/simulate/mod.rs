@@ -428,18 +428,45 @@ fn sorted_pairs(x: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (idx.iter().map(|&i| x[i]).collect(), idx.iter().map(|&i| y[i]).collect())
 }
 
+/// The fitted models of one run: the stage-0 fit (shared by every GP method, fitted once,
+/// lazily) and each method's final stage.
+struct RunFits<'a> {
+    data: &'a Case2Data,
+    effort: FitEffort,
+    opt_seed: u64,
+    stage0: Option<Result<Cascade>>,
+}
+
+impl RunFits<'_> {
+    fn options(&self, restarts: usize, salt: u64) -> FitOptions {
+        FitOptions { optimize: Some(OptimizeOptions { restarts, max_iter: self.effort.max_iter, seed: mix(self.opt_seed ^ salt) }), jitter: JitterPolicy::default() }
+    }
+
+    /// f̂_{1→3} of GP method `p` (Algorithm 1 with propagation `p`).
+    fn gp(&mut self, p: Propagation) -> Result<crate::gp::GpModel> {
+        let d = self.data;
+        let x2 = Points::from_column(d.d2_y2.clone(), "d2.y2")?;
+        let x1 = Points::from_column(d.d1_y1.clone(), "d1.y1")?;
+        let r1 = Points::from_column(d.d1_y2.clone(), "d1.y2")?;
+        let o0 = self.options(self.effort.restarts0, 1);
+        let o1 = self.options(self.effort.restarts1, 2);
+        let s0 = self.stage0.get_or_insert_with(|| {
+            let spec = StageSpec { input: x2, data: StageData::Target(d.d2_y3.clone()), kernel: se_kernel(1e-3, 0.3), mean: Mean::Input(0), noise: sim_noise(), options: o0 };
+            Cascade::fit(vec![spec], Propagation::Full, false)
+        });
+        let s0 = s0.as_ref().map_err(Clone::clone)?;
+        let prev = &s0.stages()[0].model;
+        let spec1 = StageSpec { input: x1, data: StageData::Reference(r1), kernel: se_kernel(1e-3, 0.3), mean: Mean::Input(0), noise: sim_noise(), options: o1 };
+        Cascade::fit_stage_after(prev, spec1, p, true)
+    }
+}
+
 /// J of every method in `methods` for one simulated run; per-method errors are returned as
 /// such so one failed fit does not lose the others.
 pub fn evaluate_run(data: &Case2Data, methods: &[Method], effort: FitEffort, opt_seed: u64) -> Vec<Result<f64>> {
     let (y1q, truth) = data.j_grid();
     let q = Points::from_column(y1q.clone(), "y1").expect("finite grid");
-    let x2 = Points::from_column(data.d2_y2.clone(), "d2.y2");
-    let x1 = Points::from_column(data.d1_y1.clone(), "d1.y1");
-    let r1 = Points::from_column(data.d1_y2.clone(), "d1.y2");
-    let jitter = JitterPolicy::default();
-    let opts = |restarts: usize, salt: u64| FitOptions { optimize: Some(OptimizeOptions { restarts, max_iter: effort.max_iter, seed: mix(opt_seed ^ salt) }), jitter };
-    // Stage 0 (f̂_{2→3}), shared by every GP method: fitted once, lazily.
-    let mut stage0: Option<Result<Cascade>> = None;
+    let mut fits = RunFits { data, effort, opt_seed, stage0: None };
     let mut out = Vec::with_capacity(methods.len());
     for &m in methods {
         let r = match m {
@@ -449,26 +476,40 @@ pub fn evaluate_run(data: &Case2Data, methods: &[Method], effort: FitEffort, opt
                 let stages = [LookupStage { input: a, target_or_reference: b }, LookupStage { input: c, target_or_reference: d }];
                 LookupCascade::fit(&stages, data.case.lookup_interpolation()).map(|lc| cost_j(&lc.predict(&y1q), &truth))
             }
-            Method::Gp(p) => (|| -> Result<f64> {
-                let (x2, x1, r1) = (x2.clone()?, x1.clone()?, r1.clone()?);
-                let s0 = stage0.get_or_insert_with(|| {
-                    let spec = StageSpec { input: x2, data: StageData::Target(data.d2_y3.clone()), kernel: se_kernel(1e-3, 0.3), mean: Mean::Input(0), noise: sim_noise(), options: opts(effort.restarts0, 1) };
-                    Cascade::fit(vec![spec], Propagation::Full, false)
-                });
-                let s0 = s0.as_ref().map_err(Clone::clone)?;
-                let prev = &s0.stages()[0].model;
-                let spec1 = StageSpec { input: x1, data: StageData::Reference(r1), kernel: se_kernel(1e-3, 0.3), mean: Mean::Input(0), noise: sim_noise(), options: opts(effort.restarts1, 2) };
-                let model = Cascade::fit_stage_after(prev, spec1, p, true)?;
+            Method::Gp(p) => fits.gp(p).and_then(|model| {
                 let est = match se_mean_on_grid(&model, y1q[0], (y1q[J_POINTS - 1] - y1q[0]) / (J_POINTS - 1) as f64, J_POINTS) {
                     Some(v) => v,
                     None => model.predict_mean(&q)?,
                 };
                 Ok(cost_j(&est, &truth))
-            })(),
+            }),
         };
         out.push(r.and_then(|j| if j.is_finite() { Ok(j) } else { Err(Error::Numerical { what: format!("{}: non-finite J", m.name()) }) }));
     }
     out
+}
+
+/// Two-sided 99 % quantile of the standard normal.
+pub const Z99: f64 = 2.575_829_303_548_901;
+
+/// Honest uncertainty: for each GP method of one run, the fraction of the J grid where the
+/// true map lies inside the pointwise band mean ± `z`·σ of f̂_{1→3} (latent predictive
+/// variance; `z` = [`Z99`] for the 99 % band). The lookup table has no band (an error).
+pub fn band_coverage_run(data: &Case2Data, methods: &[Method], effort: FitEffort, opt_seed: u64, z: f64) -> Vec<Result<f64>> {
+    let (y1q, truth) = data.j_grid();
+    let q = Points::from_column(y1q, "y1").expect("finite grid");
+    let mut fits = RunFits { data, effort, opt_seed, stage0: None };
+    methods
+        .iter()
+        .map(|&m| match m {
+            Method::Lookup => Err(Error::field("methods", "GP methods (a lookup table has no predictive band)")),
+            Method::Gp(p) => fits.gp(p).and_then(|model| {
+                let pr = model.predict(&q, false)?;
+                let inside = (0..truth.len()).filter(|&i| (pr.mean[i] - truth[i]).abs() <= z * pr.variance[i].max(0.0).sqrt()).count();
+                Ok(inside as f64 / truth.len() as f64)
+            }),
+        })
+        .collect()
 }
 
 /// Monte Carlo options (`monteCarloCase2`).

@@ -24,6 +24,10 @@ fn main() {
     if let Some(r) = get("--restarts1") {
         opts.effort.restarts1 = r.parse().expect("--restarts1 N");
     }
+    if args.iter().any(|a| a == "--coverage") {
+        coverage(&opts);
+        return;
+    }
     if args.iter().any(|a| a == "--parts") {
         parts(&opts);
         evals(&opts);
@@ -47,6 +51,38 @@ fn main() {
     }
     for e in res.errors.iter().take(5) {
         println!("error: {e}");
+    }
+}
+
+/// Coverage of the pointwise 99 % predictive band of f̂_{1→3} per GP propagation mode
+/// (issue 8, honest uncertainty): `--coverage [--case 2.2] [--runs 1000]`.
+fn coverage(opts: &McOptions) {
+    use cascal::cascade::Propagation;
+    use cascal::simulate::{band_coverage_run, run_seed, simulate_case2, Method, Z99};
+    use rayon::prelude::*;
+    let methods = [Method::Gp(Propagation::Full), Method::Gp(Propagation::Literal), Method::Gp(Propagation::Diagonal), Method::Gp(Propagation::None)];
+    let t = Instant::now();
+    let per_run: Vec<Vec<f64>> = (0..opts.runs as u64)
+        .into_par_iter()
+        .map(|run| match simulate_case2(opts.case, opts.seed, run, opts.n1) {
+            Ok(d) => band_coverage_run(&d, &methods, opts.effort, run_seed(opts.seed, run), Z99).into_iter().map(|r| r.unwrap_or(f64::NAN)).collect(),
+            Err(_) => vec![f64::NAN; methods.len()],
+        })
+        .collect();
+    println!("case {} runs {} seed {}: coverage of the pointwise 99 % band of f̂_1→3 on the 2000-point J grid ({:.1} s)", opts.case.name(), opts.runs, opts.seed, t.elapsed().as_secs_f64());
+    for (m, method) in methods.iter().enumerate() {
+        let mut v: Vec<f64> = per_run.iter().map(|r| r[m]).filter(|c| c.is_finite()).collect();
+        v.sort_by(f64::total_cmp);
+        let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let below = v.iter().filter(|c| **c < 0.95).count();
+        println!(
+            "{:>9}: mean coverage {:.2} %, median {:.2} %, runs below 95 %: {:.1} %, failures {}",
+            method.name(),
+            100.0 * mean,
+            100.0 * v.get(v.len() / 2).copied().unwrap_or(f64::NAN),
+            100.0 * below as f64 / v.len().max(1) as f64,
+            opts.runs - v.len()
+        );
     }
 }
 

@@ -88,7 +88,10 @@ fn main() {
                     let cal = calibrate_axis(&sim.stage0.ptb, &sim.stage0.theodolite[axis], &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
                     let wall = t.elapsed().as_secs_f64();
                     let (train, _) = cal.stage1.predict(&sim.stage1.cpa).unwrap();
-                    let (held, _) = cal.stage1.predict(&sim.held_out.cpa).unwrap();
+                    let (held, held_var) = cal.stage1.predict(&sim.held_out.cpa).unwrap();
+                    // honest uncertainty: the held-out truth inside the pointwise 99 % band
+                    let inside = (0..held.len()).filter(|&i| (held[i] - truth_held[i]).abs() <= cascal::simulate::Z99 * held_var[i].sqrt()).count();
+                    println!("    coverage of the 99 % band at the held-out points: {:.1} %", 100.0 * inside as f64 / held.len() as f64);
                     let train_rms = rms(&train, &sim.stage1.truth_axis(axis));
                     let held_rms = rms(&held, &truth_held);
                     let evals: usize = cal.stage1.optimizer().map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum());
