@@ -84,6 +84,7 @@ export interface CascadeStage { input: Points; target?: number[] | Float64Array;
 export type Propagation = "full" | "literal" | "diagonal" | "none";
 export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy }
 export interface LookupRequest { stages: { input: number[] | Float64Array; target?: number[] | Float64Array; reference?: number[] | Float64Array }[]; interpolation?: "cubic" | "linear" }
+export interface CpaRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1; teeth?: number; form?: "sum" | "product"; propagation?: "full" | "none"; optimize?: OptimizeOptions; cvFolds?: number }
 export type McMethod = "full" | "literal" | "diagonal" | "none" | "lookup";
 export interface MonteCarloOptions { case: "2.1" | "2.2"; runs: number; firstRun?: number; seed: number; n1?: number; methods?: McMethod[]; restarts0?: number; restarts1?: number; maxIter?: number; onProgress?: (done: number, total: number) => void }
 export interface McSummary { median: number; q25: number; q75: number; mean: number; min: number; max: number; failures: number }
@@ -117,6 +118,38 @@ export class Cascade {
     toJSON(): any;
     readonly nStages: number;
     readonly propagation: string;
+}
+
+/**
+ * One calibrated CPA axis (stage 0 dense, stage 1 structured).
+ */
+export class CpaCalibration {
+    private constructor();
+    free(): void;
+    [Symbol.dispose](): void;
+    /**
+     * Calibrated angle (mean) and its latent predictive variance at CPA readings `xq`.
+     */
+    predict(xq: Points): {mean: Float64Array; variance: Float64Array};
+    /**
+     * What was fitted: both stages' hyperparameters and LML, basis size, propagated rank,
+     * cross-validation, timings.
+     */
+    toJSON(): any;
+}
+
+/**
+ * The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one axis; rows in grid
+ * order (φ_z outer) as simulateCpa returns them.
+ */
+export class CpaLookup {
+    private constructor();
+    free(): void;
+    [Symbol.dispose](): void;
+    /**
+     * Calibrated angle at CPA readings `xq`.
+     */
+    predict(xq: Points): Float64Array;
 }
 
 /**
@@ -215,6 +248,11 @@ export class OpsInverse {
 }
 
 /**
+ * The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
+ */
+export function cpaPreset(options: {teeth?: number; axis: number; form?: "sum" | "product"}): any;
+
+/**
  * Cumulative power (low → high frequency), total power, RMS and 1σ/2σ/3σ levels.
  */
 export function cumulativePower(freq: number[] | Float64Array, psd: number[] | Float64Array, options: {rule?: "bins" | "trapezoid"} | undefined): CumulativePowerResult;
@@ -228,6 +266,14 @@ export function errorBudget(spec: BudgetSpec): BudgetResult;
  * Fit `{stages, propagation?, optimize?, warmStart?, jitter?}`.
  */
 export function fitCascade(request: CascadeRequest): Cascade;
+
+/**
+ * Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
+ * propagation?: "full" | "none", optimize?, cvFolds?}`.
+ */
+export function fitCpa(request: CpaRequest): CpaCalibration;
+
+export function fitCpaLookup(request: {stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}): CpaLookup;
 
 /**
  * Fit `{stages: [{input, target}, {input, reference}, ...], interpolation: "cubic" | "linear"}`.
@@ -326,6 +372,13 @@ export function simulateAlignmentData(geometry_js: OpsGeometry, spec: AlignmentS
 export function simulateCase2(options: {case: "2.1" | "2.2"; seed: number; n1?: number; run?: number}): any;
 
 /**
+ * Simulate the §4.5.4 case: `{seed, teeth?: 4, n2?: 25, n1?: 6400}` → stage0 (PTB vs
+ * theodolite), stage1 (CPA vs PTB) and heldOut (cell centres), each {truth, ptb, cpa,
+ * theodolite} with row-major 2-column points (φ_z, φ_x) in radians.
+ */
+export function simulateCpa(options: {seed: number; teeth?: number; n2?: number; n1?: number}): any;
+
+/**
  * Closed-loop alignment driven by the true F_opt of the forward model (damped by 1e−3·σ_max
  * near the singular elevations).
  */
@@ -357,6 +410,8 @@ export type InitInput = RequestInfo | URL | Response | BufferSource | WebAssembl
 export interface InitOutput {
     readonly memory: WebAssembly.Memory;
     readonly __wbg_cascade_free: (a: number, b: number) => void;
+    readonly __wbg_cpacalibration_free: (a: number, b: number) => void;
+    readonly __wbg_cpalookup_free: (a: number, b: number) => void;
     readonly __wbg_gpmodel_free: (a: number, b: number) => void;
     readonly __wbg_lookupcascade_free: (a: number, b: number) => void;
     readonly __wbg_opsinverse_free: (a: number, b: number) => void;
@@ -366,9 +421,15 @@ export interface InitOutput {
     readonly cascade_propagation: (a: number) => [number, number];
     readonly cascade_stage: (a: number, b: number) => [number, number, number];
     readonly cascade_toJSON: (a: number) => [number, number, number];
+    readonly cpaPreset: (a: any) => [number, number, number];
+    readonly cpacalibration_predict: (a: number, b: any) => [number, number, number];
+    readonly cpacalibration_toJSON: (a: number) => [number, number, number];
+    readonly cpalookup_predict: (a: number, b: any) => [number, number, number];
     readonly cumulativePower: (a: any, b: any, c: any) => [number, number, number];
     readonly errorBudget: (a: any) => [number, number, number];
     readonly fitCascade: (a: any) => [number, number, number];
+    readonly fitCpa: (a: any) => [number, number, number];
+    readonly fitCpaLookup: (a: any) => [number, number, number];
     readonly fitLookupCascade: (a: any) => [number, number, number];
     readonly fitOpsInverse: (a: any, b: any) => [number, number, number];
     readonly gainDeterminantMap: (a: any, b: any) => [number, number, number];
@@ -406,6 +467,7 @@ export interface InitOutput {
     readonly principalCase: (a: any, b: number, c: number, d: number) => [number, number, number];
     readonly simulateAlignmentData: (a: any, b: any) => [number, number, number];
     readonly simulateCase2: (a: any) => [number, number, number];
+    readonly simulateCpa: (a: any) => [number, number, number];
     readonly simulateOpsClosedLoop: (a: any, b: any) => [number, number, number];
     readonly temporalPsd: (a: any, b: any) => [number, number, number];
     readonly uncertaintyPsd: (a: any, b: any, c: any) => [number, number, number];

@@ -94,6 +94,89 @@ export class Cascade {
 if (Symbol.dispose) Cascade.prototype[Symbol.dispose] = Cascade.prototype.free;
 
 /**
+ * One calibrated CPA axis (stage 0 dense, stage 1 structured).
+ */
+export class CpaCalibration {
+    static __wrap(ptr) {
+        const obj = Object.create(CpaCalibration.prototype);
+        obj.__wbg_ptr = ptr;
+        CpaCalibrationFinalization.register(obj, obj.__wbg_ptr, obj);
+        return obj;
+    }
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        CpaCalibrationFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_cpacalibration_free(ptr, 0);
+    }
+    /**
+     * Calibrated angle (mean) and its latent predictive variance at CPA readings `xq`.
+     * @param {Points} xq
+     * @returns {{mean: Float64Array; variance: Float64Array}}
+     */
+    predict(xq) {
+        const ret = wasm.cpacalibration_predict(this.__wbg_ptr, xq);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * What was fitted: both stages' hyperparameters and LML, basis size, propagated rank,
+     * cross-validation, timings.
+     * @returns {any}
+     */
+    toJSON() {
+        const ret = wasm.cpacalibration_toJSON(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+}
+if (Symbol.dispose) CpaCalibration.prototype[Symbol.dispose] = CpaCalibration.prototype.free;
+
+/**
+ * The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one axis; rows in grid
+ * order (φ_z outer) as simulateCpa returns them.
+ */
+export class CpaLookup {
+    static __wrap(ptr) {
+        const obj = Object.create(CpaLookup.prototype);
+        obj.__wbg_ptr = ptr;
+        CpaLookupFinalization.register(obj, obj.__wbg_ptr, obj);
+        return obj;
+    }
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        CpaLookupFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_cpalookup_free(ptr, 0);
+    }
+    /**
+     * Calibrated angle at CPA readings `xq`.
+     * @param {Points} xq
+     * @returns {Float64Array}
+     */
+    predict(xq) {
+        const ret = wasm.cpalookup_predict(this.__wbg_ptr, xq);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+}
+if (Symbol.dispose) CpaLookup.prototype[Symbol.dispose] = CpaLookup.prototype.free;
+
+/**
  * A fitted Gaussian-process model.
  */
 export class GpModel {
@@ -377,6 +460,19 @@ export class OpsInverse {
 if (Symbol.dispose) OpsInverse.prototype[Symbol.dispose] = OpsInverse.prototype.free;
 
 /**
+ * The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
+ * @param {{teeth?: number; axis: number; form?: "sum" | "product"}} options
+ * @returns {any}
+ */
+export function cpaPreset(options) {
+    const ret = wasm.cpaPreset(options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
  * Cumulative power (low → high frequency), total power, RMS and 1σ/2σ/3σ levels.
  * @param {number[] | Float64Array} freq
  * @param {number[] | Float64Array} psd
@@ -415,6 +511,32 @@ export function fitCascade(request) {
         throw takeFromExternrefTable0(ret[1]);
     }
     return Cascade.__wrap(ret[0]);
+}
+
+/**
+ * Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
+ * propagation?: "full" | "none", optimize?, cvFolds?}`.
+ * @param {CpaRequest} request
+ * @returns {CpaCalibration}
+ */
+export function fitCpa(request) {
+    const ret = wasm.fitCpa(request);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return CpaCalibration.__wrap(ret[0]);
+}
+
+/**
+ * @param {{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}} request
+ * @returns {CpaLookup}
+ */
+export function fitCpaLookup(request) {
+    const ret = wasm.fitCpaLookup(request);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return CpaLookup.__wrap(ret[0]);
 }
 
 /**
@@ -677,6 +799,21 @@ export function simulateAlignmentData(geometry_js, spec) {
  */
 export function simulateCase2(options) {
     const ret = wasm.simulateCase2(options);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Simulate the §4.5.4 case: `{seed, teeth?: 4, n2?: 25, n1?: 6400}` → stage0 (PTB vs
+ * theodolite), stage1 (CPA vs PTB) and heldOut (cell centres), each {truth, ptb, cpa,
+ * theodolite} with row-major 2-column points (φ_z, φ_x) in radians.
+ * @param {{seed: number; teeth?: number; n2?: number; n1?: number}} options
+ * @returns {any}
+ */
+export function simulateCpa(options) {
+    const ret = wasm.simulateCpa(options);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -994,6 +1131,12 @@ function __wbg_get_imports() {
 const CascadeFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_cascade_free(ptr, 1));
+const CpaCalibrationFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_cpacalibration_free(ptr, 1));
+const CpaLookupFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_cpalookup_free(ptr, 1));
 const GpModelFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_gpmodel_free(ptr, 1));

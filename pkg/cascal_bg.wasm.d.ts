@@ -2,6 +2,8 @@
 /* eslint-disable */
 export const memory: WebAssembly.Memory;
 export const __wbg_cascade_free: (a: number, b: number) => void;
+export const __wbg_cpacalibration_free: (a: number, b: number) => void;
+export const __wbg_cpalookup_free: (a: number, b: number) => void;
 export const __wbg_gpmodel_free: (a: number, b: number) => void;
 export const __wbg_lookupcascade_free: (a: number, b: number) => void;
 export const __wbg_opsinverse_free: (a: number, b: number) => void;
@@ -11,9 +13,15 @@ export const cascade_predict: (a: number, b: any, c: any) => [number, number, nu
 export const cascade_propagation: (a: number) => [number, number];
 export const cascade_stage: (a: number, b: number) => [number, number, number];
 export const cascade_toJSON: (a: number) => [number, number, number];
+export const cpaPreset: (a: any) => [number, number, number];
+export const cpacalibration_predict: (a: number, b: any) => [number, number, number];
+export const cpacalibration_toJSON: (a: number) => [number, number, number];
+export const cpalookup_predict: (a: number, b: any) => [number, number, number];
 export const cumulativePower: (a: any, b: any, c: any) => [number, number, number];
 export const errorBudget: (a: any) => [number, number, number];
 export const fitCascade: (a: any) => [number, number, number];
+export const fitCpa: (a: any) => [number, number, number];
+export const fitCpaLookup: (a: any) => [number, number, number];
 export const fitLookupCascade: (a: any) => [number, number, number];
 export const fitOpsInverse: (a: any, b: any) => [number, number, number];
 export const gainDeterminantMap: (a: any, b: any) => [number, number, number];
@@ -51,6 +59,7 @@ export const periodogram: (a: any, b: any) => [number, number, number];
 export const principalCase: (a: any, b: number, c: number, d: number) => [number, number, number];
 export const simulateAlignmentData: (a: any, b: any) => [number, number, number];
 export const simulateCase2: (a: any) => [number, number, number];
+export const simulateCpa: (a: any) => [number, number, number];
 export const simulateOpsClosedLoop: (a: any, b: any) => [number, number, number];
 export const temporalPsd: (a: any, b: any) => [number, number, number];
 export const uncertaintyPsd: (a: any, b: any, c: any) => [number, number, number];
