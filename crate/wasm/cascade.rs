@@ -1,7 +1,7 @@
 //! `fitCascade` / `Cascade`, `fitLookupCascade`, `simulateCase2`, `monteCarloCase2` for
 //! JavaScript.
 
-use super::convert::{f64s, file_json, js_error, object, plain, to_json};
+use super::convert::{f64s, file_json, js_error, object, plain, to_json, whole};
 use super::gp::JsGpModel;
 use crate::cascade::{Cascade, CascadeRequest};
 use crate::error::Error;
@@ -108,13 +108,6 @@ impl JsLookupCascade {
     }
 }
 
-fn whole(v: Option<&Value>, field: &str, default: Option<u64>) -> Result<u64, JsValue> {
-    match v {
-        None | Some(Value::Null) => default.ok_or_else(|| js_error(Error::field(field, "a non-negative whole number"))),
-        Some(x) => x.as_u64().ok_or_else(|| js_error(Error::field(field, "a non-negative whole number"))),
-    }
-}
-
 /// One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?, run?}` →
 /// `{d2: {y2, y3}, d1: {y1, y2}, rejections, truth: {y1, y3}}` (truth: the J grid and f_{1→3}).
 #[wasm_bindgen(js_name = simulateCase2)]
@@ -125,9 +118,9 @@ pub fn simulate_case2_js(#[wasm_bindgen(unchecked_param_type = "{case: \"2.1\" |
         return Err(js_error(Error::field(k.as_str(), "no such option; use case, seed, n1, run")));
     }
     let case = Case::parse(obj.get("case").and_then(Value::as_str).unwrap_or(""), "case").map_err(js_error)?;
-    let seed = whole(obj.get("seed"), "seed", None)?;
-    let n1 = whole(obj.get("n1"), "n1", Some(100))?.min(1 << 20) as usize;
-    let run = whole(obj.get("run"), "run", Some(0))?;
+    let seed = whole(obj.get("seed"), "seed", None, u64::MAX)?;
+    let n1 = whole(obj.get("n1"), "n1", Some(100), u64::MAX)?.min(1 << 20) as usize;
+    let run = whole(obj.get("run"), "run", Some(0), u64::MAX)?;
     let d = simulate_case2(case, seed, run, n1).map_err(js_error)?;
     let (gy1, gy3) = d.j_grid();
     Ok(object(&[

@@ -116,3 +116,13 @@ pub fn f64s(v: &[f64]) -> JsValue {
 pub fn plain<T: serde::Serialize + ?Sized>(v: &T) -> Result<JsValue, JsValue> {
     v.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(|e| js_sys::Error::new(&format!("internal: cannot convert a result to JS: {e}")).into())
 }
+
+/// An optional non-negative whole-number field: `default` when absent (an error naming the
+/// field when there is none), at most `max`.
+pub fn whole(v: Option<&Value>, field: &str, default: Option<u64>, max: u64) -> Result<u64, JsValue> {
+    let expected = || js_error(Error::field(field, if max == u64::MAX { "a non-negative whole number".to_string() } else { format!("a whole number in 0..={max}") }));
+    match v {
+        None | Some(Value::Null) => default.ok_or_else(expected),
+        Some(x) => x.as_u64().filter(|n| *n <= max).ok_or_else(expected),
+    }
+}

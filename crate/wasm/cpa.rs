@@ -1,7 +1,7 @@
 //! `simulateCpa`, `cpaPreset`, `fitCpa` → `CpaCalibration` and `fitCpaLookup` for JavaScript:
 //! the 2-DOF CPA case of thesis §4.5 at the thesis's scale (structured stage 1).
 
-use super::convert::{f64s, js_error, object, plain, to_json};
+use super::convert::{f64s, js_error, object, plain, to_json, whole};
 use crate::cascade::Propagation;
 use crate::cpa::{calibrate_axis, cpa_preset_form, simulate_cpa, AxisCalibration, CpaFitOptions, CpaLookup, CpaOptions, CpaSet, KernelForm};
 use crate::error::Error;
@@ -16,13 +16,6 @@ fn check_keys(obj: &Map<String, Value>, allowed: &[&str], what: &str) -> Result<
     match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
         Some(k) => Err(js_error(Error::field(k.as_str(), format!("no such {what} option; use {}", allowed.join(", "))))),
         None => Ok(()),
-    }
-}
-
-fn whole(v: Option<&Value>, field: &str, default: u64, max: u64) -> Result<u64, JsValue> {
-    match v {
-        None | Some(Value::Null) => Ok(default),
-        Some(x) => x.as_u64().filter(|n| *n <= max).ok_or_else(|| js_error(Error::field(field, format!("a whole number in 0..={max}")))),
     }
 }
 
@@ -46,10 +39,10 @@ pub fn simulate_cpa_js(#[wasm_bindgen(unchecked_param_type = "{seed: number; tee
     check_keys(obj, &["seed", "teeth", "n2", "n1"], "simulateCpa")?;
     let d = CpaOptions::default();
     let opts = CpaOptions {
-        seed: whole(obj.get("seed"), "seed", d.seed, u64::MAX)?,
-        teeth: whole(obj.get("teeth"), "teeth", d.teeth as u64, 10_000)? as usize,
-        n2: whole(obj.get("n2"), "n2", d.n2 as u64, 1_000_000)? as usize,
-        n1: whole(obj.get("n1"), "n1", d.n1 as u64, 4_000_000)? as usize,
+        seed: whole(obj.get("seed"), "seed", Some(d.seed), u64::MAX)?,
+        teeth: whole(obj.get("teeth"), "teeth", Some(d.teeth as u64), 10_000)? as usize,
+        n2: whole(obj.get("n2"), "n2", Some(d.n2 as u64), 1_000_000)? as usize,
+        n1: whole(obj.get("n1"), "n1", Some(d.n1 as u64), 4_000_000)? as usize,
     };
     let sim = simulate_cpa(opts).map_err(js_error)?;
     Ok(object(&[("stage0", set_js(&sim.stage0)), ("stage1", set_js(&sim.stage1)), ("heldOut", set_js(&sim.held_out))]))
@@ -66,7 +59,7 @@ pub fn cpa_preset_js(#[wasm_bindgen(unchecked_param_type = "{teeth?: number; axi
         Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
     };
     let axis = obj.get("axis").and_then(Value::as_u64).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))?;
-    let preset = cpa_preset_form(whole(obj.get("teeth"), "teeth", 4, 10_000)? as usize, axis as usize, form).map_err(js_error)?;
+    let preset = cpa_preset_form(whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize, axis as usize, form).map_err(js_error)?;
     plain(&preset)
 }
 
@@ -114,12 +107,12 @@ pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsV
         let op = op.as_object().ok_or_else(|| js_error(Error::field("optimize", "an object {restarts?, maxIter?, seed?}")))?;
         check_keys(op, &["restarts", "maxIter", "seed"], "optimize")?;
         optimize = OptimizeOptions {
-            restarts: whole(op.get("restarts"), "optimize.restarts", optimize.restarts as u64, 100)? as usize,
-            max_iter: whole(op.get("maxIter"), "optimize.maxIter", optimize.max_iter, 10_000)?,
-            seed: whole(op.get("seed"), "optimize.seed", optimize.seed, u64::MAX)?,
+            restarts: whole(op.get("restarts"), "optimize.restarts", Some(optimize.restarts as u64), 100)? as usize,
+            max_iter: whole(op.get("maxIter"), "optimize.maxIter", Some(optimize.max_iter), 10_000)?,
+            seed: whole(op.get("seed"), "optimize.seed", Some(optimize.seed), u64::MAX)?,
         };
     }
-    let opts = CpaFitOptions { axis, teeth: whole(obj.get("teeth"), "teeth", d.teeth as u64, 10_000)? as usize, form, propagation, optimize, cv_folds: whole(obj.get("cvFolds"), "cvFolds", d.cv_folds as u64, 1000)? as usize, tolerance: d.tolerance };
+    let opts = CpaFitOptions { axis, teeth: whole(obj.get("teeth"), "teeth", Some(d.teeth as u64), 10_000)? as usize, form, propagation, optimize, cv_folds: whole(obj.get("cvFolds"), "cvFolds", Some(d.cv_folds as u64), 1000)? as usize, tolerance: d.tolerance };
     Ok(JsCpaCalibration { inner: calibrate_axis(&ptb0, &target, &cpa1, &ptb1, &opts).map_err(js_error)? })
 }
 
