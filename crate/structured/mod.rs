@@ -77,8 +77,8 @@ struct Evaluation {
     e: Vec<f64>,
     /// v = A⁻¹ g
     v: Vec<f64>,
-    /// A⁻¹ (K × K)
-    a_inv: Mat<f64>,
+    /// Cholesky factor of A (A⁻¹ is formed only where the posterior covariance is needed)
+    llt: faer::linalg::solvers::Llt<f64>,
     s: f64,
 }
 
@@ -138,15 +138,23 @@ fn evaluate(gram: &Gram, lam: &[f64], dlam: &[Vec<f64>], s: f64, noise_free: boo
     if !lml.is_finite() {
         return Err(Error::Numerical { what: "the structured log marginal likelihood is not finite".into() });
     }
-    let a_inv = llt.inverse();
-    // ∂LML/∂ln λ_m, then the chain rule through λ(θ).
+    // The gradient needs only diag(A⁻¹) (and its trace): with Z = L⁻¹, (A⁻¹)_ii = Σ_r Z_ri²,
+    // a triangular inverse (K³/6) instead of the full inverse (K³/2) per evaluation.
     let n_theta = dlam.len();
+    let mut diag_inv = vec![0.0; k];
+    if n_theta > 0 || noise_free {
+        let mut z = Mat::<f64>::zeros(k, k);
+        faer::linalg::triangular_inverse::invert_lower_triangular(z.as_mut(), l, Par::Seq);
+        for (i, d) in diag_inv.iter_mut().enumerate() {
+            *d = (i..k).map(|r| z[(r, i)] * z[(r, i)]).sum();
+        }
+    }
     let mut grad = vec![0.0; n_theta + noise_free as usize];
     for col in 0..m {
         if lam[col] <= 1e-300 {
             continue;
         }
-        let d_ln = 0.5 * v[col] * v[col] / (s * s) - 0.5 * (1.0 - a_inv[(col, col)]);
+        let d_ln = 0.5 * v[col] * v[col] / (s * s) - 0.5 * (1.0 - diag_inv[col]);
         let per_lambda = d_ln / lam[col];
         for (t, d) in dlam.iter().enumerate() {
             grad[t] += per_lambda * d[col];
@@ -156,11 +164,11 @@ fn evaluate(gram: &Gram, lam: &[f64], dlam: &[Vec<f64>], s: f64, noise_free: boo
         // vᵀ(A − I)v = vᵀg − vᵀv
         let vv: f64 = v.iter().map(|x| x * x).sum();
         let ata = (gram.rtr - 2.0 * gv / s + (gv - vv) / s) / (s * s);
-        let tr_a_inv: f64 = (0..k).map(|i| a_inv[(i, i)]).sum();
+        let tr_a_inv: f64 = diag_inv.iter().sum();
         let tr_c_inv = (n - k as f64 + tr_a_inv) / s;
         grad[n_theta] = 0.5 * s * ata - 0.5 * s * tr_c_inv;
     }
-    Ok(Evaluation { lml, grad, e, v, a_inv, s })
+    Ok(Evaluation { lml, grad, e, v, llt, s })
 }
 
 fn with_theta(kernel: &dyn Kernel, noise: &LearnedNoise, theta: &[f64]) -> (Box<dyn Kernel>, LearnedNoise) {
@@ -238,7 +246,8 @@ impl StructuredGp {
         let (lam, dlam) = basis.column_variances(kernel.as_ref(), true)?;
         let eval = evaluate(&gram, &lam, &dlam, noise.variance, !noise.fixed)?;
         let m = basis.n_columns();
-        let weight_cov = Mat::from_fn(m, m, |i, j| eval.e[i] * eval.a_inv[(i, j)] * eval.e[j]);
+        let a_inv = eval.llt.inverse();
+        let weight_cov = Mat::from_fn(m, m, |i, j| eval.e[i] * a_inv[(i, j)] * eval.e[j]);
         Ok(Ok(StructuredGp { basis, kernel, mean, noise, low_rank, x, y, gram, eval, weight_cov, optimizer }))
     }
 
