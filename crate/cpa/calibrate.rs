@@ -69,6 +69,18 @@ fn now() -> f64 {
     }
 }
 
+/// Both CPA cascades need 2-D readings (φ_z, φ_x) in every stage and one PTB reference per
+/// CPA reading.
+fn check_stages(ptb0: &Points, cpa1: &Points, ptb1: &Points) -> Result<()> {
+    if ptb0.dims() != 2 || cpa1.dims() != 2 || ptb1.dims() != 2 {
+        return Err(Error::shape("stages", "2-D readings (φ_z, φ_x) in every stage", format!("{}, {}, {} columns", ptb0.dims(), cpa1.dims(), ptb1.dims())));
+    }
+    if cpa1.len() != ptb1.len() {
+        return Err(Error::shape("stages[1].reference", format!("{} rows, one per CPA reading", cpa1.len()), ptb1.len().to_string()));
+    }
+    Ok(())
+}
+
 /// Calibrate axis `opts.axis`: stage 0 on (`ptb0`, `theodolite0`), stage 1 on (`cpa1`, `ptb1`).
 pub fn calibrate_axis(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &Points, opts: &CpaFitOptions) -> Result<AxisCalibration> {
     if !matches!(opts.propagation, Propagation::Full | Propagation::None) {
@@ -77,12 +89,7 @@ pub fn calibrate_axis(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &
             format!("\"full\" or \"none\" for the structured CPA stage (got \"{}\"; \"diagonal\" and \"literal\" need the dense engine, use fitCascade)", opts.propagation.name()),
         ));
     }
-    if ptb0.dims() != 2 || cpa1.dims() != 2 || ptb1.dims() != 2 {
-        return Err(Error::shape("stages", "2-D readings (φ_z, φ_x) in every stage", format!("{}, {}, {} columns", ptb0.dims(), cpa1.dims(), ptb1.dims())));
-    }
-    if cpa1.len() != ptb1.len() {
-        return Err(Error::shape("stages[1].reference", format!("{} rows, one per CPA reading", cpa1.len()), ptb1.len().to_string()));
-    }
+    check_stages(ptb0, cpa1, ptb1)?;
     let preset = cpa_preset_form(opts.teeth, opts.axis, opts.form)?;
     let st = &preset["stages"];
     let fit = FitOptions { optimize: Some(opts.optimize), ..FitOptions::default() };
@@ -128,16 +135,13 @@ pub struct CpaLookup {
 }
 
 fn side_of(n: usize, field: &str) -> Result<usize> {
-    let side = (n as f64).sqrt().round() as usize;
-    if side < 2 || side * side != n {
-        return Err(Error::field(field, format!("a square grid of readings (got {n} rows)")));
-    }
-    Ok(side)
+    super::square_side(n).ok_or_else(|| Error::field(field, format!("a square grid of readings (got {n} rows)")))
 }
 
 impl CpaLookup {
     /// Rows in grid order (φ_z outer), as `simulateCpa` produces them.
     pub fn fit(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &Points, axis: usize) -> Result<CpaLookup> {
+        check_stages(ptb0, cpa1, ptb1)?;
         let (s0, s1) = (side_of(ptb0.len(), "stages[0].input")?, side_of(cpa1.len(), "stages[1].input")?);
         let period = [2.0 * PI, 2.0 * PI];
         let c0: Vec<f64> = (0..ptb0.len()).map(|i| theodolite0[i] - ptb0.row(i)[axis]).collect();

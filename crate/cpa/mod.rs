@@ -166,12 +166,14 @@ pub struct CpaSimulation {
     pub held_out: CpaSet,
 }
 
-fn grid_side(n: usize, field: &str) -> Result<usize> {
+/// √n when n ≥ 4 is a perfect square (a side of at least 2).
+fn square_side(n: usize) -> Option<usize> {
     let side = (n as f64).sqrt().round() as usize;
-    if n < 4 || side * side != n {
-        return Err(Error::field(field, format!("a perfect square >= 4 (the points form a √{field} × √{field} grid over [0, 2π)²; got {n})")));
-    }
-    Ok(side)
+    (side >= 2 && side * side == n).then_some(side)
+}
+
+fn grid_side(n: usize, field: &str) -> Result<usize> {
+    square_side(n).ok_or_else(|| Error::field(field, format!("a perfect square >= 4 (the points form a √{field} × √{field} grid over [0, 2π)²; got {n})")))
 }
 
 /// Grid over [0, 2π)², endpoint excluded, z outer: offset 0 for the training grids, ½ for the

@@ -78,6 +78,11 @@ fn stages(obj: &Map<String, Value>) -> Result<(Points, Vec<f64>, Points, Points)
     Ok((ptb0, target, cpa1, ptb1))
 }
 
+/// The `axis` field of a CPA request: 0 (z) or 1 (x).
+fn output_axis(obj: &Map<String, Value>) -> Result<usize, JsValue> {
+    obj.get("axis").and_then(Value::as_u64).filter(|a| *a <= 1).map(|a| a as usize).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))
+}
+
 /// One calibrated CPA axis (stage 0 dense, stage 1 structured).
 #[wasm_bindgen(js_name = CpaCalibration)]
 pub struct JsCpaCalibration {
@@ -93,7 +98,7 @@ pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsV
     check_keys(obj, &["stage0", "stage1", "axis", "teeth", "form", "propagation", "optimize", "cvFolds"], "fitCpa")?;
     let (ptb0, target, cpa1, ptb1) = stages(obj)?;
     let d = CpaFitOptions::default();
-    let axis = obj.get("axis").and_then(Value::as_u64).filter(|a| *a <= 1).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))? as usize;
+    let axis = output_axis(obj)?;
     let form = match obj.get("form") {
         None | Some(Value::Null) => d.form,
         Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
@@ -159,10 +164,7 @@ pub fn fit_cpa_lookup(#[wasm_bindgen(unchecked_param_type = "{stage0: {input: Po
     let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis}")))?;
     check_keys(obj, &["stage0", "stage1", "axis"], "fitCpaLookup")?;
     let (ptb0, target, cpa1, ptb1) = stages(obj)?;
-    let axis = obj.get("axis").and_then(Value::as_u64).filter(|a| *a <= 1).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))? as usize;
-    if ptb0.dims() != 2 || cpa1.dims() != 2 || ptb1.dims() != 2 || cpa1.len() != ptb1.len() {
-        return Err(js_error(Error::shape("stages", "2-D readings, as many PTB references as CPA readings", format!("{}/{}/{} columns", ptb0.dims(), cpa1.dims(), ptb1.dims()))));
-    }
+    let axis = output_axis(obj)?;
     Ok(JsCpaLookup { inner: CpaLookup::fit(&ptb0, &target, &cpa1, &ptb1, axis).map_err(js_error)? })
 }
 
