@@ -1,7 +1,7 @@
 //! `fitCascade` / `Cascade`, `fitLookupCascade`, `simulateCase2`, `monteCarloCase2` for
 //! JavaScript.
 
-use super::convert::{f64s, file_json, js_error, object, plain, to_json, whole};
+use super::convert::{cov_option, f64s, file_json, js_error, object, plain, to_json, whole};
 use super::gp::JsGpModel;
 use crate::cascade::{Cascade, CascadeRequest};
 use crate::error::Error;
@@ -10,15 +10,6 @@ use crate::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
 use crate::spec::points_from_json;
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
-
-fn cov_option(options: &JsValue) -> Result<bool, JsValue> {
-    let opts = to_json(options, "options")?;
-    match opts.get("cov") {
-        None | Some(Value::Null) => Ok(false),
-        Some(Value::Bool(b)) => Ok(*b),
-        Some(_) => Err(js_error(Error::field("options.cov", "true or false"))),
-    }
-}
 
 /// A fitted cascade f̂_{1→n}.
 #[wasm_bindgen(js_name = Cascade)]
@@ -119,7 +110,8 @@ pub fn simulate_case2_js(#[wasm_bindgen(unchecked_param_type = "{case: \"2.1\" |
     }
     let case = Case::parse(obj.get("case").and_then(Value::as_str).unwrap_or(""), "case").map_err(js_error)?;
     let seed = whole(obj.get("seed"), "seed", None, u64::MAX)?;
-    let n1 = whole(obj.get("n1"), "n1", Some(100), u64::MAX)?.min(1 << 20) as usize;
+    // at most the core's D1 limit, so the message shows the value given (not a clamped one)
+    let n1 = whole(obj.get("n1"), "n1", Some(100), 100_000)? as usize;
     let run = whole(obj.get("run"), "run", Some(0), u64::MAX)?;
     let d = simulate_case2(case, seed, run, n1).map_err(js_error)?;
     let (gy1, gy3) = d.j_grid();

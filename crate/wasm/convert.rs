@@ -117,6 +117,29 @@ pub fn plain<T: serde::Serialize + ?Sized>(v: &T) -> Result<JsValue, JsValue> {
     v.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(|e| js_sys::Error::new(&format!("internal: cannot convert a result to JS: {e}")).into())
 }
 
+/// A string argument. Taken as `JsValue` rather than `&str`: wasm-bindgen's glue for `&str`
+/// copies whatever it is given into wasm memory as if it were a string, so a number or an
+/// object there reads out of bounds (a RuntimeError, not an Error naming the argument).
+pub fn string_arg(v: &JsValue, field: &str, what: &str) -> Result<String, JsValue> {
+    v.as_string().ok_or_else(|| js_error(Error::field(field, what)))
+}
+
+/// `predict`'s options: absent, or an object with at most `cov: boolean`.
+pub fn cov_option(options: &JsValue) -> Result<bool, JsValue> {
+    let opts = to_json(options, "options")?;
+    let Some(m) = opts.as_object() else {
+        return if opts.is_null() { Ok(false) } else { Err(js_error(Error::field("options", "an object {cov?}"))) };
+    };
+    if let Some(k) = m.keys().find(|k| k.as_str() != "cov") {
+        return Err(js_error(Error::field(&format!("options.{k}"), "no such option; use cov")));
+    }
+    match m.get("cov") {
+        None | Some(Value::Null) => Ok(false),
+        Some(Value::Bool(b)) => Ok(*b),
+        Some(_) => Err(js_error(Error::field("options.cov", "true or false"))),
+    }
+}
+
 /// An optional non-negative whole-number field: `default` when absent (an error naming the
 /// field when there is none), at most `max`.
 pub fn whole(v: Option<&Value>, field: &str, default: Option<u64>, max: u64) -> Result<u64, JsValue> {

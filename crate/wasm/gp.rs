@@ -1,11 +1,10 @@
 //! `GpModel` for JavaScript.
 
-use super::convert::{f64s, file_json, js_error, object, plain, to_json};
+use super::convert::{cov_option, f64s, file_json, js_error, object, plain, to_json};
 use crate::error::Error;
 use crate::gp::GpModel;
 use crate::spec::{points_from_json, FitRequest};
 use js_sys::Float64Array;
-use serde_json::Value;
 use wasm_bindgen::prelude::*;
 
 /// A fitted Gaussian-process model.
@@ -37,13 +36,7 @@ impl JsGpModel {
         #[wasm_bindgen(unchecked_param_type = "{cov?: boolean} | undefined")] options: JsValue,
     ) -> Result<JsValue, JsValue> {
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
-        let opts = to_json(&options, "options")?;
-        let cov = match opts.get("cov") {
-            None | Some(Value::Null) => false,
-            Some(Value::Bool(b)) => *b,
-            Some(_) => return Err(js_error(Error::field("options.cov", "true or false"))),
-        };
-        let p = self.inner.predict(&xq, cov).map_err(js_error)?;
+        let p = self.inner.predict(&xq, cov_option(&options)?).map_err(js_error)?;
         let mut pairs = vec![("mean", f64s(&p.mean)), ("variance", f64s(&p.variance))];
         if let Some(c) = &p.cov {
             pairs.push(("cov", f64s(c)));

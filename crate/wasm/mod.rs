@@ -75,7 +75,11 @@ pub fn version() -> String {
 /// for every column or `{column: unit}` (rad, mrad, urad, deg, arcsec; converted to radians);
 /// `options.name` names the file in errors.
 #[wasm_bindgen(js_name = parseCsv, unchecked_return_type = "CsvTable")]
-pub fn parse_csv_js(text: &str, #[wasm_bindgen(unchecked_param_type = "CsvOptions | undefined")] options: JsValue) -> Result<JsValue, JsValue> {
+pub fn parse_csv_js(
+    #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "CsvOptions | undefined")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let text = &convert::string_arg(&text, "text", "the CSV text as a string")?;
     let opts = to_json(&options, "options")?;
     let (name, csv_options) = csv_options(&opts).map_err(js_error)?;
     let table = parse_csv(text, &name, &csv_options).map_err(js_error)?;

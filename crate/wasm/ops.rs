@@ -155,8 +155,13 @@ pub fn gain_determinant_map(
 
 /// Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples.
 #[wasm_bindgen(js_name = principalCase, unchecked_return_type = "PrincipalCase")]
-pub fn principal_case_js(#[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue, case: &str, n: f64) -> Result<JsValue, JsValue> {
+pub fn principal_case_js(
+    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "string")] case: JsValue,
+    n: f64,
+) -> Result<JsValue, JsValue> {
     let g = geometry(&geometry_js)?;
+    let case = &super::convert::string_arg(&case, "case", "\"A\", \"B\", \"C\" or \"D\"")?;
     if !(n.is_finite() && n.fract() == 0.0 && n >= 0.0) {
         return Err(js_error(Error::field("n", "a whole number of samples")));
     }
