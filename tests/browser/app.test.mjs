@@ -888,14 +888,17 @@ test('a 100 000-row, 3-column CSV is parsed and previewed within 1 s; plots thin
   // Min/max per bucket keeps the outlier (500 µrad above the others).
   const max = await plot.evaluate((el) => Number(el.dataset.ymax));
   assert.ok(max > 400 && max < 600, `largest drawn error ${max} µrad`);
-  const long = await page.evaluate(() => Math.max(0, ...window.__longTasks.map((x) => x.duration)));
-  console.log(`# longest main-thread task while loading it: ${long.toFixed(0)} ms`);
+  // The main thread while the file is read, parsed (in the worker), previewed and plotted.
+  await page.waitForTimeout(500);
+  const long = await page.evaluate((t0) => Math.max(0, ...window.__longTasks.filter((x) => x.start + x.duration >= t0).map((x) => x.duration)), t.change);
+  console.log(`# longest main-thread task from file selection to the drawn overview: ${long.toFixed(0)} ms`);
+  assert.ok(long <= 100, `main thread blocked ${long} ms while loading 100 000 rows`);
   await shot(page, 'large-csv');
   assert.deepEqual(errors, []);
   await context.close();
 });
 
-test('large CSVs are parsed in blocks by the engine: same numbers and the same error lines as one whole-file parseCsv', async () => {
+test('a large CSV in the page (CRLF, blank lines, units) gives the numbers and error lines of parseCsv in Node', async () => {
   const { context, page, errors } = await openPage(browser);
   await page.goto(singleFileUrl('#view=data'));
   await waitReady(page);
@@ -942,7 +945,7 @@ test('large CSVs are parsed in blocks by the engine: same numbers and the same e
   await page.setInputFiles('#csv-input', `${artifacts}blocks-ragged.csv`);
   await page.waitForFunction(() => /blocks-ragged/.test(document.getElementById('data-error').textContent), null, { timeout: 30000 });
   assert.equal(await page.textContent('#data-error'), expected);
-  console.log(`# block parse error lines match: ${expected}`);
+  console.log(`# large-file error lines match Node: ${expected}`);
   assert.deepEqual(errors, []);
   await context.close();
 });

@@ -21,7 +21,8 @@ const puppeteer = require('puppeteer-core');
 cascal.initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
 
 const FIREFOX = process.env.FIREFOX || '/usr/bin/firefox-esr';
-const skip = existsSync(FIREFOX) ? false : `${FIREFOX} not installed (apt-get install firefox-esr)`;
+// Skipped where Firefox is missing, except in CI (where .ci/test installs it): there it fails.
+const skip = existsSync(FIREFOX) || process.env.CI ? false : `${FIREFOX} not installed (apt-get install firefox-esr)`;
 const local = (u) => /^(file|blob|data):/.test(u);
 
 // Every proxy setting of the profile points at this loopback listener, which records each

@@ -69,12 +69,14 @@ export function decimate(data, maxPoints) {
 // data: [x, y1, y2, ...] (aligned; nulls allowed). More than maxPoints rows are decimated
 // for drawing (decimate above); the plot element records how many it shows (data-shown of
 // data-total) and says so in its title line.
-export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = [], height = 300, xLog = false, yLog = false, maxPoints = 4000 }) {
+// `total`: the caller thinned the data itself (for display only) from this many rows.
+export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = [], height = 300, xLog = false, yLog = false, maxPoints = 4000, total: given }) {
   el.innerHTML = '';
   el.classList.add('plot');
-  const total = data[0].length;
+  const total = given ?? data[0].length;
   const keep = decimate(data, maxPoints);
   if (keep) data = data.map((col) => keep.map((i) => col[i]));
+  const thinned = keep || total > data[0].length;
   el.dataset.total = total;
   el.dataset.shown = data[0].length;
   // The drawn y range (tests check that thinning kept the extremes).
@@ -86,7 +88,7 @@ export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = 
   head.className = 'plot-head';
   head.innerHTML = `<span class="plot-title"></span><span class="muted small" data-k="decimated"></span><button class="small" data-png>PNG</button>`;
   head.querySelector('.plot-title').textContent = title;
-  if (keep) head.querySelector('[data-k="decimated"]').textContent = `showing ${data[0].length} of ${total} points (min/max per bucket; display only)`;
+  if (thinned) head.querySelector('[data-k="decimated"]').textContent = `showing ${data[0].length} of ${total} points (min/max per bucket; display only)`;
   el.appendChild(head);
   const body = document.createElement('div');
   el.appendChild(body);

@@ -2,6 +2,7 @@
 // Started from a blob: URL by worker-client.js; the page posts the wasm bytes and we
 // instantiate synchronously (initSync), so no URL is ever fetched from inside the worker.
 import * as cascal from '../../pkg/cascal.js';
+import { overviewRows } from './thin.js';
 
 // Models live in the worker by key; the page keeps each model's JSON file and re-sends it
 // when a fresh worker (after a cancel) does not know the key. Loading a model file
@@ -29,59 +30,19 @@ function rms(values) {
   return Math.sqrt(s / values.length);
 }
 
-// Large files through the engine's own parser, in blocks of rows. pkg/'s parseCsv counts
-// newlines from the start of the text for every record (to report editor line numbers), so
-// its time grows with rows² (100 000 rows: over a minute); each block repeats the header and
-// is parsed by parseCsv itself, so numbers, units, delimiter detection and messages are the
-// engine's; an error's line is moved back to the whole file's ("<name>: line N…"). Only for
-// files without quotes (a quoted cell may hold a newline) whose first line is the header;
-// anything else, and any message of another form, goes to one whole-file parse.
-const BLOCK_ROWS = 128;
-function parseLarge(text, name, units) {
-  if (text.length < 200000 || text.includes('"')) return null;
-  const body = text.charCodeAt(0) === 0xfeff ? text.slice(1) : text;
-  const lines = body.split('\n');
-  const header = lines[0];
-  if (!header.trim()) return null;
-  const parts = [];
-  let rows = 0;
-  for (let i = 1; i < lines.length; i += BLOCK_ROWS) {
-    const block = lines.slice(i, i + BLOCK_ROWS);
-    if (block.every((l) => !l.trim())) continue;
-    let t;
-    try {
-      t = cascal.parseCsv(`${header}\n${block.join('\n')}`, { name, units });
-    } catch (e) {
-      const msg = String(e && e.message ? e.message : e);
-      const prefix = `${name}: line `;
-      const m = msg.startsWith(prefix) ? /^(\d+)/.exec(msg.slice(prefix.length)) : null;
-      if (!m || Number(m[1]) < 2) throw e;
-      // Block line 1 is the header copy; block line L ≥ 2 is lines[i + L − 2], file line i + L − 1.
-      throw new Error(`${prefix}${Number(m[1]) + i - 1}${msg.slice(prefix.length + m[1].length)}`);
-    }
-    parts.push(t);
-    rows += t.rows;
-  }
-  if (!parts.length) return null;
-  const { columns } = parts[0];
-  const data = {};
-  for (const c of columns) {
-    const col = new Float64Array(rows);
-    let at = 0;
-    for (const p of parts) { col.set(p.data[c], at); at += p.rows; }
-    data[c] = col;
-  }
-  return { columns, rows, data };
-}
-
 const ops = {
   init({ wasm }) {
     cascal.initSync({ module: wasm });
     const exports = Object.keys(cascal).filter((k) => !k.startsWith('__') && k !== 'default' && k !== 'initSync');
     return { version: cascal.version(), exports };
   },
+  // The engine's parser, whole file at once (linear in its length since 0d9edc0).
   parseCsv({ text, name, units }) {
-    return parseLarge(text, name, units) || cascal.parseCsv(text, { name, units });
+    return cascal.parseCsv(text, { name, units });
+  },
+  // Rows of (x, y) to draw in the Data view's overview (display only, see thin.js).
+  overviewRows({ x, y, err }) {
+    return { rows: Int32Array.from(overviewRows(x, y, err)) };
   },
   kernelInfo({ kernel }) {
     return cascal.kernelInfo(kernel);

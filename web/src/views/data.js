@@ -1,6 +1,7 @@
 // Data: open CSVs (picker, drag-and-drop, demos), preview, column roles and units.
 import { state } from '../store.js';
-import { loadDataset, tables, updateStage, status } from '../app.js';
+import { loadDataset, tables, updateStage, status, engine } from '../app.js';
+import { overviewRows } from '../thin.js';
 import { UNITS, unitNames, num, toUnit, label } from '../units.js';
 import { linePlot } from '../plot.js';
 import { DEMOS } from '../demos.js';
@@ -124,27 +125,26 @@ function datasetCard(ds, app) {
 }
 
 // The target against the first input (or, with the calibration mean m(x) = x₁, the sensor
-// error target − x₁) for every row, sorted by the input; linePlot thins it for drawing only.
-const sortedRows = new WeakMap(); // table -> {column, order}
-function overview(el, ds, stage, t) {
+// error target − x₁) for every row. Which rows to draw (≤ 4000, extremes and outliers kept;
+// thin.js) is worked out in the engine's worker: at 100 000 rows that pass took 50–70 ms
+// on this page's thread. Drawing only: the fit always gets every row.
+async function overview(el, ds, stage, t) {
   const xc = stage.inputs[0];
   const x = t.data[xc], y = t.data[stage.target];
   if (!x || !y) return;
-  let cached = sortedRows.get(t);
-  if (!cached || cached.column !== xc) {
-    const order = new Uint32Array(x.length).map((_, i) => i).sort((a, b) => x[a] - x[b]);
-    cached = { column: xc, order };
-    sortedRows.set(t, cached);
-  }
-  const { order } = cached;
   const xu = ds.units[xc] || 'rad', yu = ds.units[stage.target] || 'rad', eu = state.display.errorUnit;
   const err = stage.meanDim === 0;
-  const xs = Array.from(order, (i) => toUnit(x[i], xu));
-  const ys = Array.from(order, (i) => (err ? toUnit(y[i] - x[i], eu) : toUnit(y[i], yu)));
+  let rows;
+  try {
+    rows = x.length > 4000 ? (await engine.call('overviewRows', { x, y, err })).rows : overviewRows(x, y, err);
+  } catch { return; } // a cancelled engine: the next render draws it
+  if (!el.isConnected) return;
+  const xs = Array.from(rows, (i) => toUnit(x[i], xu));
+  const ys = Array.from(rows, (i) => (err ? toUnit(y[i] - x[i], eu) : toUnit(y[i], yu)));
   linePlot(el, {
     id: `data-${ds.id}`, title: `${ds.name}: ${err ? `${stage.target} − ${xc}` : stage.target} against ${xc}`, height: 220,
     xLabel: `${xc} (${label(xu)})`, yLabel: err ? `${stage.target} − ${xc} (${label(eu)})` : `${stage.target} (${label(yu)})`,
     series: [{ label: err ? 'error' : stage.target, stroke: '#1f5fa8', points: true, size: 3 }],
-    data: [xs, ys],
+    data: [xs, ys], total: x.length,
   });
 }
