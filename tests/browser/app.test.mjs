@@ -273,6 +273,10 @@ test('Monte Carlo view finishes a small run with 2 workers', async () => {
   const shown = await page.$$eval('#mc-summary tr[data-method]', (rows) => rows.map((r) => [r.dataset.method, Number(r.querySelector('[data-raw]').dataset.raw)]));
   assert.deepEqual(shown.map((r) => r[0]), Object.keys(direct.J));
   for (const [m, med] of shown) assert.equal(med, direct.summary[m].median, `median J of ${m}`);
+  // The measured 1000-run coverage beside each GP method (the MC API returns J only).
+  assert.equal(await raw(page, '#mc-summary tr[data-method=full] [data-k=coverage]'), 0.982);
+  assert.equal(await raw(page, '#mc-summary tr[data-method=none] [data-k=coverage]'), 0.83);
+  assert.match(await page.textContent('#mc-summary tr[data-method=none] [data-k=coverage-note]'), /^Over-confident/);
   const J = await page.evaluate(() => window.cascalApp.lastMonteCarlo && Object.fromEntries(Object.entries(window.cascalApp.lastMonteCarlo.J).map(([k, v]) => [k, Array.from(v)])));
   for (const m of Object.keys(direct.J)) assert.deepEqual(J[m], Array.from(direct.J[m]), `J of ${m}, run by run`);
   await page.locator('#mc-pdf canvas').waitFor();
@@ -322,10 +326,21 @@ test('Case 2.1 demo: cascade (full) beside Alternative 1 and the lookup table; J
   const d = cascal.simulateCase2({ case: '2.1', seed: 1 });
   const stage = (s, input, y, k) => ({ input, [k === 0 ? 'target' : 'reference']: y, kernel: s.kernel, mean: { type: 'input', dim: 0 }, noise: s.noise, optimize: s.optimize });
   const stages = [stage(st.stages[0], d.d2.y2, d.d2.y3, 0), stage(st.stages[1], d.d1.y1, d.d1.y2, 1)];
+  const Z99 = 2.5758293035489004;
+  const coverage = (p, truth) => { let k = 0; for (let i = 0; i < truth.length; i++) if (Math.abs(p.mean[i] - truth[i]) <= Z99 * Math.sqrt(Math.max(0, p.variance[i]))) k++; return k / truth.length; };
   for (const [method, J] of shown.slice(0, 2)) {
     const c = cascal.fitCascade({ stages, propagation: method });
-    assert.equal(J, rmsTo(c.predict(d.truth.y1, {}).mean, d.truth.y3), `J of ${method}`);
+    const p = c.predict(d.truth.y1, {});
+    assert.equal(J, rmsTo(p.mean, d.truth.y3), `J of ${method}`);
+    // Honest uncertainty: this run's 99 % band coverage of the truth, as the page shows it.
+    const shownCov = await raw(page, `table.baselines tr[data-method=${method}] [data-k=coverage]`);
+    assert.equal(shownCov, coverage(p, d.truth.y3), `coverage of ${method}`);
+    console.log(`# Case 2.1 ${method}: 99 % band holds the truth at ${(100 * shownCov).toFixed(1)} % of the J grid; note: ${await page.textContent(`table.baselines tr[data-method=${method}] [data-k=coverage-note]`)}`);
   }
+  assert.match(await page.textContent('table.baselines tr[data-method=none] [data-k=coverage-note]'), /^(Over-confident on this run\. )?Over-confident: its 99 % band held the truth at 83\.0 % over 1000 runs of Case 2\.1\.$/);
+  assert.match(await page.textContent('[data-k=coverage-footnote]'), /measured with cargo bench --bench case2_mc -- --coverage --runs 1000\./);
+  assert.match(await page.textContent('table.baselines tr[data-method=full] [data-k=coverage-note]'), /98\.2 %/);
+  assert.doesNotMatch(await page.textContent('table.baselines tr[data-method=full] [data-k=coverage-note]'), /^Over-confident:/);
   const lut = cascal.fitLookupCascade({ stages: [{ input: d.d2.y2, target: d.d2.y3 }, { input: d.d1.y1, reference: d.d1.y2 }] });
   assert.equal(shown[2][1], rmsTo(lut.predict(d.truth.y1).mean, d.truth.y3), 'J of the lookup table');
   await page.locator('#plot-cascade canvas').waitFor();
@@ -336,6 +351,8 @@ test('Case 2.1 demo: cascade (full) beside Alternative 1 and the lookup table; J
   await page.click('#fit-cascade');
   await page.locator('table.baselines tr[data-method=diagonal]').waitFor({ timeout: 120000 });
   const diagJ = await raw(page, 'table.baselines tr[data-method=diagonal] [data-k=J]');
+  assert.match(await page.textContent('table.baselines tr[data-method=diagonal] [data-k=coverage-note]'), /Over-confident: its 99 % band held the truth at 83\.2 %/);
+  await shotEl(page, 'table.baselines', 'fit-case2.1-coverage');
   assert.equal(diagJ, rmsTo(cascal.fitCascade({ stages, propagation: 'diagonal' }).predict(d.truth.y1, {}).mean, d.truth.y3));
   await page.click('#nav a[data-view=model]');
   assert.equal(await page.inputValue('#propagation'), 'diagonal');
@@ -988,6 +1005,14 @@ test('CPA demo (N1 = 1600) from file:// matches fitCpa and fitCpaLookup in Node'
     };
     for (const [k, v] of Object.entries(want)) close(Number(shown[`${name}-${k}`]), v, `${name} ${k}`);
     assert.equal(Number(shown[`${name}-cascade-features`]), j.stage1.featureColumns);
+    // Honest uncertainty: the held-out truth inside the 99 % band of the predicted variance.
+    const held = cal.predict(sim.heldOut.cpa);
+    let inside = 0;
+    for (let i = 0; i < tHeld.length; i++) if (Math.abs(held.mean[i] - tHeld[i]) <= 2.5758293035489004 * Math.sqrt(Math.max(0, held.variance[i]))) inside++;
+    // (one point may sit on the band's edge: page and Node means agree to 1e-9, not bitwise)
+    assert.ok(Math.abs(Number(shown[`${name}-cascade-coverage`]) - inside / tHeld.length) <= 1 / tHeld.length + 1e-12, `${name} coverage: page ${shown[`${name}-cascade-coverage`]} vs Node ${inside / tHeld.length}`);
+    assert.equal(await page.locator(`[data-k="${name}-cascade-overconfident"]`).count(), inside / tHeld.length < 0.95 ? 1 : 0, `${name} over-confidence note`);
+    console.log(`# CPA ${name}: 99 % band holds the held-out truth at ${(100 * inside / tHeld.length).toFixed(1)} %`);
     assert.equal(Number(shown[`${name}-cascade-rank`]), j.stage1.propagatedRank);
     close(hyper[`${name}:stage1.noiseVariance`], j.stage1.noiseVariance, `${name} stage-1 noise`);
     close(hyper[`${name}:stage0.logMarginalLikelihood`], j.stage0.logMarginalLikelihood, `${name} stage-0 LML`);

@@ -260,7 +260,7 @@ export async function loadCase2(which, seed = 1) {
   const kernel = { type: 'se', dims: [0], variance: 1e-3, lengthscale: 0.3, bounds: { variance: [1e-8, 1], lengthscale: [1e-2, 10] } };
   const noise = { type: 'gaussian', variance: 1e-6, fixed: false, bounds: [1e-12, 1e-2] };
   const stages = state.stages.map((s, k) => ({ ...s, preset: 'custom', kernel: { ...kernel }, noise: { ...noise }, optimize: { restarts: k === 0 ? 2 : 0, maxIter: 200, seed: k + 1 } }));
-  set({ stages, truth: { label: `the 2000-point J grid of Case ${which} (seed ${seed})`, y1: Array.from(d.truth.y1), y3: Array.from(d.truth.y3), stages: 2 } });
+  set({ stages, truth: { label: `the 2000-point J grid of Case ${which} (seed ${seed})`, case: which, y1: Array.from(d.truth.y1), y3: Array.from(d.truth.y3), stages: 2 } });
   status(`Case ${which}: D2 ${d.d2.y2.length} points, D1 ${d.d1.y1.length} points (simulateCase2, seed ${seed})`, 'ok');
   return { fit: false };
 }

@@ -8,6 +8,7 @@ import { has, runJob } from '../app.js';
 import { linePlot, heatmap, color } from '../plot.js';
 import { toUnit, label, num } from '../units.js';
 import { esc } from '../dom.js';
+import { bandCoverage, CPA_MEASURED, overConfident, pct } from '../coverage.js';
 
 export const id = 'cpa';
 export const title = 'CPA (2-DOF)';
@@ -74,7 +75,9 @@ function hyperList(obj, prefix = '', out = []) {
 export function methodRows(a) {
   const c = a.cascade.json;
   return [
-    { key: 'cascade', name: `GP cascade (${c.propagation}, ${c.form})`, train: rmsDiff(a.cascade.trainMean, a.trainTruth), held: rmsDiff(a.cascade.heldMean, a.heldTruth), cv: c.crossValidation ? c.crossValidation.rms : null, seconds: a.cascade.seconds, features: c.stage1.featureColumns, rank: c.stage1.propagatedRank, json: c },
+    { key: 'cascade', name: `GP cascade (${c.propagation}, ${c.form})`, train: rmsDiff(a.cascade.trainMean, a.trainTruth), held: rmsDiff(a.cascade.heldMean, a.heldTruth), cv: c.crossValidation ? c.crossValidation.rms : null, seconds: a.cascade.seconds, features: c.stage1.featureColumns, rank: c.stage1.propagatedRank, json: c,
+      // The held-out truth inside the pointwise 99 % band of the predicted mean and variance.
+      coverage: a.cascade.heldVariance ? bandCoverage(a.cascade.heldMean, a.cascade.heldVariance, a.heldTruth) : null },
     { key: 'lookup', name: 'lookup table (bilinear, Alternative 2)', train: rmsDiff(a.lookup.trainMean, a.trainTruth), held: rmsDiff(a.lookup.heldMean, a.heldTruth), cv: null, seconds: a.lookup.seconds },
     { key: 'uncalibrated', name: 'uncalibrated (CPA reading)', train: rmsDiff(a.trainCpa, a.trainTruth), held: rmsDiff(a.heldCpa, a.heldTruth), cv: null, seconds: null },
   ];
@@ -117,7 +120,7 @@ function drawResults(box, r, eu) {
   const u = label(eu);
   const sp = r.spec;
   let html = `<section class="card"><h2>Results</h2><div class="muted small" id="cpa-summary">seed ${sp.seed}, ${sp.teeth} teeth, N2 = ${r.n0} PTB–theodolite points, N1 = ${r.n1} CPA–PTB points, ${r.nHeld} held-out cell centres · propagation ${esc(sp.propagation)}, kernel form ${esc(sp.form)} · optimizer ${sp.optimize ? esc(JSON.stringify(sp.optimize)) : 'defaults'} · RMS in ${u}</div>
-    <table class="cpa-results"><tr><th>axis</th><th>method</th><th>RMS training grid</th><th>RMS held-out</th><th>5-fold CV RMS</th><th>fit (s)</th><th>feature columns</th><th>propagated rank</th><th></th></tr>`;
+    <div class="wide"><table class="cpa-results"><tr><th>axis</th><th>method</th><th>RMS training grid</th><th>RMS held-out</th><th>99 % band holds the held-out truth</th><th>5-fold CV RMS</th><th>fit (s)</th><th>feature columns</th><th>propagated rank</th><th></th></tr>`;
   for (const a of r.axes) {
     for (const m of methodRows(a)) {
       const k = `${AXES[a.axis]}-${m.key}`;
@@ -125,14 +128,15 @@ function drawResults(box, r, eu) {
       html += `<tr data-row="${k}"><td>φ_${AXES[a.axis]}</td><td>${esc(m.name)}</td>
         <td data-k="${k}-train" data-raw="${m.train}">${num(toUnit(m.train, eu))}</td>
         <td data-k="${k}-held" data-raw="${m.held}">${num(toUnit(m.held, eu))}</td>
+        <td data-k="${k}-coverage" data-raw="${m.coverage ?? ''}">${m.coverage == null ? '—' : `${pct(m.coverage)}${overConfident(m.coverage) ? ' <span class="small warn" data-k="' + k + '-overconfident">over-confident</span>' : ''}`}</td>
         <td data-k="${k}-cv" data-raw="${m.cv ?? ''}">${m.cv === null ? '—' : num(toUnit(m.cv, eu))}</td>
         <td data-k="${k}-seconds" data-raw="${m.seconds ?? ''}">${m.seconds === null ? '—' : num(m.seconds, 3)}</td>
         <td data-k="${k}-features" data-raw="${m.features ?? ''}">${m.features ?? '—'}</td>
         <td data-k="${k}-rank" data-raw="${m.rank ?? ''}">${m.rank ?? '—'}</td>
-        <td>${warn ? `<span class="error" data-k="${k}-warning">⚠ held-out RMS ${num(m.held / m.train, 3)}× training RMS: does not generalise between training points</span>` : ''}</td></tr>`;
+        <td>${warn ? `<span class="error small" data-k="${k}-warning">⚠ held-out RMS ${num(m.held / m.train, 3)}× training RMS: does not generalise between training points</span>` : ''}</td></tr>`;
     }
   }
-  html += '</table>';
+  html += `</table></div><p class="muted small" data-k="coverage-footnote">99 % band coverage = fraction of the ${r.nHeld} held-out truths inside mean ± 2.576 σ of the cascade's predicted variance; below 95 % the band is over-confident. Measured at N1 = 6400, seeds 0–4 (cargo bench --bench cpa): none ${CPA_MEASURED.none}, full ${CPA_MEASURED.full} — both over-confident.</p>`;
   for (const a of r.axes) {
     const c = a.cascade.json;
     const hyp = [...hyperList({ stage0: { kernel: c.stage0.kernel, noiseVariance: c.stage0.noiseVariance, logMarginalLikelihood: c.stage0.logMarginalLikelihood } }),

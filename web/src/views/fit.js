@@ -6,6 +6,7 @@ import { fitStage, fitErrors, stageLabel, engine, has, fitRequest, fitCascadeBas
 import { linePlot, color } from '../plot.js';
 import { num, angle } from '../units.js';
 import { esc } from '../dom.js';
+import { bandCoverage, case2Sentence, case2Footnote, overConfident, pct } from '../coverage.js';
 
 export const id = 'fit';
 export const title = 'Fit';
@@ -90,17 +91,28 @@ function baselines(el, app) {
   }
   const c = state.cascade;
   const q = cascadeQuery();
+  // Which Case 2 study the measured coverage comes from: the simulated case shown, else 2.1.
+  const simCase = state.truth && state.truth.stages === state.stages.length ? (state.truth.case || (/Case (2\.[12])/.exec(state.truth.label) || [])[1] || null) : null;
+  const coverageOf = (m) => (q.truth && m.variance && c && q.truth.length === m.mean.length ? bandCoverage(m.mean, m.variance, q.truth) : null);
+  const coverageNote = (m, f) => {
+    if (m.propagation === 'lookup') return 'A lookup table gives no uncertainty.';
+    const here = f !== null && overConfident(f) ? 'Over-confident on this run. ' : '';
+    return here + case2Sentence(simCase || '2.1', m.propagation);
+  };
   const eu = state.display.errorUnit;
   const lutNote = lookupRequest() ? '' : '<p class="muted small">The lookup table needs one input angle per stage; not shown.</p>';
   el.innerHTML = `<div class="row"><label>propagation <select id="fit-propagation">${['full', 'literal', 'diagonal', 'none'].map((p) => `<option ${state.propagation === p ? 'selected' : ''}>${p}</option>`).join('')}</select></label>
     <button id="fit-cascade" class="primary" data-compute>Fit cascade and baselines</button>
     <span class="muted small">${state.stages.length} stages; compared on ${esc(q.label)}</span></div>${lutNote}
-    ${c ? `<table class="kv baselines"><thead><tr><th>method</th><th>${c.methods[0].J === null ? 'RMS difference to the first row' : 'J = RMS(f̂ − f) (eq. 2.27)'}</th><th>mean σ̂</th><th>stage log marginal likelihoods</th><th>time</th></tr></thead><tbody>
+    ${c ? `<div class="wide"><table class="kv baselines"><thead><tr><th>method</th><th>${c.methods[0].J === null ? 'RMS difference to the first row' : 'J = RMS(f̂ − f) (eq. 2.27)'}</th><th>mean σ̂</th><th>99 % band holds the truth</th><th>stage log marginal likelihoods</th><th>time</th><th></th></tr></thead><tbody>
       ${c.methods.map((m) => {
         const score = m.J !== null ? m.J : rmsDiff(m.mean, c.methods[0].mean);
         const sig = m.variance ? Math.sqrt(Array.from(m.variance).reduce((a, v) => a + v, 0) / m.variance.length) : null;
-        return `<tr data-method="${esc(m.propagation)}"><td>${esc(m.name)}</td><td data-raw="${score}" data-k="J">${angle(score, eu)}</td><td>${sig === null ? '—' : angle(sig, eu)}</td><td>${m.stages.map((s) => num(s.lml, 6)).join(' · ') || '—'}</td><td>${m.seconds.toFixed(2)} s</td></tr>`;
-      }).join('')}</tbody></table><div id="plot-cascade"></div>` : '<p class="muted">Not fitted yet.</p>'}`;
+        const f = coverageOf(m);
+        const note = coverageNote(m, f);
+        const bad = (f !== null && overConfident(f)) || /^Over-confident/.test(note);
+        return `<tr data-method="${esc(m.propagation)}"><td>${esc(m.name)}</td><td data-raw="${score}" data-k="J">${angle(score, eu)}</td><td>${sig === null ? '—' : angle(sig, eu)}</td><td data-k="coverage" data-raw="${f ?? ''}">${f === null ? '—' : pct(f)}</td><td>${m.stages.map((s) => num(s.lml, 6)).join(' · ') || '—'}</td><td>${m.seconds.toFixed(2)} s</td><td class="small note ${bad ? 'warn' : 'muted'}" data-k="coverage-note">${esc(note)}</td></tr>`;
+      }).join('')}</tbody></table></div><p class="muted small" data-k="coverage-footnote">${esc(case2Footnote(simCase || '2.1'))}${simCase ? ` The “holds the truth” column is this run, on ${esc(q.label)}.` : ' Your data has no known truth: the sentences give the modes’ measured behaviour on simulated Case 2.1.'}</p><div id="plot-cascade"></div>` : '<p class="muted">Not fitted yet.</p>'}`;
   el.querySelector('#fit-propagation').onchange = (e) => set({ propagation: e.target.value, cascade: null });
   // Success re-renders through the store (set); only a failure needs an explicit re-render.
   el.querySelector('#fit-cascade').onclick = async () => { try { await fitCascadeBaselines(); } catch { app.rerender(); } };
