@@ -1028,6 +1028,41 @@ test('CPA demo (N1 = 1600) from file:// matches fitCpa and fitCpaLookup in Node'
   }
   assert.equal(await page.locator('#cpa-results .plot canvas').count() >= 6, true, 'four sweeps and two heatmaps drawn');
   assert.equal(await page.locator('#cpa-run').isDisabled(), false, 'the run button is enabled again');
+  // The study is part of the session: export, open in a fresh page, identical numbers (every
+  // data-raw of the table, the hyperparameters and the plots' drawn ranges), no re-fit.
+  const numbers = (p) => p.evaluate(() => Object.fromEntries([...document.querySelectorAll('#cpa-results [data-k][data-raw], #cpa-results [data-hyper]')].map((e) => [e.dataset.k || e.dataset.hyper, e.dataset.raw])));
+  const ranges = (p) => p.evaluate(() => [...document.querySelectorAll('#cpa-results .plot')].map((e) => [e.dataset.total, e.dataset.ymin, e.dataset.ymax].join(' ')));
+  const want = await numbers(page), wantRanges = await ranges(page);
+  assert.ok(Object.keys(want).length > 40, `${Object.keys(want).length} numbers`);
+  await page.waitForFunction(() => { const a = window.cascalApp.autosave; return a.armed && !a.pending && a.saves > 0; }, null, { timeout: 30000 });
+  await page.click('#nav a[data-view=export]');
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#save-session')]);
+  const sessionPath = `${artifacts}session-cpa.json`;
+  await dl.saveAs(sessionPath);
+  console.log(`# CPA session file (N1 = ${spec.n1}): ${(statSync(sessionPath).size / 1048576).toFixed(2)} MB`);
+  const fresh = await openPage(browser, { height: 1100 });
+  await fresh.page.goto(singleFileUrl('#view=export'));
+  await waitReady(fresh.page);
+  await fresh.page.setInputFiles('#open-session', sessionPath);
+  await fresh.page.waitForFunction(() => window.cascalApp.state.cpaResult !== null);
+  await fresh.page.click('#nav a[data-view=cpa]');
+  await fresh.page.locator('#cpa-results .plot canvas').nth(5).waitFor();
+  assert.deepEqual(await numbers(fresh.page), want, 'numbers after export and import');
+  assert.deepEqual(await ranges(fresh.page), wantRanges, 'plots after export and import');
+  assert.equal(await fresh.page.inputValue('#cpa-n1'), String(spec.n1), 'the settings come back too');
+  await shot(fresh.page, 'cpa-session-reopened');
+  assert.deepEqual(fresh.errors, []);
+  await fresh.context.close();
+  // The IndexedDB autosave holds it too: reload, Restore, identical numbers.
+  await page.reload();
+  await waitReady(page);
+  await page.locator('#banner:not([hidden])').waitFor();
+  assert.match(await page.textContent('#banner'), /a CPA study/);
+  await page.click('#autosave-restore');
+  await page.waitForFunction(() => window.cascalApp.state.cpaResult !== null);
+  await page.click('#nav a[data-view=cpa]');
+  await page.locator('#cpa-results .plot canvas').nth(5).waitFor();
+  assert.deepEqual(await numbers(page), want, 'numbers after autosave and restore');
   assert.deepEqual(errors, []);
   await context.close();
 });

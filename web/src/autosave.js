@@ -42,12 +42,12 @@ const write = (record) => tx('readwrite', (s) => s.put(record, KEY));
 
 async function saveNow() {
   timer = null;
-  if (!autosave.armed || !state.datasets.length) { autosave.pending = false; return; }
+  if (!autosave.armed || (!state.datasets.length && !state.cpaResult)) { autosave.pending = false; return; }
   const text = sessionJSON(0);
   if (text === lastText) { autosave.pending = false; return; }
   const savedAt = new Date().toISOString();
   try {
-    await write({ savedAt, text, datasets: state.datasets.length, fits: Object.keys(state.fits).length, cascade: !!state.cascade });
+    await write({ savedAt, text, datasets: state.datasets.length, fits: Object.keys(state.fits).length, cascade: !!state.cascade, cpa: !!state.cpaResult });
     lastText = text;
     autosave.saves += 1;
     autosave.savedAt = savedAt;
@@ -83,7 +83,7 @@ export async function startAutosave(bannerEl, onRestored) {
   if (!saved || !saved.text) { arm(); return; }
   autosave.offered = true;
   bannerEl.innerHTML = `<span>An autosaved session from <b>${esc(new Date(saved.savedAt).toLocaleString())}</b> is stored in this browser
-    (${saved.datasets} data set${saved.datasets === 1 ? '' : 's'}, ${saved.fits} fitted stage${saved.fits === 1 ? '' : 's'}${saved.cascade ? ', a cascade comparison' : ''}).</span>
+    (${saved.datasets} data set${saved.datasets === 1 ? '' : 's'}, ${saved.fits} fitted stage${saved.fits === 1 ? '' : 's'}${saved.cascade ? ', a cascade comparison' : ''}${saved.cpa ? ', a CPA study' : ''}).</span>
     <button id="autosave-restore" class="primary small">Restore</button> <button id="autosave-dismiss" class="small">Dismiss</button>`;
   bannerEl.hidden = false;
   bannerEl.querySelector('#autosave-restore').onclick = async () => {

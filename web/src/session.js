@@ -7,7 +7,7 @@ import { state, set } from './store.js';
 import { engine, tables, caps } from './app.js';
 
 export const FORMAT = 'cascal-session';
-const SAVED = ['view', 'datasets', 'stages', 'propagation', 'truth', 'fits', 'previousFits', 'cascade', 'display', 'sweep', 'mc', 'spectra'];
+const SAVED = ['view', 'datasets', 'stages', 'propagation', 'truth', 'fits', 'previousFits', 'cascade', 'cpa', 'cpaResult', 'display', 'sweep', 'mc', 'spectra'];
 // Typed arrays (the cascade's xq, means, variances) are written as plain arrays.
 const plainArrays = (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v) : v);
 
@@ -39,12 +39,19 @@ export async function openSession(text, name = 'session.json') {
   if (c !== undefined && c !== null && !(Array.isArray(c.methods) && c.methods.every((m) => Array.isArray(m.mean) && typeof m.name === 'string') && c.xq)) {
     throw new Error(`${name}: field "cascade": expected null or {methods: [{name, mean, …}], xq, …}`);
   }
+  const r = s.cpaResult;
+  const arr = (v) => Array.isArray(v);
+  if (r !== undefined && r !== null && !(arr(r.axes) && arr(r.heldTruth) && r.spec && r.axes.every((a) => a.cascade && a.cascade.json && arr(a.cascade.heldMean) && arr(a.cascade.heldVariance) && arr(a.cascade.trainMean) && a.lookup && arr(a.lookup.heldMean) && arr(a.lookup.trainMean) && arr(a.heldTruth) && arr(a.trainTruth) && arr(a.heldCpa) && arr(a.trainCpa)))) {
+    throw new Error(`${name}: field "cpaResult": expected null or the CPA view's study {spec, axes: [{cascade, lookup, …}], heldTruth, …}`);
+  }
   tables.clear();
   for (const [k, v] of parsed) tables.set(k, v);
   const patch = {};
   for (const k of SAVED) if (k in s) patch[k] = s[k];
   if (!('truth' in s)) patch.truth = null;
   patch.cascade = s.cascade ?? null;
+  patch.cpa = s.cpa ?? null;
+  patch.cpaResult = s.cpaResult ?? null;
   patch.previousFits = s.previousFits ?? {};
   if (s.spectra) patch.spectra = { ...state.spectra, ...s.spectra };
   set(patch);

@@ -8,6 +8,8 @@ export const state = {
   stages: [],          // [{id, dataset, inputs: [col], target, meanDim, preset, teeth, kernel, noise, optimize}]
   propagation: 'full',
   cascade: null,       // the Fit view's cascade vs baselines (saved: its numbers, not the worker's model)
+  cpa: null,           // the CPA view's settings {seed, teeth, n1, propagation, form, restarts?, maxIter?}
+  cpaResult: null,     // the CPA view's last study (numbers only: per axis predictions, truths, fit JSON)
   truth: null,         // a simulated case's f_{1→3} on its J grid {label, y1, y3, stages}
   fits: {},            // stage id -> fit result summary (+ model JSON)
   previousFits: {},    // stage id -> the fit its settings changed away from (Fit view only)

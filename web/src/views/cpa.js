@@ -18,9 +18,11 @@ const AXES = ['z', 'x'];
 export const DEFAULTS = { seed: 0, teeth: 4, n1: 6400, propagation: 'none', form: 'product' };
 const GENERALISE = 1.3; // held-out RMS above this × training RMS: a warning
 
-let result = null; // the last study (kept across re-renders; not saved in sessions)
+// The last study is state.cpaResult: saved in the session file and the autosave (its
+// predictions and truths as plain numbers, which JSON round-trips exactly), so re-opening
+// shows the identical table and plots without re-fitting.
 let lastError = null;
-export const lastStudy = () => result;
+export const lastStudy = () => state.cpaResult;
 const settings = () => ({ ...DEFAULTS, ...(state.cpa || {}) });
 
 export const rmsDiff = (a, b) => { let s = 0; for (let i = 0; i < a.length; i++) s += (a[i] - b[i]) ** 2; return Math.sqrt(s / a.length); };
@@ -34,6 +36,7 @@ export async function runStudy(patch = {}) {
   const { seed, teeth, n1, propagation, form } = spec;
   // The optimizer's defaults unless restarts/maxIter were given (#demo=cpa&maxIter=3&restarts=0).
   const optimize = spec.restarts !== undefined || spec.maxIter !== undefined ? { ...(spec.restarts !== undefined ? { restarts: spec.restarts } : {}), ...(spec.maxIter !== undefined ? { maxIter: spec.maxIter } : {}) } : undefined;
+  let result;
   try {
     result = await runJob(`CPA: simulating and fitting both axes (N1 = ${n1}, ${propagation}, ${form})`, (eng, onProgress) =>
       eng.call('cpaStudy', { seed, teeth, n1, propagation, form, optimize }, { onProgress }));
@@ -43,7 +46,7 @@ export async function runStudy(patch = {}) {
     set({ view: 'cpa' });
     throw e;
   }
-  set({ view: 'cpa' });
+  set({ cpaResult: result, view: 'cpa' });
   return result;
 }
 
@@ -103,7 +106,7 @@ export function render(root) {
     </div>
     <div class="muted small">simulateCpa({seed, teeth, n1}) → per axis fitCpa (stage 0: PTB → theodolite, stage 1: CPA → PTB) and fitCpaLookup, in the job worker; a fit takes seconds to minutes per axis (Cancel in the status bar).</div>
     <div id="cpa-error" class="error" ${lastError ? '' : 'hidden'}>${esc(lastError || '')}</div></section>
-    <div id="cpa-results">${result ? '' : '<section class="card"><p class="muted">Not fitted yet.</p></section>'}</div>`;
+    <div id="cpa-results">${state.cpaResult ? '' : '<section class="card"><p class="muted">Not fitted yet.</p></section>'}</div>`;
   const q = (x) => root.querySelector(x);
   q('#cpa-run').onclick = async () => {
     const n1 = Math.round(Number(q('#cpa-n1').value));
@@ -113,7 +116,7 @@ export function render(root) {
       await runStudy({ seed: Math.round(Number(q('#cpa-seed').value)) || 0, teeth: Math.max(1, Math.round(Number(q('#cpa-teeth').value)) || 4), n1, propagation: q('#cpa-prop').value, form: q('#cpa-form').value });
     } catch { /* shown */ }
   };
-  if (result) drawResults(q('#cpa-results'), result, eu);
+  if (state.cpaResult) drawResults(q('#cpa-results'), state.cpaResult, eu);
 }
 
 function drawResults(box, r, eu) {
