@@ -8,6 +8,8 @@ import { overviewRows } from './thin.js';
 // when a fresh worker (after a cancel) does not know the key. Loading a model file
 // re-conditions with the same arithmetic, so predictions stay bit-identical.
 const models = new Map();
+let wasmMemory = null; // this worker's WebAssembly.Memory (its size is the worker's engine heap)
+const memoryBytes = () => (wasmMemory ? wasmMemory.buffer.byteLength : null);
 
 function modelFor(ref) {
   if (models.has(ref.key)) return models.get(ref.key);
@@ -32,7 +34,7 @@ function rms(values) {
 
 const ops = {
   init({ wasm }) {
-    cascal.initSync({ module: wasm });
+    wasmMemory = cascal.initSync({ module: wasm }).memory;
     const exports = Object.keys(cascal).filter((k) => !k.startsWith('__') && k !== 'default' && k !== 'initSync');
     return { version: cascal.version(), exports };
   },
@@ -185,10 +187,13 @@ const ops = {
     }
     return { spec: { seed, teeth, n1: n1 || null, propagation, form, optimize: optimize || null }, n0: sim.stage0.truth.data.length / 2, n1: sim.stage1.truth.data.length / 2, nHeld: sim.heldOut.truth.data.length / 2, heldTruth: sim.heldOut.truth.data, axes };
   },
-  // One shard of a Monte Carlo study, reporting progress as runs finish.
+  // One shard of a Monte Carlo study, reporting progress as runs finish, with the size of
+  // this worker's wasm memory (it only grows: a leak per run would show as steady growth).
   monteCarlo({ spec }, progress) {
-    const onProgress = (a, b) => progress(typeof a === 'object' ? { done: a.done, total: a.total } : { done: a, total: b });
-    return cascal.monteCarloCase2({ ...spec, onProgress });
+    const onProgress = (a, b) => progress({ ...(typeof a === 'object' ? { done: a.done, total: a.total } : { done: a, total: b }), wasmBytes: memoryBytes() });
+    const r = cascal.monteCarloCase2({ ...spec, onProgress });
+    r.wasmBytes = memoryBytes();
+    return r;
   },
   // Posterior uncertainty PSD of a model this worker holds (uncertaintyPsd takes the model).
   posteriorPsd({ ref, grid, options }) {

@@ -54,17 +54,27 @@ export async function runMonteCarlo({ case: c, runs, workers, seed }) {
     return { firstRun: first, runs: end - first };
   });
   const done = new Array(n).fill(0);
+  // Per shard: the worker's wasm memory after its first run, its largest, and at the end.
+  const memory = shards.map(() => ({ first: null, peak: 0, last: null, samples: 0 }));
+  const sample = (k, bytes) => {
+    if (!Number.isFinite(bytes)) return;
+    const m = memory[k];
+    if (m.first === null) m.first = bytes;
+    m.peak = Math.max(m.peak, bytes);
+    m.last = bytes;
+    m.samples++;
+  };
   try {
     return await runJob(`Monte Carlo ${c}, ${runs} runs on ${n} workers`, async (_eng, onProgress) => {
       const results = await p.run(shards.map((sh, k) => (engine) => engine.call('monteCarlo', { spec: { case: c, seed, ...sh } }, {
-        onProgress: ({ done: d }) => { done[k] = d; onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); },
-      }).then((r) => { done[k] = sh.runs; onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); return r; })));
+        onProgress: ({ done: d, wasmBytes }) => { done[k] = d; sample(k, wasmBytes); onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); },
+      }).then((r) => { done[k] = sh.runs; sample(k, r.wasmBytes); onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); return r; })));
       // Shards are consecutive runs in order, so concatenating gives run 0 … runs−1.
       const J = {};
       for (const r of results) for (const [m, v] of Object.entries(r.J)) J[m] = J[m] ? Float64Array.from([...J[m], ...v]) : Float64Array.from(v);
       const rejections = results.reduce((a, r) => a + r.rejections, 0);
       const errors = results.flatMap((r) => r.errors || []);
-      return { case: c, runs, workers: n, seed, J, rejections, errors };
+      return { case: c, runs, workers: n, seed, J, rejections, errors, workerMemory: memory };
     }, { onCancel: () => p.cancel() });
   } finally {
     p.close();
@@ -78,12 +88,20 @@ function quantile(sorted, p) {
   return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
 }
 
+// Each worker's engine (wasm) memory over its shard: after the first run and at the end.
+const MB = (b) => `${(b / 1048576).toFixed(1)} MB`;
+function memoryNote(res) {
+  const m = (res.workerMemory || []).filter((x) => x.first !== null);
+  if (!m.length) return '';
+  return ` · engine memory per worker: ${m.map((x) => `${MB(x.first)} → ${MB(x.last)}`).join(', ')}`;
+}
+
 function show(root, res) {
   const methods = Object.keys(res.J);
   // A failed fit is J = NaN for that run and method: counted, left out of the statistics.
   const sorted = Object.fromEntries(methods.map((m) => [m, Float64Array.from(res.J[m]).filter((v) => Number.isFinite(v)).sort()]));
   const failures = Object.fromEntries(methods.map((m) => [m, res.J[m].length - sorted[m].length]));
-  root.querySelector('#mc-summary').innerHTML = `<p class="small muted">Case ${res.case}, ${res.runs} runs on ${res.workers} workers, seed ${res.seed}${res.rejections ? `, ${res.rejections} rejected draws` : ''}${res.errors.length ? ` · <span class="warn">${esc(res.errors.slice(0, 3).join('; '))}</span>` : ''}</p>
+  root.querySelector('#mc-summary').innerHTML = `<p class="small muted">Case ${res.case}, ${res.runs} runs on ${res.workers} workers, seed ${res.seed}${res.rejections ? `, ${res.rejections} rejected draws` : ''}${res.errors.length ? ` · <span class="warn">${esc(res.errors.slice(0, 3).join('; '))}</span>` : ''}${memoryNote(res)}</p>
     <div class="wide"><table class="kv"><tr><th>method</th><th>median J</th><th>q25</th><th>q75</th><th>mean</th><th>failures</th><th>99 % band coverage (1000 runs, measured)</th><th></th></tr>
     ${methods.map((m) => {
       const s = sorted[m]; const mean = s.reduce((a, b) => a + b, 0) / s.length;
