@@ -3,7 +3,7 @@
 //! Non-numeric cells, NaN/Inf, ragged rows and duplicate column names are errors naming the
 //! file, line and column: a calibration must never silently read a zero.
 
-use super::units::AngleUnit;
+use super::units::{angle_span_warning, AngleUnit, ANGLE_COLUMN_NAMES};
 use crate::error::{Error, Result};
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -22,6 +22,11 @@ pub struct Table {
     pub columns: Vec<String>,
     pub data: Vec<Vec<f64>>,
     pub rows: usize,
+    /// Probable unit mistakes, one per column: an angle column (a declared unit, or one of
+    /// [`ANGLE_COLUMN_NAMES`](super::units::ANGLE_COLUMN_NAMES)) spanning more than
+    /// [`MAX_ANGLE_SPAN`](super::units::MAX_ANGLE_SPAN) = 4π rad (see
+    /// [`angle_span_warning`](super::units::angle_span_warning)). The values are kept as read.
+    pub warnings: Vec<String>,
 }
 
 impl Table {
@@ -93,10 +98,8 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
             return Err(Error::field(format!("units.{name}"), format!("a column of {source} (columns: {})", columns.join(", "))));
         }
     }
-    let scale: Vec<f64> = columns
-        .iter()
-        .map(|c| options.units.iter().find(|(n, _)| n == c).map(|(_, u)| *u).or(options.default_unit).map_or(1.0, AngleUnit::to_rad))
-        .collect();
+    let unit_of: Vec<Option<AngleUnit>> = columns.iter().map(|c| options.units.iter().find(|(n, _)| n == c).map(|(_, u)| *u).or(options.default_unit)).collect();
+    let scale: Vec<f64> = unit_of.iter().map(|u| u.map_or(1.0, AngleUnit::to_rad)).collect();
     let mut data: Vec<Vec<f64>> = vec![Vec::new(); columns.len()];
     let mut record = ::csv::StringRecord::new();
     loop {
@@ -127,5 +130,12 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
     if rows == 0 {
         return Err(err(header_line, 0, "expected at least one data row after the header".into()));
     }
-    Ok(Table { columns, data, rows })
+    let warnings = columns
+        .iter()
+        .zip(&data)
+        .zip(&unit_of)
+        .filter(|((c, _), u)| u.is_some() || ANGLE_COLUMN_NAMES.contains(&c.as_str()))
+        .filter_map(|((c, values), u)| angle_span_warning(c, values, *u))
+        .collect();
+    Ok(Table { columns, data, rows, warnings })
 }

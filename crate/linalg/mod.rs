@@ -103,13 +103,28 @@ fn llt_is_finite(llt: &faer::linalg::solvers::Llt<f64>) -> bool {
 /// 8 GB natively.
 pub const DENSE_BUDGET_BYTES: u64 = if cfg!(target_arch = "wasm32") { 1 << 30 } else { 8 << 30 };
 
+static DENSE_BUDGET: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(DENSE_BUDGET_BYTES);
+
+/// The dense-memory budget in force (default [`DENSE_BUDGET_BYTES`]).
+pub fn dense_budget() -> u64 {
+    DENSE_BUDGET.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Change the dense-memory budget for the whole process (e.g. a fuzzer or an embedding with
+/// less memory than the default assumes); returns the previous one. 0 restores the default.
+pub fn set_dense_budget(bytes: u64) -> u64 {
+    let b = if bytes == 0 { DENSE_BUDGET_BYTES } else { bytes };
+    DENSE_BUDGET.swap(b, std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Fail fast, naming the size, when `copies` dense `rows × cols` f64 matrices would exceed
 /// the budget: a clear error instead of an allocation failure that aborts the process (or
 /// poisons the wasm instance).
 pub fn check_dense(what: &str, rows: usize, cols: usize, copies: usize) -> Result<()> {
     let bytes = (rows as u128) * (cols as u128) * (copies as u128) * 8;
-    if bytes > DENSE_BUDGET_BYTES as u128 {
-        return Err(Error::TooLarge { what: format!("{what} ({rows} × {cols}, {copies} dense copies)"), bytes: bytes.min(u64::MAX as u128) as u64, budget: DENSE_BUDGET_BYTES });
+    let budget = dense_budget();
+    if bytes > budget as u128 {
+        return Err(Error::TooLarge { what: format!("{what} ({rows} × {cols}, {copies} dense copies)"), bytes: bytes.min(u64::MAX as u128) as u64, budget });
     }
     Ok(())
 }

@@ -185,6 +185,9 @@ impl BudgetSpec {
         let plant = TransferFunction::from_json(req("plant", "the plant P")?, "plant")?;
         let controller = TransferFunction::from_json(req("controller", "the controller C")?, "controller")?;
         let list = req("sources", "a list of error sources")?.as_array().ok_or_else(|| Error::field("sources", "a list of {name, at, psd}"))?;
+        // Per frequency: each source's PSD and its three error parts, the loop's three complex
+        // responses and the three totals with the cumulative power.
+        crate::linalg::check_dense("the error budget (frequencies × (4 per source + 10))", freq.len(), list.len().saturating_mul(4).saturating_add(10), 1)?;
         let mut warnings = Vec::new();
         let mut sources = Vec::with_capacity(list.len());
         for (i, s) in list.iter().enumerate() {

@@ -1,0 +1,7 @@
+//! cargo-fuzz target `budget`: the body is `targets::budget` (shared with tests/fuzz_corpus.rs).
+#![no_main]
+
+#[path = "../targets.rs"]
+mod targets;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| targets::budget(data));
