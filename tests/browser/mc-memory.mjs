@@ -62,6 +62,6 @@ export function report(r) {
   return [
     `Case 2.1, ${r.runs} runs on ${r.workers} workers: ${r.seconds.toFixed(0)} s; ${r.values} J values (${r.methods.join(', ')}; ${r.failures} failed fits) = ${MB(r.jBytes)} as Float64`,
     `page JS heap (after GC): before ${MB(r.before.used)}, after ${MB(r.after.used)} (growth ${MB(r.after.used - r.before.used)})`,
-    ...r.workerMemory.map((m, k) => `worker ${k}: wasm memory after its first run ${MB(m.first)}, peak ${MB(m.peak)}, at the end ${MB(m.last)} (${m.samples} samples)`),
+    ...r.workerMemory.map((m, k) => `worker ${k}: wasm memory after its first run ${MB(m.first)}, peak ${MB(m.peak)}, at the end ${MB(m.last)} (${m.samples} samples; grew at run ${m.growth.map(([d, b]) => `${d} → ${MB(b)}`).join(', ') || 'never'})`),
   ].join('\n');
 }

@@ -55,11 +55,13 @@ export async function runMonteCarlo({ case: c, runs, workers, seed }) {
   });
   const done = new Array(n).fill(0);
   // Per shard: the worker's wasm memory after its first run, its largest, and at the end.
-  const memory = shards.map(() => ({ first: null, peak: 0, last: null, samples: 0 }));
+  // `growth`: [runs done in the shard, new size] each time the memory grew.
+  const memory = shards.map(() => ({ first: null, peak: 0, last: null, samples: 0, growth: [] }));
   const sample = (k, bytes) => {
     if (!Number.isFinite(bytes)) return;
     const m = memory[k];
     if (m.first === null) m.first = bytes;
+    else if (bytes > m.last) m.growth.push([done[k], bytes]);
     m.peak = Math.max(m.peak, bytes);
     m.last = bytes;
     m.samples++;
