@@ -345,3 +345,62 @@ fn cross_validation_equals_refitting_without_each_fold() {
     let s = fit_structured(&x, &y, cpa_sum_kernel(1.1, [1.3, 0.9]), 2e-4, None, &no_opt());
     assert!(s.cross_validate(1, 0).unwrap_err().to_string().contains("folds"));
 }
+
+/// The frequency-lattice path (features from per-dimension tables, ΦᵀΦ from the structure
+/// function, predictions as trigonometric polynomials) against direct sin/cos and matmuls.
+#[test]
+fn lattice_path_equals_the_direct_path() {
+    let x = points(700, 2, 21, 2.0 * PI);
+    for (k, what) in [(cpa_kernel(0.7, [0.7, 0.9]), "k_H · k_L"), (cpa_sum_kernel(0.8, [1.0, 0.7]), "k_H + k_L")] {
+        let b = FourierBasis::new(k.as_ref(), 2, 1e-12, 100_000).unwrap().unwrap();
+        assert!(b.has_lattice(), "{what}: periods 2π/4 and 2π are commensurate");
+        let (fast, direct) = (b.features(x.data(), x.len()), b.features_direct(x.data(), x.len()));
+        let worst = (0..x.len()).flat_map(|i| (0..b.n_columns()).map(move |c| (i, c))).map(|(i, c)| (fast[(i, c)] - direct[(i, c)]).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-12, "{what}: features differ by {worst:e}");
+        let g = b.gram(x.data(), x.len());
+        let gd = direct.transpose() * &direct;
+        let worst = (0..b.n_columns()).flat_map(|i| (0..b.n_columns()).map(move |j| (i, j))).map(|(i, j)| (g[(i, j)] - gd[(i, j)]).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-10 * x.len() as f64, "{what}: ΦᵀΦ differs by {worst:e}");
+    }
+    // Predictions: the polynomial forms against ψᵀ W ψ through the features, via the
+    // predictive factor (F_q F_qᵀ = Φ_q W Φ_qᵀ, so diag = variance) and the dense model.
+    let (xt, yt) = data(150, 31);
+    let s = fit_structured(&xt, &yt, cpa_kernel(0.8, [0.9, 1.2]), 1e-5, None, &no_opt());
+    let xq = points(300, 2, 32, 2.0 * PI);
+    let (mean, var) = s.predict(&xq).unwrap();
+    let f = s.predictive_factor(&xq).unwrap();
+    let d = GpModel::fit(xt.clone(), yt.clone(), cpa_kernel(0.8, [0.9, 1.2]), Mean::Input(0), Noise::gaussian(1e-5), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    let p = d.predict(&xq, false).unwrap();
+    for i in 0..xq.len() {
+        let vf: f64 = (0..f.ncols()).map(|c| f[(i, c)] * f[(i, c)]).sum();
+        assert_close(var[i], vf, 1e-6, 1e-14, &format!("variance at {i} vs the factor"));
+        assert_close(var[i].sqrt(), p.variance[i].sqrt(), 1e-3, 0.0, &format!("std at {i} vs dense"));
+        assert_close(mean[i], p.mean[i], 1e-7, 1e-9, &format!("mean at {i} vs dense"));
+    }
+}
+
+/// Periods that are not divisors of one base period have no lattice: the direct path runs
+/// and still equals the dense GP.
+#[test]
+fn incommensurate_periods_use_the_direct_path() {
+    let k = || {
+        parse_kernel(&json!({"type": "product", "factors": [
+            {"type": "periodic", "dims": [0], "period": 2.0 * PI, "lengthscale": 2.0, "fixed": ["period"], "bounds": {"lengthscale": [1.5, 10.0]}},
+            {"type": "periodic", "dims": [0, 1], "period": 2.0 * PI / 2f64.sqrt(), "lengthscale": [2.5, 2.0], "fixed": ["period"], "bounds": {"lengthscale": [1.5, 10.0]}}]}))
+        .unwrap()
+    };
+    let b = FourierBasis::new(k().as_ref(), 2, 1e-12, 100_000).unwrap().unwrap();
+    assert!(!b.has_lattice());
+    println!("{} columns", b.n_columns());
+    let (x, y) = data(100, 41);
+    let s = fit_structured(&x, &y, k(), 1e-4, None, &no_opt());
+    let d = GpModel::fit(x.clone(), y.clone(), k(), Mean::Input(0), Noise::gaussian(1e-4), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-6, 0.0, "LML");
+    let xq = points(50, 2, 42, 2.0 * PI);
+    let (mean, var) = s.predict(&xq).unwrap();
+    let p = d.predict(&xq, false).unwrap();
+    for i in 0..xq.len() {
+        assert_close(var[i].sqrt(), p.variance[i].sqrt(), 1e-3, 0.0, &format!("std at {i}"));
+        assert_close(mean[i], p.mean[i], 1e-6, 1e-8, &format!("mean at {i}"));
+    }
+}

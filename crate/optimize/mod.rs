@@ -59,6 +59,10 @@ pub type Objective<'a> = dyn Fn(&[f64]) -> Result<(f64, Vec<f64>)> + 'a;
 struct Reparam<'a> {
     f: &'a Objective<'a>,
     bounds: &'a [(f64, f64)],
+    /// Coordinates the solver moves; the others stay at their value in `base` (held at a
+    /// bound by the active set, see [`run_start`]).
+    free: Vec<usize>,
+    base: Vec<f64>,
     track: &'a Tracker,
     /// The solver sees −f/scale: L-BFGS's first step is the raw negative gradient, and a
     /// log-likelihood gradient of a few hundred would throw it to the saturated ends of the
@@ -71,81 +75,135 @@ struct Reparam<'a> {
 /// What a start has seen, kept outside the problem that argmin's executor consumes.
 #[derive(Default)]
 struct Tracker {
-    /// Recent evaluations, newest last: cost and gradient at the same u cost one evaluation,
-    /// and so does the solver's return to a line-search trial point that was not the last one.
+    /// Recent evaluations (theta, f, ∇f), newest last: cost and gradient at the same point
+    /// cost one evaluation, and so does the solver's return to a line-search trial point
+    /// that was not the last one.
     cache: RefCell<Vec<(Vec<f64>, f64, Vec<f64>)>>,
     best: RefCell<Option<(Vec<f64>, f64)>>,
     evaluations: RefCell<usize>,
     failures: RefCell<usize>,
+    /// Free coordinates found pressing against a bound at a new best point (see `SATURATED`).
+    saturated: RefCell<Vec<usize>>,
 }
 
 /// How many recent evaluations a start remembers.
 const EVALUATION_CACHE: usize = 8;
+/// A free coordinate within this fraction of its range from a bound, whose gradient pushes
+/// further out, at a new best point: the logistic map would only crawl towards the bound
+/// (each step gains less as σ' → 0), so the round stops and the coordinate is held at the
+/// bound (an active-set step, as L-BFGS-B does by projection).
+const SATURATED: f64 = 1e-4;
+/// A coordinate released from a bound restarts this fraction of its range inside.
+const RELEASE: f64 = 1e-2;
+/// Message of the error that ends a round at a saturated point.
+const SATURATION_STOP: &str = "a coordinate reached its bound";
 
 fn logistic(u: f64) -> f64 {
     1.0 / (1.0 + (-u).exp())
 }
 
+/// Where θ_i sits in its range, in [0, 1].
+fn fraction(t: f64, (lo, hi): (f64, f64)) -> f64 {
+    if hi <= lo {
+        0.5
+    } else {
+        ((t - lo) / (hi - lo)).clamp(0.0, 1.0)
+    }
+}
+
+/// Whether moving θ_i out through the bound it sits at would increase f.
+fn pushes_out(frac: f64, g: f64) -> bool {
+    (frac <= 0.5 && g < 0.0) || (frac > 0.5 && g > 0.0)
+}
+
 impl Reparam<'_> {
     fn theta(&self, u: &[f64]) -> Vec<f64> {
-        u.iter().zip(self.bounds).map(|(u, (lo, hi))| lo + (hi - lo) * logistic(*u)).collect()
+        let mut t = self.base.clone();
+        for (&i, u) in self.free.iter().zip(u) {
+            let (lo, hi) = self.bounds[i];
+            t[i] = lo + (hi - lo) * logistic(*u);
+        }
+        t
     }
 
     fn u_of(&self, theta: &[f64]) -> Vec<f64> {
-        theta
+        self.free
             .iter()
-            .zip(self.bounds)
-            .map(|(t, (lo, hi))| {
+            .map(|&i| {
+                let (lo, hi) = self.bounds[i];
                 if hi <= lo {
                     return 0.0;
                 }
-                let s = ((t - lo) / (hi - lo)).clamp(1e-9, 1.0 - 1e-9);
+                let s = ((theta[i] - lo) / (hi - lo)).clamp(1e-9, 1.0 - 1e-9);
                 (s / (1.0 - s)).ln()
             })
             .collect()
     }
 
-    /// −f and −∇_u f at u.
-    fn eval(&self, u: &[f64]) -> std::result::Result<(f64, Vec<f64>), argmin::core::Error> {
-        if let Some((_, c, g)) = self.track.cache.borrow().iter().rev().find(|(cu, _, _)| cu.as_slice() == u) {
-            return Ok((*c, g.clone()));
+    /// f and ∇_θ f at theta, from the cache or one evaluation.
+    fn raw(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
+        if let Some((_, v, g)) = self.track.cache.borrow().iter().rev().find(|(t, _, _)| t.as_slice() == theta) {
+            return Ok((*v, g.clone()));
         }
         *self.track.evaluations.borrow_mut() += 1;
-        let theta = self.theta(u);
-        let result = (self.f)(&theta).and_then(|(v, g)| {
+        let result = (self.f)(theta).and_then(|(v, g)| {
             if v.is_finite() && g.iter().all(|x| x.is_finite()) {
                 Ok((v, g))
             } else {
                 Err(Error::Numerical { what: "non-finite objective or gradient".into() })
             }
         });
-        match result {
+        match &result {
             Ok((v, g)) => {
-                let gu: Vec<f64> = g
-                    .iter()
-                    .zip(u)
-                    .zip(self.bounds)
-                    .map(|((g, u), (lo, hi))| {
-                        let s = logistic(*u);
-                        -g * (hi - lo) * s * (1.0 - s) / self.scale
-                    })
-                    .collect();
-                let mut best = self.track.best.borrow_mut();
-                if best.as_ref().is_none_or(|(_, b)| v > *b) {
-                    *best = Some((theta, v));
-                }
                 let mut cache = self.track.cache.borrow_mut();
                 if cache.len() == EVALUATION_CACHE {
                     cache.remove(0);
                 }
-                cache.push((u.to_vec(), -v / self.scale, gu.clone()));
-                Ok((-v / self.scale, gu))
+                cache.push((theta.to_vec(), *v, g.clone()));
             }
-            Err(e) => {
-                *self.track.failures.borrow_mut() += 1;
-                Err(argmin::core::Error::msg(e.to_string()))
+            Err(_) => *self.track.failures.borrow_mut() += 1,
+        }
+        result
+    }
+
+    /// −f/scale and its gradient in u at u.
+    fn eval(&self, u: &[f64]) -> std::result::Result<(f64, Vec<f64>), argmin::core::Error> {
+        let theta = self.theta(u);
+        let (v, g) = self.raw(&theta).map_err(|e| argmin::core::Error::msg(e.to_string()))?;
+        let gu: Vec<f64> = self
+            .free
+            .iter()
+            .zip(u)
+            .map(|(&i, u)| {
+                let (lo, hi) = self.bounds[i];
+                let s = logistic(*u);
+                -g[i] * (hi - lo) * s * (1.0 - s) / self.scale
+            })
+            .collect();
+        let improved = {
+            let mut best = self.track.best.borrow_mut();
+            let better = best.as_ref().is_none_or(|(_, b)| v > *b);
+            if better {
+                *best = Some((theta.clone(), v));
+            }
+            better
+        };
+        if improved {
+            let saturated: Vec<usize> = self
+                .free
+                .iter()
+                .copied()
+                .filter(|&i| {
+                    let frac = fraction(theta[i], self.bounds[i]);
+                    frac.min(1.0 - frac) < SATURATED && pushes_out(frac, g[i])
+                })
+                .collect();
+            if !saturated.is_empty() {
+                *self.track.saturated.borrow_mut() = saturated;
+                return Err(argmin::core::Error::msg(SATURATION_STOP));
             }
         }
+        Ok((-v / self.scale, gu))
     }
 }
 
@@ -184,10 +242,14 @@ pub fn maximize(f: &Objective<'_>, theta0: &[f64], bounds: &[(f64, f64)], option
     Ok(OptimizeReport { theta: best.theta.clone(), value: best.value, starts: reports })
 }
 
+/// One start: L-BFGS rounds over an active set. Coordinates at a bound whose gradient pushes
+/// out are held there (so are coordinates a round drove to a bound); the others move. After
+/// each round the bound coordinates are checked (KKT): one whose gradient now points inside
+/// is released. It ends when a round changes nothing, i.e. at a point where free coordinates
+/// are stationary and held ones press against their bounds — L-BFGS-B's optimality test.
 fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: u64) -> StartReport {
     let track = Tracker::default();
-    let mut problem = Reparam { f, bounds, track: &track, scale: 1.0 };
-    let u0 = problem.u_of(start);
+    let n = start.len();
     let mut report = StartReport {
         start: start.to_vec(),
         theta: start.to_vec(),
@@ -197,33 +259,103 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
         failed_evaluations: 0,
         termination: String::new(),
     };
-    let first = problem.eval(&u0);
-    let termination = match first {
-        Err(e) => format!("start point failed: {e}"),
-        Ok((c0, g0)) => {
-            problem.scale = g0.iter().map(|g| g * g).sum::<f64>().sqrt().max(1.0);
-            // Cached values were unscaled.
-            track.cache.borrow_mut().clear();
-            // Stop on a relative change of the objective of ~2e-9 (scikit-learn's factr = 1e7)
-            // or a tiny gradient in u, both in the unscaled objective.
-            let tol_cost = 2.2e-9 * c0.abs().max(1.0) / problem.scale;
-            let tol_grad = 1e-8 / problem.scale;
-            let solver = LBFGS::new(MoreThuenteLineSearch::new(), 10).with_tolerance_grad(tol_grad).and_then(|s| s.with_tolerance_cost(tol_cost));
-            match solver {
-                Err(e) => format!("solver setup failed: {e}"),
-                Ok(solver) => {
-                    let run = Executor::new(problem, solver).configure(|s| s.param(u0.clone()).max_iters(max_iter)).timer(false).run();
-                    match run {
-                        Ok(res) => {
-                            report.iterations = res.state().get_iter();
-                            format!("{}", res.state().get_termination_status())
-                        }
-                        Err(e) => format!("stopped early: {e}"),
-                    }
+    let mut theta: Vec<f64> = start.iter().zip(bounds).map(|(t, (lo, hi))| t.clamp(*lo, *hi)).collect();
+    let mut held = vec![false; n];
+    let mut termination = String::new();
+    // A few rounds per coordinate at most (each round pins or releases at least one).
+    for round in 0..(2 * n + 2) {
+        let probe = Reparam { f, bounds, free: Vec::new(), base: theta.clone(), track: &track, scale: 1.0 };
+        let (v0, g0) = match probe.raw(&theta) {
+            Ok(r) => r,
+            Err(e) => {
+                termination = format!("start point failed: {e}");
+                break;
+            }
+        };
+        {
+            let mut best = track.best.borrow_mut();
+            if best.as_ref().is_none_or(|(_, b)| v0 > *b) {
+                *best = Some((theta.clone(), v0));
+            }
+        }
+        // Active set at this point.
+        let mut changed = round == 0;
+        for i in 0..n {
+            let frac = fraction(theta[i], bounds[i]);
+            let at_bound = frac.min(1.0 - frac) < SATURATED;
+            let (lo, hi) = bounds[i];
+            if held[i] || at_bound {
+                let hold = at_bound && pushes_out(frac, g0[i]);
+                // Release only when a step of RELEASE inside gains more than the cost tolerance.
+                let gain = g0[i].abs() * RELEASE * (hi - lo);
+                if held[i] && !hold && gain > 1e-6 * v0.abs().max(1.0) {
+                    theta[i] = if frac <= 0.5 { lo + RELEASE * (hi - lo) } else { hi - RELEASE * (hi - lo) };
+                    held[i] = false;
+                    changed = true;
+                } else if !held[i] && hold {
+                    theta[i] = if frac <= 0.5 { lo } else { hi };
+                    held[i] = true;
+                    changed = true;
+                } else if !held[i] && at_bound {
+                    // at a bound but pulled inside: start the logistic where it has slope
+                    theta[i] = if frac <= 0.5 { lo + RELEASE * (hi - lo) } else { hi - RELEASE * (hi - lo) };
                 }
             }
         }
-    };
+        if !changed {
+            termination = format!("{termination}; optimal with {} of {n} at a bound", held.iter().filter(|h| **h).count());
+            break;
+        }
+        let free: Vec<usize> = (0..n).filter(|&i| !held[i]).collect();
+        if free.is_empty() {
+            termination = format!("all {n} coordinates at a bound");
+            break;
+        }
+        let mut problem = Reparam { f, bounds, free, base: theta.clone(), track: &track, scale: 1.0 };
+        let u0 = problem.u_of(&theta);
+        let (c0, g0u) = match problem.eval(&u0) {
+            Ok(r) => r,
+            Err(e) if e.to_string() == SATURATION_STOP => {
+                theta = track.best.borrow().as_ref().map(|(t, _)| t.clone()).unwrap_or(theta);
+                continue;
+            }
+            Err(e) => {
+                termination = format!("start point failed: {e}");
+                break;
+            }
+        };
+        problem.scale = g0u.iter().map(|g| g * g).sum::<f64>().sqrt().max(1.0);
+        // Stop on a relative change of the objective of ~2e-9 (scikit-learn's factr = 1e7)
+        // or a tiny gradient in u, both in the unscaled objective.
+        let tol_cost = 2.2e-9 * c0.abs().max(1.0) / problem.scale;
+        let tol_grad = 1e-8 / problem.scale;
+        let solver = match LBFGS::new(MoreThuenteLineSearch::new(), 10).with_tolerance_grad(tol_grad).and_then(|s| s.with_tolerance_cost(tol_cost)) {
+            Ok(s) => s,
+            Err(e) => {
+                termination = format!("solver setup failed: {e}");
+                break;
+            }
+        };
+        let run = Executor::new(problem, solver).configure(|s| s.param(u0.clone()).max_iters(max_iter)).timer(false).run();
+        let saturated = std::mem::take(&mut *track.saturated.borrow_mut());
+        theta = track.best.borrow().as_ref().map(|(t, _)| t.clone()).unwrap_or(theta);
+        match run {
+            Ok(res) => {
+                report.iterations += res.state().get_iter();
+                termination = format!("{}", res.state().get_termination_status());
+            }
+            Err(e) if !saturated.is_empty() => termination = format!("{e}"),
+            Err(e) => {
+                termination = format!("stopped early: {e}");
+                break;
+            }
+        }
+        for i in saturated {
+            let frac = fraction(theta[i], bounds[i]);
+            theta[i] = if frac <= 0.5 { bounds[i].0 } else { bounds[i].1 };
+            held[i] = true;
+        }
+    }
     if let Some((theta, v)) = track.best.borrow().clone() {
         report.theta = theta;
         report.value = v;

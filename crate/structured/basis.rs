@@ -19,6 +19,7 @@
 
 use crate::error::{Error, Result};
 use crate::kernels::{Hyperparameter, Kernel, LeafCore, LeafKernel, Periodic};
+use super::lattice::Lattice;
 use crate::spectra::bessel::ive_orders;
 use serde_json::Value;
 use std::collections::HashMap;
@@ -340,6 +341,8 @@ pub struct FourierBasis {
     theta_offsets: Vec<usize>,
     n_theta: usize,
     tol: f64,
+    /// The integer frequency lattice of the columns, when the periods are commensurate.
+    lattice: Option<Lattice>,
 }
 
 /// The product terms of a kernel spec: the terms of a sum, or the kernel itself.
@@ -379,7 +382,38 @@ impl FourierBasis {
         if off != kernel.n_theta() {
             return Ok(Err(format!("a kernel whose theta layout ({} entries) does not match its periodic leaves ({off})", kernel.n_theta())));
         }
-        Ok(Ok(FourierBasis { input_dims, terms, theta_offsets, n_theta: off, tol }))
+        let lattice = lattice_of(&terms, input_dims);
+        Ok(Ok(FourierBasis { input_dims, terms, theta_offsets, n_theta: off, tol, lattice }))
+    }
+
+    /// Whether the columns lie on an integer frequency lattice (commensurate periods per
+    /// dimension), which makes features, ΦᵀΦ and predictions cheap (see [`lattice`](super::lattice)).
+    pub fn has_lattice(&self) -> bool {
+        self.lattice.is_some()
+    }
+
+    pub(crate) fn lattice(&self) -> Option<&Lattice> {
+        self.lattice.as_ref()
+    }
+
+    /// Φ by direct sin/cos per column (the lattice-free path; kept public to test the lattice).
+    pub fn features_direct(&self, x: &[f64], rows: usize) -> faer::Mat<f64> {
+        let mut out = faer::Mat::zeros(rows, self.n_columns());
+        let mut first = 0;
+        for t in &self.terms {
+            t.write_features(x, rows, &mut out, first);
+            first += t.n_columns();
+        }
+        out
+    }
+
+    /// ΦᵀΦ of `rows` points stored row-major in `x`: from the lattice's structure function
+    /// when there is one (O(N · box)), else by a matmul of Φ (O(N M²)).
+    pub fn gram(&self, x: &[f64], rows: usize) -> faer::Mat<f64> {
+        match &self.lattice {
+            Some(l) => l.gram(x, rows),
+            None => gram_direct(&self.features_direct(x, rows)),
+        }
     }
 
     pub fn tolerance(&self) -> f64 {
@@ -402,13 +436,10 @@ impl FourierBasis {
 
     /// Feature matrix Φ (rows × columns) of `rows` points stored row-major in `x`.
     pub fn features(&self, x: &[f64], rows: usize) -> faer::Mat<f64> {
-        let mut out = faer::Mat::zeros(rows, self.n_columns());
-        let mut first = 0;
-        for t in &self.terms {
-            t.write_features(x, rows, &mut out, first);
-            first += t.n_columns();
+        match &self.lattice {
+            Some(l) => l.features(x, rows),
+            None => self.features_direct(x, rows),
         }
-        out
     }
 
     /// Prior variance λ of every column at `kernel`'s current hyperparameters, and, when
@@ -441,6 +472,30 @@ impl FourierBasis {
         let total: f64 = product_terms(&spec).into_iter().map(ProductBasis::total_variance).sum::<Result<f64>>()?;
         Ok((1.0 - lam.iter().sum::<f64>() / total).max(0.0))
     }
+}
+
+/// ΦᵀΦ by matmul.
+pub(crate) fn gram_direct(phi: &faer::Mat<f64>) -> faer::Mat<f64> {
+    let mut out = faer::Mat::<f64>::zeros(phi.ncols(), phi.ncols());
+    faer::linalg::matmul::matmul(out.as_mut(), faer::Accum::Replace, phi.transpose(), phi.as_ref(), 1.0, faer::Par::Seq);
+    out
+}
+
+/// The lattice of all terms' columns (in column order) with the periods of every slot.
+fn lattice_of(terms: &[ProductBasis], input_dims: usize) -> Option<Lattice> {
+    let mut periods = vec![Vec::new(); input_dims];
+    let mut freqs = Vec::new();
+    let mut sin = Vec::new();
+    for t in terms {
+        for s in &t.slots {
+            periods[s.dim].push(s.period);
+        }
+        for (fi, is_sin) in t.columns() {
+            freqs.push(t.freqs[fi].clone());
+            sin.push(is_sin);
+        }
+    }
+    Lattice::new(&freqs, &sin, &periods)
 }
 
 fn is_zero(f: &[f64]) -> bool {

@@ -22,6 +22,9 @@
 //! features) use the dense `GpModel` (with its memory guard) through [`fit_auto`].
 
 pub mod basis;
+mod lattice;
+
+use lattice::CoefficientBox;
 
 pub use basis::FourierBasis;
 
@@ -96,21 +99,32 @@ pub struct StructuredGp {
     eval: Evaluation,
     /// Posterior weight covariance E (A⁻¹)_ΦΦ E (M × M).
     weight_cov: Mat<f64>,
+    /// Posterior mean and variance as trigonometric polynomials, when the basis has a lattice.
+    forms: Option<(CoefficientBox, CoefficientBox)>,
     optimizer: Option<OptimizeReport>,
 }
 
-fn gram(phi: &Mat<f64>, low_rank: Option<&Mat<f64>>, r: &[f64]) -> Gram {
-    let n = phi.nrows();
-    let m = phi.ncols();
-    let rr = low_rank.map_or(0, |f| f.ncols());
-    let g = match low_rank {
-        None => phi.clone(),
-        Some(f) => Mat::from_fn(n, m + rr, |i, j| if j < m { phi[(i, j)] } else { f[(i, j - m)] }),
-    };
+/// GᵀG, Gᵀr and rᵀr for G = [Φ F] at the points `x` (features `phi`, rows of F in `low_rank_rows`): the
+/// ΦᵀΦ block from the basis (by its frequency lattice when it has one), the blocks with F by
+/// matmul.
+fn gram(basis: &FourierBasis, x: &Points, phi: &Mat<f64>, low_rank_rows: Option<&Mat<f64>>, r: &[f64]) -> Gram {
+    let n = x.len();
+    let m = basis.n_columns();
+    let rr = low_rank_rows.map_or(0, |f| f.ncols());
     let k = m + rr;
     let mut gtg = Mat::<f64>::zeros(k, k);
-    matmul(gtg.as_mut(), Accum::Replace, g.transpose(), g.as_ref(), 1.0, Par::Seq);
-    let gtr = (0..k).map(|j| (0..n).map(|i| g[(i, j)] * r[i]).sum()).collect();
+    gtg.as_mut().submatrix_mut(0, 0, m, m).copy_from(basis.gram(x.data(), n));
+    let mut gtr: Vec<f64> = (0..m).map(|j| (0..n).map(|i| phi[(i, j)] * r[i]).sum()).collect();
+    if let Some(f) = low_rank_rows {
+        matmul(gtg.as_mut().submatrix_mut(m, 0, rr, m), Accum::Replace, f.transpose(), phi.as_ref(), 1.0, Par::Seq);
+        matmul(gtg.as_mut().submatrix_mut(m, m, rr, rr), Accum::Replace, f.transpose(), f.as_ref(), 1.0, Par::Seq);
+        for i in 0..rr {
+            for j in 0..m {
+                gtg[(j, m + i)] = gtg[(m + i, j)];
+            }
+        }
+        gtr.extend((0..rr).map(|j| (0..n).map(|i| f[(i, j)] * r[i]).sum::<f64>()));
+    }
     Gram { gtg, gtr, rtr: r.iter().map(|v| v * v).sum(), n, m }
 }
 
@@ -171,6 +185,11 @@ fn evaluate(gram: &Gram, lam: &[f64], dlam: &[Vec<f64>], s: f64, noise_free: boo
     Ok(Evaluation { lml, grad, e, v, llt, s })
 }
 
+/// Posterior mean weights E v / σ² of the Φ columns.
+fn posterior_weights(eval: &Evaluation, m: usize) -> Vec<f64> {
+    (0..m).map(|c| eval.e[c] * eval.v[c] / eval.s).collect()
+}
+
 fn with_theta(kernel: &dyn Kernel, noise: &LearnedNoise, theta: &[f64]) -> (Box<dyn Kernel>, LearnedNoise) {
     let mut k = kernel.clone_box();
     let used = k.set_theta(theta);
@@ -217,9 +236,7 @@ impl StructuredGp {
         check_dense("the structured features [Φ F]", x.len(), k, 2)?;
         check_dense("the structured Gram matrix", k, k, 4)?;
         let r: Vec<f64> = (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect();
-        let phi = basis.features(x.data(), x.len());
-        let gram = gram(&phi, low_rank.as_ref(), &r);
-        drop(phi);
+        let gram = gram(&basis, &x, &basis.features(x.data(), x.len()), low_rank.as_ref(), &r);
         let mut kernel = kernel;
         let mut noise = noise;
         let n_theta = kernel.n_theta() + (!noise.fixed) as usize;
@@ -248,7 +265,8 @@ impl StructuredGp {
         let m = basis.n_columns();
         let a_inv = eval.llt.inverse();
         let weight_cov = Mat::from_fn(m, m, |i, j| eval.e[i] * a_inv[(i, j)] * eval.e[j]);
-        Ok(Ok(StructuredGp { basis, kernel, mean, noise, low_rank, x, y, gram, eval, weight_cov, optimizer }))
+        let forms = basis.lattice().map(|l| (l.linear_form(&posterior_weights(&eval, m)), l.quadratic_form(&weight_cov)));
+        Ok(Ok(StructuredGp { basis, kernel, mean, noise, low_rank, x, y, gram, eval, weight_cov, forms, optimizer }))
     }
 
     pub fn basis(&self) -> &FourierBasis {
@@ -315,17 +333,25 @@ impl StructuredGp {
         Ok(())
     }
 
-    /// Predictive mean and latent variance at `xq` (O(Q M²)).
+    /// Predictive mean and latent variance at `xq`: O(Q · box) by the lattice's trigonometric
+    /// polynomials when the basis has one, else O(Q M²) through the features.
     pub fn predict(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
         self.check_query(xq)?;
+        let q = xq.len();
+        let prior_mean = (0..q).map(|i| self.mean.eval(xq.row(i)));
+        if let (Some((mean_form, var_form)), Some(lattice)) = (&self.forms, self.basis.lattice()) {
+            let mean = prior_mean.zip(lattice.evaluate(mean_form, xq.data(), q)).map(|(a, b)| a + b).collect();
+            let var = lattice.evaluate(var_form, xq.data(), q).into_iter().map(|v| v.max(0.0)).collect();
+            return Ok((mean, var));
+        }
         let m = self.basis.n_columns();
-        check_dense("the query features", xq.len(), m, 2)?;
-        let phi = self.basis.features(xq.data(), xq.len());
-        let w: Vec<f64> = (0..m).map(|c| self.eval.e[c] * self.eval.v[c] / self.eval.s).collect();
-        let mean = (0..xq.len()).map(|i| self.mean.eval(xq.row(i)) + (0..m).map(|c| phi[(i, c)] * w[c]).sum::<f64>()).collect();
-        let mut pw = Mat::<f64>::zeros(xq.len(), m);
+        check_dense("the query features", q, m, 2)?;
+        let phi = self.basis.features(xq.data(), q);
+        let w = posterior_weights(&self.eval, m);
+        let mean = prior_mean.enumerate().map(|(i, m0)| m0 + (0..m).map(|c| phi[(i, c)] * w[c]).sum::<f64>()).collect();
+        let mut pw = Mat::<f64>::zeros(q, m);
         matmul(pw.as_mut(), Accum::Replace, phi.as_ref(), self.weight_cov.as_ref(), 1.0, Par::Seq);
-        let var = (0..xq.len()).map(|i| (0..m).map(|c| pw[(i, c)] * phi[(i, c)]).sum::<f64>().max(0.0)).collect();
+        let var = (0..q).map(|i| (0..m).map(|c| pw[(i, c)] * phi[(i, c)]).sum::<f64>().max(0.0)).collect();
         Ok((mean, var))
     }
 
@@ -382,16 +408,17 @@ impl StructuredGp {
         for f in 0..folds {
             let rows: Vec<usize> = order.iter().enumerate().filter(|(i, _)| i % folds == f).map(|(_, &r)| r).collect();
             let xf = Points::new(rows.iter().flat_map(|&r| self.x.row(r).to_vec()).collect(), self.x.dims(), "x")?;
-            let phi = self.basis.features(xf.data(), rows.len());
-            let g = Mat::from_fn(rows.len(), k, |i, j| if j < m { phi[(i, j)] } else { self.low_rank.as_ref().map_or(0.0, |lr| lr[(rows[i], j - m)]) });
+            let ff = self.low_rank.as_ref().map(|lr| Mat::from_fn(rows.len(), rr, |i, j| lr[(rows[i], j)]));
             let r: Vec<f64> = rows.iter().map(|&i| self.y[i] - self.mean.eval(self.x.row(i))).collect();
+            let phi = self.basis.features(xf.data(), rows.len());
+            let fold = gram(&self.basis, &xf, &phi, ff.as_ref(), &r);
             let mut gtg = self.gram.gtg.clone();
-            matmul(gtg.as_mut(), Accum::Add, g.transpose(), g.as_ref(), -1.0, Par::Seq);
-            let gtr: Vec<f64> = (0..k).map(|j| self.gram.gtr[j] - (0..rows.len()).map(|i| g[(i, j)] * r[i]).sum::<f64>()).collect();
-            let rtr = self.gram.rtr - r.iter().map(|v| v * v).sum::<f64>();
+            gtg -= &fold.gtg;
+            let gtr: Vec<f64> = (0..k).map(|j| self.gram.gtr[j] - fold.gtr[j]).collect();
+            let rtr = self.gram.rtr - fold.rtr;
             let reduced = Gram { gtg, gtr, rtr, n: n - rows.len(), m };
             let ev = evaluate(&reduced, &lam, &[], self.eval.s, false).map_err(|e| e.within(&format!("fold {f}")))?;
-            let w: Vec<f64> = (0..m).map(|c| ev.e[c] * ev.v[c] / ev.s).collect();
+            let w = posterior_weights(&ev, m);
             let sq: f64 = (0..rows.len()).map(|i| (r[i] - (0..m).map(|c| phi[(i, c)] * w[c]).sum::<f64>()).powi(2)).sum();
             sq_total += sq;
             fold_rms.push((sq / rows.len() as f64).sqrt());
