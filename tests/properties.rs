@@ -233,7 +233,7 @@ fn spectral_kernel() -> BoxedStrategy<Value> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
     /// The continuous part of the two-sided spectrum integrates, and the line powers add, to
     /// k(0), which is also the reported variance; the one-sided spectrum over [0, ∞) likewise.
@@ -249,9 +249,9 @@ proptest! {
         let s = kernel_psd(&spec, &Points::from_column(vec![0.0], "f").unwrap(), &KernelPsdOptions { one_sided: false, dx: None }).unwrap();
         prop_assert!(close(s.variance, k0, 1e-12, 0.0), "reported variance {:e} vs k(0) {:e}", s.variance, k0);
         let lines: f64 = s.lines.iter().map(|l| l.power).sum();
-        let two = integrate_line(psd(false), 1.0, 40_000);
+        let two = integrate_line(psd(false), 1.0, 8_000);
         prop_assert!(close(two + lines, k0, 1e-6, 1e-12), "{}: ∫S = {:e} + lines {:e} vs k(0) {:e}", spec, two, lines, k0);
-        let one = 0.5 * integrate_line(psd(true), 1.0, 40_000);
+        let one = 0.5 * integrate_line(psd(true), 1.0, 8_000);
         prop_assert!(close(one + lines, k0, 1e-6, 1e-12), "{}: one-sided ∫S = {:e} + lines {:e} vs k(0) {:e}", spec, one, lines, k0);
     }
 }

@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Hand-written seed inputs for the fuzz targets (valid requests of every shape the core takes,
-and a few near-misses), written to corpus-raw/<target>/. Model and cascade *files* come from
-`cargo test --test fuzz_corpus -- --ignored write_model_seeds` (they need a fit). Usage:
+and a few near-misses), written to corpus-raw/<target>/. Model and cascade *files* (they need
+a fit) are written by the CLI when target/release/cascal exists (`cargo build --release`).
+Usage:
     python3 tests/fuzz/make_seeds.py"""
-import json, math, os, random
+import json, math, os, random, subprocess, tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -115,3 +116,24 @@ for mode in ["full", "literal", "diagonal", "none"]:
 c = dict(cas); c["warmStart"] = True
 write("cascade", "request_warm", c)
 write("cascade", "request_3stage", {"stages": [{"input": [0, 1, 2, 3], "target": [0, 1.1, 2, 3.1]}, {"input": [0, 1, 2, 3, 4], "reference": [0, 1, 2, 3, 3.5]}, {"input": [0, 1, 2], "reference": [0, 1, 2]}], "optimize": False})
+
+# --- model and cascade files, through the CLI
+cli = os.path.join(ROOT, "target/release/cascal")
+if os.path.exists(cli):
+    raw = os.path.join(HERE, "corpus-raw")
+    demo_csv = os.path.join(ROOT, "web/demo/bench_vs_reference.csv")
+    with tempfile.TemporaryDirectory() as tmp:
+        s0 = os.path.join(tmp, "s0.csv"); s1 = os.path.join(tmp, "s1.csv")
+        open(s0, "w").write("y2,y3\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(y2[:8], y3)))
+        open(s1, "w").write("y1,y2\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(y1, y2)))
+        run = lambda *a: subprocess.run([cli, *a], check=True)
+        per = '{"type":"periodic","period":6.283185307179586,"fixed":["period"]}'
+        run("fit", "--x", "y2", "--y", "y3", "--kernel", per, "--mean", '{"type":"input","dim":0}', "--restarts", "1", "-o", f"{raw}/gp_model/model_demo", demo_csv)
+        run("fit", "--x", "y2", "--y", "y3", "--kernel", '{"type":"sum","terms":[{"type":"se"},{"type":"white","variance":1e-4}]}', "--noise", '{"type":"none"}', "--no-optimize", "-o", f"{raw}/gp_model/model_white", demo_csv)
+        run("fit", "--x", "y1", "--y", "y2", "--kernel", '{"type":"matern32"}', "--noise", '{"type":"gaussian","variance":1e-6,"fixed":true}', "--no-optimize", "-o", f"{raw}/gp_model/model_m32", s1)
+        for mode in ["full", "literal", "diagonal", "none"]:
+            spec = {"stages": [{"csv": s0, "input": ["y2"], "target": "y3", "kernel": json.loads(per)},
+                               {"csv": s1, "input": ["y1"], "reference": ["y2"], "kernel": json.loads(per)}],
+                    "propagation": mode, "optimize": {"restarts": 0, "maxIter": 8}}
+            sp = os.path.join(tmp, f"spec_{mode}.json"); json.dump(spec, open(sp, "w"))
+            run("cascade", "-o", f"{raw}/cascade/file_{mode}", sp)

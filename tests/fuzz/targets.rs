@@ -40,10 +40,19 @@ fn setup() {
     cascal::linalg::set_dense_budget(FUZZ_DENSE_BUDGET);
 }
 
+/// Whether to print every rejection (`CASCAL_FUZZ_PRINT_ERRORS=1`, to read them by eye).
+fn print_errors() -> bool {
+    static PRINT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *PRINT.get_or_init(|| std::env::var_os("CASCAL_FUZZ_PRINT_ERRORS").is_some())
+}
+
 /// A rejection must be a typed error that says where and what.
 #[track_caller]
 pub fn check_error(e: &Error) {
     let msg = e.to_string();
+    if print_errors() {
+        eprintln!("rejected: {msg}");
+    }
     assert!(!msg.trim().is_empty(), "empty error message: {e:?}");
     match e {
         Error::InvalidField { field, expected } => {
