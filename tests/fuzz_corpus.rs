@@ -31,11 +31,11 @@ fn body(target: &str) -> fn(&[u8]) {
 fn replay(target: &str, name: &str, data: &[u8]) -> Result<(), String> {
     CURRENT.with(|c| *c.borrow_mut() = format!("tests/fuzz/corpus/{target}/{name}"));
     let f = body(target);
-    let r = std::panic::catch_unwind(|| f(data)).map_err(|e| {
+    // (the bodies lower the process-wide dense-memory budget to targets::FUZZ_DENSE_BUDGET;
+    // every test of this file runs with that budget)
+    std::panic::catch_unwind(|| f(data)).map_err(|e| {
         e.downcast_ref::<String>().cloned().or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_else(|| "a panic".to_string())
-    });
-    cascal::linalg::set_dense_budget(0);
-    r
+    })
 }
 
 fn install_hook() {
@@ -93,4 +93,38 @@ fn corpus_index_matches_the_corpus_directories() {
     for (t, n, data) in corpus_index::CORPUS {
         assert_eq!(std::fs::read(root.join(t).join(n)).unwrap(), *data, "{t}/{n}");
     }
+}
+
+// Regressions: requests that used to exhaust memory, refused by the core's guard instead.
+
+/// 10⁶ frequencies and 300 white sources (a 13 kB JSON) would need ~9.7 GB; before the
+/// guard in BudgetSpec::from_json this allocated until the process died.
+#[test]
+fn a_budget_that_would_need_gigabytes_is_refused_by_the_memory_guard() {
+    let sources: Vec<serde_json::Value> = (0..300).map(|i| serde_json::json!({"name": format!("s{i}"), "at": "output", "psd": {"white": 1e-9}})).collect();
+    let spec = serde_json::json!({"freq": {"from": 1e-3, "to": 1e3, "points": 1_000_000}, "plant": {"num": [1.0], "den": [1.0, 1.0]}, "controller": {"num": [1.0], "den": [1.0, 0.0]}, "sources": sources});
+    for budget in [cascal::linalg::DENSE_BUDGET_BYTES, targets::FUZZ_DENSE_BUDGET] {
+        cascal::linalg::set_dense_budget(budget);
+        match cascal::spectra::BudgetSpec::from_json(&spec) {
+            Err(e @ cascal::Error::TooLarge { .. }) => assert!(e.to_string().starts_with("the error budget (frequencies × (4 per source + 10)) (1000000 × 1210, 1 dense copies) needs about 9680.0 MB"), "{e}"),
+            other => panic!("expected TooLarge, got {other:?}"),
+        }
+    }
+    let bytes = serde_json::to_vec(&spec).unwrap();
+    replay("budget", "(generated: 300 sources × 10⁶ frequencies)", &bytes).unwrap();
+}
+
+/// A fit whose training covariance exceeds the budget fails at once, naming the size and the
+/// structured alternative, before any N × N allocation.
+#[test]
+fn a_fit_over_the_dense_budget_is_refused_at_once() {
+    cascal::linalg::set_dense_budget(targets::FUZZ_DENSE_BUDGET);
+    let n = 3400; // 3 × 3400² × 8 B = 277 MB > 256 MB
+    let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+    let req = serde_json::json!({"x": x, "y": x, "kernel": {"type": "se"}, "optimize": false});
+    let e = cascal::spec::FitRequest::from_json(&req).unwrap().fit().unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, cascal::Error::TooLarge { .. }) && msg.starts_with("the training covariance (3400 × 3400, 3 dense copies) needs about 277.4 MB"), "{msg}");
+    assert!(msg.contains("structured Fourier-feature engine"), "{msg}");
+    replay("gp_model", "(generated: 3400-point fit)", &serde_json::to_vec(&req).unwrap()).unwrap();
 }
