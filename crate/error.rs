@@ -27,6 +27,16 @@ pub enum Error {
 
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// A JSON key as it appears in a field path: the key itself, or `""` for the empty key, which
+/// would otherwise vanish from the path (`{"": 0}` → `"": expected no such field; ...`).
+pub fn key(k: &str) -> String {
+    if k.is_empty() {
+        "\"\"".to_string()
+    } else {
+        k.to_string()
+    }
+}
+
 impl Error {
     pub fn field(field: impl Into<String>, expected: impl Into<String>) -> Self {
         Error::InvalidField { field: field.into(), expected: expected.into() }

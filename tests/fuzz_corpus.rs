@@ -128,3 +128,23 @@ fn a_fit_over_the_dense_budget_is_refused_at_once() {
     assert!(msg.contains("structured Fourier-feature engine"), "{msg}");
     replay("gp_model", "(generated: 3400-point fit)", &serde_json::to_vec(&req).unwrap()).unwrap();
 }
+
+/// Found by the gp_model target: an empty JSON key vanished from the error's field path
+/// (`: expected no such field; fit takes ...`). Keys are now shown quoted when empty.
+#[test]
+fn an_empty_unknown_key_is_named_in_the_error() {
+    let cases = [
+        (cascal::spec::FitRequest::from_json(&serde_json::json!({"": 0})).map(|_| ()), r#""": expected no such field; fit takes"#),
+        (cascal::kernels::parse_kernel(&serde_json::json!({"type": "se", "": 1})).map(|_| ()).map_err(|e| e.within("kernel")), r#"kernel."": expected no such field; a leaf takes"#),
+        (cascal::kernels::parse_kernel(&serde_json::json!({"type": "sum", "terms": [{"type": "se"}], "": 1})).map(|_| ()).map_err(|e| e.within("kernel")), r#"kernel."": expected no such field; a sum takes"#),
+        (cascal::cascade::CascadeRequest::from_json(&serde_json::json!({"": 1})).map(|_| ()), r#""": expected no such field; fitCascade takes"#),
+        (cascal::spectra::BudgetSpec::from_json(&serde_json::json!({"": 1})).map(|_| ()), r#""": expected no such field; a budget takes"#),
+        (cascal::ops::OpsGeometry::from_json(&serde_json::json!({"": 1})).map(|_| ()), r#"geometry."": expected no such field in geometry"#),
+        (cascal::ops::OpsGeometry::from_json(&serde_json::json!({"cpa": {"": 1}})).map(|_| ()), r#"geometry.cpa."": expected no such field in cpa"#),
+    ];
+    for (r, want) in cases {
+        let msg = r.unwrap_err().to_string();
+        assert!(msg.starts_with(want), "{msg}");
+    }
+    replay("gp_model", "(regression: {\"\": 0})", b"{\n\"\": 0\t}").unwrap();
+}

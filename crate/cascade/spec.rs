@@ -26,7 +26,7 @@ impl CascadeRequest {
     pub fn from_json(v: &Value) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| Error::field("cascade", "an object {stages, propagation?, optimize?, warmStart?}"))?;
         if let Some(k) = obj.keys().find(|k| !TOP.contains(&k.as_str())) {
-            return Err(Error::field(k.as_str(), format!("no such field; fitCascade takes {}", TOP.join(", "))));
+            return Err(Error::field(crate::error::key(k), format!("no such field; fitCascade takes {}", TOP.join(", "))));
         }
         let propagation = match obj.get("propagation") {
             None | Some(Value::Null) => Propagation::Full,
@@ -46,7 +46,7 @@ impl CascadeRequest {
             let at = format!("stages[{k}]");
             let so = s.as_object().ok_or_else(|| Error::field(&at, "a stage object {input, target | reference, kernel?, mean?, noise?, optimize?}"))?;
             if let Some(key) = so.keys().find(|key| !STAGE.contains(&key.as_str())) {
-                return Err(Error::field(format!("{at}.{key}"), format!("no such field; a stage takes {}", STAGE.join(", "))));
+                return Err(Error::field(format!("{at}.{}", crate::error::key(key)), format!("no such field; a stage takes {}", STAGE.join(", "))));
             }
             let input = points_from_json(so.get("input").ok_or_else(|| Error::field(format!("{at}.input"), "the stage's sensor readings"))?, &format!("{at}.input"))?;
             let data = match (k, so.get("target"), so.get("reference")) {

@@ -39,7 +39,7 @@ impl Mean {
             other => return Err(Error::field("mean.type", format!("one of zero, constant, input (got \"{other}\")"))),
         };
         if let Some(k) = obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-            return Err(Error::field(format!("mean.{k}"), format!("no such field; a {ty} mean takes {}", allowed.join(", "))));
+            return Err(Error::field(format!("mean.{}", crate::error::key(k)), format!("no such field; a {ty} mean takes {}", allowed.join(", "))));
         }
         Ok(match ty {
             "zero" => Mean::Zero,

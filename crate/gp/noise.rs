@@ -114,7 +114,7 @@ impl Noise {
         for k in obj.keys() {
             let ok = k == "type" || own.contains(&k.as_str()) || (ty != "none" && learned_keys.contains(&k.as_str()));
             if !ok {
-                return Err(Error::field(format!("noise.{k}"), format!("no such field for {ty} noise")));
+                return Err(Error::field(format!("noise.{}", crate::error::key(k)), format!("no such field for {ty} noise")));
             }
         }
         let learned = if ty == "none" {

@@ -152,7 +152,7 @@ impl LeafCore {
             let known = key == "type" || key == "dims" || key == "bounds" || key == "fixed" || names.iter().any(|(n, _, _)| n == key);
             if !known {
                 let allowed: Vec<&str> = names.iter().map(|(n, _, _)| *n).collect();
-                return Err(Error::field(key.as_str(), format!("no such field; a leaf takes type, dims, bounds, fixed, {}", allowed.join(", "))));
+                return Err(Error::field(crate::error::key(key), format!("no such field; a leaf takes type, dims, bounds, fixed, {}", allowed.join(", "))));
             }
         }
         let dims = match spec.get("dims") {

@@ -40,7 +40,7 @@ const TYPES: &str = "one of se, rbf, matern32, matern52, periodic, linear, const
 fn children(obj: &serde_json::Map<String, Value>, key: &str, depth: usize) -> Result<Vec<Box<dyn Kernel>>> {
     for k in obj.keys() {
         if k != "type" && k != key {
-            return Err(Error::field(k.as_str(), format!("no such field; a {} takes only type and {key}", obj["type"].as_str().unwrap_or(""))));
+            return Err(Error::field(crate::error::key(k), format!("no such field; a {} takes only type and {key}", obj["type"].as_str().unwrap_or(""))));
         }
     }
     let list = obj.get(key).and_then(Value::as_array).filter(|l| !l.is_empty()).ok_or_else(|| Error::field(key, "a non-empty list of kernels"))?;

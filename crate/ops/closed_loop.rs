@@ -44,7 +44,7 @@ impl ClosedLoopSpec {
         let o = v.as_object().ok_or_else(|| Error::field("", "an object {trajectory, phi0?, gain?, opsNoise?, seed?}"))?;
         for k in o.keys() {
             if !KEYS.contains(&k.as_str()) {
-                return Err(Error::field(k.as_str(), format!("no such field; use {}", KEYS.join(", "))));
+                return Err(Error::field(crate::error::key(k), format!("no such field; use {}", KEYS.join(", "))));
             }
         }
         let pair = |v: &Value, path: &str| -> Result<[f64; 2]> {

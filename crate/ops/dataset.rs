@@ -123,7 +123,7 @@ impl AlignmentSpec {
         let o: &Map<String, Value> = v.as_object().ok_or_else(|| Error::field("", "an object {phi | grid | random, perturbationsPerOrientation?, perturbation?, opsNoise?, seed?, minAbsCosPhiX?}"))?;
         for k in o.keys() {
             if !KEYS.contains(&k.as_str()) {
-                return Err(Error::field(k.as_str(), format!("no such field; use {}", KEYS.join(", "))));
+                return Err(Error::field(crate::error::key(k), format!("no such field; use {}", KEYS.join(", "))));
             }
         }
         let seed = match o.get("seed") {

@@ -236,7 +236,7 @@ fn object<'a>(v: &'a Value, path: &str, keys: &[&str]) -> Result<&'a Map<String,
     let o = v.as_object().ok_or_else(|| Error::field(path, format!("an object with fields {}", keys.join(", "))))?;
     for k in o.keys() {
         if !keys.contains(&k.as_str()) {
-            return Err(Error::field(join(path, k), format!("no such field in {what}; use {}", keys.join(", "))));
+            return Err(Error::field(join(path, &crate::error::key(k)), format!("no such field in {what}; use {}", keys.join(", "))));
         }
     }
     Ok(o)

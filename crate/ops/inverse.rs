@@ -395,7 +395,7 @@ impl InverseFitSpec {
         let o = v.as_object().ok_or_else(|| Error::field("", "an object {method: \"gp\" | \"ols\", target?, order?, optimize?, noiseVariance?}"))?;
         for k in o.keys() {
             if !KEYS.contains(&k.as_str()) {
-                return Err(Error::field(k.as_str(), format!("no such field; use {}", KEYS.join(", "))));
+                return Err(Error::field(crate::error::key(k), format!("no such field; use {}", KEYS.join(", "))));
             }
         }
         let target = match o.get("target") {

@@ -534,7 +534,7 @@ impl McOptions {
         let obj = v.as_object().ok_or_else(|| Error::field("options", "an object {case, runs, firstRun?, seed, n1?, methods?}"))?;
         const KEYS: &[&str] = &["case", "runs", "firstRun", "seed", "n1", "methods", "restarts0", "restarts1", "maxIter"];
         if let Some(k) = obj.keys().find(|k| !KEYS.contains(&k.as_str())) {
-            return Err(Error::field(k.as_str(), format!("no such option; use {}", KEYS.join(", "))));
+            return Err(Error::field(crate::error::key(k), format!("no such option; use {}", KEYS.join(", "))));
         }
         let case = Case::parse(obj.get("case").and_then(Value::as_str).ok_or_else(|| Error::field("case", "\"2.1\" or \"2.2\""))?, "case")?;
         let int = |k: &str, default: Option<u64>| -> Result<u64> {

@@ -58,7 +58,7 @@ pub fn optimize_options(v: Option<&Value>, field: &str) -> Result<Option<Optimiz
                     "restarts" => o.restarts = n()?.min(10_000) as usize,
                     "maxIter" => o.max_iter = n()?,
                     "seed" => o.seed = n()?,
-                    _ => return Err(Error::field(format!("{field}.{k}"), "no such option; use restarts, maxIter, seed")),
+                    _ => return Err(Error::field(format!("{field}.{}", crate::error::key(k)), "no such option; use restarts, maxIter, seed")),
                 }
             }
             Ok(Some(o))
@@ -97,7 +97,7 @@ impl FitRequest {
         let obj = v.as_object().ok_or_else(|| Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}"))?;
         for k in obj.keys() {
             if !["x", "y", "kernel", "mean", "noise", "optimize", "jitter"].contains(&k.as_str()) {
-                return Err(Error::field(k.as_str(), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter"));
+                return Err(Error::field(crate::error::key(k), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter"));
             }
         }
         let x = points_from_json(obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?, "x")?;

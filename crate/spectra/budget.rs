@@ -178,7 +178,7 @@ impl BudgetSpec {
     pub fn from_json(v: &Value) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| Error::field("budget", "an object {freq, plant, controller, sources}"))?;
         if let Some(k) = obj.keys().find(|k| !["freq", "plant", "controller", "sources"].contains(&k.as_str())) {
-            return Err(Error::field(k.as_str(), "no such field; a budget takes freq, plant, controller, sources"));
+            return Err(Error::field(crate::error::key(k), "no such field; a budget takes freq, plant, controller, sources"));
         }
         let req = |k: &str, what: &str| obj.get(k).ok_or_else(|| Error::field(k, what.to_string()));
         let freq = budget_freq(req("freq", "the budget's frequencies (Hz): a list or {from, to, points}")?)?;
@@ -194,7 +194,7 @@ impl BudgetSpec {
             let f = format!("sources[{i}]");
             let o = s.as_object().ok_or_else(|| Error::field(&f, "{name, at, psd}"))?;
             if let Some(k) = o.keys().find(|k| !["name", "at", "psd"].contains(&k.as_str())) {
-                return Err(Error::field(format!("{f}.{k}"), "no such field; a source takes name, at, psd"));
+                return Err(Error::field(format!("{f}.{}", crate::error::key(k)), "no such field; a source takes name, at, psd"));
             }
             let name = o.get("name").and_then(Value::as_str).map(str::to_string).unwrap_or_else(|| format!("source {i}"));
             let at = match o.get("at").and_then(Value::as_str) {

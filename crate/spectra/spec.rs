@@ -19,7 +19,7 @@ fn text<'a>(v: &'a Value, field: &str) -> Result<&'a str> {
 fn apply_estimator(o: &Map<String, Value>, base: &mut EstimatorOptions, prefix: &str) -> Result<Vec<String>> {
     let mut rest = Vec::new();
     for (k, v) in o {
-        let f = format!("{prefix}.{k}");
+        let f = format!("{prefix}.{}", crate::error::key(k));
         if v.is_null() {
             continue;
         }
@@ -74,7 +74,7 @@ pub fn estimator_options(v: &Value, periodogram: bool) -> Result<EstimatorOption
     let mut base = EstimatorOptions { dx: f64::NAN, window: if periodogram { Window::Boxcar } else { Window::Hann }, ..EstimatorOptions::default() };
     let rest = apply_estimator(o, &mut base, "options")?;
     if let Some(k) = rest.first() {
-        return Err(Error::field(format!("options.{k}"), format!("no such option; use {ESTIMATOR_KEYS}")));
+        return Err(Error::field(format!("options.{}", crate::error::key(k)), format!("no such option; use {ESTIMATOR_KEYS}")));
     }
     if base.dx.is_nan() {
         return Err(Error::field("options.dx", "the sample spacing Δx (or fs = 1/Δx)"));
@@ -95,7 +95,7 @@ pub fn uncertainty_options(v: &Value, dx: Option<f64>, allow: &[&str]) -> Result
     let mut extra = Map::new();
     for k in rest {
         let val = &o[&k];
-        let f = format!("options.{k}");
+        let f = format!("options.{}", crate::error::key(&k));
         match k.as_str() {
             "method" => {
                 method = match text(val, &f)? {
@@ -132,7 +132,7 @@ pub fn integration_rule(v: &Value) -> Result<Option<IntegrationRule>> {
     for (k, val) in o {
         match k.as_str() {
             "rule" => rule = Some(IntegrationRule::parse(text(val, "options.rule")?, "options.rule")?),
-            _ => return Err(Error::field(format!("options.{k}"), "no such option; use rule")),
+            _ => return Err(Error::field(format!("options.{}", crate::error::key(k)), "no such option; use rule")),
         }
     }
     Ok(rule)

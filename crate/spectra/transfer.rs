@@ -53,7 +53,7 @@ impl TransferFunction {
             return Err(Error::field(field, "a transfer function {num, den}, {zeros, poles, gain} or {freq, re, im}"));
         };
         if let Some(k) = obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-            return Err(Error::field(format!("{field}.{k}"), format!("no such field here; this form takes {}", allowed.join(", "))));
+            return Err(Error::field(format!("{field}.{}", crate::error::key(k)), format!("no such field here; this form takes {}", allowed.join(", "))));
         }
         match allowed[0] {
             "num" => {
