@@ -248,6 +248,38 @@ export class OpsInverse {
 }
 
 /**
+ * A GP fitted exactly in the fixed Fourier feature space of its kernel.
+ */
+export class StructuredGp {
+    private constructor();
+    free(): void;
+    [Symbol.dispose](): void;
+    /**
+     * k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
+     */
+    crossValidate(folds: number, seed: number): any;
+    /**
+     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, tolerance?, maxFeatures?}`; the
+     * kernel must be a product (or sum of products) of periodic kernels with fixed periods
+     * and the noise σ² I, else the Error says why (GpModel.fit takes any kernel).
+     */
+    static fit(request: FitRequest & {tolerance?: number; maxFeatures?: number}): StructuredGp;
+    /**
+     * Load a model file (JSON text or the object `toJSON` returned).
+     */
+    static fromJSON(model: any): StructuredGp;
+    logMarginalLikelihood(): number;
+    /**
+     * Predictive mean and latent variance at `xq`.
+     */
+    predict(xq: Points): {mean: Float64Array; variance: Float64Array};
+    /**
+     * The model file as a plain object (`JSON.stringify(model)` writes it).
+     */
+    toJSON(): any;
+}
+
+/**
  * The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
  */
 export function cpaPreset(options: {teeth?: number; axis: number; form?: "sum" | "product"}): any;
@@ -415,6 +447,7 @@ export interface InitOutput {
     readonly __wbg_gpmodel_free: (a: number, b: number) => void;
     readonly __wbg_lookupcascade_free: (a: number, b: number) => void;
     readonly __wbg_opsinverse_free: (a: number, b: number) => void;
+    readonly __wbg_structuredgp_free: (a: number, b: number) => void;
     readonly cascade_fromJSON: (a: any) => [number, number, number];
     readonly cascade_nStages: (a: number) => number;
     readonly cascade_predict: (a: number, b: any, c: any) => [number, number, number];
@@ -462,13 +495,19 @@ export interface InitOutput {
     readonly opsinverse_predict: (a: number, b: any) => [number, number, number];
     readonly opsinverse_simulateClosedLoop: (a: number, b: any, c: any) => [number, number, number];
     readonly opticalGain: (a: any, b: any, c: any) => [number, number, number];
-    readonly parseCsv: (a: number, b: number, c: any) => [number, number, number];
+    readonly parseCsv: (a: any, b: any) => [number, number, number];
     readonly periodogram: (a: any, b: any) => [number, number, number];
-    readonly principalCase: (a: any, b: number, c: number, d: number) => [number, number, number];
+    readonly principalCase: (a: any, b: any, c: number) => [number, number, number];
     readonly simulateAlignmentData: (a: any, b: any) => [number, number, number];
     readonly simulateCase2: (a: any) => [number, number, number];
     readonly simulateCpa: (a: any) => [number, number, number];
     readonly simulateOpsClosedLoop: (a: any, b: any) => [number, number, number];
+    readonly structuredgp_crossValidate: (a: number, b: any, c: any) => [number, number, number];
+    readonly structuredgp_fit: (a: any) => [number, number, number];
+    readonly structuredgp_fromJSON: (a: any) => [number, number, number];
+    readonly structuredgp_logMarginalLikelihood: (a: number) => number;
+    readonly structuredgp_predict: (a: number, b: any) => [number, number, number];
+    readonly structuredgp_toJSON: (a: number) => [number, number, number];
     readonly temporalPsd: (a: any, b: any) => [number, number, number];
     readonly uncertaintyPsd: (a: any, b: any, c: any) => [number, number, number];
     readonly version: () => [number, number];

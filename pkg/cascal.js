@@ -460,6 +460,98 @@ export class OpsInverse {
 if (Symbol.dispose) OpsInverse.prototype[Symbol.dispose] = OpsInverse.prototype.free;
 
 /**
+ * A GP fitted exactly in the fixed Fourier feature space of its kernel.
+ */
+export class StructuredGp {
+    static __wrap(ptr) {
+        const obj = Object.create(StructuredGp.prototype);
+        obj.__wbg_ptr = ptr;
+        StructuredGpFinalization.register(obj, obj.__wbg_ptr, obj);
+        return obj;
+    }
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        StructuredGpFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_structuredgp_free(ptr, 0);
+    }
+    /**
+     * k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
+     * @param {number} folds
+     * @param {number} seed
+     * @returns {any}
+     */
+    crossValidate(folds, seed) {
+        const ret = wasm.structuredgp_crossValidate(this.__wbg_ptr, folds, seed);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, tolerance?, maxFeatures?}`; the
+     * kernel must be a product (or sum of products) of periodic kernels with fixed periods
+     * and the noise σ² I, else the Error says why (GpModel.fit takes any kernel).
+     * @param {FitRequest & {tolerance?: number; maxFeatures?: number}} request
+     * @returns {StructuredGp}
+     */
+    static fit(request) {
+        const ret = wasm.structuredgp_fit(request);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return StructuredGp.__wrap(ret[0]);
+    }
+    /**
+     * Load a model file (JSON text or the object `toJSON` returned).
+     * @param {any} model
+     * @returns {StructuredGp}
+     */
+    static fromJSON(model) {
+        const ret = wasm.structuredgp_fromJSON(model);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return StructuredGp.__wrap(ret[0]);
+    }
+    /**
+     * @returns {number}
+     */
+    logMarginalLikelihood() {
+        const ret = wasm.structuredgp_logMarginalLikelihood(this.__wbg_ptr);
+        return ret;
+    }
+    /**
+     * Predictive mean and latent variance at `xq`.
+     * @param {Points} xq
+     * @returns {{mean: Float64Array; variance: Float64Array}}
+     */
+    predict(xq) {
+        const ret = wasm.structuredgp_predict(this.__wbg_ptr, xq);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * The model file as a plain object (`JSON.stringify(model)` writes it).
+     * @returns {any}
+     */
+    toJSON() {
+        const ret = wasm.structuredgp_toJSON(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+}
+if (Symbol.dispose) StructuredGp.prototype[Symbol.dispose] = StructuredGp.prototype.free;
+
+/**
  * The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
  * @param {{teeth?: number; axis: number; form?: "sum" | "product"}} options
  * @returns {any}
@@ -736,9 +828,7 @@ export function opticalGain(geometry_js, phi, options) {
  * @returns {CsvTable}
  */
 export function parseCsv(text, options) {
-    const ptr0 = passStringToWasm0(text, wasm.__wbindgen_malloc, wasm.__wbindgen_realloc);
-    const len0 = WASM_VECTOR_LEN;
-    const ret = wasm.parseCsv(ptr0, len0, options);
+    const ret = wasm.parseCsv(text, options);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -767,10 +857,7 @@ export function periodogram(signal_values, options) {
  * @returns {PrincipalCase}
  */
 export function principalCase(geometry_js, _case, n) {
-    const val2 = +n;
-    const ptr0 = passStringToWasm0(_case, wasm.__wbindgen_malloc, wasm.__wbindgen_realloc);
-    const len0 = WASM_VECTOR_LEN;
-    const ret = wasm.principalCase(geometry_js, ptr0, len0, val2);
+    const ret = wasm.principalCase(geometry_js, _case, n);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -1146,6 +1233,9 @@ const LookupCascadeFinalization = (typeof FinalizationRegistry === 'undefined')
 const OpsInverseFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_opsinverse_free(ptr, 1));
+const StructuredGpFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_structuredgp_free(ptr, 1));
 
 function addToExternrefTable0(obj) {
     const idx = wasm.__externref_table_alloc();

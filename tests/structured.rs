@@ -404,3 +404,36 @@ fn incommensurate_periods_use_the_direct_path() {
         assert_close(mean[i], p.mean[i], 1e-6, 1e-8, &format!("mean at {i}"));
     }
 }
+
+/// The request/model-file interface (JS `StructuredGp`): a fit request as for the dense
+/// engine, a model file that reloads to bit-identical predictions, typed errors for kernels
+/// and noise the engine cannot take.
+#[test]
+fn requests_and_model_files() {
+    let (x, y) = data(80, 51);
+    let kernel = cpa_kernel(1.2, [1.0, 2.0]).to_spec();
+    let req = json!({"x": {"dims": 2, "data": x.data()}, "y": y, "kernel": kernel, "mean": {"type": "input", "dim": 0},
+                     "noise": {"type": "gaussian", "variance": 1e-4}, "optimize": {"restarts": 0, "maxIter": 20}});
+    let s = StructuredGp::fit_request(&req).unwrap();
+    let file = serde_json::to_string(&s.to_json()).unwrap();
+    let back = StructuredGp::from_json(&serde_json::from_str(&file).unwrap()).unwrap();
+    assert_eq!(back.log_marginal_likelihood().to_bits(), s.log_marginal_likelihood().to_bits());
+    let xq = points(40, 2, 52, 2.0 * PI);
+    assert_eq!(back.predict(&xq).unwrap(), s.predict(&xq).unwrap());
+    // the same model by the dense engine at the fitted hyperparameters
+    let d = GpModel::fit(x.clone(), y.clone(), s.kernel().clone_box(), Mean::Input(0), Noise::gaussian(s.noise().variance), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-6, 0.0, "LML vs dense");
+    let mut bad = req.clone();
+    bad["kernel"] = json!({"type": "se", "lengthscale": 1.0});
+    let e = StructuredGp::fit_request(&bad).unwrap_err().to_string();
+    assert!(e.contains("kernel") && e.contains("GpModel.fit"), "{e}");
+    let mut bad = req.clone();
+    bad["noise"] = json!({"type": "fixed", "variances": vec![1e-4; 80]});
+    assert!(StructuredGp::fit_request(&bad).unwrap_err().to_string().contains("noise"));
+    let mut bad = req.clone();
+    bad["tolerance"] = json!(2.0);
+    assert!(StructuredGp::fit_request(&bad).unwrap_err().to_string().contains("tolerance"));
+    let mut bad = serde_json::from_str::<serde_json::Value>(&file).unwrap();
+    bad["format"] = json!("cascal.gp");
+    assert!(StructuredGp::from_json(&bad).unwrap_err().to_string().contains("format"));
+}

@@ -69,14 +69,16 @@ fn now() -> f64 {
     }
 }
 
-/// Both CPA cascades need 2-D readings (φ_z, φ_x) in every stage and one PTB reference per
-/// CPA reading.
+/// Both CPA cascades need non-empty 2-D readings (φ_z, φ_x) in every stage and one PTB
+/// reference per CPA reading (fields named as in the JS request).
 fn check_stages(ptb0: &Points, cpa1: &Points, ptb1: &Points) -> Result<()> {
-    if ptb0.dims() != 2 || cpa1.dims() != 2 || ptb1.dims() != 2 {
-        return Err(Error::shape("stages", "2-D readings (φ_z, φ_x) in every stage", format!("{}, {}, {} columns", ptb0.dims(), cpa1.dims(), ptb1.dims())));
+    for (p, field) in [(ptb0, "stage0.input"), (cpa1, "stage1.input"), (ptb1, "stage1.reference")] {
+        if p.dims() != 2 || p.is_empty() {
+            return Err(Error::shape(field, "2-D readings (φ_z, φ_x), at least one row", format!("{} rows of {} columns", p.len(), p.dims())));
+        }
     }
     if cpa1.len() != ptb1.len() {
-        return Err(Error::shape("stages[1].reference", format!("{} rows, one per CPA reading", cpa1.len()), ptb1.len().to_string()));
+        return Err(Error::shape("stage1.reference", format!("{} rows, one per CPA reading", cpa1.len()), ptb1.len().to_string()));
     }
     Ok(())
 }
@@ -122,6 +124,17 @@ pub fn calibrate_axis(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &
     let cross_validation = if opts.cv_folds >= 2 { Some(m1.cross_validate(opts.cv_folds, opts.optimize.seed)?) } else { None };
     let t4 = now();
     Ok(AxisCalibration { options: opts.clone(), stage0: m0, stage1: m1, propagated_rank, cross_validation, seconds: [t1 - t0, t2 - t1, t3 - t2, t4 - t3] })
+}
+
+/// Both output axes (z, then x) with the options of `opts` (its `axis` is ignored). The two
+/// fits share nothing; natively they run on two threads at once.
+pub fn calibrate_axes(ptb0: &Points, theodolite0: [&[f64]; 2], cpa1: &Points, ptb1: &Points, opts: &CpaFitOptions) -> Result<[AxisCalibration; 2]> {
+    let axis = |a: usize| calibrate_axis(ptb0, theodolite0[a], cpa1, ptb1, &CpaFitOptions { axis: a, ..opts.clone() }).map_err(|e| e.within(&format!("axis {a}")));
+    #[cfg(not(target_arch = "wasm32"))]
+    let (z, x) = rayon::join(|| axis(0), || axis(1));
+    #[cfg(target_arch = "wasm32")]
+    let (z, x) = (axis(0), axis(1));
+    Ok([z?, x?])
 }
 
 /// The lookup-table cascade (Alternative 2) on regular grids: stage 0 tabulates the

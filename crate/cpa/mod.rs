@@ -30,7 +30,7 @@
 
 mod calibrate;
 
-pub use calibrate::{calibrate_axis, AxisCalibration, CpaFitOptions, CpaLookup};
+pub use calibrate::{calibrate_axes, calibrate_axis, AxisCalibration, CpaFitOptions, CpaLookup};
 
 use crate::error::{Error, Result};
 use crate::points::Points;

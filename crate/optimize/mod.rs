@@ -63,6 +63,9 @@ struct Reparam<'a> {
     /// bound by the active set, see [`run_start`]).
     free: Vec<usize>,
     base: Vec<f64>,
+    /// The round's start in u: it maps back to `base` exactly (not through logit and
+    /// logistic, whose rounding would miss the cached evaluation of the same point).
+    u_start: Vec<f64>,
     track: &'a Tracker,
     /// The solver sees −f/scale: L-BFGS's first step is the raw negative gradient, and a
     /// log-likelihood gradient of a few hundred would throw it to the saturated ends of the
@@ -119,6 +122,9 @@ fn pushes_out(frac: f64, g: f64) -> bool {
 impl Reparam<'_> {
     fn theta(&self, u: &[f64]) -> Vec<f64> {
         let mut t = self.base.clone();
+        if u == self.u_start.as_slice() {
+            return t;
+        }
         for (&i, u) in self.free.iter().zip(u) {
             let (lo, hi) = self.bounds[i];
             t[i] = lo + (hi - lo) * logistic(*u);
@@ -264,7 +270,7 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
     let mut termination = String::new();
     // A few rounds per coordinate at most (each round pins or releases at least one).
     for round in 0..(2 * n + 2) {
-        let probe = Reparam { f, bounds, free: Vec::new(), base: theta.clone(), track: &track, scale: 1.0 };
+        let probe = Reparam { f, bounds, free: Vec::new(), base: theta.clone(), u_start: Vec::new(), track: &track, scale: 1.0 };
         let (v0, g0) = match probe.raw(&theta) {
             Ok(r) => r,
             Err(e) => {
@@ -311,8 +317,9 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
             termination = format!("all {n} coordinates at a bound");
             break;
         }
-        let mut problem = Reparam { f, bounds, free, base: theta.clone(), track: &track, scale: 1.0 };
+        let mut problem = Reparam { f, bounds, free, base: theta.clone(), u_start: Vec::new(), track: &track, scale: 1.0 };
         let u0 = problem.u_of(&theta);
+        problem.u_start = u0.clone();
         let (c0, g0u) = match problem.eval(&u0) {
             Ok(r) => r,
             Err(e) if e.to_string() == SATURATION_STOP => {

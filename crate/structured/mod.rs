@@ -82,6 +82,8 @@ struct Evaluation {
     v: Vec<f64>,
     /// Cholesky factor of A (A⁻¹ is formed only where the posterior covariance is needed)
     llt: faer::linalg::solvers::Llt<f64>,
+    /// L⁻¹ when the gradient needed it (then A⁻¹ = L⁻ᵀ L⁻¹ needs no second inversion)
+    l_inv: Option<Mat<f64>>,
     s: f64,
 }
 
@@ -156,12 +158,14 @@ fn evaluate(gram: &Gram, lam: &[f64], dlam: &[Vec<f64>], s: f64, noise_free: boo
     // a triangular inverse (K³/6) instead of the full inverse (K³/2) per evaluation.
     let n_theta = dlam.len();
     let mut diag_inv = vec![0.0; k];
+    let mut l_inv = None;
     if n_theta > 0 || noise_free {
         let mut z = Mat::<f64>::zeros(k, k);
-        faer::linalg::triangular_inverse::invert_lower_triangular(z.as_mut(), l, Par::Seq);
+        faer::linalg::triangular_inverse::invert_lower_triangular(z.as_mut(), l, faer::get_global_parallelism());
         for (i, d) in diag_inv.iter_mut().enumerate() {
             *d = (i..k).map(|r| z[(r, i)] * z[(r, i)]).sum();
         }
+        l_inv = Some(z);
     }
     let mut grad = vec![0.0; n_theta + noise_free as usize];
     for col in 0..m {
@@ -182,7 +186,23 @@ fn evaluate(gram: &Gram, lam: &[f64], dlam: &[Vec<f64>], s: f64, noise_free: boo
         let tr_c_inv = (n - k as f64 + tr_a_inv) / s;
         grad[n_theta] = 0.5 * s * ata - 0.5 * s * tr_c_inv;
     }
-    Ok(Evaluation { lml, grad, e, v, llt, s })
+    Ok(Evaluation { lml, grad, e, v, llt, l_inv, s })
+}
+
+/// Posterior weight covariance E (A⁻¹)_ΦΦ E (M × M), from L⁻¹ when the evaluation kept it:
+/// (A⁻¹)_ΦΦ = (L⁻¹)_{:,Φ}ᵀ (L⁻¹)_{:,Φ}.
+fn posterior_weight_covariance(eval: &Evaluation, m: usize) -> Mat<f64> {
+    let a_inv_phi = match &eval.l_inv {
+        Some(z) => {
+            use faer::linalg::matmul::triangular::{matmul as tri_matmul, BlockStructure};
+            let k = z.nrows();
+            let mut full = Mat::<f64>::zeros(k, k);
+            tri_matmul(full.as_mut(), BlockStructure::TriangularLower, Accum::Replace, z.transpose(), BlockStructure::TriangularUpper, z.as_ref(), BlockStructure::TriangularLower, 1.0, faer::get_global_parallelism());
+            Mat::from_fn(m, m, |i, j| if i >= j { full[(i, j)] } else { full[(j, i)] })
+        }
+        None => eval.llt.inverse().as_ref().submatrix(0, 0, m, m).to_owned(),
+    };
+    Mat::from_fn(m, m, |i, j| eval.e[i] * a_inv_phi[(i, j)] * eval.e[j])
 }
 
 /// Posterior mean weights E v / σ² of the Φ columns.
@@ -241,6 +261,7 @@ impl StructuredGp {
         let mut noise = noise;
         let n_theta = kernel.n_theta() + (!noise.fixed) as usize;
         let mut optimizer = None;
+        let mut kept = None;
         if let (Some(opts), true) = (options.fit.optimize.as_ref(), n_theta > 0) {
             let mut bounds = kernel.bounds_vec();
             let mut theta0 = kernel.theta_vec();
@@ -248,23 +269,35 @@ impl StructuredGp {
                 bounds.push((noise.bounds.0.ln(), noise.bounds.1.ln()));
                 theta0.push(noise.variance.ln());
             }
+            // The best evaluation is kept: the optimum needs no second factorisation.
+            let best: std::cell::RefCell<Option<(Vec<f64>, Evaluation)>> = Default::default();
             let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
                 let (kk, nz) = with_theta(kernel.as_ref(), &noise, theta);
                 let (lam, dlam) = basis.column_variances(kk.as_ref(), true)?;
                 let ev = evaluate(&gram, &lam, &dlam, nz.variance, !nz.fixed)?;
-                Ok((ev.lml, ev.grad))
+                let out = (ev.lml, ev.grad.clone());
+                let mut b = best.borrow_mut();
+                if b.as_ref().is_none_or(|(_, e)| ev.lml > e.lml) {
+                    *b = Some((theta.to_vec(), ev));
+                }
+                Ok(out)
             };
             let report = maximize(&objective, &theta0, &bounds, opts)?;
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
             noise = nz;
             optimizer = Some(report);
+            kept = best.into_inner().filter(|(t, _)| Some(t) == optimizer.as_ref().map(|r| &r.theta)).map(|(_, e)| e);
         }
-        let (lam, dlam) = basis.column_variances(kernel.as_ref(), true)?;
-        let eval = evaluate(&gram, &lam, &dlam, noise.variance, !noise.fixed)?;
+        let eval = match kept {
+            Some(e) => e,
+            None => {
+                let (lam, dlam) = basis.column_variances(kernel.as_ref(), true)?;
+                evaluate(&gram, &lam, &dlam, noise.variance, !noise.fixed)?
+            }
+        };
         let m = basis.n_columns();
-        let a_inv = eval.llt.inverse();
-        let weight_cov = Mat::from_fn(m, m, |i, j| eval.e[i] * a_inv[(i, j)] * eval.e[j]);
+        let weight_cov = posterior_weight_covariance(&eval, m);
         let forms = basis.lattice().map(|l| (l.linear_form(&posterior_weights(&eval, m)), l.quadratic_form(&weight_cov)));
         Ok(Ok(StructuredGp { basis, kernel, mean, noise, low_rank, x, y, gram, eval, weight_cov, forms, optimizer }))
     }
@@ -493,5 +526,75 @@ pub fn fit_auto(
             let m = GpModel::fit(x, y, kernel, mean, dense_noise, &options.fit)?;
             Ok(AutoFit::Dense(Box::new(m), why))
         }
+    }
+}
+
+/// Requests and model files of the structured engine (the JS `StructuredGp`, the CLI).
+impl StructuredGp {
+    /// Fit `{x, y, kernel, mean?, noise?, optimize?, tolerance?, maxFeatures?}`: the fields of a
+    /// dense fit request (`spec::FitRequest`) plus the basis truncation. The kernel must have
+    /// a Fourier basis and the noise must be σ² I (learned or fixed).
+    pub fn fit_request(v: &serde_json::Value) -> Result<StructuredGp> {
+        let obj = v.as_object().ok_or_else(|| Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?, tolerance?, maxFeatures?}"))?;
+        let mut dense = obj.clone();
+        let tolerance = match dense.remove("tolerance") {
+            None | Some(serde_json::Value::Null) => DEFAULT_TOLERANCE,
+            Some(t) => t.as_f64().filter(|t| *t > 0.0 && *t < 1.0).ok_or_else(|| Error::field("tolerance", format!("a number in (0, 1) (got {t})")))?,
+        };
+        let max_features = match dense.remove("maxFeatures") {
+            None | Some(serde_json::Value::Null) => DEFAULT_MAX_FEATURES,
+            Some(m) => m.as_u64().filter(|m| (1..=100_000).contains(m)).ok_or_else(|| Error::field("maxFeatures", format!("a whole number in 1..=100000 (got {m})")))? as usize,
+        };
+        let req = crate::spec::FitRequest::from_json(&serde_json::Value::Object(dense))?;
+        let noise = match (&req.noise.fixed, &req.noise.learned) {
+            (crate::gp::FixedNoise::None, Some(l)) => l.clone(),
+            _ => return Err(Error::field("noise", "a homoscedastic gaussian σ² (the structured engine's likelihood is σ² I; GpModel.fit takes per-point and full covariances)")),
+        };
+        let options = StructuredOptions { tolerance, max_features, fit: req.options };
+        StructuredGp::fit(req.x, req.y, req.kernel, req.mean, noise, None, &options)?.map_err(|why| {
+            Error::field("kernel", format!("a product of periodic kernels with fixed periods, or a sum of such products, for the structured engine (got {why}); GpModel.fit takes any kernel"))
+        })
+    }
+
+    /// The model file: fitted specs, the training data and the truncation, so that
+    /// [`from_json`](Self::from_json) conditions again with the same arithmetic.
+    pub fn to_json(&self) -> serde_json::Value {
+        let noise = crate::gp::Noise { fixed: crate::gp::FixedNoise::None, learned: Some(self.noise.clone()) };
+        serde_json::json!({
+            "format": "cascal.structured-gp",
+            "version": 1,
+            "kernel": self.kernel.to_spec(),
+            "mean": self.mean.to_spec(),
+            "noise": noise.to_spec(),
+            "x": {"dims": self.x.dims(), "data": self.x.data()},
+            "y": self.y,
+            "tolerance": self.basis.tolerance(),
+            // enough for the same basis on reload (the cap only rejects, it never truncates)
+            "maxFeatures": self.basis.n_columns().max(DEFAULT_MAX_FEATURES),
+            "fit": {
+                "logMarginalLikelihood": self.eval.lml,
+                "featureColumns": self.basis.n_columns(),
+                "lattice": self.basis.has_lattice(),
+                "neglectedPriorVariance": self.neglected_variance().ok(),
+                "optimizer": self.optimizer,
+            },
+        })
+    }
+
+    /// Reload a model file: bit-identical predictions to the saved model's.
+    pub fn from_json(v: &serde_json::Value) -> Result<StructuredGp> {
+        let obj = v.as_object().ok_or_else(|| Error::field("model", "a cascal.structured-gp model object"))?;
+        if obj.get("format").and_then(serde_json::Value::as_str) != Some("cascal.structured-gp") {
+            return Err(Error::field("format", "\"cascal.structured-gp\""));
+        }
+        if obj.get("version").and_then(serde_json::Value::as_u64) != Some(1) {
+            return Err(Error::field("version", "1"));
+        }
+        let mut req = serde_json::Map::new();
+        for k in ["x", "y", "kernel", "mean", "noise", "tolerance", "maxFeatures"] {
+            req.insert(k.into(), obj.get(k).cloned().ok_or_else(|| Error::field(k, "present in the model file"))?);
+        }
+        req.insert("optimize".into(), serde_json::Value::Bool(false));
+        StructuredGp::fit_request(&serde_json::Value::Object(req))
     }
 }

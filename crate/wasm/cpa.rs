@@ -39,7 +39,7 @@ pub fn simulate_cpa_js(#[wasm_bindgen(unchecked_param_type = "{seed: number; tee
     check_keys(obj, &["seed", "teeth", "n2", "n1"], "simulateCpa")?;
     let d = CpaOptions::default();
     let opts = CpaOptions {
-        seed: whole(obj.get("seed"), "seed", Some(d.seed), u64::MAX)?,
+        seed: whole(obj.get("seed"), "seed", None, u64::MAX)?,
         teeth: whole(obj.get("teeth"), "teeth", Some(d.teeth as u64), 10_000)? as usize,
         n2: whole(obj.get("n2"), "n2", Some(d.n2 as u64), 1_000_000)? as usize,
         n1: whole(obj.get("n1"), "n1", Some(d.n1 as u64), 4_000_000)? as usize,
@@ -144,7 +144,8 @@ impl JsCpaCalibration {
             "propagation": c.options.propagation.name(),
             "stage0": {"kernel": c.stage0.kernel().to_spec(), "noiseVariance": c.stage0.noise().homoscedastic_variance(), "logMarginalLikelihood": c.stage0.log_marginal_likelihood(), "jitter": c.stage0.jitter()},
             "stage1": {"kernel": s1.kernel().to_spec(), "noiseVariance": s1.noise().variance, "logMarginalLikelihood": s1.log_marginal_likelihood(),
-                       "featureColumns": s1.basis().n_columns(), "propagatedRank": c.propagated_rank, "neglectedPriorVariance": s1.neglected_variance().map_err(js_error)?},
+                       "featureColumns": s1.basis().n_columns(), "propagatedRank": c.propagated_rank, "neglectedPriorVariance": s1.neglected_variance().map_err(js_error)?,
+                       "optimizer": s1.optimizer()},
             "crossValidation": c.cross_validation,
         });
         plain(&summary)

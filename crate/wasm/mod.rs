@@ -8,6 +8,7 @@ mod cpa;
 mod gp;
 mod ops;
 mod spectra;
+mod structured;
 
 use crate::error::Error;
 use crate::io::{parse_csv, AngleUnit, CsvOptions};

@@ -144,4 +144,63 @@ fn main() {
             n = v.len()
         );
     }
+    speed(seeds[0], n1, teeth, max_iter, env_tol);
+}
+
+/// The issue-6 speed floor (≤ 1 s natively): both axes, both stages, hyperparameter selection
+/// included (default preset, mode "none", no cross-validation), the axes on two threads; then
+/// the serial time, the 10⁴-point mean+variance prediction, and the ratios to the dense exact
+/// path (one dense evaluation at the same N1 times the structured evaluation count) and to the
+/// committed scikit-learn measurement (tests/bench/sklearn_cpa.json, see sklearn_cpa.py).
+fn speed(seed: u64, n1: usize, teeth: usize, max_iter: u64, tolerance: f64) {
+    use cascal::cpa::calibrate_axes;
+    let sim = simulate_cpa(CpaOptions { seed, teeth, n1, ..CpaOptions::default() }).unwrap();
+    let opts = CpaFitOptions { teeth, optimize: OptimizeOptions { restarts: 0, max_iter, seed }, cv_folds: 0, tolerance, ..CpaFitOptions::default() };
+    let th = [sim.stage0.theodolite[0].as_slice(), sim.stage0.theodolite[1].as_slice()];
+    let time = |f: &dyn Fn()| {
+        let mut t: Vec<f64> = (0..3)
+            .map(|_| {
+                let s = Instant::now();
+                f();
+                s.elapsed().as_secs_f64()
+            })
+            .collect();
+        t.sort_by(f64::total_cmp);
+        (t[0], t[1])
+    };
+    let (par_min, par_med) = time(&|| {
+        calibrate_axes(&sim.stage0.ptb, th, &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
+    });
+    let (ser_min, ser_med) = time(&|| {
+        for axis in 0..2 {
+            calibrate_axis(&sim.stage0.ptb, th[axis], &sim.stage1.cpa, &sim.stage1.ptb, &CpaFitOptions { axis, ..opts.clone() }).unwrap();
+        }
+    });
+    let cals = calibrate_axes(&sim.stage0.ptb, th, &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
+    let q = cascal::Points::new((0..20_000).map(|i| ((i as f64 * 0.7548776662) % 1.0) * 2.0 * std::f64::consts::PI).collect(), 2, "q").unwrap();
+    let (pred_min, _) = time(&|| {
+        cals[0].stage1.predict(&q).unwrap();
+    });
+    let evals: Vec<usize> = cals.iter().map(|c| c.stage1.optimizer().map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum())).collect();
+    println!("\nspeed (seed {seed}, N1 = {n1}, product, none, no CV; min / median of 3):");
+    println!("  both axes, both stages, hyperparameters selected, 2 threads: {par_min:.3} / {par_med:.3} s   (floor ≤ 1 s)");
+    println!("  the same, axes one after the other:                         {ser_min:.3} / {ser_med:.3} s");
+    println!("  stage-1 evaluations (z, x): {evals:?}; predict 10⁴ points, mean + variance: {pred_min:.4} s");
+    // Dense exact path: one LML + gradient evaluation of stage 1 at the fitted hyperparameters.
+    use cascal::gp::{FitOptions, GpModel, Mean, Noise};
+    let s1 = &cals[0].stage1;
+    let t = Instant::now();
+    let d = GpModel::fit(s1.train_x().clone(), s1.train_y().to_vec(), s1.kernel().clone_box(), Mean::Input(0), Noise::gaussian(s1.noise().variance), &FitOptions { optimize: None, ..FitOptions::default() }).unwrap();
+    d.log_marginal_likelihood_at(&d.theta()).unwrap();
+    let dense_eval = t.elapsed().as_secs_f64();
+    let dense_est = dense_eval * evals.iter().sum::<usize>() as f64;
+    println!("  dense exact path: one stage-1 fit + LML gradient {dense_eval:.2} s → ≈ {dense_est:.0} s for both axes' {} evaluations ({:.0}× the 2-thread time)", evals.iter().sum::<usize>(), dense_est / par_min);
+    let sk = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bench/sklearn_cpa.json");
+    match std::fs::read_to_string(&sk).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()) {
+        Some(v) => {
+            let per_axis = v["secondsPerAxis"].as_f64().unwrap_or(f64::NAN);
+            println!("  scikit-learn ({}; N1 = {}): {per_axis:.0} s per axis → {:.0}× the 2-thread time for both axes", v["tool"], v["n1"], 2.0 * per_axis / par_min);
+        }
+        None => println!("  scikit-learn: no measurement at {} (run tests/bench/sklearn_cpa.py)", sk.display()),
+    }
 }

@@ -1,33 +1,72 @@
-// Node/wasm timing of the 2-DOF CPA cascade at N1 = 6400 (thesis §4.5.4), single-threaded:
-// per axis fitCpa (stage 0 dense, stage 1 structured) and a 10⁴-point prediction.
-//   node tests/node/bench_cpa.mjs [seed=0] [propagation=none] [form=product] [pkgDir=pkg]
+// Node/wasm timing of the 2-DOF CPA cascade at N1 = 6400 (thesis §4.5.4): per axis fitCpa
+// (stage 0 dense, stage 1 structured, hyperparameter selection included; no cross-validation)
+// and a 10⁴-point prediction of mean and variance. The two axes share nothing, so they run in
+// two worker threads at once (one wasm instance each, as the page's workers do); `serial`
+// runs them one after the other in this thread instead.
+//   node tests/node/bench_cpa.mjs [seed=0] [propagation=none] [form=product] [pkgDir=pkg] [parallel|serial]
 import { readFileSync } from 'node:fs';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { dirname, join, resolve } from 'node:path';
+import { Worker, isMainThread, parentPort, workerData } from 'node:worker_threads';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..', '..');
-const [seed = '0', propagation = 'none', form = 'product', pkgDir = 'pkg'] = process.argv.slice(2);
-const dir = resolve(root, pkgDir);
-const cascal = await import(pathToFileURL(join(dir, 'cascal.js')).href);
-cascal.initSync({ module: readFileSync(join(dir, 'cascal_bg.wasm')) });
-const s = cascal.simulateCpa({ seed: Number(seed) });
+
+async function load(dir) {
+  const cascal = await import(pathToFileURL(join(dir, 'cascal.js')).href);
+  cascal.initSync({ module: readFileSync(join(dir, 'cascal_bg.wasm')) });
+  return cascal;
+}
+
 const column = (p, d) => Float64Array.from({ length: p.data.length / p.dims }, (_, i) => p.data[i * p.dims + d]);
 const rms = (a, b) => Math.sqrt(a.reduce((acc, v, i) => acc + (v - b[i]) ** 2, 0) / a.length);
-const q = { data: Float64Array.from({ length: 20000 }, (_, i) => ((i * 0.7548776662) % 1) * 2 * Math.PI), dims: 2 };
-const out = [];
-let total = 0;
-for (const axis of [0, 1]) {
+
+/// One axis: fit, predict 10⁴ points, held-out RMS.
+function runAxis(cascal, s, axis, propagation, form) {
+  const q = { data: Float64Array.from({ length: 20000 }, (_, i) => ((i * 0.7548776662) % 1) * 2 * Math.PI), dims: 2 };
   const t0 = performance.now();
   const c = cascal.fitCpa({
     stage0: { input: s.stage0.ptb, target: axis ? s.stage0.theodolite.x : s.stage0.theodolite.z },
     stage1: { input: s.stage1.cpa, reference: s.stage1.ptb }, axis, propagation, form, cvFolds: 0,
   });
-  const fit = (performance.now() - t0) / 1000;
-  total += fit;
+  const fitSeconds = (performance.now() - t0) / 1000;
   const t1 = performance.now();
   c.predict(q);
-  const predict = (performance.now() - t1) / 1000;
-  const held = rms(c.predict(s.heldOut.cpa).mean, column(s.heldOut.truth, axis));
-  out.push({ axis, fitSeconds: fit, predict1e4Seconds: predict, heldOutRms: held, featureColumns: c.toJSON().stage1.featureColumns });
+  const predict1e4Seconds = (performance.now() - t1) / 1000;
+  const heldOutRms = rms(c.predict(s.heldOut.cpa).mean, column(s.heldOut.truth, axis));
+  const j = c.toJSON();
+  return { axis, fitSeconds, predict1e4Seconds, heldOutRms, featureColumns: j.stage1.featureColumns, evaluations: j.stage1.optimizer?.starts?.[0]?.evaluations };
 }
-console.log(JSON.stringify({ tool: 'cascal-wasm', node: process.version, seed: Number(seed), propagation, form, n1: 6400, axes: out, fitSecondsBothAxes: total, heapMB: process.memoryUsage().rss / 1e6 }));
+
+if (isMainThread) {
+  const [seed = '0', propagation = 'none', form = 'product', pkgDir = 'pkg', mode = 'parallel'] = process.argv.slice(2);
+  const dir = resolve(root, pkgDir);
+  let axes;
+  const t0 = performance.now();
+  if (mode === 'serial') {
+    const cascal = await load(dir);
+    const s = cascal.simulateCpa({ seed: Number(seed) });
+    const start = performance.now();
+    axes = [0, 1].map((axis) => runAxis(cascal, s, axis, propagation, form));
+    var wall = (performance.now() - start) / 1000;
+  } else {
+    // Workers load and simulate first, then start their fits together on "go".
+    const workers = [0, 1].map((axis) => new Worker(fileURLToPath(import.meta.url), { workerData: { dir, seed: Number(seed), axis, propagation, form } }));
+    await Promise.all(workers.map((w) => new Promise((ok) => w.once('message', ok))));
+    const start = performance.now();
+    const done = workers.map((w) => new Promise((ok, fail) => { w.once('message', ok); w.once('error', fail); }));
+    workers.forEach((w) => w.postMessage('go'));
+    axes = await Promise.all(done);
+    var wall = (performance.now() - start) / 1000;
+    workers.forEach((w) => w.terminate());
+  }
+  console.log(JSON.stringify({
+    tool: 'cascal-wasm', node: process.version, seed: Number(seed), propagation, form, n1: 6400, mode, axes,
+    fitSecondsBothAxesWall: wall, setupSeconds: (performance.now() - t0) / 1000 - wall, rssMB: process.memoryUsage().rss / 1e6,
+  }));
+} else {
+  const { dir, seed, axis, propagation, form } = workerData;
+  const cascal = await load(dir);
+  const s = cascal.simulateCpa({ seed });
+  parentPort.postMessage('ready');
+  parentPort.once('message', () => parentPort.postMessage(runAxis(cascal, s, axis, propagation, form)));
+}

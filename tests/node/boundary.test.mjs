@@ -55,6 +55,9 @@ const SIM = cascal.simulateCpa({ seed: 3, n1: 16 });
 const CPA = { stage0: { input: SIM.stage0.ptb, target: SIM.stage0.theodolite.z }, stage1: { input: SIM.stage1.cpa, reference: SIM.stage1.ptb }, axis: 0, optimize: { restarts: 0, maxIter: 1 }, cvFolds: 0 };
 const cpa = () => cascal.fitCpa(CPA);
 const cpaLookup = () => cascal.fitCpaLookup({ stage0: CPA.stage0, stage1: CPA.stage1, axis: 0 });
+const PERIODIC = { type: 'periodic', dims: [0], period: 2 * Math.PI, lengthscale: 1.5, fixed: ['period'], bounds: { lengthscale: [1, 10] } };
+const SGOOD = { x: X8.map((v) => [6 * v]), y: X8.map((v) => Math.sin(6 * v)), kernel: PERIODIC, noise: { type: 'gaussian', variance: 1e-3 }, optimize: false };
+const sgp = () => cascal.StructuredGp.fit(SGOOD);
 const ALIGN = cascal.simulateAlignmentData(G, { grid: { phiZ: 12, phiX: 8 }, perturbationsPerOrientation: 2, seed: 1 });
 const inverse = () => cascal.fitOpsInverse(ALIGN, { method: 'ols' });
 const LOOP = { trajectory: { from: [0, 0], to: [0.1, 0.05], steps: 5 }, phi0: [0, 0] };
@@ -252,7 +255,7 @@ const SWEEP = {
   simulateCpa: { cases: [
     [T, () => cascal.simulateCpa(3), /^options/],
     [M, () => cascal.simulateCpa(), /^options: expected an object/],
-    [M, () => cascal.simulateCpa({}), /^seed/, { known: 'crate/wasm/cpa.rs: seed is typed as required (d.ts, README) but silently defaults when absent' }],
+    [M, () => cascal.simulateCpa({}), /^seed/],
     [N, () => cascal.simulateCpa({ seed: 1, teeth: NaN }), /^options\.teeth: expected a finite number/],
     [L, () => cascal.simulateCpa({ seed: 1, n1: 7 }), /^n1: expected a perfect square/],
     [H, () => cascal.simulateCpa({ seed: 1, n1: 1e10 }), /^n1/],
@@ -261,7 +264,7 @@ const SWEEP = {
     [T, () => cascal.fitCpa('x'), /object|request/],
     [T, () => cascal.fitCpa({ ...CPA, form: 7 }), /^form/],
     [M, () => cascal.fitCpa({ ...CPA, stage1: undefined }), /^stage1/],
-    [E, () => cascal.fitCpa({ ...CPA, stage0: { input: [], target: [] } }), /^stage0\.input/, { known: 'crate/cpa: an empty stage0.input is reported as "stages: expected 2-D readings … found 1, 2, 2 columns" (the request has no field "stages"; an empty list is not 1 column)' }],
+    [E, () => cascal.fitCpa({ ...CPA, stage0: { input: [], target: [] } }), /^stage0\.input/],
     [N, () => cascal.fitCpa({ ...CPA, stage0: { ...CPA.stage0, target: Array(25).fill(Infinity) } }), /^stage0\.target\[0\]/],
     [L, () => cascal.fitCpa({ ...CPA, stage0: { ...CPA.stage0, target: [1, 2] } }), /^stage0\.target/],
     [H, () => cascal.fitCpa({ ...CPA, teeth: HUGE }), /^teeth/],
@@ -274,12 +277,45 @@ const SWEEP = {
   ] },
   'CpaCalibration#toJSON': { make: cpa, cases: [] },
   'CpaCalibration#free': { make: cpa, cases: [] },
+  'StructuredGp.fit': { cases: [
+    [T, () => cascal.StructuredGp.fit('x'), /^fit: expected an object/],
+    [M, () => cascal.StructuredGp.fit({ ...SGOOD, x: undefined }), /^x/],
+    [E, () => cascal.StructuredGp.fit({ ...SGOOD, x: [], y: [] }), /^(x|y)/],
+    [N, () => cascal.StructuredGp.fit({ ...SGOOD, y: SGOOD.y.map((v, i) => (i === 2 ? NaN : v)) }), /^y\[2\]/],
+    [L, () => cascal.StructuredGp.fit({ ...SGOOD, y: SGOOD.y.slice(1) }), /^y/],
+    [T, () => cascal.StructuredGp.fit({ ...SGOOD, kernel: se }), /^kernel: .*GpModel\.fit/],
+    [T, () => cascal.StructuredGp.fit({ ...SGOOD, noise: { type: 'fixed', variances: X8.map(() => 1e-3) } }), /^noise/],
+    [H, () => cascal.StructuredGp.fit({ ...SGOOD, maxFeatures: HUGE }), /^maxFeatures/],
+    [N, () => cascal.StructuredGp.fit({ ...SGOOD, tolerance: NaN }), /^tolerance/],
+  ] },
+  'StructuredGp.fromJSON': { cases: [
+    [T, () => cascal.StructuredGp.fromJSON(5), /^model/],
+    [M, () => cascal.StructuredGp.fromJSON({}), /^format/],
+    [T, () => cascal.StructuredGp.fromJSON({ ...sgp().toJSON(), format: 'cascal.gp' }), /^format/],
+    [L, () => cascal.StructuredGp.fromJSON({ ...sgp().toJSON(), y: [1] }), /^y/],
+  ] },
+  'StructuredGp#predict': { make: sgp, cases: [
+    [T, (m) => m.predict('x'), /^xq/],
+    [M, (m) => m.predict(), /^xq/],
+    [N, (m) => m.predict([[NaN]]), /^xq/],
+    [L, (m) => m.predict([[0, 1]]), /^xq/],
+  ] },
+  'StructuredGp#crossValidate': { make: sgp, cases: [
+    [T, (m) => m.crossValidate('x', 0), /^folds/],
+    [M, (m) => m.crossValidate(), /^folds/],
+    [N, (m) => m.crossValidate(NaN, 0), /^folds/],
+    [H, (m) => m.crossValidate(HUGE, 0), /^folds/],
+    [L, (m) => m.crossValidate(9, 0), /^folds/],
+  ] },
+  'StructuredGp#logMarginalLikelihood': { make: sgp, cases: [] },
+  'StructuredGp#toJSON': { make: sgp, cases: [] },
+  'StructuredGp#free': { make: sgp, cases: [] },
   fitCpaLookup: { cases: [
     [T, () => cascal.fitCpaLookup('x'), /object|request|stage0/],
     [M, () => cascal.fitCpaLookup({}), /^stage0: expected an object/],
     [N, () => cascal.fitCpaLookup({ stage0: { ...CPA.stage0, target: Array(25).fill(NaN) }, stage1: CPA.stage1, axis: 0 }), /^stage0\.target\[0\]/],
     [L, () => cascal.fitCpaLookup({ stage0: CPA.stage0, stage1: { input: { data: [0, 0, 1, 1, 2, 2], dims: 2 }, reference: { data: [0, 0, 1, 1, 2, 2], dims: 2 } }, axis: 0 }), /square grid/],
-    [E, () => cascal.fitCpaLookup({ stage0: CPA.stage0, stage1: { input: [], reference: [] }, axis: 0 }), /^stage1\.input/, { known: 'crate/cpa: an empty stage1.input is reported as "stages: expected 2-D readings … found 2, 1, 1 columns"' }],
+    [E, () => cascal.fitCpaLookup({ stage0: CPA.stage0, stage1: { input: [], reference: [] }, axis: 0 }), /^stage1\.input/],
   ] },
   'CpaLookup#predict': { make: cpaLookup, cases: [
     [T, (l) => l.predict('x'), /^xq/],
