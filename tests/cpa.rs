@@ -136,11 +136,11 @@ fn preset_is_eq_4_30_to_4_32() {
         }
         let k0 = parse_kernel(&st[0]["kernel"]).unwrap();
         let k1 = parse_kernel(&st[1]["kernel"]).unwrap();
-        // stage 0: variance + 2 lengthscales free; stage 1 (product): σ_H² + 1 + 2
-        // lengthscales (σ_L² is fixed: only σ_H²·σ_L² is identifiable).
+        // stage 0: variance + 2 lengthscales free; stage 1 (product): σ_H² and ℓ_H (σ_L² is
+        // fixed: only σ_H²·σ_L² is identifiable; ℓ_L is fixed at 1, see cpa_preset_form).
         assert_eq!(k0.n_theta(), 3);
-        assert_eq!(k1.n_theta(), 4);
-        assert_eq!(parse_kernel(&cpa_preset_form(4, axis, KernelForm::Sum).unwrap()["stages"][1]["kernel"]).unwrap().n_theta(), 5);
+        assert_eq!(k1.n_theta(), 2);
+        assert_eq!(parse_kernel(&cpa_preset_form(4, axis, KernelForm::Sum).unwrap()["stages"][1]["kernel"]).unwrap().n_theta(), 3);
         let f = &st[1]["kernel"]["factors"];
         assert_eq!(f[0]["dims"][0], axis);
         assert_close(f[0]["period"].as_f64().unwrap(), PI / 2.0, 1e-15, 0.0, "p_H = 2π/n");

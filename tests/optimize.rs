@@ -62,3 +62,16 @@ fn start_on_a_bound_stays_when_pressed_against_it() {
     assert!(r.value > -4.0 - 1e-6, "{r:?}");
     assert!(r.theta[1].abs() < 1e-3, "{:?}", r.theta);
 }
+
+#[test]
+fn after_pinning_a_coordinate_the_others_are_optimised_again() {
+    // Coupled: the best θ_1 depends on θ_0, which ends on its bound 5 (unconstrained optimum
+    // 9), so θ_1 must end at 5/2 + …, found only by optimising θ_1 with θ_0 held.
+    let f = |t: &[f64]| -> cascal::Result<(f64, Vec<f64>)> {
+        let (a, b) = (t[0] - 9.0, t[1] - 0.5 * t[0]);
+        Ok((-a * a - 4.0 * b * b, vec![-2.0 * a + 4.0 * b, -8.0 * b]))
+    };
+    let r = maximize(&f, &[0.0, 0.0], &[(-5.0, 5.0), (-5.0, 5.0)], &once()).unwrap();
+    assert_eq!(r.theta[0], 5.0, "{r:?}");
+    assert!((r.theta[1] - 2.5).abs() < 1e-3, "{r:?}");
+}

@@ -323,12 +323,16 @@ pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm) -> Result<Va
                "variance": variance, "fixed": fixed,
                "bounds": {"lengthscale": [STAGE1_LENGTHSCALE_MIN, 10.0], "variance": vbounds}})
     };
+    // periodic_L's lengthscales are fixed at 1 (a few harmonics of 2π, as §4.5.4's error
+    // model has): left free, maximum marginal likelihood sends them to 10 on some seeds (a
+    // nearly flat k_L), and the calibration then doubles its error between grid points
+    // (seed 4, z: held-out/training RMS 2.08; `cargo bench --bench cpa`, README).
     // Error amplitudes of §4.5.4 are ~1e-2 rad (variance ~1e-4); variance bounds up to 1e-1
     // leave a factor of 1000. In the product only σ_H²·σ_L² is identifiable, so σ_L² is
     // fixed at 1 and σ_H² carries the amplitude.
     let kernel = match form {
-        KernelForm::Product => json!({"type": "product", "factors": [high(1e-4, [1e-8, 1e-1]), low(1.0, &["period", "variance"], [1e-8, 1e-1])]}),
-        KernelForm::Sum => json!({"type": "sum", "terms": [high(1e-4, [1e-8, 1e-1]), low(1e-4, &["period"], [1e-8, 1e-1])]}),
+        KernelForm::Product => json!({"type": "product", "factors": [high(1e-4, [1e-8, 1e-1]), low(1.0, &["period", "variance", "lengthscale"], [1e-8, 1e-1])]}),
+        KernelForm::Sum => json!({"type": "sum", "terms": [high(1e-4, [1e-8, 1e-1]), low(1e-4, &["period", "lengthscale"], [1e-8, 1e-1])]}),
     };
     let stage1 = json!({
         "kernel": kernel,

@@ -267,6 +267,7 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
     };
     let mut theta: Vec<f64> = start.iter().zip(bounds).map(|(t, (lo, hi))| t.clamp(*lo, *hi)).collect();
     let mut held = vec![false; n];
+    let mut pinned_last_round = false;
     let mut termination = String::new();
     // A few rounds per coordinate at most (each round pins or releases at least one).
     for round in 0..(2 * n + 2) {
@@ -284,8 +285,10 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
                 *best = Some((theta.clone(), v0));
             }
         }
-        // Active set at this point.
-        let mut changed = round == 0;
+        // Active set at this point (a round that just pinned a coordinate changed it: the
+        // others have not been optimised with it held yet).
+        let mut changed = round == 0 || pinned_last_round;
+        pinned_last_round = false;
         for i in 0..n {
             let frac = fraction(theta[i], bounds[i]);
             let at_bound = frac.min(1.0 - frac) < SATURATED;
@@ -324,6 +327,12 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
             Ok(r) => r,
             Err(e) if e.to_string() == SATURATION_STOP => {
                 theta = track.best.borrow().as_ref().map(|(t, _)| t.clone()).unwrap_or(theta);
+                for i in std::mem::take(&mut *track.saturated.borrow_mut()) {
+                    let frac = fraction(theta[i], bounds[i]);
+                    theta[i] = if frac <= 0.5 { bounds[i].0 } else { bounds[i].1 };
+                    held[i] = true;
+                    pinned_last_round = true;
+                }
                 continue;
             }
             Err(e) => {
@@ -361,6 +370,7 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
             let frac = fraction(theta[i], bounds[i]);
             theta[i] = if frac <= 0.5 { bounds[i].0 } else { bounds[i].1 };
             held[i] = true;
+            pinned_last_round = true;
         }
     }
     if let Some((theta, v)) = track.best.borrow().clone() {
