@@ -44,7 +44,7 @@ export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: Ker
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
 export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
 export interface Prediction { mean: Float64Array; variance: Float64Array; cov?: Float64Array }
-export interface CsvTable { columns: string[]; rows: number; data: Record<string, Float64Array> }
+export interface CsvTable { columns: string[]; rows: number; data: Record<string, Float64Array>; warnings: string[] }
 export interface CsvOptions { delimiter?: "," | ";" | "\t"; units?: string | Record<string, string>; name?: string }
 
 

@@ -62,7 +62,7 @@ export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: Ker
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
 export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
 export interface Prediction { mean: Float64Array; variance: Float64Array; cov?: Float64Array }
-export interface CsvTable { columns: string[]; rows: number; data: Record<string, Float64Array> }
+export interface CsvTable { columns: string[]; rows: number; data: Record<string, Float64Array>; warnings: string[] }
 export interface CsvOptions { delimiter?: "," | ";" | "\t"; units?: string | Record<string, string>; name?: string }
 "#;
 
@@ -89,7 +89,9 @@ pub fn parse_csv_js(
         let _ = js_sys::Reflect::set(&data, &JsValue::from_str(c), &f64s(values));
     }
     let columns: js_sys::Array = table.columns.iter().map(|c| JsValue::from_str(c)).collect();
-    Ok(object(&[("columns", columns.into()), ("rows", JsValue::from(table.rows as u32)), ("data", data.into())]))
+    // e.g. an angle column spanning many turns: probably degrees read as radians
+    let warnings: js_sys::Array = table.warnings.iter().map(|w| JsValue::from_str(w)).collect();
+    Ok(object(&[("columns", columns.into()), ("rows", JsValue::from(table.rows as u32)), ("data", data.into()), ("warnings", warnings.into())]))
 }
 
 fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {

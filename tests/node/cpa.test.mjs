@@ -64,7 +64,7 @@ test('bad CPA requests are JS Errors naming the field; the instance keeps workin
     [() => fitCpa({ ...good, axis: 3 }), /axis/],
     [() => fitCpa({ ...good, propagation: 'diagonal' }), /propagation/],
     [() => fitCpa({ ...good, stage0: { input: s.stage0.ptb, target: [1, 2] } }), /stage0\.target/],
-    [() => fitCpa({ ...good, stage1: { input: s.stage1.cpa, reference: { data: [0, 0], dims: 2 } } }), /stages\[1\]\.reference/],
+    [() => fitCpa({ ...good, stage1: { input: s.stage1.cpa, reference: { data: [0, 0], dims: 2 } } }), /^stage1\.reference/],
     [() => fitCpa({ ...good, stage0: { input: s.stage0.ptb, target: Array(25).fill(NaN) } }), /stage0\.target\[0\]/],
     [() => fitCpa({ ...good, cvFolds: 100000 }), /cvFolds|folds/],
     [() => fitCpa({ stage1: good.stage1, axis: 0 }), /stage0/],

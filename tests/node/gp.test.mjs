@@ -131,3 +131,11 @@ test('malformed input throws Error naming the field, and the instance still fits
   const opt = GpModel.fit({ ...good, optimize: { restarts: 1 } });
   assert.ok(opt.logMarginalLikelihood() >= before);
 });
+
+test('parseCsv warns when an angle column spans many turns (degrees read as radians)', () => {
+  const rows = Array.from({ length: 20 }, (_, i) => `${(i * 18).toFixed(1)},${(i * 18 + 0.01).toFixed(2)}`);
+  const deg = parseCsv(`ptb_z,theo_z\n${rows.join('\n')}\n`, { name: 'deg.csv' });
+  assert.equal(deg.rows, 20);
+  assert.ok(deg.warnings.length >= 1 && /ptb_z/.test(deg.warnings[0]) && /deg/.test(deg.warnings[0]), JSON.stringify(deg.warnings));
+  assert.deepEqual(parseCsv(`ptb_z,theo_z\n${rows.join('\n')}\n`, { name: 'deg.csv', units: 'deg' }).warnings, []);
+});

@@ -80,7 +80,7 @@ export async function loadDataset(name, text, units = {}, { replaceId } = {}) {
   const table = await engine.call('parseCsv', { text, name, units });
   const existing = state.datasets.find((d) => d.id === replaceId || (!replaceId && d.name === name));
   const id = existing ? existing.id : newId('d');
-  const dataset = { id, name, text, units: { ...units }, columns: table.columns, rows: table.rows };
+  const dataset = { id, name, text, units: { ...units }, columns: table.columns, rows: table.rows, warnings: table.warnings || [] };
   tables.set(id, table);
   const datasets = existing ? state.datasets.map((d) => (d.id === id ? dataset : d)) : [...state.datasets, dataset];
   let stages = state.stages;

@@ -28,7 +28,11 @@ pub fn read_csv(path: &Path, unit: Option<&str>) -> Result<Table, String> {
     if let Some(u) = unit {
         options.default_unit = Some(AngleUnit::parse(u, "--units").map_err(|e| e.to_string())?);
     }
-    parse_csv(&text, &path.display().to_string(), &options).map_err(|e| e.to_string())
+    let table = parse_csv(&text, &path.display().to_string(), &options).map_err(|e| e.to_string())?;
+    for w in &table.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(table)
 }
 
 /// Columns by name, as row-major points.

@@ -79,6 +79,7 @@ function datasetCard(ds, app) {
   const colOpts = (sel, allowNone) => (allowNone ? `<option value="">—</option>` : '') + ds.columns.map((c) => `<option ${c === sel ? 'selected' : ''}>${esc(c)}</option>`).join('');
   card.innerHTML = `
     <h2>${esc(ds.name)} <span class="muted">${ds.rows} rows × ${ds.columns.length} columns</span></h2>
+    ${(ds.warnings || []).map((w) => `<div class="warn small">${esc(w)}</div>`).join('')}
     ${stage ? `<div class="grid roles">
       <label>Layout <b>${esc(stage.layout)}</b>${stage.guessed ? ' <span class="warn">(guessed: check the roles)</span>' : ''}</label>
       <label>Input 1 (sensor angle) <select data-role="in0">${colOpts(stage.inputs[0])}</select></label>
