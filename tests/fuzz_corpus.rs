@@ -17,6 +17,16 @@ mod targets;
 mod corpus_index;
 
 use std::cell::RefCell;
+use std::sync::Mutex;
+
+/// The dense-memory budget is process-wide and the test harness runs tests on parallel
+/// threads: every test that sets it or relies on it holds this lock (one of them switches to
+/// the default budget for a moment, which let a concurrent over-budget fit through).
+static BUDGET: Mutex<()> = Mutex::new(());
+
+fn budget_lock() -> std::sync::MutexGuard<'static, ()> {
+    BUDGET.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
 
 thread_local! {
     static CURRENT: RefCell<String> = const { RefCell::new(String::new()) };
@@ -48,6 +58,7 @@ fn install_hook() {
 
 #[test]
 fn every_corpus_file_replays_without_a_panic() {
+    let _budget = budget_lock();
     install_hook();
     let mut failures = Vec::new();
     let mut per_target = std::collections::BTreeMap::<&str, usize>::new();
@@ -95,6 +106,7 @@ fn corpus_index_matches_the_corpus_directories() {
 /// guard in BudgetSpec::from_json this allocated until the process died.
 #[test]
 fn a_budget_that_would_need_gigabytes_is_refused_by_the_memory_guard() {
+    let _budget = budget_lock();
     let sources: Vec<serde_json::Value> = (0..300).map(|i| serde_json::json!({"name": format!("s{i}"), "at": "output", "psd": {"white": 1e-9}})).collect();
     let spec = serde_json::json!({"freq": {"from": 1e-3, "to": 1e3, "points": 1_000_000}, "plant": {"num": [1.0], "den": [1.0, 1.0]}, "controller": {"num": [1.0], "den": [1.0, 0.0]}, "sources": sources});
     for budget in [cascal::linalg::DENSE_BUDGET_BYTES, targets::FUZZ_DENSE_BUDGET] {
@@ -112,6 +124,7 @@ fn a_budget_that_would_need_gigabytes_is_refused_by_the_memory_guard() {
 /// structured alternative, before any N × N allocation.
 #[test]
 fn a_fit_over_the_dense_budget_is_refused_at_once() {
+    let _budget = budget_lock();
     cascal::linalg::set_dense_budget(targets::FUZZ_DENSE_BUDGET);
     let n = 3400; // 3 × 3400² × 8 B = 277 MB > 256 MB
     let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
