@@ -121,6 +121,20 @@ fn bad_options_are_typed_errors() {
     assert!(e.contains("teeth"), "{e}");
     assert!(cpa_preset(4, 2).unwrap_err().to_string().contains("axis"));
     assert!(cpa_preset(0, 0).unwrap_err().to_string().contains("teeth"));
+    for bad in [0.0, -1e-6, f64::NAN, f64::INFINITY, 0.5] {
+        let e = cpa_preset_form(4, 0, KernelForm::Product, bad).unwrap_err().to_string();
+        assert!(e.starts_with("referenceNoiseVariance") && e.contains("theodolite"), "{e}");
+    }
+}
+
+/// The reference's noise variance fixes stage 0's noise and floors stage 1's.
+#[test]
+fn preset_uses_the_reference_noise() {
+    let p = cpa_preset_form(4, 1, KernelForm::Product, 4e-8).unwrap();
+    let n0 = Noise::from_spec(&p["stages"][0]["noise"]).unwrap().learned.unwrap();
+    assert_eq!((n0.variance, n0.fixed), (4e-8, true));
+    let n1 = Noise::from_spec(&p["stages"][1]["noise"]).unwrap().learned.unwrap();
+    assert!(!n1.fixed && n1.bounds.0 == 4e-8 && n1.variance >= 4e-8, "{n1:?}");
 }
 
 #[test]
@@ -140,7 +154,7 @@ fn preset_is_eq_4_30_to_4_32() {
         // fixed: only σ_H²·σ_L² is identifiable; ℓ_L is fixed at 1, see cpa_preset_form).
         assert_eq!(k0.n_theta(), 3);
         assert_eq!(k1.n_theta(), 2);
-        assert_eq!(parse_kernel(&cpa_preset_form(4, axis, KernelForm::Sum).unwrap()["stages"][1]["kernel"]).unwrap().n_theta(), 3);
+        assert_eq!(parse_kernel(&cpa_preset_form(4, axis, KernelForm::Sum, THEODOLITE_NOISE_VAR).unwrap()["stages"][1]["kernel"]).unwrap().n_theta(), 3);
         let f = &st[1]["kernel"]["factors"];
         assert_eq!(f[0]["dims"][0], axis);
         assert_close(f[0]["period"].as_f64().unwrap(), PI / 2.0, 1e-15, 0.0, "p_H = 2π/n");
@@ -177,6 +191,20 @@ fn calibration_generalises_between_grid_points() {
             assert!(var.iter().all(|v| v.is_finite() && *v >= 0.0));
             assert_eq!(c.cross_validation.as_ref().unwrap().fold_rms.len(), 5);
             assert_eq!(c.propagated_rank > 0, mode == Propagation::Full);
+            // the honest band (issue 8): its parts add up, stage 0 enters only in mode "none"
+            // (in "full" it is in the latent posterior already), and it holds the truth
+            let p = c.predict(&s.held_out.cpa).unwrap();
+            let s0 = c.stage0.predict(&s.held_out.cpa, false).unwrap();
+            for i in 0..held.len() {
+                assert_eq!(p.mean[i], held[i]);
+                assert_eq!(p.latent[i], var[i]);
+                assert_eq!(p.stage0[i], if mode == Propagation::None { s0.variance[i] } else { 0.0 });
+                assert_close(p.variance[i], p.latent[i] + p.noise + p.stage0[i], 1e-15, 0.0, "band parts");
+            }
+            assert!(p.noise >= opts.reference_noise_variance, "stage-1 noise floor: {:e}", p.noise);
+            let truth = s.held_out.truth_axis(axis);
+            let inside = (0..held.len()).filter(|&i| (p.mean[i] - truth[i]).abs() <= cascal::simulate::Z99 * p.variance[i].sqrt()).count() as f64 / held.len() as f64;
+            assert!(inside >= 0.95, "axis {axis} {mode:?}: 99 % band holds the truth at {:.1} % of the held-out points", 100.0 * inside);
         }
         let bad = CpaFitOptions { axis, propagation: Propagation::Diagonal, ..CpaFitOptions::default() };
         let e = calibrate_axis(&s.stage0.ptb, &s.stage0.theodolite[axis], &s.stage1.cpa, &s.stage1.ptb, &bad).unwrap_err().to_string();

@@ -6,7 +6,7 @@
 //! cross-validation next to its training-point fit. The lookup-table baseline is the 2-D
 //! periodic bilinear table cascade ([`CpaLookup`]).
 
-use super::{cpa_preset_form, KernelForm};
+use super::{cpa_preset_form, KernelForm, THEODOLITE_NOISE_VAR};
 use crate::cascade::Propagation;
 use crate::error::{Error, Result};
 use crate::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise};
@@ -35,11 +35,14 @@ pub struct CpaFitOptions {
     pub cv_folds: usize,
     /// Truncation tolerance of the stage-1 Fourier basis (see `structured::basis`).
     pub tolerance: f64,
+    /// The theodolite's noise variance σ_n² (rad²): stage 0's fixed noise and stage 1's
+    /// noise floor (see [`cpa_preset_form`]).
+    pub reference_noise_variance: f64,
 }
 
 impl Default for CpaFitOptions {
     fn default() -> Self {
-        CpaFitOptions { axis: 0, teeth: 4, form: KernelForm::default(), propagation: Propagation::None, optimize: OptimizeOptions { restarts: 0, max_iter: 60, seed: 0 }, cv_folds: 5, tolerance: 1e-10 }
+        CpaFitOptions { axis: 0, teeth: 4, form: KernelForm::default(), propagation: Propagation::None, optimize: OptimizeOptions { restarts: 0, max_iter: 60, seed: 0 }, cv_folds: 5, tolerance: 1e-10, reference_noise_variance: THEODOLITE_NOISE_VAR }
     }
 }
 
@@ -92,7 +95,7 @@ pub fn calibrate_axis(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &
         ));
     }
     check_stages(ptb0, cpa1, ptb1)?;
-    let preset = cpa_preset_form(opts.teeth, opts.axis, opts.form)?;
+    let preset = cpa_preset_form(opts.teeth, opts.axis, opts.form, opts.reference_noise_variance)?;
     let st = &preset["stages"];
     let fit = FitOptions { optimize: Some(opts.optimize), ..FitOptions::default() };
     let t0 = now();
@@ -124,6 +127,41 @@ pub fn calibrate_axis(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &
     let cross_validation = if opts.cv_folds >= 2 { Some(m1.cross_validate(opts.cv_folds, opts.optimize.seed)?) } else { None };
     let t4 = now();
     Ok(AxisCalibration { options: opts.clone(), stage0: m0, stage1: m1, propagated_rank, cross_validation, seconds: [t1 - t0, t2 - t1, t3 - t2, t4 - t3] })
+}
+
+/// The calibrated angle at CPA readings with its honest predictive variance and the parts it
+/// is made of (all rad²).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CpaPrediction {
+    pub mean: Vec<f64>,
+    /// `latent + noise + stage0`: the band for the true angle.
+    pub variance: Vec<f64>,
+    /// Stage 1's posterior variance of its latent map (includes the propagated stage-0
+    /// covariance in mode "full").
+    pub latent: Vec<f64>,
+    /// Stage 1's learned noise σ²: its targets are noise-free readings mapped by stage 0, so
+    /// σ² is what the kernel cannot represent, and that misfit is present at a new reading too.
+    pub noise: f64,
+    /// Mode "none" only (0 in "full", where the latent variance already carries it): stage 0's
+    /// predictive variance at the reading. Stage 1 reproduces its targets, stage-0 error
+    /// included, so that error reaches the calibrated angle (law of total variance, stage-0
+    /// and stage-1 errors independent). It is evaluated at the CPA reading in place of the
+    /// unknown PTB reading: the two differ by the sensors' errors (~1e-2 rad), three orders
+    /// below the scale on which stage 0's variance changes (its lengthscales ≥ 0.5 rad).
+    pub stage0: Vec<f64>,
+}
+
+impl AxisCalibration {
+    /// Calibrated angle of this axis at CPA readings `cpa` (N × 2) and its predictive variance.
+    /// Measured coverage of the 99 % band at the held-out cell centres: README (`cargo bench
+    /// --bench cpa`).
+    pub fn predict(&self, cpa: &Points) -> Result<CpaPrediction> {
+        let (mean, latent) = self.stage1.predict(cpa)?;
+        let noise = self.stage1.noise().variance;
+        let stage0 = if self.options.propagation == Propagation::None { self.stage0.predict(cpa, false)?.variance } else { vec![0.0; cpa.len()] };
+        let variance = (0..mean.len()).map(|i| latent[i] + noise + stage0[i]).collect();
+        Ok(CpaPrediction { mean, variance, latent, noise, stage0 })
+    }
 }
 
 /// Both output axes (z, then x) with the options of `opts` (its `axis` is ignored). The two

@@ -30,7 +30,7 @@
 
 mod calibrate;
 
-pub use calibrate::{calibrate_axes, calibrate_axis, AxisCalibration, CpaFitOptions, CpaLookup};
+pub use calibrate::{calibrate_axes, calibrate_axis, AxisCalibration, CpaFitOptions, CpaLookup, CpaPrediction};
 
 use crate::error::{Error, Result};
 use crate::points::Points;
@@ -280,9 +280,19 @@ impl KernelForm {
     }
 }
 
-/// [`cpa_preset_form`] with the default kernel form.
+/// [`cpa_preset_form`] with the default kernel form and §4.5.4's theodolite
+/// ([`THEODOLITE_NOISE_VAR`]).
 pub fn cpa_preset(teeth: usize, axis: usize) -> Result<Value> {
-    cpa_preset_form(teeth, axis, KernelForm::default())
+    cpa_preset_form(teeth, axis, KernelForm::default(), THEODOLITE_NOISE_VAR)
+}
+
+/// The reference instrument's noise variance must be a finite positive number (rad²).
+pub fn check_reference_noise(variance: f64) -> Result<f64> {
+    if variance.is_finite() && variance > 0.0 && variance <= 1e-3 {
+        Ok(variance)
+    } else {
+        Err(Error::field("referenceNoiseVariance", format!("the reference instrument's (theodolite's) noise variance in rad², a finite number in (0, 1e-3] (got {variance})")))
+    }
 }
 
 /// The recommended stage specs for calibrating CPA axis `axis` (0 = z, 1 = x), thesis
@@ -297,7 +307,14 @@ pub fn cpa_preset(teeth: usize, axis: usize) -> Result<Value> {
 /// and keeps maximum marginal likelihood away from the short-lengthscale optimum that
 /// reproduces the training grid but not the points between (issue 6; measured in
 /// `cargo bench --bench cpa`, see README).
-pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm) -> Result<Value> {
+///
+/// `reference_noise_variance` is the theodolite's noise variance σ_n² (rad², from its
+/// datasheet or calibration certificate; §4.5.4 simulates 1e-6). Stage 0's noise is fixed at
+/// it: with a few dozen points its variance is not identifiable, and maximum marginal
+/// likelihood sends it to its lower bound, which made stage 0's 99 % band cover the truth on
+/// only 88–91 % of the held-out points on 6 of 10 seed-axes (`cargo bench --bench cpa`). It is
+/// also stage 1's noise floor (below).
+pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm, reference_noise_variance: f64) -> Result<Value> {
     const STAGE1_LENGTHSCALE_MIN: f64 = 1.0;
     if teeth == 0 || teeth > 10_000 {
         return Err(Error::field("teeth", format!("a number of rotor teeth in 1..=10000 (got {teeth})")));
@@ -305,13 +322,14 @@ pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm) -> Result<Va
     if axis > 1 {
         return Err(Error::field("axis", format!("0 (z, azimuth) or 1 (x, elevation) (got {axis})")));
     }
+    let reference_noise_variance = check_reference_noise(reference_noise_variance)?;
     let two_pi = 2.0 * PI;
     let stage0 = json!({
         "kernel": {"type": "periodic", "dims": [0, 1], "period": two_pi, "lengthscale": [1.0, 1.0],
                    "variance": 1e-4, "fixed": ["period"],
                    "bounds": {"lengthscale": [0.5, 10.0], "variance": [1e-8, 1.0]}},
         "mean": {"type": "input", "dim": axis},
-        "noise": {"type": "gaussian", "variance": 1e-6, "bounds": [1e-10, 1e-2]},
+        "noise": {"type": "gaussian", "variance": reference_noise_variance, "fixed": true},
     });
     let high = |variance: f64, vbounds: [f64; 2]| {
         json!({"type": "periodic", "dims": [axis], "period": two_pi / teeth as f64, "lengthscale": 1.0,
@@ -337,10 +355,13 @@ pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm) -> Result<Va
     let stage1 = json!({
         "kernel": kernel,
         "mean": {"type": "input", "dim": axis},
-        // σ² ≥ 1e-7 (σ ≥ 3e-4 rad, a third of the stage-0 accuracy): the virtual targets are
-        // noise-free readings, and without a floor the likelihood is maximised by
-        // interpolating whatever the kernel cannot represent between the grid points.
-        "noise": {"type": "gaussian", "variance": 1e-6, "bounds": [1e-7, 1e-2]},
+        // σ² ≥ σ_n² of the reference: the virtual targets are noise-free readings mapped by
+        // stage 0, so they are known to the reference's accuracy and no better; without a
+        // floor at that level the likelihood is maximised by interpolating whatever the
+        // kernel cannot represent between the grid points (floors of 1e-7 and 3e-7 failed
+        // the held-out ≤ 1.3 × training floor on seeds 2 and 4, axis x; measured in
+        // `cargo bench --bench cpa`, README).
+        "noise": {"type": "gaussian", "variance": reference_noise_variance.max(1e-6), "bounds": [reference_noise_variance, 1e-2]},
     });
     Ok(json!({"stages": [stage0, stage1], "propagation": "none"}))
 }

@@ -3,7 +3,7 @@
 
 use super::convert::{f64s, js_error, object, plain, to_json, whole};
 use crate::cascade::Propagation;
-use crate::cpa::{calibrate_axis, cpa_preset_form, simulate_cpa, AxisCalibration, CpaFitOptions, CpaLookup, CpaOptions, CpaSet, KernelForm};
+use crate::cpa::{calibrate_axis, check_reference_noise, cpa_preset_form, simulate_cpa, AxisCalibration, CpaFitOptions, CpaLookup, CpaOptions, CpaSet, KernelForm, THEODOLITE_NOISE_VAR};
 use crate::error::Error;
 use crate::optimize::OptimizeOptions;
 use crate::points::Points;
@@ -50,17 +50,29 @@ pub fn simulate_cpa_js(#[wasm_bindgen(unchecked_param_type = "{seed: number; tee
 
 /// The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
 #[wasm_bindgen(js_name = cpaPreset)]
-pub fn cpa_preset_js(#[wasm_bindgen(unchecked_param_type = "{teeth?: number; axis: number; form?: \"sum\" | \"product\"}")] options: JsValue) -> Result<JsValue, JsValue> {
+pub fn cpa_preset_js(#[wasm_bindgen(unchecked_param_type = "{teeth?: number; axis: number; form?: \"sum\" | \"product\"; referenceNoiseVariance?: number}")] options: JsValue) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
-    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {teeth?, axis, form?}")))?;
-    check_keys(obj, &["teeth", "axis", "form"], "cpaPreset")?;
+    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {teeth?, axis, form?, referenceNoiseVariance?}")))?;
+    check_keys(obj, &["teeth", "axis", "form", "referenceNoiseVariance"], "cpaPreset")?;
     let form = match obj.get("form") {
         None | Some(Value::Null) => KernelForm::default(),
         Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
     };
     let axis = obj.get("axis").and_then(Value::as_u64).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))?;
-    let preset = cpa_preset_form(whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize, axis as usize, form).map_err(js_error)?;
+    let preset = cpa_preset_form(whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize, axis as usize, form, reference_noise(obj)?).map_err(js_error)?;
     plain(&preset)
+}
+
+/// `referenceNoiseVariance` of a CPA request (default: §4.5.4's theodolite, 1e-6 rad²).
+fn reference_noise(obj: &Map<String, Value>) -> Result<f64, JsValue> {
+    match obj.get("referenceNoiseVariance") {
+        None | Some(Value::Null) => Ok(THEODOLITE_NOISE_VAR),
+        Some(v) => v
+            .as_f64()
+            .ok_or_else(|| Error::field("referenceNoiseVariance", format!("a number: the theodolite's noise variance in rad² (got {v})")))
+            .and_then(check_reference_noise)
+            .map_err(js_error),
+    }
 }
 
 /// Stage data of a CPA request: stage0 {input, target}, stage1 {input, reference}.
@@ -90,12 +102,12 @@ pub struct JsCpaCalibration {
 }
 
 /// Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
-/// propagation?: "full" | "none", optimize?, cvFolds?}`.
+/// propagation?: "full" | "none", optimize?, cvFolds?, referenceNoiseVariance?}`.
 #[wasm_bindgen(js_name = fitCpa)]
 pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue) -> Result<JsCpaCalibration, JsValue> {
     let o = to_json(&request, "")?;
     let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis, ...}")))?;
-    check_keys(obj, &["stage0", "stage1", "axis", "teeth", "form", "propagation", "optimize", "cvFolds"], "fitCpa")?;
+    check_keys(obj, &["stage0", "stage1", "axis", "teeth", "form", "propagation", "optimize", "cvFolds", "referenceNoiseVariance"], "fitCpa")?;
     let (ptb0, target, cpa1, ptb1) = stages(obj)?;
     let d = CpaFitOptions::default();
     let axis = output_axis(obj)?;
@@ -117,18 +129,21 @@ pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsV
             seed: whole(op.get("seed"), "optimize.seed", Some(optimize.seed), u64::MAX)?,
         };
     }
-    let opts = CpaFitOptions { axis, teeth: whole(obj.get("teeth"), "teeth", Some(d.teeth as u64), 10_000)? as usize, form, propagation, optimize, cv_folds: whole(obj.get("cvFolds"), "cvFolds", Some(d.cv_folds as u64), 1000)? as usize, tolerance: d.tolerance };
+    let opts = CpaFitOptions { axis, teeth: whole(obj.get("teeth"), "teeth", Some(d.teeth as u64), 10_000)? as usize, form, propagation, optimize, cv_folds: whole(obj.get("cvFolds"), "cvFolds", Some(d.cv_folds as u64), 1000)? as usize, tolerance: d.tolerance, reference_noise_variance: reference_noise(obj)? };
     Ok(JsCpaCalibration { inner: calibrate_axis(&ptb0, &target, &cpa1, &ptb1, &opts).map_err(js_error)? })
 }
 
 #[wasm_bindgen(js_class = CpaCalibration)]
 impl JsCpaCalibration {
-    /// Calibrated angle (mean) and its latent predictive variance at CPA readings `xq`.
-    #[wasm_bindgen(unchecked_return_type = "{mean: Float64Array; variance: Float64Array}")]
+    /// Calibrated angle (mean) at CPA readings `xq` and its predictive variance for the true
+    /// angle, `variance = latentVariance + noiseVariance + stage0Variance` (see the core's
+    /// `CpaPrediction`: stage 1's latent posterior, its learned misfit σ², and in mode "none"
+    /// stage 0's variance carried through the cascade).
+    #[wasm_bindgen(unchecked_return_type = "{mean: Float64Array; variance: Float64Array; latentVariance: Float64Array; noiseVariance: number; stage0Variance: Float64Array}")]
     pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue) -> Result<JsValue, JsValue> {
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
-        let (mean, var) = self.inner.stage1.predict(&xq).map_err(js_error)?;
-        Ok(object(&[("mean", f64s(&mean)), ("variance", f64s(&var))]))
+        let p = self.inner.predict(&xq).map_err(js_error)?;
+        Ok(object(&[("mean", f64s(&p.mean)), ("variance", f64s(&p.variance)), ("latentVariance", f64s(&p.latent)), ("noiseVariance", JsValue::from(p.noise)), ("stage0Variance", f64s(&p.stage0))]))
     }
 
     /// What was fitted: both stages' hyperparameters and LML, basis size, propagated rank,
@@ -142,6 +157,7 @@ impl JsCpaCalibration {
             "teeth": c.options.teeth,
             "form": c.options.form.name(),
             "propagation": c.options.propagation.name(),
+            "referenceNoiseVariance": c.options.reference_noise_variance,
             "stage0": {"kernel": c.stage0.kernel().to_spec(), "noiseVariance": c.stage0.noise().homoscedastic_variance(), "logMarginalLikelihood": c.stage0.log_marginal_likelihood(), "jitter": c.stage0.jitter()},
             "stage1": {"kernel": s1.kernel().to_spec(), "noiseVariance": s1.noise().variance, "logMarginalLikelihood": s1.log_marginal_likelihood(),
                        "featureColumns": s1.basis().n_columns(), "propagatedRank": c.propagated_rank, "neglectedPriorVariance": s1.neglected_variance().map_err(js_error)?,

@@ -73,6 +73,7 @@ fn main() {
     let env_tol: f64 = std::env::var("CPA_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(CpaFitOptions::default().tolerance);
     // (form, mode, axis) → per seed (held-out, training, lookup held-out)
     let mut table: Vec<((KernelForm, Propagation, usize), Vec<(f64, f64, f64)>)> = Vec::new();
+    let mut coverage: Vec<((KernelForm, Propagation, usize), f64)> = Vec::new();
     println!("seed axis form     mode   columns+rank  fit s (stage0/prop/stage1/cv)  evals   train RMS   held RMS    5-fold CV   lookup held  uncal held  θ");
     for &seed in &seeds {
         let sim = simulate_cpa(CpaOptions { seed, teeth, n1, ..CpaOptions::default() }).unwrap();
@@ -83,17 +84,30 @@ fn main() {
             let uncal = rms(&sim.held_out.cpa.column(axis), &truth_held);
             for &form in &forms {
                 for &mode in &modes {
-                    let opts = CpaFitOptions { axis, teeth, form, propagation: mode, optimize: OptimizeOptions { restarts, max_iter, seed }, cv_folds: 5, tolerance: env_tol };
+                    let opts = CpaFitOptions { axis, teeth, form, propagation: mode, optimize: OptimizeOptions { restarts, max_iter, seed }, cv_folds: 5, tolerance: env_tol, ..CpaFitOptions::default() };
                     let t = Instant::now();
                     let cal = calibrate_axis(&sim.stage0.ptb, &sim.stage0.theodolite[axis], &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
                     let wall = t.elapsed().as_secs_f64();
                     let (train, _) = cal.stage1.predict(&sim.stage1.cpa).unwrap();
-                    let (held, held_var) = cal.stage1.predict(&sim.held_out.cpa).unwrap();
-                    // honest uncertainty: the held-out truth inside the pointwise 99 % band
-                    let inside = (0..held.len()).filter(|&i| (held[i] - truth_held[i]).abs() <= cascal::simulate::Z99 * held_var[i].sqrt()).count();
-                    println!("    coverage of the 99 % band at the held-out points: {:.1} %", 100.0 * inside as f64 / held.len() as f64);
+                    let pred = cal.predict(&sim.held_out.cpa).unwrap();
+                    let held = &pred.mean;
+                    // honest uncertainty (issue 8): the held-out truth inside the pointwise 99 %
+                    // band, for the calibration's band and for its parts alone
+                    let cover = |v: &dyn Fn(usize) -> f64| 100.0 * (0..held.len()).filter(|&i| (held[i] - truth_held[i]).abs() <= cascal::simulate::Z99 * v(i).sqrt()).count() as f64 / held.len() as f64;
+                    let band_std = (pred.variance.iter().sum::<f64>() / held.len() as f64).sqrt();
+                    let c = [cover(&|i| pred.variance[i]), cover(&|i| pred.latent[i]), cover(&|i| pred.latent[i] + pred.stage0[i])];
+                    let s0 = cal.stage0.predict(&sim.held_out.ptb, false).unwrap();
+                    let s0_cover = 100.0 * (0..held.len()).filter(|&i| (s0.mean[i] - truth_held[i]).abs() <= cascal::simulate::Z99 * s0.variance[i].sqrt()).count() as f64 / held.len() as f64;
+                    println!(
+                        "    99 % band coverage at the held-out points: {:.1} % (RMS band σ {band_std:.2e} vs error RMS {:.2e}); stage-1 latent alone {:.1} %, without σ² {:.1} %; stage 0 alone (PTB → truth) {s0_cover:.1} %",
+                        c[0],
+                        rms(held, &truth_held),
+                        c[1],
+                        c[2]
+                    );
+                    coverage.push(((form, mode, axis), c[0]));
                     let train_rms = rms(&train, &sim.stage1.truth_axis(axis));
-                    let held_rms = rms(&held, &truth_held);
+                    let held_rms = rms(held, &truth_held);
                     let evals: usize = cal.stage1.optimizer().map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum());
                     let s = cal.seconds;
                     println!(
@@ -143,6 +157,19 @@ fn main() {
             if vs_lookup == v.len() && vs_train == v.len() { "PASS" } else { "FAIL" },
             n = v.len()
         );
+    }
+    println!("\nissue-8 floor: coverage of the 99 % band ≥ 95 % at the held-out points, per (form, mode, axis) and seed");
+    let mut keys = Vec::new();
+    for (k, _) in &coverage {
+        if !keys.contains(k) {
+            keys.push(*k);
+        }
+    }
+    for key in keys {
+        let c: Vec<f64> = coverage.iter().filter(|(k, _)| *k == key).map(|(_, c)| *c).collect();
+        let worst = c.iter().copied().fold(f64::INFINITY, f64::min);
+        let mean = c.iter().sum::<f64>() / c.len() as f64;
+        println!("{:<8} {:<6} axis {}: mean {mean:.1} %, worst {worst:.1} % over {} seeds  {}", key.0.name(), key.1.name(), key.2, c.len(), if worst >= 95.0 { "PASS" } else { "FAIL" });
     }
     speed(seeds[0], n1, teeth, max_iter, env_tol);
 }
