@@ -361,6 +361,13 @@ fn lattice_path_equals_the_direct_path() {
         let gd = direct.transpose() * &direct;
         let worst = (0..b.n_columns()).flat_map(|i| (0..b.n_columns()).map(move |j| (i, j))).map(|(i, j)| (g[(i, j)] - gd[(i, j)]).abs()).fold(0.0, f64::max);
         assert!(worst < 1e-10 * x.len() as f64, "{what}: ΦᵀΦ differs by {worst:e}");
+        // Φᵀr by the weighted structure function, Φ never formed
+        let r: Vec<f64> = (0..x.len()).map(|i| (0.37 * i as f64).sin() + 0.1).collect();
+        let proj = b.project(x.data(), x.len(), &r, || panic!("the lattice path must not form Φ"));
+        for c in 0..b.n_columns() {
+            let want: f64 = (0..x.len()).map(|i| direct[(i, c)] * r[i]).sum();
+            assert_close(proj[c], want, 0.0, 1e-11 * x.len() as f64, &format!("{what}: (Φᵀr)[{c}]"));
+        }
     }
     // Predictions: the polynomial forms against ψᵀ W ψ through the features, via the
     // predictive factor (F_q F_qᵀ = Φ_q W Φ_qᵀ, so diag = variance) and the dense model.

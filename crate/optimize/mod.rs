@@ -95,7 +95,7 @@ const EVALUATION_CACHE: usize = 8;
 /// further out, at a new best point: the logistic map would only crawl towards the bound
 /// (each step gains less as σ' → 0), so the round stops and the coordinate is held at the
 /// bound (an active-set step, as L-BFGS-B does by projection).
-const SATURATED: f64 = 1e-3;
+const SATURATED: f64 = 1e-2;
 /// A coordinate released from a bound restarts this fraction of its range inside.
 const RELEASE: f64 = 1e-2;
 /// Message of the error that ends a round at a saturated point.

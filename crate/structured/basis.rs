@@ -416,6 +416,19 @@ impl FourierBasis {
         }
     }
 
+    /// Φᵀr for weights `r` at `rows` points: by the lattice's weighted structure function when
+    /// there is one (Φ is never formed), else through `phi` (Φ at these points, formed on
+    /// demand by `phi`).
+    pub fn project(&self, x: &[f64], rows: usize, r: &[f64], phi: impl FnOnce() -> faer::Mat<f64>) -> Vec<f64> {
+        match &self.lattice {
+            Some(l) => l.project(x, rows, r),
+            None => {
+                let phi = phi();
+                (0..phi.ncols()).map(|j| (0..rows).map(|i| phi[(i, j)] * r[i]).sum()).collect()
+            }
+        }
+    }
+
     pub fn tolerance(&self) -> f64 {
         self.tol
     }

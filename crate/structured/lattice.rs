@@ -267,6 +267,30 @@ impl Lattice {
         s
     }
 
+    /// Φᵀr (one value per column) for weights `r` at `rows` points, without forming Φ: with
+    /// the weighted structure function W(g) = Σ_n r_n e^{i2π (g∘b)·x_n} on the box |g| ≤ K
+    /// (one matmul of tables, O(N · box)), Σ_n r_n φ_c(x_n) = Re(α_c W(k_c)).
+    pub(crate) fn project(&self, x: &[f64], rows: usize, r: &[f64]) -> Vec<f64> {
+        let shape = self.shape(1);
+        let mut w = CoefficientBox::zeros(shape.clone());
+        for start in (0..rows).step_by(ROW_BLOCK) {
+            let end = rows.min(start + ROW_BLOCK);
+            let [mut ur, mut ui, tr, ti] = self.row_tables(x, start..end, &shape);
+            for i in 0..end - start {
+                let ri = r[start + i];
+                for j in 0..ur.ncols() {
+                    ur[(i, j)] *= ri;
+                    ui[(i, j)] *= ri;
+                }
+            }
+            matmul(w.re.as_mut(), Accum::Add, ur.transpose(), tr.as_ref(), 1.0, Par::Seq);
+            matmul(w.re.as_mut(), Accum::Add, ui.transpose(), ti.as_ref(), -1.0, Par::Seq);
+            matmul(w.im.as_mut(), Accum::Add, ur.transpose(), ti.as_ref(), 1.0, Par::Seq);
+            matmul(w.im.as_mut(), Accum::Add, ui.transpose(), tr.as_ref(), 1.0, Par::Seq);
+        }
+        self.k.iter().zip(&self.sin).map(|(kv, &sin)| alpha(sin).mul(w.get(kv)).re).collect()
+    }
+
     /// ΦᵀΦ (columns × columns) of `rows` points, from the structure function:
     /// cos·cos = ½(Re S₋ + Re S₊), sin·sin = ½(Re S₋ − Re S₊), cos_a·sin_b = ½(Im S₊ − Im S₋),
     /// sin_a·cos_b = ½(Im S₊ + Im S₋), with S± = S(k_a ± k_b).

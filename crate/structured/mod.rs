@@ -106,18 +106,35 @@ pub struct StructuredGp {
     optimizer: Option<OptimizeReport>,
 }
 
-/// GᵀG, Gᵀr and rᵀr for G = [Φ F] at the points `x` (features `phi`, rows of F in `low_rank_rows`): the
-/// ΦᵀΦ block from the basis (by its frequency lattice when it has one), the blocks with F by
-/// matmul.
-fn gram(basis: &FourierBasis, x: &Points, phi: &Mat<f64>, low_rank_rows: Option<&Mat<f64>>, r: &[f64]) -> Gram {
+/// GᵀG, Gᵀr and rᵀr for G = [Φ F] at the points `x` (rows of F in `low_rank_rows`): the ΦᵀΦ
+/// block and Φᵀr from the basis (by its frequency lattice when it has one: then Φ is formed
+/// only for the blocks with F), the blocks with F by matmul. `phi` is Φ at `x` when the caller
+/// has it already.
+fn gram(basis: &FourierBasis, x: &Points, phi: Option<&Mat<f64>>, low_rank_rows: Option<&Mat<f64>>, r: &[f64]) -> Gram {
     let n = x.len();
     let m = basis.n_columns();
     let rr = low_rank_rows.map_or(0, |f| f.ncols());
     let k = m + rr;
+    // Φ itself is needed for the F blocks and on the lattice-free path.
+    let formed;
+    let phi = match phi {
+        Some(p) => Some(p),
+        None if low_rank_rows.is_some() || !basis.has_lattice() => {
+            formed = basis.features(x.data(), n);
+            Some(&formed)
+        }
+        None => None,
+    };
     let mut gtg = Mat::<f64>::zeros(k, k);
-    gtg.as_mut().submatrix_mut(0, 0, m, m).copy_from(basis.gram(x.data(), n));
-    let mut gtr: Vec<f64> = (0..m).map(|j| (0..n).map(|i| phi[(i, j)] * r[i]).sum()).collect();
-    if let Some(f) = low_rank_rows {
+    match (basis.has_lattice(), phi) {
+        (false, Some(p)) => gtg.as_mut().submatrix_mut(0, 0, m, m).copy_from(basis::gram_direct(p)),
+        _ => gtg.as_mut().submatrix_mut(0, 0, m, m).copy_from(basis.gram(x.data(), n)),
+    }
+    let mut gtr = match phi {
+        Some(p) => (0..m).map(|j| (0..n).map(|i| p[(i, j)] * r[i]).sum()).collect(),
+        None => basis.project(x.data(), n, r, || basis.features(x.data(), n)),
+    };
+    if let (Some(f), Some(phi)) = (low_rank_rows, phi) {
         matmul(gtg.as_mut().submatrix_mut(m, 0, rr, m), Accum::Replace, f.transpose(), phi.as_ref(), 1.0, Par::Seq);
         matmul(gtg.as_mut().submatrix_mut(m, m, rr, rr), Accum::Replace, f.transpose(), f.as_ref(), 1.0, Par::Seq);
         for i in 0..rr {
@@ -256,7 +273,7 @@ impl StructuredGp {
         check_dense("the structured features [Φ F]", x.len(), k, 2)?;
         check_dense("the structured Gram matrix", k, k, 4)?;
         let r: Vec<f64> = (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect();
-        let gram = gram(&basis, &x, &basis.features(x.data(), x.len()), low_rank.as_ref(), &r);
+        let gram = gram(&basis, &x, None, low_rank.as_ref(), &r);
         let mut kernel = kernel;
         let mut noise = noise;
         let n_theta = kernel.n_theta() + (!noise.fixed) as usize;
@@ -444,7 +461,7 @@ impl StructuredGp {
             let ff = self.low_rank.as_ref().map(|lr| Mat::from_fn(rows.len(), rr, |i, j| lr[(rows[i], j)]));
             let r: Vec<f64> = rows.iter().map(|&i| self.y[i] - self.mean.eval(self.x.row(i))).collect();
             let phi = self.basis.features(xf.data(), rows.len());
-            let fold = gram(&self.basis, &xf, &phi, ff.as_ref(), &r);
+            let fold = gram(&self.basis, &xf, Some(&phi), ff.as_ref(), &r);
             let mut gtg = self.gram.gtg.clone();
             gtg -= &fold.gtg;
             let gtr: Vec<f64> = (0..k).map(|j| self.gram.gtr[j] - fold.gtr[j]).collect();
