@@ -196,14 +196,16 @@ impl Lattice {
         BoxShape { span: self.kmax.iter().map(|k| factor * k).collect() }
     }
 
-    /// Per-row tables of the leading dimensions' outer product (rows × lead) and of the last
-    /// dimension (rows × last), real and imaginary parts.
+    /// Per-row tables of the leading dimensions' outer product (lead × rows) and of the last
+    /// dimension (last × rows), real and imaginary parts; one column per row, so each row's
+    /// tables are written contiguously (callers use transposed views where they need rows
+    /// × entries).
     fn row_tables(&self, x: &[f64], rows: std::ops::Range<usize>, shape: &BoxShape) -> [Mat<f64>; 4] {
         let d = self.base.len();
         let (lead, last) = (shape.lead(), shape.last());
         let n = rows.len();
-        let (mut ur, mut ui) = (Mat::<f64>::zeros(n, lead), Mat::<f64>::zeros(n, lead));
-        let (mut tr, mut ti) = (Mat::<f64>::zeros(n, last), Mat::<f64>::zeros(n, last));
+        let (mut ur, mut ui) = (Mat::<f64>::zeros(lead, n), Mat::<f64>::zeros(lead, n));
+        let (mut tr, mut ti) = (Mat::<f64>::zeros(last, n), Mat::<f64>::zeros(last, n));
         let mut t = Vec::new();
         let mut outer = vec![C::default(); lead];
         let mut next = Vec::with_capacity(lead);
@@ -219,14 +221,16 @@ impl Lattice {
                 }
                 std::mem::swap(&mut outer, &mut next);
             }
+            let (cr, ci) = (ur.col_mut(i).try_as_col_major_mut().expect("a fresh Mat's column is contiguous").as_slice_mut(), ui.col_mut(i).try_as_col_major_mut().expect("contiguous").as_slice_mut());
             for (j, o) in outer.iter().enumerate() {
-                ur[(i, j)] = o.re;
-                ui[(i, j)] = o.im;
+                cr[j] = o.re;
+                ci[j] = o.im;
             }
             table(self.base[d - 1], xr[d - 1], shape.span[d - 1], true, &mut t);
+            let (cr, ci) = (tr.col_mut(i).try_as_col_major_mut().expect("contiguous").as_slice_mut(), ti.col_mut(i).try_as_col_major_mut().expect("contiguous").as_slice_mut());
             for (j, tk) in t.iter().enumerate() {
-                tr[(i, j)] = tk.re;
-                ti[(i, j)] = tk.im;
+                cr[j] = tk.re;
+                ci[j] = tk.im;
             }
         }
         [ur, ui, tr, ti]
@@ -258,11 +262,11 @@ impl Lattice {
         let mut s = CoefficientBox::zeros(shape.clone());
         for start in (0..rows).step_by(ROW_BLOCK) {
             let [ur, ui, tr, ti] = self.row_tables(x, start..rows.min(start + ROW_BLOCK), &shape);
-            // S = Uᵀ T: Re = UrᵀTr − UiᵀTi, Im = UrᵀTi + UiᵀTr.
-            matmul(s.re.as_mut(), Accum::Add, ur.transpose(), tr.as_ref(), 1.0, Par::Seq);
-            matmul(s.re.as_mut(), Accum::Add, ui.transpose(), ti.as_ref(), -1.0, Par::Seq);
-            matmul(s.im.as_mut(), Accum::Add, ur.transpose(), ti.as_ref(), 1.0, Par::Seq);
-            matmul(s.im.as_mut(), Accum::Add, ui.transpose(), tr.as_ref(), 1.0, Par::Seq);
+            // S = Σ_rows U Tᵀ: Re = Ur Trᵀ − Ui Tiᵀ, Im = Ur Tiᵀ + Ui Trᵀ.
+            matmul(s.re.as_mut(), Accum::Add, ur.as_ref(), tr.transpose(), 1.0, Par::Seq);
+            matmul(s.re.as_mut(), Accum::Add, ui.as_ref(), ti.transpose(), -1.0, Par::Seq);
+            matmul(s.im.as_mut(), Accum::Add, ur.as_ref(), ti.transpose(), 1.0, Par::Seq);
+            matmul(s.im.as_mut(), Accum::Add, ui.as_ref(), tr.transpose(), 1.0, Par::Seq);
         }
         s
     }
@@ -278,15 +282,15 @@ impl Lattice {
             let [mut ur, mut ui, tr, ti] = self.row_tables(x, start..end, &shape);
             for i in 0..end - start {
                 let ri = r[start + i];
-                for j in 0..ur.ncols() {
-                    ur[(i, j)] *= ri;
-                    ui[(i, j)] *= ri;
+                for j in 0..ur.nrows() {
+                    ur[(j, i)] *= ri;
+                    ui[(j, i)] *= ri;
                 }
             }
-            matmul(w.re.as_mut(), Accum::Add, ur.transpose(), tr.as_ref(), 1.0, Par::Seq);
-            matmul(w.re.as_mut(), Accum::Add, ui.transpose(), ti.as_ref(), -1.0, Par::Seq);
-            matmul(w.im.as_mut(), Accum::Add, ur.transpose(), ti.as_ref(), 1.0, Par::Seq);
-            matmul(w.im.as_mut(), Accum::Add, ui.transpose(), tr.as_ref(), 1.0, Par::Seq);
+            matmul(w.re.as_mut(), Accum::Add, ur.as_ref(), tr.transpose(), 1.0, Par::Seq);
+            matmul(w.re.as_mut(), Accum::Add, ui.as_ref(), ti.transpose(), -1.0, Par::Seq);
+            matmul(w.im.as_mut(), Accum::Add, ur.as_ref(), ti.transpose(), 1.0, Par::Seq);
+            matmul(w.im.as_mut(), Accum::Add, ui.as_ref(), tr.transpose(), 1.0, Par::Seq);
         }
         self.k.iter().zip(&self.sin).map(|(kv, &sin)| alpha(sin).mul(w.get(kv)).re).collect()
     }
@@ -357,22 +361,23 @@ impl Lattice {
     }
 
     /// Re Σ_g c_g e^{i2π (g∘b)·x} at `rows` points: with U (lead tables) and T (last-dim
-    /// tables) per row, value = Re Σ_p U_p (T Cᵀ)_p.
+    /// tables) per row, value = Re Σ_l T_l (U C)_l. The contraction over the long leading
+    /// axis comes first, so the intermediate is rows × last (small) rather than rows × lead.
     pub(crate) fn evaluate(&self, c: &CoefficientBox, x: &[f64], rows: usize) -> Vec<f64> {
         let mut out = Vec::with_capacity(rows);
         for start in (0..rows).step_by(ROW_BLOCK) {
             let end = rows.min(start + ROW_BLOCK);
             let [ur, ui, tr, ti] = self.row_tables(x, start..end, &c.shape);
             let n = end - start;
-            let lead = c.shape.lead();
-            let (mut yr, mut yi) = (Mat::<f64>::zeros(n, lead), Mat::<f64>::zeros(n, lead));
-            // Y = T Cᵀ: Re = Tr Crᵀ − Ti Ciᵀ, Im = Tr Ciᵀ + Ti Crᵀ.
-            matmul(yr.as_mut(), Accum::Replace, tr.as_ref(), c.re.transpose(), 1.0, Par::Seq);
-            matmul(yr.as_mut(), Accum::Add, ti.as_ref(), c.im.transpose(), -1.0, Par::Seq);
-            matmul(yi.as_mut(), Accum::Replace, tr.as_ref(), c.im.transpose(), 1.0, Par::Seq);
-            matmul(yi.as_mut(), Accum::Add, ti.as_ref(), c.re.transpose(), 1.0, Par::Seq);
+            let last = c.shape.last();
+            // Z = Cᵀ U (last × rows): Re = CrᵀUr − CiᵀUi, Im = CiᵀUr + CrᵀUi.
+            let (mut zr, mut zi) = (Mat::<f64>::zeros(last, n), Mat::<f64>::zeros(last, n));
+            matmul(zr.as_mut(), Accum::Replace, c.re.transpose(), ur.as_ref(), 1.0, Par::Seq);
+            matmul(zr.as_mut(), Accum::Add, c.im.transpose(), ui.as_ref(), -1.0, Par::Seq);
+            matmul(zi.as_mut(), Accum::Replace, c.im.transpose(), ur.as_ref(), 1.0, Par::Seq);
+            matmul(zi.as_mut(), Accum::Add, c.re.transpose(), ui.as_ref(), 1.0, Par::Seq);
             for i in 0..n {
-                out.push((0..lead).map(|p| ur[(i, p)] * yr[(i, p)] - ui[(i, p)] * yi[(i, p)]).sum());
+                out.push((0..last).map(|l| tr[(l, i)] * zr[(l, i)] - ti[(l, i)] * zi[(l, i)]).sum());
             }
         }
         out
