@@ -164,4 +164,45 @@ fn options_errors_name_the_field() {
     assert!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": 0, "n1": 2})).starts_with("n1"));
     assert!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": -1})).starts_with("seed"));
     assert!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": 0, "speed": 1})).starts_with("speed"));
+    assert_eq!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": 0, "": 1})), "\"\": expected no such option; use case, runs, firstRun, seed, n1, methods, restarts0, restarts1, maxIter");
+}
+
+/// Sizes are range-checked before any run (not one failed run per run in errors[]), with the
+/// value as given (not clamped).
+#[test]
+fn options_sizes_are_range_checked_before_any_run() {
+    let e = |k: &str, v: serde_json::Value| {
+        let mut o = serde_json::json!({"case": "2.1", "runs": 1, "seed": 1});
+        o[k] = v;
+        McOptions::from_json(&o).unwrap_err().to_string()
+    };
+    assert_eq!(e("n1", serde_json::json!(1_000_000_000u64)), "n1: expected a number of D1 points between 3 and 100000 (got 1000000000)");
+    assert_eq!(e("n1", serde_json::json!(100_001)), "n1: expected a number of D1 points between 3 and 100000 (got 100001)");
+    assert_eq!(e("n1", serde_json::json!(2)), "n1: expected a number of D1 points between 3 and 100000 (got 2)");
+    assert_eq!(e("runs", serde_json::json!(1e12 as u64)), "runs: expected at most 10000000 runs per call; split larger studies into shards with firstRun (got 1000000000000)");
+    assert_eq!(e("restarts0", serde_json::json!(101)), "restarts0: expected at most 100 random restarts (got 101)");
+    assert_eq!(e("restarts1", serde_json::json!(u64::MAX)), format!("restarts1: expected at most 100 random restarts (got {})", u64::MAX));
+    assert_eq!(e("methods", serde_json::json!(["none", "lookup", "none"])), "methods[2]: expected each method once (\"none\" repeats)");
+    assert_eq!(e("methods", serde_json::json!([])), "methods: expected a non-empty list of full, literal, diagonal, none, lookup");
+    // The GP methods: the stage-1 GP on D1 must fit the dense-memory budget (3 N1 × N1
+    // copies, as GpModel fits check); the lookup table alone may use the simulator's limit.
+    let max = ((cascal::linalg::dense_budget() / 24) as f64).sqrt() as usize;
+    assert!(max < 100_000, "the default budget caps N1 below the simulator's limit ({max})");
+    let msg = e("n1", serde_json::json!(max + 1));
+    assert!(msg.starts_with(&format!("n1: expected at most {max} D1 points with the GP methods (got {})", max + 1)), "{msg}");
+    assert!(msg.contains("dense-memory budget") && msg.contains("methods: [\"lookup\"]"), "{msg}");
+    let ok = |v: serde_json::Value| McOptions::from_json(&v).unwrap();
+    assert_eq!(ok(serde_json::json!({"case": "2.1", "runs": 1, "seed": 1, "n1": max})).n1, max);
+    assert_eq!(ok(serde_json::json!({"case": "2.1", "runs": 1, "seed": 1, "n1": 100_000, "methods": ["lookup"]})).n1, 100_000);
+    // The native entry point (cascal mc) builds McOptions directly and gets the same checks.
+    let mut o = McOptions::new(Case::C21, 2, 1);
+    assert_eq!(o.validate(), Ok(()));
+    o.first_run = u64::MAX - 1;
+    assert!(o.validate().unwrap_err().to_string().starts_with("firstRun: expected a first run index with firstRun + runs"));
+    o.first_run = 0;
+    o.n1 = usize::MAX;
+    assert_eq!(o.validate().unwrap_err().to_string(), format!("n1: expected a number of D1 points between 3 and 100000 (got {})", usize::MAX));
+    o.n1 = 100;
+    o.methods.clear();
+    assert!(o.validate().unwrap_err().to_string().starts_with("methods: expected a non-empty list"));
 }

@@ -83,4 +83,9 @@ fn bad_tables_name_the_entry() {
     assert!(e.starts_with("stages[0].input") && e.contains("1-D"), "{e}");
     let e = LookupCascade::from_request(&json!({"interpolation": "spline", "stages": []})).unwrap_err().to_string();
     assert!(e.starts_with("interpolation"), "{e}");
+    // An empty key shows as "" in the path (it would otherwise vanish).
+    let e = LookupCascade::from_request(&json!({"stages": [{"input": [0, 1, 2], "target": [0, 1, 2]}], "": 1})).unwrap_err().to_string();
+    assert_eq!(e, "\"\": expected no such field; fitLookupCascade takes stages, interpolation");
+    let e = LookupCascade::from_request(&json!({"stages": [{"input": [0, 1, 2], "target": [0, 1, 2]}, {"input": [0, 1, 2], "reference": [0, 1, 2], "": 1}]})).unwrap_err().to_string();
+    assert_eq!(e, "stages[1].\"\": expected no such field; a lookup stage takes input, reference");
 }

@@ -247,6 +247,48 @@ fn alignment_data_follow_the_three_step_procedure() {
     assert!(e.starts_with("spec.phi: expected exactly one of phi, grid, random"), "{e}");
     let e = AlignmentSpec::from_json(&json!({"phi": [[0, 1], [2]]})).unwrap_err().to_string();
     assert!(e.starts_with("spec.phi[1]: expected a pair"), "{e}");
+    // An empty list names spec.phi (not "no perturbation reached the OPS").
+    let e = AlignmentSpec::from_json(&json!({"phi": []})).unwrap_err().to_string();
+    assert_eq!(e, "spec.phi: expected a non-empty list of [φz, φx] pairs in radians");
+}
+
+/// The data set from JSON (the JS shape) names the JS keys under the caller's field; from
+/// CSV columns, the CSV column names.
+#[test]
+fn alignment_data_errors_name_the_js_keys_or_the_csv_columns() {
+    let g = OpsGeometry::default();
+    let d = simulate_alignment_data(&g, &AlignmentSpec::from_json(&json!({"grid": {"phiZ": 4, "phiX": 3}, "seed": 1})).unwrap()).unwrap();
+    assert_eq!(d.len(), 12);
+    let js = |d: &AlignmentData| -> serde_json::Value {
+        let [a, b, c, e, f, h] = d.columns();
+        json!({"phiZ": a, "phiX": b, "xOps": c, "yOps": e, "dthetaZ": f, "dthetaX": h})
+    };
+    assert_eq!(AlignmentData::from_json(&js(&d), "data").unwrap(), AlignmentData { skipped: vec![], aligned_residual: 0.0, ..d.clone() });
+    let cut = |key: &str, keep: usize| {
+        let mut v = js(&d);
+        let col: Vec<serde_json::Value> = v[key].as_array().unwrap()[..keep].to_vec();
+        v[key] = serde_json::Value::Array(col);
+        v
+    };
+    let err = |v: serde_json::Value, field: &str| AlignmentData::from_json(&v, field).unwrap_err().to_string();
+    assert_eq!(err(cut("xOps", 11), "data"), "data.xOps: expected 12 values like data.phiZ, found 11 values");
+    assert_eq!(err(cut("yOps", 7), "data"), "data.yOps: expected 12 values like data.phiZ, found 7 values");
+    assert_eq!(err(cut("dthetaX", 10), "heldout"), "heldout.dthetaX: expected 12 values like heldout.phiZ, found 10 values");
+    assert_eq!(err(cut("dthetaZ", 0), "heldout"), "heldout.dthetaZ: expected 12 values like heldout.phiZ, found 0 values");
+    let empty = json!({"phiZ": [], "phiX": [], "xOps": [], "yOps": [], "dthetaZ": [], "dthetaX": []});
+    assert_eq!(err(empty, "data"), "data.phiZ: expected at least one row");
+    assert_eq!(err(json!({"phiZ": [0]}), "data"), "data.phiX: expected an array of numbers");
+    // CSV columns keep their names (the CLI reads phi_z, …, dtheta_x).
+    let mut cols = d.columns().map(|c| c.clone());
+    cols[2].pop();
+    assert_eq!(AlignmentData::from_columns(cols).unwrap_err().to_string(), "x_ops: expected 12 values like phi_z, found 11 values");
+    let mut cols = d.columns().map(|c| c.clone());
+    cols[5][3] = f64::NAN;
+    assert_eq!(AlignmentData::from_columns(cols).unwrap_err().to_string(), "dtheta_x[3]: expected a finite number");
+    // A GP target the engine has no kernel for is an options error (named options.target),
+    // not a fit-time one.
+    let e = cascal::ops::inverse::InverseFitSpec::from_json(&json!({"method": "gp", "target": "inverseOverCos"})).unwrap_err().to_string();
+    assert!(e.starts_with("options.target: expected \"inverse\" or \"gain\" for the GP"), "{e}");
 }
 
 #[test]

@@ -194,7 +194,7 @@ impl LeafCore {
         };
         for key in bounds_spec.keys() {
             if !names.iter().any(|(n, _, _)| n == key) {
-                return Err(Error::field(format!("bounds.{key}"), "a hyperparameter of this kernel"));
+                return Err(Error::field(format!("bounds.{}", crate::error::key(key)), "a hyperparameter of this kernel"));
             }
         }
         let mut params = Vec::with_capacity(names.len());

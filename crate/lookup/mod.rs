@@ -212,7 +212,7 @@ impl LookupCascade {
     pub fn from_request(v: &Value) -> Result<LookupCascade> {
         let obj = v.as_object().ok_or_else(|| Error::field("lookup", "an object {stages, interpolation}"))?;
         if let Some(k) = obj.keys().find(|k| !["stages", "interpolation"].contains(&k.as_str())) {
-            return Err(Error::field(k.as_str(), "no such field; fitLookupCascade takes stages, interpolation"));
+            return Err(Error::field(crate::error::key(k), "no such field; fitLookupCascade takes stages, interpolation"));
         }
         let interp = match obj.get("interpolation") {
             None | Some(Value::Null) => Interpolation::Cubic,
@@ -230,7 +230,7 @@ impl LookupCascade {
                 return Err(Error::field(format!("{at}.{other}"), format!("absent: stage {k} takes {key}")));
             }
             if let Some(bad) = so.keys().find(|x| x.as_str() != "input" && x.as_str() != key) {
-                return Err(Error::field(format!("{at}.{bad}"), format!("no such field; a lookup stage takes input, {key}")));
+                return Err(Error::field(format!("{at}.{}", crate::error::key(bad)), format!("no such field; a lookup stage takes input, {key}")));
             }
             let one_d = |name: &str| -> Result<Vec<f64>> {
                 let f = format!("{at}.{name}");

@@ -44,6 +44,9 @@ pub struct AlignmentData {
 
 pub const COLUMNS: [&str; 6] = ["phi_z", "phi_x", "x_ops", "y_ops", "dtheta_z", "dtheta_x"];
 
+/// The same columns as JSON / JS keys ([`AlignmentData::from_json`], `simulateAlignmentData`).
+pub const JSON_KEYS: [&str; 6] = ["phiZ", "phiX", "xOps", "yOps", "dthetaZ", "dthetaX"];
+
 impl AlignmentData {
     pub fn len(&self) -> usize {
         self.phi_z.len()
@@ -56,34 +59,41 @@ impl AlignmentData {
     }
 
     /// Build from the six columns (e.g. read from CSV); lengths must agree and values be finite.
+    /// Errors name the CSV columns ([`COLUMNS`]: `x_ops`, `phi_z[3]`).
     pub fn from_columns(cols: [Vec<f64>; 6]) -> Result<Self> {
+        Self::from_named_columns(cols, COLUMNS)
+    }
+
+    /// [`from_columns`](Self::from_columns) with the columns called `names` in errors.
+    fn from_named_columns(cols: [Vec<f64>; 6], names: [&str; 6]) -> Result<Self> {
         let n = cols[0].len();
-        for (c, name) in cols.iter().zip(COLUMNS) {
+        for (c, name) in cols.iter().zip(names) {
             if c.len() != n {
-                return Err(Error::shape(name, format!("{n} values like phi_z"), format!("{} values", c.len())));
+                return Err(Error::shape(name, format!("{n} values like {}", names[0]), format!("{} values", c.len())));
             }
             if let Some(i) = c.iter().position(|x| !x.is_finite()) {
                 return Err(Error::field(format!("{name}[{i}]"), "a finite number"));
             }
         }
         if n == 0 {
-            return Err(Error::field("phi_z", "at least one row"));
+            return Err(Error::field(names[0], "at least one row"));
         }
         let [phi_z, phi_x, x_ops, y_ops, dtheta_z, dtheta_x] = cols;
         Ok(AlignmentData { phi_z, phi_x, x_ops, y_ops, dtheta_z, dtheta_x, skipped: vec![], aligned_residual: 0.0 })
     }
 
     /// From `{phiZ, phiX, xOps, yOps, dthetaZ, dthetaX}` (arrays; the shape
-    /// `simulateAlignmentData` returns).
+    /// `simulateAlignmentData` returns). Errors name these keys under `field`
+    /// (`data.xOps: expected 192 values like data.phiZ, found 191 values`).
     pub fn from_json(v: &Value, field: &str) -> Result<Self> {
-        const KEYS: [&str; 6] = ["phiZ", "phiX", "xOps", "yOps", "dthetaZ", "dthetaX"];
-        let o = v.as_object().ok_or_else(|| Error::field(field, format!("an object with arrays {}", KEYS.join(", "))))?;
+        let o = v.as_object().ok_or_else(|| Error::field(field, format!("an object with arrays {}", JSON_KEYS.join(", "))))?;
         let mut cols: [Vec<f64>; 6] = Default::default();
-        for (i, k) in KEYS.iter().enumerate() {
+        for (i, k) in JSON_KEYS.iter().enumerate() {
             let path = format!("{field}.{k}");
             cols[i] = crate::spec::f64_list(o.get(*k).ok_or_else(|| Error::field(&path, "an array of numbers"))?, &path)?;
         }
-        Self::from_columns(cols).map_err(|e| e.within(field))
+        let names = JSON_KEYS.map(|k| if field.is_empty() { k.to_string() } else { format!("{field}.{k}") });
+        Self::from_named_columns(cols, names.each_ref().map(String::as_str))
     }
 
     /// Keep the rows `keep` returns true for.
@@ -137,7 +147,7 @@ impl AlignmentSpec {
         let mut orientations = Vec::new();
         match given[0] {
             "phi" => {
-                let rows = o["phi"].as_array().ok_or_else(|| Error::field("phi", "a list of [φz, φx] pairs"))?;
+                let rows = o["phi"].as_array().filter(|r| !r.is_empty()).ok_or_else(|| Error::field("phi", "a non-empty list of [φz, φx] pairs in radians"))?;
                 for (i, r) in rows.iter().enumerate() {
                     let a = r.as_array().filter(|a| a.len() == 2).ok_or_else(|| Error::field(format!("phi[{i}]"), "a pair [φz, φx] in radians"))?;
                     let z = number(&a[0], &format!("phi[{i}][0]"), "a finite angle in radians", |_| true)?;

@@ -134,6 +134,8 @@ fn apply(m: &Mat2, v: [f64; 2]) -> [f64; 2] {
     [m[0][0] * v[0] + m[0][1] * v[1], m[1][0] * v[0] + m[1][1] * v[1]]
 }
 
+const GP_TARGETS: &str = "\"inverse\" or \"gain\" for the GP (the 1/cos φx factor is not a kernel of the engine)";
+
 impl InverseModel {
     pub fn exact(geometry: &OpsGeometry, damping: f64) -> Self {
         InverseModel::True { geometry: Box::new(geometry.clone()), damping }
@@ -142,7 +144,7 @@ impl InverseModel {
     /// The thesis GP inverse (eq. 4.15–4.20).
     pub fn fit_gp(data: &AlignmentData, options: &GpInverseOptions) -> Result<Self> {
         if options.target == FourierTarget::InverseOverCos {
-            return Err(Error::field("target", "\"inverse\" or \"gain\" for the GP (the 1/cos φx factor is not a kernel of the engine)"));
+            return Err(Error::field("target", GP_TARGETS));
         }
         let n = data.len();
         let inverse = options.target == FourierTarget::Inverse;
@@ -423,6 +425,10 @@ impl InverseFitSpec {
             Some("gp") => {
                 if o.contains_key("order") {
                     return Err(Error::field("order", "absent for method \"gp\" (order is the OLS Fourier order)"));
+                }
+                if target == FourierTarget::InverseOverCos {
+                    // Here, not only in fit_gp, so the message names options.target.
+                    return Err(Error::field("target", GP_TARGETS));
                 }
                 let mut g = GpInverseOptions { target, ..GpInverseOptions::default() };
                 if let Some(opt) = o.get("optimize") {

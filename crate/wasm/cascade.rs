@@ -106,12 +106,12 @@ pub fn simulate_case2_js(#[wasm_bindgen(unchecked_param_type = "{case: \"2.1\" |
     let o = to_json(&options, "options")?;
     let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {case, seed, n1?, run?}")))?;
     if let Some(k) = obj.keys().find(|k| !["case", "seed", "n1", "run"].contains(&k.as_str())) {
-        return Err(js_error(Error::field(k.as_str(), "no such option; use case, seed, n1, run")));
+        return Err(js_error(Error::field(crate::error::key(k), "no such option; use case, seed, n1, run")));
     }
     let case = Case::parse(obj.get("case").and_then(Value::as_str).unwrap_or(""), "case").map_err(js_error)?;
     let seed = whole(obj.get("seed"), "seed", None, u64::MAX)?;
     // at most the core's D1 limit, so the message shows the value given (not a clamped one)
-    let n1 = whole(obj.get("n1"), "n1", Some(100), 100_000)? as usize;
+    let n1 = whole(obj.get("n1"), "n1", Some(100), crate::simulate::MAX_N1 as u64)? as usize;
     let run = whole(obj.get("run"), "run", Some(0), u64::MAX)?;
     let d = simulate_case2(case, seed, run, n1).map_err(js_error)?;
     let (gy1, gy3) = d.j_grid();

@@ -14,9 +14,11 @@ pub fn js_error(e: Error) -> JsValue {
     js_sys::Error::new(&e.to_string()).into()
 }
 
+/// `path.key` (the empty key shows as `""`, see [`crate::error::key`]).
 fn join(path: &str, key: &str) -> String {
+    let key = crate::error::key(key);
     if path.is_empty() {
-        key.to_string()
+        key
     } else {
         format!("{path}.{key}")
     }
@@ -131,7 +133,7 @@ pub fn cov_option(options: &JsValue) -> Result<bool, JsValue> {
         return if opts.is_null() { Ok(false) } else { Err(js_error(Error::field("options", "an object {cov?}"))) };
     };
     if let Some(k) = m.keys().find(|k| k.as_str() != "cov") {
-        return Err(js_error(Error::field(&format!("options.{k}"), "no such option; use cov")));
+        return Err(js_error(Error::field(format!("options.{}", crate::error::key(k)), "no such option; use cov")));
     }
     match m.get("cov") {
         None | Some(Value::Null) => Ok(false),

@@ -12,9 +12,14 @@ use js_sys::Float64Array;
 use serde_json::{Map, Value};
 use wasm_bindgen::prelude::*;
 
-fn check_keys(obj: &Map<String, Value>, allowed: &[&str], what: &str) -> Result<(), JsValue> {
+/// Reject keys of `obj` outside `allowed`; `parent` is the field path of `obj` ("" at the top).
+fn check_keys(obj: &Map<String, Value>, allowed: &[&str], what: &str, parent: &str) -> Result<(), JsValue> {
     match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-        Some(k) => Err(js_error(Error::field(k.as_str(), format!("no such {what} option; use {}", allowed.join(", "))))),
+        Some(k) => {
+            let k = crate::error::key(k);
+            let field = if parent.is_empty() { k } else { format!("{parent}.{k}") };
+            Err(js_error(Error::field(field, format!("no such {what} option; use {}", allowed.join(", ")))))
+        }
         None => Ok(()),
     }
 }
@@ -36,7 +41,7 @@ fn set_js(s: &CpaSet) -> JsValue {
 pub fn simulate_cpa_js(#[wasm_bindgen(unchecked_param_type = "{seed: number; teeth?: number; n2?: number; n1?: number}")] options: JsValue) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
     let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {seed, teeth?, n2?, n1?}")))?;
-    check_keys(obj, &["seed", "teeth", "n2", "n1"], "simulateCpa")?;
+    check_keys(obj, &["seed", "teeth", "n2", "n1"], "simulateCpa", "")?;
     let d = CpaOptions::default();
     let opts = CpaOptions {
         seed: whole(obj.get("seed"), "seed", None, u64::MAX)?,
@@ -53,7 +58,7 @@ pub fn simulate_cpa_js(#[wasm_bindgen(unchecked_param_type = "{seed: number; tee
 pub fn cpa_preset_js(#[wasm_bindgen(unchecked_param_type = "{teeth?: number; axis: number; form?: \"sum\" | \"product\"}")] options: JsValue) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
     let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {teeth?, axis, form?}")))?;
-    check_keys(obj, &["teeth", "axis", "form"], "cpaPreset")?;
+    check_keys(obj, &["teeth", "axis", "form"], "cpaPreset", "")?;
     let form = match obj.get("form") {
         None | Some(Value::Null) => KernelForm::default(),
         Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
@@ -95,7 +100,7 @@ pub struct JsCpaCalibration {
 pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue) -> Result<JsCpaCalibration, JsValue> {
     let o = to_json(&request, "")?;
     let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis, ...}")))?;
-    check_keys(obj, &["stage0", "stage1", "axis", "teeth", "form", "propagation", "optimize", "cvFolds"], "fitCpa")?;
+    check_keys(obj, &["stage0", "stage1", "axis", "teeth", "form", "propagation", "optimize", "cvFolds"], "fitCpa", "")?;
     let (ptb0, target, cpa1, ptb1) = stages(obj)?;
     let d = CpaFitOptions::default();
     let axis = output_axis(obj)?;
@@ -110,7 +115,7 @@ pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsV
     let mut optimize = d.optimize;
     if let Some(op) = obj.get("optimize").filter(|v| !v.is_null()) {
         let op = op.as_object().ok_or_else(|| js_error(Error::field("optimize", "an object {restarts?, maxIter?, seed?}")))?;
-        check_keys(op, &["restarts", "maxIter", "seed"], "optimize")?;
+        check_keys(op, &["restarts", "maxIter", "seed"], "optimize", "optimize")?;
         optimize = OptimizeOptions {
             restarts: whole(op.get("restarts"), "optimize.restarts", Some(optimize.restarts as u64), 100)? as usize,
             max_iter: whole(op.get("maxIter"), "optimize.maxIter", Some(optimize.max_iter), 10_000)?,
@@ -163,7 +168,7 @@ pub struct JsCpaLookup {
 pub fn fit_cpa_lookup(#[wasm_bindgen(unchecked_param_type = "{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}")] request: JsValue) -> Result<JsCpaLookup, JsValue> {
     let o = to_json(&request, "")?;
     let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis}")))?;
-    check_keys(obj, &["stage0", "stage1", "axis"], "fitCpaLookup")?;
+    check_keys(obj, &["stage0", "stage1", "axis"], "fitCpaLookup", "")?;
     let (ptb0, target, cpa1, ptb1) = stages(obj)?;
     let axis = output_axis(obj)?;
     Ok(JsCpaLookup { inner: CpaLookup::fit(&ptb0, &target, &cpa1, &ptb1, axis).map_err(js_error)? })

@@ -115,14 +115,14 @@ fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {
                 Value::String(s) => o.default_unit = Some(AngleUnit::parse(s, "options.units")?),
                 Value::Object(per) => {
                     for (col, u) in per {
-                        let f = format!("options.units.{col}");
+                        let f = format!("options.units.{}", crate::error::key(col));
                         let u = u.as_str().ok_or_else(|| Error::field(&f, "a unit name"))?;
                         o.units.push((col.clone(), AngleUnit::parse(u, &f)?));
                     }
                 }
                 _ => return Err(Error::field("options.units", "a unit for all columns, or {column: unit}")),
             },
-            _ => return Err(Error::field(format!("options.{k}"), "no such option; use delimiter, units, name")),
+            _ => return Err(Error::field(format!("options.{}", crate::error::key(k)), "no such option; use delimiter, units, name")),
         }
     }
     Ok((name, o))

@@ -103,7 +103,7 @@ pub fn optical_gain_js(
                     _ => return Err(js_error(Error::field("options.method", "\"analytic\" or \"central\""))),
                 },
                 "step" | "maxCond" => {}
-                _ => return Err(js_error(Error::field(format!("options.{k}"), "no such option; use method, step, maxCond"))),
+                _ => return Err(js_error(Error::field(format!("options.{}", crate::error::key(k)), "no such option; use method, step, maxCond"))),
             }
         }
         if let Some(s) = o.get("step").filter(|v| !v.is_null()) {

@@ -57,7 +57,7 @@ pub fn kernel_psd_js(
                         _ => vec![v.as_f64().ok_or_else(|| js_error(Error::field("options.dx", "a grid spacing or one per dimension")))?],
                     })
                 }
-                _ => return Err(js_error(Error::field(format!("options.{key}"), "no such option; use oneSided, dx"))),
+                _ => return Err(js_error(Error::field(format!("options.{}", crate::error::key(key)), "no such option; use oneSided, dx"))),
             }
         }
     } else if !o.is_null() {
@@ -165,7 +165,7 @@ fn call_model(model: &JsValue, grid: &JsValue, options: &JsValue) -> Result<JsVa
 fn explicit_psd(source: &Value, grid: &JsValue, options: &Value) -> Result<UncertaintyPsd, Error> {
     let obj = source.as_object().ok_or_else(|| Error::field("source", "a GpModel or {cov}"))?;
     if let Some(k) = obj.keys().find(|k| k.as_str() != "cov") {
-        return Err(Error::field(format!("source.{k}"), "no such field; an explicit covariance is {cov} (give dx in options)"));
+        return Err(Error::field(format!("source.{}", crate::error::key(k)), "no such field; an explicit covariance is {cov} (give dx in options)"));
     }
     let cov_v = obj.get("cov").ok_or_else(|| Error::field("source.cov", "the M × M covariance (row-major Float64Array, or rows)"))?;
     let flat = match cov_v {
@@ -237,7 +237,7 @@ pub fn temporal_psd_js(
     crate::spectra::cumulative::check_psd(&freq, &psd, "source").map_err(js_error)?;
     let speed = o.get("speed").and_then(Value::as_f64).ok_or_else(|| js_error(Error::field("options.speed", "the constant speed v (input units per second); for other motions pass a GpModel and options.trajectory")))?;
     if let Some(k) = o.as_object().and_then(|m| m.keys().find(|k| k.as_str() != "speed").cloned()) {
-        return Err(js_error(Error::field(format!("options.{k}"), "no such option for a constant speed; use speed")));
+        return Err(js_error(Error::field(format!("options.{}", crate::error::key(&k)), "no such option for a constant speed; use speed")));
     }
     Ok(psd_object(&constant_speed_psd(&Spectrum { freq, psd }, speed).map_err(js_error)?))
 }

@@ -84,6 +84,7 @@ const SWEEP = {
     [M, () => cascal.parseCsv(), /^text: expected the CSV text/],
     [T, () => cascal.parseCsv('a\n1\n', 'rad'), /^options: expected an object/],
     [T, () => cascal.parseCsv('a\n1\n', { units: 7 }), /options\.units/],
+    [T, () => cascal.parseCsv('a\n1\n', { '': 1 }), /^options\."": expected no such option; use delimiter, units, name/],
     [E, () => cascal.parseCsv('', { name: 'e.csv' }), /e\.csv/],
     [N, () => cascal.parseCsv('a,b\n1,NaN\n', { name: 'n.csv' }), /n\.csv: line 2, column 2/],
     [N, () => cascal.parseCsv('a,b\n1,inf\n', { name: 'n.csv' }), /n\.csv: line 2, column 2/],
@@ -95,6 +96,7 @@ const SWEEP = {
     [M, () => cascal.kernelInfo(), /^kernel/],
     [E, () => cascal.kernelInfo({ type: 'sum', terms: [] }), /^kernel\.terms/],
     [N, () => cascal.kernelInfo({ type: 'se', lengthscale: NaN }), /kernel\.lengthscale/],
+    [T, () => cascal.kernelInfo({ type: 'se', bounds: { '': [1, 2] } }), /^kernel\.bounds\."": expected a hyperparameter of this kernel/],
     [N, () => cascal.kernelInfo({ type: 'se', variance: Infinity }), /kernel\.variance/],
     [L, () => cascal.kernelInfo({ type: 'se', lengthscale: [1, 2], dims: [0] }), /kernel\.lengthscale/],
     [H, () => { let k = { type: 'se' }; for (let i = 0; i < 1000; i++) k = { type: 'sum', terms: [k] }; return cascal.kernelInfo(k); }, /kernel(\.terms\[0\])+.*(deep|depth|nest)/i],
@@ -112,6 +114,7 @@ const SWEEP = {
   kernelPsd: { cases: [
     [T, () => cascal.kernelPsd(se, 'f'), /^freqs/],
     [T, () => cascal.kernelPsd(se, [0, 1], { oneSided: 'yes' }), /^options\.oneSided/],
+    [T, () => cascal.kernelPsd(se, [0, 1], { '': 1 }), /^options\."": expected no such option; use oneSided, dx/],
     [M, () => cascal.kernelPsd(se), /^freqs/],
     [N, () => cascal.kernelPsd(se, [0, Infinity]), /^freqs\[1\]/],
     [L, () => cascal.kernelPsd({ type: 'se', dims: [0, 1] }, [0, 1]), /freqs|dims|column/],
@@ -143,6 +146,7 @@ const SWEEP = {
     [T, (m) => m.predict([0], 5), /^options: expected an object/],
     [T, (m) => m.predict([0], { cov: 'yes' }), /^options\.cov: expected true or false/],
     [T, (m) => m.predict([0], { covv: true }), /^options\.covv: expected no such option/],
+    [T, (m) => m.predict([0], { '': true }), /^options\."": expected no such option; use cov/],
     [M, (m) => m.predict(), /^xq: expected rows/],
     [N, (m) => m.predict([NaN]), /^xq\[0\]: expected a finite number/],
     [L, (m) => m.predict([[0, 1]]), /^xq: expected 1 columns/],
@@ -215,6 +219,8 @@ const SWEEP = {
   fitLookupCascade: { cases: [
     [T, () => cascal.fitLookupCascade('x'), /object|request/],
     [T, () => cascal.fitLookupCascade({ ...LOOKUP, interpolation: 'quadratic' }), /^interpolation/],
+    [T, () => cascal.fitLookupCascade({ ...LOOKUP, '': 1 }), /^"": expected no such field; fitLookupCascade takes stages, interpolation/],
+    [T, () => cascal.fitLookupCascade({ stages: [{ input: X8, target: X8, '': 1 }] }), /^stages\[0\]\."": expected no such field; a lookup stage takes input, target/],
     [M, () => cascal.fitLookupCascade({}), /^stages/],
     [E, () => cascal.fitLookupCascade({ stages: [] }), /^stages: expected a non-empty list/],
     [E, () => cascal.fitLookupCascade({ stages: [{ input: [], target: [] }] }), /^stages\[0\]\.input/],
@@ -231,6 +237,7 @@ const SWEEP = {
   simulateCase2: { cases: [
     [T, () => cascal.simulateCase2('2.1'), /^options/],
     [T, () => cascal.simulateCase2({ case: 2.1, seed: 1 }), /^case/],
+    [T, () => cascal.simulateCase2({ case: '2.1', seed: 1, '': 1 }), /^"": expected no such option; use case, seed, n1, run/],
     [M, () => cascal.simulateCase2({ case: '2.1' }), /^seed/],
     [N, () => cascal.simulateCase2({ case: '2.1', seed: NaN }), /^options\.seed: expected a finite number/],
     [N, () => cascal.simulateCase2({ case: '2.1', seed: 1, n1: Infinity }), /^options\.n1: expected a finite number/],
@@ -244,7 +251,10 @@ const SWEEP = {
     [E, () => cascal.monteCarloCase2({ case: '2.1', runs: 1, seed: 1, methods: [] }), /^methods: expected a non-empty list/],
     [N, () => cascal.monteCarloCase2({ case: '2.1', runs: NaN, seed: 1 }), /^runs/],
     [H, () => cascal.monteCarloCase2({ case: '2.1', runs: HUGE, seed: 1 }), /^runs: expected at most/],
-    [H, () => cascal.monteCarloCase2({ case: '2.1', runs: 1, seed: 1, n1: 1e9 }), /^n1/, { known: 'crate/simulate McOptions: n1 is not range-checked; every run fails and the result comes back with J = null and errors[] instead of a thrown Error' }],
+    [H, () => cascal.monteCarloCase2({ case: '2.1', runs: 1, seed: 1, n1: 1e9 }), /^n1: expected a number of D1 points between 3 and 100000 \(got 1000000000\)/],
+    [H, () => cascal.monteCarloCase2({ case: '2.1', runs: 1, seed: 1, n1: 50000 }), /^n1: expected at most \d+ D1 points with the GP methods \(got 50000\).*dense-memory budget/],
+    [H, () => cascal.monteCarloCase2({ case: '2.1', runs: 1, seed: 1, restarts0: 1e6 }), /^restarts0: expected at most 100 random restarts \(got 1000000\)/],
+    [T, () => cascal.monteCarloCase2({ case: '2.1', runs: 1, seed: 1, methods: ['full', 'full'] }), /^methods\[1\]: expected each method once/],
   ] },
   cpaPreset: { cases: [
     [T, () => cascal.cpaPreset('z'), /^options/],
@@ -263,6 +273,8 @@ const SWEEP = {
   fitCpa: { cases: [
     [T, () => cascal.fitCpa('x'), /object|request/],
     [T, () => cascal.fitCpa({ ...CPA, form: 7 }), /^form/],
+    [T, () => cascal.fitCpa({ ...CPA, '': 1 }), /^"": expected no such fitCpa option/],
+    [T, () => cascal.fitCpa({ ...CPA, optimize: { restarts: 0, '': 1 } }), /^optimize\."": expected no such optimize option; use restarts, maxIter, seed/],
     [M, () => cascal.fitCpa({ ...CPA, stage1: undefined }), /^stage1/],
     [E, () => cascal.fitCpa({ ...CPA, stage0: { input: [], target: [] } }), /^stage0\.input/],
     [N, () => cascal.fitCpa({ ...CPA, stage0: { ...CPA.stage0, target: Array(25).fill(Infinity) } }), /^stage0\.target\[0\]/],
@@ -381,6 +393,7 @@ const SWEEP = {
   ] },
   opticalGain: { cases: [
     [T, () => cascal.opticalGain(G, [0, 0], { method: 'forward' }), /^options\.method/],
+    [T, () => cascal.opticalGain(G, [0, 0], { '': 1 }), /^options\."": expected no such option; use method, step, maxCond/],
     [M, () => cascal.opticalGain(G), /^phi/],
     [N, () => cascal.opticalGain(G, [Infinity, 0]), /^phi\[0\]: expected a finite number/],
     [L, () => cascal.opticalGain(G, [0, 0, 0]), /^phi/],
@@ -404,7 +417,7 @@ const SWEEP = {
   simulateAlignmentData: { cases: [
     [T, () => cascal.simulateAlignmentData(G, 'grid'), /^spec/],
     [M, () => cascal.simulateAlignmentData(G, {}), /^spec\.phi: expected exactly one of phi, grid, random/],
-    [E, () => cascal.simulateAlignmentData(G, { phi: [] }), /^spec\.phi/, { known: 'crate/ops: an empty spec.phi is reported as "numerical failure: no perturbation reached the OPS (first reason: none)" instead of naming spec.phi' }],
+    [E, () => cascal.simulateAlignmentData(G, { phi: [] }), /^spec\.phi: expected a non-empty list of \[φz, φx\] pairs/],
     [N, () => cascal.simulateAlignmentData(G, { phi: [[NaN, 0]] }), /^spec\.phi\[0\]/],
     [L, () => cascal.simulateAlignmentData(G, { phi: [[0]] }), /^spec\.phi\[0\]/],
     [H, () => cascal.simulateAlignmentData(G, { random: HUGE }), /^spec\.random: expected a whole number between 1 and 1000000/],
@@ -420,17 +433,18 @@ const SWEEP = {
   fitOpsInverse: { cases: [
     [T, () => cascal.fitOpsInverse('data', { method: 'ols' }), /^data/],
     [T, () => cascal.fitOpsInverse(ALIGN, { method: 'svm' }), /^options\.method/],
+    [T, () => cascal.fitOpsInverse(ALIGN, { method: 'gp', target: 'inverseOverCos' }), /^options\.target: expected "inverse" or "gain" for the GP/],
     [M, () => cascal.fitOpsInverse({}, { method: 'ols' }), /^data\.phiZ: expected an array of numbers/],
     [E, () => cascal.fitOpsInverse({ ...ALIGN, phiZ: [], phiX: [], xOps: [], yOps: [], dthetaZ: [], dthetaX: [] }, { method: 'ols' }), /^data/],
     [N, () => cascal.fitOpsInverse({ ...ALIGN, xOps: Float64Array.from(ALIGN.xOps, (v, i) => (i === 2 ? NaN : v)) }, { method: 'ols' }), /^data\.xOps\[2\]/],
-    [L, () => cascal.fitOpsInverse({ ...ALIGN, xOps: ALIGN.xOps.slice(1) }, { method: 'ols' }), /^data\.xOps: expected 192 values/, { known: 'crate/ops/dataset.rs: length errors name the Rust field (data.x_ops) instead of the JS one (data.xOps)' }],
+    [L, () => cascal.fitOpsInverse({ ...ALIGN, xOps: ALIGN.xOps.slice(1) }, { method: 'ols' }), /^data\.xOps: expected 192 values like data\.phiZ, found 191 values/],
     [H, () => cascal.fitOpsInverse(ALIGN, { method: 'ols', order: [HUGE, HUGE] }), /^options\.order/],
   ] },
   'OpsInverse#accuracy': { make: inverse, cases: [
     [T, (m) => m.accuracy(ALIGN, 'x'), /^threshold: expected a \|cos φx\| threshold in \[0, 1\]/],
     [M, (m) => m.accuracy(), /^heldout|^data/],
     [N, (m) => m.accuracy(ALIGN, NaN), /^threshold/],
-    [L, (m) => m.accuracy({ ...ALIGN, dthetaX: ALIGN.dthetaX.slice(2) }), /^heldout\.dthetaX/, { known: 'crate/ops/dataset.rs: names heldout.dtheta_x instead of heldout.dthetaX' }],
+    [L, (m) => m.accuracy({ ...ALIGN, dthetaX: ALIGN.dthetaX.slice(2) }), /^heldout\.dthetaX: expected 192 values like heldout\.phiZ, found 190 values/],
   ] },
   'OpsInverse#matrix': { make: inverse, cases: [
     [T, (m) => m.matrix('x'), /^phi: expected a list of numbers/],
@@ -442,7 +456,7 @@ const SWEEP = {
     [T, (m) => m.predict('x'), /^data/],
     [M, (m) => m.predict({ phiZ: ALIGN.phiZ }), /^data\.phiX/],
     [N, (m) => m.predict({ ...ALIGN, phiX: Float64Array.from(ALIGN.phiX, (v, i) => (i ? v : Infinity)) }), /^data\.phiX\[0\]/],
-    [L, (m) => m.predict({ ...ALIGN, yOps: ALIGN.yOps.slice(5) }), /^data\.yOps/, { known: 'crate/ops/dataset.rs: names data.y_ops instead of data.yOps' }],
+    [L, (m) => m.predict({ ...ALIGN, yOps: ALIGN.yOps.slice(5) }), /^data\.yOps: expected 192 values like data\.phiZ, found 187 values/],
   ] },
   'OpsInverse#simulateClosedLoop': { make: inverse, cases: [
     [T, (m) => m.simulateClosedLoop(G, 5), /^spec/],

@@ -2,6 +2,7 @@
 //! a summary table on stdout, everything (per-run J, summaries, win rates, PDF/CDF) in --out.
 
 use super::io::write_text;
+use cascal::error::Error;
 use cascal::simulate::{monte_carlo_case2_parallel, Case, McOptions, Method};
 use clap::Args;
 use std::io::Write;
@@ -37,17 +38,31 @@ pub struct McArgs {
     pub out: PathBuf,
 }
 
+/// An options error with the JS field name (`firstRun`, `methods[1]`) as the flag
+/// (`--first-run`, `--methods[1]`).
+fn flag_error(e: Error) -> Error {
+    let flag = |f: String| match f.as_str() {
+        "firstRun" => "--first-run".to_string(),
+        _ => format!("--{f}"),
+    };
+    match e {
+        Error::InvalidField { field, expected } => Error::InvalidField { field: flag(field), expected },
+        Error::ShapeMismatch { field, expected, found } => Error::ShapeMismatch { field: flag(field), expected, found },
+        other => other,
+    }
+}
+
 pub fn mc(a: McArgs) -> Result<String, String> {
     let case = Case::parse(&a.case, "--case").map_err(|e| e.to_string())?;
     let mut opts = McOptions::new(case, a.runs, a.seed);
     opts.first_run = a.first_run;
-    if a.n1 < 3 {
-        return Err("--n1: expected at least 3".into());
-    }
     opts.n1 = a.n1;
     opts.effort.restarts0 = a.restarts0;
     opts.effort.restarts1 = a.restarts1;
     opts.methods = a.methods.iter().enumerate().map(|(i, m)| Method::parse(m, &format!("--methods[{i}]"))).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+    // The core's range checks (n1 against the simulator's limit and the dense-memory budget,
+    // runs, first run, restarts, methods), named as the flags they came from.
+    opts.validate().map_err(|e| flag_error(e).to_string())?;
     let t0 = Instant::now();
     let last = Mutex::new(0.0f64);
     let progress = |done: usize, total: usize| {
