@@ -261,6 +261,8 @@ const SWEEP = {
     [M, () => cascal.cpaPreset({}), /^axis/],
     [N, () => cascal.cpaPreset({ axis: NaN }), /^options\.axis: expected a finite number/],
     [H, () => cascal.cpaPreset({ axis: 0, teeth: HUGE }), /^teeth/],
+    [T, () => cascal.cpaPreset({ axis: 0, referenceNoiseVariance: 'x' }), /^referenceNoiseVariance: expected a number/],
+    [H, () => cascal.cpaPreset({ axis: 0, referenceNoiseVariance: 1 }), /^referenceNoiseVariance: expected the reference instrument/],
   ] },
   simulateCpa: { cases: [
     [T, () => cascal.simulateCpa(3), /^options/],
@@ -280,6 +282,8 @@ const SWEEP = {
     [N, () => cascal.fitCpa({ ...CPA, stage0: { ...CPA.stage0, target: Array(25).fill(Infinity) } }), /^stage0\.target\[0\]/],
     [L, () => cascal.fitCpa({ ...CPA, stage0: { ...CPA.stage0, target: [1, 2] } }), /^stage0\.target/],
     [H, () => cascal.fitCpa({ ...CPA, teeth: HUGE }), /^teeth/],
+    [E, () => cascal.fitCpa({ ...CPA, referenceNoiseVariance: 0 }), /^referenceNoiseVariance: expected the reference instrument/],
+    [T, () => cascal.fitCpa({ ...CPA, referenceNoiseVariance: [1e-6] }), /^referenceNoiseVariance: expected a number/],
   ] },
   'CpaCalibration#predict': { make: cpa, cases: [
     [T, (c) => c.predict('x'), /^xq/],
