@@ -28,6 +28,14 @@ const local = (u) => /^(file|blob|data):/.test(u);
 const shot = (page, name) => page.screenshot({ path: `${artifacts}${name}.png`, fullPage: true });
 // The view scrolls inside its own pane, so plots below the fold get their own picture.
 const shotEl = (page, sel, name) => page.locator(sel).screenshot({ path: `${artifacts}${name}.png` });
+// Polls a condition on the test's side (e.g. page.workers()) until it holds or `ms` pass.
+async function until(cond, what, ms = 30000) {
+  const end = Date.now() + ms;
+  while (!(await cond())) {
+    if (Date.now() > end) throw new Error(typeof what === 'function' ? what() : what);
+    await new Promise((r) => setTimeout(r, 50));
+  }
+}
 
 // A 1-D calibration CSV in degrees with names the page does not know (so roles are mapped by
 // hand): a reading with a two-harmonic error against a noisy reference; deterministic LCG.
@@ -977,6 +985,14 @@ test('CPA demo (N1 = 1600) from file:// matches fitCpa and fitCpaLookup in Node'
   await page.locator('#status-cancel:not([hidden])').waitFor();
   assert.equal(await page.locator('#cpa-run').isDisabled(), true, 'the run button is disabled while the job runs');
   const t0 = performance.now();
+  // The progress bar's values as the two workers report (2 fits each, so 1, 2, 3, 4 of 4).
+  await page.evaluate(() => {
+    const el = document.getElementById('status-progress');
+    window.__cpaProgress = [];
+    new MutationObserver(() => { const v = [el.value, el.max], l = window.__cpaProgress.at(-1); if (el.hasAttribute('value') && !(l && l[0] === v[0] && l[1] === v[1])) window.__cpaProgress.push(v); }).observe(el, { attributes: true });
+  });
+  // The two axes fit at once, one worker each (besides the page's quick-call worker).
+  await until(() => page.workers().length === 3, () => `${page.workers().length} workers while the CPA job runs, expected 3`);
   // The main thread stays free while the worker fits: a timer still fires on time.
   const lag = await page.evaluate(() => new Promise((res) => { const a = performance.now(); setTimeout(() => res(performance.now() - a - 200), 200); }));
   assert.ok(lag < 150, `timer late by ${lag} ms while fitting`);
@@ -1028,6 +1044,11 @@ test('CPA demo (N1 = 1600) from file:// matches fitCpa and fitCpaLookup in Node'
   }
   assert.equal(await page.locator('#cpa-results .plot canvas').count() >= 6, true, 'four sweeps and two heatmaps drawn');
   assert.equal(await page.locator('#cpa-run').isDisabled(), false, 'the run button is enabled again');
+  assert.deepEqual(await page.evaluate(() => window.__cpaProgress), [[1, 4], [2, 4], [3, 4], [4, 4]], 'progress over both workers');
+  await until(() => page.workers().length === 1, () => `${page.workers().length} workers after the CPA job, expected 1 (its two are terminated)`);
+  // All ten columns of the results table fit in its card at 1280 px (no horizontal scroll).
+  const table = await page.$eval('#cpa-results .wide', (w) => ({ client: w.clientWidth, scroll: w.scrollWidth, right: w.querySelector('tr').lastElementChild.getBoundingClientRect().right, box: w.getBoundingClientRect().right }));
+  assert.ok(table.scroll <= table.client && table.right <= table.box + 0.5, `CPA table ${table.scroll} px wide in ${table.client} px`);
   // The study is part of the session: export, open in a fresh page, identical numbers (every
   // data-raw of the table, the hyperparameters and the plots' drawn ranges), no re-fit.
   const numbers = (p) => p.evaluate(() => Object.fromEntries([...document.querySelectorAll('#cpa-results [data-k][data-raw], #cpa-results [data-hyper]')].map((e) => [e.dataset.k || e.dataset.hyper, e.dataset.raw])));
@@ -1065,4 +1086,76 @@ test('CPA demo (N1 = 1600) from file:// matches fitCpa and fitCpaLookup in Node'
   assert.deepEqual(await numbers(page), want, 'numbers after autosave and restore');
   assert.deepEqual(errors, []);
   await context.close();
+});
+
+// The two CPA axes run in two workers at once: Cancel terminates both, and a fit that fails
+// (N1 = 4: a 2 × 2 grid, too few points for fitCpa's 5-fold CV) fails on its axis, names it
+// and terminates the other; both times the previous study stays on screen, number for number.
+test('CPA: Cancel terminates both axis workers; a failed fit names its axis and keeps the previous study', async () => {
+  const { context, page, errors } = await openPage(browser, { height: 1100 });
+  await page.goto(singleFileUrl('#demo=cpa&n1=100&restarts=0&maxIter=3'));
+  await waitReady(page, 'done', 300000);
+  await page.locator('[data-k="x-uncalibrated-held"]').waitFor();
+  const numbers = () => page.evaluate(() => Object.fromEntries([...document.querySelectorAll('#cpa-results [data-k][data-raw], #cpa-results [data-hyper]')].map((e) => [e.dataset.k || e.dataset.hyper, e.dataset.raw])));
+  const study = () => page.evaluate(() => JSON.stringify(window.cascalApp.state.cpaResult, (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v) : v)));
+  const want = await numbers(), wantStudy = await study();
+  assert.ok(Object.keys(want).length > 40);
+  await until(() => page.workers().length === 1, () => `${page.workers().length} workers after the study, expected 1`);
+  // Cancel while both axes fit (N1 = 6400, the default optimizer: seconds per axis).
+  await page.fill('#cpa-n1', '6400');
+  await page.click('#cpa-run');
+  await page.locator('#status-cancel:not([hidden])').waitFor();
+  await until(() => page.workers().length === 3, () => `${page.workers().length} workers while fitting, expected 3`);
+  await page.click('#status-cancel');
+  await page.waitForFunction(() => /cancelled/.test(document.getElementById('status-text').textContent));
+  await until(() => page.workers().length === 1, () => `${page.workers().length} workers after Cancel, expected 1 (both axis workers terminated)`);
+  assert.equal((await page.textContent('#cpa-error')).trim(), 'cancelled');
+  assert.deepEqual(await numbers(), want, 'cancelled: the previous study stays');
+  assert.equal(await study(), wantStudy);
+  assert.equal(await page.locator('#cpa-run').isDisabled(), false, 'the run button is enabled after Cancel');
+  // A failed fit: the error of the axis that failed first, prefixed with its name. (fitCpa
+  // rejects the CV folds after fitting, so Node replays it with a short optimizer run: the
+  // message depends on N1 alone.)
+  const sim = cascal.simulateCpa({ seed: 0, teeth: 4, n1: 4 });
+  const expected = [0, 1].map((axis) => {
+    try {
+      cascal.fitCpa({ stage0: { input: sim.stage0.ptb, target: axis ? sim.stage0.theodolite.x : sim.stage0.theodolite.z }, stage1: { input: sim.stage1.cpa, reference: sim.stage1.ptb }, axis, teeth: 4, form: 'product', propagation: 'none', optimize: { restarts: 0, maxIter: 3 } });
+    } catch (e) { return `axis φ_${axis ? 'x' : 'z'}: ${e.message}`; }
+    return null;
+  });
+  assert.ok(expected.every((m) => m !== null), 'fitCpa rejects N1 = 4 in Node too');
+  await page.fill('#cpa-n1', '4');
+  await page.click('#cpa-run');
+  await page.waitForFunction(() => document.getElementById('status-text').dataset.kind === 'error', null, { timeout: 60000 });
+  const shown = (await page.textContent('#cpa-error')).trim();
+  assert.ok(expected.includes(shown), `error shown: ${shown}; expected one of ${JSON.stringify(expected)}`);
+  assert.ok((await page.textContent('#status-text')).endsWith(shown), 'the status bar says the same');
+  await until(() => page.workers().length === 1, () => `${page.workers().length} workers after the failure, expected 1`);
+  assert.deepEqual(await numbers(), want, 'failed: the previous study stays');
+  assert.equal(await study(), wantStudy);
+  assert.equal(await page.locator('#cpa-run').isDisabled(), false, 'the run button is enabled after the failure');
+  await shot(page, 'cpa-failed-previous-kept');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+// The served page (module workers whose blob: source imports web/src/worker.js) runs the two
+// axis workers too, and gives the single file's numbers.
+test('CPA from the served page: two axis workers, the numbers of the single file', async () => {
+  const hash = '#demo=cpa&n1=100&restarts=0&maxIter=3';
+  const got = [];
+  for (const url of [singleFileUrl(hash), `http://127.0.0.1:${server.port}/web/index.html${hash}`]) {
+    const { context, page, errors } = await openPage(browser);
+    let most = 0;
+    page.on('worker', () => { most = Math.max(most, page.workers().length); });
+    await page.goto(url);
+    await waitReady(page, 'done', 300000);
+    await page.locator('[data-k="x-uncalibrated-held"]').waitFor();
+    got.push(await page.evaluate(() => Object.fromEntries([...document.querySelectorAll('#cpa-results [data-k][data-raw], #cpa-results [data-hyper]')].filter((e) => !/seconds$/.test(e.dataset.k || '')).map((e) => [e.dataset.k || e.dataset.hyper, e.dataset.raw]))));
+    assert.equal(most, 3, `${url}: the quick-call worker and two CPA workers`);
+    assert.deepEqual(errors, []);
+    await context.close();
+  }
+  assert.ok(Object.keys(got[0]).length > 40);
+  assert.deepEqual(got[1], got[0], 'served = single file');
 });

@@ -150,42 +150,44 @@ const ops = {
     inv.free();
     return out;
   },
-  // The 2-DOF CPA case (thesis §4.5.4): simulate, then per axis i (0 = z, 1 = x) the GP
-  // cascade fitCpa (stage 0 PTB → theodolite, stage 1 CPA → PTB) and the bilinear lookup
-  // table fitCpaLookup; predictions on the training grid (stage1.cpa) and at the held-out
-  // cell centres (heldOut.cpa). Fit seconds are measured here (performance.now()).
-  cpaStudy({ seed, teeth, n1, propagation, form, optimize }, progress) {
+  // One axis of the 2-DOF CPA case (thesis §4.5.4), axis 0 = z or 1 = x: simulate (the
+  // simulation depends on the seed alone, so the two axes' workers draw the same data), then
+  // the GP cascade fitCpa (stage 0 PTB → theodolite, stage 1 CPA → PTB) and the bilinear
+  // lookup table fitCpaLookup; predictions on the training grid (stage1.cpa) and at the
+  // held-out cell centres (heldOut.cpa). Fit seconds are measured here (performance.now()).
+  // The CPA view runs the two axes in two workers at once and assembles the study.
+  cpaAxis({ seed, teeth, n1, propagation, form, optimize, axis }, progress) {
+    if (axis !== 0 && axis !== 1) throw new Error(`axis: expected 0 (z) or 1 (x), got ${axis}`);
     const sim = cascal.simulateCpa(n1 ? { seed, teeth, n1 } : { seed, teeth });
-    const total = 4;
-    const axes = [];
+    const total = 2;
     const col = (pts, i) => { const n = pts.data.length / pts.dims, out = new Float64Array(n); for (let r = 0; r < n; r++) out[r] = pts.data[r * pts.dims + i]; return out; };
-    for (const axis of [0, 1]) {
-      const stage0 = { input: sim.stage0.ptb, target: axis === 0 ? sim.stage0.theodolite.z : sim.stage0.theodolite.x };
-      const stage1 = { input: sim.stage1.cpa, reference: sim.stage1.ptb };
-      let t0 = performance.now();
-      const cal = cascal.fitCpa({ stage0, stage1, axis, teeth, form, propagation, ...(optimize ? { optimize } : {}) });
-      const seconds = (performance.now() - t0) / 1000;
-      const json = cal.toJSON();
-      const train = cal.predict(sim.stage1.cpa);
-      const held = cal.predict(sim.heldOut.cpa);
-      cal.free();
-      progress({ done: 2 * axis + 1, total });
-      t0 = performance.now();
-      const lut = cascal.fitCpaLookup({ stage0, stage1, axis });
-      const lutSeconds = (performance.now() - t0) / 1000;
-      const lutTrain = lut.predict(sim.stage1.cpa);
-      const lutHeld = lut.predict(sim.heldOut.cpa);
-      lut.free();
-      progress({ done: 2 * axis + 2, total });
-      axes.push({
+    const stage0 = { input: sim.stage0.ptb, target: axis === 0 ? sim.stage0.theodolite.z : sim.stage0.theodolite.x };
+    const stage1 = { input: sim.stage1.cpa, reference: sim.stage1.ptb };
+    let t0 = performance.now();
+    const cal = cascal.fitCpa({ stage0, stage1, axis, teeth, form, propagation, ...(optimize ? { optimize } : {}) });
+    const seconds = (performance.now() - t0) / 1000;
+    const json = cal.toJSON();
+    const train = cal.predict(sim.stage1.cpa);
+    const held = cal.predict(sim.heldOut.cpa);
+    cal.free();
+    progress({ done: 1, total });
+    t0 = performance.now();
+    const lut = cascal.fitCpaLookup({ stage0, stage1, axis });
+    const lutSeconds = (performance.now() - t0) / 1000;
+    const lutTrain = lut.predict(sim.stage1.cpa);
+    const lutHeld = lut.predict(sim.heldOut.cpa);
+    lut.free();
+    progress({ done: 2, total });
+    return {
+      n0: sim.stage0.truth.data.length / 2, n1: sim.stage1.truth.data.length / 2, nHeld: sim.heldOut.truth.data.length / 2, heldTruth: sim.heldOut.truth.data,
+      axis: {
         axis,
         cascade: { json, seconds, trainMean: train.mean, heldMean: held.mean, heldVariance: held.variance },
         lookup: { seconds: lutSeconds, trainMean: lutTrain, heldMean: lutHeld },
         trainTruth: col(sim.stage1.truth, axis), trainCpa: col(sim.stage1.cpa, axis),
         heldTruth: col(sim.heldOut.truth, axis), heldCpa: col(sim.heldOut.cpa, axis),
-      });
-    }
-    return { spec: { seed, teeth, n1: n1 || null, propagation, form, optimize: optimize || null }, n0: sim.stage0.truth.data.length / 2, n1: sim.stage1.truth.data.length / 2, nHeld: sim.heldOut.truth.data.length / 2, heldTruth: sim.heldOut.truth.data, axes };
+      },
+    };
   },
   // One shard of a Monte Carlo study, reporting progress as runs finish, with the size of
   // this worker's wasm memory (it only grows: a leak per run would show as steady growth).

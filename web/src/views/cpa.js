@@ -2,9 +2,11 @@
 // cascade fitCpa (propagation and kernel form as chosen) beside the bilinear lookup table
 // fitCpaLookup and the uncalibrated CPA reading; RMS on the training grid, at the held-out
 // cell centres and by 5-fold CV; η̂ along an azimuth and a diagonal sweep with the 99 % band
-// (Figures 4.14–4.15) and |error| over the held-out grid. All fitting runs in the job worker.
+// (Figures 4.14–4.15) and |error| over the held-out grid. All fitting runs in workers, one
+// per axis, both at once.
 import { state, set } from '../store.js';
 import { has, runJob } from '../app.js';
+import { pool } from '../worker-client.js';
 import { linePlot, heatmap, color } from '../plot.js';
 import { toUnit, label, num } from '../units.js';
 import { esc } from '../dom.js';
@@ -27,7 +29,10 @@ const settings = () => ({ ...DEFAULTS, ...(state.cpa || {}) });
 
 export const rmsDiff = (a, b) => { let s = 0; for (let i = 0; i < a.length; i++) s += (a[i] - b[i]) ** 2; return Math.sqrt(s / a.length); };
 
-// Runs the study in the job worker (progress per fit, Cancel terminates the worker).
+// Runs the study: the two axes are independent fits, so each runs in its own worker (two at
+// once, a fresh pair per run, terminated when it ends). Progress counts the four fits of both
+// workers; Cancel terminates both; a failure on either axis terminates the other too, names
+// the axis, and leaves the previous study (state.cpaResult) as it was.
 export async function runStudy(patch = {}) {
   const spec = { ...settings(), ...patch };
   if (!('restarts' in patch)) delete spec.restarts;
@@ -36,18 +41,38 @@ export async function runStudy(patch = {}) {
   const { seed, teeth, n1, propagation, form } = spec;
   // The optimizer's defaults unless restarts/maxIter were given (#demo=cpa&maxIter=3&restarts=0).
   const optimize = spec.restarts !== undefined || spec.maxIter !== undefined ? { ...(spec.restarts !== undefined ? { restarts: spec.restarts } : {}), ...(spec.maxIter !== undefined ? { maxIter: spec.maxIter } : {}) } : undefined;
+  const workers = pool(2, 'cascal-cpa');
   let result;
   try {
-    result = await runJob(`CPA: simulating and fitting both axes (N1 = ${n1}, ${propagation}, ${form})`, (eng, onProgress) =>
-      eng.call('cpaStudy', { seed, teeth, n1, propagation, form, optimize }, { onProgress }));
+    result = await runJob(`CPA: simulating and fitting both axes in 2 workers (N1 = ${n1}, ${propagation}, ${form})`, async (_eng, onProgress) => {
+      const done = [0, 0];
+      const parts = await workers.run([0, 1].map((axis) => (eng) =>
+        eng.call('cpaAxis', { seed, teeth, n1, propagation, form, optimize, axis }, {
+          onProgress: (p) => { done[axis] = p.done; onProgress({ done: done[0] + done[1], total: 4 }); },
+        }).catch((e) => {
+          if (!e.cancelled) e.message = `axis φ_${AXES[axis]}: ${e.message}`;
+          throw e;
+        })));
+      return assemble(parts, { seed, teeth, n1: n1 || null, propagation, form, optimize: optimize || null });
+    }, { onCancel: () => workers.cancel() });
     lastError = null;
   } catch (e) {
     lastError = e.cancelled ? 'cancelled' : e.message;
     set({ view: 'cpa' });
     throw e;
+  } finally {
+    workers.close();
   }
   set({ cpaResult: result, view: 'cpa' });
   return result;
+}
+
+// The study as the one-worker job returned it (the session file and the autosave keep this
+// shape): both workers simulated from the same seed, so their grids must agree exactly.
+function assemble([z, x], spec) {
+  const same = (a, b) => a.length === b.length && a.every((v, i) => Object.is(v, b[i]));
+  if (z.n0 !== x.n0 || z.n1 !== x.n1 || z.nHeld !== x.nHeld || !same(z.heldTruth, x.heldTruth)) throw new Error('CPA: the two axes\' workers simulated different data');
+  return { spec, n0: z.n0, n1: z.n1, nHeld: z.nHeld, heldTruth: z.heldTruth, axes: [z.axis, x.axis] };
 }
 
 // #demo=cpa&n1=1600&seed=…&teeth=…&propagation=…&form=…
@@ -104,7 +129,7 @@ export function render(root) {
       <label>kernel form ${sel('cpa-form', ['product', 'sum'], s.form)}</label>
       <button id="cpa-run" class="primary" data-compute>Simulate and fit</button>
     </div>
-    <div class="muted small">simulateCpa({seed, teeth, n1}) → per axis fitCpa (stage 0: PTB → theodolite, stage 1: CPA → PTB) and fitCpaLookup, in the job worker; a fit takes seconds to minutes per axis (Cancel in the status bar).</div>
+    <div class="muted small">simulateCpa({seed, teeth, n1}) → per axis fitCpa (stage 0: PTB → theodolite, stage 1: CPA → PTB) and fitCpaLookup, one worker per axis, both at once; a fit takes seconds to minutes per axis (Cancel in the status bar stops both).</div>
     <div id="cpa-error" class="error" ${lastError ? '' : 'hidden'}>${esc(lastError || '')}</div></section>
     <div id="cpa-results">${state.cpaResult ? '' : '<section class="card"><p class="muted">Not fitted yet.</p></section>'}</div>`;
   const q = (x) => root.querySelector(x);
@@ -123,7 +148,7 @@ function drawResults(box, r, eu) {
   const u = label(eu);
   const sp = r.spec;
   let html = `<section class="card"><h2>Results</h2><div class="muted small" id="cpa-summary">seed ${sp.seed}, ${sp.teeth} teeth, N2 = ${r.n0} PTB–theodolite points, N1 = ${r.n1} CPA–PTB points, ${r.nHeld} held-out cell centres · propagation ${esc(sp.propagation)}, kernel form ${esc(sp.form)} · optimizer ${sp.optimize ? esc(JSON.stringify(sp.optimize)) : 'defaults'} · RMS in ${u}</div>
-    <div class="wide"><table class="cpa-results"><tr><th>axis</th><th>method</th><th>RMS training grid</th><th>RMS held-out</th><th>99 % band holds the held-out truth</th><th>5-fold CV RMS</th><th>fit (s)</th><th>feature columns</th><th>propagated rank</th><th></th></tr>`;
+    <div class="wide"><table class="cpa-results"><tr><th>axis</th><th>method</th><th>RMS training grid</th><th>RMS <span class="nw">held-out</span></th><th>99 % band holds the <span class="nw">held-out</span> truth</th><th><span class="nw">5-fold</span> CV RMS</th><th>fit (s)</th><th>feature columns</th><th>propagated rank</th><th></th></tr>`;
   for (const a of r.axes) {
     for (const m of methodRows(a)) {
       const k = `${AXES[a.axis]}-${m.key}`;
