@@ -128,9 +128,12 @@ export class CpaCalibration {
     free(): void;
     [Symbol.dispose](): void;
     /**
-     * Calibrated angle (mean) and its latent predictive variance at CPA readings `xq`.
+     * Calibrated angle (mean) at CPA readings `xq` and its predictive variance for the true
+     * angle, `variance = latentVariance + noiseVariance + stage0Variance` (see the core's
+     * `CpaPrediction`: stage 1's latent posterior, its learned misfit σ², and in mode "none"
+     * stage 0's variance carried through the cascade).
      */
-    predict(xq: Points): {mean: Float64Array; variance: Float64Array};
+    predict(xq: Points): {mean: Float64Array; variance: Float64Array; latentVariance: Float64Array; noiseVariance: number; stage0Variance: Float64Array};
     /**
      * What was fitted: both stages' hyperparameters and LML, basis size, propagated rank,
      * cross-validation, timings.
@@ -282,7 +285,7 @@ export class StructuredGp {
 /**
  * The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
  */
-export function cpaPreset(options: {teeth?: number; axis: number; form?: "sum" | "product"}): any;
+export function cpaPreset(options: {teeth?: number; axis: number; form?: "sum" | "product"; referenceNoiseVariance?: number}): any;
 
 /**
  * Cumulative power (low → high frequency), total power, RMS and 1σ/2σ/3σ levels.
@@ -301,7 +304,7 @@ export function fitCascade(request: CascadeRequest): Cascade;
 
 /**
  * Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
- * propagation?: "full" | "none", optimize?, cvFolds?}`.
+ * propagation?: "full" | "none", optimize?, cvFolds?, referenceNoiseVariance?}`.
  */
 export function fitCpa(request: CpaRequest): CpaCalibration;
 

@@ -114,9 +114,12 @@ export class CpaCalibration {
         wasm.__wbg_cpacalibration_free(ptr, 0);
     }
     /**
-     * Calibrated angle (mean) and its latent predictive variance at CPA readings `xq`.
+     * Calibrated angle (mean) at CPA readings `xq` and its predictive variance for the true
+     * angle, `variance = latentVariance + noiseVariance + stage0Variance` (see the core's
+     * `CpaPrediction`: stage 1's latent posterior, its learned misfit σ², and in mode "none"
+     * stage 0's variance carried through the cascade).
      * @param {Points} xq
-     * @returns {{mean: Float64Array; variance: Float64Array}}
+     * @returns {{mean: Float64Array; variance: Float64Array; latentVariance: Float64Array; noiseVariance: number; stage0Variance: Float64Array}}
      */
     predict(xq) {
         const ret = wasm.cpacalibration_predict(this.__wbg_ptr, xq);
@@ -553,7 +556,7 @@ if (Symbol.dispose) StructuredGp.prototype[Symbol.dispose] = StructuredGp.protot
 
 /**
  * The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
- * @param {{teeth?: number; axis: number; form?: "sum" | "product"}} options
+ * @param {{teeth?: number; axis: number; form?: "sum" | "product"; referenceNoiseVariance?: number}} options
  * @returns {any}
  */
 export function cpaPreset(options) {
@@ -607,7 +610,7 @@ export function fitCascade(request) {
 
 /**
  * Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
- * propagation?: "full" | "none", optimize?, cvFolds?}`.
+ * propagation?: "full" | "none", optimize?, cvFolds?, referenceNoiseVariance?}`.
  * @param {CpaRequest} request
  * @returns {CpaCalibration}
  */

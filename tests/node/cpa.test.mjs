@@ -46,6 +46,13 @@ test('fitCpa calibrates between the grid points; lookup baseline; same numbers o
   assert.equal(info.crossValidation.folds, 5);
   assert.ok(info.stage1.featureColumns > 100 && info.stage1.propagatedRank === 0);
   assert.ok(held.variance.every((v) => v >= 0 && Number.isFinite(v)));
+  // the honest band: its parts add up, and it holds the truth (issue 8)
+  assert.equal(info.referenceNoiseVariance, 1e-6);
+  assert.ok(held.noiseVariance >= 1e-6);
+  held.variance.forEach((v, i) => assert.ok(Math.abs(v - (held.latentVariance[i] + held.noiseVariance + held.stage0Variance[i])) <= 1e-15 * v, `band parts at ${i}`));
+  assert.ok(held.stage0Variance.every((v) => v > 0), 'mode none carries stage 0');
+  const inside = held.mean.filter((m, i) => Math.abs(m - truth[i]) <= 2.5758293035489004 * Math.sqrt(held.variance[i])).length / truth.length;
+  assert.ok(inside >= 0.95, `99 % band holds the truth at ${inside}`);
   // deterministic: the same request gives the same numbers
   assert.deepEqual(fitCpa(req(0)).predict(s.heldOut.cpa).mean, held.mean);
   const l = fitCpaLookup({ stage0: req(0).stage0, stage1: req(0).stage1, axis: 0 });

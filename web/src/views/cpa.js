@@ -164,7 +164,7 @@ function drawResults(box, r, eu) {
         <td>${warn ? `<span class="error small" data-k="${k}-warning">⚠ held-out RMS ${num(m.held / m.train, 3)}× training RMS: does not generalise between training points</span>` : ''}</td></tr>`;
     }
   }
-  html += `</table></div><p class="muted small" data-k="coverage-footnote">99 % band coverage = fraction of the ${r.nHeld} held-out truths inside mean ± 2.576 σ of the cascade's predicted variance; below 95 % the band is over-confident. Measured at N1 = 6400, seeds 0–4 (cargo bench --bench cpa): none ${CPA_MEASURED.none}, full ${CPA_MEASURED.full} — both over-confident.</p>`;
+  html += `</table></div><p class="muted small" data-k="coverage-footnote">99 % band coverage = fraction of the ${r.nHeld} held-out truths inside mean ± 2.576 σ of the cascade's predicted variance (stage 1's latent variance + its misfit σ² + in mode none stage 0's variance, carried through); below 95 % the band is over-confident. Measured at N1 = 6400, seeds 0–4 (cargo bench --bench cpa): none ${CPA_MEASURED.none}, full ${CPA_MEASURED.full} — both hold the truth (conservative: the band's σ is up to 2.8× the error).</p>`;
   for (const a of r.axes) {
     const c = a.cascade.json;
     const hyp = [...hyperList({ stage0: { kernel: c.stage0.kernel, noiseVariance: c.stage0.noiseVariance, logMarginalLikelihood: c.stage0.logMarginalLikelihood } }),
