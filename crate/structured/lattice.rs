@@ -365,17 +365,21 @@ impl Lattice {
     /// axis comes first, so the intermediate is rows × last (small) rather than rows × lead.
     pub(crate) fn evaluate(&self, c: &CoefficientBox, x: &[f64], rows: usize) -> Vec<f64> {
         let mut out = Vec::with_capacity(rows);
+        let (c_sum, c_diff) = (&c.re + &c.im, &c.im - &c.re);
         for start in (0..rows).step_by(ROW_BLOCK) {
             let end = rows.min(start + ROW_BLOCK);
             let [ur, ui, tr, ti] = self.row_tables(x, start..end, &c.shape);
             let n = end - start;
             let last = c.shape.last();
-            // Z = Cᵀ U (last × rows): Re = CrᵀUr − CiᵀUi, Im = CiᵀUr + CrᵀUi.
-            let (mut zr, mut zi) = (Mat::<f64>::zeros(last, n), Mat::<f64>::zeros(last, n));
-            matmul(zr.as_mut(), Accum::Replace, c.re.transpose(), ur.as_ref(), 1.0, Par::Seq);
-            matmul(zr.as_mut(), Accum::Add, c.im.transpose(), ui.as_ref(), -1.0, Par::Seq);
-            matmul(zi.as_mut(), Accum::Replace, c.im.transpose(), ur.as_ref(), 1.0, Par::Seq);
-            matmul(zi.as_mut(), Accum::Add, c.re.transpose(), ui.as_ref(), 1.0, Par::Seq);
+            // Z = Cᵀ U (last × rows), Re = CrᵀUr − CiᵀUi, Im = CiᵀUr + CrᵀUi, by three real
+            // products (Gauss): k1 = Crᵀ(Ur + Ui), k2 = (Cr + Ci)ᵀUi, k3 = (Ci − Cr)ᵀUr,
+            // Re = k1 − k2, Im = k1 + k3.
+            let u_sum = &ur + &ui;
+            let mut zr = Mat::<f64>::zeros(last, n);
+            matmul(zr.as_mut(), Accum::Replace, c.re.transpose(), u_sum.as_ref(), 1.0, Par::Seq);
+            let mut zi = zr.clone();
+            matmul(zr.as_mut(), Accum::Add, c_sum.transpose(), ui.as_ref(), -1.0, Par::Seq);
+            matmul(zi.as_mut(), Accum::Add, c_diff.transpose(), ur.as_ref(), 1.0, Par::Seq);
             for i in 0..n {
                 out.push((0..last).map(|l| tr[(l, i)] * zr[(l, i)] - ti[(l, i)] * zi[(l, i)]).sum());
             }
