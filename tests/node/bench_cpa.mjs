@@ -1,6 +1,6 @@
 // Node/wasm timing of the 2-DOF CPA cascade at N1 = 6400 (thesis §4.5.4): per axis fitCpa
 // (stage 0 dense, stage 1 structured, hyperparameter selection included; no cross-validation)
-// and a 10⁴-point prediction of mean and variance. The two axes share nothing, so they run in
+// and a 10⁴-point prediction of mean and (honest) variance, min of 3. The two axes share nothing, so they run in
 // two worker threads at once (one wasm instance each, as the page's workers do); `serial`
 // runs them one after the other in this thread instead.
 //   node tests/node/bench_cpa.mjs [seed=0] [propagation=none] [form=product] [pkgDir=pkg] [parallel|serial]
@@ -29,9 +29,14 @@ function runAxis(cascal, s, axis, propagation, form) {
     stage1: { input: s.stage1.cpa, reference: s.stage1.ptb }, axis, propagation, form, cvFolds: 0,
   });
   const fitSeconds = (performance.now() - t0) / 1000;
-  const t1 = performance.now();
-  c.predict(q);
-  const predict1e4Seconds = (performance.now() - t1) / 1000;
+  // min of 3 (as the native bench): in parallel mode the first axis predicts while the other
+  // worker is still fitting on the second core
+  let predict1e4Seconds = Infinity;
+  for (let k = 0; k < 3; k++) {
+    const t1 = performance.now();
+    c.predict(q);
+    predict1e4Seconds = Math.min(predict1e4Seconds, (performance.now() - t1) / 1000);
+  }
   const heldOutRms = rms(c.predict(s.heldOut.cpa).mean, column(s.heldOut.truth, axis));
   const j = c.toJSON();
   return { axis, fitSeconds, predict1e4Seconds, heldOutRms, featureColumns: j.stage1.featureColumns, evaluations: j.stage1.optimizer?.starts?.[0]?.evaluations };
