@@ -312,7 +312,7 @@ pub fn check_reference_noise(variance: f64) -> Result<f64> {
 /// datasheet or calibration certificate; §4.5.4 simulates 1e-6). Stage 0's noise is fixed at
 /// it: with a few dozen points its variance is not identifiable, and maximum marginal
 /// likelihood sends it to its lower bound, which made stage 0's 99 % band cover the truth on
-/// only 88–91 % of the held-out points on 6 of 10 seed-axes (`cargo bench --bench cpa`). It is
+/// only 88–92 % of the held-out points on 6 of 10 seed-axes (`cargo bench --bench cpa`). It is
 /// also stage 1's noise floor (below).
 pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm, reference_noise_variance: f64) -> Result<Value> {
     const STAGE1_LENGTHSCALE_MIN: f64 = 1.0;
