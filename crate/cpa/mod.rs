@@ -287,7 +287,7 @@ pub fn cpa_preset(teeth: usize, axis: usize) -> Result<Value> {
 }
 
 /// The reference instrument's noise variance must be a finite positive number (rad²).
-pub fn check_reference_noise(variance: f64) -> Result<f64> {
+fn check_reference_noise(variance: f64) -> Result<f64> {
     if variance.is_finite() && variance > 0.0 && variance <= 1e-3 {
         Ok(variance)
     } else {

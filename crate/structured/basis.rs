@@ -422,10 +422,7 @@ impl FourierBasis {
     pub fn project(&self, x: &[f64], rows: usize, r: &[f64], phi: impl FnOnce() -> faer::Mat<f64>) -> Vec<f64> {
         match &self.lattice {
             Some(l) => l.project(x, rows, r),
-            None => {
-                let phi = phi();
-                (0..phi.ncols()).map(|j| (0..rows).map(|i| phi[(i, j)] * r[i]).sum()).collect()
-            }
+            None => project_direct(&phi(), r),
         }
     }
 
@@ -492,6 +489,11 @@ pub(crate) fn gram_direct(phi: &faer::Mat<f64>) -> faer::Mat<f64> {
     let mut out = faer::Mat::<f64>::zeros(phi.ncols(), phi.ncols());
     faer::linalg::matmul::matmul(out.as_mut(), faer::Accum::Replace, phi.transpose(), phi.as_ref(), 1.0, faer::Par::Seq);
     out
+}
+
+/// Φᵀr by a direct sum over the rows of Φ.
+pub(crate) fn project_direct(phi: &faer::Mat<f64>, r: &[f64]) -> Vec<f64> {
+    (0..phi.ncols()).map(|j| (0..phi.nrows()).map(|i| phi[(i, j)] * r[i]).sum()).collect()
 }
 
 /// The lattice of all terms' columns (in column order) with the periods of every slot.

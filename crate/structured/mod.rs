@@ -131,7 +131,7 @@ fn gram(basis: &FourierBasis, x: &Points, phi: Option<&Mat<f64>>, low_rank_rows:
         _ => gtg.as_mut().submatrix_mut(0, 0, m, m).copy_from(basis.gram(x.data(), n)),
     }
     let mut gtr = match phi {
-        Some(p) => (0..m).map(|j| (0..n).map(|i| p[(i, j)] * r[i]).sum()).collect(),
+        Some(p) => basis::project_direct(p, r),
         None => basis.project(x.data(), n, r, || basis.features(x.data(), n)),
     };
     if let (Some(f), Some(phi)) = (low_rank_rows, phi) {

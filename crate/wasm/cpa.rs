@@ -3,7 +3,7 @@
 
 use super::convert::{f64s, js_error, object, plain, to_json, whole};
 use crate::cascade::Propagation;
-use crate::cpa::{calibrate_axis, check_reference_noise, cpa_preset_form, simulate_cpa, AxisCalibration, CpaFitOptions, CpaLookup, CpaOptions, CpaSet, KernelForm, THEODOLITE_NOISE_VAR};
+use crate::cpa::{calibrate_axis, cpa_preset_form, simulate_cpa, AxisCalibration, CpaFitOptions, CpaLookup, CpaOptions, CpaSet, KernelForm, THEODOLITE_NOISE_VAR};
 use crate::error::Error;
 use crate::optimize::OptimizeOptions;
 use crate::points::Points;
@@ -72,11 +72,8 @@ pub fn cpa_preset_js(#[wasm_bindgen(unchecked_param_type = "{teeth?: number; axi
 fn reference_noise(obj: &Map<String, Value>) -> Result<f64, JsValue> {
     match obj.get("referenceNoiseVariance") {
         None | Some(Value::Null) => Ok(THEODOLITE_NOISE_VAR),
-        Some(v) => v
-            .as_f64()
-            .ok_or_else(|| Error::field("referenceNoiseVariance", format!("a number: the theodolite's noise variance in rad² (got {v})")))
-            .and_then(check_reference_noise)
-            .map_err(js_error),
+        // the value's range is checked by the core's preset (cpa_preset_form)
+        Some(v) => v.as_f64().ok_or_else(|| js_error(Error::field("referenceNoiseVariance", format!("a number: the theodolite's noise variance in rad² (got {v})")))),
     }
 }
 
