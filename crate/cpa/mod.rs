@@ -30,7 +30,9 @@
 
 mod calibrate;
 
-pub use calibrate::{calibrate_axes, calibrate_axis, AxisCalibration, CpaFitOptions, CpaLookup, CpaPrediction};
+pub use calibrate::{calibrate_axes, calibrate_axis, AxisCalibration, CpaFitOptions, CpaPrediction};
+pub use crate::lookup::CpaLookup;
+pub(crate) use calibrate::check_stages;
 
 use crate::error::{Error, Result};
 use crate::points::Points;
@@ -167,7 +169,7 @@ pub struct CpaSimulation {
 }
 
 /// √n when n ≥ 4 is a perfect square (a side of at least 2).
-fn square_side(n: usize) -> Option<usize> {
+pub(crate) fn square_side(n: usize) -> Option<usize> {
     let side = (n as f64).sqrt().round() as usize;
     (side >= 2 && side * side == n).then_some(side)
 }

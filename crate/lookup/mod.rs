@@ -12,8 +12,10 @@
 //! Table inputs must be strictly increasing as given (a lookup table is indexed by them); the
 //! error names the first entry that is not.
 
+mod cpa_grid;
 mod periodic_grid;
 
+pub use cpa_grid::CpaLookup;
 pub use periodic_grid::PeriodicGridTable;
 
 use crate::error::{Error, Result};

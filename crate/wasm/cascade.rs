@@ -5,7 +5,6 @@ use super::convert::{cov_option, f64s, file_json, js_error, object, plain, to_js
 use super::gp::JsGpModel;
 use crate::cascade::{Cascade, CascadeRequest};
 use crate::error::Error;
-use crate::lookup::LookupCascade;
 use crate::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
 use crate::spec::points_from_json;
 use serde_json::Value;
@@ -72,30 +71,6 @@ impl JsCascade {
     pub fn from_json(file: JsValue) -> Result<JsCascade, JsValue> {
         let v = file_json(&file, "cascade")?;
         Ok(JsCascade { inner: Cascade::from_json(&v).map_err(js_error)? })
-    }
-}
-
-/// A cascade of lookup tables (Alternative 2, 1-D).
-#[wasm_bindgen(js_name = LookupCascade)]
-pub struct JsLookupCascade {
-    inner: LookupCascade,
-}
-
-/// Fit `{stages: [{input, target}, {input, reference}, ...], interpolation: "cubic" | "linear"}`.
-#[wasm_bindgen(js_name = fitLookupCascade)]
-pub fn fit_lookup_cascade(#[wasm_bindgen(unchecked_param_type = "LookupRequest")] request: JsValue) -> Result<JsLookupCascade, JsValue> {
-    Ok(JsLookupCascade { inner: LookupCascade::from_request(&to_json(&request, "")?).map_err(js_error)? })
-}
-
-#[wasm_bindgen(js_class = LookupCascade)]
-impl JsLookupCascade {
-    #[wasm_bindgen(unchecked_return_type = "{mean: Float64Array}")]
-    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] xq: JsValue) -> Result<JsValue, JsValue> {
-        let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
-        if xq.dims() != 1 {
-            return Err(js_error(Error::shape("xq", "1 column (lookup tables are 1-D)", format!("{} columns", xq.dims()))));
-        }
-        Ok(object(&[("mean", f64s(&self.inner.predict(xq.data())))]))
     }
 }
 

@@ -3,17 +3,16 @@
 
 use super::convert::{f64s, js_error, object, plain, to_json, whole};
 use crate::cascade::Propagation;
-use crate::cpa::{calibrate_axis, cpa_preset_form, simulate_cpa, AxisCalibration, CpaFitOptions, CpaLookup, CpaOptions, CpaSet, KernelForm, THEODOLITE_NOISE_VAR};
+use crate::cpa::{calibrate_axis, cpa_preset_form, simulate_cpa, AxisCalibration, CpaFitOptions, CpaOptions, CpaSet, KernelForm, THEODOLITE_NOISE_VAR};
 use crate::error::Error;
 use crate::optimize::OptimizeOptions;
 use crate::points::Points;
 use crate::spec::{f64_list, points_from_json};
-use js_sys::Float64Array;
 use serde_json::{Map, Value};
 use wasm_bindgen::prelude::*;
 
 /// Reject keys of `obj` outside `allowed`; `parent` is the field path of `obj` ("" at the top).
-fn check_keys(obj: &Map<String, Value>, allowed: &[&str], what: &str, parent: &str) -> Result<(), JsValue> {
+pub(super) fn check_keys(obj: &Map<String, Value>, allowed: &[&str], what: &str, parent: &str) -> Result<(), JsValue> {
     match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
         Some(k) => {
             let k = crate::error::key(k);
@@ -78,7 +77,7 @@ fn reference_noise(obj: &Map<String, Value>) -> Result<f64, JsValue> {
 }
 
 /// Stage data of a CPA request: stage0 {input, target}, stage1 {input, reference}.
-fn stages(obj: &Map<String, Value>) -> Result<(Points, Vec<f64>, Points, Points), JsValue> {
+pub(super) fn stages(obj: &Map<String, Value>) -> Result<(Points, Vec<f64>, Points, Points), JsValue> {
     let s0 = obj.get("stage0").and_then(Value::as_object).ok_or_else(|| js_error(Error::field("stage0", "an object {input, target}: PTB readings and the theodolite's for this axis")))?;
     let s1 = obj.get("stage1").and_then(Value::as_object).ok_or_else(|| js_error(Error::field("stage1", "an object {input, reference}: CPA readings and the PTB's")))?;
     let get = |o: &Map<String, Value>, k: &str, at: &str| o.get(k).cloned().ok_or_else(|| js_error(Error::field(format!("{at}.{k}"), "present")));
@@ -93,7 +92,7 @@ fn stages(obj: &Map<String, Value>) -> Result<(Points, Vec<f64>, Points, Points)
 }
 
 /// The `axis` field of a CPA request: 0 (z) or 1 (x).
-fn output_axis(obj: &Map<String, Value>) -> Result<usize, JsValue> {
+pub(super) fn output_axis(obj: &Map<String, Value>) -> Result<usize, JsValue> {
     obj.get("axis").and_then(Value::as_u64).filter(|a| *a <= 1).map(|a| a as usize).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))
 }
 
@@ -167,34 +166,5 @@ impl JsCpaCalibration {
             "crossValidation": c.cross_validation,
         });
         plain(&summary)
-    }
-}
-
-/// The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one axis; rows in grid
-/// order (φ_z outer) as simulateCpa returns them.
-#[wasm_bindgen(js_name = CpaLookup)]
-pub struct JsCpaLookup {
-    inner: CpaLookup,
-}
-
-#[wasm_bindgen(js_name = fitCpaLookup)]
-pub fn fit_cpa_lookup(#[wasm_bindgen(unchecked_param_type = "{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}")] request: JsValue) -> Result<JsCpaLookup, JsValue> {
-    let o = to_json(&request, "")?;
-    let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis}")))?;
-    check_keys(obj, &["stage0", "stage1", "axis"], "fitCpaLookup", "")?;
-    let (ptb0, target, cpa1, ptb1) = stages(obj)?;
-    let axis = output_axis(obj)?;
-    Ok(JsCpaLookup { inner: CpaLookup::fit(&ptb0, &target, &cpa1, &ptb1, axis).map_err(js_error)? })
-}
-
-#[wasm_bindgen(js_class = CpaLookup)]
-impl JsCpaLookup {
-    /// Calibrated angle at CPA readings `xq`.
-    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue) -> Result<Float64Array, JsValue> {
-        let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
-        if xq.dims() != 2 {
-            return Err(js_error(Error::shape("xq", "2 columns (φ_z, φ_x)", format!("{} columns", xq.dims()))));
-        }
-        Ok(Float64Array::from(&self.inner.predict(&xq)[..]))
     }
 }

@@ -6,6 +6,7 @@ mod cascade;
 mod convert;
 mod cpa;
 mod gp;
+mod lookup;
 mod ops;
 mod spectra;
 mod structured;
@@ -19,7 +20,8 @@ use js_sys::Float64Array;
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
 
-pub use cascade::{JsCascade, JsLookupCascade};
+pub use cascade::JsCascade;
+pub use lookup::JsLookupCascade;
 pub use gp::JsGpModel;
 
 #[wasm_bindgen(typescript_custom_section)]
