@@ -5,6 +5,7 @@
 //! `../shared/seed/000_fe9b9775e1fb6a2f.txt`.
 
 pub mod cascade;
+pub mod clock;
 pub mod cpa;
 pub mod error;
 pub mod kernels;

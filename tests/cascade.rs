@@ -60,7 +60,7 @@ fn upper_stage_without_uncertainty_equals_a_direct_fit() {
         let (a, b) = (c.predict(&xq, true).unwrap(), direct.predict(&xq, true).unwrap());
         for i in 0..50 {
             assert_close(a.mean[i], b.mean[i], 1e-12, 1e-15, &format!("{prop} mean[{i}]"));
-            assert_close(a.variance[i], b.variance[i], 1e-9, 1e-18, &format!("{prop} variance[{i}]"));
+            assert_close(a.latent[i], b.variance[i], 1e-9, 1e-18, &format!("{prop} variance[{i}]"));
         }
         assert_close(c.last().log_marginal_likelihood(), direct.log_marginal_likelihood(), 1e-10, 0.0, prop);
     }
@@ -103,7 +103,7 @@ fn propagated_covariance_has_the_shape_each_mode_defines() {
     // Where stage 0 is uncertain (outside [0.2, 0.8]) the propagated modes trust the virtual
     // targets less than "none" does, so their posterior variance there is larger.
     let xq = Points::from_column(vec![0.02, 0.98], "xq").unwrap();
-    let var = |k: usize| reqs[k].1.predict(&xq, false).unwrap().variance;
+    let var = |k: usize| reqs[k].1.predict(&xq, false).unwrap().latent;
     for k in [0, 2] {
         for i in 0..2 {
             assert!(var(k)[i] > 2.0 * var(3)[i], "{}: variance at the edge {} vs none {}", reqs[k].0, var(k)[i], var(3)[i]);
@@ -120,7 +120,7 @@ fn prediction_covariance_is_consistent_with_the_variance() {
     let p = c.predict(&xq, true).unwrap();
     let cov = p.cov.unwrap();
     for i in 0..12 {
-        assert_close(cov[i * 12 + i], p.variance[i], 1e-10, 1e-20, "diag = variance");
+        assert_close(cov[i * 12 + i], p.latent[i], 1e-10, 1e-20, "diag = latent variance");
         for j in 0..12 {
             assert_eq!(cov[i * 12 + j], cov[j * 12 + i]);
         }

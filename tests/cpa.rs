@@ -6,7 +6,6 @@ mod common;
 use cascal::cascade::Propagation;
 use cascal::cpa::{calibrate_axis, cpa_preset, cpa_preset_form, simulate_cpa, CpaFitOptions, CpaLookup, CpaOptions, KernelForm, THEODOLITE_NOISE_VAR};
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
-use cascal::optimize::OptimizeOptions;
 use cascal::Points;
 use cascal::kernels::parse_kernel;
 use common::assert_close;
@@ -181,34 +180,41 @@ fn calibration_generalises_between_grid_points() {
     let s = simulate_cpa(CpaOptions { seed: 2, teeth: 2, n2: 25, n1: 1600 }).unwrap();
     for axis in 0..2 {
         for mode in [Propagation::None, Propagation::Full] {
-            let opts = CpaFitOptions { axis, teeth: 2, propagation: mode, optimize: OptimizeOptions { restarts: 0, max_iter: 15, seed: 1 }, ..CpaFitOptions::default() };
+            let opts = CpaFitOptions { axis, teeth: 2, propagation: mode, optimize: Some(serde_json::json!({"restarts": 0, "maxIter": 15, "seed": 1})), ..CpaFitOptions::default() };
             let c = calibrate_axis(&s.stage0.ptb, &s.stage0.theodolite[axis], &s.stage1.cpa, &s.stage1.ptb, &opts).unwrap();
-            let (train, _) = c.stage1.predict(&s.stage1.cpa).unwrap();
-            let (held, var) = c.stage1.predict(&s.held_out.cpa).unwrap();
+            let stages = c.cascade.stages();
+            assert_eq!((stages[0].model.engine(), stages[1].model.engine()), ("dense", "fourier"), "the engine choice at 25 and 1600 points");
+            let stage1 = &stages[1].model;
+            let train = stage1.predict_mean(&s.stage1.cpa).unwrap();
+            let latent = stage1.predict(&s.held_out.cpa, false).unwrap();
+            let (held, var) = (latent.mean.clone(), latent.variance.clone());
             let (tr, he) = (rms(&train, &s.stage1.truth_axis(axis)), rms(&held, &s.held_out.truth_axis(axis)));
             let uncal = rms(&s.held_out.cpa.column(axis), &s.held_out.truth_axis(axis));
             assert!(he <= 1.3 * tr && he < 0.3 * uncal, "axis {axis} {mode:?}: train {tr:e}, held {he:e}, uncalibrated {uncal:e}");
             assert!(var.iter().all(|v| v.is_finite() && *v >= 0.0));
-            assert_eq!(c.cross_validation.as_ref().unwrap().fold_rms.len(), 5);
-            assert_eq!(c.propagated_rank > 0, mode == Propagation::Full);
-            // the honest band (issue 8): its parts add up, stage 0 enters only in mode "none"
-            // (in "full" it is in the latent posterior already), and it holds the truth
+            assert_eq!(stages[1].cross_validation.as_ref().unwrap().fold_rms.len(), 5);
+            assert_eq!(stages[1].propagated_rank > 0, mode == Propagation::Full);
+            // the honest band: its parts add up, stage 0 enters only in mode "none" (in
+            // "full" it is in the latent posterior already), and it holds the truth
             let p = c.predict(&s.held_out.cpa).unwrap();
-            let s0 = c.stage0.predict(&s.held_out.cpa, false).unwrap();
+            let s0 = stages[0].model.predict(&s.held_out.cpa, false).unwrap();
             for i in 0..held.len() {
                 assert_eq!(p.mean[i], held[i]);
                 assert_eq!(p.latent[i], var[i]);
-                assert_eq!(p.stage0[i], if mode == Propagation::None { s0.variance[i] } else { 0.0 });
-                assert_close(p.variance[i], p.latent[i] + p.noise + p.stage0[i], 1e-15, 0.0, "band parts");
+                assert_eq!(p.upstream[i], if mode == Propagation::None { s0.variance[i] } else { 0.0 });
+                assert_close(p.variance[i], p.latent[i] + p.noise + p.upstream[i], 1e-15, 0.0, "band parts");
             }
             assert!(p.noise >= opts.reference_noise_variance, "stage-1 noise floor: {:e}", p.noise);
             let truth = s.held_out.truth_axis(axis);
             let inside = (0..held.len()).filter(|&i| (p.mean[i] - truth[i]).abs() <= cascal::simulate::Z99 * p.variance[i].sqrt()).count() as f64 / held.len() as f64;
             assert!(inside >= 0.95, "axis {axis} {mode:?}: 99 % band holds the truth at {:.1} % of the held-out points", 100.0 * inside);
         }
-        let bad = CpaFitOptions { axis, propagation: Propagation::Diagonal, ..CpaFitOptions::default() };
-        let e = calibrate_axis(&s.stage0.ptb, &s.stage0.theodolite[axis], &s.stage1.cpa, &s.stage1.ptb, &bad).unwrap_err().to_string();
-        assert!(e.contains("propagation") && e.contains("diagonal"), "{e}");
+        // the Fourier engine's likelihood is σ² I + F Fᵀ: per-point variances (mode diagonal)
+        // are refused when it is forced, with the reason
+        let mut req = cascal::cpa::cpa_request(&s.stage0.ptb, &s.stage0.theodolite[axis], &s.stage1.cpa, &s.stage1.ptb, &CpaFitOptions { axis, teeth: 2, propagation: Propagation::Diagonal, ..CpaFitOptions::default() }).unwrap();
+        req["stages"][1]["engine"] = serde_json::json!("fourier");
+        let e = cascal::cascade::CascadeRequest::from_json(&req).unwrap().fit().unwrap_err().to_string();
+        assert!(e.contains("stages[1]") && e.contains("per-point"), "{e}");
     }
 }
 

@@ -6,7 +6,8 @@ mod common;
 
 use cascal::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise, DEFAULT_NOISE_BOUNDS};
 use cascal::kernels::{kernel_matrix_symmetric, parse_kernel, Kernel, KernelExt};
-use cascal::structured::{compress_factor, fit_auto, AutoFit, FourierBasis, StructuredGp, StructuredOptions};
+use cascal::structured::{compress_factor, FourierBasis, FourierGp};
+use cascal::gp::Engine;
 use cascal::Points;
 use common::{assert_close, lcg, points};
 use faer::Mat;
@@ -53,12 +54,17 @@ fn noise(v: f64) -> LearnedNoise {
     LearnedNoise { variance: v, bounds: DEFAULT_NOISE_BOUNDS, fixed: false }
 }
 
-fn no_opt() -> StructuredOptions {
-    StructuredOptions { fit: FitOptions { optimize: None, ..FitOptions::default() }, ..StructuredOptions::default() }
+fn no_opt() -> FitOptions {
+    FitOptions { optimize: None, ..FitOptions::default() }
 }
 
-fn fit_structured(x: &Points, y: &[f64], k: Box<dyn Kernel>, s2: f64, f: Option<Mat<f64>>, o: &StructuredOptions) -> StructuredGp {
-    StructuredGp::fit(x.clone(), y.to_vec(), k, Mean::Input(0), noise(s2), f, o).unwrap().expect("a periodic product is structured")
+fn try_fit_structured(x: &Points, y: &[f64], k: Box<dyn Kernel>, s2: f64, f: Option<Mat<f64>>, o: &FitOptions) -> cascal::Result<FourierGp> {
+    let basis = FourierBasis::new(k.as_ref(), x.dims(), o.fourier.tolerance, o.fourier.max_features).unwrap().expect("a periodic product is structured");
+    FourierGp::fit_with_basis(basis, x.clone(), y.to_vec(), k, Mean::Input(0), noise(s2), f, o, &|| {})
+}
+
+fn fit_structured(x: &Points, y: &[f64], k: Box<dyn Kernel>, s2: f64, f: Option<Mat<f64>>, o: &FitOptions) -> FourierGp {
+    try_fit_structured(x, y, k, s2, f, o).unwrap()
 }
 
 #[test]
@@ -213,7 +219,7 @@ fn predictive_factor_reproduces_the_dense_covariance() {
 fn optimisation_reaches_the_dense_optimum() {
     // Lower bound 1.5 keeps the basis small (this test is about the optimiser, not size).
     let (x, y) = data(100, 51);
-    let opts = StructuredOptions::default();
+    let opts = FitOptions::default();
     let k = || cpa_kernel_bounded(2.0, [2.0, 2.0], 1.5);
     let s = fit_structured(&x, &y, k(), 1e-4, None, &opts);
     let d = GpModel::fit(x.clone(), y.clone(), k(), Mean::Input(0), Noise::gaussian(1e-4), &FitOptions::default()).unwrap();
@@ -236,32 +242,34 @@ fn falls_back_to_dense_without_the_structure() {
     ];
     for (spec, why_has) in cases {
         let k = parse_kernel(&spec).unwrap();
-        match fit_auto(x.clone(), y.clone(), k, Mean::Input(0), noise(1e-4), None, &no_opt()).unwrap() {
-            AutoFit::Dense(m, why) => {
-                assert!(why.contains(why_has), "{spec}: {why}");
-                assert!(m.log_marginal_likelihood().is_finite());
-            }
-            AutoFit::Structured(_) => panic!("{spec} has no fixed Fourier basis"),
-        }
+        let m = GpModel::fit(x.clone(), y.clone(), k.clone(), Mean::Input(0), Noise::gaussian(1e-4), &no_opt()).unwrap();
+        let why = &m.report().engine.reason;
+        assert_eq!(m.engine(), "dense", "{spec}");
+        assert!(why.contains(why_has), "{spec}: {why}");
+        assert!(m.log_marginal_likelihood().is_finite());
+        // forcing the Fourier engine is a typed error that says why
+        let forced = FitOptions { engine: Engine::Fourier, ..no_opt() };
+        let e = GpModel::fit(x.clone(), y.clone(), k, Mean::Input(0), Noise::gaussian(1e-4), &forced).unwrap_err().to_string();
+        assert!(e.contains("engine") && e.contains(why_has), "{spec}: {e}");
     }
-    match fit_auto(x, y, cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), noise(1e-4), None, &no_opt()).unwrap() {
-        AutoFit::Structured(s) => assert!(s.basis().n_columns() > 10),
-        AutoFit::Dense(_, why) => panic!("structured expected: {why}"),
-    }
+    let forced = FitOptions { engine: Engine::Fourier, ..no_opt() };
+    let s = GpModel::fit(x, y, cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), Noise::gaussian(1e-4), &forced).unwrap();
+    assert_eq!(s.engine(), "fourier");
+    assert!(s.as_fourier().unwrap().basis().n_columns() > 10);
 }
 
 #[test]
 fn bad_input_is_a_typed_error() {
     let (x, mut y) = data(20, 71);
-    let e = StructuredGp::fit(x.clone(), y[..19].to_vec(), cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), noise(1e-4), None, &no_opt()).unwrap_err();
+    let e = try_fit_structured(&x, &y[..19], cpa_kernel(1.0, [1.0, 1.0]), 1e-4, None, &no_opt()).unwrap_err();
     assert!(e.to_string().contains("y"), "{e}");
     y[3] = f64::NAN;
-    let e = StructuredGp::fit(x.clone(), y.clone(), cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), noise(1e-4), None, &no_opt()).unwrap_err();
+    let e = try_fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-4, None, &no_opt()).unwrap_err();
     assert!(e.to_string().contains("y[3]"), "{e}");
     y[3] = 0.0;
     let f = Mat::from_fn(19, 2, |_, _| 0.0);
-    let e = StructuredGp::fit(x.clone(), y.clone(), cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), noise(1e-4), Some(f), &no_opt()).unwrap_err();
-    assert!(e.to_string().contains("noise.lowRank"), "{e}");
+    let e = try_fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-4, Some(f), &no_opt()).unwrap_err();
+    assert!(e.to_string().contains("noise.factor"), "{e}");
     let s = fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-4, None, &no_opt());
     assert!(s.predict(&points(3, 3, 1, 1.0)).unwrap_err().to_string().contains("xq"));
     assert!(s.log_marginal_likelihood_at(&[0.0]).unwrap_err().to_string().contains("theta"));
@@ -421,26 +429,37 @@ fn requests_and_model_files() {
     let kernel = cpa_kernel(1.2, [1.0, 2.0]).to_spec();
     let req = json!({"x": {"dims": 2, "data": x.data()}, "y": y, "kernel": kernel, "mean": {"type": "input", "dim": 0},
                      "noise": {"type": "gaussian", "variance": 1e-4}, "optimize": {"restarts": 0, "maxIter": 20}});
-    let s = StructuredGp::fit_request(&req).unwrap();
+    let fit = |r: &serde_json::Value| -> cascal::Result<GpModel> {
+        let mut r = r.clone();
+        r["engine"] = json!("fourier");
+        cascal::spec::FitRequest::from_json(&r)?.fit()
+    };
+    let s = fit(&req).unwrap();
+    assert_eq!(s.engine(), "fourier");
     let file = serde_json::to_string(&s.to_json()).unwrap();
-    let back = StructuredGp::from_json(&serde_json::from_str(&file).unwrap()).unwrap();
+    let back = GpModel::from_json(&serde_json::from_str(&file).unwrap()).unwrap();
+    assert_eq!(back.engine(), "fourier");
     assert_eq!(back.log_marginal_likelihood().to_bits(), s.log_marginal_likelihood().to_bits());
     let xq = points(40, 2, 52, 2.0 * PI);
-    assert_eq!(back.predict(&xq).unwrap(), s.predict(&xq).unwrap());
+    assert_eq!(back.predict(&xq, true).unwrap(), s.predict(&xq, true).unwrap());
+    let s = s.as_fourier().unwrap();
     // the same model by the dense engine at the fitted hyperparameters
     let d = GpModel::fit(x.clone(), y.clone(), s.kernel().clone_box(), Mean::Input(0), Noise::gaussian(s.noise().variance), &FitOptions { optimize: None, ..Default::default() }).unwrap();
     assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-6, 0.0, "LML vs dense");
     let mut bad = req.clone();
     bad["kernel"] = json!({"type": "se", "lengthscale": 1.0});
-    let e = StructuredGp::fit_request(&bad).unwrap_err().to_string();
-    assert!(e.contains("kernel") && e.contains("GpModel.fit"), "{e}");
+    let e = fit(&bad).unwrap_err().to_string();
+    assert!(e.contains("engine") && e.contains("dense"), "{e}");
     let mut bad = req.clone();
     bad["noise"] = json!({"type": "fixed", "variances": vec![1e-4; 80]});
-    assert!(StructuredGp::fit_request(&bad).unwrap_err().to_string().contains("noise"));
+    assert!(fit(&bad).unwrap_err().to_string().contains("per-point"));
     let mut bad = req.clone();
-    bad["tolerance"] = json!(2.0);
-    assert!(StructuredGp::fit_request(&bad).unwrap_err().to_string().contains("tolerance"));
+    bad["fourier"] = json!({"tolerance": 2.0});
+    assert!(fit(&bad).unwrap_err().to_string().contains("fourier.tolerance"));
     let mut bad = serde_json::from_str::<serde_json::Value>(&file).unwrap();
-    bad["format"] = json!("cascal.gp");
-    assert!(StructuredGp::from_json(&bad).unwrap_err().to_string().contains("format"));
+    bad["format"] = json!("cascal.model");
+    assert!(GpModel::from_json(&bad).unwrap_err().to_string().contains("format"));
+    let mut bad = serde_json::from_str::<serde_json::Value>(&file).unwrap();
+    bad["engine"] = json!("sparse");
+    assert!(GpModel::from_json(&bad).unwrap_err().to_string().contains("engine"));
 }

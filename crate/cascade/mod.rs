@@ -27,6 +27,11 @@
 //! - Warm start (allowed by the issue): when `warm_start` is set and a later stage's kernel has
 //!   as many free hyperparameters as the stage above, its initial theta (and σ²) are the
 //!   stage above's optimum, clamped into its own bounds.
+//! - Engines: every stage runs on its own engine (`gp::Engine`, chosen per stage). In mode
+//!   `Full` a Fourier stage takes the stage above's predictive covariance as a compressed
+//!   low-rank term F Fᵀ (eq. 2.34 without forming N × N; directions below
+//!   [`PROPAGATED_RANK_TOL`] of the largest are dropped); a dense stage takes it exactly.
+//!   `Literal` (no σ²) and `Diagonal` (per-point variances) are dense-only likelihoods.
 //! - Bad input: every stage needs ≥ 3 points, finite values, as many targets/references as
 //!   inputs, references with as many columns as the stage above's inputs, and no duplicate
 //!   input rows with different targets (references).
@@ -36,10 +41,17 @@ mod spec;
 pub use spec::CascadeRequest;
 
 use crate::error::{Error, Result};
-use crate::gp::{FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise, Prediction};
+use crate::gp::{plan_engine, CrossValidation, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise, NoiseForm};
 use crate::kernels::{Kernel, KernelExt};
 use crate::points::Points;
+use crate::structured::{compress_factor, FourierBasis};
 use serde_json::{json, Value};
+
+/// Eigen-directions of a propagated covariance below this fraction of its largest eigenvalue
+/// are dropped when it enters a Fourier stage as F Fᵀ (their variance is < 1e-9 of the
+/// largest, far below any σ² the stage can learn); this keeps the stage's Woodbury system
+/// small.
+pub const PROPAGATED_RANK_TOL: f64 = 1e-9;
 
 /// How the previous stage's predictive covariance enters a virtual regression.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -68,10 +80,6 @@ impl Propagation {
             "none" => Propagation::None,
             other => return Err(Error::field(field, format!("one of \"full\", \"literal\", \"diagonal\", \"none\" (got \"{other}\")"))),
         })
-    }
-    /// Whether the stage needs the full predictive covariance of the stage above.
-    fn needs_cov(self) -> bool {
-        matches!(self, Propagation::Full | Propagation::Literal)
     }
 }
 
@@ -102,6 +110,12 @@ pub struct StageSpec {
 pub struct CascadeStage {
     pub model: GpModel,
     pub reference: Option<Points>,
+    /// Rank of the propagated covariance term F Fᵀ in a Fourier stage's likelihood (0 when
+    /// none: stage 0, dense stages, modes other than `Full`).
+    pub propagated_rank: usize,
+    /// Wall seconds of this stage's fit (virtual targets included).
+    pub seconds: f64,
+    pub cross_validation: Option<CrossValidation>,
 }
 
 /// A fitted cascade f̂_{1→n}.
@@ -109,6 +123,73 @@ pub struct CascadeStage {
 pub struct Cascade {
     propagation: Propagation,
     stages: Vec<CascadeStage>,
+}
+
+/// How to fit a cascade.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct CascadeOptions {
+    pub propagation: Propagation,
+    pub warm_start: bool,
+    /// Folds of the k-fold cross-validation reported per stage (0: none).
+    pub cv_folds: usize,
+}
+
+/// One likelihood evaluation done while fitting a cascade.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct ProgressEvent {
+    pub stage: usize,
+    pub stages: usize,
+    /// Evaluations of this stage so far.
+    pub evaluation: usize,
+    /// Evaluations the optimiser is expected to make on this stage, and at most.
+    pub expected_evaluations: usize,
+    pub max_evaluations: usize,
+    pub engine: String,
+    /// The cost model's estimate of this stage's fit, seconds.
+    pub estimated_seconds: f64,
+}
+
+/// The honest predictive band of a cascade for the true value at new readings, and its
+/// parts (all variances in squared output units).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BandPrediction {
+    pub mean: Vec<f64>,
+    /// `latent + noise + upstream`.
+    pub variance: Vec<f64>,
+    /// The final stage's latent posterior variance (in `Full`/`Literal` the propagated
+    /// upstream covariance is part of it).
+    pub latent: Vec<f64>,
+    /// The final stage's learned σ² (0 for a one-stage cascade: stage 0's σ² is the
+    /// reference's own measurement noise, not an error of the calibrated value). A later
+    /// stage's targets are readings mapped by the cascade, so σ² is what its kernel cannot
+    /// represent plus the sensors' noise, and both are present at a new reading too.
+    pub noise: f64,
+    /// In `None` and `Diagonal`, where the latent posterior treats the virtual targets as
+    /// exact (or as independently noisy): the band of the stage above, evaluated at the same
+    /// readings. The stage reproduces its targets, upstream error included, so that error
+    /// reaches the calibrated value (law of total variance, stage errors independent). The
+    /// readings of the sensor above are unknown at deployment; the stage's own readings stand
+    /// in for them (they differ by the sensors' errors, orders below the lengthscales on which
+    /// the upstream variance changes). 0 in `Full`/`Literal`.
+    pub upstream: Vec<f64>,
+    /// Row-major latent predictive covariance of the final stage, when asked for.
+    pub cov: Option<Vec<f64>>,
+}
+
+/// What a fit would do, per stage, before it runs.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct StageEstimate {
+    pub engine: String,
+    pub reason: String,
+    pub rows: usize,
+    pub bytes: u64,
+    pub within_budget: bool,
+    pub estimated_seconds: f64,
+    /// Why the stage cannot run and what to change.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
 }
 
 /// Check one stage's arrays; `k` names it in errors.
@@ -176,6 +257,10 @@ fn check_duplicates(k: usize, s: &StageSpec) -> Result<()> {
 impl Cascade {
     /// Fit every stage in order (Algorithm 1, generalised to n stages).
     pub fn fit(stages: Vec<StageSpec>, propagation: Propagation, warm_start: bool) -> Result<Cascade> {
+        Self::fit_observed(stages, &CascadeOptions { propagation, warm_start, cv_folds: 0 }, &|_| {})
+    }
+
+    fn validate(stages: &[StageSpec]) -> Result<()> {
         if stages.is_empty() {
             return Err(Error::field("stages", "at least one stage"));
         }
@@ -184,22 +269,74 @@ impl Cascade {
             validate_stage(k, s, prev_dims)?;
             prev_dims = Some(s.input.dims());
         }
-        let mut fitted: Vec<CascadeStage> = Vec::with_capacity(stages.len());
+        Ok(())
+    }
+
+    /// [`fit`](Self::fit) with options, calling `on_progress` after every likelihood
+    /// evaluation.
+    pub fn fit_observed(stages: Vec<StageSpec>, options: &CascadeOptions, on_progress: &dyn Fn(&ProgressEvent)) -> Result<Cascade> {
+        Self::validate(&stages)?;
+        let n_stages = stages.len();
+        let mut fitted: Vec<CascadeStage> = Vec::with_capacity(n_stages);
         for (k, s) in stages.into_iter().enumerate() {
-            let stage = match (s.data, fitted.last()) {
+            let started = crate::clock::now();
+            let mut stage = match (s.data, fitted.last()) {
                 (StageData::Target(t), _) => {
-                    let m = GpModel::fit(s.input, t, s.kernel, s.mean, s.noise, &s.options).map_err(|e| e.within(&format!("stages[{k}]")))?;
-                    CascadeStage { model: m, reference: None }
+                    let noise_form = NoiseForm::of(&s.noise);
+                    let plan = plan_engine(s.kernel.as_ref(), s.input.dims(), s.input.len(), noise_form, &s.options).map_err(|e| e.within(&format!("stages[{k}]")))?;
+                    let observer = Observer::new(k, n_stages, &plan.choice.name, plan_seconds(&plan.choice), &s.options, on_progress);
+                    let m = GpModel::fit_planned(plan, s.input, t, s.kernel, s.mean, s.noise, &s.options, &|| observer.tick()).map_err(|e| e.within(&format!("stages[{k}]")))?;
+                    CascadeStage { model: m, reference: None, propagated_rank: 0, seconds: 0.0, cross_validation: None }
                 }
                 (StageData::Reference(r), Some(prev)) => {
-                    let m = fit_virtual(k, &prev.model, s.input, &r, s.kernel, s.mean, s.noise.learned, &s.options, propagation, warm_start)?;
-                    CascadeStage { model: m, reference: Some(r) }
+                    let virt = VirtualStage { k, n_stages, input: s.input, kernel: s.kernel, mean: s.mean, learned: s.noise.learned, options: s.options };
+                    let (m, rank) = virt.fit(&prev.model, &r, options.propagation, options.warm_start, on_progress)?;
+                    CascadeStage { model: m, reference: Some(r), propagated_rank: rank, seconds: 0.0, cross_validation: None }
                 }
                 (StageData::Reference(_), None) => unreachable!("validated: stage 0 has a target"),
             };
+            if options.cv_folds >= 2 {
+                let folds = options.cv_folds.min(stage.model.train_x().len());
+                stage.cross_validation = Some(stage.model.cross_validate(folds, 0).map_err(|e| e.within(&format!("stages[{k}].crossValidation")))?);
+            }
+            stage.seconds = crate::clock::now() - started;
             fitted.push(stage);
         }
-        Ok(Cascade { propagation, stages: fitted })
+        Ok(Cascade { propagation: options.propagation, stages: fitted })
+    }
+
+    /// Which engine each stage would run on, the memory it needs and the cost model's time,
+    /// without fitting. A later stage's propagated rank is not known before the stage above
+    /// is fitted; its upper bound (the stage above's feature count) is used.
+    pub fn estimate(stages: &[StageSpec], propagation: Propagation) -> Result<Vec<StageEstimate>> {
+        Self::validate(stages)?;
+        let mut out: Vec<StageEstimate> = Vec::with_capacity(stages.len());
+        let mut prev_features = 0usize;
+        for (k, s) in stages.iter().enumerate() {
+            let n = s.input.len();
+            let form = if k == 0 {
+                NoiseForm::of(&s.noise)
+            } else {
+                let sigma = s.noise.learned.is_some();
+                match propagation {
+                    Propagation::None if sigma => NoiseForm::Iid,
+                    Propagation::Full if sigma && prev_features > 0 && s.options.engine != Engine::Dense => NoiseForm::LowRank(prev_features),
+                    Propagation::Full | Propagation::Literal => NoiseForm::Dense,
+                    Propagation::Diagonal => NoiseForm::PerPoint,
+                    Propagation::None => NoiseForm::NoSigma,
+                }
+            };
+            let est = match plan_engine(s.kernel.as_ref(), s.input.dims(), n, form, &s.options) {
+                Ok(plan) => {
+                    let message = (!plan.within_budget).then(|| over_budget_advice(k, n, plan.bytes, &plan.choice.name, &plan.choice.reason));
+                    StageEstimate { engine: plan.choice.name.clone(), reason: plan.choice.reason.clone(), rows: n, bytes: plan.bytes, within_budget: plan.within_budget, estimated_seconds: plan_seconds(&plan.choice), message }
+                }
+                Err(e) => StageEstimate { engine: s.options.engine.name().into(), reason: String::new(), rows: n, bytes: 0, within_budget: false, estimated_seconds: 0.0, message: Some(format!("stages[{k}].{e}")) },
+            };
+            out.push(est);
+            prev_features = FourierBasis::new(s.kernel.as_ref(), s.input.dims(), s.options.fourier.tolerance, s.options.fourier.max_features).ok().and_then(|b| b.ok()).map_or(0, |b| b.n_columns());
+        }
+        Ok(out)
     }
 
     /// Fit one virtual regression (stage index 1) after an already fitted stage `prev`, without
@@ -207,7 +344,8 @@ impl Cascade {
     pub fn fit_stage_after(prev: &GpModel, spec: StageSpec, propagation: Propagation, warm_start: bool) -> Result<GpModel> {
         validate_stage(1, &spec, Some(prev.train_x().dims()))?;
         let StageData::Reference(r) = spec.data else { unreachable!("validated: a later stage has a reference") };
-        fit_virtual(1, prev, spec.input, &r, spec.kernel, spec.mean, spec.noise.learned, &spec.options, propagation, warm_start)
+        let virt = VirtualStage { k: 1, n_stages: 2, input: spec.input, kernel: spec.kernel, mean: spec.mean, learned: spec.noise.learned, options: spec.options };
+        Ok(virt.fit(prev, &r, propagation, warm_start, &|_| {})?.0)
     }
 
     pub fn propagation(&self) -> Propagation {
@@ -231,30 +369,79 @@ impl Cascade {
         self.last().train_x().dims()
     }
 
-    /// Mean, variance and (when asked) covariance of f̂_{1→n}(xq), eq. (2.35).
-    pub fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
-        self.last().predict(xq, with_cov)
+    /// The calibrated value f̂_{1→n}(xq) (eq. 2.35) and its honest band with the parts
+    /// ([`BandPrediction`]); `with_cov` adds the final stage's latent covariance.
+    pub fn predict(&self, xq: &Points, with_cov: bool) -> Result<BandPrediction> {
+        self.band(self.stages.len() - 1, xq, with_cov)
     }
+
+    fn band(&self, k: usize, xq: &Points, with_cov: bool) -> Result<BandPrediction> {
+        let model = &self.stages[k].model;
+        let p = model.predict(xq, with_cov)?;
+        let noise = if k == 0 { 0.0 } else { model.noise().homoscedastic_variance() };
+        let leaves_out_upstream = matches!(self.propagation, Propagation::None | Propagation::Diagonal);
+        let upstream = if k > 0 && leaves_out_upstream {
+            let above = self.stages[k - 1].model.train_x().dims();
+            if above != xq.dims() {
+                return Err(Error::shape(
+                    "xq",
+                    format!("{} columns: in propagation \"{}\" the band carries stage {}'s variance, evaluated at the same readings, so stages {} and {k} need inputs of one dimension", xq.dims(), self.propagation.name(), k - 1, k - 1),
+                    format!("stage {} has {above} input columns", k - 1),
+                ));
+            }
+            self.band(k - 1, xq, false)?.variance
+        } else {
+            vec![0.0; xq.len()]
+        };
+        let variance = (0..xq.len()).map(|i| p.variance[i] + noise + upstream[i]).collect();
+        Ok(BandPrediction { mean: p.mean, variance, latent: p.variance, noise, upstream, cov: p.cov })
+    }
+
     pub fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
         self.last().predict_mean(xq)
     }
 
-    /// The cascade file: every stage's model file and reference readings. Reloading refits
-    /// each stage with its saved hyperparameters and likelihood covariance, so predictions are
-    /// bit-identical.
+    /// Per stage: engine and why, rows, seconds, LML, σ², propagated rank, warnings, and the
+    /// cross-validation when one was asked for.
+    pub fn report(&self) -> Value {
+        let stages: Vec<Value> = self
+            .stages
+            .iter()
+            .map(|s| {
+                let r = s.model.report();
+                json!({
+                    "engine": r.engine.name, "reason": r.engine.reason, "features": r.engine.features,
+                    "rows": s.model.train_x().len(), "seconds": s.seconds,
+                    "logMarginalLikelihood": r.log_marginal_likelihood,
+                    "noiseVariance": s.model.noise().homoscedastic_variance(),
+                    "kernel": s.model.kernel().to_spec(),
+                    "propagatedRank": s.propagated_rank, "jitter": r.jitter, "warnings": r.warnings,
+                    "optimizer": r.optimizer, "crossValidation": s.cross_validation,
+                })
+            })
+            .collect();
+        json!({"propagation": self.propagation.name(), "seconds": self.stages.iter().map(|s| s.seconds).sum::<f64>(), "stages": stages})
+    }
+
+    /// The cascade file: every stage's model file (likelihood covariance included) and
+    /// reference readings. Reloading conditions each stage again with its saved
+    /// hyperparameters and likelihood on its saved engine, so predictions are bit-identical.
     pub fn to_json(&self) -> Value {
         let stages: Vec<Value> = self
             .stages
             .iter()
             .map(|s| {
-                let mut v = json!({"model": s.model.to_json()});
+                let mut v = json!({"model": s.model.to_json(), "propagatedRank": s.propagated_rank, "seconds": s.seconds});
                 if let Some(r) = &s.reference {
                     v["reference"] = json!({"dims": r.dims(), "data": r.data()});
+                }
+                if let Some(cv) = &s.cross_validation {
+                    v["crossValidation"] = serde_json::to_value(cv).unwrap_or(Value::Null);
                 }
                 v
             })
             .collect();
-        json!({"format": "cascal.cascade", "version": 1, "propagation": self.propagation.name(), "stages": stages})
+        json!({"format": "cascal.cascade", "version": 2, "propagation": self.propagation.name(), "stages": stages})
     }
 
     pub fn from_json(v: &Value) -> Result<Cascade> {
@@ -262,8 +449,8 @@ impl Cascade {
         if obj.get("format").and_then(Value::as_str) != Some("cascal.cascade") {
             return Err(Error::field("format", "\"cascal.cascade\""));
         }
-        if obj.get("version").and_then(Value::as_u64) != Some(1) {
-            return Err(Error::field("version", "1"));
+        if !matches!(obj.get("version").and_then(Value::as_u64), Some(1 | 2)) {
+            return Err(Error::field("version", "1 or 2"));
         }
         let propagation = Propagation::parse(obj.get("propagation").and_then(Value::as_str).unwrap_or(""), "propagation")?;
         let list = obj.get("stages").and_then(Value::as_array).filter(|l| !l.is_empty()).ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
@@ -284,48 +471,143 @@ impl Cascade {
                     Some(r)
                 }
             };
-            stages.push(CascadeStage { model, reference });
+            let whole = |key: &str| -> Result<usize> {
+                match s.get(key) {
+                    None | Some(Value::Null) => Ok(0),
+                    Some(v) => v.as_u64().map(|u| u as usize).ok_or_else(|| Error::field(format!("{at}.{key}"), "a whole number")),
+                }
+            };
+            let propagated_rank = whole("propagatedRank")?;
+            let seconds = s.get("seconds").and_then(Value::as_f64).unwrap_or(0.0);
+            let cross_validation = match s.get("crossValidation") {
+                None | Some(Value::Null) => None,
+                Some(cv) => Some(cross_validation_from_json(cv).map_err(|e| e.within(&format!("{at}.crossValidation")))?),
+            };
+            stages.push(CascadeStage { model, reference, propagated_rank, seconds, cross_validation });
         }
         Ok(Cascade { propagation, stages })
     }
 }
 
-/// Fit a virtual regression (eq. 2.33–2.35): targets and likelihood covariance from the
-/// stage above's predictive distribution at the reference readings.
-#[allow(clippy::too_many_arguments)]
-fn fit_virtual(
+fn cross_validation_from_json(v: &Value) -> Result<CrossValidation> {
+    let get = |k: &str| v.get(k).ok_or_else(|| Error::field(k, "present"));
+    let folds = get("folds")?.as_u64().ok_or_else(|| Error::field("folds", "a whole number"))? as usize;
+    let seed = get("seed")?.as_u64().ok_or_else(|| Error::field("seed", "a whole number"))?;
+    let rms = get("rms")?.as_f64().filter(|r| r.is_finite()).ok_or_else(|| Error::field("rms", "a finite number"))?;
+    let fold_rms = crate::spec::f64_list(get("foldRms")?, "foldRms")?;
+    Ok(CrossValidation { folds, seed, rms, fold_rms })
+}
+
+/// The cost model's seconds for the engine a plan chose.
+fn plan_seconds(choice: &crate::gp::EngineChoice) -> f64 {
+    let c = &choice.cost;
+    if choice.name == "fourier" { c.fourier.unwrap_or(0.0) } else { c.dense.unwrap_or(0.0) }
+}
+
+fn over_budget_advice(k: usize, n: usize, bytes: u64, engine: &str, reason: &str) -> String {
+    let gb = |b: u64| format!("{:.1} GB", b as f64 / 1e9);
+    format!(
+        "stages[{k}]: the {engine} engine needs about {} for {n} rows, over the memory budget of {} ({reason}). Use a kernel the Fourier engine fits exactly (products of periodic kernels with fixed periods, or sums of them, with gaussian noise and propagation \"none\" or \"full\"), or fewer rows (thin the sweep)",
+        gb(bytes),
+        gb(crate::linalg::dense_budget())
+    )
+}
+
+/// Counts one stage's likelihood evaluations and reports them.
+struct Observer<'a> {
+    event: std::cell::RefCell<ProgressEvent>,
+    on_progress: &'a dyn Fn(&ProgressEvent),
+}
+
+impl<'a> Observer<'a> {
+    fn new(stage: usize, stages: usize, engine: &str, estimated_seconds: f64, options: &FitOptions, on_progress: &'a dyn Fn(&ProgressEvent)) -> Self {
+        let event = ProgressEvent { stage, stages, evaluation: 0, expected_evaluations: options.expected_evaluations(), max_evaluations: options.max_evaluations(), engine: engine.into(), estimated_seconds };
+        Observer { event: std::cell::RefCell::new(event), on_progress }
+    }
+    fn tick(&self) {
+        let mut e = self.event.borrow_mut();
+        e.evaluation += 1;
+        (self.on_progress)(&e);
+    }
+}
+
+/// A later stage before its fit (eq. 2.33–2.35).
+struct VirtualStage {
     k: usize,
-    prev: &GpModel,
+    n_stages: usize,
     input: Points,
-    reference: &Points,
-    mut kernel: Box<dyn Kernel>,
+    kernel: Box<dyn Kernel>,
     mean: Mean,
     learned: Option<LearnedNoise>,
-    options: &FitOptions,
-    propagation: Propagation,
-    warm_start: bool,
-) -> Result<GpModel> {
-    let at = format!("stages[{k}]");
-    let n = input.len();
-    // Ŷ and cov(Ŷ) of eq. 2.34 (Algorithm 1 step 3).
-    let p = prev.predict(reference, propagation.needs_cov()).map_err(|e| e.within(&format!("{at}.reference")))?;
-    let mut learned = learned;
-    if warm_start && kernel.n_theta() == prev.kernel().n_theta() {
-        kernel.set_theta(&prev.kernel().theta_vec());
-        if let (Some(l), Some(pl)) = (learned.as_mut(), prev.noise().learned.as_ref()) {
-            if !l.fixed {
-                l.variance = pl.variance.clamp(l.bounds.0, l.bounds.1);
+    options: FitOptions,
+}
+
+impl VirtualStage {
+    /// Targets and likelihood covariance from the stage above's predictive distribution at
+    /// the reference readings, then the fit; returns the model and the propagated rank.
+    fn fit(self, prev: &GpModel, reference: &Points, propagation: Propagation, warm_start: bool, on_progress: &dyn Fn(&ProgressEvent)) -> Result<(GpModel, usize)> {
+        let VirtualStage { k, n_stages, input, mut kernel, mean, learned, options } = self;
+        let at = format!("stages[{k}]");
+        let n = input.len();
+        let mut learned = learned;
+        if warm_start && kernel.n_theta() == prev.kernel().n_theta() {
+            kernel.set_theta(&prev.kernel().theta_vec());
+            if let (Some(l), Some(pl)) = (learned.as_mut(), prev.noise().learned.as_ref()) {
+                if !l.fixed {
+                    l.variance = pl.variance.clamp(l.bounds.0, l.bounds.1);
+                }
             }
         }
+        if propagation != Propagation::Literal && learned.is_none() {
+            return Err(Error::field(format!("{at}.noise"), format!("a gaussian noise (σ²) for propagation \"{}\"", propagation.name())));
+        }
+        let in_reference = |e: Error| e.within(&format!("{at}.reference"));
+        // Mode full on a stage the Fourier engine can take: the propagated covariance as a
+        // compressed factor, when the stage above has one of low rank.
+        let mut factor = None;
+        if propagation == Propagation::Full && options.engine != Engine::Dense {
+            let stage_basis = FourierBasis::new(kernel.as_ref(), input.dims(), options.fourier.tolerance, options.fourier.max_features)?;
+            if stage_basis.is_ok() {
+                if let Some(f) = prev.predictive_factor(reference).map_err(in_reference)? {
+                    factor = Some(compress_factor(&f, PROPAGATED_RANK_TOL)?);
+                }
+            }
+        }
+        let (targets, noise) = match (propagation, factor) {
+            (Propagation::Full, Some(f)) => {
+                let noise = Noise { fixed: FixedNoise::LowRank(f), learned };
+                let plan = plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options).map_err(|e| e.within(&at))?;
+                if plan.choice.name == "fourier" {
+                    let targets = prev.predict_mean(reference).map_err(in_reference)?;
+                    let rank = match &noise.fixed {
+                        FixedNoise::LowRank(f) => f.ncols(),
+                        _ => 0,
+                    };
+                    let observer = Observer::new(k, n_stages, "fourier", plan_seconds(&plan.choice), &options, on_progress);
+                    let m = GpModel::fit_planned(plan, input, targets, kernel, mean, noise, &options, &|| observer.tick()).map_err(|e| e.within(&at))?;
+                    return Ok((m, rank));
+                }
+                // the dense engine is cheaper here: it takes the exact covariance
+                let p = prev.predict(reference, true).map_err(in_reference)?;
+                (p.mean, Noise::full(n, p.cov.expect("asked for covariance"), noise.learned))
+            }
+            (Propagation::Full, None) => {
+                let p = prev.predict(reference, true).map_err(in_reference)?;
+                (p.mean, Noise::full(n, p.cov.expect("asked for covariance"), learned))
+            }
+            (Propagation::Literal, _) => {
+                let p = prev.predict(reference, true).map_err(in_reference)?;
+                (p.mean, Noise::full(n, p.cov.expect("asked for covariance"), None))
+            }
+            (Propagation::Diagonal, _) => {
+                let p = prev.predict(reference, false).map_err(in_reference)?;
+                (p.mean, Noise { fixed: FixedNoise::PerPoint(p.variance), learned })
+            }
+            (Propagation::None, _) => (prev.predict_mean(reference).map_err(in_reference)?, Noise { fixed: FixedNoise::None, learned }),
+        };
+        let plan = plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options).map_err(|e| e.within(&at))?;
+        let observer = Observer::new(k, n_stages, &plan.choice.name, plan_seconds(&plan.choice), &options, on_progress);
+        let m = GpModel::fit_planned(plan, input, targets, kernel, mean, noise, &options, &|| observer.tick()).map_err(|e| e.within(&at))?;
+        Ok((m, 0))
     }
-    let noise = match propagation {
-        Propagation::Full => Noise::full(n, p.cov.expect("asked for covariance"), learned),
-        Propagation::Literal => Noise::full(n, p.cov.expect("asked for covariance"), None),
-        Propagation::Diagonal => Noise { fixed: FixedNoise::PerPoint(p.variance), learned },
-        Propagation::None => Noise { fixed: FixedNoise::None, learned },
-    };
-    if propagation != Propagation::Literal && noise.learned.is_none() {
-        return Err(Error::field(format!("{at}.noise"), format!("a gaussian noise (σ²) for propagation \"{}\"", propagation.name())));
-    }
-    GpModel::fit(input, p.mean, kernel, mean, noise, options).map_err(|e| e.within(&at))
 }

@@ -1,13 +1,16 @@
 //! `fitCascade` requests (JSON, `../shared/API.md`):
-//! `{stages: [{input, target | reference, kernel?, mean?, noise?, optimize?}], propagation?,
-//! optimize?, warmStart?, jitter?}`. Errors name the field (`stages[1].reference[4][0]`).
+//! `{stages: [{input, target | reference, kernel?, mean?, noise?, optimize?, engine?,
+//! fourier?}], propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?}`.
+//! Errors name the field (`stages[1].reference[4][0]`). `onProgress` (a JS callback) is
+//! taken by the binding layer and ignored here.
 //!
 //! Defaults (thesis §2.4.4): kernel SE, mean m(x) = x_0 (`{"type": "input", "dim": 0}`), noise a
-//! learned Gaussian σ². A stage's `optimize` overrides the top-level one.
+//! learned Gaussian σ². A stage's `optimize`, `engine` and `fourier` override the top-level
+//! ones.
 
-use super::{Cascade, Propagation, StageData, StageSpec};
+use super::{Cascade, CascadeOptions, Propagation, StageData, StageSpec};
 use crate::error::{Error, Result};
-use crate::gp::{FitOptions, FixedNoise, Mean, Noise};
+use crate::gp::{Engine, FitOptions, FixedNoise, FourierOptions, Mean, Noise};
 use crate::kernels::parse_kernel;
 use crate::spec::{f64_list, jitter_policy, optimize_options, points_from_json};
 use serde_json::{json, Value};
@@ -15,12 +18,11 @@ use serde_json::{json, Value};
 #[derive(Debug, Clone)]
 pub struct CascadeRequest {
     pub stages: Vec<StageSpec>,
-    pub propagation: Propagation,
-    pub warm_start: bool,
+    pub options: CascadeOptions,
 }
 
-const TOP: &[&str] = &["stages", "propagation", "optimize", "warmStart", "jitter"];
-const STAGE: &[&str] = &["input", "target", "reference", "kernel", "mean", "noise", "optimize"];
+const TOP: &[&str] = &["stages", "propagation", "optimize", "warmStart", "jitter", "engine", "fourier", "cvFolds", "onProgress"];
+const STAGE: &[&str] = &["input", "target", "reference", "kernel", "mean", "noise", "optimize", "engine", "fourier"];
 
 impl CascadeRequest {
     pub fn from_json(v: &Value) -> Result<Self> {
@@ -40,6 +42,12 @@ impl CascadeRequest {
         };
         let optimize = optimize_options(obj.get("optimize"), "optimize")?;
         let jitter = jitter_policy(obj.get("jitter"))?;
+        let engine = Engine::parse(obj.get("engine"), "engine")?;
+        let fourier = FourierOptions::parse(obj.get("fourier"), "fourier")?;
+        let cv_folds = match obj.get("cvFolds") {
+            None | Some(Value::Null) => 0,
+            Some(v) => v.as_u64().filter(|f| *f <= 1000 && *f != 1).ok_or_else(|| Error::field("cvFolds", format!("0 (none) or a number of folds in 2..=1000 (got {v})")))? as usize,
+        };
         let list = obj.get("stages").and_then(Value::as_array).filter(|l| !l.is_empty()).ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
         let mut stages = Vec::with_capacity(list.len());
         for (k, s) in list.iter().enumerate() {
@@ -73,12 +81,30 @@ impl CascadeRequest {
                 None => optimize,
                 v => optimize_options(v, &format!("{at}.optimize"))?,
             };
-            stages.push(StageSpec { input, data, kernel, mean, noise, options: FitOptions { optimize: opt, jitter } });
+            let stage_engine = match so.get("engine") {
+                None => engine,
+                v => Engine::parse(v, &format!("{at}.engine"))?,
+            };
+            let stage_fourier = match so.get("fourier") {
+                None => fourier,
+                v => FourierOptions::parse(v, &format!("{at}.fourier"))?,
+            };
+            stages.push(StageSpec { input, data, kernel, mean, noise, options: FitOptions { optimize: opt, jitter, engine: stage_engine, fourier: stage_fourier } });
         }
-        Ok(CascadeRequest { stages, propagation, warm_start })
+        Ok(CascadeRequest { stages, options: CascadeOptions { propagation, warm_start, cv_folds } })
     }
 
     pub fn fit(self) -> Result<Cascade> {
-        Cascade::fit(self.stages, self.propagation, self.warm_start)
+        Cascade::fit_observed(self.stages, &self.options, &|_| {})
+    }
+
+    /// [`fit`](Self::fit), calling `on_progress` after every likelihood evaluation.
+    pub fn fit_observed(self, on_progress: &dyn Fn(&super::ProgressEvent)) -> Result<Cascade> {
+        Cascade::fit_observed(self.stages, &self.options, on_progress)
+    }
+
+    /// What the fit would do per stage, without fitting.
+    pub fn estimate(&self) -> Result<Vec<super::StageEstimate>> {
+        Cascade::estimate(&self.stages, self.options.propagation)
     }
 }

@@ -30,7 +30,7 @@
 
 mod calibrate;
 
-pub use calibrate::{calibrate_axes, calibrate_axis, AxisCalibration, CpaFitOptions, CpaPrediction};
+pub use calibrate::{calibrate_axes, calibrate_axis, cpa_request, AxisCalibration, CpaFitOptions};
 pub use crate::lookup::CpaLookup;
 pub(crate) use calibrate::check_stages;
 
@@ -326,7 +326,11 @@ pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm, reference_no
     }
     let reference_noise_variance = check_reference_noise(reference_noise_variance)?;
     let two_pi = 2.0 * PI;
+    // One L-BFGS start of at most 60 iterations per stage: the bounds below leave one basin
+    // on this case (restarts found the same optima, `cargo bench --bench cpa`).
+    let optimize = json!({"restarts": 0, "maxIter": 60, "seed": 0});
     let stage0 = json!({
+        "optimize": optimize,
         "kernel": {"type": "periodic", "dims": [0, 1], "period": two_pi, "lengthscale": [1.0, 1.0],
                    "variance": 1e-4, "fixed": ["period"],
                    "bounds": {"lengthscale": [0.5, 10.0], "variance": [1e-8, 1.0]}},
@@ -355,6 +359,10 @@ pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm, reference_no
         KernelForm::Sum => json!({"type": "sum", "terms": [high(1e-4, [1e-8, 1e-1]), low(1e-4, &["period", "lengthscale"], [1e-8, 1e-1])]}),
     };
     let stage1 = json!({
+        "optimize": optimize,
+        // 6400 points: the engine choice picks the Fourier engine; its basis keeps every
+        // harmonic above 1e-10 of the normalised prior weight inside the lengthscale bounds.
+        "fourier": {"tolerance": 1e-10},
         "kernel": kernel,
         "mean": {"type": "input", "dim": axis},
         // σ² ≥ σ_n² of the reference: the virtual targets are noise-free readings mapped by
@@ -366,4 +374,41 @@ pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm, reference_no
         "noise": {"type": "gaussian", "variance": reference_noise_variance.max(1e-6), "bounds": [reference_noise_variance, 1e-2]},
     });
     Ok(json!({"stages": [stage0, stage1], "propagation": "none"}))
+}
+
+/// The page's kernel presets for `dims` input columns (one table, in the core, so the page
+/// cannot drift from the engine): `ptb` (periodic 2π on every angle, the PTB stage of
+/// §4.5.3), `cpa` (the CPA preset's stage-1 kernel for output `axis`, eq. 4.32; needs two
+/// input angles), `se` and `matern52` on every column. Each entry has a kernel, a noise, a
+/// mean m(x) = x_axis and optimiser options; variances start at 1e-6 rad² (calibration
+/// errors of ~1e-3 rad) with bounds that suit angular errors.
+pub fn kernel_presets(dims: usize, teeth: usize, axis: usize) -> Result<Value> {
+    if dims == 0 {
+        return Err(Error::field("dims", "at least one input column"));
+    }
+    if axis >= dims {
+        return Err(Error::field("axis", format!("an input column below {dims} (got {axis})")));
+    }
+    let all: Vec<usize> = (0..dims).collect();
+    let per = |v: f64| if dims == 1 { json!(v) } else { json!(vec![v; dims]) };
+    let leaf = |ty: &str| {
+        json!({"type": ty, "dims": all, "variance": 1e-6, "lengthscale": per(1.0),
+               "bounds": {"variance": [1e-14, 1e-2], "lengthscale": [1e-2, 1e2]}})
+    };
+    let mut ptb = leaf("periodic");
+    ptb["period"] = per(2.0 * PI);
+    ptb["fixed"] = json!(["period"]);
+    let noise = json!({"type": "gaussian", "variance": 1e-8, "fixed": false, "bounds": [1e-14, 1e-4]});
+    let optimize = json!({"restarts": 4, "maxIter": 200, "seed": 0});
+    let mean = json!({"type": "input", "dim": axis});
+    let entry = |id: &str, label: &str, kernel: Value| json!({"id": id, "label": label, "kernel": kernel, "noise": noise, "optimize": optimize, "mean": mean});
+    let mut out = vec![entry("ptb", "PTB: periodic 2π on every angle", ptb)];
+    if dims == 2 && axis < 2 {
+        let preset = cpa_preset_form(teeth, axis, KernelForm::Product, THEODOLITE_NOISE_VAR)?;
+        let s1 = &preset["stages"][1];
+        out.push(json!({"id": "cpa", "label": format!("CPA: periodic 2π/{teeth} × periodic 2π (§4.5 preset)"), "kernel": s1["kernel"], "noise": s1["noise"], "optimize": s1["optimize"], "mean": s1["mean"], "fourier": s1["fourier"]}));
+    }
+    out.push(entry("se", "Squared exponential", leaf("se")));
+    out.push(entry("matern52", "Matérn 5/2", leaf("matern52")));
+    Ok(Value::Array(out))
 }

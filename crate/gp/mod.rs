@@ -1,11 +1,15 @@
-//! Exact Gaussian-process regression (thesis eq. 2.26, 2.37).
+//! Gaussian-process regression (thesis eq. 2.26, 2.37): one model type ([`GpModel`]) on
+//! interchangeable engines ([`Engine`]: dense, Fourier), one likelihood type ([`Noise`]).
 
+mod dense;
 mod evidence;
 mod mean;
 mod model;
 mod noise;
 
+pub(crate) use dense::at_bound_warnings;
+pub use dense::DenseGp;
 pub use evidence::{lml_gradient, posterior, posterior_with_gradient, Posterior};
 pub use mean::Mean;
-pub use model::{FitOptions, FitReport, GpModel, Prediction};
+pub use model::{plan_engine, CostEstimate, CostModel, CrossValidation, Engine, EngineChoice, EnginePlan, FitOptions, FitReport, FourierOptions, GpModel, NoiseForm, Prediction, Samples, COST_MODEL};
 pub use noise::{FixedNoise, LearnedNoise, Noise, DEFAULT_NOISE_BOUNDS};

@@ -1,39 +1,162 @@
-//! A Gaussian-process model conditioned on training data: fitting (with optional
-//! hyperparameter optimisation), prediction (eq. 2.26), posterior sampling (App. A.4) and
-//! a JSON model file that reloads to bit-identical predictions.
+//! One Gaussian-process model type for every engine: fitting (with optional hyperparameter
+//! optimisation), prediction (eq. 2.26), posterior samples (App. A.4), k-fold
+//! cross-validation, the fit report, and one model file that reloads to bit-identical
+//! predictions.
+//!
+//! The engine is chosen per fit ([`Engine`]):
+//! - `dense` ([`DenseGp`]): the Cholesky factor of the N × N training covariance; any kernel,
+//!   any likelihood covariance; O(N³) per likelihood evaluation.
+//! - `fourier` ([`FourierGp`]): products of periodic kernels with fixed periods, and sums of
+//!   such products, exactly in their fixed Fourier feature space (Bayesian linear regression,
+//!   Woodbury identity); likelihood σ² I + F Fᵀ; O(N K²) once plus O(K³) per evaluation for
+//!   K = features + rank of F.
+//! - `auto` picks the engine that is exact for the kernel and the likelihood, and of those the
+//!   one the cost model ([`CostModel`]) expects to be cheapest for this N; the report says
+//!   which ran and why.
 
-use super::evidence::{posterior, posterior_with_gradient, Posterior};
+use super::dense::DenseGp;
 use super::mean::Mean;
-use super::noise::Noise;
+use super::noise::{FixedNoise, LearnedNoise, Noise};
 use crate::error::{Error, Result};
-use crate::kernels::{kernel_diagonal, kernel_matrix, parse_kernel, Kernel, KernelExt};
-use crate::linalg::{check_dense, Cholesky, JitterPolicy};
-use crate::optimize::{maximize, OptimizeOptions, OptimizeReport};
+use crate::kernels::{parse_kernel, Kernel, KernelExt};
+use crate::linalg::{check_dense, dense_budget, Cholesky, JitterPolicy};
+use crate::optimize::{OptimizeOptions, OptimizeReport};
 use crate::points::Points;
-use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par};
+use crate::structured::{FourierBasis, FourierGp, DEFAULT_MAX_FEATURES, DEFAULT_TOLERANCE};
+use faer::Mat;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde_json::{json, Value};
+
+/// Which engine fits a model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Engine {
+    /// The exact engine that the cost model expects to be cheapest.
+    #[default]
+    Auto,
+    Dense,
+    Fourier,
+}
+
+impl Engine {
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Auto => "auto",
+            Engine::Dense => "dense",
+            Engine::Fourier => "fourier",
+        }
+    }
+    pub fn parse(v: Option<&Value>, field: &str) -> Result<Self> {
+        match v {
+            None | Some(Value::Null) => Ok(Engine::Auto),
+            Some(Value::String(s)) => match s.as_str() {
+                "auto" => Ok(Engine::Auto),
+                "dense" => Ok(Engine::Dense),
+                "fourier" => Ok(Engine::Fourier),
+                other => Err(Error::field(field, format!("one of \"auto\", \"dense\", \"fourier\" (got \"{other}\")"))),
+            },
+            Some(other) => Err(Error::field(field, format!("one of \"auto\", \"dense\", \"fourier\" (got {other})"))),
+        }
+    }
+}
+
+/// Options of the Fourier engine's basis (see `structured::basis`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FourierOptions {
+    /// Truncation tolerance: normalised prior weight left out per order combination.
+    pub tolerance: f64,
+    /// Cap on feature columns.
+    pub max_features: usize,
+}
+
+impl Default for FourierOptions {
+    fn default() -> Self {
+        FourierOptions { tolerance: DEFAULT_TOLERANCE, max_features: DEFAULT_MAX_FEATURES }
+    }
+}
+
+impl FourierOptions {
+    /// `{tolerance?, maxFeatures?}`.
+    pub fn parse(v: Option<&Value>, field: &str) -> Result<Self> {
+        let mut o = FourierOptions::default();
+        let Some(v) = v.filter(|v| !v.is_null()) else { return Ok(o) };
+        let obj = v.as_object().ok_or_else(|| Error::field(field, "an object {tolerance?, maxFeatures?}"))?;
+        for (k, x) in obj {
+            match k.as_str() {
+                "tolerance" => o.tolerance = x.as_f64().filter(|t| *t > 0.0 && *t < 1.0).ok_or_else(|| Error::field(format!("{field}.tolerance"), format!("a number in (0, 1) (got {x})")))?,
+                "maxFeatures" => o.max_features = x.as_u64().filter(|m| (1..=100_000).contains(m)).ok_or_else(|| Error::field(format!("{field}.maxFeatures"), format!("a whole number in 1..=100000 (got {x})")))? as usize,
+                _ => return Err(Error::field(format!("{field}.{}", crate::error::key(k)), "no such option; use tolerance, maxFeatures")),
+            }
+        }
+        Ok(o)
+    }
+    pub fn to_json(&self) -> Value {
+        json!({"tolerance": self.tolerance, "maxFeatures": self.max_features})
+    }
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitOptions {
     /// `None`: keep the given hyperparameters.
     pub optimize: Option<OptimizeOptions>,
     pub jitter: JitterPolicy,
+    pub engine: Engine,
+    pub fourier: FourierOptions,
 }
 
 impl Default for FitOptions {
     fn default() -> Self {
-        FitOptions { optimize: Some(OptimizeOptions::default()), jitter: JitterPolicy::default() }
+        FitOptions { optimize: Some(OptimizeOptions::default()), jitter: JitterPolicy::default(), engine: Engine::Auto, fourier: FourierOptions::default() }
     }
 }
 
+impl FitOptions {
+    /// Likelihood evaluations the optimiser is expected to make: L-BFGS on these likelihoods
+    /// stops after 10–40 evaluations per start (`cargo bench --bench engines`), capped by
+    /// the iteration limit.
+    pub fn expected_evaluations(&self) -> usize {
+        match &self.optimize {
+            None => 1,
+            Some(o) => (o.restarts + 1) * (o.max_iter as usize + 1).min(25),
+        }
+    }
+    /// The most evaluations the optimiser may make (progress bars use it as the upper end).
+    pub fn max_evaluations(&self) -> usize {
+        match &self.optimize {
+            None => 1,
+            // line searches take a few evaluations per iteration
+            Some(o) => (o.restarts + 1) * (o.max_iter as usize * 3 + 1),
+        }
+    }
+}
+
+/// Estimated seconds of a fit on each engine (`None`: the engine cannot fit it exactly).
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct CostEstimate {
+    pub dense: Option<f64>,
+    pub fourier: Option<f64>,
+}
+
+/// Which engine ran, which was asked for, and why.
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct EngineChoice {
+    pub name: String,
+    pub requested: String,
+    pub reason: String,
+    /// Fourier feature columns (0 on the dense engine).
+    pub features: usize,
+    pub cost: CostEstimate,
+}
+
 /// How the fit went: reported on the model, never silent.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-#[serde(rename_all = "camelCase")]
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "camelCase", default)]
 pub struct FitReport {
-    /// Absolute jitter added to the diagonal of K(X, X) + Σ at the final hyperparameters.
+    pub engine: EngineChoice,
+    /// Absolute jitter added to the diagonal of K(X, X) + Σ at the final hyperparameters
+    /// (dense engine; the Fourier engine's I + E GᵀG E / σ² needs none).
     pub jitter: f64,
     pub log_marginal_likelihood: f64,
     pub optimizer: Option<OptimizeReport>,
@@ -50,18 +173,6 @@ pub struct Prediction {
     pub cov: Option<Vec<f64>>,
 }
 
-#[derive(Clone, Debug)]
-pub struct GpModel {
-    kernel: Box<dyn Kernel>,
-    mean: Mean,
-    noise: Noise,
-    x: Points,
-    y: Vec<f64>,
-    jitter_policy: JitterPolicy,
-    post: Posterior,
-    report: FitReport,
-}
-
 /// Posterior samples: `n` rows of M values, and the jitter their covariance needed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Samples {
@@ -70,169 +181,368 @@ pub struct Samples {
     pub jitter: f64,
 }
 
+/// k-fold cross-validation at the fitted hyperparameters.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct CrossValidation {
+    pub folds: usize,
+    pub seed: u64,
+    /// RMS of (held-out target − predictive mean of the model fitted without its fold).
+    pub rms: f64,
+    pub fold_rms: Vec<f64>,
+}
+
+/// Seconds per operation of each engine, measured by `cargo bench --bench engines` on this
+/// project's reference machine (2 vCPUs; the bench prints fresh values and the ratio of the
+/// predicted to the measured time, so a drift shows). Only ratios matter for the choice.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CostModel {
+    /// Dense: seconds per N³ of one likelihood-and-gradient evaluation (Cholesky, K̃⁻¹ and
+    /// the gradient's traces).
+    pub dense_per_n3: f64,
+    /// Fourier: seconds per N·K² of the once-only Gram matrix GᵀG without a lattice.
+    pub fourier_gram_per_nk2: f64,
+    /// Fourier: seconds per N·K of the features or the lattice's structure function.
+    pub fourier_setup_per_nk: f64,
+    /// Fourier: seconds per K³ of one evaluation (Cholesky and triangular inverse of A).
+    pub fourier_per_k3: f64,
+}
+
+/// The reference machine's constants (see [`CostModel`]).
+pub const COST_MODEL: CostModel = CostModel { dense_per_n3: 1.1e-9, fourier_gram_per_nk2: 6e-10, fourier_setup_per_nk: 2e-8, fourier_per_k3: 1.0e-9 };
+
+impl CostModel {
+    pub fn dense_seconds(&self, n: usize, evaluations: usize) -> f64 {
+        let n = n as f64;
+        self.dense_per_n3 * n * n * n * evaluations as f64
+    }
+    pub fn fourier_seconds(&self, n: usize, features: usize, rank: usize, lattice: bool, evaluations: usize) -> f64 {
+        let (n, k) = (n as f64, (features + rank) as f64);
+        // With a lattice only the blocks with the factor F are formed by matmul.
+        let gram_cols = if lattice { rank as f64 } else { k };
+        self.fourier_setup_per_nk * n * features as f64 + self.fourier_gram_per_nk2 * n * gram_cols * k + self.fourier_per_k3 * k * k * k * evaluations as f64
+    }
+}
+
+/// The Fourier engine takes σ² I + F Fᵀ with σ² > 0 (learned or fixed); why not, otherwise.
+fn fourier_noise(noise: &Noise) -> std::result::Result<(LearnedNoise, Option<Mat<f64>>), String> {
+    NoiseForm::of(noise).fourier_compatible()?;
+    let learned = noise.learned.clone().expect("checked: σ² present");
+    match &noise.fixed {
+        FixedNoise::LowRank(f) => Ok((learned, Some(f.clone()))),
+        _ => Ok((learned, None)),
+    }
+}
+
+/// The shape of a likelihood covariance, which decides the engines that can take it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NoiseForm {
+    /// σ² I
+    Iid,
+    /// σ² I + F Fᵀ with F of this many columns
+    LowRank(usize),
+    /// per-point variances (+ σ² I)
+    PerPoint,
+    /// a full N × N covariance (+ σ² I)
+    Dense,
+    /// no σ² > 0 at all
+    NoSigma,
+}
+
+impl NoiseForm {
+    pub fn of(noise: &Noise) -> NoiseForm {
+        let sigma = matches!(&noise.learned, Some(l) if l.variance > 0.0 || !l.fixed);
+        match &noise.fixed {
+            FixedNoise::PerPoint(_) => NoiseForm::PerPoint,
+            FixedNoise::Full { .. } => NoiseForm::Dense,
+            _ if !sigma => NoiseForm::NoSigma,
+            FixedNoise::None => NoiseForm::Iid,
+            FixedNoise::LowRank(f) => NoiseForm::LowRank(f.ncols()),
+        }
+    }
+    fn fourier_compatible(self) -> std::result::Result<(), String> {
+        match self {
+            NoiseForm::Iid | NoiseForm::LowRank(_) => Ok(()),
+            NoiseForm::NoSigma => Err("a likelihood without σ² > 0 (the Fourier engine needs σ² I in its likelihood)".into()),
+            NoiseForm::PerPoint => Err("per-point noise variances (the Fourier engine's likelihood is σ² I + F Fᵀ)".into()),
+            NoiseForm::Dense => Err("a full N × N likelihood covariance (the Fourier engine's likelihood is σ² I + F Fᵀ)".into()),
+        }
+    }
+}
+
+/// The engine decision for a fit, before it runs: what `estimateCascade` reports and what
+/// [`GpModel::fit`] follows.
+#[derive(Debug)]
+pub struct EnginePlan {
+    pub choice: EngineChoice,
+    /// The Fourier basis when the Fourier engine was chosen.
+    basis: Option<FourierBasis>,
+    /// Bytes of the chosen engine's largest arrays.
+    pub bytes: u64,
+    /// Whether `bytes` fits the dense-memory budget.
+    pub within_budget: bool,
+}
+
+/// Choose the engine for a fit of `n` points of `dims` columns with a likelihood of shape
+/// `noise` (errors: a forced engine that cannot fit this exactly).
+pub fn plan_engine(kernel: &dyn Kernel, dims: usize, n: usize, noise: NoiseForm, options: &FitOptions) -> Result<EnginePlan> {
+    let evaluations = options.expected_evaluations();
+    let requested = options.engine;
+    // Why the Fourier engine cannot take it, or its basis.
+    let fourier: std::result::Result<FourierBasis, String> = match (requested, noise.fourier_compatible()) {
+        (Engine::Dense, _) => Err("the dense engine was requested".into()),
+        (_, Err(why)) => Err(why),
+        (_, Ok(())) => match FourierBasis::new(kernel, dims, options.fourier.tolerance, options.fourier.max_features)? {
+            Ok(b) => Ok(b),
+            Err(why) => Err(format!("the kernel has no exact Fourier basis: {why}")),
+        },
+    };
+    let rank = match noise {
+        NoiseForm::LowRank(r) => r,
+        _ => 0,
+    };
+    let dense_cost = COST_MODEL.dense_seconds(n, evaluations);
+    let dense_bytes = (n as u64).saturating_mul(n as u64).saturating_mul(3 * 8);
+    let dense_fits = dense_bytes <= dense_budget();
+    let fourier_cost = fourier.as_ref().ok().map(|b| COST_MODEL.fourier_seconds(n, b.n_columns(), rank, b.has_lattice(), evaluations));
+    let mut choice = EngineChoice { requested: requested.name().into(), cost: CostEstimate { dense: Some(dense_cost), fourier: fourier_cost }, ..Default::default() };
+    let use_fourier = match (requested, &fourier) {
+        (Engine::Fourier, Err(why)) => return Err(Error::field("engine", format!("a kernel and likelihood the Fourier engine fits exactly: products of periodic kernels with fixed periods or sums of them, with σ² I (+ F Fᵀ) noise (got {why}); use engine \"dense\" or \"auto\""))),
+        (Engine::Fourier, Ok(_)) => {
+            choice.reason = "requested".into();
+            true
+        }
+        (Engine::Dense, _) => {
+            choice.reason = "requested".into();
+            false
+        }
+        (Engine::Auto, Err(why)) => {
+            choice.reason = format!("only the dense engine is exact here: {why}");
+            false
+        }
+        (Engine::Auto, Ok(b)) => {
+            let f = fourier_cost.expect("a basis has a cost");
+            if !dense_fits || f < dense_cost {
+                choice.reason = format!(
+                    "both engines are exact; the Fourier engine ({} features{}) is expected to take {} against the dense engine's {}{}",
+                    b.n_columns(),
+                    if rank > 0 { format!(" + rank {rank}") } else { String::new() },
+                    seconds(f),
+                    seconds(dense_cost),
+                    if dense_fits { "" } else { " (and the dense engine is over the memory budget)" }
+                );
+                true
+            } else {
+                choice.reason = format!("both engines are exact; the dense engine is expected to take {} against the Fourier engine's {} ({} features)", seconds(dense_cost), seconds(f), b.n_columns());
+                false
+            }
+        }
+    };
+    if use_fourier {
+        let b = fourier.expect("checked above");
+        let k = (b.n_columns() + rank) as u64;
+        choice.name = "fourier".into();
+        choice.features = b.n_columns();
+        let bytes = (n as u64).saturating_mul(k).saturating_mul(2 * 8).saturating_add(k.saturating_mul(k).saturating_mul(4 * 8));
+        Ok(EnginePlan { choice, basis: Some(b), bytes, within_budget: bytes <= dense_budget() })
+    } else {
+        choice.name = "dense".into();
+        Ok(EnginePlan { choice, basis: None, bytes: dense_bytes, within_budget: dense_fits })
+    }
+}
+
+fn seconds(s: f64) -> String {
+    if s < 1.0 {
+        format!("{:.0} ms", s * 1e3)
+    } else if s < 3600.0 {
+        format!("{s:.1} s")
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+#[derive(Clone, Debug)]
+enum Fitted {
+    Dense(Box<DenseGp>),
+    /// The Fourier model and its likelihood as a [`Noise`] (σ² and the factor F).
+    Fourier(Box<FourierGp>, Noise),
+}
+
+/// A fitted Gaussian-process model on one of the engines.
+#[derive(Clone, Debug)]
+pub struct GpModel {
+    fitted: Fitted,
+    report: FitReport,
+    options: FitOptions,
+}
+
 impl GpModel {
-    /// Condition a GP on (x, y), optimising hyperparameters when `options.optimize` is set.
+    /// Condition a GP on (x, y) on the engine `options.engine` (or the one `auto` chooses),
+    /// optimising hyperparameters when `options.optimize` is set.
     pub fn fit(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions) -> Result<Self> {
-        validate(&x, &y, kernel.as_ref(), &mean, &noise)?;
-        // K̃, its factor, and K̃⁻¹ for the gradient
-        check_dense("the training covariance", x.len(), x.len(), 3)?;
-        let residual = residual(&x, &y, &mean);
-        let mut kernel = kernel;
-        let mut noise = noise;
-        let mut warnings = Vec::new();
-        let mut optimizer = None;
-        let n_theta = kernel.n_theta() + noise.n_theta();
-        if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
-            let mut bounds = kernel.bounds_vec();
-            noise.bounds(&mut bounds);
-            let theta0 = theta_of(kernel.as_ref(), &noise);
-            // One scratch kernel and noise, overwritten by every evaluation (set_theta sets every
-            // free value), instead of cloning both — with a cascade's N × N Σ — per evaluation.
-            let scratch = std::cell::RefCell::new((kernel.clone_box(), noise.clone()));
-            let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
-                let mut s = scratch.borrow_mut();
-                let (k, nz) = &mut *s;
-                let used = k.set_theta(theta);
-                nz.set_theta(&theta[used..]);
-                let (post, grad) = posterior_with_gradient(k.as_ref(), nz, &x, &residual, options.jitter)?;
-                Ok((post.lml, grad))
-            };
-            let report = maximize(&objective, &theta0, &bounds, opts)?;
-            let (k, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
-            kernel = k;
-            noise = nz;
-            let failed: usize = report.starts.iter().map(|s| s.failed_evaluations).sum();
-            if failed > 0 {
-                warnings.push(format!("{failed} optimiser evaluations failed (indefinite covariance or non-finite values) and were skipped"));
-            }
-            for (path, at) in at_bounds(kernel.as_ref(), &noise, &report.theta, &bounds) {
-                warnings.push(format!("{path} ended at its {at} bound; consider widening it"));
-            }
-            optimizer = Some(report);
-        }
-        let post = posterior(kernel.as_ref(), &noise, &x, &residual, options.jitter)?;
-        if post.chol.jitter > 0.0 {
-            warnings.push(format!("jitter {:.3e} was added to the diagonal of K(X, X) + Σ to make it positive definite", post.chol.jitter));
-        }
-        let report = FitReport { jitter: post.chol.jitter, log_marginal_likelihood: post.lml, optimizer, warnings };
-        Ok(GpModel { kernel, mean, noise, x, y, jitter_policy: options.jitter, post, report })
+        Self::fit_observed(x, y, kernel, mean, noise, options, &|| {})
     }
 
+    /// [`fit`](Self::fit), calling `on_evaluation` after every likelihood evaluation.
+    pub fn fit_observed(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions, on_evaluation: &dyn Fn()) -> Result<Self> {
+        kernel.check_input_dims(x.dims()).map_err(|e| e.within("kernel"))?;
+        noise.check_len(x.len())?;
+        let plan = plan_engine(kernel.as_ref(), x.dims(), x.len(), NoiseForm::of(&noise), options)?;
+        Self::fit_planned(plan, x, y, kernel, mean, noise, options, on_evaluation)
+    }
+
+    /// Fit on the engine of an [`EnginePlan`] made for these inputs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn fit_planned(plan: EnginePlan, x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions, on_evaluation: &dyn Fn()) -> Result<Self> {
+        let EnginePlan { choice, basis, .. } = plan;
+        match basis {
+            None => {
+                let m = DenseGp::fit_observed(x, y, kernel, mean, noise, options, on_evaluation)?;
+                let mut report = m.report().clone();
+                report.engine = choice;
+                Ok(GpModel { fitted: Fitted::Dense(Box::new(m)), report, options: options.clone() })
+            }
+            Some(basis) => {
+                let (learned, factor) = fourier_noise(&noise).map_err(|why| Error::field("noise", why))?;
+                let m = FourierGp::fit_with_basis(basis, x, y, kernel, mean, learned.clone(), factor, options, on_evaluation)?;
+                let mut report = m.report().clone();
+                report.engine = choice;
+                let noise = Noise { fixed: noise.fixed, learned: Some(m.noise().clone()) };
+                Ok(GpModel { fitted: Fitted::Fourier(Box::new(m), noise), report, options: options.clone() })
+            }
+        }
+    }
+
+    /// "dense" or "fourier".
+    pub fn engine(&self) -> &'static str {
+        match &self.fitted {
+            Fitted::Dense(_) => "dense",
+            Fitted::Fourier(..) => "fourier",
+        }
+    }
+    pub fn as_dense(&self) -> Option<&DenseGp> {
+        match &self.fitted {
+            Fitted::Dense(m) => Some(m),
+            Fitted::Fourier(..) => None,
+        }
+    }
+    pub fn as_fourier(&self) -> Option<&FourierGp> {
+        match &self.fitted {
+            Fitted::Fourier(m, _) => Some(m),
+            Fitted::Dense(_) => None,
+        }
+    }
+    pub fn options(&self) -> &FitOptions {
+        &self.options
+    }
     pub fn kernel(&self) -> &dyn Kernel {
-        self.kernel.as_ref()
+        match &self.fitted {
+            Fitted::Dense(m) => m.kernel(),
+            Fitted::Fourier(m, _) => m.kernel(),
+        }
     }
     pub fn mean(&self) -> Mean {
-        self.mean
+        match &self.fitted {
+            Fitted::Dense(m) => m.mean(),
+            Fitted::Fourier(m, _) => m.mean(),
+        }
     }
+    /// The likelihood with fitted values (σ² and any fixed part).
     pub fn noise(&self) -> &Noise {
-        &self.noise
+        match &self.fitted {
+            Fitted::Dense(m) => m.noise(),
+            Fitted::Fourier(_, n) => n,
+        }
     }
     pub fn train_x(&self) -> &Points {
-        &self.x
+        match &self.fitted {
+            Fitted::Dense(m) => m.train_x(),
+            Fitted::Fourier(m, _) => m.train_x(),
+        }
     }
     pub fn train_y(&self) -> &[f64] {
-        &self.y
+        match &self.fitted {
+            Fitted::Dense(m) => m.train_y(),
+            Fitted::Fourier(m, _) => m.train_y(),
+        }
     }
     pub fn report(&self) -> &FitReport {
         &self.report
     }
     pub fn jitter(&self) -> f64 {
-        self.post.chol.jitter
+        self.report.jitter
     }
     pub fn log_marginal_likelihood(&self) -> f64 {
-        self.post.lml
+        self.report.log_marginal_likelihood
     }
     /// Log-space hyperparameters: kernel theta, then the learned noise's log variance if free.
     pub fn theta(&self) -> Vec<f64> {
-        theta_of(self.kernel.as_ref(), &self.noise)
+        let mut t = self.kernel().theta_vec();
+        self.noise().theta(&mut t);
+        t
     }
     pub fn bounds(&self) -> Vec<(f64, f64)> {
-        let mut b = self.kernel.bounds_vec();
-        self.noise.bounds(&mut b);
+        let mut b = self.kernel().bounds_vec();
+        self.noise().bounds(&mut b);
         b
     }
 
     /// Log marginal likelihood and its gradient at another theta, on this model's data.
     pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
-        let n = self.kernel.n_theta() + self.noise.n_theta();
-        if theta.len() != n {
-            return Err(Error::shape("theta", format!("{n} log-space values"), theta.len().to_string()));
+        match &self.fitted {
+            Fitted::Dense(m) => m.log_marginal_likelihood_at(theta),
+            Fitted::Fourier(m, _) => m.log_marginal_likelihood_at(theta),
         }
-        if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
-            return Err(Error::field(format!("theta[{i}]"), "a finite number"));
-        }
-        let (k, nz) = with_theta(self.kernel.as_ref(), &self.noise, theta);
-        let residual = residual(&self.x, &self.y, &self.mean);
-        // The optimiser's one-pass path, so that gradient tests cover what fitting runs.
-        let (post, grad) = posterior_with_gradient(k.as_ref(), &nz, &self.x, &residual, self.jitter_policy)?;
-        Ok((post.lml, grad))
     }
 
-    fn check_query(&self, xq: &Points) -> Result<()> {
-        if xq.dims() != self.x.dims() {
-            return Err(Error::shape("xq", format!("{} columns like the training inputs", self.x.dims()), format!("{} columns", xq.dims())));
-        }
-        Ok(())
-    }
-
-    /// Predictive mean and variance (and covariance when `with_cov`) at `xq`, eq. (2.26).
+    /// Predictive mean and latent variance (and covariance when `with_cov`) at `xq`, eq. (2.26).
     pub fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
-        self.check_query(xq)?;
-        let m = xq.len();
-        check_dense("the cross-covariance K(X, xq)", self.x.len(), m, 1)?;
-        if with_cov {
-            check_dense("the predictive covariance", m, m, 2)?;
-        }
-        let ks = kernel_matrix(self.kernel.as_ref(), &self.x, xq); // N × M
-        let mean: Vec<f64> = (0..m)
-            .map(|j| {
-                let col = ks.col(j);
-                self.mean.eval(xq.row(j)) + (0..self.x.len()).map(|i| col[i] * self.post.alpha[i]).sum::<f64>()
-            })
-            .collect();
-        let mut v = ks;
-        self.post.chol.solve_lower_in_place(&mut v); // v = L⁻¹ K(X, xq)
-        let prior_var = kernel_diagonal(self.kernel.as_ref(), xq);
-        let variance: Vec<f64> = (0..m)
-            .map(|j| {
-                let c = v.col(j);
-                let s: f64 = (0..c.nrows()).map(|i| c[i] * c[i]).sum();
-                (prior_var[j] - s).max(0.0)
-            })
-            .collect();
-        let cov = with_cov.then(|| {
-            let mut kqq = crate::kernels::kernel_matrix_symmetric(self.kernel.as_ref(), xq);
-            matmul(kqq.as_mut(), Accum::Add, v.transpose(), v.as_ref(), -1.0, Par::Seq);
-            let mut out = vec![0.0; m * m];
-            for i in 0..m {
-                for j in 0..m {
-                    // Symmetrise: the product's rounding can leave the two triangles apart.
-                    out[i * m + j] = 0.5 * (kqq[(i, j)] + kqq[(j, i)]);
-                }
+        match &self.fitted {
+            Fitted::Dense(m) => m.predict(xq, with_cov),
+            Fitted::Fourier(m, _) => {
+                let (mean, variance) = m.predict(xq)?;
+                let cov = if with_cov { Some(m.predictive_covariance(xq)?) } else { None };
+                Ok(Prediction { mean, variance, cov })
             }
-            out
-        });
-        Ok(Prediction { mean, variance, cov })
+        }
     }
 
-    /// α = K̃⁻¹ (y − m(X)), the weights of the predictive mean (eq. 2.26), for callers with a
-    /// faster way to evaluate Σ_i k(xq, x_i) α_i (the Monte Carlo's equidistant J grid).
-    pub fn alpha(&self) -> &[f64] {
-        &self.post.alpha
-    }
-
-    /// Predictive mean only at `xq` (eq. 2.26): m(xq) + K(xq, X) α, without the O(N²M)
-    /// triangular solve that the variance needs. Used where only the mean matters (the
-    /// Monte Carlo cost J over 2000 points, eq. 2.27).
+    /// Predictive mean only at `xq`.
     pub fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
-        self.check_query(xq)?;
-        let n = self.x.len();
-        Ok((0..xq.len())
-            .map(|j| {
-                let q = xq.row(j);
-                self.mean.eval(q) + (0..n).map(|i| self.kernel.eval(self.x.row(i), q, false) * self.post.alpha[i]).sum::<f64>()
-            })
-            .collect())
+        match &self.fitted {
+            Fitted::Dense(m) => m.predict_mean(xq),
+            Fitted::Fourier(m, _) => Ok(m.predict(xq)?.0),
+        }
+    }
+
+    /// A factor F_q (Q × R) of the predictive covariance at `xq` (cov = F_q F_qᵀ) when one of
+    /// rank below Q exists exactly: on the Fourier engine from the posterior weight
+    /// covariance; on the dense engine when the kernel has a Fourier basis and the likelihood
+    /// is σ² I (+ F Fᵀ), by conditioning the Fourier form of the same model at the same
+    /// hyperparameters. `None` otherwise (the covariance then has full rank).
+    pub fn predictive_factor(&self, xq: &Points) -> Result<Option<Mat<f64>>> {
+        match &self.fitted {
+            Fitted::Fourier(m, _) => Ok(Some(m.predictive_factor(xq)?)),
+            Fitted::Dense(m) => {
+                let Ok((learned, factor)) = fourier_noise(m.noise()) else { return Ok(None) };
+                let fixed = LearnedNoise { fixed: true, ..learned };
+                let opts = FitOptions { optimize: None, ..self.options.clone() };
+                let Ok(basis) = FourierBasis::new(m.kernel(), xq.dims(), opts.fourier.tolerance, opts.fourier.max_features)? else { return Ok(None) };
+                let twin = FourierGp::fit_with_basis(basis, m.train_x().clone(), m.train_y().to_vec(), m.kernel().clone_box(), m.mean(), fixed, factor, &opts, &|| {})?;
+                Ok(Some(twin.predictive_factor(xq)?))
+            }
+        }
+    }
+
+    /// k-fold cross-validation at the fitted hyperparameters: points dealt into `folds` folds
+    /// by a seeded shuffle; each fold is predicted by the posterior conditioned on the other
+    /// folds (Fourier: Gram downdates; dense: the other rows conditioned again).
+    /// Hyperparameters are not re-optimised per fold.
+    pub fn cross_validate(&self, folds: usize, seed: u64) -> Result<CrossValidation> {
+        match &self.fitted {
+            Fitted::Fourier(m, _) => m.cross_validate(folds, seed),
+            Fitted::Dense(m) => dense_cross_validate(m, folds, seed),
+        }
     }
 
     /// `n` posterior samples of f(xq) via the Cholesky factor of the predictive covariance
@@ -243,7 +553,7 @@ impl GpModel {
         let p = self.predict(xq, true)?;
         let cov = p.cov.expect("asked for covariance");
         let c = Mat::from_fn(m, m, |i, j| cov[i * m + j]);
-        let chol = Cholesky::new(c.as_ref(), self.jitter_policy, "the predictive covariance at the sample points")?;
+        let chol = Cholesky::new(c.as_ref(), self.options.jitter, "the predictive covariance at the sample points")?;
         let l = chol.l();
         let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
         let mut values = Vec::with_capacity(n * m);
@@ -258,95 +568,106 @@ impl GpModel {
         Ok(Samples { values, n, jitter: chol.jitter })
     }
 
-    /// The model file: specs with fitted values, the training data and the jitter policy.
+    /// The model file: specs with fitted values, the training data, the engine and its
+    /// options, and the fit report.
     pub fn to_json(&self) -> Value {
+        let x = self.train_x();
+        let mut fit = serde_json::to_value(&self.report).unwrap_or(Value::Null);
+        if let Some(m) = self.as_fourier() {
+            fit["lattice"] = Value::from(m.basis().has_lattice());
+            fit["neglectedPriorVariance"] = m.neglected_variance().ok().map_or(Value::Null, Value::from);
+        }
+        // enough for the same basis on reload (the cap only rejects, it never truncates)
+        let fourier = FourierOptions { max_features: self.options.fourier.max_features.max(self.report.engine.features), ..self.options.fourier };
         json!({
             "format": "cascal.gp",
-            "version": 1,
-            "kernel": self.kernel.to_spec(),
-            "mean": self.mean.to_spec(),
-            "noise": self.noise.to_spec(),
-            "x": {"dims": self.x.dims(), "data": self.x.data()},
-            "y": self.y,
-            "jitter": self.jitter_policy,
-            "fit": {
-                "logMarginalLikelihood": self.post.lml,
-                "jitter": self.post.chol.jitter,
-                "warnings": self.report.warnings,
-            },
+            "version": 2,
+            "engine": self.engine(),
+            "fourier": fourier.to_json(),
+            "kernel": self.kernel().to_spec(),
+            "mean": self.mean().to_spec(),
+            "noise": self.noise().to_spec(),
+            "x": {"dims": x.dims(), "data": x.data()},
+            "y": self.train_y(),
+            "jitter": self.options.jitter,
+            "fit": fit,
         })
     }
 
-    /// Reload a model file: the same specs and data conditioned again with the same
-    /// arithmetic, so predictions are bit-identical to the saved model's.
+    /// Reload a model file (`cascal.gp` version 1 or 2, or the Fourier engine's former
+    /// `cascal.structured-gp`): the same specs and data conditioned again on the same engine
+    /// with the same arithmetic, so predictions are bit-identical to the saved model's.
     pub fn from_json(v: &Value) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| Error::field("model", "a cascal.gp model object"))?;
-        if obj.get("format").and_then(Value::as_str) != Some("cascal.gp") {
-            return Err(Error::field("format", "\"cascal.gp\""));
-        }
-        if obj.get("version").and_then(Value::as_u64) != Some(1) {
-            return Err(Error::field("version", "1"));
-        }
+        let format = obj.get("format").and_then(Value::as_str);
+        let version = obj.get("version").and_then(Value::as_u64);
+        let engine = match (format, version) {
+            (Some("cascal.gp"), Some(1)) => Engine::Dense,
+            (Some("cascal.gp"), Some(2)) => match obj.get("engine") {
+                Some(Value::String(s)) if s == "dense" || s == "fourier" => Engine::parse(obj.get("engine"), "engine")?,
+                _ => return Err(Error::field("engine", "\"dense\" or \"fourier\" (the engine that fitted the model)")),
+            },
+            (Some("cascal.structured-gp"), Some(1)) => Engine::Fourier,
+            (Some("cascal.gp"), _) => return Err(Error::field("version", "1 or 2")),
+            (Some("cascal.structured-gp"), _) => return Err(Error::field("version", "1")),
+            _ => return Err(Error::field("format", "\"cascal.gp\"")),
+        };
         let get = |k: &str| obj.get(k).ok_or_else(|| Error::field(k, "present in the model file"));
         let kernel = parse_kernel(get("kernel")?).map_err(|e| e.within("kernel"))?;
         let mean = Mean::from_spec(get("mean")?)?;
         let noise = Noise::from_spec(get("noise")?)?;
         let x = crate::spec::points_from_json(get("x")?, "x")?;
         let y = crate::spec::f64_list(get("y")?, "y")?;
-        let jitter: JitterPolicy = serde_json::from_value(get("jitter")?.clone()).map_err(|e| Error::field("jitter", format!("{{initialRelative, growth, maxRelative}} ({e})")))?;
-        GpModel::fit(x, y, kernel, mean, noise, &FitOptions { optimize: None, jitter })
-    }
-}
-
-fn validate(x: &Points, y: &[f64], kernel: &dyn Kernel, mean: &Mean, noise: &Noise) -> Result<()> {
-    if x.is_empty() {
-        return Err(Error::field("x", "at least one training point"));
-    }
-    if x.len() != y.len() {
-        return Err(Error::shape("y", format!("{} values, one per row of x", x.len()), y.len().to_string()));
-    }
-    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-        return Err(Error::field(format!("y[{i}]"), format!("a finite number (got {})", y[i])));
-    }
-    kernel.check_input_dims(x.dims()).map_err(|e| e.within("kernel"))?;
-    mean.check_input_dims(x.dims())?;
-    noise.check_len(x.len())
-}
-
-fn residual(x: &Points, y: &[f64], mean: &Mean) -> Vec<f64> {
-    (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect()
-}
-
-fn theta_of(kernel: &dyn Kernel, noise: &Noise) -> Vec<f64> {
-    let mut t = kernel.theta_vec();
-    noise.theta(&mut t);
-    t
-}
-
-fn with_theta(kernel: &dyn Kernel, noise: &Noise, theta: &[f64]) -> (Box<dyn Kernel>, Noise) {
-    let mut k = kernel.clone_box();
-    let used = k.set_theta(theta);
-    let mut nz = noise.clone();
-    nz.set_theta(&theta[used..]);
-    (k, nz)
-}
-
-/// Free hyperparameters whose optimum sits on a bound (within 1e-3 in log space: the
-/// logistic reparametrisation approaches a bound but never lands on it).
-fn at_bounds(kernel: &dyn Kernel, noise: &Noise, theta: &[f64], bounds: &[(f64, f64)]) -> Vec<(String, &'static str)> {
-    let mut names: Vec<String> = kernel.hyperparameter_list().into_iter().filter(|h| !h.fixed).map(|h| format!("kernel.{}", h.path)).collect();
-    if noise.n_theta() == 1 {
-        names.push("noise.variance".into());
-    }
-    let mut out = Vec::new();
-    for ((t, (lo, hi)), name) in theta.iter().zip(bounds).zip(names) {
-        if hi > lo {
-            if (t - lo).abs() < 1e-3 {
-                out.push((name, "lower"));
-            } else if (hi - t).abs() < 1e-3 {
-                out.push((name, "upper"));
+        let jitter: JitterPolicy = match obj.get("jitter") {
+            Some(j) => serde_json::from_value(j.clone()).map_err(|e| Error::field("jitter", format!("{{initialRelative, growth, maxRelative}} ({e})")))?,
+            None if engine == Engine::Fourier => JitterPolicy::default(),
+            None => return Err(Error::field("jitter", "present in the model file")),
+        };
+        let fourier = if format == Some("cascal.structured-gp") {
+            let mut f = serde_json::Map::new();
+            for k in ["tolerance", "maxFeatures"] {
+                f.insert(k.into(), get(k)?.clone());
             }
+            FourierOptions::parse(Some(&Value::Object(f)), "")?
+        } else {
+            FourierOptions::parse(obj.get("fourier"), "fourier")?
+        };
+        let mut model = GpModel::fit(x, y, kernel, mean, noise, &FitOptions { optimize: None, jitter, engine, fourier })?;
+        // The saved report says how the model was fitted (engine choice, optimiser starts,
+        // warnings); conditioning again reproduces its jitter and LML.
+        if let Some(saved) = obj.get("fit").and_then(|f| serde_json::from_value::<FitReport>(f.clone()).ok()) {
+            if !saved.engine.name.is_empty() {
+                model.report.engine = saved.engine;
+            }
+            model.report.optimizer = saved.optimizer;
+            model.report.warnings = saved.warnings;
         }
+        Ok(model)
     }
-    out
+}
+
+fn dense_cross_validate(m: &DenseGp, folds: usize, seed: u64) -> Result<CrossValidation> {
+    use rand::seq::SliceRandom;
+    let x = m.train_x();
+    let n = x.len();
+    if folds < 2 || folds > n {
+        return Err(Error::field("folds", format!("a number of folds in 2..={n} (got {folds})")));
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.shuffle(&mut rand::rngs::StdRng::seed_from_u64(seed));
+    let opts = FitOptions { optimize: None, jitter: m.jitter_policy(), engine: Engine::Dense, ..FitOptions::default() };
+    let rows_of = |rows: &[usize]| Points::new(rows.iter().flat_map(|&r| x.row(r).to_vec()).collect(), x.dims(), "x");
+    let (mut sq_total, mut fold_rms) = (0.0, Vec::with_capacity(folds));
+    for f in 0..folds {
+        let (held, kept): (Vec<(usize, usize)>, Vec<(usize, usize)>) = order.iter().copied().enumerate().partition(|(i, _)| i % folds == f);
+        let held: Vec<usize> = held.into_iter().map(|(_, r)| r).collect();
+        let kept: Vec<usize> = kept.into_iter().map(|(_, r)| r).collect();
+        let y: Vec<f64> = kept.iter().map(|&i| m.train_y()[i]).collect();
+        let without = DenseGp::fit(rows_of(&kept)?, y, m.kernel().clone_box(), m.mean(), m.noise().subset(&kept), &opts).map_err(|e| e.within(&format!("fold {f}")))?;
+        let pred = without.predict_mean(&rows_of(&held)?)?;
+        let sq: f64 = held.iter().zip(&pred).map(|(&i, p)| (m.train_y()[i] - p).powi(2)).sum();
+        sq_total += sq;
+        fold_rms.push((sq / held.len() as f64).sqrt());
+    }
+    Ok(CrossValidation { folds, seed, rms: (sq_total / n as f64).sqrt(), fold_rms })
 }

@@ -24,6 +24,10 @@ pub enum FixedNoise {
     PerPoint(Vec<f64>),
     /// Row-major N × N covariance.
     Full { n: usize, cov: Vec<f64> },
+    /// F Fᵀ with the N × R factor F: a cascade stage's propagated upstream covariance in
+    /// compressed form (eq. 2.34 at rank R), which the Fourier engine takes without forming
+    /// N × N.
+    LowRank(Mat<f64>),
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -88,15 +92,29 @@ impl Noise {
                     }
                 }
             }
+            FixedNoise::LowRank(f) => faer::linalg::matmul::matmul(k.as_mut(), faer::Accum::Add, f.as_ref(), f.transpose(), 1.0, faer::Par::Seq),
         }
         let s = self.homoscedastic_variance();
         (0..n).for_each(|i| k[(i, i)] += s);
+    }
+
+    /// The rows `rows` of this likelihood (a cross-validation fold's complement): per-point
+    /// variances, the covariance's sub-block, the factor's rows.
+    pub fn subset(&self, rows: &[usize]) -> Noise {
+        let fixed = match &self.fixed {
+            FixedNoise::None => FixedNoise::None,
+            FixedNoise::PerPoint(v) => FixedNoise::PerPoint(rows.iter().map(|&i| v[i]).collect()),
+            FixedNoise::Full { n, cov } => FixedNoise::Full { n: rows.len(), cov: rows.iter().flat_map(|&i| rows.iter().map(move |&j| cov[i * n + j])).collect() },
+            FixedNoise::LowRank(f) => FixedNoise::LowRank(Mat::from_fn(rows.len(), f.ncols(), |i, j| f[(rows[i], j)])),
+        };
+        Noise { fixed, learned: self.learned.clone() }
     }
 
     pub fn check_len(&self, n: usize) -> Result<()> {
         match &self.fixed {
             FixedNoise::PerPoint(v) if v.len() != n => Err(Error::shape("noise.variances", format!("{n} values, one per training point"), v.len().to_string())),
             FixedNoise::Full { n: m, .. } if *m != n => Err(Error::shape("noise.covariance", format!("an {n} × {n} matrix"), format!("{m} × {m}"))),
+            FixedNoise::LowRank(f) if f.nrows() != n => Err(Error::shape("noise.factor", format!("{n} rows, one per training point"), format!("{} rows", f.nrows()))),
             _ => Ok(()),
         }
     }
@@ -109,7 +127,8 @@ impl Noise {
             "gaussian" | "none" => &[],
             "fixed" => &["variances"],
             "full" => &["covariance"],
-            other => return Err(Error::field("noise.type", format!("one of gaussian, fixed, full, none (got \"{other}\")"))),
+            "lowRank" => &["factor"],
+            other => return Err(Error::field("noise.type", format!("one of gaussian, fixed, full, lowRank, none (got \"{other}\")"))),
         };
         for k in obj.keys() {
             let ok = k == "type" || own.contains(&k.as_str()) || (ty != "none" && learned_keys.contains(&k.as_str()));
@@ -134,6 +153,7 @@ impl Noise {
                 let n = (cov.len() as f64).sqrt().round() as usize;
                 FixedNoise::Full { n, cov }
             }
+            "lowRank" => FixedNoise::LowRank(factor(obj.get("factor"))?),
             _ => FixedNoise::None,
         };
         Ok(Noise { fixed, learned })
@@ -152,6 +172,11 @@ impl Noise {
             FixedNoise::Full { cov, .. } => {
                 m.insert("type".into(), Value::from("full"));
                 m.insert("covariance".into(), Value::from(cov.clone()));
+            }
+            FixedNoise::LowRank(f) => {
+                m.insert("type".into(), Value::from("lowRank"));
+                let data: Vec<f64> = (0..f.nrows()).flat_map(|i| (0..f.ncols()).map(move |j| f[(i, j)])).collect();
+                m.insert("factor".into(), json!({"rows": f.nrows(), "cols": f.ncols(), "data": data}));
             }
         }
         if let Some(l) = &self.learned {
@@ -196,6 +221,23 @@ fn non_negative_list(v: Option<&Value>, field: &str) -> Result<Vec<f64>> {
         .enumerate()
         .map(|(i, x)| x.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| Error::field(format!("{field}[{i}]"), "a finite variance >= 0")))
         .collect()
+}
+
+/// The factor F of a low-rank covariance F Fᵀ: `{rows, cols, data}` with `data` row-major.
+fn factor(v: Option<&Value>) -> Result<Mat<f64>> {
+    let field = "noise.factor";
+    let obj = v.and_then(Value::as_object).ok_or_else(|| Error::field(field, "{rows, cols, data} (row-major N × R factor F of F Fᵀ)"))?;
+    let dim = |k: &str| obj.get(k).and_then(Value::as_u64).map(|d| d as usize).ok_or_else(|| Error::field(format!("{field}.{k}"), "a whole number"));
+    let (rows, cols) = (dim("rows")?, dim("cols")?);
+    let data = obj.get("data").and_then(Value::as_array).ok_or_else(|| Error::field(format!("{field}.data"), "a list of numbers"))?;
+    if Some(data.len()) != rows.checked_mul(cols) {
+        return Err(Error::shape(format!("{field}.data"), format!("{rows} × {cols} numbers"), data.len().to_string()));
+    }
+    let mut out = Mat::<f64>::zeros(rows, cols);
+    for (k, x) in data.iter().enumerate() {
+        out[(k / cols, k % cols)] = x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}.data[{k}]"), "a finite number"))?;
+    }
+    Ok(out)
 }
 
 /// A covariance given as N × N nested lists or as a flat row-major list of N² numbers.

@@ -33,7 +33,7 @@ impl Default for OptimizeOptions {
 }
 
 /// What one start did.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct StartReport {
     pub start: Vec<f64>,
@@ -45,7 +45,7 @@ pub struct StartReport {
     pub termination: String,
 }
 
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct OptimizeReport {
     pub theta: Vec<f64>,

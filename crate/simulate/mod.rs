@@ -380,7 +380,7 @@ fn se_mean_on_grid(model: &crate::gp::GpModel, a: f64, step: f64, m: usize) -> O
     let v = (-2.0 * c * step * step).exp();
     const ANCHOR: usize = 32;
     const TINY: f64 = 1e-40;
-    for (&xi, &ai) in x.iter().zip(model.alpha()) {
+    for (&xi, &ai) in x.iter().zip(model.as_dense()?.alpha()) {
         let w = s2 * ai;
         let j0 = ((xi - a) / step).round().clamp(0.0, (m - 1) as f64) as usize;
         // forward: j = j0, j0+1, …
@@ -439,7 +439,7 @@ struct RunFits<'a> {
 
 impl RunFits<'_> {
     fn options(&self, restarts: usize, salt: u64) -> FitOptions {
-        FitOptions { optimize: Some(OptimizeOptions { restarts, max_iter: self.effort.max_iter, seed: mix(self.opt_seed ^ salt) }), jitter: JitterPolicy::default() }
+        FitOptions { optimize: Some(OptimizeOptions { restarts, max_iter: self.effort.max_iter, seed: mix(self.opt_seed ^ salt) }), jitter: JitterPolicy::default(), ..FitOptions::default() }
     }
 
     /// f̂_{1→3} of GP method `p` (Algorithm 1 with propagation `p`).

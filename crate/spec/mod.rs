@@ -2,7 +2,7 @@
 //! Every error names the field at fault.
 
 use crate::error::{Error, Result};
-use crate::gp::{FitOptions, Mean, Noise};
+use crate::gp::{Engine, FitOptions, FourierOptions, Mean, Noise};
 use crate::kernels::{parse_kernel, Kernel};
 use crate::linalg::JitterPolicy;
 use crate::optimize::OptimizeOptions;
@@ -96,8 +96,8 @@ impl FitRequest {
     pub fn from_json(v: &Value) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}"))?;
         for k in obj.keys() {
-            if !["x", "y", "kernel", "mean", "noise", "optimize", "jitter"].contains(&k.as_str()) {
-                return Err(Error::field(crate::error::key(k), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter"));
+            if !["x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier"].contains(&k.as_str()) {
+                return Err(Error::field(crate::error::key(k), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter, engine, fourier"));
             }
         }
         let x = points_from_json(obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?, "x")?;
@@ -111,7 +111,12 @@ impl FitRequest {
             None | Some(Value::Null) => Noise::default(),
             Some(n) => Noise::from_spec(n)?,
         };
-        let options = FitOptions { optimize: optimize_options(obj.get("optimize"), "optimize")?, jitter: jitter_policy(obj.get("jitter"))? };
+        let options = FitOptions {
+            optimize: optimize_options(obj.get("optimize"), "optimize")?,
+            jitter: jitter_policy(obj.get("jitter"))?,
+            engine: Engine::parse(obj.get("engine"), "engine")?,
+            fourier: FourierOptions::parse(obj.get("fourier"), "fourier")?,
+        };
         Ok(FitRequest { x, y, kernel, mean, noise, options })
     }
 

@@ -1,4 +1,5 @@
-//! Exact-in-feature-space GP regression for products of periodic kernels (issue 6, "Speed").
+//! The Fourier engine: exact-in-feature-space GP regression for products of periodic kernels
+//! with fixed periods and sums of such products.
 //!
 //! With the fixed Fourier basis Φ (N × M, [`FourierBasis`]) the kernel is K = Φ Λ(θ) Φᵀ with a
 //! diagonal Λ that alone depends on the hyperparameters, so the GP is Bayesian linear
@@ -18,8 +19,8 @@
 //!
 //! Accuracy: exact for the truncated kernel; the truncation leaves out at most `tolerance`
 //! normalised weight per order combination anywhere inside the lengthscale bounds (see
-//! [`basis`]). Kernels without the structure (sums, non-periodic leaves, free periods, too many
-//! features) use the dense `GpModel` (with its memory guard) through [`fit_auto`].
+//! [`basis`]). Kernels without the structure (non-periodic leaves, free periods, too many
+//! features) are fitted by the dense engine; `gp::GpModel` chooses.
 
 pub mod basis;
 mod lattice;
@@ -29,7 +30,7 @@ use lattice::CoefficientBox;
 pub use basis::FourierBasis;
 
 use crate::error::{Error, Result};
-use crate::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise};
+use crate::gp::{at_bound_warnings, CrossValidation, FitOptions, FitReport, LearnedNoise, Mean, Noise};
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
 use crate::optimize::{maximize, OptimizeReport};
@@ -44,20 +45,6 @@ const LN_2PI: f64 = 1.837_877_066_409_345_5;
 pub const DEFAULT_TOLERANCE: f64 = 1e-12;
 /// Default cap on feature columns: above it O(K³) per evaluation stops paying off.
 pub const DEFAULT_MAX_FEATURES: usize = 3000;
-
-/// Options of the structured engine.
-#[derive(Clone, Debug, PartialEq)]
-pub struct StructuredOptions {
-    pub tolerance: f64,
-    pub max_features: usize,
-    pub fit: FitOptions,
-}
-
-impl Default for StructuredOptions {
-    fn default() -> Self {
-        StructuredOptions { tolerance: DEFAULT_TOLERANCE, max_features: DEFAULT_MAX_FEATURES, fit: FitOptions::default() }
-    }
-}
 
 /// The θ-independent precomputation.
 #[derive(Clone, Debug)]
@@ -89,7 +76,7 @@ struct Evaluation {
 
 /// A fitted structured GP.
 #[derive(Clone, Debug)]
-pub struct StructuredGp {
+pub struct FourierGp {
     basis: FourierBasis,
     kernel: Box<dyn Kernel>,
     mean: Mean,
@@ -103,7 +90,7 @@ pub struct StructuredGp {
     weight_cov: Mat<f64>,
     /// Posterior mean and variance as trigonometric polynomials, when the basis has a lattice.
     forms: Option<(CoefficientBox, CoefficientBox)>,
-    optimizer: Option<OptimizeReport>,
+    report: FitReport,
 }
 
 /// GᵀG, Gᵀr and rᵀr for G = [Φ F] at the points `x` (rows of F in `low_rank_rows`): the ΦᵀΦ
@@ -237,18 +224,22 @@ fn with_theta(kernel: &dyn Kernel, noise: &LearnedNoise, theta: &[f64]) -> (Box<
     (k, nz)
 }
 
-impl StructuredGp {
-    /// Fit on (x, y) with likelihood covariance σ² I + F Fᵀ (`low_rank` = F, N × R), or return
-    /// why the kernel has no usable Fourier basis.
-    pub fn fit(
+impl FourierGp {
+    /// Fit on (x, y) with likelihood covariance σ² I + F Fᵀ (`low_rank` = F, N × R) in the
+    /// Fourier basis `basis` of `kernel` (built for these inputs' dimension), calling
+    /// `on_evaluation` after every likelihood evaluation.
+    #[allow(clippy::too_many_arguments)]
+    pub fn fit_with_basis(
+        basis: FourierBasis,
         x: Points,
         y: Vec<f64>,
         kernel: Box<dyn Kernel>,
         mean: Mean,
         noise: LearnedNoise,
         low_rank: Option<Mat<f64>>,
-        options: &StructuredOptions,
-    ) -> Result<std::result::Result<StructuredGp, String>> {
+        options: &FitOptions,
+        on_evaluation: &dyn Fn(),
+    ) -> Result<FourierGp> {
         if x.is_empty() || x.len() != y.len() {
             return Err(Error::shape("y", format!("{} values, one per row of x (and at least one)", x.len()), y.len().to_string()));
         }
@@ -259,16 +250,12 @@ impl StructuredGp {
         mean.check_input_dims(x.dims())?;
         if let Some(f) = &low_rank {
             if f.nrows() != x.len() {
-                return Err(Error::shape("noise.lowRank", format!("{} rows, one per training point", x.len()), f.nrows().to_string()));
+                return Err(Error::shape("noise.factor", format!("{} rows, one per training point", x.len()), f.nrows().to_string()));
             }
             if let Some(bad) = (0..f.ncols()).flat_map(|j| (0..f.nrows()).map(move |i| (i, j))).find(|&(i, j)| !f[(i, j)].is_finite()) {
-                return Err(Error::field(format!("noise.lowRank[{}][{}]", bad.0, bad.1), "a finite number"));
+                return Err(Error::field(format!("noise.factor[{}][{}]", bad.0, bad.1), "a finite number"));
             }
         }
-        let basis = match FourierBasis::new(kernel.as_ref(), x.dims(), options.tolerance, options.max_features)? {
-            Ok(b) => b,
-            Err(why) => return Ok(Err(why)),
-        };
         let k = basis.n_columns() + low_rank.as_ref().map_or(0, |f| f.ncols());
         check_dense("the structured features [Φ F]", x.len(), k, 2)?;
         check_dense("the structured Gram matrix", k, k, 4)?;
@@ -279,7 +266,8 @@ impl StructuredGp {
         let n_theta = kernel.n_theta() + (!noise.fixed) as usize;
         let mut optimizer = None;
         let mut kept = None;
-        if let (Some(opts), true) = (options.fit.optimize.as_ref(), n_theta > 0) {
+        let mut warnings = Vec::new();
+        if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
             let mut bounds = kernel.bounds_vec();
             let mut theta0 = kernel.theta_vec();
             if !noise.fixed {
@@ -292,6 +280,7 @@ impl StructuredGp {
                 let (kk, nz) = with_theta(kernel.as_ref(), &noise, theta);
                 let (lam, dlam) = basis.column_variances(kk.as_ref(), true)?;
                 let ev = evaluate(&gram, &lam, &dlam, nz.variance, !nz.fixed)?;
+                on_evaluation();
                 let out = (ev.lml, ev.grad.clone());
                 let mut b = best.borrow_mut();
                 if b.as_ref().is_none_or(|(_, e)| ev.lml > e.lml) {
@@ -303,6 +292,12 @@ impl StructuredGp {
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
             noise = nz;
+            let failed: usize = report.starts.iter().map(|s| s.failed_evaluations).sum();
+            if failed > 0 {
+                warnings.push(format!("{failed} optimiser evaluations failed (non-finite values) and were skipped"));
+            }
+            let as_noise = Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) };
+            warnings.extend(at_bound_warnings(kernel.as_ref(), &as_noise, &report.theta, &bounds));
             optimizer = Some(report);
             kept = best.into_inner().filter(|(t, _)| Some(t) == optimizer.as_ref().map(|r| &r.theta)).map(|(_, e)| e);
         }
@@ -316,7 +311,13 @@ impl StructuredGp {
         let m = basis.n_columns();
         let weight_cov = posterior_weight_covariance(&eval, m);
         let forms = basis.lattice().map(|l| (l.linear_form(&posterior_weights(&eval, m)), l.quadratic_form(&weight_cov)));
-        Ok(Ok(StructuredGp { basis, kernel, mean, noise, low_rank, x, y, gram, eval, weight_cov, forms, optimizer }))
+        if let Ok(neglected) = basis.neglected(kernel.as_ref()) {
+            if neglected > 1e-6 {
+                warnings.push(format!("the truncated Fourier basis leaves out {neglected:.1e} of the prior variance at the fitted hyperparameters; lower fourier.tolerance"));
+            }
+        }
+        let report = FitReport { log_marginal_likelihood: eval.lml, optimizer, warnings, ..FitReport::default() };
+        Ok(FourierGp { basis, kernel, mean, noise, low_rank, x, y, gram, eval, weight_cov, forms, report })
     }
 
     pub fn basis(&self) -> &FourierBasis {
@@ -339,7 +340,14 @@ impl StructuredGp {
         self.low_rank.as_ref()
     }
     pub fn optimizer(&self) -> Option<&OptimizeReport> {
-        self.optimizer.as_ref()
+        self.report.optimizer.as_ref()
+    }
+    /// The engine's part of the fit report (the model type adds the engine choice).
+    pub fn report(&self) -> &FitReport {
+        &self.report
+    }
+    pub fn mean(&self) -> Mean {
+        self.mean
     }
     pub fn log_marginal_likelihood(&self) -> f64 {
         self.eval.lml
@@ -405,6 +413,21 @@ impl StructuredGp {
         Ok((mean, var))
     }
 
+    /// Row-major Q × Q predictive covariance Φ_q W Φ_qᵀ at `xq` (W the posterior weight
+    /// covariance).
+    pub fn predictive_covariance(&self, xq: &Points) -> Result<Vec<f64>> {
+        self.check_query(xq)?;
+        let (q, m) = (xq.len(), self.basis.n_columns());
+        check_dense("the query features", q, m, 2)?;
+        check_dense("the predictive covariance", q, q, 1)?;
+        let phi = self.basis.features(xq.data(), q);
+        let mut pw = Mat::<f64>::zeros(q, m);
+        matmul(pw.as_mut(), Accum::Replace, phi.as_ref(), self.weight_cov.as_ref(), 1.0, Par::Seq);
+        let mut c = Mat::<f64>::zeros(q, q);
+        matmul(c.as_mut(), Accum::Replace, pw.as_ref(), phi.transpose(), 1.0, Par::Seq);
+        Ok((0..q).flat_map(|i| (0..q).map(move |j| (i, j))).map(|(i, j)| 0.5 * (c[(i, j)] + c[(j, i)])).collect())
+    }
+
     /// A factor F_q (Q × M) of the predictive covariance at `xq`: cov = F_q F_qᵀ. A later
     /// cascade stage passes it as its `low_rank` term (eq. 2.34 without forming Q × Q).
     pub fn predictive_factor(&self, xq: &Points) -> Result<Mat<f64>> {
@@ -421,18 +444,7 @@ impl StructuredGp {
     }
 }
 
-/// k-fold cross-validation of a fitted model (see [`StructuredGp::cross_validate`]).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-#[serde(rename_all = "camelCase")]
-pub struct CrossValidation {
-    pub folds: usize,
-    pub seed: u64,
-    /// RMS of (held-out target − predictive mean of the model fitted without its fold).
-    pub rms: f64,
-    pub fold_rms: Vec<f64>,
-}
-
-impl StructuredGp {
+impl FourierGp {
     /// k-fold cross-validation at the fitted hyperparameters: points are dealt into `folds`
     /// folds by a seeded shuffle; for each fold the posterior without it is the same Woodbury
     /// form with the fold's rows of G = [Φ F] taken out of GᵀG and Gᵀr (O(N_f K² + K³) per
@@ -501,117 +513,4 @@ pub fn compress_factor(f: &Mat<f64>, rel_tol: f64) -> Result<Mat<f64>> {
     let mut out = Mat::<f64>::zeros(f.nrows(), keep.len());
     matmul(out.as_mut(), Accum::Replace, f.as_ref(), uk.as_ref(), 1.0, Par::Seq);
     Ok(out)
-}
-
-/// A fit by the structured engine when the kernel allows it, else by the dense `GpModel`.
-#[derive(Clone, Debug)]
-pub enum AutoFit {
-    Structured(Box<StructuredGp>),
-    /// Dense exact fit and why the structured path did not apply.
-    Dense(Box<GpModel>, String),
-}
-
-/// Fit with the structured engine if `kernel` is a periodic product with a small enough
-/// basis; otherwise the dense exact `GpModel` (whose `check_dense` guard names the size).
-/// The dense path receives σ² I + F Fᵀ as a full covariance.
-pub fn fit_auto(
-    x: Points,
-    y: Vec<f64>,
-    kernel: Box<dyn Kernel>,
-    mean: Mean,
-    noise: LearnedNoise,
-    low_rank: Option<Mat<f64>>,
-    options: &StructuredOptions,
-) -> Result<AutoFit> {
-    match StructuredGp::fit(x.clone(), y.clone(), kernel.clone(), mean, noise.clone(), low_rank.clone(), options)? {
-        Ok(s) => Ok(AutoFit::Structured(Box::new(s))),
-        Err(why) => {
-            let n = x.len();
-            let dense_noise = match low_rank {
-                None => Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise) },
-                Some(f) => {
-                    check_dense("the propagated covariance F Fᵀ", n, n, 1)?;
-                    let mut cov = vec![0.0; n * n];
-                    for i in 0..n {
-                        for j in 0..n {
-                            cov[i * n + j] = (0..f.ncols()).map(|c| f[(i, c)] * f[(j, c)]).sum();
-                        }
-                    }
-                    Noise::full(n, cov, Some(noise))
-                }
-            };
-            let m = GpModel::fit(x, y, kernel, mean, dense_noise, &options.fit)?;
-            Ok(AutoFit::Dense(Box::new(m), why))
-        }
-    }
-}
-
-/// Requests and model files of the structured engine (the JS `StructuredGp`, the CLI).
-impl StructuredGp {
-    /// Fit `{x, y, kernel, mean?, noise?, optimize?, tolerance?, maxFeatures?}`: the fields of a
-    /// dense fit request (`spec::FitRequest`) plus the basis truncation. The kernel must have
-    /// a Fourier basis and the noise must be σ² I (learned or fixed).
-    pub fn fit_request(v: &serde_json::Value) -> Result<StructuredGp> {
-        let obj = v.as_object().ok_or_else(|| Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?, tolerance?, maxFeatures?}"))?;
-        let mut dense = obj.clone();
-        let tolerance = match dense.remove("tolerance") {
-            None | Some(serde_json::Value::Null) => DEFAULT_TOLERANCE,
-            Some(t) => t.as_f64().filter(|t| *t > 0.0 && *t < 1.0).ok_or_else(|| Error::field("tolerance", format!("a number in (0, 1) (got {t})")))?,
-        };
-        let max_features = match dense.remove("maxFeatures") {
-            None | Some(serde_json::Value::Null) => DEFAULT_MAX_FEATURES,
-            Some(m) => m.as_u64().filter(|m| (1..=100_000).contains(m)).ok_or_else(|| Error::field("maxFeatures", format!("a whole number in 1..=100000 (got {m})")))? as usize,
-        };
-        let req = crate::spec::FitRequest::from_json(&serde_json::Value::Object(dense))?;
-        let noise = match (&req.noise.fixed, &req.noise.learned) {
-            (crate::gp::FixedNoise::None, Some(l)) => l.clone(),
-            _ => return Err(Error::field("noise", "a homoscedastic gaussian σ² (the structured engine's likelihood is σ² I; GpModel.fit takes per-point and full covariances)")),
-        };
-        let options = StructuredOptions { tolerance, max_features, fit: req.options };
-        StructuredGp::fit(req.x, req.y, req.kernel, req.mean, noise, None, &options)?.map_err(|why| {
-            Error::field("kernel", format!("a product of periodic kernels with fixed periods, or a sum of such products, for the structured engine (got {why}); GpModel.fit takes any kernel"))
-        })
-    }
-
-    /// The model file: fitted specs, the training data and the truncation, so that
-    /// [`from_json`](Self::from_json) conditions again with the same arithmetic.
-    pub fn to_json(&self) -> serde_json::Value {
-        let noise = crate::gp::Noise { fixed: crate::gp::FixedNoise::None, learned: Some(self.noise.clone()) };
-        serde_json::json!({
-            "format": "cascal.structured-gp",
-            "version": 1,
-            "kernel": self.kernel.to_spec(),
-            "mean": self.mean.to_spec(),
-            "noise": noise.to_spec(),
-            "x": {"dims": self.x.dims(), "data": self.x.data()},
-            "y": self.y,
-            "tolerance": self.basis.tolerance(),
-            // enough for the same basis on reload (the cap only rejects, it never truncates)
-            "maxFeatures": self.basis.n_columns().max(DEFAULT_MAX_FEATURES),
-            "fit": {
-                "logMarginalLikelihood": self.eval.lml,
-                "featureColumns": self.basis.n_columns(),
-                "lattice": self.basis.has_lattice(),
-                "neglectedPriorVariance": self.neglected_variance().ok(),
-                "optimizer": self.optimizer,
-            },
-        })
-    }
-
-    /// Reload a model file: bit-identical predictions to the saved model's.
-    pub fn from_json(v: &serde_json::Value) -> Result<StructuredGp> {
-        let obj = v.as_object().ok_or_else(|| Error::field("model", "a cascal.structured-gp model object"))?;
-        if obj.get("format").and_then(serde_json::Value::as_str) != Some("cascal.structured-gp") {
-            return Err(Error::field("format", "\"cascal.structured-gp\""));
-        }
-        if obj.get("version").and_then(serde_json::Value::as_u64) != Some(1) {
-            return Err(Error::field("version", "1"));
-        }
-        let mut req = serde_json::Map::new();
-        for k in ["x", "y", "kernel", "mean", "noise", "tolerance", "maxFeatures"] {
-            req.insert(k.into(), obj.get(k).cloned().ok_or_else(|| Error::field(k, "present in the model file"))?);
-        }
-        req.insert("optimize".into(), serde_json::Value::Bool(false));
-        StructuredGp::fit_request(&serde_json::Value::Object(req))
-    }
 }

@@ -4,6 +4,7 @@
 use super::convert::{cov_option, f64s, file_json, js_error, object, plain, to_json, whole};
 use super::gp::JsGpModel;
 use crate::cascade::{Cascade, CascadeRequest};
+use wasm_bindgen::JsCast;
 use crate::error::Error;
 use crate::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
 use crate::spec::points_from_json;
@@ -16,17 +17,67 @@ pub struct JsCascade {
     inner: Cascade,
 }
 
-/// Fit `{stages, propagation?, optimize?, warmStart?, jitter?}`.
+/// Fit `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?,
+/// onProgress?}`; `onProgress(event)` is called after every likelihood evaluation.
 #[wasm_bindgen(js_name = fitCascade)]
 pub fn fit_cascade(#[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue) -> Result<JsCascade, JsValue> {
+    super::install_clock();
+    let callback = progress_callback(&request)?;
     let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
-    Ok(JsCascade { inner: req.fit().map_err(js_error)? })
+    Ok(JsCascade { inner: fit_reporting(req, callback.as_ref())? })
+}
+
+/// `request.onProgress` when it is a function.
+pub(super) fn progress_callback(request: &JsValue) -> Result<Option<js_sys::Function>, JsValue> {
+    let f = js_sys::Reflect::get(request, &JsValue::from_str("onProgress")).unwrap_or(JsValue::UNDEFINED);
+    if f.is_undefined() || f.is_null() {
+        return Ok(None);
+    }
+    Ok(Some(f.dyn_into().map_err(|_| js_error(Error::field("onProgress", "a function (event)")))?))
+}
+
+/// Fit, calling `callback(event)` after every evaluation; once the callback throws it is not
+/// called again, and its exception is rethrown when the fit returns.
+pub(super) fn fit_reporting(req: CascadeRequest, callback: Option<&js_sys::Function>) -> Result<Cascade, JsValue> {
+    let thrown: std::cell::RefCell<Option<JsValue>> = Default::default();
+    let on_progress = |e: &crate::cascade::ProgressEvent| {
+        if let (Some(f), None) = (callback, thrown.borrow().as_ref()) {
+            let event = plain(e).unwrap_or(JsValue::NULL);
+            if let Err(err) = f.call1(&JsValue::NULL, &event) {
+                *thrown.borrow_mut() = Some(err);
+            }
+        }
+    };
+    let res = req.fit_observed(&on_progress);
+    if let Some(e) = thrown.into_inner() {
+        return Err(e);
+    }
+    res.map_err(js_error)
+}
+
+/// Which engine each stage of `request` would run on, the memory it needs and the cost
+/// model's time, without fitting: `{ok, stages: [{engine, reason, rows, bytes, withinBudget,
+/// estimatedSeconds, message?}]}` (`message`: why a stage cannot run and what to change).
+#[wasm_bindgen(js_name = estimateCascade, unchecked_return_type = "CascadeEstimate")]
+pub fn estimate_cascade(#[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue) -> Result<JsValue, JsValue> {
+    let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let stages = req.estimate().map_err(js_error)?;
+    let ok = stages.iter().all(|s| s.message.is_none());
+    plain(&serde_json::json!({"ok": ok, "stages": stages}))
+}
+
+impl JsCascade {
+    pub(super) fn new(inner: Cascade) -> Self {
+        JsCascade { inner }
+    }
 }
 
 #[wasm_bindgen(js_class = Cascade)]
 impl JsCascade {
-    /// Mean and variance of the final stage at `xq`; `{cov: true}` adds the covariance.
-    #[wasm_bindgen(unchecked_return_type = "Prediction")]
+    /// The calibrated value at `xq` and its honest band: `{mean, variance, latent, noise,
+    /// upstream}` with `variance = latent + noise + upstream`; `{cov: true}` adds the final
+    /// stage's latent covariance (row-major).
+    #[wasm_bindgen(unchecked_return_type = "BandPrediction")]
     pub fn predict(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue,
@@ -34,11 +85,7 @@ impl JsCascade {
     ) -> Result<JsValue, JsValue> {
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
         let p = self.inner.predict(&xq, cov_option(&options)?).map_err(js_error)?;
-        let mut pairs = vec![("mean", f64s(&p.mean)), ("variance", f64s(&p.variance))];
-        if let Some(c) = &p.cov {
-            pairs.push(("cov", f64s(c)));
-        }
-        Ok(object(&pairs))
+        Ok(band_js(&p))
     }
 
     /// Stage `k` as a `GpModel` (0 = the first-stage regression).
@@ -47,7 +94,14 @@ impl JsCascade {
             return Err(js_error(Error::field("k", "a non-negative whole stage index")));
         }
         let s = self.inner.stage(k as usize).map_err(js_error)?;
-        JsGpModel::from_json(plain(&s.model.to_json())?)
+        Ok(JsGpModel::new(s.model.clone()))
+    }
+
+    /// Per stage: engine and why, rows, seconds, LML, σ², kernel, propagated rank, warnings,
+    /// optimiser starts, cross-validation.
+    #[wasm_bindgen(unchecked_return_type = "CascadeReport")]
+    pub fn report(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.report())
     }
 
     #[wasm_bindgen(getter, js_name = nStages)]
@@ -140,4 +194,13 @@ pub fn monte_carlo_case2_js(#[wasm_bindgen(unchecked_param_type = "MonteCarloOpt
         ("errors", plain(&full["errors"])?),
     ];
     Ok(object(&pairs))
+}
+
+/// A cascade's band prediction as a JS object.
+pub(super) fn band_js(p: &crate::cascade::BandPrediction) -> JsValue {
+    let mut pairs = vec![("mean", f64s(&p.mean)), ("variance", f64s(&p.variance)), ("latent", f64s(&p.latent)), ("noise", JsValue::from(p.noise)), ("upstream", f64s(&p.upstream))];
+    if let Some(c) = &p.cov {
+        pairs.push(("cov", f64s(c)));
+    }
+    object(&pairs)
 }

@@ -1,11 +1,12 @@
 //! `simulateCpa`, `cpaPreset`, `fitCpa` → `CpaCalibration` and `fitCpaLookup` for JavaScript:
 //! the 2-DOF CPA case of thesis §4.5 at the thesis's scale (structured stage 1).
 
+use super::cascade::{fit_reporting, progress_callback, JsCascade};
 use super::convert::{f64s, js_error, object, plain, to_json, whole};
 use crate::cascade::Propagation;
-use crate::cpa::{calibrate_axis, cpa_preset_form, simulate_cpa, AxisCalibration, CpaFitOptions, CpaOptions, CpaSet, KernelForm, THEODOLITE_NOISE_VAR};
+use crate::cascade::CascadeRequest;
+use crate::cpa::{cpa_preset_form, cpa_request, simulate_cpa, CpaFitOptions, CpaOptions, CpaSet, KernelForm, THEODOLITE_NOISE_VAR};
 use crate::error::Error;
-use crate::optimize::OptimizeOptions;
 use crate::points::Points;
 use crate::spec::{f64_list, points_from_json};
 use serde_json::{Map, Value};
@@ -96,22 +97,18 @@ pub(super) fn output_axis(obj: &Map<String, Value>) -> Result<usize, JsValue> {
     obj.get("axis").and_then(Value::as_u64).filter(|a| *a <= 1).map(|a| a as usize).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))
 }
 
-/// One calibrated CPA axis (stage 0 dense, stage 1 structured).
-#[wasm_bindgen(js_name = CpaCalibration)]
-pub struct JsCpaCalibration {
-    inner: AxisCalibration,
-}
-
 /// Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
-/// propagation?: "full" | "none", optimize?, cvFolds?, referenceNoiseVariance?}`.
+/// propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}`: the CPA preset
+/// with these readings through `fitCascade` (a shorthand; returns the `Cascade`).
 #[wasm_bindgen(js_name = fitCpa)]
-pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue) -> Result<JsCpaCalibration, JsValue> {
+pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue) -> Result<JsCascade, JsValue> {
+    super::install_clock();
+    let callback = progress_callback(&request)?;
     let o = to_json(&request, "")?;
     let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis, ...}")))?;
-    check_keys(obj, &["stage0", "stage1", "axis", "teeth", "form", "propagation", "optimize", "cvFolds", "referenceNoiseVariance"], "fitCpa", "")?;
+    check_keys(obj, &["stage0", "stage1", "axis", "teeth", "form", "propagation", "optimize", "cvFolds", "referenceNoiseVariance", "onProgress"], "fitCpa", "")?;
     let (ptb0, target, cpa1, ptb1) = stages(obj)?;
     let d = CpaFitOptions::default();
-    let axis = output_axis(obj)?;
     let form = match obj.get("form") {
         None | Some(Value::Null) => d.form,
         Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
@@ -120,51 +117,29 @@ pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsV
         None | Some(Value::Null) => d.propagation,
         Some(v) => Propagation::parse(v.as_str().unwrap_or(""), "propagation").map_err(js_error)?,
     };
-    let mut optimize = d.optimize;
-    if let Some(op) = obj.get("optimize").filter(|v| !v.is_null()) {
-        let op = op.as_object().ok_or_else(|| js_error(Error::field("optimize", "an object {restarts?, maxIter?, seed?}")))?;
-        check_keys(op, &["restarts", "maxIter", "seed"], "optimize", "optimize")?;
-        optimize = OptimizeOptions {
-            restarts: whole(op.get("restarts"), "optimize.restarts", Some(optimize.restarts as u64), 100)? as usize,
-            max_iter: whole(op.get("maxIter"), "optimize.maxIter", Some(optimize.max_iter), 10_000)?,
-            seed: whole(op.get("seed"), "optimize.seed", Some(optimize.seed), u64::MAX)?,
-        };
-    }
-    let opts = CpaFitOptions { axis, teeth: whole(obj.get("teeth"), "teeth", Some(d.teeth as u64), 10_000)? as usize, form, propagation, optimize, cv_folds: whole(obj.get("cvFolds"), "cvFolds", Some(d.cv_folds as u64), 1000)? as usize, tolerance: d.tolerance, reference_noise_variance: reference_noise(obj)? };
-    Ok(JsCpaCalibration { inner: calibrate_axis(&ptb0, &target, &cpa1, &ptb1, &opts).map_err(js_error)? })
+    let opts = CpaFitOptions {
+        axis: output_axis(obj)?,
+        teeth: whole(obj.get("teeth"), "teeth", Some(d.teeth as u64), 10_000)? as usize,
+        form,
+        propagation,
+        optimize: obj.get("optimize").filter(|v| !v.is_null()).cloned(),
+        cv_folds: whole(obj.get("cvFolds"), "cvFolds", Some(d.cv_folds as u64), 1000)? as usize,
+        reference_noise_variance: reference_noise(obj)?,
+    };
+    let req = cpa_request(&ptb0, &target, &cpa1, &ptb1, &opts).map_err(js_error)?;
+    let req = CascadeRequest::from_json(&req).map_err(js_error)?;
+    Ok(JsCascade::new(fit_reporting(req, callback.as_ref())?))
 }
 
-#[wasm_bindgen(js_class = CpaCalibration)]
-impl JsCpaCalibration {
-    /// Calibrated angle (mean) at CPA readings `xq` and its predictive variance for the true
-    /// angle, `variance = latentVariance + noiseVariance + stage0Variance` (see the core's
-    /// `CpaPrediction`: stage 1's latent posterior, its learned misfit σ², and in mode "none"
-    /// stage 0's variance carried through the cascade).
-    #[wasm_bindgen(unchecked_return_type = "{mean: Float64Array; variance: Float64Array; latentVariance: Float64Array; noiseVariance: number; stage0Variance: Float64Array}")]
-    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue) -> Result<JsValue, JsValue> {
-        let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
-        let p = self.inner.predict(&xq).map_err(js_error)?;
-        Ok(object(&[("mean", f64s(&p.mean)), ("variance", f64s(&p.variance)), ("latentVariance", f64s(&p.latent)), ("noiseVariance", JsValue::from(p.noise)), ("stage0Variance", f64s(&p.stage0))]))
-    }
-
-    /// What was fitted: both stages' hyperparameters and LML, basis size, propagated rank,
-    /// cross-validation, timings.
-    #[wasm_bindgen(js_name = toJSON)]
-    pub fn to_json(&self) -> Result<JsValue, JsValue> {
-        let c = &self.inner;
-        let s1 = &c.stage1;
-        let summary = serde_json::json!({
-            "axis": c.options.axis,
-            "teeth": c.options.teeth,
-            "form": c.options.form.name(),
-            "propagation": c.options.propagation.name(),
-            "referenceNoiseVariance": c.options.reference_noise_variance,
-            "stage0": {"kernel": c.stage0.kernel().to_spec(), "noiseVariance": c.stage0.noise().homoscedastic_variance(), "logMarginalLikelihood": c.stage0.log_marginal_likelihood(), "jitter": c.stage0.jitter()},
-            "stage1": {"kernel": s1.kernel().to_spec(), "noiseVariance": s1.noise().variance, "logMarginalLikelihood": s1.log_marginal_likelihood(),
-                       "featureColumns": s1.basis().n_columns(), "propagatedRank": c.propagated_rank, "neglectedPriorVariance": s1.neglected_variance().map_err(js_error)?,
-                       "optimizer": s1.optimizer()},
-            "crossValidation": c.cross_validation,
-        });
-        plain(&summary)
-    }
+/// The page's kernel presets from the core, for `dims` input columns: `[{id, label, kernel,
+/// noise, optimize, mean}]`; `cpa` is the CPA preset's stage-1 kernel for `axis` with `teeth`.
+#[wasm_bindgen(js_name = kernelPresets, unchecked_return_type = "KernelPreset[]")]
+pub fn kernel_presets_js(#[wasm_bindgen(unchecked_param_type = "{dims: number; teeth?: number; axis?: number}")] options: JsValue) -> Result<JsValue, JsValue> {
+    let o = to_json(&options, "options")?;
+    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {dims, teeth?, axis?}")))?;
+    check_keys(obj, &["dims", "teeth", "axis"], "kernelPresets", "")?;
+    let dims = whole(obj.get("dims"), "dims", None, 64)? as usize;
+    let teeth = whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize;
+    let axis = whole(obj.get("axis"), "axis", Some(0), 63)? as usize;
+    plain(&crate::cpa::kernel_presets(dims, teeth, axis).map_err(js_error)?)
 }

@@ -18,14 +18,33 @@ impl JsGpModel {
     pub(crate) fn inner(&self) -> &GpModel {
         &self.inner
     }
+    pub(crate) fn new(inner: GpModel) -> Self {
+        JsGpModel { inner }
+    }
 }
 
 #[wasm_bindgen(js_class = GpModel)]
 impl JsGpModel {
-    /// Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?}`.
+    /// Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?, fourier?}` on the
+    /// engine `engine` ("auto" by default: exact for the kernel, cheapest for N).
     pub fn fit(#[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue) -> Result<JsGpModel, JsValue> {
+        super::install_clock();
         let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
         Ok(JsGpModel { inner: req.fit().map_err(js_error)? })
+    }
+
+    /// The engine that fitted the model: "dense" or "fourier".
+    #[wasm_bindgen(getter)]
+    pub fn engine(&self) -> String {
+        self.inner.engine().to_string()
+    }
+
+    /// k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
+    #[wasm_bindgen(js_name = crossValidate, unchecked_return_type = "CrossValidation")]
+    pub fn cross_validate(&self, #[wasm_bindgen(unchecked_param_type = "number")] folds: JsValue, #[wasm_bindgen(unchecked_param_type = "number | undefined")] seed: JsValue) -> Result<JsValue, JsValue> {
+        let folds = super::convert::whole(Some(&to_json(&folds, "folds")?), "folds", None, 1_000_000)? as usize;
+        let seed = super::convert::whole(Some(&to_json(&seed, "seed")?), "seed", Some(0), u64::MAX)?;
+        plain(&self.inner.cross_validate(folds, seed).map_err(js_error)?)
     }
 
     /// Predictive mean and variance at `xq`; `{cov: true}` adds the row-major covariance.
@@ -75,7 +94,9 @@ impl JsGpModel {
         plain(&self.inner.mean().to_spec())
     }
 
-    /// Jitter used, final log marginal likelihood, optimiser starts and warnings.
+    /// Engine (name, requested, reason, features, cost estimate), jitter used, final log
+    /// marginal likelihood, optimiser starts and warnings.
+    #[wasm_bindgen(unchecked_return_type = "FitReport")]
     pub fn report(&self) -> Result<JsValue, JsValue> {
         plain(self.inner.report())
     }

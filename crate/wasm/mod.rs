@@ -21,17 +21,36 @@ use serde_json::Value;
 use wasm_bindgen::prelude::*;
 
 pub use cascade::JsCascade;
+
+/// Give the core the page's clock (the core has none on wasm32; see `crate::clock`).
+pub(crate) fn install_clock() {
+    crate::clock::set_clock(|| js_sys::Date::now() / 1e3);
+}
 pub use lookup::JsLookupCascade;
 pub use gp::JsGpModel;
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_CASCADE_TYPES: &'static str = r#"
 /** Stage 0: {input, target}; later stages: {input, reference} (readings of the sensor above). */
-export interface CascadeStage { input: Points; target?: number[] | Float64Array; reference?: Points; kernel?: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false }
+export type Engine = "auto" | "dense" | "fourier";
+export interface FourierOptions { tolerance?: number; maxFeatures?: number }
+export interface CascadeStage { input: Points; target?: number[] | Float64Array; reference?: Points; kernel?: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; engine?: Engine; fourier?: FourierOptions }
 export type Propagation = "full" | "literal" | "diagonal" | "none";
-export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy }
+/** One likelihood evaluation while fitting (onProgress). */
+export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: string; estimatedSeconds: number }
+export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; onProgress?: (event: ProgressEvent) => void }
+/** variance = latent + noise + upstream: the honest band for the true value (99 %: mean ± 2.576 √variance). */
+export interface BandPrediction { mean: Float64Array; variance: Float64Array; latent: Float64Array; noise: number; upstream: Float64Array; cov?: Float64Array }
+export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
+export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }
+export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: unknown; warnings: string[] }
+export interface CascadeStageReport { engine: string; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: unknown; crossValidation: CrossValidation | null }
+export interface CascadeReport { propagation: Propagation; seconds: number; stages: CascadeStageReport[] }
+export interface StageEstimate { engine: string; reason: string; rows: number; bytes: number; withinBudget: boolean; estimatedSeconds: number; message?: string }
+export interface CascadeEstimate { ok: boolean; stages: StageEstimate[] }
+export interface KernelPreset { id: string; label: string; kernel: KernelSpec; noise: NoiseSpec; optimize: OptimizeOptions; mean: MeanSpec; fourier?: FourierOptions }
 export interface LookupRequest { stages: { input: number[] | Float64Array; target?: number[] | Float64Array; reference?: number[] | Float64Array }[]; interpolation?: "cubic" | "linear" }
-export interface CpaRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1; teeth?: number; form?: "sum" | "product"; propagation?: "full" | "none"; optimize?: OptimizeOptions; cvFolds?: number }
+export interface CpaRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1; teeth?: number; form?: "sum" | "product"; propagation?: Propagation; optimize?: OptimizeOptions; cvFolds?: number; referenceNoiseVariance?: number; onProgress?: (event: ProgressEvent) => void }
 export type McMethod = "full" | "literal" | "diagonal" | "none" | "lookup";
 export interface MonteCarloOptions { case: "2.1" | "2.2"; runs: number; firstRun?: number; seed: number; n1?: number; methods?: McMethod[]; restarts0?: number; restarts1?: number; maxIter?: number; onProgress?: (done: number, total: number) => void }
 export interface McSummary { median: number; q25: number; q75: number; mean: number; min: number; max: number; failures: number }
@@ -60,7 +79,7 @@ export type NoiseSpec =
   | { type: "none" };
 export interface OptimizeOptions { restarts?: number; maxIter?: number; seed?: number }
 export interface JitterPolicy { initialRelative: number; growth: number; maxRelative: number }
-export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy }
+export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions }
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
 export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
 export interface Prediction { mean: Float64Array; variance: Float64Array; cov?: Float64Array }

@@ -5,6 +5,12 @@
 //!    {"csv": "bench_ref.csv", "input": ["y2"], "target": "y3", "kernel": {...}},
 //!    {"csv": "device_bench.csv", "input": ["y1"], "reference": ["y2"]}]}`.
 //! CSV paths are relative to the spec file. Everything else is passed through unchanged.
+//!
+//! `"preset": {"cpa": {"axis": "z" | "x" | 0 | 1, "teeth"?, "form"?, "referenceNoiseVariance"?}}`
+//! takes the stages' kernels, means, noise, optimiser and engine options and the propagation
+//! mode from the CPA preset (thesis §4.5); what a stage of the spec gives itself wins. Each
+//! stage's engine (`engine`: auto, dense, fourier) is chosen as in `fitCascade`, and the
+//! summary names the engine every stage ran on and why.
 
 use super::io::{columns, json_arg, read_csv, write_text};
 use cascal::cascade::CascadeRequest;
@@ -32,8 +38,53 @@ fn names(v: Option<&Value>, field: &str) -> Result<Vec<String>, String> {
     }
 }
 
+/// Merge the preset named by `spec.preset` under the spec's own fields.
+fn apply_preset(spec: &mut Value) -> Result<(), String> {
+    let Some(preset) = spec.as_object_mut().and_then(|o| o.remove("preset")) else { return Ok(()) };
+    let cpa = preset.get("cpa").and_then(Value::as_object).ok_or("preset: expected {\"cpa\": {axis, teeth?, form?, referenceNoiseVariance?}}")?;
+    if let Some(k) = cpa.keys().find(|k| !["axis", "teeth", "form", "referenceNoiseVariance"].contains(&k.as_str())) {
+        return Err(format!("preset.cpa.{k}: no such option; use axis, teeth, form, referenceNoiseVariance"));
+    }
+    let axis = match cpa.get("axis") {
+        Some(Value::String(s)) if s == "z" => 0,
+        Some(Value::String(s)) if s == "x" => 1,
+        Some(v) if v.as_u64().is_some_and(|a| a <= 1) => v.as_u64().unwrap_or(0) as usize,
+        _ => return Err("preset.cpa.axis: expected \"z\" (0) or \"x\" (1)".into()),
+    };
+    let teeth = match cpa.get("teeth") {
+        None => 4,
+        Some(v) => v.as_u64().ok_or("preset.cpa.teeth: expected a whole number of rotor teeth")? as usize,
+    };
+    let form = match cpa.get("form") {
+        None => cascal::cpa::KernelForm::default(),
+        Some(v) => cascal::cpa::KernelForm::parse(v.as_str().unwrap_or(""), "preset.cpa.form").map_err(|e| e.to_string())?,
+    };
+    let noise = match cpa.get("referenceNoiseVariance") {
+        None => cascal::cpa::THEODOLITE_NOISE_VAR,
+        Some(v) => v.as_f64().ok_or("preset.cpa.referenceNoiseVariance: expected a number (rad²)")?,
+    };
+    let p = cascal::cpa::cpa_preset_form(teeth, axis, form, noise).map_err(|e| format!("preset.cpa.{e}"))?;
+    let stages = spec.get_mut("stages").and_then(Value::as_array_mut).ok_or("stages: expected a non-empty list of stages")?;
+    let ps = p["stages"].as_array().cloned().unwrap_or_default();
+    if stages.len() != ps.len() {
+        return Err(format!("stages: expected {} stages for the CPA preset (PTB vs theodolite, CPA vs PTB), found {}", ps.len(), stages.len()));
+    }
+    for (s, d) in stages.iter_mut().zip(ps) {
+        if let (Some(s), Value::Object(d)) = (s.as_object_mut(), d) {
+            for (k, v) in d {
+                s.entry(k).or_insert(v);
+            }
+        }
+    }
+    if let Some(o) = spec.as_object_mut() {
+        o.entry("propagation").or_insert(p["propagation"].clone());
+    }
+    Ok(())
+}
+
 pub fn cascade(a: CascadeArgs) -> Result<String, String> {
     let mut spec = json_arg(&a.spec)?;
+    apply_preset(&mut spec)?;
     let base = if a.spec.trim_start().starts_with('{') { PathBuf::from(".") } else { Path::new(&a.spec).parent().map(Path::to_path_buf).unwrap_or_default() };
     let stages = spec.get_mut("stages").and_then(Value::as_array_mut).ok_or("stages: expected a non-empty list of stages")?;
     for (k, s) in stages.iter_mut().enumerate() {
@@ -52,7 +103,16 @@ pub fn cascade(a: CascadeArgs) -> Result<String, String> {
         }
         obj.insert(key.into(), if k == 0 { json!(v.data()) } else { json!({"dims": v.dims(), "data": v.data()}) });
     }
-    let cascade = CascadeRequest::from_json(&spec).and_then(CascadeRequest::fit).map_err(|e| e.to_string())?;
+    let request = CascadeRequest::from_json(&spec).map_err(|e| e.to_string())?;
+    if let Ok(plan) = request.estimate() {
+        for (k, s) in plan.iter().enumerate() {
+            if let Some(m) = &s.message {
+                return Err(m.clone());
+            }
+            eprintln!("cascal: stages[{k}]: {} rows on the {} engine, about {:.1} s ({})", s.rows, s.engine, s.estimated_seconds, s.reason);
+        }
+    }
+    let cascade = request.fit().map_err(|e| e.to_string())?;
     let text = serde_json::to_string(&cascade.to_json()).map_err(|e| e.to_string())?;
     write_text(&a.out, &text)?;
     for (k, s) in cascade.stages().iter().enumerate() {
@@ -61,10 +121,12 @@ pub fn cascade(a: CascadeArgs) -> Result<String, String> {
         }
     }
     let last = cascade.last();
+    let engines: Vec<String> = cascade.stages().iter().map(|s| format!("{} ({:.2} s)", s.model.engine(), s.seconds)).collect();
     Ok(format!(
-        "fit a {}-stage cascade ({}), final stage {} points × {} dims, log marginal likelihood {:.6} -> {}",
+        "fit a {}-stage cascade ({}; engines {}), final stage {} points × {} dims, log marginal likelihood {:.6} -> {}",
         cascade.n_stages(),
         cascade.propagation().name(),
+        engines.join(", "),
         last.train_x().len(),
         last.train_x().dims(),
         last.log_marginal_likelihood(),

@@ -77,7 +77,7 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
 
 #[derive(Args)]
 pub struct PredictArgs {
-    /// Model file written by `cascal fit`.
+    /// A model file (`cascal fit`) or a cascade file (`cascal cascade`).
     pub model: PathBuf,
     /// CSV file with the query inputs.
     pub data: PathBuf,
@@ -86,26 +86,50 @@ pub struct PredictArgs {
     pub x: Vec<String>,
     #[arg(long)]
     pub units: Option<String>,
-    /// Output CSV (columns: inputs, mean, std).
+    /// Output CSV (columns: inputs, mean, std; for a cascade also the band's parts
+    /// latent_std, noise_std, upstream_std, with std² = latent_std² + noise_std² + upstream_std²).
     #[arg(long, short)]
     pub out: PathBuf,
 }
 
 pub fn predict(a: PredictArgs) -> Result<String, String> {
-    let model = GpModel::from_json(&read_json(&a.model)?).map_err(|e| format!("{}: {e}", a.model.display()))?;
+    let file = read_json(&a.model)?;
+    let at = |e: cascal::Error| format!("{}: {e}", a.model.display());
     let table = read_csv(&a.data, a.units.as_deref())?;
     let xq = columns(&table, &a.x, &a.data)?;
-    let p = model.predict(&xq, false).map_err(|e| e.to_string())?;
+    // every column: (name, values)
+    let mut cols: Vec<(&str, Vec<f64>)> = Vec::new();
+    match file.get("format").and_then(serde_json::Value::as_str) {
+        Some("cascal.cascade") => {
+            let c = cascal::cascade::Cascade::from_json(&file).map_err(at)?;
+            let p = c.predict(&xq, false).map_err(|e| e.to_string())?;
+            let sqrt = |v: &[f64]| v.iter().map(|x| x.sqrt()).collect::<Vec<_>>();
+            cols.push(("mean", p.mean.clone()));
+            cols.push(("std", sqrt(&p.variance)));
+            cols.push(("latent_std", sqrt(&p.latent)));
+            cols.push(("noise_std", vec![p.noise.sqrt(); xq.len()]));
+            cols.push(("upstream_std", sqrt(&p.upstream)));
+        }
+        _ => {
+            let model = GpModel::from_json(&file).map_err(at)?;
+            let p = model.predict(&xq, false).map_err(|e| e.to_string())?;
+            cols.push(("mean", p.mean));
+            cols.push(("std", p.variance.iter().map(|v| v.sqrt()).collect()));
+        }
+    }
     let mut out = String::new();
     out.push_str(&a.x.join(","));
-    out.push_str(",mean,std\n");
+    for (name, _) in &cols {
+        out.push(',');
+        out.push_str(name);
+    }
+    out.push('\n');
     for i in 0..xq.len() {
-        for v in xq.row(i) {
-            out.push_str(&format!("{v},"));
-        }
-        out.push_str(&format!("{},{}\n", p.mean[i], p.variance[i].sqrt()));
+        let row: Vec<String> = xq.row(i).iter().map(|v| v.to_string()).chain(cols.iter().map(|(_, v)| v[i].to_string())).collect();
+        out.push_str(&row.join(","));
+        out.push('\n');
     }
     write_text(&a.out, &out)?;
-    let max_std = p.variance.iter().fold(0.0f64, |m, v| m.max(v.sqrt()));
+    let max_std = cols[1].1.iter().fold(0.0f64, |m, v| m.max(*v));
     Ok(format!("predicted {} points, largest std {:.3e} -> {}", xq.len(), max_std, a.out.display()))
 }

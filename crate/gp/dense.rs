@@ -1,0 +1,261 @@
+//! The dense engine: exact GP regression by the Cholesky factor of the N × N training
+//! covariance K(X, X) + Σ (eq. 2.26, 2.37), for any kernel and any likelihood covariance;
+//! O(N³) per likelihood evaluation.
+
+use super::evidence::{posterior, posterior_with_gradient, Posterior};
+use super::mean::Mean;
+use super::noise::Noise;
+use super::model::{FitOptions, FitReport, Prediction};
+use crate::error::{Error, Result};
+use crate::kernels::{kernel_diagonal, kernel_matrix, Kernel, KernelExt};
+use crate::linalg::{check_dense, JitterPolicy};
+use crate::optimize::maximize;
+use crate::points::Points;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Par};
+
+#[derive(Clone, Debug)]
+pub struct DenseGp {
+    kernel: Box<dyn Kernel>,
+    mean: Mean,
+    noise: Noise,
+    x: Points,
+    y: Vec<f64>,
+    jitter_policy: JitterPolicy,
+    post: Posterior,
+    report: FitReport,
+}
+
+impl DenseGp {
+    /// Condition a GP on (x, y), optimising hyperparameters when `options.optimize` is set.
+    pub fn fit(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions) -> Result<Self> {
+        Self::fit_observed(x, y, kernel, mean, noise, options, &|| {})
+    }
+
+    /// [`fit`](Self::fit), calling `on_evaluation` after every likelihood evaluation of the
+    /// optimiser (progress reporting).
+    pub fn fit_observed(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions, on_evaluation: &dyn Fn()) -> Result<Self> {
+        validate(&x, &y, kernel.as_ref(), &mean, &noise)?;
+        // K̃, its factor, and K̃⁻¹ for the gradient
+        check_dense("the training covariance", x.len(), x.len(), 3)?;
+        let residual = residual(&x, &y, &mean);
+        let mut kernel = kernel;
+        let mut noise = noise;
+        let mut warnings = Vec::new();
+        let mut optimizer = None;
+        let n_theta = kernel.n_theta() + noise.n_theta();
+        if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
+            let mut bounds = kernel.bounds_vec();
+            noise.bounds(&mut bounds);
+            let theta0 = theta_of(kernel.as_ref(), &noise);
+            // One scratch kernel and noise, overwritten by every evaluation (set_theta sets every
+            // free value), instead of cloning both — with a cascade's N × N Σ — per evaluation.
+            let scratch = std::cell::RefCell::new((kernel.clone_box(), noise.clone()));
+            let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
+                let mut s = scratch.borrow_mut();
+                let (k, nz) = &mut *s;
+                let used = k.set_theta(theta);
+                nz.set_theta(&theta[used..]);
+                let (post, grad) = posterior_with_gradient(k.as_ref(), nz, &x, &residual, options.jitter)?;
+                on_evaluation();
+                Ok((post.lml, grad))
+            };
+            let report = maximize(&objective, &theta0, &bounds, opts)?;
+            let (k, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
+            kernel = k;
+            noise = nz;
+            let failed: usize = report.starts.iter().map(|s| s.failed_evaluations).sum();
+            if failed > 0 {
+                warnings.push(format!("{failed} optimiser evaluations failed (indefinite covariance or non-finite values) and were skipped"));
+            }
+            warnings.extend(at_bound_warnings(kernel.as_ref(), &noise, &report.theta, &bounds));
+            optimizer = Some(report);
+        }
+        let post = posterior(kernel.as_ref(), &noise, &x, &residual, options.jitter)?;
+        if post.chol.jitter > 0.0 {
+            warnings.push(format!("jitter {:.3e} was added to the diagonal of K(X, X) + Σ to make it positive definite", post.chol.jitter));
+        }
+        let report = FitReport { jitter: post.chol.jitter, log_marginal_likelihood: post.lml, optimizer, warnings, ..FitReport::default() };
+        Ok(DenseGp { kernel, mean, noise, x, y, jitter_policy: options.jitter, post, report })
+    }
+
+    pub fn kernel(&self) -> &dyn Kernel {
+        self.kernel.as_ref()
+    }
+    pub fn mean(&self) -> Mean {
+        self.mean
+    }
+    pub fn noise(&self) -> &Noise {
+        &self.noise
+    }
+    pub fn train_x(&self) -> &Points {
+        &self.x
+    }
+    pub fn train_y(&self) -> &[f64] {
+        &self.y
+    }
+    pub fn report(&self) -> &FitReport {
+        &self.report
+    }
+    pub fn jitter(&self) -> f64 {
+        self.post.chol.jitter
+    }
+    pub fn log_marginal_likelihood(&self) -> f64 {
+        self.post.lml
+    }
+    /// Log-space hyperparameters: kernel theta, then the learned noise's log variance if free.
+    pub fn theta(&self) -> Vec<f64> {
+        theta_of(self.kernel.as_ref(), &self.noise)
+    }
+    pub fn bounds(&self) -> Vec<(f64, f64)> {
+        let mut b = self.kernel.bounds_vec();
+        self.noise.bounds(&mut b);
+        b
+    }
+
+    /// Log marginal likelihood and its gradient at another theta, on this model's data.
+    pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
+        let n = self.kernel.n_theta() + self.noise.n_theta();
+        if theta.len() != n {
+            return Err(Error::shape("theta", format!("{n} log-space values"), theta.len().to_string()));
+        }
+        if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
+            return Err(Error::field(format!("theta[{i}]"), "a finite number"));
+        }
+        let (k, nz) = with_theta(self.kernel.as_ref(), &self.noise, theta);
+        let residual = residual(&self.x, &self.y, &self.mean);
+        // The optimiser's one-pass path, so that gradient tests cover what fitting runs.
+        let (post, grad) = posterior_with_gradient(k.as_ref(), &nz, &self.x, &residual, self.jitter_policy)?;
+        Ok((post.lml, grad))
+    }
+
+    fn check_query(&self, xq: &Points) -> Result<()> {
+        if xq.dims() != self.x.dims() {
+            return Err(Error::shape("xq", format!("{} columns like the training inputs", self.x.dims()), format!("{} columns", xq.dims())));
+        }
+        Ok(())
+    }
+
+    /// Predictive mean and variance (and covariance when `with_cov`) at `xq`, eq. (2.26).
+    pub fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
+        self.check_query(xq)?;
+        let m = xq.len();
+        check_dense("the cross-covariance K(X, xq)", self.x.len(), m, 1)?;
+        if with_cov {
+            check_dense("the predictive covariance", m, m, 2)?;
+        }
+        let ks = kernel_matrix(self.kernel.as_ref(), &self.x, xq); // N × M
+        let mean: Vec<f64> = (0..m)
+            .map(|j| {
+                let col = ks.col(j);
+                self.mean.eval(xq.row(j)) + (0..self.x.len()).map(|i| col[i] * self.post.alpha[i]).sum::<f64>()
+            })
+            .collect();
+        let mut v = ks;
+        self.post.chol.solve_lower_in_place(&mut v); // v = L⁻¹ K(X, xq)
+        let prior_var = kernel_diagonal(self.kernel.as_ref(), xq);
+        let variance: Vec<f64> = (0..m)
+            .map(|j| {
+                let c = v.col(j);
+                let s: f64 = (0..c.nrows()).map(|i| c[i] * c[i]).sum();
+                (prior_var[j] - s).max(0.0)
+            })
+            .collect();
+        let cov = with_cov.then(|| {
+            let mut kqq = crate::kernels::kernel_matrix_symmetric(self.kernel.as_ref(), xq);
+            matmul(kqq.as_mut(), Accum::Add, v.transpose(), v.as_ref(), -1.0, Par::Seq);
+            let mut out = vec![0.0; m * m];
+            for i in 0..m {
+                for j in 0..m {
+                    // Symmetrise: the product's rounding can leave the two triangles apart.
+                    out[i * m + j] = 0.5 * (kqq[(i, j)] + kqq[(j, i)]);
+                }
+            }
+            out
+        });
+        Ok(Prediction { mean, variance, cov })
+    }
+
+    /// α = K̃⁻¹ (y − m(X)), the weights of the predictive mean (eq. 2.26), for callers with a
+    /// faster way to evaluate Σ_i k(xq, x_i) α_i (the Monte Carlo's equidistant J grid).
+    pub fn alpha(&self) -> &[f64] {
+        &self.post.alpha
+    }
+
+    /// Predictive mean only at `xq` (eq. 2.26): m(xq) + K(xq, X) α, without the O(N²M)
+    /// triangular solve that the variance needs. Used where only the mean matters (the
+    /// Monte Carlo cost J over 2000 points, eq. 2.27).
+    pub fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
+        self.check_query(xq)?;
+        let n = self.x.len();
+        Ok((0..xq.len())
+            .map(|j| {
+                let q = xq.row(j);
+                self.mean.eval(q) + (0..n).map(|i| self.kernel.eval(self.x.row(i), q, false) * self.post.alpha[i]).sum::<f64>()
+            })
+            .collect())
+    }
+
+    pub fn jitter_policy(&self) -> JitterPolicy {
+        self.jitter_policy
+    }
+}
+
+fn validate(x: &Points, y: &[f64], kernel: &dyn Kernel, mean: &Mean, noise: &Noise) -> Result<()> {
+    if x.is_empty() {
+        return Err(Error::field("x", "at least one training point"));
+    }
+    if x.len() != y.len() {
+        return Err(Error::shape("y", format!("{} values, one per row of x", x.len()), y.len().to_string()));
+    }
+    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        return Err(Error::field(format!("y[{i}]"), format!("a finite number (got {})", y[i])));
+    }
+    kernel.check_input_dims(x.dims()).map_err(|e| e.within("kernel"))?;
+    mean.check_input_dims(x.dims())?;
+    noise.check_len(x.len())
+}
+
+fn residual(x: &Points, y: &[f64], mean: &Mean) -> Vec<f64> {
+    (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect()
+}
+
+fn theta_of(kernel: &dyn Kernel, noise: &Noise) -> Vec<f64> {
+    let mut t = kernel.theta_vec();
+    noise.theta(&mut t);
+    t
+}
+
+fn with_theta(kernel: &dyn Kernel, noise: &Noise, theta: &[f64]) -> (Box<dyn Kernel>, Noise) {
+    let mut k = kernel.clone_box();
+    let used = k.set_theta(theta);
+    let mut nz = noise.clone();
+    nz.set_theta(&theta[used..]);
+    (k, nz)
+}
+
+/// One warning per free hyperparameter whose optimum sits on a bound (every engine reports
+/// these the same way).
+pub(crate) fn at_bound_warnings(kernel: &dyn Kernel, noise: &Noise, theta: &[f64], bounds: &[(f64, f64)]) -> Vec<String> {
+    at_bounds(kernel, noise, theta, bounds).into_iter().map(|(path, at)| format!("{path} ended at its {at} bound; consider widening it")).collect()
+}
+
+/// Free hyperparameters whose optimum sits on a bound (within 1e-3 in log space: the
+/// logistic reparametrisation approaches a bound but never lands on it).
+fn at_bounds(kernel: &dyn Kernel, noise: &Noise, theta: &[f64], bounds: &[(f64, f64)]) -> Vec<(String, &'static str)> {
+    let mut names: Vec<String> = kernel.hyperparameter_list().into_iter().filter(|h| !h.fixed).map(|h| format!("kernel.{}", h.path)).collect();
+    if noise.n_theta() == 1 {
+        names.push("noise.variance".into());
+    }
+    let mut out = Vec::new();
+    for ((t, (lo, hi)), name) in theta.iter().zip(bounds).zip(names) {
+        if hi > lo {
+            if (t - lo).abs() < 1e-3 {
+                out.push((name, "lower"));
+            } else if (hi - t).abs() < 1e-3 {
+                out.push((name, "upper"));
+            }
+        }
+    }
+    out
+}
