@@ -1,12 +1,15 @@
-// Node tests of the 2-DOF CPA case through pkg/ (thesis §4.5): simulateCpa, cpaPreset, fitCpa
-// (structured stage 1) and fitCpaLookup as a user calls them; bad requests are JS Errors
-// naming the field, and the instance keeps working. Run: node --test tests/node/
+// Node tests of the 2-DOF CPA case through pkg/ (thesis §4.5): simulateCpa, cpaPreset through
+// fitCascade (the engine choice puts stage 1 on the Fourier engine), fitCpa (its shorthand),
+// the model file, progress events and fitCpaLookup as a user calls them; the held-out RMS
+// equals the former two-stage pipeline's (tests/bench/cpa_fitcpa_reference.json); bad
+// requests are JS Errors naming the field, and the instance keeps working.
+// Run: node --test tests/node/
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import * as cascal from '../../pkg/cascal.js';
 
-const { initSync, simulateCpa, cpaPreset, fitCpa, fitCpaLookup } = cascal;
+const { initSync, simulateCpa, cpaPreset, fitCpa, fitCpaLookup, fitCascade, Cascade, estimateCascade } = cascal;
 initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
 
 const column = (p, d) => Float64Array.from({ length: p.data.length / p.dims }, (_, i) => p.data[i * p.dims + d]);
@@ -24,16 +27,44 @@ test('simulateCpa grids and cpaPreset kernels', () => {
   assert.equal(p.stages[1].kernel.type, 'product');
   assert.ok(Math.abs(p.stages[1].kernel.factors[0].period - (2 * Math.PI) / 6) < 1e-15);
   assert.equal(cpaPreset({ axis: 0, form: 'sum' }).stages[1].kernel.type, 'sum');
+  assert.equal(p.stages[1].fourier.tolerance, 1e-10);
+  assert.deepEqual(p.stages[0].optimize, { restarts: 0, maxIter: 60, seed: 0 });
 });
 
-test('fitCpa calibrates between the grid points; lookup baseline; same numbers on refit', () => {
+// cpaPreset + the readings of each stage: the request fitCascade takes
+const withData = (preset, s, axis) => ({
+  ...preset,
+  stages: [
+    { ...preset.stages[0], input: s.stage0.ptb, target: axis ? s.stage0.theodolite.x : s.stage0.theodolite.z },
+    { ...preset.stages[1], input: s.stage1.cpa, reference: s.stage1.ptb },
+  ],
+});
+
+test('fitCascade(cpaPreset) at N1 = 6400 gives the former fitCpa pipeline's held-out RMS', () => {
+  const reference = JSON.parse(readFileSync(new URL('../bench/cpa_fitcpa_reference.json', import.meta.url), 'utf8')).runs;
+  const s = simulateCpa({ seed: 0 });
+  for (const axis of [0, 1]) {
+    const c = fitCascade(withData(cpaPreset({ axis }), s, axis));
+    assert.deepEqual(c.report().stages.map((st) => st.engine), ['dense', 'fourier']);
+    const held = rms(c.predict(s.heldOut.cpa).mean, column(s.heldOut.truth, axis));
+    const old = reference.find((r) => r.seed === 0 && r.mode === 'none' && r.axis === axis).heldOutRms;
+    // native and wasm libm differ in the last bits; the floor is 1e-9 relative
+    assert.ok(Math.abs(held / old - 1) <= 1e-9, `axis ${axis}: ${held} vs the former pipeline's ${old}`);
+  }
+});
+
+test('the CPA cascade calibrates between the grid points; band parts; model file; progress; lookup baseline', () => {
   const s = simulateCpa({ seed: 2, teeth: 2, n1: 1600 });
   const req = (axis) => ({
     stage0: { input: s.stage0.ptb, target: axis ? s.stage0.theodolite.x : s.stage0.theodolite.z },
     stage1: { input: s.stage1.cpa, reference: s.stage1.ptb },
     axis, teeth: 2, optimize: { maxIter: 15 },
   });
-  const c = fitCpa(req(0));
+  const events = [];
+  const c = fitCpa({ ...req(0), onProgress: (e) => events.push(e) });
+  assert.ok(c instanceof Cascade, 'fitCpa is fitCascade(cpaPreset) and returns the Cascade');
+  assert.ok(events.length > 2 && events.some((e) => e.stage === 1 && e.engine === 'fourier'), 'progress events of both stages');
+  assert.ok(events.every((e) => e.evaluation >= 1 && e.evaluation <= e.maxEvaluations && e.stages === 2));
   const truth = column(s.heldOut.truth, 0);
   const held = c.predict(s.heldOut.cpa);
   const train = c.predict(s.stage1.cpa).mean;
@@ -41,20 +72,32 @@ test('fitCpa calibrates between the grid points; lookup baseline; same numbers o
   const heldRms = rms(held.mean, truth);
   assert.ok(heldRms < 0.3 * uncal, `held ${heldRms} vs uncalibrated ${uncal}`);
   assert.ok(heldRms <= 1.3 * rms(train, column(s.stage1.truth, 0)));
-  const info = c.toJSON();
+  const info = c.report();
   assert.equal(info.propagation, 'none');
-  assert.equal(info.crossValidation.folds, 5);
-  assert.ok(info.stage1.featureColumns > 100 && info.stage1.propagatedRank === 0);
+  assert.equal(info.stages[1].crossValidation.folds, 5);
+  assert.ok(info.stages[1].features > 100 && info.stages[1].propagatedRank === 0);
   assert.ok(held.variance.every((v) => v >= 0 && Number.isFinite(v)));
-  // the honest band: its parts add up, and it holds the truth (issue 8)
-  assert.equal(info.referenceNoiseVariance, 1e-6);
-  assert.ok(held.noiseVariance >= 1e-6);
-  held.variance.forEach((v, i) => assert.ok(Math.abs(v - (held.latentVariance[i] + held.noiseVariance + held.stage0Variance[i])) <= 1e-15 * v, `band parts at ${i}`));
-  assert.ok(held.stage0Variance.every((v) => v > 0), 'mode none carries stage 0');
+  // the honest band: its parts add up, and it holds the truth
+  assert.ok(held.noise >= 1e-6);
+  held.variance.forEach((v, i) => assert.ok(Math.abs(v - (held.latent[i] + held.noise + held.upstream[i])) <= 1e-15 * v, `band parts at ${i}`));
+  assert.ok(held.upstream.every((v) => v > 0), 'mode none carries stage 0');
   const inside = held.mean.filter((m, i) => Math.abs(m - truth[i]) <= 2.5758293035489004 * Math.sqrt(held.variance[i])).length / truth.length;
   assert.ok(inside >= 0.95, `99 % band holds the truth at ${inside}`);
-  // deterministic: the same request gives the same numbers
-  assert.deepEqual(fitCpa(req(0)).predict(s.heldOut.cpa).mean, held.mean);
+  // fitCpa is the shorthand of fitCascade(cpaPreset) with the same readings
+  const direct = fitCascade({ ...withData(cpaPreset({ axis: 0, teeth: 2 }), s, 0), optimize: { maxIter: 15 }, stages: withData(cpaPreset({ axis: 0, teeth: 2 }), s, 0).stages.map((st) => ({ ...st, optimize: { maxIter: 15 } })) });
+  assert.deepEqual(direct.predict(s.heldOut.cpa).mean, held.mean);
+  // the model file reloads to bit-identical predictions (and the mode full cascade too)
+  const back = Cascade.fromJSON(JSON.stringify(c));
+  assert.deepEqual(back.predict(s.heldOut.cpa), held);
+  const full = fitCpa({ ...req(1), propagation: 'full', cvFolds: 0 });
+  assert.ok(full.report().stages[1].propagatedRank > 0);
+  const fullBack = Cascade.fromJSON(JSON.stringify(full));
+  assert.deepEqual(fullBack.predict(s.heldOut.cpa), full.predict(s.heldOut.cpa));
+  assert.ok(full.predict(s.heldOut.cpa).upstream.every((v) => v === 0), 'mode full carries stage 0 in the latent posterior');
+  // the pre-flight estimate names the engines without fitting
+  const est = estimateCascade(withData(cpaPreset({ axis: 0, teeth: 2 }), s, 0));
+  assert.equal(est.ok, true);
+  assert.deepEqual(est.stages.map((st) => st.engine), ['dense', 'fourier']);
   const l = fitCpaLookup({ stage0: req(0).stage0, stage1: req(0).stage1, axis: 0 });
   assert.ok(rms(l.predict(s.heldOut.cpa), truth) < uncal);
 });
@@ -69,7 +112,8 @@ test('bad CPA requests are JS Errors naming the field; the instance keeps workin
     [() => cpaPreset({ axis: 2 }), /axis/],
     [() => cpaPreset({ axis: 0, form: 'tensor' }), /form/],
     [() => fitCpa({ ...good, axis: 3 }), /axis/],
-    [() => fitCpa({ ...good, propagation: 'diagonal' }), /propagation/],
+    [() => fitCpa({ ...good, propagation: 'sideways' }), /^propagation/],
+    [() => fitCascade({ ...withData(cpaPreset({ axis: 0 }), s, 0), propagation: 'diagonal', engine: 'fourier', stages: withData(cpaPreset({ axis: 0 }), s, 0).stages.map((st) => ({ ...st, engine: 'fourier' })) }), /^stages\[0\]\.engine|^stages\[1\]\.engine.*per-point/],
     [() => fitCpa({ ...good, stage0: { input: s.stage0.ptb, target: [1, 2] } }), /stage0\.target/],
     [() => fitCpa({ ...good, stage1: { input: s.stage1.cpa, reference: { data: [0, 0], dims: 2 } } }), /^stage1\.reference/],
     [() => fitCpa({ ...good, stage0: { input: s.stage0.ptb, target: Array(25).fill(NaN) } }), /stage0\.target\[0\]/],
@@ -81,5 +125,5 @@ test('bad CPA requests are JS Errors naming the field; the instance keeps workin
     assert.throws(call, (e) => e instanceof Error && re.test(e.message), String(call));
   }
   const c = fitCpa(good);
-  assert.ok(Number.isFinite(c.toJSON().stage1.logMarginalLikelihood));
+  assert.ok(Number.isFinite(c.report().stages[1].logMarginalLikelihood));
 });
