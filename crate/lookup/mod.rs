@@ -11,23 +11,76 @@
 //!
 //! Table inputs must be strictly increasing as given (a lookup table is indexed by them); the
 //! error names the first entry that is not.
+//!
+//! Model files (`cascal.lookup-cascade` here, `cascal.cpa-lookup` in [`CpaLookup`]) hold every
+//! table's nodes and values; reloading rebuilds the tables with the same arithmetic as the fit,
+//! so predictions are bit-identical to the saved object's.
 
 mod cpa_grid;
 mod periodic_grid;
 
-pub use cpa_grid::CpaLookup;
+pub use cpa_grid::{CpaLookup, CPA_LOOKUP_FORMAT};
 pub use periodic_grid::PeriodicGridTable;
 
 use crate::error::{Error, Result};
-use serde_json::Value;
+use serde_json::{json, Map, Value};
 
+/// Format tag of a saved [`LookupCascade`].
+pub const LOOKUP_CASCADE_FORMAT: &str = "cascal.lookup-cascade";
+/// Version of the model files this build writes and reads (`cascal.lookup-cascade`,
+/// `cascal.cpa-lookup`, `cascal.ops-inverse`).
+pub const FILE_VERSION: u64 = 1;
+
+// Helpers shared by the model files of the lookup tables and of the OPS inverse
+// (crate::ops::inverse).
+
+/// A JSON value as it appears after "got" in an error message, cut to 40 characters.
+pub(crate) fn got(v: Option<&Value>) -> String {
+    match v {
+        None => "nothing".to_string(),
+        Some(v) => {
+            let s = v.to_string();
+            if s.chars().count() > 40 { format!("{}…", s.chars().take(40).collect::<String>()) } else { s }
+        }
+    }
+}
+
+/// The top-level object of a model file after checking its `format` tag and `version`
+/// (both first, so a file of another kind or version is named as such rather than by its
+/// first unexpected field). `what` names the whole file when it is not an object.
+pub(crate) fn open_file<'a>(v: &'a Value, format: &str, what: &str) -> Result<&'a Map<String, Value>> {
+    let obj = v.as_object().ok_or_else(|| Error::field(what, format!("a {format} model file (an object, got {})", got(Some(v)))))?;
+    if obj.get("format").and_then(Value::as_str) != Some(format) {
+        return Err(Error::field("format", format!("\"{format}\" (got {})", got(obj.get("format")))));
+    }
+    if obj.get("version").and_then(Value::as_u64) != Some(FILE_VERSION) {
+        return Err(Error::field("version", format!("{FILE_VERSION}, the {format} version this build reads (got {})", got(obj.get("version")))));
+    }
+    Ok(obj)
+}
+
+/// A required field of a model-file object; `at` is the object's path ("" at the top).
+pub(crate) fn required<'a>(obj: &'a Map<String, Value>, key: &str, at: &str, expected: &str) -> Result<&'a Value> {
+    obj.get(key).filter(|v| !v.is_null()).ok_or_else(|| Error::field(path(at, key), format!("{expected} (missing)")))
+}
+
+/// `at.key`, or `key` at the top level.
+pub(crate) fn path(at: &str, key: &str) -> String {
+    if at.is_empty() { key.to_string() } else { format!("{at}.{key}") }
+}
+
+/// How a table interpolates between its entries (thesis §2.5.1: cubic in Case 2.1, linear
+/// in Case 2.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Interpolation {
+    /// Not-a-knot cubic spline, extrapolated by the end cubics.
     Cubic,
+    /// Piecewise linear, extrapolated by the end segments.
     Linear,
 }
 
 impl Interpolation {
+    /// `"cubic"` or `"linear"`; `field` names the value in errors.
     pub fn parse(s: &str, field: &str) -> Result<Self> {
         match s {
             "cubic" => Ok(Interpolation::Cubic),
@@ -35,6 +88,7 @@ impl Interpolation {
             other => Err(Error::field(field, format!("\"cubic\" or \"linear\" (got \"{other}\")"))),
         }
     }
+    /// The name [`Interpolation::parse`] reads.
     pub fn name(self) -> &'static str {
         match self {
             Interpolation::Cubic => "cubic",
@@ -55,22 +109,29 @@ pub struct Table {
 }
 
 impl Table {
-    /// Build from strictly increasing `x`; `field` names the arrays in errors.
+    /// Build from strictly increasing `x`; `field` names the arrays in errors
+    /// (`{field}.input`, `{field}.target`).
     pub fn new(x: &[f64], y: &[f64], kind: Interpolation, field: &str) -> Result<Table> {
+        Table::build(x, y, kind, &format!("{field}.input"), &format!("{field}.target"))
+    }
+
+    /// [`Table::new`] with the two arrays named `x_field` and `y_field` in errors (a model
+    /// file calls them `stages[k].nodes` and `stages[k].values`).
+    fn build(x: &[f64], y: &[f64], kind: Interpolation, x_field: &str, y_field: &str) -> Result<Table> {
         let n = x.len();
         if n < 3 {
-            return Err(Error::shape(format!("{field}.input"), "at least 3 table entries", n.to_string()));
+            return Err(Error::shape(x_field, "at least 3 table entries", n.to_string()));
         }
         if y.len() != n {
-            return Err(Error::shape(format!("{field}.target"), format!("{n} values, one per input"), y.len().to_string()));
+            return Err(Error::shape(y_field, format!("{n} values, one per input"), y.len().to_string()));
         }
-        for (name, v) in [("input", x), ("target", y)] {
+        for (name, v) in [(x_field, x), (y_field, y)] {
             if let Some(i) = v.iter().position(|t| !t.is_finite()) {
-                return Err(Error::field(format!("{field}.{name}[{i}]"), format!("a finite number (got {})", v[i])));
+                return Err(Error::field(format!("{name}[{i}]"), format!("a finite number (got {})", v[i])));
             }
         }
         if let Some(i) = (1..n).find(|&i| x[i] <= x[i - 1]) {
-            return Err(Error::field(format!("{field}.input[{i}]"), format!("strictly increasing lookup-table inputs ({} follows {})", x[i], x[i - 1])));
+            return Err(Error::field(format!("{x_field}[{i}]"), format!("strictly increasing lookup-table inputs ({} follows {})", x[i], x[i - 1])));
         }
         let m = n - 1;
         let h: Vec<f64> = (0..m).map(|i| x[i + 1] - x[i]).collect();
@@ -82,6 +143,7 @@ impl Table {
         Ok(Table { x: x.to_vec(), y: y.to_vec(), b, c, d })
     }
 
+    /// The interpolated value at `q` (extrapolated outside the table).
     pub fn eval(&self, q: f64) -> f64 {
         let m = self.x.len() - 1;
         // interval i with x_i <= q < x_{i+1}; the end intervals extend outwards.
@@ -93,13 +155,16 @@ impl Table {
         self.y[i] + t * (self.b[i] + t * (self.c[i] + t * self.d[i]))
     }
 
+    /// [`Table::eval`] at every query.
     pub fn eval_many(&self, q: &[f64]) -> Vec<f64> {
         q.iter().map(|&v| self.eval(v)).collect()
     }
 
+    /// The table inputs (nodes), strictly increasing.
     pub fn x(&self) -> &[f64] {
         &self.x
     }
+    /// The table values at the nodes.
     pub fn y(&self) -> &[f64] {
         &self.y
     }
@@ -169,7 +234,9 @@ fn cubic_not_a_knot(h: &[f64], s: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 /// stage against the virtual targets of the table above at its reference readings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LookupCascade {
+    /// Interpolation of every table.
     pub interpolation: Interpolation,
+    /// One table per stage; the last one maps the first sensor's reading to the reference.
     pub tables: Vec<Table>,
 }
 
@@ -177,11 +244,15 @@ pub struct LookupCascade {
 /// sensor above (later stages).
 #[derive(Clone, Debug)]
 pub struct LookupStage {
+    /// Readings of this stage's sensor (the table inputs).
     pub input: Vec<f64>,
+    /// Stage 0: reference targets; later stages: readings of the sensor above.
     pub target_or_reference: Vec<f64>,
 }
 
 impl LookupCascade {
+    /// Tabulate every stage in turn, later stages against the previous table's values at
+    /// their reference readings (the virtual data set D'1 of §2.5.1).
     pub fn fit(stages: &[LookupStage], interpolation: Interpolation) -> Result<LookupCascade> {
         if stages.is_empty() {
             return Err(Error::field("stages", "at least one stage"));
@@ -206,6 +277,7 @@ impl LookupCascade {
         Ok(LookupCascade { interpolation, tables })
     }
 
+    /// The calibrated value f̂_{1→n} at first-stage readings `q` (the last table).
     pub fn predict(&self, q: &[f64]) -> Vec<f64> {
         self.tables.last().expect("at least one table").eval_many(q)
     }
@@ -245,5 +317,39 @@ impl LookupCascade {
             stages.push(LookupStage { input: one_d("input")?, target_or_reference: one_d(key)? });
         }
         LookupCascade::fit(&stages, interp)
+    }
+
+    /// The model file `{format: "cascal.lookup-cascade", version: 1, interpolation, stages:
+    /// [{nodes, values}]}`: each stage's table inputs and values (for later stages the
+    /// virtual targets of §2.5.1, already evaluated), in cascade order.
+    pub fn to_json(&self) -> Value {
+        let stages: Vec<Value> = self.tables.iter().map(|t| json!({"nodes": t.x, "values": t.y})).collect();
+        json!({"format": LOOKUP_CASCADE_FORMAT, "version": FILE_VERSION, "interpolation": self.interpolation.name(), "stages": stages})
+    }
+
+    /// Reload a model file written by [`LookupCascade::to_json`]. Checks the format tag and
+    /// version first, then every field; each table is rebuilt from its nodes and values with
+    /// the fit's own arithmetic, so predictions are bit-identical. Errors name the field
+    /// (`stages[1].values[3]: expected a finite number (got null)`).
+    pub fn from_json(v: &Value) -> Result<LookupCascade> {
+        let obj = open_file(v, LOOKUP_CASCADE_FORMAT, "lookup")?;
+        let interpolation = match required(obj, "interpolation", "", "\"cubic\" or \"linear\"")? {
+            Value::String(s) => Interpolation::parse(s, "interpolation")?,
+            other => return Err(Error::field("interpolation", format!("\"cubic\" or \"linear\" (got {})", got(Some(other))))),
+        };
+        let list = required(obj, "stages", "", "a non-empty list of stages {nodes, values}")?
+            .as_array()
+            .filter(|l| !l.is_empty())
+            .ok_or_else(|| Error::field("stages", format!("a non-empty list of stages {{nodes, values}} (got {})", got(obj.get("stages")))))?;
+        let mut tables = Vec::with_capacity(list.len());
+        for (k, s) in list.iter().enumerate() {
+            let at = format!("stages[{k}]");
+            let so = s.as_object().ok_or_else(|| Error::field(&at, format!("a stage {{nodes, values}} (got {})", got(Some(s)))))?;
+            let (nf, vf) = (format!("{at}.nodes"), format!("{at}.values"));
+            let nodes = crate::spec::f64_list(required(so, "nodes", &at, "a list of table inputs")?, &nf)?;
+            let values = crate::spec::f64_list(required(so, "values", &at, "a list of table values")?, &vf)?;
+            tables.push(Table::build(&nodes, &values, interpolation, &nf, &vf)?);
+        }
+        Ok(LookupCascade { interpolation, tables })
     }
 }

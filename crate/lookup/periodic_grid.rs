@@ -8,8 +8,11 @@
 //! the four surrounding nodes, wrapping around both periods. That the sensor's reading of a node
 //! differs from the node by its own error (here ≈ 0.1 cell) is part of what a table gets wrong.
 
+use super::{got, required};
 use crate::error::{Error, Result};
+use serde_json::{json, Value};
 
+/// Values on a regular periodic grid, interpolated bilinearly (see the module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PeriodicGridTable {
     nodes: [usize; 2],
@@ -36,8 +39,54 @@ impl PeriodicGridTable {
         Ok(PeriodicGridTable { nodes, period, values })
     }
 
+    /// Nodes per dimension.
     pub fn nodes(&self) -> [usize; 2] {
         self.nodes
+    }
+
+    /// The period of each dimension.
+    pub fn period(&self) -> [f64; 2] {
+        self.period
+    }
+
+    /// The node values, row-major (dimension 0 outer).
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// `{nodes: [n0, n1], period: [p0, p1], values}` (values row-major, dimension 0 outer).
+    pub fn to_json(&self) -> Value {
+        json!({"nodes": self.nodes, "period": self.period, "values": self.values})
+    }
+
+    /// Read what [`PeriodicGridTable::to_json`] wrote; `at` is the table's path in the file
+    /// and prefixes every error (`stages[1].values[3]`).
+    pub fn from_json(v: &Value, at: &str) -> Result<PeriodicGridTable> {
+        let o = v.as_object().ok_or_else(|| Error::field(at, format!("a table {{nodes, period, values}} (got {})", got(Some(v)))))?;
+        let pair = |key: &str, expected: &str| -> Result<&Vec<Value>> {
+            let f = format!("{at}.{key}");
+            let a = required(o, key, at, expected)?.as_array().ok_or_else(|| Error::field(&f, format!("{expected} (got {})", got(o.get(key)))))?;
+            if a.len() != 2 {
+                return Err(Error::shape(&f, format!("{expected} (2 values)"), format!("{} values", a.len())));
+            }
+            Ok(a)
+        };
+        let mut nodes = [0usize; 2];
+        for (d, n) in pair("nodes", "two node counts [n0, n1]")?.iter().enumerate() {
+            let count = n.as_u64().filter(|c| *c >= 2 && *c <= u32::MAX as u64);
+            nodes[d] = count.ok_or_else(|| Error::field(format!("{at}.nodes[{d}]"), format!("a whole number of nodes ≥ 2 (got {})", got(Some(n)))))? as usize;
+        }
+        let mut period = [0.0; 2];
+        for (d, p) in pair("period", "two periods [p0, p1]")?.iter().enumerate() {
+            period[d] = p.as_f64().filter(|p| p.is_finite() && *p > 0.0).ok_or_else(|| Error::field(format!("{at}.period[{d}]"), format!("a positive finite period (got {})", got(Some(p)))))?;
+        }
+        let vf = format!("{at}.values");
+        let values = crate::spec::f64_list(required(o, "values", at, "a list of node values")?, &vf)?;
+        // checked: on wasm32 a usize is 32 bits, so n0 · n1 may not fit.
+        if nodes[0].checked_mul(nodes[1]) != Some(values.len()) {
+            return Err(Error::shape(vf, format!("{} values ({} × {} nodes, row-major)", nodes[0] as u64 * nodes[1] as u64, nodes[0], nodes[1]), format!("{} values", values.len())));
+        }
+        PeriodicGridTable::new(nodes, period, values, at)
     }
 
     /// Position of node (i, j).

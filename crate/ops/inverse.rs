@@ -14,6 +14,11 @@
 //!
 //! Internally readings are in millimetres and angles in milliradians, so data and
 //! hyperparameters are of order one (F in mrad/mm equals F in rad/m).
+//!
+//! A fitted model saves as a `cascal.ops-inverse` file ([`InverseModel::to_json`]): the two
+//! GP model files, or the Fourier coefficients, or the geometry of the exact model. Reloading
+//! conditions the GPs again with the same arithmetic (no refit of hyperparameters), so
+//! F̂(φ) and Δθ̂ are bit-identical to the saved model's.
 
 use super::dataset::AlignmentData;
 use super::gain::{det2, inverse2, singular_values, GainMethod, Mat2};
@@ -21,14 +26,18 @@ use super::geometry::OpsGeometry;
 use crate::error::{Error, Result};
 use crate::gp::{FitOptions, GpModel, Mean, Noise};
 use crate::kernels::parse_kernel;
+use crate::lookup::{got, open_file, required, FILE_VERSION};
 use crate::optimize::OptimizeOptions;
 use crate::points::Points;
 use nalgebra::{DMatrix, DVector};
-use serde_json::{json, Value};
+use serde_json::{json, Map, Value};
 use std::f64::consts::PI;
 
 const READING_SCALE: f64 = 1e3; // m → mm
 const ANGLE_SCALE: f64 = 1e3; // rad → mrad
+
+/// Format tag of a saved [`InverseModel`] (version [`crate::lookup::FILE_VERSION`]).
+pub const OPS_INVERSE_FORMAT: &str = "cascal.ops-inverse";
 
 /// Which matrix the Fourier OLS fits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -302,6 +311,112 @@ impl InverseModel {
             }),
         }
     }
+}
+
+impl InverseModel {
+    /// The model file `{format: "cascal.ops-inverse", version: 1, method, ...}`:
+    /// * `method: "gp"`: `target` (`"inverse"` | `"gain"`) and `models`, the two `cascal.gp`
+    ///   files (outputs Δθ_z, Δθ_x for target inverse, x_ops, y_ops for gain; inputs
+    ///   [φ_z, φ_x, mm, mm] or [φ_z, φ_x, mrad, mrad], see the module docs);
+    /// * `method: "ols"`: `target`, `order` [M, N], `rank` and `coefficients`, two lists of
+    ///   2(2M+1)(2N+1) values (row r of the matrix; column j first, basis index fastest);
+    /// * `method: "true"`: `geometry` (the `OpsGeometry` JSON) and `damping`.
+    pub fn to_json(&self) -> Value {
+        let body = match self {
+            InverseModel::True { geometry, damping } => json!({"method": "true", "geometry": geometry.to_json(), "damping": damping}),
+            InverseModel::Gp { models, target } => json!({
+                "method": "gp",
+                "target": target.name(),
+                "models": [models[0].to_json(), models[1].to_json()],
+            }),
+            InverseModel::Fourier { order, target, coef, rank } => json!({"method": "ols", "target": target.name(), "order": order, "rank": rank, "coefficients": coef}),
+        };
+        let mut out = json!({"format": OPS_INVERSE_FORMAT, "version": FILE_VERSION});
+        if let (Some(o), Value::Object(b)) = (out.as_object_mut(), body) {
+            o.extend(b);
+        }
+        out
+    }
+
+    /// Reload a file written by [`InverseModel::to_json`]. Checks `format` and `version`
+    /// first, then every field of the method; errors name the field
+    /// (`coefficients[1][7]: expected a finite number`, `models[0].kernel...`). The GP models
+    /// are reloaded with `GpModel::from_json` (conditioned again, not refitted).
+    pub fn from_json(v: &Value) -> Result<Self> {
+        let obj = open_file(v, OPS_INVERSE_FORMAT, "inverse")?;
+        let method = field(obj, "method", "\"gp\", \"ols\" or \"true\"")?;
+        match method.as_str() {
+            Some("gp") => {
+                let target = file_target(obj)?;
+                if target == FourierTarget::InverseOverCos {
+                    return Err(Error::field("target", GP_TARGETS));
+                }
+                let list = field(obj, "models", "the two cascal.gp model files")?.as_array().ok_or_else(|| Error::field("models", format!("a list of the two cascal.gp model files (got {})", got(obj.get("models")))))?;
+                if list.len() != 2 {
+                    return Err(Error::shape("models", "2 cascal.gp model files", format!("{} files", list.len())));
+                }
+                let mut models = Vec::with_capacity(2);
+                for (k, m) in list.iter().enumerate() {
+                    let at = format!("models[{k}]");
+                    if !m.is_object() {
+                        return Err(Error::field(&at, format!("a cascal.gp model file (got {})", got(Some(m)))));
+                    }
+                    let model = GpModel::from_json(m).map_err(|e| e.within(&at))?;
+                    if model.train_x().dims() != 4 {
+                        return Err(Error::shape(format!("{at}.x"), "4 input columns [φz, φx, and the regressor pair]", format!("{} columns", model.train_x().dims())));
+                    }
+                    models.push(model);
+                }
+                let [a, b]: [GpModel; 2] = models.try_into().map_err(|_| Error::Numerical { what: "internal: two GP models expected".into() })?;
+                Ok(InverseModel::Gp { models: Box::new([a, b]), target })
+            }
+            Some("ols") => {
+                let target = file_target(obj)?;
+                let o = field(obj, "order", "a pair [M, N] of Fourier orders")?;
+                let o = o.as_array().filter(|a| a.len() == 2).ok_or_else(|| Error::field("order", format!("a pair [M, N] of Fourier orders (got {})", got(Some(o)))))?;
+                let mut order = [0usize; 2];
+                for (i, m) in o.iter().enumerate() {
+                    order[i] = m.as_u64().filter(|m| *m <= 20).ok_or_else(|| Error::field(format!("order[{i}]"), format!("a whole Fourier order between 0 and 20 (got {})", got(Some(m)))))? as usize;
+                }
+                let unknowns = 2 * (2 * order[0] + 1) * (2 * order[1] + 1);
+                let r = field(obj, "rank", "the rank of the least-squares fit")?;
+                let rank = r.as_u64().filter(|r| *r <= unknowns as u64).ok_or_else(|| Error::field("rank", format!("a whole number between 0 and {unknowns} (got {})", got(Some(r)))))? as usize;
+                let c = field(obj, "coefficients", "two lists of coefficients")?;
+                let c = c.as_array().ok_or_else(|| Error::field("coefficients", format!("two lists of coefficients, one per row of F̂ (got {})", got(Some(c)))))?;
+                if c.len() != 2 {
+                    return Err(Error::shape("coefficients", "2 lists, one per row of F̂", format!("{} lists", c.len())));
+                }
+                let mut coef = [Vec::new(), Vec::new()];
+                for r in 0..2 {
+                    let f = format!("coefficients[{r}]");
+                    coef[r] = crate::spec::f64_list(&c[r], &f)?;
+                    if coef[r].len() != unknowns {
+                        return Err(Error::shape(f, format!("{unknowns} values for order [{}, {}]", order[0], order[1]), format!("{} values", coef[r].len())));
+                    }
+                }
+                Ok(InverseModel::Fourier { order, target, coef, rank })
+            }
+            Some("true") => {
+                let geometry = OpsGeometry::from_json(field(obj, "geometry", "the optical set-up")?)?;
+                let d = field(obj, "damping", "a non-negative damping factor")?;
+                let damping = d.as_f64().filter(|d| d.is_finite() && *d >= 0.0).ok_or_else(|| Error::field("damping", format!("a non-negative finite damping factor (got {})", got(Some(d)))))?;
+                Ok(InverseModel::True { geometry: Box::new(geometry), damping })
+            }
+            _ => Err(Error::field("method", format!("\"gp\", \"ols\" or \"true\" (got {})", got(Some(method))))),
+        }
+    }
+}
+
+/// The file's `target`.
+fn file_target(obj: &Map<String, Value>) -> Result<FourierTarget> {
+    let t = field(obj, "target", "\"inverse\", \"gain\" or \"inverseOverCos\"")?;
+    let name = t.as_str().ok_or_else(|| Error::field("target", format!("\"inverse\", \"gain\" or \"inverseOverCos\" (got {})", got(Some(t)))))?;
+    FourierTarget::parse(name, "target")
+}
+
+/// A required top-level field of the file (null counts as missing).
+fn field<'a>(obj: &'a Map<String, Value>, key: &str, expected: &str) -> Result<&'a Value> {
+    required(obj, key, "", expected)
 }
 
 /// (GᵀG + λ²I)⁻¹Gᵀ with λ = `damping`·σ_max; the plain inverse when `damping` is 0.
