@@ -1,7 +1,7 @@
 //! `fitLookupCascade` / `LookupCascade` and `fitCpaLookup` / `CpaLookup` for JavaScript: the
 //! lookup-table cascades (Alternative 2 of thesis §2.5.1).
 
-use super::convert::{f64s, js_error, object, to_json};
+use super::convert::{f64s, file_json, js_error, object, plain, to_json};
 use super::cpa::{check_keys, output_axis, stages};
 use crate::error::Error;
 use crate::lookup::{CpaLookup, LookupCascade};
@@ -23,6 +23,7 @@ pub fn fit_lookup_cascade(#[wasm_bindgen(unchecked_param_type = "LookupRequest")
 
 #[wasm_bindgen(js_class = LookupCascade)]
 impl JsLookupCascade {
+    /// The calibrated value at first-stage readings `xq` (1-D).
     #[wasm_bindgen(unchecked_return_type = "{mean: Float64Array}")]
     pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] xq: JsValue) -> Result<JsValue, JsValue> {
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
@@ -30,6 +31,21 @@ impl JsLookupCascade {
             return Err(js_error(Error::shape("xq", "1 column (lookup tables are 1-D)", format!("{} columns", xq.dims()))));
         }
         Ok(object(&[("mean", f64s(&self.inner.predict(xq.data())))]))
+    }
+
+    /// The model file (`cascal.lookup-cascade`) as a plain object; `JSON.stringify(lookup)`
+    /// writes it.
+    #[wasm_bindgen(js_name = toJSON)]
+    pub fn to_json(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.to_json())
+    }
+
+    /// Load a model file (JSON text or the object `toJSON` returned); predictions are
+    /// bit-identical to the saved cascade's.
+    #[wasm_bindgen(js_name = fromJSON)]
+    pub fn from_json(file: JsValue) -> Result<JsLookupCascade, JsValue> {
+        let v = file_json(&file, "lookup")?;
+        Ok(JsLookupCascade { inner: LookupCascade::from_json(&v).map_err(js_error)? })
     }
 }
 
@@ -40,6 +56,7 @@ pub struct JsCpaLookup {
     inner: CpaLookup,
 }
 
+/// Fit the two tables from `{stage0: {input, target}, stage1: {input, reference}, axis}`.
 #[wasm_bindgen(js_name = fitCpaLookup)]
 pub fn fit_cpa_lookup(#[wasm_bindgen(unchecked_param_type = "{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}")] request: JsValue) -> Result<JsCpaLookup, JsValue> {
     let o = to_json(&request, "")?;
@@ -59,5 +76,20 @@ impl JsCpaLookup {
             return Err(js_error(Error::shape("xq", "2 columns (φ_z, φ_x)", format!("{} columns", xq.dims()))));
         }
         Ok(Float64Array::from(&self.inner.predict(&xq)[..]))
+    }
+
+    /// The model file (`cascal.cpa-lookup`) as a plain object; `JSON.stringify(lookup)`
+    /// writes it.
+    #[wasm_bindgen(js_name = toJSON)]
+    pub fn to_json(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.to_json())
+    }
+
+    /// Load a model file (JSON text or the object `toJSON` returned); predictions are
+    /// bit-identical to the saved tables'.
+    #[wasm_bindgen(js_name = fromJSON)]
+    pub fn from_json(file: JsValue) -> Result<JsCpaLookup, JsValue> {
+        let v = file_json(&file, "cpaLookup")?;
+        Ok(JsCpaLookup { inner: CpaLookup::from_json(&v).map_err(js_error)? })
     }
 }

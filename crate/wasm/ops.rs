@@ -1,6 +1,6 @@
 //! JS bindings for the OPS optical kinematics (crate::ops) and Hall decoding (crate::hall).
 
-use super::convert::{f64s, js_error, object, plain, to_json};
+use super::convert::{f64s, file_json, js_error, object, plain, to_json};
 use crate::error::Error;
 use crate::hall;
 use crate::ops::closed_loop::{simulate_closed_loop, ClosedLoopRun, ClosedLoopSpec};
@@ -273,7 +273,7 @@ impl JsOpsInverse {
         plain(&accuracy(&self.inner, &d, t).map_err(js_error)?)
     }
 
-    /// Fit time in milliseconds.
+    /// Fit time in milliseconds (0 for a model loaded with `fromJSON`: no fit ran).
     #[wasm_bindgen(getter, js_name = fitTimeMs)]
     pub fn fit_time_ms(&self) -> f64 {
         self.fit_ms
@@ -282,6 +282,21 @@ impl JsOpsInverse {
     /// Hyperparameters (GP) or coefficients (OLS).
     pub fn describe(&self) -> Result<JsValue, JsValue> {
         plain(&self.inner.describe())
+    }
+
+    /// The model file (`cascal.ops-inverse`) as a plain object; `JSON.stringify(inverse)`
+    /// writes it.
+    #[wasm_bindgen(js_name = toJSON)]
+    pub fn to_json(&self) -> Result<JsValue, JsValue> {
+        plain(&self.inner.to_json())
+    }
+
+    /// Load a model file (JSON text or the object `toJSON` returned). The GP models are
+    /// conditioned again, not refitted, so F̂ and Δθ̂ are bit-identical to the saved model's.
+    #[wasm_bindgen(js_name = fromJSON)]
+    pub fn from_json(file: JsValue) -> Result<JsOpsInverse, JsValue> {
+        let v = file_json(&file, "inverse")?;
+        Ok(JsOpsInverse { inner: InverseModel::from_json(&v).map_err(js_error)?, fit_ms: 0.0 })
     }
 
     /// Closed-loop alignment (PTB master, CPA slave) driven by this F̂.
