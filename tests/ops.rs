@@ -1,5 +1,6 @@
 //! OPS optical kinematics (thesis §4.3–4.4, Appendix D): forward model, optical gain,
-//! singularities, principal cases, alignment data, inverse models and closed loop.
+//! singularities, principal cases, alignment data, inverse models (and their model files) and
+//! closed loop.
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 #[allow(dead_code)]
@@ -370,4 +371,132 @@ fn closed_loop_through_zenith() {
     // ... and the loop recovers the lag after the crossing.
     common::assert_close(run.error_z[299], lag, 0.2, 0.0, "azimuth lag after the crossing");
     assert!(run.misalignment.iter().all(|m| m.is_finite()));
+}
+
+// ---- the inverse model file (cascal.ops-inverse) -------------------------------------------
+
+/// Serialise to text and parse back, as a user saving and loading a file does.
+fn through_text(v: &serde_json::Value) -> serde_json::Value {
+    serde_json::from_str(&serde_json::to_string(v).unwrap()).unwrap()
+}
+
+/// Every prediction of an inverse, as bits: Δθ̂ on `data` and F̂'s entries at `phis`.
+fn inverse_bits(m: &InverseModel, data: &AlignmentData, phis: &[[f64; 2]]) -> Vec<u64> {
+    let mut out: Vec<u64> = m.predict(data).unwrap().iter().flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect();
+    for f in m.matrices(phis).unwrap() {
+        out.extend(f.iter().flatten().map(|v| v.to_bits()));
+    }
+    out
+}
+
+/// Small training and query sets (the GP fits in well under a second), and random
+/// orientations including near-singular elevations.
+fn small_inverse_data() -> (AlignmentData, AlignmentData, Vec<[f64; 2]>) {
+    let g = OpsGeometry::default();
+    let train = simulate_alignment_data(&g, &AlignmentSpec::from_json(&json!({"random": 40, "perturbationsPerOrientation": 2, "perturbation": 5e-3, "opsNoise": 1e-6, "seed": 4})).unwrap()).unwrap();
+    let query = simulate_alignment_data(&g, &AlignmentSpec::from_json(&json!({"random": 60, "perturbation": 5e-3, "seed": 5})).unwrap()).unwrap();
+    let u = common::lcg(21, 200);
+    let mut phis: Vec<[f64; 2]> = u.chunks(2).map(|c| [2.0 * PI * c[0] - PI, 2.0 * PI * c[1] - PI]).collect();
+    phis.extend([[0.3, PI / 2.0], [1.0, -PI / 2.0 + 1e-9]]);
+    (train, query, phis)
+}
+
+fn reload(m: &InverseModel) -> InverseModel {
+    InverseModel::from_json(&through_text(&m.to_json())).unwrap()
+}
+
+#[test]
+fn ops_inverse_file_reloads_gp_ols_and_exact_models_to_bit_identical_predictions() {
+    let (train, query, phis) = small_inverse_data();
+    let mut models = Vec::new();
+    for target in [FourierTarget::Gain, FourierTarget::Inverse] {
+        let o = GpInverseOptions { target, optimize: Some(cascal::optimize::OptimizeOptions { restarts: 0, max_iter: 30, seed: 0 }), ..GpInverseOptions::default() };
+        models.push(InverseModel::fit_gp(&train, &o).unwrap());
+    }
+    for target in [FourierTarget::Gain, FourierTarget::Inverse, FourierTarget::InverseOverCos] {
+        models.push(InverseModel::fit_fourier(&train, [2, 1], target).unwrap());
+    }
+    models.push(InverseModel::exact(&OpsGeometry::default(), 1e-3));
+    for m in &models {
+        let file = m.to_json();
+        let what = format!("{} {}", file["method"], file["target"]);
+        assert_eq!(file["format"], "cascal.ops-inverse");
+        assert_eq!(file["version"], 1);
+        let back = reload(m);
+        assert_eq!(inverse_bits(&back, &query, &phis), inverse_bits(m, &query, &phis), "{what}");
+        assert_eq!(back.describe(), m.describe(), "{what}");
+        assert_eq!(serde_json::to_string(&back.to_json()).unwrap(), serde_json::to_string(&file).unwrap(), "{what}: written again, the same file");
+    }
+    // The GP file holds the two cascal.gp files, the OLS file its coefficients; the
+    // predictions come from them: a changed coefficient or hyperparameter moves F̂.
+    let gp = models[0].to_json();
+    assert_eq!(gp["method"], "gp");
+    assert_eq!(gp["models"][1]["format"], "cascal.gp");
+    let mut edited = through_text(&gp);
+    let ls = edited["models"][0]["kernel"]["factors"][1]["lengthscale"][0].as_f64().unwrap();
+    edited["models"][0]["kernel"]["factors"][1]["lengthscale"][0] = json!(ls * 1.01);
+    assert_ne!(inverse_bits(&InverseModel::from_json(&edited).unwrap(), &query, &phis), inverse_bits(&models[0], &query, &phis));
+    let ols = models[2].to_json();
+    assert_eq!(ols["coefficients"][0].as_array().unwrap().len(), 2 * 5 * 3);
+    let mut edited = through_text(&ols);
+    edited["coefficients"][1][7] = json!(edited["coefficients"][1][7].as_f64().unwrap() + 1e-3);
+    assert_ne!(inverse_bits(&InverseModel::from_json(&edited).unwrap(), &query, &phis), inverse_bits(&models[2], &query, &phis));
+}
+
+#[test]
+fn malformed_ops_inverse_files_name_the_field() {
+    let (train, _, _) = small_inverse_data();
+    let ols = InverseModel::fit_fourier(&train, [2, 1], FourierTarget::Gain).unwrap().to_json();
+    let o = GpInverseOptions { optimize: None, ..GpInverseOptions::default() };
+    let gp = InverseModel::fit_gp(&train, &o).unwrap().to_json();
+    let exact = InverseModel::exact(&OpsGeometry::default(), 1e-3).to_json();
+    let err = |good: &serde_json::Value, edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = good.clone();
+        edit(&mut v);
+        InverseModel::from_json(&through_text(&v)).unwrap_err().to_string()
+    };
+    let drop = |v: &mut serde_json::Value, k: &str| {
+        v.as_object_mut().unwrap().remove(k);
+    };
+    assert_eq!(InverseModel::from_json(&json!(3)).unwrap_err().to_string(), "inverse: expected a cascal.ops-inverse model file (an object, got 3)");
+    for good in [&ols, &gp, &exact] {
+        assert_eq!(err(good, &|v| v["format"] = json!("cascal.gp")), "format: expected \"cascal.ops-inverse\" (got \"cascal.gp\")");
+        assert_eq!(err(good, &|v| v["version"] = json!(2)), "version: expected 1, the cascal.ops-inverse version this build reads (got 2)");
+        assert_eq!(err(good, &|v| drop(v, "method")), "method: expected \"gp\", \"ols\" or \"true\" (missing)");
+    }
+    assert_eq!(err(&ols, &|v| v["method"] = json!("svd")), "method: expected \"gp\", \"ols\" or \"true\" (got \"svd\")");
+    // OLS
+    assert_eq!(err(&ols, &|v| drop(v, "coefficients")), "coefficients: expected two lists of coefficients (missing)");
+    assert_eq!(err(&ols, &|v| v["coefficients"][1][7] = json!(f64::NAN)), "coefficients[1][7]: expected a finite number (got null)");
+    assert_eq!(err(&ols, &|v| { v["coefficients"][0].as_array_mut().unwrap().pop(); }), "coefficients[0]: expected 30 values for order [2, 1], found 29 values");
+    assert_eq!(err(&ols, &|v| { v["coefficients"].as_array_mut().unwrap().pop(); }), "coefficients: expected 2 lists, one per row of F̂, found 1 lists");
+    assert_eq!(err(&ols, &|v| v["order"] = json!([2, 2])), "coefficients[0]: expected 50 values for order [2, 2], found 30 values");
+    assert_eq!(err(&ols, &|v| v["order"][1] = json!(21)), "order[1]: expected a whole Fourier order between 0 and 20 (got 21)");
+    assert_eq!(err(&ols, &|v| v["order"] = json!([2])), "order: expected a pair [M, N] of Fourier orders (got [2])");
+    assert_eq!(err(&ols, &|v| v["rank"] = json!(31)), "rank: expected a whole number between 0 and 30 (got 31)");
+    assert_eq!(err(&ols, &|v| v["target"] = json!("forward")), "target: expected \"inverse\", \"gain\" or \"inverseOverCos\"");
+    assert_eq!(err(&ols, &|v| drop(v, "target")), "target: expected \"inverse\", \"gain\" or \"inverseOverCos\" (missing)");
+    // GP: the two cascal.gp files, each checked by GpModel::from_json under models[k]
+    assert_eq!(err(&gp, &|v| v["target"] = json!("inverseOverCos")), "target: expected \"inverse\" or \"gain\" for the GP (the 1/cos φx factor is not a kernel of the engine)");
+    assert_eq!(err(&gp, &|v| drop(v, "models")), "models: expected the two cascal.gp model files (missing)");
+    assert_eq!(err(&gp, &|v| { v["models"].as_array_mut().unwrap().pop(); }), "models: expected 2 cascal.gp model files, found 1 files");
+    assert_eq!(err(&gp, &|v| v["models"][1] = json!("gp")), "models[1]: expected a cascal.gp model file (got \"gp\")");
+    assert_eq!(err(&gp, &|v| v["models"][1]["format"] = json!("cascal.cascade")), "models[1].format: expected \"cascal.gp\"");
+    assert_eq!(err(&gp, &|v| v["models"][0]["y"][2] = json!(f64::NAN)), "models[0].y[2]: expected a finite number (got null)");
+    let e = err(&gp, &|v| { v["models"][1]["y"].as_array_mut().unwrap().pop(); });
+    assert!(e.starts_with("models[1].y: expected 80 values"), "{e}");
+    let e = err(&gp, &|v| v["models"][0]["kernel"]["factors"][0]["lengthscale"][1] = json!(-1));
+    assert!(e.starts_with("models[0].kernel.factors[0].lengthscale"), "{e}");
+    // a 4-column kernel on 2-column inputs: a field error from the GP file, not a panic
+    let e = err(&gp, &|v| {
+        let x = &mut v["models"][0]["x"];
+        let data: Vec<f64> = x["data"].as_array().unwrap().iter().map(|t| t.as_f64().unwrap()).collect();
+        x["dims"] = json!(2);
+        x["data"] = json!(data[..160].to_vec());
+    });
+    assert!(e.starts_with("models[0]."), "{e}");
+    // exact
+    assert_eq!(err(&exact, &|v| v["damping"] = json!(-1)), "damping: expected a non-negative finite damping factor (got -1)");
+    assert_eq!(err(&exact, &|v| drop(v, "geometry")), "geometry: expected the optical set-up (missing)");
+    assert!(err(&exact, &|v| v["geometry"]["ptb"]["mirror"]["radius"] = json!(-1)).starts_with("geometry.ptb.mirror.radius: expected a positive"));
 }
