@@ -65,7 +65,7 @@ pub(crate) fn required<'a>(obj: &'a Map<String, Value>, key: &str, at: &str, exp
 }
 
 /// `at.key`, or `key` at the top level.
-pub(crate) fn path(at: &str, key: &str) -> String {
+fn path(at: &str, key: &str) -> String {
     if at.is_empty() { key.to_string() } else { format!("{at}.{key}") }
 }
 
