@@ -40,7 +40,7 @@ export type NoiseSpec =
 | { type: "none" };
 export interface OptimizeOptions { restarts?: number; maxIter?: number; seed?: number }
 export interface JitterPolicy { initialRelative: number; growth: number; maxRelative: number }
-export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy }
+export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions }
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
 export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
 export interface Prediction { mean: Float64Array; variance: Float64Array; cov?: Float64Array }
@@ -80,11 +80,25 @@ export interface ToothErrorStats { psi: number[]; count: number[]; mean: (number
 
 
 /** Stage 0: {input, target}; later stages: {input, reference} (readings of the sensor above). */
-export interface CascadeStage { input: Points; target?: number[] | Float64Array; reference?: Points; kernel?: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false }
+export type Engine = "auto" | "dense" | "fourier";
+export interface FourierOptions { tolerance?: number; maxFeatures?: number }
+export interface CascadeStage { input: Points; target?: number[] | Float64Array; reference?: Points; kernel?: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; engine?: Engine; fourier?: FourierOptions }
 export type Propagation = "full" | "literal" | "diagonal" | "none";
-export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy }
+/** One likelihood evaluation while fitting (onProgress). */
+export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: string; estimatedSeconds: number }
+export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; onProgress?: (event: ProgressEvent) => void }
+/** variance = latent + noise + upstream: the honest band for the true value (99 %: mean ± 2.576 √variance). */
+export interface BandPrediction { mean: Float64Array; variance: Float64Array; latent: Float64Array; noise: number; upstream: Float64Array; cov?: Float64Array }
+export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
+export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }
+export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: unknown; warnings: string[] }
+export interface CascadeStageReport { engine: string; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: unknown; crossValidation: CrossValidation | null }
+export interface CascadeReport { propagation: Propagation; seconds: number; stages: CascadeStageReport[] }
+export interface StageEstimate { engine: string; reason: string; rows: number; bytes: number; withinBudget: boolean; estimatedSeconds: number; message?: string }
+export interface CascadeEstimate { ok: boolean; stages: StageEstimate[] }
+export interface KernelPreset { id: string; label: string; kernel: KernelSpec; noise: NoiseSpec; optimize: OptimizeOptions; mean: MeanSpec; fourier?: FourierOptions }
 export interface LookupRequest { stages: { input: number[] | Float64Array; target?: number[] | Float64Array; reference?: number[] | Float64Array }[]; interpolation?: "cubic" | "linear" }
-export interface CpaRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1; teeth?: number; form?: "sum" | "product"; propagation?: "full" | "none"; optimize?: OptimizeOptions; cvFolds?: number }
+export interface CpaRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1; teeth?: number; form?: "sum" | "product"; propagation?: Propagation; optimize?: OptimizeOptions; cvFolds?: number; referenceNoiseVariance?: number; onProgress?: (event: ProgressEvent) => void }
 export type McMethod = "full" | "literal" | "diagonal" | "none" | "lookup";
 export interface MonteCarloOptions { case: "2.1" | "2.2"; runs: number; firstRun?: number; seed: number; n1?: number; methods?: McMethod[]; restarts0?: number; restarts1?: number; maxIter?: number; onProgress?: (done: number, total: number) => void }
 export interface McSummary { median: number; q25: number; q75: number; mean: number; min: number; max: number; failures: number }
@@ -105,9 +119,16 @@ export class Cascade {
      */
     static fromJSON(file: any): Cascade;
     /**
-     * Mean and variance of the final stage at `xq`; `{cov: true}` adds the covariance.
+     * The calibrated value at `xq` and its honest band: `{mean, variance, latent, noise,
+     * upstream}` with `variance = latent + noise + upstream`; `{cov: true}` adds the final
+     * stage's latent covariance (row-major).
      */
-    predict(xq: Points, options: {cov?: boolean} | undefined): Prediction;
+    predict(xq: Points, options: {cov?: boolean} | undefined): BandPrediction;
+    /**
+     * Per stage: engine and why, rows, seconds, LML, σ², kernel, propagated rank, warnings,
+     * optimiser starts, cross-validation.
+     */
+    report(): CascadeReport;
     /**
      * Stage `k` as a `GpModel` (0 = the first-stage regression).
      */
@@ -121,27 +142,6 @@ export class Cascade {
 }
 
 /**
- * One calibrated CPA axis (stage 0 dense, stage 1 structured).
- */
-export class CpaCalibration {
-    private constructor();
-    free(): void;
-    [Symbol.dispose](): void;
-    /**
-     * Calibrated angle (mean) at CPA readings `xq` and its predictive variance for the true
-     * angle, `variance = latentVariance + noiseVariance + stage0Variance` (see the core's
-     * `CpaPrediction`: stage 1's latent posterior, its learned misfit σ², and in mode "none"
-     * stage 0's variance carried through the cascade).
-     */
-    predict(xq: Points): {mean: Float64Array; variance: Float64Array; latentVariance: Float64Array; noiseVariance: number; stage0Variance: Float64Array};
-    /**
-     * What was fitted: both stages' hyperparameters and LML, basis size, propagated rank,
-     * cross-validation, timings.
-     */
-    toJSON(): any;
-}
-
-/**
  * The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one axis; rows in grid
  * order (φ_z outer) as simulateCpa returns them.
  */
@@ -150,9 +150,19 @@ export class CpaLookup {
     free(): void;
     [Symbol.dispose](): void;
     /**
+     * Load a model file (JSON text or the object `toJSON` returned); predictions are
+     * bit-identical to the saved tables'.
+     */
+    static fromJSON(file: any): CpaLookup;
+    /**
      * Calibrated angle at CPA readings `xq`.
      */
     predict(xq: Points): Float64Array;
+    /**
+     * The model file (`cascal.cpa-lookup`) as a plain object; `JSON.stringify(lookup)`
+     * writes it.
+     */
+    toJSON(): any;
 }
 
 /**
@@ -163,7 +173,12 @@ export class GpModel {
     free(): void;
     [Symbol.dispose](): void;
     /**
-     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?}`.
+     * k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
+     */
+    crossValidate(folds: number, seed: number | undefined): CrossValidation;
+    /**
+     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?, fourier?}` on the
+     * engine `engine` ("auto" by default: exact for the kernel, cheapest for N).
      */
     static fit(request: FitRequest): GpModel;
     /**
@@ -189,9 +204,10 @@ export class GpModel {
      */
     predict(xq: Points, options: {cov?: boolean} | undefined): Prediction;
     /**
-     * Jitter used, final log marginal likelihood, optimiser starts and warnings.
+     * Engine (name, requested, reason, features, cost estimate), jitter used, final log
+     * marginal likelihood, optimiser starts and warnings.
      */
-    report(): any;
+    report(): FitReport;
     /**
      * `n` posterior samples at `xq` (row-major n × M) from a generator seeded with `seed`.
      */
@@ -205,6 +221,10 @@ export class GpModel {
      * expectation): Σ = predictive covariance (+ σn²I unless includeNoise is false).
      */
     uncertaintyPsd(grid: Points, options: UncertaintyPsdOptions | undefined): UncertaintyPsdResult;
+    /**
+     * The engine that fitted the model: "dense" or "fourier".
+     */
+    readonly engine: string;
 }
 
 /**
@@ -214,7 +234,20 @@ export class LookupCascade {
     private constructor();
     free(): void;
     [Symbol.dispose](): void;
+    /**
+     * Load a model file (JSON text or the object `toJSON` returned); predictions are
+     * bit-identical to the saved cascade's.
+     */
+    static fromJSON(file: any): LookupCascade;
+    /**
+     * The calibrated value at first-stage readings `xq` (1-D).
+     */
     predict(xq: number[] | Float64Array): {mean: Float64Array};
+    /**
+     * The model file (`cascal.lookup-cascade`) as a plain object; `JSON.stringify(lookup)`
+     * writes it.
+     */
+    toJSON(): any;
 }
 
 /**
@@ -233,6 +266,11 @@ export class OpsInverse {
      */
     describe(): any;
     /**
+     * Load a model file (JSON text or the object `toJSON` returned). The GP models are
+     * conditioned again, not refitted, so F̂ and Δθ̂ are bit-identical to the saved model's.
+     */
+    static fromJSON(file: any): OpsInverse;
+    /**
      * F̂(φ) = [[f11, f12], [f21, f22]] in rad/m.
      */
     matrix(phi: [number, number]): [[number, number], [number, number]];
@@ -245,41 +283,31 @@ export class OpsInverse {
      */
     simulateClosedLoop(geometry_js: OpsGeometry, spec: ClosedLoopSpec): ClosedLoopRun;
     /**
-     * Fit time in milliseconds.
+     * The model file (`cascal.ops-inverse`) as a plain object; `JSON.stringify(inverse)`
+     * writes it.
+     */
+    toJSON(): any;
+    /**
+     * Fit time in milliseconds (0 for a model loaded with `fromJSON`: no fit ran).
      */
     readonly fitTimeMs: number;
 }
 
 /**
- * A GP fitted exactly in the fixed Fourier feature space of its kernel.
+ * Deprecated: use `GpModel.fit({..., engine: "fourier"})`.
  */
 export class StructuredGp {
     private constructor();
     free(): void;
     [Symbol.dispose](): void;
     /**
-     * k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
+     * Deprecated: `GpModel.fit({...request, engine: "fourier"})`.
      */
-    crossValidate(folds: number, seed: number): any;
+    static fit(request: FitRequest): GpModel;
     /**
-     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, tolerance?, maxFeatures?}`; the
-     * kernel must be a product (or sum of products) of periodic kernels with fixed periods
-     * and the noise σ² I, else the Error says why (GpModel.fit takes any kernel).
+     * Deprecated: `GpModel.fromJSON(file)`.
      */
-    static fit(request: FitRequest & {tolerance?: number; maxFeatures?: number}): StructuredGp;
-    /**
-     * Load a model file (JSON text or the object `toJSON` returned).
-     */
-    static fromJSON(model: any): StructuredGp;
-    logMarginalLikelihood(): number;
-    /**
-     * Predictive mean and latent variance at `xq`.
-     */
-    predict(xq: Points): {mean: Float64Array; variance: Float64Array};
-    /**
-     * The model file as a plain object (`JSON.stringify(model)` writes it).
-     */
-    toJSON(): any;
+    static fromJSON(model: any): GpModel;
 }
 
 /**
@@ -298,16 +326,28 @@ export function cumulativePower(freq: number[] | Float64Array, psd: number[] | F
 export function errorBudget(spec: BudgetSpec): BudgetResult;
 
 /**
- * Fit `{stages, propagation?, optimize?, warmStart?, jitter?}`.
+ * Which engine each stage of `request` would run on, the memory it needs and the cost
+ * model's time, without fitting: `{ok, stages: [{engine, reason, rows, bytes, withinBudget,
+ * estimatedSeconds, message?}]}` (`message`: why a stage cannot run and what to change).
+ */
+export function estimateCascade(request: CascadeRequest): CascadeEstimate;
+
+/**
+ * Fit `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?,
+ * onProgress?}`; `onProgress(event)` is called after every likelihood evaluation.
  */
 export function fitCascade(request: CascadeRequest): Cascade;
 
 /**
  * Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
- * propagation?: "full" | "none", optimize?, cvFolds?, referenceNoiseVariance?}`.
+ * propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}`: the CPA preset
+ * with these readings through `fitCascade` (a shorthand; returns the `Cascade`).
  */
-export function fitCpa(request: CpaRequest): CpaCalibration;
+export function fitCpa(request: CpaRequest): Cascade;
 
+/**
+ * Fit the two tables from `{stage0: {input, target}, stage1: {input, reference}, axis}`.
+ */
 export function fitCpaLookup(request: {stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}): CpaLookup;
 
 /**
@@ -350,6 +390,12 @@ export function kernelInfo(kernel: KernelSpec): KernelInfo;
  * K(xa, xb) row-major (`xb` omitted: K(xa, xa) with white noise on its diagonal).
  */
 export function kernelMatrix(kernel: KernelSpec, xa: Points, xb: Points | undefined): Float64Array;
+
+/**
+ * The page's kernel presets from the core, for `dims` input columns: `[{id, label, kernel,
+ * noise, optimize, mean}]`; `cpa` is the CPA preset's stage-1 kernel for `axis` with `teeth`.
+ */
+export function kernelPresets(options: {dims: number; teeth?: number; axis?: number}): KernelPreset[];
 
 /**
  * The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs`
@@ -445,7 +491,6 @@ export type InitInput = RequestInfo | URL | Response | BufferSource | WebAssembl
 export interface InitOutput {
     readonly memory: WebAssembly.Memory;
     readonly __wbg_cascade_free: (a: number, b: number) => void;
-    readonly __wbg_cpacalibration_free: (a: number, b: number) => void;
     readonly __wbg_cpalookup_free: (a: number, b: number) => void;
     readonly __wbg_gpmodel_free: (a: number, b: number) => void;
     readonly __wbg_lookupcascade_free: (a: number, b: number) => void;
@@ -455,20 +500,24 @@ export interface InitOutput {
     readonly cascade_nStages: (a: number) => number;
     readonly cascade_predict: (a: number, b: any, c: any) => [number, number, number];
     readonly cascade_propagation: (a: number) => [number, number];
+    readonly cascade_report: (a: number) => [number, number, number];
     readonly cascade_stage: (a: number, b: number) => [number, number, number];
     readonly cascade_toJSON: (a: number) => [number, number, number];
     readonly cpaPreset: (a: any) => [number, number, number];
-    readonly cpacalibration_predict: (a: number, b: any) => [number, number, number];
-    readonly cpacalibration_toJSON: (a: number) => [number, number, number];
+    readonly cpalookup_fromJSON: (a: any) => [number, number, number];
     readonly cpalookup_predict: (a: number, b: any) => [number, number, number];
+    readonly cpalookup_toJSON: (a: number) => [number, number, number];
     readonly cumulativePower: (a: any, b: any, c: any) => [number, number, number];
     readonly errorBudget: (a: any) => [number, number, number];
+    readonly estimateCascade: (a: any) => [number, number, number];
     readonly fitCascade: (a: any) => [number, number, number];
     readonly fitCpa: (a: any) => [number, number, number];
     readonly fitCpaLookup: (a: any) => [number, number, number];
     readonly fitLookupCascade: (a: any) => [number, number, number];
     readonly fitOpsInverse: (a: any, b: any) => [number, number, number];
     readonly gainDeterminantMap: (a: any, b: any) => [number, number, number];
+    readonly gpmodel_crossValidate: (a: number, b: any, c: any) => [number, number, number];
+    readonly gpmodel_engine: (a: number) => [number, number];
     readonly gpmodel_fit: (a: any) => [number, number, number];
     readonly gpmodel_fromJSON: (a: any) => [number, number, number];
     readonly gpmodel_jitter: (a: number) => number;
@@ -486,17 +535,22 @@ export interface InitOutput {
     readonly hallToothStats: (a: any, b: any, c: number, d: any) => [number, number, number];
     readonly kernelInfo: (a: any) => [number, number, number];
     readonly kernelMatrix: (a: any, b: any, c: any) => [number, number, number];
+    readonly kernelPresets: (a: any) => [number, number, number];
     readonly kernelPsd: (a: any, b: any, c: any) => [number, number, number];
+    readonly lookupcascade_fromJSON: (a: any) => [number, number, number];
     readonly lookupcascade_predict: (a: number, b: any) => [number, number, number];
+    readonly lookupcascade_toJSON: (a: number) => [number, number, number];
     readonly monteCarloCase2: (a: any) => [number, number, number];
     readonly opsDefaultGeometry: () => [number, number, number];
     readonly opsForward: (a: any, b: any, c: any) => [number, number, number];
     readonly opsinverse_accuracy: (a: number, b: any, c: number, d: number) => [number, number, number];
     readonly opsinverse_describe: (a: number) => [number, number, number];
     readonly opsinverse_fitTimeMs: (a: number) => number;
+    readonly opsinverse_fromJSON: (a: any) => [number, number, number];
     readonly opsinverse_matrix: (a: number, b: any) => [number, number, number];
     readonly opsinverse_predict: (a: number, b: any) => [number, number, number];
     readonly opsinverse_simulateClosedLoop: (a: number, b: any, c: any) => [number, number, number];
+    readonly opsinverse_toJSON: (a: number) => [number, number, number];
     readonly opticalGain: (a: any, b: any, c: any) => [number, number, number];
     readonly parseCsv: (a: any, b: any) => [number, number, number];
     readonly periodogram: (a: any, b: any) => [number, number, number];
@@ -505,12 +559,8 @@ export interface InitOutput {
     readonly simulateCase2: (a: any) => [number, number, number];
     readonly simulateCpa: (a: any) => [number, number, number];
     readonly simulateOpsClosedLoop: (a: any, b: any) => [number, number, number];
-    readonly structuredgp_crossValidate: (a: number, b: any, c: any) => [number, number, number];
     readonly structuredgp_fit: (a: any) => [number, number, number];
     readonly structuredgp_fromJSON: (a: any) => [number, number, number];
-    readonly structuredgp_logMarginalLikelihood: (a: number) => number;
-    readonly structuredgp_predict: (a: number, b: any) => [number, number, number];
-    readonly structuredgp_toJSON: (a: number) => [number, number, number];
     readonly temporalPsd: (a: any, b: any) => [number, number, number];
     readonly uncertaintyPsd: (a: any, b: any, c: any) => [number, number, number];
     readonly version: () => [number, number];

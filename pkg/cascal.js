@@ -40,10 +40,12 @@ export class Cascade {
         return ret >>> 0;
     }
     /**
-     * Mean and variance of the final stage at `xq`; `{cov: true}` adds the covariance.
+     * The calibrated value at `xq` and its honest band: `{mean, variance, latent, noise,
+     * upstream}` with `variance = latent + noise + upstream`; `{cov: true}` adds the final
+     * stage's latent covariance (row-major).
      * @param {Points} xq
      * @param {{cov?: boolean} | undefined} options
-     * @returns {Prediction}
+     * @returns {BandPrediction}
      */
     predict(xq, options) {
         const ret = wasm.cascade_predict(this.__wbg_ptr, xq, options);
@@ -66,6 +68,18 @@ export class Cascade {
         } finally {
             wasm.__wbindgen_free(deferred1_0, deferred1_1, 1);
         }
+    }
+    /**
+     * Per stage: engine and why, rows, seconds, LML, σ², kernel, propagated rank, warnings,
+     * optimiser starts, cross-validation.
+     * @returns {CascadeReport}
+     */
+    report() {
+        const ret = wasm.cascade_report(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
     }
     /**
      * Stage `k` as a `GpModel` (0 = the first-stage regression).
@@ -94,56 +108,6 @@ export class Cascade {
 if (Symbol.dispose) Cascade.prototype[Symbol.dispose] = Cascade.prototype.free;
 
 /**
- * One calibrated CPA axis (stage 0 dense, stage 1 structured).
- */
-export class CpaCalibration {
-    static __wrap(ptr) {
-        const obj = Object.create(CpaCalibration.prototype);
-        obj.__wbg_ptr = ptr;
-        CpaCalibrationFinalization.register(obj, obj.__wbg_ptr, obj);
-        return obj;
-    }
-    __destroy_into_raw() {
-        const ptr = this.__wbg_ptr;
-        this.__wbg_ptr = 0;
-        CpaCalibrationFinalization.unregister(this);
-        return ptr;
-    }
-    free() {
-        const ptr = this.__destroy_into_raw();
-        wasm.__wbg_cpacalibration_free(ptr, 0);
-    }
-    /**
-     * Calibrated angle (mean) at CPA readings `xq` and its predictive variance for the true
-     * angle, `variance = latentVariance + noiseVariance + stage0Variance` (see the core's
-     * `CpaPrediction`: stage 1's latent posterior, its learned misfit σ², and in mode "none"
-     * stage 0's variance carried through the cascade).
-     * @param {Points} xq
-     * @returns {{mean: Float64Array; variance: Float64Array; latentVariance: Float64Array; noiseVariance: number; stage0Variance: Float64Array}}
-     */
-    predict(xq) {
-        const ret = wasm.cpacalibration_predict(this.__wbg_ptr, xq);
-        if (ret[2]) {
-            throw takeFromExternrefTable0(ret[1]);
-        }
-        return takeFromExternrefTable0(ret[0]);
-    }
-    /**
-     * What was fitted: both stages' hyperparameters and LML, basis size, propagated rank,
-     * cross-validation, timings.
-     * @returns {any}
-     */
-    toJSON() {
-        const ret = wasm.cpacalibration_toJSON(this.__wbg_ptr);
-        if (ret[2]) {
-            throw takeFromExternrefTable0(ret[1]);
-        }
-        return takeFromExternrefTable0(ret[0]);
-    }
-}
-if (Symbol.dispose) CpaCalibration.prototype[Symbol.dispose] = CpaCalibration.prototype.free;
-
-/**
  * The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one axis; rows in grid
  * order (φ_z outer) as simulateCpa returns them.
  */
@@ -165,12 +129,37 @@ export class CpaLookup {
         wasm.__wbg_cpalookup_free(ptr, 0);
     }
     /**
+     * Load a model file (JSON text or the object `toJSON` returned); predictions are
+     * bit-identical to the saved tables'.
+     * @param {any} file
+     * @returns {CpaLookup}
+     */
+    static fromJSON(file) {
+        const ret = wasm.cpalookup_fromJSON(file);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return CpaLookup.__wrap(ret[0]);
+    }
+    /**
      * Calibrated angle at CPA readings `xq`.
      * @param {Points} xq
      * @returns {Float64Array}
      */
     predict(xq) {
         const ret = wasm.cpalookup_predict(this.__wbg_ptr, xq);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * The model file (`cascal.cpa-lookup`) as a plain object; `JSON.stringify(lookup)`
+     * writes it.
+     * @returns {any}
+     */
+    toJSON() {
+        const ret = wasm.cpalookup_toJSON(this.__wbg_ptr);
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -200,7 +189,37 @@ export class GpModel {
         wasm.__wbg_gpmodel_free(ptr, 0);
     }
     /**
-     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?}`.
+     * k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
+     * @param {number} folds
+     * @param {number | undefined} seed
+     * @returns {CrossValidation}
+     */
+    crossValidate(folds, seed) {
+        const ret = wasm.gpmodel_crossValidate(this.__wbg_ptr, folds, seed);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * The engine that fitted the model: "dense" or "fourier".
+     * @returns {string}
+     */
+    get engine() {
+        let deferred1_0;
+        let deferred1_1;
+        try {
+            const ret = wasm.gpmodel_engine(this.__wbg_ptr);
+            deferred1_0 = ret[0];
+            deferred1_1 = ret[1];
+            return getStringFromWasm0(ret[0], ret[1]);
+        } finally {
+            wasm.__wbindgen_free(deferred1_0, deferred1_1, 1);
+        }
+    }
+    /**
+     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?, fourier?}` on the
+     * engine `engine` ("auto" by default: exact for the kernel, cheapest for N).
      * @param {FitRequest} request
      * @returns {GpModel}
      */
@@ -284,8 +303,9 @@ export class GpModel {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * Jitter used, final log marginal likelihood, optimiser starts and warnings.
-     * @returns {any}
+     * Engine (name, requested, reason, features, cost estimate), jitter used, final log
+     * marginal likelihood, optimiser starts and warnings.
+     * @returns {FitReport}
      */
     report() {
         const ret = wasm.gpmodel_report(this.__wbg_ptr);
@@ -357,11 +377,37 @@ export class LookupCascade {
         wasm.__wbg_lookupcascade_free(ptr, 0);
     }
     /**
+     * Load a model file (JSON text or the object `toJSON` returned); predictions are
+     * bit-identical to the saved cascade's.
+     * @param {any} file
+     * @returns {LookupCascade}
+     */
+    static fromJSON(file) {
+        const ret = wasm.lookupcascade_fromJSON(file);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return LookupCascade.__wrap(ret[0]);
+    }
+    /**
+     * The calibrated value at first-stage readings `xq` (1-D).
      * @param {number[] | Float64Array} xq
      * @returns {{mean: Float64Array}}
      */
     predict(xq) {
         const ret = wasm.lookupcascade_predict(this.__wbg_ptr, xq);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * The model file (`cascal.lookup-cascade`) as a plain object; `JSON.stringify(lookup)`
+     * writes it.
+     * @returns {any}
+     */
+    toJSON() {
+        const ret = wasm.lookupcascade_toJSON(this.__wbg_ptr);
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -415,12 +461,25 @@ export class OpsInverse {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * Fit time in milliseconds.
+     * Fit time in milliseconds (0 for a model loaded with `fromJSON`: no fit ran).
      * @returns {number}
      */
     get fitTimeMs() {
         const ret = wasm.opsinverse_fitTimeMs(this.__wbg_ptr);
         return ret;
+    }
+    /**
+     * Load a model file (JSON text or the object `toJSON` returned). The GP models are
+     * conditioned again, not refitted, so F̂ and Δθ̂ are bit-identical to the saved model's.
+     * @param {any} file
+     * @returns {OpsInverse}
+     */
+    static fromJSON(file) {
+        const ret = wasm.opsinverse_fromJSON(file);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return OpsInverse.__wrap(ret[0]);
     }
     /**
      * F̂(φ) = [[f11, f12], [f21, f22]] in rad/m.
@@ -459,19 +518,25 @@ export class OpsInverse {
         }
         return takeFromExternrefTable0(ret[0]);
     }
+    /**
+     * The model file (`cascal.ops-inverse`) as a plain object; `JSON.stringify(inverse)`
+     * writes it.
+     * @returns {any}
+     */
+    toJSON() {
+        const ret = wasm.opsinverse_toJSON(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
 }
 if (Symbol.dispose) OpsInverse.prototype[Symbol.dispose] = OpsInverse.prototype.free;
 
 /**
- * A GP fitted exactly in the fixed Fourier feature space of its kernel.
+ * Deprecated: use `GpModel.fit({..., engine: "fourier"})`.
  */
 export class StructuredGp {
-    static __wrap(ptr) {
-        const obj = Object.create(StructuredGp.prototype);
-        obj.__wbg_ptr = ptr;
-        StructuredGpFinalization.register(obj, obj.__wbg_ptr, obj);
-        return obj;
-    }
     __destroy_into_raw() {
         const ptr = this.__wbg_ptr;
         this.__wbg_ptr = 0;
@@ -483,73 +548,28 @@ export class StructuredGp {
         wasm.__wbg_structuredgp_free(ptr, 0);
     }
     /**
-     * k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
-     * @param {number} folds
-     * @param {number} seed
-     * @returns {any}
-     */
-    crossValidate(folds, seed) {
-        const ret = wasm.structuredgp_crossValidate(this.__wbg_ptr, folds, seed);
-        if (ret[2]) {
-            throw takeFromExternrefTable0(ret[1]);
-        }
-        return takeFromExternrefTable0(ret[0]);
-    }
-    /**
-     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, tolerance?, maxFeatures?}`; the
-     * kernel must be a product (or sum of products) of periodic kernels with fixed periods
-     * and the noise σ² I, else the Error says why (GpModel.fit takes any kernel).
-     * @param {FitRequest & {tolerance?: number; maxFeatures?: number}} request
-     * @returns {StructuredGp}
+     * Deprecated: `GpModel.fit({...request, engine: "fourier"})`.
+     * @param {FitRequest} request
+     * @returns {GpModel}
      */
     static fit(request) {
         const ret = wasm.structuredgp_fit(request);
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
-        return StructuredGp.__wrap(ret[0]);
+        return GpModel.__wrap(ret[0]);
     }
     /**
-     * Load a model file (JSON text or the object `toJSON` returned).
+     * Deprecated: `GpModel.fromJSON(file)`.
      * @param {any} model
-     * @returns {StructuredGp}
+     * @returns {GpModel}
      */
     static fromJSON(model) {
         const ret = wasm.structuredgp_fromJSON(model);
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
-        return StructuredGp.__wrap(ret[0]);
-    }
-    /**
-     * @returns {number}
-     */
-    logMarginalLikelihood() {
-        const ret = wasm.structuredgp_logMarginalLikelihood(this.__wbg_ptr);
-        return ret;
-    }
-    /**
-     * Predictive mean and latent variance at `xq`.
-     * @param {Points} xq
-     * @returns {{mean: Float64Array; variance: Float64Array}}
-     */
-    predict(xq) {
-        const ret = wasm.structuredgp_predict(this.__wbg_ptr, xq);
-        if (ret[2]) {
-            throw takeFromExternrefTable0(ret[1]);
-        }
-        return takeFromExternrefTable0(ret[0]);
-    }
-    /**
-     * The model file as a plain object (`JSON.stringify(model)` writes it).
-     * @returns {any}
-     */
-    toJSON() {
-        const ret = wasm.structuredgp_toJSON(this.__wbg_ptr);
-        if (ret[2]) {
-            throw takeFromExternrefTable0(ret[1]);
-        }
-        return takeFromExternrefTable0(ret[0]);
+        return GpModel.__wrap(ret[0]);
     }
 }
 if (Symbol.dispose) StructuredGp.prototype[Symbol.dispose] = StructuredGp.prototype.free;
@@ -596,7 +616,23 @@ export function errorBudget(spec) {
 }
 
 /**
- * Fit `{stages, propagation?, optimize?, warmStart?, jitter?}`.
+ * Which engine each stage of `request` would run on, the memory it needs and the cost
+ * model's time, without fitting: `{ok, stages: [{engine, reason, rows, bytes, withinBudget,
+ * estimatedSeconds, message?}]}` (`message`: why a stage cannot run and what to change).
+ * @param {CascadeRequest} request
+ * @returns {CascadeEstimate}
+ */
+export function estimateCascade(request) {
+    const ret = wasm.estimateCascade(request);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Fit `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?,
+ * onProgress?}`; `onProgress(event)` is called after every likelihood evaluation.
  * @param {CascadeRequest} request
  * @returns {Cascade}
  */
@@ -610,19 +646,21 @@ export function fitCascade(request) {
 
 /**
  * Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
- * propagation?: "full" | "none", optimize?, cvFolds?, referenceNoiseVariance?}`.
+ * propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}`: the CPA preset
+ * with these readings through `fitCascade` (a shorthand; returns the `Cascade`).
  * @param {CpaRequest} request
- * @returns {CpaCalibration}
+ * @returns {Cascade}
  */
 export function fitCpa(request) {
     const ret = wasm.fitCpa(request);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
-    return CpaCalibration.__wrap(ret[0]);
+    return Cascade.__wrap(ret[0]);
 }
 
 /**
+ * Fit the two tables from `{stage0: {input, target}, stage1: {input, reference}, axis}`.
  * @param {{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}} request
  * @returns {CpaLookup}
  */
@@ -744,6 +782,20 @@ export function kernelInfo(kernel) {
  */
 export function kernelMatrix(kernel, xa, xb) {
     const ret = wasm.kernelMatrix(kernel, xa, xb);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * The page's kernel presets from the core, for `dims` input columns: `[{id, label, kernel,
+ * noise, optimize, mean}]`; `cpa` is the CPA preset's stage-1 kernel for `axis` with `teeth`.
+ * @param {{dims: number; teeth?: number; axis?: number}} options
+ * @returns {KernelPreset[]}
+ */
+export function kernelPresets(options) {
+    const ret = wasm.kernelPresets(options);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -1050,6 +1102,10 @@ function __wbg_get_imports() {
         __wbg___wbindgen_throw_4c88d8bf264fd984: function(arg0, arg1) {
             throw new Error(getStringFromWasm0(arg0, arg1));
         },
+        __wbg_call_a410eb4b59ed5965: function() { return handleError(function (arg0, arg1, arg2) {
+            const ret = arg0.call(arg1, arg2);
+            return ret;
+        }, arguments); },
         __wbg_call_fc92fee6137d452d: function() { return handleError(function (arg0, arg1, arg2, arg3) {
             const ret = arg0.call(arg1, arg2, arg3);
             return ret;
@@ -1221,9 +1277,6 @@ function __wbg_get_imports() {
 const CascadeFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_cascade_free(ptr, 1));
-const CpaCalibrationFinalization = (typeof FinalizationRegistry === 'undefined')
-    ? { register: () => {}, unregister: () => {} }
-    : new FinalizationRegistry(ptr => wasm.__wbg_cpacalibration_free(ptr, 1));
 const CpaLookupFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_cpalookup_free(ptr, 1));

@@ -222,3 +222,98 @@ fn bad_input_names_the_field() {
     file["stages"][1]["reference"] = json!({"dims": 1, "data": [0.1, 0.2]});
     assert!(Cascade::from_json(&file).unwrap_err().to_string().starts_with("stages[1].reference"));
 }
+
+/// The honest band: `variance = latent + noise + upstream`; in `none` and `diagonal` the
+/// upstream part is the stage above's band at the same readings (stage 0's band is its latent
+/// variance), in `full` and `literal` it is 0 (the latent posterior carries it); a one-stage
+/// cascade's band is its latent variance.
+#[test]
+fn band_is_latent_plus_noise_plus_upstream() {
+    let xq = points(25, 1, 11, 1.0);
+    for prop in ["full", "literal", "diagonal", "none"] {
+        let c = CascadeRequest::from_json(&request(prop, 10, 0.1, 0.9, 1e-3)).unwrap().fit().unwrap();
+        let p = c.predict(&xq, false).unwrap();
+        let s1 = c.stage(1).unwrap().model.predict(&xq, false).unwrap();
+        let s0 = c.stage(0).unwrap().model.predict(&xq, false).unwrap();
+        assert_eq!(p.latent, s1.variance, "{prop}: latent is stage 1's posterior variance");
+        assert_eq!(p.noise, if prop == "literal" { 0.0 } else { 1e-6 }, "{prop}: noise is stage 1's σ²");
+        for i in 0..xq.len() {
+            let up = if matches!(prop, "none" | "diagonal") { s0.variance[i] } else { 0.0 };
+            assert_eq!(p.upstream[i], up, "{prop}: upstream[{i}]");
+            assert_eq!(p.variance[i], p.latent[i] + p.noise + p.upstream[i], "{prop}: band[{i}]");
+        }
+    }
+    let one = json!({"optimize": false, "stages": [request("none", 10, 0.1, 0.9, 1e-3)["stages"][0].clone()]});
+    let c = CascadeRequest::from_json(&one).unwrap().fit().unwrap();
+    let p = c.predict(&xq, false).unwrap();
+    assert_eq!(p.variance, p.latent);
+    assert_eq!(p.noise, 0.0);
+}
+
+/// A 1-D periodic cascade (an encoder against a reference, then a second encoder against the
+/// first): stage 1 on the Fourier engine and on the dense engine at the same fixed
+/// hyperparameters gives the same calibration, in mode "none" (σ² I) and in mode "full"
+/// (Fourier: the upstream covariance as a compressed factor F Fᵀ; dense: the exact N × N
+/// covariance), to the accuracy the Fourier engine meets against dense (mean 1e-6 of the
+/// error scale, std 1e-3 relative).
+#[test]
+fn fourier_and_dense_stages_agree_in_every_mode_they_share() {
+    let tau = 2.0 * std::f64::consts::PI;
+    let periodic = json!({"type": "periodic", "period": tau, "lengthscale": 1.2, "variance": 1e-6, "fixed": ["period"], "bounds": {"lengthscale": [0.8, 10.0]}});
+    let n0 = 40;
+    let t0: Vec<f64> = (0..n0).map(|i| tau * (i as f64 + 0.5) / n0 as f64).collect();
+    let r0: Vec<f64> = t0.iter().map(|t| t + 1e-3 * (2.0 * t).sin()).collect();
+    let n1 = 600;
+    let t1: Vec<f64> = (0..n1).map(|i| tau * i as f64 / n1 as f64).collect();
+    let ref1: Vec<f64> = t1.iter().map(|t| t + 1e-3 * (2.0 * t).sin()).collect();
+    let in1: Vec<f64> = t1.iter().map(|t| t + 2e-3 * (3.0 * t).cos()).collect();
+    let xq = Points::from_column((0..50).map(|i| tau * (i as f64 + 0.3) / 50.0).collect(), "xq").unwrap();
+    for prop in ["none", "full"] {
+        let run = |engine: &str| {
+            let req = json!({"propagation": prop, "optimize": false, "stages": [
+                {"input": r0, "target": t0, "kernel": periodic, "noise": fixed_gauss(1e-9)},
+                {"input": in1, "reference": ref1, "kernel": periodic, "noise": fixed_gauss(1e-9), "engine": engine},
+            ]});
+            CascadeRequest::from_json(&req).unwrap().fit().unwrap()
+        };
+        let (f, d) = (run("fourier"), run("dense"));
+        assert_eq!((f.stage(1).unwrap().model.engine(), d.stage(1).unwrap().model.engine()), ("fourier", "dense"));
+        assert_eq!(f.stages()[1].propagated_rank > 0, prop == "full", "{prop}: the factor enters in mode full only");
+        let (pf, pd) = (f.predict(&xq, false).unwrap(), d.predict(&xq, false).unwrap());
+        let scale = 1e-3;
+        for i in 0..xq.len() {
+            assert_close(pf.mean[i], pd.mean[i], 0.0, 1e-6 * scale, &format!("{prop} mean[{i}]"));
+            assert_close(pf.variance[i].sqrt(), pd.variance[i].sqrt(), 1e-3, 0.0, &format!("{prop} std[{i}]"));
+        }
+        assert_close(f.last().log_marginal_likelihood(), d.last().log_marginal_likelihood(), 1e-8, 0.0, &format!("{prop} LML"));
+    }
+}
+
+/// `auto` picks dense for a few points and Fourier for many (and says why); the pre-flight
+/// estimate refuses a stage the dense engine cannot hold and names what to change.
+#[test]
+fn auto_engine_choice_and_the_preflight_estimate() {
+    let tau = 2.0 * std::f64::consts::PI;
+    let periodic = json!({"type": "periodic", "period": tau, "lengthscale": 1.0, "variance": 1e-6, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0]}});
+    let stage = |n: usize, kernel: &Value| {
+        let t: Vec<f64> = (0..n).map(|i| tau * i as f64 / n as f64).collect();
+        let r: Vec<f64> = t.iter().map(|t| t + 1e-3 * t.sin()).collect();
+        json!({"input": r, "target": t, "kernel": kernel, "noise": {"type": "gaussian", "variance": 1e-8, "bounds": [1e-12, 1e-4]}, "mean": {"type": "input", "dim": 0}})
+    };
+    let few = CascadeRequest::from_json(&json!({"stages": [stage(20, &periodic)]})).unwrap();
+    let est = few.estimate().unwrap();
+    assert_eq!(est[0].engine, "dense", "{}", est[0].reason);
+    let many = CascadeRequest::from_json(&json!({"stages": [stage(20_000, &periodic)]})).unwrap();
+    let est = many.estimate().unwrap();
+    assert_eq!(est[0].engine, "fourier", "{}", est[0].reason);
+    assert!(est[0].within_budget && est[0].message.is_none());
+    let c = many.fit().unwrap();
+    assert_eq!(c.last().engine(), "fourier");
+    assert!(c.last().report().engine.reason.contains("Fourier engine"), "{}", c.last().report().engine.reason);
+    // an SE kernel at 60 000 rows: only dense is exact, and it is over the memory budget
+    let big = CascadeRequest::from_json(&json!({"stages": [stage(60_000, &json!({"type": "se", "lengthscale": 1.0}))]})).unwrap();
+    let est = big.estimate().unwrap();
+    assert!(!est[0].within_budget);
+    let m = est[0].message.as_deref().unwrap();
+    assert!(m.starts_with("stages[0]: the dense engine needs about") && m.contains("memory budget") && m.contains("Fourier engine") && m.contains("fewer rows"), "{m}");
+}

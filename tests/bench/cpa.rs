@@ -77,7 +77,7 @@ fn main() {
     // (form, mode, axis) → per seed (held-out, training, lookup held-out)
     let mut table: Vec<((KernelForm, Propagation, usize), Vec<(f64, f64, f64)>)> = Vec::new();
     let mut coverage: Vec<((KernelForm, Propagation, usize), f64)> = Vec::new();
-    let mut worst_vs_reference = 0.0f64;
+    let mut worst_vs_reference: Option<f64> = None;
     println!("seed axis form     mode   columns+rank  fit s (stage0/prop/stage1/cv)  evals   train RMS   held RMS    5-fold CV   lookup held  uncal held  θ");
     for &seed in &seeds {
         let sim = simulate_cpa(CpaOptions { seed, teeth, n1, ..CpaOptions::default() }).unwrap();
@@ -129,7 +129,7 @@ fn main() {
                     );
                     if let Some(old) = reference.iter().find(|r| r.0 == seed && r.1 == mode.name() && r.2 == axis).filter(|_| form == KernelForm::Product && n1 == 6400 && teeth == 4 && max_iter == 60 && restarts == 0) {
                         println!("    held-out RMS against the former fitCpa pipeline: {:.17e} vs {:.17e}, relative difference {:.1e}", held_rms, old.3, (held_rms / old.3 - 1.0).abs());
-                        worst_vs_reference = worst_vs_reference.max((held_rms / old.3 - 1.0).abs());
+                        worst_vs_reference = Some(worst_vs_reference.unwrap_or(0.0).max((held_rms / old.3 - 1.0).abs()));
                     }
                     // Figures 4.14–4.15 for stage 1: mean predictive variance along a pure azimuth
                     // sweep at φ_x = π and along the diagonal.
@@ -179,7 +179,7 @@ fn main() {
         let mean = c.iter().sum::<f64>() / c.len() as f64;
         println!("{:<8} {:<6} axis {}: mean {mean:.1} %, worst {worst:.1} % over {} seeds  {}", key.0.name(), key.1.name(), key.2, c.len(), if worst >= 95.0 { "PASS" } else { "FAIL" });
     }
-    if worst_vs_reference > 0.0 {
+    if let Some(worst_vs_reference) = worst_vs_reference {
         println!("\nheld-out RMS against the former fitCpa pipeline (tests/bench/cpa_fitcpa_reference.json): worst relative difference {worst_vs_reference:.1e}  {}", if worst_vs_reference <= 1e-9 { "PASS (≤ 1e-9)" } else { "FAIL (> 1e-9)" });
     }
     speed(seeds[0], n1, teeth, max_iter);

@@ -40,7 +40,7 @@ const withData = (preset, s, axis) => ({
   ],
 });
 
-test('fitCascade(cpaPreset) at N1 = 6400 gives the former fitCpa pipeline's held-out RMS', () => {
+test('fitCascade(cpaPreset) at N1 = 6400 gives the held-out RMS of the former fitCpa pipeline', () => {
   const reference = JSON.parse(readFileSync(new URL('../bench/cpa_fitcpa_reference.json', import.meta.url), 'utf8')).runs;
   const s = simulateCpa({ seed: 0 });
   for (const axis of [0, 1]) {
