@@ -259,7 +259,7 @@ fn band_is_latent_plus_noise_plus_upstream() {
 #[test]
 fn fourier_and_dense_stages_agree_in_every_mode_they_share() {
     let tau = 2.0 * std::f64::consts::PI;
-    let periodic = json!({"type": "periodic", "period": tau, "lengthscale": 1.2, "variance": 1e-6, "fixed": ["period"], "bounds": {"lengthscale": [0.8, 10.0]}});
+    let periodic = json!({"type": "periodic", "period": tau, "lengthscale": 1.2, "variance": 1e-6, "fixed": ["period"], "bounds": {"lengthscale": [0.8, 10.0], "variance": [1e-12, 1e-2]}});
     let n0 = 40;
     let t0: Vec<f64> = (0..n0).map(|i| tau * (i as f64 + 0.5) / n0 as f64).collect();
     let r0: Vec<f64> = t0.iter().map(|t| t + 1e-3 * (2.0 * t).sin()).collect();
@@ -294,7 +294,7 @@ fn fourier_and_dense_stages_agree_in_every_mode_they_share() {
 #[test]
 fn auto_engine_choice_and_the_preflight_estimate() {
     let tau = 2.0 * std::f64::consts::PI;
-    let periodic = json!({"type": "periodic", "period": tau, "lengthscale": 1.0, "variance": 1e-6, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0]}});
+    let periodic = json!({"type": "periodic", "period": tau, "lengthscale": 1.0, "variance": 1e-6, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0], "variance": [1e-12, 1e-2]}});
     let stage = |n: usize, kernel: &Value| {
         let t: Vec<f64> = (0..n).map(|i| tau * i as f64 / n as f64).collect();
         let r: Vec<f64> = t.iter().map(|t| t + 1e-3 * t.sin()).collect();

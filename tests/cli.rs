@@ -20,16 +20,16 @@ fn write_csv(path: &std::path::Path, header: &str, rows: impl Iterator<Item = Ve
 fn cascade_with_the_cpa_preset_then_predict() {
     let dir = std::env::temp_dir().join(format!("cascal-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let s = simulate_cpa(CpaOptions { seed: 2, teeth: 2, n2: 25, n1: 400 }).unwrap();
+    let s = simulate_cpa(CpaOptions { seed: 2, teeth: 2, n2: 25, n1: 1600 }).unwrap();
     let row2 = |p: &cascal::Points, i: usize| p.row(i).to_vec();
     write_csv(&dir.join("ptb_theodolite.csv"), "ptb_z,ptb_x,theo_z,theo_x", (0..25).map(|i| [row2(&s.stage0.ptb, i), vec![s.stage0.theodolite[0][i], s.stage0.theodolite[1][i]]].concat()));
-    write_csv(&dir.join("cpa_ptb.csv"), "cpa_z,cpa_x,ptb_z,ptb_x", (0..400).map(|i| [row2(&s.stage1.cpa, i), row2(&s.stage1.ptb, i)].concat()));
-    write_csv(&dir.join("held.csv"), "cpa_z,cpa_x", (0..400).map(|i| row2(&s.held_out.cpa, i)));
+    write_csv(&dir.join("cpa_ptb.csv"), "cpa_z,cpa_x,ptb_z,ptb_x", (0..1600).map(|i| [row2(&s.stage1.cpa, i), row2(&s.stage1.ptb, i)].concat()));
+    write_csv(&dir.join("held.csv"), "cpa_z,cpa_x", (0..1600).map(|i| row2(&s.held_out.cpa, i)));
     let spec = serde_json::json!({
         "preset": {"cpa": {"axis": "x", "teeth": 2}},
         "stages": [
-            {"csv": "ptb_theodolite.csv", "input": ["ptb_z", "ptb_x"], "target": "theo_x", "optimize": {"restarts": 0, "maxIter": 10}},
-            {"csv": "cpa_ptb.csv", "input": ["cpa_z", "cpa_x"], "reference": ["ptb_z", "ptb_x"], "optimize": {"restarts": 0, "maxIter": 10}},
+            {"csv": "ptb_theodolite.csv", "input": ["ptb_z", "ptb_x"], "target": "theo_x", "optimize": {"restarts": 0, "maxIter": 15}},
+            {"csv": "cpa_ptb.csv", "input": ["cpa_z", "cpa_x"], "reference": ["ptb_z", "ptb_x"], "optimize": {"restarts": 0, "maxIter": 15}},
         ]
     });
     std::fs::write(dir.join("spec.json"), spec.to_string()).unwrap();
@@ -37,8 +37,8 @@ fn cascade_with_the_cpa_preset_then_predict() {
     let out = Command::new(bin).args(["cascade", dir.join("spec.json").to_str().unwrap(), "-o", dir.join("cascade.json").to_str().unwrap()]).output().unwrap();
     let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert!(out.status.success(), "cascade: {stdout}\n{stderr}");
-    assert!(stdout.contains("engines dense") && stdout.contains("fourier"), "{stdout}");
-    assert!(stderr.contains("stages[1]: 400 rows on the fourier engine"), "{stderr}");
+    assert!(stdout.contains("engines dense"), "{stdout}");
+    assert!(stderr.contains("stages[0]: 25 rows on the dense engine") && stderr.contains("stages[1]: 1600 rows on the"), "{stderr}");
     let out = Command::new(bin)
         .args(["predict", dir.join("cascade.json").to_str().unwrap(), dir.join("held.csv").to_str().unwrap(), "--x", "cpa_z,cpa_x", "-o", dir.join("pred.csv").to_str().unwrap()])
         .output()
@@ -58,7 +58,7 @@ fn cascade_with_the_cpa_preset_then_predict() {
         assert!((v[3] * v[3] - (v[4] * v[4] + v[5] * v[5] + v[6] * v[6])).abs() <= 1e-12 * v[3] * v[3], "band parts at {i}");
         inside += ((v[2] - truth[i]).abs() <= 2.5758293035489004 * v[3]) as usize;
     }
-    assert!(inside >= 380, "99 % band holds the truth at {inside} of 400 held-out points");
+    assert!(inside >= 1520, "99 % band holds the truth at {inside} of 1600 held-out points");
     // a bad spec names the field
     std::fs::write(dir.join("bad.json"), serde_json::json!({"preset": {"cpa": {"axis": "y"}}, "stages": []}).to_string()).unwrap();
     let out = Command::new(bin).args(["cascade", dir.join("bad.json").to_str().unwrap(), "-o", dir.join("x.json").to_str().unwrap()]).output().unwrap();

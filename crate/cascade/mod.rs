@@ -348,6 +348,19 @@ impl Cascade {
         Ok(virt.fit(prev, &r, propagation, warm_start, &|_| {})?.0)
     }
 
+    /// A cascade of stages fitted one by one ([`fit_stage_after`](Self::fit_stage_after)):
+    /// stage 0 from `first`, then `model` fitted after it from `reference` in mode
+    /// `propagation`. The Monte Carlo assembles its cascades this way to share one stage-0 fit.
+    pub fn with_stage(first: &Cascade, model: GpModel, reference: Points, propagation: Propagation) -> Result<Cascade> {
+        let above = first.last().train_x().dims();
+        if reference.dims() != above || reference.len() != model.train_x().len() {
+            return Err(Error::shape("reference", format!("{} rows × {above} columns", model.train_x().len()), format!("{} × {}", reference.len(), reference.dims())));
+        }
+        let mut stages = first.stages.clone();
+        stages.push(CascadeStage { model, reference: Some(reference), propagated_rank: 0, seconds: 0.0, cross_validation: None });
+        Ok(Cascade { propagation, stages })
+    }
+
     pub fn propagation(&self) -> Propagation {
         self.propagation
     }

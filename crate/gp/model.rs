@@ -197,30 +197,36 @@ pub struct CrossValidation {
 /// predicted to the measured time, so a drift shows). Only ratios matter for the choice.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CostModel {
-    /// Dense: seconds per N³ of one likelihood-and-gradient evaluation (Cholesky, K̃⁻¹ and
-    /// the gradient's traces).
+    /// Dense: seconds per N³ of one likelihood-and-gradient evaluation (Cholesky, K̃⁻¹).
     pub dense_per_n3: f64,
+    /// Dense: seconds per N² of one evaluation (the kernel matrix and the gradient's traces,
+    /// which dominate below N ≈ 500).
+    pub dense_per_n2: f64,
     /// Fourier: seconds per N·K² of the once-only Gram matrix GᵀG without a lattice.
     pub fourier_gram_per_nk2: f64,
     /// Fourier: seconds per N·K of the features or the lattice's structure function.
     pub fourier_setup_per_nk: f64,
     /// Fourier: seconds per K³ of one evaluation (Cholesky and triangular inverse of A).
     pub fourier_per_k3: f64,
+    /// Fourier: fixed seconds per evaluation (the column variances and their derivatives).
+    pub fourier_per_evaluation: f64,
 }
 
-/// The reference machine's constants (see [`CostModel`]).
-pub const COST_MODEL: CostModel = CostModel { dense_per_n3: 1.1e-9, fourier_gram_per_nk2: 6e-10, fourier_setup_per_nk: 2e-8, fourier_per_k3: 1.0e-9 };
+/// The reference machine's constants (see [`CostModel`]): dense 5.8e-11–3.6e-10 s/N³ measured
+/// at N = 1600…200, Fourier 5e-11 s/K³ at K = 277 and 2e-5 s per evaluation at K ≤ 53, setup
+/// 1.5e-8–2e-8 s per N·K.
+pub const COST_MODEL: CostModel = CostModel { dense_per_n3: 6e-11, dense_per_n2: 3e-8, fourier_gram_per_nk2: 6e-10, fourier_setup_per_nk: 1.5e-8, fourier_per_k3: 5e-11, fourier_per_evaluation: 1e-5 };
 
 impl CostModel {
     pub fn dense_seconds(&self, n: usize, evaluations: usize) -> f64 {
         let n = n as f64;
-        self.dense_per_n3 * n * n * n * evaluations as f64
+        (self.dense_per_n3 * n * n * n + self.dense_per_n2 * n * n) * evaluations as f64
     }
     pub fn fourier_seconds(&self, n: usize, features: usize, rank: usize, lattice: bool, evaluations: usize) -> f64 {
         let (n, k) = (n as f64, (features + rank) as f64);
         // With a lattice only the blocks with the factor F are formed by matmul.
         let gram_cols = if lattice { rank as f64 } else { k };
-        self.fourier_setup_per_nk * n * features as f64 + self.fourier_gram_per_nk2 * n * gram_cols * k + self.fourier_per_k3 * k * k * k * evaluations as f64
+        self.fourier_setup_per_nk * n * features as f64 + self.fourier_gram_per_nk2 * n * gram_cols * k + (self.fourier_per_k3 * k * k * k + self.fourier_per_evaluation) * evaluations as f64
     }
 }
 

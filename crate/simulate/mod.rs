@@ -492,10 +492,22 @@ pub fn evaluate_run(data: &Case2Data, methods: &[Method], effort: FitEffort, opt
 /// Two-sided 99 % quantile of the standard normal.
 pub const Z99: f64 = 2.575_829_303_548_901;
 
-/// Honest uncertainty: for each GP method of one run, the fraction of the J grid where the
-/// true map lies inside the pointwise band mean ± `z`·σ of f̂_{1→3} (latent predictive
-/// variance; `z` = [`Z99`] for the 99 % band). The lookup table has no band (an error).
-pub fn band_coverage_run(data: &Case2Data, methods: &[Method], effort: FitEffort, opt_seed: u64, z: f64) -> Vec<Result<f64>> {
+/// How well a band describes one run's error on the J grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BandCoverage {
+    /// Fraction of the grid where the truth lies inside mean ± z·σ.
+    pub coverage: f64,
+    /// RMS over the grid of the band's σ.
+    pub band_rms: f64,
+    /// RMS over the grid of the actual error (mean − truth).
+    pub error_rms: f64,
+}
+
+/// Honest uncertainty: for each GP method of one run, how the cascade's pointwise band
+/// mean ± `z`·σ of f̂_{1→3} (`Cascade::predict`: latent + noise + upstream; `z` = [`Z99`] for
+/// the 99 % band) covers the true map on the J grid, and the band's RMS σ beside the actual
+/// error's RMS. The lookup table has no band (an error).
+pub fn band_coverage_run(data: &Case2Data, methods: &[Method], effort: FitEffort, opt_seed: u64, z: f64) -> Vec<Result<BandCoverage>> {
     let (y1q, truth) = data.j_grid();
     let q = Points::from_column(y1q, "y1").expect("finite grid");
     let mut fits = RunFits { data, effort, opt_seed, stage0: None };
@@ -504,9 +516,14 @@ pub fn band_coverage_run(data: &Case2Data, methods: &[Method], effort: FitEffort
         .map(|&m| match m {
             Method::Lookup => Err(Error::field("methods", "GP methods (a lookup table has no predictive band)")),
             Method::Gp(p) => fits.gp(p).and_then(|model| {
-                let pr = model.predict(&q, false)?;
+                let first = fits.stage0.as_ref().expect("fitted by gp()").as_ref().map_err(Clone::clone)?;
+                let cascade = Cascade::with_stage(first, model, Points::from_column(data.d1_y2.clone(), "d1.y2")?, p)?;
+                let pr = cascade.predict(&q, false)?;
+                let n = truth.len() as f64;
                 let inside = (0..truth.len()).filter(|&i| (pr.mean[i] - truth[i]).abs() <= z * pr.variance[i].max(0.0).sqrt()).count();
-                Ok(inside as f64 / truth.len() as f64)
+                let band_rms = (pr.variance.iter().sum::<f64>() / n).sqrt();
+                let error_rms = ((0..truth.len()).map(|i| (pr.mean[i] - truth[i]).powi(2)).sum::<f64>() / n).sqrt();
+                Ok(BandCoverage { coverage: inside as f64 / n, band_rms, error_rms })
             }),
         })
         .collect()

@@ -5,7 +5,8 @@
 //!     cargo bench --bench case2_mc                      # Case 2.1, M_C = 5000, seed 1
 //!     cargo bench --bench case2_mc -- --case 2.2 --runs 2000 --seed 7 --serial
 //!
-//! `--serial` runs single-threaded (seconds per run on one core).
+//! `--serial` runs single-threaded (seconds per run on one core). `--coverage` measures the
+//! cascade's honest 99 % band instead (see [`coverage`]).
 
 use cascal::simulate::{monte_carlo_case2, monte_carlo_case2_parallel, Case, McOptions};
 use std::time::Instant;
@@ -25,7 +26,11 @@ fn main() {
         opts.effort.restarts1 = r.parse().expect("--restarts1 N");
     }
     if args.iter().any(|a| a == "--coverage") {
-        coverage(&opts);
+        let seeds: Vec<u64> = get("--seeds").map_or(vec![1, 2, 3, 4, 5], |v| v.split(',').map(|s| s.trim().parse().expect("--seeds a,b,c")).collect());
+        if get("--runs").is_none() {
+            opts.runs = 200;
+        }
+        coverage(&opts, &seeds);
         return;
     }
     if args.iter().any(|a| a == "--parts") {
@@ -54,34 +59,56 @@ fn main() {
     }
 }
 
-/// Coverage of the pointwise 99 % predictive band of f̂_{1→3} per GP propagation mode
-/// (issue 8, honest uncertainty): `--coverage [--case 2.2] [--runs 1000]`.
-fn coverage(opts: &McOptions) {
+/// Coverage of the cascade's honest 99 % band of f̂_{1→3} (latent + noise + upstream) per GP
+/// propagation mode, over several seeds: `--coverage [--case 2.2] [--runs 200] [--seeds 1,2,3,4,5]`.
+/// Per mode: mean and worst per-seed coverage (the floor: ≥ 95 % in the default mode "full"),
+/// runs below 95 %, and the median ratio of the band's RMS σ to the actual error's RMS (a
+/// band much wider than the error shows as a large ratio).
+fn coverage(opts: &McOptions, seeds: &[u64]) {
     use cascal::cascade::Propagation;
     use cascal::simulate::{band_coverage_run, run_seed, simulate_case2, Method, Z99};
     use rayon::prelude::*;
     let methods = [Method::Gp(Propagation::Full), Method::Gp(Propagation::Literal), Method::Gp(Propagation::Diagonal), Method::Gp(Propagation::None)];
     let t = Instant::now();
-    let per_run: Vec<Vec<f64>> = (0..opts.runs as u64)
-        .into_par_iter()
-        .map(|run| match simulate_case2(opts.case, opts.seed, run, opts.n1) {
-            Ok(d) => band_coverage_run(&d, &methods, opts.effort, run_seed(opts.seed, run), Z99).into_iter().map(|r| r.unwrap_or(f64::NAN)).collect(),
-            Err(_) => vec![f64::NAN; methods.len()],
+    // per seed, per run, per method: (coverage, band σ / error RMS)
+    let per_seed: Vec<Vec<Vec<(f64, f64)>>> = seeds
+        .iter()
+        .map(|&seed| {
+            (0..opts.runs as u64)
+                .into_par_iter()
+                .map(|run| match simulate_case2(opts.case, seed, run, opts.n1) {
+                    Ok(d) => band_coverage_run(&d, &methods, opts.effort, run_seed(seed, run), Z99).into_iter().map(|r| r.map_or((f64::NAN, f64::NAN), |b| (b.coverage, b.band_rms / b.error_rms))).collect(),
+                    Err(_) => vec![(f64::NAN, f64::NAN); methods.len()],
+                })
+                .collect()
         })
         .collect();
-    println!("case {} runs {} seed {}: coverage of the pointwise 99 % band of f̂_1→3 on the 2000-point J grid ({:.1} s)", opts.case.name(), opts.runs, opts.seed, t.elapsed().as_secs_f64());
+    println!("case {} runs {} per seed, seeds {seeds:?}: the honest 99 % band of f̂_1→3 on the 2000-point J grid ({:.1} s)", opts.case.name(), opts.runs, t.elapsed().as_secs_f64());
     for (m, method) in methods.iter().enumerate() {
-        let mut v: Vec<f64> = per_run.iter().map(|r| r[m]).filter(|c| c.is_finite()).collect();
-        v.sort_by(f64::total_cmp);
-        let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
-        let below = v.iter().filter(|c| **c < 0.95).count();
+        let seed_means: Vec<f64> = per_seed
+            .iter()
+            .map(|runs| {
+                let v: Vec<f64> = runs.iter().map(|r| r[m].0).filter(|c| c.is_finite()).collect();
+                v.iter().sum::<f64>() / v.len().max(1) as f64
+            })
+            .collect();
+        let all: Vec<(f64, f64)> = per_seed.iter().flatten().map(|r| r[m]).filter(|c| c.0.is_finite()).collect();
+        let mut ratios: Vec<f64> = all.iter().map(|c| c.1).collect();
+        ratios.sort_by(f64::total_cmp);
+        let below = all.iter().filter(|c| c.0 < 0.95).count();
+        let worst = seed_means.iter().copied().fold(f64::INFINITY, f64::min);
+        let mean = seed_means.iter().sum::<f64>() / seed_means.len() as f64;
         println!(
-            "{:>9}: mean coverage {:.2} %, median {:.2} %, runs below 95 %: {:.1} %, failures {}",
+            "{:>9}: mean coverage {:.2} % (per seed {}), runs below 95 %: {:.1} %, band RMS σ / error RMS: median {:.2} (q10 {:.2}, q90 {:.2}), failures {}{}",
             method.name(),
             100.0 * mean,
-            100.0 * v.get(v.len() / 2).copied().unwrap_or(f64::NAN),
-            100.0 * below as f64 / v.len().max(1) as f64,
-            opts.runs - v.len()
+            seed_means.iter().map(|c| format!("{:.1}", 100.0 * c)).collect::<Vec<_>>().join(" / "),
+            100.0 * below as f64 / all.len().max(1) as f64,
+            ratios.get(ratios.len() / 2).copied().unwrap_or(f64::NAN),
+            ratios.get(ratios.len() / 10).copied().unwrap_or(f64::NAN),
+            ratios.get(9 * ratios.len() / 10).copied().unwrap_or(f64::NAN),
+            seeds.len() * opts.runs - all.len(),
+            if *method == Method::Gp(Propagation::Full) { if worst >= 0.95 { "   floor (default mode, every seed ≥ 95 %): PASS" } else { "   floor (default mode, every seed ≥ 95 %): FAIL" } } else { "" }
         );
     }
 }

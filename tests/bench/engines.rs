@@ -66,7 +66,7 @@ fn main() {
         });
         let lattice = m.as_fourier().unwrap().basis().has_lattice();
         let predicted = COST_MODEL.fourier_seconds(n, k, 0, lattice, 1);
-        println!("{n:>6} {k:>6}   {eval:.5}   {:.2e}   {setup:.4}    {:.2}, {:.2}", eval / (k as f64).powi(3), COST_MODEL.fourier_per_k3 * (k as f64).powi(3) / eval, predicted / setup);
+        println!("{n:>6} {k:>6}   {eval:.5}   {:.2e}   {setup:.4}    {:.2}, {:.2}", eval / (k as f64).powi(3), (COST_MODEL.fourier_per_k3 * (k as f64).powi(3) + COST_MODEL.fourier_per_evaluation) / eval, predicted / setup);
     }
     dense_constants.sort_by(f64::total_cmp);
     println!("\ndense s/N³ measured {:.2e}–{:.2e}; COST_MODEL.dense_per_n3 = {:.2e}", dense_constants[0], dense_constants[dense_constants.len() - 1], COST_MODEL.dense_per_n3);
@@ -74,7 +74,7 @@ fn main() {
     println!("\nauto for a 1-D periodic kernel (lengthscale ≥ 0.5), hyperparameters selected (one start, ≤ 60 iterations): measured fit seconds");
     println!("     N   auto      dense s   fourier s   auto picked the faster?");
     let opt = FitOptions { optimize: Some(OptimizeOptions { restarts: 0, max_iter: 60, seed: 0 }), ..FitOptions::default() };
-    for n in [30, 100, 300, 1000, 2000] {
+    for n in [30, 100, 300, 1000] {
         let (x, y) = encoder(n);
         let k = parse_kernel(&kernel(0.5)).unwrap();
         let plan = plan_engine(k.as_ref(), 1, n, NoiseForm::Iid, &opt).unwrap();

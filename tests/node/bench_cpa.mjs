@@ -1,5 +1,6 @@
-// Node/wasm timing of the 2-DOF CPA cascade at N1 = 6400 (thesis §4.5.4): per axis fitCpa
-// (stage 0 dense, stage 1 structured, hyperparameter selection included; no cross-validation)
+// Node/wasm timing of the 2-DOF CPA cascade at N1 = 6400 (thesis §4.5.4): per axis
+// fitCascade(cpaPreset) with the readings (the engine choice: stage 0 dense, stage 1 Fourier;
+// hyperparameter selection included; no cross-validation)
 // and a 10⁴-point prediction of mean and (honest) variance, min of 3. The two axes share nothing, so they run in
 // two worker threads at once (one wasm instance each, as the page's workers do); `serial`
 // runs them one after the other in this thread instead.
@@ -24,10 +25,11 @@ const rms = (a, b) => Math.sqrt(a.reduce((acc, v, i) => acc + (v - b[i]) ** 2, 0
 function runAxis(cascal, s, axis, propagation, form) {
   const q = { data: Float64Array.from({ length: 20000 }, (_, i) => ((i * 0.7548776662) % 1) * 2 * Math.PI), dims: 2 };
   const t0 = performance.now();
-  const c = cascal.fitCpa({
-    stage0: { input: s.stage0.ptb, target: axis ? s.stage0.theodolite.x : s.stage0.theodolite.z },
-    stage1: { input: s.stage1.cpa, reference: s.stage1.ptb }, axis, propagation, form, cvFolds: 0,
-  });
+  const preset = cascal.cpaPreset({ axis, form });
+  const c = cascal.fitCascade({ ...preset, propagation, stages: [
+    { ...preset.stages[0], input: s.stage0.ptb, target: axis ? s.stage0.theodolite.x : s.stage0.theodolite.z },
+    { ...preset.stages[1], input: s.stage1.cpa, reference: s.stage1.ptb },
+  ] });
   const fitSeconds = (performance.now() - t0) / 1000;
   // min of 3 (as the native bench): in parallel mode the first axis predicts while the other
   // worker is still fitting on the second core
@@ -38,8 +40,8 @@ function runAxis(cascal, s, axis, propagation, form) {
     predict1e4Seconds = Math.min(predict1e4Seconds, (performance.now() - t1) / 1000);
   }
   const heldOutRms = rms(c.predict(s.heldOut.cpa).mean, column(s.heldOut.truth, axis));
-  const j = c.toJSON();
-  return { axis, fitSeconds, predict1e4Seconds, heldOutRms, featureColumns: j.stage1.featureColumns, evaluations: j.stage1.optimizer?.starts?.[0]?.evaluations };
+  const r = c.report().stages[1];
+  return { axis, fitSeconds, predict1e4Seconds, heldOutRms, engines: c.report().stages.map((st) => st.engine), featureColumns: r.features, evaluations: r.optimizer?.starts?.[0]?.evaluations };
 }
 
 if (isMainThread) {
