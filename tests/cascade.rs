@@ -300,9 +300,15 @@ fn auto_engine_choice_and_the_preflight_estimate() {
         let r: Vec<f64> = t.iter().map(|t| t + 1e-3 * t.sin()).collect();
         json!({"input": r, "target": t, "kernel": kernel, "noise": {"type": "gaussian", "variance": 1e-8, "bounds": [1e-12, 1e-4]}, "mean": {"type": "input", "dim": 0}})
     };
-    let few = CascadeRequest::from_json(&json!({"stages": [stage(20, &periodic)]})).unwrap();
+    // 25 points over two angles (the CPA's PTB stage): a 2-D basis of hundreds of features
+    // costs more per evaluation than a 25 × 25 Cholesky
+    let grid: Vec<f64> = (0..25).flat_map(|i| [tau * (i / 5) as f64 / 5.0, tau * (i % 5) as f64 / 5.0]).collect();
+    let periodic2 = json!({"type": "periodic", "dims": [0, 1], "period": tau, "lengthscale": [1.0, 1.0], "variance": 1e-4, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0], "variance": [1e-8, 1.0]}});
+    let target: Vec<f64> = (0..25).map(|i| grid[2 * i] + 1e-3 * grid[2 * i + 1].sin()).collect();
+    let few = CascadeRequest::from_json(&json!({"stages": [{"input": {"dims": 2, "data": grid}, "target": target, "kernel": periodic2, "noise": {"type": "gaussian", "variance": 1e-6, "fixed": true}}]})).unwrap();
     let est = few.estimate().unwrap();
     assert_eq!(est[0].engine, "dense", "{}", est[0].reason);
+    assert!(est[0].reason.contains("dense engine is expected to take"), "{}", est[0].reason);
     let many = CascadeRequest::from_json(&json!({"stages": [stage(20_000, &periodic)]})).unwrap();
     let est = many.estimate().unwrap();
     assert_eq!(est[0].engine, "fourier", "{}", est[0].reason);

@@ -288,7 +288,7 @@ proptest! {
         let scale = r1.iter().fold(1.0f64, |m, v| m.max(v.abs()));
         for i in 0..xq.len() {
             prop_assert!(close(a.mean[i], b.mean[i], 1e-9, 1e-12 * scale), "{} mean[{}]: {:e} vs {:e}", mode, i, a.mean[i], b.mean[i]);
-            prop_assert!(close(a.variance[i], b.variance[i], 1e-7, 1e-14), "{} variance[{}]: {:e} vs {:e}", mode, i, a.variance[i], b.variance[i]);
+            prop_assert!(close(a.latent[i], b.variance[i], 1e-7, 1e-14), "{} variance[{}]: {:e} vs {:e}", mode, i, a.latent[i], b.variance[i]);
         }
     }
 }

@@ -171,7 +171,8 @@ pub struct BandPrediction {
     /// reaches the calibrated value (law of total variance, stage errors independent). The
     /// readings of the sensor above are unknown at deployment; the stage's own readings stand
     /// in for them (they differ by the sensors' errors, orders below the lengthscales on which
-    /// the upstream variance changes). 0 in `Full`/`Literal`.
+    /// the upstream variance changes). Where the stage above has inputs of another dimension,
+    /// its band's mean over this stage's reference readings. 0 in `Full`/`Literal`.
     pub upstream: Vec<f64>,
     /// Row-major latent predictive covariance of the final stage, when asked for.
     pub cov: Option<Vec<f64>>,
@@ -395,14 +396,17 @@ impl Cascade {
         let leaves_out_upstream = matches!(self.propagation, Propagation::None | Propagation::Diagonal);
         let upstream = if k > 0 && leaves_out_upstream {
             let above = self.stages[k - 1].model.train_x().dims();
-            if above != xq.dims() {
-                return Err(Error::shape(
-                    "xq",
-                    format!("{} columns: in propagation \"{}\" the band carries stage {}'s variance, evaluated at the same readings, so stages {} and {k} need inputs of one dimension", xq.dims(), self.propagation.name(), k - 1, k - 1),
-                    format!("stage {} has {above} input columns", k - 1),
-                ));
+            if above == xq.dims() {
+                self.band(k - 1, xq, false)?.variance
+            } else {
+                // The stage above reads other quantities than this stage's readings: its band
+                // cannot be evaluated at them, so it enters as its mean over the reference
+                // readings this stage was fitted from (the average upstream uncertainty over
+                // the calibrated range).
+                let reference = self.stages[k].reference.as_ref().expect("a later stage has its reference readings");
+                let v = self.band(k - 1, reference, false)?.variance;
+                vec![v.iter().sum::<f64>() / v.len() as f64; xq.len()]
             }
-            self.band(k - 1, xq, false)?.variance
         } else {
             vec![0.0; xq.len()]
         };
