@@ -3,8 +3,9 @@
 // state. Views call these; none of them touches the wasm directly.
 import { Engine } from './worker-client.js';
 import { state, set, newId } from './store.js';
-import { detectRoles } from './roles.js';
-import { presetKernel, defaultNoise, defaultOptimize } from './kernels.js';
+import { detectRoles, chainTargets, axisName } from './roles.js';
+import { pool } from './worker-client.js';
+import { defaultNoise, defaultOptimize, fallbackKernel, loadPresets, loadCpaPreset, CPA_CASCADE, CUSTOM } from './kernels.js';
 
 export const engine = new Engine('cascal');      // quick calls: parse, predict, kernelInfo
 export const jobEngine = new Engine('cascal-job'); // long calls (fits), cancellable
@@ -53,9 +54,15 @@ export async function runJob(label, work, { engine: eng = jobEngine, onCancel } 
   progressEl.hidden = false;
   progressEl.removeAttribute('value');
   cancelBtn.hidden = false;
-  const tick = setInterval(() => status(`${label} … ${((performance.now() - t0) / 1000).toFixed(1)} s`, 'busy'), 250);
+  // The progress text (e.g. evaluations and the time left) is shown by the 4 Hz tick, not per
+  // event: a fit reports after every likelihood evaluation.
+  let detail = '';
+  const tick = setInterval(() => status(`${label} … ${((performance.now() - t0) / 1000).toFixed(1)} s${detail ? ` · ${detail}` : ''}`, 'busy'), 250);
   cancelBtn.onclick = () => { (onCancel || (() => eng.cancel()))(); };
-  const onProgress = ({ done, total }) => { progressEl.max = total; progressEl.value = done; };
+  const onProgress = ({ done, total, text }) => {
+    if (total > 0) { progressEl.max = total; progressEl.value = done; }
+    if (text !== undefined) { detail = text; progressEl.title = text; }
+  };
   try {
     const result = await work(eng, onProgress);
     status(`${label}: done in ${((performance.now() - t0) / 1000).toFixed(2)} s`, 'ok');
@@ -74,13 +81,18 @@ export async function runJob(label, work, { engine: eng = jobEngine, onCancel } 
 export const jobRunning = () => currentJob !== null;
 
 // ---- data -------------------------------------------------------------------------------
+// A free function of the API, run in the quick engine's worker.
+export const coreCall = (fn, args) => engine.call('call', { fn, args });
+
 // Parses in the worker; on success adds (or replaces, same name) the dataset and gives it a
-// stage with auto-detected roles. On error throws, and state is left exactly as it was.
+// stage with auto-detected roles; later stages are chained to the one above (chainStages).
+// On error throws, and state is left exactly as it was.
 export async function loadDataset(name, text, units = {}, { replaceId } = {}) {
   const table = await engine.call('parseCsv', { text, name, units });
   const existing = state.datasets.find((d) => d.id === replaceId || (!replaceId && d.name === name));
   const id = existing ? existing.id : newId('d');
   const dataset = { id, name, text, units: { ...units }, columns: table.columns, rows: table.rows, warnings: table.warnings || [] };
+  const fresh = await newStage(dataset);
   tables.set(id, table);
   const datasets = existing ? state.datasets.map((d) => (d.id === id ? dataset : d)) : [...state.datasets, dataset];
   let stages = state.stages;
@@ -93,32 +105,73 @@ export async function loadDataset(name, text, units = {}, { replaceId } = {}) {
       if (s.dataset !== id) return s;
       if (fits[s.id]) previousFits[s.id] = fits[s.id];
       delete fits[s.id];
-      const ok = [...s.inputs, s.target].every((c) => table.columns.includes(c));
-      return ok ? s : newStage(dataset);
+      const ok = [...s.inputs, ...stageTargets(s)].every((c) => table.columns.includes(c));
+      return ok ? s : fresh;
     });
   } else {
-    stages = [...stages, newStage(dataset)];
+    stages = [...stages, fresh];
   }
-  set({ datasets, stages, fits, previousFits });
+  const cpa = await applyCpaPreset(chainStages(stages, datasets));
+  set({ datasets, stages: cpa.stages, fits, previousFits, cascade: null, ...(cpa.propagation ? { propagation: cpa.propagation } : {}) });
   return dataset;
 }
 
-export function newStage(dataset) {
+// A stage's target columns, one per output axis (sessions saved before targets existed
+// have `target` alone).
+export const stageTargets = (s) => (Array.isArray(s.targets) && s.targets.length ? s.targets : [s.target]);
+
+export async function newStage(dataset) {
   const roles = detectRoles(dataset.columns);
   const nd = roles.inputs.length;
+  const first = await presetList(nd).then((l) => l[0]).catch(() => null);
   return {
     id: newId('s'),
     dataset: dataset.id,
     inputs: roles.inputs,
+    targets: roles.targets,
     target: roles.target,
     meanDim: roles.meanDim,
     layout: roles.kind,
     guessed: roles.guessed,
-    preset: 'ptb',
-    teeth: 50,
-    kernel: presetKernel('ptb', nd),
-    noise: defaultNoise(),
-    optimize: defaultOptimize(),
+    chain: 'auto',      // 'auto': targets follow the stage above by name; 'manual': mapped by hand
+    preset: first ? first.id : 'builder',   // 'builder': the builder's default leaf (no core presets in this build)
+    teeth: null,        // the CPA's tooth count; null: the core's default
+    engine: 'auto',
+    kernel: first ? first.kernel : fallbackKernel(nd),
+    noise: first?.noise ?? defaultNoise(),
+    optimize: first?.optimize ?? defaultOptimize(),
+  };
+}
+
+// The core's preset table for `dims` inputs ([] when this build has no kernelPresets).
+export function presetList(dims, teeth) {
+  if (!has('kernelPresets')) return Promise.resolve([]);
+  return loadPresets(coreCall, dims, teeth);
+}
+
+// Stage k ≥ 1 regresses the readings of the sensor above on its own: its targets are stage
+// k−1's input columns, found by name in its file (so `ptb_z, ptb_x` in the CPA file follow
+// the bench file's inputs). Stages mapped by hand keep their mapping.
+export function chainStages(stages, datasets = state.datasets) {
+  return stages.map((s, k) => {
+    if (k === 0 || s.chain === 'manual') return s;
+    const ds = datasets.find((d) => d.id === s.dataset);
+    const found = ds && chainTargets(stages[k - 1].inputs, ds.columns);
+    if (!found) return { ...s, chained: false };
+    return { ...s, targets: found, target: found[0], chained: true };
+  });
+}
+
+// Two chained 2-DOF stages (bench: 2 inputs, 2 targets; device: 2 inputs, the bench's 2
+// readings) are the CPA case: both stages take the core's cpaPreset (per axis) and its
+// propagation mode, unless the user has set a stage's model by hand.
+async function applyCpaPreset(stages) {
+  const twoDof = stages.length === 2 && stages.every((s) => s.inputs.length === 2 && stageTargets(s).length === 2) && stages[1].chained;
+  if (!twoDof || !has('cpaPreset') || stages.some((s) => s.preset === CUSTOM || s.preset === CPA_CASCADE)) return { stages };
+  const p = await loadCpaPreset(coreCall, 0);
+  return {
+    stages: stages.map((s, k) => ({ ...s, preset: CPA_CASCADE, kernel: p.stages[k].kernel, noise: p.stages[k].noise ?? s.noise, optimize: p.stages[k].optimize ?? s.optimize })),
+    propagation: p.propagation,
   };
 }
 
@@ -129,40 +182,90 @@ export function updateStage(id, patch) {
   const previousFits = { ...state.previousFits };
   if (fits[id]) previousFits[id] = fits[id];
   delete fits[id];
-  set({ stages: state.stages.map((s) => (s.id === id ? { ...s, ...patch } : s)), fits, previousFits, cascade: null });
+  const stages = chainStages(state.stages.map((s) => (s.id === id ? { ...s, ...patch } : s)));
+  set({ stages, fits, previousFits, cascade: null });
+}
+
+// Columns of a table as the API's Points: one column → a plain array, more → {data, dims}.
+export function points(table, columns) {
+  const cols = columns.map((c) => table.data[c]);
+  if (cols.length === 1) return cols[0];
+  const n = cols[0].length, d = cols.length;
+  const data = new Float64Array(n * d);
+  for (let i = 0; i < n; i++) for (let k = 0; k < d; k++) data[i * d + k] = cols[k][i];
+  return { data, dims: d };
 }
 
 export function stageInputs(stage) {
   const t = tables.get(stage.dataset);
   const cols = stage.inputs.map((c) => t.data[c]);
-  if (cols.length === 1) return { x: cols[0], dims: 1, cols };
-  const n = cols[0].length, d = cols.length;
-  const data = new Float64Array(n * d);
-  for (let i = 0; i < n; i++) for (let k = 0; k < d; k++) data[i * d + k] = cols[k][i];
-  return { x: { data, dims: d }, dims: d, cols };
+  return { x: points(t, stage.inputs), dims: cols.length, cols };
 }
 
-// The exact request handed to GpModel.fit (the Fit view shows it; tests replay it in Node).
+// The mean of a stage for output axis `axis` of `nAxes`: m(x) = x_axis (the GP models the
+// sensor's error on that axis), or zero.
+function meanFor(stage, axis, nAxes) {
+  if (stage.meanDim === null || stage.meanDim === undefined) return { type: 'zero' };
+  return { type: 'input', dim: nAxes > 1 ? Math.min(axis, stage.inputs.length - 1) : stage.meanDim };
+}
+const engineOpt = (stage) => (stage.engine && stage.engine !== 'auto' ? { engine: stage.engine } : {});
+
+// The exact request handed to GpModel.fit (the Fit view shows it; tests replay it in Node):
+// the stage alone, against its first target.
 export function fitRequest(stage) {
   const { x } = stageInputs(stage);
   const y = tables.get(stage.dataset).data[stage.target];
   return {
     x, y,
     kernel: stage.kernel,
-    mean: stage.meanDim === null || stage.meanDim === undefined ? { type: 'zero' } : { type: 'input', dim: stage.meanDim },
+    mean: meanFor(stage, 0, 1),
     noise: stage.noise,
     optimize: stage.optimize,
+    ...engineOpt(stage),
   };
 }
 
 // The last failure of each stage's fit (message), shown on its Fit card; not saved.
 export const fitErrors = new Map();
 
+// Pre-flight (estimateCascade, no fit): which engine each stage would use and the memory it
+// needs. Returns null when every stage can run (or this build has no estimateCascade), else
+// the messages of the stages that cannot, each saying what to change.
+export const preflightRefusal = { message: null };
+export async function preflight(requests, labels = requests.map(() => '')) {
+  if (!has('estimateCascade')) return null;
+  const strip = (r) => ({ ...r, onProgress: undefined });
+  const out = [];
+  for (const [i, r] of requests.entries()) {
+    const e = await coreCall('estimateCascade', [strip(r)]);
+    if (e.ok) continue;
+    e.stages.forEach((st, k) => {
+      if (st.withinBudget === false || st.message) out.push(`${labels[i]}stage ${k} (${st.rows} rows, ${st.engine}, ${(st.bytes / 1048576).toFixed(0)} MB): ${st.message || 'over the memory budget'}`);
+    });
+    if (!out.length) out.push(`${labels[i]}the fit cannot run (estimateCascade)`);
+  }
+  return out.length ? out : null;
+}
+function refuse(what, messages) {
+  const err = new Error(`${what}: not started — ${messages.join('; ')}`);
+  err.refused = true;
+  preflightRefusal.message = err.message;
+  status(err.message, 'error');
+  return err;
+}
+
 // On failure or cancel, state is left as it was (the previous results stay) and the error
-// is kept for the Fit card.
+// is kept for the Fit card. A stage the engine cannot fit is refused before it starts.
 export async function fitStage(stage) {
   const request = fitRequest(stage);
   const key = newId('m');
+  const refusal = await preflight([{ stages: [{ input: request.x, target: request.y, kernel: request.kernel, mean: request.mean, noise: request.noise, optimize: request.optimize, ...engineOpt(stage) }] }]);
+  if (refusal) {
+    const err = refuse(`Fitting ${stageLabel(stage)}`, refusal);
+    fitErrors.set(stage.id, err.message);
+    throw err;
+  }
+  preflightRefusal.message = null;
   let r;
   try {
     r = await runJob(`Fitting ${stageLabel(stage)}`, (eng) => eng.call('fit', { key, request }));
@@ -184,37 +287,76 @@ export async function fitStage(stage) {
 export function stageLabel(stage) {
   const ds = state.datasets.find((d) => d.id === stage.dataset);
   const k = state.stages.indexOf(stage);
-  return `stage ${k} (${ds ? ds.name : '?'}: ${stage.inputs.join(', ')} → ${stage.target})`;
+  return `stage ${k} (${ds ? ds.name : '?'}: ${stage.inputs.join(', ')} → ${stageTargets(stage).join(', ')})`;
 }
 
 export const modelRef = (fit) => ({ key: fit.key, json: fit.json, kind: 'gp' });
 
 // ---- cascades (thesis Algorithm 1) and their baselines ----------------------------------
-// Stage 0 regresses its target on its input; stage k ≥ 1 regresses the readings of the
-// sensor above (its `reference`) on its own readings. The stage settings of the Model view
-// are passed as they are; the propagation mode is the Model view's selector.
-export function cascadeRequest(propagation = state.propagation) {
-  return {
-    propagation,
-    stages: state.stages.map((s, k) => {
-      const r = fitRequest(s);
-      const stage = { input: r.x, kernel: r.kernel, mean: r.mean, noise: r.noise, optimize: r.optimize };
-      if (k === 0) stage.target = r.y; else stage.reference = r.y;
-      return stage;
-    }),
-  };
+// One cascade per output axis: stage 0's targets are the axes (theo_z, theo_x); axis a's
+// cascade has stage 0's target a and m(x) = x_a on every stage, and each later stage's
+// reference is all of its targets (the readings of the sensor above, as many columns as
+// the stage above has inputs).
+export function cascadeAxes() {
+  const s0 = state.stages[0];
+  if (!s0) return [];
+  return stageTargets(s0).map((column, axis) => ({ axis, column, name: axisName(column) }));
 }
 
-// Alternative 2 (§2.5): a cascade of 1-D lookup tables, possible only when every stage has
-// one input angle.
-export function lookupRequest() {
-  if (!state.stages.every((s) => s.inputs.length === 1)) return null;
-  return {
-    stages: state.stages.map((s, k) => {
-      const r = fitRequest(s);
-      return k === 0 ? { input: r.x, target: r.y } : { input: r.x, reference: r.y };
-    }),
-  };
+// Why the stages do not chain (null when they do): stage k's reference must have as many
+// columns as stage k−1 has inputs.
+export function chainProblem() {
+  for (let k = 1; k < state.stages.length; k++) {
+    const s = state.stages[k], above = state.stages[k - 1], ref = stageTargets(s);
+    if (ref.length !== above.inputs.length) {
+      return `${stageLabel(s)}: its reference needs ${above.inputs.length} column${above.inputs.length > 1 ? 's' : ''}, the readings of stage ${k - 1}'s inputs (${above.inputs.join(', ')}), found ${ref.length} (${ref.join(', ')}); map them in the Data view`;
+    }
+  }
+  return null;
+}
+
+// Stage k's settings for axis `axis`: the core's cpaPreset stage k for the CPA cascade
+// preset, else the Model view's kernel, noise and optimizer with the axis's mean.
+async function axisStageSpec(stage, k, axis, nAxes, cpa = {}) {
+  if (stage.preset === CPA_CASCADE && state.stages.length === 2) {
+    const p = await loadCpaPreset(coreCall, axis, cpa.teeth ?? stage.teeth ?? undefined, cpa.form);
+    const { kernel, mean, noise, optimize, engine: eng } = p.stages[k];
+    return { kernel, mean, noise, ...(optimize ? { optimize } : {}), ...(eng ? { engine: eng } : {}), ...engineOpt(stage) };
+  }
+  return { kernel: stage.kernel, mean: meanFor(stage, axis, nAxes), noise: stage.noise, optimize: stage.optimize, ...engineOpt(stage) };
+}
+
+// The fitCascade request of one axis (no onProgress: the worker adds it).
+export async function cascadeRequest(axis = 0, propagation = state.propagation, cpa) {
+  const problem = chainProblem();
+  if (problem) throw new Error(problem);
+  const nAxes = cascadeAxes().length;
+  const stages = [];
+  for (const [k, s] of state.stages.entries()) {
+    const t = tables.get(s.dataset);
+    const st = { input: points(t, s.inputs), ...(await axisStageSpec(s, k, axis, nAxes, cpa)) };
+    if (k === 0) st.target = t.data[stageTargets(s)[axis]]; else st.reference = points(t, stageTargets(s));
+    stages.push(st);
+  }
+  return { propagation, stages };
+}
+
+// Alternative 2 (§2.5): a cascade of 1-D lookup tables when every stage has one input angle;
+// for the two-stage 2-DOF case the bilinear lookup table of one axis (fitCpaLookup, square
+// grids only: the worker reports when it cannot).
+export function lookupRequest(axis = 0) {
+  const st = state.stages;
+  if (st.every((s) => s.inputs.length === 1)) {
+    return { kind: 'cascade1d', request: { stages: st.map((s, k) => {
+      const t = tables.get(s.dataset);
+      return k === 0 ? { input: t.data[s.inputs[0]], target: t.data[stageTargets(s)[0]] } : { input: t.data[s.inputs[0]], reference: t.data[stageTargets(s)[0]] };
+    }) } };
+  }
+  if (st.length === 2 && st.every((s) => s.inputs.length === 2 && stageTargets(s).length === 2) && has('fitCpaLookup')) {
+    const [t0, t1] = st.map((s) => tables.get(s.dataset));
+    return { kind: 'cpa', request: { stage0: { input: points(t0, st[0].inputs), target: t0.data[stageTargets(st[0])[axis]] }, stage1: { input: points(t1, st[1].inputs), reference: points(t1, stageTargets(st[1])) }, axis } };
+  }
+  return null;
 }
 
 // The query points of a cascade comparison: the truth grid of a simulated case (J of eq. 2.27
@@ -225,15 +367,114 @@ export function cascadeQuery() {
   return { xq: stageInputs(last).x, truth: null, label: `the ${tables.get(last.dataset).rows} inputs of the last stage` };
 }
 
+// Sweeps for the calibration plots of a 2-input last stage: along each input from its
+// minimum to its maximum, the other held at its median; `n` points each.
+export function sweepQueries(n = 300) {
+  const last = state.stages[state.stages.length - 1];
+  const { cols, dims } = stageInputs(last);
+  if (dims !== 2) return [];
+  const med = (c) => { const s = Float64Array.from(c).sort(); return s[s.length >> 1]; };
+  return [0, 1].map((along) => {
+    let lo = Infinity, hi = -Infinity;
+    for (const v of cols[along]) { if (v < lo) lo = v; if (v > hi) hi = v; }
+    const fixed = med(cols[1 - along]);
+    const xs = Float64Array.from({ length: n }, (_, i) => lo + ((hi - lo) * i) / (n - 1));
+    const data = new Float64Array(2 * n);
+    for (let i = 0; i < n; i++) { data[2 * i + along] = xs[i]; data[2 * i + 1 - along] = fixed; }
+    return { along, fixed, column: last.inputs[along], other: last.inputs[1 - along], xs, xq: { data, dims: 2 } };
+  });
+}
+
+// Progress and time left of one axis's fits from the engine's onProgress events
+// ({stage, stages, evaluation, maxEvaluations, elapsedSeconds, engine}, plus the worker's
+// method index of `methods`). The rate of the current stage (seconds per evaluation since
+// the stage began) times the evaluations left of its expected count; fits still to come on
+// this axis are assumed to take as long as the first one did.
+export class AxisProgress {
+  constructor(name, methods) { this.name = name; this.methods = methods; this.ev = null; this.stageStart = 0; this.firstMethodSeconds = null; this.done = false; }
+  update(ev) {
+    const prev = this.ev;
+    if (!prev || prev.method !== ev.method || prev.stage !== ev.stage) {
+      // elapsed may count from the fit's start or restart per stage
+      this.stageStart = prev && prev.method === ev.method && ev.elapsedSeconds >= prev.elapsedSeconds ? prev.elapsedSeconds : 0;
+    }
+    if (prev && prev.method !== ev.method && this.firstMethodSeconds === null) this.firstMethodSeconds = prev.elapsedSeconds;
+    this.ev = ev;
+  }
+  fraction() {
+    const e = this.ev;
+    if (this.done) return 1;
+    if (!e) return 0;
+    const inStage = e.maxEvaluations > 0 ? Math.min(1, e.evaluation / e.maxEvaluations) : 0;
+    return Math.min(1, ((e.method || 0) + (e.stage + inStage) / e.stages) / this.methods);
+  }
+  // null until the last stage of a fit has reported (stage 0 is small and says little).
+  secondsLeft() {
+    const e = this.ev;
+    if (this.done) return 0;
+    if (!e || e.stage < e.stages - 1 || !(e.evaluation > 0)) return null;
+    const rate = (e.elapsedSeconds - this.stageStart) / e.evaluation;
+    const thisFit = Math.max(0, e.maxEvaluations - e.evaluation) * rate;
+    const later = (this.methods - 1 - (e.method || 0)) * (this.firstMethodSeconds ?? e.elapsedSeconds + thisFit);
+    return thisFit + later;
+  }
+  text() {
+    const e = this.ev;
+    if (this.done) return `axis ${this.name}: done`;
+    if (!e) return `axis ${this.name}: starting`;
+    const left = this.secondsLeft();
+    return `axis ${this.name}: ${this.methods > 1 ? `fit ${(e.method || 0) + 1}/${this.methods}, ` : ''}stage ${e.stage + 1}/${e.stages} (${e.engine}), evaluation ${e.evaluation} of ${e.maxEvaluations}, ${e.elapsedSeconds.toFixed(1)} s${left === null ? '' : `, ≈ ${Math.ceil(left)} s left`}`;
+  }
+}
+
+// Runs one job per axis, each in its own worker, all at once; Cancel terminates all of them;
+// a failure on one axis terminates the others and names the axis. `job(engine, axis,
+// onEvent)` returns the axis's result. The status bar shows each axis's progress and the
+// longest time left.
+export async function runAxes(label, axes, methods, job) {
+  const workers = pool(axes.length, 'cascal-axis');
+  const trackers = axes.map((a) => new AxisProgress(a.name, methods));
+  try {
+    return await runJob(label, async (_eng, onProgress) => {
+      const report = () => {
+        const lefts = trackers.map((t) => t.secondsLeft());
+        const left = lefts.every((v) => v !== null) ? Math.max(...lefts) : null;
+        onProgress({ done: trackers.reduce((s, t) => s + t.fraction(), 0), total: trackers.length, text: trackers.map((t) => t.text()).join(' · ') + (left === null || axes.length < 2 ? '' : ` · ≈ ${Math.ceil(left)} s left`) });
+      };
+      return workers.run(axes.map((a, i) => (eng) => job(eng, a, (ev) => { trackers[i].update(ev); report(); })
+        .then((r) => { trackers[i].done = true; report(); return r; })
+        .catch((e) => {
+          if (!e.cancelled) { e.message = `axis ${a.name}: ${e.message}`; workers.cancel(); }
+          throw e;
+        })));
+    }, { onCancel: () => workers.cancel() });
+  } finally {
+    workers.close();
+  }
+}
+
+// The Fit view's comparison: per axis the cascade in the chosen propagation mode, Alternative
+// 1 (propagation "none") beside it when that is another mode, and the lookup table; refused
+// before anything runs when a stage cannot be fitted (estimateCascade says why).
 export async function fitCascadeBaselines() {
+  const propagation = state.propagation;
+  const axes = cascadeAxes();
+  const what = `Fitting the cascade (${propagation}) and baselines${axes.length > 1 ? `, ${axes.length} axes in ${axes.length} workers` : ''}`;
+  let requests;
+  try { requests = await Promise.all(axes.map((a) => cascadeRequest(a.axis, propagation))); } catch (e) { status(`${what}: ${e.message}`, 'error'); throw e; }
+  const refusal = await preflight(requests, axes.map((a) => (axes.length > 1 ? `axis ${a.name}: ` : '')));
+  if (refusal) throw refuse(what, refusal);
+  preflightRefusal.message = null;
   const { xq, truth, label } = cascadeQuery();
-  const request = cascadeRequest(state.propagation);
-  const lookup = lookupRequest();
+  const sweeps = sweepQueries();
+  const methods = propagation === 'none' ? ['none'] : [propagation, 'none'];
   const key = newId('c');
-  const r = await runJob(`Fitting the cascade (${state.propagation}) and baselines`, (eng, onProgress) =>
-    eng.call('cascadeBaselines', { key, request, lookup, xq, truth }, { onProgress }));
-  set({ cascade: { ...r, key, label, propagation: state.propagation, stages: state.stages.length } });
-  return r;
+  const results = await runAxes(what, axes, methods.length, (eng, a, onEvent) =>
+    eng.call('cascadeAxis', { key: `${key}-${a.axis}`, request: requests[a.axis], methods, lookup: lookupRequest(a.axis), xq, truth, sweeps: sweeps.map((s) => s.xq) }, { onProgress: onEvent }));
+  const perAxis = results.map((r, i) => ({ methods: r.methods, lookupError: r.lookup?.error ?? null, ...axes[i], sweeps: sweeps.map((s, k) => ({ along: s.along, fixed: s.fixed, column: s.column, other: s.other, xs: s.xs, methods: r.sweeps[k] })) }));
+  // methods and xq of axis 0 at the top level: the single-axis shape of earlier sessions.
+  set({ cascade: { methods: perAxis[0].methods, xq, key, label, propagation, stages: state.stages.length, axes: perAxis } });
+  return perAxis;
 }
 
 // ---- simulated demos ----------------------------------------------------------------------

@@ -28,8 +28,8 @@ export const DEMOS = [
   {
     // Settings from the CPA view (seed 0, 4 teeth, N1 = 6400, propagation none, product
     // kernel by default); a link may override them: #demo=cpa&n1=1600&propagation=full&….
-    id: 'cpa', label: '2-DOF CPA (N1 = 6400)', needs: ['simulateCpa', 'cpaPreset', 'fitCpa', 'fitCpaLookup'],
-    available: () => has('simulateCpa', 'cpaPreset', 'fitCpa', 'fitCpaLookup'), note: () => (has('simulateCpa', 'fitCpa', 'fitCpaLookup') ? 'simulateCpa, then fitCpa and fitCpaLookup per axis (CPA view); minutes per axis at N1 = 6400' : 'needs simulateCpa, fitCpa and fitCpaLookup, not in this build of pkg/'),
-    load: async () => { await runStudy(hashOverrides()); return { fit: false }; },
+    id: 'cpa', label: '2-DOF CPA (N1 = 6400)', needs: ['simulateCpa', 'cpaPreset', 'fitCascade', 'fitCpaLookup'],
+    available: () => has('simulateCpa', 'cpaPreset', 'fitCascade', 'fitCpaLookup'), note: () => (has('simulateCpa', 'cpaPreset', 'fitCascade', 'fitCpaLookup') ? 'simulateCpa, then per axis fitCascade with cpaPreset and fitCpaLookup (CPA view)' : 'needs simulateCpa, cpaPreset, fitCascade and fitCpaLookup, not in this build of pkg/'),
+    load: async () => { await runStudy({ source: 'simulate', ...hashOverrides() }); return { fit: false }; },
   },
 ];

@@ -32,34 +32,38 @@ export function newLeaf(type, dims) {
   return leaf;
 }
 
-export const PRESETS = {
-  ptb: { label: 'PTB: periodic 2π on every angle', needsTeeth: false },
-  cpa: { label: 'CPA: periodic 2π/n × periodic 2π', needsTeeth: true },
-  se: { label: 'Squared exponential', needsTeeth: false },
-  matern52: { label: 'Matérn 5/2', needsTeeth: false },
-  custom: { label: 'Custom (builder / JSON)', needsTeeth: false },
-};
+// Kernel presets come from the core (kernelPresets, cpaPreset), so the page cannot drift
+// from the engine; they are fetched through the engine's worker and cached here per
+// (input dimensions, tooth count). "custom" is the page's own: the builder / JSON editor.
+// CPA_CASCADE is the core's cpaPreset applied per output axis to a two-stage 2-DOF cascade
+// (stage 0 PTB → theodolite, stage 1 CPA → PTB): each axis's request takes stage k's
+// kernel, mean, noise, optimizer and engine from cpaPreset({axis, teeth}).stages[k].
+export const CUSTOM = 'custom';
+export const CPA_CASCADE = 'cpa-cascade';
+export const CPA_CASCADE_LABEL = 'CPA cascade (core cpaPreset, per axis)';
+const presetCache = new Map(); // `${dims}:${teeth}` -> [{id, label, kernel, noise, optimize}]
+const cpaCache = new Map();    // `${axis}:${teeth}:${form}` -> cpaPreset(...)
+const key = (...parts) => parts.map((p) => (p === undefined || p === null ? '' : p)).join(':');
 
-// nDims input angles; the tooth count n sets the CPA's short period (the Hall signal repeats
-// every tooth pitch, thesis §4.3). The second CPA factor's variance is fixed at 1 because a
-// product's variances are not separately identifiable.
-export function presetKernel(name, nDims, teeth = 50) {
-  const all = Array.from({ length: nDims }, (_, i) => i);
-  switch (name) {
-    case 'ptb': return newLeaf('periodic', all);
-    case 'cpa': {
-      const tooth = newLeaf('periodic', [0]);
-      tooth.period = TWO_PI / teeth;
-      const rev = newLeaf('periodic', all);
-      rev.variance = 1;
-      rev.fixed = ['period', 'variance'];
-      delete rev.bounds.variance;
-      return { type: 'product', factors: [tooth, rev] };
-    }
-    case 'se': return newLeaf('se', all);
-    case 'matern52': return newLeaf('matern52', all);
-    default: return newLeaf('se', all);
-  }
+// The core's preset table for `dims` inputs (teeth: the CPA's tooth count, or the core's
+// default when absent). `call(fn, args)` runs a free API function in the engine's worker.
+export async function loadPresets(call, dims, teeth) {
+  const k = key(dims, teeth);
+  if (!presetCache.has(k)) presetCache.set(k, await call('kernelPresets', [teeth ? { dims, teeth } : { dims }]));
+  return presetCache.get(k);
+}
+export const cachedPresets = (dims, teeth) => presetCache.get(key(dims, teeth)) || null;
+
+export async function loadCpaPreset(call, axis, teeth, form) {
+  const k = key(axis, teeth, form);
+  if (!cpaCache.has(k)) cpaCache.set(k, await call('cpaPreset', [{ axis, ...(teeth ? { teeth } : {}), ...(form ? { form } : {}) }]));
+  return cpaCache.get(k);
+}
+
+// A new stage's kernel before the core's presets are known: one periodic leaf (2π) over
+// every input, the builder's default leaf.
+export function fallbackKernel(nDims) {
+  return newLeaf('periodic', Array.from({ length: nDims }, (_, i) => i));
 }
 
 export function defaultNoise() {

@@ -3,7 +3,7 @@
 import { state, set, subscribe } from './store.js';
 import * as app from './app.js';
 import { DEMOS } from './demos.js';
-import { presetKernel } from './kernels.js';
+import { CUSTOM, fallbackKernel } from './kernels.js';
 import { openText } from './views/data.js';
 import { esc } from './dom.js';
 import * as data from './views/data.js';
@@ -26,7 +26,13 @@ const ctx = {
   ...app,
   openText,
   rerender: () => renderView(),
-  presetFor: (stage, nd) => presetKernel(stage.preset === 'custom' ? 'ptb' : stage.preset, nd, stage.teeth),
+  // The model of a stage whose input count changed: the core's preset of the same id for nd
+  // inputs, else the core's first preset, else the builder's default leaf.
+  presetFor: async (stage, nd) => {
+    const list = await app.presetList(nd, stage.teeth || undefined).catch(() => []);
+    const p = list.find((x) => x.id === stage.preset) || list[0];
+    return p ? { preset: p.id, kernel: p.kernel, noise: p.noise ?? stage.noise, optimize: p.optimize ?? stage.optimize } : { preset: CUSTOM, kernel: fallbackKernel(nd) };
+  },
   loadDemo: async (demoId) => {
     const d = DEMOS.find((x) => x.id === demoId);
     if (!d) throw new Error(`#demo=${demoId}: unknown demo (known: ${DEMOS.map((x) => x.id).join(', ')})`);

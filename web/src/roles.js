@@ -1,13 +1,16 @@
 // Column roles: which CSV columns are a stage's inputs (sensor readings, 1 or 2 angles) and
-// which is its target (the reading of the better sensor above it). The default names are
-// API.md's; anything else the user maps in the Data view.
+// which are its targets (the readings of the better sensor above it). A stage has one target
+// per output axis: stage 0's are the reference instrument's readings (theo_z, theo_x), a later
+// stage's are the readings of the sensor above — the previous stage's input columns, found
+// here by name (`chainTargets`), so the stages chain. The default names are API.md's;
+// anything else the user maps in the Data view.
 export const KNOWN_LAYOUTS = [
-  { kind: 'bench vs reference (2-D)', columns: ['ptb_z', 'ptb_x', 'theo_z', 'theo_x'], inputs: ['ptb_z', 'ptb_x'], target: 'theo_z', meanDim: 0 },
-  { kind: 'device vs bench (2-D)', columns: ['cpa_z', 'cpa_x', 'ptb_z', 'ptb_x'], inputs: ['cpa_z', 'cpa_x'], target: 'ptb_z', meanDim: 0 },
-  { kind: 'alignment', columns: ['phi_z', 'phi_x', 'x_ops', 'y_ops', 'dtheta_z', 'dtheta_x'], inputs: ['x_ops', 'y_ops'], target: 'dtheta_z', meanDim: null },
-  { kind: 'bench vs reference (1-D)', columns: ['y2', 'y3'], inputs: ['y2'], target: 'y3', meanDim: 0 },
-  { kind: 'device vs bench (1-D)', columns: ['y1', 'y2'], inputs: ['y1'], target: 'y2', meanDim: 0 },
-  { kind: 'Hall raw', columns: ['d1', 'd2'], inputs: ['d1'], target: 'd2', meanDim: null },
+  { kind: 'bench vs reference (2-D)', columns: ['ptb_z', 'ptb_x', 'theo_z', 'theo_x'], inputs: ['ptb_z', 'ptb_x'], targets: ['theo_z', 'theo_x'], meanDim: 0 },
+  { kind: 'device vs bench (2-D)', columns: ['cpa_z', 'cpa_x', 'ptb_z', 'ptb_x'], inputs: ['cpa_z', 'cpa_x'], targets: ['ptb_z', 'ptb_x'], meanDim: 0 },
+  { kind: 'alignment', columns: ['phi_z', 'phi_x', 'x_ops', 'y_ops', 'dtheta_z', 'dtheta_x'], inputs: ['x_ops', 'y_ops'], targets: ['dtheta_z'], meanDim: null },
+  { kind: 'bench vs reference (1-D)', columns: ['y2', 'y3'], inputs: ['y2'], targets: ['y3'], meanDim: 0 },
+  { kind: 'device vs bench (1-D)', columns: ['y1', 'y2'], inputs: ['y1'], targets: ['y2'], meanDim: 0 },
+  { kind: 'Hall raw', columns: ['d1', 'd2'], inputs: ['d1'], targets: ['d2'], meanDim: null },
 ];
 
 // The first layout all of whose columns are present (case-insensitive); otherwise the first
@@ -17,8 +20,26 @@ export function detectRoles(columns) {
   const find = (name) => columns[lower.indexOf(name)];
   for (const l of KNOWN_LAYOUTS) {
     if (l.columns.every((c) => lower.includes(c))) {
-      return { kind: l.kind, inputs: l.inputs.map(find), target: find(l.target), meanDim: l.meanDim, guessed: false };
+      const targets = l.targets.map(find);
+      return { kind: l.kind, inputs: l.inputs.map(find), targets, target: targets[0], meanDim: l.meanDim, guessed: false };
     }
   }
-  return { kind: 'unrecognised columns', inputs: columns.slice(0, 1), target: columns[1] ?? columns[0], meanDim: 0, guessed: true };
+  const target = columns[1] ?? columns[0];
+  return { kind: 'unrecognised columns', inputs: columns.slice(0, 1), targets: [target], target, meanDim: 0, guessed: true };
+}
+
+// A later stage's targets are the readings of the sensor above: the previous stage's input
+// columns, by name (case-insensitive) in this stage's file. Null when one is missing (the
+// user maps them by hand; the Fit view says which are missing).
+export function chainTargets(previousInputs, columns) {
+  const lower = columns.map((c) => c.toLowerCase());
+  const found = previousInputs.map((c) => columns[lower.indexOf(c.toLowerCase())]);
+  return found.every((c) => c !== undefined) ? found : null;
+}
+
+// The output axis a column stands for: the suffix after its last "_" (theo_z → z), else
+// the column itself.
+export function axisName(column) {
+  const m = /_([^_]+)$/.exec(column || '');
+  return m ? m[1] : String(column);
 }

@@ -30,7 +30,7 @@ export async function openSession(text, name = 'session.json') {
   for (const [i, st] of s.stages.entries()) {
     const t = parsed.get(st.dataset);
     if (!t) throw new Error(`${name}: stages[${i}].dataset: no dataset "${st.dataset}"`);
-    for (const c of [...st.inputs, st.target]) if (!t.columns.includes(c)) throw new Error(`${name}: stages[${i}]: column "${c}" not in ${t.columns.join(', ')}`);
+    for (const c of [...st.inputs, ...(st.targets || [st.target])]) if (!t.columns.includes(c)) throw new Error(`${name}: stages[${i}]: column "${c}" not in ${t.columns.join(', ')}`);
   }
   for (const [sid, f] of Object.entries(s.fits)) {
     try { await engine.call('load', { ref: { key: f.key, json: f.json, kind: 'gp' } }); } catch (e) { throw new Error(`${name}: fits.${sid}: ${e.message}`); }
@@ -41,9 +41,16 @@ export async function openSession(text, name = 'session.json') {
   }
   const r = s.cpaResult;
   const arr = (v) => Array.isArray(v);
-  if (r !== undefined && r !== null && !(arr(r.axes) && arr(r.heldTruth) && r.spec && r.axes.every((a) => a.cascade && a.cascade.json && arr(a.cascade.heldMean) && arr(a.cascade.heldVariance) && arr(a.cascade.trainMean) && a.lookup && arr(a.lookup.heldMean) && arr(a.lookup.trainMean) && arr(a.heldTruth) && arr(a.trainTruth) && arr(a.heldCpa) && arr(a.trainCpa)))) {
-    throw new Error(`${name}: field "cpaResult": expected null or the CPA view's study {spec, axes: [{cascade, lookup, …}], heldTruth, …}`);
+  const cpaOk = (x) => {
+    if (!(arr(x.axes) && x.spec && x.axes.every((a) => a.cascade && typeof a.cascade.file === 'string' && arr(a.cascade.trainMean) && arr(a.trainCpa)))) return false;
+    if (x.spec.source === 'loaded') return true;
+    return arr(x.heldTruth) && x.axes.every((a) => arr(a.cascade.heldMean) && arr(a.cascade.heldVariance) && arr(a.heldTruth) && arr(a.trainTruth) && arr(a.heldCpa));
+  };
+  if (r !== undefined && r !== null && !cpaOk(r)) {
+    throw new Error(`${name}: field "cpaResult": expected null or the CPA view's study {spec, axes: [{cascade: {file, trainMean, …}, lookup, trainCpa, …}], …}`);
   }
+  // Stages saved before they had one target per axis.
+  s.stages = s.stages.map((st) => (Array.isArray(st.targets) ? st : { ...st, targets: [st.target], chain: 'auto' }));
   tables.clear();
   for (const [k, v] of parsed) tables.set(k, v);
   const patch = {};

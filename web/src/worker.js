@@ -90,45 +90,73 @@ const ops = {
     if (typeof cascal[fn] !== 'function') throw new Error(`${fn} is not in this build of pkg/cascal.js`);
     return cascal[fn](...args);
   },
-  // The cascade in the chosen propagation mode beside its baselines (thesis §2.5):
-  // Alternative 1 = propagation "none" (stages fitted independently, no uncertainty passed
-  // on) and Alternative 2 = the lookup-table cascade. Predictions at `xq`; with `truth`
-  // (a simulated case) also J = RMS(f̂ − f) of eq. 2.27.
-  cascadeBaselines({ key, request, lookup, xq, truth }, progress) {
-    const methods = [request.propagation || 'full'];
-    if (methods[0] !== 'none') methods.push('none');
-    const total = methods.length + (lookup ? 1 : 0);
-    const out = { methods: [], xq };
+  // One output axis of a cascade comparison (thesis §2.5): the cascade in each propagation
+  // mode of `methods` (the chosen one first, then Alternative 1 = "none" when different) and
+  // the lookup table (Alternative 2: the 1-D cascade of tables, or for the 2-DOF case the
+  // bilinear table of this axis). Predictions at `xq` and along `sweeps` (the calibration
+  // plots); with `truth` (a simulated case) J = RMS(f̂ − f) of eq. 2.27. The first method's
+  // cascade stays in this worker by key, and its model file (JSON text) goes to the page.
+  // The engine's onProgress events go to the page, at most every 100 ms and at each stage's
+  // start, tagged with the method's index.
+  cascadeAxis({ key, request, methods, lookup, xq, truth, sweeps = [] }, progress) {
+    const out = { methods: [], sweeps: sweeps.map(() => []), lookup: null };
     const score = (mean) => {
       if (!truth) return null;
       let s = 0;
       for (let i = 0; i < truth.length; i++) s += (mean[i] - truth[i]) ** 2;
       return Math.sqrt(s / truth.length);
     };
-    methods.forEach((propagation, k) => {
+    methods.forEach((propagation, method) => {
+      let lastPost = 0, lastStage = -1;
+      const onProgress = (ev) => {
+        const now = performance.now();
+        if (ev.stage === lastStage && now - lastPost < 100 && ev.evaluation < ev.maxEvaluations) return;
+        lastPost = now; lastStage = ev.stage;
+        progress({ method, stage: ev.stage, stages: ev.stages, evaluation: ev.evaluation, maxEvaluations: ev.maxEvaluations, elapsedSeconds: ev.elapsedSeconds, engine: ev.engine });
+      };
       const t0 = performance.now();
-      const c = cascal.fitCascade({ ...request, propagation });
+      const c = cascal.fitCascade({ ...request, propagation, onProgress });
       const seconds = (performance.now() - t0) / 1000;
       const p = c.predict(xq, {});
+      const report = typeof c.report === 'function' ? c.report() : null;
       const stages = [];
       for (let s = 0; s < c.nStages; s++) {
         const m = c.stage(s);
-        stages.push({ lml: m.logMarginalLikelihood(), kernel: m.kernel(), noise: m.noise(), jitter: m.jitter() });
+        stages.push({ lml: m.logMarginalLikelihood(), kernel: m.kernel(), noise: m.noise(), jitter: m.jitter(), engine: report?.stages?.[s]?.engine ?? null, reason: report?.stages?.[s]?.reason ?? null });
         m.free();
       }
-      // The cascade stays in this worker by key; its file (~0.2 MB) is not shipped to the page.
-      if (k === 0) models.set(key, c); else c.free();
-      out.methods.push({ name: propagation === 'none' ? 'none (Alternative 1)' : propagation, propagation, mean: p.mean, variance: p.variance, J: score(p.mean), seconds, stages });
-      progress({ done: k + 1, total });
+      sweeps.forEach((q, k) => { const sp = c.predict(q, {}); out.sweeps[k].push({ propagation, mean: sp.mean, variance: sp.variance }); });
+      const file = method === 0 ? JSON.stringify(c) : null;
+      if (method === 0) models.set(key, c); else c.free();
+      out.methods.push({ name: propagation === 'none' ? 'none (Alternative 1)' : propagation, propagation, mean: p.mean, variance: p.variance, latent: p.latent ?? null, noise: p.noise ?? null, upstream: p.upstream ?? null, J: score(p.mean), seconds, stages, report, file });
     });
     if (lookup) {
       const t0 = performance.now();
-      const lut = cascal.fitLookupCascade(lookup);
-      const p = lut.predict(xq);
-      lut.free();
-      out.methods.push({ name: 'lookup table (Alternative 2)', propagation: 'lookup', mean: p.mean, variance: null, J: score(p.mean), seconds: (performance.now() - t0) / 1000, stages: [] });
-      progress({ done: total, total });
+      try {
+        const lut = lookup.kind === 'cpa' ? cascal.fitCpaLookup(lookup.request) : cascal.fitLookupCascade(lookup.request);
+        const mean = (q) => { const r = lut.predict(q); return r.mean || r; };
+        const m = mean(xq);
+        const seconds = (performance.now() - t0) / 1000;
+        sweeps.forEach((q, k) => out.sweeps[k].push({ propagation: 'lookup', mean: mean(q), variance: null }));
+        const file = lookup.kind === 'cpa' ? JSON.stringify(lut) : null;
+        lut.free();
+        out.methods.push({ name: lookup.kind === 'cpa' ? 'lookup table (bilinear, Alternative 2)' : 'lookup table (Alternative 2)', propagation: 'lookup', mean: m, variance: null, J: score(m), seconds, stages: [], file });
+      } catch (e) {
+        // e.g. a 2-DOF data set that is not on a square grid: the table is left out, saying why
+        out.lookup = { error: String(e && e.message ? e.message : e) };
+      }
     }
+    return out;
+  },
+  // A model file opened in the page: its class's fromJSON, kept by key; predictions at `xq`
+  // and along `sweeps` (the same points as the fit's, so they can be compared).
+  openModel({ key, kind, text, xq, sweeps = [] }) {
+    const cls = { cascade: cascal.Cascade, gp: cascal.GpModel, lookup: cascal.CpaLookup }[kind];
+    if (!cls) throw new Error(`model file: unknown kind ${kind}`);
+    const m = cls.fromJSON(text);
+    const pred = (q) => { const r = m.predict(q, {}); return ArrayBuffer.isView(r) ? { mean: r, variance: null } : { mean: r.mean, variance: r.variance ?? null }; };
+    const out = { at: xq ? pred(xq) : null, sweeps: sweeps.map(pred), report: typeof m.report === 'function' ? m.report() : null };
+    if (kind === 'lookup') m.free(); else models.set(key, m);
     return out;
   },
   // The inverse optical kinematic model F̂(φ) (thesis §5): fit on an alignment data set,
@@ -150,42 +178,68 @@ const ops = {
     inv.free();
     return out;
   },
-  // One axis of the 2-DOF CPA case (thesis §4.5.4), axis 0 = z or 1 = x: simulate (the
-  // simulation depends on the seed alone, so the two axes' workers draw the same data), then
-  // the GP cascade fitCpa (stage 0 PTB → theodolite, stage 1 CPA → PTB) and the bilinear
-  // lookup table fitCpaLookup; predictions on the training grid (stage1.cpa) and at the
-  // held-out cell centres (heldOut.cpa). Fit seconds are measured here (performance.now()).
-  // The CPA view runs the two axes in two workers at once and assembles the study.
-  cpaAxis({ seed, teeth, n1, propagation, form, optimize, axis }, progress) {
+  // One axis of the 2-DOF CPA case (thesis §4.5.4), axis 0 = z or 1 = x: the GP cascade of
+  // the core's cpaPreset (stage 0 PTB → theodolite, stage 1 CPA → PTB) fitted by fitCascade,
+  // and the bilinear lookup table fitCpaLookup, on `loaded` data ({stage0: {input, target},
+  // stage1: {input, reference}} from the page's files) or on simulateCpa (it depends on the
+  // seed alone, so the two axes' workers draw the same data). Predictions on the training
+  // grid, at the held-out cell centres (simulation only) and along `sweeps`. Fit seconds are
+  // measured here. The engine's onProgress events go to the page (at most every 100 ms).
+  cpaAxis({ seed, teeth, n1, propagation, form, optimize, axis, loaded, sweeps = [] }, progress) {
     if (axis !== 0 && axis !== 1) throw new Error(`axis: expected 0 (z) or 1 (x), got ${axis}`);
-    const sim = cascal.simulateCpa(n1 ? { seed, teeth, n1 } : { seed, teeth });
-    const total = 2;
+    const sim = loaded ? null : cascal.simulateCpa(n1 ? { seed, teeth, n1 } : { seed, teeth });
     const col = (pts, i) => { const n = pts.data.length / pts.dims, out = new Float64Array(n); for (let r = 0; r < n; r++) out[r] = pts.data[r * pts.dims + i]; return out; };
-    const stage0 = { input: sim.stage0.ptb, target: axis === 0 ? sim.stage0.theodolite.z : sim.stage0.theodolite.x };
-    const stage1 = { input: sim.stage1.cpa, reference: sim.stage1.ptb };
+    const stage0 = loaded ? loaded.stage0 : { input: sim.stage0.ptb, target: axis === 0 ? sim.stage0.theodolite.z : sim.stage0.theodolite.x };
+    const stage1 = loaded ? loaded.stage1 : { input: sim.stage1.cpa, reference: sim.stage1.ptb };
+    const preset = cascal.cpaPreset({ axis, ...(teeth ? { teeth } : {}), ...(form ? { form } : {}) });
+    let lastPost = 0, lastStage = -1;
+    const onProgress = (ev) => {
+      const now = performance.now();
+      if (ev.stage === lastStage && now - lastPost < 100 && ev.evaluation < ev.maxEvaluations) return;
+      lastPost = now; lastStage = ev.stage;
+      progress({ method: 0, stage: ev.stage, stages: ev.stages, evaluation: ev.evaluation, maxEvaluations: ev.maxEvaluations, elapsedSeconds: ev.elapsedSeconds, engine: ev.engine });
+    };
+    const request = {
+      ...preset,
+      propagation: propagation || preset.propagation,
+      stages: preset.stages.map((s, k) => ({ ...s, ...(optimize ? { optimize: { ...(s.optimize || {}), ...optimize } } : {}), ...(k === 0 ? stage0 : stage1) })),
+      onProgress,
+    };
     let t0 = performance.now();
-    const cal = cascal.fitCpa({ stage0, stage1, axis, teeth, form, propagation, ...(optimize ? { optimize } : {}) });
+    const c = cascal.fitCascade(request);
     const seconds = (performance.now() - t0) / 1000;
-    const json = cal.toJSON();
-    const train = cal.predict(sim.stage1.cpa);
-    const held = cal.predict(sim.heldOut.cpa);
-    cal.free();
-    progress({ done: 1, total });
+    const file = JSON.stringify(c);
+    const report = c.report();
+    const train = c.predict(stage1.input, {});
+    const held = sim ? c.predict(sim.heldOut.cpa, {}) : null;
+    const sweep = sweeps.map((q) => { const p = c.predict(q, {}); return { propagation: request.propagation, mean: p.mean, variance: p.variance }; });
+    const hyper = [];
+    for (let k = 0; k < c.nStages; k++) {
+      const m = c.stage(k);
+      hyper.push({ stage: k, kernel: m.kernel(), noiseVariance: m.noise().variance, logMarginalLikelihood: m.logMarginalLikelihood() });
+      m.free();
+    }
+    c.free();
+    let lookup;
     t0 = performance.now();
-    const lut = cascal.fitCpaLookup({ stage0, stage1, axis });
-    const lutSeconds = (performance.now() - t0) / 1000;
-    const lutTrain = lut.predict(sim.stage1.cpa);
-    const lutHeld = lut.predict(sim.heldOut.cpa);
-    lut.free();
-    progress({ done: 2, total });
+    try {
+      const lut = cascal.fitCpaLookup({ stage0, stage1, axis });
+      const lutSeconds = (performance.now() - t0) / 1000;
+      lookup = { seconds: lutSeconds, trainMean: lut.predict(stage1.input), heldMean: sim ? lut.predict(sim.heldOut.cpa) : null, file: JSON.stringify(lut) };
+      lookup.sweeps = sweeps.map((q) => ({ propagation: 'lookup', mean: lut.predict(q), variance: null }));
+      lut.free();
+    } catch (e) {
+      lookup = { error: String(e && e.message ? e.message : e) };
+    }
+    const trainInput = stage1.input;
     return {
-      n0: sim.stage0.truth.data.length / 2, n1: sim.stage1.truth.data.length / 2, nHeld: sim.heldOut.truth.data.length / 2, heldTruth: sim.heldOut.truth.data,
+      n0: stage0.target.length, n1: trainInput.data.length / 2, nHeld: sim ? sim.heldOut.truth.data.length / 2 : 0, heldTruth: sim ? sim.heldOut.truth.data : null,
       axis: {
         axis,
-        cascade: { json, seconds, trainMean: train.mean, heldMean: held.mean, heldVariance: held.variance },
-        lookup: { seconds: lutSeconds, trainMean: lutTrain, heldMean: lutHeld },
-        trainTruth: col(sim.stage1.truth, axis), trainCpa: col(sim.stage1.cpa, axis),
-        heldTruth: col(sim.heldOut.truth, axis), heldCpa: col(sim.heldOut.cpa, axis),
+        cascade: { file, report, hyper, seconds, propagation: request.propagation, form: form || 'product', trainMean: train.mean, trainVariance: train.variance, heldMean: held ? held.mean : null, heldVariance: held ? held.variance : null, sweeps: sweep },
+        lookup,
+        trainTruth: sim ? col(sim.stage1.truth, axis) : null, trainCpa: col(trainInput, axis),
+        heldTruth: sim ? col(sim.heldOut.truth, axis) : null, heldCpa: sim ? col(sim.heldOut.cpa, axis) : null,
       },
     };
   },

@@ -1,6 +1,7 @@
 // Data: open CSVs (picker, drag-and-drop, demos), preview, column roles and units.
 import { state } from '../store.js';
-import { loadDataset, tables, updateStage, status, engine } from '../app.js';
+import { loadDataset, tables, updateStage, status, engine, stageTargets } from '../app.js';
+import { axisName } from '../roles.js';
 import { overviewRows } from '../thin.js';
 import { UNITS, unitNames, num, toUnit, label } from '../units.js';
 import { linePlot } from '../plot.js';
@@ -80,16 +81,7 @@ function datasetCard(ds, app) {
   card.innerHTML = `
     <h2>${esc(ds.name)} <span class="muted">${ds.rows} rows × ${ds.columns.length} columns</span></h2>
     ${(ds.warnings || []).map((w) => `<div class="warn small">${esc(w)}</div>`).join('')}
-    ${stage ? `<div class="grid roles">
-      <label>Layout <b>${esc(stage.layout)}</b>${stage.guessed ? ' <span class="warn">(guessed: check the roles)</span>' : ''}</label>
-      <label>Input 1 (sensor angle) <select data-role="in0">${colOpts(stage.inputs[0])}</select></label>
-      <label>Input 2 (optional) <select data-role="in1">${colOpts(stage.inputs[1], true)}</select></label>
-      <label>Target (reference reading) <select data-role="target">${colOpts(stage.target)}</select></label>
-      <label>Mean m(x) <select data-role="mean">
-        <option value="input0" ${stage.meanDim === 0 ? 'selected' : ''}>x₁ (calibration mean)</option>
-        <option value="input1" ${stage.meanDim === 1 ? 'selected' : ''} ${stage.inputs.length < 2 ? 'disabled' : ''}>x₂</option>
-        <option value="zero" ${stage.meanDim === null ? 'selected' : ''}>zero</option></select></label>
-    </div>` : ''}
+    ${stage ? rolesHtml(stage, colOpts) : ''}
     <div class="table-wrap"><table class="preview">
       <thead><tr>${ds.columns.map((c) => `<th>${esc(c)}<br><select data-unit="${esc(c)}">${unitNames.map((u) => `<option value="${u}" ${u === unitOf(c) ? 'selected' : ''}>${UNITS[u].label}</option>`).join('')}</select></th>`).join('')}</tr></thead>
       <tbody>${Array.from({ length: preview }, (_, i) => `<tr>${ds.columns.map((c) => `<td>${num(t.data[c][i] / UNITS[unitOf(c)].factor, 8)}</td>`).join('')}</tr>`).join('')}</tbody>
@@ -109,20 +101,52 @@ function datasetCard(ds, app) {
     };
   });
   if (stage) {
-    const get = (r) => card.querySelector(`[data-role="${r}"]`).value;
+    const get = (r) => card.querySelector(`[data-role="${r}"]`)?.value || '';
+    const k = state.stages.indexOf(stage);
     card.querySelectorAll('[data-role]').forEach((sel) => {
-      sel.onchange = () => {
+      sel.onchange = async () => {
         const inputs = [get('in0'), get('in1')].filter(Boolean);
+        const targets = [get('t0'), get('t1')].filter(Boolean);
         const m = get('mean');
         const meanDim = m === 'zero' ? null : Math.min(Number(m.slice(5)), inputs.length - 1);
-        const patch = { inputs, target: get('target'), meanDim, guessed: false };
-        if (inputs.length !== stage.inputs.length) patch.kernel = app.presetFor(stage, inputs.length);
+        const patch = { inputs, targets, target: targets[0], meanDim, guessed: false };
+        // A later stage's targets mapped by hand stop following the stage above by name.
+        if (k > 0 && /^t/.test(sel.dataset.role)) patch.chain = 'manual';
+        if (inputs.length !== stage.inputs.length) Object.assign(patch, await app.presetFor(stage, inputs.length));
         updateStage(stage.id, patch);
         app.rerender();
       };
     });
+    const follow = card.querySelector('[data-k="follow"]');
+    if (follow) follow.onclick = () => { updateStage(stage.id, { chain: 'auto' }); app.rerender(); };
   }
   return card;
+}
+
+// Roles of a stage: its inputs (1–2 sensor angles), its targets — stage 0: one reference
+// reading per output axis (theo_z, theo_x); a later stage: the readings of the sensor above,
+// as many columns as the stage above has inputs (followed by name unless mapped by hand) —
+// and its mean.
+function rolesHtml(stage, colOpts) {
+  const k = state.stages.indexOf(stage);
+  const above = k > 0 ? state.stages[k - 1] : null;
+  const targets = stageTargets(stage);
+  const tLabel = (i) => (k === 0 ? `Target, axis ${i + 1}${i ? ' (optional)' : ''} (reference reading)` : `Reference ${i + 1}${above ? `: reading of ${esc(above.inputs[i] ?? '—')}` : ''}`);
+  const chainNote = k === 0 ? `<span class="muted small" data-k="axes">${targets.length} output ax${targets.length > 1 ? 'es' : 'is'}: ${targets.map((t) => `${esc(axisName(t))} (${esc(t)})`).join(', ')}; one cascade each</span>`
+    : stage.chain === 'manual' ? `<span class="muted small" data-k="chain">mapped by hand <button class="small" data-k="follow">follow stage ${k - 1} by name</button></span>`
+    : stage.chained ? `<span class="ok small" data-k="chain">chained: the readings of stage ${k - 1}'s inputs (${esc(above.inputs.join(', '))}), by name</span>`
+    : `<span class="warn small" data-k="chain">stage ${k - 1}'s inputs (${esc(above.inputs.join(', '))}) are not all columns here: map the reference by hand</span>`;
+  return `<div class="grid roles" data-stage="${k}">
+      <div class="span">Stage <b>${k}</b> · layout <b data-k="layout">${esc(stage.layout)}</b>${stage.guessed ? ' <span class="warn">(guessed: check the roles)</span>' : ''} · ${chainNote}</div>
+      <label>Input 1 (sensor angle) <select data-role="in0">${colOpts(stage.inputs[0])}</select></label>
+      <label>Input 2 (optional) <select data-role="in1">${colOpts(stage.inputs[1], true)}</select></label>
+      <label>${tLabel(0)} <select data-role="t0">${colOpts(targets[0])}</select></label>
+      <label>${tLabel(1)} <select data-role="t1">${colOpts(targets[1], true)}</select></label>
+      <label>Mean m(x) <select data-role="mean">
+        <option value="input0" ${stage.meanDim === 0 ? 'selected' : ''}>x of the axis (calibration mean)</option>
+        <option value="input1" ${stage.meanDim === 1 ? 'selected' : ''} ${stage.inputs.length < 2 ? 'disabled' : ''}>x₂</option>
+        <option value="zero" ${stage.meanDim === null ? 'selected' : ''}>zero</option></select></label>
+    </div>`;
 }
 
 // The target against the first input (or, with the calibration mean m(x) = x₁, the sensor

@@ -1,7 +1,7 @@
 // Export: model JSON (and loading one back), correction table CSV with σ on a chosen grid,
 // PNG of every plot drawn, and the whole session as one JSON file that re-opens identically.
 import { state, set } from '../store.js';
-import { engine, stageLabel, stageInputs, modelRef, tables, status, fitRequest } from '../app.js';
+import { engine, stageLabel, stageInputs, modelRef, tables, status, fitRequest, cascadeQuery } from '../app.js';
 import { plots, download, downloadCanvas } from '../plot.js';
 import { sessionJSON, openSession } from '../session.js';
 import { grid2 } from './calibration.js';
@@ -23,6 +23,9 @@ export function render(root, app) {
       ${fitted.length ? `<table class="kv">${fitted.map((s) => `<tr><th>${esc(stageLabel(s))}</th><td>
         <button class="small" data-model="${s.id}">Model JSON</button>
         <label class="button small">Load model…<input type="file" data-load="${s.id}" accept=".json" hidden></label></td></tr>`).join('')}</table>` : '<p class="muted">No fitted stage yet.</p>'}
+    </section>
+    <section class="card"><h2>Cascade and lookup model files</h2>${cascadeFilesHtml()}
+      <div class="muted small">A model file is JSON.stringify(model); Cascade.fromJSON(text) (CpaLookup.fromJSON for a lookup table) reopens it (here or in Node) with the same predictions. Opening one here predicts at the fit's points and compares.</div>
     </section>
     <section class="card"><h2>Correction table</h2>
       ${fitted.length ? `<div class="row"><label>Stage <select id="ct-stage">${fitted.map((s) => `<option value="${s.id}">${esc(stageLabel(s))}</option>`).join('')}</select></label>
@@ -50,6 +53,20 @@ export function render(root, app) {
       const f = inp.files[0];
       if (!f) return;
       try { await loadModelInto(inp.dataset.load, await f.text(), f.name); status(`${f.name}: model loaded`, 'ok'); app.rerender(); } catch (err) { status(`${f.name}: ${err.message}`, 'error'); }
+    };
+  });
+  root.querySelectorAll('[data-cfile]').forEach((b) => {
+    b.onclick = () => {
+      const e = modelFiles().find((x) => x.id === b.dataset.cfile);
+      download(new Blob([e.file], { type: 'application/json' }), e.name);
+    };
+  });
+  root.querySelectorAll('[data-copen]').forEach((inp) => {
+    inp.onchange = async () => {
+      const f = inp.files[0];
+      if (!f) return;
+      try { const r = await reopenModelFile(inp.dataset.copen, await f.text(), f.name); status(`${f.name}: reopened, ${r.identical ? 'identical predictions' : `predictions differ by up to ${r.maxMean}`}`, r.identical ? 'ok' : 'error'); } catch (err) { status(`${f.name}: ${err.message}`, 'error'); }
+      app.rerender();
     };
   });
   root.querySelectorAll('[data-png]').forEach((b) => { b.onclick = () => downloadCanvas(plots().get(b.dataset.png).toCanvas(), `${b.dataset.png}.png`); });
@@ -96,4 +113,77 @@ async function loadModelInto(stageId, text, name) {
   const residual = Array.from(req.y, (v, i) => v - p.mean[i]);
   const residualRms = Math.sqrt(residual.reduce((a, r) => a + r * r, 0) / residual.length);
   set({ fits: { ...state.fits, [stageId]: { key, json, ...info, residual, residualRms, seconds: 0, n: req.y.length } } });
+}
+
+// Every fitted cascade's file (per axis; the Fit view's comparison and the CPA view's
+// study) and the lookup tables', with what reopening one must reproduce: its predictions at
+// the fit's points (the comparison query or the training inputs, and the sweeps).
+const reopened = new Map(); // entry id -> {name, maxMean, maxVariance, identical, points}
+export const reopenedFiles = () => reopened;
+const interleave = (a, b) => { const d = new Float64Array(2 * a.length); for (let i = 0; i < a.length; i++) { d[2 * i] = a[i]; d[2 * i + 1] = b[i]; } return { data: d, dims: 2 }; };
+const sweepPoints = (s) => {
+  // the same arithmetic as app.sweepQueries, so the points are the fit's
+  const n = s.xs.length, data = new Float64Array(2 * n);
+  for (let i = 0; i < n; i++) { data[2 * i + s.along] = s.xs[i]; data[2 * i + 1 - s.along] = s.fixed; }
+  return { data, dims: 2 };
+};
+export function modelFiles() {
+  const out = [];
+  const c = state.cascade;
+  if (c && c.axes) c.axes.forEach((ax, a) => ax.methods.forEach((m, k) => {
+    if (!m.file) return;
+    const lookup = m.propagation === 'lookup';
+    out.push({ id: `fit-${a}-${k}`, label: `Fit view: ${ax.name ? `axis ${ax.name} (${ax.column}), ` : ''}${m.name}`, kind: lookup ? 'lookup' : 'cascade', file: m.file,
+      name: `cascal-${lookup ? 'lookup' : 'cascade'}${ax.name ? `-${ax.name}` : ''}.json`,
+      xq: () => cascadeQuery().xq, mean: m.mean, variance: lookup ? null : m.variance,
+      sweeps: (ax.sweeps || []).map((sw) => ({ xq: sweepPoints(sw), mean: sw.methods[k].mean, variance: lookup ? null : sw.methods[k].variance })) });
+  }));
+  const r = state.cpaResult;
+  if (r && r.axes && r.axes.length === 2 && r.axes[0].cascade.file) {
+    const xq = () => interleave(r.axes[0].trainCpa, r.axes[1].trainCpa);
+    r.axes.forEach((a) => {
+      const ax = ['z', 'x'][a.axis];
+      out.push({ id: `cpa-${ax}-cascade`, label: `CPA view: axis ${ax}, GP cascade (${a.cascade.propagation})`, kind: 'cascade', file: a.cascade.file, name: `cascal-cpa-cascade-${ax}.json`,
+        xq, mean: a.cascade.trainMean, variance: a.cascade.trainVariance,
+        sweeps: (r.sweeps || []).map((sw, k) => ({ xq: sweepPoints(sw), mean: a.cascade.sweeps[k].mean, variance: a.cascade.sweeps[k].variance })) });
+      if (a.lookup && a.lookup.file) out.push({ id: `cpa-${ax}-lookup`, label: `CPA view: axis ${ax}, lookup table`, kind: 'lookup', file: a.lookup.file, name: `cascal-cpa-lookup-${ax}.json`, xq, mean: a.lookup.trainMean, variance: null, sweeps: [] });
+    });
+  }
+  return out;
+}
+
+function cascadeFilesHtml() {
+  const rows = modelFiles();
+  if (!rows.length) return '<p class="muted">No cascade fitted yet (Fit view: Fit cascade and baselines, or the CPA view).</p>';
+  return `<table class="kv">${rows.map((e) => {
+    const r = reopened.get(e.id);
+    return `<tr data-model-file="${esc(e.id)}"><th>${esc(e.label)}</th><td>
+      <button class="small" data-cfile="${esc(e.id)}">Save ${esc(e.name)}</button>
+      <label class="button small">Open…<input type="file" data-copen="${esc(e.id)}" accept=".json,application/json" hidden></label>
+      <span class="small ${r ? (r.identical ? 'ok' : 'error') : 'muted'}" data-k="reopened" data-identical="${r ? r.identical : ''}" data-max-mean="${r ? r.maxMean : ''}" data-max-variance="${r ? r.maxVariance : ''}">${r ? `${esc(r.name)}: ${r.identical ? 'identical predictions' : `max |Δ mean| ${r.maxMean}, max |Δ variance| ${r.maxVariance}`} at ${r.points} points` : `${(e.file.length / 1024).toFixed(0)} KB`}</span></td></tr>`;
+  }).join('')}</table>`;
+}
+
+const maxAbsDiff = (a, b) => {
+  if (!a || !b) return a == b ? 0 : Infinity; // eslint-disable-line eqeqeq
+  if (a.length !== b.length) return Infinity;
+  let d = 0;
+  for (let i = 0; i < a.length; i++) d = Math.max(d, Math.abs(a[i] - b[i]));
+  return d;
+};
+
+// Opens a model file with its class's fromJSON in the engine's worker and predicts where the
+// fit predicted: a file that reopens to the same model gives identical numbers.
+export async function reopenModelFile(id, text, name) {
+  const e = modelFiles().find((x) => x.id === id);
+  if (!e) throw new Error(`no fitted model ${id}`);
+  const r = await engine.call('openModel', { key: `open-${id}-${Date.now()}`, kind: e.kind, text, xq: e.xq(), sweeps: e.sweeps.map((s) => s.xq) });
+  let maxMean = maxAbsDiff(r.at.mean, e.mean), maxVariance = e.variance ? maxAbsDiff(r.at.variance, e.variance) : 0;
+  e.sweeps.forEach((s, i) => {
+    maxMean = Math.max(maxMean, maxAbsDiff(r.sweeps[i].mean, s.mean));
+    if (s.variance) maxVariance = Math.max(maxVariance, maxAbsDiff(r.sweeps[i].variance, s.variance));
+  });
+  const out = { name, maxMean, maxVariance, identical: maxMean === 0 && maxVariance === 0, points: r.at.mean.length + e.sweeps.reduce((n, s) => n + s.mean.length, 0) };
+  reopened.set(id, out);
+  return out;
 }

@@ -2,9 +2,9 @@
 // likelihood, jitter, residual RMS, optimiser report and warnings; baselines beside it when
 // the cascade and lookup APIs are in this build.
 import { state, set } from '../store.js';
-import { fitStage, fitErrors, stageLabel, engine, has, fitRequest, fitCascadeBaselines, cascadeQuery, lookupRequest } from '../app.js';
+import { fitStage, fitErrors, stageLabel, engine, has, fitRequest, fitCascadeBaselines, cascadeQuery, lookupRequest, cascadeAxes, chainProblem, preflightRefusal } from '../app.js';
 import { linePlot, color } from '../plot.js';
-import { num, angle } from '../units.js';
+import { num, angle, toUnit, label } from '../units.js';
 import { esc } from '../dom.js';
 import { bandCoverage, case2Sentence, case2Footnote, overConfident, pct } from '../coverage.js';
 
@@ -77,12 +77,16 @@ function stageResult(stage, app) {
 }
 
 // The cascade in the Model view's propagation mode beside Alternative 1 (propagation "none")
-// and the lookup-table cascade (Alternative 2), thesis §2.5, for two or more stages. On a
-// simulated case the truth is known and J (eq. 2.27) ranks them.
+// and the lookup table (Alternative 2), thesis §2.5, for two or more stages; one cascade per
+// output axis (stage 0's targets), each fitted in its own worker. On a simulated case the
+// truth is known and J (eq. 2.27) ranks them. Two input angles: the calibration η̂ = f̂ − x
+// along a sweep of each input, with the cascade's 99 % band (mean ± 2.576 √variance, where
+// variance = latent + noise + upstream).
+const Z99 = 2.5758293035489004;
 function baselines(el, app) {
-  const missing = ['fitCascade', 'fitLookupCascade'].filter((n) => !has(n));
+  const missing = ['fitCascade'].filter((n) => !has(n));
   if (missing.length) {
-    el.innerHTML = `<p class="muted">Not available in this build: ${missing.join(', ')} ${missing.length > 1 ? 'are' : 'is'} not in pkg/.</p>`;
+    el.innerHTML = `<p class="muted">Not available in this build: ${missing.join(', ')} is not in pkg/.</p>`;
     return;
   }
   if (state.stages.length < 2) {
@@ -91,6 +95,8 @@ function baselines(el, app) {
   }
   const c = state.cascade;
   const q = cascadeQuery();
+  const axes = cascadeAxes();
+  const chain = chainProblem();
   // Which Case 2 study the measured coverage comes from: the simulated case shown, else 2.1.
   const simCase = state.truth && state.truth.stages === state.stages.length ? (state.truth.case || (/Case (2\.[12])/.exec(state.truth.label) || [])[1] || null) : null;
   const coverageOf = (m) => (q.truth && m.variance && c && q.truth.length === m.mean.length ? bandCoverage(m.mean, m.variance, q.truth) : null);
@@ -100,23 +106,39 @@ function baselines(el, app) {
     return here + case2Sentence(simCase || '2.1', m.propagation);
   };
   const eu = state.display.errorUnit;
-  const lutNote = lookupRequest() ? '' : '<p class="muted small">The lookup table needs one input angle per stage; not shown.</p>';
+  const lutNote = lookupRequest() ? '' : '<p class="muted small">The lookup table needs one input angle per stage, or two stages of two angles each; not shown.</p>';
+  const cAxes = c ? (c.axes || [{ axis: 0, name: '', methods: c.methods, sweeps: [] }]) : [];
+  const multi = cAxes.length > 1;
+  const rows = (ax) => ax.methods.map((m) => {
+    const score = m.J !== null && m.J !== undefined ? m.J : rmsDiff(m.mean, ax.methods[0].mean);
+    const sig = m.variance ? Math.sqrt(Array.from(m.variance).reduce((s, v) => s + v, 0) / m.variance.length) : null;
+    const f = coverageOf(m);
+    const note = coverageNote(m, f);
+    const bad = (f !== null && overConfident(f)) || /^Over-confident/.test(note);
+    const engines = (m.stages || []).map((s) => s.engine).filter(Boolean).join(' · ');
+    return `<tr data-method="${esc(m.propagation)}" ${multi ? `data-axis="${esc(ax.name)}"` : ''}>${multi ? `<td>${esc(ax.name)}</td>` : ''}<td>${esc(m.name)}</td><td data-raw="${score}" data-k="J">${angle(score, eu)}</td><td data-k="sigma" data-raw="${sig ?? ''}">${sig === null ? '—' : angle(sig, eu)}</td><td data-k="coverage" data-raw="${f ?? ''}">${f === null ? '—' : pct(f)}</td><td>${(m.stages || []).map((st) => num(st.lml, 6)).join(' · ') || '—'}</td><td data-k="engines">${esc(engines || '—')}</td><td>${m.seconds.toFixed(2)} s</td><td class="small note ${bad ? 'warn' : 'muted'}" data-k="coverage-note">${esc(note)}</td></tr>`;
+  }).join('');
   el.innerHTML = `<div class="row"><label>propagation <select id="fit-propagation">${['full', 'literal', 'diagonal', 'none'].map((p) => `<option ${state.propagation === p ? 'selected' : ''}>${p}</option>`).join('')}</select></label>
-    <button id="fit-cascade" class="primary" data-compute>Fit cascade and baselines</button>
-    <span class="muted small">${state.stages.length} stages; compared on ${esc(q.label)}</span></div>${lutNote}
-    ${c ? `<div class="wide"><table class="kv baselines"><thead><tr><th>method</th><th>${c.methods[0].J === null ? 'RMS difference to the first row' : 'J = RMS(f̂ − f) (eq. 2.27)'}</th><th>mean σ̂</th><th>99 % band holds the truth</th><th>stage log marginal likelihoods</th><th>time</th><th></th></tr></thead><tbody>
-      ${c.methods.map((m) => {
-        const score = m.J !== null ? m.J : rmsDiff(m.mean, c.methods[0].mean);
-        const sig = m.variance ? Math.sqrt(Array.from(m.variance).reduce((a, v) => a + v, 0) / m.variance.length) : null;
-        const f = coverageOf(m);
-        const note = coverageNote(m, f);
-        const bad = (f !== null && overConfident(f)) || /^Over-confident/.test(note);
-        return `<tr data-method="${esc(m.propagation)}"><td>${esc(m.name)}</td><td data-raw="${score}" data-k="J">${angle(score, eu)}</td><td>${sig === null ? '—' : angle(sig, eu)}</td><td data-k="coverage" data-raw="${f ?? ''}">${f === null ? '—' : pct(f)}</td><td>${m.stages.map((s) => num(s.lml, 6)).join(' · ') || '—'}</td><td>${m.seconds.toFixed(2)} s</td><td class="small note ${bad ? 'warn' : 'muted'}" data-k="coverage-note">${esc(note)}</td></tr>`;
-      }).join('')}</tbody></table></div><p class="muted small" data-k="coverage-footnote">${esc(case2Footnote(simCase || '2.1'))}${simCase ? ` The “holds the truth” column is this run, on ${esc(q.label)}.` : ' Your data has no known truth: the sentences give the modes’ measured behaviour on simulated Case 2.1.'}</p><div id="plot-cascade"></div>` : '<p class="muted">Not fitted yet.</p>'}`;
+    <button id="fit-cascade" class="primary" data-compute ${chain ? 'data-off' : ''}>Fit cascade and baselines</button>
+    <span class="muted small">${state.stages.length} stages, ${axes.length} output ax${axes.length > 1 ? `es (${axes.map((a) => `${esc(a.name)}: ${esc(a.column)}`).join(', ')}), one worker each` : 'is'}; compared on ${esc(q.label)}</span></div>${lutNote}
+    ${chain ? `<div class="error" data-k="chain-error">${esc(chain)}</div>` : ''}
+    <div class="error" data-k="refusal" ${preflightRefusal.message ? '' : 'hidden'}>${esc(preflightRefusal.message || '')}</div>
+    ${c ? `<div class="wide"><table class="kv baselines"><thead><tr>${multi ? '<th>axis</th>' : ''}<th>method</th><th>${c.methods[0].J === null ? 'RMS difference to the first row' : 'J = RMS(f̂ − f) (eq. 2.27)'}</th><th>mean σ̂</th><th>99 % band holds the truth</th><th>stage log marginal likelihoods</th><th>engines</th><th>time</th><th></th></tr></thead><tbody>
+      ${cAxes.map(rows).join('')}</tbody></table></div>
+      ${cAxes.filter((ax) => ax.lookupError).map((ax) => `<p class="muted small" data-k="lookup-note">axis ${esc(ax.name)}: no lookup table — ${esc(ax.lookupError)}</p>`).join('')}
+      <p class="muted small" data-k="coverage-footnote">${esc(case2Footnote(simCase || '2.1'))}${simCase ? ` The “holds the truth” column is this run, on ${esc(q.label)}.` : ' Your data has no known truth: the sentences give the modes’ measured behaviour on simulated Case 2.1.'}</p>
+      <div id="plot-cascade"></div>${cAxes.flatMap((ax) => (ax.sweeps || []).map((sw) => `<div class="calib-plot" id="plot-cal-${esc(ax.name)}-${sw.along}" data-axis="${esc(ax.name)}" data-along="${sw.along}"></div>`)).join('')}` : '<p class="muted">Not fitted yet.</p>'}`;
   el.querySelector('#fit-propagation').onchange = (e) => set({ propagation: e.target.value, cascade: null });
   // Success re-renders through the store (set); only a failure needs an explicit re-render.
   el.querySelector('#fit-cascade').onclick = async () => { try { await fitCascadeBaselines(); } catch { app.rerender(); } };
-  if (c && q.xq.length === c.xq.length && !(q.xq.dims)) {
+  if (!c) return;
+  // Calibration plots along the sweeps, each in its own task (layout and uPlot's first draw
+  // of several plots in one task would be a long main-thread task).
+  for (const ax of cAxes) for (const sw of ax.sweeps || []) {
+    const target = el.querySelector(`#plot-cal-${CSS.escape(ax.name)}-${sw.along}`);
+    setTimeout(() => { if (target.isConnected) calibrationPlot(target, ax, sw, eu); }, 0);
+  }
+  if (q.xq.length === c.xq.length && !(q.xq.dims)) {
     // Estimates along the query (sorted), and the truth when the case is simulated.
     // At most ~500 points per curve: the plot is for the eye, and drawing all 2000 of the J
     // grid four times cost a 40 ms main-thread task.
@@ -127,11 +149,37 @@ function baselines(el, app) {
     const series = c.methods.map((m, k) => ({ label: m.name, stroke: color(k) }));
     const data = [x, ...c.methods.map((m) => order.map((i) => m.mean[i] - c.xq[i]))];
     if (q.truth) { series.push({ label: 'truth f − y₁', stroke: '#000', dash: [4, 4] }); data.push(order.map((i) => q.truth[i] - c.xq[i])); }
-    // Drawn in its own task after the table: the view's layout and uPlot's first draw in one
-    // task came close to the 100 ms long-task floor on a loaded machine.
     const target = el.querySelector('#plot-cascade');
     setTimeout(() => { if (target.isConnected) linePlot(target, { id: 'cascade', title: 'Cascade estimate f̂₁→ₙ(y) − y per method', xLabel: 'last-stage input (rad)', yLabel: 'f̂ − y (rad)', series, data }); }, 0);
   }
+}
+
+// η̂ = f̂ − x_axis of one axis along one sweep of the last stage's inputs: the first method
+// with its 99 % band, the others (baselines) as lines.
+export function calibrationPlot(target, ax, sw, eu) {
+  const xa = ax.axis;
+  // x of the sweep point for this axis's correction: the swept input when it is this axis,
+  // else the fixed one
+  const own = (i) => (sw.along === xa ? sw.xs[i] : sw.fixed);
+  const [first, ...rest] = sw.methods;
+  const err = (m, i) => toUnit(m.mean[i] - own(i), eu);
+  const half = (i) => toUnit(Z99 * Math.sqrt(Math.max(0, first.variance[i])), eu);
+  const n = sw.xs.length;
+  const idx = Array.from({ length: n }, (_, i) => i);
+  linePlot(target, {
+    id: `cal-${ax.name}-${sw.along}`, height: 260,
+    title: `axis ${ax.name}: calibration η̂ = f̂ − ${sw.along === xa ? sw.column : `x_${ax.name}`} along ${sw.column} (${sw.other} = ${num(sw.fixed, 5)} rad), 99 % band of the ${first.propagation} cascade`,
+    xLabel: `${sw.column} (rad)`, yLabel: `η̂ (${label(eu)})`,
+    series: [
+      { label: '99 % lower', stroke: 'rgba(31,95,168,0.5)', width: 1 },
+      { label: '99 % upper', stroke: 'rgba(31,95,168,0.5)', width: 1 },
+      { label: `cascade (${first.propagation})`, stroke: color(0), width: 2 },
+      ...rest.map((m, k) => ({ label: m.propagation === 'lookup' ? 'lookup table' : `cascade (${m.propagation})`, stroke: color(k + 1), dash: [5, 3] })),
+    ],
+    bands: [{ series: [2, 1] }],
+    data: [Array.from(sw.xs), idx.map((i) => err(first, i) - half(i)), idx.map((i) => err(first, i) + half(i)), idx.map((i) => err(first, i)), ...rest.map((m) => idx.map((i) => err(m, i)))],
+  });
+  target.dataset.bandMin = Math.min(...idx.map((i) => half(i)));
 }
 
 function rmsDiff(a, b) {

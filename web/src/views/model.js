@@ -2,8 +2,8 @@
 // JSON for anything deeper), initial values, bounds and fixed flags, noise, optimiser, and
 // the propagation mode between stages (when the cascade is in this build).
 import { state, set } from '../store.js';
-import { updateStage, stageLabel, has, engine, status } from '../app.js';
-import { PRESETS, LEAF_TYPES, LEAF_PARAMS, newLeaf, presetKernel, builderShape, fromBuilder, leaves, clone } from '../kernels.js';
+import { updateStage, stageLabel, has, engine, status, presetList, coreCall } from '../app.js';
+import { LEAF_TYPES, LEAF_PARAMS, newLeaf, builderShape, fromBuilder, leaves, clone, cachedPresets, loadCpaPreset, CUSTOM, CPA_CASCADE, CPA_CASCADE_LABEL } from '../kernels.js';
 import { esc } from '../dom.js';
 
 export const id = 'model';
@@ -36,9 +36,11 @@ function stageCard(stage, app) {
   card.innerHTML = `
     <h2>${esc(stageLabel(stage))}</h2>
     <div class="row">
-      <label>Kernel preset <select data-k="preset">${Object.entries(PRESETS).map(([k, p]) => `<option value="${k}" ${stage.preset === k ? 'selected' : ''}>${esc(p.label)}</option>`).join('')}</select></label>
-      <label ${PRESETS[stage.preset]?.needsTeeth ? '' : 'hidden'}>Tooth count n <input type="number" min="1" step="1" data-k="teeth" value="${stage.teeth}"></label>
+      <label>Kernel preset <select data-k="preset">${presetOptions(stage, nd)}</select></label>
+      <label>Tooth count n <input type="number" min="1" step="1" data-k="teeth" value="${stage.teeth ?? ''}" placeholder="core default" class="w6"></label>
+      <label>Engine <select data-k="engine">${['auto', 'dense', 'fourier'].map((e) => `<option ${(stage.engine || 'auto') === e ? 'selected' : ''}>${e}</option>`).join('')}</select></label>
     </div>
+    <div class="muted small">Presets come from the core (kernelPresets, cpaPreset). Engine "auto": exact for the kernel, the cheapest for the number of rows (the Fourier engine for periodic products).${stage.preset === CPA_CASCADE ? ' The CPA cascade preset gives each output axis its own stage settings (cpaPreset({axis}).stages); the kernel below is axis 0’s — editing it makes the stage custom.' : ''}</div>
     <h3>Kernel</h3>
     ${shape ? builderHtml(shape, nd) : '<p class="muted small">Nested spec: edit it as JSON below.</p>'}
     <h3>Hyperparameters <span class="muted small">initial values, bounds (natural units) and fixed flags</span></h3>
@@ -54,9 +56,9 @@ function stageCard(stage, app) {
       <label>lower <input data-k="nlo" value="${stage.noise.bounds?.[0] ?? ''}"></label>
       <label>upper <input data-k="nhi" value="${stage.noise.bounds?.[1] ?? ''}"></label>
       <label><input type="checkbox" data-k="nfix" ${stage.noise.fixed ? 'checked' : ''}> fixed</label>
-      <label>restarts <input type="number" min="0" data-k="restarts" value="${stage.optimize.restarts}"></label>
-      <label>max iter <input type="number" min="1" data-k="maxIter" value="${stage.optimize.maxIter}"></label>
-      <label>seed <input type="number" min="0" data-k="seed" value="${stage.optimize.seed}"></label>
+      <label>restarts <input type="number" min="0" data-k="restarts" value="${stage.optimize?.restarts ?? ''}"></label>
+      <label>max iter <input type="number" min="1" data-k="maxIter" value="${stage.optimize?.maxIter ?? ''}"></label>
+      <label>seed <input type="number" min="0" data-k="seed" value="${stage.optimize?.seed ?? ''}"></label>
     </div>
     <div class="error small" data-k="error"></div>`;
   const q = (k) => card.querySelector(`[data-k="${k}"]`);
@@ -68,15 +70,32 @@ function stageCard(stage, app) {
       app.rerender();
     } catch (e) { err(e.message); status(e.message, 'error'); }
   };
-  q('preset').onchange = () => {
-    const preset = q('preset').value;
-    setKernel(preset === 'custom' ? stage.kernel : presetKernel(preset, nd, stage.teeth), { preset });
+  // A preset's kernel, noise and optimizer from the core, for this stage's inputs and teeth.
+  const applyPreset = async (preset, teeth) => {
+    try {
+      if (preset === CUSTOM) { updateStage(stage.id, { preset, teeth }); app.rerender(); return; }
+      if (preset === CPA_CASCADE) {
+        const p = await loadCpaPreset(coreCall, 0, teeth || undefined);
+        const k = state.stages.indexOf(stage);
+        const st = p.stages[k];
+        updateStage(stage.id, { preset, teeth, kernel: st.kernel, noise: st.noise ?? stage.noise, optimize: st.optimize ?? stage.optimize });
+        app.rerender();
+        return;
+      }
+      const list = await presetList(nd, teeth || undefined);
+      const p = list.find((x) => x.id === preset);
+      if (!p) throw new Error(`preset ${preset}: not in the core's kernelPresets for ${nd} input${nd > 1 ? 's' : ''}`);
+      await setKernel(p.kernel, { preset, teeth, noise: p.noise ?? stage.noise, optimize: p.optimize ?? stage.optimize });
+    } catch (e) { err(e.message); status(e.message, 'error'); }
   };
+  q('preset').onchange = () => applyPreset(q('preset').value, stage.teeth);
   q('teeth').onchange = () => {
-    const teeth = Number(q('teeth').value);
-    if (!(Number.isInteger(teeth) && teeth >= 1)) { err('tooth count: expected a whole number ≥ 1'); return; }
-    setKernel(presetKernel('cpa', nd, teeth), { teeth });
+    const text = q('teeth').value.trim();
+    const teeth = text === '' ? null : Number(text);
+    if (teeth !== null && !(Number.isInteger(teeth) && teeth >= 1)) { err('tooth count: expected a whole number ≥ 1'); return; }
+    applyPreset(stage.preset, teeth);
   };
+  q('engine').onchange = () => { updateStage(stage.id, { engine: q('engine').value }); app.rerender(); };
   q('apply-json').onclick = () => {
     let k;
     try { k = JSON.parse(q('json').value); } catch (e) { q('json-error').textContent = `JSON: ${e.message}`; return; }
@@ -132,7 +151,7 @@ function stageCard(stage, app) {
           if (!leaf.fixed.length) delete leaf.fixed;
         }
       } catch (e) { err(e.message); return; }
-      setKernel(kernel, { preset: stage.preset === 'custom' ? 'custom' : stage.preset });
+      setKernel(kernel, { preset: stage.preset === CPA_CASCADE ? CUSTOM : stage.preset });
     };
   });
   // Noise and optimiser.
@@ -141,12 +160,25 @@ function stageCard(stage, app) {
       const noise = { type: 'gaussian', variance: parseNumber(q('nv').value, 'σn² initial'), fixed: q('nfix').checked,
         bounds: [parseNumber(q('nlo').value, 'σn² lower'), parseNumber(q('nhi').value, 'σn² upper')] };
       const optimize = { restarts: parseWhole(q('restarts').value, 'restarts'), maxIter: parseWhole(q('maxIter').value, 'max iter'), seed: parseWhole(q('seed').value, 'seed') };
-      updateStage(stage.id, { noise, optimize });
+      updateStage(stage.id, { noise, optimize, ...(stage.preset === CPA_CASCADE ? { preset: CUSTOM } : {}) });
       err('');
     } catch (e) { err(e.message); }
   };
   ['nv', 'nlo', 'nhi', 'nfix', 'restarts', 'maxIter', 'seed'].forEach((k) => { q(k).onchange = onNoise; });
   return card;
+}
+
+// The core's presets for this stage's inputs (fetched once, then the view re-renders), the
+// CPA cascade preset for a two-stage 2-DOF cascade, and custom.
+function presetOptions(stage, nd) {
+  const list = has('kernelPresets') ? cachedPresets(nd, stage.teeth || undefined) : [];
+  if (list === null) presetList(nd, stage.teeth || undefined).then(() => set({})).catch((e) => status(e.message, 'error'));
+  const opts = (list || []).map((p) => [p.id, p.label]);
+  const twoDof = state.stages.length === 2 && state.stages.every((s) => s.inputs.length === 2);
+  if (has('cpaPreset') && (twoDof || stage.preset === CPA_CASCADE)) opts.push([CPA_CASCADE, CPA_CASCADE_LABEL]);
+  opts.push([CUSTOM, 'Custom (builder / JSON)']);
+  if (!opts.some(([id]) => id === stage.preset)) opts.unshift([stage.preset, `${stage.preset} (not in this build's presets)`]);
+  return opts.map(([id, lab]) => `<option value="${esc(id)}" ${stage.preset === id ? 'selected' : ''}>${esc(lab)}</option>`).join('');
 }
 
 const allDims = (nd) => Array.from({ length: nd }, (_, i) => i);
