@@ -24,11 +24,12 @@ const csv = (names, cols) => {
 };
 const col = (pts, k) => Float64Array.from({ length: pts.data.length / pts.dims }, (_, i) => pts.data[i * pts.dims + k]);
 
+// n1: the device file's rows (a square; default the simulation's 6400).
 // Returns {bench, device} paths (and the texts) of the two files written into `dir`.
-export function makeUserCsvs(dir = mkdtempSync(join(tmpdir(), 'cascal-user-')), { seed = 0 } = {}) {
+export function makeUserCsvs(dir = mkdtempSync(join(tmpdir(), 'cascal-user-')), { seed = 0, n1 } = {}) {
   init();
   mkdirSync(dir, { recursive: true });
-  const sim = cascal.simulateCpa({ seed });
+  const sim = cascal.simulateCpa(n1 ? { seed, n1 } : { seed });
   const s0 = sim.stage0, s1 = sim.stage1;
   const benchText = csv(['ptb_z', 'ptb_x', 'theo_z', 'theo_x'], [col(s0.ptb, 0), col(s0.ptb, 1), s0.theodolite.z, s0.theodolite.x]);
   const deviceText = csv(['cpa_z', 'cpa_x', 'ptb_z', 'ptb_x'], [col(s1.cpa, 0), col(s1.cpa, 1), col(s1.ptb, 0), col(s1.ptb, 1)]);

@@ -209,7 +209,7 @@ const ops = {
     const c = cascal.fitCascade(request);
     const seconds = (performance.now() - t0) / 1000;
     const file = JSON.stringify(c);
-    const report = c.report();
+    const report = typeof c.report === 'function' ? c.report() : null;
     const train = c.predict(stage1.input, {});
     const held = sim ? c.predict(sim.heldOut.cpa, {}) : null;
     const sweep = sweeps.map((q) => { const p = c.predict(q, {}); return { propagation: request.propagation, mean: p.mean, variance: p.variance }; });
