@@ -60,7 +60,7 @@ async function uploadAndMap(page, name, text, { input = 'encoder_deg', target = 
   await page.waitForFunction((n) => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith(n)), name);
   const card = page.locator('#datasets section', { hasText: name });
   await card.locator('[data-role=in0]').selectOption(input);
-  await card.locator('[data-role=target]').selectOption(target);
+  await card.locator('[data-role=t0]').selectOption(target);
   for (const col of [input, target]) {
     await page.locator('#datasets section', { hasText: name }).locator(`[data-unit="${col}"]`).selectOption(unit);
     await page.waitForFunction(([n, c, un]) => {
@@ -848,7 +848,7 @@ test('CSV names and cells are rendered as text: markup in a header or a cell nev
   await page.waitForFunction(() => window.cascalApp.state.datasets.length === 1);
   await page.locator('#datasets table.preview th').nth(1).waitFor();
   assert.equal((await page.locator('#datasets table.preview th').nth(1).innerText()).split('\n')[0], evil, 'the header shows the markup literally');
-  assert.equal(await page.locator('[data-role=target] option', { hasText: evil }).count(), 1);
+  assert.equal(await page.locator('[data-role=t0] option', { hasText: evil }).count(), 1);
   for (const view of ['model', 'fit', 'export', 'data']) {
     await page.click(`#nav a[data-view=${view}]`);
     await page.waitForTimeout(150);
@@ -977,15 +977,15 @@ test('a large CSV in the page (CRLF, blank lines, units) gives the numbers and e
 
 // The 2-DOF CPA demo from the single file, with N1 = 1600 and a short optimizer run (the
 // default optimizer takes minutes per axis on this machine): the page's numbers equal the
-// same simulateCpa/fitCpa/fitCpaLookup calls in Node, and the cascade beats the raw reading.
-test('CPA demo (N1 = 1600) from file:// matches fitCpa and fitCpaLookup in Node', async () => {
+// same simulateCpa, fitCascade(cpaPreset) and fitCpaLookup calls in Node, and the cascade beats the raw reading.
+test('CPA demo (N1 = 1600) from file:// matches fitCascade(cpaPreset) and fitCpaLookup in Node', async () => {
   const { context, page, errors } = await openPage(browser, { height: 1100 });
   const spec = { seed: 0, teeth: 4, n1: 1600, propagation: 'none', form: 'product', optimize: { restarts: 0, maxIter: 3 } };
   await page.goto(singleFileUrl(`#demo=cpa&n1=${spec.n1}&restarts=0&maxIter=3`));
   await page.locator('#status-cancel:not([hidden])').waitFor();
   assert.equal(await page.locator('#cpa-run').isDisabled(), true, 'the run button is disabled while the job runs');
   const t0 = performance.now();
-  // The progress bar's values as the two workers report (2 fits each, so 1, 2, 3, 4 of 4).
+  // The progress bar's values as the two workers report (the sum of both axes' fractions of 1).
   await page.evaluate(() => {
     const el = document.getElementById('status-progress');
     window.__cpaProgress = [];
@@ -1010,43 +1010,47 @@ test('CPA demo (N1 = 1600) from file:// matches fitCpa and fitCpaLookup in Node'
   for (const [axis, name] of [[0, 'z'], [1, 'x']]) {
     const stage0 = { input: sim.stage0.ptb, target: axis ? sim.stage0.theodolite.x : sim.stage0.theodolite.z };
     const stage1 = { input: sim.stage1.cpa, reference: sim.stage1.ptb };
-    const cal = cascal.fitCpa({ stage0, stage1, axis, teeth: spec.teeth, form: spec.form, propagation: spec.propagation, optimize: spec.optimize });
-    const j = cal.toJSON();
+    const preset = cascal.cpaPreset({ axis, teeth: spec.teeth, form: spec.form });
+    const cal = cascal.fitCascade({ ...preset, propagation: spec.propagation, stages: preset.stages.map((s, k) => ({ ...s, optimize: { ...(s.optimize || {}), ...spec.optimize }, ...(k ? stage1 : stage0) })) });
+    const report = cal.report();
     const lut = cascal.fitCpaLookup({ stage0, stage1, axis });
     const tTrain = col(sim.stage1.truth, axis), tHeld = col(sim.heldOut.truth, axis);
     const want = {
-      'cascade-train': rms(cal.predict(sim.stage1.cpa).mean, tTrain), 'cascade-held': rms(cal.predict(sim.heldOut.cpa).mean, tHeld), 'cascade-cv': j.crossValidation.rms,
+      'cascade-train': rms(cal.predict(sim.stage1.cpa, {}).mean, tTrain), 'cascade-held': rms(cal.predict(sim.heldOut.cpa, {}).mean, tHeld),
       'lookup-train': rms(lut.predict(sim.stage1.cpa), tTrain), 'lookup-held': rms(lut.predict(sim.heldOut.cpa), tHeld),
       'uncalibrated-train': rms(col(sim.stage1.cpa, axis), tTrain), 'uncalibrated-held': rms(col(sim.heldOut.cpa, axis), tHeld),
     };
     for (const [k, v] of Object.entries(want)) close(Number(shown[`${name}-${k}`]), v, `${name} ${k}`);
-    assert.equal(Number(shown[`${name}-cascade-features`]), j.stage1.featureColumns);
+    assert.equal(shown[`${name}-cascade-engine`], report.stages[1].engine);
     // Honest uncertainty: the held-out truth inside the 99 % band of the predicted variance.
-    const held = cal.predict(sim.heldOut.cpa);
+    const held = cal.predict(sim.heldOut.cpa, {});
     let inside = 0;
     for (let i = 0; i < tHeld.length; i++) if (Math.abs(held.mean[i] - tHeld[i]) <= 2.5758293035489004 * Math.sqrt(Math.max(0, held.variance[i]))) inside++;
     // (one point may sit on the band's edge: page and Node means agree to 1e-9, not bitwise)
     assert.ok(Math.abs(Number(shown[`${name}-cascade-coverage`]) - inside / tHeld.length) <= 1 / tHeld.length + 1e-12, `${name} coverage: page ${shown[`${name}-cascade-coverage`]} vs Node ${inside / tHeld.length}`);
     assert.equal(await page.locator(`[data-k="${name}-cascade-overconfident"]`).count(), inside / tHeld.length < 0.95 ? 1 : 0, `${name} over-confidence note`);
     console.log(`# CPA ${name}: 99 % band holds the held-out truth at ${(100 * inside / tHeld.length).toFixed(1)} %`);
-    assert.equal(Number(shown[`${name}-cascade-rank`]), j.stage1.propagatedRank);
-    close(hyper[`${name}:stage1.noiseVariance`], j.stage1.noiseVariance, `${name} stage-1 noise`);
-    close(hyper[`${name}:stage0.logMarginalLikelihood`], j.stage0.logMarginalLikelihood, `${name} stage-0 LML`);
-    close(hyper[`${name}:stage1.logMarginalLikelihood`], j.stage1.logMarginalLikelihood, `${name} stage-1 LML`);
+    assert.equal(Number(shown[`${name}-cascade-rank`]), report.stages[1].propagatedRank);
+    const s1 = cal.stage(1), s0 = cal.stage(0);
+    close(hyper[`${name}:stage1.noiseVariance`], s1.noise().variance, `${name} stage-1 noise`);
+    close(hyper[`${name}:stage0.logMarginalLikelihood`], s0.logMarginalLikelihood(), `${name} stage-0 LML`);
+    close(hyper[`${name}:stage1.logMarginalLikelihood`], s1.logMarginalLikelihood(), `${name} stage-1 LML`);
+    s0.free(); s1.free();
     assert.ok(want['cascade-held'] < want['uncalibrated-held'], `${name}: cascade held-out RMS ${want['cascade-held']} vs uncalibrated ${want['uncalibrated-held']}`);
     // The warning appears exactly where held-out RMS > 1.3 × training RMS.
     for (const m of ['cascade', 'lookup', 'uncalibrated']) {
       const warned = await page.locator(`[data-k="${name}-${m}-warning"]`).count();
       assert.equal(warned, Number(shown[`${name}-${m}-held`]) > 1.3 * Number(shown[`${name}-${m}-train`]) ? 1 : 0, `${name} ${m} warning`);
     }
-    console.log(`# CPA ${name}: held-out RMS cascade ${want['cascade-held'].toExponential(3)}, lookup ${want['lookup-held'].toExponential(3)}, uncalibrated ${want['uncalibrated-held'].toExponential(3)} rad; train cascade ${want['cascade-train'].toExponential(3)}, CV ${j.crossValidation.rms.toExponential(3)}`);
+    console.log(`# CPA ${name}: held-out RMS cascade ${want['cascade-held'].toExponential(3)}, lookup ${want['lookup-held'].toExponential(3)}, uncalibrated ${want['uncalibrated-held'].toExponential(3)} rad; train cascade ${want['cascade-train'].toExponential(3)}`);
     cal.free(); lut.free();
   }
   assert.equal(await page.locator('#cpa-results .plot canvas').count() >= 6, true, 'four sweeps and two heatmaps drawn');
   assert.equal(await page.locator('#cpa-run').isDisabled(), false, 'the run button is enabled again');
-  assert.deepEqual(await page.evaluate(() => window.__cpaProgress), [[1, 4], [2, 4], [3, 4], [4, 4]], 'progress over both workers');
+  const prog = await page.evaluate(() => window.__cpaProgress);
+  assert.ok(prog.length >= 2 && prog.every(([v, m], i) => m === 2 && (i === 0 || v >= prog[i - 1][0])) && prog.at(-1)[0] === 2, `progress over both workers rises to 2 of 2: ${JSON.stringify(prog)}`);
   await until(() => page.workers().length === 1, () => `${page.workers().length} workers after the CPA job, expected 1 (its two are terminated)`);
-  // All ten columns of the results table fit in its card at 1280 px (no horizontal scroll).
+  // All the columns of the results table fit in its card at 1280 px (no horizontal scroll).
   const table = await page.$eval('#cpa-results .wide', (w) => ({ client: w.clientWidth, scroll: w.scrollWidth, right: w.querySelector('tr').lastElementChild.getBoundingClientRect().right, box: w.getBoundingClientRect().right }));
   assert.ok(table.scroll <= table.client && table.right <= table.box + 0.5, `CPA table ${table.scroll} px wide in ${table.client} px`);
   // The study is part of the session: export, open in a fresh page, identical numbers (every

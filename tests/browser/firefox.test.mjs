@@ -175,7 +175,7 @@ test('Firefox: a CSV uploaded, mapped in degrees and fitted equals the Node API'
     await page.waitForFunction((q, v) => document.querySelector(q) && document.querySelector(q).value === v, { polling: 50 }, sel, value);
   };
   await pick('#datasets [data-role=in0]', 'encoder_deg');
-  await pick('#datasets [data-role=target]', 'reference_deg');
+  await pick('#datasets [data-role=t0]', 'reference_deg');
   for (const col of ['encoder_deg', 'reference_deg']) await pick(`#datasets [data-unit="${col}"]`, 'deg');
   await page.waitForFunction(() => { const d = window.cascalApp.state.datasets[0]; return d.units.encoder_deg === 'deg' && d.units.reference_deg === 'deg'; }, { polling: 50 });
   await shot(page, 'firefox-upload-mapped');

@@ -128,7 +128,7 @@ const ops = {
       sweeps.forEach((q, k) => { const sp = c.predict(q, {}); out.sweeps[k].push({ propagation, mean: sp.mean, variance: sp.variance }); });
       const file = method === 0 ? JSON.stringify(c) : null;
       if (method === 0) models.set(key, c); else c.free();
-      out.methods.push({ name: propagation === 'none' ? 'none (Alternative 1)' : propagation, propagation, mean: p.mean, variance: p.variance, latent: p.latent ?? null, noise: p.noise ?? null, upstream: p.upstream ?? null, J: score(p.mean), seconds, stages, report, file });
+      out.methods.push({ name: propagation === 'none' ? 'none (Alternative 1)' : propagation, propagation, mean: p.mean, variance: p.variance, J: score(p.mean), seconds, stages, report, file });
     });
     if (lookup) {
       const t0 = performance.now();
