@@ -70,7 +70,7 @@ test('user CSVs: roles recognised and chained, both axes calibrated with bands, 
   await page.evaluate(() => new MutationObserver(() => window.__progress(document.getElementById('status-text').textContent)).observe(document.getElementById('status-text'), { childList: true, characterData: true, subtree: true }));
   await page.click('#fit-cascade');
   await page.waitForFunction(() => document.querySelectorAll('#baselines tr[data-axis]').length >= 2 && document.querySelectorAll('.calib-plot[data-axis] canvas').length >= 4, null, { timeout: 300000 });
-  assert.ok(progress.some((t) => /axis z: .*evaluation \d+ of \d+/.test(t) && /axis x: /.test(t)), `progress of both axes shown: ${progress.slice(-3).join(' | ')}`);
+  assert.ok(progress.some((t) => /axis z: .*evaluation \d+ of ~\d+/.test(t) && /axis x: /.test(t)), `progress of both axes shown: ${progress.slice(-3).join(' | ')}`);
   const shown = await page.evaluate(() => window.cascalApp.state.cascade.axes.map((a) => ({ name: a.name, methods: a.methods.map((m) => ({ propagation: m.propagation, mean: Array.from(m.mean), variance: m.variance && Array.from(m.variance), file: m.file })), bandMin: Math.min(...[...document.querySelectorAll(`.calib-plot[data-axis="${a.name}"]`)].map((e) => Number(e.dataset.bandMin))) })));
   assert.deepEqual(shown.map((a) => a.name), ['z', 'x']);
   for (const [axis, a] of shown.entries()) {

@@ -231,13 +231,16 @@ export const fitErrors = new Map();
 // Pre-flight (estimateCascade, no fit): which engine each stage would use and the memory it
 // needs. Returns null when every stage can run (or this build has no estimateCascade), else
 // the messages of the stages that cannot, each saying what to change.
+// `estimates` (optional, filled in): per request the engine's estimated seconds of the fit.
 export const preflightRefusal = { message: null };
-export async function preflight(requests, labels = requests.map(() => '')) {
+export async function preflight(requests, labels = requests.map(() => ''), estimates = []) {
   if (!has('estimateCascade')) return null;
   const strip = (r) => ({ ...r, onProgress: undefined });
   const out = [];
   for (const [i, r] of requests.entries()) {
     const e = await coreCall('estimateCascade', [strip(r)]);
+    const secs = e.stages.map((st) => st.estimatedSeconds);
+    estimates[i] = secs.every((v) => Number.isFinite(v)) ? secs.reduce((a, b) => a + b, 0) : null;
     if (e.ok) continue;
     e.stages.forEach((st, k) => {
       if (st.withinBudget === false || st.message) out.push(`${labels[i]}stage ${k} (${st.rows} rows, ${st.engine}, ${(st.bytes / 1048576).toFixed(0)} MB): ${st.message || 'over the memory budget'}`);
@@ -385,13 +388,16 @@ export function sweepQueries(n = 300) {
   });
 }
 
-// Progress and time left of one axis's fits from the engine's onProgress events
-// ({stage, stages, evaluation, maxEvaluations, elapsedSeconds, engine}, plus the worker's
-// method index of `methods`). The rate of the current stage (seconds per evaluation since
-// the stage began) times the evaluations left of its expected count; fits still to come on
-// this axis are assumed to take as long as the first one did.
+// Progress and time left of one axis's fits from the engine's onProgress events (as the
+// worker relays them: {method, stage, stages, evaluation, expectedEvaluations,
+// maxEvaluations, elapsedSeconds, engine}, method = index of `methods` on this axis). The
+// rate of the current stage (seconds per evaluation since the stage began) times the
+// evaluations left of its expected count; fits still to come on this axis are assumed to
+// take as long as the first one did.
 export class AxisProgress {
-  constructor(name, methods) { this.name = name; this.methods = methods; this.ev = null; this.stageStart = 0; this.firstMethodSeconds = null; this.done = false; }
+  // estimate: the engine's estimated seconds of one fit on this axis (estimateCascade), used
+  // until the fit's last stage reports
+  constructor(name, methods, estimate = null) { this.name = name; this.methods = methods; this.estimate = estimate; this.created = performance.now(); this.ev = null; this.stageStart = 0; this.firstMethodSeconds = null; this.done = false; }
   update(ev) {
     const prev = this.ev;
     if (!prev || prev.method !== ev.method || prev.stage !== ev.stage) {
@@ -405,16 +411,19 @@ export class AxisProgress {
     const e = this.ev;
     if (this.done) return 1;
     if (!e) return 0;
-    const inStage = e.maxEvaluations > 0 ? Math.min(1, e.evaluation / e.maxEvaluations) : 0;
+    const inStage = e.expectedEvaluations > 0 ? Math.min(1, e.evaluation / e.expectedEvaluations) : 0;
     return Math.min(1, ((e.method || 0) + (e.stage + inStage) / e.stages) / this.methods);
   }
   // null until the last stage of a fit has reported (stage 0 is small and says little).
   secondsLeft() {
     const e = this.ev;
     if (this.done) return 0;
-    if (!e || e.stage < e.stages - 1 || !(e.evaluation > 0)) return null;
+    if (!e || e.stage < e.stages - 1 || !(e.evaluation > 0)) {
+      if (!Number.isFinite(this.estimate)) return null;
+      return Math.max(0, this.estimate * this.methods - (performance.now() - this.created) / 1000);
+    }
     const rate = (e.elapsedSeconds - this.stageStart) / e.evaluation;
-    const thisFit = Math.max(0, e.maxEvaluations - e.evaluation) * rate;
+    const thisFit = Math.max(0, e.expectedEvaluations - e.evaluation) * rate;
     const later = (this.methods - 1 - (e.method || 0)) * (this.firstMethodSeconds ?? e.elapsedSeconds + thisFit);
     return thisFit + later;
   }
@@ -423,7 +432,7 @@ export class AxisProgress {
     if (this.done) return `axis ${this.name}: done`;
     if (!e) return `axis ${this.name}: starting`;
     const left = this.secondsLeft();
-    return `axis ${this.name}: ${this.methods > 1 ? `fit ${(e.method || 0) + 1}/${this.methods}, ` : ''}stage ${e.stage + 1}/${e.stages} (${e.engine}), evaluation ${e.evaluation} of ${e.maxEvaluations}, ${e.elapsedSeconds.toFixed(1)} s${left === null ? '' : `, ≈ ${Math.ceil(left)} s left`}`;
+    return `axis ${this.name}: ${this.methods > 1 ? `fit ${(e.method || 0) + 1}/${this.methods}, ` : ''}stage ${e.stage + 1}/${e.stages}${e.engine ? ` (${e.engine})` : ''}, evaluation ${e.evaluation} of ~${e.expectedEvaluations}${e.maxEvaluations > e.expectedEvaluations ? ` (≤ ${e.maxEvaluations})` : ''}, ${e.elapsedSeconds.toFixed(1)} s${left === null ? '' : `, ≈ ${Math.ceil(left)} s left`}`;
   }
 }
 
@@ -431,9 +440,9 @@ export class AxisProgress {
 // a failure on one axis terminates the others and names the axis. `job(engine, axis,
 // onEvent)` returns the axis's result. The status bar shows each axis's progress and the
 // longest time left.
-export async function runAxes(label, axes, methods, job) {
+export async function runAxes(label, axes, methods, job, estimates = []) {
   const workers = pool(axes.length, 'cascal-axis');
-  const trackers = axes.map((a) => new AxisProgress(a.name, methods));
+  const trackers = axes.map((a, i) => new AxisProgress(a.name, methods, estimates[i] ?? null));
   try {
     return await runJob(label, async (_eng, onProgress) => {
       const report = () => {
@@ -462,7 +471,8 @@ export async function fitCascadeBaselines() {
   const what = `Fitting the cascade (${propagation}) and baselines${axes.length > 1 ? `, ${axes.length} axes in ${axes.length} workers` : ''}`;
   let requests;
   try { requests = await Promise.all(axes.map((a) => cascadeRequest(a.axis, propagation))); } catch (e) { status(`${what}: ${e.message}`, 'error'); throw e; }
-  const refusal = await preflight(requests, axes.map((a) => (axes.length > 1 ? `axis ${a.name}: ` : '')));
+  const estimates = [];
+  const refusal = await preflight(requests, axes.map((a) => (axes.length > 1 ? `axis ${a.name}: ` : '')), estimates);
   if (refusal) throw refuse(what, refusal);
   preflightRefusal.message = null;
   const { xq, truth, label } = cascadeQuery();
@@ -470,7 +480,7 @@ export async function fitCascadeBaselines() {
   const methods = propagation === 'none' ? ['none'] : [propagation, 'none'];
   const key = newId('c');
   const results = await runAxes(what, axes, methods.length, (eng, a, onEvent) =>
-    eng.call('cascadeAxis', { key: `${key}-${a.axis}`, request: requests[a.axis], methods, lookup: lookupRequest(a.axis), xq, truth, sweeps: sweeps.map((s) => s.xq) }, { onProgress: onEvent }));
+    eng.call('cascadeAxis', { key: `${key}-${a.axis}`, request: requests[a.axis], methods, lookup: lookupRequest(a.axis), xq, truth, sweeps: sweeps.map((s) => s.xq) }, { onProgress: onEvent }), estimates);
   const perAxis = results.map((r, i) => ({ methods: r.methods, lookupError: r.lookup?.error ?? null, ...axes[i], sweeps: sweeps.map((s, k) => ({ along: s.along, fixed: s.fixed, column: s.column, other: s.other, xs: s.xs, methods: r.sweeps[k] })) }));
   // methods and xq of axis 0 at the top level: the single-axis shape of earlier sessions.
   set({ cascade: { methods: perAxis[0].methods, xq, key, label, propagation, stages: state.stages.length, axes: perAxis } });

@@ -26,6 +26,22 @@ function transferables(value, out = new Set()) {
   return out;
 }
 
+// The engine's onProgress events of one fit, forwarded to the page at most every 100 ms (and
+// at each stage's start), with the fit's elapsed seconds measured here
+// when the event does not carry them and the method's index for the page's time left.
+function progressRelay(progress, method) {
+  const t0 = performance.now();
+  let lastPost = 0, lastStage = -1;
+  return (ev) => {
+    const now = performance.now();
+    const expected = ev.expectedEvaluations ?? ev.maxEvaluations;
+    if (ev.stage === lastStage && now - lastPost < 100) return;
+    lastPost = now; lastStage = ev.stage;
+    progress({ method, stage: ev.stage, stages: ev.stages, evaluation: ev.evaluation, expectedEvaluations: expected, maxEvaluations: ev.maxEvaluations ?? expected,
+      elapsedSeconds: ev.elapsedSeconds ?? (now - t0) / 1000, engine: ev.engine });
+  };
+}
+
 function rms(values) {
   let s = 0;
   for (const v of values) s += v * v;
@@ -107,13 +123,7 @@ const ops = {
       return Math.sqrt(s / truth.length);
     };
     methods.forEach((propagation, method) => {
-      let lastPost = 0, lastStage = -1;
-      const onProgress = (ev) => {
-        const now = performance.now();
-        if (ev.stage === lastStage && now - lastPost < 100 && ev.evaluation < ev.maxEvaluations) return;
-        lastPost = now; lastStage = ev.stage;
-        progress({ method, stage: ev.stage, stages: ev.stages, evaluation: ev.evaluation, maxEvaluations: ev.maxEvaluations, elapsedSeconds: ev.elapsedSeconds, engine: ev.engine });
-      };
+      const onProgress = progressRelay(progress, method);
       const t0 = performance.now();
       const c = cascal.fitCascade({ ...request, propagation, onProgress });
       const seconds = (performance.now() - t0) / 1000;
@@ -192,13 +202,7 @@ const ops = {
     const stage0 = loaded ? loaded.stage0 : { input: sim.stage0.ptb, target: axis === 0 ? sim.stage0.theodolite.z : sim.stage0.theodolite.x };
     const stage1 = loaded ? loaded.stage1 : { input: sim.stage1.cpa, reference: sim.stage1.ptb };
     const preset = cascal.cpaPreset({ axis, ...(teeth ? { teeth } : {}), ...(form ? { form } : {}) });
-    let lastPost = 0, lastStage = -1;
-    const onProgress = (ev) => {
-      const now = performance.now();
-      if (ev.stage === lastStage && now - lastPost < 100 && ev.evaluation < ev.maxEvaluations) return;
-      lastPost = now; lastStage = ev.stage;
-      progress({ method: 0, stage: ev.stage, stages: ev.stages, evaluation: ev.evaluation, maxEvaluations: ev.maxEvaluations, elapsedSeconds: ev.elapsedSeconds, engine: ev.engine });
-    };
+    const onProgress = progressRelay(progress, 0);
     const request = {
       ...preset,
       propagation: propagation || preset.propagation,

@@ -65,6 +65,7 @@ export async function runStudy(patch = {}) {
   const sweeps = loaded ? sweepQueries() : [];
   const what = loaded ? `CPA: fitting both axes of ${loaded.files.join(' + ')} in 2 workers (${propagation}, ${form})` : `CPA: simulating and fitting both axes in 2 workers (N1 = ${n1}, ${propagation}, ${form})`;
   let result;
+  const estimates = [];
   try {
     if (loaded) {
       const requests = await Promise.all([0, 1].map(async (axis) => {
@@ -72,11 +73,11 @@ export async function runStudy(patch = {}) {
         const data = loaded.axis(axis);
         return { ...p, propagation, stages: p.stages.map((s, k) => ({ ...s, ...(k === 0 ? data.stage0 : data.stage1) })) };
       }));
-      const refusal = await preflight(requests, AXES.map((a) => `axis ${a}: `));
+      const refusal = await preflight(requests, AXES.map((a) => `axis ${a}: `), estimates);
       if (refusal) throw new Error(`${what}: not started — ${refusal.join('; ')}`);
     }
     result = await runAxes(what, AXES.map((name, axis) => ({ axis, name })), 1, (eng, a, onEvent) =>
-      eng.call('cpaAxis', { seed, teeth, n1, propagation, form, optimize, axis: a.axis, loaded: loaded ? loaded.axis(a.axis) : null, sweeps: sweeps.map((q) => q.xq) }, { onProgress: onEvent }))
+      eng.call('cpaAxis', { seed, teeth, n1, propagation, form, optimize, axis: a.axis, loaded: loaded ? loaded.axis(a.axis) : null, sweeps: sweeps.map((q) => q.xq) }, { onProgress: onEvent }), estimates)
       .then((parts) => assemble(parts, { source: loaded ? 'loaded' : 'simulate', files: loaded ? loaded.files : null, seed, teeth, n1: n1 || null, propagation, form, optimize: optimize || null }, sweeps));
     lastError = null;
   } catch (e) {
