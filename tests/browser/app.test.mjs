@@ -1011,7 +1011,7 @@ test('CPA demo (N1 = 1600) from file:// matches fitCascade(cpaPreset) and fitCpa
     const stage0 = { input: sim.stage0.ptb, target: axis ? sim.stage0.theodolite.x : sim.stage0.theodolite.z };
     const stage1 = { input: sim.stage1.cpa, reference: sim.stage1.ptb };
     const preset = cascal.cpaPreset({ axis, teeth: spec.teeth, form: spec.form });
-    const cal = cascal.fitCascade({ ...preset, propagation: spec.propagation, stages: preset.stages.map((s, k) => ({ ...s, optimize: { ...(s.optimize || {}), ...spec.optimize }, ...(k ? stage1 : stage0) })) });
+    const cal = cascal.fitCascade({ ...preset, propagation: spec.propagation, cvFolds: 5, stages: preset.stages.map((s, k) => ({ ...s, optimize: { ...(s.optimize || {}), ...spec.optimize }, ...(k ? stage1 : stage0) })) });
     const report = cal.report();
     const lut = cascal.fitCpaLookup({ stage0, stage1, axis });
     const tTrain = col(sim.stage1.truth, axis), tHeld = col(sim.heldOut.truth, axis);
@@ -1022,6 +1022,8 @@ test('CPA demo (N1 = 1600) from file:// matches fitCascade(cpaPreset) and fitCpa
     };
     for (const [k, v] of Object.entries(want)) close(Number(shown[`${name}-${k}`]), v, `${name} ${k}`);
     assert.equal(shown[`${name}-cascade-engine`], report.stages[1].engine);
+    assert.equal(Number(shown[`${name}-cascade-features`]), report.stages[1].features);
+    close(Number(shown[`${name}-cascade-cv`]), report.stages[1].crossValidation.rms, `${name} cascade CV`);
     // Honest uncertainty: the held-out truth inside the 99 % band of the predicted variance.
     const held = cal.predict(sim.heldOut.cpa, {});
     let inside = 0;

@@ -193,9 +193,10 @@ const ops = {
   // and the bilinear lookup table fitCpaLookup, on `loaded` data ({stage0: {input, target},
   // stage1: {input, reference}} from the page's files) or on simulateCpa (it depends on the
   // seed alone, so the two axes' workers draw the same data). Predictions on the training
-  // grid, at the held-out cell centres (simulation only) and along `sweeps`. Fit seconds are
+  // grid, at the held-out cell centres (simulation only) and along `sweeps`; with cvFolds the
+  // core's k-fold cross-validation of each stage (in its report). Fit seconds are
   // measured here. The engine's onProgress events go to the page (at most every 100 ms).
-  cpaAxis({ seed, teeth, n1, propagation, form, optimize, axis, loaded, sweeps = [] }, progress) {
+  cpaAxis({ seed, teeth, n1, propagation, form, optimize, cvFolds, axis, loaded, sweeps = [] }, progress) {
     if (axis !== 0 && axis !== 1) throw new Error(`axis: expected 0 (z) or 1 (x), got ${axis}`);
     const sim = loaded ? null : cascal.simulateCpa(n1 ? { seed, teeth, n1 } : { seed, teeth });
     const col = (pts, i) => { const n = pts.data.length / pts.dims, out = new Float64Array(n); for (let r = 0; r < n; r++) out[r] = pts.data[r * pts.dims + i]; return out; };
@@ -206,6 +207,7 @@ const ops = {
     const request = {
       ...preset,
       propagation: propagation || preset.propagation,
+      ...(cvFolds ? { cvFolds } : {}),
       stages: preset.stages.map((s, k) => ({ ...s, ...(optimize ? { optimize: { ...(s.optimize || {}), ...optimize } } : {}), ...(k === 0 ? stage0 : stage1) })),
       onProgress,
     };

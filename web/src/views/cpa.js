@@ -20,7 +20,7 @@ export const title = 'CPA (2-DOF)';
 export const needs = ['cpaPreset', 'fitCascade', 'fitCpaLookup'];
 const Z99 = 2.5758293035489004;
 const AXES = ['z', 'x'];
-export const DEFAULTS = { seed: 0, teeth: 4, n1: 6400, propagation: 'none', form: 'product' };
+export const DEFAULTS = { seed: 0, teeth: 4, n1: 6400, propagation: 'none', form: 'product', cvFolds: 5 };
 const GENERALISE = 1.3; // held-out RMS above this × training RMS: a warning
 
 // The last study is state.cpaResult: saved in the session file and the autosave (its
@@ -56,8 +56,9 @@ export async function runStudy(patch = {}) {
   const spec = { ...settings(), ...patch };
   if (!('restarts' in patch)) delete spec.restarts;
   if (!('maxIter' in patch)) delete spec.maxIter;
+  spec.cvFolds ??= DEFAULTS.cvFolds;
   set({ cpa: spec, view: 'cpa' });
-  const { seed, teeth, n1, propagation, form, source } = spec;
+  const { seed, teeth, n1, propagation, form, source, cvFolds } = spec;
   // The optimizer's defaults unless restarts/maxIter were given (#demo=cpa&maxIter=3&restarts=0).
   const optimize = spec.restarts !== undefined || spec.maxIter !== undefined ? { ...(spec.restarts !== undefined ? { restarts: spec.restarts } : {}), ...(spec.maxIter !== undefined ? { maxIter: spec.maxIter } : {}) } : undefined;
   const loaded = source === 'loaded' ? loadedCpa() : null;
@@ -77,8 +78,8 @@ export async function runStudy(patch = {}) {
       if (refusal) throw new Error(`${what}: not started — ${refusal.join('; ')}`);
     }
     result = await runAxes(what, AXES.map((name, axis) => ({ axis, name })), 1, (eng, a, onEvent) =>
-      eng.call('cpaAxis', { seed, teeth, n1, propagation, form, optimize, axis: a.axis, loaded: loaded ? loaded.axis(a.axis) : null, sweeps: sweeps.map((q) => q.xq) }, { onProgress: onEvent }), estimates)
-      .then((parts) => assemble(parts, { source: loaded ? 'loaded' : 'simulate', files: loaded ? loaded.files : null, seed, teeth, n1: n1 || null, propagation, form, optimize: optimize || null }, sweeps));
+      eng.call('cpaAxis', { seed, teeth, n1, propagation, form, optimize, cvFolds, axis: a.axis, loaded: loaded ? loaded.axis(a.axis) : null, sweeps: sweeps.map((q) => q.xq) }, { onProgress: onEvent }), estimates)
+      .then((parts) => assemble(parts, { source: loaded ? 'loaded' : 'simulate', files: loaded ? loaded.files : null, seed, teeth, n1: n1 || null, propagation, form, cvFolds: cvFolds || null, optimize: optimize || null }, sweeps));
     lastError = null;
   } catch (e) {
     lastError = e.cancelled ? 'cancelled' : e.message;
@@ -121,13 +122,13 @@ export function methodRows(a) {
   if (!a.trainTruth) {
     const sig = Math.sqrt(Array.from(c.trainVariance).reduce((s, v) => s + v, 0) / c.trainVariance.length);
     return [
-      { key: 'cascade', name: `GP cascade (${c.propagation}, ${c.form})`, correction: rmsDiff(c.trainMean, a.trainCpa), vsCascade: 0, sigma: sig, seconds: c.seconds, engine: st1.engine ?? null, rank: st1.propagatedRank ?? null },
+      { key: 'cascade', name: `GP cascade (${c.propagation}, ${c.form})`, correction: rmsDiff(c.trainMean, a.trainCpa), vsCascade: 0, sigma: sig, seconds: c.seconds, engine: st1.engine ?? null, rank: st1.propagatedRank ?? null, cv: st1.crossValidation?.rms ?? null, features: st1.features ?? null },
       lut ? { key: 'lookup', name: 'lookup table (bilinear, Alternative 2)', correction: rmsDiff(lut.trainMean, a.trainCpa), vsCascade: rmsDiff(lut.trainMean, c.trainMean), sigma: null, seconds: lut.seconds, engine: null, rank: null }
         : { key: 'lookup', name: 'lookup table (bilinear, Alternative 2)', correction: null, vsCascade: null, sigma: null, seconds: null, engine: null, rank: null, error: a.lookup?.error },
     ];
   }
   return [
-    { key: 'cascade', name: `GP cascade (${c.propagation}, ${c.form})`, train: rmsDiff(c.trainMean, a.trainTruth), held: rmsDiff(c.heldMean, a.heldTruth), seconds: c.seconds, engine: st1.engine ?? null, rank: st1.propagatedRank ?? null,
+    { key: 'cascade', name: `GP cascade (${c.propagation}, ${c.form})`, train: rmsDiff(c.trainMean, a.trainTruth), held: rmsDiff(c.heldMean, a.heldTruth), seconds: c.seconds, engine: st1.engine ?? null, rank: st1.propagatedRank ?? null, cv: st1.crossValidation?.rms ?? null, features: st1.features ?? null,
       // The held-out truth inside the pointwise 99 % band of the predicted mean and variance.
       coverage: c.heldVariance ? bandCoverage(c.heldMean, c.heldVariance, a.heldTruth) : null },
     lut ? { key: 'lookup', name: 'lookup table (bilinear, Alternative 2)', train: rmsDiff(lut.trainMean, a.trainTruth), held: rmsDiff(lut.heldMean, a.heldTruth), seconds: lut.seconds }
@@ -193,19 +194,19 @@ function drawResults(box, r, eu) {
   let html = `<section class="card"><h2>Results</h2><div class="muted small" id="cpa-summary">${loaded ? `loaded data ${esc((sp.files || []).join(' + '))}: N2 = ${r.n0} PTB–theodolite points, N1 = ${r.n1} CPA–PTB points` : `seed ${sp.seed}, ${sp.teeth} teeth, N2 = ${r.n0} PTB–theodolite points, N1 = ${r.n1} CPA–PTB points, ${r.nHeld} held-out cell centres`} · propagation ${esc(sp.propagation)}, kernel form ${esc(sp.form)} · optimizer ${sp.optimize ? esc(JSON.stringify(sp.optimize)) : 'defaults'} · RMS in ${u}</div>
     <div class="wide"><table class="cpa-results">`;
   if (loaded) {
-    html += `<tr><th>axis</th><th>method</th><th>RMS correction f̂ − x (training inputs)</th><th>RMS difference to the cascade</th><th>RMS σ of the band</th><th>fit (s)</th><th>stage-1 engine</th><th></th></tr>`;
+    html += `<tr><th>axis</th><th>method</th><th>RMS correction f̂ − x (training inputs)</th><th>RMS difference to the cascade</th><th>RMS σ of the band</th><th><span class="nw">${sp.cvFolds || 5}-fold</span> CV RMS</th><th>fit (s)</th><th>stage-1 engine</th><th>feature columns</th><th></th></tr>`;
     for (const a of r.axes) for (const m of methodRows(a)) {
       const k = `${AXES[a.axis]}-${m.key}`;
-      html += `<tr data-row="${k}"><td>φ_${AXES[a.axis]}</td><td>${esc(m.name)}</td>${cell(`${k}-correction`, m.correction)}${cell(`${k}-vs-cascade`, m.vsCascade)}${cell(`${k}-sigma`, m.sigma)}${cell(`${k}-seconds`, m.seconds, (x) => num(x, 3))}${cell(`${k}-engine`, m.engine, (x) => esc(x))}<td class="small muted">${m.error ? esc(m.error) : ''}</td></tr>`;
+      html += `<tr data-row="${k}"><td>φ_${AXES[a.axis]}</td><td>${esc(m.name)}</td>${cell(`${k}-correction`, m.correction)}${cell(`${k}-vs-cascade`, m.vsCascade)}${cell(`${k}-sigma`, m.sigma)}${cell(`${k}-cv`, m.cv)}${cell(`${k}-seconds`, m.seconds, (x) => num(x, 3))}${cell(`${k}-engine`, m.engine, (x) => esc(x))}${cell(`${k}-features`, m.features, (x) => String(x))}<td class="small muted">${m.error ? esc(m.error) : ''}</td></tr>`;
     }
   } else {
-    html += `<tr><th>axis</th><th>method</th><th>RMS training grid</th><th>RMS <span class="nw">held-out</span></th><th>99 % band holds the <span class="nw">held-out</span> truth</th><th>fit (s)</th><th>stage-1 engine</th><th>propagated rank</th><th></th></tr>`;
+    html += `<tr><th>axis</th><th>method</th><th>RMS training grid</th><th>RMS <span class="nw">held-out</span></th><th>99 % band holds the <span class="nw">held-out</span> truth</th><th><span class="nw">${sp.cvFolds || 5}-fold</span> CV RMS</th><th>fit (s)</th><th>stage-1 engine</th><th>feature columns</th><th>propagated rank</th><th></th></tr>`;
     for (const a of r.axes) for (const m of methodRows(a)) {
       const k = `${AXES[a.axis]}-${m.key}`;
       const warn = m.held !== null && m.train !== null && m.held > GENERALISE * m.train;
       html += `<tr data-row="${k}"><td>φ_${AXES[a.axis]}</td><td>${esc(m.name)}</td>${cell(`${k}-train`, m.train)}${cell(`${k}-held`, m.held)}
         <td data-k="${k}-coverage" data-raw="${m.coverage ?? ''}">${m.coverage == null ? '—' : `${pct(m.coverage)}${overConfident(m.coverage) ? ' <span class="small warn" data-k="' + k + '-overconfident">over-confident</span>' : ''}`}</td>
-        ${cell(`${k}-seconds`, m.seconds, (x) => num(x, 3))}${cell(`${k}-engine`, m.engine, (x) => esc(x))}${cell(`${k}-rank`, m.rank, (x) => String(x))}
+        ${cell(`${k}-cv`, m.cv)}${cell(`${k}-seconds`, m.seconds, (x) => num(x, 3))}${cell(`${k}-engine`, m.engine, (x) => esc(x))}${cell(`${k}-features`, m.features, (x) => String(x))}${cell(`${k}-rank`, m.rank, (x) => String(x))}
         <td>${warn ? `<span class="error small" data-k="${k}-warning">⚠ held-out RMS ${num(m.held / m.train, 3)}× training RMS: does not generalise between training points</span>` : m.error ? `<span class="small muted">${esc(m.error)}</span>` : ''}</td></tr>`;
     }
   }
