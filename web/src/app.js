@@ -323,8 +323,8 @@ export function chainProblem() {
 async function axisStageSpec(stage, k, axis, nAxes, cpa = {}) {
   if (stage.preset === CPA_CASCADE && state.stages.length === 2) {
     const p = await loadCpaPreset(coreCall, axis, cpa.teeth ?? stage.teeth ?? undefined, cpa.form);
-    const { kernel, mean, noise, optimize, engine: eng } = p.stages[k];
-    return { kernel, mean, noise, ...(optimize ? { optimize } : {}), ...(eng ? { engine: eng } : {}), ...engineOpt(stage) };
+    // every field of the preset's stage (kernel, mean, noise, optimize, engine, fourier, …)
+    return { ...p.stages[k], ...engineOpt(stage) };
   }
   return { kernel: stage.kernel, mean: meanFor(stage, axis, nAxes), noise: stage.noise, optimize: stage.optimize, ...engineOpt(stage) };
 }
