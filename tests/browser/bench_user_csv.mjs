@@ -48,5 +48,7 @@ for (let run = 0; run < runs; run++) {
   await context.close();
 }
 const range = (k) => `${Math.min(...results.map((r) => r[k])).toFixed(k === 'longestTaskMs' ? 0 : 2)}–${Math.max(...results.map((r) => r[k])).toFixed(k === 'longestTaskMs' ? 0 : 2)}`;
-console.log(`user CSVs → both axes with bands (${view} view), ${runs} runs: wall ${range('wallSeconds')} s (floor ≤ 10 s), longest main-thread task ${range('longestTaskMs')} ms (floor ≤ 100 ms)`);
+// The longtask API reports tasks of 50 ms and more: 0 means none reached 50 ms.
+const longest = Math.max(...results.map((r) => r.longestTaskMs));
+console.log(`user CSVs → both axes with bands (${view} view), ${runs} runs: wall ${range('wallSeconds')} s (floor ≤ 10 s), longest main-thread task ${longest ? `${range('longestTaskMs')} ms` : 'below 50 ms in every run (no longtask entry)'} (floor ≤ 100 ms)`);
 await browser.close();

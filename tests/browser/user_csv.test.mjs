@@ -24,7 +24,14 @@ before(async () => {
 after(async () => { await browser?.close(); });
 
 const shot = (page, name) => page.screenshot({ path: `${artifacts}${name}.png`, fullPage: true });
-const shotEl = (page, sel, name) => page.locator(sel).screenshot({ path: `${artifacts}${name}.png` });
+// The view scrolls inside its own pane: a tall viewport shows all of it in one picture.
+async function shotTall(page, name, height = 2600) {
+  const size = page.viewportSize();
+  await page.setViewportSize({ width: size.width, height });
+  await new Promise((r) => setTimeout(r, 300)); // plots re-lay out
+  await page.screenshot({ path: `${artifacts}${name}.png` });
+  await page.setViewportSize(size);
+}
 const same = (a, b) => a.length === b.length && Array.from(a).every((v, i) => Object.is(v, b[i]));
 
 // Opens the single file, uploads both CSVs through the file input, waits for both cards.
@@ -61,7 +68,7 @@ test('user CSVs: roles recognised and chained, both axes calibrated with bands, 
   const st = await page.evaluate(() => window.cascalApp.state.stages.map((s) => ({ inputs: s.inputs, targets: s.targets, preset: s.preset })));
   assert.deepEqual(st.map((s) => s.targets), [['theo_z', 'theo_x'], ['ptb_z', 'ptb_x']]);
   assert.deepEqual(st.map((s) => s.preset), ['cpa-cascade', 'cpa-cascade'], 'the 2-DOF chain takes the core\'s cpaPreset');
-  await shot(page, 'user-csv-data');
+  await shotTall(page, 'user-csv-data', 1800);
 
   await page.click('#nav a[data-view=fit]');
   // progress: the status bar reports the engine's evaluations (and the time left) while fitting
@@ -85,7 +92,11 @@ test('user CSVs: roles recognised and chained, both axes calibrated with bands, 
     assert.ok(same(back.mean, p.mean) && same(back.variance, p.variance), `axis ${a.name}: Cascade.fromJSON(file) predicts identically`);
     c.free();
   }
-  await shotEl(page, '#baselines', 'user-csv-fit');
+  await shotTall(page, 'user-csv-fit');
+  // Each stage alone (Fit all stages): the 6400-row stage goes to the Fourier engine.
+  await page.click('#fit-all');
+  await page.waitForFunction(() => document.querySelectorAll('#fit-cards [data-k=engine]').length === 2 && !document.body.dataset.busy, null, { timeout: 120000 });
+  assert.deepEqual(await page.$$eval('#fit-cards [data-k=engine]', (els) => els.map((e) => e.dataset.raw)), ['dense', 'fourier']);
 
   // Export each axis's cascade file, reopen it through the page's Open…, compare numbers.
   await page.click('#nav a[data-view=export]');
@@ -120,7 +131,7 @@ test('user CSVs in the CPA view (loaded data): both axes fitted in two workers, 
     assert.ok(same(p.mean, a.mean) && same(p.variance, a.variance), `axis ${axis}: CPA view on loaded data equals fitCascade(cpaPreset) in Node`);
     c.free();
   }
-  await shotEl(page, '#cpa-results', 'user-csv-cpa-view');
+  await shotTall(page, 'user-csv-cpa-view');
   assert.deepEqual(errors, []);
   await page.context().close();
 });

@@ -51,6 +51,7 @@ function stageResult(stage, app) {
       <tr><th>residual RMS (training)</th><td data-raw="${fit.residualRms}" data-k="rms">${angle(fit.residualRms, eu)}</td></tr>
       <tr><th>noise σn² (fitted)</th><td data-raw="${fit.noise.variance}" data-k="noise">${num(fit.noise.variance)} rad² (σn = ${angle(Math.sqrt(fit.noise.variance), eu)})</td></tr>
       <tr><th>jitter added</th><td data-raw="${fit.jitter}" data-k="jitter">${num(fit.jitter)}</td></tr>
+      <tr><th>engine</th><td data-k="engine" data-raw="${esc(fit.report?.engine?.name ?? '')}">${fit.report?.engine ? `${esc(fit.report.engine.name)} <span class="muted small">(${esc(fit.report.engine.reason)})</span>` : '—'}</td></tr>
       <tr><th>points · time</th><td>${fit.n} · ${fit.seconds.toFixed(2)} s</td></tr>
       <tr><th>optimiser starts</th><td>${fit.report?.optimizer?.starts?.length ?? '—'}</td></tr>
     </table>
