@@ -1095,7 +1095,7 @@ test('CPA demo (N1 = 1600) from file:// matches fitCascade(cpaPreset) and fitCpa
 });
 
 // The two CPA axes run in two workers at once: Cancel terminates both, and a fit that fails
-// (N1 = 4: a 2 × 2 grid, too few points for fitCpa's 5-fold CV) fails on its axis, names it
+// (a tooth count over the core's limit) fails on its axis, names it
 // and terminates the other; both times the previous study stays on screen, number for number.
 test('CPA: Cancel terminates both axis workers; a failed fit names its axis and keeps the previous study', async () => {
   const { context, page, errors } = await openPage(browser, { height: 1100 });
@@ -1119,18 +1119,14 @@ test('CPA: Cancel terminates both axis workers; a failed fit names its axis and 
   assert.deepEqual(await numbers(), want, 'cancelled: the previous study stays');
   assert.equal(await study(), wantStudy);
   assert.equal(await page.locator('#cpa-run').isDisabled(), false, 'the run button is enabled after Cancel');
-  // A failed fit: the error of the axis that failed first, prefixed with its name. (fitCpa
-  // rejects the CV folds after fitting, so Node replays it with a short optimizer run: the
-  // message depends on N1 alone.)
-  const sim = cascal.simulateCpa({ seed: 0, teeth: 4, n1: 4 });
-  const expected = [0, 1].map((axis) => {
-    try {
-      cascal.fitCpa({ stage0: { input: sim.stage0.ptb, target: axis ? sim.stage0.theodolite.x : sim.stage0.theodolite.z }, stage1: { input: sim.stage1.cpa, reference: sim.stage1.ptb }, axis, teeth: 4, form: 'product', propagation: 'none', optimize: { restarts: 0, maxIter: 3 } });
-    } catch (e) { return `axis φ_${axis ? 'x' : 'z'}: ${e.message}`; }
-    return null;
-  });
-  assert.ok(expected.every((m) => m !== null), 'fitCpa rejects N1 = 4 in Node too');
-  await page.fill('#cpa-n1', '4');
+  // A failed fit: the error of the axis that failed first, prefixed with its name (a tooth
+  // count over the core's limit, rejected in each axis's worker; Node gives the message).
+  let message = null;
+  try { cascal.simulateCpa({ seed: 0, teeth: 10001, n1: 100 }); } catch (e) { message = e.message; }
+  assert.ok(message, 'simulateCpa rejects 10001 teeth in Node too');
+  const expected = ['z', 'x'].map((a) => `axis ${a}: ${message}`);
+  await page.fill('#cpa-n1', '100');
+  await page.fill('#cpa-teeth', '10001');
   await page.click('#cpa-run');
   await page.waitForFunction(() => document.getElementById('status-text').dataset.kind === 'error', null, { timeout: 60000 });
   const shown = (await page.textContent('#cpa-error')).trim();

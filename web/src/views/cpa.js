@@ -123,16 +123,16 @@ export function methodRows(a) {
     const sig = Math.sqrt(Array.from(c.trainVariance).reduce((s, v) => s + v, 0) / c.trainVariance.length);
     return [
       { key: 'cascade', name: `GP cascade (${c.propagation}, ${c.form})`, correction: rmsDiff(c.trainMean, a.trainCpa), vsCascade: 0, sigma: sig, seconds: c.seconds, engine: st1.engine ?? null, rank: st1.propagatedRank ?? null, cv: st1.crossValidation?.rms ?? null, features: st1.features ?? null },
-      lut ? { key: 'lookup', name: 'lookup table (bilinear, Alternative 2)', correction: rmsDiff(lut.trainMean, a.trainCpa), vsCascade: rmsDiff(lut.trainMean, c.trainMean), sigma: null, seconds: lut.seconds, engine: null, rank: null }
-        : { key: 'lookup', name: 'lookup table (bilinear, Alternative 2)', correction: null, vsCascade: null, sigma: null, seconds: null, engine: null, rank: null, error: a.lookup?.error },
+      lut ? { key: 'lookup', name: 'lookup table (bilinear, Alt. 2)', correction: rmsDiff(lut.trainMean, a.trainCpa), vsCascade: rmsDiff(lut.trainMean, c.trainMean), sigma: null, seconds: lut.seconds, engine: null, rank: null }
+        : { key: 'lookup', name: 'lookup table (bilinear, Alt. 2)', correction: null, vsCascade: null, sigma: null, seconds: null, engine: null, rank: null, error: a.lookup?.error },
     ];
   }
   return [
     { key: 'cascade', name: `GP cascade (${c.propagation}, ${c.form})`, train: rmsDiff(c.trainMean, a.trainTruth), held: rmsDiff(c.heldMean, a.heldTruth), seconds: c.seconds, engine: st1.engine ?? null, rank: st1.propagatedRank ?? null, cv: st1.crossValidation?.rms ?? null, features: st1.features ?? null,
       // The held-out truth inside the pointwise 99 % band of the predicted mean and variance.
       coverage: c.heldVariance ? bandCoverage(c.heldMean, c.heldVariance, a.heldTruth) : null },
-    lut ? { key: 'lookup', name: 'lookup table (bilinear, Alternative 2)', train: rmsDiff(lut.trainMean, a.trainTruth), held: rmsDiff(lut.heldMean, a.heldTruth), seconds: lut.seconds }
-      : { key: 'lookup', name: 'lookup table (bilinear, Alternative 2)', train: null, held: null, seconds: null, error: a.lookup?.error },
+    lut ? { key: 'lookup', name: 'lookup table (bilinear, Alt. 2)', train: rmsDiff(lut.trainMean, a.trainTruth), held: rmsDiff(lut.heldMean, a.heldTruth), seconds: lut.seconds }
+      : { key: 'lookup', name: 'lookup table (bilinear, Alt. 2)', train: null, held: null, seconds: null, error: a.lookup?.error },
     { key: 'uncalibrated', name: 'uncalibrated (CPA reading)', train: rmsDiff(a.trainCpa, a.trainTruth), held: rmsDiff(a.heldCpa, a.heldTruth), seconds: null },
   ];
 }
@@ -194,20 +194,20 @@ function drawResults(box, r, eu) {
   let html = `<section class="card"><h2>Results</h2><div class="muted small" id="cpa-summary">${loaded ? `loaded data ${esc((sp.files || []).join(' + '))}: N2 = ${r.n0} PTB–theodolite points, N1 = ${r.n1} CPA–PTB points` : `seed ${sp.seed}, ${sp.teeth} teeth, N2 = ${r.n0} PTB–theodolite points, N1 = ${r.n1} CPA–PTB points, ${r.nHeld} held-out cell centres`} · propagation ${esc(sp.propagation)}, kernel form ${esc(sp.form)} · optimizer ${sp.optimize ? esc(JSON.stringify(sp.optimize)) : 'defaults'} · RMS in ${u}</div>
     <div class="wide"><table class="cpa-results">`;
   if (loaded) {
-    html += `<tr><th>axis</th><th>method</th><th>RMS correction f̂ − x (training inputs)</th><th>RMS difference to the cascade</th><th>RMS σ of the band</th><th><span class="nw">${sp.cvFolds || 5}-fold</span> CV RMS</th><th>fit (s)</th><th>stage-1 engine</th><th>feature columns</th><th></th></tr>`;
+    html += `<tr><th>axis</th><th>method</th><th>RMS correction f̂ − x (training inputs)</th><th>RMS difference to the cascade</th><th>RMS σ of the band</th><th><span class="nw">${sp.cvFolds || 5}-fold</span> CV RMS</th><th>fit (s)</th><th>stage-1 engine</th><th>features</th><th></th></tr>`;
     for (const a of r.axes) for (const m of methodRows(a)) {
       const k = `${AXES[a.axis]}-${m.key}`;
       html += `<tr data-row="${k}"><td>φ_${AXES[a.axis]}</td><td>${esc(m.name)}</td>${cell(`${k}-correction`, m.correction)}${cell(`${k}-vs-cascade`, m.vsCascade)}${cell(`${k}-sigma`, m.sigma)}${cell(`${k}-cv`, m.cv)}${cell(`${k}-seconds`, m.seconds, (x) => num(x, 3))}${cell(`${k}-engine`, m.engine, (x) => esc(x))}${cell(`${k}-features`, m.features, (x) => String(x))}<td class="small muted">${m.error ? esc(m.error) : ''}</td></tr>`;
     }
   } else {
-    html += `<tr><th>axis</th><th>method</th><th>RMS training grid</th><th>RMS <span class="nw">held-out</span></th><th>99 % band holds the <span class="nw">held-out</span> truth</th><th><span class="nw">${sp.cvFolds || 5}-fold</span> CV RMS</th><th>fit (s)</th><th>stage-1 engine</th><th>feature columns</th><th>propagated rank</th><th></th></tr>`;
+    html += `<tr><th>axis</th><th>method</th><th>RMS training grid</th><th>RMS <span class="nw">held-out</span></th><th>99 % band holds the <span class="nw">held-out</span> truth</th><th><span class="nw">${sp.cvFolds || 5}-fold</span> CV RMS</th><th>fit (s)</th><th>stage-1 engine</th><th>features</th><th>propagated rank</th><th></th></tr>`;
     for (const a of r.axes) for (const m of methodRows(a)) {
       const k = `${AXES[a.axis]}-${m.key}`;
       const warn = m.held !== null && m.train !== null && m.held > GENERALISE * m.train;
       html += `<tr data-row="${k}"><td>φ_${AXES[a.axis]}</td><td>${esc(m.name)}</td>${cell(`${k}-train`, m.train)}${cell(`${k}-held`, m.held)}
         <td data-k="${k}-coverage" data-raw="${m.coverage ?? ''}">${m.coverage == null ? '—' : `${pct(m.coverage)}${overConfident(m.coverage) ? ' <span class="small warn" data-k="' + k + '-overconfident">over-confident</span>' : ''}`}</td>
         ${cell(`${k}-cv`, m.cv)}${cell(`${k}-seconds`, m.seconds, (x) => num(x, 3))}${cell(`${k}-engine`, m.engine, (x) => esc(x))}${cell(`${k}-features`, m.features, (x) => String(x))}${cell(`${k}-rank`, m.rank, (x) => String(x))}
-        <td>${warn ? `<span class="error small" data-k="${k}-warning">⚠ held-out RMS ${num(m.held / m.train, 3)}× training RMS: does not generalise between training points</span>` : m.error ? `<span class="small muted">${esc(m.error)}</span>` : ''}</td></tr>`;
+        <td>${warn ? `<span class="error small" data-k="${k}-warning" title="held-out RMS ${num(m.held / m.train, 3)}× the training RMS: the calibration does not generalise between training points">⚠ held-out ${num(m.held / m.train, 3)}× training</span>` : m.error ? `<span class="small muted">${esc(m.error)}</span>` : ''}</td></tr>`;
     }
   }
   html += `</table></div>${loaded ? '' : `<p class="muted small" data-k="coverage-footnote">99 % band coverage = fraction of the ${r.nHeld} held-out truths inside mean ± 2.576 σ of the cascade's predicted variance (latent + noise + upstream); below 95 % the band is over-confident. Measured at N1 = 6400, seeds 0–4 (cargo bench --bench cpa): none ${CPA_MEASURED.none}, full ${CPA_MEASURED.full}.</p>`}`;
