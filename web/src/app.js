@@ -262,7 +262,15 @@ function refuse(what, messages) {
 export async function fitStage(stage) {
   const request = fitRequest(stage);
   const key = newId('m');
-  const refusal = await preflight([{ stages: [{ input: request.x, target: request.y, kernel: request.kernel, mean: request.mean, noise: request.noise, optimize: request.optimize, ...engineOpt(stage) }] }]);
+  let refusal;
+  try {
+    refusal = await preflight([{ stages: [{ input: request.x, target: request.y, kernel: request.kernel, mean: request.mean, noise: request.noise, optimize: request.optimize, ...engineOpt(stage) }] }]);
+  } catch (e) {
+    // an invalid request: the core's message names the field, as the fit's would
+    fitErrors.set(stage.id, e.message);
+    status(`Fitting ${stageLabel(stage)}: ${e.message}`, 'error');
+    throw e;
+  }
   if (refusal) {
     const err = refuse(`Fitting ${stageLabel(stage)}`, refusal);
     fitErrors.set(stage.id, err.message);
@@ -472,7 +480,14 @@ export async function fitCascadeBaselines() {
   let requests;
   try { requests = await Promise.all(axes.map((a) => cascadeRequest(a.axis, propagation))); } catch (e) { status(`${what}: ${e.message}`, 'error'); throw e; }
   const estimates = [];
-  const refusal = await preflight(requests, axes.map((a) => (axes.length > 1 ? `axis ${a.name}: ` : '')), estimates);
+  let refusal;
+  try {
+    refusal = await preflight(requests, axes.map((a) => (axes.length > 1 ? `axis ${a.name}: ` : '')), estimates);
+  } catch (e) {
+    preflightRefusal.message = `${what}: ${e.message}`;
+    status(preflightRefusal.message, 'error');
+    throw e;
+  }
   if (refusal) throw refuse(what, refusal);
   preflightRefusal.message = null;
   const { xq, truth, label } = cascadeQuery();
