@@ -243,7 +243,11 @@ export async function preflight(requests, labels = requests.map(() => ''), estim
     estimates[i] = secs.every((v) => Number.isFinite(v)) ? secs.reduce((a, b) => a + b, 0) : null;
     if (e.ok) continue;
     e.stages.forEach((st, k) => {
-      if (st.withinBudget === false || st.message) out.push(`${labels[i]}stage ${k} (${st.rows} rows, ${st.engine}, ${(st.bytes / 1048576).toFixed(0)} MB): ${st.message || 'over the memory budget'}`);
+      if (!(st.withinBudget === false || st.message)) return;
+      // the core's message names the stage, its rows and memory, and what to change
+      const msg = st.message || `stages[${k}]: ${st.rows} rows need ${(st.bytes / 1e9).toFixed(1)} GB with the ${st.engine} engine, over the memory budget`;
+      const forced = st.reason === 'requested' ? ` (the Model view asks for the ${st.engine} engine here; engine "auto" lets the core choose)` : '';
+      out.push(`${labels[i]}${msg}${forced}`);
     });
     if (!out.length) out.push(`${labels[i]}the fit cannot run (estimateCascade)`);
   }
