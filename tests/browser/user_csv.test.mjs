@@ -32,6 +32,13 @@ async function shotTall(page, name, height = 2600) {
   await page.screenshot({ path: `${artifacts}${name}.png` });
   await page.setViewportSize(size);
 }
+async function until(cond, what, ms = 30000) {
+  const end = Date.now() + ms;
+  while (!(await cond())) {
+    if (Date.now() > end) throw new Error(typeof what === 'function' ? what() : what);
+    await new Promise((r) => setTimeout(r, 50));
+  }
+}
 const same = (a, b) => a.length === b.length && Array.from(a).every((v, i) => Object.is(v, b[i]));
 
 // Opens the single file, uploads both CSVs through the file input, waits for both cards.
@@ -75,9 +82,20 @@ test('user CSVs: roles recognised and chained, both axes calibrated with bands, 
   const progress = [];
   await page.exposeFunction('__progress', (t) => progress.push(t));
   await page.evaluate(() => new MutationObserver(() => window.__progress(document.getElementById('status-text').textContent)).observe(document.getElementById('status-text'), { childList: true, characterData: true, subtree: true }));
+  // Cancel terminates both axis workers (the page keeps its quick-call worker), nothing is kept.
+  await page.click('#fit-cascade');
+  await page.locator('#status-cancel:not([hidden])').waitFor();
+  await until(() => page.workers().length === 3, () => `${page.workers().length} workers while both axes fit, expected 3`);
+  await page.click('#status-cancel');
+  await page.waitForFunction(() => /cancelled/.test(document.getElementById('status-text').textContent));
+  await until(() => page.workers().length === 1, () => `${page.workers().length} workers after Cancel, expected 1`);
+  assert.equal(await page.evaluate(() => window.cascalApp.state.cascade), null);
+  progress.length = 0;
   await page.click('#fit-cascade');
   await page.waitForFunction(() => document.querySelectorAll('#baselines tr[data-axis]').length >= 2 && document.querySelectorAll('.calib-plot[data-axis] canvas').length >= 4, null, { timeout: 300000 });
   assert.ok(progress.some((t) => /axis z: .*evaluation \d+ of ~\d+/.test(t) && /axis x: /.test(t)), `progress of both axes shown: ${progress.slice(-3).join(' | ')}`);
+  assert.ok(progress.some((t) => /≈ \d+ s left/.test(t)), `the time left shown: ${progress.slice(-3).join(' | ')}`);
+  console.log(`# progress shown: ${progress.filter((t) => /left/.test(t)).slice(-1)[0]}`);
   const shown = await page.evaluate(() => window.cascalApp.state.cascade.axes.map((a) => ({ name: a.name, methods: a.methods.map((m) => ({ propagation: m.propagation, mean: Array.from(m.mean), variance: m.variance && Array.from(m.variance), file: m.file })), bandMin: Math.min(...[...document.querySelectorAll(`.calib-plot[data-axis="${a.name}"]`)].map((e) => Number(e.dataset.bandMin))) })));
   assert.deepEqual(shown.map((a) => a.name), ['z', 'x']);
   for (const [axis, a] of shown.entries()) {
