@@ -458,9 +458,11 @@ export async function runAxes(label, axes, methods, job, estimates = []) {
   try {
     return await runJob(label, async (_eng, onProgress) => {
       const report = () => {
-        const lefts = trackers.map((t) => t.secondsLeft());
-        const left = lefts.every((v) => v !== null) ? Math.max(...lefts) : null;
-        onProgress({ done: trackers.reduce((s, t) => s + t.fraction(), 0), total: trackers.length, text: trackers.map((t) => t.text()).join(' · ') + (left === null || axes.length < 2 ? '' : ` · ≈ ${Math.ceil(left)} s left`) });
+        // the job's time left: the longest of the axes still running (shown with two or more)
+        const running = trackers.filter((t) => !t.done);
+        const lefts = running.map((t) => t.secondsLeft());
+        const left = running.length > 1 && lefts.every((v) => v !== null) ? Math.max(...lefts) : null;
+        onProgress({ done: trackers.reduce((s, t) => s + t.fraction(), 0), total: trackers.length, text: trackers.map((t) => t.text()).join(' · ') + (left === null ? '' : ` · all axes ≈ ${Math.ceil(left)} s left`) });
       };
       return workers.run(axes.map((a, i) => (eng) => job(eng, a, (ev) => { trackers[i].update(ev); report(); })
         .then((r) => { trackers[i].done = true; report(); return r; })
