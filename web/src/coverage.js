@@ -13,8 +13,8 @@ export const CASE2_MEASURED = {
 };
 export const case2Command = (c) => `cargo bench --bench case2_mc -- --coverage --runs 1000${c === '2.2' ? ' --case 2.2' : ''}`;
 // The CPA case at held-out cell centres, seeds 0–4, both axes (`cargo bench --bench cpa`).
-// The CPA case's band (CpaCalibration.predict: stage-1 latent + its misfit σ² + stage 0 in mode
-// none), `cargo bench --bench cpa`, seeds 0–4, both axes.
+// The CPA case's band (Cascade.predict: variance = latent + noise + upstream, stage 0 carried
+// through), `cargo bench --bench cpa`, seeds 0–4, both axes (the README's figures).
 export const CPA_MEASURED = { none: '100 %', full: '99.7–100 %' };
 
 // Fraction of points with |mean − truth| ≤ z·σ (σ² = the predictive variance, clamped at 0).
