@@ -115,6 +115,7 @@ test('user CSVs: roles recognised and chained, both axes calibrated with bands, 
   await page.click('#fit-all');
   await page.waitForFunction(() => document.querySelectorAll('#fit-cards [data-k=engine]').length === 2 && !document.body.dataset.busy, null, { timeout: 120000 });
   assert.deepEqual(await page.$$eval('#fit-cards [data-k=engine]', (els) => els.map((e) => e.dataset.raw)), ['dense', 'fourier']);
+  assert.ok(progress.some((t) => /^Fitting stage 1 .*evaluation \d+ of ~\d+/.test(t)), `a single stage's fit shows its evaluations: ${progress.filter((t) => /^Fitting stage 1/.test(t)).slice(-2).join(' | ')}`);
 
   // Export each axis's cascade file, reopen it through the page's Open…, compare numbers.
   await page.click('#nav a[data-view=export]');

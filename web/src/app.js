@@ -267,8 +267,9 @@ export async function fitStage(stage) {
   const request = fitRequest(stage);
   const key = newId('m');
   let refusal;
+  const estimates = [];
   try {
-    refusal = await preflight([{ stages: [{ input: request.x, target: request.y, kernel: request.kernel, mean: request.mean, noise: request.noise, optimize: request.optimize, ...engineOpt(stage) }] }]);
+    refusal = await preflight([{ stages: [{ input: request.x, target: request.y, kernel: request.kernel, mean: request.mean, noise: request.noise, optimize: request.optimize, ...engineOpt(stage) }] }], [''], estimates);
   } catch (e) {
     // an invalid request: the core's message names the field, as the fit's would
     fitErrors.set(stage.id, e.message);
@@ -283,7 +284,10 @@ export async function fitStage(stage) {
   preflightRefusal.message = null;
   let r;
   try {
-    r = await runJob(`Fitting ${stageLabel(stage)}`, (eng) => eng.call('fit', { key, request }));
+    const tracker = new AxisProgress('', 1, estimates[0] ?? null);
+    r = await runJob(`Fitting ${stageLabel(stage)}`, (eng, onProgress) => eng.call('fit', { key, request }, {
+      onProgress: (ev) => { tracker.update(ev); onProgress({ done: tracker.fraction(), total: 1, text: tracker.text() }); },
+    }));
   } catch (e) {
     if (!e.cancelled) fitErrors.set(stage.id, e.message);
     throw e;
@@ -441,10 +445,11 @@ export class AxisProgress {
   }
   text() {
     const e = this.ev;
-    if (this.done) return `axis ${this.name}: done`;
-    if (!e) return `axis ${this.name}: starting`;
+    const who = this.name ? `axis ${this.name}: ` : '';
+    if (this.done) return `${who}done`;
+    if (!e) return `${who}starting`;
     const left = this.secondsLeft();
-    return `axis ${this.name}: ${this.methods > 1 ? `fit ${(e.method || 0) + 1}/${this.methods}, ` : ''}stage ${e.stage + 1}/${e.stages}${e.engine ? ` (${e.engine})` : ''}, evaluation ${e.evaluation} of ~${e.expectedEvaluations}${e.maxEvaluations > e.expectedEvaluations ? ` (≤ ${e.maxEvaluations})` : ''}, ${e.elapsedSeconds.toFixed(1)} s${left === null ? '' : `, ≈ ${Math.ceil(left)} s left`}`;
+    return `${who}${this.methods > 1 ? `fit ${(e.method || 0) + 1}/${this.methods}, ` : ''}stage ${e.stage + 1}/${e.stages}${e.engine ? ` (${e.engine})` : ''}, evaluation ${e.evaluation} of ~${e.expectedEvaluations}${e.maxEvaluations > e.expectedEvaluations ? ` (≤ ${e.maxEvaluations})` : ''}, ${e.elapsedSeconds.toFixed(1)} s${left === null ? '' : `, ≈ ${Math.ceil(left)} s left`}`;
   }
 }
 

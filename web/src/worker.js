@@ -66,9 +66,17 @@ const ops = {
     return cascal.kernelInfo(kernel);
   },
   // One GP stage: fit, then everything the fit view shows (residuals at the training inputs).
-  fit({ key, request }) {
+  // The fit runs as a one-stage cascade, whose stage 0 is the model GpModel.fit gives (the
+  // same model file), because fitCascade reports every likelihood evaluation (onProgress).
+  fit({ key, request }, progress) {
     const started = performance.now();
-    const model = cascal.GpModel.fit(request);
+    let model;
+    if (typeof cascal.estimateCascade === 'function') {
+      const { x, y, jitter, ...spec } = request;
+      const c = cascal.fitCascade({ stages: [{ input: x, target: y, ...spec }], ...(jitter !== undefined ? { jitter } : {}), onProgress: progressRelay(progress, 0) });
+      model = c.stage(0);
+      c.free();
+    } else model = cascal.GpModel.fit(request);
     const seconds = (performance.now() - started) / 1000;
     models.set(key, model);
     const train = model.predict(request.x, {});
