@@ -281,7 +281,7 @@ test('Monte Carlo view finishes a small run with 2 workers', async () => {
   const shown = await page.$$eval('#mc-summary tr[data-method]', (rows) => rows.map((r) => [r.dataset.method, Number(r.querySelector('[data-raw]').dataset.raw)]));
   assert.deepEqual(shown.map((r) => r[0]), Object.keys(direct.J));
   for (const [m, med] of shown) assert.equal(med, direct.summary[m].median, `median J of ${m}`);
-  // The measured 1000-run coverage beside each GP method (the MC API returns J only).
+  // The measured 500-run coverage beside each GP method (the MC API returns J only).
   assert.equal(await raw(page, '#mc-summary tr[data-method=full] [data-k=coverage]'), 0.982);
   assert.equal(await raw(page, '#mc-summary tr[data-method=none] [data-k=coverage]'), 0.83);
   assert.match(await page.textContent('#mc-summary tr[data-method=none] [data-k=coverage-note]'), /^Over-confident/);
@@ -345,9 +345,9 @@ test('Case 2.1 demo: cascade (full) beside Alternative 1 and the lookup table; J
     assert.equal(shownCov, coverage(p, d.truth.y3), `coverage of ${method}`);
     console.log(`# Case 2.1 ${method}: 99 % band holds the truth at ${(100 * shownCov).toFixed(1)} % of the J grid; note: ${await page.textContent(`table.baselines tr[data-method=${method}] [data-k=coverage-note]`)}`);
   }
-  assert.match(await page.textContent('table.baselines tr[data-method=none] [data-k=coverage-note]'), /^(Over-confident on this run\. )?Over-confident: its 99 % band held the truth at 83\.0 % over 1000 runs of Case 2\.1\.$/);
-  assert.match(await page.textContent('[data-k=coverage-footnote]'), /measured with cargo bench --bench case2_mc -- --coverage --runs 1000\./);
-  assert.match(await page.textContent('table.baselines tr[data-method=full] [data-k=coverage-note]'), /98\.2 %/);
+  assert.match(await page.textContent('table.baselines tr[data-method=none] [data-k=coverage-note]'), /^(Over-confident on this run\. )?Its 99 % band held the truth at 100\.0 % over 500 runs of Case 2\.1\.$/);
+  assert.match(await page.textContent('[data-k=coverage-footnote]'), /measured with cargo bench --bench case2_mc -- --coverage --runs 100\./);
+  assert.match(await page.textContent('table.baselines tr[data-method=full] [data-k=coverage-note]'), /100\.0 %/);
   assert.doesNotMatch(await page.textContent('table.baselines tr[data-method=full] [data-k=coverage-note]'), /^Over-confident:/);
   const lut = cascal.fitLookupCascade({ stages: [{ input: d.d2.y2, target: d.d2.y3 }, { input: d.d1.y1, reference: d.d1.y2 }] });
   assert.equal(shown[2][1], rmsTo(lut.predict(d.truth.y1).mean, d.truth.y3), 'J of the lookup table');

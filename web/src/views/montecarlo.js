@@ -104,10 +104,10 @@ function show(root, res) {
   const sorted = Object.fromEntries(methods.map((m) => [m, Float64Array.from(res.J[m]).filter((v) => Number.isFinite(v)).sort()]));
   const failures = Object.fromEntries(methods.map((m) => [m, res.J[m].length - sorted[m].length]));
   root.querySelector('#mc-summary').innerHTML = `<p class="small muted">Case ${res.case}, ${res.runs} runs on ${res.workers} workers, seed ${res.seed}${res.rejections ? `, ${res.rejections} rejected draws` : ''}${res.errors.length ? ` · <span class="warn">${esc(res.errors.slice(0, 3).join('; '))}</span>` : ''}${memoryNote(res)}</p>
-    <div class="wide"><table class="kv"><tr><th>method</th><th>median J</th><th>q25</th><th>q75</th><th>mean</th><th>failures</th><th>99 % band coverage (1000 runs, measured)</th><th></th></tr>
+    <div class="wide"><table class="kv"><tr><th>method</th><th>median J</th><th>q25</th><th>q75</th><th>mean</th><th>failures</th><th>99 % band coverage (500 runs, measured)</th><th></th></tr>
     ${methods.map((m) => {
       const s = sorted[m]; const mean = s.reduce((a, b) => a + b, 0) / s.length;
-      // This API returns J per run, not the band's coverage: the measured 1000-run values are shown.
+      // This API returns J per run, not the band's coverage: the measured 500-run values are shown.
       const cov = (CASE2_MEASURED[res.case] || {})[m];
       const note = m === 'lookup' ? 'A lookup table gives no uncertainty.' : case2Sentence(res.case, m);
       return `<tr data-method="${esc(m)}"><td>${esc(m)}</td><td data-raw="${quantile(s, 0.5)}">${num(quantile(s, 0.5))}</td><td>${num(quantile(s, 0.25))}</td><td>${num(quantile(s, 0.75))}</td><td>${num(mean)}</td><td>${failures[m]}</td><td data-k="coverage" data-raw="${cov ?? ''}">${cov === undefined ? '—' : pct(cov)}</td><td class="small note ${overConfident(cov) ? 'warn' : 'muted'}" data-k="coverage-note">${esc(note)}</td></tr>`;
