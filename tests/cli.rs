@@ -1,6 +1,7 @@
 //! The CLI end to end on CSV files (native only): `cascal cascade` with the CPA preset from
 //! two user CSVs in the documented column names, then `cascal predict` with the cascade file;
-//! the CSV it writes equals the library's prediction from the same file.
+//! the CSV it writes equals the library's prediction from the same file; a lookup-table file
+//! predicts too.
 #![cfg(not(target_arch = "wasm32"))]
 
 use cascal::cascade::Cascade;
@@ -59,6 +60,21 @@ fn cascade_with_the_cpa_preset_then_predict() {
         inside += ((v[2] - truth[i]).abs() <= 2.5758293035489004 * v[3]) as usize;
     }
     assert!(inside >= 1520, "99 % band holds the truth at {inside} of 1600 held-out points");
+    // a lookup-table file (Alternative 2): mean only, as the library predicts
+    let lut = cascal::lookup::CpaLookup::fit(&s.stage0.ptb, &s.stage0.theodolite[1], &s.stage1.cpa, &s.stage1.ptb, 1).unwrap();
+    std::fs::write(dir.join("lut.json"), serde_json::to_string(&lut.to_json()).unwrap()).unwrap();
+    let out = Command::new(bin)
+        .args(["predict", dir.join("lut.json").to_str().unwrap(), dir.join("held.csv").to_str().unwrap(), "--x", "cpa_z,cpa_x", "-o", dir.join("lut.csv").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "predict lookup: {}", String::from_utf8_lossy(&out.stderr));
+    let want = lut.predict(&s.held_out.cpa);
+    let text = std::fs::read_to_string(dir.join("lut.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "cpa_z,cpa_x,mean");
+    for (i, line) in lines.enumerate() {
+        assert_eq!(line.rsplit(',').next().unwrap().parse::<f64>().unwrap(), want[i], "lookup mean[{i}]");
+    }
     // a bad spec names the field
     std::fs::write(dir.join("bad.json"), serde_json::json!({"preset": {"cpa": {"axis": "y"}}, "stages": []}).to_string()).unwrap();
     let out = Command::new(bin).args(["cascade", dir.join("bad.json").to_str().unwrap(), "-o", dir.join("x.json").to_str().unwrap()]).output().unwrap();

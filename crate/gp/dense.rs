@@ -64,11 +64,7 @@ impl DenseGp {
             let (k, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = k;
             noise = nz;
-            let failed: usize = report.starts.iter().map(|s| s.failed_evaluations).sum();
-            if failed > 0 {
-                warnings.push(format!("{failed} optimiser evaluations failed (indefinite covariance or non-finite values) and were skipped"));
-            }
-            warnings.extend(at_bound_warnings(kernel.as_ref(), &noise, &report.theta, &bounds));
+            warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &noise, &bounds));
             optimizer = Some(report);
         }
         let post = posterior(kernel.as_ref(), &noise, &x, &residual, options.jitter)?;
@@ -201,7 +197,9 @@ impl DenseGp {
     }
 }
 
-fn validate(x: &Points, y: &[f64], kernel: &dyn Kernel, mean: &Mean, noise: &Noise) -> Result<()> {
+/// The training data every engine checks before it fits: at least one point, one finite target
+/// per input row, a kernel and a mean that read existing columns, a likelihood of the right size.
+pub(crate) fn validate(x: &Points, y: &[f64], kernel: &dyn Kernel, mean: &Mean, noise: &Noise) -> Result<()> {
     if x.is_empty() {
         return Err(Error::field("x", "at least one training point"));
     }
@@ -234,10 +232,16 @@ fn with_theta(kernel: &dyn Kernel, noise: &Noise, theta: &[f64]) -> (Box<dyn Ker
     (k, nz)
 }
 
-/// One warning per free hyperparameter whose optimum sits on a bound (every engine reports
-/// these the same way).
-pub(crate) fn at_bound_warnings(kernel: &dyn Kernel, noise: &Noise, theta: &[f64], bounds: &[(f64, f64)]) -> Vec<String> {
-    at_bounds(kernel, noise, theta, bounds).into_iter().map(|(path, at)| format!("{path} ended at its {at} bound; consider widening it")).collect()
+/// What every engine reports of an optimisation: failed evaluations, and each free
+/// hyperparameter whose optimum sits on a bound (`kernel` and `noise` at the optimum).
+pub(crate) fn optimizer_warnings(report: &crate::optimize::OptimizeReport, kernel: &dyn Kernel, noise: &Noise, bounds: &[(f64, f64)]) -> Vec<String> {
+    let mut out = Vec::new();
+    let failed: usize = report.starts.iter().map(|s| s.failed_evaluations).sum();
+    if failed > 0 {
+        out.push(format!("{failed} optimiser evaluations failed (indefinite covariance or non-finite values) and were skipped"));
+    }
+    out.extend(at_bounds(kernel, noise, &report.theta, bounds).into_iter().map(|(path, at)| format!("{path} ended at its {at} bound; consider widening it")));
+    out
 }
 
 /// Free hyperparameters whose optimum sits on a bound (within 1e-3 in log space: the

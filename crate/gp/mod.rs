@@ -7,7 +7,7 @@ mod mean;
 mod model;
 mod noise;
 
-pub(crate) use dense::at_bound_warnings;
+pub(crate) use dense::{optimizer_warnings, validate};
 pub use dense::DenseGp;
 pub use evidence::{lml_gradient, posterior, posterior_with_gradient, Posterior};
 pub use mean::Mean;

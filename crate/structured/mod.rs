@@ -30,7 +30,7 @@ use lattice::CoefficientBox;
 pub use basis::FourierBasis;
 
 use crate::error::{Error, Result};
-use crate::gp::{at_bound_warnings, CrossValidation, FitOptions, FitReport, LearnedNoise, Mean, Noise};
+use crate::gp::{optimizer_warnings, validate, CrossValidation, FitOptions, FitReport, LearnedNoise, Mean, Noise};
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
 use crate::optimize::{maximize, OptimizeReport};
@@ -240,14 +240,7 @@ impl FourierGp {
         options: &FitOptions,
         on_evaluation: &dyn Fn(),
     ) -> Result<FourierGp> {
-        if x.is_empty() || x.len() != y.len() {
-            return Err(Error::shape("y", format!("{} values, one per row of x (and at least one)", x.len()), y.len().to_string()));
-        }
-        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(Error::field(format!("y[{i}]"), format!("a finite number (got {})", y[i])));
-        }
-        kernel.check_input_dims(x.dims()).map_err(|e| e.within("kernel"))?;
-        mean.check_input_dims(x.dims())?;
+        validate(&x, &y, kernel.as_ref(), &mean, &Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) })?;
         if let Some(f) = &low_rank {
             if f.nrows() != x.len() {
                 return Err(Error::shape("noise.factor", format!("{} rows, one per training point", x.len()), f.nrows().to_string()));
@@ -292,12 +285,8 @@ impl FourierGp {
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
             noise = nz;
-            let failed: usize = report.starts.iter().map(|s| s.failed_evaluations).sum();
-            if failed > 0 {
-                warnings.push(format!("{failed} optimiser evaluations failed (non-finite values) and were skipped"));
-            }
             let as_noise = Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) };
-            warnings.extend(at_bound_warnings(kernel.as_ref(), &as_noise, &report.theta, &bounds));
+            warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &as_noise, &bounds));
             optimizer = Some(report);
             kept = best.into_inner().filter(|(t, _)| Some(t) == optimizer.as_ref().map(|r| &r.theta)).map(|(_, e)| e);
         }

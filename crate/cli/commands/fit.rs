@@ -77,7 +77,8 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
 
 #[derive(Args)]
 pub struct PredictArgs {
-    /// A model file (`cascal fit`) or a cascade file (`cascal cascade`).
+    /// A model file (`cascal fit`), a cascade file (`cascal cascade`) or a lookup-table file
+    /// (`cascal.lookup-cascade`, `cascal.cpa-lookup`: mean only).
     pub model: PathBuf,
     /// CSV file with the query inputs.
     pub data: PathBuf,
@@ -110,6 +111,20 @@ pub fn predict(a: PredictArgs) -> Result<String, String> {
             cols.push(("noise_std", vec![p.noise.sqrt(); xq.len()]));
             cols.push(("upstream_std", sqrt(&p.upstream)));
         }
+        Some("cascal.lookup-cascade") => {
+            let l = cascal::lookup::LookupCascade::from_json(&file).map_err(at)?;
+            if xq.dims() != 1 {
+                return Err(format!("--x: expected one column for a 1-D lookup table, found {}", xq.dims()));
+            }
+            cols.push(("mean", l.predict(xq.data())));
+        }
+        Some("cascal.cpa-lookup") => {
+            let l = cascal::lookup::CpaLookup::from_json(&file).map_err(at)?;
+            if xq.dims() != 2 {
+                return Err(format!("--x: expected the two CPA reading columns (φ_z, φ_x) for a CPA lookup table, found {}", xq.dims()));
+            }
+            cols.push(("mean", l.predict(&xq)));
+        }
         _ => {
             let model = GpModel::from_json(&file).map_err(at)?;
             let p = model.predict(&xq, false).map_err(|e| e.to_string())?;
@@ -130,6 +145,8 @@ pub fn predict(a: PredictArgs) -> Result<String, String> {
         out.push('\n');
     }
     write_text(&a.out, &out)?;
-    let max_std = cols[1].1.iter().fold(0.0f64, |m, v| m.max(*v));
-    Ok(format!("predicted {} points, largest std {:.3e} -> {}", xq.len(), max_std, a.out.display()))
+    match cols.get(1) {
+        Some((_, std)) => Ok(format!("predicted {} points, largest std {:.3e} -> {}", xq.len(), std.iter().fold(0.0f64, |m, v| m.max(*v)), a.out.display())),
+        None => Ok(format!("predicted {} points with a lookup table (no uncertainty) -> {}", xq.len(), a.out.display())),
+    }
 }
