@@ -80,7 +80,14 @@ after(async () => {
 // errors and console errors.
 async function openPage({ width = 1280, height = 900 } = {}) {
   const page = await browser.newPage();
-  await page.setViewport({ width, height });
+  try {
+    await page.setViewport({ width, height });
+  } catch (e) {
+    // puppeteer-core sends emulation.setScreenOrientationOverride beside
+    // browsingContext.setViewport; Firefox ESR 140 does not know that command (the viewport
+    // itself is set all the same).
+    if (!/unknown command emulation\.setScreenOrientationOverride/.test(String(e && e.message))) throw e;
+  }
   const requests = [];
   page.on('request', (r) => requests.push(r.url()));
   const errors = [];
@@ -89,13 +96,28 @@ async function openPage({ width = 1280, height = 900 } = {}) {
   return { page, requests, errors };
 }
 
-const waitReady = (page, timeout = 120000) => page.waitForFunction(() => document.body.dataset.ready === 'done', { timeout, polling: 100 });
+// Polls `fn(...args)` in the page until it returns a truthy value. puppeteer's own
+// waitForFunction / waitForSelector rebuild the predicate with Function() inside the page,
+// which Firefox (ESR 140) refuses under the page's strict CSP (no 'unsafe-eval'); a plain
+// evaluate is a WebDriver BiDi script.callFunction and is not subject to it.
+async function waitUntil(page, fn, { timeout = 30000, polling = 100 } = {}, ...args) {
+  const end = Date.now() + timeout;
+  for (;;) {
+    const ok = await page.evaluate(fn, ...args).catch((e) => { if (/context|navigat|destroyed/i.test(String(e && e.message))) return false; throw e; });
+    if (ok) return ok;
+    if (Date.now() > end) throw new Error(`waitUntil: ${timeout} ms exceeded waiting for ${String(fn).slice(0, 120)}`);
+    await new Promise((r) => setTimeout(r, polling));
+  }
+}
+const waitForSelectorIn = (page, sel, options = {}) => waitUntil(page, (q) => Boolean(document.querySelector(q)), options, sel);
+
+const waitReady = (page, timeout = 120000) => waitUntil(page, () => document.body.dataset.ready === 'done', { timeout, polling: 100 });
 const shot = (page, name) => page.screenshot({ path: `${artifacts}${name}.png`, fullPage: true });
 
 async function fitResults(page, stageIndex) {
-  await page.waitForFunction((k) => {
+  await waitUntil(page, (k) => {
     const el = document.querySelectorAll('#fit-cards section')[k];
-    return el && el.querySelector('[data-k=lml]') && el.querySelector('[data-path]');
+    return Boolean(el && el.querySelector('[data-k=lml]') && el.querySelector('[data-path]'));
   }, { timeout: 120000, polling: 100 }, stageIndex);
   return page.evaluate((k) => {
     const el = document.querySelectorAll('#fit-cards section')[k];
@@ -125,7 +147,7 @@ test('Firefox: file:// single file loads the demo, fits it through the UI; numbe
   // Refit through the UI (the Fit all button): the same numbers again.
   await page.evaluate(() => { document.getElementById('status-text').textContent = ''; });
   await page.click('#fit-all');
-  await page.waitForFunction(() => /done in/.test(document.getElementById('status-text').textContent) && !document.querySelector('#fit-all').disabled, { timeout: 120000, polling: 100 });
+  await waitUntil(page, () => /done in/.test(document.getElementById('status-text').textContent) && !document.querySelector('#fit-all').disabled, { timeout: 120000, polling: 100 });
   const r = await fitResults(page, 0);
   assert.deepEqual(r, first);
   const req = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state.stages[0])));
@@ -140,7 +162,7 @@ test('Firefox: file:// single file loads the demo, fits it through the UI; numbe
   console.log(`# Firefox demo fit: LML ${r.lml} (Node API ${m.logMarginalLikelihood()}), residual RMS ${r.rms}`);
   await shot(page, 'firefox-fit');
   await nav(page, 'calibration');
-  await page.waitForSelector('#plot-eta canvas', { timeout: 60000 });
+  await waitForSelectorIn(page, '#plot-eta canvas', { timeout: 60000 });
   await new Promise((res) => setTimeout(res, 700));
   await shot(page, 'firefox-calibration');
   const foreign = requests.filter((u) => !local(u));
@@ -169,15 +191,15 @@ test('Firefox: a CSV uploaded, mapped in degrees and fitted equals the Node API'
   writeFileSync(path, text);
   const input = await page.$('#csv-input');
   await input.uploadFile(path);
-  await page.waitForFunction(() => window.cascalApp.state.datasets.length === 1, { timeout: 60000, polling: 100 });
+  await waitUntil(page, () => window.cascalApp.state.datasets.length === 1, { timeout: 60000, polling: 100 });
   const pick = async (sel, value) => {
     await page.select(sel, value);
-    await page.waitForFunction((q, v) => document.querySelector(q) && document.querySelector(q).value === v, { polling: 50 }, sel, value);
+    await waitUntil(page, (q, v) => document.querySelector(q) && document.querySelector(q).value === v, { polling: 50 }, sel, value);
   };
   await pick('#datasets [data-role=in0]', 'encoder_deg');
   await pick('#datasets [data-role=t0]', 'reference_deg');
   for (const col of ['encoder_deg', 'reference_deg']) await pick(`#datasets [data-unit="${col}"]`, 'deg');
-  await page.waitForFunction(() => { const d = window.cascalApp.state.datasets[0]; return d.units.encoder_deg === 'deg' && d.units.reference_deg === 'deg'; }, { polling: 50 });
+  await waitUntil(page, () => { const d = window.cascalApp.state.datasets[0]; return d.units.encoder_deg === 'deg' && d.units.reference_deg === 'deg'; }, { polling: 50 });
   await shot(page, 'firefox-upload-mapped');
   await nav(page, 'fit');
   await page.click('#fit-all');
@@ -201,7 +223,7 @@ test('Firefox: Case 2.1 cascade beside its baselines; J equals the Node API', { 
   await page.goto(singleFileUrl('#demo=case2.1&view=fit'), { waitUntil: 'load' });
   await waitReady(page);
   await page.click('#fit-cascade');
-  await page.waitForSelector('table.baselines', { timeout: 300000 });
+  await waitForSelectorIn(page, 'table.baselines', { timeout: 300000 });
   const shown = await page.$$eval('table.baselines tr[data-method]', (rows) => rows.map((r) => [r.dataset.method, Number(r.querySelector('[data-k=J]').dataset.raw)]));
   assert.deepEqual(shown.map((r) => r[0]), ['full', 'none', 'lookup']);
   const st = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state)));
@@ -210,7 +232,7 @@ test('Firefox: Case 2.1 cascade beside its baselines; J equals the Node API', { 
   const stages = [stage(st.stages[0], d.d2.y2, d.d2.y3, 0), stage(st.stages[1], d.d1.y1, d.d1.y2, 1)];
   for (const [method, J] of shown.slice(0, 2)) assert.equal(J, rmsTo(cascal.fitCascade({ stages, propagation: method }).predict(d.truth.y1, {}).mean, d.truth.y3), `J of ${method}`);
   console.log(`# Firefox Case 2.1: J ${shown.map(([k, v]) => `${k} ${v.toExponential(4)}`).join(', ')} (equal to the Node API)`);
-  await page.waitForSelector('#plot-cascade canvas');
+  await waitForSelectorIn(page, '#plot-cascade canvas');
   await shot(page, 'firefox-case2.1');
   assert.deepEqual(requests.filter((x) => !local(x)), []);
   assert.deepEqual(errors, []);
@@ -226,13 +248,13 @@ test('Firefox: Monte Carlo view finishes a small run with 2 workers; J run by ru
     await page.$eval(sel, (e, x) => { e.value = x; }, v);
   }
   await page.click('#mc-go');
-  await page.waitForSelector('#mc-summary table', { timeout: 300000 });
+  await waitForSelectorIn(page, '#mc-summary table', { timeout: 300000 });
   const summary = await page.$eval('#mc-summary', (e) => e.textContent);
   assert.match(summary, /4 runs on 2 workers/);
   const direct = cascal.monteCarloCase2({ case: '2.1', runs: 4, seed: 1 });
   const J = await page.evaluate(() => Object.fromEntries(Object.entries(window.cascalApp.lastMonteCarlo.J).map(([k, v]) => [k, Array.from(v)])));
   for (const m of Object.keys(direct.J)) assert.deepEqual(J[m], Array.from(direct.J[m]), `J of ${m}, run by run`);
-  await page.waitForSelector('#mc-cdf canvas');
+  await waitForSelectorIn(page, '#mc-cdf canvas');
   await shot(page, 'firefox-montecarlo');
   assert.deepEqual(requests.filter((x) => !local(x)), []);
   assert.deepEqual(errors, []);
@@ -249,7 +271,7 @@ test('Firefox: the request log and the proxy do see a page that fetches over htt
   const before = proxied.length;
   const url = 'http://cascal-probe.invalid/probe.png';
   await page.goto(`data:text/html,<img src="${url}">`, { waitUntil: 'load' }).catch(() => {});
-  await page.waitForFunction(() => document.images[0] && document.images[0].complete, { timeout: 30000 }).catch(() => {});
+  await waitUntil(page, () => document.images[0] && document.images[0].complete, { timeout: 30000 }).catch(() => {});
   await new Promise((res) => setTimeout(res, 500));
   assert.ok(requests.includes(url), `request log: ${JSON.stringify(requests)}`);
   assert.ok(proxied.slice(before).some((l) => l.includes('cascal-probe.invalid')), `proxy: ${JSON.stringify(proxied.slice(before))}`);

@@ -37,6 +37,9 @@ pub struct FitArgs {
     /// Unit of every column (rad, mrad, urad, deg, arcsec); converted to radians.
     #[arg(long)]
     pub units: Option<String>,
+    /// Engine: auto (exact for the kernel, cheapest for N), dense or fourier.
+    #[arg(long, default_value = "auto")]
+    pub engine: String,
     /// Where to write the model file.
     #[arg(long, short)]
     pub out: PathBuf,
@@ -51,6 +54,7 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
         "y": y,
         "kernel": json_arg(&a.kernel)?,
         "optimize": if a.no_optimize { json!(false) } else { json!({"restarts": a.restarts, "seed": a.seed}) },
+        "engine": a.engine,
     });
     if let Some(m) = &a.mean {
         req["mean"] = json_arg(m)?;
@@ -65,9 +69,11 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
         eprintln!("cascal: warning: {w}");
     }
     Ok(format!(
-        "fit {} points × {} dims: log marginal likelihood {:.6}, jitter {:.1e}, noise variance {:.3e} -> {}",
+        "fit {} points × {} dims on the {} engine ({}): log marginal likelihood {:.6}, jitter {:.1e}, noise variance {:.3e} -> {}",
         x.len(),
         x.dims(),
+        model.engine(),
+        model.report().engine.reason,
         model.log_marginal_likelihood(),
         model.jitter(),
         model.noise().homoscedastic_variance(),
