@@ -362,6 +362,18 @@ test('Case 2.1 demo: cascade (full) beside Alternative 1 and the lookup table; J
   assert.match(await page.textContent('table.baselines tr[data-method=diagonal] [data-k=coverage-note]'), /Its 99 % band held the truth at 100\.0 % over 500 runs/);
   await shotEl(page, 'table.baselines', 'fit-case2.1-coverage');
   assert.equal(diagJ, rmsTo(cascal.fitCascade({ stages, propagation: 'diagonal' }).predict(d.truth.y1, {}).mean, d.truth.y3));
+  // The 1-D lookup-table cascade's model file: saved from Export, it is the Node API's file,
+  // and reopened through Open… it predicts identically.
+  await page.click('#nav a[data-view=export]');
+  const lutId = await page.evaluate(() => [...document.querySelectorAll('[data-model-file]')].find((r) => /lookup table/.test(r.textContent))?.dataset.modelFile);
+  assert.ok(lutId, 'the lookup table has a model file');
+  const [lutDownload] = await Promise.all([page.waitForEvent('download'), page.click(`[data-cfile="${lutId}"]`)]);
+  const lutPath = `${artifacts}${lutDownload.suggestedFilename()}`;
+  await lutDownload.saveAs(lutPath);
+  assert.equal(readFileSync(lutPath, 'utf8'), JSON.stringify(lut), 'the saved lookup file is the Node API\'s');
+  await page.setInputFiles(`[data-copen="${lutId}"]`, lutPath);
+  await page.waitForFunction((i) => document.querySelector(`[data-model-file="${i}"] [data-k=reopened]`)?.dataset.identical !== '', lutId, { timeout: 60000 });
+  assert.equal(await page.$eval(`[data-model-file="${lutId}"] [data-k=reopened]`, (e) => e.dataset.identical), 'true');
   await page.click('#nav a[data-view=model]');
   assert.equal(await page.inputValue('#propagation'), 'diagonal');
   assert.deepEqual(errors, []);
@@ -436,6 +448,16 @@ test('Kinematics view: cases, det map, inverse fit accuracy equals the Node API,
   const loop = inv.simulateClosedLoop(g, { trajectory: { theta }, phi0: [0, 0], gain: 1 });
   assert.equal(loop.lost.length, 0);
   assert.equal(await raw(page, '#kin-acc [data-k=loop-rms]'), loop.rmsMisalignment);
+  // The inverse model's file: saved from the page, it is the Node API's model file, and
+  // reopened through the page's Open… it predicts the held-out set identically.
+  const [saved] = await Promise.all([page.waitForEvent('download'), page.click('#kin-save')]);
+  const path = `${artifacts}${saved.suggestedFilename()}`;
+  await saved.saveAs(path);
+  const file = readFileSync(path, 'utf8');
+  assert.deepEqual(cascal.OpsInverse.fromJSON(file).predict(heldout), inv.predict(heldout), 'the saved file reloads in Node to the same predictions');
+  await page.setInputFiles('#kin-open', path);
+  await page.waitForFunction(() => document.querySelector('#kin-acc [data-k=inverse-reopened]')?.dataset.identical !== '', null, { timeout: 60000 });
+  assert.equal(await page.$eval('#kin-acc [data-k=inverse-reopened]', (e) => e.dataset.identical), 'true', await page.textContent('#kin-acc [data-k=inverse-reopened]'));
   for (const id of ['kin-data', 'kin-err', 'kin-loop']) await page.locator(`#${id} canvas`).waitFor();
   await page.waitForTimeout(200);
   await shot(page, 'view-kinematics-fitted');

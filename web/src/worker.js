@@ -156,9 +156,9 @@ const ops = {
         const m = mean(xq);
         const seconds = (performance.now() - t0) / 1000;
         sweeps.forEach((q, k) => out.sweeps[k].push({ propagation: 'lookup', mean: mean(q), variance: null }));
-        const file = lookup.kind === 'cpa' ? JSON.stringify(lut) : null;
+        const file = JSON.stringify(lut);
         lut.free();
-        out.methods.push({ name: lookup.kind === 'cpa' ? 'lookup table (bilinear, Alternative 2)' : 'lookup table (Alternative 2)', propagation: 'lookup', mean: m, variance: null, J: score(m), seconds, stages: [], file });
+        out.methods.push({ name: lookup.kind === 'cpa' ? 'lookup table (bilinear, Alternative 2)' : 'lookup table (Alternative 2)', propagation: 'lookup', lookupKind: lookup.kind === 'cpa' ? 'lookup' : 'lookup1d', mean: m, variance: null, J: score(m), seconds, stages: [], file });
       } catch (e) {
         // e.g. a 2-DOF data set that is not on a square grid: the table is left out, saying why
         out.lookup = { error: String(e && e.message ? e.message : e) };
@@ -169,12 +169,18 @@ const ops = {
   // A model file opened in the page: its class's fromJSON, kept by key; predictions at `xq`
   // and along `sweeps` (the same points as the fit's, so they can be compared).
   openModel({ key, kind, text, xq, sweeps = [] }) {
-    const cls = { cascade: cascal.Cascade, gp: cascal.GpModel, lookup: cascal.CpaLookup }[kind];
+    const cls = { cascade: cascal.Cascade, gp: cascal.GpModel, lookup: cascal.CpaLookup, lookup1d: cascal.LookupCascade, inverse: cascal.OpsInverse }[kind];
     if (!cls) throw new Error(`model file: unknown kind ${kind}`);
     const m = cls.fromJSON(text);
-    const pred = (q) => { const r = m.predict(q, {}); return ArrayBuffer.isView(r) ? { mean: r, variance: null } : { mean: r.mean, variance: r.variance ?? null }; };
+    if (kind === 'inverse') {
+      // the inverse kinematic model predicts on an alignment data set: its own
+      const at = m.predict(xq);
+      m.free();
+      return { inverse: at };
+    }
+    const pred = (q) => { const r = kind === 'lookup1d' ? m.predict(q) : m.predict(q, {}); return ArrayBuffer.isView(r) ? { mean: r, variance: null } : { mean: r.mean, variance: r.variance ?? null }; };
     const out = { at: xq ? pred(xq) : null, sweeps: sweeps.map(pred), report: typeof m.report === 'function' ? m.report() : null };
-    if (kind === 'lookup') m.free(); else models.set(key, m);
+    if (kind === 'lookup' || kind === 'lookup1d') m.free(); else models.set(key, m);
     return out;
   },
   // The inverse optical kinematic model F̂(φ) (thesis §5): fit on an alignment data set,
@@ -192,6 +198,8 @@ const ops = {
       prediction: inv.predict(heldout),
       loop: inv.simulateClosedLoop(geometry, closedLoop),
       exactLoop: cascal.simulateOpsClosedLoop(geometry, closedLoop),
+      // the model file (OpsInverse.fromJSON reopens it to the same predictions)
+      file: typeof inv.toJSON === 'function' ? JSON.stringify(inv) : null,
     };
     inv.free();
     return out;

@@ -25,7 +25,7 @@ export function render(root, app) {
         <label class="button small">Load model…<input type="file" data-load="${s.id}" accept=".json" hidden></label></td></tr>`).join('')}</table>` : '<p class="muted">No fitted stage yet.</p>'}
     </section>
     <section class="card"><h2>Cascade and lookup model files</h2>${cascadeFilesHtml()}
-      <div class="muted small">A model file is JSON.stringify(model); Cascade.fromJSON(text) (CpaLookup.fromJSON for a lookup table) reopens it (here or in Node) with the same predictions. Opening one here predicts at the fit's points and compares.</div>
+      <div class="muted small">A model file is JSON.stringify(model); Cascade.fromJSON(text) (LookupCascade.fromJSON or CpaLookup.fromJSON for a lookup table, OpsInverse.fromJSON for the inverse kinematics) reopens it (here or in Node) with the same predictions. Opening one here predicts at the fit's points and compares.</div>
     </section>
     <section class="card"><h2>Correction table</h2>
       ${fitted.length ? `<div class="row"><label>Stage <select id="ct-stage">${fitted.map((s) => `<option value="${s.id}">${esc(stageLabel(s))}</option>`).join('')}</select></label>
@@ -133,7 +133,7 @@ export function modelFiles() {
   if (c && c.axes) c.axes.forEach((ax, a) => ax.methods.forEach((m, k) => {
     if (!m.file) return;
     const lookup = m.propagation === 'lookup';
-    out.push({ id: `fit-${a}-${k}`, label: `Fit view: ${ax.name ? `axis ${ax.name} (${ax.column}), ` : ''}${m.name}`, kind: lookup ? 'lookup' : 'cascade', file: m.file,
+    out.push({ id: `fit-${a}-${k}`, label: `Fit view: ${ax.name ? `axis ${ax.name} (${ax.column}), ` : ''}${m.name}`, kind: lookup ? (m.lookupKind || 'lookup') : 'cascade', file: m.file,
       name: `cascal-${lookup ? 'lookup' : 'cascade'}${ax.name ? `-${ax.name}` : ''}.json`,
       xq: () => cascadeQuery().xq, mean: m.mean, variance: lookup ? null : m.variance,
       sweeps: (ax.sweeps || []).map((sw) => ({ xq: sweepPoints(sw), mean: sw.methods[k].mean, variance: lookup ? null : sw.methods[k].variance })) });

@@ -2,7 +2,7 @@
 // the det(G_opt) map with its singular band, an alignment data set, the inverse-model fit F̂
 // with its error on held-out orientations, and the closed-loop alignment trace.
 import { has, engine, runJob, ALIGNMENT_SPEC } from '../app.js';
-import { linePlot, heatmap, color } from '../plot.js';
+import { linePlot, heatmap, color, download } from '../plot.js';
 import { num } from '../units.js';
 import { esc } from '../dom.js';
 
@@ -20,6 +20,17 @@ const LOOP = {
 const THRESHOLD = 0.3; // |cos φx| below this is the near-singular band (InverseAccuracy)
 let study = null;       // the last inverse-model study (kept across re-renders)
 let method = 'ols';
+let reopened = null;    // {name, identical, maxDiff} of the last reopened inverse-model file
+
+// Largest |a − b| over every number of two results of the same shape (Infinity if they differ
+// in shape).
+function maxDiff(a, b) {
+  if (typeof a === 'number' || typeof b === 'number') return a === b || (Number.isNaN(a) && Number.isNaN(b)) ? 0 : Math.abs(a - b);
+  if (a === null || b === null || typeof a !== 'object' || typeof b !== 'object') return a === b ? 0 : Infinity;
+  const ka = Object.keys(a), kb = Object.keys(b);
+  if (ka.length !== kb.length) return Infinity;
+  return ka.reduce((m, k) => Math.max(m, k in b ? maxDiff(a[k], b[k]) : Infinity), 0);
+}
 
 export function render(root, app) {
   const missing = needs.filter((n) => !has(n));
@@ -42,6 +53,7 @@ export function render(root, app) {
     try {
       const geometry = await engine.call('call', { fn: 'opsDefaultGeometry', args: [] });
       study = await runJob(`Fitting the inverse model (${method})`, (eng) => eng.call('opsInverseStudy', { geometry, spec: ALIGNMENT_SPEC, heldoutSpec: HELDOUT, method, closedLoop: LOOP }));
+      reopened = null;
     } catch { return; }
     app.rerender();
   };
@@ -110,7 +122,26 @@ function drawStudy(root, s) {
     <tr><th>relative RMS error, |cos φx| ≥ ${a.threshold}</th><td data-k="rel-well" data-raw="${a.relativeRmsWellConditioned}">${num(a.relativeRmsWellConditioned)} (${a.rowsWellConditioned} rows)</td></tr>
     <tr><th>relative RMS error, near-singular band</th><td data-k="rel-sing" data-raw="${a.relativeRmsNearSingular ?? ''}">${a.relativeRmsNearSingular === null ? '—' : num(a.relativeRmsNearSingular)} (${a.rowsNearSingular} rows)</td></tr>
     <tr><th>closed loop with F̂: RMS / max misalignment</th><td data-k="loop-rms" data-raw="${s.loop.rmsMisalignment}">${num(s.loop.rmsMisalignment)} / ${num(s.loop.maxMisalignment)} rad${s.loop.lost.length ? ` · lost ${s.loop.lost.length} steps` : ''}</td></tr>
-    <tr><th>closed loop with exact kinematics</th><td data-raw="${s.exactLoop.rmsMisalignment}">${num(s.exactLoop.rmsMisalignment)} / ${num(s.exactLoop.maxMisalignment)} rad</td></tr></table>`;
+    <tr><th>closed loop with exact kinematics</th><td data-raw="${s.exactLoop.rmsMisalignment}">${num(s.exactLoop.rmsMisalignment)} / ${num(s.exactLoop.maxMisalignment)} rad</td></tr>
+    ${s.file ? `<tr><th>model file</th><td><button class="small" id="kin-save">Save cascal-ops-inverse.json</button>
+      <label class="button small">Open…<input type="file" id="kin-open" accept=".json,application/json" hidden></label>
+      <span class="small ${reopened ? (reopened.identical ? 'ok' : 'error') : 'muted'}" data-k="inverse-reopened" data-identical="${reopened ? reopened.identical : ''}">${reopened ? `${esc(reopened.name)}: ${reopened.identical ? 'identical predictions' : `predictions differ by up to ${reopened.maxDiff}`} at the ${s.heldout.phiZ.length} held-out orientations` : `${(s.file.length / 1024).toFixed(0)} KB; OpsInverse.fromJSON reopens it`}</span></td></tr>` : ''}</table>`;
+  if (s.file) {
+    root.querySelector('#kin-save').onclick = () => download(new Blob([s.file], { type: 'application/json' }), 'cascal-ops-inverse.json');
+    root.querySelector('#kin-open').onchange = async (e) => {
+      const f = e.target.files[0];
+      if (!f) return;
+      try {
+        // predicted where the study predicted: a file of the same model gives identical numbers
+        const r = await engine.call('openModel', { key: `open-inverse-${Date.now()}`, kind: 'inverse', text: await f.text(), xq: s.heldout });
+        const d = maxDiff(r.inverse, s.prediction);
+        reopened = { name: f.name, identical: d === 0, maxDiff: d };
+      } catch (err) {
+        reopened = { name: f.name, identical: false, maxDiff: err.message };
+      }
+      drawStudy(root, s);
+    };
+  }
   const d = s.data;
   linePlot(root.querySelector('#kin-data'), {
     id: 'ops-alignment', title: 'Alignment data: spot positions on the OPS', xLabel: 'x_ops (mm)', yLabel: 'y_ops (mm)',
