@@ -1,4 +1,4 @@
-//! Numerical safety (issue 8): zero noise on near-singular data, hyperparameters on their
+//! Numerical safety: zero noise on near-singular data, hyperparameters on their
 //! bounds, rank-deficient and indefinite likelihood covariances, failing optimiser
 //! evaluations, and angle columns in the wrong unit. Jitter escalates and is reported, failures
 //! are counted and reported, and nothing comes back NaN without an error. (Exact duplicate

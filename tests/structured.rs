@@ -28,7 +28,7 @@ fn cpa_kernel_bounded(ls_h: f64, ls_l: [f64; 2], lo: f64) -> Box<dyn Kernel> {
     .unwrap()
 }
 
-/// The sum k_H + k_L over the same leaves (issue 6 compares it with the product).
+/// The sum k_H + k_L over the same leaves (the CPA bench compares it with the product).
 fn cpa_sum_kernel(ls_h: f64, ls_l: [f64; 2]) -> Box<dyn Kernel> {
     parse_kernel(&json!({"type": "sum", "terms": [
         {"type": "periodic", "dims": [0], "period": 2.0 * PI / 4.0, "lengthscale": ls_h, "variance": 0.5,
@@ -117,7 +117,7 @@ fn gradient_of_column_variances_matches_finite_differences() {
 }
 
 /// Dense and structured fits at the same hyperparameters: LML within 1e-4 relative, mean
-/// within 1 % of the dense model's error RMS, std within 1 % relative (issue 6 floors).
+/// within 1 % of the dense model's error RMS, std within 1 % relative.
 #[test]
 fn matches_the_dense_gp() {
     let (x, y) = data(120, 11);

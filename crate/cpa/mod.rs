@@ -307,7 +307,7 @@ fn check_reference_noise(variance: f64) -> Result<f64> {
 /// period): ℓ ≥ 0.7 on every periodic leaf keeps the weight of harmonics beyond ~10 below
 /// 1e-12 of the variance, which both bounds the fixed Fourier basis of the structured engine
 /// and keeps maximum marginal likelihood away from the short-lengthscale optimum that
-/// reproduces the training grid but not the points between (issue 6; measured in
+/// reproduces the training grid but not the points between (measured in
 /// `cargo bench --bench cpa`, see README).
 ///
 /// `reference_noise_variance` is the theodolite's noise variance σ_n² (rad², from its

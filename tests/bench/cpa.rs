@@ -2,7 +2,7 @@
 //! for each seed, axis, stage-1 kernel form (k_H + k_L, k_H·k_L) and propagation mode
 //! ("none", "full"), the structured cascade's training-grid RMS, held-out (cell-centre) RMS and
 //! 5-fold cross-validation RMS against the 2-D periodic bilinear lookup-table cascade and no
-//! calibration, plus fit times. Ends with the issue-6 floor per (form, mode, axis): held-out
+//! calibration, plus fit times. Ends with the accuracy floor per (form, mode, axis): held-out
 //! RMS ≤ the lookup table's and ≤ 1.3 × its own training RMS on every seed.
 //!
 //!     cargo bench --bench cpa                                    # seeds 0-4, sum, none+full
@@ -96,7 +96,7 @@ fn main() {
                     let st = cal.cascade.stages();
                     let pred = cal.predict(&sim.held_out.cpa).unwrap();
                     let held = &pred.mean;
-                    // honest uncertainty (issue 8): the held-out truth inside the pointwise 99 %
+                    // honest uncertainty: the held-out truth inside the pointwise 99 %
                     // band, for the calibration's band and for its parts alone
                     let cover = |v: &dyn Fn(usize) -> f64| 100.0 * (0..held.len()).filter(|&i| (held[i] - truth_held[i]).abs() <= cascal::simulate::Z99 * v(i).sqrt()).count() as f64 / held.len() as f64;
                     let band_std = (pred.variance.iter().sum::<f64>() / held.len() as f64).sqrt();
@@ -166,7 +166,7 @@ fn main() {
             n = v.len()
         );
     }
-    println!("\nissue-8 floor: coverage of the 99 % band ≥ 95 % at the held-out points, per (form, mode, axis) and seed");
+    println!("\nband floor: coverage of the 99 % band ≥ 95 % at the held-out points, per (form, mode, axis) and seed");
     let mut keys = Vec::new();
     for (k, _) in &coverage {
         if !keys.contains(k) {
@@ -193,7 +193,7 @@ fn fitcpa_reference() -> Vec<(u64, String, usize, f64)> {
     v["runs"].as_array().into_iter().flatten().filter_map(|r| Some((r["seed"].as_u64()?, r["mode"].as_str()?.to_string(), r["axis"].as_u64()? as usize, r["heldOutRms"].as_f64()?))).collect()
 }
 
-/// The issue-6 speed floor (≤ 1 s natively): both axes, both stages, hyperparameter selection
+/// The speed floor (≤ 1 s natively): both axes, both stages, hyperparameter selection
 /// included (default preset, mode "none", no cross-validation), the axes on two threads; then
 /// the serial time, the 10⁴-point mean+variance prediction, and the ratios to the dense exact
 /// path (one dense evaluation at the same N1 times the structured evaluation count) and to the

@@ -1,6 +1,6 @@
 // The CPA demo at the thesis's scale (N1 = 6400, default optimizer) in the single file, from
 // file:// in headless Chromium: time until both axes are fitted and shown, and the main
-// thread's longest task meanwhile (issue 7: "fits without a frozen page"). Not part of the
+// thread's longest task meanwhile (a fit must not freeze the page). Not part of the
 // suite (about half a minute here); run:  node tests/browser/bench_cpa_page.mjs [n1=6400] [page.html]
 // (page.html: another build of the single file, e.g. a copy of an older pkg/cascal.html, to
 // compare builds one run after the other on this noisy machine; default pkg/cascal.html).

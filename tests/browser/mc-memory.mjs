@@ -1,5 +1,5 @@
-// Memory over a long Monte Carlo run in the page (issue 8: "a 12 000-run Monte Carlo in the
-// page keeps memory flat"): Case 2.1 on 2 workers from the single file, with
+// Memory over a long Monte Carlo run in the page (a 12 000-run Monte Carlo in the page must keep
+// memory flat): Case 2.1 on 2 workers from the single file, with
 // - the page's JS heap before and after (CDP Performance.getMetrics JSHeapUsedSize, each
 //   after a forced garbage collection: HeapProfiler.collectGarbage),
 // - each worker's engine memory (the size of its WebAssembly.Memory, reported by the worker

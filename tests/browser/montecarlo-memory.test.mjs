@@ -1,4 +1,4 @@
-// Memory stays flat over a Monte Carlo run in the page (issue 8): Case 2.1, 2 workers, from
+// Memory stays flat over a Monte Carlo run in the page: Case 2.1, 2 workers, from
 // the single file; the page's JS heap after the run is at most its heap before plus the J
 // arrays it keeps (runs × methods × 8 bytes) plus 8 MB, and each worker's wasm memory at the
 // end of its shard is within 4 MB of its size after the first run (wasm memory never

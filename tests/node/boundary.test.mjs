@@ -1,4 +1,4 @@
-// The wasm boundary, swept (issue 8): every function and class exported by pkg/cascal.js —
+// The wasm boundary, swept: every function and class exported by pkg/cascal.js —
 // free functions, static methods, instance methods and getters, enumerated from the module
 // itself — is called with wrong types, missing fields, empty arrays, NaN/Inf, mismatched
 // lengths and huge sizes, and must throw a JS Error (not a wasm RuntimeError, not a return)

@@ -54,7 +54,7 @@ const ops = {
     const exports = Object.keys(cascal).filter((k) => !k.startsWith('__') && k !== 'default' && k !== 'initSync');
     return { version: cascal.version(), exports };
   },
-  // The engine's parser, whole file at once (linear in its length since 0d9edc0).
+  // The engine's parser, whole file at once (linear in its length).
   parseCsv({ text, name, units }) {
     return cascal.parseCsv(text, { name, units });
   },
