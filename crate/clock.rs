@@ -1,6 +1,7 @@
-//! The platform's wall clock, in one place. Natively the system clock; on wasm32 the core has
-//! no clock of its own (it knows nothing of JS), so the binding layer installs one with
-//! [`set_clock`] (until then [`now`] is 0 and timings read 0).
+//! The platform's monotonic clock, in one place. Natively `std::time::Instant`; on wasm32 the
+//! core has no clock of its own (it knows nothing of JS), so the binding layer installs one
+//! (`performance.now()`) with [`set_clock`] before it runs a fit (until then [`now`] is 0 and
+//! timings read 0).
 
 use std::sync::OnceLock;
 
@@ -18,8 +19,8 @@ pub fn now() -> f64 {
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
-        use std::time::{SystemTime, UNIX_EPOCH};
-        SystemTime::now().duration_since(UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
+        static START: OnceLock<std::time::Instant> = OnceLock::new();
+        START.get_or_init(std::time::Instant::now).elapsed().as_secs_f64()
     }
     #[cfg(target_arch = "wasm32")]
     {

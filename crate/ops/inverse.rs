@@ -477,21 +477,6 @@ pub fn accuracy(model: &InverseModel, heldout: &AlignmentData, threshold: f64) -
     })
 }
 
-/// Milliseconds since an arbitrary origin (for fit times): `Instant` natively,
-/// `Date.now()` in wasm, where `Instant` is unavailable.
-pub fn now_ms() -> f64 {
-    #[cfg(target_arch = "wasm32")]
-    {
-        js_sys::Date::now()
-    }
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        use std::sync::OnceLock;
-        static START: OnceLock<std::time::Instant> = OnceLock::new();
-        START.get_or_init(std::time::Instant::now).elapsed().as_secs_f64() * 1e3
-    }
-}
-
 /// A fit request: `{method: "gp" | "ols", target?, order?: [M, N], optimize?: {restarts,
 /// maxIter, seed} | false, noiseVariance?}`. Defaults: OLS order [3, 3]; target `"gain"`
 /// for both (see the module docs and the report: the literal thesis target `"inverse"` is
@@ -563,11 +548,11 @@ impl InverseFitSpec {
 
     /// Fit, returning the model and the fit time in milliseconds.
     pub fn fit(&self, data: &AlignmentData) -> Result<(InverseModel, f64)> {
-        let t0 = now_ms();
+        let t0 = crate::clock::now();
         let m = match self {
             InverseFitSpec::Gp(o) => InverseModel::fit_gp(data, o)?,
             InverseFitSpec::Ols { order, target } => InverseModel::fit_fourier(data, *order, *target)?,
         };
-        Ok((m, now_ms() - t0))
+        Ok((m, 1e3 * (crate::clock::now() - t0)))
     }
 }

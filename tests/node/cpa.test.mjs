@@ -76,6 +76,7 @@ test('the CPA cascade calibrates between the grid points; band parts; model file
   assert.equal(info.propagation, 'none');
   assert.equal(info.stages[1].crossValidation.folds, 5);
   assert.ok(info.stages[1].features > 100 && info.stages[1].propagatedRank === 0);
+  assert.ok(info.stages[1].seconds > 0 && info.seconds >= info.stages[1].seconds, 'stage timings come from the platform clock in wasm too');
   assert.ok(held.variance.every((v) => v >= 0 && Number.isFinite(v)));
   // the honest band: its parts add up, and it holds the truth
   assert.ok(held.noise >= 1e-6);
