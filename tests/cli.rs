@@ -82,3 +82,41 @@ fn cascade_with_the_cpa_preset_then_predict() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("preset.cpa.axis"), "{}", String::from_utf8_lossy(&out.stderr));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `cascal mc --shard k/n` and `cascal merge`: the shards of a Monte Carlo (in any order, of
+/// uneven sizes) merge into the unsplit run's result file, byte for byte; shards that do not
+/// join up, or of another seed, are refused naming the shard.
+#[test]
+fn monte_carlo_shards_merge_into_the_unsplit_result() {
+    let dir = std::env::temp_dir().join(format!("cascal-cli-mc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bin = env!("CARGO_BIN_EXE_cascal");
+    let path = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let mc = |extra: &[&str], out: &str| {
+        let mut args = vec!["mc", "--case", "2.2", "--runs", "7", "--seed", "4", "--restarts0", "0", "--out"];
+        let out = path(out);
+        args.push(&out);
+        args.extend_from_slice(extra);
+        let o = Command::new(bin).args(&args).output().unwrap();
+        assert!(o.status.success(), "mc {extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    mc(&[], "all.json");
+    for k in 1..=3 {
+        mc(&["--shard", &format!("{k}/3")], &format!("shard{k}.json"));
+    }
+    // shards given out of order
+    let o = Command::new(bin).args(["merge", &path("shard3.json"), &path("shard1.json"), &path("shard2.json"), "-o", &path("merged.json")]).output().unwrap();
+    assert!(o.status.success(), "merge: {}", String::from_utf8_lossy(&o.stderr));
+    let (all, merged) = (std::fs::read_to_string(path("all.json")).unwrap(), std::fs::read_to_string(path("merged.json")).unwrap());
+    assert_eq!(merged, all, "the merged shards are the unsplit result, byte for byte");
+    let shard1: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path("shard1.json")).unwrap()).unwrap();
+    assert_eq!((shard1["firstRun"].as_u64(), shard1["runs"].as_u64()), (Some(0), Some(2)), "shard 1/3 of 7 runs: runs 0..2");
+    // a gap (shard 2 missing) names the shard and the run it expected
+    let o = Command::new(bin).args(["merge", &path("shard1.json"), &path("shard3.json"), "-o", &path("x.json")]).output().unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("shards[1]") && e.contains("runs from 2 on"), "{e}");
+    let o = Command::new(bin).args(["mc", "--case", "2.2", "--runs", "7", "--shard", "4/3", "--out", &path("x.json")]).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--shard: expected k/n"));
+    std::fs::remove_dir_all(&dir).ok();
+}

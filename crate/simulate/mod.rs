@@ -835,6 +835,68 @@ impl McResult {
         json!({"edges": edges, "pdf": pdf, "cdf": cdf})
     }
 
+    /// Read back what [`to_json`](Self::to_json) wrote (the per-run J, rejections and
+    /// errors; summaries and distributions are recomputed from them). `null` J entries are
+    /// failed runs (NaN).
+    pub fn from_json(v: &Value) -> Result<McResult> {
+        let obj = v.as_object().ok_or_else(|| Error::field("result", "a Monte Carlo result object (cascal mc --out)"))?;
+        let get = |k: &str| obj.get(k).ok_or_else(|| Error::field(k, "present in a Monte Carlo result"));
+        let whole = |k: &str| get(k)?.as_u64().ok_or_else(|| Error::field(k, "a whole number"));
+        let case = Case::parse(get("case")?.as_str().unwrap_or(""), "case")?;
+        let runs = whole("runs")? as usize;
+        let jm = get("J")?.as_object().ok_or_else(|| Error::field("J", "an object of per-run J lists, one per method"))?;
+        let (mut methods, mut j) = (Vec::new(), Vec::new());
+        for (name, list) in jm {
+            methods.push(Method::parse(name, &format!("J.{}", crate::error::key(name)))?);
+            let l = list.as_array().filter(|l| l.len() == runs).ok_or_else(|| Error::shape(format!("J.{name}"), format!("{runs} values, one per run"), "another length or type"))?;
+            j.push(l.iter().enumerate().map(|(r, x)| match x {
+                Value::Null => Ok(f64::NAN),
+                x => x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("J.{name}[{r}]"), "a finite number or null (a failed run)")),
+            }).collect::<Result<Vec<f64>>>()?);
+        }
+        let errors = match obj.get("errors") {
+            None => Vec::new(),
+            Some(e) => e.as_array().ok_or_else(|| Error::field("errors", "a list of messages"))?.iter().map(|m| m.as_str().map(str::to_string).ok_or_else(|| Error::field("errors", "a list of messages"))).collect::<Result<_>>()?,
+        };
+        Ok(McResult { case, seed: whole("seed")?, first_run: whole("firstRun")?, runs, methods, j, rejections: whole("rejections")? as usize, errors })
+    }
+
+    /// Shards of one Monte Carlo (the same case, seed and methods; runs that join up, in any
+    /// order) as the unsplit result: every run's randomness comes from (seed, run index)
+    /// alone, so on one platform the merged result equals the unsplit one bit for bit.
+    pub fn merge(mut parts: Vec<McResult>) -> Result<McResult> {
+        if parts.is_empty() {
+            return Err(Error::field("shards", "at least one Monte Carlo result"));
+        }
+        parts.sort_by_key(|p| p.first_run);
+        let first = &parts[0];
+        let (case, seed) = (first.case, first.seed);
+        let mut names: Vec<&str> = first.methods.iter().map(|m| m.name()).collect();
+        names.sort();
+        let mut out = McResult { case, seed, first_run: first.first_run, runs: 0, methods: first.methods.clone(), j: vec![Vec::new(); first.methods.len()], rejections: 0, errors: Vec::new() };
+        for (k, p) in parts.iter().enumerate() {
+            let mut theirs: Vec<&str> = p.methods.iter().map(|m| m.name()).collect();
+            theirs.sort();
+            if p.case != case || p.seed != seed || theirs != names {
+                return Err(Error::field(format!("shards[{k}]"), format!("the same case, seed and methods as the first shard (case {}, seed {seed}, methods {names:?}; got case {}, seed {}, methods {theirs:?})", case.name(), p.case.name(), p.seed)));
+            }
+            let next = out.first_run + out.runs as u64;
+            if p.first_run != next {
+                return Err(Error::field(format!("shards[{k}]"), format!("runs from {next} on (the shards must join up; this one starts at run {})", p.first_run)));
+            }
+            for (m, method) in out.methods.iter().enumerate() {
+                let i = p.methods.iter().position(|x| x == method).expect("same method set");
+                out.j[m].extend_from_slice(&p.j[i]);
+            }
+            out.runs += p.runs;
+            out.rejections += p.rejections;
+            out.errors.extend(p.errors.iter().cloned());
+        }
+        // as one run keeps them: the first 20 in run order
+        out.errors.truncate(20);
+        Ok(out)
+    }
+
     pub fn to_json(&self) -> Value {
         let mut jm = serde_json::Map::new();
         let mut sm = serde_json::Map::new();

@@ -30,6 +30,8 @@ enum Command {
     Cascade(cascade::CascadeArgs),
     /// The thesis Chapter 2 Monte Carlo (Case 2.1 / 2.2); progress on stderr, summary on stdout.
     Mc(mc::McArgs),
+    /// Join the result files of `cascal mc --shard k/n` into the unsplit result (bit for bit).
+    Merge(mc::MergeArgs),
     /// A PSD from a JSON spec: prior kernel spectrum, welch/periodogram of a signal, or a model's uncertainty PSD (Chapter 3).
     Psd(psd::PsdArgs),
     /// A dynamic error budget (thesis eq. 3.1–3.3) from a JSON spec; writes JSON or CSV.
@@ -46,6 +48,7 @@ pub fn run() -> i32 {
         Command::Demo(a) => demo::demo(a),
         Command::Cascade(a) => cascade::cascade(a),
         Command::Mc(a) => mc::mc(a),
+        Command::Merge(a) => mc::merge(a),
         Command::Psd(a) => psd::psd(a),
         Command::Budget(a) => budget::budget(a),
         Command::Ops(a) => ops::ops(a),
