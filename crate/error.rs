@@ -46,6 +46,29 @@ impl Error {
         Error::ShapeMismatch { field: field.into(), expected: expected.into(), found: found.into() }
     }
 
+    /// The error's kind, for programs that branch on it: `invalidField`, `csv`,
+    /// `shapeMismatch`, `notPositiveDefinite`, `tooLarge`, `numerical`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Error::InvalidField { .. } => "invalidField",
+            Error::Csv { .. } => "csv",
+            Error::ShapeMismatch { .. } => "shapeMismatch",
+            Error::NotPositiveDefinite { .. } => "notPositiveDefinite",
+            Error::TooLarge { .. } => "tooLarge",
+            Error::Numerical { .. } => "numerical",
+        }
+    }
+
+    /// The field path at fault (`stages[1].reference`), the CSV source, or what was being
+    /// computed.
+    pub fn field_path(&self) -> &str {
+        match self {
+            Error::InvalidField { field, .. } | Error::ShapeMismatch { field, .. } => field,
+            Error::Csv { source, .. } => source,
+            Error::NotPositiveDefinite { what, .. } | Error::TooLarge { what, .. } | Error::Numerical { what } => what,
+        }
+    }
+
     /// Prefix the field path of an `InvalidField`/`ShapeMismatch` with `parent`, so errors
     /// raised deep inside a spec name their full location (`kernel.terms[1].variance`).
     pub fn within(self, parent: &str) -> Self {

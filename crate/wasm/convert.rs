@@ -9,9 +9,19 @@ use wasm_bindgen::{JsCast, JsValue};
 
 const MAX_DEPTH: usize = 64;
 
-/// A core error as a JS `Error` whose message names the field, row or column.
+/// A core error as a JS `Error` whose message names the field, row or column, with the same
+/// in machine-readable properties: `kind` (`invalidField`, `shapeMismatch`, `csv`, `tooLarge`,
+/// `notPositiveDefinite`, `numerical`) and `field` (the field path, the CSV source, or what
+/// was being computed); a CSV error also carries `line` and `column`.
 pub fn js_error(e: Error) -> JsValue {
-    js_sys::Error::new(&e.to_string()).into()
+    let err: JsValue = js_sys::Error::new(&e.to_string()).into();
+    let _ = Reflect::set(&err, &JsValue::from_str("kind"), &JsValue::from_str(e.kind()));
+    let _ = Reflect::set(&err, &JsValue::from_str("field"), &JsValue::from_str(e.field_path()));
+    if let Error::Csv { line, column, .. } = &e {
+        let _ = Reflect::set(&err, &JsValue::from_str("line"), &JsValue::from(*line as u32));
+        let _ = Reflect::set(&err, &JsValue::from_str("column"), &JsValue::from(*column as u32));
+    }
+    err
 }
 
 /// `path.key` (the empty key shows as `""`, see [`crate::error::key`]).

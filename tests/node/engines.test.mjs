@@ -93,3 +93,22 @@ test('StructuredGp is a deprecated alias of GpModel on the Fourier engine', () =
   assert.throws(() => cascal.StructuredGp.fit({ ...request, kernel: { type: 'matern52', lengthscale: 1 } }), (e) => e instanceof Error && /^engine: .*no exact Fourier basis.*use engine "dense"/.test(e.message));
   assert.throws(() => cascal.GpModel.fit({ ...request, engine: 'sparse' }), (e) => e instanceof Error && /^engine: expected one of "auto", "dense", "fourier"/.test(e.message));
 });
+
+test('errors keep their messages and carry machine-readable kind and field', () => {
+  const caught = (f) => { try { f(); } catch (e) { return e; } assert.fail('expected an Error'); };
+  const e = caught(() => cascal.GpModel.fit({ ...request, engine: 'sparse' }));
+  assert.ok(e instanceof Error);
+  assert.equal(e.kind, 'invalidField');
+  assert.equal(e.field, 'engine');
+  assert.match(e.message, /^engine: expected one of/);
+  const shape = caught(() => cascal.GpModel.fit({ ...request, y: y.slice(1) }));
+  assert.equal(shape.kind, 'shapeMismatch');
+  assert.equal(shape.field, 'y');
+  const csv = caught(() => cascal.parseCsv('a,b\n1,2\n3,x\n', { name: 'bench.csv' }));
+  assert.equal(csv.kind, 'csv');
+  assert.equal(csv.field, 'bench.csv');
+  assert.equal(csv.line, 3);
+  assert.equal(csv.column, 2);
+  const big = caught(() => cascal.GpModel.fit({ x: Array.from({ length: 60000 }, (_, i) => i), y: Array.from({ length: 60000 }, (_, i) => i), kernel: { type: 'se' }, optimize: false }));
+  assert.equal(big.kind, 'tooLarge');
+});
