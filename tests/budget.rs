@@ -122,3 +122,26 @@ fn budget_errors_name_the_field() {
     assert!(err(&|v| v["freq"] = json!([0.0, 1.0])).contains("controller"));
     assert!(err(&|v| v["extra"] = json!(1)).contains("extra"));
 }
+
+/// A source PSD given as a bare list aligned with the budget's `freq` is the same source as
+/// the table `{freq, psd}` on that grid; a list of the wrong length or with a negative value
+/// names the field.
+#[test]
+fn a_bare_psd_list_on_the_budget_grid() {
+    let freq: Vec<f64> = (0..200).map(|i| 0.5 + i as f64 * 0.75).collect();
+    let psd: Vec<f64> = freq.iter().map(|f| 1e-8 / (1.0 + (f / 20.0f64).powi(2))).collect();
+    let spec = |source: Value| json!({"freq": freq, "plant": {"num": [1.0], "den": [1.0]}, "controller": {"num": [2.0 * PI * 10.0], "den": [1.0, 0.0]},
+                                      "sources": [{"name": "s", "at": "sensor", "psd": source}]});
+    let bare = budget(spec(json!(psd)));
+    let table = budget(spec(json!({"freq": freq, "psd": psd})));
+    assert_eq!(bare.total.variance, table.total.variance);
+    assert_eq!(bare.cumulative, table.cumulative);
+    assert!(bare.total.variance > 0.0);
+    let err = |source: Value| BudgetSpec::from_json(&spec(source)).and_then(|s| error_budget(&s)).unwrap_err().to_string();
+    let e = err(json!(psd[..199].to_vec()));
+    assert!(e.starts_with("sources[0].psd: expected 200 PSD values, one per budget frequency"), "{e}");
+    let mut negative = psd.clone();
+    negative[7] = -1.0;
+    let e = err(json!(negative));
+    assert!(e.starts_with("sources[0].psd[7]: expected a one-sided PSD value >= 0"), "{e}");
+}

@@ -124,11 +124,22 @@ fn budget_freq(v: &Value) -> Result<Vec<f64>> {
     Ok(freq)
 }
 
-/// A source PSD on the budget grid: `{freq, psd}` (linear interpolation, 0 outside its range,
+/// A source PSD on the budget grid: a bare list (one one-sided PSD value per budget
+/// frequency, aligned with `freq`), `{freq, psd}` (linear interpolation, 0 outside its range,
 /// with a warning), `{white: S0}` or `{kernel, speed, dx?}` (a prior spectrum traversed at
 /// constant speed, S_t(f) = S_x(f/v)/v).
 fn source_psd(v: &Value, freq: &[f64], field: &str, warnings: &mut Vec<String>) -> Result<Vec<f64>> {
-    let obj = v.as_object().ok_or_else(|| Error::field(field, "{freq, psd}, {white} or {kernel, speed}"))?;
+    if v.is_array() {
+        let p = crate::spec::f64_list(v, field)?;
+        if p.len() != freq.len() {
+            return Err(Error::shape(field, format!("{} PSD values, one per budget frequency (or {{freq, psd}} on its own grid)", freq.len()), format!("{} values", p.len())));
+        }
+        if let Some(i) = p.iter().position(|x| *x < 0.0) {
+            return Err(Error::field(format!("{field}[{i}]"), format!("a one-sided PSD value >= 0 (got {})", p[i])));
+        }
+        return Ok(p);
+    }
+    let obj = v.as_object().ok_or_else(|| Error::field(field, "a list of PSD values aligned with freq, {freq, psd}, {white} or {kernel, speed}"))?;
     if let Some(w) = obj.get("white") {
         let s0 = w.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| Error::field(format!("{field}.white"), "a one-sided PSD level >= 0 (units²/Hz)"))?;
         return Ok(vec![s0; freq.len()]);
