@@ -86,3 +86,14 @@ test('cumulativePower and errorBudget closed forms', () => {
   assert.throws(() => errorBudget({ freq: [1, 2], plant: { num: [1], den: [1] }, controller: { num: [1], den: [1] }, sources: [{ name: 'a', at: 'nowhere', psd: { white: 1 } }] }), /sources\[0\]\.at/);
   assert.throws(() => errorBudget({ freq: [1, 2], plant: { num: [1] }, controller: { num: [1], den: [1] }, sources: [] }), /plant\.den/);
 });
+
+test('errorBudget takes a source PSD as a bare Float64Array aligned with freq', () => {
+  const freq = Float64Array.from({ length: 100 }, (_, i) => 0.5 + i);
+  const psd = freq.map((f) => 1e-8 / (1 + (f / 20) ** 2));
+  const spec = (source) => ({ freq, plant: { num: [1], den: [1] }, controller: { num: [2 * Math.PI * 10], den: [1, 0] }, sources: [{ name: 's', at: 'sensor', psd: source }] });
+  const bare = cascal.errorBudget(spec(psd));
+  const table = cascal.errorBudget(spec({ freq, psd }));
+  assert.equal(bare.total.variance, table.total.variance);
+  assert.ok(bare.total.variance > 0);
+  assert.throws(() => cascal.errorBudget(spec(psd.slice(1))), (e) => e instanceof Error && /^sources\[0\]\.psd: expected 100 PSD values, one per budget frequency/.test(e.message) && e.kind === 'shapeMismatch');
+});
