@@ -84,7 +84,7 @@ test('auto: dense for few points, Fourier for many, dense where only dense is ex
 });
 
 test('StructuredGp is a deprecated alias of GpModel on the Fourier engine', () => {
-  const st = cascal.StructuredGp.fit({ ...request, optimize: { restarts: 0, maxIter: 30 } });
+  const st = cascal.StructuredGp.fit({ ...request, optimize: { restarts: 0, maxIter: 4 } });
   assert.ok(st instanceof cascal.GpModel);
   assert.equal(st.engine, 'fourier');
   const fixed = cascal.GpModel.fit(fourier);
