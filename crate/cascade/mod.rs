@@ -285,8 +285,7 @@ impl Cascade {
                 (StageData::Target(t), _) => {
                     let noise_form = NoiseForm::of(&s.noise);
                     let plan = plan_engine(s.kernel.as_ref(), s.input.dims(), s.input.len(), noise_form, &s.options).map_err(|e| e.within(&format!("stages[{k}]")))?;
-                    let observer = Observer::new(k, n_stages, &plan.choice.name, plan_seconds(&plan.choice), &s.options, on_progress);
-                    let m = GpModel::fit_planned(plan, s.input, t, s.kernel, s.mean, s.noise, &s.options, &|| observer.tick()).map_err(|e| e.within(&format!("stages[{k}]")))?;
+                    let m = fit_on_plan(k, n_stages, plan, s.input, t, s.kernel, s.mean, s.noise, &s.options, on_progress)?;
                     CascadeStage { model: m, reference: None, propagated_rank: 0, seconds: 0.0, cross_validation: None }
                 }
                 (StageData::Reference(r), Some(prev)) => {
@@ -548,6 +547,25 @@ impl<'a> Observer<'a> {
     }
 }
 
+/// Fit stage `k` of `n_stages` on the engine `plan` chose, reporting every likelihood
+/// evaluation to `on_progress`; errors are named under `stages[k]`.
+#[allow(clippy::too_many_arguments)]
+fn fit_on_plan(
+    k: usize,
+    n_stages: usize,
+    plan: crate::gp::EnginePlan,
+    x: Points,
+    y: Vec<f64>,
+    kernel: Box<dyn Kernel>,
+    mean: Mean,
+    noise: Noise,
+    options: &FitOptions,
+    on_progress: &dyn Fn(&ProgressEvent),
+) -> Result<GpModel> {
+    let observer = Observer::new(k, n_stages, &plan.choice.name, plan_seconds(&plan.choice), options, on_progress);
+    GpModel::fit_planned(plan, x, y, kernel, mean, noise, options, &|| observer.tick()).map_err(|e| e.within(&format!("stages[{k}]")))
+}
+
 /// A later stage before its fit (eq. 2.33–2.35).
 struct VirtualStage {
     k: usize,
@@ -592,17 +610,12 @@ impl VirtualStage {
         }
         let (targets, noise) = match (propagation, factor) {
             (Propagation::Full, Some(f)) => {
+                let rank = f.ncols();
                 let noise = Noise { fixed: FixedNoise::LowRank(f), learned };
                 let plan = plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options).map_err(|e| e.within(&at))?;
                 if plan.choice.name == "fourier" {
                     let targets = prev.predict_mean(reference).map_err(in_reference)?;
-                    let rank = match &noise.fixed {
-                        FixedNoise::LowRank(f) => f.ncols(),
-                        _ => 0,
-                    };
-                    let observer = Observer::new(k, n_stages, "fourier", plan_seconds(&plan.choice), &options, on_progress);
-                    let m = GpModel::fit_planned(plan, input, targets, kernel, mean, noise, &options, &|| observer.tick()).map_err(|e| e.within(&at))?;
-                    return Ok((m, rank));
+                    return Ok((fit_on_plan(k, n_stages, plan, input, targets, kernel, mean, noise, &options, on_progress)?, rank));
                 }
                 // the dense engine is cheaper here: it takes the exact covariance
                 let p = prev.predict(reference, true).map_err(in_reference)?;
@@ -623,8 +636,6 @@ impl VirtualStage {
             (Propagation::None, _) => (prev.predict_mean(reference).map_err(in_reference)?, Noise { fixed: FixedNoise::None, learned }),
         };
         let plan = plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options).map_err(|e| e.within(&at))?;
-        let observer = Observer::new(k, n_stages, &plan.choice.name, plan_seconds(&plan.choice), &options, on_progress);
-        let m = GpModel::fit_planned(plan, input, targets, kernel, mean, noise, &options, &|| observer.tick()).map_err(|e| e.within(&at))?;
-        Ok((m, 0))
+        Ok((fit_on_plan(k, n_stages, plan, input, targets, kernel, mean, noise, &options, on_progress)?, 0))
     }
 }
