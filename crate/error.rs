@@ -42,7 +42,11 @@ impl Error {
         Error::InvalidField { field: field.into(), expected: expected.into() }
     }
 
-    pub fn shape(field: impl Into<String>, expected: impl Into<String>, found: impl Into<String>) -> Self {
+    pub fn shape(
+        field: impl Into<String>,
+        expected: impl Into<String>,
+        found: impl Into<String>,
+    ) -> Self {
         Error::ShapeMismatch { field: field.into(), expected: expected.into(), found: found.into() }
     }
 
@@ -65,17 +69,31 @@ impl Error {
         match self {
             Error::InvalidField { field, .. } | Error::ShapeMismatch { field, .. } => field,
             Error::Csv { source, .. } => source,
-            Error::NotPositiveDefinite { what, .. } | Error::TooLarge { what, .. } | Error::Numerical { what } => what,
+            Error::NotPositiveDefinite { what, .. }
+            | Error::TooLarge { what, .. }
+            | Error::Numerical { what } => what,
         }
     }
 
     /// Prefix the field path of an `InvalidField`/`ShapeMismatch` with `parent`, so errors
     /// raised deep inside a spec name their full location (`kernel.terms[1].variance`).
     pub fn within(self, parent: &str) -> Self {
-        let join = |f: String| if f.is_empty() { parent.to_string() } else if f.starts_with('[') { format!("{parent}{f}") } else { format!("{parent}.{f}") };
+        let join = |f: String| {
+            if f.is_empty() {
+                parent.to_string()
+            } else if f.starts_with('[') {
+                format!("{parent}{f}")
+            } else {
+                format!("{parent}.{f}")
+            }
+        };
         match self {
-            Error::InvalidField { field, expected } => Error::InvalidField { field: join(field), expected },
-            Error::ShapeMismatch { field, expected, found } => Error::ShapeMismatch { field: join(field), expected, found },
+            Error::InvalidField { field, expected } => {
+                Error::InvalidField { field: join(field), expected }
+            }
+            Error::ShapeMismatch { field, expected, found } => {
+                Error::ShapeMismatch { field: join(field), expected, found }
+            }
             other => other,
         }
     }

@@ -15,10 +15,17 @@ impl Points {
             return Err(Error::field(format!("{field}.dims"), "at least one input dimension"));
         }
         if data.len() % dims != 0 {
-            return Err(Error::shape(field, format!("a multiple of {dims} values (N × {dims}, row-major)"), format!("{} values", data.len())));
+            return Err(Error::shape(
+                field,
+                format!("a multiple of {dims} values (N × {dims}, row-major)"),
+                format!("{} values", data.len()),
+            ));
         }
         if let Some(i) = data.iter().position(|v| !v.is_finite()) {
-            return Err(Error::field(format!("{field}[{}][{}]", i / dims, i % dims), format!("a finite number (got {})", data[i])));
+            return Err(Error::field(
+                format!("{field}[{}][{}]", i / dims, i % dims),
+                format!("a finite number (got {})", data[i]),
+            ));
         }
         Ok(Points { data, dims })
     }
@@ -34,7 +41,11 @@ impl Points {
         let mut data = Vec::with_capacity(rows.len() * dims);
         for (i, r) in rows.iter().enumerate() {
             if r.len() != dims {
-                return Err(Error::shape(format!("{field}[{i}]"), format!("{dims} values like row 0"), format!("{}", r.len())));
+                return Err(Error::shape(
+                    format!("{field}[{i}]"),
+                    format!("{dims} values like row 0"),
+                    format!("{}", r.len()),
+                ));
             }
             data.extend_from_slice(r);
         }

@@ -51,24 +51,44 @@ fn upper_stage_without_uncertainty_equals_a_direct_fit() {
         }
         let c = CascadeRequest::from_json(&req).unwrap().fit().unwrap();
         let st = &mut req["stages"][1];
-        let x = Points::from_column(serde_json::from_value(st["input"].clone()).unwrap(), "x").unwrap();
+        let x =
+            Points::from_column(serde_json::from_value(st["input"].clone()).unwrap(), "x").unwrap();
         let y: Vec<f64> = serde_json::from_value(st["reference"].clone()).unwrap();
         let mut noise = Noise::gaussian(1e-6);
         noise.learned.as_mut().unwrap().fixed = true;
-        let direct = GpModel::fit(x, y, parse_kernel(&se(1e-3, 0.4)).unwrap(), Mean::Input(0), noise, &FitOptions { optimize: None, ..FitOptions::default() }).unwrap();
+        let direct = GpModel::fit(
+            x,
+            y,
+            parse_kernel(&se(1e-3, 0.4)).unwrap(),
+            Mean::Input(0),
+            noise,
+            &FitOptions { optimize: None, ..FitOptions::default() },
+        )
+        .unwrap();
         let xq = points(50, 1, 3, 1.2);
         let (a, b) = (c.predict(&xq, true).unwrap(), direct.predict(&xq, true).unwrap());
         for i in 0..50 {
             assert_close(a.mean[i], b.mean[i], 1e-12, 1e-15, &format!("{prop} mean[{i}]"));
             assert_close(a.latent[i], b.variance[i], 1e-9, 1e-18, &format!("{prop} variance[{i}]"));
         }
-        assert_close(c.last().log_marginal_likelihood(), direct.log_marginal_likelihood(), 1e-10, 0.0, prop);
+        assert_close(
+            c.last().log_marginal_likelihood(),
+            direct.log_marginal_likelihood(),
+            1e-10,
+            0.0,
+            prop,
+        );
     }
 }
 
 #[test]
 fn propagated_covariance_has_the_shape_each_mode_defines() {
-    let reqs: Vec<(&str, Cascade)> = ["full", "literal", "diagonal", "none"].iter().map(|p| (*p, CascadeRequest::from_json(&request(p, 8, 0.2, 0.8, 1e-3)).unwrap().fit().unwrap())).collect();
+    let reqs: Vec<(&str, Cascade)> = ["full", "literal", "diagonal", "none"]
+        .iter()
+        .map(|p| {
+            (*p, CascadeRequest::from_json(&request(p, 8, 0.2, 0.8, 1e-3)).unwrap().fit().unwrap())
+        })
+        .collect();
     // The stage-0 predictive distribution at stage 1's references, computed independently.
     let c0 = &reqs[0].1.stages()[0].model;
     let r = reqs[0].1.stages()[1].reference.clone().unwrap();
@@ -81,7 +101,9 @@ fn propagated_covariance_has_the_shape_each_mode_defines() {
         let nz = m.noise();
         match *prop {
             "full" | "literal" => {
-                let FixedNoise::Full { n: nn, cov: c } = &nz.fixed else { panic!("{prop}: full covariance expected") };
+                let FixedNoise::Full { n: nn, cov: c } = &nz.fixed else {
+                    panic!("{prop}: full covariance expected")
+                };
                 assert_eq!(*nn, n);
                 assert_eq!(c, &cov, "{prop}: Σ is cov(f̂_0(reference))");
                 // The references span beyond stage 0's data: correlated, far from diagonal.
@@ -106,7 +128,13 @@ fn propagated_covariance_has_the_shape_each_mode_defines() {
     let var = |k: usize| reqs[k].1.predict(&xq, false).unwrap().latent;
     for k in [0, 2] {
         for i in 0..2 {
-            assert!(var(k)[i] > 2.0 * var(3)[i], "{}: variance at the edge {} vs none {}", reqs[k].0, var(k)[i], var(3)[i]);
+            assert!(
+                var(k)[i] > 2.0 * var(3)[i],
+                "{}: variance at the edge {} vs none {}",
+                reqs[k].0,
+                var(k)[i],
+                var(3)[i]
+            );
         }
     }
     // literal: Σ alone is rank-deficient (8 stage-0 points, 30 references) and needed jitter.
@@ -141,7 +169,10 @@ fn json_round_trip_is_bit_identical() {
         let (a, b) = (c.predict(&xq, true).unwrap(), back.predict(&xq, true).unwrap());
         assert_eq!(a, b, "{prop}: predictions bit-identical");
         for k in 0..2 {
-            assert_eq!(c.stage(k).unwrap().model.predict(&xq, false).unwrap(), back.stage(k).unwrap().model.predict(&xq, false).unwrap());
+            assert_eq!(
+                c.stage(k).unwrap().model.predict(&xq, false).unwrap(),
+                back.stage(k).unwrap().model.predict(&xq, false).unwrap()
+            );
         }
     }
 }
@@ -210,12 +241,16 @@ fn bad_input_names_the_field() {
     assert!(e.starts_with("propagation"), "{e}");
     let e = err(with(&["stages", "1", "target"], json!([1.0])));
     assert!(e.starts_with("stages[1].target"), "{e}");
-    let e = err(with(&["stages", "1", "noise"], json!({"type": "fixed", "variances": vec![1e-6; 30]})));
+    let e =
+        err(with(&["stages", "1", "noise"], json!({"type": "fixed", "variances": vec![1e-6; 30]})));
     assert!(e.starts_with("stages[1].noise"), "{e}");
     let e = err(with(&["stages", "1", "kernel"], json!({"type": "se", "lengthscale": [1.0, 2.0]})));
     assert!(e.starts_with("stages[1].kernel"), "{e}");
     // Rust API: non-finite inputs never reach a fit.
-    assert!(Points::from_column(vec![0.0, f64::INFINITY, 1.0], "stages[0].input").unwrap_err().to_string().starts_with("stages[0].input[1][0]"));
+    assert!(Points::from_column(vec![0.0, f64::INFINITY, 1.0], "stages[0].input")
+        .unwrap_err()
+        .to_string()
+        .starts_with("stages[0].input[1][0]"));
     // File errors name the place too.
     let c = CascadeRequest::from_json(&base).unwrap().fit().unwrap();
     let mut file = c.to_json();
@@ -231,12 +266,17 @@ fn bad_input_names_the_field() {
 fn band_is_latent_plus_noise_plus_upstream() {
     let xq = points(25, 1, 11, 1.0);
     for prop in ["full", "literal", "diagonal", "none"] {
-        let c = CascadeRequest::from_json(&request(prop, 10, 0.1, 0.9, 1e-3)).unwrap().fit().unwrap();
+        let c =
+            CascadeRequest::from_json(&request(prop, 10, 0.1, 0.9, 1e-3)).unwrap().fit().unwrap();
         let p = c.predict(&xq, false).unwrap();
         let s1 = c.stage(1).unwrap().model.predict(&xq, false).unwrap();
         let s0 = c.stage(0).unwrap().model.predict(&xq, false).unwrap();
         assert_eq!(p.latent, s1.variance, "{prop}: latent is stage 1's posterior variance");
-        assert_eq!(p.noise, if prop == "literal" { 0.0 } else { 1e-6 }, "{prop}: noise is stage 1's σ²");
+        assert_eq!(
+            p.noise,
+            if prop == "literal" { 0.0 } else { 1e-6 },
+            "{prop}: noise is stage 1's σ²"
+        );
         for i in 0..xq.len() {
             let up = if matches!(prop, "none" | "diagonal") { s0.variance[i] } else { 0.0 };
             assert_eq!(p.upstream[i], up, "{prop}: upstream[{i}]");
@@ -267,7 +307,8 @@ fn fourier_and_dense_stages_agree_in_every_mode_they_share() {
     let t1: Vec<f64> = (0..n1).map(|i| tau * i as f64 / n1 as f64).collect();
     let ref1: Vec<f64> = t1.iter().map(|t| t + 1e-3 * (2.0 * t).sin()).collect();
     let in1: Vec<f64> = t1.iter().map(|t| t + 2e-3 * (3.0 * t).cos()).collect();
-    let xq = Points::from_column((0..50).map(|i| tau * (i as f64 + 0.3) / 50.0).collect(), "xq").unwrap();
+    let xq = Points::from_column((0..50).map(|i| tau * (i as f64 + 0.3) / 50.0).collect(), "xq")
+        .unwrap();
     for prop in ["none", "full"] {
         let run = |engine: &str| {
             let req = json!({"propagation": prop, "optimize": false, "stages": [
@@ -277,15 +318,34 @@ fn fourier_and_dense_stages_agree_in_every_mode_they_share() {
             CascadeRequest::from_json(&req).unwrap().fit().unwrap()
         };
         let (f, d) = (run("fourier"), run("dense"));
-        assert_eq!((f.stage(1).unwrap().model.engine(), d.stage(1).unwrap().model.engine()), ("fourier", "dense"));
-        assert_eq!(f.stages()[1].propagated_rank > 0, prop == "full", "{prop}: the factor enters in mode full only");
+        assert_eq!(
+            (f.stage(1).unwrap().model.engine(), d.stage(1).unwrap().model.engine()),
+            ("fourier", "dense")
+        );
+        assert_eq!(
+            f.stages()[1].propagated_rank > 0,
+            prop == "full",
+            "{prop}: the factor enters in mode full only"
+        );
         let (pf, pd) = (f.predict(&xq, false).unwrap(), d.predict(&xq, false).unwrap());
         let scale = 1e-3;
         for i in 0..xq.len() {
             assert_close(pf.mean[i], pd.mean[i], 0.0, 1e-6 * scale, &format!("{prop} mean[{i}]"));
-            assert_close(pf.variance[i].sqrt(), pd.variance[i].sqrt(), 1e-3, 0.0, &format!("{prop} std[{i}]"));
+            assert_close(
+                pf.variance[i].sqrt(),
+                pd.variance[i].sqrt(),
+                1e-3,
+                0.0,
+                &format!("{prop} std[{i}]"),
+            );
         }
-        assert_close(f.last().log_marginal_likelihood(), d.last().log_marginal_likelihood(), 1e-8, 0.0, &format!("{prop} LML"));
+        assert_close(
+            f.last().log_marginal_likelihood(),
+            d.last().log_marginal_likelihood(),
+            1e-8,
+            0.0,
+            &format!("{prop} LML"),
+        );
     }
 }
 
@@ -302,7 +362,8 @@ fn auto_engine_choice_and_the_preflight_estimate() {
     };
     // 25 points over two angles (the CPA's PTB stage): a 2-D basis of hundreds of features
     // costs more per evaluation than a 25 × 25 Cholesky
-    let grid: Vec<f64> = (0..25).flat_map(|i| [tau * (i / 5) as f64 / 5.0, tau * (i % 5) as f64 / 5.0]).collect();
+    let grid: Vec<f64> =
+        (0..25).flat_map(|i| [tau * (i / 5) as f64 / 5.0, tau * (i % 5) as f64 / 5.0]).collect();
     let periodic2 = json!({"type": "periodic", "dims": [0, 1], "period": tau, "lengthscale": [1.0, 1.0], "variance": 1e-4, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0], "variance": [1e-8, 1.0]}});
     let target: Vec<f64> = (0..25).map(|i| grid[2 * i] + 1e-3 * grid[2 * i + 1].sin()).collect();
     let few = CascadeRequest::from_json(&json!({"stages": [{"input": {"dims": 2, "data": grid}, "target": target, "kernel": periodic2, "noise": {"type": "gaussian", "variance": 1e-6, "fixed": true}}]})).unwrap();
@@ -315,11 +376,24 @@ fn auto_engine_choice_and_the_preflight_estimate() {
     assert!(est[0].within_budget && est[0].message.is_none());
     let c = many.fit().unwrap();
     assert_eq!(c.last().engine(), "fourier");
-    assert!(c.last().report().engine.reason.contains("Fourier engine"), "{}", c.last().report().engine.reason);
+    assert!(
+        c.last().report().engine.reason.contains("Fourier engine"),
+        "{}",
+        c.last().report().engine.reason
+    );
     // an SE kernel at 60 000 rows: only dense is exact, and it is over the memory budget
-    let big = CascadeRequest::from_json(&json!({"stages": [stage(60_000, &json!({"type": "se", "lengthscale": 1.0}))]})).unwrap();
+    let big = CascadeRequest::from_json(
+        &json!({"stages": [stage(60_000, &json!({"type": "se", "lengthscale": 1.0}))]}),
+    )
+    .unwrap();
     let est = big.estimate().unwrap();
     assert!(!est[0].within_budget);
     let m = est[0].message.as_deref().unwrap();
-    assert!(m.starts_with("stages[0]: the dense engine needs about") && m.contains("memory budget") && m.contains("Fourier engine") && m.contains("fewer rows"), "{m}");
+    assert!(
+        m.starts_with("stages[0]: the dense engine needs about")
+            && m.contains("memory budget")
+            && m.contains("Fourier engine")
+            && m.contains("fewer rows"),
+        "{m}"
+    );
 }

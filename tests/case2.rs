@@ -100,7 +100,11 @@ fn small(case: Case, runs: usize, seed: u64) -> McOptions {
 #[test]
 fn shards_give_identical_runs() {
     let mut o = small(Case::C22, 5, 9);
-    o.methods = vec![Method::Gp(cascal::cascade::Propagation::Full), Method::Gp(cascal::cascade::Propagation::None), Method::Lookup];
+    o.methods = vec![
+        Method::Gp(cascal::cascade::Propagation::Full),
+        Method::Gp(cascal::cascade::Propagation::None),
+        Method::Lookup,
+    ];
     let mut calls = Vec::new();
     let whole = monte_carlo_case2(&o, &mut |d, t| calls.push((d, t)));
     assert_eq!(calls, (1..=5).map(|d| (d, 5)).collect::<Vec<_>>());
@@ -111,7 +115,11 @@ fn shards_give_identical_runs() {
     let (ra, rb) = (monte_carlo_case2(&a, &mut |_, _| {}), monte_carlo_case2(&b, &mut |_, _| {}));
     for m in 0..3 {
         let joined: Vec<u64> = ra.j[m].iter().chain(&rb.j[m]).map(|v| v.to_bits()).collect();
-        assert_eq!(joined, whole.j[m].iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "method {m}");
+        assert_eq!(
+            joined,
+            whole.j[m].iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "method {m}"
+        );
         assert!(whole.j[m].iter().all(|v| v.is_finite() && *v > 0.0));
     }
     #[cfg(not(target_arch = "wasm32"))]
@@ -138,17 +146,35 @@ fn monte_carlo_direction_of_the_effects() {
     // Case 2.1: full and none at parity; the cubic lookup table clearly worse.
     let w21 = r21.win_rate(f, n);
     assert!((0.25..=0.75).contains(&w21), "Case 2.1 full vs none win rate {w21}");
-    assert!(med(&r21, l) > 1.5 * med(&r21, f).max(med(&r21, n)), "Case 2.1 lookup {} vs GP {} / {}", med(&r21, l), med(&r21, f), med(&r21, n));
+    assert!(
+        med(&r21, l) > 1.5 * med(&r21, f).max(med(&r21, n)),
+        "Case 2.1 lookup {} vs GP {} / {}",
+        med(&r21, l),
+        med(&r21, f),
+        med(&r21, n)
+    );
     // Case 2.2: full beats none in most runs, with the lower median; linear lookup far worse.
     let w22 = r22.win_rate(f, n);
     assert!(w22 > 0.55, "Case 2.2 full beats none in {w22}");
-    assert!(med(&r22, f) < med(&r22, n), "Case 2.2 medians full {} none {}", med(&r22, f), med(&r22, n));
-    assert!(med(&r22, l) > 3.0 * med(&r22, f), "Case 2.2 lookup {} vs full {}", med(&r22, l), med(&r22, f));
+    assert!(
+        med(&r22, f) < med(&r22, n),
+        "Case 2.2 medians full {} none {}",
+        med(&r22, f),
+        med(&r22, n)
+    );
+    assert!(
+        med(&r22, l) > 3.0 * med(&r22, f),
+        "Case 2.2 lookup {} vs full {}",
+        med(&r22, l),
+        med(&r22, f)
+    );
     // The output carries the figures' data: the CDF ends at 1 and the PDF has unit area.
     let dist = r22.distribution(20);
-    let edges: Vec<f64> = dist["edges"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let edges: Vec<f64> =
+        dist["edges"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     for name in ["full", "none", "lookup"] {
-        let pdf: Vec<f64> = dist["pdf"][name].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let pdf: Vec<f64> =
+            dist["pdf"][name].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
         let area: f64 = pdf.iter().enumerate().map(|(i, p)| p * (edges[i + 1] - edges[i])).sum();
         assert_close(area, 1.0, 1e-12, 0.0, "pdf area");
         assert_eq!(dist["cdf"][name].as_array().unwrap().last().unwrap().as_f64().unwrap(), 1.0);
@@ -160,10 +186,14 @@ fn options_errors_name_the_field() {
     let e = |v: serde_json::Value| McOptions::from_json(&v).unwrap_err().to_string();
     assert!(e(serde_json::json!({"case": "2.3", "runs": 1, "seed": 0})).starts_with("case"));
     assert!(e(serde_json::json!({"case": "2.1", "seed": 0})).starts_with("runs"));
-    assert!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": 0, "methods": ["full", "exact"]})).starts_with("methods[1]"));
+    assert!(e(
+        serde_json::json!({"case": "2.1", "runs": 1, "seed": 0, "methods": ["full", "exact"]})
+    )
+    .starts_with("methods[1]"));
     assert!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": 0, "n1": 2})).starts_with("n1"));
     assert!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": -1})).starts_with("seed"));
-    assert!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": 0, "speed": 1})).starts_with("speed"));
+    assert!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": 0, "speed": 1}))
+        .starts_with("speed"));
     assert_eq!(e(serde_json::json!({"case": "2.1", "runs": 1, "seed": 0, "": 1})), "\"\": expected no such option; use case, runs, firstRun, seed, n1, methods, restarts0, restarts1, maxIter");
 }
 
@@ -176,20 +206,47 @@ fn options_sizes_are_range_checked_before_any_run() {
         o[k] = v;
         McOptions::from_json(&o).unwrap_err().to_string()
     };
-    assert_eq!(e("n1", serde_json::json!(1_000_000_000u64)), "n1: expected a number of D1 points between 3 and 100000 (got 1000000000)");
-    assert_eq!(e("n1", serde_json::json!(100_001)), "n1: expected a number of D1 points between 3 and 100000 (got 100001)");
-    assert_eq!(e("n1", serde_json::json!(2)), "n1: expected a number of D1 points between 3 and 100000 (got 2)");
+    assert_eq!(
+        e("n1", serde_json::json!(1_000_000_000u64)),
+        "n1: expected a number of D1 points between 3 and 100000 (got 1000000000)"
+    );
+    assert_eq!(
+        e("n1", serde_json::json!(100_001)),
+        "n1: expected a number of D1 points between 3 and 100000 (got 100001)"
+    );
+    assert_eq!(
+        e("n1", serde_json::json!(2)),
+        "n1: expected a number of D1 points between 3 and 100000 (got 2)"
+    );
     assert_eq!(e("runs", serde_json::json!(1e12 as u64)), "runs: expected at most 10000000 runs per call; split larger studies into shards with firstRun (got 1000000000000)");
-    assert_eq!(e("restarts0", serde_json::json!(101)), "restarts0: expected at most 100 random restarts (got 101)");
-    assert_eq!(e("restarts1", serde_json::json!(u64::MAX)), format!("restarts1: expected at most 100 random restarts (got {})", u64::MAX));
-    assert_eq!(e("methods", serde_json::json!(["none", "lookup", "none"])), "methods[2]: expected each method once (\"none\" repeats)");
-    assert_eq!(e("methods", serde_json::json!([])), "methods: expected a non-empty list of full, literal, diagonal, none, lookup");
+    assert_eq!(
+        e("restarts0", serde_json::json!(101)),
+        "restarts0: expected at most 100 random restarts (got 101)"
+    );
+    assert_eq!(
+        e("restarts1", serde_json::json!(u64::MAX)),
+        format!("restarts1: expected at most 100 random restarts (got {})", u64::MAX)
+    );
+    assert_eq!(
+        e("methods", serde_json::json!(["none", "lookup", "none"])),
+        "methods[2]: expected each method once (\"none\" repeats)"
+    );
+    assert_eq!(
+        e("methods", serde_json::json!([])),
+        "methods: expected a non-empty list of full, literal, diagonal, none, lookup"
+    );
     // The GP methods: the stage-1 GP on D1 must fit the dense-memory budget (3 N1 × N1
     // copies, as GpModel fits check); the lookup table alone may use the simulator's limit.
     let max = ((cascal::linalg::dense_budget() / 24) as f64).sqrt() as usize;
     assert!(max < 100_000, "the default budget caps N1 below the simulator's limit ({max})");
     let msg = e("n1", serde_json::json!(max + 1));
-    assert!(msg.starts_with(&format!("n1: expected at most {max} D1 points with the GP methods (got {})", max + 1)), "{msg}");
+    assert!(
+        msg.starts_with(&format!(
+            "n1: expected at most {max} D1 points with the GP methods (got {})",
+            max + 1
+        )),
+        "{msg}"
+    );
     assert!(msg.contains("dense-memory budget") && msg.contains("methods: [\"lookup\"]"), "{msg}");
     let ok = |v: serde_json::Value| McOptions::from_json(&v).unwrap();
     assert_eq!(ok(serde_json::json!({"case": "2.1", "runs": 1, "seed": 1, "n1": max})).n1, max);
@@ -198,11 +255,22 @@ fn options_sizes_are_range_checked_before_any_run() {
     let mut o = McOptions::new(Case::C21, 2, 1);
     assert_eq!(o.validate(), Ok(()));
     o.first_run = u64::MAX - 1;
-    assert!(o.validate().unwrap_err().to_string().starts_with("firstRun: expected a first run index with firstRun + runs"));
+    assert!(o
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .starts_with("firstRun: expected a first run index with firstRun + runs"));
     o.first_run = 0;
     o.n1 = usize::MAX;
-    assert_eq!(o.validate().unwrap_err().to_string(), format!("n1: expected a number of D1 points between 3 and 100000 (got {})", usize::MAX));
+    assert_eq!(
+        o.validate().unwrap_err().to_string(),
+        format!("n1: expected a number of D1 points between 3 and 100000 (got {})", usize::MAX)
+    );
     o.n1 = 100;
     o.methods.clear();
-    assert!(o.validate().unwrap_err().to_string().starts_with("methods: expected a non-empty list"));
+    assert!(o
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .starts_with("methods: expected a non-empty list"));
 }

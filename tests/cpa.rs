@@ -4,10 +4,13 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 mod common;
 
 use cascal::cascade::Propagation;
-use cascal::cpa::{calibrate_axis, cpa_preset, cpa_preset_form, simulate_cpa, CpaFitOptions, CpaLookup, CpaOptions, KernelForm, THEODOLITE_NOISE_VAR};
+use cascal::cpa::{
+    calibrate_axis, cpa_preset, cpa_preset_form, simulate_cpa, CpaFitOptions, CpaLookup,
+    CpaOptions, KernelForm, THEODOLITE_NOISE_VAR,
+};
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
-use cascal::Points;
 use cascal::kernels::parse_kernel;
+use cascal::Points;
 use common::assert_close;
 use std::f64::consts::PI;
 
@@ -46,7 +49,8 @@ fn readings_follow_eq_4_33_to_4_35() {
     let n = 4.0;
     for axis in 0..2 {
         let e = &s.errors.axes[axis];
-        for (set, name) in [(&s.stage1, "stage1"), (&s.held_out, "held_out"), (&s.stage0, "stage0")] {
+        for (set, name) in [(&s.stage1, "stage1"), (&s.held_out, "held_out"), (&s.stage0, "stage0")]
+        {
             for r in 0..set.truth.len() {
                 let t = set.truth.row(r);
                 let (tz, tx) = (t[0], t[1]);
@@ -54,7 +58,8 @@ fn readings_follow_eq_4_33_to_4_35() {
                     let mut v = 0.0;
                     for k in 1..=3 {
                         let kf = k as f64;
-                        v += e.ptb_c[k - 1] / kf.powi(3) * (kf * u).sin() + e.ptb_d[k - 1] / kf.powi(3) * (kf * u).cos();
+                        v += e.ptb_c[k - 1] / kf.powi(3) * (kf * u).sin()
+                            + e.ptb_d[k - 1] / kf.powi(3) * (kf * u).cos();
                     }
                     v
                 };
@@ -64,9 +69,22 @@ fn readings_follow_eq_4_33_to_4_35() {
                     let a = k as f64 * n * t[axis];
                     eta_phi += e.cpa_a_high[k - 1] * a.sin() + e.cpa_b_high[k - 1] * a.cos();
                 }
-                eta_phi += (e.cpa_a_low[0] * tz.sin() + e.cpa_b_low[0] * tz.cos()) * (e.cpa_a_low[0] * tx.sin() + e.cpa_b_low[0] * tx.cos());
-                assert_close(set.ptb.row(r)[axis], t[axis] - eta_theta, 0.0, 1e-15, &format!("{name} ptb[{r}][{axis}]"));
-                assert_close(set.cpa.row(r)[axis], t[axis] - eta_phi, 0.0, 1e-15, &format!("{name} cpa[{r}][{axis}]"));
+                eta_phi += (e.cpa_a_low[0] * tz.sin() + e.cpa_b_low[0] * tz.cos())
+                    * (e.cpa_a_low[0] * tx.sin() + e.cpa_b_low[0] * tx.cos());
+                assert_close(
+                    set.ptb.row(r)[axis],
+                    t[axis] - eta_theta,
+                    0.0,
+                    1e-15,
+                    &format!("{name} ptb[{r}][{axis}]"),
+                );
+                assert_close(
+                    set.cpa.row(r)[axis],
+                    t[axis] - eta_phi,
+                    0.0,
+                    1e-15,
+                    &format!("{name} cpa[{r}][{axis}]"),
+                );
             }
         }
     }
@@ -91,11 +109,19 @@ fn variances_match_section_4_5_4() {
             eps.extend(truth.iter().zip(&s.stage0.theodolite[axis]).map(|(t, y)| t - y));
         }
     }
-    for (v, want, name) in [(&ptb, 2.5e-3, "ptb c,d"), (&high, 1e-4, "cpa a_H,b_H"), (&low, 2.5e-3, "cpa a_L,b_L"), (&eps, THEODOLITE_NOISE_VAR, "theodolite ε")] {
+    for (v, want, name) in [
+        (&ptb, 2.5e-3, "ptb c,d"),
+        (&high, 1e-4, "cpa a_H,b_H"),
+        (&low, 2.5e-3, "cpa a_L,b_L"),
+        (&eps, THEODOLITE_NOISE_VAR, "theodolite ε"),
+    ] {
         let m = v.len() as f64;
         let var = v.iter().map(|x| x * x).sum::<f64>() / m;
         let rel = 5.0 * (2.0 / m).sqrt();
-        assert!((var / want - 1.0).abs() < rel, "{name}: sample variance {var:e} vs {want:e} (M = {m})");
+        assert!(
+            (var / want - 1.0).abs() < rel,
+            "{name}: sample variance {var:e} vs {want:e} (M = {m})"
+        );
     }
 }
 
@@ -104,7 +130,8 @@ fn only_the_theodolite_is_noisy() {
     let s = simulate_cpa(small(5)).unwrap();
     // PTB and CPA readings are exact functions of the truth (checked above); the theodolite
     // differs from the truth by noise of σ = 1e-3.
-    let d: Vec<f64> = s.stage0.truth_axis(0).iter().zip(&s.stage0.theodolite[0]).map(|(t, y)| t - y).collect();
+    let d: Vec<f64> =
+        s.stage0.truth_axis(0).iter().zip(&s.stage0.theodolite[0]).map(|(t, y)| t - y).collect();
     assert!(d.iter().any(|x| x.abs() > 1e-5));
     assert!(d.iter().all(|x| x.abs() < 6e-3));
     assert!(s.stage1.theodolite[0].is_empty());
@@ -153,7 +180,15 @@ fn preset_is_eq_4_30_to_4_32() {
         // fixed: only σ_H²·σ_L² is identifiable; ℓ_L is fixed at 1, see cpa_preset_form).
         assert_eq!(k0.n_theta(), 3);
         assert_eq!(k1.n_theta(), 2);
-        assert_eq!(parse_kernel(&cpa_preset_form(4, axis, KernelForm::Sum, THEODOLITE_NOISE_VAR).unwrap()["stages"][1]["kernel"]).unwrap().n_theta(), 3);
+        assert_eq!(
+            parse_kernel(
+                &cpa_preset_form(4, axis, KernelForm::Sum, THEODOLITE_NOISE_VAR).unwrap()["stages"]
+                    [1]["kernel"]
+            )
+            .unwrap()
+            .n_theta(),
+            3
+        );
         let f = &st[1]["kernel"]["factors"];
         assert_eq!(f[0]["dims"][0], axis);
         assert_close(f[0]["period"].as_f64().unwrap(), PI / 2.0, 1e-15, 0.0, "p_H = 2π/n");
@@ -180,17 +215,38 @@ fn calibration_generalises_between_grid_points() {
     let s = simulate_cpa(CpaOptions { seed: 2, teeth: 2, n2: 25, n1: 1600 }).unwrap();
     for axis in 0..2 {
         for mode in [Propagation::None, Propagation::Full] {
-            let opts = CpaFitOptions { axis, teeth: 2, propagation: mode, optimize: Some(serde_json::json!({"restarts": 0, "maxIter": 15, "seed": 1})), ..CpaFitOptions::default() };
-            let c = calibrate_axis(&s.stage0.ptb, &s.stage0.theodolite[axis], &s.stage1.cpa, &s.stage1.ptb, &opts).unwrap();
+            let opts = CpaFitOptions {
+                axis,
+                teeth: 2,
+                propagation: mode,
+                optimize: Some(serde_json::json!({"restarts": 0, "maxIter": 15, "seed": 1})),
+                ..CpaFitOptions::default()
+            };
+            let c = calibrate_axis(
+                &s.stage0.ptb,
+                &s.stage0.theodolite[axis],
+                &s.stage1.cpa,
+                &s.stage1.ptb,
+                &opts,
+            )
+            .unwrap();
             let stages = c.cascade.stages();
-            assert_eq!((stages[0].model.engine(), stages[1].model.engine()), ("dense", "fourier"), "the engine choice at 25 and 1600 points");
+            assert_eq!(
+                (stages[0].model.engine(), stages[1].model.engine()),
+                ("dense", "fourier"),
+                "the engine choice at 25 and 1600 points"
+            );
             let stage1 = &stages[1].model;
             let train = stage1.predict_mean(&s.stage1.cpa).unwrap();
             let latent = stage1.predict(&s.held_out.cpa, false).unwrap();
             let (held, var) = (latent.mean.clone(), latent.variance.clone());
-            let (tr, he) = (rms(&train, &s.stage1.truth_axis(axis)), rms(&held, &s.held_out.truth_axis(axis)));
+            let (tr, he) =
+                (rms(&train, &s.stage1.truth_axis(axis)), rms(&held, &s.held_out.truth_axis(axis)));
             let uncal = rms(&s.held_out.cpa.column(axis), &s.held_out.truth_axis(axis));
-            assert!(he <= 1.3 * tr && he < 0.3 * uncal, "axis {axis} {mode:?}: train {tr:e}, held {he:e}, uncalibrated {uncal:e}");
+            assert!(
+                he <= 1.3 * tr && he < 0.3 * uncal,
+                "axis {axis} {mode:?}: train {tr:e}, held {he:e}, uncalibrated {uncal:e}"
+            );
             assert!(var.iter().all(|v| v.is_finite() && *v >= 0.0));
             assert_eq!(stages[1].cross_validation.as_ref().unwrap().fold_rms.len(), 5);
             assert_eq!(stages[1].propagated_rank > 0, mode == Propagation::Full);
@@ -201,19 +257,53 @@ fn calibration_generalises_between_grid_points() {
             for i in 0..held.len() {
                 assert_eq!(p.mean[i], held[i]);
                 assert_eq!(p.latent[i], var[i]);
-                assert_eq!(p.upstream[i], if mode == Propagation::None { s0.variance[i] } else { 0.0 });
-                assert_close(p.variance[i], p.latent[i] + p.noise + p.upstream[i], 1e-15, 0.0, "band parts");
+                assert_eq!(
+                    p.upstream[i],
+                    if mode == Propagation::None { s0.variance[i] } else { 0.0 }
+                );
+                assert_close(
+                    p.variance[i],
+                    p.latent[i] + p.noise + p.upstream[i],
+                    1e-15,
+                    0.0,
+                    "band parts",
+                );
             }
             assert!(p.noise >= opts.reference_noise_variance, "stage-1 noise floor: {:e}", p.noise);
             let truth = s.held_out.truth_axis(axis);
-            let inside = (0..held.len()).filter(|&i| (p.mean[i] - truth[i]).abs() <= cascal::simulate::Z99 * p.variance[i].sqrt()).count() as f64 / held.len() as f64;
-            assert!(inside >= 0.95, "axis {axis} {mode:?}: 99 % band holds the truth at {:.1} % of the held-out points", 100.0 * inside);
+            let inside = (0..held.len())
+                .filter(|&i| {
+                    (p.mean[i] - truth[i]).abs() <= cascal::simulate::Z99 * p.variance[i].sqrt()
+                })
+                .count() as f64
+                / held.len() as f64;
+            assert!(
+                inside >= 0.95,
+                "axis {axis} {mode:?}: 99 % band holds the truth at {:.1} % of the held-out points",
+                100.0 * inside
+            );
         }
         // the Fourier engine's likelihood is σ² I + F Fᵀ: per-point variances (mode diagonal)
         // are refused when it is forced, with the reason
-        let mut req = cascal::cpa::cpa_request(&s.stage0.ptb, &s.stage0.theodolite[axis], &s.stage1.cpa, &s.stage1.ptb, &CpaFitOptions { axis, teeth: 2, propagation: Propagation::Diagonal, ..CpaFitOptions::default() }).unwrap();
+        let mut req = cascal::cpa::cpa_request(
+            &s.stage0.ptb,
+            &s.stage0.theodolite[axis],
+            &s.stage1.cpa,
+            &s.stage1.ptb,
+            &CpaFitOptions {
+                axis,
+                teeth: 2,
+                propagation: Propagation::Diagonal,
+                ..CpaFitOptions::default()
+            },
+        )
+        .unwrap();
         req["stages"][1]["engine"] = serde_json::json!("fourier");
-        let e = cascal::cascade::CascadeRequest::from_json(&req).unwrap().fit().unwrap_err().to_string();
+        let e = cascal::cascade::CascadeRequest::from_json(&req)
+            .unwrap()
+            .fit()
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("stages[1]") && e.contains("per-point"), "{e}");
     }
 }
@@ -222,22 +312,38 @@ fn calibration_generalises_between_grid_points() {
 #[test]
 fn lookup_table_cascade_hits_its_nodes() {
     let s = simulate_cpa(CpaOptions { seed: 3, teeth: 4, n2: 25, n1: 400 }).unwrap();
-    let l = CpaLookup::fit(&s.stage0.ptb, &s.stage0.theodolite[0], &s.stage1.cpa, &s.stage1.ptb, 0).unwrap();
+    let l = CpaLookup::fit(&s.stage0.ptb, &s.stage0.theodolite[0], &s.stage1.cpa, &s.stage1.ptb, 0)
+        .unwrap();
     // at node (i, j) the stage-1 table holds target − reading, so querying the node position
     // returns reading(node) + target − reading.
     for r in [0usize, 17, 233, 399] {
         let node = l.stage1.node(r / 20, r % 20);
         let c = l.stage1.eval(node);
-        let target = s.stage1.ptb.row(r)[0] + l.stage0.eval([s.stage1.ptb.row(r)[0], s.stage1.ptb.row(r)[1]]);
+        let target = s.stage1.ptb.row(r)[0]
+            + l.stage0.eval([s.stage1.ptb.row(r)[0], s.stage1.ptb.row(r)[1]]);
         assert_close(c, target - s.stage1.cpa.row(r)[0], 1e-12, 1e-15, "node value");
         // periodic: one period further is the same value
-        assert_close(l.stage1.eval([node[0] + 2.0 * PI, node[1] - 2.0 * PI]), c, 1e-12, 1e-15, "periodic");
+        assert_close(
+            l.stage1.eval([node[0] + 2.0 * PI, node[1] - 2.0 * PI]),
+            c,
+            1e-12,
+            1e-15,
+            "periodic",
+        );
     }
     // halfway between two nodes along x: the mean of the two
     let (a, b) = (l.stage1.eval(l.stage1.node(3, 4)), l.stage1.eval(l.stage1.node(3, 5)));
     let mid = [l.stage1.node(3, 4)[0], 0.5 * (l.stage1.node(3, 4)[1] + l.stage1.node(3, 5)[1])];
     assert_close(l.stage1.eval(mid), 0.5 * (a + b), 1e-12, 1e-15, "bilinear");
-    let e = CpaLookup::fit(&s.stage0.ptb, &s.stage0.theodolite[0], &Points::new(vec![0.0; 6], 2, "x").unwrap(), &Points::new(vec![0.0; 6], 2, "x").unwrap(), 0).unwrap_err().to_string();
+    let e = CpaLookup::fit(
+        &s.stage0.ptb,
+        &s.stage0.theodolite[0],
+        &Points::new(vec![0.0; 6], 2, "x").unwrap(),
+        &Points::new(vec![0.0; 6], 2, "x").unwrap(),
+        0,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("square grid"), "{e}");
 }
 
@@ -265,7 +371,10 @@ fn ptb_model_is_less_certain_between_grid_lines() {
         };
         let azimuth = sweep(&|t| [t, PI]);
         let diagonal = sweep(&|t| [t, t]);
-        assert!(azimuth > diagonal, "seed {seed}: mean variance azimuth sweep {azimuth:e} vs diagonal {diagonal:e}");
+        assert!(
+            azimuth > diagonal,
+            "seed {seed}: mean variance azimuth sweep {azimuth:e} vs diagonal {diagonal:e}"
+        );
         println!("seed {seed}: stage-0 mean predictive variance, azimuth sweep at θx = π {azimuth:.3e}, diagonal {diagonal:.3e} (ratio {:.2})", azimuth / diagonal);
     }
 }

@@ -13,6 +13,8 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 #[path = "fuzz/targets.rs"]
 mod targets;
 
+// generated, one entry per line: left as the generator writes it
+#[rustfmt::skip]
 #[path = "fuzz/corpus_index.rs"]
 mod corpus_index;
 
@@ -33,7 +35,11 @@ thread_local! {
 }
 
 fn body(target: &str) -> fn(&[u8]) {
-    targets::TARGETS.iter().find(|(n, _)| *n == target).unwrap_or_else(|| panic!("no fuzz target {target}")).1
+    targets::TARGETS
+        .iter()
+        .find(|(n, _)| *n == target)
+        .unwrap_or_else(|| panic!("no fuzz target {target}"))
+        .1
 }
 
 /// Run one input; `Err` carries the panic message. On wasm32 (panic = abort) a panic ends the
@@ -44,7 +50,10 @@ fn replay(target: &str, name: &str, data: &[u8]) -> Result<(), String> {
     // (the bodies lower the process-wide dense-memory budget to targets::FUZZ_DENSE_BUDGET;
     // every test of this file runs with that budget)
     std::panic::catch_unwind(|| f(data)).map_err(|e| {
-        e.downcast_ref::<String>().cloned().or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_else(|| "a panic".to_string())
+        e.downcast_ref::<String>()
+            .cloned()
+            .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_else(|| "a panic".to_string())
     })
 }
 
@@ -84,11 +93,15 @@ fn corpus_index_matches_the_corpus_directories() {
     let mut on_disk = Vec::new();
     for (t, _) in targets::TARGETS {
         let dir = root.join(t);
-        let mut names: Vec<String> = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())).map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
         names.sort();
         on_disk.extend(names.into_iter().map(|n| (t.to_string(), n)));
     }
-    let indexed: Vec<(String, String)> = corpus_index::CORPUS.iter().map(|(t, n, _)| (t.to_string(), n.to_string())).collect();
+    let indexed: Vec<(String, String)> =
+        corpus_index::CORPUS.iter().map(|(t, n, _)| (t.to_string(), n.to_string())).collect();
     assert!(
         indexed == on_disk,
         "tests/fuzz/corpus_index.rs is stale ({} indexed, {} on disk); regenerate it with python3 tests/fuzz/write_corpus_index.py",
@@ -131,7 +144,13 @@ fn a_fit_over_the_dense_budget_is_refused_at_once() {
     let req = serde_json::json!({"x": x, "y": x, "kernel": {"type": "se"}, "optimize": false});
     let e = cascal::spec::FitRequest::from_json(&req).unwrap().fit().unwrap_err();
     let msg = e.to_string();
-    assert!(matches!(e, cascal::Error::TooLarge { .. }) && msg.starts_with("the training covariance (3400 × 3400, 3 dense copies) needs about 277.4 MB"), "{msg}");
+    assert!(
+        matches!(e, cascal::Error::TooLarge { .. })
+            && msg.starts_with(
+                "the training covariance (3400 × 3400, 3 dense copies) needs about 277.4 MB"
+            ),
+        "{msg}"
+    );
     assert!(msg.contains("structured Fourier-feature engine"), "{msg}");
     replay("gp_model", "(generated: 3400-point fit)", &serde_json::to_vec(&req).unwrap()).unwrap();
 }
@@ -141,13 +160,40 @@ fn a_fit_over_the_dense_budget_is_refused_at_once() {
 #[test]
 fn an_empty_unknown_key_is_named_in_the_error() {
     let cases = [
-        (cascal::spec::FitRequest::from_json(&serde_json::json!({"": 0})).map(|_| ()), r#""": expected no such field; fit takes"#),
-        (cascal::kernels::parse_kernel(&serde_json::json!({"type": "se", "": 1})).map(|_| ()).map_err(|e| e.within("kernel")), r#"kernel."": expected no such field; a leaf takes"#),
-        (cascal::kernels::parse_kernel(&serde_json::json!({"type": "sum", "terms": [{"type": "se"}], "": 1})).map(|_| ()).map_err(|e| e.within("kernel")), r#"kernel."": expected no such field; a sum takes"#),
-        (cascal::cascade::CascadeRequest::from_json(&serde_json::json!({"": 1})).map(|_| ()), r#""": expected no such field; fitCascade takes"#),
-        (cascal::spectra::BudgetSpec::from_json(&serde_json::json!({"": 1})).map(|_| ()), r#""": expected no such field; a budget takes"#),
-        (cascal::ops::OpsGeometry::from_json(&serde_json::json!({"": 1})).map(|_| ()), r#"geometry."": expected no such field in geometry"#),
-        (cascal::ops::OpsGeometry::from_json(&serde_json::json!({"cpa": {"": 1}})).map(|_| ()), r#"geometry.cpa."": expected no such field in cpa"#),
+        (
+            cascal::spec::FitRequest::from_json(&serde_json::json!({"": 0})).map(|_| ()),
+            r#""": expected no such field; fit takes"#,
+        ),
+        (
+            cascal::kernels::parse_kernel(&serde_json::json!({"type": "se", "": 1}))
+                .map(|_| ())
+                .map_err(|e| e.within("kernel")),
+            r#"kernel."": expected no such field; a leaf takes"#,
+        ),
+        (
+            cascal::kernels::parse_kernel(
+                &serde_json::json!({"type": "sum", "terms": [{"type": "se"}], "": 1}),
+            )
+            .map(|_| ())
+            .map_err(|e| e.within("kernel")),
+            r#"kernel."": expected no such field; a sum takes"#,
+        ),
+        (
+            cascal::cascade::CascadeRequest::from_json(&serde_json::json!({"": 1})).map(|_| ()),
+            r#""": expected no such field; fitCascade takes"#,
+        ),
+        (
+            cascal::spectra::BudgetSpec::from_json(&serde_json::json!({"": 1})).map(|_| ()),
+            r#""": expected no such field; a budget takes"#,
+        ),
+        (
+            cascal::ops::OpsGeometry::from_json(&serde_json::json!({"": 1})).map(|_| ()),
+            r#"geometry."": expected no such field in geometry"#,
+        ),
+        (
+            cascal::ops::OpsGeometry::from_json(&serde_json::json!({"cpa": {"": 1}})).map(|_| ()),
+            r#"geometry.cpa."": expected no such field in cpa"#,
+        ),
     ];
     for (r, want) in cases {
         let msg = r.unwrap_err().to_string();

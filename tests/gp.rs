@@ -5,7 +5,7 @@
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
 mod common;
-use cascal::gp::{FixedNoise, FitOptions, GpModel, LearnedNoise, Mean, Noise};
+use cascal::gp::{FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::optimize::OptimizeOptions;
 use cascal::spec::FitRequest;
@@ -29,7 +29,15 @@ fn fixed_noise(v: f64) -> Noise {
 fn one_point_gp_closed_form() {
     let (s2, sn2, y, x0) = (1.7, 0.3, 2.5, 0.4);
     let k = parse_kernel(&json!({"type": "se", "variance": s2, "lengthscale": 0.8})).unwrap();
-    let model = GpModel::fit(Points::from_column(vec![x0], "x").unwrap(), vec![y], k, Mean::Input(0), fixed_noise(sn2), &no_opt()).unwrap();
+    let model = GpModel::fit(
+        Points::from_column(vec![x0], "x").unwrap(),
+        vec![y],
+        k,
+        Mean::Input(0),
+        fixed_noise(sn2),
+        &no_opt(),
+    )
+    .unwrap();
     let r = y - x0;
     let lml = -0.5 * r * r / (s2 + sn2) - 0.5 * (s2 + sn2).ln() - 0.5 * LN_2PI;
     assert_close(model.log_marginal_likelihood(), lml, 1e-14, 0.0, "lml");
@@ -57,12 +65,18 @@ fn three_point_lml_by_cofactors() {
             a[i][j] = k(x[i], x[j]) + if i == j { sn2 } else { 0.0 };
         }
     }
-    let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+        - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+        + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
     let cof = |i: usize, j: usize| {
         let r: Vec<usize> = (0..3).filter(|&r| r != i).collect();
         let cc: Vec<usize> = (0..3).filter(|&cc| cc != j).collect();
         let m = a[r[0]][cc[0]] * a[r[1]][cc[1]] - a[r[0]][cc[1]] * a[r[1]][cc[0]];
-        if (i + j) % 2 == 0 { m } else { -m }
+        if (i + j) % 2 == 0 {
+            m
+        } else {
+            -m
+        }
     };
     let r: Vec<f64> = y.iter().map(|v| v - c).collect();
     let mut quad = 0.0;
@@ -73,7 +87,15 @@ fn three_point_lml_by_cofactors() {
     }
     let lml = -0.5 * quad - 0.5 * det.ln() - 1.5 * LN_2PI;
     let kern = parse_kernel(&json!({"type": "se", "variance": s2, "lengthscale": l})).unwrap();
-    let model = GpModel::fit(Points::from_column(x.to_vec(), "x").unwrap(), y.to_vec(), kern, Mean::Constant(c), fixed_noise(sn2), &no_opt()).unwrap();
+    let model = GpModel::fit(
+        Points::from_column(x.to_vec(), "x").unwrap(),
+        y.to_vec(),
+        kern,
+        Mean::Constant(c),
+        fixed_noise(sn2),
+        &no_opt(),
+    )
+    .unwrap();
     assert_close(model.log_marginal_likelihood(), lml, 1e-13, 0.0, "3-point lml");
 }
 
@@ -99,19 +121,37 @@ fn lml_specs() -> Vec<(serde_json::Value, usize)> {
     vec![
         (json!({"type": "se", "variance": 1.3, "lengthscale": 0.4}), 1),
         (json!({"type": "se", "variance": 0.9, "lengthscale": [0.5, 0.8]}), 2),
-        (json!({"type": "se", "variance": 0.9, "lengthscale": [0.5, 0.8], "dims": [2, 0], "fixed": ["variance"]}), 3),
+        (
+            json!({"type": "se", "variance": 0.9, "lengthscale": [0.5, 0.8], "dims": [2, 0], "fixed": ["variance"]}),
+            3,
+        ),
         (json!({"type": "matern32", "variance": 1.1, "lengthscale": [0.6, 0.3]}), 2),
         (json!({"type": "matern52", "variance": 0.7, "lengthscale": 0.5}), 1),
         (json!({"type": "periodic", "variance": 1.2, "lengthscale": 0.9, "period": 0.7}), 1),
-        (json!({"type": "periodic", "variance": 0.8, "lengthscale": [0.9, 1.3], "period": [1.1, 2.3]}), 2),
-        (json!({"type": "sum", "terms": [{"type": "linear", "lengthscale": 0.7}, {"type": "constant", "value": 0.3}]}), 1),
-        (json!({"type": "sum", "terms": [{"type": "se", "dims": [0], "lengthscale": 0.5}, {"type": "white", "variance": 0.02}, {"type": "matern52", "dims": [1], "lengthscale": 0.9}]}), 2),
-        (json!({"type": "product", "factors": [
+        (
+            json!({"type": "periodic", "variance": 0.8, "lengthscale": [0.9, 1.3], "period": [1.1, 2.3]}),
+            2,
+        ),
+        (
+            json!({"type": "sum", "terms": [{"type": "linear", "lengthscale": 0.7}, {"type": "constant", "value": 0.3}]}),
+            1,
+        ),
+        (
+            json!({"type": "sum", "terms": [{"type": "se", "dims": [0], "lengthscale": 0.5}, {"type": "white", "variance": 0.02}, {"type": "matern52", "dims": [1], "lengthscale": 0.9}]}),
+            2,
+        ),
+        (
+            json!({"type": "product", "factors": [
             {"type": "periodic", "dims": [0], "period": 1.0, "lengthscale": 0.8, "variance": 0.5, "fixed": ["period"]},
-            {"type": "periodic", "dims": [0, 1], "period": 3.0, "lengthscale": [1.0, 1.2]}]}), 2),
-        (json!({"type": "product", "factors": [
+            {"type": "periodic", "dims": [0, 1], "period": 3.0, "lengthscale": [1.0, 1.2]}]}),
+            2,
+        ),
+        (
+            json!({"type": "product", "factors": [
             {"type": "periodic", "dims": [0, 1], "period": 6.283185307179586, "lengthscale": [1.1, 0.9], "variance": 0.7, "fixed": ["period"]},
-            {"type": "linear", "dims": [2, 3], "lengthscale": [0.8, 1.2]}]}), 4),
+            {"type": "linear", "dims": [2, 3], "lengthscale": [0.8, 1.2]}]}),
+            4,
+        ),
     ]
 }
 
@@ -119,9 +159,12 @@ fn lml_specs() -> Vec<(serde_json::Value, usize)> {
 fn lml_gradient_matches_finite_differences_for_every_kernel() {
     for (spec, d) in lml_specs() {
         let x = points(25, d, 11, 2.0);
-        let y: Vec<f64> = (0..x.len()).map(|i| (3.0 * x.row(i)[0]).sin() + 0.1 * x.row(i).iter().sum::<f64>()).collect();
+        let y: Vec<f64> = (0..x.len())
+            .map(|i| (3.0 * x.row(i)[0]).sin() + 0.1 * x.row(i).iter().sum::<f64>())
+            .collect();
         let kernel = parse_kernel(&spec).unwrap();
-        let model = GpModel::fit(x, y, kernel, Mean::Zero, Noise::gaussian(0.01), &no_opt()).unwrap();
+        let model =
+            GpModel::fit(x, y, kernel, Mean::Zero, Noise::gaussian(0.01), &no_opt()).unwrap();
         check_lml_gradient(&model, &spec.to_string());
     }
 }
@@ -136,7 +179,8 @@ fn lml_gradient_with_every_likelihood() {
     let mut cov = vec![0.0; n * n];
     for i in 0..n {
         for j in 0..n {
-            cov[i * n + j] = 1e-3 * (-(x.row(i)[0] - x.row(j)[0]).powi(2)).exp() + if i == j { 1e-4 } else { 0.0 };
+            cov[i * n + j] = 1e-3 * (-(x.row(i)[0] - x.row(j)[0]).powi(2)).exp()
+                + if i == j { 1e-4 } else { 0.0 };
         }
     }
     let per_point: Vec<f64> = (0..n).map(|i| 1e-3 * (1.0 + i as f64 / n as f64)).collect();
@@ -149,7 +193,9 @@ fn lml_gradient_with_every_likelihood() {
     ];
     for noise in noises {
         let kernel = parse_kernel(&spec).unwrap();
-        let model = GpModel::fit(x.clone(), y.clone(), kernel, Mean::Input(0), noise.clone(), &no_opt()).unwrap();
+        let model =
+            GpModel::fit(x.clone(), y.clone(), kernel, Mean::Input(0), noise.clone(), &no_opt())
+                .unwrap();
         check_lml_gradient(&model, &format!("{:?}", noise.to_spec()["type"]));
     }
 }
@@ -163,8 +209,24 @@ fn likelihood_forms_agree_where_they_must() {
     let v = 0.02;
     let diag: Vec<f64> = (0..n * n).map(|i| if i / n == i % n { v } else { 0.0 }).collect();
     let a = GpModel::fit(x.clone(), y.clone(), k(), Mean::Zero, fixed_noise(v), &no_opt()).unwrap();
-    let b = GpModel::fit(x.clone(), y.clone(), k(), Mean::Zero, Noise { fixed: FixedNoise::PerPoint(vec![v; n]), learned: None }, &no_opt()).unwrap();
-    let c = GpModel::fit(x.clone(), y.clone(), k(), Mean::Zero, Noise { fixed: FixedNoise::Full { n, cov: diag }, learned: None }, &no_opt()).unwrap();
+    let b = GpModel::fit(
+        x.clone(),
+        y.clone(),
+        k(),
+        Mean::Zero,
+        Noise { fixed: FixedNoise::PerPoint(vec![v; n]), learned: None },
+        &no_opt(),
+    )
+    .unwrap();
+    let c = GpModel::fit(
+        x.clone(),
+        y.clone(),
+        k(),
+        Mean::Zero,
+        Noise { fixed: FixedNoise::Full { n, cov: diag }, learned: None },
+        &no_opt(),
+    )
+    .unwrap();
     assert_close(a.log_marginal_likelihood(), b.log_marginal_likelihood(), 1e-13, 0.0, "per-point");
     assert_close(a.log_marginal_likelihood(), c.log_marginal_likelihood(), 1e-13, 0.0, "full");
 }
@@ -172,7 +234,13 @@ fn likelihood_forms_agree_where_they_must() {
 fn bench_data(n: usize) -> (Points, Vec<f64>) {
     let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
     let pi = std::f64::consts::PI;
-    let y = (0..n).map(|k| (2.0 * pi * 3.0 * x[k]).sin() + 0.3 * (2.0 * pi * 7.3 * x[k] + 0.4).sin() + 0.05 * (1234.567 * k as f64).sin()).collect();
+    let y = (0..n)
+        .map(|k| {
+            (2.0 * pi * 3.0 * x[k]).sin()
+                + 0.3 * (2.0 * pi * 7.3 * x[k] + 0.4).sin()
+                + 0.05 * (1234.567 * k as f64).sin()
+        })
+        .collect();
     (Points::from_column(x, "x").unwrap(), y)
 }
 
@@ -180,9 +248,22 @@ fn bench_data(n: usize) -> (Points, Vec<f64>) {
 fn optimisation_finds_a_stationary_maximum_inside_the_bounds() {
     let (x, y) = bench_data(120);
     let kernel = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap();
-    let start = GpModel::fit(x.clone(), y.clone(), kernel.clone(), Mean::Zero, Noise::gaussian(1e-2), &no_opt()).unwrap();
-    let opts = FitOptions { optimize: Some(OptimizeOptions { restarts: 2, max_iter: 200, seed: 1 }), ..FitOptions::default() };
-    let model = GpModel::fit(x.clone(), y.clone(), kernel, Mean::Zero, Noise::gaussian(1e-2), &opts).unwrap();
+    let start = GpModel::fit(
+        x.clone(),
+        y.clone(),
+        kernel.clone(),
+        Mean::Zero,
+        Noise::gaussian(1e-2),
+        &no_opt(),
+    )
+    .unwrap();
+    let opts = FitOptions {
+        optimize: Some(OptimizeOptions { restarts: 2, max_iter: 200, seed: 1 }),
+        ..FitOptions::default()
+    };
+    let model =
+        GpModel::fit(x.clone(), y.clone(), kernel, Mean::Zero, Noise::gaussian(1e-2), &opts)
+            .unwrap();
     assert!(model.log_marginal_likelihood() > start.log_marginal_likelihood() + 1.0);
     let theta = model.theta();
     for (t, (lo, hi)) in theta.iter().zip(model.bounds()) {
@@ -199,7 +280,15 @@ fn optimisation_finds_a_stationary_maximum_inside_the_bounds() {
     let report = model.report().optimizer.as_ref().unwrap();
     assert_eq!(report.starts.len(), 3);
     // a seeded fit is reproducible
-    let again = GpModel::fit(x, y, parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap(), Mean::Zero, Noise::gaussian(1e-2), &opts).unwrap();
+    let again = GpModel::fit(
+        x,
+        y,
+        parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap(),
+        Mean::Zero,
+        Noise::gaussian(1e-2),
+        &opts,
+    )
+    .unwrap();
     assert_eq!(again.theta(), theta);
 }
 
@@ -233,9 +322,16 @@ fn samples_are_seeded_and_follow_the_predictive_distribution() {
         let se = (p.variance[i] / n as f64).sqrt();
         assert!((mean_i - p.mean[i]).abs() < 5.0 * se + 1e-12, "sample mean {i}");
         for j in 0..m {
-            let c = (0..n).map(|r| (s.values[r * m + i] - p.mean[i]) * (s.values[r * m + j] - p.mean[j])).sum::<f64>() / n as f64;
+            let c = (0..n)
+                .map(|r| (s.values[r * m + i] - p.mean[i]) * (s.values[r * m + j] - p.mean[j]))
+                .sum::<f64>()
+                / n as f64;
             let sd = ((cov[i * m + i] * cov[j * m + j] + cov[i * m + j].powi(2)) / n as f64).sqrt();
-            assert!((c - cov[i * m + j]).abs() < 5.0 * sd + 1e-12, "sample cov {i},{j}: {c} vs {}", cov[i * m + j]);
+            assert!(
+                (c - cov[i * m + j]).abs() < 5.0 * sd + 1e-12,
+                "sample cov {i},{j}: {c} vs {}",
+                cov[i * m + j]
+            );
         }
     }
 }
@@ -255,8 +351,14 @@ fn saved_models_reload_to_bit_identical_predictions() {
     let back = GpModel::from_json(&serde_json::from_str(&text).unwrap()).unwrap();
     let xq = Points::from_column((0..50).map(|i| i as f64 / 37.0).collect(), "xq").unwrap();
     let (a, b) = (model.predict(&xq, true).unwrap(), back.predict(&xq, true).unwrap());
-    assert_eq!(a.mean.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.mean.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
-    assert_eq!(a.variance.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.variance.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert_eq!(
+        a.mean.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        b.mean.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    assert_eq!(
+        a.variance.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        b.variance.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
     assert_eq!(a.cov, b.cov);
     assert_eq!(model.log_marginal_likelihood().to_bits(), back.log_marginal_likelihood().to_bits());
     let (mut ja, mut jb) = (model.to_json(), back.to_json());
@@ -287,7 +389,8 @@ fn bad_fit_requests_name_the_field() {
         }
         let e = FitRequest::from_json(&req).and_then(|r| r.fit()).expect_err(&patch.to_string());
         let f = match &e {
-            cascal::Error::InvalidField { field, .. } | cascal::Error::ShapeMismatch { field, .. } => field.clone(),
+            cascal::Error::InvalidField { field, .. }
+            | cascal::Error::ShapeMismatch { field, .. } => field.clone(),
             other => panic!("{patch}: {other}"),
         };
         assert_eq!(f, field, "{patch}: {e}");

@@ -41,7 +41,11 @@ fn specs() -> Vec<serde_json::Value> {
 }
 
 fn dims_for(spec: &serde_json::Value) -> usize {
-    if spec.to_string().contains("[2, 3]") || spec.to_string().contains("[2,3]") { 4 } else { 2 }
+    if spec.to_string().contains("[2, 3]") || spec.to_string().contains("[2,3]") {
+        4
+    } else {
+        2
+    }
 }
 
 #[test]
@@ -56,7 +60,13 @@ fn kernel_gradients_match_central_differences() {
             for j in 0..x.len() {
                 let same = i == j;
                 let v = k.eval_grad(x.row(i), x.row(j), same, &mut g);
-                assert_close(v, k.eval(x.row(i), x.row(j), same), 1e-14, 0.0, "value from eval_grad");
+                assert_close(
+                    v,
+                    k.eval(x.row(i), x.row(j), same),
+                    1e-14,
+                    0.0,
+                    "value from eval_grad",
+                );
                 for t in 0..theta.len() {
                     let h = 1e-6;
                     let mut kp = k.clone_box();
@@ -66,8 +76,16 @@ fn kernel_gradients_match_central_differences() {
                     let mut km = k.clone_box();
                     tp[t] -= 2.0 * h;
                     km.set_theta(&tp);
-                    let fd = (kp.eval(x.row(i), x.row(j), same) - km.eval(x.row(i), x.row(j), same)) / (2.0 * h);
-                    assert_close(g[t], fd, 1e-6, 1e-9, &format!("{spec} d/dtheta[{t}] at ({i},{j})"));
+                    let fd = (kp.eval(x.row(i), x.row(j), same)
+                        - km.eval(x.row(i), x.row(j), same))
+                        / (2.0 * h);
+                    assert_close(
+                        g[t],
+                        fd,
+                        1e-6,
+                        1e-9,
+                        &format!("{spec} d/dtheta[{t}] at ({i},{j})"),
+                    );
                 }
             }
         }
@@ -104,9 +122,18 @@ fn composite_paths_name_every_hyperparameter() {
         {"type": "periodic", "dims": [0, 1], "period": 6.283185307179586, "lengthscale": [1.0, 1.0]}]});
     let k = parse_kernel(&spec).unwrap();
     let paths: Vec<String> = k.hyperparameter_list().into_iter().map(|h| h.path).collect();
-    assert_eq!(paths, [
-        "factors[0].variance", "factors[0].lengthscale[0]", "factors[0].period",
-        "factors[1].variance", "factors[1].lengthscale[0]", "factors[1].lengthscale[1]", "factors[1].period"]);
+    assert_eq!(
+        paths,
+        [
+            "factors[0].variance",
+            "factors[0].lengthscale[0]",
+            "factors[0].period",
+            "factors[1].variance",
+            "factors[1].lengthscale[0]",
+            "factors[1].lengthscale[1]",
+            "factors[1].period"
+        ]
+    );
     assert_eq!(k.n_theta(), 6);
     assert_eq!(k.min_input_dims(), 2);
 }
@@ -118,23 +145,70 @@ fn closed_forms_of_each_leaf() {
     let (t0, t1) = (a[0] - b[0], a[1] - b[1]);
     let ev = |s: serde_json::Value| parse_kernel(&s).unwrap().eval(&a, &b, false);
     let r2 = (t0 / 0.5f64).powi(2) + (t1 / 2.0f64).powi(2);
-    assert_close(ev(json!({"type":"se","variance":2.0,"lengthscale":[0.5,2.0]})), 2.0 * (-0.5 * r2).exp(), 1e-15, 0.0, "se");
+    assert_close(
+        ev(json!({"type":"se","variance":2.0,"lengthscale":[0.5,2.0]})),
+        2.0 * (-0.5 * r2).exp(),
+        1e-15,
+        0.0,
+        "se",
+    );
     let r = r2.sqrt();
     let s3 = 3f64.sqrt();
-    assert_close(ev(json!({"type":"matern32","variance":2.0,"lengthscale":[0.5,2.0]})), 2.0 * (1.0 + s3 * r) * (-s3 * r).exp(), 1e-15, 0.0, "matern32");
+    assert_close(
+        ev(json!({"type":"matern32","variance":2.0,"lengthscale":[0.5,2.0]})),
+        2.0 * (1.0 + s3 * r) * (-s3 * r).exp(),
+        1e-15,
+        0.0,
+        "matern32",
+    );
     let s5 = 5f64.sqrt();
-    assert_close(ev(json!({"type":"matern52","variance":2.0,"lengthscale":[0.5,2.0]})), 2.0 * (1.0 + s5 * r + 5.0 * r * r / 3.0) * (-s5 * r).exp(), 1e-15, 0.0, "matern52");
+    assert_close(
+        ev(json!({"type":"matern52","variance":2.0,"lengthscale":[0.5,2.0]})),
+        2.0 * (1.0 + s5 * r + 5.0 * r * r / 3.0) * (-s5 * r).exp(),
+        1e-15,
+        0.0,
+        "matern52",
+    );
     let pi = std::f64::consts::PI;
-    let per = 1.5 * (-2.0 * ((pi * t0 / 0.9).sin().powi(2) / 0.49 + (pi * t1 / 0.9).sin().powi(2) / 0.49)).exp();
-    assert_close(ev(json!({"type":"periodic","variance":1.5,"lengthscale":0.7,"period":0.9})), per, 1e-14, 0.0, "periodic");
-    assert_close(ev(json!({"type":"linear","lengthscale":[2.0, 3.0]})), 4.0 * a[0] * b[0] + 9.0 * a[1] * b[1], 1e-15, 0.0, "linear");
+    let per = 1.5
+        * (-2.0 * ((pi * t0 / 0.9).sin().powi(2) / 0.49 + (pi * t1 / 0.9).sin().powi(2) / 0.49))
+            .exp();
+    assert_close(
+        ev(json!({"type":"periodic","variance":1.5,"lengthscale":0.7,"period":0.9})),
+        per,
+        1e-14,
+        0.0,
+        "periodic",
+    );
+    assert_close(
+        ev(json!({"type":"linear","lengthscale":[2.0, 3.0]})),
+        4.0 * a[0] * b[0] + 9.0 * a[1] * b[1],
+        1e-15,
+        0.0,
+        "linear",
+    );
     assert_eq!(ev(json!({"type":"white","variance":0.3})), 0.0);
-    assert_eq!(parse_kernel(&json!({"type":"white","variance":0.3})).unwrap().eval(&a, &a, true), 0.3);
+    assert_eq!(
+        parse_kernel(&json!({"type":"white","variance":0.3})).unwrap().eval(&a, &a, true),
+        0.3
+    );
     // dims select columns: se on column 1 only ignores column 0
-    assert_close(ev(json!({"type":"se","dims":[1],"lengthscale":2.0})), (-0.5 * (t1 / 2.0).powi(2)).exp(), 1e-15, 0.0, "dims");
+    assert_close(
+        ev(json!({"type":"se","dims":[1],"lengthscale":2.0})),
+        (-0.5 * (t1 / 2.0).powi(2)).exp(),
+        1e-15,
+        0.0,
+        "dims",
+    );
     // periodicity: k(τ + p) = k(τ)
     let k = parse_kernel(&json!({"type":"periodic","lengthscale":0.7,"period":0.9})).unwrap();
-    assert_close(k.eval(&[0.2], &[0.0], false), k.eval(&[0.2 + 0.9], &[0.0], false), 1e-12, 0.0, "period");
+    assert_close(
+        k.eval(&[0.2], &[0.0], false),
+        k.eval(&[0.2 + 0.9], &[0.0], false),
+        1e-12,
+        0.0,
+        "period",
+    );
 }
 
 #[test]
@@ -163,7 +237,10 @@ fn bad_specs_name_the_field() {
         (json!({"type": "se", "lengthscale": -1.0}), "lengthscale"),
         (json!({"type": "se", "lengthscale": [1.0, "a"]}), "lengthscale[1]"),
         (json!({"type": "se", "lenghtscale": 1.0}), "lenghtscale"),
-        (json!({"type": "product", "factors": [{"type": "se"}, {"type": "periodic", "period": 0}]}), "factors[1].period"),
+        (
+            json!({"type": "product", "factors": [{"type": "se"}, {"type": "periodic", "period": 0}]}),
+            "factors[1].period",
+        ),
         (json!({"type": "sum", "terms": []}), "terms"),
         (json!({"type": "sum", "terms": [{"type": "se", "dims": [0, 0]}]}), "terms[0].dims[1]"),
         (json!({"type": "se", "fixed": ["period"]}), "fixed[0]"),
@@ -175,7 +252,8 @@ fn bad_specs_name_the_field() {
     for (spec, field) in cases {
         let e = parse_kernel(&spec).expect_err(&spec.to_string());
         match &e {
-            cascal::Error::InvalidField { field: f, .. } | cascal::Error::ShapeMismatch { field: f, .. } => assert_eq!(f, field, "{spec}: {e}"),
+            cascal::Error::InvalidField { field: f, .. }
+            | cascal::Error::ShapeMismatch { field: f, .. } => assert_eq!(f, field, "{spec}: {e}"),
             other => panic!("{spec}: unexpected error {other}"),
         }
     }

@@ -28,7 +28,13 @@ fn matches_scipy_cubic_spline_and_linear_interpolation() {
         for (kind, key) in [(Interpolation::Cubic, "cubic"), (Interpolation::Linear, "linear")] {
             let t = Table::new(&x, &y, kind, "t").unwrap();
             for (i, (qi, want)) in q.iter().zip(list(&case[key])).enumerate() {
-                assert_close(t.eval(*qi), want, 1e-10, 1e-14, &format!("case {c} ({} entries) {key} at q[{i}] = {qi}", x.len()));
+                assert_close(
+                    t.eval(*qi),
+                    want,
+                    1e-10,
+                    1e-14,
+                    &format!("case {c} ({} entries) {key} at q[{i}] = {qi}", x.len()),
+                );
             }
         }
     }
@@ -56,7 +62,10 @@ fn lookup_cascade_composes_tables() {
     let y3: Vec<f64> = x2.iter().map(|v| v * v).collect();
     let x1 = vec![0.0, 0.2, 0.5, 0.7, 1.0];
     let r1 = vec![0.1, 0.3, 0.45, 0.8, 0.95];
-    let stages = [LookupStage { input: x2.clone(), target_or_reference: y3.clone() }, LookupStage { input: x1.clone(), target_or_reference: r1.clone() }];
+    let stages = [
+        LookupStage { input: x2.clone(), target_or_reference: y3.clone() },
+        LookupStage { input: x1.clone(), target_or_reference: r1.clone() },
+    ];
     let lc = LookupCascade::fit(&stages, Interpolation::Linear).unwrap();
     let t0 = Table::new(&x2, &y3, Interpolation::Linear, "t").unwrap();
     for (xi, ri) in x1.iter().zip(&r1) {
@@ -69,24 +78,50 @@ fn lookup_cascade_composes_tables() {
 
 #[test]
 fn bad_tables_name_the_entry() {
-    let e = Table::new(&[0.0, 0.5, 0.5, 1.0], &[0.0, 1.0, 2.0, 3.0], Interpolation::Cubic, "stages[0]").unwrap_err().to_string();
+    let e =
+        Table::new(&[0.0, 0.5, 0.5, 1.0], &[0.0, 1.0, 2.0, 3.0], Interpolation::Cubic, "stages[0]")
+            .unwrap_err()
+            .to_string();
     assert!(e.starts_with("stages[0].input[2]") && e.contains("strictly increasing"), "{e}");
-    let e = Table::new(&[0.0, 0.6, 0.5, 1.0], &[0.0, 1.0, 2.0, 3.0], Interpolation::Linear, "stages[0]").unwrap_err().to_string();
+    let e = Table::new(
+        &[0.0, 0.6, 0.5, 1.0],
+        &[0.0, 1.0, 2.0, 3.0],
+        Interpolation::Linear,
+        "stages[0]",
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.starts_with("stages[0].input[2]"), "{e}");
-    let e = Table::new(&[0.0, 1.0], &[0.0, 1.0], Interpolation::Linear, "stages[0]").unwrap_err().to_string();
+    let e = Table::new(&[0.0, 1.0], &[0.0, 1.0], Interpolation::Linear, "stages[0]")
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("stages[0].input") && e.contains("at least 3"), "{e}");
-    let e = Table::new(&[0.0, 0.5, 1.0], &[0.0, 1.0], Interpolation::Linear, "stages[0]").unwrap_err().to_string();
+    let e = Table::new(&[0.0, 0.5, 1.0], &[0.0, 1.0], Interpolation::Linear, "stages[0]")
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("stages[0].target"), "{e}");
-    let e = Table::new(&[0.0, 0.5, 1.0], &[0.0, f64::NAN, 1.0], Interpolation::Linear, "stages[0]").unwrap_err().to_string();
+    let e = Table::new(&[0.0, 0.5, 1.0], &[0.0, f64::NAN, 1.0], Interpolation::Linear, "stages[0]")
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("stages[0].target[1]"), "{e}");
     let e = LookupCascade::from_request(&json!({"stages": [{"input": [0, 1, 2], "target": [0, 1, 2]}, {"input": [0, 1, 2], "reference": [0, 1]}]})).unwrap_err().to_string();
     assert!(e.starts_with("stages[1].reference"), "{e}");
-    let e = LookupCascade::from_request(&json!({"stages": [{"input": [[0, 1], [1, 2], [2, 3]], "target": [0, 1, 2]}]})).unwrap_err().to_string();
+    let e = LookupCascade::from_request(
+        &json!({"stages": [{"input": [[0, 1], [1, 2], [2, 3]], "target": [0, 1, 2]}]}),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.starts_with("stages[0].input") && e.contains("1-D"), "{e}");
-    let e = LookupCascade::from_request(&json!({"interpolation": "spline", "stages": []})).unwrap_err().to_string();
+    let e = LookupCascade::from_request(&json!({"interpolation": "spline", "stages": []}))
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("interpolation"), "{e}");
     // An empty key shows as "" in the path (it would otherwise vanish).
-    let e = LookupCascade::from_request(&json!({"stages": [{"input": [0, 1, 2], "target": [0, 1, 2]}], "": 1})).unwrap_err().to_string();
+    let e = LookupCascade::from_request(
+        &json!({"stages": [{"input": [0, 1, 2], "target": [0, 1, 2]}], "": 1}),
+    )
+    .unwrap_err()
+    .to_string();
     assert_eq!(e, "\"\": expected no such field; fitLookupCascade takes stages, interpolation");
     let e = LookupCascade::from_request(&json!({"stages": [{"input": [0, 1, 2], "target": [0, 1, 2]}, {"input": [0, 1, 2], "reference": [0, 1, 2], "": 1}]})).unwrap_err().to_string();
     assert_eq!(e, "stages[1].\"\": expected no such field; a lookup stage takes input, reference");
@@ -107,7 +142,13 @@ fn bits(v: &[f64]) -> Vec<u64> {
 fn three_stage(interpolation: Interpolation) -> LookupCascade {
     let sorted = |seed: u64, n: usize| -> Vec<f64> {
         let mut acc = 0.0;
-        lcg(seed, n).into_iter().map(|u| { acc += 0.05 + u; acc / n as f64 }).collect()
+        lcg(seed, n)
+            .into_iter()
+            .map(|u| {
+                acc += 0.05 + u;
+                acc / n as f64
+            })
+            .collect()
     };
     let (x3, x2, x1) = (sorted(1, 17), sorted(2, 12), sorted(3, 9));
     let y: Vec<f64> = x3.iter().zip(lcg(4, 17)).map(|(x, u)| (7.0 * x).sin() + 0.1 * u).collect();
@@ -134,11 +175,19 @@ fn lookup_cascade_file_reloads_to_bit_identical_predictions() {
         assert_eq!(file["interpolation"], interpolation.name());
         assert_eq!(file["stages"].as_array().unwrap().len(), 3);
         let back = LookupCascade::from_json(&through_text(&file)).unwrap();
-        assert_eq!(bits(&back.predict(&q)), bits(&lc.predict(&q)), "{} predictions", interpolation.name());
+        assert_eq!(
+            bits(&back.predict(&q)),
+            bits(&lc.predict(&q)),
+            "{} predictions",
+            interpolation.name()
+        );
         // every table, spline coefficients included, is rebuilt exactly
         assert_eq!(back, lc);
         // and written again, the file is the same text
-        assert_eq!(serde_json::to_string(&back.to_json()).unwrap(), serde_json::to_string(&file).unwrap());
+        assert_eq!(
+            serde_json::to_string(&back.to_json()).unwrap(),
+            serde_json::to_string(&file).unwrap()
+        );
         // the predictions do come from the file: one value changed, one prediction moves
         let mut edited = through_text(&file);
         let v = edited["stages"][2]["values"][4].as_f64().unwrap();
@@ -157,40 +206,132 @@ fn malformed_lookup_cascade_files_name_the_field() {
         edit(&mut v);
         LookupCascade::from_json(&through_text(&v)).unwrap_err().to_string()
     };
-    assert_eq!(LookupCascade::from_json(&json!([1, 2])).unwrap_err().to_string(), "lookup: expected a cascal.lookup-cascade model file (an object, got [1,2])");
-    assert_eq!(err(&|v| v["format"] = json!("cascal.cascade")), "format: expected \"cascal.lookup-cascade\" (got \"cascal.cascade\")");
-    assert_eq!(err(&|v| { v.as_object_mut().unwrap().remove("format"); }), "format: expected \"cascal.lookup-cascade\" (got nothing)");
-    assert_eq!(err(&|v| v["version"] = json!(2)), "version: expected 1, the cascal.lookup-cascade version this build reads (got 2)");
-    assert_eq!(err(&|v| v["version"] = json!("1")), "version: expected 1, the cascal.lookup-cascade version this build reads (got \"1\")");
+    assert_eq!(
+        LookupCascade::from_json(&json!([1, 2])).unwrap_err().to_string(),
+        "lookup: expected a cascal.lookup-cascade model file (an object, got [1,2])"
+    );
+    assert_eq!(
+        err(&|v| v["format"] = json!("cascal.cascade")),
+        "format: expected \"cascal.lookup-cascade\" (got \"cascal.cascade\")"
+    );
+    assert_eq!(
+        err(&|v| {
+            v.as_object_mut().unwrap().remove("format");
+        }),
+        "format: expected \"cascal.lookup-cascade\" (got nothing)"
+    );
+    assert_eq!(
+        err(&|v| v["version"] = json!(2)),
+        "version: expected 1, the cascal.lookup-cascade version this build reads (got 2)"
+    );
+    assert_eq!(
+        err(&|v| v["version"] = json!("1")),
+        "version: expected 1, the cascal.lookup-cascade version this build reads (got \"1\")"
+    );
     // format and version are checked before anything else
-    assert!(err(&|v| { v["format"] = json!("x"); v["stages"] = json!(null); }).starts_with("format: "));
-    assert!(err(&|v| { v["version"] = json!(0); v["stages"] = json!(null); }).starts_with("version: "));
-    assert_eq!(err(&|v| { v.as_object_mut().unwrap().remove("interpolation"); }), "interpolation: expected \"cubic\" or \"linear\" (missing)");
-    assert_eq!(err(&|v| v["interpolation"] = json!("spline")), "interpolation: expected \"cubic\" or \"linear\" (got \"spline\")");
-    assert_eq!(err(&|v| v["interpolation"] = json!(3)), "interpolation: expected \"cubic\" or \"linear\" (got 3)");
-    assert_eq!(err(&|v| { v.as_object_mut().unwrap().remove("stages"); }), "stages: expected a non-empty list of stages {nodes, values} (missing)");
-    assert_eq!(err(&|v| v["stages"] = json!([])), "stages: expected a non-empty list of stages {nodes, values} (got [])");
-    assert_eq!(err(&|v| v["stages"][1] = json!(5)), "stages[1]: expected a stage {nodes, values} (got 5)");
-    assert_eq!(err(&|v| { v["stages"][1].as_object_mut().unwrap().remove("values"); }), "stages[1].values: expected a list of table values (missing)");
-    assert_eq!(err(&|v| { v["stages"][0].as_object_mut().unwrap().remove("nodes"); }), "stages[0].nodes: expected a list of table inputs (missing)");
+    assert!(err(&|v| {
+        v["format"] = json!("x");
+        v["stages"] = json!(null);
+    })
+    .starts_with("format: "));
+    assert!(err(&|v| {
+        v["version"] = json!(0);
+        v["stages"] = json!(null);
+    })
+    .starts_with("version: "));
+    assert_eq!(
+        err(&|v| {
+            v.as_object_mut().unwrap().remove("interpolation");
+        }),
+        "interpolation: expected \"cubic\" or \"linear\" (missing)"
+    );
+    assert_eq!(
+        err(&|v| v["interpolation"] = json!("spline")),
+        "interpolation: expected \"cubic\" or \"linear\" (got \"spline\")"
+    );
+    assert_eq!(
+        err(&|v| v["interpolation"] = json!(3)),
+        "interpolation: expected \"cubic\" or \"linear\" (got 3)"
+    );
+    assert_eq!(
+        err(&|v| {
+            v.as_object_mut().unwrap().remove("stages");
+        }),
+        "stages: expected a non-empty list of stages {nodes, values} (missing)"
+    );
+    assert_eq!(
+        err(&|v| v["stages"] = json!([])),
+        "stages: expected a non-empty list of stages {nodes, values} (got [])"
+    );
+    assert_eq!(
+        err(&|v| v["stages"][1] = json!(5)),
+        "stages[1]: expected a stage {nodes, values} (got 5)"
+    );
+    assert_eq!(
+        err(&|v| {
+            v["stages"][1].as_object_mut().unwrap().remove("values");
+        }),
+        "stages[1].values: expected a list of table values (missing)"
+    );
+    assert_eq!(
+        err(&|v| {
+            v["stages"][0].as_object_mut().unwrap().remove("nodes");
+        }),
+        "stages[0].nodes: expected a list of table inputs (missing)"
+    );
     // NaN has no JSON spelling: serde_json and JSON.stringify both write null
-    assert_eq!(err(&|v| v["stages"][1]["values"][3] = json!(f64::NAN)), "stages[1].values[3]: expected a finite number (got null)");
-    assert_eq!(err(&|v| v["stages"][2]["nodes"][0] = json!("0.1")), "stages[2].nodes[0]: expected a finite number (got \"0.1\")");
-    assert_eq!(err(&|v| v["stages"][1]["values"] = json!({"a": 1})), "stages[1].values: expected a list of numbers");
-    assert_eq!(err(&|v| { v["stages"][2]["values"].as_array_mut().unwrap().pop(); }), "stages[2].values: expected 9 values, one per input, found 8");
-    assert_eq!(err(&|v| { v["stages"][0]["nodes"] = json!([0, 1]); v["stages"][0]["values"] = json!([0, 1]); }), "stages[0].nodes: expected at least 3 table entries, found 2");
+    assert_eq!(
+        err(&|v| v["stages"][1]["values"][3] = json!(f64::NAN)),
+        "stages[1].values[3]: expected a finite number (got null)"
+    );
+    assert_eq!(
+        err(&|v| v["stages"][2]["nodes"][0] = json!("0.1")),
+        "stages[2].nodes[0]: expected a finite number (got \"0.1\")"
+    );
+    assert_eq!(
+        err(&|v| v["stages"][1]["values"] = json!({"a": 1})),
+        "stages[1].values: expected a list of numbers"
+    );
+    assert_eq!(
+        err(&|v| {
+            v["stages"][2]["values"].as_array_mut().unwrap().pop();
+        }),
+        "stages[2].values: expected 9 values, one per input, found 8"
+    );
+    assert_eq!(
+        err(&|v| {
+            v["stages"][0]["nodes"] = json!([0, 1]);
+            v["stages"][0]["values"] = json!([0, 1]);
+        }),
+        "stages[0].nodes: expected at least 3 table entries, found 2"
+    );
     let e = err(&|v| v["stages"][1]["nodes"][5] = v["stages"][1]["nodes"][4].clone());
-    assert!(e.starts_with("stages[1].nodes[5]: expected strictly increasing lookup-table inputs"), "{e}");
+    assert!(
+        e.starts_with("stages[1].nodes[5]: expected strictly increasing lookup-table inputs"),
+        "{e}"
+    );
     // a number JSON can spell but f64 cannot hold is a parse error, before from_json
     assert!(serde_json::from_str::<Value>(r#"{"values": [1e999]}"#).is_err());
 }
 
 fn cpa_lookups() -> (Vec<CpaLookup>, Points) {
     let s = simulate_cpa(CpaOptions { seed: 5, teeth: 4, n2: 25, n1: 400 }).unwrap();
-    let fits = (0..2).map(|axis| CpaLookup::fit(&s.stage0.ptb, &s.stage0.theodolite[axis], &s.stage1.cpa, &s.stage1.ptb, axis).unwrap()).collect();
+    let fits = (0..2)
+        .map(|axis| {
+            CpaLookup::fit(
+                &s.stage0.ptb,
+                &s.stage0.theodolite[axis],
+                &s.stage1.cpa,
+                &s.stage1.ptb,
+                axis,
+            )
+            .unwrap()
+        })
+        .collect();
     // random readings over two periods either way (the tables wrap), then the held-out cell
     // centres and the training nodes
-    let mut q: Vec<f64> = lcg(11, 600).into_iter().map(|u| (8.0 * u - 4.0) * std::f64::consts::PI).collect();
+    let mut q: Vec<f64> =
+        lcg(11, 600).into_iter().map(|u| (8.0 * u - 4.0) * std::f64::consts::PI).collect();
     q.extend_from_slice(s.held_out.cpa.data());
     q.extend_from_slice(s.stage1.cpa.data());
     (fits, Points::new(q, 2, "q").unwrap())
@@ -210,11 +351,21 @@ fn cpa_lookup_file_reloads_to_bit_identical_predictions() {
         assert_eq!(bits(&back.predict(&q)), bits(&l.predict(&q)), "axis {}", l.axis);
         assert_eq!(&back, l);
         let mut edited = through_text(&file);
-        edited["stages"][1]["values"][21] = json!(edited["stages"][1]["values"][21].as_f64().unwrap() + 1e-6);
+        edited["stages"][1]["values"][21] =
+            json!(edited["stages"][1]["values"][21].as_f64().unwrap() + 1e-6);
         let node = l.stage1.node(1, 1);
-        assert_ne!(CpaLookup::from_json(&edited).unwrap().predict(&Points::new(node.to_vec(), 2, "q").unwrap()), l.predict(&Points::new(node.to_vec(), 2, "q").unwrap()));
+        assert_ne!(
+            CpaLookup::from_json(&edited)
+                .unwrap()
+                .predict(&Points::new(node.to_vec(), 2, "q").unwrap()),
+            l.predict(&Points::new(node.to_vec(), 2, "q").unwrap())
+        );
     }
-    assert_ne!(bits(&fits[0].predict(&q)), bits(&fits[1].predict(&q)), "the two axes are different models");
+    assert_ne!(
+        bits(&fits[0].predict(&q)),
+        bits(&fits[1].predict(&q)),
+        "the two axes are different models"
+    );
 }
 
 #[test]
@@ -226,22 +377,77 @@ fn malformed_cpa_lookup_files_name_the_field() {
         edit(&mut v);
         CpaLookup::from_json(&through_text(&v)).unwrap_err().to_string()
     };
-    assert_eq!(CpaLookup::from_json(&json!("x")).unwrap_err().to_string(), "cpaLookup: expected a cascal.cpa-lookup model file (an object, got \"x\")");
-    assert_eq!(err(&|v| v["format"] = json!("cascal.lookup-cascade")), "format: expected \"cascal.cpa-lookup\" (got \"cascal.lookup-cascade\")");
-    assert_eq!(err(&|v| v["version"] = json!(2)), "version: expected 1, the cascal.cpa-lookup version this build reads (got 2)");
-    assert_eq!(err(&|v| { v.as_object_mut().unwrap().remove("version"); }), "version: expected 1, the cascal.cpa-lookup version this build reads (got nothing)");
+    assert_eq!(
+        CpaLookup::from_json(&json!("x")).unwrap_err().to_string(),
+        "cpaLookup: expected a cascal.cpa-lookup model file (an object, got \"x\")"
+    );
+    assert_eq!(
+        err(&|v| v["format"] = json!("cascal.lookup-cascade")),
+        "format: expected \"cascal.cpa-lookup\" (got \"cascal.lookup-cascade\")"
+    );
+    assert_eq!(
+        err(&|v| v["version"] = json!(2)),
+        "version: expected 1, the cascal.cpa-lookup version this build reads (got 2)"
+    );
+    assert_eq!(
+        err(&|v| {
+            v.as_object_mut().unwrap().remove("version");
+        }),
+        "version: expected 1, the cascal.cpa-lookup version this build reads (got nothing)"
+    );
     assert_eq!(err(&|v| v["axis"] = json!(2)), "axis: expected 0 (φ_z) or 1 (φ_x) (got 2)");
-    assert_eq!(err(&|v| { v.as_object_mut().unwrap().remove("axis"); }), "axis: expected 0 (φ_z) or 1 (φ_x) (missing)");
-    assert_eq!(err(&|v| { v["stages"].as_array_mut().unwrap().pop(); }), "stages: expected 2 tables [stage0, stage1], found 1 tables");
-    assert_eq!(err(&|v| v["stages"] = json!({})), "stages: expected the two tables [stage0, stage1] (got {})");
-    assert_eq!(err(&|v| v["stages"][0] = json!([1])), "stages[0]: expected a table {nodes, period, values} (got [1])");
-    assert_eq!(err(&|v| v["stages"][1]["values"][3] = json!(f64::INFINITY)), "stages[1].values[3]: expected a finite number (got null)");
-    assert_eq!(err(&|v| { v["stages"][1]["values"].as_array_mut().unwrap().pop(); }), "stages[1].values: expected 400 values (20 × 20 nodes, row-major), found 399 values");
-    assert_eq!(err(&|v| v["stages"][0]["nodes"] = json!([5])), "stages[0].nodes: expected two node counts [n0, n1] (2 values), found 1 values");
-    assert_eq!(err(&|v| v["stages"][0]["nodes"][1] = json!(1)), "stages[0].nodes[1]: expected a whole number of nodes ≥ 2 (got 1)");
-    assert_eq!(err(&|v| v["stages"][0]["nodes"][0] = json!(2.5)), "stages[0].nodes[0]: expected a whole number of nodes ≥ 2 (got 2.5)");
+    assert_eq!(
+        err(&|v| {
+            v.as_object_mut().unwrap().remove("axis");
+        }),
+        "axis: expected 0 (φ_z) or 1 (φ_x) (missing)"
+    );
+    assert_eq!(
+        err(&|v| {
+            v["stages"].as_array_mut().unwrap().pop();
+        }),
+        "stages: expected 2 tables [stage0, stage1], found 1 tables"
+    );
+    assert_eq!(
+        err(&|v| v["stages"] = json!({})),
+        "stages: expected the two tables [stage0, stage1] (got {})"
+    );
+    assert_eq!(
+        err(&|v| v["stages"][0] = json!([1])),
+        "stages[0]: expected a table {nodes, period, values} (got [1])"
+    );
+    assert_eq!(
+        err(&|v| v["stages"][1]["values"][3] = json!(f64::INFINITY)),
+        "stages[1].values[3]: expected a finite number (got null)"
+    );
+    assert_eq!(
+        err(&|v| {
+            v["stages"][1]["values"].as_array_mut().unwrap().pop();
+        }),
+        "stages[1].values: expected 400 values (20 × 20 nodes, row-major), found 399 values"
+    );
+    assert_eq!(
+        err(&|v| v["stages"][0]["nodes"] = json!([5])),
+        "stages[0].nodes: expected two node counts [n0, n1] (2 values), found 1 values"
+    );
+    assert_eq!(
+        err(&|v| v["stages"][0]["nodes"][1] = json!(1)),
+        "stages[0].nodes[1]: expected a whole number of nodes ≥ 2 (got 1)"
+    );
+    assert_eq!(
+        err(&|v| v["stages"][0]["nodes"][0] = json!(2.5)),
+        "stages[0].nodes[0]: expected a whole number of nodes ≥ 2 (got 2.5)"
+    );
     // counts whose product overflows 32 bits (a wasm32 usize) are a length error, not a panic
     assert_eq!(err(&|v| v["stages"][0]["nodes"] = json!([4294967295u64, 4294967295u64])), "stages[0].values: expected 18446744065119617025 values (4294967295 × 4294967295 nodes, row-major), found 25 values");
-    assert_eq!(err(&|v| v["stages"][1]["period"][0] = json!(-1.0)), "stages[1].period[0]: expected a positive finite period (got -1.0)");
-    assert_eq!(err(&|v| { v["stages"][1].as_object_mut().unwrap().remove("period"); }), "stages[1].period: expected two periods [p0, p1] (missing)");
+    assert_eq!(
+        err(&|v| v["stages"][1]["period"][0] = json!(-1.0)),
+        "stages[1].period[0]: expected a positive finite period (got -1.0)"
+    );
+    assert_eq!(
+        err(&|v| {
+            v["stages"][1].as_object_mut().unwrap().remove("period");
+        }),
+        "stages[1].period: expected two periods [p0, p1] (missing)"
+    );
 }

@@ -17,7 +17,10 @@ use serde_json::json;
 
 fn all_finite(m: &GpModel, xq: &Points) {
     let p = m.predict(xq, true).unwrap();
-    assert!(p.mean.iter().chain(&p.variance).chain(p.cov.as_ref().unwrap()).all(|v| v.is_finite()), "non-finite prediction");
+    assert!(
+        p.mean.iter().chain(&p.variance).chain(p.cov.as_ref().unwrap()).all(|v| v.is_finite()),
+        "non-finite prediction"
+    );
     assert!(p.variance.iter().all(|v| *v >= 0.0));
     assert!(m.log_marginal_likelihood().is_finite());
 }
@@ -33,7 +36,15 @@ fn zero_noise_on_dense_smooth_data_escalates_jitter_and_reports_it() {
     let x = grid(80, 1.0);
     let y: Vec<f64> = (0..80).map(|i| (i as f64 / 79.0 * 3.0).sin()).collect();
     let k = parse_kernel(&json!({"type": "se", "lengthscale": 1.0})).unwrap();
-    let m = GpModel::fit(x, y, k, Mean::Zero, Noise { fixed: cascal::gp::FixedNoise::None, learned: None }, &FitOptions { optimize: None, ..FitOptions::default() }).unwrap();
+    let m = GpModel::fit(
+        x,
+        y,
+        k,
+        Mean::Zero,
+        Noise { fixed: cascal::gp::FixedNoise::None, learned: None },
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap();
     assert!(m.jitter() > 0.0, "a singular K needed jitter");
     assert_eq!(m.report().jitter, m.jitter());
     assert!(m.report().warnings.iter().any(|w| w.contains("jitter")), "{:?}", m.report().warnings);
@@ -53,7 +64,10 @@ fn hyperparameters_starting_and_ending_on_a_bound_are_reported() {
         "noise": {"type": "gaussian", "variance": 1e-4, "bounds": [1e-4, 1.0]}, "optimize": {"restarts": 1, "seed": 3}});
     let m = FitRequest::from_json(&req).unwrap().fit().unwrap();
     let w = &m.report().warnings;
-    assert!(w.iter().any(|w| w == "kernel.lengthscale ended at its upper bound; consider widening it"), "{w:?}");
+    assert!(
+        w.iter().any(|w| w == "kernel.lengthscale ended at its upper bound; consider widening it"),
+        "{w:?}"
+    );
     assert!(m.theta().iter().all(|t| t.is_finite()));
     all_finite(&m, &grid(5, 3.0));
 }
@@ -65,9 +79,20 @@ fn rank_deficient_likelihood_covariance_gets_reported_jitter() {
     let v: Vec<f64> = (0..n).map(|i| 1e-3 * (1.0 + i as f64)).collect();
     let cov: Vec<f64> = (0..n * n).map(|p| v[p / n] * v[p % n]).collect();
     let noise = Noise::full(n, cov, None);
-    let k = parse_kernel(&json!({"type": "se", "variance": 1e-30, "lengthscale": 0.3, "fixed": ["variance"]})).unwrap();
+    let k = parse_kernel(
+        &json!({"type": "se", "variance": 1e-30, "lengthscale": 0.3, "fixed": ["variance"]}),
+    )
+    .unwrap();
     let y: Vec<f64> = (0..n).map(|i| 1e-3 * i as f64).collect();
-    let m = GpModel::fit(grid(n, 1.0), y, k, Mean::Zero, noise, &FitOptions { optimize: None, ..FitOptions::default() }).unwrap();
+    let m = GpModel::fit(
+        grid(n, 1.0),
+        y,
+        k,
+        Mean::Zero,
+        noise,
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap();
     assert!(m.jitter() > 0.0);
     assert!(m.report().warnings.iter().any(|w| w.contains("jitter")));
     all_finite(&m, &grid(4, 1.0));
@@ -93,10 +118,19 @@ fn indefinite_request(noise_bounds: [f64; 2], variance: f64, restarts: u64) -> s
 
 #[test]
 fn failing_optimiser_evaluations_are_skipped_counted_and_reported() {
-    let m = FitRequest::from_json(&indefinite_request([1e-3, 10.0], 1.0, 6)).unwrap().fit().unwrap();
-    let failed: usize = m.report().optimizer.as_ref().unwrap().starts.iter().map(|s| s.failed_evaluations).sum();
+    let m =
+        FitRequest::from_json(&indefinite_request([1e-3, 10.0], 1.0, 6)).unwrap().fit().unwrap();
+    let failed: usize =
+        m.report().optimizer.as_ref().unwrap().starts.iter().map(|s| s.failed_evaluations).sum();
     assert!(failed > 0, "some evaluations should fail here");
-    assert!(m.report().warnings.iter().any(|w| w.contains(&format!("{failed} optimiser evaluations failed"))), "{:?}", m.report().warnings);
+    assert!(
+        m.report()
+            .warnings
+            .iter()
+            .any(|w| w.contains(&format!("{failed} optimiser evaluations failed"))),
+        "{:?}",
+        m.report().warnings
+    );
     let s2 = m.noise().learned.as_ref().unwrap().variance;
     assert!(s2 > 0.49, "the fit ends where the covariance is positive definite (σ² = {s2})");
     all_finite(&m, &Points::from_column(vec![0.5, 1.5], "xq").unwrap());
@@ -105,7 +139,10 @@ fn failing_optimiser_evaluations_are_skipped_counted_and_reported() {
 #[test]
 fn every_start_failing_is_an_error_not_a_nan_model() {
     // σ² confined to [1e-6, 1e-3]: every evaluation is indefinite, and the fit says so.
-    let e = FitRequest::from_json(&indefinite_request([1e-6, 1e-3], 1e-4, 2)).unwrap().fit().unwrap_err();
+    let e = FitRequest::from_json(&indefinite_request([1e-6, 1e-3], 1e-4, 2))
+        .unwrap()
+        .fit()
+        .unwrap_err();
     assert!(matches!(e, Error::Numerical { .. } | Error::NotPositiveDefinite { .. }), "{e:?}");
     assert!(e.to_string().contains("every optimiser start failed"), "{e}");
 }
@@ -113,7 +150,8 @@ fn every_start_failing_is_an_error_not_a_nan_model() {
 #[test]
 fn angle_columns_spanning_more_than_two_turns_are_warned_about() {
     // Degrees read as radians: 0..350 "rad" is 56 turns.
-    let rows: String = (0..36).map(|i| format!("{},{},{}\n", 10 * i, 10.0 * i as f64 + 0.01, i)).collect();
+    let rows: String =
+        (0..36).map(|i| format!("{},{},{}\n", 10 * i, 10.0 * i as f64 + 0.01, i)).collect();
     let text = format!("ptb_z,theo_z,t\n{rows}");
     let t = parse_csv(&text, "bench.csv", &CsvOptions::default()).unwrap();
     assert_eq!(t.warnings.len(), 2, "{:?}", t.warnings);
@@ -133,8 +171,17 @@ fn angle_columns_spanning_more_than_two_turns_are_warned_about() {
     o.units = vec![("t".into(), AngleUnit::Deg)];
     let t3 = parse_csv("t\n0\n350000\n", "f.csv", &o).unwrap();
     assert_eq!(t3.warnings.len(), 1);
-    assert!(t3.warnings[0].contains("read as deg") && t3.warnings[0].contains("recorded in arcsec"), "{}", t3.warnings[0]);
+    assert!(
+        t3.warnings[0].contains("read as deg") && t3.warnings[0].contains("recorded in arcsec"),
+        "{}",
+        t3.warnings[0]
+    );
     // a calibration sweep of one turn plus margin (−π .. 3π = 2 turns) is not warned about
-    let t4 = parse_csv(&format!("y2\n{}\n{}\n", -std::f64::consts::PI, 3.0 * std::f64::consts::PI), "f.csv", &CsvOptions::default()).unwrap();
+    let t4 = parse_csv(
+        &format!("y2\n{}\n{}\n", -std::f64::consts::PI, 3.0 * std::f64::consts::PI),
+        "f.csv",
+        &CsvOptions::default(),
+    )
+    .unwrap();
     assert!(t4.warnings.is_empty());
 }

@@ -23,7 +23,8 @@ fn once() -> OptimizeOptions {
 #[test]
 fn interior_maximum_is_found() {
     let f = quadratic(vec![0.3, -1.2, 2.0], vec![1.0, 10.0, 0.1]);
-    let r = maximize(&f, &[0.0, 0.0, 0.0], &[(-5.0, 5.0), (-5.0, 5.0), (-5.0, 5.0)], &once()).unwrap();
+    let r =
+        maximize(&f, &[0.0, 0.0, 0.0], &[(-5.0, 5.0), (-5.0, 5.0), (-5.0, 5.0)], &once()).unwrap();
     // L-BFGS stops on a relative change of f of ~2e-9 of its start value (|f| ≈ 10 here)
     assert!(r.value > -1e-6, "{r:?}");
     for (t, c) in r.theta.iter().zip([0.3, -1.2, 2.0]) {
@@ -36,7 +37,8 @@ fn maximum_beyond_a_bound_ends_exactly_on_it() {
     // c_1 = −9 lies below the bound −5, c_2 = 12 above 5: both must end on their bounds,
     // the interior coordinate at its maximum, and without crawling (few evaluations).
     let f = quadratic(vec![0.5, -9.0, 12.0], vec![1.0, 1.0, 1.0]);
-    let r = maximize(&f, &[0.0, 0.0, 0.0], &[(-5.0, 5.0), (-5.0, 5.0), (-5.0, 5.0)], &once()).unwrap();
+    let r =
+        maximize(&f, &[0.0, 0.0, 0.0], &[(-5.0, 5.0), (-5.0, 5.0), (-5.0, 5.0)], &once()).unwrap();
     assert_eq!(r.theta[1], -5.0, "{:?}", r);
     assert_eq!(r.theta[2], 5.0, "{:?}", r);
     assert!(r.value > -16.0 - 49.0 - 1e-6, "{r:?}");

@@ -31,7 +31,14 @@ fn exp_list(logs: &[f64], n: usize, per_dim: bool, scale: f64) -> Value {
 /// e^±`spread` of 1 (inside the default bounds [1e-5, 1e5]).
 fn leaf(types: &'static [&'static str], d: usize, spread: f64) -> BoxedStrategy<Value> {
     let dims = prop::option::of(prop::sample::subsequence((0..d).collect::<Vec<usize>>(), 1..=d));
-    (prop::sample::select(types), dims, any::<bool>(), prop::collection::vec(-spread..spread, d), prop::collection::vec(-spread..spread, d), prop::collection::vec(-spread..spread, 2))
+    (
+        prop::sample::select(types),
+        dims,
+        any::<bool>(),
+        prop::collection::vec(-spread..spread, d),
+        prop::collection::vec(-spread..spread, d),
+        prop::collection::vec(-spread..spread, 2),
+    )
         .prop_map(move |(ty, dims, per_dim, ls, per, s)| {
             let n = dims.as_ref().map_or(d, Vec::len);
             let mut o = json!({"type": ty});
@@ -65,8 +72,10 @@ fn tree(types: &'static [&'static str], d: usize, spread: f64) -> BoxedStrategy<
     leaf(types, d, spread)
         .prop_recursive(3, 12, 4, |inner| {
             prop_oneof![
-                prop::collection::vec(inner.clone(), 1..4).prop_map(|t| json!({"type": "sum", "terms": t})),
-                prop::collection::vec(inner, 1..4).prop_map(|f| json!({"type": "product", "factors": f})),
+                prop::collection::vec(inner.clone(), 1..4)
+                    .prop_map(|t| json!({"type": "sum", "terms": t})),
+                prop::collection::vec(inner, 1..4)
+                    .prop_map(|f| json!({"type": "product", "factors": f})),
             ]
         })
         .boxed()
@@ -209,7 +218,12 @@ fn integrate_line(g: impl Fn(&[f64]) -> Vec<f64>, c: f64, n: usize) -> f64 {
     let th: Vec<f64> = (1..n).map(|k| -PI / 2.0 + k as f64 * h).collect();
     let xi: Vec<f64> = th.iter().map(|t| c * t.tan()).collect();
     let v = g(&xi);
-    let s: f64 = th.iter().zip(&v).enumerate().map(|(k, (t, v))| v * c / (t.cos() * t.cos()) * if k % 2 == 0 { 4.0 } else { 2.0 }).sum();
+    let s: f64 = th
+        .iter()
+        .zip(&v)
+        .enumerate()
+        .map(|(k, (t, v))| v * c / (t.cos() * t.cos()) * if k % 2 == 0 { 4.0 } else { 2.0 })
+        .sum();
     s * h / 3.0
 }
 
@@ -219,17 +233,22 @@ fn integrate_line(g: impl Fn(&[f64]) -> Vec<f64>, c: f64, n: usize) -> f64 {
 fn spectral_kernel() -> BoxedStrategy<Value> {
     let density = leaf(&["se", "matern32", "matern52"], 1, 1.0);
     let line = leaf(&["periodic", "constant"], 1, 0.7);
-    let term = (prop::option::of(density), prop::collection::vec(line, 0..3)).prop_filter_map("an empty product", |(d, mut l)| {
-        if let Some(d) = d {
-            l.push(d);
-        }
-        match l.len() {
-            0 => None,
-            1 => Some(l.pop().unwrap()),
-            _ => Some(json!({"type": "product", "factors": l})),
-        }
-    });
-    prop::collection::vec(term, 1..4).prop_map(|t| if t.len() == 1 { t[0].clone() } else { json!({"type": "sum", "terms": t}) }).boxed()
+    let term = (prop::option::of(density), prop::collection::vec(line, 0..3)).prop_filter_map(
+        "an empty product",
+        |(d, mut l)| {
+            if let Some(d) = d {
+                l.push(d);
+            }
+            match l.len() {
+                0 => None,
+                1 => Some(l.pop().unwrap()),
+                _ => Some(json!({"type": "product", "factors": l})),
+            }
+        },
+    );
+    prop::collection::vec(term, 1..4)
+        .prop_map(|t| if t.len() == 1 { t[0].clone() } else { json!({"type": "sum", "terms": t}) })
+        .boxed()
 }
 
 proptest! {

@@ -30,7 +30,13 @@ fn matches_scikit_learn_for_every_kernel() {
         let options = FitOptions { optimize: None, ..FitOptions::default() };
         let model = GpModel::fit(x, y, kernel, Mean::Zero, noise, &options).unwrap();
         assert_eq!(model.jitter(), 0.0, "{name}: no jitter expected");
-        assert_close(model.log_marginal_likelihood(), case["lml"].as_f64().unwrap(), 1e-8, 0.0, &format!("{name}: lml"));
+        assert_close(
+            model.log_marginal_likelihood(),
+            case["lml"].as_f64().unwrap(),
+            1e-8,
+            0.0,
+            &format!("{name}: lml"),
+        );
         let p = model.predict(&xq, true).unwrap();
         let mean = f64_list(&case["mean"], "mean").unwrap();
         let std = f64_list(&case["std"], "std").unwrap();
@@ -46,7 +52,13 @@ fn matches_scikit_learn_for_every_kernel() {
         for i in 0..m {
             let row = f64_list(&ref_cov[i], "cov").unwrap();
             for j in 0..m {
-                assert_close(cov[i * m + j], row[j], 1e-8, 1e-10 * cscale, &format!("{name}: cov[{i}][{j}]"));
+                assert_close(
+                    cov[i * m + j],
+                    row[j],
+                    1e-8,
+                    1e-10 * cscale,
+                    &format!("{name}: cov[{i}][{j}]"),
+                );
             }
         }
     }

@@ -36,8 +36,14 @@ fn options_from(case: &Value, default_window: Window) -> EstimatorOptions {
         noverlap: o.get("noverlap").and_then(Value::as_u64).map(|v| v as usize),
         nfft: o.get("nfft").and_then(Value::as_u64).map(|v| v as usize),
         window: s("window").map(|w| Window::parse(w, "window").unwrap()).unwrap_or(default_window),
-        detrend: s("detrend").map(|d| Detrend::parse(d, "detrend").unwrap()).unwrap_or(Detrend::Constant),
-        scaling: if s("scaling") == Some("spectrum") { Scaling::Spectrum } else { Scaling::Density },
+        detrend: s("detrend")
+            .map(|d| Detrend::parse(d, "detrend").unwrap())
+            .unwrap_or(Detrend::Constant),
+        scaling: if s("scaling") == Some("spectrum") {
+            Scaling::Spectrum
+        } else {
+            Scaling::Density
+        },
         average: if s("average") == Some("median") { Average::Median } else { Average::Mean },
         one_sided: true,
     }
@@ -60,7 +66,12 @@ fn welch_matches_scipy() {
     for (i, c) in fx["welch"].as_array().unwrap().iter().enumerate() {
         let x = floats(&c["x"]);
         let s = welch(&x, &options_from(c, Window::Hann)).unwrap();
-        assert_spectrum(&s, &floats(&c["freq"]), &floats(&c["psd"]), &format!("welch case {i} {}", c["options"]));
+        assert_spectrum(
+            &s,
+            &floats(&c["freq"]),
+            &floats(&c["psd"]),
+            &format!("welch case {i} {}", c["options"]),
+        );
     }
 }
 
@@ -70,7 +81,12 @@ fn periodogram_matches_scipy() {
     for (i, c) in fx["periodogram"].as_array().unwrap().iter().enumerate() {
         let x = floats(&c["x"]);
         let s = periodogram(&x, &options_from(c, Window::Boxcar)).unwrap();
-        assert_spectrum(&s, &floats(&c["freq"]), &floats(&c["psd"]), &format!("periodogram case {i} {}", c["options"]));
+        assert_spectrum(
+            &s,
+            &floats(&c["freq"]),
+            &floats(&c["psd"]),
+            &format!("periodogram case {i} {}", c["options"]),
+        );
     }
 }
 
@@ -79,7 +95,8 @@ fn scaled_bessel_matches_scipy_ive() {
     let fx = fixture();
     for c in fx["ive"].as_array().unwrap() {
         let z = c["z"].as_f64().unwrap();
-        let orders: Vec<usize> = c["orders"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+        let orders: Vec<usize> =
+            c["orders"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
         let want = floats(&c["values"]);
         let ours = ive_orders(z, *orders.iter().max().unwrap()).unwrap();
         for (j, w) in orders.iter().zip(&want) {
@@ -94,14 +111,22 @@ fn periodogram_parseval_and_bins_total() {
     // boxcar periodogram without detrending: Σ S_l Δf = mean(x²) exactly (Parseval)
     for n in [256usize, 301] {
         let x: Vec<f64> = lcg(7, n).iter().map(|v| v - 0.3).collect();
-        let o = EstimatorOptions { dx: 0.01, window: Window::Boxcar, detrend: Detrend::None, ..EstimatorOptions::default() };
+        let o = EstimatorOptions {
+            dx: 0.01,
+            window: Window::Boxcar,
+            detrend: Detrend::None,
+            ..EstimatorOptions::default()
+        };
         let s = periodogram(&x, &o).unwrap();
         let c = cumulative_power(&s.freq, &s.psd, None).unwrap();
         assert_eq!(c.rule, IntegrationRule::Bins);
         let ms = x.iter().map(|v| v * v).sum::<f64>() / n as f64;
         assert_close(c.total, ms, 1e-12, 0.0, "Parseval");
         assert_close(c.rms, ms.sqrt(), 1e-12, 0.0, "rms");
-        assert!(c.cumulative.windows(2).all(|w| w[1] >= w[0]), "cumulative power is non-decreasing");
+        assert!(
+            c.cumulative.windows(2).all(|w| w[1] >= w[0]),
+            "cumulative power is non-decreasing"
+        );
     }
 }
 
@@ -142,7 +167,13 @@ fn closed_form_spectra_integrate_to_the_variance() {
     let n = 1.0 / (2.0 * l * l);
     for xi in [0.0, 1.0, 7.5, 20.0] {
         let thesis = 2.0 * sf2 * (PI / n).sqrt() * (-PI * PI * xi * xi / n).exp();
-        assert_close(psd_1d(json!({"type": "se", "variance": sf2, "lengthscale": l}), xi, true), thesis, 1e-14, 0.0, "eq. 3.25");
+        assert_close(
+            psd_1d(json!({"type": "se", "variance": sf2, "lengthscale": l}), xi, true),
+            thesis,
+            1e-14,
+            0.0,
+            "eq. 3.25",
+        );
     }
     // 2-D ARD: SE and Matérn 5/2 (ξ = c tan θ in each direction)
     for ty in ["se", "matern52"] {
@@ -150,10 +181,15 @@ fn closed_form_spectra_integrate_to_the_variance() {
         let n = 600;
         let mut rows = Vec::new();
         let h = PI / n as f64;
-        let nodes: Vec<(f64, f64)> = (1..n).map(|i| {
-            let th = -PI / 2.0 + i as f64 * h;
-            (th.tan(), h / (th.cos() * th.cos()) * if i % 2 == 1 { 4.0 / 3.0 } else { 2.0 / 3.0 })
-        }).collect();
+        let nodes: Vec<(f64, f64)> = (1..n)
+            .map(|i| {
+                let th = -PI / 2.0 + i as f64 * h;
+                (
+                    th.tan(),
+                    h / (th.cos() * th.cos()) * if i % 2 == 1 { 4.0 / 3.0 } else { 2.0 / 3.0 },
+                )
+            })
+            .collect();
         for &(a, _) in &nodes {
             for &(b, _) in &nodes {
                 rows.push(vec![a / 0.4, b / 2.0]);
@@ -170,7 +206,12 @@ fn closed_form_spectra_integrate_to_the_variance() {
         assert_close(total, 3.0, 1e-6, 0.0, &format!("{ty} 2-D ARD"));
     }
     // white noise (eq. 3.16): σ²Δx up to Nyquist
-    let w = kernel_psd(&json!({"type": "white", "variance": 0.3}), &Points::from_column(vec![0.0, 10.0, 499.9, 500.1], "f").unwrap(), &KernelPsdOptions { one_sided: true, dx: Some(vec![1e-3]) }).unwrap();
+    let w = kernel_psd(
+        &json!({"type": "white", "variance": 0.3}),
+        &Points::from_column(vec![0.0, 10.0, 499.9, 500.1], "f").unwrap(),
+        &KernelPsdOptions { one_sided: true, dx: Some(vec![1e-3]) },
+    )
+    .unwrap();
     assert_close(w.psd[0], 2.0 * 0.3 * 1e-3, 1e-15, 0.0, "white one-sided 2σ²Δx");
     assert_eq!(w.psd[3], 0.0, "no power above Nyquist");
     assert_close(w.psd[2] * 500.0, 0.3, 1e-12, 0.0, "white integrates to σ² over [0, Nyquist]");
@@ -183,27 +224,56 @@ fn closed_form_spectra_invert_to_their_kernels() {
         let k = parse_kernel(&spec).unwrap();
         for tau in [0.0, 0.3 * ls, ls, 2.5 * ls] {
             // k(τ) = ∫ S(ξ) cos(2πξτ) dξ
-            let inv = integrate_line(|x| psd_1d(spec.clone(), x, false) * (2.0 * PI * x * tau).cos(), 1.0 / ls, 20000);
-            assert_close(inv, k.eval(&[tau], &[0.0], false), 0.0, 1e-6 * 1.7, &format!("{ty} inverse FT at τ = {tau}"));
+            let inv = integrate_line(
+                |x| psd_1d(spec.clone(), x, false) * (2.0 * PI * x * tau).cos(),
+                1.0 / ls,
+                20000,
+            );
+            assert_close(
+                inv,
+                k.eval(&[tau], &[0.0], false),
+                0.0,
+                1e-6 * 1.7,
+                &format!("{ty} inverse FT at τ = {tau}"),
+            );
         }
     }
 }
 
 #[test]
 fn periodic_line_spectrum_is_exact() {
-    for (ls, p, var) in [(1.0, 1.5, 2.0), (0.05, 0.7, 1e-4), (3.0, 6.283185307179586, 1.0), (0.01, 1.0, 1.0)] {
+    for (ls, p, var) in
+        [(1.0, 1.5, 2.0), (0.05, 0.7, 1e-4), (3.0, 6.283185307179586, 1.0), (0.01, 1.0, 1.0)]
+    {
         let spec = json!({"type": "periodic", "variance": var, "lengthscale": ls, "period": p});
         let k = parse_kernel(&spec).unwrap();
-        let s = kernel_psd(&spec, &Points::from_column(vec![0.0], "f").unwrap(), &KernelPsdOptions { one_sided: false, dx: None }).unwrap();
+        let s = kernel_psd(
+            &spec,
+            &Points::from_column(vec![0.0], "f").unwrap(),
+            &KernelPsdOptions { one_sided: false, dx: None },
+        )
+        .unwrap();
         assert_eq!(s.psd[0], 0.0, "no continuous part");
         let sum: f64 = s.lines.iter().map(|l| l.power).sum();
         assert_close(sum, var, 1e-12, 0.0, &format!("lines sum to σ² (ℓ = {ls})"));
         for tau in [0.0, 0.1, 0.37 * p, 1.3] {
-            let from_lines: f64 = s.lines.iter().map(|l| l.power * (2.0 * PI * l.freq[0] * tau).cos()).sum();
-            assert_close(from_lines, k.eval(&[tau], &[0.0], false), 1e-10, 1e-14 * var, &format!("Σ lines cos = k(τ) (ℓ = {ls}, τ = {tau})"));
+            let from_lines: f64 =
+                s.lines.iter().map(|l| l.power * (2.0 * PI * l.freq[0] * tau).cos()).sum();
+            assert_close(
+                from_lines,
+                k.eval(&[tau], &[0.0], false),
+                1e-10,
+                1e-14 * var,
+                &format!("Σ lines cos = k(τ) (ℓ = {ls}, τ = {tau})"),
+            );
         }
         // one-sided: q_0² = σ² e^{−z} I_0(z), q_j² = 2σ² e^{−z} I_j(z) at j/p
-        let one = kernel_psd(&spec, &Points::from_column(vec![0.0], "f").unwrap(), &KernelPsdOptions::default()).unwrap();
+        let one = kernel_psd(
+            &spec,
+            &Points::from_column(vec![0.0], "f").unwrap(),
+            &KernelPsdOptions::default(),
+        )
+        .unwrap();
         let z = 1.0 / (ls * ls);
         let ive = ive_significant(z, 1e-16).unwrap();
         assert_close(one.lines[0].power, var * ive[0], 1e-13, 0.0, "q_0²");
@@ -221,11 +291,17 @@ fn sums_and_products_of_spectra() {
     let two = integrate_line(|x| psd_1d(qp.clone(), x, false), 2.0, 40000);
     assert_close(two, 3.0, 1e-6, 0.0, "quasi-periodic integrates to σ₁²σ₂²");
     let k = parse_kernel(&qp).unwrap();
-    let inv = integrate_line(|x| psd_1d(qp.clone(), x, false) * (2.0 * PI * x * 0.3).cos(), 2.0, 40000);
+    let inv =
+        integrate_line(|x| psd_1d(qp.clone(), x, false) * (2.0 * PI * x * 0.3).cos(), 2.0, 40000);
     assert_close(inv, k.eval(&[0.3], &[0.0], false), 0.0, 1e-6, "quasi-periodic inverse FT");
     // sum: continuous part + lines
     let sum = json!({"type": "sum", "terms": [{"type": "se", "variance": 0.5, "lengthscale": 0.2}, {"type": "periodic", "variance": 0.25, "lengthscale": 0.8, "period": 0.1}, {"type": "constant", "value": 0.1}]});
-    let s = kernel_psd(&sum, &Points::from_column(vec![0.0], "f").unwrap(), &KernelPsdOptions::default()).unwrap();
+    let s = kernel_psd(
+        &sum,
+        &Points::from_column(vec![0.0], "f").unwrap(),
+        &KernelPsdOptions::default(),
+    )
+    .unwrap();
     let lines: f64 = s.lines.iter().map(|l| l.power).sum();
     assert_close(lines, 0.35, 1e-12, 0.0, "periodic + constant lines");
     assert_eq!(s.lines[0].freq[0], 0.0);
@@ -235,28 +311,47 @@ fn sums_and_products_of_spectra() {
     let f = Points::from_rows(&[vec![0.4, 0.2], vec![1.0, 0.0]], "f").unwrap();
     let s = kernel_psd(&sep, &f, &KernelPsdOptions { one_sided: false, dx: None }).unwrap();
     for i in 0..2 {
-        let a = psd_1d(json!({"type": "se", "variance": 2.0, "lengthscale": 0.3}), f.row(i)[0], false);
+        let a =
+            psd_1d(json!({"type": "se", "variance": 2.0, "lengthscale": 0.3}), f.row(i)[0], false);
         let b = psd_1d(json!({"type": "matern32", "lengthscale": 1.1}), f.row(i)[1], false);
         assert_close(s.psd[i], a * b, 1e-13, 0.0, "separable product");
     }
     // se × se on the same dimension is se with 1/ℓ² = 1/ℓ₁² + 1/ℓ₂²
     let sese = json!({"type": "product", "factors": [{"type": "se", "lengthscale": 0.3}, {"type": "se", "variance": 2.0, "lengthscale": 0.4}]});
     let l = 1.0 / (1.0 / 0.09f64 + 1.0 / 0.16).sqrt();
-    assert_close(psd_1d(sese, 1.2, true), psd_1d(json!({"type": "se", "variance": 2.0, "lengthscale": l}), 1.2, true), 1e-13, 0.0, "se × se");
+    assert_close(
+        psd_1d(sese, 1.2, true),
+        psd_1d(json!({"type": "se", "variance": 2.0, "lengthscale": l}), 1.2, true),
+        1e-13,
+        0.0,
+        "se × se",
+    );
 }
 
 #[test]
 fn kernel_psd_errors_name_the_field() {
     let f = Points::from_column(vec![0.0, 1.0], "f").unwrap();
     let err = |k: Value, o: KernelPsdOptions| kernel_psd(&k, &f, &o).unwrap_err().to_string();
-    assert!(err(json!({"type": "linear"}), KernelPsdOptions::default()).contains("kernel.type: expected a stationary kernel"));
+    assert!(err(json!({"type": "linear"}), KernelPsdOptions::default())
+        .contains("kernel.type: expected a stationary kernel"));
     assert!(err(json!({"type": "white"}), KernelPsdOptions::default()).contains("options.dx"));
-    assert!(err(json!({"type": "se", "lengthscale": -1}), KernelPsdOptions::default()).contains("kernel.lengthscale"));
-    assert!(err(json!({"type": "product", "factors": [{"type": "matern32"}, {"type": "se"}]}), KernelPsdOptions::default()).contains("kernel.factors[1]"));
+    assert!(err(json!({"type": "se", "lengthscale": -1}), KernelPsdOptions::default())
+        .contains("kernel.lengthscale"));
+    assert!(err(
+        json!({"type": "product", "factors": [{"type": "matern32"}, {"type": "se"}]}),
+        KernelPsdOptions::default()
+    )
+    .contains("kernel.factors[1]"));
     let neg = Points::from_column(vec![-1.0], "f").unwrap();
-    assert!(kernel_psd(&json!({"type": "se"}), &neg, &KernelPsdOptions::default()).unwrap_err().to_string().contains("freqs[0][0]"));
+    assert!(kernel_psd(&json!({"type": "se"}), &neg, &KernelPsdOptions::default())
+        .unwrap_err()
+        .to_string()
+        .contains("freqs[0][0]"));
     let two = Points::from_rows(&[vec![0.0, 0.0]], "f").unwrap();
-    assert!(kernel_psd(&json!({"type": "se", "dims": [0]}), &two, &KernelPsdOptions::default()).unwrap_err().to_string().contains("Dirac"));
+    assert!(kernel_psd(&json!({"type": "se", "dims": [0]}), &two, &KernelPsdOptions::default())
+        .unwrap_err()
+        .to_string()
+        .contains("Dirac"));
 }
 
 #[test]
@@ -276,8 +371,19 @@ fn estimator_errors_name_the_field() {
 fn se_model(x: Vec<f64>, sf2: f64, l: f64, sn2: f64) -> GpModel {
     let y: Vec<f64> = x.iter().map(|v| 1e-2 * (9.0 * v).sin()).collect();
     let kernel = parse_kernel(&json!({"type": "se", "variance": sf2, "lengthscale": l})).unwrap();
-    let noise = Noise { fixed: FixedNoise::None, learned: Some(LearnedNoise { variance: sn2, bounds: (1e-12, 1.0), fixed: true }) };
-    GpModel::fit(Points::from_column(x, "x").unwrap(), y, kernel, Mean::Zero, noise, &FitOptions { optimize: None, ..FitOptions::default() }).unwrap()
+    let noise = Noise {
+        fixed: FixedNoise::None,
+        learned: Some(LearnedNoise { variance: sn2, bounds: (1e-12, 1.0), fixed: true }),
+    };
+    GpModel::fit(
+        Points::from_column(x, "x").unwrap(),
+        y,
+        kernel,
+        Mean::Zero,
+        noise,
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap()
 }
 
 /// Case 3 (§3.3.3): σ_f = 1e−2, ℓ = 5e−2, σn² = 1e−8, grid M = 1000 with Δx = 1e−3.
@@ -295,7 +401,12 @@ fn case3_grid() -> Points {
 fn case3_cov(x: &[f64], include_noise: bool) -> Covariance {
     let grid = case3_grid();
     if x.is_empty() {
-        let k = kernel_matrix_symmetric(parse_kernel(&json!({"type": "se", "variance": SF2, "lengthscale": ELL})).unwrap().as_ref(), &grid);
+        let k = kernel_matrix_symmetric(
+            parse_kernel(&json!({"type": "se", "variance": SF2, "lengthscale": ELL}))
+                .unwrap()
+                .as_ref(),
+            &grid,
+        );
         let mut data: Vec<f64> = (0..M * M).map(|i| k[(i / M, i % M)]).collect();
         let nv = if include_noise { SN2 } else { 0.0 };
         for i in 0..M {
@@ -324,13 +435,31 @@ fn exact_expectation_matches_a_direct_sum() {
     let mut a = vec![0.0; m * m];
     for i in 0..m {
         for j in 0..m {
-            a[i * m + j] = (0..m).map(|k| x[i * m + k] * x[j * m + k]).sum::<f64>() / m as f64 + if i == j { 0.1 } else { 0.0 };
+            a[i * m + j] = (0..m).map(|k| x[i * m + k] * x[j * m + k]).sum::<f64>() / m as f64
+                + if i == j { 0.1 } else { 0.0 };
         }
     }
     let cov = Covariance::explicit(a.clone(), "cov").unwrap();
-    for (window, detrend, nfft) in [(Window::Hamming, Detrend::Linear, 20), (Window::Hann, Detrend::Constant, 16), (Window::Boxcar, Detrend::None, 17)] {
-        let est = EstimatorOptions { dx: 0.5, nperseg: Some(16), noverlap: Some(8), nfft: Some(nfft), window, detrend, ..EstimatorOptions::default() };
-        let opts = UncertaintyOptions { estimator: est.clone(), method: Method::Exact, include_noise: false, jitter: Default::default() };
+    for (window, detrend, nfft) in [
+        (Window::Hamming, Detrend::Linear, 20),
+        (Window::Hann, Detrend::Constant, 16),
+        (Window::Boxcar, Detrend::None, 17),
+    ] {
+        let est = EstimatorOptions {
+            dx: 0.5,
+            nperseg: Some(16),
+            noverlap: Some(8),
+            nfft: Some(nfft),
+            window,
+            detrend,
+            ..EstimatorOptions::default()
+        };
+        let opts = UncertaintyOptions {
+            estimator: est.clone(),
+            method: Method::Exact,
+            include_noise: false,
+            jitter: Default::default(),
+        };
         let ours = uncertainty_psd(&cov, &opts).unwrap();
         let plan = Plan::new(m, &est, m).unwrap();
         let n = plan.nperseg;
@@ -349,11 +478,19 @@ fn exact_expectation_matches_a_direct_sum() {
             for s in 0..plan.segments {
                 let st = s * plan.step;
                 // v = P u_l (complex), then vᴴ Σ v
-                let u: Vec<(f64, f64)> = (0..n).map(|k| {
-                    let th = -2.0 * PI * (l * k) as f64 / nfft as f64;
-                    (plan.window[k] * th.cos(), plan.window[k] * th.sin())
-                }).collect();
-                let v: Vec<(f64, f64)> = (0..n).map(|i| (0..n).fold((0.0, 0.0), |acc, k| (acc.0 + p[i * n + k] * u[k].0, acc.1 + p[i * n + k] * u[k].1))).collect();
+                let u: Vec<(f64, f64)> = (0..n)
+                    .map(|k| {
+                        let th = -2.0 * PI * (l * k) as f64 / nfft as f64;
+                        (plan.window[k] * th.cos(), plan.window[k] * th.sin())
+                    })
+                    .collect();
+                let v: Vec<(f64, f64)> = (0..n)
+                    .map(|i| {
+                        (0..n).fold((0.0, 0.0), |acc, k| {
+                            (acc.0 + p[i * n + k] * u[k].0, acc.1 + p[i * n + k] * u[k].1)
+                        })
+                    })
+                    .collect();
                 for i in 0..n {
                     for j in 0..n {
                         let c = a[(st + i) * m + st + j];
@@ -362,11 +499,21 @@ fn exact_expectation_matches_a_direct_sum() {
                 }
             }
             let want = acc * plan.scale * plan.fold(l) / plan.segments as f64;
-            assert_close(ours.psd[l], want, 1e-10, 1e-15, &format!("{window:?}/{detrend:?} bin {l}"));
+            assert_close(
+                ours.psd[l],
+                want,
+                1e-10,
+                1e-15,
+                &format!("{window:?}/{detrend:?} bin {l}"),
+            );
         }
     }
     // white Σ = σ²I: every bin but DC and Nyquist is 2σ²Δx, whatever the window
-    let white = Covariance::explicit((0..64 * 64).map(|i| if i % 65 == 0 { 0.3 } else { 0.0 }).collect(), "cov").unwrap();
+    let white = Covariance::explicit(
+        (0..64 * 64).map(|i| if i % 65 == 0 { 0.3 } else { 0.0 }).collect(),
+        "cov",
+    )
+    .unwrap();
     let s = uncertainty_psd(&white, &UncertaintyOptions::new(0.01, Method::Exact)).unwrap();
     for l in 1..s.psd.len() - 1 {
         assert_close(s.psd[l], 2.0 * 0.3 * 0.01, 1e-12, 0.0, "white floor");
@@ -379,7 +526,11 @@ fn monte_carlo_converges_to_the_exact_psd() {
     // Case 3.1 with N = 20 observations, M_C = 1000 (Algorithm 2)
     let cov = case3_cov(&equidistant(20), true);
     let exact = exact_psd(&cov);
-    let mc = uncertainty_psd(&cov, &UncertaintyOptions::new(DX, Method::MonteCarlo { samples: 1000, seed: 11 })).unwrap();
+    let mc = uncertainty_psd(
+        &cov,
+        &UncertaintyOptions::new(DX, Method::MonteCarlo { samples: 1000, seed: 11 }),
+    )
+    .unwrap();
     let se = mc.stderr.as_ref().unwrap();
     assert_eq!(mc.jitter, Some(0.0), "Σ + σn²I needs no jitter");
     let mut beyond3 = 0;
@@ -397,7 +548,11 @@ fn monte_carlo_converges_to_the_exact_psd() {
     assert!(beyond3 as f64 <= 0.01 * exact.psd.len() as f64, "{beyond3} bins beyond 3 SE");
     assert!(worst < 4.5, "worst bin {worst} SE");
     // same seed, same numbers
-    let again = uncertainty_psd(&cov, &UncertaintyOptions::new(DX, Method::MonteCarlo { samples: 1000, seed: 11 })).unwrap();
+    let again = uncertainty_psd(
+        &cov,
+        &UncertaintyOptions::new(DX, Method::MonteCarlo { samples: 1000, seed: 11 }),
+    )
+    .unwrap();
     assert_eq!(again.psd, mc.psd);
     assert_close(mc.total_power, exact.total_power, 0.05, 0.0, "P_t");
 }
@@ -421,20 +576,37 @@ fn case3_prior_spectrum_and_noise_floor() {
         let predicted = 0.5 / 3.0 * (4.0 * a * a * xi * xi - 2.0 * a) * prior / want;
         if predicted.abs() <= 0.025 {
             worst_flat = worst_flat.max(dev.abs());
-            assert!(dev.abs() < 0.05, "N = 0 bin {l} (ξ = {xi}): {} vs eq. 3.25 + 2σn²Δx = {want} ({:.1} %)", s0.psd[l], dev * 100.0);
+            assert!(
+                dev.abs() < 0.05,
+                "N = 0 bin {l} (ξ = {xi}): {} vs eq. 3.25 + 2σn²Δx = {want} ({:.1} %)",
+                s0.psd[l],
+                dev * 100.0
+            );
         } else if predicted < 0.25 && prior > 100.0 * floor {
-            assert!((dev - predicted).abs() < 0.2 * predicted.abs() + 0.005, "bin {l}: deviation {dev} vs the Hann resolution bias {predicted}");
+            assert!(
+                (dev - predicted).abs() < 0.2 * predicted.abs() + 0.005,
+                "bin {l}: deviation {dev} vs the Hann resolution bias {predicted}"
+            );
         } else {
             assert!(dev.abs() < 0.45, "bin {l}: deviation {dev}");
         }
     }
-    println!("N = 0: within {:.2} % of eq. 3.25 + noise floor where the Hann resolution bias is small", worst_flat * 100.0);
+    println!(
+        "N = 0: within {:.2} % of eq. 3.25 + noise floor where the Hann resolution bias is small",
+        worst_flat * 100.0
+    );
     assert_close(s0.total_power, SF2 + SN2, 1e-9, 0.0, "P_t at N = 0");
     // noise floor at high frequency, with and without observations
     for n in [0usize, 20, 100] {
         let s = exact_psd(&case3_cov(&equidistant(n), true));
         for l in (s.freq.len() / 10)..s.freq.len() - 1 {
-            assert_close(s.psd[l], floor, 0.05, 0.0, &format!("noise floor N = {n} at ξ = {}", s.freq[l]));
+            assert_close(
+                s.psd[l],
+                floor,
+                0.05,
+                0.0,
+                &format!("noise floor N = {n} at ξ = {}", s.freq[l]),
+            );
         }
     }
 }
@@ -465,7 +637,11 @@ fn case3_total_power_and_placement() {
     assert!(prev < 3.0 * SN2, "P_t approaches σn² by N = 100: {prev}");
     // latent-only variant: no noise floor
     let latent = exact_psd(&case3_cov(&equidistant(100), false));
-    assert!(latent.total_power < prev - 0.9 * SN2, "latent P_t {} excludes σn²", latent.total_power);
+    assert!(
+        latent.total_power < prev - 0.9 * SN2,
+        "latent P_t {} excludes σn²",
+        latent.total_power
+    );
 }
 
 #[test]
@@ -478,7 +654,13 @@ fn rectangular_window_leaks() {
     let boxcar = uncertainty_psd(&cov, &o).unwrap();
     let hann = exact_psd(&cov);
     let l = 300; // ξ = 300 m⁻¹
-    println!("ξ = {}: boxcar {:.3e}, hann {:.3e}, floor {:.3e}", boxcar.freq[l], boxcar.psd[l], hann.psd[l], 2.0 * SN2 * DX);
+    println!(
+        "ξ = {}: boxcar {:.3e}, hann {:.3e}, floor {:.3e}",
+        boxcar.freq[l],
+        boxcar.psd[l],
+        hann.psd[l],
+        2.0 * SN2 * DX
+    );
     assert!(boxcar.psd[l] > 5.0 * 2.0 * SN2 * DX, "boxcar leaks");
     assert_close(hann.psd[l], 2.0 * SN2 * DX, 0.05, 0.0, "hann at ξ = 300");
 }
@@ -487,7 +669,10 @@ fn rectangular_window_leaks() {
 fn uncertainty_errors_name_the_field() {
     let bad = Covariance::explicit(vec![1.0, 0.5, 0.4, 1.0], "cov").unwrap_err().to_string();
     assert!(bad.contains("cov[1][0]"), "{bad}");
-    assert!(Covariance::explicit(vec![1.0, 2.0, 3.0], "cov").unwrap_err().to_string().contains("square"));
+    assert!(Covariance::explicit(vec![1.0, 2.0, 3.0], "cov")
+        .unwrap_err()
+        .to_string()
+        .contains("square"));
     let c = Covariance::explicit(vec![1.0, 0.0, 0.0, 1.0], "cov").unwrap();
     let mut o = UncertaintyOptions::new(1.0, Method::Exact);
     o.estimator.average = Average::Median;
@@ -495,7 +680,10 @@ fn uncertainty_errors_name_the_field() {
     let o = UncertaintyOptions::new(1.0, Method::MonteCarlo { samples: 1, seed: 0 });
     assert!(uncertainty_psd(&c, &o).unwrap_err().to_string().contains("options.samples"));
     let uneven = Points::from_column(vec![0.0, 0.1, 0.25], "grid").unwrap();
-    assert!(grid_spacing(&uneven, "grid").unwrap_err().to_string().contains("grid[1]") || grid_spacing(&uneven, "grid").unwrap_err().to_string().contains("grid[2]"));
+    assert!(
+        grid_spacing(&uneven, "grid").unwrap_err().to_string().contains("grid[1]")
+            || grid_spacing(&uneven, "grid").unwrap_err().to_string().contains("grid[2]")
+    );
 }
 
 // ---------------------------------------------------------------- spatial → temporal
@@ -504,18 +692,28 @@ fn uncertainty_errors_name_the_field() {
 fn constant_speed_preserves_variance_and_matches_a_trajectory() {
     let spatial = exact_psd(&case3_cov(&equidistant(20), true));
     for v in [0.05, -2.0] {
-        let t = constant_speed_psd(&Spectrum { freq: spatial.freq.clone(), psd: spatial.psd.clone() }, v).unwrap();
+        let t = constant_speed_psd(
+            &Spectrum { freq: spatial.freq.clone(), psd: spatial.psd.clone() },
+            v,
+        )
+        .unwrap();
         let cx = cumulative_power(&spatial.freq, &spatial.psd, None).unwrap();
         let ct = cumulative_power(&t.freq, &t.psd, None).unwrap();
         assert_close(ct.total, cx.total, 1e-12, 0.0, "variance preserved");
     }
     // Procedure 3 along x(t) = v t with Δt = Δx/v: the same samples, so S_t(f) = S_x(f/v)/v
     let v = 0.05;
-    let traj = Trajectory::from_json(&json!({"profile": "constant", "x0": 0.0, "speed": v, "dt": DX / v, "samples": M}), "trajectory").unwrap();
+    let traj = Trajectory::from_json(
+        &json!({"profile": "constant", "x0": 0.0, "speed": v, "dt": DX / v, "samples": M}),
+        "trajectory",
+    )
+    .unwrap();
     let model = se_model(equidistant(20), SF2, ELL, SN2);
     let cov = Covariance::from_model(&model, &traj.x, true).unwrap();
     let temporal = uncertainty_psd(&cov, &UncertaintyOptions::new(traj.dt, Method::Exact)).unwrap();
-    let scaled = constant_speed_psd(&Spectrum { freq: spatial.freq.clone(), psd: spatial.psd.clone() }, v).unwrap();
+    let scaled =
+        constant_speed_psd(&Spectrum { freq: spatial.freq.clone(), psd: spatial.psd.clone() }, v)
+            .unwrap();
     for l in 0..temporal.psd.len() {
         assert_close(temporal.freq[l], scaled.freq[l], 1e-9, 0.0, "f = vξ");
         assert_close(temporal.psd[l], scaled.psd[l], 1e-8, 1e-30, "S_t = S_x/v");
@@ -524,12 +722,20 @@ fn constant_speed_preserves_variance_and_matches_a_trajectory() {
     let sine = Trajectory::from_json(&json!({"profile": "sine", "center": 0.5, "amplitude": 0.4, "frequency": 2.0, "dt": 1e-3, "samples": 500}), "trajectory").unwrap();
     let cov = Covariance::from_model(&model, &sine.x, true).unwrap();
     let ex = uncertainty_psd(&cov, &UncertaintyOptions::new(sine.dt, Method::Exact)).unwrap();
-    let mc = uncertainty_psd(&cov, &UncertaintyOptions::new(sine.dt, Method::MonteCarlo { samples: 400, seed: 5 })).unwrap();
+    let mc = uncertainty_psd(
+        &cov,
+        &UncertaintyOptions::new(sine.dt, Method::MonteCarlo { samples: 400, seed: 5 }),
+    )
+    .unwrap();
     assert_close(mc.total_power, ex.total_power, 0.1, 0.0, "P_t along a sine motion");
     // the Hann-weighted mean variance along the path
     let w = Window::Hann.samples(500);
-    let weighted: f64 = (0..500).map(|k| w[k] * w[k] * cov.data[k * 500 + k]).sum::<f64>() / w.iter().map(|v| v * v).sum::<f64>();
+    let weighted: f64 = (0..500).map(|k| w[k] * w[k] * cov.data[k * 500 + k]).sum::<f64>()
+        / w.iter().map(|v| v * v).sum::<f64>();
     assert_close(ex.total_power, weighted, 1e-9, 0.0, "P_t = Σw²σ²/Σw²");
-    let bad = Trajectory::from_json(&json!({"t": [0.0, 1.0, 3.0], "x": [0.0, 0.1, 0.2]}), "trajectory").unwrap_err().to_string();
+    let bad =
+        Trajectory::from_json(&json!({"t": [0.0, 1.0, 3.0], "x": [0.0, 0.1, 0.2]}), "trajectory")
+            .unwrap_err()
+            .to_string();
     assert!(bad.contains("trajectory.t[1]") && bad.contains("equally spaced"), "{bad}");
 }

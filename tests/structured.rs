@@ -4,10 +4,10 @@
 use wasm_bindgen_test::wasm_bindgen_test as test;
 mod common;
 
+use cascal::gp::Engine;
 use cascal::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise, DEFAULT_NOISE_BOUNDS};
 use cascal::kernels::{kernel_matrix_symmetric, parse_kernel, Kernel, KernelExt};
 use cascal::structured::{compress_factor, FourierBasis, FourierGp};
-use cascal::gp::Engine;
 use cascal::Points;
 use common::{assert_close, lcg, points};
 use faer::Mat;
@@ -44,7 +44,10 @@ fn data(n: usize, seed: u64) -> (Points, Vec<f64>) {
     let y = (0..n)
         .map(|i| {
             let r = x.row(i);
-            r[0] + 0.3 * (4.0 * r[0]).sin() + 0.2 * r[1].cos() * r[0].sin() + 0.05 * (8.0 * r[0] + 1.0).cos() + 0.01 * (e[i] - 0.5)
+            r[0] + 0.3 * (4.0 * r[0]).sin()
+                + 0.2 * r[1].cos() * r[0].sin()
+                + 0.05 * (8.0 * r[0] + 1.0).cos()
+                + 0.01 * (e[i] - 0.5)
         })
         .collect();
     (x, y)
@@ -58,19 +61,52 @@ fn no_opt() -> FitOptions {
     FitOptions { optimize: None, ..FitOptions::default() }
 }
 
-fn try_fit_structured(x: &Points, y: &[f64], k: Box<dyn Kernel>, s2: f64, f: Option<Mat<f64>>, o: &FitOptions) -> cascal::Result<FourierGp> {
-    let basis = FourierBasis::new(k.as_ref(), x.dims(), o.fourier.tolerance, o.fourier.max_features).unwrap().expect("a periodic product is structured");
-    FourierGp::fit_with_basis(basis, x.clone(), y.to_vec(), k, Mean::Input(0), noise(s2), f, o, &|| {})
+fn try_fit_structured(
+    x: &Points,
+    y: &[f64],
+    k: Box<dyn Kernel>,
+    s2: f64,
+    f: Option<Mat<f64>>,
+    o: &FitOptions,
+) -> cascal::Result<FourierGp> {
+    let basis =
+        FourierBasis::new(k.as_ref(), x.dims(), o.fourier.tolerance, o.fourier.max_features)
+            .unwrap()
+            .expect("a periodic product is structured");
+    FourierGp::fit_with_basis(
+        basis,
+        x.clone(),
+        y.to_vec(),
+        k,
+        Mean::Input(0),
+        noise(s2),
+        f,
+        o,
+        &|| {},
+    )
 }
 
-fn fit_structured(x: &Points, y: &[f64], k: Box<dyn Kernel>, s2: f64, f: Option<Mat<f64>>, o: &FitOptions) -> FourierGp {
+fn fit_structured(
+    x: &Points,
+    y: &[f64],
+    k: Box<dyn Kernel>,
+    s2: f64,
+    f: Option<Mat<f64>>,
+    o: &FitOptions,
+) -> FourierGp {
     try_fit_structured(x, y, k, s2, f, o).unwrap()
 }
 
 #[test]
 fn basis_reproduces_the_kernel() {
     // At the lower bounds (most orders) and at longer lengthscales, Φ Λ Φᵀ = K to ~tol.
-    for (lh, ll, sum) in [(0.7, [0.7, 0.7], false), (1.3, [2.0, 0.9], false), (9.0, [9.0, 9.0], false), (0.7, [0.7, 0.7], true), (1.3, [2.0, 0.9], true)] {
+    for (lh, ll, sum) in [
+        (0.7, [0.7, 0.7], false),
+        (1.3, [2.0, 0.9], false),
+        (9.0, [9.0, 9.0], false),
+        (0.7, [0.7, 0.7], true),
+        (1.3, [2.0, 0.9], true),
+    ] {
         let k = if sum { cpa_sum_kernel(lh, ll) } else { cpa_kernel(lh, ll) };
         let b = FourierBasis::new(k.as_ref(), 2, 1e-12, 100_000).unwrap().unwrap();
         let x = points(30, 2, 3, 2.0 * PI);
@@ -84,7 +120,11 @@ fn basis_reproduces_the_kernel() {
                 worst = worst.max((s - kd[(i, j)]).abs());
             }
         }
-        assert!(worst < 1e-9, "ℓ = {lh}, {ll:?}: max |ΦΛΦᵀ − K| = {worst:e} with {} columns", b.n_columns());
+        assert!(
+            worst < 1e-9,
+            "ℓ = {lh}, {ll:?}: max |ΦΛΦᵀ − K| = {worst:e} with {} columns",
+            b.n_columns()
+        );
         assert!(b.neglected(k.as_ref()).unwrap() < 1e-9);
     }
 }
@@ -122,21 +162,43 @@ fn gradient_of_column_variances_matches_finite_differences() {
 fn matches_the_dense_gp() {
     let (x, y) = data(120, 11);
     let (xq, yq) = data(200, 12);
-    for (lh, ll, s2, sum) in [(0.8, [0.8, 1.5], 1e-4, false), (2.0, [3.0, 3.0], 1e-6, false), (0.8, [0.8, 1.5], 1e-4, true), (2.0, [3.0, 3.0], 1e-6, true)] {
+    for (lh, ll, s2, sum) in [
+        (0.8, [0.8, 1.5], 1e-4, false),
+        (2.0, [3.0, 3.0], 1e-6, false),
+        (0.8, [0.8, 1.5], 1e-4, true),
+        (2.0, [3.0, 3.0], 1e-6, true),
+    ] {
         let kern = || if sum { cpa_sum_kernel(lh, ll) } else { cpa_kernel(lh, ll) };
         let s = fit_structured(&x, &y, kern(), s2, None, &no_opt());
-        let d = GpModel::fit(x.clone(), y.clone(), kern(), Mean::Input(0), Noise::gaussian(s2), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+        let d = GpModel::fit(
+            x.clone(),
+            y.clone(),
+            kern(),
+            Mean::Input(0),
+            Noise::gaussian(s2),
+            &FitOptions { optimize: None, ..Default::default() },
+        )
+        .unwrap();
         assert_eq!(d.jitter(), 0.0);
         assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-4, 0.0, "LML");
         let (mean, var) = s.predict(&xq).unwrap();
         let p = d.predict(&xq, false).unwrap();
-        let err_rms = (yq.iter().zip(&p.mean).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / yq.len() as f64).sqrt();
-        let diff_rms = (mean.iter().zip(&p.mean).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / yq.len() as f64).sqrt();
-        assert!(diff_rms <= 0.01 * err_rms, "mean: structured vs dense RMS {diff_rms:e}, dense error RMS {err_rms:e}");
+        let err_rms = (yq.iter().zip(&p.mean).map(|(a, b)| (a - b).powi(2)).sum::<f64>()
+            / yq.len() as f64)
+            .sqrt();
+        let diff_rms = (mean.iter().zip(&p.mean).map(|(a, b)| (a - b).powi(2)).sum::<f64>()
+            / yq.len() as f64)
+            .sqrt();
+        assert!(
+            diff_rms <= 0.01 * err_rms,
+            "mean: structured vs dense RMS {diff_rms:e}, dense error RMS {err_rms:e}"
+        );
         for i in 0..xq.len() {
             assert_close(var[i].sqrt(), p.variance[i].sqrt(), 0.01, 0.0, &format!("std at {i}"));
         }
-        let std_rel = (0..xq.len()).map(|i| (var[i].sqrt() / p.variance[i].sqrt() - 1.0).abs()).fold(0.0, f64::max);
+        let std_rel = (0..xq.len())
+            .map(|i| (var[i].sqrt() / p.variance[i].sqrt() - 1.0).abs())
+            .fold(0.0, f64::max);
         println!(
             "{} ℓ_H {lh}, ℓ_L {ll:?}, σ² {s2:e}: {} columns; LML rel diff {:.1e}; mean diff RMS / dense error RMS {:.1e}; max std rel diff {std_rel:.1e}",
             if sum { "k_H + k_L" } else { "k_H · k_L" },
@@ -148,7 +210,13 @@ fn matches_the_dense_gp() {
         let (_, gd) = d.log_marginal_likelihood_at(&d.theta()).unwrap();
         assert_eq!(s.theta(), d.theta());
         for (t, (a, b)) in s.gradient().iter().zip(&gd).enumerate() {
-            assert_close(*a, *b, 1e-5, 1e-6 * gd.iter().map(|g| g.abs()).fold(0.0, f64::max), &format!("gradient[{t}]"));
+            assert_close(
+                *a,
+                *b,
+                1e-5,
+                1e-6 * gd.iter().map(|g| g.abs()).fold(0.0, f64::max),
+                &format!("gradient[{t}]"),
+            );
         }
     }
 }
@@ -160,14 +228,22 @@ fn lml_gradient_matches_finite_differences() {
     let s = fit_structured(&x, &y, cpa_kernel(1.2, [0.9, 2.5]), 3e-5, Some(f), &no_opt());
     let t0 = s.theta();
     let (l0, g) = s.log_marginal_likelihood_at(&t0).unwrap();
-    assert_close(l0, s.log_marginal_likelihood(), 1e-10, 0.0, "LML at own theta (exp∘ln round trip)");
+    assert_close(
+        l0,
+        s.log_marginal_likelihood(),
+        1e-10,
+        0.0,
+        "LML at own theta (exp∘ln round trip)",
+    );
     let h = 1e-5;
     for t in 0..t0.len() {
         let mut tp = t0.clone();
         let mut tm = t0.clone();
         tp[t] += h;
         tm[t] -= h;
-        let fd = (s.log_marginal_likelihood_at(&tp).unwrap().0 - s.log_marginal_likelihood_at(&tm).unwrap().0) / (2.0 * h);
+        let fd = (s.log_marginal_likelihood_at(&tp).unwrap().0
+            - s.log_marginal_likelihood_at(&tm).unwrap().0)
+            / (2.0 * h);
         assert_close(g[t], fd, 1e-5, 1e-5, &format!("∂LML/∂θ[{t}]"));
     }
 }
@@ -185,8 +261,22 @@ fn low_rank_noise_matches_dense_full_covariance() {
         }
     }
     let s = fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-5, Some(f), &no_opt());
-    let d = GpModel::fit(x.clone(), y.clone(), cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), Noise::full(n, cov, Some(noise(1e-5))), &FitOptions { optimize: None, ..Default::default() }).unwrap();
-    assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-6, 0.0, "LML with low-rank noise");
+    let d = GpModel::fit(
+        x.clone(),
+        y.clone(),
+        cpa_kernel(1.0, [1.0, 1.0]),
+        Mean::Input(0),
+        Noise::full(n, cov, Some(noise(1e-5))),
+        &FitOptions { optimize: None, ..Default::default() },
+    )
+    .unwrap();
+    assert_close(
+        s.log_marginal_likelihood(),
+        d.log_marginal_likelihood(),
+        1e-6,
+        0.0,
+        "LML with low-rank noise",
+    );
     let (xq, _) = data(50, 32);
     let (mean, var) = s.predict(&xq).unwrap();
     let p = d.predict(&xq, false).unwrap();
@@ -200,7 +290,15 @@ fn low_rank_noise_matches_dense_full_covariance() {
 fn predictive_factor_reproduces_the_dense_covariance() {
     let (x, y) = data(60, 41);
     let s = fit_structured(&x, &y, cpa_kernel(1.0, [1.5, 1.5]), 1e-4, None, &no_opt());
-    let d = GpModel::fit(x.clone(), y.clone(), cpa_kernel(1.0, [1.5, 1.5]), Mean::Input(0), Noise::gaussian(1e-4), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    let d = GpModel::fit(
+        x.clone(),
+        y.clone(),
+        cpa_kernel(1.0, [1.5, 1.5]),
+        Mean::Input(0),
+        Noise::gaussian(1e-4),
+        &FitOptions { optimize: None, ..Default::default() },
+    )
+    .unwrap();
     let (xq, _) = data(25, 42);
     let fq = s.predictive_factor(&xq).unwrap();
     let cov = d.predict(&xq, true).unwrap().cov.unwrap();
@@ -222,12 +320,28 @@ fn optimisation_reaches_the_dense_optimum() {
     let opts = FitOptions::default();
     let k = || cpa_kernel_bounded(2.0, [2.0, 2.0], 1.5);
     let s = fit_structured(&x, &y, k(), 1e-4, None, &opts);
-    let d = GpModel::fit(x.clone(), y.clone(), k(), Mean::Input(0), Noise::gaussian(1e-4), &FitOptions::default()).unwrap();
+    let d = GpModel::fit(
+        x.clone(),
+        y.clone(),
+        k(),
+        Mean::Input(0),
+        Noise::gaussian(1e-4),
+        &FitOptions::default(),
+    )
+    .unwrap();
     let ls = s.log_marginal_likelihood();
     let ld = d.log_marginal_likelihood();
     assert!(ls >= ld - 1e-4 * ld.abs(), "structured optimum {ls} vs dense {ld}");
     // and the structured LML at the structured optimum is the dense LML there
-    let dd = GpModel::fit(x.clone(), y.clone(), s.kernel().clone_box(), Mean::Input(0), Noise::gaussian(s.noise().variance), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    let dd = GpModel::fit(
+        x.clone(),
+        y.clone(),
+        s.kernel().clone_box(),
+        Mean::Input(0),
+        Noise::gaussian(s.noise().variance),
+        &FitOptions { optimize: None, ..Default::default() },
+    )
+    .unwrap();
     assert_close(ls, dd.log_marginal_likelihood(), 1e-4, 0.0, "LML at the structured optimum");
 }
 
@@ -236,24 +350,49 @@ fn falls_back_to_dense_without_the_structure() {
     let (x, y) = data(40, 61);
     let cases = [
         (json!({"type": "se", "lengthscale": 1.0}), "\"se\""),
-        (json!({"type": "sum", "terms": [{"type": "periodic", "period": 6.283185307179586, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0]}}, {"type": "se", "lengthscale": 1.0}]}), "\"se\""),
+        (
+            json!({"type": "sum", "terms": [{"type": "periodic", "period": 6.283185307179586, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0]}}, {"type": "se", "lengthscale": 1.0}]}),
+            "\"se\"",
+        ),
         (json!({"type": "periodic", "period": 6.283185307179586}), "free period"),
-        (json!({"type": "periodic", "period": 6.283185307179586, "fixed": ["period"]}), "lengthscale lower bound"),
+        (
+            json!({"type": "periodic", "period": 6.283185307179586, "fixed": ["period"]}),
+            "lengthscale lower bound",
+        ),
     ];
     for (spec, why_has) in cases {
         let k = parse_kernel(&spec).unwrap();
-        let m = GpModel::fit(x.clone(), y.clone(), k.clone(), Mean::Input(0), Noise::gaussian(1e-4), &no_opt()).unwrap();
+        let m = GpModel::fit(
+            x.clone(),
+            y.clone(),
+            k.clone(),
+            Mean::Input(0),
+            Noise::gaussian(1e-4),
+            &no_opt(),
+        )
+        .unwrap();
         let why = &m.report().engine.reason;
         assert_eq!(m.engine(), "dense", "{spec}");
         assert!(why.contains(why_has), "{spec}: {why}");
         assert!(m.log_marginal_likelihood().is_finite());
         // forcing the Fourier engine is a typed error that says why
         let forced = FitOptions { engine: Engine::Fourier, ..no_opt() };
-        let e = GpModel::fit(x.clone(), y.clone(), k, Mean::Input(0), Noise::gaussian(1e-4), &forced).unwrap_err().to_string();
+        let e =
+            GpModel::fit(x.clone(), y.clone(), k, Mean::Input(0), Noise::gaussian(1e-4), &forced)
+                .unwrap_err()
+                .to_string();
         assert!(e.contains("engine") && e.contains(why_has), "{spec}: {e}");
     }
     let forced = FitOptions { engine: Engine::Fourier, ..no_opt() };
-    let s = GpModel::fit(x, y, cpa_kernel(1.0, [1.0, 1.0]), Mean::Input(0), Noise::gaussian(1e-4), &forced).unwrap();
+    let s = GpModel::fit(
+        x,
+        y,
+        cpa_kernel(1.0, [1.0, 1.0]),
+        Mean::Input(0),
+        Noise::gaussian(1e-4),
+        &forced,
+    )
+    .unwrap();
     assert_eq!(s.engine(), "fourier");
     assert!(s.as_fourier().unwrap().basis().n_columns() > 10);
 }
@@ -261,14 +400,17 @@ fn falls_back_to_dense_without_the_structure() {
 #[test]
 fn bad_input_is_a_typed_error() {
     let (x, mut y) = data(20, 71);
-    let e = try_fit_structured(&x, &y[..19], cpa_kernel(1.0, [1.0, 1.0]), 1e-4, None, &no_opt()).unwrap_err();
+    let e = try_fit_structured(&x, &y[..19], cpa_kernel(1.0, [1.0, 1.0]), 1e-4, None, &no_opt())
+        .unwrap_err();
     assert!(e.to_string().contains("y"), "{e}");
     y[3] = f64::NAN;
-    let e = try_fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-4, None, &no_opt()).unwrap_err();
+    let e =
+        try_fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-4, None, &no_opt()).unwrap_err();
     assert!(e.to_string().contains("y[3]"), "{e}");
     y[3] = 0.0;
     let f = Mat::from_fn(19, 2, |_, _| 0.0);
-    let e = try_fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-4, Some(f), &no_opt()).unwrap_err();
+    let e = try_fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-4, Some(f), &no_opt())
+        .unwrap_err();
     assert!(e.to_string().contains("noise.factor"), "{e}");
     let s = fit_structured(&x, &y, cpa_kernel(1.0, [1.0, 1.0]), 1e-4, None, &no_opt());
     assert!(s.predict(&points(3, 3, 1, 1.0)).unwrap_err().to_string().contains("xq"));
@@ -289,7 +431,12 @@ fn basis_size_of_the_cpa_kernel() {
         };
         for tol in [1e-12, 1e-8] {
             let basis = b(tol);
-            println!("ℓ_lo = {lo}, tol = {tol:e}: {} columns, {} frequencies, orders per slot {:?}", basis.n_columns(), basis.n_frequencies(), basis.orders_per_slot());
+            println!(
+                "ℓ_lo = {lo}, tol = {tol:e}: {} columns, {} frequencies, orders per slot {:?}",
+                basis.n_columns(),
+                basis.n_frequencies(),
+                basis.orders_per_slot()
+            );
             if lo == 0.7 && tol == 1e-12 {
                 // the cpaPreset stage-1 bound: under the default 3000-column cap
                 assert_eq!(basis.n_columns(), 1999);
@@ -328,7 +475,14 @@ fn cross_validation_equals_refitting_without_each_fold() {
     let n = x.len();
     let f = Mat::from_fn(n, 2, |i, j| 3e-3 * (((i + 3) * (j + 1)) as f64).sin());
     for low_rank in [None, Some(f)] {
-        let s = fit_structured(&x, &y, cpa_sum_kernel(1.1, [1.3, 0.9]), 2e-4, low_rank.clone(), &no_opt());
+        let s = fit_structured(
+            &x,
+            &y,
+            cpa_sum_kernel(1.1, [1.3, 0.9]),
+            2e-4,
+            low_rank.clone(),
+            &no_opt(),
+        );
         let cv = s.cross_validate(4, 9).unwrap();
         assert_eq!(cv.fold_rms.len(), 4);
         // Rebuild the same folds: the CV deals a seeded shuffle round-robin.
@@ -338,14 +492,32 @@ fn cross_validation_equals_refitting_without_each_fold() {
         order.shuffle(&mut rand::rngs::StdRng::seed_from_u64(9));
         let mut sq = 0.0;
         for fold in 0..4 {
-            let held: Vec<usize> = order.iter().enumerate().filter(|(i, _)| i % 4 == fold).map(|(_, &r)| r).collect();
+            let held: Vec<usize> =
+                order.iter().enumerate().filter(|(i, _)| i % 4 == fold).map(|(_, &r)| r).collect();
             let kept: Vec<usize> = (0..n).filter(|i| !held.contains(i)).collect();
-            let sub = |rows: &[usize]| Points::new(rows.iter().flat_map(|&r| x.row(r).to_vec()).collect(), 2, "x").unwrap();
-            let lr = low_rank.as_ref().map(|f| Mat::from_fn(kept.len(), f.ncols(), |i, j| f[(kept[i], j)]));
-            let m = fit_structured(&sub(&kept), &kept.iter().map(|&i| y[i]).collect::<Vec<_>>(), s.kernel().clone_box(), 2e-4, lr, &no_opt());
+            let sub = |rows: &[usize]| {
+                Points::new(rows.iter().flat_map(|&r| x.row(r).to_vec()).collect(), 2, "x").unwrap()
+            };
+            let lr = low_rank
+                .as_ref()
+                .map(|f| Mat::from_fn(kept.len(), f.ncols(), |i, j| f[(kept[i], j)]));
+            let m = fit_structured(
+                &sub(&kept),
+                &kept.iter().map(|&i| y[i]).collect::<Vec<_>>(),
+                s.kernel().clone_box(),
+                2e-4,
+                lr,
+                &no_opt(),
+            );
             let (mean, _) = m.predict(&sub(&held)).unwrap();
             let fold_sq: f64 = held.iter().zip(&mean).map(|(&i, p)| (y[i] - p).powi(2)).sum();
-            assert_close(cv.fold_rms[fold], (fold_sq / held.len() as f64).sqrt(), 1e-7, 0.0, &format!("fold {fold} RMS"));
+            assert_close(
+                cv.fold_rms[fold],
+                (fold_sq / held.len() as f64).sqrt(),
+                1e-7,
+                0.0,
+                &format!("fold {fold} RMS"),
+            );
             sq += fold_sq;
         }
         assert_close(cv.rms, (sq / n as f64).sqrt(), 1e-7, 0.0, "CV RMS");
@@ -359,22 +531,36 @@ fn cross_validation_equals_refitting_without_each_fold() {
 #[test]
 fn lattice_path_equals_the_direct_path() {
     let x = points(700, 2, 21, 2.0 * PI);
-    for (k, what) in [(cpa_kernel(0.7, [0.7, 0.9]), "k_H · k_L"), (cpa_sum_kernel(0.8, [1.0, 0.7]), "k_H + k_L")] {
+    for (k, what) in
+        [(cpa_kernel(0.7, [0.7, 0.9]), "k_H · k_L"), (cpa_sum_kernel(0.8, [1.0, 0.7]), "k_H + k_L")]
+    {
         let b = FourierBasis::new(k.as_ref(), 2, 1e-12, 100_000).unwrap().unwrap();
         assert!(b.has_lattice(), "{what}: periods 2π/4 and 2π are commensurate");
         let (fast, direct) = (b.features(x.data(), x.len()), b.features_direct(x.data(), x.len()));
-        let worst = (0..x.len()).flat_map(|i| (0..b.n_columns()).map(move |c| (i, c))).map(|(i, c)| (fast[(i, c)] - direct[(i, c)]).abs()).fold(0.0, f64::max);
+        let worst = (0..x.len())
+            .flat_map(|i| (0..b.n_columns()).map(move |c| (i, c)))
+            .map(|(i, c)| (fast[(i, c)] - direct[(i, c)]).abs())
+            .fold(0.0, f64::max);
         assert!(worst < 1e-12, "{what}: features differ by {worst:e}");
         let g = b.gram(x.data(), x.len());
         let gd = direct.transpose() * &direct;
-        let worst = (0..b.n_columns()).flat_map(|i| (0..b.n_columns()).map(move |j| (i, j))).map(|(i, j)| (g[(i, j)] - gd[(i, j)]).abs()).fold(0.0, f64::max);
+        let worst = (0..b.n_columns())
+            .flat_map(|i| (0..b.n_columns()).map(move |j| (i, j)))
+            .map(|(i, j)| (g[(i, j)] - gd[(i, j)]).abs())
+            .fold(0.0, f64::max);
         assert!(worst < 1e-10 * x.len() as f64, "{what}: ΦᵀΦ differs by {worst:e}");
         // Φᵀr by the weighted structure function, Φ never formed
         let r: Vec<f64> = (0..x.len()).map(|i| (0.37 * i as f64).sin() + 0.1).collect();
         let proj = b.project(x.data(), x.len(), &r, || panic!("the lattice path must not form Φ"));
         for c in 0..b.n_columns() {
             let want: f64 = (0..x.len()).map(|i| direct[(i, c)] * r[i]).sum();
-            assert_close(proj[c], want, 0.0, 1e-11 * x.len() as f64, &format!("{what}: (Φᵀr)[{c}]"));
+            assert_close(
+                proj[c],
+                want,
+                0.0,
+                1e-11 * x.len() as f64,
+                &format!("{what}: (Φᵀr)[{c}]"),
+            );
         }
     }
     // Predictions: the polynomial forms against ψᵀ W ψ through the features, via the
@@ -384,12 +570,26 @@ fn lattice_path_equals_the_direct_path() {
     let xq = points(300, 2, 32, 2.0 * PI);
     let (mean, var) = s.predict(&xq).unwrap();
     let f = s.predictive_factor(&xq).unwrap();
-    let d = GpModel::fit(xt.clone(), yt.clone(), cpa_kernel(0.8, [0.9, 1.2]), Mean::Input(0), Noise::gaussian(1e-5), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    let d = GpModel::fit(
+        xt.clone(),
+        yt.clone(),
+        cpa_kernel(0.8, [0.9, 1.2]),
+        Mean::Input(0),
+        Noise::gaussian(1e-5),
+        &FitOptions { optimize: None, ..Default::default() },
+    )
+    .unwrap();
     let p = d.predict(&xq, false).unwrap();
     for i in 0..xq.len() {
         let vf: f64 = (0..f.ncols()).map(|c| f[(i, c)] * f[(i, c)]).sum();
         assert_close(var[i], vf, 1e-6, 1e-14, &format!("variance at {i} vs the factor"));
-        assert_close(var[i].sqrt(), p.variance[i].sqrt(), 1e-3, 0.0, &format!("std at {i} vs dense"));
+        assert_close(
+            var[i].sqrt(),
+            p.variance[i].sqrt(),
+            1e-3,
+            0.0,
+            &format!("std at {i} vs dense"),
+        );
         assert_close(mean[i], p.mean[i], 1e-7, 1e-9, &format!("mean at {i} vs dense"));
     }
 }
@@ -409,7 +609,15 @@ fn incommensurate_periods_use_the_direct_path() {
     println!("{} columns", b.n_columns());
     let (x, y) = data(100, 41);
     let s = fit_structured(&x, &y, k(), 1e-4, None, &no_opt());
-    let d = GpModel::fit(x.clone(), y.clone(), k(), Mean::Input(0), Noise::gaussian(1e-4), &FitOptions { optimize: None, ..Default::default() }).unwrap();
+    let d = GpModel::fit(
+        x.clone(),
+        y.clone(),
+        k(),
+        Mean::Input(0),
+        Noise::gaussian(1e-4),
+        &FitOptions { optimize: None, ..Default::default() },
+    )
+    .unwrap();
     assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-6, 0.0, "LML");
     let xq = points(50, 2, 42, 2.0 * PI);
     let (mean, var) = s.predict(&xq).unwrap();
@@ -444,8 +652,22 @@ fn requests_and_model_files() {
     assert_eq!(back.predict(&xq, true).unwrap(), s.predict(&xq, true).unwrap());
     let s = s.as_fourier().unwrap();
     // the same model by the dense engine at the fitted hyperparameters
-    let d = GpModel::fit(x.clone(), y.clone(), s.kernel().clone_box(), Mean::Input(0), Noise::gaussian(s.noise().variance), &FitOptions { optimize: None, ..Default::default() }).unwrap();
-    assert_close(s.log_marginal_likelihood(), d.log_marginal_likelihood(), 1e-6, 0.0, "LML vs dense");
+    let d = GpModel::fit(
+        x.clone(),
+        y.clone(),
+        s.kernel().clone_box(),
+        Mean::Input(0),
+        Noise::gaussian(s.noise().variance),
+        &FitOptions { optimize: None, ..Default::default() },
+    )
+    .unwrap();
+    assert_close(
+        s.log_marginal_likelihood(),
+        d.log_marginal_likelihood(),
+        1e-6,
+        0.0,
+        "LML vs dense",
+    );
     let mut bad = req.clone();
     bad["kernel"] = json!({"type": "se", "lengthscale": 1.0});
     let e = fit(&bad).unwrap_err().to_string();

@@ -41,7 +41,10 @@ mod spec;
 pub use spec::CascadeRequest;
 
 use crate::error::{Error, Result};
-use crate::gp::{plan_engine, CrossValidation, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise, NoiseForm};
+use crate::gp::{
+    plan_engine, CrossValidation, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean,
+    Noise, NoiseForm,
+};
 use crate::kernels::{Kernel, KernelExt};
 use crate::points::Points;
 use crate::structured::{compress_factor, FourierBasis};
@@ -78,7 +81,14 @@ impl Propagation {
             "literal" => Propagation::Literal,
             "diagonal" => Propagation::Diagonal,
             "none" => Propagation::None,
-            other => return Err(Error::field(field, format!("one of \"full\", \"literal\", \"diagonal\", \"none\" (got \"{other}\")"))),
+            other => {
+                return Err(Error::field(
+                    field,
+                    format!(
+                        "one of \"full\", \"literal\", \"diagonal\", \"none\" (got \"{other}\")"
+                    ),
+                ))
+            }
         })
     }
 }
@@ -203,31 +213,58 @@ fn validate_stage(k: usize, s: &StageSpec, prev_dims: Option<usize>) -> Result<(
     match (&s.data, prev_dims) {
         (StageData::Target(t), None) => {
             if t.len() != n {
-                return Err(Error::shape(f("target"), format!("{n} values, one per row of stages[{k}].input"), t.len().to_string()));
+                return Err(Error::shape(
+                    f("target"),
+                    format!("{n} values, one per row of stages[{k}].input"),
+                    t.len().to_string(),
+                ));
             }
             if let Some(i) = t.iter().position(|v| !v.is_finite()) {
-                return Err(Error::field(format!("stages[{k}].target[{i}]"), format!("a finite number (got {})", t[i])));
+                return Err(Error::field(
+                    format!("stages[{k}].target[{i}]"),
+                    format!("a finite number (got {})", t[i]),
+                ));
             }
         }
         (StageData::Reference(r), Some(d)) => {
             if r.len() != n {
-                return Err(Error::shape(f("reference"), format!("{n} rows, one per row of stages[{k}].input"), format!("{} rows", r.len())));
+                return Err(Error::shape(
+                    f("reference"),
+                    format!("{n} rows, one per row of stages[{k}].input"),
+                    format!("{} rows", r.len()),
+                ));
             }
             if r.dims() != d {
                 return Err(Error::shape(
                     f("reference"),
-                    format!("{d} columns, the input dimension of stages[{}] (the stages must chain)", k - 1),
+                    format!(
+                        "{d} columns, the input dimension of stages[{}] (the stages must chain)",
+                        k - 1
+                    ),
                     format!("{} columns", r.dims()),
                 ));
             }
         }
-        (StageData::Target(_), Some(_)) => return Err(Error::field(f("reference"), "readings of the sensor above (only stage 0 has a target)")),
-        (StageData::Reference(_), None) => return Err(Error::field(f("target"), "the reference values (stage 0 has a target, not a reference)")),
+        (StageData::Target(_), Some(_)) => {
+            return Err(Error::field(
+                f("reference"),
+                "readings of the sensor above (only stage 0 has a target)",
+            ))
+        }
+        (StageData::Reference(_), None) => {
+            return Err(Error::field(
+                f("target"),
+                "the reference values (stage 0 has a target, not a reference)",
+            ))
+        }
     }
     // Points::new already rejected non-finite inputs, but StageSpec may be built by hand.
     if let Some(i) = s.input.data().iter().position(|v| !v.is_finite()) {
         let d = s.input.dims();
-        return Err(Error::field(format!("stages[{k}].input[{}][{}]", i / d, i % d), "a finite number"));
+        return Err(Error::field(
+            format!("stages[{k}].input[{}][{}]", i / d, i % d),
+            "a finite number",
+        ));
     }
     check_duplicates(k, s)
 }
@@ -237,7 +274,13 @@ fn validate_stage(k: usize, s: &StageSpec, prev_dims: Option<usize>) -> Result<(
 fn check_duplicates(k: usize, s: &StageSpec) -> Result<()> {
     let x = &s.input;
     let mut idx: Vec<usize> = (0..x.len()).collect();
-    let cmp_rows = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p.total_cmp(q)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal);
+    let cmp_rows = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| p.total_cmp(q))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    };
     idx.sort_by(|&a, &b| cmp_rows(x.row(a), x.row(b)));
     for w in idx.windows(2) {
         let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
@@ -247,8 +290,12 @@ fn check_duplicates(k: usize, s: &StageSpec) -> Result<()> {
                 StageData::Reference(r) => r.row(a) != r.row(b),
             };
             if differ {
-                let what = if matches!(s.data, StageData::Target(_)) { "target" } else { "reference" };
-                return Err(Error::field(format!("stages[{k}].input[{b}]"), format!("no duplicate of row {a} with a different {what}")));
+                let what =
+                    if matches!(s.data, StageData::Target(_)) { "target" } else { "reference" };
+                return Err(Error::field(
+                    format!("stages[{k}].input[{b}]"),
+                    format!("no duplicate of row {a} with a different {what}"),
+                ));
             }
         }
     }
@@ -257,8 +304,16 @@ fn check_duplicates(k: usize, s: &StageSpec) -> Result<()> {
 
 impl Cascade {
     /// Fit every stage in order (Algorithm 1, generalised to n stages).
-    pub fn fit(stages: Vec<StageSpec>, propagation: Propagation, warm_start: bool) -> Result<Cascade> {
-        Self::fit_observed(stages, &CascadeOptions { propagation, warm_start, cv_folds: 0 }, &|_| {})
+    pub fn fit(
+        stages: Vec<StageSpec>,
+        propagation: Propagation,
+        warm_start: bool,
+    ) -> Result<Cascade> {
+        Self::fit_observed(
+            stages,
+            &CascadeOptions { propagation, warm_start, cv_folds: 0 },
+            &|_| {},
+        )
     }
 
     fn validate(stages: &[StageSpec]) -> Result<()> {
@@ -275,7 +330,11 @@ impl Cascade {
 
     /// [`fit`](Self::fit) with options, calling `on_progress` after every likelihood
     /// evaluation.
-    pub fn fit_observed(stages: Vec<StageSpec>, options: &CascadeOptions, on_progress: &dyn Fn(&ProgressEvent)) -> Result<Cascade> {
+    pub fn fit_observed(
+        stages: Vec<StageSpec>,
+        options: &CascadeOptions,
+        on_progress: &dyn Fn(&ProgressEvent),
+    ) -> Result<Cascade> {
         Self::validate(&stages)?;
         let n_stages = stages.len();
         let mut fitted: Vec<CascadeStage> = Vec::with_capacity(n_stages);
@@ -284,20 +343,69 @@ impl Cascade {
             let mut stage = match (s.data, fitted.last()) {
                 (StageData::Target(t), _) => {
                     let noise_form = NoiseForm::of(&s.noise);
-                    let plan = plan_engine(s.kernel.as_ref(), s.input.dims(), s.input.len(), noise_form, &s.options).map_err(|e| e.within(&format!("stages[{k}]")))?;
-                    let m = fit_on_plan(k, n_stages, plan, s.input, t, s.kernel, s.mean, s.noise, &s.options, on_progress)?;
-                    CascadeStage { model: m, reference: None, propagated_rank: 0, seconds: 0.0, cross_validation: None }
+                    let plan = plan_engine(
+                        s.kernel.as_ref(),
+                        s.input.dims(),
+                        s.input.len(),
+                        noise_form,
+                        &s.options,
+                    )
+                    .map_err(|e| e.within(&format!("stages[{k}]")))?;
+                    let m = fit_on_plan(
+                        k,
+                        n_stages,
+                        plan,
+                        s.input,
+                        t,
+                        s.kernel,
+                        s.mean,
+                        s.noise,
+                        &s.options,
+                        on_progress,
+                    )?;
+                    CascadeStage {
+                        model: m,
+                        reference: None,
+                        propagated_rank: 0,
+                        seconds: 0.0,
+                        cross_validation: None,
+                    }
                 }
                 (StageData::Reference(r), Some(prev)) => {
-                    let virt = VirtualStage { k, n_stages, input: s.input, kernel: s.kernel, mean: s.mean, learned: s.noise.learned, options: s.options };
-                    let (m, rank) = virt.fit(&prev.model, &r, options.propagation, options.warm_start, on_progress)?;
-                    CascadeStage { model: m, reference: Some(r), propagated_rank: rank, seconds: 0.0, cross_validation: None }
+                    let virt = VirtualStage {
+                        k,
+                        n_stages,
+                        input: s.input,
+                        kernel: s.kernel,
+                        mean: s.mean,
+                        learned: s.noise.learned,
+                        options: s.options,
+                    };
+                    let (m, rank) = virt.fit(
+                        &prev.model,
+                        &r,
+                        options.propagation,
+                        options.warm_start,
+                        on_progress,
+                    )?;
+                    CascadeStage {
+                        model: m,
+                        reference: Some(r),
+                        propagated_rank: rank,
+                        seconds: 0.0,
+                        cross_validation: None,
+                    }
                 }
                 (StageData::Reference(_), None) => unreachable!("validated: stage 0 has a target"),
             };
             if options.cv_folds >= 2 {
                 let folds = options.cv_folds.min(stage.model.train_x().len());
-                stage.cross_validation = Some(stage.model.cross_validate(folds, 0).map_err(|e| e.within(&format!("stages[{k}].crossValidation")))?);
+                stage.cross_validation = Some(
+                    stage
+                        .model
+                        .cross_validate(folds, 0)
+                        .map_err(|e| e.within(&format!("stages[{k}].crossValidation")))?,
+                );
             }
             stage.seconds = crate::clock::now() - started;
             fitted.push(stage);
@@ -320,7 +428,11 @@ impl Cascade {
                 let sigma = s.noise.learned.is_some();
                 match propagation {
                     Propagation::None if sigma => NoiseForm::Iid,
-                    Propagation::Full if sigma && prev_features > 0 && s.options.engine != Engine::Dense => NoiseForm::LowRank(prev_features),
+                    Propagation::Full
+                        if sigma && prev_features > 0 && s.options.engine != Engine::Dense =>
+                    {
+                        NoiseForm::LowRank(prev_features)
+                    }
                     Propagation::Full | Propagation::Literal => NoiseForm::Dense,
                     Propagation::Diagonal => NoiseForm::PerPoint,
                     Propagation::None => NoiseForm::NoSigma,
@@ -328,36 +440,92 @@ impl Cascade {
             };
             let est = match plan_engine(s.kernel.as_ref(), s.input.dims(), n, form, &s.options) {
                 Ok(plan) => {
-                    let message = (!plan.within_budget).then(|| over_budget_advice(k, n, plan.bytes, &plan.choice.name, &plan.choice.reason));
-                    StageEstimate { engine: plan.choice.name.clone(), reason: plan.choice.reason.clone(), rows: n, bytes: plan.bytes, within_budget: plan.within_budget, estimated_seconds: plan_seconds(&plan.choice), message }
+                    let message = (!plan.within_budget).then(|| {
+                        over_budget_advice(k, n, plan.bytes, &plan.choice.name, &plan.choice.reason)
+                    });
+                    StageEstimate {
+                        engine: plan.choice.name.clone(),
+                        reason: plan.choice.reason.clone(),
+                        rows: n,
+                        bytes: plan.bytes,
+                        within_budget: plan.within_budget,
+                        estimated_seconds: plan_seconds(&plan.choice),
+                        message,
+                    }
                 }
-                Err(e) => StageEstimate { engine: s.options.engine.name().into(), reason: String::new(), rows: n, bytes: 0, within_budget: false, estimated_seconds: 0.0, message: Some(format!("stages[{k}].{e}")) },
+                Err(e) => StageEstimate {
+                    engine: s.options.engine.name().into(),
+                    reason: String::new(),
+                    rows: n,
+                    bytes: 0,
+                    within_budget: false,
+                    estimated_seconds: 0.0,
+                    message: Some(format!("stages[{k}].{e}")),
+                },
             };
             out.push(est);
-            prev_features = FourierBasis::new(s.kernel.as_ref(), s.input.dims(), s.options.fourier.tolerance, s.options.fourier.max_features).ok().and_then(|b| b.ok()).map_or(0, |b| b.n_columns());
+            prev_features = FourierBasis::new(
+                s.kernel.as_ref(),
+                s.input.dims(),
+                s.options.fourier.tolerance,
+                s.options.fourier.max_features,
+            )
+            .ok()
+            .and_then(|b| b.ok())
+            .map_or(0, |b| b.n_columns());
         }
         Ok(out)
     }
 
     /// Fit one virtual regression (stage index 1) after an already fitted stage `prev`, without
     /// refitting it: the Monte Carlo shares one stage-0 fit between propagation modes.
-    pub fn fit_stage_after(prev: &GpModel, spec: StageSpec, propagation: Propagation, warm_start: bool) -> Result<GpModel> {
+    pub fn fit_stage_after(
+        prev: &GpModel,
+        spec: StageSpec,
+        propagation: Propagation,
+        warm_start: bool,
+    ) -> Result<GpModel> {
         validate_stage(1, &spec, Some(prev.train_x().dims()))?;
-        let StageData::Reference(r) = spec.data else { unreachable!("validated: a later stage has a reference") };
-        let virt = VirtualStage { k: 1, n_stages: 2, input: spec.input, kernel: spec.kernel, mean: spec.mean, learned: spec.noise.learned, options: spec.options };
+        let StageData::Reference(r) = spec.data else {
+            unreachable!("validated: a later stage has a reference")
+        };
+        let virt = VirtualStage {
+            k: 1,
+            n_stages: 2,
+            input: spec.input,
+            kernel: spec.kernel,
+            mean: spec.mean,
+            learned: spec.noise.learned,
+            options: spec.options,
+        };
         Ok(virt.fit(prev, &r, propagation, warm_start, &|_| {})?.0)
     }
 
     /// A cascade of stages fitted one by one ([`fit_stage_after`](Self::fit_stage_after)):
     /// stage 0 from `first`, then `model` fitted after it from `reference` in mode
     /// `propagation`. The Monte Carlo assembles its cascades this way to share one stage-0 fit.
-    pub fn with_stage(first: &Cascade, model: GpModel, reference: Points, propagation: Propagation) -> Result<Cascade> {
+    pub fn with_stage(
+        first: &Cascade,
+        model: GpModel,
+        reference: Points,
+        propagation: Propagation,
+    ) -> Result<Cascade> {
         let above = first.last().train_x().dims();
         if reference.dims() != above || reference.len() != model.train_x().len() {
-            return Err(Error::shape("reference", format!("{} rows × {above} columns", model.train_x().len()), format!("{} × {}", reference.len(), reference.dims())));
+            return Err(Error::shape(
+                "reference",
+                format!("{} rows × {above} columns", model.train_x().len()),
+                format!("{} × {}", reference.len(), reference.dims()),
+            ));
         }
         let mut stages = first.stages.clone();
-        stages.push(CascadeStage { model, reference: Some(reference), propagated_rank: 0, seconds: 0.0, cross_validation: None });
+        stages.push(CascadeStage {
+            model,
+            reference: Some(reference),
+            propagated_rank: 0,
+            seconds: 0.0,
+            cross_validation: None,
+        });
         Ok(Cascade { propagation, stages })
     }
 
@@ -372,7 +540,9 @@ impl Cascade {
     }
     /// Stage `k` (0 = first-stage regression), or an error naming the valid range.
     pub fn stage(&self, k: usize) -> Result<&CascadeStage> {
-        self.stages.get(k).ok_or_else(|| Error::field("k", format!("a stage index below {} (got {k})", self.stages.len())))
+        self.stages.get(k).ok_or_else(|| {
+            Error::field("k", format!("a stage index below {} (got {k})", self.stages.len()))
+        })
     }
     /// The calibration f̂_{1→n}: the final stage.
     pub fn last(&self) -> &GpModel {
@@ -392,7 +562,8 @@ impl Cascade {
         let model = &self.stages[k].model;
         let p = model.predict(xq, with_cov)?;
         let noise = if k == 0 { 0.0 } else { model.noise().homoscedastic_variance() };
-        let leaves_out_upstream = matches!(self.propagation, Propagation::None | Propagation::Diagonal);
+        let leaves_out_upstream =
+            matches!(self.propagation, Propagation::None | Propagation::Diagonal);
         let upstream = if k > 0 && leaves_out_upstream {
             let above = self.stages[k - 1].model.train_x().dims();
             if above == xq.dims() {
@@ -402,7 +573,10 @@ impl Cascade {
                 // cannot be evaluated at them, so it enters as its mean over the reference
                 // readings this stage was fitted from (the average upstream uncertainty over
                 // the calibrated range).
-                let reference = self.stages[k].reference.as_ref().expect("a later stage has its reference readings");
+                let reference = self.stages[k]
+                    .reference
+                    .as_ref()
+                    .expect("a later stage has its reference readings");
                 let v = self.band(k - 1, reference, false)?.variance;
                 vec![v.iter().sum::<f64>() / v.len() as f64; xq.len()]
             }
@@ -410,7 +584,14 @@ impl Cascade {
             vec![0.0; xq.len()]
         };
         let variance = (0..xq.len()).map(|i| p.variance[i] + noise + upstream[i]).collect();
-        Ok(BandPrediction { mean: p.mean, variance, latent: p.variance, noise, upstream, cov: p.cov })
+        Ok(BandPrediction {
+            mean: p.mean,
+            variance,
+            latent: p.variance,
+            noise,
+            upstream,
+            cov: p.cov,
+        })
     }
 
     pub fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
@@ -461,28 +642,51 @@ impl Cascade {
     }
 
     pub fn from_json(v: &Value) -> Result<Cascade> {
-        let obj = v.as_object().ok_or_else(|| Error::field("cascade", "a cascal.cascade object"))?;
+        let obj =
+            v.as_object().ok_or_else(|| Error::field("cascade", "a cascal.cascade object"))?;
         if obj.get("format").and_then(Value::as_str) != Some("cascal.cascade") {
             return Err(Error::field("format", "\"cascal.cascade\""));
         }
         if !matches!(obj.get("version").and_then(Value::as_u64), Some(1 | 2)) {
             return Err(Error::field("version", "1 or 2"));
         }
-        let propagation = Propagation::parse(obj.get("propagation").and_then(Value::as_str).unwrap_or(""), "propagation")?;
-        let list = obj.get("stages").and_then(Value::as_array).filter(|l| !l.is_empty()).ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
+        let propagation = Propagation::parse(
+            obj.get("propagation").and_then(Value::as_str).unwrap_or(""),
+            "propagation",
+        )?;
+        let list = obj
+            .get("stages")
+            .and_then(Value::as_array)
+            .filter(|l| !l.is_empty())
+            .ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
         let mut stages: Vec<CascadeStage> = Vec::with_capacity(list.len());
         for (k, s) in list.iter().enumerate() {
             let at = format!("stages[{k}]");
-            let model = GpModel::from_json(s.get("model").ok_or_else(|| Error::field(format!("{at}.model"), "a cascal.gp model"))?).map_err(|e| e.within(&format!("{at}.model")))?;
+            let model = GpModel::from_json(
+                s.get("model")
+                    .ok_or_else(|| Error::field(format!("{at}.model"), "a cascal.gp model"))?,
+            )
+            .map_err(|e| e.within(&format!("{at}.model")))?;
             let reference = match (k, s.get("reference")) {
                 (0, None) => None,
-                (0, Some(_)) => return Err(Error::field(format!("{at}.reference"), "absent on stage 0")),
-                (_, None) => return Err(Error::field(format!("{at}.reference"), "the reference readings of a later stage")),
+                (0, Some(_)) => {
+                    return Err(Error::field(format!("{at}.reference"), "absent on stage 0"))
+                }
+                (_, None) => {
+                    return Err(Error::field(
+                        format!("{at}.reference"),
+                        "the reference readings of a later stage",
+                    ))
+                }
                 (_, Some(r)) => {
                     let r = crate::spec::points_from_json(r, &format!("{at}.reference"))?;
                     let d = stages[k - 1].model.train_x().dims();
                     if r.dims() != d || r.len() != model.train_x().len() {
-                        return Err(Error::shape(format!("{at}.reference"), format!("{} rows × {d} columns", model.train_x().len()), format!("{} × {}", r.len(), r.dims())));
+                        return Err(Error::shape(
+                            format!("{at}.reference"),
+                            format!("{} rows × {d} columns", model.train_x().len()),
+                            format!("{} × {}", r.len(), r.dims()),
+                        ));
                     }
                     Some(r)
                 }
@@ -490,16 +694,28 @@ impl Cascade {
             let whole = |key: &str| -> Result<usize> {
                 match s.get(key) {
                     None | Some(Value::Null) => Ok(0),
-                    Some(v) => v.as_u64().map(|u| u as usize).ok_or_else(|| Error::field(format!("{at}.{key}"), "a whole number")),
+                    Some(v) => v
+                        .as_u64()
+                        .map(|u| u as usize)
+                        .ok_or_else(|| Error::field(format!("{at}.{key}"), "a whole number")),
                 }
             };
             let propagated_rank = whole("propagatedRank")?;
             let seconds = s.get("seconds").and_then(Value::as_f64).unwrap_or(0.0);
             let cross_validation = match s.get("crossValidation") {
                 None | Some(Value::Null) => None,
-                Some(cv) => Some(cross_validation_from_json(cv).map_err(|e| e.within(&format!("{at}.crossValidation")))?),
+                Some(cv) => Some(
+                    cross_validation_from_json(cv)
+                        .map_err(|e| e.within(&format!("{at}.crossValidation")))?,
+                ),
             };
-            stages.push(CascadeStage { model, reference, propagated_rank, seconds, cross_validation });
+            stages.push(CascadeStage {
+                model,
+                reference,
+                propagated_rank,
+                seconds,
+                cross_validation,
+            });
         }
         Ok(Cascade { propagation, stages })
     }
@@ -507,9 +723,13 @@ impl Cascade {
 
 fn cross_validation_from_json(v: &Value) -> Result<CrossValidation> {
     let get = |k: &str| v.get(k).ok_or_else(|| Error::field(k, "present"));
-    let folds = get("folds")?.as_u64().ok_or_else(|| Error::field("folds", "a whole number"))? as usize;
+    let folds =
+        get("folds")?.as_u64().ok_or_else(|| Error::field("folds", "a whole number"))? as usize;
     let seed = get("seed")?.as_u64().ok_or_else(|| Error::field("seed", "a whole number"))?;
-    let rms = get("rms")?.as_f64().filter(|r| r.is_finite()).ok_or_else(|| Error::field("rms", "a finite number"))?;
+    let rms = get("rms")?
+        .as_f64()
+        .filter(|r| r.is_finite())
+        .ok_or_else(|| Error::field("rms", "a finite number"))?;
     let fold_rms = crate::spec::f64_list(get("foldRms")?, "foldRms")?;
     Ok(CrossValidation { folds, seed, rms, fold_rms })
 }
@@ -517,7 +737,11 @@ fn cross_validation_from_json(v: &Value) -> Result<CrossValidation> {
 /// The cost model's seconds for the engine a plan chose.
 fn plan_seconds(choice: &crate::gp::EngineChoice) -> f64 {
     let c = &choice.cost;
-    if choice.name == "fourier" { c.fourier.unwrap_or(0.0) } else { c.dense.unwrap_or(0.0) }
+    if choice.name == "fourier" {
+        c.fourier.unwrap_or(0.0)
+    } else {
+        c.dense.unwrap_or(0.0)
+    }
 }
 
 fn over_budget_advice(k: usize, n: usize, bytes: u64, engine: &str, reason: &str) -> String {
@@ -536,8 +760,23 @@ struct Observer<'a> {
 }
 
 impl<'a> Observer<'a> {
-    fn new(stage: usize, stages: usize, engine: &str, estimated_seconds: f64, options: &FitOptions, on_progress: &'a dyn Fn(&ProgressEvent)) -> Self {
-        let event = ProgressEvent { stage, stages, evaluation: 0, expected_evaluations: options.expected_evaluations(), max_evaluations: options.max_evaluations(), engine: engine.into(), estimated_seconds };
+    fn new(
+        stage: usize,
+        stages: usize,
+        engine: &str,
+        estimated_seconds: f64,
+        options: &FitOptions,
+        on_progress: &'a dyn Fn(&ProgressEvent),
+    ) -> Self {
+        let event = ProgressEvent {
+            stage,
+            stages,
+            evaluation: 0,
+            expected_evaluations: options.expected_evaluations(),
+            max_evaluations: options.max_evaluations(),
+            engine: engine.into(),
+            estimated_seconds,
+        };
         Observer { event: std::cell::RefCell::new(event), on_progress }
     }
     fn tick(&self) {
@@ -562,8 +801,16 @@ fn fit_on_plan(
     options: &FitOptions,
     on_progress: &dyn Fn(&ProgressEvent),
 ) -> Result<GpModel> {
-    let observer = Observer::new(k, n_stages, &plan.choice.name, plan_seconds(&plan.choice), options, on_progress);
-    GpModel::fit_planned(plan, x, y, kernel, mean, noise, options, &|| observer.tick()).map_err(|e| e.within(&format!("stages[{k}]")))
+    let observer = Observer::new(
+        k,
+        n_stages,
+        &plan.choice.name,
+        plan_seconds(&plan.choice),
+        options,
+        on_progress,
+    );
+    GpModel::fit_planned(plan, x, y, kernel, mean, noise, options, &|| observer.tick())
+        .map_err(|e| e.within(&format!("stages[{k}]")))
 }
 
 /// A later stage before its fit (eq. 2.33–2.35).
@@ -580,7 +827,14 @@ struct VirtualStage {
 impl VirtualStage {
     /// Targets and likelihood covariance from the stage above's predictive distribution at
     /// the reference readings, then the fit; returns the model and the propagated rank.
-    fn fit(self, prev: &GpModel, reference: &Points, propagation: Propagation, warm_start: bool, on_progress: &dyn Fn(&ProgressEvent)) -> Result<(GpModel, usize)> {
+    fn fit(
+        self,
+        prev: &GpModel,
+        reference: &Points,
+        propagation: Propagation,
+        warm_start: bool,
+        on_progress: &dyn Fn(&ProgressEvent),
+    ) -> Result<(GpModel, usize)> {
         let VirtualStage { k, n_stages, input, mut kernel, mean, learned, options } = self;
         let at = format!("stages[{k}]");
         let n = input.len();
@@ -594,14 +848,22 @@ impl VirtualStage {
             }
         }
         if propagation != Propagation::Literal && learned.is_none() {
-            return Err(Error::field(format!("{at}.noise"), format!("a gaussian noise (σ²) for propagation \"{}\"", propagation.name())));
+            return Err(Error::field(
+                format!("{at}.noise"),
+                format!("a gaussian noise (σ²) for propagation \"{}\"", propagation.name()),
+            ));
         }
         let in_reference = |e: Error| e.within(&format!("{at}.reference"));
         // Mode full on a stage the Fourier engine can take: the propagated covariance as a
         // compressed factor, when the stage above has one of low rank.
         let mut factor = None;
         if propagation == Propagation::Full && options.engine != Engine::Dense {
-            let stage_basis = FourierBasis::new(kernel.as_ref(), input.dims(), options.fourier.tolerance, options.fourier.max_features)?;
+            let stage_basis = FourierBasis::new(
+                kernel.as_ref(),
+                input.dims(),
+                options.fourier.tolerance,
+                options.fourier.max_features,
+            )?;
             if stage_basis.is_ok() {
                 if let Some(f) = prev.predictive_factor(reference).map_err(in_reference)? {
                     factor = Some(compress_factor(&f, PROPAGATED_RANK_TOL)?);
@@ -612,10 +874,26 @@ impl VirtualStage {
             (Propagation::Full, Some(f)) => {
                 let rank = f.ncols();
                 let noise = Noise { fixed: FixedNoise::LowRank(f), learned };
-                let plan = plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options).map_err(|e| e.within(&at))?;
+                let plan =
+                    plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options)
+                        .map_err(|e| e.within(&at))?;
                 if plan.choice.name == "fourier" {
                     let targets = prev.predict_mean(reference).map_err(in_reference)?;
-                    return Ok((fit_on_plan(k, n_stages, plan, input, targets, kernel, mean, noise, &options, on_progress)?, rank));
+                    return Ok((
+                        fit_on_plan(
+                            k,
+                            n_stages,
+                            plan,
+                            input,
+                            targets,
+                            kernel,
+                            mean,
+                            noise,
+                            &options,
+                            on_progress,
+                        )?,
+                        rank,
+                    ));
                 }
                 // the dense engine is cheaper here: it takes the exact covariance
                 let p = prev.predict(reference, true).map_err(in_reference)?;
@@ -633,9 +911,27 @@ impl VirtualStage {
                 let p = prev.predict(reference, false).map_err(in_reference)?;
                 (p.mean, Noise { fixed: FixedNoise::PerPoint(p.variance), learned })
             }
-            (Propagation::None, _) => (prev.predict_mean(reference).map_err(in_reference)?, Noise { fixed: FixedNoise::None, learned }),
+            (Propagation::None, _) => (
+                prev.predict_mean(reference).map_err(in_reference)?,
+                Noise { fixed: FixedNoise::None, learned },
+            ),
         };
-        let plan = plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options).map_err(|e| e.within(&at))?;
-        Ok((fit_on_plan(k, n_stages, plan, input, targets, kernel, mean, noise, &options, on_progress)?, 0))
+        let plan = plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options)
+            .map_err(|e| e.within(&at))?;
+        Ok((
+            fit_on_plan(
+                k,
+                n_stages,
+                plan,
+                input,
+                targets,
+                kernel,
+                mean,
+                noise,
+                &options,
+                on_progress,
+            )?,
+            0,
+        ))
     }
 }

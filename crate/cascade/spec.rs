@@ -21,19 +21,40 @@ pub struct CascadeRequest {
     pub options: CascadeOptions,
 }
 
-const TOP: &[&str] = &["stages", "propagation", "optimize", "warmStart", "jitter", "engine", "fourier", "cvFolds", "onProgress"];
-const STAGE: &[&str] = &["input", "target", "reference", "kernel", "mean", "noise", "optimize", "engine", "fourier"];
+const TOP: &[&str] = &[
+    "stages",
+    "propagation",
+    "optimize",
+    "warmStart",
+    "jitter",
+    "engine",
+    "fourier",
+    "cvFolds",
+    "onProgress",
+];
+const STAGE: &[&str] =
+    &["input", "target", "reference", "kernel", "mean", "noise", "optimize", "engine", "fourier"];
 
 impl CascadeRequest {
     pub fn from_json(v: &Value) -> Result<Self> {
-        let obj = v.as_object().ok_or_else(|| Error::field("cascade", "an object {stages, propagation?, optimize?, warmStart?}"))?;
+        let obj = v.as_object().ok_or_else(|| {
+            Error::field("cascade", "an object {stages, propagation?, optimize?, warmStart?}")
+        })?;
         if let Some(k) = obj.keys().find(|k| !TOP.contains(&k.as_str())) {
-            return Err(Error::field(crate::error::key(k), format!("no such field; fitCascade takes {}", TOP.join(", "))));
+            return Err(Error::field(
+                crate::error::key(k),
+                format!("no such field; fitCascade takes {}", TOP.join(", ")),
+            ));
         }
         let propagation = match obj.get("propagation") {
             None | Some(Value::Null) => Propagation::Full,
             Some(Value::String(s)) => Propagation::parse(s, "propagation")?,
-            Some(_) => return Err(Error::field("propagation", "one of \"full\", \"literal\", \"diagonal\", \"none\"")),
+            Some(_) => {
+                return Err(Error::field(
+                    "propagation",
+                    "one of \"full\", \"literal\", \"diagonal\", \"none\"",
+                ))
+            }
         };
         let warm_start = match obj.get("warmStart") {
             None | Some(Value::Null) => false,
@@ -46,26 +67,71 @@ impl CascadeRequest {
         let fourier = FourierOptions::parse(obj.get("fourier"), "fourier")?;
         let cv_folds = match obj.get("cvFolds") {
             None | Some(Value::Null) => 0,
-            Some(v) => v.as_u64().filter(|f| *f <= 1000 && *f != 1).ok_or_else(|| Error::field("cvFolds", format!("0 (none) or a number of folds in 2..=1000 (got {v})")))? as usize,
+            Some(v) => v.as_u64().filter(|f| *f <= 1000 && *f != 1).ok_or_else(|| {
+                Error::field(
+                    "cvFolds",
+                    format!("0 (none) or a number of folds in 2..=1000 (got {v})"),
+                )
+            })? as usize,
         };
-        let list = obj.get("stages").and_then(Value::as_array).filter(|l| !l.is_empty()).ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
+        let list = obj
+            .get("stages")
+            .and_then(Value::as_array)
+            .filter(|l| !l.is_empty())
+            .ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
         let mut stages = Vec::with_capacity(list.len());
         for (k, s) in list.iter().enumerate() {
             let at = format!("stages[{k}]");
-            let so = s.as_object().ok_or_else(|| Error::field(&at, "a stage object {input, target | reference, kernel?, mean?, noise?, optimize?}"))?;
+            let so = s.as_object().ok_or_else(|| {
+                Error::field(
+                    &at,
+                    "a stage object {input, target | reference, kernel?, mean?, noise?, optimize?}",
+                )
+            })?;
             if let Some(key) = so.keys().find(|key| !STAGE.contains(&key.as_str())) {
-                return Err(Error::field(format!("{at}.{}", crate::error::key(key)), format!("no such field; a stage takes {}", STAGE.join(", "))));
+                return Err(Error::field(
+                    format!("{at}.{}", crate::error::key(key)),
+                    format!("no such field; a stage takes {}", STAGE.join(", ")),
+                ));
             }
-            let input = points_from_json(so.get("input").ok_or_else(|| Error::field(format!("{at}.input"), "the stage's sensor readings"))?, &format!("{at}.input"))?;
+            let input = points_from_json(
+                so.get("input").ok_or_else(|| {
+                    Error::field(format!("{at}.input"), "the stage's sensor readings")
+                })?,
+                &format!("{at}.input"),
+            )?;
             let data = match (k, so.get("target"), so.get("reference")) {
                 (0, Some(t), None) => StageData::Target(f64_list(t, &format!("{at}.target"))?),
-                (0, _, Some(_)) => return Err(Error::field(format!("{at}.reference"), "absent: stage 0 is the first-stage regression and takes target")),
-                (0, None, None) => return Err(Error::field(format!("{at}.target"), "the reference sensor's readings (one per input row)")),
-                (_, None, Some(r)) => StageData::Reference(points_from_json(r, &format!("{at}.reference"))?),
-                (_, Some(_), _) => return Err(Error::field(format!("{at}.target"), "absent: later stages take reference (readings of the sensor above)")),
-                (_, None, None) => return Err(Error::field(format!("{at}.reference"), "readings of the sensor above, one row per input row")),
+                (0, _, Some(_)) => {
+                    return Err(Error::field(
+                        format!("{at}.reference"),
+                        "absent: stage 0 is the first-stage regression and takes target",
+                    ))
+                }
+                (0, None, None) => {
+                    return Err(Error::field(
+                        format!("{at}.target"),
+                        "the reference sensor's readings (one per input row)",
+                    ))
+                }
+                (_, None, Some(r)) => {
+                    StageData::Reference(points_from_json(r, &format!("{at}.reference"))?)
+                }
+                (_, Some(_), _) => {
+                    return Err(Error::field(
+                        format!("{at}.target"),
+                        "absent: later stages take reference (readings of the sensor above)",
+                    ))
+                }
+                (_, None, None) => {
+                    return Err(Error::field(
+                        format!("{at}.reference"),
+                        "readings of the sensor above, one row per input row",
+                    ))
+                }
             };
-            let kernel = parse_kernel(so.get("kernel").unwrap_or(&json!({"type": "se"}))).map_err(|e| e.within(&format!("{at}.kernel")))?;
+            let kernel = parse_kernel(so.get("kernel").unwrap_or(&json!({"type": "se"})))
+                .map_err(|e| e.within(&format!("{at}.kernel")))?;
             let mean = match so.get("mean") {
                 None | Some(Value::Null) => Mean::Input(0),
                 Some(m) => Mean::from_spec(m).map_err(|e| e.within(&at))?,
@@ -89,7 +155,19 @@ impl CascadeRequest {
                 None => fourier,
                 v => FourierOptions::parse(v, &format!("{at}.fourier"))?,
             };
-            stages.push(StageSpec { input, data, kernel, mean, noise, options: FitOptions { optimize: opt, jitter, engine: stage_engine, fourier: stage_fourier } });
+            stages.push(StageSpec {
+                input,
+                data,
+                kernel,
+                mean,
+                noise,
+                options: FitOptions {
+                    optimize: opt,
+                    jitter,
+                    engine: stage_engine,
+                    fourier: stage_fourier,
+                },
+            });
         }
         Ok(CascadeRequest { stages, options: CascadeOptions { propagation, warm_start, cv_folds } })
     }

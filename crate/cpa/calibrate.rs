@@ -29,7 +29,15 @@ pub struct CpaFitOptions {
 
 impl Default for CpaFitOptions {
     fn default() -> Self {
-        CpaFitOptions { axis: 0, teeth: 4, form: KernelForm::default(), propagation: Propagation::None, optimize: None, cv_folds: 5, reference_noise_variance: THEODOLITE_NOISE_VAR }
+        CpaFitOptions {
+            axis: 0,
+            teeth: 4,
+            form: KernelForm::default(),
+            propagation: Propagation::None,
+            optimize: None,
+            cv_folds: 5,
+            reference_noise_variance: THEODOLITE_NOISE_VAR,
+        }
     }
 }
 
@@ -45,11 +53,19 @@ pub struct AxisCalibration {
 pub(crate) fn check_stages(ptb0: &Points, cpa1: &Points, ptb1: &Points) -> Result<()> {
     for (p, field) in [(ptb0, "stage0.input"), (cpa1, "stage1.input"), (ptb1, "stage1.reference")] {
         if p.dims() != 2 || p.is_empty() {
-            return Err(Error::shape(field, "2-D readings (φ_z, φ_x), at least one row", format!("{} rows of {} columns", p.len(), p.dims())));
+            return Err(Error::shape(
+                field,
+                "2-D readings (φ_z, φ_x), at least one row",
+                format!("{} rows of {} columns", p.len(), p.dims()),
+            ));
         }
     }
     if cpa1.len() != ptb1.len() {
-        return Err(Error::shape("stage1.reference", format!("{} rows, one per CPA reading", cpa1.len()), ptb1.len().to_string()));
+        return Err(Error::shape(
+            "stage1.reference",
+            format!("{} rows, one per CPA reading", cpa1.len()),
+            ptb1.len().to_string(),
+        ));
     }
     Ok(())
 }
@@ -60,7 +76,13 @@ fn points_json(p: &Points) -> Value {
 
 /// The `fitCascade` request of the CPA preset with these readings: stage 0 (`ptb0`,
 /// `theodolite0`), stage 1 (`cpa1`, `ptb1`).
-pub fn cpa_request(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &Points, opts: &CpaFitOptions) -> Result<Value> {
+pub fn cpa_request(
+    ptb0: &Points,
+    theodolite0: &[f64],
+    cpa1: &Points,
+    ptb1: &Points,
+    opts: &CpaFitOptions,
+) -> Result<Value> {
     check_stages(ptb0, cpa1, ptb1)?;
     let mut req = cpa_preset_form(opts.teeth, opts.axis, opts.form, opts.reference_noise_variance)?;
     let stages = req["stages"].as_array_mut().expect("the preset has stages");
@@ -79,7 +101,13 @@ pub fn cpa_request(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &Poi
 }
 
 /// Calibrate axis `opts.axis`: the CPA preset fitted by [`Cascade`].
-pub fn calibrate_axis(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &Points, opts: &CpaFitOptions) -> Result<AxisCalibration> {
+pub fn calibrate_axis(
+    ptb0: &Points,
+    theodolite0: &[f64],
+    cpa1: &Points,
+    ptb1: &Points,
+    opts: &CpaFitOptions,
+) -> Result<AxisCalibration> {
     let req = cpa_request(ptb0, theodolite0, cpa1, ptb1, opts)?;
     let cascade = CascadeRequest::from_json(&req)?.fit()?;
     Ok(AxisCalibration { options: opts.clone(), cascade })
@@ -96,8 +124,17 @@ impl AxisCalibration {
 
 /// Both output axes (z, then x) with the options of `opts` (its `axis` is ignored). The two
 /// fits share nothing; natively they run on two threads at once.
-pub fn calibrate_axes(ptb0: &Points, theodolite0: [&[f64]; 2], cpa1: &Points, ptb1: &Points, opts: &CpaFitOptions) -> Result<[AxisCalibration; 2]> {
-    let axis = |a: usize| calibrate_axis(ptb0, theodolite0[a], cpa1, ptb1, &CpaFitOptions { axis: a, ..opts.clone() }).map_err(|e| e.within(&format!("axis {a}")));
+pub fn calibrate_axes(
+    ptb0: &Points,
+    theodolite0: [&[f64]; 2],
+    cpa1: &Points,
+    ptb1: &Points,
+    opts: &CpaFitOptions,
+) -> Result<[AxisCalibration; 2]> {
+    let axis = |a: usize| {
+        calibrate_axis(ptb0, theodolite0[a], cpa1, ptb1, &CpaFitOptions { axis: a, ..opts.clone() })
+            .map_err(|e| e.within(&format!("axis {a}")))
+    };
     #[cfg(not(target_arch = "wasm32"))]
     let (z, x) = rayon::join(|| axis(0), || axis(1));
     #[cfg(target_arch = "wasm32")]

@@ -30,9 +30,9 @@
 
 mod calibrate;
 
-pub use calibrate::{calibrate_axes, calibrate_axis, cpa_request, AxisCalibration, CpaFitOptions};
 pub use crate::lookup::CpaLookup;
 pub(crate) use calibrate::check_stages;
+pub use calibrate::{calibrate_axes, calibrate_axis, cpa_request, AxisCalibration, CpaFitOptions};
 
 use crate::error::{Error, Result};
 use crate::points::Points;
@@ -202,13 +202,21 @@ fn set_at(errors: &CpaErrors, truth: &[[f64; 2]], theodolite: [Vec<f64>; 2]) -> 
             cpa.push(p[axis] - errors.cpa(axis, *p));
         }
     }
-    Ok(CpaSet { truth: Points::new(t, 2, "truth")?, ptb: Points::new(ptb, 2, "ptb")?, cpa: Points::new(cpa, 2, "cpa")?, theodolite })
+    Ok(CpaSet {
+        truth: Points::new(t, 2, "truth")?,
+        ptb: Points::new(ptb, 2, "ptb")?,
+        cpa: Points::new(cpa, 2, "cpa")?,
+        theodolite,
+    })
 }
 
 /// Simulate the §4.5.4 case (eq. 4.33–4.35); see the module comment for every reading.
 pub fn simulate_cpa(opts: CpaOptions) -> Result<CpaSimulation> {
     if opts.teeth == 0 || opts.teeth > 10_000 {
-        return Err(Error::field("teeth", format!("a number of rotor teeth in 1..=10000 (got {})", opts.teeth)));
+        return Err(Error::field(
+            "teeth",
+            format!("a number of rotor teeth in 1..=10000 (got {})", opts.teeth),
+        ));
     }
     let side2 = grid_side(opts.n2, "n2")?;
     let side1 = grid_side(opts.n1, "n1")?;
@@ -220,16 +228,22 @@ pub fn simulate_cpa(opts: CpaOptions) -> Result<CpaSimulation> {
     }
     let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed);
     let normal = |v: f64| Normal::new(0.0, v.sqrt()).expect("positive constant variance");
-    let (ptb_n, hi_n, lo_n, eps_n) = (normal(PTB_COEFF_VAR), normal(CPA_HIGH_COEFF_VAR), normal(CPA_LOW_COEFF_VAR), normal(THEODOLITE_NOISE_VAR));
-    let draw_pairs = |dist: &Normal<f64>, count: usize, rng: &mut rand::rngs::StdRng| -> (Vec<f64>, Vec<f64>) {
-        let mut a = Vec::with_capacity(count);
-        let mut b = Vec::with_capacity(count);
-        for _ in 0..count {
-            a.push(dist.sample(rng));
-            b.push(dist.sample(rng));
-        }
-        (a, b)
-    };
+    let (ptb_n, hi_n, lo_n, eps_n) = (
+        normal(PTB_COEFF_VAR),
+        normal(CPA_HIGH_COEFF_VAR),
+        normal(CPA_LOW_COEFF_VAR),
+        normal(THEODOLITE_NOISE_VAR),
+    );
+    let draw_pairs =
+        |dist: &Normal<f64>, count: usize, rng: &mut rand::rngs::StdRng| -> (Vec<f64>, Vec<f64>) {
+            let mut a = Vec::with_capacity(count);
+            let mut b = Vec::with_capacity(count);
+            for _ in 0..count {
+                a.push(dist.sample(rng));
+                b.push(dist.sample(rng));
+            }
+            (a, b)
+        };
     let mut ptb_coeffs = Vec::new();
     for _ in 0..2 {
         ptb_coeffs.push(draw_pairs(&ptb_n, PTB_HARMONICS, &mut rng));
@@ -238,7 +252,14 @@ pub fn simulate_cpa(opts: CpaOptions) -> Result<CpaSimulation> {
     for (c, d) in ptb_coeffs {
         let (ah, bh) = draw_pairs(&hi_n, CPA_HIGH_HARMONICS, &mut rng);
         let (al, bl) = draw_pairs(&lo_n, CPA_LOW_HARMONICS, &mut rng);
-        axes.push(AxisErrors { ptb_c: c, ptb_d: d, cpa_a_high: ah, cpa_b_high: bh, cpa_a_low: al, cpa_b_low: bl });
+        axes.push(AxisErrors {
+            ptb_c: c,
+            ptb_d: d,
+            cpa_a_high: ah,
+            cpa_b_high: bh,
+            cpa_a_low: al,
+            cpa_b_low: bl,
+        });
     }
     let x = axes.pop().expect("two axes");
     let z = axes.pop().expect("two axes");
@@ -316,13 +337,24 @@ fn check_reference_noise(variance: f64) -> Result<f64> {
 /// likelihood sends it to its lower bound, which made stage 0's 99 % band cover the truth on
 /// only 88–92 % of the held-out points on 6 of 10 seed-axes (`cargo bench --bench cpa`). It is
 /// also stage 1's noise floor (below).
-pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm, reference_noise_variance: f64) -> Result<Value> {
+pub fn cpa_preset_form(
+    teeth: usize,
+    axis: usize,
+    form: KernelForm,
+    reference_noise_variance: f64,
+) -> Result<Value> {
     const STAGE1_LENGTHSCALE_MIN: f64 = 1.0;
     if teeth == 0 || teeth > 10_000 {
-        return Err(Error::field("teeth", format!("a number of rotor teeth in 1..=10000 (got {teeth})")));
+        return Err(Error::field(
+            "teeth",
+            format!("a number of rotor teeth in 1..=10000 (got {teeth})"),
+        ));
     }
     if axis > 1 {
-        return Err(Error::field("axis", format!("0 (z, azimuth) or 1 (x, elevation) (got {axis})")));
+        return Err(Error::field(
+            "axis",
+            format!("0 (z, azimuth) or 1 (x, elevation) (got {axis})"),
+        ));
     }
     let reference_noise_variance = check_reference_noise(reference_noise_variance)?;
     let two_pi = 2.0 * PI;
@@ -355,8 +387,12 @@ pub fn cpa_preset_form(teeth: usize, axis: usize, form: KernelForm, reference_no
     // leave a factor of 1000. In the product only σ_H²·σ_L² is identifiable, so σ_L² is
     // fixed at 1 and σ_H² carries the amplitude.
     let kernel = match form {
-        KernelForm::Product => json!({"type": "product", "factors": [high(1e-4, [1e-8, 1e-1]), low(1.0, &["period", "variance", "lengthscale"], [1e-8, 1e-1])]}),
-        KernelForm::Sum => json!({"type": "sum", "terms": [high(1e-4, [1e-8, 1e-1]), low(1e-4, &["period", "lengthscale"], [1e-8, 1e-1])]}),
+        KernelForm::Product => {
+            json!({"type": "product", "factors": [high(1e-4, [1e-8, 1e-1]), low(1.0, &["period", "variance", "lengthscale"], [1e-8, 1e-1])]})
+        }
+        KernelForm::Sum => {
+            json!({"type": "sum", "terms": [high(1e-4, [1e-8, 1e-1]), low(1e-4, &["period", "lengthscale"], [1e-8, 1e-1])]})
+        }
     };
     let stage1 = json!({
         "optimize": optimize,
@@ -398,7 +434,8 @@ pub fn kernel_presets(dims: usize, teeth: usize, axis: usize) -> Result<Value> {
     let mut ptb = leaf("periodic");
     ptb["period"] = per(2.0 * PI);
     ptb["fixed"] = json!(["period"]);
-    let noise = json!({"type": "gaussian", "variance": 1e-8, "fixed": false, "bounds": [1e-14, 1e-4]});
+    let noise =
+        json!({"type": "gaussian", "variance": 1e-8, "fixed": false, "bounds": [1e-14, 1e-4]});
     let optimize = json!({"restarts": 4, "maxIter": 200, "seed": 0});
     let mean = json!({"type": "input", "dim": axis});
     let entry = |id: &str, label: &str, kernel: Value| json!({"id": id, "label": label, "kernel": kernel, "noise": noise, "optimize": optimize, "mean": mean});

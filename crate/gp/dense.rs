@@ -4,8 +4,8 @@
 
 use super::evidence::{posterior, posterior_with_gradient, Posterior};
 use super::mean::Mean;
-use super::noise::Noise;
 use super::model::{FitOptions, FitReport, Prediction};
+use super::noise::Noise;
 use crate::error::{Error, Result};
 use crate::kernels::{kernel_diagonal, kernel_matrix, Kernel, KernelExt};
 use crate::linalg::{check_dense, JitterPolicy};
@@ -28,13 +28,28 @@ pub struct DenseGp {
 
 impl DenseGp {
     /// Condition a GP on (x, y), optimising hyperparameters when `options.optimize` is set.
-    pub fn fit(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions) -> Result<Self> {
+    pub fn fit(
+        x: Points,
+        y: Vec<f64>,
+        kernel: Box<dyn Kernel>,
+        mean: Mean,
+        noise: Noise,
+        options: &FitOptions,
+    ) -> Result<Self> {
         Self::fit_observed(x, y, kernel, mean, noise, options, &|| {})
     }
 
     /// [`fit`](Self::fit), calling `on_evaluation` after every likelihood evaluation of the
     /// optimiser (progress reporting).
-    pub fn fit_observed(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions, on_evaluation: &dyn Fn()) -> Result<Self> {
+    pub fn fit_observed(
+        x: Points,
+        y: Vec<f64>,
+        kernel: Box<dyn Kernel>,
+        mean: Mean,
+        noise: Noise,
+        options: &FitOptions,
+        on_evaluation: &dyn Fn(),
+    ) -> Result<Self> {
         validate(&x, &y, kernel.as_ref(), &mean, &noise)?;
         // K̃, its factor, and K̃⁻¹ for the gradient
         check_dense("the training covariance", x.len(), x.len(), 3)?;
@@ -56,7 +71,8 @@ impl DenseGp {
                 let (k, nz) = &mut *s;
                 let used = k.set_theta(theta);
                 nz.set_theta(&theta[used..]);
-                let (post, grad) = posterior_with_gradient(k.as_ref(), nz, &x, &residual, options.jitter)?;
+                let (post, grad) =
+                    posterior_with_gradient(k.as_ref(), nz, &x, &residual, options.jitter)?;
                 on_evaluation();
                 Ok((post.lml, grad))
             };
@@ -71,7 +87,13 @@ impl DenseGp {
         if post.chol.jitter > 0.0 {
             warnings.push(format!("jitter {:.3e} was added to the diagonal of K(X, X) + Σ to make it positive definite", post.chol.jitter));
         }
-        let report = FitReport { jitter: post.chol.jitter, log_marginal_likelihood: post.lml, optimizer, warnings, ..FitReport::default() };
+        let report = FitReport {
+            jitter: post.chol.jitter,
+            log_marginal_likelihood: post.lml,
+            optimizer,
+            warnings,
+            ..FitReport::default()
+        };
         Ok(DenseGp { kernel, mean, noise, x, y, jitter_policy: options.jitter, post, report })
     }
 
@@ -113,7 +135,11 @@ impl DenseGp {
     pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
         let n = self.kernel.n_theta() + self.noise.n_theta();
         if theta.len() != n {
-            return Err(Error::shape("theta", format!("{n} log-space values"), theta.len().to_string()));
+            return Err(Error::shape(
+                "theta",
+                format!("{n} log-space values"),
+                theta.len().to_string(),
+            ));
         }
         if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
             return Err(Error::field(format!("theta[{i}]"), "a finite number"));
@@ -121,13 +147,18 @@ impl DenseGp {
         let (k, nz) = with_theta(self.kernel.as_ref(), &self.noise, theta);
         let residual = residual(&self.x, &self.y, &self.mean);
         // The optimiser's one-pass path, so that gradient tests cover what fitting runs.
-        let (post, grad) = posterior_with_gradient(k.as_ref(), &nz, &self.x, &residual, self.jitter_policy)?;
+        let (post, grad) =
+            posterior_with_gradient(k.as_ref(), &nz, &self.x, &residual, self.jitter_policy)?;
         Ok((post.lml, grad))
     }
 
     fn check_query(&self, xq: &Points) -> Result<()> {
         if xq.dims() != self.x.dims() {
-            return Err(Error::shape("xq", format!("{} columns like the training inputs", self.x.dims()), format!("{} columns", xq.dims())));
+            return Err(Error::shape(
+                "xq",
+                format!("{} columns like the training inputs", self.x.dims()),
+                format!("{} columns", xq.dims()),
+            ));
         }
         Ok(())
     }
@@ -144,7 +175,8 @@ impl DenseGp {
         let mean: Vec<f64> = (0..m)
             .map(|j| {
                 let col = ks.col(j);
-                self.mean.eval(xq.row(j)) + (0..self.x.len()).map(|i| col[i] * self.post.alpha[i]).sum::<f64>()
+                self.mean.eval(xq.row(j))
+                    + (0..self.x.len()).map(|i| col[i] * self.post.alpha[i]).sum::<f64>()
             })
             .collect();
         let mut v = ks;
@@ -187,7 +219,10 @@ impl DenseGp {
         Ok((0..xq.len())
             .map(|j| {
                 let q = xq.row(j);
-                self.mean.eval(q) + (0..n).map(|i| self.kernel.eval(self.x.row(i), q, false) * self.post.alpha[i]).sum::<f64>()
+                self.mean.eval(q)
+                    + (0..n)
+                        .map(|i| self.kernel.eval(self.x.row(i), q, false) * self.post.alpha[i])
+                        .sum::<f64>()
             })
             .collect())
     }
@@ -199,12 +234,22 @@ impl DenseGp {
 
 /// The training data every engine checks before it fits: at least one point, one finite target
 /// per input row, a kernel and a mean that read existing columns, a likelihood of the right size.
-pub(crate) fn validate(x: &Points, y: &[f64], kernel: &dyn Kernel, mean: &Mean, noise: &Noise) -> Result<()> {
+pub(crate) fn validate(
+    x: &Points,
+    y: &[f64],
+    kernel: &dyn Kernel,
+    mean: &Mean,
+    noise: &Noise,
+) -> Result<()> {
     if x.is_empty() {
         return Err(Error::field("x", "at least one training point"));
     }
     if x.len() != y.len() {
-        return Err(Error::shape("y", format!("{} values, one per row of x", x.len()), y.len().to_string()));
+        return Err(Error::shape(
+            "y",
+            format!("{} values, one per row of x", x.len()),
+            y.len().to_string(),
+        ));
     }
     if let Some(i) = y.iter().position(|v| !v.is_finite()) {
         return Err(Error::field(format!("y[{i}]"), format!("a finite number (got {})", y[i])));
@@ -234,20 +279,39 @@ fn with_theta(kernel: &dyn Kernel, noise: &Noise, theta: &[f64]) -> (Box<dyn Ker
 
 /// What every engine reports of an optimisation: failed evaluations, and each free
 /// hyperparameter whose optimum sits on a bound (`kernel` and `noise` at the optimum).
-pub(crate) fn optimizer_warnings(report: &crate::optimize::OptimizeReport, kernel: &dyn Kernel, noise: &Noise, bounds: &[(f64, f64)]) -> Vec<String> {
+pub(crate) fn optimizer_warnings(
+    report: &crate::optimize::OptimizeReport,
+    kernel: &dyn Kernel,
+    noise: &Noise,
+    bounds: &[(f64, f64)],
+) -> Vec<String> {
     let mut out = Vec::new();
     let failed: usize = report.starts.iter().map(|s| s.failed_evaluations).sum();
     if failed > 0 {
         out.push(format!("{failed} optimiser evaluations failed (indefinite covariance or non-finite values) and were skipped"));
     }
-    out.extend(at_bounds(kernel, noise, &report.theta, bounds).into_iter().map(|(path, at)| format!("{path} ended at its {at} bound; consider widening it")));
+    out.extend(
+        at_bounds(kernel, noise, &report.theta, bounds)
+            .into_iter()
+            .map(|(path, at)| format!("{path} ended at its {at} bound; consider widening it")),
+    );
     out
 }
 
 /// Free hyperparameters whose optimum sits on a bound (within 1e-3 in log space: the
 /// logistic reparametrisation approaches a bound but never lands on it).
-fn at_bounds(kernel: &dyn Kernel, noise: &Noise, theta: &[f64], bounds: &[(f64, f64)]) -> Vec<(String, &'static str)> {
-    let mut names: Vec<String> = kernel.hyperparameter_list().into_iter().filter(|h| !h.fixed).map(|h| format!("kernel.{}", h.path)).collect();
+fn at_bounds(
+    kernel: &dyn Kernel,
+    noise: &Noise,
+    theta: &[f64],
+    bounds: &[(f64, f64)],
+) -> Vec<(String, &'static str)> {
+    let mut names: Vec<String> = kernel
+        .hyperparameter_list()
+        .into_iter()
+        .filter(|h| !h.fixed)
+        .map(|h| format!("kernel.{}", h.path))
+        .collect();
     if noise.n_theta() == 1 {
         names.push("noise.variance".into());
     }

@@ -23,12 +23,23 @@ pub struct Posterior {
 }
 
 /// K̃ = K(X, X) + Σ, factorised, and the log marginal likelihood.
-pub fn posterior(kernel: &dyn Kernel, noise: &Noise, x: &Points, residual: &[f64], jitter: JitterPolicy) -> Result<Posterior> {
+pub fn posterior(
+    kernel: &dyn Kernel,
+    noise: &Noise,
+    x: &Points,
+    residual: &[f64],
+    jitter: JitterPolicy,
+) -> Result<Posterior> {
     condition(kernel_matrix_symmetric(kernel, x), noise, residual, jitter)
 }
 
 /// Add Σ to a kernel matrix K(X, X), factorise, and evaluate eq. (2.37).
-fn condition(mut k: faer::Mat<f64>, noise: &Noise, residual: &[f64], jitter: JitterPolicy) -> Result<Posterior> {
+fn condition(
+    mut k: faer::Mat<f64>,
+    noise: &Noise,
+    residual: &[f64],
+    jitter: JitterPolicy,
+) -> Result<Posterior> {
     noise.add_to(&mut k);
     let chol = Cholesky::new(k.as_ref(), jitter, "the training covariance K(X, X) + Σ")?;
     let alpha = chol.solve_vec(residual);
@@ -80,7 +91,13 @@ const GRAD_CACHE_BYTES: usize = 64 << 20;
 /// from one `eval_grad` call per pair (one exp for the SE kernel instead of two), and the
 /// gradient then only reads the cached ∂K/∂θ. Same value and gradient as the two-pass path
 /// up to rounding: this is what the optimiser calls on every evaluation.
-pub fn posterior_with_gradient(kernel: &dyn Kernel, noise: &Noise, x: &Points, residual: &[f64], jitter: JitterPolicy) -> Result<(Posterior, Vec<f64>)> {
+pub fn posterior_with_gradient(
+    kernel: &dyn Kernel,
+    noise: &Noise,
+    x: &Points,
+    residual: &[f64],
+    jitter: JitterPolicy,
+) -> Result<(Posterior, Vec<f64>)> {
     let n = x.len();
     let nk = kernel.n_theta();
     let pairs = n * (n + 1) / 2;

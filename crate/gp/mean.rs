@@ -24,31 +24,53 @@ impl Mean {
 
     pub fn check_input_dims(&self, dims: usize) -> Result<()> {
         match *self {
-            Mean::Input(d) if d >= dims => Err(Error::shape("mean.dim", format!("an input dimension below {dims}"), d.to_string())),
+            Mean::Input(d) if d >= dims => Err(Error::shape(
+                "mean.dim",
+                format!("an input dimension below {dims}"),
+                d.to_string(),
+            )),
             _ => Ok(()),
         }
     }
 
     pub fn from_spec(spec: &Value) -> Result<Self> {
-        let obj = spec.as_object().ok_or_else(|| Error::field("mean", "an object such as {\"type\": \"input\", \"dim\": 0}"))?;
-        let ty = obj.get("type").and_then(Value::as_str).ok_or_else(|| Error::field("mean.type", "one of zero, constant, input"))?;
+        let obj = spec.as_object().ok_or_else(|| {
+            Error::field("mean", "an object such as {\"type\": \"input\", \"dim\": 0}")
+        })?;
+        let ty = obj
+            .get("type")
+            .and_then(Value::as_str)
+            .ok_or_else(|| Error::field("mean.type", "one of zero, constant, input"))?;
         let allowed: &[&str] = match ty {
             "zero" => &["type"],
             "constant" => &["type", "value"],
             "input" => &["type", "dim"],
-            other => return Err(Error::field("mean.type", format!("one of zero, constant, input (got \"{other}\")"))),
+            other => {
+                return Err(Error::field(
+                    "mean.type",
+                    format!("one of zero, constant, input (got \"{other}\")"),
+                ))
+            }
         };
         if let Some(k) = obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-            return Err(Error::field(format!("mean.{}", crate::error::key(k)), format!("no such field; a {ty} mean takes {}", allowed.join(", "))));
+            return Err(Error::field(
+                format!("mean.{}", crate::error::key(k)),
+                format!("no such field; a {ty} mean takes {}", allowed.join(", ")),
+            ));
         }
         Ok(match ty {
             "zero" => Mean::Zero,
             "constant" => Mean::Constant(
-                obj.get("value").and_then(Value::as_f64).filter(|v| v.is_finite()).ok_or_else(|| Error::field("mean.value", "a finite number"))?,
+                obj.get("value")
+                    .and_then(Value::as_f64)
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| Error::field("mean.value", "a finite number"))?,
             ),
             _ => Mean::Input(match obj.get("dim") {
                 None => 0,
-                Some(v) => v.as_u64().filter(|&d| d < 1 << 16).ok_or_else(|| Error::field("mean.dim", "a non-negative integer input dimension"))? as usize,
+                Some(v) => v.as_u64().filter(|&d| d < 1 << 16).ok_or_else(|| {
+                    Error::field("mean.dim", "a non-negative integer input dimension")
+                })? as usize,
             }),
         })
     }

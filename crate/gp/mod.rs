@@ -7,9 +7,12 @@ mod mean;
 mod model;
 mod noise;
 
-pub(crate) use dense::{optimizer_warnings, validate};
 pub use dense::DenseGp;
+pub(crate) use dense::{optimizer_warnings, validate};
 pub use evidence::{lml_gradient, posterior, posterior_with_gradient, Posterior};
 pub use mean::Mean;
-pub use model::{plan_engine, CostEstimate, CostModel, CrossValidation, Engine, EngineChoice, EnginePlan, FitOptions, FitReport, FourierOptions, GpModel, NoiseForm, Prediction, Samples, COST_MODEL};
+pub use model::{
+    plan_engine, CostEstimate, CostModel, CrossValidation, Engine, EngineChoice, EnginePlan,
+    FitOptions, FitReport, FourierOptions, GpModel, NoiseForm, Prediction, Samples, COST_MODEL,
+};
 pub use noise::{FixedNoise, LearnedNoise, Noise, DEFAULT_NOISE_BOUNDS};

@@ -53,9 +53,15 @@ impl Engine {
                 "auto" => Ok(Engine::Auto),
                 "dense" => Ok(Engine::Dense),
                 "fourier" => Ok(Engine::Fourier),
-                other => Err(Error::field(field, format!("one of \"auto\", \"dense\", \"fourier\" (got \"{other}\")"))),
+                other => Err(Error::field(
+                    field,
+                    format!("one of \"auto\", \"dense\", \"fourier\" (got \"{other}\")"),
+                )),
             },
-            Some(other) => Err(Error::field(field, format!("one of \"auto\", \"dense\", \"fourier\" (got {other})"))),
+            Some(other) => Err(Error::field(
+                field,
+                format!("one of \"auto\", \"dense\", \"fourier\" (got {other})"),
+            )),
         }
     }
 }
@@ -80,12 +86,34 @@ impl FourierOptions {
     pub fn parse(v: Option<&Value>, field: &str) -> Result<Self> {
         let mut o = FourierOptions::default();
         let Some(v) = v.filter(|v| !v.is_null()) else { return Ok(o) };
-        let obj = v.as_object().ok_or_else(|| Error::field(field, "an object {tolerance?, maxFeatures?}"))?;
+        let obj = v
+            .as_object()
+            .ok_or_else(|| Error::field(field, "an object {tolerance?, maxFeatures?}"))?;
         for (k, x) in obj {
             match k.as_str() {
-                "tolerance" => o.tolerance = x.as_f64().filter(|t| *t > 0.0 && *t < 1.0).ok_or_else(|| Error::field(format!("{field}.tolerance"), format!("a number in (0, 1) (got {x})")))?,
-                "maxFeatures" => o.max_features = x.as_u64().filter(|m| (1..=100_000).contains(m)).ok_or_else(|| Error::field(format!("{field}.maxFeatures"), format!("a whole number in 1..=100000 (got {x})")))? as usize,
-                _ => return Err(Error::field(format!("{field}.{}", crate::error::key(k)), "no such option; use tolerance, maxFeatures")),
+                "tolerance" => {
+                    o.tolerance = x.as_f64().filter(|t| *t > 0.0 && *t < 1.0).ok_or_else(|| {
+                        Error::field(
+                            format!("{field}.tolerance"),
+                            format!("a number in (0, 1) (got {x})"),
+                        )
+                    })?
+                }
+                "maxFeatures" => {
+                    o.max_features =
+                        x.as_u64().filter(|m| (1..=100_000).contains(m)).ok_or_else(|| {
+                            Error::field(
+                                format!("{field}.maxFeatures"),
+                                format!("a whole number in 1..=100000 (got {x})"),
+                            )
+                        })? as usize
+                }
+                _ => {
+                    return Err(Error::field(
+                        format!("{field}.{}", crate::error::key(k)),
+                        "no such option; use tolerance, maxFeatures",
+                    ))
+                }
             }
         }
         Ok(o)
@@ -106,7 +134,12 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     fn default() -> Self {
-        FitOptions { optimize: Some(OptimizeOptions::default()), jitter: JitterPolicy::default(), engine: Engine::Auto, fourier: FourierOptions::default() }
+        FitOptions {
+            optimize: Some(OptimizeOptions::default()),
+            jitter: JitterPolicy::default(),
+            engine: Engine::Auto,
+            fourier: FourierOptions::default(),
+        }
     }
 }
 
@@ -215,18 +248,34 @@ pub struct CostModel {
 /// The reference machine's constants (see [`CostModel`]): dense 5.8e-11–3.6e-10 s/N³ measured
 /// at N = 1600…200, Fourier 5e-11 s/K³ at K = 277 and 2e-5 s per evaluation at K ≤ 53, setup
 /// 1.5e-8–2e-8 s per N·K.
-pub const COST_MODEL: CostModel = CostModel { dense_per_n3: 6e-11, dense_per_n2: 3e-8, fourier_gram_per_nk2: 6e-10, fourier_setup_per_nk: 1.5e-8, fourier_per_k3: 5e-11, fourier_per_evaluation: 1e-5 };
+pub const COST_MODEL: CostModel = CostModel {
+    dense_per_n3: 6e-11,
+    dense_per_n2: 3e-8,
+    fourier_gram_per_nk2: 6e-10,
+    fourier_setup_per_nk: 1.5e-8,
+    fourier_per_k3: 5e-11,
+    fourier_per_evaluation: 1e-5,
+};
 
 impl CostModel {
     pub fn dense_seconds(&self, n: usize, evaluations: usize) -> f64 {
         let n = n as f64;
         (self.dense_per_n3 * n * n * n + self.dense_per_n2 * n * n) * evaluations as f64
     }
-    pub fn fourier_seconds(&self, n: usize, features: usize, rank: usize, lattice: bool, evaluations: usize) -> f64 {
+    pub fn fourier_seconds(
+        &self,
+        n: usize,
+        features: usize,
+        rank: usize,
+        lattice: bool,
+        evaluations: usize,
+    ) -> f64 {
         let (n, k) = (n as f64, (features + rank) as f64);
         // With a lattice only the blocks with the factor F are formed by matmul.
         let gram_cols = if lattice { rank as f64 } else { k };
-        self.fourier_setup_per_nk * n * features as f64 + self.fourier_gram_per_nk2 * n * gram_cols * k + (self.fourier_per_k3 * k * k * k + self.fourier_per_evaluation) * evaluations as f64
+        self.fourier_setup_per_nk * n * features as f64
+            + self.fourier_gram_per_nk2 * n * gram_cols * k
+            + (self.fourier_per_k3 * k * k * k + self.fourier_per_evaluation) * evaluations as f64
     }
 }
 
@@ -291,18 +340,30 @@ pub struct EnginePlan {
 
 /// Choose the engine for a fit of `n` points of `dims` columns with a likelihood of shape
 /// `noise` (errors: a forced engine that cannot fit this exactly).
-pub fn plan_engine(kernel: &dyn Kernel, dims: usize, n: usize, noise: NoiseForm, options: &FitOptions) -> Result<EnginePlan> {
+pub fn plan_engine(
+    kernel: &dyn Kernel,
+    dims: usize,
+    n: usize,
+    noise: NoiseForm,
+    options: &FitOptions,
+) -> Result<EnginePlan> {
     let evaluations = options.expected_evaluations();
     let requested = options.engine;
     // Why the Fourier engine cannot take it, or its basis.
-    let fourier: std::result::Result<FourierBasis, String> = match (requested, noise.fourier_compatible()) {
-        (Engine::Dense, _) => Err("the dense engine was requested".into()),
-        (_, Err(why)) => Err(why),
-        (_, Ok(())) => match FourierBasis::new(kernel, dims, options.fourier.tolerance, options.fourier.max_features)? {
-            Ok(b) => Ok(b),
-            Err(why) => Err(format!("the kernel has no exact Fourier basis: {why}")),
-        },
-    };
+    let fourier: std::result::Result<FourierBasis, String> =
+        match (requested, noise.fourier_compatible()) {
+            (Engine::Dense, _) => Err("the dense engine was requested".into()),
+            (_, Err(why)) => Err(why),
+            (_, Ok(())) => match FourierBasis::new(
+                kernel,
+                dims,
+                options.fourier.tolerance,
+                options.fourier.max_features,
+            )? {
+                Ok(b) => Ok(b),
+                Err(why) => Err(format!("the kernel has no exact Fourier basis: {why}")),
+            },
+        };
     let rank = match noise {
         NoiseForm::LowRank(r) => r,
         _ => 0,
@@ -310,8 +371,15 @@ pub fn plan_engine(kernel: &dyn Kernel, dims: usize, n: usize, noise: NoiseForm,
     let dense_cost = COST_MODEL.dense_seconds(n, evaluations);
     let dense_bytes = (n as u64).saturating_mul(n as u64).saturating_mul(3 * 8);
     let dense_fits = dense_bytes <= dense_budget();
-    let fourier_cost = fourier.as_ref().ok().map(|b| COST_MODEL.fourier_seconds(n, b.n_columns(), rank, b.has_lattice(), evaluations));
-    let mut choice = EngineChoice { requested: requested.name().into(), cost: CostEstimate { dense: Some(dense_cost), fourier: fourier_cost }, ..Default::default() };
+    let fourier_cost = fourier
+        .as_ref()
+        .ok()
+        .map(|b| COST_MODEL.fourier_seconds(n, b.n_columns(), rank, b.has_lattice(), evaluations));
+    let mut choice = EngineChoice {
+        requested: requested.name().into(),
+        cost: CostEstimate { dense: Some(dense_cost), fourier: fourier_cost },
+        ..Default::default()
+    };
     let use_fourier = match (requested, &fourier) {
         (Engine::Fourier, Err(why)) => return Err(Error::field("engine", format!("a kernel and likelihood the Fourier engine fits exactly: products of periodic kernels with fixed periods or sums of them, with σ² I (+ F Fᵀ) noise (got {why}); use engine \"dense\" or \"auto\""))),
         (Engine::Fourier, Ok(_)) => {
@@ -349,7 +417,10 @@ pub fn plan_engine(kernel: &dyn Kernel, dims: usize, n: usize, noise: NoiseForm,
         let k = (b.n_columns() + rank) as u64;
         choice.name = "fourier".into();
         choice.features = b.n_columns();
-        let bytes = (n as u64).saturating_mul(k).saturating_mul(2 * 8).saturating_add(k.saturating_mul(k).saturating_mul(4 * 8));
+        let bytes = (n as u64)
+            .saturating_mul(k)
+            .saturating_mul(2 * 8)
+            .saturating_add(k.saturating_mul(k).saturating_mul(4 * 8));
         Ok(EnginePlan { choice, basis: Some(b), bytes, within_budget: bytes <= dense_budget() })
     } else {
         choice.name = "dense".into();
@@ -385,12 +456,27 @@ pub struct GpModel {
 impl GpModel {
     /// Condition a GP on (x, y) on the engine `options.engine` (or the one `auto` chooses),
     /// optimising hyperparameters when `options.optimize` is set.
-    pub fn fit(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions) -> Result<Self> {
+    pub fn fit(
+        x: Points,
+        y: Vec<f64>,
+        kernel: Box<dyn Kernel>,
+        mean: Mean,
+        noise: Noise,
+        options: &FitOptions,
+    ) -> Result<Self> {
         Self::fit_observed(x, y, kernel, mean, noise, options, &|| {})
     }
 
     /// [`fit`](Self::fit), calling `on_evaluation` after every likelihood evaluation.
-    pub fn fit_observed(x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions, on_evaluation: &dyn Fn()) -> Result<Self> {
+    pub fn fit_observed(
+        x: Points,
+        y: Vec<f64>,
+        kernel: Box<dyn Kernel>,
+        mean: Mean,
+        noise: Noise,
+        options: &FitOptions,
+        on_evaluation: &dyn Fn(),
+    ) -> Result<Self> {
         kernel.check_input_dims(x.dims()).map_err(|e| e.within("kernel"))?;
         noise.check_len(x.len())?;
         let plan = plan_engine(kernel.as_ref(), x.dims(), x.len(), NoiseForm::of(&noise), options)?;
@@ -399,7 +485,16 @@ impl GpModel {
 
     /// Fit on the engine of an [`EnginePlan`] made for these inputs.
     #[allow(clippy::too_many_arguments)]
-    pub fn fit_planned(plan: EnginePlan, x: Points, y: Vec<f64>, kernel: Box<dyn Kernel>, mean: Mean, noise: Noise, options: &FitOptions, on_evaluation: &dyn Fn()) -> Result<Self> {
+    pub fn fit_planned(
+        plan: EnginePlan,
+        x: Points,
+        y: Vec<f64>,
+        kernel: Box<dyn Kernel>,
+        mean: Mean,
+        noise: Noise,
+        options: &FitOptions,
+        on_evaluation: &dyn Fn(),
+    ) -> Result<Self> {
         let EnginePlan { choice, basis, .. } = plan;
         match basis {
             None => {
@@ -409,12 +504,27 @@ impl GpModel {
                 Ok(GpModel { fitted: Fitted::Dense(Box::new(m)), report, options: options.clone() })
             }
             Some(basis) => {
-                let (learned, factor) = fourier_noise(&noise).map_err(|why| Error::field("noise", why))?;
-                let m = FourierGp::fit_with_basis(basis, x, y, kernel, mean, learned.clone(), factor, options, on_evaluation)?;
+                let (learned, factor) =
+                    fourier_noise(&noise).map_err(|why| Error::field("noise", why))?;
+                let m = FourierGp::fit_with_basis(
+                    basis,
+                    x,
+                    y,
+                    kernel,
+                    mean,
+                    learned.clone(),
+                    factor,
+                    options,
+                    on_evaluation,
+                )?;
                 let mut report = m.report().clone();
                 report.engine = choice;
                 let noise = Noise { fixed: noise.fixed, learned: Some(m.noise().clone()) };
-                Ok(GpModel { fitted: Fitted::Fourier(Box::new(m), noise), report, options: options.clone() })
+                Ok(GpModel {
+                    fitted: Fitted::Fourier(Box::new(m), noise),
+                    report,
+                    options: options.clone(),
+                })
             }
         }
     }
@@ -533,8 +643,26 @@ impl GpModel {
                 let Ok((learned, factor)) = fourier_noise(m.noise()) else { return Ok(None) };
                 let fixed = LearnedNoise { fixed: true, ..learned };
                 let opts = FitOptions { optimize: None, ..self.options.clone() };
-                let Ok(basis) = FourierBasis::new(m.kernel(), xq.dims(), opts.fourier.tolerance, opts.fourier.max_features)? else { return Ok(None) };
-                let twin = FourierGp::fit_with_basis(basis, m.train_x().clone(), m.train_y().to_vec(), m.kernel().clone_box(), m.mean(), fixed, factor, &opts, &|| {})?;
+                let Ok(basis) = FourierBasis::new(
+                    m.kernel(),
+                    xq.dims(),
+                    opts.fourier.tolerance,
+                    opts.fourier.max_features,
+                )?
+                else {
+                    return Ok(None);
+                };
+                let twin = FourierGp::fit_with_basis(
+                    basis,
+                    m.train_x().clone(),
+                    m.train_y().to_vec(),
+                    m.kernel().clone_box(),
+                    m.mean(),
+                    fixed,
+                    factor,
+                    &opts,
+                    &|| {},
+                )?;
                 Ok(Some(twin.predictive_factor(xq)?))
             }
         }
@@ -559,7 +687,11 @@ impl GpModel {
         let p = self.predict(xq, true)?;
         let cov = p.cov.expect("asked for covariance");
         let c = Mat::from_fn(m, m, |i, j| cov[i * m + j]);
-        let chol = Cholesky::new(c.as_ref(), self.options.jitter, "the predictive covariance at the sample points")?;
+        let chol = Cholesky::new(
+            c.as_ref(),
+            self.options.jitter,
+            "the predictive covariance at the sample points",
+        )?;
         let l = chol.l();
         let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
         let mut values = Vec::with_capacity(n * m);
@@ -581,10 +713,14 @@ impl GpModel {
         let mut fit = serde_json::to_value(&self.report).unwrap_or(Value::Null);
         if let Some(m) = self.as_fourier() {
             fit["lattice"] = Value::from(m.basis().has_lattice());
-            fit["neglectedPriorVariance"] = m.neglected_variance().ok().map_or(Value::Null, Value::from);
+            fit["neglectedPriorVariance"] =
+                m.neglected_variance().ok().map_or(Value::Null, Value::from);
         }
         // enough for the same basis on reload (the cap only rejects, it never truncates)
-        let fourier = FourierOptions { max_features: self.options.fourier.max_features.max(self.report.engine.features), ..self.options.fourier };
+        let fourier = FourierOptions {
+            max_features: self.options.fourier.max_features.max(self.report.engine.features),
+            ..self.options.fourier
+        };
         json!({
             "format": "cascal.gp",
             "version": 2,
@@ -610,8 +746,15 @@ impl GpModel {
         let engine = match (format, version) {
             (Some("cascal.gp"), Some(1)) => Engine::Dense,
             (Some("cascal.gp"), Some(2)) => match obj.get("engine") {
-                Some(Value::String(s)) if s == "dense" || s == "fourier" => Engine::parse(obj.get("engine"), "engine")?,
-                _ => return Err(Error::field("engine", "\"dense\" or \"fourier\" (the engine that fitted the model)")),
+                Some(Value::String(s)) if s == "dense" || s == "fourier" => {
+                    Engine::parse(obj.get("engine"), "engine")?
+                }
+                _ => {
+                    return Err(Error::field(
+                        "engine",
+                        "\"dense\" or \"fourier\" (the engine that fitted the model)",
+                    ))
+                }
             },
             (Some("cascal.structured-gp"), Some(1)) => Engine::Fourier,
             (Some("cascal.gp"), _) => return Err(Error::field("version", "1 or 2")),
@@ -625,7 +768,9 @@ impl GpModel {
         let x = crate::spec::points_from_json(get("x")?, "x")?;
         let y = crate::spec::f64_list(get("y")?, "y")?;
         let jitter: JitterPolicy = match obj.get("jitter") {
-            Some(j) => serde_json::from_value(j.clone()).map_err(|e| Error::field("jitter", format!("{{initialRelative, growth, maxRelative}} ({e})")))?,
+            Some(j) => serde_json::from_value(j.clone()).map_err(|e| {
+                Error::field("jitter", format!("{{initialRelative, growth, maxRelative}} ({e})"))
+            })?,
             None if engine == Engine::Fourier => JitterPolicy::default(),
             None => return Err(Error::field("jitter", "present in the model file")),
         };
@@ -638,10 +783,19 @@ impl GpModel {
         } else {
             FourierOptions::parse(obj.get("fourier"), "fourier")?
         };
-        let mut model = GpModel::fit(x, y, kernel, mean, noise, &FitOptions { optimize: None, jitter, engine, fourier })?;
+        let mut model = GpModel::fit(
+            x,
+            y,
+            kernel,
+            mean,
+            noise,
+            &FitOptions { optimize: None, jitter, engine, fourier },
+        )?;
         // The saved report says how the model was fitted (engine choice, optimiser starts,
         // warnings); conditioning again reproduces its jitter and LML.
-        if let Some(saved) = obj.get("fit").and_then(|f| serde_json::from_value::<FitReport>(f.clone()).ok()) {
+        if let Some(saved) =
+            obj.get("fit").and_then(|f| serde_json::from_value::<FitReport>(f.clone()).ok())
+        {
             if !saved.engine.name.is_empty() {
                 model.report.engine = saved.engine;
             }
@@ -661,15 +815,31 @@ fn dense_cross_validate(m: &DenseGp, folds: usize, seed: u64) -> Result<CrossVal
     }
     let mut order: Vec<usize> = (0..n).collect();
     order.shuffle(&mut rand::rngs::StdRng::seed_from_u64(seed));
-    let opts = FitOptions { optimize: None, jitter: m.jitter_policy(), engine: Engine::Dense, ..FitOptions::default() };
-    let rows_of = |rows: &[usize]| Points::new(rows.iter().flat_map(|&r| x.row(r).to_vec()).collect(), x.dims(), "x");
+    let opts = FitOptions {
+        optimize: None,
+        jitter: m.jitter_policy(),
+        engine: Engine::Dense,
+        ..FitOptions::default()
+    };
+    let rows_of = |rows: &[usize]| {
+        Points::new(rows.iter().flat_map(|&r| x.row(r).to_vec()).collect(), x.dims(), "x")
+    };
     let (mut sq_total, mut fold_rms) = (0.0, Vec::with_capacity(folds));
     for f in 0..folds {
-        let (held, kept): (Vec<(usize, usize)>, Vec<(usize, usize)>) = order.iter().copied().enumerate().partition(|(i, _)| i % folds == f);
+        let (held, kept): (Vec<(usize, usize)>, Vec<(usize, usize)>) =
+            order.iter().copied().enumerate().partition(|(i, _)| i % folds == f);
         let held: Vec<usize> = held.into_iter().map(|(_, r)| r).collect();
         let kept: Vec<usize> = kept.into_iter().map(|(_, r)| r).collect();
         let y: Vec<f64> = kept.iter().map(|&i| m.train_y()[i]).collect();
-        let without = DenseGp::fit(rows_of(&kept)?, y, m.kernel().clone_box(), m.mean(), m.noise().subset(&kept), &opts).map_err(|e| e.within(&format!("fold {f}")))?;
+        let without = DenseGp::fit(
+            rows_of(&kept)?,
+            y,
+            m.kernel().clone_box(),
+            m.mean(),
+            m.noise().subset(&kept),
+            &opts,
+        )
+        .map_err(|e| e.within(&format!("fold {f}")))?;
         let pred = without.predict_mean(&rows_of(&held)?)?;
         let sq: f64 = held.iter().zip(&pred).map(|(&i, p)| (m.train_y()[i] - p).powi(2)).sum();
         sq_total += sq;

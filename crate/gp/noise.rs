@@ -23,7 +23,10 @@ pub enum FixedNoise {
     /// One variance per training point.
     PerPoint(Vec<f64>),
     /// Row-major N × N covariance.
-    Full { n: usize, cov: Vec<f64> },
+    Full {
+        n: usize,
+        cov: Vec<f64>,
+    },
     /// F Fᵀ with the N × R factor F: a cascade stage's propagated upstream covariance in
     /// compressed form (eq. 2.34 at rank R), which the Fourier engine takes without forming
     /// N × N.
@@ -44,7 +47,10 @@ impl Default for Noise {
 
 impl Noise {
     pub fn gaussian(variance: f64) -> Self {
-        Noise { fixed: FixedNoise::None, learned: Some(LearnedNoise { variance, bounds: DEFAULT_NOISE_BOUNDS, fixed: false }) }
+        Noise {
+            fixed: FixedNoise::None,
+            learned: Some(LearnedNoise { variance, bounds: DEFAULT_NOISE_BOUNDS, fixed: false }),
+        }
     }
 
     /// A fixed full covariance, optionally plus a diagonal σn² (learned unless `fixed`).
@@ -92,7 +98,14 @@ impl Noise {
                     }
                 }
             }
-            FixedNoise::LowRank(f) => faer::linalg::matmul::matmul(k.as_mut(), faer::Accum::Add, f.as_ref(), f.transpose(), 1.0, faer::Par::Seq),
+            FixedNoise::LowRank(f) => faer::linalg::matmul::matmul(
+                k.as_mut(),
+                faer::Accum::Add,
+                f.as_ref(),
+                f.transpose(),
+                1.0,
+                faer::Par::Seq,
+            ),
         }
         let s = self.homoscedastic_variance();
         (0..n).for_each(|i| k[(i, i)] += s);
@@ -104,36 +117,68 @@ impl Noise {
         let fixed = match &self.fixed {
             FixedNoise::None => FixedNoise::None,
             FixedNoise::PerPoint(v) => FixedNoise::PerPoint(rows.iter().map(|&i| v[i]).collect()),
-            FixedNoise::Full { n, cov } => FixedNoise::Full { n: rows.len(), cov: rows.iter().flat_map(|&i| rows.iter().map(move |&j| cov[i * n + j])).collect() },
-            FixedNoise::LowRank(f) => FixedNoise::LowRank(Mat::from_fn(rows.len(), f.ncols(), |i, j| f[(rows[i], j)])),
+            FixedNoise::Full { n, cov } => FixedNoise::Full {
+                n: rows.len(),
+                cov: rows.iter().flat_map(|&i| rows.iter().map(move |&j| cov[i * n + j])).collect(),
+            },
+            FixedNoise::LowRank(f) => {
+                FixedNoise::LowRank(Mat::from_fn(rows.len(), f.ncols(), |i, j| f[(rows[i], j)]))
+            }
         };
         Noise { fixed, learned: self.learned.clone() }
     }
 
     pub fn check_len(&self, n: usize) -> Result<()> {
         match &self.fixed {
-            FixedNoise::PerPoint(v) if v.len() != n => Err(Error::shape("noise.variances", format!("{n} values, one per training point"), v.len().to_string())),
-            FixedNoise::Full { n: m, .. } if *m != n => Err(Error::shape("noise.covariance", format!("an {n} × {n} matrix"), format!("{m} × {m}"))),
-            FixedNoise::LowRank(f) if f.nrows() != n => Err(Error::shape("noise.factor", format!("{n} rows, one per training point"), format!("{} rows", f.nrows()))),
+            FixedNoise::PerPoint(v) if v.len() != n => Err(Error::shape(
+                "noise.variances",
+                format!("{n} values, one per training point"),
+                v.len().to_string(),
+            )),
+            FixedNoise::Full { n: m, .. } if *m != n => Err(Error::shape(
+                "noise.covariance",
+                format!("an {n} × {n} matrix"),
+                format!("{m} × {m}"),
+            )),
+            FixedNoise::LowRank(f) if f.nrows() != n => Err(Error::shape(
+                "noise.factor",
+                format!("{n} rows, one per training point"),
+                format!("{} rows", f.nrows()),
+            )),
             _ => Ok(()),
         }
     }
 
     pub fn from_spec(spec: &Value) -> Result<Self> {
-        let obj = spec.as_object().ok_or_else(|| Error::field("noise", "an object such as {\"type\": \"gaussian\", \"variance\": 1e-6}"))?;
-        let ty = obj.get("type").and_then(Value::as_str).ok_or_else(|| Error::field("noise.type", "one of gaussian, fixed, full, none"))?;
+        let obj = spec.as_object().ok_or_else(|| {
+            Error::field("noise", "an object such as {\"type\": \"gaussian\", \"variance\": 1e-6}")
+        })?;
+        let ty = obj
+            .get("type")
+            .and_then(Value::as_str)
+            .ok_or_else(|| Error::field("noise.type", "one of gaussian, fixed, full, none"))?;
         let learned_keys = ["variance", "fixed", "bounds"];
         let own: &[&str] = match ty {
             "gaussian" | "none" => &[],
             "fixed" => &["variances"],
             "full" => &["covariance"],
             "lowRank" => &["factor"],
-            other => return Err(Error::field("noise.type", format!("one of gaussian, fixed, full, lowRank, none (got \"{other}\")"))),
+            other => {
+                return Err(Error::field(
+                    "noise.type",
+                    format!("one of gaussian, fixed, full, lowRank, none (got \"{other}\")"),
+                ))
+            }
         };
         for k in obj.keys() {
-            let ok = k == "type" || own.contains(&k.as_str()) || (ty != "none" && learned_keys.contains(&k.as_str()));
+            let ok = k == "type"
+                || own.contains(&k.as_str())
+                || (ty != "none" && learned_keys.contains(&k.as_str()));
             if !ok {
-                return Err(Error::field(format!("noise.{}", crate::error::key(k)), format!("no such field for {ty} noise")));
+                return Err(Error::field(
+                    format!("noise.{}", crate::error::key(k)),
+                    format!("no such field for {ty} noise"),
+                ));
             }
         }
         let learned = if ty == "none" {
@@ -163,7 +208,10 @@ impl Noise {
         let mut m = Map::new();
         match &self.fixed {
             FixedNoise::None => {
-                m.insert("type".into(), Value::from(if self.learned.is_some() { "gaussian" } else { "none" }));
+                m.insert(
+                    "type".into(),
+                    Value::from(if self.learned.is_some() { "gaussian" } else { "none" }),
+                );
             }
             FixedNoise::PerPoint(v) => {
                 m.insert("type".into(), Value::from("fixed"));
@@ -175,8 +223,12 @@ impl Noise {
             }
             FixedNoise::LowRank(f) => {
                 m.insert("type".into(), Value::from("lowRank"));
-                let data: Vec<f64> = (0..f.nrows()).flat_map(|i| (0..f.ncols()).map(move |j| f[(i, j)])).collect();
-                m.insert("factor".into(), json!({"rows": f.nrows(), "cols": f.ncols(), "data": data}));
+                let data: Vec<f64> =
+                    (0..f.nrows()).flat_map(|i| (0..f.ncols()).map(move |j| f[(i, j)])).collect();
+                m.insert(
+                    "factor".into(),
+                    json!({"rows": f.nrows(), "cols": f.ncols(), "data": data}),
+                );
             }
         }
         if let Some(l) = &self.learned {
@@ -191,7 +243,10 @@ impl Noise {
 fn learned_from(obj: &Map<String, Value>, default_present: bool) -> Result<LearnedNoise> {
     let variance = match obj.get("variance") {
         None if default_present => 1e-6,
-        v => v.and_then(Value::as_f64).filter(|v| v.is_finite() && *v >= 0.0).ok_or_else(|| Error::field("noise.variance", "a finite number >= 0"))?,
+        v => v
+            .and_then(Value::as_f64)
+            .filter(|v| v.is_finite() && *v >= 0.0)
+            .ok_or_else(|| Error::field("noise.variance", "a finite number >= 0"))?,
     };
     let fixed = match obj.get("fixed") {
         None => false,
@@ -204,38 +259,74 @@ fn learned_from(obj: &Map<String, Value>, default_present: bool) -> Result<Learn
             let hi = b[1].as_f64().filter(|v| v.is_finite() && *v > 0.0);
             match (lo, hi) {
                 (Some(lo), Some(hi)) if lo <= hi => (lo, hi),
-                _ => return Err(Error::field("noise.bounds", "[lo, hi] with 0 < lo <= hi, both finite")),
+                _ => {
+                    return Err(Error::field(
+                        "noise.bounds",
+                        "[lo, hi] with 0 < lo <= hi, both finite",
+                    ))
+                }
             }
         }
-        Some(_) => return Err(Error::field("noise.bounds", "[lo, hi] with 0 < lo <= hi, both finite")),
+        Some(_) => {
+            return Err(Error::field("noise.bounds", "[lo, hi] with 0 < lo <= hi, both finite"))
+        }
     };
     if !fixed && (variance < bounds.0 || variance > bounds.1) {
-        return Err(Error::field("noise.variance", format!("a value inside noise.bounds [{:e}, {:e}] (got {variance:e}), or set fixed: true", bounds.0, bounds.1)));
+        return Err(Error::field(
+            "noise.variance",
+            format!(
+                "a value inside noise.bounds [{:e}, {:e}] (got {variance:e}), or set fixed: true",
+                bounds.0, bounds.1
+            ),
+        ));
     }
     Ok(LearnedNoise { variance, bounds, fixed })
 }
 
 fn non_negative_list(v: Option<&Value>, field: &str) -> Result<Vec<f64>> {
-    let a = v.and_then(Value::as_array).ok_or_else(|| Error::field(field, "a list of variances >= 0, one per training point"))?;
+    let a = v
+        .and_then(Value::as_array)
+        .ok_or_else(|| Error::field(field, "a list of variances >= 0, one per training point"))?;
     a.iter()
         .enumerate()
-        .map(|(i, x)| x.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| Error::field(format!("{field}[{i}]"), "a finite variance >= 0")))
+        .map(|(i, x)| {
+            x.as_f64()
+                .filter(|x| x.is_finite() && *x >= 0.0)
+                .ok_or_else(|| Error::field(format!("{field}[{i}]"), "a finite variance >= 0"))
+        })
         .collect()
 }
 
 /// The factor F of a low-rank covariance F Fᵀ: `{rows, cols, data}` with `data` row-major.
 fn factor(v: Option<&Value>) -> Result<Mat<f64>> {
     let field = "noise.factor";
-    let obj = v.and_then(Value::as_object).ok_or_else(|| Error::field(field, "{rows, cols, data} (row-major N × R factor F of F Fᵀ)"))?;
-    let dim = |k: &str| obj.get(k).and_then(Value::as_u64).map(|d| d as usize).ok_or_else(|| Error::field(format!("{field}.{k}"), "a whole number"));
+    let obj = v.and_then(Value::as_object).ok_or_else(|| {
+        Error::field(field, "{rows, cols, data} (row-major N × R factor F of F Fᵀ)")
+    })?;
+    let dim = |k: &str| {
+        obj.get(k)
+            .and_then(Value::as_u64)
+            .map(|d| d as usize)
+            .ok_or_else(|| Error::field(format!("{field}.{k}"), "a whole number"))
+    };
     let (rows, cols) = (dim("rows")?, dim("cols")?);
-    let data = obj.get("data").and_then(Value::as_array).ok_or_else(|| Error::field(format!("{field}.data"), "a list of numbers"))?;
+    let data = obj
+        .get("data")
+        .and_then(Value::as_array)
+        .ok_or_else(|| Error::field(format!("{field}.data"), "a list of numbers"))?;
     if Some(data.len()) != rows.checked_mul(cols) {
-        return Err(Error::shape(format!("{field}.data"), format!("{rows} × {cols} numbers"), data.len().to_string()));
+        return Err(Error::shape(
+            format!("{field}.data"),
+            format!("{rows} × {cols} numbers"),
+            data.len().to_string(),
+        ));
     }
     let mut out = Mat::<f64>::zeros(rows, cols);
     for (k, x) in data.iter().enumerate() {
-        out[(k / cols, k % cols)] = x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}.data[{k}]"), "a finite number"))?;
+        out[(k / cols, k % cols)] = x
+            .as_f64()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| Error::field(format!("{field}.data[{k}]"), "a finite number"))?;
     }
     Ok(out)
 }
@@ -243,24 +334,42 @@ fn factor(v: Option<&Value>) -> Result<Mat<f64>> {
 /// A covariance given as N × N nested lists or as a flat row-major list of N² numbers.
 fn covariance(v: Option<&Value>) -> Result<Vec<f64>> {
     let field = "noise.covariance";
-    let a = v.and_then(Value::as_array).ok_or_else(|| Error::field(field, "an N × N matrix (nested lists or flat row-major)"))?;
+    let a = v
+        .and_then(Value::as_array)
+        .ok_or_else(|| Error::field(field, "an N × N matrix (nested lists or flat row-major)"))?;
     let mut out = Vec::new();
     let nested = a.first().is_some_and(Value::is_array);
     if nested {
         let n = a.len();
         for (i, row) in a.iter().enumerate() {
-            let r = row.as_array().filter(|r| r.len() == n).ok_or_else(|| Error::shape(format!("{field}[{i}]"), format!("{n} numbers (square matrix)"), "another length or type"))?;
+            let r = row.as_array().filter(|r| r.len() == n).ok_or_else(|| {
+                Error::shape(
+                    format!("{field}[{i}]"),
+                    format!("{n} numbers (square matrix)"),
+                    "another length or type",
+                )
+            })?;
             for (j, x) in r.iter().enumerate() {
-                out.push(x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}[{i}][{j}]"), "a finite number"))?);
+                out.push(x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                    Error::field(format!("{field}[{i}][{j}]"), "a finite number")
+                })?);
             }
         }
     } else {
         for (i, x) in a.iter().enumerate() {
-            out.push(x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}[{i}]"), "a finite number"))?);
+            out.push(
+                x.as_f64()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| Error::field(format!("{field}[{i}]"), "a finite number"))?,
+            );
         }
         let n = (out.len() as f64).sqrt().round() as usize;
         if n * n != out.len() {
-            return Err(Error::shape(field, "N² numbers (a square matrix, row-major)", format!("{} numbers", out.len())));
+            return Err(Error::shape(
+                field,
+                "N² numbers (a square matrix, row-major)",
+                format!("{} numbers", out.len()),
+            ));
         }
     }
     let n = (out.len() as f64).sqrt().round() as usize;
@@ -268,7 +377,10 @@ fn covariance(v: Option<&Value>) -> Result<Vec<f64>> {
         for j in 0..i {
             let (a, b) = (out[i * n + j], out[j * n + i]);
             if (a - b).abs() > 1e-12 * (a.abs() + b.abs()).max(f64::MIN_POSITIVE) {
-                return Err(Error::field(format!("{field}[{i}][{j}]"), format!("a symmetric matrix (entry [{j}][{i}] is {b})")));
+                return Err(Error::field(
+                    format!("{field}[{i}][{j}]"),
+                    format!("a symmetric matrix (entry [{j}][{i}] is {b})"),
+                ));
             }
         }
     }

@@ -18,7 +18,11 @@ use std::f64::consts::PI;
 
 fn check_signals(d1: &[f64], d2: &[f64]) -> Result<()> {
     if d1.len() != d2.len() {
-        return Err(Error::shape("d2", format!("{} samples like d1", d1.len()), format!("{} samples", d2.len())));
+        return Err(Error::shape(
+            "d2",
+            format!("{} samples like d1", d1.len()),
+            format!("{} samples", d2.len()),
+        ));
     }
     if d1.is_empty() {
         return Err(Error::field("d1", "at least one sample"));
@@ -29,7 +33,10 @@ fn check_signals(d1: &[f64], d2: &[f64]) -> Result<()> {
         }
     }
     if let Some(i) = d1.iter().zip(d2).position(|(a, b)| *a == 0.0 && *b == 0.0) {
-        return Err(Error::field(format!("d1[{i}]"), "a sample with d1 and d2 not both zero (atan2(0, 0) has no phase)"));
+        return Err(Error::field(
+            format!("d1[{i}]"),
+            "a sample with d1 and d2 not both zero (atan2(0, 0) has no phase)",
+        ));
     }
     Ok(())
 }
@@ -112,7 +119,9 @@ impl EllipseCorrection {
             ata += row * row.transpose();
             atb += row;
         }
-        let not_ellipse = || Error::field("d1", "signals whose Lissajous figure (d2, d1) is an ellipse around a full tooth (the conic fit failed)");
+        let not_ellipse = || {
+            Error::field("d1", "signals whose Lissajous figure (d2, d1) is an ellipse around a full tooth (the conic fit failed)")
+        };
         let p = ata.lu().solve(&atb).ok_or_else(not_ellipse)?;
         let (a, b, c, d, e) = (p[0], p[1], p[2], p[3], p[4]);
         let disc = 4.0 * a * c - b * b;
@@ -138,7 +147,10 @@ impl EllipseCorrection {
             amplitude_cos: amp_u * scale,
             phase: sin_delta.asin(),
         };
-        if ![out.offset_sin, out.offset_cos, out.amplitude_sin, out.amplitude_cos, out.phase].iter().all(|x| x.is_finite()) {
+        if ![out.offset_sin, out.offset_cos, out.amplitude_sin, out.amplitude_cos, out.phase]
+            .iter()
+            .all(|x| x.is_finite())
+        {
             return Err(not_ellipse());
         }
         Ok(out)
@@ -154,7 +166,11 @@ impl EllipseCorrection {
 }
 
 /// Rotor angle after removing the fitted channel errors: φ = unwrap(ψ̂)/N.
-pub fn hall_angle_corrected(d1: &[f64], d2: &[f64], teeth: f64) -> Result<(Vec<f64>, EllipseCorrection)> {
+pub fn hall_angle_corrected(
+    d1: &[f64],
+    d2: &[f64],
+    teeth: f64,
+) -> Result<(Vec<f64>, EllipseCorrection)> {
     let n = check_teeth(teeth)?;
     let corr = EllipseCorrection::fit(d1, d2)?;
     let psi: Vec<f64> = d1.iter().zip(d2).map(|(s, c)| corr.phase_of(*s, *c)).collect();
@@ -181,10 +197,19 @@ pub struct ToothErrorStats {
     pub rms: f64,
 }
 
-pub fn tooth_error_stats(phi_hall: &[f64], phi_ref: &[f64], teeth: f64, bins: usize) -> Result<ToothErrorStats> {
+pub fn tooth_error_stats(
+    phi_hall: &[f64],
+    phi_ref: &[f64],
+    teeth: f64,
+    bins: usize,
+) -> Result<ToothErrorStats> {
     let n = check_teeth(teeth)?;
     if phi_hall.len() != phi_ref.len() {
-        return Err(Error::shape("reference", format!("{} samples like the Hall angle", phi_hall.len()), format!("{} samples", phi_ref.len())));
+        return Err(Error::shape(
+            "reference",
+            format!("{} samples like the Hall angle", phi_hall.len()),
+            format!("{} samples", phi_ref.len()),
+        ));
     }
     if phi_hall.is_empty() {
         return Err(Error::field("hall", "at least one sample"));
@@ -211,7 +236,15 @@ pub fn tooth_error_stats(phi_hall: &[f64], phi_ref: &[f64], teeth: f64, bins: us
         per_tooth[tooth].0 += eta;
         per_tooth[tooth].1 += 1;
     }
-    let mut out = ToothErrorStats { psi: vec![], count: vec![], mean: vec![], lower: vec![], upper: vec![], tooth_mean: vec![], rms: (sq / phi_hall.len() as f64).sqrt() };
+    let mut out = ToothErrorStats {
+        psi: vec![],
+        count: vec![],
+        mean: vec![],
+        lower: vec![],
+        upper: vec![],
+        tooth_mean: vec![],
+        rms: (sq / phi_hall.len() as f64).sqrt(),
+    };
     for (b, mut v) in per_bin.into_iter().enumerate() {
         out.psi.push(-PI + (b as f64 + 0.5) * 2.0 * PI / bins as f64);
         out.count.push(v.len());
@@ -226,7 +259,8 @@ pub fn tooth_error_stats(phi_hall: &[f64], phi_ref: &[f64], teeth: f64, bins: us
         out.lower.push(Some(quantile(&v, 0.005)));
         out.upper.push(Some(quantile(&v, 0.995)));
     }
-    out.tooth_mean = per_tooth.into_iter().map(|(s, c)| if c > 0 { Some(s / c as f64) } else { None }).collect();
+    out.tooth_mean =
+        per_tooth.into_iter().map(|(s, c)| if c > 0 { Some(s / c as f64) } else { None }).collect();
     Ok(out)
 }
 

@@ -38,7 +38,11 @@ impl Table {
 fn detect_delimiter(text: &str) -> u8 {
     let header = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
     let count = |c: char| header.chars().filter(|&h| h == c).count();
-    [(b'\t', count('\t')), (b';', count(';')), (b',', count(','))].into_iter().max_by_key(|&(_, n)| n).filter(|&(_, n)| n > 0).map_or(b',', |(d, _)| d)
+    [(b'\t', count('\t')), (b';', count(';')), (b',', count(','))]
+        .into_iter()
+        .max_by_key(|&(_, n)| n)
+        .filter(|&(_, n)| n > 0)
+        .map_or(b',', |(d, _)| d)
 }
 
 /// Parse `text`; `source` (a file name) prefixes every error.
@@ -72,14 +76,30 @@ impl LineCounter<'_> {
 pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let delimiter = options.delimiter.unwrap_or_else(|| detect_delimiter(text));
-    let mut reader = ::csv::ReaderBuilder::new().delimiter(delimiter).has_headers(true).flexible(true).trim(::csv::Trim::All).from_reader(text.as_bytes());
-    let err = |line: u64, column: usize, message: String| Error::Csv { source: source.to_string(), line: line as usize, column, message };
+    let mut reader = ::csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .has_headers(true)
+        .flexible(true)
+        .trim(::csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let err = |line: u64, column: usize, message: String| Error::Csv {
+        source: source.to_string(),
+        line: line as usize,
+        column,
+        message,
+    };
     // The csv crate's own line counter skips blank lines; count newlines up to the record's
     // byte offset instead so the line matches what an editor shows.
     // A record's offset can point at blank lines before it, so skip those first.
     let mut lines = LineCounter { bytes: text.as_bytes(), at: 0, newlines: 0 };
-    let mut line_at = |pos: Option<&::csv::Position>| pos.map_or(0, |p| lines.line_at(p.byte() as usize));
-    let headers = reader.headers().map_err(|e| err(line_at(e.position()).max(1), 0, format!("cannot read the header row: {e}")))?.clone();
+    let mut line_at =
+        |pos: Option<&::csv::Position>| pos.map_or(0, |p| lines.line_at(p.byte() as usize));
+    let headers = reader
+        .headers()
+        .map_err(|e| {
+            err(line_at(e.position()).max(1), 0, format!("cannot read the header row: {e}"))
+        })?
+        .clone();
     let header_line = line_at(headers.position()).max(1);
     let columns: Vec<String> = headers.iter().map(str::to_string).collect();
     if columns.is_empty() || columns.iter().all(|c| c.is_empty()) {
@@ -87,18 +107,34 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
     }
     for (j, c) in columns.iter().enumerate() {
         if c.is_empty() {
-            return Err(err(header_line, j + 1, "expected a column name, found an empty header cell".into()));
+            return Err(err(
+                header_line,
+                j + 1,
+                "expected a column name, found an empty header cell".into(),
+            ));
         }
         if let Some(k) = columns[..j].iter().position(|p| p == c) {
-            return Err(err(header_line, j + 1, format!("column name \"{c}\" repeats column {}", k + 1)));
+            return Err(err(
+                header_line,
+                j + 1,
+                format!("column name \"{c}\" repeats column {}", k + 1),
+            ));
         }
     }
     for (name, _) in &options.units {
         if !columns.contains(name) {
-            return Err(Error::field(format!("units.{name}"), format!("a column of {source} (columns: {})", columns.join(", "))));
+            return Err(Error::field(
+                format!("units.{name}"),
+                format!("a column of {source} (columns: {})", columns.join(", ")),
+            ));
         }
     }
-    let unit_of: Vec<Option<AngleUnit>> = columns.iter().map(|c| options.units.iter().find(|(n, _)| n == c).map(|(_, u)| *u).or(options.default_unit)).collect();
+    let unit_of: Vec<Option<AngleUnit>> = columns
+        .iter()
+        .map(|c| {
+            options.units.iter().find(|(n, _)| n == c).map(|(_, u)| *u).or(options.default_unit)
+        })
+        .collect();
     let scale: Vec<f64> = unit_of.iter().map(|u| u.map_or(1.0, AngleUnit::to_rad)).collect();
     let mut data: Vec<Vec<f64>> = vec![Vec::new(); columns.len()];
     let mut record = ::csv::StringRecord::new();
@@ -113,15 +149,38 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
             continue; // a line holding only whitespace
         }
         if record.len() != columns.len() {
-            return Err(err(line, 0, format!("expected {} fields like the header, found {}", columns.len(), record.len())));
+            return Err(err(
+                line,
+                0,
+                format!(
+                    "expected {} fields like the header, found {}",
+                    columns.len(),
+                    record.len()
+                ),
+            ));
         }
         for (j, cell) in record.iter().enumerate() {
             let v: f64 = cell.parse().map_err(|_| {
-                let shown = if cell.is_empty() { "an empty cell".to_string() } else { format!("\"{cell}\"") };
-                err(line, j + 1, format!("column \"{}\": expected a number, found {shown}", columns[j]))
+                let shown = if cell.is_empty() {
+                    "an empty cell".to_string()
+                } else {
+                    format!("\"{cell}\"")
+                };
+                err(
+                    line,
+                    j + 1,
+                    format!("column \"{}\": expected a number, found {shown}", columns[j]),
+                )
             })?;
             if !v.is_finite() {
-                return Err(err(line, j + 1, format!("column \"{}\": expected a finite number, found \"{cell}\"", columns[j])));
+                return Err(err(
+                    line,
+                    j + 1,
+                    format!(
+                        "column \"{}\": expected a finite number, found \"{cell}\"",
+                        columns[j]
+                    ),
+                ));
             }
             data[j].push(v * scale[j]);
         }

@@ -5,7 +5,10 @@ use std::f64::consts::PI;
 
 /// Column names that hold angles in radians by default (`../shared/API.md`, "CSV files"):
 /// an undeclared column with one of these names is checked like a declared angle.
-pub const ANGLE_COLUMN_NAMES: &[&str] = &["ptb_z", "ptb_x", "theo_z", "theo_x", "cpa_z", "cpa_x", "y1", "y2", "y3", "phi_z", "phi_x", "dtheta_z", "dtheta_x"];
+pub const ANGLE_COLUMN_NAMES: &[&str] = &[
+    "ptb_z", "ptb_x", "theo_z", "theo_x", "cpa_z", "cpa_x", "y1", "y2", "y3", "phi_z", "phi_x",
+    "dtheta_z", "dtheta_x",
+];
 
 /// Largest span (max − min, in radians) an angle column may have before it is reported as a
 /// probable unit mistake: 4π, two full turns. A calibration sweeps at most about one turn
@@ -17,7 +20,9 @@ pub const MAX_ANGLE_SPAN: f64 = 4.0 * PI;
 /// more than [`MAX_ANGLE_SPAN`] after conversion to radians; `values` are in radians. Names
 /// the column, its span in turns, and the smaller units in which the span would be plausible.
 pub fn angle_span_warning(column: &str, values: &[f64], unit: Option<AngleUnit>) -> Option<String> {
-    let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
     let span = hi - lo;
     if !(span > MAX_ANGLE_SPAN) {
         return None;
@@ -26,12 +31,23 @@ pub fn angle_span_warning(column: &str, values: &[f64], unit: Option<AngleUnit>)
     let raw = span / read.to_rad();
     // Smaller units in which the span would be at most two turns, the likeliest (largest
     // resulting span) first; at most two are named.
-    let mut plausible: Vec<AngleUnit> = [AngleUnit::Deg, AngleUnit::Mrad, AngleUnit::Arcsec, AngleUnit::Urad].into_iter().filter(|u| u.to_rad() < read.to_rad() && raw * u.to_rad() <= MAX_ANGLE_SPAN).collect();
+    let mut plausible: Vec<AngleUnit> =
+        [AngleUnit::Deg, AngleUnit::Mrad, AngleUnit::Arcsec, AngleUnit::Urad]
+            .into_iter()
+            .filter(|u| u.to_rad() < read.to_rad() && raw * u.to_rad() <= MAX_ANGLE_SPAN)
+            .collect();
     plausible.sort_by(|a, b| b.to_rad().total_cmp(&a.to_rad()));
     let plausible: Vec<&str> = plausible.into_iter().take(2).map(AngleUnit::name).collect();
-    let how = if unit.is_some() { format!("read as {}", read.name()) } else { "read as rad (no unit given)".to_string() };
+    let how = if unit.is_some() {
+        format!("read as {}", read.name())
+    } else {
+        "read as rad (no unit given)".to_string()
+    };
     let hint = match plausible.first() {
-        Some(u) => format!("if it was recorded in {}, declare its unit (units: {{\"{column}\": \"{u}\"}})", plausible.join(" or ")),
+        Some(u) => format!(
+            "if it was recorded in {}, declare its unit (units: {{\"{column}\": \"{u}\"}})",
+            plausible.join(" or ")
+        ),
         None => "check the column's unit".to_string(),
     };
     Some(format!("column \"{column}\": the angles span {span:.4e} rad ({:.1} turns) {how}, more than 2 turns; {hint}", span / (2.0 * PI)))
@@ -54,7 +70,12 @@ impl AngleUnit {
             "urad" | "µrad" | "μrad" => AngleUnit::Urad,
             "deg" | "°" => AngleUnit::Deg,
             "arcsec" | "\"" => AngleUnit::Arcsec,
-            other => return Err(Error::field(field, format!("one of rad, mrad, urad (µrad), deg, arcsec (got \"{other}\")"))),
+            other => {
+                return Err(Error::field(
+                    field,
+                    format!("one of rad, mrad, urad (µrad), deg, arcsec (got \"{other}\")"),
+                ))
+            }
         })
     }
 

@@ -20,7 +20,13 @@ pub struct Hyperparameter {
 
 impl Hyperparameter {
     pub fn scalar(name: &'static str, value: f64) -> Self {
-        Hyperparameter { name, values: vec![value], per_dim: false, bounds: DEFAULT_BOUNDS, fixed: false }
+        Hyperparameter {
+            name,
+            values: vec![value],
+            per_dim: false,
+            bounds: DEFAULT_BOUNDS,
+            fixed: false,
+        }
     }
 
     /// Value at local active dimension `k` (shared values broadcast).

@@ -51,13 +51,17 @@ impl LeafCore {
     }
 
     pub fn param(&self, name: &str) -> &Hyperparameter {
-        self.params.iter().find(|p| p.name == name).expect("leaf parameter names are fixed at construction")
+        self.params
+            .iter()
+            .find(|p| p.name == name)
+            .expect("leaf parameter names are fixed at construction")
     }
 
     /// Smallest number of input columns this leaf needs (1 + its largest active dimension), and
     /// the exact count it needs when it has per-dimension values but no explicit dims.
     pub fn required_dims(&self) -> (usize, Option<usize>) {
-        let per_dim = self.params.iter().filter(|p| p.values.len() > 1).map(|p| p.values.len()).max();
+        let per_dim =
+            self.params.iter().filter(|p| p.values.len() > 1).map(|p| p.values.len()).max();
         match &self.dims {
             Some(d) => (d.iter().max().map_or(0, |m| m + 1), None),
             None => (per_dim.unwrap_or(1), per_dim),
@@ -96,8 +100,18 @@ impl LeafCore {
     pub fn hyperparameters(&self, prefix: &str, out: &mut Vec<HyperparameterInfo>) {
         for p in &self.params {
             for (k, v) in p.values.iter().enumerate() {
-                let path = if p.per_dim { format!("{prefix}{}[{k}]", p.name) } else { format!("{prefix}{}", p.name) };
-                out.push(HyperparameterInfo { path, name: p.name.to_string(), value: *v, bounds: [p.bounds.0, p.bounds.1], fixed: p.fixed });
+                let path = if p.per_dim {
+                    format!("{prefix}{}[{k}]", p.name)
+                } else {
+                    format!("{prefix}{}", p.name)
+                };
+                out.push(HyperparameterInfo {
+                    path,
+                    name: p.name.to_string(),
+                    value: *v,
+                    bounds: [p.bounds.0, p.bounds.1],
+                    fixed: p.fixed,
+                });
             }
         }
     }
@@ -127,7 +141,8 @@ impl LeafCore {
         let mut bounds = Map::new();
         let mut fixed = Vec::new();
         for p in &self.params {
-            let v = if p.per_dim { Value::from(p.values.clone()) } else { Value::from(p.values[0]) };
+            let v =
+                if p.per_dim { Value::from(p.values.clone()) } else { Value::from(p.values[0]) };
             m.insert(p.name.into(), v);
             if p.bounds != DEFAULT_BOUNDS {
                 bounds.insert(p.name.into(), Value::from(vec![p.bounds.0, p.bounds.1]));
@@ -147,12 +162,25 @@ impl LeafCore {
 
     /// Read a leaf spec: `dims`, each named parameter (number or list, default `defaults`),
     /// `bounds` and `fixed`. Unknown fields are errors so a typo never goes unnoticed.
-    pub fn from_spec(spec: &Map<String, Value>, names: &[(&'static str, f64, bool)]) -> Result<Self> {
+    pub fn from_spec(
+        spec: &Map<String, Value>,
+        names: &[(&'static str, f64, bool)],
+    ) -> Result<Self> {
         for key in spec.keys() {
-            let known = key == "type" || key == "dims" || key == "bounds" || key == "fixed" || names.iter().any(|(n, _, _)| n == key);
+            let known = key == "type"
+                || key == "dims"
+                || key == "bounds"
+                || key == "fixed"
+                || names.iter().any(|(n, _, _)| n == key);
             if !known {
                 let allowed: Vec<&str> = names.iter().map(|(n, _, _)| *n).collect();
-                return Err(Error::field(crate::error::key(key), format!("no such field; a leaf takes type, dims, bounds, fixed, {}", allowed.join(", "))));
+                return Err(Error::field(
+                    crate::error::key(key),
+                    format!(
+                        "no such field; a leaf takes type, dims, bounds, fixed, {}",
+                        allowed.join(", ")
+                    ),
+                ));
             }
         }
         let dims = match spec.get("dims") {
@@ -160,9 +188,14 @@ impl LeafCore {
             Some(Value::Array(a)) => {
                 let mut d = Vec::with_capacity(a.len());
                 for (i, v) in a.iter().enumerate() {
-                    let k = v.as_u64().filter(|&k| k < 1 << 16).ok_or_else(|| Error::field(format!("dims[{i}]"), "a non-negative integer input dimension"))?;
+                    let k = v.as_u64().filter(|&k| k < 1 << 16).ok_or_else(|| {
+                        Error::field(format!("dims[{i}]"), "a non-negative integer input dimension")
+                    })?;
                     if d.contains(&(k as usize)) {
-                        return Err(Error::field(format!("dims[{i}]"), "each dimension at most once"));
+                        return Err(Error::field(
+                            format!("dims[{i}]"),
+                            "each dimension at most once",
+                        ));
                     }
                     d.push(k as usize);
                 }
@@ -182,7 +215,15 @@ impl LeafCore {
                     v.as_str()
                         .filter(|s| names.iter().any(|(n, _, _)| n == s))
                         .map(str::to_string)
-                        .ok_or_else(|| Error::field(format!("fixed[{i}]"), format!("one of the hyperparameter names {:?}", names.iter().map(|n| n.0).collect::<Vec<_>>())))
+                        .ok_or_else(|| {
+                            Error::field(
+                                format!("fixed[{i}]"),
+                                format!(
+                                    "one of the hyperparameter names {:?}",
+                                    names.iter().map(|n| n.0).collect::<Vec<_>>()
+                                ),
+                            )
+                        })
                 })
                 .collect::<Result<_>>()?,
             Some(_) => return Err(Error::field("fixed", "a list of hyperparameter names")),
@@ -194,7 +235,10 @@ impl LeafCore {
         };
         for key in bounds_spec.keys() {
             if !names.iter().any(|(n, _, _)| n == key) {
-                return Err(Error::field(format!("bounds.{}", crate::error::key(key)), "a hyperparameter of this kernel"));
+                return Err(Error::field(
+                    format!("bounds.{}", crate::error::key(key)),
+                    "a hyperparameter of this kernel",
+                ));
             }
         }
         let mut params = Vec::with_capacity(names.len());
@@ -203,17 +247,33 @@ impl LeafCore {
                 None | Some(Value::Null) => (vec![default], false),
                 Some(Value::Array(a)) if may_be_list => {
                     if a.is_empty() {
-                        return Err(Error::field(name, "a positive number or a non-empty list of them"));
+                        return Err(Error::field(
+                            name,
+                            "a positive number or a non-empty list of them",
+                        ));
                     }
                     let v = a
                         .iter()
                         .enumerate()
-                        .map(|(i, v)| positive(v).ok_or_else(|| Error::field(format!("{name}[{i}]"), "a finite number > 0")))
+                        .map(|(i, v)| {
+                            positive(v).ok_or_else(|| {
+                                Error::field(format!("{name}[{i}]"), "a finite number > 0")
+                            })
+                        })
                         .collect::<Result<Vec<f64>>>()?;
                     (v, true)
                 }
                 Some(v) => {
-                    let x = positive(v).ok_or_else(|| Error::field(name, if may_be_list { "a finite number > 0, or a list of them (one per dimension)" } else { "a finite number > 0" }))?;
+                    let x = positive(v).ok_or_else(|| {
+                        Error::field(
+                            name,
+                            if may_be_list {
+                                "a finite number > 0, or a list of them (one per dimension)"
+                            } else {
+                                "a finite number > 0"
+                            },
+                        )
+                    })?;
                     (vec![x], false)
                 }
             };
@@ -224,10 +284,20 @@ impl LeafCore {
                     let hi = positive(&b[1]);
                     match (lo, hi) {
                         (Some(lo), Some(hi)) if lo <= hi => (lo, hi),
-                        _ => return Err(Error::field(format!("bounds.{name}"), "[lo, hi] with 0 < lo <= hi, both finite")),
+                        _ => {
+                            return Err(Error::field(
+                                format!("bounds.{name}"),
+                                "[lo, hi] with 0 < lo <= hi, both finite",
+                            ))
+                        }
                     }
                 }
-                Some(_) => return Err(Error::field(format!("bounds.{name}"), "[lo, hi] with 0 < lo <= hi, both finite")),
+                Some(_) => {
+                    return Err(Error::field(
+                        format!("bounds.{name}"),
+                        "[lo, hi] with 0 < lo <= hi, both finite",
+                    ))
+                }
             };
             let fixed = fixed_names.iter().any(|f| f == name);
             if !fixed {
@@ -244,13 +314,22 @@ impl LeafCore {
         if let Some(d) = &core.dims {
             for p in &core.params {
                 if p.values.len() > 1 && p.values.len() != d.len() {
-                    return Err(Error::shape(p.name, format!("{} values, one per entry of dims", d.len()), format!("{}", p.values.len())));
+                    return Err(Error::shape(
+                        p.name,
+                        format!("{} values, one per entry of dims", d.len()),
+                        format!("{}", p.values.len()),
+                    ));
                 }
             }
         }
-        let lens: Vec<usize> = core.params.iter().map(|p| p.values.len()).filter(|&n| n > 1).collect();
+        let lens: Vec<usize> =
+            core.params.iter().map(|p| p.values.len()).filter(|&n| n > 1).collect();
         if lens.windows(2).any(|w| w[0] != w[1]) {
-            return Err(Error::shape("lengthscale", "the same number of per-dimension values for every parameter", format!("{lens:?}")));
+            return Err(Error::shape(
+                "lengthscale",
+                "the same number of per-dimension values for every parameter",
+                format!("{lens:?}"),
+            ));
         }
         Ok(core)
     }

@@ -16,10 +16,12 @@ impl LeafKernel for Linear {
     fn value(&self, a: &[f64], b: &[f64], _same: bool) -> f64 {
         let c = &self.core;
         let ls = &c.params[0];
-        (0..c.n_active(a.len())).map(|k| {
-            let d = c.dim(k);
-            ls.at(k) * ls.at(k) * a[d] * b[d]
-        }).sum()
+        (0..c.n_active(a.len()))
+            .map(|k| {
+                let d = c.dim(k);
+                ls.at(k) * ls.at(k) * a[d] * b[d]
+            })
+            .sum()
     }
 
     #[inline]

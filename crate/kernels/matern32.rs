@@ -12,7 +12,8 @@ pub struct Matern32 {
 
 impl LeafKernel for Matern32 {
     const TYPE: &'static str = "matern32";
-    const PARAMS: &'static [(&'static str, f64, bool)] = &[("variance", 1.0, false), ("lengthscale", 1.0, true)];
+    const PARAMS: &'static [(&'static str, f64, bool)] =
+        &[("variance", 1.0, false), ("lengthscale", 1.0, true)];
     leaf_core_accessors!();
 
     #[inline]
@@ -38,7 +39,12 @@ impl LeafKernel for Matern32 {
 
 /// r = √(Σ_d τ_d²/ℓ_d²); when `terms` is given, adds τ_d²/ℓ_d² into the lengthscale slots.
 #[inline]
-pub(super) fn scaled_distance(c: &LeafCore, a: &[f64], b: &[f64], mut terms: Option<&mut [f64]>) -> f64 {
+pub(super) fn scaled_distance(
+    c: &LeafCore,
+    a: &[f64],
+    b: &[f64],
+    mut terms: Option<&mut [f64]>,
+) -> f64 {
     let ls = &c.params[1];
     let mut r2 = 0.0;
     for k in 0..c.n_active(a.len()) {

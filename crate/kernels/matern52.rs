@@ -13,7 +13,8 @@ pub struct Matern52 {
 
 impl LeafKernel for Matern52 {
     const TYPE: &'static str = "matern52";
-    const PARAMS: &'static [(&'static str, f64, bool)] = &[("variance", 1.0, false), ("lengthscale", 1.0, true)];
+    const PARAMS: &'static [(&'static str, f64, bool)] =
+        &[("variance", 1.0, false), ("lengthscale", 1.0, true)];
     leaf_core_accessors!();
 
     #[inline]

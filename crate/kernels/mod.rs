@@ -118,7 +118,12 @@ pub trait LeafKernel: Clone + std::fmt::Debug + Send + Sync + 'static {
     /// k(X, X) and the full per-value gradient of every lower-triangle pair (layout of
     /// [`Kernel::gram_with_grad`] with [`LeafCore::n_values`] entries per pair). Leaves on
     /// the optimiser's hot path override it to hoist per-pair bookkeeping out of the loop.
-    fn gram_with_grad_all(&self, x: &crate::points::Points, k: &mut faer::Mat<f64>, dk: &mut [f64]) {
+    fn gram_with_grad_all(
+        &self,
+        x: &crate::points::Points,
+        k: &mut faer::Mat<f64>,
+        dk: &mut [f64],
+    ) {
         gram_with_grad_by(x, self.core().n_values(), k, dk, |a, b, same, g| {
             g.iter_mut().for_each(|v| *v = 0.0);
             self.value_grad(a, b, same, g)
@@ -183,7 +188,11 @@ impl<T: LeafKernel> Kernel for T {
     fn check_input_dims(&self, input_dims: usize) -> Result<()> {
         let (min, exact) = self.core().required_dims();
         if input_dims < min {
-            return Err(Error::shape("dims", format!("inputs with at least {min} columns for this {} kernel", T::TYPE), format!("{input_dims} columns")));
+            return Err(Error::shape(
+                "dims",
+                format!("inputs with at least {min} columns for this {} kernel", T::TYPE),
+                format!("{input_dims} columns"),
+            ));
         }
         if let Some(exact) = exact {
             if exact != input_dims {
@@ -210,7 +219,13 @@ impl<T: LeafKernel> Kernel for T {
 /// The pair loop of [`Kernel::gram_with_grad`], generic over the per-pair evaluation so that
 /// leaves get it monomorphised.
 #[inline]
-pub(crate) fn gram_with_grad_by(x: &crate::points::Points, nt: usize, k: &mut faer::Mat<f64>, dk: &mut [f64], mut pair: impl FnMut(&[f64], &[f64], bool, &mut [f64]) -> f64) {
+pub(crate) fn gram_with_grad_by(
+    x: &crate::points::Points,
+    nt: usize,
+    k: &mut faer::Mat<f64>,
+    dk: &mut [f64],
+    mut pair: impl FnMut(&[f64], &[f64], bool, &mut [f64]) -> f64,
+) {
     let n = x.len();
     debug_assert!(k.nrows() == n && k.ncols() == n && dk.len() == n * (n + 1) / 2 * nt);
     let mut p = 0;
@@ -229,7 +244,10 @@ pub(crate) fn gram_with_grad_by(x: &crate::points::Points, nt: usize, k: &mut fa
 pub(crate) fn leaf_from_spec<T: LeafKernel>(spec: &serde_json::Map<String, Value>) -> Result<T> {
     let core = LeafCore::from_spec(spec, T::PARAMS)?;
     if core.n_values() > MAX_LEAF_VALUES {
-        return Err(Error::field("lengthscale", format!("at most {MAX_LEAF_VALUES} hyperparameter values per kernel leaf")));
+        return Err(Error::field(
+            "lengthscale",
+            format!("at most {MAX_LEAF_VALUES} hyperparameter values per kernel leaf"),
+        ));
     }
     Ok(T::from_core(core))
 }

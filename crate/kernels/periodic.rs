@@ -16,7 +16,8 @@ pub struct Periodic {
 
 impl LeafKernel for Periodic {
     const TYPE: &'static str = "periodic";
-    const PARAMS: &'static [(&'static str, f64, bool)] = &[("variance", 1.0, false), ("lengthscale", 1.0, true), ("period", 1.0, true)];
+    const PARAMS: &'static [(&'static str, f64, bool)] =
+        &[("variance", 1.0, false), ("lengthscale", 1.0, true), ("period", 1.0, true)];
     leaf_core_accessors!();
 
     #[inline]

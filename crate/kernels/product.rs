@@ -24,7 +24,14 @@ impl Product {
         &self.factors
     }
 
-    fn grad_with(&self, a: &[f64], b: &[f64], same: bool, grad: &mut [f64], values: &mut [f64]) -> f64 {
+    fn grad_with(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        same: bool,
+        grad: &mut [f64],
+        values: &mut [f64],
+    ) -> f64 {
         for (i, f) in self.factors.iter().enumerate() {
             values[i] = f.eval_grad(a, b, same, &mut grad[self.offsets[i]..self.offsets[i + 1]]);
         }

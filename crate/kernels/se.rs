@@ -10,7 +10,8 @@ pub struct SquaredExponential {
 
 impl LeafKernel for SquaredExponential {
     const TYPE: &'static str = "se";
-    const PARAMS: &'static [(&'static str, f64, bool)] = &[("variance", 1.0, false), ("lengthscale", 1.0, true)];
+    const PARAMS: &'static [(&'static str, f64, bool)] =
+        &[("variance", 1.0, false), ("lengthscale", 1.0, true)];
     leaf_core_accessors!();
 
     #[inline]
@@ -49,11 +50,17 @@ impl LeafKernel for SquaredExponential {
 
     /// The same pair loop as [`LeafKernel::value_grad`] with the active dimensions, inverse
     /// lengthscales and gradient slots looked up once per matrix instead of once per pair.
-    fn gram_with_grad_all(&self, x: &crate::points::Points, k: &mut faer::Mat<f64>, dk: &mut [f64]) {
+    fn gram_with_grad_all(
+        &self,
+        x: &crate::points::Points,
+        k: &mut faer::Mat<f64>,
+        dk: &mut [f64],
+    ) {
         let c = &self.core;
         let ls = &c.params[1];
         let variance = c.params[0].values[0];
-        let active: Vec<(usize, f64, usize)> = (0..c.n_active(x.dims())).map(|k| (c.dim(k), 1.0 / ls.at(k), 1 + ls.slot(k))).collect();
+        let active: Vec<(usize, f64, usize)> =
+            (0..c.n_active(x.dims())).map(|k| (c.dim(k), 1.0 / ls.at(k), 1 + ls.slot(k))).collect();
         let nv = c.n_values();
         super::gram_with_grad_by(x, nv, k, dk, |a, b, _, g| {
             g.iter_mut().for_each(|v| *v = 0.0);

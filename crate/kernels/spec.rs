@@ -15,7 +15,9 @@ fn parse(spec: &Value, depth: usize) -> Result<Box<dyn Kernel>> {
     if depth > MAX_DEPTH {
         return Err(Error::field("", format!("kernels nested at most {MAX_DEPTH} deep")));
     }
-    let obj = spec.as_object().ok_or_else(|| Error::field("", "a kernel object such as {\"type\": \"se\", \"lengthscale\": 1.0}"))?;
+    let obj = spec.as_object().ok_or_else(|| {
+        Error::field("", "a kernel object such as {\"type\": \"se\", \"lengthscale\": 1.0}")
+    })?;
     let ty = obj.get("type").and_then(Value::as_str).ok_or_else(|| Error::field("type", TYPES))?;
     match ty {
         "se" | "rbf" => boxed::<SquaredExponential>(obj),
@@ -35,14 +37,32 @@ fn boxed<T: LeafKernel>(obj: &serde_json::Map<String, Value>) -> Result<Box<dyn 
     Ok(Box::new(leaf_from_spec::<T>(obj)?))
 }
 
-const TYPES: &str = "one of se, rbf, matern32, matern52, periodic, linear, constant, white, sum, product";
+const TYPES: &str =
+    "one of se, rbf, matern32, matern52, periodic, linear, constant, white, sum, product";
 
-fn children(obj: &serde_json::Map<String, Value>, key: &str, depth: usize) -> Result<Vec<Box<dyn Kernel>>> {
+fn children(
+    obj: &serde_json::Map<String, Value>,
+    key: &str,
+    depth: usize,
+) -> Result<Vec<Box<dyn Kernel>>> {
     for k in obj.keys() {
         if k != "type" && k != key {
-            return Err(Error::field(crate::error::key(k), format!("no such field; a {} takes only type and {key}", obj["type"].as_str().unwrap_or(""))));
+            return Err(Error::field(
+                crate::error::key(k),
+                format!(
+                    "no such field; a {} takes only type and {key}",
+                    obj["type"].as_str().unwrap_or("")
+                ),
+            ));
         }
     }
-    let list = obj.get(key).and_then(Value::as_array).filter(|l| !l.is_empty()).ok_or_else(|| Error::field(key, "a non-empty list of kernels"))?;
-    list.iter().enumerate().map(|(i, c)| parse(c, depth + 1).map_err(|e| e.within(&format!("{key}[{i}]")))).collect()
+    let list = obj
+        .get(key)
+        .and_then(Value::as_array)
+        .filter(|l| !l.is_empty())
+        .ok_or_else(|| Error::field(key, "a non-empty list of kernels"))?;
+    list.iter()
+        .enumerate()
+        .map(|(i, c)| parse(c, depth + 1).map_err(|e| e.within(&format!("{key}[{i}]"))))
+        .collect()
 }

@@ -39,14 +39,17 @@ impl Cholesky {
     pub fn new(a: MatRef<'_, f64>, policy: JitterPolicy, what: &str) -> Result<Self> {
         let n = a.nrows();
         if let Some(bad) = (0..n).find(|&i| !a[(i, i)].is_finite()) {
-            return Err(Error::Numerical { what: format!("{what} has a non-finite diagonal entry at {bad}") });
+            return Err(Error::Numerical {
+                what: format!("{what} has a non-finite diagonal entry at {bad}"),
+            });
         }
         if let Ok(llt) = a.llt(Side::Lower) {
             if llt_is_finite(&llt) {
                 return Ok(Cholesky { llt, jitter: 0.0 });
             }
         }
-        let mean_diag = if n == 0 { 1.0 } else { (0..n).map(|i| a[(i, i)].abs()).sum::<f64>() / n as f64 };
+        let mean_diag =
+            if n == 0 { 1.0 } else { (0..n).map(|i| a[(i, i)].abs()).sum::<f64>() / n as f64 };
         let scale = if mean_diag > 0.0 { mean_diag } else { 1.0 };
         let mut rel = policy.initial_relative;
         let mut work = a.to_owned();
@@ -62,7 +65,10 @@ impl Cholesky {
             }
             rel *= policy.growth;
         }
-        Err(Error::NotPositiveDefinite { what: what.to_string(), max_jitter: policy.max_relative * scale })
+        Err(Error::NotPositiveDefinite {
+            what: what.to_string(),
+            max_jitter: policy.max_relative * scale,
+        })
     }
 
     pub fn l(&self) -> MatRef<'_, f64> {
@@ -103,7 +109,8 @@ fn llt_is_finite(llt: &faer::linalg::solvers::Llt<f64>) -> bool {
 /// 8 GB natively.
 pub const DENSE_BUDGET_BYTES: u64 = if cfg!(target_arch = "wasm32") { 1 << 30 } else { 8 << 30 };
 
-static DENSE_BUDGET: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(DENSE_BUDGET_BYTES);
+static DENSE_BUDGET: std::sync::atomic::AtomicU64 =
+    std::sync::atomic::AtomicU64::new(DENSE_BUDGET_BYTES);
 
 /// The dense-memory budget in force (default [`DENSE_BUDGET_BYTES`]).
 pub fn dense_budget() -> u64 {
@@ -124,7 +131,11 @@ pub fn check_dense(what: &str, rows: usize, cols: usize, copies: usize) -> Resul
     let bytes = (rows as u128) * (cols as u128) * (copies as u128) * 8;
     let budget = dense_budget();
     if bytes > budget as u128 {
-        return Err(Error::TooLarge { what: format!("{what} ({rows} × {cols}, {copies} dense copies)"), bytes: bytes.min(u64::MAX as u128) as u64, budget });
+        return Err(Error::TooLarge {
+            what: format!("{what} ({rows} × {cols}, {copies} dense copies)"),
+            bytes: bytes.min(u64::MAX as u128) as u64,
+            budget,
+        });
     }
     Ok(())
 }

@@ -25,14 +25,22 @@ pub struct CpaLookup {
 }
 
 fn side_of(n: usize, field: &str) -> Result<usize> {
-    crate::cpa::square_side(n).ok_or_else(|| Error::field(field, format!("a square grid of readings (got {n} rows)")))
+    crate::cpa::square_side(n)
+        .ok_or_else(|| Error::field(field, format!("a square grid of readings (got {n} rows)")))
 }
 
 impl CpaLookup {
     /// Rows in grid order (φ_z outer), as `simulateCpa` produces them.
-    pub fn fit(ptb0: &Points, theodolite0: &[f64], cpa1: &Points, ptb1: &Points, axis: usize) -> Result<CpaLookup> {
+    pub fn fit(
+        ptb0: &Points,
+        theodolite0: &[f64],
+        cpa1: &Points,
+        ptb1: &Points,
+        axis: usize,
+    ) -> Result<CpaLookup> {
         check_stages(ptb0, cpa1, ptb1)?;
-        let (s0, s1) = (side_of(ptb0.len(), "stages[0].input")?, side_of(cpa1.len(), "stages[1].input")?);
+        let (s0, s1) =
+            (side_of(ptb0.len(), "stages[0].input")?, side_of(cpa1.len(), "stages[1].input")?);
         let period = [2.0 * PI, 2.0 * PI];
         let c0: Vec<f64> = (0..ptb0.len()).map(|i| theodolite0[i] - ptb0.row(i)[axis]).collect();
         let stage0 = PeriodicGridTable::new([s0, s0], period, c0, "stages[0]")?;
@@ -50,7 +58,9 @@ impl CpaLookup {
     /// Calibrated angle of axis `axis` at CPA readings `cpa` (two columns φ_z, φ_x): the
     /// reading plus the stage-1 correction.
     pub fn predict(&self, cpa: &Points) -> Vec<f64> {
-        (0..cpa.len()).map(|i| cpa.row(i)[self.axis] + self.stage1.eval([cpa.row(i)[0], cpa.row(i)[1]])).collect()
+        (0..cpa.len())
+            .map(|i| cpa.row(i)[self.axis] + self.stage1.eval([cpa.row(i)[0], cpa.row(i)[1]]))
+            .collect()
     }
 
     /// The model file `{format: "cascal.cpa-lookup", version: 1, axis, stages: [stage0,
@@ -66,10 +76,23 @@ impl CpaLookup {
     pub fn from_json(v: &Value) -> Result<CpaLookup> {
         let obj = open_file(v, CPA_LOOKUP_FORMAT, "cpaLookup")?;
         let a = required(obj, "axis", "", "0 (φ_z) or 1 (φ_x)")?;
-        let axis = a.as_u64().filter(|a| *a <= 1).ok_or_else(|| Error::field("axis", format!("0 (φ_z) or 1 (φ_x) (got {})", got(Some(a)))))? as usize;
-        let list = required(obj, "stages", "", "the two tables [stage0, stage1]")?.as_array().ok_or_else(|| Error::field("stages", format!("the two tables [stage0, stage1] (got {})", got(obj.get("stages")))))?;
+        let axis = a.as_u64().filter(|a| *a <= 1).ok_or_else(|| {
+            Error::field("axis", format!("0 (φ_z) or 1 (φ_x) (got {})", got(Some(a))))
+        })? as usize;
+        let list = required(obj, "stages", "", "the two tables [stage0, stage1]")?
+            .as_array()
+            .ok_or_else(|| {
+                Error::field(
+                    "stages",
+                    format!("the two tables [stage0, stage1] (got {})", got(obj.get("stages"))),
+                )
+            })?;
         if list.len() != 2 {
-            return Err(Error::shape("stages", "2 tables [stage0, stage1]", format!("{} tables", list.len())));
+            return Err(Error::shape(
+                "stages",
+                "2 tables [stage0, stage1]",
+                format!("{} tables", list.len()),
+            ));
         }
         let stage0 = PeriodicGridTable::from_json(&list[0], "stages[0]")?;
         let stage1 = PeriodicGridTable::from_json(&list[1], "stages[1]")?;

@@ -40,7 +40,11 @@ pub(crate) fn got(v: Option<&Value>) -> String {
         None => "nothing".to_string(),
         Some(v) => {
             let s = v.to_string();
-            if s.chars().count() > 40 { format!("{}…", s.chars().take(40).collect::<String>()) } else { s }
+            if s.chars().count() > 40 {
+                format!("{}…", s.chars().take(40).collect::<String>())
+            } else {
+                s
+            }
         }
     }
 }
@@ -48,25 +52,51 @@ pub(crate) fn got(v: Option<&Value>) -> String {
 /// The top-level object of a model file after checking its `format` tag and `version`
 /// (both first, so a file of another kind or version is named as such rather than by its
 /// first unexpected field). `what` names the whole file when it is not an object.
-pub(crate) fn open_file<'a>(v: &'a Value, format: &str, what: &str) -> Result<&'a Map<String, Value>> {
-    let obj = v.as_object().ok_or_else(|| Error::field(what, format!("a {format} model file (an object, got {})", got(Some(v)))))?;
+pub(crate) fn open_file<'a>(
+    v: &'a Value,
+    format: &str,
+    what: &str,
+) -> Result<&'a Map<String, Value>> {
+    let obj = v.as_object().ok_or_else(|| {
+        Error::field(what, format!("a {format} model file (an object, got {})", got(Some(v))))
+    })?;
     if obj.get("format").and_then(Value::as_str) != Some(format) {
-        return Err(Error::field("format", format!("\"{format}\" (got {})", got(obj.get("format")))));
+        return Err(Error::field(
+            "format",
+            format!("\"{format}\" (got {})", got(obj.get("format"))),
+        ));
     }
     if obj.get("version").and_then(Value::as_u64) != Some(FILE_VERSION) {
-        return Err(Error::field("version", format!("{FILE_VERSION}, the {format} version this build reads (got {})", got(obj.get("version")))));
+        return Err(Error::field(
+            "version",
+            format!(
+                "{FILE_VERSION}, the {format} version this build reads (got {})",
+                got(obj.get("version"))
+            ),
+        ));
     }
     Ok(obj)
 }
 
 /// A required field of a model-file object; `at` is the object's path ("" at the top).
-pub(crate) fn required<'a>(obj: &'a Map<String, Value>, key: &str, at: &str, expected: &str) -> Result<&'a Value> {
-    obj.get(key).filter(|v| !v.is_null()).ok_or_else(|| Error::field(path(at, key), format!("{expected} (missing)")))
+pub(crate) fn required<'a>(
+    obj: &'a Map<String, Value>,
+    key: &str,
+    at: &str,
+    expected: &str,
+) -> Result<&'a Value> {
+    obj.get(key)
+        .filter(|v| !v.is_null())
+        .ok_or_else(|| Error::field(path(at, key), format!("{expected} (missing)")))
 }
 
 /// `at.key`, or `key` at the top level.
 fn path(at: &str, key: &str) -> String {
-    if at.is_empty() { key.to_string() } else { format!("{at}.{key}") }
+    if at.is_empty() {
+        key.to_string()
+    } else {
+        format!("{at}.{key}")
+    }
 }
 
 /// How a table interpolates between its entries (thesis §2.5.1: cubic in Case 2.1, linear
@@ -117,21 +147,37 @@ impl Table {
 
     /// [`Table::new`] with the two arrays named `x_field` and `y_field` in errors (a model
     /// file calls them `stages[k].nodes` and `stages[k].values`).
-    fn build(x: &[f64], y: &[f64], kind: Interpolation, x_field: &str, y_field: &str) -> Result<Table> {
+    fn build(
+        x: &[f64],
+        y: &[f64],
+        kind: Interpolation,
+        x_field: &str,
+        y_field: &str,
+    ) -> Result<Table> {
         let n = x.len();
         if n < 3 {
             return Err(Error::shape(x_field, "at least 3 table entries", n.to_string()));
         }
         if y.len() != n {
-            return Err(Error::shape(y_field, format!("{n} values, one per input"), y.len().to_string()));
+            return Err(Error::shape(
+                y_field,
+                format!("{n} values, one per input"),
+                y.len().to_string(),
+            ));
         }
         for (name, v) in [(x_field, x), (y_field, y)] {
             if let Some(i) = v.iter().position(|t| !t.is_finite()) {
-                return Err(Error::field(format!("{name}[{i}]"), format!("a finite number (got {})", v[i])));
+                return Err(Error::field(
+                    format!("{name}[{i}]"),
+                    format!("a finite number (got {})", v[i]),
+                ));
             }
         }
         if let Some(i) = (1..n).find(|&i| x[i] <= x[i - 1]) {
-            return Err(Error::field(format!("{x_field}[{i}]"), format!("strictly increasing lookup-table inputs ({} follows {})", x[i], x[i - 1])));
+            return Err(Error::field(
+                format!("{x_field}[{i}]"),
+                format!("strictly increasing lookup-table inputs ({} follows {})", x[i], x[i - 1]),
+            ));
         }
         let m = n - 1;
         let h: Vec<f64> = (0..m).map(|i| x[i + 1] - x[i]).collect();
@@ -264,10 +310,17 @@ impl LookupCascade {
                 None => s.target_or_reference.clone(),
                 Some(t) => {
                     if s.target_or_reference.len() != s.input.len() {
-                        return Err(Error::shape(format!("{at}.reference"), format!("{} values, one per input", s.input.len()), s.target_or_reference.len().to_string()));
+                        return Err(Error::shape(
+                            format!("{at}.reference"),
+                            format!("{} values, one per input", s.input.len()),
+                            s.target_or_reference.len().to_string(),
+                        ));
                     }
                     if let Some(i) = s.target_or_reference.iter().position(|v| !v.is_finite()) {
-                        return Err(Error::field(format!("{at}.reference[{i}]"), "a finite number"));
+                        return Err(Error::field(
+                            format!("{at}.reference[{i}]"),
+                            "a finite number",
+                        ));
                     }
                     t.eval_many(&s.target_or_reference)
                 }
@@ -284,33 +337,57 @@ impl LookupCascade {
 
     /// `{stages: [{input, target | reference}], interpolation}` (1-D inputs only).
     pub fn from_request(v: &Value) -> Result<LookupCascade> {
-        let obj = v.as_object().ok_or_else(|| Error::field("lookup", "an object {stages, interpolation}"))?;
+        let obj = v
+            .as_object()
+            .ok_or_else(|| Error::field("lookup", "an object {stages, interpolation}"))?;
         if let Some(k) = obj.keys().find(|k| !["stages", "interpolation"].contains(&k.as_str())) {
-            return Err(Error::field(crate::error::key(k), "no such field; fitLookupCascade takes stages, interpolation"));
+            return Err(Error::field(
+                crate::error::key(k),
+                "no such field; fitLookupCascade takes stages, interpolation",
+            ));
         }
         let interp = match obj.get("interpolation") {
             None | Some(Value::Null) => Interpolation::Cubic,
             Some(Value::String(s)) => Interpolation::parse(s, "interpolation")?,
             Some(_) => return Err(Error::field("interpolation", "\"cubic\" or \"linear\"")),
         };
-        let list = obj.get("stages").and_then(Value::as_array).filter(|l| !l.is_empty()).ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
+        let list = obj
+            .get("stages")
+            .and_then(Value::as_array)
+            .filter(|l| !l.is_empty())
+            .ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
         let mut stages = Vec::new();
         for (k, s) in list.iter().enumerate() {
             let at = format!("stages[{k}]");
-            let so = s.as_object().ok_or_else(|| Error::field(&at, "a stage {input, target | reference}"))?;
+            let so = s
+                .as_object()
+                .ok_or_else(|| Error::field(&at, "a stage {input, target | reference}"))?;
             let key = if k == 0 { "target" } else { "reference" };
             let other = if k == 0 { "reference" } else { "target" };
             if so.contains_key(other) {
-                return Err(Error::field(format!("{at}.{other}"), format!("absent: stage {k} takes {key}")));
+                return Err(Error::field(
+                    format!("{at}.{other}"),
+                    format!("absent: stage {k} takes {key}"),
+                ));
             }
             if let Some(bad) = so.keys().find(|x| x.as_str() != "input" && x.as_str() != key) {
-                return Err(Error::field(format!("{at}.{}", crate::error::key(bad)), format!("no such field; a lookup stage takes input, {key}")));
+                return Err(Error::field(
+                    format!("{at}.{}", crate::error::key(bad)),
+                    format!("no such field; a lookup stage takes input, {key}"),
+                ));
             }
             let one_d = |name: &str| -> Result<Vec<f64>> {
                 let f = format!("{at}.{name}");
-                let p = crate::spec::points_from_json(so.get(name).ok_or_else(|| Error::field(&f, "a list of numbers"))?, &f)?;
+                let p = crate::spec::points_from_json(
+                    so.get(name).ok_or_else(|| Error::field(&f, "a list of numbers"))?,
+                    &f,
+                )?;
                 if p.dims() != 1 {
-                    return Err(Error::shape(&f, "1 column (lookup tables are 1-D)", format!("{} columns", p.dims())));
+                    return Err(Error::shape(
+                        &f,
+                        "1 column (lookup tables are 1-D)",
+                        format!("{} columns", p.dims()),
+                    ));
                 }
                 Ok(p.data().to_vec())
             };
@@ -323,7 +400,8 @@ impl LookupCascade {
     /// [{nodes, values}]}`: each stage's table inputs and values (for later stages the
     /// virtual targets of §2.5.1, already evaluated), in cascade order.
     pub fn to_json(&self) -> Value {
-        let stages: Vec<Value> = self.tables.iter().map(|t| json!({"nodes": t.x, "values": t.y})).collect();
+        let stages: Vec<Value> =
+            self.tables.iter().map(|t| json!({"nodes": t.x, "values": t.y})).collect();
         json!({"format": LOOKUP_CASCADE_FORMAT, "version": FILE_VERSION, "interpolation": self.interpolation.name(), "stages": stages})
     }
 
@@ -335,19 +413,36 @@ impl LookupCascade {
         let obj = open_file(v, LOOKUP_CASCADE_FORMAT, "lookup")?;
         let interpolation = match required(obj, "interpolation", "", "\"cubic\" or \"linear\"")? {
             Value::String(s) => Interpolation::parse(s, "interpolation")?,
-            other => return Err(Error::field("interpolation", format!("\"cubic\" or \"linear\" (got {})", got(Some(other))))),
+            other => {
+                return Err(Error::field(
+                    "interpolation",
+                    format!("\"cubic\" or \"linear\" (got {})", got(Some(other))),
+                ))
+            }
         };
         let list = required(obj, "stages", "", "a non-empty list of stages {nodes, values}")?
             .as_array()
             .filter(|l| !l.is_empty())
-            .ok_or_else(|| Error::field("stages", format!("a non-empty list of stages {{nodes, values}} (got {})", got(obj.get("stages")))))?;
+            .ok_or_else(|| {
+                Error::field(
+                    "stages",
+                    format!(
+                        "a non-empty list of stages {{nodes, values}} (got {})",
+                        got(obj.get("stages"))
+                    ),
+                )
+            })?;
         let mut tables = Vec::with_capacity(list.len());
         for (k, s) in list.iter().enumerate() {
             let at = format!("stages[{k}]");
-            let so = s.as_object().ok_or_else(|| Error::field(&at, format!("a stage {{nodes, values}} (got {})", got(Some(s)))))?;
+            let so = s.as_object().ok_or_else(|| {
+                Error::field(&at, format!("a stage {{nodes, values}} (got {})", got(Some(s))))
+            })?;
             let (nf, vf) = (format!("{at}.nodes"), format!("{at}.values"));
-            let nodes = crate::spec::f64_list(required(so, "nodes", &at, "a list of table inputs")?, &nf)?;
-            let values = crate::spec::f64_list(required(so, "values", &at, "a list of table values")?, &vf)?;
+            let nodes =
+                crate::spec::f64_list(required(so, "nodes", &at, "a list of table inputs")?, &nf)?;
+            let values =
+                crate::spec::f64_list(required(so, "values", &at, "a list of table values")?, &vf)?;
             tables.push(Table::build(&nodes, &values, interpolation, &nf, &vf)?);
         }
         Ok(LookupCascade { interpolation, tables })

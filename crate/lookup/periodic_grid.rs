@@ -23,15 +23,27 @@ pub struct PeriodicGridTable {
 
 impl PeriodicGridTable {
     /// A table of `values` on an `nodes[0] × nodes[1]` grid (row-major, dimension 0 outer).
-    pub fn new(nodes: [usize; 2], period: [f64; 2], values: Vec<f64>, field: &str) -> Result<PeriodicGridTable> {
+    pub fn new(
+        nodes: [usize; 2],
+        period: [f64; 2],
+        values: Vec<f64>,
+        field: &str,
+    ) -> Result<PeriodicGridTable> {
         if nodes[0] < 2 || nodes[1] < 2 {
-            return Err(Error::field(format!("{field}.nodes"), format!("at least 2 nodes per dimension (got {} × {})", nodes[0], nodes[1])));
+            return Err(Error::field(
+                format!("{field}.nodes"),
+                format!("at least 2 nodes per dimension (got {} × {})", nodes[0], nodes[1]),
+            ));
         }
         if !period.iter().all(|p| p.is_finite() && *p > 0.0) {
             return Err(Error::field(format!("{field}.period"), "two positive finite periods"));
         }
         if values.len() != nodes[0] * nodes[1] {
-            return Err(Error::shape(format!("{field}.values"), format!("{} values ({} × {} nodes)", nodes[0] * nodes[1], nodes[0], nodes[1]), values.len().to_string()));
+            return Err(Error::shape(
+                format!("{field}.values"),
+                format!("{} values ({} × {} nodes)", nodes[0] * nodes[1], nodes[0], nodes[1]),
+                values.len().to_string(),
+            ));
         }
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
             return Err(Error::field(format!("{field}.values[{i}]"), "a finite number"));
@@ -62,36 +74,67 @@ impl PeriodicGridTable {
     /// Read what [`PeriodicGridTable::to_json`] wrote; `at` is the table's path in the file
     /// and prefixes every error (`stages[1].values[3]`).
     pub fn from_json(v: &Value, at: &str) -> Result<PeriodicGridTable> {
-        let o = v.as_object().ok_or_else(|| Error::field(at, format!("a table {{nodes, period, values}} (got {})", got(Some(v)))))?;
+        let o = v.as_object().ok_or_else(|| {
+            Error::field(at, format!("a table {{nodes, period, values}} (got {})", got(Some(v))))
+        })?;
         let pair = |key: &str, expected: &str| -> Result<&Vec<Value>> {
             let f = format!("{at}.{key}");
-            let a = required(o, key, at, expected)?.as_array().ok_or_else(|| Error::field(&f, format!("{expected} (got {})", got(o.get(key)))))?;
+            let a = required(o, key, at, expected)?
+                .as_array()
+                .ok_or_else(|| Error::field(&f, format!("{expected} (got {})", got(o.get(key)))))?;
             if a.len() != 2 {
-                return Err(Error::shape(&f, format!("{expected} (2 values)"), format!("{} values", a.len())));
+                return Err(Error::shape(
+                    &f,
+                    format!("{expected} (2 values)"),
+                    format!("{} values", a.len()),
+                ));
             }
             Ok(a)
         };
         let mut nodes = [0usize; 2];
         for (d, n) in pair("nodes", "two node counts [n0, n1]")?.iter().enumerate() {
             let count = n.as_u64().filter(|c| *c >= 2 && *c <= u32::MAX as u64);
-            nodes[d] = count.ok_or_else(|| Error::field(format!("{at}.nodes[{d}]"), format!("a whole number of nodes ≥ 2 (got {})", got(Some(n)))))? as usize;
+            nodes[d] = count.ok_or_else(|| {
+                Error::field(
+                    format!("{at}.nodes[{d}]"),
+                    format!("a whole number of nodes ≥ 2 (got {})", got(Some(n))),
+                )
+            })? as usize;
         }
         let mut period = [0.0; 2];
         for (d, p) in pair("period", "two periods [p0, p1]")?.iter().enumerate() {
-            period[d] = p.as_f64().filter(|p| p.is_finite() && *p > 0.0).ok_or_else(|| Error::field(format!("{at}.period[{d}]"), format!("a positive finite period (got {})", got(Some(p)))))?;
+            period[d] = p.as_f64().filter(|p| p.is_finite() && *p > 0.0).ok_or_else(|| {
+                Error::field(
+                    format!("{at}.period[{d}]"),
+                    format!("a positive finite period (got {})", got(Some(p))),
+                )
+            })?;
         }
         let vf = format!("{at}.values");
-        let values = crate::spec::f64_list(required(o, "values", at, "a list of node values")?, &vf)?;
+        let values =
+            crate::spec::f64_list(required(o, "values", at, "a list of node values")?, &vf)?;
         // checked: on wasm32 a usize is 32 bits, so n0 · n1 may not fit.
         if nodes[0].checked_mul(nodes[1]) != Some(values.len()) {
-            return Err(Error::shape(vf, format!("{} values ({} × {} nodes, row-major)", nodes[0] as u64 * nodes[1] as u64, nodes[0], nodes[1]), format!("{} values", values.len())));
+            return Err(Error::shape(
+                vf,
+                format!(
+                    "{} values ({} × {} nodes, row-major)",
+                    nodes[0] as u64 * nodes[1] as u64,
+                    nodes[0],
+                    nodes[1]
+                ),
+                format!("{} values", values.len()),
+            ));
         }
         PeriodicGridTable::new(nodes, period, values, at)
     }
 
     /// Position of node (i, j).
     pub fn node(&self, i: usize, j: usize) -> [f64; 2] {
-        [i as f64 * self.period[0] / self.nodes[0] as f64, j as f64 * self.period[1] / self.nodes[1] as f64]
+        [
+            i as f64 * self.period[0] / self.nodes[0] as f64,
+            j as f64 * self.period[1] / self.nodes[1] as f64,
+        ]
     }
 
     /// Bilinear, periodic interpolation at `q` (any real coordinates).

@@ -41,32 +41,61 @@ impl ClosedLoopSpec {
 
     fn parse(v: &Value) -> Result<Self> {
         const KEYS: [&str; 5] = ["trajectory", "phi0", "gain", "opsNoise", "seed"];
-        let o = v.as_object().ok_or_else(|| Error::field("", "an object {trajectory, phi0?, gain?, opsNoise?, seed?}"))?;
+        let o = v.as_object().ok_or_else(|| {
+            Error::field("", "an object {trajectory, phi0?, gain?, opsNoise?, seed?}")
+        })?;
         for k in o.keys() {
             if !KEYS.contains(&k.as_str()) {
-                return Err(Error::field(crate::error::key(k), format!("no such field; use {}", KEYS.join(", "))));
+                return Err(Error::field(
+                    crate::error::key(k),
+                    format!("no such field; use {}", KEYS.join(", ")),
+                ));
             }
         }
         let pair = |v: &Value, path: &str| -> Result<[f64; 2]> {
-            let a = v.as_array().filter(|a| a.len() == 2).ok_or_else(|| Error::field(path, "a pair [θz, θx] of angles in radians"))?;
+            let a = v
+                .as_array()
+                .filter(|a| a.len() == 2)
+                .ok_or_else(|| Error::field(path, "a pair [θz, θx] of angles in radians"))?;
             let mut out = [0.0; 2];
             for i in 0..2 {
-                out[i] = a[i].as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{path}[{i}]"), "a finite angle in radians"))?;
+                out[i] = a[i].as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                    Error::field(format!("{path}[{i}]"), "a finite angle in radians")
+                })?;
             }
             Ok(out)
         };
-        let t = o.get("trajectory").and_then(|t| t.as_object()).ok_or_else(|| Error::field("trajectory", "{from, to, steps} or {theta: [[θz, θx], ...]}"))?;
+        let t = o.get("trajectory").and_then(|t| t.as_object()).ok_or_else(|| {
+            Error::field("trajectory", "{from, to, steps} or {theta: [[θz, θx], ...]}")
+        })?;
         let theta = if let Some(list) = t.get("theta") {
-            let rows = list.as_array().filter(|r| !r.is_empty()).ok_or_else(|| Error::field("trajectory.theta", "a non-empty list of [θz, θx]"))?;
-            rows.iter().enumerate().map(|(i, r)| pair(r, &format!("trajectory.theta[{i}]"))).collect::<Result<Vec<_>>>()?
+            let rows = list
+                .as_array()
+                .filter(|r| !r.is_empty())
+                .ok_or_else(|| Error::field("trajectory.theta", "a non-empty list of [θz, θx]"))?;
+            rows.iter()
+                .enumerate()
+                .map(|(i, r)| pair(r, &format!("trajectory.theta[{i}]")))
+                .collect::<Result<Vec<_>>>()?
         } else {
             let from = pair(t.get("from").unwrap_or(&Value::Null), "trajectory.from")?;
             let to = pair(t.get("to").unwrap_or(&Value::Null), "trajectory.to")?;
-            let steps = t.get("steps").and_then(|s| s.as_u64()).filter(|s| (2..=1_000_000).contains(s)).ok_or_else(|| Error::field("trajectory.steps", "a whole number of steps between 2 and 1000000"))? as usize;
-            (0..steps).map(|k| {
-                let u = k as f64 / (steps - 1) as f64;
-                [from[0] + u * (to[0] - from[0]), from[1] + u * (to[1] - from[1])]
-            }).collect()
+            let steps = t
+                .get("steps")
+                .and_then(|s| s.as_u64())
+                .filter(|s| (2..=1_000_000).contains(s))
+                .ok_or_else(|| {
+                    Error::field(
+                        "trajectory.steps",
+                        "a whole number of steps between 2 and 1000000",
+                    )
+                })? as usize;
+            (0..steps)
+                .map(|k| {
+                    let u = k as f64 / (steps - 1) as f64;
+                    [from[0] + u * (to[0] - from[0]), from[1] + u * (to[1] - from[1])]
+                })
+                .collect()
         };
         let phi0 = match o.get("phi0") {
             None | Some(Value::Null) => theta[0],
@@ -74,11 +103,16 @@ impl ClosedLoopSpec {
         };
         let gain = match o.get("gain") {
             None | Some(Value::Null) => 0.5,
-            Some(g) => g.as_f64().filter(|g| *g > 0.0 && *g < 2.0).ok_or_else(|| Error::field("gain", "an integrator gain in (0, 2) (stable for a perfect inverse)"))?,
+            Some(g) => g.as_f64().filter(|g| *g > 0.0 && *g < 2.0).ok_or_else(|| {
+                Error::field("gain", "an integrator gain in (0, 2) (stable for a perfect inverse)")
+            })?,
         };
         let ops_noise = match o.get("opsNoise") {
             None | Some(Value::Null) => 0.0,
-            Some(n) => n.as_f64().filter(|n| n.is_finite() && *n >= 0.0).ok_or_else(|| Error::field("opsNoise", "a standard deviation ≥ 0 in metres"))?,
+            Some(n) => n
+                .as_f64()
+                .filter(|n| n.is_finite() && *n >= 0.0)
+                .ok_or_else(|| Error::field("opsNoise", "a standard deviation ≥ 0 in metres"))?,
         };
         let seed = match o.get("seed") {
             None | Some(Value::Null) => 0,
@@ -109,13 +143,29 @@ pub struct ClosedLoopRun {
     pub max_misalignment: f64,
 }
 
-pub fn simulate_closed_loop(g: &OpsGeometry, model: &InverseModel, spec: &ClosedLoopSpec) -> Result<ClosedLoopRun> {
+pub fn simulate_closed_loop(
+    g: &OpsGeometry,
+    model: &InverseModel,
+    spec: &ClosedLoopSpec,
+) -> Result<ClosedLoopRun> {
     let n = spec.theta.len();
     let mut rng = rand::rngs::StdRng::seed_from_u64(spec.seed);
-    let noise = Normal::new(0.0, spec.ops_noise).map_err(|_| Error::field("spec.opsNoise", "a standard deviation ≥ 0"))?;
+    let noise = Normal::new(0.0, spec.ops_noise)
+        .map_err(|_| Error::field("spec.opsNoise", "a standard deviation ≥ 0"))?;
     let mut run = ClosedLoopRun {
-        theta_z: vec![], theta_x: vec![], phi_z: vec![], phi_x: vec![], error_z: vec![], error_x: vec![], misalignment: vec![],
-        x_ops: vec![], y_ops: vec![], valid: vec![], lost: vec![], rms_misalignment: 0.0, max_misalignment: 0.0,
+        theta_z: vec![],
+        theta_x: vec![],
+        phi_z: vec![],
+        phi_x: vec![],
+        error_z: vec![],
+        error_x: vec![],
+        misalignment: vec![],
+        x_ops: vec![],
+        y_ops: vec![],
+        valid: vec![],
+        lost: vec![],
+        rms_misalignment: 0.0,
+        max_misalignment: 0.0,
     };
     let mut phi = spec.phi0;
     let mut sq = 0.0;

@@ -69,7 +69,11 @@ impl AlignmentData {
         let n = cols[0].len();
         for (c, name) in cols.iter().zip(names) {
             if c.len() != n {
-                return Err(Error::shape(name, format!("{n} values like {}", names[0]), format!("{} values", c.len())));
+                return Err(Error::shape(
+                    name,
+                    format!("{n} values like {}", names[0]),
+                    format!("{} values", c.len()),
+                ));
             }
             if let Some(i) = c.iter().position(|x| !x.is_finite()) {
                 return Err(Error::field(format!("{name}[{i}]"), "a finite number"));
@@ -79,26 +83,43 @@ impl AlignmentData {
             return Err(Error::field(names[0], "at least one row"));
         }
         let [phi_z, phi_x, x_ops, y_ops, dtheta_z, dtheta_x] = cols;
-        Ok(AlignmentData { phi_z, phi_x, x_ops, y_ops, dtheta_z, dtheta_x, skipped: vec![], aligned_residual: 0.0 })
+        Ok(AlignmentData {
+            phi_z,
+            phi_x,
+            x_ops,
+            y_ops,
+            dtheta_z,
+            dtheta_x,
+            skipped: vec![],
+            aligned_residual: 0.0,
+        })
     }
 
     /// From `{phiZ, phiX, xOps, yOps, dthetaZ, dthetaX}` (arrays; the shape
     /// `simulateAlignmentData` returns). Errors name these keys under `field`
     /// (`data.xOps: expected 192 values like data.phiZ, found 191 values`).
     pub fn from_json(v: &Value, field: &str) -> Result<Self> {
-        let o = v.as_object().ok_or_else(|| Error::field(field, format!("an object with arrays {}", JSON_KEYS.join(", "))))?;
+        let o = v.as_object().ok_or_else(|| {
+            Error::field(field, format!("an object with arrays {}", JSON_KEYS.join(", ")))
+        })?;
         let mut cols: [Vec<f64>; 6] = Default::default();
         for (i, k) in JSON_KEYS.iter().enumerate() {
             let path = format!("{field}.{k}");
-            cols[i] = crate::spec::f64_list(o.get(*k).ok_or_else(|| Error::field(&path, "an array of numbers"))?, &path)?;
+            cols[i] = crate::spec::f64_list(
+                o.get(*k).ok_or_else(|| Error::field(&path, "an array of numbers"))?,
+                &path,
+            )?;
         }
-        let names = JSON_KEYS.map(|k| if field.is_empty() { k.to_string() } else { format!("{field}.{k}") });
+        let names =
+            JSON_KEYS
+                .map(|k| if field.is_empty() { k.to_string() } else { format!("{field}.{k}") });
         Self::from_named_columns(cols, names.each_ref().map(String::as_str))
     }
 
     /// Keep the rows `keep` returns true for.
     pub fn filter(&self, keep: impl Fn(usize) -> bool) -> Self {
-        let mut out = AlignmentData { aligned_residual: self.aligned_residual, ..Default::default() };
+        let mut out =
+            AlignmentData { aligned_residual: self.aligned_residual, ..Default::default() };
         for i in (0..self.len()).filter(|&i| keep(i)) {
             out.phi_z.push(self.phi_z[i]);
             out.phi_x.push(self.phi_x[i]);
@@ -112,11 +133,16 @@ impl AlignmentData {
 }
 
 fn count(v: &Value, path: &str, max: usize) -> Result<usize> {
-    v.as_u64().filter(|n| *n >= 1 && *n as usize <= max).map(|n| n as usize).ok_or_else(|| Error::field(path, format!("a whole number between 1 and {max}")))
+    v.as_u64()
+        .filter(|n| *n >= 1 && *n as usize <= max)
+        .map(|n| n as usize)
+        .ok_or_else(|| Error::field(path, format!("a whole number between 1 and {max}")))
 }
 
 fn number(v: &Value, path: &str, what: &str, ok: impl Fn(f64) -> bool) -> Result<f64> {
-    v.as_f64().filter(|x| x.is_finite() && ok(*x)).ok_or_else(|| Error::field(path, what.to_string()))
+    v.as_f64()
+        .filter(|x| x.is_finite() && ok(*x))
+        .ok_or_else(|| Error::field(path, what.to_string()))
 }
 
 impl AlignmentSpec {
@@ -129,39 +155,79 @@ impl AlignmentSpec {
     }
 
     fn parse(v: &Value) -> Result<Self> {
-        const KEYS: [&str; 8] = ["phi", "grid", "random", "perturbationsPerOrientation", "perturbation", "opsNoise", "seed", "minAbsCosPhiX"];
+        const KEYS: [&str; 8] = [
+            "phi",
+            "grid",
+            "random",
+            "perturbationsPerOrientation",
+            "perturbation",
+            "opsNoise",
+            "seed",
+            "minAbsCosPhiX",
+        ];
         let o: &Map<String, Value> = v.as_object().ok_or_else(|| Error::field("", "an object {phi | grid | random, perturbationsPerOrientation?, perturbation?, opsNoise?, seed?, minAbsCosPhiX?}"))?;
         for k in o.keys() {
             if !KEYS.contains(&k.as_str()) {
-                return Err(Error::field(crate::error::key(k), format!("no such field; use {}", KEYS.join(", "))));
+                return Err(Error::field(
+                    crate::error::key(k),
+                    format!("no such field; use {}", KEYS.join(", ")),
+                ));
             }
         }
         let seed = match o.get("seed") {
             None | Some(Value::Null) => 0,
             Some(s) => s.as_u64().ok_or_else(|| Error::field("seed", "a whole number ≥ 0"))?,
         };
-        let given: Vec<&str> = ["phi", "grid", "random"].into_iter().filter(|k| o.get(*k).is_some_and(|v| !v.is_null())).collect();
+        let given: Vec<&str> = ["phi", "grid", "random"]
+            .into_iter()
+            .filter(|k| o.get(*k).is_some_and(|v| !v.is_null()))
+            .collect();
         if given.len() != 1 {
-            return Err(Error::field("phi", format!("exactly one of phi, grid, random (got {})", if given.is_empty() { "none".to_string() } else { given.join(", ") })));
+            return Err(Error::field(
+                "phi",
+                format!(
+                    "exactly one of phi, grid, random (got {})",
+                    if given.is_empty() { "none".to_string() } else { given.join(", ") }
+                ),
+            ));
         }
         let mut orientations = Vec::new();
         match given[0] {
             "phi" => {
-                let rows = o["phi"].as_array().filter(|r| !r.is_empty()).ok_or_else(|| Error::field("phi", "a non-empty list of [φz, φx] pairs in radians"))?;
+                let rows = o["phi"].as_array().filter(|r| !r.is_empty()).ok_or_else(|| {
+                    Error::field("phi", "a non-empty list of [φz, φx] pairs in radians")
+                })?;
                 for (i, r) in rows.iter().enumerate() {
-                    let a = r.as_array().filter(|a| a.len() == 2).ok_or_else(|| Error::field(format!("phi[{i}]"), "a pair [φz, φx] in radians"))?;
-                    let z = number(&a[0], &format!("phi[{i}][0]"), "a finite angle in radians", |_| true)?;
-                    let x = number(&a[1], &format!("phi[{i}][1]"), "a finite angle in radians", |_| true)?;
+                    let a = r.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
+                        Error::field(format!("phi[{i}]"), "a pair [φz, φx] in radians")
+                    })?;
+                    let z = number(
+                        &a[0],
+                        &format!("phi[{i}][0]"),
+                        "a finite angle in radians",
+                        |_| true,
+                    )?;
+                    let x = number(
+                        &a[1],
+                        &format!("phi[{i}][1]"),
+                        "a finite angle in radians",
+                        |_| true,
+                    )?;
                     orientations.push([z, x]);
                 }
             }
             "grid" => {
-                let g = o["grid"].as_object().ok_or_else(|| Error::field("grid", "an object {phiZ: n, phiX: n}"))?;
+                let g = o["grid"]
+                    .as_object()
+                    .ok_or_else(|| Error::field("grid", "an object {phiZ: n, phiX: n}"))?;
                 let nz = count(g.get("phiZ").unwrap_or(&Value::Null), "grid.phiZ", 10_000)?;
                 let nx = count(g.get("phiX").unwrap_or(&Value::Null), "grid.phiX", 10_000)?;
                 for i in 0..nz {
                     for j in 0..nx {
-                        orientations.push([2.0 * PI * i as f64 / nz as f64, 2.0 * PI * j as f64 / nx as f64]);
+                        orientations.push([
+                            2.0 * PI * i as f64 / nz as f64,
+                            2.0 * PI * j as f64 / nx as f64,
+                        ]);
                     }
                 }
             }
@@ -169,7 +235,8 @@ impl AlignmentSpec {
                 let n = count(&o["random"], "random", 1_000_000)?;
                 let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
                 for _ in 0..n {
-                    orientations.push([rng.random::<f64>() * 2.0 * PI, rng.random::<f64>() * 2.0 * PI]);
+                    orientations
+                        .push([rng.random::<f64>() * 2.0 * PI, rng.random::<f64>() * 2.0 * PI]);
                 }
             }
         }
@@ -177,7 +244,10 @@ impl AlignmentSpec {
             let m = number(m, "minAbsCosPhiX", "a number in [0, 1)", |x| (0.0..1.0).contains(&x))?;
             orientations.retain(|p| p[1].cos().abs() >= m);
             if orientations.is_empty() {
-                return Err(Error::field("minAbsCosPhiX", "a bound that keeps at least one orientation"));
+                return Err(Error::field(
+                    "minAbsCosPhiX",
+                    "a bound that keeps at least one orientation",
+                ));
             }
         }
         let perturbations = match o.get("perturbationsPerOrientation") {
@@ -186,13 +256,20 @@ impl AlignmentSpec {
         };
         let perturbation = match o.get("perturbation") {
             None | Some(Value::Null) => 5e-3,
-            Some(v) => number(v, "perturbation", "a positive angle in radians, below 0.1", |x| x > 0.0 && x < 0.1)?,
+            Some(v) => number(v, "perturbation", "a positive angle in radians, below 0.1", |x| {
+                x > 0.0 && x < 0.1
+            })?,
         };
         let ops_noise = match o.get("opsNoise") {
             None | Some(Value::Null) => 0.0,
             Some(v) => number(v, "opsNoise", "a standard deviation ≥ 0 in metres", |x| x >= 0.0)?,
         };
-        crate::linalg::check_dense("simulateAlignmentData", orientations.len(), perturbations * 6, 1)?;
+        crate::linalg::check_dense(
+            "simulateAlignmentData",
+            orientations.len(),
+            perturbations * 6,
+            1,
+        )?;
         Ok(AlignmentSpec { orientations, perturbations, perturbation, ops_noise, seed })
     }
 }
@@ -200,7 +277,8 @@ impl AlignmentSpec {
 /// Run the three-step procedure on the forward model.
 pub fn simulate_alignment_data(g: &OpsGeometry, spec: &AlignmentSpec) -> Result<AlignmentData> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(spec.seed);
-    let noise = Normal::new(0.0, spec.ops_noise).map_err(|_| Error::field("spec.opsNoise", "a standard deviation ≥ 0"))?;
+    let noise = Normal::new(0.0, spec.ops_noise)
+        .map_err(|_| Error::field("spec.opsNoise", "a standard deviation ≥ 0"))?;
     let mut out = AlignmentData::default();
     for (k, &phi) in spec.orientations.iter().enumerate() {
         // Step 1: aligned PTB.
@@ -213,7 +291,10 @@ pub fn simulate_alignment_data(g: &OpsGeometry, spec: &AlignmentSpec) -> Result<
         }
         for _ in 0..spec.perturbations {
             // Step 2: perturb the PTB.
-            let dt = [spec.perturbation * (2.0 * rng.random::<f64>() - 1.0), spec.perturbation * (2.0 * rng.random::<f64>() - 1.0)];
+            let dt = [
+                spec.perturbation * (2.0 * rng.random::<f64>() - 1.0),
+                spec.perturbation * (2.0 * rng.random::<f64>() - 1.0),
+            ];
             let (ex, ey) = (noise.sample(&mut rng), noise.sample(&mut rng));
             match spot_at(g, phi, dt) {
                 // Step 3: record.
@@ -230,7 +311,12 @@ pub fn simulate_alignment_data(g: &OpsGeometry, spec: &AlignmentSpec) -> Result<
         }
     }
     if out.is_empty() {
-        return Err(Error::Numerical { what: format!("no perturbation reached the OPS (first reason: {})", out.skipped.first().map(|s| s.1.as_str()).unwrap_or("none")) });
+        return Err(Error::Numerical {
+            what: format!(
+                "no perturbation reached the OPS (first reason: {})",
+                out.skipped.first().map(|s| s.1.as_str()).unwrap_or("none")
+            ),
+        });
     }
     Ok(out)
 }

@@ -52,13 +52,27 @@ pub fn trace(g: &OpsGeometry, phi: [f64; 2], theta: [f64; 2]) -> Result<Trace, T
     }
 }
 
-fn trace_inner(g: &OpsGeometry, phi: [f64; 2], theta: [f64; 2], path: &mut Vec<PathPoint>) -> Result<(f64, f64, [[f64; 2]; 2], f64), TraceFailure> {
+fn trace_inner(
+    g: &OpsGeometry,
+    phi: [f64; 2],
+    theta: [f64; 2],
+    path: &mut Vec<PathPoint>,
+) -> Result<(f64, f64, [[f64; 2]; 2], f64), TraceFailure> {
     let stat = static_mirror(g);
     let az = azimuth_mirror(g, phi[0]);
     let el = elevation_mirror(g, phi[0], phi[1]);
     let ptb = ptb_mirror(g, theta[0], theta[1]);
-    let ptb_plane = Plane { point: ptb.plane.center, normal: ptb.plane.normal, d_point: ptb.d_center, d_normal: ptb.d_normal };
-    let surfaces: [(&'static str, Plane, f64); 3] = [("static mirror", fixed(&stat), stat.radius), ("CPA azimuth mirror", fixed(&az), az.radius), ("CPA elevation mirror", fixed(&el), el.radius)];
+    let ptb_plane = Plane {
+        point: ptb.plane.center,
+        normal: ptb.plane.normal,
+        d_point: ptb.d_center,
+        d_normal: ptb.d_normal,
+    };
+    let surfaces: [(&'static str, Plane, f64); 3] = [
+        ("static mirror", fixed(&stat), stat.radius),
+        ("CPA azimuth mirror", fixed(&az), az.radius),
+        ("CPA elevation mirror", fixed(&el), el.radius),
+    ];
 
     let mut ray = Ray::new(g.laser_position, g.laser_direction);
     // Tx: laser → static → azimuth → elevation → PTB.
@@ -102,6 +116,10 @@ pub fn spot(g: &OpsGeometry, phi: [f64; 2], theta: [f64; 2]) -> Result<[f64; 2],
 }
 
 /// The OPS reading for a misalignment Δθ* = θ* − φ* at CPA orientation φ*.
-pub fn spot_at(g: &OpsGeometry, phi: [f64; 2], delta_theta: [f64; 2]) -> Result<[f64; 2], TraceFailure> {
+pub fn spot_at(
+    g: &OpsGeometry,
+    phi: [f64; 2],
+    delta_theta: [f64; 2],
+) -> Result<[f64; 2], TraceFailure> {
     spot(g, phi, [phi[0] + delta_theta[0], phi[1] + delta_theta[1]])
 }

@@ -48,7 +48,9 @@ pub enum GainMethod {
 }
 
 fn failure_error(phi: [f64; 2], f: &TraceFailure) -> Error {
-    Error::Numerical { what: format!("the aligned trace at phi = [{}, {}] fails: {f}", phi[0], phi[1]) }
+    Error::Numerical {
+        what: format!("the aligned trace at phi = [{}, {}] fails: {f}", phi[0], phi[1]),
+    }
 }
 
 /// G_opt at CPA orientation φ* by the chosen method.
@@ -92,7 +94,12 @@ pub fn inverse2(m: &Mat2) -> Mat2 {
 }
 
 /// G_opt, det, cond and (when cond ≤ `max_cond`) F_opt at φ*.
-pub fn optical_gain(g: &OpsGeometry, phi: [f64; 2], method: GainMethod, max_cond: f64) -> Result<OpticalGain> {
+pub fn optical_gain(
+    g: &OpsGeometry,
+    phi: [f64; 2],
+    method: GainMethod,
+    max_cond: f64,
+) -> Result<OpticalGain> {
     check_angles(&phi, "phi")?;
     let (m, return_length) = gain_matrix(g, phi, method)?;
     let sv = singular_values(&m);
@@ -178,11 +185,20 @@ pub fn principal_case(g: &OpsGeometry, case: &str, n: usize) -> Result<Principal
     if !(4..=1_000_000).contains(&n) {
         return Err(Error::field("n", "a number of samples between 4 and 1000000"));
     }
-    let mut out = PrincipalCase { phi_z: vec![], phi_x: vec![], delta_theta: dtheta, x: vec![], y: vec![], winding: 0.0 };
+    let mut out = PrincipalCase {
+        phi_z: vec![],
+        phi_x: vec![],
+        delta_theta: dtheta,
+        x: vec![],
+        y: vec![],
+        winding: 0.0,
+    };
     for k in 0..n {
         let t = 2.0 * PI * k as f64 / n as f64;
         let phi = if sweep_azimuth { [t, 0.0] } else { [0.0, t] };
-        let s = spot_at(g, phi, dtheta).map_err(|f| Error::Numerical { what: format!("principal case {case} at phi = [{}, {}]: {f}", phi[0], phi[1]) })?;
+        let s = spot_at(g, phi, dtheta).map_err(|f| Error::Numerical {
+            what: format!("principal case {case} at phi = [{}, {}]: {f}", phi[0], phi[1]),
+        })?;
         out.phi_z.push(phi[0]);
         out.phi_x.push(phi[1]);
         out.x.push(s[0]);
@@ -217,10 +233,15 @@ pub fn winding_number(x: &[f64], y: &[f64], cx: f64, cy: f64) -> f64 {
 
 /// Linearisation error of eq. 4.7 at φ* for a misalignment Δθ*:
 /// |spot(Δθ*) − G_opt Δθ*| / (σ_max(G_opt)·|Δθ*|), with the spot itself.
-pub fn linearisation_error(g: &OpsGeometry, phi: [f64; 2], dtheta: [f64; 2]) -> Result<(f64, [f64; 2])> {
+pub fn linearisation_error(
+    g: &OpsGeometry,
+    phi: [f64; 2],
+    dtheta: [f64; 2],
+) -> Result<(f64, [f64; 2])> {
     let (m, _) = gain_matrix(g, phi, GainMethod::Analytic)?;
     let s = spot_at(g, phi, dtheta).map_err(|f| failure_error(phi, &f))?;
-    let lin = [m[0][0] * dtheta[0] + m[0][1] * dtheta[1], m[1][0] * dtheta[0] + m[1][1] * dtheta[1]];
+    let lin =
+        [m[0][0] * dtheta[0] + m[0][1] * dtheta[1], m[1][0] * dtheta[0] + m[1][1] * dtheta[1]];
     let err = ((s[0] - lin[0]).powi(2) + (s[1] - lin[1]).powi(2)).sqrt();
     let scale = singular_values(&m)[0] * (dtheta[0].hypot(dtheta[1]));
     Ok((if scale > 0.0 { err / scale } else { 0.0 }, s))

@@ -182,10 +182,17 @@ impl OpsGeometry {
             mirror_fields(o, "staticMirror", &mut g.static_mirror)?;
         }
         if let Some(c) = present(top, "cpa") {
-            let o = object(c, "cpa", &["azimuthOffset", "elevationOffset", "azimuthMirror", "elevationMirror"])?;
+            let o = object(
+                c,
+                "cpa",
+                &["azimuthOffset", "elevationOffset", "azimuthMirror", "elevationMirror"],
+            )?;
             point(o, "cpa", "azimuthOffset", &mut g.azimuth_offset)?;
             point(o, "cpa", "elevationOffset", &mut g.elevation_offset)?;
-            for (key, m) in [("azimuthMirror", &mut g.azimuth_mirror), ("elevationMirror", &mut g.elevation_mirror)] {
+            for (key, m) in [
+                ("azimuthMirror", &mut g.azimuth_mirror),
+                ("elevationMirror", &mut g.elevation_mirror),
+            ] {
                 if let Some(mv) = present(o, key) {
                     let path = format!("cpa.{key}");
                     let mo = object(mv, &path, &["normal", "radius"])?;
@@ -233,20 +240,31 @@ fn join(parent: &str, key: &str) -> String {
 
 fn object<'a>(v: &'a Value, path: &str, keys: &[&str]) -> Result<&'a Map<String, Value>> {
     let what = if path.is_empty() { "geometry" } else { path };
-    let o = v.as_object().ok_or_else(|| Error::field(path, format!("an object with fields {}", keys.join(", "))))?;
+    let o = v
+        .as_object()
+        .ok_or_else(|| Error::field(path, format!("an object with fields {}", keys.join(", "))))?;
     for k in o.keys() {
         if !keys.contains(&k.as_str()) {
-            return Err(Error::field(join(path, &crate::error::key(k)), format!("no such field in {what}; use {}", keys.join(", "))));
+            return Err(Error::field(
+                join(path, &crate::error::key(k)),
+                format!("no such field in {what}; use {}", keys.join(", ")),
+            ));
         }
     }
     Ok(o)
 }
 
 fn vector(v: &Value, path: &str) -> Result<Vector3<f64>> {
-    let a = v.as_array().filter(|a| a.len() == 3).ok_or_else(|| Error::field(path, "a 3-vector [x, y, z] of finite numbers"))?;
+    let a = v
+        .as_array()
+        .filter(|a| a.len() == 3)
+        .ok_or_else(|| Error::field(path, "a 3-vector [x, y, z] of finite numbers"))?;
     let mut out = [0.0; 3];
     for (i, x) in a.iter().enumerate() {
-        out[i] = x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{path}[{i}]"), "a finite number"))?;
+        out[i] = x
+            .as_f64()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| Error::field(format!("{path}[{i}]"), "a finite number"))?;
     }
     Ok(Vector3::new(out[0], out[1], out[2]))
 }
@@ -258,7 +276,12 @@ fn point(o: &Map<String, Value>, parent: &str, key: &str, out: &mut Vector3<f64>
     Ok(())
 }
 
-fn direction(o: &Map<String, Value>, parent: &str, key: &str, out: &mut Vector3<f64>) -> Result<()> {
+fn direction(
+    o: &Map<String, Value>,
+    parent: &str,
+    key: &str,
+    out: &mut Vector3<f64>,
+) -> Result<()> {
     if let Some(v) = present(o, key) {
         let path = join(parent, key);
         let d = vector(v, &path)?;
@@ -275,7 +298,10 @@ fn direction(o: &Map<String, Value>, parent: &str, key: &str, out: &mut Vector3<
 fn positive(o: &Map<String, Value>, parent: &str, key: &str, out: &mut f64) -> Result<()> {
     if let Some(v) = present(o, key) {
         let path = join(parent, key);
-        *out = v.as_f64().filter(|x| x.is_finite() && *x > 0.0).ok_or_else(|| Error::field(path, "a positive number of metres"))?;
+        *out = v
+            .as_f64()
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .ok_or_else(|| Error::field(path, "a positive number of metres"))?;
     }
     Ok(())
 }

@@ -107,13 +107,19 @@ pub struct GpInverseOptions {
 
 impl Default for GpInverseOptions {
     fn default() -> Self {
-        GpInverseOptions { optimize: Some(OptimizeOptions { restarts: 0, max_iter: 100, seed: 0 }), noise_variance: 1e-4, free_signal_variance: false, target: FourierTarget::Inverse }
+        GpInverseOptions {
+            optimize: Some(OptimizeOptions { restarts: 0, max_iter: 100, seed: 0 }),
+            noise_variance: 1e-4,
+            free_signal_variance: false,
+            target: FourierTarget::Inverse,
+        }
     }
 }
 
 /// The kernel of eq. 4.19–4.20 as an engine spec.
 pub fn gp_kernel_spec(free_signal_variance: bool) -> Value {
-    let fixed = if free_signal_variance { json!(["period"]) } else { json!(["period", "variance"]) };
+    let fixed =
+        if free_signal_variance { json!(["period"]) } else { json!(["period", "variance"]) };
     json!({"type": "product", "factors": [
         {"type": "periodic", "dims": [0, 1], "period": 2.0 * PI, "lengthscale": [1.0, 1.0], "variance": 1.0, "fixed": fixed},
         {"type": "linear", "dims": [2, 3], "lengthscale": [1.0, 1.0]}
@@ -143,7 +149,8 @@ fn apply(m: &Mat2, v: [f64; 2]) -> [f64; 2] {
     [m[0][0] * v[0] + m[0][1] * v[1], m[1][0] * v[0] + m[1][1] * v[1]]
 }
 
-const GP_TARGETS: &str = "\"inverse\" or \"gain\" for the GP (the 1/cos φx factor is not a kernel of the engine)";
+const GP_TARGETS: &str =
+    "\"inverse\" or \"gain\" for the GP (the 1/cos φx factor is not a kernel of the engine)";
 
 impl InverseModel {
     pub fn exact(geometry: &OpsGeometry, damping: f64) -> Self {
@@ -165,11 +172,18 @@ impl InverseModel {
             x.extend_from_slice(&[data.phi_z[i], data.phi_x[i], regressor[0], regressor[1]]);
         }
         let x = Points::new(x, 4, "data")?;
-        let fit_options = FitOptions { optimize: options.optimize.clone(), ..FitOptions::default() };
+        let fit_options =
+            FitOptions { optimize: options.optimize.clone(), ..FitOptions::default() };
         let targets: [Vec<f64>; 2] = if inverse {
-            [data.dtheta_z.iter().map(|v| v * ANGLE_SCALE).collect(), data.dtheta_x.iter().map(|v| v * ANGLE_SCALE).collect()]
+            [
+                data.dtheta_z.iter().map(|v| v * ANGLE_SCALE).collect(),
+                data.dtheta_x.iter().map(|v| v * ANGLE_SCALE).collect(),
+            ]
         } else {
-            [data.x_ops.iter().map(|v| v * READING_SCALE).collect(), data.y_ops.iter().map(|v| v * READING_SCALE).collect()]
+            [
+                data.x_ops.iter().map(|v| v * READING_SCALE).collect(),
+                data.y_ops.iter().map(|v| v * READING_SCALE).collect(),
+            ]
         };
         let mut models = Vec::with_capacity(2);
         for y in targets {
@@ -177,12 +191,18 @@ impl InverseModel {
             let noise = Noise::gaussian(options.noise_variance);
             models.push(GpModel::fit(x.clone(), y, kernel, Mean::Zero, noise, &fit_options)?);
         }
-        let [a, b]: [GpModel; 2] = models.try_into().map_err(|_| Error::Numerical { what: "internal: two GP models expected".into() })?;
+        let [a, b]: [GpModel; 2] = models
+            .try_into()
+            .map_err(|_| Error::Numerical { what: "internal: two GP models expected".into() })?;
         Ok(InverseModel::Gp { models: Box::new([a, b]), target: options.target })
     }
 
     /// OLS in a truncated Fourier basis of order `order = [M, N]`.
-    pub fn fit_fourier(data: &AlignmentData, order: [usize; 2], target: FourierTarget) -> Result<Self> {
+    pub fn fit_fourier(
+        data: &AlignmentData,
+        order: [usize; 2],
+        target: FourierTarget,
+    ) -> Result<Self> {
         if order[0] > 20 || order[1] > 20 {
             return Err(Error::field("order", "Fourier orders [M, N] of at most 20 each"));
         }
@@ -190,7 +210,11 @@ impl InverseModel {
         let unknowns = 2 * nb;
         let n = data.len();
         if n < unknowns {
-            return Err(Error::shape("data", format!("at least {unknowns} rows for Fourier order [{}, {}]", order[0], order[1]), format!("{n} rows")));
+            return Err(Error::shape(
+                "data",
+                format!("at least {unknowns} rows for Fourier order [{}, {}]", order[0], order[1]),
+                format!("{n} rows"),
+            ));
         }
         crate::linalg::check_dense("the Fourier design matrix", n, unknowns, 3)?;
         let mut a = DMatrix::<f64>::zeros(n, unknowns);
@@ -221,7 +245,9 @@ impl InverseModel {
         let rank = svd.singular_values.iter().filter(|s| **s > tol).count();
         let mut coef = [Vec::new(), Vec::new()];
         for r in 0..2 {
-            let c = svd.solve(&rhs[r], tol).map_err(|e| Error::Numerical { what: format!("Fourier least squares: {e}") })?;
+            let c = svd
+                .solve(&rhs[r], tol)
+                .map_err(|e| Error::Numerical { what: format!("Fourier least squares: {e}") })?;
             coef[r] = c.iter().copied().collect();
         }
         Ok(InverseModel::Fourier { order, target, coef, rank })
@@ -246,8 +272,15 @@ impl InverseModel {
                 let rows = [models[0].predict_mean(&q)?, models[1].predict_mean(&q)?];
                 Ok((0..phis.len())
                     .map(|k| {
-                        let m = [[rows[0][2 * k], rows[0][2 * k + 1]], [rows[1][2 * k], rows[1][2 * k + 1]]];
-                        if *target == FourierTarget::Gain { damped_inverse(&m, 1e-3) } else { m }
+                        let m = [
+                            [rows[0][2 * k], rows[0][2 * k + 1]],
+                            [rows[1][2 * k], rows[1][2 * k + 1]],
+                        ];
+                        if *target == FourierTarget::Gain {
+                            damped_inverse(&m, 1e-3)
+                        } else {
+                            m
+                        }
                     })
                     .collect())
             }
@@ -261,7 +294,11 @@ impl InverseModel {
                         let mut m = [[0.0; 2]; 2];
                         for r in 0..2 {
                             for j in 0..2 {
-                                m[r][j] = basis.iter().zip(&coef[r][j * nb..(j + 1) * nb]).map(|(b, c)| b * c).sum();
+                                m[r][j] = basis
+                                    .iter()
+                                    .zip(&coef[r][j * nb..(j + 1) * nb])
+                                    .map(|(b, c)| b * c)
+                                    .sum();
                             }
                         }
                         match target {
@@ -323,13 +360,17 @@ impl InverseModel {
     /// * `method: "true"`: `geometry` (the `OpsGeometry` JSON) and `damping`.
     pub fn to_json(&self) -> Value {
         let body = match self {
-            InverseModel::True { geometry, damping } => json!({"method": "true", "geometry": geometry.to_json(), "damping": damping}),
+            InverseModel::True { geometry, damping } => {
+                json!({"method": "true", "geometry": geometry.to_json(), "damping": damping})
+            }
             InverseModel::Gp { models, target } => json!({
                 "method": "gp",
                 "target": target.name(),
                 "models": [models[0].to_json(), models[1].to_json()],
             }),
-            InverseModel::Fourier { order, target, coef, rank } => json!({"method": "ols", "target": target.name(), "order": order, "rank": rank, "coefficients": coef}),
+            InverseModel::Fourier { order, target, coef, rank } => {
+                json!({"method": "ols", "target": target.name(), "order": order, "rank": rank, "coefficients": coef})
+            }
         };
         let mut out = json!({"format": OPS_INVERSE_FORMAT, "version": FILE_VERSION});
         if let (Some(o), Value::Object(b)) = (out.as_object_mut(), body) {
@@ -351,58 +392,125 @@ impl InverseModel {
                 if target == FourierTarget::InverseOverCos {
                     return Err(Error::field("target", GP_TARGETS));
                 }
-                let list = field(obj, "models", "the two cascal.gp model files")?.as_array().ok_or_else(|| Error::field("models", format!("a list of the two cascal.gp model files (got {})", got(obj.get("models")))))?;
+                let list = field(obj, "models", "the two cascal.gp model files")?
+                    .as_array()
+                    .ok_or_else(|| {
+                        Error::field(
+                            "models",
+                            format!(
+                                "a list of the two cascal.gp model files (got {})",
+                                got(obj.get("models"))
+                            ),
+                        )
+                    })?;
                 if list.len() != 2 {
-                    return Err(Error::shape("models", "2 cascal.gp model files", format!("{} files", list.len())));
+                    return Err(Error::shape(
+                        "models",
+                        "2 cascal.gp model files",
+                        format!("{} files", list.len()),
+                    ));
                 }
                 let mut models = Vec::with_capacity(2);
                 for (k, m) in list.iter().enumerate() {
                     let at = format!("models[{k}]");
                     if !m.is_object() {
-                        return Err(Error::field(&at, format!("a cascal.gp model file (got {})", got(Some(m)))));
+                        return Err(Error::field(
+                            &at,
+                            format!("a cascal.gp model file (got {})", got(Some(m))),
+                        ));
                     }
                     let model = GpModel::from_json(m).map_err(|e| e.within(&at))?;
                     if model.train_x().dims() != 4 {
-                        return Err(Error::shape(format!("{at}.x"), "4 input columns [φz, φx, and the regressor pair]", format!("{} columns", model.train_x().dims())));
+                        return Err(Error::shape(
+                            format!("{at}.x"),
+                            "4 input columns [φz, φx, and the regressor pair]",
+                            format!("{} columns", model.train_x().dims()),
+                        ));
                     }
                     models.push(model);
                 }
-                let [a, b]: [GpModel; 2] = models.try_into().map_err(|_| Error::Numerical { what: "internal: two GP models expected".into() })?;
+                let [a, b]: [GpModel; 2] = models.try_into().map_err(|_| Error::Numerical {
+                    what: "internal: two GP models expected".into(),
+                })?;
                 Ok(InverseModel::Gp { models: Box::new([a, b]), target })
             }
             Some("ols") => {
                 let target = file_target(obj)?;
                 let o = field(obj, "order", "a pair [M, N] of Fourier orders")?;
-                let o = o.as_array().filter(|a| a.len() == 2).ok_or_else(|| Error::field("order", format!("a pair [M, N] of Fourier orders (got {})", got(Some(o)))))?;
+                let o = o.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
+                    Error::field(
+                        "order",
+                        format!("a pair [M, N] of Fourier orders (got {})", got(Some(o))),
+                    )
+                })?;
                 let mut order = [0usize; 2];
                 for (i, m) in o.iter().enumerate() {
-                    order[i] = m.as_u64().filter(|m| *m <= 20).ok_or_else(|| Error::field(format!("order[{i}]"), format!("a whole Fourier order between 0 and 20 (got {})", got(Some(m)))))? as usize;
+                    order[i] = m.as_u64().filter(|m| *m <= 20).ok_or_else(|| {
+                        Error::field(
+                            format!("order[{i}]"),
+                            format!(
+                                "a whole Fourier order between 0 and 20 (got {})",
+                                got(Some(m))
+                            ),
+                        )
+                    })? as usize;
                 }
                 let unknowns = 2 * (2 * order[0] + 1) * (2 * order[1] + 1);
                 let r = field(obj, "rank", "the rank of the least-squares fit")?;
-                let rank = r.as_u64().filter(|r| *r <= unknowns as u64).ok_or_else(|| Error::field("rank", format!("a whole number between 0 and {unknowns} (got {})", got(Some(r)))))? as usize;
+                let rank = r.as_u64().filter(|r| *r <= unknowns as u64).ok_or_else(|| {
+                    Error::field(
+                        "rank",
+                        format!("a whole number between 0 and {unknowns} (got {})", got(Some(r))),
+                    )
+                })? as usize;
                 let c = field(obj, "coefficients", "two lists of coefficients")?;
-                let c = c.as_array().ok_or_else(|| Error::field("coefficients", format!("two lists of coefficients, one per row of F̂ (got {})", got(Some(c)))))?;
+                let c = c.as_array().ok_or_else(|| {
+                    Error::field(
+                        "coefficients",
+                        format!(
+                            "two lists of coefficients, one per row of F̂ (got {})",
+                            got(Some(c))
+                        ),
+                    )
+                })?;
                 if c.len() != 2 {
-                    return Err(Error::shape("coefficients", "2 lists, one per row of F̂", format!("{} lists", c.len())));
+                    return Err(Error::shape(
+                        "coefficients",
+                        "2 lists, one per row of F̂",
+                        format!("{} lists", c.len()),
+                    ));
                 }
                 let mut coef = [Vec::new(), Vec::new()];
                 for r in 0..2 {
                     let f = format!("coefficients[{r}]");
                     coef[r] = crate::spec::f64_list(&c[r], &f)?;
                     if coef[r].len() != unknowns {
-                        return Err(Error::shape(f, format!("{unknowns} values for order [{}, {}]", order[0], order[1]), format!("{} values", coef[r].len())));
+                        return Err(Error::shape(
+                            f,
+                            format!("{unknowns} values for order [{}, {}]", order[0], order[1]),
+                            format!("{} values", coef[r].len()),
+                        ));
                     }
                 }
                 Ok(InverseModel::Fourier { order, target, coef, rank })
             }
             Some("true") => {
-                let geometry = OpsGeometry::from_json(field(obj, "geometry", "the optical set-up")?)?;
+                let geometry =
+                    OpsGeometry::from_json(field(obj, "geometry", "the optical set-up")?)?;
                 let d = field(obj, "damping", "a non-negative damping factor")?;
-                let damping = d.as_f64().filter(|d| d.is_finite() && *d >= 0.0).ok_or_else(|| Error::field("damping", format!("a non-negative finite damping factor (got {})", got(Some(d)))))?;
+                let damping =
+                    d.as_f64().filter(|d| d.is_finite() && *d >= 0.0).ok_or_else(|| {
+                        Error::field(
+                            "damping",
+                            format!("a non-negative finite damping factor (got {})", got(Some(d))),
+                        )
+                    })?;
                 Ok(InverseModel::True { geometry: Box::new(geometry), damping })
             }
-            _ => Err(Error::field("method", format!("\"gp\", \"ols\" or \"true\" (got {})", got(Some(method))))),
+            _ => Err(Error::field(
+                "method",
+                format!("\"gp\", \"ols\" or \"true\" (got {})", got(Some(method))),
+            )),
         }
     }
 }
@@ -410,7 +518,12 @@ impl InverseModel {
 /// The file's `target`.
 fn file_target(obj: &Map<String, Value>) -> Result<FourierTarget> {
     let t = field(obj, "target", "\"inverse\", \"gain\" or \"inverseOverCos\"")?;
-    let name = t.as_str().ok_or_else(|| Error::field("target", format!("\"inverse\", \"gain\" or \"inverseOverCos\" (got {})", got(Some(t)))))?;
+    let name = t.as_str().ok_or_else(|| {
+        Error::field(
+            "target",
+            format!("\"inverse\", \"gain\" or \"inverseOverCos\" (got {})", got(Some(t))),
+        )
+    })?;
     FourierTarget::parse(name, "target")
 }
 
@@ -457,7 +570,11 @@ pub struct InverseAccuracy {
     pub threshold: f64,
 }
 
-pub fn accuracy(model: &InverseModel, heldout: &AlignmentData, threshold: f64) -> Result<InverseAccuracy> {
+pub fn accuracy(
+    model: &InverseModel,
+    heldout: &AlignmentData,
+    threshold: f64,
+) -> Result<InverseAccuracy> {
     let pred = model.predict(heldout)?;
     let mut acc = [(0.0, 0.0, 0usize); 2];
     for (i, p) in pred.iter().enumerate() {
@@ -467,9 +584,11 @@ pub fn accuracy(model: &InverseModel, heldout: &AlignmentData, threshold: f64) -
         acc[region].1 += heldout.dtheta_z[i].powi(2) + heldout.dtheta_x[i].powi(2);
         acc[region].2 += 1;
     }
-    let rel = |a: (f64, f64, usize)| if a.2 > 0 && a.1 > 0.0 { Some((a.0 / a.1).sqrt()) } else { None };
+    let rel =
+        |a: (f64, f64, usize)| if a.2 > 0 && a.1 > 0.0 { Some((a.0 / a.1).sqrt()) } else { None };
     Ok(InverseAccuracy {
-        relative_rms_well_conditioned: rel(acc[0]).ok_or_else(|| Error::field("heldout", format!("rows with |cos φx| ≥ {threshold}")))?,
+        relative_rms_well_conditioned: rel(acc[0])
+            .ok_or_else(|| Error::field("heldout", format!("rows with |cos φx| ≥ {threshold}")))?,
         rows_well_conditioned: acc[0].2,
         relative_rms_near_singular: rel(acc[1]),
         rows_near_singular: acc[1].2,
@@ -494,10 +613,18 @@ impl InverseFitSpec {
 
     fn parse(v: &Value) -> Result<Self> {
         const KEYS: [&str; 5] = ["method", "target", "order", "optimize", "noiseVariance"];
-        let o = v.as_object().ok_or_else(|| Error::field("", "an object {method: \"gp\" | \"ols\", target?, order?, optimize?, noiseVariance?}"))?;
+        let o = v.as_object().ok_or_else(|| {
+            Error::field(
+                "",
+                "an object {method: \"gp\" | \"ols\", target?, order?, optimize?, noiseVariance?}",
+            )
+        })?;
         for k in o.keys() {
             if !KEYS.contains(&k.as_str()) {
-                return Err(Error::field(crate::error::key(k), format!("no such field; use {}", KEYS.join(", "))));
+                return Err(Error::field(
+                    crate::error::key(k),
+                    format!("no such field; use {}", KEYS.join(", ")),
+                ));
             }
         }
         let target = match o.get("target") {
@@ -512,10 +639,17 @@ impl InverseFitSpec {
                 let order = match o.get("order") {
                     None | Some(Value::Null) => [3, 3],
                     Some(a) => {
-                        let a = a.as_array().filter(|a| a.len() == 2).ok_or_else(|| Error::field("order", "a pair [M, N] of Fourier orders"))?;
+                        let a = a.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
+                            Error::field("order", "a pair [M, N] of Fourier orders")
+                        })?;
                         let mut out = [0; 2];
                         for i in 0..2 {
-                            out[i] = a[i].as_u64().filter(|m| *m <= 20).ok_or_else(|| Error::field(format!("order[{i}]"), "a whole Fourier order between 0 and 20"))? as usize;
+                            out[i] = a[i].as_u64().filter(|m| *m <= 20).ok_or_else(|| {
+                                Error::field(
+                                    format!("order[{i}]"),
+                                    "a whole Fourier order between 0 and 20",
+                                )
+                            })? as usize;
                         }
                         out
                     }
@@ -524,7 +658,10 @@ impl InverseFitSpec {
             }
             Some("gp") => {
                 if o.contains_key("order") {
-                    return Err(Error::field("order", "absent for method \"gp\" (order is the OLS Fourier order)"));
+                    return Err(Error::field(
+                        "order",
+                        "absent for method \"gp\" (order is the OLS Fourier order)",
+                    ));
                 }
                 if target == FourierTarget::InverseOverCos {
                     // Here, not only in fit_gp, so the message names options.target.
@@ -534,15 +671,26 @@ impl InverseFitSpec {
                 if let Some(opt) = o.get("optimize") {
                     g.optimize = match opt {
                         Value::Bool(false) => None,
-                        other => crate::spec::optimize_options(Some(other), "optimize")?.or(g.optimize),
+                        other => {
+                            crate::spec::optimize_options(Some(other), "optimize")?.or(g.optimize)
+                        }
                     };
                 }
                 if let Some(nv) = o.get("noiseVariance").filter(|v| !v.is_null()) {
-                    g.noise_variance = nv.as_f64().filter(|x| x.is_finite() && *x > 0.0).ok_or_else(|| Error::field("noiseVariance", "a positive initial noise variance in mrad²"))?;
+                    g.noise_variance =
+                        nv.as_f64().filter(|x| x.is_finite() && *x > 0.0).ok_or_else(|| {
+                            Error::field(
+                                "noiseVariance",
+                                "a positive initial noise variance in mrad²",
+                            )
+                        })?;
                 }
                 Ok(InverseFitSpec::Gp(g))
             }
-            _ => Err(Error::field("method", "\"gp\" (thesis eq. 4.18–4.20) or \"ols\" (truncated Fourier basis)")),
+            _ => Err(Error::field(
+                "method",
+                "\"gp\" (thesis eq. 4.18–4.20) or \"ols\" (truncated Fourier basis)",
+            )),
         }
     }
 
@@ -551,7 +699,9 @@ impl InverseFitSpec {
         let t0 = crate::clock::now();
         let m = match self {
             InverseFitSpec::Gp(o) => InverseModel::fit_gp(data, o)?,
-            InverseFitSpec::Ols { order, target } => InverseModel::fit_fourier(data, *order, *target)?,
+            InverseFitSpec::Ols { order, target } => {
+                InverseModel::fit_fourier(data, *order, *target)?
+            }
         };
         Ok((m, 1e3 * (crate::clock::now() - t0)))
     }

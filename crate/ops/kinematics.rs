@@ -48,7 +48,11 @@ pub struct PtbPlane {
 
 /// CPA azimuth mirror: centre m_1,a = translation of T_φz, normal R_1,a(φ_z) n_ca (eq. D.10).
 pub fn azimuth_mirror(g: &OpsGeometry, phi_z: f64) -> PlaneWorld {
-    PlaneWorld { center: g.azimuth_offset, normal: rot_z(phi_z) * g.azimuth_mirror.normal, radius: g.azimuth_mirror.radius }
+    PlaneWorld {
+        center: g.azimuth_offset,
+        normal: rot_z(phi_z) * g.azimuth_mirror.normal,
+        radius: g.azimuth_mirror.radius,
+    }
 }
 
 /// CPA elevation mirror: T_1,b = T_φz T_φx (eq. D.1), so m_1,b = R_z(φ_z)·offset_x + offset_z
@@ -77,5 +81,9 @@ pub fn ptb_mirror(g: &OpsGeometry, theta_z: f64, theta_x: f64) -> PtbPlane {
 
 /// Static fold mirror (eq. D.11): fixed in the world.
 pub fn static_mirror(g: &OpsGeometry) -> PlaneWorld {
-    PlaneWorld { center: g.static_center, normal: g.static_mirror.normal, radius: g.static_mirror.radius }
+    PlaneWorld {
+        center: g.static_center,
+        normal: g.static_mirror.normal,
+        radius: g.static_mirror.radius,
+    }
 }

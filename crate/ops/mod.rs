@@ -12,10 +12,13 @@ pub mod inverse;
 pub mod kinematics;
 pub mod trace;
 
-pub use forward::{spot, spot_at, trace, PathPoint, Trace, TraceError};
-pub use gain::{determinant_map, linearisation_error, optical_gain, principal_case, DeterminantMap, GainMethod, OpticalGain, PrincipalCase};
-pub use geometry::{Mirror, OpsGeometry};
-pub use trace::TraceFailure;
 pub use closed_loop::{simulate_closed_loop, ClosedLoopRun, ClosedLoopSpec};
 pub use dataset::{simulate_alignment_data, AlignmentData, AlignmentSpec};
+pub use forward::{spot, spot_at, trace, PathPoint, Trace, TraceError};
+pub use gain::{
+    determinant_map, linearisation_error, optical_gain, principal_case, DeterminantMap, GainMethod,
+    OpticalGain, PrincipalCase,
+};
+pub use geometry::{Mirror, OpsGeometry};
 pub use inverse::{accuracy, FourierTarget, GpInverseOptions, InverseAccuracy, InverseModel};
+pub use trace::TraceFailure;

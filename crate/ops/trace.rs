@@ -22,7 +22,12 @@ pub struct Ray {
 
 impl Ray {
     pub fn new(origin: Vector3<f64>, dir: Vector3<f64>) -> Self {
-        Ray { origin, dir, d_origin: [Vector3::zeros(); TANGENTS], d_dir: [Vector3::zeros(); TANGENTS] }
+        Ray {
+            origin,
+            dir,
+            d_origin: [Vector3::zeros(); TANGENTS],
+            d_dir: [Vector3::zeros(); TANGENTS],
+        }
     }
 }
 
@@ -37,7 +42,12 @@ pub struct Plane {
 
 impl Plane {
     pub fn fixed(point: Vector3<f64>, normal: Vector3<f64>) -> Self {
-        Plane { point, normal, d_point: [Vector3::zeros(); TANGENTS], d_normal: [Vector3::zeros(); TANGENTS] }
+        Plane {
+            point,
+            normal,
+            d_point: [Vector3::zeros(); TANGENTS],
+            d_normal: [Vector3::zeros(); TANGENTS],
+        }
     }
 }
 
@@ -59,9 +69,14 @@ pub enum TraceFailure {
 impl fmt::Display for TraceFailure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            TraceFailure::Parallel { surface } => write!(f, "the ray is parallel to the {surface} plane"),
+            TraceFailure::Parallel { surface } => {
+                write!(f, "the ray is parallel to the {surface} plane")
+            }
             TraceFailure::FromBehind { surface, cosine } => {
-                write!(f, "the ray hits the {surface} from behind (direction·normal = {cosine:.3e} > 0)")
+                write!(
+                    f,
+                    "the ray hits the {surface} from behind (direction·normal = {cosine:.3e} > 0)"
+                )
             }
             TraceFailure::PlaneBehind { surface, distance } => {
                 write!(f, "the {surface} plane lies behind the ray (intersection at d = {distance:.3e} m)")
@@ -108,7 +123,8 @@ pub fn intersect(ray: &Ray, plane: &Plane, surface: &str) -> Result<Hit, TraceFa
     let mut d_point = [Vector3::zeros(); TANGENTS];
     for k in 0..TANGENTS {
         // Quotient rule on eq. D.7, then the product rule on eq. D.6.
-        let d_num = (plane.d_point[k] - ray.d_origin[k]).dot(&plane.normal) + gap.dot(&plane.d_normal[k]);
+        let d_num =
+            (plane.d_point[k] - ray.d_origin[k]).dot(&plane.normal) + gap.dot(&plane.d_normal[k]);
         let d_den = ray.d_dir[k].dot(&plane.normal) + ray.dir.dot(&plane.d_normal[k]);
         let dd = (d_num - d * d_den) / den;
         d_point[k] = ray.d_origin[k] + dd * ray.dir + d * ray.d_dir[k];
@@ -130,7 +146,12 @@ pub fn reflect(ray: &Ray, plane: &Plane, hit: &Hit) -> Ray {
 }
 
 /// Intersect and check that the hit lies on the circular mirror.
-pub fn hit_mirror(ray: &Ray, plane: &Plane, radius: f64, surface: &str) -> Result<Hit, TraceFailure> {
+pub fn hit_mirror(
+    ray: &Ray,
+    plane: &Plane,
+    radius: f64,
+    surface: &str,
+) -> Result<Hit, TraceFailure> {
     let hit = intersect(ray, plane, surface)?;
     let offset = (hit.point - plane.point).norm();
     if offset > radius {

@@ -148,7 +148,9 @@ impl Reparam<'_> {
 
     /// f and ∇_θ f at theta, from the cache or one evaluation.
     fn raw(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
-        if let Some((_, v, g)) = self.track.cache.borrow().iter().rev().find(|(t, _, _)| t.as_slice() == theta) {
+        if let Some((_, v, g)) =
+            self.track.cache.borrow().iter().rev().find(|(t, _, _)| t.as_slice() == theta)
+        {
             return Ok((*v, g.clone()));
         }
         *self.track.evaluations.borrow_mut() += 1;
@@ -230,7 +232,12 @@ impl Gradient for Reparam<'_> {
 }
 
 /// Maximise `f` over the box `bounds` from `theta0` and `options.restarts` seeded random starts.
-pub fn maximize(f: &Objective<'_>, theta0: &[f64], bounds: &[(f64, f64)], options: &OptimizeOptions) -> Result<OptimizeReport> {
+pub fn maximize(
+    f: &Objective<'_>,
+    theta0: &[f64],
+    bounds: &[(f64, f64)],
+    options: &OptimizeOptions,
+) -> Result<OptimizeReport> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(options.seed);
     let mut starts = vec![theta0.to_vec()];
     for _ in 0..options.restarts {
@@ -244,7 +251,9 @@ pub fn maximize(f: &Objective<'_>, theta0: &[f64], bounds: &[(f64, f64)], option
         .iter()
         .filter(|r| r.value.is_finite())
         .max_by(|a, b| a.value.total_cmp(&b.value))
-        .ok_or_else(|| Error::Numerical { what: format!("every optimiser start failed; first: {}", reports[0].termination) })?;
+        .ok_or_else(|| Error::Numerical {
+            what: format!("every optimiser start failed; first: {}", reports[0].termination),
+        })?;
     Ok(OptimizeReport { theta: best.theta.clone(), value: best.value, starts: reports })
 }
 
@@ -253,7 +262,12 @@ pub fn maximize(f: &Objective<'_>, theta0: &[f64], bounds: &[(f64, f64)], option
 /// each round the bound coordinates are checked (KKT): one whose gradient now points inside
 /// is released. It ends when a round changes nothing, i.e. at a point where free coordinates
 /// are stationary and held ones press against their bounds — L-BFGS-B's optimality test.
-fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: u64) -> StartReport {
+fn run_start(
+    f: &Objective<'_>,
+    start: &[f64],
+    bounds: &[(f64, f64)],
+    max_iter: u64,
+) -> StartReport {
     let track = Tracker::default();
     let n = start.len();
     let mut report = StartReport {
@@ -265,13 +279,22 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
         failed_evaluations: 0,
         termination: String::new(),
     };
-    let mut theta: Vec<f64> = start.iter().zip(bounds).map(|(t, (lo, hi))| t.clamp(*lo, *hi)).collect();
+    let mut theta: Vec<f64> =
+        start.iter().zip(bounds).map(|(t, (lo, hi))| t.clamp(*lo, *hi)).collect();
     let mut held = vec![false; n];
     let mut pinned_last_round = false;
     let mut termination = String::new();
     // A few rounds per coordinate at most (each round pins or releases at least one).
     for round in 0..(2 * n + 2) {
-        let probe = Reparam { f, bounds, free: Vec::new(), base: theta.clone(), u_start: Vec::new(), track: &track, scale: 1.0 };
+        let probe = Reparam {
+            f,
+            bounds,
+            free: Vec::new(),
+            base: theta.clone(),
+            u_start: Vec::new(),
+            track: &track,
+            scale: 1.0,
+        };
         let (v0, g0) = match probe.raw(&theta) {
             Ok(r) => r,
             Err(e) => {
@@ -298,7 +321,11 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
                 // Release only when a step of RELEASE inside gains more than the cost tolerance.
                 let gain = g0[i].abs() * RELEASE * (hi - lo);
                 if held[i] && !hold && gain > 1e-6 * v0.abs().max(1.0) {
-                    theta[i] = if frac <= 0.5 { lo + RELEASE * (hi - lo) } else { hi - RELEASE * (hi - lo) };
+                    theta[i] = if frac <= 0.5 {
+                        lo + RELEASE * (hi - lo)
+                    } else {
+                        hi - RELEASE * (hi - lo)
+                    };
                     held[i] = false;
                     changed = true;
                 } else if !held[i] && hold {
@@ -307,12 +334,19 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
                     changed = true;
                 } else if !held[i] && at_bound {
                     // at a bound but pulled inside: start the logistic where it has slope
-                    theta[i] = if frac <= 0.5 { lo + RELEASE * (hi - lo) } else { hi - RELEASE * (hi - lo) };
+                    theta[i] = if frac <= 0.5 {
+                        lo + RELEASE * (hi - lo)
+                    } else {
+                        hi - RELEASE * (hi - lo)
+                    };
                 }
             }
         }
         if !changed {
-            termination = format!("{termination}; optimal with {} of {n} at a bound", held.iter().filter(|h| **h).count());
+            termination = format!(
+                "{termination}; optimal with {} of {n} at a bound",
+                held.iter().filter(|h| **h).count()
+            );
             break;
         }
         let free: Vec<usize> = (0..n).filter(|&i| !held[i]).collect();
@@ -320,7 +354,15 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
             termination = format!("all {n} coordinates at a bound");
             break;
         }
-        let mut problem = Reparam { f, bounds, free, base: theta.clone(), u_start: Vec::new(), track: &track, scale: 1.0 };
+        let mut problem = Reparam {
+            f,
+            bounds,
+            free,
+            base: theta.clone(),
+            u_start: Vec::new(),
+            track: &track,
+            scale: 1.0,
+        };
         let u0 = problem.u_of(&theta);
         problem.u_start = u0.clone();
         let (c0, g0u) = match problem.eval(&u0) {
@@ -345,14 +387,20 @@ fn run_start(f: &Objective<'_>, start: &[f64], bounds: &[(f64, f64)], max_iter: 
         // or a tiny gradient in u, both in the unscaled objective.
         let tol_cost = 2.2e-9 * c0.abs().max(1.0) / problem.scale;
         let tol_grad = 1e-8 / problem.scale;
-        let solver = match LBFGS::new(MoreThuenteLineSearch::new(), 10).with_tolerance_grad(tol_grad).and_then(|s| s.with_tolerance_cost(tol_cost)) {
+        let solver = match LBFGS::new(MoreThuenteLineSearch::new(), 10)
+            .with_tolerance_grad(tol_grad)
+            .and_then(|s| s.with_tolerance_cost(tol_cost))
+        {
             Ok(s) => s,
             Err(e) => {
                 termination = format!("solver setup failed: {e}");
                 break;
             }
         };
-        let run = Executor::new(problem, solver).configure(|s| s.param(u0.clone()).max_iters(max_iter)).timer(false).run();
+        let run = Executor::new(problem, solver)
+            .configure(|s| s.param(u0.clone()).max_iters(max_iter))
+            .timer(false)
+            .run();
         let saturated = std::mem::take(&mut *track.saturated.borrow_mut());
         theta = track.best.borrow().as_ref().map(|(t, _)| t.clone()).unwrap_or(theta);
         match run {

@@ -75,7 +75,10 @@ impl Case {
     pub fn d2_grid(self) -> Vec<f64> {
         match self {
             Case::C21 => (0..40).map(|k| k as f64 / 39.0).collect(),
-            Case::C22 => (0..100usize).filter(|&k| !(k <= 7 || (40..=59).contains(&k) || k >= 92)).map(|k| k as f64 / 99.0).collect(),
+            Case::C22 => (0..100usize)
+                .filter(|&k| !(k <= 7 || (40..=59).contains(&k) || k >= 92))
+                .map(|k| k as f64 / 99.0)
+                .collect(),
         }
     }
     /// The lookup table's interpolation in this case (§2.5.1).
@@ -246,7 +249,13 @@ pub fn simulate_case2(case: Case, seed: u64, run: u64, n1: usize) -> Result<Case
 }
 
 /// [`simulate_case2`] with other generator variances (tests of the rejection step).
-pub fn simulate_case2_with(gen: &Generator, case: Case, seed: u64, run: u64, n1: usize) -> Result<Case2Data> {
+pub fn simulate_case2_with(
+    gen: &Generator,
+    case: Case,
+    seed: u64,
+    run: u64,
+    n1: usize,
+) -> Result<Case2Data> {
     if n1 < 3 {
         return Err(Error::field("n1", format!("at least 3 points in D1 (got {n1})")));
     }
@@ -254,7 +263,8 @@ pub fn simulate_case2_with(gen: &Generator, case: Case, seed: u64, run: u64, n1:
         return Err(Error::field("n1", format!("at most {MAX_N1} points in D1 (got {n1})")));
     }
     let mut cands = Candidates::new(gen, seed, run)?;
-    let eps = Normal::new(0.0, gen.noise_var.sqrt()).map_err(|_| Error::field("noiseVar", "a finite variance >= 0"))?;
+    let eps = Normal::new(0.0, gen.noise_var.sqrt())
+        .map_err(|_| Error::field("noiseVar", "a finite variance >= 0"))?;
     let mut rejections = 0;
     let (g2, g1) = loop {
         let (g2, g1) = cands.next().expect("an endless stream");
@@ -263,7 +273,11 @@ pub fn simulate_case2_with(gen: &Generator, case: Case, seed: u64, run: u64, n1:
         }
         rejections += 1;
         if rejections >= MAX_DRAWS {
-            return Err(Error::Numerical { what: format!("run {run}: no strictly increasing pair of maps in {MAX_DRAWS} draws") });
+            return Err(Error::Numerical {
+                what: format!(
+                    "run {run}: no strictly increasing pair of maps in {MAX_DRAWS} draws"
+                ),
+            });
         }
     };
     // The noise continues the same generator stream, after the accepted maps.
@@ -289,7 +303,8 @@ impl Case2Data {
     /// The J grid: 2000 equidistant y1 on [g1(0), g1(1)] and the true f_{1→3}(y1) = g1⁻¹(y1).
     pub fn j_grid(&self) -> (Vec<f64>, Vec<f64>) {
         let (a, b) = (self.g1.eval(0.0), self.g1.eval(1.0));
-        let y1: Vec<f64> = (0..J_POINTS).map(|i| a + (b - a) * i as f64 / (J_POINTS - 1) as f64).collect();
+        let y1: Vec<f64> =
+            (0..J_POINTS).map(|i| a + (b - a) * i as f64 / (J_POINTS - 1) as f64).collect();
         let mut guess = 0.0;
         let truth = y1
             .iter()
@@ -327,9 +342,15 @@ impl Method {
         if s == "lookup" {
             return Ok(Method::Lookup);
         }
-        Propagation::parse(s, field).map(Method::Gp).map_err(|_| Error::field(field, format!("one of full, literal, diagonal, none, lookup (got \"{s}\")")))
+        Propagation::parse(s, field).map(Method::Gp).map_err(|_| {
+            Error::field(
+                field,
+                format!("one of full, literal, diagonal, none, lookup (got \"{s}\")"),
+            )
+        })
     }
-    pub const DEFAULT: [Method; 3] = [Method::Gp(Propagation::Full), Method::Gp(Propagation::None), Method::Lookup];
+    pub const DEFAULT: [Method; 3] =
+        [Method::Gp(Propagation::Full), Method::Gp(Propagation::None), Method::Lookup];
 }
 
 /// Optimiser effort per run.
@@ -369,7 +390,11 @@ fn sim_noise() -> Noise {
 /// the model is not of that form.
 fn se_mean_on_grid(model: &crate::gp::GpModel, a: f64, step: f64, m: usize) -> Option<Vec<f64>> {
     let spec = model.kernel().to_spec();
-    if spec.get("type")?.as_str()? != "se" || model.mean() != Mean::Input(0) || model.train_x().dims() != 1 || !(step > 0.0) {
+    if spec.get("type")?.as_str()? != "se"
+        || model.mean() != Mean::Input(0)
+        || model.train_x().dims() != 1
+        || !(step > 0.0)
+    {
         return None;
     }
     let s2 = spec.get("variance")?.as_f64()?;
@@ -439,7 +464,15 @@ struct RunFits<'a> {
 
 impl RunFits<'_> {
     fn options(&self, restarts: usize, salt: u64) -> FitOptions {
-        FitOptions { optimize: Some(OptimizeOptions { restarts, max_iter: self.effort.max_iter, seed: mix(self.opt_seed ^ salt) }), jitter: JitterPolicy::default(), ..FitOptions::default() }
+        FitOptions {
+            optimize: Some(OptimizeOptions {
+                restarts,
+                max_iter: self.effort.max_iter,
+                seed: mix(self.opt_seed ^ salt),
+            }),
+            jitter: JitterPolicy::default(),
+            ..FitOptions::default()
+        }
     }
 
     /// f̂_{1→3} of GP method `p` (Algorithm 1 with propagation `p`).
@@ -451,19 +484,38 @@ impl RunFits<'_> {
         let o0 = self.options(self.effort.restarts0, 1);
         let o1 = self.options(self.effort.restarts1, 2);
         let s0 = self.stage0.get_or_insert_with(|| {
-            let spec = StageSpec { input: x2, data: StageData::Target(d.d2_y3.clone()), kernel: se_kernel(1e-3, 0.3), mean: Mean::Input(0), noise: sim_noise(), options: o0 };
+            let spec = StageSpec {
+                input: x2,
+                data: StageData::Target(d.d2_y3.clone()),
+                kernel: se_kernel(1e-3, 0.3),
+                mean: Mean::Input(0),
+                noise: sim_noise(),
+                options: o0,
+            };
             Cascade::fit(vec![spec], Propagation::Full, false)
         });
         let s0 = s0.as_ref().map_err(Clone::clone)?;
         let prev = &s0.stages()[0].model;
-        let spec1 = StageSpec { input: x1, data: StageData::Reference(r1), kernel: se_kernel(1e-3, 0.3), mean: Mean::Input(0), noise: sim_noise(), options: o1 };
+        let spec1 = StageSpec {
+            input: x1,
+            data: StageData::Reference(r1),
+            kernel: se_kernel(1e-3, 0.3),
+            mean: Mean::Input(0),
+            noise: sim_noise(),
+            options: o1,
+        };
         Cascade::fit_stage_after(prev, spec1, p, true)
     }
 }
 
 /// J of every method in `methods` for one simulated run; per-method errors are returned as
 /// such so one failed fit does not lose the others.
-pub fn evaluate_run(data: &Case2Data, methods: &[Method], effort: FitEffort, opt_seed: u64) -> Vec<Result<f64>> {
+pub fn evaluate_run(
+    data: &Case2Data,
+    methods: &[Method],
+    effort: FitEffort,
+    opt_seed: u64,
+) -> Vec<Result<f64>> {
     let (y1q, truth) = data.j_grid();
     let q = Points::from_column(y1q.clone(), "y1").expect("finite grid");
     let mut fits = RunFits { data, effort, opt_seed, stage0: None };
@@ -473,18 +525,33 @@ pub fn evaluate_run(data: &Case2Data, methods: &[Method], effort: FitEffort, opt
             Method::Lookup => {
                 let (a, b) = sorted_pairs(&data.d2_y2, &data.d2_y3);
                 let (c, d) = sorted_pairs(&data.d1_y1, &data.d1_y2);
-                let stages = [LookupStage { input: a, target_or_reference: b }, LookupStage { input: c, target_or_reference: d }];
-                LookupCascade::fit(&stages, data.case.lookup_interpolation()).map(|lc| cost_j(&lc.predict(&y1q), &truth))
+                let stages = [
+                    LookupStage { input: a, target_or_reference: b },
+                    LookupStage { input: c, target_or_reference: d },
+                ];
+                LookupCascade::fit(&stages, data.case.lookup_interpolation())
+                    .map(|lc| cost_j(&lc.predict(&y1q), &truth))
             }
             Method::Gp(p) => fits.gp(p).and_then(|model| {
-                let est = match se_mean_on_grid(&model, y1q[0], (y1q[J_POINTS - 1] - y1q[0]) / (J_POINTS - 1) as f64, J_POINTS) {
+                let est = match se_mean_on_grid(
+                    &model,
+                    y1q[0],
+                    (y1q[J_POINTS - 1] - y1q[0]) / (J_POINTS - 1) as f64,
+                    J_POINTS,
+                ) {
                     Some(v) => v,
                     None => model.predict_mean(&q)?,
                 };
                 Ok(cost_j(&est, &truth))
             }),
         };
-        out.push(r.and_then(|j| if j.is_finite() { Ok(j) } else { Err(Error::Numerical { what: format!("{}: non-finite J", m.name()) }) }));
+        out.push(r.and_then(|j| {
+            if j.is_finite() {
+                Ok(j)
+            } else {
+                Err(Error::Numerical { what: format!("{}: non-finite J", m.name()) })
+            }
+        }));
     }
     out
 }
@@ -507,22 +574,42 @@ pub struct BandCoverage {
 /// mean ± `z`·σ of f̂_{1→3} (`Cascade::predict`: latent + noise + upstream; `z` = [`Z99`] for
 /// the 99 % band) covers the true map on the J grid, and the band's RMS σ beside the actual
 /// error's RMS. The lookup table has no band (an error).
-pub fn band_coverage_run(data: &Case2Data, methods: &[Method], effort: FitEffort, opt_seed: u64, z: f64) -> Vec<Result<BandCoverage>> {
+pub fn band_coverage_run(
+    data: &Case2Data,
+    methods: &[Method],
+    effort: FitEffort,
+    opt_seed: u64,
+    z: f64,
+) -> Vec<Result<BandCoverage>> {
     let (y1q, truth) = data.j_grid();
     let q = Points::from_column(y1q, "y1").expect("finite grid");
     let mut fits = RunFits { data, effort, opt_seed, stage0: None };
     methods
         .iter()
         .map(|&m| match m {
-            Method::Lookup => Err(Error::field("methods", "GP methods (a lookup table has no predictive band)")),
+            Method::Lookup => {
+                Err(Error::field("methods", "GP methods (a lookup table has no predictive band)"))
+            }
             Method::Gp(p) => fits.gp(p).and_then(|model| {
-                let first = fits.stage0.as_ref().expect("fitted by gp()").as_ref().map_err(Clone::clone)?;
-                let cascade = Cascade::with_stage(first, model, Points::from_column(data.d1_y2.clone(), "d1.y2")?, p)?;
+                let first =
+                    fits.stage0.as_ref().expect("fitted by gp()").as_ref().map_err(Clone::clone)?;
+                let cascade = Cascade::with_stage(
+                    first,
+                    model,
+                    Points::from_column(data.d1_y2.clone(), "d1.y2")?,
+                    p,
+                )?;
                 let pr = cascade.predict(&q, false)?;
                 let n = truth.len() as f64;
-                let inside = (0..truth.len()).filter(|&i| (pr.mean[i] - truth[i]).abs() <= z * pr.variance[i].max(0.0).sqrt()).count();
+                let inside = (0..truth.len())
+                    .filter(|&i| {
+                        (pr.mean[i] - truth[i]).abs() <= z * pr.variance[i].max(0.0).sqrt()
+                    })
+                    .count();
                 let band_rms = (pr.variance.iter().sum::<f64>() / n).sqrt();
-                let error_rms = ((0..truth.len()).map(|i| (pr.mean[i] - truth[i]).powi(2)).sum::<f64>() / n).sqrt();
+                let error_rms =
+                    ((0..truth.len()).map(|i| (pr.mean[i] - truth[i]).powi(2)).sum::<f64>() / n)
+                        .sqrt();
                 Ok(BandCoverage { coverage: inside as f64 / n, band_rms, error_rms })
             }),
         })
@@ -555,22 +642,54 @@ fn n1_out_of_range(got: impl std::fmt::Display) -> Error {
 
 impl McOptions {
     pub fn new(case: Case, runs: usize, seed: u64) -> Self {
-        McOptions { case, runs, first_run: 0, seed, n1: 100, methods: Method::DEFAULT.to_vec(), effort: FitEffort::default() }
+        McOptions {
+            case,
+            runs,
+            first_run: 0,
+            seed,
+            n1: 100,
+            methods: Method::DEFAULT.to_vec(),
+            effort: FitEffort::default(),
+        }
     }
 
     /// `{case, runs, firstRun?, seed, n1?, methods?, restarts0?, restarts1?, maxIter?}`,
     /// range-checked by [`McOptions::validate`].
     pub fn from_json(v: &Value) -> Result<McOptions> {
-        let obj = v.as_object().ok_or_else(|| Error::field("options", "an object {case, runs, firstRun?, seed, n1?, methods?}"))?;
-        const KEYS: &[&str] = &["case", "runs", "firstRun", "seed", "n1", "methods", "restarts0", "restarts1", "maxIter"];
+        let obj = v.as_object().ok_or_else(|| {
+            Error::field("options", "an object {case, runs, firstRun?, seed, n1?, methods?}")
+        })?;
+        const KEYS: &[&str] = &[
+            "case",
+            "runs",
+            "firstRun",
+            "seed",
+            "n1",
+            "methods",
+            "restarts0",
+            "restarts1",
+            "maxIter",
+        ];
         if let Some(k) = obj.keys().find(|k| !KEYS.contains(&k.as_str())) {
-            return Err(Error::field(crate::error::key(k), format!("no such option; use {}", KEYS.join(", "))));
+            return Err(Error::field(
+                crate::error::key(k),
+                format!("no such option; use {}", KEYS.join(", ")),
+            ));
         }
-        let case = Case::parse(obj.get("case").and_then(Value::as_str).ok_or_else(|| Error::field("case", "\"2.1\" or \"2.2\""))?, "case")?;
+        let case = Case::parse(
+            obj.get("case")
+                .and_then(Value::as_str)
+                .ok_or_else(|| Error::field("case", "\"2.1\" or \"2.2\""))?,
+            "case",
+        )?;
         let int = |k: &str, default: Option<u64>| -> Result<u64> {
             match obj.get(k) {
-                None | Some(Value::Null) => default.ok_or_else(|| Error::field(k, "a non-negative integer")),
-                Some(v) => v.as_u64().ok_or_else(|| Error::field(k, format!("a non-negative integer (got {v})"))),
+                None | Some(Value::Null) => {
+                    default.ok_or_else(|| Error::field(k, "a non-negative integer"))
+                }
+                Some(v) => v
+                    .as_u64()
+                    .ok_or_else(|| Error::field(k, format!("a non-negative integer (got {v})"))),
             }
         };
         // Sizes are compared as given (u64) before they become usize, which is 32 bits on
@@ -581,7 +700,12 @@ impl McOptions {
             }
             Ok(n as usize)
         };
-        let runs = at_most("runs", int("runs", None)?, MAX_RUNS, "runs per call; split larger studies into shards with firstRun")?;
+        let runs = at_most(
+            "runs",
+            int("runs", None)?,
+            MAX_RUNS,
+            "runs per call; split larger studies into shards with firstRun",
+        )?;
         let mut o = McOptions::new(case, runs, int("seed", None)?);
         o.first_run = int("firstRun", Some(0))?;
         let n1 = int("n1", Some(o.n1 as u64))?;
@@ -589,11 +713,24 @@ impl McOptions {
             return Err(n1_out_of_range(n1));
         }
         o.n1 = n1 as usize;
-        o.effort.restarts0 = at_most("restarts0", int("restarts0", Some(o.effort.restarts0 as u64))?, MAX_RESTARTS, "random restarts")?;
-        o.effort.restarts1 = at_most("restarts1", int("restarts1", Some(o.effort.restarts1 as u64))?, MAX_RESTARTS, "random restarts")?;
+        o.effort.restarts0 = at_most(
+            "restarts0",
+            int("restarts0", Some(o.effort.restarts0 as u64))?,
+            MAX_RESTARTS,
+            "random restarts",
+        )?;
+        o.effort.restarts1 = at_most(
+            "restarts1",
+            int("restarts1", Some(o.effort.restarts1 as u64))?,
+            MAX_RESTARTS,
+            "random restarts",
+        )?;
         o.effort.max_iter = int("maxIter", Some(o.effort.max_iter))?;
         if let Some(m) = obj.get("methods").filter(|m| !m.is_null()) {
-            let list = m.as_array().filter(|l| !l.is_empty()).ok_or_else(|| Error::field("methods", METHODS_EXPECTED))?;
+            let list = m
+                .as_array()
+                .filter(|l| !l.is_empty())
+                .ok_or_else(|| Error::field("methods", METHODS_EXPECTED))?;
             o.methods = list
                 .iter()
                 .enumerate()
@@ -619,14 +756,25 @@ impl McOptions {
             return Err(Error::field("runs", format!("at most {MAX_RUNS} runs per call; split larger studies into shards with firstRun (got {})", self.runs)));
         }
         if self.first_run.checked_add(self.runs as u64).is_none() {
-            return Err(Error::field("firstRun", format!("a first run index with firstRun + runs ≤ {} (got {} + {})", u64::MAX, self.first_run, self.runs)));
+            return Err(Error::field(
+                "firstRun",
+                format!(
+                    "a first run index with firstRun + runs ≤ {} (got {} + {})",
+                    u64::MAX,
+                    self.first_run,
+                    self.runs
+                ),
+            ));
         }
         if !(3..=MAX_N1).contains(&self.n1) {
             return Err(n1_out_of_range(self.n1));
         }
         for (k, r) in [("restarts0", self.effort.restarts0), ("restarts1", self.effort.restarts1)] {
             if r > MAX_RESTARTS {
-                return Err(Error::field(k, format!("at most {MAX_RESTARTS} random restarts (got {r})")));
+                return Err(Error::field(
+                    k,
+                    format!("at most {MAX_RESTARTS} random restarts (got {r})"),
+                ));
             }
         }
         if self.methods.is_empty() {
@@ -634,11 +782,16 @@ impl McOptions {
         }
         for (i, m) in self.methods.iter().enumerate() {
             if self.methods[..i].contains(m) {
-                return Err(Error::field(format!("methods[{i}]"), format!("each method once (\"{}\" repeats)", m.name())));
+                return Err(Error::field(
+                    format!("methods[{i}]"),
+                    format!("each method once (\"{}\" repeats)", m.name()),
+                ));
             }
         }
         if self.methods.iter().any(|m| matches!(m, Method::Gp(_))) {
-            if let Err(Error::TooLarge { bytes, budget, .. }) = crate::linalg::check_dense("the stage-1 training covariance", self.n1, self.n1, 3) {
+            if let Err(Error::TooLarge { bytes, budget, .. }) =
+                crate::linalg::check_dense("the stage-1 training covariance", self.n1, self.n1, 3)
+            {
                 let max = max_square(budget / 24);
                 return Err(Error::field(
                     "n1",
@@ -685,7 +838,11 @@ pub fn run_one(opts: &McOptions, run: u64) -> RunOutcome {
             let j = evaluate_run(&data, &opts.methods, opts.effort, run_seed(opts.seed, run));
             RunOutcome { run, rejections: data.rejections, j }
         }
-        Err(e) => RunOutcome { run, rejections: 0, j: opts.methods.iter().map(|_| Err(e.clone())).collect() },
+        Err(e) => RunOutcome {
+            run,
+            rejections: 0,
+            j: opts.methods.iter().map(|_| Err(e.clone())).collect(),
+        },
     }
 }
 
@@ -702,7 +859,10 @@ pub fn monte_carlo_case2(opts: &McOptions, progress: &mut dyn FnMut(usize, usize
 
 /// The same on all cores (native only). `progress` may be called from any thread.
 #[cfg(not(target_arch = "wasm32"))]
-pub fn monte_carlo_case2_parallel(opts: &McOptions, progress: &(dyn Fn(usize, usize) + Sync)) -> McResult {
+pub fn monte_carlo_case2_parallel(
+    opts: &McOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> McResult {
     use rayon::prelude::*;
     use std::sync::atomic::{AtomicUsize, Ordering};
     let done = AtomicUsize::new(0);
@@ -775,7 +935,16 @@ impl McResult {
                 }
             }
         }
-        McResult { case: opts.case, seed: opts.seed, first_run: opts.first_run, runs: outcomes.len(), methods: opts.methods.clone(), j, rejections, errors }
+        McResult {
+            case: opts.case,
+            seed: opts.seed,
+            first_run: opts.first_run,
+            runs: outcomes.len(),
+            methods: opts.methods.clone(),
+            j,
+            rejections,
+            errors,
+        }
     }
 
     pub fn summary(&self, m: usize) -> Summary {
@@ -783,7 +952,15 @@ impl McResult {
         v.sort_by(f64::total_cmp);
         let failures = self.j[m].len() - v.len();
         let mean = if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
-        Summary { median: quantile(&v, 0.5), q25: quantile(&v, 0.25), q75: quantile(&v, 0.75), mean, min: v.first().copied().unwrap_or(f64::NAN), max: v.last().copied().unwrap_or(f64::NAN), failures }
+        Summary {
+            median: quantile(&v, 0.5),
+            q25: quantile(&v, 0.25),
+            q75: quantile(&v, 0.75),
+            mean,
+            min: v.first().copied().unwrap_or(f64::NAN),
+            max: v.last().copied().unwrap_or(f64::NAN),
+            failures,
+        }
     }
 
     /// Fraction of runs (where both succeeded) in which method a has the lower J than b.
@@ -795,7 +972,11 @@ impl McResult {
                 wins += (x < y) as usize;
             }
         }
-        if n == 0 { f64::NAN } else { wins as f64 / n as f64 }
+        if n == 0 {
+            f64::NAN
+        } else {
+            wins as f64 / n as f64
+        }
     }
 
     pub fn index(&self, name: &str) -> Option<usize> {
@@ -805,21 +986,24 @@ impl McResult {
     /// Empirical PDF (histogram normalised to unit area, on `bins` log-spaced bins shared by
     /// all methods: J spans decades) and CDF at the bin edges.
     pub fn distribution(&self, bins: usize) -> Value {
-        let all: Vec<f64> = self.j.iter().flatten().copied().filter(|x| x.is_finite() && *x > 0.0).collect();
+        let all: Vec<f64> =
+            self.j.iter().flatten().copied().filter(|x| x.is_finite() && *x > 0.0).collect();
         if all.is_empty() || bins == 0 {
             return json!({"edges": [], "pdf": {}, "cdf": {}});
         }
         let lo = all.iter().copied().fold(f64::INFINITY, f64::min).ln();
         let hi = all.iter().copied().fold(f64::NEG_INFINITY, f64::max).ln();
         let hi = if hi > lo { hi } else { lo + 1e-9 };
-        let mut edges: Vec<f64> = (0..=bins).map(|i| (lo + (hi - lo) * i as f64 / bins as f64).exp()).collect();
+        let mut edges: Vec<f64> =
+            (0..=bins).map(|i| (lo + (hi - lo) * i as f64 / bins as f64).exp()).collect();
         // exp(ln x) need not round back to x: pin the ends to the data so the CDF reaches 1.
         edges[0] = all.iter().copied().fold(f64::INFINITY, f64::min);
         edges[bins] = edges[bins].max(all.iter().copied().fold(f64::NEG_INFINITY, f64::max));
         let mut pdf = serde_json::Map::new();
         let mut cdf = serde_json::Map::new();
         for (m, method) in self.methods.iter().enumerate() {
-            let mut v: Vec<f64> = self.j[m].iter().copied().filter(|x| x.is_finite() && *x > 0.0).collect();
+            let mut v: Vec<f64> =
+                self.j[m].iter().copied().filter(|x| x.is_finite() && *x > 0.0).collect();
             v.sort_by(f64::total_cmp);
             let n = v.len().max(1) as f64;
             let mut counts = vec![0usize; bins];
@@ -827,8 +1011,13 @@ impl McResult {
                 let b = (((x.ln() - lo) / (hi - lo)) * bins as f64).floor() as isize;
                 counts[b.clamp(0, bins as isize - 1) as usize] += 1;
             }
-            let density: Vec<f64> = counts.iter().enumerate().map(|(i, &c)| c as f64 / n / (edges[i + 1] - edges[i])).collect();
-            let c: Vec<f64> = edges.iter().map(|&e| v.partition_point(|&x| x <= e) as f64 / n).collect();
+            let density: Vec<f64> = counts
+                .iter()
+                .enumerate()
+                .map(|(i, &c)| c as f64 / n / (edges[i + 1] - edges[i]))
+                .collect();
+            let c: Vec<f64> =
+                edges.iter().map(|&e| v.partition_point(|&x| x <= e) as f64 / n).collect();
             pdf.insert(method.name().into(), Value::from(density));
             cdf.insert(method.name().into(), Value::from(c));
         }
@@ -839,26 +1028,65 @@ impl McResult {
     /// errors; summaries and distributions are recomputed from them). `null` J entries are
     /// failed runs (NaN).
     pub fn from_json(v: &Value) -> Result<McResult> {
-        let obj = v.as_object().ok_or_else(|| Error::field("result", "a Monte Carlo result object (cascal mc --out)"))?;
-        let get = |k: &str| obj.get(k).ok_or_else(|| Error::field(k, "present in a Monte Carlo result"));
+        let obj = v.as_object().ok_or_else(|| {
+            Error::field("result", "a Monte Carlo result object (cascal mc --out)")
+        })?;
+        let get =
+            |k: &str| obj.get(k).ok_or_else(|| Error::field(k, "present in a Monte Carlo result"));
         let whole = |k: &str| get(k)?.as_u64().ok_or_else(|| Error::field(k, "a whole number"));
         let case = Case::parse(get("case")?.as_str().unwrap_or(""), "case")?;
         let runs = whole("runs")? as usize;
-        let jm = get("J")?.as_object().ok_or_else(|| Error::field("J", "an object of per-run J lists, one per method"))?;
+        let jm = get("J")?
+            .as_object()
+            .ok_or_else(|| Error::field("J", "an object of per-run J lists, one per method"))?;
         let (mut methods, mut j) = (Vec::new(), Vec::new());
         for (name, list) in jm {
             methods.push(Method::parse(name, &format!("J.{}", crate::error::key(name)))?);
-            let l = list.as_array().filter(|l| l.len() == runs).ok_or_else(|| Error::shape(format!("J.{name}"), format!("{runs} values, one per run"), "another length or type"))?;
-            j.push(l.iter().enumerate().map(|(r, x)| match x {
-                Value::Null => Ok(f64::NAN),
-                x => x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("J.{name}[{r}]"), "a finite number or null (a failed run)")),
-            }).collect::<Result<Vec<f64>>>()?);
+            let l = list.as_array().filter(|l| l.len() == runs).ok_or_else(|| {
+                Error::shape(
+                    format!("J.{name}"),
+                    format!("{runs} values, one per run"),
+                    "another length or type",
+                )
+            })?;
+            j.push(
+                l.iter()
+                    .enumerate()
+                    .map(|(r, x)| match x {
+                        Value::Null => Ok(f64::NAN),
+                        x => x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                            Error::field(
+                                format!("J.{name}[{r}]"),
+                                "a finite number or null (a failed run)",
+                            )
+                        }),
+                    })
+                    .collect::<Result<Vec<f64>>>()?,
+            );
         }
         let errors = match obj.get("errors") {
             None => Vec::new(),
-            Some(e) => e.as_array().ok_or_else(|| Error::field("errors", "a list of messages"))?.iter().map(|m| m.as_str().map(str::to_string).ok_or_else(|| Error::field("errors", "a list of messages"))).collect::<Result<_>>()?,
+            Some(e) => e
+                .as_array()
+                .ok_or_else(|| Error::field("errors", "a list of messages"))?
+                .iter()
+                .map(|m| {
+                    m.as_str()
+                        .map(str::to_string)
+                        .ok_or_else(|| Error::field("errors", "a list of messages"))
+                })
+                .collect::<Result<_>>()?,
         };
-        Ok(McResult { case, seed: whole("seed")?, first_run: whole("firstRun")?, runs, methods, j, rejections: whole("rejections")? as usize, errors })
+        Ok(McResult {
+            case,
+            seed: whole("seed")?,
+            first_run: whole("firstRun")?,
+            runs,
+            methods,
+            j,
+            rejections: whole("rejections")? as usize,
+            errors,
+        })
     }
 
     /// Shards of one Monte Carlo (the same case, seed and methods; runs that join up, in any
@@ -873,7 +1101,16 @@ impl McResult {
         let (case, seed) = (first.case, first.seed);
         let mut names: Vec<&str> = first.methods.iter().map(|m| m.name()).collect();
         names.sort();
-        let mut out = McResult { case, seed, first_run: first.first_run, runs: 0, methods: first.methods.clone(), j: vec![Vec::new(); first.methods.len()], rejections: 0, errors: Vec::new() };
+        let mut out = McResult {
+            case,
+            seed,
+            first_run: first.first_run,
+            runs: 0,
+            methods: first.methods.clone(),
+            j: vec![Vec::new(); first.methods.len()],
+            rejections: 0,
+            errors: Vec::new(),
+        };
         for (k, p) in parts.iter().enumerate() {
             let mut theirs: Vec<&str> = p.methods.iter().map(|m| m.name()).collect();
             theirs.sort();
@@ -882,7 +1119,13 @@ impl McResult {
             }
             let next = out.first_run + out.runs as u64;
             if p.first_run != next {
-                return Err(Error::field(format!("shards[{k}]"), format!("runs from {next} on (the shards must join up; this one starts at run {})", p.first_run)));
+                return Err(Error::field(
+                    format!("shards[{k}]"),
+                    format!(
+                        "runs from {next} on (the shards must join up; this one starts at run {})",
+                        p.first_run
+                    ),
+                ));
             }
             for (m, method) in out.methods.iter().enumerate() {
                 let i = p.methods.iter().position(|x| x == method).expect("same method set");
@@ -902,15 +1145,29 @@ impl McResult {
         let mut sm = serde_json::Map::new();
         for (m, method) in self.methods.iter().enumerate() {
             // NaN (failed runs) is not JSON: written as null, counted in summary.failures.
-            jm.insert(method.name().into(), Value::from(self.j[m].iter().map(|x| if x.is_finite() { Value::from(*x) } else { Value::Null }).collect::<Vec<_>>()));
-            sm.insert(method.name().into(), serde_json::to_value(self.summary(m)).expect("plain numbers"));
+            jm.insert(
+                method.name().into(),
+                Value::from(
+                    self.j[m]
+                        .iter()
+                        .map(|x| if x.is_finite() { Value::from(*x) } else { Value::Null })
+                        .collect::<Vec<_>>(),
+                ),
+            );
+            sm.insert(
+                method.name().into(),
+                serde_json::to_value(self.summary(m)).expect("plain numbers"),
+            );
         }
         let mut wins = serde_json::Map::new();
         for a in 0..self.methods.len() {
             for b in 0..self.methods.len() {
                 if a != b {
                     let r = self.win_rate(a, b);
-                    wins.insert(format!("{}<{}", self.methods[a].name(), self.methods[b].name()), if r.is_finite() { Value::from(r) } else { Value::Null });
+                    wins.insert(
+                        format!("{}<{}", self.methods[a].name(), self.methods[b].name()),
+                        if r.is_finite() { Value::from(r) } else { Value::Null },
+                    );
                 }
             }
         }

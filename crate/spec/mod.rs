@@ -14,7 +14,11 @@ pub fn f64_list(v: &Value, field: &str) -> Result<Vec<f64>> {
     let a = v.as_array().ok_or_else(|| Error::field(field, "a list of numbers"))?;
     a.iter()
         .enumerate()
-        .map(|(i, x)| x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}[{i}]"), format!("a finite number (got {x})"))))
+        .map(|(i, x)| {
+            x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                Error::field(format!("{field}[{i}]"), format!("a finite number (got {x})"))
+            })
+        })
         .collect()
 }
 
@@ -25,20 +29,41 @@ pub fn points_from_json(v: &Value, field: &str) -> Result<Points> {
             let dims = rows[0].as_array().map_or(0, Vec::len);
             let mut data = Vec::with_capacity(rows.len() * dims);
             for (i, r) in rows.iter().enumerate() {
-                let r = r.as_array().ok_or_else(|| Error::field(format!("{field}[{i}]"), "a row of numbers"))?;
+                let r = r
+                    .as_array()
+                    .ok_or_else(|| Error::field(format!("{field}[{i}]"), "a row of numbers"))?;
                 if r.len() != dims {
-                    return Err(Error::shape(format!("{field}[{i}]"), format!("{dims} values like row 0"), r.len().to_string()));
+                    return Err(Error::shape(
+                        format!("{field}[{i}]"),
+                        format!("{dims} values like row 0"),
+                        r.len().to_string(),
+                    ));
                 }
                 for (j, x) in r.iter().enumerate() {
-                    data.push(x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}[{i}][{j}]"), format!("a finite number (got {x})")))?);
+                    data.push(x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                        Error::field(
+                            format!("{field}[{i}][{j}]"),
+                            format!("a finite number (got {x})"),
+                        )
+                    })?);
                 }
             }
             Points::new(data, dims, field)
         }
         Value::Array(_) => Points::from_column(f64_list(v, field)?, field),
         Value::Object(o) => {
-            let dims = o.get("dims").and_then(Value::as_u64).filter(|&d| d >= 1 && d < 1 << 16).ok_or_else(|| Error::field(format!("{field}.dims"), "a positive integer"))? as usize;
-            let data = f64_list(o.get("data").ok_or_else(|| Error::field(format!("{field}.data"), "a row-major list of numbers"))?, &format!("{field}.data"))?;
+            let dims = o
+                .get("dims")
+                .and_then(Value::as_u64)
+                .filter(|&d| d >= 1 && d < 1 << 16)
+                .ok_or_else(|| Error::field(format!("{field}.dims"), "a positive integer"))?
+                as usize;
+            let data = f64_list(
+                o.get("data").ok_or_else(|| {
+                    Error::field(format!("{field}.data"), "a row-major list of numbers")
+                })?,
+                &format!("{field}.data"),
+            )?;
             Points::new(data, dims, field)
         }
         _ => Err(Error::field(field, "rows (number[][]), a column (number[]) or {data, dims}")),
@@ -53,12 +78,21 @@ pub fn optimize_options(v: Option<&Value>, field: &str) -> Result<Option<Optimiz
         Some(Value::Bool(false)) => Ok(None),
         Some(Value::Object(m)) => {
             for (k, val) in m {
-                let n = || val.as_u64().ok_or_else(|| Error::field(format!("{field}.{k}"), "a non-negative integer"));
+                let n = || {
+                    val.as_u64().ok_or_else(|| {
+                        Error::field(format!("{field}.{k}"), "a non-negative integer")
+                    })
+                };
                 match k.as_str() {
                     "restarts" => o.restarts = n()?.min(10_000) as usize,
                     "maxIter" => o.max_iter = n()?,
                     "seed" => o.seed = n()?,
-                    _ => return Err(Error::field(format!("{field}.{}", crate::error::key(k)), "no such option; use restarts, maxIter, seed")),
+                    _ => {
+                        return Err(Error::field(
+                            format!("{field}.{}", crate::error::key(k)),
+                            "no such option; use restarts, maxIter, seed",
+                        ))
+                    }
                 }
             }
             Ok(Some(o))
@@ -71,10 +105,18 @@ pub fn jitter_policy(v: Option<&Value>) -> Result<JitterPolicy> {
     match v {
         None | Some(Value::Null) => Ok(JitterPolicy::default()),
         Some(v) => {
-            let p: JitterPolicy = serde_json::from_value(v.clone()).map_err(|e| Error::field("jitter", format!("{{initialRelative, growth, maxRelative}} ({e})")))?;
-            let ok = p.initial_relative > 0.0 && p.growth > 1.0 && p.max_relative >= p.initial_relative && p.max_relative.is_finite();
+            let p: JitterPolicy = serde_json::from_value(v.clone()).map_err(|e| {
+                Error::field("jitter", format!("{{initialRelative, growth, maxRelative}} ({e})"))
+            })?;
+            let ok = p.initial_relative > 0.0
+                && p.growth > 1.0
+                && p.max_relative >= p.initial_relative
+                && p.max_relative.is_finite();
             if !ok {
-                return Err(Error::field("jitter", "0 < initialRelative <= maxRelative (finite) and growth > 1"));
+                return Err(Error::field(
+                    "jitter",
+                    "0 < initialRelative <= maxRelative (finite) and growth > 1",
+                ));
             }
             Ok(p)
         }
@@ -94,15 +136,24 @@ pub struct FitRequest {
 
 impl FitRequest {
     pub fn from_json(v: &Value) -> Result<Self> {
-        let obj = v.as_object().ok_or_else(|| Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}"))?;
+        let obj = v.as_object().ok_or_else(|| {
+            Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}")
+        })?;
         for k in obj.keys() {
-            if !["x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier"].contains(&k.as_str()) {
+            if !["x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier"]
+                .contains(&k.as_str())
+            {
                 return Err(Error::field(crate::error::key(k), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter, engine, fourier"));
             }
         }
-        let x = points_from_json(obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?, "x")?;
+        let x = points_from_json(
+            obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?,
+            "x",
+        )?;
         let y = f64_list(obj.get("y").ok_or_else(|| Error::field("y", "training targets"))?, "y")?;
-        let kernel = parse_kernel(obj.get("kernel").ok_or_else(|| Error::field("kernel", "a kernel spec"))?).map_err(|e| e.within("kernel"))?;
+        let kernel =
+            parse_kernel(obj.get("kernel").ok_or_else(|| Error::field("kernel", "a kernel spec"))?)
+                .map_err(|e| e.within("kernel"))?;
         let mean = match obj.get("mean") {
             None | Some(Value::Null) => Mean::Zero,
             Some(m) => Mean::from_spec(m)?,

@@ -62,7 +62,9 @@ pub fn ive_orders(z: f64, jmax: usize) -> Result<Vec<f64>> {
     }
     let sum: f64 = f[0] + 2.0 * f[1..].iter().sum::<f64>();
     if !(sum.is_finite() && sum > 0.0) {
-        return Err(Error::Numerical { what: format!("Bessel recurrence at z = {z:e} did not normalise") });
+        return Err(Error::Numerical {
+            what: format!("Bessel recurrence at z = {z:e} did not normalise"),
+        });
     }
     f.truncate(jmax + 1);
     for v in &mut f {

@@ -103,9 +103,19 @@ fn part(freq: &[f64], psd: Vec<f64>) -> Result<ErrorPart> {
 fn budget_freq(v: &Value) -> Result<Vec<f64>> {
     let freq = match v {
         Value::Object(o) => {
-            let g = |k: &str| o.get(k).and_then(Value::as_f64).filter(|x| x.is_finite() && *x > 0.0).ok_or_else(|| Error::field(format!("freq.{k}"), "a finite frequency > 0 (Hz)"));
+            let g = |k: &str| {
+                o.get(k)
+                    .and_then(Value::as_f64)
+                    .filter(|x| x.is_finite() && *x > 0.0)
+                    .ok_or_else(|| Error::field(format!("freq.{k}"), "a finite frequency > 0 (Hz)"))
+            };
             let (a, b) = (g("from")?, g("to")?);
-            let n = o.get("points").and_then(Value::as_u64).filter(|&n| (2..=1_000_000).contains(&n)).ok_or_else(|| Error::field("freq.points", "a whole number, 2 to 1000000"))? as usize;
+            let n = o
+                .get("points")
+                .and_then(Value::as_u64)
+                .filter(|&n| (2..=1_000_000).contains(&n))
+                .ok_or_else(|| Error::field("freq.points", "a whole number, 2 to 1000000"))?
+                as usize;
             if b <= a {
                 return Err(Error::field("freq.to", "a frequency above freq.from"));
             }
@@ -118,7 +128,10 @@ fn budget_freq(v: &Value) -> Result<Vec<f64>> {
     }
     for (i, f) in freq.iter().enumerate() {
         if *f < 0.0 || (i > 0 && *f <= freq[i - 1]) {
-            return Err(Error::field(format!("freq[{i}]"), "strictly increasing frequencies >= 0 (Hz)"));
+            return Err(Error::field(
+                format!("freq[{i}]"),
+                "strictly increasing frequencies >= 0 (Hz)",
+            ));
         }
     }
     Ok(freq)
@@ -128,30 +141,56 @@ fn budget_freq(v: &Value) -> Result<Vec<f64>> {
 /// frequency, aligned with `freq`), `{freq, psd}` (linear interpolation, 0 outside its range,
 /// with a warning), `{white: S0}` or `{kernel, speed, dx?}` (a prior spectrum traversed at
 /// constant speed, S_t(f) = S_x(f/v)/v).
-fn source_psd(v: &Value, freq: &[f64], field: &str, warnings: &mut Vec<String>) -> Result<Vec<f64>> {
+fn source_psd(
+    v: &Value,
+    freq: &[f64],
+    field: &str,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<f64>> {
     if v.is_array() {
         let p = crate::spec::f64_list(v, field)?;
         if p.len() != freq.len() {
-            return Err(Error::shape(field, format!("{} PSD values, one per budget frequency (or {{freq, psd}} on its own grid)", freq.len()), format!("{} values", p.len())));
+            return Err(Error::shape(
+                field,
+                format!(
+                    "{} PSD values, one per budget frequency (or {{freq, psd}} on its own grid)",
+                    freq.len()
+                ),
+                format!("{} values", p.len()),
+            ));
         }
         if let Some(i) = p.iter().position(|x| *x < 0.0) {
-            return Err(Error::field(format!("{field}[{i}]"), format!("a one-sided PSD value >= 0 (got {})", p[i])));
+            return Err(Error::field(
+                format!("{field}[{i}]"),
+                format!("a one-sided PSD value >= 0 (got {})", p[i]),
+            ));
         }
         return Ok(p);
     }
-    let obj = v.as_object().ok_or_else(|| Error::field(field, "a list of PSD values aligned with freq, {freq, psd}, {white} or {kernel, speed}"))?;
+    let obj = v.as_object().ok_or_else(|| {
+        Error::field(
+            field,
+            "a list of PSD values aligned with freq, {freq, psd}, {white} or {kernel, speed}",
+        )
+    })?;
     if let Some(w) = obj.get("white") {
-        let s0 = w.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| Error::field(format!("{field}.white"), "a one-sided PSD level >= 0 (units²/Hz)"))?;
+        let s0 = w.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| {
+            Error::field(format!("{field}.white"), "a one-sided PSD level >= 0 (units²/Hz)")
+        })?;
         return Ok(vec![s0; freq.len()]);
     }
     if let Some(k) = obj.get("kernel") {
         let speed = obj.get("speed").and_then(Value::as_f64).filter(|x| x.is_finite() && *x != 0.0).ok_or_else(|| Error::field(format!("{field}.speed"), "the constant speed (input units per second) at which the kernel's input is traversed"))?.abs();
         let dx = match obj.get("dx") {
             None | Some(Value::Null) => None,
-            Some(d) => Some(vec![d.as_f64().filter(|x| x.is_finite() && *x > 0.0).ok_or_else(|| Error::field(format!("{field}.dx"), "a grid spacing > 0"))?]),
+            Some(d) => Some(vec![d
+                .as_f64()
+                .filter(|x| x.is_finite() && *x > 0.0)
+                .ok_or_else(|| Error::field(format!("{field}.dx"), "a grid spacing > 0"))?]),
         };
         let xi = Points::from_column(freq.iter().map(|f| f / speed).collect(), "freq")?;
-        let s = kernel_psd(k, &xi, &KernelPsdOptions { one_sided: true, dx }).map_err(|e| e.within(field))?;
+        let s = kernel_psd(k, &xi, &KernelPsdOptions { one_sided: true, dx })
+            .map_err(|e| e.within(field))?;
         if !s.lines.is_empty() {
             return Err(Error::field(
                 format!("{field}.kernel"),
@@ -160,8 +199,17 @@ fn source_psd(v: &Value, freq: &[f64], field: &str, warnings: &mut Vec<String>) 
         }
         return Ok(s.psd.iter().map(|p| p / speed).collect());
     }
-    let f = crate::spec::f64_list(obj.get("freq").ok_or_else(|| Error::field(format!("{field}.freq"), "the table's frequencies (Hz)"))?, &format!("{field}.freq"))?;
-    let p = crate::spec::f64_list(obj.get("psd").ok_or_else(|| Error::field(format!("{field}.psd"), "the table's one-sided PSD values"))?, &format!("{field}.psd"))?;
+    let f = crate::spec::f64_list(
+        obj.get("freq")
+            .ok_or_else(|| Error::field(format!("{field}.freq"), "the table's frequencies (Hz)"))?,
+        &format!("{field}.freq"),
+    )?;
+    let p = crate::spec::f64_list(
+        obj.get("psd").ok_or_else(|| {
+            Error::field(format!("{field}.psd"), "the table's one-sided PSD values")
+        })?,
+        &format!("{field}.psd"),
+    )?;
     check_psd(&f, &p, field)?;
     let (lo, hi) = (f[0], f[f.len() - 1]);
     let outside = freq.iter().filter(|&&x| x < lo || x > hi).count();
@@ -187,35 +235,69 @@ fn source_psd(v: &Value, freq: &[f64], field: &str, warnings: &mut Vec<String>) 
 impl BudgetSpec {
     /// `{freq, plant, controller, sources: [{name, at, psd}]}`.
     pub fn from_json(v: &Value) -> Result<Self> {
-        let obj = v.as_object().ok_or_else(|| Error::field("budget", "an object {freq, plant, controller, sources}"))?;
-        if let Some(k) = obj.keys().find(|k| !["freq", "plant", "controller", "sources"].contains(&k.as_str())) {
-            return Err(Error::field(crate::error::key(k), "no such field; a budget takes freq, plant, controller, sources"));
+        let obj = v.as_object().ok_or_else(|| {
+            Error::field("budget", "an object {freq, plant, controller, sources}")
+        })?;
+        if let Some(k) =
+            obj.keys().find(|k| !["freq", "plant", "controller", "sources"].contains(&k.as_str()))
+        {
+            return Err(Error::field(
+                crate::error::key(k),
+                "no such field; a budget takes freq, plant, controller, sources",
+            ));
         }
         let req = |k: &str, what: &str| obj.get(k).ok_or_else(|| Error::field(k, what.to_string()));
-        let freq = budget_freq(req("freq", "the budget's frequencies (Hz): a list or {from, to, points}")?)?;
+        let freq = budget_freq(req(
+            "freq",
+            "the budget's frequencies (Hz): a list or {from, to, points}",
+        )?)?;
         let plant = TransferFunction::from_json(req("plant", "the plant P")?, "plant")?;
-        let controller = TransferFunction::from_json(req("controller", "the controller C")?, "controller")?;
-        let list = req("sources", "a list of error sources")?.as_array().ok_or_else(|| Error::field("sources", "a list of {name, at, psd}"))?;
+        let controller =
+            TransferFunction::from_json(req("controller", "the controller C")?, "controller")?;
+        let list = req("sources", "a list of error sources")?
+            .as_array()
+            .ok_or_else(|| Error::field("sources", "a list of {name, at, psd}"))?;
         // Per frequency: each source's PSD and its three error parts, the loop's three complex
         // responses and the three totals with the cumulative power.
-        crate::linalg::check_dense("the error budget (frequencies × (4 per source + 10))", freq.len(), list.len().saturating_mul(4).saturating_add(10), 1)?;
+        crate::linalg::check_dense(
+            "the error budget (frequencies × (4 per source + 10))",
+            freq.len(),
+            list.len().saturating_mul(4).saturating_add(10),
+            1,
+        )?;
         let mut warnings = Vec::new();
         let mut sources = Vec::with_capacity(list.len());
         for (i, s) in list.iter().enumerate() {
             let f = format!("sources[{i}]");
             let o = s.as_object().ok_or_else(|| Error::field(&f, "{name, at, psd}"))?;
             if let Some(k) = o.keys().find(|k| !["name", "at", "psd"].contains(&k.as_str())) {
-                return Err(Error::field(format!("{f}.{}", crate::error::key(k)), "no such field; a source takes name, at, psd"));
+                return Err(Error::field(
+                    format!("{f}.{}", crate::error::key(k)),
+                    "no such field; a source takes name, at, psd",
+                ));
             }
-            let name = o.get("name").and_then(Value::as_str).map(str::to_string).unwrap_or_else(|| format!("source {i}"));
-            let at = match o.get("at").and_then(Value::as_str) {
-                Some("reference") => Injection::Reference,
-                Some("input") => Injection::Input,
-                Some("output") => Injection::Output,
-                Some("sensor") => Injection::Sensor,
-                _ => return Err(Error::field(format!("{f}.at"), "\"reference\" (r), \"input\" (d_u), \"output\" (d_y) or \"sensor\" (ε)")),
-            };
-            let psd = source_psd(o.get("psd").ok_or_else(|| Error::field(format!("{f}.psd"), "the source's PSD"))?, &freq, &format!("{f}.psd"), &mut warnings)?;
+            let name = o
+                .get("name")
+                .and_then(Value::as_str)
+                .map(str::to_string)
+                .unwrap_or_else(|| format!("source {i}"));
+            let at =
+                match o.get("at").and_then(Value::as_str) {
+                    Some("reference") => Injection::Reference,
+                    Some("input") => Injection::Input,
+                    Some("output") => Injection::Output,
+                    Some("sensor") => Injection::Sensor,
+                    _ => return Err(Error::field(
+                        format!("{f}.at"),
+                        "\"reference\" (r), \"input\" (d_u), \"output\" (d_y) or \"sensor\" (ε)",
+                    )),
+                };
+            let psd = source_psd(
+                o.get("psd").ok_or_else(|| Error::field(format!("{f}.psd"), "the source's PSD"))?,
+                &freq,
+                &format!("{f}.psd"),
+                &mut warnings,
+            )?;
             sources.push(Source { name, at, psd });
         }
         if sources.is_empty() {
@@ -238,7 +320,9 @@ pub fn error_budget(spec: &BudgetSpec) -> Result<BudgetResult> {
         let l = p * c;
         let d = one + l;
         if d.norm() == 0.0 {
-            return Err(Error::Numerical { what: format!("1 + PC is 0 at {f} Hz (the loop is marginally stable there)") });
+            return Err(Error::Numerical {
+                what: format!("1 + PC is 0 at {f} Hz (the loop is marginally stable there)"),
+            });
         }
         s_vec.push(one / d);
         t_vec.push(l / d);
@@ -252,7 +336,9 @@ pub fn error_budget(spec: &BudgetSpec) -> Result<BudgetResult> {
         let mut ek = vec![0.0; n];
         for k in 0..n {
             let (hp, ht, hk) = match src.at {
-                Injection::Reference | Injection::Output => (s_vec[k].norm_sqr(), s_vec[k].norm_sqr(), 0.0),
+                Injection::Reference | Injection::Output => {
+                    (s_vec[k].norm_sqr(), s_vec[k].norm_sqr(), 0.0)
+                }
                 Injection::Input => (ps_vec[k].norm_sqr(), ps_vec[k].norm_sqr(), 0.0),
                 Injection::Sensor => (s_vec[k].norm_sqr(), t_vec[k].norm_sqr(), 1.0),
             };
@@ -274,12 +360,23 @@ pub fn error_budget(spec: &BudgetSpec) -> Result<BudgetResult> {
         });
     }
     let total = part(&spec.freq, tot_t)?;
-    let cumulative = cumulative_power(&spec.freq, &total.psd, Some(IntegrationRule::Trapezoid))?.cumulative;
+    let cumulative =
+        cumulative_power(&spec.freq, &total.psd, Some(IntegrationRule::Trapezoid))?.cumulative;
     let mut order: Vec<usize> = (0..contributions.len()).collect();
-    order.sort_by(|&a, &b| contributions[b].total.variance.partial_cmp(&contributions[a].total.variance).unwrap_or(std::cmp::Ordering::Equal));
+    order.sort_by(|&a, &b| {
+        contributions[b]
+            .total
+            .variance
+            .partial_cmp(&contributions[a].total.variance)
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     for (r, &i) in order.iter().enumerate() {
         contributions[i].rank = r + 1;
-        contributions[i].share = if total.variance > 0.0 { contributions[i].total.variance / total.variance } else { 0.0 };
+        contributions[i].share = if total.variance > 0.0 {
+            contributions[i].total.variance / total.variance
+        } else {
+            0.0
+        };
     }
     let ranking = order.iter().map(|&i| contributions[i].name.clone()).collect();
     Ok(BudgetResult {

@@ -57,28 +57,49 @@ fn uniform_from_zero(freq: &[f64]) -> bool {
 pub fn check_psd(freq: &[f64], psd: &[f64], field: &str) -> Result<()> {
     let field = if field.is_empty() { String::new() } else { format!("{field}.") };
     if freq.len() != psd.len() {
-        return Err(Error::shape(format!("{field}psd"), format!("{} values, one per frequency", freq.len()), psd.len().to_string()));
+        return Err(Error::shape(
+            format!("{field}psd"),
+            format!("{} values, one per frequency", freq.len()),
+            psd.len().to_string(),
+        ));
     }
     if freq.is_empty() {
         return Err(Error::field(format!("{field}freq"), "at least one frequency"));
     }
     for (i, f) in freq.iter().enumerate() {
         if !f.is_finite() || *f < 0.0 {
-            return Err(Error::field(format!("{field}freq[{i}]"), format!("a finite frequency >= 0 (one-sided), got {f}")));
+            return Err(Error::field(
+                format!("{field}freq[{i}]"),
+                format!("a finite frequency >= 0 (one-sided), got {f}"),
+            ));
         }
         if i > 0 && *f <= freq[i - 1] {
-            return Err(Error::field(format!("{field}freq[{i}]"), "strictly increasing frequencies"));
+            return Err(Error::field(
+                format!("{field}freq[{i}]"),
+                "strictly increasing frequencies",
+            ));
         }
     }
     if let Some(i) = psd.iter().position(|v| !v.is_finite() || *v < 0.0) {
-        return Err(Error::field(format!("{field}psd[{i}]"), format!("a finite PSD value >= 0, got {}", psd[i])));
+        return Err(Error::field(
+            format!("{field}psd[{i}]"),
+            format!("a finite PSD value >= 0, got {}", psd[i]),
+        ));
     }
     Ok(())
 }
 
-pub fn cumulative_power(freq: &[f64], psd: &[f64], rule: Option<IntegrationRule>) -> Result<CumulativePower> {
+pub fn cumulative_power(
+    freq: &[f64],
+    psd: &[f64],
+    rule: Option<IntegrationRule>,
+) -> Result<CumulativePower> {
     check_psd(freq, psd, "")?;
-    let rule = rule.unwrap_or(if uniform_from_zero(freq) { IntegrationRule::Bins } else { IntegrationRule::Trapezoid });
+    let rule = rule.unwrap_or(if uniform_from_zero(freq) {
+        IntegrationRule::Bins
+    } else {
+        IntegrationRule::Trapezoid
+    });
     let mut cumulative = Vec::with_capacity(freq.len());
     match rule {
         IntegrationRule::Bins => {

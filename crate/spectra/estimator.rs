@@ -29,7 +29,10 @@ impl Window {
             "hann" | "hanning" => Ok(Window::Hann),
             "hamming" => Ok(Window::Hamming),
             "boxcar" | "rectangular" | "none" => Ok(Window::Boxcar),
-            _ => Err(Error::field(field, format!("\"hann\", \"hamming\" or \"boxcar\" (got \"{s}\")"))),
+            _ => Err(Error::field(
+                field,
+                format!("\"hann\", \"hamming\" or \"boxcar\" (got \"{s}\")"),
+            )),
         }
     }
     /// The window's N samples.
@@ -60,7 +63,10 @@ impl Detrend {
             "constant" => Ok(Detrend::Constant),
             "linear" => Ok(Detrend::Linear),
             "none" | "false" => Ok(Detrend::None),
-            _ => Err(Error::field(field, format!("\"constant\", \"linear\" or \"none\" (got \"{s}\")"))),
+            _ => Err(Error::field(
+                field,
+                format!("\"constant\", \"linear\" or \"none\" (got \"{s}\")"),
+            )),
         }
     }
 }
@@ -102,7 +108,17 @@ pub struct EstimatorOptions {
 impl Default for EstimatorOptions {
     /// scipy.signal.welch's defaults.
     fn default() -> Self {
-        EstimatorOptions { dx: 1.0, nperseg: None, noverlap: None, nfft: None, window: Window::Hann, detrend: Detrend::Constant, scaling: Scaling::Density, average: Average::Mean, one_sided: true }
+        EstimatorOptions {
+            dx: 1.0,
+            nperseg: None,
+            noverlap: None,
+            nfft: None,
+            window: Window::Hann,
+            detrend: Detrend::Constant,
+            scaling: Scaling::Density,
+            average: Average::Mean,
+            one_sided: true,
+        }
     }
 }
 
@@ -133,7 +149,10 @@ impl Plan {
             return Err(Error::field("signal", "at least one sample"));
         }
         if !(options.dx.is_finite() && options.dx > 0.0) {
-            return Err(Error::field("options.dx", format!("a finite sample spacing > 0 (got {})", options.dx)));
+            return Err(Error::field(
+                "options.dx",
+                format!("a finite sample spacing > 0 (got {})", options.dx),
+            ));
         }
         let nperseg = options.nperseg.unwrap_or(default_nperseg).min(n);
         if nperseg == 0 {
@@ -141,14 +160,20 @@ impl Plan {
         }
         let nfft = options.nfft.unwrap_or(nperseg);
         if nfft < nperseg {
-            return Err(Error::field("options.nfft", format!("an FFT length >= nperseg ({nperseg}), got {nfft}")));
+            return Err(Error::field(
+                "options.nfft",
+                format!("an FFT length >= nperseg ({nperseg}), got {nfft}"),
+            ));
         }
         if nfft > 1 << 26 {
             return Err(Error::field("options.nfft", "at most 2^26"));
         }
         let noverlap = options.noverlap.unwrap_or(nperseg / 2);
         if noverlap >= nperseg {
-            return Err(Error::field("options.noverlap", format!("fewer than nperseg ({nperseg}) samples, got {noverlap}")));
+            return Err(Error::field(
+                "options.noverlap",
+                format!("fewer than nperseg ({nperseg}) samples, got {noverlap}"),
+            ));
         }
         let step = nperseg - noverlap;
         let segments = (n - noverlap) / step;
@@ -229,7 +254,8 @@ impl Estimator {
         match p.options.average {
             Average::Mean => {
                 for k in 0..p.bins {
-                    out[k] = (0..nseg).map(|s| self.per_segment[s * p.bins + k]).sum::<f64>() / nseg as f64;
+                    out[k] = (0..nseg).map(|s| self.per_segment[s * p.bins + k]).sum::<f64>()
+                        / nseg as f64;
                 }
             }
             Average::Median => {
@@ -288,7 +314,10 @@ pub fn detrend(x: &mut [f64], how: Detrend) {
 
 fn check_signal(x: &[f64]) -> Result<()> {
     if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-        return Err(Error::field(format!("signal[{i}]"), format!("a finite number (got {})", x[i])));
+        return Err(Error::field(
+            format!("signal[{i}]"),
+            format!("a finite number (got {})", x[i]),
+        ));
     }
     Ok(())
 }

@@ -100,7 +100,11 @@ pub fn kernel_psd(kernel: &Value, freqs: &Points, options: &KernelPsdOptions) ->
     parsed.check_input_dims(d).map_err(|e| e.within("kernel"))?;
     if let Some(dx) = &options.dx {
         if dx.len() != 1 && dx.len() != d {
-            return Err(Error::shape("options.dx", format!("one spacing, or one per frequency column ({d})"), format!("{} values", dx.len())));
+            return Err(Error::shape(
+                "options.dx",
+                format!("one spacing, or one per frequency column ({d})"),
+                format!("{} values", dx.len()),
+            ));
         }
         if let Some(i) = dx.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
             return Err(Error::field(format!("options.dx[{i}]"), "a finite spacing > 0"));
@@ -111,7 +115,8 @@ pub fn kernel_psd(kernel: &Value, freqs: &Points, options: &KernelPsdOptions) ->
     let mut continuous = Vec::new();
     let mut lines = Vec::new();
     for a in atoms {
-        let covered: Vec<bool> = (0..d).map(|k| a.factors.iter().any(|f| f.dims.contains(&k))).collect();
+        let covered: Vec<bool> =
+            (0..d).map(|k| a.factors.iter().any(|f| f.dims.contains(&k))).collect();
         if covered.iter().all(|&c| c) {
             continuous.push(a);
         } else if a.factors.is_empty() {
@@ -131,7 +136,10 @@ pub fn kernel_psd(kernel: &Value, freqs: &Points, options: &KernelPsdOptions) ->
     if options.one_sided {
         for i in 0..freqs.len() {
             if let Some(k) = freqs.row(i).iter().position(|f| *f < 0.0) {
-                return Err(Error::field(format!("freqs[{i}][{k}]"), "a frequency >= 0 for a one-sided spectrum (or set oneSided: false)"));
+                return Err(Error::field(
+                    format!("freqs[{i}][{k}]"),
+                    "a frequency >= 0 for a one-sided spectrum (or set oneSided: false)",
+                ));
             }
         }
         for l in &mut lines {
@@ -160,7 +168,12 @@ pub fn kernel_psd(kernel: &Value, freqs: &Points, options: &KernelPsdOptions) ->
 /// Unit-variance spectral density of one factor at ξ (full D-vector, already shifted).
 fn density(f: &Factor, xi: &[f64]) -> f64 {
     match &f.shape {
-        Shape::Se(ls) => f.dims.iter().zip(ls).map(|(&k, &l)| l * (2.0 * PI).sqrt() * (-2.0 * PI * PI * l * l * xi[k] * xi[k]).exp()).product(),
+        Shape::Se(ls) => f
+            .dims
+            .iter()
+            .zip(ls)
+            .map(|(&k, &l)| l * (2.0 * PI).sqrt() * (-2.0 * PI * PI * l * l * xi[k] * xi[k]).exp())
+            .product(),
         Shape::Matern(nu, ls) => {
             // S(ξ) = Π ℓ_d · C · (2ν + 4π² Σ ℓ_d² ξ_d²)^{−(ν+q/2)},  C = 2^q π^{q/2} Γ(ν+q/2)(2ν)^ν / Γ(ν)
             let q = f.dims.len() as f64;
@@ -170,7 +183,9 @@ fn density(f: &Factor, xi: &[f64]) -> f64 {
                 r2 += (l * xi[k]).powi(2);
                 prod_l *= l;
             }
-            let c = 2f64.powf(q) * PI.powf(q / 2.0) * gamma_half((2.0 * nu + q) as u32) / gamma_half((2.0 * nu) as u32) * (2.0 * nu).powf(*nu);
+            let c = 2f64.powf(q) * PI.powf(q / 2.0) * gamma_half((2.0 * nu + q) as u32)
+                / gamma_half((2.0 * nu) as u32)
+                * (2.0 * nu).powf(*nu);
             prod_l * c * (2.0 * nu + 4.0 * PI * PI * r2).powf(-(nu + q / 2.0))
         }
         Shape::White(dx) => {
@@ -202,7 +217,11 @@ fn merge_lines(mut lines: Vec<Line>) -> Vec<Line> {
     for l in lines {
         if let Some(last) = out.last_mut() {
             // j₁/p + j₂/p and (j₁+j₂)/p may differ in the last bit
-            let same = last.freq.iter().zip(&l.freq).all(|(a, b)| (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs())));
+            let same = last
+                .freq
+                .iter()
+                .zip(&l.freq)
+                .all(|(a, b)| (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs())));
             if same {
                 last.power += l.power;
                 continue;
@@ -264,9 +283,18 @@ fn build(spec: &Value, d: usize, options: &KernelPsdOptions, path: &str) -> Resu
         None => (0..d).collect(),
     };
     if let Some(&k) = active.iter().find(|&&k| k >= d) {
-        return Err(Error::field(format!("{path}.dims"), format!("input dimensions below {d}, the number of frequency columns (got {k})")));
+        return Err(Error::field(
+            format!("{path}.dims"),
+            format!("input dimensions below {d}, the number of frequency columns (got {k})"),
+        ));
     }
-    let continuous = |shape: Shape| vec![Atom { weight: num(obj, "variance"), shift: zero.clone(), factors: vec![Factor { dims: active.clone(), shape }] }];
+    let continuous = |shape: Shape| {
+        vec![Atom {
+            weight: num(obj, "variance"),
+            shift: zero.clone(),
+            factors: vec![Factor { dims: active.clone(), shape }],
+        }]
+    };
     let atoms = match ty {
         "se" => continuous(Shape::Se(per_dim(obj, "lengthscale", active.len()))),
         "matern32" => continuous(Shape::Matern(1.5, per_dim(obj, "lengthscale", active.len()))),
@@ -343,7 +371,12 @@ fn build(spec: &Value, d: usize, options: &KernelPsdOptions, path: &str) -> Resu
 fn multiply(a: &Atom, b: &Atom, path: &str) -> Result<Atom> {
     let mut factors = a.factors.clone();
     for fb in &b.factors {
-        let overlapping: Vec<usize> = factors.iter().enumerate().filter(|(_, fa)| fa.dims.iter().any(|k| fb.dims.contains(k))).map(|(i, _)| i).collect();
+        let overlapping: Vec<usize> = factors
+            .iter()
+            .enumerate()
+            .filter(|(_, fa)| fa.dims.iter().any(|k| fb.dims.contains(k)))
+            .map(|(i, _)| i)
+            .collect();
         if overlapping.is_empty() {
             factors.push(fb.clone());
             continue;

@@ -27,7 +27,9 @@ pub mod uncertainty;
 
 pub use budget::{error_budget, BudgetResult, BudgetSpec};
 pub use cumulative::{cumulative_power, CumulativePower, IntegrationRule};
-pub use estimator::{periodogram, welch, Average, Detrend, EstimatorOptions, Scaling, Spectrum, Window};
+pub use estimator::{
+    periodogram, welch, Average, Detrend, EstimatorOptions, Scaling, Spectrum, Window,
+};
 pub use kernel_psd::{kernel_psd, KernelPsd, KernelPsdOptions};
 pub use temporal::{constant_speed_psd, Trajectory};
 pub use transfer::TransferFunction;

@@ -18,7 +18,10 @@ pub fn constant_speed_psd(spatial: &Spectrum, speed: f64) -> Result<Spectrum> {
         return Err(Error::field("speed", format!("a finite, non-zero speed (got {speed})")));
     }
     let v = speed.abs();
-    Ok(Spectrum { freq: spatial.freq.iter().map(|xi| xi * v).collect(), psd: spatial.psd.iter().map(|s| s / v).collect() })
+    Ok(Spectrum {
+        freq: spatial.freq.iter().map(|xi| xi * v).collect(),
+        psd: spatial.psd.iter().map(|s| s / v).collect(),
+    })
 }
 
 /// A motion x(t) sampled at uniform times: positions (M × D) and Δt.
@@ -35,16 +38,29 @@ impl Trajectory {
     /// `{profile: "sine", center, amplitude, frequency, dt, samples, phase?}`
     /// (x = c + a sin(2πft + φ)).
     pub fn from_json(v: &Value, field: &str) -> Result<Self> {
-        let obj = v.as_object().ok_or_else(|| Error::field(field, "{t, x} samples or {profile, ...}"))?;
+        let obj =
+            v.as_object().ok_or_else(|| Error::field(field, "{t, x} samples or {profile, ...}"))?;
         let get = |k: &str| -> Result<f64> {
-            obj.get(k).and_then(Value::as_f64).filter(|x| x.is_finite()).ok_or_else(|| Error::field(format!("{field}.{k}"), "a finite number"))
+            obj.get(k)
+                .and_then(Value::as_f64)
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| Error::field(format!("{field}.{k}"), "a finite number"))
         };
         if let Some(p) = obj.get("profile") {
             let dt = get("dt")?;
             if dt <= 0.0 {
                 return Err(Error::field(format!("{field}.dt"), "a time step > 0"));
             }
-            let n = obj.get("samples").and_then(Value::as_u64).filter(|&n| (2..=1 << 22).contains(&n)).ok_or_else(|| Error::field(format!("{field}.samples"), "a whole number of samples, 2 to 4194304"))? as usize;
+            let n = obj
+                .get("samples")
+                .and_then(Value::as_u64)
+                .filter(|&n| (2..=1 << 22).contains(&n))
+                .ok_or_else(|| {
+                    Error::field(
+                        format!("{field}.samples"),
+                        "a whole number of samples, 2 to 4194304",
+                    )
+                })? as usize;
             let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
             let x: Vec<f64> = match p.as_str() {
                 Some("constant") => {
@@ -54,20 +70,38 @@ impl Trajectory {
                 Some("sine") => {
                     let (c, a, f) = (get("center")?, get("amplitude")?, get("frequency")?);
                     let phase = obj.get("phase").and_then(Value::as_f64).unwrap_or(0.0);
-                    t.iter().map(|t| c + a * (2.0 * std::f64::consts::PI * f * t + phase).sin()).collect()
+                    t.iter()
+                        .map(|t| c + a * (2.0 * std::f64::consts::PI * f * t + phase).sin())
+                        .collect()
                 }
-                _ => return Err(Error::field(format!("{field}.profile"), "\"constant\" or \"sine\"")),
+                _ => {
+                    return Err(Error::field(
+                        format!("{field}.profile"),
+                        "\"constant\" or \"sine\"",
+                    ))
+                }
             };
             return Ok(Trajectory { t, x: Points::from_column(x, &format!("{field}.x"))?, dt });
         }
-        let t = crate::spec::f64_list(obj.get("t").ok_or_else(|| Error::field(format!("{field}.t"), "sample times"))?, &format!("{field}.t"))?;
-        let x = crate::spec::points_from_json(obj.get("x").ok_or_else(|| Error::field(format!("{field}.x"), "positions, one row per time"))?, &format!("{field}.x"))?;
+        let t = crate::spec::f64_list(
+            obj.get("t").ok_or_else(|| Error::field(format!("{field}.t"), "sample times"))?,
+            &format!("{field}.t"),
+        )?;
+        let x = crate::spec::points_from_json(
+            obj.get("x")
+                .ok_or_else(|| Error::field(format!("{field}.x"), "positions, one row per time"))?,
+            &format!("{field}.x"),
+        )?;
         Trajectory::new(t, x, field)
     }
 
     pub fn new(t: Vec<f64>, x: Points, field: &str) -> Result<Self> {
         if t.len() != x.len() {
-            return Err(Error::shape(format!("{field}.x"), format!("{} rows, one per time", t.len()), format!("{} rows", x.len())));
+            return Err(Error::shape(
+                format!("{field}.x"),
+                format!("{} rows, one per time", t.len()),
+                format!("{} rows", x.len()),
+            ));
         }
         let tp = Points::from_column(t.clone(), &format!("{field}.t"))?;
         let dt = super::uncertainty::grid_spacing(&tp, &format!("{field}.t"))?;

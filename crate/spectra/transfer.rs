@@ -17,7 +17,10 @@ pub enum TransferFunction {
 }
 
 fn list(obj: &serde_json::Map<String, Value>, k: &str, field: &str) -> Result<Vec<f64>> {
-    crate::spec::f64_list(obj.get(k).ok_or_else(|| Error::field(format!("{field}.{k}"), "a list of numbers"))?, &format!("{field}.{k}"))
+    crate::spec::f64_list(
+        obj.get(k).ok_or_else(|| Error::field(format!("{field}.{k}"), "a list of numbers"))?,
+        &format!("{field}.{k}"),
+    )
 }
 
 fn roots(obj: &serde_json::Map<String, Value>, k: &str, field: &str) -> Result<Vec<Complex64>> {
@@ -28,9 +31,15 @@ fn roots(obj: &serde_json::Map<String, Value>, k: &str, field: &str) -> Result<V
             .iter()
             .enumerate()
             .map(|(i, v)| match v {
-                Value::Number(n) => n.as_f64().filter(|x| x.is_finite()).map(|x| Complex64::new(x, 0.0)).ok_or_else(|| Error::field(format!("{f}[{i}]"), "a finite number")),
+                Value::Number(n) => n
+                    .as_f64()
+                    .filter(|x| x.is_finite())
+                    .map(|x| Complex64::new(x, 0.0))
+                    .ok_or_else(|| Error::field(format!("{f}[{i}]"), "a finite number")),
                 Value::Array(p) if p.len() == 2 => match (p[0].as_f64(), p[1].as_f64()) {
-                    (Some(re), Some(im)) if re.is_finite() && im.is_finite() => Ok(Complex64::new(re, im)),
+                    (Some(re), Some(im)) if re.is_finite() && im.is_finite() => {
+                        Ok(Complex64::new(re, im))
+                    }
                     _ => Err(Error::field(format!("{f}[{i}]"), "[re, im] with finite numbers")),
                 },
                 _ => Err(Error::field(format!("{f}[{i}]"), "a real root or [re, im] (rad/s)")),
@@ -42,18 +51,30 @@ fn roots(obj: &serde_json::Map<String, Value>, k: &str, field: &str) -> Result<V
 
 impl TransferFunction {
     pub fn from_json(v: &Value, field: &str) -> Result<Self> {
-        let obj = v.as_object().ok_or_else(|| Error::field(field, "a transfer function {num, den}, {zeros, poles, gain} or {freq, re, im}"))?;
+        let obj = v.as_object().ok_or_else(|| {
+            Error::field(
+                field,
+                "a transfer function {num, den}, {zeros, poles, gain} or {freq, re, im}",
+            )
+        })?;
         let allowed: &[&str] = if obj.contains_key("num") || obj.contains_key("den") {
             &["num", "den"]
-        } else if obj.contains_key("poles") || obj.contains_key("zeros") || obj.contains_key("gain") {
+        } else if obj.contains_key("poles") || obj.contains_key("zeros") || obj.contains_key("gain")
+        {
             &["zeros", "poles", "gain"]
         } else if obj.contains_key("freq") {
             &["freq", "re", "im"]
         } else {
-            return Err(Error::field(field, "a transfer function {num, den}, {zeros, poles, gain} or {freq, re, im}"));
+            return Err(Error::field(
+                field,
+                "a transfer function {num, den}, {zeros, poles, gain} or {freq, re, im}",
+            ));
         };
         if let Some(k) = obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-            return Err(Error::field(format!("{field}.{}", crate::error::key(k)), format!("no such field here; this form takes {}", allowed.join(", "))));
+            return Err(Error::field(
+                format!("{field}.{}", crate::error::key(k)),
+                format!("no such field here; this form takes {}", allowed.join(", ")),
+            ));
         }
         match allowed[0] {
             "num" => {
@@ -63,27 +84,45 @@ impl TransferFunction {
                     return Err(Error::field(format!("{field}.num"), "at least one coefficient"));
                 }
                 if den.iter().all(|c| *c == 0.0) {
-                    return Err(Error::field(format!("{field}.den"), "a non-zero denominator polynomial"));
+                    return Err(Error::field(
+                        format!("{field}.den"),
+                        "a non-zero denominator polynomial",
+                    ));
                 }
                 Ok(TransferFunction::Rational { num, den })
             }
             "zeros" => {
-                let gain = obj.get("gain").and_then(Value::as_f64).filter(|g| g.is_finite()).ok_or_else(|| Error::field(format!("{field}.gain"), "a finite number"))?;
-                Ok(TransferFunction::Zpk { zeros: roots(obj, "zeros", field)?, poles: roots(obj, "poles", field)?, gain })
+                let gain = obj
+                    .get("gain")
+                    .and_then(Value::as_f64)
+                    .filter(|g| g.is_finite())
+                    .ok_or_else(|| Error::field(format!("{field}.gain"), "a finite number"))?;
+                Ok(TransferFunction::Zpk {
+                    zeros: roots(obj, "zeros", field)?,
+                    poles: roots(obj, "poles", field)?,
+                    gain,
+                })
             }
             _ => {
                 let freq = list(obj, "freq", field)?;
                 let re = list(obj, "re", field)?;
                 let im = list(obj, "im", field)?;
                 if re.len() != freq.len() || im.len() != freq.len() {
-                    return Err(Error::shape(format!("{field}.re"), format!("{} values in re and in im, one per frequency", freq.len()), format!("{} and {}", re.len(), im.len())));
+                    return Err(Error::shape(
+                        format!("{field}.re"),
+                        format!("{} values in re and in im, one per frequency", freq.len()),
+                        format!("{} and {}", re.len(), im.len()),
+                    ));
                 }
                 if freq.len() < 2 {
                     return Err(Error::field(format!("{field}.freq"), "at least 2 frequencies"));
                 }
                 for i in 1..freq.len() {
                     if freq[i] <= freq[i - 1] {
-                        return Err(Error::field(format!("{field}.freq[{i}]"), "strictly increasing frequencies (Hz)"));
+                        return Err(Error::field(
+                            format!("{field}.freq[{i}]"),
+                            "strictly increasing frequencies (Hz)",
+                        ));
                     }
                 }
                 Ok(TransferFunction::Measured { freq, re, im })
@@ -96,7 +135,8 @@ impl TransferFunction {
         let s = Complex64::new(0.0, 2.0 * PI * f);
         let h = match self {
             TransferFunction::Rational { num, den } => {
-                let horner = |c: &[f64]| c.iter().fold(Complex64::new(0.0, 0.0), |acc, &a| acc * s + a);
+                let horner =
+                    |c: &[f64]| c.iter().fold(Complex64::new(0.0, 0.0), |acc, &a| acc * s + a);
                 let d = horner(den);
                 if d.norm() == 0.0 {
                     return Err(Error::field(field, format!("no pole on the budget's frequency grid: the denominator is 0 at {f} Hz")));
@@ -111,7 +151,10 @@ impl TransferFunction {
                 for p in poles {
                     let d = s - p;
                     if d.norm() == 0.0 {
-                        return Err(Error::field(field, format!("no pole on the budget's frequency grid: a pole is at {f} Hz")));
+                        return Err(Error::field(
+                            field,
+                            format!("no pole on the budget's frequency grid: a pole is at {f} Hz"),
+                        ));
                     }
                     h /= d;
                 }
@@ -124,7 +167,10 @@ impl TransferFunction {
                 }
                 let k = freq.partition_point(|&x| x <= f).clamp(1, n - 1);
                 let t = (f - freq[k - 1]) / (freq[k] - freq[k - 1]);
-                Complex64::new(re[k - 1] + t * (re[k] - re[k - 1]), im[k - 1] + t * (im[k] - im[k - 1]))
+                Complex64::new(
+                    re[k - 1] + t * (re[k] - re[k - 1]),
+                    im[k - 1] + t * (im[k] - im[k - 1]),
+                )
             }
         };
         if !(h.re.is_finite() && h.im.is_finite()) {

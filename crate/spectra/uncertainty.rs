@@ -17,7 +17,7 @@
 //! false` gives the latent f̂ only.
 
 use super::cumulative::{cumulative_power, IntegrationRule};
-use super::estimator::{Average, Detrend, EstimatorOptions, Estimator, Plan, Scaling, Window};
+use super::estimator::{Average, Detrend, Estimator, EstimatorOptions, Plan, Scaling, Window};
 use crate::error::{Error, Result};
 use crate::gp::GpModel;
 use crate::linalg::{check_dense, Cholesky, JitterPolicy};
@@ -51,7 +51,17 @@ pub struct UncertaintyOptions {
 impl UncertaintyOptions {
     pub fn new(dx: f64, method: Method) -> Self {
         UncertaintyOptions {
-            estimator: EstimatorOptions { dx, nperseg: None, noverlap: None, nfft: None, window: Window::Hann, detrend: Detrend::None, scaling: Scaling::Density, average: Average::Mean, one_sided: true },
+            estimator: EstimatorOptions {
+                dx,
+                nperseg: None,
+                noverlap: None,
+                nfft: None,
+                window: Window::Hann,
+                detrend: Detrend::None,
+                scaling: Scaling::Density,
+                average: Average::Mean,
+                one_sided: true,
+            },
             method,
             include_noise: true,
             jitter: JitterPolicy::default(),
@@ -89,14 +99,21 @@ impl Covariance {
     pub fn explicit(data: Vec<f64>, field: &str) -> Result<Self> {
         let m = (data.len() as f64).sqrt().round() as usize;
         if m * m != data.len() || m == 0 {
-            return Err(Error::shape(field, "a square M × M covariance (row-major, M² values)", format!("{} values", data.len())));
+            return Err(Error::shape(
+                field,
+                "a square M × M covariance (row-major, M² values)",
+                format!("{} values", data.len()),
+            ));
         }
         if let Some(i) = data.iter().position(|v| !v.is_finite()) {
             return Err(Error::field(format!("{field}[{}][{}]", i / m, i % m), "a finite number"));
         }
         for i in 0..m {
             if data[i * m + i] < 0.0 {
-                return Err(Error::field(format!("{field}[{i}][{i}]"), "a variance >= 0 on the diagonal"));
+                return Err(Error::field(
+                    format!("{field}[{i}][{i}]"),
+                    "a variance >= 0 on the diagonal",
+                ));
             }
             for j in 0..i {
                 let (a, b) = (data[i * m + j], data[j * m + i]);
@@ -114,12 +131,15 @@ impl Covariance {
             return Err(Error::field("grid", "at least 2 grid points"));
         }
         let p = model.predict(grid, true).map_err(|e| match e {
-            Error::ShapeMismatch { field, expected, found } if field == "xq" => Error::ShapeMismatch { field: "grid".into(), expected, found },
+            Error::ShapeMismatch { field, expected, found } if field == "xq" => {
+                Error::ShapeMismatch { field: "grid".into(), expected, found }
+            }
             other => other,
         })?;
         let m = grid.len();
         let mut data = p.cov.expect("asked for the covariance");
-        let noise_variance = if include_noise { model.noise().homoscedastic_variance() } else { 0.0 };
+        let noise_variance =
+            if include_noise { model.noise().homoscedastic_variance() } else { 0.0 };
         for i in 0..m {
             data[i * m + i] += noise_variance;
         }
@@ -164,14 +184,26 @@ pub fn uncertainty_psd(cov: &Covariance, options: &UncertaintyOptions) -> Result
         }
         Method::MonteCarlo { samples, seed } => {
             if samples < 2 {
-                return Err(Error::field("options.samples", "at least 2 Monte Carlo samples (for a standard error)"));
+                return Err(Error::field(
+                    "options.samples",
+                    "at least 2 Monte Carlo samples (for a standard error)",
+                ));
             }
             let (psd, se, jitter) = monte_carlo(cov, plan.clone(), samples, seed, options.jitter)?;
             (psd, Some(se), Some(jitter))
         }
     };
     let total_power = total(&freq, &psd, &plan);
-    Ok(UncertaintyPsd { freq, psd, stderr, total_power, jitter, noise_variance: cov.noise_variance, segments: plan.segments, nperseg: plan.nperseg })
+    Ok(UncertaintyPsd {
+        freq,
+        psd,
+        stderr,
+        total_power,
+        jitter,
+        noise_variance: cov.noise_variance,
+        segments: plan.segments,
+        nperseg: plan.nperseg,
+    })
 }
 
 fn total(freq: &[f64], psd: &[f64], plan: &Plan) -> f64 {
@@ -179,7 +211,9 @@ fn total(freq: &[f64], psd: &[f64], plan: &Plan) -> f64 {
         Scaling::Spectrum => psd.iter().sum(),
         Scaling::Density => {
             if plan.options.one_sided {
-                cumulative_power(freq, psd, Some(IntegrationRule::Bins)).map(|c| c.total).unwrap_or(f64::NAN)
+                cumulative_power(freq, psd, Some(IntegrationRule::Bins))
+                    .map(|c| c.total)
+                    .unwrap_or(f64::NAN)
             } else {
                 psd.iter().sum::<f64>() / (plan.nfft as f64 * plan.options.dx)
             }
@@ -194,13 +228,15 @@ fn exact(cov: &Covariance, plan: &Plan) -> Vec<f64> {
     let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
     let mut row = vec![Complex64::new(0.0, 0.0); nfft];
     // e^{−i2πk/nfft}, k = 0..nfft: twiddle of bin l at sample n is roots[(l·n) mod nfft]
-    let roots: Vec<Complex64> = (0..nfft).map(|k| Complex64::from_polar(1.0, -2.0 * PI * k as f64 / nfft as f64)).collect();
+    let roots: Vec<Complex64> =
+        (0..nfft).map(|k| Complex64::from_polar(1.0, -2.0 * PI * k as f64 / nfft as f64)).collect();
     let mut acc = vec![0.0; plan.bins];
     let mut c = vec![0.0; n * n];
     for s in 0..plan.segments.max(1) {
         let start = s * plan.step;
         for i in 0..n {
-            c[i * n..(i + 1) * n].copy_from_slice(&cov.data[(start + i) * m + start..(start + i) * m + start + n]);
+            c[i * n..(i + 1) * n]
+                .copy_from_slice(&cov.data[(start + i) * m + start..(start + i) * m + start + n]);
         }
         project(&mut c, n, plan.options.detrend);
         for i in 0..n {
@@ -238,8 +274,13 @@ fn project(c: &mut [f64], n: usize, how: Detrend) {
     };
     // P C P = C − Q(QᵀC) − (CQ)Qᵀ + Q(QᵀCQ)Qᵀ with Q orthonormal
     let r = basis.len();
-    let cq: Vec<Vec<f64>> = basis.iter().map(|q| (0..n).map(|i| (0..n).map(|j| c[i * n + j] * q[j]).sum()).collect()).collect(); // C q_a (= (qᵀC)ᵀ)
-    let qcq: Vec<Vec<f64>> = (0..r).map(|a| (0..r).map(|b| (0..n).map(|i| basis[a][i] * cq[b][i]).sum()).collect()).collect();
+    let cq: Vec<Vec<f64>> = basis
+        .iter()
+        .map(|q| (0..n).map(|i| (0..n).map(|j| c[i * n + j] * q[j]).sum()).collect())
+        .collect(); // C q_a (= (qᵀC)ᵀ)
+    let qcq: Vec<Vec<f64>> = (0..r)
+        .map(|a| (0..r).map(|b| (0..n).map(|i| basis[a][i] * cq[b][i]).sum()).collect())
+        .collect();
     for i in 0..n {
         for j in 0..n {
             let mut v = c[i * n + j];
@@ -255,7 +296,13 @@ fn project(c: &mut [f64], n: usize, how: Detrend) {
 }
 
 /// Algorithm 2: average of the estimator over `samples` draws of N(0, Σ).
-fn monte_carlo(cov: &Covariance, plan: Plan, samples: usize, seed: u64, jitter: JitterPolicy) -> Result<(Vec<f64>, Vec<f64>, f64)> {
+fn monte_carlo(
+    cov: &Covariance,
+    plan: Plan,
+    samples: usize,
+    seed: u64,
+    jitter: JitterPolicy,
+) -> Result<(Vec<f64>, Vec<f64>, f64)> {
     let m = cov.m;
     check_dense("the Monte Carlo samples", m, samples, 2)?;
     let sigma = Mat::from_fn(m, m, |i, j| cov.data[i * m + j]);
@@ -270,7 +317,17 @@ fn monte_carlo(cov: &Covariance, plan: Plan, samples: usize, seed: u64, jitter: 
         }
     }
     let mut y = Mat::<f64>::zeros(m, samples);
-    tri_matmul(y.as_mut(), BlockStructure::Rectangular, Accum::Replace, chol.l(), BlockStructure::TriangularLower, z.as_ref(), BlockStructure::Rectangular, 1.0, Par::Seq);
+    tri_matmul(
+        y.as_mut(),
+        BlockStructure::Rectangular,
+        Accum::Replace,
+        chol.l(),
+        BlockStructure::TriangularLower,
+        z.as_ref(),
+        BlockStructure::Rectangular,
+        1.0,
+        Par::Seq,
+    );
     drop(z);
     let bins = plan.bins;
     let mut est = Estimator::new(plan);

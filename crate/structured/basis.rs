@@ -17,9 +17,9 @@
 //! the lower bound, not the start value, decides the basis size. The neglected fraction of the
 //! prior variance at the current hyperparameters is reported ([`FourierBasis::neglected`]).
 
+use super::lattice::Lattice;
 use crate::error::{Error, Result};
 use crate::kernels::{Hyperparameter, Kernel, LeafCore, LeafKernel, Periodic};
-use super::lattice::Lattice;
 use crate::spectra::bessel::ive_orders;
 use serde_json::Value;
 use std::collections::HashMap;
@@ -103,7 +103,12 @@ fn weights(lengthscale: f64, jmax: usize) -> Result<Vec<f64>> {
 impl ProductBasis {
     /// The basis of the product kernel `spec` for inputs with `input_dims` columns, or why
     /// there is none.
-    fn new(spec: &Value, input_dims: usize, tol: f64, max_features: usize) -> Result<std::result::Result<ProductBasis, NotStructured>> {
+    fn new(
+        spec: &Value,
+        input_dims: usize,
+        tol: f64,
+        max_features: usize,
+    ) -> Result<std::result::Result<ProductBasis, NotStructured>> {
         let mut cores = Vec::new();
         if let Err(why) = collect_leaves(spec, &mut cores) {
             return Ok(Err(why));
@@ -125,9 +130,17 @@ impl ProductBasis {
             for k in 0..c.n_active(input_dims) {
                 let dim = c.dim(k);
                 if dim >= input_dims {
-                    return Err(Error::shape("dims", format!("input dimensions below {input_dims}"), dim.to_string()));
+                    return Err(Error::shape(
+                        "dims",
+                        format!("input dimensions below {input_dims}"),
+                        dim.to_string(),
+                    ));
                 }
-                let (lo, hi) = if ls.fixed { (ls.at(k), ls.at(k)) } else { (ls.bounds.0.min(ls.at(k)), ls.bounds.1.max(ls.at(k))) };
+                let (lo, hi) = if ls.fixed {
+                    (ls.at(k), ls.at(k))
+                } else {
+                    (ls.bounds.0.min(ls.at(k)), ls.bounds.1.max(ls.at(k)))
+                };
                 // Orders with any weight at the shortest lengthscale (see bessel::start_order).
                 let z_max = 1.0 / (lo * lo);
                 let j_all = (200.0 * z_max).sqrt().ceil() as usize + 40;
@@ -208,10 +221,36 @@ impl ProductBasis {
                     continue;
                 }
                 orders[s] = j;
-                rec(s + 1, p, tol, slots, env, orders, input_dims, key_of, freqs, tuples, count, ok);
+                rec(
+                    s + 1,
+                    p,
+                    tol,
+                    slots,
+                    env,
+                    orders,
+                    input_dims,
+                    key_of,
+                    freqs,
+                    tuples,
+                    count,
+                    ok,
+                );
             }
         }
-        rec(0, 1.0, tol, &slots, &envelopes, &mut orders, input_dims, &mut key_of, &mut freqs, &mut tuples, &mut count, &mut stack_ok);
+        rec(
+            0,
+            1.0,
+            tol,
+            &slots,
+            &envelopes,
+            &mut orders,
+            input_dims,
+            &mut key_of,
+            &mut freqs,
+            &mut tuples,
+            &mut count,
+            &mut stack_ok,
+        );
         if !stack_ok {
             return Ok(Err(format!("more than {MAX_TUPLES} Fourier order combinations above the tolerance (raise the lengthscale lower bounds)")));
         }
@@ -250,7 +289,8 @@ impl ProductBasis {
         for (c, (fi, sin)) in self.columns().into_iter().enumerate() {
             let f = &self.freqs[fi];
             for r in 0..rows {
-                let arg: f64 = 2.0 * std::f64::consts::PI * (0..d).map(|k| f[k] * x[r * d + k]).sum::<f64>();
+                let arg: f64 =
+                    2.0 * std::f64::consts::PI * (0..d).map(|k| f[k] * x[r * d + k]).sum::<f64>();
                 out[(r, first + c)] = if sin { arg.sin() } else { arg.cos() };
             }
         }
@@ -260,9 +300,14 @@ impl ProductBasis {
     /// is set, ∂λ/∂θ over this product's theta (theta-major: grad[t][col]).
     fn column_variances(&self, spec: &Value, grad: bool) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
         let mut cores = Vec::new();
-        collect_leaves(spec, &mut cores).map_err(|why| Error::field("kernel", format!("the kernel the basis was built for (got {why})")))?;
+        collect_leaves(spec, &mut cores).map_err(|why| {
+            Error::field("kernel", format!("the kernel the basis was built for (got {why})"))
+        })?;
         if cores.len() != self.leaves.len() {
-            return Err(Error::field("kernel", "the kernel the basis was built for (leaf count changed)"));
+            return Err(Error::field(
+                "kernel",
+                "the kernel the basis was built for (leaf count changed)",
+            ));
         }
         // Per slot: weights w_j and dw_j/d ln ℓ for j = 0..=jmax.
         let mut w: Vec<Vec<f64>> = Vec::with_capacity(self.slots.len());
@@ -304,9 +349,11 @@ impl ProductBasis {
                     }
                     let ls = c.param("lengthscale");
                     if !ls.fixed {
-                        for (s, sl) in self.slots.iter().enumerate().filter(|(_, sl)| sl.leaf == li) {
+                        for (s, sl) in self.slots.iter().enumerate().filter(|(_, sl)| sl.leaf == li)
+                        {
                             let others: f64 = (0..ns).filter(|&q| q != s).map(|q| ws[q]).product();
-                            dlam_f[t + ls.slot(sl.local)][*fi] += scale * others * dw[s][ord[s].unsigned_abs() as usize];
+                            dlam_f[t + ls.slot(sl.local)][*fi] +=
+                                scale * others * dw[s][ord[s].unsigned_abs() as usize];
                         }
                     }
                 }
@@ -316,7 +363,10 @@ impl ProductBasis {
         let cols = self.columns();
         let factor = |fi: usize| if is_zero(&self.freqs[fi]) { 1.0 } else { 2.0 };
         let lam = cols.iter().map(|&(fi, _)| factor(fi) * lam_f[fi]).collect();
-        let dlam = dlam_f.iter().map(|d| cols.iter().map(|&(fi, _)| factor(fi) * d[fi]).collect()).collect();
+        let dlam = dlam_f
+            .iter()
+            .map(|d| cols.iter().map(|&(fi, _)| factor(fi) * d[fi]).collect())
+            .collect();
         Ok((lam, dlam))
     }
 
@@ -357,7 +407,12 @@ impl FourierBasis {
     /// The basis of `kernel` for inputs with `input_dims` columns, or why there is none.
     /// `max_features` caps the number of real feature columns (beyond it the structured path
     /// is slower than dense anyway).
-    pub fn new(kernel: &dyn Kernel, input_dims: usize, tol: f64, max_features: usize) -> Result<std::result::Result<FourierBasis, NotStructured>> {
+    pub fn new(
+        kernel: &dyn Kernel,
+        input_dims: usize,
+        tol: f64,
+        max_features: usize,
+    ) -> Result<std::result::Result<FourierBasis, NotStructured>> {
         if !(tol > 0.0 && tol < 1.0) {
             return Err(Error::field("tolerance", format!("a number in (0, 1) (got {tol})")));
         }
@@ -419,7 +474,13 @@ impl FourierBasis {
     /// Φᵀr for weights `r` at `rows` points: by the lattice's weighted structure function when
     /// there is one (Φ is never formed), else through `phi` (Φ at these points, formed on
     /// demand by `phi`).
-    pub fn project(&self, x: &[f64], rows: usize, r: &[f64], phi: impl FnOnce() -> faer::Mat<f64>) -> Vec<f64> {
+    pub fn project(
+        &self,
+        x: &[f64],
+        rows: usize,
+        r: &[f64],
+        phi: impl FnOnce() -> faer::Mat<f64>,
+    ) -> Vec<f64> {
         match &self.lattice {
             Some(l) => l.project(x, rows, r),
             None => project_direct(&phi(), r),
@@ -454,11 +515,18 @@ impl FourierBasis {
 
     /// Prior variance λ of every column at `kernel`'s current hyperparameters, and, when
     /// `grad` is set, ∂λ/∂θ (theta-major: grad[t][col]).
-    pub fn column_variances(&self, kernel: &dyn Kernel, grad: bool) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    pub fn column_variances(
+        &self,
+        kernel: &dyn Kernel,
+        grad: bool,
+    ) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
         let spec = kernel.to_spec();
         let specs = product_terms(&spec);
         if specs.len() != self.terms.len() {
-            return Err(Error::field("kernel", "the kernel the basis was built for (term count changed)"));
+            return Err(Error::field(
+                "kernel",
+                "the kernel the basis was built for (term count changed)",
+            ));
         }
         let m = self.n_columns();
         let mut lam = Vec::with_capacity(m);
@@ -479,7 +547,10 @@ impl FourierBasis {
     pub fn neglected(&self, kernel: &dyn Kernel) -> Result<f64> {
         let (lam, _) = self.column_variances(kernel, false)?;
         let spec = kernel.to_spec();
-        let total: f64 = product_terms(&spec).into_iter().map(ProductBasis::total_variance).sum::<Result<f64>>()?;
+        let total: f64 = product_terms(&spec)
+            .into_iter()
+            .map(ProductBasis::total_variance)
+            .sum::<Result<f64>>()?;
         Ok((1.0 - lam.iter().sum::<f64>() / total).max(0.0))
     }
 }
@@ -487,7 +558,14 @@ impl FourierBasis {
 /// ΦᵀΦ by matmul.
 pub(crate) fn gram_direct(phi: &faer::Mat<f64>) -> faer::Mat<f64> {
     let mut out = faer::Mat::<f64>::zeros(phi.ncols(), phi.ncols());
-    faer::linalg::matmul::matmul(out.as_mut(), faer::Accum::Replace, phi.transpose(), phi.as_ref(), 1.0, faer::Par::Seq);
+    faer::linalg::matmul::matmul(
+        out.as_mut(),
+        faer::Accum::Replace,
+        phi.transpose(),
+        phi.as_ref(),
+        1.0,
+        faer::Par::Seq,
+    );
     out
 }
 

@@ -163,7 +163,11 @@ impl Lattice {
     /// The lattice of columns with frequencies `freqs` (cycles per unit, one vector per
     /// column) and kinds `sin`, given the periods acting on each dimension; None when the
     /// periods of a dimension are not all divisors of the largest one, or the box is too large.
-    pub(crate) fn new(freqs: &[Vec<f64>], sin: &[bool], periods_per_dim: &[Vec<f64>]) -> Option<Lattice> {
+    pub(crate) fn new(
+        freqs: &[Vec<f64>],
+        sin: &[bool],
+        periods_per_dim: &[Vec<f64>],
+    ) -> Option<Lattice> {
         let dims = periods_per_dim.len();
         let mut base = vec![1.0; dims];
         for (d, periods) in periods_per_dim.iter().enumerate() {
@@ -180,13 +184,20 @@ impl Lattice {
         }
         let mut k = Vec::with_capacity(freqs.len());
         for f in freqs {
-            let kv: Vec<i64> = f.iter().zip(&base).map(|(fd, bd)| (fd / bd).round() as i64).collect();
-            if kv.iter().zip(f.iter().zip(&base)).any(|(kd, (fd, bd))| (*kd as f64 * bd - fd).abs() > 1e-9 * fd.abs().max(*bd)) {
+            let kv: Vec<i64> =
+                f.iter().zip(&base).map(|(fd, bd)| (fd / bd).round() as i64).collect();
+            if kv
+                .iter()
+                .zip(f.iter().zip(&base))
+                .any(|(kd, (fd, bd))| (*kd as f64 * bd - fd).abs() > 1e-9 * fd.abs().max(*bd))
+            {
                 return None;
             }
             k.push(kv);
         }
-        let kmax = (0..dims).map(|d| k.iter().map(|kv| kv[d].unsigned_abs() as usize).max().unwrap_or(0)).collect::<Vec<_>>();
+        let kmax = (0..dims)
+            .map(|d| k.iter().map(|kv| kv[d].unsigned_abs() as usize).max().unwrap_or(0))
+            .collect::<Vec<_>>();
         let lattice = Lattice { base, k, sin: sin.to_vec(), kmax };
         (lattice.shape(2).size() <= MAX_BOX).then_some(lattice)
     }
@@ -200,7 +211,12 @@ impl Lattice {
     /// dimension (last × rows), real and imaginary parts; one column per row, so each row's
     /// tables are written contiguously (callers use transposed views where they need rows
     /// × entries).
-    fn row_tables(&self, x: &[f64], rows: std::ops::Range<usize>, shape: &BoxShape) -> [Mat<f64>; 4] {
+    fn row_tables(
+        &self,
+        x: &[f64],
+        rows: std::ops::Range<usize>,
+        shape: &BoxShape,
+    ) -> [Mat<f64>; 4] {
         let d = self.base.len();
         let (lead, last) = (shape.lead(), shape.last());
         let n = rows.len();
@@ -221,13 +237,22 @@ impl Lattice {
                 }
                 std::mem::swap(&mut outer, &mut next);
             }
-            let (cr, ci) = (ur.col_mut(i).try_as_col_major_mut().expect("a fresh Mat's column is contiguous").as_slice_mut(), ui.col_mut(i).try_as_col_major_mut().expect("contiguous").as_slice_mut());
+            let (cr, ci) = (
+                ur.col_mut(i)
+                    .try_as_col_major_mut()
+                    .expect("a fresh Mat's column is contiguous")
+                    .as_slice_mut(),
+                ui.col_mut(i).try_as_col_major_mut().expect("contiguous").as_slice_mut(),
+            );
             for (j, o) in outer.iter().enumerate() {
                 cr[j] = o.re;
                 ci[j] = o.im;
             }
             table(self.base[d - 1], xr[d - 1], shape.span[d - 1], true, &mut t);
-            let (cr, ci) = (tr.col_mut(i).try_as_col_major_mut().expect("contiguous").as_slice_mut(), ti.col_mut(i).try_as_col_major_mut().expect("contiguous").as_slice_mut());
+            let (cr, ci) = (
+                tr.col_mut(i).try_as_col_major_mut().expect("contiguous").as_slice_mut(),
+                ti.col_mut(i).try_as_col_major_mut().expect("contiguous").as_slice_mut(),
+            );
             for (j, tk) in t.iter().enumerate() {
                 cr[j] = tk.re;
                 ci[j] = tk.im;
@@ -381,7 +406,9 @@ impl Lattice {
             matmul(zr.as_mut(), Accum::Add, c_sum.transpose(), ui.as_ref(), -1.0, Par::Seq);
             matmul(zi.as_mut(), Accum::Add, c_diff.transpose(), ur.as_ref(), 1.0, Par::Seq);
             for i in 0..n {
-                out.push((0..last).map(|l| tr[(l, i)] * zr[(l, i)] - ti[(l, i)] * zi[(l, i)]).sum());
+                out.push(
+                    (0..last).map(|l| tr[(l, i)] * zr[(l, i)] - ti[(l, i)] * zi[(l, i)]).sum(),
+                );
             }
         }
         out

@@ -30,7 +30,9 @@ use lattice::CoefficientBox;
 pub use basis::FourierBasis;
 
 use crate::error::{Error, Result};
-use crate::gp::{optimizer_warnings, validate, CrossValidation, FitOptions, FitReport, LearnedNoise, Mean, Noise};
+use crate::gp::{
+    optimizer_warnings, validate, CrossValidation, FitOptions, FitReport, LearnedNoise, Mean, Noise,
+};
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
 use crate::optimize::{maximize, OptimizeReport};
@@ -97,7 +99,13 @@ pub struct FourierGp {
 /// block and Φᵀr from the basis (by its frequency lattice when it has one: then Φ is formed
 /// only for the blocks with F), the blocks with F by matmul. `phi` is Φ at `x` when the caller
 /// has it already.
-fn gram(basis: &FourierBasis, x: &Points, phi: Option<&Mat<f64>>, low_rank_rows: Option<&Mat<f64>>, r: &[f64]) -> Gram {
+fn gram(
+    basis: &FourierBasis,
+    x: &Points,
+    phi: Option<&Mat<f64>>,
+    low_rank_rows: Option<&Mat<f64>>,
+    r: &[f64],
+) -> Gram {
     let n = x.len();
     let m = basis.n_columns();
     let rr = low_rank_rows.map_or(0, |f| f.ncols());
@@ -122,8 +130,22 @@ fn gram(basis: &FourierBasis, x: &Points, phi: Option<&Mat<f64>>, low_rank_rows:
         None => basis.project(x.data(), n, r, || basis.features(x.data(), n)),
     };
     if let (Some(f), Some(phi)) = (low_rank_rows, phi) {
-        matmul(gtg.as_mut().submatrix_mut(m, 0, rr, m), Accum::Replace, f.transpose(), phi.as_ref(), 1.0, Par::Seq);
-        matmul(gtg.as_mut().submatrix_mut(m, m, rr, rr), Accum::Replace, f.transpose(), f.as_ref(), 1.0, Par::Seq);
+        matmul(
+            gtg.as_mut().submatrix_mut(m, 0, rr, m),
+            Accum::Replace,
+            f.transpose(),
+            phi.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            gtg.as_mut().submatrix_mut(m, m, rr, rr),
+            Accum::Replace,
+            f.transpose(),
+            f.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         for i in 0..rr {
             for j in 0..m {
                 gtg[(j, m + i)] = gtg[(m + i, j)];
@@ -135,17 +157,31 @@ fn gram(basis: &FourierBasis, x: &Points, phi: Option<&Mat<f64>>, low_rank_rows:
 }
 
 /// LML and gradient (kernel theta, then ln σ² when `noise_free`) at column variances λ.
-fn evaluate(gram: &Gram, lam: &[f64], dlam: &[Vec<f64>], s: f64, noise_free: bool) -> Result<Evaluation> {
+fn evaluate(
+    gram: &Gram,
+    lam: &[f64],
+    dlam: &[Vec<f64>],
+    s: f64,
+    noise_free: bool,
+) -> Result<Evaluation> {
     let k = gram.gtg.nrows();
     let m = gram.m;
     let n = gram.n as f64;
     if !(s.is_finite() && s > 0.0) {
-        return Err(Error::field("noise.variance", "a finite variance > 0 (the structured engine needs σ² > 0)"));
+        return Err(Error::field(
+            "noise.variance",
+            "a finite variance > 0 (the structured engine needs σ² > 0)",
+        ));
     }
     let e: Vec<f64> = lam.iter().map(|l| l.max(0.0).sqrt()).collect();
     let ek = |i: usize| if i < m { e[i] } else { 1.0 };
-    let a = Mat::from_fn(k, k, |i, j| ek(i) * gram.gtg[(i, j)] * ek(j) / s + if i == j { 1.0 } else { 0.0 });
-    let llt = a.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite { what: "I + E GᵀG E / σ² (structured GP)".into(), max_jitter: 0.0 })?;
+    let a = Mat::from_fn(k, k, |i, j| {
+        ek(i) * gram.gtg[(i, j)] * ek(j) / s + if i == j { 1.0 } else { 0.0 }
+    });
+    let llt = a.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
+        what: "I + E GᵀG E / σ² (structured GP)".into(),
+        max_jitter: 0.0,
+    })?;
     let g: Vec<f64> = (0..k).map(|i| ek(i) * gram.gtr[i]).collect();
     let mut vm = Mat::from_fn(k, 1, |i, _| g[i]);
     faer::linalg::solvers::Solve::solve_in_place(&llt, vm.as_mut());
@@ -156,7 +192,9 @@ fn evaluate(gram: &Gram, lam: &[f64], dlam: &[Vec<f64>], s: f64, noise_free: boo
     let fit = (gram.rtr - gv / s) / s;
     let lml = -0.5 * fit - 0.5 * (n * s.ln() + log_det_a) - 0.5 * n * LN_2PI;
     if !lml.is_finite() {
-        return Err(Error::Numerical { what: "the structured log marginal likelihood is not finite".into() });
+        return Err(Error::Numerical {
+            what: "the structured log marginal likelihood is not finite".into(),
+        });
     }
     // The gradient needs only diag(A⁻¹) (and its trace): with Z = L⁻¹, (A⁻¹)_ii = Σ_r Z_ri²,
     // a triangular inverse (K³/6) instead of the full inverse (K³/2) per evaluation.
@@ -165,7 +203,11 @@ fn evaluate(gram: &Gram, lam: &[f64], dlam: &[Vec<f64>], s: f64, noise_free: boo
     let mut l_inv = None;
     if n_theta > 0 || noise_free {
         let mut z = Mat::<f64>::zeros(k, k);
-        faer::linalg::triangular_inverse::invert_lower_triangular(z.as_mut(), l, faer::get_global_parallelism());
+        faer::linalg::triangular_inverse::invert_lower_triangular(
+            z.as_mut(),
+            l,
+            faer::get_global_parallelism(),
+        );
         for (i, d) in diag_inv.iter_mut().enumerate() {
             *d = (i..k).map(|r| z[(r, i)] * z[(r, i)]).sum();
         }
@@ -201,7 +243,17 @@ fn posterior_weight_covariance(eval: &Evaluation, m: usize) -> Mat<f64> {
             use faer::linalg::matmul::triangular::{matmul as tri_matmul, BlockStructure};
             let k = z.nrows();
             let mut full = Mat::<f64>::zeros(k, k);
-            tri_matmul(full.as_mut(), BlockStructure::TriangularLower, Accum::Replace, z.transpose(), BlockStructure::TriangularUpper, z.as_ref(), BlockStructure::TriangularLower, 1.0, faer::get_global_parallelism());
+            tri_matmul(
+                full.as_mut(),
+                BlockStructure::TriangularLower,
+                Accum::Replace,
+                z.transpose(),
+                BlockStructure::TriangularUpper,
+                z.as_ref(),
+                BlockStructure::TriangularLower,
+                1.0,
+                faer::get_global_parallelism(),
+            );
             Mat::from_fn(m, m, |i, j| if i >= j { full[(i, j)] } else { full[(j, i)] })
         }
         None => eval.llt.inverse().as_ref().submatrix(0, 0, m, m).to_owned(),
@@ -214,7 +266,11 @@ fn posterior_weights(eval: &Evaluation, m: usize) -> Vec<f64> {
     (0..m).map(|c| eval.e[c] * eval.v[c] / eval.s).collect()
 }
 
-fn with_theta(kernel: &dyn Kernel, noise: &LearnedNoise, theta: &[f64]) -> (Box<dyn Kernel>, LearnedNoise) {
+fn with_theta(
+    kernel: &dyn Kernel,
+    noise: &LearnedNoise,
+    theta: &[f64],
+) -> (Box<dyn Kernel>, LearnedNoise) {
     let mut k = kernel.clone_box();
     let used = k.set_theta(theta);
     let mut nz = noise.clone();
@@ -240,13 +296,29 @@ impl FourierGp {
         options: &FitOptions,
         on_evaluation: &dyn Fn(),
     ) -> Result<FourierGp> {
-        validate(&x, &y, kernel.as_ref(), &mean, &Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) })?;
+        validate(
+            &x,
+            &y,
+            kernel.as_ref(),
+            &mean,
+            &Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) },
+        )?;
         if let Some(f) = &low_rank {
             if f.nrows() != x.len() {
-                return Err(Error::shape("noise.factor", format!("{} rows, one per training point", x.len()), f.nrows().to_string()));
+                return Err(Error::shape(
+                    "noise.factor",
+                    format!("{} rows, one per training point", x.len()),
+                    f.nrows().to_string(),
+                ));
             }
-            if let Some(bad) = (0..f.ncols()).flat_map(|j| (0..f.nrows()).map(move |i| (i, j))).find(|&(i, j)| !f[(i, j)].is_finite()) {
-                return Err(Error::field(format!("noise.factor[{}][{}]", bad.0, bad.1), "a finite number"));
+            if let Some(bad) = (0..f.ncols())
+                .flat_map(|j| (0..f.nrows()).map(move |i| (i, j)))
+                .find(|&(i, j)| !f[(i, j)].is_finite())
+            {
+                return Err(Error::field(
+                    format!("noise.factor[{}][{}]", bad.0, bad.1),
+                    "a finite number",
+                ));
             }
         }
         let k = basis.n_columns() + low_rank.as_ref().map_or(0, |f| f.ncols());
@@ -285,10 +357,14 @@ impl FourierGp {
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
             noise = nz;
-            let as_noise = Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) };
+            let as_noise =
+                Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) };
             warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &as_noise, &bounds));
             optimizer = Some(report);
-            kept = best.into_inner().filter(|(t, _)| Some(t) == optimizer.as_ref().map(|r| &r.theta)).map(|(_, e)| e);
+            kept = best
+                .into_inner()
+                .filter(|(t, _)| Some(t) == optimizer.as_ref().map(|r| &r.theta))
+                .map(|(_, e)| e);
         }
         let eval = match kept {
             Some(e) => e,
@@ -299,14 +375,34 @@ impl FourierGp {
         };
         let m = basis.n_columns();
         let weight_cov = posterior_weight_covariance(&eval, m);
-        let forms = basis.lattice().map(|l| (l.linear_form(&posterior_weights(&eval, m)), l.quadratic_form(&weight_cov)));
+        let forms = basis
+            .lattice()
+            .map(|l| (l.linear_form(&posterior_weights(&eval, m)), l.quadratic_form(&weight_cov)));
         if let Ok(neglected) = basis.neglected(kernel.as_ref()) {
             if neglected > 1e-6 {
                 warnings.push(format!("the truncated Fourier basis leaves out {neglected:.1e} of the prior variance at the fitted hyperparameters; lower fourier.tolerance"));
             }
         }
-        let report = FitReport { log_marginal_likelihood: eval.lml, optimizer, warnings, ..FitReport::default() };
-        Ok(FourierGp { basis, kernel, mean, noise, low_rank, x, y, gram, eval, weight_cov, forms, report })
+        let report = FitReport {
+            log_marginal_likelihood: eval.lml,
+            optimizer,
+            warnings,
+            ..FitReport::default()
+        };
+        Ok(FourierGp {
+            basis,
+            kernel,
+            mean,
+            noise,
+            low_rank,
+            x,
+            y,
+            gram,
+            eval,
+            weight_cov,
+            forms,
+            report,
+        })
     }
 
     pub fn basis(&self) -> &FourierBasis {
@@ -362,7 +458,11 @@ impl FourierGp {
     pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
         let n = self.kernel.n_theta() + (!self.noise.fixed) as usize;
         if theta.len() != n {
-            return Err(Error::shape("theta", format!("{n} log-space values"), theta.len().to_string()));
+            return Err(Error::shape(
+                "theta",
+                format!("{n} log-space values"),
+                theta.len().to_string(),
+            ));
         }
         if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
             return Err(Error::field(format!("theta[{i}]"), "a finite number"));
@@ -375,7 +475,11 @@ impl FourierGp {
 
     fn check_query(&self, xq: &Points) -> Result<()> {
         if xq.dims() != self.x.dims() {
-            return Err(Error::shape("xq", format!("{} columns like the training inputs", self.x.dims()), format!("{} columns", xq.dims())));
+            return Err(Error::shape(
+                "xq",
+                format!("{} columns like the training inputs", self.x.dims()),
+                format!("{} columns", xq.dims()),
+            ));
         }
         Ok(())
     }
@@ -387,18 +491,27 @@ impl FourierGp {
         let q = xq.len();
         let prior_mean = (0..q).map(|i| self.mean.eval(xq.row(i)));
         if let (Some((mean_form, var_form)), Some(lattice)) = (&self.forms, self.basis.lattice()) {
-            let mean = prior_mean.zip(lattice.evaluate(mean_form, xq.data(), q)).map(|(a, b)| a + b).collect();
-            let var = lattice.evaluate(var_form, xq.data(), q).into_iter().map(|v| v.max(0.0)).collect();
+            let mean = prior_mean
+                .zip(lattice.evaluate(mean_form, xq.data(), q))
+                .map(|(a, b)| a + b)
+                .collect();
+            let var =
+                lattice.evaluate(var_form, xq.data(), q).into_iter().map(|v| v.max(0.0)).collect();
             return Ok((mean, var));
         }
         let m = self.basis.n_columns();
         check_dense("the query features", q, m, 2)?;
         let phi = self.basis.features(xq.data(), q);
         let w = posterior_weights(&self.eval, m);
-        let mean = prior_mean.enumerate().map(|(i, m0)| m0 + (0..m).map(|c| phi[(i, c)] * w[c]).sum::<f64>()).collect();
+        let mean = prior_mean
+            .enumerate()
+            .map(|(i, m0)| m0 + (0..m).map(|c| phi[(i, c)] * w[c]).sum::<f64>())
+            .collect();
         let mut pw = Mat::<f64>::zeros(q, m);
         matmul(pw.as_mut(), Accum::Replace, phi.as_ref(), self.weight_cov.as_ref(), 1.0, Par::Seq);
-        let var = (0..q).map(|i| (0..m).map(|c| pw[(i, c)] * phi[(i, c)]).sum::<f64>().max(0.0)).collect();
+        let var = (0..q)
+            .map(|i| (0..m).map(|c| pw[(i, c)] * phi[(i, c)]).sum::<f64>().max(0.0))
+            .collect();
         Ok((mean, var))
     }
 
@@ -414,7 +527,10 @@ impl FourierGp {
         matmul(pw.as_mut(), Accum::Replace, phi.as_ref(), self.weight_cov.as_ref(), 1.0, Par::Seq);
         let mut c = Mat::<f64>::zeros(q, q);
         matmul(c.as_mut(), Accum::Replace, pw.as_ref(), phi.transpose(), 1.0, Par::Seq);
-        Ok((0..q).flat_map(|i| (0..q).map(move |j| (i, j))).map(|(i, j)| 0.5 * (c[(i, j)] + c[(j, i)])).collect())
+        Ok((0..q)
+            .flat_map(|i| (0..q).map(move |j| (i, j)))
+            .map(|(i, j)| 0.5 * (c[(i, j)] + c[(j, i)]))
+            .collect())
     }
 
     /// A factor F_q (Q × M) of the predictive covariance at `xq`: cov = F_q F_qᵀ. A later
@@ -425,7 +541,15 @@ impl FourierGp {
         check_dense("the predictive covariance factor", xq.len(), m, 2)?;
         // weight_cov = E (A⁻¹)_ΦΦ E is PSD: its Cholesky factor (with jitter for the directions
         // the data pinned down to rounding) gives the factor.
-        let chol = crate::linalg::Cholesky::new(self.weight_cov.as_ref(), crate::linalg::JitterPolicy { initial_relative: 1e-14, growth: 10.0, max_relative: 1e-8 }, "the posterior weight covariance")?;
+        let chol = crate::linalg::Cholesky::new(
+            self.weight_cov.as_ref(),
+            crate::linalg::JitterPolicy {
+                initial_relative: 1e-14,
+                growth: 10.0,
+                max_relative: 1e-8,
+            },
+            "the posterior weight covariance",
+        )?;
         let phi = self.basis.features(xq.data(), xq.len());
         let mut out = Mat::<f64>::zeros(xq.len(), m);
         matmul(out.as_mut(), Accum::Replace, phi.as_ref(), chol.l(), 1.0, Par::Seq);
@@ -446,7 +570,10 @@ impl FourierGp {
         use rand::SeedableRng;
         let n = self.x.len();
         if folds < 2 || folds > n {
-            return Err(Error::field("folds", format!("a number of folds in 2..={n} (got {folds})")));
+            return Err(Error::field(
+                "folds",
+                format!("a number of folds in 2..={n} (got {folds})"),
+            ));
         }
         let mut order: Vec<usize> = (0..n).collect();
         order.shuffle(&mut rand::rngs::StdRng::seed_from_u64(seed));
@@ -457,10 +584,19 @@ impl FourierGp {
         let mut sq_total = 0.0;
         let mut fold_rms = Vec::with_capacity(folds);
         for f in 0..folds {
-            let rows: Vec<usize> = order.iter().enumerate().filter(|(i, _)| i % folds == f).map(|(_, &r)| r).collect();
-            let xf = Points::new(rows.iter().flat_map(|&r| self.x.row(r).to_vec()).collect(), self.x.dims(), "x")?;
-            let ff = self.low_rank.as_ref().map(|lr| Mat::from_fn(rows.len(), rr, |i, j| lr[(rows[i], j)]));
-            let r: Vec<f64> = rows.iter().map(|&i| self.y[i] - self.mean.eval(self.x.row(i))).collect();
+            let rows: Vec<usize> =
+                order.iter().enumerate().filter(|(i, _)| i % folds == f).map(|(_, &r)| r).collect();
+            let xf = Points::new(
+                rows.iter().flat_map(|&r| self.x.row(r).to_vec()).collect(),
+                self.x.dims(),
+                "x",
+            )?;
+            let ff = self
+                .low_rank
+                .as_ref()
+                .map(|lr| Mat::from_fn(rows.len(), rr, |i, j| lr[(rows[i], j)]));
+            let r: Vec<f64> =
+                rows.iter().map(|&i| self.y[i] - self.mean.eval(self.x.row(i))).collect();
             let phi = self.basis.features(xf.data(), rows.len());
             let fold = gram(&self.basis, &xf, Some(&phi), ff.as_ref(), &r);
             let mut gtg = self.gram.gtg.clone();
@@ -468,9 +604,12 @@ impl FourierGp {
             let gtr: Vec<f64> = (0..k).map(|j| self.gram.gtr[j] - fold.gtr[j]).collect();
             let rtr = self.gram.rtr - fold.rtr;
             let reduced = Gram { gtg, gtr, rtr, n: n - rows.len(), m };
-            let ev = evaluate(&reduced, &lam, &[], self.eval.s, false).map_err(|e| e.within(&format!("fold {f}")))?;
+            let ev = evaluate(&reduced, &lam, &[], self.eval.s, false)
+                .map_err(|e| e.within(&format!("fold {f}")))?;
             let w = posterior_weights(&ev, m);
-            let sq: f64 = (0..rows.len()).map(|i| (r[i] - (0..m).map(|c| phi[(i, c)] * w[c]).sum::<f64>()).powi(2)).sum();
+            let sq: f64 = (0..rows.len())
+                .map(|i| (r[i] - (0..m).map(|c| phi[(i, c)] * w[c]).sum::<f64>()).powi(2))
+                .sum();
             sq_total += sq;
             fold_rms.push((sq / rows.len() as f64).sqrt());
         }
@@ -493,7 +632,9 @@ pub fn compress_factor(f: &Mat<f64>, rel_tol: f64) -> Result<Mat<f64>> {
     }
     let mut ftf = Mat::<f64>::zeros(r, r);
     matmul(ftf.as_mut(), Accum::Replace, f.transpose(), f.as_ref(), 1.0, Par::Seq);
-    let evd = ftf.self_adjoint_eigen(Side::Lower).map_err(|_| Error::Numerical { what: "eigendecomposition of FᵀF".into() })?;
+    let evd = ftf
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| Error::Numerical { what: "eigendecomposition of FᵀF".into() })?;
     let s = evd.S();
     let u = evd.U();
     let max = (0..r).map(|i| s[i]).fold(0.0, f64::max);

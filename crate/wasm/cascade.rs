@@ -4,12 +4,12 @@
 use super::convert::{cov_option, f64s, file_json, js_error, object, plain, to_json, whole};
 use super::gp::JsGpModel;
 use crate::cascade::{Cascade, CascadeRequest};
-use wasm_bindgen::JsCast;
 use crate::error::Error;
 use crate::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
 use crate::spec::points_from_json;
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 /// A fitted cascade f̂_{1→n}.
 #[wasm_bindgen(js_name = Cascade)]
@@ -20,7 +20,9 @@ pub struct JsCascade {
 /// Fit `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?,
 /// onProgress?}`; `onProgress(event)` is called after every likelihood evaluation.
 #[wasm_bindgen(js_name = fitCascade)]
-pub fn fit_cascade(#[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue) -> Result<JsCascade, JsValue> {
+pub fn fit_cascade(
+    #[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue,
+) -> Result<JsCascade, JsValue> {
     super::install_clock();
     let callback = progress_callback(&request)?;
     let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
@@ -29,7 +31,8 @@ pub fn fit_cascade(#[wasm_bindgen(unchecked_param_type = "CascadeRequest")] requ
 
 /// `request.onProgress` when it is a function.
 pub(super) fn progress_callback(request: &JsValue) -> Result<Option<js_sys::Function>, JsValue> {
-    let f = js_sys::Reflect::get(request, &JsValue::from_str("onProgress")).unwrap_or(JsValue::UNDEFINED);
+    let f = js_sys::Reflect::get(request, &JsValue::from_str("onProgress"))
+        .unwrap_or(JsValue::UNDEFINED);
     if f.is_undefined() || f.is_null() {
         return Ok(None);
     }
@@ -38,7 +41,10 @@ pub(super) fn progress_callback(request: &JsValue) -> Result<Option<js_sys::Func
 
 /// Fit, calling `callback(event)` after every evaluation; once the callback throws it is not
 /// called again, and its exception is rethrown when the fit returns.
-pub(super) fn fit_reporting(req: CascadeRequest, callback: Option<&js_sys::Function>) -> Result<Cascade, JsValue> {
+pub(super) fn fit_reporting(
+    req: CascadeRequest,
+    callback: Option<&js_sys::Function>,
+) -> Result<Cascade, JsValue> {
     let thrown: std::cell::RefCell<Option<JsValue>> = Default::default();
     let on_progress = |e: &crate::cascade::ProgressEvent| {
         if let (Some(f), None) = (callback, thrown.borrow().as_ref()) {
@@ -59,7 +65,9 @@ pub(super) fn fit_reporting(req: CascadeRequest, callback: Option<&js_sys::Funct
 /// model's time, without fitting: `{ok, stages: [{engine, reason, rows, bytes, withinBudget,
 /// estimatedSeconds, message?}]}` (`message`: why a stage cannot run and what to change).
 #[wasm_bindgen(js_name = estimateCascade, unchecked_return_type = "CascadeEstimate")]
-pub fn estimate_cascade(#[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue) -> Result<JsValue, JsValue> {
+pub fn estimate_cascade(
+    #[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue,
+) -> Result<JsValue, JsValue> {
     let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
     let stages = req.estimate().map_err(js_error)?;
     let ok = stages.iter().all(|s| s.message.is_none());
@@ -131,13 +139,24 @@ impl JsCascade {
 /// One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?, run?}` →
 /// `{d2: {y2, y3}, d1: {y1, y2}, rejections, truth: {y1, y3}}` (truth: the J grid and f_{1→3}).
 #[wasm_bindgen(js_name = simulateCase2)]
-pub fn simulate_case2_js(#[wasm_bindgen(unchecked_param_type = "{case: \"2.1\" | \"2.2\"; seed: number; n1?: number; run?: number}")] options: JsValue) -> Result<JsValue, JsValue> {
+pub fn simulate_case2_js(
+    #[wasm_bindgen(
+        unchecked_param_type = "{case: \"2.1\" | \"2.2\"; seed: number; n1?: number; run?: number}"
+    )]
+    options: JsValue,
+) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
-    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {case, seed, n1?, run?}")))?;
+    let obj = o
+        .as_object()
+        .ok_or_else(|| js_error(Error::field("options", "an object {case, seed, n1?, run?}")))?;
     if let Some(k) = obj.keys().find(|k| !["case", "seed", "n1", "run"].contains(&k.as_str())) {
-        return Err(js_error(Error::field(crate::error::key(k), "no such option; use case, seed, n1, run")));
+        return Err(js_error(Error::field(
+            crate::error::key(k),
+            "no such option; use case, seed, n1, run",
+        )));
     }
-    let case = Case::parse(obj.get("case").and_then(Value::as_str).unwrap_or(""), "case").map_err(js_error)?;
+    let case = Case::parse(obj.get("case").and_then(Value::as_str).unwrap_or(""), "case")
+        .map_err(js_error)?;
     let seed = whole(obj.get("seed"), "seed", None, u64::MAX)?;
     // at most the core's D1 limit, so the message shows the value given (not a clamped one)
     let n1 = whole(obj.get("n1"), "n1", Some(100), crate::simulate::MAX_N1 as u64)? as usize;
@@ -156,18 +175,28 @@ pub fn simulate_case2_js(#[wasm_bindgen(unchecked_param_type = "{case: \"2.1\" |
 /// Monte Carlo shard `firstRun .. firstRun + runs` of Case 2.1/2.2, single-threaded;
 /// `onProgress(done, total)` is called after every run.
 #[wasm_bindgen(js_name = monteCarloCase2, unchecked_return_type = "MonteCarloResult")]
-pub fn monte_carlo_case2_js(#[wasm_bindgen(unchecked_param_type = "MonteCarloOptions")] options: JsValue) -> Result<JsValue, JsValue> {
-    let on_progress = js_sys::Reflect::get(&options, &JsValue::from_str("onProgress")).unwrap_or(JsValue::UNDEFINED);
-    let callback: Option<js_sys::Function> = if on_progress.is_undefined() || on_progress.is_null() {
+pub fn monte_carlo_case2_js(
+    #[wasm_bindgen(unchecked_param_type = "MonteCarloOptions")] options: JsValue,
+) -> Result<JsValue, JsValue> {
+    let on_progress = js_sys::Reflect::get(&options, &JsValue::from_str("onProgress"))
+        .unwrap_or(JsValue::UNDEFINED);
+    let callback: Option<js_sys::Function> = if on_progress.is_undefined() || on_progress.is_null()
+    {
         None
     } else {
-        Some(on_progress.dyn_into().map_err(|_| js_error(Error::field("onProgress", "a function (done, total)")))?)
+        Some(
+            on_progress
+                .dyn_into()
+                .map_err(|_| js_error(Error::field("onProgress", "a function (done, total)")))?,
+        )
     };
     let opts = McOptions::from_json(&to_json(&options, "")?).map_err(js_error)?;
     let mut thrown: Option<JsValue> = None;
     let res = monte_carlo_case2(&opts, &mut |done, total| {
         if let (Some(f), None) = (&callback, &thrown) {
-            if let Err(e) = f.call2(&JsValue::NULL, &JsValue::from(done as u32), &JsValue::from(total as u32)) {
+            if let Err(e) =
+                f.call2(&JsValue::NULL, &JsValue::from(done as u32), &JsValue::from(total as u32))
+            {
                 thrown = Some(e);
             }
         }
@@ -198,7 +227,13 @@ pub fn monte_carlo_case2_js(#[wasm_bindgen(unchecked_param_type = "MonteCarloOpt
 
 /// A cascade's band prediction as a JS object.
 pub(super) fn band_js(p: &crate::cascade::BandPrediction) -> JsValue {
-    let mut pairs = vec![("mean", f64s(&p.mean)), ("variance", f64s(&p.variance)), ("latent", f64s(&p.latent)), ("noise", JsValue::from(p.noise)), ("upstream", f64s(&p.upstream))];
+    let mut pairs = vec![
+        ("mean", f64s(&p.mean)),
+        ("variance", f64s(&p.variance)),
+        ("latent", f64s(&p.latent)),
+        ("noise", JsValue::from(p.noise)),
+        ("upstream", f64s(&p.upstream)),
+    ];
     if let Some(c) = &p.cov {
         pairs.push(("cov", f64s(c)));
     }

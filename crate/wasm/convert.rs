@@ -45,7 +45,9 @@ fn number(x: f64, path: &str) -> Result<Value, Error> {
     if x.fract() == 0.0 && x.abs() < 9_007_199_254_740_992.0 {
         return Ok(Value::Number(Number::from(x as i64)));
     }
-    Number::from_f64(x).map(Value::Number).ok_or_else(|| Error::field(path, format!("a finite number (got {x})")))
+    Number::from_f64(x)
+        .map(Value::Number)
+        .ok_or_else(|| Error::field(path, format!("a finite number (got {x})")))
 }
 
 fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
@@ -66,12 +68,22 @@ fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
     }
     if let Some(a) = v.dyn_ref::<Float64Array>() {
         let data = a.to_vec();
-        return data.iter().enumerate().map(|(i, x)| number(*x, &format!("{path}[{i}]"))).collect::<Result<Vec<_>, _>>().map(Value::Array);
+        return data
+            .iter()
+            .enumerate()
+            .map(|(i, x)| number(*x, &format!("{path}[{i}]")))
+            .collect::<Result<Vec<_>, _>>()
+            .map(Value::Array);
     }
     if js_sys::ArrayBuffer::is_view(v) && !v.is_instance_of::<js_sys::DataView>() {
         // other typed arrays (Float32Array, Int32Array, ...): read through a Float64Array copy
         let data = Float64Array::new(v).to_vec();
-        return data.iter().enumerate().map(|(i, x)| number(*x, &format!("{path}[{i}]"))).collect::<Result<Vec<_>, _>>().map(Value::Array);
+        return data
+            .iter()
+            .enumerate()
+            .map(|(i, x)| number(*x, &format!("{path}[{i}]")))
+            .collect::<Result<Vec<_>, _>>()
+            .map(Value::Array);
     }
     if Array::is_array(v) {
         let a: &Array = v.unchecked_ref();
@@ -105,7 +117,8 @@ fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
 /// A saved file given as JSON text or as the object its `toJSON` returned; `field` names it.
 pub fn file_json(v: &JsValue, field: &str) -> Result<Value, JsValue> {
     match v.as_string() {
-        Some(text) => serde_json::from_str(&text).map_err(|e| js_error(Error::field(field, format!("JSON text ({e})")))),
+        Some(text) => serde_json::from_str(&text)
+            .map_err(|e| js_error(Error::field(field, format!("JSON text ({e})")))),
         None => to_json(v, field),
     }
 }
@@ -126,7 +139,9 @@ pub fn f64s(v: &[f64]) -> JsValue {
 
 /// Any serialisable core value as a plain JS object (maps become objects).
 pub fn plain<T: serde::Serialize + ?Sized>(v: &T) -> Result<JsValue, JsValue> {
-    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(|e| js_sys::Error::new(&format!("internal: cannot convert a result to JS: {e}")).into())
+    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(|e| {
+        js_sys::Error::new(&format!("internal: cannot convert a result to JS: {e}")).into()
+    })
 }
 
 /// A string argument. Taken as `JsValue` rather than `&str`: wasm-bindgen's glue for `&str`
@@ -140,10 +155,17 @@ pub fn string_arg(v: &JsValue, field: &str, what: &str) -> Result<String, JsValu
 pub fn cov_option(options: &JsValue) -> Result<bool, JsValue> {
     let opts = to_json(options, "options")?;
     let Some(m) = opts.as_object() else {
-        return if opts.is_null() { Ok(false) } else { Err(js_error(Error::field("options", "an object {cov?}"))) };
+        return if opts.is_null() {
+            Ok(false)
+        } else {
+            Err(js_error(Error::field("options", "an object {cov?}")))
+        };
     };
     if let Some(k) = m.keys().find(|k| k.as_str() != "cov") {
-        return Err(js_error(Error::field(format!("options.{}", crate::error::key(k)), "no such option; use cov")));
+        return Err(js_error(Error::field(
+            format!("options.{}", crate::error::key(k)),
+            "no such option; use cov",
+        )));
     }
     match m.get("cov") {
         None | Some(Value::Null) => Ok(false),
@@ -154,8 +176,22 @@ pub fn cov_option(options: &JsValue) -> Result<bool, JsValue> {
 
 /// An optional non-negative whole-number field: `default` when absent (an error naming the
 /// field when there is none), at most `max`.
-pub fn whole(v: Option<&Value>, field: &str, default: Option<u64>, max: u64) -> Result<u64, JsValue> {
-    let expected = || js_error(Error::field(field, if max == u64::MAX { "a non-negative whole number".to_string() } else { format!("a whole number in 0..={max}") }));
+pub fn whole(
+    v: Option<&Value>,
+    field: &str,
+    default: Option<u64>,
+    max: u64,
+) -> Result<u64, JsValue> {
+    let expected = || {
+        js_error(Error::field(
+            field,
+            if max == u64::MAX {
+                "a non-negative whole number".to_string()
+            } else {
+                format!("a whole number in 0..={max}")
+            },
+        ))
+    };
     match v {
         None | Some(Value::Null) => default.ok_or_else(expected),
         Some(x) => x.as_u64().filter(|n| *n <= max).ok_or_else(expected),

@@ -3,9 +3,12 @@
 
 use super::cascade::{fit_reporting, progress_callback, JsCascade};
 use super::convert::{f64s, js_error, object, plain, to_json, whole};
-use crate::cascade::Propagation;
 use crate::cascade::CascadeRequest;
-use crate::cpa::{cpa_preset_form, cpa_request, simulate_cpa, CpaFitOptions, CpaOptions, CpaSet, KernelForm, THEODOLITE_NOISE_VAR};
+use crate::cascade::Propagation;
+use crate::cpa::{
+    cpa_preset_form, cpa_request, simulate_cpa, CpaFitOptions, CpaOptions, CpaSet, KernelForm,
+    THEODOLITE_NOISE_VAR,
+};
 use crate::error::Error;
 use crate::points::Points;
 use crate::spec::{f64_list, points_from_json};
@@ -13,19 +16,28 @@ use serde_json::{Map, Value};
 use wasm_bindgen::prelude::*;
 
 /// Reject keys of `obj` outside `allowed`; `parent` is the field path of `obj` ("" at the top).
-pub(super) fn check_keys(obj: &Map<String, Value>, allowed: &[&str], what: &str, parent: &str) -> Result<(), JsValue> {
+pub(super) fn check_keys(
+    obj: &Map<String, Value>,
+    allowed: &[&str],
+    what: &str,
+    parent: &str,
+) -> Result<(), JsValue> {
     match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
         Some(k) => {
             let k = crate::error::key(k);
             let field = if parent.is_empty() { k } else { format!("{parent}.{k}") };
-            Err(js_error(Error::field(field, format!("no such {what} option; use {}", allowed.join(", ")))))
+            Err(js_error(Error::field(
+                field,
+                format!("no such {what} option; use {}", allowed.join(", ")),
+            )))
         }
         None => Ok(()),
     }
 }
 
 fn set_js(s: &CpaSet) -> JsValue {
-    let pts = |p: &Points| object(&[("data", f64s(p.data())), ("dims", JsValue::from(p.dims() as u32))]);
+    let pts =
+        |p: &Points| object(&[("data", f64s(p.data())), ("dims", JsValue::from(p.dims() as u32))]);
     object(&[
         ("truth", pts(&s.truth)),
         ("ptb", pts(&s.ptb)),
@@ -38,9 +50,16 @@ fn set_js(s: &CpaSet) -> JsValue {
 /// theodolite), stage1 (CPA vs PTB) and heldOut (cell centres), each {truth, ptb, cpa,
 /// theodolite} with row-major 2-column points (φ_z, φ_x) in radians.
 #[wasm_bindgen(js_name = simulateCpa)]
-pub fn simulate_cpa_js(#[wasm_bindgen(unchecked_param_type = "{seed: number; teeth?: number; n2?: number; n1?: number}")] options: JsValue) -> Result<JsValue, JsValue> {
+pub fn simulate_cpa_js(
+    #[wasm_bindgen(
+        unchecked_param_type = "{seed: number; teeth?: number; n2?: number; n1?: number}"
+    )]
+    options: JsValue,
+) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
-    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {seed, teeth?, n2?, n1?}")))?;
+    let obj = o
+        .as_object()
+        .ok_or_else(|| js_error(Error::field("options", "an object {seed, teeth?, n2?, n1?}")))?;
     check_keys(obj, &["seed", "teeth", "n2", "n1"], "simulateCpa", "")?;
     let d = CpaOptions::default();
     let opts = CpaOptions {
@@ -50,21 +69,44 @@ pub fn simulate_cpa_js(#[wasm_bindgen(unchecked_param_type = "{seed: number; tee
         n1: whole(obj.get("n1"), "n1", Some(d.n1 as u64), 4_000_000)? as usize,
     };
     let sim = simulate_cpa(opts).map_err(js_error)?;
-    Ok(object(&[("stage0", set_js(&sim.stage0)), ("stage1", set_js(&sim.stage1)), ("heldOut", set_js(&sim.held_out))]))
+    Ok(object(&[
+        ("stage0", set_js(&sim.stage0)),
+        ("stage1", set_js(&sim.stage1)),
+        ("heldOut", set_js(&sim.held_out)),
+    ]))
 }
 
 /// The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
 #[wasm_bindgen(js_name = cpaPreset)]
-pub fn cpa_preset_js(#[wasm_bindgen(unchecked_param_type = "{teeth?: number; axis: number; form?: \"sum\" | \"product\"; referenceNoiseVariance?: number}")] options: JsValue) -> Result<JsValue, JsValue> {
+pub fn cpa_preset_js(
+    #[wasm_bindgen(
+        unchecked_param_type = "{teeth?: number; axis: number; form?: \"sum\" | \"product\"; referenceNoiseVariance?: number}"
+    )]
+    options: JsValue,
+) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
-    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {teeth?, axis, form?, referenceNoiseVariance?}")))?;
+    let obj = o.as_object().ok_or_else(|| {
+        js_error(Error::field(
+            "options",
+            "an object {teeth?, axis, form?, referenceNoiseVariance?}",
+        ))
+    })?;
     check_keys(obj, &["teeth", "axis", "form", "referenceNoiseVariance"], "cpaPreset", "")?;
     let form = match obj.get("form") {
         None | Some(Value::Null) => KernelForm::default(),
         Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
     };
-    let axis = obj.get("axis").and_then(Value::as_u64).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))?;
-    let preset = cpa_preset_form(whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize, axis as usize, form, reference_noise(obj)?).map_err(js_error)?;
+    let axis = obj
+        .get("axis")
+        .and_then(Value::as_u64)
+        .ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))?;
+    let preset = cpa_preset_form(
+        whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize,
+        axis as usize,
+        form,
+        reference_noise(obj)?,
+    )
+    .map_err(js_error)?;
     plain(&preset)
 }
 
@@ -73,40 +115,85 @@ fn reference_noise(obj: &Map<String, Value>) -> Result<f64, JsValue> {
     match obj.get("referenceNoiseVariance") {
         None | Some(Value::Null) => Ok(THEODOLITE_NOISE_VAR),
         // the value's range is checked by the core's preset (cpa_preset_form)
-        Some(v) => v.as_f64().ok_or_else(|| js_error(Error::field("referenceNoiseVariance", format!("a number: the theodolite's noise variance in rad² (got {v})")))),
+        Some(v) => v.as_f64().ok_or_else(|| {
+            js_error(Error::field(
+                "referenceNoiseVariance",
+                format!("a number: the theodolite's noise variance in rad² (got {v})"),
+            ))
+        }),
     }
 }
 
 /// Stage data of a CPA request: stage0 {input, target}, stage1 {input, reference}.
-pub(super) fn stages(obj: &Map<String, Value>) -> Result<(Points, Vec<f64>, Points, Points), JsValue> {
-    let s0 = obj.get("stage0").and_then(Value::as_object).ok_or_else(|| js_error(Error::field("stage0", "an object {input, target}: PTB readings and the theodolite's for this axis")))?;
-    let s1 = obj.get("stage1").and_then(Value::as_object).ok_or_else(|| js_error(Error::field("stage1", "an object {input, reference}: CPA readings and the PTB's")))?;
-    let get = |o: &Map<String, Value>, k: &str, at: &str| o.get(k).cloned().ok_or_else(|| js_error(Error::field(format!("{at}.{k}"), "present")));
+pub(super) fn stages(
+    obj: &Map<String, Value>,
+) -> Result<(Points, Vec<f64>, Points, Points), JsValue> {
+    let s0 = obj.get("stage0").and_then(Value::as_object).ok_or_else(|| {
+        js_error(Error::field(
+            "stage0",
+            "an object {input, target}: PTB readings and the theodolite's for this axis",
+        ))
+    })?;
+    let s1 = obj.get("stage1").and_then(Value::as_object).ok_or_else(|| {
+        js_error(Error::field("stage1", "an object {input, reference}: CPA readings and the PTB's"))
+    })?;
+    let get = |o: &Map<String, Value>, k: &str, at: &str| {
+        o.get(k).cloned().ok_or_else(|| js_error(Error::field(format!("{at}.{k}"), "present")))
+    };
     let ptb0 = points_from_json(&get(s0, "input", "stage0")?, "stage0.input").map_err(js_error)?;
     let target = f64_list(&get(s0, "target", "stage0")?, "stage0.target").map_err(js_error)?;
     if target.len() != ptb0.len() {
-        return Err(js_error(Error::shape("stage0.target", format!("{} values, one per row of stage0.input", ptb0.len()), target.len().to_string())));
+        return Err(js_error(Error::shape(
+            "stage0.target",
+            format!("{} values, one per row of stage0.input", ptb0.len()),
+            target.len().to_string(),
+        )));
     }
     let cpa1 = points_from_json(&get(s1, "input", "stage1")?, "stage1.input").map_err(js_error)?;
-    let ptb1 = points_from_json(&get(s1, "reference", "stage1")?, "stage1.reference").map_err(js_error)?;
+    let ptb1 =
+        points_from_json(&get(s1, "reference", "stage1")?, "stage1.reference").map_err(js_error)?;
     Ok((ptb0, target, cpa1, ptb1))
 }
 
 /// The `axis` field of a CPA request: 0 (z) or 1 (x).
 pub(super) fn output_axis(obj: &Map<String, Value>) -> Result<usize, JsValue> {
-    obj.get("axis").and_then(Value::as_u64).filter(|a| *a <= 1).map(|a| a as usize).ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))
+    obj.get("axis")
+        .and_then(Value::as_u64)
+        .filter(|a| *a <= 1)
+        .map(|a| a as usize)
+        .ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))
 }
 
 /// Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
 /// propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}`: the CPA preset
 /// with these readings through `fitCascade` (a shorthand; returns the `Cascade`).
 #[wasm_bindgen(js_name = fitCpa)]
-pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue) -> Result<JsCascade, JsValue> {
+pub fn fit_cpa(
+    #[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue,
+) -> Result<JsCascade, JsValue> {
     super::install_clock();
     let callback = progress_callback(&request)?;
     let o = to_json(&request, "")?;
-    let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis, ...}")))?;
-    check_keys(obj, &["stage0", "stage1", "axis", "teeth", "form", "propagation", "optimize", "cvFolds", "referenceNoiseVariance", "onProgress"], "fitCpa", "")?;
+    let obj = o.as_object().ok_or_else(|| {
+        js_error(Error::field("request", "an object {stage0, stage1, axis, ...}"))
+    })?;
+    check_keys(
+        obj,
+        &[
+            "stage0",
+            "stage1",
+            "axis",
+            "teeth",
+            "form",
+            "propagation",
+            "optimize",
+            "cvFolds",
+            "referenceNoiseVariance",
+            "onProgress",
+        ],
+        "fitCpa",
+        "",
+    )?;
     let (ptb0, target, cpa1, ptb1) = stages(obj)?;
     let d = CpaFitOptions::default();
     let form = match obj.get("form") {
@@ -134,9 +221,13 @@ pub fn fit_cpa(#[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsV
 /// The page's kernel presets from the core, for `dims` input columns: `[{id, label, kernel,
 /// noise, optimize, mean}]`; `cpa` is the CPA preset's stage-1 kernel for `axis` with `teeth`.
 #[wasm_bindgen(js_name = kernelPresets, unchecked_return_type = "KernelPreset[]")]
-pub fn kernel_presets_js(#[wasm_bindgen(unchecked_param_type = "{dims: number; teeth?: number; axis?: number}")] options: JsValue) -> Result<JsValue, JsValue> {
+pub fn kernel_presets_js(
+    #[wasm_bindgen(unchecked_param_type = "{dims: number; teeth?: number; axis?: number}")] options: JsValue,
+) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
-    let obj = o.as_object().ok_or_else(|| js_error(Error::field("options", "an object {dims, teeth?, axis?}")))?;
+    let obj = o
+        .as_object()
+        .ok_or_else(|| js_error(Error::field("options", "an object {dims, teeth?, axis?}")))?;
     check_keys(obj, &["dims", "teeth", "axis"], "kernelPresets", "")?;
     let dims = whole(obj.get("dims"), "dims", None, 64)? as usize;
     let teeth = whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize;

@@ -27,7 +27,9 @@ impl JsGpModel {
 impl JsGpModel {
     /// Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?, fourier?}` on the
     /// engine `engine` ("auto" by default: exact for the kernel, cheapest for N).
-    pub fn fit(#[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue) -> Result<JsGpModel, JsValue> {
+    pub fn fit(
+        #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
+    ) -> Result<JsGpModel, JsValue> {
         super::install_clock();
         let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
         Ok(JsGpModel { inner: req.fit().map_err(js_error)? })
@@ -41,9 +43,16 @@ impl JsGpModel {
 
     /// k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
     #[wasm_bindgen(js_name = crossValidate, unchecked_return_type = "CrossValidation")]
-    pub fn cross_validate(&self, #[wasm_bindgen(unchecked_param_type = "number")] folds: JsValue, #[wasm_bindgen(unchecked_param_type = "number | undefined")] seed: JsValue) -> Result<JsValue, JsValue> {
-        let folds = super::convert::whole(Some(&to_json(&folds, "folds")?), "folds", None, 1_000_000)? as usize;
-        let seed = super::convert::whole(Some(&to_json(&seed, "seed")?), "seed", Some(0), u64::MAX)?;
+    pub fn cross_validate(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "number")] folds: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number | undefined")] seed: JsValue,
+    ) -> Result<JsValue, JsValue> {
+        let folds =
+            super::convert::whole(Some(&to_json(&folds, "folds")?), "folds", None, 1_000_000)?
+                as usize;
+        let seed =
+            super::convert::whole(Some(&to_json(&seed, "seed")?), "seed", Some(0), u64::MAX)?;
         plain(&self.inner.cross_validate(folds, seed).map_err(js_error)?)
     }
 
@@ -64,7 +73,12 @@ impl JsGpModel {
     }
 
     /// `n` posterior samples at `xq` (row-major n × M) from a generator seeded with `seed`.
-    pub fn sample(&self, #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue, n: f64, seed: f64) -> Result<Float64Array, JsValue> {
+    pub fn sample(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue,
+        n: f64,
+        seed: f64,
+    ) -> Result<Float64Array, JsValue> {
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
         let n = whole(n, "n")?;
         let seed = whole(seed, "seed")?;

@@ -17,18 +17,29 @@ pub struct JsLookupCascade {
 
 /// Fit `{stages: [{input, target}, {input, reference}, ...], interpolation: "cubic" | "linear"}`.
 #[wasm_bindgen(js_name = fitLookupCascade)]
-pub fn fit_lookup_cascade(#[wasm_bindgen(unchecked_param_type = "LookupRequest")] request: JsValue) -> Result<JsLookupCascade, JsValue> {
-    Ok(JsLookupCascade { inner: LookupCascade::from_request(&to_json(&request, "")?).map_err(js_error)? })
+pub fn fit_lookup_cascade(
+    #[wasm_bindgen(unchecked_param_type = "LookupRequest")] request: JsValue,
+) -> Result<JsLookupCascade, JsValue> {
+    Ok(JsLookupCascade {
+        inner: LookupCascade::from_request(&to_json(&request, "")?).map_err(js_error)?,
+    })
 }
 
 #[wasm_bindgen(js_class = LookupCascade)]
 impl JsLookupCascade {
     /// The calibrated value at first-stage readings `xq` (1-D).
     #[wasm_bindgen(unchecked_return_type = "{mean: Float64Array}")]
-    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] xq: JsValue) -> Result<JsValue, JsValue> {
+    pub fn predict(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] xq: JsValue,
+    ) -> Result<JsValue, JsValue> {
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
         if xq.dims() != 1 {
-            return Err(js_error(Error::shape("xq", "1 column (lookup tables are 1-D)", format!("{} columns", xq.dims()))));
+            return Err(js_error(Error::shape(
+                "xq",
+                "1 column (lookup tables are 1-D)",
+                format!("{} columns", xq.dims()),
+            )));
         }
         Ok(object(&[("mean", f64s(&self.inner.predict(xq.data())))]))
     }
@@ -58,9 +69,16 @@ pub struct JsCpaLookup {
 
 /// Fit the two tables from `{stage0: {input, target}, stage1: {input, reference}, axis}`.
 #[wasm_bindgen(js_name = fitCpaLookup)]
-pub fn fit_cpa_lookup(#[wasm_bindgen(unchecked_param_type = "{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}")] request: JsValue) -> Result<JsCpaLookup, JsValue> {
+pub fn fit_cpa_lookup(
+    #[wasm_bindgen(
+        unchecked_param_type = "{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}"
+    )]
+    request: JsValue,
+) -> Result<JsCpaLookup, JsValue> {
     let o = to_json(&request, "")?;
-    let obj = o.as_object().ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis}")))?;
+    let obj = o
+        .as_object()
+        .ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis}")))?;
     check_keys(obj, &["stage0", "stage1", "axis"], "fitCpaLookup", "")?;
     let (ptb0, target, cpa1, ptb1) = stages(obj)?;
     let axis = output_axis(obj)?;
@@ -70,10 +88,17 @@ pub fn fit_cpa_lookup(#[wasm_bindgen(unchecked_param_type = "{stage0: {input: Po
 #[wasm_bindgen(js_class = CpaLookup)]
 impl JsCpaLookup {
     /// Calibrated angle at CPA readings `xq`.
-    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue) -> Result<Float64Array, JsValue> {
+    pub fn predict(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue,
+    ) -> Result<Float64Array, JsValue> {
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
         if xq.dims() != 2 {
-            return Err(js_error(Error::shape("xq", "2 columns (φ_z, φ_x)", format!("{} columns", xq.dims()))));
+            return Err(js_error(Error::shape(
+                "xq",
+                "2 columns (φ_z, φ_x)",
+                format!("{} columns", xq.dims()),
+            )));
         }
         Ok(Float64Array::from(&self.inner.predict(&xq)[..]))
     }

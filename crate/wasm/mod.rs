@@ -31,15 +31,20 @@ pub(crate) fn install_clock() {
 fn performance_now_seconds() -> f64 {
     use wasm_bindgen::JsCast;
     let global = js_sys::global();
-    let perf = js_sys::Reflect::get(&global, &JsValue::from_str("performance")).ok().filter(|p| p.is_object());
+    let perf = js_sys::Reflect::get(&global, &JsValue::from_str("performance"))
+        .ok()
+        .filter(|p| p.is_object());
     let ms = perf.and_then(|p| {
-        let now = js_sys::Reflect::get(&p, &JsValue::from_str("now")).ok()?.dyn_into::<js_sys::Function>().ok()?;
+        let now = js_sys::Reflect::get(&p, &JsValue::from_str("now"))
+            .ok()?
+            .dyn_into::<js_sys::Function>()
+            .ok()?;
         now.call0(&p).ok()?.as_f64()
     });
     ms.unwrap_or_else(js_sys::Date::now) / 1e3
 }
-pub use lookup::JsLookupCascade;
 pub use gp::JsGpModel;
+pub use lookup::JsLookupCascade;
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_CASCADE_TYPES: &'static str = r#"
@@ -124,18 +129,32 @@ pub fn parse_csv_js(
     let columns: js_sys::Array = table.columns.iter().map(|c| JsValue::from_str(c)).collect();
     // e.g. an angle column spanning many turns: probably degrees read as radians
     let warnings: js_sys::Array = table.warnings.iter().map(|w| JsValue::from_str(w)).collect();
-    Ok(object(&[("columns", columns.into()), ("rows", JsValue::from(table.rows as u32)), ("data", data.into()), ("warnings", warnings.into())]))
+    Ok(object(&[
+        ("columns", columns.into()),
+        ("rows", JsValue::from(table.rows as u32)),
+        ("data", data.into()),
+        ("warnings", warnings.into()),
+    ]))
 }
 
 fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {
     let mut o = CsvOptions::default();
     let mut name = "CSV".to_string();
     let Some(m) = v.as_object() else {
-        return if v.is_null() { Ok((name, o)) } else { Err(Error::field("options", "an object {delimiter?, units?, name?}")) };
+        return if v.is_null() {
+            Ok((name, o))
+        } else {
+            Err(Error::field("options", "an object {delimiter?, units?, name?}"))
+        };
     };
     for (k, val) in m {
         match k.as_str() {
-            "name" => name = val.as_str().ok_or_else(|| Error::field("options.name", "a file name"))?.to_string(),
+            "name" => {
+                name = val
+                    .as_str()
+                    .ok_or_else(|| Error::field("options.name", "a file name"))?
+                    .to_string()
+            }
             "delimiter" => {
                 o.delimiter = Some(match val.as_str() {
                     Some(",") => b',',
@@ -153,9 +172,19 @@ fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {
                         o.units.push((col.clone(), AngleUnit::parse(u, &f)?));
                     }
                 }
-                _ => return Err(Error::field("options.units", "a unit for all columns, or {column: unit}")),
+                _ => {
+                    return Err(Error::field(
+                        "options.units",
+                        "a unit for all columns, or {column: unit}",
+                    ))
+                }
             },
-            _ => return Err(Error::field(format!("options.{}", crate::error::key(k)), "no such option; use delimiter, units, name")),
+            _ => {
+                return Err(Error::field(
+                    format!("options.{}", crate::error::key(k)),
+                    "no such option; use delimiter, units, name",
+                ))
+            }
         }
     }
     Ok((name, o))
@@ -163,7 +192,9 @@ fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {
 
 /// Validate a kernel spec and name every hyperparameter.
 #[wasm_bindgen(js_name = kernelInfo, unchecked_return_type = "KernelInfo")]
-pub fn kernel_info(#[wasm_bindgen(unchecked_param_type = "KernelSpec")] kernel: JsValue) -> Result<JsValue, JsValue> {
+pub fn kernel_info(
+    #[wasm_bindgen(unchecked_param_type = "KernelSpec")] kernel: JsValue,
+) -> Result<JsValue, JsValue> {
     let k = parse_kernel(&to_json(&kernel, "kernel")?).map_err(|e| js_error(e.within("kernel")))?;
     let hp = plain(&k.hyperparameter_list())?;
     Ok(object(&[("hyperparameters", hp), ("inputDims", JsValue::from(k.min_input_dims() as u32))]))
@@ -185,7 +216,11 @@ pub fn kernel_matrix_js(
     } else {
         let b = points_from_json(&to_json(&xb, "xb")?, "xb").map_err(js_error)?;
         if b.dims() != a.dims() {
-            return Err(js_error(Error::shape("xb", format!("{} columns like xa", a.dims()), format!("{} columns", b.dims()))));
+            return Err(js_error(Error::shape(
+                "xb",
+                format!("{} columns like xa", a.dims()),
+                format!("{} columns", b.dims()),
+            )));
         }
         crate::linalg::check_dense("kernelMatrix", a.len(), b.len(), 1).map_err(js_error)?;
         kernel_matrix(k.as_ref(), &a, &b)

@@ -5,7 +5,10 @@ use crate::error::Error;
 use crate::hall;
 use crate::ops::closed_loop::{simulate_closed_loop, ClosedLoopRun, ClosedLoopSpec};
 use crate::ops::dataset::{simulate_alignment_data, AlignmentData, AlignmentSpec};
-use crate::ops::gain::{check_angles, determinant_map, optical_gain, principal_case, GainMethod, CENTRAL_STEP, DEFAULT_MAX_COND};
+use crate::ops::gain::{
+    check_angles, determinant_map, optical_gain, principal_case, GainMethod, CENTRAL_STEP,
+    DEFAULT_MAX_COND,
+};
 use crate::ops::geometry::OpsGeometry;
 use crate::ops::inverse::{accuracy, InverseFitSpec, InverseModel};
 use crate::ops::trace;
@@ -53,7 +56,11 @@ fn geometry(v: &JsValue) -> Result<OpsGeometry, JsValue> {
 fn angle_pair(v: &JsValue, field: &str) -> Result<[f64; 2], JsValue> {
     let list = f64_list(&to_json(v, field)?, field).map_err(js_error)?;
     if list.len() != 2 {
-        return Err(js_error(Error::shape(field, format!("[{field}_z, {field}_x] (2 angles in radians)"), format!("{} values", list.len()))));
+        return Err(js_error(Error::shape(
+            field,
+            format!("[{field}_z, {field}_x] (2 angles in radians)"),
+            format!("{} values", list.len()),
+        )));
     }
     let out = [list[0], list[1]];
     check_angles(&out, field).map_err(js_error)?;
@@ -77,8 +84,19 @@ pub fn ops_forward(
     let phi = angle_pair(&phi, "phi")?;
     let theta = angle_pair(&theta, "theta")?;
     Ok(match trace(&g, phi, theta) {
-        Ok(t) => object(&[("x", t.x.into()), ("y", t.y.into()), ("valid", true.into()), ("path", plain(&t.path)?)]),
-        Err(e) => object(&[("x", JsValue::NULL), ("y", JsValue::NULL), ("valid", false.into()), ("reason", e.failure.to_string().into()), ("path", plain(&e.path)?)]),
+        Ok(t) => object(&[
+            ("x", t.x.into()),
+            ("y", t.y.into()),
+            ("valid", true.into()),
+            ("path", plain(&t.path)?),
+        ]),
+        Err(e) => object(&[
+            ("x", JsValue::NULL),
+            ("y", JsValue::NULL),
+            ("valid", false.into()),
+            ("reason", e.failure.to_string().into()),
+            ("path", plain(&e.path)?),
+        ]),
     })
 }
 
@@ -100,24 +118,44 @@ pub fn optical_gain_js(
                 "method" => match v.as_str() {
                     Some("analytic") => {}
                     Some("central") => method = GainMethod::Central(CENTRAL_STEP),
-                    _ => return Err(js_error(Error::field("options.method", "\"analytic\" or \"central\""))),
+                    _ => {
+                        return Err(js_error(Error::field(
+                            "options.method",
+                            "\"analytic\" or \"central\"",
+                        )))
+                    }
                 },
                 "step" | "maxCond" => {}
-                _ => return Err(js_error(Error::field(format!("options.{}", crate::error::key(k)), "no such option; use method, step, maxCond"))),
+                _ => {
+                    return Err(js_error(Error::field(
+                        format!("options.{}", crate::error::key(k)),
+                        "no such option; use method, step, maxCond",
+                    )))
+                }
             }
         }
         if let Some(s) = o.get("step").filter(|v| !v.is_null()) {
-            let h = s.as_f64().filter(|h| *h > 0.0 && *h < 0.1).ok_or_else(|| js_error(Error::field("options.step", "a central-difference step in (0, 0.1) rad")))?;
+            let h = s.as_f64().filter(|h| *h > 0.0 && *h < 0.1).ok_or_else(|| {
+                js_error(Error::field("options.step", "a central-difference step in (0, 0.1) rad"))
+            })?;
             method = GainMethod::Central(h);
         }
         if let Some(c) = o.get("maxCond").filter(|v| !v.is_null()) {
-            max_cond = c.as_f64().filter(|c| *c >= 1.0).ok_or_else(|| js_error(Error::field("options.maxCond", "a condition number ≥ 1")))?;
+            max_cond = c.as_f64().filter(|c| *c >= 1.0).ok_or_else(|| {
+                js_error(Error::field("options.maxCond", "a condition number ≥ 1"))
+            })?;
         }
     } else if !opts.is_null() {
         return Err(js_error(Error::field("options", "an object {method?, step?, maxCond?}")));
     }
     let o = optical_gain(&g, phi, method, max_cond).map_err(js_error)?;
-    let mut pairs = vec![("G", plain(&o.g)?), ("det", o.det.into()), ("cond", o.cond.into()), ("singularValues", plain(&o.singular_values)?), ("returnLength", o.return_length.into())];
+    let mut pairs = vec![
+        ("G", plain(&o.g)?),
+        ("det", o.det.into()),
+        ("cond", o.cond.into()),
+        ("singularValues", plain(&o.singular_values)?),
+        ("returnLength", o.return_length.into()),
+    ];
     if let Some(f) = &o.inverse {
         pairs.push(("inverse", plain(f)?));
     }
@@ -130,7 +168,9 @@ pub fn optical_gain_js(
 fn angle_grid(v: Option<&Value>, field: &str) -> Result<Vec<f64>, Error> {
     match v {
         Some(Value::Number(n)) => {
-            let n = n.as_u64().filter(|n| (1..=4096).contains(n)).ok_or_else(|| Error::field(field, "a grid size between 1 and 4096, or a list of angles"))?;
+            let n = n.as_u64().filter(|n| (1..=4096).contains(n)).ok_or_else(|| {
+                Error::field(field, "a grid size between 1 and 4096, or a list of angles")
+            })?;
             Ok((0..n).map(|k| 2.0 * PI * k as f64 / n as f64).collect())
         }
         Some(list) => f64_list(list, field),
@@ -149,8 +189,23 @@ pub fn gain_determinant_map(
     let pz = angle_grid(spec.get("phiZ"), "grid.phiZ").map_err(js_error)?;
     let px = angle_grid(spec.get("phiX"), "grid.phiX").map_err(js_error)?;
     let m = determinant_map(&g, &pz, &px).map_err(|e| js_error(e.within("grid")))?;
-    let failures: Array = m.failures.iter().map(|(i, j, r)| object(&[("i", (*i as u32).into()), ("j", (*j as u32).into()), ("reason", r.as_str().into())])).collect();
-    Ok(object(&[("det", f64s(&m.det)), ("phiZ", f64s(&m.phi_z)), ("phiX", f64s(&m.phi_x)), ("failures", failures.into())]))
+    let failures: Array = m
+        .failures
+        .iter()
+        .map(|(i, j, r)| {
+            object(&[
+                ("i", (*i as u32).into()),
+                ("j", (*j as u32).into()),
+                ("reason", r.as_str().into()),
+            ])
+        })
+        .collect();
+    Ok(object(&[
+        ("det", f64s(&m.det)),
+        ("phiZ", f64s(&m.phi_z)),
+        ("phiX", f64s(&m.phi_x)),
+        ("failures", failures.into()),
+    ]))
 }
 
 /// Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples.
@@ -166,11 +221,22 @@ pub fn principal_case_js(
         return Err(js_error(Error::field("n", "a whole number of samples")));
     }
     let p = principal_case(&g, case, n as usize).map_err(js_error)?;
-    Ok(object(&[("x", f64s(&p.x)), ("y", f64s(&p.y)), ("phiZ", f64s(&p.phi_z)), ("phiX", f64s(&p.phi_x)), ("deltaTheta", plain(&p.delta_theta)?), ("winding", p.winding.into())]))
+    Ok(object(&[
+        ("x", f64s(&p.x)),
+        ("y", f64s(&p.y)),
+        ("phiZ", f64s(&p.phi_z)),
+        ("phiX", f64s(&p.phi_x)),
+        ("deltaTheta", plain(&p.delta_theta)?),
+        ("winding", p.winding.into()),
+    ]))
 }
 
 fn data_js(d: &AlignmentData) -> JsValue {
-    let skipped: Array = d.skipped.iter().map(|(k, r)| object(&[("orientation", (*k as u32).into()), ("reason", r.as_str().into())])).collect();
+    let skipped: Array = d
+        .skipped
+        .iter()
+        .map(|(k, r)| object(&[("orientation", (*k as u32).into()), ("reason", r.as_str().into())]))
+        .collect();
     object(&[
         ("phiZ", f64s(&d.phi_z)),
         ("phiX", f64s(&d.phi_x)),
@@ -206,7 +272,11 @@ pub fn simulate_alignment_data_js(
 }
 
 fn run_js(r: &ClosedLoopRun) -> Result<JsValue, JsValue> {
-    let lost: Array = r.lost.iter().map(|(k, s)| object(&[("step", (*k as u32).into()), ("reason", s.as_str().into())])).collect();
+    let lost: Array = r
+        .lost
+        .iter()
+        .map(|(k, s)| object(&[("step", (*k as u32).into()), ("reason", s.as_str().into())]))
+        .collect();
     Ok(object(&[
         ("thetaZ", f64s(&r.theta_z)),
         ("thetaX", f64s(&r.theta_x)),
@@ -248,14 +318,20 @@ pub fn fit_ops_inverse(
 impl JsOpsInverse {
     /// F̂(φ) = [[f11, f12], [f21, f22]] in rad/m.
     #[wasm_bindgen(unchecked_return_type = "[[number, number], [number, number]]")]
-    pub fn matrix(&self, #[wasm_bindgen(unchecked_param_type = "[number, number]")] phi: JsValue) -> Result<JsValue, JsValue> {
+    pub fn matrix(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "[number, number]")] phi: JsValue,
+    ) -> Result<JsValue, JsValue> {
         let phi = angle_pair(&phi, "phi")?;
         plain(&self.inner.matrix(phi).map_err(js_error)?)
     }
 
     /// Δθ̂ for every row of `data` (only phiZ, phiX, xOps, yOps are used; dtheta* may be zeros).
     #[wasm_bindgen(unchecked_return_type = "{dthetaZ: Float64Array, dthetaX: Float64Array}")]
-    pub fn predict(&self, #[wasm_bindgen(unchecked_param_type = "AlignmentData")] data: JsValue) -> Result<JsValue, JsValue> {
+    pub fn predict(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "AlignmentData")] data: JsValue,
+    ) -> Result<JsValue, JsValue> {
         let d = data_from_js(&data, "data")?;
         let p = self.inner.predict(&d).map_err(js_error)?;
         let z: Vec<f64> = p.iter().map(|v| v[0]).collect();
@@ -265,7 +341,11 @@ impl JsOpsInverse {
 
     /// Relative RMS error on held-out data, split at |cos φx| = `threshold` (default 0.3).
     #[wasm_bindgen(unchecked_return_type = "InverseAccuracy")]
-    pub fn accuracy(&self, #[wasm_bindgen(unchecked_param_type = "AlignmentData")] heldout: JsValue, threshold: Option<f64>) -> Result<JsValue, JsValue> {
+    pub fn accuracy(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "AlignmentData")] heldout: JsValue,
+        threshold: Option<f64>,
+    ) -> Result<JsValue, JsValue> {
         let d = data_from_js(&heldout, "heldout")?;
         let t = threshold.unwrap_or(0.3);
         if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
@@ -345,7 +425,11 @@ pub fn hall_angle_js(
         Some(Value::Bool(c)) => *c,
         Some(_) => return Err(js_error(Error::field("options.correct", "true or false"))),
     };
-    let phi = if correct { hall::hall_angle_corrected(&a, &b, teeth).map_err(js_error)?.0 } else { hall::hall_angle(&a, &b, teeth).map_err(js_error)? };
+    let phi = if correct {
+        hall::hall_angle_corrected(&a, &b, teeth).map_err(js_error)?.0
+    } else {
+        hall::hall_angle(&a, &b, teeth).map_err(js_error)?
+    };
     Ok(js_sys::Float64Array::from(phi.as_slice()))
 }
 
@@ -371,7 +455,10 @@ pub fn hall_tooth_stats(
     let opts = to_json(&options, "options")?;
     let bins = match opts.get("bins") {
         None | Some(Value::Null) => 64,
-        Some(b) => b.as_u64().ok_or_else(|| js_error(Error::field("options.bins", "a whole number of phase bins")))? as usize,
+        Some(b) => b
+            .as_u64()
+            .ok_or_else(|| js_error(Error::field("options.bins", "a whole number of phase bins")))?
+            as usize,
     };
     plain(&hall::tooth_error_stats(&h, &r, teeth, bins).map_err(js_error)?)
 }

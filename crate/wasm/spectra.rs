@@ -50,21 +50,40 @@ pub fn kernel_psd_js(
     if let Some(m) = o.as_object() {
         for (key, v) in m {
             match key.as_str() {
-                "oneSided" => opts.one_sided = v.as_bool().ok_or_else(|| js_error(Error::field("options.oneSided", "true or false")))?,
+                "oneSided" => {
+                    opts.one_sided = v.as_bool().ok_or_else(|| {
+                        js_error(Error::field("options.oneSided", "true or false"))
+                    })?
+                }
                 "dx" => {
                     opts.dx = Some(match v {
                         Value::Array(_) => f64_list(v, "options.dx").map_err(js_error)?,
-                        _ => vec![v.as_f64().ok_or_else(|| js_error(Error::field("options.dx", "a grid spacing or one per dimension")))?],
+                        _ => vec![v.as_f64().ok_or_else(|| {
+                            js_error(Error::field(
+                                "options.dx",
+                                "a grid spacing or one per dimension",
+                            ))
+                        })?],
                     })
                 }
-                _ => return Err(js_error(Error::field(format!("options.{}", crate::error::key(key)), "no such option; use oneSided, dx"))),
+                _ => {
+                    return Err(js_error(Error::field(
+                        format!("options.{}", crate::error::key(key)),
+                        "no such option; use oneSided, dx",
+                    )))
+                }
             }
         }
     } else if !o.is_null() {
         return Err(js_error(Error::field("options", "an options object {oneSided?, dx?}")));
     }
     let s = kernel_psd(&k, &f, &opts).map_err(js_error)?;
-    let mut pairs = vec![("freq", f64s(s.freq.data())), ("psd", f64s(&s.psd)), ("dims", JsValue::from(f.dims() as u32)), ("variance", JsValue::from(s.variance))];
+    let mut pairs = vec![
+        ("freq", f64s(s.freq.data())),
+        ("psd", f64s(&s.psd)),
+        ("dims", JsValue::from(f.dims() as u32)),
+        ("variance", JsValue::from(s.variance)),
+    ];
     if !s.lines.is_empty() {
         let lf: Vec<f64> = s.lines.iter().flat_map(|l| l.freq.iter().copied()).collect();
         let lp: Vec<f64> = s.lines.iter().map(|l| l.power).collect();
@@ -124,7 +143,12 @@ fn uncertainty_object(u: &UncertaintyPsd, dt: Option<f64>) -> JsValue {
     object(&pairs)
 }
 
-fn model_psd(model: &crate::gp::GpModel, grid: &crate::Points, options: &Value, dx: Option<f64>) -> Result<UncertaintyPsd, Error> {
+fn model_psd(
+    model: &crate::gp::GpModel,
+    grid: &crate::Points,
+    options: &Value,
+    dx: Option<f64>,
+) -> Result<UncertaintyPsd, Error> {
     let dx = match (options.get("dx"), dx) {
         (Some(_), _) => None,
         (None, Some(d)) => Some(d),
@@ -143,7 +167,8 @@ impl JsGpModel {
     pub fn uncertainty_psd_method(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Points")] grid: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "UncertaintyPsdOptions | undefined")] options: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "UncertaintyPsdOptions | undefined")]
+        options: JsValue,
     ) -> Result<JsValue, JsValue> {
         let g = points_from_json(&to_json(&grid, "grid")?, "grid").map_err(js_error)?;
         let o = to_json(&options, "options")?;
@@ -153,21 +178,31 @@ impl JsGpModel {
 
 /// Whether `v` is a GpModel instance (wasm-bindgen classes keep their pointer in __wbg_ptr).
 fn is_model(v: &JsValue) -> bool {
-    v.is_object() && js_sys::Reflect::has(v, &JsValue::from_str("__wbg_ptr")).unwrap_or(false) && js_sys::Reflect::get(v, &JsValue::from_str("uncertaintyPsd")).map(|f| f.is_function()).unwrap_or(false)
+    v.is_object()
+        && js_sys::Reflect::has(v, &JsValue::from_str("__wbg_ptr")).unwrap_or(false)
+        && js_sys::Reflect::get(v, &JsValue::from_str("uncertaintyPsd"))
+            .map(|f| f.is_function())
+            .unwrap_or(false)
 }
 
 /// Call `model.uncertaintyPsd(grid, options)` on a GpModel instance.
 fn call_model(model: &JsValue, grid: &JsValue, options: &JsValue) -> Result<JsValue, JsValue> {
-    let f: js_sys::Function = js_sys::Reflect::get(model, &JsValue::from_str("uncertaintyPsd"))?.unchecked_into();
+    let f: js_sys::Function =
+        js_sys::Reflect::get(model, &JsValue::from_str("uncertaintyPsd"))?.unchecked_into();
     f.call2(model, grid, options)
 }
 
 fn explicit_psd(source: &Value, grid: &JsValue, options: &Value) -> Result<UncertaintyPsd, Error> {
     let obj = source.as_object().ok_or_else(|| Error::field("source", "a GpModel or {cov}"))?;
     if let Some(k) = obj.keys().find(|k| k.as_str() != "cov") {
-        return Err(Error::field(format!("source.{}", crate::error::key(k)), "no such field; an explicit covariance is {cov} (give dx in options)"));
+        return Err(Error::field(
+            format!("source.{}", crate::error::key(k)),
+            "no such field; an explicit covariance is {cov} (give dx in options)",
+        ));
     }
-    let cov_v = obj.get("cov").ok_or_else(|| Error::field("source.cov", "the M × M covariance (row-major Float64Array, or rows)"))?;
+    let cov_v = obj.get("cov").ok_or_else(|| {
+        Error::field("source.cov", "the M × M covariance (row-major Float64Array, or rows)")
+    })?;
     let flat = match cov_v {
         Value::Array(rows) if rows.first().is_some_and(Value::is_array) => {
             let p = points_from_json(cov_v, "source.cov")?;
@@ -179,15 +214,26 @@ fn explicit_psd(source: &Value, grid: &JsValue, options: &Value) -> Result<Uncer
     let dx = if options.get("dx").is_some() || grid.is_undefined() || grid.is_null() {
         None
     } else {
-        let g = points_from_json(&super::convert::to_json(grid, "grid").map_err(|_| Error::field("grid", "grid points"))?, "grid")?;
+        let g = points_from_json(
+            &super::convert::to_json(grid, "grid")
+                .map_err(|_| Error::field("grid", "grid points"))?,
+            "grid",
+        )?;
         if g.len() != cov.m {
-            return Err(Error::shape("grid", format!("{} points, one per row of cov", cov.m), g.len().to_string()));
+            return Err(Error::shape(
+                "grid",
+                format!("{} points, one per row of cov", cov.m),
+                g.len().to_string(),
+            ));
         }
         Some(grid_spacing(&g, "grid")?)
     };
     let (opts, _) = uncertainty_options(options, dx, &[])?;
     if options.get("includeNoise").is_some() {
-        return Err(Error::field("options.includeNoise", "absent for an explicit covariance (add the noise to cov's diagonal yourself)"));
+        return Err(Error::field(
+            "options.includeNoise",
+            "absent for an explicit covariance (add the noise to cov's diagonal yourself)",
+        ));
     }
     uncertainty_psd(&cov, &opts)
 }
@@ -195,7 +241,8 @@ fn explicit_psd(source: &Value, grid: &JsValue, options: &Value) -> Result<Uncer
 /// `uncertaintyPsd(model | {cov}, grid, options)`.
 #[wasm_bindgen(js_name = uncertaintyPsd, unchecked_return_type = "UncertaintyPsdResult")]
 pub fn uncertainty_psd_js(
-    #[wasm_bindgen(unchecked_param_type = "GpModel | {cov: Float64Array | number[] | number[][]}")] source: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "GpModel | {cov: Float64Array | number[] | number[][]}")]
+    source: JsValue,
     #[wasm_bindgen(unchecked_param_type = "Points | undefined")] grid: JsValue,
     #[wasm_bindgen(unchecked_param_type = "UncertaintyPsdOptions | undefined")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
@@ -212,16 +259,30 @@ pub fn uncertainty_psd_js(
 #[wasm_bindgen(js_name = temporalPsd, unchecked_return_type = "Psd | UncertaintyPsdResult")]
 pub fn temporal_psd_js(
     #[wasm_bindgen(unchecked_param_type = "Psd | GpModel")] source: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "{speed: number} | (UncertaintyPsdOptions & {trajectory: Trajectory})")] options: JsValue,
+    #[wasm_bindgen(
+        unchecked_param_type = "{speed: number} | (UncertaintyPsdOptions & {trajectory: Trajectory})"
+    )]
+    options: JsValue,
 ) -> Result<JsValue, JsValue> {
     let mut o = to_json(&options, "options")?;
     if is_model(&source) {
-        let traj_v = o.as_object_mut().and_then(|m| m.remove("trajectory")).ok_or_else(|| js_error(Error::field("options.trajectory", "the motion x(t): {t, x} or {profile, ...}")))?;
+        let traj_v = o.as_object_mut().and_then(|m| m.remove("trajectory")).ok_or_else(|| {
+            js_error(Error::field(
+                "options.trajectory",
+                "the motion x(t): {t, x} or {profile, ...}",
+            ))
+        })?;
         let traj = Trajectory::from_json(&traj_v, "options.trajectory").map_err(js_error)?;
         if o.get("dx").is_some() {
-            return Err(js_error(Error::field("options.dx", "absent: the trajectory's Δt is the sample spacing")));
+            return Err(js_error(Error::field(
+                "options.dx",
+                "absent: the trajectory's Δt is the sample spacing",
+            )));
         }
-        let grid = JsValue::from(object(&[("data", f64s(traj.x.data())), ("dims", JsValue::from(traj.x.dims() as u32))]));
+        let grid = JsValue::from(object(&[
+            ("data", f64s(traj.x.data())),
+            ("dims", JsValue::from(traj.x.dims() as u32)),
+        ]));
         let mut opts = o.clone();
         if let Some(m) = opts.as_object_mut() {
             m.insert("dx".into(), Value::from(traj.dt));
@@ -232,12 +293,25 @@ pub fn temporal_psd_js(
         return Ok(r);
     }
     let s = to_json(&source, "source")?;
-    let freq = f64_list(s.get("freq").ok_or_else(|| js_error(Error::field("source.freq", "a spatial PSD {freq, psd}")))?, "source.freq").map_err(js_error)?;
-    let psd = f64_list(s.get("psd").ok_or_else(|| js_error(Error::field("source.psd", "a spatial PSD {freq, psd}")))?, "source.psd").map_err(js_error)?;
+    let freq = f64_list(
+        s.get("freq")
+            .ok_or_else(|| js_error(Error::field("source.freq", "a spatial PSD {freq, psd}")))?,
+        "source.freq",
+    )
+    .map_err(js_error)?;
+    let psd = f64_list(
+        s.get("psd")
+            .ok_or_else(|| js_error(Error::field("source.psd", "a spatial PSD {freq, psd}")))?,
+        "source.psd",
+    )
+    .map_err(js_error)?;
     crate::spectra::cumulative::check_psd(&freq, &psd, "source").map_err(js_error)?;
     let speed = o.get("speed").and_then(Value::as_f64).ok_or_else(|| js_error(Error::field("options.speed", "the constant speed v (input units per second); for other motions pass a GpModel and options.trajectory")))?;
     if let Some(k) = o.as_object().and_then(|m| m.keys().find(|k| k.as_str() != "speed").cloned()) {
-        return Err(js_error(Error::field(format!("options.{}", crate::error::key(&k)), "no such option for a constant speed; use speed")));
+        return Err(js_error(Error::field(
+            format!("options.{}", crate::error::key(&k)),
+            "no such option for a constant speed; use speed",
+        )));
     }
     Ok(psd_object(&constant_speed_psd(&Spectrum { freq, psd }, speed).map_err(js_error)?))
 }
@@ -273,7 +347,11 @@ fn response(h: &[rustfft::num_complex::Complex64]) -> JsValue {
 }
 
 fn part(p: &ErrorPart) -> JsValue {
-    object(&[("psd", f64s(&p.psd)), ("variance", JsValue::from(p.variance)), ("rms", JsValue::from(p.rms))])
+    object(&[
+        ("psd", f64s(&p.psd)),
+        ("variance", JsValue::from(p.variance)),
+        ("rms", JsValue::from(p.rms)),
+    ])
 }
 
 fn budget_object(r: &BudgetResult) -> JsValue {
@@ -313,7 +391,9 @@ fn budget_object(r: &BudgetResult) -> JsValue {
 
 /// Dynamic error budget (Procedure 2, eq. 3.1–3.3).
 #[wasm_bindgen(js_name = errorBudget, unchecked_return_type = "BudgetResult")]
-pub fn error_budget_js(#[wasm_bindgen(unchecked_param_type = "BudgetSpec")] spec: JsValue) -> Result<JsValue, JsValue> {
+pub fn error_budget_js(
+    #[wasm_bindgen(unchecked_param_type = "BudgetSpec")] spec: JsValue,
+) -> Result<JsValue, JsValue> {
     let v = to_json(&spec, "")?;
     let s = BudgetSpec::from_json(&v).map_err(js_error)?;
     Ok(budget_object(&error_budget(&s).map_err(js_error)?))

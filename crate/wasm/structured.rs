@@ -14,7 +14,9 @@ pub struct JsStructuredGp {}
 #[wasm_bindgen(js_class = StructuredGp)]
 impl JsStructuredGp {
     /// Deprecated: `GpModel.fit({...request, engine: "fourier"})`.
-    pub fn fit(#[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue) -> Result<JsGpModel, JsValue> {
+    pub fn fit(
+        #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
+    ) -> Result<JsGpModel, JsValue> {
         super::install_clock();
         let mut req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
         req.options.engine = Engine::Fourier;

@@ -24,7 +24,12 @@ fn stage1(cal: &cascal::cpa::AxisCalibration) -> &cascal::gp::GpModel {
 }
 
 fn env_list(name: &str, default: &str) -> Vec<String> {
-    std::env::var(name).unwrap_or_else(|_| default.into()).split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()
+    std::env::var(name)
+        .unwrap_or_else(|_| default.into())
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect()
 }
 
 fn env_num(name: &str, default: u64) -> u64 {
@@ -46,14 +51,23 @@ fn dense_check(cal: &cascal::cpa::AxisCalibration, sim: &cascal::cpa::CpaSimulat
     // the same likelihood (σ² fixed, F Fᵀ as it is) on the dense engine
     let mut noise = s1.noise().clone();
     noise.learned = Some(LearnedNoise { fixed: true, ..noise.learned.clone().unwrap() });
-    let d = GpModel::fit(s1.train_x().clone(), s1.train_y().to_vec(), s1.kernel().clone_box(), s1.mean(), noise, &FitOptions { optimize: None, engine: Engine::Dense, ..FitOptions::default() }).unwrap();
+    let d = GpModel::fit(
+        s1.train_x().clone(),
+        s1.train_y().to_vec(),
+        s1.kernel().clone_box(),
+        s1.mean(),
+        noise,
+        &FitOptions { optimize: None, engine: Engine::Dense, ..FitOptions::default() },
+    )
+    .unwrap();
     let truth = sim.held_out.truth_axis(cal.options.axis);
     let p = d.predict(&sim.held_out.cpa, false).unwrap();
     let q = s1.predict(&sim.held_out.cpa, false).unwrap();
     let (m, v) = (q.mean, q.variance);
     let err = rms(&p.mean, &truth);
     let diff = rms(&m, &p.mean);
-    let std_rel = (0..v.len()).map(|i| (v[i].sqrt() / p.variance[i].sqrt() - 1.0).abs()).fold(0.0, f64::max);
+    let std_rel =
+        (0..v.len()).map(|i| (v[i].sqrt() / p.variance[i].sqrt() - 1.0).abs()).fold(0.0, f64::max);
     println!(
         "    dense check (N = {n}, {:.1} s): LML structured {:.6} dense {:.6} (rel {:.1e}); mean diff RMS / dense error RMS {:.1e}; max std rel diff {std_rel:.1e}; dense jitter {:e}",
         t.elapsed().as_secs_f64(),
@@ -66,9 +80,18 @@ fn dense_check(cal: &cascal::cpa::AxisCalibration, sim: &cascal::cpa::CpaSimulat
 }
 
 fn main() {
-    let seeds: Vec<u64> = env_list("CPA_SEEDS", "0,1,2,3,4").iter().map(|s| s.parse().expect("CPA_SEEDS: numbers")).collect();
-    let forms: Vec<KernelForm> = env_list("CPA_FORMS", "product").iter().map(|s| KernelForm::parse(s, "CPA_FORMS").unwrap()).collect();
-    let modes: Vec<Propagation> = env_list("CPA_MODES", "none,full").iter().map(|s| Propagation::parse(s, "CPA_MODES").unwrap()).collect();
+    let seeds: Vec<u64> = env_list("CPA_SEEDS", "0,1,2,3,4")
+        .iter()
+        .map(|s| s.parse().expect("CPA_SEEDS: numbers"))
+        .collect();
+    let forms: Vec<KernelForm> = env_list("CPA_FORMS", "product")
+        .iter()
+        .map(|s| KernelForm::parse(s, "CPA_FORMS").unwrap())
+        .collect();
+    let modes: Vec<Propagation> = env_list("CPA_MODES", "none,full")
+        .iter()
+        .map(|s| Propagation::parse(s, "CPA_MODES").unwrap())
+        .collect();
     let n1 = env_num("CPA_N1", 6400) as usize;
     let teeth = env_num("CPA_TEETH", 4) as usize;
     let max_iter = env_num("CPA_MAXITER", 60);
@@ -83,14 +106,36 @@ fn main() {
         let sim = simulate_cpa(CpaOptions { seed, teeth, n1, ..CpaOptions::default() }).unwrap();
         for axis in 0..2 {
             let truth_held = sim.held_out.truth_axis(axis);
-            let lookup = CpaLookup::fit(&sim.stage0.ptb, &sim.stage0.theodolite[axis], &sim.stage1.cpa, &sim.stage1.ptb, axis).unwrap();
+            let lookup = CpaLookup::fit(
+                &sim.stage0.ptb,
+                &sim.stage0.theodolite[axis],
+                &sim.stage1.cpa,
+                &sim.stage1.ptb,
+                axis,
+            )
+            .unwrap();
             let lookup_held = rms(&lookup.predict(&sim.held_out.cpa), &truth_held);
             let uncal = rms(&sim.held_out.cpa.column(axis), &truth_held);
             for &form in &forms {
                 for &mode in &modes {
-                    let opts = CpaFitOptions { axis, teeth, form, propagation: mode, optimize: optimize(restarts, max_iter, seed), cv_folds: 5, ..CpaFitOptions::default() };
+                    let opts = CpaFitOptions {
+                        axis,
+                        teeth,
+                        form,
+                        propagation: mode,
+                        optimize: optimize(restarts, max_iter, seed),
+                        cv_folds: 5,
+                        ..CpaFitOptions::default()
+                    };
                     let t = Instant::now();
-                    let cal = calibrate_axis(&sim.stage0.ptb, &sim.stage0.theodolite[axis], &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
+                    let cal = calibrate_axis(
+                        &sim.stage0.ptb,
+                        &sim.stage0.theodolite[axis],
+                        &sim.stage1.cpa,
+                        &sim.stage1.ptb,
+                        &opts,
+                    )
+                    .unwrap();
                     let wall = t.elapsed().as_secs_f64();
                     let train = stage1(&cal).predict_mean(&sim.stage1.cpa).unwrap();
                     let st = cal.cascade.stages();
@@ -98,11 +143,31 @@ fn main() {
                     let held = &pred.mean;
                     // honest uncertainty: the held-out truth inside the pointwise 99 %
                     // band, for the calibration's band and for its parts alone
-                    let cover = |v: &dyn Fn(usize) -> f64| 100.0 * (0..held.len()).filter(|&i| (held[i] - truth_held[i]).abs() <= cascal::simulate::Z99 * v(i).sqrt()).count() as f64 / held.len() as f64;
+                    let cover = |v: &dyn Fn(usize) -> f64| {
+                        100.0
+                            * (0..held.len())
+                                .filter(|&i| {
+                                    (held[i] - truth_held[i]).abs()
+                                        <= cascal::simulate::Z99 * v(i).sqrt()
+                                })
+                                .count() as f64
+                            / held.len() as f64
+                    };
                     let band_std = (pred.variance.iter().sum::<f64>() / held.len() as f64).sqrt();
-                    let c = [cover(&|i| pred.variance[i]), cover(&|i| pred.latent[i]), cover(&|i| pred.latent[i] + pred.upstream[i])];
+                    let c = [
+                        cover(&|i| pred.variance[i]),
+                        cover(&|i| pred.latent[i]),
+                        cover(&|i| pred.latent[i] + pred.upstream[i]),
+                    ];
                     let s0 = st[0].model.predict(&sim.held_out.ptb, false).unwrap();
-                    let s0_cover = 100.0 * (0..held.len()).filter(|&i| (s0.mean[i] - truth_held[i]).abs() <= cascal::simulate::Z99 * s0.variance[i].sqrt()).count() as f64 / held.len() as f64;
+                    let s0_cover = 100.0
+                        * (0..held.len())
+                            .filter(|&i| {
+                                (s0.mean[i] - truth_held[i]).abs()
+                                    <= cascal::simulate::Z99 * s0.variance[i].sqrt()
+                            })
+                            .count() as f64
+                        / held.len() as f64;
                     println!(
                         "    99 % band coverage at the held-out points: {:.1} % (RMS band σ {band_std:.2e} vs error RMS {:.2e}); stage-1 latent alone {:.1} %, without σ² {:.1} %; stage 0 alone (PTB → truth) {s0_cover:.1} %",
                         c[0],
@@ -113,7 +178,11 @@ fn main() {
                     coverage.push(((form, mode, axis), c[0]));
                     let train_rms = rms(&train, &sim.stage1.truth_axis(axis));
                     let held_rms = rms(held, &truth_held);
-                    let evals: usize = stage1(&cal).report().optimizer.as_ref().map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum());
+                    let evals: usize = stage1(&cal)
+                        .report()
+                        .optimizer
+                        .as_ref()
+                        .map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum());
                     println!(
                         "{seed:>4} {axis:>4} {:<8} {:<6} {:>5}+{:<6}  {wall:>6.2} ({:.2}/{:.2}, CV included)  {evals:>6}   {train_rms:.3e}   {held_rms:.3e}   {:.3e}   {lookup_held:.3e}   {uncal:.3e}   {:?}   engines {}/{}",
                         form.name(),
@@ -127,15 +196,32 @@ fn main() {
                         st[0].model.engine(),
                         st[1].model.engine()
                     );
-                    if let Some(old) = reference.iter().find(|r| r.0 == seed && r.1 == mode.name() && r.2 == axis).filter(|_| form == KernelForm::Product && n1 == 6400 && teeth == 4 && max_iter == 60 && restarts == 0) {
+                    if let Some(old) = reference
+                        .iter()
+                        .find(|r| r.0 == seed && r.1 == mode.name() && r.2 == axis)
+                        .filter(|_| {
+                            form == KernelForm::Product
+                                && n1 == 6400
+                                && teeth == 4
+                                && max_iter == 60
+                                && restarts == 0
+                        })
+                    {
                         println!("    held-out RMS against the former fitCpa pipeline: {:.17e} vs {:.17e}, relative difference {:.1e}", held_rms, old.3, (held_rms / old.3 - 1.0).abs());
-                        worst_vs_reference = Some(worst_vs_reference.unwrap_or(0.0).max((held_rms / old.3 - 1.0).abs()));
+                        worst_vs_reference = Some(
+                            worst_vs_reference.unwrap_or(0.0).max((held_rms / old.3 - 1.0).abs()),
+                        );
                     }
                     // Figures 4.14–4.15 for stage 1: mean predictive variance along a pure azimuth
                     // sweep at φ_x = π and along the diagonal.
                     let sweep = |f: &dyn Fn(f64) -> [f64; 2]| {
-                        let pts: Vec<f64> = (0..400).flat_map(|k| f(2.0 * std::f64::consts::PI * k as f64 / 400.0)).collect();
-                        let v = stage1(&cal).predict(&cascal::Points::new(pts, 2, "sweep").unwrap(), false).unwrap().variance;
+                        let pts: Vec<f64> = (0..400)
+                            .flat_map(|k| f(2.0 * std::f64::consts::PI * k as f64 / 400.0))
+                            .collect();
+                        let v = stage1(&cal)
+                            .predict(&cascal::Points::new(pts, 2, "sweep").unwrap(), false)
+                            .unwrap()
+                            .variance;
                         v.iter().sum::<f64>() / v.len() as f64
                     };
                     println!("    stage-1 mean predictive variance: azimuth sweep at φx = π {:.3e}, diagonal {:.3e}", sweep(&|t| [t, std::f64::consts::PI]), sweep(&|t| [t, t]));
@@ -151,7 +237,10 @@ fn main() {
             }
         }
     }
-    println!("\nfloor per (form, mode, axis) over {} seeds: held ≤ lookup held and held ≤ 1.3 × train", seeds.len());
+    println!(
+        "\nfloor per (form, mode, axis) over {} seeds: held ≤ lookup held and held ≤ 1.3 × train",
+        seeds.len()
+    );
     for ((form, mode, axis), v) in &table {
         let vs_lookup = v.iter().filter(|(h, _, l)| h <= l).count();
         let vs_train = v.iter().filter(|(h, t, _)| *h <= 1.3 * t).count();
@@ -177,7 +266,14 @@ fn main() {
         let c: Vec<f64> = coverage.iter().filter(|(k, _)| *k == key).map(|(_, c)| *c).collect();
         let worst = c.iter().copied().fold(f64::INFINITY, f64::min);
         let mean = c.iter().sum::<f64>() / c.len() as f64;
-        println!("{:<8} {:<6} axis {}: mean {mean:.1} %, worst {worst:.1} % over {} seeds  {}", key.0.name(), key.1.name(), key.2, c.len(), if worst >= 95.0 { "PASS" } else { "FAIL" });
+        println!(
+            "{:<8} {:<6} axis {}: mean {mean:.1} %, worst {worst:.1} % over {} seeds  {}",
+            key.0.name(),
+            key.1.name(),
+            key.2,
+            c.len(),
+            if worst >= 95.0 { "PASS" } else { "FAIL" }
+        );
     }
     if let Some(worst_vs_reference) = worst_vs_reference {
         println!("\nheld-out RMS against the former fitCpa pipeline (tests/bench/cpa_fitcpa_reference.json): worst relative difference {worst_vs_reference:.1e}  {}", if worst_vs_reference <= 1e-9 { "PASS (≤ 1e-9)" } else { "FAIL (> 1e-9)" });
@@ -188,9 +284,27 @@ fn main() {
 /// (seed, mode, axis, held-out RMS) of the former two-stage fitCpa pipeline, recorded by
 /// tests/bench/cpa_fitcpa_reference.json (see its "how" field).
 fn fitcpa_reference() -> Vec<(u64, String, usize, f64)> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bench/cpa_fitcpa_reference.json");
-    let Some(v) = std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()) else { return vec![] };
-    v["runs"].as_array().into_iter().flatten().filter_map(|r| Some((r["seed"].as_u64()?, r["mode"].as_str()?.to_string(), r["axis"].as_u64()? as usize, r["heldOutRms"].as_f64()?))).collect()
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/bench/cpa_fitcpa_reference.json");
+    let Some(v) = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+    else {
+        return vec![];
+    };
+    v["runs"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|r| {
+            Some((
+                r["seed"].as_u64()?,
+                r["mode"].as_str()?.to_string(),
+                r["axis"].as_u64()? as usize,
+                r["heldOutRms"].as_f64()?,
+            ))
+        })
+        .collect()
 }
 
 /// The speed floor (≤ 1 s natively): both axes, both stages, hyperparameter selection
@@ -201,7 +315,12 @@ fn fitcpa_reference() -> Vec<(u64, String, usize, f64)> {
 fn speed(seed: u64, n1: usize, teeth: usize, max_iter: u64) {
     use cascal::cpa::calibrate_axes;
     let sim = simulate_cpa(CpaOptions { seed, teeth, n1, ..CpaOptions::default() }).unwrap();
-    let opts = CpaFitOptions { teeth, optimize: optimize(0, max_iter, seed), cv_folds: 0, ..CpaFitOptions::default() };
+    let opts = CpaFitOptions {
+        teeth,
+        optimize: optimize(0, max_iter, seed),
+        cv_folds: 0,
+        ..CpaFitOptions::default()
+    };
     let th = [sim.stage0.theodolite[0].as_slice(), sim.stage0.theodolite[1].as_slice()];
     let time = |f: &dyn Fn()| {
         let mut t: Vec<f64> = (0..3)
@@ -219,18 +338,42 @@ fn speed(seed: u64, n1: usize, teeth: usize, max_iter: u64) {
     });
     let (ser_min, ser_med) = time(&|| {
         for axis in 0..2 {
-            calibrate_axis(&sim.stage0.ptb, th[axis], &sim.stage1.cpa, &sim.stage1.ptb, &CpaFitOptions { axis, ..opts.clone() }).unwrap();
+            calibrate_axis(
+                &sim.stage0.ptb,
+                th[axis],
+                &sim.stage1.cpa,
+                &sim.stage1.ptb,
+                &CpaFitOptions { axis, ..opts.clone() },
+            )
+            .unwrap();
         }
     });
-    let cals = calibrate_axes(&sim.stage0.ptb, th, &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
-    let q = cascal::Points::new((0..20_000).map(|i| ((i as f64 * 0.7548776662) % 1.0) * 2.0 * std::f64::consts::PI).collect(), 2, "q").unwrap();
+    let cals =
+        calibrate_axes(&sim.stage0.ptb, th, &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
+    let q = cascal::Points::new(
+        (0..20_000)
+            .map(|i| ((i as f64 * 0.7548776662) % 1.0) * 2.0 * std::f64::consts::PI)
+            .collect(),
+        2,
+        "q",
+    )
+    .unwrap();
     let (pred_min, _) = time(&|| {
         stage1(&cals[0]).predict(&q, false).unwrap();
     });
     let (band_min, _) = time(&|| {
         cals[0].predict(&q).unwrap();
     });
-    let evals: Vec<usize> = cals.iter().map(|c| stage1(c).report().optimizer.as_ref().map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum())).collect();
+    let evals: Vec<usize> = cals
+        .iter()
+        .map(|c| {
+            stage1(c)
+                .report()
+                .optimizer
+                .as_ref()
+                .map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum())
+        })
+        .collect();
     println!("\nspeed (seed {seed}, N1 = {n1}, product, none, no CV; min / median of 3):");
     println!("  both axes, both stages, hyperparameters selected, 2 threads: {par_min:.3} / {par_med:.3} s   (floor ≤ 1 s)");
     println!("  the same, axes one after the other:                         {ser_min:.3} / {ser_med:.3} s");
@@ -239,17 +382,31 @@ fn speed(seed: u64, n1: usize, teeth: usize, max_iter: u64) {
     use cascal::gp::{Engine, FitOptions, GpModel, Mean, Noise};
     let s1 = stage1(&cals[0]);
     let t = Instant::now();
-    let d = GpModel::fit(s1.train_x().clone(), s1.train_y().to_vec(), s1.kernel().clone_box(), Mean::Input(0), Noise::gaussian(s1.noise().homoscedastic_variance()), &FitOptions { optimize: None, engine: Engine::Dense, ..FitOptions::default() }).unwrap();
+    let d = GpModel::fit(
+        s1.train_x().clone(),
+        s1.train_y().to_vec(),
+        s1.kernel().clone_box(),
+        Mean::Input(0),
+        Noise::gaussian(s1.noise().homoscedastic_variance()),
+        &FitOptions { optimize: None, engine: Engine::Dense, ..FitOptions::default() },
+    )
+    .unwrap();
     d.log_marginal_likelihood_at(&d.theta()).unwrap();
     let dense_eval = t.elapsed().as_secs_f64();
     let dense_est = dense_eval * evals.iter().sum::<usize>() as f64;
     println!("  dense exact path: one stage-1 fit + LML gradient {dense_eval:.2} s → ≈ {dense_est:.0} s for both axes' {} evaluations ({:.0}× the 2-thread time)", evals.iter().sum::<usize>(), dense_est / par_min);
     let sk = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bench/sklearn_cpa.json");
-    match std::fs::read_to_string(&sk).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()) {
+    match std::fs::read_to_string(&sk)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+    {
         Some(v) => {
             let per_axis = v["secondsPerAxis"].as_f64().unwrap_or(f64::NAN);
             println!("  scikit-learn ({}; N1 = {}): {per_axis:.0} s per axis → {:.0}× the 2-thread time for both axes", v["tool"], v["n1"], 2.0 * per_axis / par_min);
         }
-        None => println!("  scikit-learn: no measurement at {} (run tests/bench/sklearn_cpa.py)", sk.display()),
+        None => println!(
+            "  scikit-learn: no measurement at {} (run tests/bench/sklearn_cpa.py)",
+            sk.display()
+        ),
     }
 }

@@ -15,7 +15,13 @@ use std::time::Instant;
 fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
     let pi = std::f64::consts::PI;
     let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
-    let y = (0..n).map(|k| (2.0 * pi * 3.0 * x[k]).sin() + 0.3 * (2.0 * pi * 7.3 * x[k] + 0.4).sin() + 0.05 * (1234.567 * k as f64).sin()).collect();
+    let y = (0..n)
+        .map(|k| {
+            (2.0 * pi * 3.0 * x[k]).sin()
+                + 0.3 * (2.0 * pi * 7.3 * x[k] + 0.4).sin()
+                + 0.05 * (1234.567 * k as f64).sin()
+        })
+        .collect();
     (x, y)
 }
 
@@ -25,15 +31,31 @@ fn main() {
     for n in sizes {
         let (x, y) = data(n);
         // ConstantKernel(1, (1e-5, 1e5)) * RBF(0.1, (1e-5, 1e5)) + WhiteKernel(1e-2, (1e-5, 1e5))
-        let kernel = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap();
+        let kernel =
+            parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap();
         let mut noise = Noise::gaussian(1e-2);
         noise.learned.as_mut().unwrap().bounds = (1e-5, 1e5);
-        let options = FitOptions { optimize: Some(OptimizeOptions { restarts: 2, max_iter: 200, seed: 0 }), ..FitOptions::default() };
+        let options = FitOptions {
+            optimize: Some(OptimizeOptions { restarts: 2, max_iter: 200, seed: 0 }),
+            ..FitOptions::default()
+        };
         let t = Instant::now();
-        let model = GpModel::fit(Points::from_column(x, "x").unwrap(), y, kernel, Mean::Zero, noise, &options).unwrap();
+        let model = GpModel::fit(
+            Points::from_column(x, "x").unwrap(),
+            y,
+            kernel,
+            Mean::Zero,
+            noise,
+            &options,
+        )
+        .unwrap();
         let seconds = t.elapsed().as_secs_f64();
         let spec = model.kernel().to_spec();
-        let evaluations: usize = model.report().optimizer.as_ref().map_or(0, |r| r.starts.iter().map(|s| s.evaluations).sum());
+        let evaluations: usize = model
+            .report()
+            .optimizer
+            .as_ref()
+            .map_or(0, |r| r.starts.iter().map(|s| s.evaluations).sum());
         println!(
             "{}",
             json!({"tool": "native", "n": n, "seconds": seconds, "lml": model.log_marginal_likelihood(),

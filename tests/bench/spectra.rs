@@ -15,9 +15,21 @@ fn main() {
     let (m, dx, n) = (1000usize, 1e-3, 20usize);
     let x: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
     let y: Vec<f64> = x.iter().map(|v| 1e-2 * (9.0 * v).sin()).collect();
-    let kernel = parse_kernel(&json!({"type": "se", "variance": 1e-4, "lengthscale": 0.05})).unwrap();
-    let noise = Noise { fixed: FixedNoise::None, learned: Some(LearnedNoise { variance: 1e-8, bounds: (1e-12, 1.0), fixed: true }) };
-    let model = GpModel::fit(Points::from_column(x, "x").unwrap(), y, kernel, Mean::Zero, noise, &FitOptions { optimize: None, ..FitOptions::default() }).unwrap();
+    let kernel =
+        parse_kernel(&json!({"type": "se", "variance": 1e-4, "lengthscale": 0.05})).unwrap();
+    let noise = Noise {
+        fixed: FixedNoise::None,
+        learned: Some(LearnedNoise { variance: 1e-8, bounds: (1e-12, 1.0), fixed: true }),
+    };
+    let model = GpModel::fit(
+        Points::from_column(x, "x").unwrap(),
+        y,
+        kernel,
+        Mean::Zero,
+        noise,
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap();
     let grid = Points::from_column((0..m).map(|k| k as f64 * dx).collect(), "grid").unwrap();
     for method in [Method::Exact, Method::MonteCarlo { samples: 1000, seed: 1 }] {
         let t = Instant::now();
@@ -27,6 +39,9 @@ fn main() {
         let psd = uncertainty_psd(&cov, &UncertaintyOptions::new(dx, method)).unwrap();
         let seconds = t.elapsed().as_secs_f64();
         let name = if matches!(method, Method::Exact) { "exact" } else { "montecarlo" };
-        println!("{}", json!({"tool": "native", "method": name, "m": m, "samples": if name == "exact" { 0 } else { 1000 }, "seconds": seconds, "covarianceSeconds": t_cov, "totalPower": psd.total_power}));
+        println!(
+            "{}",
+            json!({"tool": "native", "method": name, "m": m, "samples": if name == "exact" { 0 } else { 1000 }, "seconds": seconds, "covarianceSeconds": t_cov, "totalPower": psd.total_power})
+        );
     }
 }

@@ -33,8 +33,14 @@ pub const FUZZ_DENSE_BUDGET: u64 = 256 << 20;
 const MAX_OPTIMIZED_POINTS: usize = 200;
 
 /// Every target by name, for the corpus replay.
-pub const TARGETS: &[(&str, fn(&[u8]))] =
-    &[("csv", csv), ("kernel_spec", kernel_spec), ("gp_model", gp_model), ("cascade", cascade), ("budget", budget), ("geometry", geometry)];
+pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+    ("csv", csv),
+    ("kernel_spec", kernel_spec),
+    ("gp_model", gp_model),
+    ("cascade", cascade),
+    ("budget", budget),
+    ("geometry", geometry),
+];
 
 fn setup() {
     cascal::linalg::set_dense_budget(FUZZ_DENSE_BUDGET);
@@ -60,13 +66,18 @@ pub fn check_error(e: &Error) {
             assert!(!expected.is_empty(), "an InvalidField error without what was expected: {msg}");
         }
         Error::ShapeMismatch { field, expected, found } => {
-            assert!(!field.is_empty() && !expected.is_empty() && !found.is_empty(), "an incomplete ShapeMismatch error: {msg}");
+            assert!(
+                !field.is_empty() && !expected.is_empty() && !found.is_empty(),
+                "an incomplete ShapeMismatch error: {msg}"
+            );
         }
         Error::Csv { source, line, message, .. } => {
             assert!(!source.is_empty() && !message.is_empty(), "an incomplete CSV error: {msg}");
             assert!(*line >= 1, "a CSV error without a line number: {msg}");
         }
-        Error::NotPositiveDefinite { what, .. } | Error::TooLarge { what, .. } | Error::Numerical { what } => {
+        Error::NotPositiveDefinite { what, .. }
+        | Error::TooLarge { what, .. }
+        | Error::Numerical { what } => {
             assert!(!what.is_empty(), "an error that does not say what failed: {msg}");
         }
     }
@@ -91,7 +102,8 @@ fn finite(v: &[f64], what: &str) {
 // first line of the rest lists per-column units (`name|name|...`, units cycling); the rest is
 // the CSV text.
 
-const UNITS: [AngleUnit; 5] = [AngleUnit::Rad, AngleUnit::Mrad, AngleUnit::Urad, AngleUnit::Deg, AngleUnit::Arcsec];
+const UNITS: [AngleUnit; 5] =
+    [AngleUnit::Rad, AngleUnit::Mrad, AngleUnit::Urad, AngleUnit::Deg, AngleUnit::Arcsec];
 
 pub fn csv(data: &[u8]) {
     if data.len() < 3 || data.len() > MAX_INPUT {
@@ -132,7 +144,13 @@ pub fn csv(data: &[u8]) {
             assert!(!t.columns.is_empty() && t.rows >= 1, "an empty table");
             assert_eq!(t.columns.len(), t.data.len(), "one data vector per column");
             for (c, col) in t.columns.iter().zip(&t.data) {
-                assert_eq!(col.len(), t.rows, "column {c} has {} values for {} rows", col.len(), t.rows);
+                assert_eq!(
+                    col.len(),
+                    t.rows,
+                    "column {c} has {} values for {} rows",
+                    col.len(),
+                    t.rows
+                );
                 finite(col, c);
             }
             for w in &t.warnings {
@@ -157,7 +175,8 @@ pub fn kernel_spec(data: &[u8]) {
     assert!(hp.iter().all(|h| !h.path.is_empty()), "a hyperparameter without a path");
     // spec round trip: to_spec parses to the same spec
     let spec = k.to_spec();
-    let k2 = parse_kernel(&spec).unwrap_or_else(|e| panic!("the kernel's own spec does not parse: {e}\n{spec}"));
+    let k2 = parse_kernel(&spec)
+        .unwrap_or_else(|e| panic!("the kernel's own spec does not parse: {e}\n{spec}"));
     assert_eq!(k2.to_spec(), spec, "spec round trip");
     // theta round trip
     let theta = k.theta_vec();
@@ -170,15 +189,20 @@ pub fn kernel_spec(data: &[u8]) {
         return;
     }
     k.check_input_dims(d).unwrap_or_else(|e| panic!("min_input_dims {d} is refused: {e}"));
-    let x = Points::new((0..4 * d).map(|i| 0.37 * i as f64 - 0.5).collect(), d, "x").expect("finite points");
-    let xb = Points::new((0..3 * d).map(|i| 0.21 * i as f64 + 0.1).collect(), d, "x").expect("finite points");
+    let x = Points::new((0..4 * d).map(|i| 0.37 * i as f64 - 0.5).collect(), d, "x")
+        .expect("finite points");
+    let xb = Points::new((0..3 * d).map(|i| 0.21 * i as f64 + 0.1).collect(), d, "x")
+        .expect("finite points");
     let kxx = kernel_matrix_symmetric(k.as_ref(), &x);
     let kxb = kernel_matrix(k.as_ref(), &x, &xb);
     assert_eq!((kxx.nrows(), kxx.ncols(), kxb.nrows(), kxb.ncols()), (4, 4, 4, 3));
     for i in 0..4 {
         for j in 0..4 {
             let (a, b) = (kxx[(i, j)], kxx[(j, i)]);
-            assert!(a == b || (a.is_nan() && b.is_nan()), "K(X, X) is not symmetric at ({i}, {j}): {a} vs {b}");
+            assert!(
+                a == b || (a.is_nan() && b.is_nan()),
+                "K(X, X) is not symmetric at ({i}, {j}): {a} vs {b}"
+            );
         }
     }
     // eval_grad agrees with eval
@@ -191,7 +215,8 @@ pub fn kernel_spec(data: &[u8]) {
     let mut dk = vec![0.0; n * (n + 1) / 2 * k.n_theta()];
     k.gram_with_grad(&x, &mut km, &mut dk);
     // the prior spectrum (stationary kernels only; others are typed errors)
-    let freqs = Points::new((0..3 * d).map(|i| 0.5 * i as f64).collect(), d, "freqs").expect("finite");
+    let freqs =
+        Points::new((0..3 * d).map(|i| 0.5 * i as f64).collect(), d, "freqs").expect("finite");
     match kernel_psd(&v, &freqs, &KernelPsdOptions { one_sided: true, dx: Some(vec![0.1; d]) }) {
         Ok(s) => {
             assert_eq!(s.psd.len(), 3);
@@ -237,9 +262,14 @@ fn exercise_model(m: &GpModel) {
     let file = m.to_json();
     let text = serde_json::to_string(&file).expect("a model file serialises");
     let back: Value = serde_json::from_str(&text).expect("and parses");
-    let m2 = GpModel::from_json(&back).unwrap_or_else(|e| panic!("a saved model does not reload: {e}"));
-    let p2 = m2.predict(&xq, true).unwrap_or_else(|e| panic!("a reloaded model does not predict: {e}"));
-    assert!(bits(&p.mean) == bits(&p2.mean) && bits(&p.variance) == bits(&p2.variance), "reloaded predictions differ");
+    let m2 =
+        GpModel::from_json(&back).unwrap_or_else(|e| panic!("a saved model does not reload: {e}"));
+    let p2 =
+        m2.predict(&xq, true).unwrap_or_else(|e| panic!("a reloaded model does not predict: {e}"));
+    assert!(
+        bits(&p.mean) == bits(&p2.mean) && bits(&p.variance) == bits(&p2.variance),
+        "reloaded predictions differ"
+    );
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {
@@ -263,7 +293,10 @@ pub fn gp_model(data: &[u8]) {
     bound_options(&mut req.options, req.x.len());
     match req.fit() {
         Ok(m) => {
-            assert!(m.log_marginal_likelihood().is_finite(), "a fitted model with a non-finite LML");
+            assert!(
+                m.log_marginal_likelihood().is_finite(),
+                "a fitted model with a non-finite LML"
+            );
             exercise_model(&m);
         }
         Err(e) => check_error(&e),
@@ -281,10 +314,18 @@ fn exercise_cascade(c: &Cascade) {
     };
     finite(&p.mean, "cascade mean");
     finite(&p.variance, "cascade variance");
-    let file: Value = serde_json::from_str(&serde_json::to_string(&c.to_json()).expect("serialises")).expect("parses");
-    let c2 = Cascade::from_json(&file).unwrap_or_else(|e| panic!("a saved cascade does not reload: {e}"));
-    let p2 = c2.predict(&xq, false).unwrap_or_else(|e| panic!("a reloaded cascade does not predict: {e}"));
-    assert!(bits(&p.mean) == bits(&p2.mean) && bits(&p.variance) == bits(&p2.variance), "reloaded cascade predictions differ");
+    let file: Value =
+        serde_json::from_str(&serde_json::to_string(&c.to_json()).expect("serialises"))
+            .expect("parses");
+    let c2 = Cascade::from_json(&file)
+        .unwrap_or_else(|e| panic!("a saved cascade does not reload: {e}"));
+    let p2 = c2
+        .predict(&xq, false)
+        .unwrap_or_else(|e| panic!("a reloaded cascade does not predict: {e}"));
+    assert!(
+        bits(&p.mean) == bits(&p2.mean) && bits(&p.variance) == bits(&p2.variance),
+        "reloaded cascade predictions differ"
+    );
 }
 
 pub fn cascade(data: &[u8]) {
@@ -327,11 +368,19 @@ pub fn budget(data: &[u8]) {
             assert_eq!((r.sensitivity.len(), r.total.psd.len(), r.cumulative.len()), (n, n, n));
             assert_eq!(r.contributions.len(), spec.sources.len());
             assert_eq!(r.ranking.len(), spec.sources.len());
-            for (what, x) in [("total", r.total.variance), ("performance", r.performance.variance), ("knowledge", r.knowledge.variance)] {
+            for (what, x) in [
+                ("total", r.total.variance),
+                ("performance", r.performance.variance),
+                ("knowledge", r.knowledge.variance),
+            ] {
                 assert!(!x.is_nan(), "budget {what} variance is NaN");
             }
             for c in &r.contributions {
-                assert!(!c.total.variance.is_nan() && !c.share.is_nan(), "contribution {} is NaN", c.name);
+                assert!(
+                    !c.total.variance.is_nan() && !c.share.is_nan(),
+                    "contribution {} is NaN",
+                    c.name
+                );
             }
         }
         Err(e) => check_error(&e),
@@ -341,7 +390,12 @@ pub fn budget(data: &[u8]) {
 // ---------------------------------------------------------------------------------------------
 // OPS geometry JSON (`opsForward`, `opticalGain`, `principalCase`).
 
-const POSES: [([f64; 2], [f64; 2]); 4] = [([0.0, 0.0], [0.0, 0.0]), ([0.3, -0.2], [0.31, -0.19]), ([1.5, 0.7], [1.4, 0.75]), ([-3.0, 3.1], [0.0, 0.0])];
+const POSES: [([f64; 2], [f64; 2]); 4] = [
+    ([0.0, 0.0], [0.0, 0.0]),
+    ([0.3, -0.2], [0.31, -0.19]),
+    ([1.5, 0.7], [1.4, 0.75]),
+    ([-3.0, 3.1], [0.0, 0.0]),
+];
 
 pub fn geometry(data: &[u8]) {
     setup();
@@ -350,12 +404,20 @@ pub fn geometry(data: &[u8]) {
         Ok(g) => g,
         Err(e) => return check_error(&e),
     };
-    let back = OpsGeometry::from_json(&g.to_json()).unwrap_or_else(|e| panic!("a geometry's own JSON does not parse: {e}"));
+    let back = OpsGeometry::from_json(&g.to_json())
+        .unwrap_or_else(|e| panic!("a geometry's own JSON does not parse: {e}"));
     assert_eq!(back, g, "geometry JSON round trip");
     for (phi, theta) in POSES {
         match trace(&g, phi, theta) {
-            Ok(t) => assert!(t.x.is_finite() && t.y.is_finite(), "a valid trace with a non-finite spot ({}, {})", t.x, t.y),
-            Err(e) => assert!(!e.failure.to_string().is_empty(), "a trace failure without a reason"),
+            Ok(t) => assert!(
+                t.x.is_finite() && t.y.is_finite(),
+                "a valid trace with a non-finite spot ({}, {})",
+                t.x,
+                t.y
+            ),
+            Err(e) => {
+                assert!(!e.failure.to_string().is_empty(), "a trace failure without a reason")
+            }
         }
         for method in [GainMethod::Analytic, GainMethod::Central(1e-6)] {
             match optical_gain(&g, phi, method, 1e6) {

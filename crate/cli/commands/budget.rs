@@ -41,7 +41,14 @@ pub fn budget(a: BudgetArgs) -> Result<String, String> {
         }
         s.push('\n');
         for k in 0..r.freq.len() {
-            s.push_str(&format!("{},{},{},{},{}", r.freq[k], r.sensitivity[k].norm(), r.complementary[k].norm(), r.total.psd[k], r.cumulative[k]));
+            s.push_str(&format!(
+                "{},{},{},{},{}",
+                r.freq[k],
+                r.sensitivity[k].norm(),
+                r.complementary[k].norm(),
+                r.total.psd[k],
+                r.cumulative[k]
+            ));
             for c in &r.contributions {
                 s.push_str(&format!(",{}", c.total.psd[k]));
             }
@@ -50,6 +57,11 @@ pub fn budget(a: BudgetArgs) -> Result<String, String> {
         s
     };
     write_text(&a.out, &text)?;
-    let top = r.contributions.iter().find(|c| c.rank == 1).map(|c| format!("{} ({:.1} %)", c.name, 100.0 * c.share)).unwrap_or_default();
+    let top = r
+        .contributions
+        .iter()
+        .find(|c| c.rank == 1)
+        .map(|c| format!("{} ({:.1} %)", c.name, 100.0 * c.share))
+        .unwrap_or_default();
     Ok(format!("budget over {} frequencies: e_t RMS {:.4e} (e_p {:.4e}, e_k {:.4e}); largest contributor {top} -> {}", r.freq.len(), r.total.rms, r.performance.rms, r.knowledge.rms, a.out.display()))
 }

@@ -33,7 +33,15 @@ pub struct CascadeArgs {
 fn names(v: Option<&Value>, field: &str) -> Result<Vec<String>, String> {
     match v {
         Some(Value::String(s)) => Ok(vec![s.clone()]),
-        Some(Value::Array(a)) if !a.is_empty() => a.iter().enumerate().map(|(i, x)| x.as_str().map(str::to_string).ok_or_else(|| format!("{field}[{i}]: expected a column name"))).collect(),
+        Some(Value::Array(a)) if !a.is_empty() => a
+            .iter()
+            .enumerate()
+            .map(|(i, x)| {
+                x.as_str()
+                    .map(str::to_string)
+                    .ok_or_else(|| format!("{field}[{i}]: expected a column name"))
+            })
+            .collect(),
         _ => Err(format!("{field}: expected a column name or a list of column names")),
     }
 }
@@ -41,9 +49,17 @@ fn names(v: Option<&Value>, field: &str) -> Result<Vec<String>, String> {
 /// Merge the preset named by `spec.preset` under the spec's own fields.
 fn apply_preset(spec: &mut Value) -> Result<(), String> {
     let Some(preset) = spec.as_object_mut().and_then(|o| o.remove("preset")) else { return Ok(()) };
-    let cpa = preset.get("cpa").and_then(Value::as_object).ok_or("preset: expected {\"cpa\": {axis, teeth?, form?, referenceNoiseVariance?}}")?;
-    if let Some(k) = cpa.keys().find(|k| !["axis", "teeth", "form", "referenceNoiseVariance"].contains(&k.as_str())) {
-        return Err(format!("preset.cpa.{k}: no such option; use axis, teeth, form, referenceNoiseVariance"));
+    let cpa = preset
+        .get("cpa")
+        .and_then(Value::as_object)
+        .ok_or("preset: expected {\"cpa\": {axis, teeth?, form?, referenceNoiseVariance?}}")?;
+    if let Some(k) = cpa
+        .keys()
+        .find(|k| !["axis", "teeth", "form", "referenceNoiseVariance"].contains(&k.as_str()))
+    {
+        return Err(format!(
+            "preset.cpa.{k}: no such option; use axis, teeth, form, referenceNoiseVariance"
+        ));
     }
     let axis = match cpa.get("axis") {
         Some(Value::String(s)) if s == "z" => 0,
@@ -53,18 +69,27 @@ fn apply_preset(spec: &mut Value) -> Result<(), String> {
     };
     let teeth = match cpa.get("teeth") {
         None => 4,
-        Some(v) => v.as_u64().ok_or("preset.cpa.teeth: expected a whole number of rotor teeth")? as usize,
+        Some(v) => {
+            v.as_u64().ok_or("preset.cpa.teeth: expected a whole number of rotor teeth")? as usize
+        }
     };
     let form = match cpa.get("form") {
         None => cascal::cpa::KernelForm::default(),
-        Some(v) => cascal::cpa::KernelForm::parse(v.as_str().unwrap_or(""), "preset.cpa.form").map_err(|e| e.to_string())?,
+        Some(v) => cascal::cpa::KernelForm::parse(v.as_str().unwrap_or(""), "preset.cpa.form")
+            .map_err(|e| e.to_string())?,
     };
     let noise = match cpa.get("referenceNoiseVariance") {
         None => cascal::cpa::THEODOLITE_NOISE_VAR,
-        Some(v) => v.as_f64().ok_or("preset.cpa.referenceNoiseVariance: expected a number (rad²)")?,
+        Some(v) => {
+            v.as_f64().ok_or("preset.cpa.referenceNoiseVariance: expected a number (rad²)")?
+        }
     };
-    let p = cascal::cpa::cpa_preset_form(teeth, axis, form, noise).map_err(|e| format!("preset.cpa.{e}"))?;
-    let stages = spec.get_mut("stages").and_then(Value::as_array_mut).ok_or("stages: expected a non-empty list of stages")?;
+    let p = cascal::cpa::cpa_preset_form(teeth, axis, form, noise)
+        .map_err(|e| format!("preset.cpa.{e}"))?;
+    let stages = spec
+        .get_mut("stages")
+        .and_then(Value::as_array_mut)
+        .ok_or("stages: expected a non-empty list of stages")?;
     let ps = p["stages"].as_array().cloned().unwrap_or_default();
     if stages.len() != ps.len() {
         return Err(format!("stages: expected {} stages for the CPA preset (PTB vs theodolite, CPA vs PTB), found {}", ps.len(), stages.len()));
@@ -85,12 +110,22 @@ fn apply_preset(spec: &mut Value) -> Result<(), String> {
 pub fn cascade(a: CascadeArgs) -> Result<String, String> {
     let mut spec = json_arg(&a.spec)?;
     apply_preset(&mut spec)?;
-    let base = if a.spec.trim_start().starts_with('{') { PathBuf::from(".") } else { Path::new(&a.spec).parent().map(Path::to_path_buf).unwrap_or_default() };
-    let stages = spec.get_mut("stages").and_then(Value::as_array_mut).ok_or("stages: expected a non-empty list of stages")?;
+    let base = if a.spec.trim_start().starts_with('{') {
+        PathBuf::from(".")
+    } else {
+        Path::new(&a.spec).parent().map(Path::to_path_buf).unwrap_or_default()
+    };
+    let stages = spec
+        .get_mut("stages")
+        .and_then(Value::as_array_mut)
+        .ok_or("stages: expected a non-empty list of stages")?;
     for (k, s) in stages.iter_mut().enumerate() {
         let at = format!("stages[{k}]");
         let obj = s.as_object_mut().ok_or(format!("{at}: expected an object"))?;
-        let csv = obj.remove("csv").and_then(|v| v.as_str().map(str::to_string)).ok_or(format!("{at}.csv: expected the CSV file of this stage"))?;
+        let csv = obj
+            .remove("csv")
+            .and_then(|v| v.as_str().map(str::to_string))
+            .ok_or(format!("{at}.csv: expected the CSV file of this stage"))?;
         let path = base.join(&csv);
         let table = read_csv(&path, a.units.as_deref())?;
         let input = columns(&table, &names(obj.get("input"), &format!("{at}.input"))?, &path)?;
@@ -101,7 +136,10 @@ pub fn cascade(a: CascadeArgs) -> Result<String, String> {
         if k == 0 && v.dims() != 1 {
             return Err(format!("{at}.target: expected one column"));
         }
-        obj.insert(key.into(), if k == 0 { json!(v.data()) } else { json!({"dims": v.dims(), "data": v.data()}) });
+        obj.insert(
+            key.into(),
+            if k == 0 { json!(v.data()) } else { json!({"dims": v.dims(), "data": v.data()}) },
+        );
     }
     let request = CascadeRequest::from_json(&spec).map_err(|e| e.to_string())?;
     if let Ok(plan) = request.estimate() {
@@ -109,7 +147,10 @@ pub fn cascade(a: CascadeArgs) -> Result<String, String> {
             if let Some(m) = &s.message {
                 return Err(m.clone());
             }
-            eprintln!("cascal: stages[{k}]: {} rows on the {} engine, about {:.1} s ({})", s.rows, s.engine, s.estimated_seconds, s.reason);
+            eprintln!(
+                "cascal: stages[{k}]: {} rows on the {} engine, about {:.1} s ({})",
+                s.rows, s.engine, s.estimated_seconds, s.reason
+            );
         }
     }
     let cascade = request.fit().map_err(|e| e.to_string())?;
@@ -121,7 +162,11 @@ pub fn cascade(a: CascadeArgs) -> Result<String, String> {
         }
     }
     let last = cascade.last();
-    let engines: Vec<String> = cascade.stages().iter().map(|s| format!("{} ({:.2} s)", s.model.engine(), s.seconds)).collect();
+    let engines: Vec<String> = cascade
+        .stages()
+        .iter()
+        .map(|s| format!("{} ({:.2} s)", s.model.engine(), s.seconds))
+        .collect();
     Ok(format!(
         "fit a {}-stage cascade ({}; engines {}), final stage {} points × {} dims, log marginal likelihood {:.6} -> {}",
         cascade.n_stages(),

@@ -15,7 +15,8 @@ pub struct DemoArgs {
 }
 
 pub fn demo(a: DemoArgs) -> Result<String, String> {
-    let table = parse_csv(DEMO_CSV, "web/demo/bench_vs_reference.csv", &CsvOptions::default()).map_err(|e| e.to_string())?;
+    let table = parse_csv(DEMO_CSV, "web/demo/bench_vs_reference.csv", &CsvOptions::default())
+        .map_err(|e| e.to_string())?;
     let y2 = table.column("y2").ok_or("demo data lacks y2")?.to_vec();
     let y3 = table.column("y3").ok_or("demo data lacks y3")?.to_vec();
     // Calibration mean m(y2) = y2 (thesis §2.4.4); a 2π-periodic kernel for a rotary axis.
@@ -31,10 +32,15 @@ pub fn demo(a: DemoArgs) -> Result<String, String> {
     let hp = model.kernel().to_spec();
     let x = cascal::Points::from_column(y2.clone(), "y2").map_err(|e| e.to_string())?;
     let p = model.predict(&x, false).map_err(|e| e.to_string())?;
-    let raw_rms = (y2.iter().zip(&y3).map(|(a, b)| (b - a).powi(2)).sum::<f64>() / y2.len() as f64).sqrt();
-    let res_rms = (p.mean.iter().zip(&y3).map(|(a, b)| (b - a).powi(2)).sum::<f64>() / y2.len() as f64).sqrt();
+    let raw_rms =
+        (y2.iter().zip(&y3).map(|(a, b)| (b - a).powi(2)).sum::<f64>() / y2.len() as f64).sqrt();
+    let res_rms = (p.mean.iter().zip(&y3).map(|(a, b)| (b - a).powi(2)).sum::<f64>()
+        / y2.len() as f64)
+        .sqrt();
     let grid: Vec<f64> = (0..720).map(|i| i as f64 * std::f64::consts::TAU / 720.0).collect();
-    let pg = model.predict(&cascal::Points::from_column(grid, "grid").map_err(|e| e.to_string())?, false).map_err(|e| e.to_string())?;
+    let pg = model
+        .predict(&cascal::Points::from_column(grid, "grid").map_err(|e| e.to_string())?, false)
+        .map_err(|e| e.to_string())?;
     let max_sigma = pg.variance.iter().fold(0.0f64, |m, v| m.max(v.sqrt()));
     Ok(format!(
         "demo: bench vs reference, {} points | error before calibration {:.3e} rad RMS, residual after {:.3e} rad RMS | \

@@ -48,7 +48,17 @@ pub struct FitArgs {
 pub fn fit(a: FitArgs) -> Result<String, String> {
     let table = read_csv(&a.data, a.units.as_deref())?;
     let x = columns(&table, &a.x, &a.data)?;
-    let y = table.column(&a.y).ok_or_else(|| format!("{}: no column \"{}\" (columns: {})", a.data.display(), a.y, table.columns.join(", ")))?.to_vec();
+    let y = table
+        .column(&a.y)
+        .ok_or_else(|| {
+            format!(
+                "{}: no column \"{}\" (columns: {})",
+                a.data.display(),
+                a.y,
+                table.columns.join(", ")
+            )
+        })?
+        .to_vec();
     let mut req = json!({
         "x": {"dims": x.dims(), "data": x.data()},
         "y": y,
@@ -120,7 +130,10 @@ pub fn predict(a: PredictArgs) -> Result<String, String> {
         Some("cascal.lookup-cascade") => {
             let l = cascal::lookup::LookupCascade::from_json(&file).map_err(at)?;
             if xq.dims() != 1 {
-                return Err(format!("--x: expected one column for a 1-D lookup table, found {}", xq.dims()));
+                return Err(format!(
+                    "--x: expected one column for a 1-D lookup table, found {}",
+                    xq.dims()
+                ));
             }
             cols.push(("mean", l.predict(xq.data())));
         }
@@ -146,13 +159,27 @@ pub fn predict(a: PredictArgs) -> Result<String, String> {
     }
     out.push('\n');
     for i in 0..xq.len() {
-        let row: Vec<String> = xq.row(i).iter().map(|v| v.to_string()).chain(cols.iter().map(|(_, v)| v[i].to_string())).collect();
+        let row: Vec<String> = xq
+            .row(i)
+            .iter()
+            .map(|v| v.to_string())
+            .chain(cols.iter().map(|(_, v)| v[i].to_string()))
+            .collect();
         out.push_str(&row.join(","));
         out.push('\n');
     }
     write_text(&a.out, &out)?;
     match cols.get(1) {
-        Some((_, std)) => Ok(format!("predicted {} points, largest std {:.3e} -> {}", xq.len(), std.iter().fold(0.0f64, |m, v| m.max(*v)), a.out.display())),
-        None => Ok(format!("predicted {} points with a lookup table (no uncertainty) -> {}", xq.len(), a.out.display())),
+        Some((_, std)) => Ok(format!(
+            "predicted {} points, largest std {:.3e} -> {}",
+            xq.len(),
+            std.iter().fold(0.0f64, |m, v| m.max(*v)),
+            a.out.display()
+        )),
+        None => Ok(format!(
+            "predicted {} points with a lookup table (no uncertainty) -> {}",
+            xq.len(),
+            a.out.display()
+        )),
     }
 }

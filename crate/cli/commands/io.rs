@@ -28,7 +28,8 @@ pub fn read_csv(path: &Path, unit: Option<&str>) -> Result<Table, String> {
     if let Some(u) = unit {
         options.default_unit = Some(AngleUnit::parse(u, "--units").map_err(|e| e.to_string())?);
     }
-    let table = parse_csv(&text, &path.display().to_string(), &options).map_err(|e| e.to_string())?;
+    let table =
+        parse_csv(&text, &path.display().to_string(), &options).map_err(|e| e.to_string())?;
     for w in &table.warnings {
         eprintln!("warning: {w}");
     }
@@ -39,7 +40,9 @@ pub fn read_csv(path: &Path, unit: Option<&str>) -> Result<Table, String> {
 pub fn columns(table: &Table, names: &[String], file: &Path) -> Result<cascal::Points, String> {
     let mut cols = Vec::new();
     for n in names {
-        cols.push(table.column(n).ok_or_else(|| format!("{}: no column \"{n}\" (columns: {})", file.display(), table.columns.join(", ")))?);
+        cols.push(table.column(n).ok_or_else(|| {
+            format!("{}: no column \"{n}\" (columns: {})", file.display(), table.columns.join(", "))
+        })?);
     }
     let mut data = Vec::with_capacity(table.rows * names.len());
     for i in 0..table.rows {

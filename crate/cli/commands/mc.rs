@@ -57,7 +57,8 @@ pub struct MergeArgs {
 fn shard_range(spec: &str, first: u64, runs: usize) -> Result<(u64, usize), String> {
     let bad = || format!("--shard: expected k/n with 1 <= k <= n (got \"{spec}\")");
     let (k, n) = spec.split_once('/').ok_or_else(bad)?;
-    let (k, n): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    let (k, n): (usize, usize) =
+        (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
     if k == 0 || k > n {
         return Err(bad());
     }
@@ -77,14 +78,30 @@ fn print_summary(res: &McResult, n1: Option<usize>) {
         n1.map_or(String::new(), |n| format!(", N1 = {n}")),
         res.rejections
     );
-    println!("{:>9} {:>12} {:>12} {:>12} {:>12} {:>9}", "method", "median J", "q25", "q75", "mean", "failures");
+    println!(
+        "{:>9} {:>12} {:>12} {:>12} {:>12} {:>9}",
+        "method", "median J", "q25", "q75", "mean", "failures"
+    );
     for m in 0..res.methods.len() {
         let s = res.summary(m);
-        println!("{:>9} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>9}", res.methods[m].name(), s.median, s.q25, s.q75, s.mean, s.failures);
+        println!(
+            "{:>9} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>9}",
+            res.methods[m].name(),
+            s.median,
+            s.q25,
+            s.q75,
+            s.mean,
+            s.failures
+        );
     }
     for a_ in 0..res.methods.len() {
         for b in a_ + 1..res.methods.len() {
-            println!("{} beats {} in {:.1} % of runs", res.methods[a_].name(), res.methods[b].name(), 100.0 * res.win_rate(a_, b));
+            println!(
+                "{} beats {} in {:.1} % of runs",
+                res.methods[a_].name(),
+                res.methods[b].name(),
+                100.0 * res.win_rate(a_, b)
+            );
         }
     }
 }
@@ -112,8 +129,12 @@ fn flag_error(e: Error) -> Error {
         _ => format!("--{f}"),
     };
     match e {
-        Error::InvalidField { field, expected } => Error::InvalidField { field: flag(field), expected },
-        Error::ShapeMismatch { field, expected, found } => Error::ShapeMismatch { field: flag(field), expected, found },
+        Error::InvalidField { field, expected } => {
+            Error::InvalidField { field: flag(field), expected }
+        }
+        Error::ShapeMismatch { field, expected, found } => {
+            Error::ShapeMismatch { field: flag(field), expected, found }
+        }
         other => other,
     }
 }
@@ -129,7 +150,13 @@ pub fn mc(a: McArgs) -> Result<String, String> {
     opts.n1 = a.n1;
     opts.effort.restarts0 = a.restarts0;
     opts.effort.restarts1 = a.restarts1;
-    opts.methods = a.methods.iter().enumerate().map(|(i, m)| Method::parse(m, &format!("--methods[{i}]"))).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+    opts.methods = a
+        .methods
+        .iter()
+        .enumerate()
+        .map(|(i, m)| Method::parse(m, &format!("--methods[{i}]")))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| e.to_string())?;
     // The core's range checks (n1 against the simulator's limit and the dense-memory budget,
     // runs, first run, restarts, methods), named as the flags they came from.
     opts.validate().map_err(|e| flag_error(e).to_string())?;
@@ -153,5 +180,11 @@ pub fn mc(a: McArgs) -> Result<String, String> {
     for e in res.errors.iter().take(5) {
         eprintln!("cascal mc: {e}");
     }
-    Ok(format!("{} runs in {wall:.1} s ({:.4} s/run wall, {} threads) -> {}", res.runs, wall / res.runs.max(1) as f64, rayon::current_num_threads(), a.out.display()))
+    Ok(format!(
+        "{} runs in {wall:.1} s ({:.4} s/run wall, {} threads) -> {}",
+        res.runs,
+        wall / res.runs.max(1) as f64,
+        rayon::current_num_threads(),
+        a.out.display()
+    ))
 }

@@ -12,7 +12,11 @@ mod psd;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "cascal", version, about = "Cascaded Gaussian-process calibration of precision position sensors")]
+#[command(
+    name = "cascal",
+    version,
+    about = "Cascaded Gaussian-process calibration of precision position sensors"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -92,7 +92,12 @@ fn data_csv(path: &Path) -> Result<AlignmentData, String> {
     let t = read_csv(path, None)?;
     let mut cols: [Vec<f64>; 6] = Default::default();
     for (i, c) in COLUMNS.iter().enumerate() {
-        cols[i] = t.column(c).ok_or_else(|| format!("{}: no column \"{c}\" (columns: {})", path.display(), t.columns.join(", ")))?.to_vec();
+        cols[i] = t
+            .column(c)
+            .ok_or_else(|| {
+                format!("{}: no column \"{c}\" (columns: {})", path.display(), t.columns.join(", "))
+            })?
+            .to_vec();
     }
     AlignmentData::from_columns(cols).map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -110,13 +115,18 @@ fn write_data_csv(path: &Path, d: &AlignmentData) -> Result<(), String> {
 
 pub fn ops(a: OpsArgs) -> Result<String, String> {
     match a.command {
-        OpsCommand::Geometry => Ok(serde_json::to_string_pretty(&OpsGeometry::default().to_json()).unwrap_or_default()),
+        OpsCommand::Geometry => {
+            Ok(serde_json::to_string_pretty(&OpsGeometry::default().to_json()).unwrap_or_default())
+        }
         OpsCommand::Forward { geometry: ga, phi, theta, out } => {
             let g = geometry(&ga)?;
             let pair = |v: &[f64], flag: &str| -> Result<[f64; 2], String> {
                 match v {
                     [z, x] if z.is_finite() && x.is_finite() => Ok([*z, *x]),
-                    _ => Err(format!("{flag}: expected two finite angles z,x in radians, got {} values", v.len())),
+                    _ => Err(format!(
+                        "{flag}: expected two finite angles z,x in radians, got {} values",
+                        v.len()
+                    )),
                 }
             };
             let phi = pair(&phi, "--phi")?;
@@ -126,12 +136,22 @@ pub fn ops(a: OpsArgs) -> Result<String, String> {
             };
             let report = match trace(&g, phi, theta) {
                 Ok(t) => json!({"x": t.x, "y": t.y, "valid": true, "path": t.path}),
-                Err(e) => json!({"x": null, "y": null, "valid": false, "reason": e.failure.to_string(), "path": e.path}),
+                Err(e) => {
+                    json!({"x": null, "y": null, "valid": false, "reason": e.failure.to_string(), "path": e.path})
+                }
             };
-            let gain = optical_gain(&g, phi, GainMethod::Analytic, DEFAULT_MAX_COND).map_err(|e| e.to_string())?;
-            let text = serde_json::to_string_pretty(&json!({"forward": report, "gain": gain})).unwrap_or_default();
+            let gain = optical_gain(&g, phi, GainMethod::Analytic, DEFAULT_MAX_COND)
+                .map_err(|e| e.to_string())?;
+            let text = serde_json::to_string_pretty(&json!({"forward": report, "gain": gain}))
+                .unwrap_or_default();
             let summary = match report["valid"].as_bool() {
-                Some(true) => format!("spot ({:.6e}, {:.6e}) m; det G = {:.6e}, cond {:.3e}", report["x"].as_f64().unwrap_or(0.0), report["y"].as_f64().unwrap_or(0.0), gain.det, gain.cond),
+                Some(true) => format!(
+                    "spot ({:.6e}, {:.6e}) m; det G = {:.6e}, cond {:.3e}",
+                    report["x"].as_f64().unwrap_or(0.0),
+                    report["y"].as_f64().unwrap_or(0.0),
+                    gain.det,
+                    gain.cond
+                ),
                 _ => format!("no spot: {}", report["reason"].as_str().unwrap_or("")),
             };
             match out {
@@ -157,27 +177,51 @@ pub fn ops(a: OpsArgs) -> Result<String, String> {
             }
             write_text(&out, &s)?;
             let zeros = m.det.iter().filter(|d| d.abs() <= 1e-15).count();
-            Ok(format!("det G_opt on {n}x{n}: {zeros} zeros (|det| <= 1e-15), {} failed traces; wrote {}", m.failures.len(), out.display()))
+            Ok(format!(
+                "det G_opt on {n}x{n}: {zeros} zeros (|det| <= 1e-15), {} failed traces; wrote {}",
+                m.failures.len(),
+                out.display()
+            ))
         }
         OpsCommand::Dataset { geometry: ga, spec, out } => {
             let g = geometry(&ga)?;
             let spec = AlignmentSpec::from_json(&json_arg(&spec)?).map_err(|e| e.to_string())?;
             let d = simulate_alignment_data(&g, &spec).map_err(|e| e.to_string())?;
             write_data_csv(&out, &d)?;
-            Ok(format!("{} alignment rows ({} perturbations skipped); wrote {}", d.len(), d.skipped.len(), out.display()))
+            Ok(format!(
+                "{} alignment rows ({} perturbations skipped); wrote {}",
+                d.len(),
+                d.skipped.len(),
+                out.display()
+            ))
         }
         OpsCommand::Fit { data, options, heldout, threshold, out } => {
             let d = data_csv(&data)?;
-            let spec = InverseFitSpec::from_json(&json_arg(&options)?).map_err(|e| e.to_string())?;
+            let spec =
+                InverseFitSpec::from_json(&json_arg(&options)?).map_err(|e| e.to_string())?;
             let (model, ms) = spec.fit(&d).map_err(|e| e.to_string())?;
             let acc = match &heldout {
-                Some(p) => Some(accuracy(&model, &data_csv(p)?, threshold).map_err(|e| format!("{}: {e}", p.display()))?),
+                Some(p) => Some(
+                    accuracy(&model, &data_csv(p)?, threshold)
+                        .map_err(|e| format!("{}: {e}", p.display()))?,
+                ),
                 None => None,
             };
             let text = serde_json::to_string_pretty(&json!({"model": model.describe(), "fitTimeMs": ms, "trainingRows": d.len(), "accuracy": acc})).unwrap_or_default();
             write_text(&out, &text)?;
-            let acc_s = acc.map(|a| format!("; held-out relative RMS {:.4} where |cos phi_x| >= {threshold} ({} rows)", a.relative_rms_well_conditioned, a.rows_well_conditioned)).unwrap_or_default();
-            Ok(format!("fitted F̂ on {} rows in {ms:.0} ms{acc_s}; wrote {}", d.len(), out.display()))
+            let acc_s = acc
+                .map(|a| {
+                    format!(
+                        "; held-out relative RMS {:.4} where |cos phi_x| >= {threshold} ({} rows)",
+                        a.relative_rms_well_conditioned, a.rows_well_conditioned
+                    )
+                })
+                .unwrap_or_default();
+            Ok(format!(
+                "fitted F̂ on {} rows in {ms:.0} ms{acc_s}; wrote {}",
+                d.len(),
+                out.display()
+            ))
         }
     }
 }

@@ -39,27 +39,61 @@ fn column(base: &Path, v: &Value, name_key: &str) -> Result<Vec<f64>, String> {
     let file = relative(base, v["csv"].as_str().ok_or("csv: expected a file name")?);
     let table = read_csv(&file, None)?;
     let name = v[name_key].as_str().ok_or_else(|| format!("{name_key}: expected a column name"))?;
-    Ok(table.column(name).ok_or_else(|| format!("{}: no column \"{name}\" (columns: {})", file.display(), table.columns.join(", ")))?.to_vec())
+    Ok(table
+        .column(name)
+        .ok_or_else(|| {
+            format!(
+                "{}: no column \"{name}\" (columns: {})",
+                file.display(),
+                table.columns.join(", ")
+            )
+        })?
+        .to_vec())
 }
 
 pub fn psd(a: PsdArgs) -> Result<String, String> {
     let spec = read_json(&a.spec)?;
     let options = spec.get("options").cloned().unwrap_or(Value::Null);
     let (out, summary) = if let Some(k) = spec.get("kernel") {
-        let freqs = points_from_json(spec.get("freqs").ok_or("freqs: expected the frequencies")?, "freqs").map_err(e)?;
+        let freqs =
+            points_from_json(spec.get("freqs").ok_or("freqs: expected the frequencies")?, "freqs")
+                .map_err(e)?;
         let one_sided = options.get("oneSided").and_then(Value::as_bool).unwrap_or(true);
         let dx = options.get("dx").and_then(Value::as_f64).map(|d| vec![d]);
         let s = kernel_psd(k, &freqs, &KernelPsdOptions { one_sided, dx }).map_err(e)?;
-        let lines: Vec<Value> = s.lines.iter().map(|l| json!({"freq": l.freq, "power": l.power})).collect();
-        let summary = format!("kernel PSD at {} frequencies, variance {:.4e}, {} lines", freqs.len(), s.variance, lines.len());
-        (json!({"freq": freqs.data(), "psd": s.psd, "lines": lines, "variance": s.variance}), summary)
+        let lines: Vec<Value> =
+            s.lines.iter().map(|l| json!({"freq": l.freq, "power": l.power})).collect();
+        let summary = format!(
+            "kernel PSD at {} frequencies, variance {:.4e}, {} lines",
+            freqs.len(),
+            s.variance,
+            lines.len()
+        );
+        (
+            json!({"freq": freqs.data(), "psd": s.psd, "lines": lines, "variance": s.variance}),
+            summary,
+        )
     } else if let Some(sig) = spec.get("signal") {
-        let x = if sig.is_object() { column(&a.spec, sig, "column")? } else { f64_list(sig, "signal").map_err(e)? };
+        let x = if sig.is_object() {
+            column(&a.spec, sig, "column")?
+        } else {
+            f64_list(sig, "signal").map_err(e)?
+        };
         let pg = spec.get("estimator").and_then(Value::as_str) == Some("periodogram");
         let o = estimator_options(&options, pg).map_err(e)?;
         let s = if pg { periodogram(&x, &o) } else { welch(&x, &o) }.map_err(e)?;
         let c = cumulative_power(&s.freq, &s.psd, None).map_err(e)?;
-        (json!({"freq": s.freq, "psd": s.psd, "totalPower": c.total}), format!("{} of {} samples: {} bins, P_t {:.4e}, RMS {:.4e}", if pg { "periodogram" } else { "welch" }, x.len(), s.freq.len(), c.total, c.rms))
+        (
+            json!({"freq": s.freq, "psd": s.psd, "totalPower": c.total}),
+            format!(
+                "{} of {} samples: {} bins, P_t {:.4e}, RMS {:.4e}",
+                if pg { "periodogram" } else { "welch" },
+                x.len(),
+                s.freq.len(),
+                c.total,
+                c.rms
+            ),
+        )
     } else if let Some(m) = spec.get("model") {
         let model_json = match m {
             Value::String(p) => read_json(&relative(&a.spec, p))?,
@@ -69,7 +103,8 @@ pub fn psd(a: PsdArgs) -> Result<String, String> {
         let (grid, dx) = if let Some(t) = spec.get("trajectory") {
             let traj = if t.get("csv").is_some() {
                 let tt = column(&a.spec, t, "t")?;
-                let cols = t["x"].as_array().ok_or("trajectory.x: expected a list of column names")?;
+                let cols =
+                    t["x"].as_array().ok_or("trajectory.x: expected a list of column names")?;
                 let mut xs = Vec::new();
                 for c in cols {
                     xs.push(column(&a.spec, &json!({"csv": t["csv"], "c": c}), "c")?);
@@ -80,13 +115,22 @@ pub fn psd(a: PsdArgs) -> Result<String, String> {
                         data.push(c[i]);
                     }
                 }
-                Trajectory::new(tt, cascal::Points::new(data, xs.len(), "trajectory.x").map_err(e)?, "trajectory").map_err(e)?
+                Trajectory::new(
+                    tt,
+                    cascal::Points::new(data, xs.len(), "trajectory.x").map_err(e)?,
+                    "trajectory",
+                )
+                .map_err(e)?
             } else {
                 Trajectory::from_json(t, "trajectory").map_err(e)?
             };
             (traj.x.clone(), traj.dt)
         } else {
-            let g = points_from_json(spec.get("grid").ok_or("grid: expected grid points (or a trajectory)")?, "grid").map_err(e)?;
+            let g = points_from_json(
+                spec.get("grid").ok_or("grid: expected grid points (or a trajectory)")?,
+                "grid",
+            )
+            .map_err(e)?;
             let dx = match options.get("dx").and_then(Value::as_f64) {
                 Some(d) => d,
                 None => grid_spacing(&g, "grid").map_err(e)?,
@@ -96,10 +140,23 @@ pub fn psd(a: PsdArgs) -> Result<String, String> {
         let (opts, _) = uncertainty_options(&options, Some(dx), &[]).map_err(e)?;
         let cov = Covariance::from_model(&model, &grid, opts.include_noise).map_err(e)?;
         let u = uncertainty_psd(&cov, &opts).map_err(e)?;
-        let summary = format!("uncertainty PSD on {} points ({}): P_t {:.4e}, RMS {:.4e}{}", grid.len(), if u.stderr.is_some() { "Monte Carlo" } else { "exact" }, u.total_power, u.total_power.sqrt(), u.jitter.map_or(String::new(), |j| format!(", jitter {j:.1e}")));
-        (json!({"freq": u.freq, "psd": u.psd, "stderr": u.stderr, "totalPower": u.total_power, "jitter": u.jitter, "noiseVariance": u.noise_variance}), summary)
+        let summary = format!(
+            "uncertainty PSD on {} points ({}): P_t {:.4e}, RMS {:.4e}{}",
+            grid.len(),
+            if u.stderr.is_some() { "Monte Carlo" } else { "exact" },
+            u.total_power,
+            u.total_power.sqrt(),
+            u.jitter.map_or(String::new(), |j| format!(", jitter {j:.1e}"))
+        );
+        (
+            json!({"freq": u.freq, "psd": u.psd, "stderr": u.stderr, "totalPower": u.total_power, "jitter": u.jitter, "noiseVariance": u.noise_variance}),
+            summary,
+        )
     } else {
-        return Err(format!("{}: expected a spec with \"kernel\", \"signal\" or \"model\"", a.spec.display()));
+        return Err(format!(
+            "{}: expected a spec with \"kernel\", \"signal\" or \"model\"",
+            a.spec.display()
+        ));
     };
     let text = if a.out.extension().and_then(|x| x.to_str()) == Some("json") {
         serde_json::to_string_pretty(&out).map_err(|x| x.to_string())?
