@@ -1,8 +1,15 @@
 //! cascal — cascaded Gaussian-process calibration of precision position sensors.
 //!
 //! The core (everything but [`wasm`]) knows nothing of JavaScript; the wasm binding layer and
-//! the CLI are thin shells over it. Thesis equation numbers in comments refer to
-//! `../shared/seed/000_fe9b9775e1fb6a2f.txt`.
+//! the CLI are thin shells over it. Equation, section and appendix numbers in comments refer to
+//! E. Deniz, *Enhancing Sensor Calibration through Gaussian Process Regression: Applied to
+//! Coarse Pointing Assemblies for Optical Satellite Communication*, MSc thesis, Eindhoven
+//! University of Technology, 2023 ("the thesis").
+
+// `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops mirror the equations, which index several arrays by the same k.
+#![allow(clippy::needless_range_loop)]
 
 pub mod cascade;
 pub mod clock;

@@ -12,6 +12,7 @@ use cascal::spec::FitRequest;
 use cascal::Points;
 use common::*;
 use serde_json::json;
+use std::f64::consts::TAU;
 
 const LN_2PI: f64 = 1.8378770664093453;
 
@@ -148,7 +149,7 @@ fn lml_specs() -> Vec<(serde_json::Value, usize)> {
         ),
         (
             json!({"type": "product", "factors": [
-            {"type": "periodic", "dims": [0, 1], "period": 6.283185307179586, "lengthscale": [1.1, 0.9], "variance": 0.7, "fixed": ["period"]},
+            {"type": "periodic", "dims": [0, 1], "period": TAU, "lengthscale": [1.1, 0.9], "variance": 0.7, "fixed": ["period"]},
             {"type": "linear", "dims": [2, 3], "lengthscale": [0.8, 1.2]}]}),
             4,
         ),

@@ -2,7 +2,6 @@
 //! (Figure C.4), on synthetic signals with amplitude, offset and phase errors.
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-#[allow(dead_code)]
 mod common;
 
 use cascal::hall::*;
@@ -159,14 +158,8 @@ fn per_tooth_statistics_recover_the_mean_curve_and_the_99_band() {
         assert_eq!(s.count[b], members.len());
     }
     // The tooth means recover the offsets (the sin 2ψ term averages out over a tooth).
-    for t in 0..131 {
-        common::assert_close(
-            s.tooth_mean[t].unwrap(),
-            offsets[t],
-            0.0,
-            1e-3,
-            &format!("tooth {t}"),
-        );
+    for (t, &offset) in offsets.iter().enumerate() {
+        common::assert_close(s.tooth_mean[t].unwrap(), offset, 0.0, 1e-3, &format!("tooth {t}"));
     }
     common::assert_close(
         s.rms,

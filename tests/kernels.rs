@@ -7,6 +7,7 @@ mod common;
 use cascal::kernels::{kernel_matrix_symmetric, parse_kernel, KernelExt};
 use common::*;
 use serde_json::json;
+use std::f64::consts::{FRAC_PI_2, TAU};
 
 /// Every kernel shape the engine must differentiate: each leaf, ARD, masks, fixed
 /// parameters, sums, products and nesting.
@@ -28,11 +29,11 @@ fn specs() -> Vec<serde_json::Value> {
             {"type": "matern52", "dims": [1], "variance": 0.6, "lengthscale": 1.1},
             {"type": "white", "variance": 0.01}]}),
         json!({"type": "product", "factors": [
-            {"type": "periodic", "dims": [0], "period": 1.5707963267948966, "lengthscale": 0.8, "variance": 0.5, "fixed": ["period"]},
-            {"type": "periodic", "dims": [0, 1], "period": 6.283185307179586, "lengthscale": [1.0, 1.2]}]}),
+            {"type": "periodic", "dims": [0], "period": FRAC_PI_2, "lengthscale": 0.8, "variance": 0.5, "fixed": ["period"]},
+            {"type": "periodic", "dims": [0, 1], "period": TAU, "lengthscale": [1.0, 1.2]}]}),
         // thesis eq. (4.19): periodic(φ) × linear(x_ops)
         json!({"type": "product", "factors": [
-            {"type": "periodic", "dims": [0, 1], "period": 6.283185307179586, "lengthscale": [1.1, 0.9], "variance": 0.7, "fixed": ["period"]},
+            {"type": "periodic", "dims": [0, 1], "period": TAU, "lengthscale": [1.1, 0.9], "variance": 0.7, "fixed": ["period"]},
             {"type": "linear", "dims": [2, 3], "lengthscale": [0.8, 1.2]}]}),
         json!({"type": "sum", "terms": [
             {"type": "product", "factors": [{"type": "constant", "value": 0.7}, {"type": "matern32", "lengthscale": [0.9, 0.6]}]},
@@ -118,8 +119,8 @@ fn theta_is_log_of_free_values_and_round_trips() {
 #[test]
 fn composite_paths_name_every_hyperparameter() {
     let spec = json!({"type": "product", "factors": [
-        {"type": "periodic", "dims": [0], "period": 1.5707963267948966, "lengthscale": [0.8], "variance": 1e-4, "fixed": ["period"]},
-        {"type": "periodic", "dims": [0, 1], "period": 6.283185307179586, "lengthscale": [1.0, 1.0]}]});
+        {"type": "periodic", "dims": [0], "period": FRAC_PI_2, "lengthscale": [0.8], "variance": 1e-4, "fixed": ["period"]},
+        {"type": "periodic", "dims": [0, 1], "period": TAU, "lengthscale": [1.0, 1.0]}]});
     let k = parse_kernel(&spec).unwrap();
     let paths: Vec<String> = k.hyperparameter_list().into_iter().map(|h| h.path).collect();
     assert_eq!(

@@ -162,8 +162,7 @@ fn angle_columns_spanning_more_than_two_turns_are_warned_about() {
     // "t" is not an angle column (not a known name, no declared unit): no warning for it
     assert!(t.warnings.iter().all(|w| !w.contains("\"t\"")));
     // declared in degrees, the same data is fine; the values are kept as read either way
-    let mut o = CsvOptions::default();
-    o.default_unit = Some(AngleUnit::Deg);
+    let mut o = CsvOptions { default_unit: Some(AngleUnit::Deg), ..CsvOptions::default() };
     let t2 = parse_csv(&text, "bench.csv", &o).unwrap();
     assert!(t2.warnings.is_empty(), "{:?}", t2.warnings);
     assert_eq!(t.column("ptb_z").unwrap()[35], 350.0);

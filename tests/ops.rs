@@ -3,7 +3,6 @@
 //! closed loop.
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-#[allow(dead_code)]
 mod common;
 
 use cascal::ops::gain::{det2, CENTRAL_STEP};
@@ -178,6 +177,7 @@ fn gain_has_the_closed_form_singular_values_2l_and_2l_cos() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)] // (G·F)_rc written out as in the matrix product
 fn determinant_vanishes_exactly_at_zenith_and_nadir() {
     let g = OpsGeometry::default();
     let (pz, px) = (grid(64), grid(64));
@@ -421,8 +421,7 @@ fn ols_fourier_inverse_recovers_f_opt_on_held_out_orientations() {
 #[test]
 fn gp_inverse_with_the_thesis_kernel_recovers_f_opt() {
     let (train, heldout, _) = train_and_heldout();
-    let mut o = GpInverseOptions::default();
-    o.target = FourierTarget::Gain;
+    let o = GpInverseOptions { target: FourierTarget::Gain, ..GpInverseOptions::default() };
     let t0 = cascal::clock::now();
     let m = InverseModel::fit_gp(&train, &o).unwrap();
     let ms = 1e3 * (cascal::clock::now() - t0);

@@ -15,7 +15,7 @@ use cascal::spectra::*;
 use cascal::Points;
 use common::{assert_close, lcg};
 use serde_json::{json, Value};
-use std::f64::consts::PI;
+use std::f64::consts::{PI, TAU};
 
 const FIXTURE: &str = include_str!("fixtures/scipy_spectra.json");
 
@@ -242,9 +242,7 @@ fn closed_form_spectra_invert_to_their_kernels() {
 
 #[test]
 fn periodic_line_spectrum_is_exact() {
-    for (ls, p, var) in
-        [(1.0, 1.5, 2.0), (0.05, 0.7, 1e-4), (3.0, 6.283185307179586, 1.0), (0.01, 1.0, 1.0)]
-    {
+    for (ls, p, var) in [(1.0, 1.5, 2.0), (0.05, 0.7, 1e-4), (3.0, TAU, 1.0), (0.01, 1.0, 1.0)] {
         let spec = json!({"type": "periodic", "variance": var, "lengthscale": ls, "period": p});
         let k = parse_kernel(&spec).unwrap();
         let s = kernel_psd(
@@ -522,6 +520,7 @@ fn exact_expectation_matches_a_direct_sum() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)] // bin l of three spectra side by side
 fn monte_carlo_converges_to_the_exact_psd() {
     // Case 3.1 with N = 20 observations, M_C = 1000 (Algorithm 2)
     let cov = case3_cov(&equidistant(20), true);

@@ -12,7 +12,7 @@ use cascal::Points;
 use common::{assert_close, lcg, points};
 use faer::Mat;
 use serde_json::json;
-use std::f64::consts::PI;
+use std::f64::consts::{PI, TAU};
 
 /// The thesis's stage-1 kernel (eq. 4.32) for axis 0 with n = 4 teeth.
 fn cpa_kernel(ls_h: f64, ls_l: [f64; 2]) -> Box<dyn Kernel> {
@@ -193,8 +193,8 @@ fn matches_the_dense_gp() {
             diff_rms <= 0.01 * err_rms,
             "mean: structured vs dense RMS {diff_rms:e}, dense error RMS {err_rms:e}"
         );
-        for i in 0..xq.len() {
-            assert_close(var[i].sqrt(), p.variance[i].sqrt(), 0.01, 0.0, &format!("std at {i}"));
+        for (i, v) in var.iter().enumerate() {
+            assert_close(v.sqrt(), p.variance[i].sqrt(), 0.01, 0.0, &format!("std at {i}"));
         }
         let std_rel = (0..xq.len())
             .map(|i| (var[i].sqrt() / p.variance[i].sqrt() - 1.0).abs())
@@ -351,12 +351,12 @@ fn falls_back_to_dense_without_the_structure() {
     let cases = [
         (json!({"type": "se", "lengthscale": 1.0}), "\"se\""),
         (
-            json!({"type": "sum", "terms": [{"type": "periodic", "period": 6.283185307179586, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0]}}, {"type": "se", "lengthscale": 1.0}]}),
+            json!({"type": "sum", "terms": [{"type": "periodic", "period": TAU, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0]}}, {"type": "se", "lengthscale": 1.0}]}),
             "\"se\"",
         ),
-        (json!({"type": "periodic", "period": 6.283185307179586}), "free period"),
+        (json!({"type": "periodic", "period": TAU}), "free period"),
         (
-            json!({"type": "periodic", "period": 6.283185307179586, "fixed": ["period"]}),
+            json!({"type": "periodic", "period": TAU, "fixed": ["period"]}),
             "lengthscale lower bound",
         ),
     ];

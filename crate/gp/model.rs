@@ -826,7 +826,7 @@ fn dense_cross_validate(m: &DenseGp, folds: usize, seed: u64) -> Result<CrossVal
     };
     let (mut sq_total, mut fold_rms) = (0.0, Vec::with_capacity(folds));
     for f in 0..folds {
-        let (held, kept): (Vec<(usize, usize)>, Vec<(usize, usize)>) =
+        let (held, kept): (Vec<_>, Vec<_>) =
             order.iter().copied().enumerate().partition(|(i, _)| i % folds == f);
         let held: Vec<usize> = held.into_iter().map(|(_, r)| r).collect();
         let kept: Vec<usize> = kept.into_iter().map(|(_, r)| r).collect();

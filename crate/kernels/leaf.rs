@@ -76,7 +76,7 @@ impl LeafCore {
 
     pub fn bounds(&self, out: &mut Vec<(f64, f64)>) {
         for p in self.params.iter().filter(|p| !p.fixed) {
-            out.extend(std::iter::repeat((p.bounds.0.ln(), p.bounds.1.ln())).take(p.values.len()));
+            out.extend(std::iter::repeat_n((p.bounds.0.ln(), p.bounds.1.ln()), p.values.len()));
         }
     }
 

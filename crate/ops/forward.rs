@@ -4,6 +4,7 @@
 //! the spot in the sensor's in-plane axes. The same trace carries the derivatives of the spot
 //! with respect to the PTB angles, which at Δθ* = 0 is the optical gain G_opt (eq. 4.7).
 
+use super::gain::Mat2;
 use super::geometry::OpsGeometry;
 use super::kinematics::{azimuth_mirror, elevation_mirror, ptb_mirror, static_mirror, PlaneWorld};
 use super::trace::{hit_mirror, intersect, reflect, Plane, Ray, TraceFailure, TANGENTS};
@@ -57,7 +58,7 @@ fn trace_inner(
     phi: [f64; 2],
     theta: [f64; 2],
     path: &mut Vec<PathPoint>,
-) -> Result<(f64, f64, [[f64; 2]; 2], f64), TraceFailure> {
+) -> Result<(f64, f64, Mat2, f64), TraceFailure> {
     let stat = static_mirror(g);
     let az = azimuth_mirror(g, phi[0]);
     let el = elevation_mirror(g, phi[0], phi[1]);

@@ -172,8 +172,7 @@ impl InverseModel {
             x.extend_from_slice(&[data.phi_z[i], data.phi_x[i], regressor[0], regressor[1]]);
         }
         let x = Points::new(x, 4, "data")?;
-        let fit_options =
-            FitOptions { optimize: options.optimize.clone(), ..FitOptions::default() };
+        let fit_options = FitOptions { optimize: options.optimize, ..FitOptions::default() };
         let targets: [Vec<f64>; 2] = if inverse {
             [
                 data.dtheta_z.iter().map(|v| v * ANGLE_SCALE).collect(),

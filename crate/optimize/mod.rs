@@ -75,13 +75,16 @@ struct Reparam<'a> {
     scale: f64,
 }
 
+/// One evaluation: the point θ, the cost f(θ) and its gradient ∇f(θ).
+type Evaluation = (Vec<f64>, f64, Vec<f64>);
+
 /// What a start has seen, kept outside the problem that argmin's executor consumes.
 #[derive(Default)]
 struct Tracker {
     /// Recent evaluations (theta, f, ∇f), newest last: cost and gradient at the same point
     /// cost one evaluation, and so does the solver's return to a line-search trial point
     /// that was not the last one.
-    cache: RefCell<Vec<(Vec<f64>, f64, Vec<f64>)>>,
+    cache: RefCell<Vec<Evaluation>>,
     best: RefCell<Option<(Vec<f64>, f64)>>,
     evaluations: RefCell<usize>,
     failures: RefCell<usize>,

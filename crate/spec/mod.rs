@@ -55,7 +55,7 @@ pub fn points_from_json(v: &Value, field: &str) -> Result<Points> {
             let dims = o
                 .get("dims")
                 .and_then(Value::as_u64)
-                .filter(|&d| d >= 1 && d < 1 << 16)
+                .filter(|&d| (1..1 << 16).contains(&d))
                 .ok_or_else(|| Error::field(format!("{field}.dims"), "a positive integer"))?
                 as usize;
             let data = f64_list(

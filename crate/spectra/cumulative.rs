@@ -7,6 +7,7 @@
 //!   with scipy's one-sided doubling this is Parseval's sum (for the boxcar periodogram it is
 //!   exactly the mean square of the signal).
 //! - `Trapezoid`: for PSD models on arbitrary (e.g. logarithmic) grids.
+//!
 //! The default is `Bins` for a uniform grid from 0, `Trapezoid` otherwise; the rule used is
 //! reported.
 

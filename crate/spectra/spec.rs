@@ -9,7 +9,7 @@ use serde_json::{Map, Value};
 
 fn count(v: &Value, field: &str) -> Result<usize> {
     v.as_u64()
-        .filter(|&n| n >= 1 && n <= 1 << 26)
+        .filter(|&n| (1..=1 << 26).contains(&n))
         .map(|n| n as usize)
         .ok_or_else(|| Error::field(field, "a positive whole number"))
 }

@@ -150,7 +150,7 @@ impl Covariance {
 /// Δx of an equally spaced 1-D grid (errors name the first point out of step).
 pub fn grid_spacing(grid: &Points, field: &str) -> Result<f64> {
     if grid.dims() != 1 {
-        return Err(Error::field(format!("{field}"), "a 1-D equally spaced grid, or give options.dx (the sample spacing) for a multi-dimensional path"));
+        return Err(Error::field(field, "a 1-D equally spaced grid, or give options.dx (the sample spacing) for a multi-dimensional path"));
     }
     let m = grid.len();
     if m < 2 {

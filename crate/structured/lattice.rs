@@ -11,6 +11,7 @@
 //! - any quadratic form ψ(x)ᵀ W ψ(x) (the predictive variance) or linear form wᵀψ(x) (the
 //!   mean) as a trigonometric polynomial with O(box) coefficients, evaluated at Q points by
 //!   one matmul of tables, O(Q · box) instead of O(Q M²).
+//!
 //! Every sum is the same sum in another order; nothing is approximated.
 //!
 //! Coefficient boxes store the last dimension's non-negative half only: the functions are

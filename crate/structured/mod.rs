@@ -13,6 +13,7 @@
 //! - ∂LML/∂ln λ_m = ½ v_m²/σ⁴ − ½ (1 − (A⁻¹)_mm)   (R&W eq. 5.9 with ∂C/∂λ_m = φ_m φ_mᵀ)
 //! - ∂LML/∂ln σ² = ½ σ² αᵀα − ½ σ² tr C⁻¹, αᵀα = (rᵀr − 2gᵀv/σ² + vᵀ(A − I)v/σ²)/σ⁴,
 //!   tr C⁻¹ = (N − K + tr A⁻¹)/σ²,
+//!
 //! so GᵀG, Gᵀr and rᵀr (O(N K²), independent of θ) are computed once and every LML+gradient
 //! evaluation costs O(K³). Posterior weights: mean E v/σ² (Φ block), covariance E (A⁻¹)_ΦΦ E,
 //! so the predictive variance at x is ψᵀ (A⁻¹)_ΦΦ ψ with ψ = E φ(x).
@@ -623,7 +624,7 @@ impl FourierGp {
 /// above with M₀ features has a propagated covariance of numerical rank far below M₀ once its
 /// data pinned most directions down; this keeps K = M + R' of the next stage small.
 pub fn compress_factor(f: &Mat<f64>, rel_tol: f64) -> Result<Mat<f64>> {
-    if !(rel_tol >= 0.0 && rel_tol < 1.0) {
+    if !(0.0..1.0).contains(&rel_tol) {
         return Err(Error::field("relTol", format!("a number in [0, 1) (got {rel_tol})")));
     }
     let r = f.ncols();

@@ -279,10 +279,8 @@ pub fn temporal_psd_js(
                 "absent: the trajectory's Δt is the sample spacing",
             )));
         }
-        let grid = JsValue::from(object(&[
-            ("data", f64s(traj.x.data())),
-            ("dims", JsValue::from(traj.x.dims() as u32)),
-        ]));
+        let grid =
+            object(&[("data", f64s(traj.x.data())), ("dims", JsValue::from(traj.x.dims() as u32))]);
         let mut opts = o.clone();
         if let Some(m) = opts.as_object_mut() {
             m.insert("dx".into(), Value::from(traj.dt));

@@ -8,9 +8,18 @@
 //! `--serial` runs single-threaded (seconds per run on one core). `--coverage` measures the
 //! cascade's honest 99 % band instead (see [`coverage`]).
 
-use cascal::simulate::{monte_carlo_case2, monte_carlo_case2_parallel, Case, McOptions};
+// Native only (rayon, all cores); on wasm32 the bench is an empty program.
+#![cfg_attr(target_arch = "wasm32", allow(unused))]
+
+#[cfg(not(target_arch = "wasm32"))]
+use cascal::simulate::monte_carlo_case2_parallel;
+use cascal::simulate::{monte_carlo_case2, Case, McOptions};
 use std::time::Instant;
 
+#[cfg(target_arch = "wasm32")]
+fn main() {}
+
+#[cfg(not(target_arch = "wasm32"))]
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let get = |k: &str| args.iter().position(|a| a == k).and_then(|i| args.get(i + 1)).cloned();
@@ -83,6 +92,7 @@ fn main() {
 /// Per mode: mean and worst per-seed coverage (the floor: ≥ 95 % in the default mode "full"),
 /// runs below 95 %, and the median ratio of the band's RMS σ to the actual error's RMS (a
 /// band much wider than the error shows as a large ratio).
+#[cfg(not(target_arch = "wasm32"))]
 fn coverage(opts: &McOptions, seeds: &[u64]) {
     use cascal::cascade::Propagation;
     use cascal::simulate::{band_coverage_run, run_seed, simulate_case2, Method, Z99};
@@ -151,7 +161,7 @@ fn parts(opts: &McOptions) {
     use cascal::simulate::{evaluate_run, run_seed, simulate_case2, Method};
     let mut t_sim = 0.0;
     let mut t_grid = 0.0;
-    let mut t_m = vec![0.0; 4];
+    let mut t_m = [0.0; 4];
     let methods = [
         vec![Method::Gp(Propagation::Full)],
         vec![Method::Gp(Propagation::Full), Method::Gp(Propagation::None)],

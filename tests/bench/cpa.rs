@@ -15,6 +15,11 @@ use cascal::cascade::Propagation;
 use cascal::cpa::{calibrate_axis, simulate_cpa, CpaFitOptions, CpaLookup, CpaOptions, KernelForm};
 use std::time::Instant;
 
+/// One row of the accuracy table: (kernel form, propagation mode, axis).
+type Cell = (KernelForm, Propagation, usize);
+/// The RMS errors of one seed: (held-out, training, lookup held-out).
+type SeedRms = (f64, f64, f64);
+
 fn optimize(restarts: usize, max_iter: u64, seed: u64) -> Option<serde_json::Value> {
     Some(serde_json::json!({"restarts": restarts, "maxIter": max_iter, "seed": seed}))
 }
@@ -98,8 +103,8 @@ fn main() {
     let restarts = env_num("CPA_RESTARTS", 0) as usize;
     let reference = fitcpa_reference();
     // (form, mode, axis) → per seed (held-out, training, lookup held-out)
-    let mut table: Vec<((KernelForm, Propagation, usize), Vec<(f64, f64, f64)>)> = Vec::new();
-    let mut coverage: Vec<((KernelForm, Propagation, usize), f64)> = Vec::new();
+    let mut table: Vec<(Cell, Vec<SeedRms>)> = Vec::new();
+    let mut coverage: Vec<(Cell, f64)> = Vec::new();
     let mut worst_vs_reference: Option<f64> = None;
     println!("seed axis form     mode   columns+rank  fit s (stage0/prop/stage1/cv)  evals   train RMS   held RMS    5-fold CV   lookup held  uncal held  θ");
     for &seed in &seeds {
@@ -337,10 +342,10 @@ fn speed(seed: u64, n1: usize, teeth: usize, max_iter: u64) {
         calibrate_axes(&sim.stage0.ptb, th, &sim.stage1.cpa, &sim.stage1.ptb, &opts).unwrap();
     });
     let (ser_min, ser_med) = time(&|| {
-        for axis in 0..2 {
+        for (axis, &t) in th.iter().enumerate() {
             calibrate_axis(
                 &sim.stage0.ptb,
-                th[axis],
+                t,
                 &sim.stage1.cpa,
                 &sim.stage1.ptb,
                 &CpaFitOptions { axis, ..opts.clone() },

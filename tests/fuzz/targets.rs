@@ -32,8 +32,11 @@ pub const FUZZ_DENSE_BUDGET: u64 = 256 << 20;
 /// only conditioned: one O(N³) factorisation).
 const MAX_OPTIMIZED_POINTS: usize = 200;
 
+/// A fuzz target: its name and the function that runs one input.
+pub type Target = (&'static str, fn(&[u8]));
+
 /// Every target by name, for the corpus replay.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[Target] = &[
     ("csv", csv),
     ("kernel_spec", kernel_spec),
     ("gp_model", gp_model),
