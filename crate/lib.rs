@@ -12,7 +12,6 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod cascade;
-pub mod clock;
 pub mod cpa;
 pub mod error;
 pub mod gp;
@@ -23,6 +22,7 @@ pub mod linalg;
 pub mod lookup;
 pub mod ops;
 pub mod optimize;
+pub mod platform;
 pub mod points;
 pub mod simulate;
 pub mod spec;

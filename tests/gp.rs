@@ -397,3 +397,20 @@ fn bad_fit_requests_name_the_field() {
         assert_eq!(f, field, "{patch}: {e}");
     }
 }
+
+/// The platform clock advances on both targets (natively `Instant`, on wasm32
+/// `performance.now()` with no set-up by the binding layer): a busy loop between two readings
+/// takes time.
+#[test]
+fn platform_clock_advances_over_a_busy_loop() {
+    let t0 = cascal::platform::now();
+    let mut acc = 0.0_f64;
+    for i in 0..2_000_000u32 {
+        acc = std::hint::black_box(acc + (i as f64).sqrt().sin());
+    }
+    let t1 = cascal::platform::now();
+    assert!(acc.is_finite());
+    assert!(t0.is_finite() && t0 >= 0.0, "now() = {t0}");
+    // seconds, not milliseconds: the loop takes well under a minute anywhere
+    assert!(t1 > t0 && t1 - t0 < 60.0, "now() before {t0}, after {t1}");
+}

@@ -387,9 +387,9 @@ fn ols_fourier_inverse_recovers_f_opt_on_held_out_orientations() {
         (FourierTarget::InverseOverCos, 0.05),
         (FourierTarget::Inverse, f64::INFINITY),
     ] {
-        let t0 = cascal::clock::now();
+        let t0 = cascal::platform::now();
         let m = InverseModel::fit_fourier(&train, [3, 3], target).unwrap();
-        let ms = 1e3 * (cascal::clock::now() - t0);
+        let ms = 1e3 * (cascal::platform::now() - t0);
         let a = accuracy(&m, &heldout, 0.3).unwrap();
         // F̂ against the true F_opt at the held-out orientations with |cos φx| ≥ 0.3.
         let mut worst: f64 = 0.0;
@@ -422,9 +422,9 @@ fn ols_fourier_inverse_recovers_f_opt_on_held_out_orientations() {
 fn gp_inverse_with_the_thesis_kernel_recovers_f_opt() {
     let (train, heldout, _) = train_and_heldout();
     let o = GpInverseOptions { target: FourierTarget::Gain, ..GpInverseOptions::default() };
-    let t0 = cascal::clock::now();
+    let t0 = cascal::platform::now();
     let m = InverseModel::fit_gp(&train, &o).unwrap();
-    let ms = 1e3 * (cascal::clock::now() - t0);
+    let ms = 1e3 * (cascal::platform::now() - t0);
     let a = accuracy(&m, &heldout, 0.3).unwrap();
     println!(
         "GP periodic x linear, target gain: relative RMS {:.4} where |cos phi_x| >= 0.3, {:?} near the singularities; fit {ms:.0} ms on {} rows\n{}",

@@ -339,7 +339,7 @@ impl Cascade {
         let n_stages = stages.len();
         let mut fitted: Vec<CascadeStage> = Vec::with_capacity(n_stages);
         for (k, s) in stages.into_iter().enumerate() {
-            let started = crate::clock::now();
+            let started = crate::platform::now();
             let mut stage = match (s.data, fitted.last()) {
                 (StageData::Target(t), _) => {
                     let noise_form = NoiseForm::of(&s.noise);
@@ -407,7 +407,7 @@ impl Cascade {
                         .map_err(|e| e.within(&format!("stages[{k}].crossValidation")))?,
                 );
             }
-            stage.seconds = crate::clock::now() - started;
+            stage.seconds = crate::platform::now() - started;
             fitted.push(stage);
         }
         Ok(Cascade { propagation: options.propagation, stages: fitted })

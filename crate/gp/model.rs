@@ -793,14 +793,30 @@ impl GpModel {
         )?;
         // The saved report says how the model was fitted (engine choice, optimiser starts,
         // warnings); conditioning again reproduces its jitter and LML.
-        if let Some(saved) =
-            obj.get("fit").and_then(|f| serde_json::from_value::<FitReport>(f.clone()).ok())
-        {
+        let saved = obj.get("fit").filter(|f| !f.is_null()).and_then(|f| {
+            serde_json::from_value::<FitReport>(f.clone())
+                .map_err(|e| {
+                    crate::platform::warn(&format!(
+                        "the model file's fit report is unreadable ({e}); the reloaded model \
+                         reports the reload only (no optimiser summary or fit warnings)"
+                    ))
+                })
+                .ok()
+        });
+        if let Some(saved) = saved {
             if !saved.engine.name.is_empty() {
                 model.report.engine = saved.engine;
             }
             model.report.optimizer = saved.optimizer;
             model.report.warnings = saved.warnings;
+        }
+        if version == Some(1) {
+            // Read as before, but the caller should know the file is of an older format.
+            crate::platform::warn(&format!(
+                "read a {} version 1 model file and upgraded it; saving the model writes \
+                 cascal.gp version 2",
+                format.unwrap_or_default()
+            ));
         }
         Ok(model)
     }

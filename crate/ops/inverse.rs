@@ -695,13 +695,13 @@ impl InverseFitSpec {
 
     /// Fit, returning the model and the fit time in milliseconds.
     pub fn fit(&self, data: &AlignmentData) -> Result<(InverseModel, f64)> {
-        let t0 = crate::clock::now();
+        let t0 = crate::platform::now();
         let m = match self {
             InverseFitSpec::Gp(o) => InverseModel::fit_gp(data, o)?,
             InverseFitSpec::Ols { order, target } => {
                 InverseModel::fit_fourier(data, *order, *target)?
             }
         };
-        Ok((m, 1e3 * (crate::clock::now() - t0)))
+        Ok((m, 1e3 * (crate::platform::now() - t0)))
     }
 }

@@ -23,7 +23,6 @@ pub struct JsCascade {
 pub fn fit_cascade(
     #[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue,
 ) -> Result<JsCascade, JsValue> {
-    super::install_clock();
     let callback = progress_callback(&request)?;
     let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
     Ok(JsCascade { inner: fit_reporting(req, callback.as_ref())? })

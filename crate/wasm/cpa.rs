@@ -171,7 +171,6 @@ pub(super) fn output_axis(obj: &Map<String, Value>) -> Result<usize, JsValue> {
 pub fn fit_cpa(
     #[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue,
 ) -> Result<JsCascade, JsValue> {
-    super::install_clock();
     let callback = progress_callback(&request)?;
     let o = to_json(&request, "")?;
     let obj = o.as_object().ok_or_else(|| {

@@ -30,7 +30,6 @@ impl JsGpModel {
     pub fn fit(
         #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
     ) -> Result<JsGpModel, JsValue> {
-        super::install_clock();
         let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
         Ok(JsGpModel { inner: req.fit().map_err(js_error)? })
     }

@@ -22,27 +22,6 @@ use wasm_bindgen::prelude::*;
 
 pub use cascade::JsCascade;
 
-/// Give the core the platform's clock (it has none on wasm32; see `crate::clock`):
-/// `performance.now()` of the window, worker or Node global, `Date.now()` where it is missing.
-pub(crate) fn install_clock() {
-    crate::clock::set_clock(performance_now_seconds);
-}
-
-fn performance_now_seconds() -> f64 {
-    use wasm_bindgen::JsCast;
-    let global = js_sys::global();
-    let perf = js_sys::Reflect::get(&global, &JsValue::from_str("performance"))
-        .ok()
-        .filter(|p| p.is_object());
-    let ms = perf.and_then(|p| {
-        let now = js_sys::Reflect::get(&p, &JsValue::from_str("now"))
-            .ok()?
-            .dyn_into::<js_sys::Function>()
-            .ok()?;
-        now.call0(&p).ok()?.as_f64()
-    });
-    ms.unwrap_or_else(js_sys::Date::now) / 1e3
-}
 pub use gp::JsGpModel;
 pub use lookup::JsLookupCascade;
 

@@ -307,7 +307,6 @@ pub fn fit_ops_inverse(
     #[wasm_bindgen(unchecked_param_type = "AlignmentData")] data: JsValue,
     #[wasm_bindgen(unchecked_param_type = "OpsInverseOptions")] options: JsValue,
 ) -> Result<JsOpsInverse, JsValue> {
-    super::install_clock();
     let d = data_from_js(&data, "data")?;
     let spec = InverseFitSpec::from_json(&to_json(&options, "options")?).map_err(js_error)?;
     let (inner, fit_ms) = spec.fit(&d).map_err(js_error)?;

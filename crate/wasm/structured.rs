@@ -17,7 +17,6 @@ impl JsStructuredGp {
     pub fn fit(
         #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
     ) -> Result<JsGpModel, JsValue> {
-        super::install_clock();
         let mut req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
         req.options.engine = Engine::Fourier;
         Ok(JsGpModel::new(req.fit().map_err(js_error)?))
