@@ -11,20 +11,57 @@ use std::fmt;
 pub enum Error {
     /// A spec or option field is missing, has the wrong type or an invalid value.
     /// `field` is a path such as `kernel.factors[0].lengthscale[1]`.
-    InvalidField { field: String, expected: String },
+    InvalidField {
+        /// Path of the field at fault.
+        field: String,
+        /// What a valid value looks like.
+        expected: String,
+    },
     /// A CSV cell or line could not be read. `line` and `column` are 1-based as in an editor;
     /// `column` is 0 when the whole line is at fault.
-    Csv { source: String, line: usize, column: usize, message: String },
+    Csv {
+        /// The file name (or other label) the text came from.
+        source: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column, 0 for the whole line.
+        column: usize,
+        /// What is wrong there.
+        message: String,
+    },
     /// Arrays that must agree in length or dimension do not.
-    ShapeMismatch { field: String, expected: String, found: String },
+    ShapeMismatch {
+        /// Path of the array at fault.
+        field: String,
+        /// The shape it must have.
+        expected: String,
+        /// The shape it has.
+        found: String,
+    },
     /// A matrix that must be positive definite is not, even after the allowed jitter.
-    NotPositiveDefinite { what: String, max_jitter: f64 },
+    NotPositiveDefinite {
+        /// Which matrix (e.g. `K + Σ`).
+        what: String,
+        /// The largest absolute jitter tried on the diagonal.
+        max_jitter: f64,
+    },
     /// A request whose dense memory would exceed the budget.
-    TooLarge { what: String, bytes: u64, budget: u64 },
+    TooLarge {
+        /// What would be allocated.
+        what: String,
+        /// Its size in bytes.
+        bytes: u64,
+        /// The memory budget in bytes.
+        budget: u64,
+    },
     /// A numerical procedure produced a non-finite value it cannot recover from.
-    Numerical { what: String },
+    Numerical {
+        /// Which procedure and what went wrong.
+        what: String,
+    },
 }
 
+/// The result of every fallible cascal function.
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// A JSON key as it appears in a field path: the key itself, or `""` for the empty key, which
@@ -38,10 +75,12 @@ pub fn key(k: &str) -> String {
 }
 
 impl Error {
+    /// An [`Error::InvalidField`]: `field` (a path) expected `expected`.
     pub fn field(field: impl Into<String>, expected: impl Into<String>) -> Self {
         Error::InvalidField { field: field.into(), expected: expected.into() }
     }
 
+    /// An [`Error::ShapeMismatch`]: `field` should be `expected` but is `found`.
     pub fn shape(
         field: impl Into<String>,
         expected: impl Into<String>,

@@ -1,11 +1,12 @@
 //! cascal — cascaded Gaussian-process calibration of precision position sensors.
 //!
-//! The core (everything but [`wasm`]) knows nothing of JavaScript; the wasm binding layer and
+//! The core (everything but the `wasm` module, the JS binding layer) knows nothing of JavaScript; the wasm binding layer and
 //! the CLI are thin shells over it. Equation, section and appendix numbers in comments refer to
 //! E. Deniz, *Enhancing Sensor Calibration through Gaussian Process Regression: Applied to
 //! Coarse Pointing Assemblies for Optical Satellite Communication*, MSc thesis, Eindhoven
 //! University of Technology, 2023 ("the thesis").
 
+#![warn(missing_docs)]
 // `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 // Index loops mirror the equations, which index several arrays by the same k.
@@ -35,5 +36,7 @@ pub use points::Points;
 /// The crate version, as `version()` reports it.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
+// Binding shims: their API is documented by the TypeScript declarations they generate.
 #[cfg(target_arch = "wasm32")]
+#[allow(missing_docs)]
 pub mod wasm;

@@ -2,6 +2,7 @@
 
 use crate::error::{Error, Result};
 
+/// N input points of D coordinates each, stored row-major; every value finite.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Points {
     data: Vec<f64>,
@@ -52,25 +53,31 @@ impl Points {
         Points::new(data, dims, field)
     }
 
+    /// Number of points N.
     #[inline]
     pub fn len(&self) -> usize {
         self.data.len() / self.dims
     }
+    /// Whether there are no points.
     #[inline]
     pub fn is_empty(&self) -> bool {
         self.data.is_empty()
     }
+    /// Input dimension D.
     #[inline]
     pub fn dims(&self) -> usize {
         self.dims
     }
+    /// Point `i` (its D coordinates).
     #[inline]
     pub fn row(&self, i: usize) -> &[f64] {
         &self.data[i * self.dims..(i + 1) * self.dims]
     }
+    /// All values, row-major (N · D).
     pub fn data(&self) -> &[f64] {
         &self.data
     }
+    /// Coordinate `d` of every point, as a new vector.
     pub fn column(&self, d: usize) -> Vec<f64> {
         (0..self.len()).map(|i| self.data[i * self.dims + d]).collect()
     }

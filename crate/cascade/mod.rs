@@ -24,7 +24,7 @@
 //! - Stage 0 always uses its own noise spec (default: a learned Gaussian σ², eq. 2.30).
 //! - A later stage's `noise` spec must be Gaussian (it is the σ² part); in `Literal` mode it
 //!   is ignored, since Σ has no σ² there.
-//! - Warm start (allowed by the issue): when `warm_start` is set and a later stage's kernel has
+//! - Warm start (optional): when `warm_start` is set and a later stage's kernel has
 //!   as many free hyperparameters as the stage above, its initial theta (and σ²) are the
 //!   stage above's optimum, clamped into its own bounds.
 //! - Engines: every stage runs on its own engine (`gp::Engine`, chosen per stage). In mode
@@ -59,14 +59,19 @@ pub const PROPAGATED_RANK_TOL: f64 = 1e-9;
 /// How the previous stage's predictive covariance enters a virtual regression.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Propagation {
+    /// Σ = cov(f̂_{k−1}(Ȳ_ref)) + σ² I, σ² learned (eq. 2.34 plus the sensors' noise).
     #[default]
     Full,
+    /// Σ = cov(f̂_{k−1}(Ȳ_ref)) alone, eq. 2.34 as printed.
     Literal,
+    /// Σ = diag(cov(f̂_{k−1}(Ȳ_ref))) + σ² I.
     Diagonal,
+    /// Σ = σ² I: Alternative 1 of §2.5.1 (no propagated uncertainty).
     None,
 }
 
 impl Propagation {
+    /// The mode's name in specs (`full`, `literal`, `diagonal`, `none`).
     pub fn name(self) -> &'static str {
         match self {
             Propagation::Full => "full",
@@ -75,6 +80,7 @@ impl Propagation {
             Propagation::None => "none",
         }
     }
+    /// Parse a mode name; `field` names it in errors.
     pub fn parse(s: &str, field: &str) -> Result<Self> {
         Ok(match s {
             "full" => Propagation::Full,
@@ -105,26 +111,34 @@ pub enum StageData {
 /// One stage of a cascade to fit.
 #[derive(Clone, Debug)]
 pub struct StageSpec {
+    /// The stage's sensor readings (N × D).
     pub input: Points,
+    /// Its targets (stage 0) or the reference readings of the sensor above (later stages).
     pub data: StageData,
+    /// The stage's kernel k_i (thesis §2.4.4).
     pub kernel: Box<dyn Kernel>,
+    /// The stage's prior mean m_i.
     pub mean: Mean,
     /// Stage 0: the full likelihood (any noise spec). Later stages: only `learned` is used
     /// (the σ² of `Full`/`Diagonal`/`None`).
     pub noise: Noise,
+    /// How to fit the stage (optimiser, jitter, engine).
     pub options: FitOptions,
 }
 
 /// A fitted stage: its GP and, for later stages, the reference readings it was fitted from.
 #[derive(Clone, Debug)]
 pub struct CascadeStage {
+    /// The stage's fitted GP f̂_{i→n}.
     pub model: GpModel,
+    /// The readings of the sensor above it was fitted from (`None` on stage 0).
     pub reference: Option<Points>,
     /// Rank of the propagated covariance term F Fᵀ in a Fourier stage's likelihood (0 when
     /// none: stage 0, dense stages, modes other than `Full`).
     pub propagated_rank: usize,
     /// Wall seconds of this stage's fit (virtual targets included).
     pub seconds: f64,
+    /// The stage's k-fold cross-validation, when asked for.
     pub cross_validation: Option<CrossValidation>,
 }
 
@@ -138,7 +152,9 @@ pub struct Cascade {
 /// How to fit a cascade.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct CascadeOptions {
+    /// How each later stage's likelihood takes the stage above's uncertainty.
     pub propagation: Propagation,
+    /// Start each later stage's optimiser from the stage above's optimum where the shapes agree.
     pub warm_start: bool,
     /// Folds of the k-fold cross-validation reported per stage (0: none).
     pub cv_folds: usize,
@@ -148,13 +164,17 @@ pub struct CascadeOptions {
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct ProgressEvent {
+    /// Index of the stage being fitted (0 = first-stage regression).
     pub stage: usize,
+    /// Number of stages.
     pub stages: usize,
     /// Evaluations of this stage so far.
     pub evaluation: usize,
     /// Evaluations the optimiser is expected to make on this stage, and at most.
     pub expected_evaluations: usize,
+    /// The most evaluations the optimiser may make on this stage.
     pub max_evaluations: usize,
+    /// The engine fitting this stage (`dense` or `fourier`).
     pub engine: String,
     /// The cost model's estimate of this stage's fit, seconds.
     pub estimated_seconds: f64,
@@ -164,6 +184,7 @@ pub struct ProgressEvent {
 /// parts (all variances in squared output units).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BandPrediction {
+    /// The calibrated value f̂_{1→n}(xq) (eq. 2.35).
     pub mean: Vec<f64>,
     /// `latent + noise + upstream`.
     pub variance: Vec<f64>,
@@ -192,11 +213,17 @@ pub struct BandPrediction {
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct StageEstimate {
+    /// The engine the stage would run on.
     pub engine: String,
+    /// Why that engine.
     pub reason: String,
+    /// Training rows N of the stage.
     pub rows: usize,
+    /// Bytes of the engine's largest arrays.
     pub bytes: u64,
+    /// Whether `bytes` is within the memory budget.
     pub within_budget: bool,
+    /// The cost model's estimate of the stage's fit, seconds.
     pub estimated_seconds: f64,
     /// Why the stage cannot run and what to change.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -529,12 +556,15 @@ impl Cascade {
         Ok(Cascade { propagation, stages })
     }
 
+    /// How the stages' likelihoods took the uncertainty of the stage above.
     pub fn propagation(&self) -> Propagation {
         self.propagation
     }
+    /// Number of stages.
     pub fn n_stages(&self) -> usize {
         self.stages.len()
     }
+    /// The fitted stages, first-stage regression first.
     pub fn stages(&self) -> &[CascadeStage] {
         &self.stages
     }
@@ -548,6 +578,7 @@ impl Cascade {
     pub fn last(&self) -> &GpModel {
         &self.stages.last().expect("a cascade has at least one stage").model
     }
+    /// Input dimension of the calibration (the final stage's readings).
     pub fn input_dims(&self) -> usize {
         self.last().train_x().dims()
     }
@@ -594,6 +625,7 @@ impl Cascade {
         })
     }
 
+    /// The calibrated value f̂_{1→n}(xq) alone (eq. 2.35), without the band.
     pub fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
         self.last().predict_mean(xq)
     }
@@ -641,6 +673,7 @@ impl Cascade {
         json!({"format": "cascal.cascade", "version": 2, "propagation": self.propagation.name(), "stages": stages})
     }
 
+    /// Reload a cascade file (`cascal.cascade` version 1 or 2): every stage refitted without optimisation.
     pub fn from_json(v: &Value) -> Result<Cascade> {
         let obj =
             v.as_object().ok_or_else(|| Error::field("cascade", "a cascal.cascade object"))?;

@@ -15,9 +15,12 @@ use crate::kernels::parse_kernel;
 use crate::spec::{f64_list, jitter_policy, optimize_options, points_from_json};
 use serde_json::{json, Value};
 
+/// A parsed `fitCascade` request: the stages and the cascade options.
 #[derive(Debug, Clone)]
 pub struct CascadeRequest {
+    /// The stages, first-stage regression first.
     pub stages: Vec<StageSpec>,
+    /// Propagation mode, warm start and cross-validation folds.
     pub options: CascadeOptions,
 }
 
@@ -36,6 +39,7 @@ const STAGE: &[&str] =
     &["input", "target", "reference", "kernel", "mean", "noise", "optimize", "engine", "fourier"];
 
 impl CascadeRequest {
+    /// Parse a request `{stages: [{input, target | reference, kernel, mean, noise, ...}], propagation, ...}`.
     pub fn from_json(v: &Value) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| {
             Error::field("cascade", "an object {stages, propagation?, optimize?, warmStart?}")
@@ -172,6 +176,7 @@ impl CascadeRequest {
         Ok(CascadeRequest { stages, options: CascadeOptions { propagation, warm_start, cv_folds } })
     }
 
+    /// Fit the cascade (Algorithm 1 generalised to n stages).
     pub fn fit(self) -> Result<Cascade> {
         Cascade::fit_observed(self.stages, &self.options, &|_| {})
     }

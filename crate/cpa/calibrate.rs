@@ -14,9 +14,13 @@ use serde_json::{json, Value};
 /// How to calibrate one axis.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CpaFitOptions {
+    /// The axis to calibrate: 0 = z (azimuth), 1 = x (elevation).
     pub axis: usize,
+    /// Number of rotor teeth n (the high-frequency period 2π/n).
     pub teeth: usize,
+    /// Structure of the stage-1 kernel.
     pub form: KernelForm,
+    /// How stage 1 takes stage 0's uncertainty.
     pub propagation: Propagation,
     /// Overrides the preset's optimiser options (`{restarts, maxIter, seed}`) when set.
     pub optimize: Option<Value>,
@@ -44,7 +48,9 @@ impl Default for CpaFitOptions {
 /// One calibrated axis: the options and the fitted cascade.
 #[derive(Clone, Debug)]
 pub struct AxisCalibration {
+    /// The options it was calibrated with.
     pub options: CpaFitOptions,
+    /// The fitted two-stage cascade (PTB → theodolite, CPA → PTB; thesis §4.5.2).
     pub cascade: Cascade,
 }
 

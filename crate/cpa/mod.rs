@@ -59,6 +59,7 @@ pub const THEODOLITE_NOISE_VAR: f64 = 1e-6;
 /// Options of `simulateCpa`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CpaOptions {
+    /// Seed of the drawn error coefficients and noise.
     pub seed: u64,
     /// Number of rotor teeth n (p_H = 2π/n).
     pub teeth: usize,
@@ -79,18 +80,22 @@ impl Default for CpaOptions {
 pub struct AxisErrors {
     /// PTB c_k, d_k, k = 1..N_{2,L} (eq. 4.33).
     pub ptb_c: Vec<f64>,
+    /// PTB d_k, k = 1..N_{2,L} (eq. 4.33).
     pub ptb_d: Vec<f64>,
     /// CPA a_H,k, b_H,k, k = 1..N_{1,H}.
     pub cpa_a_high: Vec<f64>,
+    /// CPA b_H,k, k = 1..N_{1,H}.
     pub cpa_b_high: Vec<f64>,
     /// CPA a_L,k, b_L,k, k = 1..N_{1,L}.
     pub cpa_a_low: Vec<f64>,
+    /// CPA b_L,k, k = 1..N_{1,L}.
     pub cpa_b_low: Vec<f64>,
 }
 
 /// The error model of both axes: η_θi and η_φi as functions of the true orientation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CpaErrors {
+    /// Number of rotor teeth n (p_H = 2π/n).
     pub teeth: usize,
     /// Index 0: z (azimuth), 1: x (elevation).
     pub axes: [AxisErrors; 2],
@@ -158,7 +163,9 @@ impl CpaSet {
 /// Output of `simulateCpa`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CpaSimulation {
+    /// The options it was simulated with.
     pub options: CpaOptions,
+    /// The drawn error model.
     pub errors: CpaErrors,
     /// Stage 0: PTB against the theodolite on the √n2 grid.
     pub stage0: CpaSet,
@@ -282,12 +289,15 @@ pub fn simulate_cpa(opts: CpaOptions) -> Result<CpaSimulation> {
 /// k_H + k_L (same leaves).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum KernelForm {
+    /// k_H · k_L, as in the thesis (eq. 4.32).
     #[default]
     Product,
+    /// k_H + k_L.
     Sum,
 }
 
 impl KernelForm {
+    /// Parse `product` or `sum`; `field` names it in errors.
     pub fn parse(s: &str, field: &str) -> Result<Self> {
         match s {
             "product" => Ok(KernelForm::Product),
@@ -295,6 +305,7 @@ impl KernelForm {
             other => Err(Error::field(field, format!("\"sum\" or \"product\" (got \"{other}\")"))),
         }
     }
+    /// The form's name as [`KernelForm::parse`] reads it.
     pub fn name(self) -> &'static str {
         match self {
             KernelForm::Product => "product",

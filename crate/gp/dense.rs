@@ -14,6 +14,7 @@ use crate::points::Points;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Par};
 
+/// The dense engine: exact GP regression through the N × N Cholesky factor of K(X, X) + Σ (thesis eq. 2.26, 2.37).
 #[derive(Clone, Debug)]
 pub struct DenseGp {
     kernel: Box<dyn Kernel>,
@@ -97,27 +98,35 @@ impl DenseGp {
         Ok(DenseGp { kernel, mean, noise, x, y, jitter_policy: options.jitter, post, report })
     }
 
+    /// The kernel with fitted hyperparameters.
     pub fn kernel(&self) -> &dyn Kernel {
         self.kernel.as_ref()
     }
+    /// The prior mean function m(x).
     pub fn mean(&self) -> Mean {
         self.mean
     }
+    /// The likelihood with fitted values.
     pub fn noise(&self) -> &Noise {
         &self.noise
     }
+    /// The training inputs X.
     pub fn train_x(&self) -> &Points {
         &self.x
     }
+    /// The training targets y.
     pub fn train_y(&self) -> &[f64] {
         &self.y
     }
+    /// How the fit went.
     pub fn report(&self) -> &FitReport {
         &self.report
     }
+    /// Absolute jitter added to the diagonal of K̃ (0 when none was needed).
     pub fn jitter(&self) -> f64 {
         self.post.chol.jitter
     }
+    /// log p(y | X, θ) at the fitted hyperparameters (thesis eq. 2.37).
     pub fn log_marginal_likelihood(&self) -> f64 {
         self.post.lml
     }
@@ -125,6 +134,7 @@ impl DenseGp {
     pub fn theta(&self) -> Vec<f64> {
         theta_of(self.kernel.as_ref(), &self.noise)
     }
+    /// Log-space bounds of θ, in the order of `theta`.
     pub fn bounds(&self) -> Vec<(f64, f64)> {
         let mut b = self.kernel.bounds_vec();
         self.noise.bounds(&mut b);
@@ -227,6 +237,7 @@ impl DenseGp {
             .collect())
     }
 
+    /// The jitter policy the model was fitted with (reused when it is refitted).
     pub fn jitter_policy(&self) -> JitterPolicy {
         self.jitter_policy
     }

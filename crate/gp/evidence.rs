@@ -16,9 +16,11 @@ const LN_2PI: f64 = 1.837_877_066_409_345_5;
 /// The factorised training covariance and everything prediction needs.
 #[derive(Clone, Debug)]
 pub struct Posterior {
+    /// Cholesky factor of K̃ = K(X, X) + Σ (with any jitter).
     pub chol: Cholesky,
     /// α = K̃⁻¹ (y − m(X))
     pub alpha: Vec<f64>,
+    /// log p(y | X, θ), thesis eq. (2.37).
     pub lml: f64,
 }
 

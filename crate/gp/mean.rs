@@ -4,15 +4,19 @@
 use crate::error::{Error, Result};
 use serde_json::{json, Value};
 
+/// A GP prior mean function m(x) (thesis eq. 2.24–2.25).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mean {
+    /// m(x) = 0.
     Zero,
+    /// m(x) = c.
     Constant(f64),
-    /// m(x) = x[dim].
+    /// m(x) = x\[dim\] (the reading of input dimension `dim`).
     Input(usize),
 }
 
 impl Mean {
+    /// m(x) at one point.
     #[inline]
     pub fn eval(&self, x: &[f64]) -> f64 {
         match *self {
@@ -22,6 +26,7 @@ impl Mean {
         }
     }
 
+    /// Check that the mean's input dimension exists in D-dimensional inputs.
     pub fn check_input_dims(&self, dims: usize) -> Result<()> {
         match *self {
             Mean::Input(d) if d >= dims => Err(Error::shape(
@@ -33,6 +38,7 @@ impl Mean {
         }
     }
 
+    /// Parse `{"type": "zero" | "constant" | "input", ...}`.
     pub fn from_spec(spec: &Value) -> Result<Self> {
         let obj = spec.as_object().ok_or_else(|| {
             Error::field("mean", "an object such as {\"type\": \"input\", \"dim\": 0}")
@@ -75,6 +81,7 @@ impl Mean {
         })
     }
 
+    /// The spec [`Mean::from_spec`] reads back.
     pub fn to_spec(&self) -> Value {
         match *self {
             Mean::Zero => json!({"type": "zero"}),

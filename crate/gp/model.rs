@@ -34,11 +34,14 @@ pub enum Engine {
     /// The exact engine that the cost model expects to be cheapest.
     #[default]
     Auto,
+    /// The dense engine ([`DenseGp`]): any kernel and likelihood, O(N³).
     Dense,
+    /// The Fourier engine ([`FourierGp`]): periodic products with fixed periods and sums of them, O(N K²) once and O(K³) per evaluation.
     Fourier,
 }
 
 impl Engine {
+    /// The engine's name in specs and reports (`auto`, `dense`, `fourier`).
     pub fn name(self) -> &'static str {
         match self {
             Engine::Auto => "auto",
@@ -46,6 +49,7 @@ impl Engine {
             Engine::Fourier => "fourier",
         }
     }
+    /// Parse the `engine` field (absent: `auto`).
     pub fn parse(v: Option<&Value>, field: &str) -> Result<Self> {
         match v {
             None | Some(Value::Null) => Ok(Engine::Auto),
@@ -118,17 +122,22 @@ impl FourierOptions {
         }
         Ok(o)
     }
+    /// The JSON form `{tolerance, maxFeatures}`.
     pub fn to_json(&self) -> Value {
         json!({"tolerance": self.tolerance, "maxFeatures": self.max_features})
     }
 }
 
+/// How to fit a GP: optimiser, jitter policy, engine and Fourier-engine options.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitOptions {
     /// `None`: keep the given hyperparameters.
     pub optimize: Option<OptimizeOptions>,
+    /// Diagonal jitter allowed when K̃ is numerically singular.
     pub jitter: JitterPolicy,
+    /// Which engine fits the model.
     pub engine: Engine,
+    /// Options of the Fourier engine (truncation tolerance, feature cap).
     pub fourier: FourierOptions,
 }
 
@@ -167,7 +176,9 @@ impl FitOptions {
 #[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct CostEstimate {
+    /// Seconds on the dense engine.
     pub dense: Option<f64>,
+    /// Seconds on the Fourier engine.
     pub fourier: Option<f64>,
 }
 
@@ -175,11 +186,15 @@ pub struct CostEstimate {
 #[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct EngineChoice {
+    /// The engine that ran (`dense` or `fourier`).
     pub name: String,
+    /// The engine asked for (`auto`, `dense` or `fourier`).
     pub requested: String,
+    /// Why this engine (the cost estimate, or what keeps the other one out).
     pub reason: String,
     /// Fourier feature columns (0 on the dense engine).
     pub features: usize,
+    /// Estimated seconds on each engine.
     pub cost: CostEstimate,
 }
 
@@ -187,17 +202,23 @@ pub struct EngineChoice {
 #[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase", default)]
 pub struct FitReport {
+    /// Which engine ran and why.
     pub engine: EngineChoice,
     /// Absolute jitter added to the diagonal of K(X, X) + Σ at the final hyperparameters
     /// (dense engine; the Fourier engine's I + E GᵀG E / σ² needs none).
     pub jitter: f64,
+    /// log p(y | X, θ) at the final hyperparameters (thesis eq. 2.37).
     pub log_marginal_likelihood: f64,
+    /// The optimiser's summary (`None` when the hyperparameters were kept).
     pub optimizer: Option<OptimizeReport>,
+    /// Anything the user should know about the fit (bounds hit, jitter, failed starts).
     pub warnings: Vec<String>,
 }
 
+/// The predictive distribution at M query points (thesis eq. 2.26).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prediction {
+    /// Predictive mean at each query point.
     pub mean: Vec<f64>,
     /// Predictive variance of the latent function (white-noise kernel terms included on the
     /// diagonal, as scikit-learn does; the likelihood noise Σ is not).
@@ -209,8 +230,11 @@ pub struct Prediction {
 /// Posterior samples: `n` rows of M values, and the jitter their covariance needed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Samples {
+    /// Row-major n × M sample values.
     pub values: Vec<f64>,
+    /// Number of samples n.
     pub n: usize,
+    /// Absolute jitter added to the predictive covariance before its Cholesky factor.
     pub jitter: f64,
 }
 
@@ -218,10 +242,13 @@ pub struct Samples {
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct CrossValidation {
+    /// Number of folds k.
     pub folds: usize,
+    /// Seed of the random fold assignment.
     pub seed: u64,
     /// RMS of (held-out target − predictive mean of the model fitted without its fold).
     pub rms: f64,
+    /// The same RMS per fold.
     pub fold_rms: Vec<f64>,
 }
 
@@ -258,10 +285,12 @@ pub const COST_MODEL: CostModel = CostModel {
 };
 
 impl CostModel {
+    /// Estimated seconds of `evaluations` likelihood evaluations on the dense engine with N = `n`.
     pub fn dense_seconds(&self, n: usize, evaluations: usize) -> f64 {
         let n = n as f64;
         (self.dense_per_n3 * n * n * n + self.dense_per_n2 * n * n) * evaluations as f64
     }
+    /// Estimated seconds of a Fourier-engine fit with N = `n`, M = `features` and a propagated factor of rank `rank`.
     pub fn fourier_seconds(
         &self,
         n: usize,
@@ -305,6 +334,7 @@ pub enum NoiseForm {
 }
 
 impl NoiseForm {
+    /// The form of `noise`'s likelihood covariance.
     pub fn of(noise: &Noise) -> NoiseForm {
         let sigma = matches!(&noise.learned, Some(l) if l.variance > 0.0 || !l.fixed);
         match &noise.fixed {
@@ -329,6 +359,7 @@ impl NoiseForm {
 /// [`GpModel::fit`] follows.
 #[derive(Debug)]
 pub struct EnginePlan {
+    /// The engine that will run, with its reason and cost estimate.
     pub choice: EngineChoice,
     /// The Fourier basis when the Fourier engine was chosen.
     basis: Option<FourierBasis>,
@@ -536,27 +567,32 @@ impl GpModel {
             Fitted::Fourier(..) => "fourier",
         }
     }
+    /// The dense model, if the dense engine fitted it.
     pub fn as_dense(&self) -> Option<&DenseGp> {
         match &self.fitted {
             Fitted::Dense(m) => Some(m),
             Fitted::Fourier(..) => None,
         }
     }
+    /// The Fourier model, if the Fourier engine fitted it.
     pub fn as_fourier(&self) -> Option<&FourierGp> {
         match &self.fitted {
             Fitted::Fourier(m, _) => Some(m),
             Fitted::Dense(_) => None,
         }
     }
+    /// The options the model was fitted with.
     pub fn options(&self) -> &FitOptions {
         &self.options
     }
+    /// The kernel with fitted hyperparameters.
     pub fn kernel(&self) -> &dyn Kernel {
         match &self.fitted {
             Fitted::Dense(m) => m.kernel(),
             Fitted::Fourier(m, _) => m.kernel(),
         }
     }
+    /// The prior mean function m(x).
     pub fn mean(&self) -> Mean {
         match &self.fitted {
             Fitted::Dense(m) => m.mean(),
@@ -570,24 +606,29 @@ impl GpModel {
             Fitted::Fourier(_, n) => n,
         }
     }
+    /// The training inputs X.
     pub fn train_x(&self) -> &Points {
         match &self.fitted {
             Fitted::Dense(m) => m.train_x(),
             Fitted::Fourier(m, _) => m.train_x(),
         }
     }
+    /// The training targets y.
     pub fn train_y(&self) -> &[f64] {
         match &self.fitted {
             Fitted::Dense(m) => m.train_y(),
             Fitted::Fourier(m, _) => m.train_y(),
         }
     }
+    /// How the fit went.
     pub fn report(&self) -> &FitReport {
         &self.report
     }
+    /// Absolute jitter added to K̃ (0 on the Fourier engine).
     pub fn jitter(&self) -> f64 {
         self.report.jitter
     }
+    /// log p(y | X, θ) at the fitted hyperparameters (thesis eq. 2.37).
     pub fn log_marginal_likelihood(&self) -> f64 {
         self.report.log_marginal_likelihood
     }
@@ -597,6 +638,7 @@ impl GpModel {
         self.noise().theta(&mut t);
         t
     }
+    /// Log-space bounds of θ, in the order of [`GpModel::theta`].
     pub fn bounds(&self) -> Vec<(f64, f64)> {
         let mut b = self.kernel().bounds_vec();
         self.noise().bounds(&mut b);

@@ -10,21 +10,29 @@ use serde_json::{json, Map, Value};
 /// (the thesis uses σn² = 1e-8), so the lower bound is far below scikit-learn's 1e-5.
 pub const DEFAULT_NOISE_BOUNDS: (f64, f64) = (1e-12, 1e2);
 
+/// The learned i.i.d. part σ² I of the likelihood covariance.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LearnedNoise {
+    /// σ², in target units squared.
     pub variance: f64,
+    /// Bounds of σ² for the optimiser.
     pub bounds: (f64, f64),
+    /// Kept at `variance` by the optimiser.
     pub fixed: bool,
 }
 
+/// The fixed (given, not learned) part of the likelihood covariance Σ (thesis eq. 2.30, 2.33).
 #[derive(Clone, Debug, PartialEq)]
 pub enum FixedNoise {
+    /// No fixed part.
     None,
     /// One variance per training point.
     PerPoint(Vec<f64>),
     /// Row-major N × N covariance.
     Full {
+        /// N, the number of training points.
         n: usize,
+        /// The N² values.
         cov: Vec<f64>,
     },
     /// F Fᵀ with the N × R factor F: a cascade stage's propagated upstream covariance in
@@ -33,9 +41,12 @@ pub enum FixedNoise {
     LowRank(Mat<f64>),
 }
 
+/// The likelihood covariance Σ = fixed part + σ² I.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Noise {
+    /// The given part.
     pub fixed: FixedNoise,
+    /// The learned σ² I, if any.
     pub learned: Option<LearnedNoise>,
 }
 
@@ -46,6 +57,7 @@ impl Default for Noise {
 }
 
 impl Noise {
+    /// σ² I with σ² = `variance`, learned within the default bounds.
     pub fn gaussian(variance: f64) -> Self {
         Noise {
             fixed: FixedNoise::None,
@@ -58,19 +70,23 @@ impl Noise {
         Noise { fixed: FixedNoise::Full { n, cov }, learned }
     }
 
+    /// Number of free noise hyperparameters (0 or 1).
     pub fn n_theta(&self) -> usize {
         matches!(&self.learned, Some(l) if !l.fixed) as usize
     }
+    /// Append ln σ² to `out` if it is free.
     pub fn theta(&self, out: &mut Vec<f64>) {
         if let Some(l) = self.learned.as_ref().filter(|l| !l.fixed) {
             out.push(l.variance.ln());
         }
     }
+    /// Append the log bounds of σ² to `out` if it is free.
     pub fn bounds(&self, out: &mut Vec<(f64, f64)>) {
         if let Some(l) = self.learned.as_ref().filter(|l| !l.fixed) {
             out.push((l.bounds.0.ln(), l.bounds.1.ln()));
         }
     }
+    /// Set ln σ² from the front of `theta` if it is free; returns how many values it used.
     pub fn set_theta(&mut self, theta: &[f64]) -> usize {
         match self.learned.as_mut().filter(|l| !l.fixed) {
             Some(l) => {
@@ -128,6 +144,7 @@ impl Noise {
         Noise { fixed, learned: self.learned.clone() }
     }
 
+    /// Check that the fixed part fits `n` training points.
     pub fn check_len(&self, n: usize) -> Result<()> {
         match &self.fixed {
             FixedNoise::PerPoint(v) if v.len() != n => Err(Error::shape(
@@ -149,6 +166,7 @@ impl Noise {
         }
     }
 
+    /// Parse a `noise` spec.
     pub fn from_spec(spec: &Value) -> Result<Self> {
         let obj = spec.as_object().ok_or_else(|| {
             Error::field("noise", "an object such as {\"type\": \"gaussian\", \"variance\": 1e-6}")
@@ -204,6 +222,7 @@ impl Noise {
         Ok(Noise { fixed, learned })
     }
 
+    /// The spec [`Noise::from_spec`] reads back.
     pub fn to_spec(&self) -> Value {
         let mut m = Map::new();
         match &self.fixed {

@@ -92,9 +92,13 @@ pub fn hall_angle(d1: &[f64], d2: &[f64], teeth: f64) -> Result<Vec<f64>> {
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct EllipseCorrection {
+    /// Offset o₁ of the sine channel d₁.
     pub offset_sin: f64,
+    /// Offset o₂ of the cosine channel d₂.
     pub offset_cos: f64,
+    /// Amplitude A₁ of the sine channel d₁.
     pub amplitude_sin: f64,
+    /// Amplitude A₂ of the cosine channel d₂.
     pub amplitude_cos: f64,
     /// δ, radians.
     pub phase: f64,
@@ -185,11 +189,13 @@ pub fn hall_angle_corrected(
 pub struct ToothErrorStats {
     /// Bin centres in ψ ∈ (−π, π].
     pub psi: Vec<f64>,
+    /// Number of samples per bin.
     pub count: Vec<usize>,
     /// Mean error per bin (`None` for an empty bin).
     pub mean: Vec<Option<f64>>,
     /// Empirical 0.5 % and 99.5 % quantiles per bin: the 99 % band.
     pub lower: Vec<Option<f64>>,
+    /// Upper end (99.5 % quantile) of the band per bin.
     pub upper: Vec<Option<f64>>,
     /// Mean error of each tooth (tooth k spans N φ_hall ∈ [2πk, 2π(k+1)) modulo N).
     pub tooth_mean: Vec<Option<f64>>,
@@ -197,6 +203,7 @@ pub struct ToothErrorStats {
     pub rms: f64,
 }
 
+/// Bin the per-tooth error of `phi_hall` against `phi_ref` (both radians) for a sensor of `teeth` teeth into `bins` bins of motor phase (Figure C.4).
 pub fn tooth_error_stats(
     phi_hall: &[f64],
     phi_ref: &[f64],

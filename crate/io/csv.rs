@@ -6,6 +6,7 @@
 use super::units::{angle_span_warning, AngleUnit, ANGLE_COLUMN_NAMES};
 use crate::error::{Error, Result};
 
+/// How to read a CSV file: delimiter and angle units per column.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CsvOptions {
     /// `None`: detect from the header line.
@@ -19,8 +20,11 @@ pub struct CsvOptions {
 /// A parsed table, column-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table {
+    /// Column names from the header, in file order.
     pub columns: Vec<String>,
+    /// One vector per column (`data[c][r]`), angles converted to radians.
     pub data: Vec<Vec<f64>>,
+    /// Number of data rows.
     pub rows: usize,
     /// Probable unit mistakes, one per column: an angle column (a declared unit, or one of
     /// [`ANGLE_COLUMN_NAMES`](super::units::ANGLE_COLUMN_NAMES)) spanning more than
@@ -30,6 +34,7 @@ pub struct Table {
 }
 
 impl Table {
+    /// The column called `name`, if present.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
         self.columns.iter().position(|c| c == name).map(|i| self.data[i].as_slice())
     }
@@ -73,6 +78,7 @@ impl LineCounter<'_> {
     }
 }
 
+/// Parse a CSV text (header line, numeric cells) into a [`Table`]; `source` names the file in errors.
 pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let delimiter = options.delimiter.unwrap_or_else(|| detect_delimiter(text));

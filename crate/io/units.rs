@@ -53,16 +53,23 @@ pub fn angle_span_warning(column: &str, values: &[f64], unit: Option<AngleUnit>)
     Some(format!("column \"{column}\": the angles span {span:.4e} rad ({:.1} turns) {how}, more than 2 turns; {hint}", span / (2.0 * PI)))
 }
 
+/// A unit of angle that CSV columns may be recorded in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AngleUnit {
+    /// Radians (the unit used internally).
     Rad,
+    /// Milliradians.
     Mrad,
+    /// Microradians.
     Urad,
+    /// Degrees.
     Deg,
+    /// Arcseconds.
     Arcsec,
 }
 
 impl AngleUnit {
+    /// Parse a unit name (`rad`, `mrad`, `urad`, `deg`, `arcsec`); `field` names it in errors.
     pub fn parse(s: &str, field: &str) -> Result<Self> {
         Ok(match s.trim() {
             "rad" => AngleUnit::Rad,
@@ -90,6 +97,7 @@ impl AngleUnit {
         }
     }
 
+    /// The unit's name as [`AngleUnit::parse`] reads it.
     pub fn name(self) -> &'static str {
         match self {
             AngleUnit::Rad => "rad",

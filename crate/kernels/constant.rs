@@ -2,8 +2,10 @@
 
 use super::{leaf_core_accessors, LeafCore, LeafKernel};
 
+/// Constant kernel k(a, b) = c.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Constant {
+    /// Hyperparameter `value` (c).
     pub core: LeafCore,
 }
 

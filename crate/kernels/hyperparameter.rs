@@ -4,6 +4,7 @@
 /// Default bounds, as scikit-learn's kernels use.
 pub const DEFAULT_BOUNDS: (f64, f64) = (1e-5, 1e5);
 
+/// One named hyperparameter of a leaf kernel: its value(s), bounds and whether it is fixed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hyperparameter {
     /// `variance`, `lengthscale`, `period` or `value`.
@@ -15,10 +16,12 @@ pub struct Hyperparameter {
     pub per_dim: bool,
     /// Natural-unit bounds `[lo, hi]`, both > 0.
     pub bounds: (f64, f64),
+    /// Kept at its value by the optimiser (the spec's `fixed` list).
     pub fixed: bool,
 }
 
 impl Hyperparameter {
+    /// A free scalar parameter `name` = `value` with the default bounds.
     pub fn scalar(name: &'static str, value: f64) -> Self {
         Hyperparameter {
             name,
@@ -65,8 +68,12 @@ impl Hyperparameter {
 pub struct HyperparameterInfo {
     /// Path inside the kernel spec, e.g. `factors[0].lengthscale[1]`.
     pub path: String,
+    /// Parameter name (`variance`, `lengthscale`, `period` or `value`).
     pub name: String,
+    /// Current value, natural units.
     pub value: f64,
+    /// Bounds `[lo, hi]`, natural units.
     pub bounds: [f64; 2],
+    /// Whether the optimiser leaves it alone.
     pub fixed: bool,
 }

@@ -11,6 +11,7 @@ use serde_json::{Map, Value};
 pub struct LeafCore {
     /// Input dimensions the kernel sees (GPyTorch's `active_dims`); `None` means all.
     pub dims: Option<Vec<usize>>,
+    /// Hyperparameters in the order of [`LeafKernel::PARAMS`](super::LeafKernel::PARAMS).
     pub params: Vec<Hyperparameter>,
 }
 
@@ -46,10 +47,12 @@ impl LeafCore {
             .collect()
     }
 
+    /// Total number of values over all parameters (free and fixed).
     pub fn n_values(&self) -> usize {
         self.params.iter().map(|p| p.values.len()).sum()
     }
 
+    /// The parameter called `name` (panics on a name the leaf type does not have).
     pub fn param(&self, name: &str) -> &Hyperparameter {
         self.params
             .iter()
@@ -68,18 +71,21 @@ impl LeafCore {
         }
     }
 
+    /// Append the log values of the free parameters to `out` (θ).
     pub fn theta(&self, out: &mut Vec<f64>) {
         for p in self.params.iter().filter(|p| !p.fixed) {
             out.extend(p.values.iter().map(|v| v.ln()));
         }
     }
 
+    /// Append the log bounds of the free parameters to `out`.
     pub fn bounds(&self, out: &mut Vec<(f64, f64)>) {
         for p in self.params.iter().filter(|p| !p.fixed) {
             out.extend(std::iter::repeat_n((p.bounds.0.ln(), p.bounds.1.ln()), p.values.len()));
         }
     }
 
+    /// Set the free parameters from the front of log-space `theta`; returns how many values it used.
     pub fn set_theta(&mut self, theta: &[f64]) -> usize {
         let mut used = 0;
         for p in self.params.iter_mut().filter(|p| !p.fixed) {
@@ -93,10 +99,12 @@ impl LeafCore {
         used
     }
 
+    /// Number of free values (the length of this leaf's θ).
     pub fn n_theta(&self) -> usize {
         self.params.iter().map(|p| p.n_free()).sum()
     }
 
+    /// Append every parameter value, with its path under `prefix`, to `out`.
     pub fn hyperparameters(&self, prefix: &str, out: &mut Vec<HyperparameterInfo>) {
         for p in &self.params {
             for (k, v) in p.values.iter().enumerate() {
@@ -132,6 +140,7 @@ impl LeafCore {
         }
     }
 
+    /// The spec `{"type": kind, dims, parameters, fixed, bounds}` with current values.
     pub fn to_spec(&self, kind: &str) -> Value {
         let mut m = Map::new();
         m.insert("type".into(), Value::from(kind));

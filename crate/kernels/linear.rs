@@ -2,8 +2,10 @@
 
 use super::{leaf_core_accessors, LeafCore, LeafKernel};
 
+/// Linear kernel k(a, b) = Σ_d ℓ_d² a_d b_d (thesis eq. 4.20).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Linear {
+    /// Active dims and the `lengthscale` ℓ (one per dimension or shared).
     pub core: LeafCore,
 }
 

@@ -5,8 +5,10 @@ use super::{leaf_core_accessors, LeafCore, LeafKernel};
 
 const SQRT3: f64 = 1.732_050_807_568_877_2;
 
+/// Matérn ν = 3/2 kernel σ² (1 + √3 r) exp(−√3 r).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Matern32 {
+    /// Active dims and the `variance` σ² and `lengthscale` ℓ.
     pub core: LeafCore,
 }
 

@@ -6,8 +6,10 @@ use super::{leaf_core_accessors, LeafCore, LeafKernel};
 
 const SQRT5: f64 = 2.236_067_977_499_79;
 
+/// Matérn ν = 5/2 kernel σ² (1 + √5 r + 5r²/3) exp(−√5 r).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Matern52 {
+    /// Active dims and the `variance` σ² and `lengthscale` ℓ.
     pub core: LeafCore,
 }
 

@@ -70,6 +70,7 @@ pub trait Kernel: std::fmt::Debug + Send + Sync {
     fn min_input_dims(&self) -> usize;
     /// The spec this kernel was built from, with current values.
     fn to_spec(&self) -> Value;
+    /// A boxed copy (kernels are used as `Box<dyn Kernel>`).
     fn clone_box(&self) -> Box<dyn Kernel>;
 }
 
@@ -81,16 +82,19 @@ impl Clone for Box<dyn Kernel> {
 
 /// Convenience accessors on any kernel.
 pub trait KernelExt: Kernel {
+    /// Log-space free hyperparameters θ (the optimiser's coordinates).
     fn theta_vec(&self) -> Vec<f64> {
         let mut v = Vec::with_capacity(self.n_theta());
         self.theta(&mut v);
         v
     }
+    /// Log-space bounds of θ, in the order of [`KernelExt::theta_vec`].
     fn bounds_vec(&self) -> Vec<(f64, f64)> {
         let mut v = Vec::with_capacity(self.n_theta());
         self.bounds(&mut v);
         v
     }
+    /// Every hyperparameter (free and fixed) with its spec path, value and bounds.
     fn hyperparameter_list(&self) -> Vec<HyperparameterInfo> {
         let mut v = Vec::new();
         self.hyperparameters("", &mut v);
@@ -106,10 +110,14 @@ pub trait LeafKernel: Clone + std::fmt::Debug + Send + Sync + 'static {
     /// Hyperparameters in spec order: (name, default value, may be given per dimension).
     const PARAMS: &'static [(&'static str, f64, bool)];
 
+    /// The kernel from its parsed dims and hyperparameters.
     fn from_core(core: LeafCore) -> Self;
+    /// Its dims and hyperparameters.
     fn core(&self) -> &LeafCore;
+    /// Its dims and hyperparameters, mutable (the optimiser sets θ through this).
     fn core_mut(&mut self) -> &mut LeafCore;
 
+    /// k(a, b) on the active dimensions; `same` is true when a and b are the same training point (the white kernel uses it).
     fn value(&self, a: &[f64], b: &[f64], same: bool) -> f64;
     /// Value and gradient with respect to the natural log of every value of every parameter
     /// (fixed ones included), laid out as [`LeafCore::offsets`].

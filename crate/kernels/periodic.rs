@@ -9,8 +9,10 @@
 use super::{leaf_core_accessors, LeafCore, LeafKernel};
 use std::f64::consts::PI;
 
+/// Periodic (ExpSineSquared) kernel σ² exp(−2 Σ_d sin²(π|τ_d|/p_d)/ℓ_d²) (thesis eq. 4.20).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Periodic {
+    /// Active dims and the `variance` σ², `lengthscale` ℓ and `period` p.
     pub core: LeafCore,
 }
 

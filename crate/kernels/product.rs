@@ -9,6 +9,7 @@ use serde_json::{json, Value};
 /// Factors kept on the stack when evaluating; longer products fall back to the heap.
 const STACK_FACTORS: usize = 16;
 
+/// Product of kernels k = Π_i k_i (thesis eq. 4.19 is one).
 #[derive(Debug, Clone)]
 pub struct Product {
     factors: Vec<Box<dyn Kernel>>,
@@ -16,10 +17,12 @@ pub struct Product {
 }
 
 impl Product {
+    /// The product of `factors`.
     pub fn new(factors: Vec<Box<dyn Kernel>>) -> Self {
         let offsets = theta_offsets(&factors);
         Product { factors, offsets }
     }
+    /// The factors, in spec order.
     pub fn factors(&self) -> &[Box<dyn Kernel>] {
         &self.factors
     }

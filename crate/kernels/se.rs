@@ -3,8 +3,10 @@
 
 use super::{leaf_core_accessors, LeafCore, LeafKernel};
 
+/// Squared exponential kernel σ² exp(−½ Σ_d τ_d²/ℓ_d²) (thesis eq. 2.36, with ARD lengthscales).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SquaredExponential {
+    /// Active dims and the `variance` σ² and `lengthscale` ℓ.
     pub core: LeafCore,
 }
 

@@ -4,6 +4,7 @@ use super::{HyperparameterInfo, Kernel};
 use crate::error::Result;
 use serde_json::{json, Value};
 
+/// Sum of kernels k = Σ_i k_i.
 #[derive(Debug, Clone)]
 pub struct Sum {
     terms: Vec<Box<dyn Kernel>>,
@@ -20,10 +21,12 @@ pub(super) fn theta_offsets(children: &[Box<dyn Kernel>]) -> Vec<usize> {
 }
 
 impl Sum {
+    /// The sum of `terms`.
     pub fn new(terms: Vec<Box<dyn Kernel>>) -> Self {
         let offsets = theta_offsets(&terms);
         Sum { terms, offsets }
     }
+    /// The terms, in spec order.
     pub fn terms(&self) -> &[Box<dyn Kernel>] {
         &self.terms
     }

@@ -3,8 +3,10 @@
 
 use super::{leaf_core_accessors, LeafCore, LeafKernel};
 
+/// White-noise kernel: σ² on the diagonal of k(X, X) only (thesis eq. 3.16).
 #[derive(Clone, Debug, PartialEq)]
 pub struct White {
+    /// Hyperparameter `variance` σ².
     pub core: LeafCore,
 }
 

@@ -28,6 +28,7 @@ impl Default for JitterPolicy {
 /// A Cholesky factor L (lower) of A + jitter·I.
 #[derive(Clone, Debug)]
 pub struct Cholesky {
+    /// faer's LLᵀ factorisation of A + jitter·I.
     pub llt: faer::linalg::solvers::Llt<f64>,
     /// Absolute jitter that was added to the diagonal (0 when none was needed).
     pub jitter: f64,
@@ -71,6 +72,7 @@ impl Cholesky {
         })
     }
 
+    /// The lower-triangular factor L.
     pub fn l(&self) -> MatRef<'_, f64> {
         self.llt.L()
     }

@@ -18,6 +18,7 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use serde_json::Value;
 
+/// A closed-loop run (§4.3.4): the PTB trajectory, the integrator gain and the OPS noise.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClosedLoopSpec {
     /// PTB trajectory θ*_k, one per step.
@@ -28,6 +29,7 @@ pub struct ClosedLoopSpec {
     pub gain: f64,
     /// White OPS noise standard deviation (metres).
     pub ops_noise: f64,
+    /// Seed of the OPS noise.
     pub seed: u64,
 }
 
@@ -126,23 +128,35 @@ impl ClosedLoopSpec {
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct ClosedLoopRun {
+    /// PTB azimuth θ*_z per step, radians.
     pub theta_z: Vec<f64>,
+    /// PTB elevation θ*_x per step, radians.
     pub theta_x: Vec<f64>,
+    /// CPA azimuth φ*_z per step, radians.
     pub phi_z: Vec<f64>,
+    /// CPA elevation φ*_x per step, radians.
     pub phi_x: Vec<f64>,
+    /// θ*_z − φ*_z per step, radians.
     pub error_z: Vec<f64>,
+    /// θ*_x − φ*_x per step, radians.
     pub error_x: Vec<f64>,
+    /// |θ* − φ*| per step, radians.
     pub misalignment: Vec<f64>,
+    /// OPS reading x_ops per step, metres.
     pub x_ops: Vec<f64>,
+    /// OPS reading y_ops per step, metres.
     pub y_ops: Vec<f64>,
     /// False where the spot missed the sensor (x_ops, y_ops are then 0 and meaningless).
     pub valid: Vec<bool>,
     /// Steps at which the spot missed the sensor (CPA held), with the reason.
     pub lost: Vec<(usize, String)>,
+    /// RMS of `misalignment`, radians.
     pub rms_misalignment: f64,
+    /// Largest `misalignment`, radians.
     pub max_misalignment: f64,
 }
 
+/// Run the closed loop of `spec` on the forward model of `g`, with `model` as the CPA's inverse F̂.
 pub fn simulate_closed_loop(
     g: &OpsGeometry,
     model: &InverseModel,

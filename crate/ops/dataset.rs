@@ -17,6 +17,7 @@ use std::f64::consts::PI;
 /// How the CPA orientations of step 1 are chosen, and how step 2 perturbs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlignmentSpec {
+    /// CPA orientations φ* of step 1 (radians).
     pub orientations: Vec<[f64; 2]>,
     /// PTB perturbations per orientation (step 2).
     pub perturbations: usize,
@@ -24,17 +25,24 @@ pub struct AlignmentSpec {
     pub perturbation: f64,
     /// Standard deviation of the white OPS noise added to x_ops and y_ops (metres).
     pub ops_noise: f64,
+    /// Seed of the perturbations and noise.
     pub seed: u64,
 }
 
 /// The data set D, column-wise (CSV columns phi_z, phi_x, x_ops, y_ops, dtheta_z, dtheta_x).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct AlignmentData {
+    /// CPA azimuth φ_z per row, radians.
     pub phi_z: Vec<f64>,
+    /// CPA elevation φ_x per row, radians.
     pub phi_x: Vec<f64>,
+    /// OPS reading x_ops per row, metres.
     pub x_ops: Vec<f64>,
+    /// OPS reading y_ops per row, metres.
     pub y_ops: Vec<f64>,
+    /// PTB perturbation Δθ_z per row, radians.
     pub dtheta_z: Vec<f64>,
+    /// PTB perturbation Δθ_x per row, radians.
     pub dtheta_x: Vec<f64>,
     /// Perturbations whose ray missed, with the orientation index and the reason.
     pub skipped: Vec<(usize, String)>,
@@ -42,18 +50,22 @@ pub struct AlignmentData {
     pub aligned_residual: f64,
 }
 
+/// The CSV column names of the data set, in order.
 pub const COLUMNS: [&str; 6] = ["phi_z", "phi_x", "x_ops", "y_ops", "dtheta_z", "dtheta_x"];
 
 /// The same columns as JSON / JS keys ([`AlignmentData::from_json`], `simulateAlignmentData`).
 pub const JSON_KEYS: [&str; 6] = ["phiZ", "phiX", "xOps", "yOps", "dthetaZ", "dthetaX"];
 
 impl AlignmentData {
+    /// Number of rows.
     pub fn len(&self) -> usize {
         self.phi_z.len()
     }
+    /// Whether there are no rows.
     pub fn is_empty(&self) -> bool {
         self.phi_z.is_empty()
     }
+    /// The six columns in the order of [`COLUMNS`].
     pub fn columns(&self) -> [&Vec<f64>; 6] {
         [&self.phi_z, &self.phi_x, &self.x_ops, &self.y_ops, &self.dtheta_z, &self.dtheta_x]
     }

@@ -13,7 +13,9 @@ use nalgebra::Vector3;
 /// One vertex of the traced path (for plotting): which surface, where.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct PathPoint {
+    /// The surface's name (`laser`, a mirror, `ops`).
     pub surface: &'static str,
+    /// Where the beam meets it (world frame, metres).
     pub point: [f64; 3],
 }
 
@@ -21,17 +23,24 @@ pub struct PathPoint {
 /// length from the PTB mirror to the OPS.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
+    /// Spot x_ops, metres.
     pub x: f64,
+    /// Spot y_ops, metres.
     pub y: f64,
+    /// ∂(x_ops, y_ops)/∂(θ_z, θ_x), metres per radian (G_opt at Δθ* = 0, eq. 4.7).
     pub jacobian: [[f64; 2]; 2],
+    /// Every vertex of the traced path.
     pub path: Vec<PathPoint>,
+    /// Rx path length from the PTB mirror to the OPS, metres.
     pub return_length: f64,
 }
 
 /// A failed trace: why, and the path up to the failure.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TraceError {
+    /// Why the trace failed.
     pub failure: TraceFailure,
+    /// The path up to the failure.
     pub path: Vec<PathPoint>,
 }
 

@@ -19,6 +19,7 @@ pub const CENTRAL_STEP: f64 = 6.055454452393343e-6;
 /// OPS noise by more than 10⁶ relative to the well-conditioned direction).
 pub const DEFAULT_MAX_COND: f64 = 1e6;
 
+/// The optical gain G_opt at one CPA orientation (eq. 4.7–4.8) and its inverse where it exists.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct OpticalGain {
@@ -83,6 +84,7 @@ pub fn singular_values(m: &Mat2) -> [f64; 2] {
     [0.5 * (s1 + s2), 0.5 * (s1 - s2).abs()]
 }
 
+/// Determinant of a 2 × 2 matrix (eq. 4.10).
 pub fn det2(m: &Mat2) -> f64 {
     m[0][0] * m[1][1] - m[0][1] * m[1][0]
 }
@@ -113,6 +115,7 @@ pub fn optical_gain(
     Ok(OpticalGain { g: m, det, cond, singular_values: sv, inverse, reason, return_length })
 }
 
+/// Check that both angles are finite; `field` names them in errors.
 pub fn check_angles(v: &[f64; 2], field: &str) -> Result<()> {
     for (i, x) in v.iter().enumerate() {
         if !x.is_finite() {
@@ -126,12 +129,17 @@ pub fn check_angles(v: &[f64; 2], field: &str) -> Result<()> {
 /// where the aligned trace fails are listed, with their reason, and left NaN in `det`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DeterminantMap {
+    /// The φ_z grid, radians.
     pub phi_z: Vec<f64>,
+    /// The φ_x grid, radians.
     pub phi_x: Vec<f64>,
+    /// det G_opt per grid point, row-major with φ_z outer (NaN where the trace failed).
     pub det: Vec<f64>,
+    /// Failed grid points: (φ_z index, φ_x index, reason).
     pub failures: Vec<(usize, usize, String)>,
 }
 
+/// det G_opt over the grid `phi_z` × `phi_x` (Figure 4.8).
 pub fn determinant_map(g: &OpsGeometry, phi_z: &[f64], phi_x: &[f64]) -> Result<DeterminantMap> {
     for (name, v) in [("phiZ", phi_z), ("phiX", phi_x)] {
         if v.is_empty() {
@@ -161,10 +169,15 @@ pub fn determinant_map(g: &OpsGeometry, phi_z: &[f64], phi_x: &[f64]) -> Result<
 /// One principal case of §4.3.2.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PrincipalCase {
+    /// CPA azimuth per sample, radians.
     pub phi_z: Vec<f64>,
+    /// CPA elevation per sample, radians.
     pub phi_x: Vec<f64>,
+    /// The fixed PTB misalignment Δθ* of the case, radians.
     pub delta_theta: [f64; 2],
+    /// Spot x_ops per sample, metres.
     pub x: Vec<f64>,
+    /// Spot y_ops per sample, metres.
     pub y: Vec<f64>,
     /// How often the closed spot curve winds around its own centroid: the number of
     /// periods the thesis counts in Figure 4.5.

@@ -48,7 +48,9 @@ use serde_json::{json, Map, Value};
 /// the light comes from) in its local frame, and its radius.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mirror {
+    /// Unit normal of the reflecting face, local frame.
     pub normal: Vector3<f64>,
+    /// Radius, metres.
     pub radius: f64,
 }
 
@@ -58,9 +60,11 @@ pub struct Mirror {
 pub struct OpsGeometry {
     /// Laser exit point and unit beam direction u_Tx (world frame).
     pub laser_position: Vector3<f64>,
+    /// Unit beam direction u_Tx of the laser (world frame).
     pub laser_direction: Vector3<f64>,
     /// Static fold mirror: centre and mirror (world frame, eq. D.11).
     pub static_center: Vector3<f64>,
+    /// The static fold mirror: normal (world frame, eq. D.11) and radius.
     pub static_mirror: Mirror,
     /// Translation of T_φz (eq. D.2; [0, 0, −a]): the azimuth mirror centre.
     pub azimuth_offset: Vector3<f64>,
@@ -78,7 +82,9 @@ pub struct OpsGeometry {
     /// OPS centre (the reading's origin), unit normal (eq. D.12) and unit in-plane x axis;
     /// y_ops runs along normal × xAxis.
     pub ops_center: Vector3<f64>,
+    /// Unit normal of the OPS (eq. D.12).
     pub ops_normal: Vector3<f64>,
+    /// Unit in-plane x axis of the OPS.
     pub ops_x_axis: Vector3<f64>,
     /// Half the side of the square sensitive area.
     pub ops_half_width: f64,

@@ -52,6 +52,7 @@ pub enum FourierTarget {
 }
 
 impl FourierTarget {
+    /// The target's name (`inverse`, `gain`, `inverseOverCos`).
     pub fn name(self) -> &'static str {
         match self {
             FourierTarget::Inverse => "inverse",
@@ -59,6 +60,7 @@ impl FourierTarget {
             FourierTarget::InverseOverCos => "inverseOverCos",
         }
     }
+    /// Parse a target name; `field` names it in errors.
     pub fn parse(s: &str, field: &str) -> Result<Self> {
         match s {
             "inverse" => Ok(FourierTarget::Inverse),
@@ -81,18 +83,38 @@ pub enum InverseModel {
     /// F_opt from the forward model itself, damped near singular points:
     /// F = (GᵀG + λ²I)⁻¹Gᵀ with λ = `damping`·σ_max(G) (a plain inverse wherever
     /// σ_min ≫ λ). Used as the reference in closed loop.
-    True { geometry: Box<OpsGeometry>, damping: f64 },
+    True {
+        /// The geometry of the forward model.
+        geometry: Box<OpsGeometry>,
+        /// Relative damping λ/σ_max(G).
+        damping: f64,
+    },
     /// Two GPs: (Δθ_z, Δθ_x) on [φ, reading] for target `Inverse` (the thesis model), or
     /// (x_ops, y_ops) on [φ, Δθ] for target `Gain` (inverted afterwards).
-    Gp { models: Box<[GpModel; 2]>, target: FourierTarget },
+    Gp {
+        /// One GP per output (z, x).
+        models: Box<[GpModel; 2]>,
+        /// Whether the GPs model F_opt or G_opt.
+        target: FourierTarget,
+    },
     /// Fourier coefficients: `coef[row]` holds the entries' coefficients, column j of the
     /// matrix first (basis index fastest).
-    Fourier { order: [usize; 2], target: FourierTarget, coef: [Vec<f64>; 2], rank: usize },
+    Fourier {
+        /// Fourier orders [M, N] in φ_z and φ_x.
+        order: [usize; 2],
+        /// Which matrix the coefficients describe.
+        target: FourierTarget,
+        /// Coefficients per matrix row.
+        coef: [Vec<f64>; 2],
+        /// Numerical rank of the OLS design matrix.
+        rank: usize,
+    },
 }
 
 /// Settings for the GP inverse.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GpInverseOptions {
+    /// Hyperparameter optimisation (`None`: keep the initial values).
     pub optimize: Option<OptimizeOptions>,
     /// Initial noise variance in mrad².
     pub noise_variance: f64,
@@ -153,6 +175,7 @@ const GP_TARGETS: &str =
     "\"inverse\" or \"gain\" for the GP (the 1/cos φx factor is not a kernel of the engine)";
 
 impl InverseModel {
+    /// The damped exact inverse of the forward model of `geometry` (the closed-loop reference).
     pub fn exact(geometry: &OpsGeometry, damping: f64) -> Self {
         InverseModel::True { geometry: Box::new(geometry.clone()), damping }
     }
@@ -315,6 +338,7 @@ impl InverseModel {
         }
     }
 
+    /// F̂_opt(φ) (rad per metre of spot), the inverse optical gain at CPA orientation φ (eq. 4.11).
     pub fn matrix(&self, phi: [f64; 2]) -> Result<Mat2> {
         Ok(self.matrices(&[phi])?[0])
     }
@@ -382,6 +406,7 @@ impl InverseModel {
     /// first, then every field of the method; errors name the field
     /// (`coefficients[1][7]: expected a finite number`, `models[0].kernel...`). The GP models
     /// are reloaded with `GpModel::from_json` (conditioned again, not refitted).
+    /// Reload an inverse model file (`cascal.ops-inverse`).
     pub fn from_json(v: &Value) -> Result<Self> {
         let obj = open_file(v, OPS_INVERSE_FORMAT, "inverse")?;
         let method = field(obj, "method", "\"gp\", \"ols\" or \"true\"")?;
@@ -562,13 +587,17 @@ pub fn damped_inverse(g: &Mat2, damping: f64) -> Mat2 {
 pub struct InverseAccuracy {
     /// RMS(Δθ̂ − Δθ) / RMS(|Δθ|) over rows with |cos φ_x| ≥ threshold.
     pub relative_rms_well_conditioned: f64,
+    /// Number of well-conditioned rows.
     pub rows_well_conditioned: usize,
     /// The same over rows with |cos φ_x| < threshold (near the singularities).
     pub relative_rms_near_singular: Option<f64>,
+    /// Number of near-singular rows.
     pub rows_near_singular: usize,
+    /// The |cos φ_x| threshold between the two groups.
     pub threshold: f64,
 }
 
+/// Relative RMS error of `model`'s Δθ̂ on `heldout`, split by |cos φ_x| at `threshold`.
 pub fn accuracy(
     model: &InverseModel,
     heldout: &AlignmentData,
@@ -601,11 +630,19 @@ pub fn accuracy(
 /// available but does not reach the 5 % floor with ≤ 1000 points).
 #[derive(Clone, Debug, PartialEq)]
 pub enum InverseFitSpec {
+    /// The GP inverse (thesis §4.4.3).
     Gp(GpInverseOptions),
-    Ols { order: [usize; 2], target: FourierTarget },
+    /// OLS in a truncated Fourier basis.
+    Ols {
+        /// Fourier orders [M, N] in φ_z and φ_x.
+        order: [usize; 2],
+        /// Which matrix is fitted.
+        target: FourierTarget,
+    },
 }
 
 impl InverseFitSpec {
+    /// Parse a fit request (see [`InverseFitSpec`]).
     pub fn from_json(v: &Value) -> Result<Self> {
         Self::parse(v).map_err(|e| e.within("options"))
     }

@@ -33,16 +33,22 @@ pub fn rot_x_prime(t: f64) -> Matrix3<f64> {
 /// its radius.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlaneWorld {
+    /// The mirror centre, metres.
     pub center: Vector3<f64>,
+    /// Unit normal of the reflecting face.
     pub normal: Vector3<f64>,
+    /// The mirror radius, metres.
     pub radius: f64,
 }
 
 /// The PTB mirror plane and its derivatives with respect to (θ_z, θ_x).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PtbPlane {
+    /// The plane at the current (θ_z, θ_x).
     pub plane: PlaneWorld,
+    /// ∂centre/∂θ_z and ∂centre/∂θ_x.
     pub d_center: [Vector3<f64>; 2],
+    /// ∂normal/∂θ_z and ∂normal/∂θ_x.
     pub d_normal: [Vector3<f64>; 2],
 }
 

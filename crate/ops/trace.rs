@@ -14,13 +14,18 @@ pub const TANGENTS: usize = 2;
 /// A ray p(d) = l₀ + d·l (eq. D.6) with unit direction, and its derivatives.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
+    /// Start point l₀, metres.
     pub origin: Vector3<f64>,
+    /// Unit direction l.
     pub dir: Vector3<f64>,
+    /// ∂l₀ per tangent direction.
     pub d_origin: [Vector3<f64>; TANGENTS],
+    /// ∂l per tangent direction.
     pub d_dir: [Vector3<f64>; TANGENTS],
 }
 
 impl Ray {
+    /// A ray from `origin` along `dir` with zero tangents.
     pub fn new(origin: Vector3<f64>, dir: Vector3<f64>) -> Self {
         Ray {
             origin,
@@ -34,13 +39,18 @@ impl Ray {
 /// A plane (p − p₀)·n = 0 (eq. D.5) with its derivatives (zero for fixed surfaces).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
+    /// A point on the plane, metres.
     pub point: Vector3<f64>,
+    /// Unit normal n.
     pub normal: Vector3<f64>,
+    /// ∂point per tangent direction.
     pub d_point: [Vector3<f64>; TANGENTS],
+    /// ∂n per tangent direction.
     pub d_normal: [Vector3<f64>; TANGENTS],
 }
 
 impl Plane {
+    /// A plane that does not move with the PTB (zero tangents).
     pub fn fixed(point: Vector3<f64>, normal: Vector3<f64>) -> Self {
         Plane {
             point,
@@ -55,15 +65,42 @@ impl Plane {
 #[derive(Clone, Debug, PartialEq)]
 pub enum TraceFailure {
     /// |l·n| is below 1e−12: the ray runs along the surface plane.
-    Parallel { surface: String },
+    Parallel {
+        /// The surface's name.
+        surface: String,
+    },
     /// The ray travels along the face normal, so it would meet the back of the surface.
-    FromBehind { surface: String, cosine: f64 },
+    FromBehind {
+        /// The surface's name.
+        surface: String,
+        /// l·n, the cosine between the ray and the face normal (> 0).
+        cosine: f64,
+    },
     /// The plane lies behind the ray's start (d ≤ 0 in eq. D.7).
-    PlaneBehind { surface: String, distance: f64 },
+    PlaneBehind {
+        /// The surface's name.
+        surface: String,
+        /// The ray parameter d of the intersection (≤ 0), metres.
+        distance: f64,
+    },
     /// The ray meets the plane outside the mirror's radius.
-    MissedMirror { surface: String, offset: f64, radius: f64 },
+    MissedMirror {
+        /// The mirror's name.
+        surface: String,
+        /// Distance of the hit from the mirror centre, metres.
+        offset: f64,
+        /// The mirror's radius, metres.
+        radius: f64,
+    },
     /// The ray meets the sensor plane outside the sensitive square.
-    OffSensor { x: f64, y: f64, half_width: f64 },
+    OffSensor {
+        /// The spot's x_ops, metres.
+        x: f64,
+        /// The spot's y_ops, metres.
+        y: f64,
+        /// Half the side of the sensitive square, metres.
+        half_width: f64,
+    },
 }
 
 impl fmt::Display for TraceFailure {
@@ -98,8 +135,11 @@ impl fmt::Display for TraceFailure {
 /// The point where the ray meets the plane, d (eq. D.7) and their derivatives.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
+    /// Intersection point, metres.
     pub point: Vector3<f64>,
+    /// Ray parameter d at the intersection (eq. D.7), metres.
     pub distance: f64,
+    /// ∂point per tangent direction.
     pub d_point: [Vector3<f64>; TANGENTS],
 }
 

@@ -16,6 +16,7 @@ use argmin::solver::quasinewton::LBFGS;
 use rand::{Rng, SeedableRng};
 use std::cell::RefCell;
 
+/// Options of the multi-start L-BFGS maximisation of the log marginal likelihood (thesis §2.4.5).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "camelCase")]
 pub struct OptimizeOptions {
@@ -23,6 +24,7 @@ pub struct OptimizeOptions {
     pub restarts: usize,
     /// L-BFGS iterations per start.
     pub max_iter: u64,
+    /// Seed of the random restarts (drawn uniformly in the log-space bounds).
     pub seed: u64,
 }
 
@@ -36,20 +38,31 @@ impl Default for OptimizeOptions {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct StartReport {
+    /// The starting point θ₀ (log space).
     pub start: Vec<f64>,
+    /// Where the start ended (log space).
     pub theta: Vec<f64>,
+    /// The log marginal likelihood there.
     pub value: f64,
+    /// L-BFGS iterations made.
     pub iterations: u64,
+    /// Likelihood evaluations made.
     pub evaluations: usize,
+    /// Evaluations that failed (non-finite, or the factorisation failed).
     pub failed_evaluations: usize,
+    /// Why the start stopped (argmin's termination status).
     pub termination: String,
 }
 
+/// The outcome of an optimisation: the best θ over all starts, and each start.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct OptimizeReport {
+    /// The best θ (log space).
     pub theta: Vec<f64>,
+    /// The log marginal likelihood at `theta`.
     pub value: f64,
+    /// Every start, initial point first.
     pub starts: Vec<StartReport>,
 }
 

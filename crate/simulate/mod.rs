@@ -21,7 +21,7 @@
 //! - GP stages: mean m(y) = y, SE kernel (eq. 2.36) with variance ∈ [1e−8, 1], lengthscale ∈
 //!   [1e−2, 10], learned σn² ∈ [1e−12, 1e−2]; stage 0 (f̂_{2→3}) optimised from a fixed start
 //!   plus `restarts0` random starts; stage 1 warm-started from stage 0's optimum plus
-//!   `restarts1` random starts (the issue allows it). The GP methods share one stage-0 fit.
+//!   `restarts1` random starts (allowed, not in the thesis). The GP methods share one stage-0 fit.
 //! - The lookup method uses a cubic spline in Case 2.1 and linear interpolation in Case 2.2
 //!   (§2.5.1); the noisy D2/D1 readings are sorted by input before tabulation.
 //! - A run whose fit fails for a method records J = NaN for it; the runner counts these
@@ -44,11 +44,14 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use serde_json::{json, Value};
 
+/// Number of sine/cosine pairs N_s in each sensor map g_i (eq. 2.38).
 pub const N_SINES: usize = 10;
+/// Number of equidistant y1 points over which the cost J (eq. 2.27) is evaluated.
 pub const J_POINTS: usize = 2000;
 const MONOTONE_GRID: usize = 1001;
 const MAX_DRAWS: usize = 100_000;
 
+/// The two simulation cases of §2.5.1, which differ in the D2 calibration points.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Case {
     /// Equidistant D2, N2 = 40.
@@ -58,6 +61,7 @@ pub enum Case {
 }
 
 impl Case {
+    /// Parse `2.1` or `2.2`; `field` names it in errors.
     pub fn parse(s: &str, field: &str) -> Result<Case> {
         match s {
             "2.1" => Ok(Case::C21),
@@ -65,6 +69,7 @@ impl Case {
             other => Err(Error::field(field, format!("\"2.1\" or \"2.2\" (got \"{other}\")"))),
         }
     }
+    /// The case's name as [`Case::parse`] reads it.
     pub fn name(self) -> &'static str {
         match self {
             Case::C21 => "2.1",
@@ -93,12 +98,16 @@ impl Case {
 /// g(y*) = y* + Σ a_k sin(ω_k y*) + b_k cos(ω_k y*): a sensor's reading of true position y*.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SensorMap {
+    /// Sine amplitudes a_k.
     pub a: [f64; N_SINES],
+    /// Cosine amplitudes b_k.
     pub b: [f64; N_SINES],
+    /// Angular frequencies ω_k.
     pub omega: [f64; N_SINES],
 }
 
 impl SensorMap {
+    /// g(y) at true position y.
     #[inline]
     pub fn eval(&self, y: f64) -> f64 {
         self.eval_deriv(y).0
@@ -166,12 +175,19 @@ impl SensorMap {
 /// One simulated cascade: the maps and data sets D2 = {ȳ2, ȳ3}, D1 = {ȳ1, ȳ2}.
 #[derive(Clone, Debug)]
 pub struct Case2Data {
+    /// Which case the data follow.
     pub case: Case,
+    /// The true map g2 of sensor S2.
     pub g2: SensorMap,
+    /// The true map g1 of sensor S1.
     pub g1: SensorMap,
+    /// D2: readings ȳ2 of S2.
     pub d2_y2: Vec<f64>,
+    /// D2: readings ȳ3 of the reference S3 at the same positions.
     pub d2_y3: Vec<f64>,
+    /// D1: readings ȳ1 of S1.
     pub d1_y1: Vec<f64>,
+    /// D1: readings ȳ2 of S2 at the same positions.
     pub d1_y2: Vec<f64>,
     /// Draws discarded for violating Assumption 1 before this one.
     pub rejections: usize,
@@ -217,6 +233,7 @@ pub struct Candidates {
 }
 
 impl Candidates {
+    /// The candidate draws of run `run` under `seed` (seeded from the pair alone).
     pub fn new(gen: &Generator, seed: u64, run: u64) -> Result<Candidates> {
         let bad = |f: &str| Error::field(f, "a finite variance >= 0");
         let amp = Normal::new(0.0, gen.amplitude_var.sqrt()).map_err(|_| bad("amplitudeVar"))?;
@@ -327,17 +344,21 @@ pub fn cost_j(estimate: &[f64], truth: &[f64]) -> f64 {
 /// `Full`, Alternative 1 = `None`) and the lookup table (Alternative 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
+    /// A GP cascade (Algorithm 1) with this propagation mode.
     Gp(Propagation),
+    /// The lookup table (Alternative 2).
     Lookup,
 }
 
 impl Method {
+    /// The method's name (`full`, `literal`, `diagonal`, `none`, `lookup`).
     pub fn name(self) -> &'static str {
         match self {
             Method::Gp(p) => p.name(),
             Method::Lookup => "lookup",
         }
     }
+    /// Parse a method name; `field` names it in errors.
     pub fn parse(s: &str, field: &str) -> Result<Method> {
         if s == "lookup" {
             return Ok(Method::Lookup);
@@ -349,6 +370,7 @@ impl Method {
             )
         })
     }
+    /// The thesis's comparison: Algorithm 1, Alternative 1 and Alternative 2.
     pub const DEFAULT: [Method; 3] =
         [Method::Gp(Propagation::Full), Method::Gp(Propagation::None), Method::Lookup];
 }
@@ -356,8 +378,11 @@ impl Method {
 /// Optimiser effort per run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FitEffort {
+    /// Random restarts of the stage-0 optimiser.
     pub restarts0: usize,
+    /// Random restarts of the stage-1 optimiser.
     pub restarts1: usize,
+    /// L-BFGS iterations per start.
     pub max_iter: u64,
 }
 
@@ -619,12 +644,19 @@ pub fn band_coverage_run(
 /// Monte Carlo options (`monteCarloCase2`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct McOptions {
+    /// Case 2.1 or 2.2.
     pub case: Case,
+    /// Number of runs M_C.
     pub runs: usize,
+    /// Global index of the first run (for sharded studies).
     pub first_run: u64,
+    /// Seed of the whole study.
     pub seed: u64,
+    /// Number of D1 points N1.
     pub n1: usize,
+    /// The methods to compare.
     pub methods: Vec<Method>,
+    /// Optimiser effort per run.
     pub effort: FitEffort,
 }
 
@@ -641,6 +673,7 @@ fn n1_out_of_range(got: impl std::fmt::Display) -> Error {
 }
 
 impl McOptions {
+    /// `runs` runs of `case` under `seed` with the default N1, methods and effort.
     pub fn new(case: Case, runs: usize, seed: u64) -> Self {
         McOptions {
             case,
@@ -826,8 +859,11 @@ fn max_square(x: u64) -> u64 {
 /// One run's outcome.
 #[derive(Clone, Debug)]
 pub struct RunOutcome {
+    /// The run's global index.
     pub run: u64,
+    /// Draws discarded for violating Assumption 1.
     pub rejections: usize,
+    /// J (eq. 2.27) per method, or why that method's fit failed.
     pub j: Vec<Result<f64>>,
 }
 
@@ -880,11 +916,17 @@ pub fn monte_carlo_case2_parallel(
 /// Per-method statistics of J.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Summary {
+    /// Median of J.
     pub median: f64,
+    /// First quartile of J.
     pub q25: f64,
+    /// Third quartile of J.
     pub q75: f64,
+    /// Mean of J.
     pub mean: f64,
+    /// Smallest J.
     pub min: f64,
+    /// Largest J.
     pub max: f64,
     /// Runs whose fit failed (J = NaN in `j`, left out of these statistics).
     pub failures: usize,
@@ -894,14 +936,21 @@ pub struct Summary {
 /// pairwise win rates and the empirical PDF/CDF of Figures 2.12–2.13.
 #[derive(Clone, Debug)]
 pub struct McResult {
+    /// Case 2.1 or 2.2.
     pub case: Case,
+    /// Seed of the study.
     pub seed: u64,
+    /// Global index of the first run.
     pub first_run: u64,
+    /// Number of runs.
     pub runs: usize,
+    /// The methods compared, in the order of `j`.
     pub methods: Vec<Method>,
     /// `j[m][r]`: method m, run first_run + r.
     pub j: Vec<Vec<f64>>,
+    /// Draws discarded for violating Assumption 1, over all runs.
     pub rejections: usize,
+    /// The first fit-failure messages (at most 20).
     pub errors: Vec<String>,
 }
 
@@ -947,6 +996,7 @@ impl McResult {
         }
     }
 
+    /// Statistics of J for method `m` over the runs where it succeeded.
     pub fn summary(&self, m: usize) -> Summary {
         let mut v: Vec<f64> = self.j[m].iter().copied().filter(|x| x.is_finite()).collect();
         v.sort_by(f64::total_cmp);
@@ -979,6 +1029,7 @@ impl McResult {
         }
     }
 
+    /// Position of the method called `name` in `methods`.
     pub fn index(&self, name: &str) -> Option<usize> {
         self.methods.iter().position(|m| m.name() == name)
     }
@@ -1140,6 +1191,7 @@ impl McResult {
         Ok(out)
     }
 
+    /// The JSON form `monteCarloCase2` returns (J per method, summaries, win rates, PDF/CDF).
     pub fn to_json(&self) -> Value {
         let mut jm = serde_json::Map::new();
         let mut sm = serde_json::Map::new();

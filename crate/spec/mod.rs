@@ -101,6 +101,7 @@ pub fn optimize_options(v: Option<&Value>, field: &str) -> Result<Option<Optimiz
     }
 }
 
+/// Parse a `jitter` spec `{initialRelative, growth, maxRelative}` (absent: the default policy).
 pub fn jitter_policy(v: Option<&Value>) -> Result<JitterPolicy> {
     match v {
         None | Some(Value::Null) => Ok(JitterPolicy::default()),
@@ -126,15 +127,22 @@ pub fn jitter_policy(v: Option<&Value>) -> Result<JitterPolicy> {
 /// A parsed `GpModel.fit` request.
 #[derive(Debug, Clone)]
 pub struct FitRequest {
+    /// Training inputs X.
     pub x: Points,
+    /// Training targets y.
     pub y: Vec<f64>,
+    /// The kernel, with its initial hyperparameters.
     pub kernel: Box<dyn Kernel>,
+    /// The prior mean.
     pub mean: Mean,
+    /// The likelihood.
     pub noise: Noise,
+    /// Optimiser, jitter and engine options.
     pub options: FitOptions,
 }
 
 impl FitRequest {
+    /// Parse a request `{x, y, kernel, mean, noise, optimize, jitter, engine, fourier}`.
     pub fn from_json(v: &Value) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| {
             Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}")
@@ -171,6 +179,7 @@ impl FitRequest {
         Ok(FitRequest { x, y, kernel, mean, noise, options })
     }
 
+    /// Fit the GP the request describes.
     pub fn fit(self) -> Result<crate::gp::GpModel> {
         crate::gp::GpModel::fit(self.x, self.y, self.kernel, self.mean, self.noise, &self.options)
     }

@@ -13,13 +13,17 @@
 
 use crate::error::{Error, Result};
 
+/// How the cumulative power integrates a PSD.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum IntegrationRule {
+    /// C(f_k) = Σ_{l≤k} S_l·Δf, for estimator output on a uniform grid from 0.
     Bins,
+    /// The trapezoid rule, for PSD models on arbitrary grids.
     Trapezoid,
 }
 
 impl IntegrationRule {
+    /// Parse `bins` or `trapezoid`; `field` names it in errors.
     pub fn parse(s: &str, field: &str) -> Result<Self> {
         match s {
             "bins" => Ok(IntegrationRule::Bins),
@@ -27,6 +31,7 @@ impl IntegrationRule {
             _ => Err(Error::field(field, format!("\"bins\" or \"trapezoid\" (got \"{s}\")"))),
         }
     }
+    /// The rule's name as [`IntegrationRule::parse`] reads it.
     pub fn name(self) -> &'static str {
         match self {
             IntegrationRule::Bins => "bins",
@@ -35,6 +40,7 @@ impl IntegrationRule {
     }
 }
 
+/// The cumulative power spectrum of a PSD, its total P_t and RMS.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CumulativePower {
     /// C(f_k), low → high frequency.
@@ -43,6 +49,7 @@ pub struct CumulativePower {
     pub total: f64,
     /// √P_t (1σ).
     pub rms: f64,
+    /// The rule that was used.
     pub rule: IntegrationRule,
 }
 
@@ -90,6 +97,7 @@ pub fn check_psd(freq: &[f64], psd: &[f64], field: &str) -> Result<()> {
     Ok(())
 }
 
+/// Cumulative power C(f_k), P_t and RMS of a one-sided PSD; `rule: None` chooses `Bins` for a uniform grid from 0, `Trapezoid` otherwise.
 pub fn cumulative_power(
     freq: &[f64],
     psd: &[f64],

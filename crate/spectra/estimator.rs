@@ -13,6 +13,7 @@ use rustfft::{Fft, FftPlanner};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
+/// The data window of each segment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Window {
     /// Periodic Hann, 0.5 − 0.5 cos(2πn/N) (scipy's `get_window('hann', N)`).
@@ -24,6 +25,7 @@ pub enum Window {
 }
 
 impl Window {
+    /// Parse `hann`, `hamming` or `boxcar`; `field` names it in errors.
     pub fn parse(s: &str, field: &str) -> Result<Self> {
         match s {
             "hann" | "hanning" => Ok(Window::Hann),
@@ -50,14 +52,19 @@ impl Window {
     }
 }
 
+/// What is removed from each segment before its DFT.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Detrend {
+    /// The segment's mean.
     Constant,
+    /// The segment's least-squares line.
     Linear,
+    /// Nothing.
     None,
 }
 
 impl Detrend {
+    /// Parse `constant`, `linear` or `none`; `field` names it in errors.
     pub fn parse(s: &str, field: &str) -> Result<Self> {
         match s {
             "constant" => Ok(Detrend::Constant),
@@ -71,6 +78,7 @@ impl Detrend {
     }
 }
 
+/// How |X_l|² is scaled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scaling {
     /// Power spectral density, units²/(cycles per unit).
@@ -79,8 +87,10 @@ pub enum Scaling {
     Spectrum,
 }
 
+/// How the segments' periodograms are combined.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Average {
+    /// Mean over segments.
     Mean,
     /// Median over segments divided by scipy's `_median_bias` (the median of a χ²₂ periodogram
     /// bin is biased low).
@@ -93,15 +103,21 @@ pub enum Average {
 pub struct EstimatorOptions {
     /// Sample spacing Δx (1/fs).
     pub dx: f64,
+    /// Samples per segment.
     pub nperseg: Option<usize>,
     /// Default nperseg/2 (rounded down).
     pub noverlap: Option<usize>,
     /// FFT length ≥ nperseg (zero padding); default nperseg.
     pub nfft: Option<usize>,
+    /// Window of each segment.
     pub window: Window,
+    /// Detrending of each segment.
     pub detrend: Detrend,
+    /// Density or spectrum scaling.
     pub scaling: Scaling,
+    /// Mean or median over segments.
     pub average: Average,
+    /// One-sided (non-negative frequencies, doubled) or two-sided.
     pub one_sided: bool,
 }
 
@@ -122,23 +138,33 @@ impl Default for EstimatorOptions {
     }
 }
 
+/// A spectrum estimate: frequencies and values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spectrum {
+    /// Frequencies, cycles per unit of the sample spacing.
     pub freq: Vec<f64>,
+    /// PSD (or power spectrum) per frequency.
     pub psd: Vec<f64>,
 }
 
 /// The resolved segmentation of a signal of `n` samples.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
+    /// Samples per segment.
     pub nperseg: usize,
+    /// Samples between segment starts (nperseg − noverlap).
     pub step: usize,
+    /// FFT length.
     pub nfft: usize,
+    /// Number of segments.
     pub segments: usize,
+    /// The window's nperseg samples.
     pub window: Vec<f64>,
     /// Factor on |X_l|²: 1/(fs·Σw²) or 1/(Σw)².
     pub scale: f64,
+    /// Number of output frequency bins.
     pub bins: usize,
+    /// The options the plan was resolved from.
     pub options: EstimatorOptions,
 }
 
@@ -213,6 +239,7 @@ impl Plan {
 
 /// Reusable FFT state for many signals of the same plan.
 pub struct Estimator {
+    /// The segmentation every signal is estimated with.
     pub plan: Plan,
     fft: Arc<dyn Fft<f64>>,
     buf: Vec<Complex64>,
@@ -222,6 +249,7 @@ pub struct Estimator {
 }
 
 impl Estimator {
+    /// An estimator for signals segmented by `plan`.
     pub fn new(plan: Plan) -> Self {
         let fft = FftPlanner::new().plan_fft_forward(plan.nfft);
         let scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];

@@ -32,6 +32,7 @@ pub const LINE_TAIL: f64 = 1e-16;
 /// Most atoms a spectrum may have (products of line spectra multiply their counts).
 pub const MAX_ATOMS: usize = 2_000_000;
 
+/// Options of the kernel PSD S_0(ξ) = F{k(τ)} (eq. 3.18).
 #[derive(Clone, Debug, PartialEq)]
 pub struct KernelPsdOptions {
     /// One-sided (default) or two-sided.
@@ -49,10 +50,13 @@ impl Default for KernelPsdOptions {
 /// A Dirac line of a spectrum: `power` (variance) at frequency vector `freq`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Line {
+    /// Its frequency vector (one per input dimension).
     pub freq: Vec<f64>,
+    /// Its power (variance).
     pub power: f64,
 }
 
+/// The PSD of a stationary kernel (eq. 3.18, §3.3.1): a continuous part and Dirac lines.
 #[derive(Clone, Debug, PartialEq)]
 pub struct KernelPsd {
     /// The frequencies asked for, F × D.

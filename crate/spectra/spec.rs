@@ -177,6 +177,7 @@ pub fn uncertainty_options(
     Ok((opts, extra))
 }
 
+/// Read `options.rule` (`bins` or `trapezoid`; absent: chosen from the grid).
 pub fn integration_rule(v: &Value) -> Result<Option<IntegrationRule>> {
     let empty = Map::new();
     let o = object(v, "options", &empty)?;

@@ -27,8 +27,11 @@ pub fn constant_speed_psd(spatial: &Spectrum, speed: f64) -> Result<Spectrum> {
 /// A motion x(t) sampled at uniform times: positions (M × D) and Δt.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
+    /// Sample times, uniform.
     pub t: Vec<f64>,
+    /// Positions at those times (M × D).
     pub x: Points,
+    /// The time step Δt.
     pub dt: f64,
 }
 
@@ -95,6 +98,7 @@ impl Trajectory {
         Trajectory::new(t, x, field)
     }
 
+    /// A trajectory from times `t` and positions `x`; the times must be uniformly spaced.
     pub fn new(t: Vec<f64>, x: Points, field: &str) -> Result<Self> {
         if t.len() != x.len() {
             return Err(Error::shape(

@@ -9,11 +9,34 @@ use rustfft::num_complex::Complex64;
 use serde_json::Value;
 use std::f64::consts::PI;
 
+/// A transfer function H(s) of the error budget (thesis §3.1, §3.4), evaluated at s = i2πf.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TransferFunction {
-    Rational { num: Vec<f64>, den: Vec<f64> },
-    Zpk { zeros: Vec<Complex64>, poles: Vec<Complex64>, gain: f64 },
-    Measured { freq: Vec<f64>, re: Vec<f64>, im: Vec<f64> },
+    /// H(s) = num(s)/den(s).
+    Rational {
+        /// Numerator coefficients, highest power of s first.
+        num: Vec<f64>,
+        /// Denominator coefficients, highest power of s first.
+        den: Vec<f64>,
+    },
+    /// H(s) = gain · Π(s − z)/Π(s − p).
+    Zpk {
+        /// Zeros z, rad/s.
+        zeros: Vec<Complex64>,
+        /// Poles p, rad/s.
+        poles: Vec<Complex64>,
+        /// Gain factor.
+        gain: f64,
+    },
+    /// A measured frequency response, interpolated linearly between its points.
+    Measured {
+        /// Frequencies, Hz, increasing.
+        freq: Vec<f64>,
+        /// Re H at each frequency.
+        re: Vec<f64>,
+        /// Im H at each frequency.
+        im: Vec<f64>,
+    },
 }
 
 fn list(obj: &serde_json::Map<String, Value>, k: &str, field: &str) -> Result<Vec<f64>> {
@@ -50,6 +73,7 @@ fn roots(obj: &serde_json::Map<String, Value>, k: &str, field: &str) -> Result<V
 }
 
 impl TransferFunction {
+    /// Parse `{num, den}`, `{zeros, poles, gain}` or `{freq, re, im}`; `field` names it in errors.
     pub fn from_json(v: &Value, field: &str) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| {
             Error::field(

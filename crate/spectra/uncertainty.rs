@@ -30,25 +30,37 @@ use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 use std::f64::consts::PI;
 
+/// How the PSD of ε ~ N(0, Σ) is computed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Method {
+    /// The estimator's expectation in closed form (no sampling noise).
     Exact,
-    MonteCarlo { samples: usize, seed: u64 },
+    /// Algorithm 2: the estimator averaged over seeded samples (eq. 3.21).
+    MonteCarlo {
+        /// Number of samples M_C.
+        samples: usize,
+        /// Seed of the samples.
+        seed: u64,
+    },
 }
 
+/// Options of [`uncertainty_psd`] (thesis §3.3.2, Algorithm 2).
 #[derive(Clone, Debug, PartialEq)]
 pub struct UncertaintyOptions {
     /// Estimator applied to each sample. Defaults (Algorithm 2 step 2–4): one Hann-windowed
     /// segment of the whole grid (resolution 1/(MΔx)), no detrending (ε has zero mean;
     /// detrending would remove real low-frequency uncertainty), density scaling, one-sided.
     pub estimator: EstimatorOptions,
+    /// Exact expectation or Monte Carlo.
     pub method: Method,
     /// Add the model's homoscedastic noise variance σn² to Σ's diagonal (model input only).
     pub include_noise: bool,
+    /// Jitter allowed on Σ's diagonal for its Cholesky factor (Monte Carlo).
     pub jitter: JitterPolicy,
 }
 
 impl UncertaintyOptions {
+    /// The defaults for grid spacing `dx` and `method`: one Hann segment, no detrending, density scaling, one-sided, σn² included.
     pub fn new(dx: f64, method: Method) -> Self {
         UncertaintyOptions {
             estimator: EstimatorOptions {
@@ -69,9 +81,12 @@ impl UncertaintyOptions {
     }
 }
 
+/// The PSD of the modelling uncertainty ε (eq. 3.7) on a grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UncertaintyPsd {
+    /// Frequencies, cycles per input unit.
     pub freq: Vec<f64>,
+    /// S(f), units² per (cycle per input unit).
     pub psd: Vec<f64>,
     /// Monte Carlo only: standard error of each bin's average.
     pub stderr: Option<Vec<f64>>,
@@ -81,14 +96,18 @@ pub struct UncertaintyPsd {
     pub jitter: Option<f64>,
     /// σn² added to Σ's diagonal (0 when not included).
     pub noise_variance: f64,
+    /// Number of segments averaged.
     pub segments: usize,
+    /// Samples per segment.
     pub nperseg: usize,
 }
 
 /// A row-major M × M covariance.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Covariance {
+    /// Size M of the grid.
     pub m: usize,
+    /// The M² values, row-major.
     pub data: Vec<f64>,
     /// σn² already on its diagonal.
     pub noise_variance: f64,

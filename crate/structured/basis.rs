@@ -87,7 +87,7 @@ fn collect_leaves(spec: &Value, out: &mut Vec<LeafCore>) -> std::result::Result<
             }
             Ok(())
         }
-        other => Err(format!("a \"{other}\" kernel (only products of periodic kernels with fixed periods have a fixed Fourier basis)")),
+        other => Err(format!("a \"{other}\" kernel (only products of periodic kernels with fixed periods, and sums of such products, have a fixed Fourier basis)")),
     }
 }
 
@@ -297,7 +297,7 @@ impl ProductBasis {
     }
 
     /// Prior variance λ of every column at the hyperparameters in `spec`, and, when `grad`
-    /// is set, ∂λ/∂θ over this product's theta (theta-major: grad[t][col]).
+    /// is set, ∂λ/∂θ over this product's theta (theta-major: `grad[t][col]`).
     fn column_variances(&self, spec: &Value, grad: bool) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
         let mut cores = Vec::new();
         collect_leaves(spec, &mut cores).map_err(|why| {
@@ -442,7 +442,7 @@ impl FourierBasis {
     }
 
     /// Whether the columns lie on an integer frequency lattice (commensurate periods per
-    /// dimension), which makes features, ΦᵀΦ and predictions cheap (see [`lattice`](super::lattice)).
+    /// dimension), which makes features, ΦᵀΦ and predictions cheap (see the `lattice` module).
     pub fn has_lattice(&self) -> bool {
         self.lattice.is_some()
     }
@@ -487,12 +487,15 @@ impl FourierBasis {
         }
     }
 
+    /// The truncation tolerance (neglected normalised weight per order combination).
     pub fn tolerance(&self) -> f64 {
         self.tol
     }
+    /// Input dimension D the basis is built for.
     pub fn input_dims(&self) -> usize {
         self.input_dims
     }
+    /// Number of frequencies over all terms (f = 0 counted once per term).
     pub fn n_frequencies(&self) -> usize {
         self.terms.iter().map(|t| t.freqs.len()).sum()
     }
@@ -514,7 +517,7 @@ impl FourierBasis {
     }
 
     /// Prior variance λ of every column at `kernel`'s current hyperparameters, and, when
-    /// `grad` is set, ∂λ/∂θ (theta-major: grad[t][col]).
+    /// `grad` is set, ∂λ/∂θ (theta-major: `grad[t][col]`).
     pub fn column_variances(
         &self,
         kernel: &dyn Kernel,

@@ -406,18 +406,23 @@ impl FourierGp {
         })
     }
 
+    /// The Fourier basis Φ the model is fitted on.
     pub fn basis(&self) -> &FourierBasis {
         &self.basis
     }
+    /// The kernel with fitted hyperparameters.
     pub fn kernel(&self) -> &dyn Kernel {
         self.kernel.as_ref()
     }
+    /// The learned σ² of the likelihood.
     pub fn noise(&self) -> &LearnedNoise {
         &self.noise
     }
+    /// The training inputs X.
     pub fn train_x(&self) -> &Points {
         &self.x
     }
+    /// The training targets y.
     pub fn train_y(&self) -> &[f64] {
         &self.y
     }
@@ -425,6 +430,7 @@ impl FourierGp {
     pub fn low_rank(&self) -> Option<&Mat<f64>> {
         self.low_rank.as_ref()
     }
+    /// The optimiser's summary (`None` when the hyperparameters were kept).
     pub fn optimizer(&self) -> Option<&OptimizeReport> {
         self.report.optimizer.as_ref()
     }
@@ -432,9 +438,11 @@ impl FourierGp {
     pub fn report(&self) -> &FitReport {
         &self.report
     }
+    /// The prior mean function m(x).
     pub fn mean(&self) -> Mean {
         self.mean
     }
+    /// log p(y | X, θ) at the fitted hyperparameters (eq. 2.37, via the Woodbury identity).
     pub fn log_marginal_likelihood(&self) -> f64 {
         self.eval.lml
     }
