@@ -367,6 +367,15 @@ fn saved_models_reload_to_bit_identical_predictions() {
     ja.as_object_mut().unwrap().remove("fit");
     jb.as_object_mut().unwrap().remove("fit");
     assert_eq!(ja, jb);
+    // A start whose every evaluation failed has LML −∞, which JSON writes as null: the saved
+    // optimiser report still reads back whole.
+    let mut saved = model.to_json();
+    saved["fit"]["optimizer"]["starts"][0]["value"] = serde_json::Value::Null;
+    let back = GpModel::from_json(&saved).unwrap();
+    let optimizer = back.report().optimizer.as_ref().expect("the saved optimiser report");
+    assert_eq!(optimizer.starts.len(), 2);
+    assert_eq!(optimizer.starts[0].value, f64::NEG_INFINITY);
+    assert_eq!(optimizer.value, model.report().optimizer.as_ref().unwrap().value);
 }
 
 #[test]

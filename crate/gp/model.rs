@@ -208,6 +208,7 @@ pub struct FitReport {
     /// (dense engine; the Fourier engine's I + E GᵀG E / σ² needs none).
     pub jitter: f64,
     /// log p(y | X, θ) at the final hyperparameters (thesis eq. 2.37).
+    #[serde(deserialize_with = "crate::optimize::lml_or_null")]
     pub log_marginal_likelihood: f64,
     /// The optimiser's summary (`None` when the hyperparameters were kept).
     pub optimizer: Option<OptimizeReport>,

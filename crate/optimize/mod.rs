@@ -34,6 +34,15 @@ impl Default for OptimizeOptions {
     }
 }
 
+/// Reads a log marginal likelihood saved by serde_json, which writes −∞ (a start whose every
+/// evaluation failed) as `null`: `null` reads back as −∞, so a saved report round-trips.
+pub(crate) fn lml_or_null<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<f64, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NEG_INFINITY))
+}
+
 /// What one start did.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
@@ -42,7 +51,8 @@ pub struct StartReport {
     pub start: Vec<f64>,
     /// Where the start ended (log space).
     pub theta: Vec<f64>,
-    /// The log marginal likelihood there.
+    /// The log marginal likelihood there (−∞ when every evaluation failed).
+    #[serde(deserialize_with = "lml_or_null")]
     pub value: f64,
     /// L-BFGS iterations made.
     pub iterations: u64,
@@ -61,6 +71,7 @@ pub struct OptimizeReport {
     /// The best θ (log space).
     pub theta: Vec<f64>,
     /// The log marginal likelihood at `theta`.
+    #[serde(deserialize_with = "lml_or_null")]
     pub value: f64,
     /// Every start, initial point first.
     pub starts: Vec<StartReport>,
