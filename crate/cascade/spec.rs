@@ -1,4 +1,4 @@
-//! `fitCascade` requests (JSON, `../shared/API.md`):
+//! `fitCascade` requests (JSON; the same in the JS API and the CLI), thesis Algorithm 1:
 //! `{stages: [{input, target | reference, kernel?, mean?, noise?, optimize?, engine?,
 //! fourier?}], propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?}`.
 //! Errors name the field (`stages[1].reference[4][0]`). `onProgress` (a JS callback) is

@@ -1,4 +1,5 @@
-//! Reading user files: CSV tables of sensor readings, with unit conversion at the edge.
+//! Reading user files: CSV tables of sensor readings (the data sets D_i of thesis §2.4.1), with
+//! unit conversion at the edge.
 
 mod csv;
 mod units;

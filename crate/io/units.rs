@@ -3,7 +3,7 @@
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
-/// Column names that hold angles in radians by default (`../shared/API.md`, "CSV files"):
+/// Column names that hold angles in radians by default (the CSV conventions of the JS API and the CLI):
 /// an undeclared column with one of these names is checked like a declared angle.
 pub const ANGLE_COLUMN_NAMES: &[&str] = &[
     "ptb_z", "ptb_x", "theo_z", "theo_x", "cpa_z", "cpa_x", "y1", "y2", "y3", "phi_z", "phi_x",

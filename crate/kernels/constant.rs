@@ -1,4 +1,4 @@
-//! Constant kernel k(a, b) = c.
+//! Constant kernel k(a, b) = c: a signal variance σ_f² (as in eq. 2.36) as a factor of a product.
 
 use super::{leaf_core_accessors, LeafCore, LeafKernel};
 

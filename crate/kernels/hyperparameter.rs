@@ -1,4 +1,4 @@
-//! A kernel hyperparameter: its natural-unit value(s), bounds and fixed flag, with the
+//! A kernel hyperparameter (part of Θ in thesis eq. 2.37): its natural-unit value(s), bounds and fixed flag, with the
 //! log-space view the optimiser works in (scikit-learn's `Hyperparameter` / `theta`).
 
 /// Default bounds, as scikit-learn's kernels use.

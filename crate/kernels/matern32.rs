@@ -1,5 +1,5 @@
 //! Matérn ν = 3/2 kernel over the scaled Euclidean distance r = √(Σ_d τ_d²/ℓ_d²):
-//! k = σ² (1 + √3 r) exp(−√3 r).
+//! k = σ² (1 + √3 r) exp(−√3 r). Not used by the thesis; offered beside the SE kernel of eq. 2.36.
 
 use super::{leaf_core_accessors, LeafCore, LeafKernel};
 

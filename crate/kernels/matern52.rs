@@ -1,5 +1,5 @@
 //! Matérn ν = 5/2 kernel over the scaled Euclidean distance r:
-//! k = σ² (1 + √5 r + 5r²/3) exp(−√5 r).
+//! k = σ² (1 + √5 r + 5r²/3) exp(−√5 r). Not used by the thesis; offered beside eq. 2.36.
 
 use super::matern32::scaled_distance;
 use super::{leaf_core_accessors, LeafCore, LeafKernel};

@@ -1,4 +1,4 @@
-//! Kernel matrices.
+//! Kernel matrices K(X, X') and their gradients (thesis eq. 3.19; K = k(X, X) of eq. 2.26).
 
 use super::Kernel;
 use crate::points::Points;

@@ -1,4 +1,5 @@
-//! Covariance functions.
+//! Covariance functions k(x_A, x_B) of the GP prior (thesis §2.3.4, eq. 2.24–2.25) and the
+//! leaves and compositions of the model structures of §2.4.4 (eq. 2.36) and §4.4.4 (eq. 4.19).
 //!
 //! Every kernel knows its hyperparameters (natural values, bounds, fixed flags), exposes the
 //! free ones as a log-space vector `theta` with log-space bounds, and evaluates itself together

@@ -1,4 +1,4 @@
-//! Product of kernels: k = Π_i k_i, with ∂k/∂θ_i = (∂k_i/∂θ_i) Π_{j≠i} k_j (computed with
+//! Product of kernels (thesis eq. 4.19, 4.32): k = Π_i k_i, with ∂k/∂θ_i = (∂k_i/∂θ_i) Π_{j≠i} k_j (computed with
 //! prefix/suffix products, so a zero factor does not need a division).
 
 use super::sum::theta_offsets;

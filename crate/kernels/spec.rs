@@ -1,4 +1,6 @@
-//! Kernel specs (JSON, `../shared/API.md`) → kernels, with field-level errors.
+//! Kernel specs (JSON objects `{"type": ..., hyperparameters, dims?, fixed?, bounds?}`, the
+//! same in the JS API and the CLI) → kernels, with field-level errors; the model structures of
+//! thesis §2.4.4, §4.4.4 and §4.5.3 are all expressible.
 
 use super::*;
 use serde_json::Value;

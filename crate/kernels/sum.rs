@@ -1,4 +1,4 @@
-//! Sum of kernels: k = Σ_i k_i. Its theta is the concatenation of the terms' thetas.
+//! Sum of kernels: k = Σ_i k_i (e.g. k_H + k_L, the alternative to the product of eq. 4.32). Its theta is the concatenation of the terms' thetas.
 
 use super::{HyperparameterInfo, Kernel};
 use crate::error::Result;

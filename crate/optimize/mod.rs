@@ -1,5 +1,5 @@
-//! Bound-constrained maximisation of a smooth objective (the log marginal likelihood) with
-//! seeded multi-start L-BFGS.
+//! Bound-constrained maximisation of a smooth objective (the log marginal likelihood, thesis
+//! eq. 2.37; hyperparameter optimisation of §2.4.5) with seeded multi-start L-BFGS.
 //!
 //! argmin's L-BFGS is unconstrained, so each log-space hyperparameter θ_i ∈ [lo_i, hi_i] is
 //! reparametrised as θ_i = lo_i + (hi_i − lo_i)·σ(u_i) with σ the logistic function: every

@@ -1,5 +1,5 @@
 //! Exponentially scaled modified Bessel functions of the first kind, e^{−z}·I_j(z), for the
-//! line spectrum of the periodic kernel (scipy.special.ive).
+//! line spectrum of the periodic kernel, S_0 = F{k} of thesis eq. 3.18 (scipy.special.ive).
 //!
 //! With z = 1/ℓ² the periodic kernel is k(τ) = σ²·exp(−2 sin²(πτ/p)/ℓ²) = σ² e^{−z} e^{z cos(2πτ/p)},
 //! and the generating function e^{z cos θ} = I₀(z) + 2 Σ_{j≥1} I_j(z) cos(jθ) turns it into a

@@ -1,4 +1,5 @@
-//! Total power P_t, cumulative power spectrum and RMS of a one-sided PSD.
+//! Total power P_t, cumulative power spectrum and RMS of a one-sided PSD (thesis §3.1.1,
+//! Procedure 2; P_t of Figure 3.10).
 //!
 //! The cumulative power runs from low to high frequency: C(f_k) = power in [0, f_k], so
 //! C(f_max) = P_t and √C(f_max) is the RMS (the 1σ level of a zero-mean process; 2σ and 3σ

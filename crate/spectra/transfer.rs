@@ -1,4 +1,4 @@
-//! Continuous-time transfer functions for the error budget, evaluated on the imaginary axis
+//! Continuous-time transfer functions for the error budget (S, T and P of thesis eq. 3.1–3.3), evaluated on the imaginary axis
 //! s = i2πf (f in Hz): polynomial `{num, den}` (coefficients of s, highest power first),
 //! `{zeros, poles, gain}` (roots as numbers or [re, im] pairs, in rad/s), or a measured
 //! frequency response `{freq, re, im}` interpolated linearly in re and im between its points
