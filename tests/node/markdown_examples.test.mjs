@@ -1,0 +1,74 @@
+// Every JavaScript example in README.md and pkg/README.md runs, read from the Markdown itself so
+// that an example cannot drift from the code. Run: node --test tests/node/
+//
+// A fenced block whose info string is `js` (or `javascript`) is one example: it runs as an ES
+// module in its own Node process, from a file beside README.md and with the working directory
+// at the repo root (examples read
+// `web/demo/…` and `pkg/…` as a user's checkout has them). `import … from 'cascal'` resolves to
+// the package's Node entry (`pkg/cascal.node.js`), exactly what `npm install` gives a user. An
+// example fails the test when it throws or exits non-zero; examples state what they expect with
+// `node:assert`. A block tagged `js browser` is a browser-only snippet; it runs in headless
+// Chromium in tests/browser/markdown_examples.test.mjs instead.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawnSync } from 'node:child_process';
+import { readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+const root = fileURLToPath(new URL('../../', import.meta.url));
+const nodeEntry = pathToFileURL(join(root, 'pkg', 'cascal.node.js')).href;
+
+/** The fenced code blocks of a Markdown file: {info, code, line} (line of the opening fence). */
+export function codeBlocks(markdown) {
+  const blocks = [];
+  const lines = markdown.split('\n');
+  for (let i = 0; i < lines.length; i++) {
+    const open = /^(\s*)(`{3,}|~{3,})\s*([^`]*)$/.exec(lines[i]);
+    if (!open) continue;
+    const [, indent, fence, info] = open;
+    const body = [];
+    let j = i + 1;
+    while (j < lines.length && !lines[j].startsWith(indent + fence)) body.push(lines[j++].slice(indent.length));
+    blocks.push({ info: info.trim(), code: body.join('\n'), line: i + 1 });
+    i = j;
+  }
+  return blocks;
+}
+
+/** The examples that run in Node: blocks tagged exactly `js` or `javascript`. */
+export function nodeExamples(markdown) {
+  return codeBlocks(markdown).filter((b) => /^(js|javascript)$/.test(b.info));
+}
+
+function resolveCascal(code) {
+  return code.replace(/(from\s*|import\s*\(\s*)(['"])cascal\2/g, (_, lead, q) => `${lead}${q}${nodeEntry}${q}`);
+}
+
+for (const file of ['README.md', 'pkg/README.md']) {
+  const examples = nodeExamples(readFileSync(join(root, file), 'utf8'));
+  test(`${file} has JavaScript examples`, () => assert.ok(examples.length > 0, `${file}: no \`\`\`js block found`));
+  for (const ex of examples) {
+    test(`${file}:${ex.line} runs`, () => {
+      // beside README.md, so that relative imports (`./pkg/cascal.js`) resolve as in a checkout
+      const script = join(root, `.example-${process.pid}-${file.replace(/\W/g, '_')}-${ex.line}.mjs`);
+      try {
+        writeFileSync(script, resolveCascal(ex.code));
+        const run = spawnSync(process.execPath, [script], { cwd: root, encoding: 'utf8', timeout: 180_000 });
+        const out = `${run.stdout ?? ''}${run.stderr ?? ''}`.trim();
+        assert.equal(run.status, 0, `${file}:${ex.line}: the example failed${run.signal ? ` (${run.signal})` : ''}:\n${out}`);
+      } finally {
+        rmSync(script, { force: true });
+      }
+    });
+  }
+}
+
+test('codeBlocks reads fences, info strings and line numbers', () => {
+  const md = 'a\n```js\nx = 1\n```\n\n~~~sh example\necho hi\n~~~\n  ```js browser\n  y\n  ```\n';
+  const blocks = codeBlocks(md);
+  assert.deepEqual(blocks.map((b) => [b.info, b.code, b.line]), [['js', 'x = 1', 2], ['sh example', 'echo hi', 6], ['js browser', 'y', 9]]);
+  assert.equal(nodeExamples(md).length, 1);
+  assert.equal(resolveCascal(`import { A } from 'cascal';\nconst m = await import("cascal");`),
+    `import { A } from '${nodeEntry}';\nconst m = await import("${nodeEntry}");`);
+});
