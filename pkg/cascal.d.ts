@@ -11,7 +11,7 @@ export interface UncertaintyPsdResult extends Psd { stderr?: Float64Array; total
 export type Trajectory = { t: number[] | Float64Array; x: Points } | { profile: "constant"; x0: number; speed: number; dt: number; samples: number } | { profile: "sine"; center: number; amplitude: number; frequency: number; dt: number; samples: number; phase?: number };
 export interface CumulativePowerResult { freq: Float64Array; cumulative: Float64Array; total: number; rms: number; sigma1: number; sigma2: number; sigma3: number; rule: "bins" | "trapezoid" }
 export type TransferFunction = { num: number[]; den: number[] } | { zeros: (number | [number, number])[]; poles: (number | [number, number])[]; gain: number } | { freq: number[] | Float64Array; re: number[] | Float64Array; im: number[] | Float64Array };
-export type SourcePsd = { freq: number[] | Float64Array; psd: number[] | Float64Array } | { white: number } | { kernel: KernelSpec; speed: number; dx?: number };
+export type SourcePsd = number[] | Float64Array | { freq: number[] | Float64Array; psd: number[] | Float64Array } | { white: number } | { kernel: KernelSpec; speed: number; dx?: number };
 export interface BudgetSource { name: string; at: "reference" | "input" | "output" | "sensor"; psd: SourcePsd }
 export interface BudgetSpec { freq: number[] | Float64Array | { from: number; to: number; points: number }; plant: TransferFunction; controller: TransferFunction; sources: BudgetSource[] }
 export interface ErrorPart { psd: Float64Array; variance: number; rms: number }
@@ -43,7 +43,13 @@ export interface JitterPolicy { initialRelative: number; growth: number; maxRela
 export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions }
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
 export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
+/** Returned 2-D point sets: row-major `data` with `dims` columns (a valid Points input). */
+export interface PointSet { data: Float64Array; dims: number }
+export interface PredictOptions { cov?: boolean }
+/** variance: the latent function's (likelihood noise not included); cov: row-major M × M when asked for. */
 export interface Prediction { mean: Float64Array; variance: Float64Array; cov?: Float64Array }
+/** A GP model file; `fit` holds the fit report. Older files: format "cascal.structured-gp" (version 1), "cascal.gp" version 1 (dense). */
+export interface GpModelFile { format: "cascal.gp" | "cascal.structured-gp"; version: number; engine?: "dense" | "fourier"; kernel: KernelSpec; mean: MeanSpec; noise: NoiseSpec; x: { dims: number; data: number[] }; y: number[]; jitter?: JitterPolicy; fourier?: { tolerance: number; maxFeatures: number }; fit?: { [key: string]: unknown } }
 export interface CsvTable { columns: string[]; rows: number; data: Record<string, Float64Array>; warnings: string[] }
 export interface CsvOptions { delimiter?: "," | ";" | "\t"; units?: string | Record<string, string>; name?: string }
 
@@ -71,6 +77,16 @@ export interface PrincipalCase { x: Float64Array; y: Float64Array; phiZ: Float64
 export interface AlignmentSpec { phi?: [number, number][]; grid?: { phiZ: number; phiX: number }; random?: number; perturbationsPerOrientation?: number; perturbation?: number; opsNoise?: number; seed?: number; minAbsCosPhiX?: number }
 export interface AlignmentData { phiZ: Float64Array; phiX: Float64Array; xOps: Float64Array; yOps: Float64Array; dthetaZ: Float64Array; dthetaX: Float64Array; skipped?: { orientation: number; reason: string }[]; alignedResidual?: number }
 export interface OpsInverseOptions { method: "gp" | "ols"; target?: "gain" | "inverse" | "inverseOverCos"; order?: [number, number]; optimize?: OptimizeOptions | false; noiseVariance?: number }
+/** mean: rows (Δθ̂_z, Δθ̂_x) in rad; variance: the same in rad² (GP with target "inverse"), null where the model has no band. */
+export interface InversePrediction { mean: PointSet; variance: PointSet | null }
+export type OpsInverseDescription =
+| { type: "gp"; target: "inverse" | "gain"; kernel: [KernelSpec, KernelSpec]; noise: [NoiseSpec, NoiseSpec]; logMarginalLikelihood: [number, number]; units: string }
+| { type: "ols"; target: "inverse" | "gain" | "inverseOverCos"; order: [number, number]; rank: number; coefficients: [number[], number[]] }
+| { type: "true"; damping: number };
+export type OpsInverseFile = { format: "cascal.ops-inverse"; version: number } & (
+| { method: "gp"; target: "inverse" | "gain"; models: [GpModelFile, GpModelFile] }
+| { method: "ols"; target: "inverse" | "gain" | "inverseOverCos"; order: [number, number]; rank: number; coefficients: [number[], number[]] }
+| { method: "true"; geometry: OpsGeometry; damping: number });
 export interface InverseAccuracy { relativeRmsWellConditioned: number; rowsWellConditioned: number; relativeRmsNearSingular: number | null; rowsNearSingular: number; threshold: number }
 export interface ClosedLoopSpec { trajectory: { from: [number, number]; to: [number, number]; steps: number } | { theta: [number, number][] }; phi0?: [number, number]; gain?: number; opsNoise?: number; seed?: number }
 export interface ClosedLoopRun { thetaZ: Float64Array; thetaX: Float64Array; phiZ: Float64Array; phiX: Float64Array; errorZ: Float64Array; errorX: Float64Array; misalignment: Float64Array; xOps: Float64Array; yOps: Float64Array; valid: boolean[]; lost: { step: number; reason: string }[]; rmsMisalignment: number; maxMisalignment: number }
@@ -87,17 +103,43 @@ export type Propagation = "full" | "literal" | "diagonal" | "none";
 /** One likelihood evaluation while fitting (onProgress). */
 export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: string; estimatedSeconds: number }
 export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; onProgress?: (event: ProgressEvent) => void }
-/** variance = latent + noise + upstream: the honest band for the true value (99 %: mean ± 2.576 √variance). */
-export interface BandPrediction { mean: Float64Array; variance: Float64Array; latent: Float64Array; noise: number; upstream: Float64Array; cov?: Float64Array }
+/** The parts of a cascade's band: the final stage's latent variance, its noise variance σ² and the variance carried from the stages above. */
+export interface BandParts { latent: Float64Array; noise: number; upstream: Float64Array }
+/** variance = parts.latent + parts.noise + parts.upstream: the honest band for the true value (99 %: mean ± 2.576 √variance). */
+export interface BandPrediction { mean: Float64Array; variance: Float64Array; parts: BandParts; cov?: Float64Array }
+/** A lookup table's prediction: tables carry no uncertainty, so `variance` is null (not zeros). */
+export interface LookupPrediction { mean: Float64Array; variance: null }
+/** One optimiser start: where it began and ended, the log marginal likelihood reached, and why it stopped. */
+export interface OptimizerStart { start: number[]; theta: number[]; value: number; iterations: number; evaluations: number; failedEvaluations: number; termination: string }
+/** The best start's hyperparameters (log scale) and value, and every start. */
+export interface OptimizerReport { theta: number[]; value: number; starts: OptimizerStart[] }
 export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
 export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }
-export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: unknown; warnings: string[] }
-export interface CascadeStageReport { engine: string; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: unknown; crossValidation: CrossValidation | null }
+/** optimizer: null when the fit kept the given hyperparameters (optimize: false). */
+export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: OptimizerReport | null; warnings: string[] }
+export interface CascadeStageReport { engine: "dense" | "fourier"; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: OptimizerReport | null; crossValidation: CrossValidation | null }
 export interface CascadeReport { propagation: Propagation; seconds: number; stages: CascadeStageReport[] }
 export interface StageEstimate { engine: string; reason: string; rows: number; bytes: number; withinBudget: boolean; estimatedSeconds: number; message?: string }
 export interface CascadeEstimate { ok: boolean; stages: StageEstimate[] }
 export interface KernelPreset { id: string; label: string; kernel: KernelSpec; noise: NoiseSpec; optimize: OptimizeOptions; mean: MeanSpec; fourier?: FourierOptions }
 export interface LookupRequest { stages: { input: number[] | Float64Array; target?: number[] | Float64Array; reference?: number[] | Float64Array }[]; interpolation?: "cubic" | "linear" }
+/** A stage spec of a preset: add input / target (stage 0) or input / reference (later stages) for fitCascade. */
+export interface PresetStage { kernel: KernelSpec; mean: MeanSpec; noise: NoiseSpec; optimize?: OptimizeOptions | false; engine?: Engine; fourier?: FourierOptions }
+export interface CpaPresetOptions { axis: 0 | 1; teeth?: number; form?: "sum" | "product"; referenceNoiseVariance?: number }
+export interface CpaPreset { stages: [PresetStage, PresetStage]; propagation: Propagation }
+export interface KernelPresetOptions { dims: number; teeth?: number; axis?: number }
+export interface CpaSimulationOptions { seed: number; teeth?: number; n2?: number; n1?: number }
+/** Row-major 2-column points (φ_z, φ_x) in radians: the true angles, the PTB's, the CPA's and the theodolite's readings. */
+export interface CpaSet { truth: PointSet; ptb: PointSet; cpa: PointSet; theodolite: PointSet }
+export interface CpaSimulation { stage0: CpaSet; stage1: CpaSet; heldOut: CpaSet }
+export interface CpaLookupRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1 }
+export interface Case2Options { case: "2.1" | "2.2"; seed: number; n1?: number; run?: number }
+/** D2: bench y2 vs reference y3; D1: device y1 vs bench y2; truth: f_{1→3} on the J grid. */
+export interface Case2Simulation { case: "2.1" | "2.2"; d2: { y2: Float64Array; y3: Float64Array }; d1: { y1: Float64Array; y2: Float64Array }; truth: { y1: Float64Array; y3: Float64Array }; rejections: number }
+/** A cascade file: every stage's model file, its reference readings (later stages) and cross-validation. */
+export interface CascadeFile { format: "cascal.cascade"; version: number; propagation: Propagation; stages: { model: GpModelFile; propagatedRank: number; seconds: number; reference?: { dims: number; data: number[] }; crossValidation?: CrossValidation | null }[] }
+export interface LookupCascadeFile { format: "cascal.lookup-cascade"; version: number; interpolation: "cubic" | "linear"; stages: { nodes: number[]; values: number[] }[] }
+export interface CpaLookupFile { format: "cascal.cpa-lookup"; version: number; axis: 0 | 1; stages: { nodes: [number, number]; period: [number, number]; values: number[] }[] }
 export interface CpaRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1; teeth?: number; form?: "sum" | "product"; propagation?: Propagation; optimize?: OptimizeOptions; cvFolds?: number; referenceNoiseVariance?: number; onProgress?: (event: ProgressEvent) => void }
 export type McMethod = "full" | "literal" | "diagonal" | "none" | "lookup";
 export interface MonteCarloOptions { case: "2.1" | "2.2"; runs: number; firstRun?: number; seed: number; n1?: number; methods?: McMethod[]; restarts0?: number; restarts1?: number; maxIter?: number; onProgress?: (done: number, total: number) => void }
@@ -108,22 +150,25 @@ export interface MonteCarloResult { case: string; seed: number; firstRun: number
 
 
 /**
- * A fitted cascade f̂_{1→n}.
+ * A fitted cascade f̂_{1→n} of GP stages (from `fitCascade`, `fitCpa` or `Cascade.fromJSON`).
  */
 export class Cascade {
     private constructor();
     free(): void;
     [Symbol.dispose](): void;
     /**
-     * Load a cascade file (JSON text or the object `toJSON` returned).
+     * Load a cascade file (JSON text or the object `toJSON` returned); each stage is
+     * conditioned again, not refitted, so predictions are bit-identical to the saved
+     * cascade's. Errors name the field (`field: "cascade"` for a file that is not an object).
      */
-    static fromJSON(file: any): Cascade;
+    static fromJSON(file: string | CascadeFile): Cascade;
     /**
-     * The calibrated value at `xq` and its honest band: `{mean, variance, latent, noise,
-     * upstream}` with `variance = latent + noise + upstream`; `{cov: true}` adds the final
-     * stage's latent covariance (row-major).
+     * The calibrated value at first-stage readings `xq` and its honest band: `{mean,
+     * variance, parts: {latent, noise, upstream}}` with `variance = latent + noise +
+     * upstream` (the 99 % band is mean ± 2.576 √variance); `{cov: true}` adds `cov`, the
+     * final stage's latent covariance (row-major M × M).
      */
-    predict(xq: Points, options: {cov?: boolean} | undefined): BandPrediction;
+    predict(xq: Points, options?: PredictOptions): BandPrediction;
     /**
      * Per stage: engine and why, rows, seconds, LML, σ², kernel, propagated rank, warnings,
      * optimiser starts, cross-validation.
@@ -134,16 +179,25 @@ export class Cascade {
      */
     stage(k: number): GpModel;
     /**
-     * The cascade file as a plain object (`JSON.stringify(cascade)` writes it).
+     * The cascade file (`cascal.cascade`: every stage's model file and reference readings)
+     * as a plain object (`JSON.stringify(cascade)` writes it).
      */
-    toJSON(): any;
+    toJSON(): CascadeFile;
+    /**
+     * The number of stages.
+     */
     readonly nStages: number;
-    readonly propagation: string;
+    /**
+     * The propagation mode the cascade was fitted with: "full", "literal", "diagonal" or
+     * "none".
+     */
+    readonly propagation: Propagation;
 }
 
 /**
- * The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one axis; rows in grid
- * order (φ_z outer) as simulateCpa returns them.
+ * The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one CPA axis, from
+ * `fitCpaLookup` or `CpaLookup.fromJSON`; rows in grid order (φ_z outer) as `simulateCpa`
+ * returns them. Tables carry no uncertainty: `predict` gives `variance: null`.
  */
 export class CpaLookup {
     private constructor();
@@ -153,38 +207,37 @@ export class CpaLookup {
      * Load a model file (JSON text or the object `toJSON` returned); predictions are
      * bit-identical to the saved tables'.
      */
-    static fromJSON(file: any): CpaLookup;
+    static fromJSON(file: string | CpaLookupFile): CpaLookup;
     /**
-     * Calibrated angle at CPA readings `xq`.
+     * Calibrated angle at CPA readings `xq` (2 columns φ_z, φ_x): `{mean, variance: null}`
+     * (a lookup table has no predictive variance).
      */
-    predict(xq: Points): Float64Array;
+    predict(xq: Points): LookupPrediction;
     /**
      * The model file (`cascal.cpa-lookup`) as a plain object; `JSON.stringify(lookup)`
      * writes it.
      */
-    toJSON(): any;
+    toJSON(): CpaLookupFile;
 }
 
 /**
- * A fitted Gaussian-process model.
+ * A fitted Gaussian-process model (from `fitGp`, `Cascade.stage(k)` or `GpModel.fromJSON`).
  */
 export class GpModel {
     private constructor();
     free(): void;
     [Symbol.dispose](): void;
     /**
-     * k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
+     * k-fold cross-validation at the fitted hyperparameters (no refit per fold):
+     * `{folds, seed, rms, foldRms}`; `seed` (default 0) shuffles the rows into folds.
      */
-    crossValidate(folds: number, seed: number | undefined): CrossValidation;
+    crossValidate(folds: number, seed?: number): CrossValidation;
     /**
-     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?, fourier?}` on the
-     * engine `engine` ("auto" by default: exact for the kernel, cheapest for N).
+     * Load a model file (JSON text or the object `toJSON` returned; `cascal.gp`, and the
+     * older `cascal.structured-gp` files). Errors name the field (`field: "model"` for a
+     * file that is not an object or not JSON).
      */
-    static fit(request: FitRequest): GpModel;
-    /**
-     * Load a model file (JSON text or the object `toJSON` returned).
-     */
-    static fromJSON(model: any): GpModel;
+    static fromJSON(model: string | GpModelFile): GpModel;
     /**
      * Absolute jitter added to the training covariance's diagonal.
      */
@@ -193,42 +246,52 @@ export class GpModel {
      * The kernel spec with fitted values.
      */
     kernel(): KernelSpec;
+    /**
+     * The log marginal likelihood log p(y | X, θ) at the fitted hyperparameters.
+     */
     logMarginalLikelihood(): number;
+    /**
+     * The mean function spec.
+     */
     mean(): MeanSpec;
     /**
      * The noise spec with fitted values.
      */
     noise(): NoiseSpec;
     /**
-     * Predictive mean and variance at `xq`; `{cov: true}` adds the row-major covariance.
+     * Predictive mean and latent variance at `xq`: `{mean, variance}` (Float64Arrays, one
+     * value per row); `{cov: true}` adds `cov`, the row-major M × M covariance.
      */
-    predict(xq: Points, options: {cov?: boolean} | undefined): Prediction;
+    predict(xq: Points, options?: PredictOptions): Prediction;
     /**
      * Engine (name, requested, reason, features, cost estimate), jitter used, final log
      * marginal likelihood, optimiser starts and warnings.
      */
     report(): FitReport;
     /**
-     * `n` posterior samples at `xq` (row-major n × M) from a generator seeded with `seed`.
+     * `n` posterior samples of the latent function at `xq` (row-major n × M Float64Array)
+     * from a generator seeded with `seed`.
      */
     sample(xq: Points, n: number, seed: number): Float64Array;
     /**
-     * The model file as a plain object (so `JSON.stringify(model)` writes it).
+     * The model file (`cascal.gp`) as a plain object (so `JSON.stringify(model)` writes it).
      */
-    toJSON(): any;
+    toJSON(): GpModelFile;
     /**
-     * The PSD of this model's modelling uncertainty on `grid` (Algorithm 2, or its exact
-     * expectation): Σ = predictive covariance (+ σn²I unless includeNoise is false).
+     * The PSD of this model's modelling uncertainty on the evenly spaced `grid` (Algorithm 2
+     * with `method: "montecarlo"`, or its exact expectation, the default): Σ = predictive
+     * covariance (+ σn²I unless `includeNoise` is false) → `{freq, psd, totalPower, ...}`.
      */
-    uncertaintyPsd(grid: Points, options: UncertaintyPsdOptions | undefined): UncertaintyPsdResult;
+    uncertaintyPsd(grid: Points, options?: UncertaintyPsdOptions): UncertaintyPsdResult;
     /**
      * The engine that fitted the model: "dense" or "fourier".
      */
-    readonly engine: string;
+    readonly engine: "dense" | "fourier";
 }
 
 /**
- * A cascade of lookup tables (Alternative 2, 1-D).
+ * A cascade of 1-D lookup tables (Alternative 2 of thesis §2.5.1), from `fitLookupCascade` or
+ * `LookupCascade.fromJSON`. Tables carry no uncertainty: `predict` gives `variance: null`.
  */
 export class LookupCascade {
     private constructor();
@@ -238,55 +301,65 @@ export class LookupCascade {
      * Load a model file (JSON text or the object `toJSON` returned); predictions are
      * bit-identical to the saved cascade's.
      */
-    static fromJSON(file: any): LookupCascade;
+    static fromJSON(file: string | LookupCascadeFile): LookupCascade;
     /**
-     * The calibrated value at first-stage readings `xq` (1-D).
+     * The calibrated value at first-stage readings `xq` (1-D): `{mean, variance: null}`
+     * (a lookup table has no predictive variance).
      */
-    predict(xq: number[] | Float64Array): {mean: Float64Array};
+    predict(xq: number[] | Float64Array): LookupPrediction;
     /**
      * The model file (`cascal.lookup-cascade`) as a plain object; `JSON.stringify(lookup)`
      * writes it.
      */
-    toJSON(): any;
+    toJSON(): LookupCascadeFile;
 }
 
 /**
- * A fitted inverse optical kinematic model F̂(φ) (GP or OLS).
+ * A fitted inverse optical kinematic model F̂(φ) (GP or OLS), from `fitOpsInverse` or
+ * `OpsInverse.fromJSON`.
  */
 export class OpsInverse {
     private constructor();
     free(): void;
     [Symbol.dispose](): void;
     /**
-     * Relative RMS error on held-out data, split at |cos φx| = `threshold` (default 0.3).
+     * Relative RMS error of Δθ̂ on held-out data, split at |cos φx| = `threshold` (default
+     * 0.3) into well-conditioned and near-singular rows.
      */
     accuracy(heldout: AlignmentData, threshold?: number | null): InverseAccuracy;
     /**
-     * Hyperparameters (GP) or coefficients (OLS).
+     * Hyperparameters (GP: `{type: "gp", target, kernel, noise, logMarginalLikelihood,
+     * units}`, one entry per output) or coefficients (OLS: `{type: "ols", order, target, rank,
+     * coefficients}`).
      */
-    describe(): any;
+    describe(): OpsInverseDescription;
     /**
      * Load a model file (JSON text or the object `toJSON` returned). The GP models are
      * conditioned again, not refitted, so F̂ and Δθ̂ are bit-identical to the saved model's.
+     * Errors name the field (`field: "inverse"` for a file that is not an object).
      */
-    static fromJSON(file: any): OpsInverse;
+    static fromJSON(file: string | OpsInverseFile): OpsInverse;
     /**
-     * F̂(φ) = [[f11, f12], [f21, f22]] in rad/m.
+     * F̂(φ) = [[f11, f12], [f21, f22]] in rad/m at `phi = [φz, φx]`.
      */
     matrix(phi: [number, number]): [[number, number], [number, number]];
     /**
-     * Δθ̂ for every row of `data` (only phiZ, phiX, xOps, yOps are used; dtheta* may be zeros).
+     * Δθ̂ = F̂(φ)·reading for every row of `data` (only phiZ, phiX, xOps, yOps are used;
+     * dtheta* may be zeros) → `{mean, variance}`: `mean` is 2-column Points `{data, dims: 2}`
+     * (rows Δθ̂_z, Δθ̂_x in rad); `variance` the same shape in rad² for the GP inverse with
+     * target "inverse" (its latent variance), `null` for OLS and target "gain" (no band).
      */
-    predict(data: AlignmentData): {dthetaZ: Float64Array, dthetaX: Float64Array};
+    predict(data: AlignmentData): InversePrediction;
     /**
-     * Closed-loop alignment (PTB master, CPA slave) driven by this F̂.
+     * Closed-loop alignment (PTB master, CPA slave) driven by this F̂: the PTB follows
+     * `spec.trajectory`, the CPA is steered by Δθ̂ from the OPS readings → `ClosedLoopRun`.
      */
-    simulateClosedLoop(geometry_js: OpsGeometry, spec: ClosedLoopSpec): ClosedLoopRun;
+    simulateClosedLoop(geometry: OpsGeometry, spec: ClosedLoopSpec): ClosedLoopRun;
     /**
      * The model file (`cascal.ops-inverse`) as a plain object; `JSON.stringify(inverse)`
      * writes it.
      */
-    toJSON(): any;
+    toJSON(): OpsInverseFile;
     /**
      * Fit time in milliseconds (0 for a model loaded with `fromJSON`: no fit ran).
      */
@@ -294,197 +367,243 @@ export class OpsInverse {
 }
 
 /**
- * Deprecated: use `GpModel.fit({..., engine: "fourier"})`.
+ * The recommended stage specs for calibrating one CPA axis, `{teeth?: 4, axis: 0 | 1,
+ * form?: "sum" | "product", referenceNoiseVariance?: 1e-6}` → `{stages: [stage0, stage1],
+ * propagation}` where each stage is `{kernel, mean, noise, optimize?, engine?, fourier?}`;
+ * add `input` / `target` (stage 0) and `input` / `reference` (stage 1) and pass it to
+ * `fitCascade`.
  */
-export class StructuredGp {
-    private constructor();
-    free(): void;
-    [Symbol.dispose](): void;
-    /**
-     * Deprecated: `GpModel.fit({...request, engine: "fourier"})`.
-     */
-    static fit(request: FitRequest): GpModel;
-    /**
-     * Deprecated: `GpModel.fromJSON(file)`.
-     */
-    static fromJSON(model: any): GpModel;
-}
+export function cpaPreset(options: CpaPresetOptions): CpaPreset;
 
 /**
- * The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
+ * Cumulative power of a PSD (low → high frequency) → `{freq, cumulative, total, rms,
+ * sigma1, sigma2, sigma3, rule}`; `rule` "bins" (default: Σ psd·Δf) or "trapezoid".
  */
-export function cpaPreset(options: {teeth?: number; axis: number; form?: "sum" | "product"; referenceNoiseVariance?: number}): any;
+export function cumulativePower(freq: number[] | Float64Array, psd: number[] | Float64Array, options?: {rule?: "bins" | "trapezoid"}): CumulativePowerResult;
 
 /**
- * Cumulative power (low → high frequency), total power, RMS and 1σ/2σ/3σ levels.
- */
-export function cumulativePower(freq: number[] | Float64Array, psd: number[] | Float64Array, options: {rule?: "bins" | "trapezoid"} | undefined): CumulativePowerResult;
-
-/**
- * Dynamic error budget (Procedure 2, eq. 3.1–3.3).
+ * Dynamic error budget (Procedure 2, eq. 3.1–3.3) of a feedback loop: `{freq, plant,
+ * controller, sources: [{name, at, psd}]}` → the sensitivities, each source's contribution
+ * to the total error e_t (split into performance e_p and knowledge e_k), totals, cumulative
+ * power and the ranking. A source PSD is a list on `freq`, `{freq, psd}`, `{white}` or
+ * `{kernel, speed}`.
  */
 export function errorBudget(spec: BudgetSpec): BudgetResult;
 
 /**
- * Which engine each stage of `request` would run on, the memory it needs and the cost
+ * Which engine each stage of a `fitCascade` request would run on, the memory it needs and the cost
  * model's time, without fitting: `{ok, stages: [{engine, reason, rows, bytes, withinBudget,
  * estimatedSeconds, message?}]}` (`message`: why a stage cannot run and what to change).
  */
 export function estimateCascade(request: CascadeRequest): CascadeEstimate;
 
 /**
- * Fit `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?,
- * onProgress?}`; `onProgress(event)` is called after every likelihood evaluation.
+ * Fit a cascade `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?,
+ * cvFolds?, onProgress?}` → `Cascade`. Stage 0 is `{input, target}` (the first-stage
+ * regression), each later stage `{input, reference}` (readings of the sensor above, passed
+ * through the cascade so far); per-stage `kernel`, `mean`, `noise`, `optimize`, `engine`,
+ * `fourier` override the request's. `propagation` ("full" by default, "literal", "diagonal",
+ * "none") says how stage k's uncertainty enters stage k+1. `onProgress(event)` is called
+ * after every likelihood evaluation (an exception it throws is rethrown). Errors name the
+ * field (`stages[1].reference`, ...).
  */
 export function fitCascade(request: CascadeRequest): Cascade;
 
 /**
- * Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
- * propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}`: the CPA preset
- * with these readings through `fitCascade` (a shorthand; returns the `Cascade`).
+ * Fit one CPA axis, `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?,
+ * form?, propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}` →
+ * `Cascade`: the `cpaPreset` stages with these readings through `fitCascade` (stage 0: PTB
+ * readings → the theodolite's for `axis`; stage 1: CPA readings → PTB readings).
  */
 export function fitCpa(request: CpaRequest): Cascade;
 
 /**
- * Fit the two tables from `{stage0: {input, target}, stage1: {input, reference}, axis}`.
+ * Fit the two periodic tables of one CPA axis from `{stage0: {input, target}, stage1:
+ * {input, reference}, axis}` (the data of `fitCpa`, on full grids: stage 0 PTB readings →
+ * the theodolite's for `axis`, stage 1 CPA readings → PTB readings) → `CpaLookup`.
  */
-export function fitCpaLookup(request: {stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}): CpaLookup;
+export function fitCpaLookup(request: CpaLookupRequest): CpaLookup;
 
 /**
- * Fit `{stages: [{input, target}, {input, reference}, ...], interpolation: "cubic" | "linear"}`.
+ * Fit a Gaussian process to `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?,
+ * fourier?}` → `GpModel`. `optimize` (`{restarts?, maxIter?, seed?}`, or `false` to keep the
+ * given hyperparameters) maximises the log marginal likelihood; `engine` is "auto" (default:
+ * exact for the kernel, cheapest for N), "dense" or "fourier" (the structured low-rank
+ * engine, for periodic and constant kernels; it replaces the former `StructuredGp`). Throws
+ * an `Error` whose `kind`/`field` name the bad field (`invalidField`, `shapeMismatch`,
+ * `tooLarge`, `notPositiveDefinite`, `numerical`).
+ */
+export function fitGp(request: FitRequest): GpModel;
+
+/**
+ * Fit a lookup-table cascade `{stages: [{input, target}, {input, reference}, ...],
+ * interpolation?: "cubic" | "linear"}` → `LookupCascade` (1-D inputs; each stage's table maps
+ * its readings to the values of the stage above, cubic by default). Errors name the field
+ * (`stages[0].target`, ...).
  */
 export function fitLookupCascade(request: LookupRequest): LookupCascade;
 
 /**
- * Fit F̂ to alignment data: `{method: "gp" | "ols", target?, order?, optimize?}`.
+ * Fit the inverse kinematic model F̂ to alignment data → `OpsInverse`. Options: `method`
+ * "gp" (thesis eq. 4.18–4.20) or "ols" (truncated Fourier basis of `order` [M, N]),
+ * `target` "inverse" (default: F's entries, Δθ on readings), "gain" (G's, inverted) or
+ * "inverseOverCos" (OLS only), `optimize` and `noiseVariance` (GP, mrad²).
  */
 export function fitOpsInverse(data: AlignmentData, options: OpsInverseOptions): OpsInverse;
 
 /**
- * det G_opt over φz × φx, row-major with φz outer.
+ * det G_opt over the grid φz × φx (`{phiZ, phiX}`: angle lists, or counts n for 2πk/n) →
+ * `{det, phiZ, phiX, failures}`, `det` row-major with φz outer.
  */
-export function gainDeterminantMap(geometry_js: OpsGeometry, grid: DeterminantGrid): DeterminantMap;
+export function gainDeterminantMap(geometry: OpsGeometry, grid: DeterminantGrid): DeterminantMap;
 
 /**
  * Unwrapped rotor angle φ = unwrap(atan2(d1, d2))/teeth (eq. C.2–C.3);
  * `{correct: true}` first removes the fitted channel offsets, amplitudes and phase error.
  */
-export function hallAngle(d1: number[] | Float64Array, d2: number[] | Float64Array, teeth: number, options: {correct?: boolean} | undefined): Float64Array;
+export function hallAngle(d1: number[] | Float64Array, d2: number[] | Float64Array, teeth: number, options?: {correct?: boolean}): Float64Array;
 
 /**
- * The Lissajous-ellipse fit of the two Hall channels (offsets, amplitudes, phase error).
+ * The Lissajous-ellipse fit of the two Hall channels d1 (sin) and d2 (cos): offsets,
+ * amplitudes and phase error.
  */
 export function hallEllipse(d1: number[] | Float64Array, d2: number[] | Float64Array): HallEllipse;
 
 /**
- * Per-tooth error of a Hall angle against a reference encoder (Figure C.4), motor-phase rad.
+ * Per-tooth error of a Hall angle against a reference encoder (Figure C.4), motor-phase rad:
+ * mean and band per phase bin (`bins`, default 64) and per tooth, and the RMS.
  */
-export function hallToothStats(hall_phi: number[] | Float64Array, reference: number[] | Float64Array, teeth: number, options: {bins?: number} | undefined): ToothErrorStats;
+export function hallToothStats(hallPhi: number[] | Float64Array, reference: number[] | Float64Array, teeth: number, options?: {bins?: number}): ToothErrorStats;
 
 /**
- * Validate a kernel spec and name every hyperparameter.
+ * Validate a kernel spec and name every hyperparameter → `{hyperparameters: [{path, name,
+ * value, bounds, fixed}], inputDims}` (`path` like `factors[0].lengthscale[1]`).
  */
 export function kernelInfo(kernel: KernelSpec): KernelInfo;
 
 /**
- * K(xa, xb) row-major (`xb` omitted: K(xa, xa) with white noise on its diagonal).
+ * The kernel matrix K(xa, xb) as a row-major Float64Array (`xb` omitted: K(xa, xa), with
+ * white-noise terms on its diagonal).
  */
-export function kernelMatrix(kernel: KernelSpec, xa: Points, xb: Points | undefined): Float64Array;
+export function kernelMatrix(kernel: KernelSpec, xa: Points, xb?: Points): Float64Array;
 
 /**
- * The page's kernel presets from the core, for `dims` input columns: `[{id, label, kernel,
- * noise, optimize, mean}]`; `cpa` is the CPA preset's stage-1 kernel for `axis` with `teeth`.
+ * The page's kernel presets from the core, `{dims, teeth?: 4, axis?: 0}` → `[{id, label,
+ * kernel, noise, optimize, mean, fourier?}]` for `dims` input columns; `cpa` is the CPA
+ * preset's stage-1 kernel for `axis` with `teeth`.
  */
-export function kernelPresets(options: {dims: number; teeth?: number; axis?: number}): KernelPreset[];
+export function kernelPresets(options: KernelPresetOptions): KernelPreset[];
 
 /**
- * The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs`
- * (number[] for 1-D, rows for D dimensions).
+ * The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs` (number[]
+ * for 1-D, rows for D dimensions) → `{freq, psd, dims, variance, lines?}`; periodic kernels
+ * have a line spectrum (`lines: {freq, power}`). Options: `oneSided`, `dx`.
  */
-export function kernelPsd(kernel: KernelSpec, freqs: Points, options: KernelPsdOptions | undefined): KernelPsdResult;
+export function kernelPsd(kernel: KernelSpec, freqs: Points, options?: KernelPsdOptions): KernelPsdResult;
 
 /**
- * Monte Carlo shard `firstRun .. firstRun + runs` of Case 2.1/2.2, single-threaded;
+ * Monte Carlo shard `firstRun .. firstRun + runs` of Case 2.1/2.2, single-threaded:
+ * `{case, runs, seed, firstRun?, n1?, methods?, restarts0?, restarts1?, maxIter?,
+ * onProgress?}` → `{J: {method: Float64Array}, summary, winRate, distribution, errors, ...}`;
  * `onProgress(done, total)` is called after every run.
  */
 export function monteCarloCase2(options: MonteCarloOptions): MonteCarloResult;
 
 /**
- * The default optical set-up (see `crate::ops::geometry` for every choice).
+ * The default optical set-up (laser, static mirror, CPA and PTB mirrors, OPS), in metres; pass
+ * it (or a partial override: omitted fields keep the default) to every `geometry` argument.
  */
 export function opsDefaultGeometry(): OpsGeometry;
 
 /**
- * Trace at CPA orientation `phi = [φz, φx]` and PTB orientation `theta = [θz, θx]`.
+ * Trace the laser at CPA orientation `phi = [φz, φx]` and PTB orientation `theta = [θz, θx]`
+ * (radians) → `{x, y, valid, reason?, path}`: the spot on the OPS in metres, or `x = y =
+ * null` with `reason` when the ray misses.
  */
-export function opsForward(geometry_js: OpsGeometry, phi: [number, number], theta: [number, number]): OpsForward;
+export function opsForward(geometry: OpsGeometry, phi: [number, number], theta: [number, number]): OpsForward;
 
 /**
- * G_opt, det, cond and F_opt (when well conditioned) at φ*.
+ * The optical gain G_opt (m/rad) at the aligned orientation `phi`, with det, cond, singular
+ * values and F_opt = G_opt⁻¹ (`inverse`, when cond ≤ maxCond; else `reason`). Options:
+ * `method` "analytic" (default) or "central" differences with `step`, `maxCond` (default 1e8).
  */
-export function opticalGain(geometry_js: OpsGeometry, phi: [number, number], options: OpticalGainOptions | undefined): OpticalGain;
+export function opticalGain(geometry: OpsGeometry, phi: [number, number], options?: OpticalGainOptions): OpticalGain;
 
 /**
- * Parse CSV text: `{columns, rows, data: {name: Float64Array}}`. `options.units` is one unit
- * for every column or `{column: unit}` (rad, mrad, urad, deg, arcsec; converted to radians);
- * `options.name` names the file in errors.
+ * Parse CSV text with a header row → `{columns, rows, data: {name: Float64Array}, warnings}`.
+ * Options: `delimiter` ("," by default, ";" or "\t"), `units` (one unit for every column or
+ * `{column: unit}`: rad, mrad, urad, deg, arcsec; converted to radians), `name` (names the
+ * file in errors). A bad cell throws `kind: "csv"` with `line` and `column`.
  */
-export function parseCsv(text: string, options: CsvOptions | undefined): CsvTable;
+export function parseCsv(text: string, options?: CsvOptions): CsvTable;
 
 /**
- * scipy.signal.periodogram (window "boxcar" by default; `dx` or `fs` required).
+ * The periodogram of an evenly sampled signal, as scipy.signal.periodogram → `{freq, psd}`
+ * (window "boxcar" by default; `dx` or `fs` required).
  */
-export function periodogram(signal_values: number[] | Float64Array, options: EstimatorOptions): Psd;
+export function periodogram(signal: number[] | Float64Array, options: EstimatorOptions): Psd;
 
 /**
- * Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples.
+ * Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples: the OPS spot path
+ * `{x, y}` while φ sweeps `{phiZ, phiX}`, the fixed `deltaTheta` and the path's `winding`.
  */
-export function principalCase(geometry_js: OpsGeometry, _case: string, n: number): PrincipalCase;
+export function principalCase(geometry: OpsGeometry, caseName: "A" | "B" | "C" | "D", n: number): PrincipalCase;
 
 /**
- * Thesis Figure 4.10: aligned orientations, PTB perturbations, recorded readings.
+ * Simulated alignment data (thesis Figure 4.10): aligned orientations (`phi`, `grid` or
+ * `random`), PTB perturbations and the recorded OPS readings → `AlignmentData`, the columns
+ * `{phiZ, phiX, xOps, yOps, dthetaZ, dthetaX}` that `fitOpsInverse` takes.
  */
-export function simulateAlignmentData(geometry_js: OpsGeometry, spec: AlignmentSpec): AlignmentData;
+export function simulateAlignmentData(geometry: OpsGeometry, spec: AlignmentSpec): AlignmentData;
 
 /**
- * One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?, run?}` →
- * `{d2: {y2, y3}, d1: {y1, y2}, rejections, truth: {y1, y3}}` (truth: the J grid and f_{1→3}).
+ * One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?: 100, run?: 0}` →
+ * `{case, d2: {y2, y3}, d1: {y1, y2}, truth: {y1, y3}, rejections}`: the two data sets as
+ * 1-D Float64Array columns (D2: bench y2 vs reference y3; D1: device y1 vs bench y2) and the
+ * truth on the 2000-point J grid (f_{1→3}).
  */
-export function simulateCase2(options: {case: "2.1" | "2.2"; seed: number; n1?: number; run?: number}): any;
+export function simulateCase2(options: Case2Options): Case2Simulation;
 
 /**
- * Simulate the §4.5.4 case: `{seed, teeth?: 4, n2?: 25, n1?: 6400}` → stage0 (PTB vs
- * theodolite), stage1 (CPA vs PTB) and heldOut (cell centres), each {truth, ptb, cpa,
- * theodolite} with row-major 2-column points (φ_z, φ_x) in radians.
+ * Simulate the §4.5.4 case: `{seed, teeth?: 4, n2?: 25, n1?: 6400}` → `{stage0, stage1,
+ * heldOut}`: stage 0 (PTB vs theodolite, n2 points), stage 1 (CPA vs PTB, n1 points) and the
+ * held-out cell centres, each `{truth, ptb, cpa, theodolite}` of row-major 2-column Points
+ * `{data, dims: 2}` (columns φ_z, φ_x) in radians.
  */
-export function simulateCpa(options: {seed: number; teeth?: number; n2?: number; n1?: number}): any;
+export function simulateCpa(options: CpaSimulationOptions): CpaSimulation;
 
 /**
- * Closed-loop alignment driven by the true F_opt of the forward model (damped by 1e−3·σ_max
- * near the singular elevations).
+ * Closed-loop alignment like `OpsInverse.simulateClosedLoop`, driven by the true F_opt of the
+ * forward model (damped by 1e−3·σ_max near the singular elevations): the reference run.
  */
-export function simulateOpsClosedLoop(geometry_js: OpsGeometry, spec: ClosedLoopSpec): ClosedLoopRun;
+export function simulateOpsClosedLoop(geometry: OpsGeometry, spec: ClosedLoopSpec): ClosedLoopRun;
 
 /**
- * Spatial → temporal (§3.4): `temporalPsd({freq, psd}, {speed})` (S_t(f) = S_x(f/v)/|v|), or
- * `temporalPsd(model, {trajectory, ...uncertaintyPsd options})` (Procedure 3).
+ * Spatial → temporal PSD (§3.4): `temporalPsd({freq, psd}, {speed})` at constant speed
+ * (S_t(f) = S_x(f/v)/|v|) → `{freq, psd}`, or `temporalPsd(model, {trajectory,
+ * ...uncertaintyPsd options})` along a motion x(t) (Procedure 3) → an uncertainty PSD in Hz
+ * with `dt`.
  */
 export function temporalPsd(source: Psd | GpModel, options: {speed: number} | (UncertaintyPsdOptions & {trajectory: Trajectory})): Psd | UncertaintyPsdResult;
 
 /**
- * `uncertaintyPsd(model | {cov}, grid, options)`.
+ * The uncertainty PSD of a `GpModel` on `grid` (the same as `model.uncertaintyPsd(grid,
+ * options)`), or of an explicit covariance `{cov}` (M × M, row-major or rows; give
+ * `options.dx`, or a `grid` to take the spacing from) → `{freq, psd, totalPower, ...}`.
  */
-export function uncertaintyPsd(source: GpModel | {cov: Float64Array | number[] | number[][]}, grid: Points | undefined, options: UncertaintyPsdOptions | undefined): UncertaintyPsdResult;
+export function uncertaintyPsd(source: GpModel | {cov: Float64Array | number[] | number[][]}, grid?: Points, options?: UncertaintyPsdOptions): UncertaintyPsdResult;
 
 /**
- * The crate version.
+ * The version of cascal this package was built from (Cargo.toml's, e.g. "0.1.0").
  */
 export function version(): string;
 
 /**
- * scipy.signal.welch (window "hann" by default; `dx` or `fs` required).
+ * Welch's PSD estimate of an evenly sampled signal, as scipy.signal.welch → `{freq, psd}`
+ * (window "hann" by default; `dx` or `fs` required; nperseg, noverlap, nfft, detrend,
+ * scaling, average, oneSided as in scipy).
  */
-export function welch(signal_values: number[] | Float64Array, options: EstimatorOptions): Psd;
+export function welch(signal: number[] | Float64Array, options: EstimatorOptions): Psd;
 
 export type InitInput = RequestInfo | URL | Response | BufferSource | WebAssembly.Module;
 
@@ -495,10 +614,9 @@ export interface InitOutput {
     readonly __wbg_gpmodel_free: (a: number, b: number) => void;
     readonly __wbg_lookupcascade_free: (a: number, b: number) => void;
     readonly __wbg_opsinverse_free: (a: number, b: number) => void;
-    readonly __wbg_structuredgp_free: (a: number, b: number) => void;
     readonly cascade_fromJSON: (a: any) => [number, number, number];
     readonly cascade_nStages: (a: number) => number;
-    readonly cascade_predict: (a: number, b: any, c: any) => [number, number, number];
+    readonly cascade_predict: (a: number, b: any, c: number) => [number, number, number];
     readonly cascade_propagation: (a: number) => [number, number];
     readonly cascade_report: (a: number) => [number, number, number];
     readonly cascade_stage: (a: number, b: number) => [number, number, number];
@@ -507,36 +625,36 @@ export interface InitOutput {
     readonly cpalookup_fromJSON: (a: any) => [number, number, number];
     readonly cpalookup_predict: (a: number, b: any) => [number, number, number];
     readonly cpalookup_toJSON: (a: number) => [number, number, number];
-    readonly cumulativePower: (a: any, b: any, c: any) => [number, number, number];
+    readonly cumulativePower: (a: any, b: any, c: number) => [number, number, number];
     readonly errorBudget: (a: any) => [number, number, number];
     readonly estimateCascade: (a: any) => [number, number, number];
     readonly fitCascade: (a: any) => [number, number, number];
     readonly fitCpa: (a: any) => [number, number, number];
     readonly fitCpaLookup: (a: any) => [number, number, number];
+    readonly fitGp: (a: any) => [number, number, number];
     readonly fitLookupCascade: (a: any) => [number, number, number];
     readonly fitOpsInverse: (a: any, b: any) => [number, number, number];
     readonly gainDeterminantMap: (a: any, b: any) => [number, number, number];
-    readonly gpmodel_crossValidate: (a: number, b: any, c: any) => [number, number, number];
+    readonly gpmodel_crossValidate: (a: number, b: any, c: number) => [number, number, number];
     readonly gpmodel_engine: (a: number) => [number, number];
-    readonly gpmodel_fit: (a: any) => [number, number, number];
     readonly gpmodel_fromJSON: (a: any) => [number, number, number];
     readonly gpmodel_jitter: (a: number) => number;
     readonly gpmodel_kernel: (a: number) => [number, number, number];
     readonly gpmodel_logMarginalLikelihood: (a: number) => number;
     readonly gpmodel_mean: (a: number) => [number, number, number];
     readonly gpmodel_noise: (a: number) => [number, number, number];
-    readonly gpmodel_predict: (a: number, b: any, c: any) => [number, number, number];
+    readonly gpmodel_predict: (a: number, b: any, c: number) => [number, number, number];
     readonly gpmodel_report: (a: number) => [number, number, number];
     readonly gpmodel_sample: (a: number, b: any, c: number, d: number) => [number, number, number];
     readonly gpmodel_toJSON: (a: number) => [number, number, number];
-    readonly gpmodel_uncertaintyPsd: (a: number, b: any, c: any) => [number, number, number];
-    readonly hallAngle: (a: any, b: any, c: number, d: any) => [number, number, number];
+    readonly gpmodel_uncertaintyPsd: (a: number, b: any, c: number) => [number, number, number];
+    readonly hallAngle: (a: any, b: any, c: number, d: number) => [number, number, number];
     readonly hallEllipse: (a: any, b: any) => [number, number, number];
-    readonly hallToothStats: (a: any, b: any, c: number, d: any) => [number, number, number];
+    readonly hallToothStats: (a: any, b: any, c: number, d: number) => [number, number, number];
     readonly kernelInfo: (a: any) => [number, number, number];
-    readonly kernelMatrix: (a: any, b: any, c: any) => [number, number, number];
+    readonly kernelMatrix: (a: any, b: any, c: number) => [number, number, number];
     readonly kernelPresets: (a: any) => [number, number, number];
-    readonly kernelPsd: (a: any, b: any, c: any) => [number, number, number];
+    readonly kernelPsd: (a: any, b: any, c: number) => [number, number, number];
     readonly lookupcascade_fromJSON: (a: any) => [number, number, number];
     readonly lookupcascade_predict: (a: number, b: any) => [number, number, number];
     readonly lookupcascade_toJSON: (a: number) => [number, number, number];
@@ -551,18 +669,16 @@ export interface InitOutput {
     readonly opsinverse_predict: (a: number, b: any) => [number, number, number];
     readonly opsinverse_simulateClosedLoop: (a: number, b: any, c: any) => [number, number, number];
     readonly opsinverse_toJSON: (a: number) => [number, number, number];
-    readonly opticalGain: (a: any, b: any, c: any) => [number, number, number];
-    readonly parseCsv: (a: any, b: any) => [number, number, number];
+    readonly opticalGain: (a: any, b: any, c: number) => [number, number, number];
+    readonly parseCsv: (a: any, b: number) => [number, number, number];
     readonly periodogram: (a: any, b: any) => [number, number, number];
     readonly principalCase: (a: any, b: any, c: number) => [number, number, number];
     readonly simulateAlignmentData: (a: any, b: any) => [number, number, number];
     readonly simulateCase2: (a: any) => [number, number, number];
     readonly simulateCpa: (a: any) => [number, number, number];
     readonly simulateOpsClosedLoop: (a: any, b: any) => [number, number, number];
-    readonly structuredgp_fit: (a: any) => [number, number, number];
-    readonly structuredgp_fromJSON: (a: any) => [number, number, number];
     readonly temporalPsd: (a: any, b: any) => [number, number, number];
-    readonly uncertaintyPsd: (a: any, b: any, c: any) => [number, number, number];
+    readonly uncertaintyPsd: (a: any, b: number, c: number) => [number, number, number];
     readonly version: () => [number, number];
     readonly welch: (a: any, b: any) => [number, number, number];
     readonly __wbindgen_malloc: (a: number, b: number) => number;

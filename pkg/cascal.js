@@ -1,7 +1,7 @@
 /* @ts-self-types="./cascal.d.ts" */
 
 /**
- * A fitted cascade f̂_{1→n}.
+ * A fitted cascade f̂_{1→n} of GP stages (from `fitCascade`, `fitCpa` or `Cascade.fromJSON`).
  */
 export class Cascade {
     static __wrap(ptr) {
@@ -21,8 +21,10 @@ export class Cascade {
         wasm.__wbg_cascade_free(ptr, 0);
     }
     /**
-     * Load a cascade file (JSON text or the object `toJSON` returned).
-     * @param {any} file
+     * Load a cascade file (JSON text or the object `toJSON` returned); each stage is
+     * conditioned again, not refitted, so predictions are bit-identical to the saved
+     * cascade's. Errors name the field (`field: "cascade"` for a file that is not an object).
+     * @param {string | CascadeFile} file
      * @returns {Cascade}
      */
     static fromJSON(file) {
@@ -33,6 +35,7 @@ export class Cascade {
         return Cascade.__wrap(ret[0]);
     }
     /**
+     * The number of stages.
      * @returns {number}
      */
     get nStages() {
@@ -40,22 +43,25 @@ export class Cascade {
         return ret >>> 0;
     }
     /**
-     * The calibrated value at `xq` and its honest band: `{mean, variance, latent, noise,
-     * upstream}` with `variance = latent + noise + upstream`; `{cov: true}` adds the final
-     * stage's latent covariance (row-major).
+     * The calibrated value at first-stage readings `xq` and its honest band: `{mean,
+     * variance, parts: {latent, noise, upstream}}` with `variance = latent + noise +
+     * upstream` (the 99 % band is mean ± 2.576 √variance); `{cov: true}` adds `cov`, the
+     * final stage's latent covariance (row-major M × M).
      * @param {Points} xq
-     * @param {{cov?: boolean} | undefined} options
+     * @param {PredictOptions} [options]
      * @returns {BandPrediction}
      */
     predict(xq, options) {
-        const ret = wasm.cascade_predict(this.__wbg_ptr, xq, options);
+        const ret = wasm.cascade_predict(this.__wbg_ptr, xq, isLikeNone(options) ? 0 : addToExternrefTable0(options));
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * @returns {string}
+     * The propagation mode the cascade was fitted with: "full", "literal", "diagonal" or
+     * "none".
+     * @returns {Propagation}
      */
     get propagation() {
         let deferred1_0;
@@ -94,8 +100,9 @@ export class Cascade {
         return GpModel.__wrap(ret[0]);
     }
     /**
-     * The cascade file as a plain object (`JSON.stringify(cascade)` writes it).
-     * @returns {any}
+     * The cascade file (`cascal.cascade`: every stage's model file and reference readings)
+     * as a plain object (`JSON.stringify(cascade)` writes it).
+     * @returns {CascadeFile}
      */
     toJSON() {
         const ret = wasm.cascade_toJSON(this.__wbg_ptr);
@@ -108,8 +115,9 @@ export class Cascade {
 if (Symbol.dispose) Cascade.prototype[Symbol.dispose] = Cascade.prototype.free;
 
 /**
- * The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one axis; rows in grid
- * order (φ_z outer) as simulateCpa returns them.
+ * The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one CPA axis, from
+ * `fitCpaLookup` or `CpaLookup.fromJSON`; rows in grid order (φ_z outer) as `simulateCpa`
+ * returns them. Tables carry no uncertainty: `predict` gives `variance: null`.
  */
 export class CpaLookup {
     static __wrap(ptr) {
@@ -131,7 +139,7 @@ export class CpaLookup {
     /**
      * Load a model file (JSON text or the object `toJSON` returned); predictions are
      * bit-identical to the saved tables'.
-     * @param {any} file
+     * @param {string | CpaLookupFile} file
      * @returns {CpaLookup}
      */
     static fromJSON(file) {
@@ -142,9 +150,10 @@ export class CpaLookup {
         return CpaLookup.__wrap(ret[0]);
     }
     /**
-     * Calibrated angle at CPA readings `xq`.
+     * Calibrated angle at CPA readings `xq` (2 columns φ_z, φ_x): `{mean, variance: null}`
+     * (a lookup table has no predictive variance).
      * @param {Points} xq
-     * @returns {Float64Array}
+     * @returns {LookupPrediction}
      */
     predict(xq) {
         const ret = wasm.cpalookup_predict(this.__wbg_ptr, xq);
@@ -156,7 +165,7 @@ export class CpaLookup {
     /**
      * The model file (`cascal.cpa-lookup`) as a plain object; `JSON.stringify(lookup)`
      * writes it.
-     * @returns {any}
+     * @returns {CpaLookupFile}
      */
     toJSON() {
         const ret = wasm.cpalookup_toJSON(this.__wbg_ptr);
@@ -169,7 +178,7 @@ export class CpaLookup {
 if (Symbol.dispose) CpaLookup.prototype[Symbol.dispose] = CpaLookup.prototype.free;
 
 /**
- * A fitted Gaussian-process model.
+ * A fitted Gaussian-process model (from `fitGp`, `Cascade.stage(k)` or `GpModel.fromJSON`).
  */
 export class GpModel {
     static __wrap(ptr) {
@@ -189,13 +198,14 @@ export class GpModel {
         wasm.__wbg_gpmodel_free(ptr, 0);
     }
     /**
-     * k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
+     * k-fold cross-validation at the fitted hyperparameters (no refit per fold):
+     * `{folds, seed, rms, foldRms}`; `seed` (default 0) shuffles the rows into folds.
      * @param {number} folds
-     * @param {number | undefined} seed
+     * @param {number} [seed]
      * @returns {CrossValidation}
      */
     crossValidate(folds, seed) {
-        const ret = wasm.gpmodel_crossValidate(this.__wbg_ptr, folds, seed);
+        const ret = wasm.gpmodel_crossValidate(this.__wbg_ptr, folds, isLikeNone(seed) ? 0 : addToExternrefTable0(seed));
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -203,7 +213,7 @@ export class GpModel {
     }
     /**
      * The engine that fitted the model: "dense" or "fourier".
-     * @returns {string}
+     * @returns {"dense" | "fourier"}
      */
     get engine() {
         let deferred1_0;
@@ -218,21 +228,10 @@ export class GpModel {
         }
     }
     /**
-     * Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?, fourier?}` on the
-     * engine `engine` ("auto" by default: exact for the kernel, cheapest for N).
-     * @param {FitRequest} request
-     * @returns {GpModel}
-     */
-    static fit(request) {
-        const ret = wasm.gpmodel_fit(request);
-        if (ret[2]) {
-            throw takeFromExternrefTable0(ret[1]);
-        }
-        return GpModel.__wrap(ret[0]);
-    }
-    /**
-     * Load a model file (JSON text or the object `toJSON` returned).
-     * @param {any} model
+     * Load a model file (JSON text or the object `toJSON` returned; `cascal.gp`, and the
+     * older `cascal.structured-gp` files). Errors name the field (`field: "model"` for a
+     * file that is not an object or not JSON).
+     * @param {string | GpModelFile} model
      * @returns {GpModel}
      */
     static fromJSON(model) {
@@ -262,6 +261,7 @@ export class GpModel {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
+     * The log marginal likelihood log p(y | X, θ) at the fitted hyperparameters.
      * @returns {number}
      */
     logMarginalLikelihood() {
@@ -269,6 +269,7 @@ export class GpModel {
         return ret;
     }
     /**
+     * The mean function spec.
      * @returns {MeanSpec}
      */
     mean() {
@@ -290,13 +291,14 @@ export class GpModel {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * Predictive mean and variance at `xq`; `{cov: true}` adds the row-major covariance.
+     * Predictive mean and latent variance at `xq`: `{mean, variance}` (Float64Arrays, one
+     * value per row); `{cov: true}` adds `cov`, the row-major M × M covariance.
      * @param {Points} xq
-     * @param {{cov?: boolean} | undefined} options
+     * @param {PredictOptions} [options]
      * @returns {Prediction}
      */
     predict(xq, options) {
-        const ret = wasm.gpmodel_predict(this.__wbg_ptr, xq, options);
+        const ret = wasm.gpmodel_predict(this.__wbg_ptr, xq, isLikeNone(options) ? 0 : addToExternrefTable0(options));
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -315,7 +317,8 @@ export class GpModel {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * `n` posterior samples at `xq` (row-major n × M) from a generator seeded with `seed`.
+     * `n` posterior samples of the latent function at `xq` (row-major n × M Float64Array)
+     * from a generator seeded with `seed`.
      * @param {Points} xq
      * @param {number} n
      * @param {number} seed
@@ -329,8 +332,8 @@ export class GpModel {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * The model file as a plain object (so `JSON.stringify(model)` writes it).
-     * @returns {any}
+     * The model file (`cascal.gp`) as a plain object (so `JSON.stringify(model)` writes it).
+     * @returns {GpModelFile}
      */
     toJSON() {
         const ret = wasm.gpmodel_toJSON(this.__wbg_ptr);
@@ -340,14 +343,15 @@ export class GpModel {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * The PSD of this model's modelling uncertainty on `grid` (Algorithm 2, or its exact
-     * expectation): Σ = predictive covariance (+ σn²I unless includeNoise is false).
+     * The PSD of this model's modelling uncertainty on the evenly spaced `grid` (Algorithm 2
+     * with `method: "montecarlo"`, or its exact expectation, the default): Σ = predictive
+     * covariance (+ σn²I unless `includeNoise` is false) → `{freq, psd, totalPower, ...}`.
      * @param {Points} grid
-     * @param {UncertaintyPsdOptions | undefined} options
+     * @param {UncertaintyPsdOptions} [options]
      * @returns {UncertaintyPsdResult}
      */
     uncertaintyPsd(grid, options) {
-        const ret = wasm.gpmodel_uncertaintyPsd(this.__wbg_ptr, grid, options);
+        const ret = wasm.gpmodel_uncertaintyPsd(this.__wbg_ptr, grid, isLikeNone(options) ? 0 : addToExternrefTable0(options));
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -357,7 +361,8 @@ export class GpModel {
 if (Symbol.dispose) GpModel.prototype[Symbol.dispose] = GpModel.prototype.free;
 
 /**
- * A cascade of lookup tables (Alternative 2, 1-D).
+ * A cascade of 1-D lookup tables (Alternative 2 of thesis §2.5.1), from `fitLookupCascade` or
+ * `LookupCascade.fromJSON`. Tables carry no uncertainty: `predict` gives `variance: null`.
  */
 export class LookupCascade {
     static __wrap(ptr) {
@@ -379,7 +384,7 @@ export class LookupCascade {
     /**
      * Load a model file (JSON text or the object `toJSON` returned); predictions are
      * bit-identical to the saved cascade's.
-     * @param {any} file
+     * @param {string | LookupCascadeFile} file
      * @returns {LookupCascade}
      */
     static fromJSON(file) {
@@ -390,9 +395,10 @@ export class LookupCascade {
         return LookupCascade.__wrap(ret[0]);
     }
     /**
-     * The calibrated value at first-stage readings `xq` (1-D).
+     * The calibrated value at first-stage readings `xq` (1-D): `{mean, variance: null}`
+     * (a lookup table has no predictive variance).
      * @param {number[] | Float64Array} xq
-     * @returns {{mean: Float64Array}}
+     * @returns {LookupPrediction}
      */
     predict(xq) {
         const ret = wasm.lookupcascade_predict(this.__wbg_ptr, xq);
@@ -404,7 +410,7 @@ export class LookupCascade {
     /**
      * The model file (`cascal.lookup-cascade`) as a plain object; `JSON.stringify(lookup)`
      * writes it.
-     * @returns {any}
+     * @returns {LookupCascadeFile}
      */
     toJSON() {
         const ret = wasm.lookupcascade_toJSON(this.__wbg_ptr);
@@ -417,7 +423,8 @@ export class LookupCascade {
 if (Symbol.dispose) LookupCascade.prototype[Symbol.dispose] = LookupCascade.prototype.free;
 
 /**
- * A fitted inverse optical kinematic model F̂(φ) (GP or OLS).
+ * A fitted inverse optical kinematic model F̂(φ) (GP or OLS), from `fitOpsInverse` or
+ * `OpsInverse.fromJSON`.
  */
 export class OpsInverse {
     static __wrap(ptr) {
@@ -437,7 +444,8 @@ export class OpsInverse {
         wasm.__wbg_opsinverse_free(ptr, 0);
     }
     /**
-     * Relative RMS error on held-out data, split at |cos φx| = `threshold` (default 0.3).
+     * Relative RMS error of Δθ̂ on held-out data, split at |cos φx| = `threshold` (default
+     * 0.3) into well-conditioned and near-singular rows.
      * @param {AlignmentData} heldout
      * @param {number | null} [threshold]
      * @returns {InverseAccuracy}
@@ -450,8 +458,10 @@ export class OpsInverse {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * Hyperparameters (GP) or coefficients (OLS).
-     * @returns {any}
+     * Hyperparameters (GP: `{type: "gp", target, kernel, noise, logMarginalLikelihood,
+     * units}`, one entry per output) or coefficients (OLS: `{type: "ols", order, target, rank,
+     * coefficients}`).
+     * @returns {OpsInverseDescription}
      */
     describe() {
         const ret = wasm.opsinverse_describe(this.__wbg_ptr);
@@ -471,7 +481,8 @@ export class OpsInverse {
     /**
      * Load a model file (JSON text or the object `toJSON` returned). The GP models are
      * conditioned again, not refitted, so F̂ and Δθ̂ are bit-identical to the saved model's.
-     * @param {any} file
+     * Errors name the field (`field: "inverse"` for a file that is not an object).
+     * @param {string | OpsInverseFile} file
      * @returns {OpsInverse}
      */
     static fromJSON(file) {
@@ -482,7 +493,7 @@ export class OpsInverse {
         return OpsInverse.__wrap(ret[0]);
     }
     /**
-     * F̂(φ) = [[f11, f12], [f21, f22]] in rad/m.
+     * F̂(φ) = [[f11, f12], [f21, f22]] in rad/m at `phi = [φz, φx]`.
      * @param {[number, number]} phi
      * @returns {[[number, number], [number, number]]}
      */
@@ -494,9 +505,12 @@ export class OpsInverse {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * Δθ̂ for every row of `data` (only phiZ, phiX, xOps, yOps are used; dtheta* may be zeros).
+     * Δθ̂ = F̂(φ)·reading for every row of `data` (only phiZ, phiX, xOps, yOps are used;
+     * dtheta* may be zeros) → `{mean, variance}`: `mean` is 2-column Points `{data, dims: 2}`
+     * (rows Δθ̂_z, Δθ̂_x in rad); `variance` the same shape in rad² for the GP inverse with
+     * target "inverse" (its latent variance), `null` for OLS and target "gain" (no band).
      * @param {AlignmentData} data
-     * @returns {{dthetaZ: Float64Array, dthetaX: Float64Array}}
+     * @returns {InversePrediction}
      */
     predict(data) {
         const ret = wasm.opsinverse_predict(this.__wbg_ptr, data);
@@ -506,13 +520,14 @@ export class OpsInverse {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
-     * Closed-loop alignment (PTB master, CPA slave) driven by this F̂.
-     * @param {OpsGeometry} geometry_js
+     * Closed-loop alignment (PTB master, CPA slave) driven by this F̂: the PTB follows
+     * `spec.trajectory`, the CPA is steered by Δθ̂ from the OPS readings → `ClosedLoopRun`.
+     * @param {OpsGeometry} geometry
      * @param {ClosedLoopSpec} spec
      * @returns {ClosedLoopRun}
      */
-    simulateClosedLoop(geometry_js, spec) {
-        const ret = wasm.opsinverse_simulateClosedLoop(this.__wbg_ptr, geometry_js, spec);
+    simulateClosedLoop(geometry, spec) {
+        const ret = wasm.opsinverse_simulateClosedLoop(this.__wbg_ptr, geometry, spec);
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -521,7 +536,7 @@ export class OpsInverse {
     /**
      * The model file (`cascal.ops-inverse`) as a plain object; `JSON.stringify(inverse)`
      * writes it.
-     * @returns {any}
+     * @returns {OpsInverseFile}
      */
     toJSON() {
         const ret = wasm.opsinverse_toJSON(this.__wbg_ptr);
@@ -534,50 +549,13 @@ export class OpsInverse {
 if (Symbol.dispose) OpsInverse.prototype[Symbol.dispose] = OpsInverse.prototype.free;
 
 /**
- * Deprecated: use `GpModel.fit({..., engine: "fourier"})`.
- */
-export class StructuredGp {
-    __destroy_into_raw() {
-        const ptr = this.__wbg_ptr;
-        this.__wbg_ptr = 0;
-        StructuredGpFinalization.unregister(this);
-        return ptr;
-    }
-    free() {
-        const ptr = this.__destroy_into_raw();
-        wasm.__wbg_structuredgp_free(ptr, 0);
-    }
-    /**
-     * Deprecated: `GpModel.fit({...request, engine: "fourier"})`.
-     * @param {FitRequest} request
-     * @returns {GpModel}
-     */
-    static fit(request) {
-        const ret = wasm.structuredgp_fit(request);
-        if (ret[2]) {
-            throw takeFromExternrefTable0(ret[1]);
-        }
-        return GpModel.__wrap(ret[0]);
-    }
-    /**
-     * Deprecated: `GpModel.fromJSON(file)`.
-     * @param {any} model
-     * @returns {GpModel}
-     */
-    static fromJSON(model) {
-        const ret = wasm.structuredgp_fromJSON(model);
-        if (ret[2]) {
-            throw takeFromExternrefTable0(ret[1]);
-        }
-        return GpModel.__wrap(ret[0]);
-    }
-}
-if (Symbol.dispose) StructuredGp.prototype[Symbol.dispose] = StructuredGp.prototype.free;
-
-/**
- * The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
- * @param {{teeth?: number; axis: number; form?: "sum" | "product"; referenceNoiseVariance?: number}} options
- * @returns {any}
+ * The recommended stage specs for calibrating one CPA axis, `{teeth?: 4, axis: 0 | 1,
+ * form?: "sum" | "product", referenceNoiseVariance?: 1e-6}` → `{stages: [stage0, stage1],
+ * propagation}` where each stage is `{kernel, mean, noise, optimize?, engine?, fourier?}`;
+ * add `input` / `target` (stage 0) and `input` / `reference` (stage 1) and pass it to
+ * `fitCascade`.
+ * @param {CpaPresetOptions} options
+ * @returns {CpaPreset}
  */
 export function cpaPreset(options) {
     const ret = wasm.cpaPreset(options);
@@ -588,14 +566,15 @@ export function cpaPreset(options) {
 }
 
 /**
- * Cumulative power (low → high frequency), total power, RMS and 1σ/2σ/3σ levels.
+ * Cumulative power of a PSD (low → high frequency) → `{freq, cumulative, total, rms,
+ * sigma1, sigma2, sigma3, rule}`; `rule` "bins" (default: Σ psd·Δf) or "trapezoid".
  * @param {number[] | Float64Array} freq
  * @param {number[] | Float64Array} psd
- * @param {{rule?: "bins" | "trapezoid"} | undefined} options
+ * @param {{rule?: "bins" | "trapezoid"}} [options]
  * @returns {CumulativePowerResult}
  */
 export function cumulativePower(freq, psd, options) {
-    const ret = wasm.cumulativePower(freq, psd, options);
+    const ret = wasm.cumulativePower(freq, psd, isLikeNone(options) ? 0 : addToExternrefTable0(options));
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -603,7 +582,11 @@ export function cumulativePower(freq, psd, options) {
 }
 
 /**
- * Dynamic error budget (Procedure 2, eq. 3.1–3.3).
+ * Dynamic error budget (Procedure 2, eq. 3.1–3.3) of a feedback loop: `{freq, plant,
+ * controller, sources: [{name, at, psd}]}` → the sensitivities, each source's contribution
+ * to the total error e_t (split into performance e_p and knowledge e_k), totals, cumulative
+ * power and the ranking. A source PSD is a list on `freq`, `{freq, psd}`, `{white}` or
+ * `{kernel, speed}`.
  * @param {BudgetSpec} spec
  * @returns {BudgetResult}
  */
@@ -616,7 +599,7 @@ export function errorBudget(spec) {
 }
 
 /**
- * Which engine each stage of `request` would run on, the memory it needs and the cost
+ * Which engine each stage of a `fitCascade` request would run on, the memory it needs and the cost
  * model's time, without fitting: `{ok, stages: [{engine, reason, rows, bytes, withinBudget,
  * estimatedSeconds, message?}]}` (`message`: why a stage cannot run and what to change).
  * @param {CascadeRequest} request
@@ -631,8 +614,14 @@ export function estimateCascade(request) {
 }
 
 /**
- * Fit `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?,
- * onProgress?}`; `onProgress(event)` is called after every likelihood evaluation.
+ * Fit a cascade `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?,
+ * cvFolds?, onProgress?}` → `Cascade`. Stage 0 is `{input, target}` (the first-stage
+ * regression), each later stage `{input, reference}` (readings of the sensor above, passed
+ * through the cascade so far); per-stage `kernel`, `mean`, `noise`, `optimize`, `engine`,
+ * `fourier` override the request's. `propagation` ("full" by default, "literal", "diagonal",
+ * "none") says how stage k's uncertainty enters stage k+1. `onProgress(event)` is called
+ * after every likelihood evaluation (an exception it throws is rethrown). Errors name the
+ * field (`stages[1].reference`, ...).
  * @param {CascadeRequest} request
  * @returns {Cascade}
  */
@@ -645,9 +634,10 @@ export function fitCascade(request) {
 }
 
 /**
- * Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
- * propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}`: the CPA preset
- * with these readings through `fitCascade` (a shorthand; returns the `Cascade`).
+ * Fit one CPA axis, `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?,
+ * form?, propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}` →
+ * `Cascade`: the `cpaPreset` stages with these readings through `fitCascade` (stage 0: PTB
+ * readings → the theodolite's for `axis`; stage 1: CPA readings → PTB readings).
  * @param {CpaRequest} request
  * @returns {Cascade}
  */
@@ -660,8 +650,10 @@ export function fitCpa(request) {
 }
 
 /**
- * Fit the two tables from `{stage0: {input, target}, stage1: {input, reference}, axis}`.
- * @param {{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}} request
+ * Fit the two periodic tables of one CPA axis from `{stage0: {input, target}, stage1:
+ * {input, reference}, axis}` (the data of `fitCpa`, on full grids: stage 0 PTB readings →
+ * the theodolite's for `axis`, stage 1 CPA readings → PTB readings) → `CpaLookup`.
+ * @param {CpaLookupRequest} request
  * @returns {CpaLookup}
  */
 export function fitCpaLookup(request) {
@@ -673,7 +665,29 @@ export function fitCpaLookup(request) {
 }
 
 /**
- * Fit `{stages: [{input, target}, {input, reference}, ...], interpolation: "cubic" | "linear"}`.
+ * Fit a Gaussian process to `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?,
+ * fourier?}` → `GpModel`. `optimize` (`{restarts?, maxIter?, seed?}`, or `false` to keep the
+ * given hyperparameters) maximises the log marginal likelihood; `engine` is "auto" (default:
+ * exact for the kernel, cheapest for N), "dense" or "fourier" (the structured low-rank
+ * engine, for periodic and constant kernels; it replaces the former `StructuredGp`). Throws
+ * an `Error` whose `kind`/`field` name the bad field (`invalidField`, `shapeMismatch`,
+ * `tooLarge`, `notPositiveDefinite`, `numerical`).
+ * @param {FitRequest} request
+ * @returns {GpModel}
+ */
+export function fitGp(request) {
+    const ret = wasm.fitGp(request);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return GpModel.__wrap(ret[0]);
+}
+
+/**
+ * Fit a lookup-table cascade `{stages: [{input, target}, {input, reference}, ...],
+ * interpolation?: "cubic" | "linear"}` → `LookupCascade` (1-D inputs; each stage's table maps
+ * its readings to the values of the stage above, cubic by default). Errors name the field
+ * (`stages[0].target`, ...).
  * @param {LookupRequest} request
  * @returns {LookupCascade}
  */
@@ -686,7 +700,10 @@ export function fitLookupCascade(request) {
 }
 
 /**
- * Fit F̂ to alignment data: `{method: "gp" | "ols", target?, order?, optimize?}`.
+ * Fit the inverse kinematic model F̂ to alignment data → `OpsInverse`. Options: `method`
+ * "gp" (thesis eq. 4.18–4.20) or "ols" (truncated Fourier basis of `order` [M, N]),
+ * `target` "inverse" (default: F's entries, Δθ on readings), "gain" (G's, inverted) or
+ * "inverseOverCos" (OLS only), `optimize` and `noiseVariance` (GP, mrad²).
  * @param {AlignmentData} data
  * @param {OpsInverseOptions} options
  * @returns {OpsInverse}
@@ -700,13 +717,14 @@ export function fitOpsInverse(data, options) {
 }
 
 /**
- * det G_opt over φz × φx, row-major with φz outer.
- * @param {OpsGeometry} geometry_js
+ * det G_opt over the grid φz × φx (`{phiZ, phiX}`: angle lists, or counts n for 2πk/n) →
+ * `{det, phiZ, phiX, failures}`, `det` row-major with φz outer.
+ * @param {OpsGeometry} geometry
  * @param {DeterminantGrid} grid
  * @returns {DeterminantMap}
  */
-export function gainDeterminantMap(geometry_js, grid) {
-    const ret = wasm.gainDeterminantMap(geometry_js, grid);
+export function gainDeterminantMap(geometry, grid) {
+    const ret = wasm.gainDeterminantMap(geometry, grid);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -719,11 +737,12 @@ export function gainDeterminantMap(geometry_js, grid) {
  * @param {number[] | Float64Array} d1
  * @param {number[] | Float64Array} d2
  * @param {number} teeth
- * @param {{correct?: boolean} | undefined} options
+ * @param {{correct?: boolean}} [options]
  * @returns {Float64Array}
  */
 export function hallAngle(d1, d2, teeth, options) {
-    const ret = wasm.hallAngle(d1, d2, teeth, options);
+    const val1 = +teeth;
+    const ret = wasm.hallAngle(d1, d2, val1, isLikeNone(options) ? 0 : addToExternrefTable0(options));
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -731,7 +750,8 @@ export function hallAngle(d1, d2, teeth, options) {
 }
 
 /**
- * The Lissajous-ellipse fit of the two Hall channels (offsets, amplitudes, phase error).
+ * The Lissajous-ellipse fit of the two Hall channels d1 (sin) and d2 (cos): offsets,
+ * amplitudes and phase error.
  * @param {number[] | Float64Array} d1
  * @param {number[] | Float64Array} d2
  * @returns {HallEllipse}
@@ -745,15 +765,17 @@ export function hallEllipse(d1, d2) {
 }
 
 /**
- * Per-tooth error of a Hall angle against a reference encoder (Figure C.4), motor-phase rad.
- * @param {number[] | Float64Array} hall_phi
+ * Per-tooth error of a Hall angle against a reference encoder (Figure C.4), motor-phase rad:
+ * mean and band per phase bin (`bins`, default 64) and per tooth, and the RMS.
+ * @param {number[] | Float64Array} hallPhi
  * @param {number[] | Float64Array} reference
  * @param {number} teeth
- * @param {{bins?: number} | undefined} options
+ * @param {{bins?: number}} [options]
  * @returns {ToothErrorStats}
  */
-export function hallToothStats(hall_phi, reference, teeth, options) {
-    const ret = wasm.hallToothStats(hall_phi, reference, teeth, options);
+export function hallToothStats(hallPhi, reference, teeth, options) {
+    const val1 = +teeth;
+    const ret = wasm.hallToothStats(hallPhi, reference, val1, isLikeNone(options) ? 0 : addToExternrefTable0(options));
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -761,7 +783,8 @@ export function hallToothStats(hall_phi, reference, teeth, options) {
 }
 
 /**
- * Validate a kernel spec and name every hyperparameter.
+ * Validate a kernel spec and name every hyperparameter → `{hyperparameters: [{path, name,
+ * value, bounds, fixed}], inputDims}` (`path` like `factors[0].lengthscale[1]`).
  * @param {KernelSpec} kernel
  * @returns {KernelInfo}
  */
@@ -774,14 +797,15 @@ export function kernelInfo(kernel) {
 }
 
 /**
- * K(xa, xb) row-major (`xb` omitted: K(xa, xa) with white noise on its diagonal).
+ * The kernel matrix K(xa, xb) as a row-major Float64Array (`xb` omitted: K(xa, xa), with
+ * white-noise terms on its diagonal).
  * @param {KernelSpec} kernel
  * @param {Points} xa
- * @param {Points | undefined} xb
+ * @param {Points} [xb]
  * @returns {Float64Array}
  */
 export function kernelMatrix(kernel, xa, xb) {
-    const ret = wasm.kernelMatrix(kernel, xa, xb);
+    const ret = wasm.kernelMatrix(kernel, xa, isLikeNone(xb) ? 0 : addToExternrefTable0(xb));
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -789,9 +813,10 @@ export function kernelMatrix(kernel, xa, xb) {
 }
 
 /**
- * The page's kernel presets from the core, for `dims` input columns: `[{id, label, kernel,
- * noise, optimize, mean}]`; `cpa` is the CPA preset's stage-1 kernel for `axis` with `teeth`.
- * @param {{dims: number; teeth?: number; axis?: number}} options
+ * The page's kernel presets from the core, `{dims, teeth?: 4, axis?: 0}` → `[{id, label,
+ * kernel, noise, optimize, mean, fourier?}]` for `dims` input columns; `cpa` is the CPA
+ * preset's stage-1 kernel for `axis` with `teeth`.
+ * @param {KernelPresetOptions} options
  * @returns {KernelPreset[]}
  */
 export function kernelPresets(options) {
@@ -803,15 +828,16 @@ export function kernelPresets(options) {
 }
 
 /**
- * The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs`
- * (number[] for 1-D, rows for D dimensions).
+ * The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs` (number[]
+ * for 1-D, rows for D dimensions) → `{freq, psd, dims, variance, lines?}`; periodic kernels
+ * have a line spectrum (`lines: {freq, power}`). Options: `oneSided`, `dx`.
  * @param {KernelSpec} kernel
  * @param {Points} freqs
- * @param {KernelPsdOptions | undefined} options
+ * @param {KernelPsdOptions} [options]
  * @returns {KernelPsdResult}
  */
 export function kernelPsd(kernel, freqs, options) {
-    const ret = wasm.kernelPsd(kernel, freqs, options);
+    const ret = wasm.kernelPsd(kernel, freqs, isLikeNone(options) ? 0 : addToExternrefTable0(options));
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -819,7 +845,9 @@ export function kernelPsd(kernel, freqs, options) {
 }
 
 /**
- * Monte Carlo shard `firstRun .. firstRun + runs` of Case 2.1/2.2, single-threaded;
+ * Monte Carlo shard `firstRun .. firstRun + runs` of Case 2.1/2.2, single-threaded:
+ * `{case, runs, seed, firstRun?, n1?, methods?, restarts0?, restarts1?, maxIter?,
+ * onProgress?}` → `{J: {method: Float64Array}, summary, winRate, distribution, errors, ...}`;
  * `onProgress(done, total)` is called after every run.
  * @param {MonteCarloOptions} options
  * @returns {MonteCarloResult}
@@ -833,7 +861,8 @@ export function monteCarloCase2(options) {
 }
 
 /**
- * The default optical set-up (see `crate::ops::geometry` for every choice).
+ * The default optical set-up (laser, static mirror, CPA and PTB mirrors, OPS), in metres; pass
+ * it (or a partial override: omitted fields keep the default) to every `geometry` argument.
  * @returns {OpsGeometry}
  */
 export function opsDefaultGeometry() {
@@ -845,14 +874,16 @@ export function opsDefaultGeometry() {
 }
 
 /**
- * Trace at CPA orientation `phi = [φz, φx]` and PTB orientation `theta = [θz, θx]`.
- * @param {OpsGeometry} geometry_js
+ * Trace the laser at CPA orientation `phi = [φz, φx]` and PTB orientation `theta = [θz, θx]`
+ * (radians) → `{x, y, valid, reason?, path}`: the spot on the OPS in metres, or `x = y =
+ * null` with `reason` when the ray misses.
+ * @param {OpsGeometry} geometry
  * @param {[number, number]} phi
  * @param {[number, number]} theta
  * @returns {OpsForward}
  */
-export function opsForward(geometry_js, phi, theta) {
-    const ret = wasm.opsForward(geometry_js, phi, theta);
+export function opsForward(geometry, phi, theta) {
+    const ret = wasm.opsForward(geometry, phi, theta);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -860,14 +891,16 @@ export function opsForward(geometry_js, phi, theta) {
 }
 
 /**
- * G_opt, det, cond and F_opt (when well conditioned) at φ*.
- * @param {OpsGeometry} geometry_js
+ * The optical gain G_opt (m/rad) at the aligned orientation `phi`, with det, cond, singular
+ * values and F_opt = G_opt⁻¹ (`inverse`, when cond ≤ maxCond; else `reason`). Options:
+ * `method` "analytic" (default) or "central" differences with `step`, `maxCond` (default 1e8).
+ * @param {OpsGeometry} geometry
  * @param {[number, number]} phi
- * @param {OpticalGainOptions | undefined} options
+ * @param {OpticalGainOptions} [options]
  * @returns {OpticalGain}
  */
-export function opticalGain(geometry_js, phi, options) {
-    const ret = wasm.opticalGain(geometry_js, phi, options);
+export function opticalGain(geometry, phi, options) {
+    const ret = wasm.opticalGain(geometry, phi, isLikeNone(options) ? 0 : addToExternrefTable0(options));
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -875,15 +908,16 @@ export function opticalGain(geometry_js, phi, options) {
 }
 
 /**
- * Parse CSV text: `{columns, rows, data: {name: Float64Array}}`. `options.units` is one unit
- * for every column or `{column: unit}` (rad, mrad, urad, deg, arcsec; converted to radians);
- * `options.name` names the file in errors.
+ * Parse CSV text with a header row → `{columns, rows, data: {name: Float64Array}, warnings}`.
+ * Options: `delimiter` ("," by default, ";" or "\t"), `units` (one unit for every column or
+ * `{column: unit}`: rad, mrad, urad, deg, arcsec; converted to radians), `name` (names the
+ * file in errors). A bad cell throws `kind: "csv"` with `line` and `column`.
  * @param {string} text
- * @param {CsvOptions | undefined} options
+ * @param {CsvOptions} [options]
  * @returns {CsvTable}
  */
 export function parseCsv(text, options) {
-    const ret = wasm.parseCsv(text, options);
+    const ret = wasm.parseCsv(text, isLikeNone(options) ? 0 : addToExternrefTable0(options));
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -891,13 +925,14 @@ export function parseCsv(text, options) {
 }
 
 /**
- * scipy.signal.periodogram (window "boxcar" by default; `dx` or `fs` required).
- * @param {number[] | Float64Array} signal_values
+ * The periodogram of an evenly sampled signal, as scipy.signal.periodogram → `{freq, psd}`
+ * (window "boxcar" by default; `dx` or `fs` required).
+ * @param {number[] | Float64Array} signal
  * @param {EstimatorOptions} options
  * @returns {Psd}
  */
-export function periodogram(signal_values, options) {
-    const ret = wasm.periodogram(signal_values, options);
+export function periodogram(signal, options) {
+    const ret = wasm.periodogram(signal, options);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -905,14 +940,15 @@ export function periodogram(signal_values, options) {
 }
 
 /**
- * Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples.
- * @param {OpsGeometry} geometry_js
- * @param {string} _case
+ * Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples: the OPS spot path
+ * `{x, y}` while φ sweeps `{phiZ, phiX}`, the fixed `deltaTheta` and the path's `winding`.
+ * @param {OpsGeometry} geometry
+ * @param {"A" | "B" | "C" | "D"} caseName
  * @param {number} n
  * @returns {PrincipalCase}
  */
-export function principalCase(geometry_js, _case, n) {
-    const ret = wasm.principalCase(geometry_js, _case, n);
+export function principalCase(geometry, caseName, n) {
+    const ret = wasm.principalCase(geometry, caseName, n);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -920,13 +956,15 @@ export function principalCase(geometry_js, _case, n) {
 }
 
 /**
- * Thesis Figure 4.10: aligned orientations, PTB perturbations, recorded readings.
- * @param {OpsGeometry} geometry_js
+ * Simulated alignment data (thesis Figure 4.10): aligned orientations (`phi`, `grid` or
+ * `random`), PTB perturbations and the recorded OPS readings → `AlignmentData`, the columns
+ * `{phiZ, phiX, xOps, yOps, dthetaZ, dthetaX}` that `fitOpsInverse` takes.
+ * @param {OpsGeometry} geometry
  * @param {AlignmentSpec} spec
  * @returns {AlignmentData}
  */
-export function simulateAlignmentData(geometry_js, spec) {
-    const ret = wasm.simulateAlignmentData(geometry_js, spec);
+export function simulateAlignmentData(geometry, spec) {
+    const ret = wasm.simulateAlignmentData(geometry, spec);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -934,10 +972,12 @@ export function simulateAlignmentData(geometry_js, spec) {
 }
 
 /**
- * One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?, run?}` →
- * `{d2: {y2, y3}, d1: {y1, y2}, rejections, truth: {y1, y3}}` (truth: the J grid and f_{1→3}).
- * @param {{case: "2.1" | "2.2"; seed: number; n1?: number; run?: number}} options
- * @returns {any}
+ * One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?: 100, run?: 0}` →
+ * `{case, d2: {y2, y3}, d1: {y1, y2}, truth: {y1, y3}, rejections}`: the two data sets as
+ * 1-D Float64Array columns (D2: bench y2 vs reference y3; D1: device y1 vs bench y2) and the
+ * truth on the 2000-point J grid (f_{1→3}).
+ * @param {Case2Options} options
+ * @returns {Case2Simulation}
  */
 export function simulateCase2(options) {
     const ret = wasm.simulateCase2(options);
@@ -948,11 +988,12 @@ export function simulateCase2(options) {
 }
 
 /**
- * Simulate the §4.5.4 case: `{seed, teeth?: 4, n2?: 25, n1?: 6400}` → stage0 (PTB vs
- * theodolite), stage1 (CPA vs PTB) and heldOut (cell centres), each {truth, ptb, cpa,
- * theodolite} with row-major 2-column points (φ_z, φ_x) in radians.
- * @param {{seed: number; teeth?: number; n2?: number; n1?: number}} options
- * @returns {any}
+ * Simulate the §4.5.4 case: `{seed, teeth?: 4, n2?: 25, n1?: 6400}` → `{stage0, stage1,
+ * heldOut}`: stage 0 (PTB vs theodolite, n2 points), stage 1 (CPA vs PTB, n1 points) and the
+ * held-out cell centres, each `{truth, ptb, cpa, theodolite}` of row-major 2-column Points
+ * `{data, dims: 2}` (columns φ_z, φ_x) in radians.
+ * @param {CpaSimulationOptions} options
+ * @returns {CpaSimulation}
  */
 export function simulateCpa(options) {
     const ret = wasm.simulateCpa(options);
@@ -963,14 +1004,14 @@ export function simulateCpa(options) {
 }
 
 /**
- * Closed-loop alignment driven by the true F_opt of the forward model (damped by 1e−3·σ_max
- * near the singular elevations).
- * @param {OpsGeometry} geometry_js
+ * Closed-loop alignment like `OpsInverse.simulateClosedLoop`, driven by the true F_opt of the
+ * forward model (damped by 1e−3·σ_max near the singular elevations): the reference run.
+ * @param {OpsGeometry} geometry
  * @param {ClosedLoopSpec} spec
  * @returns {ClosedLoopRun}
  */
-export function simulateOpsClosedLoop(geometry_js, spec) {
-    const ret = wasm.simulateOpsClosedLoop(geometry_js, spec);
+export function simulateOpsClosedLoop(geometry, spec) {
+    const ret = wasm.simulateOpsClosedLoop(geometry, spec);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -978,8 +1019,10 @@ export function simulateOpsClosedLoop(geometry_js, spec) {
 }
 
 /**
- * Spatial → temporal (§3.4): `temporalPsd({freq, psd}, {speed})` (S_t(f) = S_x(f/v)/|v|), or
- * `temporalPsd(model, {trajectory, ...uncertaintyPsd options})` (Procedure 3).
+ * Spatial → temporal PSD (§3.4): `temporalPsd({freq, psd}, {speed})` at constant speed
+ * (S_t(f) = S_x(f/v)/|v|) → `{freq, psd}`, or `temporalPsd(model, {trajectory,
+ * ...uncertaintyPsd options})` along a motion x(t) (Procedure 3) → an uncertainty PSD in Hz
+ * with `dt`.
  * @param {Psd | GpModel} source
  * @param {{speed: number} | (UncertaintyPsdOptions & {trajectory: Trajectory})} options
  * @returns {Psd | UncertaintyPsdResult}
@@ -993,14 +1036,16 @@ export function temporalPsd(source, options) {
 }
 
 /**
- * `uncertaintyPsd(model | {cov}, grid, options)`.
+ * The uncertainty PSD of a `GpModel` on `grid` (the same as `model.uncertaintyPsd(grid,
+ * options)`), or of an explicit covariance `{cov}` (M × M, row-major or rows; give
+ * `options.dx`, or a `grid` to take the spacing from) → `{freq, psd, totalPower, ...}`.
  * @param {GpModel | {cov: Float64Array | number[] | number[][]}} source
- * @param {Points | undefined} grid
- * @param {UncertaintyPsdOptions | undefined} options
+ * @param {Points} [grid]
+ * @param {UncertaintyPsdOptions} [options]
  * @returns {UncertaintyPsdResult}
  */
 export function uncertaintyPsd(source, grid, options) {
-    const ret = wasm.uncertaintyPsd(source, grid, options);
+    const ret = wasm.uncertaintyPsd(source, isLikeNone(grid) ? 0 : addToExternrefTable0(grid), isLikeNone(options) ? 0 : addToExternrefTable0(options));
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -1008,7 +1053,7 @@ export function uncertaintyPsd(source, grid, options) {
 }
 
 /**
- * The crate version.
+ * The version of cascal this package was built from (Cargo.toml's, e.g. "0.1.0").
  * @returns {string}
  */
 export function version() {
@@ -1025,13 +1070,15 @@ export function version() {
 }
 
 /**
- * scipy.signal.welch (window "hann" by default; `dx` or `fs` required).
- * @param {number[] | Float64Array} signal_values
+ * Welch's PSD estimate of an evenly sampled signal, as scipy.signal.welch → `{freq, psd}`
+ * (window "hann" by default; `dx` or `fs` required; nperseg, noverlap, nfft, detrend,
+ * scaling, average, oneSided as in scipy).
+ * @param {number[] | Float64Array} signal
  * @param {EstimatorOptions} options
  * @returns {Psd}
  */
-export function welch(signal_values, options) {
-    const ret = wasm.welch(signal_values, options);
+export function welch(signal, options) {
+    const ret = wasm.welch(signal, options);
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }
@@ -1293,9 +1340,6 @@ const LookupCascadeFinalization = (typeof FinalizationRegistry === 'undefined')
 const OpsInverseFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_opsinverse_free(ptr, 1));
-const StructuredGpFinalization = (typeof FinalizationRegistry === 'undefined')
-    ? { register: () => {}, unregister: () => {} }
-    : new FinalizationRegistry(ptr => wasm.__wbg_structuredgp_free(ptr, 1));
 
 function addToExternrefTable0(obj) {
     const idx = wasm.__externref_table_alloc();

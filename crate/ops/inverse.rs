@@ -706,3 +706,28 @@ impl InverseFitSpec {
         Ok((m, 1e3 * (crate::clock::now() - t0)))
     }
 }
+
+impl InverseModel {
+    /// The predictive variance (rad²) of Δθ̂ = (Δθ̂_z, Δθ̂_x) for every row of `data`, where the
+    /// model has one: the GP inverse with target `Inverse` models Δθ on [φ, reading] directly,
+    /// so its latent variance is the estimate's (measurement noise not included). `None` for
+    /// OLS, the exact model and the GP on the gain (inverted afterwards: no closed-form band).
+    pub fn predict_variance(&self, data: &AlignmentData) -> Result<Option<Vec<[f64; 2]>>> {
+        let InverseModel::Gp { models, target: FourierTarget::Inverse } = self else {
+            return Ok(None);
+        };
+        let mut q = Vec::with_capacity(4 * data.len());
+        for i in 0..data.len() {
+            q.extend_from_slice(&[
+                data.phi_z[i],
+                data.phi_x[i],
+                data.x_ops[i] * READING_SCALE,
+                data.y_ops[i] * READING_SCALE,
+            ]);
+        }
+        let q = Points::new(q, 4, "data")?;
+        let scale = 1.0 / (ANGLE_SCALE * ANGLE_SCALE); // mrad² → rad²
+        let [a, b] = [models[0].predict(&q, false)?, models[1].predict(&q, false)?];
+        Ok(Some(a.variance.iter().zip(&b.variance).map(|(z, x)| [z * scale, x * scale]).collect()))
+    }
+}

@@ -1,7 +1,9 @@
 //! `fitCascade` / `Cascade`, `fitLookupCascade`, `simulateCase2`, `monteCarloCase2` for
 //! JavaScript.
 
-use super::convert::{cov_option, f64s, file_json, js_error, object, plain, to_json, whole};
+use super::convert::{
+    cov_option, f64s, file_json, js_error, object, or_undefined, plain, to_json, whole,
+};
 use super::gp::JsGpModel;
 use crate::cascade::{Cascade, CascadeRequest};
 use crate::error::Error;
@@ -11,14 +13,20 @@ use serde_json::Value;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
-/// A fitted cascade f̂_{1→n}.
+/// A fitted cascade f̂_{1→n} of GP stages (from `fitCascade`, `fitCpa` or `Cascade.fromJSON`).
 #[wasm_bindgen(js_name = Cascade)]
 pub struct JsCascade {
     inner: Cascade,
 }
 
-/// Fit `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?,
-/// onProgress?}`; `onProgress(event)` is called after every likelihood evaluation.
+/// Fit a cascade `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?,
+/// cvFolds?, onProgress?}` → `Cascade`. Stage 0 is `{input, target}` (the first-stage
+/// regression), each later stage `{input, reference}` (readings of the sensor above, passed
+/// through the cascade so far); per-stage `kernel`, `mean`, `noise`, `optimize`, `engine`,
+/// `fourier` override the request's. `propagation` ("full" by default, "literal", "diagonal",
+/// "none") says how stage k's uncertainty enters stage k+1. `onProgress(event)` is called
+/// after every likelihood evaluation (an exception it throws is rethrown). Errors name the
+/// field (`stages[1].reference`, ...).
 #[wasm_bindgen(js_name = fitCascade)]
 pub fn fit_cascade(
     #[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue,
@@ -61,7 +69,7 @@ pub(super) fn fit_reporting(
     res.map_err(js_error)
 }
 
-/// Which engine each stage of `request` would run on, the memory it needs and the cost
+/// Which engine each stage of a `fitCascade` request would run on, the memory it needs and the cost
 /// model's time, without fitting: `{ok, stages: [{engine, reason, rows, bytes, withinBudget,
 /// estimatedSeconds, message?}]}` (`message`: why a stage cannot run and what to change).
 #[wasm_bindgen(js_name = estimateCascade, unchecked_return_type = "CascadeEstimate")]
@@ -82,15 +90,17 @@ impl JsCascade {
 
 #[wasm_bindgen(js_class = Cascade)]
 impl JsCascade {
-    /// The calibrated value at `xq` and its honest band: `{mean, variance, latent, noise,
-    /// upstream}` with `variance = latent + noise + upstream`; `{cov: true}` adds the final
-    /// stage's latent covariance (row-major).
+    /// The calibrated value at first-stage readings `xq` and its honest band: `{mean,
+    /// variance, parts: {latent, noise, upstream}}` with `variance = latent + noise +
+    /// upstream` (the 99 % band is mean ± 2.576 √variance); `{cov: true}` adds `cov`, the
+    /// final stage's latent covariance (row-major M × M).
     #[wasm_bindgen(unchecked_return_type = "BandPrediction")]
     pub fn predict(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "{cov?: boolean} | undefined")] options: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "PredictOptions")] options: Option<JsValue>,
     ) -> Result<JsValue, JsValue> {
+        let options = or_undefined(options);
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
         let p = self.inner.predict(&xq, cov_option(&options)?).map_err(js_error)?;
         Ok(band_js(&p))
@@ -112,38 +122,45 @@ impl JsCascade {
         plain(&self.inner.report())
     }
 
+    /// The number of stages.
     #[wasm_bindgen(getter, js_name = nStages)]
     pub fn n_stages(&self) -> u32 {
         self.inner.n_stages() as u32
     }
 
-    #[wasm_bindgen(getter)]
+    /// The propagation mode the cascade was fitted with: "full", "literal", "diagonal" or
+    /// "none".
+    #[wasm_bindgen(getter, unchecked_return_type = "Propagation")]
     pub fn propagation(&self) -> String {
         self.inner.propagation().name().to_string()
     }
 
-    /// The cascade file as a plain object (`JSON.stringify(cascade)` writes it).
-    #[wasm_bindgen(js_name = toJSON)]
+    /// The cascade file (`cascal.cascade`: every stage's model file and reference readings)
+    /// as a plain object (`JSON.stringify(cascade)` writes it).
+    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "CascadeFile")]
     pub fn to_json(&self) -> Result<JsValue, JsValue> {
         plain(&self.inner.to_json())
     }
 
-    /// Load a cascade file (JSON text or the object `toJSON` returned).
+    /// Load a cascade file (JSON text or the object `toJSON` returned); each stage is
+    /// conditioned again, not refitted, so predictions are bit-identical to the saved
+    /// cascade's. Errors name the field (`field: "cascade"` for a file that is not an object).
     #[wasm_bindgen(js_name = fromJSON)]
-    pub fn from_json(file: JsValue) -> Result<JsCascade, JsValue> {
+    pub fn from_json(
+        #[wasm_bindgen(unchecked_param_type = "string | CascadeFile")] file: JsValue,
+    ) -> Result<JsCascade, JsValue> {
         let v = file_json(&file, "cascade")?;
         Ok(JsCascade { inner: Cascade::from_json(&v).map_err(js_error)? })
     }
 }
 
-/// One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?, run?}` →
-/// `{d2: {y2, y3}, d1: {y1, y2}, rejections, truth: {y1, y3}}` (truth: the J grid and f_{1→3}).
-#[wasm_bindgen(js_name = simulateCase2)]
+/// One simulated run of Case 2.1/2.2 (eq. 2.38): `{case, seed, n1?: 100, run?: 0}` →
+/// `{case, d2: {y2, y3}, d1: {y1, y2}, truth: {y1, y3}, rejections}`: the two data sets as
+/// 1-D Float64Array columns (D2: bench y2 vs reference y3; D1: device y1 vs bench y2) and the
+/// truth on the 2000-point J grid (f_{1→3}).
+#[wasm_bindgen(js_name = simulateCase2, unchecked_return_type = "Case2Simulation")]
 pub fn simulate_case2_js(
-    #[wasm_bindgen(
-        unchecked_param_type = "{case: \"2.1\" | \"2.2\"; seed: number; n1?: number; run?: number}"
-    )]
-    options: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Case2Options")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
     let obj = o
@@ -172,7 +189,9 @@ pub fn simulate_case2_js(
     ]))
 }
 
-/// Monte Carlo shard `firstRun .. firstRun + runs` of Case 2.1/2.2, single-threaded;
+/// Monte Carlo shard `firstRun .. firstRun + runs` of Case 2.1/2.2, single-threaded:
+/// `{case, runs, seed, firstRun?, n1?, methods?, restarts0?, restarts1?, maxIter?,
+/// onProgress?}` → `{J: {method: Float64Array}, summary, winRate, distribution, errors, ...}`;
 /// `onProgress(done, total)` is called after every run.
 #[wasm_bindgen(js_name = monteCarloCase2, unchecked_return_type = "MonteCarloResult")]
 pub fn monte_carlo_case2_js(
@@ -227,13 +246,13 @@ pub fn monte_carlo_case2_js(
 
 /// A cascade's band prediction as a JS object.
 pub(super) fn band_js(p: &crate::cascade::BandPrediction) -> JsValue {
-    let mut pairs = vec![
-        ("mean", f64s(&p.mean)),
-        ("variance", f64s(&p.variance)),
+    let parts = object(&[
         ("latent", f64s(&p.latent)),
         ("noise", JsValue::from(p.noise)),
         ("upstream", f64s(&p.upstream)),
-    ];
+    ]);
+    let mut pairs =
+        vec![("mean", f64s(&p.mean)), ("variance", f64s(&p.variance)), ("parts", parts)];
     if let Some(c) = &p.cov {
         pairs.push(("cov", f64s(c)));
     }

@@ -197,3 +197,10 @@ pub fn whole(
         Some(x) => x.as_u64().filter(|n| *n <= max).ok_or_else(expected),
     }
 }
+
+/// An optional trailing argument (`Option<JsValue>` with `unchecked_optional_param_type`, so the
+/// d.ts marks it `name?`): `undefined`
+/// when the caller left it out or passed `null`.
+pub fn or_undefined(v: Option<JsValue>) -> JsValue {
+    v.unwrap_or(JsValue::UNDEFINED)
+}

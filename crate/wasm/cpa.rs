@@ -1,4 +1,4 @@
-//! `simulateCpa`, `cpaPreset`, `fitCpa` → `CpaCalibration` and `fitCpaLookup` for JavaScript:
+//! `simulateCpa`, `cpaPreset`, `fitCpa` → `Cascade` and `kernelPresets` for JavaScript:
 //! the 2-DOF CPA case of thesis §4.5 at the thesis's scale (structured stage 1).
 
 use super::cascade::{fit_reporting, progress_callback, JsCascade};
@@ -35,26 +35,31 @@ pub(super) fn check_keys(
     }
 }
 
+/// Row-major `{data, dims}` points, the shape every 2-D point set is returned in.
+pub(super) fn points_js(data: &[f64], dims: usize) -> JsValue {
+    object(&[("data", f64s(data)), ("dims", JsValue::from(dims as u32))])
+}
+
 fn set_js(s: &CpaSet) -> JsValue {
-    let pts =
-        |p: &Points| object(&[("data", f64s(p.data())), ("dims", JsValue::from(p.dims() as u32))]);
+    let pts = |p: &Points| points_js(p.data(), p.dims());
+    // the theodolite's two axes as rows (θ_z, θ_x) like the other point sets
+    let theodolite: Vec<f64> =
+        s.theodolite[0].iter().zip(&s.theodolite[1]).flat_map(|(z, x)| [*z, *x]).collect();
     object(&[
         ("truth", pts(&s.truth)),
         ("ptb", pts(&s.ptb)),
         ("cpa", pts(&s.cpa)),
-        ("theodolite", object(&[("z", f64s(&s.theodolite[0])), ("x", f64s(&s.theodolite[1]))])),
+        ("theodolite", points_js(&theodolite, 2)),
     ])
 }
 
-/// Simulate the §4.5.4 case: `{seed, teeth?: 4, n2?: 25, n1?: 6400}` → stage0 (PTB vs
-/// theodolite), stage1 (CPA vs PTB) and heldOut (cell centres), each {truth, ptb, cpa,
-/// theodolite} with row-major 2-column points (φ_z, φ_x) in radians.
-#[wasm_bindgen(js_name = simulateCpa)]
+/// Simulate the §4.5.4 case: `{seed, teeth?: 4, n2?: 25, n1?: 6400}` → `{stage0, stage1,
+/// heldOut}`: stage 0 (PTB vs theodolite, n2 points), stage 1 (CPA vs PTB, n1 points) and the
+/// held-out cell centres, each `{truth, ptb, cpa, theodolite}` of row-major 2-column Points
+/// `{data, dims: 2}` (columns φ_z, φ_x) in radians.
+#[wasm_bindgen(js_name = simulateCpa, unchecked_return_type = "CpaSimulation")]
 pub fn simulate_cpa_js(
-    #[wasm_bindgen(
-        unchecked_param_type = "{seed: number; teeth?: number; n2?: number; n1?: number}"
-    )]
-    options: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "CpaSimulationOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
     let obj = o
@@ -76,13 +81,14 @@ pub fn simulate_cpa_js(
     ]))
 }
 
-/// The recommended stage specs `{stages: [stage0, stage1], propagation}` for axis 0 (z) or 1 (x).
-#[wasm_bindgen(js_name = cpaPreset)]
+/// The recommended stage specs for calibrating one CPA axis, `{teeth?: 4, axis: 0 | 1,
+/// form?: "sum" | "product", referenceNoiseVariance?: 1e-6}` → `{stages: [stage0, stage1],
+/// propagation}` where each stage is `{kernel, mean, noise, optimize?, engine?, fourier?}`;
+/// add `input` / `target` (stage 0) and `input` / `reference` (stage 1) and pass it to
+/// `fitCascade`.
+#[wasm_bindgen(js_name = cpaPreset, unchecked_return_type = "CpaPreset")]
 pub fn cpa_preset_js(
-    #[wasm_bindgen(
-        unchecked_param_type = "{teeth?: number; axis: number; form?: \"sum\" | \"product\"; referenceNoiseVariance?: number}"
-    )]
-    options: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "CpaPresetOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
     let obj = o.as_object().ok_or_else(|| {
@@ -164,9 +170,10 @@ pub(super) fn output_axis(obj: &Map<String, Value>) -> Result<usize, JsValue> {
         .ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))
 }
 
-/// Fit `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?, form?,
-/// propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}`: the CPA preset
-/// with these readings through `fitCascade` (a shorthand; returns the `Cascade`).
+/// Fit one CPA axis, `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?,
+/// form?, propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}` →
+/// `Cascade`: the `cpaPreset` stages with these readings through `fitCascade` (stage 0: PTB
+/// readings → the theodolite's for `axis`; stage 1: CPA readings → PTB readings).
 #[wasm_bindgen(js_name = fitCpa)]
 pub fn fit_cpa(
     #[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue,
@@ -218,11 +225,12 @@ pub fn fit_cpa(
     Ok(JsCascade::new(fit_reporting(req, callback.as_ref())?))
 }
 
-/// The page's kernel presets from the core, for `dims` input columns: `[{id, label, kernel,
-/// noise, optimize, mean}]`; `cpa` is the CPA preset's stage-1 kernel for `axis` with `teeth`.
+/// The page's kernel presets from the core, `{dims, teeth?: 4, axis?: 0}` → `[{id, label,
+/// kernel, noise, optimize, mean, fourier?}]` for `dims` input columns; `cpa` is the CPA
+/// preset's stage-1 kernel for `axis` with `teeth`.
 #[wasm_bindgen(js_name = kernelPresets, unchecked_return_type = "KernelPreset[]")]
 pub fn kernel_presets_js(
-    #[wasm_bindgen(unchecked_param_type = "{dims: number; teeth?: number; axis?: number}")] options: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "KernelPresetOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
     let o = to_json(&options, "options")?;
     let obj = o

@@ -1,13 +1,13 @@
 //! `GpModel` for JavaScript.
 
-use super::convert::{cov_option, f64s, file_json, js_error, object, plain, to_json};
+use super::convert::{cov_option, f64s, file_json, js_error, object, or_undefined, plain, to_json};
 use crate::error::Error;
 use crate::gp::GpModel;
 use crate::spec::{points_from_json, FitRequest};
 use js_sys::Float64Array;
 use wasm_bindgen::prelude::*;
 
-/// A fitted Gaussian-process model.
+/// A fitted Gaussian-process model (from `fitGp`, `Cascade.stage(k)` or `GpModel.fromJSON`).
 #[wasm_bindgen(js_name = GpModel)]
 pub struct JsGpModel {
     inner: GpModel,
@@ -23,31 +23,39 @@ impl JsGpModel {
     }
 }
 
+/// Fit a Gaussian process to `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?,
+/// fourier?}` → `GpModel`. `optimize` (`{restarts?, maxIter?, seed?}`, or `false` to keep the
+/// given hyperparameters) maximises the log marginal likelihood; `engine` is "auto" (default:
+/// exact for the kernel, cheapest for N), "dense" or "fourier" (the structured low-rank
+/// engine, for periodic and constant kernels; it replaces the former `StructuredGp`). Throws
+/// an `Error` whose `kind`/`field` name the bad field (`invalidField`, `shapeMismatch`,
+/// `tooLarge`, `notPositiveDefinite`, `numerical`).
+#[wasm_bindgen(js_name = fitGp)]
+pub fn fit_gp(
+    #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
+) -> Result<JsGpModel, JsValue> {
+    super::install_clock();
+    let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    Ok(JsGpModel { inner: req.fit().map_err(js_error)? })
+}
+
 #[wasm_bindgen(js_class = GpModel)]
 impl JsGpModel {
-    /// Fit `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?, fourier?}` on the
-    /// engine `engine` ("auto" by default: exact for the kernel, cheapest for N).
-    pub fn fit(
-        #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
-    ) -> Result<JsGpModel, JsValue> {
-        super::install_clock();
-        let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
-        Ok(JsGpModel { inner: req.fit().map_err(js_error)? })
-    }
-
     /// The engine that fitted the model: "dense" or "fourier".
-    #[wasm_bindgen(getter)]
+    #[wasm_bindgen(getter, unchecked_return_type = "\"dense\" | \"fourier\"")]
     pub fn engine(&self) -> String {
         self.inner.engine().to_string()
     }
 
-    /// k-fold cross-validation at the fitted hyperparameters: `{folds, seed, rms, foldRms}`.
+    /// k-fold cross-validation at the fitted hyperparameters (no refit per fold):
+    /// `{folds, seed, rms, foldRms}`; `seed` (default 0) shuffles the rows into folds.
     #[wasm_bindgen(js_name = crossValidate, unchecked_return_type = "CrossValidation")]
     pub fn cross_validate(
         &self,
         #[wasm_bindgen(unchecked_param_type = "number")] folds: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "number | undefined")] seed: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "number")] seed: Option<JsValue>,
     ) -> Result<JsValue, JsValue> {
+        let seed = or_undefined(seed);
         let folds =
             super::convert::whole(Some(&to_json(&folds, "folds")?), "folds", None, 1_000_000)?
                 as usize;
@@ -56,13 +64,15 @@ impl JsGpModel {
         plain(&self.inner.cross_validate(folds, seed).map_err(js_error)?)
     }
 
-    /// Predictive mean and variance at `xq`; `{cov: true}` adds the row-major covariance.
+    /// Predictive mean and latent variance at `xq`: `{mean, variance}` (Float64Arrays, one
+    /// value per row); `{cov: true}` adds `cov`, the row-major M × M covariance.
     #[wasm_bindgen(unchecked_return_type = "Prediction")]
     pub fn predict(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "{cov?: boolean} | undefined")] options: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "PredictOptions")] options: Option<JsValue>,
     ) -> Result<JsValue, JsValue> {
+        let options = or_undefined(options);
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
         let p = self.inner.predict(&xq, cov_option(&options)?).map_err(js_error)?;
         let mut pairs = vec![("mean", f64s(&p.mean)), ("variance", f64s(&p.variance))];
@@ -72,7 +82,8 @@ impl JsGpModel {
         Ok(object(&pairs))
     }
 
-    /// `n` posterior samples at `xq` (row-major n × M) from a generator seeded with `seed`.
+    /// `n` posterior samples of the latent function at `xq` (row-major n × M Float64Array)
+    /// from a generator seeded with `seed`.
     pub fn sample(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue,
@@ -86,6 +97,7 @@ impl JsGpModel {
         Ok(Float64Array::from(s.values.as_slice()))
     }
 
+    /// The log marginal likelihood log p(y | X, θ) at the fitted hyperparameters.
     #[wasm_bindgen(js_name = logMarginalLikelihood)]
     pub fn log_marginal_likelihood(&self) -> f64 {
         self.inner.log_marginal_likelihood()
@@ -103,6 +115,7 @@ impl JsGpModel {
         plain(&self.inner.noise().to_spec())
     }
 
+    /// The mean function spec.
     #[wasm_bindgen(unchecked_return_type = "MeanSpec")]
     pub fn mean(&self) -> Result<JsValue, JsValue> {
         plain(&self.inner.mean().to_spec())
@@ -120,15 +133,19 @@ impl JsGpModel {
         self.inner.jitter()
     }
 
-    /// The model file as a plain object (so `JSON.stringify(model)` writes it).
-    #[wasm_bindgen(js_name = toJSON)]
+    /// The model file (`cascal.gp`) as a plain object (so `JSON.stringify(model)` writes it).
+    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "GpModelFile")]
     pub fn to_json(&self) -> Result<JsValue, JsValue> {
         plain(&self.inner.to_json())
     }
 
-    /// Load a model file (JSON text or the object `toJSON` returned).
+    /// Load a model file (JSON text or the object `toJSON` returned; `cascal.gp`, and the
+    /// older `cascal.structured-gp` files). Errors name the field (`field: "model"` for a
+    /// file that is not an object or not JSON).
     #[wasm_bindgen(js_name = fromJSON)]
-    pub fn from_json(model: JsValue) -> Result<JsGpModel, JsValue> {
+    pub fn from_json(
+        #[wasm_bindgen(unchecked_param_type = "string | GpModelFile")] model: JsValue,
+    ) -> Result<JsGpModel, JsValue> {
         let v = file_json(&model, "model")?;
         Ok(JsGpModel { inner: GpModel::from_json(&v).map_err(js_error)? })
     }

@@ -6,16 +6,19 @@ use super::cpa::{check_keys, output_axis, stages};
 use crate::error::Error;
 use crate::lookup::{CpaLookup, LookupCascade};
 use crate::spec::points_from_json;
-use js_sys::Float64Array;
 use wasm_bindgen::prelude::*;
 
-/// A cascade of lookup tables (Alternative 2, 1-D).
+/// A cascade of 1-D lookup tables (Alternative 2 of thesis §2.5.1), from `fitLookupCascade` or
+/// `LookupCascade.fromJSON`. Tables carry no uncertainty: `predict` gives `variance: null`.
 #[wasm_bindgen(js_name = LookupCascade)]
 pub struct JsLookupCascade {
     inner: LookupCascade,
 }
 
-/// Fit `{stages: [{input, target}, {input, reference}, ...], interpolation: "cubic" | "linear"}`.
+/// Fit a lookup-table cascade `{stages: [{input, target}, {input, reference}, ...],
+/// interpolation?: "cubic" | "linear"}` → `LookupCascade` (1-D inputs; each stage's table maps
+/// its readings to the values of the stage above, cubic by default). Errors name the field
+/// (`stages[0].target`, ...).
 #[wasm_bindgen(js_name = fitLookupCascade)]
 pub fn fit_lookup_cascade(
     #[wasm_bindgen(unchecked_param_type = "LookupRequest")] request: JsValue,
@@ -27,8 +30,9 @@ pub fn fit_lookup_cascade(
 
 #[wasm_bindgen(js_class = LookupCascade)]
 impl JsLookupCascade {
-    /// The calibrated value at first-stage readings `xq` (1-D).
-    #[wasm_bindgen(unchecked_return_type = "{mean: Float64Array}")]
+    /// The calibrated value at first-stage readings `xq` (1-D): `{mean, variance: null}`
+    /// (a lookup table has no predictive variance).
+    #[wasm_bindgen(unchecked_return_type = "LookupPrediction")]
     pub fn predict(
         &self,
         #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] xq: JsValue,
@@ -41,12 +45,12 @@ impl JsLookupCascade {
                 format!("{} columns", xq.dims()),
             )));
         }
-        Ok(object(&[("mean", f64s(&self.inner.predict(xq.data())))]))
+        Ok(lookup_prediction(&self.inner.predict(xq.data())))
     }
 
     /// The model file (`cascal.lookup-cascade`) as a plain object; `JSON.stringify(lookup)`
     /// writes it.
-    #[wasm_bindgen(js_name = toJSON)]
+    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "LookupCascadeFile")]
     pub fn to_json(&self) -> Result<JsValue, JsValue> {
         plain(&self.inner.to_json())
     }
@@ -54,26 +58,28 @@ impl JsLookupCascade {
     /// Load a model file (JSON text or the object `toJSON` returned); predictions are
     /// bit-identical to the saved cascade's.
     #[wasm_bindgen(js_name = fromJSON)]
-    pub fn from_json(file: JsValue) -> Result<JsLookupCascade, JsValue> {
+    pub fn from_json(
+        #[wasm_bindgen(unchecked_param_type = "string | LookupCascadeFile")] file: JsValue,
+    ) -> Result<JsLookupCascade, JsValue> {
         let v = file_json(&file, "lookup")?;
         Ok(JsLookupCascade { inner: LookupCascade::from_json(&v).map_err(js_error)? })
     }
 }
 
-/// The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one axis; rows in grid
-/// order (φ_z outer) as simulateCpa returns them.
+/// The 2-D periodic bilinear lookup-table cascade (Alternative 2) for one CPA axis, from
+/// `fitCpaLookup` or `CpaLookup.fromJSON`; rows in grid order (φ_z outer) as `simulateCpa`
+/// returns them. Tables carry no uncertainty: `predict` gives `variance: null`.
 #[wasm_bindgen(js_name = CpaLookup)]
 pub struct JsCpaLookup {
     inner: CpaLookup,
 }
 
-/// Fit the two tables from `{stage0: {input, target}, stage1: {input, reference}, axis}`.
+/// Fit the two periodic tables of one CPA axis from `{stage0: {input, target}, stage1:
+/// {input, reference}, axis}` (the data of `fitCpa`, on full grids: stage 0 PTB readings →
+/// the theodolite's for `axis`, stage 1 CPA readings → PTB readings) → `CpaLookup`.
 #[wasm_bindgen(js_name = fitCpaLookup)]
 pub fn fit_cpa_lookup(
-    #[wasm_bindgen(
-        unchecked_param_type = "{stage0: {input: Points; target: number[] | Float64Array}; stage1: {input: Points; reference: Points}; axis: number}"
-    )]
-    request: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "CpaLookupRequest")] request: JsValue,
 ) -> Result<JsCpaLookup, JsValue> {
     let o = to_json(&request, "")?;
     let obj = o
@@ -87,11 +93,13 @@ pub fn fit_cpa_lookup(
 
 #[wasm_bindgen(js_class = CpaLookup)]
 impl JsCpaLookup {
-    /// Calibrated angle at CPA readings `xq`.
+    /// Calibrated angle at CPA readings `xq` (2 columns φ_z, φ_x): `{mean, variance: null}`
+    /// (a lookup table has no predictive variance).
+    #[wasm_bindgen(unchecked_return_type = "LookupPrediction")]
     pub fn predict(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Points")] xq: JsValue,
-    ) -> Result<Float64Array, JsValue> {
+    ) -> Result<JsValue, JsValue> {
         let xq = points_from_json(&to_json(&xq, "xq")?, "xq").map_err(js_error)?;
         if xq.dims() != 2 {
             return Err(js_error(Error::shape(
@@ -100,12 +108,12 @@ impl JsCpaLookup {
                 format!("{} columns", xq.dims()),
             )));
         }
-        Ok(Float64Array::from(&self.inner.predict(&xq)[..]))
+        Ok(lookup_prediction(&self.inner.predict(&xq)))
     }
 
     /// The model file (`cascal.cpa-lookup`) as a plain object; `JSON.stringify(lookup)`
     /// writes it.
-    #[wasm_bindgen(js_name = toJSON)]
+    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "CpaLookupFile")]
     pub fn to_json(&self) -> Result<JsValue, JsValue> {
         plain(&self.inner.to_json())
     }
@@ -113,8 +121,16 @@ impl JsCpaLookup {
     /// Load a model file (JSON text or the object `toJSON` returned); predictions are
     /// bit-identical to the saved tables'.
     #[wasm_bindgen(js_name = fromJSON)]
-    pub fn from_json(file: JsValue) -> Result<JsCpaLookup, JsValue> {
+    pub fn from_json(
+        #[wasm_bindgen(unchecked_param_type = "string | CpaLookupFile")] file: JsValue,
+    ) -> Result<JsCpaLookup, JsValue> {
         let v = file_json(&file, "cpaLookup")?;
         Ok(JsCpaLookup { inner: CpaLookup::from_json(&v).map_err(js_error)? })
     }
+}
+
+/// A lookup table's prediction: the mean, and `variance: null` (tables carry no uncertainty;
+/// zeros or NaN would pass for a band).
+fn lookup_prediction(mean: &[f64]) -> JsValue {
+    object(&[("mean", f64s(mean)), ("variance", JsValue::NULL)])
 }

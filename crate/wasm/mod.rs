@@ -9,13 +9,12 @@ mod gp;
 mod lookup;
 mod ops;
 mod spectra;
-mod structured;
 
 use crate::error::Error;
 use crate::io::{parse_csv, AngleUnit, CsvOptions};
 use crate::kernels::{kernel_matrix, kernel_matrix_symmetric, parse_kernel, KernelExt};
 use crate::spec::points_from_json;
-use convert::{f64s, js_error, object, plain, to_json};
+use convert::{f64s, js_error, object, or_undefined, plain, to_json};
 use js_sys::Float64Array;
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
@@ -56,17 +55,43 @@ export type Propagation = "full" | "literal" | "diagonal" | "none";
 /** One likelihood evaluation while fitting (onProgress). */
 export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: string; estimatedSeconds: number }
 export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; onProgress?: (event: ProgressEvent) => void }
-/** variance = latent + noise + upstream: the honest band for the true value (99 %: mean ± 2.576 √variance). */
-export interface BandPrediction { mean: Float64Array; variance: Float64Array; latent: Float64Array; noise: number; upstream: Float64Array; cov?: Float64Array }
+/** The parts of a cascade's band: the final stage's latent variance, its noise variance σ² and the variance carried from the stages above. */
+export interface BandParts { latent: Float64Array; noise: number; upstream: Float64Array }
+/** variance = parts.latent + parts.noise + parts.upstream: the honest band for the true value (99 %: mean ± 2.576 √variance). */
+export interface BandPrediction { mean: Float64Array; variance: Float64Array; parts: BandParts; cov?: Float64Array }
+/** A lookup table's prediction: tables carry no uncertainty, so `variance` is null (not zeros). */
+export interface LookupPrediction { mean: Float64Array; variance: null }
+/** One optimiser start: where it began and ended, the log marginal likelihood reached, and why it stopped. */
+export interface OptimizerStart { start: number[]; theta: number[]; value: number; iterations: number; evaluations: number; failedEvaluations: number; termination: string }
+/** The best start's hyperparameters (log scale) and value, and every start. */
+export interface OptimizerReport { theta: number[]; value: number; starts: OptimizerStart[] }
 export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
 export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }
-export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: unknown; warnings: string[] }
-export interface CascadeStageReport { engine: string; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: unknown; crossValidation: CrossValidation | null }
+/** optimizer: null when the fit kept the given hyperparameters (optimize: false). */
+export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: OptimizerReport | null; warnings: string[] }
+export interface CascadeStageReport { engine: "dense" | "fourier"; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: OptimizerReport | null; crossValidation: CrossValidation | null }
 export interface CascadeReport { propagation: Propagation; seconds: number; stages: CascadeStageReport[] }
 export interface StageEstimate { engine: string; reason: string; rows: number; bytes: number; withinBudget: boolean; estimatedSeconds: number; message?: string }
 export interface CascadeEstimate { ok: boolean; stages: StageEstimate[] }
 export interface KernelPreset { id: string; label: string; kernel: KernelSpec; noise: NoiseSpec; optimize: OptimizeOptions; mean: MeanSpec; fourier?: FourierOptions }
 export interface LookupRequest { stages: { input: number[] | Float64Array; target?: number[] | Float64Array; reference?: number[] | Float64Array }[]; interpolation?: "cubic" | "linear" }
+/** A stage spec of a preset: add input / target (stage 0) or input / reference (later stages) for fitCascade. */
+export interface PresetStage { kernel: KernelSpec; mean: MeanSpec; noise: NoiseSpec; optimize?: OptimizeOptions | false; engine?: Engine; fourier?: FourierOptions }
+export interface CpaPresetOptions { axis: 0 | 1; teeth?: number; form?: "sum" | "product"; referenceNoiseVariance?: number }
+export interface CpaPreset { stages: [PresetStage, PresetStage]; propagation: Propagation }
+export interface KernelPresetOptions { dims: number; teeth?: number; axis?: number }
+export interface CpaSimulationOptions { seed: number; teeth?: number; n2?: number; n1?: number }
+/** Row-major 2-column points (φ_z, φ_x) in radians: the true angles, the PTB's, the CPA's and the theodolite's readings. */
+export interface CpaSet { truth: PointSet; ptb: PointSet; cpa: PointSet; theodolite: PointSet }
+export interface CpaSimulation { stage0: CpaSet; stage1: CpaSet; heldOut: CpaSet }
+export interface CpaLookupRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1 }
+export interface Case2Options { case: "2.1" | "2.2"; seed: number; n1?: number; run?: number }
+/** D2: bench y2 vs reference y3; D1: device y1 vs bench y2; truth: f_{1→3} on the J grid. */
+export interface Case2Simulation { case: "2.1" | "2.2"; d2: { y2: Float64Array; y3: Float64Array }; d1: { y1: Float64Array; y2: Float64Array }; truth: { y1: Float64Array; y3: Float64Array }; rejections: number }
+/** A cascade file: every stage's model file, its reference readings (later stages) and cross-validation. */
+export interface CascadeFile { format: "cascal.cascade"; version: number; propagation: Propagation; stages: { model: GpModelFile; propagatedRank: number; seconds: number; reference?: { dims: number; data: number[] }; crossValidation?: CrossValidation | null }[] }
+export interface LookupCascadeFile { format: "cascal.lookup-cascade"; version: number; interpolation: "cubic" | "linear"; stages: { nodes: number[]; values: number[] }[] }
+export interface CpaLookupFile { format: "cascal.cpa-lookup"; version: number; axis: 0 | 1; stages: { nodes: [number, number]; period: [number, number]; values: number[] }[] }
 export interface CpaRequest { stage0: { input: Points; target: number[] | Float64Array }; stage1: { input: Points; reference: Points }; axis: 0 | 1; teeth?: number; form?: "sum" | "product"; propagation?: Propagation; optimize?: OptimizeOptions; cvFolds?: number; referenceNoiseVariance?: number; onProgress?: (event: ProgressEvent) => void }
 export type McMethod = "full" | "literal" | "diagonal" | "none" | "lookup";
 export interface MonteCarloOptions { case: "2.1" | "2.2"; runs: number; firstRun?: number; seed: number; n1?: number; methods?: McMethod[]; restarts0?: number; restarts1?: number; maxIter?: number; onProgress?: (done: number, total: number) => void }
@@ -99,25 +124,33 @@ export interface JitterPolicy { initialRelative: number; growth: number; maxRela
 export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions }
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
 export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
+/** Returned 2-D point sets: row-major `data` with `dims` columns (a valid Points input). */
+export interface PointSet { data: Float64Array; dims: number }
+export interface PredictOptions { cov?: boolean }
+/** variance: the latent function's (likelihood noise not included); cov: row-major M × M when asked for. */
 export interface Prediction { mean: Float64Array; variance: Float64Array; cov?: Float64Array }
+/** A GP model file; `fit` holds the fit report. Older files: format "cascal.structured-gp" (version 1), "cascal.gp" version 1 (dense). */
+export interface GpModelFile { format: "cascal.gp" | "cascal.structured-gp"; version: number; engine?: "dense" | "fourier"; kernel: KernelSpec; mean: MeanSpec; noise: NoiseSpec; x: { dims: number; data: number[] }; y: number[]; jitter?: JitterPolicy; fourier?: { tolerance: number; maxFeatures: number }; fit?: { [key: string]: unknown } }
 export interface CsvTable { columns: string[]; rows: number; data: Record<string, Float64Array>; warnings: string[] }
 export interface CsvOptions { delimiter?: "," | ";" | "\t"; units?: string | Record<string, string>; name?: string }
 "#;
 
-/// The crate version.
+/// The version of cascal this package was built from (Cargo.toml's, e.g. "0.1.0").
 #[wasm_bindgen]
 pub fn version() -> String {
     crate::VERSION.to_string()
 }
 
-/// Parse CSV text: `{columns, rows, data: {name: Float64Array}}`. `options.units` is one unit
-/// for every column or `{column: unit}` (rad, mrad, urad, deg, arcsec; converted to radians);
-/// `options.name` names the file in errors.
+/// Parse CSV text with a header row → `{columns, rows, data: {name: Float64Array}, warnings}`.
+/// Options: `delimiter` ("," by default, ";" or "\t"), `units` (one unit for every column or
+/// `{column: unit}`: rad, mrad, urad, deg, arcsec; converted to radians), `name` (names the
+/// file in errors). A bad cell throws `kind: "csv"` with `line` and `column`.
 #[wasm_bindgen(js_name = parseCsv, unchecked_return_type = "CsvTable")]
 pub fn parse_csv_js(
     #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "CsvOptions | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "CsvOptions")] options: Option<JsValue>,
 ) -> Result<JsValue, JsValue> {
+    let options = or_undefined(options);
     let text = &convert::string_arg(&text, "text", "the CSV text as a string")?;
     let opts = to_json(&options, "options")?;
     let (name, csv_options) = csv_options(&opts).map_err(js_error)?;
@@ -190,7 +223,8 @@ fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {
     Ok((name, o))
 }
 
-/// Validate a kernel spec and name every hyperparameter.
+/// Validate a kernel spec and name every hyperparameter → `{hyperparameters: [{path, name,
+/// value, bounds, fixed}], inputDims}` (`path` like `factors[0].lengthscale[1]`).
 #[wasm_bindgen(js_name = kernelInfo, unchecked_return_type = "KernelInfo")]
 pub fn kernel_info(
     #[wasm_bindgen(unchecked_param_type = "KernelSpec")] kernel: JsValue,
@@ -200,13 +234,15 @@ pub fn kernel_info(
     Ok(object(&[("hyperparameters", hp), ("inputDims", JsValue::from(k.min_input_dims() as u32))]))
 }
 
-/// K(xa, xb) row-major (`xb` omitted: K(xa, xa) with white noise on its diagonal).
+/// The kernel matrix K(xa, xb) as a row-major Float64Array (`xb` omitted: K(xa, xa), with
+/// white-noise terms on its diagonal).
 #[wasm_bindgen(js_name = kernelMatrix)]
 pub fn kernel_matrix_js(
     #[wasm_bindgen(unchecked_param_type = "KernelSpec")] kernel: JsValue,
     #[wasm_bindgen(unchecked_param_type = "Points")] xa: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "Points | undefined")] xb: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "Points")] xb: Option<JsValue>,
 ) -> Result<Float64Array, JsValue> {
+    let xb = or_undefined(xb);
     let k = parse_kernel(&to_json(&kernel, "kernel")?).map_err(|e| js_error(e.within("kernel")))?;
     let a = points_from_json(&to_json(&xa, "xa")?, "xa").map_err(js_error)?;
     k.check_input_dims(a.dims()).map_err(|e| js_error(e.within("kernel")))?;

@@ -1,6 +1,7 @@
 //! JS bindings for the OPS optical kinematics (crate::ops) and Hall decoding (crate::hall).
 
-use super::convert::{f64s, file_json, js_error, object, plain, to_json};
+use super::convert::{f64s, file_json, js_error, object, or_undefined, plain, to_json};
+use super::cpa::points_js;
 use crate::error::Error;
 use crate::hall;
 use crate::ops::closed_loop::{simulate_closed_loop, ClosedLoopRun, ClosedLoopSpec};
@@ -42,6 +43,16 @@ export interface PrincipalCase { x: Float64Array; y: Float64Array; phiZ: Float64
 export interface AlignmentSpec { phi?: [number, number][]; grid?: { phiZ: number; phiX: number }; random?: number; perturbationsPerOrientation?: number; perturbation?: number; opsNoise?: number; seed?: number; minAbsCosPhiX?: number }
 export interface AlignmentData { phiZ: Float64Array; phiX: Float64Array; xOps: Float64Array; yOps: Float64Array; dthetaZ: Float64Array; dthetaX: Float64Array; skipped?: { orientation: number; reason: string }[]; alignedResidual?: number }
 export interface OpsInverseOptions { method: "gp" | "ols"; target?: "gain" | "inverse" | "inverseOverCos"; order?: [number, number]; optimize?: OptimizeOptions | false; noiseVariance?: number }
+/** mean: rows (Δθ̂_z, Δθ̂_x) in rad; variance: the same in rad² (GP with target "inverse"), null where the model has no band. */
+export interface InversePrediction { mean: PointSet; variance: PointSet | null }
+export type OpsInverseDescription =
+  | { type: "gp"; target: "inverse" | "gain"; kernel: [KernelSpec, KernelSpec]; noise: [NoiseSpec, NoiseSpec]; logMarginalLikelihood: [number, number]; units: string }
+  | { type: "ols"; target: "inverse" | "gain" | "inverseOverCos"; order: [number, number]; rank: number; coefficients: [number[], number[]] }
+  | { type: "true"; damping: number };
+export type OpsInverseFile = { format: "cascal.ops-inverse"; version: number } & (
+  | { method: "gp"; target: "inverse" | "gain"; models: [GpModelFile, GpModelFile] }
+  | { method: "ols"; target: "inverse" | "gain" | "inverseOverCos"; order: [number, number]; rank: number; coefficients: [number[], number[]] }
+  | { method: "true"; geometry: OpsGeometry; damping: number });
 export interface InverseAccuracy { relativeRmsWellConditioned: number; rowsWellConditioned: number; relativeRmsNearSingular: number | null; rowsNearSingular: number; threshold: number }
 export interface ClosedLoopSpec { trajectory: { from: [number, number]; to: [number, number]; steps: number } | { theta: [number, number][] }; phi0?: [number, number]; gain?: number; opsNoise?: number; seed?: number }
 export interface ClosedLoopRun { thetaZ: Float64Array; thetaX: Float64Array; phiZ: Float64Array; phiX: Float64Array; errorZ: Float64Array; errorX: Float64Array; misalignment: Float64Array; xOps: Float64Array; yOps: Float64Array; valid: boolean[]; lost: { step: number; reason: string }[]; rmsMisalignment: number; maxMisalignment: number }
@@ -67,16 +78,19 @@ fn angle_pair(v: &JsValue, field: &str) -> Result<[f64; 2], JsValue> {
     Ok(out)
 }
 
-/// The default optical set-up (see `crate::ops::geometry` for every choice).
+/// The default optical set-up (laser, static mirror, CPA and PTB mirrors, OPS), in metres; pass
+/// it (or a partial override: omitted fields keep the default) to every `geometry` argument.
 #[wasm_bindgen(js_name = opsDefaultGeometry, unchecked_return_type = "OpsGeometry")]
 pub fn ops_default_geometry() -> Result<JsValue, JsValue> {
     plain(&OpsGeometry::default().to_json())
 }
 
-/// Trace at CPA orientation `phi = [φz, φx]` and PTB orientation `theta = [θz, θx]`.
+/// Trace the laser at CPA orientation `phi = [φz, φx]` and PTB orientation `theta = [θz, θx]`
+/// (radians) → `{x, y, valid, reason?, path}`: the spot on the OPS in metres, or `x = y =
+/// null` with `reason` when the ray misses.
 #[wasm_bindgen(js_name = opsForward, unchecked_return_type = "OpsForward")]
 pub fn ops_forward(
-    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(js_name = geometry, unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
     #[wasm_bindgen(unchecked_param_type = "[number, number]")] phi: JsValue,
     #[wasm_bindgen(unchecked_param_type = "[number, number]")] theta: JsValue,
 ) -> Result<JsValue, JsValue> {
@@ -100,13 +114,16 @@ pub fn ops_forward(
     })
 }
 
-/// G_opt, det, cond and F_opt (when well conditioned) at φ*.
+/// The optical gain G_opt (m/rad) at the aligned orientation `phi`, with det, cond, singular
+/// values and F_opt = G_opt⁻¹ (`inverse`, when cond ≤ maxCond; else `reason`). Options:
+/// `method` "analytic" (default) or "central" differences with `step`, `maxCond` (default 1e8).
 #[wasm_bindgen(js_name = opticalGain, unchecked_return_type = "OpticalGain")]
 pub fn optical_gain_js(
-    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(js_name = geometry, unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
     #[wasm_bindgen(unchecked_param_type = "[number, number]")] phi: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "OpticalGainOptions | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "OpticalGainOptions")] options: Option<JsValue>,
 ) -> Result<JsValue, JsValue> {
+    let options = or_undefined(options);
     let g = geometry(&geometry_js)?;
     let phi = angle_pair(&phi, "phi")?;
     let opts = to_json(&options, "options")?;
@@ -178,10 +195,11 @@ fn angle_grid(v: Option<&Value>, field: &str) -> Result<Vec<f64>, Error> {
     }
 }
 
-/// det G_opt over φz × φx, row-major with φz outer.
+/// det G_opt over the grid φz × φx (`{phiZ, phiX}`: angle lists, or counts n for 2πk/n) →
+/// `{det, phiZ, phiX, failures}`, `det` row-major with φz outer.
 #[wasm_bindgen(js_name = gainDeterminantMap, unchecked_return_type = "DeterminantMap")]
 pub fn gain_determinant_map(
-    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(js_name = geometry, unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
     #[wasm_bindgen(unchecked_param_type = "DeterminantGrid")] grid: JsValue,
 ) -> Result<JsValue, JsValue> {
     let g = geometry(&geometry_js)?;
@@ -208,11 +226,12 @@ pub fn gain_determinant_map(
     ]))
 }
 
-/// Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples.
+/// Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples: the OPS spot path
+/// `{x, y}` while φ sweeps `{phiZ, phiX}`, the fixed `deltaTheta` and the path's `winding`.
 #[wasm_bindgen(js_name = principalCase, unchecked_return_type = "PrincipalCase")]
 pub fn principal_case_js(
-    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "string")] case: JsValue,
+    #[wasm_bindgen(js_name = geometry, unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(js_name = caseName, unchecked_param_type = "\"A\" | \"B\" | \"C\" | \"D\"")] case: JsValue,
     n: f64,
 ) -> Result<JsValue, JsValue> {
     let g = geometry(&geometry_js)?;
@@ -259,10 +278,12 @@ fn data_from_js(v: &JsValue, field: &str) -> Result<AlignmentData, JsValue> {
     AlignmentData::from_json(&j, field).map_err(js_error)
 }
 
-/// Thesis Figure 4.10: aligned orientations, PTB perturbations, recorded readings.
+/// Simulated alignment data (thesis Figure 4.10): aligned orientations (`phi`, `grid` or
+/// `random`), PTB perturbations and the recorded OPS readings → `AlignmentData`, the columns
+/// `{phiZ, phiX, xOps, yOps, dthetaZ, dthetaX}` that `fitOpsInverse` takes.
 #[wasm_bindgen(js_name = simulateAlignmentData, unchecked_return_type = "AlignmentData")]
 pub fn simulate_alignment_data_js(
-    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(js_name = geometry, unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
     #[wasm_bindgen(unchecked_param_type = "AlignmentSpec")] spec: JsValue,
 ) -> Result<JsValue, JsValue> {
     let g = geometry(&geometry_js)?;
@@ -294,14 +315,18 @@ fn run_js(r: &ClosedLoopRun) -> Result<JsValue, JsValue> {
     ]))
 }
 
-/// A fitted inverse optical kinematic model F̂(φ) (GP or OLS).
+/// A fitted inverse optical kinematic model F̂(φ) (GP or OLS), from `fitOpsInverse` or
+/// `OpsInverse.fromJSON`.
 #[wasm_bindgen(js_name = OpsInverse)]
 pub struct JsOpsInverse {
     inner: InverseModel,
     fit_ms: f64,
 }
 
-/// Fit F̂ to alignment data: `{method: "gp" | "ols", target?, order?, optimize?}`.
+/// Fit the inverse kinematic model F̂ to alignment data → `OpsInverse`. Options: `method`
+/// "gp" (thesis eq. 4.18–4.20) or "ols" (truncated Fourier basis of `order` [M, N]),
+/// `target` "inverse" (default: F's entries, Δθ on readings), "gain" (G's, inverted) or
+/// "inverseOverCos" (OLS only), `optimize` and `noiseVariance` (GP, mrad²).
 #[wasm_bindgen(js_name = fitOpsInverse)]
 pub fn fit_ops_inverse(
     #[wasm_bindgen(unchecked_param_type = "AlignmentData")] data: JsValue,
@@ -316,7 +341,7 @@ pub fn fit_ops_inverse(
 
 #[wasm_bindgen(js_class = OpsInverse)]
 impl JsOpsInverse {
-    /// F̂(φ) = [[f11, f12], [f21, f22]] in rad/m.
+    /// F̂(φ) = [[f11, f12], [f21, f22]] in rad/m at `phi = [φz, φx]`.
     #[wasm_bindgen(unchecked_return_type = "[[number, number], [number, number]]")]
     pub fn matrix(
         &self,
@@ -326,20 +351,27 @@ impl JsOpsInverse {
         plain(&self.inner.matrix(phi).map_err(js_error)?)
     }
 
-    /// Δθ̂ for every row of `data` (only phiZ, phiX, xOps, yOps are used; dtheta* may be zeros).
-    #[wasm_bindgen(unchecked_return_type = "{dthetaZ: Float64Array, dthetaX: Float64Array}")]
+    /// Δθ̂ = F̂(φ)·reading for every row of `data` (only phiZ, phiX, xOps, yOps are used;
+    /// dtheta* may be zeros) → `{mean, variance}`: `mean` is 2-column Points `{data, dims: 2}`
+    /// (rows Δθ̂_z, Δθ̂_x in rad); `variance` the same shape in rad² for the GP inverse with
+    /// target "inverse" (its latent variance), `null` for OLS and target "gain" (no band).
+    #[wasm_bindgen(unchecked_return_type = "InversePrediction")]
     pub fn predict(
         &self,
         #[wasm_bindgen(unchecked_param_type = "AlignmentData")] data: JsValue,
     ) -> Result<JsValue, JsValue> {
         let d = data_from_js(&data, "data")?;
         let p = self.inner.predict(&d).map_err(js_error)?;
-        let z: Vec<f64> = p.iter().map(|v| v[0]).collect();
-        let x: Vec<f64> = p.iter().map(|v| v[1]).collect();
-        Ok(object(&[("dthetaZ", f64s(&z)), ("dthetaX", f64s(&x))]))
+        let mean: Vec<f64> = p.iter().flatten().copied().collect();
+        let variance = match self.inner.predict_variance(&d).map_err(js_error)? {
+            Some(v) => points_js(&v.iter().flatten().copied().collect::<Vec<_>>(), 2),
+            None => JsValue::NULL,
+        };
+        Ok(object(&[("mean", points_js(&mean, 2)), ("variance", variance)]))
     }
 
-    /// Relative RMS error on held-out data, split at |cos φx| = `threshold` (default 0.3).
+    /// Relative RMS error of Δθ̂ on held-out data, split at |cos φx| = `threshold` (default
+    /// 0.3) into well-conditioned and near-singular rows.
     #[wasm_bindgen(unchecked_return_type = "InverseAccuracy")]
     pub fn accuracy(
         &self,
@@ -360,31 +392,38 @@ impl JsOpsInverse {
         self.fit_ms
     }
 
-    /// Hyperparameters (GP) or coefficients (OLS).
+    /// Hyperparameters (GP: `{type: "gp", target, kernel, noise, logMarginalLikelihood,
+    /// units}`, one entry per output) or coefficients (OLS: `{type: "ols", order, target, rank,
+    /// coefficients}`).
+    #[wasm_bindgen(unchecked_return_type = "OpsInverseDescription")]
     pub fn describe(&self) -> Result<JsValue, JsValue> {
         plain(&self.inner.describe())
     }
 
     /// The model file (`cascal.ops-inverse`) as a plain object; `JSON.stringify(inverse)`
     /// writes it.
-    #[wasm_bindgen(js_name = toJSON)]
+    #[wasm_bindgen(js_name = toJSON, unchecked_return_type = "OpsInverseFile")]
     pub fn to_json(&self) -> Result<JsValue, JsValue> {
         plain(&self.inner.to_json())
     }
 
     /// Load a model file (JSON text or the object `toJSON` returned). The GP models are
     /// conditioned again, not refitted, so F̂ and Δθ̂ are bit-identical to the saved model's.
+    /// Errors name the field (`field: "inverse"` for a file that is not an object).
     #[wasm_bindgen(js_name = fromJSON)]
-    pub fn from_json(file: JsValue) -> Result<JsOpsInverse, JsValue> {
+    pub fn from_json(
+        #[wasm_bindgen(unchecked_param_type = "string | OpsInverseFile")] file: JsValue,
+    ) -> Result<JsOpsInverse, JsValue> {
         let v = file_json(&file, "inverse")?;
         Ok(JsOpsInverse { inner: InverseModel::from_json(&v).map_err(js_error)?, fit_ms: 0.0 })
     }
 
-    /// Closed-loop alignment (PTB master, CPA slave) driven by this F̂.
+    /// Closed-loop alignment (PTB master, CPA slave) driven by this F̂: the PTB follows
+    /// `spec.trajectory`, the CPA is steered by Δθ̂ from the OPS readings → `ClosedLoopRun`.
     #[wasm_bindgen(js_name = simulateClosedLoop, unchecked_return_type = "ClosedLoopRun")]
     pub fn simulate_closed_loop(
         &self,
-        #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+        #[wasm_bindgen(js_name = geometry, unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
         #[wasm_bindgen(unchecked_param_type = "ClosedLoopSpec")] spec: JsValue,
     ) -> Result<JsValue, JsValue> {
         let g = geometry(&geometry_js)?;
@@ -393,11 +432,11 @@ impl JsOpsInverse {
     }
 }
 
-/// Closed-loop alignment driven by the true F_opt of the forward model (damped by 1e−3·σ_max
-/// near the singular elevations).
+/// Closed-loop alignment like `OpsInverse.simulateClosedLoop`, driven by the true F_opt of the
+/// forward model (damped by 1e−3·σ_max near the singular elevations): the reference run.
 #[wasm_bindgen(js_name = simulateOpsClosedLoop, unchecked_return_type = "ClosedLoopRun")]
 pub fn simulate_ops_closed_loop(
-    #[wasm_bindgen(unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
+    #[wasm_bindgen(js_name = geometry, unchecked_param_type = "OpsGeometry")] geometry_js: JsValue,
     #[wasm_bindgen(unchecked_param_type = "ClosedLoopSpec")] spec: JsValue,
 ) -> Result<JsValue, JsValue> {
     let g = geometry(&geometry_js)?;
@@ -416,8 +455,9 @@ pub fn hall_angle_js(
     #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] d1: JsValue,
     #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] d2: JsValue,
     teeth: f64,
-    #[wasm_bindgen(unchecked_param_type = "{correct?: boolean} | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "{correct?: boolean}")] options: Option<JsValue>,
 ) -> Result<js_sys::Float64Array, JsValue> {
+    let options = or_undefined(options);
     let (a, b) = (signal(&d1, "d1")?, signal(&d2, "d2")?);
     let opts = to_json(&options, "options")?;
     let correct = match opts.get("correct") {
@@ -433,7 +473,8 @@ pub fn hall_angle_js(
     Ok(js_sys::Float64Array::from(phi.as_slice()))
 }
 
-/// The Lissajous-ellipse fit of the two Hall channels (offsets, amplitudes, phase error).
+/// The Lissajous-ellipse fit of the two Hall channels d1 (sin) and d2 (cos): offsets,
+/// amplitudes and phase error.
 #[wasm_bindgen(js_name = hallEllipse, unchecked_return_type = "HallEllipse")]
 pub fn hall_ellipse(
     #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] d1: JsValue,
@@ -443,14 +484,16 @@ pub fn hall_ellipse(
     plain(&hall::EllipseCorrection::fit(&a, &b).map_err(js_error)?)
 }
 
-/// Per-tooth error of a Hall angle against a reference encoder (Figure C.4), motor-phase rad.
+/// Per-tooth error of a Hall angle against a reference encoder (Figure C.4), motor-phase rad:
+/// mean and band per phase bin (`bins`, default 64) and per tooth, and the RMS.
 #[wasm_bindgen(js_name = hallToothStats, unchecked_return_type = "ToothErrorStats")]
 pub fn hall_tooth_stats(
-    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] hall_phi: JsValue,
+    #[wasm_bindgen(js_name = hallPhi, unchecked_param_type = "number[] | Float64Array")] hall_phi: JsValue,
     #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] reference: JsValue,
     teeth: f64,
-    #[wasm_bindgen(unchecked_param_type = "{bins?: number} | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "{bins?: number}")] options: Option<JsValue>,
 ) -> Result<JsValue, JsValue> {
+    let options = or_undefined(options);
     let (h, r) = (signal(&hall_phi, "hall")?, signal(&reference, "reference")?);
     let opts = to_json(&options, "options")?;
     let bins = match opts.get("bins") {

@@ -2,7 +2,7 @@
 //! periodogram, uncertaintyPsd (also as GpModel.prototype.uncertaintyPsd), temporalPsd,
 //! cumulativePower, errorBudget.
 
-use super::convert::{f64s, js_error, object, to_json};
+use super::convert::{f64s, js_error, object, or_undefined, to_json};
 use super::gp::JsGpModel;
 use crate::error::Error;
 use crate::spec::{f64_list, points_from_json};
@@ -26,7 +26,7 @@ export interface UncertaintyPsdResult extends Psd { stderr?: Float64Array; total
 export type Trajectory = { t: number[] | Float64Array; x: Points } | { profile: "constant"; x0: number; speed: number; dt: number; samples: number } | { profile: "sine"; center: number; amplitude: number; frequency: number; dt: number; samples: number; phase?: number };
 export interface CumulativePowerResult { freq: Float64Array; cumulative: Float64Array; total: number; rms: number; sigma1: number; sigma2: number; sigma3: number; rule: "bins" | "trapezoid" }
 export type TransferFunction = { num: number[]; den: number[] } | { zeros: (number | [number, number])[]; poles: (number | [number, number])[]; gain: number } | { freq: number[] | Float64Array; re: number[] | Float64Array; im: number[] | Float64Array };
-export type SourcePsd = { freq: number[] | Float64Array; psd: number[] | Float64Array } | { white: number } | { kernel: KernelSpec; speed: number; dx?: number };
+export type SourcePsd = number[] | Float64Array | { freq: number[] | Float64Array; psd: number[] | Float64Array } | { white: number } | { kernel: KernelSpec; speed: number; dx?: number };
 export interface BudgetSource { name: string; at: "reference" | "input" | "output" | "sensor"; psd: SourcePsd }
 export interface BudgetSpec { freq: number[] | Float64Array | { from: number; to: number; points: number }; plant: TransferFunction; controller: TransferFunction; sources: BudgetSource[] }
 export interface ErrorPart { psd: Float64Array; variance: number; rms: number }
@@ -35,14 +35,16 @@ export interface BudgetContribution { name: string; at: string; psd: Float64Arra
 export interface BudgetResult { freq: Float64Array; sensitivity: FrequencyResponse; complementary: FrequencyResponse; processSensitivity: FrequencyResponse; contributions: BudgetContribution[]; total: ErrorPart; performance: ErrorPart; knowledge: ErrorPart; cumulative: Float64Array; ranking: string[]; warnings: string[] }
 "#;
 
-/// The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs`
-/// (number[] for 1-D, rows for D dimensions).
+/// The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs` (number[]
+/// for 1-D, rows for D dimensions) → `{freq, psd, dims, variance, lines?}`; periodic kernels
+/// have a line spectrum (`lines: {freq, power}`). Options: `oneSided`, `dx`.
 #[wasm_bindgen(js_name = kernelPsd, unchecked_return_type = "KernelPsdResult")]
 pub fn kernel_psd_js(
     #[wasm_bindgen(unchecked_param_type = "KernelSpec")] kernel: JsValue,
     #[wasm_bindgen(unchecked_param_type = "Points")] freqs: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "KernelPsdOptions | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "KernelPsdOptions")] options: Option<JsValue>,
 ) -> Result<JsValue, JsValue> {
+    let options = or_undefined(options);
     let k = to_json(&kernel, "kernel")?;
     let f = points_from_json(&to_json(&freqs, "freqs")?, "freqs").map_err(js_error)?;
     let o = to_json(&options, "options")?;
@@ -100,10 +102,12 @@ fn psd_object(s: &Spectrum) -> JsValue {
     object(&[("freq", f64s(&s.freq)), ("psd", f64s(&s.psd))])
 }
 
-/// scipy.signal.welch (window "hann" by default; `dx` or `fs` required).
+/// Welch's PSD estimate of an evenly sampled signal, as scipy.signal.welch → `{freq, psd}`
+/// (window "hann" by default; `dx` or `fs` required; nperseg, noverlap, nfft, detrend,
+/// scaling, average, oneSided as in scipy).
 #[wasm_bindgen(unchecked_return_type = "Psd")]
 pub fn welch(
-    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] signal_values: JsValue,
+    #[wasm_bindgen(js_name = signal, unchecked_param_type = "number[] | Float64Array")] signal_values: JsValue,
     #[wasm_bindgen(unchecked_param_type = "EstimatorOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
     let x = signal(&signal_values)?;
@@ -111,10 +115,11 @@ pub fn welch(
     Ok(psd_object(&crate::spectra::welch(&x, &o).map_err(js_error)?))
 }
 
-/// scipy.signal.periodogram (window "boxcar" by default; `dx` or `fs` required).
+/// The periodogram of an evenly sampled signal, as scipy.signal.periodogram → `{freq, psd}`
+/// (window "boxcar" by default; `dx` or `fs` required).
 #[wasm_bindgen(unchecked_return_type = "Psd")]
 pub fn periodogram(
-    #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] signal_values: JsValue,
+    #[wasm_bindgen(js_name = signal, unchecked_param_type = "number[] | Float64Array")] signal_values: JsValue,
     #[wasm_bindgen(unchecked_param_type = "EstimatorOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
     let x = signal(&signal_values)?;
@@ -161,15 +166,18 @@ fn model_psd(
 
 #[wasm_bindgen(js_class = GpModel)]
 impl JsGpModel {
-    /// The PSD of this model's modelling uncertainty on `grid` (Algorithm 2, or its exact
-    /// expectation): Σ = predictive covariance (+ σn²I unless includeNoise is false).
+    /// The PSD of this model's modelling uncertainty on the evenly spaced `grid` (Algorithm 2
+    /// with `method: "montecarlo"`, or its exact expectation, the default): Σ = predictive
+    /// covariance (+ σn²I unless `includeNoise` is false) → `{freq, psd, totalPower, ...}`.
     #[wasm_bindgen(js_name = uncertaintyPsd, unchecked_return_type = "UncertaintyPsdResult")]
     pub fn uncertainty_psd_method(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Points")] grid: JsValue,
-        #[wasm_bindgen(unchecked_param_type = "UncertaintyPsdOptions | undefined")]
-        options: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "UncertaintyPsdOptions")] options: Option<
+            JsValue,
+        >,
     ) -> Result<JsValue, JsValue> {
+        let options = or_undefined(options);
         let g = points_from_json(&to_json(&grid, "grid")?, "grid").map_err(js_error)?;
         let o = to_json(&options, "options")?;
         Ok(uncertainty_object(&model_psd(self.inner(), &g, &o, None).map_err(js_error)?, None))
@@ -238,14 +246,19 @@ fn explicit_psd(source: &Value, grid: &JsValue, options: &Value) -> Result<Uncer
     uncertainty_psd(&cov, &opts)
 }
 
-/// `uncertaintyPsd(model | {cov}, grid, options)`.
+/// The uncertainty PSD of a `GpModel` on `grid` (the same as `model.uncertaintyPsd(grid,
+/// options)`), or of an explicit covariance `{cov}` (M × M, row-major or rows; give
+/// `options.dx`, or a `grid` to take the spacing from) → `{freq, psd, totalPower, ...}`.
 #[wasm_bindgen(js_name = uncertaintyPsd, unchecked_return_type = "UncertaintyPsdResult")]
 pub fn uncertainty_psd_js(
     #[wasm_bindgen(unchecked_param_type = "GpModel | {cov: Float64Array | number[] | number[][]}")]
     source: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "Points | undefined")] grid: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "UncertaintyPsdOptions | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "Points")] grid: Option<JsValue>,
+    #[wasm_bindgen(unchecked_optional_param_type = "UncertaintyPsdOptions")] options: Option<
+        JsValue,
+    >,
 ) -> Result<JsValue, JsValue> {
+    let (grid, options) = (or_undefined(grid), or_undefined(options));
     if is_model(&source) {
         return call_model(&source, &grid, &options);
     }
@@ -254,8 +267,10 @@ pub fn uncertainty_psd_js(
     Ok(uncertainty_object(&explicit_psd(&s, &grid, &o).map_err(js_error)?, None))
 }
 
-/// Spatial → temporal (§3.4): `temporalPsd({freq, psd}, {speed})` (S_t(f) = S_x(f/v)/|v|), or
-/// `temporalPsd(model, {trajectory, ...uncertaintyPsd options})` (Procedure 3).
+/// Spatial → temporal PSD (§3.4): `temporalPsd({freq, psd}, {speed})` at constant speed
+/// (S_t(f) = S_x(f/v)/|v|) → `{freq, psd}`, or `temporalPsd(model, {trajectory,
+/// ...uncertaintyPsd options})` along a motion x(t) (Procedure 3) → an uncertainty PSD in Hz
+/// with `dt`.
 #[wasm_bindgen(js_name = temporalPsd, unchecked_return_type = "Psd | UncertaintyPsdResult")]
 pub fn temporal_psd_js(
     #[wasm_bindgen(unchecked_param_type = "Psd | GpModel")] source: JsValue,
@@ -316,13 +331,16 @@ pub fn temporal_psd_js(
     Ok(psd_object(&constant_speed_psd(&Spectrum { freq, psd }, speed).map_err(js_error)?))
 }
 
-/// Cumulative power (low → high frequency), total power, RMS and 1σ/2σ/3σ levels.
+/// Cumulative power of a PSD (low → high frequency) → `{freq, cumulative, total, rms,
+/// sigma1, sigma2, sigma3, rule}`; `rule` "bins" (default: Σ psd·Δf) or "trapezoid".
 #[wasm_bindgen(js_name = cumulativePower, unchecked_return_type = "CumulativePowerResult")]
 pub fn cumulative_power_js(
     #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] freq: JsValue,
     #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] psd: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "{rule?: \"bins\" | \"trapezoid\"} | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "{rule?: \"bins\" | \"trapezoid\"}")]
+    options: Option<JsValue>,
 ) -> Result<JsValue, JsValue> {
+    let options = or_undefined(options);
     let f = f64_list(&to_json(&freq, "freq")?, "freq").map_err(js_error)?;
     let p = f64_list(&to_json(&psd, "psd")?, "psd").map_err(js_error)?;
     let rule = integration_rule(&to_json(&options, "options")?).map_err(js_error)?;
@@ -389,7 +407,11 @@ fn budget_object(r: &BudgetResult) -> JsValue {
     ])
 }
 
-/// Dynamic error budget (Procedure 2, eq. 3.1–3.3).
+/// Dynamic error budget (Procedure 2, eq. 3.1–3.3) of a feedback loop: `{freq, plant,
+/// controller, sources: [{name, at, psd}]}` → the sensitivities, each source's contribution
+/// to the total error e_t (split into performance e_p and knowledge e_k), totals, cumulative
+/// power and the ranking. A source PSD is a list on `freq`, `{freq, psd}`, `{white}` or
+/// `{kernel, speed}`.
 #[wasm_bindgen(js_name = errorBudget, unchecked_return_type = "BudgetResult")]
 pub fn error_budget_js(
     #[wasm_bindgen(unchecked_param_type = "BudgetSpec")] spec: JsValue,

@@ -103,7 +103,7 @@ test('file:// single file: interactive within 1.5 s, fits the demo, no network, 
   // The same request through the Node API gives the same numbers, bit for bit.
   const req = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state.stages[0])));
   const t = cascal.parseCsv(readFileSync(`${repo}web/demo/bench_vs_reference.csv`, 'utf8'), { name: 'bench_vs_reference.csv' });
-  const m = cascal.GpModel.fit({ x: t.data.y2, y: t.data.y3, kernel: req.kernel, mean: { type: 'input', dim: 0 }, noise: req.noise, optimize: req.optimize });
+  const m = cascal.fitGp({ x: t.data.y2, y: t.data.y3, kernel: req.kernel, mean: { type: 'input', dim: 0 }, noise: req.noise, optimize: req.optimize });
   assert.equal(r.lml, m.logMarginalLikelihood());
   assert.ok(Number.isFinite(r.rms) && r.rms > 0 && r.rms < 1e-3, `rms ${r.rms}`);
   for (const view of ['data', 'model', 'fit', 'calibration', 'spectra', 'kinematics', 'montecarlo', 'export']) {
@@ -152,7 +152,7 @@ test('uploaded CSV, mapped (units in degrees), fitted: numbers equal the Node AP
   assert.equal(stage.target, 'reference_deg');
   const tab = cascal.parseCsv(text, { name: 'encoder.csv', units: { encoder_deg: 'deg', reference_deg: 'deg' } });
   const kernel = { type: 'periodic', dims: [0], variance: 1e-6, lengthscale: 1, period: 2 * Math.PI, fixed: ['period'], bounds: { variance: [1e-14, 1e-2], lengthscale: [1e-2, 1e2] } };
-  const m = cascal.GpModel.fit({ x: tab.data.encoder_deg, y: tab.data.reference_deg, kernel, mean: { type: 'input', dim: 0 },
+  const m = cascal.fitGp({ x: tab.data.encoder_deg, y: tab.data.reference_deg, kernel, mean: { type: 'input', dim: 0 },
     noise: { type: 'gaussian', variance: 1e-8, fixed: false, bounds: [1e-14, 1e-4] }, optimize: { restarts: 4, maxIter: 200, seed: 0 } });
   assert.equal(r.lml, m.logMarginalLikelihood());
   assert.equal(r.noise, m.noise().variance);
@@ -488,7 +488,7 @@ test('embed: #data= inline CSV with units and fit', async () => {
   const r = await fitResults(page, 0);
   const t = cascal.parseCsv(csv, { units: { a: 'deg', b: 'deg' } });
   const stage = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state.stages[0])));
-  const m = cascal.GpModel.fit({ x: t.data.a, y: t.data.b, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize });
+  const m = cascal.fitGp({ x: t.data.a, y: t.data.b, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize });
   assert.equal(r.lml, m.logMarginalLikelihood());
   await shot(page, 'embed-inline-data');
   await context.close();
@@ -1032,7 +1032,7 @@ test('CPA demo (N1 = 1600) from file:// matches fitCascade(cpaPreset) and fitCpa
   const col = (p, i) => Float64Array.from({ length: p.data.length / 2 }, (_, r) => p.data[r * 2 + i]);
   const close = (a, b, what) => assert.ok(Math.abs(a - b) <= 1e-9 * Math.abs(b), `${what}: page ${a} vs Node ${b}`);
   for (const [axis, name] of [[0, 'z'], [1, 'x']]) {
-    const stage0 = { input: sim.stage0.ptb, target: axis ? sim.stage0.theodolite.x : sim.stage0.theodolite.z };
+    const stage0 = { input: sim.stage0.ptb, target: col(sim.stage0.theodolite, axis) };
     const stage1 = { input: sim.stage1.cpa, reference: sim.stage1.ptb };
     const preset = cascal.cpaPreset({ axis, teeth: spec.teeth, form: spec.form });
     const cal = cascal.fitCascade({ ...preset, propagation: spec.propagation, cvFolds: 5, stages: preset.stages.map((s, k) => ({ ...s, optimize: { ...(s.optimize || {}), ...spec.optimize }, ...(k ? stage1 : stage0) })) });
@@ -1041,7 +1041,7 @@ test('CPA demo (N1 = 1600) from file:// matches fitCascade(cpaPreset) and fitCpa
     const tTrain = col(sim.stage1.truth, axis), tHeld = col(sim.heldOut.truth, axis);
     const want = {
       'cascade-train': rms(cal.predict(sim.stage1.cpa, {}).mean, tTrain), 'cascade-held': rms(cal.predict(sim.heldOut.cpa, {}).mean, tHeld),
-      'lookup-train': rms(lut.predict(sim.stage1.cpa), tTrain), 'lookup-held': rms(lut.predict(sim.heldOut.cpa), tHeld),
+      'lookup-train': rms(lut.predict(sim.stage1.cpa).mean, tTrain), 'lookup-held': rms(lut.predict(sim.heldOut.cpa).mean, tHeld),
       'uncalibrated-train': rms(col(sim.stage1.cpa, axis), tTrain), 'uncalibrated-held': rms(col(sim.heldOut.cpa, axis), tHeld),
     };
     for (const [k, v] of Object.entries(want)) close(Number(shown[`${name}-${k}`]), v, `${name} ${k}`);

@@ -152,7 +152,7 @@ test('Firefox: file:// single file loads the demo, fits it through the UI; numbe
   assert.deepEqual(r, first);
   const req = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state.stages[0])));
   const t = cascal.parseCsv(readFileSync(`${repo}web/demo/bench_vs_reference.csv`, 'utf8'), { name: 'bench_vs_reference.csv' });
-  const m = cascal.GpModel.fit({ x: t.data.y2, y: t.data.y3, kernel: req.kernel, mean: { type: 'input', dim: 0 }, noise: req.noise, optimize: req.optimize });
+  const m = cascal.fitGp({ x: t.data.y2, y: t.data.y3, kernel: req.kernel, mean: { type: 'input', dim: 0 }, noise: req.noise, optimize: req.optimize });
   assert.equal(r.lml, m.logMarginalLikelihood());
   assert.equal(r.noise, m.noise().variance);
   assert.equal(r.jitter, m.jitter());
@@ -207,7 +207,7 @@ test('Firefox: a CSV uploaded, mapped in degrees and fitted equals the Node API'
   const tab = cascal.parseCsv(text, { name: 'firefox-encoder.csv', units: { encoder_deg: 'deg', reference_deg: 'deg' } });
   const st = JSON.parse(await page.evaluate(() => JSON.stringify(window.cascalApp.state.stages[0])));
   assert.deepEqual(st.inputs, ['encoder_deg']);
-  const m = cascal.GpModel.fit({ x: tab.data.encoder_deg, y: tab.data.reference_deg, kernel: st.kernel, mean: { type: 'input', dim: 0 }, noise: st.noise, optimize: st.optimize });
+  const m = cascal.fitGp({ x: tab.data.encoder_deg, y: tab.data.reference_deg, kernel: st.kernel, mean: { type: 'input', dim: 0 }, noise: st.noise, optimize: st.optimize });
   assert.equal(r.lml, m.logMarginalLikelihood());
   assert.equal(r.noise, m.noise().variance);
   const k = m.kernel();

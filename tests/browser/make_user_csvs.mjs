@@ -31,7 +31,7 @@ export function makeUserCsvs(dir = mkdtempSync(join(tmpdir(), 'cascal-user-')), 
   mkdirSync(dir, { recursive: true });
   const sim = cascal.simulateCpa(n1 ? { seed, n1 } : { seed });
   const s0 = sim.stage0, s1 = sim.stage1;
-  const benchText = csv(['ptb_z', 'ptb_x', 'theo_z', 'theo_x'], [col(s0.ptb, 0), col(s0.ptb, 1), s0.theodolite.z, s0.theodolite.x]);
+  const benchText = csv(['ptb_z', 'ptb_x', 'theo_z', 'theo_x'], [col(s0.ptb, 0), col(s0.ptb, 1), col(s0.theodolite, 0), col(s0.theodolite, 1)]);
   const deviceText = csv(['cpa_z', 'cpa_x', 'ptb_z', 'ptb_x'], [col(s1.cpa, 0), col(s1.cpa, 1), col(s1.ptb, 0), col(s1.ptb, 1)]);
   const bench = join(dir, 'bench_ptb_vs_theodolite.csv');
   const device = join(dir, 'cpa_vs_ptb.csv');

@@ -27,7 +27,7 @@ function runAxis(cascal, s, axis, propagation, form) {
   const t0 = performance.now();
   const preset = cascal.cpaPreset({ axis, form });
   const c = cascal.fitCascade({ ...preset, propagation, stages: [
-    { ...preset.stages[0], input: s.stage0.ptb, target: axis ? s.stage0.theodolite.x : s.stage0.theodolite.z },
+    { ...preset.stages[0], input: s.stage0.ptb, target: column(s.stage0.theodolite, axis) },
     { ...preset.stages[1], input: s.stage1.cpa, reference: s.stage1.ptb },
   ] });
   const fitSeconds = (performance.now() - t0) / 1000;

@@ -32,7 +32,7 @@ const times = [];
 let model;
 for (let r = 0; r < Number(repeatsArg); r++) {
   const t0 = performance.now();
-  model = cascal.GpModel.fit(request);
+  model = cascal.fitGp(request);
   times.push((performance.now() - t0) / 1000);
 }
 // accuracy at held-out readings: the truth θ whose reading is q, by fixed-point iteration

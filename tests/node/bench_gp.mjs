@@ -1,7 +1,7 @@
 // Benchmark (not a test): the same fits as tests/bench/gp_fit.rs, in Node through pkg/.
 // Run: node tests/node/bench_gp.mjs [250 500 ...]   (one JSON object per size)
 import { readFileSync } from 'node:fs';
-import { initSync, GpModel } from '../../pkg/cascal.js';
+import { initSync, fitGp } from '../../pkg/cascal.js';
 
 initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
 
@@ -14,7 +14,7 @@ for (const n of sizes.length ? sizes : [250, 500, 1000, 2000]) {
     y[k] = Math.sin(2 * Math.PI * 3 * x[k]) + 0.3 * Math.sin(2 * Math.PI * 7.3 * x[k] + 0.4) + 0.05 * Math.sin(1234.567 * k);
   }
   const t = performance.now();
-  const model = GpModel.fit({
+  const model = fitGp({
     x, y,
     kernel: { type: 'se', variance: 1.0, lengthscale: 0.1 },
     noise: { type: 'gaussian', variance: 1e-2, bounds: [1e-5, 1e5] },

@@ -13,7 +13,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import * as cascal from '../../pkg/cascal.js';
 
-const { initSync, GpModel } = cascal;
+const { initSync, GpModel, fitGp } = cascal;
 initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
 
 // ---- every callable of the module, found programmatically --------------------------------
@@ -41,7 +41,7 @@ function callables() {
 const G = cascal.opsDefaultGeometry();
 const se = { type: 'se', lengthscale: 0.7, variance: 1 };
 const GOOD = { x: [[0], [0.5], [1]], y: [0, 1, 0.5], kernel: se, noise: { type: 'gaussian', variance: 0.1, fixed: true }, optimize: false };
-const gp = () => GpModel.fit(GOOD);
+const gp = () => fitGp(GOOD);
 const lin = (n, a = 0, b = 1) => Array.from({ length: n }, (_, i) => a + ((b - a) * i) / (n - 1));
 const X8 = lin(8);
 const STAGES = [
@@ -52,11 +52,11 @@ const cascade = () => cascal.fitCascade({ stages: STAGES, propagation: 'full' })
 const LOOKUP = { stages: [{ input: X8, target: X8 }, { input: X8, reference: X8 }] };
 const lookup = () => cascal.fitLookupCascade(LOOKUP);
 const SIM = cascal.simulateCpa({ seed: 3, n1: 16 });
-const CPA = { stage0: { input: SIM.stage0.ptb, target: SIM.stage0.theodolite.z }, stage1: { input: SIM.stage1.cpa, reference: SIM.stage1.ptb }, axis: 0, optimize: { restarts: 0, maxIter: 1 }, cvFolds: 0 };
+const CPA = { stage0: { input: SIM.stage0.ptb, target: SIM.stage0.theodolite.data.filter((_, i) => i % 2 === 0) }, stage1: { input: SIM.stage1.cpa, reference: SIM.stage1.ptb }, axis: 0, optimize: { restarts: 0, maxIter: 1 }, cvFolds: 0 };
 const cpaLookup = () => cascal.fitCpaLookup({ stage0: CPA.stage0, stage1: CPA.stage1, axis: 0 });
 const PERIODIC = { type: 'periodic', dims: [0], period: 2 * Math.PI, lengthscale: 1.5, fixed: ['period'], bounds: { lengthscale: [1, 10] } };
 const SGOOD = { x: X8.map((v) => [6 * v]), y: X8.map((v) => Math.sin(6 * v)), kernel: PERIODIC, noise: { type: 'gaussian', variance: 1e-3 }, optimize: false };
-const sgp = () => cascal.StructuredGp.fit(SGOOD);
+const sgp = () => cascal.fitGp({ ...SGOOD, engine: 'fourier' });
 const ALIGN = cascal.simulateAlignmentData(G, { grid: { phiZ: 12, phiX: 8 }, perturbationsPerOrientation: 2, seed: 1 });
 const inverse = () => cascal.fitOpsInverse(ALIGN, { method: 'ols' });
 const LOOP = { trajectory: { from: [0, 0], to: [0.1, 0.05], steps: 5 }, phi0: [0, 0] };
@@ -119,16 +119,22 @@ const SWEEP = {
     [L, () => cascal.kernelPsd({ type: 'se', dims: [0, 1] }, [0, 1]), /freqs|dims|column/],
     [E, () => cascal.kernelPsd(se, []), null, { accepted: 'no frequencies: an empty PSD', check: (v) => v.psd.length === 0 }],
   ] },
-  'GpModel.fit': { cases: [
-    [T, () => GpModel.fit('x'), /object|request/],
-    [T, () => GpModel.fit({ ...GOOD, y: 'abc' }), /^y/],
-    [M, () => GpModel.fit({ ...GOOD, kernel: undefined }), /^kernel/],
-    [M, () => GpModel.fit({ y: GOOD.y, kernel: se }), /^x/],
-    [E, () => GpModel.fit({ ...GOOD, x: [], y: [] }), /^x/],
-    [N, () => GpModel.fit({ ...GOOD, y: [0, NaN, 1] }), /^y\[1\]: expected a finite number/],
-    [N, () => GpModel.fit({ ...GOOD, x: [[0], [Infinity], [1]] }), /^x\[1\]\[0\]: expected a finite number/],
-    [L, () => GpModel.fit({ ...GOOD, y: [0, 1] }), /^y: expected 3/],
-    [H, () => GpModel.fit({ x: big(60000), y: big(60000), kernel: se }), /training covariance \(60000 × 60000.*dense memory/],
+  fitGp: { cases: [
+    [T, () => fitGp('x'), /object|request/],
+    [T, () => fitGp({ ...GOOD, y: 'abc' }), /^y/],
+    [M, () => fitGp({ ...GOOD, kernel: undefined }), /^kernel/],
+    [M, () => fitGp({ y: GOOD.y, kernel: se }), /^x/],
+    [E, () => fitGp({ ...GOOD, x: [], y: [] }), /^x/],
+    [N, () => fitGp({ ...GOOD, y: [0, NaN, 1] }), /^y\[1\]: expected a finite number/],
+    [N, () => fitGp({ ...GOOD, x: [[0], [Infinity], [1]] }), /^x\[1\]\[0\]: expected a finite number/],
+    [L, () => fitGp({ ...GOOD, y: [0, 1] }), /^y: expected 3/],
+    [H, () => fitGp({ x: big(60000), y: big(60000), kernel: se }), /training covariance \(60000 × 60000.*dense memory/],
+    // the Fourier engine (the former StructuredGp) rejects what it cannot fit, naming the field
+    [T, () => cascal.fitGp({ ...SGOOD, engine: 'fourier', kernel: se }), /^engine: .*no exact Fourier basis/],
+    [T, () => cascal.fitGp({ ...SGOOD, engine: 'fourier', noise: { type: 'fixed', variances: X8.map(() => 1e-3) } }), /^engine: .*per-point/],
+    [H, () => cascal.fitGp({ ...SGOOD, engine: 'fourier', fourier: { maxFeatures: HUGE } }), /^fourier\.maxFeatures/],
+    [N, () => cascal.fitGp({ ...SGOOD, engine: 'fourier', fourier: { tolerance: NaN } }), /^fourier\.tolerance/],
+    [L, () => cascal.fitGp({ ...SGOOD, engine: 'fourier', y: SGOOD.y.slice(1) }), /^y/],
   ] },
   'GpModel.fromJSON': { cases: [
     [T, () => GpModel.fromJSON(5), /^model: expected/],
@@ -139,6 +145,8 @@ const SWEEP = {
     [N, () => { const j = gp().toJSON(); j.y[1] = NaN; return GpModel.fromJSON(j); }, /^model\.y\[1\]: expected a finite number/],
     [N, () => { const j = gp().toJSON(); j.kernel.lengthscale = Infinity; return GpModel.fromJSON(j); }, /^model\.kernel\.lengthscale/],
     [L, () => { const j = gp().toJSON(); j.y.pop(); return GpModel.fromJSON(j); }, /^y: expected 3/],
+    // a file of the former StructuredGp (cascal.structured-gp, version 1)
+    [L, () => { const j = sgp().toJSON(); return GpModel.fromJSON({ ...j, format: 'cascal.structured-gp', version: 1, tolerance: j.fourier.tolerance, maxFeatures: j.fourier.maxFeatures, y: [1] }); }, /^y/],
   ] },
   'GpModel#predict': { make: gp, cases: [
     [T, (m) => m.predict('abc'), /^xq: expected rows/],
@@ -341,24 +349,6 @@ const SWEEP = {
     [E, () => cascal.fitCpa({ ...CPA, referenceNoiseVariance: 0 }), /^referenceNoiseVariance: expected the reference instrument/],
     [T, () => cascal.fitCpa({ ...CPA, referenceNoiseVariance: [1e-6] }), /^referenceNoiseVariance: expected a number/],
   ] },
-  'StructuredGp.fit': { cases: [
-    [T, () => cascal.StructuredGp.fit('x'), /^fit: expected an object/],
-    [M, () => cascal.StructuredGp.fit({ ...SGOOD, x: undefined }), /^x/],
-    [E, () => cascal.StructuredGp.fit({ ...SGOOD, x: [], y: [] }), /^(x|y)/],
-    [N, () => cascal.StructuredGp.fit({ ...SGOOD, y: SGOOD.y.map((v, i) => (i === 2 ? NaN : v)) }), /^y\[2\]/],
-    [L, () => cascal.StructuredGp.fit({ ...SGOOD, y: SGOOD.y.slice(1) }), /^y/],
-    [T, () => cascal.StructuredGp.fit({ ...SGOOD, kernel: se }), /^engine: .*no exact Fourier basis/],
-    [T, () => cascal.StructuredGp.fit({ ...SGOOD, noise: { type: 'fixed', variances: X8.map(() => 1e-3) } }), /^engine: .*per-point/],
-    [H, () => cascal.StructuredGp.fit({ ...SGOOD, fourier: { maxFeatures: HUGE } }), /^fourier\.maxFeatures/],
-    [N, () => cascal.StructuredGp.fit({ ...SGOOD, fourier: { tolerance: NaN } }), /^fourier\.tolerance/],
-  ] },
-  'StructuredGp.fromJSON': { cases: [
-    [T, () => cascal.StructuredGp.fromJSON(5), /^model/],
-    [M, () => cascal.StructuredGp.fromJSON({}), /^format/],
-    [T, () => cascal.StructuredGp.fromJSON({ ...sgp().toJSON(), format: 'cascal.model' }), /^format/],
-    [L, () => cascal.StructuredGp.fromJSON({ ...sgp().toJSON(), y: [1] }), /^y/],
-  ] },
-  'StructuredGp#free': { cases: [] },
   fitCpaLookup: { cases: [
     [T, () => cascal.fitCpaLookup('x'), /object|request|stage0/],
     [M, () => cascal.fitCpaLookup({}), /^stage0: expected an object/],
@@ -590,7 +580,7 @@ test('every export, static and instance method of pkg/cascal.js is in the sweep 
 
 test('bad input to every export throws a JS Error naming the field; the same instance then fits the same LML', () => {
   const before = gp().logMarginalLikelihood();
-  const optimised = GpModel.fit({ ...GOOD, optimize: { restarts: 1, seed: 2 } }).logMarginalLikelihood();
+  const optimised = fitGp({ ...GOOD, optimize: { restarts: 1, seed: 2 } }).logMarginalLikelihood();
   let count = 0;
   const byKind = {};
   for (const [name, entry] of Object.entries(SWEEP)) {
@@ -624,7 +614,7 @@ test('bad input to every export throws a JS Error naming the field; the same ins
   assert.deepEqual(failures, []);
   // The same wasm instance, after every rejection above: bit-identical fits.
   assert.equal(gp().logMarginalLikelihood(), before);
-  assert.equal(GpModel.fit({ ...GOOD, optimize: { restarts: 1, seed: 2 } }).logMarginalLikelihood(), optimised);
+  assert.equal(fitGp({ ...GOOD, optimize: { restarts: 1, seed: 2 } }).logMarginalLikelihood(), optimised);
   const m = gp();
   const p = m.predict([0.25, 0.75]);
   assert.ok(p.mean.every(Number.isFinite) && p.variance.every((v) => v >= 0));

@@ -21,7 +21,8 @@ test('simulateCpa grids and cpaPreset kernels', () => {
   assert.equal(s.stage0.ptb.data.length, 50);
   assert.equal(s.stage1.cpa.data.length, 800);
   assert.equal(s.heldOut.truth.data[0], Math.PI / 20);
-  assert.equal(s.stage0.theodolite.z.length, 25);
+  assert.equal(s.stage0.theodolite.dims, 2);
+  assert.equal(s.stage0.theodolite.data.length, 50);
   const p = cpaPreset({ axis: 1, teeth: 6 });
   assert.equal(p.propagation, 'none');
   assert.equal(p.stages[1].kernel.type, 'product');
@@ -35,7 +36,7 @@ test('simulateCpa grids and cpaPreset kernels', () => {
 const withData = (preset, s, axis) => ({
   ...preset,
   stages: [
-    { ...preset.stages[0], input: s.stage0.ptb, target: axis ? s.stage0.theodolite.x : s.stage0.theodolite.z },
+    { ...preset.stages[0], input: s.stage0.ptb, target: column(s.stage0.theodolite, axis) },
     { ...preset.stages[1], input: s.stage1.cpa, reference: s.stage1.ptb },
   ],
 });
@@ -56,7 +57,7 @@ test('fitCascade(cpaPreset) at N1 = 6400 gives the held-out RMS of the former fi
 test('the CPA cascade calibrates between the grid points; band parts; model file; progress; lookup baseline', () => {
   const s = simulateCpa({ seed: 2, teeth: 2, n1: 1600 });
   const req = (axis) => ({
-    stage0: { input: s.stage0.ptb, target: axis ? s.stage0.theodolite.x : s.stage0.theodolite.z },
+    stage0: { input: s.stage0.ptb, target: column(s.stage0.theodolite, axis) },
     stage1: { input: s.stage1.cpa, reference: s.stage1.ptb },
     axis, teeth: 2, optimize: { maxIter: 15 },
   });
@@ -79,9 +80,10 @@ test('the CPA cascade calibrates between the grid points; band parts; model file
   assert.ok(info.stages[1].seconds > 0 && info.seconds >= info.stages[1].seconds, 'stage timings come from the platform clock in wasm too');
   assert.ok(held.variance.every((v) => v >= 0 && Number.isFinite(v)));
   // the honest band: its parts add up, and it holds the truth
-  assert.ok(held.noise >= 1e-6);
-  held.variance.forEach((v, i) => assert.ok(Math.abs(v - (held.latent[i] + held.noise + held.upstream[i])) <= 1e-15 * v, `band parts at ${i}`));
-  assert.ok(held.upstream.every((v) => v > 0), 'mode none carries stage 0');
+  assert.ok(held.parts.noise >= 1e-6);
+  const { latent, noise, upstream } = held.parts;
+  held.variance.forEach((v, i) => assert.ok(Math.abs(v - (latent[i] + noise + upstream[i])) <= 1e-15 * v, `band parts at ${i}`));
+  assert.ok(upstream.every((v) => v > 0), 'mode none carries stage 0');
   const inside = held.mean.filter((m, i) => Math.abs(m - truth[i]) <= 2.5758293035489004 * Math.sqrt(held.variance[i])).length / truth.length;
   assert.ok(inside >= 0.95, `99 % band holds the truth at ${inside}`);
   // fitCpa is the shorthand of fitCascade(cpaPreset) with the same readings
@@ -94,18 +96,20 @@ test('the CPA cascade calibrates between the grid points; band parts; model file
   assert.ok(full.report().stages[1].propagatedRank > 0);
   const fullBack = Cascade.fromJSON(JSON.stringify(full));
   assert.deepEqual(fullBack.predict(s.heldOut.cpa), full.predict(s.heldOut.cpa));
-  assert.ok(full.predict(s.heldOut.cpa).upstream.every((v) => v === 0), 'mode full carries stage 0 in the latent posterior');
+  assert.ok(full.predict(s.heldOut.cpa).parts.upstream.every((v) => v === 0), 'mode full carries stage 0 in the latent posterior');
   // the pre-flight estimate names the engines without fitting
   const est = estimateCascade(withData(cpaPreset({ axis: 0, teeth: 2 }), s, 0));
   assert.equal(est.ok, true);
   assert.deepEqual(est.stages.map((st) => st.engine), ['dense', 'fourier']);
   const l = fitCpaLookup({ stage0: req(0).stage0, stage1: req(0).stage1, axis: 0 });
-  assert.ok(rms(l.predict(s.heldOut.cpa), truth) < uncal);
+  const lp = l.predict(s.heldOut.cpa);
+  assert.equal(lp.variance, null, 'a lookup table has no band');
+  assert.ok(rms(lp.mean, truth) < uncal);
 });
 
 test('bad CPA requests are JS Errors naming the field; the instance keeps working', () => {
   const s = simulateCpa({ seed: 3, n1: 400 });
-  const good = { stage0: { input: s.stage0.ptb, target: s.stage0.theodolite.z }, stage1: { input: s.stage1.cpa, reference: s.stage1.ptb }, axis: 0, optimize: { maxIter: 3 }, cvFolds: 0 };
+  const good = { stage0: { input: s.stage0.ptb, target: column(s.stage0.theodolite, 0) }, stage1: { input: s.stage1.cpa, reference: s.stage1.ptb }, axis: 0, optimize: { maxIter: 3 }, cvFolds: 0 };
   const cases = [
     [() => simulateCpa({ seed: 1, n1: 401 }), /n1/],
     [() => simulateCpa({ seed: -1 }), /seed/],

@@ -1,7 +1,8 @@
 // GpModel's engines through the JS API as a user calls them: the same request on the Fourier
 // and the dense engine gives the same numbers for a periodic-product kernel on scattered 2-D
 // inputs; "auto" picks the engine the cost model expects to be cheapest and says why; model
-// files reload on their engine to bit-identical predictions; StructuredGp is an alias.
+// files reload on their engine to bit-identical predictions; engine "fourier" replaces the
+// removed StructuredGp class, whose old files still load through GpModel.fromJSON.
 // Run: node --test tests/node/
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -27,8 +28,8 @@ const fourier = { ...request, engine: 'fourier' };
 const dense = { ...request, engine: 'dense' };
 
 test('the Fourier engine equals the dense engine at the same hyperparameters', () => {
-  const st = cascal.GpModel.fit(fourier);
-  const d = cascal.GpModel.fit(dense);
+  const st = cascal.fitGp(fourier);
+  const d = cascal.fitGp(dense);
   assert.equal(st.engine, 'fourier');
   assert.equal(d.engine, 'dense');
   assert.equal(st.report().engine.reason, 'requested');
@@ -59,7 +60,7 @@ test('the Fourier engine equals the dense engine at the same hyperparameters', (
 });
 
 test('auto: dense for few points, Fourier for many, dense where only dense is exact', () => {
-  const few = cascal.GpModel.fit({ ...request, x: x.slice(0, 20), y: y.slice(0, 20) });
+  const few = cascal.fitGp({ ...request, x: x.slice(0, 20), y: y.slice(0, 20) });
   assert.equal(few.engine, 'dense');
   assert.match(few.report().engine.reason, /dense engine is expected to take/);
   const m = 20000;
@@ -68,7 +69,7 @@ test('auto: dense for few points, Fourier for many, dense where only dense is ex
   const encoder = { x: reading, y: sweep, mean: { type: 'input', dim: 0 }, noise: { type: 'gaussian', variance: 1e-10, bounds: [1e-14, 1e-4] },
     kernel: { type: 'periodic', period: 2 * Math.PI, lengthscale: 1, variance: 1e-6, fixed: ['period'], bounds: { lengthscale: [0.3, 10], variance: [1e-12, 1e-2] } },
     optimize: { restarts: 0, maxIter: 30 } };
-  const many = cascal.GpModel.fit(encoder);
+  const many = cascal.fitGp(encoder);
   assert.equal(many.engine, 'fourier');
   assert.match(many.report().engine.reason, /Fourier engine .* is expected to take/);
   const q = [0.5, 1.5, 4];
@@ -78,30 +79,37 @@ test('auto: dense for few points, Fourier for many, dense where only dense is ex
     const t = q[i] - 1e-3 * Math.sin(3 * q[i]) - 2e-4 * Math.cos(7 * q[i]);
     assert.ok(Math.abs(p.mean[i] - t) < 2e-5, `encoder ${i}: ${p.mean[i]} vs ${t}`);
   }
-  const se = cascal.GpModel.fit({ ...request, kernel: { type: 'matern52', lengthscale: 1 }, optimize: false });
+  const se = cascal.fitGp({ ...request, kernel: { type: 'matern52', lengthscale: 1 }, optimize: false });
   assert.equal(se.engine, 'dense');
   assert.match(se.report().engine.reason, /only the dense engine is exact/);
 });
 
-test('StructuredGp is a deprecated alias of GpModel on the Fourier engine', () => {
-  const st = cascal.StructuredGp.fit({ ...request, optimize: { restarts: 0, maxIter: 4 } });
+test('engine "fourier" replaces StructuredGp, whose files still load through GpModel.fromJSON', () => {
+  assert.equal(cascal.StructuredGp, undefined);
+  assert.equal(cascal.GpModel.fit, undefined, 'fitting is the free function fitGp');
+  const st = cascal.fitGp({ ...fourier, optimize: { restarts: 0, maxIter: 4 } });
   assert.ok(st instanceof cascal.GpModel);
   assert.equal(st.engine, 'fourier');
-  const fixed = cascal.GpModel.fit(fourier);
+  const fixed = cascal.fitGp(fourier);
   assert.ok(st.logMarginalLikelihood() >= fixed.logMarginalLikelihood(), 'optimisation does not lower the LML');
   assert.ok(st.report().optimizer.starts[0].evaluations > 1);
-  assert.throws(() => cascal.StructuredGp.fit({ ...request, kernel: { type: 'matern52', lengthscale: 1 } }), (e) => e instanceof Error && /^engine: .*no exact Fourier basis.*use engine "dense"/.test(e.message));
-  assert.throws(() => cascal.GpModel.fit({ ...request, engine: 'sparse' }), (e) => e instanceof Error && /^engine: expected one of "auto", "dense", "fourier"/.test(e.message));
+  // a file written by the former StructuredGp: format cascal.structured-gp, version 1
+  const { format, version, engine, ...body } = fixed.toJSON();
+  const old = cascal.GpModel.fromJSON({ ...body, format: 'cascal.structured-gp', version: 1, tolerance: body.fourier.tolerance, maxFeatures: body.fourier.maxFeatures });
+  assert.equal(old.engine, 'fourier');
+  assert.deepEqual(old.predict(xq.slice(0, 5)), fixed.predict(xq.slice(0, 5)));
+  assert.throws(() => cascal.fitGp({ ...fourier, kernel: { type: 'matern52', lengthscale: 1 } }), (e) => e instanceof Error && /^engine: .*no exact Fourier basis.*use engine "dense"/.test(e.message));
+  assert.throws(() => cascal.fitGp({ ...request, engine: 'sparse' }), (e) => e instanceof Error && /^engine: expected one of "auto", "dense", "fourier"/.test(e.message));
 });
 
 test('errors keep their messages and carry machine-readable kind and field', () => {
   const caught = (f) => { try { f(); } catch (e) { return e; } assert.fail('expected an Error'); };
-  const e = caught(() => cascal.GpModel.fit({ ...request, engine: 'sparse' }));
+  const e = caught(() => cascal.fitGp({ ...request, engine: 'sparse' }));
   assert.ok(e instanceof Error);
   assert.equal(e.kind, 'invalidField');
   assert.equal(e.field, 'engine');
   assert.match(e.message, /^engine: expected one of/);
-  const shape = caught(() => cascal.GpModel.fit({ ...request, y: y.slice(1) }));
+  const shape = caught(() => cascal.fitGp({ ...request, y: y.slice(1) }));
   assert.equal(shape.kind, 'shapeMismatch');
   assert.equal(shape.field, 'y');
   const csv = caught(() => cascal.parseCsv('a,b\n1,2\n3,x\n', { name: 'bench.csv' }));
@@ -109,6 +117,6 @@ test('errors keep their messages and carry machine-readable kind and field', () 
   assert.equal(csv.field, 'bench.csv');
   assert.equal(csv.line, 3);
   assert.equal(csv.column, 2);
-  const big = caught(() => cascal.GpModel.fit({ x: Array.from({ length: 60000 }, (_, i) => i), y: Array.from({ length: 60000 }, (_, i) => i), kernel: { type: 'se' }, optimize: false }));
+  const big = caught(() => cascal.fitGp({ x: Array.from({ length: 60000 }, (_, i) => i), y: Array.from({ length: 60000 }, (_, i) => i), kernel: { type: 'se' }, optimize: false }));
   assert.equal(big.kind, 'tooLarge');
 });

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import * as cascal from '../../pkg/cascal.js';
 
-const { initSync, version, GpModel, kernelInfo, kernelMatrix, parseCsv } = cascal;
+const { initSync, version, GpModel, fitGp, kernelInfo, kernelMatrix, parseCsv } = cascal;
 initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
 
 const close = (a, b, rel, what) => assert.ok(Math.abs(a - b) <= rel * Math.max(Math.abs(a), Math.abs(b)), `${what}: ${a} vs ${b}`);
@@ -18,7 +18,7 @@ test('version matches Cargo.toml', () => {
 test('fit and predict agree with scikit-learn fixtures through the JS API', () => {
   const fx = JSON.parse(readFileSync(new URL('../fixtures/sklearn_gp.json', import.meta.url), 'utf8'));
   for (const c of fx.cases) {
-    const m = GpModel.fit({ x: c.x, y: c.y, kernel: c.kernel, noise: { type: 'gaussian', variance: c.noise_variance, fixed: true }, optimize: false });
+    const m = fitGp({ x: c.x, y: c.y, kernel: c.kernel, noise: { type: 'gaussian', variance: c.noise_variance, fixed: true }, optimize: false });
     close(m.logMarginalLikelihood(), c.lml, 1e-8, `${c.name} lml`);
     const p = m.predict(c.xq, { cov: true });
     assert.ok(p.mean instanceof Float64Array && p.variance instanceof Float64Array && p.cov instanceof Float64Array);
@@ -30,7 +30,7 @@ test('fit and predict agree with scikit-learn fixtures through the JS API', () =
 
 test('one-point GP closed form, typed arrays and {data, dims} inputs', () => {
   const [s2, l, sn2, x0, y0] = [1.7, 0.8, 0.3, 0.4, 2.5];
-  const m = GpModel.fit({ x: { data: new Float64Array([x0]), dims: 1 }, y: new Float64Array([y0]), kernel: { type: 'se', variance: s2, lengthscale: l },
+  const m = fitGp({ x: { data: new Float64Array([x0]), dims: 1 }, y: new Float64Array([y0]), kernel: { type: 'se', variance: s2, lengthscale: l },
     mean: { type: 'input', dim: 0 }, noise: { type: 'gaussian', variance: sn2, fixed: true }, optimize: false });
   const r = y0 - x0;
   close(m.logMarginalLikelihood(), -0.5 * r * r / (s2 + sn2) - 0.5 * Math.log(s2 + sn2) - 0.5 * Math.log(2 * Math.PI), 1e-14, 'lml');
@@ -45,7 +45,7 @@ test('optimised fit: fitted spec, report, model file round trip, seeded samples'
   const n = 80;
   const x = Array.from({ length: n }, (_, k) => [k / (n - 1)]);
   const y = x.map(([v], k) => Math.sin(6 * v) + 0.05 * Math.sin(1234.567 * k));
-  const m = GpModel.fit({ x, y, kernel: { type: 'se', lengthscale: 0.3 }, noise: { type: 'gaussian', variance: 1e-2 }, optimize: { restarts: 2, seed: 5 } });
+  const m = fitGp({ x, y, kernel: { type: 'se', lengthscale: 0.3 }, noise: { type: 'gaussian', variance: 1e-2 }, optimize: { restarts: 2, seed: 5 } });
   const k = m.kernel();
   assert.equal(k.type, 'se');
   assert.ok(k.lengthscale > 0.05 && k.lengthscale < 2, `lengthscale ${k.lengthscale}`);
@@ -97,7 +97,7 @@ test('parseCsv: columns as Float64Arrays, units, errors naming file, line and co
 
 test('malformed input throws Error naming the field, and the instance still fits correctly', () => {
   const good = { x: [[0], [0.5], [1]], y: [0, 1, 0.5], kernel: { type: 'se', lengthscale: 0.7, variance: 1 }, noise: { type: 'gaussian', variance: 0.1, fixed: true }, optimize: false };
-  const before = GpModel.fit(good).logMarginalLikelihood();
+  const before = fitGp(good).logMarginalLikelihood();
   const bad = [
     [undefined, /fit: expected an object/],
     [{ ...good, y: [0, NaN, 1] }, /y\[1\]: expected a finite number/],
@@ -116,19 +116,19 @@ test('malformed input throws Error naming the field, and the instance still fits
     [{ ...good, x: Array.from({ length: 20000 }, (_, i) => [i]), y: new Float64Array(20000) }, /over the budget/],
   ];
   for (const [req, pattern] of bad) {
-    assert.throws(() => GpModel.fit(req), (e) => e instanceof Error && pattern.test(String(e)), `${JSON.stringify(req)?.slice(0, 80)}`);
+    assert.throws(() => fitGp(req), (e) => e instanceof Error && pattern.test(String(e)), `${JSON.stringify(req)?.slice(0, 80)}`);
   }
   assert.throws(() => kernelInfo({ type: 'se', fixed: ['period'] }), /kernel\.fixed\[0\]/);
   assert.throws(() => kernelMatrix({ type: 'se' }, [[0]], [[0, 1]]), /xb/);
   assert.throws(() => GpModel.fromJSON('{"format": "other"}'), /format/);
   assert.throws(() => GpModel.fromJSON('not json'), /model: expected JSON text/);
-  const m = GpModel.fit(good);
+  const m = fitGp(good);
   assert.throws(() => m.predict([[0, 1]]), /xq: expected 1 columns/);
   assert.throws(() => m.sample([[0]], -1, 0), /n: expected a non-negative whole number/);
   assert.throws(() => m.sample([[0]], 1, 0.5), /seed/);
   // the same wasm instance is intact: identical LML and a valid optimised fit
-  assert.equal(GpModel.fit(good).logMarginalLikelihood(), before);
-  const opt = GpModel.fit({ ...good, optimize: { restarts: 1 } });
+  assert.equal(fitGp(good).logMarginalLikelihood(), before);
+  const opt = fitGp({ ...good, optimize: { restarts: 1 } });
   assert.ok(opt.logMarginalLikelihood() >= before);
 });
 

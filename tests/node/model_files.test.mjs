@@ -86,7 +86,8 @@ test('LookupCascade.fromJSON: a bad file throws an Error naming the field; the i
 
 // ---- CpaLookup ----------------------------------------------------------------------------
 const SIM = simulateCpa({ seed: 5, teeth: 4, n1: 400 });
-const cpaLookup = (axis) => fitCpaLookup({ stage0: { input: SIM.stage0.ptb, target: axis ? SIM.stage0.theodolite.x : SIM.stage0.theodolite.z }, stage1: { input: SIM.stage1.cpa, reference: SIM.stage1.ptb }, axis });
+const column = (p, d) => Float64Array.from({ length: p.data.length / p.dims }, (_, i) => p.data[i * p.dims + d]);
+const cpaLookup = (axis) => fitCpaLookup({ stage0: { input: SIM.stage0.ptb, target: column(SIM.stage0.theodolite, axis) }, stage1: { input: SIM.stage1.cpa, reference: SIM.stage1.ptb }, axis });
 // random readings over two periods either way (the tables wrap), and the held-out cell centres
 const Q2 = { data: [...lcg(11, 800).map((u) => (8 * u - 4) * Math.PI), ...SIM.heldOut.cpa.data], dims: 2 };
 
@@ -100,10 +101,10 @@ test('CpaLookup: JSON.stringify → fromJSON predicts bit-identically (both axes
     assert.equal(file.version, 1);
     assert.equal(file.axis, axis);
     assert.deepEqual(file.stages.map((s) => s.nodes), [[5, 5], [20, 20]]);
-    const want = l.predict(Q2);
+    const want = l.predict(Q2).mean;
     preds.push(want);
     for (const [how, back] of [['text', CpaLookup.fromJSON(text)], ['object', CpaLookup.fromJSON(l.toJSON())]]) {
-      sameBits(back.predict(Q2), want, `axis ${axis} from ${how}`);
+      sameBits(back.predict(Q2).mean, want, `axis ${axis} from ${how}`);
       assert.equal(JSON.stringify(back), text, `axis ${axis} from ${how}: written again, the same file`);
     }
   }
@@ -112,7 +113,7 @@ test('CpaLookup: JSON.stringify → fromJSON predicts bit-identically (both axes
 
 test('CpaLookup.fromJSON: a bad file throws an Error naming the field; the instance keeps working', () => {
   const l = cpaLookup(1);
-  const before = l.predict(Q2);
+  const before = l.predict(Q2).mean;
   const file = l.toJSON();
   const bad = (edit) => JSON.stringify(edited(file, edit));
   const cases = [
@@ -129,8 +130,8 @@ test('CpaLookup.fromJSON: a bad file throws an Error naming the field; the insta
     [() => CpaLookup.fromJSON(bad((j) => { j.stages[0].nodes = [4294967295, 4294967295]; })), /^stages\[0\]\.values: expected 18446744065119617025 values/],
   ];
   for (const [call, re] of cases) rejects(call, re, String(call));
-  sameBits(l.predict(Q2), before, 'the instance after the bad files');
-  sameBits(CpaLookup.fromJSON(JSON.stringify(l)).predict(Q2), before, 'a good file after the bad ones');
+  sameBits(l.predict(Q2).mean, before, 'the instance after the bad files');
+  sameBits(CpaLookup.fromJSON(JSON.stringify(l)).predict(Q2).mean, before, 'a good file after the bad ones');
 });
 
 // ---- OpsInverse ---------------------------------------------------------------------------
@@ -144,7 +145,7 @@ const INVERSES = {
   'ols gain': () => fitOpsInverse(TRAIN, { method: 'ols', target: 'gain', order: [2, 1] }),
   'ols inverseOverCos': () => fitOpsInverse(TRAIN, { method: 'ols', target: 'inverseOverCos', order: [2, 1] }),
 };
-const inverseOutputs = (m) => { const p = m.predict(QUERY); return [...p.dthetaZ, ...p.dthetaX, ...PHIS.flatMap((phi) => m.matrix(phi).flat())]; };
+const inverseOutputs = (m) => { const p = m.predict(QUERY); return [...p.mean.data, ...(p.variance ? p.variance.data : []), ...PHIS.flatMap((phi) => m.matrix(phi).flat())]; };
 
 test('OpsInverse: JSON.stringify → fromJSON predicts bit-identically (GP and OLS)', () => {
   for (const [name, fit] of Object.entries(INVERSES)) {

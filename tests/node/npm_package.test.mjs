@@ -1,6 +1,6 @@
 // The npm package as a user installs it: `npm pack` of pkg/, installed into an empty folder
 // with no network (--offline: the package has no dependencies), then
-// `import { GpModel } from 'cascal'` in Node fits and predicts with no initSync boilerplate,
+// `import { fitGp } from 'cascal'` in Node fits and predicts with no initSync boilerplate,
 // and the package resolves to the browser entry for bundlers. Run: node --test tests/node/
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -27,9 +27,9 @@ test('npm pack of pkg/ installs offline and imports in Node without initSync', (
     assert.equal(installed.exports['.'].node, './cascal.node.js');
     assert.ok(readdirSync(join(app, 'node_modules', 'cascal')).includes('README.md'), 'the API reference ships with the package');
     writeFileSync(join(app, 'main.mjs'), `
-      import { GpModel, version } from 'cascal';
+      import { fitGp, version } from 'cascal';
       const x = [0, 0.5, 1, 1.5, 2], y = x.map((v) => Math.sin(v));
-      const m = GpModel.fit({ x, y, kernel: { type: 'se', lengthscale: 1, variance: 1 }, noise: { type: 'gaussian', variance: 1e-6, fixed: true }, optimize: false });
+      const m = fitGp({ x, y, kernel: { type: 'se', lengthscale: 1, variance: 1 }, noise: { type: 'gaussian', variance: 1e-6, fixed: true }, optimize: false });
       const p = m.predict([0.25]);
       console.log(JSON.stringify({ version: version(), engine: m.engine, mean: p.mean[0] }));
     `);

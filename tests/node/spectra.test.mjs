@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import * as cascal from '../../pkg/cascal.js';
 
-const { initSync, GpModel, kernelPsd, welch, periodogram, uncertaintyPsd, temporalPsd, cumulativePower, errorBudget } = cascal;
+const { initSync, GpModel, fitGp, kernelPsd, welch, periodogram, uncertaintyPsd, temporalPsd, cumulativePower, errorBudget } = cascal;
 initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
 
 const close = (a, b, rel, what, abs = 0) => assert.ok(Math.abs(a - b) <= rel * Math.max(Math.abs(a), Math.abs(b)) + abs, `${what}: ${a} vs ${b}`);
@@ -39,7 +39,7 @@ test('kernelPsd: eq. 3.25, periodic lines sum to the variance', () => {
 test('uncertaintyPsd: model and {cov}, exact vs Monte Carlo, errors', () => {
   const n = 20, m = 400, dx = 1e-3 * 1000 / m;
   const x = Array.from({ length: n }, (_, i) => i / (n - 1));
-  const model = GpModel.fit({ x, y: x.map(v => 1e-2 * Math.sin(9 * v)), kernel: { type: 'se', variance: 1e-4, lengthscale: 0.05 },
+  const model = fitGp({ x, y: x.map(v => 1e-2 * Math.sin(9 * v)), kernel: { type: 'se', variance: 1e-4, lengthscale: 0.05 },
     noise: { type: 'gaussian', variance: 1e-8, fixed: true }, optimize: false });
   const grid = Float64Array.from({ length: m }, (_, k) => k * dx);
   const exact = uncertaintyPsd(model, grid, { method: 'exact' });

@@ -210,7 +210,7 @@ function meanFor(stage, axis, nAxes) {
 }
 const engineOpt = (stage) => (stage.engine && stage.engine !== 'auto' ? { engine: stage.engine } : {});
 
-// The exact request handed to GpModel.fit (the Fit view shows it; tests replay it in Node):
+// The exact request handed to fitGp (the Fit view shows it; tests replay it in Node):
 // the stage alone, against its first target.
 export function fitRequest(stage) {
   const { x } = stageInputs(stage);

@@ -66,7 +66,7 @@ const ops = {
     return cascal.kernelInfo(kernel);
   },
   // One GP stage: fit, then everything the fit view shows (residuals at the training inputs).
-  // The fit runs as a one-stage cascade, whose stage 0 is the model GpModel.fit gives (the
+  // The fit runs as a one-stage cascade, whose stage 0 is the model fitGp gives (the
   // same model file), because fitCascade reports every likelihood evaluation (onProgress).
   fit({ key, request }, progress) {
     const started = performance.now();
@@ -76,7 +76,7 @@ const ops = {
       const c = cascal.fitCascade({ stages: [{ input: x, target: y, ...spec }], ...(jitter !== undefined ? { jitter } : {}), onProgress: progressRelay(progress, 0) });
       model = c.stage(0);
       c.free();
-    } else model = cascal.GpModel.fit(request);
+    } else model = cascal.fitGp(request);
     const seconds = (performance.now() - started) / 1000;
     models.set(key, model);
     const train = model.predict(request.x, {});
@@ -152,7 +152,7 @@ const ops = {
       const t0 = performance.now();
       try {
         const lut = lookup.kind === 'cpa' ? cascal.fitCpaLookup(lookup.request) : cascal.fitLookupCascade(lookup.request);
-        const mean = (q) => { const r = lut.predict(q); return r.mean || r; };
+        const mean = (q) => lut.predict(q).mean;
         const m = mean(xq);
         const seconds = (performance.now() - t0) / 1000;
         sweeps.forEach((q, k) => out.sweeps[k].push({ propagation: 'lookup', mean: mean(q), variance: null }));
@@ -178,7 +178,7 @@ const ops = {
       m.free();
       return { inverse: at };
     }
-    const pred = (q) => { const r = kind === 'lookup1d' ? m.predict(q) : m.predict(q, {}); return ArrayBuffer.isView(r) ? { mean: r, variance: null } : { mean: r.mean, variance: r.variance ?? null }; };
+    const pred = (q) => { const r = m.predict(q); return { mean: r.mean, variance: r.variance ?? null }; };
     const out = { at: xq ? pred(xq) : null, sweeps: sweeps.map(pred), report: typeof m.report === 'function' ? m.report() : null };
     if (kind === 'lookup' || kind === 'lookup1d') m.free(); else models.set(key, m);
     return out;
@@ -216,7 +216,7 @@ const ops = {
     if (axis !== 0 && axis !== 1) throw new Error(`axis: expected 0 (z) or 1 (x), got ${axis}`);
     const sim = loaded ? null : cascal.simulateCpa(n1 ? { seed, teeth, n1 } : { seed, teeth });
     const col = (pts, i) => { const n = pts.data.length / pts.dims, out = new Float64Array(n); for (let r = 0; r < n; r++) out[r] = pts.data[r * pts.dims + i]; return out; };
-    const stage0 = loaded ? loaded.stage0 : { input: sim.stage0.ptb, target: axis === 0 ? sim.stage0.theodolite.z : sim.stage0.theodolite.x };
+    const stage0 = loaded ? loaded.stage0 : { input: sim.stage0.ptb, target: col(sim.stage0.theodolite, axis) };
     const stage1 = loaded ? loaded.stage1 : { input: sim.stage1.cpa, reference: sim.stage1.ptb };
     const preset = cascal.cpaPreset({ axis, ...(teeth ? { teeth } : {}), ...(form ? { form } : {}) });
     const onProgress = progressRelay(progress, 0);
@@ -247,8 +247,8 @@ const ops = {
     try {
       const lut = cascal.fitCpaLookup({ stage0, stage1, axis });
       const lutSeconds = (performance.now() - t0) / 1000;
-      lookup = { seconds: lutSeconds, trainMean: lut.predict(stage1.input), heldMean: sim ? lut.predict(sim.heldOut.cpa) : null, file: JSON.stringify(lut) };
-      lookup.sweeps = sweeps.map((q) => ({ propagation: 'lookup', mean: lut.predict(q), variance: null }));
+      lookup = { seconds: lutSeconds, trainMean: lut.predict(stage1.input).mean, heldMean: sim ? lut.predict(sim.heldOut.cpa).mean : null, file: JSON.stringify(lut) };
+      lookup.sweeps = sweeps.map((q) => ({ propagation: 'lookup', mean: lut.predict(q).mean, variance: null }));
       lut.free();
     } catch (e) {
       lookup = { error: String(e && e.message ? e.message : e) };

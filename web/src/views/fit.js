@@ -58,7 +58,7 @@ function stageResult(stage, app) {
     <h3>Fitted hyperparameters</h3>
     <table class="params fitted"><thead><tr><th>path</th><th>value</th><th>bounds</th><th></th></tr></thead><tbody data-k="hyper"><tr><td colspan="4" class="muted">…</td></tr></tbody></table>
     <div data-k="warnings">${(fit.report?.warnings || []).map((w) => `<div class="warn small">⚠ ${esc(typeof w === 'string' ? w : JSON.stringify(w))}</div>`).join('')}</div>
-    <details><summary>Request (replay with GpModel.fit in Node)</summary><pre data-k="request"></pre></details>`
+    <details><summary>Request (replay with fitGp in Node)</summary><pre data-k="request"></pre></details>`
     : '<p class="muted">Not fitted yet.</p>'}`;
   card.querySelector('[data-fit]').onclick = async () => { try { await fitStage(stage); } catch { /* status bar */ } app.rerender(); };
   if (fit) {

@@ -151,7 +151,8 @@ function drawStudy(root, s) {
   // Per held-out row: |Δθ̂ − Δθ| / |Δθ| against φx; the band |cos φx| < threshold is where
   // G_opt is near singular and the inverse is ill-conditioned.
   const h = s.heldout, p = s.prediction;
-  const rel = Array.from(h.phiX, (_, i) => Math.hypot(p.dthetaZ[i] - h.dthetaZ[i], p.dthetaX[i] - h.dthetaX[i]) / Math.hypot(h.dthetaZ[i], h.dthetaX[i]));
+  const pm = p.mean.data; // rows (Δθ̂_z, Δθ̂_x)
+  const rel = Array.from(h.phiX, (_, i) => Math.hypot(pm[2 * i] - h.dthetaZ[i], pm[2 * i + 1] - h.dthetaX[i]) / Math.hypot(h.dthetaZ[i], h.dthetaX[i]));
   const wrap = (v) => ((v % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI);
   const well = { x: [], y: [] }, sing = { x: [], y: [] };
   Array.from(h.phiX).forEach((px, i) => { const t = Math.abs(Math.cos(px)) >= THRESHOLD ? well : sing; t.x.push(wrap(px)); t.y.push(Math.max(rel[i], 1e-8)); });
