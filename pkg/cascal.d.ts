@@ -446,8 +446,9 @@ export function fitLookupCascade(request: LookupRequest): LookupCascade;
 /**
  * Fit the inverse kinematic model F̂ to alignment data → `OpsInverse`. Options: `method`
  * "gp" (thesis eq. 4.18–4.20) or "ols" (truncated Fourier basis of `order` [M, N]),
- * `target` "inverse" (default: F's entries, Δθ on readings), "gain" (G's, inverted) or
- * "inverseOverCos" (OLS only), `optimize` and `noiseVariance` (GP, mrad²).
+ * `target` "gain" (default: G's entries, inverted), "inverse" (F's entries, Δθ on readings)
+ * or "inverseOverCos" (OLS only), `order` (OLS, default [3, 3]), `optimize` and
+ * `noiseVariance` (GP, mrad²).
  */
 export function fitOpsInverse(data: AlignmentData, options: OpsInverseOptions): OpsInverse;
 

@@ -325,8 +325,9 @@ pub struct JsOpsInverse {
 
 /// Fit the inverse kinematic model F̂ to alignment data → `OpsInverse`. Options: `method`
 /// "gp" (thesis eq. 4.18–4.20) or "ols" (truncated Fourier basis of `order` [M, N]),
-/// `target` "inverse" (default: F's entries, Δθ on readings), "gain" (G's, inverted) or
-/// "inverseOverCos" (OLS only), `optimize` and `noiseVariance` (GP, mrad²).
+/// `target` "gain" (default: G's entries, inverted), "inverse" (F's entries, Δθ on readings)
+/// or "inverseOverCos" (OLS only), `order` (OLS, default [3, 3]), `optimize` and
+/// `noiseVariance` (GP, mrad²).
 #[wasm_bindgen(js_name = fitOpsInverse)]
 pub fn fit_ops_inverse(
     #[wasm_bindgen(unchecked_param_type = "AlignmentData")] data: JsValue,
