@@ -233,6 +233,13 @@ export class GpModel {
      */
     crossValidate(folds: number, seed?: number): CrossValidation;
     /**
+     * The same as `fitGp(request)`, kept so that code written against the interface's
+     * `GpModel.fit` keeps working; new code calls `fitGp`.
+     *
+     * @deprecated Use `fitGp(request)`: every fit in cascal is a free function.
+     */
+    static fit(request: FitRequest): GpModel;
+    /**
      * Load a model file (JSON text or the object `toJSON` returned; `cascal.gp`, and the
      * older `cascal.structured-gp` files). Errors name the field (`field: "model"` for a
      * file that is not an object or not JSON).
@@ -638,6 +645,7 @@ export interface InitOutput {
     readonly gainDeterminantMap: (a: any, b: any) => [number, number, number];
     readonly gpmodel_crossValidate: (a: number, b: any, c: number) => [number, number, number];
     readonly gpmodel_engine: (a: number) => [number, number];
+    readonly gpmodel_fit: (a: any) => [number, number, number];
     readonly gpmodel_fromJSON: (a: any) => [number, number, number];
     readonly gpmodel_jitter: (a: number) => number;
     readonly gpmodel_kernel: (a: number) => [number, number, number];

@@ -228,6 +228,21 @@ export class GpModel {
         }
     }
     /**
+     * The same as `fitGp(request)`, kept so that code written against the interface's
+     * `GpModel.fit` keeps working; new code calls `fitGp`.
+     *
+     * @deprecated Use `fitGp(request)`: every fit in cascal is a free function.
+     * @param {FitRequest} request
+     * @returns {GpModel}
+     */
+    static fit(request) {
+        const ret = wasm.gpmodel_fit(request);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return GpModel.__wrap(ret[0]);
+    }
+    /**
      * Load a model file (JSON text or the object `toJSON` returned; `cascal.gp`, and the
      * older `cascal.structured-gp` files). Errors name the field (`field: "model"` for a
      * file that is not an object or not JSON).

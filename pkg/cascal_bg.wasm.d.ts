@@ -29,6 +29,7 @@ export const fitOpsInverse: (a: any, b: any) => [number, number, number];
 export const gainDeterminantMap: (a: any, b: any) => [number, number, number];
 export const gpmodel_crossValidate: (a: number, b: any, c: number) => [number, number, number];
 export const gpmodel_engine: (a: number) => [number, number];
+export const gpmodel_fit: (a: any) => [number, number, number];
 export const gpmodel_fromJSON: (a: any) => [number, number, number];
 export const gpmodel_jitter: (a: number) => number;
 export const gpmodel_kernel: (a: number) => [number, number, number];

@@ -41,6 +41,16 @@ pub fn fit_gp(
 
 #[wasm_bindgen(js_class = GpModel)]
 impl JsGpModel {
+    /// The same as `fitGp(request)`, kept so that code written against the interface's
+    /// `GpModel.fit` keeps working; new code calls `fitGp`.
+    ///
+    /// @deprecated Use `fitGp(request)`: every fit in cascal is a free function.
+    pub fn fit(
+        #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
+    ) -> Result<JsGpModel, JsValue> {
+        fit_gp(request)
+    }
+
     /// The engine that fitted the model: "dense" or "fourier".
     #[wasm_bindgen(getter, unchecked_return_type = "\"dense\" | \"fourier\"")]
     pub fn engine(&self) -> String {

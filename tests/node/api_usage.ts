@@ -66,6 +66,8 @@ export function usage(): number[] {
   const file: GpModelFile = model.toJSON();
   out.push(file.version, file.y.length, file.x.dims);
   const back: GpModel = GpModel.fromJSON(JSON.stringify(model));
+  const viaStatic: GpModel = GpModel.fit({ x: [0, 0.5, 1], y: [0, 1, 0], kernel: { type: 'se' }, optimize: false }); // deprecated alias of fitGp
+  out.push(viaStatic.logMarginalLikelihood());
   out.push(GpModel.fromJSON(file).predict([0.5]).mean[0], back.predict([0.5]).mean[0]);
   const band: UncertaintyPsdResult = model.uncertaintyPsd(x, { includeNoise: false });
   const fromModel = uncertaintyPsd(model, x);
