@@ -220,3 +220,170 @@ fn monte_carlo_shards_merge_into_the_unsplit_result() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Every ```sh block of README.md runs, read from the Markdown itself so that the CLI examples
+/// cannot drift from the code. The conventions (README.md's "Examples" states them in one
+/// sentence):
+/// - A block whose info string is `sh` (or `bash`, `shell`) is one example; one tagged
+///   `sh setup` (the fresh-machine and install commands) is not run: CI is that command.
+/// - The blocks run with `bash` under `set -euo pipefail`, in README order, in one scratch
+///   folder (a user's terminal session: a later block may use an earlier one's files) that
+///   holds a copy of the repo's `web/demo/`, so paths read as from the repo root; the folder
+///   of the built `cascal` comes first on PATH. A block states what it expects itself
+///   (`test -s out.json`, `grep -q …`); it fails the test when it exits non-zero.
+/// - Monte Carlo run counts are scaled down: every `--runs N` becomes `--runs 8`.
+/// - `parallel` (GNU parallel) is provided as a shell function when it is not installed:
+///   `parallel CMD… ::: ARGS…` runs CMD once per ARG, one after the other, with `{}` replaced
+///   by the ARG.
+/// - A SLURM array script (a block with a `#SBATCH --array=A-B` line) runs once per index
+///   A..=B with `SLURM_ARRAY_TASK_ID` set, one after the other.
+#[test]
+fn readme_shell_examples_run() {
+    let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(repo.join("README.md")).unwrap();
+    let blocks = shell_blocks(&readme);
+    assert!(blocks.iter().any(|b| !b.setup), "README.md: no ```sh example found");
+    assert!(
+        blocks.iter().any(|b| b.setup && b.code.contains("bash .ci/test")),
+        "README.md: the set-up block (```sh setup) names bash .ci/test"
+    );
+    let dir = std::env::temp_dir().join(format!("cascal-readme-sh-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    copy_dir(&repo.join("web/demo"), &dir.join("web/demo"));
+    let bin_dir = std::path::Path::new(env!("CARGO_BIN_EXE_cascal")).parent().unwrap();
+    let path = format!("{}:{}", bin_dir.display(), std::env::var("PATH").unwrap_or_default());
+    let prelude = r#"set -euo pipefail
+if ! command -v parallel > /dev/null; then
+  parallel() {
+    local cmd=()
+    while [ "$#" -gt 0 ] && [ "$1" != ":::" ]; do cmd+=("$1"); shift; done
+    [ "$#" -gt 0 ] || { echo "parallel stand-in: expected ::: ARGS" >&2; return 2; }
+    shift
+    local arg
+    for arg in "$@"; do "${cmd[@]//\{\}/$arg}"; done
+  }
+fi
+"#;
+    for b in blocks.iter().filter(|b| !b.setup) {
+        let script = format!("{prelude}{}\n", scale_runs(&b.code, 8));
+        let indices =
+            slurm_array(&b.code).map_or(vec![None], |(lo, hi)| (lo..=hi).map(Some).collect());
+        for id in indices {
+            let mut cmd = Command::new("bash");
+            cmd.arg("-c").arg(&script).current_dir(&dir).env("PATH", &path);
+            if let Some(id) = id {
+                cmd.env("SLURM_ARRAY_TASK_ID", id.to_string());
+            }
+            let out = cmd.output().unwrap();
+            assert!(
+                out.status.success(),
+                "README.md:{} (SLURM_ARRAY_TASK_ID {id:?}) failed:\n{script}\n--- stdout\n{}\n--- stderr\n{}",
+                b.line,
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A fenced shell block of a Markdown file: its code, the line of its opening fence, and
+/// whether it is tagged `setup` (shown, not run).
+struct ShellBlock {
+    code: String,
+    line: usize,
+    setup: bool,
+}
+
+/// The ```sh / ```bash / ```shell blocks (any further words in the info string are tags).
+fn shell_blocks(markdown: &str) -> Vec<ShellBlock> {
+    let mut blocks = Vec::new();
+    let mut lines = markdown.lines().enumerate();
+    while let Some((i, l)) = lines.next() {
+        let t = l.trim_start();
+        let indent = l.len() - t.len();
+        let fence: String = t.chars().take_while(|&c| c == '`' || c == '~').collect();
+        if fence.len() < 3 || fence.chars().any(|c| c != fence.chars().next().unwrap()) {
+            continue;
+        }
+        let info = &t[fence.len()..];
+        if fence.starts_with('`') && info.contains('`') {
+            continue; // inline code at the start of a line, not a fence (CommonMark)
+        }
+        let info: Vec<&str> = info.split_whitespace().collect();
+        let mut code = Vec::new();
+        for (_, body) in lines.by_ref() {
+            if body.trim_start().starts_with(&fence) {
+                break;
+            }
+            code.push(body.get(indent..).unwrap_or(body.trim_start()));
+        }
+        if matches!(info.first(), Some(&("sh" | "bash" | "shell"))) {
+            blocks.push(ShellBlock {
+                code: code.join("\n"),
+                line: i + 1,
+                setup: info[1..].contains(&"setup"),
+            });
+        }
+    }
+    blocks
+}
+
+/// `--runs N` (N a literal count) → `--runs {runs}` everywhere in `code`.
+fn scale_runs(code: &str, runs: usize) -> String {
+    let (mut out, mut rest) = (String::new(), code);
+    while let Some(at) = rest.find("--runs ") {
+        let after = &rest[at + "--runs ".len()..];
+        let digits = after.len() - after.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+        out.push_str(&rest[..at]);
+        if digits > 0 {
+            out.push_str(&format!("--runs {runs}"));
+        } else {
+            out.push_str("--runs "); // not a literal count: left as written
+        }
+        rest = &after[digits..];
+    }
+    out + rest
+}
+
+/// The index range of a `#SBATCH --array=A-B` line (also `--array A-B`), if any.
+fn slurm_array(code: &str) -> Option<(usize, usize)> {
+    code.lines().filter(|l| l.trim_start().starts_with("#SBATCH")).find_map(|l| {
+        let spec = l.split_once("--array")?.1.trim_start_matches(['=', ' ']);
+        let spec = spec.split_whitespace().next()?.split('%').next()?;
+        let (lo, hi) = spec.split_once('-').unwrap_or((spec, spec));
+        Some((lo.parse().ok()?, hi.parse().ok()?))
+    })
+}
+
+fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+#[test]
+fn markdown_shell_blocks_and_their_rewrites() {
+    let md = "a\n```` ```sh ```` inline\n```sh setup\nbash .ci/test\n```\n\n  ```sh\n  cascal mc --runs 1000000 --seed 1\n  ```\n~~~bash\n#SBATCH --array=3-5%2\n~~~\n```js\nx\n```\n";
+    let b = shell_blocks(md);
+    assert_eq!(
+        b.iter().map(|b| (b.code.as_str(), b.line, b.setup)).collect::<Vec<_>>(),
+        [
+            ("bash .ci/test", 3, true),
+            ("cascal mc --runs 1000000 --seed 1", 7, false),
+            ("#SBATCH --array=3-5%2", 10, false)
+        ]
+    );
+    assert_eq!(scale_runs(&b[1].code, 8), "cascal mc --runs 8 --seed 1");
+    assert_eq!(scale_runs("--runs 5 a --runs 70", 2), "--runs 2 a --runs 2");
+    assert_eq!(scale_runs("--runs \"$N\"", 2), "--runs \"$N\"");
+    assert_eq!(slurm_array(&b[2].code), Some((3, 5)));
+    assert_eq!(slurm_array("#SBATCH --time=1:00\n#SBATCH --array 1-100"), Some((1, 100)));
+    assert_eq!(slurm_array("echo --array=1-2"), None);
+}
