@@ -72,3 +72,12 @@ test('codeBlocks reads fences, info strings and line numbers', () => {
   assert.equal(resolveCascal(`import { A } from 'cascal';\nconst m = await import("cascal");`),
     `import { A } from '${nodeEntry}';\nconst m = await import("${nodeEntry}");`);
 });
+
+test('README.md is a front page: at most 250 lines, and it points at nothing outside the repo', () => {
+  const readme = readFileSync(join(root, 'README.md'), 'utf8');
+  const lines = readme.split('\n').length - (readme.endsWith('\n') ? 1 : 0);
+  assert.ok(lines <= 250, `README.md has ${lines} lines`);
+  for (const file of ['README.md', 'pkg/README.md']) {
+    assert.doesNotMatch(readFileSync(join(root, file), 'utf8'), /\.\.\/shared\b/, `${file} points at ../shared/, which a clone does not have`);
+  }
+});
