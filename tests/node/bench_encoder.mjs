@@ -1,5 +1,5 @@
 // Node/wasm timing of a 1-D encoder sweep (a rotary encoder against a reference over one
-// revolution, N readings): GpModel.fit with a periodic kernel of period 2π plus a learned
+// revolution, N readings): fitGp with a periodic kernel of period 2π plus a learned
 // gaussian noise, hyperparameters selected, engine "auto" (it picks the Fourier engine; the
 // dense engine's estimate from the same cost model is printed beside it). Runs `repeats` times
 // and prints the range; the floor for N = 100 000 is ≤ 3 s.
