@@ -136,6 +136,14 @@ const SWEEP = {
     [N, () => cascal.fitGp({ ...SGOOD, engine: 'fourier', fourier: { tolerance: NaN } }), /^fourier\.tolerance/],
     [L, () => cascal.fitGp({ ...SGOOD, engine: 'fourier', y: SGOOD.y.slice(1) }), /^y/],
   ] },
+  // the deprecated alias runs the same parser as fitGp: the same errors, field by field
+  'GpModel.fit': { cases: [
+    [T, () => cascal.GpModel.fit('x'), /object|request/],
+    [M, () => cascal.GpModel.fit({ ...GOOD, kernel: undefined }), /^kernel/],
+    [E, () => cascal.GpModel.fit({ ...GOOD, x: [], y: [] }), /^x/],
+    [N, () => cascal.GpModel.fit({ ...GOOD, y: [0, NaN, 1] }), /^y\[1\]: expected a finite number/],
+    [L, () => cascal.GpModel.fit({ ...GOOD, y: [0, 1] }), /^y: expected 3/],
+  ] },
   'GpModel.fromJSON': { cases: [
     [T, () => GpModel.fromJSON(5), /^model: expected/],
     [T, () => GpModel.fromJSON('not json'), /^model: expected JSON text/],

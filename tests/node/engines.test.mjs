@@ -86,7 +86,6 @@ test('auto: dense for few points, Fourier for many, dense where only dense is ex
 
 test('engine "fourier" replaces StructuredGp, whose files still load through GpModel.fromJSON', () => {
   assert.equal(cascal.StructuredGp, undefined);
-  assert.equal(cascal.GpModel.fit, undefined, 'fitting is the free function fitGp');
   const st = cascal.fitGp({ ...fourier, optimize: { restarts: 0, maxIter: 4 } });
   assert.ok(st instanceof cascal.GpModel);
   assert.equal(st.engine, 'fourier');
