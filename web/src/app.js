@@ -92,7 +92,8 @@ export async function loadDataset(name, text, units = {}, { replaceId } = {}) {
   const existing = state.datasets.find((d) => d.id === replaceId || (!replaceId && d.name === name));
   const id = existing ? existing.id : newId('d');
   const dataset = { id, name, text, units: { ...units }, columns: table.columns, rows: table.rows, warnings: table.warnings || [] };
-  const fresh = await newStage(dataset);
+  if (existing?.hall) dataset.hall = existing.hall; // the Hall view's settings of this file
+  const fresh = await newStage(dataset); // null for Hall signals (the Hall view decodes them)
   tables.set(id, table);
   const datasets = existing ? state.datasets.map((d) => (d.id === id ? dataset : d)) : [...state.datasets, dataset];
   let stages = state.stages;
@@ -107,8 +108,10 @@ export async function loadDataset(name, text, units = {}, { replaceId } = {}) {
       delete fits[s.id];
       const ok = [...s.inputs, ...stageTargets(s)].every((c) => table.columns.includes(c));
       return ok ? s : fresh;
-    });
-  } else {
+    }).filter(Boolean);
+    // Hall signals that gained their decoded angle become a stage.
+    if (fresh && !stages.some((s) => s.dataset === id)) stages = [...stages, fresh];
+  } else if (fresh) {
     stages = [...stages, fresh];
   }
   const cpa = await applyCpaPreset(chainStages(stages, datasets));
@@ -122,6 +125,7 @@ export const stageTargets = (s) => (Array.isArray(s.targets) && s.targets.length
 
 export async function newStage(dataset) {
   const roles = detectRoles(dataset.columns);
+  if (roles.hall) return null;
   const nd = roles.inputs.length;
   const first = await presetList(nd).then((l) => l[0]).catch(() => null);
   return {

@@ -73,9 +73,21 @@ function arm() {
   schedule();
 }
 
+// Work whose result is not the user's (the start-up demo, main.js): nothing is written while
+// it runs and its state counts as saved, so it never replaces a stored session; the next
+// change the user makes is saved as usual.
+export async function unsaved(fn) {
+  const armed = autosave.armed;
+  autosave.armed = false;
+  try { return await fn(); } finally {
+    lastText = sessionJSON(0);
+    autosave.armed = armed;
+  }
+}
+
 // Called once the engine is up (restoring needs it). Shows the banner when a saved session
-// exists; otherwise starts saving at once.
-export async function startAutosave(bannerEl, onRestored) {
+// exists; otherwise starts saving at once. `onDismissed` runs after Dismiss.
+export async function startAutosave(bannerEl, onRestored, onDismissed) {
   if (typeof indexedDB === 'undefined') { autosave.error = 'IndexedDB is not available here'; return; }
   subscribe(schedule);
   let saved = null;
@@ -98,5 +110,5 @@ export async function startAutosave(bannerEl, onRestored) {
       status(e.message, 'error');
     }
   };
-  bannerEl.querySelector('#autosave-dismiss').onclick = () => { bannerEl.hidden = true; arm(); };
+  bannerEl.querySelector('#autosave-dismiss').onclick = () => { bannerEl.hidden = true; arm(); onDismissed?.(); };
 }

@@ -3,6 +3,7 @@
 import { has } from './app.js';
 import { demoCsv } from './platform.js';
 import { runStudy, hashOverrides } from './views/cpa.js';
+import { loadHallDemo, HALL_DEMO } from './views/hall.js';
 
 export const DEMOS = [
   {
@@ -31,5 +32,12 @@ export const DEMOS = [
     id: 'cpa', label: '2-DOF CPA (N1 = 6400)', needs: ['simulateCpa', 'cpaPreset', 'fitCascade', 'fitCpaLookup'],
     available: () => has('simulateCpa', 'cpaPreset', 'fitCascade', 'fitCpaLookup'), note: () => (has('simulateCpa', 'cpaPreset', 'fitCascade', 'fitCpaLookup') ? 'simulateCpa, then per axis fitCascade with cpaPreset and fitCpaLookup (CPA view)' : 'needs simulateCpa, cpaPreset, fitCascade and fitCpaLookup, not in this build of pkg/'),
     load: async () => { await runStudy({ source: 'simulate', ...hashOverrides() }); return { fit: false }; },
+  },
+  {
+    // Raw Hall channels d1, d2 and a reference angle, simulated in closed form (views/hall.js);
+    // opens the Hall view.
+    id: 'hall', label: 'Hall encoder signals (App. C)', needs: ['hallAngle', 'hallEllipse', 'hallToothStats'],
+    available: () => has('hallAngle', 'hallEllipse', 'hallToothStats'), note: () => (has('hallAngle', 'hallEllipse', 'hallToothStats') ? `d1, d2, ref of one rotor turn, N = ${HALL_DEMO.teeth} teeth, ${HALL_DEMO.samples} samples (closed form, views/hall.js); decoded in the Hall view` : 'needs hallAngle, hallEllipse and hallToothStats, not in this build of pkg/'),
+    load: (app) => loadHallDemo(app),
   },
 ];

@@ -7,6 +7,7 @@ import { CUSTOM, fallbackKernel } from './kernels.js';
 import { openText } from './views/data.js';
 import { esc } from './dom.js';
 import * as data from './views/data.js';
+import * as hall from './views/hall.js';
 import * as model from './views/model.js';
 import * as fit from './views/fit.js';
 import * as calibration from './views/calibration.js';
@@ -17,10 +18,11 @@ import * as cpa from './views/cpa.js';
 import * as exporter from './views/export.js';
 import { mode } from './platform.js';
 import { disposePlots } from './plot.js';
-import { autosave, startAutosave } from './autosave.js';
+import { autosave, startAutosave, unsaved } from './autosave.js';
 
 // To add a view: write a module exporting {id, title, needs?, render(root, ctx)} and list it here.
 const VIEWS = [data, model, fit, calibration, spectra, kinematics, cpa, montecarlo, exporter];
+VIEWS.splice(VIEWS.indexOf(data) + 1, 0, hall); // Hall decoding (App. C) comes before a stage exists
 
 const ctx = {
   ...app,
@@ -40,7 +42,17 @@ const ctx = {
     const r = await d.load(ctx);
     if (r && r.fit) for (const s of state.stages) await app.fitStage(s);
   },
+  openHall: (datasetId) => { hall.select(datasetId); set({ view: 'hall' }); },
 };
+
+// With no hash and no autosaved session on offer, the page opens on the bench demo, fitted,
+// under the Data view's "open your CSV" prompt; it is not autosaved (unsaved) and the user's
+// first file replaces it (data.js).
+async function startDemo() {
+  data.startDemo.shown = true;
+  try { await unsaved(() => ctx.loadDemo('bench')); } catch (e) { data.startDemo.shown = false; app.status(e.message, 'error'); }
+  renderView();
+}
 
 function renderNav() {
   const nav = document.getElementById('nav');
@@ -114,11 +126,13 @@ async function boot() {
   document.body.dataset.ready = 'engine';
   renderView();
   // Not in embed mode: several embedded copies on one origin would overwrite each other.
-  if (!('embed' in params)) await startAutosave(document.getElementById('banner'), () => renderView());
+  const bare = !Object.keys(params).length;
+  if (!('embed' in params)) await startAutosave(document.getElementById('banner'), () => renderView(), () => { if (bare) startDemo(); });
   try {
     if (params.data) await openText(params.name || 'inline.csv', decodeDataUrl(params.data), params.units ? { ...Object.fromEntries(decodeUnits(params.units)) } : {});
     if (params.data && 'fit' in params) for (const s of state.stages) await app.fitStage(s);
     if (params.demo) await ctx.loadDemo(params.demo);
+    if (bare && !autosave.offered) await startDemo();
   } catch (e) {
     app.status(e.message, 'error');
   }
@@ -135,5 +149,5 @@ window.addEventListener('hashchange', () => {
   const p = hashParams();
   if (p.view && p.view !== state.view && VIEWS.some((v) => v.id === p.view)) set({ view: p.view });
 });
-window.cascalApp = { state, ctx, autosave, get lastMonteCarlo() { return montecarlo.lastResult(); }, get lastSpectra() { return spectra.lastSpectra; }, get lastCpa() { return cpa.lastStudy(); } };
+window.cascalApp = { state, ctx, autosave, get lastMonteCarlo() { return montecarlo.lastResult(); }, get lastSpectra() { return spectra.lastSpectra; }, get lastCpa() { return cpa.lastStudy(); }, get lastHall() { return hall.lastDecoding(); } };
 boot();

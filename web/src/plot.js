@@ -70,7 +70,8 @@ export function decimate(data, maxPoints) {
 // for drawing (decimate above); the plot element records how many it shows (data-shown of
 // data-total) and says so in its title line.
 // `total`: the caller thinned the data itself (for display only) from this many rows.
-export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = [], height = 300, xLog = false, yLog = false, maxPoints = 4000, total: given }) {
+// `xRange`, `yRange`: fixed [min, max] of an axis instead of uPlot's automatic range.
+export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = [], height = 300, xLog = false, yLog = false, maxPoints = 4000, total: given, xRange, yRange }) {
   el.innerHTML = '';
   el.classList.add('plot');
   const total = given ?? data[0].length;
@@ -94,7 +95,7 @@ export function linePlot(el, { id, title, xLabel, yLabel, series, data, bands = 
   el.appendChild(body);
   const opts = {
     ...sizeOf(el, height),
-    scales: { x: { time: false, distr: xLog ? 3 : 1 }, y: { distr: yLog ? 3 : 1 } },
+    scales: { x: { time: false, distr: xLog ? 3 : 1, ...(xRange ? { range: () => xRange } : {}) }, y: { distr: yLog ? 3 : 1, ...(yRange ? { range: () => yRange } : {}) } },
     axes: [
       { label: xLabel, stroke: '#333', grid: { stroke: '#e4e4e4' }, size: 42, values: tickLabels },
       { label: yLabel, stroke: '#333', grid: { stroke: '#e4e4e4' }, size: 70, values: tickLabels },

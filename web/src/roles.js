@@ -10,11 +10,20 @@ export const KNOWN_LAYOUTS = [
   { kind: 'alignment', columns: ['phi_z', 'phi_x', 'x_ops', 'y_ops', 'dtheta_z', 'dtheta_x'], inputs: ['x_ops', 'y_ops'], targets: ['dtheta_z'], meanDim: null },
   { kind: 'bench vs reference (1-D)', columns: ['y2', 'y3'], inputs: ['y2'], targets: ['y3'], meanDim: 0 },
   { kind: 'device vs bench (1-D)', columns: ['y1', 'y2'], inputs: ['y1'], targets: ['y2'], meanDim: 0 },
-  { kind: 'Hall raw', columns: ['d1', 'd2'], inputs: ['d1'], targets: ['d2'], meanDim: null },
 ];
 
-// The first layout all of whose columns are present (case-insensitive); otherwise the first
-// column as input and the second as target, flagged as a guess.
+// Hall encoder signals (thesis App. C.2): d1 ≈ sin ψ and d2 ≈ cos ψ of the motor phase ψ.
+// They are not a stage's input: the Hall view decodes them to the rotor angle (eq. C.2–C.3)
+// and adds it as the column HALL_ANGLE, which is then the stage's input against a reference
+// angle (one of HALL_REFERENCES by name, e.g. the Renishaw encoder's φ_ren of App. C.3).
+export const HALL_ANGLE = 'hall_phi';
+export const HALL_REFERENCES = ['ref', 'reference', 'phi_ref', 'phi_ren', 'renishaw', 'encoder'];
+export const isHallSignals = (columns) => ['d1', 'd2'].every((c) => columns.some((x) => x.toLowerCase() === c));
+export const hallReference = (columns) => HALL_REFERENCES.map((r) => columns.find((c) => c.toLowerCase() === r)).find((c) => c !== undefined) ?? null;
+
+// The first layout all of whose columns are present (case-insensitive); then Hall signals
+// (`hall: true`, no stage until decoded; once decoded, hall_phi against the reference);
+// otherwise the first column as input and the second as target, flagged as a guess.
 export function detectRoles(columns) {
   const lower = columns.map((c) => c.toLowerCase());
   const find = (name) => columns[lower.indexOf(name)];
@@ -23,6 +32,12 @@ export function detectRoles(columns) {
       const targets = l.targets.map(find);
       return { kind: l.kind, inputs: l.inputs.map(find), targets, target: targets[0], meanDim: l.meanDim, guessed: false };
     }
+  }
+  if (isHallSignals(columns)) {
+    if (!lower.includes(HALL_ANGLE)) return { kind: 'Hall signals', hall: true, inputs: [], targets: [], target: null, meanDim: null, guessed: false };
+    const named = hallReference(columns);
+    const ref = named ?? columns.find((c) => !['d1', 'd2', HALL_ANGLE].includes(c.toLowerCase())) ?? find('d1');
+    return { kind: 'Hall angle vs reference', inputs: [find(HALL_ANGLE)], targets: [ref], target: ref, meanDim: 0, guessed: !named };
   }
   const target = columns[1] ?? columns[0];
   return { kind: 'unrecognised columns', inputs: columns.slice(0, 1), targets: [target], target, meanDim: 0, guessed: true };

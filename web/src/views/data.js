@@ -1,7 +1,7 @@
 // Data: open CSVs (picker, drag-and-drop, demos), preview, column roles and units.
-import { state } from '../store.js';
+import { state, set } from '../store.js';
 import { loadDataset, tables, updateStage, status, engine, stageTargets } from '../app.js';
-import { axisName } from '../roles.js';
+import { axisName, isHallSignals, HALL_ANGLE } from '../roles.js';
 import { overviewRows } from '../thin.js';
 import { UNITS, unitNames, num, toUnit, label } from '../units.js';
 import { linePlot } from '../plot.js';
@@ -12,6 +12,29 @@ export const id = 'data';
 export const title = 'Data';
 
 let lastError = null;
+
+// The bench demo the page opened on (main.js, no hash, no autosave): the user's first file
+// or demo replaces it instead of being chained to it as a later stage.
+export const startDemo = { shown: false };
+export function leaveStartDemo() {
+  if (!startDemo.shown) return;
+  startDemo.shown = false;
+  tables.clear();
+  set({ datasets: [], stages: [], fits: {}, previousFits: {}, cascade: null, truth: null });
+}
+
+// Files opened here; a file of Hall signals (d1, d2, not yet decoded) opens the Hall view.
+async function openFiles(files, app) {
+  leaveStartDemo();
+  let hall = null;
+  for (const f of files) {
+    try {
+      const d = await openText(f.name, await f.text(), {});
+      if (isHallSignals(d.columns) && !d.columns.some((c) => c.toLowerCase() === HALL_ANGLE)) hall = d;
+    } catch { /* shown */ }
+  }
+  if (hall) app.openHall(hall.id); else app.rerender();
+}
 
 export async function openText(name, text, units) {
   try {
@@ -29,6 +52,8 @@ export async function openText(name, text, units) {
 export function render(root, app) {
   root.innerHTML = `
     <section class="card">
+      ${startDemo.shown ? `<div id="start-prompt" class="prompt">This is the bench demo (encoder <code>y2</code> against the reference <code>y3</code>), fitted on opening: see Fit and Calibration.
+        <b>Open your CSV</b> to calibrate your own sensor; it replaces the demo.</div>` : ''}
       <h2>Open data</h2>
       <div class="row">
         <label class="button">Open CSV…<input type="file" id="csv-input" accept=".csv,.txt,text/csv" multiple hidden></label>
@@ -44,24 +69,20 @@ export function render(root, app) {
     <div id="datasets"></div>`;
   const input = root.querySelector('#csv-input');
   input.onchange = async () => {
-    for (const f of input.files) {
-      try { await openText(f.name, await f.text(), {}); } catch { /* shown */ }
-    }
+    const files = [...input.files];
     input.value = '';
-    app.rerender();
+    await openFiles(files, app);
   };
   root.ondragover = (e) => { e.preventDefault(); root.classList.add('drop'); };
   root.ondragleave = () => root.classList.remove('drop');
   root.ondrop = async (e) => {
     e.preventDefault();
     root.classList.remove('drop');
-    for (const f of e.dataTransfer.files) {
-      try { await openText(f.name, await f.text(), {}); } catch { /* shown */ }
-    }
-    app.rerender();
+    await openFiles([...e.dataTransfer.files], app);
   };
   root.querySelectorAll('[data-demo]').forEach((b) => {
     b.onclick = async () => {
+      leaveStartDemo();
       try { await app.loadDemo(b.dataset.demo); } catch { /* shown */ }
       app.rerender();
     };
@@ -81,6 +102,8 @@ function datasetCard(ds, app) {
   card.innerHTML = `
     <h2>${esc(ds.name)} <span class="muted">${ds.rows} rows × ${ds.columns.length} columns</span></h2>
     ${(ds.warnings || []).map((w) => `<div class="warn small">${esc(w)}</div>`).join('')}
+    ${isHallSignals(ds.columns) ? `<div class="row" data-k="hall">${stage ? `Hall signals with their decoded angle <code>${HALL_ANGLE}</code>.` : 'Hall encoder signals <code>d1</code>, <code>d2</code> (thesis App. C.2): decoded to the rotor angle in the Hall view, then sent on as a stage input.'}
+      <button class="small" data-k="hall-open">Hall view</button></div>` : ''}
     ${stage ? rolesHtml(stage, colOpts) : ''}
     <div class="table-wrap"><table class="preview">
       <thead><tr>${ds.columns.map((c) => `<th>${esc(c)}<br><select data-unit="${esc(c)}">${unitNames.map((u) => `<option value="${u}" ${u === unitOf(c) ? 'selected' : ''}>${UNITS[u].label}</option>`).join('')}</select></th>`).join('')}</tr></thead>
@@ -93,6 +116,8 @@ function datasetCard(ds, app) {
     const el = card.querySelector('[data-k="overview"]');
     setTimeout(() => { if (el.isConnected) overview(el, ds, stage, t); }, 0);
   }
+  const hallOpen = card.querySelector('[data-k="hall-open"]');
+  if (hallOpen) hallOpen.onclick = () => app.openHall(ds.id);
   card.querySelectorAll('[data-unit]').forEach((sel) => {
     sel.onchange = async () => {
       const units = { ...ds.units, [sel.dataset.unit]: sel.value };
