@@ -24,14 +24,22 @@ export function leaveStartDemo() {
 }
 
 // Files opened here; a file of Hall signals (d1, d2, not yet decoded) opens the Hall view.
+// When none of them opens, the start-up demo comes back (the error stays on screen).
 async function openFiles(files, app) {
+  const demo = startDemo.shown ? { tables: new Map(tables), state: Object.fromEntries(['datasets', 'stages', 'fits', 'previousFits', 'cascade', 'truth'].map((k) => [k, state[k]])) } : null;
   leaveStartDemo();
-  let hall = null;
+  let hall = null, opened = 0;
   for (const f of files) {
     try {
       const d = await openText(f.name, await f.text(), {});
+      opened += 1;
       if (isHallSignals(d.columns) && !d.columns.some((c) => c.toLowerCase() === HALL_ANGLE)) hall = d;
     } catch { /* shown */ }
+  }
+  if (demo && !opened) {
+    for (const [k, v] of demo.tables) tables.set(k, v);
+    startDemo.shown = true;
+    set(demo.state);
   }
   if (hall) app.openHall(hall.id); else app.rerender();
 }
