@@ -290,6 +290,8 @@ function draw(root, ds, s, r) {
     </tbody></table>`;
 
   // Lissajous figure before the correction (Figure C.3: d2 on x, d1 on y) with the fitted ellipse.
+  // The curves are drawn as dense points: uPlot draws every series' points after all lines,
+  // so a line under the samples would be hidden.
   // Equal axis ranges on a square plot, so a circle looks round.
   const extent = (xs, ys, c) => { let m = 0; for (let i = 0; i < xs.length; i++) m = Math.max(m, Math.abs(xs[i] - c[0]), Math.abs(ys[i] - c[1])); return m * 1.08; };
   const centre = e ? [e.offsetCos, e.offsetSin] : [0, 0];
@@ -299,7 +301,7 @@ function draw(root, ds, s, r) {
   linePlot(q('#hall-liss-raw'), {
     id: 'hall-lissajous', title: 'Lissajous figure as measured (Figure C.3)', height: 380, maxPoints: 8000,
     xLabel: 'd₂ (cosine channel)', yLabel: 'd₁ (sine channel)', xRange: [centre[0] - R, centre[0] + R], yRange: [centre[1] - R, centre[1] + R],
-    series: [{ label: 'samples', stroke: color(0), points: true, size: 3 }, ...(e ? [{ label: 'fitted ellipse, upper half', stroke: color(1), width: 1.5, dash: [6, 4] }, { label: 'lower half', stroke: color(1), width: 1.5, dash: [6, 4] }] : [])],
+    series: [{ label: 'samples', stroke: '#8fb0d6', points: true, size: 4 }, ...(e ? [{ label: 'fitted ellipse, upper half', stroke: color(1), points: true, size: 2 }, { label: 'lower half', stroke: color(1), points: true, size: 2 }] : [])],
     data: scatterData(curves),
   });
   if (e) {
@@ -310,7 +312,7 @@ function draw(root, ds, s, r) {
     linePlot(q('#hall-liss-corr'), {
       id: 'hall-lissajous-corrected', title: 'Lissajous figure after the ellipse correction', height: 380, maxPoints: 8000,
       xLabel: 'cos ψ̂ = (d₂ − o₂)/A₂', yLabel: 'sin ψ̂', xRange: [-1.25, 1.25], yRange: [-1.25, 1.25],
-      series: [{ label: 'corrected samples', stroke: color(2), points: true, size: 3 }, { label: 'unit circle, upper half', stroke: color(1), width: 1.5, dash: [6, 4] }, { label: 'lower half', stroke: color(1), width: 1.5, dash: [6, 4] }],
+      series: [{ label: 'corrected samples', stroke: '#98cfa2', points: true, size: 4 }, { label: 'unit circle, upper half', stroke: color(1), points: true, size: 2 }, { label: 'lower half', stroke: color(1), points: true, size: 2 }],
       data: scatterData([{ x: cs, y: sn }, ...arcs(Math.cos, Math.sin)]),
     });
   } else q('#hall-liss-corr').innerHTML = '<p class="muted">No corrected figure: the ellipse fit failed.</p>';
