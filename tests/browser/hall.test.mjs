@@ -19,17 +19,17 @@ const near = (a, b, tol) => Math.abs(a - b) <= tol * Math.max(1, Math.abs(b));
 
 // Raw Hall channels of `turns` rotor turns with N teeth: offsets, unequal amplitudes, a phase
 // error and a per-tooth harmonic; `ref` the true rotor angle.
-function hallCsv({ n = 1200, teeth = 5, withRef = true } = {}) {
-  const lines = [withRef ? 'd1,d2,ref' : 'd1,d2'];
+function hallCsv({ n = 1200, teeth = 5, withRef = true, sep = ',', eol = '\n' } = {}) {
+  const lines = [withRef ? ['d1', 'd2', 'ref'].join(sep) : ['d1', 'd2'].join(sep)];
   const ref = ['ref'];
   for (let i = 0; i < n; i++) {
     const phi = (2 * Math.PI * i) / n;
     const psi = teeth * phi + 0.02 * Math.sin(2 * teeth * phi);
     const d1 = 0.1 + 1.3 * Math.sin(psi + 0.05), d2 = -0.05 + 0.8 * Math.cos(psi);
-    lines.push(withRef ? `${d1},${d2},${phi}` : `${d1},${d2}`);
+    lines.push((withRef ? [d1, d2, phi] : [d1, d2]).join(sep));
     ref.push(String(phi));
   }
-  return { text: lines.join('\n') + '\n', ref: ref.join('\n') + '\n' };
+  return { text: lines.join(eol) + eol, ref: ref.join('\n') + '\n' };
 }
 
 test('no hash: the bench demo, fitted and plotted under the open-CSV prompt, no network, not autosaved; the first file replaces it; a stored session is offered first', async () => {
@@ -161,11 +161,11 @@ test('#demo=hall: Lissajous figures, decoded angle, ellipse numbers equal hallEl
   await context.close();
 });
 
-test('a d1, d2 CSV opened in the Data view opens the Hall view; a reference from a second CSV gives Figure C.4', async () => {
+test('a d1; d2 CSV (CRLF) opened in the Data view opens the Hall view; a reference from a second CSV gives Figure C.4; the file keeps its delimiter and line ends', async () => {
   const { context, page, errors } = await openPage(browser);
   await page.goto(singleFileUrl('#view=data'));
   await waitReady(page);
-  const { text, ref } = hallCsv({ withRef: false });
+  const { text, ref } = hallCsv({ withRef: false, sep: ';', eol: '\r\n' });
   writeFileSync(`${artifacts}hall_raw.csv`, text);
   writeFileSync(`${artifacts}hall_ref.csv`, ref);
   await page.setInputFiles('#csv-input', `${artifacts}hall_raw.csv`);
@@ -185,10 +185,39 @@ test('a d1, d2 CSV opened in the Data view opens the Hall view; a reference from
   const phi = cascal.hallAngle(t.data.d1, t.data.d2, 5, { correct: true });
   const s = cascal.hallToothStats(phi, t.data.ref, 5);
   assert.ok(near(await page.evaluate(() => window.cascalApp.lastHall.statsCorrected.rms), s.rms, 1e-12));
+  // Columns were appended in the file's own format; hall_phi with N = 5 makes a stage.
+  assert.ok(ds.text.startsWith('d1;d2;ref\r\n') && !/[^\r]\n/.test(ds.text));
+  await page.click('#hall-send');
+  await page.locator('#hall-sent [data-k=sent]').waitFor();
+  const sent = await page.evaluate(() => ({ d: window.cascalApp.state.datasets[0], s: window.cascalApp.state.stages }));
+  assert.deepEqual(sent.d.columns, ['d1', 'd2', 'ref', 'hall_phi']);
+  assert.ok(sent.d.text.startsWith('d1;d2;ref;hall_phi\r\n'));
+  assert.deepEqual(sent.s.map((x) => [x.inputs, x.targets, x.teeth]), [[['hall_phi'], ['ref'], 5]]);
   // The Data view's card offers the Hall view for it.
   await page.click('#nav a[data-view=data]');
   await page.click('#datasets [data-k=hall-open]');
   assert.equal(await page.evaluate(() => window.cascalApp.state.view), 'hall');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('as a later stage the decoded angle chains to the stage above by name (Hall encoder → bench → reference)', async () => {
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#demo=bench&view=data'));
+  await waitReady(page);
+  // The bench's reading y2 recorded with the Hall channels (here: the true angle).
+  const { text } = hallCsv({ n: 600, teeth: 4 });
+  writeFileSync(`${artifacts}hall_bench.csv`, text.replace(/^d1,d2,ref/, 'd1,d2,y2'));
+  await page.setInputFiles('#csv-input', `${artifacts}hall_bench.csv`);
+  await page.waitForFunction(() => window.cascalApp.state.view === 'hall');
+  await page.locator('#hall-liss-raw canvas').waitFor();
+  await page.selectOption('#hall-ref', 'y2');
+  await page.locator('#hall-tooth canvas').waitFor();
+  await page.click('#hall-send');
+  await page.locator('#hall-sent [data-k=sent]').waitFor();
+  const stages = await page.evaluate(() => window.cascalApp.state.stages.map((s) => ({ inputs: s.inputs, targets: s.targets, chained: s.chained ?? null })));
+  assert.deepEqual(stages, [{ inputs: ['y2'], targets: ['y3'], chained: null }, { inputs: ['hall_phi'], targets: ['y2'], chained: true }]);
+  assert.match(await page.textContent('#hall-sent'), /stage 1 has input hall_phi → y2/);
   assert.deepEqual(errors, []);
   await context.close();
 });
