@@ -361,7 +361,7 @@ function draw(root, ds, s, r) {
 // Simulated Hall signals in closed form, made at load time: one rotor rotation at constant
 // velocity (the measurement of App. C.2), K samples of φ; the motor phase ψ = Nφ + η(φ) with a
 // tooth-repeating error η_H (period 2π/N in φ) and a once-per-rotation error η_L (the two
-// categories of §4.2, eq. 4.1), channels with offsets, amplitudes and a phase error (the
+// categories of §4.1, eq. 4.1), channels with offsets, amplitudes and a phase error (the
 // ellipse), Gaussian noise; the reference `ref` is φ itself (App. C.3's Renishaw encoder,
 // taken as exact).
 export const HALL_DEMO = { teeth: DEFAULT_TEETH, samples: 2000, seed: 1, offsetSin: 0.06, offsetCos: -0.04, amplitudeSin: 1.15, amplitudeCos: 0.9, phase: 0.08, noise: 0.004 };
