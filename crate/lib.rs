@@ -16,6 +16,7 @@ pub mod linalg;
 pub mod lookup;
 pub mod ops;
 pub mod optimize;
+pub mod plan;
 pub mod points;
 pub mod simulate;
 pub mod spec;

@@ -421,6 +421,11 @@ impl FourierGp {
         &self.y
     }
     /// The factor F of the low-rank likelihood term σ² I + F Fᵀ, when one was given.
+    /// Posterior covariance of the feature weights, E (A⁻¹)_ΦΦ E (M × M): the latent
+    /// predictive covariance at any points is Φ W Φᵀ (what `crate::plan` updates by rank 1).
+    pub fn weight_covariance(&self) -> &Mat<f64> {
+        &self.weight_cov
+    }
     pub fn low_rank(&self) -> Option<&Mat<f64>> {
         self.low_rank.as_ref()
     }

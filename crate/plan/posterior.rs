@@ -1,0 +1,451 @@
+//! The latent posterior over grid ∪ candidates in one of two factored forms, the greedy
+//! rank-1 loop and the batch (prefix) evaluation of a given design (module docs of
+//! [`crate::plan`] for the algebra).
+
+use super::metric::Functional;
+use crate::error::{Error, Result};
+use crate::kernels::{kernel_matrix, kernel_matrix_symmetric, Kernel};
+use crate::linalg::{check_dense, Cholesky, JitterPolicy};
+use crate::points::Points;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+
+/// Σ(a, b) = k(a, b) − v_aᵀ v_b (dense: v = L⁻¹ k(X, ·) of the existing design X), or
+/// Σ(a, b) = φ_aᵀ W φ_b (features: W the posterior weight covariance).
+pub(crate) enum Repr {
+    Dense {
+        kernel: Box<dyn Kernel>,
+        /// n0 × G
+        vg: Mat<f64>,
+        /// n0 × C
+        vc: Mat<f64>,
+    },
+    Feature {
+        /// G × K
+        phi_g: Mat<f64>,
+        /// C × K
+        phi_c: Mat<f64>,
+        /// K × K
+        w: Mat<f64>,
+    },
+}
+
+/// The posterior on the grid and the candidates, and the noise of a new measurement.
+pub(crate) struct Problem<'a> {
+    pub grid: &'a Points,
+    pub cand: &'a Points,
+    pub repr: Repr,
+    /// σ² of one added measurement.
+    pub noise: f64,
+    /// σn² the spectral metrics may add to the grid covariance (uncertaintyPsd's includeNoise).
+    pub grid_noise: f64,
+}
+
+impl Repr {
+    /// Dense form: L = chol(K(X, X) + Σ_noise), v = L⁻¹ k(X, ·).
+    pub(crate) fn dense(
+        kernel: Box<dyn Kernel>,
+        existing: Option<(&Points, &crate::gp::Noise)>,
+        grid: &Points,
+        cand: &Points,
+    ) -> Result<Self> {
+        let (vg, vc) = match existing.filter(|(x, _)| !x.is_empty()) {
+            None => (Mat::zeros(0, grid.len()), Mat::zeros(0, cand.len())),
+            Some((x, noise)) => {
+                check_dense("the existing design × (grid + candidates)", x.len(), grid.len() + cand.len(), 1)?;
+                let mut k = kernel_matrix_symmetric(kernel.as_ref(), x);
+                noise.add_to(&mut k);
+                let chol = Cholesky::new(
+                    k.as_ref(),
+                    JitterPolicy::default(),
+                    "K(existing, existing) + noise",
+                )?;
+                let mut vg = kernel_matrix(kernel.as_ref(), x, grid);
+                chol.solve_lower_in_place(&mut vg);
+                let mut vc = kernel_matrix(kernel.as_ref(), x, cand);
+                chol.solve_lower_in_place(&mut vc);
+                (vg, vc)
+            }
+        };
+        Ok(Repr::Dense { kernel, vg, vc })
+    }
+
+    /// Number of feature weights (features form only).
+    pub(crate) fn features(&self) -> Option<usize> {
+        match self {
+            Repr::Dense { .. } => None,
+            Repr::Feature { w, .. } => Some(w.nrows()),
+        }
+    }
+}
+
+/// W = E (I + E ΦᵀΦ E/σ²)⁻¹ E with E = diag(√λ): the weight posterior after the existing
+/// points X with noise σ² (the prior Λ when there are none).
+pub(crate) fn weight_posterior(lambda: &[f64], phi_x: &Mat<f64>, s2: f64) -> Result<Mat<f64>> {
+    let k = lambda.len();
+    let e: Vec<f64> = lambda.iter().map(|l| l.max(0.0).sqrt()).collect();
+    if phi_x.nrows() == 0 {
+        return Ok(Mat::from_fn(k, k, |i, j| if i == j { lambda[i] } else { 0.0 }));
+    }
+    if !(s2 > 0.0) {
+        return Err(Error::field(
+            "noise",
+            "a noise variance > 0 for the feature-space plan with existing points",
+        ));
+    }
+    let mut g = Mat::<f64>::zeros(k, k);
+    matmul(g.as_mut(), Accum::Replace, phi_x.transpose(), phi_x.as_ref(), 1.0, Par::Seq);
+    let a = Mat::from_fn(k, k, |i, j| (i == j) as u8 as f64 + e[i] * g[(i, j)] * e[j] / s2);
+    let chol = Cholesky::new(a.as_ref(), JitterPolicy::default(), "the weight precision")?;
+    let inv = chol.inverse();
+    Ok(Mat::from_fn(k, k, |i, j| e[i] * 0.5 * (inv[(i, j)] + inv[(j, i)]) * e[j]))
+}
+
+impl Problem<'_> {
+    fn g(&self) -> usize {
+        self.grid.len()
+    }
+    fn c(&self) -> usize {
+        self.cand.len()
+    }
+
+    /// Latent variance at every grid point.
+    pub(crate) fn grid_var(&self) -> Vec<f64> {
+        match &self.repr {
+            Repr::Dense { kernel, vg, .. } => (0..self.g())
+                .map(|i| {
+                    let r = self.grid.row(i);
+                    kernel.eval(r, r, true) - vg.col(i).iter().map(|v| v * v).sum::<f64>()
+                })
+                .collect(),
+            Repr::Feature { phi_g, w, .. } => quad_rows(phi_g, w),
+        }
+    }
+
+    /// Latent variance at every candidate.
+    pub(crate) fn cand_var(&self) -> Vec<f64> {
+        match &self.repr {
+            Repr::Dense { kernel, vc, .. } => (0..self.c())
+                .map(|i| {
+                    let r = self.cand.row(i);
+                    kernel.eval(r, r, true) - vc.col(i).iter().map(|v| v * v).sum::<f64>()
+                })
+                .collect(),
+            Repr::Feature { phi_c, w, .. } => quad_rows(phi_c, w),
+        }
+    }
+
+    /// Row-major G × G latent covariance of the grid.
+    pub(crate) fn grid_cov(&self) -> Result<Vec<f64>> {
+        let g = self.g();
+        check_dense("the grid covariance", g, g, 2)?;
+        let m = match &self.repr {
+            Repr::Dense { kernel, vg, .. } => {
+                let mut k = kernel_matrix_symmetric(kernel.as_ref(), self.grid);
+                if vg.nrows() > 0 {
+                    matmul(k.as_mut(), Accum::Add, vg.transpose(), vg.as_ref(), -1.0, Par::Seq);
+                }
+                k
+            }
+            Repr::Feature { phi_g, w, .. } => {
+                let mut pw = Mat::<f64>::zeros(g, w.ncols());
+                matmul(pw.as_mut(), Accum::Replace, phi_g.as_ref(), w.as_ref(), 1.0, Par::Seq);
+                let mut c = Mat::<f64>::zeros(g, g);
+                matmul(c.as_mut(), Accum::Replace, pw.as_ref(), phi_g.transpose(), 1.0, Par::Seq);
+                c
+            }
+        };
+        Ok((0..g * g).map(|i| 0.5 * (m[(i / g, i % g)] + m[(i % g, i / g)])).collect())
+    }
+
+    /// Σ(grid, p) for candidate p.
+    fn cross_col(&self, p: usize) -> Vec<f64> {
+        match &self.repr {
+            Repr::Dense { kernel, vg, vc } => {
+                let b = self.cand.row(p);
+                let vp = vc.col(p);
+                (0..self.g())
+                    .map(|i| {
+                        let v: f64 = vg.col(i).iter().zip(vp.iter()).map(|(a, b)| a * b).sum();
+                        kernel.eval(self.grid.row(i), b, false) - v
+                    })
+                    .collect()
+            }
+            Repr::Feature { phi_g, phi_c, w } => {
+                let u = mat_vec(w, &row(phi_c, p));
+                (0..self.g()).map(|i| dot(&row(phi_g, i), &u)).collect()
+            }
+        }
+    }
+
+    /// Σ(q, p) between candidates.
+    fn cand_cov(&self, q: usize, p: usize) -> f64 {
+        match &self.repr {
+            Repr::Dense { kernel, vc, .. } => {
+                let v: f64 = vc.col(q).iter().zip(vc.col(p).iter()).map(|(a, b)| a * b).sum();
+                kernel.eval(self.cand.row(q), self.cand.row(p), q == p) - v
+            }
+            Repr::Feature { phi_c, w, .. } => dot(&row(phi_c, q), &mat_vec(w, &row(phi_c, p))),
+        }
+    }
+
+    /// m(Σ) of the current posterior (before any added point).
+    pub(crate) fn initial(&self, f: &Functional) -> Result<(f64, Vec<f64>)> {
+        let var = self.grid_var();
+        let m = match f {
+            Functional::Mean { g } => var.iter().sum::<f64>() / *g as f64,
+            Functional::Max => var.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+            Functional::Spectral(s) => s.value_of(self.grid_cov()?, self.g(), self.grid_noise)?,
+        };
+        Ok((m, var))
+    }
+
+    /// The metric after each prefix of `order` (length order.len() + 1) from `start` (the
+    /// [`initial`](Self::initial) state), by the blocked
+    /// update Σ' = Σ − (Σ_gP L⁻ᵀ)(L⁻¹ Σ_Pg), L = chol(Σ_PP + σ²I), grown one column at a time.
+    pub(crate) fn curve(
+        &self,
+        f: &Functional,
+        order: &[usize],
+        start: &(f64, Vec<f64>),
+    ) -> Result<Vec<f64>> {
+        let (mut m, mut var) = start.clone();
+        let g = self.g();
+        let b = f.rows(g);
+        let mut out = vec![f.report(m)];
+        let mut lrows: Vec<Vec<f64>> = Vec::with_capacity(order.len());
+        let mut wcols: Vec<Vec<f64>> = Vec::with_capacity(order.len());
+        let mut buf = Vec::new();
+        for (n, &p) in order.iter().enumerate() {
+            let mut l = vec![0.0; n + 1];
+            for j in 0..n {
+                let mut v = self.cand_cov(order[j], p);
+                for i in 0..j {
+                    v -= lrows[j][i] * l[i];
+                }
+                l[j] = v / lrows[j][j];
+            }
+            let d = self.cand_cov(p, p) + self.noise - l[..n].iter().map(|v| v * v).sum::<f64>();
+            l[n] = if d > 0.0 { d.sqrt() } else { 0.0 };
+            let mut a = vec![0.0; b];
+            f.apply(&self.cross_col(p), &mut a, &mut buf);
+            if l[n] > 0.0 {
+                for j in 0..n {
+                    let c = l[j];
+                    a.iter_mut().zip(&wcols[j]).for_each(|(x, w)| *x -= c * w);
+                }
+                a.iter_mut().for_each(|x| *x /= l[n]);
+            } else {
+                a.iter_mut().for_each(|x| *x = 0.0);
+            }
+            match f {
+                Functional::Max => {
+                    var.iter_mut().zip(&a).for_each(|(v, w)| *v -= w * w);
+                    m = var.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                }
+                _ => m -= a.iter().map(|x| x * x).sum::<f64>(),
+            }
+            out.push(f.report(m));
+            lrows.push(l);
+            wcols.push(a);
+        }
+        Ok(out)
+    }
+
+    /// Greedy selection: at every step the candidate whose rank-1 update lowers m most, until
+    /// `max_points` are chosen or the reported value reaches `target`. Returns the chosen
+    /// indices and the curve (length chosen + 1).
+    pub(crate) fn greedy(
+        &self,
+        f: &Functional,
+        max_points: usize,
+        target: Option<f64>,
+    ) -> Result<(Vec<usize>, Vec<f64>)> {
+        let (g, c) = (self.g(), self.c());
+        let (mut m, mut var) = self.initial(f)?;
+        let mut curve = vec![f.report(m)];
+        let steps = max_points.min(c);
+        if steps == 0 || target.is_some_and(|t| curve[0] <= t) {
+            return Ok((vec![], curve));
+        }
+        let is_max = matches!(f, Functional::Max);
+        let bilinear = !is_max && matches!(self.repr, Repr::Feature { .. });
+        // rep: per candidate its factor column (dense: v_c, growing by one row per step;
+        // features: u_c = W φ_c). store: per candidate Aᵀ Σ_gc (norm form), Q u_c (bilinear
+        // form) or Σ_gc (maxStd).
+        let (rep_len, b) = match &self.repr {
+            Repr::Dense { vc, .. } => (vc.nrows() + steps, if is_max { g } else { f.rows(g) }),
+            Repr::Feature { w, .. } => (w.nrows(), if is_max { g } else { w.nrows() }),
+        };
+        check_dense("the plan's per-candidate state", c, rep_len + b, 1)?;
+        let mut rep = vec![0.0; c * rep_len];
+        let mut store = vec![0.0; c * b];
+        let d0 = self.cand_var();
+        let mut d = d0.clone();
+        let mut nrep = 0;
+        let mut buf = Vec::new();
+        match &self.repr {
+            Repr::Dense { kernel, vg, vc } => {
+                nrep = vc.nrows();
+                for j in 0..c {
+                    rep[j * rep_len..j * rep_len + nrep].copy_from_slice(vc.col_as_slice(j));
+                }
+                check_dense("the grid × candidates covariance", g, c, 1)?;
+                let mut cross = kernel_matrix(kernel.as_ref(), self.grid, self.cand);
+                if nrep > 0 {
+                    matmul(cross.as_mut(), Accum::Add, vg.transpose(), vc.as_ref(), -1.0, Par::Seq);
+                }
+                for j in 0..c {
+                    let out = &mut store[j * b..(j + 1) * b];
+                    if is_max {
+                        out.copy_from_slice(cross.col_as_slice(j));
+                    } else {
+                        f.apply(cross.col_as_slice(j), out, &mut buf);
+                    }
+                }
+            }
+            Repr::Feature { phi_g, phi_c, w } => {
+                let k = w.nrows();
+                // U = Φ_c W (row j = u_jᵀ, W symmetric)
+                let mut u = Mat::<f64>::zeros(c, k);
+                matmul(u.as_mut(), Accum::Replace, phi_c.as_ref(), w.as_ref(), 1.0, Par::Seq);
+                for j in 0..c {
+                    for i in 0..k {
+                        rep[j * rep_len + i] = u[(j, i)];
+                    }
+                }
+                if is_max {
+                    let mut cross = Mat::<f64>::zeros(g, c);
+                    matmul(cross.as_mut(), Accum::Replace, phi_g.as_ref(), u.transpose(), 1.0, Par::Seq);
+                    for j in 0..c {
+                        store[j * b..(j + 1) * b].copy_from_slice(cross.col_as_slice(j));
+                    }
+                } else {
+                    // Q = (AᵀΦ_g)ᵀ(AᵀΦ_g), T = U Q
+                    let rows = f.rows(g);
+                    let mut ma = Mat::<f64>::zeros(rows, k);
+                    let mut col = vec![0.0; g];
+                    let mut out = vec![0.0; rows];
+                    for i in 0..k {
+                        col.iter_mut().enumerate().for_each(|(r, v)| *v = phi_g[(r, i)]);
+                        f.apply(&col, &mut out, &mut buf);
+                        out.iter().enumerate().for_each(|(r, v)| ma[(r, i)] = *v);
+                    }
+                    let mut q = Mat::<f64>::zeros(k, k);
+                    matmul(q.as_mut(), Accum::Replace, ma.transpose(), ma.as_ref(), 1.0, Par::Seq);
+                    let mut t = Mat::<f64>::zeros(c, k);
+                    matmul(t.as_mut(), Accum::Replace, u.as_ref(), q.as_ref(), 1.0, Par::Seq);
+                    for j in 0..c {
+                        for i in 0..k {
+                            store[j * b + i] = t[(j, i)];
+                        }
+                    }
+                }
+            }
+        }
+        let s2 = self.noise;
+        let score = |rep_c: &[f64], store_c: &[f64], dc: f64, var: &[f64]| -> f64 {
+            let den = dc.max(0.0) + s2;
+            if !(den > 0.0) {
+                return f64::NEG_INFINITY;
+            }
+            if is_max {
+                // lower is better: negate the resulting max variance
+                -store_c
+                    .iter()
+                    .zip(var)
+                    .map(|(s, v)| v - s * s / den)
+                    .fold(f64::NEG_INFINITY, f64::max)
+            } else if bilinear {
+                dot(rep_c, store_c) / den
+            } else {
+                store_c.iter().map(|v| v * v).sum::<f64>() / den
+            }
+        };
+        let mut gain: Vec<f64> = (0..c)
+            .map(|j| {
+                score(&rep[j * rep_len..(j + 1) * rep_len], &store[j * b..(j + 1) * b], d[j], &var)
+            })
+            .collect();
+        let mut chosen = vec![false; c];
+        let mut picks = Vec::with_capacity(steps);
+        let mut rstar = vec![0.0; rep_len];
+        let mut sstar = vec![0.0; b];
+        for _ in 0..steps {
+            let Some(cs) = (0..c)
+                .filter(|&j| !chosen[j] && gain[j].is_finite())
+                .max_by(|&a, &b| gain[a].total_cmp(&gain[b]))
+            else {
+                break;
+            };
+            let delta = d[cs].max(0.0) + s2;
+            if !(delta > 0.0) {
+                break;
+            }
+            chosen[cs] = true;
+            picks.push(cs);
+            rstar.copy_from_slice(&rep[cs * rep_len..(cs + 1) * rep_len]);
+            sstar.copy_from_slice(&store[cs * b..(cs + 1) * b]);
+            if is_max {
+                var.iter_mut().zip(&sstar).for_each(|(v, s)| *v -= s * s / delta);
+                m = var.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            } else {
+                m -= gain[cs];
+            }
+            curve.push(f.report(m));
+            let phistar = match &self.repr {
+                Repr::Feature { phi_c, .. } => row(phi_c, cs),
+                Repr::Dense { .. } => vec![],
+            };
+            let sq = delta.sqrt();
+            for j in 0..c {
+                let rep_c = &mut rep[j * rep_len..(j + 1) * rep_len];
+                let s = match &self.repr {
+                    Repr::Dense { kernel, .. } => {
+                        let v = dot(&rstar[..nrep], &rep_c[..nrep]);
+                        let s = kernel.eval(self.cand.row(cs), self.cand.row(j), j == cs) - v;
+                        rep_c[nrep] = s / sq;
+                        s
+                    }
+                    Repr::Feature { .. } => {
+                        let s = dot(&phistar, rep_c);
+                        let t = s / delta;
+                        rep_c.iter_mut().zip(&rstar).for_each(|(x, r)| *x -= r * t);
+                        s
+                    }
+                };
+                d[j] -= s * s / delta;
+                let t = s / delta;
+                let store_c = &mut store[j * b..(j + 1) * b];
+                store_c.iter_mut().zip(&sstar).for_each(|(x, r)| *x -= r * t);
+                gain[j] = if chosen[j] { f64::NEG_INFINITY } else { score(rep_c, store_c, d[j], &var) };
+            }
+            if matches!(self.repr, Repr::Dense { .. }) {
+                nrep += 1;
+            }
+            if target.is_some_and(|t| f.report(m) <= t) {
+                break;
+            }
+        }
+        Ok((picks, curve))
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn row(m: &Mat<f64>, i: usize) -> Vec<f64> {
+    (0..m.ncols()).map(|j| m[(i, j)]).collect()
+}
+
+fn mat_vec(m: &Mat<f64>, v: &[f64]) -> Vec<f64> {
+    (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)] * v[j]).sum()).collect()
+}
+
+/// diag(Φ W Φᵀ).
+fn quad_rows(phi: &Mat<f64>, w: &Mat<f64>) -> Vec<f64> {
+    let mut pw = Mat::<f64>::zeros(phi.nrows(), w.ncols());
+    matmul(pw.as_mut(), Accum::Replace, phi.as_ref(), w.as_ref(), 1.0, Par::Seq);
+    (0..phi.nrows()).map(|i| (0..w.ncols()).map(|j| pw[(i, j)] * phi[(i, j)]).sum()).collect()
+}

@@ -1,0 +1,505 @@
+//! Measurement planning (crate::plan): greedy rank-1 choices against exhaustive refits, the
+//! strategies on thesis Case 3 (§3.3.3), spectral planning, the feature-space (Fourier) form
+//! against the dense form, plans from a fitted model, and typed errors.
+
+#[cfg(target_arch = "wasm32")]
+use wasm_bindgen_test::wasm_bindgen_test as test;
+mod common;
+
+use cascal::gp::{FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
+use cascal::kernels::{kernel_matrix, kernel_matrix_symmetric, parse_kernel, Kernel};
+use cascal::linalg::{Cholesky, JitterPolicy};
+use cascal::plan::{plan_calibration, PlanRequest, PlanResult};
+use cascal::spectra::{uncertainty_psd, Covariance, Method, UncertaintyOptions};
+use cascal::Points;
+use common::{assert_close, lcg};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Par};
+use serde_json::{json, Value};
+use std::f64::consts::PI;
+
+fn plan(v: Value) -> PlanResult {
+    plan_calibration(&PlanRequest::from_json(&v).unwrap()).unwrap()
+}
+
+fn plan_err(v: Value) -> String {
+    match PlanRequest::from_json(&v).and_then(|r| plan_calibration(&r)) {
+        Ok(_) => panic!("expected an error for {v}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn rows(p: &Points) -> Vec<Vec<f64>> {
+    (0..p.len()).map(|i| p.row(i).to_vec()).collect()
+}
+
+/// Latent posterior covariance on `grid` after `design` (noise σ² each), by a direct
+/// Cholesky of the whole design: the reference the rank-1 updates must reproduce.
+fn refit_cov(kernel: &dyn Kernel, s2: f64, design: &[Vec<f64>], grid: &Points) -> Vec<f64> {
+    let g = grid.len();
+    let mut k = kernel_matrix_symmetric(kernel, grid);
+    if !design.is_empty() {
+        let d = Points::from_rows(design, "design").unwrap();
+        let mut kdd = kernel_matrix_symmetric(kernel, &d);
+        for i in 0..d.len() {
+            kdd[(i, i)] += s2;
+        }
+        let chol = Cholesky::new(
+            kdd.as_ref(),
+            JitterPolicy { initial_relative: 1e-300, growth: 10.0, max_relative: 1e-300 },
+            "refit",
+        )
+        .unwrap();
+        let mut v = kernel_matrix(kernel, &d, grid);
+        chol.solve_lower_in_place(&mut v);
+        matmul(k.as_mut(), Accum::Add, v.transpose(), v.as_ref(), -1.0, Par::Seq);
+    }
+    (0..g * g).map(|i| 0.5 * (k[(i / g, i % g)] + k[(i % g, i / g)])).collect()
+}
+
+#[derive(Clone, Copy)]
+enum M {
+    Rms,
+    Max,
+    Total(f64),
+    Band(f64, f64, f64),
+}
+
+fn metric_of(cov: &[f64], g: usize, s2: f64, m: M) -> f64 {
+    let diag = (0..g).map(|i| cov[i * g + i]);
+    match m {
+        M::Rms => (diag.sum::<f64>() / g as f64).sqrt(),
+        M::Max => diag.fold(f64::NEG_INFINITY, f64::max).sqrt(),
+        M::Total(dx) | M::Band(dx, ..) => {
+            let mut data = cov.to_vec();
+            for i in 0..g {
+                data[i * g + i] += s2;
+            }
+            let c = Covariance { m: g, data, noise_variance: s2 };
+            let p = uncertainty_psd(&c, &UncertaintyOptions::new(dx, Method::Exact)).unwrap();
+            match m {
+                M::Band(_, a, b) => {
+                    let df = p.freq[1] - p.freq[0];
+                    p.freq
+                        .iter()
+                        .zip(&p.psd)
+                        .filter(|(f, _)| **f >= a && **f <= b)
+                        .map(|(_, s)| s * df)
+                        .sum()
+                }
+                _ => p.total_power,
+            }
+        }
+    }
+}
+
+fn metric_json(m: M, grid: Option<&Points>) -> Value {
+    let mut v = match m {
+        M::Rms => json!({"type": "rmsStd"}),
+        M::Max => json!({"type": "maxStd"}),
+        M::Total(_) => json!({"type": "totalPower"}),
+        M::Band(_, a, b) => json!({"type": "bandPower", "band": [a, b]}),
+    };
+    if let Some(g) = grid {
+        v["grid"] = json!(rows(g));
+        if g.dims() > 1 {
+            if let M::Total(dx) | M::Band(dx, ..) = m {
+                v["dx"] = json!(dx);
+            }
+        }
+    }
+    v
+}
+
+/// Greedy's first two choices are the exhaustive best by refit, and its curve equals the
+/// refit values of its own design to 1e-10.
+fn check_greedy_against_refit(
+    kernel: Value,
+    s2: f64,
+    existing: &[Vec<f64>],
+    cand: &Points,
+    grid: Option<&Points>,
+    m: M,
+    what: &str,
+) {
+    let k = parse_kernel(&kernel).unwrap();
+    let noise = json!({"type": "gaussian", "variance": s2, "fixed": true});
+    let r = plan(json!({"kernel": kernel, "noise": noise, "existing": existing,
+        "candidates": rows(cand), "metric": metric_json(m, grid), "maxPoints": 3, "engine": "dense"}));
+    assert_eq!(r.indices.len(), 3, "{what}");
+    assert_eq!(r.metric.len(), 4, "{what}");
+    let gp = grid.unwrap_or(cand);
+    let g = gp.len();
+    let mut design: Vec<Vec<f64>> = existing.to_vec();
+    let value = |d: &[Vec<f64>]| metric_of(&refit_cov(k.as_ref(), s2, d, gp), g, s2, m);
+    assert_close(r.metric[0], value(&design), 1e-10, 0.0, &format!("{what}: metric[0]"));
+    for step in 0..2 {
+        let mut best = (usize::MAX, f64::INFINITY);
+        for c in 0..cand.len() {
+            if r.indices[..step].contains(&c) {
+                continue;
+            }
+            let mut d = design.clone();
+            d.push(cand.row(c).to_vec());
+            let v = value(&d);
+            if v < best.1 {
+                best = (c, v);
+            }
+        }
+        let pick = r.indices[step];
+        design.push(cand.row(pick).to_vec());
+        let refit = value(&design);
+        assert_close(r.metric[step + 1], refit, 1e-10, 0.0, &format!("{what}: metric[{}]", step + 1));
+        // the pick is the exhaustive argmin (or ties with it to rounding)
+        assert!(
+            pick == best.0 || (refit - best.1).abs() <= 1e-12 * best.1.abs(),
+            "{what}: step {step} picked {pick} ({refit:e}), exhaustive best {} ({:e})",
+            best.0,
+            best.1
+        );
+    }
+    design.push(cand.row(r.indices[2]).to_vec());
+    assert_close(r.metric[3], value(&design), 1e-10, 0.0, &format!("{what}: metric[3]"));
+}
+
+fn line(n: usize, a: f64, b: f64) -> Points {
+    Points::from_column((0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect(), "x")
+        .unwrap()
+}
+
+#[test]
+fn greedy_is_the_exhaustive_best_in_1d() {
+    let kernel = json!({"type": "se", "variance": 1.0, "lengthscale": 0.08});
+    let cand = line(48, 0.0, 1.0);
+    let dx = 1.0 / 47.0;
+    let existing = vec![vec![0.11], vec![0.17], vec![0.62]];
+    for m in [M::Rms, M::Max, M::Total(dx), M::Band(dx, 2.0, 6.0)] {
+        let what = match m {
+            M::Rms => "1-D rmsStd",
+            M::Max => "1-D maxStd",
+            M::Total(_) => "1-D totalPower",
+            M::Band(..) => "1-D bandPower",
+        };
+        check_greedy_against_refit(kernel.clone(), 1e-4, &existing, &cand, None, m, what);
+    }
+    // a separate evaluation grid, finer than the candidates
+    let grid = line(101, 0.0, 1.0);
+    check_greedy_against_refit(kernel, 1e-4, &existing, &cand, Some(&grid), M::Total(0.01), "1-D grid");
+}
+
+fn orientation_grid(side: usize) -> Points {
+    let step = 2.0 * PI / side as f64;
+    let mut rows = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            rows.push(vec![i as f64 * step, j as f64 * step]);
+        }
+    }
+    Points::from_rows(&rows, "grid").unwrap()
+}
+
+fn ptb_kernel() -> Value {
+    json!({"type": "periodic", "dims": [0, 1], "period": 2.0 * PI, "lengthscale": [1.2, 0.9], "variance": 1e-4, "fixed": ["period"]})
+}
+
+#[test]
+fn greedy_is_the_exhaustive_best_in_2d() {
+    let cand = orientation_grid(7);
+    let existing = vec![vec![0.3, 0.2], vec![1.0, 4.1], vec![3.9, 2.2], vec![5.0, 5.5]];
+    // the spectral metrics along a path through the orientations (θ_z = t, θ_x = 2t)
+    let n = 40;
+    let dt = 2.0 * PI / n as f64;
+    let path = Points::from_rows(
+        &(0..n).map(|i| vec![i as f64 * dt, (2.0 * i as f64 * dt) % (2.0 * PI)]).collect::<Vec<_>>(),
+        "path",
+    )
+    .unwrap();
+    for (m, grid, what) in [
+        (M::Rms, None, "2-D rmsStd"),
+        (M::Max, None, "2-D maxStd"),
+        (M::Total(dt), Some(&path), "2-D totalPower"),
+        (M::Band(dt, 0.0, 0.5), Some(&path), "2-D bandPower"),
+    ] {
+        check_greedy_against_refit(ptb_kernel(), 1e-6, &existing, &cand, grid, m, what);
+    }
+}
+
+#[test]
+fn feature_space_plan_equals_the_dense_plan() {
+    let cand = orientation_grid(12);
+    let existing = json!([[0.3, 0.2], [1.0, 4.1], [3.9, 2.2], [5.0, 5.5], [2.0, 2.0]]);
+    let n = 48;
+    let dt = 2.0 * PI / n as f64;
+    let path: Vec<Vec<f64>> = (0..n).map(|i| vec![i as f64 * dt, 1.0 + 0.5 * (i as f64 * dt).sin()]).collect();
+    for metric in [
+        json!({"type": "rmsStd"}),
+        json!({"type": "maxStd"}),
+        json!({"type": "totalPower", "grid": path, "dx": dt}),
+        json!({"type": "bandPower", "grid": path, "dx": dt, "band": [0.0, 0.4]}),
+    ] {
+        let base = json!({"kernel": ptb_kernel(), "noise": {"type": "gaussian", "variance": 1e-6, "fixed": true},
+            "existing": existing, "candidates": rows(&cand), "metric": metric, "maxPoints": 8});
+        let mut d = base.clone();
+        d["engine"] = json!("dense");
+        let mut f = base.clone();
+        f["engine"] = json!("fourier");
+        let (d, f) = (plan(d), plan(f));
+        assert_eq!(d.engine, "dense");
+        assert_eq!(f.engine, "fourier");
+        assert!(f.features.unwrap() > 0);
+        assert_eq!(d.indices, f.indices, "{metric}: same picks");
+        for (k, (a, b)) in d.metric.iter().zip(&f.metric).enumerate() {
+            assert_close(*a, *b, 1e-8, 0.0, &format!("{metric}: metric[{k}] dense vs fourier"));
+        }
+    }
+    // auto takes the feature form here: fewer basis columns than 144 candidates? report it
+    let auto = plan(json!({"kernel": ptb_kernel(), "noise": {"type": "gaussian", "variance": 1e-6, "fixed": true},
+        "existing": existing, "candidates": rows(&orientation_grid(30)), "metric": {"type": "rmsStd"}, "maxPoints": 2}));
+    assert_eq!(auto.engine, "fourier", "auto picks the feature form for 900 candidates");
+}
+
+// ---------------------------------------------------------------- thesis Case 3 (§3.3.3)
+
+const SF2: f64 = 1e-4;
+const ELL: f64 = 5e-2;
+const SN2: f64 = 1e-8;
+const MG: usize = 1000;
+const DX: f64 = 1e-3;
+
+fn case3_kernel() -> Value {
+    json!({"type": "se", "variance": SF2, "lengthscale": ELL})
+}
+
+fn case3_grid() -> Points {
+    Points::from_column((0..MG).map(|k| k as f64 * DX).collect(), "grid").unwrap()
+}
+
+fn case3_request(existing: &[f64], metric: Value, max_points: usize, strategy: &str) -> Value {
+    let g = case3_grid();
+    let mut v = json!({"kernel": case3_kernel(), "noise": {"type": "gaussian", "variance": SN2, "fixed": true},
+        "candidates": g.data(), "metric": metric, "maxPoints": max_points, "strategy": strategy});
+    if !existing.is_empty() {
+        v["existing"] = json!(existing);
+    }
+    v
+}
+
+fn case3_model(x: Vec<f64>) -> GpModel {
+    let y = vec![0.0; x.len()];
+    let noise = Noise {
+        fixed: FixedNoise::None,
+        learned: Some(LearnedNoise { variance: SN2, bounds: (1e-12, 1.0), fixed: true }),
+    };
+    GpModel::fit(
+        Points::from_column(x, "x").unwrap(),
+        y,
+        parse_kernel(&case3_kernel()).unwrap(),
+        Mean::Zero,
+        noise,
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap()
+}
+
+/// P_t of the noisy uncertainty on the Case 3 grid for a design, as tests/spectra.rs computes
+/// it (Covariance::from_model with σn²I, exact PSD).
+fn case3_pt(x: Vec<f64>) -> f64 {
+    let c = Covariance::from_model(&case3_model(x), &case3_grid(), true).unwrap();
+    uncertainty_psd(&c, &UncertaintyOptions::new(DX, Method::Exact)).unwrap().total_power
+}
+
+#[test]
+fn case3_total_power_table_by_equidistant_and_random_plans() {
+    let g = case3_grid();
+    let eq = plan(case3_request(&[], json!({"type": "totalPower"}), 100, "equidistant"));
+    assert_eq!(eq.metric.len(), 101);
+    assert_close(eq.metric[0], SF2 + SN2, 1e-9, 0.0, "P_t at N = 0 (prior + noise)");
+    let mut prev = eq.metric[0];
+    for n in [10usize, 20, 50, 100] {
+        // the N-point equidistant design: linspace over the grid span, nearest grid points
+        let x: Vec<f64> = (0..n).map(|i| g.row(((i as f64 / (n - 1) as f64) * 999.0).round() as usize)[0]).collect();
+        assert_close(eq.metric[n], case3_pt(x), 1e-9, 0.0, &format!("equidistant P_t at N = {n}"));
+        assert!(eq.metric[n] < prev && eq.metric[n] > SN2 && eq.metric[n] < SF2, "σn² < P_t < σ_f², falling");
+        prev = eq.metric[n];
+    }
+    assert_eq!(eq.indices.len(), 100);
+    assert!(eq.metric[100] < 3.0 * SN2, "P_t approaches σn² by N = 100: {}", eq.metric[100]);
+    // random designs: the curve follows the drawing order, checked against refits; the mean
+    // over seeds is above the equidistant P_t at every N of the table (thesis Fig. 3.10)
+    let seeds = 20;
+    let mut mean = vec![0.0; 4];
+    for seed in 0..seeds {
+        let mut req = case3_request(&[], json!({"type": "totalPower"}), 100, "random");
+        req["seed"] = json!(seed);
+        let r = plan(req);
+        assert_eq!(r.metric.len(), 101);
+        for (k, n) in [10usize, 20, 50, 100].into_iter().enumerate() {
+            if seed < 2 {
+                let x: Vec<f64> = r.indices[..n].iter().map(|&i| g.row(i)[0]).collect();
+                assert_close(r.metric[n], case3_pt(x), 1e-9, 0.0, &format!("random P_t at N = {n}"));
+            }
+            mean[k] += r.metric[n] / seeds as f64;
+        }
+    }
+    for (k, n) in [10usize, 20, 50, 100].into_iter().enumerate() {
+        println!("N = {n}: P_t equidistant {:.4e}, random (mean of {seeds}) {:.4e}", eq.metric[n], mean[k]);
+        assert!(eq.metric[n] < mean[k], "equidistant {} < random {} at N = {n}", eq.metric[n], mean[k]);
+    }
+}
+
+#[test]
+fn case3_greedy_beats_equidistant_beats_random_for_rms_std() {
+    // a clustered existing design: five points in [0.05, 0.15]
+    let existing = [0.05, 0.07, 0.1, 0.12, 0.15];
+    let n = 20;
+    let metric = json!({"type": "rmsStd"});
+    let greedy = plan(case3_request(&existing, metric.clone(), n, "greedy"));
+    let eq = plan(case3_request(&existing, metric.clone(), n, "equidistant"));
+    let mut random = vec![0.0; n + 1];
+    let seeds = 24;
+    for seed in 0..seeds {
+        let mut req = case3_request(&existing, metric.clone(), n, "random");
+        req["seed"] = json!(seed);
+        let r = plan(req);
+        for k in 0..=n {
+            random[k] += r.metric[k] / seeds as f64;
+        }
+    }
+    assert_close(greedy.metric[0], eq.metric[0], 1e-12, 0.0, "same start");
+    for k in 1..=n {
+        println!("N = {k}: rmsStd greedy {:.4e}, equidistant {:.4e}, random {:.4e}", greedy.metric[k], eq.metric[k], random[k]);
+        assert!(greedy.metric[k] <= eq.metric[k], "greedy ≤ equidistant at N = {k}");
+    }
+    // with few points the linspace design spends its end points next to the cluster and at
+    // the edge; from N = 12 on it is below the random mean
+    for k in [12, 16, 20] {
+        assert!(eq.metric[k] < random[k], "equidistant < random mean at N = {k}");
+    }
+    // greedy's curve is the refit value of its design
+    let k = parse_kernel(&case3_kernel()).unwrap();
+    let mut d: Vec<Vec<f64>> = existing.iter().map(|v| vec![*v]).collect();
+    d.extend(rows(&greedy.points));
+    let refit = metric_of(&refit_cov(k.as_ref(), SN2, &d, &case3_grid()), MG, SN2, M::Rms);
+    assert_close(greedy.metric[n], refit, 1e-8, 0.0, "greedy rmsStd after 20 points vs refit");
+}
+
+#[test]
+fn band_power_planning_lowers_the_band_more_than_total_power_planning() {
+    let band = [0.0, 4.0];
+    let n = 6;
+    let existing = [0.3, 0.32];
+    let by_band = plan(case3_request(&existing, json!({"type": "bandPower", "band": band}), n, "greedy"));
+    let by_total = plan(case3_request(&existing, json!({"type": "totalPower"}), n, "greedy"));
+    let k = parse_kernel(&case3_kernel()).unwrap();
+    let band_of = |r: &PlanResult| {
+        let mut d: Vec<Vec<f64>> = existing.iter().map(|v| vec![*v]).collect();
+        d.extend(rows(&r.points));
+        metric_of(&refit_cov(k.as_ref(), SN2, &d, &case3_grid()), MG, SN2, M::Band(DX, band[0], band[1]))
+    };
+    let (a, b) = (band_of(&by_band), band_of(&by_total));
+    assert_close(a, by_band.metric[n], 1e-9, 0.0, "bandPower curve vs refit");
+    println!("in-band power after {n} points: bandPower plan {a:.4e}, totalPower plan {b:.4e}");
+    assert!(a < b, "bandPower plan {a} < totalPower plan {b} in band");
+}
+
+#[test]
+fn a_target_stops_the_plan_and_reports_n() {
+    let r = plan(json!({"kernel": {"type": "se", "variance": 1.0, "lengthscale": 0.1},
+        "noise": {"type": "gaussian", "variance": 1e-4, "fixed": true},
+        "candidates": line(60, 0.0, 1.0).data(), "metric": {"type": "maxStd"}, "target": 0.2, "maxPoints": 40}));
+    let n = r.n.expect("reached");
+    assert!(r.reached);
+    assert_eq!(r.indices.len(), n);
+    assert_eq!(r.metric.len(), n + 1);
+    assert!(r.metric[n] <= 0.2 && r.metric[n - 1] > 0.2);
+    assert!(r.hyperparameters_fixed && r.note.contains("fixed"));
+    let j = r.to_json();
+    assert_eq!(j["metricType"], "maxStd");
+    assert_eq!(j["strategy"], "greedy");
+    assert_eq!(j["points"].as_array().unwrap().len(), n);
+    assert_eq!(j["hyperparametersFixed"], true);
+    // unreachable target: all points, reached false, n null
+    let r = plan(json!({"kernel": {"type": "se", "variance": 1.0, "lengthscale": 0.1},
+        "noise": {"type": "gaussian", "variance": 1e-4, "fixed": true},
+        "candidates": line(20, 0.0, 1.0).data(), "metric": {"type": "rmsStd"}, "target": 1e-9, "maxPoints": 5}));
+    assert!(!r.reached && r.n.is_none() && r.indices.len() == 5);
+}
+
+#[test]
+fn plan_from_a_fitted_model_equals_the_spec_plan() {
+    let x: Vec<f64> = lcg(7, 6).into_iter().map(|v| 0.4 * v).collect();
+    let y: Vec<f64> = x.iter().map(|v| (7.0 * v).sin()).collect();
+    let model = GpModel::fit(
+        Points::from_column(x.clone(), "x").unwrap(),
+        y,
+        parse_kernel(&json!({"type": "matern52", "variance": 0.5, "lengthscale": 0.15})).unwrap(),
+        Mean::Zero,
+        Noise::gaussian(1e-3),
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap();
+    let request = json!({"candidates": line(50, 0.0, 1.0).data(), "metric": {"type": "totalPower"}, "maxPoints": 5});
+    let a = plan_calibration(&PlanRequest::from_model_json(&model, &request).unwrap()).unwrap();
+    let mut spec = request.clone();
+    spec["kernel"] = model.kernel().to_spec();
+    spec["noise"] = json!({"type": "gaussian", "variance": 1e-3, "fixed": true});
+    spec["existing"] = json!(x);
+    let b = plan(spec);
+    assert_eq!(a.indices, b.indices);
+    for (u, v) in a.metric.iter().zip(&b.metric) {
+        assert_close(*u, *v, 1e-10, 0.0, "model vs spec");
+    }
+    assert_close(a.noise_variance, 1e-3, 1e-12, 0.0, "σ² of added points");
+    // prior fields are refused on a model plan
+    let mut bad = request.clone();
+    bad["kernel"] = json!({"type": "se"});
+    let e = PlanRequest::from_model_json(&model, &bad).unwrap_err();
+    assert_eq!(e.field_path(), "kernel");
+}
+
+#[test]
+fn bad_input_names_the_field() {
+    let ok = || {
+        json!({"kernel": {"type": "se", "variance": 1.0, "lengthscale": 0.1},
+            "noise": {"type": "gaussian", "variance": 1e-4, "fixed": true},
+            "candidates": [0.0, 0.25, 0.5, 0.75, 1.0], "metric": {"type": "totalPower"}, "maxPoints": 2})
+    };
+    plan(ok());
+    let cases: Vec<(Box<dyn Fn(&mut Value)>, &str)> = vec![
+        (Box::new(|v| { v.as_object_mut().unwrap().remove("candidates"); }), "candidates"),
+        (Box::new(|v| v["candidates"] = json!([0.0, null, 1.0])), "candidates[1]"),
+        (Box::new(|v| v["candidates"] = json!([0.0, f64::NAN])), "candidates[1]"),
+        (Box::new(|v| v["candidates"] = json!([])), "candidates"),
+        (Box::new(|v| v["maxPoints"] = json!(0)), "maxPoints"),
+        (Box::new(|v| v["maxPoints"] = json!(1.5)), "maxPoints"),
+        (Box::new(|v| { v.as_object_mut().unwrap().remove("maxPoints"); }), "maxPoints"),
+        (Box::new(|v| v["metric"] = json!({"type": "bandPower", "band": [3.0, 1.0]})), "metric.band"),
+        (Box::new(|v| v["metric"] = json!({"type": "bandPower"})), "metric.band"),
+        (Box::new(|v| v["metric"] = json!({"type": "bandPower", "band": [100.0, 200.0]})), "metric.band"),
+        (Box::new(|v| v["metric"] = json!({"type": "rmsStd", "band": [0.0, 1.0]})), "metric.band"),
+        (Box::new(|v| v["metric"] = json!({"type": "variance"})), "metric.type"),
+        (Box::new(|v| v["metric"] = json!({"type": "totalPower", "method": "montecarlo"})), "metric.method"),
+        (Box::new(|v| v["metric"] = json!({"type": "totalPower", "window": "blackman-x"})), "metric.window"),
+        (Box::new(|v| v["metric"] = json!({"type": "rmsStd", "dx": 0.1})), "metric.dx"),
+        (Box::new(|v| v["candidates"] = json!([0.0, 0.3, 0.4, 1.0])), "candidates[1]"),
+        (Box::new(|v| v["metric"] = json!({"type": "totalPower", "grid": [[0.0, 1.0], [0.5, 1.0]]})), "metric.grid"),
+        (Box::new(|v| v["strategy"] = json!("best")), "strategy"),
+        (Box::new(|v| v["seed"] = json!(3)), "seed"),
+        (Box::new(|v| v["target"] = json!(-1.0)), "target"),
+        (Box::new(|v| v["engine"] = json!("fourier")), "engine"),
+        (Box::new(|v| v["existing"] = json!([[0.1, 0.2]])), "candidates"),
+        (Box::new(|v| v["existingTargets"] = json!([1.0])), "existingTargets"),
+        (Box::new(|v| v["candidate"] = json!([1.0])), "candidate"),
+        (Box::new(|v| v["kernel"] = json!({"type": "se", "lengthscale": -1.0})), "kernel.lengthscale"),
+    ];
+    for (edit, field) in cases {
+        let mut v = ok();
+        edit(&mut v);
+        let msg = plan_err(v.clone());
+        assert!(msg.starts_with(field), "{v}: expected an error on {field}, got {msg}");
+    }
+    // 2-D candidates with a spectral metric need a path spacing
+    let msg = plan_err(json!({"kernel": ptb_kernel(), "noise": {"type": "gaussian", "variance": 1e-6, "fixed": true},
+        "candidates": rows(&orientation_grid(4)), "metric": {"type": "totalPower"}, "maxPoints": 2}));
+    assert!(msg.starts_with("candidates"), "{msg}");
+}
