@@ -149,7 +149,13 @@ fn check_greedy_against_refit(
         let pick = r.indices[step];
         design.push(cand.row(pick).to_vec());
         let refit = value(&design);
-        assert_close(r.metric[step + 1], refit, 1e-10, 0.0, &format!("{what}: metric[{}]", step + 1));
+        assert_close(
+            r.metric[step + 1],
+            refit,
+            1e-10,
+            0.0,
+            &format!("{what}: metric[{}]", step + 1),
+        );
         // the pick is the exhaustive argmin (or ties with it to rounding)
         assert!(
             pick == best.0 || (refit - best.1).abs() <= 1e-12 * best.1.abs(),
@@ -184,7 +190,15 @@ fn greedy_is_the_exhaustive_best_in_1d() {
     }
     // a separate evaluation grid, finer than the candidates
     let grid = line(101, 0.0, 1.0);
-    check_greedy_against_refit(kernel, 1e-4, &existing, &cand, Some(&grid), M::Total(0.01), "1-D grid");
+    check_greedy_against_refit(
+        kernel,
+        1e-4,
+        &existing,
+        &cand,
+        Some(&grid),
+        M::Total(0.01),
+        "1-D grid",
+    );
 }
 
 fn orientation_grid(side: usize) -> Points {
@@ -210,7 +224,9 @@ fn greedy_is_the_exhaustive_best_in_2d() {
     let n = 40;
     let dt = 2.0 * PI / n as f64;
     let path = Points::from_rows(
-        &(0..n).map(|i| vec![i as f64 * dt, (2.0 * i as f64 * dt) % (2.0 * PI)]).collect::<Vec<_>>(),
+        &(0..n)
+            .map(|i| vec![i as f64 * dt, (2.0 * i as f64 * dt) % (2.0 * PI)])
+            .collect::<Vec<_>>(),
         "path",
     )
     .unwrap();
@@ -230,7 +246,8 @@ fn feature_space_plan_equals_the_dense_plan() {
     let existing = json!([[0.3, 0.2], [1.0, 4.1], [3.9, 2.2], [5.0, 5.5], [2.0, 2.0]]);
     let n = 48;
     let dt = 2.0 * PI / n as f64;
-    let path: Vec<Vec<f64>> = (0..n).map(|i| vec![i as f64 * dt, 1.0 + 0.5 * (i as f64 * dt).sin()]).collect();
+    let path: Vec<Vec<f64>> =
+        (0..n).map(|i| vec![i as f64 * dt, 1.0 + 0.5 * (i as f64 * dt).sin()]).collect();
     for metric in [
         json!({"type": "rmsStd"}),
         json!({"type": "maxStd"}),
@@ -253,8 +270,10 @@ fn feature_space_plan_equals_the_dense_plan() {
         }
     }
     // auto takes the feature form here: fewer basis columns than 144 candidates? report it
-    let auto = plan(json!({"kernel": ptb_kernel(), "noise": {"type": "gaussian", "variance": 1e-6, "fixed": true},
-        "existing": existing, "candidates": rows(&orientation_grid(30)), "metric": {"type": "rmsStd"}, "maxPoints": 2}));
+    let auto = plan(
+        json!({"kernel": ptb_kernel(), "noise": {"type": "gaussian", "variance": 1e-6, "fixed": true},
+        "existing": existing, "candidates": rows(&orientation_grid(30)), "metric": {"type": "rmsStd"}, "maxPoints": 2}),
+    );
     assert_eq!(auto.engine, "fourier", "auto picks the feature form for 900 candidates");
 }
 
@@ -317,9 +336,14 @@ fn case3_total_power_table_by_equidistant_and_random_plans() {
     let mut prev = eq.metric[0];
     for n in [10usize, 20, 50, 100] {
         // the N-point equidistant design: linspace over the grid span, nearest grid points
-        let x: Vec<f64> = (0..n).map(|i| g.row(((i as f64 / (n - 1) as f64) * 999.0).round() as usize)[0]).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|i| g.row(((i as f64 / (n - 1) as f64) * 999.0).round() as usize)[0])
+            .collect();
         assert_close(eq.metric[n], case3_pt(x), 1e-9, 0.0, &format!("equidistant P_t at N = {n}"));
-        assert!(eq.metric[n] < prev && eq.metric[n] > SN2 && eq.metric[n] < SF2, "σn² < P_t < σ_f², falling");
+        assert!(
+            eq.metric[n] < prev && eq.metric[n] > SN2 && eq.metric[n] < SF2,
+            "σn² < P_t < σ_f², falling"
+        );
         prev = eq.metric[n];
     }
     assert_eq!(eq.indices.len(), 100);
@@ -336,14 +360,28 @@ fn case3_total_power_table_by_equidistant_and_random_plans() {
         for (k, n) in [10usize, 20, 50, 100].into_iter().enumerate() {
             if seed < 2 {
                 let x: Vec<f64> = r.indices[..n].iter().map(|&i| g.row(i)[0]).collect();
-                assert_close(r.metric[n], case3_pt(x), 1e-9, 0.0, &format!("random P_t at N = {n}"));
+                assert_close(
+                    r.metric[n],
+                    case3_pt(x),
+                    1e-9,
+                    0.0,
+                    &format!("random P_t at N = {n}"),
+                );
             }
             mean[k] += r.metric[n] / seeds as f64;
         }
     }
     for (k, n) in [10usize, 20, 50, 100].into_iter().enumerate() {
-        println!("N = {n}: P_t equidistant {:.4e}, random (mean of {seeds}) {:.4e}", eq.metric[n], mean[k]);
-        assert!(eq.metric[n] < mean[k], "equidistant {} < random {} at N = {n}", eq.metric[n], mean[k]);
+        println!(
+            "N = {n}: P_t equidistant {:.4e}, random (mean of {seeds}) {:.4e}",
+            eq.metric[n], mean[k]
+        );
+        assert!(
+            eq.metric[n] < mean[k],
+            "equidistant {} < random {} at N = {n}",
+            eq.metric[n],
+            mean[k]
+        );
     }
 }
 
@@ -367,7 +405,10 @@ fn case3_greedy_beats_equidistant_beats_random_for_rms_std() {
     }
     assert_close(greedy.metric[0], eq.metric[0], 1e-12, 0.0, "same start");
     for k in 1..=n {
-        println!("N = {k}: rmsStd greedy {:.4e}, equidistant {:.4e}, random {:.4e}", greedy.metric[k], eq.metric[k], random[k]);
+        println!(
+            "N = {k}: rmsStd greedy {:.4e}, equidistant {:.4e}, random {:.4e}",
+            greedy.metric[k], eq.metric[k], random[k]
+        );
         assert!(greedy.metric[k] <= eq.metric[k], "greedy ≤ equidistant at N = {k}");
     }
     // with few points the linspace design spends its end points next to the cluster and at
@@ -388,13 +429,19 @@ fn band_power_planning_lowers_the_band_more_than_total_power_planning() {
     let band = [0.0, 4.0];
     let n = 6;
     let existing = [0.3, 0.32];
-    let by_band = plan(case3_request(&existing, json!({"type": "bandPower", "band": band}), n, "greedy"));
+    let by_band =
+        plan(case3_request(&existing, json!({"type": "bandPower", "band": band}), n, "greedy"));
     let by_total = plan(case3_request(&existing, json!({"type": "totalPower"}), n, "greedy"));
     let k = parse_kernel(&case3_kernel()).unwrap();
     let band_of = |r: &PlanResult| {
         let mut d: Vec<Vec<f64>> = existing.iter().map(|v| vec![*v]).collect();
         d.extend(rows(&r.points));
-        metric_of(&refit_cov(k.as_ref(), SN2, &d, &case3_grid()), MG, SN2, M::Band(DX, band[0], band[1]))
+        metric_of(
+            &refit_cov(k.as_ref(), SN2, &d, &case3_grid()),
+            MG,
+            SN2,
+            M::Band(DX, band[0], band[1]),
+        )
     };
     let (a, b) = (band_of(&by_band), band_of(&by_total));
     assert_close(a, by_band.metric[n], 1e-9, 0.0, "bandPower curve vs refit");
@@ -466,23 +513,50 @@ fn bad_input_names_the_field() {
     };
     plan(ok());
     let cases: Vec<(Box<dyn Fn(&mut Value)>, &str)> = vec![
-        (Box::new(|v| { v.as_object_mut().unwrap().remove("candidates"); }), "candidates"),
+        (
+            Box::new(|v| {
+                v.as_object_mut().unwrap().remove("candidates");
+            }),
+            "candidates",
+        ),
         (Box::new(|v| v["candidates"] = json!([0.0, null, 1.0])), "candidates[1]"),
         (Box::new(|v| v["candidates"] = json!([0.0, f64::NAN])), "candidates[1]"),
         (Box::new(|v| v["candidates"] = json!([])), "candidates"),
         (Box::new(|v| v["maxPoints"] = json!(0)), "maxPoints"),
         (Box::new(|v| v["maxPoints"] = json!(1.5)), "maxPoints"),
-        (Box::new(|v| { v.as_object_mut().unwrap().remove("maxPoints"); }), "maxPoints"),
-        (Box::new(|v| v["metric"] = json!({"type": "bandPower", "band": [3.0, 1.0]})), "metric.band"),
+        (
+            Box::new(|v| {
+                v.as_object_mut().unwrap().remove("maxPoints");
+            }),
+            "maxPoints",
+        ),
+        (
+            Box::new(|v| v["metric"] = json!({"type": "bandPower", "band": [3.0, 1.0]})),
+            "metric.band",
+        ),
         (Box::new(|v| v["metric"] = json!({"type": "bandPower"})), "metric.band"),
-        (Box::new(|v| v["metric"] = json!({"type": "bandPower", "band": [100.0, 200.0]})), "metric.band"),
+        (
+            Box::new(|v| v["metric"] = json!({"type": "bandPower", "band": [100.0, 200.0]})),
+            "metric.band",
+        ),
         (Box::new(|v| v["metric"] = json!({"type": "rmsStd", "band": [0.0, 1.0]})), "metric.band"),
         (Box::new(|v| v["metric"] = json!({"type": "variance"})), "metric.type"),
-        (Box::new(|v| v["metric"] = json!({"type": "totalPower", "method": "montecarlo"})), "metric.method"),
-        (Box::new(|v| v["metric"] = json!({"type": "totalPower", "window": "blackman-x"})), "metric.window"),
+        (
+            Box::new(|v| v["metric"] = json!({"type": "totalPower", "method": "montecarlo"})),
+            "metric.method",
+        ),
+        (
+            Box::new(|v| v["metric"] = json!({"type": "totalPower", "window": "blackman-x"})),
+            "metric.window",
+        ),
         (Box::new(|v| v["metric"] = json!({"type": "rmsStd", "dx": 0.1})), "metric.dx"),
         (Box::new(|v| v["candidates"] = json!([0.0, 0.3, 0.4, 1.0])), "candidates[1]"),
-        (Box::new(|v| v["metric"] = json!({"type": "totalPower", "grid": [[0.0, 1.0], [0.5, 1.0]]})), "metric.grid"),
+        (
+            Box::new(|v| {
+                v["metric"] = json!({"type": "totalPower", "grid": [[0.0, 1.0], [0.5, 1.0]]})
+            }),
+            "metric.grid",
+        ),
         (Box::new(|v| v["strategy"] = json!("best")), "strategy"),
         (Box::new(|v| v["seed"] = json!(3)), "seed"),
         (Box::new(|v| v["target"] = json!(-1.0)), "target"),
@@ -490,7 +564,10 @@ fn bad_input_names_the_field() {
         (Box::new(|v| v["existing"] = json!([[0.1, 0.2]])), "candidates"),
         (Box::new(|v| v["existingTargets"] = json!([1.0])), "existingTargets"),
         (Box::new(|v| v["candidate"] = json!([1.0])), "candidate"),
-        (Box::new(|v| v["kernel"] = json!({"type": "se", "lengthscale": -1.0})), "kernel.lengthscale"),
+        (
+            Box::new(|v| v["kernel"] = json!({"type": "se", "lengthscale": -1.0})),
+            "kernel.lengthscale",
+        ),
     ];
     for (edit, field) in cases {
         let mut v = ok();
@@ -499,7 +576,9 @@ fn bad_input_names_the_field() {
         assert!(msg.starts_with(field), "{v}: expected an error on {field}, got {msg}");
     }
     // 2-D candidates with a spectral metric need a path spacing
-    let msg = plan_err(json!({"kernel": ptb_kernel(), "noise": {"type": "gaussian", "variance": 1e-6, "fixed": true},
-        "candidates": rows(&orientation_grid(4)), "metric": {"type": "totalPower"}, "maxPoints": 2}));
+    let msg = plan_err(
+        json!({"kernel": ptb_kernel(), "noise": {"type": "gaussian", "variance": 1e-6, "fixed": true},
+        "candidates": rows(&orientation_grid(4)), "metric": {"type": "totalPower"}, "maxPoints": 2}),
+    );
     assert!(msg.starts_with("candidates"), "{msg}");
 }

@@ -212,9 +212,10 @@ impl Functional {
             MetricKind::RmsStd => Functional::Mean { g },
             MetricKind::MaxStd => Functional::Max,
             MetricKind::TotalPower | MetricKind::BandPower => {
-                let mut options = spec.psd.clone().ok_or_else(|| {
-                    Error::field("metric", "PSD options for a spectral metric")
-                })?;
+                let mut options = spec
+                    .psd
+                    .clone()
+                    .ok_or_else(|| Error::field("metric", "PSD options for a spectral metric"))?;
                 if options.estimator.dx.is_nan() {
                     options.estimator.dx = grid_spacing(grid, grid_field)?;
                 } else if grid.dims() == 1 {

@@ -195,12 +195,7 @@ impl PlanResult {
     }
 }
 
-fn feature_repr(
-    basis: &FourierBasis,
-    w: faer::Mat<f64>,
-    grid: &Points,
-    cand: &Points,
-) -> Repr {
+fn feature_repr(basis: &FourierBasis, w: faer::Mat<f64>, grid: &Points, cand: &Points) -> Repr {
     Repr::Feature {
         phi_g: basis.features(grid.data(), grid.len()),
         phi_c: basis.features(cand.data(), cand.len()),
@@ -302,8 +297,7 @@ fn build(req: &PlanRequest, grid: &Points, cand: &Points, dims: usize) -> Result
             let s2 = model.noise().homoscedastic_variance();
             match (req.engine, model.as_fourier()) {
                 (Engine::Auto | Engine::Fourier, Some(fm)) => {
-                    let repr =
-                        feature_repr(fm.basis(), fm.weight_covariance().clone(), grid, cand);
+                    let repr = feature_repr(fm.basis(), fm.weight_covariance().clone(), grid, cand);
                     return Ok((repr, s2, s2));
                 }
                 (Engine::Fourier, None) => {
@@ -418,19 +412,17 @@ pub fn equidistant_design(cand: &Points, n: usize) -> Vec<usize> {
     let mut used = vec![false; cand.len()];
     let mut out = Vec::with_capacity(n);
     for t in &targets {
-        let best = (0..cand.len())
-            .filter(|&j| !used[j])
-            .min_by(|&a, &b| {
-                let dist = |j: usize| {
-                    cand.row(j)
-                        .iter()
-                        .zip(t)
-                        .zip(&scale)
-                        .map(|((x, y), s)| ((x - y) * s).powi(2))
-                        .sum::<f64>()
-                };
-                dist(a).total_cmp(&dist(b))
-            });
+        let best = (0..cand.len()).filter(|&j| !used[j]).min_by(|&a, &b| {
+            let dist = |j: usize| {
+                cand.row(j)
+                    .iter()
+                    .zip(t)
+                    .zip(&scale)
+                    .map(|((x, y), s)| ((x - y) * s).powi(2))
+                    .sum::<f64>()
+            };
+            dist(a).total_cmp(&dist(b))
+        });
         if let Some(j) = best {
             used[j] = true;
             out.push(j);

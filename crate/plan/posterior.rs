@@ -52,7 +52,12 @@ impl Repr {
         let (vg, vc) = match existing.filter(|(x, _)| !x.is_empty()) {
             None => (Mat::zeros(0, grid.len()), Mat::zeros(0, cand.len())),
             Some((x, noise)) => {
-                check_dense("the existing design × (grid + candidates)", x.len(), grid.len() + cand.len(), 1)?;
+                check_dense(
+                    "the existing design × (grid + candidates)",
+                    x.len(),
+                    grid.len() + cand.len(),
+                    1,
+                )?;
                 let mut k = kernel_matrix_symmetric(kernel.as_ref(), x);
                 noise.add_to(&mut k);
                 let chol = Cholesky::new(
@@ -316,7 +321,14 @@ impl Problem<'_> {
                 }
                 if is_max {
                     let mut cross = Mat::<f64>::zeros(g, c);
-                    matmul(cross.as_mut(), Accum::Replace, phi_g.as_ref(), u.transpose(), 1.0, Par::Seq);
+                    matmul(
+                        cross.as_mut(),
+                        Accum::Replace,
+                        phi_g.as_ref(),
+                        u.transpose(),
+                        1.0,
+                        Par::Seq,
+                    );
                     for j in 0..c {
                         store[j * b..(j + 1) * b].copy_from_slice(cross.col_as_slice(j));
                     }
@@ -344,27 +356,18 @@ impl Problem<'_> {
             }
         }
         let s2 = self.noise;
-        let score = |rep_c: &[f64], store_c: &[f64], dc: f64, var: &[f64]| -> f64 {
-            let den = dc.max(0.0) + s2;
-            if !(den > 0.0) {
-                return f64::NEG_INFINITY;
-            }
-            if is_max {
-                // lower is better: negate the resulting max variance
-                -store_c
-                    .iter()
-                    .zip(var)
-                    .map(|(s, v)| v - s * s / den)
-                    .fold(f64::NEG_INFINITY, f64::max)
-            } else if bilinear {
-                dot(rep_c, store_c) / den
-            } else {
-                store_c.iter().map(|v| v * v).sum::<f64>() / den
-            }
+        let kind = if is_max {
+            Score::Max
+        } else if bilinear {
+            Score::Bilinear
+        } else {
+            Score::Norm
         };
-        let mut gain: Vec<f64> = (0..c)
+        let mut gain: Vec<(f64, f64)> = (0..c)
             .map(|j| {
-                score(&rep[j * rep_len..(j + 1) * rep_len], &store[j * b..(j + 1) * b], d[j], &var)
+                let (rep_c, store_c) =
+                    (&rep[j * rep_len..(j + 1) * rep_len], &store[j * b..(j + 1) * b]);
+                score(kind, rep_c, store_c, d[j] + s2, &var)
             })
             .collect();
         let mut chosen = vec![false; c];
@@ -372,12 +375,7 @@ impl Problem<'_> {
         let mut rstar = vec![0.0; rep_len];
         let mut sstar = vec![0.0; b];
         for _ in 0..steps {
-            let Some(cs) = (0..c)
-                .filter(|&j| !chosen[j] && gain[j].is_finite())
-                .max_by(|&a, &b| gain[a].total_cmp(&gain[b]))
-            else {
-                break;
-            };
+            let Some(cs) = best(&gain, &chosen) else { break };
             let delta = d[cs].max(0.0) + s2;
             if !(delta > 0.0) {
                 break;
@@ -390,7 +388,7 @@ impl Problem<'_> {
                 var.iter_mut().zip(&sstar).for_each(|(v, s)| *v -= s * s / delta);
                 m = var.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
             } else {
-                m -= gain[cs];
+                m -= gain[cs].0;
             }
             curve.push(f.report(m));
             let phistar = match &self.repr {
@@ -398,8 +396,8 @@ impl Problem<'_> {
                 Repr::Dense { .. } => vec![],
             };
             let sq = delta.sqrt();
-            for j in 0..c {
-                let rep_c = &mut rep[j * rep_len..(j + 1) * rep_len];
+            let (var, rstar, sstar, chosen) = (&var, &rstar, &sstar, &chosen);
+            let column = |j: usize, rep_c: &mut [f64], store_c: &mut [f64], dj: &mut f64| {
                 let s = match &self.repr {
                     Repr::Dense { kernel, .. } => {
                         let v = dot(&rstar[..nrep], &rep_c[..nrep]);
@@ -409,16 +407,40 @@ impl Problem<'_> {
                     }
                     Repr::Feature { .. } => {
                         let s = dot(&phistar, rep_c);
-                        let t = s / delta;
-                        rep_c.iter_mut().zip(&rstar).for_each(|(x, r)| *x -= r * t);
+                        axpy(rep_c, rstar, s / delta);
                         s
                     }
                 };
-                d[j] -= s * s / delta;
-                let t = s / delta;
-                let store_c = &mut store[j * b..(j + 1) * b];
-                store_c.iter_mut().zip(&sstar).for_each(|(x, r)| *x -= r * t);
-                gain[j] = if chosen[j] { f64::NEG_INFINITY } else { score(rep_c, store_c, d[j], &var) };
+                *dj -= s * s / delta;
+                axpy(store_c, sstar, s / delta);
+                if chosen[j] {
+                    (f64::NEG_INFINITY, 0.0)
+                } else {
+                    score(kind, rep_c, store_c, dj.max(0.0) + s2, var)
+                }
+            };
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                use rayon::prelude::*;
+                rep.par_chunks_mut(rep_len)
+                    .zip(store.par_chunks_mut(b))
+                    .zip(d.par_iter_mut())
+                    .zip(gain.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(64)
+                    .for_each(|(j, (((rep_c, store_c), dj), gj))| {
+                        *gj = column(j, rep_c, store_c, dj)
+                    });
+            }
+            #[cfg(target_arch = "wasm32")]
+            for (j, (((rep_c, store_c), dj), gj)) in rep
+                .chunks_mut(rep_len)
+                .zip(store.chunks_mut(b))
+                .zip(d.iter_mut())
+                .zip(gain.iter_mut())
+                .enumerate()
+            {
+                *gj = column(j, rep_c, store_c, dj);
             }
             if matches!(self.repr, Repr::Dense { .. }) {
                 nrep += 1;
@@ -431,8 +453,85 @@ impl Problem<'_> {
     }
 }
 
+#[derive(Clone, Copy)]
+enum Score {
+    /// ‖Aᵀ Σ_gc‖² / den
+    Norm,
+    /// u_cᵀ Q u_c / den
+    Bilinear,
+    /// −max_g(var_g − Σ_gc²/den), ties broken by Σ_g Σ_gc²/den
+    Max,
+}
+
+/// (primary, secondary) gain of one candidate; `den` = Σ_cc + σ².
+fn score(kind: Score, rep_c: &[f64], store_c: &[f64], den: f64, var: &[f64]) -> (f64, f64) {
+    if !(den > 0.0) {
+        return (f64::NEG_INFINITY, 0.0);
+    }
+    match kind {
+        Score::Norm => (dot(store_c, store_c) / den, 0.0),
+        Score::Bilinear => (dot(rep_c, store_c) / den, 0.0),
+        Score::Max => {
+            let inv = 1.0 / den;
+            let mut mx = [f64::NEG_INFINITY; 4];
+            let mut sq = [0.0; 4];
+            let (a, ra) = store_c.split_at(store_c.len() / 4 * 4);
+            let (v, rv) = var.split_at(a.len());
+            for (x, y) in a.chunks_exact(4).zip(v.chunks_exact(4)) {
+                for k in 0..4 {
+                    let q = x[k] * x[k];
+                    sq[k] += q;
+                    mx[k] = mx[k].max(y[k] - q * inv);
+                }
+            }
+            for (x, y) in ra.iter().zip(rv) {
+                sq[0] += x * x;
+                mx[0] = mx[0].max(y - x * x * inv);
+            }
+            let m = mx.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            (-m, sq.iter().sum::<f64>() * inv)
+        }
+    }
+}
+
+/// The unchosen candidate with the largest primary gain; among those within 1e-12 (relative)
+/// of it, the largest secondary gain (maxStd's plateaus of equal maxima).
+fn best(gain: &[(f64, f64)], chosen: &[bool]) -> Option<usize> {
+    let top = (0..gain.len())
+        .filter(|&j| !chosen[j] && gain[j].0.is_finite())
+        .map(|j| gain[j].0)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if !top.is_finite() {
+        return None;
+    }
+    let tol = 1e-12 * top.abs();
+    (0..gain.len())
+        .filter(|&j| !chosen[j] && gain[j].0 >= top - tol)
+        .max_by(|&a, &b| gain[a].1.total_cmp(&gain[b].1).then(gain[a].0.total_cmp(&gain[b].0)))
+}
+
+/// x ← x − t·r
+fn axpy(x: &mut [f64], r: &[f64], t: f64) {
+    x.iter_mut().zip(r).for_each(|(a, b)| *a -= b * t);
+}
+
+/// Σ a_i b_i with eight partial sums (the compiler may not reorder a float reduction).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 8];
+    let (ha, ta) = a.split_at(n / 8 * 8);
+    let (hb, tb) = b.split_at(n / 8 * 8);
+    for (x, y) in ha.chunks_exact(8).zip(hb.chunks_exact(8)) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for (x, y) in ta.iter().zip(tb) {
+        s += x * y;
+    }
+    s
 }
 
 fn row(m: &Mat<f64>, i: usize) -> Vec<f64> {

@@ -50,12 +50,15 @@ const PRIOR_KEYS: [&str; 5] = ["kernel", "noise", "mean", "existing", "existingT
 
 fn metric_spec(v: &Value) -> Result<MetricSpec> {
     let o = v.as_object().ok_or_else(|| {
-        Error::field("metric", "{type: \"rmsStd\"|\"maxStd\"|\"totalPower\"|\"bandPower\", grid?, band?, …}")
+        Error::field(
+            "metric",
+            "{type: \"rmsStd\"|\"maxStd\"|\"totalPower\"|\"bandPower\", grid?, band?, …}",
+        )
     })?;
     let kind = MetricKind::parse(
-        o.get("type")
-            .and_then(Value::as_str)
-            .ok_or_else(|| Error::field("metric.type", "\"rmsStd\", \"maxStd\", \"totalPower\" or \"bandPower\""))?,
+        o.get("type").and_then(Value::as_str).ok_or_else(|| {
+            Error::field("metric.type", "\"rmsStd\", \"maxStd\", \"totalPower\" or \"bandPower\"")
+        })?,
         "metric.type",
     )?;
     let grid = match o.get("grid") {
@@ -118,8 +121,9 @@ fn metric_spec(v: &Value) -> Result<MetricSpec> {
 
 fn common(obj: &Map<String, Value>, prior: Prior) -> Result<PlanRequest> {
     let candidates = points_from_json(
-        obj.get("candidates")
-            .ok_or_else(|| Error::field("candidates", "the inputs that may be measured (Points)"))?,
+        obj.get("candidates").ok_or_else(|| {
+            Error::field("candidates", "the inputs that may be measured (Points)")
+        })?,
         "candidates",
     )?;
     let metric = metric_spec(
@@ -154,12 +158,25 @@ fn common(obj: &Map<String, Value>, prior: Prior) -> Result<PlanRequest> {
     }
     let engine = Engine::parse(obj.get("engine"), "engine")?;
     let fourier = FourierOptions::parse(obj.get("fourier"), "fourier")?;
-    Ok(PlanRequest { prior, candidates, metric, target, max_points, strategy, seed, engine, fourier })
+    Ok(PlanRequest {
+        prior,
+        candidates,
+        metric,
+        target,
+        max_points,
+        strategy,
+        seed,
+        engine,
+        fourier,
+    })
 }
 
 fn check_keys(obj: &Map<String, Value>, allowed: &[&str], what: &str) -> Result<()> {
     if let Some(k) = obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-        return Err(Error::field(key(k), format!("no such field; {what} takes {}", allowed.join(", "))));
+        return Err(Error::field(
+            key(k),
+            format!("no such field; {what} takes {}", allowed.join(", ")),
+        ));
     }
     Ok(())
 }
@@ -168,7 +185,10 @@ impl PlanRequest {
     /// A request with its own prior: kernel (hyperparameters as given), noise, existing points.
     pub fn from_json(v: &Value) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| {
-            Error::field("plan", "an object {kernel, noise?, existing?, candidates, metric, maxPoints, …}")
+            Error::field(
+                "plan",
+                "an object {kernel, noise?, existing?, candidates, metric, maxPoints, …}",
+            )
         })?;
         let allowed: Vec<&str> =
             PLAN_KEYS.iter().chain(&PRIOR_KEYS).chain(&["engine", "fourier"]).copied().collect();
@@ -213,9 +233,9 @@ impl PlanRequest {
     /// A request planned on a fitted model (a cascade stage's model): its kernel with the
     /// fitted hyperparameters, its likelihood (σ² for the added points) and training inputs.
     pub fn from_model_json(model: &GpModel, v: &Value) -> Result<Self> {
-        let obj = v.as_object().ok_or_else(|| {
-            Error::field("plan", "an object {candidates, metric, maxPoints, …}")
-        })?;
+        let obj = v
+            .as_object()
+            .ok_or_else(|| Error::field("plan", "an object {candidates, metric, maxPoints, …}"))?;
         if let Some(k) = obj.keys().find(|k| PRIOR_KEYS.contains(&k.as_str())) {
             return Err(Error::field(
                 key(k),

@@ -57,7 +57,9 @@ fn main() {
     let sim = simulate_cpa(CpaOptions::default()).unwrap();
     let preset = cpa_preset(4, 0).unwrap();
     let mut fit: Value = preset["stages"][0].clone();
-    fit["x"] = json!((0..sim.stage0.ptb.len()).map(|i| sim.stage0.ptb.row(i).to_vec()).collect::<Vec<_>>());
+    fit["x"] = json!((0..sim.stage0.ptb.len())
+        .map(|i| sim.stage0.ptb.row(i).to_vec())
+        .collect::<Vec<_>>());
     fit["y"] = json!(sim.stage0.theodolite[0]);
     let model = FitRequest::from_json(&fit).unwrap().fit().unwrap();
     let side = 80;
@@ -70,8 +72,9 @@ fn main() {
         model.train_x().len(),
         model.engine()
     );
-    let coarse: Vec<Vec<f64>> =
-        (0..40 * 40).map(|k| vec![(k / 40) as f64 * 2.0 * step, (k % 40) as f64 * 2.0 * step]).collect();
+    let coarse: Vec<Vec<f64>> = (0..40 * 40)
+        .map(|k| vec![(k / 40) as f64 * 2.0 * step, (k % 40) as f64 * 2.0 * step])
+        .collect();
     // maxStd keeps the grid × candidates covariance: on a 40 × 40 evaluation grid
     for metric in [json!({"type": "rmsStd"}), json!({"type": "maxStd", "grid": coarse})] {
         let req = json!({"candidates": cand, "metric": metric, "maxPoints": 25});
