@@ -582,3 +582,275 @@ fn bad_input_names_the_field() {
     );
     assert!(msg.starts_with("candidates"), "{msg}");
 }
+
+// ---------------------------------------------------------------- error-budget requirement
+
+mod requirement {
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    use super::common::assert_close;
+    use cascal::spectra::budget::{band_variance, error_budget, BudgetSpec};
+    use cascal::spectra::{kernel_psd, BudgetResult, KernelPsdOptions};
+    use cascal::Points;
+    use serde_json::{json, Value};
+    use std::f64::consts::PI;
+
+    fn budget(v: Value) -> BudgetResult {
+        error_budget(&BudgetSpec::from_json(&v).unwrap()).unwrap()
+    }
+
+    /// P = 1, C = ω_c/s: T = ω_c/(s + ω_c), |T|² = f_c²/(f² + f_c²), |S|² = f²/(f² + f_c²).
+    fn loop_spec(sources: Value, requirement: Value) -> Value {
+        let wc = 2.0 * PI * 50.0;
+        let freq: Vec<f64> = (1..=40000).map(|k| k as f64 * 0.05).collect();
+        json!({"freq": freq, "plant": {"num": [1.0], "den": [1.0]},
+            "controller": {"num": [wc], "den": [1.0, 0.0]}, "sources": sources, "requirement": requirement})
+    }
+
+    #[test]
+    fn rms_requirement_band_integral_and_shrink_factor() {
+        let (s0, s1, fc, fa, f2): (f64, f64, f64, f64, f64) = (2e-6, 5e-9, 50.0, 0.05, 120.0);
+        let sources = json!([
+            {"name": "sensor", "at": "sensor", "psd": {"white": s0}},
+            {"name": "floor", "at": "output", "psd": {"white": s1}},
+        ]);
+        let required = 1.2e-2;
+        let r = budget(loop_spec(sources.clone(), json!({"rms": required, "band": [fa, f2]})));
+        let q = r.requirement.as_ref().unwrap();
+        // ∫ S₀ f_c²/(f²+f_c²) df = S₀ f_c atan(f/f_c); ∫ S₁ f²/(f²+f_c²) df = S₁(f − f_c atan(f/f_c))
+        let at = (f2 / fc).atan() - (fa / fc).atan();
+        let v0 = s0 * fc * at;
+        let v1 = s1 * ((f2 - fa) - fc * at);
+        assert_close(q.achieved, (v0 + v1).sqrt(), 1e-6, 0.0, "rms in band");
+        assert_eq!(q.unit, "rms");
+        assert_eq!(q.pass, (v0 + v1).sqrt() <= required);
+        assert_close(q.margin, required - q.achieved, 1e-12, 0.0, "margin");
+        assert_close(
+            q.sources[0].share,
+            v0 / (required * required),
+            1e-6,
+            0.0,
+            "share of the allowed variance",
+        );
+        // the shrink factor makes the total meet the requirement exactly
+        let s = q.sources[0].shrink.unwrap();
+        let shrunk = json!([
+            {"name": "sensor", "at": "sensor", "psd": {"white": s0 / s}},
+            {"name": "floor", "at": "output", "psd": {"white": s1}},
+        ]);
+        let r2 = budget(loop_spec(shrunk, json!({"rms": required, "band": [fa, f2]})));
+        assert_close(
+            r2.requirement.unwrap().achieved,
+            required,
+            1e-12,
+            0.0,
+            "total(shrunk) = requirement",
+        );
+        // a source whose removal cannot pass has no shrink factor
+        // variance v1 + v0/2: the sensor must halve; the floor alone cannot make it pass
+        let tight =
+            budget(loop_spec(sources, json!({"variance": v1 + 0.5 * v0, "band": [fa, f2]})));
+        let q = tight.requirement.unwrap();
+        assert!(!q.pass && q.sources[1].shrink.is_none());
+        assert_close(q.sources[0].shrink.unwrap(), 2.0, 1e-5, 0.0, "sensor shrink 2");
+        assert_close(q.margin, -0.5 * v0, 1e-5, 0.0, "variance margin");
+    }
+
+    #[test]
+    fn psd_mask_requirement_worst_frequency_and_shrink() {
+        let s0 = 2e-6;
+        let sources = json!([
+            {"name": "sensor", "at": "sensor", "psd": {"white": s0}},
+            {"name": "disturbance", "at": "output", "psd": {"freq": [0.0, 2000.0], "psd": [1e-7, 1e-7]}},
+        ]);
+        let mask = json!({"psdMask": {"freq": [0.0, 2000.0], "psd": [1.5e-6, 1.5e-6]}, "band": [9.99, 200.0]});
+        let r = budget(loop_spec(sources, mask));
+        let q = r.requirement.as_ref().unwrap();
+        // e_t PSD = S₀|T|² + 1e-7|S|², largest at the lowest frequency of the band
+        let f = 10.0f64;
+        let t2 = 2500.0 / (f * f + 2500.0);
+        let et = s0 * t2 + 1e-7 * (1.0 - t2);
+        assert_close(q.worst_frequency.unwrap(), 10.0, 1e-12, 0.0, "worst frequency");
+        assert_close(q.margin, 1.5e-6 - et, 1e-9, 0.0, "mask margin");
+        assert!(!q.pass);
+        let s = q.sources[0].shrink.unwrap();
+        // at 10 Hz: S₀|T|²/s + 1e-7|S|² = mask
+        assert_close(
+            s,
+            s0 * t2 / (1.5e-6 - 1e-7 * (1.0 - t2)),
+            1e-9,
+            0.0,
+            "shrink solves the mask at the worst bin",
+        );
+    }
+
+    #[test]
+    fn periodic_kernel_sources_count_their_lines() {
+        let (speed, period, var) = (10.0, 1.0, 1e-6);
+        let kernel =
+            json!({"type": "periodic", "period": period, "lengthscale": 1.0, "variance": var});
+        let r = budget(loop_spec(
+            json!([{"name": "encoder", "at": "sensor", "psd": {"kernel": kernel, "speed": speed}}]),
+            json!({"variance": 1e-7, "band": [15.0, 45.0]}),
+        ));
+        let s = kernel_psd(
+            &kernel,
+            &Points::from_column(vec![0.5], "f").unwrap(),
+            &KernelPsdOptions { one_sided: true, dx: None },
+        )
+        .unwrap();
+        // knowledge error e_k = ε: all the lines inside the grid (f = v j/p ≤ 2000 Hz)
+        // (the offset, j = 0, is below the grid's 0.05 Hz and left out with a warning)
+        let lines: Vec<(f64, f64)> = s
+            .lines
+            .iter()
+            .map(|l| (l.freq[0] * speed, l.power))
+            .filter(|(f, _)| *f >= 0.05 && *f <= 2000.0)
+            .collect();
+        let expect_k: f64 = lines.iter().map(|l| l.1).sum();
+        assert_close(
+            r.knowledge.variance,
+            expect_k,
+            1e-12,
+            0.0,
+            "lines sum to the variance in e_k",
+        );
+        let dc = s.lines.iter().filter(|l| l.freq[0] == 0.0).map(|l| l.power).sum::<f64>();
+        assert_close(expect_k + dc, var, 1e-9, 0.0, "lines with the offset sum to σ²");
+        assert!(r.warnings.iter().any(|w| w.contains("outside")));
+        // e_t: each line through |T(i2πf)|²
+        let t2 = |f: f64| 2500.0 / (f * f + 2500.0);
+        let expect_t: f64 = lines.iter().map(|(f, p)| t2(*f) * p).sum();
+        assert_close(r.total.variance, expect_t, 1e-9, 0.0, "e_t lines");
+        // band [15, 45] Hz holds the lines at 20, 30, 40 Hz only
+        let in_band: f64 =
+            lines.iter().filter(|(f, _)| *f >= 15.0 && *f <= 45.0).map(|(f, p)| t2(*f) * p).sum();
+        let q = r.requirement.unwrap();
+        assert_close(q.achieved, in_band, 1e-9, 0.0, "band variance counts lines");
+        assert_close(
+            band_variance(&r.freq, &r.total.psd, &r.total.lines, [15.0, 45.0]),
+            in_band,
+            1e-9,
+            0.0,
+            "band_variance",
+        );
+        assert!(r.warnings.iter().any(|w| w.contains("lines")));
+    }
+
+    #[test]
+    fn uncertainty_psd_as_a_source_and_bad_requirements() {
+        // a cascade/GP uncertainty PSD handed over as {freq, psd}
+        let f: Vec<f64> = (0..=100).map(|k| k as f64 * 20.0).collect();
+        let p: Vec<f64> = f.iter().map(|x| 1e-8 * (-x / 300.0f64).exp()).collect();
+        let r = budget(loop_spec(
+            json!([{"name": "calibration", "at": "sensor", "psd": {"freq": f, "psd": p}}]),
+            json!({"rms": 1.0}),
+        ));
+        assert!(r.requirement.unwrap().pass);
+        for (req, field) in [
+            (json!({"rms": -1.0}), "requirement.rms"),
+            (json!({"rms": 1.0, "variance": 1.0}), "requirement"),
+            (json!({}), "requirement"),
+            (json!({"rms": 1.0, "band": [5.0, 1.0]}), "requirement.band"),
+            (json!({"rms": 1.0, "band": [5000.0, 6000.0]}), "requirement.band"),
+            (json!({"psdMask": {"freq": [0.0, 1.0], "psd": [1.0]}}), "requirement.psdMask.psd"),
+            (json!({"rms": 1.0, "limit": 2}), "requirement.limit"),
+        ] {
+            let e = BudgetSpec::from_json(&loop_spec(
+                json!([{"name": "s", "at": "sensor", "psd": {"white": 1e-9}}]),
+                req.clone(),
+            ))
+            .unwrap_err();
+            assert!(e.to_string().starts_with(field), "{req}: {e}");
+        }
+    }
+}
+
+// ---------------------------------------------------------------- CLI
+
+#[cfg(not(target_arch = "wasm32"))]
+#[test]
+fn cli_plan_prints_the_table_and_writes_the_plan_csv() {
+    use std::process::Command;
+    let dir = std::env::temp_dir().join(format!("cascal-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let x: Vec<f64> = (0..41).map(|i| i as f64 * 0.025).collect();
+    let mut csv = String::from("theta,unused\n");
+    for v in &x {
+        csv.push_str(&format!("{v:?},0\n"));
+    }
+    std::fs::write(dir.join("cand.csv"), csv).unwrap();
+    let kernel = json!({"type": "se", "variance": 1.0, "lengthscale": 0.1});
+    let noise = json!({"type": "gaussian", "variance": 1e-4, "fixed": true});
+    let req = json!({"kernel": kernel, "noise": noise, "existing": [0.2], "candidates": {"csv": "cand.csv", "columns": ["theta"]},
+        "metric": {"type": "rmsStd"}, "maxPoints": 4});
+    std::fs::write(dir.join("req.json"), req.to_string()).unwrap();
+    let bin = env!("CARGO_BIN_EXE_cascal");
+    let out = Command::new(bin)
+        .args([
+            "plan",
+            dir.join("req.json").to_str().unwrap(),
+            "--csv",
+            dir.join("plan.csv").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("plan: 4 points by greedy on rmsStd"), "{stdout}");
+    let mut lib_req = req.clone();
+    lib_req["candidates"] = json!(x);
+    let lib = plan(lib_req);
+    let text = std::fs::read_to_string(dir.join("plan.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("order,candidate,theta,metric"));
+    for (k, l) in lines.enumerate() {
+        let cells: Vec<&str> = l.split(',').collect();
+        assert_eq!(cells[1].parse::<usize>().unwrap(), lib.indices[k]);
+        assert_close(cells[3].parse::<f64>().unwrap(), lib.metric[k + 1], 1e-15, 0.0, "CSV metric");
+    }
+    // on a saved model, as JSON
+    let model = GpModel::fit(
+        Points::from_column(vec![0.2], "x").unwrap(),
+        vec![0.0],
+        parse_kernel(&kernel).unwrap(),
+        Mean::Zero,
+        Noise::from_spec(&noise).unwrap(),
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap();
+    std::fs::write(dir.join("model.json"), model.to_json().to_string()).unwrap();
+    let mreq = json!({"candidates": x, "metric": {"type": "rmsStd"}, "maxPoints": 4});
+    std::fs::write(dir.join("mreq.json"), mreq.to_string()).unwrap();
+    let out = Command::new(bin)
+        .args([
+            "plan",
+            dir.join("mreq.json").to_str().unwrap(),
+            "--model",
+            dir.join("model.json").to_str().unwrap(),
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["indices"], json!(lib.indices));
+    // a bad request names the field
+    std::fs::write(
+        dir.join("bad.json"),
+        json!({"candidates": x, "metric": {"type": "rmsStd"}}).to_string(),
+    )
+    .unwrap();
+    let out = Command::new(bin)
+        .args([
+            "plan",
+            dir.join("bad.json").to_str().unwrap(),
+            "--model",
+            dir.join("model.json").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("maxPoints"));
+}

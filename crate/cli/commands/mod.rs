@@ -7,6 +7,7 @@ mod fit;
 mod io;
 mod mc;
 mod ops;
+mod plan;
 mod psd;
 
 use clap::{Parser, Subcommand};
@@ -40,6 +41,8 @@ enum Command {
     Psd(psd::PsdArgs),
     /// A dynamic error budget (thesis eq. 3.1–3.3) from a JSON spec; writes JSON or CSV.
     Budget(budget::BudgetArgs),
+    /// Plan where to measure next (greedy / equidistant / random designs) from a JSON request.
+    Plan(plan::PlanArgs),
     /// OPS optical kinematics (thesis §4.3–4.4, App. D): geometry, forward, gain-map, dataset, fit.
     Ops(ops::OpsArgs),
 }
@@ -56,6 +59,7 @@ pub fn run() -> i32 {
         Command::Psd(a) => psd::psd(a),
         Command::Budget(a) => budget::budget(a),
         Command::Ops(a) => ops::ops(a),
+        Command::Plan(a) => plan::plan(a),
     };
     match result {
         Ok(summary) => {
