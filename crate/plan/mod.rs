@@ -61,6 +61,15 @@
 //! columns than there are candidates and the existing noise is homoscedastic, or when
 //! planning from a model fitted on the Fourier engine.
 //!
+//! # Low-rank form (any kernel, many candidates)
+//! Otherwise, with at least [`LOW_RANK_MIN_CANDIDATES`] candidates and homoscedastic noise,
+//! `auto` factors k over existing ∪ grid ∪ candidates by pivoted Cholesky, K ≈ L Lᵀ, stopped
+//! when the largest residual variance is below [`LOW_RANK_TOLERANCE`] of the largest prior
+//! variance (the residual is PSD, so every posterior variance is within that of the exact
+//! one); with rank ≤ candidates/[`LOW_RANK_FRACTION`] the rows of L are features with prior
+//! N(0, I) and the feature-form updates apply (a smooth kernel on a dense 1-D grid has rank
+//! ≪ C). `engine: "dense"` forces the exact dense form.
+//!
 //! # Other strategies
 //! - `equidistant`: for every n = 1..maxPoints the n-point design nearest to an equally spaced
 //!   one over the candidates' bounding box (1-D: linspace over [min, max], n = 1 at the middle;
@@ -88,7 +97,14 @@ use crate::kernels::Kernel;
 use crate::points::Points;
 use crate::structured::FourierBasis;
 use metric::Functional;
-use posterior::{weight_posterior, Problem, Repr};
+use posterior::{pivoted_cholesky, weight_posterior, Problem, Repr};
+
+/// Residual prior variance (relative to the largest) the low-rank form may leave out.
+pub const LOW_RANK_TOLERANCE: f64 = 1e-15;
+/// Fewest candidates for which `auto` tries the low-rank form.
+pub const LOW_RANK_MIN_CANDIDATES: usize = 256;
+/// The low-rank form is used when its rank is at most candidates / this.
+pub const LOW_RANK_FRACTION: usize = 4;
 use serde::Serialize;
 
 /// The note every plan carries.
@@ -171,9 +187,9 @@ pub struct PlanResult {
     pub note: String,
     /// The strategy used.
     pub strategy: Strategy,
-    /// "dense" or "fourier" (feature space).
+    /// "dense", "fourier" (Fourier features) or "lowRank" (pivoted-Cholesky features).
     pub engine: String,
-    /// Feature weights K of the feature form.
+    /// Feature weights K of the fourier / lowRank form.
     pub features: Option<usize>,
     /// σ² of each added measurement.
     pub noise_variance: f64,
@@ -229,8 +245,7 @@ pub fn plan_calibration(req: &PlanRequest) -> Result<PlanResult> {
         return Err(Error::field("candidates", "at least one candidate point"));
     }
     let f = Functional::new(&req.metric, grid, grid_field)?;
-    let (repr, noise, grid_noise) = build(req, grid, cand, dims)?;
-    let engine = if repr.features().is_some() { "fourier" } else { "dense" };
+    let (repr, noise, grid_noise, engine) = build(req, grid, cand, dims)?;
     let features = repr.features();
     let problem = Problem { grid, cand, repr, noise, grid_noise };
     let (indices, curve) = match req.strategy {
@@ -290,15 +305,21 @@ fn stop_at(curve: &[f64], target: Option<f64>) -> usize {
     target.and_then(|t| curve.iter().position(|v| *v <= t)).unwrap_or(curve.len() - 1)
 }
 
-/// The posterior form, σ² of an added point and σn² of the spectral metrics' includeNoise.
-fn build(req: &PlanRequest, grid: &Points, cand: &Points, dims: usize) -> Result<(Repr, f64, f64)> {
+/// The posterior form, σ² of an added point, σn² of the spectral metrics' includeNoise and
+/// the form's name.
+fn build(
+    req: &PlanRequest,
+    grid: &Points,
+    cand: &Points,
+    dims: usize,
+) -> Result<(Repr, f64, f64, &'static str)> {
     let (kernel, noise, existing) = match &req.prior {
         Prior::Model(model) => {
             let s2 = model.noise().homoscedastic_variance();
             match (req.engine, model.as_fourier()) {
                 (Engine::Auto | Engine::Fourier, Some(fm)) => {
                     let repr = feature_repr(fm.basis(), fm.weight_covariance().clone(), grid, cand);
-                    return Ok((repr, s2, s2));
+                    return Ok((repr, s2, s2, "fourier"));
                 }
                 (Engine::Fourier, None) => {
                     return Err(Error::field("engine", "\"dense\" or \"auto\" for a model fitted on the dense engine (its posterior has no feature form)"));
@@ -345,10 +366,31 @@ fn build(req: &PlanRequest, grid: &Points, cand: &Points, dims: usize) -> Result
             None => faer::Mat::zeros(0, lambda.len()),
         };
         let w = weight_posterior(&lambda, &phi_x, s2)?;
-        return Ok((feature_repr(&b, w, grid, cand), s2, s2));
+        return Ok((feature_repr(&b, w, grid, cand), s2, s2, "fourier"));
+    }
+    // Many candidates and a numerically low-rank kernel: the same feature form with the
+    // pivoted Cholesky factor of k over existing ∪ grid ∪ candidates as features (prior
+    // weights N(0, I)), exact to LOW_RANK_TOLERANCE of the largest prior variance.
+    if req.engine == Engine::Auto
+        && homoscedastic
+        && (n0 == 0 || s2 > 0.0)
+        && cand.len() >= LOW_RANK_MIN_CANDIDATES
+    {
+        let same = std::ptr::eq(grid, cand);
+        let empty = Points::new(vec![], dims, "existing")?;
+        let x = existing.unwrap_or(&empty);
+        let sets: Vec<&Points> = if same { vec![x, cand] } else { vec![x, cand, grid] };
+        if let Some(f) =
+            pivoted_cholesky(kernel, &sets, LOW_RANK_TOLERANCE, cand.len() / LOW_RANK_FRACTION)
+        {
+            let w = weight_posterior(&vec![1.0; f[0].ncols()], &f[0], s2)?;
+            let phi_g = if same { f[1].clone() } else { f[2].clone() };
+            let repr = Repr::Feature { phi_g, phi_c: f[1].clone(), w };
+            return Ok((repr, s2, s2, "lowRank"));
+        }
     }
     let repr = Repr::dense(kernel.clone_box(), existing.map(|x| (x, noise)), grid, cand)?;
-    Ok((repr, s2, s2))
+    Ok((repr, s2, s2, "dense"))
 }
 
 /// `kernel` with every periodic leaf's hyperparameters fixed at their values.

@@ -548,3 +548,59 @@ fn quad_rows(phi: &Mat<f64>, w: &Mat<f64>) -> Vec<f64> {
     matmul(pw.as_mut(), Accum::Replace, phi.as_ref(), w.as_ref(), 1.0, Par::Seq);
     (0..phi.nrows()).map(|i| (0..w.ncols()).map(|j| pw[(i, j)] * phi[(i, j)]).sum()).collect()
 }
+
+/// Pivoted Cholesky of the kernel over the rows of `sets` (one after another): K ≈ L Lᵀ
+/// (N × r), stopping when the largest residual variance is below `tol` times the largest
+/// prior variance. The residual K − L Lᵀ is positive semi-definite with that diagonal, so
+/// every variance of the truncated posterior is within tol·max k(x, x) of the exact one.
+/// `None` when more than `max_rank` columns would be needed (then the exact dense form).
+pub(crate) fn pivoted_cholesky(
+    kernel: &dyn Kernel,
+    sets: &[&Points],
+    tol: f64,
+    max_rank: usize,
+) -> Option<Vec<Mat<f64>>> {
+    let rows: Vec<&[f64]> = sets.iter().flat_map(|p| (0..p.len()).map(move |i| p.row(i))).collect();
+    let n = rows.len();
+    let mut d: Vec<f64> = rows.iter().map(|r| kernel.eval(r, r, true)).collect();
+    let scale = d.iter().cloned().fold(0.0, f64::max);
+    if !(scale > 0.0) || !scale.is_finite() {
+        return None;
+    }
+    let cap = max_rank.min(n);
+    // row-major N × cap
+    let mut l = vec![0.0; n * cap];
+    let mut r = 0;
+    loop {
+        let (p, dp) =
+            d.iter()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |a, (i, &v)| if v > a.1 { (i, v) } else { a });
+        if dp <= tol * scale {
+            break;
+        }
+        if r == cap {
+            return None;
+        }
+        let lp = dp.sqrt();
+        let prow: Vec<f64> = l[p * cap..p * cap + r].to_vec();
+        for i in 0..n {
+            let v = if i == p {
+                lp
+            } else {
+                (kernel.eval(rows[i], rows[p], false) - dot(&l[i * cap..i * cap + r], &prow)) / lp
+            };
+            l[i * cap + r] = v;
+            d[i] -= v * v;
+        }
+        d[p] = 0.0;
+        r += 1;
+    }
+    let mut out = Vec::with_capacity(sets.len());
+    let mut first = 0;
+    for s in sets {
+        out.push(Mat::from_fn(s.len(), r, |i, j| l[(first + i) * cap + j]));
+        first += s.len();
+    }
+    Some(out)
+}
