@@ -351,7 +351,7 @@ fn case3_total_power_table_by_equidistant_and_random_plans() {
     // random designs: the curve follows the drawing order, checked against refits; the mean
     // over seeds is above the equidistant P_t at every N of the table (thesis Fig. 3.10)
     let seeds = 20;
-    let mut mean = vec![0.0; 4];
+    let mut mean = [0.0; 4];
     for seed in 0..seeds {
         let mut req = case3_request(&[], json!({"type": "totalPower"}), 100, "random");
         req["seed"] = json!(seed);
@@ -399,8 +399,8 @@ fn case3_greedy_beats_equidistant_beats_random_for_rms_std() {
         let mut req = case3_request(&existing, metric.clone(), n, "random");
         req["seed"] = json!(seed);
         let r = plan(req);
-        for k in 0..=n {
-            random[k] += r.metric[k] / seeds as f64;
+        for (acc, v) in random.iter_mut().zip(&r.metric) {
+            *acc += v / seeds as f64;
         }
     }
     assert_close(greedy.metric[0], eq.metric[0], 1e-12, 0.0, "same start");
@@ -512,7 +512,8 @@ fn bad_input_names_the_field() {
             "candidates": [0.0, 0.25, 0.5, 0.75, 1.0], "metric": {"type": "totalPower"}, "maxPoints": 2})
     };
     plan(ok());
-    let cases: Vec<(Box<dyn Fn(&mut Value)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut Value)>;
+    let cases: Vec<(Edit, &str)> = vec![
         (
             Box::new(|v| {
                 v.as_object_mut().unwrap().remove("candidates");

@@ -71,7 +71,7 @@ pub(crate) enum Functional {
     /// m = max var (value √m).
     Max,
     /// m = Σ_l c_l E|X_l|² + noise offset = ‖Aᵀ y‖² in expectation.
-    Spectral(Spectral),
+    Spectral(Box<Spectral>),
 }
 
 /// The windowed, detrended DFT per segment with weights c_l = scale·fold(l)·Δf/segments on the
@@ -232,7 +232,7 @@ impl Functional {
                 } else {
                     None
                 };
-                Functional::Spectral(Spectral::new(g, &options, band)?)
+                Functional::Spectral(Box::new(Spectral::new(g, &options, band)?))
             }
         })
     }

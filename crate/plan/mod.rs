@@ -342,7 +342,7 @@ fn build(
         Err("the dense engine was requested".to_string())
     } else if !homoscedastic {
         Err("the existing points' noise is not σ²·I".to_string())
-    } else if n0 > 0 && !(s2 > 0.0) {
+    } else if n0 > 0 && (s2.is_nan() || s2 <= 0.0) {
         Err("a noise variance > 0 is needed with existing points".to_string())
     } else {
         FourierBasis::new(frozen.as_ref(), dims, req.fourier.tolerance, req.fourier.max_features)?

@@ -92,7 +92,7 @@ pub(crate) fn weight_posterior(lambda: &[f64], phi_x: &Mat<f64>, s2: f64) -> Res
     if phi_x.nrows() == 0 {
         return Ok(Mat::from_fn(k, k, |i, j| if i == j { lambda[i] } else { 0.0 }));
     }
-    if !(s2 > 0.0) {
+    if s2.is_nan() || s2 <= 0.0 {
         return Err(Error::field(
             "noise",
             "a noise variance > 0 for the feature-space plan with existing points",
@@ -377,7 +377,7 @@ impl Problem<'_> {
         for _ in 0..steps {
             let Some(cs) = best(&gain, &chosen) else { break };
             let delta = d[cs].max(0.0) + s2;
-            if !(delta > 0.0) {
+            if delta.is_nan() || delta <= 0.0 {
                 break;
             }
             chosen[cs] = true;
@@ -465,7 +465,7 @@ enum Score {
 
 /// (primary, secondary) gain of one candidate; `den` = Σ_cc + σ².
 fn score(kind: Score, rep_c: &[f64], store_c: &[f64], den: f64, var: &[f64]) -> (f64, f64) {
-    if !(den > 0.0) {
+    if den.is_nan() || den <= 0.0 {
         return (f64::NEG_INFINITY, 0.0);
     }
     match kind {
@@ -564,7 +564,7 @@ pub(crate) fn pivoted_cholesky(
     let n = rows.len();
     let mut d: Vec<f64> = rows.iter().map(|r| kernel.eval(r, r, true)).collect();
     let scale = d.iter().cloned().fold(0.0, f64::max);
-    if !(scale > 0.0) || !scale.is_finite() {
+    if scale.is_nan() || scale <= 0.0 || !scale.is_finite() {
         return None;
     }
     let cap = max_rank.min(n);

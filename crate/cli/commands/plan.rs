@@ -11,6 +11,7 @@ use clap::Args;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
+/// Arguments of `cascal plan`.
 #[derive(Args)]
 pub struct PlanArgs {
     /// JSON request {kernel, noise?, existing?, candidates, metric, maxPoints, target?,
@@ -57,6 +58,7 @@ fn inline_candidates(v: &mut Value, base: &Path) -> Result<Option<Vec<String>>, 
     Ok(Some(names))
 }
 
+/// Run `cascal plan`: the summary and table (or JSON) for stdout.
 pub fn plan(a: PlanArgs) -> Result<String, String> {
     let mut v = read_json(&a.request)?;
     let names = inline_candidates(&mut v, &a.request)?;
