@@ -83,6 +83,14 @@
 //! L_P = chol(Σ_PP + σ²I) grown one column at a time.
 //!
 //! With a `target` every strategy stops at the first N whose value is ≤ target.
+//!
+//! # maxStd and greedy
+//! The one-step-best rule is myopic for a maximum: while the largest variance sits in several
+//! separated regions, one point can lower only one of them, so the best single point lowers
+//! all of them a little (a point between them) and the maximum falls slowly. Ties between
+//! equal maxima (plateaus of prior variance far from any data) are broken by the total
+//! variance removed. For coverage plan `rmsStd` (or `equidistant`), and check `maxStd` on
+//! the result.
 
 mod metric;
 mod posterior;
