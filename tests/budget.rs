@@ -178,10 +178,11 @@ fn budget_errors_name_the_field() {
     assert!(err(&|v| v["freq"] = json!([1.0, 1.0])).contains("freq[1]"));
     assert!(err(&|v| v["sources"][0]["psd"] = json!({"freq": [1.0, 2.0], "psd": [1.0, -1.0]}))
         .contains("sources[0].psd.psd[1]"));
-    assert!(err(
-        &|v| v["sources"][0]["psd"] = json!({"kernel": {"type": "periodic"}, "speed": 1.0})
-    )
-    .contains("line spectrum"));
+    // a periodic kernel is budgeted as lines (its sinusoids), not refused
+    let mut periodic = base.clone();
+    periodic["sources"][0]["psd"] = json!({"kernel": {"type": "periodic"}, "speed": 1.0});
+    let r = error_budget(&BudgetSpec::from_json(&periodic).unwrap()).unwrap();
+    assert!(!r.knowledge.lines.is_empty() && r.knowledge.variance > 0.0);
     assert!(err(&|v| v["freq"] = json!([0.0, 1.0])).contains("controller"));
     assert!(err(&|v| v["extra"] = json!(1)).contains("extra"));
 }
