@@ -23,6 +23,7 @@ pub mod linalg;
 pub mod lookup;
 pub mod ops;
 pub mod optimize;
+pub mod plan;
 pub mod platform;
 pub mod points;
 pub mod simulate;
