@@ -432,6 +432,8 @@ impl FourierGp {
     pub fn weight_covariance(&self) -> &Mat<f64> {
         &self.weight_cov
     }
+    /// The fixed low-rank likelihood factor F (N × r) of σ²I + F Fᵀ, when the stage was fitted
+    /// with one (the propagated covariance of the stage above, Algorithm 1).
     pub fn low_rank(&self) -> Option<&Mat<f64>> {
         self.low_rank.as_ref()
     }
