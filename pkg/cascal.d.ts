@@ -13,11 +13,18 @@ export interface CumulativePowerResult { freq: Float64Array; cumulative: Float64
 export type TransferFunction = { num: number[]; den: number[] } | { zeros: (number | [number, number])[]; poles: (number | [number, number])[]; gain: number } | { freq: number[] | Float64Array; re: number[] | Float64Array; im: number[] | Float64Array };
 export type SourcePsd = number[] | Float64Array | { freq: number[] | Float64Array; psd: number[] | Float64Array } | { white: number } | { kernel: KernelSpec; speed: number; dx?: number };
 export interface BudgetSource { name: string; at: "reference" | "input" | "output" | "sensor"; psd: SourcePsd }
-export interface BudgetSpec { freq: number[] | Float64Array | { from: number; to: number; points: number }; plant: TransferFunction; controller: TransferFunction; sources: BudgetSource[] }
-export interface ErrorPart { psd: Float64Array; variance: number; rms: number }
+/** Procedure 2 step 4: exactly one of rms, variance (units, units²) or psdMask (units²/Hz, linear interpolation), over band [f1, f2] Hz (default: the whole grid). */
+export interface BudgetRequirement { rms?: number; variance?: number; psdMask?: { freq: number[] | Float64Array; psd: number[] | Float64Array }; band?: [number, number] }
+export interface BudgetSpec { freq: number[] | Float64Array | { from: number; to: number; points: number }; plant: TransferFunction; controller: TransferFunction; sources: BudgetSource[]; requirement?: BudgetRequirement }
+/** share: the source's e_t variance in the band over the allowed variance; shrink: the factor by which that source alone must shrink (PSD × 1/shrink) for e_t to meet the requirement exactly (< 1: headroom; null when removing it would not suffice or it has no power in the band). */
+export interface BudgetSourceRequirement { name: string; share: number; shrink: number | null }
+/** margin = required − achieved (rms / variance), or the smallest mask − PSD of e_t (psd; at worstFrequency). */
+export interface BudgetRequirementResult { pass: boolean; unit: "rms" | "variance" | "psd"; required: number; achieved: number; margin: number; worstFrequency: number | null; allowedVariance: number; band: [number, number]; sources: BudgetSourceRequirement[] }
+/** lines: spectral lines (periodic / constant kernel sources) after the loop, power in units² at freq Hz; counted in variance. */
+export interface ErrorPart { psd: Float64Array; variance: number; rms: number; lines: { freq: Float64Array; power: Float64Array } }
 export interface FrequencyResponse { re: Float64Array; im: Float64Array; magnitude: Float64Array }
 export interface BudgetContribution { name: string; at: string; psd: Float64Array; variance: number; rms: number; share: number; rank: number; performance: ErrorPart; knowledge: ErrorPart }
-export interface BudgetResult { freq: Float64Array; sensitivity: FrequencyResponse; complementary: FrequencyResponse; processSensitivity: FrequencyResponse; contributions: BudgetContribution[]; total: ErrorPart; performance: ErrorPart; knowledge: ErrorPart; cumulative: Float64Array; ranking: string[]; warnings: string[] }
+export interface BudgetResult { freq: Float64Array; sensitivity: FrequencyResponse; complementary: FrequencyResponse; processSensitivity: FrequencyResponse; contributions: BudgetContribution[]; total: ErrorPart; performance: ErrorPart; knowledge: ErrorPart; cumulative: Float64Array; ranking: string[]; requirement: BudgetRequirementResult | null; warnings: string[] }
 
 
 
@@ -149,6 +156,16 @@ export interface MonteCarloResult { case: string; seed: number; firstRun: number
 
 
 
+export type PlanMetricType = "rmsStd" | "maxStd" | "totalPower" | "bandPower";
+/** What a plan minimises: rmsStd / maxStd of the posterior latent std on `grid` (default: the candidates), or the exact expected uncertainty PSD's integral (totalPower) or its integral over `band` (bandPower; cycles per input unit) with uncertaintyPsd's estimator options. */
+export interface PlanMetric extends EstimatorOptions { type: PlanMetricType; grid?: Points; band?: [number, number]; includeNoise?: boolean; jitter?: JitterPolicy }
+/** A plan request. With a GpModel or Cascade source, leave out kernel, noise, mean, existing, existingTargets and fourier (the model's are used); `stage` picks a cascade's stage (default 0). */
+export interface PlanRequest { candidates: Points; metric: PlanMetric; maxPoints: number; target?: number; strategy?: "greedy" | "equidistant" | "random"; seed?: number; engine?: Engine; kernel?: KernelSpec; noise?: NoiseSpec; mean?: MeanSpec; existing?: Points; existingTargets?: number[] | Float64Array; fourier?: FourierOptions; stage?: number; model?: GpModel; cascade?: Cascade }
+/** metric[0] is the metric with the existing points only, metric[i] after the i-th added point; n: added points needed to meet the target (null when not met or no target). */
+export interface PlanResult { points: PointSet; indices: number[]; metric: Float64Array; metricType: PlanMetricType; target: number | null; reached: boolean; n: number | null; hyperparametersFixed: true; note: string; strategy: "greedy" | "equidistant" | "random"; engine: "dense" | "fourier" | "lowRank"; features: number | null; noiseVariance: number }
+
+
+
 /**
  * A fitted cascade f̂_{1→n} of GP stages (from `fitCascade`, `fitCpa` or `Cascade.fromJSON`).
  */
@@ -162,6 +179,12 @@ export class Cascade {
      * cascade's. Errors name the field (`field: "cascade"` for a file that is not an object).
      */
     static fromJSON(file: string | CascadeFile): Cascade;
+    /**
+     * Plan the next measurements on stage `request.stage` (default 0, the first-stage
+     * regression) of this cascade: that stage's fitted model, as `GpModel.planCalibration`
+     * → `PlanResult`.
+     */
+    planCalibration(request: PlanRequest): PlanResult;
     /**
      * The calibrated value at first-stage readings `xq` and its honest band: `{mean,
      * variance, parts: {latent, noise, upstream}}` with `variance = latent + noise +
@@ -183,6 +206,15 @@ export class Cascade {
      * as a plain object (`JSON.stringify(cascade)` writes it).
      */
     toJSON(): CascadeFile;
+    /**
+     * The PSD of this cascade's honest band along the evenly spaced `grid` (first-stage
+     * readings; a multi-dimensional path needs `options.dx`): Σ = the final stage's latent
+     * predictive covariance (`predict(grid, {cov: true}).cov`) + diag(`parts.upstream`) (only
+     * the upstream variances are available, so that part enters white; it is zero in
+     * "full"/"literal" propagation, where the latent covariance carries it) + `parts.noise`·I
+     * unless `includeNoise` is false → `{freq, psd, totalPower, ...}`.
+     */
+    uncertaintyPsd(grid: Points, options?: UncertaintyPsdOptions): UncertaintyPsdResult;
     /**
      * The number of stages.
      */
@@ -265,6 +297,13 @@ export class GpModel {
      * The noise spec with fitted values.
      */
     noise(): NoiseSpec;
+    /**
+     * Plan the next measurements on this fitted model (its kernel with the fitted
+     * hyperparameters, its σ² for the added points, its training inputs as the existing
+     * design): `{candidates, metric, maxPoints, target?, strategy?, seed?, engine?}` →
+     * `PlanResult` (as `planCalibration(request, model)`).
+     */
+    planCalibration(request: PlanRequest): PlanResult;
     /**
      * Predictive mean and latent variance at `xq`: `{mean, variance}` (Float64Arrays, one
      * value per row); `{cov: true}` adds `cov`, the row-major M × M covariance.
@@ -393,7 +432,10 @@ export function cumulativePower(freq: number[] | Float64Array, psd: number[] | F
  * controller, sources: [{name, at, psd}]}` → the sensitivities, each source's contribution
  * to the total error e_t (split into performance e_p and knowledge e_k), totals, cumulative
  * power and the ranking. A source PSD is a list on `freq`, `{freq, psd}`, `{white}` or
- * `{kernel, speed}`.
+ * `{kernel, speed}`. With `requirement: {rms | variance | psdMask: {freq, psd}, band?}`
+ * (Procedure 2 step 4) the result's `requirement` is the verdict `{pass, unit, required,
+ * achieved, margin, worstFrequency, allowedVariance, band, sources: [{name, share,
+ * shrink}]}` (null without one).
  */
 export function errorBudget(spec: BudgetSpec): BudgetResult;
 
@@ -552,6 +594,18 @@ export function parseCsv(text: string, options?: CsvOptions): CsvTable;
 export function periodogram(signal: number[] | Float64Array, options: EstimatorOptions): Psd;
 
 /**
+ * Where to measure next (thesis ch. 6): choose up to `maxPoints` of the `candidates` that
+ * minimise a posterior-uncertainty `metric` (rmsStd, maxStd, totalPower, bandPower), with
+ * the hyperparameters fixed. `source` (or `request.model` / `request.cascade`) is a fitted
+ * `GpModel` or a `Cascade` (stage `request.stage`, default 0); without one the request
+ * carries its own prior `{kernel, noise?, mean?, existing?}`. → `{points: {data, dims},
+ * indices, metric: Float64Array (metric[0] before any point), metricType, target, reached,
+ * n, hyperparametersFixed, note, strategy, engine, features, noiseVariance}`. Errors name the
+ * field (`candidates`, `metric.band`, `maxPoints`, …).
+ */
+export function planCalibration(request: PlanRequest, source?: GpModel | Cascade): PlanResult;
+
+/**
  * Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples: the OPS spot path
  * `{x, y}` while φ sweeps `{phiZ, phiX}`, the fixed `deltaTheta` and the path's `winding`.
  */
@@ -595,11 +649,12 @@ export function simulateOpsClosedLoop(geometry: OpsGeometry, spec: ClosedLoopSpe
 export function temporalPsd(source: Psd | GpModel, options: {speed: number} | (UncertaintyPsdOptions & {trajectory: Trajectory})): Psd | UncertaintyPsdResult;
 
 /**
- * The uncertainty PSD of a `GpModel` on `grid` (the same as `model.uncertaintyPsd(grid,
- * options)`), or of an explicit covariance `{cov}` (M × M, row-major or rows; give
+ * The uncertainty PSD of a `GpModel` or a `Cascade` on `grid` (the same as
+ * `source.uncertaintyPsd(grid, options)`; a 2-D path, e.g. an azimuth sweep at fixed
+ * elevation, takes its spacing from `options.dx`), or of an explicit covariance `{cov}` (M × M, row-major or rows; give
  * `options.dx`, or a `grid` to take the spacing from) → `{freq, psd, totalPower, ...}`.
  */
-export function uncertaintyPsd(source: GpModel | {cov: Float64Array | number[] | number[][]}, grid?: Points, options?: UncertaintyPsdOptions): UncertaintyPsdResult;
+export function uncertaintyPsd(source: GpModel | Cascade | {cov: Float64Array | number[] | number[][]}, grid?: Points, options?: UncertaintyPsdOptions): UncertaintyPsdResult;
 
 /**
  * The version of cascal this package was built from (Cargo.toml's, e.g. "0.1.0").
@@ -624,11 +679,13 @@ export interface InitOutput {
     readonly __wbg_opsinverse_free: (a: number, b: number) => void;
     readonly cascade_fromJSON: (a: any) => [number, number, number];
     readonly cascade_nStages: (a: number) => number;
+    readonly cascade_planCalibration: (a: number, b: any) => [number, number, number];
     readonly cascade_predict: (a: number, b: any, c: number) => [number, number, number];
     readonly cascade_propagation: (a: number) => [number, number];
     readonly cascade_report: (a: number) => [number, number, number];
     readonly cascade_stage: (a: number, b: number) => [number, number, number];
     readonly cascade_toJSON: (a: number) => [number, number, number];
+    readonly cascade_uncertaintyPsd: (a: number, b: any, c: number) => [number, number, number];
     readonly cpaPreset: (a: any) => [number, number, number];
     readonly cpalookup_fromJSON: (a: any) => [number, number, number];
     readonly cpalookup_predict: (a: number, b: any) => [number, number, number];
@@ -652,6 +709,7 @@ export interface InitOutput {
     readonly gpmodel_logMarginalLikelihood: (a: number) => number;
     readonly gpmodel_mean: (a: number) => [number, number, number];
     readonly gpmodel_noise: (a: number) => [number, number, number];
+    readonly gpmodel_planCalibration: (a: number, b: any) => [number, number, number];
     readonly gpmodel_predict: (a: number, b: any, c: number) => [number, number, number];
     readonly gpmodel_report: (a: number) => [number, number, number];
     readonly gpmodel_sample: (a: number, b: any, c: number, d: number) => [number, number, number];
@@ -681,6 +739,7 @@ export interface InitOutput {
     readonly opticalGain: (a: any, b: any, c: number) => [number, number, number];
     readonly parseCsv: (a: any, b: number) => [number, number, number];
     readonly periodogram: (a: any, b: any) => [number, number, number];
+    readonly planCalibration: (a: any, b: number) => [number, number, number];
     readonly principalCase: (a: any, b: any, c: number) => [number, number, number];
     readonly simulateAlignmentData: (a: any, b: any) => [number, number, number];
     readonly simulateCase2: (a: any) => [number, number, number];

@@ -43,6 +43,20 @@ export class Cascade {
         return ret >>> 0;
     }
     /**
+     * Plan the next measurements on stage `request.stage` (default 0, the first-stage
+     * regression) of this cascade: that stage's fitted model, as `GpModel.planCalibration`
+     * → `PlanResult`.
+     * @param {PlanRequest} request
+     * @returns {PlanResult}
+     */
+    planCalibration(request) {
+        const ret = wasm.cascade_planCalibration(this.__wbg_ptr, request);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
      * The calibrated value at first-stage readings `xq` and its honest band: `{mean,
      * variance, parts: {latent, noise, upstream}}` with `variance = latent + noise +
      * upstream` (the 99 % band is mean ± 2.576 √variance); `{cov: true}` adds `cov`, the
@@ -106,6 +120,24 @@ export class Cascade {
      */
     toJSON() {
         const ret = wasm.cascade_toJSON(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * The PSD of this cascade's honest band along the evenly spaced `grid` (first-stage
+     * readings; a multi-dimensional path needs `options.dx`): Σ = the final stage's latent
+     * predictive covariance (`predict(grid, {cov: true}).cov`) + diag(`parts.upstream`) (only
+     * the upstream variances are available, so that part enters white; it is zero in
+     * "full"/"literal" propagation, where the latent covariance carries it) + `parts.noise`·I
+     * unless `includeNoise` is false → `{freq, psd, totalPower, ...}`.
+     * @param {Points} grid
+     * @param {UncertaintyPsdOptions} [options]
+     * @returns {UncertaintyPsdResult}
+     */
+    uncertaintyPsd(grid, options) {
+        const ret = wasm.cascade_uncertaintyPsd(this.__wbg_ptr, grid, isLikeNone(options) ? 0 : addToExternrefTable0(options));
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -300,6 +332,21 @@ export class GpModel {
      */
     noise() {
         const ret = wasm.gpmodel_noise(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Plan the next measurements on this fitted model (its kernel with the fitted
+     * hyperparameters, its σ² for the added points, its training inputs as the existing
+     * design): `{candidates, metric, maxPoints, target?, strategy?, seed?, engine?}` →
+     * `PlanResult` (as `planCalibration(request, model)`).
+     * @param {PlanRequest} request
+     * @returns {PlanResult}
+     */
+    planCalibration(request) {
+        const ret = wasm.gpmodel_planCalibration(this.__wbg_ptr, request);
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -601,7 +648,10 @@ export function cumulativePower(freq, psd, options) {
  * controller, sources: [{name, at, psd}]}` → the sensitivities, each source's contribution
  * to the total error e_t (split into performance e_p and knowledge e_k), totals, cumulative
  * power and the ranking. A source PSD is a list on `freq`, `{freq, psd}`, `{white}` or
- * `{kernel, speed}`.
+ * `{kernel, speed}`. With `requirement: {rms | variance | psdMask: {freq, psd}, band?}`
+ * (Procedure 2 step 4) the result's `requirement` is the verdict `{pass, unit, required,
+ * achieved, margin, worstFrequency, allowedVariance, band, sources: [{name, share,
+ * shrink}]}` (null without one).
  * @param {BudgetSpec} spec
  * @returns {BudgetResult}
  */
@@ -956,6 +1006,27 @@ export function periodogram(signal, options) {
 }
 
 /**
+ * Where to measure next (thesis ch. 6): choose up to `maxPoints` of the `candidates` that
+ * minimise a posterior-uncertainty `metric` (rmsStd, maxStd, totalPower, bandPower), with
+ * the hyperparameters fixed. `source` (or `request.model` / `request.cascade`) is a fitted
+ * `GpModel` or a `Cascade` (stage `request.stage`, default 0); without one the request
+ * carries its own prior `{kernel, noise?, mean?, existing?}`. → `{points: {data, dims},
+ * indices, metric: Float64Array (metric[0] before any point), metricType, target, reached,
+ * n, hyperparametersFixed, note, strategy, engine, features, noiseVariance}`. Errors name the
+ * field (`candidates`, `metric.band`, `maxPoints`, …).
+ * @param {PlanRequest} request
+ * @param {GpModel | Cascade} [source]
+ * @returns {PlanResult}
+ */
+export function planCalibration(request, source) {
+    const ret = wasm.planCalibration(request, isLikeNone(source) ? 0 : addToExternrefTable0(source));
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
  * Principal case "A" | "B" | "C" | "D" of thesis §4.3.2 with `n` samples: the OPS spot path
  * `{x, y}` while φ sweeps `{phiZ, phiX}`, the fixed `deltaTheta` and the path's `winding`.
  * @param {OpsGeometry} geometry
@@ -1052,10 +1123,11 @@ export function temporalPsd(source, options) {
 }
 
 /**
- * The uncertainty PSD of a `GpModel` on `grid` (the same as `model.uncertaintyPsd(grid,
- * options)`), or of an explicit covariance `{cov}` (M × M, row-major or rows; give
+ * The uncertainty PSD of a `GpModel` or a `Cascade` on `grid` (the same as
+ * `source.uncertaintyPsd(grid, options)`; a 2-D path, e.g. an azimuth sweep at fixed
+ * elevation, takes its spacing from `options.dx`), or of an explicit covariance `{cov}` (M × M, row-major or rows; give
  * `options.dx`, or a `grid` to take the spacing from) → `{freq, psd, totalPower, ...}`.
- * @param {GpModel | {cov: Float64Array | number[] | number[][]}} source
+ * @param {GpModel | Cascade | {cov: Float64Array | number[] | number[][]}} source
  * @param {Points} [grid]
  * @param {UncertaintyPsdOptions} [options]
  * @returns {UncertaintyPsdResult}
@@ -1165,12 +1237,20 @@ function __wbg_get_imports() {
         __wbg___wbindgen_throw_4c88d8bf264fd984: function(arg0, arg1) {
             throw new Error(getStringFromWasm0(arg0, arg1));
         },
+        __wbg_assign_6b6bb30388088072: function(arg0, arg1) {
+            const ret = Object.assign(arg0, arg1);
+            return ret;
+        },
         __wbg_call_a410eb4b59ed5965: function() { return handleError(function (arg0, arg1, arg2) {
             const ret = arg0.call(arg1, arg2);
             return ret;
         }, arguments); },
         __wbg_call_fc92fee6137d452d: function() { return handleError(function (arg0, arg1, arg2, arg3) {
             const ret = arg0.call(arg1, arg2, arg3);
+            return ret;
+        }, arguments); },
+        __wbg_deleteProperty_3ad7a085da623822: function() { return handleError(function (arg0, arg1) {
+            const ret = Reflect.deleteProperty(arg0, arg1);
             return ret;
         }, arguments); },
         __wbg_entries_7bb1459bd9b5c2b9: function(arg0) {

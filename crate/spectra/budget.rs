@@ -28,15 +28,21 @@ use crate::points::Points;
 use rustfft::num_complex::Complex64;
 use serde_json::Value;
 
+/// Where a source enters the loop (thesis Fig. 3.1 / eq. 3.1–3.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Injection {
+    /// The reference r (reaches e_t through S).
     Reference,
+    /// The plant input d_u (reaches e_t through PS).
     Input,
+    /// The plant output d_y (reaches e_t through S).
     Output,
+    /// The sensor ε, e.g. calibration uncertainty (reaches e_t through T, e_k directly).
     Sensor,
 }
 
 impl Injection {
+    /// The JSON name: "reference", "input", "output" or "sensor".
     pub fn name(self) -> &'static str {
         match self {
             Injection::Reference => "reference",
@@ -47,9 +53,12 @@ impl Injection {
     }
 }
 
+/// One error source of the budget.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Source {
+    /// Its name (as given; it labels the contribution and the ranking).
     pub name: String,
+    /// Where it enters the loop.
     pub at: Injection,
     /// One-sided PSD on the budget grid.
     pub psd: Vec<f64>,
@@ -58,34 +67,48 @@ pub struct Source {
     pub lines: Vec<[f64; 2]>,
 }
 
+/// A parsed budget request (Procedure 2 steps 1–4).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BudgetSpec {
+    /// The frequency grid (Hz, increasing) every PSD is evaluated on.
     pub freq: Vec<f64>,
+    /// The plant P.
     pub plant: TransferFunction,
+    /// The controller C.
     pub controller: TransferFunction,
+    /// The error sources, taken as mutually uncorrelated.
     pub sources: Vec<Source>,
     /// Procedure 2 step 4: the requirement the total error is checked against.
     pub requirement: Option<Requirement>,
+    /// What parsing noticed (e.g. a band clipped to the grid); passed on to the result.
     pub warnings: Vec<String>,
 }
 
+/// An error signal (or one source's part of it): its PSD, variance and rms.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ErrorPart {
+    /// One-sided PSD on the budget grid (units²/Hz).
     pub psd: Vec<f64>,
     /// ∫ psd df (trapezoid over the grid) plus the powers of the lines.
     pub variance: f64,
+    /// √variance.
     pub rms: f64,
     /// Lines [frequency (Hz), power] after the loop's |H(i2πf)|².
     pub lines: Vec<[f64; 2]>,
 }
 
+/// One source's contribution to the errors.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Contribution {
+    /// The source's name.
     pub name: String,
+    /// Where it enters.
     pub at: Injection,
     /// To the total error e_t.
     pub total: ErrorPart,
+    /// To the performance error e_p (eq. 3.1).
     pub performance: ErrorPart,
+    /// To the knowledge error e_k (eq. 3.2; zero unless the source is at the sensor).
     pub knowledge: ErrorPart,
     /// Share of var(e_t).
     pub share: f64,
@@ -93,15 +116,24 @@ pub struct Contribution {
     pub rank: usize,
 }
 
+/// The budget (Procedure 2 step 3) and, with a requirement, its verdict (steps 4–5).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BudgetResult {
+    /// The frequency grid (Hz).
     pub freq: Vec<f64>,
+    /// S(i2πf) = 1/(1+PC).
     pub sensitivity: Vec<Complex64>,
+    /// T(i2πf) = PC/(1+PC).
     pub complementary: Vec<Complex64>,
+    /// PS(i2πf) = P/(1+PC).
     pub process_sensitivity: Vec<Complex64>,
+    /// Per source, in the spec's order.
     pub contributions: Vec<Contribution>,
+    /// The total error e_t (eq. 3.3): the sources' parts summed in power.
     pub total: ErrorPart,
+    /// The performance error e_p (eq. 3.1).
     pub performance: ErrorPart,
+    /// The knowledge error e_k (eq. 3.2).
     pub knowledge: ErrorPart,
     /// Cumulative power of e_t, low → high frequency.
     pub cumulative: Vec<f64>,
@@ -109,6 +141,7 @@ pub struct BudgetResult {
     pub ranking: Vec<String>,
     /// The requirement's verdict, when the spec has one.
     pub requirement: Option<RequirementResult>,
+    /// Warnings of parsing and of the requirement check.
     pub warnings: Vec<String>,
 }
 

@@ -16,8 +16,6 @@
 //! [`budget`] (Procedure 2, eq. 3.1–3.3).
 
 pub mod bessel;
-// Its items are not all documented yet.
-#[allow(missing_docs)]
 pub mod budget;
 pub mod cumulative;
 pub mod estimator;

@@ -8,6 +8,7 @@ mod cpa;
 mod gp;
 mod lookup;
 mod ops;
+mod plan;
 mod spectra;
 
 use crate::error::Error;

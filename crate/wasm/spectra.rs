@@ -2,11 +2,14 @@
 //! periodogram, uncertaintyPsd (also as GpModel.prototype.uncertaintyPsd), temporalPsd,
 //! cumulativePower, errorBudget.
 
+use super::cascade::JsCascade;
 use super::convert::{f64s, js_error, object, or_undefined, to_json};
 use super::gp::JsGpModel;
 use crate::error::Error;
 use crate::spec::{f64_list, points_from_json};
-use crate::spectra::budget::{error_budget, BudgetResult, BudgetSpec, ErrorPart};
+use crate::spectra::budget::{
+    error_budget, BudgetResult, BudgetSpec, ErrorPart, RequirementResult,
+};
 use crate::spectra::spec::{estimator_options, integration_rule, uncertainty_options};
 use crate::spectra::uncertainty::grid_spacing;
 use crate::spectra::*;
@@ -28,11 +31,18 @@ export interface CumulativePowerResult { freq: Float64Array; cumulative: Float64
 export type TransferFunction = { num: number[]; den: number[] } | { zeros: (number | [number, number])[]; poles: (number | [number, number])[]; gain: number } | { freq: number[] | Float64Array; re: number[] | Float64Array; im: number[] | Float64Array };
 export type SourcePsd = number[] | Float64Array | { freq: number[] | Float64Array; psd: number[] | Float64Array } | { white: number } | { kernel: KernelSpec; speed: number; dx?: number };
 export interface BudgetSource { name: string; at: "reference" | "input" | "output" | "sensor"; psd: SourcePsd }
-export interface BudgetSpec { freq: number[] | Float64Array | { from: number; to: number; points: number }; plant: TransferFunction; controller: TransferFunction; sources: BudgetSource[] }
-export interface ErrorPart { psd: Float64Array; variance: number; rms: number }
+/** Procedure 2 step 4: exactly one of rms, variance (units, units²) or psdMask (units²/Hz, linear interpolation), over band [f1, f2] Hz (default: the whole grid). */
+export interface BudgetRequirement { rms?: number; variance?: number; psdMask?: { freq: number[] | Float64Array; psd: number[] | Float64Array }; band?: [number, number] }
+export interface BudgetSpec { freq: number[] | Float64Array | { from: number; to: number; points: number }; plant: TransferFunction; controller: TransferFunction; sources: BudgetSource[]; requirement?: BudgetRequirement }
+/** share: the source's e_t variance in the band over the allowed variance; shrink: the factor by which that source alone must shrink (PSD × 1/shrink) for e_t to meet the requirement exactly (< 1: headroom; null when removing it would not suffice or it has no power in the band). */
+export interface BudgetSourceRequirement { name: string; share: number; shrink: number | null }
+/** margin = required − achieved (rms / variance), or the smallest mask − PSD of e_t (psd; at worstFrequency). */
+export interface BudgetRequirementResult { pass: boolean; unit: "rms" | "variance" | "psd"; required: number; achieved: number; margin: number; worstFrequency: number | null; allowedVariance: number; band: [number, number]; sources: BudgetSourceRequirement[] }
+/** lines: spectral lines (periodic / constant kernel sources) after the loop, power in units² at freq Hz; counted in variance. */
+export interface ErrorPart { psd: Float64Array; variance: number; rms: number; lines: { freq: Float64Array; power: Float64Array } }
 export interface FrequencyResponse { re: Float64Array; im: Float64Array; magnitude: Float64Array }
 export interface BudgetContribution { name: string; at: string; psd: Float64Array; variance: number; rms: number; share: number; rank: number; performance: ErrorPart; knowledge: ErrorPart }
-export interface BudgetResult { freq: Float64Array; sensitivity: FrequencyResponse; complementary: FrequencyResponse; processSensitivity: FrequencyResponse; contributions: BudgetContribution[]; total: ErrorPart; performance: ErrorPart; knowledge: ErrorPart; cumulative: Float64Array; ranking: string[]; warnings: string[] }
+export interface BudgetResult { freq: Float64Array; sensitivity: FrequencyResponse; complementary: FrequencyResponse; processSensitivity: FrequencyResponse; contributions: BudgetContribution[]; total: ErrorPart; performance: ErrorPart; knowledge: ErrorPart; cumulative: Float64Array; ranking: string[]; requirement: BudgetRequirementResult | null; warnings: string[] }
 "#;
 
 /// The closed-form prior spectrum (Corollary 1) of a stationary kernel at `freqs` (number[]
@@ -186,7 +196,56 @@ impl JsGpModel {
     }
 }
 
-/// Whether `v` is a GpModel instance (wasm-bindgen classes keep their pointer in __wbg_ptr).
+#[wasm_bindgen(js_class = Cascade)]
+impl JsCascade {
+    /// The PSD of this cascade's honest band along the evenly spaced `grid` (first-stage
+    /// readings; a multi-dimensional path needs `options.dx`): Σ = the final stage's latent
+    /// predictive covariance (`predict(grid, {cov: true}).cov`) + diag(`parts.upstream`) (only
+    /// the upstream variances are available, so that part enters white; it is zero in
+    /// "full"/"literal" propagation, where the latent covariance carries it) + `parts.noise`·I
+    /// unless `includeNoise` is false → `{freq, psd, totalPower, ...}`.
+    #[wasm_bindgen(js_name = uncertaintyPsd, unchecked_return_type = "UncertaintyPsdResult")]
+    pub fn uncertainty_psd_method(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Points")] grid: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "UncertaintyPsdOptions")] options: Option<
+            JsValue,
+        >,
+    ) -> Result<JsValue, JsValue> {
+        let options = or_undefined(options);
+        let g = points_from_json(&to_json(&grid, "grid")?, "grid").map_err(js_error)?;
+        let o = to_json(&options, "options")?;
+        Ok(uncertainty_object(&cascade_psd(self.inner(), &g, &o).map_err(js_error)?, None))
+    }
+}
+
+fn cascade_psd(
+    cascade: &crate::cascade::Cascade,
+    grid: &crate::Points,
+    options: &Value,
+) -> Result<UncertaintyPsd, Error> {
+    let dx = if options.get("dx").is_some() { None } else { Some(grid_spacing(grid, "grid")?) };
+    let (opts, _) = uncertainty_options(options, dx, &[])?;
+    if grid.len() < 2 {
+        return Err(Error::field("grid", "at least 2 grid points"));
+    }
+    let p = cascade.predict(grid, true).map_err(|e| match e {
+        Error::ShapeMismatch { field, expected, found } if field == "xq" => {
+            Error::ShapeMismatch { field: "grid".into(), expected, found }
+        }
+        other => other,
+    })?;
+    let m = grid.len();
+    let mut data = p.cov.expect("asked for the covariance");
+    let noise_variance = if opts.include_noise { p.noise } else { 0.0 };
+    for i in 0..m {
+        data[i * m + i] += p.upstream[i] + noise_variance;
+    }
+    uncertainty_psd(&Covariance { m, data, noise_variance }, &opts)
+}
+
+/// Whether `v` is a GpModel or Cascade instance (wasm-bindgen classes keep their pointer in
+/// __wbg_ptr; both have an uncertaintyPsd method).
 fn is_model(v: &JsValue) -> bool {
     v.is_object()
         && js_sys::Reflect::has(v, &JsValue::from_str("__wbg_ptr")).unwrap_or(false)
@@ -248,12 +307,15 @@ fn explicit_psd(source: &Value, grid: &JsValue, options: &Value) -> Result<Uncer
     uncertainty_psd(&cov, &opts)
 }
 
-/// The uncertainty PSD of a `GpModel` on `grid` (the same as `model.uncertaintyPsd(grid,
-/// options)`), or of an explicit covariance `{cov}` (M × M, row-major or rows; give
+/// The uncertainty PSD of a `GpModel` or a `Cascade` on `grid` (the same as
+/// `source.uncertaintyPsd(grid, options)`; a 2-D path, e.g. an azimuth sweep at fixed
+/// elevation, takes its spacing from `options.dx`), or of an explicit covariance `{cov}` (M × M, row-major or rows; give
 /// `options.dx`, or a `grid` to take the spacing from) → `{freq, psd, totalPower, ...}`.
 #[wasm_bindgen(js_name = uncertaintyPsd, unchecked_return_type = "UncertaintyPsdResult")]
 pub fn uncertainty_psd_js(
-    #[wasm_bindgen(unchecked_param_type = "GpModel | {cov: Float64Array | number[] | number[][]}")]
+    #[wasm_bindgen(
+        unchecked_param_type = "GpModel | Cascade | {cov: Float64Array | number[] | number[][]}"
+    )]
     source: JsValue,
     #[wasm_bindgen(unchecked_optional_param_type = "Points")] grid: Option<JsValue>,
     #[wasm_bindgen(unchecked_optional_param_type = "UncertaintyPsdOptions")] options: Option<
@@ -365,10 +427,13 @@ fn response(h: &[rustfft::num_complex::Complex64]) -> JsValue {
 }
 
 fn part(p: &ErrorPart) -> JsValue {
+    let lf: Vec<f64> = p.lines.iter().map(|l| l[0]).collect();
+    let lp: Vec<f64> = p.lines.iter().map(|l| l[1]).collect();
     object(&[
         ("psd", f64s(&p.psd)),
         ("variance", JsValue::from(p.variance)),
         ("rms", JsValue::from(p.rms)),
+        ("lines", object(&[("freq", f64s(&lf)), ("power", f64s(&lp))])),
     ])
 }
 
@@ -392,6 +457,10 @@ fn budget_object(r: &BudgetResult) -> JsValue {
         .collect();
     let ranking: js_sys::Array = r.ranking.iter().map(|n| JsValue::from_str(n)).collect();
     let warnings: js_sys::Array = r.warnings.iter().map(|n| JsValue::from_str(n)).collect();
+    let requirement = match &r.requirement {
+        None => JsValue::NULL,
+        Some(q) => requirement_object(q),
+    };
     object(&[
         ("freq", f64s(&r.freq)),
         ("sensitivity", response(&r.sensitivity)),
@@ -403,7 +472,35 @@ fn budget_object(r: &BudgetResult) -> JsValue {
         ("knowledge", part(&r.knowledge)),
         ("cumulative", f64s(&r.cumulative)),
         ("ranking", ranking.into()),
+        ("requirement", requirement),
         ("warnings", warnings.into()),
+    ])
+}
+
+/// A requirement's verdict; a shrink factor the core leaves out (`None`) is `null`.
+fn requirement_object(q: &RequirementResult) -> JsValue {
+    let sources: js_sys::Array = q
+        .sources
+        .iter()
+        .map(|s| {
+            object(&[
+                ("name", JsValue::from_str(&s.name)),
+                ("share", JsValue::from(s.share)),
+                ("shrink", s.shrink.map_or(JsValue::NULL, JsValue::from)),
+            ])
+        })
+        .collect();
+    let band: js_sys::Array = q.band.iter().map(|&b| JsValue::from(b)).collect();
+    object(&[
+        ("pass", JsValue::from(q.pass)),
+        ("unit", JsValue::from_str(&q.unit)),
+        ("required", JsValue::from(q.required)),
+        ("achieved", JsValue::from(q.achieved)),
+        ("margin", JsValue::from(q.margin)),
+        ("worstFrequency", q.worst_frequency.map_or(JsValue::NULL, JsValue::from)),
+        ("allowedVariance", JsValue::from(q.allowed_variance)),
+        ("band", band.into()),
+        ("sources", sources.into()),
     ])
 }
 
@@ -411,7 +508,10 @@ fn budget_object(r: &BudgetResult) -> JsValue {
 /// controller, sources: [{name, at, psd}]}` → the sensitivities, each source's contribution
 /// to the total error e_t (split into performance e_p and knowledge e_k), totals, cumulative
 /// power and the ranking. A source PSD is a list on `freq`, `{freq, psd}`, `{white}` or
-/// `{kernel, speed}`.
+/// `{kernel, speed}`. With `requirement: {rms | variance | psdMask: {freq, psd}, band?}`
+/// (Procedure 2 step 4) the result's `requirement` is the verdict `{pass, unit, required,
+/// achieved, margin, worstFrequency, allowedVariance, band, sources: [{name, share,
+/// shrink}]}` (null without one).
 #[wasm_bindgen(js_name = errorBudget, unchecked_return_type = "BudgetResult")]
 pub fn error_budget_js(
     #[wasm_bindgen(unchecked_param_type = "BudgetSpec")] spec: JsValue,

@@ -6,14 +6,14 @@ import init, {
   cpaPreset, cumulativePower, errorBudget, estimateCascade, fitCascade, fitCpa, fitCpaLookup,
   fitGp, fitLookupCascade, fitOpsInverse, gainDeterminantMap, hallAngle, hallEllipse,
   hallToothStats, initSync, kernelInfo, kernelMatrix, kernelPresets, kernelPsd, monteCarloCase2,
-  opsDefaultGeometry, opsForward, opticalGain, parseCsv, periodogram, principalCase,
+  opsDefaultGeometry, opsForward, opticalGain, parseCsv, periodogram, planCalibration, principalCase,
   simulateAlignmentData, simulateCase2, simulateCpa, simulateOpsClosedLoop, temporalPsd,
   uncertaintyPsd, version, welch,
 } from 'cascal';
 import type {
   BandPrediction, CascadeFile, CpaLookupFile, GpModelFile, InversePrediction,
-  KernelSpec, LookupCascadeFile, LookupPrediction, OpsInverseFile, PointSet, Prediction,
-  ProgressEvent, Psd, UncertaintyPsdResult,
+  KernelSpec, LookupCascadeFile, LookupPrediction, OpsInverseFile, PlanRequest, PlanResult, PointSet, Prediction,
+  ProgressEvent, Psd, UncertaintyPsdResult, BudgetRequirementResult,
 } from 'cascal';
 
 // Loading: the browser entry's default export, or initSync with the bytes.
@@ -75,6 +75,15 @@ export function usage(): number[] {
   out.push(band.totalPower, fromModel.totalPower, explicit.totalPower, model.uncertaintyPsd(x).psd[0]);
   const temporal = temporalPsd(model, { trajectory: { profile: 'constant', x0: 0, speed: 0.1, dt: 0.5, samples: 16 } });
   out.push(temporal.psd[0]);
+  // ---- planning (ch. 6)
+  const planReq: PlanRequest = { candidates: [0, 0.25, 0.5, 0.75, 1], metric: { type: 'bandPower', band: [0.1, 2] }, maxPoints: 2, target: 1e-9 };
+  const plan: PlanResult = planCalibration(planReq, model);
+  const onModel: PlanResult = model.planCalibration({ candidates: [0, 1], metric: { type: 'rmsStd' }, maxPoints: 1 });
+  const explicitPlan = planCalibration({ kernel: { type: 'se' }, existing: [[0.5]], candidates: [[0], [1]], metric: { type: 'maxStd', grid: [0, 0.5, 1] }, maxPoints: 1, strategy: 'random', seed: 2 });
+  const viaRequest = planCalibration({ ...planReq, model });
+  const points: PointSet = plan.points;
+  out.push(points.data[0], points.dims, plan.metric[0], plan.indices[0], plan.n ?? -1, plan.reached ? 1 : 0, plan.features ?? 0, plan.noiseVariance);
+  out.push(onModel.metric.length, explicitPlan.indices.length, viaRequest.target ?? 0, plan.note.length, plan.engine.length, plan.metricType.length, plan.strategy.length);
   model.free();
 
   // ---- spectra
@@ -91,7 +100,14 @@ export function usage(): number[] {
     controller: { num: [100, 10], den: [0.01, 1] },
     sources: [{ name: 'sensor', at: 'sensor', psd: { white: 1e-12 } }, { name: 'list', at: 'output', psd: new Float64Array(50) }],
   });
-  out.push(budget.total.rms, budget.contributions[0].share);
+  out.push(budget.total.rms, budget.contributions[0].share, budget.total.lines.power.length, budget.requirement === null ? 1 : 0);
+  const checked = errorBudget({
+    freq: [1, 10, 100], plant: { num: [1], den: [1, 0, 0] }, controller: { num: [100, 10], den: [0.01, 1] },
+    sources: [{ name: 'sensor', at: 'sensor', psd: { white: 1e-12 } }],
+    requirement: { psdMask: { freq: [1, 100], psd: [1e-10, 1e-10] }, band: [1, 50] },
+  });
+  const verdict: BudgetRequirementResult | null = checked.requirement;
+  if (verdict) out.push(verdict.pass ? 1 : 0, verdict.margin, verdict.worstFrequency ?? 0, verdict.band[1], verdict.sources[0].shrink ?? 0, verdict.sources[0].share, verdict.allowedVariance);
 
   // ---- cascades
   const d = simulateCase2({ case: '2.1', seed: 1, n1: 30 });
@@ -108,6 +124,10 @@ export function usage(): number[] {
   out.push(bp.mean[0], bp.variance[0] - (latent[0] + noise + upstream[0]), c.predict([0.1], { cov: true }).cov?.[0] ?? NaN);
   out.push(c.nStages, c.propagation.length, c.report().stages[0].rows, events.length);
   const s0: GpModel = c.stage(0);
+  const cPlan: PlanResult = c.planCalibration({ stage: 1, candidates: d.truth.y1, metric: { type: 'rmsStd' }, maxPoints: 2 });
+  const cPlan2: PlanResult = planCalibration({ candidates: [0.1, 0.2], metric: { type: 'totalPower', dx: 0.1 }, maxPoints: 1 }, c);
+  const cPsd: UncertaintyPsdResult = c.uncertaintyPsd([0, 0.1, 0.2, 0.3], { includeNoise: false });
+  out.push(cPlan.metric[0], cPlan2.metric[0], cPsd.totalPower, uncertaintyPsd(c, { data: [0, 0.1, 0.2], dims: 1 }, { dx: 0.1 }).totalPower);
   out.push(s0.logMarginalLikelihood());
   const cf: CascadeFile = c.toJSON();
   out.push(cf.stages.length, Cascade.fromJSON(cf).nStages, Cascade.fromJSON(JSON.stringify(c)).nStages);
