@@ -12,6 +12,7 @@ import * as model from './views/model.js';
 import * as fit from './views/fit.js';
 import * as calibration from './views/calibration.js';
 import * as spectra from './views/spectra.js';
+import * as plan from './views/plan.js';
 import * as kinematics from './views/kinematics.js';
 import * as montecarlo from './views/montecarlo.js';
 import * as cpa from './views/cpa.js';
@@ -21,7 +22,7 @@ import { disposePlots } from './plot.js';
 import { autosave, startAutosave, unsaved } from './autosave.js';
 
 // To add a view: write a module exporting {id, title, needs?, render(root, ctx)} and list it here.
-const VIEWS = [data, model, fit, calibration, spectra, kinematics, cpa, montecarlo, exporter];
+const VIEWS = [data, model, fit, calibration, spectra, plan, kinematics, cpa, montecarlo, exporter];
 VIEWS.splice(VIEWS.indexOf(data) + 1, 0, hall); // Hall decoding (App. C) comes before a stage exists
 
 const ctx = {

@@ -282,6 +282,17 @@ const ops = {
   trajectoryPsd({ ref, trajectory, options }) {
     return cascal.temporalPsd(modelFor(ref), { ...options, trajectory });
   },
+  // Measurement plans on one fitted model (thesis ch. 6): planCalibration per request, in
+  // order, reporting {done, total} after each (the page's progress bar; Cancel ends the worker).
+  plan({ ref, requests }, progress) {
+    const m = modelFor(ref);
+    return requests.map((r, i) => {
+      const t0 = performance.now();
+      const res = cascal.planCalibration(r, m);
+      progress({ done: i + 1, total: requests.length });
+      return { ...res, seconds: (performance.now() - t0) / 1000 };
+    });
+  },
 };
 
 self.onmessage = (event) => {
