@@ -91,3 +91,35 @@ test('Spectra requirement: pass/fail badge, shares and shrink; the plan button o
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('Plan view on a 2-D stage (CPA bench file, 25 orientations): scatter of existing and recommended, CSV columns; Spectra along a sweep', async () => {
+  const { makeUserCsvs } = await import('./make_user_csvs.mjs');
+  const csvs = makeUserCsvs();
+  const { context, page, errors } = await openPage(browser);
+  await page.goto(singleFileUrl('#view=data'));
+  await waitReady(page, 'done');
+  await page.setInputFiles('#csv-input', [csvs.bench]);
+  await page.waitForFunction(() => window.cascalApp.state.stages.length === 1 && window.cascalApp.state.stages[0].inputs.length === 2, null, { timeout: 30000 });
+  await page.evaluate(() => window.cascalApp.ctx.fitStage(window.cascalApp.state.stages[0]));
+  await page.click('#nav a[data-view=plan]');
+  await page.locator('#pl-go').waitFor();
+  await page.fill('#pl-cand', '1600');
+  await page.fill('#pl-max', '10');
+  await page.click('#pl-go');
+  await page.locator('#pl-scatter').waitFor({ timeout: 120000 });
+  assert.equal(await page.locator('#pl-scatter [data-k=existing]').count(), 25);
+  assert.equal(await page.locator('#pl-scatter [data-k=recommended]').count(), 10);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#pl-csv')]);
+  const path = `${artifacts}plan-measurement-plan-2d.csv`;
+  await download.saveAs(path);
+  assert.deepEqual(readFileSync(path, 'utf8').split('\n')[0].split(',').slice(0, 2), ['ptb_z', 'ptb_x']);
+  await shot(page, 'view-plan-2d');
+  // the same stage in the Spectra view, along a sweep of ptb_z at fixed ptb_x
+  await page.click('#nav a[data-view=spectra]');
+  await page.locator('#sp-axis').waitFor();
+  await page.locator('#sp-note [data-k=power]').waitFor({ timeout: 60000 });
+  assert.match(await page.textContent('#sp-note'), /along ptb_z at ptb_x =/);
+  await shot(page, 'view-spectra-2d');
+  assert.deepEqual(errors, []);
+  await context.close();
+});

@@ -227,7 +227,7 @@ async function pointsPlot(el, p) {
   const rec = Array.from({ length: g.indices.length }, (_, i) => [g.points.data[2 * i], g.points.data[2 * i + 1]]);
   const [x0, x1] = span([...ex.map((r) => r[0]), ...rec.map((r) => r[0])]);
   const [y0, y1] = span([...ex.map((r) => r[1]), ...rec.map((r) => r[1])]);
-  const W = 520, H = 300, pad = 48;
+  const W = 540, H = 300, pad = 60;
   const sx = (v) => pad + ((v - x0) / (x1 - x0 || 1)) * (W - 2 * pad);
   const sy = (v) => H - pad + ((v - y0) / (y1 - y0 || 1)) * (2 * pad - H);
   const tick = (lo, hi) => [0, 0.5, 1].map((f) => lo + f * (hi - lo));

@@ -212,15 +212,17 @@ async function draw(root, stage, token, opts) {
   const priorShown = pos(priorDensity).map((v) => (v !== null && v >= 2e-3 * exact.noiseVariance * dx * U2 ? v : null));
   linePlot(root.querySelector('#sp-psd'), {
     id: 'psd', title: 'Prior vs posterior PSD of the sensor error', xLabel: 'spatial frequency (cycles/rad)', yLabel: 'PSD (µrad²·rad)', xLog: true, yLog: true,
-    series: [{ label: 'prior k(τ)', stroke: color(0) }, { label: 'posterior, exact', stroke: color(1) }, { label: `posterior, MC (${opts.samples})`, stroke: color(2), points: true, size: 3 }, { label: 'noise floor 2σn²dx', stroke: '#555', dash: [4, 4] }],
-    data: [f, priorShown, pos(exact.psd), pos(mc.psd), f.map(() => floor * U2)],
+    series: [...(dims === 1 ? [{ label: 'prior k(τ)', stroke: color(0) }] : []), { label: 'posterior, exact', stroke: color(1) }, { label: `posterior, MC (${opts.samples})`, stroke: color(2), points: true, size: 3 }, { label: 'noise floor 2σn²dx', stroke: '#555', dash: [4, 4] }],
+    data: [f, ...(dims === 1 ? [priorShown] : []), pos(exact.psd), pos(mc.psd), f.map(() => floor * U2)],
   });
   const cumExact = await call('cumulativePower', exact.freq, exact.psd, { rule: 'bins' });
   const cumPrior = await call('cumulativePower', exact.freq, priorDensity, { rule: 'bins' });
   alive();
   linePlot(root.querySelector('#sp-cum'), {
     id: 'psd-cumulative', title: 'Cumulative power', xLabel: 'spatial frequency (cycles/rad)', yLabel: 'power (µrad²)', xLog: true,
-    series: [{ label: 'prior', stroke: color(0) }, { label: 'posterior, exact', stroke: color(1) }], data: [f, Array.from(cumPrior.cumulative, (v) => v * U2).slice(k0), Array.from(cumExact.cumulative, (v) => v * U2).slice(k0)],
+    // a 2-D stage has no prior along the path (see above): posterior only
+    series: [...(dims === 1 ? [{ label: 'prior', stroke: color(0) }] : []), { label: 'posterior, exact', stroke: color(1) }],
+    data: [f, ...(dims === 1 ? [Array.from(cumPrior.cumulative, (v) => v * U2).slice(k0)] : []), Array.from(cumExact.cumulative, (v) => v * U2).slice(k0)],
   });
   // The budget lists sensor noise as its own source, so the calibration source is the
   // modelling uncertainty alone (includeNoise: false), else σn² would be counted twice.
