@@ -262,7 +262,9 @@ fn call_model(model: &JsValue, grid: &JsValue, options: &JsValue) -> Result<JsVa
 }
 
 fn explicit_psd(source: &Value, grid: &JsValue, options: &Value) -> Result<UncertaintyPsd, Error> {
-    let obj = source.as_object().ok_or_else(|| Error::field("source", "a GpModel or {cov}"))?;
+    let obj = source
+        .as_object()
+        .ok_or_else(|| Error::field("source", "a GpModel, a Cascade or {cov}"))?;
     if let Some(k) = obj.keys().find(|k| k.as_str() != "cov") {
         return Err(Error::field(
             format!("source.{}", crate::error::key(k)),

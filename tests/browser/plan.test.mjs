@@ -5,7 +5,7 @@
 // it" opens the Plan view prefilled. Run: node --test tests/browser/plan.test.mjs
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
+import { readFileSync, writeFileSync } from 'node:fs';
 import { launch, openPage, waitReady, singleFileUrl, artifacts, repo } from './helpers.mjs';
 import * as cascal from '../../pkg/cascal.js';
 
@@ -76,6 +76,19 @@ test('Spectra requirement: pass/fail badge, shares and shrink; the plan button o
   assert.equal(await page.locator('#sp-budget [data-k=shrink]').count(), 3);
   await page.locator('#sp-budget').screenshot({ path: `${artifacts}spectra-budget-requirement.png` });
   await shot(page, 'view-spectra-requirement');
+  // a PSD mask far above e_t passes; its verdict is in PSD units at the worst frequency
+  const maskPath = `${artifacts}plan-psd-mask.csv`;
+  writeFileSync(maskPath, 'frequency_hz,psd_rad2_per_hz\n1e-6,1\n1e6,1\n');
+  await page.selectOption('#sp-req-kind', 'mask');
+  await page.setInputFiles('#sp-req-mask', maskPath);
+  await page.waitForFunction(() => window.cascalApp.state.spectra.requirement.mask !== null && window.cascalApp.state.spectra.requirement.kind === 'mask');
+  await page.click('#sp-go');
+  await page.waitForFunction(() => document.querySelector('#sp-budget [data-k=verdict]')?.textContent === 'PASS', null, { timeout: 60000 });
+  assert.match(await page.textContent('#sp-budget [data-k=requirement]'), /PSD of e_t .* at [\d.e+-]+ Hz/);
+  await page.selectOption('#sp-req-kind', 'rms');
+  await page.fill('#sp-req-rms', String(0.5 * total * 1e6));
+  await page.click('#sp-go');
+  await page.waitForFunction(() => document.querySelector('#sp-budget [data-k=verdict]')?.textContent === 'FAIL', null, { timeout: 60000 });
   if (await page.locator('#sp-plan').count()) {
     await page.click('#sp-plan');
     await page.locator('#pl-curves canvas').waitFor({ timeout: 120000 });

@@ -62,6 +62,7 @@ const inverse = () => cascal.fitOpsInverse(ALIGN, { method: 'ols' });
 const LOOP = { trajectory: { from: [0, 0], to: [0.1, 0.05], steps: 5 }, phi0: [0, 0] };
 const BUDGET = { freq: [1, 2, 3], plant: { num: [1], den: [1, 1] }, controller: { num: [10], den: [1, 0] }, sources: [{ name: 's', at: 'sensor', psd: { white: 1e-6 } }] };
 const PSD = { freq: [0, 1, 2], psd: [1, 1, 1] };
+const PLAN = { candidates: lin(5), metric: { type: 'rmsStd' }, maxPoints: 2 };
 const SIG = lin(64).map((v) => Math.sin(20 * v));
 const GRID = lin(16);
 const HUGE = 1e12;
@@ -186,6 +187,16 @@ const SWEEP = {
     [L, (m) => m.uncertaintyPsd([0, 0.1, 0.25]), /^grid\[\d\]/],
     [H, (m) => m.uncertaintyPsd(lin(100000)), /dense memory/],
   ] },
+  'GpModel#planCalibration': { make: gp, cases: [
+    [T, (m) => m.planCalibration(5), /^plan: expected an object/],
+    [T, (m) => m.planCalibration({ ...PLAN, metric: { type: 7 } }), /^metric\.type/],
+    [T, (m) => m.planCalibration({ ...PLAN, kernel: se }), /^kernel: expected no such field when planning from a fitted model/],
+    [M, (m) => m.planCalibration({ ...PLAN, metric: undefined }), /^metric/],
+    [E, (m) => m.planCalibration({ ...PLAN, candidates: [] }), /^candidates/],
+    [N, (m) => m.planCalibration({ ...PLAN, target: NaN }), /^target/],
+    [L, (m) => m.planCalibration({ ...PLAN, metric: { type: 'bandPower', band: [1] } }), /^metric\.band/],
+    [H, (m) => m.planCalibration({ ...PLAN, maxPoints: HUGE }), /^maxPoints/],
+  ] },
   'GpModel#crossValidate': { make: gp, cases: [
     [T, (m) => m.crossValidate('x', 0), /^folds/],
     [M, (m) => m.crossValidate(), /^folds/],
@@ -235,6 +246,23 @@ const SWEEP = {
     [N, (c) => c.stage(NaN), /^k:/],
     [N, (c) => c.stage(-1), /^k:/],
     [H, (c) => c.stage(HUGE), /^k: expected a stage index below 2/],
+  ] },
+  'Cascade#uncertaintyPsd': { make: cascade, cases: [
+    [T, (c) => c.uncertaintyPsd(GRID, 5), /^options: expected an options object/],
+    [M, (c) => c.uncertaintyPsd(), /grid/],
+    [E, (c) => c.uncertaintyPsd([]), /^grid: expected at least 2/],
+    [N, (c) => c.uncertaintyPsd([0, NaN, 1]), /^grid\[1\]/],
+    [L, (c) => c.uncertaintyPsd([[0, 1], [1, 2]]), /^grid: expected a 1-D equally spaced grid, or give options\.dx/],
+    [H, (c) => c.uncertaintyPsd(lin(100000)), /dense memory/],
+  ] },
+  'Cascade#planCalibration': { make: cascade, cases: [
+    [T, (c) => c.planCalibration(5), /^plan: expected an object/],
+    [T, (c) => c.planCalibration({ ...PLAN, stage: 'x' }), /^stage: expected a stage index below 2/],
+    [M, (c) => c.planCalibration({ ...PLAN, candidates: undefined }), /^candidates/],
+    [E, (c) => c.planCalibration({ ...PLAN, candidates: [] }), /^candidates/],
+    [N, (c) => c.planCalibration({ ...PLAN, candidates: [0, NaN] }), /^candidates\[1\]/],
+    [L, (c) => c.planCalibration({ ...PLAN, candidates: [[0, 1]] }), /^candidates/],
+    [H, (c) => c.planCalibration({ ...PLAN, stage: HUGE }), /^stage: expected a stage index below 2/],
   ] },
   'Cascade#toJSON': { make: cascade, cases: [] },
   'Cascade#report': { make: cascade, cases: [] },
@@ -372,12 +400,21 @@ const SWEEP = {
   ] },
   'CpaLookup#free': { make: cpaLookup, cases: [] },
   uncertaintyPsd: { cases: [
-    [T, () => cascal.uncertaintyPsd(5), /^source: expected a GpModel or \{cov\}/],
+    [T, () => cascal.uncertaintyPsd(5), /^source: expected a GpModel, a Cascade or \{cov\}/],
     [M, () => cascal.uncertaintyPsd({}), /^source/],
     [E, () => cascal.uncertaintyPsd({ cov: [] }, undefined, { dx: 1 }), /^source\.cov/],
     [N, () => cascal.uncertaintyPsd({ cov: [[1, NaN], [NaN, 1]] }, undefined, { dx: 1 }), /^source\.cov/],
     [L, () => cascal.uncertaintyPsd({ cov: [1, 2, 3] }, undefined, { dx: 1 }), /^source\.cov: expected a square/],
     [H, () => cascal.uncertaintyPsd(gp(), lin(100000)), /dense memory/],
+  ] },
+  planCalibration: { cases: [
+    [T, () => cascal.planCalibration(5), /^plan: expected an object/],
+    [T, () => cascal.planCalibration(PLAN, { not: 'a model' }), /^source: expected a fitted GpModel or Cascade/],
+    [M, () => cascal.planCalibration(PLAN), /^kernel/],
+    [E, () => cascal.planCalibration({ ...PLAN, kernel: se, candidates: [] }), /^candidates/],
+    [N, () => cascal.planCalibration({ ...PLAN, kernel: se, existing: [Infinity] }), /^existing\[0\]/],
+    [L, () => cascal.planCalibration({ ...PLAN, kernel: se, existing: [0, 1], existingTargets: [1] }), /^existingTargets/],
+    [H, () => cascal.planCalibration({ ...PLAN, kernel: se, maxPoints: HUGE }), /^maxPoints/],
   ] },
   temporalPsd: { cases: [
     [T, () => cascal.temporalPsd(5, { speed: 1 }), /^source/],
