@@ -69,11 +69,17 @@ test('Spectra requirement: pass/fail badge, shares and shrink; the plan button o
   assert.equal(await page.textContent('#sp-budget [data-k=verdict]'), 'PASS');
   assert.ok(await page.$eval('#sp-budget [data-k=margin]', (e) => Number(e.dataset.raw)) > 0);
   assert.equal(await page.locator('#sp-plan').count(), 0);
-  await page.fill('#sp-req-rms', String(0.5 * total * 1e6));
+  // at 0.9 × the total it fails, and the calibration source alone could meet it if it shrank
+  await page.fill('#sp-req-rms', String(0.9 * total * 1e6));
   await page.click('#sp-go');
   await page.waitForFunction(() => document.querySelector('#sp-budget [data-k=verdict]')?.textContent === 'FAIL', null, { timeout: 60000 });
   assert.ok(await page.$eval('#sp-budget [data-k=margin]', (e) => Number(e.dataset.raw)) < 0);
   assert.equal(await page.locator('#sp-budget [data-k=shrink]').count(), 3);
+  const b = await page.evaluate(() => window.cascalApp.lastSpectra.budget.requirement);
+  const cal = b.sources.find((x) => /calibration/.test(x.name));
+  assert.ok(cal.shrink > 1, `calibration shrink ${cal.shrink}`);
+  const shrinkCells = await page.$$eval('#sp-budget tbody tr', (rows) => rows.map((r) => r.textContent));
+  assert.ok(shrinkCells.some((t) => /calibration/.test(t) && t.includes(`÷ ${cal.shrink.toPrecision(3)}`)), shrinkCells.join(' | '));
   await page.locator('#sp-budget').screenshot({ path: `${artifacts}spectra-budget-requirement.png` });
   await shot(page, 'view-spectra-requirement');
   // a PSD mask far above e_t passes; its verdict is in PSD units at the worst frequency
