@@ -235,9 +235,9 @@ async function pointsPlot(el, p) {
   el.innerHTML = `<div class="plot-head"><span class="plot-title">Existing and recommended orientations (greedy, ${rec.length})</span></div>
     <svg id="pl-scatter" viewBox="0 0 ${W} ${H}" width="100%" class="scatter" role="img" aria-label="scatter of existing and recommended orientations">
       <rect x="${pad}" y="${pad / 2}" width="${W - 2 * pad}" height="${H - 1.5 * pad}" fill="none" stroke="#ccc"/>
-      ${tick(x0, x1).map((v) => `<text x="${sx(v)}" y="${H - pad + 16}" font-size="11" text-anchor="middle">${num(v, 3)}</text>`).join('')}
-      ${tick(y0, y1).map((v) => `<text x="${pad - 4}" y="${sy(v) + 4}" font-size="11" text-anchor="end">${num(v, 3)}</text>`).join('')}
-      <text x="${W / 2}" y="${H - 8}" font-size="12" text-anchor="middle">${esc(stage.inputs[0])} (rad)</text>
+      ${tick(x0, x1).map((v) => `<text x="${sx(v)}" y="${H - pad + 22}" font-size="11" text-anchor="middle">${num(v, 3)}</text>`).join('')}
+      ${tick(y0, y1).map((v) => `<text x="${pad - 6}" y="${sy(v) + 4}" font-size="11" text-anchor="end">${num(v, 3)}</text>`).join('')}
+      <text x="${W / 2}" y="${H - 6}" font-size="12" text-anchor="middle">${esc(stage.inputs[0])} (rad)</text>
       <text x="12" y="${H / 2}" font-size="12" text-anchor="middle" transform="rotate(-90 12 ${H / 2})">${esc(stage.inputs[1])} (rad)</text>
       ${ex.map(([a, b]) => `<circle data-k="existing" cx="${sx(a)}" cy="${sy(b)}" r="3" fill="#333"/>`).join('')}
       ${rec.map(([a, b], i) => `<g data-k="recommended"><circle cx="${sx(a)}" cy="${sy(b)}" r="6" fill="none" stroke="${color(4)}" stroke-width="2"/><text x="${sx(a) + 7}" y="${sy(b) - 5}" font-size="10" fill="${color(4)}">${i + 1}</text></g>`).join('')}
