@@ -378,3 +378,50 @@ fn ptb_model_is_less_certain_between_grid_lines() {
         println!("seed {seed}: stage-0 mean predictive variance, azimuth sweep at θx = π {azimuth:.3e}, diagonal {diagonal:.3e} (ratio {:.2})", azimuth / diagonal);
     }
 }
+
+/// The one-angle `encoder` preset is the §4.5 stage-1 product (eq. 4.32) on a single input:
+/// periods 2π/N and 2π on column 0. On an encoder whose error repeats every tooth (App. C's
+/// per-tooth decoding error) plus once per turn, it predicts held-out angles far better than
+/// the once-per-turn `ptb` preset, which cannot represent the tooth harmonic.
+#[test]
+fn encoder_preset_models_the_tooth_harmonic_of_one_angle() {
+    let teeth = 4;
+    let presets = cascal::cpa::kernel_presets(1, teeth, 0).unwrap();
+    let find =
+        |id: &str| presets.as_array().unwrap().iter().find(|p| p["id"] == id).unwrap().clone();
+    let encoder = find("encoder");
+    let factors = encoder["kernel"]["factors"].as_array().unwrap();
+    let periods: Vec<f64> = factors.iter().map(|f| f["period"].as_f64().unwrap()).collect();
+    assert_close(periods[0], 2.0 * PI / teeth as f64, 1e-15, 0.0, "tooth period");
+    assert_close(periods[1], 2.0 * PI, 1e-15, 0.0, "turn period");
+    assert!(factors.iter().all(|f| f["dims"] == serde_json::json!([0])));
+    // the encoder's reading φ of the true angle θ, 160 training and 37 held-out poses
+    let error = |t: f64| 2e-3 * (teeth as f64 * t + 0.3).sin() + 1e-3 * (t - 1.0).cos();
+    let poses = |n: usize, off: f64| (0..n).map(move |i| 2.0 * PI * (i as f64 + off) / n as f64);
+    let train: Vec<f64> = poses(160, 0.0).collect();
+    let held: Vec<f64> = poses(37, 0.5).collect();
+    let reading = |t: &f64| t + error(*t);
+    let rms = |preset: &serde_json::Value| {
+        let m = GpModel::fit(
+            Points::from_column(train.iter().map(reading).collect(), "x").unwrap(),
+            train.clone(),
+            parse_kernel(&preset["kernel"]).unwrap(),
+            Mean::from_spec(&preset["mean"]).unwrap(),
+            Noise::from_spec(
+                &serde_json::json!({"type": "gaussian", "variance": 1e-10, "fixed": true}),
+            )
+            .unwrap(),
+            &FitOptions::default(),
+        )
+        .unwrap();
+        let p = m
+            .predict(&Points::from_column(held.iter().map(reading).collect(), "xq").unwrap(), false)
+            .unwrap();
+        (p.mean.iter().zip(&held).map(|(m, t)| (m - t).powi(2)).sum::<f64>() / held.len() as f64)
+            .sqrt()
+    };
+    let (with_teeth, per_turn) = (rms(&encoder), rms(&find("ptb")));
+    println!("held-out RMS: encoder preset {with_teeth:.3e} rad, ptb preset {per_turn:.3e} rad");
+    assert!(with_teeth < 1e-6, "encoder preset: held-out RMS {with_teeth:e} rad");
+    assert!(with_teeth < 0.1 * per_turn, "encoder {with_teeth:e} vs ptb {per_turn:e} rad");
+}

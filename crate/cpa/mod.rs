@@ -426,7 +426,8 @@ pub fn cpa_preset_form(
 /// The page's kernel presets for `dims` input columns (one table, in the core, so the page
 /// cannot drift from the engine): `ptb` (periodic 2π on every angle, the PTB stage of
 /// §4.5.3), `cpa` (the CPA preset's stage-1 kernel for output `axis`, eq. 4.32; needs two
-/// input angles), `se` and `matern52` on every column. Each entry has a kernel, a noise, a
+/// input angles), `encoder` (the same product on a single angle, for one decoded encoder or
+/// Hall angle, App. C), `se` and `matern52` on every column. Each entry has a kernel, a noise, a
 /// mean m(x) = x_axis and optimiser options; variances start at 1e-6 rad² (calibration
 /// errors of ~1e-3 rad) with bounds that suit angular errors.
 pub fn kernel_presets(dims: usize, teeth: usize, axis: usize) -> Result<Value> {
@@ -455,6 +456,22 @@ pub fn kernel_presets(dims: usize, teeth: usize, axis: usize) -> Result<Value> {
         let preset = cpa_preset_form(teeth, axis, KernelForm::Product, THEODOLITE_NOISE_VAR)?;
         let s1 = &preset["stages"][1];
         out.push(json!({"id": "cpa", "label": format!("CPA: periodic 2π/{teeth} × periodic 2π (§4.5 preset)"), "kernel": s1["kernel"], "noise": s1["noise"], "optimize": s1["optimize"], "mean": s1["mean"], "fourier": s1["fourier"]}));
+    }
+    if dims == 1 {
+        // One rotary encoder angle (a decoded Hall angle, App. C): the CPA stage-1 product of
+        // eq. 4.32 on its single input, the tooth period 2π/N times the once-per-turn term.
+        let preset = cpa_preset_form(teeth, 0, KernelForm::Product, THEODOLITE_NOISE_VAR)?;
+        let s1 = &preset["stages"][1];
+        let mut kernel = s1["kernel"].clone();
+        if let Some(factors) = kernel["factors"].as_array_mut() {
+            for factor in factors {
+                factor["dims"] = json!([0]);
+                if let Some(l) = factor["lengthscale"].as_array().and_then(|l| l.first().cloned()) {
+                    factor["lengthscale"] = l;
+                }
+            }
+        }
+        out.push(json!({"id": "encoder", "label": format!("Encoder: periodic 2π/{teeth} × periodic 2π (one angle)"), "kernel": kernel, "noise": s1["noise"], "optimize": s1["optimize"], "mean": s1["mean"], "fourier": s1["fourier"]}));
     }
     out.push(entry("se", "Squared exponential", leaf("se")));
     out.push(entry("matern52", "Matérn 5/2", leaf("matern52")));

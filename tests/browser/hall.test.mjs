@@ -138,9 +138,8 @@ test('#demo=hall: Lissajous figures, decoded angle, ellipse numbers equal hallEl
   await page.waitForFunction((v) => { const d = window.cascalApp.state.datasets[0]; return window.cascalApp.ctx.tables.get(d.id).data.hall_phi[7] === v; }, page_.phi[7]);
 
   // The Data, Model and Fit views use it: the fit's request has hall_phi as x and ref as y
-  // with the calibration mean, and the core's pre-flight (estimateCascade) accepts it. (The
-  // fit itself, 2000 rows with the core's 1-D preset and 4 restarts, takes about a minute
-  // here.)
+  // with the calibration mean and the encoder preset, and the core's pre-flight
+  // (estimateCascade) accepts it.
   await page.click('#hall-sent [data-go=data]');
   assert.equal(await page.inputValue('#datasets [data-role=in0]'), 'hall_phi');
   assert.equal(await page.inputValue('#datasets [data-role=t0]'), 'ref');
@@ -151,10 +150,13 @@ test('#demo=hall: Lissajous figures, decoded angle, ellipse numbers equal hallEl
   const req = await page.evaluate(async () => {
     const c = window.cascalApp.ctx, r = c.fitRequest(window.cascalApp.state.stages[0]);
     const refused = await c.preflight([{ stages: [{ input: r.x, target: r.y, kernel: r.kernel, mean: r.mean, noise: r.noise, optimize: r.optimize }] }]);
-    return { refused, x: Array.from(r.x), y: Array.from(r.y), mean: r.mean };
+    return { refused, x: Array.from(r.x), y: Array.from(r.y), mean: r.mean, kernel: r.kernel, preset: window.cascalApp.state.stages[0].preset };
   });
   assert.equal(req.refused, null);
   assert.deepEqual(req.mean, { type: 'input', dim: 0 });
+  // the core's one-angle encoder preset: the tooth period 2π/N times the once-per-turn term
+  assert.equal(req.preset, 'encoder');
+  assert.deepEqual(req.kernel.factors.map((f) => f.period), [Math.PI / 2, 2 * Math.PI]);
   assert.ok(req.x.every((v, i) => v === page_.phi[i]) && req.y.every((v, i) => v === t.data.ref[i]));
   assert.deepEqual(requests.filter((u) => !local(u)), []);
   assert.deepEqual(errors, []);

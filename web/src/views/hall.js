@@ -220,7 +220,8 @@ export function withColumn(text, name, values) {
   return out.join(eol);
 }
 
-// A stage made here takes the decoding's tooth count (the period 2π/N of its kernel preset).
+// A stage made here takes the decoding's tooth count and the core's one-angle encoder preset
+// (periodic 2π/N × periodic 2π, the §4.5 stage-1 product on a single angle).
 async function sendOn(target, phi, teeth, app) {
   const text = withColumn(target.text, HALL_ANGLE, phi);
   const units = { ...target.units, [HALL_ANGLE]: 'rad' };
@@ -229,7 +230,7 @@ async function sendOn(target, phi, teeth, app) {
   sent = { dataset: target.id };
   let stage = state.stages.find((x) => x.dataset === target.id && x.inputs.includes(HALL_ANGLE));
   if (stage && !before.has(stage.id)) {
-    updateStage(stage.id, { teeth, ...(await app.presetFor({ ...stage, teeth }, 1)) });
+    updateStage(stage.id, { teeth, ...(await app.presetFor({ ...stage, teeth, preset: 'encoder' }, 1)) });
     stage = state.stages.find((x) => x.id === stage.id);
   }
   status(`${HALL_ANGLE} (${phi.length} samples, rad) added to ${target.name}${stage ? `: stage ${state.stages.indexOf(stage)} input` : ''}`, 'ok');
