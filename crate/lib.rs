@@ -8,6 +8,7 @@ pub mod cascade;
 pub mod clock;
 pub mod cpa;
 pub mod error;
+pub mod export;
 pub mod gp;
 pub mod hall;
 pub mod io;

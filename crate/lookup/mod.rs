@@ -214,6 +214,10 @@ impl Table {
     pub fn y(&self) -> &[f64] {
         &self.y
     }
+    /// The per-interval coefficients (b, c, d) of y_i + b_i t + c_i t² + d_i t³, t = x − x_i.
+    pub fn coefficients(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.b, &self.c, &self.d)
+    }
 }
 
 /// Not-a-knot cubic spline coefficients from the second derivatives M_i (moment form):

@@ -500,6 +500,15 @@ impl FourierBasis {
     pub fn n_columns(&self) -> usize {
         self.terms.iter().map(ProductBasis::n_columns).sum()
     }
+    /// Frequency vector (cycles per unit of input, one entry per input dimension) and whether
+    /// the column is the sine (else the cosine) of 2π f·x, for every feature column in column
+    /// order: φ_c(x) = cos(2π f_c·x) or sin(2π f_c·x).
+    pub fn column_frequencies(&self) -> Vec<(Vec<f64>, bool)> {
+        self.terms
+            .iter()
+            .flat_map(|t| t.columns().into_iter().map(move |(fi, sin)| (t.freqs[fi].clone(), sin)))
+            .collect()
+    }
     /// Largest order kept per slot (leaf dimension), in leaf order, terms one after another.
     pub fn orders_per_slot(&self) -> Vec<usize> {
         self.terms.iter().flat_map(ProductBasis::orders_per_slot).collect()

@@ -449,6 +449,11 @@ impl FourierGp {
         }
         t
     }
+    /// Posterior mean weights w of the feature columns (E v / σ²): the predictive mean is
+    /// m(x) + Σ_c w_c φ_c(x) with φ_c from [`FourierBasis::column_frequencies`].
+    pub fn mean_weights(&self) -> Vec<f64> {
+        posterior_weights(&self.eval, self.basis.n_columns())
+    }
     /// Fraction of the prior variance the truncated basis leaves out at the fitted θ.
     pub fn neglected_variance(&self) -> Result<f64> {
         self.basis.neglected(self.kernel.as_ref())

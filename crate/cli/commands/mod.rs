@@ -3,6 +3,7 @@
 mod budget;
 mod cascade;
 mod demo;
+mod export;
 mod fit;
 mod io;
 mod mc;
@@ -42,6 +43,8 @@ enum Command {
     Budget(budget::BudgetArgs),
     /// OPS optical kinematics (thesis §4.3–4.4, App. D): geometry, forward, gain-map, dataset, fit.
     Ops(ops::OpsArgs),
+    /// A deployable correction of a model or cascade file (trig polynomial or lookup table) as JSON, CSV or a C header.
+    Export(export::ExportArgs),
 }
 
 pub fn run() -> i32 {
@@ -56,6 +59,7 @@ pub fn run() -> i32 {
         Command::Psd(a) => psd::psd(a),
         Command::Budget(a) => budget::budget(a),
         Command::Ops(a) => ops::ops(a),
+        Command::Export(a) => export::export(a),
     };
     match result {
         Ok(summary) => {
