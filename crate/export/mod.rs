@@ -683,8 +683,12 @@ pub fn export_correction(source: Source<'_>, options: &ExportOptions) -> Result<
         Kind::Trig => trig(source, &domain, options)?,
         Kind::Table => table(source, &domain, options)?,
         Kind::Auto if table_asked => table(source, &domain, options)?,
+        // a trig export that cannot reach the stated accuracy falls back to a table
         Kind::Auto => match trig_basis(model, 1e-12) {
-            Ok(_) => trig(source, &domain, options)?,
+            Ok(_) => match trig(source, &domain, options) {
+                Ok(c) => c,
+                Err(_) => table(source, &domain, options)?,
+            },
             Err(_) => table(source, &domain, options)?,
         },
     };
