@@ -95,6 +95,26 @@ export interface ToothErrorStats { psi: number[]; count: number[]; mean: (number
 
 
 
+/** Options of exportCorrection: the form (auto: trig when the kernel has a Fourier basis and no table option is given), the table's resolution (points, or the worst-case deviation maxDeviation it must meet, not both), interpolation (linear / cubic in 1-D, bilinear in 2-D), the domain ([lo, hi] per input; default the period or the training range), the Fourier tolerance of a dense model's trig export, input names, and the C symbol prefix (default "cascal"). */
+export interface ExportCorrectionOptions { kind?: "auto" | "trig" | "table"; points?: number | number[]; maxDeviation?: number; interpolation?: "linear" | "cubic" | "bilinear"; domain?: [number, number][]; tolerance?: number; inputNames?: string[]; prefix?: string }
+/** Deviation of the correction from the model's mean: measured on the check grid (10× the table's density), and bound, the worst case over the whole domain. */
+export interface CorrectionDeviation { stated?: number; measured: number; bound: number; relative: number; range: number; at: number[]; checkPoints: number }
+/** A cascal.correction file: f(x) = mean(x) + Σ_k cos_k cos(2π f_k·x) + sin_k sin(2π f_k·x) (kind "trig", frequencies in cycles per input unit), or mean(x) + the table interpolated at x (kind "table": node i at start + i·step; periodic dimensions wrap, others clamp). */
+export interface CorrectionFile {
+    format: "cascal.correction"; version: 1; kind: "trig" | "table"; inputDims: number; inputNames?: string[];
+    mean: { type: "zero" } | { type: "constant"; value: number } | { type: "input"; dim: number };
+    terms?: { frequencyUnit: "cycles per input unit"; frequencies: number[][]; cos: number[]; sin: number[] };
+    table?: { nodes: number[]; start: number[]; step: number[]; periodic: boolean[]; values: number[]; cubic?: { b: number[]; c: number[]; d: number[] } };
+    interpolation: "trigonometric" | "linear" | "cubic" | "bilinear";
+    domain: { lo: number; hi: number; periodic: boolean }[];
+    maxDeviation: CorrectionDeviation; band99Max: number; band99At: number[]; bandCheckPoints: number;
+    source: { format: "cascal.gp" | "cascal.cascade"; engine: "dense" | "fourier"; stages: number; propagation?: Propagation; kernel: KernelSpec; trainingPoints: number; features?: number; tolerance?: number };
+}
+/** exportCorrection's result: the correction and its three file texts (c: a C99 header with <prefix>_correction and <prefix>_correction_f). */
+export interface ExportedCorrection { correction: CorrectionFile; json: string; csv: string; c: string }
+
+
+
 /** Stage 0: {input, target}; later stages: {input, reference} (readings of the sensor above). */
 export type Engine = "auto" | "dense" | "fourier";
 export interface FourierOptions { tolerance?: number; maxFeatures?: number }
@@ -405,6 +425,14 @@ export function errorBudget(spec: BudgetSpec): BudgetResult;
 export function estimateCascade(request: CascadeRequest): CascadeEstimate;
 
 /**
+ * A deployable correction of a fitted `GpModel` or `Cascade` (its final stage's mean, thesis
+ * eq. 2.35): a trigonometric polynomial (periodic kernels, reproducing the mean to 1e-12 of
+ * its range) or a lookup table at a chosen resolution or worst-case deviation, with the
+ * measured deviation and the 99 % band's largest half-width → `{correction, json, csv, c}`.
+ */
+export function exportCorrection(source: GpModel | Cascade, options?: ExportCorrectionOptions): ExportedCorrection;
+
+/**
  * Fit a cascade `{stages, propagation?, optimize?, warmStart?, jitter?, engine?, fourier?,
  * cvFolds?, onProgress?}` → `Cascade`. Stage 0 is `{input, target}` (the first-stage
  * regression), each later stage `{input, reference}` (readings of the sensor above, passed
@@ -622,6 +650,7 @@ export interface InitOutput {
     readonly __wbg_gpmodel_free: (a: number, b: number) => void;
     readonly __wbg_lookupcascade_free: (a: number, b: number) => void;
     readonly __wbg_opsinverse_free: (a: number, b: number) => void;
+    readonly cascade___exportCorrection: (a: number, b: any) => [number, number, number];
     readonly cascade_fromJSON: (a: any) => [number, number, number];
     readonly cascade_nStages: (a: number) => number;
     readonly cascade_predict: (a: number, b: any, c: number) => [number, number, number];
@@ -636,6 +665,7 @@ export interface InitOutput {
     readonly cumulativePower: (a: any, b: any, c: number) => [number, number, number];
     readonly errorBudget: (a: any) => [number, number, number];
     readonly estimateCascade: (a: any) => [number, number, number];
+    readonly exportCorrection: (a: any, b: number) => [number, number, number];
     readonly fitCascade: (a: any) => [number, number, number];
     readonly fitCpa: (a: any) => [number, number, number];
     readonly fitCpaLookup: (a: any) => [number, number, number];
@@ -643,6 +673,7 @@ export interface InitOutput {
     readonly fitLookupCascade: (a: any) => [number, number, number];
     readonly fitOpsInverse: (a: any, b: any) => [number, number, number];
     readonly gainDeterminantMap: (a: any, b: any) => [number, number, number];
+    readonly gpmodel___exportCorrection: (a: number, b: any) => [number, number, number];
     readonly gpmodel_crossValidate: (a: number, b: any, c: number) => [number, number, number];
     readonly gpmodel_engine: (a: number) => [number, number];
     readonly gpmodel_fit: (a: any) => [number, number, number];

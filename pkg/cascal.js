@@ -21,6 +21,18 @@ export class Cascade {
         wasm.__wbg_cascade_free(ptr, 0);
     }
     /**
+     * `exportCorrection(cascade, options)` on this cascade (called through the free function).
+     * @param {any} options
+     * @returns {any}
+     */
+    __exportCorrection(options) {
+        const ret = wasm.cascade___exportCorrection(this.__wbg_ptr, options);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
      * Load a cascade file (JSON text or the object `toJSON` returned); each stage is
      * conditioned again, not refitted, so predictions are bit-identical to the saved
      * cascade's. Errors name the field (`field: "cascade"` for a file that is not an object).
@@ -196,6 +208,18 @@ export class GpModel {
     free() {
         const ptr = this.__destroy_into_raw();
         wasm.__wbg_gpmodel_free(ptr, 0);
+    }
+    /**
+     * `exportCorrection(model, options)` on this model (called through the free function).
+     * @param {any} options
+     * @returns {any}
+     */
+    __exportCorrection(options) {
+        const ret = wasm.gpmodel___exportCorrection(this.__wbg_ptr, options);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
     }
     /**
      * k-fold cross-validation at the fitted hyperparameters (no refit per fold):
@@ -622,6 +646,23 @@ export function errorBudget(spec) {
  */
 export function estimateCascade(request) {
     const ret = wasm.estimateCascade(request);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * A deployable correction of a fitted `GpModel` or `Cascade` (its final stage's mean, thesis
+ * eq. 2.35): a trigonometric polynomial (periodic kernels, reproducing the mean to 1e-12 of
+ * its range) or a lookup table at a chosen resolution or worst-case deviation, with the
+ * measured deviation and the 99 % band's largest half-width → `{correction, json, csv, c}`.
+ * @param {GpModel | Cascade} source
+ * @param {ExportCorrectionOptions} [options]
+ * @returns {ExportedCorrection}
+ */
+export function exportCorrection(source, options) {
+    const ret = wasm.exportCorrection(source, isLikeNone(options) ? 0 : addToExternrefTable0(options));
     if (ret[2]) {
         throw takeFromExternrefTable0(ret[1]);
     }

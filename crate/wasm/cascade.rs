@@ -86,6 +86,10 @@ impl JsCascade {
     pub(super) fn new(inner: Cascade) -> Self {
         JsCascade { inner }
     }
+    /// The core cascade.
+    pub(super) fn inner(&self) -> &Cascade {
+        &self.inner
+    }
 }
 
 #[wasm_bindgen(js_class = Cascade)]

@@ -5,6 +5,7 @@
 mod cascade;
 mod convert;
 mod cpa;
+mod export;
 mod gp;
 mod lookup;
 mod ops;

@@ -3,15 +3,15 @@
 // it states that the declared types admit the documented calls and results, with no `any`.
 import init, {
   Cascade, CpaLookup, GpModel, LookupCascade, OpsInverse,
-  cpaPreset, cumulativePower, errorBudget, estimateCascade, fitCascade, fitCpa, fitCpaLookup,
-  fitGp, fitLookupCascade, fitOpsInverse, gainDeterminantMap, hallAngle, hallEllipse,
+  cpaPreset, cumulativePower, errorBudget, estimateCascade, exportCorrection, fitCascade, fitCpa,
+  fitCpaLookup, fitGp, fitLookupCascade, fitOpsInverse, gainDeterminantMap, hallAngle, hallEllipse,
   hallToothStats, initSync, kernelInfo, kernelMatrix, kernelPresets, kernelPsd, monteCarloCase2,
   opsDefaultGeometry, opsForward, opticalGain, parseCsv, periodogram, principalCase,
   simulateAlignmentData, simulateCase2, simulateCpa, simulateOpsClosedLoop, temporalPsd,
   uncertaintyPsd, version, welch,
 } from 'cascal';
 import type {
-  BandPrediction, CascadeFile, CpaLookupFile, GpModelFile, InversePrediction,
+  BandPrediction, CascadeFile, CorrectionFile, CpaLookupFile, ExportedCorrection, GpModelFile, InversePrediction,
   KernelSpec, LookupCascadeFile, LookupPrediction, OpsInverseFile, PointSet, Prediction,
   ProgressEvent, Psd, UncertaintyPsdResult,
 } from 'cascal';
@@ -107,6 +107,10 @@ export function usage(): number[] {
   const { latent, noise, upstream } = bp.parts;
   out.push(bp.mean[0], bp.variance[0] - (latent[0] + noise + upstream[0]), c.predict([0.1], { cov: true }).cov?.[0] ?? NaN);
   out.push(c.nStages, c.propagation.length, c.report().stages[0].rows, events.length);
+  const exported: ExportedCorrection = exportCorrection(c, { kind: 'table', points: 32, interpolation: 'cubic', prefix: 'fw' });
+  const corr: CorrectionFile = exportCorrection(model, { maxDeviation: 1e-3 }).correction;
+  out.push(exported.correction.maxDeviation.bound, exported.correction.band99Max, exported.json.length + exported.csv.length + exported.c.length);
+  out.push(corr.table ? corr.table.values.length : corr.terms?.cos.length ?? 0, corr.domain[0].hi - corr.domain[0].lo);
   const s0: GpModel = c.stage(0);
   out.push(s0.logMarginalLikelihood());
   const cf: CascadeFile = c.toJSON();
