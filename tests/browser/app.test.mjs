@@ -240,6 +240,41 @@ test('session JSON and model JSON re-import to the same numbers', async () => {
   await context.close();
 });
 
+test('correction for firmware: the downloaded JSON equals exportCorrection in Node; the C header and the summary', async () => {
+  const { context, page } = await openPage(browser);
+  await page.goto(singleFileUrl('#demo=bench&view=export'));
+  await waitReady(page);
+  await page.click('#nav a[data-view=fit]');
+  await fitResults(page, 0);
+  await page.click('#nav a[data-view=export]');
+  const [dlm] = await Promise.all([page.waitForEvent('download'), page.click('[data-model]')]);
+  const modelPath = `${artifacts}firmware-model.json`;
+  await dlm.saveAs(modelPath);
+  await page.selectOption('#fw-kind', 'table');
+  await page.selectOption('#fw-res', 'maxDeviation');
+  await page.fill('#fw-value', '1e-6');
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#fw-go')]);
+  const path = `${artifacts}firmware-correction.json`;
+  await dl.saveAs(path);
+  const page_ = JSON.parse(readFileSync(path, 'utf8'));
+  const node = cascal.exportCorrection(cascal.GpModel.fromJSON(readFileSync(modelPath, 'utf8')), { kind: 'table', maxDeviation: 1e-6 }).correction;
+  assert.deepEqual(page_, node);
+  assert.ok(node.maxDeviation.bound <= 1e-6);
+  assert.match(await page.textContent('#fw-result'), /lookup table, \d+ points, cubic: worst-case deviation/);
+  await page.selectOption('#fw-format', 'c');
+  await page.fill('#fw-prefix', 'enc');
+  const [dlc] = await Promise.all([page.waitForEvent('download'), page.click('#fw-go')]);
+  assert.equal(dlc.suggestedFilename(), 'enc-correction.h');
+  const cpath = `${artifacts}firmware-correction.h`;
+  await dlc.saveAs(cpath);
+  assert.match(readFileSync(cpath, 'utf8'), /float enc_correction_f\(const float \*x\)/);
+  // a bad value names the field and downloads nothing
+  await page.fill('#fw-value', '-1');
+  await page.click('#fw-go');
+  assert.match(await page.textContent('#fw-result'), /max deviation: expected a number > 0/);
+  await context.close();
+});
+
 test('a long fit can be cancelled and the previous results stay', async () => {
   const { context, page } = await openPage(browser);
   await page.goto(singleFileUrl('#demo=bench&view=fit'));

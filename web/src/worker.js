@@ -105,6 +105,10 @@ const ops = {
   predict({ ref, xq, cov }) {
     return modelFor(ref).predict(xq, { cov: !!cov });
   },
+  // A deployable correction of a fitted model (exportCorrection): the file object and texts.
+  exportCorrection({ ref, options }) {
+    return cascal.exportCorrection(modelFor(ref), options);
+  },
   sample({ ref, xq, n, seed }) {
     return modelFor(ref).sample(xq, n, seed);
   },

@@ -1,5 +1,7 @@
-// Export: model JSON (and loading one back), correction table CSV with σ on a chosen grid,
-// PNG of every plot drawn, and the whole session as one JSON file that re-opens identically.
+// Export: model JSON (and loading one back), correction table CSV with σ on a chosen grid, a
+// correction for firmware (exportCorrection: trigonometric polynomial or lookup table as JSON,
+// CSV or a C header), PNG of every plot drawn, and the whole session as one JSON file that
+// re-opens identically.
 import { state, set } from '../store.js';
 import { engine, stageLabel, stageInputs, modelRef, tables, status, fitRequest, cascadeQuery } from '../app.js';
 import { plots, download, downloadCanvas } from '../plot.js';
@@ -32,6 +34,18 @@ export function render(root, app) {
       <label>points per axis <input id="ct-n" type="number" min="2" max="2000" value="100"></label>
       <button id="ct-go">Correction CSV</button></div>
       <div class="muted small">Columns: inputs (rad), predicted reference f̂ (rad), correction η̂ = f̂ − x (rad), σ of f̂ (rad), on an even grid spanning the training inputs.</div>` : '<p class="muted">No fitted stage yet.</p>'}
+    </section>
+    <section class="card"><h2>Correction for firmware</h2>
+      ${fitted.length ? `<div class="row"><label>Stage <select id="fw-stage">${fitted.map((s) => `<option value="${s.id}">${esc(stageLabel(s))}</option>`).join('')}</select></label>
+      <label>Kind <select id="fw-kind"><option value="auto">auto</option><option value="trig">trigonometric polynomial</option><option value="table">lookup table</option></select></label>
+      <label>Resolution <select id="fw-res"><option value="points">points per axis</option><option value="maxDeviation">max deviation</option></select></label>
+      <input id="fw-value" type="text" size="8" placeholder="default" aria-label="points or max deviation">
+      <label>Interpolation <select id="fw-interp"><option value="">default</option><option value="linear">linear (1-D)</option><option value="cubic">cubic (1-D)</option><option value="bilinear">bilinear (2-D)</option></select></label></div>
+      <div class="row"><label>Format <select id="fw-format"><option value="json">JSON</option><option value="csv">CSV</option><option value="c">C header</option></select></label>
+      <label>C prefix <input id="fw-prefix" type="text" size="10" value="cascal"></label>
+      <button id="fw-go">Export correction</button></div>
+      <div class="small" id="fw-result" role="status"></div>
+      <div class="muted small">The calibrated reading as firmware can evaluate it: a trigonometric polynomial (periodic kernels; the model's mean to 1e-12 of its range) or a table of f̂ − m interpolated between nodes; the worst-case deviation from the model's mean is measured on a grid 10× denser than the table. Band: the largest 99 % half-width 2.576 σ over the domain.</div>` : '<p class="muted">No fitted stage yet.</p>'}
     </section>
     <section class="card"><h2>Plots</h2>
       ${plots().size ? [...plots()].map(([pid, p]) => `<button class="small" data-png="${esc(pid)}">${esc(p.title)}</button>`).join(' ') : '<p class="muted">Plots appear here once drawn (Calibration, Spectra, … views).</p>'}
@@ -70,12 +84,52 @@ export function render(root, app) {
     };
   });
   root.querySelectorAll('[data-png]').forEach((b) => { b.onclick = () => downloadCanvas(plots().get(b.dataset.png).toCanvas(), `${b.dataset.png}.png`); });
+  if (fitted.length) q('#fw-go').onclick = async () => {
+    const stage = state.stages.find((s) => s.id === q('#fw-stage').value);
+    const out = q('#fw-result');
+    try {
+      const { options, format, prefix } = firmwareOptions(q('#fw-kind').value, q('#fw-res').value, q('#fw-value').value, q('#fw-interp').value, q('#fw-format').value, q('#fw-prefix').value);
+      const r = await engine.call('exportCorrection', { ref: modelRef(state.fits[stage.id]), options: { ...options, prefix } });
+      const types = { json: ['application/json', 'json'], csv: ['text/csv', 'csv'], c: ['text/x-c', 'h'] };
+      download(new Blob([r[format]], { type: types[format][0] }), `${prefix}-correction.${types[format][1]}`);
+      out.className = 'small ok';
+      out.textContent = correctionSummary(r.correction);
+    } catch (err) { out.className = 'small error'; out.textContent = err.message; status(err.message, 'error'); }
+  };
   if (fitted.length) q('#ct-go').onclick = async () => {
     const stage = state.stages.find((s) => s.id === q('#ct-stage').value);
     const n = Math.round(Number(q('#ct-n').value));
     if (!(n >= 2 && n <= 2000)) { status('points per axis: expected a whole number in [2, 2000]', 'error'); return; }
     try { download(new Blob([await correctionCsv(stage, n)], { type: 'text/csv' }), 'cascal-correction.csv'); } catch (err) { status(err.message, 'error'); }
   };
+}
+
+// The exportCorrection options of the firmware form; the message names the field at fault.
+export function firmwareOptions(kind, res, value, interpolation, format, prefix) {
+  const options = { kind };
+  const v = String(value).trim();
+  if (v !== '') {
+    const x = Number(v);
+    if (res === 'points') {
+      if (!(Number.isInteger(x) && x >= 2)) throw new Error('points per axis: expected a whole number ≥ 2');
+      options.points = x;
+    } else {
+      if (!(Number.isFinite(x) && x > 0)) throw new Error('max deviation: expected a number > 0 (output units)');
+      options.maxDeviation = x;
+    }
+  }
+  if (interpolation) options.interpolation = interpolation;
+  if (!['json', 'csv', 'c'].includes(format)) throw new Error('format: expected JSON, CSV or C header');
+  const p = String(prefix).trim() || 'cascal';
+  if (!/^[A-Za-z_][A-Za-z0-9_]*$/.test(p)) throw new Error('C prefix: expected a C identifier (letters, digits, _)');
+  return { options, format, prefix: p };
+}
+
+// One line: kind, size, worst-case deviation (measured), band max.
+export function correctionSummary(c) {
+  const size = c.kind === 'trig' ? `${c.terms.frequencies.length} terms` : `${c.table.nodes.join(' × ')} points, ${c.interpolation}`;
+  const d = c.maxDeviation;
+  return `${c.kind === 'trig' ? 'trigonometric polynomial' : 'lookup table'}, ${size}: worst-case deviation from the model ${d.bound.toExponential(3)} (measured ${d.measured.toExponential(3)} on ${d.checkPoints} points${d.stated ? `, asked ≤ ${d.stated.toExponential(2)}` : ''}); 99 % band max ${c.band99Max.toExponential(3)}`;
 }
 
 export async function correctionCsv(stage, n) {
