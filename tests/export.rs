@@ -288,6 +288,12 @@ fn writers_describe_the_same_function() {
     assert_eq!(json["kind"], "table");
     assert_eq!(json["mean"], json!({"type": "input", "dim": 0}));
     assert!(json["maxDeviation"]["measured"].is_number() && json["band99Max"].is_number());
+    assert_eq!(Correction::from_json(&json).unwrap(), t, "a table round-trips");
+    let mut bad = json.clone();
+    bad["table"]["cubic"]["b"] = json!([1.0]);
+    assert_eq!(Correction::from_json(&bad).unwrap_err().field_path(), "table.cubic");
+    bad["table"]["values"] = json!([1.0, 2.0]);
+    assert_eq!(Correction::from_json(&bad).unwrap_err().field_path(), "table");
 }
 
 fn err(m: &GpModel, o: Value) -> cascal::Error {

@@ -644,15 +644,33 @@ impl Correction {
                 }
             }
             ("table", _, Some(t)) => {
-                if t.nodes.len() != c.input_dims
-                    || f64::is_nan(
-                        t.eval(&vec![t.start.first().copied().unwrap_or(0.0); c.input_dims]),
-                    )
-                {
+                let dims = c.input_dims;
+                let consistent = (1..=2).contains(&dims)
+                    && [t.nodes.len(), t.start.len(), t.step.len(), t.periodic.len()]
+                        .iter()
+                        .all(|&l| l == dims)
+                    && t.nodes.iter().all(|&n| n >= 2)
+                    && t.step.iter().chain(&t.start).all(|v| v.is_finite())
+                    && t.step.iter().all(|&h| h > 0.0)
+                    && t.values.len() == t.nodes.iter().product::<usize>()
+                    && t.values.iter().all(|v| v.is_finite());
+                if !consistent {
                     return Err(Error::field(
                         "table",
-                        "a consistent table (nodes, start, step, periodic per dimension; values = Π nodes)",
+                        "a consistent table (1 or 2 dimensions; nodes ≥ 2, finite start, step > 0 and periodic per dimension; Π nodes finite values)",
                     ));
+                }
+                if let Some(cc) = &t.cubic {
+                    let intervals = t.nodes[0] - usize::from(!t.periodic[0]);
+                    if dims != 1
+                        || [cc.b.len(), cc.c.len(), cc.d.len()].iter().any(|&l| l != intervals)
+                    {
+                        return Err(Error::shape(
+                            "table.cubic",
+                            format!("a 1-D table with {intervals} coefficients b, c, d (one per interval)"),
+                            format!("{dims}-D, {} / {} / {}", cc.b.len(), cc.c.len(), cc.d.len()),
+                        ));
+                    }
                 }
             }
             _ => return Err(Error::field("kind", "\"trig\" with terms or \"table\" with table")),
