@@ -195,7 +195,7 @@ impl ExportOptions {
             return Ok(o);
         }
         let obj = v.as_object().ok_or_else(|| {
-            Error::field("options", "an object {kind?, points?, maxDeviation?, interpolation?, domain?, tolerance?, inputNames?}")
+            Error::field("", "an object {kind?, points?, maxDeviation?, interpolation?, domain?, tolerance?, inputNames?}")
         })?;
         for (k, x) in obj {
             if x.is_null() {
@@ -1088,7 +1088,11 @@ fn table(source: Source<'_>, domain: &[DomainDim], options: &ExportOptions) -> R
             l => {
                 return Err(Error::shape(
                     "points",
-                    format!("1 or {dims} node counts"),
+                    if dims == 1 {
+                        "one node count".to_string()
+                    } else {
+                        format!("one node count, or {dims} (one per input)")
+                    },
                     l.to_string(),
                 ))
             }

@@ -47,7 +47,7 @@ fn exported(source: Source<'_>, options: &JsValue) -> Result<JsValue, JsValue> {
         }
     };
     let opts = ExportOptions::from_json(&o).map_err(|e| js_error(e.within("options")))?;
-    let c = export_correction(source, &opts).map_err(js_error)?;
+    let c = export_correction(source, &opts).map_err(|e| js_error(e.within("options")))?;
     let c_text = to_c_header(&c, prefix.as_deref()).map_err(|e| js_error(e.within("options")))?;
     Ok(object(&[
         ("correction", plain(&c)?),

@@ -379,6 +379,18 @@ const SWEEP = {
     [L, () => cascal.uncertaintyPsd({ cov: [1, 2, 3] }, undefined, { dx: 1 }), /^source\.cov: expected a square/],
     [H, () => cascal.uncertaintyPsd(gp(), lin(100000)), /dense memory/],
   ] },
+  exportCorrection: { cases: [
+    [T, () => cascal.exportCorrection(5), /^source: expected a GpModel \(fitGp\) or a Cascade/],
+    [T, () => cascal.exportCorrection(gp(), 'x'), /^options: expected an object/],
+    [T, () => cascal.exportCorrection(gp(), { kind: 'trig' }), /^options\.kind: expected "table" for this model/],
+    [M, () => cascal.exportCorrection(), /^source/],
+    [E, () => cascal.exportCorrection(gp(), { domain: [] }), /^options\.domain: expected 1 ranges/],
+    [N, () => cascal.exportCorrection(gp(), { maxDeviation: NaN }), /^options\.maxDeviation: expected a finite number/],
+    [N, () => cascal.exportCorrection(gp(), { domain: [[0, Infinity]] }), /^options\.domain/],
+    [L, () => cascal.exportCorrection(gp(), { points: [10, 10] }), /^options\.points: expected one node count, found 2/],
+    [H, () => cascal.exportCorrection(gp(), { points: HUGE }), /^options\.points/],
+    [H, () => cascal.exportCorrection(gp(), { maxDeviation: 1e-300 }), /^options\.maxDeviation: expected a deviation a cubic table of at most 1024 nodes/],
+  ] },
   temporalPsd: { cases: [
     [T, () => cascal.temporalPsd(5, { speed: 1 }), /^source/],
     [M, () => cascal.temporalPsd(PSD, {}), /^options\.speed/],
