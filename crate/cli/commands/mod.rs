@@ -3,6 +3,7 @@
 mod budget;
 mod cascade;
 mod demo;
+mod export;
 mod fit;
 mod io;
 mod mc;
@@ -45,6 +46,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// OPS optical kinematics (thesis §4.3–4.4, App. D): geometry, forward, gain-map, dataset, fit.
     Ops(ops::OpsArgs),
+    /// A deployable correction of a model or cascade file (trig polynomial or lookup table) as JSON, CSV or a C header.
+    Export(export::ExportArgs),
 }
 
 pub fn run() -> i32 {
@@ -60,6 +63,7 @@ pub fn run() -> i32 {
         Command::Budget(a) => budget::budget(a),
         Command::Ops(a) => ops::ops(a),
         Command::Plan(a) => plan::plan(a),
+        Command::Export(a) => export::export(a),
     };
     match result {
         Ok(summary) => {
