@@ -277,6 +277,25 @@ fn feature_space_plan_equals_the_dense_plan() {
     assert_eq!(auto.engine, "fourier", "auto picks the feature form for 900 candidates");
 }
 
+#[test]
+fn pruned_max_std_greedy_equals_the_full_pass() {
+    // maxStd on a feature form evaluates only the candidates whose certified bounds could win
+    // (crate::plan::posterior); the dense form still scores every candidate at every step.
+    // A plateau of prior variance (ties broken by the secondary gain) and separated maxima.
+    let kernel = json!({"type": "se", "variance": 1e-4, "lengthscale": 0.05});
+    let x = line(300, 0.0, 1.0);
+    let base = json!({"kernel": kernel, "noise": {"type": "gaussian", "variance": 1e-8, "fixed": true},
+        "existing": [0.05, 0.1, 0.12], "candidates": x.data(), "metric": {"type": "maxStd"}, "maxPoints": 40});
+    let mut d = base.clone();
+    d["engine"] = json!("dense");
+    let (d, l) = (plan(d), plan(base));
+    assert_eq!(l.engine, "lowRank");
+    assert_eq!(d.indices, l.indices, "same picks");
+    for (k, (a, b)) in d.metric.iter().zip(&l.metric).enumerate() {
+        assert_close(*a, *b, 1e-9, 0.0, &format!("metric[{k}] dense vs lowRank"));
+    }
+}
+
 // ---------------------------------------------------------------- thesis Case 3 (§3.3.3)
 
 const SF2: f64 = 1e-4;

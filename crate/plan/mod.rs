@@ -56,10 +56,29 @@
 //! Σ(a, b) = φ_aᵀ W φ_b. Per candidate we keep u_c = W φ_c and t_c = Q u_c with
 //! Q = (AᵀΦ_g)ᵀ(AᵀΦ_g) (K × K): the gain is u_cᵀ t_c/(φ_cᵀu_c + σ²), and choosing c* updates
 //! W' = W − u_c* u_c*ᵀ/δ, i.e. s_c = φ_c*ᵀ u_c, u_c ← u_c − u_c* s_c/δ, t_c ← t_c − t_c* s_c/δ:
-//! O(C K) per step and no C × C or G × C matrix (but maxStd keeps Σ_gc as in the dense form).
+//! O(C K) per step and no C × C or G × C matrix (maxStd: below).
 //! `engine: "auto"` takes the feature form when the kernel has a Fourier basis with fewer
 //! columns than there are candidates and the existing noise is homoscedastic, or when
 //! planning from a model fitted on the Fourier engine.
+//!
+//! # maxStd on the feature forms: pruning with certified bounds
+//! maxStd is not linear in Σ, so a candidate's score M_c = max_g(Σ_gg − Σ_gc²/(Σ_cc + σ²))
+//! needs its whole column Σ_gc = φ_gᵀ u_c (G K operations). Scoring every candidate at
+//! every step is the G × C pass the linear metrics avoid; instead, per step and candidate,
+//! O(K) work keeps u_c, t_c = Φ_gᵀΦ_g u_c and cheap bounds, and only candidates that could
+//! win are scored:
+//! - M_c ≥ max over any grid subset S of the same terms, computed with the same floating-
+//!   point operations as the full score — a bound on the computed score, so no margin is
+//!   needed. S: the grid point of largest variance, the maxima found by the previous step's
+//!   evaluations, the candidate's own last maximum, and the maxima found during the step
+//!   (each tightens every bound by one K-dot per candidate).
+//! - The tie-break Σ_g Σ_gc²/(Σ_cc + σ²) = u_cᵀ t_c/(Σ_cc + σ²), bounded with a margin of
+//!   1e-9 times the sizes of its terms and of the rounding accumulated by the t_c updates.
+//!
+//! Candidates are scored in decreasing bound until none could exceed the best score found
+//! (which is then the top), then those that could still enter the tie set and beat its best
+//! tie-break. The pick is the one the full pass makes (the same scores, the same rule); the
+//! dense form still scores every candidate (its C is small).
 //!
 //! # Low-rank form (any kernel, many candidates)
 //! Otherwise, with at least [`LOW_RANK_MIN_CANDIDATES`] candidates and homoscedastic noise,

@@ -274,6 +274,11 @@ impl Problem<'_> {
             return Ok((vec![], curve));
         }
         let is_max = matches!(f, Functional::Max);
+        if let (true, Repr::Feature { phi_g, phi_c, w }) = (is_max, &self.repr) {
+            let (picks, rest) = self.greedy_max_features(phi_g, phi_c, w, steps, target, &var)?;
+            curve.extend(rest);
+            return Ok((picks, curve));
+        }
         let bilinear = !is_max && matches!(self.repr, Repr::Feature { .. });
         // rep: per candidate its factor column (dense: v_c, growing by one row per step;
         // features: u_c = W φ_c). store: per candidate Aᵀ Σ_gc (norm form), Q u_c (bilinear
@@ -451,6 +456,287 @@ impl Problem<'_> {
         }
         Ok((picks, curve))
     }
+}
+
+/// Per-candidate state of the pruned maxStd greedy (feature form).
+struct MaxCand {
+    /// u_c = W φ_c (K)
+    u: Vec<f64>,
+    /// t_c = Q u_c with Q = Φ_gᵀ Φ_g (K): Σ_g Σ_gc² = u_cᵀ t_c
+    t: Vec<f64>,
+    /// Σ_cc
+    d: f64,
+    /// Accumulated size of the rounding in t_c's updates (module docs: the S bound's margin).
+    err: f64,
+    /// Grid point of the maximum at the candidate's last exact evaluation.
+    witness: usize,
+    /// Upper bound on the primary gain −max_g(var_g − Σ_gc²/den).
+    upper: f64,
+    /// Upper bound on the secondary gain Σ_g Σ_gc²/den.
+    upper_s: f64,
+}
+
+/// The exact evaluations of one step: gains, which were evaluated, the argmax points found.
+struct Eval<'a> {
+    gain: &'a mut [(f64, f64)],
+    done: &'a mut [bool],
+    found: &'a mut Vec<usize>,
+    is_found: &'a mut [bool],
+}
+
+/// Grid points a step may add to the shared bound set after evaluations (each costs one
+/// K-dot per candidate).
+const MAX_REFINEMENTS: usize = 16;
+
+/// Relative safety factor of the secondary gain's bound (≫ K·ε for any feature count used).
+const S_BOUND_SLACK: f64 = 1e-9;
+
+impl Problem<'_> {
+    /// Greedy maxStd on the feature form without the G × C pass per step: Σ_gc = φ_gᵀ u_c is
+    /// computed (by [`dot`], always the same way) only for the candidates that could win.
+    ///
+    /// Exactness. A candidate's primary gain is −M_c with M_c = max_g(var_g − Σ_gc²/den_c).
+    /// For any grid subset S, −max_{g∈S}(…) ≥ −M_c, evaluated with the very same floating-
+    /// point operations as the full score, so it is an upper bound on the computed gain, not
+    /// only on the exact one. S = the grid maximum of var, the argmax points found by the
+    /// previous step's exact evaluations (the competing maxima) and the candidate's own
+    /// witness (where its maximum was at its last evaluation). The secondary gain (the
+    /// tie-break Σ_g Σ_gc²/den of [`best`]) is bounded by u_cᵀ t_c/den plus a margin of
+    /// [`S_BOUND_SLACK`] times the sizes of the terms and of the accumulated rounding. Then:
+    /// (1) candidates are evaluated exactly in decreasing primary bound until no unevaluated
+    /// bound exceeds the best exact primary gain `top` (so `top` is the true top);
+    /// (2) a candidate whose bound is below top − 1e-12|top| cannot enter the tie set of
+    /// [`best`]; one whose secondary bound is below the best exact secondary of the tie set
+    /// cannot win it; the others are evaluated, in decreasing secondary bound. [`best`] over
+    /// the evaluated candidates is then [`best`] over all of them.
+    fn greedy_max_features(
+        &self,
+        phi_g: &Mat<f64>,
+        phi_c: &Mat<f64>,
+        w: &Mat<f64>,
+        steps: usize,
+        target: Option<f64>,
+        var0: &[f64],
+    ) -> Result<(Vec<usize>, Vec<f64>)> {
+        let (g, c, k) = (self.g(), self.c(), w.nrows());
+        check_dense("the plan's per-candidate state", c, 2 * k, 1)?;
+        check_dense("the grid features", g, k, 1)?;
+        let mut var = var0.to_vec();
+        // row-major Φ_g: Σ_gc = dot(φ_g, u_c)
+        let pg: Vec<f64> =
+            (0..g).flat_map(|i| (0..k).map(move |j| (i, j))).map(|(i, j)| phi_g[(i, j)]).collect();
+        let prow = |i: usize| &pg[i * k..(i + 1) * k];
+        let mut u = Mat::<f64>::zeros(c, k);
+        matmul(u.as_mut(), Accum::Replace, phi_c.as_ref(), w.as_ref(), 1.0, Par::Seq);
+        let mut q = Mat::<f64>::zeros(k, k);
+        matmul(q.as_mut(), Accum::Replace, phi_g.transpose(), phi_g.as_ref(), 1.0, Par::Seq);
+        let qnorm: f64 = (0..k).map(|i| q[(i, i)]).sum::<f64>().max(0.0);
+        let gnorm = qnorm.sqrt();
+        let mut t = Mat::<f64>::zeros(c, k);
+        matmul(t.as_mut(), Accum::Replace, u.as_ref(), q.as_ref(), 1.0, Par::Seq);
+        let d0 = self.cand_var();
+        let s2 = self.noise;
+        let mut cands: Vec<MaxCand> = (0..c)
+            .map(|j| MaxCand {
+                u: row(&u, j),
+                t: row(&t, j),
+                d: d0[j],
+                err: 0.0,
+                witness: usize::MAX,
+                upper: f64::INFINITY,
+                upper_s: f64::INFINITY,
+            })
+            .collect();
+        drop((u, t));
+        let mut chosen = vec![false; c];
+        let mut picks = Vec::with_capacity(steps);
+        let mut curve = Vec::with_capacity(steps);
+        let mut found: Vec<usize> = vec![];
+        let mut is_found = vec![false; g];
+        let mut col = vec![0.0; g];
+        // The initial scores use den = d + σ² (without the clamp at 0), as the dense loop.
+        let mut first = true;
+        for _ in 0..steps {
+            let top_var = argmax(&var);
+            let mut shared: Vec<usize> = vec![top_var];
+            for &p in &found {
+                if !shared.contains(&p) && shared.len() < 16 {
+                    shared.push(p);
+                }
+            }
+            let (var_r, shared_r, chosen_r) = (&var, &shared, &chosen);
+            let bound = |j: usize, mc: &mut MaxCand| {
+                let den = if first { mc.d + s2 } else { mc.d.max(0.0) + s2 };
+                if chosen_r[j] || den.is_nan() || den <= 0.0 {
+                    mc.upper = f64::NEG_INFINITY;
+                    mc.upper_s = f64::NEG_INFINITY;
+                    return;
+                }
+                let inv = 1.0 / den;
+                let mut mx = f64::NEG_INFINITY;
+                let mut at = |p: usize| {
+                    let x = dot(&pg[p * k..(p + 1) * k], &mc.u);
+                    mx = mx.max(var_r[p] - x * x * inv);
+                };
+                shared_r.iter().for_each(|&p| at(p));
+                if mc.witness != usize::MAX {
+                    at(mc.witness);
+                }
+                mc.upper = -mx;
+                let nu = dot(&mc.u, &mc.u).sqrt();
+                let nt = dot(&mc.t, &mc.t).sqrt();
+                let st = dot(&mc.u, &mc.t).max(0.0);
+                let margin = S_BOUND_SLACK * (nu * (nt + mc.err) + nu * st.sqrt() * gnorm + st);
+                mc.upper_s = (st + margin) * inv;
+            };
+            for_each_cand(&mut cands, &bound);
+            // exact evaluations
+            let mut gain = vec![(f64::NEG_INFINITY, 0.0); c];
+            let mut done = vec![false; c];
+            for &p in &found {
+                is_found[p] = false;
+            }
+            found.clear();
+            let mut ev = Eval {
+                gain: &mut gain,
+                done: &mut done,
+                found: &mut found,
+                is_found: &mut is_found,
+            };
+            let eval = |j: usize, mc: &mut MaxCand, col: &mut [f64], ev: &mut Eval| {
+                let den = if first { mc.d + s2 } else { mc.d.max(0.0) + s2 };
+                for (i, x) in col.iter_mut().enumerate() {
+                    *x = dot(prow(i), &mc.u);
+                }
+                let sc = score(Score::Max, &[], col, den, &var);
+                ev.gain[j] = sc;
+                let inv = 1.0 / den;
+                let m = -sc.0;
+                let p = (0..g).find(|&i| var[i] - col[i] * col[i] * inv == m).unwrap_or(top_var);
+                mc.witness = p;
+                if !ev.is_found[p] {
+                    ev.is_found[p] = true;
+                    ev.found.push(p);
+                }
+                ev.done[j] = true;
+            };
+            let sort_desc = |v: &mut Vec<usize>, cands: &[MaxCand]| {
+                v.sort_by(|&a, &b| cands[b].upper.total_cmp(&cands[a].upper))
+            };
+            let mut order: Vec<usize> =
+                (0..c).filter(|&j| cands[j].upper > f64::NEG_INFINITY).collect();
+            sort_desc(&mut order, &cands);
+            let mut top = f64::NEG_INFINITY;
+            // (1) the top exactly: evaluate in decreasing bound; a maximum found at a grid
+            // point not yet in the shared set tightens every bound (one K-dot per candidate)
+            let mut next = 0;
+            let mut refinements = 0;
+            while next < order.len() {
+                let j = order[next];
+                next += 1;
+                if ev.done[j] {
+                    continue;
+                }
+                if cands[j].upper <= top {
+                    break;
+                }
+                eval(j, &mut cands[j], &mut col, &mut ev);
+                top = top.max(ev.gain[j].0);
+                let p = cands[j].witness;
+                if refinements < MAX_REFINEMENTS && !shared.contains(&p) {
+                    refinements += 1;
+                    shared.push(p);
+                    let var_r = &var;
+                    let tighten = |_: usize, mc: &mut MaxCand| {
+                        if mc.upper > f64::NEG_INFINITY {
+                            let den = if first { mc.d + s2 } else { mc.d.max(0.0) + s2 };
+                            let x = dot(&pg[p * k..(p + 1) * k], &mc.u);
+                            mc.upper = mc.upper.min(-(var_r[p] - x * x * (1.0 / den)));
+                        }
+                    };
+                    for_each_cand(&mut cands, &tighten);
+                    order.retain(|&j| !ev.done[j]);
+                    sort_desc(&mut order, &cands);
+                    next = 0;
+                }
+            }
+            if !top.is_finite() {
+                break;
+            }
+            // (2) the tie set's best secondary
+            let thr = top - 1e-12 * top.abs();
+            let mut sb = (0..c)
+                .filter(|&j| ev.done[j] && ev.gain[j].0 >= thr)
+                .map(|j| ev.gain[j].1)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let mut rest: Vec<usize> =
+                order.iter().copied().filter(|&j| !ev.done[j] && cands[j].upper >= thr).collect();
+            rest.sort_by(|&a, &b| cands[b].upper_s.total_cmp(&cands[a].upper_s));
+            for &j in &rest {
+                if cands[j].upper_s < sb {
+                    break;
+                }
+                eval(j, &mut cands[j], &mut col, &mut ev);
+                if ev.gain[j].0 >= thr {
+                    sb = sb.max(ev.gain[j].1);
+                }
+            }
+            first = false;
+            let Some(cs) = best(&gain, &chosen) else { break };
+            let delta = cands[cs].d.max(0.0) + s2;
+            if delta.is_nan() || delta <= 0.0 {
+                break;
+            }
+            chosen[cs] = true;
+            picks.push(cs);
+            let ustar = cands[cs].u.clone();
+            let tstar = cands[cs].t.clone();
+            for (i, v) in var.iter_mut().enumerate() {
+                let s = dot(prow(i), &ustar);
+                *v -= s * s / delta;
+            }
+            let m = var.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            curve.push(m.max(0.0).sqrt());
+            let phistar = row(phi_c, cs);
+            let (nus, nts) = (dot(&ustar, &ustar).sqrt(), dot(&tstar, &tstar).sqrt());
+            let update = |_: usize, mc: &mut MaxCand| {
+                let s = dot(&phistar, &mc.u);
+                let a = s / delta;
+                let (nu, nt) = (dot(&mc.u, &mc.u).sqrt(), dot(&mc.t, &mc.t).sqrt());
+                mc.err += qnorm * (nu + nus * a.abs()) + nts * a.abs() + nt;
+                axpy(&mut mc.u, &ustar, a);
+                axpy(&mut mc.t, &tstar, a);
+                mc.d -= s * s / delta;
+            };
+            for_each_cand(&mut cands, &update);
+            if target.is_some_and(|t| m.max(0.0).sqrt() <= t) {
+                break;
+            }
+        }
+        Ok((picks, curve))
+    }
+}
+
+/// `f(j, state)` for every candidate, on all cores natively.
+fn for_each_cand(cands: &mut [MaxCand], f: &(dyn Fn(usize, &mut MaxCand) + Sync)) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use rayon::prelude::*;
+        cands.par_iter_mut().enumerate().with_min_len(64).for_each(|(j, mc)| f(j, mc));
+    }
+    #[cfg(target_arch = "wasm32")]
+    cands.iter_mut().enumerate().for_each(|(j, mc)| f(j, mc));
+}
+
+/// Index of the largest value (the first of equal ones).
+fn argmax(v: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, x) in v.iter().enumerate() {
+        if *x > v[best] {
+            best = i;
+        }
+    }
+    best
 }
 
 #[derive(Clone, Copy)]

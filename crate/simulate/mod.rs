@@ -334,6 +334,24 @@ impl Case2Data {
     }
 }
 
+impl Case2Data {
+    /// The same run with D2 extended by readings at the positions `ystar` (ȳ2 = g2(y*) + ε,
+    /// ȳ3 = y* + ε, ε ~ N(0, `noise_var`) drawn independently from a generator seeded by
+    /// `seed`), appended after the case's own D2: a run whose calibration design was
+    /// extended, e.g. by the measurement planner into Case 2.2's gaps.
+    pub fn with_d2_points(&self, ystar: &[f64], noise_var: f64, seed: u64) -> Result<Case2Data> {
+        let eps = Normal::new(0.0, noise_var.sqrt())
+            .map_err(|_| Error::field("noiseVar", "a finite variance >= 0"))?;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(mix(seed));
+        let mut out = self.clone();
+        for &ys in ystar {
+            out.d2_y2.push(self.g2.eval(ys) + eps.sample(&mut rng));
+            out.d2_y3.push(ys + eps.sample(&mut rng));
+        }
+        Ok(out)
+    }
+}
+
 /// Cost J of eq. (2.27) as an RMS over the grid.
 pub fn cost_j(estimate: &[f64], truth: &[f64]) -> f64 {
     let s: f64 = estimate.iter().zip(truth).map(|(e, t)| (e - t) * (e - t)).sum();
@@ -508,17 +526,7 @@ impl RunFits<'_> {
         let r1 = Points::from_column(d.d1_y2.clone(), "d1.y2")?;
         let o0 = self.options(self.effort.restarts0, 1);
         let o1 = self.options(self.effort.restarts1, 2);
-        let s0 = self.stage0.get_or_insert_with(|| {
-            let spec = StageSpec {
-                input: x2,
-                data: StageData::Target(d.d2_y3.clone()),
-                kernel: se_kernel(1e-3, 0.3),
-                mean: Mean::Input(0),
-                noise: sim_noise(),
-                options: o0,
-            };
-            Cascade::fit(vec![spec], Propagation::Full, false)
-        });
+        let s0 = self.stage0.get_or_insert_with(|| fit_stage0_with(x2, d, o0));
         let s0 = s0.as_ref().map_err(Clone::clone)?;
         let prev = &s0.stages()[0].model;
         let spec1 = StageSpec {
@@ -531,6 +539,32 @@ impl RunFits<'_> {
         };
         Cascade::fit_stage_after(prev, spec1, p, true)
     }
+}
+
+/// The stage-0 fit f̂_{2→3} on D2 (the one every GP method of a run shares).
+fn fit_stage0_with(x2: Points, d: &Case2Data, o0: FitOptions) -> Result<Cascade> {
+    let spec = StageSpec {
+        input: x2,
+        data: StageData::Target(d.d2_y3.clone()),
+        kernel: se_kernel(1e-3, 0.3),
+        mean: Mean::Input(0),
+        noise: sim_noise(),
+        options: o0,
+    };
+    Cascade::fit(vec![spec], Propagation::Full, false)
+}
+
+/// The fitted stage-0 model f̂_{2→3} of a run, exactly as [`evaluate_run`] fits it with the
+/// same `effort` and `opt_seed` (for planning where D2 should be extended).
+pub fn fit_stage0(
+    data: &Case2Data,
+    effort: FitEffort,
+    opt_seed: u64,
+) -> Result<crate::gp::GpModel> {
+    let fits = RunFits { data, effort, opt_seed, stage0: None };
+    let x2 = Points::from_column(data.d2_y2.clone(), "d2.y2")?;
+    let c = fit_stage0_with(x2, data, fits.options(effort.restarts0, 1))?;
+    Ok(c.stages()[0].model.clone())
 }
 
 /// J of every method in `methods` for one simulated run; per-method errors are returned as

@@ -27,6 +27,15 @@ fn timed(runs: usize, f: &mut dyn FnMut() -> PlanResult) -> (f64, f64, PlanResul
     (min, max, last.expect("runs >= 1"))
 }
 
+/// A short fingerprint of the picks, to compare the chosen designs across builds.
+fn picks(r: &PlanResult) -> String {
+    let h = r
+        .indices
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, &i| (h ^ i as u64).wrapping_mul(0x0100_0000_01b3));
+    format!("{} picks, fingerprint {h:016x}", r.indices.len())
+}
+
 fn main() {
     let runs = 4;
     let c = 2000;
@@ -45,12 +54,14 @@ fn main() {
         let req = PlanRequest::from_json(&req).unwrap();
         let (lo, hi, r) = timed(runs, &mut || plan_calibration(&req).unwrap());
         println!(
-            "  {:<10} {lo:.3}–{hi:.3} s  ({} runs; engine {}, metric {:.4e} → {:.4e})",
+            "  {:<10} {lo:.3}–{hi:.3} s  ({} runs; engine {} with {:?} features, metric {:.4e} → {:.4e}; {})",
             metric["type"].as_str().unwrap(),
             runs,
             r.engine,
+            r.features,
             r.metric[0],
-            r.metric.last().unwrap()
+            r.metric.last().unwrap(),
+            picks(&r)
         );
     }
 
@@ -81,13 +92,14 @@ fn main() {
         let req = PlanRequest::from_model_json(&model, &req).unwrap();
         let (lo, hi, r) = timed(runs, &mut || plan_calibration(&req).unwrap());
         println!(
-            "  {:<10} {lo:.3}–{hi:.3} s  ({} runs; engine {} with {:?} features, metric {:.4e} → {:.4e})",
+            "  {:<10} {lo:.3}–{hi:.3} s  ({} runs; engine {} with {:?} features, metric {:.4e} → {:.4e}; {})",
             metric["type"].as_str().unwrap(),
             runs,
             r.engine,
             r.features,
             r.metric[0],
-            r.metric.last().unwrap()
+            r.metric.last().unwrap(),
+            picks(&r)
         );
     }
 }
