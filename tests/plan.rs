@@ -278,22 +278,60 @@ fn feature_space_plan_equals_the_dense_plan() {
 }
 
 #[test]
-fn pruned_max_std_greedy_equals_the_full_pass() {
-    // maxStd on a feature form evaluates only the candidates whose certified bounds could win
-    // (crate::plan::posterior); the dense form still scores every candidate at every step.
-    // A plateau of prior variance (ties broken by the secondary gain) and separated maxima.
+fn pruned_max_std_greedy_picks_the_exhaustive_best_at_every_step() {
+    // maxStd on a feature form scores only the candidates whose certified bounds could win
+    // (crate::plan module docs). Every pick must be the best of all candidates by refit: the
+    // smallest max variance, and among the ties (1e-12) the largest variance removed. With a
+    // plateau of prior variance (every candidate ties) and with separated maxima.
     let kernel = json!({"type": "se", "variance": 1e-4, "lengthscale": 0.05});
+    let k = parse_kernel(&kernel).unwrap();
+    let s2 = 1e-8;
     let x = line(300, 0.0, 1.0);
-    let base = json!({"kernel": kernel, "noise": {"type": "gaussian", "variance": 1e-8, "fixed": true},
-        "existing": [0.05, 0.1, 0.12], "candidates": x.data(), "metric": {"type": "maxStd"}, "maxPoints": 40});
-    let mut d = base.clone();
-    d["engine"] = json!("dense");
-    let (d, l) = (plan(d), plan(base));
-    assert_eq!(l.engine, "lowRank");
-    assert_eq!(d.indices, l.indices, "same picks");
-    for (k, (a, b)) in d.metric.iter().zip(&l.metric).enumerate() {
-        assert_close(*a, *b, 1e-9, 0.0, &format!("metric[{k}] dense vs lowRank"));
+    let g = x.len();
+    for existing in [vec![0.05, 0.1, 0.12], vec![0.03, 0.2, 0.33, 0.5, 0.71, 0.86, 0.97]] {
+        let r = plan(
+            json!({"kernel": kernel, "noise": {"type": "gaussian", "variance": s2, "fixed": true},
+            "existing": existing, "candidates": x.data(), "metric": {"type": "maxStd"}, "maxPoints": 30}),
+        );
+        assert_eq!(r.engine, "lowRank");
+        let mut design: Vec<Vec<f64>> = existing.iter().map(|v| vec![*v]).collect();
+        for (step, &pick) in r.indices.iter().enumerate() {
+            let cov = refit_cov(k.as_ref(), s2, &design, &x);
+            let after = |j: usize| {
+                let den = cov[j * g + j] + s2;
+                let m = (0..g)
+                    .map(|i| cov[i * g + i] - cov[i * g + j].powi(2) / den)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let removed: f64 = (0..g).map(|i| cov[i * g + j].powi(2) / den).sum();
+                (m, removed)
+            };
+            let scores: Vec<(f64, f64)> = (0..g).map(after).collect();
+            let free = |j: &usize| !r.indices[..step].contains(j);
+            let top = (0..g).filter(free).map(|j| scores[j].0).fold(f64::INFINITY, f64::min);
+            let what = format!("existing {existing:?}, step {step}, pick {pick}");
+            assert!(
+                scores[pick].0 <= top * (1.0 + 1e-10),
+                "{what}: {:e} vs best {top:e}",
+                scores[pick].0
+            );
+            let best_removed = (0..g)
+                .filter(free)
+                .filter(|&j| scores[j].0 <= top * (1.0 + 1e-12))
+                .map(|j| scores[j].1)
+                .fold(0.0, f64::max);
+            assert!(
+                scores[pick].1 >= best_removed * (1.0 - 1e-9),
+                "{what}: removed {:e} vs best of the ties {best_removed:e}",
+                scores[pick].1
+            );
+            assert_close(r.metric[step], cov_max(&cov, g).sqrt(), 1e-9, 0.0, &what);
+            design.push(x.row(pick).to_vec());
+        }
     }
+}
+
+fn cov_max(cov: &[f64], g: usize) -> f64 {
+    (0..g).map(|i| cov[i * g + i]).fold(f64::NEG_INFINITY, f64::max)
 }
 
 // ---------------------------------------------------------------- thesis Case 3 (§3.3.3)
