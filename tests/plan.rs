@@ -461,10 +461,10 @@ fn case3_greedy_beats_equidistant_beats_random_for_rms_std() {
         }
     }
     assert_close(greedy.metric[0], eq.metric[0], 1e-12, 0.0, "same start");
-    for k in 1..=n {
+    for (k, rk) in random.iter().enumerate().take(n + 1).skip(1) {
         println!(
-            "N = {k}: rmsStd greedy {:.4e}, equidistant {:.4e}, random {:.4e}",
-            greedy.metric[k], eq.metric[k], random[k]
+            "N = {k}: rmsStd greedy {:.4e}, equidistant {:.4e}, random {rk:.4e}",
+            greedy.metric[k], eq.metric[k]
         );
         assert!(greedy.metric[k] <= eq.metric[k], "greedy ≤ equidistant at N = {k}");
     }

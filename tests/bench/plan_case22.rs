@@ -42,7 +42,7 @@ fn run(seed: u64, r: u64, k: usize, metric: &str) -> [f64; 5] {
         evaluate_run(d, &methods, effort, opt_seed)[0].clone().unwrap_or(f64::NAN)
     };
     let extra = |ystar: &[f64]| {
-        data.with_d2_points(ystar, 1e-8, opt_seed ^ 0x5EED_0F_D2).expect("extended D2")
+        data.with_d2_points(ystar, 1e-8, opt_seed ^ 0x5EED_0FD2).expect("extended D2")
     };
     let mut out = [f64::NAN; 5];
     out[0] = j(&data);
