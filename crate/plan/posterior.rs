@@ -285,7 +285,7 @@ impl Problem<'_> {
         // form) or Σ_gc (maxStd).
         let (rep_len, b) = match &self.repr {
             Repr::Dense { vc, .. } => (vc.nrows() + steps, if is_max { g } else { f.rows(g) }),
-            Repr::Feature { w, .. } => (w.nrows(), if is_max { g } else { w.nrows() }),
+            Repr::Feature { w, .. } => (w.nrows(), w.nrows()),
         };
         check_dense("the plan's per-candidate state", c, rep_len + b, 1)?;
         let mut rep = vec![0.0; c * rep_len];
@@ -324,38 +324,23 @@ impl Problem<'_> {
                         rep[j * rep_len + i] = u[(j, i)];
                     }
                 }
-                if is_max {
-                    let mut cross = Mat::<f64>::zeros(g, c);
-                    matmul(
-                        cross.as_mut(),
-                        Accum::Replace,
-                        phi_g.as_ref(),
-                        u.transpose(),
-                        1.0,
-                        Par::Seq,
-                    );
-                    for j in 0..c {
-                        store[j * b..(j + 1) * b].copy_from_slice(cross.col_as_slice(j));
-                    }
-                } else {
-                    // Q = (AᵀΦ_g)ᵀ(AᵀΦ_g), T = U Q
-                    let rows = f.rows(g);
-                    let mut ma = Mat::<f64>::zeros(rows, k);
-                    let mut col = vec![0.0; g];
-                    let mut out = vec![0.0; rows];
+                // Q = (AᵀΦ_g)ᵀ(AᵀΦ_g), T = U Q
+                let rows = f.rows(g);
+                let mut ma = Mat::<f64>::zeros(rows, k);
+                let mut col = vec![0.0; g];
+                let mut out = vec![0.0; rows];
+                for i in 0..k {
+                    col.iter_mut().enumerate().for_each(|(r, v)| *v = phi_g[(r, i)]);
+                    f.apply(&col, &mut out, &mut buf);
+                    out.iter().enumerate().for_each(|(r, v)| ma[(r, i)] = *v);
+                }
+                let mut q = Mat::<f64>::zeros(k, k);
+                matmul(q.as_mut(), Accum::Replace, ma.transpose(), ma.as_ref(), 1.0, Par::Seq);
+                let mut t = Mat::<f64>::zeros(c, k);
+                matmul(t.as_mut(), Accum::Replace, u.as_ref(), q.as_ref(), 1.0, Par::Seq);
+                for j in 0..c {
                     for i in 0..k {
-                        col.iter_mut().enumerate().for_each(|(r, v)| *v = phi_g[(r, i)]);
-                        f.apply(&col, &mut out, &mut buf);
-                        out.iter().enumerate().for_each(|(r, v)| ma[(r, i)] = *v);
-                    }
-                    let mut q = Mat::<f64>::zeros(k, k);
-                    matmul(q.as_mut(), Accum::Replace, ma.transpose(), ma.as_ref(), 1.0, Par::Seq);
-                    let mut t = Mat::<f64>::zeros(c, k);
-                    matmul(t.as_mut(), Accum::Replace, u.as_ref(), q.as_ref(), 1.0, Par::Seq);
-                    for j in 0..c {
-                        for i in 0..k {
-                            store[j * b + i] = t[(j, i)];
-                        }
+                        store[j * b + i] = t[(j, i)];
                     }
                 }
             }
