@@ -912,3 +912,33 @@ fn cli_plan_prints_the_table_and_writes_the_plan_csv() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("maxPoints"));
 }
+
+#[test]
+fn case22_design_hooks_extend_d2_and_plan_from_its_stage_0() {
+    // tests/bench/plan_case22.rs: a run's D2 extended at chosen positions, planned from the
+    // run's fitted stage-0 model (thesis §2.5 Case 2.2)
+    use cascal::simulate::{fit_stage0, run_seed, simulate_case2, Case, FitEffort};
+    let data = simulate_case2(Case::C22, 7, 0, 100).unwrap();
+    let model = fit_stage0(&data, FitEffort::default(), run_seed(7, 0)).unwrap();
+    assert_eq!(model.train_x().len(), 64);
+    let r = plan_calibration(
+        &PlanRequest::from_model_json(
+            &model,
+            &json!({"candidates": data.d1_y2, "metric": {"type": "rmsStd"}, "maxPoints": 8}),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(r.indices.len(), 8);
+    let ys: Vec<f64> = r.indices.iter().map(|&i| i as f64 / 99.0).collect();
+    let more = data.with_d2_points(&ys, 1e-8, 3).unwrap();
+    assert_eq!(more.d2_y2.len(), 72);
+    assert_eq!(&more.d2_y2[..64], &data.d2_y2[..]);
+    for (k, &y) in ys.iter().enumerate() {
+        assert!((more.d2_y2[64 + k] - data.g2.eval(y)).abs() < 1e-3);
+        assert!((more.d2_y3[64 + k] - y).abs() < 1e-3);
+    }
+    // the planned positions fill the gaps (indices 0–7, 40–59, 92–99 were removed)
+    let in_gap = r.indices.iter().filter(|&&i| i <= 7 || (40..=59).contains(&i) || i >= 92).count();
+    assert!(in_gap >= 6, "{in_gap} of 8 planned points in the gaps: {:?}", r.indices);
+}
