@@ -517,9 +517,14 @@ impl Problem<'_> {
         matmul(q.as_mut(), Accum::Replace, phi_g.transpose(), phi_g.as_ref(), 1.0, Par::Seq);
         let qnorm: f64 = (0..k).map(|i| q[(i, i)]).sum::<f64>().max(0.0);
         let gnorm = qnorm.sqrt();
+        // T = Φ_c (W Q): only the secondary bound uses t, so its rounding need not match U Q
+        let mut wq = Mat::<f64>::zeros(k, k);
+        matmul(wq.as_mut(), Accum::Replace, w.as_ref(), q.as_ref(), 1.0, Par::Seq);
         let mut t = Mat::<f64>::zeros(c, k);
-        matmul(t.as_mut(), Accum::Replace, u.as_ref(), q.as_ref(), 1.0, Par::Seq);
-        let d0 = self.cand_var();
+        matmul(t.as_mut(), Accum::Replace, phi_c.as_ref(), wq.as_ref(), 1.0, Par::Seq);
+        // Σ_cc = φ_cᵀ u_c, summed as quad_rows does (the same bits as cand_var)
+        let d0: Vec<f64> =
+            (0..c).map(|i| (0..k).map(|j| u[(i, j)] * phi_c[(i, j)]).sum()).collect();
         let s2 = self.noise;
         let mut cands: Vec<MaxCand> = (0..c)
             .map(|j| MaxCand {
