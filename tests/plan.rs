@@ -277,6 +277,63 @@ fn feature_space_plan_equals_the_dense_plan() {
     assert_eq!(auto.engine, "fourier", "auto picks the feature form for 900 candidates");
 }
 
+#[test]
+fn pruned_max_std_greedy_picks_the_exhaustive_best_at_every_step() {
+    // maxStd on a feature form scores only the candidates whose certified bounds could win
+    // (crate::plan module docs). Every pick must be the best of all candidates by refit: the
+    // smallest max variance, and among the ties (1e-12) the largest variance removed. With a
+    // plateau of prior variance (every candidate ties) and with separated maxima.
+    let kernel = json!({"type": "se", "variance": 1e-4, "lengthscale": 0.05});
+    let k = parse_kernel(&kernel).unwrap();
+    let s2 = 1e-8;
+    let x = line(300, 0.0, 1.0);
+    let g = x.len();
+    for existing in [vec![0.05, 0.1, 0.12], vec![0.03, 0.2, 0.33, 0.5, 0.71, 0.86, 0.97]] {
+        let r = plan(
+            json!({"kernel": kernel, "noise": {"type": "gaussian", "variance": s2, "fixed": true},
+            "existing": existing, "candidates": x.data(), "metric": {"type": "maxStd"}, "maxPoints": 30}),
+        );
+        assert_eq!(r.engine, "lowRank");
+        let mut design: Vec<Vec<f64>> = existing.iter().map(|v| vec![*v]).collect();
+        for (step, &pick) in r.indices.iter().enumerate() {
+            let cov = refit_cov(k.as_ref(), s2, &design, &x);
+            let after = |j: usize| {
+                let den = cov[j * g + j] + s2;
+                let m = (0..g)
+                    .map(|i| cov[i * g + i] - cov[i * g + j].powi(2) / den)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let removed: f64 = (0..g).map(|i| cov[i * g + j].powi(2) / den).sum();
+                (m, removed)
+            };
+            let scores: Vec<(f64, f64)> = (0..g).map(after).collect();
+            let free = |j: &usize| !r.indices[..step].contains(j);
+            let top = (0..g).filter(free).map(|j| scores[j].0).fold(f64::INFINITY, f64::min);
+            let what = format!("existing {existing:?}, step {step}, pick {pick}");
+            assert!(
+                scores[pick].0 <= top * (1.0 + 1e-10),
+                "{what}: {:e} vs best {top:e}",
+                scores[pick].0
+            );
+            let best_removed = (0..g)
+                .filter(free)
+                .filter(|&j| scores[j].0 <= top * (1.0 + 1e-12))
+                .map(|j| scores[j].1)
+                .fold(0.0, f64::max);
+            assert!(
+                scores[pick].1 >= best_removed * (1.0 - 1e-9),
+                "{what}: removed {:e} vs best of the ties {best_removed:e}",
+                scores[pick].1
+            );
+            assert_close(r.metric[step], cov_max(&cov, g).sqrt(), 1e-9, 0.0, &what);
+            design.push(x.row(pick).to_vec());
+        }
+    }
+}
+
+fn cov_max(cov: &[f64], g: usize) -> f64 {
+    (0..g).map(|i| cov[i * g + i]).fold(f64::NEG_INFINITY, f64::max)
+}
+
 // ---------------------------------------------------------------- thesis Case 3 (§3.3.3)
 
 const SF2: f64 = 1e-4;
@@ -404,10 +461,10 @@ fn case3_greedy_beats_equidistant_beats_random_for_rms_std() {
         }
     }
     assert_close(greedy.metric[0], eq.metric[0], 1e-12, 0.0, "same start");
-    for k in 1..=n {
+    for (k, rk) in random.iter().enumerate().take(n + 1).skip(1) {
         println!(
-            "N = {k}: rmsStd greedy {:.4e}, equidistant {:.4e}, random {:.4e}",
-            greedy.metric[k], eq.metric[k], random[k]
+            "N = {k}: rmsStd greedy {:.4e}, equidistant {:.4e}, random {rk:.4e}",
+            greedy.metric[k], eq.metric[k]
         );
         assert!(greedy.metric[k] <= eq.metric[k], "greedy ≤ equidistant at N = {k}");
     }
@@ -854,4 +911,34 @@ fn cli_plan_prints_the_table_and_writes_the_plan_csv() {
         .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("maxPoints"));
+}
+
+#[test]
+fn case22_design_hooks_extend_d2_and_plan_from_its_stage_0() {
+    // tests/bench/plan_case22.rs: a run's D2 extended at chosen positions, planned from the
+    // run's fitted stage-0 model (thesis §2.5 Case 2.2)
+    use cascal::simulate::{fit_stage0, run_seed, simulate_case2, Case, FitEffort};
+    let data = simulate_case2(Case::C22, 7, 0, 100).unwrap();
+    let model = fit_stage0(&data, FitEffort::default(), run_seed(7, 0)).unwrap();
+    assert_eq!(model.train_x().len(), 64);
+    let r = plan_calibration(
+        &PlanRequest::from_model_json(
+            &model,
+            &json!({"candidates": data.d1_y2, "metric": {"type": "rmsStd"}, "maxPoints": 8}),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(r.indices.len(), 8);
+    let ys: Vec<f64> = r.indices.iter().map(|&i| i as f64 / 99.0).collect();
+    let more = data.with_d2_points(&ys, 1e-8, 3).unwrap();
+    assert_eq!(more.d2_y2.len(), 72);
+    assert_eq!(&more.d2_y2[..64], &data.d2_y2[..]);
+    for (k, &y) in ys.iter().enumerate() {
+        assert!((more.d2_y2[64 + k] - data.g2.eval(y)).abs() < 1e-3);
+        assert!((more.d2_y3[64 + k] - y).abs() < 1e-3);
+    }
+    // the planned positions fill the gaps (indices 0–7, 40–59, 92–99 were removed)
+    let in_gap = r.indices.iter().filter(|&&i| i <= 7 || (40..=59).contains(&i) || i >= 92).count();
+    assert!(in_gap >= 6, "{in_gap} of 8 planned points in the gaps: {:?}", r.indices);
 }
