@@ -16,25 +16,7 @@ import { readFile, stat } from 'node:fs/promises';
 import { readFileSync } from 'node:fs';
 import { extname, join, normalize, sep } from 'node:path';
 import { launch, repo } from './helpers.mjs';
-
-/** The fenced code blocks of a Markdown file: {info, code, line} (line of the opening fence).
- * The same reading as tests/node/markdown_examples.test.mjs (not imported: importing a test
- * file would run its tests here). */
-export function codeBlocks(markdown) {
-  const blocks = [];
-  const lines = markdown.split('\n');
-  for (let i = 0; i < lines.length; i++) {
-    const open = /^(\s*)(`{3,}|~{3,})\s*([^`]*)$/.exec(lines[i]);
-    if (!open) continue;
-    const [, indent, fence, info] = open;
-    const body = [];
-    let j = i + 1;
-    while (j < lines.length && !lines[j].startsWith(indent + fence)) body.push(lines[j++].slice(indent.length));
-    blocks.push({ info: info.trim(), code: body.join('\n'), line: i + 1 });
-    i = j;
-  }
-  return blocks;
-}
+import { codeBlocks } from '../node/markdown.mjs';
 
 /** The examples that run in a browser: blocks tagged `js browser`. */
 export function browserExamples(markdown) {

@@ -15,26 +15,10 @@ import { spawnSync } from 'node:child_process';
 import { readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
+import { codeBlocks } from './markdown.mjs';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
 const nodeEntry = pathToFileURL(join(root, 'pkg', 'cascal.node.js')).href;
-
-/** The fenced code blocks of a Markdown file: {info, code, line} (line of the opening fence). */
-export function codeBlocks(markdown) {
-  const blocks = [];
-  const lines = markdown.split('\n');
-  for (let i = 0; i < lines.length; i++) {
-    const open = /^(\s*)(`{3,}|~{3,})\s*([^`]*)$/.exec(lines[i]);
-    if (!open) continue;
-    const [, indent, fence, info] = open;
-    const body = [];
-    let j = i + 1;
-    while (j < lines.length && !lines[j].startsWith(indent + fence)) body.push(lines[j++].slice(indent.length));
-    blocks.push({ info: info.trim(), code: body.join('\n'), line: i + 1 });
-    i = j;
-  }
-  return blocks;
-}
 
 /** The examples that run in Node: blocks tagged exactly `js` or `javascript`. */
 export function nodeExamples(markdown) {
