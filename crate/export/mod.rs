@@ -349,7 +349,7 @@ pub enum CorrectionMean {
         /// The constant.
         value: f64,
     },
-    /// m(x) = x[dim] (the calibration mean of thesis §2.4.4).
+    /// m(x) = x_dim (the calibration mean of thesis §2.4.4).
     Input {
         /// The input dimension.
         dim: usize,
