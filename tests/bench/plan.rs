@@ -28,6 +28,20 @@ fn timed(runs: usize, f: &mut dyn FnMut() -> PlanResult) -> (f64, f64, PlanResul
 }
 
 /// A short fingerprint of the picks, to compare the chosen designs across builds.
+/// One line of the table: the metric, the time range over `runs`, the engine and the curve.
+fn print_row(metric: &Value, runs: usize, (lo, hi): (f64, f64), r: &PlanResult) {
+    println!(
+        "  {:<10} {lo:.3}–{hi:.3} s  ({} runs; engine {} with {:?} features, metric {:.4e} → {:.4e}; {})",
+        metric["type"].as_str().unwrap(),
+        runs,
+        r.engine,
+        r.features,
+        r.metric[0],
+        r.metric.last().unwrap(),
+        picks(r)
+    );
+}
+
 fn picks(r: &PlanResult) -> String {
     let h = r
         .indices
@@ -53,16 +67,7 @@ fn main() {
             "existing": [0.05, 0.1, 0.12], "candidates": x, "metric": metric, "maxPoints": 100});
         let req = PlanRequest::from_json(&req).unwrap();
         let (lo, hi, r) = timed(runs, &mut || plan_calibration(&req).unwrap());
-        println!(
-            "  {:<10} {lo:.3}–{hi:.3} s  ({} runs; engine {} with {:?} features, metric {:.4e} → {:.4e}; {})",
-            metric["type"].as_str().unwrap(),
-            runs,
-            r.engine,
-            r.features,
-            r.metric[0],
-            r.metric.last().unwrap(),
-            picks(&r)
-        );
+        print_row(&metric, runs, (lo, hi), &r);
     }
 
     let sim = simulate_cpa(CpaOptions::default()).unwrap();
@@ -86,20 +91,11 @@ fn main() {
     let coarse: Vec<Vec<f64>> = (0..40 * 40)
         .map(|k| vec![(k / 40) as f64 * 2.0 * step, (k % 40) as f64 * 2.0 * step])
         .collect();
-    // maxStd keeps the grid × candidates covariance: on a 40 × 40 evaluation grid
+    // maxStd on a coarser 40 × 40 evaluation grid, as the timings in tests/bench/README.md
     for metric in [json!({"type": "rmsStd"}), json!({"type": "maxStd", "grid": coarse})] {
         let req = json!({"candidates": cand, "metric": metric, "maxPoints": 25});
         let req = PlanRequest::from_model_json(&model, &req).unwrap();
         let (lo, hi, r) = timed(runs, &mut || plan_calibration(&req).unwrap());
-        println!(
-            "  {:<10} {lo:.3}–{hi:.3} s  ({} runs; engine {} with {:?} features, metric {:.4e} → {:.4e}; {})",
-            metric["type"].as_str().unwrap(),
-            runs,
-            r.engine,
-            r.features,
-            r.metric[0],
-            r.metric.last().unwrap(),
-            picks(&r)
-        );
+        print_row(&metric, runs, (lo, hi), &r);
     }
 }
