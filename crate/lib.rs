@@ -27,6 +27,7 @@ pub mod optimize;
 pub mod plan;
 pub mod platform;
 pub mod points;
+pub mod report;
 pub mod simulate;
 pub mod spec;
 pub mod spectra;

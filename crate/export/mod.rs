@@ -786,7 +786,7 @@ pub fn kernel_periods(kernel: &dyn Kernel, dims: usize) -> Vec<Option<f64>> {
 /// The domain: the given one, or per dimension [0, period) when the kernel is periodic along
 /// it, else the training inputs' range. A given range on a periodic dimension stays periodic
 /// only when it spans exactly the period.
-fn domain_of(model: &GpModel, given: Option<&[[f64; 2]]>) -> Result<Vec<DomainDim>> {
+pub(crate) fn domain_of(model: &GpModel, given: Option<&[[f64; 2]]>) -> Result<Vec<DomainDim>> {
     let x = model.train_x();
     let dims = x.dims();
     let periods = kernel_periods(model.kernel(), dims);
@@ -826,7 +826,7 @@ fn domain_of(model: &GpModel, given: Option<&[[f64; 2]]>) -> Result<Vec<DomainDi
 
 /// A regular grid over the domain: `n[d]` points per dimension (periodic: the end excluded),
 /// row-major with dimension 0 outer; also the coordinates per dimension.
-fn grid(domain: &[DomainDim], n: &[usize]) -> Result<(Points, Vec<Vec<f64>>)> {
+pub(crate) fn grid(domain: &[DomainDim], n: &[usize]) -> Result<(Points, Vec<Vec<f64>>)> {
     let axes: Vec<Vec<f64>> = domain
         .iter()
         .zip(n)

@@ -18,6 +18,7 @@
 
 use super::cumulative::{cumulative_power, IntegrationRule};
 use super::estimator::{Average, Detrend, Estimator, EstimatorOptions, Plan, Scaling, Window};
+use crate::cascade::Cascade;
 use crate::error::{Error, Result};
 use crate::gp::GpModel;
 use crate::linalg::{check_dense, Cholesky, JitterPolicy};
@@ -161,6 +162,32 @@ impl Covariance {
             if include_noise { model.noise().homoscedastic_variance() } else { 0.0 };
         for i in 0..m {
             data[i * m + i] += noise_variance;
+        }
+        Ok(Covariance { m, data, noise_variance })
+    }
+}
+
+impl Covariance {
+    /// The honest band's covariance of a cascade's calibrated reading on `grid`: the final
+    /// stage's latent predictive covariance plus diag(upstream) (only the upstream variances
+    /// are available, so that part enters white; it is zero in "full"/"literal" propagation,
+    /// where the latent covariance carries it), plus σ²·I of the final stage when
+    /// `include_noise`.
+    pub fn from_cascade(cascade: &Cascade, grid: &Points, include_noise: bool) -> Result<Self> {
+        if grid.len() < 2 {
+            return Err(Error::field("grid", "at least 2 grid points"));
+        }
+        let p = cascade.predict(grid, true).map_err(|e| match e {
+            Error::ShapeMismatch { field, expected, found } if field == "xq" => {
+                Error::ShapeMismatch { field: "grid".into(), expected, found }
+            }
+            other => other,
+        })?;
+        let m = grid.len();
+        let mut data = p.cov.expect("asked for the covariance");
+        let noise_variance = if include_noise { p.noise } else { 0.0 };
+        for i in 0..m {
+            data[i * m + i] += p.upstream[i] + noise_variance;
         }
         Ok(Covariance { m, data, noise_variance })
     }

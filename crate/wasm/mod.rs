@@ -10,6 +10,7 @@ mod gp;
 mod lookup;
 mod ops;
 mod plan;
+mod report;
 mod spectra;
 
 use crate::error::Error;

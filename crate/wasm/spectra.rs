@@ -226,22 +226,7 @@ fn cascade_psd(
 ) -> Result<UncertaintyPsd, Error> {
     let dx = if options.get("dx").is_some() { None } else { Some(grid_spacing(grid, "grid")?) };
     let (opts, _) = uncertainty_options(options, dx, &[])?;
-    if grid.len() < 2 {
-        return Err(Error::field("grid", "at least 2 grid points"));
-    }
-    let p = cascade.predict(grid, true).map_err(|e| match e {
-        Error::ShapeMismatch { field, expected, found } if field == "xq" => {
-            Error::ShapeMismatch { field: "grid".into(), expected, found }
-        }
-        other => other,
-    })?;
-    let m = grid.len();
-    let mut data = p.cov.expect("asked for the covariance");
-    let noise_variance = if opts.include_noise { p.noise } else { 0.0 };
-    for i in 0..m {
-        data[i * m + i] += p.upstream[i] + noise_variance;
-    }
-    uncertainty_psd(&Covariance { m, data, noise_variance }, &opts)
+    uncertainty_psd(&Covariance::from_cascade(cascade, grid, opts.include_noise)?, &opts)
 }
 
 /// Whether `v` is a GpModel or Cascade instance (wasm-bindgen classes keep their pointer in

@@ -10,6 +10,7 @@ mod mc;
 mod ops;
 mod plan;
 mod psd;
+mod report;
 
 use clap::{Parser, Subcommand};
 
@@ -48,6 +49,8 @@ enum Command {
     Ops(ops::OpsArgs),
     /// A deployable correction of a model or cascade file (trig polynomial or lookup table) as JSON, CSV or a C header.
     Export(export::ExportArgs),
+    /// A calibration report (self-contained HTML) of model or cascade files and their data files.
+    Report(report::ReportArgs),
 }
 
 pub fn run() -> i32 {
@@ -64,6 +67,7 @@ pub fn run() -> i32 {
         Command::Ops(a) => ops::ops(a),
         Command::Plan(a) => plan::plan(a),
         Command::Export(a) => export::export(a),
+        Command::Report(a) => report::report(a),
     };
     match result {
         Ok(summary) => {

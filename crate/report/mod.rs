@@ -1,0 +1,883 @@
+//! The calibration report: one self-contained HTML file that says what was measured, how it
+//! was modelled and how well, for a reviewer to sign.
+//!
+//! Sections, in order:
+//! - **Input files**: name, size, rows, columns with their units and ranges, SHA-256 of the
+//!   bytes as read, and the reader's unit warnings.
+//! - Per **model or cascade** ("subject"): its file's SHA-256, the propagation mode (thesis
+//!   §2.4: Algorithm 1 or Alternative 1), and per stage the engine, kernel, fitted
+//!   hyperparameters (a value within 0.1 % of a bound is flagged), σ², log marginal
+//!   likelihood (eq. 2.37), jitter and the fit's warnings; the residuals y − f̂(X) at the
+//!   training inputs; the estimated sensor inaccuracy η̂(x) = f̂(x) − x_d (the reading of the
+//!   input dimension the mean m(x) = x_d takes, thesis §2.4.4) with its 99 % band over the
+//!   domain, beside the measured errors y − x_d; and the k-fold cross-validation RMS when the
+//!   fit ran one. The final stage's band is the cascade's honest band (latent + σ² +
+//!   upstream, eq. 2.35); earlier stages show their own latent band.
+//! - The **uncertainty PSD** of the calibrated reading (Algorithm 2) along an evenly spaced
+//!   path through the domain (the first input dimension; a second one held at the middle of
+//!   its range), with its total power P_t.
+//! - The **deployable correction** ([`crate::export`]) and its worst-case deviation from the
+//!   model's mean.
+//! - Held-out **validation** results the caller measured (RMS, 99 % band coverage).
+//! - The **error budget** (Procedure 2) with its verdict when a requirement was given.
+//! - cascal's version and the date: the only line that changes between two runs on the same
+//!   inputs (every number is printed from the same arithmetic, figures at 0.1 px).
+//!
+//! The native CLI (`cascal report`) and the JS binding (`calibrationReport`) both assemble a
+//! [`Report`] from these parts and render it with [`render_html`].
+
+mod html;
+mod svg;
+
+pub use html::render_html;
+
+use crate::cascade::Cascade;
+use crate::error::{Error, Result};
+use crate::export::{domain_of, export_correction, grid, ExportOptions, Source};
+use crate::gp::{GpModel, Mean};
+use crate::io::{parse_csv, CsvOptions, ANGLE_COLUMN_NAMES};
+use crate::kernels::KernelExt;
+use crate::points::Points;
+use crate::spectra::budget::{error_budget, BudgetSpec};
+use crate::spectra::uncertainty::{uncertainty_psd, Covariance, Method, UncertaintyOptions};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+use svg::{Heatmap, Layer, LinePlot, Scale, BLUE, GREEN, GREY, ORANGE};
+
+/// z of the two-sided 99 % band.
+pub const Z99: f64 = 2.5758293035489004;
+/// Points of a 1-D stage's η̂ curve.
+const CURVE_POINTS: usize = 400;
+/// Cells per side of a 2-D stage's η̂ surface.
+const SURFACE_SIDE: usize = 36;
+/// Points of the uncertainty-PSD path.
+const PSD_POINTS: usize = 512;
+/// A 2-D stage draws its training inputs over the surface up to this many.
+const MAX_SURFACE_MARKERS: usize = 400;
+/// A hyperparameter within this fraction of a bound (in log space: |ln v − ln b| ≤ 1e-3) is
+/// flagged as at its bound.
+const AT_BOUND: f64 = 1e-3;
+
+/// SHA-256 of `bytes`, lower-case hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// What the caller adds to the computed sections.
+#[derive(Clone, Debug, Default)]
+pub struct ReportOptions {
+    /// The report's title (default "Calibration report").
+    pub title: Option<String>,
+    /// The date line, as the caller wants it shown (e.g. 2026-12-18).
+    pub date: String,
+    /// How the correction is exported.
+    pub correction: ExportOptions,
+    /// The error budget to show, with its requirement.
+    pub budget: Option<(BudgetSpec, Value)>,
+    /// Held-out validation results measured by the caller.
+    pub validation: Vec<Validation>,
+}
+
+impl ReportOptions {
+    /// Parse `{title?, date?, correction?, budget?, validation?}` (the JS request's option
+    /// fields; `date` defaults to `today`).
+    pub fn from_json(v: &Value, today: &str) -> Result<Self> {
+        let empty = serde_json::Map::new();
+        let o = match v {
+            Value::Null => &empty,
+            Value::Object(o) => o,
+            _ => {
+                return Err(Error::field(
+                    "options",
+                    "an object {title?, date?, correction?, budget?, validation?}",
+                ))
+            }
+        };
+        let text = |k: &str| -> Result<Option<String>> {
+            match o.get(k) {
+                None | Some(Value::Null) => Ok(None),
+                Some(Value::String(s)) => Ok(Some(s.clone())),
+                Some(other) => Err(Error::field(k, format!("a string (got {other})"))),
+            }
+        };
+        let title = text("title")?;
+        let date = text("date")?.unwrap_or_else(|| today.to_string());
+        let correction = match o.get("correction") {
+            None | Some(Value::Null) => ExportOptions::default(),
+            Some(c) => ExportOptions::from_json(c).map_err(|e| e.within("correction"))?,
+        };
+        let budget = match o.get("budget") {
+            None | Some(Value::Null) => None,
+            Some(b) => Some((BudgetSpec::from_json(b).map_err(|e| e.within("budget"))?, b.clone())),
+        };
+        let validation = match o.get("validation") {
+            None | Some(Value::Null) => Vec::new(),
+            Some(Value::Array(list)) => list
+                .iter()
+                .enumerate()
+                .map(|(i, v)| Validation::from_json(v, &format!("validation[{i}]")))
+                .collect::<Result<_>>()?,
+            Some(_) => {
+                return Err(Error::field(
+                    "validation",
+                    "a list of {label, points, rms, coverage99?, subject?}",
+                ))
+            }
+        };
+        Ok(ReportOptions { title, date, correction, budget, validation })
+    }
+}
+
+/// A held-out check the caller measured (e.g. against the truth of a simulation).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Validation {
+    /// Which subject it checks, when one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subject: Option<String>,
+    /// What was checked.
+    pub label: String,
+    /// Number of held-out points.
+    pub points: usize,
+    /// RMS of (calibrated reading − truth).
+    pub rms: f64,
+    /// Fraction of held-out points inside the 99 % band.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coverage99: Option<f64>,
+}
+
+impl Validation {
+    fn from_json(v: &Value, at: &str) -> Result<Self> {
+        let val: Validation = serde_json::from_value(v.clone()).map_err(|e| {
+            Error::field(at, format!("{{label, points, rms, coverage99?, subject?}} ({e})"))
+        })?;
+        if !(val.rms.is_finite() && val.rms >= 0.0) {
+            return Err(Error::field(format!("{at}.rms"), "a finite number ≥ 0"));
+        }
+        if let Some(c) = val.coverage99 {
+            if !(0.0..=1.0).contains(&c) {
+                return Err(Error::field(format!("{at}.coverage99"), "a fraction in [0, 1]"));
+            }
+        }
+        Ok(val)
+    }
+}
+
+/// One column of an input file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ColumnReport {
+    /// Header name.
+    pub name: String,
+    /// The unit it was read in.
+    pub unit: String,
+    /// Smallest value, after conversion to radians for angle columns.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+/// An input file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FileReport {
+    /// File name.
+    pub name: String,
+    /// Size in bytes.
+    pub bytes: usize,
+    /// Data rows.
+    pub rows: usize,
+    /// Columns in file order.
+    pub columns: Vec<ColumnReport>,
+    /// SHA-256 of the bytes as read.
+    pub sha256: String,
+    /// The reader's warnings (probable unit mistakes).
+    pub warnings: Vec<String>,
+}
+
+/// Read an input file (a CSV table) for the report: errors name the file, line and column.
+pub fn file_report(name: &str, text: &str, options: &CsvOptions) -> Result<FileReport> {
+    let table = parse_csv(text, name, options)?;
+    let columns = table
+        .columns
+        .iter()
+        .zip(&table.data)
+        .map(|(c, values)| {
+            let unit = match options.units.iter().find(|(n, _)| n == c) {
+                Some((_, u)) => u.name().to_string(),
+                None => match options.default_unit {
+                    Some(u) => u.name().to_string(),
+                    None if ANGLE_COLUMN_NAMES.contains(&c.as_str()) => "rad".into(),
+                    None => "as recorded".into(),
+                },
+            };
+            let (min, max) = values
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+            ColumnReport { name: c.clone(), unit, min, max }
+        })
+        .collect();
+    Ok(FileReport {
+        name: name.to_string(),
+        bytes: text.len(),
+        rows: table.rows,
+        columns,
+        sha256: sha256_hex(text.as_bytes()),
+        warnings: table.warnings,
+    })
+}
+
+/// One fitted hyperparameter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct HyperparameterReport {
+    /// Path inside the kernel spec.
+    pub path: String,
+    /// Fitted value, natural units.
+    pub value: f64,
+    /// Bounds [lo, hi].
+    pub bounds: [f64; 2],
+    /// Held fixed by the fit.
+    pub fixed: bool,
+    /// Within 0.1 % (log space) of a bound: "lower" or "upper".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at_bound: Option<String>,
+}
+
+/// One stage of a subject.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct StageReport {
+    /// Stage index, 0 = first-stage regression.
+    pub index: usize,
+    /// Training rows.
+    pub rows: usize,
+    /// Input dimensions.
+    pub input_dims: usize,
+    /// `dense` or `fourier`, and why it was chosen.
+    pub engine: String,
+    /// Why the engine was chosen.
+    pub engine_reason: String,
+    /// The kernel spec with fitted values.
+    pub kernel: Value,
+    /// The mean function's spec.
+    pub mean: Value,
+    /// Fitted hyperparameters.
+    pub hyperparameters: Vec<HyperparameterReport>,
+    /// Learned homoscedastic σ².
+    pub noise_variance: f64,
+    /// log p(y | X, θ).
+    pub log_marginal_likelihood: f64,
+    /// Jitter added to the diagonal.
+    pub jitter: f64,
+    /// Likelihood evaluations and starts of the optimiser (None: hyperparameters kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimizer: Option<[usize; 2]>,
+    /// Wall seconds of the fit (as saved in the file).
+    pub seconds: f64,
+    /// Rank of the propagated upstream covariance in the likelihood.
+    pub propagated_rank: usize,
+    /// The fit's warnings.
+    pub warnings: Vec<String>,
+    /// RMS of y − f̂(X) at the training inputs.
+    pub residual_rms: f64,
+    /// Largest |y − f̂(X)|.
+    pub residual_max: f64,
+    /// Input dimension the error is measured against (m(x) = x_d), when the mean is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reading_dim: Option<usize>,
+    /// RMS of the estimated inaccuracy η̂ over the plotted domain.
+    pub eta_rms: f64,
+    /// Largest half-width of the 99 % band over the plotted domain.
+    pub band99_max: f64,
+    /// What the band includes.
+    pub band: String,
+    /// k-fold cross-validation: folds and RMS.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cross_validation: Option<(usize, f64)>,
+    /// The stage's figures (inline SVG).
+    pub figures: Vec<String>,
+}
+
+/// The uncertainty PSD of a subject's calibrated reading.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct PsdReport {
+    /// How the path runs through the domain.
+    pub path: String,
+    /// Path spacing Δx.
+    pub dx: f64,
+    /// P_t = Σ S Δf.
+    pub total_power: f64,
+    /// The figure.
+    pub figure: String,
+}
+
+/// The deployable correction's summary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct CorrectionReport {
+    /// `trig` or `table`.
+    pub kind: String,
+    /// Terms, or table nodes per dimension.
+    pub size: String,
+    /// Interpolation rule.
+    pub interpolation: String,
+    /// Worst-case deviation from the model's mean over the domain.
+    pub bound: f64,
+    /// Largest deviation measured on the check grid.
+    pub measured: f64,
+    /// `measured` over the range of f̂ − m.
+    pub relative: f64,
+    /// Check-grid points.
+    pub check_points: usize,
+    /// Largest 99 % half-width over the band grid.
+    pub band99_max: f64,
+}
+
+/// One model or cascade.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct SubjectReport {
+    /// The name it is shown under (its file name).
+    pub name: String,
+    /// SHA-256 of its file.
+    pub sha256: String,
+    /// `cascal.gp` or `cascal.cascade`.
+    pub format: String,
+    /// Propagation mode (cascades).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub propagation: Option<String>,
+    /// Stages, stage 0 first.
+    pub stages: Vec<StageReport>,
+    /// The calibrated reading's uncertainty PSD.
+    pub psd: Option<PsdReport>,
+    /// Why there is no PSD.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub psd_error: Option<String>,
+    /// The exported correction.
+    pub correction: Option<CorrectionReport>,
+    /// Why no correction could be exported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub correction_error: Option<String>,
+}
+
+/// One budget contribution.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BudgetRow {
+    /// Source name.
+    pub name: String,
+    /// Where it enters the loop.
+    pub at: String,
+    /// RMS of its part of e_t.
+    pub rms: f64,
+    /// Its share of var(e_t).
+    pub share: f64,
+}
+
+/// The error budget (Procedure 2) and its verdict.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct BudgetReport {
+    /// Per source, in the spec's order.
+    pub rows: Vec<BudgetRow>,
+    /// RMS of e_t, e_p and e_k.
+    pub total_rms: f64,
+    /// See `total_rms`.
+    pub performance_rms: f64,
+    /// See `total_rms`.
+    pub knowledge_rms: f64,
+    /// The requirement's verdict, when one was given.
+    pub requirement: Option<Value>,
+    /// The budget's warnings.
+    pub warnings: Vec<String>,
+    /// The figure.
+    pub figure: String,
+}
+
+/// The whole report; [`render_html`] turns it into the file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// Title.
+    pub title: String,
+    /// The date line.
+    pub date: String,
+    /// cascal's version.
+    pub version: String,
+    /// Input files.
+    pub files: Vec<FileReport>,
+    /// Models and cascades.
+    pub subjects: Vec<SubjectReport>,
+    /// Held-out checks.
+    pub validation: Vec<Validation>,
+    /// The error budget.
+    pub budget: Option<BudgetReport>,
+}
+
+impl Report {
+    /// Put the parts together.
+    pub fn new(
+        options: &ReportOptions,
+        files: Vec<FileReport>,
+        subjects: Vec<SubjectReport>,
+    ) -> Result<Report> {
+        let budget = options.budget.as_ref().map(|(spec, _)| budget_report(spec)).transpose()?;
+        Ok(Report {
+            title: options.title.clone().unwrap_or_else(|| "Calibration report".into()),
+            date: options.date.clone(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            files,
+            subjects,
+            validation: options.validation.clone(),
+            budget,
+        })
+    }
+}
+
+fn hyperparameters(model: &GpModel) -> Vec<HyperparameterReport> {
+    model
+        .kernel()
+        .hyperparameter_list()
+        .into_iter()
+        .map(|h| {
+            let near = |b: f64| (h.value.ln() - b.ln()).abs() <= AT_BOUND;
+            let at_bound = (!h.fixed)
+                .then(|| {
+                    if near(h.bounds[0]) {
+                        Some("lower".to_string())
+                    } else if near(h.bounds[1]) {
+                        Some("upper".to_string())
+                    } else {
+                        None
+                    }
+                })
+                .flatten();
+            HyperparameterReport {
+                path: h.path,
+                value: h.value,
+                bounds: h.bounds,
+                fixed: h.fixed,
+                at_bound,
+            }
+        })
+        .collect()
+}
+
+fn reading(mean: Mean, x: &[f64]) -> f64 {
+    match mean {
+        Mean::Input(d) => x[d],
+        _ => 0.0,
+    }
+}
+
+/// The band of one stage at `xq`: the cascade's honest band for its final stage, else the
+/// stage's latent band.
+struct StageBand<'a> {
+    model: &'a GpModel,
+    cascade_last: Option<&'a Cascade>,
+}
+
+impl StageBand<'_> {
+    fn predict(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
+        match self.cascade_last {
+            Some(c) => {
+                let p = c.predict(xq, false)?;
+                Ok((p.mean, p.variance))
+            }
+            None => {
+                let p = self.model.predict(xq, false)?;
+                Ok((p.mean, p.variance))
+            }
+        }
+    }
+    fn label(&self) -> &'static str {
+        if self.cascade_last.is_some() {
+            "honest (latent + σ² + upstream)"
+        } else {
+            "latent"
+        }
+    }
+}
+
+fn axis_label(dim: usize, dims: usize) -> String {
+    if dims == 1 {
+        "reading x (rad or input unit)".into()
+    } else {
+        format!("reading x{dim}")
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn stage_report(
+    subject: &str,
+    index: usize,
+    model: &GpModel,
+    band: StageBand<'_>,
+    seconds: f64,
+    propagated_rank: usize,
+    cross_validation: Option<(usize, f64)>,
+) -> Result<StageReport> {
+    let x = model.train_x();
+    let y = model.train_y();
+    let mean = model.mean();
+    let fit = model.predict_mean(x)?;
+    let n = x.len();
+    let res: Vec<f64> = (0..n).map(|i| y[i] - fit[i]).collect();
+    let residual_rms = (res.iter().map(|r| r * r).sum::<f64>() / n as f64).sqrt();
+    let residual_max = res.iter().fold(0.0_f64, |m, r| m.max(r.abs()));
+    let reading_dim = match mean {
+        Mean::Input(d) => Some(d),
+        _ => None,
+    };
+    let quantity = if reading_dim.is_some() { "η̂ = f̂ − reading" } else { "f̂" };
+    let dims = x.dims();
+    let domain = domain_of(model, None)?;
+    let mut figures = Vec::new();
+    let (eta_rms, band99_max) = if dims <= 2 {
+        let side = if dims == 1 { vec![CURVE_POINTS] } else { vec![SURFACE_SIDE; 2] };
+        let (grid, axes) = grid(&domain, &side)?;
+        let (f, var) = band.predict(&grid)?;
+        let eta: Vec<f64> = (0..grid.len()).map(|i| f[i] - reading(mean, grid.row(i))).collect();
+        let half: Vec<f64> = var.iter().map(|v| Z99 * v.max(0.0).sqrt()).collect();
+        let measured: Vec<f64> = (0..n).map(|i| y[i] - reading(mean, x.row(i))).collect();
+        let title = format!("{subject}, stage {index}: {quantity}");
+        if dims == 1 {
+            let lo: Vec<f64> = eta.iter().zip(&half).map(|(e, h)| e - h).collect();
+            let hi: Vec<f64> = eta.iter().zip(&half).map(|(e, h)| e + h).collect();
+            let xs = x.column(0);
+            figures.push(
+                LinePlot {
+                    title: &title,
+                    x_label: &axis_label(0, 1),
+                    y_label: quantity,
+                    log_x: false,
+                    log_y: false,
+                    layers: vec![
+                        Layer::Band {
+                            x: &axes[0],
+                            lo: &lo,
+                            hi: &hi,
+                            color: BLUE,
+                            label: "99 % band",
+                        },
+                        Layer::Points {
+                            x: &xs,
+                            y: &measured,
+                            color: ORANGE,
+                            label: "measured y − reading",
+                        },
+                        Layer::Line {
+                            x: &axes[0],
+                            y: &eta,
+                            color: BLUE,
+                            dashed: false,
+                            label: quantity,
+                        },
+                    ],
+                }
+                .render(),
+            );
+            figures.push(
+                LinePlot {
+                    title: &format!("{subject}, stage {index}: residuals y − f̂(x)"),
+                    x_label: &axis_label(0, 1),
+                    y_label: "y − f̂(x)",
+                    log_x: false,
+                    log_y: false,
+                    layers: vec![Layer::Points { x: &xs, y: &res, color: GREY, label: "" }],
+                }
+                .render(),
+            );
+        } else {
+            // the grid lays dimension 1 fastest: transpose to rows of constant x1
+            let (nx, ny) = (axes[0].len(), axes[1].len());
+            let at = |field: &[f64]| -> Vec<f64> {
+                let mut out = vec![0.0; nx * ny];
+                for i in 0..nx {
+                    for j in 0..ny {
+                        out[j * nx + i] = field[i * ny + j];
+                    }
+                }
+                out
+            };
+            let markers: Vec<[f64; 2]> = if n <= MAX_SURFACE_MARKERS {
+                (0..n).map(|i| [x.row(i)[0], x.row(i)[1]]).collect()
+            } else {
+                Vec::new()
+            };
+            let eta_grid = at(&eta);
+            let half_grid = at(&half);
+            figures.push(
+                Heatmap {
+                    title: &title,
+                    x_label: &axis_label(0, 2),
+                    y_label: &axis_label(1, 2),
+                    x: &axes[0],
+                    y: &axes[1],
+                    values: &eta_grid,
+                    scale: Scale::Diverging,
+                    markers: &markers,
+                }
+                .render(),
+            );
+            figures.push(
+                Heatmap {
+                    title: &format!(
+                        "{subject}, stage {index}: 99 % band half-width ({})",
+                        band.label()
+                    ),
+                    x_label: &axis_label(0, 2),
+                    y_label: &axis_label(1, 2),
+                    x: &axes[0],
+                    y: &axes[1],
+                    values: &half_grid,
+                    scale: Scale::Sequential,
+                    markers: &markers,
+                }
+                .render(),
+            );
+        }
+        let eta_rms = (eta.iter().map(|e| e * e).sum::<f64>() / eta.len() as f64).sqrt();
+        (eta_rms, half.iter().fold(0.0_f64, |m, h| m.max(*h)))
+    } else {
+        // no figure beyond two inputs; the statistics at the training inputs
+        let (f, var) = band.predict(x)?;
+        let eta: Vec<f64> = (0..n).map(|i| f[i] - reading(mean, x.row(i))).collect();
+        let eta_rms = (eta.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
+        (eta_rms, var.iter().fold(0.0_f64, |m, v| m.max(Z99 * v.max(0.0).sqrt())))
+    };
+    let r = model.report();
+    Ok(StageReport {
+        index,
+        rows: n,
+        input_dims: dims,
+        engine: r.engine.name.clone(),
+        engine_reason: r.engine.reason.clone(),
+        kernel: model.kernel().to_spec(),
+        mean: mean.to_spec(),
+        hyperparameters: hyperparameters(model),
+        noise_variance: model.noise().homoscedastic_variance(),
+        log_marginal_likelihood: r.log_marginal_likelihood,
+        jitter: r.jitter,
+        optimizer: r
+            .optimizer
+            .as_ref()
+            .map(|o| [o.starts.iter().map(|s| s.evaluations).sum(), o.starts.len()]),
+        seconds,
+        propagated_rank,
+        warnings: r.warnings.clone(),
+        residual_rms,
+        residual_max,
+        reading_dim,
+        eta_rms,
+        band99_max,
+        band: band.label().into(),
+        cross_validation,
+        figures,
+    })
+}
+
+fn psd_report(source: Source<'_>, subject: &str) -> Result<PsdReport> {
+    let model = match source {
+        Source::Model(m) => m,
+        Source::Cascade(c) => c.last(),
+    };
+    let domain = domain_of(model, None)?;
+    let dims = domain.len();
+    if dims > 2 {
+        return Err(Error::field("psd", "a path through at most 2 input dimensions"));
+    }
+    let d0 = domain[0];
+    let intervals = if d0.periodic { PSD_POINTS } else { PSD_POINTS - 1 };
+    let dx = (d0.hi - d0.lo) / intervals as f64;
+    let mut data = Vec::with_capacity(PSD_POINTS * dims);
+    for i in 0..PSD_POINTS {
+        data.push(d0.lo + i as f64 * dx);
+        if dims == 2 {
+            data.push(0.5 * (domain[1].lo + domain[1].hi));
+        }
+    }
+    let path = Points::new(data, dims, "psd path")?;
+    let cov = match source {
+        Source::Model(m) => Covariance::from_model(m, &path, true)?,
+        Source::Cascade(c) => Covariance::from_cascade(c, &path, true)?,
+    };
+    let u = uncertainty_psd(&cov, &UncertaintyOptions::new(dx, Method::Exact))?;
+    let path_text = if dims == 1 {
+        format!("x over [{}, {}], {PSD_POINTS} points", num(d0.lo), num(d0.hi))
+    } else {
+        format!(
+            "x0 over [{}, {}] at x1 = {}, {PSD_POINTS} points",
+            num(d0.lo),
+            num(d0.hi),
+            num(0.5 * (domain[1].lo + domain[1].hi))
+        )
+    };
+    // the DC bin is left out of a log-log plot
+    let f: Vec<f64> = u.freq.iter().skip(1).copied().collect();
+    let s: Vec<f64> = u.psd.iter().skip(1).copied().collect();
+    let figure = LinePlot {
+        title: &format!("{subject}: uncertainty PSD of the calibrated reading"),
+        x_label: "spatial frequency (cycles per input unit)",
+        y_label: "S(f) (unit² per cycle/unit)",
+        log_x: true,
+        log_y: true,
+        layers: vec![Layer::Line { x: &f, y: &s, color: BLUE, dashed: false, label: "" }],
+    }
+    .render();
+    Ok(PsdReport { path: path_text, dx, total_power: u.total_power, figure })
+}
+
+fn correction_report(source: Source<'_>, options: &ExportOptions) -> Result<CorrectionReport> {
+    let c = export_correction(source, options)?;
+    let size = match &c.table {
+        Some(t) => format!(
+            "{} nodes",
+            t.nodes.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(" × ")
+        ),
+        None => format!("{} terms", c.size()),
+    };
+    Ok(CorrectionReport {
+        kind: c.kind.clone(),
+        size,
+        interpolation: c.interpolation.clone(),
+        bound: c.max_deviation.bound,
+        measured: c.max_deviation.measured,
+        relative: c.max_deviation.relative,
+        check_points: c.max_deviation.check_points,
+        band99_max: c.band99_max,
+    })
+}
+
+/// The sections of one model or cascade; `sha256` is its file's.
+pub fn subject_report(
+    name: &str,
+    sha256: &str,
+    source: Source<'_>,
+    options: &ReportOptions,
+) -> Result<SubjectReport> {
+    let (format, propagation, stages) = match source {
+        Source::Model(m) => (
+            "cascal.gp",
+            None,
+            vec![stage_report(
+                name,
+                0,
+                m,
+                StageBand { model: m, cascade_last: None },
+                0.0,
+                0,
+                None,
+            )?],
+        ),
+        Source::Cascade(c) => {
+            let n = c.n_stages();
+            let stages = c
+                .stages()
+                .iter()
+                .enumerate()
+                .map(|(k, s)| {
+                    stage_report(
+                        name,
+                        k,
+                        &s.model,
+                        StageBand { model: &s.model, cascade_last: (k + 1 == n).then_some(c) },
+                        s.seconds,
+                        s.propagated_rank,
+                        s.cross_validation.as_ref().map(|cv| (cv.folds, cv.rms)),
+                    )
+                })
+                .collect::<Result<Vec<_>>>()?;
+            ("cascal.cascade", Some(c.propagation().name().to_string()), stages)
+        }
+    };
+    let psd = psd_report(source, name);
+    let correction = correction_report(source, &options.correction);
+    Ok(SubjectReport {
+        name: name.to_string(),
+        sha256: sha256.to_string(),
+        format: format.into(),
+        propagation,
+        stages,
+        psd: psd.as_ref().ok().cloned(),
+        psd_error: psd.err().map(|e| e.to_string()),
+        correction: correction.as_ref().ok().cloned(),
+        correction_error: correction.err().map(|e| e.to_string()),
+    })
+}
+
+fn budget_report(spec: &BudgetSpec) -> Result<BudgetReport> {
+    let b = error_budget(spec)?;
+    let rows = b
+        .contributions
+        .iter()
+        .map(|c| BudgetRow {
+            name: c.name.clone(),
+            at: c.at.name().to_string(),
+            rms: c.total.rms,
+            share: c.share,
+        })
+        .collect();
+    let cumulative_rms: Vec<f64> = b.cumulative.iter().map(|v| v.max(0.0).sqrt()).collect();
+    let mut layers =
+        vec![Layer::Line { x: &b.freq, y: &b.total.psd, color: BLUE, dashed: false, label: "e_t" }];
+    let colors = [ORANGE, GREEN, GREY];
+    for (k, c) in b.contributions.iter().enumerate().take(3) {
+        layers.push(Layer::Line {
+            x: &b.freq,
+            y: &c.total.psd,
+            color: colors[k],
+            dashed: true,
+            label: &c.name,
+        });
+    }
+    let psd = LinePlot {
+        title: "Error budget: PSD of the total error and its largest sources",
+        x_label: "frequency (Hz)",
+        y_label: "PSD (unit²/Hz)",
+        log_x: true,
+        log_y: true,
+        layers,
+    }
+    .render();
+    let cumulative = LinePlot {
+        title: "Cumulative RMS of e_t",
+        x_label: "frequency (Hz)",
+        y_label: "RMS up to f",
+        log_x: true,
+        log_y: false,
+        layers: vec![Layer::Line {
+            x: &b.freq,
+            y: &cumulative_rms,
+            color: BLUE,
+            dashed: false,
+            label: "",
+        }],
+    }
+    .render();
+    Ok(BudgetReport {
+        rows,
+        total_rms: b.total.rms,
+        performance_rms: b.performance.rms,
+        knowledge_rms: b.knowledge.rms,
+        requirement: b.requirement.as_ref().map(|r| serde_json::to_value(r).unwrap_or(Value::Null)),
+        warnings: b.warnings.clone(),
+        figure: psd + &cumulative,
+    })
+}
+
+/// A number as the report prints it: 4 significant digits.
+pub(crate) fn num(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    let a = v.abs();
+    if (1e-3..1e5).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.3e}").replace("e-", "e−")
+    }
+}
