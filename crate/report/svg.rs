@@ -576,8 +576,7 @@ mod tests {
         .render();
         assert!(svg.contains("a &lt; b &amp; c"));
         let d = svg.split("<path d=\"").nth(1).unwrap().split('"').next().unwrap();
-        for num in d.split(|ch: char| ch == 'M' || ch == 'L' || ch == ' ').filter(|s| !s.is_empty())
-        {
+        for num in d.split(['M', 'L', ' ']).filter(|s| !s.is_empty()) {
             let decimals = num.split('.').nth(1).map_or(0, str::len);
             assert!(decimals <= 1, "{num}");
         }
