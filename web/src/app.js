@@ -546,7 +546,7 @@ export async function loadCase2(which, seed = 1) {
   return { fit: false };
 }
 
-// The alignment data set of the OPS (§5): PTB/CPA orientations, spot positions and the
+// The alignment data set of the OPS (thesis §4.4.1, Figure 4.10): PTB/CPA orientations, spot positions and the
 // perturbations Δθ, from the default geometry.
 export const ALIGNMENT_SPEC = { grid: { phiZ: 12, phiX: 8 }, perturbationsPerOrientation: 2, seed: 1 };
 export async function loadAlignment() {

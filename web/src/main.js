@@ -150,5 +150,5 @@ window.addEventListener('hashchange', () => {
   const p = hashParams();
   if (p.view && p.view !== state.view && VIEWS.some((v) => v.id === p.view)) set({ view: p.view });
 });
-window.cascalApp = { state, ctx, autosave, get lastMonteCarlo() { return montecarlo.lastResult(); }, get lastSpectra() { return spectra.lastSpectra; }, get lastCpa() { return cpa.lastStudy(); }, get lastHall() { return hall.lastDecoding(); } };
+window.cascalApp = { state, ctx, autosave, get lastMonteCarlo() { return montecarlo.lastResult(); }, get lastSpectra() { return spectra.lastSpectra; }, get lastCpa() { return cpa.lastStudy(); }, get lastKinematics() { return kinematics.lastFigures(); }, get lastHall() { return hall.lastDecoding(); } };
 boot();

@@ -190,6 +190,9 @@ export function heatmap(el, { id, title, xLabel, yLabel, zLabel, x, y, values, f
   let lo = Infinity, hi = -Infinity;
   for (const v of values) { if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }
   const span = hi > lo ? hi - lo : 1;
+  // What is drawn (tests read it): the grid's size, the colour bar's range, finite cells.
+  el.dataset.nx = nx; el.dataset.ny = ny; el.dataset.zmin = lo; el.dataset.zmax = hi;
+  el.dataset.finite = values.reduce((c, v) => c + (Number.isFinite(v) ? 1 : 0), 0);
   const img = document.createElement('canvas');
   img.width = nx; img.height = ny;
   const ig = img.getContext('2d');

@@ -105,7 +105,8 @@ const ops = {
   predict({ ref, xq, cov }) {
     return modelFor(ref).predict(xq, { cov: !!cov });
   },
-  // A deployable correction of a fitted model (exportCorrection): the file object and texts.
+  // A deployable correction of a fitted model or cascade (exportCorrection): the file object
+  // and texts.
   exportCorrection({ ref, options }) {
     return cascal.exportCorrection(modelFor(ref), options);
   },
@@ -187,10 +188,22 @@ const ops = {
     if (kind === 'lookup' || kind === 'lookup1d') m.free(); else models.set(key, m);
     return out;
   },
-  // The inverse optical kinematic model F̂(φ) (thesis §5): fit on an alignment data set,
+  // The optical gain G_opt(φ*) (thesis eq. 4.8, Figure 4.7) at each orientation of `phi`
+  // ([[φz, φx], …]): its entries g11, g12, g21, g22 and det G_opt (eq. 4.10), one list each.
+  opticalGains({ geometry, phi }) {
+    const out = { g11: new Float64Array(phi.length), g12: new Float64Array(phi.length), g21: new Float64Array(phi.length), g22: new Float64Array(phi.length), det: new Float64Array(phi.length) };
+    phi.forEach((p, i) => {
+      const { G, det } = cascal.opticalGain(geometry, p);
+      out.g11[i] = G[0][0]; out.g12[i] = G[0][1]; out.g21[i] = G[1][0]; out.g22[i] = G[1][1]; out.det[i] = det;
+    });
+    return out;
+  },
+  // The inverse optical kinematic model F̂(φ) (thesis §4.4): fit on an alignment data set,
   // its error on held-out orientations, and the closed-loop alignment it drives beside the
-  // loop driven by the exact kinematics.
-  opsInverseStudy({ geometry, spec, heldoutSpec, method, closedLoop }) {
+  // loop driven by the exact kinematics. With `spiral` (query rows {phiZ, phiX, xOps, yOps}):
+  // F̂ queried there and the true inverse F_opt(φ)·reading (eq. 4.11–4.12, null where G_opt
+  // has no inverse), thesis Figure 4.11.
+  opsInverseStudy({ geometry, spec, heldoutSpec, method, closedLoop, spiral }) {
     const data = cascal.simulateAlignmentData(geometry, spec);
     const heldout = cascal.simulateAlignmentData(geometry, heldoutSpec);
     const inv = cascal.fitOpsInverse(data, { method });
@@ -205,6 +218,16 @@ const ops = {
       // the model file (OpsInverse.fromJSON reopens it to the same predictions)
       file: typeof inv.toJSON === 'function' ? JSON.stringify(inv) : null,
     };
+    if (spiral) {
+      const n = spiral.phiZ.length, z = new Array(n).fill(null), x = new Array(n).fill(null);
+      for (let i = 0; i < n; i++) {
+        const F = cascal.opticalGain(geometry, [spiral.phiZ[i], spiral.phiX[i]]).inverse;
+        if (F) { z[i] = F[0][0] * spiral.xOps[i] + F[0][1] * spiral.yOps[i]; x[i] = F[1][0] * spiral.xOps[i] + F[1][1] * spiral.yOps[i]; }
+      }
+      // predict validates every column of an alignment data set: the unknown Δθ as zeros
+      const rows = { phiZ: spiral.phiZ, phiX: spiral.phiX, xOps: spiral.xOps, yOps: spiral.yOps, dthetaZ: new Float64Array(n), dthetaX: new Float64Array(n) };
+      out.spiral = { query: spiral, prediction: inv.predict(rows), truth: { dthetaZ: z, dthetaX: x } };
+    }
     inv.free();
     return out;
   },
@@ -216,7 +239,7 @@ const ops = {
   // grid, at the held-out cell centres (simulation only) and along `sweeps`; with cvFolds the
   // core's k-fold cross-validation of each stage (in its report). Fit seconds are
   // measured here. The engine's onProgress events go to the page (at most every 100 ms).
-  cpaAxis({ seed, teeth, n1, propagation, form, optimize, cvFolds, axis, loaded, sweeps = [] }, progress) {
+  cpaAxis({ seed, teeth, n1, propagation, form, optimize, cvFolds, axis, loaded, sweeps = [], surface = null }, progress) {
     if (axis !== 0 && axis !== 1) throw new Error(`axis: expected 0 (z) or 1 (x), got ${axis}`);
     const sim = loaded ? null : cascal.simulateCpa(n1 ? { seed, teeth, n1 } : { seed, teeth });
     const col = (pts, i) => { const n = pts.data.length / pts.dims, out = new Float64Array(n); for (let r = 0; r < n; r++) out[r] = pts.data[r * pts.dims + i]; return out; };
@@ -239,6 +262,19 @@ const ops = {
     const train = c.predict(stage1.input, {});
     const held = sim ? c.predict(sim.heldOut.cpa, {}) : null;
     const sweep = sweeps.map((q) => { const p = c.predict(q, {}); return { propagation: request.propagation, mean: p.mean, variance: p.variance }; });
+    // Stage 0 alone, the PTB calibration f̂_0 (thesis Figures 4.12, 4.14a, 4.15a): its
+    // estimated inaccuracy η̂_θ = f̂_0(θ) − θ at PTB readings θ, with the latent variance
+    // cov(θ̂_t) of its band: at the held-out cells' PTB readings (simulation), along `sweeps`
+    // and on `surface` (loaded data; both read as PTB readings, as the aligned PTB reads
+    // about what the CPA reads). With the data set D2 it was fitted on.
+    const s0 = c.stage(0);
+    const p0 = (q) => { const p = s0.predict(q, {}); return { mean: p.mean, variance: p.variance }; };
+    const stage0Fit = {
+      input: stage0.input, target: stage0.target, truth: sim ? col(sim.stage0.truth, axis) : null,
+      held: sim ? p0(sim.heldOut.ptb) : null, sweeps: sweeps.map(p0), surface: surface ? p0(surface) : null,
+    };
+    s0.free();
+    const surfaceFit = surface ? (({ mean, variance }) => ({ mean, variance }))(c.predict(surface, {})) : null;
     const hyper = [];
     for (let k = 0; k < c.nStages; k++) {
       const m = c.stage(k);
@@ -262,10 +298,11 @@ const ops = {
       n0: stage0.target.length, n1: trainInput.data.length / 2, nHeld: sim ? sim.heldOut.truth.data.length / 2 : 0, heldTruth: sim ? sim.heldOut.truth.data : null,
       axis: {
         axis,
-        cascade: { file, report, hyper, seconds, propagation: request.propagation, form: form || 'product', trainMean: train.mean, trainVariance: train.variance, heldMean: held ? held.mean : null, heldVariance: held ? held.variance : null, sweeps: sweep },
+        cascade: { file, report, hyper, seconds, propagation: request.propagation, form: form || 'product', trainMean: train.mean, trainVariance: train.variance, heldMean: held ? held.mean : null, heldVariance: held ? held.variance : null, sweeps: sweep, surface: surfaceFit },
+        stage0: stage0Fit,
         lookup,
         trainTruth: sim ? col(sim.stage1.truth, axis) : null, trainCpa: col(trainInput, axis),
-        heldTruth: sim ? col(sim.heldOut.truth, axis) : null, heldCpa: sim ? col(sim.heldOut.cpa, axis) : null,
+        heldTruth: sim ? col(sim.heldOut.truth, axis) : null, heldCpa: sim ? col(sim.heldOut.cpa, axis) : null, heldPtb: sim ? col(sim.heldOut.ptb, axis) : null,
       },
     };
   },

@@ -4,9 +4,14 @@
 // lookup table fitCpaLookup and the uncalibrated CPA reading. On the simulation: RMS on the
 // training grid and at the held-out cell centres against the truth, η̂ along an azimuth and
 // a diagonal sweep with the 99 % band (Figures 4.14–4.15) and |error| over the held-out
-// grid. On loaded data (no truth): the correction's size, the cascade beside the table, and
-// η̂ along a sweep of each CPA angle with the 99 % band. All fitting runs in workers, one per
-// axis, both at once, with progress and the time left.
+// grid. Beside each sweep of the CPA Hall encoder (panel (b) of Figures 4.14–4.15: η̂_φ =
+// f̂ − φ) the PTB stage's panel (a): stage 0's η̂_θ = f̂_0(θ) − θ with its 99 % band and the
+// D2 points near the sweep line; on the simulation the drawn error functions η (truth, as in
+// Figures 4.12–4.13) beside each estimate, and the error surfaces of §4.5.4 as heatmaps
+// (η̂, η and their difference, the error of the calibrated reading). On loaded data (no
+// truth): the correction's size, the cascade beside the table, and η̂ along a sweep of each
+// CPA angle with the 99 % band, stage 0's beside it, and both η̂ surfaces. All fitting runs in
+// workers, one per axis, both at once, with progress and the time left.
 import { state, set } from '../store.js';
 import { has, runAxes, tables, points, stageTargets, sweepQueries, chainProblem, preflight, coreCall, status } from '../app.js';
 import { linePlot, heatmap, color } from '../plot.js';
@@ -14,6 +19,7 @@ import { toUnit, label, num } from '../units.js';
 import { esc } from '../dom.js';
 import { bandCoverage, CPA_MEASURED, overConfident, pct } from '../coverage.js';
 import { calibrationPlot } from './fit.js';
+import { grid2 } from './calibration.js';
 
 export const id = 'cpa';
 export const title = 'CPA (2-DOF)';
@@ -64,6 +70,9 @@ export async function runStudy(patch = {}) {
   const loaded = source === 'loaded' ? loadedCpa() : null;
   if (source === 'loaded' && !loaded) { lastError = 'loaded data: open two chained 2-DOF files first (Data view: ptb_z, ptb_x, theo_z, theo_x and cpa_z, cpa_x, ptb_z, ptb_x)'; set({ view: 'cpa' }); throw new Error(lastError); }
   const sweeps = loaded ? sweepQueries() : [];
+  // The η̂ surfaces on loaded data: a SURFACE × SURFACE grid over the CPA readings (on the
+  // simulation the held-out cell centres are the grid).
+  const surface = loaded ? grid2([0, 1].map((k) => column(loaded.axis(0).stage1.input, k)), SURFACE) : null;
   const what = loaded ? `CPA: fitting both axes of ${loaded.files.join(' + ')} in 2 workers (${propagation}, ${form})` : `CPA: simulating and fitting both axes in 2 workers (N1 = ${n1}, ${propagation}, ${form})`;
   let result;
   const estimates = [];
@@ -78,8 +87,8 @@ export async function runStudy(patch = {}) {
       if (refusal) throw new Error(`${what}: not started — ${refusal.join('; ')}`);
     }
     result = await runAxes(what, AXES.map((name, axis) => ({ axis, name })), 1, (eng, a, onEvent) =>
-      eng.call('cpaAxis', { seed, teeth, n1, propagation, form, optimize, cvFolds, axis: a.axis, loaded: loaded ? loaded.axis(a.axis) : null, sweeps: sweeps.map((q) => q.xq) }, { onProgress: onEvent }), estimates)
-      .then((parts) => assemble(parts, { source: loaded ? 'loaded' : 'simulate', files: loaded ? loaded.files : null, seed, teeth, n1: n1 || null, propagation, form, cvFolds: cvFolds || null, optimize: optimize || null }, sweeps));
+      eng.call('cpaAxis', { seed, teeth, n1, propagation, form, optimize, cvFolds, axis: a.axis, loaded: loaded ? loaded.axis(a.axis) : null, sweeps: sweeps.map((q) => q.xq), surface: surface ? surface.xq : null }, { onProgress: onEvent }), estimates)
+      .then((parts) => assemble(parts, { source: loaded ? 'loaded' : 'simulate', files: loaded ? loaded.files : null, seed, teeth, n1: n1 || null, propagation, form, cvFolds: cvFolds || null, optimize: optimize || null }, sweeps, surface));
     lastError = null;
   } catch (e) {
     lastError = e.cancelled ? 'cancelled' : e.message;
@@ -93,12 +102,18 @@ export async function runStudy(patch = {}) {
 
 // The study as saved in the session file and the autosave. On the simulation both workers
 // drew from the same seed, so their grids must agree exactly.
-function assemble([z, x], spec, sweeps) {
+function assemble([z, x], spec, sweeps, surface) {
   const same = (a, b) => a === b || (a && b && a.length === b.length && a.every((v, i) => Object.is(v, b[i])));
   if (z.n0 !== x.n0 || z.n1 !== x.n1 || z.nHeld !== x.nHeld || !same(z.heldTruth, x.heldTruth)) throw new Error('CPA: the two axes\' workers fitted different data');
   const meta = sweeps.map((s) => ({ along: s.along, fixed: s.fixed, column: s.column, other: s.other, xs: s.xs }));
-  return { spec, n0: z.n0, n1: z.n1, nHeld: z.nHeld, heldTruth: z.heldTruth, sweeps: meta, axes: [z.axis, x.axis] };
+  return { spec, n0: z.n0, n1: z.n1, nHeld: z.nHeld, heldTruth: z.heldTruth, sweeps: meta, surface: surface ? { gx: surface.gx, gy: surface.gy } : null, axes: [z.axis, x.axis] };
 }
+
+const SURFACE = 40;
+// Column k of 2-column Points.
+const column = (p, k) => { const n = p.data.length / p.dims, out = new Float64Array(n); for (let r = 0; r < n; r++) out[r] = p.data[r * p.dims + k]; return out; };
+// |v| on the circle (v an angle difference).
+const circ = (v) => Math.abs(((((v + Math.PI) % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI)) - Math.PI);
 
 // #demo=cpa&n1=1600&seed=…&teeth=…&propagation=…&form=…
 export function hashOverrides() {
@@ -216,21 +231,18 @@ function drawResults(box, r, eu) {
   }
   html += '</section>';
   if (loaded) {
-    for (const a of r.axes) html += `<section class="card">${(r.sweeps || []).map((s) => `<div class="calib-plot" id="cpa-cal-${AXES[a.axis]}-${s.along}" data-axis="${AXES[a.axis]}" data-along="${s.along}"></div>`).join('')}</section>`;
+    // Per sweep: stage 0's η̂_θ (panel (a)) beside the cascade's η̂_φ (panel (b), fit.js).
+    for (const a of r.axes) for (const sw of r.sweeps || []) html += `<section class="card two"><div id="cpa-ptb-${AXES[a.axis]}-${sw.along}"></div><div class="calib-plot" id="cpa-cal-${AXES[a.axis]}-${sw.along}" data-axis="${AXES[a.axis]}" data-along="${sw.along}"></div></section>`;
+    if (r.surface) for (const a of r.axes) html += `<section class="card two"><div id="cpa-heat-${AXES[a.axis]}-ptb-est"></div><div id="cpa-heat-${AXES[a.axis]}-cpa-est"></div></section>`;
     box.innerHTML = html;
-    // one plot per task: several uPlot first draws in one task would be a long task
-    for (const a of r.axes) (r.sweeps || []).forEach((s, k) => {
-      const el = box.querySelector(`#cpa-cal-${AXES[a.axis]}-${s.along}`);
-      const methods = [a.cascade.sweeps[k], ...(a.lookup && a.lookup.sweeps ? [a.lookup.sweeps[k]] : [])];
-      setTimeout(() => { if (el.isConnected) calibrationPlot(el, { axis: a.axis, name: AXES[a.axis] }, { ...s, methods }, eu); }, 0);
-    });
+    drawLoaded(box, r, eu);
     return;
   }
   for (const a of r.axes) {
     const x = AXES[a.axis];
-    html += `<section class="card"><div id="cpa-sweep-az-${x}"></div></section><section class="card"><div id="cpa-sweep-diag-${x}"></div></section>`;
+    for (const name of ['az', 'diag']) html += `<section class="card two"><div id="cpa-ptb-${name}-${x}"></div><div id="cpa-sweep-${name}-${x}"></div></section>`;
+    html += `<section class="card three">${['ptb-est', 'ptb-true', 'ptb-diff', 'cpa-est', 'cpa-true'].map((k) => `<div id="cpa-heat-${x}-${k}"></div>`).join('')}<div id="cpa-heat-${x}"></div></section>`;
   }
-  html += `<section class="card two"><div id="cpa-heat-z"></div><div id="cpa-heat-x"></div></section>`;
   box.innerHTML = html;
   drawPlots(box, r, eu);
 }
@@ -239,12 +251,89 @@ function drawResults(box, r, eu) {
 export function sweeps(r) {
   const n = r.nHeld, m = Math.round(Math.sqrt(n));
   const t = r.heldTruth;
-  const wrapDist = (v) => Math.abs(((v - Math.PI + 3 * Math.PI) % (2 * Math.PI)) - Math.PI);
   let best = 0;
-  for (let ix = 0; ix < m; ix++) if (wrapDist(t[ix * 2 + 1]) < wrapDist(t[best * 2 + 1])) best = ix;
+  for (let ix = 0; ix < m; ix++) if (circ(t[ix * 2 + 1] - Math.PI) < circ(t[best * 2 + 1] - Math.PI)) best = ix;
   const azimuth = Array.from({ length: m }, (_, iz) => iz * m + best).sort((p, q) => t[p * 2] - t[q * 2]);
   const diagonal = Array.from({ length: m }, (_, k) => k * m + k).sort((p, q) => t[p * 2] - t[q * 2]);
   return { m, azimuth, diagonal, thetaX: t[best * 2 + 1] };
+}
+
+// The D2 points (stage 0's training data: PTB readings θ and the theodolite's θ_t) nearest a
+// sweep line, projected on it (Figures 4.14a–4.15a): those whose distance to the line is
+// within NEAR of the smallest (well above the readings' errors, well below the grid
+// spacing). `off(θz, θx)`: a point's distance to the line; `at`: its coordinate along the
+// sweep. y is the measured error θ_t − θ of `axis`.
+const NEAR = 0.02; // rad
+export function d2Near(stage0, axis, off, at) {
+  const { input, target } = stage0;
+  const n = target.length, d = [];
+  for (let i = 0; i < n; i++) d.push(off(input.data[2 * i], input.data[2 * i + 1]));
+  const dmin = Math.min(...d);
+  const x = [], y = [];
+  for (let i = 0; i < n; i++) if (d[i] <= dmin + NEAR) { x.push(at(input.data[2 * i], input.data[2 * i + 1])); y.push(target[i] - input.data[2 * i + axis]); }
+  return { x, y, distance: dmin };
+}
+
+// η̂ along a sweep with its 99 % band, the truth η and other estimates (dashed) where given,
+// and measured points (markers): one shared, sorted x as uPlot needs (the points' x merged
+// in, the curves spanning the gaps). Values in radians; drawn in the error unit.
+function etaPlot(el, { id, title, xLabel, xs, eta, half, truth, others = [], pts, eu }) {
+  const u = (v) => (v === null || v === undefined ? null : toUnit(v, eu));
+  const rows = xs.map((x, i) => ({ x, i, p: -1 }));
+  if (pts) pts.x.forEach((x, k) => rows.push({ x, i: -1, p: k }));
+  rows.sort((a, b) => a.x - b.x);
+  const at = (f) => rows.map((r) => (r.i >= 0 ? u(f(r.i)) : null));
+  const series = [
+    { label: '99 % lower', stroke: 'rgba(31,95,168,0.5)', width: 1 },
+    { label: '99 % upper', stroke: 'rgba(31,95,168,0.5)', width: 1 },
+    { label: eta.label, stroke: color(0), width: 2 },
+  ];
+  const data = [rows.map((r) => r.x), at((i) => eta.values[i] - half[i]), at((i) => eta.values[i] + half[i]), at((i) => eta.values[i])];
+  if (truth) { series.push({ label: truth.label, stroke: '#111', dash: [2, 2], width: 1.5 }); data.push(at((i) => truth.values[i])); }
+  others.forEach((o, k) => { series.push({ label: o.label, stroke: color(k + 1), dash: [5, 3] }); data.push(at((i) => o.values[i])); });
+  if (pts) { series.push({ label: pts.label, stroke: color(2), points: true, size: 7 }); data.push(rows.map((r) => (r.p >= 0 ? u(pts.y[r.p]) : null))); }
+  linePlot(el, { id, title, height: 280, xLabel, yLabel: `inaccuracy (${label(eu)})`, series, bands: [{ series: [2, 1] }], data });
+  el.dataset.points = pts ? pts.x.length : 0;
+}
+
+const later = (el, draw) => setTimeout(() => { if (el.isConnected) draw(); }, 0);
+
+function drawLoaded(box, r, eu) {
+  // one plot per task: several uPlot first draws in one task would be a long task
+  for (const a of r.axes) (r.sweeps || []).forEach((s, k) => {
+    const x = AXES[a.axis];
+    const el = box.querySelector(`#cpa-cal-${x}-${s.along}`);
+    const methods = [a.cascade.sweeps[k], ...(a.lookup && a.lookup.sweeps ? [a.lookup.sweeps[k]] : [])];
+    later(el, () => calibrationPlot(el, { axis: a.axis, name: x }, { ...s, methods }, eu));
+    const pa = box.querySelector(`#cpa-ptb-${x}-${s.along}`);
+    if (!a.stage0) { pa.innerHTML = '<p class="muted small">Stage 0 along the sweep: not in this saved study (fit again to draw it).</p>'; return; }
+    const own = (i) => (s.along === a.axis ? s.xs[i] : s.fixed);
+    const p0 = a.stage0.sweeps[k];
+    const xs = Array.from(s.xs);
+    const pts = d2Near(a.stage0, a.axis, (tz, tx) => circ((s.along === 0 ? tx : tz) - s.fixed), (tz, tx) => (s.along === 0 ? tz : tx));
+    later(pa, () => etaPlot(pa, {
+      id: `cpa-ptb-${x}-${s.along}`, eu, xLabel: `${s.column} read as the PTB reading θ (rad)`, xs,
+      title: `(a) PTB stage 0, axis ${x}: η̂_θ = f̂_0(θ) − θ along ${s.column} (${s.other} = ${num(s.fixed, 5)} rad), 99 % band`,
+      eta: { label: 'η̂_θ (stage 0)', values: xs.map((_, i) => p0.mean[i] - own(i)) },
+      half: xs.map((_, i) => Z99 * Math.sqrt(Math.max(0, p0.variance[i]))),
+      pts: { ...pts, label: `D2: θ_t − θ (${num(pts.distance, 3)} rad off the line)` },
+    }));
+  });
+  if (!r.surface) return;
+  const { gx, gy } = r.surface;
+  const n = gx.length;
+  for (const a of r.axes) {
+    if (!a.stage0 || !a.stage0.surface || !a.cascade.surface) continue;
+    const x = AXES[a.axis];
+    // grid rows of φ_x (grid2): this axis's reading at point i
+    const own = (i) => (a.axis === 0 ? gx[i % n] : gy[Math.floor(i / n)]);
+    const common = { x: gx, y: gy, xLabel: `${r.sweeps?.[0]?.column || 'φ_z'} (rad)`, yLabel: `${r.sweeps?.[1]?.column || 'φ_x'} (rad)` };
+    const est0 = Float64Array.from({ length: n * n }, (_, i) => toUnit(a.stage0.surface.mean[i] - own(i), eu));
+    const est1 = Float64Array.from({ length: n * n }, (_, i) => toUnit(a.cascade.surface.mean[i] - own(i), eu));
+    const e0 = box.querySelector(`#cpa-heat-${x}-ptb-est`), e1 = box.querySelector(`#cpa-heat-${x}-cpa-est`);
+    later(e0, () => heatmap(e0, { ...common, id: `cpa-heat-${x}-ptb-est`, title: `PTB axis ${x}: η̂_θ = f̂_0(θ) − θ (stage 0, grid read as PTB readings)`, zLabel: `η̂_θ (${label(eu)})`, values: est0 }));
+    later(e1, () => heatmap(e1, { ...common, id: `cpa-heat-${x}-cpa-est`, title: `CPA axis ${x}: η̂_φ = f̂(φ) − φ (cascade)`, zLabel: `η̂_φ (${label(eu)})`, values: est1 }));
+  }
 }
 
 function drawPlots(box, r, eu) {
@@ -252,28 +341,62 @@ function drawPlots(box, r, eu) {
   const t = r.heldTruth;
   for (const a of r.axes) {
     const x = AXES[a.axis];
-    for (const [name, rows, what] of [['az', azimuth, `azimuth sweep at θ_x = ${num(thetaX)} rad (nearest π)`], ['diag', diagonal, 'diagonal sweep θ_z = θ_x']]) {
+    const half = (v) => Z99 * Math.sqrt(Math.max(0, v));
+    for (const [name, rows, what, off] of [
+      ['az', azimuth, `azimuth sweep at θ_x* = ${num(thetaX)} rad (nearest π)`, (tz, tx) => circ(tx - thetaX)],
+      ['diag', diagonal, 'diagonal sweep θ_z* = θ_x*', (tz, tx) => circ(tz - tx) / Math.SQRT2],
+    ]) {
       const xs = rows.map((i) => t[i * 2]);
-      const err = (mean, i) => toUnit(mean[i] - a.heldTruth[i], eu);
-      const sd = (i) => toUnit(Z99 * Math.sqrt(Math.max(0, a.cascade.heldVariance[i])), eu);
-      linePlot(box.querySelector(`#cpa-sweep-${name}-${x}`), {
-        id: `cpa-${name}-${x}`, title: `φ_${x}: error η̂ = prediction − truth, ${what}, held-out cell centres`, height: 260,
-        xLabel: 'θ_z (rad)', yLabel: `error (${label(eu)})`,
-        series: [
-          { label: '99 % lower', stroke: 'rgba(31,95,168,0.5)', width: 1 },
-          { label: '99 % upper', stroke: 'rgba(31,95,168,0.5)', width: 1 },
-          { label: 'GP cascade', stroke: color(0), width: 2 },
-          { label: 'lookup table', stroke: color(1), dash: [5, 3] },
-        ],
-        bands: [{ series: [2, 1] }],
-        data: [xs, rows.map((i) => err(a.cascade.heldMean, i) - sd(i)), rows.map((i) => err(a.cascade.heldMean, i) + sd(i)), rows.map((i) => err(a.cascade.heldMean, i)), rows.map((i) => (a.lookup && a.lookup.heldMean ? err(a.lookup.heldMean, i) : null))],
-      });
+      const xLabel = 'θ_z* = φ_z*, true azimuth (rad)';
+      // (b) the CPA Hall encoder: η̂_φ = f̂(φ) − φ at the held-out cells' CPA readings φ, and
+      // the drawn η_φ = φ* − φ (eq. 4.35).
+      const el = box.querySelector(`#cpa-sweep-${name}-${x}`);
+      later(el, () => etaPlot(el, {
+        id: `cpa-${name}-${x}`, eu, xLabel, xs: Array.from(xs),
+        title: `(b) CPA φ_${x}: η̂_φ = f̂(φ) − φ, ${what}, held-out cell centres, 99 % band`,
+        eta: { label: 'η̂_φ (GP cascade)', values: rows.map((i) => a.cascade.heldMean[i] - a.heldCpa[i]) },
+        half: rows.map((i) => half(a.cascade.heldVariance[i])),
+        truth: { label: 'η_φ (truth)', values: rows.map((i) => a.heldTruth[i] - a.heldCpa[i]) },
+        others: [{ label: 'η̂_φ (lookup table)', values: rows.map((i) => (a.lookup && a.lookup.heldMean ? a.lookup.heldMean[i] - a.heldCpa[i] : null)) }],
+      }));
+      // (a) the PTB, stage 0 alone: η̂_θ = f̂_0(θ) − θ at the same cells' PTB readings θ,
+      // the drawn η_θ = θ* − θ, and the D2 points nearest the sweep line.
+      const pa = box.querySelector(`#cpa-ptb-${name}-${x}`);
+      if (!a.stage0 || !a.stage0.held || !a.heldPtb) { pa.innerHTML = '<p class="muted small">(a) PTB stage 0: not in this saved study (fit again to draw it).</p>'; continue; }
+      const s0 = a.stage0.held;
+      const pts = d2Near(a.stage0, a.axis, off, (tz) => tz);
+      later(pa, () => etaPlot(pa, {
+        id: `cpa-ptb-${name}-${x}`, eu, xLabel, xs: Array.from(xs),
+        title: `(a) PTB θ_${x}: η̂_θ = f̂_0(θ) − θ (stage 0), ${what}, 99 % band`,
+        eta: { label: 'η̂_θ (stage 0)', values: rows.map((i) => s0.mean[i] - a.heldPtb[i]) },
+        half: rows.map((i) => half(s0.variance[i])),
+        truth: { label: 'η_θ (truth)', values: rows.map((i) => a.heldTruth[i] - a.heldPtb[i]) },
+        pts: { ...pts, label: `D2: θ_t − θ (${pts.distance < NEAR ? `on the line, ± ${NEAR} rad` : `${num(pts.distance, 3)} rad off the line`})` },
+      }));
     }
-    // heatmap values are rows of φ_x: transpose the φ_z-outer order.
+    // The error surfaces of §4.5.4 over the held-out cells (rows of θ_x: the φ_z-outer order
+    // transposed): the estimate η̂, the drawn η and the error of the calibrated reading.
     const gz = Array.from({ length: m }, (_, iz) => t[iz * m * 2]);
     const gx = Array.from({ length: m }, (_, ix) => t[ix * 2 + 1]);
-    const vals = new Float64Array(m * m);
-    for (let iz = 0; iz < m; iz++) for (let ix = 0; ix < m; ix++) { const i = iz * m + ix; vals[ix * m + iz] = toUnit(Math.abs(a.cascade.heldMean[i] - a.heldTruth[i]), eu); }
-    heatmap(box.querySelector(`#cpa-heat-${x}`), { id: `cpa-heat-${x}`, title: `φ_${x}: |cascade error| at the held-out cell centres`, xLabel: 'θ_z (rad)', yLabel: 'θ_x (rad)', zLabel: `|error| (${label(eu)})`, x: gz, y: gx, values: vals });
+    const surf = (f) => { const v = new Float64Array(m * m); for (let iz = 0; iz < m; iz++) for (let ix = 0; ix < m; ix++) v[ix * m + iz] = toUnit(f(iz * m + ix), eu); return v; };
+    const u = label(eu);
+    const maps = [
+      ['cpa-est', `CPA φ_${x}: η̂_φ = f̂(φ) − φ (cascade)`, `η̂_φ (${u})`, (i) => a.cascade.heldMean[i] - a.heldCpa[i]],
+      ['cpa-true', `CPA φ_${x}: η_φ = φ* − φ (truth)`, `η_φ (${u})`, (i) => a.heldTruth[i] - a.heldCpa[i]],
+      ['', `CPA φ_${x}: error of the calibrated reading f̂ − φ* (= η̂_φ − η_φ)`, `f̂ − φ* (${u})`, (i) => a.cascade.heldMean[i] - a.heldTruth[i]],
+    ];
+    if (a.stage0 && a.stage0.held && a.heldPtb) {
+      const s0 = a.stage0.held;
+      maps.unshift(
+        ['ptb-est', `PTB θ_${x}: η̂_θ = f̂_0(θ) − θ (stage 0)`, `η̂_θ (${u})`, (i) => s0.mean[i] - a.heldPtb[i]],
+        ['ptb-true', `PTB θ_${x}: η_θ = θ* − θ (truth)`, `η_θ (${u})`, (i) => a.heldTruth[i] - a.heldPtb[i]],
+        ['ptb-diff', `PTB θ_${x}: error of the calibrated reading f̂_0 − θ* (= η̂_θ − η_θ)`, `f̂_0 − θ* (${u})`, (i) => s0.mean[i] - a.heldTruth[i]],
+      );
+    }
+    for (const [k, title, zLabel, f] of maps) {
+      const hid = k ? `cpa-heat-${x}-${k}` : `cpa-heat-${x}`;
+      const el = box.querySelector(`#${hid}`);
+      later(el, () => heatmap(el, { id: hid, title: `${title}, held-out cells`, xLabel: 'θ_z* (rad)', yLabel: 'θ_x* (rad)', zLabel, x: gz, y: gx, values: surf(f), format: (v) => v.toPrecision(3), height: 260 }));
+    }
   }
 }

@@ -1,7 +1,7 @@
 // Export: model JSON (and loading one back), correction table CSV with σ on a chosen grid, a
-// correction for firmware (exportCorrection: trigonometric polynomial or lookup table as JSON,
-// CSV or a C header), PNG of every plot drawn, and the whole session as one JSON file that
-// re-opens identically.
+// correction for firmware of a fitted stage or cascade (exportCorrection: trigonometric
+// polynomial or lookup table as JSON, CSV or a C header), PNG of every plot drawn, and the
+// whole session as one JSON file that re-opens identically.
 import { state, set } from '../store.js';
 import { engine, stageLabel, stageInputs, modelRef, tables, status, fitRequest, cascadeQuery } from '../app.js';
 import { plots, download, downloadCanvas } from '../plot.js';
@@ -14,6 +14,7 @@ export const title = 'Export';
 
 export function render(root, app) {
   const fitted = state.stages.filter((s) => state.fits[s.id]);
+  const sources = correctionSources();
   root.innerHTML = `
     <section class="card"><h2>Session</h2>
       <div class="row"><button id="save-session" class="primary">Save session JSON</button>
@@ -36,7 +37,7 @@ export function render(root, app) {
       <div class="muted small">Columns: inputs (rad), predicted reference f̂ (rad), correction η̂ = f̂ − x (rad), σ of f̂ (rad), on an even grid spanning the training inputs.</div>` : '<p class="muted">No fitted stage yet.</p>'}
     </section>
     <section class="card"><h2>Correction for firmware</h2>
-      ${fitted.length ? `<div class="row"><label>Stage <select id="fw-stage">${fitted.map((s) => `<option value="${s.id}">${esc(stageLabel(s))}</option>`).join('')}</select></label>
+      ${sources.length ? `<div class="row"><label>Model <select id="fw-stage">${sources.map((o) => `<option value="${esc(o.value)}">${esc(o.label)}</option>`).join('')}</select></label>
       <label>Kind <select id="fw-kind"><option value="auto">auto</option><option value="trig">trigonometric polynomial</option><option value="table">lookup table</option></select></label>
       <label>Resolution <select id="fw-res"><option value="points">points per axis</option><option value="maxDeviation">max deviation</option></select></label>
       <input id="fw-value" type="text" size="8" placeholder="default" aria-label="points or max deviation">
@@ -45,7 +46,7 @@ export function render(root, app) {
       <label>C prefix <input id="fw-prefix" type="text" size="10" value="cascal"></label>
       <button id="fw-go">Export correction</button></div>
       <div class="small" id="fw-result" role="status"></div>
-      <div class="muted small">The calibrated reading as firmware can evaluate it: a trigonometric polynomial (periodic kernels; the model's mean to 1e-12 of its range) or a table of f̂ − m interpolated between nodes; the worst-case deviation from the model's mean is measured on a grid 10× denser than the table. Band: the largest 99 % half-width 2.576 σ over the domain.</div>` : '<p class="muted">No fitted stage yet.</p>'}
+      <div class="muted small">The calibrated reading as firmware can evaluate it: a trigonometric polynomial (periodic kernels; the model's mean to 1e-12 of its range) or a table of f̂ − m interpolated between nodes; the worst-case deviation from the model's mean is measured on a grid 10× denser than the table. Band: the largest 99 % half-width 2.576 σ over the domain. A cascade's correction is its final stage's mean at the last sensor's raw reading (thesis eq. 2.35), with the cascade's band.</div>` : '<p class="muted">No fitted stage or cascade yet.</p>'}
     </section>
     <section class="card"><h2>Plots</h2>
       ${plots().size ? [...plots()].map(([pid, p]) => `<button class="small" data-png="${esc(pid)}">${esc(p.title)}</button>`).join(' ') : '<p class="muted">Plots appear here once drawn (Calibration, Spectra, … views).</p>'}
@@ -84,12 +85,13 @@ export function render(root, app) {
     };
   });
   root.querySelectorAll('[data-png]').forEach((b) => { b.onclick = () => downloadCanvas(plots().get(b.dataset.png).toCanvas(), `${b.dataset.png}.png`); });
-  if (fitted.length) q('#fw-go').onclick = async () => {
-    const stage = state.stages.find((s) => s.id === q('#fw-stage').value);
+  if (sources.length) q('#fw-go').onclick = async () => {
+    const source = correctionSources().find((o) => o.value === q('#fw-stage').value);
     const out = q('#fw-result');
     try {
+      if (!source) throw new Error('model: no longer fitted');
       const { options, format, prefix } = firmwareOptions(q('#fw-kind').value, q('#fw-res').value, q('#fw-value').value, q('#fw-interp').value, q('#fw-format').value, q('#fw-prefix').value);
-      const r = await engine.call('exportCorrection', { ref: modelRef(state.fits[stage.id]), options: { ...options, prefix } });
+      const r = await engine.call('exportCorrection', { ref: source.ref(), options: { ...options, prefix } });
       const types = { json: ['application/json', 'json'], csv: ['text/csv', 'csv'], c: ['text/x-c', 'h'] };
       download(new Blob([r[format]], { type: types[format][0] }), `${prefix}-correction.${types[format][1]}`);
       out.className = 'small ok';
@@ -102,6 +104,22 @@ export function render(root, app) {
     if (!(n >= 2 && n <= 2000)) { status('points per axis: expected a whole number in [2, 2000]', 'error'); return; }
     try { download(new Blob([await correctionCsv(stage, n)], { type: 'text/csv' }), 'cascal-correction.csv'); } catch (err) { status(err.message, 'error'); }
   };
+}
+
+// What exportCorrection can take: every fitted stage model and every fitted cascade (the Fit
+// view's, per axis and propagation mode, and the CPA view's, per axis), by form value.
+// A cascade goes to the worker as its file; the key names that file's owner object, so a
+// refit (a new object) is never served from the worker's cache of an older one.
+const cascadeKeys = new WeakMap();
+let nextCascadeKey = 1;
+function cascadeRef(e) {
+  if (!cascadeKeys.has(e.owner)) cascadeKeys.set(e.owner, `export-cascade-${nextCascadeKey++}`);
+  return { key: cascadeKeys.get(e.owner), json: e.file, kind: 'cascade' };
+}
+export function correctionSources() {
+  const stages = state.stages.filter((s) => state.fits[s.id]).map((s) => ({ value: `stage:${s.id}`, label: stageLabel(s), ref: () => modelRef(state.fits[s.id]) }));
+  const cascades = modelFiles().filter((e) => e.kind === 'cascade').map((e) => ({ value: `file:${e.id}`, label: e.label, ref: () => cascadeRef(e) }));
+  return [...stages, ...cascades];
 }
 
 // The exportCorrection options of the firmware form; the message names the field at fault.
@@ -187,7 +205,7 @@ export function modelFiles() {
   if (c && c.axes) c.axes.forEach((ax, a) => ax.methods.forEach((m, k) => {
     if (!m.file) return;
     const lookup = m.propagation === 'lookup';
-    out.push({ id: `fit-${a}-${k}`, label: `Fit view: ${ax.name ? `axis ${ax.name} (${ax.column}), ` : ''}${m.name}`, kind: lookup ? (m.lookupKind || 'lookup') : 'cascade', file: m.file,
+    out.push({ id: `fit-${a}-${k}`, owner: m, label: `Fit view: ${ax.name ? `axis ${ax.name} (${ax.column}), ` : ''}${m.name}`, kind: lookup ? (m.lookupKind || 'lookup') : 'cascade', file: m.file,
       name: `cascal-${lookup ? 'lookup' : 'cascade'}${ax.name ? `-${ax.name}` : ''}.json`,
       xq: () => cascadeQuery().xq, mean: m.mean, variance: lookup ? null : m.variance,
       sweeps: (ax.sweeps || []).map((sw) => ({ xq: sweepPoints(sw), mean: sw.methods[k].mean, variance: lookup ? null : sw.methods[k].variance })) });
@@ -197,7 +215,7 @@ export function modelFiles() {
     const xq = () => interleave(r.axes[0].trainCpa, r.axes[1].trainCpa);
     r.axes.forEach((a) => {
       const ax = ['z', 'x'][a.axis];
-      out.push({ id: `cpa-${ax}-cascade`, label: `CPA view: axis ${ax}, GP cascade (${a.cascade.propagation})`, kind: 'cascade', file: a.cascade.file, name: `cascal-cpa-cascade-${ax}.json`,
+      out.push({ id: `cpa-${ax}-cascade`, owner: a.cascade, label: `CPA view: axis ${ax}, GP cascade (${a.cascade.propagation})`, kind: 'cascade', file: a.cascade.file, name: `cascal-cpa-cascade-${ax}.json`,
         xq, mean: a.cascade.trainMean, variance: a.cascade.trainVariance,
         sweeps: (r.sweeps || []).map((sw, k) => ({ xq: sweepPoints(sw), mean: a.cascade.sweeps[k].mean, variance: a.cascade.sweeps[k].variance })) });
       if (a.lookup && a.lookup.file) out.push({ id: `cpa-${ax}-lookup`, label: `CPA view: axis ${ax}, lookup table`, kind: 'lookup', file: a.lookup.file, name: `cascal-cpa-lookup-${ax}.json`, xq, mean: a.lookup.trainMean, variance: null, sweeps: [] });

@@ -1,6 +1,9 @@
-// Kinematics of the optical position sensor (OPS), thesis §5: principal cases A–D of the spot,
-// the det(G_opt) map with its singular band, an alignment data set, the inverse-model fit F̂
-// with its error on held-out orientations, and the closed-loop alignment trace.
+// Kinematics of the optical position sensor (OPS), thesis §4.3–4.4 and appendix D: principal
+// cases A–D of the spot (Figure 4.5), the optical gains g11…g22 over the CPA orientation with
+// the singular elevations (Figure 4.7), the det(G_opt) map with its singular band (Figure
+// 4.8), an alignment data set, the inverse-model fit F̂ with its error on held-out
+// orientations, F̂ queried along the principal sweeps beside the true inverse (Figure 4.11),
+// and the closed-loop alignment trace.
 import { has, engine, runJob, ALIGNMENT_SPEC } from '../app.js';
 import { linePlot, heatmap, color, download } from '../plot.js';
 import { num } from '../units.js';
@@ -21,6 +24,32 @@ const THRESHOLD = 0.3; // |cos φx| below this is the near-singular band (Invers
 let study = null;       // the last inverse-model study (kept across re-renders)
 let method = 'ols';
 let reopened = null;    // {name, identical, maxDiff} of the last reopened inverse-model file
+let gains = null;       // the Figure 4.7 curves last drawn (the page's test reads them)
+export const lastFigures = () => ({ gains, spiral: study ? study.spiral || null : null });
+
+// Figure 4.7: G_opt over φz* for each φx* of the thesis's grid {0, π/2, π, 3π/2}; the
+// singular elevations φx* = π/2, 3π/2 are highlighted.
+export const GAIN_PHI_X = [0, 0.5, 1, 1.5].map((k) => k * Math.PI);
+const GAIN_N = 73; // φz* in steps of 5°, both ends: the four φz* of the grid are samples
+const singularElevation = (px) => Math.abs(Math.cos(px)) < 1e-9;
+// Figure 4.11: F̂ queried as the CPA sweeps one turn (φz* at φx* = 0, as cases A and B; φx*
+// at φz* = 0, as cases C and D) at a fixed OPS reading along x_ops or y_ops, of three sizes
+// (the OPS measurements varied: the pattern grows with the reading). Rows in the near-
+// singular band |cos φx| < THRESHOLD are left out: F_opt is unbounded there.
+export const SPIRAL = { n: 72, radii: [1e-3, 2e-3, 3e-3] };
+export function spiralQuery() {
+  const q = { phiZ: [], phiX: [], xOps: [], yOps: [], panel: [], radius: [] };
+  [['φz', 'x'], ['φz', 'y'], ['φx', 'x'], ['φx', 'y']].forEach(([swept, along], panel) => {
+    for (const r of SPIRAL.radii) for (let k = 0; k < SPIRAL.n; k++) {
+      const a = (2 * Math.PI * k) / SPIRAL.n;
+      const [pz, px] = swept === 'φz' ? [a, 0] : [0, a];
+      if (Math.abs(Math.cos(px)) < THRESHOLD) continue;
+      q.phiZ.push(pz); q.phiX.push(px); q.xOps.push(along === 'x' ? r : 0); q.yOps.push(along === 'y' ? r : 0); q.panel.push(panel); q.radius.push(r);
+    }
+  });
+  return q;
+}
+const SPIRAL_PANELS = ['φz* swept at φx* = 0, reading on x_ops (as case A/B)', 'φz* swept at φx* = 0, reading on y_ops (as case A/B)', 'φx* swept at φz* = 0, reading on x_ops (as case C/D)', 'φx* swept at φz* = 0, reading on y_ops (as case C/D)'];
 
 // Largest |a − b| over every number of two results of the same shape (Infinity if they differ
 // in shape).
@@ -40,6 +69,7 @@ export function render(root, app) {
   }
   root.innerHTML = `<section class="card"><h2>OPS kinematics</h2><div class="muted small" id="kin-note">default geometry (opsDefaultGeometry)</div></section>
     <section class="card"><div id="kin-cases"></div></section>
+    <section class="card"><div class="plot-title">Optical gain G_opt(φ*) over the CPA orientation (thesis eq. 4.8–4.9, Figure 4.7): g11, g12, g21, g22 in m/rad; highlighted: the singular elevations φx* = π/2, 3π/2 where det G_opt = 0</div><div class="quad" id="kin-gains"></div></section>
     <section class="card two"><div id="kin-det"></div><div id="kin-det-line"></div></section>
     <section class="card"><h2>Inverse model F̂(φ) and closed-loop alignment</h2>
       <div class="row"><label>method <select id="kin-method">${['ols', 'gp'].map((m) => `<option ${m === method ? 'selected' : ''}>${m}</option>`).join('')}</select></label>
@@ -47,12 +77,13 @@ export function render(root, app) {
       <span class="muted small">alignment set: ${ALIGNMENT_SPEC.grid.phiZ}×${ALIGNMENT_SPEC.grid.phiX} orientations × ${ALIGNMENT_SPEC.perturbationsPerOrientation} perturbations (seed ${ALIGNMENT_SPEC.seed}); held out: ${HELDOUT.random} random orientations. GP takes several seconds (Cancel in the status bar).</span></div>
       <div id="kin-acc">${study ? '' : '<p class="muted">Not fitted yet.</p>'}</div></section>
     <section class="card two"><div id="kin-data"></div><div id="kin-err"></div></section>
+    <section class="card"><div class="plot-title">F̂ queried along the principal sweeps, beside the true inverse F_opt(φ)·reading (•) (thesis §4.4.6, Figure 4.11)</div><div class="quad" id="kin-spiral">${study ? '' : '<p class="muted">Fit the inverse model to draw it.</p>'}</div></section>
     <section class="card"><div id="kin-loop"></div></section>`;
   root.querySelector('#kin-method').onchange = (e) => { method = e.target.value; };
   root.querySelector('#kin-fit').onclick = async () => {
     try {
       const geometry = await engine.call('call', { fn: 'opsDefaultGeometry', args: [] });
-      study = await runJob(`Fitting the inverse model (${method})`, (eng) => eng.call('opsInverseStudy', { geometry, spec: ALIGNMENT_SPEC, heldoutSpec: HELDOUT, method, closedLoop: LOOP }));
+      study = await runJob(`Fitting the inverse model (${method})`, (eng) => eng.call('opsInverseStudy', { geometry, spec: ALIGNMENT_SPEC, heldoutSpec: HELDOUT, method, closedLoop: LOOP, spiral: spiralQuery() }));
       reopened = null;
     } catch { return; }
     app.rerender();
@@ -97,6 +128,8 @@ async function draw(root, live) {
       data: scatterData([{ x: mm(p.x), y: mm(p.y) }, { x: mm(p.x.slice(0, 1)), y: mm(p.y.slice(0, 1)) }]),
     });
   });
+  await drawGains(root, geometry, live);
+  if (!live()) return;
   const n = 90;
   const phiZ = Array.from({ length: n }, (_, i) => (2 * Math.PI * i) / n);
   const phiX = Array.from({ length: n }, (_, i) => (2 * Math.PI * i) / n);
@@ -114,6 +147,60 @@ async function draw(root, live) {
     data: [phiX, Array.from({ length: n }, (_, b) => map.det[b]), phiX.map(() => 0)],
   });
   root.querySelector('#kin-note').textContent = `default geometry (opsDefaultGeometry) · principal cases of ${cases[0].x.length} points · det(G_opt) on ${n}×${n} orientations, min |det| = ${num(minAbs)}${map.failures.length ? `, ${map.failures.length} orientations where the ray misses` : ''}`;
+}
+
+async function drawGains(root, geometry, live) {
+  const phiZ = Array.from({ length: GAIN_N }, (_, i) => (2 * Math.PI * i) / (GAIN_N - 1));
+  const phi = GAIN_PHI_X.flatMap((px) => phiZ.map((pz) => [pz, px]));
+  const g = await engine.call('opticalGains', { geometry, phi });
+  if (!live()) return;
+  const box = root.querySelector('#kin-gains');
+  const panels = GAIN_PHI_X.map((px, k) => {
+    const part = (a) => Array.from(a.slice(k * GAIN_N, (k + 1) * GAIN_N));
+    return { phiX: px, phiZ, g11: part(g.g11), g12: part(g.g12), g21: part(g.g21), g22: part(g.g22), det: part(g.det) };
+  });
+  gains = panels;
+  const names = ['0', 'π/2', 'π', '3π/2'];
+  panels.forEach((p, k) => {
+    const el = document.createElement('div');
+    box.appendChild(el);
+    const sing = singularElevation(p.phiX);
+    if (sing) el.classList.add('singular');
+    el.dataset.phiX = p.phiX;
+    // line styles of Figure 4.7: g11 solid, g12 dashed, g21 dash-dot, g22 solid
+    linePlot(el, {
+      id: `ops-gain-${k}`, height: 220, xLabel: 'φz* (rad)', yLabel: 'g (m/rad)',
+      title: `φx* = ${names[k]}${sing ? ': singular, det G_opt = 0' : `: det G_opt = ${num(p.det[0], 3)} m²/rad² at φz* = 0`}`,
+      series: [{ label: 'g11', stroke: color(0), width: 2 }, { label: 'g12', stroke: color(1), dash: [6, 4], width: 2 }, { label: 'g21', stroke: color(2), dash: [8, 3, 2, 3], width: 2 }, { label: 'g22', stroke: color(3), width: 1.5 }],
+      data: [phiZ, p.g11, p.g12, p.g21, p.g22],
+    });
+  });
+}
+
+// Figure 4.11 from the study's spiral queries: per panel Δθ̂ = F̂(φ)·reading (small dots, one
+// colour per reading size) and the true inverse (•).
+function drawSpiral(root, s) {
+  const box = root.querySelector('#kin-spiral');
+  box.innerHTML = '';
+  const { query: q, prediction, truth } = s.spiral;
+  const pm = prediction.mean.data;
+  const mrad = (v) => (v === null ? null : v * 1e3);
+  SPIRAL_PANELS.forEach((title, panel) => {
+    const rows = q.panel.map((p, i) => (p === panel ? i : -1)).filter((i) => i >= 0);
+    const curves = SPIRAL.radii.map((r) => {
+      const own = rows.filter((i) => q.radius[i] === r);
+      return { x: own.map((i) => mrad(pm[2 * i])), y: own.map((i) => mrad(pm[2 * i + 1])) };
+    });
+    const ok = rows.filter((i) => truth.dthetaZ[i] !== null);
+    curves.push({ x: ok.map((i) => mrad(truth.dthetaZ[i])), y: ok.map((i) => mrad(truth.dthetaX[i])) });
+    const el = document.createElement('div');
+    box.appendChild(el);
+    linePlot(el, {
+      id: `ops-spiral-${panel}`, height: 240, title: `${title}`, xLabel: 'Δθ_z (mrad)', yLabel: 'Δθ_x (mrad)',
+      series: [...SPIRAL.radii.map((r, k) => ({ label: `F̂ (${s.method}), reading ${num(r * 1e3)} mm`, stroke: color(k), points: true, size: 3 })), { label: 'true inverse •', stroke: '#000', points: true, size: 7 }],
+      data: scatterData(curves),
+    });
+  });
 }
 
 function drawStudy(root, s) {
@@ -162,6 +249,7 @@ function drawStudy(root, s) {
     series: [{ label: `|cos φx| ≥ ${THRESHOLD}`, stroke: color(0), points: true, size: 4 }, { label: 'near-singular band', stroke: color(1), points: true, size: 4 }].filter((_, k) => [well, sing][k].x.length),
     data: scatterData(curves),
   });
+  if (s.spiral) drawSpiral(root, s);
   const steps = Array.from(s.loop.misalignment, (_, i) => i);
   linePlot(root.querySelector('#kin-loop'), {
     id: 'ops-closed-loop', title: 'Closed-loop alignment: misalignment per step', xLabel: 'step', yLabel: 'misalignment (µrad)', yLog: true,
