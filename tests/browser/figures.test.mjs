@@ -9,6 +9,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import * as cascal from '../../pkg/cascal.js';
 import { launch, openPage, singleFileUrl, waitReady, artifacts } from './helpers.mjs';
+import { makeUserCsvs } from './make_user_csvs.mjs';
 
 cascal.initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
 
@@ -89,13 +90,17 @@ test('CPA: panel (a) is stage 0 of the cascade, the surfaces are η̂, η and th
       'ptb-est': (i) => p0.mean[i] - ptb[i], 'ptb-true': (i) => truth[i] - ptb[i], 'ptb-diff': (i) => p0.mean[i] - truth[i],
       'cpa-est': (i) => s1.mean[i] - cpa[i], 'cpa-true': (i) => truth[i] - cpa[i], '': (i) => s1.mean[i] - truth[i],
     };
-    for (const [k, f] of Object.entries(want)) {
+    const values = Object.fromEntries(Object.entries(want).map(([k, f]) => [k, Array.from({ length: m * m }, (_, i) => u(f(i)))]));
+    for (const [k, v] of Object.entries(values)) {
       const sel = k ? `#cpa-heat-${name}-${k}` : `#cpa-heat-${name}`;
       const h = await page.$eval(sel, (e) => ({ ...e.dataset }));
-      const v = Array.from({ length: m * m }, (_, i) => u(f(i)));
       assert.deepEqual([Number(h.nx), Number(h.ny), Number(h.finite)], [m, m, m * m], `${sel} dimensions`);
       close(Number(h.zmin), Math.min(...v), 1e-12, `${sel} min`);
       close(Number(h.zmax), Math.max(...v), 1e-12, `${sel} max`);
+      // an estimate and its truth share the colour bar
+      const pair = k.endsWith('-est') || k.endsWith('-true') ? [...values[k.replace(/-(est|true)$/, '-est')], ...values[k.replace(/-(est|true)$/, '-true')]] : v;
+      close(Number(h.barMin), Math.min(...pair), 1e-12, `${sel} colour bar min`);
+      close(Number(h.barMax), Math.max(...pair), 1e-12, `${sel} colour bar max`);
     }
     s0.free(); cal.free();
   }
@@ -129,6 +134,67 @@ test('CPA: panel (a) is stage 0 of the cascade, the surfaces are η̂, η and th
   }
   assert.match(await page.textContent('#fw-result'), /trigonometric polynomial, \d+ terms/);
   cal.free();
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('CPA on loaded files: panel (a) is stage 0 along the sweeps of the CPA readings; the η̂ surfaces on a 40 × 40 grid', async () => {
+  const files = makeUserCsvs(undefined, { n1: 400 });
+  const { context, page, errors } = await openPage(browser, { height: 1100 });
+  await page.goto(singleFileUrl('#view=data'));
+  await waitReady(page, 'done');
+  await page.setInputFiles('#csv-input', [files.bench, files.device]);
+  await page.waitForFunction(() => document.querySelectorAll('#datasets [data-stage]').length === 2, null, { timeout: 30000 });
+  await page.click('#nav a[data-view=cpa]');
+  assert.equal(await page.$eval('#cpa-source', (e) => e.value), 'loaded');
+  await page.click('#cpa-run');
+  await page.waitForFunction(() => window.cascalApp.state.cpaResult !== null, null, { timeout: 60000 });
+  await page.locator('#cpa-heat-x-cpa-est canvas').waitFor();
+  await page.locator('#cpa-ptb-x-1 canvas').waitFor();
+  const eu = await page.evaluate(() => window.cascalApp.state.display.errorUnit);
+  const u = (v) => v / UNIT[eu];
+  const r = await page.evaluate(() => JSON.parse(JSON.stringify(window.cascalApp.state.cpaResult, (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v) : v))));
+  const rows = readFileSync(files.device, 'utf8').trim().split('\n').slice(1).map((l) => l.split(',').map(Number));
+  const range = (k) => [Math.min(...rows.map((x) => x[k])), Math.max(...rows.map((x) => x[k]))];
+  const n = 40, [a0, a1] = range(0), [b0, b1] = range(1);
+  const gx = Array.from({ length: n }, (_, i) => a0 + ((a1 - a0) * i) / (n - 1)), gy = Array.from({ length: n }, (_, i) => b0 + ((b1 - b0) * i) / (n - 1));
+  const grid = { data: new Float64Array(2 * n * n), dims: 2 };
+  for (let q = 0; q < n; q++) for (let c = 0; c < n; c++) { grid.data[2 * (q * n + c)] = gx[c]; grid.data[2 * (q * n + c) + 1] = gy[q]; }
+  for (const a of r.axes) {
+    const name = ['z', 'x'][a.axis];
+    const cal = cascal.Cascade.fromJSON(a.cascade.file);
+    const s0 = cal.stage(0);
+    for (const [k, sw] of r.sweeps.entries()) {
+      const q = { data: new Float64Array(2 * sw.xs.length), dims: 2 };
+      sw.xs.forEach((x, i) => { q.data[2 * i + sw.along] = x; q.data[2 * i + 1 - sw.along] = sw.fixed; });
+      const p = s0.predict(q, {});
+      assert.deepEqual(a.stage0.sweeps[k].mean, Array.from(p.mean), `${name} sweep ${k}: stage 0 of the cascade`);
+      const own = (i) => (sw.along === a.axis ? sw.xs[i] : sw.fixed);
+      const ys = [];
+      sw.xs.forEach((_, i) => { const e = p.mean[i] - own(i), h = Z99 * Math.sqrt(Math.max(0, p.variance[i])); ys.push(u(e - h), u(e + h)); });
+      const inp = a.stage0.input.data, d = [];
+      for (let i = 0; i < a.stage0.target.length; i++) d.push(circ(inp[2 * i + 1 - sw.along] - sw.fixed));
+      const dmin = Math.min(...d);
+      let near = 0;
+      d.forEach((v, i) => { if (v <= dmin + 0.02) { near++; ys.push(u(a.stage0.target[i] - inp[2 * i + a.axis])); } });
+      const [ymin, ymax, points] = await plotRange(page, `#cpa-ptb-${name}-${sw.along}`);
+      close(ymin, Math.min(...ys), 1e-12, `${name} sweep ${k} panel (a) lower end`);
+      close(ymax, Math.max(...ys), 1e-12, `${name} sweep ${k} panel (a) upper end`);
+      assert.equal(points, near);
+    }
+    const own = (i) => grid.data[2 * i + a.axis];
+    for (const [k, mean] of [['ptb-est', s0.predict(grid, {}).mean], ['cpa-est', cal.predict(grid, {}).mean]]) {
+      const v = Array.from(mean, (m, i) => u(m - own(i)));
+      const h = await page.$eval(`#cpa-heat-${name}-${k}`, (e) => ({ ...e.dataset }));
+      assert.deepEqual([Number(h.nx), Number(h.ny), Number(h.finite)], [n, n, n * n]);
+      close(Number(h.zmin), Math.min(...v), 1e-12, `${name} ${k} min`);
+      close(Number(h.zmax), Math.max(...v), 1e-12, `${name} ${k} max`);
+    }
+    s0.free(); cal.free();
+  }
+  await page.waitForTimeout(300);
+  await shotEl(page, '#cpa-ptb-z-0 >> xpath=..', 'cpa-loaded-panels-z');
+  await shotEl(page, '#cpa-heat-z-ptb-est >> xpath=..', 'cpa-loaded-surfaces-z');
   assert.deepEqual(errors, []);
   await context.close();
 });

@@ -170,7 +170,8 @@ function cmap(t) {
 }
 
 // values: row-major ny × nx (row 0 at y[0]); drawn with y increasing upwards.
-export function heatmap(el, { id, title, xLabel, yLabel, zLabel, x, y, values, format = (v) => v.toPrecision(3), height = 300 }) {
+// `zRange`: a fixed [min, max] of the colour bar (maps to compare share one), else the values'.
+export function heatmap(el, { id, title, xLabel, yLabel, zLabel, x, y, values, format = (v) => v.toPrecision(3), height = 300, zRange }) {
   el.innerHTML = '';
   el.classList.add('plot');
   const dpr = window.devicePixelRatio || 1;
@@ -189,10 +190,13 @@ export function heatmap(el, { id, title, xLabel, yLabel, zLabel, x, y, values, f
   const nx = x.length, ny = y.length;
   let lo = Infinity, hi = -Infinity;
   for (const v of values) { if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }
-  const span = hi > lo ? hi - lo : 1;
-  // What is drawn (tests read it): the grid's size, the colour bar's range, finite cells.
+  // What is drawn (tests read it): the grid's size, the values' and the colour bar's range,
+  // the finite cells.
   el.dataset.nx = nx; el.dataset.ny = ny; el.dataset.zmin = lo; el.dataset.zmax = hi;
   el.dataset.finite = values.reduce((c, v) => c + (Number.isFinite(v) ? 1 : 0), 0);
+  if (zRange) [lo, hi] = zRange;
+  el.dataset.barMin = lo; el.dataset.barMax = hi;
+  const span = hi > lo ? hi - lo : 1;
   const img = document.createElement('canvas');
   img.width = nx; img.height = ny;
   const ig = img.getContext('2d');

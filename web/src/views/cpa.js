@@ -336,7 +336,9 @@ function drawLoaded(box, r, eu) {
   }
 }
 
+// All at once (a re-opened session compares every plot as soon as the view shows).
 function drawPlots(box, r, eu) {
+  const later = (_el, draw) => draw();
   const { m, azimuth, diagonal, thetaX } = sweeps(r);
   const t = r.heldTruth;
   for (const a of r.axes) {
@@ -393,10 +395,14 @@ function drawPlots(box, r, eu) {
         ['ptb-diff', `PTB θ_${x}: error of the calibrated reading f̂_0 − θ* (= η̂_θ − η_θ)`, `f̂_0 − θ* (${u})`, (i) => s0.mean[i] - a.heldTruth[i]],
       );
     }
-    for (const [k, title, zLabel, f] of maps) {
+    // an estimate and its truth share one colour bar, so the two maps compare cell by cell
+    const values = new Map(maps.map(([k, , , f]) => [k, surf(f)]));
+    const range = (...ks) => { let lo = Infinity, hi = -Infinity; for (const k of ks) for (const v of values.get(k) || []) { lo = Math.min(lo, v); hi = Math.max(hi, v); } return [lo, hi]; };
+    const shared = { 'ptb-est': range('ptb-est', 'ptb-true'), 'ptb-true': range('ptb-est', 'ptb-true'), 'cpa-est': range('cpa-est', 'cpa-true'), 'cpa-true': range('cpa-est', 'cpa-true') };
+    for (const [k, title, zLabel] of maps) {
       const hid = k ? `cpa-heat-${x}-${k}` : `cpa-heat-${x}`;
       const el = box.querySelector(`#${hid}`);
-      later(el, () => heatmap(el, { id: hid, title: `${title}, held-out cells`, xLabel: 'θ_z* (rad)', yLabel: 'θ_x* (rad)', zLabel, x: gz, y: gx, values: surf(f), format: (v) => v.toPrecision(3), height: 260 }));
+      later(el, () => heatmap(el, { id: hid, title: `${title}, held-out cells`, xLabel: 'θ_z* (rad)', yLabel: 'θ_x* (rad)', zLabel, x: gz, y: gx, values: values.get(k), height: 260, zRange: shared[k] }));
     }
   }
 }

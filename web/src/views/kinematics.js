@@ -49,7 +49,7 @@ export function spiralQuery() {
   });
   return q;
 }
-const SPIRAL_PANELS = ['φz* swept at φx* = 0, reading on x_ops (as case A/B)', 'φz* swept at φx* = 0, reading on y_ops (as case A/B)', 'φx* swept at φz* = 0, reading on x_ops (as case C/D)', 'φx* swept at φz* = 0, reading on y_ops (as case C/D)'];
+const SPIRAL_PANELS = ['φz* swept at φx* = 0 (as cases A, B), reading on x_ops', 'φz* swept at φx* = 0 (as cases A, B), reading on y_ops', 'φx* swept at φz* = 0 (as cases C, D), reading on x_ops; |cos φx*| < 0.3 left out', 'φx* swept at φz* = 0 (as cases C, D), reading on y_ops; |cos φx*| < 0.3 left out'];
 
 // Largest |a − b| over every number of two results of the same shape (Infinity if they differ
 // in shape).
@@ -171,7 +171,8 @@ async function drawGains(root, geometry, live) {
     linePlot(el, {
       id: `ops-gain-${k}`, height: 220, xLabel: 'φz* (rad)', yLabel: 'g (m/rad)',
       title: `φx* = ${names[k]}${sing ? ': singular, det G_opt = 0' : `: det G_opt = ${num(p.det[0], 3)} m²/rad² at φz* = 0`}`,
-      series: [{ label: 'g11', stroke: color(0), width: 2 }, { label: 'g12', stroke: color(1), dash: [6, 4], width: 2 }, { label: 'g21', stroke: color(2), dash: [8, 3, 2, 3], width: 2 }, { label: 'g22', stroke: color(3), width: 1.5 }],
+      // g11 wide and light beneath g22: at φx* = 0 the two are equal and would hide each other
+      series: [{ label: 'g11', stroke: 'rgba(31,95,168,0.45)', width: 5 }, { label: 'g12', stroke: color(1), dash: [6, 4], width: 2 }, { label: 'g21', stroke: color(2), dash: [8, 3, 2, 3], width: 2 }, { label: 'g22', stroke: color(3), width: 1.5 }],
       data: [phiZ, p.g11, p.g12, p.g21, p.g22],
     });
   });
@@ -187,17 +188,17 @@ function drawSpiral(root, s) {
   const mrad = (v) => (v === null ? null : v * 1e3);
   SPIRAL_PANELS.forEach((title, panel) => {
     const rows = q.panel.map((p, i) => (p === panel ? i : -1)).filter((i) => i >= 0);
-    const curves = SPIRAL.radii.map((r) => {
+    // the true inverse first, so the estimate's smaller dots are drawn on top of it
+    const ok = rows.filter((i) => truth.dthetaZ[i] !== null);
+    const curves = [{ x: ok.map((i) => mrad(truth.dthetaZ[i])), y: ok.map((i) => mrad(truth.dthetaX[i])) }, ...SPIRAL.radii.map((r) => {
       const own = rows.filter((i) => q.radius[i] === r);
       return { x: own.map((i) => mrad(pm[2 * i])), y: own.map((i) => mrad(pm[2 * i + 1])) };
-    });
-    const ok = rows.filter((i) => truth.dthetaZ[i] !== null);
-    curves.push({ x: ok.map((i) => mrad(truth.dthetaZ[i])), y: ok.map((i) => mrad(truth.dthetaX[i])) });
+    })];
     const el = document.createElement('div');
     box.appendChild(el);
     linePlot(el, {
       id: `ops-spiral-${panel}`, height: 240, title: `${title}`, xLabel: 'Δθ_z (mrad)', yLabel: 'Δθ_x (mrad)',
-      series: [...SPIRAL.radii.map((r, k) => ({ label: `F̂ (${s.method}), reading ${num(r * 1e3)} mm`, stroke: color(k), points: true, size: 3 })), { label: 'true inverse •', stroke: '#000', points: true, size: 7 }],
+      series: [{ label: 'true inverse F_opt(φ)·reading (•)', stroke: '#000', points: true, size: 8 }, ...SPIRAL.radii.map((r, k) => ({ label: `F̂ (${s.method}), |reading| ${num(r * 1e3)} mm`, stroke: color(k + 1), points: true, size: 3 }))],
       data: scatterData(curves),
     });
   });
