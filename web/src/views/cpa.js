@@ -3,8 +3,8 @@
 // cpaPreset fitted by fitCascade (propagation and kernel form as chosen) beside the bilinear
 // lookup table fitCpaLookup and the uncalibrated CPA reading. On the simulation: RMS on the
 // training grid and at the held-out cell centres against the truth, η̂ along an azimuth and
-// a diagonal sweep with the 99 % band (Figures 4.14–4.15) and |error| over the held-out
-// grid. Beside each sweep of the CPA Hall encoder (panel (b) of Figures 4.14–4.15: η̂_φ =
+// a diagonal sweep with the 99 % band (Figures 4.14–4.15) and the error surfaces over the
+// held-out grid. Beside each sweep of the CPA Hall encoder (panel (b) of Figures 4.14–4.15: η̂_φ =
 // f̂ − φ) the PTB stage's panel (a): stage 0's η̂_θ = f̂_0(θ) − θ with its 99 % band and the
 // D2 points near the sweep line; on the simulation the drawn error functions η (truth, as in
 // Figures 4.12–4.13) beside each estimate, and the error surfaces of §4.5.4 as heatmaps
@@ -13,7 +13,7 @@
 // CPA angle with the 99 % band, stage 0's beside it, and both η̂ surfaces. All fitting runs in
 // workers, one per axis, both at once, with progress and the time left.
 import { state, set } from '../store.js';
-import { has, runAxes, tables, points, stageTargets, sweepQueries, chainProblem, preflight, coreCall, status } from '../app.js';
+import { has, runAxes, tables, points, stageTargets, stageInputs, sweepQueries, chainProblem, preflight, coreCall, status } from '../app.js';
 import { linePlot, heatmap, color } from '../plot.js';
 import { toUnit, label, num } from '../units.js';
 import { esc } from '../dom.js';
@@ -72,7 +72,7 @@ export async function runStudy(patch = {}) {
   const sweeps = loaded ? sweepQueries() : [];
   // The η̂ surfaces on loaded data: a SURFACE × SURFACE grid over the CPA readings (on the
   // simulation the held-out cell centres are the grid).
-  const surface = loaded ? grid2([0, 1].map((k) => column(loaded.axis(0).stage1.input, k)), SURFACE) : null;
+  const surface = loaded ? grid2(stageInputs(state.stages[1]).cols, SURFACE) : null;
   const what = loaded ? `CPA: fitting both axes of ${loaded.files.join(' + ')} in 2 workers (${propagation}, ${form})` : `CPA: simulating and fitting both axes in 2 workers (N1 = ${n1}, ${propagation}, ${form})`;
   let result;
   const estimates = [];
@@ -110,8 +110,6 @@ function assemble([z, x], spec, sweeps, surface) {
 }
 
 const SURFACE = 40;
-// Column k of 2-column Points.
-const column = (p, k) => { const n = p.data.length / p.dims, out = new Float64Array(n); for (let r = 0; r < n; r++) out[r] = p.data[r * p.dims + k]; return out; };
 // |v| on the circle (v an angle difference).
 const circ = (v) => Math.abs(((((v + Math.PI) % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI)) - Math.PI);
 

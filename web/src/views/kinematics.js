@@ -67,7 +67,7 @@ export function render(root, app) {
     root.innerHTML = `<section class="card"><h2>Kinematics</h2><p class="muted">Not available in this build: ${missing.map((m) => `<code>${m}</code>`).join(', ')} ${missing.length > 1 ? 'are' : 'is'} not in pkg/cascal.js.</p></section>`;
     return;
   }
-  root.innerHTML = `<section class="card"><h2>OPS kinematics</h2><div class="muted small" id="kin-note">default geometry (opsDefaultGeometry)</div></section>
+  root.innerHTML = `<section class="card"><h2>OPS kinematics (thesis §4.3–4.4, appendix D)</h2><div class="muted small" id="kin-note">default geometry (opsDefaultGeometry)</div></section>
     <section class="card"><div id="kin-cases"></div></section>
     <section class="card"><div class="plot-title">Optical gain G_opt(φ*) over the CPA orientation (thesis eq. 4.8–4.9, Figure 4.7): g11, g12, g21, g22 in m/rad; highlighted: the singular elevations φx* = π/2, 3π/2 where det G_opt = 0</div><div class="quad" id="kin-gains"></div></section>
     <section class="card two"><div id="kin-det"></div><div id="kin-det-line"></div></section>
