@@ -49,7 +49,8 @@ export function spiralQuery() {
   });
   return q;
 }
-const SPIRAL_PANELS = ['φz* swept at φx* = 0 (as cases A, B), reading on x_ops', 'φz* swept at φx* = 0 (as cases A, B), reading on y_ops', 'φx* swept at φz* = 0 (as cases C, D), reading on x_ops; |cos φx*| < 0.3 left out', 'φx* swept at φz* = 0 (as cases C, D), reading on y_ops; |cos φx*| < 0.3 left out'];
+const SPIRAL_PANELS = ['φz* swept at φx* = 0 (as cases A, B), reading on x_ops', 'φz* swept at φx* = 0 (as cases A, B), reading on y_ops',
+  `φx* swept at φz* = 0 (as cases C, D), reading on x_ops; |cos φx*| < ${THRESHOLD} left out`, `φx* swept at φz* = 0 (as cases C, D), reading on y_ops; |cos φx*| < ${THRESHOLD} left out`];
 
 // Largest |a − b| over every number of two results of the same shape (Infinity if they differ
 // in shape).
