@@ -1,6 +1,22 @@
 /* tslint:disable */
 /* eslint-disable */
 
+/** A model or cascade to report on: a fitted instance, or its saved file (JSON text or the toJSON object). name: the title of its section (e.g. its file name). */
+export interface ReportSubject { name: string; source: GpModel | Cascade | string | GpModelFile | CascadeFile }
+/** A measurement file: its name, its text as read (hashed byte for byte) and the units its angle columns were recorded in. */
+export interface ReportFile { name: string; text: string; units?: Record<string, AngleUnit> }
+/** A held-out check measured by the caller. */
+export interface ReportValidation { label: string; points: number; rms: number; coverage99?: number; subject?: string }
+export interface CalibrationReportRequest { subjects: ReportSubject[]; files?: ReportFile[]; title?: string; date?: string; correction?: ExportCorrectionOptions; budget?: BudgetSpec; validation?: ReportValidation[] }
+export interface ReportStage { index: number; rows: number; inputDims: number; engine: string; engineReason: string; kernel: KernelSpec; mean: MeanSpec; hyperparameters: { path: string; value: number; bounds: [number, number]; fixed: boolean; atBound?: "lower" | "upper" }[]; noiseVariance: number; logMarginalLikelihood: number; jitter: number; optimizer?: [number, number]; seconds: number; propagatedRank: number; warnings: string[]; residualRms: number; residualMax: number; readingDim?: number; etaRms: number; band99Max: number; band: string; crossValidation?: [number, number] }
+export interface ReportSubjectSummary { name: string; sha256: string; format: "cascal.gp" | "cascal.cascade"; propagation?: Propagation; stages: ReportStage[]; psd: { path: string; dx: number; totalPower: number } | null; psdError?: string; correction: { kind: "trig" | "table"; size: string; interpolation: string; bound: number; measured: number; relative: number; checkPoints: number; band99Max: number } | null; correctionError?: string }
+export interface ReportFileSummary { name: string; bytes: number; rows: number; columns: { name: string; unit: string; min: number; max: number }[]; sha256: string; warnings: string[] }
+export interface ReportSummary { title: string; date: string; version: string; files: ReportFileSummary[]; subjects: ReportSubjectSummary[]; validation: ReportValidation[]; budget: { rows: { name: string; at: string; rms: number; share: number }[]; totalRms: number; performanceRms: number; knowledgeRms: number; requirement: BudgetRequirementResult | null; warnings: string[] } | null }
+/** calibrationReport's result: the self-contained HTML file and its numbers (figures left out). */
+export interface CalibrationReport { html: string; report: ReportSummary }
+
+
+
 /** Frequencies are in cycles per unit of input (1/m, 1/rad, Hz); one-sided PSDs double every bin but DC and Nyquist (scipy.signal). */
 export interface KernelPsdOptions { oneSided?: boolean; dx?: number | number[] }
 export interface KernelPsdResult { freq: Float64Array; psd: Float64Array; dims: number; variance: number; lines?: { freq: Float64Array; power: Float64Array } }
@@ -433,6 +449,16 @@ export class OpsInverse {
 }
 
 /**
+ * The calibration report (see the crate's `report` module): one self-contained HTML file
+ * (inline CSS and SVG figures, no scripts) with the input files and their SHA-256, per
+ * model or cascade its stages, fitted hyperparameters (at-bound flagged), residuals, η̂ with
+ * its 99 % band, cross-validation, uncertainty PSD and deployable correction, the caller's
+ * validation results, the error budget with its verdict, cascal's version and the date →
+ * `{html, report}` (`report`: the numbers, figures left out).
+ */
+export function calibrationReport(request: CalibrationReportRequest): CalibrationReport;
+
+/**
  * The recommended stage specs for calibrating one CPA axis, `{teeth?: 4, axis: 0 | 1,
  * form?: "sum" | "product", referenceNoiseVariance?: 1e-6}` → `{stages: [stage0, stage1],
  * propagation}` where each stage is `{kernel, mean, noise, optimize?, engine?, fourier?}`;
@@ -705,7 +731,9 @@ export interface InitOutput {
     readonly __wbg_gpmodel_free: (a: number, b: number) => void;
     readonly __wbg_lookupcascade_free: (a: number, b: number) => void;
     readonly __wbg_opsinverse_free: (a: number, b: number) => void;
+    readonly calibrationReport: (a: any) => [number, number, number];
     readonly cascade___exportCorrection: (a: number, b: any) => [number, number, number];
+    readonly cascade___reportSection: (a: number, b: any, c: any) => [number, number, number];
     readonly cascade_fromJSON: (a: any) => [number, number, number];
     readonly cascade_nStages: (a: number) => number;
     readonly cascade_planCalibration: (a: number, b: any) => [number, number, number];
@@ -731,6 +759,7 @@ export interface InitOutput {
     readonly fitOpsInverse: (a: any, b: any) => [number, number, number];
     readonly gainDeterminantMap: (a: any, b: any) => [number, number, number];
     readonly gpmodel___exportCorrection: (a: number, b: any) => [number, number, number];
+    readonly gpmodel___reportSection: (a: number, b: any, c: any) => [number, number, number];
     readonly gpmodel_crossValidate: (a: number, b: any, c: number) => [number, number, number];
     readonly gpmodel_engine: (a: number) => [number, number];
     readonly gpmodel_fit: (a: any) => [number, number, number];

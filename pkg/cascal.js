@@ -33,6 +33,19 @@ export class Cascade {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
+     * `calibrationReport`'s section of this cascade (called through the free function).
+     * @param {any} name
+     * @param {any} options
+     * @returns {any}
+     */
+    __reportSection(name, options) {
+        const ret = wasm.cascade___reportSection(this.__wbg_ptr, name, options);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
      * Load a cascade file (JSON text or the object `toJSON` returned); each stage is
      * conditioned again, not refitted, so predictions are bit-identical to the saved
      * cascade's. Errors name the field (`field: "cascade"` for a file that is not an object).
@@ -248,6 +261,19 @@ export class GpModel {
      */
     __exportCorrection(options) {
         const ret = wasm.gpmodel___exportCorrection(this.__wbg_ptr, options);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * `calibrationReport`'s section of this model (called through the free function).
+     * @param {any} name
+     * @param {any} options
+     * @returns {any}
+     */
+    __reportSection(name, options) {
+        const ret = wasm.gpmodel___reportSection(this.__wbg_ptr, name, options);
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -633,6 +659,24 @@ export class OpsInverse {
     }
 }
 if (Symbol.dispose) OpsInverse.prototype[Symbol.dispose] = OpsInverse.prototype.free;
+
+/**
+ * The calibration report (see the crate's `report` module): one self-contained HTML file
+ * (inline CSS and SVG figures, no scripts) with the input files and their SHA-256, per
+ * model or cascade its stages, fitted hyperparameters (at-bound flagged), residuals, η̂ with
+ * its 99 % band, cross-validation, uncertainty PSD and deployable correction, the caller's
+ * validation results, the error budget with its verdict, cascal's version and the date →
+ * `{html, report}` (`report`: the numbers, figures left out).
+ * @param {CalibrationReportRequest} request
+ * @returns {CalibrationReport}
+ */
+export function calibrationReport(request) {
+    const ret = wasm.calibrationReport(request);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
 
 /**
  * The recommended stage specs for calibrating one CPA axis, `{teeth?: 4, axis: 0 | 1,
@@ -1298,6 +1342,10 @@ function __wbg_get_imports() {
             const ret = Object.entries(arg0);
             return ret;
         },
+        __wbg_from_eac91875c8a5ffa4: function(arg0) {
+            const ret = Array.from(arg0);
+            return ret;
+        },
         __wbg_get_2080c49015e35254: function() { return handleError(function (arg0, arg1) {
             const ret = Reflect.get(arg0, arg1);
             return ret;
@@ -1386,6 +1434,10 @@ function __wbg_get_imports() {
             const ret = arg0.now();
             return ret;
         },
+        __wbg_ownKeys_c9890d5405932253: function() { return handleError(function (arg0) {
+            const ret = Reflect.ownKeys(arg0);
+            return ret;
+        }, arguments); },
         __wbg_performance_7e4e4494fdc9d07a: function(arg0) {
             const ret = arg0.performance;
             return ret;

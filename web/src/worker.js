@@ -110,6 +110,11 @@ const ops = {
   exportCorrection({ ref, options }) {
     return cascal.exportCorrection(modelFor(ref), options);
   },
+  // The calibration report (calibrationReport) of fitted models and cascades by ref, with
+  // the measurement files, validation results and error budget the page passes.
+  calibrationReport({ subjects, ...rest }) {
+    return cascal.calibrationReport({ subjects: subjects.map((s) => ({ name: s.name, source: modelFor(s.ref) })), ...rest });
+  },
   sample({ ref, xq, n, seed }) {
     return modelFor(ref).sample(xq, n, seed);
   },

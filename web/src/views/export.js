@@ -1,13 +1,15 @@
-// Export: model JSON (and loading one back), correction table CSV with σ on a chosen grid, a
-// correction for firmware of a fitted stage or cascade (exportCorrection: trigonometric
-// polynomial or lookup table as JSON, CSV or a C header), PNG of every plot drawn, and the
-// whole session as one JSON file that re-opens identically.
+// Export: the calibration report (one self-contained HTML file, report.js), model JSON (and
+// loading one back), correction table CSV with σ on a chosen grid, a correction for firmware
+// of a fitted stage or cascade (exportCorrection: trigonometric polynomial or lookup table as
+// JSON, CSV or a C header), PNG of every plot drawn, and the whole session as one JSON file
+// that re-opens identically.
 import { state, set } from '../store.js';
 import { engine, stageLabel, stageInputs, modelRef, tables, status, fitRequest, cascadeQuery } from '../app.js';
 import { plots, download, downloadCanvas } from '../plot.js';
 import { sessionJSON, openSession } from '../session.js';
 import { grid2 } from './calibration.js';
 import { esc } from '../dom.js';
+import { buildReport } from '../report.js';
 
 export const id = 'export';
 export const title = 'Export';
@@ -16,6 +18,11 @@ export function render(root, app) {
   const fitted = state.stages.filter((s) => state.fits[s.id]);
   const sources = correctionSources();
   root.innerHTML = `
+    <section class="card" id="report-card"><h2>Calibration report</h2>
+      ${sources.length ? `<div class="row"><label>Title <input id="rp-title" type="text" size="32" value="Calibration report"></label>
+      <button id="rp-go" class="primary">Report…</button><span class="small" id="rp-result" role="status"></span></div>
+      <div class="muted small">One HTML file to hand over or print to PDF (no scripts, no network): the loaded files with their SHA-256, per cascade (the Fit view's chosen propagation per axis and the CPA view's) or else per fitted stage: engine, kernel, fitted hyperparameters (at-bound flagged), residuals, η̂ = f̂ − reading with its 99 % band, cross-validation, the uncertainty PSD and the firmware correction's worst-case deviation; the CPA view's held-out checks and the Spectra view's last error budget with its verdict.</div>` : '<p class="muted">No fitted stage or cascade yet.</p>'}
+    </section>
     <section class="card"><h2>Session</h2>
       <div class="row"><button id="save-session" class="primary">Save session JSON</button>
       <label class="button">Open session…<input type="file" id="open-session" accept=".json,application/json" hidden></label></div>
@@ -85,6 +92,21 @@ export function render(root, app) {
     };
   });
   root.querySelectorAll('[data-png]').forEach((b) => { b.onclick = () => downloadCanvas(plots().get(b.dataset.png).toCanvas(), `${b.dataset.png}.png`); });
+  if (sources.length) q('#rp-go').onclick = async () => {
+    const out = q('#rp-result');
+    out.className = 'small muted'; out.textContent = 'building the report…';
+    try {
+      const stages = correctionSources().filter((o) => o.value.startsWith('stage:'));
+      const cascades = modelFiles().filter((e) => e.kind === 'cascade').map((e) => ({ id: e.id, label: e.label, ref: () => cascadeRef(e) }));
+      const r = await buildReport({ cascades, stages, title: q('#rp-title').value.trim() });
+      const blob = new Blob([r.html], { type: 'text/html' });
+      download(blob, 'cascal-report.html');
+      out.className = 'small ok';
+      out.innerHTML = `${r.report.subjects.length} section(s), ${(r.html.length / 1024).toFixed(0)} KB in ${r.seconds.toFixed(2)} s: saved cascal-report.html · <a href="${URL.createObjectURL(blob)}" target="_blank" rel="noopener" id="rp-open">open it</a>`;
+      out.dataset.seconds = String(r.seconds);
+      out.dataset.bytes = String(r.html.length);
+    } catch (err) { out.className = 'small error'; out.textContent = err.message; status(err.message, 'error'); }
+  };
   if (sources.length) q('#fw-go').onclick = async () => {
     const source = correctionSources().find((o) => o.value === q('#fw-stage').value);
     const out = q('#fw-result');

@@ -19,6 +19,8 @@ export const needs = ['kernelPsd', 'uncertaintyPsd', 'cumulativePower', 'tempora
 
 // Settings live in state.spectra (saved in the session and the autosave).
 export let lastSpectra = null;
+// The last error budget computed (its errorBudget spec, requirement included): the report's.
+export let lastBudget = null;
 let generation = 0; // a re-render while computing abandons the older computation
 
 export function render(root) {
@@ -303,7 +305,9 @@ async function budget(root, temporal, noiseLevel, alive, opts, { stage, motion }
   let b;
   try {
     const requirement = requirementSpec(opts.requirement);
-    b = await call('errorBudget', requirement ? { ...spec, requirement } : spec);
+    const full = requirement ? { ...spec, requirement } : spec;
+    b = await call('errorBudget', full);
+    lastBudget = full;
   } catch (e) { alive(); el.innerHTML = `<p class="error">${esc(e.message)}</p>`; return null; }
   alive();
   const rq = b.requirement;
