@@ -132,6 +132,43 @@ fn cascade_with_the_cpa_preset_then_predict() {
             "lookup mean[{i}]"
         );
     }
+    // the calibration report of the cascade file and its two CSVs: the same bytes twice apart
+    // from the date line, the files' SHA-256 and rows, a bad file named with its line
+    let report = |date: &str, out: &str, data: &[&str]| {
+        let mut args = vec![
+            "report".to_string(),
+            dir.join("cascade.json").to_str().unwrap().to_string(),
+            "--date".into(),
+            date.into(),
+            "-o".into(),
+            dir.join(out).to_str().unwrap().to_string(),
+            "--data".into(),
+        ];
+        args.extend(data.iter().map(|d| dir.join(d).to_str().unwrap().to_string()));
+        Command::new(bin).args(&args).output().unwrap()
+    };
+    let csvs = ["ptb_theodolite.csv", "cpa_ptb.csv"];
+    for (date, out) in
+        [("2026-12-18", "r1.html"), ("2026-12-18", "r2.html"), ("2027-01-01", "r3.html")]
+    {
+        let o = report(date, out, &csvs);
+        assert!(o.status.success(), "report: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
+    let (r1, r3) = (read("r1.html"), read("r3.html"));
+    assert_eq!(r1, read("r2.html"), "the same inputs, the same bytes");
+    let differ: Vec<_> = r1.lines().zip(r3.lines()).filter(|(a, b)| a != b).collect();
+    assert_eq!(differ.len(), 1, "only the date line: {differ:?}");
+    let csv_bytes = std::fs::read(dir.join("cpa_ptb.csv")).unwrap();
+    assert!(r1.contains(&cascal::report::sha256_hex(&csv_bytes)));
+    assert!(r1.contains("1600 rows, 4 columns"));
+    assert!(
+        r1.contains(&cascal::report::sha256_hex(&std::fs::read(dir.join("cascade.json")).unwrap()))
+    );
+    std::fs::write(dir.join("broken.csv"), "cpa_z,cpa_x\n1,2\n3\n").unwrap();
+    let o = report("d", "r4.html", &["broken.csv"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("broken.csv") && err.contains("line 3"), "{err}");
     // a bad spec names the field
     std::fs::write(
         dir.join("bad.json"),

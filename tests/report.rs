@@ -233,8 +233,8 @@ fn the_cpa_cascade_reports_both_stages_with_the_honest_band() {
     assert_eq!(rep.stages[1].figures.len(), 2, "η̂ surface and band surface");
     let cv = c.stages()[1].cross_validation.as_ref().unwrap();
     assert_eq!(rep.stages[1].cross_validation, Some((3, cv.rms)));
-    // the honest band on the 36 × 36 grid over [0, 2π)²
-    let side: Vec<f64> = (0..36).map(|i| 2.0 * PI * i as f64 / 36.0).collect();
+    // the honest band on the 48 × 48 grid over [0, 2π)²
+    let side: Vec<f64> = (0..48).map(|i| 2.0 * PI * i as f64 / 48.0).collect();
     let grid: Vec<f64> =
         side.iter().flat_map(|a| side.iter().flat_map(move |b| [*a, *b])).collect();
     let p = c.predict(&Points::new(grid, 2, "g").unwrap(), false).unwrap();

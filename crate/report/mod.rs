@@ -50,7 +50,7 @@ pub const Z99: f64 = 2.5758293035489004;
 /// Points of a 1-D stage's η̂ curve.
 const CURVE_POINTS: usize = 400;
 /// Cells per side of a 2-D stage's η̂ surface.
-const SURFACE_SIDE: usize = 36;
+const SURFACE_SIDE: usize = 48;
 /// Points of the uncertainty-PSD path.
 const PSD_POINTS: usize = 512;
 /// A 2-D stage draws its training inputs over the surface up to this many.
@@ -506,9 +506,7 @@ fn axis_label(dim: usize, dims: usize) -> String {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn stage_report(
-    subject: &str,
     index: usize,
     model: &GpModel,
     band: StageBand<'_>,
@@ -539,7 +537,7 @@ fn stage_report(
         let eta: Vec<f64> = (0..grid.len()).map(|i| f[i] - reading(mean, grid.row(i))).collect();
         let half: Vec<f64> = var.iter().map(|v| Z99 * v.max(0.0).sqrt()).collect();
         let measured: Vec<f64> = (0..n).map(|i| y[i] - reading(mean, x.row(i))).collect();
-        let title = format!("{subject}, stage {index}: {quantity}");
+        let title = format!("stage {index}: {quantity}");
         if dims == 1 {
             let lo: Vec<f64> = eta.iter().zip(&half).map(|(e, h)| e - h).collect();
             let hi: Vec<f64> = eta.iter().zip(&half).map(|(e, h)| e + h).collect();
@@ -578,7 +576,7 @@ fn stage_report(
             );
             figures.push(
                 LinePlot {
-                    title: &format!("{subject}, stage {index}: residuals y − f̂(x)"),
+                    title: &format!("stage {index}: residuals y − f̂(x)"),
                     x_label: &axis_label(0, 1),
                     y_label: "y − f̂(x)",
                     log_x: false,
@@ -621,10 +619,7 @@ fn stage_report(
             );
             figures.push(
                 Heatmap {
-                    title: &format!(
-                        "{subject}, stage {index}: 99 % band half-width ({})",
-                        band.label()
-                    ),
+                    title: &format!("stage {index}: 99 % band half-width"),
                     x_label: &axis_label(0, 2),
                     y_label: &axis_label(1, 2),
                     x: &axes[0],
@@ -676,7 +671,7 @@ fn stage_report(
     })
 }
 
-fn psd_report(source: Source<'_>, subject: &str) -> Result<PsdReport> {
+fn psd_report(source: Source<'_>) -> Result<PsdReport> {
     let model = match source {
         Source::Model(m) => m,
         Source::Cascade(c) => c.last(),
@@ -716,7 +711,7 @@ fn psd_report(source: Source<'_>, subject: &str) -> Result<PsdReport> {
     let f: Vec<f64> = u.freq.iter().skip(1).copied().collect();
     let s: Vec<f64> = u.psd.iter().skip(1).copied().collect();
     let figure = LinePlot {
-        title: &format!("{subject}: uncertainty PSD of the calibrated reading"),
+        title: "uncertainty PSD of the calibrated reading",
         x_label: "spatial frequency (cycles per input unit)",
         y_label: "S(f) (unit² per cycle/unit)",
         log_x: true,
@@ -759,15 +754,7 @@ pub fn subject_report(
         Source::Model(m) => (
             "cascal.gp",
             None,
-            vec![stage_report(
-                name,
-                0,
-                m,
-                StageBand { model: m, cascade_last: None },
-                0.0,
-                0,
-                None,
-            )?],
+            vec![stage_report(0, m, StageBand { model: m, cascade_last: None }, 0.0, 0, None)?],
         ),
         Source::Cascade(c) => {
             let n = c.n_stages();
@@ -777,7 +764,6 @@ pub fn subject_report(
                 .enumerate()
                 .map(|(k, s)| {
                     stage_report(
-                        name,
                         k,
                         &s.model,
                         StageBand { model: &s.model, cascade_last: (k + 1 == n).then_some(c) },
@@ -790,7 +776,7 @@ pub fn subject_report(
             ("cascal.cascade", Some(c.propagation().name().to_string()), stages)
         }
     };
-    let psd = psd_report(source, name);
+    let psd = psd_report(source);
     let correction = correction_report(source, &options.correction);
     Ok(SubjectReport {
         name: name.to_string(),

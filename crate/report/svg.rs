@@ -445,38 +445,61 @@ impl Heatmap<'_> {
             (((v - lo) / (hi - lo) * LEVELS as f64).floor() as isize).clamp(0, LEVELS as isize - 1)
                 as usize
         };
-        // one path per level; runs of equal level along a row are one rectangle
-        let mut paths = vec![String::new(); LEVELS];
+        // One path per level; a run of equal level is one rectangle, the runs taken along
+        // rows or along columns, whichever draws fewer (a field that varies along one
+        // input only is then a few stripes).
         let (cw, ch) = ((right - LEFT) / nx as f64, (HEIGHT - BOTTOM - TOP) / ny as f64);
-        for j in 0..ny {
-            let mut i = 0;
-            while i < nx {
-                let v = self.values[j * nx + i];
-                if !v.is_finite() {
-                    i += 1;
-                    continue;
+        let runs = |along_rows: bool| -> (Vec<String>, usize) {
+            let mut paths = vec![String::new(); LEVELS];
+            let mut count = 0;
+            let (outer, inner) = if along_rows { (ny, nx) } else { (nx, ny) };
+            let at = |o: usize, i: usize| {
+                if along_rows {
+                    self.values[o * nx + i]
+                } else {
+                    self.values[i * nx + o]
                 }
-                let k = level(v);
-                let start = i;
-                while i < nx
-                    && self.values[j * nx + i].is_finite()
-                    && level(self.values[j * nx + i]) == k
-                {
-                    i += 1;
+            };
+            for o in 0..outer {
+                let mut i = 0;
+                while i < inner {
+                    if !at(o, i).is_finite() {
+                        i += 1;
+                        continue;
+                    }
+                    let k = level(at(o, i));
+                    let start = i;
+                    while i < inner && at(o, i).is_finite() && level(at(o, i)) == k {
+                        i += 1;
+                    }
+                    let len = (i - start) as f64;
+                    let (x0, y0, w, h) = if along_rows {
+                        (
+                            LEFT + start as f64 * cw,
+                            HEIGHT - BOTTOM - (o + 1) as f64 * ch,
+                            len * cw,
+                            ch,
+                        )
+                    } else {
+                        (LEFT + o as f64 * cw, HEIGHT - BOTTOM - i as f64 * ch, cw, len * ch)
+                    };
+                    let _ = write!(
+                        paths[k],
+                        "M{} {}h{}v{}h-{}z",
+                        c(x0),
+                        c(y0),
+                        c(w + 0.3),
+                        c(h + 0.3),
+                        c(w + 0.3)
+                    );
+                    count += 1;
                 }
-                let x0 = LEFT + start as f64 * cw;
-                let y0 = HEIGHT - BOTTOM - (j + 1) as f64 * ch;
-                let _ = write!(
-                    paths[k],
-                    "M{} {}h{}v{}h-{}z",
-                    c(x0),
-                    c(y0),
-                    c((i - start) as f64 * cw + 0.3),
-                    c(ch + 0.3),
-                    c((i - start) as f64 * cw + 0.3)
-                );
             }
-        }
+            (paths, count)
+        };
+        let (by_rows, n_rows) = runs(true);
+        let (by_columns, n_columns) = runs(false);
+        let paths = if n_columns < n_rows { by_columns } else { by_rows };
         let mut out = String::new();
         frame(&mut out, self.title, self.x_label, self.y_label);
         for (k, d) in paths.iter().enumerate() {

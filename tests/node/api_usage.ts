@@ -3,7 +3,7 @@
 // it states that the declared types admit the documented calls and results, with no `any`.
 import init, {
   Cascade, CpaLookup, GpModel, LookupCascade, OpsInverse,
-  cpaPreset, cumulativePower, errorBudget, estimateCascade, exportCorrection, fitCascade, fitCpa,
+  calibrationReport, cpaPreset, cumulativePower, errorBudget, estimateCascade, exportCorrection, fitCascade, fitCpa,
   fitCpaLookup, fitGp, fitLookupCascade, fitOpsInverse, gainDeterminantMap, hallAngle, hallEllipse,
   hallToothStats, initSync, kernelInfo, kernelMatrix, kernelPresets, kernelPsd, monteCarloCase2,
   opsDefaultGeometry, opsForward, opticalGain, parseCsv, periodogram, planCalibration, principalCase,
@@ -11,9 +11,9 @@ import init, {
   uncertaintyPsd, version, welch,
 } from 'cascal';
 import type {
-  BandPrediction, BudgetRequirementResult, CascadeFile, CorrectionFile, CpaLookupFile, ExportedCorrection, GpModelFile,
+  BandPrediction, BudgetRequirementResult, CalibrationReport, CascadeFile, CorrectionFile, CpaLookupFile, ExportedCorrection, GpModelFile,
   InversePrediction, KernelSpec, LookupCascadeFile, LookupPrediction, OpsInverseFile, PlanRequest, PlanResult, PointSet,
-  Prediction, ProgressEvent, Psd, UncertaintyPsdResult,
+  Prediction, ProgressEvent, Psd, ReportSummary, UncertaintyPsdResult,
 } from 'cascal';
 
 // Loading: the browser entry's default export, or initSync with the bytes.
@@ -127,6 +127,11 @@ export function usage(): number[] {
   const corr: CorrectionFile = exportCorrection(model, { maxDeviation: 1e-3 }).correction;
   out.push(exported.correction.maxDeviation.bound, exported.correction.band99Max, exported.json.length + exported.csv.length + exported.c.length);
   out.push(corr.table ? corr.table.values.length : corr.terms?.cos.length ?? 0, corr.domain[0].hi - corr.domain[0].lo);
+  const rep: CalibrationReport = calibrationReport({ subjects: [{ name: 'cascade', source: c }, { name: 'model', source: JSON.stringify(model.toJSON()) }],
+    files: [{ name: 'a.csv', text: 'y2,y3\n0,0\n1,1\n', units: { y2: 'deg' } }], date: '2026-12-18', correction: { kind: 'table', points: 16 },
+    validation: [{ label: 'held-out', points: 10, rms: 1e-6, coverage99: 0.99 }] });
+  const summary: ReportSummary = rep.report;
+  out.push(rep.html.length, summary.subjects[0].stages[0].residualRms, summary.files[0].rows, summary.subjects[1].correction?.bound ?? 0);
   const s0: GpModel = c.stage(0);
   const cPlan: PlanResult = c.planCalibration({ stage: 1, candidates: d.truth.y1, metric: { type: 'rmsStd' }, maxPoints: 2 });
   const cPlan2: PlanResult = planCalibration({ candidates: [0.1, 0.2], metric: { type: 'totalPower', dx: 0.1 }, maxPoints: 1 }, c);

@@ -428,6 +428,15 @@ const SWEEP = {
     [H, () => cascal.exportCorrection(gp(), { points: HUGE }), /^options\.points/],
     [H, () => cascal.exportCorrection(gp(), { maxDeviation: 1e-300 }), /^options\.maxDeviation: expected a deviation a cubic table of at most 1024 nodes/],
   ] },
+  calibrationReport: { cases: [
+    [T, () => cascal.calibrationReport(5), /^request: expected an object/],
+    [T, () => cascal.calibrationReport({ subjects: [{ name: 'm', source: 42 }] }), /^subjects\[0\]\.source: expected a GpModel or Cascade/],
+    [M, () => cascal.calibrationReport({}), /^subjects: expected at least one/],
+    [E, () => cascal.calibrationReport({ subjects: [] }), /^subjects: expected at least one/],
+    [N, () => cascal.calibrationReport({ subjects: [{ name: 'm', source: gp() }], validation: [{ label: 'v', points: 1, rms: NaN }] }), /^validation\[0\]\.rms/],
+    [L, () => cascal.calibrationReport({ subjects: [{ name: 'm', source: gp() }], files: [{ name: 'f.csv', text: 'a,b\n1\n' }] }), /f\.csv/],
+    [H, () => cascal.calibrationReport({ subjects: [{ name: 'm', source: gp() }], correction: { points: HUGE } }), /^correction\.points/],
+  ] },
   temporalPsd: { cases: [
     [T, () => cascal.temporalPsd(5, { speed: 1 }), /^source/],
     [M, () => cascal.temporalPsd(PSD, {}), /^options\.speed/],
