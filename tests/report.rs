@@ -101,11 +101,11 @@ fn every_number_is_the_engine_s() {
     let res: Vec<f64> = m.train_y().iter().zip(&f).map(|(y, p)| y - p).collect();
     let rms = (res.iter().map(|r| r * r).sum::<f64>() / res.len() as f64).sqrt();
     assert_close(st.residual_rms, rms, 1e-14, 0.0, "residual RMS");
-    // η̂ = f̂ − x and its band on the 400-point periodic grid
-    let grid: Vec<f64> = (0..400).map(|i| 2.0 * PI * i as f64 / 400.0).collect();
+    // η̂ = f̂ − x and its band on the 2048-point periodic band grid
+    let grid: Vec<f64> = (0..2048).map(|i| 2.0 * PI * i as f64 / 2048.0).collect();
     let p = m.predict(&Points::from_column(grid.clone(), "g").unwrap(), false).unwrap();
     let eta_rms =
-        (grid.iter().zip(&p.mean).map(|(x, f)| (f - x).powi(2)).sum::<f64>() / 400.0).sqrt();
+        (grid.iter().zip(&p.mean).map(|(x, f)| (f - x).powi(2)).sum::<f64>() / 2048.0).sqrt();
     assert_close(st.eta_rms, eta_rms, 1e-12, 0.0, "η̂ RMS");
     let band = p.variance.iter().fold(0.0_f64, |a, v| a.max(Z99 * v.sqrt()));
     assert_close(st.band99_max, band, 1e-12, 0.0, "band max");
@@ -233,8 +233,8 @@ fn the_cpa_cascade_reports_both_stages_with_the_honest_band() {
     assert_eq!(rep.stages[1].figures.len(), 2, "η̂ surface and band surface");
     let cv = c.stages()[1].cross_validation.as_ref().unwrap();
     assert_eq!(rep.stages[1].cross_validation, Some((3, cv.rms)));
-    // the honest band on the 48 × 48 grid over [0, 2π)²
-    let side: Vec<f64> = (0..48).map(|i| 2.0 * PI * i as f64 / 48.0).collect();
+    // the honest band on the 64 × 64 band grid over [0, 2π)²
+    let side: Vec<f64> = (0..64).map(|i| 2.0 * PI * i as f64 / 64.0).collect();
     let grid: Vec<f64> =
         side.iter().flat_map(|a| side.iter().flat_map(move |b| [*a, *b])).collect();
     let p = c.predict(&Points::new(grid, 2, "g").unwrap(), false).unwrap();

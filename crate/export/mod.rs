@@ -86,10 +86,17 @@ impl Source<'_> {
             Source::Cascade(c) => c.last(),
         }
     }
-    fn variance(&self, xq: &Points) -> Result<Vec<f64>> {
+    /// Mean and variance at `xq`: the model's latent band, or the cascade's honest band.
+    fn mean_variance(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
         match self {
-            Source::Model(m) => Ok(m.predict(xq, false)?.variance),
-            Source::Cascade(c) => Ok(c.predict(xq, false)?.variance),
+            Source::Model(m) => {
+                let p = m.predict(xq, false)?;
+                Ok((p.mean, p.variance))
+            }
+            Source::Cascade(c) => {
+                let p = c.predict(xq, false)?;
+                Ok((p.mean, p.variance))
+            }
         }
     }
     /// f̂ − m at `xq`.
@@ -679,8 +686,48 @@ impl Correction {
     }
 }
 
+/// The predictive mean and variance of a source on the band grid of a domain (2048 points in
+/// 1-D, 64 × 64 in 2-D): what `band99Max` is the largest half-width over. Built once, it
+/// serves the export and whoever draws the band (the calibration report).
+#[derive(Clone, Debug)]
+pub struct BandGrid {
+    /// The domain it covers.
+    pub domain: Vec<DomainDim>,
+    /// The grid points, dimension 0 outer (row-major, the last dimension fastest).
+    pub points: Points,
+    /// The coordinates per dimension.
+    pub axes: Vec<Vec<f64>>,
+    /// Predictive mean f̂ at each point.
+    pub mean: Vec<f64>,
+    /// The band's variance at each point (a model's latent, a cascade's honest band).
+    pub variance: Vec<f64>,
+}
+
+impl BandGrid {
+    /// The band grid of `source` over the domain of `options` (default: the period or the
+    /// training range per input).
+    pub fn of(source: Source<'_>, options: &ExportOptions) -> Result<Self> {
+        let domain = domain_of(source.model(), options.domain.as_deref())?;
+        let n = if domain.len() == 1 { vec![2048] } else { per_dim(4096, domain.len()) };
+        let (points, axes) = grid(&domain, &n)?;
+        let (mean, variance) = source.mean_variance(&points)?;
+        Ok(BandGrid { domain, points, axes, mean, variance })
+    }
+}
+
 /// Export the calibrated reading of `source` as a [`Correction`] (see the module docs).
 pub fn export_correction(source: Source<'_>, options: &ExportOptions) -> Result<Correction> {
+    options.validate()?;
+    export_correction_with(source, options, &BandGrid::of(source, options)?)
+}
+
+/// [`export_correction`] with the band grid already computed (by [`BandGrid::of`] with the
+/// same source and options).
+pub fn export_correction_with(
+    source: Source<'_>,
+    options: &ExportOptions,
+    band: &BandGrid,
+) -> Result<Correction> {
     options.validate()?;
     let model = source.model();
     let dims = model.train_x().dims();
@@ -693,7 +740,7 @@ pub fn export_correction(source: Source<'_>, options: &ExportOptions) -> Result<
             ));
         }
     }
-    let domain = domain_of(model, options.domain.as_deref())?;
+    let domain = band.domain.clone();
     let table_asked = options.points.is_some()
         || options.max_deviation.is_some()
         || options.interpolation.is_some();
@@ -711,7 +758,7 @@ pub fn export_correction(source: Source<'_>, options: &ExportOptions) -> Result<
         },
     };
     c.input_names = options.input_names.clone();
-    let (band, at, points) = band_max(source, &domain)?;
+    let (band, at, points) = band_max(band)?;
     c.band99_max = band;
     c.band99_at = at;
     c.band_check_points = points;
@@ -858,19 +905,17 @@ fn per_dim(total: usize, dims: usize) -> Vec<usize> {
 }
 
 /// Largest 99 % half-width over the band grid, where, and the grid's size.
-fn band_max(source: Source<'_>, domain: &[DomainDim]) -> Result<(f64, Vec<f64>, usize)> {
-    let n = if domain.len() == 1 { vec![2048] } else { per_dim(4096, domain.len()) };
-    let (g, _) = grid(domain, &n)?;
-    let v = source.variance(&g)?;
-    let (i, max) =
-        v.iter()
-            .copied()
-            .enumerate()
-            .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+fn band_max(band: &BandGrid) -> Result<(f64, Vec<f64>, usize)> {
+    let (i, max) = band
+        .variance
+        .iter()
+        .copied()
+        .enumerate()
+        .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
     if !max.is_finite() {
         return Err(Error::Numerical { what: "the predictive variance over the domain".into() });
     }
-    Ok((Z99 * max.max(0.0).sqrt(), g.row(i).to_vec(), g.len()))
+    Ok((Z99 * max.max(0.0).sqrt(), band.points.row(i).to_vec(), band.points.len()))
 }
 
 /// Largest |a − b|, where (index), and max − min of `b`.

@@ -31,9 +31,8 @@ mod svg;
 
 pub use html::render_html;
 
-use crate::cascade::Cascade;
 use crate::error::{Error, Result};
-use crate::export::{domain_of, export_correction, grid, ExportOptions, Source};
+use crate::export::{domain_of, export_correction_with, BandGrid, ExportOptions, Source};
 use crate::gp::{GpModel, Mean};
 use crate::io::{parse_csv, CsvOptions, ANGLE_COLUMN_NAMES};
 use crate::kernels::KernelExt;
@@ -47,10 +46,6 @@ use svg::{Heatmap, Layer, LinePlot, Scale, BLUE, GREEN, GREY, ORANGE};
 
 /// z of the two-sided 99 % band.
 pub const Z99: f64 = 2.5758293035489004;
-/// Points of a 1-D stage's η̂ curve.
-const CURVE_POINTS: usize = 400;
-/// Cells per side of a 2-D stage's η̂ surface.
-const SURFACE_SIDE: usize = 48;
 /// Points of the uncertainty-PSD path.
 const PSD_POINTS: usize = 512;
 /// A 2-D stage draws its training inputs over the surface up to this many.
@@ -469,34 +464,11 @@ fn reading(mean: Mean, x: &[f64]) -> f64 {
     }
 }
 
-/// The band of one stage at `xq`: the cascade's honest band for its final stage, else the
+/// What a stage's band includes: the cascade's honest band for its final stage, else the
 /// stage's latent band.
-struct StageBand<'a> {
-    model: &'a GpModel,
-    cascade_last: Option<&'a Cascade>,
-}
-
-impl StageBand<'_> {
-    fn predict(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
-        match self.cascade_last {
-            Some(c) => {
-                let p = c.predict(xq, false)?;
-                Ok((p.mean, p.variance))
-            }
-            None => {
-                let p = self.model.predict(xq, false)?;
-                Ok((p.mean, p.variance))
-            }
-        }
-    }
-    fn label(&self) -> &'static str {
-        if self.cascade_last.is_some() {
-            "honest (latent + σ² + upstream)"
-        } else {
-            "latent"
-        }
-    }
-}
+const HONEST: &str = "honest (latent + σ² + upstream)";
+/// See [`HONEST`].
+const LATENT: &str = "latent";
 
 fn axis_label(dim: usize, dims: usize) -> String {
     if dims == 1 {
@@ -506,10 +478,14 @@ fn axis_label(dim: usize, dims: usize) -> String {
     }
 }
 
+/// One stage's sections; `band` is its mean and band on the band grid of its domain (for the
+/// final stage the one its correction was exported with).
+#[allow(clippy::too_many_arguments)]
 fn stage_report(
     index: usize,
     model: &GpModel,
-    band: StageBand<'_>,
+    band: &BandGrid,
+    band_label: &str,
     seconds: f64,
     propagated_rank: usize,
     cross_validation: Option<(usize, f64)>,
@@ -528,14 +504,13 @@ fn stage_report(
     };
     let quantity = if reading_dim.is_some() { "η̂ = f̂ − reading" } else { "f̂" };
     let dims = x.dims();
-    let domain = domain_of(model, None)?;
     let mut figures = Vec::new();
-    let (eta_rms, band99_max) = if dims <= 2 {
-        let side = if dims == 1 { vec![CURVE_POINTS] } else { vec![SURFACE_SIDE; 2] };
-        let (grid, axes) = grid(&domain, &side)?;
-        let (f, var) = band.predict(&grid)?;
-        let eta: Vec<f64> = (0..grid.len()).map(|i| f[i] - reading(mean, grid.row(i))).collect();
-        let half: Vec<f64> = var.iter().map(|v| Z99 * v.max(0.0).sqrt()).collect();
+    let (grid, axes, f, var) = (&band.points, &band.axes, &band.mean, &band.variance);
+    let eta: Vec<f64> = (0..grid.len()).map(|i| f[i] - reading(mean, grid.row(i))).collect();
+    let half: Vec<f64> = var.iter().map(|v| Z99 * v.max(0.0).sqrt()).collect();
+    let eta_rms = (eta.iter().map(|e| e * e).sum::<f64>() / eta.len() as f64).sqrt();
+    let band99_max = half.iter().fold(0.0_f64, |m, h| m.max(*h));
+    if dims <= 2 {
         let measured: Vec<f64> = (0..n).map(|i| y[i] - reading(mean, x.row(i))).collect();
         let title = format!("stage {index}: {quantity}");
         if dims == 1 {
@@ -619,7 +594,7 @@ fn stage_report(
             );
             figures.push(
                 Heatmap {
-                    title: &format!("stage {index}: 99 % band half-width"),
+                    title: &format!("stage {index}: 99 % band half-width ({band_label})"),
                     x_label: &axis_label(0, 2),
                     y_label: &axis_label(1, 2),
                     x: &axes[0],
@@ -631,15 +606,7 @@ fn stage_report(
                 .render(),
             );
         }
-        let eta_rms = (eta.iter().map(|e| e * e).sum::<f64>() / eta.len() as f64).sqrt();
-        (eta_rms, half.iter().fold(0.0_f64, |m, h| m.max(*h)))
-    } else {
-        // no figure beyond two inputs; the statistics at the training inputs
-        let (f, var) = band.predict(x)?;
-        let eta: Vec<f64> = (0..n).map(|i| f[i] - reading(mean, x.row(i))).collect();
-        let eta_rms = (eta.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
-        (eta_rms, var.iter().fold(0.0_f64, |m, v| m.max(Z99 * v.max(0.0).sqrt())))
-    };
+    }
     let r = model.report();
     Ok(StageReport {
         index,
@@ -665,7 +632,7 @@ fn stage_report(
         reading_dim,
         eta_rms,
         band99_max,
-        band: band.label().into(),
+        band: band_label.into(),
         cross_validation,
         figures,
     })
@@ -722,8 +689,12 @@ fn psd_report(source: Source<'_>) -> Result<PsdReport> {
     Ok(PsdReport { path: path_text, dx, total_power: u.total_power, figure })
 }
 
-fn correction_report(source: Source<'_>, options: &ExportOptions) -> Result<CorrectionReport> {
-    let c = export_correction(source, options)?;
+fn correction_report(
+    source: Source<'_>,
+    options: &ExportOptions,
+    band: &BandGrid,
+) -> Result<CorrectionReport> {
+    let c = export_correction_with(source, options, band)?;
     let size = match &c.table {
         Some(t) => format!(
             "{} nodes",
@@ -750,12 +721,12 @@ pub fn subject_report(
     source: Source<'_>,
     options: &ReportOptions,
 ) -> Result<SubjectReport> {
+    // the final stage's band grid is the correction's: computed once for both
+    let final_band = BandGrid::of(source, &options.correction)?;
     let (format, propagation, stages) = match source {
-        Source::Model(m) => (
-            "cascal.gp",
-            None,
-            vec![stage_report(0, m, StageBand { model: m, cascade_last: None }, 0.0, 0, None)?],
-        ),
+        Source::Model(m) => {
+            ("cascal.gp", None, vec![stage_report(0, m, &final_band, LATENT, 0.0, 0, None)?])
+        }
         Source::Cascade(c) => {
             let n = c.n_stages();
             let stages = c
@@ -763,10 +734,18 @@ pub fn subject_report(
                 .iter()
                 .enumerate()
                 .map(|(k, s)| {
+                    let own;
+                    let (band, label) = if k + 1 == n {
+                        (&final_band, HONEST)
+                    } else {
+                        own = BandGrid::of(Source::Model(&s.model), &ExportOptions::default())?;
+                        (&own, LATENT)
+                    };
                     stage_report(
                         k,
                         &s.model,
-                        StageBand { model: &s.model, cascade_last: (k + 1 == n).then_some(c) },
+                        band,
+                        label,
                         s.seconds,
                         s.propagated_rank,
                         s.cross_validation.as_ref().map(|cv| (cv.folds, cv.rms)),
@@ -777,7 +756,7 @@ pub fn subject_report(
         }
     };
     let psd = psd_report(source);
-    let correction = correction_report(source, &options.correction);
+    let correction = correction_report(source, &options.correction, &final_band);
     Ok(SubjectReport {
         name: name.to_string(),
         sha256: sha256.to_string(),
