@@ -118,9 +118,9 @@ fn every_number_is_the_engine_s() {
     // the PSD's total power is the trace of the path covariance over its length (Parseval:
     // one Hann segment, density scaling → P_t = Σ diag / M up to the window's leakage)
     let psd = r.subjects[0].psd.as_ref().unwrap();
-    let path: Vec<f64> = (0..512).map(|i| 2.0 * PI * i as f64 / 512.0).collect();
+    let path: Vec<f64> = (0..256).map(|i| 2.0 * PI * i as f64 / 256.0).collect();
     let pv = m.predict(&Points::from_column(path, "p").unwrap(), false).unwrap();
-    let mean_var = pv.variance.iter().sum::<f64>() / 512.0 + m.noise().homoscedastic_variance();
+    let mean_var = pv.variance.iter().sum::<f64>() / 256.0 + m.noise().homoscedastic_variance();
     assert_close(psd.total_power, mean_var, 0.15, 0.0, "P_t against the mean variance");
     // the file section
     let fr = &r.files[0];

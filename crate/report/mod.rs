@@ -47,7 +47,7 @@ use svg::{Heatmap, Layer, LinePlot, Scale, BLUE, GREEN, GREY, ORANGE};
 /// z of the two-sided 99 % band.
 pub const Z99: f64 = 2.5758293035489004;
 /// Points of the uncertainty-PSD path.
-const PSD_POINTS: usize = 512;
+const PSD_POINTS: usize = 256;
 /// A 2-D stage draws its training inputs over the surface up to this many.
 const MAX_SURFACE_MARKERS: usize = 400;
 /// A hyperparameter within this fraction of a bound (in log space: |ln v − ln b| ≤ 1e-3) is

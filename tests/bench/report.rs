@@ -68,10 +68,10 @@ fn main() {
     let _ = export_correction(Source::Cascade(c), &ExportOptions::default()).expect("export");
     let export = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let path: Vec<f64> = (0..512).flat_map(|i| [2.0 * PI * i as f64 / 512.0, PI]).collect();
+    let path: Vec<f64> = (0..256).flat_map(|i| [2.0 * PI * i as f64 / 256.0, PI]).collect();
     let cov = Covariance::from_cascade(c, &Points::new(path, 2, "path").expect("path"), true)
         .expect("covariance");
-    let _ = uncertainty_psd(&cov, &UncertaintyOptions::new(2.0 * PI / 512.0, Method::Exact))
+    let _ = uncertainty_psd(&cov, &UncertaintyOptions::new(2.0 * PI / 256.0, Method::Exact))
         .expect("psd");
     let psd = t.elapsed().as_secs_f64();
     println!("one axis: correction export {export:.3} s, uncertainty PSD {psd:.3} s");

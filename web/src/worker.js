@@ -98,6 +98,12 @@ const ops = {
       seconds,
     };
   },
+  // Reopen a model or cascade file ahead of its use (the Export view does it for the
+  // cascades fitted in other workers, so Report… and exports start at once).
+  warm({ ref }) {
+    modelFor(ref);
+    return true;
+  },
   load({ ref }) {
     const m = modelFor(ref);
     return { kernel: m.kernel(), noise: m.noise(), mean: m.mean(), lml: m.logMarginalLikelihood(), jitter: m.jitter(), report: m.report() };

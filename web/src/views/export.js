@@ -59,6 +59,7 @@ export function render(root, app) {
       ${plots().size ? [...plots()].map(([pid, p]) => `<button class="small" data-png="${esc(pid)}">${esc(p.title)}</button>`).join(' ') : '<p class="muted">Plots appear here once drawn (Calibration, Spectra, … views).</p>'}
     </section>`;
   const q = (s) => root.querySelector(s);
+  warmCascades();
   q('#save-session').onclick = () => download(new Blob([sessionJSON()], { type: 'application/json' }), 'cascal-session.json');
   q('#open-session').onchange = async (e) => {
     const f = e.target.files[0];
@@ -137,6 +138,16 @@ let nextCascadeKey = 1;
 function cascadeRef(e) {
   if (!cascadeKeys.has(e.owner)) cascadeKeys.set(e.owner, `export-cascade-${nextCascadeKey++}`);
   return { key: cascadeKeys.get(e.owner), json: e.file, kind: 'cascade' };
+}
+// The cascades were fitted in other workers: reopen each once in the page's worker in the
+// background when the view opens (a call queued behind it, e.g. Report…, waits for it).
+const warmed = new WeakSet();
+function warmCascades() {
+  for (const e of modelFiles()) {
+    if (e.kind !== 'cascade' || warmed.has(e.owner)) continue;
+    warmed.add(e.owner);
+    engine.call('warm', { ref: cascadeRef(e) }).catch(() => warmed.delete(e.owner));
+  }
 }
 export function correctionSources() {
   const stages = state.stages.filter((s) => state.fits[s.id]).map((s) => ({ value: `stage:${s.id}`, label: stageLabel(s), ref: () => modelRef(state.fits[s.id]) }));
