@@ -91,7 +91,9 @@ fn stage_html(out: &mut String, id: &str, s: &StageReport, last: bool) {
             None => "hyperparameters kept as given".into(),
         },
     );
-    row(out, "fit time (as saved)", format!("{} s", num(s.seconds)));
+    if let Some(seconds) = s.seconds {
+        row(out, "fit time (as saved)", format!("{} s", num(seconds)));
+    }
     if s.propagated_rank > 0 {
         row(out, "propagated covariance rank", s.propagated_rank.to_string());
     }

@@ -267,8 +267,9 @@ pub struct StageReport {
     /// Likelihood evaluations and starts of the optimiser (None: hyperparameters kept).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimizer: Option<[usize; 2]>,
-    /// Wall seconds of the fit (as saved in the file).
-    pub seconds: f64,
+    /// Wall seconds of the fit, as a cascade file records them (a model file does not).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seconds: Option<f64>,
     /// Rank of the propagated upstream covariance in the likelihood.
     pub propagated_rank: usize,
     /// The fit's warnings.
@@ -486,7 +487,7 @@ fn stage_report(
     model: &GpModel,
     band: &BandGrid,
     band_label: &str,
-    seconds: f64,
+    seconds: Option<f64>,
     propagated_rank: usize,
     cross_validation: Option<(usize, f64)>,
 ) -> Result<StageReport> {
@@ -674,9 +675,11 @@ fn psd_report(source: Source<'_>) -> Result<PsdReport> {
             num(0.5 * (domain[1].lo + domain[1].hi))
         )
     };
-    // the DC bin is left out of a log-log plot
-    let f: Vec<f64> = u.freq.iter().skip(1).copied().collect();
-    let s: Vec<f64> = u.psd.iter().skip(1).copied().collect();
+    // DC has no place on a log axis, and the Nyquist bin of a one-sided PSD is not doubled
+    // (it would show as a drop): both are left out of the plot, not of P_t
+    let inner = 1..u.freq.len().saturating_sub(1);
+    let f: Vec<f64> = u.freq[inner.clone()].to_vec();
+    let s: Vec<f64> = u.psd[inner].to_vec();
     let figure = LinePlot {
         title: "uncertainty PSD of the calibrated reading",
         x_label: "spatial frequency (cycles per input unit)",
@@ -725,7 +728,7 @@ pub fn subject_report(
     let final_band = BandGrid::of(source, &options.correction)?;
     let (format, propagation, stages) = match source {
         Source::Model(m) => {
-            ("cascal.gp", None, vec![stage_report(0, m, &final_band, LATENT, 0.0, 0, None)?])
+            ("cascal.gp", None, vec![stage_report(0, m, &final_band, LATENT, None, 0, None)?])
         }
         Source::Cascade(c) => {
             let n = c.n_stages();
@@ -746,7 +749,7 @@ pub fn subject_report(
                         &s.model,
                         band,
                         label,
-                        s.seconds,
+                        Some(s.seconds),
                         s.propagated_rank,
                         s.cross_validation.as_ref().map(|cv| (cv.folds, cv.rms)),
                     )
