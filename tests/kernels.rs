@@ -17,6 +17,12 @@ fn specs() -> Vec<serde_json::Value> {
         json!({"type": "rbf", "variance": 0.3, "lengthscale": [0.5, 1.3]}),
         json!({"type": "matern32", "variance": 1.2, "lengthscale": [0.4, 0.9]}),
         json!({"type": "matern52", "variance": 0.8, "lengthscale": 0.7}),
+        json!({"type": "matern12", "variance": 1.4, "lengthscale": 0.8}),
+        json!({"type": "matern12", "variance": 0.6, "lengthscale": [0.5, 1.7]}),
+        json!({"type": "rq", "variance": 1.3, "lengthscale": 0.7, "alpha": 0.6}),
+        json!({"type": "rq", "variance": 0.9, "lengthscale": [0.4, 1.2], "alpha": 2.5}),
+        json!({"type": "rq", "dims": [1], "lengthscale": 0.5, "alpha": 3e4}),
+        json!({"type": "rq", "variance": 2.0, "lengthscale": [0.8, 0.3], "alpha": 1.5, "fixed": ["alpha"]}),
         json!({"type": "periodic", "variance": 1.1, "lengthscale": [0.8, 1.4], "period": [1.3, 2.1]}),
         json!({"type": "periodic", "dims": [1], "variance": 2.0, "lengthscale": 0.9, "period": 0.7}),
         json!({"type": "linear", "lengthscale": [0.7, 1.9]}),
@@ -28,6 +34,9 @@ fn specs() -> Vec<serde_json::Value> {
             {"type": "se", "dims": [0], "lengthscale": 0.5},
             {"type": "matern52", "dims": [1], "variance": 0.6, "lengthscale": 1.1},
             {"type": "white", "variance": 0.01}]}),
+        json!({"type": "product", "factors": [
+            {"type": "rq", "dims": [0], "variance": 0.7, "lengthscale": 0.9, "alpha": 0.8},
+            {"type": "matern12", "dims": [1], "lengthscale": 1.3}]}),
         json!({"type": "product", "factors": [
             {"type": "periodic", "dims": [0], "period": FRAC_PI_2, "lengthscale": 0.8, "variance": 0.5, "fixed": ["period"]},
             {"type": "periodic", "dims": [0, 1], "period": TAU, "lengthscale": [1.0, 1.2]}]}),
@@ -117,6 +126,35 @@ fn theta_is_log_of_free_values_and_round_trips() {
 }
 
 #[test]
+fn rq_and_matern12_hyperparameters_round_trip() {
+    let spec = json!({"type": "rq", "dims": [0, 2], "variance": 0.5, "lengthscale": [0.3, 2.0], "alpha": 0.7, "bounds": {"alpha": [0.1, 50.0]}});
+    let k = parse_kernel(&spec).unwrap();
+    let paths: Vec<String> = k.hyperparameter_list().into_iter().map(|h| h.path).collect();
+    assert_eq!(paths, ["variance", "lengthscale[0]", "lengthscale[1]", "alpha"]);
+    let t = k.theta_vec();
+    assert_close(t[3], 0.7f64.ln(), 1e-15, 0.0, "ln alpha is the last theta");
+    let b = k.bounds_vec();
+    assert_close(b[3].0, 0.1f64.ln(), 1e-15, 0.0, "ln alpha lower bound");
+    assert_close(b[3].1, 50f64.ln(), 1e-15, 0.0, "ln alpha upper bound");
+    assert_eq!(k.min_input_dims(), 3);
+    assert_eq!(parse_kernel(&k.to_spec()).unwrap().to_spec(), k.to_spec());
+    // the optimiser's θ stays inside the bounds
+    let mut k2 = k.clone_box();
+    k2.set_theta(&[0.0, 0.0, 0.0, 100.0]);
+    assert_eq!(k2.to_spec()["alpha"], json!(50.0));
+    let m = parse_kernel(
+        &json!({"type": "matern12", "lengthscale": [1.0, 2.0], "fixed": ["variance"]}),
+    )
+    .unwrap();
+    assert_eq!(m.n_theta(), 2);
+    assert_eq!(m.to_spec()["fixed"], json!(["variance"]));
+    // a matern12 gradient at r = 0 is 0, not NaN (∂r/∂ln ℓ = −(τ²/ℓ²)/r → 0)
+    let mut g = [f64::NAN; 2];
+    m.eval_grad(&[0.3, 0.4], &[0.3, 0.4], false, &mut g);
+    assert_eq!(g, [0.0, 0.0]);
+}
+
+#[test]
 fn composite_paths_name_every_hyperparameter() {
     let spec = json!({"type": "product", "factors": [
         {"type": "periodic", "dims": [0], "period": FRAC_PI_2, "lengthscale": [0.8], "variance": 1e-4, "fixed": ["period"]},
@@ -170,6 +208,27 @@ fn closed_forms_of_each_leaf() {
         0.0,
         "matern52",
     );
+    assert_close(
+        ev(json!({"type":"matern12","variance":2.0,"lengthscale":[0.5,2.0]})),
+        2.0 * (-r).exp(),
+        1e-15,
+        0.0,
+        "matern12",
+    );
+    for alpha in [0.3, 1.0, 4.5] {
+        assert_close(
+            ev(json!({"type":"rq","variance":2.0,"lengthscale":[0.5,2.0],"alpha":alpha})),
+            2.0 * (1.0 + r2 / (2.0 * alpha)).powf(-alpha),
+            1e-14,
+            0.0,
+            &format!("rq alpha = {alpha}"),
+        );
+    }
+    // α → ∞ is the SE kernel: (1 + r²/2α)^(−α) = e^{−r²/2}(1 + r⁴/(8α) + O(α⁻²))
+    let big = ev(
+        json!({"type":"rq","variance":2.0,"lengthscale":[0.5,2.0],"alpha":1e5,"bounds":{"alpha":[1.0,1e6]}}),
+    );
+    assert_close(big, 2.0 * (-0.5 * r2).exp() * (1.0 + r2 * r2 / 8e5), 1e-9, 0.0, "rq → se");
     let pi = std::f64::consts::PI;
     let per = 1.5
         * (-2.0 * ((pi * t0 / 0.9).sin().powi(2) / 0.49 + (pi * t1 / 0.9).sin().powi(2) / 0.49))
@@ -248,6 +307,12 @@ fn bad_specs_name_the_field() {
         (json!({"type": "se", "bounds": {"variance": [2.0, 1.0]}}), "bounds.variance"),
         (json!({"type": "se", "variance": 1e9}), "variance"),
         (json!({"type": "se", "dims": [0, 1], "lengthscale": [1.0, 2.0, 3.0]}), "lengthscale"),
+        (json!({"type": "rq", "alpha": [1.0, 2.0]}), "alpha"),
+        (json!({"type": "rq", "alpha": 0.0}), "alpha"),
+        (json!({"type": "rq", "alpha": "2"}), "alpha"),
+        (json!({"type": "rq", "period": 1.0}), "period"),
+        (json!({"type": "matern12", "alpha": 1.0}), "alpha"),
+        (json!({"type": "rq", "bounds": {"alpha": [1.0, 0.5]}}), "bounds.alpha"),
         (json!(3), ""),
     ];
     for (spec, field) in cases {

@@ -7,7 +7,7 @@ pub const DEFAULT_BOUNDS: (f64, f64) = (1e-5, 1e5);
 /// One named hyperparameter of a leaf kernel: its value(s), bounds and whether it is fixed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hyperparameter {
-    /// `variance`, `lengthscale`, `period` or `value`.
+    /// `variance`, `lengthscale`, `period`, `alpha` or `value`.
     pub name: &'static str,
     /// Natural-unit values: one shared value, or one per active dimension.
     pub values: Vec<f64>,
@@ -68,7 +68,7 @@ impl Hyperparameter {
 pub struct HyperparameterInfo {
     /// Path inside the kernel spec, e.g. `factors[0].lengthscale[1]`.
     pub path: String,
-    /// Parameter name (`variance`, `lengthscale`, `period` or `value`).
+    /// Parameter name (`variance`, `lengthscale`, `period`, `alpha` or `value`).
     pub name: String,
     /// Current value, natural units.
     pub value: f64,

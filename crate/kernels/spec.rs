@@ -23,8 +23,10 @@ fn parse(spec: &Value, depth: usize) -> Result<Box<dyn Kernel>> {
     let ty = obj.get("type").and_then(Value::as_str).ok_or_else(|| Error::field("type", TYPES))?;
     match ty {
         "se" | "rbf" => boxed::<SquaredExponential>(obj),
+        "matern12" => boxed::<Matern12>(obj),
         "matern32" => boxed::<Matern32>(obj),
         "matern52" => boxed::<Matern52>(obj),
+        "rq" => boxed::<RationalQuadratic>(obj),
         "periodic" => boxed::<Periodic>(obj),
         "linear" => boxed::<Linear>(obj),
         "constant" => boxed::<Constant>(obj),
@@ -40,7 +42,7 @@ fn boxed<T: LeafKernel>(obj: &serde_json::Map<String, Value>) -> Result<Box<dyn 
 }
 
 const TYPES: &str =
-    "one of se, rbf, matern32, matern52, periodic, linear, constant, white, sum, product";
+    "one of se, rbf, matern12, matern32, matern52, rq, periodic, linear, constant, white, sum, product";
 
 fn children(
     obj: &serde_json::Map<String, Value>,

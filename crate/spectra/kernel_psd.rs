@@ -12,14 +12,17 @@
 //! the convolution theorem). Atoms that cover every dimension are densities; atoms with no
 //! factor are lines (Dirac masses: periodic and constant kernels).
 //!
-//! Leaves: `se` with ARD (eq. 3.25 in 1-D: S₀ = σ²·ℓ√(2π)·exp(−2π²ℓ²ξ²)), `matern32` and
-//! `matern52` over the scaled Euclidean distance (Rasmussen & Williams eq. 4.15, ARD by
-//! rescaling), `periodic` as lines of power σ²e^{−z}I_j(z) at ξ = j/p, z = 1/ℓ² (see
+//! Leaves: `se` with ARD (eq. 3.25 in 1-D: S₀ = σ²·ℓ√(2π)·exp(−2π²ℓ²ξ²)), `matern12`,
+//! `matern32` and `matern52` over the scaled Euclidean distance (Rasmussen & Williams eq. 4.15,
+//! ARD by rescaling; ν = ½ in 1-D is S₀ = σ²·2ℓ/(1 + 4π²ℓ²ξ²)), `rq` as the Gamma scale mixture
+//! of SE spectra (S₀ = σ² Π_d ℓ_d (2π)^{q/2} E[λ^{−q/2} e^{−2π²ρ²/λ}], ρ² = Σ_d ℓ_d²ξ_d², a
+//! K_ν Bessel function in closed form; see [`super::gamma_mixture`]), `periodic` as lines of power σ²e^{−z}I_j(z) at ξ = j/p, z = 1/ℓ² (see
 //! [`super::bessel`]), `constant` as a line at 0, and `white` — the sampled white noise of
 //! eq. 3.15–3.16 — as the flat density σ²·Δx up to the Nyquist frequency 1/(2Δx), which needs
 //! the grid spacing Δx. `linear` is not stationary and has no spectrum.
 
 use super::bessel::ive_significant;
+use super::gamma_mixture::rq_mixture;
 use crate::error::{Error, Result};
 use crate::kernels::parse_kernel;
 use crate::points::Points;
@@ -75,6 +78,8 @@ enum Shape {
     Se(Vec<f64>),
     /// ν and lengthscales
     Matern(f64, Vec<f64>),
+    /// α and lengthscales
+    Rq(f64, Vec<f64>),
     /// grid spacing per group dimension
     White(Vec<f64>),
 }
@@ -152,7 +157,7 @@ pub fn kernel_psd(kernel: &Value, freqs: &Points, options: &KernelPsdOptions) ->
     }
     let lines = merge_lines(lines);
     let mut xi = vec![0.0; d];
-    let psd = (0..freqs.len())
+    let psd: Vec<f64> = (0..freqs.len())
         .map(|i| {
             let f = freqs.row(i);
             fold * continuous
@@ -166,6 +171,14 @@ pub fn kernel_psd(kernel: &Value, freqs: &Points, options: &KernelPsdOptions) ->
                 .sum::<f64>()
         })
         .collect();
+    if let Some(i) = psd.iter().position(|v| !v.is_finite()) {
+        // Only an rq density at its centre can be infinite (gamma_mixture module docs).
+        return Err(Error::field(
+            format!("freqs[{i}]"),
+            "a frequency where the spectrum is finite: an rq kernel with alpha <= q/2 (q its active input dimensions) has S(ξ) = ∞ at ξ = 0, \
+             because k(τ) ~ |τ|^(−2α) is not integrable; leave out ξ = 0 or raise alpha",
+        ));
+    }
     Ok(KernelPsd { freq: freqs.clone(), psd, lines, variance })
 }
 
@@ -191,6 +204,17 @@ fn density(f: &Factor, xi: &[f64]) -> f64 {
                 / gamma_half((2.0 * nu) as u32)
                 * (2.0 * nu).powf(*nu);
             prod_l * c * (2.0 * nu + 4.0 * PI * PI * r2).powf(-(nu + q / 2.0))
+        }
+        Shape::Rq(alpha, ls) => {
+            // S(ξ) = Π ℓ_d · (2π)^{q/2} · E[λ^{−q/2} exp(−2π²ρ²/λ)], λ ~ Gamma(α, α)
+            let q = f.dims.len() as f64;
+            let mut rho2 = 0.0;
+            let mut prod_l = 1.0;
+            for (&k, &l) in f.dims.iter().zip(ls) {
+                rho2 += (l * xi[k]).powi(2);
+                prod_l *= l;
+            }
+            prod_l * (2.0 * PI).powf(q / 2.0) * rq_mixture(*alpha, q, 2.0 * PI * PI * rho2)
         }
         Shape::White(dx) => {
             // eq. 3.16: σ²Δx inside the Nyquist band, nothing outside (the sampled process has
@@ -241,7 +265,10 @@ fn all_fixed(spec: &Value) -> Value {
     let mut v = spec.clone();
     if let Some(o) = v.as_object_mut() {
         let names: &[&str] = match o.get("type").and_then(Value::as_str) {
-            Some("se" | "rbf" | "matern32" | "matern52") => &["variance", "lengthscale"],
+            Some("se" | "rbf" | "matern12" | "matern32" | "matern52") => {
+                &["variance", "lengthscale"]
+            }
+            Some("rq") => &["variance", "lengthscale", "alpha"],
             Some("periodic") => &["variance", "lengthscale", "period"],
             Some("constant") => &["value"],
             Some("white") => &["variance"],
@@ -301,8 +328,10 @@ fn build(spec: &Value, d: usize, options: &KernelPsdOptions, path: &str) -> Resu
     };
     let atoms = match ty {
         "se" => continuous(Shape::Se(per_dim(obj, "lengthscale", active.len()))),
+        "matern12" => continuous(Shape::Matern(0.5, per_dim(obj, "lengthscale", active.len()))),
         "matern32" => continuous(Shape::Matern(1.5, per_dim(obj, "lengthscale", active.len()))),
         "matern52" => continuous(Shape::Matern(2.5, per_dim(obj, "lengthscale", active.len()))),
+        "rq" => continuous(Shape::Rq(num(obj, "alpha"), per_dim(obj, "lengthscale", active.len()))),
         "white" => {
             let dx = options.dx.as_ref().ok_or_else(|| {
                 Error::field("options.dx", format!("the grid spacing, because {path} is white noise: its PSD is σ²·Δx up to the Nyquist frequency 1/(2Δx) (eq. 3.16)"))

@@ -10,7 +10,7 @@
 //! - Variances of uncorrelated sources add; every total here is a sum of powers.
 //!
 //! Files: [`bessel`] (e^{−z}I_j(z) for periodic line spectra), [`kernel_psd`](mod@kernel_psd) (Corollary 1 in
-//! closed form), [`estimator`] (welch / periodogram, scipy conventions), [`uncertainty`]
+//! closed form), [`gamma_mixture`] (the rational quadratic spectrum), [`estimator`] (welch / periodogram, scipy conventions), [`uncertainty`]
 //! (Algorithm 2 by Monte Carlo, and its exact expectation), [`temporal`] (§3.4, Procedure 3),
 //! [`cumulative`] (total power, cumulative power, RMS), [`transfer`] (transfer functions) and
 //! [`budget`] (Procedure 2, eq. 3.1–3.3).
@@ -19,6 +19,7 @@ pub mod bessel;
 pub mod budget;
 pub mod cumulative;
 pub mod estimator;
+pub mod gamma_mixture;
 pub mod kernel_psd;
 pub mod spec;
 pub mod temporal;
