@@ -155,7 +155,9 @@ fn psd_1d(kernel: Value, xi: f64, one_sided: bool) -> f64 {
 
 #[test]
 fn closed_form_spectra_integrate_to_the_variance() {
-    for (ty, var, ls) in [("se", 2.5, 0.05), ("matern32", 0.7, 1.3), ("matern52", 1e-4, 0.2)] {
+    for (ty, var, ls) in
+        [("se", 2.5, 0.05), ("matern12", 1.1, 0.4), ("matern32", 0.7, 1.3), ("matern52", 1e-4, 0.2)]
+    {
         let k = json!({"type": ty, "variance": var, "lengthscale": ls});
         let two = integrate_line(|x| psd_1d(k.clone(), x, false), 1.0 / ls, 4000);
         assert_close(two, var, 1e-6, 0.0, &format!("{ty} two-sided"));
@@ -237,6 +239,216 @@ fn closed_form_spectra_invert_to_their_kernels() {
                 &format!("{ty} inverse FT at τ = {tau}"),
             );
         }
+    }
+}
+
+/// Γ(x) for a positive integer or half-integer x, by Γ(x + 1) = xΓ(x) from Γ(1) or Γ(½) = √π.
+fn gamma_int_or_half(x: f64) -> f64 {
+    let frac = x - x.floor();
+    assert!(frac == 0.0 || frac == 0.5, "{x}");
+    let (mut z, mut g) = if frac == 0.0 { (1.0, 1.0) } else { (0.5, PI.sqrt()) };
+    while z < x {
+        g *= z;
+        z += 1.0;
+    }
+    g
+}
+
+/// The two-sided RQ spectrum σ² Π_d ℓ_d (2π)^{q/2} · 2α^α/Γ(α) (b/α)^{ν/2} K_ν(2√(αb)),
+/// b = 2π² Σ_d ℓ_d²ξ_d², ν = α − q/2, for half-integer ν = n + ½, where
+/// K_{n+½}(x) = √(π/2x) e^{−x} Σ_{k≤n} (n+k)!/(k!(n−k)!) (2x)^{−k} (DLMF 10.49.12) — an
+/// independent closed form; at ξ = 0 it is σ² Π_d ℓ_d (2π)^{q/2} α^{q/2} Γ(ν)/Γ(α).
+fn rq_psd_half_integer(variance: f64, ls: &[f64], alpha: f64, xi: &[f64]) -> f64 {
+    let q = ls.len() as f64;
+    let nu = alpha - q / 2.0;
+    let n = (nu - 0.5).round();
+    assert!(n >= 0.0 && nu - 0.5 == n, "ν = {nu} is not n + ½");
+    let n = n as usize;
+    let pref = variance * ls.iter().product::<f64>() * (2.0 * PI).powf(q / 2.0);
+    let b: f64 = 2.0 * PI * PI * ls.iter().zip(xi).map(|(l, x)| (l * x).powi(2)).sum::<f64>();
+    if b == 0.0 {
+        return pref * alpha.powf(q / 2.0) * gamma_int_or_half(nu) / gamma_int_or_half(alpha);
+    }
+    let x = 2.0 * (alpha * b).sqrt();
+    let (mut c, mut series) = (1.0, 1.0);
+    for k in 0..n {
+        c *= ((n + k + 1) * (n - k)) as f64 / ((k + 1) as f64 * 2.0 * x);
+        series += c;
+    }
+    let kv = (PI / (2.0 * x)).sqrt() * (-x).exp() * series;
+    pref * 2.0 * alpha.powf(alpha) / gamma_int_or_half(alpha) * (b / alpha).powf(nu / 2.0) * kv
+}
+
+#[test]
+fn rq_spectrum_matches_the_bessel_closed_form() {
+    // (α, lengthscales): ν = α − q/2 ∈ {½, 3/2, 7/2, 19½} over one, two and three dimensions
+    let cases: [(f64, &[f64]); 8] = [
+        (1.0, &[0.7]),
+        (2.0, &[1.3]),
+        (4.0, &[0.05]),
+        (20.0, &[2.0]),
+        (1.5, &[0.4, 1.1]),
+        (4.5, &[2.0, 0.3]),
+        (2.0, &[0.5, 0.8, 1.7]),
+        (3.0, &[1.0, 1.0, 1.0]),
+    ];
+    for (alpha, ls) in cases {
+        let q = ls.len();
+        let spec = json!({"type": "rq", "variance": 0.3, "lengthscale": ls, "alpha": alpha});
+        let mut rows = vec![vec![0.0; q]];
+        for (i, r) in [1e-6, 1e-3, 0.05, 0.2, 0.7, 1.5, 4.0, 10.0].iter().enumerate() {
+            // frequencies in units of 1/ℓ, along a direction that changes with i
+            rows.push((0..q).map(|d| r / ls[d] * (1.0 + ((i + d) % 3) as f64) / 2.0).collect());
+        }
+        let f = Points::from_rows(&rows, "f").unwrap();
+        let two = kernel_psd(&spec, &f, &KernelPsdOptions { one_sided: false, dx: None }).unwrap();
+        let one = kernel_psd(&spec, &f, &KernelPsdOptions::default()).unwrap();
+        assert_eq!(two.variance, 0.3);
+        for (i, row) in rows.iter().enumerate() {
+            let want = rq_psd_half_integer(0.3, ls, alpha, row);
+            let what = format!("rq α = {alpha}, ℓ = {ls:?}, ξ = {row:?}");
+            assert_close(two.psd[i], want, 1e-12, 0.0, &what);
+            assert_close(one.psd[i], 2f64.powi(q as i32) * want, 1e-12, 0.0, &what);
+        }
+    }
+    // α = 1 in 1-D is the Cauchy kernel: S = σ² πa e^{−2πa|ξ|}, a = √2 ℓ
+    let a = 2f64.sqrt() * 0.7;
+    for xi in [0.0, 0.3, 2.0] {
+        assert_close(
+            psd_1d(json!({"type": "rq", "lengthscale": 0.7, "alpha": 1.0}), xi, false),
+            PI * a * (-2.0 * PI * a * xi).exp(),
+            1e-13,
+            0.0,
+            "Cauchy",
+        );
+    }
+}
+
+/// k(τ) = 2∫₀^∞ S(ξ) cos(2πξτ) dξ for an even 1-D spectrum: the trapezoidal rule in t = ln ξ
+/// over [t_lo, t_hi] with step h (geometric convergence for an integrand analytic in t that
+/// vanishes at both ends, even where S is singular at ξ = 0).
+fn invert_1d(spec: &Value, taus: &[f64], t_lo: f64, t_hi: f64, h: f64) -> Vec<f64> {
+    let n = ((t_hi - t_lo) / h).ceil() as usize;
+    let xi: Vec<f64> = (0..=n).map(|i| (t_lo + i as f64 * h).exp()).collect();
+    let f = Points::from_column(xi.clone(), "f").unwrap();
+    let s = kernel_psd(spec, &f, &KernelPsdOptions { one_sided: false, dx: None }).unwrap();
+    taus.iter()
+        .map(|tau| {
+            2.0 * h
+                * xi.iter()
+                    .zip(&s.psd)
+                    .map(|(x, p)| p * x * (2.0 * PI * x * tau).cos())
+                    .sum::<f64>()
+        })
+        .collect()
+}
+
+#[test]
+fn rq_spectrum_inverts_to_its_kernel() {
+    // α ≤ ½ has S ~ |ξ|^{2α−1} → ∞ at 0 (integrable); large α is close to the SE spectrum
+    for (alpha, ls, t_lo) in
+        [(0.3, 0.5, -75.0), (0.8, 1.7, -45.0), (2.7, 0.2, -40.0), (25.0, 1.0, -40.0)]
+    {
+        let spec = json!({"type": "rq", "variance": 1.7, "lengthscale": ls, "alpha": alpha});
+        let k = parse_kernel(&spec).unwrap();
+        let taus = [0.0, 0.3 * ls, ls, 2.5 * ls];
+        let inv = invert_1d(&spec, &taus, t_lo, (300.0 / ls).ln(), 4e-3);
+        for (tau, v) in taus.iter().zip(inv) {
+            assert_close(
+                v,
+                k.eval(&[*tau], &[0.0], false),
+                1e-12,
+                0.0,
+                &format!("rq α = {alpha} inverse FT at τ = {tau}"),
+            );
+        }
+    }
+}
+
+#[test]
+fn rq_spectrum_in_two_dimensions_marginalises_to_one() {
+    // k(τ₁, 0) is the 1-D rq kernel with ℓ₁: ∫ S₂(ξ₁, ξ₂) dξ₂ = S₁(ξ₁). ξ₂ = sinh t makes the
+    // exponentially decaying integrand doubly exponential in t, for the trapezoidal rule.
+    for alpha in [0.8, 3.3] {
+        let (l1, l2) = (0.6, 1.9);
+        let spec2 = json!({"type": "rq", "variance": 2.0, "lengthscale": [l1, l2], "alpha": alpha});
+        let spec1 = json!({"type": "rq", "variance": 2.0, "lengthscale": l1, "alpha": alpha});
+        let (h, tmax) = (0.01, 9.0);
+        let nodes: Vec<f64> =
+            (0..=(2.0 * tmax / h) as usize).map(|i| -tmax + i as f64 * h).collect();
+        for xi1 in [0.1, 0.5, 1.3] {
+            let rows: Vec<Vec<f64>> = nodes.iter().map(|t| vec![xi1, t.sinh() / l2]).collect();
+            let f = Points::from_rows(&rows, "f").unwrap();
+            let s =
+                kernel_psd(&spec2, &f, &KernelPsdOptions { one_sided: false, dx: None }).unwrap();
+            let marginal: f64 =
+                h * nodes.iter().zip(&s.psd).map(|(t, p)| p * t.cosh() / l2).sum::<f64>();
+            assert_close(
+                marginal,
+                psd_1d(spec1.clone(), xi1, false),
+                1e-12,
+                0.0,
+                &format!("rq α = {alpha} 2-D marginal at ξ₁ = {xi1}"),
+            );
+        }
+    }
+}
+
+#[test]
+fn rq_spectrum_limits_and_errors() {
+    // α → ∞ is the SE spectrum (relative difference O(1/α))
+    for xi in [0.0, 0.5, 1.0] {
+        let big = json!({"type": "rq", "variance": 1.5, "lengthscale": 0.4, "alpha": 1e5});
+        let se = json!({"type": "se", "variance": 1.5, "lengthscale": 0.4});
+        assert_close(psd_1d(big, xi, true), psd_1d(se, xi, true), 1e-4, 0.0, "rq → se");
+    }
+    // tiny α: finite away from 0, and an error naming the frequency at 0 (S(0) = ∞ for α ≤ q/2)
+    let tiny = json!({"type": "rq", "lengthscale": 1.0, "alpha": 1e-5});
+    let v = psd_1d(tiny.clone(), 0.2, true);
+    assert!(v.is_finite() && v > 0.0, "{v}");
+    for (spec, q) in [(tiny, 1), (json!({"type": "rq", "alpha": 1.0}), 2)] {
+        let f = Points::from_rows(&[vec![0.5; q], vec![0.0; q]], "f").unwrap();
+        let e = kernel_psd(&spec, &f, &KernelPsdOptions::default()).unwrap_err().to_string();
+        assert!(e.starts_with("freqs[1]") && e.contains("alpha"), "{e}");
+    }
+    assert!(kernel_psd(
+        &json!({"type": "rq", "alpha": 0.0}),
+        &Points::from_column(vec![1.0], "f").unwrap(),
+        &KernelPsdOptions::default()
+    )
+    .unwrap_err()
+    .to_string()
+    .contains("kernel.alpha"));
+}
+
+#[test]
+fn matern12_spectrum_is_the_lorentzian() {
+    // 1-D: S = σ² 2ℓ/(1 + 4π²ℓ²ξ²); 2-D ARD (ν = ½, q = 2): S = σ² 2π ℓ₁ℓ₂ (1 + 4π²ρ²)^{−3/2}
+    for xi in [0.0, 0.1, 1.0, 30.0] {
+        let l = 0.35;
+        assert_close(
+            psd_1d(json!({"type": "matern12", "variance": 2.0, "lengthscale": l}), xi, false),
+            2.0 * 2.0 * l / (1.0 + 4.0 * PI * PI * l * l * xi * xi),
+            1e-14,
+            0.0,
+            "matern12 1-D",
+        );
+        let (l1, l2) = (0.5, 2.0);
+        let f = Points::from_rows(&[vec![xi, 0.3 * xi + 0.1]], "f").unwrap();
+        let s = kernel_psd(
+            &json!({"type": "matern12", "variance": 2.0, "lengthscale": [l1, l2]}),
+            &f,
+            &KernelPsdOptions { one_sided: false, dx: None },
+        )
+        .unwrap();
+        let rho2 = (l1 * xi).powi(2) + (l2 * (0.3 * xi + 0.1)).powi(2);
+        assert_close(
+            s.psd[0],
+            2.0 * TAU * l1 * l2 * (1.0 + 4.0 * PI * PI * rho2).powf(-1.5),
+            1e-14,
+            0.0,
+            "matern12 2-D ARD",
+        );
     }
 }
 
