@@ -18,7 +18,10 @@ const FIXTURES: &str = include_str!("fixtures/sklearn_gp.json");
 fn matches_scikit_learn_for_every_kernel() {
     let fixtures: Value = serde_json::from_str(FIXTURES).unwrap();
     let cases = fixtures["cases"].as_array().unwrap();
-    assert!(cases.len() >= 12);
+    assert!(cases.len() >= 16);
+    for name in ["rq_white_1d", "rq_2d", "matern12_white_1d", "matern12_ard_2d"] {
+        assert!(cases.iter().any(|c| c["name"] == name), "fixture case {name}");
+    }
     for case in cases {
         let name = case["name"].as_str().unwrap();
         let x = points_from_json(&case["x"], "x").unwrap();
