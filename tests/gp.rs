@@ -128,6 +128,9 @@ fn lml_specs() -> Vec<(serde_json::Value, usize)> {
         ),
         (json!({"type": "matern32", "variance": 1.1, "lengthscale": [0.6, 0.3]}), 2),
         (json!({"type": "matern52", "variance": 0.7, "lengthscale": 0.5}), 1),
+        (json!({"type": "matern12", "variance": 0.8, "lengthscale": [0.7, 0.4]}), 2),
+        (json!({"type": "rq", "variance": 1.2, "lengthscale": 0.6, "alpha": 0.9}), 1),
+        (json!({"type": "rq", "variance": 0.6, "lengthscale": [0.5, 1.4], "alpha": 3.0}), 2),
         (json!({"type": "periodic", "variance": 1.2, "lengthscale": 0.9, "period": 0.7}), 1),
         (
             json!({"type": "periodic", "variance": 0.8, "lengthscale": [0.9, 1.3], "period": [1.1, 2.3]}),

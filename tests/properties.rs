@@ -46,9 +46,14 @@ fn leaf(types: &'static [&'static str], d: usize, spread: f64) -> BoxedStrategy<
                 o["dims"] = json!(dm);
             }
             match ty {
-                "se" | "matern32" | "matern52" => {
+                "se" | "matern12" | "matern32" | "matern52" => {
                     o["variance"] = json!(s[0].exp());
                     o["lengthscale"] = exp_list(&ls, n, per_dim, 1.0);
+                }
+                "rq" => {
+                    o["variance"] = json!(s[0].exp());
+                    o["lengthscale"] = exp_list(&ls, n, per_dim, 1.0);
+                    o["alpha"] = json!((2.0 * s[1]).exp());
                 }
                 "periodic" => {
                     o["variance"] = json!(s[0].exp());
@@ -65,7 +70,8 @@ fn leaf(types: &'static [&'static str], d: usize, spread: f64) -> BoxedStrategy<
         .boxed()
 }
 
-const ALL: &[&str] = &["se", "matern32", "matern52", "periodic", "linear", "constant", "white"];
+const ALL: &[&str] =
+    &["se", "matern12", "matern32", "matern52", "rq", "periodic", "linear", "constant", "white"];
 
 /// Random trees of sums and products (depth ≤ 3, ≤ 4 children).
 fn tree(types: &'static [&'static str], d: usize, spread: f64) -> BoxedStrategy<Value> {
@@ -159,7 +165,7 @@ proptest! {
 
     /// ∂ log p(y | X, θ)/∂θ (kernel and a learned noise) against central differences.
     #[test]
-    fn lml_gradient_matches_central_differences(spec in tree(&["se", "matern32", "matern52", "periodic", "linear", "constant"], 2, 1.0), x in points(10, 2), y in prop::collection::vec(-1.0f64..1.0, 10), ln_noise in -4.0f64..-1.0) {
+    fn lml_gradient_matches_central_differences(spec in tree(&["se", "matern12", "matern32", "matern52", "rq", "periodic", "linear", "constant"], 2, 1.0), x in points(10, 2), y in prop::collection::vec(-1.0f64..1.0, 10), ln_noise in -4.0f64..-1.0) {
         let k = parse_kernel(&spec).unwrap();
         let m = GpModel::fit(x, y, k, Mean::Zero, Noise::gaussian(ln_noise.exp()), &FitOptions { optimize: None, ..FitOptions::default() }).unwrap();
         let theta = m.theta();
@@ -231,7 +237,7 @@ fn integrate_line(g: impl Fn(&[f64]) -> Vec<f64>, c: f64, n: usize) -> f64 {
 /// of up to two periodic or constant factors and at most one se / Matérn factor (products of
 /// two densities over one dimension are convolutions, which kernel_psd refuses).
 fn spectral_kernel() -> BoxedStrategy<Value> {
-    let density = leaf(&["se", "matern32", "matern52"], 1, 1.0);
+    let density = leaf(&["se", "matern12", "matern32", "matern52"], 1, 1.0);
     let line = leaf(&["periodic", "constant"], 1, 0.7);
     let term = (prop::option::of(density), prop::collection::vec(line, 0..3)).prop_filter_map(
         "an empty product",

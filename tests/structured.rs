@@ -354,6 +354,11 @@ fn falls_back_to_dense_without_the_structure() {
             json!({"type": "sum", "terms": [{"type": "periodic", "period": TAU, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0]}}, {"type": "se", "lengthscale": 1.0}]}),
             "\"se\"",
         ),
+        (json!({"type": "rq", "lengthscale": 1.0, "alpha": 2.0}), "\"rq\""),
+        (
+            json!({"type": "product", "factors": [{"type": "periodic", "period": TAU, "fixed": ["period"], "bounds": {"lengthscale": [0.5, 10.0]}}, {"type": "matern12", "lengthscale": 3.0}]}),
+            "\"matern12\"",
+        ),
         (json!({"type": "periodic", "period": TAU}), "free period"),
         (
             json!({"type": "periodic", "period": TAU, "fixed": ["period"]}),

@@ -18,12 +18,13 @@
 //! αy² − νy − b = 0. The integrand is entire in u and decays doubly exponentially on both
 //! sides, so the trapezoidal rule on an infinite grid through u* converges geometrically in
 //! 1/h; the step is half the width 1/√(|E''(u*)| + 50) (the error is still below rounding at
-//! 0.8 of it, and 1e−4 at 1.5 of it), and the sum stops on each side
-//! once exp(E − E(u*)) < e^{−45} (E is concave, so the integrand only shrinks from there on).
+//! 0.8 of it, and 1e−4 at 1.5 of it), and the sum stops on each side once
+//! exp(E − E(u*)) < e^{−45} (E is concave, so the integrand only shrinks from there on).
 //! The normaliser is α^α/Γ(α) = exp(α + ½ln(α/2π) − μ(α)) with Binet's μ(α) = lnΓ(α) −
 //! (α − ½)ln α + α − ½ln 2π; its e^α joins αu − αe^u into α(1 + u − e^u) = −α(expm1(u) − u),
-//! so nothing of order α ln α is formed and cancels: the result holds ~1e−14 relative for α from 1e−5 to 1e5
-//! (tests/spectra.rs checks it against the K_{n+½} closed forms and by Fourier inversion).
+//! so nothing of order α ln α is formed and cancels. The result holds ~1e−13 relative
+//! (rounding of E(u*) grows with |E(u*)| ≈ 2√(αb) at high frequencies); tests/spectra.rs
+//! checks it against the K_{n+½} closed forms and by Fourier inversion.
 
 use std::f64::consts::PI;
 
@@ -47,7 +48,14 @@ pub fn rq_mixture(alpha: f64, q: f64, b: f64) -> f64 {
     let u0 = y.ln();
     let e = |u: f64| -alpha * (u.exp_m1() - u) - q / 2.0 * u - b * (-u).exp();
     let e0 = e(u0);
+    // α^α/Γ(α)·e^{αu − αe^u} = exp(½ln(α/2π) − μ(α))·e^{α(1 + u − e^u)}; e(u) is the latter exponent
+    let ln_peak = e0 + 0.5 * (alpha / (2.0 * PI)).ln() - binet(alpha);
     let h = 0.5 / (alpha * y + b / y + 50.0).sqrt();
+    if ln_peak < -800.0 {
+        // M ≤ e^{ln_peak}·√(2π/|E''(u*)|)·(1 + ε) underflows; steps this fine would also be
+        // below the resolution of u* itself
+        return 0.0;
+    }
     let mut sum = 1.0;
     for dir in [1.0, -1.0] {
         // E is strictly concave and → −∞ on both sides, so each loop ends; the cap only
@@ -60,8 +68,7 @@ pub fn rq_mixture(alpha: f64, q: f64, b: f64) -> f64 {
             sum += d.exp();
         }
     }
-    // α^α/Γ(α)·e^{αu − αe^u} = exp(½ln(α/2π) − μ(α))·e^{α(1 + u − e^u)}, and e(u) holds the latter exponent
-    (e0 + 0.5 * (alpha / (2.0 * PI)).ln() - binet(alpha)).exp() * h * sum
+    ln_peak.exp() * h * sum
 }
 
 /// Binet's function μ(x) = lnΓ(x) − (x − ½) ln x + x − ½ ln 2π for x > 0: the Stirling series

@@ -85,9 +85,10 @@ export interface MonteCarloResult { case: string; seed: number; firstRun: number
 const TS_TYPES: &'static str = r#"
 /** Inputs: rows (number[][]), one column (number[] | Float64Array) or row-major {data, dims}. */
 export type Points = number[][] | number[] | Float64Array | { data: number[] | Float64Array; dims: number };
-/** A kernel spec, see API.md: leaves se|rbf|matern32|matern52|periodic|linear|constant|white, composites sum|product. */
+/** A kernel spec, see API.md: leaves se|rbf|matern12|matern32|matern52|rq|periodic|linear|constant|white, composites sum|product. */
 export type KernelSpec =
-  | { type: "se" | "rbf" | "matern32" | "matern52"; variance?: number; lengthscale?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
+  | { type: "se" | "rbf" | "matern12" | "matern32" | "matern52"; variance?: number; lengthscale?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
+  | { type: "rq"; variance?: number; lengthscale?: number | number[]; alpha?: number; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
   | { type: "periodic"; variance?: number; lengthscale?: number | number[]; period?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
   | { type: "linear"; lengthscale?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
   | { type: "constant"; value?: number; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }

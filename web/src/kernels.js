@@ -4,14 +4,16 @@
 export const LEAF_PARAMS = {
   se: ['variance', 'lengthscale'],
   rbf: ['variance', 'lengthscale'],
+  matern12: ['variance', 'lengthscale'],
   matern32: ['variance', 'lengthscale'],
   matern52: ['variance', 'lengthscale'],
+  rq: ['variance', 'lengthscale', 'alpha'],
   periodic: ['variance', 'lengthscale', 'period'],
   linear: ['lengthscale'],
   constant: ['value'],
   white: ['variance'],
 };
-export const LEAF_TYPES = ['se', 'matern32', 'matern52', 'periodic', 'linear', 'constant', 'white'];
+export const LEAF_TYPES = ['se', 'matern12', 'matern32', 'matern52', 'rq', 'periodic', 'linear', 'constant', 'white'];
 const TWO_PI = 2 * Math.PI;
 
 // Typical calibration errors are ~1e-3 rad, hence a variance start of 1e-6 rad².
@@ -23,12 +25,15 @@ export function newLeaf(type, dims) {
   if (LEAF_PARAMS[type].includes('lengthscale')) leaf.lengthscale = per(1);
   if (type === 'periodic') { leaf.period = per(TWO_PI); leaf.fixed = ['period']; }
   if (type === 'constant') leaf.value = 1e-6;
+  // rq's shape α: 1 is the Cauchy-like mixture of lengthscales, α → ∞ the SE kernel.
+  if (type === 'rq') leaf.alpha = 1;
   // Bounds in rad² / rad that suit angular sensor errors (the engine's generic default,
   // [1e-5, 1e5], excludes the 1e-6 rad² start).
   leaf.bounds = {};
   if (leaf.variance !== undefined) leaf.bounds.variance = type === 'white' ? [1e-16, 1e-4] : [1e-14, 1e-2];
   if (leaf.lengthscale !== undefined) leaf.bounds.lengthscale = [1e-2, 1e2];
   if (type === 'constant') leaf.bounds.value = [1e-14, 1e-2];
+  if (type === 'rq') leaf.bounds.alpha = [1e-2, 1e3];
   return leaf;
 }
 
