@@ -235,9 +235,11 @@ fn integrate_line(g: impl Fn(&[f64]) -> Vec<f64>, c: f64, n: usize) -> f64 {
 
 /// A 1-D stationary kernel whose spectrum has a closed form: a sum of terms, each a product
 /// of up to two periodic or constant factors and at most one se / Matérn factor (products of
-/// two densities over one dimension are convolutions, which kernel_psd refuses).
+/// two densities over one dimension are convolutions, which kernel_psd refuses). Not
+/// matern12: its ξ^{−2} tail leaves the integrand nonzero at θ = ±π/2, where `integrate_line`
+/// has no nodes (tests/spectra.rs integrates it with the end points).
 fn spectral_kernel() -> BoxedStrategy<Value> {
-    let density = leaf(&["se", "matern12", "matern32", "matern52"], 1, 1.0);
+    let density = leaf(&["se", "matern32", "matern52"], 1, 1.0);
     let line = leaf(&["periodic", "constant"], 1, 0.7);
     let term = (prop::option::of(density), prop::collection::vec(line, 0..3)).prop_filter_map(
         "an empty product",
