@@ -16,8 +16,8 @@
 //! `matern32` and `matern52` over the scaled Euclidean distance (Rasmussen & Williams eq. 4.15,
 //! ARD by rescaling; ν = ½ in 1-D is S₀ = σ²·2ℓ/(1 + 4π²ℓ²ξ²)), `rq` as the Gamma scale mixture
 //! of SE spectra (S₀ = σ² Π_d ℓ_d (2π)^{q/2} E[λ^{−q/2} e^{−2π²ρ²/λ}], ρ² = Σ_d ℓ_d²ξ_d², a
-//! K_ν Bessel function in closed form; see [`super::gamma_mixture`]), `periodic` as lines of power σ²e^{−z}I_j(z) at ξ = j/p, z = 1/ℓ² (see
-//! [`super::bessel`]), `constant` as a line at 0, and `white` — the sampled white noise of
+//! K_ν Bessel function in closed form; see [`super::gamma_mixture`]), `periodic` as lines of
+//! power σ²e^{−z}I_j(z) at ξ = j/p, z = 1/ℓ² (see [`super::bessel`]), `constant` as a line at 0, and `white` — the sampled white noise of
 //! eq. 3.15–3.16 — as the flat density σ²·Δx up to the Nyquist frequency 1/(2Δx), which needs
 //! the grid spacing Δx. `linear` is not stationary and has no spectrum.
 
@@ -175,8 +175,8 @@ pub fn kernel_psd(kernel: &Value, freqs: &Points, options: &KernelPsdOptions) ->
         // Only an rq density at its centre can be infinite (gamma_mixture module docs).
         return Err(Error::field(
             format!("freqs[{i}]"),
-            "a frequency where the spectrum is finite: an rq kernel with alpha <= q/2 (q its active input dimensions) has S(ξ) = ∞ at ξ = 0, \
-             because k(τ) ~ |τ|^(−2α) is not integrable; leave out ξ = 0 or raise alpha",
+            "a frequency where the spectrum is finite: an rq kernel with alpha <= q/2 (q its active input dimensions) has S(ξ) = ∞ at ξ = 0 \
+             (times a periodic kernel: at its line frequencies), because k(τ) ~ |τ|^(−2α) is not integrable; leave out that frequency or raise alpha",
         ));
     }
     Ok(KernelPsd { freq: freqs.clone(), psd, lines, variance })

@@ -37,6 +37,9 @@ export function usage(): number[] {
   const plain = parseCsv('a\n1\n');
   out.push(plain.rows, table.columns.length, table.warnings.length);
   const se: KernelSpec = { type: 'se', variance: 1, lengthscale: 0.5 };
+  const rq: KernelSpec = { type: 'rq', variance: 1, lengthscale: [0.5, 2], alpha: 0.7, bounds: { alpha: [0.1, 10] } };
+  const m12: KernelSpec = { type: 'matern12', lengthscale: 0.3, dims: [1] };
+  out.push(kernelInfo({ type: 'product', factors: [rq, m12] }).hyperparameters.length);
   const info = kernelInfo({ type: 'sum', terms: [se, { type: 'white', variance: 1e-4 }] });
   out.push(info.inputDims, info.hyperparameters[0].value);
   const kxx: Float64Array = kernelMatrix(se, [0, 0.5, 1]);
