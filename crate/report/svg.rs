@@ -556,8 +556,10 @@ mod tests {
 
     #[test]
     fn ticks_are_round_and_cover_the_range() {
+        // span 0.034: a fifth is 0.0068, rounded up to 1 × 10⁻²
         let (t, step) = linear_ticks(-0.013, 0.021);
-        assert_eq!(step, 0.005);
+        assert_eq!(step, 0.01);
+        assert_eq!(t.len(), 4);
         assert_eq!(t.first().copied(), Some(-0.01));
         assert!((t.last().unwrap() - 0.02).abs() < 1e-15);
         assert_eq!(tick_label(2.5e-6, 5e-7), "2.5e−6");
@@ -566,22 +568,32 @@ mod tests {
 
     #[test]
     fn heatmap_merges_runs_into_one_path_per_level() {
+        // the rectangles of the field's paths (one `z` each)
+        let rects = |svg: &str| -> usize {
+            svg.split("<path fill=")
+                .skip(1)
+                .map(|p| p.split("\"/>").next().unwrap().matches('z').count())
+                .sum()
+        };
         let x: Vec<f64> = (0..50).map(f64::from).collect();
-        let values: Vec<f64> = (0..50 * 50).map(|k| if k % 50 < 25 { -1.0 } else { 1.0 }).collect();
-        let svg = Heatmap {
-            title: "t",
-            x_label: "x",
-            y_label: "y",
-            x: &x,
-            y: &x,
-            values: &values,
-            scale: Scale::Diverging,
-            markers: &[],
+        // constant along y: one run per column; its transpose: one run per row
+        let by_x: Vec<f64> = (0..50 * 50).map(|k| if k % 50 < 25 { -1.0 } else { 1.0 }).collect();
+        let by_y: Vec<f64> = (0..50 * 50).map(|k| if k / 50 < 25 { -1.0 } else { 1.0 }).collect();
+        for values in [&by_x, &by_y] {
+            let svg = Heatmap {
+                title: "t",
+                x_label: "x",
+                y_label: "y",
+                x: &x,
+                y: &x,
+                values,
+                scale: Scale::Diverging,
+                markers: &[],
+            }
+            .render();
+            assert_eq!(svg.matches("<path fill=").count(), 2, "two levels, one path each");
+            assert_eq!(rects(&svg), 50, "one rectangle per row or column");
         }
-        .render();
-        // two levels, one rectangle per row and level
-        assert_eq!(svg.matches("<path fill=").count(), 2);
-        assert_eq!(svg.matches('z').count(), 100);
     }
 
     #[test]
