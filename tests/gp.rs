@@ -259,7 +259,12 @@ fn optimisation_finds_a_stationary_maximum_inside_the_bounds() {
     )
     .unwrap();
     let opts = FitOptions {
-        optimize: Some(OptimizeOptions { restarts: 2, max_iter: 200, seed: 1 }),
+        optimize: Some(OptimizeOptions {
+            restarts: 2,
+            max_iter: 200,
+            seed: 1,
+            ..OptimizeOptions::default()
+        }),
         ..FitOptions::default()
     };
     let model =

@@ -542,6 +542,7 @@ fn ops_inverse_file_reloads_gp_ols_and_exact_models_to_bit_identical_predictions
                 restarts: 0,
                 max_iter: 30,
                 seed: 0,
+                ..cascal::optimize::OptimizeOptions::default()
             }),
             ..GpInverseOptions::default()
         };

@@ -17,7 +17,7 @@ fn quadratic(c: Vec<f64>, w: Vec<f64>) -> impl Fn(&[f64]) -> cascal::Result<(f64
 }
 
 fn once() -> OptimizeOptions {
-    OptimizeOptions { restarts: 0, max_iter: 200, seed: 0 }
+    OptimizeOptions { restarts: 0, max_iter: 200, seed: 0, ..OptimizeOptions::default() }
 }
 
 #[test]

@@ -199,7 +199,7 @@ proptest! {
     #[test]
     fn model_json_round_trips_to_bit_identical_predictions(spec in tree(ALL, 2, 1.0), x in points(12, 2), y in prop::collection::vec(-1.0f64..1.0, 12), xq in points(5, 2), seed in 0u64..1000) {
         let k = parse_kernel(&spec).unwrap();
-        let opts = FitOptions { optimize: Some(OptimizeOptions { restarts: 0, max_iter: 6, seed }), ..FitOptions::default() };
+        let opts = FitOptions { optimize: Some(OptimizeOptions { restarts: 0, max_iter: 6, seed, ..OptimizeOptions::default() }), ..FitOptions::default() };
         let m = GpModel::fit(x, y, k, Mean::Zero, Noise::gaussian(1e-2), &opts).unwrap();
         let text = serde_json::to_string(&m.to_json()).unwrap();
         let back = GpModel::from_json(&serde_json::from_str(&text).unwrap()).unwrap();

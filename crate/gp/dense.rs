@@ -9,7 +9,7 @@ use super::noise::Noise;
 use crate::error::{Error, Result};
 use crate::kernels::{kernel_diagonal, kernel_matrix, Kernel, KernelExt};
 use crate::linalg::{check_dense, JitterPolicy};
-use crate::optimize::maximize;
+use crate::optimize::maximize_from;
 use crate::points::Points;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Par};
@@ -77,7 +77,14 @@ impl DenseGp {
                 on_evaluation();
                 Ok((post.lml, grad))
             };
-            let report = maximize(&objective, &theta0, &bounds, opts)?;
+            let starts = super::informed_starts(
+                kernel.as_ref(),
+                noise.n_theta() == 1,
+                &x,
+                &residual,
+                &bounds,
+            );
+            let report = maximize_from(&objective, &theta0, &bounds, &starts, opts)?;
             let (k, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = k;
             noise = nz;
@@ -306,7 +313,52 @@ pub(crate) fn optimizer_warnings(
             .into_iter()
             .map(|(path, at)| format!("{path} ended at its {at} bound; consider widening it")),
     );
+    if let Some((a, b)) = report.competing_optima() {
+        let names = theta_names(kernel, noise);
+        let resolution = crate::optimize::theta_resolution(bounds);
+        let differ: Vec<String> = a
+            .theta
+            .iter()
+            .zip(&b.theta)
+            .enumerate()
+            .filter(|(i, (x, y))| (*x - *y).abs() > resolution.get(*i).copied().unwrap_or(0.0))
+            .map(|(i, (x, y))| {
+                let name = names.get(i).cloned().unwrap_or_else(|| format!("theta[{i}]"));
+                format!("{name} {:.4e} vs {:.4e}", x.exp(), y.exp())
+            })
+            .collect();
+        let differ = if differ.is_empty() {
+            "no hyperparameter beyond the resolution".into()
+        } else {
+            differ.join(", ")
+        };
+        out.push(format!(
+            "the likelihood is multi-modal: the best optimum (LML {:.4}, {} of {} starts) and another (LML {:.4}, {} starts) are {:.2} nats apart, with a dip to {:.4} between them; they differ in {differ}",
+            a.value,
+            a.starts.len(),
+            report.starts.len(),
+            b.value,
+            b.starts.len(),
+            a.value - b.value,
+            b.midpoint_value.unwrap_or(f64::NEG_INFINITY),
+        ));
+    }
     out
+}
+
+/// Paths of the θ coordinates: `kernel.<path>` of each free kernel hyperparameter, then
+/// `noise.variance` when σ² is learned (θ_i is the natural log of that value).
+pub fn theta_names(kernel: &dyn Kernel, noise: &Noise) -> Vec<String> {
+    let mut names: Vec<String> = kernel
+        .hyperparameter_list()
+        .into_iter()
+        .filter(|h| !h.fixed)
+        .map(|h| format!("kernel.{}", h.path))
+        .collect();
+    if noise.n_theta() == 1 {
+        names.push("noise.variance".into());
+    }
+    names
 }
 
 /// Free hyperparameters whose optimum sits on a bound (within 1e-3 in log space: the
@@ -317,15 +369,7 @@ fn at_bounds(
     theta: &[f64],
     bounds: &[(f64, f64)],
 ) -> Vec<(String, &'static str)> {
-    let mut names: Vec<String> = kernel
-        .hyperparameter_list()
-        .into_iter()
-        .filter(|h| !h.fixed)
-        .map(|h| format!("kernel.{}", h.path))
-        .collect();
-    if noise.n_theta() == 1 {
-        names.push("noise.variance".into());
-    }
+    let names = theta_names(kernel, noise);
     let mut out = Vec::new();
     for ((t, (lo, hi)), name) in theta.iter().zip(bounds).zip(names) {
         if hi > lo {

@@ -6,9 +6,10 @@ mod evidence;
 mod mean;
 mod model;
 mod noise;
+mod starts;
 
-pub use dense::DenseGp;
 pub(crate) use dense::{optimizer_warnings, validate};
+pub use dense::{theta_names, DenseGp};
 pub use evidence::{lml_gradient, posterior, posterior_with_gradient, Posterior};
 pub use mean::Mean;
 pub use model::{
@@ -16,3 +17,4 @@ pub use model::{
     FitOptions, FitReport, FourierOptions, GpModel, NoiseForm, Prediction, Samples, COST_MODEL,
 };
 pub use noise::{FixedNoise, LearnedNoise, Noise, DEFAULT_NOISE_BOUNDS};
+pub use starts::{informed_starts, DataScales};

@@ -159,7 +159,11 @@ impl FitOptions {
     pub fn expected_evaluations(&self) -> usize {
         match &self.optimize {
             None => 1,
-            Some(o) => (o.restarts + 1) * (o.max_iter as usize + 1).min(25),
+            // "auto" usually stops soon after `agree` starts found the best optimum
+            Some(o) => {
+                let starts = o.agree.map_or(o.restarts, |k| (k + 1).min(o.restarts)) + 1;
+                starts * (o.max_iter as usize + 1).min(25)
+            }
         }
     }
     /// The most evaluations the optimiser may make (progress bars use it as the upper end).
@@ -167,7 +171,9 @@ impl FitOptions {
         match &self.optimize {
             None => 1,
             // line searches take a few evaluations per iteration
-            Some(o) => (o.restarts + 1) * (o.max_iter as usize * 3 + 1),
+            Some(o) => {
+                (o.restarts + 1) * (o.max_iter as usize * 3 + 1).min(o.max_evaluations.max(1))
+            }
         }
     }
 }

@@ -130,7 +130,12 @@ pub struct GpInverseOptions {
 impl Default for GpInverseOptions {
     fn default() -> Self {
         GpInverseOptions {
-            optimize: Some(OptimizeOptions { restarts: 0, max_iter: 100, seed: 0 }),
+            optimize: Some(OptimizeOptions {
+                restarts: 0,
+                max_iter: 100,
+                seed: 0,
+                ..OptimizeOptions::default()
+            }),
             noise_variance: 1e-4,
             free_signal_variance: false,
             target: FourierTarget::Inverse,

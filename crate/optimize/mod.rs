@@ -4,34 +4,146 @@
 //! argmin's L-BFGS is unconstrained, so each log-space hyperparameter θ_i ∈ [lo_i, hi_i] is
 //! reparametrised as θ_i = lo_i + (hi_i − lo_i)·σ(u_i) with σ the logistic function: every
 //! iterate is inside the bounds, and the chain rule gives the gradient in u. Starts are the
-//! initial theta and `restarts` log-uniform draws inside the bounds (scikit-learn's
-//! `n_restarts_optimizer`). Evaluations that fail (non-finite, or a covariance that stays
-//! indefinite after jitter) are counted and end that start at the best point it reached;
-//! the other starts continue.
+//! initial theta and seeded draws inside the bounds from a [`StartDistribution`]: log-uniform
+//! over the box (scikit-learn's `n_restarts_optimizer`) or, as the GP fits pass it, a normal
+//! per coordinate around a data-informed centre. Either a fixed number of restarts, or
+//! "auto": restarts until k starts agree on the best optimum (see [`same_optimum`]), at most
+//! a cap. Evaluations that fail (non-finite, or a covariance that stays indefinite after
+//! jitter) are counted and end that start at the best point it reached; the other starts
+//! continue. Distinct optima are grouped in the report ([`Optimum`]).
 
 use crate::error::{Error, Result};
 use argmin::core::{CostFunction, Executor, Gradient, State};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, StandardNormal};
 use std::cell::RefCell;
 
 /// Options of the multi-start L-BFGS maximisation of the log marginal likelihood (thesis §2.4.5).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-#[serde(rename_all = "camelCase")]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OptimizeOptions {
-    /// Extra starts after the initial point.
+    /// Extra starts after the initial point; with [`agree`](Self::agree) set, the most extra
+    /// starts ("auto" restarts stop earlier once enough starts agree).
     pub restarts: usize,
-    /// L-BFGS iterations per start.
+    /// `Some(k)`: "auto" restarts, which stop once k starts have reached the best optimum
+    /// (the initial point counts); `None`: exactly `restarts` extra starts.
+    pub agree: Option<usize>,
+    /// L-BFGS iterations per start (per active-set round).
     pub max_iter: u64,
-    /// Seed of the random restarts (drawn uniformly in the log-space bounds).
+    /// Likelihood evaluations per start at most; the start ends at its best point there.
+    pub max_evaluations: usize,
+    /// Seed of the random restarts: the same seed draws the same starts.
     pub seed: u64,
 }
 
+/// "auto" restarts: starts that must agree on the best optimum, by default.
+pub const DEFAULT_AGREE: usize = 2;
+/// "auto" restarts: the most extra starts, by default.
+pub const DEFAULT_MAX_RESTARTS: usize = 10;
+/// Likelihood evaluations per start at most, by default: far above the 10–40 a start
+/// usually takes, it only stops a start that keeps line-searching on a bad surface.
+pub const DEFAULT_MAX_EVALUATIONS: usize = 1000;
+
 impl Default for OptimizeOptions {
     fn default() -> Self {
-        OptimizeOptions { restarts: 2, max_iter: 200, seed: 0 }
+        OptimizeOptions {
+            restarts: 2,
+            agree: None,
+            max_iter: 200,
+            max_evaluations: DEFAULT_MAX_EVALUATIONS,
+            seed: 0,
+        }
     }
+}
+
+impl OptimizeOptions {
+    /// "auto" restarts: stop once `agree` starts reached the best optimum, or after
+    /// `max_restarts` extra starts.
+    pub fn auto(agree: usize, max_restarts: usize) -> Self {
+        OptimizeOptions { restarts: max_restarts, agree: Some(agree), ..Self::default() }
+    }
+}
+
+/// The JSON form of the spec (`crate::spec::optimize_options` reads it back):
+/// `{restarts: n, maxIter, maxEvaluations, seed}` or
+/// `{restarts: "auto", agree, maxRestarts, maxIter, maxEvaluations, seed}`.
+impl serde::Serialize for OptimizeOptions {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(None)?;
+        match self.agree {
+            None => m.serialize_entry("restarts", &self.restarts)?,
+            Some(k) => {
+                m.serialize_entry("restarts", "auto")?;
+                m.serialize_entry("agree", &k)?;
+                m.serialize_entry("maxRestarts", &self.restarts)?;
+            }
+        }
+        m.serialize_entry("maxIter", &self.max_iter)?;
+        m.serialize_entry("maxEvaluations", &self.max_evaluations)?;
+        m.serialize_entry("seed", &self.seed)?;
+        m.end()
+    }
+}
+
+/// Where one θ coordinate's restarts are drawn: a normal in log space with this centre and
+/// spread (standard deviation), truncated to the bounds.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StartPrior {
+    /// Centre, log space.
+    pub centre: f64,
+    /// Standard deviation, log space (> 0).
+    pub spread: f64,
+}
+
+/// The distribution restarts are drawn from. The optimiser knows nothing about what θ means:
+/// the caller (a GP fit, `crate::gp::informed_starts`) builds it from the hyperparameters and
+/// the data.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StartDistribution {
+    /// Uniform over each coordinate's log-space bounds (scikit-learn's restarts).
+    LogUniform,
+    /// One [`StartPrior`] per θ coordinate.
+    Normal(Vec<StartPrior>),
+}
+
+/// `count` seeded starts from `dist`, every one inside `bounds`: the same seed gives the same
+/// starts, and the first k of a longer draw are the k of a shorter one.
+pub fn draw_starts(
+    dist: &StartDistribution,
+    bounds: &[(f64, f64)],
+    seed: u64,
+    count: usize,
+) -> Vec<Vec<f64>> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    (0..count).map(|_| draw_one(dist, bounds, &mut rng)).collect()
+}
+
+fn draw_one(dist: &StartDistribution, bounds: &[(f64, f64)], rng: &mut impl Rng) -> Vec<f64> {
+    bounds
+        .iter()
+        .enumerate()
+        .map(|(i, &(lo, hi))| match dist {
+            StartDistribution::Normal(p) if i < p.len() && hi > lo => {
+                let StartPrior { centre, spread } = p[i];
+                let centre =
+                    if centre.is_finite() { centre.clamp(lo, hi) } else { 0.5 * (lo + hi) };
+                let spread = if spread.is_finite() && spread > 0.0 { spread } else { hi - lo };
+                // Truncation by rejection; a centre far outside a narrow box falls back to a
+                // uniform draw rather than piling starts on the bound.
+                for _ in 0..32 {
+                    let z: f64 = StandardNormal.sample(rng);
+                    let t = centre + spread * z;
+                    if (lo..=hi).contains(&t) {
+                        return t;
+                    }
+                }
+                lo + (hi - lo) * rng.random::<f64>()
+            }
+            _ => lo + (hi - lo) * rng.random::<f64>(),
+        })
+        .collect()
 }
 
 /// Reads a log marginal likelihood saved by serde_json, which writes −∞ (a start whose every
@@ -41,6 +153,13 @@ pub(crate) fn lml_or_null<'de, D: serde::Deserializer<'de>>(
 ) -> std::result::Result<f64, D::Error> {
     use serde::Deserialize;
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NEG_INFINITY))
+}
+
+/// [`lml_or_null`] for a value that is present: `null` reads back as `Some(−∞)`.
+fn some_lml_or_null<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<f64>, D::Error> {
+    lml_or_null(d).map(Some)
 }
 
 /// What one start did.
@@ -64,6 +183,28 @@ pub struct StartReport {
     pub termination: String,
 }
 
+/// One distinct optimum: the starts that ended there (see [`same_optimum`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Optimum {
+    /// θ of the best start in the group (log space).
+    pub theta: Vec<f64>,
+    /// Its log marginal likelihood.
+    pub value: f64,
+    /// Indices into [`OptimizeReport::starts`] of the starts that reached it, best first.
+    pub starts: Vec<usize>,
+    /// The log marginal likelihood at the log-space midpoint between this optimum and the
+    /// best one, evaluated for the runner-up when it is within [`MULTIMODAL_NATS`] of the
+    /// best: below both optima, the two are separate modes; level with them, a flat ridge.
+    /// `None` when not evaluated (absent); −∞ (saved as `null`) when the evaluation failed.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "some_lml_or_null"
+    )]
+    pub midpoint_value: Option<f64>,
+}
+
 /// The outcome of an optimisation: the best θ over all starts, and each start.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
@@ -75,6 +216,75 @@ pub struct OptimizeReport {
     pub value: f64,
     /// Every start, initial point first.
     pub starts: Vec<StartReport>,
+    /// The distinct optima the starts reached, best first (empty in reports saved before
+    /// optima were grouped).
+    #[serde(default)]
+    pub optima: Vec<Optimum>,
+    /// Why no further start was made (the restart count, or "auto" agreement or its cap).
+    #[serde(default)]
+    pub stop: String,
+}
+
+/// Two optima closer than this in log marginal likelihood (nats) make the fit report warn
+/// that the likelihood is multi-modal (when the midpoint between them is lower than both).
+pub const MULTIMODAL_NATS: f64 = 2.0;
+/// Relative LML tolerance of "the same optimum" (well above L-BFGS's ~2e-9 stop).
+pub const SAME_VALUE_RELATIVE: f64 = 1e-6;
+/// θ resolution of "the same optimum", as a fraction of each coordinate's log-bound width.
+pub const THETA_RESOLUTION: f64 = 1e-3;
+
+/// Per-coordinate θ resolution: [`THETA_RESOLUTION`] of each log-bound width.
+pub fn theta_resolution(bounds: &[(f64, f64)]) -> Vec<f64> {
+    bounds.iter().map(|(lo, hi)| THETA_RESOLUTION * (hi - lo).max(0.0)).collect()
+}
+
+/// Whether two end points are the same optimum: log marginal likelihoods within
+/// [`SAME_VALUE_RELATIVE`] (relative to max(|v|, 1)) and every θ coordinate within its
+/// [`theta_resolution`].
+pub fn same_optimum(a: (&[f64], f64), b: (&[f64], f64), resolution: &[f64]) -> bool {
+    let (ta, va) = a;
+    let (tb, vb) = b;
+    let scale = va.abs().max(vb.abs()).max(1.0);
+    (va - vb).abs() <= SAME_VALUE_RELATIVE * scale
+        && ta.iter().zip(tb).zip(resolution).all(|((x, y), r)| (x - y).abs() <= *r)
+}
+
+/// Group the starts' end points into distinct optima, best first. Each start joins the best
+/// group it is [`same_optimum`] with; failed starts (−∞) join none.
+pub fn group_optima(starts: &[StartReport], bounds: &[(f64, f64)]) -> Vec<Optimum> {
+    let resolution = theta_resolution(bounds);
+    let mut order: Vec<usize> =
+        (0..starts.len()).filter(|&i| starts[i].value.is_finite()).collect();
+    order.sort_by(|&a, &b| starts[b].value.total_cmp(&starts[a].value).then(a.cmp(&b)));
+    let mut groups: Vec<Optimum> = Vec::new();
+    for i in order {
+        let s = &starts[i];
+        match groups
+            .iter_mut()
+            .find(|g| same_optimum((&g.theta, g.value), (&s.theta, s.value), &resolution))
+        {
+            Some(g) => g.starts.push(i),
+            None => groups.push(Optimum {
+                theta: s.theta.clone(),
+                value: s.value,
+                starts: vec![i],
+                midpoint_value: None,
+            }),
+        }
+    }
+    groups
+}
+
+impl OptimizeReport {
+    /// The best two distinct optima when they are within [`MULTIMODAL_NATS`] of each other and
+    /// the log-space midpoint between them is lower than both (by more than the
+    /// same-optimum tolerance): separate modes, not one flat ridge.
+    pub fn competing_optima(&self) -> Option<(&Optimum, &Optimum)> {
+        let (a, b) = (self.optima.first()?, self.optima.get(1)?);
+        let mid = b.midpoint_value?;
+        let tol = SAME_VALUE_RELATIVE * a.value.abs().max(1.0);
+        (a.value - b.value <= MULTIMODAL_NATS && mid < b.value - tol).then_some((a, b))
+    }
 }
 
 /// Objective: value and gradient at theta, to be maximised.
@@ -114,6 +324,8 @@ struct Tracker {
     failures: RefCell<usize>,
     /// Free coordinates found pressing against a bound at a new best point (see `SATURATED`).
     saturated: RefCell<Vec<usize>>,
+    /// Evaluations allowed (0: no cap); the start ends at its best point when they run out.
+    max_evaluations: usize,
 }
 
 /// How many recent evaluations a start remembers.
@@ -125,6 +337,8 @@ const EVALUATION_CACHE: usize = 8;
 const SATURATED: f64 = 1e-2;
 /// A coordinate released from a bound restarts this fraction of its range inside.
 const RELEASE: f64 = 1e-2;
+/// Message of the error that ends a start whose evaluations ran out.
+const EVALUATION_CAP: &str = "the per-start evaluation cap was reached";
 /// Message of the error that ends a round at a saturated point.
 const SATURATION_STOP: &str = "a coordinate reached its bound";
 
@@ -179,6 +393,11 @@ impl Reparam<'_> {
             self.track.cache.borrow().iter().rev().find(|(t, _, _)| t.as_slice() == theta)
         {
             return Ok((*v, g.clone()));
+        }
+        if self.track.max_evaluations > 0
+            && *self.track.evaluations.borrow() >= self.track.max_evaluations
+        {
+            return Err(Error::Numerical { what: EVALUATION_CAP.into() });
         }
         *self.track.evaluations.borrow_mut() += 1;
         let result = (self.f)(theta).and_then(|(v, g)| {
@@ -258,30 +477,81 @@ impl Gradient for Reparam<'_> {
     }
 }
 
-/// Maximise `f` over the box `bounds` from `theta0` and `options.restarts` seeded random starts.
+/// Maximise `f` over the box `bounds` from `theta0` and log-uniform seeded restarts.
 pub fn maximize(
     f: &Objective<'_>,
     theta0: &[f64],
     bounds: &[(f64, f64)],
     options: &OptimizeOptions,
 ) -> Result<OptimizeReport> {
+    maximize_from(f, theta0, bounds, &StartDistribution::LogUniform, options)
+}
+
+/// Maximise `f` over the box `bounds` from `theta0` and seeded restarts drawn from `starts`:
+/// `options.restarts` of them, or with `options.agree = Some(k)` until k starts reached the
+/// best optimum (at most `options.restarts`). Distinct optima are grouped; when the best two
+/// are within [`MULTIMODAL_NATS`], `f` is evaluated once more at their log-space midpoint.
+pub fn maximize_from(
+    f: &Objective<'_>,
+    theta0: &[f64],
+    bounds: &[(f64, f64)],
+    starts: &StartDistribution,
+    options: &OptimizeOptions,
+) -> Result<OptimizeReport> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(options.seed);
-    let mut starts = vec![theta0.to_vec()];
-    for _ in 0..options.restarts {
-        starts.push(bounds.iter().map(|(lo, hi)| lo + (hi - lo) * rng.random::<f64>()).collect());
+    let cap = options.max_evaluations.max(1);
+    let mut reports = vec![run_start(f, theta0, bounds, options.max_iter, cap)];
+    let mut optima = group_optima(&reports, bounds);
+    let mut stop = format!("{} restarts", options.restarts);
+    for made in 0..options.restarts {
+        if let Some(k) = options.agree {
+            if optima.first().is_some_and(|o| o.starts.len() >= k.max(1)) {
+                stop = format!(
+                    "auto: the best optimum was reached by {k} starts after {made} restarts"
+                );
+                break;
+            }
+        }
+        let start = draw_one(starts, bounds, &mut rng);
+        reports.push(run_start(f, &start, bounds, options.max_iter, cap));
+        optima = group_optima(&reports, bounds);
     }
-    let mut reports = Vec::with_capacity(starts.len());
-    for start in starts {
-        reports.push(run_start(f, &start, bounds, options.max_iter));
+    if let Some(k) = options.agree {
+        let reached = optima.first().map_or(0, |o| o.starts.len());
+        if reached >= k.max(1) {
+            if !stop.starts_with("auto") {
+                stop = format!(
+                    "auto: the best optimum was reached by {k} starts after {} restarts",
+                    options.restarts
+                );
+            }
+        } else {
+            stop = format!(
+                "auto: cap of {} restarts; the best optimum was reached by {reached} of {} starts",
+                options.restarts,
+                reports.len()
+            );
+        }
     }
-    let best = reports
-        .iter()
-        .filter(|r| r.value.is_finite())
-        .max_by(|a, b| a.value.total_cmp(&b.value))
-        .ok_or_else(|| Error::Numerical {
-            what: format!("every optimiser start failed; first: {}", reports[0].termination),
-        })?;
-    Ok(OptimizeReport { theta: best.theta.clone(), value: best.value, starts: reports })
+    let best = optima.first().ok_or_else(|| Error::Numerical {
+        what: format!("every optimiser start failed; first: {}", reports[0].termination),
+    })?;
+    let (theta, value) = (best.theta.clone(), best.value);
+    if optima.len() >= 2 && optima[0].value - optima[1].value <= MULTIMODAL_NATS {
+        let mid: Vec<f64> = optima[0]
+            .theta
+            .iter()
+            .zip(&optima[1].theta)
+            .zip(bounds)
+            .map(|((a, b), (lo, hi))| (0.5 * (a + b)).clamp(*lo, *hi))
+            .collect();
+        let v = match f(&mid) {
+            Ok((v, _)) if v.is_finite() => v,
+            _ => f64::NEG_INFINITY,
+        };
+        optima[1].midpoint_value = Some(v);
+    }
+    Ok(OptimizeReport { theta, value, starts: reports, optima, stop })
 }
 
 /// One start: L-BFGS rounds over an active set. Coordinates at a bound whose gradient pushes
@@ -294,8 +564,9 @@ fn run_start(
     start: &[f64],
     bounds: &[(f64, f64)],
     max_iter: u64,
+    max_evaluations: usize,
 ) -> StartReport {
-    let track = Tracker::default();
+    let track = Tracker { max_evaluations, ..Tracker::default() };
     let n = start.len();
     let mut report = StartReport {
         start: start.to_vec(),
@@ -454,6 +725,9 @@ fn run_start(
     }
     report.evaluations = *track.evaluations.borrow();
     report.failed_evaluations = *track.failures.borrow();
+    if max_evaluations > 0 && report.evaluations >= max_evaluations {
+        termination = format!("evaluation cap ({max_evaluations}) reached");
+    }
     report.termination = termination;
     report
 }

@@ -512,6 +512,7 @@ impl RunFits<'_> {
                 restarts,
                 max_iter: self.effort.max_iter,
                 seed: mix(self.opt_seed ^ salt),
+                ..OptimizeOptions::default()
             }),
             jitter: JitterPolicy::default(),
             ..FitOptions::default()

@@ -70,34 +70,82 @@ pub fn points_from_json(v: &Value, field: &str) -> Result<Points> {
     }
 }
 
-/// `optimize: false | {restarts?, maxIter?, seed?}`; absent means the defaults.
+/// `optimize: false | {restarts?, maxIter?, maxEvaluations?, seed?}` with `restarts` a count
+/// or `"auto"` (then also `agree?` and `maxRestarts?`); absent means the defaults.
 pub fn optimize_options(v: Option<&Value>, field: &str) -> Result<Option<OptimizeOptions>> {
     let mut o = OptimizeOptions::default();
+    const KEYS: &str = "restarts, maxIter, maxEvaluations, seed, agree, maxRestarts";
     match v {
         None | Some(Value::Null) | Some(Value::Bool(true)) => Ok(Some(o)),
         Some(Value::Bool(false)) => Ok(None),
         Some(Value::Object(m)) => {
+            let auto = m.get("restarts").and_then(Value::as_str) == Some("auto");
+            let (mut agree, mut max_restarts) =
+                (crate::optimize::DEFAULT_AGREE, crate::optimize::DEFAULT_MAX_RESTARTS);
             for (k, val) in m {
                 let n = || {
                     val.as_u64().ok_or_else(|| {
                         Error::field(format!("{field}.{k}"), "a non-negative integer")
                     })
                 };
+                let positive = || {
+                    val.as_u64()
+                        .filter(|&v| v >= 1)
+                        .ok_or_else(|| Error::field(format!("{field}.{k}"), "a positive integer"))
+                };
+                let needs_auto = || {
+                    Error::field(
+                        format!("{field}.{k}"),
+                        "only with restarts: \"auto\" (a fixed restart count needs no stopping rule)",
+                    )
+                };
                 match k.as_str() {
-                    "restarts" => o.restarts = n()?.min(10_000) as usize,
+                    "restarts" if auto => {}
+                    "restarts" => {
+                        o.restarts = val
+                            .as_u64()
+                            .ok_or_else(|| {
+                                Error::field(
+                                    format!("{field}.restarts"),
+                                    "a non-negative integer or \"auto\"",
+                                )
+                            })?
+                            .min(10_000) as usize
+                    }
+                    "agree" if !auto => return Err(needs_auto()),
+                    "agree" => agree = positive()?.min(10_000) as usize,
+                    "maxRestarts" if !auto => return Err(needs_auto()),
+                    "maxRestarts" => max_restarts = n()?.min(10_000) as usize,
                     "maxIter" => o.max_iter = n()?,
+                    "maxEvaluations" => o.max_evaluations = positive()?.min(1 << 32) as usize,
                     "seed" => o.seed = n()?,
                     _ => {
                         return Err(Error::field(
                             format!("{field}.{}", crate::error::key(k)),
-                            "no such option; use restarts, maxIter, seed",
+                            format!("no such option; use {KEYS}"),
                         ))
                     }
                 }
             }
+            if auto {
+                if agree > max_restarts + 1 {
+                    return Err(Error::field(
+                        format!("{field}.agree"),
+                        format!(
+                            "at most maxRestarts + 1 = {} starts (got {agree})",
+                            max_restarts + 1
+                        ),
+                    ));
+                }
+                o.restarts = max_restarts;
+                o.agree = Some(agree);
+            }
             Ok(Some(o))
         }
-        Some(_) => Err(Error::field(field, "false or {restarts, maxIter, seed}")),
+        Some(_) => Err(Error::field(
+            field,
+            "false or {restarts: n | \"auto\", maxIter, maxEvaluations, seed, agree, maxRestarts}",
+        )),
     }
 }
 

@@ -36,7 +36,7 @@ use crate::gp::{
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
-use crate::optimize::{maximize, OptimizeReport};
+use crate::optimize::{maximize_from, OptimizeReport};
 use crate::points::Points;
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::DenseSolveCore;
@@ -354,7 +354,8 @@ impl FourierGp {
                 }
                 Ok(out)
             };
-            let report = maximize(&objective, &theta0, &bounds, opts)?;
+            let starts = crate::gp::informed_starts(kernel.as_ref(), !noise.fixed, &x, &r, &bounds);
+            let report = maximize_from(&objective, &theta0, &bounds, &starts, opts)?;
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
             noise = nz;

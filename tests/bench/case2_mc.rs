@@ -201,7 +201,12 @@ fn evals(opts: &McOptions) {
     for r in 0..5 {
         let d = simulate_case2(opts.case, opts.seed, r, opts.n1).unwrap();
         let o = |re| FitOptions {
-            optimize: Some(OptimizeOptions { restarts: re, max_iter: 200, seed: r }),
+            optimize: Some(OptimizeOptions {
+                restarts: re,
+                max_iter: 200,
+                seed: r,
+                ..OptimizeOptions::default()
+            }),
             ..FitOptions::default()
         };
         let s0 = Cascade::fit(

@@ -117,7 +117,12 @@ fn main() {
     println!("\nauto for a 1-D periodic kernel (lengthscale ≥ 0.5), hyperparameters selected (one start, ≤ 60 iterations): measured fit seconds");
     println!("     N   auto      dense s   fourier s   auto picked the faster?");
     let opt = FitOptions {
-        optimize: Some(OptimizeOptions { restarts: 0, max_iter: 60, seed: 0 }),
+        optimize: Some(OptimizeOptions {
+            restarts: 0,
+            max_iter: 60,
+            seed: 0,
+            ..OptimizeOptions::default()
+        }),
         ..FitOptions::default()
     };
     for n in [30, 100, 300, 1000] {

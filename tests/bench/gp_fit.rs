@@ -36,7 +36,12 @@ fn main() {
         let mut noise = Noise::gaussian(1e-2);
         noise.learned.as_mut().unwrap().bounds = (1e-5, 1e5);
         let options = FitOptions {
-            optimize: Some(OptimizeOptions { restarts: 2, max_iter: 200, seed: 0 }),
+            optimize: Some(OptimizeOptions {
+                restarts: 2,
+                max_iter: 200,
+                seed: 0,
+                ..OptimizeOptions::default()
+            }),
             ..FitOptions::default()
         };
         let t = Instant::now();

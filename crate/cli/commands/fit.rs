@@ -26,9 +26,10 @@ pub struct FitArgs {
     /// Noise spec (inline JSON or file); default a learned gaussian.
     #[arg(long)]
     pub noise: Option<String>,
-    /// Optimiser restarts after the initial point.
-    #[arg(long, default_value_t = 2)]
-    pub restarts: u64,
+    /// Optimiser restarts after the initial point: a number, or "auto" (restart until two
+    /// starts agree on the best optimum, at most 10 restarts).
+    #[arg(long, default_value = "2")]
+    pub restarts: String,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Keep the given hyperparameters.
@@ -59,11 +60,17 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
             )
         })?
         .to_vec();
+    let restarts = match a.restarts.as_str() {
+        "auto" => json!("auto"),
+        n => json!(n.parse::<u64>().map_err(|_| format!(
+            "--restarts: expected a non-negative integer or auto (got {n:?})"
+        ))?),
+    };
     let mut req = json!({
         "x": {"dims": x.dims(), "data": x.data()},
         "y": y,
         "kernel": json_arg(&a.kernel)?,
-        "optimize": if a.no_optimize { json!(false) } else { json!({"restarts": a.restarts, "seed": a.seed}) },
+        "optimize": if a.no_optimize { json!(false) } else { json!({"restarts": restarts, "seed": a.seed}) },
         "engine": a.engine,
     });
     if let Some(m) = &a.mean {
@@ -78,8 +85,11 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
     for w in &model.report().warnings {
         eprintln!("cascal: warning: {w}");
     }
+    let table = model.report().optimizer.as_ref().map_or(String::new(), |r| {
+        starts_table(r, &cascal::gp::theta_names(model.kernel(), model.noise()))
+    });
     Ok(format!(
-        "fit {} points × {} dims on the {} engine ({}): log marginal likelihood {:.6}, jitter {:.1e}, noise variance {:.3e} -> {}",
+        "{table}fit {} points × {} dims on the {} engine ({}): log marginal likelihood {:.6}, jitter {:.1e}, noise variance {:.3e} -> {}",
         x.len(),
         x.dims(),
         model.engine(),
@@ -89,6 +99,55 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
         model.noise().homoscedastic_variance(),
         a.out.display()
     ))
+}
+
+/// The optimiser's starts (LML, evaluations, stop reason, θ in natural units) and the
+/// distinct optima they reached, as plain-text tables ending in a newline.
+pub fn starts_table(r: &cascal::optimize::OptimizeReport, names: &[String]) -> String {
+    use std::fmt::Write;
+    let theta = |t: &[f64]| -> String {
+        t.iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let name = names.get(i).map_or(format!("theta[{i}]"), |n| n.clone());
+                format!("{name}={:.4e}", v.exp())
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let optimum_of = |i: usize| r.optima.iter().position(|o| o.starts.contains(&i));
+    let mut out = String::new();
+    let _ = writeln!(out, "optimizer starts ({}):", r.stop);
+    let _ = writeln!(
+        out,
+        "{:>5} {:>16} {:>7} {:>5} {:>7}  stop reason; theta",
+        "start", "LML", "optimum", "evals", "failed"
+    );
+    for (i, s) in r.starts.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "{i:>5} {:>16.6} {:>7} {:>5} {:>7}  {}; {}",
+            s.value,
+            optimum_of(i).map_or("-".into(), |o| (o + 1).to_string()),
+            s.evaluations,
+            s.failed_evaluations,
+            s.termination.trim_start_matches("; "),
+            theta(&s.theta)
+        );
+    }
+    let _ = writeln!(out, "distinct optima:");
+    for (k, o) in r.optima.iter().enumerate() {
+        let starts: Vec<String> = o.starts.iter().map(|s| s.to_string()).collect();
+        let _ = writeln!(
+            out,
+            "{:>5} {:>16.6} starts {}; {}",
+            k + 1,
+            o.value,
+            starts.join(","),
+            theta(&o.theta)
+        );
+    }
+    out
 }
 
 #[derive(Args)]
