@@ -57,6 +57,8 @@ function stageResult(stage, app) {
     </table>
     <h3>Fitted hyperparameters</h3>
     <table class="params fitted"><thead><tr><th>path</th><th>value</th><th>bounds</th><th></th></tr></thead><tbody data-k="hyper"><tr><td colspan="4" class="muted">…</td></tr></tbody></table>
+    ${fit.report?.optimizer?.starts?.length ? `<details data-k="starts-box"><summary>Optimiser starts and optima${fit.report.optimizer.stop ? ` <span class="muted small">(${esc(fit.report.optimizer.stop)})</span>` : ''}</summary>
+    <table class="params starts"><thead><tr><th>start</th><th>log marginal likelihood</th><th>optimum</th><th>evaluations</th><th>stop reason</th><th>θ (natural units)</th></tr></thead><tbody data-k="starts"><tr><td colspan="6" class="muted">…</td></tr></tbody></table></details>` : ''}
     <div data-k="warnings">${(fit.report?.warnings || []).map((w) => `<div class="warn small">⚠ ${esc(typeof w === 'string' ? w : JSON.stringify(w))}</div>`).join('')}</div>
     <details><summary>Request (replay with fitGp in Node)</summary><pre data-k="request"></pre></details>`
     : '<p class="muted">Not fitted yet.</p>'}`;
@@ -72,9 +74,23 @@ function stageResult(stage, app) {
         const atBound = !h.fixed && (Math.abs(Math.log(h.value / h.bounds[0])) < 1e-3 || Math.abs(Math.log(h.value / h.bounds[1])) < 1e-3);
         return `<tr><td>${esc(h.path)}</td><td data-raw="${h.value}" data-path="${esc(h.path)}">${num(h.value, 6)}</td><td>[${num(h.bounds[0])}, ${num(h.bounds[1])}]</td><td>${h.fixed ? 'fixed' : atBound ? '<span class="warn">at bound</span>' : ''}</td></tr>`;
       }).join('');
+      const starts = card.querySelector('[data-k="starts"]');
+      if (starts) starts.innerHTML = startsRows(fit.report.optimizer, info.hyperparameters.filter((h) => !h.fixed).map((h) => `kernel.${h.path}`));
     }).catch((e) => { card.querySelector('[data-k="hyper"]').innerHTML = `<tr><td colspan="4" class="error">${esc(e.message)}</td></tr>`; });
   }
   return card;
+}
+
+// One row per optimiser start: its log marginal likelihood, the distinct optimum it reached
+// (numbered best first), evaluations, why it stopped and where it ended. θ is log space; the
+// names are the free kernel hyperparameters in order, then the learned noise variance.
+function startsRows(opt, names) {
+  const optimumOf = (i) => (opt.optima || []).findIndex((o) => o.starts.includes(i));
+  const theta = (t) => t.map((v, i) => `${esc(names[i] ?? (i === names.length ? 'noise.variance' : `theta[${i}]`))} = ${num(Math.exp(v), 4)}`).join('<br>');
+  return opt.starts.map((s, i) => {
+    const o = optimumOf(i);
+    return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td></tr>`;
+  }).join('');
 }
 
 // The cascade in the Model view's propagation mode beside Alternative 1 (propagation "none")
