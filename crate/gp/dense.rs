@@ -333,12 +333,13 @@ pub(crate) fn optimizer_warnings(
             differ.join(", ")
         };
         out.push(format!(
-            "the likelihood is multi-modal: the best optimum (LML {:.4}, {} of {} starts) and another (LML {:.4}, {} starts) are {:.2} nats apart, with a dip to {:.4} between them; they differ in {differ}",
+            "the likelihood is multi-modal: the best optimum (LML {:.4}, {} of {} starts) and another (LML {:.4}, {} start{}) are {:.2} nats apart, with a dip to {:.4} between them; they differ in {differ}",
             a.value,
             a.starts.len(),
             report.starts.len(),
             b.value,
             b.starts.len(),
+            if b.starts.len() == 1 { "" } else { "s" },
             a.value - b.value,
             b.midpoint_value.unwrap_or(f64::NEG_INFINITY),
         ));
