@@ -4,7 +4,7 @@
 /** A model or cascade to report on: a fitted instance, or its saved file (JSON text or the toJSON object). name: the title of its section (e.g. its file name). */
 export interface ReportSubject { name: string; source: GpModel | Cascade | string | GpModelFile | CascadeFile }
 /** A measurement file: its name, its text as read (hashed byte for byte) and the units its angle columns were recorded in. */
-export interface ReportFile { name: string; text: string; units?: Record<string, AngleUnit> }
+export interface ReportFile { name: string; text: string; units?: Record<string, "rad" | "mrad" | "urad" | "deg" | "arcsec"> }
 /** A held-out check measured by the caller. */
 export interface ReportValidation { label: string; points: number; rms: number; coverage99?: number; subject?: string }
 export interface CalibrationReportRequest { subjects: ReportSubject[]; files?: ReportFile[]; title?: string; date?: string; correction?: ExportCorrectionOptions; budget?: BudgetSpec; validation?: ReportValidation[] }
@@ -61,7 +61,7 @@ export type NoiseSpec =
 | { type: "fixed"; variances: number[] | Float64Array; variance?: number; fixed?: boolean; bounds?: [number, number] }
 | { type: "full"; covariance: number[] | number[][] | Float64Array; variance?: number; fixed?: boolean; bounds?: [number, number] }
 | { type: "none" };
-export interface OptimizeOptions { restarts?: number; maxIter?: number; seed?: number }
+export interface OptimizeOptions { restarts?: number | "auto"; agree?: number; maxRestarts?: number; maxIter?: number; maxEvaluations?: number; seed?: number }
 export interface JitterPolicy { initialRelative: number; growth: number; maxRelative: number }
 export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions }
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
