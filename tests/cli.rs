@@ -424,3 +424,66 @@ fn markdown_shell_blocks_and_their_rewrites() {
     assert_eq!(slurm_array("#SBATCH --time=1:00\n#SBATCH --array 1-100"), Some((1, 100)));
     assert_eq!(slurm_array("echo --array=1-2"), None);
 }
+
+#[test]
+fn fit_saves_the_model_at_the_optimum_asked_for() {
+    // se + se on a slow drift plus a fast ripple: two optima (the terms swap roles)
+    let dir = std::env::temp_dir().join(format!("cascal-cli-optimum-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let n = 80;
+    write_csv(
+        &dir.join("two_scale.csv"),
+        "x,y",
+        (0..n).map(|k| {
+            let t = k as f64 / (n - 1) as f64;
+            let tau = std::f64::consts::TAU;
+            let y = (tau * 0.7 * t).sin()
+                + 0.3 * (tau * 9.0 * t).sin()
+                + 0.01 * (1234.567 * k as f64).sin();
+            vec![t, y]
+        }),
+    );
+    let kernel = r#"{"type": "sum", "terms": [{"type": "se", "variance": 1.0, "lengthscale": 0.3},
+        {"type": "se", "variance": 0.1, "lengthscale": 0.03}]}"#;
+    let noise = r#"{"type": "gaussian", "variance": 1e-4}"#;
+    let bin = env!("CARGO_BIN_EXE_cascal");
+    let fit = |extra: &[&str], out: &str| {
+        let csv = dir.join("two_scale.csv");
+        let out = dir.join(out);
+        let mut args = vec!["fit", csv.to_str().unwrap(), "--x", "x", "--y", "y"];
+        args.extend(["--kernel", kernel, "--noise", noise, "--restarts", "8", "--seed", "1"]);
+        args.extend(extra);
+        args.extend(["-o", out.to_str().unwrap()]);
+        let o = Command::new(bin).args(&args).output().unwrap();
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (ok, stdout, stderr) = fit(&[], "best.json");
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(stdout.contains("distinct optima:"), "{stdout}");
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("best.json")).unwrap()).unwrap();
+    let optima = best["fit"]["optimizer"]["optima"].as_array().unwrap();
+    assert!(optima.len() >= 2, "{optima:?}");
+    let (ok, stdout, stderr) = fit(&["--optimum", "2"], "second.json");
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(stdout.contains("at optimum 2, log marginal likelihood"), "{stdout}");
+    assert!(stderr.contains("not its best"), "{stderr}");
+    let second = cascal::gp::GpModel::from_json(
+        &serde_json::from_str(&std::fs::read_to_string(dir.join("second.json")).unwrap()).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(second.report().optimum, 1);
+    let value = optima[1]["value"].as_f64().unwrap();
+    assert!((second.log_marginal_likelihood() - value).abs() < 1e-8 * value.abs());
+    let (ok, _, stderr) = fit(&["--optimum", "99"], "none.json");
+    assert!(
+        !ok && stderr.contains("--optimum 99") && stderr.contains("distinct optima"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = fit(&["--optimum", "0"], "none.json");
+    assert!(!ok && stderr.contains("--optimum"), "{stderr}");
+}

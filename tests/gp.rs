@@ -188,7 +188,12 @@ fn lml_gradient_with_every_likelihood() {
         }
     }
     let per_point: Vec<f64> = (0..n).map(|i| 1e-3 * (1.0 + i as f64 / n as f64)).collect();
-    let learned = Some(LearnedNoise { variance: 1e-3, bounds: (1e-12, 1.0), fixed: false });
+    let learned = Some(LearnedNoise {
+        variance: 1e-3,
+        bounds: (1e-12, 1.0),
+        fixed: false,
+        unset_bounds: false,
+    });
     let noises = [
         Noise::gaussian(1e-3),
         Noise { fixed: FixedNoise::PerPoint(per_point), learned: None },
@@ -430,4 +435,71 @@ fn platform_clock_advances_over_a_busy_loop() {
     assert!(t0.is_finite() && t0 >= 0.0, "now() = {t0}");
     // seconds, not milliseconds: the loop takes well under a minute anywhere
     assert!(t1 > t0 && t1 - t0 < 60.0, "now() before {t0}, after {t1}");
+}
+
+/// A bench error curve in radians (variance ~1e-10 rad²) over one turn, as in the README.
+fn radian_errors(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let x: Vec<f64> = (0..n).map(|k| TAU * k as f64 / n as f64).collect();
+    let y = x
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            t + 2e-5 * t.sin() + 8e-6 * (2.0 * t + 1.0).sin() + 1e-7 * (97.1 * k as f64).sin()
+        })
+        .collect();
+    (x, y)
+}
+
+#[test]
+fn unset_bounds_scale_with_the_data() {
+    // σ² = 1e-6 lies outside scikit-learn's [1e-5, 1e5]; with no bounds given the fit widens
+    // the box to the data (the residual variance ~2.5e-10 rad²) instead of rejecting it
+    let (x, y) = radian_errors(40);
+    let fit = |kernel: serde_json::Value, noise: serde_json::Value| {
+        FitRequest::from_json(&json!({
+            "x": x, "y": y, "kernel": kernel, "noise": noise,
+            "mean": {"type": "input", "dim": 0},
+            "optimize": {"restarts": 2, "seed": 0},
+        }))
+        .and_then(FitRequest::fit)
+    };
+    let unset = fit(
+        json!({"type": "periodic", "period": TAU, "fixed": ["period"], "variance": 1e-6, "lengthscale": 1}),
+        json!({"type": "gaussian", "variance": 1e-8}),
+    )
+    .unwrap();
+    let spec = unset.kernel().to_spec();
+    let variance = spec["variance"].as_f64().unwrap();
+    assert!(variance < 1e-5 && variance > 1e-12, "σ² = {variance:e}");
+    assert!(
+        !unset.report().warnings.iter().any(|w| w.contains("bound")),
+        "{:?}",
+        unset.report().warnings
+    );
+    // the widened bounds are in the fitted spec: 1e-5 × var(r) below, scikit-learn's 1e5 above
+    let r: Vec<f64> = x.iter().zip(&y).map(|(a, b)| b - a).collect();
+    let mean = r.iter().sum::<f64>() / r.len() as f64;
+    let var = r.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / r.len() as f64;
+    let b = &spec["bounds"]["variance"];
+    assert!((b[0].as_f64().unwrap() / (1e-5 * var) - 1.0).abs() < 1e-9, "{b}");
+    assert_eq!(b[1].as_f64().unwrap(), 1e5);
+    let nb = &unset.noise().to_spec()["bounds"];
+    assert!((nb[0].as_f64().unwrap() / (1e-12 * var) - 1.0).abs() < 1e-9, "{nb}");
+    // the same optimum as with those bounds written out
+    let given = fit(
+        json!({"type": "periodic", "period": TAU, "fixed": ["period"], "variance": 1e-6, "lengthscale": 1,
+               "bounds": {"variance": [1e-5 * var, 1e5]}}),
+        json!({"type": "gaussian", "variance": 1e-8, "bounds": [1e-12 * var, 1e2]}),
+    )
+    .unwrap();
+    let (a, b) = (unset.log_marginal_likelihood(), given.log_marginal_likelihood());
+    assert!((a - b).abs() < 1e-8 * a.abs(), "{a} vs {b}");
+    // set bounds are kept as given, and a value outside them is still an error
+    let err = fit(
+        json!({"type": "periodic", "period": TAU, "fixed": ["period"], "variance": 1e-6, "bounds": {"variance": [1e-5, 1.0]}}),
+        json!({"type": "gaussian"}),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("variance") && err.contains("bounds"), "{err}");
 }

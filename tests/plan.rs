@@ -364,7 +364,12 @@ fn case3_model(x: Vec<f64>) -> GpModel {
     let y = vec![0.0; x.len()];
     let noise = Noise {
         fixed: FixedNoise::None,
-        learned: Some(LearnedNoise { variance: SN2, bounds: (1e-12, 1.0), fixed: true }),
+        learned: Some(LearnedNoise {
+            variance: SN2,
+            bounds: (1e-12, 1.0),
+            fixed: true,
+            unset_bounds: false,
+        }),
     };
     GpModel::fit(
         Points::from_column(x, "x").unwrap(),

@@ -252,3 +252,76 @@ fn informed_starts_reach_the_best_optimum_more_often_than_log_uniform_ones() {
         maximize_from(&f, &theta0, &bounds, &StartDistribution::LogUniform, &o).unwrap()
     );
 }
+
+#[test]
+fn a_model_moves_to_another_optimum_without_refitting() {
+    let (x, y) = two_scale_data(80);
+    let kernel = parse_kernel(&json!({"type": "sum", "terms": [
+        {"type": "se", "variance": 1.0, "lengthscale": 0.3},
+        {"type": "se", "variance": 0.1, "lengthscale": 0.03}]}))
+    .unwrap();
+    let x = Points::from_column(x, "x").unwrap();
+    let options = FitOptions {
+        optimize: Some(OptimizeOptions { restarts: 8, seed: 1, ..OptimizeOptions::default() }),
+        ..FitOptions::default()
+    };
+    let m = GpModel::fit(x.clone(), y.clone(), kernel, Mean::Zero, Noise::gaussian(1e-4), &options)
+        .unwrap();
+    let r = m.report().optimizer.clone().unwrap();
+    assert!(r.optima.len() >= 2, "{:?}", r.optima);
+    assert_eq!(m.report().optimum, 0);
+    let xq = Points::from_column((0..7).map(|k| k as f64 / 6.0 + 0.01).collect(), "xq").unwrap();
+
+    // optimum 0 is the fitted model itself
+    let same = m.at_optimum(0).unwrap();
+    let (p, q) = (m.predict(&xq, false).unwrap(), same.predict(&xq, false).unwrap());
+    for i in 0..p.mean.len() {
+        assert!((p.mean[i] - q.mean[i]).abs() <= 1e-12 * (1.0 + p.mean[i].abs()));
+        assert!((p.variance[i] - q.variance[i]).abs() <= 1e-10 * p.variance[i]);
+    }
+
+    // optimum 1: its θ and log marginal likelihood, and the same posterior as conditioning
+    // the spec at that θ directly
+    let other = m.at_optimum(1).unwrap();
+    assert_eq!(other.report().optimum, 1);
+    assert_eq!(other.report().optimizer.as_ref().unwrap().optima, r.optima);
+    let o = &r.optima[1];
+    for (a, b) in other.theta().iter().zip(&o.theta) {
+        assert!((a - b).abs() < 1e-12, "{:?} vs {:?}", other.theta(), o.theta);
+    }
+    assert!(
+        (other.log_marginal_likelihood() - o.value).abs() < 1e-8 * o.value.abs().max(1.0),
+        "{} vs {}",
+        other.log_marginal_likelihood(),
+        o.value
+    );
+    assert!(other.report().warnings.iter().any(|w| w.contains("not its best")));
+    let direct = GpModel::fit(
+        x,
+        y,
+        other.kernel().clone_box(),
+        Mean::Zero,
+        other.noise().clone(),
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap();
+    let (p, q) = (direct.predict(&xq, false).unwrap(), other.predict(&xq, false).unwrap());
+    for i in 0..p.mean.len() {
+        assert!((p.mean[i] - q.mean[i]).abs() <= 1e-12 * (1.0 + p.mean[i].abs()));
+    }
+    // the choice survives the model file; a bad index names the field
+    let back = GpModel::from_json(&other.to_json()).unwrap();
+    assert_eq!(back.report().optimum, 1);
+    let err = m.at_optimum(r.optima.len()).unwrap_err().to_string();
+    assert!(err.contains("optimum") && err.contains("distinct optima"), "{err}");
+    let kept = GpModel::fit(
+        Points::from_column(vec![0.0, 1.0, 2.0], "x").unwrap(),
+        vec![0.0, 1.0, 0.0],
+        parse_kernel(&json!({"type": "se"})).unwrap(),
+        Mean::Zero,
+        Noise::gaussian(1e-4),
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap();
+    assert!(kept.at_optimum(0).unwrap_err().to_string().contains("optimised"));
+}

@@ -583,7 +583,12 @@ fn se_model(x: Vec<f64>, sf2: f64, l: f64, sn2: f64) -> GpModel {
     let kernel = parse_kernel(&json!({"type": "se", "variance": sf2, "lengthscale": l})).unwrap();
     let noise = Noise {
         fixed: FixedNoise::None,
-        learned: Some(LearnedNoise { variance: sn2, bounds: (1e-12, 1.0), fixed: true }),
+        learned: Some(LearnedNoise {
+            variance: sn2,
+            bounds: (1e-12, 1.0),
+            fixed: true,
+            unset_bounds: false,
+        }),
     };
     GpModel::fit(
         Points::from_column(x, "x").unwrap(),

@@ -54,7 +54,7 @@ fn data(n: usize, seed: u64) -> (Points, Vec<f64>) {
 }
 
 fn noise(v: f64) -> LearnedNoise {
-    LearnedNoise { variance: v, bounds: DEFAULT_NOISE_BOUNDS, fixed: false }
+    LearnedNoise { variance: v, bounds: DEFAULT_NOISE_BOUNDS, fixed: false, unset_bounds: false }
 }
 
 fn no_opt() -> FitOptions {

@@ -61,6 +61,8 @@ impl DenseGp {
         let mut optimizer = None;
         let n_theta = kernel.n_theta() + noise.n_theta();
         if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
+            let scales = super::DataScales::of(&x, &residual);
+            super::widen_unset_bounds(kernel.as_mut(), noise.learned.as_mut(), &scales);
             let mut bounds = kernel.bounds_vec();
             noise.bounds(&mut bounds);
             let theta0 = theta_of(kernel.as_ref(), &noise);

@@ -1,6 +1,7 @@
 //! Gaussian-process regression (thesis eq. 2.26, 2.37): one model type ([`GpModel`]) on
 //! interchangeable engines ([`Engine`]: dense, Fourier), one likelihood type ([`Noise`]).
 
+mod bounds;
 mod dense;
 mod evidence;
 mod mean;
@@ -8,6 +9,7 @@ mod model;
 mod noise;
 mod starts;
 
+pub use bounds::{data_scaled_bounds, widen_unset_bounds};
 pub(crate) use dense::{optimizer_warnings, validate};
 pub use dense::{theta_names, DenseGp};
 pub use evidence::{lml_gradient, posterior, posterior_with_gradient, Posterior};

@@ -14,7 +14,7 @@
 //!   one the cost model ([`CostModel`]) expects to be cheapest for this N; the report says
 //!   which ran and why.
 
-use super::dense::DenseGp;
+use super::dense::{optimizer_warnings, DenseGp};
 use super::mean::Mean;
 use super::noise::{FixedNoise, LearnedNoise, Noise};
 use crate::error::{Error, Result};
@@ -220,6 +220,9 @@ pub struct FitReport {
     pub optimizer: Option<OptimizeReport>,
     /// Anything the user should know about the fit (bounds hit, jitter, failed starts).
     pub warnings: Vec<String>,
+    /// Which of the optimiser's distinct optima (`optimizer.optima`, best first) the model's
+    /// hyperparameters are: 0 for a fit, k after [`GpModel::at_optimum`]`(k)`.
+    pub optimum: usize,
 }
 
 /// The predictive distribution at M query points (thesis eq. 2.26).
@@ -652,6 +655,64 @@ impl GpModel {
         b
     }
 
+    /// The same model at another of its fit's distinct optima: `index` into the optimiser
+    /// report's `optima` (best first; 0 gives the fitted hyperparameters back). The data,
+    /// mean, likelihood, engine and options stay; the kernel and noise take that optimum's θ
+    /// and the GP is conditioned on them without optimising. The report keeps every start
+    /// and optimum, says which one the model is at (`optimum`) and warns when it is not the
+    /// best.
+    pub fn at_optimum(&self, index: usize) -> Result<GpModel> {
+        let opt = self.report.optimizer.as_ref().ok_or_else(|| {
+            Error::field(
+                "optimum",
+                "a model whose hyperparameters were optimised (this one's were kept)",
+            )
+        })?;
+        let Some(optimum) = opt.optima.get(index) else {
+            return Err(Error::field(
+                "optimum",
+                format!(
+                    "an index into the fit's {} distinct optima (0 = the best), got {index}",
+                    opt.optima.len()
+                ),
+            ));
+        };
+        let mut kernel = self.kernel().clone_box();
+        let mut noise = self.noise().clone();
+        if optimum.theta.len() != kernel.n_theta() + noise.n_theta() {
+            return Err(Error::field("optimum", "an optimum of this model's free hyperparameters"));
+        }
+        let used = kernel.set_theta(&optimum.theta);
+        noise.set_theta(&optimum.theta[used..]);
+        let engine = match &self.fitted {
+            Fitted::Dense(_) => Engine::Dense,
+            Fitted::Fourier(..) => Engine::Fourier,
+        };
+        let options = FitOptions { optimize: None, engine, ..self.options.clone() };
+        let x = self.train_x().clone();
+        let y = self.train_y().to_vec();
+        let mut m = GpModel::fit(x, y, kernel, self.mean(), noise, &options)?;
+        m.options = self.options.clone();
+        m.report.engine = self.report.engine.clone();
+        m.report.optimizer = Some(opt.clone());
+        m.report.optimum = index;
+        let mut warnings = Vec::new();
+        if index > 0 {
+            warnings.push(format!(
+                "the hyperparameters are the fit's optimum {} (log marginal likelihood {:.6}), not its best ({:.6})",
+                index + 1,
+                optimum.value,
+                opt.optima[0].value
+            ));
+        }
+        // bounds hit at this optimum's θ, failed evaluations, competing optima; then jitter
+        let at_this = OptimizeReport { theta: optimum.theta.clone(), ..opt.clone() };
+        warnings.extend(optimizer_warnings(&at_this, m.kernel(), m.noise(), &m.bounds()));
+        warnings.extend(m.report.warnings.iter().cloned());
+        m.report.warnings = warnings;
+        Ok(m)
+    }
+
     /// Log marginal likelihood and its gradient at another theta, on this model's data.
     pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
         match &self.fitted {
@@ -858,6 +919,7 @@ impl GpModel {
             }
             model.report.optimizer = saved.optimizer;
             model.report.warnings = saved.warnings;
+            model.report.optimum = saved.optimum;
         }
         if version == Some(1) {
             // Read as before, but the caller should know the file is of an older format.

@@ -19,6 +19,9 @@ pub struct LearnedNoise {
     pub bounds: (f64, f64),
     /// Kept at `variance` by the optimiser.
     pub fixed: bool,
+    /// The spec gave no bounds: `bounds` is [`DEFAULT_NOISE_BOUNDS`] until a fit widens it to
+    /// the data's scales, and the variance need not lie inside it yet.
+    pub unset_bounds: bool,
 }
 
 /// The fixed (given, not learned) part of the likelihood covariance Σ (thesis eq. 2.30, 2.33).
@@ -61,7 +64,12 @@ impl Noise {
     pub fn gaussian(variance: f64) -> Self {
         Noise {
             fixed: FixedNoise::None,
-            learned: Some(LearnedNoise { variance, bounds: DEFAULT_NOISE_BOUNDS, fixed: false }),
+            learned: Some(LearnedNoise {
+                variance,
+                bounds: DEFAULT_NOISE_BOUNDS,
+                fixed: false,
+                unset_bounds: true,
+            }),
         }
     }
 
@@ -253,7 +261,9 @@ impl Noise {
         if let Some(l) = &self.learned {
             m.insert("variance".into(), Value::from(l.variance));
             m.insert("fixed".into(), Value::from(l.fixed));
-            m.insert("bounds".into(), json!([l.bounds.0, l.bounds.1]));
+            if !l.unset_bounds {
+                m.insert("bounds".into(), json!([l.bounds.0, l.bounds.1]));
+            }
         }
         Value::Object(m)
     }
@@ -271,6 +281,7 @@ fn learned_from(obj: &Map<String, Value>, default_present: bool) -> Result<Learn
         None => false,
         Some(v) => v.as_bool().ok_or_else(|| Error::field("noise.fixed", "true or false"))?,
     };
+    let unset_bounds = obj.get("bounds").is_none();
     let bounds = match obj.get("bounds") {
         None => DEFAULT_NOISE_BOUNDS,
         Some(Value::Array(b)) if b.len() == 2 => {
@@ -290,7 +301,7 @@ fn learned_from(obj: &Map<String, Value>, default_present: bool) -> Result<Learn
             return Err(Error::field("noise.bounds", "[lo, hi] with 0 < lo <= hi, both finite"))
         }
     };
-    if !fixed && (variance < bounds.0 || variance > bounds.1) {
+    if !fixed && !unset_bounds && (variance < bounds.0 || variance > bounds.1) {
         return Err(Error::field(
             "noise.variance",
             format!(
@@ -299,7 +310,7 @@ fn learned_from(obj: &Map<String, Value>, default_present: bool) -> Result<Learn
             ),
         ));
     }
-    Ok(LearnedNoise { variance, bounds, fixed })
+    Ok(LearnedNoise { variance, bounds, fixed, unset_bounds })
 }
 
 fn non_negative_list(v: Option<&Value>, field: &str) -> Result<Vec<f64>> {

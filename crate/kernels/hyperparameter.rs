@@ -1,7 +1,9 @@
 //! A kernel hyperparameter (part of Θ in thesis eq. 2.37): its natural-unit value(s), bounds and fixed flag, with the
 //! log-space view the optimiser works in (scikit-learn's `Hyperparameter` / `theta`).
 
-/// Default bounds, as scikit-learn's kernels use.
+/// Default bounds, as scikit-learn's kernels use. A fit widens the bounds a spec leaves unset
+/// to the data's scales first (`crate::gp::widen_unset_bounds`), so these hold only for
+/// kernels that are never fitted.
 pub const DEFAULT_BOUNDS: (f64, f64) = (1e-5, 1e5);
 
 /// One named hyperparameter of a leaf kernel: its value(s), bounds and whether it is fixed.
@@ -18,6 +20,9 @@ pub struct Hyperparameter {
     pub bounds: (f64, f64),
     /// Kept at its value by the optimiser (the spec's `fixed` list).
     pub fixed: bool,
+    /// The spec gave no bounds: `bounds` is [`DEFAULT_BOUNDS`] until a fit widens it to the
+    /// data's scales, and the value need not lie inside it yet.
+    pub unset_bounds: bool,
 }
 
 impl Hyperparameter {
@@ -29,6 +34,7 @@ impl Hyperparameter {
             per_dim: false,
             bounds: DEFAULT_BOUNDS,
             fixed: false,
+            unset_bounds: true,
         }
     }
 

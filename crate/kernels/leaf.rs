@@ -6,6 +6,17 @@ use super::hyperparameter::{Hyperparameter, HyperparameterInfo, DEFAULT_BOUNDS};
 use crate::error::{Error, Result};
 use serde_json::{Map, Value};
 
+/// A hyperparameter whose spec gave no bounds, as a fit asks for data-scaled ones.
+#[derive(Clone, Copy, Debug)]
+pub struct UnsetBounds<'a> {
+    /// The leaf's `type` (`se`, `periodic`, …).
+    pub kind: &'static str,
+    /// The parameter (`variance`, `lengthscale`, `period`, `alpha` or `value`).
+    pub name: &'static str,
+    /// The leaf's active input dimensions (`None`: all).
+    pub dims: Option<&'a [usize]>,
+}
+
 /// Active dimensions and hyperparameters of one leaf kernel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LeafCore {
@@ -99,6 +110,21 @@ impl LeafCore {
         used
     }
 
+    /// Replace every unset bound by `widen(name, dims)`, stretched to hold the parameter's
+    /// values; the bounds are then set (and written to the spec).
+    pub fn widen_unset_bounds(
+        &mut self,
+        widen: &mut dyn FnMut(UnsetBounds) -> (f64, f64),
+        kind: &'static str,
+    ) {
+        for p in self.params.iter_mut().filter(|p| p.unset_bounds) {
+            let (lo, hi) = widen(UnsetBounds { kind, name: p.name, dims: self.dims.as_deref() });
+            let (vlo, vhi) = p.values.iter().fold((lo, hi), |(a, b), &v| (a.min(v), b.max(v)));
+            p.bounds = (vlo, vhi);
+            p.unset_bounds = false;
+        }
+    }
+
     /// Number of free values (the length of this leaf's θ).
     pub fn n_theta(&self) -> usize {
         self.params.iter().map(|p| p.n_free()).sum()
@@ -153,7 +179,7 @@ impl LeafCore {
             let v =
                 if p.per_dim { Value::from(p.values.clone()) } else { Value::from(p.values[0]) };
             m.insert(p.name.into(), v);
-            if p.bounds != DEFAULT_BOUNDS {
+            if !p.unset_bounds {
                 bounds.insert(p.name.into(), Value::from(vec![p.bounds.0, p.bounds.1]));
             }
             if p.fixed {
@@ -286,6 +312,7 @@ impl LeafCore {
                     (vec![x], false)
                 }
             };
+            let unset_bounds = bounds_spec.get(name).is_none();
             let bounds = match bounds_spec.get(name) {
                 None => DEFAULT_BOUNDS,
                 Some(Value::Array(b)) if b.len() == 2 => {
@@ -309,7 +336,8 @@ impl LeafCore {
                 }
             };
             let fixed = fixed_names.iter().any(|f| f == name);
-            if !fixed {
+            // unset bounds are widened to hold the value when a fit sets them from the data
+            if !fixed && !unset_bounds {
                 for (k, v) in values.iter().enumerate() {
                     if *v < bounds.0 || *v > bounds.1 {
                         let field = if per_dim { format!("{name}[{k}]") } else { name.to_string() };
@@ -317,7 +345,7 @@ impl LeafCore {
                     }
                 }
             }
-            params.push(Hyperparameter { name, values, per_dim, bounds, fixed });
+            params.push(Hyperparameter { name, values, per_dim, bounds, fixed, unset_bounds });
         }
         let core = LeafCore { dims, params };
         if let Some(d) = &core.dims {

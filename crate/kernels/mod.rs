@@ -25,7 +25,7 @@ mod white;
 
 pub use constant::Constant;
 pub use hyperparameter::{Hyperparameter, HyperparameterInfo, DEFAULT_BOUNDS};
-pub use leaf::LeafCore;
+pub use leaf::{LeafCore, UnsetBounds};
 pub use linear::Linear;
 pub use matern12::Matern12;
 pub use matern32::Matern32;
@@ -69,6 +69,9 @@ pub trait Kernel: std::fmt::Debug + Send + Sync {
     fn bounds(&self, out: &mut Vec<(f64, f64)>);
     /// Append every hyperparameter (fixed too) with its path under `prefix`.
     fn hyperparameters(&self, prefix: &str, out: &mut Vec<HyperparameterInfo>);
+    /// Set the bounds the spec left unset to `widen(…)` (each stretched to hold its values);
+    /// a fit calls this with the data's scales before optimising.
+    fn widen_unset_bounds(&mut self, widen: &mut dyn FnMut(UnsetBounds) -> (f64, f64));
     /// Check that inputs with `input_dims` columns are valid for this kernel.
     fn check_input_dims(&self, input_dims: usize) -> Result<()>;
     /// The smallest number of input columns the kernel can work on.
@@ -197,6 +200,9 @@ impl<T: LeafKernel> Kernel for T {
     }
     fn hyperparameters(&self, prefix: &str, out: &mut Vec<HyperparameterInfo>) {
         self.core().hyperparameters(prefix, out)
+    }
+    fn widen_unset_bounds(&mut self, widen: &mut dyn FnMut(UnsetBounds) -> (f64, f64)) {
+        self.core_mut().widen_unset_bounds(widen, T::TYPE)
     }
     fn check_input_dims(&self, input_dims: usize) -> Result<()> {
         let (min, exact) = self.core().required_dims();

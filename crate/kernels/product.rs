@@ -2,7 +2,7 @@
 //! prefix/suffix products, so a zero factor does not need a division).
 
 use super::sum::theta_offsets;
-use super::{HyperparameterInfo, Kernel};
+use super::{HyperparameterInfo, Kernel, UnsetBounds};
 use crate::error::Result;
 use serde_json::{json, Value};
 
@@ -87,6 +87,9 @@ impl Kernel for Product {
     }
     fn bounds(&self, out: &mut Vec<(f64, f64)>) {
         self.factors.iter().for_each(|f| f.bounds(out))
+    }
+    fn widen_unset_bounds(&mut self, widen: &mut dyn FnMut(UnsetBounds) -> (f64, f64)) {
+        self.factors.iter_mut().for_each(|k| k.widen_unset_bounds(widen))
     }
     fn hyperparameters(&self, prefix: &str, out: &mut Vec<HyperparameterInfo>) {
         for (i, f) in self.factors.iter().enumerate() {

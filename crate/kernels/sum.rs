@@ -1,6 +1,6 @@
 //! Sum of kernels: k = Σ_i k_i (e.g. k_H + k_L, the alternative to the product of eq. 4.32). Its theta is the concatenation of the terms' thetas.
 
-use super::{HyperparameterInfo, Kernel};
+use super::{HyperparameterInfo, Kernel, UnsetBounds};
 use crate::error::Result;
 use serde_json::{json, Value};
 
@@ -60,6 +60,9 @@ impl Kernel for Sum {
     }
     fn bounds(&self, out: &mut Vec<(f64, f64)>) {
         self.terms.iter().for_each(|t| t.bounds(out))
+    }
+    fn widen_unset_bounds(&mut self, widen: &mut dyn FnMut(UnsetBounds) -> (f64, f64)) {
+        self.terms.iter_mut().for_each(|k| k.widen_unset_bounds(widen))
     }
     fn hyperparameters(&self, prefix: &str, out: &mut Vec<HyperparameterInfo>) {
         for (i, t) in self.terms.iter().enumerate() {

@@ -334,6 +334,8 @@ impl FourierGp {
         let mut kept = None;
         let mut warnings = Vec::new();
         if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
+            let scales = crate::gp::DataScales::of(&x, &r);
+            crate::gp::widen_unset_bounds(kernel.as_mut(), Some(&mut noise), &scales);
             let mut bounds = kernel.bounds_vec();
             let mut theta0 = kernel.theta_vec();
             if !noise.fixed {

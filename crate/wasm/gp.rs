@@ -106,6 +106,16 @@ impl JsGpModel {
         Ok(Float64Array::from(s.values.as_slice()))
     }
 
+    /// The same model at another of its fit's distinct optima (`report().optimizer.optima`,
+    /// best first): `index` 0 is the best, which a fit returns. The data, mean, likelihood
+    /// and engine stay; the kernel and noise take that optimum's hyperparameters, without
+    /// optimising. `report().optimum` says which one a model is at.
+    #[wasm_bindgen(js_name = atOptimum)]
+    pub fn at_optimum(&self, index: f64) -> Result<JsGpModel, JsValue> {
+        let index = whole(index, "optimum")?;
+        Ok(JsGpModel { inner: self.inner.at_optimum(index as usize).map_err(js_error)? })
+    }
+
     /// The log marginal likelihood log p(y | X, θ) at the fitted hyperparameters.
     #[wasm_bindgen(js_name = logMarginalLikelihood)]
     pub fn log_marginal_likelihood(&self) -> f64 {

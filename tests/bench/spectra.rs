@@ -19,7 +19,12 @@ fn main() {
         parse_kernel(&json!({"type": "se", "variance": 1e-4, "lengthscale": 0.05})).unwrap();
     let noise = Noise {
         fixed: FixedNoise::None,
-        learned: Some(LearnedNoise { variance: 1e-8, bounds: (1e-12, 1.0), fixed: true }),
+        learned: Some(LearnedNoise {
+            variance: 1e-8,
+            bounds: (1e-12, 1.0),
+            fixed: true,
+            unset_bounds: false,
+        }),
     };
     let model = GpModel::fit(
         Points::from_column(x, "x").unwrap(),

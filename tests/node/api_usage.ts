@@ -63,6 +63,10 @@ export function usage(): number[] {
   out.push(k.type.length, model.noise().type.length, model.mean().type.length);
   const report = model.report();
   out.push(report.optimizer ? report.optimizer.starts.length : 0, report.engine.features, report.warnings.length);
+  const optimised: GpModel = fitGp({ x, y, kernel: se, noise: { type: 'gaussian', variance: 1e-4 }, optimize: { restarts: 1, seed: 0 } });
+  const best: GpModel = optimised.atOptimum(0);
+  const at: number = best.report().optimum;
+  out.push(at, best.logMarginalLikelihood());
   const cv = model.crossValidate(5);
   out.push(cv.rms, model.crossValidate(5, 1).foldRms[0]);
   out.push(model.sample([0.5], 3, 7)[0]);

@@ -297,14 +297,30 @@ export async function fitStage(stage) {
     throw e;
   }
   fitErrors.delete(stage.id);
+  return keepFit(stage, r, request.y.length, r.seconds);
+}
+
+// A worker's fit result as the stage's current fit (the views draw state.fits).
+function keepFit(stage, r, n, seconds) {
   const fit = {
-    key, json: r.json, kernel: r.kernel, noise: r.noise, mean: r.mean, lml: r.lml, jitter: r.jitter,
-    report: r.report, residualRms: r.residualRms, residual: Array.from(r.residual), seconds: r.seconds, n: request.y.length,
+    key: r.key, json: r.json, kernel: r.kernel, noise: r.noise, mean: r.mean, lml: r.lml, jitter: r.jitter,
+    report: r.report, residualRms: r.residualRms, residual: Array.from(r.residual), seconds, n,
   };
   const previousFits = { ...state.previousFits };
   delete previousFits[stage.id];
   set({ fits: { ...state.fits, [stage.id]: fit }, previousFits });
   return fit;
+}
+
+// Moves a fitted stage to another distinct optimum of its fit (0 = the best): the same
+// data and model at that optimum's hyperparameters, no refit; every view that draws the
+// stage's fit follows. The fit's time and its starts stay as they were.
+export async function useOptimum(stage, optimum) {
+  const fit = state.fits[stage.id];
+  if (!fit) throw new Error(`${stageLabel(stage)} has no current fit`);
+  const request = fitRequest(stage);
+  const r = await runJob(`${stageLabel(stage)}: optimum ${optimum + 1}`, (eng) => eng.call('atOptimum', { ref: modelRef(fit), key: newId('m'), optimum, request: { x: request.x, y: request.y } }));
+  return keepFit(stage, r, fit.n, fit.seconds);
 }
 
 export function stageLabel(stage) {

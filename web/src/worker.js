@@ -48,6 +48,30 @@ function rms(values) {
   return Math.sqrt(s / values.length);
 }
 
+// A fitted stage model, kept under `key`, and what the fit view shows of it (residuals at the
+// training inputs).
+function fitResult(key, model, request, seconds) {
+  models.set(key, model);
+  const train = model.predict(request.x, {});
+  const residual = new Float64Array(request.y.length);
+  for (let i = 0; i < residual.length; i++) residual[i] = request.y[i] - train.mean[i];
+  return {
+    key,
+    json: model.toJSON(),
+    kernel: model.kernel(),
+    noise: model.noise(),
+    mean: model.mean(),
+    lml: model.logMarginalLikelihood(),
+    jitter: model.jitter(),
+    report: model.report(),
+    residual,
+    residualRms: rms(residual),
+    trainMean: train.mean,
+    trainVariance: train.variance,
+    seconds,
+  };
+}
+
 const ops = {
   init({ wasm }) {
     wasmMemory = cascal.initSync({ module: wasm }).memory;
@@ -78,25 +102,14 @@ const ops = {
       c.free();
     } else model = cascal.fitGp(request);
     const seconds = (performance.now() - started) / 1000;
-    models.set(key, model);
-    const train = model.predict(request.x, {});
-    const residual = new Float64Array(request.y.length);
-    for (let i = 0; i < residual.length; i++) residual[i] = request.y[i] - train.mean[i];
-    return {
-      key,
-      json: model.toJSON(),
-      kernel: model.kernel(),
-      noise: model.noise(),
-      mean: model.mean(),
-      lml: model.logMarginalLikelihood(),
-      jitter: model.jitter(),
-      report: model.report(),
-      residual,
-      residualRms: rms(residual),
-      trainMean: train.mean,
-      trainVariance: train.variance,
-      seconds,
-    };
+    return fitResult(key, model, request, seconds);
+  },
+  // The stage's model at another of its fit's distinct optima (GpModel.atOptimum), with
+  // everything the fit view shows, as `fit` returns it.
+  atOptimum({ ref, key, optimum, request }) {
+    const started = performance.now();
+    const model = modelFor(ref).atOptimum(optimum);
+    return fitResult(key, model, request, (performance.now() - started) / 1000);
   },
   // Reopen a model or cascade file ahead of its use (the Export view does it for the
   // cascades fitted in other workers, so Report… and exports start at once).

@@ -35,6 +35,10 @@ pub struct FitArgs {
     /// Keep the given hyperparameters.
     #[arg(long)]
     pub no_optimize: bool,
+    /// Save the model at distinct optimum K of the summary's table (1, the default, is the
+    /// best; another is the same model at that optimum's hyperparameters).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    pub optimum: Option<u64>,
     /// Unit of every column (rad, mrad, urad, deg, arcsec); converted to radians.
     #[arg(long)]
     pub units: Option<String>,
@@ -79,7 +83,11 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
     if let Some(n) = &a.noise {
         req["noise"] = json_arg(n)?;
     }
-    let model = FitRequest::from_json(&req).and_then(FitRequest::fit).map_err(|e| e.to_string())?;
+    let mut model =
+        FitRequest::from_json(&req).and_then(FitRequest::fit).map_err(|e| e.to_string())?;
+    if let Some(k) = a.optimum {
+        model = model.at_optimum(k as usize - 1).map_err(|e| format!("--optimum {k}: {e}"))?;
+    }
     let text = serde_json::to_string_pretty(&model.to_json()).map_err(|e| e.to_string())?;
     write_text(&a.out, &text)?;
     for w in &model.report().warnings {
@@ -89,11 +97,15 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
         starts_table(r, &cascal::gp::theta_names(model.kernel(), model.noise()))
     });
     Ok(format!(
-        "{table}fit {} points × {} dims on the {} engine ({}): log marginal likelihood {:.6}, jitter {:.1e}, noise variance {:.3e} -> {}",
+        "{table}fit {} points × {} dims on the {} engine ({}): {}log marginal likelihood {:.6}, jitter {:.1e}, noise variance {:.3e} -> {}",
         x.len(),
         x.dims(),
         model.engine(),
         model.report().engine.reason,
+        match model.report().optimum {
+            0 => String::new(),
+            k => format!("at optimum {}, ", k + 1),
+        },
         model.log_marginal_likelihood(),
         model.jitter(),
         model.noise().homoscedastic_variance(),

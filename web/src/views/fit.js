@@ -2,7 +2,7 @@
 // likelihood, jitter, residual RMS, optimiser report and warnings; baselines beside it when
 // the cascade and lookup APIs are in this build.
 import { state, set } from '../store.js';
-import { fitStage, fitErrors, stageLabel, engine, has, fitRequest, fitCascadeBaselines, cascadeQuery, lookupRequest, cascadeAxes, chainProblem, preflightRefusal } from '../app.js';
+import { fitStage, useOptimum, fitErrors, stageLabel, engine, has, fitRequest, fitCascadeBaselines, cascadeQuery, lookupRequest, cascadeAxes, chainProblem, preflightRefusal } from '../app.js';
 import { linePlot, color } from '../plot.js';
 import { num, angle, toUnit, label } from '../units.js';
 import { esc } from '../dom.js';
@@ -53,12 +53,13 @@ function stageResult(stage, app) {
       <tr><th>jitter added</th><td data-raw="${fit.jitter}" data-k="jitter">${num(fit.jitter)}</td></tr>
       <tr><th>engine</th><td data-k="engine" data-raw="${esc(fit.report?.engine?.name ?? '')}">${fit.report?.engine ? `${esc(fit.report.engine.name)} <span class="muted small">(${esc(fit.report.engine.reason)})</span>` : '—'}</td></tr>
       <tr><th>points · time</th><td>${fit.n} · ${fit.seconds.toFixed(2)} s</td></tr>
-      <tr><th>optimiser starts</th><td>${fit.report?.optimizer?.starts?.length ?? '—'}</td></tr>
+      <tr><th>optimiser starts</th><td data-k="optimum" data-raw="${fit.report?.optimum ?? 0}">${fit.report?.optimizer?.starts?.length ?? '—'}${fit.report?.optimizer?.optima?.length ? ` · ${fit.report.optimizer.optima.length} distinct optim${fit.report.optimizer.optima.length === 1 ? 'um' : 'a'}, in use: ${(fit.report.optimum ?? 0) + 1}${fit.report.optimum ? ' (not the best)' : ' (the best)'}` : ''}</td></tr>
     </table>
     <h3>Fitted hyperparameters</h3>
     <table class="params fitted"><thead><tr><th>path</th><th>value</th><th>bounds</th><th></th></tr></thead><tbody data-k="hyper"><tr><td colspan="4" class="muted">…</td></tr></tbody></table>
     ${fit.report?.optimizer?.starts?.length ? `<details data-k="starts-box"><summary>Optimiser starts and optima${fit.report.optimizer.stop ? ` <span class="muted small">(${esc(fit.report.optimizer.stop)})</span>` : ''}</summary>
-    <table class="params starts"><thead><tr><th>start</th><th>log marginal likelihood</th><th>optimum</th><th>evaluations</th><th>stop reason</th><th>θ (natural units)</th></tr></thead><tbody data-k="starts"><tr><td colspan="6" class="muted">…</td></tr></tbody></table></details>` : ''}
+    <table class="params starts"><thead><tr><th>start</th><th>log marginal likelihood</th><th>optimum</th><th>evaluations</th><th>stop reason</th><th>θ (natural units)</th><th>model</th></tr></thead><tbody data-k="starts"><tr><td colspan="7" class="muted">…</td></tr></tbody></table>
+    <p class="muted small">Each distinct optimum's best start has a Use button: the stage then takes that optimum's hyperparameters (no refit) and every plot follows.</p></details>` : ''}
     <div data-k="warnings">${(fit.report?.warnings || []).map((w) => `<div class="warn small">⚠ ${esc(typeof w === 'string' ? w : JSON.stringify(w))}</div>`).join('')}</div>
     <details><summary>Request (replay with fitGp in Node)</summary><pre data-k="request"></pre></details>`
     : '<p class="muted">Not fitted yet.</p>'}`;
@@ -75,7 +76,12 @@ function stageResult(stage, app) {
         return `<tr><td>${esc(h.path)}</td><td data-raw="${h.value}" data-path="${esc(h.path)}">${num(h.value, 6)}</td><td>[${num(h.bounds[0])}, ${num(h.bounds[1])}]</td><td>${h.fixed ? 'fixed' : atBound ? '<span class="warn">at bound</span>' : ''}</td></tr>`;
       }).join('');
       const starts = card.querySelector('[data-k="starts"]');
-      if (starts) starts.innerHTML = startsRows(fit.report.optimizer, info.hyperparameters.filter((h) => !h.fixed).map((h) => `kernel.${h.path}`));
+      if (starts) {
+        starts.innerHTML = startsRows(fit.report.optimizer, info.hyperparameters.filter((h) => !h.fixed).map((h) => `kernel.${h.path}`), current ? (fit.report.optimum ?? 0) : null);
+        starts.querySelectorAll('[data-optimum]').forEach((b) => {
+          b.onclick = async () => { try { await useOptimum(stage, Number(b.dataset.optimum)); } catch { /* status bar */ } app.rerender(); };
+        });
+      }
     }).catch((e) => { card.querySelector('[data-k="hyper"]').innerHTML = `<tr><td colspan="4" class="error">${esc(e.message)}</td></tr>`; });
   }
   return card;
@@ -83,13 +89,19 @@ function stageResult(stage, app) {
 
 // One row per optimiser start: its log marginal likelihood, the distinct optimum it reached
 // (numbered best first), evaluations, why it stopped and where it ended. θ is log space; the
-// names are the free kernel hyperparameters in order, then the learned noise variance.
-function startsRows(opt, names) {
+// names are the free kernel hyperparameters in order, then the learned noise variance. The
+// best start of each optimum offers it to the stage (`current`: the optimum in use, null for
+// a previous fit, which cannot be switched).
+function startsRows(opt, names, current) {
   const optimumOf = (i) => (opt.optima || []).findIndex((o) => o.starts.includes(i));
   const theta = (t) => t.map((v, i) => `${esc(names[i] ?? (i === names.length ? 'noise.variance' : `theta[${i}]`))} = ${num(Math.exp(v), 4)}`).join('<br>');
+  const use = (i, o) => {
+    if (o < 0 || opt.optima[o].starts[0] !== i || current === null) return '';
+    return o === current ? '<span data-k="in-use">in use</span>' : `<button class="small" data-optimum="${o}" data-compute>Use</button>`;
+  };
   return opt.starts.map((s, i) => {
     const o = optimumOf(i);
-    return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td></tr>`;
+    return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td><td>${use(i, o)}</td></tr>`;
   }).join('');
 }
 

@@ -53,8 +53,8 @@ function stageCard(stage, app) {
     <h3>Noise and optimiser</h3>
     <div class="row">
       <label>σn² initial (rad²) <input data-k="nv" value="${stage.noise.variance}"></label>
-      <label>lower <input data-k="nlo" value="${stage.noise.bounds?.[0] ?? ''}"></label>
-      <label>upper <input data-k="nhi" value="${stage.noise.bounds?.[1] ?? ''}"></label>
+      <label>lower <input data-k="nlo" value="${stage.noise.bounds?.[0] ?? ''}" placeholder="from data"></label>
+      <label>upper <input data-k="nhi" value="${stage.noise.bounds?.[1] ?? ''}" placeholder="from data"></label>
       <label><input type="checkbox" data-k="nfix" ${stage.noise.fixed ? 'checked' : ''}> fixed</label>
       <label>restarts <input type="number" min="0" data-k="restarts" value="${stage.optimize?.restarts ?? ''}"></label>
       <label>max iter <input type="number" min="1" data-k="maxIter" value="${stage.optimize?.maxIter ?? ''}"></label>
@@ -157,8 +157,10 @@ function stageCard(stage, app) {
   // Noise and optimiser.
   const onNoise = () => {
     try {
+      // both bounds empty: the fit sets them from the data's scale
+      const unset = q('nlo').value.trim() === '' && q('nhi').value.trim() === '';
       const noise = { type: 'gaussian', variance: parseNumber(q('nv').value, 'σn² initial'), fixed: q('nfix').checked,
-        bounds: [parseNumber(q('nlo').value, 'σn² lower'), parseNumber(q('nhi').value, 'σn² upper')] };
+        ...(unset ? {} : { bounds: [parseNumber(q('nlo').value, 'σn² lower'), parseNumber(q('nhi').value, 'σn² upper')] }) };
       const optimize = { restarts: parseWhole(q('restarts').value, 'restarts'), maxIter: parseWhole(q('maxIter').value, 'max iter'), seed: parseWhole(q('seed').value, 'seed') };
       updateStage(stage.id, { noise, optimize, ...(stage.preset === CPA_CASCADE ? { preset: CUSTOM } : {}) });
       err('');
@@ -202,8 +204,8 @@ function paramRows(kernel) {
     const fixed = (leaf.fixed || []).includes(name);
     return `<tr><td>${esc(path || '(root)')} ${esc(leaf.type)}</td><td>${name}</td>
       <td><input data-p="value" data-leaf="${li}" data-name="${name}" value="${v === undefined ? '' : esc(Array.isArray(v) ? v.join(', ') : v)}"></td>
-      <td><input data-p="lo" data-leaf="${li}" data-name="${name}" value="${b ? b[0] : ''}" placeholder="1e-5"></td>
-      <td><input data-p="hi" data-leaf="${li}" data-name="${name}" value="${b ? b[1] : ''}" placeholder="1e5"></td>
+      <td><input data-p="lo" data-leaf="${li}" data-name="${name}" value="${b ? b[0] : ''}" placeholder="from data"></td>
+      <td><input data-p="hi" data-leaf="${li}" data-name="${name}" value="${b ? b[1] : ''}" placeholder="from data"></td>
       <td><input type="checkbox" data-p="fixed" data-leaf="${li}" data-name="${name}" ${fixed ? 'checked' : ''}></td></tr>`;
   }).join('')).join('');
 }

@@ -1,0 +1,89 @@
+// The Fit view's starts table on a likelihood with two optima (se + se on a slow drift plus a
+// fast ripple, whose terms can swap roles): every start listed, the best optimum in use, and
+// Use on the other one moves the stage there without a refit — the same model as
+// atOptimum(1) through the Node API, and the Calibration view follows.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { writeFileSync } from 'node:fs';
+import { launch, openPage, singleFileUrl, waitReady, artifacts } from './helpers.mjs';
+import * as cascal from '../../pkg/cascal.node.js';
+
+const N = 80;
+const x = Array.from({ length: N }, (_, k) => k / (N - 1));
+// a reading x with an error of two scales (rad); the reference is the truth
+const truth = x.map((t, k) => t + 1e-3 * (Math.sin(2 * Math.PI * 0.7 * t) + 0.3 * Math.sin(2 * Math.PI * 9 * t) + 0.01 * Math.sin(1234.567 * k)));
+const KERNEL = { type: 'sum', terms: [{ type: 'se', variance: 1e-6, lengthscale: 0.3 }, { type: 'se', variance: 1e-7, lengthscale: 0.03 }] };
+
+test('Fit view: the starts table, and Use moves a stage to another optimum', async () => {
+  const browser = await launch();
+  try {
+    const { page, errors } = await openPage(browser, { height: 1200 });
+    await page.goto(singleFileUrl('#view=data'));
+    await waitReady(page, 'engine');
+    const path = `${artifacts}two-scale.csv`;
+    writeFileSync(path, ['reading_rad,reference_rad', ...x.map((v, k) => `${v},${truth[k]}`)].join('\n') + '\n');
+    await page.setInputFiles('#csv-input', path);
+    await page.waitForFunction(() => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith('two-scale.csv')));
+    const card = page.locator('#datasets section', { hasText: 'two-scale.csv' });
+    await card.locator('[data-role=in0]').selectOption('reading_rad');
+    await card.locator('[data-role=t0]').selectOption('reference_rad');
+
+    // Model view: the kernel as JSON, 8 restarts, σn² 1e-10 learned with bounds from the data
+    await page.click('#nav a[data-view=model]');
+    await page.locator('[data-k=json]').first().evaluate((el, k) => { el.value = k; }, JSON.stringify(KERNEL));
+    await page.locator('[data-k=apply-json]').first().click();
+    await page.locator('[data-k=nv]').first().fill('1e-10');
+    await page.locator('[data-k=nlo]').first().fill('');
+    await page.locator('[data-k=nhi]').first().fill('');
+    await page.locator('[data-k=restarts]').first().fill('8');
+    await page.locator('[data-k=seed]').first().fill('1');
+    await page.locator('[data-k=seed]').first().dispatchEvent('change');
+    const stage = await page.evaluate(() => JSON.parse(JSON.stringify(window.cascalApp.state.stages[0])));
+    assert.deepEqual(stage.kernel, KERNEL);
+    assert.equal(stage.optimize.restarts, 8);
+    assert.equal(stage.noise.bounds, undefined, 'empty noise bounds leave them to the data');
+
+    await page.click('#nav a[data-view=fit]');
+    await page.click('#fit-all');
+    const fitCard = page.locator('#fit-cards section').first();
+    await fitCard.locator('[data-k=lml]').waitFor({ timeout: 120000 });
+    await fitCard.locator('[data-k=starts-box] summary').click();
+    await fitCard.locator('[data-k=in-use]').waitFor();
+    const rows = await fitCard.locator('[data-k=starts] tr').count();
+    assert.equal(rows, 9, 'the initial start and 8 restarts');
+    const before = Number(await fitCard.locator('[data-k=lml]').getAttribute('data-raw'));
+
+    // the same fit through the Node API, then its optimum 2 (index 1)
+    const model = cascal.fitCascade({ stages: [{ input: x, target: truth, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize }] }).stage(0);
+    assert.equal(before, model.logMarginalLikelihood());
+    const optima = model.report().optimizer.optima;
+    assert.ok(optima.length >= 2, `${optima.length} optima`);
+    const other = model.atOptimum(1);
+
+    const etaBefore = await page.evaluate(() => window.cascalApp.state.fits[window.cascalApp.state.stages[0].id].residual.slice(0, 5));
+    await fitCard.locator('[data-optimum="1"]').click();
+    const after = page.locator('#fit-cards section').first();
+    await after.locator('[data-k=optimum][data-raw="1"]').waitFor({ timeout: 60000 });
+    await after.locator('[data-path]').first().waitFor();
+    assert.equal(Number(await after.locator('[data-k=lml]').getAttribute('data-raw')), other.logMarginalLikelihood());
+    assert.match(await after.locator('[data-k=warnings]').textContent(), /not its best/);
+    const hyper = await after.evaluate((el) => Object.fromEntries([...el.querySelectorAll('[data-path]')].map((e) => [e.dataset.path, Number(e.dataset.raw)])));
+    const k = other.kernel();
+    assert.equal(hyper['terms[0].lengthscale'], k.terms[0].lengthscale);
+    assert.equal(hyper['terms[1].lengthscale'], k.terms[1].lengthscale);
+    const fit = await page.evaluate(() => window.cascalApp.state.fits[window.cascalApp.state.stages[0].id]);
+    assert.equal(fit.report.optimum, 1);
+    assert.notDeepEqual(fit.residual.slice(0, 5), etaBefore, 'the residuals follow the optimum');
+    // the best optimum's row offers it back
+    await after.locator('[data-k=starts-box] summary').click();
+    await after.locator('[data-optimum="0"]').waitFor();
+
+    // the Calibration view draws the stage at its new optimum
+    await page.click('#nav a[data-view=calibration]');
+    await page.locator('#plot-eta canvas').waitFor();
+    await page.screenshot({ path: `${artifacts}optima-calibration.png` });
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+  }
+});
