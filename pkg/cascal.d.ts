@@ -160,7 +160,7 @@ export interface OptimizerReport { theta: number[]; value: number; starts: Optim
 export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
 export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }
 /** optimizer: null when the fit kept the given hyperparameters (optimize: false). */
-export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: OptimizerReport | null; warnings: string[] }
+export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: OptimizerReport | null; warnings: string[]; optimum: number }
 export interface CascadeStageReport { engine: "dense" | "fourier"; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: OptimizerReport | null; crossValidation: CrossValidation | null }
 export interface CascadeReport { propagation: Propagation; seconds: number; stages: CascadeStageReport[] }
 export interface StageEstimate { engine: string; reason: string; rows: number; bytes: number; withinBudget: boolean; estimatedSeconds: number; message?: string }
@@ -296,6 +296,13 @@ export class GpModel {
     private constructor();
     free(): void;
     [Symbol.dispose](): void;
+    /**
+     * The same model at another of its fit's distinct optima (`report().optimizer.optima`,
+     * best first): `index` 0 is the best, which a fit returns. The data, mean, likelihood
+     * and engine stay; the kernel and noise take that optimum's hyperparameters, without
+     * optimising. `report().optimum` says which one a model is at.
+     */
+    atOptimum(index: number): GpModel;
     /**
      * k-fold cross-validation at the fitted hyperparameters (no refit per fold):
      * `{folds, seed, rms, foldRms}`; `seed` (default 0) shuffles the rows into folds.
@@ -761,6 +768,7 @@ export interface InitOutput {
     readonly gainDeterminantMap: (a: any, b: any) => [number, number, number];
     readonly gpmodel___exportCorrection: (a: number, b: any) => [number, number, number];
     readonly gpmodel___reportSection: (a: number, b: any, c: any) => [number, number, number];
+    readonly gpmodel_atOptimum: (a: number, b: number) => [number, number, number];
     readonly gpmodel_crossValidate: (a: number, b: any, c: number) => [number, number, number];
     readonly gpmodel_engine: (a: number) => [number, number];
     readonly gpmodel_fit: (a: any) => [number, number, number];

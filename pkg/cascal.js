@@ -280,6 +280,21 @@ export class GpModel {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
+     * The same model at another of its fit's distinct optima (`report().optimizer.optima`,
+     * best first): `index` 0 is the best, which a fit returns. The data, mean, likelihood
+     * and engine stay; the kernel and noise take that optimum's hyperparameters, without
+     * optimising. `report().optimum` says which one a model is at.
+     * @param {number} index
+     * @returns {GpModel}
+     */
+    atOptimum(index) {
+        const ret = wasm.gpmodel_atOptimum(this.__wbg_ptr, index);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return GpModel.__wrap(ret[0]);
+    }
+    /**
      * k-fold cross-validation at the fitted hyperparameters (no refit per fold):
      * `{folds, seed, rms, foldRms}`; `seed` (default 0) shuffles the rows into folds.
      * @param {number} folds

@@ -35,6 +35,7 @@ export const fitOpsInverse: (a: any, b: any) => [number, number, number];
 export const gainDeterminantMap: (a: any, b: any) => [number, number, number];
 export const gpmodel___exportCorrection: (a: number, b: any) => [number, number, number];
 export const gpmodel___reportSection: (a: number, b: any, c: any) => [number, number, number];
+export const gpmodel_atOptimum: (a: number, b: number) => [number, number, number];
 export const gpmodel_crossValidate: (a: number, b: any, c: number) => [number, number, number];
 export const gpmodel_engine: (a: number) => [number, number];
 export const gpmodel_fit: (a: any) => [number, number, number];

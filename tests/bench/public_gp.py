@@ -321,8 +321,8 @@ def main():
 
     print(f"\n| data set | N | kernel | sklearn best LML ({a.sklearn_restarts} restarts) | sklearn s | cascal "
           "restarts | native LML | native s | wasm LML | wasm s | native − sklearn LML | "
-          "floor |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          "restart evaluations / initial start's (median) | floor |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     all_ok = True
     for r in records:
         n, w = r["native"], r["wasm"]
@@ -336,10 +336,15 @@ def main():
         verdict = "met" if ok else ("not run (cascal refused the option)" if "error" in n
                                     else "missed")
         f = lambda v, p: "–" if v is None else f"{v:.{p}f}"
+        # the floor "a restart costs <= 2x the evaluations of the initial start (median)"
+        st = n.get("starts") or []
+        cost = (float(np.median([s["evaluations"] for s in st[1:]])) / st[0]["evaluations"]
+                if len(st) > 1 and st[0]["evaluations"] else None)
+        r["restart_cost"] = cost
         print(f"| {r['dataset']} | {r['n']} | {r['kernel']} | {r['sklearn_lml']:.3f} | "
               f"{r['sklearn_seconds']:.2f} | {r['cascal_restarts']} | {f(nl, 3)} | "
               f"{f(n.get('seconds'), 2)} | {f(wl, 3)} | {f(w.get('seconds'), 2)} | "
-              f"{f(diff, 3)} | {verdict} |")
+              f"{f(diff, 3)} | {f(cost, 2)} | {verdict} |")
     print(f"\nfloor (restarts 4: LML >= sklearn best - 0.1 and native faster than sklearn): "
           f"{'met on every problem' if all_ok else 'MISSED'}")
     if a.json:

@@ -30,14 +30,15 @@ test('Fit view: the starts table, and Use moves a stage to another optimum', asy
 
     // Model view: the kernel as JSON, 8 restarts, σn² 1e-10 learned with bounds from the data
     await page.click('#nav a[data-view=model]');
+    await page.locator('details', { hasText: 'Kernel JSON' }).first().locator('summary').click();
     await page.locator('[data-k=json]').first().evaluate((el, k) => { el.value = k; }, JSON.stringify(KERNEL));
     await page.locator('[data-k=apply-json]').first().click();
-    await page.locator('[data-k=nv]').first().fill('1e-10');
-    await page.locator('[data-k=nlo]').first().fill('');
-    await page.locator('[data-k=nhi]').first().fill('');
-    await page.locator('[data-k=restarts]').first().fill('8');
-    await page.locator('[data-k=seed]').first().fill('1');
-    await page.locator('[data-k=seed]').first().dispatchEvent('change');
+    await page.evaluate(() => {
+      const q = (k) => document.querySelector(`[data-k=${k}]`);
+      Object.entries({ nv: '1e-10', nlo: '', nhi: '', restarts: '8', seed: '1' }).forEach(([k, v]) => { q(k).value = v; });
+      q('seed').dispatchEvent(new Event('change'));
+    });
+    await page.waitForFunction(() => window.cascalApp.state.stages[0].optimize.restarts === 8);
     const stage = await page.evaluate(() => JSON.parse(JSON.stringify(window.cascalApp.state.stages[0])));
     assert.deepEqual(stage.kernel, KERNEL);
     assert.equal(stage.optimize.restarts, 8);
