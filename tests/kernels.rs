@@ -305,7 +305,8 @@ fn bad_specs_name_the_field() {
         (json!({"type": "sum", "terms": [{"type": "se", "dims": [0, 0]}]}), "terms[0].dims[1]"),
         (json!({"type": "se", "fixed": ["period"]}), "fixed[0]"),
         (json!({"type": "se", "bounds": {"variance": [2.0, 1.0]}}), "bounds.variance"),
-        (json!({"type": "se", "variance": 1e9}), "variance"),
+        // outside given bounds (unset bounds are widened by a fit to hold the value)
+        (json!({"type": "se", "variance": 1e9, "bounds": {"variance": [1e-5, 1e5]}}), "variance"),
         (json!({"type": "se", "dims": [0, 1], "lengthscale": [1.0, 2.0, 3.0]}), "lengthscale"),
         (json!({"type": "rq", "alpha": [1.0, 2.0]}), "alpha"),
         (json!({"type": "rq", "alpha": 0.0}), "alpha"),
