@@ -160,11 +160,13 @@ export function render(root, app) {
   q('#hall-sent').querySelectorAll('[data-go]').forEach((b) => { b.onclick = () => set({ view: b.dataset.go }); });
 
   const key = JSON.stringify([ds.id, ds.units, s.teeth, s.bins, s.reference]);
-  const live = () => q('#hall-numbers').isConnected;
+  // this render's element: after a view switch the root holds another view (or none)
+  const numbers = q('#hall-numbers');
+  const live = () => !!numbers && numbers.isConnected;
   const show = (result) => { if (live()) draw(root, ds, s, result); };
   if (cache && cache.key === key && cache.text === ds.text) { show(cache.result); return; }
   decode(ds, s).then((result) => { cache = { key, text: ds.text, result }; show(result); })
-    .catch((e) => { if (live()) { q('#hall-numbers').textContent = ''; showError(root, e.message); } });
+    .catch((e) => { if (live()) { numbers.textContent = ''; showError(root, e.message); } });
 }
 
 function showError(root, message) {
