@@ -491,6 +491,8 @@ pub fn maximize(
 /// `options.restarts` of them, or with `options.agree = Some(k)` until k starts reached the
 /// best optimum (at most `options.restarts`). Distinct optima are grouped; when the best two
 /// are within [`MULTIMODAL_NATS`], `f` is evaluated once more at their log-space midpoint.
+///
+/// Inside [`with_start_batch`] the starts are not all run here: see [`StartBatch`].
 pub fn maximize_from(
     f: &Objective<'_>,
     theta0: &[f64],
@@ -498,43 +500,102 @@ pub fn maximize_from(
     starts: &StartDistribution,
     options: &OptimizeOptions,
 ) -> Result<OptimizeReport> {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(options.seed);
+    let points = plan_starts(theta0, bounds, starts, options);
+    if let Some(batch) = BATCH.with(|b| b.borrow_mut().take()) {
+        return run_batch(f, &points, bounds, options, batch);
+    }
+    let mut reports = Vec::new();
+    while starts_used(&reports, bounds, options).is_none() {
+        reports.extend(run_planned(f, &points, &[reports.len()], bounds, options));
+    }
+    finish(f, reports, bounds, options)
+}
+
+/// Every start a fit may make, in order: `theta0`, then the `options.restarts` seeded draws
+/// from `dist` ("auto" restarts use a prefix of them). The same seed gives the same list.
+pub fn plan_starts(
+    theta0: &[f64],
+    bounds: &[(f64, f64)],
+    dist: &StartDistribution,
+    options: &OptimizeOptions,
+) -> Vec<Vec<f64>> {
+    let mut points = vec![theta0.to_vec()];
+    points.extend(draw_starts(dist, bounds, options.seed, options.restarts));
+    points
+}
+
+/// Run the planned starts `which` (indices into `points`, see [`plan_starts`]); one report
+/// each, in the order of `which`; indices past the plan are skipped. Starts are independent:
+/// a start's report does not depend on which others ran, or where.
+pub fn run_planned(
+    f: &Objective<'_>,
+    points: &[Vec<f64>],
+    which: &[usize],
+    bounds: &[(f64, f64)],
+    options: &OptimizeOptions,
+) -> Vec<StartReport> {
     let cap = options.max_evaluations.max(1);
-    let mut reports = vec![run_start(f, theta0, bounds, options.max_iter, cap)];
+    which
+        .iter()
+        .filter_map(|&i| points.get(i))
+        .map(|p| run_start(f, p, bounds, options.max_iter, cap))
+        .collect()
+}
+
+/// How many of the leading `reports` (starts 0, 1, … in plan order) the optimisation uses,
+/// once that is decided: all `restarts + 1` for a fixed count; for "auto", the first prefix
+/// whose best optimum k starts reached, or the cap. `None` while more starts are needed.
+/// Running the starts one by one and stopping here is the serial optimisation; running
+/// them in batches and cutting back to this prefix gives the same result.
+pub fn starts_used(
+    reports: &[StartReport],
+    bounds: &[(f64, f64)],
+    options: &OptimizeOptions,
+) -> Option<usize> {
+    let total = options.restarts + 1;
+    match options.agree {
+        None => (reports.len() >= total).then_some(total),
+        Some(k) => (1..=reports.len().min(total)).find(|&m| {
+            m == total
+                || group_optima(&reports[..m], bounds)
+                    .first()
+                    .is_some_and(|o| o.starts.len() >= k.max(1))
+        }),
+    }
+}
+
+/// The optimisation's outcome from the reports of the starts it used (the prefix
+/// [`starts_used`] names; longer lists are cut back to it): best θ, grouped optima, the stop
+/// reason, and the midpoint evaluation between two close optima.
+pub fn finish(
+    f: &Objective<'_>,
+    mut reports: Vec<StartReport>,
+    bounds: &[(f64, f64)],
+    options: &OptimizeOptions,
+) -> Result<OptimizeReport> {
+    if let Some(m) = starts_used(&reports, bounds, options) {
+        reports.truncate(m);
+    }
+    let first = reports.first().map_or_else(String::new, |r| r.termination.clone());
     let mut optima = group_optima(&reports, bounds);
-    let mut stop = format!("{} restarts", options.restarts);
-    for made in 0..options.restarts {
-        if let Some(k) = options.agree {
-            if optima.first().is_some_and(|o| o.starts.len() >= k.max(1)) {
-                stop = format!(
-                    "auto: the best optimum was reached by {k} starts after {made} restarts"
-                );
-                break;
+    let made = reports.len().saturating_sub(1);
+    let stop = match options.agree {
+        None => format!("{} restarts", options.restarts),
+        Some(k) => {
+            let reached = optima.first().map_or(0, |o| o.starts.len());
+            if reached >= k.max(1) {
+                format!("auto: the best optimum was reached by {k} starts after {made} restarts")
+            } else {
+                format!(
+                    "auto: cap of {} restarts; the best optimum was reached by {reached} of {} starts",
+                    options.restarts,
+                    reports.len()
+                )
             }
         }
-        let start = draw_one(starts, bounds, &mut rng);
-        reports.push(run_start(f, &start, bounds, options.max_iter, cap));
-        optima = group_optima(&reports, bounds);
-    }
-    if let Some(k) = options.agree {
-        let reached = optima.first().map_or(0, |o| o.starts.len());
-        if reached >= k.max(1) {
-            if !stop.starts_with("auto") {
-                stop = format!(
-                    "auto: the best optimum was reached by {k} starts after {} restarts",
-                    options.restarts
-                );
-            }
-        } else {
-            stop = format!(
-                "auto: cap of {} restarts; the best optimum was reached by {reached} of {} starts",
-                options.restarts,
-                reports.len()
-            );
-        }
-    }
+    };
     let best = optima.first().ok_or_else(|| Error::Numerical {
-        what: format!("every optimiser start failed; first: {}", reports[0].termination),
+        what: format!("every optimiser start failed; first: {first}"),
     })?;
     let (theta, value) = (best.theta.clone(), best.value);
     if optima.len() >= 2 && optima[0].value - optima[1].value <= MULTIMODAL_NATS {
@@ -552,6 +613,73 @@ pub fn maximize_from(
         optima[1].midpoint_value = Some(v);
     }
     Ok(OptimizeReport { theta, value, starts: reports, optima, stop })
+}
+
+/// Part of an optimisation, for running its starts on several threads (each with its own
+/// copy of the objective): the reports of the leading starts already made, and the planned
+/// starts to run now.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StartBatch {
+    /// Reports of starts 0, 1, … (plan order, see [`plan_starts`]) made so far.
+    pub done: Vec<StartReport>,
+    /// Planned starts to run now (indices past the plan are skipped).
+    pub run: Vec<usize>,
+}
+
+/// What the optimisation inside [`with_start_batch`] did with its [`StartBatch`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BatchOutcome {
+    /// How many starts the optimisation plans (`restarts + 1`); 0 when no optimisation ran
+    /// (nothing to optimise, or optimisation off).
+    pub planned: usize,
+    /// `Some(m)`: the first m reports of `done` decide the optimisation ([`starts_used`]),
+    /// nothing was run, and the fit inside went on to completion with them. `None`: more
+    /// starts are needed; `reports` holds the batch's.
+    pub used: Option<usize>,
+    /// "auto" restarts: the starts that must agree; `None` for a fixed count.
+    pub agree: Option<usize>,
+    /// Reports of the starts run, in the order of [`StartBatch::run`].
+    pub reports: Vec<StartReport>,
+}
+
+thread_local! {
+    static BATCH: std::cell::RefCell<Option<StartBatch>> = const { std::cell::RefCell::new(None) };
+    static OUTCOME: std::cell::RefCell<Option<BatchOutcome>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Message of the error that ends a fit whose optimisation ran only part of its starts.
+pub const BATCH_PENDING: &str = "the optimisation ran one batch of its starts; more are needed";
+
+/// Run `fit` (one GP fit) with its optimisation limited to `batch`: the first
+/// [`maximize_from`] inside runs only `batch.run` and then fails with [`BATCH_PENDING`], or,
+/// when `batch.done` already decides the optimisation, finishes from those reports (the fit
+/// then completes, the same as a serial fit). Returns the fit's result and what the
+/// optimisation did. A fit that optimises nothing completes normally (`planned` 0).
+pub fn with_start_batch<R>(batch: StartBatch, fit: impl FnOnce() -> R) -> (R, BatchOutcome) {
+    BATCH.with(|b| *b.borrow_mut() = Some(batch));
+    OUTCOME.with(|o| *o.borrow_mut() = None);
+    let r = fit();
+    BATCH.with(|b| *b.borrow_mut() = None);
+    (r, OUTCOME.with(|o| o.borrow_mut().take()).unwrap_or_default())
+}
+
+fn run_batch(
+    f: &Objective<'_>,
+    points: &[Vec<f64>],
+    bounds: &[(f64, f64)],
+    options: &OptimizeOptions,
+    batch: StartBatch,
+) -> Result<OptimizeReport> {
+    let used = starts_used(&batch.done, bounds, options);
+    let mut outcome =
+        BatchOutcome { planned: points.len(), used, agree: options.agree, reports: Vec::new() };
+    if used.is_some() {
+        OUTCOME.with(|o| *o.borrow_mut() = Some(outcome));
+        return finish(f, batch.done, bounds, options);
+    }
+    outcome.reports = run_planned(f, points, &batch.run, bounds, options);
+    OUTCOME.with(|o| *o.borrow_mut() = Some(outcome));
+    Err(Error::Numerical { what: BATCH_PENDING.into() })
 }
 
 /// One start: L-BFGS rounds over an active set. Coordinates at a bound whose gradient pushes
