@@ -859,3 +859,58 @@ fn run_start(
     report.termination = termination;
     report
 }
+
+/// Run `fit` (one GP fit, called once per thread and batch; it must build the same
+/// optimisation every time) with the optimiser's starts on up to `threads` threads, each
+/// thread running whole starts with its own copy of the objective. A fixed restart count is
+/// one batch of every start, handed to whichever thread is free; "auto" restarts run in
+/// batches of `threads` starts, and the merge cuts the reports back to the prefix at which the
+/// serial optimisation stops, so the result is the serial fit's for any thread count. On
+/// wasm32 (no threads without shared memory) and with `threads` ≤ 1 it is `fit()`.
+pub fn fit_on_threads<R: Send>(threads: usize, fit: &(dyn Fn() -> Result<R> + Sync)) -> Result<R> {
+    #[cfg(target_arch = "wasm32")]
+    let threads = threads.min(1);
+    if threads <= 1 {
+        return fit();
+    }
+    let (first, plan) = with_start_batch(StartBatch::default(), fit);
+    if plan.planned == 0 || plan.used.is_some() {
+        return first;
+    }
+    let mut done: Vec<StartReport> = Vec::new();
+    loop {
+        let size = if plan.agree.is_some() { threads } else { plan.planned };
+        let batch: Vec<usize> = (done.len()..(done.len() + size).min(plan.planned)).collect();
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let got: std::sync::Mutex<Vec<(usize, StartReport)>> = Default::default();
+        let failed: std::sync::Mutex<Option<Error>> = Default::default();
+        let prefix = &done;
+        std::thread::scope(|s| {
+            for _ in 0..threads.min(batch.len()) {
+                s.spawn(|| loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&index) = batch.get(k) else { break };
+                    let (r, o) = with_start_batch(
+                        StartBatch { done: prefix.clone(), run: vec![index] },
+                        fit,
+                    );
+                    match (r, o.reports.into_iter().next()) {
+                        (_, Some(report)) => got.lock().unwrap().push((index, report)),
+                        (Err(e), None) => *failed.lock().unwrap() = Some(e),
+                        (Ok(_), None) => {}
+                    }
+                });
+            }
+        });
+        if let Some(e) = failed.into_inner().unwrap() {
+            return Err(e);
+        }
+        let mut got = got.into_inner().unwrap();
+        got.sort_by_key(|(i, _)| *i);
+        done.extend(got.into_iter().map(|(_, r)| r));
+        let (r, o) = with_start_batch(StartBatch { done: done.clone(), run: Vec::new() }, fit);
+        if o.used.is_some() || done.len() >= plan.planned || batch.is_empty() {
+            return r;
+        }
+    }
+}

@@ -187,6 +187,9 @@ pub struct FitRequest {
     pub noise: Noise,
     /// Optimiser, jitter and engine options.
     pub options: FitOptions,
+    /// Threads the optimiser's starts run on (1: this thread; see
+    /// [`fit_on_threads`](crate::optimize::fit_on_threads)).
+    pub threads: usize,
 }
 
 impl FitRequest {
@@ -196,12 +199,25 @@ impl FitRequest {
             Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}")
         })?;
         for k in obj.keys() {
-            if !["x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier"]
-                .contains(&k.as_str())
+            if ![
+                "x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier",
+                "threads",
+            ]
+            .contains(&k.as_str())
             {
-                return Err(Error::field(crate::error::key(k), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter, engine, fourier"));
+                return Err(Error::field(crate::error::key(k), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter, engine, fourier, threads"));
             }
         }
+        // The optimiser's starts run on this many threads natively; the wasm build has one
+        // (the Node entry runs the starts on worker threads itself).
+        let threads = match obj.get("threads") {
+            None | Some(Value::Null) => 1,
+            Some(t) => t
+                .as_u64()
+                .filter(|t| (1..=256).contains(t))
+                .ok_or_else(|| Error::field("threads", "a whole number from 1 to 256"))?
+                as usize,
+        };
         let x = points_from_json(
             obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?,
             "x",
@@ -224,11 +240,16 @@ impl FitRequest {
             engine: Engine::parse(obj.get("engine"), "engine")?,
             fourier: FourierOptions::parse(obj.get("fourier"), "fourier")?,
         };
-        Ok(FitRequest { x, y, kernel, mean, noise, options })
+        Ok(FitRequest { x, y, kernel, mean, noise, options, threads })
     }
 
-    /// Fit the GP the request describes.
+    /// Fit the GP the request describes, the optimiser's starts on `threads` threads (the
+    /// same model as on one).
     pub fn fit(self) -> Result<crate::gp::GpModel> {
-        crate::gp::GpModel::fit(self.x, self.y, self.kernel, self.mean, self.noise, &self.options)
+        let fit = || {
+            let r = self.clone();
+            crate::gp::GpModel::fit(r.x, r.y, r.kernel, r.mean, r.noise, &r.options)
+        };
+        crate::optimize::fit_on_threads(self.threads, &fit)
     }
 }

@@ -38,6 +38,83 @@ pub fn fit_gp(
     Ok(JsGpModel { inner: req.fit().map_err(js_error)? })
 }
 
+/// Run part of a fit's optimisation: the planned starts `batch.run` (0 is the initial
+/// hyperparameters, then the seeded restarts, in the order a serial fit makes them), given the
+/// reports `batch.done` of starts 0, 1, … made so far →
+/// `{planned, used, agree, reports, model?}`. When `done` already decides the optimisation
+/// (all starts of a fixed count, or the prefix at which "auto" restarts stop), nothing is run,
+/// `used` says how many of `done` count and `model` is the finished fit — identical to
+/// `fitGp(request)`. The building block of `fitGp`'s `threads` option: each thread runs its
+/// own starts, and the merge does not depend on which thread ran which.
+#[wasm_bindgen(js_name = fitGpStarts, unchecked_return_type = "StartBatchResult")]
+pub fn fit_gp_starts(
+    #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "StartBatch")] batch: JsValue,
+) -> Result<JsValue, JsValue> {
+    let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let batch = start_batch(&to_json(&batch, "batch")?).map_err(js_error)?;
+    let (fit, outcome) = crate::optimize::with_start_batch(batch, || req.fit());
+    let model = match fit {
+        Ok(m) => Some(m),
+        Err(_) if outcome.planned > 0 && outcome.used.is_none() => None,
+        Err(e) => return Err(js_error(e)),
+    };
+    let out = js_sys::Object::new();
+    let set = |k: &str, v: JsValue| js_sys::Reflect::set(&out, &JsValue::from_str(k), &v);
+    set("planned", JsValue::from_f64(outcome.planned as f64))?;
+    let used = match (&model, outcome.planned) {
+        (Some(_), 0) => Some(0),
+        _ => outcome.used,
+    };
+    set("used", used.map_or(JsValue::NULL, |u| JsValue::from_f64(u as f64)))?;
+    set("agree", outcome.agree.map_or(JsValue::NULL, |k| JsValue::from_f64(k as f64)))?;
+    set("reports", plain(&outcome.reports)?)?;
+    if let Some(m) = model {
+        set("model", JsValue::from(JsGpModel { inner: m }))?;
+    }
+    Ok(out.into())
+}
+
+/// `{run: [i, …], done?: [StartReport, …]}`.
+fn start_batch(v: &serde_json::Value) -> crate::error::Result<crate::optimize::StartBatch> {
+    let obj = v.as_object().ok_or_else(|| Error::field("batch", "an object {run, done?}"))?;
+    for k in obj.keys() {
+        if k != "run" && k != "done" {
+            return Err(Error::field(
+                format!("batch.{}", crate::error::key(k)),
+                "no such field; use run, done",
+            ));
+        }
+    }
+    let run = obj
+        .get("run")
+        .and_then(|r| r.as_array())
+        .ok_or_else(|| Error::field("batch.run", "an array of start indices"))?
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            r.as_u64().map(|r| r as usize).ok_or_else(|| {
+                Error::field(format!("batch.run[{i}]"), "a non-negative whole number")
+            })
+        })
+        .collect::<crate::error::Result<Vec<usize>>>()?;
+    let done = match obj.get("done") {
+        None | Some(serde_json::Value::Null) => Vec::new(),
+        Some(d) => d
+            .as_array()
+            .ok_or_else(|| Error::field("batch.done", "an array of start reports"))?
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                serde_json::from_value(r.clone()).map_err(|e| {
+                    Error::field(format!("batch.done[{i}]"), format!("a start report ({e})"))
+                })
+            })
+            .collect::<crate::error::Result<Vec<crate::optimize::StartReport>>>()?,
+    };
+    Ok(crate::optimize::StartBatch { done, run })
+}
+
 #[wasm_bindgen(js_class = GpModel)]
 impl JsGpModel {
     /// The same as `fitGp(request)`, kept so that code written against the interface's

@@ -2,7 +2,9 @@
 //! natively. Same data, kernel, bounds and restarts as tests/bench/sklearn_bench.py and
 //! tests/node/bench_gp.mjs; tests/bench/compare_gp.py runs all three side by side.
 //!
-//! Run: cargo bench --bench gp_fit [-- 250 500]     (prints one JSON object per size)
+//! Run: cargo bench --bench gp_fit [-- 250 500] [--threads 1,2]
+//! (prints one JSON object per size and thread count; `threads` runs the optimiser's starts
+//! on that many threads, `cascal::optimize::fit_on_threads`)
 
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
@@ -26,9 +28,28 @@ fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
 }
 
 fn main() {
-    let sizes: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let ti = args.iter().position(|a| a == "--threads");
+    let thread_list: Vec<usize> = ti
+        .and_then(|i| args.get(i + 1))
+        .map(|t| t.split(',').filter_map(|v| v.parse().ok()).collect())
+        .unwrap_or_else(|| vec![1]);
+    let sizes: Vec<usize> = args
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| ti.is_none_or(|t| *i != t && *i != t + 1))
+        .filter_map(|(_, a)| a.parse().ok())
+        .collect();
     let sizes = if sizes.is_empty() { vec![250, 500, 1000, 2000] } else { sizes };
     for n in sizes {
+        for &threads in &thread_list {
+            bench(n, threads);
+        }
+    }
+}
+
+fn bench(n: usize, threads: usize) {
+    {
         let (x, y) = data(n);
         // ConstantKernel(1, (1e-5, 1e5)) * RBF(0.1, (1e-5, 1e5)) + WhiteKernel(1e-2, (1e-5, 1e5))
         let kernel =
@@ -45,15 +66,17 @@ fn main() {
             ..FitOptions::default()
         };
         let t = Instant::now();
-        let model = GpModel::fit(
-            Points::from_column(x, "x").unwrap(),
-            y,
-            kernel,
-            Mean::Zero,
-            noise,
-            &options,
-        )
-        .unwrap();
+        let fit = || {
+            GpModel::fit(
+                Points::from_column(x.clone(), "x").unwrap(),
+                y.clone(),
+                kernel.clone_box(),
+                Mean::Zero,
+                noise.clone(),
+                &options,
+            )
+        };
+        let model = cascal::optimize::fit_on_threads(threads, &fit).unwrap();
         let seconds = t.elapsed().as_secs_f64();
         let spec = model.kernel().to_spec();
         let evaluations: usize = model
@@ -63,7 +86,7 @@ fn main() {
             .map_or(0, |r| r.starts.iter().map(|s| s.evaluations).sum());
         println!(
             "{}",
-            json!({"tool": "native", "n": n, "seconds": seconds, "lml": model.log_marginal_likelihood(),
+            json!({"tool": "native", "n": n, "threads": threads, "seconds": seconds, "lml": model.log_marginal_likelihood(),
                    "variance": spec["variance"], "lengthscale": spec["lengthscale"],
                    "noise": model.noise().homoscedastic_variance(), "evaluations": evaluations})
         );

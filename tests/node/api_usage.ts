@@ -4,7 +4,7 @@
 import init, {
   Cascade, CpaLookup, GpModel, LookupCascade, OpsInverse,
   calibrationReport, cpaPreset, cumulativePower, errorBudget, estimateCascade, exportCorrection, fitCascade, fitCpa,
-  fitCpaLookup, fitGp, fitLookupCascade, fitOpsInverse, gainDeterminantMap, hallAngle, hallEllipse,
+  fitCpaLookup, fitGp, fitGpStarts, fitLookupCascade, fitOpsInverse, gainDeterminantMap, hallAngle, hallEllipse,
   hallToothStats, initSync, kernelInfo, kernelMatrix, kernelPresets, kernelPsd, monteCarloCase2,
   opsDefaultGeometry, opsForward, opticalGain, parseCsv, periodogram, planCalibration, principalCase,
   simulateAlignmentData, simulateCase2, simulateCpa, simulateOpsClosedLoop, temporalPsd,
@@ -13,7 +13,7 @@ import init, {
 import type {
   BandPrediction, BudgetRequirementResult, CalibrationReport, CascadeFile, CorrectionFile, CpaLookupFile, ExportedCorrection, GpModelFile,
   InversePrediction, KernelSpec, LookupCascadeFile, LookupPrediction, OpsInverseFile, PlanRequest, PlanResult, PointSet,
-  Prediction, ProgressEvent, Psd, ReportSummary, UncertaintyPsdResult,
+  Prediction, ProgressEvent, Psd, ReportSummary, StartBatchResult, UncertaintyPsdResult,
 } from 'cascal';
 
 // Loading: the browser entry's default export, or initSync with the bytes.
@@ -54,6 +54,12 @@ export function usage(): number[] {
   const x = Array.from({ length: 20 }, (_, i) => i / 19);
   const y = x.map((t) => Math.sin(6 * t));
   const model: GpModel = fitGp({ x, y, kernel: se, noise: { type: 'gaussian', variance: 1e-4 }, optimize: false });
+  // the optimiser's starts on 2 threads (Node entry; one thread elsewhere): the same model
+  const threaded: GpModel = fitGp({ x, y, kernel: se, optimize: { restarts: 2, seed: 1 }, threads: 2 });
+  out.push(threaded.logMarginalLikelihood());
+  const batch: StartBatchResult = fitGpStarts({ x, y, kernel: se, optimize: { restarts: 1 } }, { run: [0, 1] });
+  const merged: StartBatchResult = fitGpStarts({ x, y, kernel: se, optimize: { restarts: 1 } }, { run: [], done: batch.reports });
+  out.push(batch.planned, batch.reports[0].value, merged.used ?? -1, merged.model ? merged.model.logMarginalLikelihood() : NaN);
   const p: Prediction = model.predict([0.25, 0.75]);
   const pc: Prediction = model.predict([0.25, 0.75], { cov: true });
   out.push(p.mean[0], p.variance[0], pc.cov ? pc.cov[0] : NaN);

@@ -137,6 +137,19 @@ const SWEEP = {
     [N, () => cascal.fitGp({ ...SGOOD, engine: 'fourier', fourier: { tolerance: NaN } }), /^fourier\.tolerance/],
     [L, () => cascal.fitGp({ ...SGOOD, engine: 'fourier', y: SGOOD.y.slice(1) }), /^y/],
   ] },
+  fitGpStarts: { cases: [
+    [T, () => cascal.fitGpStarts('x', { run: [] }), /object|request/],
+    [M, () => cascal.fitGpStarts({ ...GOOD, optimize: { restarts: 1 } }), /^batch/],
+    [T, () => cascal.fitGpStarts({ ...GOOD, optimize: { restarts: 1 } }, { run: 'all' }), /^batch\.run: expected an array/],
+    [T, () => cascal.fitGpStarts({ ...GOOD, optimize: { restarts: 1 } }, { run: [-1] }), /^batch\.run\[0\]: expected a non-negative whole number/],
+    [T, () => cascal.fitGpStarts({ ...GOOD, optimize: { restarts: 1 } }, { run: [], done: [{ theta: 1 }] }), /^batch\.done\[0\]: expected a start report/],
+    [T, () => cascal.fitGpStarts({ ...GOOD, optimize: { restarts: 1 } }, { run: [], every: 1 }), /^batch\.every: expected no such field/],
+    [N, () => cascal.fitGpStarts({ ...GOOD, optimize: { restarts: 1 } }, { run: [NaN] }), /^batch\.run\[0\]/],
+    [N, () => cascal.fitGpStarts({ ...GOOD, y: [0, NaN, 1] }, { run: [0] }), /^y\[1\]: expected a finite number/],
+    [L, () => cascal.fitGpStarts({ ...GOOD, y: [0, 1] }, { run: [0] }), /^y: expected 3/],
+    [T, () => cascal.fitGpStarts({ ...GOOD, threads: 0 }, { run: [0] }), /^threads: expected a whole number from 1 to 256/],
+    [H, () => cascal.fitGpStarts({ ...GOOD, threads: 1e6 }, { run: [0] }), /^threads: expected a whole number from 1 to 256/],
+  ] },
   // the deprecated alias runs the same parser as fitGp: the same errors, field by field
   'GpModel.fit': { cases: [
     [T, () => cascal.GpModel.fit('x'), /object|request/],

@@ -1,0 +1,61 @@
+// fitGp's `threads` (the Node entry runs the optimiser's starts on worker threads): the
+// threaded fit is the serial fit — same best θ, LML and report of every start — for a fixed
+// restart count and for "auto" restarts on a likelihood with competing optima, at several
+// thread counts; bad input throws the same typed error; without the Node entry (cascal.js,
+// as in a browser) `threads` falls back to one thread with the same model.
+// Run: node --test tests/node/
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import * as entry from '../../pkg/cascal.node.js';
+import * as web from '../../pkg/cascal.js';
+
+web.initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
+
+// a slow drift plus a fast ripple under se + se: the two terms can swap roles, so restarts
+// end in different optima and "auto" needs several starts to agree
+const n = 80;
+const x = Array.from({ length: n }, (_, i) => i / (n - 1));
+const y = x.map((t, i) => Math.sin(2 * Math.PI * 0.7 * t) + 0.3 * Math.sin(2 * Math.PI * 9 * t) + 0.01 * Math.sin(1234.567 * i));
+const kernel = { type: 'sum', terms: [{ type: 'se', variance: 1, lengthscale: 0.3 }, { type: 'se', variance: 0.1, lengthscale: 0.03 }] };
+const base = { x, y, kernel, noise: { type: 'gaussian', variance: 1e-2 } };
+
+function same(a, b, what) {
+  assert.equal(a.logMarginalLikelihood(), b.logMarginalLikelihood(), what);
+  assert.deepEqual(a.kernel(), b.kernel(), what);
+  assert.deepEqual(a.noise(), b.noise(), what);
+  assert.deepEqual(a.report().optimizer, b.report().optimizer, what);
+  assert.deepEqual(a.report().warnings, b.report().warnings, what);
+}
+
+test('a fit on 2 and 3 threads equals the one-thread fit (fixed restarts and "auto")', () => {
+  for (const optimize of [{ restarts: 4, seed: 3 }, { restarts: 'auto', agree: 2, maxRestarts: 8, seed: 5 }, { restarts: 0 }]) {
+    const serial = entry.fitGp({ ...base, optimize, threads: 1 });
+    const starts = serial.report().optimizer.starts.length;
+    for (const threads of [2, 3]) {
+      same(entry.fitGp({ ...base, optimize, threads }), serial, `${JSON.stringify(optimize)} on ${threads} threads`);
+    }
+    if (optimize.restarts === 'auto') assert.ok(starts >= 2 && starts <= 9, `${starts} starts`);
+  }
+});
+
+test('the threaded fit throws the one-thread fit\'s typed errors', () => {
+  const bad = { ...base, y: y.map((v, i) => (i === 3 ? NaN : v)), optimize: { restarts: 2 } };
+  assert.throws(() => entry.fitGp({ ...bad, threads: 2 }), (e) => e instanceof Error && e.kind === 'invalidField' && /^y\[3\]: expected a finite number/.test(e.message));
+  assert.throws(() => entry.fitGp({ ...base, threads: 1.5 }), /^Error: threads: expected a whole number from 1 to 256/);
+});
+
+test('without the Node entry, threads falls back to one thread with the same model', () => {
+  const optimize = { restarts: 3, seed: 2 };
+  same(web.fitGp({ ...base, optimize, threads: 4 }), entry.fitGp({ ...base, optimize, threads: 1 }), 'cascal.js');
+  // the building block agrees with the merge: every start run, then merged, is fitGp
+  const a = web.fitGpStarts({ ...base, optimize }, { run: [3, 1] });
+  const b = web.fitGpStarts({ ...base, optimize }, { run: [0, 2] });
+  assert.equal(a.planned, 4);
+  assert.equal(a.used, null);
+  const done = JSON.parse(JSON.stringify([b.reports[0], a.reports[1], b.reports[1], a.reports[0]]));
+  const merged = web.fitGpStarts({ ...base, optimize }, { run: [0], done });
+  assert.equal(merged.used, 4);
+  assert.deepEqual(merged.reports, []);
+  same(merged.model, web.fitGp({ ...base, optimize }), 'fitGpStarts merge');
+});
