@@ -32,7 +32,7 @@ fn bumps(t: &[f64]) -> cascal::Result<(f64, Vec<f64>)> {
 /// batch dealt round-robin over `threads`, "auto" in batches of `threads` starts; each
 /// thread's starts run in reverse order, and the reports are put back in plan order.
 fn batched(
-    f: &dyn Fn(&[f64]) -> cascal::Result<(f64, Vec<f64>)>,
+    f: &cascal::optimize::Objective<'_>,
     theta0: &[f64],
     bounds: &[(f64, f64)],
     options: &OptimizeOptions,
