@@ -39,12 +39,13 @@ def main():
     a = ap.parse_args()
     sizes = [str(s) for s in a.sizes]
     threads = sorted(set(a.threads))
-    print(f"machine: {cpu_model()}, {os.cpu_count()} logical CPUs; native: 1 thread; "
+    print(f"machine: {cpu_model()}, {os.cpu_count()} logical CPUs; native and "
           f"wasm: Node {subprocess.run(['node', '--version'], capture_output=True, text=True).stdout.strip()}, "
           f"threads {threads}; sklearn: BLAS threads as threadpoolctl reports")
     ratios = {}
     for rep in range(a.repeats):
-        native = run(["cargo", "bench", "--quiet", "--bench", "gp_fit", "--"] + sizes)
+        native = run(["cargo", "bench", "--quiet", "--bench", "gp_fit", "--"] + sizes
+                     + ["--threads", ",".join(map(str, threads))], key=("n", "threads"))
         wasm = run(["node", "tests/node/bench_gp.mjs"] + sizes + ["--threads", ",".join(map(str, threads))],
                    key=("n", "threads"))
         sk = {} if a.no_sklearn else run(["python3", "tests/bench/sklearn_bench.py", "--sizes"] + sizes)
@@ -52,27 +53,33 @@ def main():
             s0 = next(iter(sk.values()))
             print(f"sklearn {s0.get('sklearn')}, threads {s0.get('threads')}")
         print(f"round {rep + 1}")
-        head = f"{'N':>6} {'native s':>9}"
+        head = f"{'N':>6}"
+        for t in threads:
+            head += f" {'native×' + str(t) + ' s':>11}"
         for t in threads:
             head += f" {'wasm×' + str(t) + ' s':>10}"
-        head += f" {'sklearn s':>10} {'sk/native':>10}"
+        head += f" {'sklearn s':>10}"
+        for t in threads:
+            head += f" {'sk/native×' + str(t):>13}"
         for t in threads:
             head += f" {'sk/wasm×' + str(t):>11}"
         head += f" {'LML native':>14} {'LML wasm':>14} {'LML sklearn':>14}"
         print(head)
         for n in a.sizes:
-            nt = native[(n,)]["seconds"]
             s = sk.get((n,))
-            row = f"{n:>6} {nt:9.3f}"
+            row = f"{n:>6}"
+            for t in threads:
+                row += f" {native[(n, t)]['seconds']:11.3f}"
             for t in threads:
                 row += f" {wasm[(n, t)]['seconds']:10.3f}"
             row += f" {s['seconds']:10.3f}" if s else f" {'-':>10}"
-            if s:
-                r = s["seconds"] / nt
-                ratios.setdefault((n, "sk/native"), []).append(r)
-                row += f" {r:10.2f}"
-            else:
-                row += f" {'-':>10}"
+            for t in threads:
+                if s:
+                    r = s["seconds"] / native[(n, t)]["seconds"]
+                    ratios.setdefault((n, f"sk/native×{t}"), []).append(r)
+                    row += f" {r:13.2f}"
+                else:
+                    row += f" {'-':>13}"
             for t in threads:
                 if s:
                     r = s["seconds"] / wasm[(n, t)]["seconds"]
@@ -81,10 +88,10 @@ def main():
                 else:
                     row += f" {'-':>11}"
             lw = [wasm[(n, t)]["lml"] for t in threads]
-            row += f" {native[(n,)]['lml']:14.6f} {lw[0]:14.6f}"
+            row += f" {native[(n, threads[0])]['lml']:14.6f} {lw[0]:14.6f}"
             row += f" {s['lml']:14.6f}" if s else f" {'-':>14}"
-            if any(l != lw[0] for l in lw):
-                row += "  (wasm LML differs between thread counts!)"
+            if any(l != lw[0] for l in lw) or any(native[(n, t)]["lml"] != native[(n, threads[0])]["lml"] for t in threads):
+                row += "  (LML differs between thread counts!)"
             print(row)
     if ratios:
         print(f"ratio ranges over {a.repeats} round(s) (>1: faster than scikit-learn)")
