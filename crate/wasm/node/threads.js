@@ -76,7 +76,14 @@ function runStarts(request, done, queue, helpers) {
   const busy = new Map();
   let failure = null;
   const idle = [];
-  for (let i = 0; i < helpers; i++) idle.push(worker(i));
+  for (let i = 0; i < helpers; i++) {
+    // No worker (a runtime without worker_threads support for it): the rest run here.
+    try {
+      idle.push(worker(i));
+    } catch {
+      break;
+    }
+  }
   const poll = () => {
     let any = false;
     for (const [w, index] of busy) {
@@ -107,7 +114,17 @@ function runStarts(request, done, queue, helpers) {
     }
     if (failure) queue.length = 0;
     const before = Atomics.load(signal, 0);
-    if (!poll() && busy.size) Atomics.wait(signal, 0, before, 60_000);
+    if (!poll() && busy.size && Atomics.wait(signal, 0, before, 10_000) === 'timed-out') {
+      // a worker that died (threadId −1 once it has exited) never replies
+      poll();
+      for (const [w, index] of busy) {
+        if (w.worker.threadId === -1) {
+          busy.delete(w);
+          pool.splice(pool.indexOf(w), 1);
+          failure ??= { message: `cascal: the worker running start ${index} exited` };
+        }
+      }
+    }
   }
   if (failure) rethrow(failure);
   return got;
