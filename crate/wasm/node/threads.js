@@ -93,7 +93,7 @@ function runStarts(request, done, queue, helpers) {
       busy.delete(w);
       idle.push(w);
       if (m.message.error) failure ??= m.message.error;
-      else got.push([index, JSON.parse(m.message.reports)[0]]);
+      else for (const r of JSON.parse(m.message.reports)) got.push([index, r]);
     }
     return any;
   };
@@ -108,7 +108,7 @@ function runStarts(request, done, queue, helpers) {
       const index = queue.shift();
       const r = fitGpStarts(request, { run: [index], done });
       r.model?.free();
-      if (r.reports.length) got.push([index, plainReports(r.reports)[0]]);
+      for (const rep of plainReports(r.reports)) got.push([index, rep]);
       poll();
       continue;
     }
