@@ -59,3 +59,11 @@ test('without the Node entry, threads falls back to one thread with the same mod
   assert.deepEqual(merged.reports, []);
   same(merged.model, web.fitGp({ ...base, optimize }), 'fitGpStarts merge');
 });
+
+test('by default a fit of ≥ 200 rows runs threaded, with the one-thread model', () => {
+  const m = 240;
+  const xs = Array.from({ length: m }, (_, i) => i / (m - 1));
+  const ys = xs.map((t, i) => Math.sin(2 * Math.PI * 3 * t) + 0.05 * Math.sin(1234.567 * i));
+  const req = { x: xs, y: ys, kernel: { type: 'se', lengthscale: 0.1 }, noise: { type: 'gaussian', variance: 1e-2 }, optimize: { restarts: 2, seed: 0 } };
+  same(entry.fitGp(req), entry.fitGp({ ...req, threads: 1 }), 'default threads');
+});
