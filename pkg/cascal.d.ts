@@ -64,7 +64,11 @@ export type NoiseSpec =
 | { type: "none" };
 export interface OptimizeOptions { restarts?: number | "auto"; agree?: number; maxRestarts?: number; maxIter?: number; maxEvaluations?: number; seed?: number }
 export interface JitterPolicy { initialRelative: number; growth: number; maxRelative: number }
-export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions }
+export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; threads?: number }
+/** Part of a fit's optimisation (`fitGpStarts`): the planned starts to run now, and the reports of starts 0, 1, … made so far. */
+export interface StartBatch { run: number[]; done?: OptimizerStart[] }
+/** planned: starts the fit plans (0: nothing to optimise); used: set when `done` decides the optimisation (then `model` is the finished fit, the same as `fitGp`); reports: the starts run, in the order of `run`. */
+export interface StartBatchResult { planned: number; used: number | null; agree: number | null; reports: OptimizerStart[]; model?: GpModel }
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
 export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
 /** Returned 2-D point sets: row-major `data` with `dims` columns (a valid Points input). */
@@ -547,6 +551,18 @@ export function fitCpaLookup(request: CpaLookupRequest): CpaLookup;
 export function fitGp(request: FitRequest): GpModel;
 
 /**
+ * Run part of a fit's optimisation: the planned starts `batch.run` (0 is the initial
+ * hyperparameters, then the seeded restarts, in the order a serial fit makes them), given the
+ * reports `batch.done` of starts 0, 1, … made so far →
+ * `{planned, used, agree, reports, model?}`. When `done` already decides the optimisation
+ * (all starts of a fixed count, or the prefix at which "auto" restarts stop), nothing is run,
+ * `used` says how many of `done` count and `model` is the finished fit — identical to
+ * `fitGp(request)`. The building block of `fitGp`'s `threads` option: each thread runs its
+ * own starts, and the merge does not depend on which thread ran which.
+ */
+export function fitGpStarts(request: FitRequest, batch: StartBatch): StartBatchResult;
+
+/**
  * Fit a lookup-table cascade `{stages: [{input, target}, {input, reference}, ...],
  * interpolation?: "cubic" | "linear"}` → `LookupCascade` (1-D inputs; each stage's table maps
  * its readings to the values of the stage above, cubic by default). Errors name the field
@@ -763,6 +779,7 @@ export interface InitOutput {
     readonly fitCpa: (a: any) => [number, number, number];
     readonly fitCpaLookup: (a: any) => [number, number, number];
     readonly fitGp: (a: any) => [number, number, number];
+    readonly fitGpStarts: (a: any, b: any) => [number, number, number];
     readonly fitLookupCascade: (a: any) => [number, number, number];
     readonly fitOpsInverse: (a: any, b: any) => [number, number, number];
     readonly gainDeterminantMap: (a: any, b: any) => [number, number, number];

@@ -849,6 +849,27 @@ export function fitGp(request) {
 }
 
 /**
+ * Run part of a fit's optimisation: the planned starts `batch.run` (0 is the initial
+ * hyperparameters, then the seeded restarts, in the order a serial fit makes them), given the
+ * reports `batch.done` of starts 0, 1, … made so far →
+ * `{planned, used, agree, reports, model?}`. When `done` already decides the optimisation
+ * (all starts of a fixed count, or the prefix at which "auto" restarts stop), nothing is run,
+ * `used` says how many of `done` count and `model` is the finished fit — identical to
+ * `fitGp(request)`. The building block of `fitGp`'s `threads` option: each thread runs its
+ * own starts, and the merge does not depend on which thread ran which.
+ * @param {FitRequest} request
+ * @param {StartBatch} batch
+ * @returns {StartBatchResult}
+ */
+export function fitGpStarts(request, batch) {
+    const ret = wasm.fitGpStarts(request, batch);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
  * Fit a lookup-table cascade `{stages: [{input, target}, {input, reference}, ...],
  * interpolation?: "cubic" | "linear"}` → `LookupCascade` (1-D inputs; each stage's table maps
  * its readings to the values of the stage above, cubic by default). Errors name the field
@@ -1371,6 +1392,10 @@ function __wbg_get_imports() {
         },
         __wbg_get_unchecked_e6325ad374eff861: function(arg0, arg1) {
             const ret = arg0[arg1 >>> 0];
+            return ret;
+        },
+        __wbg_gpmodel_new: function(arg0) {
+            const ret = GpModel.__wrap(arg0);
             return ret;
         },
         __wbg_has_2c4d5cf25ec8c1cf: function() { return handleError(function (arg0, arg1) {

@@ -30,6 +30,7 @@ export const fitCascade: (a: any) => [number, number, number];
 export const fitCpa: (a: any) => [number, number, number];
 export const fitCpaLookup: (a: any) => [number, number, number];
 export const fitGp: (a: any) => [number, number, number];
+export const fitGpStarts: (a: any, b: any) => [number, number, number];
 export const fitLookupCascade: (a: any) => [number, number, number];
 export const fitOpsInverse: (a: any, b: any) => [number, number, number];
 export const gainDeterminantMap: (a: any, b: any) => [number, number, number];
