@@ -31,6 +31,7 @@ pub mod report;
 pub mod simulate;
 pub mod spec;
 pub mod spectra;
+pub mod statespace;
 pub mod structured;
 
 pub use error::{Error, Result};

@@ -1,0 +1,651 @@
+//! Kalman filter with forward sensitivity equations (the exact log marginal likelihood and its
+//! gradient in O(N)), Rauch–Tung–Striebel smoother, and prediction at arbitrary points
+//! (Särkkä, "Bayesian Filtering and Smoothing", 2013, §4.3, §8.2; sensitivities as in
+//! Gupta & Mehra 1974).
+//!
+//! Observations y_i = H s(t_i) + ε_i, ε_i ~ N(0, R_i), R_i = σ² + Σ white + fixed per-point
+//! variance. The filter's innovations v_i and variances S_i factor the marginal likelihood:
+//! log p(y) = −½ Σ_i (log 2π + log S_i + v_i²/S_i). Each θ_j carries ∂m and ∂P through the
+//! same recursions, so the gradient costs one extra pass per coordinate over d × d matrices.
+//!
+//! Long uniform sweeps: when Δt (to the rounding of the inputs), R and the predicted
+//! covariance with all its derivatives repeat to 1e-14 relative from one step to the next,
+//! the covariance recursion has reached its fixed point (the Riccati map is a contraction);
+//! from there only the mean recursions run until Δt or R changes. The covariance update
+//! P = P⁻ − u uᵀ/S (u = P⁻Hᵀ) is formed symmetrically.
+
+use super::sde::{DerivKind, Discrete, Model};
+use crate::error::{Error, Result};
+
+const LN_2PI: f64 = 1.837_877_066_409_345_5;
+/// Relative change of the predicted covariance (and its derivatives) below which it is taken
+/// as converged.
+const STEADY: f64 = 1e-14;
+
+/// Observations sorted by input, grouped by distinct input value.
+#[derive(Clone, Debug)]
+pub(crate) struct Data {
+    /// Distinct inputs, increasing.
+    pub times: Vec<f64>,
+    /// Observations of time k are `starts[k]..starts[k + 1]` of the sorted arrays.
+    pub starts: Vec<usize>,
+    /// Residuals y − m(x), sorted.
+    pub r: Vec<f64>,
+    /// Fixed per-point noise variances, sorted.
+    pub var: Option<Vec<f64>>,
+}
+
+impl Data {
+    pub(crate) fn new(t: &[f64], r: &[f64], var: Option<&[f64]>) -> Data {
+        let mut order: Vec<usize> = (0..t.len()).collect();
+        order.sort_by(|&a, &b| t[a].total_cmp(&t[b]));
+        let mut times = Vec::new();
+        let mut starts = Vec::new();
+        for (i, &o) in order.iter().enumerate() {
+            if times.last() != Some(&t[o]) {
+                times.push(t[o]);
+                starts.push(i);
+            }
+        }
+        starts.push(order.len());
+        Data {
+            times,
+            starts,
+            r: order.iter().map(|&o| r[o]).collect(),
+            var: var.map(|v| order.iter().map(|&o| v[o]).collect()),
+        }
+    }
+    /// The same inputs with other residuals (e.g. whitened columns).
+    pub(crate) fn with_residuals(&self, t: &[f64], r: &[f64]) -> Data {
+        Data::new(t, r, self.var.as_deref())
+    }
+}
+
+/// Filtered moments at every distinct input (covariances pooled: a steady state stores one).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Store {
+    pub m: Vec<f64>,
+    pub p_idx: Vec<u32>,
+    pub pool: Vec<f64>,
+}
+
+/// Whether Δt is Δt_ref to the rounding of the inputs t₀ < t₁.
+#[inline]
+pub(crate) fn same_step(dt: f64, dt_ref: f64, t0: f64, t1: f64) -> bool {
+    (dt - dt_ref).abs() <= 8.0 * f64::EPSILON * t0.abs().max(t1.abs())
+}
+
+/// What the filter needs besides the model and the data.
+pub(crate) struct Noise<'a> {
+    /// σ² + white + jitter, added to every observation.
+    pub r: f64,
+    /// ∂R/∂θ_j per θ coordinate (kernel θ then the learned noise's).
+    pub dr: &'a [f64],
+}
+
+/// Kalman filter: log p(y | θ) and, with `grad`, its gradient (length `noise.dr.len()`).
+pub(crate) fn filter(
+    model: &Model,
+    data: &Data,
+    noise: &Noise,
+    grad: bool,
+    mut store: Option<&mut Store>,
+    mut innovations: Option<&mut Vec<f64>>,
+) -> Result<(f64, Vec<f64>)> {
+    let d = model.d;
+    let d2 = d * d;
+    let nth = if grad { noise.dr.len() } else { 0 };
+    let nk = model.derivs.len().min(nth);
+    let mut m = vec![0.0; d];
+    let mut p = model.p_inf.clone();
+    let mut dm = vec![0.0; nth * d];
+    let mut dp = vec![0.0; nth * d2];
+    for j in 0..nk {
+        if let Some(dpi) = &model.dp_inf[j] {
+            model.blocks[model.derivs[j].block].scatter(dpi, &mut dp[j * d2..(j + 1) * d2], d);
+        }
+    }
+    let mut lml = 0.0;
+    let mut g = vec![0.0; nth];
+    let mut disc = Discrete::default();
+    let mut disc_dt = f64::NAN;
+    // scratch
+    let mut w = vec![0.0; d2];
+    let mut v2 = vec![0.0; d2];
+    let mut m_old = vec![0.0; d];
+    let mut u = vec![0.0; d];
+    let mut du = vec![0.0; nth * d];
+    let mut ds = vec![0.0; nth];
+    let mut prev_pp = vec![f64::NAN; d2];
+    let mut prev_dpp = vec![f64::NAN; nth * d2];
+    let mut prev_r = f64::NAN;
+    let mut prev_single = false;
+    let mut frozen = false;
+    let mut frozen_r = f64::NAN;
+    // gains of the frozen steady state: K = u/S and ∂K
+    let mut fk = vec![0.0; d];
+    let mut fdk = vec![0.0; nth * d];
+    let mut fs = 0.0f64;
+    let mut fds = vec![0.0; nth];
+    let obs_r = |i: usize| noise.r + data.var.as_ref().map_or(0.0, |v| v[i]);
+    let h = &model.h;
+    for k in 0..data.times.len() {
+        let (s0, s1) = (data.starts[k], data.starts[k + 1]);
+        let single = s1 - s0 == 1;
+        let mut same_dt = false;
+        if k > 0 {
+            let (t0, t1) = (data.times[k - 1], data.times[k]);
+            let dt = t1 - t0;
+            same_dt = same_step(dt, disc_dt, t0, t1);
+            if !same_dt {
+                disc = model.discretise(dt, nth > 0);
+                disc_dt = dt;
+            }
+            if frozen && same_dt && single && obs_r(s0) == frozen_r {
+                // steady state: mean recursions only
+                m_old.copy_from_slice(&m);
+                apply_a(model, &disc.a, &m_old, &mut m);
+                for j in 0..nth {
+                    let dmj = &mut dm[j * d..(j + 1) * d];
+                    u.copy_from_slice(dmj);
+                    apply_a(model, &disc.a, &u, dmj);
+                    if let Some(da) = disc.da.get(j).and_then(|x| x.as_ref()) {
+                        let b = &model.blocks[model.derivs[j].block];
+                        add_block_apply(da, b.offset, b.size, &m_old, dmj);
+                    }
+                }
+                let v = data.r[s0] - h.iter().map(|&i| m[i]).sum::<f64>();
+                for i in 0..d {
+                    m[i] += fk[i] * v;
+                }
+                lml -= 0.5 * (LN_2PI + fs.ln() + v * v / fs);
+                if let Some(e) = innovations.as_deref_mut() {
+                    e.push(v / fs.sqrt());
+                }
+                for j in 0..nth {
+                    let dmj = &mut dm[j * d..(j + 1) * d];
+                    let dv = -h.iter().map(|&i| dmj[i]).sum::<f64>();
+                    let dkj = &fdk[j * d..(j + 1) * d];
+                    for i in 0..d {
+                        dmj[i] += dkj[i] * v + fk[i] * dv;
+                    }
+                    g[j] += -0.5 * fds[j] / fs - v * dv / fs + 0.5 * v * v * fds[j] / (fs * fs);
+                }
+                if let Some(st) = store.as_deref_mut() {
+                    st.m.extend_from_slice(&m);
+                    let last = *st.p_idx.last().expect("a stored step before a steady one");
+                    st.p_idx.push(last);
+                }
+                continue;
+            }
+            frozen = false;
+            predict(model, &disc, &mut m, &mut p, &mut dm, &mut dp, nth, &mut w, &mut v2, &mut m_old);
+        }
+        let r0 = obs_r(s0);
+        let candidate = k > 1
+            && same_dt
+            && single
+            && prev_single
+            && r0 == prev_r
+            && close(&p, &prev_pp)
+            && (0..nth).all(|j| close(&dp[j * d2..(j + 1) * d2], &prev_dpp[j * d2..(j + 1) * d2]));
+        prev_pp.copy_from_slice(&p);
+        prev_dpp.copy_from_slice(&dp);
+        prev_single = single;
+        prev_r = r0;
+        for i in s0..s1 {
+            let ri = obs_r(i);
+            for a in 0..d {
+                u[a] = h.iter().map(|&c| p[a * d + c]).sum();
+            }
+            let s = h.iter().map(|&c| u[c]).sum::<f64>() + ri;
+            if !(s > 0.0 && s.is_finite()) {
+                return Err(Error::NotPositiveDefinite {
+                    what: format!(
+                        "the innovation variance of the Kalman filter at x = {} (S = {s:e})",
+                        data.times[k]
+                    ),
+                    max_jitter: 0.0,
+                });
+            }
+            let v = data.r[i] - h.iter().map(|&c| m[c]).sum::<f64>();
+            lml -= 0.5 * (LN_2PI + s.ln() + v * v / s);
+            if let Some(e) = innovations.as_deref_mut() {
+                e.push(v / s.sqrt());
+            }
+            for j in 0..nth {
+                let dpj = &dp[j * d2..(j + 1) * d2];
+                let duj = &mut du[j * d..(j + 1) * d];
+                for a in 0..d {
+                    duj[a] = h.iter().map(|&c| dpj[a * d + c]).sum();
+                }
+                let dr = if j < noise.dr.len() { noise.dr[j] } else { 0.0 };
+                ds[j] = h.iter().map(|&c| duj[c]).sum::<f64>() + dr;
+                let dmj = &mut dm[j * d..(j + 1) * d];
+                let dv = -h.iter().map(|&c| dmj[c]).sum::<f64>();
+                g[j] += -0.5 * ds[j] / s - v * dv / s + 0.5 * v * v * ds[j] / (s * s);
+                for a in 0..d {
+                    let dk = duj[a] / s - u[a] * ds[j] / (s * s);
+                    dmj[a] += dk * v + u[a] / s * dv;
+                }
+                let dpj = &mut dp[j * d2..(j + 1) * d2];
+                let ss = s * s;
+                for a in 0..d {
+                    for b in a..d {
+                        let x = (duj[a] * u[b] + u[a] * duj[b]) / s - u[a] * u[b] * ds[j] / ss;
+                        dpj[a * d + b] -= x;
+                        if b != a {
+                            dpj[b * d + a] = dpj[a * d + b];
+                        }
+                    }
+                }
+            }
+            for a in 0..d {
+                m[a] += u[a] * v / s;
+            }
+            for a in 0..d {
+                for b in a..d {
+                    let x = p[a * d + b] - u[a] * u[b] / s;
+                    p[a * d + b] = x;
+                    p[b * d + a] = x;
+                }
+            }
+            if candidate {
+                fs = s;
+                for a in 0..d {
+                    fk[a] = u[a] / s;
+                }
+                for j in 0..nth {
+                    fds[j] = ds[j];
+                    for a in 0..d {
+                        fdk[j * d + a] = du[j * d + a] / s - u[a] * ds[j] / (s * s);
+                    }
+                }
+            }
+        }
+        if candidate {
+            frozen = true;
+            frozen_r = r0;
+        }
+        if let Some(st) = store.as_deref_mut() {
+            st.m.extend_from_slice(&m);
+            st.p_idx.push((st.pool.len() / d2) as u32);
+            st.pool.extend_from_slice(&p);
+        }
+    }
+    if !lml.is_finite() {
+        return Err(Error::Numerical { what: "the Kalman log marginal likelihood is not finite".into() });
+    }
+    Ok((lml, g))
+}
+
+fn close(a: &[f64], b: &[f64]) -> bool {
+    let scale = a.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() <= STEADY * scale)
+}
+
+/// out = A x (A block-diagonal).
+#[inline]
+pub(crate) fn apply_a(model: &Model, a: &[Vec<f64>], x: &[f64], out: &mut [f64]) {
+    for (b, ab) in model.blocks.iter().zip(a) {
+        let (o, n) = (b.offset, b.size);
+        for i in 0..n {
+            let row = &ab[i * n..(i + 1) * n];
+            out[o + i] = row.iter().zip(&x[o..o + n]).map(|(p, q)| p * q).sum();
+        }
+    }
+}
+
+/// out[block] += M x[block] for a block-local M.
+#[inline]
+fn add_block_apply(mb: &[f64], o: usize, n: usize, x: &[f64], out: &mut [f64]) {
+    for i in 0..n {
+        let row = &mb[i * n..(i + 1) * n];
+        out[o + i] += row.iter().zip(&x[o..o + n]).map(|(p, q)| p * q).sum::<f64>();
+    }
+}
+
+/// out = A M (block rows), M d × d.
+pub(crate) fn a_times(model: &Model, a: &[Vec<f64>], mat: &[f64], out: &mut [f64]) {
+    let d = model.d;
+    for (b, ab) in model.blocks.iter().zip(a) {
+        let (o, n) = (b.offset, b.size);
+        for i in 0..n {
+            let orow = &mut out[(o + i) * d..(o + i + 1) * d];
+            orow.iter_mut().for_each(|x| *x = 0.0);
+            for k in 0..n {
+                let aik = ab[i * n + k];
+                if aik == 0.0 {
+                    continue;
+                }
+                let mrow = &mat[(o + k) * d..(o + k + 1) * d];
+                for (x, y) in orow.iter_mut().zip(mrow) {
+                    *x += aik * y;
+                }
+            }
+        }
+    }
+}
+
+/// out = M Aᵀ (block columns), M d × d.
+pub(crate) fn times_at(model: &Model, a: &[Vec<f64>], mat: &[f64], out: &mut [f64]) {
+    let d = model.d;
+    for i in 0..d {
+        let mrow = &mat[i * d..(i + 1) * d];
+        for (b, ab) in model.blocks.iter().zip(a) {
+            let (o, n) = (b.offset, b.size);
+            for l in 0..n {
+                let arow = &ab[l * n..(l + 1) * n];
+                out[i * d + o + l] = arow.iter().zip(&mrow[o..o + n]).map(|(p, q)| p * q).sum();
+            }
+        }
+    }
+}
+
+/// Add a block-local matrix into the full one.
+pub(crate) fn add_block(model: &Model, blocks: &[Vec<f64>], out: &mut [f64]) {
+    let d = model.d;
+    for (b, q) in model.blocks.iter().zip(blocks) {
+        let (o, n) = (b.offset, b.size);
+        for i in 0..n {
+            for j in 0..n {
+                out[(o + i) * d + o + j] += q[i * n + j];
+            }
+        }
+    }
+}
+
+/// Prediction step with sensitivities: m ← A m, P ← A P Aᵀ + Q, and per θ_j
+/// ∂m ← A ∂m + ∂A m, ∂P ← A ∂P Aᵀ + ∂A P Aᵀ + A P ∂Aᵀ + ∂Q.
+#[allow(clippy::too_many_arguments)]
+fn predict(
+    model: &Model,
+    disc: &Discrete,
+    m: &mut [f64],
+    p: &mut [f64],
+    dm: &mut [f64],
+    dp: &mut [f64],
+    nth: usize,
+    w: &mut [f64],
+    v2: &mut [f64],
+    m_old: &mut [f64],
+) {
+    let d = model.d;
+    let d2 = d * d;
+    m_old.copy_from_slice(m);
+    apply_a(model, &disc.a, m_old, m);
+    // W = A P (kept: ∂A P Aᵀ = ∂A Wᵀ)
+    a_times(model, &disc.a, p, w);
+    times_at(model, &disc.a, w, p);
+    add_block(model, &disc.q, p);
+    symmetrise(p, d);
+    for j in 0..nth {
+        let dmj = &mut dm[j * d..(j + 1) * d];
+        let tmp: Vec<f64> = dmj.to_vec();
+        apply_a(model, &disc.a, &tmp, dmj);
+        let dpj = &mut dp[j * d2..(j + 1) * d2];
+        a_times(model, &disc.a, dpj, v2);
+        times_at(model, &disc.a, v2, dpj);
+        if j < model.derivs.len() {
+            let dv = model.derivs[j];
+            if let Some(da) = disc.da.get(j).and_then(|x| x.as_ref()) {
+                let b = &model.blocks[dv.block];
+                let (o, n) = (b.offset, b.size);
+                add_block_apply(da, o, n, m_old, dmj);
+                // X[i][l] = Σ_k ∂A[i][k] W[l][k] for rows i of the block; ∂P += X + Xᵀ
+                for i in 0..n {
+                    for l in 0..d {
+                        let x: f64 = (0..n).map(|k| da[i * n + k] * w[l * d + o + k]).sum();
+                        dpj[(o + i) * d + l] += x;
+                        dpj[l * d + o + i] += x;
+                    }
+                }
+            }
+            if let Some(dq) = disc.dq.get(j).and_then(|x| x.as_ref()) {
+                let b = &model.blocks[dv.block];
+                let (o, n) = (b.offset, b.size);
+                for i in 0..n {
+                    for l in 0..n {
+                        dpj[(o + i) * d + o + l] += dq[i * n + l];
+                    }
+                }
+            }
+            debug_assert!(!matches!(dv.kind, DerivKind::White(_)) || disc.da.get(j).is_none_or(|x| x.is_none()));
+        }
+        symmetrise(dpj, d);
+    }
+}
+
+fn symmetrise(p: &mut [f64], d: usize) {
+    for a in 0..d {
+        for b in a + 1..d {
+            let x = 0.5 * (p[a * d + b] + p[b * d + a]);
+            p[a * d + b] = x;
+            p[b * d + a] = x;
+        }
+    }
+}
+
+/// Smoothed moments at every distinct input.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Smoothed {
+    pub m: Vec<f64>,
+    pub p_idx: Vec<u32>,
+    pub pool: Vec<f64>,
+}
+
+/// Rauch–Tung–Striebel backward pass over the filtered moments.
+pub(crate) fn smooth(model: &Model, times: &[f64], f: &Store) -> Result<Smoothed> {
+    let d = model.d;
+    let d2 = d * d;
+    let t = times.len();
+    let mut out = Smoothed { m: vec![0.0; t * d], p_idx: vec![0; t], pool: Vec::new() };
+    out.m[(t - 1) * d..].copy_from_slice(&f.m[(t - 1) * d..]);
+    let last = f.p_idx[t - 1] as usize;
+    out.pool.extend_from_slice(&f.pool[last * d2..(last + 1) * d2]);
+    out.p_idx[t - 1] = 0;
+    let mut disc = Discrete::default();
+    let mut disc_dt = f64::NAN;
+    let mut pp = vec![0.0; d2];
+    let mut w = vec![0.0; d2];
+    let mut gain = vec![0.0; d2];
+    let mut mp = vec![0.0; d];
+    let mut diff = vec![0.0; d2];
+    let mut tmp = vec![0.0; d2];
+    let mut ps = vec![0.0; d2];
+    let mut prev_key: Option<(u32, bool)> = None;
+    for k in (0..t - 1).rev() {
+        let dt = times[k + 1] - times[k];
+        let same = same_step(dt, disc_dt, times[k], times[k + 1]);
+        if !same {
+            disc = model.discretise(dt, false);
+            disc_dt = dt;
+        }
+        let pk = &f.pool[f.p_idx[k] as usize * d2..(f.p_idx[k] as usize + 1) * d2];
+        let mk = &f.m[k * d..(k + 1) * d];
+        apply_a(model, &disc.a, mk, &mut mp);
+        a_times(model, &disc.a, pk, &mut w); // W = A P_k
+        times_at(model, &disc.a, &w, &mut pp);
+        add_block(model, &disc.q, &mut pp);
+        symmetrise(&mut pp, d);
+        // G = P_k Aᵀ P⁻⁻¹ = (P⁻⁻¹ W)ᵀ
+        let chol = cholesky(&pp, d)?;
+        gain.copy_from_slice(&w);
+        chol_solve_columns(&chol, d, &mut gain); // rows of P⁻⁻¹ W … gain = P⁻⁻¹ W (d × d)
+        // ms_k = m_k + G (ms_{k+1} − m⁻) with G = gainᵀ
+        let next_idx = out.p_idx[k + 1] as usize;
+        for i in 0..d {
+            let mut acc = mk[i];
+            for l in 0..d {
+                acc += gain[l * d + i] * (out.m[(k + 1) * d + l] - mp[l]);
+            }
+            out.m[k * d + i] = acc;
+        }
+        // Ps_k = P_k + G (Ps_{k+1} − P⁻) Gᵀ
+        let psn = &out.pool[next_idx * d2..(next_idx + 1) * d2];
+        for i in 0..d2 {
+            diff[i] = psn[i] - pp[i];
+        }
+        // tmp = diff · gain  (= (Ps − P⁻) Gᵀ), then ps = P_k + Gᵀᵀ tmp = P_k + gainᵀ tmp
+        for i in 0..d {
+            for j in 0..d {
+                tmp[i * d + j] = (0..d).map(|l| diff[i * d + l] * gain[l * d + j]).sum();
+            }
+        }
+        for i in 0..d {
+            for j in 0..d {
+                ps[i * d + j] = pk[i * d + j] + (0..d).map(|l| gain[l * d + i] * tmp[l * d + j]).sum::<f64>();
+            }
+        }
+        symmetrise(&mut ps, d);
+        let key = (f.p_idx[k], same);
+        let reuse = prev_key == Some(key) && f.p_idx[k] == f.p_idx[k + 1] && close(&ps, psn);
+        prev_key = Some(key);
+        if reuse {
+            out.p_idx[k] = next_idx as u32;
+        } else {
+            out.p_idx[k] = (out.pool.len() / d2) as u32;
+            out.pool.extend_from_slice(&ps);
+        }
+    }
+    Ok(out)
+}
+
+/// Lower Cholesky factor of a small SPD matrix, with jitter escalated from 1e-14 of the mean
+/// diagonal when the matrix is singular to rounding.
+pub(crate) fn cholesky(a: &[f64], d: usize) -> Result<Vec<f64>> {
+    let mean = (0..d).map(|i| a[i * d + i].abs()).sum::<f64>() / d as f64;
+    let mut jitter = 0.0;
+    loop {
+        if let Some(l) = try_cholesky(a, d, jitter) {
+            return Ok(l);
+        }
+        jitter = if jitter == 0.0 { 1e-14 * mean.max(f64::MIN_POSITIVE) } else { jitter * 10.0 };
+        if jitter > 1e-6 * mean.max(f64::MIN_POSITIVE) {
+            return Err(Error::NotPositiveDefinite {
+                what: "the predicted state covariance of the smoother".into(),
+                max_jitter: jitter,
+            });
+        }
+    }
+}
+
+fn try_cholesky(a: &[f64], d: usize, jitter: f64) -> Option<Vec<f64>> {
+    let mut l = vec![0.0; d * d];
+    for j in 0..d {
+        let mut s = a[j * d + j] + jitter - (0..j).map(|k| l[j * d + k] * l[j * d + k]).sum::<f64>();
+        if !(s > 0.0 && s.is_finite()) {
+            return None;
+        }
+        s = s.sqrt();
+        l[j * d + j] = s;
+        for i in j + 1..d {
+            let v = a[i * d + j] - (0..j).map(|k| l[i * d + k] * l[j * d + k]).sum::<f64>();
+            l[i * d + j] = v / s;
+        }
+    }
+    Some(l)
+}
+
+/// b ← (L Lᵀ)⁻¹ b for a d × d right-hand side b (row-major, columns solved together).
+pub(crate) fn chol_solve_columns(l: &[f64], d: usize, b: &mut [f64]) {
+    let ncol = b.len() / d;
+    for c in 0..ncol {
+        // forward
+        for i in 0..d {
+            let mut v = b[i * ncol + c];
+            for k in 0..i {
+                v -= l[i * d + k] * b[k * ncol + c];
+            }
+            b[i * ncol + c] = v / l[i * d + i];
+        }
+        // backward
+        for i in (0..d).rev() {
+            let mut v = b[i * ncol + c];
+            for k in i + 1..d {
+                v -= l[k * d + i] * b[k * ncol + c];
+            }
+            b[i * ncol + c] = v / l[i * d + i];
+        }
+    }
+}
+
+/// Posterior mean and covariance of the state at `q` (H applied by the caller).
+pub(crate) fn state_at(
+    model: &Model,
+    times: &[f64],
+    f: &Store,
+    s: &Smoothed,
+    q: f64,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let d = model.d;
+    let d2 = d * d;
+    let t = times.len();
+    let k = times.partition_point(|&x| x <= q);
+    let sm = |i: usize| -> (&[f64], &[f64]) {
+        let pi = s.p_idx[i] as usize;
+        (&s.m[i * d..(i + 1) * d], &s.pool[pi * d2..(pi + 1) * d2])
+    };
+    if k > 0 && times[k - 1] == q {
+        let (m, p) = sm(k - 1);
+        return Ok((m.to_vec(), p.to_vec()));
+    }
+    let mut mq = vec![0.0; d];
+    let mut pq = vec![0.0; d2];
+    let mut w = vec![0.0; d2];
+    if k == t {
+        // beyond the last input: predict forward from the smoothed (= filtered) last state
+        let disc = model.discretise(q - times[t - 1], false);
+        let (m, p) = sm(t - 1);
+        apply_a(model, &disc.a, m, &mut mq);
+        a_times(model, &disc.a, p, &mut w);
+        times_at(model, &disc.a, &w, &mut pq);
+        add_block(model, &disc.q, &mut pq);
+        symmetrise(&mut pq, d);
+        return Ok((mq, pq));
+    }
+    if k == 0 {
+        pq.copy_from_slice(&model.p_inf);
+    } else {
+        let disc = model.discretise(q - times[k - 1], false);
+        let pi = f.p_idx[k - 1] as usize;
+        apply_a(model, &disc.a, &f.m[(k - 1) * d..k * d], &mut mq);
+        a_times(model, &disc.a, &f.pool[pi * d2..(pi + 1) * d2], &mut w);
+        times_at(model, &disc.a, &w, &mut pq);
+        add_block(model, &disc.q, &mut pq);
+        symmetrise(&mut pq, d);
+    }
+    // one smoother step from the next input
+    let disc = model.discretise(times[k] - q, false);
+    let mut mp = vec![0.0; d];
+    let mut pp = vec![0.0; d2];
+    apply_a(model, &disc.a, &mq, &mut mp);
+    a_times(model, &disc.a, &pq, &mut w);
+    times_at(model, &disc.a, &w, &mut pp);
+    add_block(model, &disc.q, &mut pp);
+    symmetrise(&mut pp, d);
+    let chol = cholesky(&pp, d)?;
+    let mut gain = w.clone();
+    chol_solve_columns(&chol, d, &mut gain);
+    let (msn, psn) = sm(k);
+    let mut out_m = mq.clone();
+    for i in 0..d {
+        for l in 0..d {
+            out_m[i] += gain[l * d + i] * (msn[l] - mp[l]);
+        }
+    }
+    let mut tmp = vec![0.0; d2];
+    for i in 0..d {
+        for j in 0..d {
+            tmp[i * d + j] = (0..d).map(|l| (psn[i * d + l] - pp[i * d + l]) * gain[l * d + j]).sum();
+        }
+    }
+    let mut out_p = pq;
+    for i in 0..d {
+        for j in 0..d {
+            out_p[i * d + j] += (0..d).map(|l| gain[l * d + i] * tmp[l * d + j]).sum::<f64>();
+        }
+    }
+    symmetrise(&mut out_p, d);
+    Ok((out_m, out_p))
+}

@@ -1,0 +1,404 @@
+//! The state-space engine: exact GP regression in O(N) for one input dimension, by Kalman
+//! filtering and Rauch–Tung–Striebel smoothing of the linear SDE whose stationary covariance
+//! is the kernel (Hartikainen & Särkkä 2010; Särkkä & Solin, *Applied Stochastic Differential
+//! Equations*, 2019, ch. 12; Solin & Särkkä 2014 for the quasi-periodic factor).
+//!
+//! Kernels: `matern12`, `matern32`, `matern52`, `periodic` (its cosine series truncated where
+//! the left-out normalised weight falls below the tolerance, as the Fourier engine truncates
+//! its basis), products of one of each with `constant`s, sums of such products, `constant`
+//! and `white` terms; every leaf on the same one input column (`dims: [k]`, or 1-column
+//! inputs). Likelihood: σ² I (learned or fixed) plus optional fixed per-point variances.
+//! The marginal likelihood is exact (the filter's innovations factor K + Σ), its gradient in
+//! the kernels' log-θ comes from the forward sensitivity equations (see [`filter`]), and the
+//! posterior at any query point is one smoother step from the stored moments of its
+//! neighbouring inputs, so predictions cost O(d³) per point after an O(N d³) fit.
+//!
+//! Inputs may be unsorted and repeated (repeats are sequential updates at one state). The
+//! model's state dimension d is 1–3 per Matérn term (times 2J + 1 for a periodic factor with
+//! J harmonics).
+
+mod filter;
+pub mod sde;
+
+pub use sde::{Structure, MAX_HARMONICS};
+
+use crate::error::{Error, Result};
+use crate::gp::{
+    optimizer_warnings, validate, FitOptions, FitReport, FixedNoise, Mean, Noise, Prediction,
+};
+use crate::kernels::{Kernel, KernelExt};
+use crate::linalg::check_dense;
+use crate::optimize::maximize_from;
+use crate::points::Points;
+use filter::{Data, Smoothed, Store};
+
+/// A GP fitted by the state-space engine.
+#[derive(Clone, Debug)]
+pub struct StateSpaceGp {
+    structure: Structure,
+    kernel: Box<dyn Kernel>,
+    mean: Mean,
+    noise: Noise,
+    x: Points,
+    y: Vec<f64>,
+    column: usize,
+    tolerance: f64,
+    data: Data,
+    model: sde::Model,
+    jitter: f64,
+    store: Store,
+    smoothed: Smoothed,
+    report: FitReport,
+}
+
+/// Why the state-space engine cannot fit this kernel and likelihood on inputs of `dims`
+/// columns (`None`: it can).
+pub fn unsupported(kernel: &dyn Kernel, dims: usize, noise: &Noise) -> Option<String> {
+    match Structure::from_spec(&kernel.to_spec()) {
+        Err(why) => Some(why),
+        Ok(s) => {
+            if let Err(why) = s.input_column(dims) {
+                return Some(why);
+            }
+            match noise.fixed {
+                FixedNoise::None | FixedNoise::PerPoint(_) => None,
+                FixedNoise::Full { .. } => Some(
+                    "a full N × N likelihood covariance (the state-space engine takes σ² I and \
+                     per-point variances)"
+                        .into(),
+                ),
+                FixedNoise::LowRank(_) => Some(
+                    "a low-rank likelihood term F Fᵀ (the state-space engine takes σ² I and \
+                     per-point variances)"
+                        .into(),
+                ),
+            }
+        }
+    }
+}
+
+/// One likelihood evaluation's inputs, shared by fitting and `log_marginal_likelihood_at`.
+struct Problem<'a> {
+    structure: &'a Structure,
+    data: &'a Data,
+    noise: &'a Noise,
+    n_kernel: usize,
+    tolerance: f64,
+    jitter: crate::linalg::JitterPolicy,
+}
+
+impl Problem<'_> {
+    /// LML (and gradient) at θ, escalating jitter on the observation variance when the filter
+    /// meets a non-positive innovation variance (repeated inputs without noise).
+    fn evaluate(
+        &self,
+        theta: &[f64],
+        grad: bool,
+        mut store: Option<&mut Store>,
+    ) -> Result<(f64, Vec<f64>, f64, sde::Model)> {
+        let model = self.structure.model(theta, self.tolerance, grad)?;
+        let learned = self.noise.learned.as_ref();
+        let s2 = match learned {
+            Some(l) if !l.fixed => theta[self.n_kernel].exp().clamp(l.bounds.0, l.bounds.1),
+            Some(l) => l.variance,
+            None => 0.0,
+        };
+        let mut dr = vec![0.0; theta.len()];
+        for (j, dv) in model.derivs.iter().enumerate() {
+            if let sde::DerivKind::White(v) = dv.kind {
+                dr[j] = v;
+            }
+        }
+        if learned.is_some_and(|l| !l.fixed) {
+            dr[self.n_kernel] = s2;
+        }
+        let base = s2 + model.white;
+        let scale: f64 = {
+            let h = &model.h;
+            h.iter().map(|&a| h.iter().map(|&b| model.p_inf[a * model.d + b]).sum::<f64>()).sum()
+        };
+        let mut jitter = 0.0;
+        let mut rel = self.jitter.initial_relative;
+        loop {
+            let noise = filter::Noise { r: base + jitter, dr: &dr };
+            if let Some(st) = store.as_deref_mut() {
+                *st = Store::default();
+            }
+            match filter::filter(&model, self.data, &noise, grad, store.as_deref_mut(), None) {
+                Ok((lml, g)) => return Ok((lml, g, jitter, model)),
+                Err(Error::NotPositiveDefinite { what, .. })
+                    if rel <= self.jitter.max_relative * (1.0 + 1e-12) =>
+                {
+                    let _ = what;
+                    jitter = rel * scale;
+                    rel *= self.jitter.growth;
+                }
+                Err(Error::NotPositiveDefinite { what, .. }) => {
+                    return Err(Error::NotPositiveDefinite {
+                        what,
+                        max_jitter: self.jitter.max_relative * scale,
+                    })
+                }
+                Err(e) => return Err(e),
+            }
+        }
+    }
+}
+
+fn residual(x: &Points, y: &[f64], mean: &Mean) -> Vec<f64> {
+    (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect()
+}
+
+impl StateSpaceGp {
+    /// Condition a GP on (x, y) by Kalman filtering, optimising hyperparameters when
+    /// `options.optimize` is set; `options.fourier.tolerance` is the periodic factors'
+    /// truncation tolerance. Calls `on_evaluation` after every likelihood evaluation.
+    pub fn fit_observed(
+        x: Points,
+        y: Vec<f64>,
+        kernel: Box<dyn Kernel>,
+        mean: Mean,
+        noise: Noise,
+        options: &FitOptions,
+        on_evaluation: &dyn Fn(),
+    ) -> Result<StateSpaceGp> {
+        validate(&x, &y, kernel.as_ref(), &mean, &noise)?;
+        if let Some(why) = unsupported(kernel.as_ref(), x.dims(), &noise) {
+            return Err(Error::field(
+                "engine",
+                format!("a kernel and likelihood the state-space engine fits exactly (got {why}); use engine \"dense\" or \"auto\""),
+            ));
+        }
+        let structure = Structure::from_spec(&kernel.to_spec()).map_err(|w| Error::field("kernel", w))?;
+        let n_kernel = kernel.n_theta();
+        if structure.n_theta() != n_kernel {
+            return Err(Error::Numerical {
+                what: format!(
+                    "the state-space structure reads {} hyperparameters of a kernel with {n_kernel}",
+                    structure.n_theta()
+                ),
+            });
+        }
+        let column = structure.input_column(x.dims()).map_err(|w| Error::field("kernel.dims", w))?;
+        let r = residual(&x, &y, &mean);
+        let t = x.column(column);
+        let per_point = match &noise.fixed {
+            FixedNoise::PerPoint(v) => Some(v.as_slice()),
+            _ => None,
+        };
+        let data = Data::new(&t, &r, per_point);
+        let tolerance = options.fourier.tolerance;
+        let mut kernel = kernel;
+        let mut noise = noise;
+        let mut warnings = Vec::new();
+        let mut optimizer = None;
+        let n_theta = n_kernel + noise.n_theta();
+        if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
+            let mut bounds = kernel.bounds_vec();
+            noise.bounds(&mut bounds);
+            let mut theta0 = kernel.theta_vec();
+            noise.theta(&mut theta0);
+            let problem = Problem {
+                structure: &structure,
+                data: &data,
+                noise: &noise,
+                n_kernel,
+                tolerance,
+                jitter: options.jitter,
+            };
+            let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
+                let (lml, g, _, _) = problem.evaluate(theta, true, None)?;
+                on_evaluation();
+                Ok((lml, g))
+            };
+            let starts =
+                crate::gp::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &x, &r, &bounds);
+            let report = maximize_from(&objective, &theta0, &bounds, &starts, opts)?;
+            let used = kernel.set_theta(&report.theta);
+            noise.set_theta(&report.theta[used..]);
+            warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &noise, &bounds));
+            optimizer = Some(report);
+        }
+        let mut theta = kernel.theta_vec();
+        noise.theta(&mut theta);
+        let d = structure.state_dim(&theta, tolerance)?;
+        check_dense("the Kalman filter's stored moments", data.times.len(), d * (d + 1), 2)?;
+        let problem = Problem {
+            structure: &structure,
+            data: &data,
+            noise: &noise,
+            n_kernel,
+            tolerance,
+            jitter: options.jitter,
+        };
+        let mut store = Store::default();
+        let (lml, _, jitter, model) = problem.evaluate(&theta, false, Some(&mut store))?;
+        let smoothed = filter::smooth(&model, &data.times, &store)?;
+        if jitter > 0.0 {
+            warnings.push(format!("jitter {jitter:.3e} was added to the observation variances to keep the Kalman filter's innovation variances positive (repeated inputs without noise)"));
+        }
+        let report = FitReport {
+            jitter,
+            log_marginal_likelihood: lml,
+            optimizer,
+            warnings,
+            ..FitReport::default()
+        };
+        Ok(StateSpaceGp {
+            structure,
+            kernel,
+            mean,
+            noise,
+            x,
+            y,
+            column,
+            tolerance,
+            data,
+            model,
+            jitter,
+            store,
+            smoothed,
+            report,
+        })
+    }
+
+    /// The kernel with fitted hyperparameters.
+    pub fn kernel(&self) -> &dyn Kernel {
+        self.kernel.as_ref()
+    }
+    /// The prior mean function m(x).
+    pub fn mean(&self) -> Mean {
+        self.mean
+    }
+    /// The likelihood with fitted values.
+    pub fn noise(&self) -> &Noise {
+        &self.noise
+    }
+    /// The training inputs X.
+    pub fn train_x(&self) -> &Points {
+        &self.x
+    }
+    /// The training targets y.
+    pub fn train_y(&self) -> &[f64] {
+        &self.y
+    }
+    /// The engine's part of the fit report.
+    pub fn report(&self) -> &FitReport {
+        &self.report
+    }
+    /// log p(y | X, θ) at the fitted hyperparameters.
+    pub fn log_marginal_likelihood(&self) -> f64 {
+        self.report.log_marginal_likelihood
+    }
+    /// The state dimension d of the fitted model.
+    pub fn state_dim(&self) -> usize {
+        self.model.d
+    }
+    /// The input column the kernel reads.
+    pub fn input_column(&self) -> usize {
+        self.column
+    }
+    /// Number of distinct input values (steps of the filter).
+    pub fn distinct_inputs(&self) -> usize {
+        self.data.times.len()
+    }
+    /// Distinct state covariances the filter stored (1 per step before the steady state,
+    /// shared after it).
+    pub fn stored_covariances(&self) -> usize {
+        self.store.pool.len() / (self.model.d * self.model.d)
+    }
+
+    /// LML and gradient at another θ (kernel θ, then ln σ² if free), on this model's data.
+    pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
+        let n = self.kernel.n_theta() + self.noise.n_theta();
+        if theta.len() != n {
+            return Err(Error::shape("theta", format!("{n} log-space values"), theta.len().to_string()));
+        }
+        if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
+            return Err(Error::field(format!("theta[{i}]"), "a finite number"));
+        }
+        let problem = Problem {
+            structure: &self.structure,
+            data: &self.data,
+            noise: &self.noise,
+            n_kernel: self.kernel.n_theta(),
+            tolerance: self.tolerance,
+            jitter: crate::linalg::JitterPolicy::default(),
+        };
+        let (lml, g, _, _) = problem.evaluate(theta, true, None)?;
+        Ok((lml, g))
+    }
+
+    fn check_query(&self, xq: &Points) -> Result<()> {
+        if xq.dims() != self.x.dims() {
+            return Err(Error::shape(
+                "xq",
+                format!("{} columns like the training inputs", self.x.dims()),
+                format!("{} columns", xq.dims()),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Predictive mean and latent variance (white terms included, as the dense engine does)
+    /// at `xq`: one smoother step per query point from its neighbouring inputs.
+    pub fn predict(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
+        self.check_query(xq)?;
+        let m = xq.len();
+        let mut mean = Vec::with_capacity(m);
+        let mut var = Vec::with_capacity(m);
+        let h = &self.model.h;
+        let d = self.model.d;
+        for i in 0..m {
+            let row = xq.row(i);
+            let (s, p) =
+                filter::state_at(&self.model, &self.data.times, &self.store, &self.smoothed, row[self.column])?;
+            mean.push(self.mean.eval(row) + h.iter().map(|&a| s[a]).sum::<f64>());
+            let v: f64 = h.iter().map(|&a| h.iter().map(|&b| p[a * d + b]).sum::<f64>()).sum();
+            var.push(v.max(0.0) + self.model.white);
+        }
+        Ok((mean, var))
+    }
+
+    /// Row-major M × M predictive covariance K_qq − K_qX C⁻¹ K_Xq, with C⁻¹ applied by the
+    /// filter (C = L Lᵀ: the innovations of a column u are L⁻¹u). O(N M d²) + O(N M²).
+    pub fn predictive_covariance(&self, xq: &Points) -> Result<Vec<f64>> {
+        self.check_query(xq)?;
+        let (n, m) = (self.x.len(), xq.len());
+        check_dense("the whitened cross-covariance L⁻¹ K(X, xq)", n, m, 1)?;
+        check_dense("the predictive covariance", m, m, 1)?;
+        let t = self.x.column(self.column);
+        let mut white = Vec::with_capacity(m);
+        for j in 0..m {
+            let q = xq.row(j);
+            let col: Vec<f64> = (0..n).map(|i| self.kernel.eval(self.x.row(i), q, false)).collect();
+            let data = self.data.with_residuals(&t, &col);
+            let mut e = Vec::with_capacity(n);
+            let mut dr = vec![];
+            dr.clear();
+            let noise = filter::Noise {
+                r: self.noise.homoscedastic_variance() + self.model.white + self.jitter,
+                dr: &dr,
+            };
+            filter::filter(&self.model, &data, &noise, false, None, Some(&mut e))?;
+            white.push(e);
+        }
+        let mut out = vec![0.0; m * m];
+        for a in 0..m {
+            for b in a..m {
+                let kab = self.kernel.eval(xq.row(a), xq.row(b), a == b);
+                let s: f64 = white[a].iter().zip(&white[b]).map(|(u, v)| u * v).sum();
+                out[a * m + b] = kab - s;
+                out[b * m + a] = kab - s;
+            }
+        }
+        Ok(out)
+    }
+
+    /// Predictive mean, variance and (when `with_cov`) covariance, as [`Prediction`].
+    pub fn prediction(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
+        let (mean, variance) = self.predict(xq)?;
+        let cov = if with_cov { Some(self.predictive_covariance(xq)?) } else { None };
+        Ok(Prediction { mean, variance, cov })
+    }
+}
