@@ -4,7 +4,9 @@
 use wasm_bindgen_test::wasm_bindgen_test as test;
 mod common;
 
-use cascal::gp::{DenseGp, FitOptions, FixedNoise, LearnedNoise, Mean, Noise};
+use cascal::gp::{DenseGp, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
+use cascal::optimize::OptimizeOptions;
+use cascal::kernels::KernelExt;
 use cascal::kernels::{parse_kernel, Kernel};
 use cascal::statespace::StateSpaceGp;
 use cascal::Points;
@@ -79,4 +81,199 @@ fn matern_kernels_agree_with_dense() {
             1e-9,
         );
     }
+}
+
+#[test]
+fn sums_products_periodic_and_noise_agree_with_dense() {
+    let m52 = json!({"type": "matern52", "variance": 0.9, "lengthscale": 2.5});
+    let m12 = json!({"type": "matern12", "variance": 0.2, "lengthscale": 0.3});
+    let sum = json!({"type": "sum", "terms": [m52, m12]});
+    agree(sum, noise(1e-4), Mean::Zero, 500, 20.0, 1e-9);
+    let scaled = json!({"type": "product", "factors": [
+        {"type": "constant", "value": 2.5}, {"type": "matern32", "lengthscale": 1.1}]});
+    agree(scaled, noise(1e-3), Mean::Input(0), 500, 20.0, 1e-9);
+    // quasi-periodic: periodic × matern32, plus a white term and a constant offset
+    let qp = json!({"type": "sum", "terms": [
+        {"type": "product", "factors": [
+            {"type": "periodic", "variance": 1.0, "lengthscale": 1.2, "period": 3.1},
+            {"type": "matern32", "lengthscale": 8.0}]},
+        {"type": "white", "variance": 2e-3},
+        {"type": "constant", "value": 0.4}]});
+    agree(qp, noise(1e-4), Mean::Zero, 400, 20.0, 1e-9);
+    // pure periodic (no process noise in the state)
+    let per = json!({"type": "periodic", "variance": 0.7, "lengthscale": 1.5, "period": 4.0});
+    agree(per, noise(1e-2), Mean::Zero, 300, 20.0, 1e-8);
+    // fixed per-point noise plus a learned σ²
+    let (x, _) = sweep(300, 20.0, 7);
+    let v: Vec<f64> = lcg(5, x.len()).into_iter().map(|u| 1e-4 + 1e-2 * u).collect();
+    let nz = Noise {
+        fixed: FixedNoise::PerPoint(v),
+        learned: Some(LearnedNoise { variance: 1e-4, bounds: (1e-8, 1.0), fixed: false }),
+    };
+    agree(json!({"type": "matern52", "lengthscale": 1.0}), nz, Mean::Zero, 300, 20.0, 1e-9);
+}
+
+#[test]
+fn gradient_matches_central_differences_and_dense() {
+    let specs = [
+        json!({"type": "matern52", "variance": 0.9, "lengthscale": 1.5}),
+        json!({"type": "sum", "terms": [
+            {"type": "product", "factors": [
+                {"type": "periodic", "variance": 1.0, "lengthscale": 1.2, "period": 3.1},
+                {"type": "matern12", "lengthscale": 6.0}]},
+            {"type": "matern32", "variance": 0.1, "lengthscale": 0.4},
+            {"type": "white", "variance": 1e-3}]}),
+    ];
+    for spec in specs {
+        let (x, y) = sweep(300, 20.0, 3);
+        let ss = StateSpaceGp::fit_observed(
+            x.clone(),
+            y.clone(),
+            kernel(spec.clone()),
+            Mean::Zero,
+            noise(1e-3),
+            &fixed_options(),
+            &|| {},
+        )
+        .unwrap();
+        let de = DenseGp::fit(x, y, kernel(spec.clone()), Mean::Zero, noise(1e-3), &fixed_options())
+            .unwrap();
+        let mut theta = ss.kernel().theta_vec();
+        ss.noise().theta(&mut theta);
+        // a point away from the fitted one, so every coordinate has a sizeable gradient
+        let theta: Vec<f64> = theta.iter().enumerate().map(|(i, t)| t + 0.1 * (i as f64 - 1.0)).collect();
+        let (l, g) = ss.log_marginal_likelihood_at(&theta).unwrap();
+        let (ld, gd) = de.log_marginal_likelihood_at(&theta).unwrap();
+        assert_close(l, ld, 1e-9, 0.0, "LML at θ");
+        let gscale = g.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        for j in 0..theta.len() {
+            let h = 1e-5;
+            let mut tp = theta.clone();
+            tp[j] += h;
+            let mut tm = theta.clone();
+            tm[j] -= h;
+            let fd = (ss.log_marginal_likelihood_at(&tp).unwrap().0
+                - ss.log_marginal_likelihood_at(&tm).unwrap().0)
+                / (2.0 * h);
+            assert_close(g[j], fd, 1e-5, 1e-6 * gscale, &format!("∂/∂θ[{j}] vs FD {spec}"));
+            assert_close(g[j], gd[j], 1e-7, 1e-9 * gscale, &format!("∂/∂θ[{j}] vs dense {spec}"));
+        }
+    }
+}
+
+#[test]
+fn extreme_lengthscale_to_spacing_ratios_agree_with_dense() {
+    // ℓ/Δt from 1e-3 (independent points) to 1e6 (a nearly polynomial path), noise tiny
+    let n = 300;
+    let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+    let y: Vec<f64> = x.iter().map(|t| (40.0 * t).sin() + 0.1 * t).collect();
+    let xp = Points::from_column(x, "x").unwrap();
+    for (ls, tol) in [(1e-6, 1e-9), (1e-2, 1e-9), (1e1, 1e-8), (1e3, 1e-7)] {
+        for ty in ["matern12", "matern32", "matern52"] {
+            let spec = json!({"type": ty, "variance": 1.0, "lengthscale": ls, "bounds": {"lengthscale": [1e-8, 1e8]}});
+            let nz = Noise::gaussian(1e-6);
+            let ss = StateSpaceGp::fit_observed(xp.clone(), y.clone(), kernel(spec.clone()), Mean::Zero, nz.clone(), &fixed_options(), &|| {}).unwrap();
+            let de = DenseGp::fit(xp.clone(), y.clone(), kernel(spec.clone()), Mean::Zero, nz, &fixed_options()).unwrap();
+            assert_close(ss.log_marginal_likelihood(), de.log_marginal_likelihood(), tol, 0.0, &format!("LML {ty} ℓ = {ls}"));
+            let q = Points::from_column(vec![0.01005, 0.1503, 0.2999, 0.5], "q").unwrap();
+            let (m1, v1) = ss.predict(&q).unwrap();
+            let p2 = de.predict(&q, false).unwrap();
+            for i in 0..q.len() {
+                assert_close(m1[i], p2.mean[i], tol, tol, &format!("mean {ty} ℓ = {ls}"));
+                assert_close(v1[i].sqrt(), p2.variance[i].sqrt(), 1e3 * tol, 1e-9, &format!("std {ty} ℓ = {ls}"));
+            }
+        }
+    }
+}
+
+fn model_fit(x: Points, y: Vec<f64>, spec: Value, nz: Noise, engine: Engine, optimize: bool) -> cascal::Result<GpModel> {
+    let options = FitOptions {
+        engine,
+        optimize: if optimize { Some(OptimizeOptions { restarts: 1, ..OptimizeOptions::default() }) } else { None },
+        ..FitOptions::default()
+    };
+    GpModel::fit(x, y, kernel(spec), Mean::Zero, nz, &options)
+}
+
+#[test]
+fn gp_model_fits_optimises_and_reloads_on_the_statespace_engine() {
+    let (x, y) = sweep(300, 20.0, 9);
+    let spec = json!({"type": "sum", "terms": [
+        {"type": "matern52", "variance": 0.5, "lengthscale": 2.0},
+        {"type": "matern12", "variance": 0.01, "lengthscale": 0.5}]});
+    let ss = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-2), Engine::StateSpace, true).unwrap();
+    let de = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-2), Engine::Dense, true).unwrap();
+    assert_eq!(ss.engine(), "statespace");
+    assert_eq!(ss.report().engine.name, "statespace");
+    assert!(ss.report().optimizer.is_some());
+    // the same optimiser from the same starts on the same likelihood reaches the same optimum
+    assert_close(ss.log_marginal_likelihood(), de.log_marginal_likelihood(), 1e-7, 0.0, "optimised LML");
+    // the reported LML is the dense engine's at the state-space optimum
+    let (ld, _) = de.log_marginal_likelihood_at(&ss.theta()).unwrap();
+    assert_close(ss.log_marginal_likelihood(), ld, 1e-9, 0.0, "LML at the state-space optimum");
+    // model file: same engine, bit-identical predictions
+    let file = ss.to_json();
+    assert_eq!(file["engine"], "statespace");
+    let back = GpModel::from_json(&serde_json::from_str(&file.to_string()).unwrap()).unwrap();
+    assert_eq!(back.engine(), "statespace");
+    let xq = Points::from_column(vec![-1.0, 0.5, 3.3, 19.9, 25.0], "xq").unwrap();
+    let (a, b) = (ss.predict(&xq, false).unwrap(), back.predict(&xq, false).unwrap());
+    assert_eq!(a.mean, b.mean);
+    assert_eq!(a.variance, b.variance);
+    assert_eq!(back.report().optimizer, ss.report().optimizer);
+}
+
+#[test]
+fn covariance_samples_and_cross_validation_match_dense() {
+    let (x, y) = sweep(200, 20.0, 4);
+    let spec = json!({"type": "matern32", "variance": 0.8, "lengthscale": 1.3});
+    let ss = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-3), Engine::StateSpace, false).unwrap();
+    let de = model_fit(x, y, spec, noise(1e-3), Engine::Dense, false).unwrap();
+    let xq = Points::from_column(vec![0.3, 0.31, 5.0, 12.5, 12.5, 21.0], "xq").unwrap();
+    let (a, b) = (ss.predict(&xq, true).unwrap(), de.predict(&xq, true).unwrap());
+    let (ca, cb) = (a.cov.unwrap(), b.cov.unwrap());
+    for (u, v) in ca.iter().zip(&cb) {
+        assert_close(*u, *v, 1e-8, 1e-12, "predictive covariance");
+    }
+    let s = ss.sample(&xq, 3, 1).unwrap();
+    assert_eq!(s.values.len(), 3 * xq.len());
+    let (cva, cvb) = (ss.cross_validate(5, 2).unwrap(), de.cross_validate(5, 2).unwrap());
+    assert_close(cva.rms, cvb.rms, 1e-8, 0.0, "cross-validation RMS");
+}
+
+#[test]
+fn auto_takes_long_matern_sweeps_and_one_active_dimension() {
+    let n = 20_000;
+    let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+    let y: Vec<f64> = x.iter().map(|t| (3.0 * t).sin()).collect();
+    let spec = json!({"type": "matern52", "variance": 0.5, "lengthscale": 0.4});
+    let m = model_fit(Points::from_column(x, "x").unwrap(), y, spec.clone(), noise(1e-4), Engine::Auto, false).unwrap();
+    assert_eq!(m.engine(), "statespace", "{}", m.report().engine.reason);
+    // an SE kernel has no finite state-space form: auto stays dense, a request fails cleanly
+    let (x, y) = sweep(50, 5.0, 1);
+    let se = json!({"type": "se", "lengthscale": 1.0});
+    assert_eq!(model_fit(x.clone(), y.clone(), se.clone(), noise(1e-2), Engine::Auto, false).unwrap().engine(), "dense");
+    let e = model_fit(x.clone(), y.clone(), se, noise(1e-2), Engine::StateSpace, false).unwrap_err();
+    assert!(e.to_string().contains("state-space"), "{e}");
+    // two input columns: a kernel on dims [1] is 1-D; one without dims is not
+    let u = lcg(3, 100);
+    let rows: Vec<Vec<f64>> = (0..50).map(|i| vec![u[i] * 7.0, u[50 + i] * 5.0]).collect();
+    let x2 = Points::from_rows(&rows, "x").unwrap();
+    let y2: Vec<f64> = rows.iter().map(|r| r[1].sin()).collect();
+    let on1 = json!({"type": "matern32", "dims": [1], "lengthscale": 0.7});
+    let a = model_fit(x2.clone(), y2.clone(), on1.clone(), noise(1e-3), Engine::StateSpace, false).unwrap();
+    let b = model_fit(x2.clone(), y2.clone(), on1, noise(1e-3), Engine::Dense, false).unwrap();
+    assert_close(a.log_marginal_likelihood(), b.log_marginal_likelihood(), 1e-10, 0.0, "LML on dims [1]");
+    let all = json!({"type": "matern32", "lengthscale": 0.7});
+    assert!(model_fit(x2, y2, all, noise(1e-3), Engine::StateSpace, false).is_err());
+}
+
+#[test]
+fn repeated_inputs_without_noise_get_reported_jitter() {
+    let x = Points::from_column(vec![0.0, 1.0, 1.0, 2.0], "x").unwrap();
+    let y = vec![0.0, 1.0, 1.0, 0.5];
+    let nz = Noise { fixed: FixedNoise::None, learned: None };
+    let m = model_fit(x, y, json!({"type": "matern32"}), nz, Engine::StateSpace, false).unwrap();
+    assert!(m.jitter() > 0.0);
+    assert!(m.report().warnings.iter().any(|w| w.contains("jitter")));
 }

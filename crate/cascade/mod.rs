@@ -772,6 +772,8 @@ fn plan_seconds(choice: &crate::gp::EngineChoice) -> f64 {
     let c = &choice.cost;
     if choice.name == "fourier" {
         c.fourier.unwrap_or(0.0)
+    } else if choice.name == "statespace" {
+        c.statespace.unwrap_or(0.0)
     } else {
         c.dense.unwrap_or(0.0)
     }

@@ -10,6 +10,9 @@
 //!   such products, exactly in their fixed Fourier feature space (Bayesian linear regression,
 //!   Woodbury identity); likelihood σ² I + F Fᵀ; O(N K²) once plus O(K³) per evaluation for
 //!   K = features + rank of F.
+//! - `statespace` ([`StateSpaceGp`]): Matérn, periodic × Matérn and constant terms (and sums
+//!   of them) on one input dimension, by Kalman filtering and smoothing of their SDE form;
+//!   likelihood σ² I plus per-point variances; O(N d³) per evaluation for state dimension d.
 //! - `auto` picks the engine that is exact for the kernel and the likelihood, and of those the
 //!   one the cost model ([`CostModel`]) expects to be cheapest for this N; the report says
 //!   which ran and why.
@@ -22,6 +25,7 @@ use crate::kernels::{parse_kernel, Kernel, KernelExt};
 use crate::linalg::{check_dense, dense_budget, Cholesky, JitterPolicy};
 use crate::optimize::{OptimizeOptions, OptimizeReport};
 use crate::points::Points;
+use crate::statespace::StateSpaceGp;
 use crate::structured::{FourierBasis, FourierGp, DEFAULT_MAX_FEATURES, DEFAULT_TOLERANCE};
 use faer::Mat;
 use rand::SeedableRng;
@@ -38,6 +42,8 @@ pub enum Engine {
     Dense,
     /// The Fourier engine ([`FourierGp`]): periodic products with fixed periods and sums of them, O(N K²) once and O(K³) per evaluation.
     Fourier,
+    /// The state-space engine ([`StateSpaceGp`]): 1-D Matérn-family kernels by Kalman filtering, O(N).
+    StateSpace,
 }
 
 impl Engine {
@@ -47,6 +53,7 @@ impl Engine {
             Engine::Auto => "auto",
             Engine::Dense => "dense",
             Engine::Fourier => "fourier",
+            Engine::StateSpace => "statespace",
         }
     }
     /// Parse the `engine` field (absent: `auto`).
@@ -57,14 +64,15 @@ impl Engine {
                 "auto" => Ok(Engine::Auto),
                 "dense" => Ok(Engine::Dense),
                 "fourier" => Ok(Engine::Fourier),
+                "statespace" => Ok(Engine::StateSpace),
                 other => Err(Error::field(
                     field,
-                    format!("one of \"auto\", \"dense\", \"fourier\" (got \"{other}\")"),
+                    format!("one of \"auto\", \"dense\", \"fourier\", \"statespace\" (got \"{other}\")"),
                 )),
             },
             Some(other) => Err(Error::field(
                 field,
-                format!("one of \"auto\", \"dense\", \"fourier\" (got {other})"),
+                format!("one of \"auto\", \"dense\", \"fourier\", \"statespace\" (got {other})"),
             )),
         }
     }
@@ -186,6 +194,8 @@ pub struct CostEstimate {
     pub dense: Option<f64>,
     /// Seconds on the Fourier engine.
     pub fourier: Option<f64>,
+    /// Seconds on the state-space engine.
+    pub statespace: Option<f64>,
 }
 
 /// Which engine ran, which was asked for, and why.
@@ -277,6 +287,9 @@ pub struct CostModel {
     pub fourier_per_k3: f64,
     /// Fourier: fixed seconds per evaluation (the column variances and their derivatives).
     pub fourier_per_evaluation: f64,
+    /// State space: seconds per filter step per d²·(d + n_θ) of one likelihood-and-gradient
+    /// evaluation (d the state dimension, n_θ the free hyperparameters), before a steady state.
+    pub statespace_per_step: f64,
 }
 
 /// The reference machine's constants (see [`CostModel`]): dense 5.8e-11–3.6e-10 s/N³ measured
@@ -289,9 +302,16 @@ pub const COST_MODEL: CostModel = CostModel {
     fourier_setup_per_nk: 1.5e-8,
     fourier_per_k3: 5e-11,
     fourier_per_evaluation: 1e-5,
+    statespace_per_step: 1.5e-9,
 };
 
 impl CostModel {
+    /// Estimated seconds of `evaluations` state-space likelihood evaluations with N = `n`,
+    /// state dimension `d` and `n_theta` free hyperparameters.
+    pub fn statespace_seconds(&self, n: usize, d: usize, n_theta: usize, evaluations: usize) -> f64 {
+        let d = d as f64;
+        self.statespace_per_step * n as f64 * d * d * (d + n_theta as f64) * evaluations as f64
+    }
     /// Estimated seconds of `evaluations` likelihood evaluations on the dense engine with N = `n`.
     pub fn dense_seconds(&self, n: usize, evaluations: usize) -> f64 {
         let n = n as f64;
@@ -370,6 +390,8 @@ pub struct EnginePlan {
     pub choice: EngineChoice,
     /// The Fourier basis when the Fourier engine was chosen.
     basis: Option<FourierBasis>,
+    /// Whether the state-space engine was chosen.
+    statespace: bool,
     /// Bytes of the chosen engine's largest arrays.
     pub bytes: u64,
     /// Whether `bytes` fits the dense-memory budget.
@@ -387,6 +409,11 @@ pub fn plan_engine(
 ) -> Result<EnginePlan> {
     let evaluations = options.expected_evaluations();
     let requested = options.engine;
+    if requested == Engine::StateSpace || requested == Engine::Auto {
+        if let Some(plan) = plan_statespace(kernel, dims, n, noise, options, evaluations)? {
+            return Ok(plan);
+        }
+    }
     // Why the Fourier engine cannot take it, or its basis.
     let fourier: std::result::Result<FourierBasis, String> =
         match (requested, noise.fourier_compatible()) {
@@ -415,7 +442,7 @@ pub fn plan_engine(
         .map(|b| COST_MODEL.fourier_seconds(n, b.n_columns(), rank, b.has_lattice(), evaluations));
     let mut choice = EngineChoice {
         requested: requested.name().into(),
-        cost: CostEstimate { dense: Some(dense_cost), fourier: fourier_cost },
+        cost: CostEstimate { dense: Some(dense_cost), fourier: fourier_cost, statespace: None },
         ..Default::default()
     };
     let use_fourier = match (requested, &fourier) {
@@ -424,7 +451,8 @@ pub fn plan_engine(
             choice.reason = "requested".into();
             true
         }
-        (Engine::Dense, _) => {
+        // (a state-space request was planned above: it returned or failed there)
+        (Engine::Dense | Engine::StateSpace, _) => {
             choice.reason = "requested".into();
             false
         }
@@ -459,11 +487,87 @@ pub fn plan_engine(
             .saturating_mul(k)
             .saturating_mul(2 * 8)
             .saturating_add(k.saturating_mul(k).saturating_mul(4 * 8));
-        Ok(EnginePlan { choice, basis: Some(b), bytes, within_budget: bytes <= dense_budget() })
+        Ok(EnginePlan {
+            choice,
+            basis: Some(b),
+            statespace: false,
+            bytes,
+            within_budget: bytes <= dense_budget(),
+        })
     } else {
         choice.name = "dense".into();
-        Ok(EnginePlan { choice, basis: None, bytes: dense_bytes, within_budget: dense_fits })
+        Ok(EnginePlan {
+            choice,
+            basis: None,
+            statespace: false,
+            bytes: dense_bytes,
+            within_budget: dense_fits,
+        })
     }
+}
+
+/// The state-space engine's plan: `Some` when it is requested (an error when it cannot fit
+/// this exactly) or when `auto` finds it exact and expected to be cheapest; `None` otherwise.
+fn plan_statespace(
+    kernel: &dyn Kernel,
+    dims: usize,
+    n: usize,
+    noise: NoiseForm,
+    options: &FitOptions,
+    evaluations: usize,
+) -> Result<Option<EnginePlan>> {
+    let requested = options.engine;
+    let why_not: std::result::Result<usize, String> = match noise {
+        NoiseForm::Dense => Err("a full N × N likelihood covariance".into()),
+        NoiseForm::LowRank(_) => Err("a low-rank likelihood term F Fᵀ".into()),
+        _ => crate::statespace::Structure::from_spec(&kernel.to_spec()).and_then(|s| {
+            s.input_column(dims)?;
+            if requested == Engine::Auto && !s.has_matern() {
+                return Err("no Matérn term (auto leaves periodic-only kernels to the other engines)".into());
+            }
+            s.state_dim(&kernel.theta_vec(), options.fourier.tolerance).map_err(|e| e.to_string())
+        }),
+    };
+    let d = match (requested, why_not) {
+        (Engine::StateSpace, Err(why)) => {
+            return Err(Error::field("engine", format!("a kernel and likelihood the state-space engine fits exactly: matern12/32/52, periodic × matern, constant and white terms and sums of them on one input dimension, with σ² I and per-point noise (got {why}); use engine \"dense\" or \"auto\"")))
+        }
+        (_, Err(_)) => return Ok(None),
+        (_, Ok(d)) => d,
+    };
+    let n_theta = kernel.n_theta() + 1;
+    let ss = COST_MODEL.statespace_seconds(n, d, n_theta, evaluations);
+    let dense = COST_MODEL.dense_seconds(n, evaluations);
+    let dense_bytes = (n as u64).saturating_mul(n as u64).saturating_mul(3 * 8);
+    let dense_fits = dense_bytes <= dense_budget();
+    let reason = if requested == Engine::StateSpace {
+        "requested".to_string()
+    } else if !dense_fits || ss < dense {
+        format!(
+            "the state-space engine is exact here (state dimension {d}) and is expected to take {} against the dense engine's {}{}",
+            seconds(ss),
+            seconds(dense),
+            if dense_fits { "" } else { " (and the dense engine is over the memory budget)" }
+        )
+    } else {
+        return Ok(None);
+    };
+    // filtered and smoothed means and, before a steady state, covariances per distinct input
+    let bytes = (n as u64).saturating_mul((2 * d * (d + 1) + 4) as u64 * 8);
+    let choice = EngineChoice {
+        name: "statespace".into(),
+        requested: requested.name().into(),
+        reason,
+        features: 0,
+        cost: CostEstimate { dense: Some(dense), fourier: None, statespace: Some(ss) },
+    };
+    Ok(Some(EnginePlan {
+        choice,
+        basis: None,
+        statespace: true,
+        bytes,
+        within_budget: bytes <= dense_budget(),
+    }))
 }
 
 fn seconds(s: f64) -> String {
@@ -481,6 +585,7 @@ enum Fitted {
     Dense(Box<DenseGp>),
     /// The Fourier model and its likelihood as a [`Noise`] (σ² and the factor F).
     Fourier(Box<FourierGp>, Noise),
+    StateSpace(Box<StateSpaceGp>),
 }
 
 /// A fitted Gaussian-process model on one of the engines.
@@ -533,7 +638,17 @@ impl GpModel {
         options: &FitOptions,
         on_evaluation: &dyn Fn(),
     ) -> Result<Self> {
-        let EnginePlan { choice, basis, .. } = plan;
+        let EnginePlan { choice, basis, statespace, .. } = plan;
+        if statespace {
+            let m = StateSpaceGp::fit_observed(x, y, kernel, mean, noise, options, on_evaluation)?;
+            let mut report = m.report().clone();
+            report.engine = choice;
+            return Ok(GpModel {
+                fitted: Fitted::StateSpace(Box::new(m)),
+                report,
+                options: options.clone(),
+            });
+        }
         match basis {
             None => {
                 let m = DenseGp::fit_observed(x, y, kernel, mean, noise, options, on_evaluation)?;
@@ -567,25 +682,33 @@ impl GpModel {
         }
     }
 
-    /// "dense" or "fourier".
+    /// "dense", "fourier" or "statespace".
     pub fn engine(&self) -> &'static str {
         match &self.fitted {
             Fitted::Dense(_) => "dense",
             Fitted::Fourier(..) => "fourier",
+            Fitted::StateSpace(_) => "statespace",
+        }
+    }
+    /// The state-space model, if the state-space engine fitted it.
+    pub fn as_statespace(&self) -> Option<&StateSpaceGp> {
+        match &self.fitted {
+            Fitted::StateSpace(m) => Some(m),
+            _ => None,
         }
     }
     /// The dense model, if the dense engine fitted it.
     pub fn as_dense(&self) -> Option<&DenseGp> {
         match &self.fitted {
             Fitted::Dense(m) => Some(m),
-            Fitted::Fourier(..) => None,
+            _ => None,
         }
     }
     /// The Fourier model, if the Fourier engine fitted it.
     pub fn as_fourier(&self) -> Option<&FourierGp> {
         match &self.fitted {
             Fitted::Fourier(m, _) => Some(m),
-            Fitted::Dense(_) => None,
+            _ => None,
         }
     }
     /// The options the model was fitted with.
@@ -597,6 +720,7 @@ impl GpModel {
         match &self.fitted {
             Fitted::Dense(m) => m.kernel(),
             Fitted::Fourier(m, _) => m.kernel(),
+            Fitted::StateSpace(m) => m.kernel(),
         }
     }
     /// The prior mean function m(x).
@@ -604,6 +728,7 @@ impl GpModel {
         match &self.fitted {
             Fitted::Dense(m) => m.mean(),
             Fitted::Fourier(m, _) => m.mean(),
+            Fitted::StateSpace(m) => m.mean(),
         }
     }
     /// The likelihood with fitted values (σ² and any fixed part).
@@ -611,6 +736,7 @@ impl GpModel {
         match &self.fitted {
             Fitted::Dense(m) => m.noise(),
             Fitted::Fourier(_, n) => n,
+            Fitted::StateSpace(m) => m.noise(),
         }
     }
     /// The training inputs X.
@@ -618,6 +744,7 @@ impl GpModel {
         match &self.fitted {
             Fitted::Dense(m) => m.train_x(),
             Fitted::Fourier(m, _) => m.train_x(),
+            Fitted::StateSpace(m) => m.train_x(),
         }
     }
     /// The training targets y.
@@ -625,6 +752,7 @@ impl GpModel {
         match &self.fitted {
             Fitted::Dense(m) => m.train_y(),
             Fitted::Fourier(m, _) => m.train_y(),
+            Fitted::StateSpace(m) => m.train_y(),
         }
     }
     /// How the fit went.
@@ -657,6 +785,7 @@ impl GpModel {
         match &self.fitted {
             Fitted::Dense(m) => m.log_marginal_likelihood_at(theta),
             Fitted::Fourier(m, _) => m.log_marginal_likelihood_at(theta),
+            Fitted::StateSpace(m) => m.log_marginal_likelihood_at(theta),
         }
     }
 
@@ -669,6 +798,7 @@ impl GpModel {
                 let cov = if with_cov { Some(m.predictive_covariance(xq)?) } else { None };
                 Ok(Prediction { mean, variance, cov })
             }
+            Fitted::StateSpace(m) => m.prediction(xq, with_cov),
         }
     }
 
@@ -677,6 +807,7 @@ impl GpModel {
         match &self.fitted {
             Fitted::Dense(m) => m.predict_mean(xq),
             Fitted::Fourier(m, _) => Ok(m.predict(xq)?.0),
+            Fitted::StateSpace(m) => Ok(m.predict(xq)?.0),
         }
     }
 
@@ -688,6 +819,7 @@ impl GpModel {
     pub fn predictive_factor(&self, xq: &Points) -> Result<Option<Mat<f64>>> {
         match &self.fitted {
             Fitted::Fourier(m, _) => Ok(Some(m.predictive_factor(xq)?)),
+            Fitted::StateSpace(_) => Ok(None),
             Fitted::Dense(m) => {
                 let Ok((learned, factor)) = fourier_noise(m.noise()) else { return Ok(None) };
                 let fixed = LearnedNoise { fixed: true, ..learned };
@@ -725,6 +857,7 @@ impl GpModel {
         match &self.fitted {
             Fitted::Fourier(m, _) => m.cross_validate(folds, seed),
             Fitted::Dense(m) => dense_cross_validate(m, folds, seed),
+            Fitted::StateSpace(m) => statespace_cross_validate(m, &self.options, folds, seed),
         }
     }
 
@@ -795,13 +928,13 @@ impl GpModel {
         let engine = match (format, version) {
             (Some("cascal.gp"), Some(1)) => Engine::Dense,
             (Some("cascal.gp"), Some(2)) => match obj.get("engine") {
-                Some(Value::String(s)) if s == "dense" || s == "fourier" => {
+                Some(Value::String(s)) if s == "dense" || s == "fourier" || s == "statespace" => {
                     Engine::parse(obj.get("engine"), "engine")?
                 }
                 _ => {
                     return Err(Error::field(
                         "engine",
-                        "\"dense\" or \"fourier\" (the engine that fitted the model)",
+                        "\"dense\", \"fourier\" or \"statespace\" (the engine that fitted the model)",
                     ))
                 }
             },
@@ -869,6 +1002,50 @@ impl GpModel {
         }
         Ok(model)
     }
+}
+
+/// k-fold cross-validation on the state-space engine: each fold's complement is filtered and
+/// smoothed again at the fitted hyperparameters (O(N) per fold).
+fn statespace_cross_validate(
+    m: &StateSpaceGp,
+    options: &FitOptions,
+    folds: usize,
+    seed: u64,
+) -> Result<CrossValidation> {
+    use rand::seq::SliceRandom;
+    let x = m.train_x();
+    let n = x.len();
+    if folds < 2 || folds > n {
+        return Err(Error::field("folds", format!("a number of folds in 2..={n} (got {folds})")));
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.shuffle(&mut rand::rngs::StdRng::seed_from_u64(seed));
+    let opts = FitOptions { optimize: None, engine: Engine::StateSpace, ..options.clone() };
+    let rows_of = |rows: &[usize]| {
+        Points::new(rows.iter().flat_map(|&r| x.row(r).to_vec()).collect(), x.dims(), "x")
+    };
+    let (mut sq_total, mut fold_rms) = (0.0, Vec::with_capacity(folds));
+    for f in 0..folds {
+        let (held, kept): (Vec<usize>, Vec<usize>) = (0..n).partition(|i| i % folds == f);
+        let held: Vec<usize> = held.into_iter().map(|i| order[i]).collect();
+        let kept: Vec<usize> = kept.into_iter().map(|i| order[i]).collect();
+        let y: Vec<f64> = kept.iter().map(|&i| m.train_y()[i]).collect();
+        let without = StateSpaceGp::fit_observed(
+            rows_of(&kept)?,
+            y,
+            m.kernel().clone_box(),
+            m.mean(),
+            m.noise().subset(&kept),
+            &opts,
+            &|| {},
+        )
+        .map_err(|e| e.within(&format!("fold {f}")))?;
+        let pred = without.predict(&rows_of(&held)?)?.0;
+        let sq: f64 = held.iter().zip(&pred).map(|(&i, p)| (m.train_y()[i] - p).powi(2)).sum();
+        sq_total += sq;
+        fold_rms.push((sq / held.len() as f64).sqrt());
+    }
+    Ok(CrossValidation { folds, seed, rms: (sq_total / n as f64).sqrt(), fold_rms })
 }
 
 fn dense_cross_validate(m: &DenseGp, folds: usize, seed: u64) -> Result<CrossValidation> {

@@ -156,6 +156,12 @@ impl Structure {
         Ok(s)
     }
 
+    /// Whether a term has a Matérn factor (else it is periodic and constant terms only, which
+    /// the Fourier engine also fits exactly when the periods are fixed).
+    pub fn has_matern(&self) -> bool {
+        self.components.iter().any(|c| c.matern.is_some())
+    }
+
     /// Number of kernel θ coordinates the structure reads.
     pub fn n_theta(&self) -> usize {
         self.n_theta
