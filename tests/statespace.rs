@@ -277,3 +277,40 @@ fn repeated_inputs_without_noise_get_reported_jitter() {
     assert!(m.jitter() > 0.0);
     assert!(m.report().warnings.iter().any(|w| w.contains("jitter")));
 }
+
+#[test]
+fn steady_state_sweep_matches_dense_and_finite_differences() {
+    // a uniform sweep: the covariance recursion reaches its fixed point and only the mean
+    // recursions run; LML, gradient and prediction must not notice
+    let n = 1500;
+    let x: Vec<f64> = (0..n).map(|i| 0.37 + i as f64 * 0.01).collect();
+    let u = lcg(8, n);
+    let y: Vec<f64> = x.iter().zip(&u).map(|(t, e)| (0.9 * t).sin() + 0.05 * (e - 0.5)).collect();
+    let xp = Points::from_column(x, "x").unwrap();
+    for ty in ["matern12", "matern32", "matern52"] {
+        let spec = json!({"type": ty, "variance": 0.6, "lengthscale": 1.7});
+        let ss = StateSpaceGp::fit_observed(xp.clone(), y.clone(), kernel(spec.clone()), Mean::Zero, noise(1e-3), &fixed_options(), &|| {}).unwrap();
+        assert!(ss.stored_covariances() < n / 2, "{ty}: no steady state ({} stored)", ss.stored_covariances());
+        let de = DenseGp::fit(xp.clone(), y.clone(), kernel(spec), Mean::Zero, noise(1e-3), &fixed_options()).unwrap();
+        let theta = vec![0.1, 0.4, -6.5];
+        let (l, g) = ss.log_marginal_likelihood_at(&theta).unwrap();
+        let (ld, gd) = de.log_marginal_likelihood_at(&theta).unwrap();
+        assert_close(l, ld, 1e-10, 0.0, &format!("LML {ty}"));
+        for j in 0..3 {
+            let h = 1e-5;
+            let (mut tp, mut tm) = (theta.clone(), theta.clone());
+            tp[j] += h;
+            tm[j] -= h;
+            let fd = (ss.log_marginal_likelihood_at(&tp).unwrap().0 - ss.log_marginal_likelihood_at(&tm).unwrap().0) / (2.0 * h);
+            assert_close(g[j], fd, 1e-5, 1e-4, &format!("∂/∂θ[{j}] vs FD {ty}"));
+            assert_close(g[j], gd[j], 1e-8, 1e-6, &format!("∂/∂θ[{j}] vs dense {ty}"));
+        }
+        let xq = Points::from_column(vec![0.0, 0.372, 5.0, 9.999, 15.2, 16.0], "q").unwrap();
+        let (m1, v1) = ss.predict(&xq).unwrap();
+        let p2 = de.predict(&xq, false).unwrap();
+        for i in 0..xq.len() {
+            assert_close(m1[i], p2.mean[i], 1e-9, 1e-12, &format!("mean {ty}"));
+            assert_close(v1[i].sqrt(), p2.variance[i].sqrt(), 1e-8, 0.0, &format!("std {ty}"));
+        }
+    }
+}

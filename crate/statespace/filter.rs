@@ -129,7 +129,30 @@ pub(crate) fn filter(
     let mut fds = vec![0.0; nth];
     let obs_r = |i: usize| noise.r + data.var.as_ref().map_or(0.0, |v| v[i]);
     let h = &model.h;
-    for k in 0..data.times.len() {
+    let one_block = model.blocks.len() == 1 && h == &[0];
+    let mut k = 0;
+    while k < data.times.len() {
+        if frozen && one_block && (1..=3).contains(&d) {
+            let run = Steady {
+                a: &disc.a[0],
+                da: &disc.da,
+                k: &fk,
+                dk: &fdk,
+                s: fs,
+                ds: &fds,
+                dt: disc_dt,
+                r: frozen_r,
+            };
+            let end = match d {
+                1 => run.run::<1>(data, &obs_r, k, &mut m, &mut dm, &mut lml, &mut g, &mut store, &mut innovations),
+                2 => run.run::<2>(data, &obs_r, k, &mut m, &mut dm, &mut lml, &mut g, &mut store, &mut innovations),
+                _ => run.run::<3>(data, &obs_r, k, &mut m, &mut dm, &mut lml, &mut g, &mut store, &mut innovations),
+            };
+            if end > k {
+                k = end;
+                continue;
+            }
+        }
         let (s0, s1) = (data.starts[k], data.starts[k + 1]);
         let single = s1 - s0 == 1;
         let mut same_dt = false;
@@ -176,6 +199,7 @@ pub(crate) fn filter(
                     let last = *st.p_idx.last().expect("a stored step before a steady one");
                     st.p_idx.push(last);
                 }
+                k += 1;
                 continue;
             }
             frozen = false;
@@ -272,11 +296,146 @@ pub(crate) fn filter(
             st.p_idx.push((st.pool.len() / d2) as u32);
             st.pool.extend_from_slice(&p);
         }
+        k += 1;
     }
     if !lml.is_finite() {
         return Err(Error::Numerical { what: "the Kalman log marginal likelihood is not finite".into() });
     }
     Ok((lml, g))
+}
+
+/// The steady state of a one-block model with H = e₁ and d ≤ 3 in fixed-size arrays: the
+/// mean recursions of [`filter`]'s frozen steps, unrolled by the compiler.
+struct Steady<'a> {
+    a: &'a [f64],
+    da: &'a [Option<Vec<f64>>],
+    k: &'a [f64],
+    dk: &'a [f64],
+    s: f64,
+    ds: &'a [f64],
+    dt: f64,
+    r: f64,
+}
+
+impl Steady<'_> {
+    /// Runs from step `k0` while Δt, the single observation and its R stay those of the
+    /// steady state; returns the first step it did not take.
+    #[allow(clippy::too_many_arguments)]
+    fn run<const D: usize>(
+        &self,
+        data: &Data,
+        obs_r: &dyn Fn(usize) -> f64,
+        k0: usize,
+        m: &mut [f64],
+        dm: &mut [f64],
+        lml: &mut f64,
+        g: &mut [f64],
+        store: &mut Option<&mut Store>,
+        innovations: &mut Option<&mut Vec<f64>>,
+    ) -> usize {
+        let nth = g.len();
+        let mut a = [[0.0; D]; D];
+        for i in 0..D {
+            for j in 0..D {
+                a[i][j] = self.a[i * D + j];
+            }
+        }
+        let mut kk = [0.0; D];
+        kk.copy_from_slice(&self.k[..D]);
+        let mut mm = [0.0; D];
+        mm.copy_from_slice(&m[..D]);
+        let mut dmm: Vec<[f64; D]> = (0..nth).map(|j| {
+            let mut v = [0.0; D];
+            v.copy_from_slice(&dm[j * D..(j + 1) * D]);
+            v
+        }).collect();
+        let dkk: Vec<[f64; D]> = (0..nth).map(|j| {
+            let mut v = [0.0; D];
+            v.copy_from_slice(&self.dk[j * D..(j + 1) * D]);
+            v
+        }).collect();
+        let daa: Vec<Option<[[f64; D]; D]>> = (0..nth)
+            .map(|j| {
+                self.da.get(j).and_then(|x| x.as_ref()).map(|x| {
+                    let mut v = [[0.0; D]; D];
+                    for i in 0..D {
+                        for l in 0..D {
+                            v[i][l] = x[i * D + l];
+                        }
+                    }
+                    v
+                })
+            })
+            .collect();
+        let (s, ln_s) = (self.s, self.s.ln());
+        let inv_s = 1.0 / s;
+        let sqrt_s = s.sqrt();
+        // per-step constants of the gradient: −½ ∂S/S and ½ ∂S/S²
+        let c0: Vec<f64> = self.ds.iter().map(|d| -0.5 * d * inv_s).collect();
+        let c2: Vec<f64> = self.ds.iter().map(|d| 0.5 * d * inv_s * inv_s).collect();
+        let mut acc = 0.0;
+        let mut gacc = vec![0.0; nth];
+        let mut k = k0;
+        let nt = data.times.len();
+        let last_idx = store.as_ref().and_then(|st| st.p_idx.last().copied());
+        while k < nt {
+            let (t0, t1) = (data.times[k - 1], data.times[k]);
+            let s0 = data.starts[k];
+            if !(same_step(t1 - t0, self.dt, t0, t1) && data.starts[k + 1] - s0 == 1 && obs_r(s0) == self.r) {
+                break;
+            }
+            let mut mp = [0.0; D];
+            for i in 0..D {
+                for l in 0..D {
+                    mp[i] += a[i][l] * mm[l];
+                }
+            }
+            let v = data.r[s0] - mp[0];
+            acc += v * v;
+            if let Some(e) = innovations.as_deref_mut() {
+                e.push(v / sqrt_s);
+            }
+            for j in 0..nth {
+                let dmj = &mut dmm[j];
+                let mut dp = [0.0; D];
+                for i in 0..D {
+                    for l in 0..D {
+                        dp[i] += a[i][l] * dmj[l];
+                    }
+                }
+                if let Some(da) = &daa[j] {
+                    for i in 0..D {
+                        for l in 0..D {
+                            dp[i] += da[i][l] * mm[l];
+                        }
+                    }
+                }
+                let dv = -dp[0];
+                for i in 0..D {
+                    dmj[i] = dp[i] + dkk[j][i] * v + kk[i] * dv;
+                }
+                gacc[j] += -v * dv * inv_s + c2[j] * v * v;
+            }
+            for i in 0..D {
+                mm[i] = mp[i] + kk[i] * v;
+            }
+            if let Some(st) = store.as_deref_mut() {
+                st.m.extend_from_slice(&mm);
+                st.p_idx.push(last_idx.expect("a stored step before a steady one"));
+            }
+            k += 1;
+        }
+        let steps = (k - k0) as f64;
+        *lml -= 0.5 * (steps * (LN_2PI + ln_s) + acc * inv_s);
+        for j in 0..nth {
+            g[j] += gacc[j] + steps * c0[j];
+        }
+        m[..D].copy_from_slice(&mm);
+        for j in 0..nth {
+            dm[j * D..(j + 1) * D].copy_from_slice(&dmm[j]);
+        }
+        k
+    }
 }
 
 fn close(a: &[f64], b: &[f64]) -> bool {

@@ -1,4 +1,5 @@
 //! Benchmark (not a test) of the state-space engine, native:
+//! (printed in the order 3, 4, 1, 2 so that the peak memory reported is the large fits')
 //! 1. agreement with the dense engine at N = 2000 (LML, predictive mean and std, relative),
 //!    for every kernel family the engine takes;
 //! 2. seconds per likelihood-and-gradient evaluation against the dense engine's at several N
@@ -214,7 +215,8 @@ fn large(runs: usize) {
 fn main() {
     let runs: usize = std::env::var("STATESPACE_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(3);
     println!("threads: 1 (the engine is sequential); machine: {}", std::thread::available_parallelism().map_or(0, |n| n.get()));
+    // the large fits first, so that the peak resident memory is theirs
+    large(runs);
     agreement();
     per_evaluation();
-    large(runs);
 }
