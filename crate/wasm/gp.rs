@@ -26,8 +26,9 @@ impl JsGpModel {
 /// Fit a Gaussian process to `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?,
 /// fourier?}` → `GpModel`. `optimize` (`{restarts?, maxIter?, seed?}`, or `false` to keep the
 /// given hyperparameters) maximises the log marginal likelihood; `engine` is "auto" (default:
-/// exact for the kernel, cheapest for N), "dense" or "fourier" (the structured low-rank
-/// engine, for periodic and constant kernels; it replaces the former `StructuredGp`). Throws
+/// exact for the kernel, cheapest for N), "dense", "fourier" (the structured low-rank
+/// engine, for periodic and constant kernels; it replaces the former `StructuredGp`) or
+/// "statespace" (Kalman filtering, for 1-D Matérn-family kernels). Throws
 /// an `Error` whose `kind`/`field` name the bad field (`invalidField`, `shapeMismatch`,
 /// `tooLarge`, `notPositiveDefinite`, `numerical`).
 #[wasm_bindgen(js_name = fitGp)]
@@ -50,8 +51,8 @@ impl JsGpModel {
         fit_gp(request)
     }
 
-    /// The engine that fitted the model: "dense" or "fourier".
-    #[wasm_bindgen(getter, unchecked_return_type = "\"dense\" | \"fourier\"")]
+    /// The engine that fitted the model: "dense", "fourier" or "statespace".
+    #[wasm_bindgen(getter, unchecked_return_type = "\"dense\" | \"fourier\" | \"statespace\"")]
     pub fn engine(&self) -> String {
         self.inner.engine().to_string()
     }

@@ -57,7 +57,7 @@ export function usage(): number[] {
   const p: Prediction = model.predict([0.25, 0.75]);
   const pc: Prediction = model.predict([0.25, 0.75], { cov: true });
   out.push(p.mean[0], p.variance[0], pc.cov ? pc.cov[0] : NaN);
-  const engine: 'dense' | 'fourier' = model.engine;
+  const engine: 'dense' | 'fourier' | 'statespace' = model.engine;
   out.push(engine.length, model.logMarginalLikelihood(), model.jitter());
   const k: KernelSpec = model.kernel();
   out.push(k.type.length, model.noise().type.length, model.mean().type.length);

@@ -1,0 +1,83 @@
+// Benchmark (not a test): the state-space engine in Node/wasm, the floors of the long-sweep
+// calibration: a Matérn-5/2 + noise sweep fitted with hyperparameter optimisation at
+// N = 1e5 and 1e6, prediction with variance at 1e6 query points, and agreement with the
+// dense engine at N = 2000. Memory: the wasm heap (it only grows, so it is the peak) and the
+// process's resident set.
+// Run: node tests/node/bench_statespace.mjs [runs]   (CASCAL_PKG=/tmp/ss-pkg to use a pkg built
+// by `.ci/build-pkg /tmp/ss-pkg`; default ../../pkg)
+import { readFileSync } from 'node:fs';
+import { pathToFileURL } from 'node:url';
+
+const dir = process.env.CASCAL_PKG ? pathToFileURL(process.env.CASCAL_PKG + '/').href : new URL('../../pkg/', import.meta.url).href;
+const { initSync, fitGp } = await import(dir + 'cascal.js');
+const wasm = initSync({ module: readFileSync(new URL('cascal_bg.wasm', dir)) });
+const runs = Number(process.argv[2] ?? 3);
+
+// a linear-stage sweep: x on [0, 100) mm, y = η(x) in μm + 0.2 μm noise (as tests/bench/statespace.rs)
+function sweep(n, seed) {
+  let s = BigInt(seed) * 6364136223846793005n + 1n;
+  const u = () => {
+    s = (s * 6364136223846793005n + 1442695040888963407n) & 0xffffffffffffffffn;
+    return (Number(s >> 11n) + 0.5) / 2 ** 53;
+  };
+  const x = new Float64Array(n);
+  const y = new Float64Array(n);
+  for (let i = 0; i < n; i++) {
+    x[i] = (i * 100) / n;
+    const g = Math.sqrt(-2 * Math.log(u())) * Math.cos(2 * Math.PI * u());
+    y[i] = 3 * Math.sin(0.21 * x[i]) + Math.cos(1.7 * x[i] + 0.3) + 0.2 * g;
+  }
+  return { x, y };
+}
+
+const kernel = { type: 'matern52', variance: 5, lengthscale: 5 };
+const mb = () => ({ wasmHeapMB: Math.round(wasm.memory.buffer.byteLength / 2 ** 20), rssMB: Math.round(process.memoryUsage().rss / 2 ** 20) });
+const range = (t) => [Math.min(...t), Math.max(...t)].map((v) => +v.toFixed(3));
+
+let big = null;
+for (const n of [100_000, 1_000_000]) {
+  const { x, y } = sweep(n, 3);
+  const times = [];
+  let report = null;
+  for (let r = 0; r < runs; r++) {
+    const t = performance.now();
+    const model = fitGp({ x, y, kernel, noise: { type: 'gaussian', variance: 0.1 }, engine: 'auto' });
+    times.push((performance.now() - t) / 1000);
+    report = model.report();
+    if (n === 1_000_000 && r === runs - 1) big = model;
+    else model.free();
+  }
+  const evaluations = report.optimizer.starts.reduce((a, s) => a + s.evaluations, 0);
+  console.log(JSON.stringify({ case: 'fit', n, seconds: range(times), runs, engine: report.engine.name, evaluations, lml: report.logMarginalLikelihood, ...mb() }));
+}
+
+{
+  const n = 1_000_000;
+  const xq = new Float64Array(n);
+  for (let i = 0; i < n; i++) xq[i] = (((i * 2654435761) % n) * 100) / n + 3e-5;
+  const times = [];
+  for (let r = 0; r < runs; r++) {
+    const t = performance.now();
+    const p = big.predict(xq);
+    times.push((performance.now() - t) / 1000);
+    if (p.variance.length !== n) throw new Error('variance length');
+  }
+  console.log(JSON.stringify({ case: 'predict', queries: n, seconds: range(times), runs, ...mb() }));
+  big.free();
+}
+
+{
+  const { x, y } = sweep(2000, 1);
+  const xq = Array.from({ length: 500 }, (_, i) => ((i * 7919) % 500) * 0.23 - 5);
+  const fit = (engine) => fitGp({ x, y, kernel, noise: { type: 'gaussian', variance: 0.04 }, engine, optimize: false });
+  const [a, b] = [fit('statespace'), fit('dense')];
+  const [pa, pb] = [a.predict(xq), b.predict(xq)];
+  const rel = (u, v) => Math.abs(u - v) / Math.max(Math.abs(u), Math.abs(v), 1e-300);
+  let mean = 0;
+  let std = 0;
+  for (let i = 0; i < xq.length; i++) {
+    mean = Math.max(mean, Math.abs(pa.mean[i] - pb.mean[i]) / Math.max(Math.abs(pb.mean[i]), 1e-3));
+    std = Math.max(std, rel(Math.sqrt(pa.variance[i]), Math.sqrt(pb.variance[i])));
+  }
+  console.log(JSON.stringify({ case: 'dense agreement', n: 2000, lml: rel(a.logMarginalLikelihood(), b.logMarginalLikelihood()), mean, std }));
+}
