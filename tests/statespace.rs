@@ -5,9 +5,9 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 mod common;
 
 use cascal::gp::{DenseGp, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
-use cascal::optimize::OptimizeOptions;
 use cascal::kernels::KernelExt;
 use cascal::kernels::{parse_kernel, Kernel};
+use cascal::optimize::OptimizeOptions;
 use cascal::statespace::StateSpaceGp;
 use cascal::Points;
 use common::{assert_close, lcg};
@@ -56,7 +56,13 @@ fn agree(spec: Value, nz: Noise, mean: Mean, n: usize, span: f64, tol: f64) {
     )
     .unwrap();
     let de = DenseGp::fit(x.clone(), y, kernel(spec.clone()), mean, nz, &fixed_options()).unwrap();
-    assert_close(ss.log_marginal_likelihood(), de.log_marginal_likelihood(), tol, 0.0, &format!("LML {spec}"));
+    assert_close(
+        ss.log_marginal_likelihood(),
+        de.log_marginal_likelihood(),
+        tol,
+        0.0,
+        &format!("LML {spec}"),
+    );
     let mut q: Vec<f64> = lcg(11, 200).into_iter().map(|v| v * span * 1.2 - 0.1 * span).collect();
     q.extend_from_slice(&x.data()[..20]);
     let xq = Points::from_column(q, "xq").unwrap();
@@ -65,7 +71,13 @@ fn agree(spec: Value, nz: Noise, mean: Mean, n: usize, span: f64, tol: f64) {
     let scale = p2.mean.iter().fold(0.0f64, |a, b| a.max(b.abs()));
     for i in 0..xq.len() {
         assert_close(m1[i], p2.mean[i], tol, tol * scale, &format!("mean {i} {spec}"));
-        assert_close(v1[i].sqrt(), p2.variance[i].sqrt(), tol, 0.0, &format!("std {i} at {} {spec}", xq.row(i)[0]));
+        assert_close(
+            v1[i].sqrt(),
+            p2.variance[i].sqrt(),
+            tol,
+            0.0,
+            &format!("std {i} at {} {spec}", xq.row(i)[0]),
+        );
     }
 }
 
@@ -136,12 +148,14 @@ fn gradient_matches_central_differences_and_dense() {
             &|| {},
         )
         .unwrap();
-        let de = DenseGp::fit(x, y, kernel(spec.clone()), Mean::Zero, noise(1e-3), &fixed_options())
-            .unwrap();
+        let de =
+            DenseGp::fit(x, y, kernel(spec.clone()), Mean::Zero, noise(1e-3), &fixed_options())
+                .unwrap();
         let mut theta = ss.kernel().theta_vec();
         ss.noise().theta(&mut theta);
         // a point away from the fitted one, so every coordinate has a sizeable gradient
-        let theta: Vec<f64> = theta.iter().enumerate().map(|(i, t)| t + 0.1 * (i as f64 - 1.0)).collect();
+        let theta: Vec<f64> =
+            theta.iter().enumerate().map(|(i, t)| t + 0.1 * (i as f64 - 1.0)).collect();
         let (l, g) = ss.log_marginal_likelihood_at(&theta).unwrap();
         let (ld, gd) = de.log_marginal_likelihood_at(&theta).unwrap();
         assert_close(l, ld, 1e-9, 0.0, "LML at θ");
@@ -172,24 +186,64 @@ fn extreme_lengthscale_to_spacing_ratios_agree_with_dense() {
         for ty in ["matern12", "matern32", "matern52"] {
             let spec = json!({"type": ty, "variance": 1.0, "lengthscale": ls, "bounds": {"lengthscale": [1e-8, 1e8]}});
             let nz = Noise::gaussian(1e-6);
-            let ss = StateSpaceGp::fit_observed(xp.clone(), y.clone(), kernel(spec.clone()), Mean::Zero, nz.clone(), &fixed_options(), &|| {}).unwrap();
-            let de = DenseGp::fit(xp.clone(), y.clone(), kernel(spec.clone()), Mean::Zero, nz, &fixed_options()).unwrap();
-            assert_close(ss.log_marginal_likelihood(), de.log_marginal_likelihood(), tol, 0.0, &format!("LML {ty} ℓ = {ls}"));
+            let ss = StateSpaceGp::fit_observed(
+                xp.clone(),
+                y.clone(),
+                kernel(spec.clone()),
+                Mean::Zero,
+                nz.clone(),
+                &fixed_options(),
+                &|| {},
+            )
+            .unwrap();
+            let de = DenseGp::fit(
+                xp.clone(),
+                y.clone(),
+                kernel(spec.clone()),
+                Mean::Zero,
+                nz,
+                &fixed_options(),
+            )
+            .unwrap();
+            assert_close(
+                ss.log_marginal_likelihood(),
+                de.log_marginal_likelihood(),
+                tol,
+                0.0,
+                &format!("LML {ty} ℓ = {ls}"),
+            );
             let q = Points::from_column(vec![0.01005, 0.1503, 0.2999, 0.5], "q").unwrap();
             let (m1, v1) = ss.predict(&q).unwrap();
             let p2 = de.predict(&q, false).unwrap();
             for i in 0..q.len() {
                 assert_close(m1[i], p2.mean[i], tol, tol, &format!("mean {ty} ℓ = {ls}"));
-                assert_close(v1[i].sqrt(), p2.variance[i].sqrt(), 1e3 * tol, 1e-9, &format!("std {ty} ℓ = {ls}"));
+                assert_close(
+                    v1[i].sqrt(),
+                    p2.variance[i].sqrt(),
+                    1e3 * tol,
+                    1e-9,
+                    &format!("std {ty} ℓ = {ls}"),
+                );
             }
         }
     }
 }
 
-fn model_fit(x: Points, y: Vec<f64>, spec: Value, nz: Noise, engine: Engine, optimize: bool) -> cascal::Result<GpModel> {
+fn model_fit(
+    x: Points,
+    y: Vec<f64>,
+    spec: Value,
+    nz: Noise,
+    engine: Engine,
+    optimize: bool,
+) -> cascal::Result<GpModel> {
     let options = FitOptions {
         engine,
-        optimize: if optimize { Some(OptimizeOptions { restarts: 1, ..OptimizeOptions::default() }) } else { None },
+        optimize: if optimize {
+            Some(OptimizeOptions { restarts: 1, ..OptimizeOptions::default() })
+        } else {
+            None
+        },
         ..FitOptions::default()
     };
     GpModel::fit(x, y, kernel(spec), Mean::Zero, nz, &options)
@@ -201,13 +255,21 @@ fn gp_model_fits_optimises_and_reloads_on_the_statespace_engine() {
     let spec = json!({"type": "sum", "terms": [
         {"type": "matern52", "variance": 0.5, "lengthscale": 2.0},
         {"type": "matern12", "variance": 0.01, "lengthscale": 0.5}]});
-    let ss = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-2), Engine::StateSpace, true).unwrap();
-    let de = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-2), Engine::Dense, true).unwrap();
+    let ss = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-2), Engine::StateSpace, true)
+        .unwrap();
+    let de =
+        model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-2), Engine::Dense, true).unwrap();
     assert_eq!(ss.engine(), "statespace");
     assert_eq!(ss.report().engine.name, "statespace");
     assert!(ss.report().optimizer.is_some());
     // the same optimiser from the same starts on the same likelihood reaches the same optimum
-    assert_close(ss.log_marginal_likelihood(), de.log_marginal_likelihood(), 1e-7, 0.0, "optimised LML");
+    assert_close(
+        ss.log_marginal_likelihood(),
+        de.log_marginal_likelihood(),
+        1e-7,
+        0.0,
+        "optimised LML",
+    );
     // the reported LML is the dense engine's at the state-space optimum
     let (ld, _) = de.log_marginal_likelihood_at(&ss.theta()).unwrap();
     assert_close(ss.log_marginal_likelihood(), ld, 1e-9, 0.0, "LML at the state-space optimum");
@@ -227,7 +289,8 @@ fn gp_model_fits_optimises_and_reloads_on_the_statespace_engine() {
 fn covariance_samples_and_cross_validation_match_dense() {
     let (x, y) = sweep(200, 20.0, 4);
     let spec = json!({"type": "matern32", "variance": 0.8, "lengthscale": 1.3});
-    let ss = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-3), Engine::StateSpace, false).unwrap();
+    let ss = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-3), Engine::StateSpace, false)
+        .unwrap();
     let de = model_fit(x, y, spec, noise(1e-3), Engine::Dense, false).unwrap();
     let xq = Points::from_column(vec![0.3, 0.31, 5.0, 12.5, 12.5, 21.0], "xq").unwrap();
     let (a, b) = (ss.predict(&xq, true).unwrap(), de.predict(&xq, true).unwrap());
@@ -247,13 +310,27 @@ fn auto_takes_long_matern_sweeps_and_one_active_dimension() {
     let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
     let y: Vec<f64> = x.iter().map(|t| (3.0 * t).sin()).collect();
     let spec = json!({"type": "matern52", "variance": 0.5, "lengthscale": 0.4});
-    let m = model_fit(Points::from_column(x, "x").unwrap(), y, spec.clone(), noise(1e-4), Engine::Auto, false).unwrap();
+    let m = model_fit(
+        Points::from_column(x, "x").unwrap(),
+        y,
+        spec.clone(),
+        noise(1e-4),
+        Engine::Auto,
+        false,
+    )
+    .unwrap();
     assert_eq!(m.engine(), "statespace", "{}", m.report().engine.reason);
     // an SE kernel has no finite state-space form: auto stays dense, a request fails cleanly
     let (x, y) = sweep(50, 5.0, 1);
     let se = json!({"type": "se", "lengthscale": 1.0});
-    assert_eq!(model_fit(x.clone(), y.clone(), se.clone(), noise(1e-2), Engine::Auto, false).unwrap().engine(), "dense");
-    let e = model_fit(x.clone(), y.clone(), se, noise(1e-2), Engine::StateSpace, false).unwrap_err();
+    assert_eq!(
+        model_fit(x.clone(), y.clone(), se.clone(), noise(1e-2), Engine::Auto, false)
+            .unwrap()
+            .engine(),
+        "dense"
+    );
+    let e =
+        model_fit(x.clone(), y.clone(), se, noise(1e-2), Engine::StateSpace, false).unwrap_err();
     assert!(e.to_string().contains("state-space"), "{e}");
     // two input columns: a kernel on dims [1] is 1-D; one without dims is not
     let u = lcg(3, 100);
@@ -261,9 +338,16 @@ fn auto_takes_long_matern_sweeps_and_one_active_dimension() {
     let x2 = Points::from_rows(&rows, "x").unwrap();
     let y2: Vec<f64> = rows.iter().map(|r| r[1].sin()).collect();
     let on1 = json!({"type": "matern32", "dims": [1], "lengthscale": 0.7});
-    let a = model_fit(x2.clone(), y2.clone(), on1.clone(), noise(1e-3), Engine::StateSpace, false).unwrap();
+    let a = model_fit(x2.clone(), y2.clone(), on1.clone(), noise(1e-3), Engine::StateSpace, false)
+        .unwrap();
     let b = model_fit(x2.clone(), y2.clone(), on1, noise(1e-3), Engine::Dense, false).unwrap();
-    assert_close(a.log_marginal_likelihood(), b.log_marginal_likelihood(), 1e-10, 0.0, "LML on dims [1]");
+    assert_close(
+        a.log_marginal_likelihood(),
+        b.log_marginal_likelihood(),
+        1e-10,
+        0.0,
+        "LML on dims [1]",
+    );
     let all = json!({"type": "matern32", "lengthscale": 0.7});
     assert!(model_fit(x2, y2, all, noise(1e-3), Engine::StateSpace, false).is_err());
 }
@@ -289,9 +373,30 @@ fn steady_state_sweep_matches_dense_and_finite_differences() {
     let xp = Points::from_column(x, "x").unwrap();
     for ty in ["matern12", "matern32", "matern52"] {
         let spec = json!({"type": ty, "variance": 0.6, "lengthscale": 1.7});
-        let ss = StateSpaceGp::fit_observed(xp.clone(), y.clone(), kernel(spec.clone()), Mean::Zero, noise(1e-3), &fixed_options(), &|| {}).unwrap();
-        assert!(ss.stored_covariances() < n / 2, "{ty}: no steady state ({} stored)", ss.stored_covariances());
-        let de = DenseGp::fit(xp.clone(), y.clone(), kernel(spec), Mean::Zero, noise(1e-3), &fixed_options()).unwrap();
+        let ss = StateSpaceGp::fit_observed(
+            xp.clone(),
+            y.clone(),
+            kernel(spec.clone()),
+            Mean::Zero,
+            noise(1e-3),
+            &fixed_options(),
+            &|| {},
+        )
+        .unwrap();
+        assert!(
+            ss.stored_covariances() < n / 2,
+            "{ty}: no steady state ({} stored)",
+            ss.stored_covariances()
+        );
+        let de = DenseGp::fit(
+            xp.clone(),
+            y.clone(),
+            kernel(spec),
+            Mean::Zero,
+            noise(1e-3),
+            &fixed_options(),
+        )
+        .unwrap();
         let theta = vec![0.1, 0.4, -6.5];
         let (l, g) = ss.log_marginal_likelihood_at(&theta).unwrap();
         let (ld, gd) = de.log_marginal_likelihood_at(&theta).unwrap();
@@ -301,7 +406,9 @@ fn steady_state_sweep_matches_dense_and_finite_differences() {
             let (mut tp, mut tm) = (theta.clone(), theta.clone());
             tp[j] += h;
             tm[j] -= h;
-            let fd = (ss.log_marginal_likelihood_at(&tp).unwrap().0 - ss.log_marginal_likelihood_at(&tm).unwrap().0) / (2.0 * h);
+            let fd = (ss.log_marginal_likelihood_at(&tp).unwrap().0
+                - ss.log_marginal_likelihood_at(&tm).unwrap().0)
+                / (2.0 * h);
             assert_close(g[j], fd, 1e-5, 1e-4, &format!("∂/∂θ[{j}] vs FD {ty}"));
             assert_close(g[j], gd[j], 1e-8, 1e-6, &format!("∂/∂θ[{j}] vs dense {ty}"));
         }

@@ -67,7 +67,9 @@ impl Engine {
                 "statespace" => Ok(Engine::StateSpace),
                 other => Err(Error::field(
                     field,
-                    format!("one of \"auto\", \"dense\", \"fourier\", \"statespace\" (got \"{other}\")"),
+                    format!(
+                        "one of \"auto\", \"dense\", \"fourier\", \"statespace\" (got \"{other}\")"
+                    ),
                 )),
             },
             Some(other) => Err(Error::field(
@@ -308,7 +310,13 @@ pub const COST_MODEL: CostModel = CostModel {
 impl CostModel {
     /// Estimated seconds of `evaluations` state-space likelihood evaluations with N = `n`,
     /// state dimension `d` and `n_theta` free hyperparameters.
-    pub fn statespace_seconds(&self, n: usize, d: usize, n_theta: usize, evaluations: usize) -> f64 {
+    pub fn statespace_seconds(
+        &self,
+        n: usize,
+        d: usize,
+        n_theta: usize,
+        evaluations: usize,
+    ) -> f64 {
         let d = d as f64;
         self.statespace_per_step * n as f64 * d * d * (d + n_theta as f64) * evaluations as f64
     }
@@ -523,7 +531,10 @@ fn plan_statespace(
         _ => crate::statespace::Structure::from_spec(&kernel.to_spec()).and_then(|s| {
             s.input_column(dims)?;
             if requested == Engine::Auto && !s.has_matern() {
-                return Err("no Matérn term (auto leaves periodic-only kernels to the other engines)".into());
+                return Err(
+                    "no Matérn term (auto leaves periodic-only kernels to the other engines)"
+                        .into(),
+                );
             }
             s.state_dim(&kernel.theta_vec(), options.fourier.tolerance).map_err(|e| e.to_string())
         }),
@@ -931,12 +942,10 @@ impl GpModel {
                 Some(Value::String(s)) if s == "dense" || s == "fourier" || s == "statespace" => {
                     Engine::parse(obj.get("engine"), "engine")?
                 }
-                _ => {
-                    return Err(Error::field(
-                        "engine",
-                        "\"dense\", \"fourier\" or \"statespace\" (the engine that fitted the model)",
-                    ))
-                }
+                _ => return Err(Error::field(
+                    "engine",
+                    "\"dense\", \"fourier\" or \"statespace\" (the engine that fitted the model)",
+                )),
             },
             (Some("cascal.structured-gp"), Some(1)) => Engine::Fourier,
             (Some("cascal.gp"), _) => return Err(Error::field("version", "1 or 2")),

@@ -144,9 +144,39 @@ pub(crate) fn filter(
                 r: frozen_r,
             };
             let end = match d {
-                1 => run.run::<1>(data, &obs_r, k, &mut m, &mut dm, &mut lml, &mut g, &mut store, &mut innovations),
-                2 => run.run::<2>(data, &obs_r, k, &mut m, &mut dm, &mut lml, &mut g, &mut store, &mut innovations),
-                _ => run.run::<3>(data, &obs_r, k, &mut m, &mut dm, &mut lml, &mut g, &mut store, &mut innovations),
+                1 => run.run::<1>(
+                    data,
+                    &obs_r,
+                    k,
+                    &mut m,
+                    &mut dm,
+                    &mut lml,
+                    &mut g,
+                    &mut store,
+                    &mut innovations,
+                ),
+                2 => run.run::<2>(
+                    data,
+                    &obs_r,
+                    k,
+                    &mut m,
+                    &mut dm,
+                    &mut lml,
+                    &mut g,
+                    &mut store,
+                    &mut innovations,
+                ),
+                _ => run.run::<3>(
+                    data,
+                    &obs_r,
+                    k,
+                    &mut m,
+                    &mut dm,
+                    &mut lml,
+                    &mut g,
+                    &mut store,
+                    &mut innovations,
+                ),
             };
             if end > k {
                 k = end;
@@ -203,7 +233,9 @@ pub(crate) fn filter(
                 continue;
             }
             frozen = false;
-            predict(model, &disc, &mut m, &mut p, &mut dm, &mut dp, nth, &mut w, &mut v2, &mut m_old);
+            predict(
+                model, &disc, &mut m, &mut p, &mut dm, &mut dp, nth, &mut w, &mut v2, &mut m_old,
+            );
         }
         let r0 = obs_r(s0);
         let candidate = k > 1
@@ -299,7 +331,9 @@ pub(crate) fn filter(
         k += 1;
     }
     if !lml.is_finite() {
-        return Err(Error::Numerical { what: "the Kalman log marginal likelihood is not finite".into() });
+        return Err(Error::Numerical {
+            what: "the Kalman log marginal likelihood is not finite".into(),
+        });
     }
     Ok((lml, g))
 }
@@ -344,16 +378,20 @@ impl Steady<'_> {
         kk.copy_from_slice(&self.k[..D]);
         let mut mm = [0.0; D];
         mm.copy_from_slice(&m[..D]);
-        let mut dmm: Vec<[f64; D]> = (0..nth).map(|j| {
-            let mut v = [0.0; D];
-            v.copy_from_slice(&dm[j * D..(j + 1) * D]);
-            v
-        }).collect();
-        let dkk: Vec<[f64; D]> = (0..nth).map(|j| {
-            let mut v = [0.0; D];
-            v.copy_from_slice(&self.dk[j * D..(j + 1) * D]);
-            v
-        }).collect();
+        let mut dmm: Vec<[f64; D]> = (0..nth)
+            .map(|j| {
+                let mut v = [0.0; D];
+                v.copy_from_slice(&dm[j * D..(j + 1) * D]);
+                v
+            })
+            .collect();
+        let dkk: Vec<[f64; D]> = (0..nth)
+            .map(|j| {
+                let mut v = [0.0; D];
+                v.copy_from_slice(&self.dk[j * D..(j + 1) * D]);
+                v
+            })
+            .collect();
         let daa: Vec<Option<[[f64; D]; D]>> = (0..nth)
             .map(|j| {
                 self.da.get(j).and_then(|x| x.as_ref()).map(|x| {
@@ -381,7 +419,10 @@ impl Steady<'_> {
         while k < nt {
             let (t0, t1) = (data.times[k - 1], data.times[k]);
             let s0 = data.starts[k];
-            if !(same_step(t1 - t0, self.dt, t0, t1) && data.starts[k + 1] - s0 == 1 && obs_r(s0) == self.r) {
+            if !(same_step(t1 - t0, self.dt, t0, t1)
+                && data.starts[k + 1] - s0 == 1
+                && obs_r(s0) == self.r)
+            {
                 break;
             }
             let mut mp = [0.0; D];
@@ -569,7 +610,10 @@ fn predict(
                     }
                 }
             }
-            debug_assert!(!matches!(dv.kind, DerivKind::White(_)) || disc.da.get(j).is_none_or(|x| x.is_none()));
+            debug_assert!(
+                !matches!(dv.kind, DerivKind::White(_))
+                    || disc.da.get(j).is_none_or(|x| x.is_none())
+            );
         }
         symmetrise(dpj, d);
     }
@@ -631,7 +675,7 @@ pub(crate) fn smooth(model: &Model, times: &[f64], f: &Store) -> Result<Smoothed
         let chol = cholesky(&pp, d)?;
         gain.copy_from_slice(&w);
         chol_solve_columns(&chol, d, &mut gain); // rows of P⁻⁻¹ W … gain = P⁻⁻¹ W (d × d)
-        // ms_k = m_k + G (ms_{k+1} − m⁻) with G = gainᵀ
+                                                 // ms_k = m_k + G (ms_{k+1} − m⁻) with G = gainᵀ
         let next_idx = out.p_idx[k + 1] as usize;
         for i in 0..d {
             let mut acc = mk[i];
@@ -653,7 +697,8 @@ pub(crate) fn smooth(model: &Model, times: &[f64], f: &Store) -> Result<Smoothed
         }
         for i in 0..d {
             for j in 0..d {
-                ps[i * d + j] = pk[i * d + j] + (0..d).map(|l| gain[l * d + i] * tmp[l * d + j]).sum::<f64>();
+                ps[i * d + j] =
+                    pk[i * d + j] + (0..d).map(|l| gain[l * d + i] * tmp[l * d + j]).sum::<f64>();
             }
         }
         symmetrise(&mut ps, d);
@@ -692,7 +737,8 @@ pub(crate) fn cholesky(a: &[f64], d: usize) -> Result<Vec<f64>> {
 fn try_cholesky(a: &[f64], d: usize, jitter: f64) -> Option<Vec<f64>> {
     let mut l = vec![0.0; d * d];
     for j in 0..d {
-        let mut s = a[j * d + j] + jitter - (0..j).map(|k| l[j * d + k] * l[j * d + k]).sum::<f64>();
+        let mut s =
+            a[j * d + j] + jitter - (0..j).map(|k| l[j * d + k] * l[j * d + k]).sum::<f64>();
         if !(s > 0.0 && s.is_finite()) {
             return None;
         }
@@ -796,7 +842,8 @@ pub(crate) fn state_at(
     let mut tmp = vec![0.0; d2];
     for i in 0..d {
         for j in 0..d {
-            tmp[i * d + j] = (0..d).map(|l| (psn[i * d + l] - pp[i * d + l]) * gain[l * d + j]).sum();
+            tmp[i * d + j] =
+                (0..d).map(|l| (psn[i * d + l] - pp[i * d + l]) * gain[l * d + j]).sum();
         }
     }
     let mut out_p = pq;

@@ -169,7 +169,8 @@ impl StateSpaceGp {
                 format!("a kernel and likelihood the state-space engine fits exactly (got {why}); use engine \"dense\" or \"auto\""),
             ));
         }
-        let structure = Structure::from_spec(&kernel.to_spec()).map_err(|w| Error::field("kernel", w))?;
+        let structure =
+            Structure::from_spec(&kernel.to_spec()).map_err(|w| Error::field("kernel", w))?;
         let n_kernel = kernel.n_theta();
         if structure.n_theta() != n_kernel {
             return Err(Error::Numerical {
@@ -179,7 +180,8 @@ impl StateSpaceGp {
                 ),
             });
         }
-        let column = structure.input_column(x.dims()).map_err(|w| Error::field("kernel.dims", w))?;
+        let column =
+            structure.input_column(x.dims()).map_err(|w| Error::field("kernel.dims", w))?;
         let r = residual(&x, &y, &mean);
         let t = x.column(column);
         let per_point = match &noise.fixed {
@@ -312,7 +314,11 @@ impl StateSpaceGp {
     pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
         let n = self.kernel.n_theta() + self.noise.n_theta();
         if theta.len() != n {
-            return Err(Error::shape("theta", format!("{n} log-space values"), theta.len().to_string()));
+            return Err(Error::shape(
+                "theta",
+                format!("{n} log-space values"),
+                theta.len().to_string(),
+            ));
         }
         if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
             return Err(Error::field(format!("theta[{i}]"), "a finite number"));
@@ -351,8 +357,13 @@ impl StateSpaceGp {
         let d = self.model.d;
         for i in 0..m {
             let row = xq.row(i);
-            let (s, p) =
-                filter::state_at(&self.model, &self.data.times, &self.store, &self.smoothed, row[self.column])?;
+            let (s, p) = filter::state_at(
+                &self.model,
+                &self.data.times,
+                &self.store,
+                &self.smoothed,
+                row[self.column],
+            )?;
             mean.push(self.mean.eval(row) + h.iter().map(|&a| s[a]).sum::<f64>());
             let v: f64 = h.iter().map(|&a| h.iter().map(|&b| p[a * d + b]).sum::<f64>()).sum();
             var.push(v.max(0.0) + self.model.white);

@@ -140,8 +140,9 @@ impl Structure {
             match white {
                 Some(mut w) => {
                     if comp.matern.is_some() || comp.periodic.is_some() {
-                        return Err("a white kernel in a product with a Matérn or periodic kernel"
-                            .into());
+                        return Err(
+                            "a white kernel in a product with a Matérn or periodic kernel".into()
+                        );
                     }
                     w.extend(comp.variance);
                     s.white.push(w);

@@ -32,12 +32,8 @@ fn sweep(n: usize, seed: u64) -> (Points, Vec<f64>) {
     };
     let h = 100.0 / n as f64;
     let x: Vec<f64> = (0..n).map(|i| i as f64 * h).collect();
-    let y = x
-        .iter()
-        .map(|t| {
-            3.0 * (0.21 * t).sin() + (1.7 * t + 0.3).cos() + 0.2 * gauss()
-        })
-        .collect();
+    let y =
+        x.iter().map(|t| 3.0 * (0.21 * t).sin() + (1.7 * t + 0.3).cos() + 0.2 * gauss()).collect();
     (Points::from_column(x, "x").unwrap(), y)
 }
 
@@ -68,12 +64,24 @@ fn agreement() {
         ("matern12", json!({"type": "matern12", "variance": 5.0, "lengthscale": 3.0})),
         ("matern32", json!({"type": "matern32", "variance": 5.0, "lengthscale": 3.0})),
         ("matern52", m52()),
-        ("matern52 + matern12", json!({"type": "sum", "terms": [m52(), {"type": "matern12", "variance": 0.5, "lengthscale": 0.5}]})),
-        ("constant × matern32", json!({"type": "product", "factors": [{"type": "constant", "value": 4.0}, {"type": "matern32", "lengthscale": 4.0}]})),
-        ("periodic × matern32 (quasi-periodic)", json!({"type": "product", "factors": [
+        (
+            "matern52 + matern12",
+            json!({"type": "sum", "terms": [m52(), {"type": "matern12", "variance": 0.5, "lengthscale": 0.5}]}),
+        ),
+        (
+            "constant × matern32",
+            json!({"type": "product", "factors": [{"type": "constant", "value": 4.0}, {"type": "matern32", "lengthscale": 4.0}]}),
+        ),
+        (
+            "periodic × matern32 (quasi-periodic)",
+            json!({"type": "product", "factors": [
             {"type": "periodic", "variance": 5.0, "lengthscale": 1.0, "period": 30.0},
-            {"type": "matern32", "lengthscale": 60.0}]})),
-        ("matern52 + white", json!({"type": "sum", "terms": [m52(), {"type": "white", "variance": 0.01}]})),
+            {"type": "matern32", "lengthscale": 60.0}]}),
+        ),
+        (
+            "matern52 + white",
+            json!({"type": "sum", "terms": [m52(), {"type": "white", "variance": 0.01}]}),
+        ),
     ];
     let (x, y) = sweep(2000, 1);
     // unsorted query points inside and beyond the sweep
@@ -121,11 +129,30 @@ fn per_evaluation() {
     for n in [100, 200, 400, 800, 1600, 3200] {
         let (x, y) = sweep(n, 2);
         // random (non-uniform) inputs: no steady state, the cost model's case
-        let xs: Vec<f64> = (0..n).map(|i| ((i * 7919) % n) as f64 * 100.0 / n as f64 + 0.01 * ((i * 31) % 7) as f64).collect();
+        let xs: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % n) as f64 * 100.0 / n as f64 + 0.01 * ((i * 31) % 7) as f64)
+            .collect();
         let x2 = Points::from_column(xs, "x").unwrap();
         let _ = x;
-        let ss = StateSpaceGp::fit_observed(x2.clone(), y.clone(), parse_kernel(&m52()).unwrap(), Mean::Zero, Noise::gaussian(0.04), &fixed, &|| {}).unwrap();
-        let de = DenseGp::fit(x2, y, parse_kernel(&m52()).unwrap(), Mean::Zero, Noise::gaussian(0.04), &fixed).unwrap();
+        let ss = StateSpaceGp::fit_observed(
+            x2.clone(),
+            y.clone(),
+            parse_kernel(&m52()).unwrap(),
+            Mean::Zero,
+            Noise::gaussian(0.04),
+            &fixed,
+            &|| {},
+        )
+        .unwrap();
+        let de = DenseGp::fit(
+            x2,
+            y,
+            parse_kernel(&m52()).unwrap(),
+            Mean::Zero,
+            Noise::gaussian(0.04),
+            &fixed,
+        )
+        .unwrap();
         let mut th = ss.kernel().theta_vec_of();
         ss.noise().theta(&mut th);
         let time = |f: &dyn Fn()| {
@@ -144,7 +171,11 @@ fn per_evaluation() {
             de.log_marginal_likelihood_at(&th).unwrap();
         });
         let per = t_ss / (n as f64 * 9.0 * (3.0 + th.len() as f64));
-        println!("   {n:5}   {t_ss:10.2e}   {t_de:10.2e}   {per:10.2e} (model {:.1e})   {:8.1}", COST_MODEL.statespace_per_step, t_de / t_ss);
+        println!(
+            "   {n:5}   {t_ss:10.2e}   {t_de:10.2e}   {per:10.2e} (model {:.1e})   {:8.1}",
+            COST_MODEL.statespace_per_step,
+            t_de / t_ss
+        );
     }
 }
 
@@ -160,7 +191,9 @@ impl<T: cascal::kernels::Kernel + ?Sized> ThetaOf for T {
 }
 
 fn large(runs: usize) {
-    println!("\n3. matern52 + noise, hyperparameters optimised (default optimiser options), engine auto");
+    println!(
+        "\n3. matern52 + noise, hyperparameters optimised (default optimiser options), engine auto"
+    );
     println!("         N   seconds (runs)                evaluations  engine      peak RSS");
     let mut xq_keep = None;
     let mut model_keep = None;
@@ -189,13 +222,16 @@ fn large(runs: usize) {
                 model_keep = Some(m);
             }
         }
-        let (lo, hi) = times.iter().fold((f64::INFINITY, 0.0f64), |(a, b), t| (a.min(*t), b.max(*t)));
+        let (lo, hi) =
+            times.iter().fold((f64::INFINITY, 0.0f64), |(a, b), t| (a.min(*t), b.max(*t)));
         println!(
             "   {n:8}   {lo:6.2}–{hi:6.2} ({runs})               {evals:5}        {engine:<10}  {:.0} MB",
             peak_rss_mb()
         );
         if n == 1_000_000 {
-            let q: Vec<f64> = (0..n).map(|i| ((i as u64 * 2654435761) % n as u64) as f64 * 100.0 / n as f64 + 3e-5).collect();
+            let q: Vec<f64> = (0..n)
+                .map(|i| ((i as u64 * 2654435761) % n as u64) as f64 * 100.0 / n as f64 + 3e-5)
+                .collect();
             xq_keep = Some(Points::from_column(q, "xq").unwrap());
         }
     }
@@ -213,8 +249,12 @@ fn large(runs: usize) {
 }
 
 fn main() {
-    let runs: usize = std::env::var("STATESPACE_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(3);
-    println!("threads: 1 (the engine is sequential); machine: {}", std::thread::available_parallelism().map_or(0, |n| n.get()));
+    let runs: usize =
+        std::env::var("STATESPACE_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(3);
+    println!(
+        "threads: 1 (the engine is sequential); machine: {}",
+        std::thread::available_parallelism().map_or(0, |n| n.get())
+    );
     // the large fits first, so that the peak resident memory is theirs
     large(runs);
     agreement();
