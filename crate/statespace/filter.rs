@@ -855,3 +855,88 @@ pub(crate) fn state_at(
     symmetrise(&mut out_p, d);
     Ok((out_m, out_p))
 }
+
+/// [`state_at`] for a one-block model without a periodic factor (d ≤ 3, H = e₁), in fixed
+/// storage: H m and H P Hᵀ of the posterior at `q`.
+pub(crate) fn value_at_plain(
+    model: &Model,
+    times: &[f64],
+    f: &Store,
+    s: &Smoothed,
+    q: f64,
+) -> Result<(f64, f64)> {
+    let (d, lambda, sigma2, matern) = model.blocks[0].plain().expect("a plain block");
+    let d2 = d * d;
+    let t = times.len();
+    let k = times.partition_point(|&x| x <= q);
+    let step = |dt: f64| super::sde::matern_aq(d, lambda * dt, sigma2, matern);
+    // m ← A m, P ← A P Aᵀ + Q, returning W = A P too
+    let predict = |a: &[f64; 9], qm: &[f64; 9], m: &[f64], p: &[f64]| {
+        let mut mo = [0.0; 3];
+        let mut w = [0.0; 9];
+        let mut po = [0.0; 9];
+        for i in 0..d {
+            mo[i] = (0..d).map(|l| a[i * d + l] * m[l]).sum();
+            for j in 0..d {
+                w[i * d + j] = (0..d).map(|l| a[i * d + l] * p[l * d + j]).sum();
+            }
+        }
+        for i in 0..d {
+            for j in 0..d {
+                po[i * d + j] = (0..d).map(|l| w[i * d + l] * a[j * d + l]).sum::<f64>() + qm[i * d + j];
+            }
+        }
+        for i in 0..d {
+            for j in i + 1..d {
+                let x = 0.5 * (po[i * d + j] + po[j * d + i]);
+                po[i * d + j] = x;
+                po[j * d + i] = x;
+            }
+        }
+        (mo, po, w)
+    };
+    let sm = |i: usize| -> (&[f64], &[f64]) {
+        let pi = s.p_idx[i] as usize;
+        (&s.m[i * d..(i + 1) * d], &s.pool[pi * d2..(pi + 1) * d2])
+    };
+    if k > 0 && times[k - 1] == q {
+        let (m, p) = sm(k - 1);
+        return Ok((m[0], p[0]));
+    }
+    if k == t {
+        let (a, qm) = step(q - times[t - 1]);
+        let (m, p) = sm(t - 1);
+        let (mo, po, _) = predict(&a, &qm, m, p);
+        return Ok((mo[0], po[0]));
+    }
+    let (mq, pq) = if k == 0 {
+        let mut p = [0.0; 9];
+        p[..d2].copy_from_slice(&model.p_inf[..d2]);
+        ([0.0; 3], p)
+    } else {
+        let (a, qm) = step(q - times[k - 1]);
+        let pi = f.p_idx[k - 1] as usize;
+        let (mo, po, _) = predict(&a, &qm, &f.m[(k - 1) * d..k * d], &f.pool[pi * d2..(pi + 1) * d2]);
+        (mo, po)
+    };
+    let (a, qm) = step(times[k] - q);
+    let (mp, pp, w) = predict(&a, &qm, &mq, &pq);
+    // G = P_q Aᵀ P⁻⁻¹ = (P⁻⁻¹ W)ᵀ; only row 0 of G is needed for H m and H P Hᵀ
+    let chol = cholesky(&pp[..d2], d)?;
+    let mut gain = [0.0; 9];
+    gain[..d2].copy_from_slice(&w[..d2]);
+    chol_solve_columns(&chol, d, &mut gain[..d2]);
+    let (msn, psn) = sm(k);
+    let mut g0 = [0.0; 3];
+    for l in 0..d {
+        g0[l] = gain[l * d];
+    }
+    let mean = mq[0] + (0..d).map(|l| g0[l] * (msn[l] - mp[l])).sum::<f64>();
+    let mut var = pq[0];
+    for i in 0..d {
+        for j in 0..d {
+            var += g0[i] * (psn[i * d + j] - pp[i * d + j]) * g0[j];
+        }
+    }
+    Ok((mean, var))
+}

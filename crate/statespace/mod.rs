@@ -355,8 +355,21 @@ impl StateSpaceGp {
         let mut var = Vec::with_capacity(m);
         let h = &self.model.h;
         let d = self.model.d;
+        let plain = self.model.blocks.len() == 1 && self.model.blocks[0].plain().is_some();
         for i in 0..m {
             let row = xq.row(i);
+            if plain {
+                let (f, v) = filter::value_at_plain(
+                    &self.model,
+                    &self.data.times,
+                    &self.store,
+                    &self.smoothed,
+                    row[self.column],
+                )?;
+                mean.push(self.mean.eval(row) + f);
+                var.push(v.max(0.0) + self.model.white);
+                continue;
+            }
             let (s, p) = filter::state_at(
                 &self.model,
                 &self.data.times,

@@ -548,6 +548,11 @@ impl Model {
 }
 
 impl Block {
+    /// (Matérn states, λ, σ², whether it has a Matérn factor) when the block has no periodic
+    /// factor: the cases of the allocation-free prediction path.
+    pub(crate) fn plain(&self) -> Option<(usize, f64, f64, bool)> {
+        self.harm.is_none().then_some((self.dm, self.lambda, self.sigma2, self.lambda > 0.0))
+    }
     fn p_inf(&self) -> Vec<f64> {
         let w = self.harm.as_ref().map(|h| Harmonics::expand(&h.w));
         kron_diag(&P_INF[self.dm - 1][..self.dm * self.dm], self.dm, w.as_deref(), self.sigma2)
@@ -696,6 +701,75 @@ pub(crate) fn matern_step(dm: usize, x: f64, matern: bool) -> MaternStep {
         }
     }
     MaternStep { a, fa, q, dq }
+}
+
+/// Â(x) and σ²Q̂(x) of a one-block Matérn (or constant, `matern` false) model without heap
+/// allocation, row-major with stride `dm` in 3 × 3 storage (the prediction hot path).
+pub(crate) fn matern_aq(dm: usize, x: f64, sigma2: f64, matern: bool) -> ([f64; 9], [f64; 9]) {
+    let mut a = [0.0; 9];
+    let mut q = [0.0; 9];
+    if !matern {
+        a[0] = 1.0;
+        return (a, q);
+    }
+    let f = &F_HAT[dm - 1];
+    let mut nh = [0.0; 9];
+    nh[..dm * dm].copy_from_slice(&f[..dm * dm]);
+    for i in 0..dm {
+        nh[i * dm + i] += 1.0;
+    }
+    let mut pows = [[0.0; 9]; 3];
+    for i in 0..dm {
+        pows[0][i * dm + i] = 1.0;
+    }
+    for k in 1..dm {
+        for i in 0..dm {
+            for l in 0..dm {
+                pows[k][i * dm + l] =
+                    (0..dm).map(|j| pows[k - 1][i * dm + j] * nh[j * dm + l]).sum();
+            }
+        }
+    }
+    let e = (-x).exp();
+    let (mut fact, mut xk) = (1.0, 1.0);
+    for k in 0..dm {
+        if k > 0 {
+            fact *= k as f64;
+            xk *= x;
+        }
+        for i in 0..dm * dm {
+            a[i] += pows[k][i] * xk / fact;
+        }
+    }
+    for v in a.iter_mut().take(dm * dm) {
+        *v *= e;
+    }
+    let mut c = [[0.0; 3]; 3];
+    let mut fact = 1.0;
+    for k in 0..dm {
+        if k > 0 {
+            fact *= k as f64;
+        }
+        for i in 0..dm {
+            c[k][i] = pows[k][i * dm + dm - 1] / fact;
+        }
+    }
+    let mut g = [0.0; 5];
+    for (n, gn) in g.iter_mut().enumerate().take(2 * dm - 1) {
+        *gn = gamma_integral(n, x);
+    }
+    let qh = Q_HAT[dm - 1] * sigma2;
+    for k in 0..dm {
+        for l in 0..dm {
+            let w = qh * g[k + l];
+            for i in 0..dm {
+                for j in 0..dm {
+                    q[i * dm + j] += w * c[k][i] * c[l][j];
+                }
+            }
+        }
+    }
+    (a, q)
 }
 
 /// ∫₀ˣ sⁿ e^{−2s} ds = γ(n + 1, 2x)/2^{n+1}: the positive series

@@ -218,6 +218,9 @@ fn large(runs: usize) {
             times.push(t.elapsed().as_secs_f64());
             evals = count.get();
             engine = m.engine().to_string();
+            if let Some(ss) = m.as_statespace() {
+                engine = format!("{engine} (d {}, {} stored covariances)", ss.state_dim(), ss.stored_covariances());
+            }
             if n == 1_000_000 {
                 model_keep = Some(m);
             }
