@@ -864,11 +864,12 @@ pub(crate) fn value_at_plain(
     f: &Store,
     s: &Smoothed,
     q: f64,
+    k: usize,
 ) -> Result<(f64, f64)> {
     let (d, lambda, sigma2, matern) = model.blocks[0].plain().expect("a plain block");
     let d2 = d * d;
     let t = times.len();
-    let k = times.partition_point(|&x| x <= q);
+    debug_assert_eq!(k, times.partition_point(|&x| x <= q));
     let step = |dt: f64| super::sde::matern_aq(d, lambda * dt, sigma2, matern);
     // m ← A m, P ← A P Aᵀ + Q, returning W = A P too
     let predict = |a: &[f64; 9], qm: &[f64; 9], m: &[f64], p: &[f64]| {
@@ -883,7 +884,8 @@ pub(crate) fn value_at_plain(
         }
         for i in 0..d {
             for j in 0..d {
-                po[i * d + j] = (0..d).map(|l| w[i * d + l] * a[j * d + l]).sum::<f64>() + qm[i * d + j];
+                po[i * d + j] =
+                    (0..d).map(|l| w[i * d + l] * a[j * d + l]).sum::<f64>() + qm[i * d + j];
             }
         }
         for i in 0..d {
@@ -916,16 +918,19 @@ pub(crate) fn value_at_plain(
     } else {
         let (a, qm) = step(q - times[k - 1]);
         let pi = f.p_idx[k - 1] as usize;
-        let (mo, po, _) = predict(&a, &qm, &f.m[(k - 1) * d..k * d], &f.pool[pi * d2..(pi + 1) * d2]);
+        let (mo, po, _) =
+            predict(&a, &qm, &f.m[(k - 1) * d..k * d], &f.pool[pi * d2..(pi + 1) * d2]);
         (mo, po)
     };
     let (a, qm) = step(times[k] - q);
     let (mp, pp, w) = predict(&a, &qm, &mq, &pq);
     // G = P_q Aᵀ P⁻⁻¹ = (P⁻⁻¹ W)ᵀ; only row 0 of G is needed for H m and H P Hᵀ
-    let chol = cholesky(&pp[..d2], d)?;
     let mut gain = [0.0; 9];
     gain[..d2].copy_from_slice(&w[..d2]);
-    chol_solve_columns(&chol, d, &mut gain[..d2]);
+    match small_cholesky(&pp, d) {
+        Some(l) => chol_solve_columns(&l[..d2], d, &mut gain[..d2]),
+        None => chol_solve_columns(&cholesky(&pp[..d2], d)?, d, &mut gain[..d2]),
+    }
     let (msn, psn) = sm(k);
     let mut g0 = [0.0; 3];
     for l in 0..d {
@@ -939,4 +944,22 @@ pub(crate) fn value_at_plain(
         }
     }
     Ok((mean, var))
+}
+
+/// Cholesky factor of a d ≤ 3 SPD matrix in fixed storage; `None` when it needs jitter.
+fn small_cholesky(a: &[f64; 9], d: usize) -> Option<[f64; 9]> {
+    let mut l = [0.0; 9];
+    for j in 0..d {
+        let s = a[j * d + j] - (0..j).map(|k| l[j * d + k] * l[j * d + k]).sum::<f64>();
+        if !(s > 0.0 && s.is_finite()) {
+            return None;
+        }
+        let s = s.sqrt();
+        l[j * d + j] = s;
+        for i in j + 1..d {
+            l[i * d + j] =
+                (a[i * d + j] - (0..j).map(|k| l[i * d + k] * l[j * d + k]).sum::<f64>()) / s;
+        }
+    }
+    Some(l)
 }

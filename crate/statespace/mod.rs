@@ -356,20 +356,31 @@ impl StateSpaceGp {
         let h = &self.model.h;
         let d = self.model.d;
         let plain = self.model.blocks.len() == 1 && self.model.blocks[0].plain().is_some();
+        if plain {
+            // queries in input order, merged into the sorted inputs: O(N + M) after the sort,
+            // and the stored moments are read in order
+            let times = &self.data.times;
+            let mut order: Vec<usize> = (0..m).collect();
+            order.sort_unstable_by(|&a, &b| {
+                xq.row(a)[self.column].total_cmp(&xq.row(b)[self.column])
+            });
+            let (mut mean, mut var) = (vec![0.0; m], vec![0.0; m]);
+            let mut k = 0;
+            for &i in &order {
+                let row = xq.row(i);
+                let q = row[self.column];
+                while k < times.len() && times[k] <= q {
+                    k += 1;
+                }
+                let (f, v) =
+                    filter::value_at_plain(&self.model, times, &self.store, &self.smoothed, q, k)?;
+                mean[i] = self.mean.eval(row) + f;
+                var[i] = v.max(0.0) + self.model.white;
+            }
+            return Ok((mean, var));
+        }
         for i in 0..m {
             let row = xq.row(i);
-            if plain {
-                let (f, v) = filter::value_at_plain(
-                    &self.model,
-                    &self.data.times,
-                    &self.store,
-                    &self.smoothed,
-                    row[self.column],
-                )?;
-                mean.push(self.mean.eval(row) + f);
-                var.push(v.max(0.0) + self.model.white);
-                continue;
-            }
             let (s, p) = filter::state_at(
                 &self.model,
                 &self.data.times,

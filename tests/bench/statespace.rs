@@ -219,7 +219,11 @@ fn large(runs: usize) {
             evals = count.get();
             engine = m.engine().to_string();
             if let Some(ss) = m.as_statespace() {
-                engine = format!("{engine} (d {}, {} stored covariances)", ss.state_dim(), ss.stored_covariances());
+                engine = format!(
+                    "{engine} (d {}, {} stored covariances)",
+                    ss.state_dim(),
+                    ss.stored_covariances()
+                );
             }
             if n == 1_000_000 {
                 model_keep = Some(m);
