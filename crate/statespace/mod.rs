@@ -9,7 +9,7 @@
 //! and `white` terms; every leaf on the same one input column (`dims: [k]`, or 1-column
 //! inputs). Likelihood: σ² I (learned or fixed) plus optional fixed per-point variances.
 //! The marginal likelihood is exact (the filter's innovations factor K + Σ), its gradient in
-//! the kernels' log-θ comes from the forward sensitivity equations (see [`filter`]), and the
+//! the kernels' log-θ comes from the forward sensitivity equations (Gupta & Mehra 1974), and the
 //! posterior at any query point is one smoother step from the stored moments of its
 //! neighbouring inputs, so predictions cost O(d³) per point after an O(N d³) fit.
 //!
