@@ -304,7 +304,7 @@ pub const COST_MODEL: CostModel = CostModel {
     fourier_setup_per_nk: 1.5e-8,
     fourier_per_k3: 5e-11,
     fourier_per_evaluation: 1e-5,
-    statespace_per_step: 1.5e-9,
+    statespace_per_step: 2e-8,
 };
 
 impl CostModel {
