@@ -182,7 +182,9 @@ fn extreme_lengthscale_to_spacing_ratios_agree_with_dense() {
     let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
     let y: Vec<f64> = x.iter().map(|t| (40.0 * t).sin() + 0.1 * t).collect();
     let xp = Points::from_column(x, "x").unwrap();
-    for (ls, tol) in [(1e-6, 1e-9), (1e-2, 1e-9), (1e1, 1e-8), (1e3, 1e-7)] {
+    // At ℓ/Δt ≥ 1e4 the dense reference is the less accurate one: K + σ²I has condition
+    // ~1e10 and beyond, and its Cholesky differs by ~1e-8 between native and wasm arithmetic.
+    for (ls, tol) in [(1e-6, 1e-9), (1e-2, 1e-9), (1e1, 1e-7), (1e3, 1e-6)] {
         for ty in ["matern12", "matern32", "matern52"] {
             let spec = json!({"type": ty, "variance": 1.0, "lengthscale": ls, "bounds": {"lengthscale": [1e-8, 1e8]}});
             let nz = Noise::gaussian(1e-6);
