@@ -120,7 +120,12 @@ fn sums_products_periodic_and_noise_agree_with_dense() {
     let v: Vec<f64> = lcg(5, x.len()).into_iter().map(|u| 1e-4 + 1e-2 * u).collect();
     let nz = Noise {
         fixed: FixedNoise::PerPoint(v),
-        learned: Some(LearnedNoise { variance: 1e-4, bounds: (1e-8, 1.0), fixed: false }),
+        learned: Some(LearnedNoise {
+            variance: 1e-4,
+            bounds: (1e-8, 1.0),
+            fixed: false,
+            unset_bounds: false,
+        }),
     };
     agree(json!({"type": "matern52", "lengthscale": 1.0}), nz, Mean::Zero, 300, 20.0, 1e-9);
 }

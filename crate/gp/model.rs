@@ -826,6 +826,7 @@ impl GpModel {
         let engine = match &self.fitted {
             Fitted::Dense(_) => Engine::Dense,
             Fitted::Fourier(..) => Engine::Fourier,
+            Fitted::StateSpace(_) => Engine::StateSpace,
         };
         let options = FitOptions { optimize: None, engine, ..self.options.clone() };
         let x = self.train_x().clone();

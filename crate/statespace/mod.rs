@@ -196,6 +196,8 @@ impl StateSpaceGp {
         let mut optimizer = None;
         let n_theta = n_kernel + noise.n_theta();
         if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
+            let scales = crate::gp::DataScales::of(&x, &r);
+            crate::gp::widen_unset_bounds(kernel.as_mut(), noise.learned.as_mut(), &scales);
             let mut bounds = kernel.bounds_vec();
             noise.bounds(&mut bounds);
             let mut theta0 = kernel.theta_vec();
