@@ -259,9 +259,13 @@ fn model_fit(
 #[test]
 fn gp_model_fits_optimises_and_reloads_on_the_statespace_engine() {
     let (x, y) = sweep(300, 20.0, 9);
+    // the matern12 term is barely supported by these data: it ends on a flat ridge against its
+    // bounds, and where it stops depends on rounding; scikit-learn's box written out keeps
+    // both engines on the same (bounded) end point
+    let sk = json!({"variance": [1e-5, 1e5], "lengthscale": [1e-5, 1e5]});
     let spec = json!({"type": "sum", "terms": [
-        {"type": "matern52", "variance": 0.5, "lengthscale": 2.0},
-        {"type": "matern12", "variance": 0.01, "lengthscale": 0.5}]});
+        {"type": "matern52", "variance": 0.5, "lengthscale": 2.0, "bounds": sk},
+        {"type": "matern12", "variance": 0.01, "lengthscale": 0.5, "bounds": sk}]});
     let ss = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-2), Engine::StateSpace, true)
         .unwrap();
     let de =
