@@ -378,9 +378,9 @@ export class GpModel {
      */
     uncertaintyPsd(grid: Points, options?: UncertaintyPsdOptions): UncertaintyPsdResult;
     /**
-     * The engine that fitted the model: "dense" or "fourier".
+     * The engine that fitted the model: "dense", "fourier" or "statespace".
      */
-    readonly engine: "dense" | "fourier";
+    readonly engine: "dense" | "fourier" | "statespace";
 }
 
 /**
@@ -543,8 +543,9 @@ export function fitCpaLookup(request: CpaLookupRequest): CpaLookup;
  * Fit a Gaussian process to `{x, y, kernel, mean?, noise?, optimize?, jitter?, engine?,
  * fourier?}` → `GpModel`. `optimize` (`{restarts?, maxIter?, seed?}`, or `false` to keep the
  * given hyperparameters) maximises the log marginal likelihood; `engine` is "auto" (default:
- * exact for the kernel, cheapest for N), "dense" or "fourier" (the structured low-rank
- * engine, for periodic and constant kernels; it replaces the former `StructuredGp`). Throws
+ * exact for the kernel, cheapest for N), "dense", "fourier" (the structured low-rank
+ * engine, for periodic and constant kernels; it replaces the former `StructuredGp`) or
+ * "statespace" (Kalman filtering, for 1-D Matérn-family kernels). Throws
  * an `Error` whose `kind`/`field` name the bad field (`invalidField`, `shapeMismatch`,
  * `tooLarge`, `notPositiveDefinite`, `numerical`).
  */
