@@ -88,3 +88,37 @@ test('Fit view: the starts table, and Use moves a stage to another optimum', asy
     await browser.close();
   }
 });
+
+test('Model view: the state-space engine fits a Matérn stage, as fitCascade does in Node', async () => {
+  const browser = await launch();
+  try {
+    const { page, errors } = await openPage(browser, { height: 1000 });
+    await page.goto(singleFileUrl('#view=data'));
+    await waitReady(page, 'engine');
+    const path = `${artifacts}two-scale-ss.csv`;
+    writeFileSync(path, ['reading_rad,reference_rad', ...x.map((v, k) => `${v},${truth[k]}`)].join('\n') + '\n');
+    await page.setInputFiles('#csv-input', path);
+    await page.waitForFunction(() => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith('two-scale-ss.csv')));
+    const card = page.locator('#datasets section', { hasText: 'two-scale-ss.csv' });
+    await card.locator('[data-role=in0]').selectOption('reading_rad');
+    await card.locator('[data-role=t0]').selectOption('reference_rad');
+    await page.click('#nav a[data-view=model]');
+    await page.locator('details', { hasText: 'Kernel JSON' }).first().locator('summary').click();
+    await page.locator('[data-k=json]').first().evaluate((el) => { el.value = JSON.stringify({ type: 'matern52', variance: 1e-6, lengthscale: 0.1 }); });
+    await page.locator('[data-k=apply-json]').first().click();
+    await page.locator('[data-k=engine]').first().selectOption('statespace');
+    await page.waitForFunction(() => window.cascalApp.state.stages[0].engine === 'statespace');
+    const stage = await page.evaluate(() => JSON.parse(JSON.stringify(window.cascalApp.state.stages[0])));
+    await page.click('#nav a[data-view=fit]');
+    await page.click('#fit-all');
+    const fitCard = page.locator('#fit-cards section').first();
+    await fitCard.locator('[data-k=lml]').waitFor({ timeout: 120000 });
+    assert.equal(await fitCard.locator('[data-k=engine]').getAttribute('data-raw'), 'statespace');
+    const model = cascal.fitCascade({ stages: [{ input: x, target: truth, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize, engine: 'statespace' }] }).stage(0);
+    assert.equal(model.engine, 'statespace');
+    assert.equal(Number(await fitCard.locator('[data-k=lml]').getAttribute('data-raw')), model.logMarginalLikelihood());
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+  }
+});

@@ -38,9 +38,9 @@ function stageCard(stage, app) {
     <div class="row">
       <label>Kernel preset <select data-k="preset">${presetOptions(stage, nd)}</select></label>
       <label>Tooth count n <input type="number" min="1" step="1" data-k="teeth" value="${stage.teeth ?? ''}" placeholder="core default" class="w6"></label>
-      <label>Engine <select data-k="engine">${['auto', 'dense', 'fourier'].map((e) => `<option ${(stage.engine || 'auto') === e ? 'selected' : ''}>${e}</option>`).join('')}</select></label>
+      <label>Engine <select data-k="engine">${['auto', 'dense', 'fourier', 'statespace'].map((e) => `<option ${(stage.engine || 'auto') === e ? 'selected' : ''}>${e}</option>`).join('')}</select></label>
     </div>
-    <div class="muted small">Presets come from the core (kernelPresets, cpaPreset). Engine "auto": exact for the kernel, the cheapest for the number of rows (the Fourier engine for periodic products).${stage.preset === CPA_CASCADE ? ' The CPA cascade preset gives each output axis its own stage settings (cpaPreset({axis}).stages); the kernel below is axis 0’s — editing it makes the stage custom.' : ''}</div>
+    <div class="muted small">Presets come from the core (kernelPresets, cpaPreset). Engine "auto": exact for the kernel, the cheapest for the number of rows (the Fourier engine for periodic products, the state-space engine for Matérn kernels on one input).${stage.preset === CPA_CASCADE ? ' The CPA cascade preset gives each output axis its own stage settings (cpaPreset({axis}).stages); the kernel below is axis 0’s — editing it makes the stage custom.' : ''}</div>
     <h3>Kernel</h3>
     ${shape ? builderHtml(shape, nd) : '<p class="muted small">Nested spec: edit it as JSON below.</p>'}
     <h3>Hyperparameters <span class="muted small">initial values, bounds (natural units) and fixed flags</span></h3>
