@@ -397,3 +397,60 @@ fn auto_engine_choice_and_the_preflight_estimate() {
         "{m}"
     );
 }
+
+/// Mode full with a state-space stage below a dense one: the propagated covariance enters as
+/// a pivoted-Cholesky factor (an SE stage above, no exact low-rank form) or the Fourier
+/// twin's factor (a periodic stage above), through Woodbury over Kalman solves; the dense
+/// stage takes the exact N × N covariance. Both give the same fit.
+#[test]
+fn statespace_and_dense_stages_agree_in_mode_full() {
+    let n0 = 40;
+    let t0: Vec<f64> = (0..n0).map(|i| 6.0 * (i as f64 + 0.5) / n0 as f64).collect();
+    let r0: Vec<f64> = t0.iter().map(|t| t + 1e-3 * (2.0 * t).sin()).collect();
+    let n1 = 500;
+    let t1: Vec<f64> = (0..n1).map(|i| 6.0 * i as f64 / n1 as f64).collect();
+    let ref1: Vec<f64> = t1.iter().map(|t| t + 1e-3 * (2.0 * t).sin()).collect();
+    let in1: Vec<f64> = t1.iter().map(|t| t + 2e-3 * (3.0 * t).cos()).collect();
+    let xq = Points::from_column((0..50).map(|i| 6.0 * (i as f64 + 0.3) / 50.0).collect(), "xq")
+        .unwrap();
+    let above = [
+        json!({"type": "se", "variance": 1e-6, "lengthscale": 1.5}),
+        json!({"type": "periodic", "period": 6.0, "lengthscale": 1.2, "variance": 1e-6}),
+    ];
+    let below = json!({"type": "matern52", "variance": 1e-5, "lengthscale": 0.8});
+    for k0 in above {
+        let run = |engine: &str| {
+            let req = json!({"propagation": "full", "optimize": false, "stages": [
+                {"input": r0, "target": t0, "kernel": k0, "noise": fixed_gauss(1e-8), "engine": "dense"},
+                {"input": in1, "reference": ref1, "kernel": below, "noise": fixed_gauss(1e-8), "engine": engine,
+                 "mean": {"type": "input", "dim": 0}},
+            ]});
+            CascadeRequest::from_json(&req).unwrap().fit().unwrap()
+        };
+        let (s, d) = (run("statespace"), run("dense"));
+        assert_eq!(
+            (s.stage(1).unwrap().model.engine(), d.stage(1).unwrap().model.engine()),
+            ("statespace", "dense")
+        );
+        let rank = s.stages()[1].propagated_rank;
+        assert!((1..60).contains(&rank), "{k0}: propagated rank {rank}");
+        assert_close(
+            s.last().log_marginal_likelihood(),
+            d.last().log_marginal_likelihood(),
+            1e-8,
+            0.0,
+            &format!("{k0} LML"),
+        );
+        let (ps, pd) = (s.predict(&xq, false).unwrap(), d.predict(&xq, false).unwrap());
+        for i in 0..xq.len() {
+            assert_close(ps.mean[i], pd.mean[i], 0.0, 1e-9, &format!("{k0} mean[{i}]"));
+            assert_close(
+                ps.variance[i].sqrt(),
+                pd.variance[i].sqrt(),
+                1e-6,
+                0.0,
+                &format!("{k0} std[{i}]"),
+            );
+        }
+    }
+}

@@ -180,6 +180,84 @@ fn gradient_matches_central_differences_and_dense() {
     }
 }
 
+/// A smooth N × R factor (a cascade's propagated covariance F Fᵀ has this shape) at `x`.
+fn smooth_factor(x: &Points, r: usize, scale: f64) -> faer::Mat<f64> {
+    faer::Mat::from_fn(x.len(), r, |i, a| {
+        let t = x.row(i)[0];
+        scale * ((0.3 + 0.2 * a as f64) * t + a as f64).cos() / (1.0 + a as f64)
+    })
+}
+
+#[test]
+fn low_rank_likelihood_term_agrees_with_dense_in_value_gradient_and_posterior() {
+    let (x, y) = sweep(300, 20.0, 7);
+    let f = smooth_factor(&x, 6, 0.2);
+    let nz = Noise {
+        fixed: FixedNoise::LowRank(f),
+        learned: Some(LearnedNoise {
+            variance: 1e-3,
+            bounds: (1e-8, 1.0),
+            fixed: false,
+            unset_bounds: false,
+        }),
+    };
+    // the posterior mean and variance, through the shared comparison
+    agree(
+        json!({"type": "matern52", "variance": 1.2, "lengthscale": 1.3}),
+        nz.clone(),
+        Mean::Zero,
+        300,
+        20.0,
+        1e-9,
+    );
+    let spec = json!({"type": "sum", "terms": [
+        {"type": "matern32", "variance": 0.8, "lengthscale": 2.0},
+        {"type": "product", "factors": [
+            {"type": "periodic", "variance": 0.3, "lengthscale": 1.1, "period": 3.1},
+            {"type": "matern12", "lengthscale": 9.0}]}]});
+    agree(spec.clone(), nz.clone(), Mean::Input(0), 300, 20.0, 1e-9);
+    let ss = StateSpaceGp::fit_observed(
+        x.clone(),
+        y.clone(),
+        kernel(spec.clone()),
+        Mean::Zero,
+        nz.clone(),
+        &fixed_options(),
+        &|| {},
+    )
+    .unwrap();
+    let de =
+        DenseGp::fit(x.clone(), y, kernel(spec.clone()), Mean::Zero, nz, &fixed_options()).unwrap();
+    let mut theta = ss.kernel().theta_vec();
+    ss.noise().theta(&mut theta);
+    let theta: Vec<f64> =
+        theta.iter().enumerate().map(|(i, t)| t + 0.1 * (i as f64 - 1.0)).collect();
+    let (l, g) = ss.log_marginal_likelihood_at(&theta).unwrap();
+    let (ld, gd) = de.log_marginal_likelihood_at(&theta).unwrap();
+    assert_close(l, ld, 1e-9, 0.0, "low-rank LML at θ");
+    let gscale = g.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    for j in 0..theta.len() {
+        let h = 1e-5;
+        let mut tp = theta.clone();
+        tp[j] += h;
+        let mut tm = theta.clone();
+        tm[j] -= h;
+        let fd = (ss.log_marginal_likelihood_at(&tp).unwrap().0
+            - ss.log_marginal_likelihood_at(&tm).unwrap().0)
+            / (2.0 * h);
+        assert_close(g[j], fd, 1e-5, 1e-6 * gscale, &format!("low-rank ∂/∂θ[{j}] vs FD"));
+        assert_close(g[j], gd[j], 1e-7, 1e-9 * gscale, &format!("low-rank ∂/∂θ[{j}] vs dense"));
+    }
+    // the joint predictive covariance (samples draw from it)
+    let q = Points::from_column(vec![-1.0, 0.5, 3.3, 7.25, 12.0, 19.9, 22.0], "q").unwrap();
+    let c1 = ss.predictive_covariance(&q).unwrap();
+    let c2 = de.predict(&q, true).unwrap().cov.unwrap();
+    let cscale = c2.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    for (i, (a, b)) in c1.iter().zip(&c2).enumerate() {
+        assert_close(*a, *b, 1e-8, 1e-10 * cscale, &format!("covariance entry {i}"));
+    }
+}
+
 #[test]
 fn extreme_lengthscale_to_spacing_ratios_agree_with_dense() {
     // ℓ/Δt from 1e-3 (independent points) to 1e6 (a nearly polynomial path), noise tiny

@@ -28,9 +28,12 @@
 //!   as many free hyperparameters as the stage above, its initial theta (and σ²) are the
 //!   stage above's optimum, clamped into its own bounds.
 //! - Engines: every stage runs on its own engine (`gp::Engine`, chosen per stage). In mode
-//!   `Full` a Fourier stage takes the stage above's predictive covariance as a compressed
-//!   low-rank term F Fᵀ (eq. 2.34 without forming N × N; directions below
-//!   [`PROPAGATED_RANK_TOL`] of the largest are dropped); a dense stage takes it exactly.
+//!   `Full` a Fourier or state-space stage takes the stage above's predictive covariance as a
+//!   compressed low-rank term F Fᵀ (eq. 2.34 without forming N × N; directions below
+//!   [`PROPAGATED_RANK_TOL`] of the largest are dropped): exact from a Fourier stage above
+//!   (or a dense one with a periodic kernel), by pivoted Cholesky to the same tolerance from
+//!   another dense stage (at most [`MAX_PROPAGATED_RANK`] columns); a dense stage takes it
+//!   exactly.
 //!   `Literal` (no σ²) and `Diagonal` (per-point variances) are dense-only likelihoods.
 //! - Bad input: every stage needs ≥ 3 points, finite values, as many targets/references as
 //!   inputs, references with as many columns as the stage above's inputs, and no duplicate
@@ -55,6 +58,11 @@ use serde_json::{json, Value};
 /// largest, far below any σ² the stage can learn); this keeps the stage's Woodbury system
 /// small.
 pub const PROPAGATED_RANK_TOL: f64 = 1e-9;
+
+/// The most columns a propagated covariance without an exact low-rank form (a dense stage
+/// above with a non-periodic kernel) may take as a pivoted-Cholesky factor; beyond it the
+/// stage takes the covariance exactly on the dense engine.
+pub const MAX_PROPAGATED_RANK: usize = 128;
 
 /// How the previous stage's predictive covariance enters a virtual regression.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -490,7 +498,8 @@ impl Cascade {
                     message: Some(format!("stages[{k}].{e}")),
                 },
             };
-            out.push(est);
+            // the rank bound of this stage's predictive factor: its Fourier features, or the
+            // pivoted-Cholesky cap on the dense engine (the state-space engine has none)
             prev_features = FourierBasis::new(
                 s.kernel.as_ref(),
                 s.input.dims(),
@@ -499,7 +508,8 @@ impl Cascade {
             )
             .ok()
             .and_then(|b| b.ok())
-            .map_or(0, |b| b.n_columns());
+            .map_or(if est.engine == "dense" { MAX_PROPAGATED_RANK } else { 0 }, |b| b.n_columns());
+            out.push(est);
         }
         Ok(out)
     }
@@ -889,8 +899,8 @@ impl VirtualStage {
             ));
         }
         let in_reference = |e: Error| e.within(&format!("{at}.reference"));
-        // Mode full on a stage the Fourier engine can take: the propagated covariance as a
-        // compressed factor, when the stage above has one of low rank.
+        // Mode full on a stage the Fourier or state-space engine can take: the propagated
+        // covariance as a compressed factor, when the stage above has one of low rank.
         let mut factor = None;
         if propagation == Propagation::Full && options.engine != Engine::Dense {
             let stage_basis = FourierBasis::new(
@@ -899,8 +909,15 @@ impl VirtualStage {
                 options.fourier.tolerance,
                 options.fourier.max_features,
             )?;
-            if stage_basis.is_ok() {
-                if let Some(f) = prev.predictive_factor(reference).map_err(in_reference)? {
+            let low_rank =
+                Noise { fixed: FixedNoise::LowRank(faer::Mat::zeros(n, 0)), learned: None };
+            let statespace =
+                crate::statespace::unsupported(kernel.as_ref(), input.dims(), &low_rank).is_none();
+            if stage_basis.is_ok() || statespace {
+                if let Some(f) = prev
+                    .predictive_factor(reference, PROPAGATED_RANK_TOL, MAX_PROPAGATED_RANK)
+                    .map_err(in_reference)?
+                {
                     factor = Some(compress_factor(&f, PROPAGATED_RANK_TOL)?);
                 }
             }
@@ -912,7 +929,7 @@ impl VirtualStage {
                 let plan =
                     plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options)
                         .map_err(|e| e.within(&at))?;
-                if plan.choice.name == "fourier" {
+                if plan.choice.name == "fourier" || plan.choice.name == "statespace" {
                     let targets = prev.predict_mean(reference).map_err(in_reference)?;
                     return Ok((
                         fit_on_plan(

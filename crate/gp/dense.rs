@@ -223,6 +223,44 @@ impl DenseGp {
         Ok(Prediction { mean, variance, cov })
     }
 
+    /// A factor F (M × r) of the latent predictive covariance at `xq`, K_qq − VᵀV with
+    /// V = L⁻¹K(X, xq), by pivoted Cholesky ([`crate::linalg::pivoted_cholesky`]): the dropped
+    /// variance is ≤ `rel_tol` of the largest predictive variance at every point. `None` when
+    /// that needs more than `max_rank` columns (e.g. a white term, which has full rank).
+    /// O(M N r) for the columns, with V (N × M) held once.
+    pub fn predictive_factor(
+        &self,
+        xq: &Points,
+        rel_tol: f64,
+        max_rank: usize,
+    ) -> Result<Option<faer::Mat<f64>>> {
+        self.check_query(xq)?;
+        let (n, m) = (self.x.len(), xq.len());
+        check_dense("the whitened cross-covariance L⁻¹ K(X, xq)", n, m, 2)?;
+        let mut v = kernel_matrix(self.kernel.as_ref(), &self.x, xq);
+        self.post.chol.solve_lower_in_place(&mut v);
+        let prior = kernel_diagonal(self.kernel.as_ref(), xq);
+        let diagonal: Vec<f64> = (0..m)
+            .map(|j| {
+                let c = v.col(j);
+                (prior[j] - (0..n).map(|i| c[i] * c[i]).sum::<f64>()).max(0.0)
+            })
+            .collect();
+        let kernel = self.kernel.as_ref();
+        let column = |p: usize| -> Result<Vec<f64>> {
+            let vp = v.col(p);
+            let qp = xq.row(p);
+            Ok((0..m)
+                .map(|j| {
+                    let vj = v.col(j);
+                    let s: f64 = (0..n).map(|i| vj[i] * vp[i]).sum();
+                    kernel.eval(xq.row(j), qp, j == p) - s
+                })
+                .collect())
+        };
+        crate::linalg::pivoted_cholesky(diagonal, column, rel_tol, max_rank)
+    }
+
     /// α = K̃⁻¹ (y − m(X)), the weights of the predictive mean (eq. 2.26), for callers with a
     /// faster way to evaluate Σ_i k(xq, x_i) α_i (the Monte Carlo's equidistant J grid).
     pub fn alpha(&self) -> &[f64] {

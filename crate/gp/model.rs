@@ -530,7 +530,6 @@ fn plan_statespace(
     let requested = options.engine;
     let why_not: std::result::Result<usize, String> = match noise {
         NoiseForm::Dense => Err("a full N × N likelihood covariance".into()),
-        NoiseForm::LowRank(_) => Err("a low-rank likelihood term F Fᵀ".into()),
         _ => crate::statespace::Structure::from_spec(&kernel.to_spec()).and_then(|s| {
             s.input_column(dims)?;
             if requested == Engine::Auto && !s.has_matern() {
@@ -544,13 +543,18 @@ fn plan_statespace(
     };
     let d = match (requested, why_not) {
         (Engine::StateSpace, Err(why)) => {
-            return Err(Error::field("engine", format!("a kernel and likelihood the state-space engine fits exactly: matern12/32/52, periodic × matern, constant and white terms and sums of them on one input dimension, with σ² I and per-point noise (got {why}); use engine \"dense\" or \"auto\"")))
+            return Err(Error::field("engine", format!("a kernel and likelihood the state-space engine fits exactly: matern12/32/52, periodic × matern, constant and white terms and sums of them on one input dimension, with σ² I, per-point noise and a low-rank term F Fᵀ (got {why}); use engine \"dense\" or \"auto\"")))
         }
         (_, Err(_)) => return Ok(None),
         (_, Ok(d)) => d,
     };
     let n_theta = kernel.n_theta() + 1;
-    let ss = COST_MODEL.statespace_seconds(n, d, n_theta, evaluations);
+    // a low-rank term of rank R costs 2R + 2 filter passes per evaluation (statespace::woodbury)
+    let passes = match noise {
+        NoiseForm::LowRank(r) => 2 * r + 2,
+        _ => 1,
+    };
+    let ss = COST_MODEL.statespace_seconds(n.saturating_mul(passes), d, n_theta, evaluations);
     let dense = COST_MODEL.dense_seconds(n, evaluations);
     let dense_bytes = (n as u64).saturating_mul(n as u64).saturating_mul(3 * 8);
     let dense_fits = dense_bytes <= dense_budget();
@@ -567,7 +571,8 @@ fn plan_statespace(
         return Ok(None);
     };
     // filtered and smoothed means and, before a steady state, covariances per distinct input
-    let bytes = (n as u64).saturating_mul((2 * d * (d + 1) + 4) as u64 * 8);
+    // (and the low-rank term's columns F and F̃)
+    let bytes = (n as u64).saturating_mul((2 * d * (d + 1) + 4 + 2 * (passes - 1) / 2) as u64 * 8);
     let choice = EngineChoice {
         name: "statespace".into(),
         requested: requested.name().into(),
@@ -888,13 +893,21 @@ impl GpModel {
     /// rank below Q exists exactly: on the Fourier engine from the posterior weight
     /// covariance; on the dense engine when the kernel has a Fourier basis and the likelihood
     /// is σ² I (+ F Fᵀ), by conditioning the Fourier form of the same model at the same
-    /// hyperparameters. `None` otherwise (the covariance then has full rank).
-    pub fn predictive_factor(&self, xq: &Points) -> Result<Option<Mat<f64>>> {
+    /// hyperparameters. Other dense models: a pivoted-Cholesky factor whose dropped variance
+    /// is ≤ `rel_tol` of the largest predictive variance ([`DenseGp::predictive_factor`]),
+    /// when at most `max_rank` columns reach that. `None` otherwise.
+    pub fn predictive_factor(
+        &self,
+        xq: &Points,
+        rel_tol: f64,
+        max_rank: usize,
+    ) -> Result<Option<Mat<f64>>> {
         match &self.fitted {
             Fitted::Fourier(m, _) => Ok(Some(m.predictive_factor(xq)?)),
             Fitted::StateSpace(_) => Ok(None),
             Fitted::Dense(m) => {
-                let Ok((learned, factor)) = fourier_noise(m.noise()) else { return Ok(None) };
+                let pivoted = || m.predictive_factor(xq, rel_tol, max_rank);
+                let Ok((learned, factor)) = fourier_noise(m.noise()) else { return pivoted() };
                 let fixed = LearnedNoise { fixed: true, ..learned };
                 let opts = FitOptions { optimize: None, ..self.options.clone() };
                 let Ok(basis) = FourierBasis::new(
@@ -904,7 +917,7 @@ impl GpModel {
                     opts.fourier.max_features,
                 )?
                 else {
-                    return Ok(None);
+                    return pivoted();
                 };
                 let twin = FourierGp::fit_with_basis(
                     basis,

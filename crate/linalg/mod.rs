@@ -141,3 +141,51 @@ pub fn check_dense(what: &str, rows: usize, cols: usize, copies: usize) -> Resul
     }
     Ok(())
 }
+
+/// Partial pivoted Cholesky of a PSD matrix A (n × n) known only by its diagonal and its
+/// columns on demand: L (n × r) with A ≈ L Lᵀ, greedily pivoting on the largest remaining
+/// variance (Harbrecht, Peters & Schneider 2012). Stops when every remaining diagonal entry of
+/// A − L Lᵀ is ≤ `rel_tol` times the largest diagonal entry of A (that residual is PSD, so
+/// its entries are bounded by its diagonal); `None` when that takes more than `max_rank`
+/// columns. Costs `rank` column evaluations and O(n rank²).
+pub fn pivoted_cholesky(
+    diagonal: Vec<f64>,
+    mut column: impl FnMut(usize) -> Result<Vec<f64>>,
+    rel_tol: f64,
+    max_rank: usize,
+) -> Result<Option<Mat<f64>>> {
+    let n = diagonal.len();
+    let mut d = diagonal;
+    let largest = d.iter().copied().fold(0.0, f64::max);
+    let mut cols: Vec<Vec<f64>> = Vec::new();
+    loop {
+        let (p, dp) = d.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |b, (i, v)| {
+            if v > b.1 {
+                (i, v)
+            } else {
+                b
+            }
+        });
+        if n == 0 || !(dp > rel_tol * largest) {
+            break;
+        }
+        if cols.len() == max_rank {
+            return Ok(None);
+        }
+        let mut c = column(p)?;
+        for l in &cols {
+            let lp = l[p];
+            for (x, y) in c.iter_mut().zip(l) {
+                *x -= lp * y;
+            }
+        }
+        let s = dp.sqrt();
+        for (i, x) in c.iter_mut().enumerate() {
+            *x /= s;
+            d[i] -= *x * *x;
+        }
+        d[p] = 0.0;
+        cols.push(c);
+    }
+    Ok(Some(Mat::from_fn(n, cols.len(), |i, j| cols[j][i])))
+}

@@ -33,6 +33,8 @@ pub(crate) struct Data {
     pub r: Vec<f64>,
     /// Fixed per-point noise variances, sorted.
     pub var: Option<Vec<f64>>,
+    /// `order[i]`: the original index of sorted observation i.
+    pub order: Vec<usize>,
 }
 
 impl Data {
@@ -53,11 +55,26 @@ impl Data {
             starts,
             r: order.iter().map(|&o| r[o]).collect(),
             var: var.map(|v| order.iter().map(|&o| v[o]).collect()),
+            order,
         }
     }
-    /// The same inputs with other residuals (e.g. whitened columns).
-    pub(crate) fn with_residuals(&self, t: &[f64], r: &[f64]) -> Data {
-        Data::new(t, r, self.var.as_deref())
+    /// `v` (in the original order) in the sorted order of the observations.
+    pub(crate) fn sorted(&self, v: &[f64]) -> Vec<f64> {
+        self.order.iter().map(|&o| v[o]).collect()
+    }
+    /// The same inputs with other residuals given in the sorted order.
+    pub(crate) fn with_sorted_residuals(&self, r: Vec<f64>) -> Data {
+        debug_assert_eq!(r.len(), self.r.len());
+        Data { r, ..self.clone_inputs() }
+    }
+    fn clone_inputs(&self) -> Data {
+        Data {
+            times: self.times.clone(),
+            starts: self.starts.clone(),
+            r: Vec::new(),
+            var: self.var.clone(),
+            order: self.order.clone(),
+        }
     }
 }
 
@@ -76,11 +93,15 @@ pub(crate) fn same_step(dt: f64, dt_ref: f64, t0: f64, t1: f64) -> bool {
 }
 
 /// What the filter needs besides the model and the data.
+#[derive(Clone, Copy)]
 pub(crate) struct Noise<'a> {
     /// σ² + white + jitter, added to every observation.
     pub r: f64,
     /// ∂R/∂θ_j per θ coordinate (kernel θ then the learned noise's).
     pub dr: &'a [f64],
+    /// Whether the gradient includes −½ ∂log|C| (false: only the data-fit term
+    /// ½ αᵀ ∂C α, α = C⁻¹r, which the low-rank likelihood's Woodbury gradient sums per column).
+    pub log_det_gradient: bool,
 }
 
 /// Kalman filter: log p(y | θ) and, with `grad`, its gradient (length `noise.dr.len()`).
@@ -128,6 +149,7 @@ pub(crate) fn filter(
     let mut fs = 0.0f64;
     let mut fds = vec![0.0; nth];
     let obs_r = |i: usize| noise.r + data.var.as_ref().map_or(0.0, |v| v[i]);
+    let ld = if noise.log_det_gradient { 1.0 } else { 0.0 };
     let h = &model.h;
     let one_block = model.blocks.len() == 1 && h == &[0];
     let mut k = 0;
@@ -142,6 +164,7 @@ pub(crate) fn filter(
                 ds: &fds,
                 dt: disc_dt,
                 r: frozen_r,
+                log_det: ld,
             };
             let end = match d {
                 1 => run.run::<1>(
@@ -222,7 +245,8 @@ pub(crate) fn filter(
                     for i in 0..d {
                         dmj[i] += dkj[i] * v + fk[i] * dv;
                     }
-                    g[j] += -0.5 * fds[j] / fs - v * dv / fs + 0.5 * v * v * fds[j] / (fs * fs);
+                    g[j] +=
+                        -ld * 0.5 * fds[j] / fs - v * dv / fs + 0.5 * v * v * fds[j] / (fs * fs);
                 }
                 if let Some(st) = store.as_deref_mut() {
                     st.m.extend_from_slice(&m);
@@ -279,7 +303,7 @@ pub(crate) fn filter(
                 ds[j] = h.iter().map(|&c| duj[c]).sum::<f64>() + dr;
                 let dmj = &mut dm[j * d..(j + 1) * d];
                 let dv = -h.iter().map(|&c| dmj[c]).sum::<f64>();
-                g[j] += -0.5 * ds[j] / s - v * dv / s + 0.5 * v * v * ds[j] / (s * s);
+                g[j] += -ld * 0.5 * ds[j] / s - v * dv / s + 0.5 * v * v * ds[j] / (s * s);
                 for a in 0..d {
                     let dk = duj[a] / s - u[a] * ds[j] / (s * s);
                     dmj[a] += dk * v + u[a] / s * dv;
@@ -349,6 +373,8 @@ struct Steady<'a> {
     ds: &'a [f64],
     dt: f64,
     r: f64,
+    /// 1 when the gradient includes the log-determinant term, else 0.
+    log_det: f64,
 }
 
 impl Steady<'_> {
@@ -409,7 +435,7 @@ impl Steady<'_> {
         let inv_s = 1.0 / s;
         let sqrt_s = s.sqrt();
         // per-step constants of the gradient: −½ ∂S/S and ½ ∂S/S²
-        let c0: Vec<f64> = self.ds.iter().map(|d| -0.5 * d * inv_s).collect();
+        let c0: Vec<f64> = self.ds.iter().map(|d| -0.5 * self.log_det * d * inv_s).collect();
         let c2: Vec<f64> = self.ds.iter().map(|d| 0.5 * d * inv_s * inv_s).collect();
         let mut acc = 0.0;
         let mut gacc = vec![0.0; nth];

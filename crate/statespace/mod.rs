@@ -7,7 +7,9 @@
 //! the left-out normalised weight falls below the tolerance, as the Fourier engine truncates
 //! its basis), products of one of each with `constant`s, sums of such products, `constant`
 //! and `white` terms; every leaf on the same one input column (`dims: [k]`, or 1-column
-//! inputs). Likelihood: σ² I (learned or fixed) plus optional fixed per-point variances.
+//! inputs). Likelihood: σ² I (learned or fixed) plus optional fixed per-point variances, and
+//! optionally a cascade's low-rank propagated covariance F Fᵀ by Woodbury over Kalman solves
+//! ([`woodbury`]).
 //! The marginal likelihood is exact (the filter's innovations factor K + Σ), its gradient in
 //! the kernels' log-θ comes from the forward sensitivity equations (Gupta & Mehra 1974), and the
 //! posterior at any query point is one smoother step from the stored moments of its
@@ -19,6 +21,7 @@
 
 mod filter;
 pub mod sde;
+mod woodbury;
 
 pub use sde::{Structure, MAX_HARMONICS};
 
@@ -48,7 +51,16 @@ pub struct StateSpaceGp {
     jitter: f64,
     store: Store,
     smoothed: Smoothed,
+    /// With a low-rank likelihood term: its sorted columns F and F̃ = F L_M⁻ᵀ at the fitted θ
+    /// (see [`woodbury`]).
+    low_rank: Option<LowRankTerm>,
     report: FitReport,
+}
+
+#[derive(Clone, Debug)]
+struct LowRankTerm {
+    columns: Vec<Vec<f64>>,
+    tilde: Vec<Vec<f64>>,
 }
 
 /// Why the state-space engine cannot fit this kernel and likelihood on inputs of `dims`
@@ -61,20 +73,26 @@ pub fn unsupported(kernel: &dyn Kernel, dims: usize, noise: &Noise) -> Option<St
                 return Some(why);
             }
             match noise.fixed {
-                FixedNoise::None | FixedNoise::PerPoint(_) => None,
+                FixedNoise::None | FixedNoise::PerPoint(_) | FixedNoise::LowRank(_) => None,
                 FixedNoise::Full { .. } => Some(
-                    "a full N × N likelihood covariance (the state-space engine takes σ² I and \
-                     per-point variances)"
-                        .into(),
-                ),
-                FixedNoise::LowRank(_) => Some(
-                    "a low-rank likelihood term F Fᵀ (the state-space engine takes σ² I and \
-                     per-point variances)"
+                    "a full N × N likelihood covariance (the state-space engine takes σ² I, \
+                     per-point variances and a low-rank term F Fᵀ)"
                         .into(),
                 ),
             }
         }
     }
+}
+
+/// One likelihood evaluation's result.
+struct Evaluation {
+    lml: f64,
+    grad: Vec<f64>,
+    /// Jitter added to the observation variances.
+    jitter: f64,
+    model: sde::Model,
+    /// The low-rank term's Woodbury pieces at θ, when there is one.
+    low_rank: Option<woodbury::Solve>,
 }
 
 /// One likelihood evaluation's inputs, shared by fitting and `log_marginal_likelihood_at`.
@@ -85,6 +103,8 @@ struct Problem<'a> {
     n_kernel: usize,
     tolerance: f64,
     jitter: crate::linalg::JitterPolicy,
+    /// The columns of a low-rank likelihood term F Fᵀ, sorted like the observations.
+    low_rank: Option<&'a [Vec<f64>]>,
 }
 
 impl Problem<'_> {
@@ -94,8 +114,19 @@ impl Problem<'_> {
         &self,
         theta: &[f64],
         grad: bool,
-        mut store: Option<&mut Store>,
+        store: Option<&mut Store>,
     ) -> Result<(f64, Vec<f64>, f64, sde::Model)> {
+        let e = self.evaluate_with(theta, grad, store)?;
+        Ok((e.lml, e.grad, e.jitter, e.model))
+    }
+
+    /// [`Problem::evaluate`], also returning the low-rank term's Woodbury pieces.
+    fn evaluate_with(
+        &self,
+        theta: &[f64],
+        grad: bool,
+        mut store: Option<&mut Store>,
+    ) -> Result<Evaluation> {
         let model = self.structure.model(theta, self.tolerance, grad)?;
         let learned = self.noise.learned.as_ref();
         let s2 = match learned {
@@ -120,12 +151,27 @@ impl Problem<'_> {
         let mut jitter = 0.0;
         let mut rel = self.jitter.initial_relative;
         loop {
-            let noise = filter::Noise { r: base + jitter, dr: &dr };
+            let noise = filter::Noise { r: base + jitter, dr: &dr, log_det_gradient: true };
             if let Some(st) = store.as_deref_mut() {
                 *st = Store::default();
             }
-            match filter::filter(&model, self.data, &noise, grad, store.as_deref_mut(), None) {
-                Ok((lml, g)) => return Ok((lml, g, jitter, model)),
+            let run = match self.low_rank {
+                None => filter::filter(&model, self.data, &noise, grad, store.as_deref_mut(), None)
+                    .map(|(lml, g)| (lml, g, None)),
+                Some(cols) => woodbury::log_likelihood(
+                    &model,
+                    self.data,
+                    &noise,
+                    cols,
+                    grad,
+                    store.as_deref_mut(),
+                )
+                .map(|(lml, g, s)| (lml, g, Some(s))),
+            };
+            match run {
+                Ok((lml, grad, low_rank)) => {
+                    return Ok(Evaluation { lml, grad, jitter, model, low_rank })
+                }
                 Err(Error::NotPositiveDefinite { what, .. })
                     if rel <= self.jitter.max_relative * (1.0 + 1e-12) =>
                 {
@@ -189,6 +235,14 @@ impl StateSpaceGp {
             _ => None,
         };
         let data = Data::new(&t, &r, per_point);
+        let columns: Option<Vec<Vec<f64>>> = match &noise.fixed {
+            FixedNoise::LowRank(f) => Some(
+                (0..f.ncols())
+                    .map(|a| data.sorted(&(0..f.nrows()).map(|i| f[(i, a)]).collect::<Vec<_>>()))
+                    .collect(),
+            ),
+            _ => None,
+        };
         let tolerance = options.fourier.tolerance;
         let mut kernel = kernel;
         let mut noise = noise;
@@ -209,6 +263,7 @@ impl StateSpaceGp {
                 n_kernel,
                 tolerance,
                 jitter: options.jitter,
+                low_rank: columns.as_deref(),
             };
             let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
                 let (lml, g, _, _) = problem.evaluate(theta, true, None)?;
@@ -234,9 +289,13 @@ impl StateSpaceGp {
             n_kernel,
             tolerance,
             jitter: options.jitter,
+            low_rank: columns.as_deref(),
         };
         let mut store = Store::default();
-        let (lml, _, jitter, model) = problem.evaluate(&theta, false, Some(&mut store))?;
+        let Evaluation { lml, jitter, model, low_rank: solve, .. } =
+            problem.evaluate_with(&theta, false, Some(&mut store))?;
+        let low_rank =
+            columns.zip(solve).map(|(columns, s)| LowRankTerm { columns, tilde: s.tilde });
         let smoothed = filter::smooth(&model, &data.times, &store)?;
         if jitter > 0.0 {
             warnings.push(format!("jitter {jitter:.3e} was added to the observation variances to keep the Kalman filter's innovation variances positive (repeated inputs without noise)"));
@@ -262,6 +321,7 @@ impl StateSpaceGp {
             jitter,
             store,
             smoothed,
+            low_rank,
             report,
         })
     }
@@ -332,6 +392,7 @@ impl StateSpaceGp {
             n_kernel: self.kernel.n_theta(),
             tolerance: self.tolerance,
             jitter: crate::linalg::JitterPolicy::default(),
+            low_rank: self.low_rank.as_ref().map(|l| l.columns.as_slice()),
         };
         let (lml, g, _, _) = problem.evaluate(theta, true, None)?;
         Ok((lml, g))
@@ -349,15 +410,58 @@ impl StateSpaceGp {
     }
 
     /// Predictive mean and latent variance (white terms included, as the dense engine does)
-    /// at `xq`: one smoother step per query point from its neighbouring inputs.
+    /// at `xq`: one smoother step per query point from its neighbouring inputs. With a
+    /// low-rank likelihood term the variance gains Σ_a μ_a² (see [`woodbury`]).
     pub fn predict(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
         self.check_query(xq)?;
+        let (mut mean, mut var) = self.latent_at(&self.store, &self.smoothed, xq, true)?;
+        for (i, m) in mean.iter_mut().enumerate() {
+            *m += self.mean.eval(xq.row(i));
+        }
+        for mu in self.low_rank_means(xq)? {
+            for (v, u) in var.iter_mut().zip(mu) {
+                *v += u * u;
+            }
+        }
+        Ok((mean, var))
+    }
+
+    /// μ_a = K_qX B⁻¹ F̃ e_a at `xq` for every column of the low-rank term (none without one):
+    /// one filter and smoother pass per column.
+    fn low_rank_means(&self, xq: &Points) -> Result<Vec<Vec<f64>>> {
+        let Some(lr) = &self.low_rank else { return Ok(Vec::new()) };
+        let dr: [f64; 0] = [];
+        let noise = filter::Noise {
+            r: self.noise.homoscedastic_variance() + self.model.white + self.jitter,
+            dr: &dr,
+            log_det_gradient: true,
+        };
+        lr.tilde
+            .iter()
+            .map(|col| {
+                let data = self.data.with_sorted_residuals(col.clone());
+                let mut store = Store::default();
+                filter::filter(&self.model, &data, &noise, false, Some(&mut store), None)?;
+                let smoothed = filter::smooth(&self.model, &data.times, &store)?;
+                Ok(self.latent_at(&store, &smoothed, xq, false)?.0)
+            })
+            .collect()
+    }
+
+    /// Latent posterior mean (without the mean function) and, with `want_var`, variance
+    /// (white terms included) at `xq` from filtered and smoothed moments.
+    fn latent_at(
+        &self,
+        store: &Store,
+        smoothed: &Smoothed,
+        xq: &Points,
+        want_var: bool,
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
         let m = xq.len();
-        let mut mean = Vec::with_capacity(m);
-        let mut var = Vec::with_capacity(m);
         let h = &self.model.h;
         let d = self.model.d;
         let plain = self.model.blocks.len() == 1 && self.model.blocks[0].plain().is_some();
+        let (mut mean, mut var) = (vec![0.0; m], vec![0.0; if want_var { m } else { 0 }]);
         if plain {
             // queries in input order, merged into the sorted inputs: O(N + M) after the sort,
             // and the stored moments are read in order
@@ -366,33 +470,33 @@ impl StateSpaceGp {
             order.sort_unstable_by(|&a, &b| {
                 xq.row(a)[self.column].total_cmp(&xq.row(b)[self.column])
             });
-            let (mut mean, mut var) = (vec![0.0; m], vec![0.0; m]);
             let mut k = 0;
             for &i in &order {
-                let row = xq.row(i);
-                let q = row[self.column];
+                let q = xq.row(i)[self.column];
                 while k < times.len() && times[k] <= q {
                     k += 1;
                 }
-                let (f, v) =
-                    filter::value_at_plain(&self.model, times, &self.store, &self.smoothed, q, k)?;
-                mean[i] = self.mean.eval(row) + f;
-                var[i] = v.max(0.0) + self.model.white;
+                let (f, v) = filter::value_at_plain(&self.model, times, store, smoothed, q, k)?;
+                mean[i] = f;
+                if want_var {
+                    var[i] = v.max(0.0) + self.model.white;
+                }
             }
             return Ok((mean, var));
         }
         for i in 0..m {
-            let row = xq.row(i);
             let (s, p) = filter::state_at(
                 &self.model,
                 &self.data.times,
-                &self.store,
-                &self.smoothed,
-                row[self.column],
+                store,
+                smoothed,
+                xq.row(i)[self.column],
             )?;
-            mean.push(self.mean.eval(row) + h.iter().map(|&a| s[a]).sum::<f64>());
-            let v: f64 = h.iter().map(|&a| h.iter().map(|&b| p[a * d + b]).sum::<f64>()).sum();
-            var.push(v.max(0.0) + self.model.white);
+            mean[i] = h.iter().map(|&a| s[a]).sum::<f64>();
+            if want_var {
+                let v: f64 = h.iter().map(|&a| h.iter().map(|&b| p[a * d + b]).sum::<f64>()).sum();
+                var[i] = v.max(0.0) + self.model.white;
+            }
         }
         Ok((mean, var))
     }
@@ -404,29 +508,30 @@ impl StateSpaceGp {
         let (n, m) = (self.x.len(), xq.len());
         check_dense("the whitened cross-covariance L⁻¹ K(X, xq)", n, m, 1)?;
         check_dense("the predictive covariance", m, m, 1)?;
-        let t = self.x.column(self.column);
         let mut white = Vec::with_capacity(m);
         for j in 0..m {
             let q = xq.row(j);
             let col: Vec<f64> = (0..n).map(|i| self.kernel.eval(self.x.row(i), q, false)).collect();
-            let data = self.data.with_residuals(&t, &col);
+            let data = self.data.with_sorted_residuals(self.data.sorted(&col));
             let mut e = Vec::with_capacity(n);
-            let mut dr = vec![];
-            dr.clear();
+            let dr: [f64; 0] = [];
             let noise = filter::Noise {
                 r: self.noise.homoscedastic_variance() + self.model.white + self.jitter,
                 dr: &dr,
+                log_det_gradient: true,
             };
             filter::filter(&self.model, &data, &noise, false, None, Some(&mut e))?;
             white.push(e);
         }
+        let low_rank = self.low_rank_means(xq)?;
         let mut out = vec![0.0; m * m];
         for a in 0..m {
             for b in a..m {
                 let kab = self.kernel.eval(xq.row(a), xq.row(b), a == b);
                 let s: f64 = white[a].iter().zip(&white[b]).map(|(u, v)| u * v).sum();
-                out[a * m + b] = kab - s;
-                out[b * m + a] = kab - s;
+                let extra: f64 = low_rank.iter().map(|mu| mu[a] * mu[b]).sum();
+                out[a * m + b] = kab - s + extra;
+                out[b * m + a] = kab - s + extra;
             }
         }
         Ok(out)
