@@ -9,7 +9,7 @@
 //! and `white` terms; every leaf on the same one input column (`dims: [k]`, or 1-column
 //! inputs). Likelihood: σ² I (learned or fixed) plus optional fixed per-point variances, and
 //! optionally a cascade's low-rank propagated covariance F Fᵀ by Woodbury over Kalman solves
-//! ([`woodbury`]).
+//! (`woodbury.rs`).
 //! The marginal likelihood is exact (the filter's innovations factor K + Σ), its gradient in
 //! the kernels' log-θ comes from the forward sensitivity equations (Gupta & Mehra 1974), and the
 //! posterior at any query point is one smoother step from the stored moments of its
@@ -52,7 +52,7 @@ pub struct StateSpaceGp {
     store: Store,
     smoothed: Smoothed,
     /// With a low-rank likelihood term: its sorted columns F and F̃ = F L_M⁻ᵀ at the fitted θ
-    /// (see [`woodbury`]).
+    /// (see `woodbury.rs`).
     low_rank: Option<LowRankTerm>,
     report: FitReport,
 }
@@ -411,7 +411,7 @@ impl StateSpaceGp {
 
     /// Predictive mean and latent variance (white terms included, as the dense engine does)
     /// at `xq`: one smoother step per query point from its neighbouring inputs. With a
-    /// low-rank likelihood term the variance gains Σ_a μ_a² (see [`woodbury`]).
+    /// low-rank likelihood term the variance gains Σ_a μ_a² (see `woodbury.rs`).
     pub fn predict(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
         self.check_query(xq)?;
         let (mut mean, mut var) = self.latent_at(&self.store, &self.smoothed, xq, true)?;
