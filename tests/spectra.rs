@@ -955,3 +955,40 @@ fn constant_speed_preserves_variance_and_matches_a_trajectory() {
             .to_string();
     assert!(bad.contains("trajectory.t[1]") && bad.contains("equally spaced"), "{bad}");
 }
+
+/// Algorithm 2 on the state-space engine: the posterior covariance along a sweep, and so its
+/// uncertainty PSD, is the dense engine's for the same model (Matérn-5/2 + noise, 600 readings,
+/// grid of 256 points inside and beyond the sweep).
+#[test]
+fn uncertainty_psd_is_the_same_on_the_statespace_and_dense_engines() {
+    let x: Vec<f64> = (0..600).map(|i| 0.05 * i as f64 + 0.01 * (i as f64).sin()).collect();
+    let y: Vec<f64> = x.iter().map(|v| (0.7 * v).sin() + 0.2 * (3.1 * v).cos()).collect();
+    let kernel = json!({"type": "matern52", "variance": 0.5, "lengthscale": 1.3});
+    let fit = |engine: &str| {
+        GpModel::fit(
+            Points::from_column(x.clone(), "x").unwrap(),
+            y.clone(),
+            parse_kernel(&kernel).unwrap(),
+            Mean::Zero,
+            Noise::gaussian(1e-3),
+            &FitOptions {
+                optimize: None,
+                engine: cascal::gp::Engine::parse(Some(&json!(engine)), "engine").unwrap(),
+                ..FitOptions::default()
+            },
+        )
+        .unwrap()
+    };
+    let (ss, de) = (fit("statespace"), fit("dense"));
+    assert_eq!((ss.engine(), de.engine()), ("statespace", "dense"));
+    let dx = 0.125;
+    let grid = Points::from_column((0..256).map(|k| k as f64 * dx).collect(), "grid").unwrap();
+    let options = UncertaintyOptions::new(dx, Method::Exact);
+    let a = uncertainty_psd(&Covariance::from_model(&ss, &grid, true).unwrap(), &options).unwrap();
+    let b = uncertainty_psd(&Covariance::from_model(&de, &grid, true).unwrap(), &options).unwrap();
+    let scale = b.psd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert_eq!(a.psd.len(), b.psd.len());
+    for (i, (p, q)) in a.psd.iter().zip(&b.psd).enumerate() {
+        assert_close(*p, *q, 1e-8, 1e-10 * scale, &format!("PSD bin {i}"));
+    }
+}

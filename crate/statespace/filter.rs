@@ -17,7 +17,7 @@
 use super::sde::{DerivKind, Discrete, Model};
 use crate::error::{Error, Result};
 
-const LN_2PI: f64 = 1.837_877_066_409_345_5;
+pub(crate) const LN_2PI: f64 = 1.837_877_066_409_345_5;
 /// Relative change of the predicted covariance (and its derivatives) below which it is taken
 /// as converged.
 const STEADY: f64 = 1e-14;
@@ -99,9 +99,6 @@ pub(crate) struct Noise<'a> {
     pub r: f64,
     /// ∂R/∂θ_j per θ coordinate (kernel θ then the learned noise's).
     pub dr: &'a [f64],
-    /// Whether the gradient includes −½ ∂log|C| (false: only the data-fit term
-    /// ½ αᵀ ∂C α, α = C⁻¹r, which the low-rank likelihood's Woodbury gradient sums per column).
-    pub log_det_gradient: bool,
 }
 
 /// Kalman filter: log p(y | θ) and, with `grad`, its gradient (length `noise.dr.len()`).
@@ -112,10 +109,17 @@ pub(crate) fn filter(
     grad: bool,
     mut store: Option<&mut Store>,
     mut innovations: Option<&mut Vec<f64>>,
+    mut tape: Option<&mut Tape>,
 ) -> Result<(f64, Vec<f64>)> {
     let d = model.d;
     let d2 = d * d;
     let nth = if grad { noise.dr.len() } else { 0 };
+    if let Some(tp) = tape.as_deref_mut() {
+        *tp = Tape { d, nth, ..Tape::default() };
+    }
+    // the tape's current transition and the frozen steady state's gain record
+    let mut tape_transition = u32::MAX;
+    let mut tape_frozen_gain = u32::MAX;
     let nk = model.derivs.len().min(nth);
     let mut m = vec![0.0; d];
     let mut p = model.p_inf.clone();
@@ -149,7 +153,6 @@ pub(crate) fn filter(
     let mut fs = 0.0f64;
     let mut fds = vec![0.0; nth];
     let obs_r = |i: usize| noise.r + data.var.as_ref().map_or(0.0, |v| v[i]);
-    let ld = if noise.log_det_gradient { 1.0 } else { 0.0 };
     let h = &model.h;
     let one_block = model.blocks.len() == 1 && h == &[0];
     let mut k = 0;
@@ -164,7 +167,6 @@ pub(crate) fn filter(
                 ds: &fds,
                 dt: disc_dt,
                 r: frozen_r,
-                log_det: ld,
             };
             let end = match d {
                 1 => run.run::<1>(
@@ -202,6 +204,12 @@ pub(crate) fn filter(
                 ),
             };
             if end > k {
+                if let Some(tp) = tape.as_deref_mut() {
+                    for _ in k..end {
+                        tp.steps.push(tape_transition);
+                        tp.observations.push(tape_frozen_gain);
+                    }
+                }
                 k = end;
                 continue;
             }
@@ -209,6 +217,11 @@ pub(crate) fn filter(
         let (s0, s1) = (data.starts[k], data.starts[k + 1]);
         let single = s1 - s0 == 1;
         let mut same_dt = false;
+        if k == 0 {
+            if let Some(tp) = tape.as_deref_mut() {
+                tp.steps.push(u32::MAX);
+            }
+        }
         if k > 0 {
             let (t0, t1) = (data.times[k - 1], data.times[k]);
             let dt = t1 - t0;
@@ -216,8 +229,27 @@ pub(crate) fn filter(
             if !same_dt {
                 disc = model.discretise(dt, nth > 0);
                 disc_dt = dt;
+                if let Some(tp) = tape.as_deref_mut() {
+                    tape_transition = tp.transitions.len() as u32;
+                    if one_block && d <= 3 {
+                        tp.flat.extend_from_slice(&disc.a[0]);
+                        for j in 0..nth {
+                            match disc.da.get(j).and_then(|x| x.as_ref()) {
+                                Some(da) => tp.flat.extend_from_slice(da),
+                                None => tp.flat.extend(std::iter::repeat_n(0.0, d2)),
+                            }
+                        }
+                    }
+                    tp.transitions.push(Transition { a: disc.a.clone(), da: disc.da.clone() });
+                }
+            }
+            if let Some(tp) = tape.as_deref_mut() {
+                tp.steps.push(tape_transition);
             }
             if frozen && same_dt && single && obs_r(s0) == frozen_r {
+                if let Some(tp) = tape.as_deref_mut() {
+                    tp.observations.push(tape_frozen_gain);
+                }
                 // steady state: mean recursions only
                 m_old.copy_from_slice(&m);
                 apply_a(model, &disc.a, &m_old, &mut m);
@@ -245,8 +277,7 @@ pub(crate) fn filter(
                     for i in 0..d {
                         dmj[i] += dkj[i] * v + fk[i] * dv;
                     }
-                    g[j] +=
-                        -ld * 0.5 * fds[j] / fs - v * dv / fs + 0.5 * v * v * fds[j] / (fs * fs);
+                    g[j] += -0.5 * fds[j] / fs - v * dv / fs + 0.5 * v * v * fds[j] / (fs * fs);
                 }
                 if let Some(st) = store.as_deref_mut() {
                     st.m.extend_from_slice(&m);
@@ -303,7 +334,7 @@ pub(crate) fn filter(
                 ds[j] = h.iter().map(|&c| duj[c]).sum::<f64>() + dr;
                 let dmj = &mut dm[j * d..(j + 1) * d];
                 let dv = -h.iter().map(|&c| dmj[c]).sum::<f64>();
-                g[j] += -ld * 0.5 * ds[j] / s - v * dv / s + 0.5 * v * v * ds[j] / (s * s);
+                g[j] += -0.5 * ds[j] / s - v * dv / s + 0.5 * v * v * ds[j] / (s * s);
                 for a in 0..d {
                     let dk = duj[a] / s - u[a] * ds[j] / (s * s);
                     dmj[a] += dk * v + u[a] / s * dv;
@@ -328,6 +359,18 @@ pub(crate) fn filter(
                     let x = p[a * d + b] - u[a] * u[b] / s;
                     p[a * d + b] = x;
                     p[b * d + a] = x;
+                }
+            }
+            if let Some(tp) = tape.as_deref_mut() {
+                tp.observations.push(tp.gain_count() as u32);
+                tp.gains.extend(u.iter().map(|x| x / s));
+                for j in 0..nth {
+                    tp.gains.extend((0..d).map(|a| du[j * d + a] / s - u[a] * ds[j] / (s * s)));
+                }
+                tp.gains.push(s);
+                tp.gains.extend_from_slice(&ds[..nth]);
+                if candidate {
+                    tape_frozen_gain = tp.observations[tp.observations.len() - 1];
                 }
             }
             if candidate {
@@ -362,6 +405,203 @@ pub(crate) fn filter(
     Ok((lml, g))
 }
 
+/// One step's transition A and its θ-derivatives ∂A (block-local, as [`Discrete`]).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Transition {
+    a: Vec<Vec<f64>>,
+    da: Vec<Option<Vec<f64>>>,
+}
+
+/// What the filter's mean recursions need to run again on other residuals at the same θ
+/// ([`replay`]): per step its transition (pooled while Δt repeats), per observation its gain
+/// record K, ∂K, S, ∂S (pooled in the steady state). The covariance recursion, the costly
+/// part on non-uniform inputs, is then not repeated per residual.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Tape {
+    d: usize,
+    nth: usize,
+    transitions: Vec<Transition>,
+    /// Per distinct input: its transition's index (`u32::MAX` for the first input).
+    steps: Vec<u32>,
+    /// Per observation: its gain record's index.
+    observations: Vec<u32>,
+    /// Gain records of `d + nth·d + 1 + nth` values each.
+    gains: Vec<f64>,
+    /// One-block models with H = e₁ and d ≤ 3: the transitions again as A then every ∂A_j
+    /// (zeros where θ_j leaves A alone), d² values each, for [`replay`]'s unrolled loop.
+    flat: Vec<f64>,
+}
+
+impl Tape {
+    fn record_len(&self) -> usize {
+        self.d + self.nth * self.d + 1 + self.nth
+    }
+    fn gain_count(&self) -> usize {
+        self.gains.len() / self.record_len()
+    }
+    /// Σ log S_i and, per θ, Σ ∂S_i/S_i over the observations: log|B| and tr(B⁻¹ ∂B).
+    pub(crate) fn log_det(&self) -> (f64, Vec<f64>) {
+        let (d, len) = (self.d, self.record_len());
+        let mut ld = 0.0;
+        let mut g = vec![0.0; self.nth];
+        for &o in &self.observations {
+            let rec = &self.gains[o as usize * len..(o as usize + 1) * len];
+            let s = rec[d + self.nth * d];
+            ld += s.ln();
+            for j in 0..self.nth {
+                g[j] += rec[d + self.nth * d + 1 + j] / s;
+            }
+        }
+        (ld, g)
+    }
+}
+
+/// The filter's mean recursions on the residuals `r` (sorted like `data`) with the gains of
+/// `tape`: Σ v_i²/S_i and, when the tape has sensitivities and `grad`, the gradient of
+/// −½ rᵀB⁻¹r (without the log-determinant term); whitened innovations into `innovations`.
+pub(crate) fn replay(
+    model: &Model,
+    data: &Data,
+    tape: &Tape,
+    r: &[f64],
+    grad: bool,
+    innovations: Option<&mut Vec<f64>>,
+) -> (f64, Vec<f64>) {
+    let plain = model.blocks.len() == 1 && model.h == [0] && !tape.flat.is_empty();
+    match model.d {
+        1 if plain => replay_fixed::<1>(data, tape, r, grad, innovations),
+        2 if plain => replay_fixed::<2>(data, tape, r, grad, innovations),
+        3 if plain => replay_fixed::<3>(data, tape, r, grad, innovations),
+        _ => replay_blocks(model, data, tape, r, grad, innovations),
+    }
+}
+
+/// [`replay`] for a one-block model with H = e₁ and d = D ≤ 3, from the flat transitions.
+fn replay_fixed<const D: usize>(
+    data: &Data,
+    tape: &Tape,
+    r: &[f64],
+    grad: bool,
+    mut innovations: Option<&mut Vec<f64>>,
+) -> (f64, Vec<f64>) {
+    let nth = if grad { tape.nth } else { 0 };
+    let len = tape.record_len();
+    let stride = (1 + tape.nth) * D * D;
+    let mut m = [0.0; D];
+    let mut dm = vec![[0.0; D]; nth];
+    let mut quad = 0.0;
+    let mut g = vec![0.0; nth];
+    for k in 0..data.times.len() {
+        let t = tape.steps[k];
+        if t != u32::MAX {
+            let tr = &tape.flat[t as usize * stride..(t as usize + 1) * stride];
+            let mut mp = [0.0; D];
+            for i in 0..D {
+                for l in 0..D {
+                    mp[i] += tr[i * D + l] * m[l];
+                }
+            }
+            for (j, dmj) in dm.iter_mut().enumerate() {
+                let da = &tr[(1 + j) * D * D..(2 + j) * D * D];
+                let mut x = [0.0; D];
+                for i in 0..D {
+                    for l in 0..D {
+                        x[i] += tr[i * D + l] * dmj[l] + da[i * D + l] * m[l];
+                    }
+                }
+                *dmj = x;
+            }
+            m = mp;
+        }
+        for i in data.starts[k]..data.starts[k + 1] {
+            let o = tape.observations[i] as usize;
+            let rec = &tape.gains[o * len..(o + 1) * len];
+            let s = rec[D + tape.nth * D];
+            let v = r[i] - m[0];
+            quad += v * v / s;
+            if let Some(e) = innovations.as_deref_mut() {
+                e.push(v / s.sqrt());
+            }
+            for (j, dmj) in dm.iter_mut().enumerate() {
+                let dv = -dmj[0];
+                let ds = rec[D + tape.nth * D + 1 + j];
+                g[j] += -v * dv / s + 0.5 * v * v * ds / (s * s);
+                let dk = &rec[D + j * D..D + (j + 1) * D];
+                for a in 0..D {
+                    dmj[a] += dk[a] * v + rec[a] * dv;
+                }
+            }
+            for a in 0..D {
+                m[a] += rec[a] * v;
+            }
+        }
+    }
+    (quad, g)
+}
+
+/// [`replay`] for any block structure.
+fn replay_blocks(
+    model: &Model,
+    data: &Data,
+    tape: &Tape,
+    r: &[f64],
+    grad: bool,
+    mut innovations: Option<&mut Vec<f64>>,
+) -> (f64, Vec<f64>) {
+    let d = model.d;
+    let nth = if grad { tape.nth } else { 0 };
+    let len = tape.record_len();
+    let h = &model.h;
+    let mut m = vec![0.0; d];
+    let mut m_old = vec![0.0; d];
+    let mut dm = vec![0.0; nth * d];
+    let mut tmp = vec![0.0; d];
+    let mut quad = 0.0;
+    let mut g = vec![0.0; nth];
+    for k in 0..data.times.len() {
+        let t = tape.steps[k];
+        if t != u32::MAX {
+            let tr = &tape.transitions[t as usize];
+            m_old.copy_from_slice(&m);
+            apply_a(model, &tr.a, &m_old, &mut m);
+            for j in 0..nth {
+                let dmj = &mut dm[j * d..(j + 1) * d];
+                tmp.copy_from_slice(dmj);
+                apply_a(model, &tr.a, &tmp, dmj);
+                if let Some(da) = tr.da.get(j).and_then(|x| x.as_ref()) {
+                    let b = &model.blocks[model.derivs[j].block];
+                    add_block_apply(da, b.offset, b.size, &m_old, dmj);
+                }
+            }
+        }
+        for i in data.starts[k]..data.starts[k + 1] {
+            let o = tape.observations[i] as usize;
+            let rec = &tape.gains[o * len..(o + 1) * len];
+            let (kg, rest) = rec.split_at(d);
+            let (dk, rest) = rest.split_at(tape.nth * d);
+            let s = rest[0];
+            let ds = &rest[1..];
+            let v = r[i] - h.iter().map(|&c| m[c]).sum::<f64>();
+            quad += v * v / s;
+            if let Some(e) = innovations.as_deref_mut() {
+                e.push(v / s.sqrt());
+            }
+            for j in 0..nth {
+                let dmj = &mut dm[j * d..(j + 1) * d];
+                let dv = -h.iter().map(|&c| dmj[c]).sum::<f64>();
+                g[j] += -v * dv / s + 0.5 * v * v * ds[j] / (s * s);
+                for a in 0..d {
+                    dmj[a] += dk[j * d + a] * v + kg[a] * dv;
+                }
+            }
+            for a in 0..d {
+                m[a] += kg[a] * v;
+            }
+        }
+    }
+    (quad, g)
+}
+
 /// The steady state of a one-block model with H = e₁ and d ≤ 3 in fixed-size arrays: the
 /// mean recursions of [`filter`]'s frozen steps, unrolled by the compiler.
 struct Steady<'a> {
@@ -373,8 +613,6 @@ struct Steady<'a> {
     ds: &'a [f64],
     dt: f64,
     r: f64,
-    /// 1 when the gradient includes the log-determinant term, else 0.
-    log_det: f64,
 }
 
 impl Steady<'_> {
@@ -435,7 +673,7 @@ impl Steady<'_> {
         let inv_s = 1.0 / s;
         let sqrt_s = s.sqrt();
         // per-step constants of the gradient: −½ ∂S/S and ½ ∂S/S²
-        let c0: Vec<f64> = self.ds.iter().map(|d| -0.5 * self.log_det * d * inv_s).collect();
+        let c0: Vec<f64> = self.ds.iter().map(|d| -0.5 * d * inv_s).collect();
         let c2: Vec<f64> = self.ds.iter().map(|d| 0.5 * d * inv_s * inv_s).collect();
         let mut acc = 0.0;
         let mut gacc = vec![0.0; nth];

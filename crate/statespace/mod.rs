@@ -151,13 +151,21 @@ impl Problem<'_> {
         let mut jitter = 0.0;
         let mut rel = self.jitter.initial_relative;
         loop {
-            let noise = filter::Noise { r: base + jitter, dr: &dr, log_det_gradient: true };
+            let noise = filter::Noise { r: base + jitter, dr: &dr };
             if let Some(st) = store.as_deref_mut() {
                 *st = Store::default();
             }
             let run = match self.low_rank {
-                None => filter::filter(&model, self.data, &noise, grad, store.as_deref_mut(), None)
-                    .map(|(lml, g)| (lml, g, None)),
+                None => filter::filter(
+                    &model,
+                    self.data,
+                    &noise,
+                    grad,
+                    store.as_deref_mut(),
+                    None,
+                    None,
+                )
+                .map(|(lml, g)| (lml, g, None)),
                 Some(cols) => woodbury::log_likelihood(
                     &model,
                     self.data,
@@ -434,14 +442,13 @@ impl StateSpaceGp {
         let noise = filter::Noise {
             r: self.noise.homoscedastic_variance() + self.model.white + self.jitter,
             dr: &dr,
-            log_det_gradient: true,
         };
         lr.tilde
             .iter()
             .map(|col| {
                 let data = self.data.with_sorted_residuals(col.clone());
                 let mut store = Store::default();
-                filter::filter(&self.model, &data, &noise, false, Some(&mut store), None)?;
+                filter::filter(&self.model, &data, &noise, false, Some(&mut store), None, None)?;
                 let smoothed = filter::smooth(&self.model, &data.times, &store)?;
                 Ok(self.latent_at(&store, &smoothed, xq, false)?.0)
             })
@@ -508,19 +515,27 @@ impl StateSpaceGp {
         let (n, m) = (self.x.len(), xq.len());
         check_dense("the whitened cross-covariance L⁻¹ K(X, xq)", n, m, 1)?;
         check_dense("the predictive covariance", m, m, 1)?;
+        // one filter pass records the gains; each column runs the mean recursions alone
+        let dr: [f64; 0] = [];
+        let noise = filter::Noise {
+            r: self.noise.homoscedastic_variance() + self.model.white + self.jitter,
+            dr: &dr,
+        };
+        let mut tape = filter::Tape::default();
+        filter::filter(&self.model, &self.data, &noise, false, None, None, Some(&mut tape))?;
         let mut white = Vec::with_capacity(m);
         for j in 0..m {
             let q = xq.row(j);
             let col: Vec<f64> = (0..n).map(|i| self.kernel.eval(self.x.row(i), q, false)).collect();
-            let data = self.data.with_sorted_residuals(self.data.sorted(&col));
             let mut e = Vec::with_capacity(n);
-            let dr: [f64; 0] = [];
-            let noise = filter::Noise {
-                r: self.noise.homoscedastic_variance() + self.model.white + self.jitter,
-                dr: &dr,
-                log_det_gradient: true,
-            };
-            filter::filter(&self.model, &data, &noise, false, None, Some(&mut e))?;
+            filter::replay(
+                &self.model,
+                &self.data,
+                &tape,
+                &self.data.sorted(&col),
+                false,
+                Some(&mut e),
+            );
             white.push(e);
         }
         let low_rank = self.low_rank_means(xq)?;

@@ -13,12 +13,13 @@
 //!   columns v_a of U L_M⁻ᵀ. B v_a is the a-th column of F̃ = F L_M⁻ᵀ, known without a solve,
 //!   so each term is the data-fit part of the filter's gradient for the residual F̃ e_a.
 //!
-//! One evaluation is 2R + 2 filter passes, O(N R d²): exact, with no N × N matrix. The
+//! One evaluation is one filter pass (which records its gains on a [`Tape`]) and 2R + 2 runs
+//! of the mean recursions alone, O(N R d²): exact, with no N × N matrix. The
 //! posterior follows the same way: the mean is the smoother's for r' (K_qX C⁻¹r = K_qX B⁻¹r'),
 //! and the latent covariance gains Σ_a μ_a μ_aᵀ with μ_a = K_qX B⁻¹ F̃ e_a (the smoother's mean
 //! for the residual F̃ e_a).
 
-use super::filter::{self, Data, Store};
+use super::filter::{self, Data, Store, Tape, LN_2PI};
 use super::sde::Model;
 use crate::error::Result;
 use crate::linalg::{Cholesky, JitterPolicy};
@@ -36,26 +37,23 @@ pub(crate) struct Solve {
     pub tilde: Vec<Vec<f64>>,
 }
 
-/// Whitened innovations L⁻¹u of the sorted column `u`.
-fn whiten(model: &Model, data: &Data, noise: &filter::Noise, u: &[f64]) -> Result<Vec<f64>> {
-    let d = data.with_sorted_residuals(u.to_vec());
-    let mut e = Vec::with_capacity(u.len());
-    filter::filter(model, &d, noise, false, None, Some(&mut e))?;
-    Ok(e)
-}
-
-/// z*, r', log|M| and F̃ for the sorted factor columns `columns` (R of length N).
+/// z*, r', log|M| and F̃ for the sorted factor columns `columns` (R of length N), with the
+/// gains of `tape` (recorded at this θ).
 pub(crate) fn solve(
     model: &Model,
     data: &Data,
-    noise: &filter::Noise,
+    tape: &Tape,
     columns: &[Vec<f64>],
 ) -> Result<Solve> {
     let n = data.r.len();
     let r = columns.len();
-    let w = whiten(model, data, noise, &data.r)?;
-    let whitened: Vec<Vec<f64>> =
-        columns.iter().map(|c| whiten(model, data, noise, c)).collect::<Result<_>>()?;
+    let whiten = |u: &[f64]| {
+        let mut e = Vec::with_capacity(n);
+        filter::replay(model, data, tape, u, false, Some(&mut e));
+        e
+    };
+    let w = whiten(&data.r);
+    let whitened: Vec<Vec<f64>> = columns.iter().map(|c| whiten(c)).collect();
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
     let m =
         Mat::from_fn(r, r, |i, j| f64::from(u8::from(i == j)) + dot(&whitened[i], &whitened[j]));
@@ -68,15 +66,24 @@ pub(crate) fn solve(
             *x -= za * f;
         }
     }
-    // F̃ᵀ = L_M⁻¹ Fᵀ
-    let mut ft = Mat::from_fn(r, n, |a, i| columns[a][i]);
-    chol.solve_lower_in_place(&mut ft);
-    let tilde = (0..r).map(|a| (0..n).map(|i| ft[(a, i)]).collect()).collect();
+    // F̃ᵀ = L_M⁻¹ Fᵀ, one forward substitution per observation
+    let l = chol.l();
+    let mut tilde = vec![vec![0.0; n]; r];
+    let mut y = vec![0.0; r];
+    for i in 0..n {
+        for a in 0..r {
+            let s: f64 = (0..a).map(|b| l[(a, b)] * y[b]).sum();
+            y[a] = (columns[a][i] - s) / l[(a, a)];
+            tilde[a][i] = y[a];
+        }
+    }
     Ok(Solve { adjusted, zz: dot(&z, &z), log_det_m: chol.log_det(), tilde })
 }
 
-/// log p(r) and (with `grad`) its gradient for C = B + F Fᵀ; `store` receives the filtered
-/// moments of r' (what the smoother needs for the posterior mean).
+/// log p(r) and (with `grad`) its gradient for C = B + F Fᵀ: one filter pass records the
+/// gains, and every residual (r, the columns of F, r', F̃) runs the mean recursions only.
+/// `store` receives the filtered moments of r' (what the smoother needs for the posterior
+/// mean), from one more pass.
 pub(crate) fn log_likelihood(
     model: &Model,
     data: &Data,
@@ -85,18 +92,33 @@ pub(crate) fn log_likelihood(
     grad: bool,
     store: Option<&mut Store>,
 ) -> Result<(f64, Vec<f64>, Solve)> {
-    let plain = filter::Noise { log_det_gradient: false, ..*noise };
-    let s = solve(model, data, &plain, columns)?;
-    let adjusted = data.with_sorted_residuals(s.adjusted.clone());
-    let (lml_b, mut g) = filter::filter(model, &adjusted, noise, grad, store, None)?;
+    let mut tape = Tape::default();
+    filter::filter(model, data, noise, grad, None, None, Some(&mut tape))?;
+    let s = solve(model, data, &tape, columns)?;
+    let (log_det_b, dlog_det_b) = tape.log_det();
+    let (quad, mut g) = filter::replay(model, data, &tape, &s.adjusted, grad, None);
     if grad {
+        for (x, dl) in g.iter_mut().zip(&dlog_det_b) {
+            *x -= 0.5 * dl;
+        }
         for col in &s.tilde {
-            let d = data.with_sorted_residuals(col.clone());
-            let (_, ga) = filter::filter(model, &d, &plain, true, None, None)?;
+            let (_, ga) = filter::replay(model, data, &tape, col, true, None);
             for (x, y) in g.iter_mut().zip(ga) {
                 *x += y;
             }
         }
     }
-    Ok((lml_b - 0.5 * s.zz - 0.5 * s.log_det_m, g, s))
+    if let Some(st) = store {
+        let adjusted = data.with_sorted_residuals(s.adjusted.clone());
+        filter::filter(model, &adjusted, noise, false, Some(st), None, None)?;
+    }
+    let n = data.r.len() as f64;
+    let lml_b = -0.5 * (n * LN_2PI + log_det_b + quad);
+    let lml = lml_b - 0.5 * s.zz - 0.5 * s.log_det_m;
+    if !lml.is_finite() {
+        return Err(crate::error::Error::Numerical {
+            what: "the low-rank log marginal likelihood is not finite".into(),
+        });
+    }
+    Ok((lml, g, s))
 }

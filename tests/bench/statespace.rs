@@ -6,10 +6,18 @@
 //!    (where `auto` should switch) and the cost-model constant they imply;
 //! 3. a Matérn-5/2 + noise sweep fitted with hyperparameter optimisation at N = 1e5 and 1e6
 //!    (default optimiser options), with the process's peak resident memory;
-//! 4. prediction with variance at 1e6 query points.
+//! 4. prediction with variance at 1e6 query points;
+//! 5. a two-stage 1-D cascade in mode full: stage 0 a bench sensor against 100 reference
+//!    positions (dense, SE), stage 1 a sweep of 1e5 sensor readings against the bench
+//!    (state-space, Matérn-5/2, the stage-0 covariance as its low-rank term), with the band
+//!    coverage of the true position at 2000 fresh readings.
 //!
-//!     cargo bench --bench statespace            (all; STATESPACE_RUNS=k repeats 3 and 4)
+//! ```text
+//! cargo bench --bench statespace             (all; STATESPACE_RUNS=k repeats 3, 4 and 5)
+//! cargo bench --bench statespace -- cascade  (5 only; CASCADE_N1 sets the sweep's length)
+//! ```
 
+use cascal::cascade::CascadeRequest;
 use cascal::gp::{DenseGp, Engine, FitOptions, GpModel, Mean, Noise, COST_MODEL};
 use cascal::kernels::parse_kernel;
 use cascal::statespace::StateSpaceGp;
@@ -255,7 +263,101 @@ fn large(runs: usize) {
     println!("   {lo:.2}–{hi:.2} s ({runs} runs), peak RSS {:.0} MB", peak_rss_mb());
 }
 
+/// Normal deviates from an LCG (Box–Muller), as the sweeps use.
+fn normals(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+    move || {
+        let mut u = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (a, b) = (u(), u());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    }
+}
+
+/// The two-stage sweep calibration in mm (tests/node/bench_statespace.mjs builds the same):
+/// bench reading b = p + e_b(p) + 0.1 μm noise, sensor reading s = p + e_s(p) + 0.2 μm noise,
+/// e_b a few μm and smooth, e_s a few μm with a 3.7 mm ripple. Stage 0: p against b at 100
+/// reference positions; stage 1: f̂₀(b) against s along a 1e5-reading sweep. Returns the
+/// request and fresh (s, p) pairs for the band's coverage.
+pub fn two_stage(n1: usize) -> (Value, Vec<f64>, Vec<f64>) {
+    let e_b = |p: f64| 2e-3 * (0.05 * p).sin() + 1e-3 * (0.13 * p + 1.0).cos();
+    let e_s = |p: f64| 5e-3 * (0.21 * p).sin() + 2e-3 * (1.7 * p + 0.3).cos();
+    let mut g = normals(5);
+    let p0: Vec<f64> = (0..100).map(|i| i as f64 + 0.5).collect();
+    let b0: Vec<f64> = p0.iter().map(|&p| p + e_b(p) + 1e-4 * g()).collect();
+    let p1: Vec<f64> = (0..n1).map(|i| 100.0 * i as f64 / n1 as f64).collect();
+    let b1: Vec<f64> = p1.iter().map(|&p| p + e_b(p) + 1e-4 * g()).collect();
+    let s1: Vec<f64> = p1.iter().map(|&p| p + e_s(p) + 2e-4 * g()).collect();
+    let pt: Vec<f64> =
+        (0..2000).map(|i| 0.5 + 99.0 * ((i * 7919) % 2000) as f64 / 2000.0).collect();
+    let st: Vec<f64> = pt.iter().map(|&p| p + e_s(p) + 2e-4 * g()).collect();
+    let request = json!({"propagation": "full", "stages": [
+        {"input": b0, "target": p0, "kernel": {"type": "se", "variance": 1e-5, "lengthscale": 10.0},
+         "mean": {"type": "input", "dim": 0}, "noise": {"type": "gaussian", "variance": 1e-8}, "engine": "dense"},
+        {"input": s1, "reference": b1, "kernel": {"type": "matern52", "variance": 1e-5, "lengthscale": 2.0},
+         "mean": {"type": "input", "dim": 0}, "noise": {"type": "gaussian", "variance": 1e-7}, "engine": "statespace"},
+    ]});
+    (request, st, pt)
+}
+
+fn cascade(runs: usize) {
+    println!("\n5. two-stage cascade, mode full: 100 reference points (dense) + 1e5 sweep readings (state-space)");
+    let n1 = std::env::var("CASCADE_N1").ok().and_then(|v| v.parse().ok()).unwrap_or(100_000);
+    let (request, st, pt) = two_stage(n1);
+    let req = CascadeRequest::from_json(&request).unwrap();
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..runs {
+        let t = Instant::now();
+        let c = req.clone().fit().unwrap();
+        times.push(t.elapsed().as_secs_f64());
+        last = Some(c);
+    }
+    let c = last.unwrap();
+    let xq = Points::from_column(st, "s").unwrap();
+    let p = c.predict(&xq, false).unwrap();
+    let covered = |z: f64| {
+        (0..pt.len()).filter(|&i| (pt[i] - p.mean[i]).abs() <= z * p.variance[i].sqrt()).count()
+            as f64
+            / pt.len() as f64
+    };
+    let rms = (pt.iter().zip(&p.mean).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / pt.len() as f64)
+        .sqrt();
+    let band = (p.variance.iter().sum::<f64>() / pt.len() as f64).sqrt();
+    let s1 = &c.stages()[1];
+    let evals = |k: usize| {
+        c.stages()[k]
+            .model
+            .report()
+            .optimizer
+            .as_ref()
+            .map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum::<usize>())
+    };
+    let (lo, hi) = times.iter().fold((f64::MAX, 0.0f64), |(a, b), &t| (a.min(t), b.max(t)));
+    println!(
+        "   N1 = {n1}: {lo:.2}–{hi:.2} s ({runs} runs; stages {:.2} + {:.2} s); stage 1 on {}, propagated rank {}, evaluations {} + {}; \
+         error of the calibrated reading: RMS {:.3} μm, mean band σ {:.3} μm; coverage 95 % band {:.1} %, 99 % band {:.1} %; peak RSS {:.0} MB",
+        c.stages()[0].seconds,
+        s1.seconds,
+        s1.model.engine(),
+        s1.propagated_rank,
+        evals(0),
+        evals(1),
+        rms * 1e3,
+        band * 1e3,
+        100.0 * covered(1.959_964),
+        100.0 * covered(2.575_829),
+        peak_rss_mb()
+    );
+}
+
 fn main() {
+    if std::env::args().any(|a| a == "cascade") {
+        cascade(std::env::var("STATESPACE_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(3));
+        return;
+    }
     let runs: usize =
         std::env::var("STATESPACE_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(3);
     println!(
@@ -266,4 +368,5 @@ fn main() {
     large(runs);
     agreement();
     per_evaluation();
+    cascade(runs);
 }

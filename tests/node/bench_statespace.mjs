@@ -1,15 +1,16 @@
 // Benchmark (not a test): the state-space engine in Node/wasm, the floors of the long-sweep
 // calibration: a Matérn-5/2 + noise sweep fitted with hyperparameter optimisation at
 // N = 1e5 and 1e6, prediction with variance at 1e6 query points, and agreement with the
-// dense engine at N = 2000. Memory: the wasm heap (it only grows, so it is the peak) and the
+// dense engine at N = 2000, and a two-stage cascade in mode full (100 reference points on the
+// dense engine, 1e5 sweep readings on the state-space engine) with its band coverage. Memory: the wasm heap (it only grows, so it is the peak) and the
 // process's resident set.
-// Run: node tests/node/bench_statespace.mjs [runs]   (CASCAL_PKG=/tmp/ss-pkg to use a pkg built
+// Run: node tests/node/bench_statespace.mjs [runs] [cascade]   ("cascade": that case alone)   (CASCAL_PKG=/tmp/ss-pkg to use a pkg built
 // by `.ci/build-pkg /tmp/ss-pkg`; default ../../pkg)
 import { readFileSync } from 'node:fs';
 import { pathToFileURL } from 'node:url';
 
 const dir = process.env.CASCAL_PKG ? pathToFileURL(process.env.CASCAL_PKG + '/').href : new URL('../../pkg/', import.meta.url).href;
-const { initSync, fitGp } = await import(dir + 'cascal.js');
+const { initSync, fitGp, fitCascade } = await import(dir + 'cascal.js');
 const wasm = initSync({ module: readFileSync(new URL('cascal_bg.wasm', dir)) });
 const runs = Number(process.argv[2] ?? 3);
 
@@ -33,6 +34,67 @@ function sweep(n, seed) {
 const kernel = { type: 'matern52', variance: 5, lengthscale: 5 };
 const mb = () => ({ wasmHeapMB: Math.round(wasm.memory.buffer.byteLength / 2 ** 20), rssMB: Math.round(process.memoryUsage().rss / 2 ** 20) });
 const range = (t) => [Math.min(...t), Math.max(...t)].map((v) => +v.toFixed(3));
+
+// The two-stage sweep calibration in mm, as tests/bench/statespace.rs `two_stage` builds it.
+function normals(seed) {
+  let s = (BigInt(seed) * 6364136223846793005n + 1n) & 0xffffffffffffffffn;
+  const u = () => {
+    s = (s * 6364136223846793005n + 1442695040888963407n) & 0xffffffffffffffffn;
+    return (Number(s >> 11n) + 0.5) / 2 ** 53;
+  };
+  return () => {
+    const a = u();
+    const b = u();
+    return Math.sqrt(-2 * Math.log(a)) * Math.cos(2 * Math.PI * b);
+  };
+}
+function twoStage(n1) {
+  const eB = (p) => 2e-3 * Math.sin(0.05 * p) + 1e-3 * Math.cos(0.13 * p + 1);
+  const eS = (p) => 5e-3 * Math.sin(0.21 * p) + 2e-3 * Math.cos(1.7 * p + 0.3);
+  const g = normals(5);
+  const p0 = Array.from({ length: 100 }, (_, i) => i + 0.5);
+  const b0 = p0.map((p) => p + eB(p) + 1e-4 * g());
+  const b1 = new Float64Array(n1);
+  const s1 = new Float64Array(n1);
+  for (let i = 0; i < n1; i++) {
+    const p = (100 * i) / n1;
+    b1[i] = p + eB(p) + 1e-4 * g();
+  }
+  for (let i = 0; i < n1; i++) {
+    const p = (100 * i) / n1;
+    s1[i] = p + eS(p) + 2e-4 * g();
+  }
+  const pt = Array.from({ length: 2000 }, (_, i) => 0.5 + (99 * ((i * 7919) % 2000)) / 2000);
+  const st = pt.map((p) => p + eS(p) + 2e-4 * g());
+  const request = {
+    propagation: 'full',
+    stages: [
+      { input: b0, target: p0, kernel: { type: 'se', variance: 1e-5, lengthscale: 10 }, mean: { type: 'input', dim: 0 }, noise: { type: 'gaussian', variance: 1e-8 }, engine: 'dense' },
+      { input: s1, reference: b1, kernel: { type: 'matern52', variance: 1e-5, lengthscale: 2 }, mean: { type: 'input', dim: 0 }, noise: { type: 'gaussian', variance: 1e-7 }, engine: 'statespace' },
+    ],
+  };
+  return { request, st, pt };
+}
+
+if (process.argv[3] === 'cascade') {
+  const n1 = Number(process.env.CASCADE_N1 ?? 100_000);
+  const { request, st, pt } = twoStage(n1);
+  const times = [];
+  let c = null;
+  for (let r = 0; r < runs; r++) {
+    if (c) c.free();
+    const t = performance.now();
+    c = fitCascade(request);
+    times.push((performance.now() - t) / 1000);
+  }
+  const p = c.predict(st);
+  const covered = (z) => pt.filter((v, i) => Math.abs(v - p.mean[i]) <= z * Math.sqrt(p.variance[i])).length / pt.length;
+  const rms = Math.sqrt(pt.reduce((a, v, i) => a + (v - p.mean[i]) ** 2, 0) / pt.length);
+  const rep = c.report();
+  const s1 = rep.stages[1];
+  console.log(JSON.stringify({ case: 'two-stage cascade', n1, seconds: range(times), runs, engine: s1.engine?.name ?? s1.engine, propagatedRank: s1.propagatedRank, rmsMicrons: +(rms * 1e3).toFixed(4), coverage95: covered(1.959964), coverage99: covered(2.575829), ...mb() }));
+  process.exit(0);
+}
 
 let big = null;
 for (const n of [100_000, 1_000_000]) {
