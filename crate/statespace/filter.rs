@@ -227,7 +227,7 @@ pub(crate) fn filter(
             let dt = t1 - t0;
             same_dt = same_step(dt, disc_dt, t0, t1);
             if !same_dt {
-                disc = model.discretise(dt, nth > 0);
+                model.discretise_into(dt, nth > 0, &mut disc);
                 disc_dt = dt;
                 if let Some(tp) = tape.as_deref_mut() {
                     tape_transition = tp.transitions.len() as u32;
@@ -845,8 +845,10 @@ fn predict(
     symmetrise(p, d);
     for j in 0..nth {
         let dmj = &mut dm[j * d..(j + 1) * d];
-        let tmp: Vec<f64> = dmj.to_vec();
-        apply_a(model, &disc.a, &tmp, dmj);
+        let mut tmp = [0.0; 64];
+        let tmp: &mut [f64] = if d <= 64 { &mut tmp[..d] } else { &mut vec![0.0; d] };
+        tmp.copy_from_slice(dmj);
+        apply_a(model, &disc.a, tmp, dmj);
         let dpj = &mut dp[j * d2..(j + 1) * d2];
         a_times(model, &disc.a, dpj, v2);
         times_at(model, &disc.a, v2, dpj);
@@ -925,7 +927,7 @@ pub(crate) fn smooth(model: &Model, times: &[f64], f: &Store) -> Result<Smoothed
         let dt = times[k + 1] - times[k];
         let same = same_step(dt, disc_dt, times[k], times[k + 1]);
         if !same {
-            disc = model.discretise(dt, false);
+            model.discretise_into(dt, false, &mut disc);
             disc_dt = dt;
         }
         let pk = &f.pool[f.p_idx[k] as usize * d2..(f.p_idx[k] as usize + 1) * d2];

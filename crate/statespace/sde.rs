@@ -490,6 +490,55 @@ pub(crate) struct Discrete {
 }
 
 impl Model {
+    /// [`Model::discretise`] into `out`, reusing its buffers: for one block without a periodic
+    /// factor (the common Matérn + noise model) nothing is allocated once `out` has its shape.
+    pub(crate) fn discretise_into(&self, dt: f64, grad: bool, out: &mut Discrete) {
+        let b = &self.blocks[0];
+        if self.blocks.len() != 1 || b.harm.is_some() {
+            *out = self.discretise(dt, grad);
+            return;
+        }
+        let (dm, n) = (b.dm, b.dm * b.dm);
+        let x = b.lambda * dt;
+        let m = matern_fixed(dm, x, b.lambda > 0.0);
+        let n = if b.lambda > 0.0 { n } else { 1 };
+        fn fill(v: &mut Vec<f64>, src: impl Iterator<Item = f64>) {
+            v.clear();
+            v.extend(src);
+        }
+        out.a.resize_with(1, Vec::new);
+        out.q.resize_with(1, Vec::new);
+        fill(&mut out.a[0], m.a[..n].iter().copied());
+        fill(&mut out.q[0], m.q[..n].iter().map(|v| b.sigma2 * v));
+        let nd = if grad { self.derivs.len() } else { 0 };
+        out.da.resize_with(nd, || None);
+        out.dq.resize_with(nd, || None);
+        for (j, dv) in self.derivs.iter().enumerate().take(nd) {
+            let (da, dq) = (&mut out.da[j], &mut out.dq[j]);
+            match dv.kind {
+                DerivKind::None | DerivKind::White(_) => {
+                    *da = None;
+                    *dq = None;
+                }
+                DerivKind::Variance => {
+                    *da = None;
+                    let q = dq.get_or_insert_with(Vec::new);
+                    fill(q, m.q[..n].iter().map(|v| b.sigma2 * v));
+                }
+                DerivKind::Lengthscale => {
+                    fill(da.get_or_insert_with(Vec::new), m.fa[..n].iter().map(|v| -x * v));
+                    fill(
+                        dq.get_or_insert_with(Vec::new),
+                        m.dq[..n].iter().map(|v| -x * b.sigma2 * v),
+                    );
+                }
+                DerivKind::PeriodicLengthscale | DerivKind::Period => {
+                    unreachable!("a block without a periodic factor has no period θ")
+                }
+            }
+        }
+    }
+
     /// A and Q over `dt` ≥ 0, with their θ-derivatives when `grad`.
     pub(crate) fn discretise(&self, dt: f64, grad: bool) -> Discrete {
         let mut out = Discrete::default();
@@ -635,82 +684,35 @@ pub(crate) struct MaternStep {
     pub dq: Vec<f64>,
 }
 
+/// [`MaternStep`] in 3 × 3 storage with stride dm, without heap allocation.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct MaternFixed {
+    pub a: [f64; 9],
+    pub fa: [f64; 9],
+    pub q: [f64; 9],
+    pub dq: [f64; 9],
+}
+
 /// The unit-variance scaled Matérn matrices of `dm` states at x (`matern` false: a constant
 /// state, Â = 1, Q̂ = 0).
 pub(crate) fn matern_step(dm: usize, x: f64, matern: bool) -> MaternStep {
-    if !matern {
-        return MaternStep { a: vec![1.0], fa: vec![0.0], q: vec![0.0], dq: vec![0.0] };
+    let f = matern_fixed(dm, x, matern);
+    let n = if matern { dm * dm } else { 1 };
+    MaternStep {
+        a: f.a[..n].to_vec(),
+        fa: f.fa[..n].to_vec(),
+        q: f.q[..n].to_vec(),
+        dq: f.dq[..n].to_vec(),
     }
-    let f = &F_HAT[dm - 1][..dm * dm];
-    // N̂ = F̂ + I and its powers (N̂^d = 0)
-    let mut nh = f.to_vec();
-    for i in 0..dm {
-        nh[i * dm + i] += 1.0;
-    }
-    let mut pows = vec![identity(dm)];
-    for k in 1..dm {
-        pows.push(matmul(&pows[k - 1], &nh, dm));
-    }
-    let e = (-x).exp();
-    let mut a = vec![0.0; dm * dm];
-    let mut fact = 1.0;
-    let mut xk = 1.0;
-    for (k, pk) in pows.iter().enumerate() {
-        if k > 0 {
-            fact *= k as f64;
-            xk *= x;
-        }
-        for (o, v) in a.iter_mut().zip(pk) {
-            *o += v * xk / fact;
-        }
-    }
-    a.iter_mut().for_each(|v| *v *= e);
-    let fa = matmul(f, &a, dm);
-    // c_k = N̂^k e_d / k! ; a(s) = Σ_k c_k s^k
-    let mut c = vec![vec![0.0; dm]; dm];
-    let mut fact = 1.0;
-    for k in 0..dm {
-        if k > 0 {
-            fact *= k as f64;
-        }
-        for i in 0..dm {
-            c[k][i] = pows[k][i * dm + dm - 1] / fact;
-        }
-    }
-    let g: Vec<f64> = (0..2 * dm - 1).map(|n| gamma_integral(n, x)).collect();
-    let qh = Q_HAT[dm - 1];
-    let mut q = vec![0.0; dm * dm];
-    let mut ax = vec![0.0; dm];
-    for k in 0..dm {
-        for l in 0..dm {
-            for i in 0..dm {
-                for j in 0..dm {
-                    q[i * dm + j] += qh * c[k][i] * c[l][j] * g[k + l];
-                }
-            }
-        }
-        for i in 0..dm {
-            ax[i] += c[k][i] * x.powi(k as i32);
-        }
-    }
-    let e2 = (-2.0 * x).exp();
-    let mut dq = vec![0.0; dm * dm];
-    for i in 0..dm {
-        for j in 0..dm {
-            dq[i * dm + j] = qh * e2 * ax[i] * ax[j];
-        }
-    }
-    MaternStep { a, fa, q, dq }
 }
 
-/// Â(x) and σ²Q̂(x) of a one-block Matérn (or constant, `matern` false) model without heap
-/// allocation, row-major with stride `dm` in 3 × 3 storage (the prediction hot path).
-pub(crate) fn matern_aq(dm: usize, x: f64, sigma2: f64, matern: bool) -> ([f64; 9], [f64; 9]) {
-    let mut a = [0.0; 9];
-    let mut q = [0.0; 9];
+/// [`matern_step`] in fixed storage: Â = e^{−x} Σ_k N̂^k x^k/k! (N̂ = F̂ + I nilpotent),
+/// Q̂ = q̂ ∫₀ˣ a(s) a(s)ᵀ ds with a(s) = Â(s) e_d, and dQ̂/dx = q̂ a(x) a(x)ᵀ.
+pub(crate) fn matern_fixed(dm: usize, x: f64, matern: bool) -> MaternFixed {
+    let mut out = MaternFixed::default();
     if !matern {
-        a[0] = 1.0;
-        return (a, q);
+        out.a[0] = 1.0;
+        return out;
     }
     let f = &F_HAT[dm - 1];
     let mut nh = [0.0; 9];
@@ -738,12 +740,18 @@ pub(crate) fn matern_aq(dm: usize, x: f64, sigma2: f64, matern: bool) -> ([f64; 
             xk *= x;
         }
         for i in 0..dm * dm {
-            a[i] += pows[k][i] * xk / fact;
+            out.a[i] += pows[k][i] * xk / fact;
         }
     }
-    for v in a.iter_mut().take(dm * dm) {
+    for v in out.a.iter_mut().take(dm * dm) {
         *v *= e;
     }
+    for i in 0..dm {
+        for l in 0..dm {
+            out.fa[i * dm + l] = (0..dm).map(|j| f[i * dm + j] * out.a[j * dm + l]).sum();
+        }
+    }
+    // c_k = N̂^k e_d / k! ; a(s) = e^{−s} Σ_k c_k s^k
     let mut c = [[0.0; 3]; 3];
     let mut fact = 1.0;
     for k in 0..dm {
@@ -758,18 +766,37 @@ pub(crate) fn matern_aq(dm: usize, x: f64, sigma2: f64, matern: bool) -> ([f64; 
     for (n, gn) in g.iter_mut().enumerate().take(2 * dm - 1) {
         *gn = gamma_integral(n, x);
     }
-    let qh = Q_HAT[dm - 1] * sigma2;
+    let qh = Q_HAT[dm - 1];
+    let mut ax = [0.0; 3];
     for k in 0..dm {
         for l in 0..dm {
             let w = qh * g[k + l];
             for i in 0..dm {
                 for j in 0..dm {
-                    q[i * dm + j] += w * c[k][i] * c[l][j];
+                    out.q[i * dm + j] += w * c[k][i] * c[l][j];
                 }
             }
         }
+        for i in 0..dm {
+            ax[i] += c[k][i] * x.powi(k as i32);
+        }
     }
-    (a, q)
+    let e2 = (-2.0 * x).exp();
+    for i in 0..dm {
+        for j in 0..dm {
+            out.dq[i * dm + j] = qh * e2 * ax[i] * ax[j];
+        }
+    }
+    out
+}
+
+/// Â(x) and σ²Q̂(x) of a one-block Matérn (or constant, `matern` false) model without heap
+/// allocation, row-major with stride `dm` in 3 × 3 storage (the prediction hot path).
+pub(crate) fn matern_aq(dm: usize, x: f64, sigma2: f64, matern: bool) -> ([f64; 9], [f64; 9]) {
+    let f = matern_fixed(dm, x, matern);
+    let mut q = f.q;
+    q.iter_mut().for_each(|v| *v *= sigma2);
+    (f.a, q)
 }
 
 /// ∫₀ˣ sⁿ e^{−2s} ds = γ(n + 1, 2x)/2^{n+1}: the positive series
@@ -804,14 +831,7 @@ fn gamma_integral(n: usize, x: f64) -> f64 {
     }
 }
 
-fn identity(n: usize) -> Vec<f64> {
-    let mut v = vec![0.0; n * n];
-    for i in 0..n {
-        v[i * n + i] = 1.0;
-    }
-    v
-}
-
+#[cfg(test)]
 fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
     let mut out = vec![0.0; n * n];
     for i in 0..n {

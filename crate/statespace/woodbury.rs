@@ -55,8 +55,16 @@ pub(crate) fn solve(
     let w = whiten(&data.r);
     let whitened: Vec<Vec<f64>> = columns.iter().map(|c| whiten(c)).collect();
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let m =
-        Mat::from_fn(r, r, |i, j| f64::from(u8::from(i == j)) + dot(&whitened[i], &whitened[j]));
+    let mut m = Mat::<f64>::identity(r, r);
+    for i in 0..r {
+        for j in 0..=i {
+            let v = dot(&whitened[i], &whitened[j]);
+            m[(i, j)] += v;
+            if j < i {
+                m[(j, i)] += v;
+            }
+        }
+    }
     let chol = Cholesky::new(m.as_ref(), JitterPolicy::default(), "I + FᵀB⁻¹F")?;
     let g: Vec<f64> = whitened.iter().map(|c| dot(c, &w)).collect();
     let z = chol.solve_vec(&g);
