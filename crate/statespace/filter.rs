@@ -288,9 +288,15 @@ pub(crate) fn filter(
                 continue;
             }
             frozen = false;
-            predict(
-                model, &disc, &mut m, &mut p, &mut dm, &mut dp, nth, &mut w, &mut v2, &mut m_old,
-            );
+            match d {
+                1 if one_block => predict_fixed::<1>(&disc, &mut m, &mut p, &mut dm, &mut dp, nth),
+                2 if one_block => predict_fixed::<2>(&disc, &mut m, &mut p, &mut dm, &mut dp, nth),
+                3 if one_block => predict_fixed::<3>(&disc, &mut m, &mut p, &mut dm, &mut dp, nth),
+                _ => predict(
+                    model, &disc, &mut m, &mut p, &mut dm, &mut dp, nth, &mut w, &mut v2,
+                    &mut m_old,
+                ),
+            }
         }
         let r0 = obs_r(s0);
         let candidate = k > 1
@@ -814,6 +820,99 @@ pub(crate) fn add_block(model: &Model, blocks: &[Vec<f64>], out: &mut [f64]) {
         for i in 0..n {
             for j in 0..n {
                 out[(o + i) * d + o + j] += q[i * n + j];
+            }
+        }
+    }
+}
+
+/// [`predict`] for a one-block model of d = D ≤ 3 states, in fixed-size arrays.
+fn predict_fixed<const D: usize>(
+    disc: &Discrete,
+    m: &mut [f64],
+    p: &mut [f64],
+    dm: &mut [f64],
+    dp: &mut [f64],
+    nth: usize,
+) {
+    let load = |v: &[f64]| {
+        let mut x = [[0.0; D]; D];
+        for i in 0..D {
+            for l in 0..D {
+                x[i][l] = v[i * D + l];
+            }
+        }
+        x
+    };
+    let a = load(&disc.a[0]);
+    let mut m_old = [0.0; D];
+    m_old.copy_from_slice(&m[..D]);
+    for i in 0..D {
+        m[i] = (0..D).map(|l| a[i][l] * m_old[l]).sum();
+    }
+    // W = A P (kept: ∂A P Aᵀ = ∂A Wᵀ)
+    let p0 = load(&p[..D * D]);
+    let mut w = [[0.0; D]; D];
+    for i in 0..D {
+        for l in 0..D {
+            w[i][l] = (0..D).map(|k| a[i][k] * p0[k][l]).sum();
+        }
+    }
+    let q = &disc.q[0];
+    for i in 0..D {
+        for l in i..D {
+            let v = 0.5
+                * ((0..D).map(|k| w[i][k] * a[l][k]).sum::<f64>()
+                    + (0..D).map(|k| w[l][k] * a[i][k]).sum::<f64>()
+                    + q[i * D + l]
+                    + q[l * D + i]);
+            p[i * D + l] = v;
+            p[l * D + i] = v;
+        }
+    }
+    for j in 0..nth {
+        let dmj = &mut dm[j * D..(j + 1) * D];
+        let mut x = [0.0; D];
+        for i in 0..D {
+            x[i] = (0..D).map(|l| a[i][l] * dmj[l]).sum();
+        }
+        let dpj = &mut dp[j * D * D..(j + 1) * D * D];
+        let dp0 = load(dpj);
+        let mut v = [[0.0; D]; D];
+        for i in 0..D {
+            for l in 0..D {
+                v[i][l] = (0..D).map(|k| a[i][k] * dp0[k][l]).sum();
+            }
+        }
+        let mut out = [[0.0; D]; D];
+        for i in 0..D {
+            for l in 0..D {
+                out[i][l] = (0..D).map(|k| v[i][k] * a[l][k]).sum();
+            }
+        }
+        if let Some(da) = disc.da.get(j).and_then(|x| x.as_ref()) {
+            let da = load(da);
+            for i in 0..D {
+                x[i] += (0..D).map(|l| da[i][l] * m_old[l]).sum::<f64>();
+                for l in 0..D {
+                    let t: f64 = (0..D).map(|k| da[i][k] * w[l][k]).sum();
+                    out[i][l] += t;
+                    out[l][i] += t;
+                }
+            }
+        }
+        if let Some(dq) = disc.dq.get(j).and_then(|x| x.as_ref()) {
+            for i in 0..D {
+                for l in 0..D {
+                    out[i][l] += dq[i * D + l];
+                }
+            }
+        }
+        dmj.copy_from_slice(&x);
+        for i in 0..D {
+            for l in i..D {
+                let s = 0.5 * (out[i][l] + out[l][i]);
+                dpj[i * D + l] = s;
+                dpj[l * D + i] = s;
             }
         }
     }
