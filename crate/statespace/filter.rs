@@ -232,6 +232,7 @@ pub(crate) fn filter(
                 if let Some(tp) = tape.as_deref_mut() {
                     tape_transition = tp.transitions.len() as u32;
                     if one_block && d <= 3 {
+                        tape_transition = (tp.flat.len() / ((1 + nth) * d2)) as u32;
                         tp.flat.extend_from_slice(&disc.a[0]);
                         for j in 0..nth {
                             match disc.da.get(j).and_then(|x| x.as_ref()) {
@@ -239,8 +240,9 @@ pub(crate) fn filter(
                                 None => tp.flat.extend(std::iter::repeat_n(0.0, d2)),
                             }
                         }
+                    } else {
+                        tp.transitions.push(Transition { a: disc.a.clone(), da: disc.da.clone() });
                     }
-                    tp.transitions.push(Transition { a: disc.a.clone(), da: disc.da.clone() });
                 }
             }
             if let Some(tp) = tape.as_deref_mut() {
@@ -427,14 +429,16 @@ pub(crate) struct Tape {
     d: usize,
     nth: usize,
     transitions: Vec<Transition>,
-    /// Per distinct input: its transition's index (`u32::MAX` for the first input).
+    /// Per distinct input: its transition's index in `transitions`, or in `flat` for one-block
+    /// models with d ≤ 3 (`u32::MAX` for the first input).
     steps: Vec<u32>,
     /// Per observation: its gain record's index.
     observations: Vec<u32>,
     /// Gain records of `d + nth·d + 1 + nth` values each.
     gains: Vec<f64>,
-    /// One-block models with H = e₁ and d ≤ 3: the transitions again as A then every ∂A_j
-    /// (zeros where θ_j leaves A alone), d² values each, for [`replay`]'s unrolled loop.
+    /// One-block models with H = e₁ and d ≤ 3: the transitions (instead of `transitions`) as
+    /// A then every ∂A_j (zeros where θ_j leaves A alone), d² values each, for [`replay`]'s
+    /// unrolled loop.
     flat: Vec<f64>,
 }
 

@@ -1,0 +1,85 @@
+// A long calibration sweep in the page (the single file, file://, headless Chromium): a
+// 1e5-row CSV of a rotary encoder against its reference is loaded, a Matérn stage fitted in
+// the worker (auto picks the state-space engine) with progress shown, the fit's numbers
+// equal the Node API's on the same request, the calibration plots thin for drawing only,
+// and Cancel during a refit leaves the previous fit in place with the page usable.
+// Run: node --test tests/browser/sweep.test.mjs
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { writeFileSync } from 'node:fs';
+import { launch, openPage, singleFileUrl, waitReady, artifacts } from './helpers.mjs';
+import * as cascal from '../../pkg/cascal.node.js';
+
+const N = 100_000;
+// readings of a sweep over one turn with a 3-per-rev and a 40-per-rev error (rad), and the
+// reference angle with 1 µrad of noise; the readings are not equally spaced
+const theta = Array.from({ length: N }, (_, k) => (2 * Math.PI * k) / N);
+const reading = theta.map((t, k) => t + 2e-4 * Math.sin(3 * t + 0.4) + 5e-5 * Math.sin(40 * t) + 2e-6 * Math.sin(12345.678 * k));
+const reference = theta.map((t, k) => t + 1e-6 * Math.cos(9876.54 * k));
+const KERNEL = { type: 'matern52', variance: 1e-8, lengthscale: 0.3 };
+
+test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space engine', async () => {
+  const browser = await launch();
+  try {
+    const { page, errors } = await openPage(browser, { height: 1400 });
+    await page.goto(singleFileUrl('#view=data'));
+    await waitReady(page, 'engine');
+    const path = `${artifacts}encoder-sweep.csv`;
+    writeFileSync(path, ['reading_rad,reference_rad', ...reading.map((v, k) => `${v},${reference[k]}`)].join('\n') + '\n');
+    await page.setInputFiles('#csv-input', path);
+    await page.waitForFunction(() => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith('encoder-sweep.csv')), null, { timeout: 60000 });
+    const card = page.locator('#datasets section', { hasText: 'encoder-sweep.csv' });
+    await card.locator('[data-role=in0]').selectOption('reading_rad');
+    await card.locator('[data-role=t0]').selectOption('reference_rad');
+
+    await page.click('#nav a[data-view=model]');
+    await page.locator('details', { hasText: 'Kernel JSON' }).first().locator('summary').click();
+    await page.locator('[data-k=json]').first().evaluate((el, k) => { el.value = k; }, JSON.stringify(KERNEL));
+    await page.locator('[data-k=apply-json]').first().click();
+    await page.evaluate(() => {
+      const q = (k) => document.querySelector(`[data-k=${k}]`);
+      Object.entries({ nv: '1e-12', nlo: '', nhi: '' }).forEach(([k, v]) => { q(k).value = v; });
+      q('nhi').dispatchEvent(new Event('change'));
+    });
+    await page.waitForFunction(() => window.cascalApp.state.stages[0].noise.variance === 1e-12);
+    const stage = await page.evaluate(() => JSON.parse(JSON.stringify(window.cascalApp.state.stages[0])));
+
+    await page.click('#nav a[data-view=fit]');
+    const started = Date.now();
+    await page.click('#fit-all');
+    // progress while the worker fits
+    await page.locator('#status-cancel').waitFor({ state: 'visible', timeout: 10000 });
+    const fitCard = page.locator('#fit-cards section').first();
+    await fitCard.locator('[data-k=lml]').waitFor({ timeout: 240000 });
+    const seconds = (Date.now() - started) / 1000;
+    assert.equal(await fitCard.locator('[data-k=engine]').getAttribute('data-raw'), 'statespace');
+    const lml = Number(await fitCard.locator('[data-k=lml]').getAttribute('data-raw'));
+
+    // the same fit through the Node API
+    const model = cascal.fitCascade({ stages: [{ input: reading, target: reference, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize }] }).stage(0);
+    assert.equal(model.report().engine.name, 'statespace');
+    assert.equal(lml, model.logMarginalLikelihood());
+
+    // the calibration view draws the sweep thinned, and says so
+    await page.click('#nav a[data-view=calibration]');
+    await page.locator('#plot-residual [data-k=decimated]').waitFor({ timeout: 60000 });
+    const note = await page.locator('#plot-residual [data-k=decimated]').textContent();
+    assert.match(note, new RegExp(`of ${N} points`), note);
+    const shown = Number(await page.locator('#plot-residual').getAttribute('data-shown'));
+    assert.ok(shown > 0 && shown < 20000, `${shown} points drawn`);
+    await page.screenshot({ path: `${artifacts}sweep-calibration.png`, fullPage: true });
+
+    // Cancel a refit: the previous fit stays, the page keeps working
+    await page.click('#nav a[data-view=fit]');
+    await page.click('#fit-all');
+    await page.locator('#status-cancel').waitFor({ state: 'visible', timeout: 10000 });
+    await page.click('#status-cancel');
+    await page.waitForFunction(() => /cancelled/.test(document.querySelector('#status-text')?.textContent ?? ''), null, { timeout: 30000 });
+    const kept = await page.evaluate(() => window.cascalApp.state.fits[window.cascalApp.state.stages[0].id]?.report?.logMarginalLikelihood);
+    assert.equal(kept, lml, 'the previous fit is kept');
+    assert.deepEqual(errors, []);
+    console.log(JSON.stringify({ rows: N, pageFitSeconds: +seconds.toFixed(1), drawn: shown }));
+  } finally {
+    await browser.close();
+  }
+});
