@@ -11,11 +11,14 @@ import { launch, openPage, singleFileUrl, waitReady, artifacts } from './helpers
 import * as cascal from '../../pkg/cascal.node.js';
 
 const N = 100_000;
-// readings of a sweep over one turn with a 3-per-rev and a 40-per-rev error (rad), and the
-// reference angle with 1 µrad of noise; the readings are not equally spaced
+// readings of a sweep over one turn with a 3-per-rev and a 40-per-rev error (rad) and 2 µrad
+// of uniform reading noise, the reference angle with 1 µrad; the readings are not equally
+// spaced
+let seed = 12345;
+const uniform = () => { seed = (Math.imul(seed, 1103515245) + 12345) >>> 0; return seed / 2 ** 32 - 0.5; };
 const theta = Array.from({ length: N }, (_, k) => (2 * Math.PI * k) / N);
-const reading = theta.map((t, k) => t + 2e-4 * Math.sin(3 * t + 0.4) + 5e-5 * Math.sin(40 * t) + 2e-6 * Math.sin(12345.678 * k));
-const reference = theta.map((t, k) => t + 1e-6 * Math.cos(9876.54 * k));
+const reading = theta.map((t) => t + 2e-4 * Math.sin(3 * t + 0.4) + 5e-5 * Math.sin(40 * t) + 4e-6 * uniform());
+const reference = theta.map((t) => t + 2e-6 * uniform());
 const KERNEL = { type: 'matern52', variance: 1e-8, lengthscale: 0.3 };
 
 test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space engine', async () => {
