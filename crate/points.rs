@@ -68,6 +68,18 @@ impl Points {
     pub fn dims(&self) -> usize {
         self.dims
     }
+    /// Query points `xq` for a model trained on `self`: an error unless they have as many
+    /// columns.
+    pub fn check_query(&self, xq: &Points) -> crate::error::Result<()> {
+        if xq.dims() != self.dims {
+            return Err(crate::error::Error::shape(
+                "xq",
+                format!("{} columns like the training inputs", self.dims),
+                format!("{} columns", xq.dims()),
+            ));
+        }
+        Ok(())
+    }
     /// Point `i` (its D coordinates).
     #[inline]
     pub fn row(&self, i: usize) -> &[f64] {

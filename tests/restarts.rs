@@ -5,7 +5,7 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
-use cascal::gp::{informed_starts, FitOptions, GpModel, Mean, Noise};
+use cascal::gp::{informed_starts, DataScales, FitOptions, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::optimize::{
     draw_starts, maximize, maximize_from, OptimizeOptions, StartDistribution, StartPrior,
@@ -225,7 +225,7 @@ fn informed_starts_reach_the_best_optimum_more_often_than_log_uniform_ones() {
     let f = |t: &[f64]| m.log_marginal_likelihood_at(t);
     let theta0 = m.theta();
     let bounds = m.bounds();
-    let informed = informed_starts(m.kernel(), true, &xp, &y, &bounds);
+    let informed = informed_starts(m.kernel(), true, &DataScales::of(&xp, &y), &bounds);
     let seeds = 20;
     let run = |dist: &StartDistribution| -> Vec<f64> {
         (0..seeds)

@@ -79,13 +79,8 @@ impl DenseGp {
                 on_evaluation();
                 Ok((post.lml, grad))
             };
-            let starts = super::informed_starts(
-                kernel.as_ref(),
-                noise.n_theta() == 1,
-                &x,
-                &residual,
-                &bounds,
-            );
+            let starts =
+                super::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
             let report = maximize_from(&objective, &theta0, &bounds, &starts, opts)?;
             let (k, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = k;
@@ -171,20 +166,9 @@ impl DenseGp {
         Ok((post.lml, grad))
     }
 
-    fn check_query(&self, xq: &Points) -> Result<()> {
-        if xq.dims() != self.x.dims() {
-            return Err(Error::shape(
-                "xq",
-                format!("{} columns like the training inputs", self.x.dims()),
-                format!("{} columns", xq.dims()),
-            ));
-        }
-        Ok(())
-    }
-
     /// Predictive mean and variance (and covariance when `with_cov`) at `xq`, eq. (2.26).
     pub fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
-        self.check_query(xq)?;
+        self.x.check_query(xq)?;
         let m = xq.len();
         check_dense("the cross-covariance K(X, xq)", self.x.len(), m, 1)?;
         if with_cov {
@@ -234,7 +218,7 @@ impl DenseGp {
         rel_tol: f64,
         max_rank: usize,
     ) -> Result<Option<faer::Mat<f64>>> {
-        self.check_query(xq)?;
+        self.x.check_query(xq)?;
         let (n, m) = (self.x.len(), xq.len());
         check_dense("the whitened cross-covariance L⁻¹ K(X, xq)", n, m, 2)?;
         let mut v = kernel_matrix(self.kernel.as_ref(), &self.x, xq);
@@ -271,7 +255,7 @@ impl DenseGp {
     /// triangular solve that the variance needs. Used where only the mean matters (the
     /// Monte Carlo cost J over 2000 points, eq. 2.27).
     pub fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
-        self.check_query(xq)?;
+        self.x.check_query(xq)?;
         let n = self.x.len();
         Ok((0..xq.len())
             .map(|j| {

@@ -138,11 +138,9 @@ fn product_of(leaf: &str) -> Option<&str> {
 pub fn informed_starts(
     kernel: &dyn Kernel,
     learned_noise: bool,
-    x: &Points,
-    residual: &[f64],
+    scales: &DataScales,
     bounds: &[(f64, f64)],
 ) -> StartDistribution {
-    let scales = DataScales::of(x, residual);
     let spec = kernel.to_spec();
     let all = kernel.hyperparameter_list();
     let between = |lo: &[f64], hi: &[f64], dims: &[usize]| -> StartPrior {
@@ -164,13 +162,13 @@ pub fn informed_starts(
         let ty = leaf.and_then(|l| l.get("type")).and_then(Value::as_str).unwrap_or("");
         let active: Vec<usize> = match leaf.and_then(|l| l.get("dims")).and_then(Value::as_array) {
             Some(d) => d.iter().filter_map(|v| v.as_u64().map(|v| v as usize)).collect(),
-            None => (0..x.dims()).collect(),
+            None => (0..scales.span.len()).collect(),
         };
         let dims: Vec<usize> = match index {
             Some(k) => active.get(k).copied().into_iter().collect(),
             None => active,
         };
-        let dims: Vec<usize> = dims.into_iter().filter(|&d| d < x.dims()).collect();
+        let dims: Vec<usize> = dims.into_iter().filter(|&d| d < scales.span.len()).collect();
         let prior = match (h.name.as_str(), ty) {
             _ if dims.is_empty() && h.name != "variance" && h.name != "value" => fallback,
             ("lengthscale", "periodic") => StartPrior { centre: 0.0, spread: 3f64.ln() },

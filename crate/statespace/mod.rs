@@ -279,7 +279,7 @@ impl StateSpaceGp {
                 Ok((lml, g))
             };
             let starts =
-                crate::gp::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &x, &r, &bounds);
+                crate::gp::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
             let report = maximize_from(&objective, &theta0, &bounds, &starts, opts)?;
             let used = kernel.set_theta(&report.theta);
             noise.set_theta(&report.theta[used..]);
@@ -406,22 +406,11 @@ impl StateSpaceGp {
         Ok((lml, g))
     }
 
-    fn check_query(&self, xq: &Points) -> Result<()> {
-        if xq.dims() != self.x.dims() {
-            return Err(Error::shape(
-                "xq",
-                format!("{} columns like the training inputs", self.x.dims()),
-                format!("{} columns", xq.dims()),
-            ));
-        }
-        Ok(())
-    }
-
     /// Predictive mean and latent variance (white terms included, as the dense engine does)
     /// at `xq`: one smoother step per query point from its neighbouring inputs. With a
     /// low-rank likelihood term the variance gains Σ_a μ_a² (see `woodbury.rs`).
     pub fn predict(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
-        self.check_query(xq)?;
+        self.x.check_query(xq)?;
         let (mut mean, mut var) = self.latent_at(&self.store, &self.smoothed, xq, true)?;
         for (i, m) in mean.iter_mut().enumerate() {
             *m += self.mean.eval(xq.row(i));
@@ -511,7 +500,7 @@ impl StateSpaceGp {
     /// Row-major M × M predictive covariance K_qq − K_qX C⁻¹ K_Xq, with C⁻¹ applied by the
     /// filter (C = L Lᵀ: the innovations of a column u are L⁻¹u). O(N M d²) + O(N M²).
     pub fn predictive_covariance(&self, xq: &Points) -> Result<Vec<f64>> {
-        self.check_query(xq)?;
+        self.x.check_query(xq)?;
         let (n, m) = (self.x.len(), xq.len());
         check_dense("the whitened cross-covariance L⁻¹ K(X, xq)", n, m, 1)?;
         check_dense("the predictive covariance", m, m, 1)?;

@@ -356,7 +356,8 @@ impl FourierGp {
                 }
                 Ok(out)
             };
-            let starts = crate::gp::informed_starts(kernel.as_ref(), !noise.fixed, &x, &r, &bounds);
+            let starts =
+                crate::gp::informed_starts(kernel.as_ref(), !noise.fixed, &scales, &bounds);
             let report = maximize_from(&objective, &theta0, &bounds, &starts, opts)?;
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
@@ -497,21 +498,10 @@ impl FourierGp {
         Ok((ev.lml, ev.grad))
     }
 
-    fn check_query(&self, xq: &Points) -> Result<()> {
-        if xq.dims() != self.x.dims() {
-            return Err(Error::shape(
-                "xq",
-                format!("{} columns like the training inputs", self.x.dims()),
-                format!("{} columns", xq.dims()),
-            ));
-        }
-        Ok(())
-    }
-
     /// Predictive mean and latent variance at `xq`: O(Q · box) by the lattice's trigonometric
     /// polynomials when the basis has one, else O(Q M²) through the features.
     pub fn predict(&self, xq: &Points) -> Result<(Vec<f64>, Vec<f64>)> {
-        self.check_query(xq)?;
+        self.x.check_query(xq)?;
         let q = xq.len();
         let prior_mean = (0..q).map(|i| self.mean.eval(xq.row(i)));
         if let (Some((mean_form, var_form)), Some(lattice)) = (&self.forms, self.basis.lattice()) {
@@ -542,7 +532,7 @@ impl FourierGp {
     /// Row-major Q × Q predictive covariance Φ_q W Φ_qᵀ at `xq` (W the posterior weight
     /// covariance).
     pub fn predictive_covariance(&self, xq: &Points) -> Result<Vec<f64>> {
-        self.check_query(xq)?;
+        self.x.check_query(xq)?;
         let (q, m) = (xq.len(), self.basis.n_columns());
         check_dense("the query features", q, m, 2)?;
         check_dense("the predictive covariance", q, q, 1)?;
@@ -560,7 +550,7 @@ impl FourierGp {
     /// A factor F_q (Q × M) of the predictive covariance at `xq`: cov = F_q F_qᵀ. A later
     /// cascade stage passes it as its `low_rank` term (eq. 2.34 without forming Q × Q).
     pub fn predictive_factor(&self, xq: &Points) -> Result<Mat<f64>> {
-        self.check_query(xq)?;
+        self.x.check_query(xq)?;
         let m = self.basis.n_columns();
         check_dense("the predictive covariance factor", xq.len(), m, 2)?;
         // weight_cov = E (A⁻¹)_ΦΦ E is PSD: its Cholesky factor (with jitter for the directions
