@@ -299,7 +299,8 @@ pub struct CostModel {
 
 /// The reference machine's constants (see [`CostModel`]): dense 5.8e-11–3.6e-10 s/N³ measured
 /// at N = 1600…200, Fourier 5e-11 s/K³ at K = 277 and 2e-5 s per evaluation at K ≤ 53, setup
-/// 1.5e-8–2e-8 s per N·K.
+/// 1.5e-8–2e-8 s per N·K, state space 7e-9–1.1e-8 s per step per d²(d + n_θ) at N = 100…3200
+/// on non-uniform inputs.
 pub const COST_MODEL: CostModel = CostModel {
     dense_per_n3: 6e-11,
     dense_per_n2: 3e-8,
@@ -307,7 +308,7 @@ pub const COST_MODEL: CostModel = CostModel {
     fourier_setup_per_nk: 1.5e-8,
     fourier_per_k3: 5e-11,
     fourier_per_evaluation: 1e-5,
-    statespace_per_step: 2e-8,
+    statespace_per_step: 1e-8,
 };
 
 impl CostModel {
