@@ -11,7 +11,8 @@
 //!   fixed residual r', which with its log-determinant term is ∂(−½ r'ᵀB⁻¹r' − ½ log|B|);
 //! - −½ ∂log|M| = −½ tr(M⁻¹ ∂M) with ∂M = −Uᵀ ∂B U, U = B⁻¹F: = ½ Σ_a v_aᵀ ∂B v_a for the
 //!   columns v_a of U L_M⁻ᵀ. B v_a is the a-th column of F̃ = F L_M⁻ᵀ, known without a solve,
-//!   so each term is the data-fit part of the filter's gradient for the residual F̃ e_a.
+//!   so each term is the data-fit gradient of the mean recursions for the residual F̃ e_a
+//!   (`filter::replay`).
 //!
 //! One evaluation is one filter pass (which records its gains on a [`Tape`]) and 2R + 2 runs
 //! of the mean recursions alone, O(N R d²): exact, with no N × N matrix. The
