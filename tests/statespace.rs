@@ -130,6 +130,32 @@ fn sums_products_periodic_and_noise_agree_with_dense() {
     agree(json!({"type": "matern52", "lengthscale": 1.0}), nz, Mean::Zero, 300, 20.0, 1e-9);
 }
 
+/// At a θ away from the fitted one (so every coordinate has a sizeable gradient): the LML
+/// equals the dense engine's to 1e-9, and its gradient central differences to 1e-5 and the
+/// dense engine's to 1e-7.
+fn gradient_agrees(ss: &StateSpaceGp, de: &DenseGp, what: &str) {
+    let mut theta = ss.kernel().theta_vec();
+    ss.noise().theta(&mut theta);
+    let theta: Vec<f64> =
+        theta.iter().enumerate().map(|(i, t)| t + 0.1 * (i as f64 - 1.0)).collect();
+    let (l, g) = ss.log_marginal_likelihood_at(&theta).unwrap();
+    let (ld, gd) = de.log_marginal_likelihood_at(&theta).unwrap();
+    assert_close(l, ld, 1e-9, 0.0, &format!("LML at θ {what}"));
+    let gscale = g.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    for j in 0..theta.len() {
+        let h = 1e-5;
+        let mut tp = theta.clone();
+        tp[j] += h;
+        let mut tm = theta.clone();
+        tm[j] -= h;
+        let fd = (ss.log_marginal_likelihood_at(&tp).unwrap().0
+            - ss.log_marginal_likelihood_at(&tm).unwrap().0)
+            / (2.0 * h);
+        assert_close(g[j], fd, 1e-5, 1e-6 * gscale, &format!("∂/∂θ[{j}] vs FD {what}"));
+        assert_close(g[j], gd[j], 1e-7, 1e-9 * gscale, &format!("∂/∂θ[{j}] vs dense {what}"));
+    }
+}
+
 #[test]
 fn gradient_matches_central_differences_and_dense() {
     let specs = [
@@ -156,27 +182,7 @@ fn gradient_matches_central_differences_and_dense() {
         let de =
             DenseGp::fit(x, y, kernel(spec.clone()), Mean::Zero, noise(1e-3), &fixed_options())
                 .unwrap();
-        let mut theta = ss.kernel().theta_vec();
-        ss.noise().theta(&mut theta);
-        // a point away from the fitted one, so every coordinate has a sizeable gradient
-        let theta: Vec<f64> =
-            theta.iter().enumerate().map(|(i, t)| t + 0.1 * (i as f64 - 1.0)).collect();
-        let (l, g) = ss.log_marginal_likelihood_at(&theta).unwrap();
-        let (ld, gd) = de.log_marginal_likelihood_at(&theta).unwrap();
-        assert_close(l, ld, 1e-9, 0.0, "LML at θ");
-        let gscale = g.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-        for j in 0..theta.len() {
-            let h = 1e-5;
-            let mut tp = theta.clone();
-            tp[j] += h;
-            let mut tm = theta.clone();
-            tm[j] -= h;
-            let fd = (ss.log_marginal_likelihood_at(&tp).unwrap().0
-                - ss.log_marginal_likelihood_at(&tm).unwrap().0)
-                / (2.0 * h);
-            assert_close(g[j], fd, 1e-5, 1e-6 * gscale, &format!("∂/∂θ[{j}] vs FD {spec}"));
-            assert_close(g[j], gd[j], 1e-7, 1e-9 * gscale, &format!("∂/∂θ[{j}] vs dense {spec}"));
-        }
+        gradient_agrees(&ss, &de, &spec.to_string());
     }
 }
 
@@ -228,26 +234,7 @@ fn low_rank_likelihood_term_agrees_with_dense_in_value_gradient_and_posterior() 
     .unwrap();
     let de =
         DenseGp::fit(x.clone(), y, kernel(spec.clone()), Mean::Zero, nz, &fixed_options()).unwrap();
-    let mut theta = ss.kernel().theta_vec();
-    ss.noise().theta(&mut theta);
-    let theta: Vec<f64> =
-        theta.iter().enumerate().map(|(i, t)| t + 0.1 * (i as f64 - 1.0)).collect();
-    let (l, g) = ss.log_marginal_likelihood_at(&theta).unwrap();
-    let (ld, gd) = de.log_marginal_likelihood_at(&theta).unwrap();
-    assert_close(l, ld, 1e-9, 0.0, "low-rank LML at θ");
-    let gscale = g.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    for j in 0..theta.len() {
-        let h = 1e-5;
-        let mut tp = theta.clone();
-        tp[j] += h;
-        let mut tm = theta.clone();
-        tm[j] -= h;
-        let fd = (ss.log_marginal_likelihood_at(&tp).unwrap().0
-            - ss.log_marginal_likelihood_at(&tm).unwrap().0)
-            / (2.0 * h);
-        assert_close(g[j], fd, 1e-5, 1e-6 * gscale, &format!("low-rank ∂/∂θ[{j}] vs FD"));
-        assert_close(g[j], gd[j], 1e-7, 1e-9 * gscale, &format!("low-rank ∂/∂θ[{j}] vs dense"));
-    }
+    gradient_agrees(&ss, &de, "low-rank");
     // the joint predictive covariance (samples draw from it)
     let q = Points::from_column(vec![-1.0, 0.5, 3.3, 7.25, 12.0, 19.9, 22.0], "q").unwrap();
     let c1 = ss.predictive_covariance(&q).unwrap();
