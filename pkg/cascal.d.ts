@@ -68,7 +68,9 @@ export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: Ker
 /** Part of a fit's optimisation (`fitGpStarts`): the planned starts to run now, and the reports of starts 0, 1, … made so far. */
 export interface StartBatch { run: number[]; done?: OptimizerStart[] }
 /** planned: starts the fit plans (0: nothing to optimise); used: set when `done` decides the optimisation (then `model` is the finished fit, the same as `fitGp`); reports: the starts run, in the order of `run`. */
-export interface StartBatchResult { planned: number; used: number | null; agree: number | null; reports: OptimizerStart[]; model?: GpModel }
+export interface StartBatchResult { optimization: number; planned: number; used: number | null; agree: number | null; reports: OptimizerStart[]; model?: GpModel }
+/** `fitCascadeStarts`: what the cascade's first undecided optimisation (`optimization`, stage by stage) did with its batch, or the finished `cascade`. */
+export interface CascadeBatchResult { optimization: number; planned: number; used: number | null; agree: number | null; reports: OptimizerStart[]; cascade?: Cascade }
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
 export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
 /** Returned 2-D point sets: row-major `data` with `dims` columns (a valid Points input). */
@@ -150,7 +152,7 @@ export interface CascadeStage { input: Points; target?: number[] | Float64Array;
 export type Propagation = "full" | "literal" | "diagonal" | "none";
 /** One likelihood evaluation while fitting (onProgress). */
 export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: string; estimatedSeconds: number }
-export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; onProgress?: (event: ProgressEvent) => void }
+export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; threads?: number; onProgress?: (event: ProgressEvent) => void }
 /** The parts of a cascade's band: the final stage's latent variance, its noise variance σ² and the variance carried from the stages above. */
 export interface BandParts { latent: Float64Array; noise: number; upstream: Float64Array }
 /** variance = parts.latent + parts.noise + parts.upstream: the honest band for the true value (99 %: mean ± 2.576 √variance). */
@@ -525,6 +527,19 @@ export function exportCorrection(source: GpModel | Cascade, options?: ExportCorr
 export function fitCascade(request: CascadeRequest): Cascade;
 
 /**
+ * Run part of a cascade fit's optimisations (its stages' optimiser starts), as `fitGpStarts`
+ * does for one GP: `batches[i]` (`{run, done?}`) limits the fit's i-th optimisation (stage
+ * by stage; an empty batch past the list) → `{optimization, planned, used, agree, reports,
+ * cascade?}`. An optimisation whose `done` reports decide it finishes from them and the fit
+ * goes on; the first that is not decided runs only its batch's `run` (`reports`, in that
+ * order) and the fit stops there (`optimization` names it). When every optimisation is
+ * decided, `cascade` is the finished fit — identical to `fitCascade(request)`. The Node entry's
+ * `fitCascade` runs each stage's starts on worker threads this way, and so does the page.
+ * `onProgress` is called after every likelihood evaluation of this call.
+ */
+export function fitCascadeStarts(request: CascadeRequest, batches: StartBatch[]): CascadeBatchResult;
+
+/**
  * Fit one CPA axis, `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?,
  * form?, propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}` →
  * `Cascade`: the `cpaPreset` stages with these readings through `fitCascade` (stage 0: PTB
@@ -777,6 +792,7 @@ export interface InitOutput {
     readonly estimateCascade: (a: any) => [number, number, number];
     readonly exportCorrection: (a: any, b: number) => [number, number, number];
     readonly fitCascade: (a: any) => [number, number, number];
+    readonly fitCascadeStarts: (a: any, b: any) => [number, number, number];
     readonly fitCpa: (a: any) => [number, number, number];
     readonly fitCpaLookup: (a: any) => [number, number, number];
     readonly fitGp: (a: any) => [number, number, number];

@@ -799,6 +799,28 @@ export function fitCascade(request) {
 }
 
 /**
+ * Run part of a cascade fit's optimisations (its stages' optimiser starts), as `fitGpStarts`
+ * does for one GP: `batches[i]` (`{run, done?}`) limits the fit's i-th optimisation (stage
+ * by stage; an empty batch past the list) → `{optimization, planned, used, agree, reports,
+ * cascade?}`. An optimisation whose `done` reports decide it finishes from them and the fit
+ * goes on; the first that is not decided runs only its batch's `run` (`reports`, in that
+ * order) and the fit stops there (`optimization` names it). When every optimisation is
+ * decided, `cascade` is the finished fit — identical to `fitCascade(request)`. The Node entry's
+ * `fitCascade` runs each stage's starts on worker threads this way, and so does the page.
+ * `onProgress` is called after every likelihood evaluation of this call.
+ * @param {CascadeRequest} request
+ * @param {StartBatch[]} batches
+ * @returns {CascadeBatchResult}
+ */
+export function fitCascadeStarts(request, batches) {
+    const ret = wasm.fitCascadeStarts(request, batches);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
  * Fit one CPA axis, `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?,
  * form?, propagation?, optimize?, cvFolds?, referenceNoiseVariance?, onProgress?}` →
  * `Cascade`: the `cpaPreset` stages with these readings through `fitCascade` (stage 0: PTB
@@ -1371,6 +1393,10 @@ function __wbg_get_imports() {
             const ret = arg0.call(arg1, arg2, arg3);
             return ret;
         }, arguments); },
+        __wbg_cascade_new: function(arg0) {
+            const ret = Cascade.__wrap(arg0);
+            return ret;
+        },
         __wbg_deleteProperty_3ad7a085da623822: function() { return handleError(function (arg0, arg1) {
             const ret = Reflect.deleteProperty(arg0, arg1);
             return ret;

@@ -1,5 +1,6 @@
 // Node entry of the cascal package: instantiates the bundled wasm synchronously on import.
-// Its fitGp runs the optimiser's starts on worker threads (`threads`, cascal.threads.js).
+// Its fitGp and fitCascade run the optimiser's starts on worker threads (`threads`,
+// cascal.threads.js).
 import { readFileSync } from 'node:fs';
 import { initSync } from './cascal.js';
 import { setModule } from './cascal.threads.js';
@@ -10,4 +11,4 @@ setModule(module);
 
 export * from './cascal.js';
 export { default } from './cascal.js';
-export { fitGp } from './cascal.threads.js';
+export { fitGp, fitCascade } from './cascal.threads.js';

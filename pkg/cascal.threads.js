@@ -1,9 +1,12 @@
-// Node entry's `fitGp`: the optimiser's starts (initial point, then the seeded restarts) are
-// independent, so with `threads` > 1 they run on worker threads, each with its own instance
-// of the wasm module, and the reports are merged in plan order by the core (`fitGpStarts`):
-// the model equals the single-threaded fit's, whatever the thread count. `fitGp` stays
-// synchronous: the calling thread runs starts itself and blocks on the workers' replies
-// (Atomics.wait on a shared counter, replies read with receiveMessageOnPort).
+// Node entry's `fitGp` and `fitCascade`: the optimiser's starts (initial point, then the
+// seeded restarts) are independent, so with `threads` > 1 they run on worker threads, each
+// with its own instance of the wasm module, and the reports are merged in plan order by the
+// core (`fitGpStarts`, `fitCascadeStarts`; a cascade stage by stage, see cascal.starts.js):
+// the fit equals the single-threaded fit, whatever the thread count. Both stay synchronous:
+// the calling thread runs starts itself and blocks on the workers' replies (Atomics.wait on
+// a shared counter, replies read with receiveMessageOnPort). A cascade's `onProgress` is
+// called on the calling thread for every evaluation of every thread, `evaluation` counting
+// the stage's evaluations on all of them.
 //
 // Batching: a fixed `restarts` count is one batch of restarts + 1 starts, handed out one at a
 // time to whichever thread is free. `restarts: "auto"` (stop once `agree` starts reached the
@@ -12,7 +15,8 @@
 // of the last batch are extra work and are not reported.
 import { Worker, MessageChannel, receiveMessageOnPort } from 'node:worker_threads';
 import { availableParallelism } from 'node:os';
-import { fitGp as fitGpSerial, fitGpStarts } from './cascal.js';
+import { fitGp as fitGpSerial, fitGpStarts, fitCascade as fitCascadeSerial, fitCascadeStarts } from './cascal.js';
+import { parallelPlan, finished } from './cascal.starts.js';
 
 /** Threads when `threads` is not given: the cores, at most this many. */
 export const DEFAULT_MAX_THREADS = 4;
@@ -37,10 +41,10 @@ function rows(x) {
   return 0;
 }
 
-function threadsFor(request) {
+function threadsFor(request, n) {
   const t = request.threads;
   if (t !== undefined) return Number.isInteger(t) && t >= 1 ? Math.min(t, 256) : 1;
-  if (rows(request.x) < PARALLEL_MIN_ROWS) return 1;
+  if (n < PARALLEL_MIN_ROWS) return 1;
   return Math.max(1, Math.min(availableParallelism(), DEFAULT_MAX_THREADS));
 }
 
@@ -58,24 +62,36 @@ function worker(i) {
   return pool[i];
 }
 
-/** Reports as JSON-safe objects (−∞ becomes null, which the core reads back as −∞). */
-const plainReports = (r) => JSON.parse(JSON.stringify(r));
-
 function rethrow(e) {
   const err = new Error(e.message);
   for (const k of Object.keys(e)) if (k !== 'message') err[k] = e[k];
   throw err;
 }
 
+/** The batched fit of `kind` on this thread: fitGpStarts takes the one optimisation's batch. */
+const batched = {
+  gp: (request, batches) => fitGpStarts(request, batches[0] ?? { run: [] }),
+  cascade: (request, batches) => fitCascadeStarts(request, batches),
+};
+
+/** Frees the fit a batched call finished (a start's call only needs its reports). */
+function freeFit(r) {
+  r.model?.free();
+  r.cascade?.free();
+}
+
 /**
- * Run the starts `queue` (plan indices) on this thread and `helpers` workers, handing each
- * free thread the next index; returns [index, report] pairs.
+ * Run the batched calls `items` (batch lists) on this thread and `helpers` workers, handing
+ * each free thread the next one; returns their reports arrays in the order of `items`.
+ * Progress events the workers send go to `onProgress` as they are read.
  */
-function runStarts(request, done, queue, helpers) {
-  const got = [];
+function runItems(kind, request, items, helpers, onProgress) {
+  const got = new Array(items.length);
   const busy = new Map();
   let failure = null;
   const idle = [];
+  const queue = items.map((batches, k) => [k, batches]);
+  const { onProgress: _, ...portable } = request;
   for (let i = 0; i < helpers; i++) {
     // No worker (a runtime without worker_threads support for it): the rest run here.
     try {
@@ -86,29 +102,34 @@ function runStarts(request, done, queue, helpers) {
   }
   const poll = () => {
     let any = false;
-    for (const [w, index] of busy) {
-      const m = receiveMessageOnPort(w.port);
-      if (!m) continue;
-      any = true;
-      busy.delete(w);
-      idle.push(w);
-      if (m.message.error) failure ??= m.message.error;
-      else for (const r of JSON.parse(m.message.reports)) got.push([index, r]);
+    for (const [w, k] of busy) {
+      for (let m = receiveMessageOnPort(w.port); m; m = receiveMessageOnPort(w.port)) {
+        any = true;
+        if (m.message.progress) {
+          onProgress?.(m.message.progress);
+          continue;
+        }
+        busy.delete(w);
+        idle.push(w);
+        if (m.message.error) failure ??= m.message.error;
+        else got[k] = JSON.parse(m.message.reports);
+        break;
+      }
     }
     return any;
   };
   while (queue.length || busy.size) {
     while (idle.length && queue.length && !failure) {
       const w = idle.pop();
-      const index = queue.shift();
-      busy.set(w, index);
-      w.port.postMessage({ request, run: [index], done });
+      const [k, batches] = queue.shift();
+      busy.set(w, k);
+      w.port.postMessage({ kind, request: portable, batches, progress: !!onProgress });
     }
     if (queue.length && !failure) {
-      const index = queue.shift();
-      const r = fitGpStarts(request, { run: [index], done });
-      r.model?.free();
-      for (const rep of plainReports(r.reports)) got.push([index, rep]);
+      const [k, batches] = queue.shift();
+      const r = batched[kind](onProgress ? { ...portable, onProgress } : portable, batches);
+      freeFit(r);
+      got[k] = JSON.parse(JSON.stringify(r.reports));
       poll();
       continue;
     }
@@ -117,11 +138,11 @@ function runStarts(request, done, queue, helpers) {
     if (!poll() && busy.size && Atomics.wait(signal, 0, before, 10_000) === 'timed-out') {
       // a worker that died (threadId −1 once it has exited) never replies
       poll();
-      for (const [w, index] of busy) {
+      for (const [w, k] of busy) {
         if (w.worker.threadId === -1) {
           busy.delete(w);
           pool.splice(pool.indexOf(w), 1);
-          failure ??= { message: `cascal: the worker running start ${index} exited` };
+          failure ??= { message: `cascal: the worker running batch ${k} exited` };
         }
       }
     }
@@ -130,27 +151,55 @@ function runStarts(request, done, queue, helpers) {
   return got;
 }
 
+/** Drives parallelPlan with the batched fit of `kind`; returns the finished result. */
+function onThreads(kind, request, threads) {
+  // every thread's evaluations of a stage count towards its `evaluation`; a stage already
+  // decided, which each later call finishes again from its reports, is not reported again
+  const counts = [];
+  let current = 0;
+  const user = request.onProgress;
+  const onProgress = typeof user === 'function'
+    ? (ev) => {
+      if (ev.stage < current) return;
+      current = ev.stage;
+      counts[ev.stage] = (counts[ev.stage] ?? 0) + 1;
+      user({ ...ev, evaluation: counts[ev.stage] });
+    }
+    : undefined;
+  const local = onProgress ? { ...request, onProgress } : request;
+  const plan = parallelPlan(threads);
+  let step = plan.next();
+  while (!step.done) {
+    const item = step.value;
+    if (item.merge) {
+      const r = batched[kind](local, item.merge);
+      if (!finished(r)) freeFit(r);
+      step = plan.next(r);
+    } else {
+      step = plan.next(runItems(kind, request, item.run, Math.min(threads, item.run.length) - 1, onProgress));
+    }
+  }
+  return step.value;
+}
+
 /** `fitGp(request)`; with `request.threads` > 1 (or by default for large fits) the
  * optimiser's starts run on worker threads. Same model as on one thread. */
 export function fitGp(request) {
   if (request === null || typeof request !== 'object' || request.optimize === false || !wasmModule) {
     return fitGpSerial(request);
   }
-  const threads = threadsFor(request);
+  const threads = threadsFor(request, rows(request.x));
   if (threads <= 1) return fitGpSerial(request);
-  // Functions (none today) cannot cross to a worker; the request is otherwise cloned as is.
-  const plan = fitGpStarts(request, { run: [] });
-  if (plan.model) return plan.model; // nothing to optimise
-  let done = [];
-  for (;;) {
-    const size = plan.agree === null ? plan.planned : threads;
-    const queue = [];
-    for (let i = done.length; i < Math.min(done.length + size, plan.planned); i++) queue.push(i);
-    const got = runStarts(request, done, queue, Math.min(threads, queue.length) - 1);
-    got.sort((a, b) => a[0] - b[0]);
-    done = done.concat(got.map(([, r]) => r));
-    const merged = fitGpStarts(request, { run: [], done });
-    if (merged.model) return merged.model;
-    if (done.length >= plan.planned) throw new Error('cascal: the batched optimisation did not settle');
+  return onThreads('gp', request, threads).model;
+}
+
+/** `fitCascade(request)`; with `request.threads` > 1 (or by default when a stage is large)
+ * each stage's optimiser starts run on worker threads. Same cascade as on one thread. */
+export function fitCascade(request) {
+  if (request === null || typeof request !== 'object' || request.optimize === false || !wasmModule || !Array.isArray(request.stages)) {
+    return fitCascadeSerial(request);
   }
+  const threads = threadsFor(request, Math.max(0, ...request.stages.map((s) => rows(s?.input))));
+  if (threads <= 1) return fitCascadeSerial(request);
+  return onThreads('cascade', request, threads).cascade;
 }

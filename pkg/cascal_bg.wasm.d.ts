@@ -27,6 +27,7 @@ export const errorBudget: (a: any) => [number, number, number];
 export const estimateCascade: (a: any) => [number, number, number];
 export const exportCorrection: (a: any, b: number) => [number, number, number];
 export const fitCascade: (a: any) => [number, number, number];
+export const fitCascadeStarts: (a: any, b: any) => [number, number, number];
 export const fitCpa: (a: any) => [number, number, number];
 export const fitCpaLookup: (a: any) => [number, number, number];
 export const fitGp: (a: any) => [number, number, number];

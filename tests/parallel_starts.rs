@@ -1,5 +1,5 @@
 //! The optimiser's starts run in batches on several threads (`plan_starts`, `run_planned`,
-//! `starts_used`, `finish`, `with_start_batch`): whatever the thread count and whichever
+//! `starts_used`, `finish`, `with_start_batches`): whatever the thread count and whichever
 //! thread runs which start, the merged result is the serial optimisation's, report for report.
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
@@ -7,7 +7,7 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::optimize::{
-    finish, maximize, plan_starts, run_planned, starts_used, with_start_batch, OptimizeOptions,
+    finish, maximize, plan_starts, run_planned, starts_used, with_start_batches, OptimizeOptions,
     OptimizeReport, StartBatch, StartDistribution, StartReport, BATCH_PENDING,
 };
 use cascal::Points;
@@ -137,10 +137,10 @@ fn a_gp_fit_run_in_batches_equals_the_serial_fit() {
             let mut done: Vec<StartReport> = Vec::new();
             let model = loop {
                 // the merge: finished once the reports so far decide the optimisation
-                let (fit, outcome) =
-                    with_start_batch(StartBatch { done: done.clone(), run: vec![] }, || {
-                        fit_gp(options)
-                    });
+                let (fit, outcome) = with_start_batches(
+                    vec![StartBatch { done: done.clone(), run: vec![] }],
+                    || fit_gp(options),
+                );
                 assert_eq!(outcome.planned, options.restarts + 1);
                 assert_eq!(outcome.agree, options.agree);
                 if let Some(m) = outcome.used {
@@ -154,7 +154,7 @@ fn a_gp_fit_run_in_batches_equals_the_serial_fit() {
                 let mut got = Vec::new();
                 for t in 0..threads {
                     let batch = StartBatch { done: done.clone(), run: vec![next + t] };
-                    let (fit, outcome) = with_start_batch(batch, || fit_gp(options));
+                    let (fit, outcome) = with_start_batches(vec![batch], || fit_gp(options));
                     assert!(fit.is_err());
                     assert!(outcome.reports.len() <= 1);
                     got.extend(outcome.reports);
@@ -168,18 +168,19 @@ fn a_gp_fit_run_in_batches_equals_the_serial_fit() {
         }
     }
     // a fit that optimises nothing ignores the batch and completes
-    let (fit, outcome) = with_start_batch(StartBatch { done: vec![], run: vec![0, 1] }, || {
-        let (x, y, _) = gp_request(OptimizeOptions::default());
-        let kernel = parse_kernel(&json!({"type": "se"})).unwrap();
-        GpModel::fit(
-            x,
-            y,
-            kernel,
-            Mean::Zero,
-            Noise::gaussian(1e-2),
-            &FitOptions { optimize: None, ..FitOptions::default() },
-        )
-    });
+    let (fit, outcome) =
+        with_start_batches(vec![StartBatch { done: vec![], run: vec![0, 1] }], || {
+            let (x, y, _) = gp_request(OptimizeOptions::default());
+            let kernel = parse_kernel(&json!({"type": "se"})).unwrap();
+            GpModel::fit(
+                x,
+                y,
+                kernel,
+                Mean::Zero,
+                Noise::gaussian(1e-2),
+                &FitOptions { optimize: None, ..FitOptions::default() },
+            )
+        });
     assert!(fit.is_ok());
     assert_eq!(outcome.planned, 0);
 }
@@ -213,5 +214,58 @@ fn a_fit_request_on_several_threads_equals_the_one_thread_fit() {
     }
     let bad = cascal::spec::FitRequest::from_json(&json!({
         "x": [0.0, 1.0], "y": [0.0, 1.0], "kernel": {"type": "se"}, "threads": 0}));
+    assert_eq!(bad.unwrap_err().to_string(), "threads: expected a whole number from 1 to 256");
+}
+
+#[test]
+fn a_cascade_request_on_several_threads_equals_the_one_thread_fit() {
+    // stage 0: bench against reference positions; stage 1: sensor against the bench, its
+    // likelihood carrying stage 0's covariance (mode full): each stage's starts on threads
+    let p0: Vec<f64> = (0..40).map(|k| k as f64 / 39.0).collect();
+    let b0: Vec<f64> = p0
+        .iter()
+        .enumerate()
+        .map(|(k, p)| p + 0.01 * (3.0 * p).sin() + 1e-4 * (999.0 * k as f64).sin())
+        .collect();
+    let p1: Vec<f64> = (0..120).map(|k| k as f64 / 119.0).collect();
+    let b1: Vec<f64> = p1
+        .iter()
+        .enumerate()
+        .map(|(k, p)| p + 0.01 * (3.0 * p).sin() + 1e-4 * (777.0 * k as f64).sin())
+        .collect();
+    let s1: Vec<f64> = p1
+        .iter()
+        .enumerate()
+        .map(|(k, p)| p + 0.02 * (11.0 * p).sin() + 2e-4 * (555.0 * k as f64).sin())
+        .collect();
+    for optimize in [
+        json!({"restarts": 3, "seed": 1}),
+        json!({"restarts": "auto", "agree": 2, "maxRestarts": 6, "seed": 3}),
+    ] {
+        let fit = |threads: usize| {
+            cascal::cascade::CascadeRequest::from_json(&json!({
+                "threads": threads, "optimize": optimize, "stages": [
+                    {"input": b0, "target": p0, "kernel": {"type": "se", "variance": 1e-4, "lengthscale": 0.3}},
+                    {"input": s1, "reference": b1, "kernel": {"type": "se", "variance": 1e-4, "lengthscale": 0.1}}]}))
+            .unwrap()
+            .fit()
+            .unwrap()
+        };
+        let serial = fit(1);
+        for threads in [2, 3] {
+            let par = fit(threads);
+            for k in 0..2 {
+                let (a, b) = (&par.stages()[k].model, &serial.stages()[k].model);
+                assert_eq!(
+                    a.report().optimizer,
+                    b.report().optimizer,
+                    "{optimize} × {threads}, stage {k}"
+                );
+                assert_eq!(a.log_marginal_likelihood(), b.log_marginal_likelihood());
+            }
+        }
+    }
+    let bad = cascal::cascade::CascadeRequest::from_json(&json!({
+        "threads": 0, "stages": [{"input": [0.0, 1.0, 2.0], "target": [0.0, 1.0, 2.0]}]}));
     assert_eq!(bad.unwrap_err().to_string(), "threads: expected a whole number from 1 to 256");
 }

@@ -1,6 +1,7 @@
 //! `fitCascade` requests (JSON; the same in the JS API and the CLI), thesis Algorithm 1:
 //! `{stages: [{input, target | reference, kernel?, mean?, noise?, optimize?, engine?,
-//! fourier?}], propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?}`.
+//! fourier?}], propagation?, optimize?, warmStart?, jitter?, engine?, fourier?, cvFolds?,
+//! threads?}`.
 //! Errors name the field (`stages[1].reference[4][0]`). `onProgress` (a JS callback) is
 //! taken by the binding layer and ignored here.
 //!
@@ -12,7 +13,7 @@ use super::{Cascade, CascadeOptions, Propagation, StageData, StageSpec};
 use crate::error::{Error, Result};
 use crate::gp::{Engine, FitOptions, FixedNoise, FourierOptions, Mean, Noise};
 use crate::kernels::parse_kernel;
-use crate::spec::{f64_list, jitter_policy, optimize_options, points_from_json};
+use crate::spec::{f64_list, jitter_policy, optimize_options, points_from_json, threads_option};
 use serde_json::{json, Value};
 
 /// A parsed `fitCascade` request: the stages and the cascade options.
@@ -22,6 +23,9 @@ pub struct CascadeRequest {
     pub stages: Vec<StageSpec>,
     /// Propagation mode, warm start and cross-validation folds.
     pub options: CascadeOptions,
+    /// Threads each stage's optimiser starts run on natively (see
+    /// [`fit_on_threads`](crate::optimize::fit_on_threads)).
+    pub threads: usize,
 }
 
 const TOP: &[&str] = &[
@@ -33,6 +37,7 @@ const TOP: &[&str] = &[
     "engine",
     "fourier",
     "cvFolds",
+    "threads",
     "onProgress",
 ];
 const STAGE: &[&str] =
@@ -66,6 +71,7 @@ impl CascadeRequest {
             Some(_) => return Err(Error::field("warmStart", "true or false")),
         };
         let optimize = optimize_options(obj.get("optimize"), "optimize")?;
+        let threads = threads_option(obj.get("threads"))?;
         let jitter = jitter_policy(obj.get("jitter"))?;
         let engine = Engine::parse(obj.get("engine"), "engine")?;
         let fourier = FourierOptions::parse(obj.get("fourier"), "fourier")?;
@@ -173,15 +179,22 @@ impl CascadeRequest {
                 },
             });
         }
-        Ok(CascadeRequest { stages, options: CascadeOptions { propagation, warm_start, cv_folds } })
+        Ok(CascadeRequest {
+            stages,
+            options: CascadeOptions { propagation, warm_start, cv_folds },
+            threads,
+        })
     }
 
-    /// Fit the cascade (Algorithm 1 generalised to n stages).
+    /// Fit the cascade (Algorithm 1 generalised to n stages), each stage's optimiser starts on
+    /// `threads` threads (the same cascade as on one).
     pub fn fit(self) -> Result<Cascade> {
-        Cascade::fit_observed(self.stages, &self.options, &|_| {})
+        let fit = || Cascade::fit_observed(self.stages.clone(), &self.options, &|_| {});
+        crate::optimize::fit_on_threads(self.threads, &fit)
     }
 
-    /// [`fit`](Self::fit), calling `on_progress` after every likelihood evaluation.
+    /// [`fit`](Self::fit) on one thread, calling `on_progress` after every likelihood
+    /// evaluation.
     pub fn fit_observed(self, on_progress: &dyn Fn(&super::ProgressEvent)) -> Result<Cascade> {
         Cascade::fit_observed(self.stages, &self.options, on_progress)
     }

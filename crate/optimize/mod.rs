@@ -492,7 +492,7 @@ pub fn maximize(
 /// best optimum (at most `options.restarts`). Distinct optima are grouped; when the best two
 /// are within [`MULTIMODAL_NATS`], `f` is evaluated once more at their log-space midpoint.
 ///
-/// Inside [`with_start_batch`] the starts are not all run here: see [`StartBatch`].
+/// Inside [`with_start_batches`] the starts are not all run here: see [`StartBatch`].
 pub fn maximize_from(
     f: &Objective<'_>,
     theta0: &[f64],
@@ -501,8 +501,14 @@ pub fn maximize_from(
     options: &OptimizeOptions,
 ) -> Result<OptimizeReport> {
     let points = plan_starts(theta0, bounds, starts, options);
-    if let Some(batch) = BATCH.with(|b| b.borrow_mut().take()) {
-        return run_batch(f, &points, bounds, options, batch);
+    let batch = BATCHES.with(|b| {
+        b.borrow_mut().as_mut().map(|(queue, taken)| {
+            *taken += 1;
+            (queue.pop_front().unwrap_or_default(), *taken - 1)
+        })
+    });
+    if let Some((batch, optimization)) = batch {
+        return run_batch(f, &points, bounds, options, batch, optimization);
     }
     let mut reports = Vec::new();
     while starts_used(&reports, bounds, options).is_none() {
@@ -626,9 +632,12 @@ pub struct StartBatch {
     pub run: Vec<usize>,
 }
 
-/// What the optimisation inside [`with_start_batch`] did with its [`StartBatch`].
+/// What the last optimisation inside [`with_start_batches`] did with its [`StartBatch`].
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct BatchOutcome {
+    /// Which optimisation of the fit this is (0 the first; a cascade optimises stage by
+    /// stage).
+    pub optimization: usize,
     /// How many starts the optimisation plans (`restarts + 1`); 0 when no optimisation ran
     /// (nothing to optimise, or optimisation off).
     pub planned: usize,
@@ -643,23 +652,39 @@ pub struct BatchOutcome {
 }
 
 thread_local! {
-    static BATCH: std::cell::RefCell<Option<StartBatch>> = const { std::cell::RefCell::new(None) };
+    /// Inside [`with_start_batches`]: the batches not yet taken, and how many optimisations
+    /// took one.
+    static BATCHES: std::cell::RefCell<Option<(std::collections::VecDeque<StartBatch>, usize)>> =
+        const { std::cell::RefCell::new(None) };
     static OUTCOME: std::cell::RefCell<Option<BatchOutcome>> = const { std::cell::RefCell::new(None) };
 }
 
 /// Message of the error that ends a fit whose optimisation ran only part of its starts.
 pub const BATCH_PENDING: &str = "the optimisation ran one batch of its starts; more are needed";
 
-/// Run `fit` (one GP fit) with its optimisation limited to `batch`: the first
-/// [`maximize_from`] inside runs only `batch.run` and then fails with [`BATCH_PENDING`], or,
-/// when `batch.done` already decides the optimisation, finishes from those reports (the fit
-/// then completes, the same as a serial fit). Returns the fit's result and what the
-/// optimisation did. A fit that optimises nothing completes normally (`planned` 0).
-pub fn with_start_batch<R>(batch: StartBatch, fit: impl FnOnce() -> R) -> (R, BatchOutcome) {
-    BATCH.with(|b| *b.borrow_mut() = Some(batch));
+impl BatchOutcome {
+    /// Whether the optimisation needs more starts (the fit stopped there with
+    /// [`BATCH_PENDING`]).
+    pub fn pending(&self) -> bool {
+        self.planned > 0 && self.used.is_none()
+    }
+}
+
+/// Run `fit` with its optimisations limited to `batches`, in the order the fit makes them
+/// (one for a GP; one per optimised stage for a cascade): the i-th [`maximize_from`] inside
+/// takes `batches[i]`, or an empty batch past the list. An optimisation whose batch's `done`
+/// reports decide it finishes from them (as the serial fit would) and the fit goes on;
+/// otherwise it runs only the batch's `run` and the fit fails with [`BATCH_PENDING`]. Returns
+/// the fit's result and what its last optimisation did. A fit that optimises nothing
+/// completes normally (`planned` 0).
+pub fn with_start_batches<R>(
+    batches: Vec<StartBatch>,
+    fit: impl FnOnce() -> R,
+) -> (R, BatchOutcome) {
+    BATCHES.with(|b| *b.borrow_mut() = Some((batches.into(), 0)));
     OUTCOME.with(|o| *o.borrow_mut() = None);
     let r = fit();
-    BATCH.with(|b| *b.borrow_mut() = None);
+    BATCHES.with(|b| *b.borrow_mut() = None);
     (r, OUTCOME.with(|o| o.borrow_mut().take()).unwrap_or_default())
 }
 
@@ -669,10 +694,16 @@ fn run_batch(
     bounds: &[(f64, f64)],
     options: &OptimizeOptions,
     batch: StartBatch,
+    optimization: usize,
 ) -> Result<OptimizeReport> {
     let used = starts_used(&batch.done, bounds, options);
-    let mut outcome =
-        BatchOutcome { planned: points.len(), used, agree: options.agree, reports: Vec::new() };
+    let mut outcome = BatchOutcome {
+        optimization,
+        planned: points.len(),
+        used,
+        agree: options.agree,
+        reports: Vec::new(),
+    };
     if used.is_some() {
         OUTCOME.with(|o| *o.borrow_mut() = Some(outcome));
         return finish(f, batch.done, bounds, options);
@@ -860,40 +891,52 @@ fn run_start(
     report
 }
 
-/// Run `fit` (one GP fit, called once per thread and batch; it must build the same
-/// optimisation every time) with the optimiser's starts on up to `threads` threads, each
-/// thread running whole starts with its own copy of the objective. A fixed restart count is
-/// one batch of every start, handed to whichever thread is free; "auto" restarts run in
-/// batches of `threads` starts, and the merge cuts the reports back to the prefix at which the
-/// serial optimisation stops, so the result is the serial fit's for any thread count. On
-/// wasm32 (no threads without shared memory) and with `threads` ≤ 1 it is `fit()`.
+/// Run `fit` (a GP or a cascade fit, called once per thread and batch; it must make the same
+/// optimisations every time) with each optimisation's starts on up to `threads` threads, one
+/// optimisation after the other, each thread running whole starts with its own copy of the
+/// objective. A fixed restart count is one batch of every start, handed to whichever thread
+/// is free; "auto" restarts run in batches of `threads` starts, and the merge cuts the
+/// reports back to the prefix at which the serial optimisation stops, so the result is the
+/// serial fit's for any thread count. Optimisations already decided only finish from their
+/// reports. On wasm32 (no threads without shared memory) and with `threads` ≤ 1 it is `fit()`.
 pub fn fit_on_threads<R: Send>(threads: usize, fit: &(dyn Fn() -> Result<R> + Sync)) -> Result<R> {
     #[cfg(target_arch = "wasm32")]
     let threads = threads.min(1);
     if threads <= 1 {
         return fit();
     }
-    let (first, plan) = with_start_batch(StartBatch::default(), fit);
-    if plan.planned == 0 || plan.used.is_some() {
-        return first;
-    }
+    // the optimisations decided so far, and the reports of the pending one
+    let mut decided: Vec<StartBatch> = Vec::new();
     let mut done: Vec<StartReport> = Vec::new();
+    let with = |done: &[StartReport], run: Vec<usize>, decided: &[StartBatch]| {
+        let mut batches = decided.to_vec();
+        batches.push(StartBatch { done: done.to_vec(), run });
+        batches
+    };
     loop {
-        let size = if plan.agree.is_some() { threads } else { plan.planned };
-        let batch: Vec<usize> = (done.len()..(done.len() + size).min(plan.planned)).collect();
+        // the merge: goes on to the next optimisation once the reports decide this one
+        let (r, o) = with_start_batches(with(&done, Vec::new(), &decided), fit);
+        if r.is_ok() || !o.pending() {
+            return r;
+        }
+        if o.optimization > decided.len() {
+            decided.push(StartBatch { done: std::mem::take(&mut done), run: Vec::new() });
+        }
+        let size = if o.agree.is_some() { threads } else { o.planned };
+        let batch: Vec<usize> = (done.len()..(done.len() + size).min(o.planned)).collect();
+        if batch.is_empty() {
+            return r;
+        }
         let next = std::sync::atomic::AtomicUsize::new(0);
         let got: std::sync::Mutex<Vec<(usize, StartReport)>> = Default::default();
         let failed: std::sync::Mutex<Option<Error>> = Default::default();
-        let prefix = &done;
+        let (prefix, decided_so_far) = (&done, &decided);
         std::thread::scope(|s| {
             for _ in 0..threads.min(batch.len()) {
                 s.spawn(|| loop {
                     let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let Some(&index) = batch.get(k) else { break };
-                    let (r, o) = with_start_batch(
-                        StartBatch { done: prefix.clone(), run: vec![index] },
-                        fit,
-                    );
+                    let (r, o) = with_start_batches(with(prefix, vec![index], decided_so_far), fit);
                     match (r, o.reports.into_iter().next()) {
                         (_, Some(report)) => got.lock().unwrap().push((index, report)),
                         (Err(e), None) => *failed.lock().unwrap() = Some(e),
@@ -908,9 +951,5 @@ pub fn fit_on_threads<R: Send>(threads: usize, fit: &(dyn Fn() -> Result<R> + Sy
         let mut got = got.into_inner().unwrap();
         got.sort_by_key(|(i, _)| *i);
         done.extend(got.into_iter().map(|(_, r)| r));
-        let (r, o) = with_start_batch(StartBatch { done: done.clone(), run: Vec::new() }, fit);
-        if o.used.is_some() || done.len() >= plan.planned || batch.is_empty() {
-            return r;
-        }
     }
 }

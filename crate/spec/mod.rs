@@ -192,6 +192,19 @@ pub struct FitRequest {
     pub threads: usize,
 }
 
+/// A request's `threads`: how many threads the optimiser's starts run on natively (1 when
+/// absent); the wasm build has one (the Node entry runs the starts on worker threads itself).
+pub fn threads_option(v: Option<&Value>) -> Result<usize> {
+    match v {
+        None | Some(Value::Null) => Ok(1),
+        Some(t) => Ok(t
+            .as_u64()
+            .filter(|t| (1..=256).contains(t))
+            .ok_or_else(|| Error::field("threads", "a whole number from 1 to 256"))?
+            as usize),
+    }
+}
+
 impl FitRequest {
     /// Parse a request `{x, y, kernel, mean, noise, optimize, jitter, engine, fourier}`.
     pub fn from_json(v: &Value) -> Result<Self> {
@@ -208,16 +221,7 @@ impl FitRequest {
                 return Err(Error::field(crate::error::key(k), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter, engine, fourier, threads"));
             }
         }
-        // The optimiser's starts run on this many threads natively; the wasm build has one
-        // (the Node entry runs the starts on worker threads itself).
-        let threads = match obj.get("threads") {
-            None | Some(Value::Null) => 1,
-            Some(t) => t
-                .as_u64()
-                .filter(|t| (1..=256).contains(t))
-                .ok_or_else(|| Error::field("threads", "a whole number from 1 to 256"))?
-                as usize,
-        };
+        let threads = threads_option(obj.get("threads"))?;
         let x = points_from_json(
             obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?,
             "x",

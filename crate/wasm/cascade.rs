@@ -36,6 +36,44 @@ pub fn fit_cascade(
     Ok(JsCascade { inner: fit_reporting(req, callback.as_ref())? })
 }
 
+/// Run part of a cascade fit's optimisations (its stages' optimiser starts), as `fitGpStarts`
+/// does for one GP: `batches[i]` (`{run, done?}`) limits the fit's i-th optimisation (stage
+/// by stage; an empty batch past the list) → `{optimization, planned, used, agree, reports,
+/// cascade?}`. An optimisation whose `done` reports decide it finishes from them and the fit
+/// goes on; the first that is not decided runs only its batch's `run` (`reports`, in that
+/// order) and the fit stops there (`optimization` names it). When every optimisation is
+/// decided, `cascade` is the finished fit — identical to `fitCascade(request)`. The Node entry's
+/// `fitCascade` runs each stage's starts on worker threads this way, and so does the page.
+/// `onProgress` is called after every likelihood evaluation of this call.
+#[wasm_bindgen(js_name = fitCascadeStarts, unchecked_return_type = "CascadeBatchResult")]
+pub fn fit_cascade_starts(
+    #[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "StartBatch[]")] batches: JsValue,
+) -> Result<JsValue, JsValue> {
+    let callback = progress_callback(&request)?;
+    let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let list = to_json(&batches, "batches")?;
+    let batches = list
+        .as_array()
+        .ok_or_else(|| js_error(Error::field("batches", "an array of batches {run, done?}")))?
+        .iter()
+        .enumerate()
+        .map(|(i, b)| super::gp::start_batch(b, &format!("batches[{i}]")))
+        .collect::<crate::error::Result<Vec<_>>>()
+        .map_err(js_error)?;
+    let (fit, outcome) =
+        crate::optimize::with_start_batches(batches, || fit_reporting(req, callback.as_ref()));
+    let cascade = match fit {
+        Ok(c) => Some(c),
+        Err(_) if outcome.pending() => None,
+        Err(e) => return Err(e),
+    };
+    super::gp::batch_result(
+        &outcome,
+        cascade.map(|c| ("cascade", JsValue::from(JsCascade { inner: c }))),
+    )
+}
+
 /// `request.onProgress` when it is a function.
 pub(super) fn progress_callback(request: &JsValue) -> Result<Option<js_sys::Function>, JsValue> {
     let f = js_sys::Reflect::get(request, &JsValue::from_str("onProgress"))

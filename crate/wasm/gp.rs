@@ -53,36 +53,49 @@ pub fn fit_gp_starts(
     #[wasm_bindgen(unchecked_param_type = "StartBatch")] batch: JsValue,
 ) -> Result<JsValue, JsValue> {
     let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
-    let batch = start_batch(&to_json(&batch, "batch")?).map_err(js_error)?;
-    let (fit, outcome) = crate::optimize::with_start_batch(batch, || req.fit());
+    let batch = start_batch(&to_json(&batch, "batch")?, "batch").map_err(js_error)?;
+    let (fit, outcome) = crate::optimize::with_start_batches(vec![batch], || req.fit());
     let model = match fit {
         Ok(m) => Some(m),
-        Err(_) if outcome.planned > 0 && outcome.used.is_none() => None,
+        Err(_) if outcome.pending() => None,
         Err(e) => return Err(js_error(e)),
     };
+    batch_result(&outcome, model.map(|m| ("model", JsValue::from(JsGpModel { inner: m }))))
+}
+
+/// `{optimization, planned, used, agree, reports}` of a batched fit (`fitGpStarts`,
+/// `fitCascadeStarts`), with `fitted` (its key and value) when the fit completed.
+pub(super) fn batch_result(
+    outcome: &crate::optimize::BatchOutcome,
+    fitted: Option<(&str, JsValue)>,
+) -> Result<JsValue, JsValue> {
     let out = js_sys::Object::new();
     let set = |k: &str, v: JsValue| js_sys::Reflect::set(&out, &JsValue::from_str(k), &v);
+    set("optimization", JsValue::from_f64(outcome.optimization as f64))?;
     set("planned", JsValue::from_f64(outcome.planned as f64))?;
-    let used = match (&model, outcome.planned) {
+    let used = match (&fitted, outcome.planned) {
         (Some(_), 0) => Some(0),
         _ => outcome.used,
     };
     set("used", used.map_or(JsValue::NULL, |u| JsValue::from_f64(u as f64)))?;
     set("agree", outcome.agree.map_or(JsValue::NULL, |k| JsValue::from_f64(k as f64)))?;
     set("reports", plain(&outcome.reports)?)?;
-    if let Some(m) = model {
-        set("model", JsValue::from(JsGpModel { inner: m }))?;
+    if let Some((key, v)) = fitted {
+        set(key, v)?;
     }
     Ok(out.into())
 }
 
-/// `{run: [i, …], done?: [StartReport, …]}`.
-fn start_batch(v: &serde_json::Value) -> crate::error::Result<crate::optimize::StartBatch> {
-    let obj = v.as_object().ok_or_else(|| Error::field("batch", "an object {run, done?}"))?;
+/// `{run: [i, …], done?: [StartReport, …]}`; errors name fields under `at`.
+pub(super) fn start_batch(
+    v: &serde_json::Value,
+    at: &str,
+) -> crate::error::Result<crate::optimize::StartBatch> {
+    let obj = v.as_object().ok_or_else(|| Error::field(at, "an object {run, done?}"))?;
     for k in obj.keys() {
         if k != "run" && k != "done" {
             return Err(Error::field(
-                format!("batch.{}", crate::error::key(k)),
+                format!("{at}.{}", crate::error::key(k)),
                 "no such field; use run, done",
             ));
         }
@@ -90,12 +103,12 @@ fn start_batch(v: &serde_json::Value) -> crate::error::Result<crate::optimize::S
     let run = obj
         .get("run")
         .and_then(|r| r.as_array())
-        .ok_or_else(|| Error::field("batch.run", "an array of start indices"))?
+        .ok_or_else(|| Error::field(format!("{at}.run"), "an array of start indices"))?
         .iter()
         .enumerate()
         .map(|(i, r)| {
             r.as_u64().map(|r| r as usize).ok_or_else(|| {
-                Error::field(format!("batch.run[{i}]"), "a non-negative whole number")
+                Error::field(format!("{at}.run[{i}]"), "a non-negative whole number")
             })
         })
         .collect::<crate::error::Result<Vec<usize>>>()?;
@@ -103,12 +116,12 @@ fn start_batch(v: &serde_json::Value) -> crate::error::Result<crate::optimize::S
         None | Some(serde_json::Value::Null) => Vec::new(),
         Some(d) => d
             .as_array()
-            .ok_or_else(|| Error::field("batch.done", "an array of start reports"))?
+            .ok_or_else(|| Error::field(format!("{at}.done"), "an array of start reports"))?
             .iter()
             .enumerate()
             .map(|(i, r)| {
                 serde_json::from_value(r.clone()).map_err(|e| {
-                    Error::field(format!("batch.done[{i}]"), format!("a start report ({e})"))
+                    Error::field(format!("{at}.done[{i}]"), format!("a start report ({e})"))
                 })
             })
             .collect::<crate::error::Result<Vec<crate::optimize::StartReport>>>()?,

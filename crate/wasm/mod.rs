@@ -36,7 +36,7 @@ export interface CascadeStage { input: Points; target?: number[] | Float64Array;
 export type Propagation = "full" | "literal" | "diagonal" | "none";
 /** One likelihood evaluation while fitting (onProgress). */
 export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: string; estimatedSeconds: number }
-export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; onProgress?: (event: ProgressEvent) => void }
+export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; threads?: number; onProgress?: (event: ProgressEvent) => void }
 /** The parts of a cascade's band: the final stage's latent variance, its noise variance σ² and the variance carried from the stages above. */
 export interface BandParts { latent: Float64Array; noise: number; upstream: Float64Array }
 /** variance = parts.latent + parts.noise + parts.upstream: the honest band for the true value (99 %: mean ± 2.576 √variance). */
@@ -108,7 +108,9 @@ export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: Ker
 /** Part of a fit's optimisation (`fitGpStarts`): the planned starts to run now, and the reports of starts 0, 1, … made so far. */
 export interface StartBatch { run: number[]; done?: OptimizerStart[] }
 /** planned: starts the fit plans (0: nothing to optimise); used: set when `done` decides the optimisation (then `model` is the finished fit, the same as `fitGp`); reports: the starts run, in the order of `run`. */
-export interface StartBatchResult { planned: number; used: number | null; agree: number | null; reports: OptimizerStart[]; model?: GpModel }
+export interface StartBatchResult { optimization: number; planned: number; used: number | null; agree: number | null; reports: OptimizerStart[]; model?: GpModel }
+/** `fitCascadeStarts`: what the cascade's first undecided optimisation (`optimization`, stage by stage) did with its batch, or the finished `cascade`. */
+export interface CascadeBatchResult { optimization: number; planned: number; used: number | null; agree: number | null; reports: OptimizerStart[]; cascade?: Cascade }
 export interface Hyperparameter { path: string; name: string; value: number; bounds: [number, number]; fixed: boolean }
 export interface KernelInfo { hyperparameters: Hyperparameter[]; inputDims: number }
 /** Returned 2-D point sets: row-major `data` with `dims` columns (a valid Points input). */

@@ -67,3 +67,62 @@ test('by default a fit of ≥ 200 rows runs threaded, with the one-thread model'
   const req = { x: xs, y: ys, kernel: { type: 'se', lengthscale: 0.1 }, noise: { type: 'gaussian', variance: 1e-2 }, optimize: { restarts: 2, seed: 0 } };
   same(entry.fitGp(req), entry.fitGp({ ...req, threads: 1 }), 'default threads');
 });
+
+// a two-stage cascade in mode full: stage 0 bench → reference, stage 1 sensor → bench
+const n0 = 40, n1 = 150;
+const p0 = Array.from({ length: n0 }, (_, i) => i / (n0 - 1));
+const b0 = p0.map((p, i) => p + 0.01 * Math.sin(3 * p) + 1e-4 * Math.sin(999 * i));
+const p1 = Array.from({ length: n1 }, (_, i) => i / (n1 - 1));
+const b1 = p1.map((p, i) => p + 0.01 * Math.sin(3 * p) + 1e-4 * Math.sin(777 * i));
+const s1 = p1.map((p, i) => p + 0.02 * Math.sin(11 * p) + 2e-4 * Math.sin(555 * i));
+const cascadeRequest = (optimize) => ({ optimize, stages: [
+  { input: b0, target: p0, kernel: { type: 'se', variance: 1e-4, lengthscale: 0.3 } },
+  { input: s1, reference: b1, kernel: { type: 'se', variance: 1e-4, lengthscale: 0.1 } }] });
+const sameCascade = (a, b, what) => {
+  assert.equal(a.nStages, b.nStages);
+  for (let k = 0; k < a.nStages; k++) same(a.stage(k), b.stage(k), `${what}, stage ${k}`);
+};
+
+test('fitCascade on 2 and 3 threads equals the one-thread cascade, and reports progress stage by stage', () => {
+  for (const optimize of [{ restarts: 3, seed: 1 }, { restarts: 'auto', agree: 2, maxRestarts: 6, seed: 3 }]) {
+    const serialEvents = [];
+    const serial = entry.fitCascade({ ...cascadeRequest(optimize), threads: 1, onProgress: (e) => serialEvents.push(e) });
+    for (const threads of [2, 3]) {
+      const events = [];
+      const par = entry.fitCascade({ ...cascadeRequest(optimize), threads, onProgress: (e) => events.push(e) });
+      sameCascade(par, serial, `${JSON.stringify(optimize)} on ${threads} threads`);
+      // stages in order, each stage's count rising by one per evaluation on any thread
+      for (let i = 1; i < events.length; i++) {
+        assert.ok(events[i].stage >= events[i - 1].stage);
+        if (events[i].stage === events[i - 1].stage) assert.equal(events[i].evaluation, events[i - 1].evaluation + 1);
+      }
+      for (const k of [0, 1]) {
+        const evaluations = serial.stage(k).report().optimizer.starts.reduce((s, x) => s + x.evaluations, 0);
+        const last = events.filter((e) => e.stage === k).at(-1).evaluation;
+        // "auto" may run up to threads − 1 starts past the reported prefix (see cascal.threads.js)
+        const extra = optimize.restarts === 'auto' ? Infinity : threads;
+        assert.ok(last >= evaluations && last <= evaluations + extra, `stage ${k}: ${last} events for ${evaluations} evaluations`);
+      }
+    }
+  }
+  const bad = cascadeRequest({ restarts: 2 });
+  bad.stages[1].reference = b1.map((v, i) => (i === 7 ? NaN : v));
+  assert.throws(() => entry.fitCascade({ ...bad, threads: 2 }), (e) => e.kind === 'invalidField' && /^stages\[1\]\.reference\[7\]/.test(e.message));
+  assert.throws(() => entry.fitCascade({ ...cascadeRequest({ restarts: 2 }), threads: 0 }), /^Error: threads: expected a whole number from 1 to 256/);
+});
+
+test('fitCascadeStarts: stage by stage, the batches merge into fitCascade', () => {
+  const req = cascadeRequest({ restarts: 2, seed: 4 });
+  const probe = web.fitCascadeStarts(req, []);
+  assert.deepEqual([probe.optimization, probe.planned, probe.used, probe.reports.length, probe.cascade], [0, 3, null, 0, undefined]);
+  const run = (batches) => JSON.parse(JSON.stringify(web.fitCascadeStarts(req, batches).reports));
+  const done0 = [...run([{ run: [0, 1] }]), ...run([{ run: [2] }])];
+  const next = web.fitCascadeStarts(req, [{ run: [], done: done0 }]);
+  assert.deepEqual([next.optimization, next.planned, next.cascade], [1, 3, undefined]);
+  const done1 = run([{ run: [], done: done0 }, { run: [2, 0, 1] }]);
+  const merged = web.fitCascadeStarts(req, [{ run: [], done: done0 }, { run: [], done: [done1[1], done1[2], done1[0]] }]);
+  assert.equal(merged.optimization, 1);
+  sameCascade(merged.cascade, web.fitCascade(req), 'fitCascadeStarts merge');
+  assert.throws(() => web.fitCascadeStarts(req, [{ run: [-1] }]), /^Error: batches\[0\]\.run\[0\]: expected a non-negative whole number/);
+  assert.throws(() => web.fitCascadeStarts(req, {}), /^Error: batches: expected an array of batches/);
+});

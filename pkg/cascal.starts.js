@@ -1,0 +1,38 @@
+// The plan of a fit whose optimiser starts run on several threads, one optimisation after
+// the other (one for fitGp; one per optimised stage for fitCascade), shared by the Node
+// entry (worker threads, synchronous) and the page (Web Workers, asynchronous).
+//
+// `parallelPlan(threads)` is a generator of work items; its driver runs each item with the
+// core's batched fit (`fitGpStarts` / `fitCascadeStarts`) and sends the result back:
+// - `{ merge: batches }`: one call with these batches on any thread; send back its result.
+//   When every optimisation is decided the result holds the finished fit and the plan
+//   returns that result.
+// - `{ run: [batches, …] }`: one call per entry, on as many threads as there are; send back
+//   the array of their `reports` arrays, in the same order.
+// Batch i limits the fit's i-th optimisation: `done` holds the reports made so far (in plan
+// order) and `run` the starts to make now. A fixed restart count is one item of every start;
+// "auto" restarts run `threads` starts at a time, and the core cuts the reports back to the
+// prefix at which the serial fit stops, so the fit equals the one-thread fit.
+
+/** Whether a batched result holds the finished fit (a GpModel or a Cascade). */
+export const finished = (r) => r.model !== undefined || r.cascade !== undefined;
+
+export function* parallelPlan(threads) {
+  const decided = [];
+  let done = [];
+  for (;;) {
+    const merged = yield { merge: [...decided, { run: [], done }] };
+    if (finished(merged)) return merged;
+    // the reports decided the last optimisation and the fit went on to the next
+    if (merged.optimization > decided.length) {
+      decided.push({ run: [], done });
+      done = [];
+    }
+    const size = merged.agree === null ? merged.planned : threads;
+    const queue = [];
+    for (let i = done.length; i < Math.min(done.length + size, merged.planned); i++) queue.push(i);
+    if (!queue.length) throw new Error('cascal: the batched optimisation did not settle');
+    const got = yield { run: queue.map((i) => [...decided, { run: [i], done }]) };
+    done = done.concat(got.flat());
+  }
+}
