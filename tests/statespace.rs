@@ -362,6 +362,39 @@ fn gp_model_fits_optimises_and_reloads_on_the_statespace_engine() {
 }
 
 #[test]
+fn optima_outside_the_default_bounds_match_dense() {
+    // errors of ~1 μm on a mm scale: the kernel variance (~5e-7 mm²) lies below the default
+    // box [1e-5, 1e5], so the optimiser searches the data-scaled box, and the filter must
+    // read θ in that same box (not clamp it to the default one)
+    let (x, y) = sweep(300, 20.0, 4);
+    let y: Vec<f64> = y.iter().map(|v| 1e-3 * v).collect();
+    let spec = json!({"type": "matern52", "variance": 1e-5, "lengthscale": 2.0});
+    let ss = model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-8), Engine::StateSpace, true)
+        .unwrap();
+    let de =
+        model_fit(x.clone(), y.clone(), spec.clone(), noise(1e-8), Engine::Dense, true).unwrap();
+    assert!(ss.theta()[0] < 1e-5f64.ln(), "variance {}", ss.theta()[0].exp());
+    assert_close(
+        ss.log_marginal_likelihood(),
+        de.log_marginal_likelihood(),
+        1e-9,
+        0.0,
+        "optimised LML",
+    );
+    for (a, b) in ss.theta().iter().zip(de.theta()) {
+        assert!((a - b).abs() < 1e-4, "θ {:?} against {:?}", ss.theta(), de.theta());
+    }
+    // the reported θ is the one the filter used: its LML and gradient are the dense engine's
+    let (ls, gs) = ss.log_marginal_likelihood_at(&ss.theta()).unwrap();
+    let (ld, gd) = de.log_marginal_likelihood_at(&ss.theta()).unwrap();
+    assert_close(ls, ld, 1e-10, 0.0, "LML at the state-space optimum");
+    assert_close(ss.log_marginal_likelihood(), ld, 1e-10, 0.0, "reported LML");
+    for (a, b) in gs.iter().zip(&gd) {
+        assert!((a - b).abs() <= 1e-6 * b.abs().max(1.0), "gradient {gs:?} against {gd:?}");
+    }
+}
+
+#[test]
 fn covariance_samples_and_cross_validation_match_dense() {
     let (x, y) = sweep(200, 20.0, 4);
     let spec = json!({"type": "matern32", "variance": 0.8, "lengthscale": 1.3});

@@ -223,7 +223,7 @@ impl StateSpaceGp {
                 format!("a kernel and likelihood the state-space engine fits exactly (got {why}); use engine \"dense\" or \"auto\""),
             ));
         }
-        let structure =
+        let mut structure =
             Structure::from_spec(&kernel.to_spec()).map_err(|w| Error::field("kernel", w))?;
         let n_kernel = kernel.n_theta();
         if structure.n_theta() != n_kernel {
@@ -260,6 +260,9 @@ impl StateSpaceGp {
         if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
             let scales = crate::gp::DataScales::of(&x, &r);
             crate::gp::widen_unset_bounds(kernel.as_mut(), noise.learned.as_mut(), &scales);
+            // the structure reads each θ clamped into its bounds: the widened ones
+            structure =
+                Structure::from_spec(&kernel.to_spec()).map_err(|w| Error::field("kernel", w))?;
             let mut bounds = kernel.bounds_vec();
             noise.bounds(&mut bounds);
             let mut theta0 = kernel.theta_vec();
