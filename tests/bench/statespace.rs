@@ -305,17 +305,7 @@ pub fn two_stage(n1: usize) -> (Value, Vec<f64>, Vec<f64>) {
 fn cascade(runs: usize) {
     println!("\n5. two-stage cascade, mode full: 100 reference points (dense) + 1e5 sweep readings (state-space)");
     let n1 = std::env::var("CASCADE_N1").ok().and_then(|v| v.parse().ok()).unwrap_or(100_000);
-    let (mut request, st, pt) = two_stage(n1);
-    if let Ok(m) = std::env::var("CASCADE_MODE") {
-        request["propagation"] = json!(m);
-    }
-    if let Ok(t) = std::env::var("CASCADE_THETA") {
-        let v: Vec<f64> = t.split(',').map(|x| x.parse().unwrap()).collect();
-        request["stages"][1]["kernel"]["variance"] = json!(v[0]);
-        request["stages"][1]["kernel"]["lengthscale"] = json!(v[1]);
-        request["stages"][1]["noise"]["variance"] = json!(v[2]);
-        request["stages"][1]["optimize"] = json!({"restarts": 0});
-    }
+    let (request, st, pt) = two_stage(n1);
     let req = CascadeRequest::from_json(&request).unwrap();
     let mut times = Vec::new();
     let mut last = None;
@@ -326,16 +316,6 @@ fn cascade(runs: usize) {
         last = Some(c);
     }
     let c = last.unwrap();
-    for k in 0..2 {
-        if let Some(o) = c.stages()[k].model.report().optimizer.as_ref() {
-            for s in &o.starts {
-                eprintln!(
-                    "DIAG stage {k}: start {:?} -> {:?} lml {} evals {} it {} {}",
-                    s.start, s.theta, s.value, s.evaluations, s.iterations, s.termination
-                );
-            }
-        }
-    }
     let xq = Points::from_column(st, "s").unwrap();
     let p = c.predict(&xq, false).unwrap();
     let covered = |z: f64| {

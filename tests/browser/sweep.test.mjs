@@ -52,6 +52,10 @@ test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space eng
     await page.click('#fit-all');
     // progress while the worker fits
     await page.locator('#status-cancel').waitFor({ state: 'visible', timeout: 10000 });
+    // the optimiser's starts run on every core's worker (at most 4), the result unchanged
+    const cores = await page.evaluate(() => Math.min(navigator.hardwareConcurrency || 1, 4));
+    const label = await page.locator('#status-text').textContent();
+    if (cores > 1) assert.match(label, new RegExp(`starts on ${cores} workers`), label);
     const fitCard = page.locator('#fit-cards section').first();
     await fitCard.locator('[data-k=lml]').waitFor({ timeout: 240000 });
     const seconds = (Date.now() - started) / 1000;
@@ -59,7 +63,9 @@ test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space eng
     const lml = Number(await fitCard.locator('[data-k=lml]').getAttribute('data-raw'));
 
     // the same fit through the Node API
-    const model = cascal.fitCascade({ stages: [{ input: reading, target: reference, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize }] }).stage(0);
+    const nodeStarted = Date.now();
+    const model = cascal.fitCascade({ stages: [{ input: reading, target: reference, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize }], threads: 1 }).stage(0);
+    const nodeSeconds = (Date.now() - nodeStarted) / 1000;
     assert.equal(model.report().engine.name, 'statespace');
     assert.equal(lml, model.logMarginalLikelihood());
 
@@ -81,7 +87,8 @@ test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space eng
     const kept = await page.evaluate(() => window.cascalApp.state.fits[window.cascalApp.state.stages[0].id]?.report?.logMarginalLikelihood);
     assert.equal(kept, lml, 'the previous fit is kept');
     assert.deepEqual(errors, []);
-    console.log(JSON.stringify({ rows: N, pageFitSeconds: +seconds.toFixed(1), drawn: shown }));
+    // the page's fit (starts on `workers` workers) against the same fit on one thread in Node
+    console.log(JSON.stringify({ rows: N, workers: cores, pageFitSeconds: +seconds.toFixed(1), nodeOneThreadSeconds: +nodeSeconds.toFixed(1), drawn: shown }));
   } finally {
     await browser.close();
   }

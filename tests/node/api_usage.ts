@@ -4,7 +4,7 @@
 import init, {
   Cascade, CpaLookup, GpModel, LookupCascade, OpsInverse,
   calibrationReport, cpaPreset, cumulativePower, errorBudget, estimateCascade, exportCorrection, fitCascade, fitCpa,
-  fitCpaLookup, fitGp, fitGpStarts, fitLookupCascade, fitOpsInverse, gainDeterminantMap, hallAngle, hallEllipse,
+  fitCascadeStarts, fitCpaLookup, fitGp, fitGpStarts, fitLookupCascade, fitOpsInverse, gainDeterminantMap, hallAngle, hallEllipse,
   hallToothStats, initSync, kernelInfo, kernelMatrix, kernelPresets, kernelPsd, monteCarloCase2,
   opsDefaultGeometry, opsForward, opticalGain, parseCsv, periodogram, planCalibration, principalCase,
   simulateAlignmentData, simulateCase2, simulateCpa, simulateOpsClosedLoop, temporalPsd,
@@ -13,7 +13,7 @@ import init, {
 import type {
   BandPrediction, BudgetRequirementResult, CalibrationReport, CascadeFile, CorrectionFile, CpaLookupFile, ExportedCorrection, GpModelFile,
   InversePrediction, KernelSpec, LookupCascadeFile, LookupPrediction, OpsInverseFile, PlanRequest, PlanResult, PointSet,
-  Prediction, ProgressEvent, Psd, ReportSummary, StartBatchResult, UncertaintyPsdResult,
+  CascadeBatchResult, Prediction, ProgressEvent, Psd, ReportSummary, StartBatchResult, UncertaintyPsdResult,
 } from 'cascal';
 
 // Loading: the browser entry's default export, or initSync with the bytes.
@@ -136,6 +136,10 @@ export function usage(): number[] {
   const { latent, noise, upstream } = bp.parts;
   out.push(bp.mean[0], bp.variance[0] - (latent[0] + noise + upstream[0]), c.predict([0.1], { cov: true }).cov?.[0] ?? NaN);
   out.push(c.nStages, c.propagation.length, c.report().stages[0].rows, events.length);
+  // each stage's starts on 2 threads (Node entry), and the batched building block
+  const threadedCascade: Cascade = fitCascade({ stages, optimize: { restarts: 1, maxIter: 3 }, threads: 2 });
+  const probe: CascadeBatchResult = fitCascadeStarts({ stages, optimize: { restarts: 1, maxIter: 3 } }, []);
+  out.push(threadedCascade.nStages, probe.optimization, probe.planned, probe.cascade ? probe.cascade.nStages : 0);
   const exported: ExportedCorrection = exportCorrection(c, { kind: 'table', points: 32, interpolation: 'cubic', prefix: 'fw' });
   const corr: CorrectionFile = exportCorrection(model, { maxDeviation: 1e-3 }).correction;
   out.push(exported.correction.maxDeviation.bound, exported.correction.band99Max, exported.json.length + exported.csv.length + exported.c.length);

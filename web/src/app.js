@@ -5,6 +5,7 @@ import { Engine } from './worker-client.js';
 import { state, set, newId } from './store.js';
 import { detectRoles, chainTargets, axisName } from './roles.js';
 import { pool } from './worker-client.js';
+import { parallelPlan, DEFAULT_MAX_THREADS, PARALLEL_MIN_ROWS } from '../../pkg/cascal.starts.js';
 import { defaultNoise, defaultOptimize, fallbackKernel, loadPresets, loadCpaPreset, CPA_CASCADE, CUSTOM } from './kernels.js';
 
 export const engine = new Engine('cascal');      // quick calls: parse, predict, kernelInfo
@@ -289,15 +290,70 @@ export async function fitStage(stage) {
   let r;
   try {
     const tracker = new AxisProgress('', 1, estimates[0] ?? null);
-    r = await runJob(`Fitting ${stageLabel(stage)}`, (eng, onProgress) => eng.call('fit', { key, request }, {
-      onProgress: (ev) => { tracker.update(ev); onProgress({ done: tracker.fraction(), total: 1, text: tracker.text() }); },
-    }));
+    const threads = fitThreads(request);
+    const label = `Fitting ${stageLabel(stage)}${threads > 1 ? ` (starts on ${threads} workers)` : ''}`;
+    r = await runJob(label, (eng, onProgress) => {
+      const progress = (ev) => { tracker.update(ev); onProgress({ done: tracker.fraction(), total: 1, text: tracker.text() }); };
+      return threads > 1 ? fitOnWorkers(eng, key, request, threads, progress) : eng.call('fit', { key, request }, { onProgress: progress });
+    }, { onCancel: () => { jobEngine.cancel(); startHelpers.cancel(); } });
   } catch (e) {
     if (!e.cancelled) fitErrors.set(stage.id, e.message);
     throw e;
   }
   fitErrors.delete(stage.id);
   return keepFit(stage, r, request.y.length, r.seconds);
+}
+
+// The optimiser's starts of a fit run on this many workers: the cores (at most
+// DEFAULT_MAX_THREADS) for a fit of PARALLEL_MIN_ROWS rows or more with restarts, else one.
+// The workers exchange messages only (no shared memory), so this works from file:// too.
+function fitThreads(request) {
+  if (!has('fitCascadeStarts') || request.optimize === false || request.y.length < PARALLEL_MIN_ROWS) return 1;
+  return Math.max(1, Math.min(navigator.hardwareConcurrency || 1, DEFAULT_MAX_THREADS));
+}
+const startHelpers = pool(DEFAULT_MAX_THREADS - 1, 'cascal-starts');
+
+// `fit` with the optimiser's starts on the job worker and `threads` − 1 helpers, driven by
+// the core's plan (parallelPlan): the same model as the one-worker fit. Progress counts the
+// evaluations of every worker.
+async function fitOnWorkers(eng, key, request, threads, onProgress) {
+  const engines = [eng, ...startHelpers.engines.slice(0, threads - 1)];
+  const t0 = performance.now();
+  let finishedEvaluations = 0;
+  let item = 0;
+  const running = new Map();
+  const progress = (id, ev) => {
+    running.set(id, ev.evaluation);
+    let total = finishedEvaluations;
+    for (const v of running.values()) total += v;
+    onProgress({ ...ev, evaluation: total, elapsedSeconds: (performance.now() - t0) / 1000 });
+  };
+  // one work item of the plan: the merge on the job worker, or starts on every worker
+  const work = async (value) => {
+    if (value.merge) return eng.call('fitStarts', { key, request, batches: value.merge });
+    const reports = new Array(value.run.length);
+    let next = 0;
+    await Promise.all(engines.slice(0, value.run.length).map(async (e) => {
+      while (next < value.run.length) {
+        const k = next++;
+        const id = item++;
+        const r = await e.call('fitStarts', { key: null, request, batches: value.run[k] }, { onProgress: (ev) => progress(id, ev) });
+        reports[k] = r.reports;
+        running.delete(id);
+        for (const s of r.reports) finishedEvaluations += s.evaluations;
+      }
+    }));
+    return reports;
+  };
+  const plan = parallelPlan(threads);
+  try {
+    let step = plan.next();
+    while (!step.done) step = plan.next(await work(step.value));
+    return { ...step.value.fit, seconds: (performance.now() - t0) / 1000 };
+  } catch (e) {
+    startHelpers.cancel(); // helpers may still be running starts of this fit
+    throw e;
+  }
 }
 
 // A worker's fit result as the stage's current fit (the views draw state.fits).

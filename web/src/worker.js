@@ -104,6 +104,22 @@ const ops = {
     const seconds = (performance.now() - started) / 1000;
     return fitResult(key, model, request, seconds);
   },
+  // Part of `fit` on several workers (the page's driver, cascal.starts.js): the one-stage
+  // cascade's batched fit (fitCascadeStarts) with `batches`; the reports of the starts it ran
+  // (JSON-safe), and, once the batches decide the optimisation, the fit as `fit` returns it
+  // (kept under `key`). Its progress events count this call's evaluations only.
+  fitStarts({ key, request, batches }, progress) {
+    const { x, y, jitter, ...spec } = request;
+    const r = cascal.fitCascadeStarts({ stages: [{ input: x, target: y, ...spec }], ...(jitter !== undefined ? { jitter } : {}), onProgress: progressRelay(progress, 0) }, batches);
+    const out = { optimization: r.optimization, planned: r.planned, used: r.used, agree: r.agree, reports: JSON.parse(JSON.stringify(r.reports)) };
+    if (r.cascade) {
+      const model = r.cascade.stage(0);
+      r.cascade.free();
+      out.cascade = key;
+      out.fit = fitResult(key, model, request, 0);
+    }
+    return out;
+  },
   // The stage's model at another of its fit's distinct optima (GpModel.atOptimum), with
   // everything the fit view shows, as `fit` returns it.
   atOptimum({ ref, key, optimum, request }) {

@@ -14,6 +14,13 @@
 // "auto" restarts run `threads` starts at a time, and the core cuts the reports back to the
 // prefix at which the serial fit stops, so the fit equals the one-thread fit.
 
+/** Threads when the caller does not say: the cores, at most this many. */
+export const DEFAULT_MAX_THREADS = 4;
+/** Fits whose largest stage has fewer training rows than this run on one thread unless told
+ * otherwise: a worker's start-up (~30 ms in Node, more in a browser) is more than their
+ * starts cost. */
+export const PARALLEL_MIN_ROWS = 200;
+
 /** Whether a batched result holds the finished fit (a GpModel or a Cascade). */
 export const finished = (r) => r.model !== undefined || r.cascade !== undefined;
 

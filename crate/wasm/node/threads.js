@@ -16,13 +16,8 @@
 import { Worker, MessageChannel, receiveMessageOnPort } from 'node:worker_threads';
 import { availableParallelism } from 'node:os';
 import { fitGp as fitGpSerial, fitGpStarts, fitCascade as fitCascadeSerial, fitCascadeStarts } from './cascal.js';
-import { parallelPlan, finished } from './cascal.starts.js';
+import { parallelPlan, finished, DEFAULT_MAX_THREADS, PARALLEL_MIN_ROWS } from './cascal.starts.js';
 
-/** Threads when `threads` is not given: the cores, at most this many. */
-export const DEFAULT_MAX_THREADS = 4;
-/** Fits with fewer training rows than this run on one thread unless `threads` is given: a
- * worker's start-up (~30 ms) is more than their starts cost. */
-export const PARALLEL_MIN_ROWS = 200;
 
 let wasmModule = null;
 const pool = [];
