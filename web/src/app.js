@@ -289,7 +289,7 @@ export async function fitStage(stage) {
   preflightRefusal.message = null;
   let r;
   try {
-    const tracker = new AxisProgress('', 1, estimates[0] ?? null);
+    const tracker = new AxisProgress('', 0, 1, estimates[0] ?? null);
     const threads = fitThreads(request);
     const label = `Fitting ${stageLabel(stage)}${threads > 1 ? ` (starts on ${threads} workers)` : ''}`;
     r = await runJob(label, (eng, onProgress) => {
@@ -487,10 +487,13 @@ export function sweepQueries(n = 300) {
 // evaluations left of its expected count; fits still to come on this axis are assumed to
 // take as long as the first one did.
 export class AxisProgress {
-  // estimate: the engine's estimated seconds of one fit on this axis (estimateCascade), used
-  // until the fit's last stage reports
-  constructor(name, methods, estimate = null) { this.name = name; this.methods = methods; this.estimate = estimate; this.created = performance.now(); this.ev = null; this.stageStart = 0; this.firstMethodSeconds = null; this.done = false; }
-  update(ev) {
+  // label: what the status bar calls this job ('' for the only one); its events' methods are
+  // first, first + 1, …, first + methods − 1 of the comparison. estimate: the engine's
+  // estimated seconds of one fit on this axis (estimateCascade), used until the fit's last
+  // stage reports
+  constructor(label, first, methods, estimate = null) { this.label = label; this.first = first; this.methods = methods; this.estimate = estimate; this.created = performance.now(); this.ev = null; this.stageStart = 0; this.firstMethodSeconds = null; this.done = false; }
+  update(event) {
+    const ev = { ...event, method: (event.method || 0) - this.first };
     const prev = this.ev;
     if (!prev || prev.method !== ev.method || prev.stage !== ev.stage) {
       // elapsed may count from the fit's start or restart per stage
@@ -521,7 +524,7 @@ export class AxisProgress {
   }
   text() {
     const e = this.ev;
-    const who = this.name ? `axis ${this.name}: ` : '';
+    const who = this.label ? `${this.label}: ` : '';
     if (this.done) return `${who}done`;
     if (!e) return `${who}starting`;
     const left = this.secondsLeft();
@@ -529,13 +532,13 @@ export class AxisProgress {
   }
 }
 
-// Runs one job per axis, each in its own worker, all at once; Cancel terminates all of them;
-// a failure on one axis terminates the others and names the axis. `job(engine, axis,
-// onEvent)` returns the axis's result. The status bar shows each axis's progress and the
-// longest time left.
+// Runs one job per axis (or per axis and method: `axes[i].label`, `.first`, `.methods`),
+// each in its own worker, all at once; Cancel terminates all of them; a failure in one job
+// terminates the others and names its axis. `job(engine, axis, onEvent)` returns the job's
+// result. The status bar shows each job's progress and the longest time left.
 export async function runAxes(label, axes, methods, job, estimates = []) {
   const workers = pool(axes.length, 'cascal-axis');
-  const trackers = axes.map((a, i) => new AxisProgress(a.name, methods, estimates[i] ?? null));
+  const trackers = axes.map((a, i) => new AxisProgress(a.label ?? (a.name ? `axis ${a.name}` : ''), a.first ?? 0, a.methods ?? methods, estimates[i] ?? null));
   try {
     return await runJob(label, async (_eng, onProgress) => {
       const report = () => {
@@ -548,7 +551,7 @@ export async function runAxes(label, axes, methods, job, estimates = []) {
       return workers.run(axes.map((a, i) => (eng) => job(eng, a, (ev) => { trackers[i].update(ev); report(); })
         .then((r) => { trackers[i].done = true; report(); return r; })
         .catch((e) => {
-          if (!e.cancelled) { e.message = `axis ${a.name}: ${e.message}`; workers.cancel(); }
+          if (!e.cancelled) { e.message = `${a.name ? `axis ${a.name}` : a.label ?? 'axis'}: ${e.message}`; workers.cancel(); }
           throw e;
         })));
     }, { onCancel: () => workers.cancel() });
@@ -563,7 +566,7 @@ export async function runAxes(label, axes, methods, job, estimates = []) {
 export async function fitCascadeBaselines() {
   const propagation = state.propagation;
   const axes = cascadeAxes();
-  const what = `Fitting the cascade (${propagation}) and baselines${axes.length > 1 ? `, ${axes.length} axes in ${axes.length} workers` : ''}`;
+  const what = `Fitting the cascade (${propagation}) and baselines${axes.length > 1 ? `, ${axes.length} axes` : ''}`;
   let requests;
   try { requests = await Promise.all(axes.map((a) => cascadeRequest(a.axis, propagation))); } catch (e) { status(`${what}: ${e.message}`, 'error'); throw e; }
   const estimates = [];
@@ -581,8 +584,20 @@ export async function fitCascadeBaselines() {
   const sweeps = sweepQueries();
   const methods = propagation === 'none' ? ['none'] : [propagation, 'none'];
   const key = newId('c');
-  const results = await runAxes(what, axes, methods.length, (eng, a, onEvent) =>
-    eng.call('cascadeAxis', { key: `${key}-${a.axis}`, request: requests[a.axis], methods, lookup: lookupRequest(a.axis), xq, truth, sweeps: sweeps.map((s) => s.xq) }, { onProgress: onEvent }), estimates);
+  // With a core per axis and method, each method of an axis fits in its own worker (the
+  // lookup table with the last); otherwise one worker per axis fits its methods in turn.
+  const cores = Math.max(1, Math.min(navigator.hardwareConcurrency || 1, DEFAULT_MAX_THREADS));
+  const split = methods.length > 1 && axes.length * methods.length <= cores;
+  const jobs = split
+    ? axes.flatMap((a) => methods.map((m, i) => ({ ...a, label: `${a.name ? `axis ${a.name}, ` : ''}${m}`, first: i, methods: 1, only: [m], lookup: i === methods.length - 1 })))
+    : axes.map((a) => ({ ...a, first: 0, methods: methods.length, only: methods, lookup: true }));
+  const done = await runAxes(jobs.length > 1 ? `${what} in ${jobs.length} workers` : what, jobs, methods.length, (eng, j, onEvent) =>
+    eng.call('cascadeAxis', { key: `${key}-${j.axis}`, request: requests[j.axis], methods: j.only, methodOffset: j.first, lookup: j.lookup ? lookupRequest(j.axis) : null, xq, truth, sweeps: sweeps.map((s) => s.xq) }, { onProgress: onEvent }), jobs.map((j) => estimates[j.axis]));
+  // each axis's jobs in method order: their methods and sweep curves side by side
+  const results = axes.map((a) => {
+    const mine = done.filter((_, i) => jobs[i].axis === a.axis);
+    return { methods: mine.flatMap((r) => r.methods), lookup: mine.find((r) => r.lookup)?.lookup ?? null, sweeps: sweeps.map((_, k) => mine.flatMap((r) => r.sweeps[k])) };
+  });
   const perAxis = results.map((r, i) => ({ methods: r.methods, lookupError: r.lookup?.error ?? null, ...axes[i], sweeps: sweeps.map((s, k) => ({ along: s.along, fixed: s.fixed, column: s.column, other: s.other, xs: s.xs, methods: r.sweeps[k] })) }));
   // methods and xq of axis 0 at the top level: the single-axis shape of earlier sessions.
   set({ cascade: { methods: perAxis[0].methods, xq, key, label, propagation, stages: state.stages.length, axes: perAxis } });

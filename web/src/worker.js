@@ -166,8 +166,9 @@ const ops = {
   // plots); with `truth` (a simulated case) J = RMS(f̂ − f) of eq. 2.27. The first method's
   // cascade stays in this worker by key, and its model file (JSON text) goes to the page.
   // The engine's onProgress events go to the page, at most every 100 ms and at each stage's
-  // start, tagged with the method's index.
-  cascadeAxis({ key, request, methods, lookup, xq, truth, sweeps = [] }, progress) {
+  // start, tagged with the method's index. `methodOffset`: the index of `methods[0]` in the
+  // comparison when its methods are split over workers (the first method is the one kept).
+  cascadeAxis({ key, request, methods, methodOffset = 0, lookup, xq, truth, sweeps = [] }, progress) {
     const out = { methods: [], sweeps: sweeps.map(() => []), lookup: null };
     const score = (mean) => {
       if (!truth) return null;
@@ -175,7 +176,8 @@ const ops = {
       for (let i = 0; i < truth.length; i++) s += (mean[i] - truth[i]) ** 2;
       return Math.sqrt(s / truth.length);
     };
-    methods.forEach((propagation, method) => {
+    methods.forEach((propagation, k) => {
+      const method = methodOffset + k;
       const onProgress = progressRelay(progress, method);
       const t0 = performance.now();
       const c = cascal.fitCascade({ ...request, propagation, onProgress });
