@@ -18,7 +18,6 @@ import { availableParallelism } from 'node:os';
 import { fitGp as fitGpSerial, fitGpStarts, fitCascade as fitCascadeSerial, fitCascadeStarts } from './cascal.js';
 import { parallelPlan, finished, DEFAULT_MAX_THREADS, PARALLEL_MIN_ROWS } from './cascal.starts.js';
 
-
 let wasmModule = null;
 const pool = [];
 const signal = new Int32Array(new SharedArrayBuffer(4));

@@ -234,9 +234,13 @@ pub(crate) fn filter(
                     if one_block && d <= 3 {
                         tape_transition = (tp.flat.len() / ((1 + nth) * d2)) as u32;
                         tp.flat.extend_from_slice(&disc.a[0]);
+                        tp.a_free.resize(nth, true);
                         for j in 0..nth {
                             match disc.da.get(j).and_then(|x| x.as_ref()) {
-                                Some(da) => tp.flat.extend_from_slice(da),
+                                Some(da) => {
+                                    tp.flat.extend_from_slice(da);
+                                    tp.a_free[j] = false;
+                                }
                                 None => tp.flat.extend(std::iter::repeat_n(0.0, d2)),
                             }
                         }
@@ -440,6 +444,9 @@ pub(crate) struct Tape {
     /// A then every ∂A_j (zeros where θ_j leaves A alone), d² values each, for [`replay`]'s
     /// unrolled loop.
     flat: Vec<f64>,
+    /// Per θ_j: whether it leaves every transition in `flat` alone (a variance or the noise),
+    /// so the replay skips its ∂A_j m term.
+    a_free: Vec<bool>,
 }
 
 impl Tape {
@@ -512,11 +519,18 @@ fn replay_fixed<const D: usize>(
                 }
             }
             for (j, dmj) in dm.iter_mut().enumerate() {
-                let da = &tr[(1 + j) * D * D..(2 + j) * D * D];
                 let mut x = [0.0; D];
                 for i in 0..D {
                     for l in 0..D {
-                        x[i] += tr[i * D + l] * dmj[l] + da[i * D + l] * m[l];
+                        x[i] += tr[i * D + l] * dmj[l];
+                    }
+                }
+                if !tape.a_free.get(j).copied().unwrap_or(false) {
+                    let da = &tr[(1 + j) * D * D..(2 + j) * D * D];
+                    for i in 0..D {
+                        for l in 0..D {
+                            x[i] += da[i * D + l] * m[l];
+                        }
                     }
                 }
                 *dmj = x;

@@ -24,7 +24,8 @@ use super::filter::{self, Data, Store, Tape, LN_2PI};
 use super::sde::Model;
 use crate::error::Result;
 use crate::linalg::{Cholesky, JitterPolicy};
-use faer::Mat;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
 
 /// The Woodbury pieces at one θ.
 pub(crate) struct Solve {
@@ -54,39 +55,34 @@ pub(crate) fn solve(
         e
     };
     let w = whiten(&data.r);
-    let whitened: Vec<Vec<f64>> = columns.iter().map(|c| whiten(c)).collect();
-    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let mut m = Mat::<f64>::identity(r, r);
-    for i in 0..r {
-        for j in 0..=i {
-            let v = dot(&whitened[i], &whitened[j]);
-            m[(i, j)] += v;
-            if j < i {
-                m[(j, i)] += v;
-            }
+    // W = L⁻¹F as an N × R matrix: M = I + WᵀW and Wᵀw by faer's products
+    let mut wmat = Mat::<f64>::zeros(n, r);
+    for (a, c) in columns.iter().enumerate() {
+        let e = whiten(c);
+        for (i, v) in e.into_iter().enumerate() {
+            wmat[(i, a)] = v;
         }
     }
+    let mut m = Mat::<f64>::identity(r, r);
+    matmul(m.as_mut(), Accum::Add, wmat.transpose(), wmat.as_ref(), 1.0, Par::Seq);
     let chol = Cholesky::new(m.as_ref(), JitterPolicy::default(), "I + FᵀB⁻¹F")?;
-    let g: Vec<f64> = whitened.iter().map(|c| dot(c, &w)).collect();
-    let z = chol.solve_vec(&g);
+    let wcol = Mat::<f64>::from_fn(n, 1, |i, _| w[i]);
+    let mut g = Mat::<f64>::zeros(r, 1);
+    matmul(g.as_mut(), Accum::Replace, wmat.transpose(), wcol.as_ref(), 1.0, Par::Seq);
+    let z = chol.solve_vec(&(0..r).map(|a| g[(a, 0)]).collect::<Vec<_>>());
+    drop(wmat);
     let mut adjusted = data.r.clone();
     for (c, &za) in columns.iter().zip(&z) {
         for (x, f) in adjusted.iter_mut().zip(c) {
             *x -= za * f;
         }
     }
-    // F̃ᵀ = L_M⁻¹ Fᵀ, one forward substitution per observation
-    let l = chol.l();
-    let mut tilde = vec![vec![0.0; n]; r];
-    let mut y = vec![0.0; r];
-    for i in 0..n {
-        for a in 0..r {
-            let s: f64 = (0..a).map(|b| l[(a, b)] * y[b]).sum();
-            y[a] = (columns[a][i] - s) / l[(a, a)];
-            tilde[a][i] = y[a];
-        }
-    }
-    Ok(Solve { adjusted, zz: dot(&z, &z), log_det_m: chol.log_det(), tilde })
+    // F̃ = F L_M⁻ᵀ: L_M F̃ᵀ = Fᵀ, one triangular solve over the transposed view
+    let mut ft = Mat::<f64>::from_fn(n, r, |i, a| columns[a][i]);
+    chol.l().solve_lower_triangular_in_place(ft.as_mut().transpose_mut());
+    let tilde: Vec<Vec<f64>> = (0..r).map(|a| (0..n).map(|i| ft[(i, a)]).collect()).collect();
+    let zz = z.iter().map(|v| v * v).sum();
+    Ok(Solve { adjusted, zz, log_det_m: chol.log_det(), tilde })
 }
 
 /// log p(r) and (with `grad`) its gradient for C = B + F Fᵀ: one filter pass records the

@@ -14,7 +14,8 @@
 //!
 //! ```text
 //! cargo bench --bench statespace             (all; STATESPACE_RUNS=k repeats 3, 4 and 5)
-//! cargo bench --bench statespace -- cascade  (5 only; CASCADE_N1 sets the sweep's length)
+//! cargo bench --bench statespace -- cascade  (5 only; CASCADE_N1 sets the sweep's length,
+//!                                            CASCADE_OPTIMIZE the optimiser options as JSON)
 //! ```
 
 use cascal::cascade::CascadeRequest;
@@ -305,7 +306,11 @@ pub fn two_stage(n1: usize) -> (Value, Vec<f64>, Vec<f64>) {
 fn cascade(runs: usize) {
     println!("\n5. two-stage cascade, mode full: 100 reference points (dense) + 1e5 sweep readings (state-space)");
     let n1 = std::env::var("CASCADE_N1").ok().and_then(|v| v.parse().ok()).unwrap_or(100_000);
-    let (request, st, pt) = two_stage(n1);
+    let (mut request, st, pt) = two_stage(n1);
+    // CASCADE_OPTIMIZE: the request's optimiser options as JSON (default: the defaults)
+    if let Ok(o) = std::env::var("CASCADE_OPTIMIZE") {
+        request["optimize"] = serde_json::from_str(&o).expect("CASCADE_OPTIMIZE: JSON");
+    }
     let req = CascadeRequest::from_json(&request).unwrap();
     let mut times = Vec::new();
     let mut last = None;

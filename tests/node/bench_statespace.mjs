@@ -5,7 +5,8 @@
 // dense engine, 1e5 sweep readings on the state-space engine) with its band coverage. Memory: the wasm heap (it only grows, so it is the peak) and the
 // process's resident set.
 // Run: node tests/node/bench_statespace.mjs [runs] [cascade]   ("cascade": that case alone;
-// CASCADE_THREADS=1,2 for the thread counts, CASCADE_N1 the sweep's length)   (CASCAL_PKG=/tmp/ss-pkg to use a pkg built
+// CASCADE_THREADS=1,2 for the thread counts, CASCADE_N1 the sweep's length, CASCADE_OPTIMIZE
+// the optimiser options as JSON)   (CASCAL_PKG=/tmp/ss-pkg to use a pkg built
 // by `.ci/build-pkg /tmp/ss-pkg`; default ../../pkg)
 import { readFileSync } from 'node:fs';
 import { pathToFileURL } from 'node:url';
@@ -80,6 +81,8 @@ function twoStage(n1) {
 if (process.argv[3] === 'cascade') {
   const n1 = Number(process.env.CASCADE_N1 ?? 100_000);
   const { request, st, pt } = twoStage(n1);
+  // CASCADE_OPTIMIZE: the request's optimiser options as JSON (default: the defaults)
+  if (process.env.CASCADE_OPTIMIZE) request.optimize = JSON.parse(process.env.CASCADE_OPTIMIZE);
   // CASCADE_THREADS=1,2: each count in turn; > 1 through the Node entry (each stage's
   // optimiser starts on worker threads)
   for (const threads of (process.env.CASCADE_THREADS ?? '1').split(',').map(Number)) {
@@ -97,7 +100,7 @@ if (process.argv[3] === 'cascade') {
   const rms = Math.sqrt(pt.reduce((a, v, i) => a + (v - p.mean[i]) ** 2, 0) / pt.length);
   const rep = c.report();
   const s1 = rep.stages[1];
-  console.log(JSON.stringify({ case: 'two-stage cascade', n1, threads, seconds: range(times), runs, engine: s1.engine?.name ?? s1.engine, propagatedRank: s1.propagatedRank, rmsMicrons: +(rms * 1e3).toFixed(4), coverage95: covered(1.959964), coverage99: covered(2.575829), ...mb() }));
+  console.log(JSON.stringify({ case: 'two-stage cascade', n1, threads, optimize: request.optimize ?? 'default', seconds: range(times), runs, engine: s1.engine?.name ?? s1.engine, propagatedRank: s1.propagatedRank, rmsMicrons: +(rms * 1e3).toFixed(4), coverage95: covered(1.959964), coverage99: covered(2.575829), ...mb() }));
   }
   process.exit(0);
 }
