@@ -56,6 +56,8 @@ test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space eng
     const cores = await page.evaluate(() => Math.min(navigator.hardwareConcurrency || 1, 4));
     const label = await page.locator('#status-text').textContent();
     if (cores > 1) assert.match(label, new RegExp(`starts on ${cores} workers`), label);
+    await page.waitForTimeout(2500);
+    await page.screenshot({ path: `${artifacts}sweep-fitting.png` });
     const fitCard = page.locator('#fit-cards section').first();
     await fitCard.locator('[data-k=lml]').waitFor({ timeout: 240000 });
     const seconds = (Date.now() - started) / 1000;

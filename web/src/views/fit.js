@@ -17,7 +17,7 @@ export function render(root, app) {
     <section class="card">
       <h2>Fit</h2>
       <div class="row"><button id="fit-all" class="primary" data-compute>Fit all stages</button>
-      <span class="muted small">Runs in a worker; Cancel in the status bar stops it.</span></div>
+      <span class="muted small">Runs in workers (a fit of ≥ 200 rows spreads its optimiser starts over one per core); Cancel in the status bar stops it.</span></div>
     </section>
     <div id="fit-cards"></div>
     <section class="card"><h2>Cascade and baselines</h2><div id="baselines"></div></section>`;
