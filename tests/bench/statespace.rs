@@ -14,6 +14,8 @@
 //!
 //! ```text
 //! cargo bench --bench statespace             (all; STATESPACE_RUNS=k repeats 3, 4 and 5)
+//! cargo bench --bench statespace -- agreement  (1 only; STATESPACE_TOLERANCE sets the
+//!                                              periodic truncation tolerance)
 //! cargo bench --bench statespace -- cascade  (5 only; CASCADE_N1 sets the sweep's length,
 //!                                            CASCADE_OPTIMIZE the optimiser options as JSON)
 //! ```
@@ -66,9 +68,16 @@ fn m52() -> Value {
 }
 
 fn agreement() {
-    println!("1. agreement with the dense engine at N = 2000 (fixed θ; max relative difference)");
+    // STATESPACE_TOLERANCE: the periodic factors' truncation tolerance (default the engine's)
+    let mut fixed = FitOptions { optimize: None, ..FitOptions::default() };
+    if let Some(t) = std::env::var("STATESPACE_TOLERANCE").ok().and_then(|v| v.parse().ok()) {
+        fixed.fourier.tolerance = t;
+    }
+    println!(
+        "1. agreement with the dense engine at N = 2000 (fixed θ; max relative difference; periodic truncation tolerance {:e})",
+        fixed.fourier.tolerance
+    );
     println!("   kernel                                   LML        mean       std");
-    let fixed = FitOptions { optimize: None, ..FitOptions::default() };
     let kernels: Vec<(&str, Value)> = vec![
         ("matern12", json!({"type": "matern12", "variance": 5.0, "lengthscale": 3.0})),
         ("matern32", json!({"type": "matern32", "variance": 5.0, "lengthscale": 3.0})),
@@ -359,6 +368,10 @@ fn cascade(runs: usize) {
 }
 
 fn main() {
+    if std::env::args().any(|a| a == "agreement") {
+        agreement();
+        return;
+    }
     if std::env::args().any(|a| a == "cascade") {
         cascade(std::env::var("STATESPACE_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(3));
         return;
