@@ -126,3 +126,12 @@ test('fitCascadeStarts: stage by stage, the batches merge into fitCascade', () =
   assert.throws(() => web.fitCascadeStarts(req, [{ run: [-1] }]), /^Error: batches\[0\]\.run\[0\]: expected a non-negative whole number/);
   assert.throws(() => web.fitCascadeStarts(req, {}), /^Error: batches: expected an array of batches/);
 });
+
+test('an onProgress that throws stops being called, its exception comes back at the end, and the threads stay usable', () => {
+  const req = { ...cascadeRequest({ restarts: 3, seed: 1 }), threads: 2 };
+  let calls = 0;
+  assert.throws(() => entry.fitCascade({ ...req, onProgress: () => { calls++; throw new Error('stop here'); } }), /^Error: stop here$/);
+  assert.equal(calls, 1);
+  // the next threaded fit reads only its own replies: the same cascade as on one thread
+  sameCascade(entry.fitCascade(req), entry.fitCascade({ ...req, threads: 1 }), 'after a thrown onProgress');
+});

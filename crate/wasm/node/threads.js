@@ -121,9 +121,14 @@ function runItems(kind, request, items, helpers, onProgress) {
     }
     if (queue.length && !failure) {
       const [k, batches] = queue.shift();
-      const r = batched[kind](onProgress ? { ...portable, onProgress } : portable, batches);
-      freeFit(r);
-      got[k] = JSON.parse(JSON.stringify(r.reports));
+      try {
+        const r = batched[kind](onProgress ? { ...portable, onProgress } : portable, batches);
+        freeFit(r);
+        got[k] = JSON.parse(JSON.stringify(r.reports));
+      } catch (e) {
+        // thrown after the busy workers reply, so no reply is left for the next fit
+        failure = { thrown: e };
+      }
       poll();
       continue;
     }
@@ -141,6 +146,7 @@ function runItems(kind, request, items, helpers, onProgress) {
       }
     }
   }
+  if (failure?.thrown) throw failure.thrown;
   if (failure) rethrow(failure);
   return got;
 }
@@ -149,15 +155,22 @@ function runItems(kind, request, items, helpers, onProgress) {
 function onThreads(kind, request, threads) {
   // every thread's evaluations of a stage count towards its `evaluation`; a stage already
   // decided, which each later call finishes again from its reports, is not reported again
+  // As on one thread, an exception of `onProgress` stops its calls and is rethrown when the
+  // fit returns.
   const counts = [];
   let current = 0;
+  let thrown = null;
   const user = request.onProgress;
   const onProgress = typeof user === 'function'
     ? (ev) => {
-      if (ev.stage < current) return;
+      if (ev.stage < current || thrown) return;
       current = ev.stage;
       counts[ev.stage] = (counts[ev.stage] ?? 0) + 1;
-      user({ ...ev, evaluation: counts[ev.stage] });
+      try {
+        user({ ...ev, evaluation: counts[ev.stage] });
+      } catch (e) {
+        thrown = { e };
+      }
     }
     : undefined;
   const local = onProgress ? { ...request, onProgress } : request;
@@ -172,6 +185,10 @@ function onThreads(kind, request, threads) {
     } else {
       step = plan.next(runItems(kind, request, item.run, Math.min(threads, item.run.length) - 1, onProgress));
     }
+  }
+  if (thrown) {
+    freeFit(step.value);
+    throw thrown.e;
   }
   return step.value;
 }
