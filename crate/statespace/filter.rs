@@ -473,23 +473,32 @@ impl Tape {
     }
 }
 
+/// What [`replay`] writes besides its sums: the whitened innovations, and the filtered state
+/// means (d per input, as [`Store::m`]).
+#[derive(Default)]
+pub(crate) struct ReplayOut<'a> {
+    pub innovations: Option<&'a mut Vec<f64>>,
+    pub filtered: Option<&'a mut Vec<f64>>,
+}
+
 /// The filter's mean recursions on the residuals `r` (sorted like `data`) with the gains of
 /// `tape`: Σ v_i²/S_i and, when the tape has sensitivities and `grad`, the gradient of
-/// −½ rᵀB⁻¹r (without the log-determinant term); whitened innovations into `innovations`.
+/// −½ rᵀB⁻¹r (without the log-determinant term); whitened innovations and filtered means
+/// into `out`.
 pub(crate) fn replay(
     model: &Model,
     data: &Data,
     tape: &Tape,
     r: &[f64],
     grad: bool,
-    innovations: Option<&mut Vec<f64>>,
+    out: ReplayOut<'_>,
 ) -> (f64, Vec<f64>) {
     let plain = model.blocks.len() == 1 && model.h == [0] && !tape.flat.is_empty();
     match model.d {
-        1 if plain => replay_fixed::<1>(data, tape, r, grad, innovations),
-        2 if plain => replay_fixed::<2>(data, tape, r, grad, innovations),
-        3 if plain => replay_fixed::<3>(data, tape, r, grad, innovations),
-        _ => replay_blocks(model, data, tape, r, grad, innovations),
+        1 if plain => replay_fixed::<1>(data, tape, r, grad, out),
+        2 if plain => replay_fixed::<2>(data, tape, r, grad, out),
+        3 if plain => replay_fixed::<3>(data, tape, r, grad, out),
+        _ => replay_blocks(model, data, tape, r, grad, out),
     }
 }
 
@@ -499,8 +508,9 @@ fn replay_fixed<const D: usize>(
     tape: &Tape,
     r: &[f64],
     grad: bool,
-    mut innovations: Option<&mut Vec<f64>>,
+    out: ReplayOut<'_>,
 ) -> (f64, Vec<f64>) {
+    let ReplayOut { mut innovations, mut filtered } = out;
     let nth = if grad { tape.nth } else { 0 };
     let len = tape.record_len();
     let stride = (1 + tape.nth) * D * D;
@@ -559,6 +569,9 @@ fn replay_fixed<const D: usize>(
                 m[a] += rec[a] * v;
             }
         }
+        if let Some(f) = filtered.as_deref_mut() {
+            f.extend_from_slice(&m);
+        }
     }
     (quad, g)
 }
@@ -570,8 +583,9 @@ fn replay_blocks(
     tape: &Tape,
     r: &[f64],
     grad: bool,
-    mut innovations: Option<&mut Vec<f64>>,
+    out: ReplayOut<'_>,
 ) -> (f64, Vec<f64>) {
+    let ReplayOut { mut innovations, mut filtered } = out;
     let d = model.d;
     let nth = if grad { tape.nth } else { 0 };
     let len = tape.record_len();
@@ -621,6 +635,9 @@ fn replay_blocks(
             for a in 0..d {
                 m[a] += kg[a] * v;
             }
+        }
+        if let Some(f) = filtered.as_deref_mut() {
+            f.extend_from_slice(&m);
         }
     }
     (quad, g)
@@ -1020,8 +1037,49 @@ pub(crate) struct Smoothed {
     pub pool: Vec<f64>,
 }
 
+/// The smoother's mean recursion at one θ, which is the same for every residual:
+/// ms_k = C_k m_k + Gᵀ_k ms_{k+1} with C_k = I − G_kᵀ A_k (m_k filtered, A_k the transition to
+/// input k + 1, G_k the RTS gain), two d × d matrices per step (row-major).
+#[derive(Default)]
+pub(crate) struct MeanSmoother {
+    d: usize,
+    c: Vec<f64>,
+    gt: Vec<f64>,
+}
+
+impl MeanSmoother {
+    /// Smoothed means (d per input) from the filtered means `filtered` of any residual.
+    pub(crate) fn run(&self, filtered: &[f64]) -> Vec<f64> {
+        let d = self.d;
+        let t = filtered.len() / d.max(1);
+        let mut out = filtered.to_vec();
+        for k in (0..t.saturating_sub(1)).rev() {
+            let (c, gt) =
+                (&self.c[k * d * d..(k + 1) * d * d], &self.gt[k * d * d..(k + 1) * d * d]);
+            let (head, next) = out.split_at_mut((k + 1) * d);
+            let mk = &filtered[k * d..(k + 1) * d];
+            for i in 0..d {
+                head[k * d + i] =
+                    (0..d).map(|l| c[i * d + l] * mk[l] + gt[i * d + l] * next[l]).sum::<f64>();
+            }
+        }
+        out
+    }
+}
+
 /// Rauch–Tung–Striebel backward pass over the filtered moments.
 pub(crate) fn smooth(model: &Model, times: &[f64], f: &Store) -> Result<Smoothed> {
+    smooth_recording(model, times, f, None)
+}
+
+/// [`smooth`], also recording its mean recursion into `means` (for other residuals at the
+/// same θ: [`MeanSmoother::run`]).
+pub(crate) fn smooth_recording(
+    model: &Model,
+    times: &[f64],
+    f: &Store,
+    mut means: Option<&mut MeanSmoother>,
+) -> Result<Smoothed> {
     let d = model.d;
     let d2 = d * d;
     let t = times.len();
@@ -1066,6 +1124,24 @@ pub(crate) fn smooth(model: &Model, times: &[f64], f: &Store) -> Result<Smoothed
                 acc += gain[l * d + i] * (out.m[(k + 1) * d + l] - mp[l]);
             }
             out.m[k * d + i] = acc;
+        }
+        if let Some(ms) = means.as_deref_mut() {
+            // C = I − Gᵀ A: the columns of A are A applied to the unit vectors
+            if ms.c.is_empty() {
+                *ms = MeanSmoother { d, c: vec![0.0; (t - 1) * d2], gt: vec![0.0; (t - 1) * d2] };
+            }
+            let (c, gt) = (&mut ms.c[k * d2..(k + 1) * d2], &mut ms.gt[k * d2..(k + 1) * d2]);
+            let mut e = vec![0.0; d];
+            let mut ae = vec![0.0; d];
+            for col in 0..d {
+                e.iter_mut().enumerate().for_each(|(i, x)| *x = if i == col { 1.0 } else { 0.0 });
+                apply_a(model, &disc.a, &e, &mut ae);
+                for i in 0..d {
+                    let gta: f64 = (0..d).map(|l| gain[l * d + i] * ae[l]).sum();
+                    c[i * d + col] = if i == col { 1.0 } else { 0.0 } - gta;
+                    gt[i * d + col] = gain[col * d + i];
+                }
+            }
         }
         // Ps_k = P_k + G (Ps_{k+1} − P⁻) Gᵀ
         let psn = &out.pool[next_idx * d2..(next_idx + 1) * d2];

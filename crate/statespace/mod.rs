@@ -199,6 +199,10 @@ impl Problem<'_> {
     }
 }
 
+/// The most memory the smoother's recorded mean recursion may take when a low-rank term's
+/// columns are predicted (2d² values per input); past it each column runs a full pass.
+const MEAN_SMOOTHER_BYTES: f64 = 256e6;
+
 fn residual(x: &Points, y: &[f64], mean: &Mean) -> Vec<f64> {
     (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect()
 }
@@ -427,22 +431,56 @@ impl StateSpaceGp {
     }
 
     /// μ_a = K_qX B⁻¹ F̃ e_a at `xq` for every column of the low-rank term (none without one):
-    /// one filter and smoother pass per column.
+    /// the smoother's mean for the residual F̃ e_a. The covariance recursions do not depend on
+    /// the residual, so one filter and smoother pass records the filter's gains and the
+    /// smoother's mean recursion, and each column runs the mean recursions alone (when the
+    /// recursion's 2d² values per input fit [`MEAN_SMOOTHER_BYTES`]; else a full pass per column).
     fn low_rank_means(&self, xq: &Points) -> Result<Vec<Vec<f64>>> {
         let Some(lr) = &self.low_rank else { return Ok(Vec::new()) };
+        let Some(first) = lr.tilde.first() else { return Ok(Vec::new()) };
         let dr: [f64; 0] = [];
         let noise = filter::Noise {
             r: self.noise.homoscedastic_variance() + self.model.white + self.jitter,
             dr: &dr,
         };
+        let steps = self.data.times.len();
+        let d = self.model.d;
+        let full_pass = |col: &Vec<f64>| -> Result<Vec<f64>> {
+            let data = self.data.with_sorted_residuals(col.clone());
+            let mut store = Store::default();
+            filter::filter(&self.model, &data, &noise, false, Some(&mut store), None, None)?;
+            let smoothed = filter::smooth(&self.model, &data.times, &store)?;
+            Ok(self.latent_at(&store, &smoothed, xq, false)?.0)
+        };
+        if (2 * d * d * steps * 8) as f64 > MEAN_SMOOTHER_BYTES || lr.tilde.len() == 1 {
+            return lr.tilde.iter().map(full_pass).collect();
+        }
+        let data = self.data.with_sorted_residuals(first.clone());
+        let (mut tape, mut store) = (filter::Tape::default(), Store::default());
+        filter::filter(&self.model, &data, &noise, false, Some(&mut store), None, Some(&mut tape))?;
+        let mut recursion = filter::MeanSmoother::default();
+        let mut smoothed =
+            filter::smooth_recording(&self.model, &data.times, &store, Some(&mut recursion))?;
         lr.tilde
             .iter()
             .map(|col| {
-                let data = self.data.with_sorted_residuals(col.clone());
-                let mut store = Store::default();
-                filter::filter(&self.model, &data, &noise, false, Some(&mut store), None, None)?;
-                let smoothed = filter::smooth(&self.model, &data.times, &store)?;
-                Ok(self.latent_at(&store, &smoothed, xq, false)?.0)
+                let mut filtered = Vec::with_capacity(steps * d);
+                filter::replay(
+                    &self.model,
+                    &self.data,
+                    &tape,
+                    col,
+                    false,
+                    filter::ReplayOut { innovations: None, filtered: Some(&mut filtered) },
+                );
+                let mut means = recursion.run(&filtered);
+                // this column's means in the shared moments, for the query interpolation
+                std::mem::swap(&mut store.m, &mut filtered);
+                std::mem::swap(&mut smoothed.m, &mut means);
+                let mu = self.latent_at(&store, &smoothed, xq, false).map(|r| r.0);
+                std::mem::swap(&mut store.m, &mut filtered);
+                std::mem::swap(&mut smoothed.m, &mut means);
+                mu
             })
             .collect()
     }
@@ -526,7 +564,7 @@ impl StateSpaceGp {
                 &tape,
                 &self.data.sorted(&col),
                 false,
-                Some(&mut e),
+                filter::ReplayOut { innovations: Some(&mut e), filtered: None },
             );
             white.push(e);
         }

@@ -51,7 +51,14 @@ pub(crate) fn solve(
     let r = columns.len();
     let whiten = |u: &[f64]| {
         let mut e = Vec::with_capacity(n);
-        filter::replay(model, data, tape, u, false, Some(&mut e));
+        filter::replay(
+            model,
+            data,
+            tape,
+            u,
+            false,
+            filter::ReplayOut { innovations: Some(&mut e), filtered: None },
+        );
         e
     };
     let w = whiten(&data.r);
@@ -101,13 +108,13 @@ pub(crate) fn log_likelihood(
     filter::filter(model, data, noise, grad, None, None, Some(&mut tape))?;
     let s = solve(model, data, &tape, columns)?;
     let (log_det_b, dlog_det_b) = tape.log_det();
-    let (quad, mut g) = filter::replay(model, data, &tape, &s.adjusted, grad, None);
+    let (quad, mut g) = filter::replay(model, data, &tape, &s.adjusted, grad, Default::default());
     if grad {
         for (x, dl) in g.iter_mut().zip(&dlog_det_b) {
             *x -= 0.5 * dl;
         }
         for col in &s.tilde {
-            let (_, ga) = filter::replay(model, data, &tape, col, true, None);
+            let (_, ga) = filter::replay(model, data, &tape, col, true, Default::default());
             for (x, y) in g.iter_mut().zip(ga) {
                 *x += y;
             }

@@ -95,12 +95,14 @@ if (process.argv[3] === 'cascade') {
     c = fit({ ...request, threads });
     times.push((performance.now() - t) / 1000);
   }
+  const tp = performance.now();
   const p = c.predict(st);
+  const predictSeconds = +((performance.now() - tp) / 1000).toFixed(3);
   const covered = (z) => pt.filter((v, i) => Math.abs(v - p.mean[i]) <= z * Math.sqrt(p.variance[i])).length / pt.length;
   const rms = Math.sqrt(pt.reduce((a, v, i) => a + (v - p.mean[i]) ** 2, 0) / pt.length);
   const rep = c.report();
   const s1 = rep.stages[1];
-  console.log(JSON.stringify({ case: 'two-stage cascade', n1, threads, optimize: request.optimize ?? 'default', seconds: range(times), runs, engine: s1.engine?.name ?? s1.engine, propagatedRank: s1.propagatedRank, rmsMicrons: +(rms * 1e3).toFixed(4), coverage95: covered(1.959964), coverage99: covered(2.575829), ...mb() }));
+  console.log(JSON.stringify({ case: 'two-stage cascade', n1, threads, optimize: request.optimize ?? 'default', seconds: range(times), runs, engine: s1.engine?.name ?? s1.engine, propagatedRank: s1.propagatedRank, rmsMicrons: +(rms * 1e3).toFixed(4), coverage95: covered(1.959964), coverage99: covered(2.575829), predictSeconds, ...mb() }));
   }
   process.exit(0);
 }
