@@ -486,4 +486,19 @@ fn fit_saves_the_model_at_the_optimum_asked_for() {
     );
     let (ok, _, stderr) = fit(&["--optimum", "0"], "none.json");
     assert!(!ok && stderr.contains("--optimum"), "{stderr}");
+    // the starts on 1 and 3 threads: the same optimisation, start for start
+    let read = |f: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join(f)).unwrap()).unwrap()
+    };
+    for (threads, file) in [("1", "one.json"), ("3", "three.json")] {
+        let (ok, stdout, stderr) = fit(&["--threads", threads], file);
+        assert!(ok, "{stdout}
+{stderr}");
+    }
+    let (one, three) = (read("one.json"), read("three.json"));
+    assert_eq!(one["fit"]["optimizer"], three["fit"]["optimizer"]);
+    assert_eq!(one["fit"]["optimizer"], best["fit"]["optimizer"]);
+    assert_eq!(one["kernel"], three["kernel"]);
+    let (ok, _, stderr) = fit(&["--threads", "0"], "none.json");
+    assert!(!ok && stderr.contains("--threads"), "{stderr}");
 }

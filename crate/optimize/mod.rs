@@ -891,6 +891,15 @@ fn run_start(
     report
 }
 
+/// Threads a fit's starts use when the caller does not say (the CLI; the Node entry and the
+/// page use the same cap): the cores, at most this many.
+pub const DEFAULT_MAX_THREADS: usize = 4;
+
+/// The cores, at most [`DEFAULT_MAX_THREADS`] (1 where the count is unknown).
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, DEFAULT_MAX_THREADS)
+}
+
 /// Run `fit` (a GP or a cascade fit, called once per thread and batch; it must make the same
 /// optimisations every time) with each optimisation's starts on up to `threads` threads, one
 /// optimisation after the other, each thread running whole starts with its own copy of the

@@ -28,6 +28,10 @@ pub struct CascadeArgs {
     /// Where to write the cascade file.
     #[arg(long, short)]
     pub out: PathBuf,
+    /// Threads each stage's optimiser starts run on (default: the spec's `threads`, else the
+    /// cores, at most 4); the cascade is the one-thread cascade.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
+    pub threads: Option<u64>,
 }
 
 fn names(v: Option<&Value>, field: &str) -> Result<Vec<String>, String> {
@@ -140,6 +144,13 @@ pub fn cascade(a: CascadeArgs) -> Result<String, String> {
             key.into(),
             if k == 0 { json!(v.data()) } else { json!({"dims": v.dims(), "data": v.data()}) },
         );
+    }
+    if let Some(o) = spec.as_object_mut() {
+        if let Some(t) = a.threads {
+            o.insert("threads".into(), json!(t));
+        } else {
+            o.entry("threads").or_insert(json!(cascal::optimize::default_threads()));
+        }
     }
     let request = CascadeRequest::from_json(&spec).map_err(|e| e.to_string())?;
     if let Ok(plan) = request.estimate() {

@@ -42,9 +42,13 @@ pub struct FitArgs {
     /// Unit of every column (rad, mrad, urad, deg, arcsec); converted to radians.
     #[arg(long)]
     pub units: Option<String>,
-    /// Engine: auto (exact for the kernel, cheapest for N), dense or fourier.
+    /// Engine: auto (exact for the kernel, cheapest for N), dense, fourier or statespace.
     #[arg(long, default_value = "auto")]
     pub engine: String,
+    /// Threads the optimiser's starts run on (default: the cores, at most 4); the model is
+    /// the one-thread model.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
+    pub threads: Option<u64>,
     /// Where to write the model file.
     #[arg(long, short)]
     pub out: PathBuf,
@@ -76,6 +80,7 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
         "kernel": json_arg(&a.kernel)?,
         "optimize": if a.no_optimize { json!(false) } else { json!({"restarts": restarts, "seed": a.seed}) },
         "engine": a.engine,
+        "threads": a.threads.map_or(cascal::optimize::default_threads(), |t| t as usize),
     });
     if let Some(m) = &a.mean {
         req["mean"] = json_arg(m)?;
