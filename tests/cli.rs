@@ -492,8 +492,7 @@ fn fit_saves_the_model_at_the_optimum_asked_for() {
     };
     for (threads, file) in [("1", "one.json"), ("3", "three.json")] {
         let (ok, stdout, stderr) = fit(&["--threads", threads], file);
-        assert!(ok, "{stdout}
-{stderr}");
+        assert!(ok, "{stdout}\n{stderr}");
     }
     let (one, three) = (read("one.json"), read("three.json"));
     assert_eq!(one["fit"]["optimizer"], three["fit"]["optimizer"]);
