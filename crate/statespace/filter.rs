@@ -1098,6 +1098,10 @@ pub(crate) fn smooth_recording(
     let mut tmp = vec![0.0; d2];
     let mut ps = vec![0.0; d2];
     let mut prev_key: Option<(u32, bool)> = None;
+    if let Some(ms) = means.as_deref_mut() {
+        *ms = MeanSmoother { d, c: vec![0.0; (t - 1) * d2], gt: vec![0.0; (t - 1) * d2] };
+    }
+    let (mut unit, mut a_unit) = (vec![0.0; d], vec![0.0; d]);
     for k in (0..t - 1).rev() {
         let dt = times[k + 1] - times[k];
         let same = same_step(dt, disc_dt, times[k], times[k + 1]);
@@ -1127,17 +1131,14 @@ pub(crate) fn smooth_recording(
         }
         if let Some(ms) = means.as_deref_mut() {
             // C = I − Gᵀ A: the columns of A are A applied to the unit vectors
-            if ms.c.is_empty() {
-                *ms = MeanSmoother { d, c: vec![0.0; (t - 1) * d2], gt: vec![0.0; (t - 1) * d2] };
-            }
             let (c, gt) = (&mut ms.c[k * d2..(k + 1) * d2], &mut ms.gt[k * d2..(k + 1) * d2]);
-            let mut e = vec![0.0; d];
-            let mut ae = vec![0.0; d];
             for col in 0..d {
-                e.iter_mut().enumerate().for_each(|(i, x)| *x = if i == col { 1.0 } else { 0.0 });
-                apply_a(model, &disc.a, &e, &mut ae);
+                unit.iter_mut()
+                    .enumerate()
+                    .for_each(|(i, x)| *x = if i == col { 1.0 } else { 0.0 });
+                apply_a(model, &disc.a, &unit, &mut a_unit);
                 for i in 0..d {
-                    let gta: f64 = (0..d).map(|l| gain[l * d + i] * ae[l]).sum();
+                    let gta: f64 = (0..d).map(|l| gain[l * d + i] * a_unit[l]).sum();
                     c[i * d + col] = if i == col { 1.0 } else { 0.0 } - gta;
                     gt[i * d + col] = gain[col * d + i];
                 }
