@@ -16,7 +16,7 @@
 import { Worker, MessageChannel, receiveMessageOnPort } from 'node:worker_threads';
 import { availableParallelism } from 'node:os';
 import { fitGp as fitGpSerial, fitGpStarts, fitCascade as fitCascadeSerial, fitCascadeStarts } from './cascal.js';
-import { parallelPlan, finished, DEFAULT_MAX_THREADS, PARALLEL_MIN_ROWS } from './cascal.starts.js';
+import { parallelPlan, finished, defaultThreads } from './cascal.starts.js';
 
 let wasmModule = null;
 const pool = [];
@@ -38,8 +38,7 @@ function rows(x) {
 function threadsFor(request, n) {
   const t = request.threads;
   if (t !== undefined) return Number.isInteger(t) && t >= 1 ? Math.min(t, 256) : 1;
-  if (n < PARALLEL_MIN_ROWS) return 1;
-  return Math.max(1, Math.min(availableParallelism(), DEFAULT_MAX_THREADS));
+  return defaultThreads(availableParallelism(), n);
 }
 
 function worker(i) {
@@ -153,8 +152,8 @@ function runItems(kind, request, items, helpers, onProgress) {
 
 /** Drives parallelPlan with the batched fit of `kind`; returns the finished result. */
 function onThreads(kind, request, threads) {
-  // every thread's evaluations of a stage count towards its `evaluation`; a stage already
-  // decided, which each later call finishes again from its reports, is not reported again
+  // Every thread's evaluations of a stage count towards its `evaluation`; a stage already
+  // decided, which each later call finishes again from its reports, is not reported again.
   // As on one thread, an exception of `onProgress` stops its calls and is rethrown when the
   // fit returns.
   const counts = [];

@@ -5,7 +5,7 @@ import { Engine } from './worker-client.js';
 import { state, set, newId } from './store.js';
 import { detectRoles, chainTargets, axisName } from './roles.js';
 import { pool } from './worker-client.js';
-import { parallelPlan, DEFAULT_MAX_THREADS, PARALLEL_MIN_ROWS } from '../../pkg/cascal.starts.js';
+import { parallelPlan, defaultThreads, DEFAULT_MAX_THREADS } from '../../pkg/cascal.starts.js';
 import { defaultNoise, defaultOptimize, fallbackKernel, loadPresets, loadCpaPreset, CPA_CASCADE, CUSTOM } from './kernels.js';
 
 export const engine = new Engine('cascal');      // quick calls: parse, predict, kernelInfo
@@ -304,12 +304,12 @@ export async function fitStage(stage) {
   return keepFit(stage, r, request.y.length, r.seconds);
 }
 
-// The optimiser's starts of a fit run on this many workers: the cores (at most
-// DEFAULT_MAX_THREADS) for a fit of PARALLEL_MIN_ROWS rows or more with restarts, else one.
-// The workers exchange messages only (no shared memory), so this works from file:// too.
+// The optimiser's starts of a fit run on this many workers (defaultThreads: the cores, at
+// most 4, for a large enough fit with restarts; else one). The workers exchange messages
+// only (no shared memory), so this works from file:// too.
 function fitThreads(request) {
-  if (!has('fitCascadeStarts') || request.optimize === false || request.y.length < PARALLEL_MIN_ROWS) return 1;
-  return Math.max(1, Math.min(navigator.hardwareConcurrency || 1, DEFAULT_MAX_THREADS));
+  if (!has('fitCascadeStarts') || request.optimize === false) return 1;
+  return defaultThreads(navigator.hardwareConcurrency, request.y.length);
 }
 const startHelpers = pool(DEFAULT_MAX_THREADS - 1, 'cascal-starts');
 
@@ -586,7 +586,7 @@ export async function fitCascadeBaselines() {
   const key = newId('c');
   // With a core per axis and method, each method of an axis fits in its own worker (the
   // lookup table with the last); otherwise one worker per axis fits its methods in turn.
-  const cores = Math.max(1, Math.min(navigator.hardwareConcurrency || 1, DEFAULT_MAX_THREADS));
+  const cores = defaultThreads(navigator.hardwareConcurrency);
   const split = methods.length > 1 && axes.length * methods.length <= cores;
   const jobs = split
     ? axes.flatMap((a) => methods.map((m, i) => ({ ...a, label: `${a.name ? `axis ${a.name}, ` : ''}${m}`, first: i, methods: 1, only: [m], lookup: i === methods.length - 1 })))

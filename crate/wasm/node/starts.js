@@ -21,6 +21,14 @@ export const DEFAULT_MAX_THREADS = 4;
  * starts cost. */
 export const PARALLEL_MIN_ROWS = 200;
 
+/** Threads for a fit whose largest stage has `rows` rows on a machine with `cores` cores,
+ * when the caller does not say: the cores, at most DEFAULT_MAX_THREADS, from
+ * PARALLEL_MIN_ROWS rows on; else one. */
+export function defaultThreads(cores, rows = Infinity) {
+  if (rows < PARALLEL_MIN_ROWS) return 1;
+  return Math.max(1, Math.min(cores || 1, DEFAULT_MAX_THREADS));
+}
+
 /** Whether a batched result holds the finished fit (a GpModel or a Cascade). */
 export const finished = (r) => r.model !== undefined || r.cascade !== undefined;
 
