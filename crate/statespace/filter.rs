@@ -155,6 +155,11 @@ pub(crate) fn filter(
     let obs_r = |i: usize| noise.r + data.var.as_ref().map_or(0.0, |v| v[i]);
     let h = &model.h;
     let one_block = model.blocks.len() == 1 && h == &[0];
+    // an innovation variance within the rounding of the update P − u uᵀ/S (a few ulps of the
+    // prior variance H P∞ Hᵀ) is zero: a repeated input without noise
+    let s_floor = 64.0
+        * f64::EPSILON
+        * h.iter().flat_map(|&a| h.iter().map(move |&c| model.p_inf[a * d + c])).sum::<f64>().abs();
     let mut k = 0;
     while k < data.times.len() {
         if frozen && one_block && (1..=3).contains(&d) {
@@ -322,7 +327,7 @@ pub(crate) fn filter(
                 u[a] = h.iter().map(|&c| p[a * d + c]).sum();
             }
             let s = h.iter().map(|&c| u[c]).sum::<f64>() + ri;
-            if !(s > 0.0 && s.is_finite()) {
+            if !(s > s_floor && s.is_finite()) {
                 return Err(Error::NotPositiveDefinite {
                     what: format!(
                         "the innovation variance of the Kalman filter at x = {} (S = {s:e})",
@@ -473,121 +478,256 @@ impl Tape {
     }
 }
 
-/// What [`replay`] writes besides its sums: the whitened innovations, and the filtered state
-/// means (d per input, as [`Store::m`]).
+/// What [`replay`] writes besides its sums, for its C residuals: the whitened innovations
+/// (row-major, N observations × C, as the residuals), and the filtered state means (d per
+/// input as [`Store::m`], residual by residual: residual c's at c·steps·d).
 #[derive(Default)]
 pub(crate) struct ReplayOut<'a> {
-    pub innovations: Option<&'a mut Vec<f64>>,
-    pub filtered: Option<&'a mut Vec<f64>>,
+    pub innovations: Option<&'a mut [f64]>,
+    pub filtered: Option<&'a mut [f64]>,
 }
 
-/// The filter's mean recursions on the residuals `r` (sorted like `data`) with the gains of
-/// `tape`: Σ v_i²/S_i and, when the tape has sensitivities and `grad`, the gradient of
-/// −½ rᵀB⁻¹r (without the log-determinant term); whitened innovations and filtered means
-/// into `out`.
+/// What [`replay`] sums: per residual Σ v_i²/S_i, and the gradient over all of them.
+pub(crate) struct Replayed {
+    pub quad: Vec<f64>,
+    pub grad: Vec<f64>,
+}
+
+/// The filter's mean recursions on C residuals at once with the gains of `tape`: `residuals`
+/// is row-major, N observations (sorted like `data`) × `width` = C, so one pass reads the
+/// tape once and every observation's C values together. Per residual Σ v_i²/S_i and, when
+/// the tape has sensitivities and `grad`, the gradient of −½ Σ_c r_cᵀB⁻¹r_c (without the
+/// log-determinant term); whitened innovations and filtered means into `out`.
 pub(crate) fn replay(
     model: &Model,
     data: &Data,
     tape: &Tape,
-    r: &[f64],
+    residuals: &[f64],
+    width: usize,
     grad: bool,
     out: ReplayOut<'_>,
-) -> (f64, Vec<f64>) {
+) -> Replayed {
+    if width == 0 {
+        return Replayed { quad: Vec::new(), grad: vec![0.0; if grad { tape.nth } else { 0 }] };
+    }
     let plain = model.blocks.len() == 1 && model.h == [0] && !tape.flat.is_empty();
     match model.d {
-        1 if plain => replay_fixed::<1>(data, tape, r, grad, out),
-        2 if plain => replay_fixed::<2>(data, tape, r, grad, out),
-        3 if plain => replay_fixed::<3>(data, tape, r, grad, out),
-        _ => replay_blocks(model, data, tape, r, grad, out),
+        1 if plain => replay_fixed::<1>(data, tape, residuals, width, grad, out),
+        2 if plain => replay_fixed::<2>(data, tape, residuals, width, grad, out),
+        3 if plain => replay_fixed::<3>(data, tape, residuals, width, grad, out),
+        _ => replay_blocks(model, data, tape, residuals, width, grad, out),
     }
 }
 
-/// [`replay`] for a one-block model with H = e₁ and d = D ≤ 3, from the flat transitions.
+/// [`replay`] for a one-block model with H = e₁ and d = D ≤ 3, from the flat transitions:
+/// the residuals in groups of 4 (then 2, then 1), each group's state in fixed-size arrays that
+/// the compiler keeps in registers and vectorises across the group.
 fn replay_fixed<const D: usize>(
     data: &Data,
     tape: &Tape,
-    r: &[f64],
+    residuals: &[f64],
+    width: usize,
     grad: bool,
     out: ReplayOut<'_>,
-) -> (f64, Vec<f64>) {
+) -> Replayed {
     let ReplayOut { mut innovations, mut filtered } = out;
     let nth = if grad { tape.nth } else { 0 };
-    let len = tape.record_len();
-    let stride = (1 + tape.nth) * D * D;
-    let mut m = [0.0; D];
-    let mut dm = vec![[0.0; D]; nth];
-    let mut quad = 0.0;
+    let mut quad = vec![0.0; width];
     let mut g = vec![0.0; nth];
-    for k in 0..data.times.len() {
-        let t = tape.steps[k];
-        if t != u32::MAX {
-            let tr = &tape.flat[t as usize * stride..(t as usize + 1) * stride];
-            let mut mp = [0.0; D];
-            for i in 0..D {
-                for l in 0..D {
-                    mp[i] += tr[i * D + l] * m[l];
-                }
-            }
-            for (j, dmj) in dm.iter_mut().enumerate() {
-                let mut x = [0.0; D];
+    let mut first = 0;
+    while first < width {
+        let group = Group {
+            data,
+            tape,
+            residuals,
+            width,
+            first,
+            nth,
+            quad: &mut quad,
+            g: &mut g,
+            innovations: innovations.as_deref_mut(),
+            filtered: filtered.as_deref_mut(),
+        };
+        first += match width - first {
+            1 => group.run::<D, 1>(),
+            2 | 3 => group.run::<D, 2>(),
+            _ => group.run::<D, 4>(),
+        };
+    }
+    Replayed { quad, grad: g }
+}
+
+/// One group of residuals of [`replay_fixed`], from column `first` of the row-major
+/// `residuals` (`width` columns).
+struct Group<'a> {
+    data: &'a Data,
+    tape: &'a Tape,
+    residuals: &'a [f64],
+    width: usize,
+    first: usize,
+    nth: usize,
+    quad: &'a mut [f64],
+    g: &'a mut [f64],
+    innovations: Option<&'a mut [f64]>,
+    filtered: Option<&'a mut [f64]>,
+}
+
+impl Group<'_> {
+    /// Runs residuals first..first + B; returns B.
+    fn run<const D: usize, const B: usize>(self) -> usize {
+        let Group {
+            data,
+            tape,
+            residuals,
+            width,
+            first,
+            nth,
+            quad,
+            g,
+            mut innovations,
+            mut filtered,
+        } = self;
+        let steps = data.times.len();
+        let len = tape.record_len();
+        let stride = (1 + tape.nth) * D * D;
+        let moves: Vec<bool> =
+            (0..nth).map(|j| !tape.a_free.get(j).copied().unwrap_or(false)).collect();
+        // state means m[a][b] and sensitivities dm[j][a][b] of residual first + b
+        let mut m = [[0.0; B]; D];
+        let mut dm = vec![[[0.0; B]; D]; nth];
+        let mut q = [0.0; B];
+        for k in 0..steps {
+            let t = tape.steps[k];
+            if t != u32::MAX {
+                let tr = &tape.flat[t as usize * stride..(t as usize + 1) * stride];
+                let mut mp = [[0.0; B]; D];
                 for i in 0..D {
                     for l in 0..D {
-                        x[i] += tr[i * D + l] * dmj[l];
-                    }
-                }
-                if !tape.a_free.get(j).copied().unwrap_or(false) {
-                    let da = &tr[(1 + j) * D * D..(2 + j) * D * D];
-                    for i in 0..D {
-                        for l in 0..D {
-                            x[i] += da[i * D + l] * m[l];
+                        let ail = tr[i * D + l];
+                        for b in 0..B {
+                            mp[i][b] += ail * m[l][b];
                         }
                     }
                 }
-                *dmj = x;
+                for (j, dmj) in dm.iter_mut().enumerate() {
+                    let mut x = [[0.0; B]; D];
+                    for i in 0..D {
+                        for l in 0..D {
+                            let ail = tr[i * D + l];
+                            for b in 0..B {
+                                x[i][b] += ail * dmj[l][b];
+                            }
+                        }
+                    }
+                    if moves[j] {
+                        let da = &tr[(1 + j) * D * D..(2 + j) * D * D];
+                        for i in 0..D {
+                            for l in 0..D {
+                                let dail = da[i * D + l];
+                                for b in 0..B {
+                                    x[i][b] += dail * m[l][b];
+                                }
+                            }
+                        }
+                    }
+                    *dmj = x;
+                }
+                m = mp;
             }
-            m = mp;
-        }
-        for i in data.starts[k]..data.starts[k + 1] {
-            let o = tape.observations[i] as usize;
-            let rec = &tape.gains[o * len..(o + 1) * len];
-            let s = rec[D + tape.nth * D];
-            let v = r[i] - m[0];
-            quad += v * v / s;
-            if let Some(e) = innovations.as_deref_mut() {
-                e.push(v / s.sqrt());
-            }
-            for (j, dmj) in dm.iter_mut().enumerate() {
-                let dv = -dmj[0];
-                let ds = rec[D + tape.nth * D + 1 + j];
-                g[j] += -v * dv / s + 0.5 * v * v * ds / (s * s);
-                let dk = &rec[D + j * D..D + (j + 1) * D];
+            for i in data.starts[k]..data.starts[k + 1] {
+                let o = tape.observations[i] as usize;
+                let rec = &tape.gains[o * len..(o + 1) * len];
+                let s = rec[D + tape.nth * D];
+                let inv_s = 1.0 / s;
+                let row = &residuals[i * width + first..i * width + first + B];
+                let mut v = [0.0; B];
+                for b in 0..B {
+                    v[b] = row[b] - m[0][b];
+                    q[b] += v[b] * v[b] * inv_s;
+                }
+                if let Some(e) = innovations.as_deref_mut() {
+                    let w = 1.0 / s.sqrt();
+                    for b in 0..B {
+                        e[i * width + first + b] = v[b] * w;
+                    }
+                }
+                for (j, dmj) in dm.iter_mut().enumerate() {
+                    // dv = −∂m₀: the gradient of −½ v²/S and the gain's update of ∂m
+                    let half_ds = 0.5 * rec[D + tape.nth * D + 1 + j] * inv_s * inv_s;
+                    let d0 = dmj[0];
+                    let mut gj = 0.0;
+                    for b in 0..B {
+                        gj += v[b] * d0[b] * inv_s + half_ds * v[b] * v[b];
+                    }
+                    g[j] += gj;
+                    let dk = &rec[D + j * D..D + (j + 1) * D];
+                    for a in 0..D {
+                        for b in 0..B {
+                            dmj[a][b] += dk[a] * v[b] - rec[a] * d0[b];
+                        }
+                    }
+                }
                 for a in 0..D {
-                    dmj[a] += dk[a] * v + rec[a] * dv;
+                    for b in 0..B {
+                        m[a][b] += rec[a] * v[b];
+                    }
                 }
             }
-            for a in 0..D {
-                m[a] += rec[a] * v;
+            if let Some(f) = filtered.as_deref_mut() {
+                for b in 0..B {
+                    for a in 0..D {
+                        f[((first + b) * steps + k) * D + a] = m[a][b];
+                    }
+                }
             }
         }
-        if let Some(f) = filtered.as_deref_mut() {
-            f.extend_from_slice(&m);
-        }
+        quad[first..first + B].copy_from_slice(&q);
+        B
     }
-    (quad, g)
 }
 
-/// [`replay`] for any block structure.
+/// [`replay`] for any block structure, one residual after the other.
 fn replay_blocks(
     model: &Model,
     data: &Data,
     tape: &Tape,
-    r: &[f64],
+    residuals: &[f64],
+    width: usize,
     grad: bool,
     out: ReplayOut<'_>,
-) -> (f64, Vec<f64>) {
+) -> Replayed {
     let ReplayOut { mut innovations, mut filtered } = out;
-    let d = model.d;
+    let (n, per) = (data.r.len(), data.times.len() * model.d);
     let nth = if grad { tape.nth } else { 0 };
+    let mut quad = Vec::with_capacity(width);
+    let mut g = vec![0.0; nth];
+    let mut e = innovations.as_ref().map(|_| vec![0.0; n]);
+    for c in 0..width {
+        let r: Vec<f64> = residuals.iter().skip(c).step_by(width).copied().collect();
+        let f = filtered.as_deref_mut().map(|f| &mut f[c * per..(c + 1) * per]);
+        quad.push(replay_blocks_one(model, data, tape, &r, nth, &mut g, e.as_deref_mut(), f));
+        if let (Some(out), Some(e)) = (innovations.as_deref_mut(), &e) {
+            for (o, &v) in out.iter_mut().skip(c).step_by(width).zip(e) {
+                *o = v;
+            }
+        }
+    }
+    Replayed { quad, grad: g }
+}
+
+/// One residual of [`replay_blocks`]: returns Σ v_i²/S_i and adds its gradient to `g`.
+#[allow(clippy::too_many_arguments)]
+fn replay_blocks_one(
+    model: &Model,
+    data: &Data,
+    tape: &Tape,
+    r: &[f64],
+    nth: usize,
+    g: &mut [f64],
+    mut innovations: Option<&mut [f64]>,
+    mut filtered: Option<&mut [f64]>,
+) -> f64 {
+    let d = model.d;
     let len = tape.record_len();
     let h = &model.h;
     let mut m = vec![0.0; d];
@@ -595,7 +735,6 @@ fn replay_blocks(
     let mut dm = vec![0.0; nth * d];
     let mut tmp = vec![0.0; d];
     let mut quad = 0.0;
-    let mut g = vec![0.0; nth];
     for k in 0..data.times.len() {
         let t = tape.steps[k];
         if t != u32::MAX {
@@ -622,7 +761,7 @@ fn replay_blocks(
             let v = r[i] - h.iter().map(|&c| m[c]).sum::<f64>();
             quad += v * v / s;
             if let Some(e) = innovations.as_deref_mut() {
-                e.push(v / s.sqrt());
+                e[i] = v / s.sqrt();
             }
             for j in 0..nth {
                 let dmj = &mut dm[j * d..(j + 1) * d];
@@ -637,10 +776,10 @@ fn replay_blocks(
             }
         }
         if let Some(f) = filtered.as_deref_mut() {
-            f.extend_from_slice(&m);
+            f[k * d..(k + 1) * d].copy_from_slice(&m);
         }
     }
-    (quad, g)
+    quad
 }
 
 /// The steady state of a one-block model with H = e₁ and d ≤ 3 in fixed-size arrays: the

@@ -59,8 +59,10 @@ pub struct StateSpaceGp {
 
 #[derive(Clone, Debug)]
 struct LowRankTerm {
-    columns: Vec<Vec<f64>>,
-    tilde: Vec<Vec<f64>>,
+    /// r beside F.
+    columns: woodbury::Stacked,
+    /// r' beside F̃.
+    tilde: woodbury::Stacked,
 }
 
 /// Why the state-space engine cannot fit this kernel and likelihood on inputs of `dims`
@@ -104,7 +106,7 @@ struct Problem<'a> {
     tolerance: f64,
     jitter: crate::linalg::JitterPolicy,
     /// The columns of a low-rank likelihood term F Fᵀ, sorted like the observations.
-    low_rank: Option<&'a [Vec<f64>]>,
+    low_rank: Option<&'a woodbury::Stacked>,
 }
 
 impl Problem<'_> {
@@ -247,12 +249,13 @@ impl StateSpaceGp {
             _ => None,
         };
         let data = Data::new(&t, &r, per_point);
-        let columns: Option<Vec<Vec<f64>>> = match &noise.fixed {
-            FixedNoise::LowRank(f) => Some(
-                (0..f.ncols())
+        let columns: Option<woodbury::Stacked> = match &noise.fixed {
+            FixedNoise::LowRank(f) => Some(woodbury::Stacked::new(
+                &data.r,
+                &(0..f.ncols())
                     .map(|a| data.sorted(&(0..f.nrows()).map(|i| f[(i, a)]).collect::<Vec<_>>()))
-                    .collect(),
-            ),
+                    .collect::<Vec<_>>(),
+            )),
             _ => None,
         };
         let tolerance = options.fourier.tolerance;
@@ -278,7 +281,7 @@ impl StateSpaceGp {
                 n_kernel,
                 tolerance,
                 jitter: options.jitter,
-                low_rank: columns.as_deref(),
+                low_rank: columns.as_ref(),
             };
             let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
                 let (lml, g, _, _) = problem.evaluate(theta, true, None)?;
@@ -304,13 +307,13 @@ impl StateSpaceGp {
             n_kernel,
             tolerance,
             jitter: options.jitter,
-            low_rank: columns.as_deref(),
+            low_rank: columns.as_ref(),
         };
         let mut store = Store::default();
         let Evaluation { lml, jitter, model, low_rank: solve, .. } =
             problem.evaluate_with(&theta, false, Some(&mut store))?;
         let low_rank =
-            columns.zip(solve).map(|(columns, s)| LowRankTerm { columns, tilde: s.tilde });
+            columns.zip(solve).map(|(columns, s)| LowRankTerm { columns, tilde: s.adjusted });
         let smoothed = filter::smooth(&model, &data.times, &store)?;
         if jitter > 0.0 {
             warnings.push(format!("jitter {jitter:.3e} was added to the observation variances to keep the Kalman filter's innovation variances positive (repeated inputs without noise)"));
@@ -407,7 +410,7 @@ impl StateSpaceGp {
             n_kernel: self.kernel.n_theta(),
             tolerance: self.tolerance,
             jitter: crate::linalg::JitterPolicy::default(),
-            low_rank: self.low_rank.as_ref().map(|l| l.columns.as_slice()),
+            low_rank: self.low_rank.as_ref().map(|l| &l.columns),
         };
         let (lml, g, _, _) = problem.evaluate(theta, true, None)?;
         Ok((lml, g))
@@ -437,7 +440,9 @@ impl StateSpaceGp {
     /// recursion's 2d² values per input fit [`MEAN_SMOOTHER_BYTES`]; else a full pass per column).
     fn low_rank_means(&self, xq: &Points) -> Result<Vec<Vec<f64>>> {
         let Some(lr) = &self.low_rank else { return Ok(Vec::new()) };
-        let Some(first) = lr.tilde.first() else { return Ok(Vec::new()) };
+        if lr.tilde.rank() == 0 {
+            return Ok(Vec::new());
+        }
         let dr: [f64; 0] = [];
         let noise = filter::Noise {
             r: self.noise.homoscedastic_variance() + self.model.white + self.jitter,
@@ -445,31 +450,31 @@ impl StateSpaceGp {
         };
         let steps = self.data.times.len();
         let d = self.model.d;
-        let full_pass = |col: &Vec<f64>| -> Result<Vec<f64>> {
-            let data = self.data.with_sorted_residuals(col.clone());
+        let full_pass = |a: usize| -> Result<Vec<f64>> {
+            let data = self.data.with_sorted_residuals(lr.tilde.column(a));
             let mut store = Store::default();
             filter::filter(&self.model, &data, &noise, false, Some(&mut store), None, None)?;
             let smoothed = filter::smooth(&self.model, &data.times, &store)?;
             Ok(self.latent_at(&store, &smoothed, xq, false)?.0)
         };
-        if (2 * d * d * steps * 8) as f64 > MEAN_SMOOTHER_BYTES || lr.tilde.len() == 1 {
-            return lr.tilde.iter().map(full_pass).collect();
+        if (2 * d * d * steps * 8) as f64 > MEAN_SMOOTHER_BYTES || lr.tilde.rank() == 1 {
+            return (0..lr.tilde.rank()).map(full_pass).collect();
         }
-        let data = self.data.with_sorted_residuals(first.clone());
+        let data = self.data.with_sorted_residuals(lr.tilde.column(0));
         let (mut tape, mut store) = (filter::Tape::default(), Store::default());
         filter::filter(&self.model, &data, &noise, false, Some(&mut store), None, Some(&mut tape))?;
         let mut recursion = filter::MeanSmoother::default();
         let mut smoothed =
             filter::smooth_recording(&self.model, &data.times, &store, Some(&mut recursion))?;
-        lr.tilde
-            .iter()
-            .map(|col| {
-                let mut filtered = Vec::with_capacity(steps * d);
+        (0..lr.tilde.rank())
+            .map(|a| {
+                let mut filtered = vec![0.0; steps * d];
                 filter::replay(
                     &self.model,
                     &self.data,
                     &tape,
-                    col,
+                    &lr.tilde.column(a),
+                    1,
                     false,
                     filter::ReplayOut { innovations: None, filtered: Some(&mut filtered) },
                 );
@@ -553,27 +558,44 @@ impl StateSpaceGp {
         };
         let mut tape = filter::Tape::default();
         filter::filter(&self.model, &self.data, &noise, false, None, None, Some(&mut tape))?;
-        let mut white = Vec::with_capacity(m);
+        // K(X, xq) with X sorted like the observations (row-major N × M), whitened in one
+        // replay
+        let mut cross = vec![0.0; n * m];
         for j in 0..m {
             let q = xq.row(j);
             let col: Vec<f64> = (0..n).map(|i| self.kernel.eval(self.x.row(i), q, false)).collect();
-            let mut e = Vec::with_capacity(n);
-            filter::replay(
-                &self.model,
-                &self.data,
-                &tape,
-                &self.data.sorted(&col),
-                false,
-                filter::ReplayOut { innovations: Some(&mut e), filtered: None },
-            );
-            white.push(e);
+            for (o, v) in cross.iter_mut().skip(j).step_by(m).zip(self.data.sorted(&col)) {
+                *o = v;
+            }
         }
+        let mut white = vec![0.0; n * m];
+        filter::replay(
+            &self.model,
+            &self.data,
+            &tape,
+            &cross,
+            m,
+            false,
+            filter::ReplayOut { innovations: Some(&mut white), filtered: None },
+        );
+        drop(cross);
+        // (L⁻¹K_Xq)ᵀ(L⁻¹K_Xq) = K_qX C⁻¹ K_Xq by faer's product
+        let wmat = faer::MatRef::from_row_major_slice(&white, n, m);
+        let mut explained = faer::Mat::<f64>::zeros(m, m);
+        faer::linalg::matmul::matmul(
+            explained.as_mut(),
+            faer::Accum::Replace,
+            wmat.transpose(),
+            wmat,
+            1.0,
+            faer::Par::Seq,
+        );
         let low_rank = self.low_rank_means(xq)?;
         let mut out = vec![0.0; m * m];
         for a in 0..m {
             for b in a..m {
                 let kab = self.kernel.eval(xq.row(a), xq.row(b), a == b);
-                let s: f64 = white[a].iter().zip(&white[b]).map(|(u, v)| u * v).sum();
+                let s = explained[(a, b)];
                 let extra: f64 = low_rank.iter().map(|mu| mu[a] * mu[b]).sum();
                 out[a * m + b] = kab - s + extra;
                 out[b * m + a] = kab - s + extra;

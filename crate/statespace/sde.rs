@@ -762,12 +762,14 @@ pub(crate) fn matern_fixed(dm: usize, x: f64, matern: bool) -> MaternFixed {
             c[k][i] = pows[k][i * dm + dm - 1] / fact;
         }
     }
+    let e2 = e * e;
     let mut g = [0.0; 5];
     for (n, gn) in g.iter_mut().enumerate().take(2 * dm - 1) {
-        *gn = gamma_integral(n, x);
+        *gn = gamma_integral(n, x, e2);
     }
     let qh = Q_HAT[dm - 1];
     let mut ax = [0.0; 3];
+    let mut xk = 1.0;
     for k in 0..dm {
         for l in 0..dm {
             let w = qh * g[k + l];
@@ -778,10 +780,10 @@ pub(crate) fn matern_fixed(dm: usize, x: f64, matern: bool) -> MaternFixed {
             }
         }
         for i in 0..dm {
-            ax[i] += c[k][i] * x.powi(k as i32);
+            ax[i] += c[k][i] * xk;
         }
+        xk *= x;
     }
-    let e2 = (-2.0 * x).exp();
     for i in 0..dm {
         for j in 0..dm {
             out.dq[i * dm + j] = qh * e2 * ax[i] * ax[j];
@@ -802,7 +804,8 @@ pub(crate) fn matern_aq(dm: usize, x: f64, sigma2: f64, matern: bool) -> ([f64; 
 /// ∫₀ˣ sⁿ e^{−2s} ds = γ(n + 1, 2x)/2^{n+1}: the positive series
 /// γ(n+1, y) = e^{−y} y^{n+1} Σ_m y^m/((n+1)…(n+1+m)) for y < 8 (no cancellation as y → 0),
 /// else n!(1 − e^{−y} Σ_{m≤n} y^m/m!) (the subtracted part is below e^{−8}·poly, no cancellation).
-fn gamma_integral(n: usize, x: f64) -> f64 {
+/// `e2` is e^{−2x}, which every n shares (one exponential per step of the filter).
+fn gamma_integral(n: usize, x: f64, e2: f64) -> f64 {
     let y = 2.0 * x;
     let scale = 0.5f64.powi(n as i32 + 1);
     if y <= 0.0 {
@@ -817,7 +820,7 @@ fn gamma_integral(n: usize, x: f64) -> f64 {
             sum += term;
             m += 1.0;
         }
-        scale * (-y).exp() * y.powi(n as i32 + 1) * sum
+        scale * e2 * y.powi(n as i32 + 1) * sum
     } else {
         let mut fact = 1.0;
         let mut term = 1.0;
@@ -827,7 +830,7 @@ fn gamma_integral(n: usize, x: f64) -> f64 {
             term *= y / m as f64;
             sum += term;
         }
-        scale * fact * (1.0 - (-y).exp() * sum)
+        scale * fact * (1.0 - e2 * sum)
     }
 }
 

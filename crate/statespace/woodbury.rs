@@ -14,8 +14,9 @@
 //!   so each term is the data-fit gradient of the mean recursions for the residual F̃ e_a
 //!   (`filter::replay`).
 //!
-//! One evaluation is one filter pass (which records its gains on a [`Tape`]) and 2R + 2 runs
-//! of the mean recursions alone, O(N R d²): exact, with no N × N matrix. The
+//! One evaluation is one filter pass (which records its gains on a [`Tape`]) and two replays of
+//! the mean recursions alone, each over R + 1 residuals at once (the tape is read once per
+//! replay, not once per residual), O(N R d²): exact, with no N × N matrix. The
 //! posterior follows the same way: the mean is the smoother's for r' (K_qX C⁻¹r = K_qX B⁻¹r'),
 //! and the latent covariance gains Σ_a μ_a μ_aᵀ with μ_a = K_qX B⁻¹ F̃ e_a (the smoother's mean
 //! for the residual F̃ e_a).
@@ -24,72 +25,109 @@ use super::filter::{self, Data, Store, Tape, LN_2PI};
 use super::sde::Model;
 use crate::error::Result;
 use crate::linalg::{Cholesky, JitterPolicy};
-use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par};
+use faer::linalg::matmul::triangular::{self, BlockStructure};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
+
+/// A residual and a factor of the low-rank term side by side, sorted like the observations
+/// and stored row by row: N × (1 + R), column 0 the residual (r or r') and columns 1..=R the
+/// factor (F or F̃). It is one [`filter::replay`]'s residuals as they are, every
+/// observation's values together.
+#[derive(Clone, Debug)]
+pub(crate) struct Stacked {
+    rows: Vec<f64>,
+    rank: usize,
+}
+
+impl Stacked {
+    /// `first` beside the factor whose columns are `columns` (R of length N).
+    pub(crate) fn new(first: &[f64], columns: &[Vec<f64>]) -> Stacked {
+        let rank = columns.len();
+        let width = 1 + rank;
+        let mut rows = vec![0.0; first.len() * width];
+        for (o, &v) in rows.iter_mut().step_by(width).zip(first) {
+            *o = v;
+        }
+        for (a, c) in columns.iter().enumerate() {
+            for (o, &v) in rows.iter_mut().skip(1 + a).step_by(width).zip(c) {
+                *o = v;
+            }
+        }
+        Stacked { rows, rank }
+    }
+    /// R, the factor's columns.
+    pub(crate) fn rank(&self) -> usize {
+        self.rank
+    }
+    /// Column `a` of the factor.
+    pub(crate) fn column(&self, a: usize) -> Vec<f64> {
+        self.rows.iter().skip(1 + a).step_by(1 + self.rank).copied().collect()
+    }
+    /// The residual, column 0.
+    fn first(&self) -> Vec<f64> {
+        self.rows.iter().step_by(1 + self.rank).copied().collect()
+    }
+    fn len(&self) -> usize {
+        self.rows.len() / (1 + self.rank)
+    }
+}
 
 /// The Woodbury pieces at one θ.
 pub(crate) struct Solve {
-    /// r' = r − F z*, sorted like the observations.
-    pub adjusted: Vec<f64>,
+    /// r' = r − F z* beside F̃ = F L_M⁻ᵀ.
+    pub adjusted: Stacked,
     /// z*ᵀ z*.
     pub zz: f64,
     /// log|M|.
     pub log_det_m: f64,
-    /// The columns of F̃ = F L_M⁻ᵀ, sorted like the observations.
-    pub tilde: Vec<Vec<f64>>,
 }
 
-/// z*, r', log|M| and F̃ for the sorted factor columns `columns` (R of length N), with the
-/// gains of `tape` (recorded at this θ).
-pub(crate) fn solve(
-    model: &Model,
-    data: &Data,
-    tape: &Tape,
-    columns: &[Vec<f64>],
-) -> Result<Solve> {
-    let n = data.r.len();
-    let r = columns.len();
-    let whiten = |u: &[f64]| {
-        let mut e = Vec::with_capacity(n);
-        filter::replay(
-            model,
-            data,
-            tape,
-            u,
-            false,
-            filter::ReplayOut { innovations: Some(&mut e), filtered: None },
-        );
-        e
-    };
-    let w = whiten(&data.r);
-    // W = L⁻¹F as an N × R matrix: M = I + WᵀW and Wᵀw by faer's products
-    let mut wmat = Mat::<f64>::zeros(n, r);
-    for (a, c) in columns.iter().enumerate() {
-        let e = whiten(c);
-        for (i, v) in e.into_iter().enumerate() {
-            wmat[(i, a)] = v;
-        }
-    }
-    let mut m = Mat::<f64>::identity(r, r);
-    matmul(m.as_mut(), Accum::Add, wmat.transpose(), wmat.as_ref(), 1.0, Par::Seq);
+/// z*, r', log|M| and F̃ for r and F in `rf`, with the gains of `tape` (recorded at this θ).
+pub(crate) fn solve(model: &Model, data: &Data, tape: &Tape, rf: &Stacked) -> Result<Solve> {
+    let (n, r) = (rf.len(), rf.rank);
+    let width = 1 + r;
+    // [w, W] = L⁻¹[r, F] in one replay (row-major, as `rf`): M = I + WᵀW and Wᵀw by faer's
+    // products on views of it
+    let mut white = vec![0.0; n * width];
+    filter::replay(
+        model,
+        data,
+        tape,
+        &rf.rows,
+        width,
+        false,
+        filter::ReplayOut { innovations: Some(&mut white), filtered: None },
+    );
+    // the lower half of [w, W]ᵀ[w, W]: Wᵀw in its first column, WᵀW below it
+    let both = MatRef::from_row_major_slice(&white, n, width);
+    let mut gram = Mat::<f64>::zeros(width, width);
+    triangular::matmul(
+        gram.as_mut(),
+        BlockStructure::TriangularLower,
+        Accum::Replace,
+        both.transpose(),
+        BlockStructure::Rectangular,
+        both,
+        BlockStructure::Rectangular,
+        1.0,
+        Par::Seq,
+    );
+    let m =
+        Mat::<f64>::from_fn(r, r, |a, b| f64::from(a == b) + gram[(1 + a.max(b), 1 + a.min(b))]);
     let chol = Cholesky::new(m.as_ref(), JitterPolicy::default(), "I + FᵀB⁻¹F")?;
-    let wcol = Mat::<f64>::from_fn(n, 1, |i, _| w[i]);
-    let mut g = Mat::<f64>::zeros(r, 1);
-    matmul(g.as_mut(), Accum::Replace, wmat.transpose(), wcol.as_ref(), 1.0, Par::Seq);
-    let z = chol.solve_vec(&(0..r).map(|a| g[(a, 0)]).collect::<Vec<_>>());
-    drop(wmat);
-    let mut adjusted = data.r.clone();
-    for (c, &za) in columns.iter().zip(&z) {
-        for (x, f) in adjusted.iter_mut().zip(c) {
-            *x -= za * f;
-        }
+    let g: Vec<f64> = (0..r).map(|a| gram[(1 + a, 0)]).collect();
+    let z = chol.solve_vec(&g);
+    drop(white);
+    let mut out = rf.clone();
+    for row in out.rows.chunks_exact_mut(width) {
+        row[0] -= row[1..].iter().zip(&z).map(|(a, b)| a * b).sum::<f64>();
     }
-    // F̃ = F L_M⁻ᵀ: L_M F̃ᵀ = Fᵀ, one triangular solve over the transposed view
-    let mut ft = Mat::<f64>::from_fn(n, r, |i, a| columns[a][i]);
-    chol.l().solve_lower_triangular_in_place(ft.as_mut().transpose_mut());
-    let tilde: Vec<Vec<f64>> = (0..r).map(|a| (0..n).map(|i| ft[(i, a)]).collect()).collect();
+    // F̃ᵀ = L_M⁻¹ Fᵀ in place: Fᵀ is the R × N column-major view of columns 1..=R
+    if n > 0 && r > 0 {
+        let ft = MatMut::from_column_major_slice_with_stride_mut(&mut out.rows[1..], r, n, width);
+        chol.l().solve_lower_triangular_in_place(ft);
+    }
     let zz = z.iter().map(|v| v * v).sum();
-    Ok(Solve { adjusted, zz, log_det_m: chol.log_det(), tilde })
+    Ok(Solve { adjusted: out, zz, log_det_m: chol.log_det() })
 }
 
 /// log p(r) and (with `grad`) its gradient for C = B + F Fᵀ: one filter pass records the
@@ -100,28 +138,29 @@ pub(crate) fn log_likelihood(
     model: &Model,
     data: &Data,
     noise: &filter::Noise,
-    columns: &[Vec<f64>],
+    rf: &Stacked,
     grad: bool,
     store: Option<&mut Store>,
 ) -> Result<(f64, Vec<f64>, Solve)> {
     let mut tape = Tape::default();
     filter::filter(model, data, noise, grad, None, None, Some(&mut tape))?;
-    let s = solve(model, data, &tape, columns)?;
+    let s = solve(model, data, &tape, rf)?;
     let (log_det_b, dlog_det_b) = tape.log_det();
-    let (quad, mut g) = filter::replay(model, data, &tape, &s.adjusted, grad, Default::default());
-    if grad {
-        for (x, dl) in g.iter_mut().zip(&dlog_det_b) {
-            *x -= 0.5 * dl;
-        }
-        for col in &s.tilde {
-            let (_, ga) = filter::replay(model, data, &tape, col, true, Default::default());
-            for (x, y) in g.iter_mut().zip(ga) {
-                *x += y;
-            }
-        }
+    // r' and (for the gradient) the columns of F̃ in one replay: the data-fit gradient and
+    // ½ Σ_a v_aᵀ ∂B v_a are both its summed mean-recursion gradient
+    let adjusted = &s.adjusted;
+    let replayed = if grad {
+        filter::replay(model, data, &tape, &adjusted.rows, 1 + adjusted.rank, true, <_>::default())
+    } else {
+        filter::replay(model, data, &tape, &adjusted.first(), 1, false, <_>::default())
+    };
+    let quad = replayed.quad[0];
+    let mut g = replayed.grad;
+    for (x, dl) in g.iter_mut().zip(&dlog_det_b) {
+        *x -= 0.5 * dl;
     }
     if let Some(st) = store {
-        let adjusted = data.with_sorted_residuals(s.adjusted.clone());
+        let adjusted = data.with_sorted_residuals(adjusted.first());
         filter::filter(model, &adjusted, noise, false, Some(st), None, None)?;
     }
     let n = data.r.len() as f64;
