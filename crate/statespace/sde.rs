@@ -806,6 +806,16 @@ pub(crate) fn matern_aq(dm: usize, x: f64, sigma2: f64, matern: bool) -> ([f64; 
 /// else n!(1 − e^{−y} Σ_{m≤n} y^m/m!) (the subtracted part is below e^{−8}·poly, no cancellation).
 /// `e2` is e^{−2x}, which every n shares (one exponential per step of the filter).
 fn gamma_integral(n: usize, x: f64, e2: f64) -> f64 {
+    // 1/i for small i: the series' divisions become products (the filter's hot path)
+    const RECIPROCALS: [f64; 64] = {
+        let mut r = [0.0; 64];
+        let mut i = 1;
+        while i < 64 {
+            r[i] = 1.0 / i as f64;
+            i += 1;
+        }
+        r
+    };
     let y = 2.0 * x;
     let scale = 0.5f64.powi(n as i32 + 1);
     if y <= 0.0 {
@@ -814,11 +824,11 @@ fn gamma_integral(n: usize, x: f64, e2: f64) -> f64 {
     if y < 8.0 {
         let mut term = 1.0 / (n as f64 + 1.0);
         let mut sum = term;
-        let mut m = 1.0;
+        let mut k = n + 2;
         while term > 1e-18 * sum {
-            term *= y / (n as f64 + 1.0 + m);
+            term *= y * RECIPROCALS.get(k).copied().unwrap_or(1.0 / k as f64);
             sum += term;
-            m += 1.0;
+            k += 1;
         }
         scale * e2 * y.powi(n as i32 + 1) * sum
     } else {
