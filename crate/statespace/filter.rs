@@ -101,19 +101,33 @@ pub(crate) struct Noise<'a> {
     pub dr: &'a [f64],
 }
 
-/// Kalman filter: log p(y | θ) and, with `grad`, its gradient (length `noise.dr.len()`).
+/// Which θ-sensitivities [`filter`] propagates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Sensitivities {
+    /// None: the log-likelihood alone.
+    None,
+    /// Of the means and the covariances: the log-likelihood's gradient.
+    Gradient,
+    /// Of the covariances only, for a tape whose replays form the gradient (the low-rank
+    /// term's): the filter's own gradient is not formed and comes back empty.
+    Covariances,
+}
+
+/// Kalman filter: log p(y | θ) and, with [`Sensitivities::Gradient`], its gradient (length
+/// `noise.dr.len()`).
 pub(crate) fn filter(
     model: &Model,
     data: &Data,
     noise: &Noise,
-    grad: bool,
+    sensitivities: Sensitivities,
     mut store: Option<&mut Store>,
     mut innovations: Option<&mut Vec<f64>>,
     mut tape: Option<&mut Tape>,
 ) -> Result<(f64, Vec<f64>)> {
     let d = model.d;
     let d2 = d * d;
-    let nth = if grad { noise.dr.len() } else { 0 };
+    let nth = if sensitivities == Sensitivities::None { 0 } else { noise.dr.len() };
+    let means = sensitivities == Sensitivities::Gradient;
     if let Some(tp) = tape.as_deref_mut() {
         *tp = Tape { d, nth, ..Tape::default() };
     }
@@ -300,11 +314,17 @@ pub(crate) fn filter(
             }
             frozen = false;
             match d {
-                1 if one_block => predict_fixed::<1>(&disc, &mut m, &mut p, &mut dm, &mut dp, nth),
-                2 if one_block => predict_fixed::<2>(&disc, &mut m, &mut p, &mut dm, &mut dp, nth),
-                3 if one_block => predict_fixed::<3>(&disc, &mut m, &mut p, &mut dm, &mut dp, nth),
+                1 if one_block => {
+                    predict_fixed::<1>(&disc, &mut m, &mut p, &mut dm, &mut dp, nth, means)
+                }
+                2 if one_block => {
+                    predict_fixed::<2>(&disc, &mut m, &mut p, &mut dm, &mut dp, nth, means)
+                }
+                3 if one_block => {
+                    predict_fixed::<3>(&disc, &mut m, &mut p, &mut dm, &mut dp, nth, means)
+                }
                 _ => predict(
-                    model, &disc, &mut m, &mut p, &mut dm, &mut dp, nth, &mut w, &mut v2,
+                    model, &disc, &mut m, &mut p, &mut dm, &mut dp, nth, means, &mut w, &mut v2,
                     &mut m_old,
                 ),
             }
@@ -349,12 +369,14 @@ pub(crate) fn filter(
                 }
                 let dr = if j < noise.dr.len() { noise.dr[j] } else { 0.0 };
                 ds[j] = h.iter().map(|&c| duj[c]).sum::<f64>() + dr;
-                let dmj = &mut dm[j * d..(j + 1) * d];
-                let dv = -h.iter().map(|&c| dmj[c]).sum::<f64>();
-                g[j] += -0.5 * ds[j] / s - v * dv / s + 0.5 * v * v * ds[j] / (s * s);
-                for a in 0..d {
-                    let dk = duj[a] / s - u[a] * ds[j] / (s * s);
-                    dmj[a] += dk * v + u[a] / s * dv;
+                if means {
+                    let dmj = &mut dm[j * d..(j + 1) * d];
+                    let dv = -h.iter().map(|&c| dmj[c]).sum::<f64>();
+                    g[j] += -0.5 * ds[j] / s - v * dv / s + 0.5 * v * v * ds[j] / (s * s);
+                    for a in 0..d {
+                        let dk = duj[a] / s - u[a] * ds[j] / (s * s);
+                        dmj[a] += dk * v + u[a] / s * dv;
+                    }
                 }
                 let dpj = &mut dp[j * d2..(j + 1) * d2];
                 let ss = s * s;
@@ -418,6 +440,9 @@ pub(crate) fn filter(
         return Err(Error::Numerical {
             what: "the Kalman log marginal likelihood is not finite".into(),
         });
+    }
+    if !means {
+        g.clear();
     }
     Ok((lml, g))
 }
@@ -1007,6 +1032,7 @@ fn predict_fixed<const D: usize>(
     dm: &mut [f64],
     dp: &mut [f64],
     nth: usize,
+    means: bool,
 ) {
     let load = |v: &[f64]| {
         let mut x = [[0.0; D]; D];
@@ -1046,8 +1072,10 @@ fn predict_fixed<const D: usize>(
     for j in 0..nth {
         let dmj = &mut dm[j * D..(j + 1) * D];
         let mut x = [0.0; D];
-        for i in 0..D {
-            x[i] = (0..D).map(|l| a[i][l] * dmj[l]).sum();
+        if means {
+            for i in 0..D {
+                x[i] = (0..D).map(|l| a[i][l] * dmj[l]).sum();
+            }
         }
         let dpj = &mut dp[j * D * D..(j + 1) * D * D];
         let dp0 = load(dpj);
@@ -1066,7 +1094,9 @@ fn predict_fixed<const D: usize>(
         if let Some(da) = disc.da.get(j).and_then(|x| x.as_ref()) {
             let da = load(da);
             for i in 0..D {
-                x[i] += (0..D).map(|l| da[i][l] * m_old[l]).sum::<f64>();
+                if means {
+                    x[i] += (0..D).map(|l| da[i][l] * m_old[l]).sum::<f64>();
+                }
                 for l in 0..D {
                     let t: f64 = (0..D).map(|k| da[i][k] * w[l][k]).sum();
                     out[i][l] += t;
@@ -1093,7 +1123,7 @@ fn predict_fixed<const D: usize>(
 }
 
 /// Prediction step with sensitivities: m ← A m, P ← A P Aᵀ + Q, and per θ_j
-/// ∂m ← A ∂m + ∂A m, ∂P ← A ∂P Aᵀ + ∂A P Aᵀ + A P ∂Aᵀ + ∂Q.
+/// ∂m ← A ∂m + ∂A m (with `means`), ∂P ← A ∂P Aᵀ + ∂A P Aᵀ + A P ∂Aᵀ + ∂Q.
 #[allow(clippy::too_many_arguments)]
 fn predict(
     model: &Model,
@@ -1103,6 +1133,7 @@ fn predict(
     dm: &mut [f64],
     dp: &mut [f64],
     nth: usize,
+    means: bool,
     w: &mut [f64],
     v2: &mut [f64],
     m_old: &mut [f64],
@@ -1118,10 +1149,12 @@ fn predict(
     symmetrise(p, d);
     for j in 0..nth {
         let dmj = &mut dm[j * d..(j + 1) * d];
-        let mut tmp = [0.0; 64];
-        let tmp: &mut [f64] = if d <= 64 { &mut tmp[..d] } else { &mut vec![0.0; d] };
-        tmp.copy_from_slice(dmj);
-        apply_a(model, &disc.a, tmp, dmj);
+        if means {
+            let mut tmp = [0.0; 64];
+            let tmp: &mut [f64] = if d <= 64 { &mut tmp[..d] } else { &mut vec![0.0; d] };
+            tmp.copy_from_slice(dmj);
+            apply_a(model, &disc.a, tmp, dmj);
+        }
         let dpj = &mut dp[j * d2..(j + 1) * d2];
         a_times(model, &disc.a, dpj, v2);
         times_at(model, &disc.a, v2, dpj);
@@ -1130,7 +1163,9 @@ fn predict(
             if let Some(da) = disc.da.get(j).and_then(|x| x.as_ref()) {
                 let b = &model.blocks[dv.block];
                 let (o, n) = (b.offset, b.size);
-                add_block_apply(da, o, n, m_old, dmj);
+                if means {
+                    add_block_apply(da, o, n, m_old, dmj);
+                }
                 // X[i][l] = Σ_k ∂A[i][k] W[l][k] for rows i of the block; ∂P += X + Xᵀ
                 for i in 0..n {
                     for l in 0..d {

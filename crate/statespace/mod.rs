@@ -162,7 +162,11 @@ impl Problem<'_> {
                     &model,
                     self.data,
                     &noise,
-                    grad,
+                    if grad {
+                        filter::Sensitivities::Gradient
+                    } else {
+                        filter::Sensitivities::None
+                    },
                     store.as_deref_mut(),
                     None,
                     None,
@@ -453,7 +457,15 @@ impl StateSpaceGp {
         let full_pass = |a: usize| -> Result<Vec<f64>> {
             let data = self.data.with_sorted_residuals(lr.tilde.column(a));
             let mut store = Store::default();
-            filter::filter(&self.model, &data, &noise, false, Some(&mut store), None, None)?;
+            filter::filter(
+                &self.model,
+                &data,
+                &noise,
+                filter::Sensitivities::None,
+                Some(&mut store),
+                None,
+                None,
+            )?;
             let smoothed = filter::smooth(&self.model, &data.times, &store)?;
             Ok(self.latent_at(&store, &smoothed, xq, false)?.0)
         };
@@ -462,7 +474,15 @@ impl StateSpaceGp {
         }
         let data = self.data.with_sorted_residuals(lr.tilde.column(0));
         let (mut tape, mut store) = (filter::Tape::default(), Store::default());
-        filter::filter(&self.model, &data, &noise, false, Some(&mut store), None, Some(&mut tape))?;
+        filter::filter(
+            &self.model,
+            &data,
+            &noise,
+            filter::Sensitivities::None,
+            Some(&mut store),
+            None,
+            Some(&mut tape),
+        )?;
         let mut recursion = filter::MeanSmoother::default();
         let mut smoothed =
             filter::smooth_recording(&self.model, &data.times, &store, Some(&mut recursion))?;
@@ -557,7 +577,15 @@ impl StateSpaceGp {
             dr: &dr,
         };
         let mut tape = filter::Tape::default();
-        filter::filter(&self.model, &self.data, &noise, false, None, None, Some(&mut tape))?;
+        filter::filter(
+            &self.model,
+            &self.data,
+            &noise,
+            filter::Sensitivities::None,
+            None,
+            None,
+            Some(&mut tape),
+        )?;
         // K(X, xq) with X sorted like the observations (row-major N × M), whitened in one
         // replay
         let mut cross = vec![0.0; n * m];

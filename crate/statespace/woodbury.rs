@@ -143,7 +143,10 @@ pub(crate) fn log_likelihood(
     store: Option<&mut Store>,
 ) -> Result<(f64, Vec<f64>, Solve)> {
     let mut tape = Tape::default();
-    filter::filter(model, data, noise, grad, None, None, Some(&mut tape))?;
+    // the tape's covariance sensitivities only: the replays below form the whole gradient
+    let sensitivities =
+        if grad { filter::Sensitivities::Covariances } else { filter::Sensitivities::None };
+    filter::filter(model, data, noise, sensitivities, None, None, Some(&mut tape))?;
     let s = solve(model, data, &tape, rf)?;
     let (log_det_b, dlog_det_b) = tape.log_det();
     // r' and (for the gradient) the columns of F̃ in one replay: the data-fit gradient and
@@ -161,7 +164,7 @@ pub(crate) fn log_likelihood(
     }
     if let Some(st) = store {
         let adjusted = data.with_sorted_residuals(adjusted.first());
-        filter::filter(model, &adjusted, noise, false, Some(st), None, None)?;
+        filter::filter(model, &adjusted, noise, filter::Sensitivities::None, Some(st), None, None)?;
     }
     let n = data.r.len() as f64;
     let lml_b = -0.5 * (n * LN_2PI + log_det_b + quad);
