@@ -128,6 +128,8 @@ pub(crate) fn filter(
     let d2 = d * d;
     let nth = if sensitivities == Sensitivities::None { 0 } else { noise.dr.len() };
     let means = sensitivities == Sensitivities::Gradient;
+    // the mean sensitivities (and the filter's own gradient) exist only for the gradient
+    let nm = if means { nth } else { 0 };
     if let Some(tp) = tape.as_deref_mut() {
         *tp = Tape { d, nth, ..Tape::default() };
     }
@@ -137,7 +139,7 @@ pub(crate) fn filter(
     let nk = model.derivs.len().min(nth);
     let mut m = vec![0.0; d];
     let mut p = model.p_inf.clone();
-    let mut dm = vec![0.0; nth * d];
+    let mut dm = vec![0.0; nm * d];
     let mut dp = vec![0.0; nth * d2];
     for j in 0..nk {
         if let Some(dpi) = &model.dp_inf[j] {
@@ -145,7 +147,7 @@ pub(crate) fn filter(
         }
     }
     let mut lml = 0.0;
-    let mut g = vec![0.0; nth];
+    let mut g = vec![0.0; nm];
     let mut disc = Discrete::default();
     let mut disc_dt = f64::NAN;
     // scratch
@@ -278,7 +280,7 @@ pub(crate) fn filter(
                 // steady state: mean recursions only
                 m_old.copy_from_slice(&m);
                 apply_a(model, &disc.a, &m_old, &mut m);
-                for j in 0..nth {
+                for j in 0..nm {
                     let dmj = &mut dm[j * d..(j + 1) * d];
                     u.copy_from_slice(dmj);
                     apply_a(model, &disc.a, &u, dmj);
@@ -295,7 +297,7 @@ pub(crate) fn filter(
                 if let Some(e) = innovations.as_deref_mut() {
                     e.push(v / fs.sqrt());
                 }
-                for j in 0..nth {
+                for j in 0..nm {
                     let dmj = &mut dm[j * d..(j + 1) * d];
                     let dv = -h.iter().map(|&i| dmj[i]).sum::<f64>();
                     let dkj = &fdk[j * d..(j + 1) * d];
@@ -440,9 +442,6 @@ pub(crate) fn filter(
         return Err(Error::Numerical {
             what: "the Kalman log marginal likelihood is not finite".into(),
         });
-    }
-    if !means {
-        g.clear();
     }
     Ok((lml, g))
 }
@@ -1024,7 +1023,8 @@ pub(crate) fn add_block(model: &Model, blocks: &[Vec<f64>], out: &mut [f64]) {
     }
 }
 
-/// [`predict`] for a one-block model of d = D ≤ 3 states, in fixed-size arrays.
+/// [`predict`] for a one-block model of d = D ≤ 3 states, in fixed-size arrays (∂m only with
+/// `means`: `dm` is empty without).
 fn predict_fixed<const D: usize>(
     disc: &Discrete,
     m: &mut [f64],
@@ -1070,11 +1070,10 @@ fn predict_fixed<const D: usize>(
         }
     }
     for j in 0..nth {
-        let dmj = &mut dm[j * D..(j + 1) * D];
         let mut x = [0.0; D];
         if means {
             for i in 0..D {
-                x[i] = (0..D).map(|l| a[i][l] * dmj[l]).sum();
+                x[i] = (0..D).map(|l| a[i][l] * dm[j * D + l]).sum();
             }
         }
         let dpj = &mut dp[j * D * D..(j + 1) * D * D];
@@ -1111,7 +1110,9 @@ fn predict_fixed<const D: usize>(
                 }
             }
         }
-        dmj.copy_from_slice(&x);
+        if means {
+            dm[j * D..(j + 1) * D].copy_from_slice(&x);
+        }
         for i in 0..D {
             for l in i..D {
                 let s = 0.5 * (out[i][l] + out[l][i]);
@@ -1148,8 +1149,9 @@ fn predict(
     add_block(model, &disc.q, p);
     symmetrise(p, d);
     for j in 0..nth {
-        let dmj = &mut dm[j * d..(j + 1) * d];
-        if means {
+        // the mean sensitivity, with `means` (`dm` is empty without)
+        let mut dmj = if means { Some(&mut dm[j * d..(j + 1) * d]) } else { None };
+        if let Some(dmj) = dmj.as_deref_mut() {
             let mut tmp = [0.0; 64];
             let tmp: &mut [f64] = if d <= 64 { &mut tmp[..d] } else { &mut vec![0.0; d] };
             tmp.copy_from_slice(dmj);
@@ -1163,7 +1165,7 @@ fn predict(
             if let Some(da) = disc.da.get(j).and_then(|x| x.as_ref()) {
                 let b = &model.blocks[dv.block];
                 let (o, n) = (b.offset, b.size);
-                if means {
+                if let Some(dmj) = dmj {
                     add_block_apply(da, o, n, m_old, dmj);
                 }
                 // X[i][l] = Σ_k ∂A[i][k] W[l][k] for rows i of the block; ∂P += X + Xᵀ

@@ -105,7 +105,8 @@ struct Problem<'a> {
     n_kernel: usize,
     tolerance: f64,
     jitter: crate::linalg::JitterPolicy,
-    /// The columns of a low-rank likelihood term F Fᵀ, sorted like the observations.
+    /// The factor F of a low-rank likelihood term F Fᵀ beside the residual `data.r`, sorted
+    /// like the observations.
     low_rank: Option<&'a woodbury::Stacked>,
 }
 
