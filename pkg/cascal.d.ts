@@ -62,7 +62,8 @@ export type NoiseSpec =
 | { type: "fixed"; variances: number[] | Float64Array; variance?: number; fixed?: boolean; bounds?: [number, number] }
 | { type: "full"; covariance: number[] | number[][] | Float64Array; variance?: number; fixed?: boolean; bounds?: [number, number] }
 | { type: "none" };
-export interface OptimizeOptions { restarts?: number | "auto"; agree?: number; maxRestarts?: number; maxIter?: number; maxEvaluations?: number; seed?: number }
+/** subsample: fits of more rows run their starts on every k-th row (at most this many) and refine on all rows (state-space engine; default 10000; false or 0: off). */
+export interface OptimizeOptions { restarts?: number | "auto"; agree?: number; maxRestarts?: number; maxIter?: number; maxEvaluations?: number; seed?: number; subsample?: number | false }
 export interface JitterPolicy { initialRelative: number; growth: number; maxRelative: number }
 export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; threads?: number }
 /** Part of a fit's optimisation (`fitGpStarts`): the planned starts to run now, and the reports of starts 0, 1, … made so far. */
@@ -162,7 +163,11 @@ export interface LookupPrediction { mean: Float64Array; variance: null }
 /** One optimiser start: where it began and ended, the log marginal likelihood reached, and why it stopped. */
 export interface OptimizerStart { start: number[]; theta: number[]; value: number; iterations: number; evaluations: number; failedEvaluations: number; termination: string }
 /** The best start's hyperparameters (log scale) and value, and every start. */
-export interface OptimizerReport { theta: number[]; value: number; starts: OptimizerStart[] }
+/** A distinct optimum: the starts (indices into `starts`) that ended there, best first; `midpointValue` for the runner-up within 2 nats of the best. */
+export interface OptimizerOptimum { theta: number[]; value: number; starts: number[]; midpointValue?: number | null }
+/** The subset a subsampled optimisation's first `starts` starts ran on: every `stride`-th of `total` rows in input order, `rows` of them; the later starts refined their optima on all rows. */
+export interface OptimizerSubsample { rows: number; total: number; stride: number; starts: number }
+export interface OptimizerReport { theta: number[]; value: number; starts: OptimizerStart[]; optima: OptimizerOptimum[]; stop: string; subsample?: OptimizerSubsample }
 export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
 export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }
 /** optimizer: null when the fit kept the given hyperparameters (optimize: false). */
@@ -573,10 +578,13 @@ export function fitGp(request: FitRequest): GpModel;
  * `{planned, used, agree, reports, model?}`. When `done` already decides the optimisation
  * (all starts of a fixed count, or the prefix at which "auto" restarts stop), nothing is run,
  * `used` says how many of `done` count and `model` is the finished fit — identical to
- * `fitGp(request)`. The building block of `fitGp`'s `threads` option: each thread runs its
- * own starts, and the merge does not depend on which thread ran which.
+ * `fitGp(request)`. A state-space fit whose starts run on a subset (`optimize.subsample`)
+ * optimises twice, the subset's starts and then their refinement on all rows: `batch` is
+ * then an array, one batch per optimisation (as for `fitCascadeStarts`; `optimization` in the
+ * result names the one that ran). The building block of `fitGp`'s `threads` option: each
+ * thread runs its own starts, and the merge does not depend on which thread ran which.
  */
-export function fitGpStarts(request: FitRequest, batch: StartBatch): StartBatchResult;
+export function fitGpStarts(request: FitRequest, batch: StartBatch | StartBatch[]): StartBatchResult;
 
 /**
  * Fit a lookup-table cascade `{stages: [{input, target}, {input, reference}, ...],

@@ -878,10 +878,13 @@ export function fitGp(request) {
  * `{planned, used, agree, reports, model?}`. When `done` already decides the optimisation
  * (all starts of a fixed count, or the prefix at which "auto" restarts stop), nothing is run,
  * `used` says how many of `done` count and `model` is the finished fit — identical to
- * `fitGp(request)`. The building block of `fitGp`'s `threads` option: each thread runs its
- * own starts, and the merge does not depend on which thread ran which.
+ * `fitGp(request)`. A state-space fit whose starts run on a subset (`optimize.subsample`)
+ * optimises twice, the subset's starts and then their refinement on all rows: `batch` is
+ * then an array, one batch per optimisation (as for `fitCascadeStarts`; `optimization` in the
+ * result names the one that ran). The building block of `fitGp`'s `threads` option: each
+ * thread runs its own starts, and the merge does not depend on which thread ran which.
  * @param {FitRequest} request
- * @param {StartBatch} batch
+ * @param {StartBatch | StartBatch[]} batch
  * @returns {StartBatchResult}
  */
 export function fitGpStarts(request, batch) {

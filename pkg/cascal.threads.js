@@ -61,9 +61,9 @@ function rethrow(e) {
   throw err;
 }
 
-/** The batched fit of `kind` on this thread: fitGpStarts takes the one optimisation's batch. */
+/** The batched fit of `kind` on this thread, one batch per optimisation of the fit. */
 const batched = {
-  gp: (request, batches) => fitGpStarts(request, batches[0] ?? { run: [] }),
+  gp: (request, batches) => fitGpStarts(request, batches),
   cascade: (request, batches) => fitCascadeStarts(request, batches),
 };
 

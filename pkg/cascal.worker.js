@@ -17,7 +17,7 @@ port.on('message', ({ kind, request, batches, progress }) => {
     const onProgress = progress ? (ev) => { port.postMessage({ progress: ev }); wake(); } : undefined;
     const r = kind === 'cascade'
       ? fitCascadeStarts(onProgress ? { ...request, onProgress } : request, batches)
-      : fitGpStarts(request, batches[0] ?? { run: [] });
+      : fitGpStarts(request, batches);
     r.model?.free();
     r.cascade?.free();
     reply = { reports: JSON.stringify(r.reports) };

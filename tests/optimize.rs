@@ -77,3 +77,76 @@ fn after_pinning_a_coordinate_the_others_are_optimised_again() {
     assert_eq!(r.theta[0], 5.0, "{r:?}");
     assert!((r.theta[1] - 2.5).abs() < 1e-3, "{r:?}");
 }
+
+/// Σ_i log N(y_i | μ, e^s) for θ = (μ, s): maximum at μ = mean(y), e^s = mean((y − μ)²).
+fn gaussian_rows(y: Vec<f64>) -> impl Fn(&[f64]) -> cascal::Result<(f64, Vec<f64>)> {
+    move |t: &[f64]| {
+        let (mu, s) = (t[0], t[1]);
+        let w = (-s).exp();
+        let q: f64 = y.iter().map(|v| (v - mu).powi(2)).sum();
+        let v = -0.5 * (y.len() as f64 * s + w * q);
+        let g = vec![w * y.iter().map(|v| v - mu).sum::<f64>(), -0.5 * (y.len() as f64 - w * q)];
+        Ok((v, g))
+    }
+}
+
+#[test]
+fn subsampled_starts_refine_to_the_optimum_on_all_rows() {
+    use cascal::optimize::{
+        maximize_from, maximize_subsampled, StartDistribution, SubsampleReport,
+    };
+    let n = 20_000;
+    let y: Vec<f64> = (0..n)
+        .map(|i| 1.5 + 0.3 * ((i as f64 * 0.618_034).fract() - 0.5) + 0.01 * (i as f64).sin())
+        .collect();
+    let stride = 10;
+    let subset: Vec<f64> = y.iter().copied().step_by(stride).collect();
+    let (fine, coarse) = (gaussian_rows(y.clone()), gaussian_rows(subset.clone()));
+    let bounds = [(-5.0, 5.0), (-12.0, 3.0)];
+    let options = OptimizeOptions { restarts: 2, seed: 5, ..OptimizeOptions::default() };
+    let sub = SubsampleReport { rows: subset.len(), total: n, stride, starts: 0 };
+    let r = maximize_subsampled(
+        &coarse,
+        &fine,
+        sub,
+        &[0.0, 0.0],
+        &bounds,
+        &StartDistribution::LogUniform,
+        &options,
+    )
+    .unwrap();
+    // closed form on all rows
+    let mu = y.iter().sum::<f64>() / n as f64;
+    let var = y.iter().map(|v| (v - mu).powi(2)).sum::<f64>() / n as f64;
+    assert!((r.theta[0] - mu).abs() < 1e-6 * mu.abs(), "{:?} vs μ {mu}", r.theta);
+    assert!((r.theta[1] - var.ln()).abs() < 1e-5, "{:?} vs ln σ² {}", r.theta, var.ln());
+    assert_eq!(r.value, fine(&r.theta).unwrap().0);
+    // the starts ran on the subset (their values are its likelihood), then one refinement
+    let report = r.subsample.unwrap();
+    assert_eq!(report, SubsampleReport { starts: 3, ..sub });
+    assert_eq!(r.starts.len(), 4);
+    for s in &r.starts[..3] {
+        assert_eq!(s.value, coarse(&s.theta).unwrap().0);
+    }
+    assert_eq!(r.optima.len(), 1);
+    assert_eq!(r.optima[0].starts, vec![3]);
+    let best = r.starts[..3].iter().max_by(|a, b| a.value.total_cmp(&b.value)).unwrap();
+    assert_eq!(r.starts[3].start, best.theta);
+    assert!(r.stop.contains("on 2000 of 20000 rows (one in 10)"), "{}", r.stop);
+    // the refinement started from the subset's curvature needs fewer evaluations than a cold
+    // start of the same objective from the same point
+    let cold = maximize_from(
+        &fine,
+        &r.starts[3].start,
+        &bounds,
+        &StartDistribution::LogUniform,
+        &OptimizeOptions { restarts: 0, ..options },
+    )
+    .unwrap();
+    assert!(
+        r.starts[3].evaluations < cold.starts[0].evaluations,
+        "refined in {} evaluations, cold in {}",
+        r.starts[3].evaluations,
+        cold.starts[0].evaluations
+    );
+}

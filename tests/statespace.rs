@@ -530,3 +530,76 @@ fn steady_state_sweep_matches_dense_and_finite_differences() {
         }
     }
 }
+
+#[test]
+fn subsampled_starts_explore_the_exact_subset_and_refine_on_all_rows() {
+    // unsorted inputs with repeats and per-point noise: the subset is every 5th observation
+    // in input order, with its own noise variances
+    let n = 1500;
+    let (x, y) = sweep(n, 30.0, 21);
+    let var: Vec<f64> = (0..n).map(|i| 5e-5 * (1.0 + (i % 7) as f64 / 7.0)).collect();
+    let nz = Noise { fixed: FixedNoise::PerPoint(var.clone()), ..noise(1e-3) };
+    let spec = json!({"type": "matern32", "variance": 0.3, "lengthscale": 1.0});
+    let fit = |subsample: usize| {
+        let options = FitOptions {
+            engine: Engine::StateSpace,
+            optimize: Some(OptimizeOptions {
+                restarts: 1,
+                seed: 2,
+                subsample,
+                ..Default::default()
+            }),
+            ..FitOptions::default()
+        };
+        GpModel::fit(x.clone(), y.clone(), kernel(spec.clone()), Mean::Zero, nz.clone(), &options)
+            .unwrap()
+    };
+    let fast = fit(300);
+    let full = fit(0);
+    let opt = fast.report().optimizer.as_ref().unwrap();
+    let sub = opt.subsample.unwrap();
+    assert_eq!((sub.rows, sub.total, sub.stride, sub.starts), (300, n, 5, 2));
+    assert!(full.report().optimizer.as_ref().unwrap().subsample.is_none());
+    // a coarse start's value is the exact LML of the subset at its θ
+    let t = x.column(0);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| t[a].total_cmp(&t[b]));
+    let keep: Vec<usize> = order.into_iter().step_by(5).collect();
+    let xs = Points::from_column(keep.iter().map(|&i| t[i]).collect(), "x").unwrap();
+    let ys: Vec<f64> = keep.iter().map(|&i| y[i]).collect();
+    let nzs = Noise {
+        fixed: FixedNoise::PerPoint(keep.iter().map(|&i| var[i]).collect()),
+        ..noise(1e-3)
+    };
+    let subset = GpModel::fit(
+        xs,
+        ys,
+        kernel(spec.clone()),
+        Mean::Zero,
+        nzs,
+        &FitOptions { engine: Engine::Dense, ..fixed_options() },
+    )
+    .unwrap();
+    for s in &opt.starts[..2] {
+        let (v, _) = subset.log_marginal_likelihood_at(&s.theta).unwrap();
+        assert_close(s.value, v, 1e-9, 0.0, "a subset start's LML against the dense engine");
+    }
+    // the refined optimum is the one every start reaches on all rows
+    assert!(opt.optima.iter().all(|o| o.starts.iter().all(|&i| i >= 2)));
+    assert_close(
+        fast.log_marginal_likelihood(),
+        full.log_marginal_likelihood(),
+        1e-8,
+        0.0,
+        "refined against full LML",
+    );
+    for (a, b) in fast.theta().iter().zip(full.theta()) {
+        assert!((a - b).abs() < 1e-3, "θ {:?} vs {:?}", fast.theta(), full.theta());
+    }
+    // cheaper: the refinement's evaluations on all rows are fewer than the full fit's
+    let on_all = |o: &cascal::optimize::OptimizeReport, from: usize| {
+        o.starts[from..].iter().map(|s| s.evaluations).sum::<usize>()
+    };
+    let full_evals = on_all(full.report().optimizer.as_ref().unwrap(), 0);
+    assert!(on_all(opt, 2) * 2 < full_evals, "{} vs {full_evals}", on_all(opt, 2));
+}

@@ -15,7 +15,7 @@
 use crate::error::{Error, Result};
 use argmin::core::{CostFunction, Executor, Gradient, State};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
-use argmin::solver::quasinewton::LBFGS;
+use argmin::solver::quasinewton::{BFGS, LBFGS};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
 use std::cell::RefCell;
@@ -35,6 +35,11 @@ pub struct OptimizeOptions {
     pub max_evaluations: usize,
     /// Seed of the random restarts: the same seed draws the same starts.
     pub seed: u64,
+    /// Fits of more rows than this run their starts on a thinned subset of at most this many
+    /// (every k-th row in input order) and refine each distinct optimum those reach by one
+    /// start on all rows ([`maximize_subsampled`]); 0: every start on all rows. The
+    /// state-space engine honours it (the other engines fit a few thousand rows at most).
+    pub subsample: usize,
 }
 
 /// "auto" restarts: starts that must agree on the best optimum, by default.
@@ -44,6 +49,10 @@ pub const DEFAULT_MAX_RESTARTS: usize = 10;
 /// Likelihood evaluations per start at most, by default: far above the 10–40 a start
 /// usually takes, it only stops a start that keeps line-searching on a bad surface.
 pub const DEFAULT_MAX_EVALUATIONS: usize = 1000;
+/// Rows above which a fit's starts run on a thinned subset, by default: a start on 10⁴ rows
+/// explores the likelihood of a 10⁵–10⁶-row sweep at a tenth or less of its cost, and the
+/// refinement on all rows moves θ by the subset's sampling error only.
+pub const DEFAULT_SUBSAMPLE: usize = 10_000;
 
 impl Default for OptimizeOptions {
     fn default() -> Self {
@@ -53,6 +62,7 @@ impl Default for OptimizeOptions {
             max_iter: 200,
             max_evaluations: DEFAULT_MAX_EVALUATIONS,
             seed: 0,
+            subsample: DEFAULT_SUBSAMPLE,
         }
     }
 }
@@ -66,8 +76,8 @@ impl OptimizeOptions {
 }
 
 /// The JSON form of the spec (`crate::spec::optimize_options` reads it back):
-/// `{restarts: n, maxIter, maxEvaluations, seed}` or
-/// `{restarts: "auto", agree, maxRestarts, maxIter, maxEvaluations, seed}`.
+/// `{restarts: n, maxIter, maxEvaluations, seed, subsample}` or
+/// `{restarts: "auto", agree, maxRestarts, maxIter, maxEvaluations, seed, subsample}`.
 impl serde::Serialize for OptimizeOptions {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
@@ -83,6 +93,7 @@ impl serde::Serialize for OptimizeOptions {
         m.serialize_entry("maxIter", &self.max_iter)?;
         m.serialize_entry("maxEvaluations", &self.max_evaluations)?;
         m.serialize_entry("seed", &self.seed)?;
+        m.serialize_entry("subsample", &self.subsample)?;
         m.end()
     }
 }
@@ -223,6 +234,26 @@ pub struct OptimizeReport {
     /// Why no further start was made (the restart count, or "auto" agreement or its cap).
     #[serde(default)]
     pub stop: String,
+    /// When the starts ran on a thinned subset of the rows: which, and how many of the
+    /// leading `starts` did (the rest refined their optima on all rows; `optima` groups
+    /// those). Absent when every start saw all rows.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subsample: Option<SubsampleReport>,
+}
+
+/// The thinned subset a subsampled optimisation's starts ran on ([`maximize_subsampled`]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct SubsampleReport {
+    /// Rows in the subset.
+    pub rows: usize,
+    /// Rows of the fit.
+    pub total: usize,
+    /// Every `stride`-th row (in input order) is in the subset.
+    pub stride: usize,
+    /// The leading [`OptimizeReport::starts`] that ran on the subset; each later one
+    /// refined one of their distinct optima on all rows.
+    pub starts: usize,
 }
 
 /// Two optima closer than this in log marginal likelihood (nats) make the fit report warn
@@ -289,6 +320,10 @@ impl OptimizeReport {
 
 /// Objective: value and gradient at theta, to be maximised.
 pub type Objective<'a> = dyn Fn(&[f64]) -> Result<(f64, Vec<f64>)> + 'a;
+
+/// An estimate of the objective's Hessian ∇²f at θ (n × n, row by row), or `None`: the
+/// curvature a refinement starts its quasi-Newton model from.
+pub type Curvature<'a> = dyn Fn(&[f64]) -> Option<Vec<Vec<f64>>> + 'a;
 
 struct Reparam<'a> {
     f: &'a Objective<'a>,
@@ -501,6 +536,18 @@ pub fn maximize_from(
     options: &OptimizeOptions,
 ) -> Result<OptimizeReport> {
     let points = plan_starts(theta0, bounds, starts, options);
+    maximize_points(f, None, &points, bounds, options)
+}
+
+/// Maximise `f` from the planned starts `points` (see [`plan_starts`]), in batches inside
+/// [`with_start_batches`]; `curvature` as in [`run_start`].
+fn maximize_points(
+    f: &Objective<'_>,
+    curvature: Option<&Curvature<'_>>,
+    points: &[Vec<f64>],
+    bounds: &[(f64, f64)],
+    options: &OptimizeOptions,
+) -> Result<OptimizeReport> {
     let batch = BATCHES.with(|b| {
         b.borrow_mut().as_mut().map(|(queue, taken)| {
             *taken += 1;
@@ -508,13 +555,129 @@ pub fn maximize_from(
         })
     });
     if let Some((batch, optimization)) = batch {
-        return run_batch(f, &points, bounds, options, batch, optimization);
+        return run_batch(f, curvature, points, bounds, options, batch, optimization);
     }
     let mut reports = Vec::new();
     while starts_used(&reports, bounds, options).is_none() {
-        reports.extend(run_planned(f, &points, &[reports.len()], bounds, options));
+        reports.extend(run_starts(f, curvature, points, &[reports.len()], bounds, options));
     }
     finish(f, reports, bounds, options)
+}
+
+/// [`maximize_from`] for an objective that is a sum over many rows, coarse to fine: the
+/// starts run on `coarse` (the same objective on a thinned subset of the rows, described by
+/// `subset`), then every distinct optimum they reached within [`MULTIMODAL_NATS`] of their
+/// best is refined by one start of `fine` (all rows) from it, its quasi-Newton model started
+/// from the subset's curvature there scaled to all rows (so its first step is close to the
+/// Newton step, where a cold start would first step along the gradient). The report lists the coarse starts (their values are the subset's
+/// likelihood), then the refinements, whose end points are grouped into `optima`: θ and
+/// values on all rows, the optimisation's result. Inside [`with_start_batches`] these are two
+/// optimisations, the coarse one first.
+pub fn maximize_subsampled(
+    coarse: &Objective<'_>,
+    fine: &Objective<'_>,
+    subset: SubsampleReport,
+    theta0: &[f64],
+    bounds: &[(f64, f64)],
+    starts: &StartDistribution,
+    options: &OptimizeOptions,
+) -> Result<OptimizeReport> {
+    let explored = maximize_from(coarse, theta0, bounds, starts, options)?;
+    let best = explored.value;
+    let points: Vec<Vec<f64>> = explored
+        .optima
+        .iter()
+        .filter(|o| o.value >= best - MULTIMODAL_NATS)
+        .map(|o| o.theta.clone())
+        .collect();
+    let refine = OptimizeOptions { restarts: points.len() - 1, agree: None, ..*options };
+    // The log-likelihood is a sum over rows: its curvature on all of them is about
+    // total / rows times the subset's.
+    let rows_ratio = subset.total as f64 / subset.rows.max(1) as f64;
+    let curvature = |theta: &[f64]| -> Option<Vec<Vec<f64>>> {
+        let h = central_hessian(coarse, theta, bounds)?;
+        Some(h.into_iter().map(|row| row.into_iter().map(|v| v * rows_ratio).collect()).collect())
+    };
+    let refined = maximize_points(fine, Some(&curvature), &points, bounds, &refine)?;
+    let offset = explored.starts.len();
+    let mut all = explored.starts;
+    all.extend(refined.starts);
+    let optima = refined
+        .optima
+        .into_iter()
+        .map(|o| Optimum { starts: o.starts.iter().map(|i| i + offset).collect(), ..o })
+        .collect();
+    Ok(OptimizeReport {
+        theta: refined.theta,
+        value: refined.value,
+        starts: all,
+        optima,
+        stop: format!(
+            "{} on {} of {} rows (one in {}); {} distinct optim{} refined on all rows",
+            explored.stop,
+            subset.rows,
+            subset.total,
+            subset.stride,
+            points.len(),
+            if points.len() == 1 { "um" } else { "a" }
+        ),
+        subsample: Some(SubsampleReport { starts: offset, ..subset }),
+    })
+}
+
+/// Relative step of [`central_hessian`]'s differences, in log-space θ.
+const HESSIAN_STEP: f64 = 1e-4;
+
+/// ∇²f at θ by central differences of the analytic gradient, symmetrised (2n evaluations);
+/// `None` when an evaluation fails or a step would leave the bounds.
+fn central_hessian(
+    f: &Objective<'_>,
+    theta: &[f64],
+    bounds: &[(f64, f64)],
+) -> Option<Vec<Vec<f64>>> {
+    let n = theta.len();
+    let mut columns = Vec::with_capacity(n);
+    for i in 0..n {
+        let h = HESSIAN_STEP * theta[i].abs().max(1.0);
+        let (lo, hi) = bounds[i];
+        if theta[i] - h < lo || theta[i] + h > hi {
+            return None;
+        }
+        let at = |x: f64| {
+            let mut t = theta.to_vec();
+            t[i] = x;
+            f(&t).ok().map(|(_, g)| g)
+        };
+        let (gp, gm) = (at(theta[i] + h)?, at(theta[i] - h)?);
+        columns.push(gp.iter().zip(&gm).map(|(a, b)| (a - b) / (2.0 * h)).collect::<Vec<f64>>());
+    }
+    Some((0..n).map(|r| (0..n).map(|c| 0.5 * (columns[c][r] + columns[r][c])).collect()).collect())
+}
+
+/// The inverse Hessian, in u, of the solver's cost −f/scale at u (θ = lo + (hi − lo) σ(u)),
+/// from the θ-space Hessian `h` of f: with J = diag(dθ/du), ∇²_u cost ≈ −J h J / scale (the
+/// term of ∇f times d²θ/du² is left out: it vanishes at the optimum being refined). `None`
+/// unless that is positive definite (f's maximum, not a saddle).
+fn cost_inverse_hessian(
+    h: &[Vec<f64>],
+    u: &[f64],
+    bounds: &[(f64, f64)],
+    scale: f64,
+) -> Option<Vec<Vec<f64>>> {
+    let n = u.len();
+    let jac: Vec<f64> = u
+        .iter()
+        .zip(bounds)
+        .map(|(&u, &(lo, hi))| {
+            let s = logistic(u);
+            (hi - lo) * s * (1.0 - s)
+        })
+        .collect();
+    let a = nalgebra::DMatrix::from_fn(n, n, |r, c| -jac[r] * h[r][c] * jac[c] / scale);
+    let inv = a.cholesky()?.inverse();
+    inv.iter()
+        .all(|v| v.is_finite())
+        .then(|| (0..n).map(|r| inv.row(r).iter().copied().collect()).collect())
 }
 
 /// Every start a fit may make, in order: `theta0`, then the `options.restarts` seeded draws
@@ -540,11 +703,23 @@ pub fn run_planned(
     bounds: &[(f64, f64)],
     options: &OptimizeOptions,
 ) -> Vec<StartReport> {
+    run_starts(f, None, points, which, bounds, options)
+}
+
+/// [`run_planned`], each start's first round from `curvature` when given (see [`run_start`]).
+fn run_starts(
+    f: &Objective<'_>,
+    curvature: Option<&Curvature<'_>>,
+    points: &[Vec<f64>],
+    which: &[usize],
+    bounds: &[(f64, f64)],
+    options: &OptimizeOptions,
+) -> Vec<StartReport> {
     let cap = options.max_evaluations.max(1);
     which
         .iter()
         .filter_map(|&i| points.get(i))
-        .map(|p| run_start(f, p, bounds, options.max_iter, cap))
+        .map(|p| run_start(f, curvature, p, bounds, options.max_iter, cap))
         .collect()
 }
 
@@ -618,7 +793,7 @@ pub fn finish(
         };
         optima[1].midpoint_value = Some(v);
     }
-    Ok(OptimizeReport { theta, value, starts: reports, optima, stop })
+    Ok(OptimizeReport { theta, value, starts: reports, optima, stop, subsample: None })
 }
 
 /// Part of an optimisation, for running its starts on several threads (each with its own
@@ -690,6 +865,7 @@ pub fn with_start_batches<R>(
 
 fn run_batch(
     f: &Objective<'_>,
+    curvature: Option<&Curvature<'_>>,
     points: &[Vec<f64>],
     bounds: &[(f64, f64)],
     options: &OptimizeOptions,
@@ -708,7 +884,7 @@ fn run_batch(
         OUTCOME.with(|o| *o.borrow_mut() = Some(outcome));
         return finish(f, batch.done, bounds, options);
     }
-    outcome.reports = run_planned(f, points, &batch.run, bounds, options);
+    outcome.reports = run_starts(f, curvature, points, &batch.run, bounds, options);
     OUTCOME.with(|o| *o.borrow_mut() = Some(outcome));
     Err(Error::Numerical { what: BATCH_PENDING.into() })
 }
@@ -718,8 +894,11 @@ fn run_batch(
 /// each round the bound coordinates are checked (KKT): one whose gradient now points inside
 /// is released. It ends when a round changes nothing, i.e. at a point where free coordinates
 /// are stationary and held ones press against their bounds — L-BFGS-B's optimality test.
+/// With `curvature` (a refinement), a first round with every coordinate free runs BFGS from
+/// that Hessian estimate instead of L-BFGS from scratch.
 fn run_start(
     f: &Objective<'_>,
+    curvature: Option<&Curvature<'_>>,
     start: &[f64],
     bounds: &[(f64, f64)],
     max_iter: u64,
@@ -844,26 +1023,46 @@ fn run_start(
         // or a tiny gradient in u, both in the unscaled objective.
         let tol_cost = 2.2e-9 * c0.abs().max(1.0) / problem.scale;
         let tol_grad = 1e-8 / problem.scale;
-        let solver = match LBFGS::new(MoreThuenteLineSearch::new(), 10)
-            .with_tolerance_grad(tol_grad)
-            .and_then(|s| s.with_tolerance_cost(tol_cost))
-        {
-            Ok(s) => s,
-            Err(e) => {
-                termination = format!("solver setup failed: {e}");
-                break;
+        // The first round of a start with a curvature estimate and every coordinate free: BFGS
+        // from that curvature, in u for the scaled cost; otherwise L-BFGS from scratch.
+        let inverse_hessian = match curvature {
+            Some(c) if round == 0 && problem.free.len() == n => {
+                c(&theta).and_then(|h| cost_inverse_hessian(&h, &u0, bounds, problem.scale))
             }
+            _ => None,
         };
-        let run = Executor::new(problem, solver)
-            .configure(|s| s.param(u0.clone()).max_iters(max_iter))
-            .timer(false)
-            .run();
+        let run = match inverse_hessian {
+            Some(inv) => BFGS::new(MoreThuenteLineSearch::new())
+                .with_tolerance_grad(tol_grad)
+                .and_then(|s| s.with_tolerance_cost(tol_cost))
+                .and_then(|solver| {
+                    Executor::new(problem, solver)
+                        .configure(|s| s.param(u0.clone()).inv_hessian(inv).max_iters(max_iter))
+                        .timer(false)
+                        .run()
+                        .map(|r| {
+                            (r.state().get_iter(), r.state().get_termination_status().to_string())
+                        })
+                }),
+            None => LBFGS::new(MoreThuenteLineSearch::new(), 10)
+                .with_tolerance_grad(tol_grad)
+                .and_then(|s| s.with_tolerance_cost(tol_cost))
+                .and_then(|solver| {
+                    Executor::new(problem, solver)
+                        .configure(|s| s.param(u0.clone()).max_iters(max_iter))
+                        .timer(false)
+                        .run()
+                        .map(|r| {
+                            (r.state().get_iter(), r.state().get_termination_status().to_string())
+                        })
+                }),
+        };
         let saturated = std::mem::take(&mut *track.saturated.borrow_mut());
         theta = track.best.borrow().as_ref().map(|(t, _)| t.clone()).unwrap_or(theta);
         match run {
-            Ok(res) => {
-                report.iterations += res.state().get_iter();
-                termination = format!("{}", res.state().get_termination_status());
+            Ok((iterations, status)) => {
+                report.iterations += iterations;
+                termination = status;
             }
             Err(e) if !saturated.is_empty() => termination = format!("{e}"),
             Err(e) => {

@@ -70,11 +70,16 @@ pub fn points_from_json(v: &Value, field: &str) -> Result<Points> {
     }
 }
 
-/// `optimize: false | {restarts?, maxIter?, maxEvaluations?, seed?}` with `restarts` a count
-/// or `"auto"` (then also `agree?` and `maxRestarts?`); absent means the defaults.
+/// The smallest subset a subsampled optimisation's starts may run on: fewer rows estimate the
+/// hyperparameters of a long sweep too poorly to land near its optimum.
+const MIN_SUBSAMPLE: u64 = 100;
+
+/// `optimize: false | {restarts?, maxIter?, maxEvaluations?, seed?, subsample?}` with
+/// `restarts` a count or `"auto"` (then also `agree?` and `maxRestarts?`) and `subsample` the
+/// most rows the starts run on (`false` or 0: all); absent means the defaults.
 pub fn optimize_options(v: Option<&Value>, field: &str) -> Result<Option<OptimizeOptions>> {
     let mut o = OptimizeOptions::default();
-    const KEYS: &str = "restarts, maxIter, maxEvaluations, seed, agree, maxRestarts";
+    const KEYS: &str = "restarts, maxIter, maxEvaluations, seed, agree, maxRestarts, subsample";
     match v {
         None | Some(Value::Null) | Some(Value::Bool(true)) => Ok(Some(o)),
         Some(Value::Bool(false)) => Ok(None),
@@ -119,6 +124,21 @@ pub fn optimize_options(v: Option<&Value>, field: &str) -> Result<Option<Optimiz
                     "maxIter" => o.max_iter = n()?,
                     "maxEvaluations" => o.max_evaluations = positive()?.min(1 << 32) as usize,
                     "seed" => o.seed = n()?,
+                    "subsample" => {
+                        o.subsample = match val {
+                            Value::Bool(false) => 0,
+                            _ => match val.as_u64() {
+                                Some(0) => 0,
+                                Some(v) if v >= MIN_SUBSAMPLE => v.min(1 << 40) as usize,
+                                _ => {
+                                    return Err(Error::field(
+                                        format!("{field}.subsample"),
+                                        format!("false, 0, or at least {MIN_SUBSAMPLE} rows"),
+                                    ))
+                                }
+                            },
+                        }
+                    }
                     _ => {
                         return Err(Error::field(
                             format!("{field}.{}", crate::error::key(k)),

@@ -31,7 +31,7 @@ use crate::gp::{
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
-use crate::optimize::maximize_from;
+use crate::optimize::{maximize_from, maximize_subsampled, SubsampleReport};
 use crate::points::Points;
 use filter::{Data, Smoothed, Store};
 
@@ -210,6 +210,28 @@ impl Problem<'_> {
 /// columns are predicted (2d² values per input); past it each column runs a full pass.
 const MEAN_SMOOTHER_BYTES: f64 = 256e6;
 
+/// The observations `keep` (original indices) of a fit's inputs `t` and residuals `r`, with
+/// the same rows of its per-point variances and low-rank factor: the likelihood of that
+/// subset is the marginal of the full one, so a subsampled optimisation explores it exactly.
+fn thin(t: &[f64], r: &[f64], noise: &Noise, keep: &[usize]) -> (Data, Option<woodbury::Stacked>) {
+    let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    let var = match &noise.fixed {
+        FixedNoise::PerPoint(v) => Some(pick(v)),
+        _ => None,
+    };
+    let thinned = Data::new(&pick(t), &pick(r), var.as_deref());
+    let columns = match &noise.fixed {
+        FixedNoise::LowRank(f) => Some(woodbury::Stacked::new(
+            &thinned.r,
+            &(0..f.ncols())
+                .map(|a| thinned.sorted(&keep.iter().map(|&i| f[(i, a)]).collect::<Vec<_>>()))
+                .collect::<Vec<_>>(),
+        )),
+        _ => None,
+    };
+    (thinned, columns)
+}
+
 fn residual(x: &Points, y: &[f64], mean: &Mean) -> Vec<f64> {
     (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect()
 }
@@ -295,7 +317,23 @@ impl StateSpaceGp {
             };
             let starts =
                 crate::gp::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
-            let report = maximize_from(&objective, &theta0, &bounds, &starts, opts)?;
+            let n = data.r.len();
+            let report = if opts.subsample > 0 && n > opts.subsample {
+                let stride = n.div_ceil(opts.subsample);
+                let keep: Vec<usize> = data.order.iter().copied().step_by(stride).collect();
+                let (thinned, thinned_columns) = thin(&t, &r, &noise, &keep);
+                let coarse_problem =
+                    Problem { data: &thinned, low_rank: thinned_columns.as_ref(), ..problem };
+                let coarse = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
+                    let (lml, g, _, _) = coarse_problem.evaluate(theta, true, None)?;
+                    on_evaluation();
+                    Ok((lml, g))
+                };
+                let subset = SubsampleReport { rows: keep.len(), total: n, stride, starts: 0 };
+                maximize_subsampled(&coarse, &objective, subset, &theta0, &bounds, &starts, opts)?
+            } else {
+                maximize_from(&objective, &theta0, &bounds, &starts, opts)?
+            };
             let used = kernel.set_theta(&report.theta);
             noise.set_theta(&report.theta[used..]);
             warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &noise, &bounds));

@@ -53,14 +53,10 @@ pub fn fit_cascade_starts(
     let callback = progress_callback(&request)?;
     let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
     let list = to_json(&batches, "batches")?;
-    let batches = list
-        .as_array()
-        .ok_or_else(|| js_error(Error::field("batches", "an array of batches {run, done?}")))?
-        .iter()
-        .enumerate()
-        .map(|(i, b)| super::gp::start_batch(b, &format!("batches[{i}]")))
-        .collect::<crate::error::Result<Vec<_>>>()
-        .map_err(js_error)?;
+    if !list.is_array() {
+        return Err(js_error(Error::field("batches", "an array of batches {run, done?}")));
+    }
+    let batches = super::gp::start_batches(&list, "batches").map_err(js_error)?;
     let (fit, outcome) =
         crate::optimize::with_start_batches(batches, || fit_reporting(req, callback.as_ref()));
     let cascade = match fit {

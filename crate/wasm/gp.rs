@@ -45,16 +45,19 @@ pub fn fit_gp(
 /// `{planned, used, agree, reports, model?}`. When `done` already decides the optimisation
 /// (all starts of a fixed count, or the prefix at which "auto" restarts stop), nothing is run,
 /// `used` says how many of `done` count and `model` is the finished fit — identical to
-/// `fitGp(request)`. The building block of `fitGp`'s `threads` option: each thread runs its
-/// own starts, and the merge does not depend on which thread ran which.
+/// `fitGp(request)`. A state-space fit whose starts run on a subset (`optimize.subsample`)
+/// optimises twice, the subset's starts and then their refinement on all rows: `batch` is
+/// then an array, one batch per optimisation (as for `fitCascadeStarts`; `optimization` in the
+/// result names the one that ran). The building block of `fitGp`'s `threads` option: each
+/// thread runs its own starts, and the merge does not depend on which thread ran which.
 #[wasm_bindgen(js_name = fitGpStarts, unchecked_return_type = "StartBatchResult")]
 pub fn fit_gp_starts(
     #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
-    #[wasm_bindgen(unchecked_param_type = "StartBatch")] batch: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "StartBatch | StartBatch[]")] batch: JsValue,
 ) -> Result<JsValue, JsValue> {
     let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
-    let batch = start_batch(&to_json(&batch, "batch")?, "batch").map_err(js_error)?;
-    let (fit, outcome) = crate::optimize::with_start_batches(vec![batch], || req.fit());
+    let batches = start_batches(&to_json(&batch, "batch")?, "batch").map_err(js_error)?;
+    let (fit, outcome) = crate::optimize::with_start_batches(batches, || req.fit());
     let model = match fit {
         Ok(m) => Some(m),
         Err(_) if outcome.pending() => None,
@@ -84,6 +87,20 @@ pub(super) fn batch_result(
         set(key, v)?;
     }
     Ok(out.into())
+}
+
+/// One batch `{run, done?}` or an array of them (one per optimisation of the fit, in order);
+/// errors name fields under `at`.
+pub(super) fn start_batches(
+    v: &serde_json::Value,
+    at: &str,
+) -> crate::error::Result<Vec<crate::optimize::StartBatch>> {
+    match v.as_array() {
+        None => Ok(vec![start_batch(v, at)?]),
+        Some(list) => {
+            list.iter().enumerate().map(|(i, b)| start_batch(b, &format!("{at}[{i}]"))).collect()
+        }
+    }
 }
 
 /// `{run: [i, …], done?: [StartReport, …]}`; errors name fields under `at`.

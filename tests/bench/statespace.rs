@@ -341,17 +341,36 @@ fn cascade(runs: usize) {
         .sqrt();
     let band = (p.variance.iter().sum::<f64>() / pt.len() as f64).sqrt();
     let s1 = &c.stages()[1];
+    // evaluations of stage k: "all rows", or "on the subset + on all rows" when subsampled
     let evals = |k: usize| {
-        c.stages()[k]
-            .model
-            .report()
-            .optimizer
-            .as_ref()
-            .map_or(0, |o| o.starts.iter().map(|s| s.evaluations).sum::<usize>())
+        let Some(o) = c.stages()[k].model.report().optimizer.as_ref() else {
+            return "0".to_string();
+        };
+        let sum =
+            |s: &[cascal::optimize::StartReport]| s.iter().map(|s| s.evaluations).sum::<usize>();
+        match o.subsample {
+            None => sum(&o.starts).to_string(),
+            Some(sub) => format!(
+                "({} on {} rows + {} on all)",
+                sum(&o.starts[..sub.starts]),
+                sub.rows,
+                sum(&o.starts[sub.starts..])
+            ),
+        }
     };
+    // each start of stage 1: where the optimiser went, and why the fit stopped starting
+    if let Some(o) = s1.model.report().optimizer.as_ref() {
+        for st in &o.starts {
+            println!(
+                "   start: value {:.6} evaluations {} iterations {} {}; θ {:?}",
+                st.value, st.evaluations, st.iterations, st.termination, st.theta
+            );
+        }
+        println!("   {}", o.stop);
+    }
     let (lo, hi) = times.iter().fold((f64::MAX, 0.0f64), |(a, b), &t| (a.min(t), b.max(t)));
     println!(
-        "   N1 = {n1}: {lo:.2}–{hi:.2} s ({runs} runs; stages {:.2} + {:.2} s); stage 1 on {}, propagated rank {}, evaluations {} + {}; \
+        "   N1 = {n1}: {lo:.2}–{hi:.2} s ({runs} runs; stages {:.2} + {:.2} s); stage 1 on {}, propagated rank {}, evaluations {} + {}, LML {:.6}, θ {:?}; \
          error of the calibrated reading: RMS {:.3} μm, mean band σ {:.3} μm; coverage 95 % band {:.1} %, 99 % band {:.1} %; peak RSS {:.0} MB",
         c.stages()[0].seconds,
         s1.seconds,
@@ -359,6 +378,8 @@ fn cascade(runs: usize) {
         s1.propagated_rank,
         evals(0),
         evals(1),
+        s1.model.log_marginal_likelihood(),
+        s1.model.theta().iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>(),
         rms * 1e3,
         band * 1e3,
         100.0 * covered(1.959_964),

@@ -1,6 +1,7 @@
 // A long calibration sweep in the page (the single file, file://, headless Chromium): a
 // 1e5-row CSV of a rotary encoder against its reference is loaded, a Matérn stage fitted in
-// the worker (auto picks the state-space engine) with progress shown, the fit's numbers
+// the worker (auto picks the state-space engine, its starts on a subset of the rows) with
+// progress shown, the fit's numbers
 // equal the Node API's on the same request, the calibration plots thin for drawing only,
 // and Cancel during a refit leaves the previous fit in place with the page usable.
 // Run: node --test tests/browser/sweep.test.mjs
@@ -9,6 +10,7 @@ import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
 import { launch, openPage, singleFileUrl, waitReady, artifacts } from './helpers.mjs';
 import * as cascal from '../../pkg/cascal.node.js';
+import { defaultThreads } from '../../pkg/cascal.starts.js';
 
 const N = 100_000;
 // readings of a sweep over one turn with a 3-per-rev and a 40-per-rev error (rad) and 2 µrad
@@ -52,10 +54,12 @@ test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space eng
     await page.click('#fit-all');
     // progress while the worker fits
     await page.locator('#status-cancel').waitFor({ state: 'visible', timeout: 10000 });
-    // the optimiser's starts run on every core's worker (at most 4), the result unchanged
-    const cores = await page.evaluate(() => Math.min(navigator.hardwareConcurrency || 1, 4));
+    // a sweep this long runs its starts on a subset in one worker (defaultThreads: the
+    // workers would each repeat the fit's set-up, which costs more than the subset's starts)
+    const cores = defaultThreads(await page.evaluate(() => navigator.hardwareConcurrency), N);
+    assert.equal(cores, 1);
     const label = await page.locator('#status-text').textContent();
-    if (cores > 1) assert.match(label, new RegExp(`starts on ${cores} workers`), label);
+    assert.doesNotMatch(label, /starts on \d+ workers/, label);
     await page.waitForTimeout(2500);
     await page.screenshot({ path: `${artifacts}sweep-fitting.png` });
     const fitCard = page.locator('#fit-cards section').first();
@@ -69,6 +73,9 @@ test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space eng
     const model = cascal.fitCascade({ stages: [{ input: reading, target: reference, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize }], threads: 1 }).stage(0);
     const nodeSeconds = (Date.now() - nodeStarted) / 1000;
     assert.equal(model.report().engine.name, 'statespace');
+    // the starts ran on every 10th reading, their optimum refined on all (the table says so)
+    assert.deepEqual(model.report().optimizer.subsample, { rows: 10000, total: N, stride: 10, starts: model.report().optimizer.subsample.starts });
+    assert.match(await fitCard.locator('[data-k=starts-box]').textContent(), /on 10000 of 100000 rows[\s\S]*subset/);
     assert.equal(lml, model.logMarginalLikelihood());
 
     // the calibration view draws the sweep thinned, and says so

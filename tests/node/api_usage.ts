@@ -13,7 +13,7 @@ import init, {
 import type {
   BandPrediction, BudgetRequirementResult, CalibrationReport, CascadeFile, CorrectionFile, CpaLookupFile, ExportedCorrection, GpModelFile,
   InversePrediction, KernelSpec, LookupCascadeFile, LookupPrediction, OpsInverseFile, PlanRequest, PlanResult, PointSet,
-  CascadeBatchResult, Prediction, ProgressEvent, Psd, ReportSummary, StartBatchResult, UncertaintyPsdResult,
+  CascadeBatchResult, OptimizeOptions, Prediction, ProgressEvent, Psd, ReportSummary, StartBatchResult, UncertaintyPsdResult,
 } from 'cascal';
 
 // Loading: the browser entry's default export, or initSync with the bytes.
@@ -59,7 +59,11 @@ export function usage(): number[] {
   out.push(threaded.logMarginalLikelihood());
   const batch: StartBatchResult = fitGpStarts({ x, y, kernel: se, optimize: { restarts: 1 } }, { run: [0, 1] });
   const merged: StartBatchResult = fitGpStarts({ x, y, kernel: se, optimize: { restarts: 1 } }, { run: [], done: batch.reports });
+  const perOptimisation: StartBatchResult = fitGpStarts({ x, y, kernel: se, optimize: { restarts: 1, subsample: 100 } }, [{ run: [0] }]);
+  const subset: number | undefined = merged.model?.report().optimizer?.subsample?.rows;
+  const off: OptimizeOptions = { restarts: 0, subsample: false };
   out.push(batch.planned, batch.reports[0].value, merged.used ?? -1, merged.model ? merged.model.logMarginalLikelihood() : NaN);
+  out.push(perOptimisation.planned, subset ?? -1, off.restarts as number);
   const p: Prediction = model.predict([0.25, 0.75]);
   const pc: Prediction = model.predict([0.25, 0.75], { cov: true });
   out.push(p.mean[0], p.variance[0], pc.cov ? pc.cov[0] : NaN);

@@ -32,6 +32,10 @@ pub struct FitArgs {
     pub restarts: String,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// State-space fits of more rows run their starts on every k-th row, at most this many,
+    /// and refine their optima on all rows (0: every start on all rows).
+    #[arg(long, default_value_t = cascal::optimize::DEFAULT_SUBSAMPLE)]
+    pub subsample: usize,
     /// Keep the given hyperparameters.
     #[arg(long)]
     pub no_optimize: bool,
@@ -78,7 +82,7 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
         "x": {"dims": x.dims(), "data": x.data()},
         "y": y,
         "kernel": json_arg(&a.kernel)?,
-        "optimize": if a.no_optimize { json!(false) } else { json!({"restarts": restarts, "seed": a.seed}) },
+        "optimize": if a.no_optimize { json!(false) } else { json!({"restarts": restarts, "seed": a.seed, "subsample": a.subsample}) },
         "engine": a.engine,
         "threads": a.threads.map_or(cascal::optimize::default_threads(), |t| t as usize),
     });
@@ -140,14 +144,26 @@ pub fn starts_table(r: &cascal::optimize::OptimizeReport, names: &[String]) -> S
         "{:>5} {:>16} {:>7} {:>5} {:>7}  stop reason; theta",
         "start", "LML", "optimum", "evals", "failed"
     );
+    let on_subset = r.subsample.map_or(0, |s| s.starts);
+    if let Some(sub) = r.subsample {
+        let _ = writeln!(
+            out,
+            "starts 0-{} on {} of {} rows (one in {}; LML of the subset), then refined on all rows:",
+            sub.starts.saturating_sub(1),
+            sub.rows,
+            sub.total,
+            sub.stride
+        );
+    }
     for (i, s) in r.starts.iter().enumerate() {
         let _ = writeln!(
             out,
-            "{i:>5} {:>16.6} {:>7} {:>5} {:>7}  {}; {}",
+            "{i:>5} {:>16.6} {:>7} {:>5} {:>7}  {}{}; {}",
             s.value,
             optimum_of(i).map_or("-".into(), |o| (o + 1).to_string()),
             s.evaluations,
             s.failed_evaluations,
+            if i < on_subset { "subset: " } else { "" },
             s.termination.trim_start_matches("; "),
             theta(&s.theta)
         );

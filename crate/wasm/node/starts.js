@@ -21,11 +21,17 @@ export const DEFAULT_MAX_THREADS = 4;
  * starts cost. */
 export const PARALLEL_MIN_ROWS = 200;
 
+/** Fits whose largest stage has more rows than this run on one thread unless told otherwise:
+ * a state-space stage of more rows runs its starts on a subset of this many (the default of
+ * `optimize.subsample`), which costs less than what every thread repeats before its starts
+ * (the upstream stages' fits and predictions at every row, the sweep's preparation). */
+export const PARALLEL_MAX_ROWS = 10_000;
+
 /** Threads for a fit whose largest stage has `rows` rows on a machine with `cores` cores,
  * when the caller does not say: the cores, at most DEFAULT_MAX_THREADS, from
- * PARALLEL_MIN_ROWS rows on; else one. */
-export function defaultThreads(cores, rows = Infinity) {
-  if (rows < PARALLEL_MIN_ROWS) return 1;
+ * PARALLEL_MIN_ROWS to PARALLEL_MAX_ROWS rows; else one. */
+export function defaultThreads(cores, rows = PARALLEL_MIN_ROWS) {
+  if (rows < PARALLEL_MIN_ROWS || rows > PARALLEL_MAX_ROWS) return 1;
   return Math.max(1, Math.min(cores || 1, DEFAULT_MAX_THREADS));
 }
 

@@ -101,7 +101,8 @@ function startsRows(opt, names, current) {
   };
   return opt.starts.map((s, i) => {
     const o = optimumOf(i);
-    return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td><td>${use(i, o)}</td></tr>`;
+    const subset = i < (opt.subsample?.starts ?? 0) ? ` <span class="muted small" title="the log marginal likelihood of the ${opt.subsample.rows}-row subset">subset</span>` : '';
+    return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}${subset}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td><td>${use(i, o)}</td></tr>`;
   }).join('');
 }
 

@@ -59,6 +59,7 @@ function stageCard(stage, app) {
       <label>restarts <input type="number" min="0" data-k="restarts" value="${stage.optimize?.restarts ?? ''}"></label>
       <label>max iter <input type="number" min="1" data-k="maxIter" value="${stage.optimize?.maxIter ?? ''}"></label>
       <label>seed <input type="number" min="0" data-k="seed" value="${stage.optimize?.seed ?? ''}"></label>
+      <label title="State-space fits of more rows run their starts on every k-th row, at most this many, and refine on all rows (0: off)">starts on ≤ rows <input type="number" min="0" data-k="subsample" value="${stage.optimize?.subsample ?? ''}" placeholder="10000"></label>
     </div>
     <div class="error small" data-k="error"></div>`;
   const q = (k) => card.querySelector(`[data-k="${k}"]`);
@@ -161,12 +162,14 @@ function stageCard(stage, app) {
       const unset = q('nlo').value.trim() === '' && q('nhi').value.trim() === '';
       const noise = { type: 'gaussian', variance: parseNumber(q('nv').value, 'σn² initial'), fixed: q('nfix').checked,
         ...(unset ? {} : { bounds: [parseNumber(q('nlo').value, 'σn² lower'), parseNumber(q('nhi').value, 'σn² upper')] }) };
-      const optimize = { restarts: parseWhole(q('restarts').value, 'restarts'), maxIter: parseWhole(q('maxIter').value, 'max iter'), seed: parseWhole(q('seed').value, 'seed') };
+      const subsample = q('subsample').value.trim();
+      const optimize = { restarts: parseWhole(q('restarts').value, 'restarts'), maxIter: parseWhole(q('maxIter').value, 'max iter'), seed: parseWhole(q('seed').value, 'seed'),
+        ...(subsample === '' ? {} : { subsample: parseWhole(subsample, 'starts on ≤ rows') }) };
       updateStage(stage.id, { noise, optimize, ...(stage.preset === CPA_CASCADE ? { preset: CUSTOM } : {}) });
       err('');
     } catch (e) { err(e.message); }
   };
-  ['nv', 'nlo', 'nhi', 'nfix', 'restarts', 'maxIter', 'seed'].forEach((k) => { q(k).onchange = onNoise; });
+  ['nv', 'nlo', 'nhi', 'nfix', 'restarts', 'maxIter', 'seed', 'subsample'].forEach((k) => { q(k).onchange = onNoise; });
   return card;
 }
 
