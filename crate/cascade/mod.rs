@@ -901,6 +901,7 @@ impl VirtualStage {
         let in_reference = |e: Error| e.within(&format!("{at}.reference"));
         // Mode full on a stage the Fourier or state-space engine can take: the propagated
         // covariance as a compressed factor, when the stage above has one of low rank.
+        // the factor, with the stage above's mean at the references from the same pass
         let mut factor = None;
         if propagation == Propagation::Full && options.engine != Engine::Dense {
             let stage_basis = FourierBasis::new(
@@ -914,23 +915,22 @@ impl VirtualStage {
             let statespace =
                 crate::statespace::unsupported(kernel.as_ref(), input.dims(), &low_rank).is_none();
             if stage_basis.is_ok() || statespace {
-                if let Some(f) = prev
-                    .predictive_factor(reference, PROPAGATED_RANK_TOL, MAX_PROPAGATED_RANK)
-                    .map_err(in_reference)?
-                {
-                    factor = Some(compress_factor(&f, PROPAGATED_RANK_TOL)?);
+                let (mean, f) = prev
+                    .predictive_mean_and_factor(reference, PROPAGATED_RANK_TOL, MAX_PROPAGATED_RANK)
+                    .map_err(in_reference)?;
+                if let Some(f) = f {
+                    factor = Some((compress_factor(&f, PROPAGATED_RANK_TOL)?, mean));
                 }
             }
         }
         let (targets, noise) = match (propagation, factor) {
-            (Propagation::Full, Some(f)) => {
+            (Propagation::Full, Some((f, targets))) => {
                 let rank = f.ncols();
                 let noise = Noise { fixed: FixedNoise::LowRank(f), learned };
                 let plan =
                     plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options)
                         .map_err(|e| e.within(&at))?;
                 if plan.choice.name == "fourier" || plan.choice.name == "statespace" {
-                    let targets = prev.predict_mean(reference).map_err(in_reference)?;
                     return Ok((
                         fit_on_plan(
                             k,

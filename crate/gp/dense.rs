@@ -207,42 +207,51 @@ impl DenseGp {
         Ok(Prediction { mean, variance, cov })
     }
 
-    /// A factor F (M × r) of the latent predictive covariance at `xq`, K_qq − VᵀV with
-    /// V = L⁻¹K(X, xq), by pivoted Cholesky ([`crate::linalg::pivoted_cholesky`]): the dropped
-    /// variance is ≤ `rel_tol` of the largest predictive variance at every point. `None` when
-    /// that needs more than `max_rank` columns (e.g. a white term, which has full rank).
-    /// O(M N r) for the columns, with V (N × M) held once.
-    pub fn predictive_factor(
+    /// The predictive mean at `xq` (eq. 2.26, as [`DenseGp::predict`] forms it) and a factor
+    /// F (M × r) of the latent predictive covariance there, K_qq − VᵀV with V = L⁻¹K(X, xq),
+    /// by pivoted Cholesky ([`crate::linalg::pivoted_cholesky`]): the dropped variance is ≤
+    /// `rel_tol` of the largest predictive variance at every point. The factor is `None` when
+    /// that needs more than `max_rank` columns (e.g. a white term, which has full rank). One
+    /// K(X, xq) serves both; O(M N r) for the columns, with V (N × M) held once.
+    pub fn predictive_mean_and_factor(
         &self,
         xq: &Points,
         rel_tol: f64,
         max_rank: usize,
-    ) -> Result<Option<faer::Mat<f64>>> {
+    ) -> Result<(Vec<f64>, Option<faer::Mat<f64>>)> {
         self.x.check_query(xq)?;
         let (n, m) = (self.x.len(), xq.len());
         check_dense("the whitened cross-covariance L⁻¹ K(X, xq)", n, m, 2)?;
         let mut v = kernel_matrix(self.kernel.as_ref(), &self.x, xq);
+        let alpha = &self.post.alpha;
+        let mean: Vec<f64> = (0..m)
+            .map(|j| {
+                let col = v.col_as_slice(j);
+                self.mean.eval(xq.row(j)) + col.iter().zip(alpha).map(|(k, a)| k * a).sum::<f64>()
+            })
+            .collect();
         self.post.chol.solve_lower_in_place(&mut v);
         let prior = kernel_diagonal(self.kernel.as_ref(), xq);
         let diagonal: Vec<f64> = (0..m)
-            .map(|j| {
-                let c = v.col(j);
-                (prior[j] - (0..n).map(|i| c[i] * c[i]).sum::<f64>()).max(0.0)
-            })
+            .map(|j| (prior[j] - v.col_as_slice(j).iter().map(|c| c * c).sum::<f64>()).max(0.0))
             .collect();
         let kernel = self.kernel.as_ref();
         let column = |p: usize| -> Result<Vec<f64>> {
-            let vp = v.col(p);
+            // K(xq, xq_p) − Vᵀ v_p, the product on faer's kernels
+            let mut c = faer::Col::<f64>::zeros(m);
+            matmul(
+                c.as_mat_mut(),
+                Accum::Replace,
+                v.transpose(),
+                v.col(p).as_mat(),
+                -1.0,
+                Par::Seq,
+            );
             let qp = xq.row(p);
-            Ok((0..m)
-                .map(|j| {
-                    let vj = v.col(j);
-                    let s: f64 = (0..n).map(|i| vj[i] * vp[i]).sum();
-                    kernel.eval(xq.row(j), qp, j == p) - s
-                })
-                .collect())
+            Ok((0..m).map(|j| c[j] + kernel.eval(xq.row(j), qp, j == p)).collect())
         };
-        crate::linalg::pivoted_cholesky(diagonal, column, rel_tol, max_rank)
+        let factor = crate::linalg::pivoted_cholesky(diagonal, column, rel_tol, max_rank)?;
+        Ok((mean, factor))
     }
 
     /// α = K̃⁻¹ (y − m(X)), the weights of the predictive mean (eq. 2.26), for callers with a

@@ -890,24 +890,26 @@ impl GpModel {
         }
     }
 
-    /// A factor F_q (Q × R) of the predictive covariance at `xq` (cov = F_q F_qᵀ) when one of
-    /// rank below Q exists exactly: on the Fourier engine from the posterior weight
-    /// covariance; on the dense engine when the kernel has a Fourier basis and the likelihood
-    /// is σ² I (+ F Fᵀ), by conditioning the Fourier form of the same model at the same
-    /// hyperparameters. Other dense models: a pivoted-Cholesky factor whose dropped variance
-    /// is ≤ `rel_tol` of the largest predictive variance ([`DenseGp::predictive_factor`]),
-    /// when at most `max_rank` columns reach that. `None` otherwise.
-    pub fn predictive_factor(
+    /// The predictive mean at `xq` ([`GpModel::predict_mean`]) and a factor F_q (Q × R) of
+    /// the predictive covariance there (cov = F_q F_qᵀ) when one of rank below Q exists
+    /// exactly: on the Fourier engine from the posterior weight covariance; on the dense
+    /// engine when the kernel has a Fourier basis and the likelihood is σ² I (+ F Fᵀ), by
+    /// conditioning the Fourier form of the same model at the same hyperparameters. Other
+    /// dense models: a pivoted-Cholesky factor whose dropped variance is ≤ `rel_tol` of the
+    /// largest predictive variance ([`DenseGp::predictive_mean_and_factor`], which forms the
+    /// mean from the same cross-covariance), when at most `max_rank` columns reach that.
+    /// `None` otherwise.
+    pub fn predictive_mean_and_factor(
         &self,
         xq: &Points,
         rel_tol: f64,
         max_rank: usize,
-    ) -> Result<Option<Mat<f64>>> {
+    ) -> Result<(Vec<f64>, Option<Mat<f64>>)> {
         match &self.fitted {
-            Fitted::Fourier(m, _) => Ok(Some(m.predictive_factor(xq)?)),
-            Fitted::StateSpace(_) => Ok(None),
+            Fitted::Fourier(m, _) => Ok((self.predict_mean(xq)?, Some(m.predictive_factor(xq)?))),
+            Fitted::StateSpace(_) => Ok((self.predict_mean(xq)?, None)),
             Fitted::Dense(m) => {
-                let pivoted = || m.predictive_factor(xq, rel_tol, max_rank);
+                let pivoted = || m.predictive_mean_and_factor(xq, rel_tol, max_rank);
                 let Ok((learned, factor)) = fourier_noise(m.noise()) else { return pivoted() };
                 let fixed = LearnedNoise { fixed: true, ..learned };
                 let opts = FitOptions { optimize: None, ..self.options.clone() };
@@ -931,7 +933,7 @@ impl GpModel {
                     &opts,
                     &|| {},
                 )?;
-                Ok(Some(twin.predictive_factor(xq)?))
+                Ok((self.predict_mean(xq)?, Some(twin.predictive_factor(xq)?)))
             }
         }
     }

@@ -6,7 +6,7 @@
 // process's resident set.
 // Run: node tests/node/bench_statespace.mjs [runs] [cascade]   ("cascade": that case alone;
 // CASCADE_THREADS=1,2 for the thread counts, CASCADE_N1 the sweep's length, CASCADE_OPTIMIZE
-// the optimiser options as JSON)   (CASCAL_PKG=/tmp/ss-pkg to use a pkg built
+// the optimiser options as JSON; STATESPACE_OPTIMIZE the single-stage fits')   (CASCAL_PKG=/tmp/ss-pkg to use a pkg built
 // by `.ci/build-pkg /tmp/ss-pkg`; default ../../pkg)
 import { readFileSync } from 'node:fs';
 import { pathToFileURL } from 'node:url';
@@ -107,6 +107,8 @@ if (process.argv[3] === 'cascade') {
   process.exit(0);
 }
 
+// STATESPACE_OPTIMIZE: the single-stage fits' optimiser options as JSON (default: the defaults)
+const optimize = process.env.STATESPACE_OPTIMIZE ? { optimize: JSON.parse(process.env.STATESPACE_OPTIMIZE) } : {};
 let big = null;
 for (const n of [100_000, 1_000_000]) {
   const { x, y } = sweep(n, 3);
@@ -114,13 +116,16 @@ for (const n of [100_000, 1_000_000]) {
   let report = null;
   for (let r = 0; r < runs; r++) {
     const t = performance.now();
-    const model = fitGp({ x, y, kernel, noise: { type: 'gaussian', variance: 0.1 }, engine: 'auto' });
+    const model = fitGp({ x, y, kernel, noise: { type: 'gaussian', variance: 0.1 }, engine: 'auto', ...optimize });
     times.push((performance.now() - t) / 1000);
     report = model.report();
     if (n === 1_000_000 && r === runs - 1) big = model;
     else model.free();
   }
-  const evaluations = report.optimizer.starts.reduce((a, s) => a + s.evaluations, 0);
+  // with the starts on a subset: evaluations on the subset, then on all rows
+  const sum = (starts) => starts.reduce((a, s) => a + s.evaluations, 0);
+  const sub = report.optimizer.subsample;
+  const evaluations = sub ? { subset: sum(report.optimizer.starts.slice(0, sub.starts)), rows: sub.rows, all: sum(report.optimizer.starts.slice(sub.starts)) } : sum(report.optimizer.starts);
   console.log(JSON.stringify({ case: 'fit', n, seconds: range(times), runs, engine: report.engine.name, evaluations, lml: report.logMarginalLikelihood, ...mb() }));
 }
 
