@@ -165,8 +165,8 @@ export interface OptimizerStart { start: number[]; theta: number[]; value: numbe
 /** The best start's hyperparameters (log scale) and value, and every start. */
 /** A distinct optimum: the starts (indices into `starts`) that ended there, best first; `midpointValue` for the runner-up within 2 nats of the best. */
 export interface OptimizerOptimum { theta: number[]; value: number; starts: number[]; midpointValue?: number | null }
-/** The subset a subsampled optimisation's first `starts` starts ran on: every `stride`-th of `total` rows in input order, `rows` of them; the later starts refined their optima on all rows. */
-export interface OptimizerSubsample { rows: number; total: number; stride: number; starts: number }
+/** The subset a subsampled optimisation's first `starts` starts ran on: every `stride`-th of `total` rows in input order, `rows` of them; the later starts refined their optima on all rows, and when a refinement moved θ by more than a factor 10 (`rejected`) every start ran again on all rows after them. */
+export interface OptimizerSubsample { rows: number; total: number; stride: number; starts: number; rejected: boolean }
 export interface OptimizerReport { theta: number[]; value: number; starts: OptimizerStart[]; optima: OptimizerOptimum[]; stop: string; subsample?: OptimizerSubsample }
 export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
 export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }

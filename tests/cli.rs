@@ -501,3 +501,65 @@ fn fit_saves_the_model_at_the_optimum_asked_for() {
     let (ok, _, stderr) = fit(&["--threads", "0"], "none.json");
     assert!(!ok && stderr.contains("--threads"), "{stderr}");
 }
+
+#[test]
+fn fit_runs_a_long_sweeps_starts_on_a_subset() {
+    let dir = std::env::temp_dir().join(format!("cascal-cli-subsample-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let n = 1200;
+    let csv = dir.join("sweep.csv");
+    write_csv(
+        &csv,
+        "x,y",
+        (0..n).map(|k| {
+            let t = k as f64 / 40.0;
+            vec![t, (0.8 * t).sin() + 0.02 * ((k as f64 * 0.618_034).fract() - 0.5)]
+        }),
+    );
+    let bin = env!("CARGO_BIN_EXE_cascal");
+    let fit = |subsample: &str, out: &str| {
+        let out = dir.join(out);
+        let o = Command::new(bin)
+            .args(["fit", csv.to_str().unwrap(), "--x", "x", "--y", "y"])
+            .args(["--kernel", r#"{"type": "matern52", "lengthscale": 2.0}"#])
+            .args(["--engine", "statespace", "--restarts", "1", "--subsample", subsample])
+            .args(["-o", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let file: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap();
+        (String::from_utf8_lossy(&o.stdout).into_owned(), file)
+    };
+    let lml = |f: &serde_json::Value| f["fit"]["logMarginalLikelihood"].as_f64().unwrap();
+    let (stdout, all) = fit("0", "all.json");
+    assert!(!stdout.contains("subset: "), "{stdout}");
+    assert!(all["fit"]["optimizer"].get("subsample").is_none());
+    let (stdout, file) = fit("300", "subset.json");
+    // 2 starts on every 4th row, then the refinement on all
+    assert!(stdout.contains("starts 0-1 on 300 of 1200 rows (one in 4"), "{stdout}");
+    assert!(stdout.contains("subset: "), "{stdout}");
+    let sub = &file["fit"]["optimizer"]["subsample"];
+    assert_eq!((sub["rows"].as_u64(), sub["stride"].as_u64()), (Some(300), Some(4)));
+    assert_eq!(sub["rejected"], false, "{stdout}");
+    let (a, b) = (lml(&file), lml(&all));
+    assert!((a - b).abs() < 1e-6 * b.abs(), "{a} vs {b}");
+    // a "noise" that the stride aliases into a smooth ripple: on every 4th row the likelihood
+    // prefers an interpolant, the refinement moves far from it, and every start runs again on
+    // all rows (the same optimisation as without a subset)
+    write_csv(
+        &csv,
+        "x,y",
+        (0..n).map(|k| {
+            let t = k as f64 / 40.0;
+            vec![t, (0.8 * t).sin() + 0.02 * (4321.5 * k as f64).sin()]
+        }),
+    );
+    let (stdout, bad) = fit("300", "aliased-subset.json");
+    let (_, bad_all) = fit("0", "aliased-all.json");
+    assert_eq!(bad["fit"]["optimizer"]["subsample"]["rejected"], true, "{stdout}");
+    assert!(stdout.contains("then every start again on all rows"), "{stdout}");
+    assert_eq!(lml(&bad), lml(&bad_all));
+    let warnings = bad["fit"]["warnings"].as_array().unwrap();
+    assert!(warnings.iter().any(|w| w.as_str().unwrap().contains("misrepresents")), "{warnings:?}");
+}

@@ -520,6 +520,10 @@ pub fn plan_engine(
 
 /// The state-space engine's plan: `Some` when it is requested (an error when it cannot fit
 /// this exactly) or when `auto` finds it exact and expected to be cheapest; `None` otherwise.
+/// Evaluations on all rows of a subsampled optimisation's refinement, expected (11–22 on the
+/// long-sweep benchmarks, tests/bench/README.md).
+const REFINE_EVALUATIONS: usize = 15;
+
 fn plan_statespace(
     kernel: &dyn Kernel,
     dims: usize,
@@ -550,12 +554,27 @@ fn plan_statespace(
         (_, Ok(d)) => d,
     };
     let n_theta = kernel.n_theta() + 1;
-    // a low-rank term of rank R costs 2R + 2 filter passes per evaluation (statespace::woodbury)
+    // a low-rank term of rank R: one filter pass and two replays of the mean recursions over
+    // R + 1 residuals (statespace::woodbury), ≈ 4 filter passes at R = 19 (measured on the
+    // two-stage sweep cascade, tests/bench/README.md)
     let passes = match noise {
-        NoiseForm::LowRank(r) => 2 * r + 2,
+        NoiseForm::LowRank(r) => 2 + r / 8,
         _ => 1,
     };
-    let ss = COST_MODEL.statespace_seconds(n.saturating_mul(passes), d, n_theta, evaluations);
+    // starts on a subset (`OptimizeOptions::subsample`): the evaluations on it, then the
+    // refinement's on all rows
+    let subset = options.optimize.as_ref().map_or(0, |o| o.subsample);
+    let ss = if subset > 0 && n > subset && evaluations > 1 {
+        COST_MODEL.statespace_seconds(subset.saturating_mul(passes), d, n_theta, evaluations)
+            + COST_MODEL.statespace_seconds(
+                n.saturating_mul(passes),
+                d,
+                n_theta,
+                REFINE_EVALUATIONS,
+            )
+    } else {
+        COST_MODEL.statespace_seconds(n.saturating_mul(passes), d, n_theta, evaluations)
+    };
     let dense = COST_MODEL.dense_seconds(n, evaluations);
     let dense_bytes = (n as u64).saturating_mul(n as u64).saturating_mul(3 * 8);
     let dense_fits = dense_bytes <= dense_budget();
@@ -572,8 +591,12 @@ fn plan_statespace(
         return Ok(None);
     };
     // filtered and smoothed means and, before a steady state, covariances per distinct input
-    // (and the low-rank term's columns F and F̃)
-    let bytes = (n as u64).saturating_mul((2 * d * (d + 1) + 4 + 2 * (passes - 1) / 2) as u64 * 8);
+    // (and the low-rank term's r beside F and r' beside F̃)
+    let stacked = match noise {
+        NoiseForm::LowRank(r) => 2 * (r + 1),
+        _ => 0,
+    };
+    let bytes = (n as u64).saturating_mul((2 * d * (d + 1) + 4 + stacked) as u64 * 8);
     let choice = EngineChoice {
         name: "statespace".into(),
         requested: requested.name().into(),

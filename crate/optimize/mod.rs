@@ -254,6 +254,11 @@ pub struct SubsampleReport {
     /// The leading [`OptimizeReport::starts`] that ran on the subset; each later one
     /// refined one of their distinct optima on all rows.
     pub starts: usize,
+    /// Whether a refinement moved θ by more than [`SUBSET_MOVE`] from the subset's optimum,
+    /// so that every start ran again on all rows (listed after the refinements; `optima`
+    /// groups those).
+    #[serde(default)]
+    pub rejected: bool,
 }
 
 /// Two optima closer than this in log marginal likelihood (nats) make the fit report warn
@@ -600,30 +605,56 @@ pub fn maximize_subsampled(
     };
     let refined = maximize_points(fine, Some(&curvature), &points, bounds, &refine)?;
     let offset = explored.starts.len();
+    let mut summary = format!(
+        "{} on {} of {} rows (one in {}); {} distinct optim{} refined on all rows",
+        explored.stop,
+        subset.rows,
+        subset.total,
+        subset.stride,
+        points.len(),
+        if points.len() == 1 { "um" } else { "a" }
+    );
     let mut all = explored.starts;
-    all.extend(refined.starts);
-    let optima = refined
+    // A refinement that moved far from the subset's optimum shows that the subset's
+    // likelihood is not the data's (e.g. a ripple aliased by the stride): every start then
+    // runs again on all rows, and that optimisation is the result.
+    let rejected = refined.starts.iter().zip(&points).any(|(s, p)| {
+        s.value.is_finite() && s.theta.iter().zip(p).any(|(a, b)| (a - b).abs() > SUBSET_MOVE)
+    });
+    let (result, from) = if rejected {
+        let again = maximize_from(fine, theta0, bounds, starts, options)?;
+        all.extend(refined.starts);
+        summary = format!(
+            "{summary}, which moved θ by more than a factor {:.0} from the subset's optimum; \
+             then {} on all rows",
+            SUBSET_MOVE.exp(),
+            again.stop
+        );
+        (again, all.len())
+    } else {
+        (refined, offset)
+    };
+    all.extend(result.starts);
+    let optima = result
         .optima
         .into_iter()
-        .map(|o| Optimum { starts: o.starts.iter().map(|i| i + offset).collect(), ..o })
+        .map(|o| Optimum { starts: o.starts.iter().map(|i| i + from).collect(), ..o })
         .collect();
     Ok(OptimizeReport {
-        theta: refined.theta,
-        value: refined.value,
+        theta: result.theta,
+        value: result.value,
         starts: all,
         optima,
-        stop: format!(
-            "{} on {} of {} rows (one in {}); {} distinct optim{} refined on all rows",
-            explored.stop,
-            subset.rows,
-            subset.total,
-            subset.stride,
-            points.len(),
-            if points.len() == 1 { "um" } else { "a" }
-        ),
-        subsample: Some(SubsampleReport { starts: offset, ..subset }),
+        stop: summary,
+        subsample: Some(SubsampleReport { starts: offset, rejected, ..subset }),
     })
 }
+
+/// How far (log space) a refinement may move any θ coordinate from the subset's optimum
+/// before the subset is taken to misrepresent the likelihood: a factor 10. On smooth sweeps
+/// the refinement moves θ by the subset's sampling error (a factor ≈ 2 at most along a
+/// variance–lengthscale ridge on the benchmarks).
+pub const SUBSET_MOVE: f64 = std::f64::consts::LN_10;
 
 /// Relative step of [`central_hessian`]'s differences, in log-space θ.
 const HESSIAN_STEP: f64 = 1e-4;

@@ -329,7 +329,13 @@ impl StateSpaceGp {
                     on_evaluation();
                     Ok((lml, g))
                 };
-                let subset = SubsampleReport { rows: keep.len(), total: n, stride, starts: 0 };
+                let subset = SubsampleReport {
+                    rows: keep.len(),
+                    total: n,
+                    stride,
+                    starts: 0,
+                    rejected: false,
+                };
                 maximize_subsampled(&coarse, &objective, subset, &theta0, &bounds, &starts, opts)?
             } else {
                 maximize_from(&objective, &theta0, &bounds, &starts, opts)?
@@ -337,6 +343,14 @@ impl StateSpaceGp {
             let used = kernel.set_theta(&report.theta);
             noise.set_theta(&report.theta[used..]);
             warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &noise, &bounds));
+            if let Some(sub) = report.subsample.filter(|s| s.rejected) {
+                warnings.push(format!(
+                    "the starts on one row in {} of the {} ended far from the optimum on all rows (a hyperparameter moved by more than a factor {:.0}), so every start ran again on all rows; the subset misrepresents these data (e.g. a ripple shorter than its spacing): set optimize.subsample to false or to more rows",
+                    sub.stride,
+                    sub.total,
+                    crate::optimize::SUBSET_MOVE.exp()
+                ));
+            }
             optimizer = Some(report);
         }
         let mut theta = kernel.theta_vec();

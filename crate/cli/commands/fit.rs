@@ -148,11 +148,12 @@ pub fn starts_table(r: &cascal::optimize::OptimizeReport, names: &[String]) -> S
     if let Some(sub) = r.subsample {
         let _ = writeln!(
             out,
-            "starts 0-{} on {} of {} rows (one in {}; LML of the subset), then refined on all rows:",
+            "starts 0-{} on {} of {} rows (one in {}; LML of the subset), then refined on all rows{}:",
             sub.starts.saturating_sub(1),
             sub.rows,
             sub.total,
-            sub.stride
+            sub.stride,
+            if sub.rejected { ", then every start again on all rows" } else { "" }
         );
     }
     for (i, s) in r.starts.iter().enumerate() {

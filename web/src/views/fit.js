@@ -91,7 +91,9 @@ function stageResult(stage, app) {
 // (numbered best first), evaluations, why it stopped and where it ended. θ is log space; the
 // names are the free kernel hyperparameters in order, then the learned noise variance. The
 // best start of each optimum offers it to the stage (`current`: the optimum in use, null for
-// a previous fit, which cannot be switched).
+// a previous fit, which cannot be switched). A long sweep's starts on a subset of its rows
+// are marked "subset" (their likelihood is the subset's; they reach no optimum of the fit),
+// the refinements on all rows "(all rows)".
 function startsRows(opt, names, current) {
   const optimumOf = (i) => (opt.optima || []).findIndex((o) => o.starts.includes(i));
   const theta = (t) => t.map((v, i) => `${esc(names[i] ?? (i === names.length ? 'noise.variance' : `theta[${i}]`))} = ${num(Math.exp(v), 4)}`).join('<br>');
@@ -102,7 +104,7 @@ function startsRows(opt, names, current) {
   return opt.starts.map((s, i) => {
     const o = optimumOf(i);
     const subset = i < (opt.subsample?.starts ?? 0) ? ` <span class="muted small" title="the log marginal likelihood of the ${opt.subsample.rows}-row subset">subset</span>` : '';
-    return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}${subset}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td><td>${use(i, o)}</td></tr>`;
+    return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : opt.subsample && i >= opt.subsample.starts ? `${i} (all rows)` : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}${subset}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td><td>${use(i, o)}</td></tr>`;
   }).join('');
 }
 
