@@ -574,10 +574,13 @@ fn maximize_points(
 /// `subset`), then every distinct optimum they reached within [`MULTIMODAL_NATS`] of their
 /// best is refined by one start of `fine` (all rows) from it, its quasi-Newton model started
 /// from the subset's curvature there scaled to all rows (so its first step is close to the
-/// Newton step, where a cold start would first step along the gradient). The report lists the coarse starts (their values are the subset's
-/// likelihood), then the refinements, whose end points are grouped into `optima`: θ and
-/// values on all rows, the optimisation's result. Inside [`with_start_batches`] these are two
-/// optimisations, the coarse one first.
+/// Newton step, where a cold start would first step along the gradient). The report lists
+/// the coarse starts (their values are the subset's likelihood), then the refinements, whose
+/// end points are grouped into `optima`: θ and values on all rows, the optimisation's result.
+/// When a refinement moves θ by more than [`SUBSET_MOVE`] (or every refinement fails), the
+/// subset misrepresents the likelihood: every start runs again on all rows, listed after
+/// the refinements, and that optimisation is the result. Inside [`with_start_batches`] these
+/// are two optimisations (three when rejected), the coarse one first.
 pub fn maximize_subsampled(
     coarse: &Objective<'_>,
     fine: &Objective<'_>,
@@ -603,7 +606,10 @@ pub fn maximize_subsampled(
         let h = central_hessian(coarse, theta, bounds)?;
         Some(h.into_iter().map(|row| row.into_iter().map(|v| v * rows_ratio).collect()).collect())
     };
-    let refined = maximize_points(fine, Some(&curvature), &points, bounds, &refine)?;
+    let refined = match maximize_points(fine, Some(&curvature), &points, bounds, &refine) {
+        Err(Error::Numerical { what }) if what != BATCH_PENDING => None,
+        r => Some(r?),
+    };
     let offset = explored.starts.len();
     let mut summary = format!(
         "{} on {} of {} rows (one in {}); {} distinct optim{} refined on all rows",
@@ -618,21 +624,26 @@ pub fn maximize_subsampled(
     // A refinement that moved far from the subset's optimum shows that the subset's
     // likelihood is not the data's (e.g. a ripple aliased by the stride): every start then
     // runs again on all rows, and that optimisation is the result.
-    let rejected = refined.starts.iter().zip(&points).any(|(s, p)| {
-        s.value.is_finite() && s.theta.iter().zip(p).any(|(a, b)| (a - b).abs() > SUBSET_MOVE)
+    let rejected = refined.as_ref().is_none_or(|r| {
+        r.starts.iter().zip(&points).any(|(s, p)| {
+            s.value.is_finite() && s.theta.iter().zip(p).any(|(a, b)| (a - b).abs() > SUBSET_MOVE)
+        })
     });
-    let (result, from) = if rejected {
-        let again = maximize_from(fine, theta0, bounds, starts, options)?;
-        all.extend(refined.starts);
-        summary = format!(
-            "{summary}, which moved θ by more than a factor {:.0} from the subset's optimum; \
-             then {} on all rows",
-            SUBSET_MOVE.exp(),
-            again.stop
-        );
-        (again, all.len())
-    } else {
-        (refined, offset)
+    let (result, from) = match refined {
+        Some(refined) if !rejected => (refined, offset),
+        refined => {
+            let again = maximize_from(fine, theta0, bounds, starts, options)?;
+            let why = match &refined {
+                Some(_) => format!(
+                    "which moved θ by more than a factor {:.0} from the subset's optimum",
+                    SUBSET_MOVE.exp()
+                ),
+                None => "where every refinement failed".to_string(),
+            };
+            all.extend(refined.map_or_else(Vec::new, |r| r.starts));
+            summary = format!("{summary}, {why}; then {} on all rows", again.stop);
+            (again, all.len())
+        }
     };
     all.extend(result.starts);
     let optima = result

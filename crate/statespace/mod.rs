@@ -345,7 +345,7 @@ impl StateSpaceGp {
             warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &noise, &bounds));
             if let Some(sub) = report.subsample.filter(|s| s.rejected) {
                 warnings.push(format!(
-                    "the starts on one row in {} of the {} ended far from the optimum on all rows (a hyperparameter moved by more than a factor {:.0}), so every start ran again on all rows; the subset misrepresents these data (e.g. a ripple shorter than its spacing): set optimize.subsample to false or to more rows",
+                    "the starts on one row in {} of the {} did not carry over to all rows (the refinement moved a hyperparameter by more than a factor {:.0}, or failed), so every start ran again on all rows; the subset misrepresents these data (e.g. a ripple shorter than its spacing): set optimize.subsample to false or to more rows",
                     sub.stride,
                     sub.total,
                     crate::optimize::SUBSET_MOVE.exp()
