@@ -210,10 +210,16 @@ impl Problem<'_> {
 /// columns are predicted (2d² values per input); past it each column runs a full pass.
 const MEAN_SMOOTHER_BYTES: f64 = 256e6;
 
-/// The observations `keep` (original indices) of a fit's inputs `t` and residuals `r`, with
-/// the same rows of its per-point variances and low-rank factor: the likelihood of that
-/// subset is the marginal of the full one, so a subsampled optimisation explores it exactly.
-fn thin(t: &[f64], r: &[f64], noise: &Noise, keep: &[usize]) -> (Data, Option<woodbury::Stacked>) {
+/// The observations `keep` (original indices; all of them for the fit itself) of a fit's
+/// inputs `t` and residuals `r`, sorted for the filter, with the same rows of its per-point
+/// variances and of its low-rank factor (r beside F): the likelihood of a subset is the
+/// marginal of the full one, so a subsampled optimisation explores it exactly.
+fn observations(
+    t: &[f64],
+    r: &[f64],
+    noise: &Noise,
+    keep: &[usize],
+) -> (Data, Option<woodbury::Stacked>) {
     let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
     let var = match &noise.fixed {
         FixedNoise::PerPoint(v) => Some(pick(v)),
@@ -271,20 +277,7 @@ impl StateSpaceGp {
             structure.input_column(x.dims()).map_err(|w| Error::field("kernel.dims", w))?;
         let r = residual(&x, &y, &mean);
         let t = x.column(column);
-        let per_point = match &noise.fixed {
-            FixedNoise::PerPoint(v) => Some(v.as_slice()),
-            _ => None,
-        };
-        let data = Data::new(&t, &r, per_point);
-        let columns: Option<woodbury::Stacked> = match &noise.fixed {
-            FixedNoise::LowRank(f) => Some(woodbury::Stacked::new(
-                &data.r,
-                &(0..f.ncols())
-                    .map(|a| data.sorted(&(0..f.nrows()).map(|i| f[(i, a)]).collect::<Vec<_>>()))
-                    .collect::<Vec<_>>(),
-            )),
-            _ => None,
-        };
+        let (data, columns) = observations(&t, &r, &noise, &(0..t.len()).collect::<Vec<_>>());
         let tolerance = options.fourier.tolerance;
         let mut kernel = kernel;
         let mut noise = noise;
@@ -321,7 +314,7 @@ impl StateSpaceGp {
             let report = if opts.subsample > 0 && n > opts.subsample {
                 let stride = n.div_ceil(opts.subsample);
                 let keep: Vec<usize> = data.order.iter().copied().step_by(stride).collect();
-                let (thinned, thinned_columns) = thin(&t, &r, &noise, &keep);
+                let (thinned, thinned_columns) = observations(&t, &r, &noise, &keep);
                 let coarse_problem =
                     Problem { data: &thinned, low_rank: thinned_columns.as_ref(), ..problem };
                 let coarse = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
