@@ -562,4 +562,39 @@ fn fit_runs_a_long_sweeps_starts_on_a_subset() {
     assert_eq!(lml(&bad), lml(&bad_all));
     let warnings = bad["fit"]["warnings"].as_array().unwrap();
     assert!(warnings.iter().any(|w| w.as_str().unwrap().contains("misrepresents")), "{warnings:?}");
+    // the dense engine's subset is a seeded random sample, which no stride aliases: it
+    // carries over to all rows
+    let rows = dir.join("dense.csv");
+    write_csv(
+        &rows,
+        "x,y",
+        (0..700).map(|k| {
+            let t = k as f64 / 40.0;
+            vec![t, (0.8 * t).sin() + 0.02 * (4321.5 * k as f64).sin()]
+        }),
+    );
+    let dense = |subsample: Option<&str>, out: &str| {
+        let out = dir.join(out);
+        let mut c = Command::new(bin);
+        c.args(["fit", rows.to_str().unwrap(), "--x", "x", "--y", "y"])
+            .args(["--kernel", r#"{"type": "matern52", "lengthscale": 2.0}"#])
+            .args(["--engine", "dense", "--restarts", "1", "-o", out.to_str().unwrap()]);
+        if let Some(s) = subsample {
+            c.args(["--subsample", s]);
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let file: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap();
+        (String::from_utf8_lossy(&o.stdout).into_owned(), file)
+    };
+    let (stdout, sampled) = dense(Some("300"), "dense-subset.json");
+    assert!(stdout.contains("starts 0-1 on 234 of 700 rows (one in 3, at random"), "{stdout}");
+    let sub = &sampled["fit"]["optimizer"]["subsample"];
+    assert_eq!((sub["random"].as_bool(), sub["rejected"].as_bool()), (Some(true), Some(false)));
+    // 700 rows: under twice the default 500, every start on all rows
+    let (stdout, every) = dense(None, "dense-all.json");
+    assert!(!stdout.contains("subset: "), "{stdout}");
+    let (a, b) = (lml(&sampled), lml(&every));
+    assert!((a - b).abs() < 1e-6 * b.abs(), "{a} vs {b}");
 }

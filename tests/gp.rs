@@ -503,3 +503,83 @@ fn unset_bounds_scale_with_the_data() {
     .to_string();
     assert!(err.contains("variance") && err.contains("bounds"), "{err}");
 }
+
+#[test]
+fn dense_starts_on_a_random_subset_refine_to_the_all_rows_optimum() {
+    // bench_data's "noise" 0.05·sin(1234.567 k) alternates at 0.49 cycles per row; every 2nd
+    // row would alias it into a smooth ripple of 0.03 cycles per row (an interpolant's
+    // likelihood). A random sample keeps it noise. Per-point variances check that the subset
+    // takes its own rows of the likelihood.
+    use cascal::optimize::{
+        subset_positions, subset_size, OptimizeReport, DEFAULT_DENSE_SUBSAMPLE,
+    };
+    // by default, fits of 1000 rows or more: a subset pays only when it leaves out half
+    assert_eq!(subset_size(999, DEFAULT_DENSE_SUBSAMPLE), None);
+    assert_eq!(subset_size(1000, DEFAULT_DENSE_SUBSAMPLE), Some((2, 500)));
+    assert_eq!(subset_size(6400, DEFAULT_DENSE_SUBSAMPLE), Some((13, 493)));
+    assert_eq!(subset_size(6400, 0), None);
+    let n = 700;
+    let (x, y) = bench_data(n);
+    let var: Vec<f64> = (0..n).map(|i| 2e-4 * (1.0 + (i % 5) as f64 / 5.0)).collect();
+    let nz = Noise { fixed: FixedNoise::PerPoint(var.clone()), ..Noise::gaussian(1e-3) };
+    let kernel =
+        || parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap();
+    let fit = |subsample: Option<usize>| {
+        let options = FitOptions {
+            optimize: Some(OptimizeOptions {
+                restarts: 2,
+                seed: 4,
+                subsample,
+                ..Default::default()
+            }),
+            ..FitOptions::default()
+        };
+        GpModel::fit(x.clone(), y.clone(), kernel(), Mean::Zero, nz.clone(), &options).unwrap()
+    };
+    let (fast, full) = (fit(Some(300)), fit(Some(0)));
+    let opt = fast.report().optimizer.as_ref().unwrap();
+    let sub = opt.subsample.unwrap();
+    assert_eq!((sub.rows, sub.total, sub.stride, sub.random, sub.starts), (234, n, 3, true, 3));
+    assert!(!sub.rejected, "{}", opt.stop);
+    assert!(opt.stop.contains("on 234 of 700 rows (one in 3, at random)"), "{}", opt.stop);
+    assert!(fit(None).report().optimizer.as_ref().unwrap().subsample.is_none());
+    assert!(full.report().optimizer.as_ref().unwrap().subsample.is_none());
+    // the subset: distinct, ascending, seeded
+    let (keep, _) = subset_positions(n, 300, Some(4)).unwrap();
+    assert_eq!(keep.len(), 234);
+    assert!(keep.windows(2).all(|w| w[0] < w[1]));
+    assert_eq!(subset_positions(n, 300, Some(4)).unwrap().0, keep);
+    assert_ne!(subset_positions(n, 300, Some(5)).unwrap().0, keep);
+    assert!(subset_positions(n, 351, Some(4)).is_none());
+    // a subset start's value is the exact LML of those rows with their variances
+    let subset = GpModel::fit(
+        Points::from_column(keep.iter().map(|&i| x.row(i)[0]).collect(), "x").unwrap(),
+        keep.iter().map(|&i| y[i]).collect(),
+        kernel(),
+        Mean::Zero,
+        Noise {
+            fixed: FixedNoise::PerPoint(keep.iter().map(|&i| var[i]).collect()),
+            ..Noise::gaussian(1e-3)
+        },
+        &no_opt(),
+    )
+    .unwrap();
+    for s in &opt.starts[..3] {
+        let (v, _) = subset.log_marginal_likelihood_at(&s.theta).unwrap();
+        assert_close(s.value, v, 1e-10, 0.0, "a subset start's LML");
+    }
+    // the refined optimum is the all-rows one, the deterministic noise's variance 0.05²/2
+    // (beside the per-point variances) found on both
+    assert_close(fast.log_marginal_likelihood(), full.log_marginal_likelihood(), 1e-9, 0.0, "LML");
+    for (a, b) in fast.theta().iter().zip(full.theta()) {
+        assert!((a - b).abs() < 1e-3, "θ {:?} vs {:?}", fast.theta(), full.theta());
+    }
+    let learned = fast.noise().homoscedastic_variance();
+    assert!(learned > 0.5 * 0.00125 && learned < 2.0 * 0.00125, "noise {learned}");
+    // cheaper: the evaluations on all rows are under half the all-rows fit's
+    let on_all = |o: &OptimizeReport, from: usize| {
+        o.starts[from..].iter().map(|s| s.evaluations).sum::<usize>()
+    };
+    let full_evals = on_all(full.report().optimizer.as_ref().unwrap(), 0);
+    assert!(on_all(opt, 3) * 2 < full_evals, "{} vs {full_evals}", on_all(opt, 3));
+}

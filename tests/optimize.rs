@@ -104,7 +104,14 @@ fn subsampled_starts_refine_to_the_optimum_on_all_rows() {
     let (fine, coarse) = (gaussian_rows(y.clone()), gaussian_rows(subset.clone()));
     let bounds = [(-5.0, 5.0), (-12.0, 3.0)];
     let options = OptimizeOptions { restarts: 2, seed: 5, ..OptimizeOptions::default() };
-    let sub = SubsampleReport { rows: subset.len(), total: n, stride, starts: 0, rejected: false };
+    let sub = SubsampleReport {
+        rows: subset.len(),
+        total: n,
+        stride,
+        random: false,
+        starts: 0,
+        rejected: false,
+    };
     let r = maximize_subsampled(
         &coarse,
         &fine,

@@ -271,29 +271,35 @@ fn a_cascade_request_on_several_threads_equals_the_one_thread_fit() {
 }
 
 #[test]
-fn a_subsampled_statespace_fit_on_several_threads_equals_the_one_thread_fit() {
-    // two optimisations in one fit: the subset's starts, then their refinement on all rows
+fn a_subsampled_fit_on_several_threads_equals_the_one_thread_fit() {
+    // two optimisations in one fit: the subset's starts, then their refinement on all rows;
+    // the state-space engine's subset is every 5th row, the dense engine's a random fifth
     let x: Vec<f64> = (0..900).map(|k| k as f64 / 30.0).collect();
     let y: Vec<f64> = x
         .iter()
         .enumerate()
         .map(|(k, t)| (0.7 * t).sin() + 0.05 * (1234.567 * k as f64).sin())
         .collect();
-    for optimize in [
-        json!({"restarts": 2, "seed": 2, "subsample": 200}),
-        json!({"restarts": "auto", "agree": 2, "maxRestarts": 5, "seed": 9, "subsample": 200}),
+    for (engine, optimize) in [
+        ("statespace", json!({"restarts": 2, "seed": 2, "subsample": 200})),
+        (
+            "statespace",
+            json!({"restarts": "auto", "agree": 2, "maxRestarts": 5, "seed": 9, "subsample": 200}),
+        ),
+        ("dense", json!({"restarts": 2, "seed": 3, "subsample": 200})),
     ] {
         let fit = |threads: usize| {
             cascal::spec::FitRequest::from_json(&json!({
                 "x": x, "y": y, "kernel": {"type": "matern52", "lengthscale": 2.0},
-                "engine": "statespace", "optimize": optimize, "threads": threads}))
+                "engine": engine, "optimize": optimize, "threads": threads}))
             .unwrap()
             .fit()
             .unwrap()
         };
         let serial = fit(1);
         let report = serial.report().optimizer.clone().unwrap();
-        assert_eq!(report.subsample.map(|s| s.stride), Some(5), "{optimize}");
+        let sub = report.subsample.unwrap();
+        assert_eq!((sub.stride, sub.random), (5, engine == "dense"), "{optimize}");
         for threads in [2, 3] {
             let par = fit(threads);
             assert_eq!(par.report().optimizer, serial.report().optimizer, "{optimize} × {threads}");

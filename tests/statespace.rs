@@ -546,7 +546,7 @@ fn subsampled_starts_explore_the_exact_subset_and_refine_on_all_rows() {
             optimize: Some(OptimizeOptions {
                 restarts: 1,
                 seed: 2,
-                subsample,
+                subsample: Some(subsample),
                 ..Default::default()
             }),
             ..FitOptions::default()

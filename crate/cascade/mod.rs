@@ -811,6 +811,7 @@ impl<'a> Observer<'a> {
         engine: &str,
         estimated_seconds: f64,
         options: &FitOptions,
+        subsampled: Option<usize>,
         on_progress: &'a dyn Fn(&ProgressEvent),
     ) -> Self {
         let event = ProgressEvent {
@@ -818,7 +819,7 @@ impl<'a> Observer<'a> {
             stages,
             evaluation: 0,
             expected_evaluations: options.expected_evaluations(),
-            max_evaluations: options.max_evaluations(),
+            max_evaluations: options.max_evaluations(subsampled),
             engine: engine.into(),
             estimated_seconds,
         };
@@ -846,12 +847,17 @@ fn fit_on_plan(
     options: &FitOptions,
     on_progress: &dyn Fn(&ProgressEvent),
 ) -> Result<GpModel> {
+    let subsampled = plan
+        .subsample_default()
+        .and_then(|rows| options.subset_rows(x.len(), rows))
+        .map(|_| kernel.n_theta() + noise.n_theta());
     let observer = Observer::new(
         k,
         n_stages,
         &plan.choice.name,
         plan_seconds(&plan.choice),
         options,
+        subsampled,
         on_progress,
     );
     GpModel::fit_planned(plan, x, y, kernel, mean, noise, options, &|| observer.tick())

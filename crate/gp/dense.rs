@@ -9,7 +9,10 @@ use super::noise::Noise;
 use crate::error::{Error, Result};
 use crate::kernels::{kernel_diagonal, kernel_matrix, Kernel, KernelExt};
 use crate::linalg::{check_dense, JitterPolicy};
-use crate::optimize::maximize_from;
+use crate::optimize::{
+    maximize_from, maximize_subsampled, subsample_warning, subset_positions,
+    DEFAULT_DENSE_SUBSAMPLE,
+};
 use crate::points::Points;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Par};
@@ -66,26 +69,45 @@ impl DenseGp {
             let mut bounds = kernel.bounds_vec();
             noise.bounds(&mut bounds);
             let theta0 = theta_of(kernel.as_ref(), &noise);
-            // One scratch kernel and noise, overwritten by every evaluation (set_theta sets every
-            // free value), instead of cloning both — with a cascade's N × N Σ — per evaluation.
-            let scratch = std::cell::RefCell::new((kernel.clone_box(), noise.clone()));
-            let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
-                let mut s = scratch.borrow_mut();
-                let (k, nz) = &mut *s;
-                let used = k.set_theta(theta);
-                nz.set_theta(&theta[used..]);
-                let (post, grad) =
-                    posterior_with_gradient(k.as_ref(), nz, &x, &residual, options.jitter)?;
-                on_evaluation();
-                Ok((post.lml, grad))
-            };
+            let objective = lml_objective(
+                kernel.as_ref(),
+                noise.clone(),
+                &x,
+                &residual,
+                options.jitter,
+                on_evaluation,
+            );
             let starts =
                 super::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
-            let report = maximize_from(&objective, &theta0, &bounds, &starts, opts)?;
+            let limit = opts.subsample_limit(DEFAULT_DENSE_SUBSAMPLE);
+            let report = match subset_positions(x.len(), limit, Some(opts.seed)) {
+                // the starts on a random subset of the rows (its own block of Σ), refined on all
+                Some((keep, subset)) => {
+                    let xs = Points::new(
+                        keep.iter().flat_map(|&r| x.row(r).to_vec()).collect(),
+                        x.dims(),
+                        "x",
+                    )?;
+                    let rs: Vec<f64> = keep.iter().map(|&i| residual[i]).collect();
+                    let coarse = lml_objective(
+                        kernel.as_ref(),
+                        noise.subset(&keep),
+                        &xs,
+                        &rs,
+                        options.jitter,
+                        on_evaluation,
+                    );
+                    maximize_subsampled(
+                        &coarse, &objective, subset, &theta0, &bounds, &starts, opts,
+                    )?
+                }
+                None => maximize_from(&objective, &theta0, &bounds, &starts, opts)?,
+            };
             let (k, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = k;
             noise = nz;
             warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &noise, &bounds));
+            warnings.extend(subsample_warning(&report));
             optimizer = Some(report);
         }
         let post = posterior(kernel.as_ref(), &noise, &x, &residual, options.jitter)?;
@@ -280,6 +302,29 @@ impl DenseGp {
     /// The jitter policy the model was fitted with (reused when it is refitted).
     pub fn jitter_policy(&self) -> JitterPolicy {
         self.jitter_policy
+    }
+}
+
+/// The LML and its gradient at log-space θ on (x, residual), calling `on_evaluation` after
+/// each. One scratch kernel and noise, overwritten by every evaluation (set_theta sets every
+/// free value), instead of cloning both — with a cascade's N × N Σ — per evaluation.
+fn lml_objective<'a>(
+    kernel: &dyn Kernel,
+    noise: Noise,
+    x: &'a Points,
+    residual: &'a [f64],
+    jitter: JitterPolicy,
+    on_evaluation: &'a dyn Fn(),
+) -> impl Fn(&[f64]) -> Result<(f64, Vec<f64>)> + 'a {
+    let scratch = std::cell::RefCell::new((kernel.clone_box(), noise));
+    move |theta: &[f64]| {
+        let mut s = scratch.borrow_mut();
+        let (k, nz) = &mut *s;
+        let used = k.set_theta(theta);
+        nz.set_theta(&theta[used..]);
+        let (post, grad) = posterior_with_gradient(k.as_ref(), nz, x, residual, jitter)?;
+        on_evaluation();
+        Ok((post.lml, grad))
     }
 }
 

@@ -176,15 +176,29 @@ impl FitOptions {
             }
         }
     }
-    /// The most evaluations the optimiser may make (progress bars use it as the upper end).
-    pub fn max_evaluations(&self) -> usize {
+    /// The most evaluations the optimiser may make (progress bars use it as the upper end);
+    /// with `subsampled: Some(n_theta)` the starts run on a subset, so at most one refinement
+    /// per start (after 2 n_theta evaluations of the subset's curvature) and, when the subset is
+    /// rejected, every start again on all rows come on top.
+    pub fn max_evaluations(&self, subsampled: Option<usize>) -> usize {
         match &self.optimize {
             None => 1,
             // line searches take a few evaluations per iteration
             Some(o) => {
-                (o.restarts + 1) * (o.max_iter as usize * 3 + 1).min(o.max_evaluations.max(1))
+                let starts = o.restarts + 1;
+                let per_start = (o.max_iter as usize * 3 + 1).min(o.max_evaluations.max(1));
+                match subsampled {
+                    None => starts * per_start,
+                    Some(n_theta) => starts * (3 * per_start + 2 * n_theta),
+                }
             }
         }
+    }
+    /// Rows of the subset the starts of an `n`-row fit run on, with `engine_default` the
+    /// engine's default subset size (`None`: every start on all rows).
+    pub fn subset_rows(&self, n: usize, engine_default: usize) -> Option<usize> {
+        let limit = self.optimize.as_ref()?.subsample_limit(engine_default);
+        crate::optimize::subset_size(n, limit).map(|(_, rows)| rows)
     }
 }
 
@@ -410,6 +424,21 @@ pub struct EnginePlan {
     pub within_budget: bool,
 }
 
+impl EnginePlan {
+    /// The default subset size of the chosen engine's subsampled starts
+    /// ([`crate::optimize::OptimizeOptions::subsample`]); `None`: the engine runs every
+    /// start on all rows.
+    pub fn subsample_default(&self) -> Option<usize> {
+        if self.statespace {
+            Some(crate::optimize::DEFAULT_SUBSAMPLE)
+        } else if self.basis.is_none() {
+            Some(crate::optimize::DEFAULT_DENSE_SUBSAMPLE)
+        } else {
+            None
+        }
+    }
+}
+
 /// Choose the engine for a fit of `n` points of `dims` columns with a likelihood of shape
 /// `noise` (errors: a forced engine that cannot fit this exactly).
 pub fn plan_engine(
@@ -445,7 +474,7 @@ pub fn plan_engine(
         NoiseForm::LowRank(r) => r,
         _ => 0,
     };
-    let dense_cost = COST_MODEL.dense_seconds(n, evaluations);
+    let dense_cost = dense_fit_seconds(n, options, evaluations);
     let dense_bytes = (n as u64).saturating_mul(n as u64).saturating_mul(3 * 8);
     let dense_fits = dense_bytes <= dense_budget();
     let fourier_cost = fourier
@@ -524,6 +553,18 @@ pub fn plan_engine(
 /// long-sweep benchmarks, tests/bench/README.md).
 const REFINE_EVALUATIONS: usize = 15;
 
+/// Estimated seconds of a dense fit of `n` rows whose optimiser is expected to make
+/// `evaluations` evaluations: on the subset its starts run on, then the refinement's on all.
+fn dense_fit_seconds(n: usize, options: &FitOptions, evaluations: usize) -> f64 {
+    match options.subset_rows(n, crate::optimize::DEFAULT_DENSE_SUBSAMPLE) {
+        Some(rows) if evaluations > 1 => {
+            COST_MODEL.dense_seconds(rows, evaluations)
+                + COST_MODEL.dense_seconds(n, REFINE_EVALUATIONS)
+        }
+        _ => COST_MODEL.dense_seconds(n, evaluations),
+    }
+}
+
 fn plan_statespace(
     kernel: &dyn Kernel,
     dims: usize,
@@ -563,8 +604,9 @@ fn plan_statespace(
     };
     // starts on a subset (`OptimizeOptions::subsample`): the evaluations on it, then the
     // refinement's on all rows
-    let subset = options.optimize.as_ref().map_or(0, |o| o.subsample);
-    let ss = if subset > 0 && n > subset && evaluations > 1 {
+    let ss = if let (Some(subset), true) =
+        (options.subset_rows(n, crate::optimize::DEFAULT_SUBSAMPLE), evaluations > 1)
+    {
         COST_MODEL.statespace_seconds(subset.saturating_mul(passes), d, n_theta, evaluations)
             + COST_MODEL.statespace_seconds(
                 n.saturating_mul(passes),
@@ -575,7 +617,7 @@ fn plan_statespace(
     } else {
         COST_MODEL.statespace_seconds(n.saturating_mul(passes), d, n_theta, evaluations)
     };
-    let dense = COST_MODEL.dense_seconds(n, evaluations);
+    let dense = dense_fit_seconds(n, options, evaluations);
     let dense_bytes = (n as u64).saturating_mul(n as u64).saturating_mul(3 * 8);
     let dense_fits = dense_bytes <= dense_budget();
     let reason = if requested == Engine::StateSpace {

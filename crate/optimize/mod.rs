@@ -35,11 +35,13 @@ pub struct OptimizeOptions {
     pub max_evaluations: usize,
     /// Seed of the random restarts: the same seed draws the same starts.
     pub seed: u64,
-    /// Fits of more rows than this run their starts on a thinned subset of at most this many
-    /// (every k-th row in input order) and refine each distinct optimum those reach by one
-    /// start on all rows ([`maximize_subsampled`]); 0: every start on all rows. The
-    /// state-space engine honours it (the other engines fit a few thousand rows at most).
-    pub subsample: usize,
+    /// Fits of at least twice as many rows run their starts on a subset of at most this many
+    /// (one row in k, [`subset_positions`]) and refine each distinct optimum those reach by one
+    /// start on all rows ([`maximize_subsampled`]); `Some(0)`: every start on all rows;
+    /// `None`: the engine's default ([`DEFAULT_SUBSAMPLE`] rows on the state-space engine,
+    /// [`DEFAULT_DENSE_SUBSAMPLE`] on the dense one; the Fourier engine runs every start on
+    /// all rows).
+    pub subsample: Option<usize>,
 }
 
 /// "auto" restarts: starts that must agree on the best optimum, by default.
@@ -49,10 +51,16 @@ pub const DEFAULT_MAX_RESTARTS: usize = 10;
 /// Likelihood evaluations per start at most, by default: far above the 10–40 a start
 /// usually takes, it only stops a start that keeps line-searching on a bad surface.
 pub const DEFAULT_MAX_EVALUATIONS: usize = 1000;
-/// Rows above which a fit's starts run on a thinned subset, by default: a start on 10⁴ rows
-/// explores the likelihood of a 10⁵–10⁶-row sweep at a tenth or less of its cost, and the
-/// refinement on all rows moves θ by the subset's sampling error only.
+/// The state-space engine's default subset (fits of 2·10⁴ rows or more run their starts on at
+/// most this many): a start on 10⁴ rows explores the likelihood of a 10⁵–10⁶-row sweep at a
+/// tenth or less of its cost, and the refinement on all rows moves θ by the subset's sampling
+/// error only.
 pub const DEFAULT_SUBSAMPLE: usize = 10_000;
+/// The dense engine's default subset: an evaluation costs O(N³), so starts on 500 rows of a
+/// 1000-row fit cost an eighth of starts on all of them, and the refinement on all rows takes
+/// 7–15 evaluations where a start takes 25–40 (tests/bench/README.md). Fits of fewer than
+/// 1000 rows run every start on all rows.
+pub const DEFAULT_DENSE_SUBSAMPLE: usize = 500;
 
 impl Default for OptimizeOptions {
     fn default() -> Self {
@@ -62,7 +70,7 @@ impl Default for OptimizeOptions {
             max_iter: 200,
             max_evaluations: DEFAULT_MAX_EVALUATIONS,
             seed: 0,
-            subsample: DEFAULT_SUBSAMPLE,
+            subsample: None,
         }
     }
 }
@@ -72,6 +80,12 @@ impl OptimizeOptions {
     /// `max_restarts` extra starts.
     pub fn auto(agree: usize, max_restarts: usize) -> Self {
         OptimizeOptions { restarts: max_restarts, agree: Some(agree), ..Self::default() }
+    }
+
+    /// The most rows a fit's starts run on (0: all), with `engine_default` the engine's
+    /// default subset size.
+    pub fn subsample_limit(&self, engine_default: usize) -> usize {
+        self.subsample.unwrap_or(engine_default)
     }
 }
 
@@ -93,7 +107,9 @@ impl serde::Serialize for OptimizeOptions {
         m.serialize_entry("maxIter", &self.max_iter)?;
         m.serialize_entry("maxEvaluations", &self.max_evaluations)?;
         m.serialize_entry("seed", &self.seed)?;
-        m.serialize_entry("subsample", &self.subsample)?;
+        if let Some(rows) = self.subsample {
+            m.serialize_entry("subsample", &rows)?;
+        }
         m.end()
     }
 }
@@ -249,8 +265,13 @@ pub struct SubsampleReport {
     pub rows: usize,
     /// Rows of the fit.
     pub total: usize,
-    /// Every `stride`-th row (in input order) is in the subset.
+    /// One row in `stride` is in the subset: every `stride`-th in input order, or with
+    /// [`random`](Self::random) a seeded random sample of that size.
     pub stride: usize,
+    /// Whether the subset is a seeded random sample of the rows (the dense engine) rather
+    /// than every `stride`-th row in input order (the state-space engine).
+    #[serde(default)]
+    pub random: bool,
     /// The leading [`OptimizeReport::starts`] that ran on the subset; each later one
     /// refined one of their distinct optima on all rows.
     pub starts: usize,
@@ -612,11 +633,12 @@ pub fn maximize_subsampled(
     };
     let offset = explored.starts.len();
     let mut summary = format!(
-        "{} on {} of {} rows (one in {}); {} distinct optim{} refined on all rows",
+        "{} on {} of {} rows (one in {}{}); {} distinct optim{} refined on all rows",
         explored.stop,
         subset.rows,
         subset.total,
         subset.stride,
+        if subset.random { ", at random" } else { "" },
         points.len(),
         if points.len() == 1 { "um" } else { "a" }
     );
@@ -666,6 +688,67 @@ pub fn maximize_subsampled(
 /// the refinement moves θ by the subset's sampling error (a factor ≈ 2 at most along a
 /// variance–lengthscale ridge on the benchmarks).
 pub const SUBSET_MOVE: f64 = std::f64::consts::LN_10;
+
+/// The stride k = ⌈n / limit⌉ and the rows ⌈n / k⌉ of [`subset_positions`]' subset; `None`
+/// (every start on all rows) when `limit` is 0 or `n` < 2 `limit`: a subset pays for the
+/// refinement on all rows only when it leaves out at least half of them (and on a fit of a
+/// few hundred rows, a composite kernel's shortest lengthscale is often the row spacing,
+/// which a thinner subset cannot resolve).
+pub fn subset_size(n: usize, limit: usize) -> Option<(usize, usize)> {
+    if limit == 0 || n < limit.saturating_mul(2) {
+        return None;
+    }
+    let stride = n.div_ceil(limit);
+    Some((stride, n.div_ceil(stride)))
+}
+
+/// The positions (ascending, in `0..n`) of the subset a subsampled optimisation of `n` rows
+/// runs its starts on, one in k = ⌈n / limit⌉ (so at most `limit`), with its report; `None`
+/// when [`subset_size`] says every start runs on all rows. `random: None` takes every
+/// k-th position — evenly spaced inputs stay evenly spaced, so the state-space filter keeps
+/// its steady state — and `Some(seed)` a seeded uniform sample of ⌈n / k⌉ positions, which no
+/// periodic structure of the rows can alias (the dense engine, whose cost does not depend
+/// on the spacing).
+pub fn subset_positions(
+    n: usize,
+    limit: usize,
+    random: Option<u64>,
+) -> Option<(Vec<usize>, SubsampleReport)> {
+    let (stride, rows) = subset_size(n, limit)?;
+    let positions = match random {
+        None => (0..n).step_by(stride).collect(),
+        Some(seed) => {
+            let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+            let mut p = rand::seq::index::sample(&mut rng, n, rows).into_vec();
+            p.sort_unstable();
+            p
+        }
+    };
+    let report = SubsampleReport {
+        rows,
+        total: n,
+        stride,
+        random: random.is_some(),
+        starts: 0,
+        rejected: false,
+    };
+    Some((positions, report))
+}
+
+/// The fit warning of a subsampled optimisation whose subset was rejected (every start ran
+/// again on all rows), `None` otherwise.
+pub fn subsample_warning(report: &OptimizeReport) -> Option<String> {
+    let sub = report.subsample.filter(|s| s.rejected)?;
+    Some(format!(
+        "the starts on {} of the {} rows (one in {}{}) did not carry over to all rows (the refinement moved a hyperparameter by more than a factor {:.0}, or failed), so every start ran again on all rows; the subset misrepresents these data{}: set optimize.subsample to false or to more rows",
+        sub.rows,
+        sub.total,
+        sub.stride,
+        if sub.random { ", at random" } else { "" },
+        SUBSET_MOVE.exp(),
+        if sub.random { "" } else { " (e.g. a ripple shorter than its spacing)" }
+    ))
+}
 
 /// Relative step of [`central_hessian`]'s differences, in log-space θ.
 const HESSIAN_STEP: f64 = 1e-4;

@@ -76,7 +76,8 @@ const MIN_SUBSAMPLE: u64 = 100;
 
 /// `optimize: false | {restarts?, maxIter?, maxEvaluations?, seed?, subsample?}` with
 /// `restarts` a count or `"auto"` (then also `agree?` and `maxRestarts?`) and `subsample` the
-/// most rows the starts run on (`false` or 0: all); absent means the defaults.
+/// most rows the starts run on (`false` or 0: all; absent: the engine's default); absent
+/// means the defaults.
 pub fn optimize_options(v: Option<&Value>, field: &str) -> Result<Option<OptimizeOptions>> {
     let mut o = OptimizeOptions::default();
     const KEYS: &str = "restarts, maxIter, maxEvaluations, seed, agree, maxRestarts, subsample";
@@ -126,10 +127,10 @@ pub fn optimize_options(v: Option<&Value>, field: &str) -> Result<Option<Optimiz
                     "seed" => o.seed = n()?,
                     "subsample" => {
                         o.subsample = match val {
-                            Value::Bool(false) => 0,
+                            Value::Bool(false) => Some(0),
                             _ => match val.as_u64() {
-                                Some(0) => 0,
-                                Some(v) if v >= MIN_SUBSAMPLE => v.min(1 << 40) as usize,
+                                Some(0) => Some(0),
+                                Some(v) if v >= MIN_SUBSAMPLE => Some(v.min(1 << 40) as usize),
                                 _ => {
                                     return Err(Error::field(
                                         format!("{field}.subsample"),

@@ -31,7 +31,7 @@ use crate::gp::{
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
-use crate::optimize::{maximize_from, maximize_subsampled, SubsampleReport};
+use crate::optimize::{maximize_from, maximize_subsampled, subsample_warning, subset_positions};
 use crate::points::Points;
 use filter::{Data, Smoothed, Store};
 
@@ -311,9 +311,10 @@ impl StateSpaceGp {
             let starts =
                 crate::gp::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
             let n = data.r.len();
-            let report = if opts.subsample > 0 && n > opts.subsample {
-                let stride = n.div_ceil(opts.subsample);
-                let keep: Vec<usize> = data.order.iter().copied().step_by(stride).collect();
+            let limit = opts.subsample_limit(crate::optimize::DEFAULT_SUBSAMPLE);
+            let report = if let Some((positions, subset)) = subset_positions(n, limit, None) {
+                // every k-th observation in input order
+                let keep: Vec<usize> = positions.iter().map(|&p| data.order[p]).collect();
                 let (thinned, thinned_columns) = observations(&t, &r, &noise, &keep);
                 let coarse_problem =
                     Problem { data: &thinned, low_rank: thinned_columns.as_ref(), ..problem };
@@ -322,13 +323,6 @@ impl StateSpaceGp {
                     on_evaluation();
                     Ok((lml, g))
                 };
-                let subset = SubsampleReport {
-                    rows: keep.len(),
-                    total: n,
-                    stride,
-                    starts: 0,
-                    rejected: false,
-                };
                 maximize_subsampled(&coarse, &objective, subset, &theta0, &bounds, &starts, opts)?
             } else {
                 maximize_from(&objective, &theta0, &bounds, &starts, opts)?
@@ -336,14 +330,7 @@ impl StateSpaceGp {
             let used = kernel.set_theta(&report.theta);
             noise.set_theta(&report.theta[used..]);
             warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &noise, &bounds));
-            if let Some(sub) = report.subsample.filter(|s| s.rejected) {
-                warnings.push(format!(
-                    "the starts on one row in {} of the {} did not carry over to all rows (the refinement moved a hyperparameter by more than a factor {:.0}, or failed), so every start ran again on all rows; the subset misrepresents these data (e.g. a ripple shorter than its spacing): set optimize.subsample to false or to more rows",
-                    sub.stride,
-                    sub.total,
-                    crate::optimize::SUBSET_MOVE.exp()
-                ));
-            }
+            warnings.extend(subsample_warning(&report));
             optimizer = Some(report);
         }
         let mut theta = kernel.theta_vec();

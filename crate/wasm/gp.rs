@@ -45,7 +45,7 @@ pub fn fit_gp(
 /// `{planned, used, agree, reports, model?}`. When `done` already decides the optimisation
 /// (all starts of a fixed count, or the prefix at which "auto" restarts stop), nothing is run,
 /// `used` says how many of `done` count and `model` is the finished fit — identical to
-/// `fitGp(request)`. A state-space fit whose starts run on a subset (`optimize.subsample`)
+/// `fitGp(request)`. A fit whose starts run on a subset (`optimize.subsample`)
 /// optimises twice, the subset's starts and then their refinement on all rows: `batch` is
 /// then an array, one batch per optimisation (as for `fitCascadeStarts`; `optimization` in the
 /// result names the one that ran). The building block of `fitGp`'s `threads` option: each

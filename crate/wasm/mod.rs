@@ -48,8 +48,8 @@ export interface OptimizerStart { start: number[]; theta: number[]; value: numbe
 /** The best start's hyperparameters (log scale) and value, and every start. */
 /** A distinct optimum: the starts (indices into `starts`) that ended there, best first; `midpointValue` for the runner-up within 2 nats of the best. */
 export interface OptimizerOptimum { theta: number[]; value: number; starts: number[]; midpointValue?: number | null }
-/** The subset a subsampled optimisation's first `starts` starts ran on: every `stride`-th of `total` rows in input order, `rows` of them; the later starts refined their optima on all rows, and when a refinement moved θ by more than a factor 10 (`rejected`) every start ran again on all rows after them. */
-export interface OptimizerSubsample { rows: number; total: number; stride: number; starts: number; rejected: boolean }
+/** The subset a subsampled optimisation's first `starts` starts ran on: `rows` of `total` rows, one in `stride` (every `stride`-th in input order, or with `random` a seeded random sample: the dense engine); the later starts refined their optima on all rows, and when a refinement moved θ by more than a factor 10 (`rejected`) every start ran again on all rows after them. */
+export interface OptimizerSubsample { rows: number; total: number; stride: number; random: boolean; starts: number; rejected: boolean }
 export interface OptimizerReport { theta: number[]; value: number; starts: OptimizerStart[]; optima: OptimizerOptimum[]; stop: string; subsample?: OptimizerSubsample }
 export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
 export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }
@@ -106,7 +106,7 @@ export type NoiseSpec =
   | { type: "fixed"; variances: number[] | Float64Array; variance?: number; fixed?: boolean; bounds?: [number, number] }
   | { type: "full"; covariance: number[] | number[][] | Float64Array; variance?: number; fixed?: boolean; bounds?: [number, number] }
   | { type: "none" };
-/** subsample: fits of more rows run their starts on every k-th row (at most this many) and refine on all rows (state-space engine; default 10000; false or 0: off). */
+/** subsample: fits of at least twice as many rows run their starts on one row in k (at most this many: every k-th on the state-space engine, a seeded random sample on the dense one) and refine on all rows (default 10000 state-space, 500 dense; false or 0: off). */
 export interface OptimizeOptions { restarts?: number | "auto"; agree?: number; maxRestarts?: number; maxIter?: number; maxEvaluations?: number; seed?: number; subsample?: number | false }
 export interface JitterPolicy { initialRelative: number; growth: number; maxRelative: number }
 export interface FitRequest { x: Points; y: number[] | Float64Array; kernel: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; threads?: number }

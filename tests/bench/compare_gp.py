@@ -63,7 +63,7 @@ def main():
             head += f" {'sk/native×' + str(t):>13}"
         for t in threads:
             head += f" {'sk/wasm×' + str(t):>11}"
-        head += f" {'LML native':>14} {'LML wasm':>14} {'LML sklearn':>14}"
+        head += f" {'LML native':>14} {'LML wasm':>14} {'LML sklearn':>14} {'max rel Δ':>10}"
         print(head)
         for n in a.sizes:
             s = sk.get((n,))
@@ -90,6 +90,9 @@ def main():
             lw = [wasm[(n, t)]["lml"] for t in threads]
             row += f" {native[(n, threads[0])]['lml']:14.6f} {lw[0]:14.6f}"
             row += f" {s['lml']:14.6f}" if s else f" {'-':>14}"
+            if s:
+                ours = [native[(n, t)]["lml"] for t in threads] + lw
+                row += f" {max(abs(l - s['lml']) for l in ours) / abs(s['lml']):10.1e}"
             if any(l != lw[0] for l in lw) or any(native[(n, t)]["lml"] != native[(n, threads[0])]["lml"] for t in threads):
                 row += "  (LML differs between thread counts!)"
             print(row)

@@ -2,7 +2,7 @@
 //! natively. Same data, kernel, bounds and restarts as tests/bench/sklearn_bench.py and
 //! tests/node/bench_gp.mjs; tests/bench/compare_gp.py runs all three side by side.
 //!
-//! Run: cargo bench --bench gp_fit [-- 250 500] [--threads 1,2]
+//! Run: cargo bench --bench gp_fit [-- 250 500] [--threads 1,2] (env `GP_FIT_SUBSAMPLE`)
 //! (prints one JSON object per size and thread count; `threads` runs the optimiser's starts
 //! on that many threads, `cascal::optimize::fit_on_threads`)
 
@@ -25,6 +25,12 @@ fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
         })
         .collect();
     (x, y)
+}
+
+/// `GP_FIT_SUBSAMPLE`: the optimiser's `subsample` (0: every start on all rows, the baseline
+/// for the dense engine's default subset); unset: the default.
+fn subsample() -> Option<usize> {
+    std::env::var("GP_FIT_SUBSAMPLE").ok().and_then(|v| v.parse().ok())
 }
 
 fn main() {
@@ -61,6 +67,7 @@ fn bench(n: usize, threads: usize) {
                 restarts: 2,
                 max_iter: 200,
                 seed: 0,
+                subsample: subsample(),
                 ..OptimizeOptions::default()
             }),
             ..FitOptions::default()

@@ -74,7 +74,7 @@ test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space eng
     const nodeSeconds = (Date.now() - nodeStarted) / 1000;
     assert.equal(model.report().engine.name, 'statespace');
     // the starts ran on every 10th reading, their optimum refined on all (the table says so)
-    assert.deepEqual(model.report().optimizer.subsample, { rows: 10000, total: N, stride: 10, starts: model.report().optimizer.subsample.starts, rejected: false });
+    assert.deepEqual(model.report().optimizer.subsample, { rows: 10000, total: N, stride: 10, random: false, starts: model.report().optimizer.subsample.starts, rejected: false });
     assert.match(await fitCard.locator('[data-k=starts-box]').textContent(), /on 10000 of 100000 rows[\s\S]*subset/);
     await fitCard.locator('[data-k=starts-box] summary').click();
     await fitCard.screenshot({ path: `${artifacts}sweep-fit-starts.png` });

@@ -61,9 +61,10 @@ export function usage(): number[] {
   const merged: StartBatchResult = fitGpStarts({ x, y, kernel: se, optimize: { restarts: 1 } }, { run: [], done: batch.reports });
   const perOptimisation: StartBatchResult = fitGpStarts({ x, y, kernel: se, optimize: { restarts: 1, subsample: 100 } }, [{ run: [0] }]);
   const subset: number | undefined = merged.model?.report().optimizer?.subsample?.rows;
+  const sampled: boolean | undefined = merged.model?.report().optimizer?.subsample?.random;
   const off: OptimizeOptions = { restarts: 0, subsample: false };
   out.push(batch.planned, batch.reports[0].value, merged.used ?? -1, merged.model ? merged.model.logMarginalLikelihood() : NaN);
-  out.push(perOptimisation.planned, subset ?? -1, off.restarts as number);
+  out.push(perOptimisation.planned, subset ?? -1, sampled ? 1 : 0, off.restarts as number);
   const p: Prediction = model.predict([0.25, 0.75]);
   const pc: Prediction = model.predict([0.25, 0.75], { cov: true });
   out.push(p.mean[0], p.variance[0], pc.cov ? pc.cov[0] : NaN);

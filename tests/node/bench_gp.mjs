@@ -1,7 +1,8 @@
 // Benchmark (not a test): the same fits as tests/bench/gp_fit.rs, in Node through pkg/'s
 // Node entry, on 1 and more threads (`threads`: the optimiser's starts on worker threads).
-// Run: node tests/node/bench_gp.mjs [250 500 ...] [--threads 1,2]   (one JSON object per size
-// and thread count; the worker pool is started by an untimed warm-up fit first)
+// Run: node tests/node/bench_gp.mjs [250 500 ...] [--threads 1,2] (env GP_FIT_SUBSAMPLE as in
+// gp_fit.rs; one JSON object per size and thread count; the worker pool is started by an
+// untimed warm-up fit first)
 import { availableParallelism, cpus } from 'node:os';
 import { fitGp } from '../../pkg/cascal.node.js';
 
@@ -24,7 +25,8 @@ const request = (n, threads) => ({
   ...data(n),
   kernel: { type: 'se', variance: 1.0, lengthscale: 0.1 },
   noise: { type: 'gaussian', variance: 1e-2, bounds: [1e-5, 1e5] },
-  optimize: { restarts: 2, maxIter: 200, seed: 0 },
+  // GP_FIT_SUBSAMPLE: optimize.subsample (0: every start on all rows, the baseline)
+  optimize: { restarts: 2, maxIter: 200, seed: 0, ...(process.env.GP_FIT_SUBSAMPLE ? { subsample: Number(process.env.GP_FIT_SUBSAMPLE) } : {}) },
   threads,
 });
 

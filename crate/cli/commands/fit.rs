@@ -32,10 +32,12 @@ pub struct FitArgs {
     pub restarts: String,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// State-space fits of more rows run their starts on every k-th row, at most this many,
-    /// and refine their optima on all rows (0: every start on all rows).
-    #[arg(long, default_value_t = cascal::optimize::DEFAULT_SUBSAMPLE)]
-    pub subsample: usize,
+    /// Fits of twice as many rows or more run their starts on one row in k, at most this
+    /// many (every k-th on the state-space engine, a seeded random sample on the dense one),
+    /// and refine their optima on all rows (0: every start on all rows; default: 10000 rows
+    /// on the state-space engine, 500 on the dense one).
+    #[arg(long)]
+    pub subsample: Option<usize>,
     /// Keep the given hyperparameters.
     #[arg(long)]
     pub no_optimize: bool,
@@ -82,7 +84,13 @@ pub fn fit(a: FitArgs) -> Result<String, String> {
         "x": {"dims": x.dims(), "data": x.data()},
         "y": y,
         "kernel": json_arg(&a.kernel)?,
-        "optimize": if a.no_optimize { json!(false) } else { json!({"restarts": restarts, "seed": a.seed, "subsample": a.subsample}) },
+        "optimize": if a.no_optimize { json!(false) } else { {
+            let mut o = json!({"restarts": restarts, "seed": a.seed});
+            if let Some(rows) = a.subsample {
+                o["subsample"] = json!(rows);
+            }
+            o
+        } },
         "engine": a.engine,
         "threads": a.threads.map_or(cascal::optimize::default_threads(), |t| t as usize),
     });
@@ -148,11 +156,12 @@ pub fn starts_table(r: &cascal::optimize::OptimizeReport, names: &[String]) -> S
     if let Some(sub) = r.subsample {
         let _ = writeln!(
             out,
-            "starts 0-{} on {} of {} rows (one in {}; LML of the subset), then refined on all rows{}:",
+            "starts 0-{} on {} of {} rows (one in {}{}; LML of the subset), then refined on all rows{}:",
             sub.starts.saturating_sub(1),
             sub.rows,
             sub.total,
             sub.stride,
+            if sub.random { ", at random" } else { "" },
             if sub.rejected { ", then every start again on all rows" } else { "" }
         );
     }

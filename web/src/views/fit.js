@@ -103,7 +103,7 @@ function startsRows(opt, names, current) {
   };
   return opt.starts.map((s, i) => {
     const o = optimumOf(i);
-    const subset = i < (opt.subsample?.starts ?? 0) ? ` <span class="muted small" title="the log marginal likelihood of the ${opt.subsample.rows}-row subset">subset</span>` : '';
+    const subset = i < (opt.subsample?.starts ?? 0) ? ` <span class="muted small" title="the log marginal likelihood of the ${opt.subsample.rows}-row subset (${opt.subsample.random ? 'a seeded random sample' : 'every ' + opt.subsample.stride + '-th row'} of ${opt.subsample.total})">subset</span>` : '';
     return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : opt.subsample && i >= opt.subsample.starts ? `${i} (all rows)` : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}${subset}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td><td>${use(i, o)}</td></tr>`;
   }).join('');
 }

@@ -59,7 +59,7 @@ function stageCard(stage, app) {
       <label>restarts <input type="number" min="0" data-k="restarts" value="${stage.optimize?.restarts ?? ''}"></label>
       <label>max iter <input type="number" min="1" data-k="maxIter" value="${stage.optimize?.maxIter ?? ''}"></label>
       <label>seed <input type="number" min="0" data-k="seed" value="${stage.optimize?.seed ?? ''}"></label>
-      <label title="State-space fits of more rows run their starts on every k-th row, at most this many, and refine on all rows (0: off)">starts on ≤ rows <input type="number" min="0" data-k="subsample" value="${stage.optimize?.subsample ?? ''}" placeholder="10000"></label>
+      <label title="Fits of at least twice as many rows run their starts on one row in k, at most this many (every k-th on the state-space engine, a random sample on the dense one), and refine on all rows (0: off; empty: 10000 state-space, 500 dense)">starts on ≤ rows <input type="number" min="0" data-k="subsample" value="${stage.optimize?.subsample ?? ''}" placeholder="auto"></label>
     </div>
     <div class="error small" data-k="error"></div>`;
   const q = (k) => card.querySelector(`[data-k="${k}"]`);
