@@ -561,13 +561,12 @@ impl StateSpaceGp {
             // queries in input order, merged into the sorted inputs: O(N + M) after the sort,
             // and the stored moments are read in order
             let times = &self.data.times;
-            let mut order: Vec<usize> = (0..m).collect();
-            order.sort_unstable_by(|&a, &b| {
-                xq.row(a)[self.column].total_cmp(&xq.row(b)[self.column])
-            });
+            // (input, query) pairs sort in contiguous memory
+            let mut order: Vec<(f64, usize)> =
+                (0..m).map(|i| (xq.row(i)[self.column], i)).collect();
+            order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
             let mut k = 0;
-            for &i in &order {
-                let q = xq.row(i)[self.column];
+            for &(q, i) in &order {
                 while k < times.len() && times[k] <= q {
                     k += 1;
                 }

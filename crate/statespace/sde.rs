@@ -706,62 +706,75 @@ pub(crate) fn matern_step(dm: usize, x: f64, matern: bool) -> MaternStep {
     }
 }
 
-/// [`matern_step`] in fixed storage: Â = e^{−x} Σ_k N̂^k x^k/k! (N̂ = F̂ + I nilpotent),
-/// Q̂ = q̂ ∫₀ˣ a(s) a(s)ᵀ ds with a(s) = Â(s) e_d, and dQ̂/dx = q̂ a(x) a(x)ᵀ.
-pub(crate) fn matern_fixed(dm: usize, x: f64, matern: bool) -> MaternFixed {
-    let mut out = MaternFixed::default();
-    if !matern {
-        out.a[0] = 1.0;
-        return out;
-    }
-    let f = &F_HAT[dm - 1];
-    let mut nh = [0.0; 9];
-    nh[..dm * dm].copy_from_slice(&f[..dm * dm]);
-    for i in 0..dm {
-        nh[i * dm + i] += 1.0;
-    }
-    let mut pows = [[0.0; 9]; 3];
-    for i in 0..dm {
-        pows[0][i * dm + i] = 1.0;
-    }
-    for k in 1..dm {
-        for i in 0..dm {
-            for l in 0..dm {
-                pows[k][i * dm + l] =
-                    (0..dm).map(|j| pows[k - 1][i * dm + j] * nh[j * dm + l]).sum();
+/// N̂^k/k! (N̂ = F̂ + I, nilpotent) for k < dm, per state count dm = 1, 2, 3, row-major with
+/// stride dm: the constants of every step's Â = e^{−x} Σ_k N̂^k x^k/k!.
+const N_POWERS: [[[f64; 9]; 3]; 3] = n_powers();
+
+const fn n_powers() -> [[[f64; 9]; 3]; 3] {
+    let mut out = [[[0.0; 9]; 3]; 3];
+    let mut dm = 1;
+    while dm <= 3 {
+        let f = &F_HAT[dm - 1];
+        let mut nh = [0.0; 9];
+        let mut i = 0;
+        while i < dm * dm {
+            nh[i] = f[i];
+            i += 1;
+        }
+        i = 0;
+        while i < dm {
+            nh[i * dm + i] += 1.0;
+            i += 1;
+        }
+        let p = &mut out[dm - 1];
+        i = 0;
+        while i < dm {
+            p[0][i * dm + i] = 1.0;
+            i += 1;
+        }
+        let mut k = 1;
+        while k < dm {
+            // N̂^k/k! = (N̂^{k−1}/(k−1)!) N̂ / k
+            let mut i = 0;
+            while i < dm {
+                let mut l = 0;
+                while l < dm {
+                    let mut sum = 0.0;
+                    let mut j = 0;
+                    while j < dm {
+                        sum += p[k - 1][i * dm + j] * nh[j * dm + l];
+                        j += 1;
+                    }
+                    p[k][i * dm + l] = sum / k as f64;
+                    l += 1;
+                }
+                i += 1;
             }
+            k += 1;
         }
+        dm += 1;
     }
+    out
+}
+
+/// Â and Q̂ of a Matérn step at x in fixed storage (stride dm), with e^{−2x} and the
+/// coefficients a(x) = Â(x) e_d of dQ̂/dx: Â = e^{−x} Σ_k N̂^k x^k/k!, Q̂ = q̂ ∫₀ˣ a(s) a(s)ᵀ ds
+/// with a(s) = e^{−s} Σ_k c_k s^k, c_k = N̂^k e_d / k! (the last column of N_POWERS[k]).
+fn matern_a_q(dm: usize, x: f64) -> ([f64; 9], [f64; 9], f64, [f64; 3]) {
+    let pows = &N_POWERS[dm - 1];
+    let (mut a, mut q) = ([0.0; 9], [0.0; 9]);
     let e = (-x).exp();
-    let (mut fact, mut xk) = (1.0, 1.0);
-    for k in 0..dm {
-        if k > 0 {
-            fact *= k as f64;
-            xk *= x;
-        }
+    let mut xk = 1.0;
+    for p in pows.iter().take(dm) {
         for i in 0..dm * dm {
-            out.a[i] += pows[k][i] * xk / fact;
+            a[i] += p[i] * xk;
         }
+        xk *= x;
     }
-    for v in out.a.iter_mut().take(dm * dm) {
+    for v in a.iter_mut().take(dm * dm) {
         *v *= e;
     }
-    for i in 0..dm {
-        for l in 0..dm {
-            out.fa[i * dm + l] = (0..dm).map(|j| f[i * dm + j] * out.a[j * dm + l]).sum();
-        }
-    }
-    // c_k = N̂^k e_d / k! ; a(s) = e^{−s} Σ_k c_k s^k
-    let mut c = [[0.0; 3]; 3];
-    let mut fact = 1.0;
-    for k in 0..dm {
-        if k > 0 {
-            fact *= k as f64;
-        }
-        for i in 0..dm {
-            c[k][i] = pows[k][i * dm + dm - 1] / fact;
-        }
-    }
+    let c = |k: usize, i: usize| pows[k][i * dm + dm - 1];
     let e2 = e * e;
     let mut g = [0.0; 5];
     for (n, gn) in g.iter_mut().enumerate().take(2 * dm - 1) {
@@ -775,15 +788,35 @@ pub(crate) fn matern_fixed(dm: usize, x: f64, matern: bool) -> MaternFixed {
             let w = qh * g[k + l];
             for i in 0..dm {
                 for j in 0..dm {
-                    out.q[i * dm + j] += w * c[k][i] * c[l][j];
+                    q[i * dm + j] += w * c(k, i) * c(l, j);
                 }
             }
         }
-        for i in 0..dm {
-            ax[i] += c[k][i] * xk;
+        for (i, v) in ax.iter_mut().enumerate().take(dm) {
+            *v += c(k, i) * xk;
         }
         xk *= x;
     }
+    (a, q, e2, ax)
+}
+
+/// [`matern_step`] in fixed storage: Â and Q̂ ([`matern_a_q`]), F̂Â, and dQ̂/dx = q̂ a(x) a(x)ᵀ.
+pub(crate) fn matern_fixed(dm: usize, x: f64, matern: bool) -> MaternFixed {
+    let mut out = MaternFixed::default();
+    if !matern {
+        out.a[0] = 1.0;
+        return out;
+    }
+    let f = &F_HAT[dm - 1];
+    let (a, q, e2, ax) = matern_a_q(dm, x);
+    out.a = a;
+    out.q = q;
+    for i in 0..dm {
+        for l in 0..dm {
+            out.fa[i * dm + l] = (0..dm).map(|j| f[i * dm + j] * out.a[j * dm + l]).sum();
+        }
+    }
+    let qh = Q_HAT[dm - 1];
     for i in 0..dm {
         for j in 0..dm {
             out.dq[i * dm + j] = qh * e2 * ax[i] * ax[j];
@@ -793,12 +826,17 @@ pub(crate) fn matern_fixed(dm: usize, x: f64, matern: bool) -> MaternFixed {
 }
 
 /// Â(x) and σ²Q̂(x) of a one-block Matérn (or constant, `matern` false) model without heap
-/// allocation, row-major with stride `dm` in 3 × 3 storage (the prediction hot path).
+/// allocation, row-major with stride `dm` in 3 × 3 storage (the prediction hot path, which
+/// needs neither F̂Â nor dQ̂/dx).
 pub(crate) fn matern_aq(dm: usize, x: f64, sigma2: f64, matern: bool) -> ([f64; 9], [f64; 9]) {
-    let f = matern_fixed(dm, x, matern);
-    let mut q = f.q;
+    if !matern {
+        let mut a = [0.0; 9];
+        a[0] = 1.0;
+        return (a, [0.0; 9]);
+    }
+    let (a, mut q, _, _) = matern_a_q(dm, x);
     q.iter_mut().for_each(|v| *v *= sigma2);
-    (f.a, q)
+    (a, q)
 }
 
 /// ∫₀ˣ sⁿ e^{−2s} ds = γ(n + 1, 2x)/2^{n+1}: the positive series

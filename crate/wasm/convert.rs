@@ -39,7 +39,9 @@ pub fn to_json(v: &JsValue, path: &str) -> Result<Value, JsValue> {
     walk(v, path, 0).map_err(js_error)
 }
 
-fn number(x: f64, path: &str) -> Result<Value, Error> {
+/// `path` names the value only when it is rejected: building it for each element of a
+/// 10⁶-element array cost more than the conversion itself.
+fn number(x: f64, path: impl FnOnce() -> String) -> Result<Value, Error> {
     // JS has one number type; whole numbers become JSON integers so integer fields
     // (dims, seeds, counts) read as integers.
     if x.fract() == 0.0 && x.abs() < 9_007_199_254_740_992.0 {
@@ -47,7 +49,16 @@ fn number(x: f64, path: &str) -> Result<Value, Error> {
     }
     Number::from_f64(x)
         .map(Value::Number)
-        .ok_or_else(|| Error::field(path, format!("a finite number (got {x})")))
+        .ok_or_else(|| Error::field(path(), format!("a finite number (got {x})")))
+}
+
+/// A typed array's values (read through a Float64Array copy) as JSON numbers.
+fn numbers(data: Vec<f64>, path: &str) -> Result<Value, Error> {
+    data.iter()
+        .enumerate()
+        .map(|(i, &x)| number(x, || format!("{path}[{i}]")))
+        .collect::<Result<Vec<_>, _>>()
+        .map(Value::Array)
 }
 
 fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
@@ -58,7 +69,7 @@ fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
         return Ok(Value::Null);
     }
     if let Some(x) = v.as_f64() {
-        return number(x, path);
+        return number(x, || path.to_string());
     }
     if let Some(b) = v.as_bool() {
         return Ok(Value::Bool(b));
@@ -67,29 +78,20 @@ fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
         return Ok(Value::String(s));
     }
     if let Some(a) = v.dyn_ref::<Float64Array>() {
-        let data = a.to_vec();
-        return data
-            .iter()
-            .enumerate()
-            .map(|(i, x)| number(*x, &format!("{path}[{i}]")))
-            .collect::<Result<Vec<_>, _>>()
-            .map(Value::Array);
+        return numbers(a.to_vec(), path);
     }
     if js_sys::ArrayBuffer::is_view(v) && !v.is_instance_of::<js_sys::DataView>() {
-        // other typed arrays (Float32Array, Int32Array, ...): read through a Float64Array copy
-        let data = Float64Array::new(v).to_vec();
-        return data
-            .iter()
-            .enumerate()
-            .map(|(i, x)| number(*x, &format!("{path}[{i}]")))
-            .collect::<Result<Vec<_>, _>>()
-            .map(Value::Array);
+        // other typed arrays (Float32Array, Int32Array, ...)
+        return numbers(Float64Array::new(v).to_vec(), path);
     }
     if Array::is_array(v) {
         let a: &Array = v.unchecked_ref();
         let mut out = Vec::with_capacity(a.length() as usize);
         for (i, item) in a.iter().enumerate() {
-            out.push(walk(&item, &format!("{path}[{i}]"), depth + 1)?);
+            out.push(match item.as_f64() {
+                Some(x) => number(x, || format!("{path}[{i}]"))?,
+                None => walk(&item, &format!("{path}[{i}]"), depth + 1)?,
+            });
         }
         return Ok(Value::Array(out));
     }

@@ -128,6 +128,8 @@ const SWEEP = {
     [E, () => fitGp({ ...GOOD, x: [], y: [] }), /^x/],
     [N, () => fitGp({ ...GOOD, y: [0, NaN, 1] }), /^y\[1\]: expected a finite number/],
     [N, () => fitGp({ ...GOOD, x: [[0], [Infinity], [1]] }), /^x\[1\]\[0\]: expected a finite number/],
+    [N, () => fitGp({ ...GOOD, y: new Float64Array([0, 1, NaN]) }), /^y\[2\]: expected a finite number \(got NaN\)/],
+    [N, () => fitGp({ ...GOOD, x: new Float32Array([0, -Infinity, 1]) }), /^x\[1\]: expected a finite number/],
     [L, () => fitGp({ ...GOOD, y: [0, 1] }), /^y: expected 3/],
     [H, () => fitGp({ x: big(60000), y: big(60000), kernel: se }), /training covariance \(60000 × 60000.*dense memory/],
     // the Fourier engine (the former StructuredGp) rejects what it cannot fit, naming the field
