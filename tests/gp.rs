@@ -515,6 +515,7 @@ fn dense_starts_on_a_random_subset_refine_to_the_all_rows_optimum() {
     };
     // by default, fits of 1000 rows or more: a subset pays only when it leaves out half
     assert_eq!(subset_size(999, DEFAULT_DENSE_SUBSAMPLE), None);
+    assert_eq!(subset_size(700, DEFAULT_DENSE_SUBSAMPLE), None);
     assert_eq!(subset_size(1000, DEFAULT_DENSE_SUBSAMPLE), Some((2, 500)));
     assert_eq!(subset_size(6400, DEFAULT_DENSE_SUBSAMPLE), Some((13, 493)));
     assert_eq!(subset_size(6400, 0), None);
@@ -542,7 +543,6 @@ fn dense_starts_on_a_random_subset_refine_to_the_all_rows_optimum() {
     assert_eq!((sub.rows, sub.total, sub.stride, sub.random, sub.starts), (234, n, 3, true, 3));
     assert!(!sub.rejected, "{}", opt.stop);
     assert!(opt.stop.contains("on 234 of 700 rows (one in 3, at random)"), "{}", opt.stop);
-    assert!(fit(None).report().optimizer.as_ref().unwrap().subsample.is_none());
     assert!(full.report().optimizer.as_ref().unwrap().subsample.is_none());
     // the subset: distinct, ascending, seeded
     let (keep, _) = subset_positions(n, 300, Some(4)).unwrap();
