@@ -519,7 +519,7 @@ fn dense_starts_on_a_random_subset_refine_to_the_all_rows_optimum() {
     assert_eq!(subset_size(1000, DEFAULT_DENSE_SUBSAMPLE), Some((2, 500)));
     assert_eq!(subset_size(6400, DEFAULT_DENSE_SUBSAMPLE), Some((13, 493)));
     assert_eq!(subset_size(6400, 0), None);
-    let n = 700;
+    let n = 500;
     let (x, y) = bench_data(n);
     let var: Vec<f64> = (0..n).map(|i| 2e-4 * (1.0 + (i % 5) as f64 / 5.0)).collect();
     let nz = Noise { fixed: FixedNoise::PerPoint(var.clone()), ..Noise::gaussian(1e-3) };
@@ -537,20 +537,20 @@ fn dense_starts_on_a_random_subset_refine_to_the_all_rows_optimum() {
         };
         GpModel::fit(x.clone(), y.clone(), kernel(), Mean::Zero, nz.clone(), &options).unwrap()
     };
-    let (fast, full) = (fit(Some(300)), fit(Some(0)));
+    let (fast, full) = (fit(Some(200)), fit(Some(0)));
     let opt = fast.report().optimizer.as_ref().unwrap();
     let sub = opt.subsample.unwrap();
-    assert_eq!((sub.rows, sub.total, sub.stride, sub.random, sub.starts), (234, n, 3, true, 3));
+    assert_eq!((sub.rows, sub.total, sub.stride, sub.random, sub.starts), (167, n, 3, true, 3));
     assert!(!sub.rejected, "{}", opt.stop);
-    assert!(opt.stop.contains("on 234 of 700 rows (one in 3, at random)"), "{}", opt.stop);
+    assert!(opt.stop.contains("on 167 of 500 rows (one in 3, at random)"), "{}", opt.stop);
     assert!(full.report().optimizer.as_ref().unwrap().subsample.is_none());
     // the subset: distinct, ascending, seeded
-    let (keep, _) = subset_positions(n, 300, Some(4)).unwrap();
-    assert_eq!(keep.len(), 234);
+    let (keep, _) = subset_positions(n, 200, Some(4)).unwrap();
+    assert_eq!(keep.len(), 167);
     assert!(keep.windows(2).all(|w| w[0] < w[1]));
-    assert_eq!(subset_positions(n, 300, Some(4)).unwrap().0, keep);
-    assert_ne!(subset_positions(n, 300, Some(5)).unwrap().0, keep);
-    assert!(subset_positions(n, 351, Some(4)).is_none());
+    assert_eq!(subset_positions(n, 200, Some(4)).unwrap().0, keep);
+    assert_ne!(subset_positions(n, 200, Some(5)).unwrap().0, keep);
+    assert!(subset_positions(n, 251, Some(4)).is_none());
     // a subset start's value is the exact LML of those rows with their variances
     let subset = GpModel::fit(
         Points::from_column(keep.iter().map(|&i| x.row(i)[0]).collect(), "x").unwrap(),

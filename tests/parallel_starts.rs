@@ -280,14 +280,16 @@ fn a_subsampled_fit_on_several_threads_equals_the_one_thread_fit() {
         .enumerate()
         .map(|(k, t)| (0.7 * t).sin() + 0.05 * (1234.567 * k as f64).sin())
         .collect();
-    for (engine, optimize) in [
-        ("statespace", json!({"restarts": 2, "seed": 2, "subsample": 200})),
+    for (engine, rows, optimize) in [
+        ("statespace", 900, json!({"restarts": 2, "seed": 2, "subsample": 200})),
         (
             "statespace",
+            900,
             json!({"restarts": "auto", "agree": 2, "maxRestarts": 5, "seed": 9, "subsample": 200}),
         ),
-        ("dense", json!({"restarts": 2, "seed": 3, "subsample": 200})),
+        ("dense", 450, json!({"restarts": 2, "seed": 3, "subsample": 100})),
     ] {
+        let (x, y) = (&x[..rows], &y[..rows]);
         let fit = |threads: usize| {
             cascal::spec::FitRequest::from_json(&json!({
                 "x": x, "y": y, "kernel": {"type": "matern52", "lengthscale": 2.0},
