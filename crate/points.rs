@@ -93,4 +93,10 @@ impl Points {
     pub fn column(&self, d: usize) -> Vec<f64> {
         (0..self.len()).map(|i| self.data[i * self.dims + d]).collect()
     }
+    /// The points `rows` (indices into these, in that order), as new points: a
+    /// cross-validation fold, an optimiser's subset.
+    pub fn rows(&self, rows: &[usize]) -> Points {
+        let data = rows.iter().flat_map(|&r| self.row(r).iter().copied()).collect();
+        Points { data, dims: self.dims }
+    }
 }

@@ -83,11 +83,7 @@ impl DenseGp {
             let report = match subset_positions(x.len(), limit, Some(opts.seed)) {
                 // the starts on a random subset of the rows (its own block of Σ), refined on all
                 Some((keep, subset)) => {
-                    let xs = Points::new(
-                        keep.iter().flat_map(|&r| x.row(r).to_vec()).collect(),
-                        x.dims(),
-                        "x",
-                    )?;
+                    let xs = x.rows(&keep);
                     let rs: Vec<f64> = keep.iter().map(|&i| residual[i]).collect();
                     let coarse = lml_objective(
                         kernel.as_ref(),

@@ -1174,9 +1174,6 @@ fn statespace_cross_validate(
     let mut order: Vec<usize> = (0..n).collect();
     order.shuffle(&mut rand::rngs::StdRng::seed_from_u64(seed));
     let opts = FitOptions { optimize: None, engine: Engine::StateSpace, ..options.clone() };
-    let rows_of = |rows: &[usize]| {
-        Points::new(rows.iter().flat_map(|&r| x.row(r).to_vec()).collect(), x.dims(), "x")
-    };
     let (mut sq_total, mut fold_rms) = (0.0, Vec::with_capacity(folds));
     for f in 0..folds {
         let (held, kept): (Vec<usize>, Vec<usize>) = (0..n).partition(|i| i % folds == f);
@@ -1184,7 +1181,7 @@ fn statespace_cross_validate(
         let kept: Vec<usize> = kept.into_iter().map(|i| order[i]).collect();
         let y: Vec<f64> = kept.iter().map(|&i| m.train_y()[i]).collect();
         let without = StateSpaceGp::fit_observed(
-            rows_of(&kept)?,
+            x.rows(&kept),
             y,
             m.kernel().clone_box(),
             m.mean(),
@@ -1193,7 +1190,7 @@ fn statespace_cross_validate(
             &|| {},
         )
         .map_err(|e| e.within(&format!("fold {f}")))?;
-        let pred = without.predict(&rows_of(&held)?)?.0;
+        let pred = without.predict(&x.rows(&held))?.0;
         let sq: f64 = held.iter().zip(&pred).map(|(&i, p)| (m.train_y()[i] - p).powi(2)).sum();
         sq_total += sq;
         fold_rms.push((sq / held.len() as f64).sqrt());
@@ -1216,9 +1213,6 @@ fn dense_cross_validate(m: &DenseGp, folds: usize, seed: u64) -> Result<CrossVal
         engine: Engine::Dense,
         ..FitOptions::default()
     };
-    let rows_of = |rows: &[usize]| {
-        Points::new(rows.iter().flat_map(|&r| x.row(r).to_vec()).collect(), x.dims(), "x")
-    };
     let (mut sq_total, mut fold_rms) = (0.0, Vec::with_capacity(folds));
     for f in 0..folds {
         let (held, kept): (Vec<_>, Vec<_>) =
@@ -1227,7 +1221,7 @@ fn dense_cross_validate(m: &DenseGp, folds: usize, seed: u64) -> Result<CrossVal
         let kept: Vec<usize> = kept.into_iter().map(|(_, r)| r).collect();
         let y: Vec<f64> = kept.iter().map(|&i| m.train_y()[i]).collect();
         let without = DenseGp::fit(
-            rows_of(&kept)?,
+            x.rows(&kept),
             y,
             m.kernel().clone_box(),
             m.mean(),
@@ -1235,7 +1229,7 @@ fn dense_cross_validate(m: &DenseGp, folds: usize, seed: u64) -> Result<CrossVal
             &opts,
         )
         .map_err(|e| e.within(&format!("fold {f}")))?;
-        let pred = without.predict_mean(&rows_of(&held)?)?;
+        let pred = without.predict_mean(&x.rows(&held))?;
         let sq: f64 = held.iter().zip(&pred).map(|(&i, p)| (m.train_y()[i] - p).powi(2)).sum();
         sq_total += sq;
         fold_rms.push((sq / held.len() as f64).sqrt());

@@ -600,11 +600,7 @@ impl FourierGp {
         for f in 0..folds {
             let rows: Vec<usize> =
                 order.iter().enumerate().filter(|(i, _)| i % folds == f).map(|(_, &r)| r).collect();
-            let xf = Points::new(
-                rows.iter().flat_map(|&r| self.x.row(r).to_vec()).collect(),
-                self.x.dims(),
-                "x",
-            )?;
+            let xf = self.x.rows(&rows);
             let ff = self
                 .low_rank
                 .as_ref()
