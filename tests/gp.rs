@@ -318,6 +318,65 @@ fn duplicate_noise_free_inputs_escalate_jitter_and_report_it() {
     assert!(m.log_marginal_likelihood().is_finite());
 }
 
+/// The optimiser's evaluations reuse one set of n × n buffers (`EvidenceScratch`): each must
+/// give what a fresh evaluation gives (the two-pass `posterior` + `lml_gradient` path), also
+/// after an evaluation that needed jitter (the kernel matrix is refilled for every attempt)
+/// and when the size changes.
+#[test]
+fn reused_likelihood_buffers_give_fresh_values() {
+    use cascal::gp::{lml_gradient, posterior, posterior_with_gradient_in, EvidenceScratch};
+    use cascal::linalg::JitterPolicy;
+    let kernel = parse_kernel(&json!({"type": "sum", "terms": [
+        {"type": "se", "variance": 1.3, "lengthscale": 0.4},
+        {"type": "periodic", "variance": 0.5, "lengthscale": 0.9, "period": 0.7}]}))
+    .unwrap();
+    let points = |n: usize, duplicate: bool| {
+        let mut x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 2.0).collect();
+        if duplicate {
+            x[n - 1] = x[0];
+        }
+        let y: Vec<f64> = x.iter().map(|v| (3.0 * v).cos()).collect();
+        (Points::from_column(x, "x").unwrap(), y)
+    };
+    let mut scratch = EvidenceScratch::default();
+    let mut jittered = 0;
+    // (rows, a duplicate input, noise variance, θ of the kernel)
+    let cases = [
+        (40, false, 1e-2, [0.1, -0.7, -0.4, 0.2, -0.3]),
+        (40, true, 0.0, [0.3, -0.2, -0.9, 0.0, -0.5]),
+        (40, false, 1e-3, [-0.2, -1.1, 0.1, -0.3, -0.2]),
+        (25, true, 0.0, [0.0, -0.9, -0.7, 0.1, -0.4]),
+        (60, false, 1e-1, [0.2, -0.5, -0.2, 0.3, -0.1]),
+    ];
+    for (n, duplicate, noise_variance, theta) in cases {
+        let (x, y) = points(n, duplicate);
+        let mut k = kernel.clone_box();
+        k.set_theta(&theta);
+        let noise = if noise_variance > 0.0 {
+            Noise::gaussian(noise_variance)
+        } else {
+            Noise { fixed: FixedNoise::None, learned: None }
+        };
+        let jitter = JitterPolicy::default();
+        let (post, grad) =
+            posterior_with_gradient_in(&mut scratch, k.as_ref(), &noise, &x, &y, jitter).unwrap();
+        let fresh = posterior(k.as_ref(), &noise, &x, &y, jitter).unwrap();
+        let fresh_grad = lml_gradient(k.as_ref(), &noise, &x, &fresh);
+        let what = format!("{n} rows, duplicate {duplicate}");
+        assert_eq!(post.chol.jitter, fresh.chol.jitter, "{what}: jitter");
+        jittered += usize::from(post.chol.jitter > 0.0);
+        assert!((post.lml - fresh.lml).abs() <= 1e-10 * fresh.lml.abs().max(1.0), "{what}: LML");
+        for (a, b) in grad.iter().zip(&fresh_grad) {
+            assert!((a - b).abs() <= 1e-8 * b.abs().max(1.0), "{what}: gradient {a} vs {b}");
+        }
+        // L is lower triangular (faer's scratch above the diagonal is cleared)
+        let l = post.chol.l();
+        assert!((0..n).all(|j| (0..j).all(|i| l[(i, j)] == 0.0)), "{what}: upper triangle");
+        scratch.recycle(post);
+    }
+    assert_eq!(jittered, 2, "both duplicate-input cases need jitter");
+}
+
 #[test]
 fn samples_are_seeded_and_follow_the_predictive_distribution() {
     let (x, y) = bench_data(30);

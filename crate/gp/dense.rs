@@ -2,7 +2,9 @@
 //! covariance K(X, X) + Σ (eq. 2.26, 2.37), for any kernel and any likelihood covariance;
 //! O(N³) per likelihood evaluation.
 
-use super::evidence::{posterior, posterior_with_gradient, Posterior};
+use super::evidence::{
+    posterior, posterior_with_gradient, posterior_with_gradient_in, EvidenceScratch, Posterior,
+};
 use super::mean::Mean;
 use super::model::{FitOptions, FitReport, Prediction};
 use super::noise::Noise;
@@ -303,7 +305,8 @@ impl DenseGp {
 
 /// The LML and its gradient at log-space θ on (x, residual), calling `on_evaluation` after
 /// each. One scratch kernel and noise, overwritten by every evaluation (set_theta sets every
-/// free value), instead of cloning both — with a cascade's N × N Σ — per evaluation.
+/// free value), instead of cloning both — with a cascade's N × N Σ — per evaluation, and the
+/// n × n buffers of the last evaluation ([`EvidenceScratch`]).
 fn lml_objective<'a>(
     kernel: &dyn Kernel,
     noise: Noise,
@@ -312,15 +315,18 @@ fn lml_objective<'a>(
     jitter: JitterPolicy,
     on_evaluation: &'a dyn Fn(),
 ) -> impl Fn(&[f64]) -> Result<(f64, Vec<f64>)> + 'a {
-    let scratch = std::cell::RefCell::new((kernel.clone_box(), noise));
+    let scratch = std::cell::RefCell::new((kernel.clone_box(), noise, EvidenceScratch::default()));
     move |theta: &[f64]| {
         let mut s = scratch.borrow_mut();
-        let (k, nz) = &mut *s;
+        let (k, nz, buffers) = &mut *s;
         let used = k.set_theta(theta);
         nz.set_theta(&theta[used..]);
-        let (post, grad) = posterior_with_gradient(k.as_ref(), nz, x, residual, jitter)?;
+        let (post, grad) =
+            posterior_with_gradient_in(buffers, k.as_ref(), nz, x, residual, jitter)?;
+        let lml = post.lml;
+        buffers.recycle(post);
         on_evaluation();
-        Ok((post.lml, grad))
+        Ok((lml, grad))
     }
 }
 

@@ -32,18 +32,29 @@ pub fn posterior(
     residual: &[f64],
     jitter: JitterPolicy,
 ) -> Result<Posterior> {
-    condition(kernel_matrix_symmetric(kernel, x), noise, residual, jitter)
+    condition(
+        faer::Mat::new(),
+        |k| *k = kernel_matrix_symmetric(kernel, x),
+        noise,
+        residual,
+        jitter,
+    )
 }
 
-/// Add Σ to a kernel matrix K(X, X), factorise, and evaluate eq. (2.37).
+/// Factorise K̃ = K(X, X) + Σ in `storage`, with K(X, X) written there by `kernel_matrix`
+/// (again for each jitter attempt; it may also replace `storage`), and evaluate eq. (2.37).
 fn condition(
-    mut k: faer::Mat<f64>,
+    storage: faer::Mat<f64>,
+    mut kernel_matrix: impl FnMut(&mut faer::Mat<f64>),
     noise: &Noise,
     residual: &[f64],
     jitter: JitterPolicy,
 ) -> Result<Posterior> {
-    noise.add_to(&mut k);
-    let chol = Cholesky::new(k.as_ref(), jitter, "the training covariance K(X, X) + Σ")?;
+    let fill = |k: &mut faer::Mat<f64>| {
+        kernel_matrix(k);
+        noise.add_to(k);
+    };
+    let chol = Cholesky::factor_with(storage, fill, jitter, "the training covariance K(X, X) + Σ")?;
     let alpha = chol.solve_vec(residual);
     let fit: f64 = residual.iter().zip(&alpha).map(|(r, a)| r * a).sum();
     let lml = -0.5 * fit - 0.5 * chol.log_det() - 0.5 * residual.len() as f64 * LN_2PI;
@@ -89,11 +100,65 @@ pub fn lml_gradient(kernel: &dyn Kernel, noise: &Noise, x: &Points, post: &Poste
 /// [`posterior`] + [`lml_gradient`] path is used.
 const GRAD_CACHE_BYTES: usize = 64 << 20;
 
+/// The n × n buffers of one [`posterior_with_gradient_in`], kept for the next evaluation of
+/// the same size: the kernel matrix (factorised in place), ∂K/∂θ, K̃⁻¹ and faer's scratch.
+/// An optimiser evaluates the likelihood a hundred times at one size; allocating these anew
+/// each time costs as much as the factorisation at a few hundred points (fresh pages from the
+/// operating system, zeroed).
+pub struct EvidenceScratch {
+    k: faer::Mat<f64>,
+    dk: Vec<f64>,
+    inverse: faer::Mat<f64>,
+    buffer: faer::dyn_stack::MemBuffer,
+}
+
+impl Default for EvidenceScratch {
+    fn default() -> Self {
+        EvidenceScratch {
+            k: faer::Mat::new(),
+            dk: Vec::new(),
+            inverse: faer::Mat::new(),
+            buffer: faer::dyn_stack::MemBuffer::new(faer::dyn_stack::StackReq::EMPTY),
+        }
+    }
+}
+
+impl EvidenceScratch {
+    /// Take back the factor's storage of a posterior that is no longer needed.
+    pub fn recycle(&mut self, post: Posterior) {
+        self.k = post.chol.into_storage();
+    }
+}
+
+/// An n × n matrix from `m`'s storage when it has that size (its values are left to be
+/// overwritten), else a new one.
+fn sized(m: &mut faer::Mat<f64>, n: usize) -> faer::Mat<f64> {
+    let m = std::mem::replace(m, faer::Mat::new());
+    if m.nrows() == n && m.ncols() == n {
+        m
+    } else {
+        faer::Mat::zeros(n, n)
+    }
+}
+
 /// [`posterior`] and [`lml_gradient`] in one pass over the pairs: k(x_i, x_j) and ∂k/∂θ come
 /// from one `eval_grad` call per pair (one exp for the SE kernel instead of two), and the
 /// gradient then only reads the cached ∂K/∂θ. Same value and gradient as the two-pass path
-/// up to rounding: this is what the optimiser calls on every evaluation.
+/// up to rounding.
 pub fn posterior_with_gradient(
+    kernel: &dyn Kernel,
+    noise: &Noise,
+    x: &Points,
+    residual: &[f64],
+    jitter: JitterPolicy,
+) -> Result<(Posterior, Vec<f64>)> {
+    posterior_with_gradient_in(&mut EvidenceScratch::default(), kernel, noise, x, residual, jitter)
+}
+
+/// [`posterior_with_gradient`] in the buffers of `scratch`: what the optimiser calls on every
+/// evaluation, handing the posterior back with [`EvidenceScratch::recycle`].
+pub fn posterior_with_gradient_in(
+    scratch: &mut EvidenceScratch,
     kernel: &dyn Kernel,
     noise: &Noise,
     x: &Points,
@@ -108,12 +173,15 @@ pub fn posterior_with_gradient(
         let g = lml_gradient(kernel, noise, x, &post);
         return Ok((post, g));
     }
-    let mut k = faer::Mat::<f64>::zeros(n, n);
-    // dk[p * nk + t]: ∂k/∂θ_t of pair p, pairs in the column-major lower-triangle order below.
-    let mut dk = vec![0.0; pairs * nk];
-    kernel.gram_with_grad(x, &mut k, &mut dk);
-    let post = condition(k, noise, residual, jitter)?;
-    let w = post.chol.inverse();
+    // dk[p * nk + t]: ∂k/∂θ_t of pair p, pairs in the column-major lower-triangle order below;
+    // gram_with_grad writes every entry of it and of K.
+    let dk = &mut scratch.dk;
+    dk.resize(pairs * nk, 0.0);
+    let storage = sized(&mut scratch.k, n);
+    let post = condition(storage, |k| kernel.gram_with_grad(x, k, dk), noise, residual, jitter)?;
+    let dk = &scratch.dk;
+    let mut w = sized(&mut scratch.inverse, n);
+    post.chol.inverse_lower_into(&mut w, &mut scratch.buffer);
     let alpha = &post.alpha;
     let mut grad = vec![0.0; nk + noise.n_theta()];
     let mut trace_w = 0.0;
@@ -138,5 +206,6 @@ pub fn posterior_with_gradient(
     if noise.n_theta() == 1 {
         grad[nk] = 0.5 * noise.homoscedastic_variance() * trace_w;
     }
+    scratch.inverse = w;
     Ok((post, grad))
 }

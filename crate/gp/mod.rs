@@ -12,7 +12,10 @@ mod starts;
 pub use bounds::{data_scaled_bounds, widen_unset_bounds};
 pub(crate) use dense::{optimizer_warnings, validate};
 pub use dense::{theta_names, DenseGp};
-pub use evidence::{lml_gradient, posterior, posterior_with_gradient, Posterior};
+pub use evidence::{
+    lml_gradient, posterior, posterior_with_gradient, posterior_with_gradient_in, EvidenceScratch,
+    Posterior,
+};
 pub use mean::Mean;
 pub use model::{
     plan_engine, CostEstimate, CostModel, CrossValidation, Engine, EngineChoice, EnginePlan,

@@ -2,8 +2,7 @@
 //! few solves the GP needs.
 
 use crate::error::{Error, Result};
-use faer::linalg::solvers::Solve;
-use faer::{Mat, MatRef, Side};
+use faer::{Mat, MatRef, Par};
 
 /// How much jitter may be added to a diagonal before giving up.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -28,8 +27,8 @@ impl Default for JitterPolicy {
 /// A Cholesky factor L (lower) of A + jitter·I.
 #[derive(Clone, Debug)]
 pub struct Cholesky {
-    /// faer's LLᵀ factorisation of A + jitter·I.
-    pub llt: faer::linalg::solvers::Llt<f64>,
+    /// L in the lower triangle, zeros above.
+    factor: Mat<f64>,
     /// Absolute jitter that was added to the diagonal (0 when none was needed).
     pub jitter: f64,
 }
@@ -39,42 +38,85 @@ impl Cholesky {
     /// `what` names the matrix in the error.
     pub fn new(a: MatRef<'_, f64>, policy: JitterPolicy, what: &str) -> Result<Self> {
         let n = a.nrows();
-        if let Some(bad) = (0..n).find(|&i| !a[(i, i)].is_finite()) {
+        Self::factor_with(Mat::zeros(n, n), |m| m.copy_from(a), policy, what)
+    }
+
+    /// [`new`](Self::new) for the square matrix A that `fill` writes into `storage` (its
+    /// lower triangle is read), factorised there: given the storage of an earlier factor of
+    /// the same size ([`into_storage`](Self::into_storage)), no n × n allocation. The
+    /// factorisation overwrites A, so `fill` is called again before each jitter attempt.
+    pub fn factor_with(
+        mut storage: Mat<f64>,
+        mut fill: impl FnMut(&mut Mat<f64>),
+        policy: JitterPolicy,
+        what: &str,
+    ) -> Result<Self> {
+        use faer::linalg::cholesky::llt::factor::{
+            cholesky_in_place, cholesky_in_place_scratch, LltRegularization,
+        };
+        fill(&mut storage);
+        let n = storage.nrows();
+        let diagonal: Vec<f64> = (0..n).map(|i| storage[(i, i)]).collect();
+        if let Some(bad) = diagonal.iter().position(|d| !d.is_finite()) {
             return Err(Error::Numerical {
                 what: format!("{what} has a non-finite diagonal entry at {bad}"),
             });
         }
-        if let Ok(llt) = a.llt(Side::Lower) {
-            if llt_is_finite(&llt) {
-                return Ok(Cholesky { llt, jitter: 0.0 });
-            }
-        }
+        let mut buffer = faer::dyn_stack::MemBuffer::new(cholesky_in_place_scratch::<f64>(
+            n,
+            Par::Seq,
+            Default::default(),
+        ));
+        let mut factorised = |a: &mut Mat<f64>| {
+            cholesky_in_place(
+                a.as_mut(),
+                LltRegularization::default(),
+                Par::Seq,
+                faer::dyn_stack::MemStack::new(&mut buffer),
+                Default::default(),
+            )
+            .is_ok()
+                && (0..n).all(|i| a[(i, i)].is_finite() && a[(i, i)] > 0.0)
+        };
         let mean_diag =
-            if n == 0 { 1.0 } else { (0..n).map(|i| a[(i, i)].abs()).sum::<f64>() / n as f64 };
+            if n == 0 { 1.0 } else { diagonal.iter().map(|d| d.abs()).sum::<f64>() / n as f64 };
         let scale = if mean_diag > 0.0 { mean_diag } else { 1.0 };
+        let mut jitter = 0.0;
         let mut rel = policy.initial_relative;
-        let mut work = a.to_owned();
-        while rel <= policy.max_relative * (1.0 + 1e-12) {
-            let jitter = rel * scale;
-            for i in 0..n {
-                work[(i, i)] = a[(i, i)] + jitter;
-            }
-            if let Ok(llt) = work.llt(Side::Lower) {
-                if llt_is_finite(&llt) {
-                    return Ok(Cholesky { llt, jitter });
+        loop {
+            if factorised(&mut storage) {
+                // faer leaves scratch in the strict upper triangle
+                for j in 1..n {
+                    for i in 0..j {
+                        storage[(i, j)] = 0.0;
+                    }
                 }
+                return Ok(Cholesky { factor: storage, jitter });
+            }
+            if rel > policy.max_relative * (1.0 + 1e-12) {
+                return Err(Error::NotPositiveDefinite {
+                    what: what.to_string(),
+                    max_jitter: policy.max_relative * scale,
+                });
+            }
+            jitter = rel * scale;
+            fill(&mut storage);
+            for (i, d) in diagonal.iter().enumerate() {
+                storage[(i, i)] = d + jitter;
             }
             rel *= policy.growth;
         }
-        Err(Error::NotPositiveDefinite {
-            what: what.to_string(),
-            max_jitter: policy.max_relative * scale,
-        })
+    }
+
+    /// The factor's storage back, for the next [`factor_with`](Self::factor_with) of the same
+    /// size.
+    pub fn into_storage(self) -> Mat<f64> {
+        self.factor
     }
 
     /// The lower-triangular factor L.
     pub fn l(&self) -> MatRef<'_, f64> {
-        self.llt.L()
+        self.factor.as_ref()
     }
 
     /// log|A| = 2 Σ log L_ii.
@@ -86,7 +128,12 @@ impl Cholesky {
     /// A⁻¹ b.
     pub fn solve_vec(&self, b: &[f64]) -> Vec<f64> {
         let mut m = Mat::from_fn(b.len(), 1, |i, _| b[i]);
-        self.llt.solve_in_place(m.as_mut());
+        faer::linalg::cholesky::llt::solve::solve_in_place(
+            self.l(),
+            m.as_mut(),
+            Par::Seq,
+            faer::dyn_stack::MemStack::new(&mut []),
+        );
         (0..b.len()).map(|i| m[(i, 0)]).collect()
     }
 
@@ -95,16 +142,34 @@ impl Cholesky {
         self.l().solve_lower_triangular_in_place(b.as_mut());
     }
 
+    /// The lower triangle of A⁻¹ into `out` (n × n; its strict upper triangle is left as it
+    /// was), with `buffer` as scratch (grown when too small).
+    pub fn inverse_lower_into(&self, out: &mut Mat<f64>, buffer: &mut faer::dyn_stack::MemBuffer) {
+        use faer::linalg::cholesky::llt::inverse::{inverse, inverse_scratch};
+        let n = self.factor.nrows();
+        // bytes for the scratch at any alignment of the buffer
+        let need = inverse_scratch::<f64>(n, Par::Seq).unaligned_bytes_required();
+        if buffer.len() < need {
+            *buffer = faer::dyn_stack::MemBuffer::new(faer::dyn_stack::StackReq::new::<u8>(need));
+        }
+        inverse(out.as_mut(), self.l(), Par::Seq, faer::dyn_stack::MemStack::new(buffer));
+    }
+
     /// A⁻¹ (symmetric), from the factor.
     pub fn inverse(&self) -> Mat<f64> {
-        use faer::linalg::solvers::DenseSolveCore;
-        self.llt.inverse()
+        let n = self.factor.nrows();
+        let mut out = Mat::zeros(n, n);
+        self.inverse_lower_into(
+            &mut out,
+            &mut faer::dyn_stack::MemBuffer::new(faer::dyn_stack::StackReq::EMPTY),
+        );
+        for j in 1..n {
+            for i in 0..j {
+                out[(i, j)] = out[(j, i)];
+            }
+        }
+        out
     }
-}
-
-fn llt_is_finite(llt: &faer::linalg::solvers::Llt<f64>) -> bool {
-    let l = llt.L();
-    (0..l.nrows()).all(|i| l[(i, i)].is_finite() && l[(i, i)] > 0.0)
 }
 
 /// Dense-memory budget per request: 1 GB in wasm (a 32-bit address space of at most 4 GB),

@@ -58,10 +58,15 @@ fn bench(n: usize, threads: usize) {
     {
         let (x, y) = data(n);
         // ConstantKernel(1, (1e-5, 1e5)) * RBF(0.1, (1e-5, 1e5)) + WhiteKernel(1e-2, (1e-5, 1e5))
-        let kernel =
-            parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1})).unwrap();
+        // scikit-learn's bounds, given: unset ones would scale with the data (crate/gp/bounds.rs)
+        let box_ = [1e-5, 1e5];
+        let kernel = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1,
+                                          "bounds": {"variance": box_, "lengthscale": box_}}))
+        .unwrap();
         let mut noise = Noise::gaussian(1e-2);
-        noise.learned.as_mut().unwrap().bounds = (1e-5, 1e5);
+        let learned = noise.learned.as_mut().unwrap();
+        learned.bounds = (1e-5, 1e5);
+        learned.unset_bounds = false;
         let options = FitOptions {
             optimize: Some(OptimizeOptions {
                 restarts: 2,

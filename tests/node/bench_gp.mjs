@@ -23,7 +23,8 @@ function data(n) {
 
 const request = (n, threads) => ({
   ...data(n),
-  kernel: { type: 'se', variance: 1.0, lengthscale: 0.1 },
+  // scikit-learn's bounds, given: unset ones would scale with the data (crate/gp/bounds.rs)
+  kernel: { type: 'se', variance: 1.0, lengthscale: 0.1, bounds: { variance: [1e-5, 1e5], lengthscale: [1e-5, 1e5] } },
   noise: { type: 'gaussian', variance: 1e-2, bounds: [1e-5, 1e5] },
   // GP_FIT_SUBSAMPLE: optimize.subsample (0: every start on all rows, the baseline)
   optimize: { restarts: 2, maxIter: 200, seed: 0, ...(process.env.GP_FIT_SUBSAMPLE ? { subsample: Number(process.env.GP_FIT_SUBSAMPLE) } : {}) },
