@@ -326,14 +326,16 @@ fn duplicate_noise_free_inputs_escalate_jitter_and_report_it() {
 fn reused_likelihood_buffers_give_fresh_values() {
     use cascal::gp::{lml_gradient, posterior, posterior_with_gradient_in, EvidenceScratch};
     use cascal::linalg::JitterPolicy;
-    let kernel = parse_kernel(&json!({"type": "sum", "terms": [
+    let kernel = parse_kernel(&json!({"type": "product", "factors": [
         {"type": "se", "variance": 1.3, "lengthscale": 0.4},
         {"type": "periodic", "variance": 0.5, "lengthscale": 0.9, "period": 0.7}]}))
     .unwrap();
+    // A duplicate of the first input, no noise and both variances 1 (θ = 0): k(x₀, x₀) = 1
+    // exactly, so the second pivot is 1 − 1 = 0 on every platform and jitter is needed.
     let points = |n: usize, duplicate: bool| {
         let mut x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 2.0).collect();
         if duplicate {
-            x[n - 1] = x[0];
+            x[1] = x[0];
         }
         let y: Vec<f64> = x.iter().map(|v| (3.0 * v).cos()).collect();
         (Points::from_column(x, "x").unwrap(), y)
@@ -343,9 +345,9 @@ fn reused_likelihood_buffers_give_fresh_values() {
     // (rows, a duplicate input, noise variance, θ of the kernel)
     let cases = [
         (40, false, 1e-2, [0.1, -0.7, -0.4, 0.2, -0.3]),
-        (40, true, 0.0, [0.3, -0.2, -0.9, 0.0, -0.5]),
+        (40, true, 0.0, [0.0, -0.2, 0.0, 0.0, -0.5]),
         (40, false, 1e-3, [-0.2, -1.1, 0.1, -0.3, -0.2]),
-        (25, true, 0.0, [0.0, -0.9, -0.7, 0.1, -0.4]),
+        (25, true, 0.0, [0.0, -0.9, 0.0, 0.1, -0.4]),
         (60, false, 1e-1, [0.2, -0.5, -0.2, 0.3, -0.1]),
     ];
     for (n, duplicate, noise_variance, theta) in cases {
