@@ -63,10 +63,9 @@ fn bench(n: usize, threads: usize) {
         let kernel = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.1,
                                           "bounds": {"variance": box_, "lengthscale": box_}}))
         .unwrap();
-        let mut noise = Noise::gaussian(1e-2);
-        let learned = noise.learned.as_mut().unwrap();
-        learned.bounds = (1e-5, 1e5);
-        learned.unset_bounds = false;
+        let noise =
+            Noise::from_spec(&json!({"type": "gaussian", "variance": 1e-2, "bounds": box_}))
+                .unwrap();
         let options = FitOptions {
             optimize: Some(OptimizeOptions {
                 restarts: 2,
