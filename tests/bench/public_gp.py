@@ -37,6 +37,14 @@ on every problem, in less wall time than scikit-learn's 10 restarts (native).
 `--cascal-restarts` takes a list, e.g. `--cascal-restarts 4 auto`: "auto" is passed to
 cascal verbatim as optimize.restarts, for a cascal whose optimiser picks the number of
 restarts itself; a cascal that does not accept it reports the error in that row.
+
+Restart cost: the floor "a restart costs <= 2x the evaluations of the initial start
+(median)". The table's column takes the median of the 4 restarts of the run above, a sample
+of 4 that moves by a factor 1.5 from one seed to the next. `--cost-restarts N --cost-seeds K`
+also runs cascal native with N restarts at each seed 0 .. K-1 and reports the median over
+all K x N restarts against the initial start's evaluations (the same at every seed), with
+the quartiles and how many restarts reached the best optimum; no scikit-learn run, no
+wall times (evaluation counts do not depend on threads or load).
 """
 
 import argparse
@@ -196,13 +204,13 @@ def sklearn_lml_at(x, yc, kernel, noise):
     return gp.log_marginal_likelihood_value_
 
 
-def cascal_native(cli, csv, kernel, noise, mean, restarts, optimize=True):
+def cascal_native(cli, csv, kernel, noise, mean, restarts, optimize=True, seed=0):
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "model.json")
         cmd = [cli, "fit", csv, "--x", "x", "--y", "y", "--kernel", json.dumps(kernel),
                "--noise", json.dumps(noise), "--mean", json.dumps(mean), "--engine", "dense",
                "-o", out]
-        cmd += ["--restarts", str(restarts), "--seed", "0"] if optimize else ["--no-optimize"]
+        cmd += ["--restarts", str(restarts), "--seed", str(seed)] if optimize else ["--no-optimize"]
         t0 = time.perf_counter()
         r = subprocess.run(cmd, capture_output=True, text=True)
         sec = time.perf_counter() - t0
@@ -248,10 +256,19 @@ def main():
         os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target")), "release", "cascal"))
     ap.add_argument("--no-wasm", action="store_true")
     ap.add_argument("--json", help="also write every measurement here")
+    ap.add_argument("--cost-restarts", type=int, default=0,
+                    help="restart cost over many restarts: this many restarts per seed")
+    ap.add_argument("--cost-seeds", type=int, default=5, help="seeds 0 .. K-1 of that run")
+    ap.add_argument("--cost-only", action="store_true",
+                    help="only the restart-cost run (no scikit-learn, no wasm)")
     a = ap.parse_args()
 
     print(f"scikit-learn {sklearn.__version__}, numpy {np.__version__}, statsmodels "
           f"{statsmodels.__version__}, python {sys.version.split()[0]}, cli {a.cli}")
+    if a.cost_only:
+        a.cost_restarts = a.cost_restarts or 20
+        restart_costs(a)
+        return
     rows, records = [], []
     for name in a.datasets:
         load, kernel, noise, label = DATASETS[name]
@@ -347,10 +364,60 @@ def main():
               f"{f(diff, 3)} | {f(cost, 2)} | {verdict} |")
     print(f"\nfloor (restarts 4: LML >= sklearn best - 0.1 and native faster than sklearn): "
           f"{'met on every problem' if all_ok else 'MISSED'}")
+    costs = restart_costs(a) if a.cost_restarts else []
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"sklearn": sklearn.__version__, "numpy": np.__version__,
-                       "statsmodels": statsmodels.__version__, "records": records}, f, indent=1)
+                       "statsmodels": statsmodels.__version__, "records": records,
+                       "restart_costs": costs}, f, indent=1)
+
+
+def restart_costs(a):
+    """The restart-cost floor over `cost_seeds` x `cost_restarts` restarts per data set."""
+    out = []
+    print(f"\nrestart cost over {a.cost_seeds} seeds x {a.cost_restarts} restarts (native):")
+    print("| data set | initial start's evaluations | restarts | median restart evaluations "
+          "(quartiles) | median / initial | median per seed | at the best optimum | floor |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name in a.datasets:
+        load, kernel, noise, _ = DATASETS[name]
+        x, y = load()
+        mean = {"type": "constant", "value": float(y.mean())}
+        evals, first, per_seed, at_best, best = [], set(), [], 0, -math.inf
+        with tempfile.TemporaryDirectory() as d:
+            csv = os.path.join(d, f"{name}.csv")
+            with open(csv, "w") as f:
+                f.write("x,y\n")
+                for xi, yi in zip(x, y):
+                    f.write(f"{float(xi)!r},{float(yi)!r}\n")
+            runs = []
+            for seed in range(a.cost_seeds):
+                cn = cascal_native(a.cli, csv, kernel, noise, mean, a.cost_restarts, seed=seed)
+                if "model" not in cn:
+                    print(f"  {name} seed {seed}: {cn.get('error')}")
+                    continue
+                st = starts_summary(cn["model"]["fit"]["optimizer"])
+                runs.append(st)
+                best = max(best, max(s["lml"] for s in st if s["lml"] is not None))
+        for st in runs:
+            first.add(st[0]["evaluations"])
+            ev = [s["evaluations"] for s in st[1:]]
+            evals += ev
+            per_seed.append(float(np.median(ev)))
+            at_best += sum(1 for s in st[1:] if s["lml"] is not None and s["lml"] >= best - 0.1)
+        if not evals or len(first) != 1:
+            print(f"| {name} | {sorted(first)} | – | – | – | – | – | not measured |")
+            continue
+        e0 = first.pop()
+        med = float(np.median(evals))
+        q1, q3 = np.percentile(evals, [25, 75])
+        cost = med / e0
+        print(f"| {name} | {e0} | {len(evals)} | {med:.1f} ({q1:.1f}–{q3:.1f}) | {cost:.2f} | "
+              f"{min(per_seed) / e0:.2f}–{max(per_seed) / e0:.2f} | {at_best} of {len(evals)} | "
+              f"{'met' if cost <= 2 else 'missed'} |")
+        out.append({"dataset": name, "initial_evaluations": e0, "restart_evaluations": evals,
+                    "median": med, "ratio": cost, "at_best": at_best, "best_lml": best})
+    return out
 
 
 if __name__ == "__main__":
