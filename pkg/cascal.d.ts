@@ -161,7 +161,7 @@ export interface BandPrediction { mean: Float64Array; variance: Float64Array; pa
 /** A lookup table's prediction: tables carry no uncertainty, so `variance` is null (not zeros). */
 export interface LookupPrediction { mean: Float64Array; variance: null }
 /** One optimiser start: where it began and ended, the log marginal likelihood reached, and why it stopped. */
-export interface OptimizerStart { start: number[]; theta: number[]; value: number; iterations: number; evaluations: number; failedEvaluations: number; termination: string }
+export interface OptimizerStart { start: number[]; theta: number[]; value: number; iterations: number; evaluations: number; failedEvaluations: number; termination: string; projectedGradient?: number }
 /** The best start's hyperparameters (log scale) and value, and every start. */
 /** A distinct optimum: the starts (indices into `starts`) that ended there, best first; `midpointValue` for the runner-up within 2 nats of the best. */
 export interface OptimizerOptimum { theta: number[]; value: number; starts: number[]; midpointValue?: number | null }

@@ -157,3 +157,37 @@ fn subsampled_starts_refine_to_the_optimum_on_all_rows() {
         cold.starts[0].evaluations
     );
 }
+
+/// The reported projected gradient is the closed-form gradient's ∞-norm at the reported θ,
+/// leaving out a coordinate held at the bound it presses against: small where the start
+/// converged, the remaining slope where the iteration cap stopped it.
+#[test]
+fn each_start_reports_the_projected_gradient_where_it_stopped() {
+    // c[1] = 8 lies beyond the bound 5: θ₁ ends held there with ∂f/∂θ₁ = −2·10·(5 − 8) = 60
+    let (c, w) = (vec![0.3, 8.0, 2.0], vec![1.0, 10.0, 0.1]);
+    let f = quadratic(c.clone(), w.clone());
+    let bounds = [(-5.0, 5.0), (-5.0, 5.0), (-5.0, 5.0)];
+    let gradient = |t: &[f64]| -> Vec<f64> {
+        t.iter().zip(&c).zip(&w).map(|((t, c), w)| -2.0 * w * (t - c)).collect()
+    };
+    let converged = maximize(&f, &[0.0, 0.0, 0.0], &bounds, &once()).unwrap();
+    let s = &converged.starts[0];
+    assert_eq!(s.theta[1], 5.0, "{s:?}");
+    let g = gradient(&s.theta);
+    assert!((g[1] - 60.0).abs() < 1e-9, "{g:?}");
+    let expected = g[0].abs().max(g[2].abs());
+    let reported = s.projected_gradient.expect("a projected gradient");
+    assert!((reported - expected).abs() <= 1e-12 * expected.max(1.0), "{reported} vs {expected}");
+    assert!(reported < 1e-2, "converged, yet |g| = {reported}: {s:?}");
+
+    // One iteration: the start stops on the way, where the slope is still large.
+    let capped = OptimizeOptions { max_iter: 1, ..once() };
+    let r = maximize(&f, &[-4.0, 0.0, -4.0], &bounds, &capped).unwrap();
+    let s = &r.starts[0];
+    let g = gradient(&s.theta);
+    let free = |i: usize| !(s.theta[i] >= 5.0 && g[i] > 0.0 || s.theta[i] <= -5.0 && g[i] < 0.0);
+    let expected = (0..3).filter(|&i| free(i)).map(|i| g[i].abs()).fold(0.0, f64::max);
+    let reported = s.projected_gradient.expect("a projected gradient");
+    assert!((reported - expected).abs() <= 1e-12 * expected.max(1.0), "{reported} vs {expected}");
+    assert!(reported > 0.1, "stopped after one iteration, yet |g| = {reported}: {s:?}");
+}

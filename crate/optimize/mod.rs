@@ -208,6 +208,32 @@ pub struct StartReport {
     pub failed_evaluations: usize,
     /// Why the start stopped (argmin's termination status).
     pub termination: String,
+    /// max_i |∂f/∂θ_i| at `theta`, leaving out coordinates at a bound whose derivative points
+    /// out of the box (the projected gradient's ∞-norm, scipy L-BFGS-B's `pgtol` test), of
+    /// the objective the start maximised (a subset's, for a start on a subset). A start stops
+    /// on a small change of f; this says how stationary that point is: at an optimum it is
+    /// small against the curvature, while a stop along a flat ridge or at the iteration cap
+    /// leaves it large. `None` when no evaluation succeeded (or in a report saved without it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub projected_gradient: Option<f64>,
+}
+
+/// max_i |g_i| over the coordinates of θ that can move uphill inside `bounds` (see
+/// [`StartReport::projected_gradient`]).
+pub fn projected_gradient(theta: &[f64], g: &[f64], bounds: &[(f64, f64)]) -> f64 {
+    theta
+        .iter()
+        .zip(g)
+        .zip(bounds)
+        .map(|((&t, &g), &(lo, hi))| {
+            let held = hi <= lo || (t <= lo && g < 0.0) || (t >= hi && g > 0.0);
+            if held {
+                0.0
+            } else {
+                g.abs()
+            }
+        })
+        .fold(0.0, f64::max)
 }
 
 /// One distinct optimum: the starts that ended there (see [`same_optimum`]).
@@ -380,7 +406,8 @@ struct Tracker {
     /// cost one evaluation, and so does the solver's return to a line-search trial point
     /// that was not the last one.
     cache: RefCell<Vec<Evaluation>>,
-    best: RefCell<Option<(Vec<f64>, f64)>>,
+    /// The best evaluation so far.
+    best: RefCell<Option<Evaluation>>,
     evaluations: RefCell<usize>,
     failures: RefCell<usize>,
     /// Free coordinates found pressing against a bound at a new best point (see `SATURATED`).
@@ -497,9 +524,9 @@ impl Reparam<'_> {
             .collect();
         let improved = {
             let mut best = self.track.best.borrow_mut();
-            let better = best.as_ref().is_none_or(|(_, b)| v > *b);
+            let better = best.as_ref().is_none_or(|(_, b, _)| v > *b);
             if better {
-                *best = Some((theta.clone(), v));
+                *best = Some((theta.clone(), v, g.clone()));
             }
             better
         };
@@ -1039,6 +1066,7 @@ fn run_start(
         evaluations: 0,
         failed_evaluations: 0,
         termination: String::new(),
+        projected_gradient: None,
     };
     let mut theta: Vec<f64> =
         start.iter().zip(bounds).map(|(t, (lo, hi))| t.clamp(*lo, *hi)).collect();
@@ -1065,8 +1093,8 @@ fn run_start(
         };
         {
             let mut best = track.best.borrow_mut();
-            if best.as_ref().is_none_or(|(_, b)| v0 > *b) {
-                *best = Some((theta.clone(), v0));
+            if best.as_ref().is_none_or(|(_, b, _)| v0 > *b) {
+                *best = Some((theta.clone(), v0, g0.clone()));
             }
         }
         // Active set at this point (a round that just pinned a coordinate changed it: the
@@ -1129,7 +1157,7 @@ fn run_start(
         let (c0, g0u) = match problem.eval(&u0) {
             Ok(r) => r,
             Err(e) if e.to_string() == SATURATION_STOP => {
-                theta = track.best.borrow().as_ref().map(|(t, _)| t.clone()).unwrap_or(theta);
+                theta = track.best.borrow().as_ref().map(|(t, _, _)| t.clone()).unwrap_or(theta);
                 for i in std::mem::take(&mut *track.saturated.borrow_mut()) {
                     let frac = fraction(theta[i], bounds[i]);
                     theta[i] = if frac <= 0.5 { bounds[i].0 } else { bounds[i].1 };
@@ -1183,7 +1211,7 @@ fn run_start(
                 }),
         };
         let saturated = std::mem::take(&mut *track.saturated.borrow_mut());
-        theta = track.best.borrow().as_ref().map(|(t, _)| t.clone()).unwrap_or(theta);
+        theta = track.best.borrow().as_ref().map(|(t, _, _)| t.clone()).unwrap_or(theta);
         match run {
             Ok((iterations, status)) => {
                 report.iterations += iterations;
@@ -1202,7 +1230,8 @@ fn run_start(
             pinned_last_round = true;
         }
     }
-    if let Some((theta, v)) = track.best.borrow().clone() {
+    if let Some((theta, v, g)) = track.best.borrow().clone() {
+        report.projected_gradient = Some(projected_gradient(&theta, &g, bounds));
         report.theta = theta;
         report.value = v;
     }

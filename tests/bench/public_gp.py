@@ -242,7 +242,8 @@ def starts_summary(report):
     if not report:
         return None
     return [{"lml": s["value"], "evaluations": s["evaluations"], "iterations": s["iterations"],
-             "failed": s["failedEvaluations"], "termination": s["termination"]}
+             "failed": s["failedEvaluations"], "termination": s["termination"],
+             "projected_gradient": s.get("projectedGradient")}
             for s in report["starts"]]
 
 
@@ -324,7 +325,7 @@ def main():
                     for i, s in enumerate(rec["native"]["starts"] or []):
                         print(f"    start {i}: LML {s['lml']}, {s['evaluations']} evaluations,"
                               f" {s['iterations']} iterations, {s['failed']} failed, "
-                              f"{s['termination']}")
+                              f"|grad| {s['projected_gradient']}, {s['termination']}")
                 else:
                     print(f"  cascal native restarts {rs}: {cn['error']}")
                 if "starts" in cw:

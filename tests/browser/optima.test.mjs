@@ -59,6 +59,14 @@ test('Fit view: the starts table, and Use moves a stage to another optimum', asy
     assert.equal(before, model.logMarginalLikelihood());
     const optima = model.report().optimizer.optima;
     assert.ok(optima.length >= 2, `${optima.length} optima`);
+    // the |∇| column: each start's projected gradient where it stopped, to 2 digits
+    const shown = await fitCard.locator('[data-k=starts] tr td:nth-child(5)').allTextContents();
+    const starts = model.report().optimizer.starts;
+    assert.equal(shown.length, starts.length);
+    shown.forEach((t, i) => {
+      const g = starts[i].projectedGradient;
+      assert.ok(g >= 0 && Math.abs(Number(t) - g) <= 0.05 * g, `start ${i}: shown ${t}, reported ${g}`);
+    });
     const other = model.atOptimum(1);
 
     const etaBefore = await page.evaluate(() => window.cascalApp.state.fits[window.cascalApp.state.stages[0].id].residual.slice(0, 5));

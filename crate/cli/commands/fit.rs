@@ -149,8 +149,8 @@ pub fn starts_table(r: &cascal::optimize::OptimizeReport, names: &[String]) -> S
     let _ = writeln!(out, "optimizer starts ({}):", r.stop);
     let _ = writeln!(
         out,
-        "{:>5} {:>16} {:>7} {:>5} {:>7}  stop reason; theta",
-        "start", "LML", "optimum", "evals", "failed"
+        "{:>5} {:>16} {:>7} {:>5} {:>7} {:>9}  stop reason; theta",
+        "start", "LML", "optimum", "evals", "failed", "|grad|"
     );
     let on_subset = r.subsample.map_or(0, |s| s.starts);
     if let Some(sub) = r.subsample {
@@ -168,11 +168,12 @@ pub fn starts_table(r: &cascal::optimize::OptimizeReport, names: &[String]) -> S
     for (i, s) in r.starts.iter().enumerate() {
         let _ = writeln!(
             out,
-            "{i:>5} {:>16.6} {:>7} {:>5} {:>7}  {}{}; {}",
+            "{i:>5} {:>16.6} {:>7} {:>5} {:>7} {:>9}  {}{}; {}",
             s.value,
             optimum_of(i).map_or("-".into(), |o| (o + 1).to_string()),
             s.evaluations,
             s.failed_evaluations,
+            s.projected_gradient.map_or("-".into(), |g| format!("{g:.2e}")),
             if i < on_subset { "subset: " } else { "" },
             s.termination.trim_start_matches("; "),
             theta(&s.theta)

@@ -58,7 +58,7 @@ function stageResult(stage, app) {
     <h3>Fitted hyperparameters</h3>
     <table class="params fitted"><thead><tr><th>path</th><th>value</th><th>bounds</th><th></th></tr></thead><tbody data-k="hyper"><tr><td colspan="4" class="muted">…</td></tr></tbody></table>
     ${fit.report?.optimizer?.starts?.length ? `<details data-k="starts-box"><summary>Optimiser starts and optima${fit.report.optimizer.stop ? ` <span class="muted small">(${esc(fit.report.optimizer.stop)})</span>` : ''}</summary>
-    <table class="params starts"><thead><tr><th>start</th><th>log marginal likelihood</th><th>optimum</th><th>evaluations</th><th>stop reason</th><th>θ (natural units)</th><th>model</th></tr></thead><tbody data-k="starts"><tr><td colspan="7" class="muted">…</td></tr></tbody></table>
+    <table class="params starts"><thead><tr><th>start</th><th>log marginal likelihood</th><th>optimum</th><th>evaluations</th><th title="the largest |∂ log p / ∂ log θ| where the start stopped, leaving out hyperparameters held at a bound: small at an optimum, large where a start stopped on a flat ridge or at its iteration cap">|∇| at stop</th><th>stop reason</th><th>θ (natural units)</th><th>model</th></tr></thead><tbody data-k="starts"><tr><td colspan="8" class="muted">…</td></tr></tbody></table>
     <p class="muted small">Each distinct optimum's best start has a Use button: the stage then takes that optimum's hyperparameters (no refit) and every plot follows.</p></details>` : ''}
     <div data-k="warnings">${(fit.report?.warnings || []).map((w) => `<div class="warn small">⚠ ${esc(typeof w === 'string' ? w : JSON.stringify(w))}</div>`).join('')}</div>
     <details><summary>Request (replay with fitGp in Node)</summary><pre data-k="request"></pre></details>`
@@ -104,7 +104,7 @@ function startsRows(opt, names, current) {
   return opt.starts.map((s, i) => {
     const o = optimumOf(i);
     const subset = i < (opt.subsample?.starts ?? 0) ? ` <span class="muted small" title="the log marginal likelihood of the ${opt.subsample.rows}-row subset (${opt.subsample.random ? 'a seeded random sample' : 'every ' + opt.subsample.stride + '-th row'} of ${opt.subsample.total})">subset</span>` : '';
-    return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : opt.subsample && i >= opt.subsample.starts ? `${i} (all rows)` : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}${subset}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td><td>${use(i, o)}</td></tr>`;
+    return `<tr data-start="${i}"><td>${i === 0 ? '0 (spec)' : opt.subsample && i >= opt.subsample.starts ? `${i} (all rows)` : i}</td><td data-raw="${s.value}">${s.value === null ? '—' : num(s.value, 8)}${subset}</td><td>${o < 0 ? '—' : o + 1}</td><td>${s.evaluations}${s.failedEvaluations ? ` (${s.failedEvaluations} failed)` : ''}</td><td>${s.projectedGradient == null ? '—' : num(s.projectedGradient, 2)}</td><td class="small">${esc(String(s.termination || '').replace(/^; /, ''))}</td><td class="small">${theta(s.theta)}</td><td>${use(i, o)}</td></tr>`;
   }).join('');
 }
 
