@@ -211,9 +211,10 @@ pub struct StartReport {
     /// max_i |∂f/∂θ_i| at `theta`, leaving out coordinates at a bound whose derivative points
     /// out of the box (the projected gradient's ∞-norm, scipy L-BFGS-B's `pgtol` test), of
     /// the objective the start maximised (a subset's, for a start on a subset). A start stops
-    /// on a small change of f; this says how stationary that point is: at an optimum it is
-    /// small against the curvature, while a stop along a flat ridge or at the iteration cap
-    /// leaves it large. `None` when no evaluation succeeded (or in a report saved without it).
+    /// on a small change of f; this says how stationary that point is: 0 at an exact optimum,
+    /// larger at a sharply curved one for the same remaining gain, and many times larger where
+    /// an iteration or evaluation cap cut the start. `None`: no evaluation succeeded, or an
+    /// older report.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub projected_gradient: Option<f64>,
 }
