@@ -227,8 +227,8 @@ pub fn projected_gradient(theta: &[f64], g: &[f64], bounds: &[(f64, f64)]) -> f6
         .zip(g)
         .zip(bounds)
         .map(|((&t, &g), &(lo, hi))| {
-            let held = hi <= lo || (t <= lo && g < 0.0) || (t >= hi && g > 0.0);
-            if held {
+            let at_bound = t <= lo || t >= hi;
+            if hi <= lo || (at_bound && pushes_out(fraction(t, (lo, hi)), g)) {
                 0.0
             } else {
                 g.abs()

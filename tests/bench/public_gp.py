@@ -204,6 +204,16 @@ def sklearn_lml_at(x, yc, kernel, noise):
     return gp.log_marginal_likelihood_value_
 
 
+def write_csv(directory, name, x, y):
+    """The data set as the CSV `cascal fit` reads (columns x, y, full precision); its path."""
+    csv = os.path.join(directory, f"{name}.csv")
+    with open(csv, "w") as f:
+        f.write("x,y\n")
+        for xi, yi in zip(x, y):
+            f.write(f"{float(xi)!r},{float(yi)!r}\n")
+    return csv
+
+
 def cascal_native(cli, csv, kernel, noise, mean, restarts, optimize=True, seed=0):
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "model.json")
@@ -278,11 +288,7 @@ def main():
         yc = y - ym
         mean = {"type": "constant", "value": ym}
         with tempfile.TemporaryDirectory() as d:
-            csv = os.path.join(d, f"{name}.csv")
-            with open(csv, "w") as f:
-                f.write("x,y\n")
-                for xi, yi in zip(x, y):
-                    f.write(f"{float(xi)!r},{float(yi)!r}\n")
+            csv = write_csv(d, name, x, y)
             req = os.path.join(d, f"{name}.json")
             with open(req, "w") as f:
                 json.dump({"x": x.tolist(), "y": y.tolist(), "kernel": kernel, "noise": noise,
@@ -386,11 +392,7 @@ def restart_costs(a):
         mean = {"type": "constant", "value": float(y.mean())}
         evals, first, per_seed, at_best, best = [], set(), [], 0, -math.inf
         with tempfile.TemporaryDirectory() as d:
-            csv = os.path.join(d, f"{name}.csv")
-            with open(csv, "w") as f:
-                f.write("x,y\n")
-                for xi, yi in zip(x, y):
-                    f.write(f"{float(xi)!r},{float(yi)!r}\n")
+            csv = write_csv(d, name, x, y)
             runs = []
             for seed in range(a.cost_seeds):
                 cn = cascal_native(a.cli, csv, kernel, noise, mean, a.cost_restarts, seed=seed)
