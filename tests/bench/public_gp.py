@@ -44,7 +44,12 @@ of 4 that moves by a factor 1.5 from one seed to the next. `--cost-restarts N --
 also runs cascal native with N restarts at each seed 0 .. K-1 and reports the median over
 all K x N restarts against the initial start's evaluations (the same at every seed), with
 the quartiles and how many restarts reached the best optimum; no scikit-learn run, no
-wall times (evaluation counts do not depend on threads or load).
+wall times (evaluation counts do not depend on threads or load). `--cost-anchor` adds the
+anchor: scikit-learn's optimiser (scipy L-BFGS-B on scikit-learn's LML, as in its fit) from
+each of the very points cascal started from, its theta mapped through the kernel spec and
+checked by scikit-learn's LML at cascal's end points; the same statistics for both, and for
+each the restarts that ended within 100 nats of the best optimum (the others collapsed onto a
+trivial one: on sunspots white noise or a flat periodic factor, ~300 nats below).
 """
 
 import argparse
@@ -197,6 +202,60 @@ def sklearn_fit(x, yc, kernel, noise, restarts):
     return gp, sec, len(w), starts
 
 
+# cascal's order of a leaf's hyperparameters in theta (crate/kernels/<leaf>.rs); scikit-learn
+# orders each kernel's by name, so theta vectors are mapped through the specs, not by position.
+LEAF_ORDER = {"rq": ["variance", "lengthscale", "alpha"],
+              "periodic": ["variance", "lengthscale", "period"]}
+
+
+def with_theta(kernel, noise, theta):
+    """(kernel spec, noise spec) with the free hyperparameters set from a cascal theta (log
+    space, leaves depth first, then the noise variance)."""
+    rest = list(theta)
+
+    def walk(spec):
+        spec = dict(spec)
+        if spec["type"] in ("sum", "product"):
+            part = "terms" if spec["type"] == "sum" else "factors"
+            spec[part] = [walk(s) for s in spec[part]]
+            return spec
+        for name in LEAF_ORDER.get(spec["type"], ["variance", "lengthscale"]):
+            if name not in spec.get("fixed", []):
+                spec[name] = math.exp(rest.pop(0))
+        return spec
+
+    k = walk(kernel)
+    n = dict(noise)
+    if not n.get("fixed"):
+        n["variance"] = math.exp(rest.pop(0))
+    assert not rest, "theta longer than the spec's free hyperparameters"
+    return k, n
+
+
+def anchor_starts(x, yc, kernel, noise, starts):
+    """scikit-learn's optimiser (scipy L-BFGS-B on its LML, as in sklearn_fit) from each of
+    cascal's starting points: per start the evaluations and the LML reached, and the largest
+    relative difference between scikit-learn's LML at cascal's end points and cascal's own
+    (a check of the theta mapping)."""
+    gp = GaussianProcessRegressor(sklearn_kernel(kernel, noise), alpha=1e-10, optimizer=None,
+                                  normalize_y=False).fit(x[:, None], yc)
+    bounds = gp.kernel_.bounds
+
+    def neg_lml(t):
+        v, g = gp.log_marginal_likelihood(t, eval_gradient=True, clone_kernel=False)
+        return -v, -g
+
+    out, mismatch = [], 0.0
+    for s in starts:
+        end = sklearn_kernel(*with_theta(kernel, noise, s["theta"])).theta
+        mismatch = max(mismatch, abs(-neg_lml(end)[0] - s["lml"]) / max(abs(s["lml"]), 1.0))
+        t0 = np.clip(sklearn_kernel(*with_theta(kernel, noise, s["start"])).theta,
+                     bounds[:, 0], bounds[:, 1])
+        r = scipy.optimize.minimize(neg_lml, t0, method="L-BFGS-B", jac=True, bounds=bounds)
+        out.append({"lml": -float(r.fun), "evaluations": int(r.nfev)})
+    return out, mismatch
+
+
 def sklearn_lml_at(x, yc, kernel, noise):
     """scikit-learn's LML with the hyperparameters kept (no optimisation)."""
     gp = GaussianProcessRegressor(sklearn_kernel(kernel, noise), alpha=1e-10, optimizer=None,
@@ -251,7 +310,8 @@ def starts_summary(report):
     """Per start: LML reached and likelihood evaluations (from the optimiser report)."""
     if not report:
         return None
-    return [{"lml": s["value"], "evaluations": s["evaluations"], "iterations": s["iterations"],
+    return [{"lml": s["value"], "start": s["start"], "theta": s["theta"],
+             "evaluations": s["evaluations"], "iterations": s["iterations"],
              "failed": s["failedEvaluations"], "termination": s["termination"],
              "projected_gradient": s.get("projectedGradient")}
             for s in report["starts"]]
@@ -270,6 +330,8 @@ def main():
     ap.add_argument("--cost-restarts", type=int, default=0,
                     help="restart cost over many restarts: this many restarts per seed")
     ap.add_argument("--cost-seeds", type=int, default=5, help="seeds 0 .. K-1 of that run")
+    ap.add_argument("--cost-anchor", action="store_true",
+                    help="also run scikit-learn's optimiser from each of cascal's starts")
     ap.add_argument("--cost-only", action="store_true",
                     help="only the restart-cost run (no scikit-learn, no wasm)")
     a = ap.parse_args()
@@ -379,47 +441,82 @@ def main():
                        "restart_costs": costs}, f, indent=1)
 
 
+# A restart that ends this far below the best optimum has collapsed onto a trivial one (on
+# sunspots ~300 nats below: white noise, or the periodic factor flat; on co2 a term lost).
+COLLAPSED_NATS = 100.0
+
+
+def cost_summary(runs, best):
+    """The restart-cost statistics of one tool: runs = per seed, its starts (initial first),
+    each {"lml", "evaluations"}; best = the best LML either tool reached."""
+    first = {st[0]["evaluations"] for st in runs}
+    evals = [s["evaluations"] for st in runs for s in st[1:]]
+    ends = [s["lml"] for st in runs for s in st[1:]]
+    if not evals or len(first) != 1:
+        return None
+    e0 = first.pop()
+    kept = [e for e, v in zip(evals, ends) if v is not None and v >= best - COLLAPSED_NATS]
+    per_seed = [float(np.median([s["evaluations"] for s in st[1:]])) for st in runs]
+    return {"initial_evaluations": e0, "restart_evaluations": evals,
+            "median": float(np.median(evals)), "quartiles": np.percentile(evals, [25, 75]).tolist(),
+            "ratio": float(np.median(evals)) / e0,
+            "per_seed": [min(per_seed) / e0, max(per_seed) / e0],
+            "at_best": sum(1 for v in ends if v is not None and v >= best - 0.1),
+            "not_collapsed": len(kept),
+            "median_not_collapsed": float(np.median(kept)) if kept else None}
+
+
 def restart_costs(a):
-    """The restart-cost floor over `cost_seeds` x `cost_restarts` restarts per data set."""
+    """The restart-cost floor over `cost_seeds` x `cost_restarts` restarts per data set; with
+    `cost_anchor` also scikit-learn's optimiser from the same starting points."""
     out = []
-    print(f"\nrestart cost over {a.cost_seeds} seeds x {a.cost_restarts} restarts (native):")
-    print("| data set | initial start's evaluations | restarts | median restart evaluations "
-          "(quartiles) | median / initial | median per seed | at the best optimum | floor |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print(f"\nrestart cost over {a.cost_seeds} seeds x {a.cost_restarts} restarts (native"
+          f"{'; scikit-learn L-BFGS-B from the same starts' if a.cost_anchor else ''}):")
+    print(f"| data set | optimiser | initial start's evaluations | restarts | median restart "
+          f"evaluations (quartiles) | median / initial | median per seed | at the best "
+          f"optimum | ending within {COLLAPSED_NATS:.0f} nats of it: count, median evaluations "
+          f"| floor |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name in a.datasets:
         load, kernel, noise, _ = DATASETS[name]
         x, y = load()
         mean = {"type": "constant", "value": float(y.mean())}
-        evals, first, per_seed, at_best, best = [], set(), [], 0, -math.inf
+        runs, anchor, mismatch = [], [], 0.0
         with tempfile.TemporaryDirectory() as d:
             csv = write_csv(d, name, x, y)
-            runs = []
             for seed in range(a.cost_seeds):
                 cn = cascal_native(a.cli, csv, kernel, noise, mean, a.cost_restarts, seed=seed)
                 if "model" not in cn:
                     print(f"  {name} seed {seed}: {cn.get('error')}")
                     continue
-                st = starts_summary(cn["model"]["fit"]["optimizer"])
-                runs.append(st)
-                best = max(best, max(s["lml"] for s in st if s["lml"] is not None))
-        for st in runs:
-            first.add(st[0]["evaluations"])
-            ev = [s["evaluations"] for s in st[1:]]
-            evals += ev
-            per_seed.append(float(np.median(ev)))
-            at_best += sum(1 for s in st[1:] if s["lml"] is not None and s["lml"] >= best - 0.1)
-        if not evals or len(first) != 1:
-            print(f"| {name} | {sorted(first)} | – | – | – | – | – | not measured |")
-            continue
-        e0 = first.pop()
-        med = float(np.median(evals))
-        q1, q3 = np.percentile(evals, [25, 75])
-        cost = med / e0
-        print(f"| {name} | {e0} | {len(evals)} | {med:.1f} ({q1:.1f}–{q3:.1f}) | {cost:.2f} | "
-              f"{min(per_seed) / e0:.2f}–{max(per_seed) / e0:.2f} | {at_best} of {len(evals)} | "
-              f"{'met' if cost <= 2 else 'missed'} |")
-        out.append({"dataset": name, "initial_evaluations": e0, "restart_evaluations": evals,
-                    "median": med, "ratio": cost, "at_best": at_best, "best_lml": best})
+                runs.append(starts_summary(cn["model"]["fit"]["optimizer"]))
+        if a.cost_anchor:
+            for st in runs:
+                done, m = anchor_starts(x, y - y.mean(), kernel, noise, st)
+                anchor.append(done)
+                mismatch = max(mismatch, m)
+        ends = [s["lml"] for st in runs + anchor for s in st if s["lml"] is not None]
+        best = max(ends, default=-math.inf)
+        rec = {"dataset": name, "best_lml": best}
+        for tool, tool_runs in (("cascal", runs), ("scikit-learn", anchor)):
+            c = cost_summary(tool_runs, best) if tool_runs else None
+            if c is None:
+                if tool == "cascal":
+                    print(f"| {name} | cascal | – | – | – | – | – | – | – | not measured |")
+                continue
+            rec[tool] = c
+            floor = ("met" if c["ratio"] <= 2 else "missed") if tool == "cascal" else "–"
+            mc = c["median_not_collapsed"]
+            print(f"| {name} | {tool} | {c['initial_evaluations']} | "
+                  f"{len(c['restart_evaluations'])} | {c['median']:.1f} "
+                  f"({c['quartiles'][0]:.1f}–{c['quartiles'][1]:.1f}) | {c['ratio']:.2f} | "
+                  f"{c['per_seed'][0]:.2f}–{c['per_seed'][1]:.2f} | {c['at_best']} | "
+                  f"{c['not_collapsed']}, {'–' if mc is None else f'{mc:.1f}'} | {floor} |")
+        if a.cost_anchor:
+            rec["theta_mapping_mismatch"] = mismatch
+            print(f"  ({name}: scikit-learn's LML at cascal's end points matches cascal's to "
+                  f"{mismatch:.1e} relative, the check of the theta mapping)")
+        out.append(rec)
     return out
 
 
