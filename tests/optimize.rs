@@ -113,9 +113,9 @@ fn subsampled_starts_refine_to_the_optimum_on_all_rows() {
         rejected: false,
     };
     let r = maximize_subsampled(
-        &coarse,
+        (&coarse, sub),
         &fine,
-        sub,
+        None,
         &[0.0, 0.0],
         &bounds,
         &StartDistribution::LogUniform,

@@ -40,7 +40,7 @@ fn batched(
 ) -> OptimizeReport {
     let points = plan_starts(theta0, bounds, &StartDistribution::LogUniform, options);
     let mut done: Vec<StartReport> = Vec::new();
-    while starts_used(&done, bounds, options).is_none() {
+    while starts_used(&done, bounds, None, options).is_none() {
         let size = if options.agree.is_some() { threads } else { points.len() };
         let batch: Vec<usize> = (done.len()..(done.len() + size).min(points.len())).collect();
         let mut got: Vec<(usize, StartReport)> = Vec::new();
@@ -51,7 +51,7 @@ fn batched(
         got.sort_by_key(|(i, _)| *i);
         done.extend(got.into_iter().map(|(_, r)| r));
     }
-    finish(f, done, bounds, options).unwrap()
+    finish(f, done, bounds, None, options).unwrap()
 }
 
 #[test]
@@ -90,14 +90,14 @@ fn starts_used_follows_the_serial_stopping_rule() {
     assert_eq!(points[0], vec![0.0, 0.0]);
     let reports = run_planned(&bumps, &points, &[0, 1, 2, 3, 9], &bounds, &fixed);
     assert_eq!(reports.len(), 4, "index 9 is past the plan and skipped");
-    assert_eq!(starts_used(&reports[..3], &bounds, &fixed), None);
-    assert_eq!(starts_used(&reports, &bounds, &fixed), Some(4));
+    assert_eq!(starts_used(&reports[..3], &bounds, None, &fixed), None);
+    assert_eq!(starts_used(&reports, &bounds, None, &fixed), Some(4));
     // "auto" k = 1: the initial start alone decides
     let auto1 = OptimizeOptions::auto(1, 3);
-    assert_eq!(starts_used(&reports[..1], &bounds, &auto1), Some(1));
-    assert_eq!(starts_used(&[], &bounds, &auto1), None);
+    assert_eq!(starts_used(&reports[..1], &bounds, None, &auto1), Some(1));
+    assert_eq!(starts_used(&[], &bounds, None, &auto1), None);
     // extra reports past the decision are cut back by finish
-    let r = finish(&bumps, reports.clone(), &bounds, &auto1).unwrap();
+    let r = finish(&bumps, reports.clone(), &bounds, None, &auto1).unwrap();
     assert_eq!(r.starts, reports[..1]);
 }
 

@@ -1,7 +1,7 @@
 //! Restarts of the hyperparameter optimisation (thesis §2.4.5): seeded starts inside the
-//! bounds, "auto" restarts that stop once k starts agree, grouping of distinct optima with
-//! the multi-modal warning, and data-informed starts that find the best optimum more often
-//! than log-uniform ones.
+//! bounds, "auto" restarts that stop once k starts agree, grouping of distinct optima (θ of
+//! one covariance are one optimum) with the multi-modal warning, and data-informed starts
+//! that find the best optimum more often than log-uniform ones.
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
@@ -129,37 +129,61 @@ fn two_scale_data(n: usize) -> (Vec<f64>, Vec<f64>) {
     (x, y)
 }
 
-#[test]
-fn swapped_roles_of_a_sum_of_two_se_are_reported_as_a_multimodal_likelihood() {
-    // se + se on a slow drift plus a fast ripple: (terms[0] slow, terms[1] fast) and the
-    // swapped assignment are two optima of exactly equal likelihood, with a dip between them.
-    let (x, y) = two_scale_data(80);
-    let kernel = parse_kernel(&json!({"type": "sum", "terms": [
-        {"type": "se", "variance": 1.0, "lengthscale": 0.3},
-        {"type": "se", "variance": 0.1, "lengthscale": 0.03}]}))
-    .unwrap();
-    let m = GpModel::fit(
+/// A slow drift, a ripple and noise of similar size: an SE kernel explains the ripple either
+/// as signal (short lengthscale, little noise) or as noise (long lengthscale), two different
+/// models within a nat of each other.
+fn ambiguous_data(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
+    let y = x
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            (2.0 * std::f64::consts::PI * 0.7 * t).sin()
+                + 0.3 * (2.0 * std::f64::consts::PI * 9.0 * t).sin()
+                + 0.15 * std::f64::consts::SQRT_2 * (1234.567 * k as f64).sin()
+        })
+        .collect();
+    (x, y)
+}
+
+fn fit_with_restarts(
+    (x, y): (Vec<f64>, Vec<f64>),
+    kernel: serde_json::Value,
+    noise: f64,
+    optimize: OptimizeOptions,
+) -> GpModel {
+    GpModel::fit(
         Points::from_column(x, "x").unwrap(),
         y,
-        kernel,
+        parse_kernel(&kernel).unwrap(),
         Mean::Zero,
-        Noise::gaussian(1e-4),
-        &FitOptions {
-            optimize: Some(OptimizeOptions { restarts: 8, seed: 1, ..OptimizeOptions::default() }),
-            ..FitOptions::default()
-        },
+        Noise::gaussian(noise),
+        &FitOptions { optimize: Some(optimize), ..FitOptions::default() },
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn ripple_as_signal_or_as_noise_is_reported_as_a_multimodal_likelihood() {
+    let m = fit_with_restarts(
+        ambiguous_data(80),
+        json!({"type": "se", "variance": 1.0, "lengthscale": 0.3}),
+        1e-4,
+        OptimizeOptions { restarts: 8, seed: 1, ..OptimizeOptions::default() },
+    );
     let r = m.report().optimizer.as_ref().unwrap();
     let (a, b) = r.competing_optima().expect("competing optima");
-    assert!(a.value - b.value < 1e-3, "{} vs {}", a.value, b.value);
+    assert!(a.value - b.value < 2.0, "{} vs {}", a.value, b.value);
+    // one optimum has the ripple in its lengthscale, the other in its noise
+    let (la, lb) = (a.theta[1].exp(), b.theta[1].exp());
+    assert!(la.max(lb) / la.min(lb) > 5.0, "lengthscales {la} and {lb}");
     let w = m
         .report()
         .warnings
         .iter()
         .find(|w| w.contains("multi-modal"))
         .unwrap_or_else(|| panic!("{:?}", m.report().warnings));
-    for name in ["kernel.terms[0].lengthscale", "kernel.terms[1].lengthscale"] {
+    for name in ["kernel.lengthscale", "noise.variance"] {
         assert!(w.contains(name), "{w}");
     }
     assert!(
@@ -169,6 +193,63 @@ fn swapped_roles_of_a_sum_of_two_se_are_reported_as_a_multimodal_likelihood() {
     // the report round-trips through the model file with its optima
     let back = GpModel::from_json(&m.to_json()).unwrap();
     assert_eq!(back.report().optimizer.as_ref().unwrap().optima, r.optima);
+}
+
+#[test]
+fn swapped_roles_of_a_sum_of_two_se_are_one_optimum() {
+    // se + se on a slow drift plus a fast ripple: (terms[0] slow, terms[1] fast) and the
+    // swapped assignment are different θ of one covariance, so one model, not two optima
+    let kernel = json!({"type": "sum", "terms": [
+        {"type": "se", "variance": 1.0, "lengthscale": 0.3},
+        {"type": "se", "variance": 0.1, "lengthscale": 0.03}]});
+    let fixed = OptimizeOptions { restarts: 8, seed: 1, ..OptimizeOptions::default() };
+    let m = fit_with_restarts(two_scale_data(80), kernel.clone(), 1e-4, fixed);
+    let r = m.report().optimizer.as_ref().unwrap();
+    let best = &r.optima[0];
+    let slow_first = |i: usize| r.starts[i].theta[1] > r.starts[i].theta[3];
+    assert!(
+        best.starts.iter().any(|&i| slow_first(i)) && best.starts.iter().any(|&i| !slow_first(i)),
+        "both assignments in the best optimum: {:?}",
+        best.starts.iter().map(|&i| &r.starts[i].theta).collect::<Vec<_>>()
+    );
+    // and no optimum is another's swap (the other optima are different models, e.g. the
+    // slow term gone)
+    let swap = |t: &[f64]| vec![t[2], t[3], t[0], t[1], t[4]];
+    for (i, a) in r.optima.iter().enumerate() {
+        for b in &r.optima[i + 1..] {
+            let d =
+                swap(&a.theta).iter().zip(&b.theta).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            assert!(d > 0.1, "optima {:?} and {:?} are swaps", a.theta, b.theta);
+        }
+    }
+    // "auto" counts both assignments as agreeing
+    let auto = OptimizeOptions { seed: 1, ..OptimizeOptions::auto(2, 10) };
+    let a = fit_with_restarts(two_scale_data(80), kernel, 1e-4, auto);
+    let ra = a.report().optimizer.as_ref().unwrap();
+    assert!(ra.stop.starts_with("auto: the best optimum was reached by 2"), "{}", ra.stop);
+    assert!(ra.starts.len() < 11, "{} starts", ra.starts.len());
+}
+
+#[test]
+fn same_covariance_is_a_symmetrised_kl_divergence_below_a_hundredth_of_a_nat() {
+    // white kernel + learned noise: C = (v + σ²) I on all 50 rows, so between totals s_a and
+    // s_b the symmetrised divergence is N/2 (r + 1/r − 2) = 25 (r − 1)²/r with r = s_a / s_b
+    let n = 50;
+    let x = Points::from_column((0..n).map(|k| k as f64).collect(), "x").unwrap();
+    let white = parse_kernel(&json!({"type": "white", "variance": 0.5})).unwrap();
+    let same = cascal::gp::same_covariance(white.as_ref(), &Noise::gaussian(0.5), &x);
+    let theta = |v: f64, s2: f64| vec![v.ln(), s2.ln()];
+    let j = |r: f64| 25.0 * (r - 1.0).powi(2) / r;
+    assert!(j(1.012) < cascal::gp::SAME_MODEL_NATS && j(1.025) > cascal::gp::SAME_MODEL_NATS);
+    assert!(same(&theta(0.3, 0.7), &theta(0.6, 0.4)), "the same total variance");
+    assert!(same(&theta(0.3, 0.7), &theta(0.312, 0.7)), "J = {}", j(1.012));
+    assert!(!same(&theta(0.3, 0.7), &theta(0.325, 0.7)), "J = {}", j(1.025));
+    assert!(same(&theta(0.3, 0.7), &theta(0.312, 0.7)), "asked again: the kept answer");
+    // a different correlation is a different model at any variance
+    let se = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 1.0})).unwrap();
+    let same = cascal::gp::same_covariance(se.as_ref(), &Noise::gaussian(0.1), &x);
+    assert!(same(&[0.0, 0.0, 0.1f64.ln()], &[0.0, 0.0, 0.1f64.ln()]));
+    assert!(!same(&[0.0, 0.0, 0.1f64.ln()], &[0.0, 0.2, 0.1f64.ln()]));
 }
 
 #[test]
@@ -255,11 +336,8 @@ fn informed_starts_reach_the_best_optimum_more_often_than_log_uniform_ones() {
 
 #[test]
 fn a_model_moves_to_another_optimum_without_refitting() {
-    let (x, y) = two_scale_data(80);
-    let kernel = parse_kernel(&json!({"type": "sum", "terms": [
-        {"type": "se", "variance": 1.0, "lengthscale": 0.3},
-        {"type": "se", "variance": 0.1, "lengthscale": 0.03}]}))
-    .unwrap();
+    let (x, y) = ambiguous_data(80);
+    let kernel = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.3})).unwrap();
     let x = Points::from_column(x, "x").unwrap();
     let options = FitOptions {
         optimize: Some(OptimizeOptions { restarts: 8, seed: 1, ..OptimizeOptions::default() }),

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::kernels::{kernel_diagonal, kernel_matrix, Kernel, KernelExt};
 use crate::linalg::{check_dense, JitterPolicy};
 use crate::optimize::{
-    maximize_from, maximize_subsampled, subsample_warning, subset_positions,
+    maximize_subsampled, maximize_with, subsample_warning, subset_positions,
     DEFAULT_DENSE_SUBSAMPLE,
 };
 use crate::points::Points;
@@ -81,6 +81,7 @@ impl DenseGp {
             );
             let starts =
                 super::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
+            let same = super::same_covariance(kernel.as_ref(), &noise, &x);
             let limit = opts.subsample_limit(DEFAULT_DENSE_SUBSAMPLE);
             let report = match subset_positions(x.len(), limit, Some(opts.seed)) {
                 // the starts on a random subset of the rows (its own block of Σ), refined on all
@@ -96,10 +97,16 @@ impl DenseGp {
                         on_evaluation,
                     );
                     maximize_subsampled(
-                        &coarse, &objective, subset, &theta0, &bounds, &starts, opts,
+                        (&coarse, subset),
+                        &objective,
+                        Some(&same),
+                        &theta0,
+                        &bounds,
+                        &starts,
+                        opts,
                     )?
                 }
-                None => maximize_from(&objective, &theta0, &bounds, &starts, opts)?,
+                None => maximize_with(&objective, Some(&same), &theta0, &bounds, &starts, opts)?,
             };
             let (k, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = k;

@@ -7,6 +7,7 @@ mod evidence;
 mod mean;
 mod model;
 mod noise;
+mod same_model;
 mod starts;
 
 pub use bounds::{data_scaled_bounds, widen_unset_bounds};
@@ -22,4 +23,5 @@ pub use model::{
     FitOptions, FitReport, FourierOptions, GpModel, NoiseForm, Prediction, Samples, COST_MODEL,
 };
 pub use noise::{FixedNoise, LearnedNoise, Noise, DEFAULT_NOISE_BOUNDS};
+pub use same_model::{same_covariance, SAME_MODEL_NATS};
 pub use starts::{informed_starts, DataScales};

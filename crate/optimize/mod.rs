@@ -7,7 +7,7 @@
 //! initial theta and seeded draws inside the bounds from a [`StartDistribution`]: log-uniform
 //! over the box (scikit-learn's `n_restarts_optimizer`) or, as the GP fits pass it, a normal
 //! per coordinate around a data-informed centre. Either a fixed number of restarts, or
-//! "auto": restarts until k starts agree on the best optimum (see [`same_optimum`]), at most
+//! "auto": restarts until k starts agree on the best optimum (see [`group_optima`]), at most
 //! a cap. Evaluations that fail (non-finite, or a covariance that stays indefinite after
 //! jitter) are counted and end that start at the best point it reached; the other starts
 //! continue. Distinct optima are grouped in the report ([`Optimum`]).
@@ -333,9 +333,26 @@ pub fn same_optimum(a: (&[f64], f64), b: (&[f64], f64), resolution: &[f64]) -> b
         && ta.iter().zip(tb).zip(resolution).all(|((x, y), r)| (x - y).abs() <= *r)
 }
 
+/// The caller's test of whether two points θ_a, θ_b give the same model although θ differs
+/// (the optimiser knows nothing about what θ means): a likelihood that does not identify
+/// every hyperparameter has ridges of equal value — a term whose variance vanished leaves
+/// its lengthscale free, two terms with one lengthscale split their variance arbitrarily —
+/// and starts end anywhere along them. A GP fit passes "the same covariance of the
+/// observations" (`crate::gp::same_covariance`).
+pub type SameModel<'a> = dyn Fn(&[f64], &[f64]) -> bool + 'a;
+
+/// End points further apart than this in log marginal likelihood (nats) are distinct optima
+/// without asking the caller's [`SameModel`] test: it is asked about nearly equal values only.
+pub const SAME_MODEL_CHECK_NATS: f64 = 1.0;
+
 /// Group the starts' end points into distinct optima, best first. Each start joins the best
-/// group it is [`same_optimum`] with; failed starts (−∞) join none.
-pub fn group_optima(starts: &[StartReport], bounds: &[(f64, f64)]) -> Vec<Optimum> {
+/// group it is [`same_optimum`] with, or, within [`SAME_MODEL_CHECK_NATS`] of it, whose θ
+/// `same` calls the same model; failed starts (−∞) join none.
+pub fn group_optima(
+    starts: &[StartReport],
+    bounds: &[(f64, f64)],
+    same: Option<&SameModel<'_>>,
+) -> Vec<Optimum> {
     let resolution = theta_resolution(bounds);
     let mut order: Vec<usize> =
         (0..starts.len()).filter(|&i| starts[i].value.is_finite()).collect();
@@ -343,10 +360,12 @@ pub fn group_optima(starts: &[StartReport], bounds: &[(f64, f64)]) -> Vec<Optimu
     let mut groups: Vec<Optimum> = Vec::new();
     for i in order {
         let s = &starts[i];
-        match groups
-            .iter_mut()
-            .find(|g| same_optimum((&g.theta, g.value), (&s.theta, s.value), &resolution))
-        {
+        let joins = |g: &Optimum| {
+            same_optimum((&g.theta, g.value), (&s.theta, s.value), &resolution)
+                || ((g.value - s.value).abs() <= SAME_MODEL_CHECK_NATS
+                    && same.is_some_and(|m| m(&g.theta, &s.theta)))
+        };
+        match groups.iter_mut().find(|g| joins(g)) {
             Some(g) => g.starts.push(i),
             None => groups.push(Optimum {
                 theta: s.theta.clone(),
@@ -589,8 +608,22 @@ pub fn maximize_from(
     starts: &StartDistribution,
     options: &OptimizeOptions,
 ) -> Result<OptimizeReport> {
+    maximize_with(f, None, theta0, bounds, starts, options)
+}
+
+/// [`maximize_from`], grouping end points that `same` calls the same model into one optimum
+/// ([`group_optima`]): they count as agreeing for "auto" restarts, and two of them are not
+/// competing optima.
+pub fn maximize_with(
+    f: &Objective<'_>,
+    same: Option<&SameModel<'_>>,
+    theta0: &[f64],
+    bounds: &[(f64, f64)],
+    starts: &StartDistribution,
+    options: &OptimizeOptions,
+) -> Result<OptimizeReport> {
     let points = plan_starts(theta0, bounds, starts, options);
-    maximize_points(f, None, &points, bounds, options)
+    maximize_points(f, None, same, &points, bounds, options)
 }
 
 /// Maximise `f` from the planned starts `points` (see [`plan_starts`]), in batches inside
@@ -598,6 +631,7 @@ pub fn maximize_from(
 fn maximize_points(
     f: &Objective<'_>,
     curvature: Option<&Curvature<'_>>,
+    same: Option<&SameModel<'_>>,
     points: &[Vec<f64>],
     bounds: &[(f64, f64)],
     options: &OptimizeOptions,
@@ -609,16 +643,16 @@ fn maximize_points(
         })
     });
     if let Some((batch, optimization)) = batch {
-        return run_batch(f, curvature, points, bounds, options, batch, optimization);
+        return run_batch(f, curvature, same, points, bounds, options, (batch, optimization));
     }
     let mut reports = Vec::new();
-    while starts_used(&reports, bounds, options).is_none() {
+    while starts_used(&reports, bounds, same, options).is_none() {
         reports.extend(run_starts(f, curvature, points, &[reports.len()], bounds, options));
     }
-    finish(f, reports, bounds, options)
+    finish(f, reports, bounds, same, options)
 }
 
-/// [`maximize_from`] for an objective that is a sum over many rows, coarse to fine: the
+/// [`maximize_with`] for an objective that is a sum over many rows, coarse to fine: the
 /// starts run on `coarse` (the same objective on a thinned subset of the rows, described by
 /// `subset`), then every distinct optimum they reached within [`MULTIMODAL_NATS`] of their
 /// best is refined by one start of `fine` (all rows) from it, its quasi-Newton model started
@@ -631,15 +665,15 @@ fn maximize_points(
 /// the refinements, and that optimisation is the result. Inside [`with_start_batches`] these
 /// are two optimisations (three when rejected), the coarse one first.
 pub fn maximize_subsampled(
-    coarse: &Objective<'_>,
+    (coarse, subset): (&Objective<'_>, SubsampleReport),
     fine: &Objective<'_>,
-    subset: SubsampleReport,
+    same: Option<&SameModel<'_>>,
     theta0: &[f64],
     bounds: &[(f64, f64)],
     starts: &StartDistribution,
     options: &OptimizeOptions,
 ) -> Result<OptimizeReport> {
-    let explored = maximize_from(coarse, theta0, bounds, starts, options)?;
+    let explored = maximize_with(coarse, same, theta0, bounds, starts, options)?;
     let best = explored.value;
     let points: Vec<Vec<f64>> = explored
         .optima
@@ -655,7 +689,7 @@ pub fn maximize_subsampled(
         let h = central_hessian(coarse, theta, bounds)?;
         Some(h.into_iter().map(|row| row.into_iter().map(|v| v * rows_ratio).collect()).collect())
     };
-    let refined = match maximize_points(fine, Some(&curvature), &points, bounds, &refine) {
+    let refined = match maximize_points(fine, Some(&curvature), same, &points, bounds, &refine) {
         Err(Error::Numerical { what }) if what != BATCH_PENDING => None,
         r => Some(r?),
     };
@@ -682,7 +716,7 @@ pub fn maximize_subsampled(
     let (result, from) = match refined {
         Some(refined) if !rejected => (refined, offset),
         refined => {
-            let again = maximize_from(fine, theta0, bounds, starts, options)?;
+            let again = maximize_with(fine, same, theta0, bounds, starts, options)?;
             let why = match &refined {
                 Some(_) => format!(
                     "which moved θ by more than a factor {:.0} from the subset's optimum",
@@ -884,6 +918,7 @@ fn run_starts(
 pub fn starts_used(
     reports: &[StartReport],
     bounds: &[(f64, f64)],
+    same: Option<&SameModel<'_>>,
     options: &OptimizeOptions,
 ) -> Option<usize> {
     let total = options.restarts + 1;
@@ -891,7 +926,7 @@ pub fn starts_used(
         None => (reports.len() >= total).then_some(total),
         Some(k) => (1..=reports.len().min(total)).find(|&m| {
             m == total
-                || group_optima(&reports[..m], bounds)
+                || group_optima(&reports[..m], bounds, same)
                     .first()
                     .is_some_and(|o| o.starts.len() >= k.max(1))
         }),
@@ -905,13 +940,14 @@ pub fn finish(
     f: &Objective<'_>,
     mut reports: Vec<StartReport>,
     bounds: &[(f64, f64)],
+    same: Option<&SameModel<'_>>,
     options: &OptimizeOptions,
 ) -> Result<OptimizeReport> {
-    if let Some(m) = starts_used(&reports, bounds, options) {
+    if let Some(m) = starts_used(&reports, bounds, same, options) {
         reports.truncate(m);
     }
     let first = reports.first().map_or_else(String::new, |r| r.termination.clone());
-    let mut optima = group_optima(&reports, bounds);
+    let mut optima = group_optima(&reports, bounds, same);
     let made = reports.len().saturating_sub(1);
     let stop = match options.agree {
         None => format!("{} restarts", options.restarts),
@@ -1019,13 +1055,13 @@ pub fn with_start_batches<R>(
 fn run_batch(
     f: &Objective<'_>,
     curvature: Option<&Curvature<'_>>,
+    same: Option<&SameModel<'_>>,
     points: &[Vec<f64>],
     bounds: &[(f64, f64)],
     options: &OptimizeOptions,
-    batch: StartBatch,
-    optimization: usize,
+    (batch, optimization): (StartBatch, usize),
 ) -> Result<OptimizeReport> {
-    let used = starts_used(&batch.done, bounds, options);
+    let used = starts_used(&batch.done, bounds, same, options);
     let mut outcome = BatchOutcome {
         optimization,
         planned: points.len(),
@@ -1035,7 +1071,7 @@ fn run_batch(
     };
     if used.is_some() {
         OUTCOME.with(|o| *o.borrow_mut() = Some(outcome));
-        return finish(f, batch.done, bounds, options);
+        return finish(f, batch.done, bounds, same, options);
     }
     outcome.reports = run_starts(f, curvature, points, &batch.run, bounds, options);
     OUTCOME.with(|o| *o.borrow_mut() = Some(outcome));

@@ -31,7 +31,7 @@ use crate::gp::{
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
-use crate::optimize::{maximize_from, maximize_subsampled, subsample_warning, subset_positions};
+use crate::optimize::{maximize_subsampled, maximize_with, subsample_warning, subset_positions};
 use crate::points::Points;
 use filter::{Data, Smoothed, Store};
 
@@ -310,6 +310,7 @@ impl StateSpaceGp {
             };
             let starts =
                 crate::gp::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
+            let same = crate::gp::same_covariance(kernel.as_ref(), &noise, &x);
             let n = data.r.len();
             let limit = opts.subsample_limit(crate::optimize::DEFAULT_SUBSAMPLE);
             let report = if let Some((positions, subset)) = subset_positions(n, limit, None) {
@@ -323,9 +324,17 @@ impl StateSpaceGp {
                     on_evaluation();
                     Ok((lml, g))
                 };
-                maximize_subsampled(&coarse, &objective, subset, &theta0, &bounds, &starts, opts)?
+                maximize_subsampled(
+                    (&coarse, subset),
+                    &objective,
+                    Some(&same),
+                    &theta0,
+                    &bounds,
+                    &starts,
+                    opts,
+                )?
             } else {
-                maximize_from(&objective, &theta0, &bounds, &starts, opts)?
+                maximize_with(&objective, Some(&same), &theta0, &bounds, &starts, opts)?
             };
             let used = kernel.set_theta(&report.theta);
             noise.set_theta(&report.theta[used..]);

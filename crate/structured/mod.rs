@@ -36,7 +36,7 @@ use crate::gp::{
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
-use crate::optimize::{maximize_from, OptimizeReport};
+use crate::optimize::{maximize_with, OptimizeReport};
 use crate::points::Points;
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::DenseSolveCore;
@@ -358,7 +358,11 @@ impl FourierGp {
             };
             let starts =
                 crate::gp::informed_starts(kernel.as_ref(), !noise.fixed, &scales, &bounds);
-            let report = maximize_from(&objective, &theta0, &bounds, &starts, opts)?;
+            // the given noise is the same at every θ: only the learned σ² I enters the test
+            let as_noise =
+                Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) };
+            let same = crate::gp::same_covariance(kernel.as_ref(), &as_noise, &x);
+            let report = maximize_with(&objective, Some(&same), &theta0, &bounds, &starts, opts)?;
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
             noise = nz;

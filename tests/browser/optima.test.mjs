@@ -1,5 +1,6 @@
 // The Fit view's starts table on a likelihood with two optima (se + se on a slow drift plus a
-// fast ripple, whose terms can swap roles): every start listed, the best optimum in use, and
+// fast ripple: a slow and a fast term, the terms in either role, and 0.08 nats below one fast
+// term alone, however its variance is split): every start listed, the best optimum in use, and
 // Use on the other one moves the stage there without a refit — the same model as
 // atOptimum(1) through the Node API, and the Calibration view follows.
 import { test } from 'node:test';

@@ -12,8 +12,9 @@ import * as web from '../../pkg/cascal.js';
 
 web.initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
 
-// a slow drift plus a fast ripple under se + se: the two terms can swap roles, so restarts
-// end in different optima and "auto" needs several starts to agree
+// a slow drift plus a fast ripple under se + se: restarts end in two optima 0.08 nats apart
+// (a slow and a fast term in either role, or one fast term), so "auto" needs several starts
+// to agree
 const n = 80;
 const x = Array.from({ length: n }, (_, i) => i / (n - 1));
 const y = x.map((t, i) => Math.sin(2 * Math.PI * 0.7 * t) + 0.3 * Math.sin(2 * Math.PI * 9 * t) + 0.01 * Math.sin(1234.567 * i));
