@@ -12,8 +12,8 @@
 //! The test is the symmetrised Kullback–Leibler divergence between the two Gaussians,
 //! J = KL(a‖b) + KL(b‖a) = ½ tr(C_b⁻¹ C_a + C_a⁻¹ C_b) − m (the log-determinants cancel),
 //! with tr(C_b⁻¹ C_a) = ‖L_b⁻¹ L_a‖²_F from the Cholesky factors. KL(a‖b) is the expected
-//! log-likelihood ratio of data drawn from a, so J below [`SAME_MODEL_NATS`] means no data
-//! set of this size tells the two apart.
+//! log-likelihood ratio of data drawn from a: at [`SAME_MODEL_NATS`] data of this size favour
+//! either model over the other by a hundredth of a nat on average, far below any evidence.
 
 use crate::kernels::Kernel;
 use crate::linalg::{Cholesky, JitterPolicy};

@@ -237,7 +237,7 @@ pub fn projected_gradient(theta: &[f64], g: &[f64], bounds: &[(f64, f64)]) -> f6
         .fold(0.0, f64::max)
 }
 
-/// One distinct optimum: the starts that ended there (see [`same_optimum`]).
+/// One distinct optimum: the starts that ended there (see [`group_optima`]).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct Optimum {
