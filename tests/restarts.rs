@@ -47,7 +47,7 @@ fn starts_are_reproducible_from_the_seed_and_inside_the_bounds() {
     assert!((mean - 2.0).abs() < 0.1, "{mean}");
     // a GP fit's starts: same seed, same starts; every start inside the bounds
     let fit = |seed| {
-        let (x, y) = two_scale_data(60);
+        let (x, y) = two_scale_data(60, QUIET);
         let m = GpModel::fit(
             Points::from_column(x, "x").unwrap(),
             y,
@@ -114,8 +114,9 @@ fn per_start_evaluation_cap_ends_a_start_at_its_best_point() {
     }
 }
 
-/// A 1-D signal with two scales: a slow drift plus a fast ripple.
-fn two_scale_data(n: usize) -> (Vec<f64>, Vec<f64>) {
+/// A 1-D signal with two scales, a slow drift plus a fast ripple, and a pseudo-random term of
+/// amplitude `noise`.
+fn two_scale_data(n: usize, noise: f64) -> (Vec<f64>, Vec<f64>) {
     let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
     let y = x
         .iter()
@@ -123,28 +124,18 @@ fn two_scale_data(n: usize) -> (Vec<f64>, Vec<f64>) {
         .map(|(k, &t)| {
             (2.0 * std::f64::consts::PI * 0.7 * t).sin()
                 + 0.3 * (2.0 * std::f64::consts::PI * 9.0 * t).sin()
-                + 0.01 * (1234.567 * k as f64).sin()
+                + noise * (1234.567 * k as f64).sin()
         })
         .collect();
     (x, y)
 }
 
-/// A slow drift, a ripple and noise of similar size: an SE kernel explains the ripple either
-/// as signal (short lengthscale, little noise) or as noise (long lengthscale), two different
-/// models within a nat of each other.
-fn ambiguous_data(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
-    let y = x
-        .iter()
-        .enumerate()
-        .map(|(k, &t)| {
-            (2.0 * std::f64::consts::PI * 0.7 * t).sin()
-                + 0.3 * (2.0 * std::f64::consts::PI * 9.0 * t).sin()
-                + 0.15 * std::f64::consts::SQRT_2 * (1234.567 * k as f64).sin()
-        })
-        .collect();
-    (x, y)
-}
+/// A small pseudo-random term for [`two_scale_data`].
+const QUIET: f64 = 0.01;
+/// A pseudo-random term of the ripple's size (standard deviation 0.15): an SE kernel explains
+/// the ripple either as signal (short lengthscale, little noise) or as noise (long
+/// lengthscale), two different models within a nat of each other.
+const AMBIGUOUS: f64 = 0.15 * std::f64::consts::SQRT_2;
 
 fn fit_with_restarts(
     (x, y): (Vec<f64>, Vec<f64>),
@@ -166,7 +157,7 @@ fn fit_with_restarts(
 #[test]
 fn ripple_as_signal_or_as_noise_is_reported_as_a_multimodal_likelihood() {
     let m = fit_with_restarts(
-        ambiguous_data(80),
+        two_scale_data(80, AMBIGUOUS),
         json!({"type": "se", "variance": 1.0, "lengthscale": 0.3}),
         1e-4,
         OptimizeOptions { restarts: 8, seed: 1, ..OptimizeOptions::default() },
@@ -203,7 +194,7 @@ fn swapped_roles_of_a_sum_of_two_se_are_one_optimum() {
         {"type": "se", "variance": 1.0, "lengthscale": 0.3},
         {"type": "se", "variance": 0.1, "lengthscale": 0.03}]});
     let fixed = OptimizeOptions { restarts: 8, seed: 1, ..OptimizeOptions::default() };
-    let m = fit_with_restarts(two_scale_data(80), kernel.clone(), 1e-4, fixed);
+    let m = fit_with_restarts(two_scale_data(80, QUIET), kernel.clone(), 1e-4, fixed);
     let r = m.report().optimizer.as_ref().unwrap();
     let best = &r.optima[0];
     let slow_first = |i: usize| r.starts[i].theta[1] > r.starts[i].theta[3];
@@ -224,7 +215,7 @@ fn swapped_roles_of_a_sum_of_two_se_are_one_optimum() {
     }
     // "auto" counts both assignments as agreeing
     let auto = OptimizeOptions { seed: 1, ..OptimizeOptions::auto(2, 10) };
-    let a = fit_with_restarts(two_scale_data(80), kernel, 1e-4, auto);
+    let a = fit_with_restarts(two_scale_data(80, QUIET), kernel, 1e-4, auto);
     let ra = a.report().optimizer.as_ref().unwrap();
     assert!(ra.stop.starts_with("auto: the best optimum was reached by 2"), "{}", ra.stop);
     assert!(ra.starts.len() < 11, "{} starts", ra.starts.len());
@@ -254,7 +245,7 @@ fn same_covariance_is_a_symmetrised_kl_divergence_below_a_hundredth_of_a_nat() {
 
 #[test]
 fn model_files_without_optima_still_load() {
-    let (x, y) = two_scale_data(20);
+    let (x, y) = two_scale_data(20, QUIET);
     let m = GpModel::fit(
         Points::from_column(x, "x").unwrap(),
         y,
@@ -336,7 +327,7 @@ fn informed_starts_reach_the_best_optimum_more_often_than_log_uniform_ones() {
 
 #[test]
 fn a_model_moves_to_another_optimum_without_refitting() {
-    let (x, y) = ambiguous_data(80);
+    let (x, y) = two_scale_data(80, AMBIGUOUS);
     let kernel = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 0.3})).unwrap();
     let x = Points::from_column(x, "x").unwrap();
     let options = FitOptions {

@@ -59,6 +59,13 @@ impl Default for Noise {
     }
 }
 
+/// σ² I alone: the learned part with no given noise (the Fourier engine's likelihood).
+impl From<LearnedNoise> for Noise {
+    fn from(learned: LearnedNoise) -> Self {
+        Noise { fixed: FixedNoise::None, learned: Some(learned) }
+    }
+}
+
 impl Noise {
     /// σ² I with σ² = `variance`, learned within the default bounds.
     pub fn gaussian(variance: f64) -> Self {

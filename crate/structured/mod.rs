@@ -297,13 +297,7 @@ impl FourierGp {
         options: &FitOptions,
         on_evaluation: &dyn Fn(),
     ) -> Result<FourierGp> {
-        validate(
-            &x,
-            &y,
-            kernel.as_ref(),
-            &mean,
-            &Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) },
-        )?;
+        validate(&x, &y, kernel.as_ref(), &mean, &Noise::from(noise.clone()))?;
         if let Some(f) = &low_rank {
             if f.nrows() != x.len() {
                 return Err(Error::shape(
@@ -359,15 +353,13 @@ impl FourierGp {
             let starts =
                 crate::gp::informed_starts(kernel.as_ref(), !noise.fixed, &scales, &bounds);
             // the given noise is the same at every θ: only the learned σ² I enters the test
-            let as_noise =
-                Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) };
+            let as_noise = Noise::from(noise.clone());
             let same = crate::gp::same_covariance(kernel.as_ref(), &as_noise, &x);
             let report = maximize_with(&objective, Some(&same), &theta0, &bounds, &starts, opts)?;
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
             noise = nz;
-            let as_noise =
-                Noise { fixed: crate::gp::FixedNoise::None, learned: Some(noise.clone()) };
+            let as_noise = Noise::from(noise.clone());
             warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &as_noise, &bounds));
             optimizer = Some(report);
             kept = best
