@@ -5,7 +5,7 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
-use cascal::gp::{informed_starts, DataScales, FitOptions, GpModel, Mean, Noise};
+use cascal::gp::{informed_starts, DataScales, FitOptions, FixedNoise, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::optimize::{
     draw_starts, maximize, maximize_from, OptimizeOptions, StartDistribution, StartPrior,
@@ -236,6 +236,25 @@ fn same_covariance_is_a_symmetrised_kl_divergence_below_a_hundredth_of_a_nat() {
     assert!(same(&theta(0.3, 0.7), &theta(0.312, 0.7)), "J = {}", j(1.012));
     assert!(!same(&theta(0.3, 0.7), &theta(0.325, 0.7)), "J = {}", j(1.025));
     assert!(same(&theta(0.3, 0.7), &theta(0.312, 0.7)), "asked again: the kept answer");
+    // given noise 2 I on top (per point, as a full covariance, as F Fᵀ with F = √2 I): the
+    // totals 3 and 3.025 are r = 1.0083 apart, J = 0.0017, the same model
+    let two = FixedNoise::Full {
+        n,
+        cov: (0..n * n).map(|k| if k % (n + 1) == 0 { 2.0 } else { 0.0 }).collect(),
+    };
+    let root_two =
+        FixedNoise::LowRank(faer::Mat::from_fn(
+            n,
+            n,
+            |i, k| if i == k { 2f64.sqrt() } else { 0.0 },
+        ));
+    for fixed in [FixedNoise::PerPoint(vec![2.0; n]), two, root_two] {
+        let given = Noise { fixed, ..Noise::gaussian(0.5) };
+        let same = cascal::gp::same_covariance(white.as_ref(), &given, &x);
+        assert!(j(3.025 / 3.0) < cascal::gp::SAME_MODEL_NATS);
+        assert!(same(&theta(0.3, 0.7), &theta(0.325, 0.7)), "{:?}", given.fixed);
+        assert!(!same(&theta(0.3, 0.7), &theta(0.4, 0.7)), "J = {}", j(3.1 / 3.0));
+    }
     // a different correlation is a different model at any variance
     let se = parse_kernel(&json!({"type": "se", "variance": 1.0, "lengthscale": 1.0})).unwrap();
     let same = cascal::gp::same_covariance(se.as_ref(), &Noise::gaussian(0.1), &x);

@@ -57,20 +57,22 @@ fn trace_of_quotient(a: &Cholesky, b: &Cholesky) -> f64 {
 
 /// The test "θ_a and θ_b give the same distribution of the observations" for `kernel` and
 /// `noise` (the fit's, θ in their order: kernel, then the learned noise variance) at the
-/// inputs `x`: the symmetrised KL divergence between N(0, K_θ + σ²_θ I) at up to 200 of the
-/// rows, times rows / compared rows, at most [`SAME_MODEL_NATS`]. The given noise (per-point
-/// variances, a propagated covariance) is the same at every θ and left out, which makes the
-/// test stricter where it is large. A covariance that is not positive definite without
-/// jitter is the same as nothing. The factors of the last 32 end points are kept while
-/// the test lives.
+/// inputs `x`: the symmetrised KL divergence between N(0, K_θ + σ²_θ I + Σ_given) at up to
+/// 200 of the rows, times rows / compared rows, at most [`SAME_MODEL_NATS`]. The given
+/// noise (per-point variances, a cascade stage's propagated covariance, eq. 2.34) is the
+/// same at every θ, but it is part of what the data see: where it is large, kernels that
+/// differ only beneath it are the same model. A covariance that is not positive definite
+/// without jitter is the same as nothing. The factors of the last 32 end points are kept
+/// while the test lives.
 pub fn same_covariance(
     kernel: &dyn Kernel,
     noise: &Noise,
     x: &Points,
 ) -> impl Fn(&[f64], &[f64]) -> bool {
-    let rows = x.rows(&compared_rows(x.len()));
+    let compared = compared_rows(x.len());
+    let rows = x.rows(&compared);
     let scale = x.len() as f64 / rows.len().max(1) as f64;
-    let (kernel, noise) = (kernel.clone_box(), noise.clone());
+    let (kernel, noise) = (kernel.clone_box(), noise.subset(&compared));
     // one attempt without jitter: the first jitter tried (1) exceeds the largest allowed (0)
     let no_jitter = JitterPolicy { initial_relative: 1.0, growth: 10.0, max_relative: 0.0 };
     let factor = move |theta: &[f64]| -> Option<Cholesky> {
@@ -78,15 +80,15 @@ pub fn same_covariance(
         let used = k.set_theta(theta);
         let mut nz = noise.clone();
         nz.set_theta(&theta[used.min(theta.len())..]);
-        let sigma2 = nz.learned.map_or(0.0, |l| l.variance);
         let m = rows.len();
         let mut c = Mat::<f64>::zeros(m, m);
         for i in 0..m {
             for j in 0..=i {
                 c[(i, j)] = k.eval(rows.row(i), rows.row(j), i == j);
+                c[(j, i)] = c[(i, j)];
             }
-            c[(i, i)] += sigma2;
         }
+        nz.add_to(&mut c);
         Cholesky::new(c.as_ref(), no_jitter, "the compared covariance").ok()
     };
     let seen: RefCell<Vec<(Vec<f64>, Option<Cholesky>)>> = RefCell::new(Vec::new());

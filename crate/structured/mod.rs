@@ -32,7 +32,8 @@ pub use basis::FourierBasis;
 
 use crate::error::{Error, Result};
 use crate::gp::{
-    optimizer_warnings, validate, CrossValidation, FitOptions, FitReport, LearnedNoise, Mean, Noise,
+    optimizer_warnings, validate, CrossValidation, FitOptions, FitReport, FixedNoise, LearnedNoise,
+    Mean, Noise,
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
@@ -352,9 +353,12 @@ impl FourierGp {
             };
             let starts =
                 crate::gp::informed_starts(kernel.as_ref(), !noise.fixed, &scales, &bounds);
-            // the given noise is the same at every θ: only the learned σ² I enters the test
-            let as_noise = Noise::from(noise.clone());
-            let same = crate::gp::same_covariance(kernel.as_ref(), &as_noise, &x);
+            // the likelihood's covariance: the given F Fᵀ and the learned σ² I
+            let given = Noise {
+                fixed: low_rank.clone().map_or(FixedNoise::None, FixedNoise::LowRank),
+                learned: Some(noise.clone()),
+            };
+            let same = crate::gp::same_covariance(kernel.as_ref(), &given, &x);
             let report = maximize_with(&objective, Some(&same), &theta0, &bounds, &starts, opts)?;
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
