@@ -4,6 +4,8 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
+mod common;
+
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::optimize::{
@@ -11,6 +13,7 @@ use cascal::optimize::{
     OptimizeReport, StartBatch, StartDistribution, StartReport, BATCH_PENDING,
 };
 use cascal::Points;
+use common::{two_scale_data, QUIET};
 use serde_json::json;
 
 /// Three bumps of different heights in 2-D: restarts end in different optima, so "auto"
@@ -102,17 +105,7 @@ fn starts_used_follows_the_serial_stopping_rule() {
 }
 
 fn gp_request(options: OptimizeOptions) -> (Points, Vec<f64>, FitOptions) {
-    let n = 70;
-    let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
-    let y = x
-        .iter()
-        .enumerate()
-        .map(|(k, &t)| {
-            (2.0 * std::f64::consts::PI * 0.7 * t).sin()
-                + 0.3 * (2.0 * std::f64::consts::PI * 9.0 * t).sin()
-                + 0.01 * (1234.567 * k as f64).sin()
-        })
-        .collect();
+    let (x, y) = two_scale_data(70, QUIET);
     let fit = FitOptions { optimize: Some(options), ..FitOptions::default() };
     (Points::from_column(x, "x").unwrap(), y, fit)
 }

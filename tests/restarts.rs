@@ -5,12 +5,15 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
+mod common;
+
 use cascal::gp::{informed_starts, DataScales, FitOptions, FixedNoise, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::optimize::{
     draw_starts, maximize, maximize_from, OptimizeOptions, StartDistribution, StartPrior,
 };
 use cascal::Points;
+use common::{two_scale_data, AMBIGUOUS, QUIET};
 use serde_json::json;
 
 fn quadratic(c: Vec<f64>) -> impl Fn(&[f64]) -> cascal::Result<(f64, Vec<f64>)> {
@@ -113,29 +116,6 @@ fn per_start_evaluation_cap_ends_a_start_at_its_best_point() {
         assert!(s.value.is_finite());
     }
 }
-
-/// A 1-D signal with two scales, a slow drift plus a fast ripple, and a pseudo-random term of
-/// amplitude `noise`.
-fn two_scale_data(n: usize, noise: f64) -> (Vec<f64>, Vec<f64>) {
-    let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
-    let y = x
-        .iter()
-        .enumerate()
-        .map(|(k, &t)| {
-            (2.0 * std::f64::consts::PI * 0.7 * t).sin()
-                + 0.3 * (2.0 * std::f64::consts::PI * 9.0 * t).sin()
-                + noise * (1234.567 * k as f64).sin()
-        })
-        .collect();
-    (x, y)
-}
-
-/// A small pseudo-random term for [`two_scale_data`].
-const QUIET: f64 = 0.01;
-/// A pseudo-random term of the ripple's size (standard deviation 0.15): an SE kernel explains
-/// the ripple either as signal (short lengthscale, little noise) or as noise (long
-/// lengthscale), two different models within a nat of each other.
-const AMBIGUOUS: f64 = 0.15 * std::f64::consts::SQRT_2;
 
 fn fit_with_restarts(
     (x, y): (Vec<f64>, Vec<f64>),

@@ -27,3 +27,26 @@ pub fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {
 pub fn assert_close(a: f64, b: f64, rel: f64, abs: f64, what: &str) {
     assert!(close(a, b, rel, abs), "{what}: {a:e} vs {b:e} (diff {:e})", (a - b).abs());
 }
+
+/// A 1-D signal with two scales, a slow drift plus a fast ripple, and a pseudo-random term of
+/// amplitude `noise`.
+pub fn two_scale_data(n: usize, noise: f64) -> (Vec<f64>, Vec<f64>) {
+    let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
+    let y = x
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            (2.0 * std::f64::consts::PI * 0.7 * t).sin()
+                + 0.3 * (2.0 * std::f64::consts::PI * 9.0 * t).sin()
+                + noise * (1234.567 * k as f64).sin()
+        })
+        .collect();
+    (x, y)
+}
+
+/// A small pseudo-random term for [`two_scale_data`].
+pub const QUIET: f64 = 0.01;
+/// A pseudo-random term of the ripple's size (standard deviation 0.15): an SE kernel explains
+/// the ripple either as signal (short lengthscale, little noise) or as noise (long
+/// lengthscale), two different models within a nat of each other.
+pub const AMBIGUOUS: f64 = 0.15 * std::f64::consts::SQRT_2;
