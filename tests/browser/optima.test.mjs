@@ -131,3 +131,60 @@ test('Model view: the state-space engine fits a Matérn stage, as fitCascade doe
     await browser.close();
   }
 });
+
+test('Model view: "auto" restarts, as fitCascade runs them in Node', async () => {
+  const browser = await launch();
+  try {
+    const { page, errors } = await openPage(browser, { height: 1000 });
+    await page.goto(singleFileUrl('#view=data'));
+    await waitReady(page, 'engine');
+    const path = `${artifacts}two-scale-auto.csv`;
+    writeFileSync(path, ['reading_rad,reference_rad', ...x.map((v, k) => `${v},${truth[k]}`)].join('\n') + '\n');
+    await page.setInputFiles('#csv-input', path);
+    await page.waitForFunction(() => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith('two-scale-auto.csv')));
+    const card = page.locator('#datasets section', { hasText: 'two-scale-auto.csv' });
+    await card.locator('[data-role=in0]').selectOption('reading_rad');
+    await card.locator('[data-role=t0]').selectOption('reference_rad');
+    await page.click('#nav a[data-view=model]');
+    await page.locator('details', { hasText: 'Kernel JSON' }).first().locator('summary').click();
+    await page.locator('[data-k=json]').first().evaluate((el, k) => { el.value = k; }, JSON.stringify(KERNEL));
+    await page.locator('[data-k=apply-json]').first().click();
+    const model = page.locator('#stage-cards section').first();
+    assert.equal(await model.locator('[data-k=agree]').isVisible(), false, 'agree only shows for auto');
+    const set = (fields) => page.evaluate((f) => {
+      const q = (k) => document.querySelector(`#stage-cards [data-k=${k}]`);
+      Object.entries(f).forEach(([k, v]) => { q(k).value = v; });
+      q('restarts').dispatchEvent(new Event('change'));
+    }, fields);
+    // a word that is neither a count nor auto: named, and the stage keeps its settings
+    const kept = await page.evaluate(() => window.cascalApp.state.stages[0].optimize);
+    await set({ restarts: 'many' });
+    assert.match(await model.locator('[data-k=error]').textContent(), /restarts: expected a whole number ≥ 0 or auto, found "many"/);
+    assert.deepEqual(await page.evaluate(() => window.cascalApp.state.stages[0].optimize), kept);
+    await set({ restarts: 'auto', agree: '0' });
+    assert.match(await model.locator('[data-k=error]').textContent(), /agree: expected a whole number ≥ 1, found "0"/);
+    await set({ nv: '1e-10', nlo: '', nhi: '', restarts: 'auto', agree: '2', maxRestarts: '6', seed: '1' });
+    await page.waitForFunction(() => window.cascalApp.state.stages[0].optimize.restarts === 'auto');
+    assert.equal(await model.locator('[data-k=error]').textContent(), '');
+    assert.equal(await model.locator('[data-k=agree]').isVisible(), true);
+    const stage = await page.evaluate(() => JSON.parse(JSON.stringify(window.cascalApp.state.stages[0])));
+    assert.deepEqual({ ...stage.optimize }, { restarts: 'auto', agree: 2, maxRestarts: 6, maxIter: stage.optimize.maxIter, seed: 1 });
+
+    await page.click('#nav a[data-view=fit]');
+    await page.click('#fit-all');
+    const fitCard = page.locator('#fit-cards section').first();
+    await fitCard.locator('[data-k=lml]').waitFor({ timeout: 120000 });
+    const node = cascal.fitCascade({ stages: [{ input: x, target: truth, kernel: stage.kernel, mean: { type: 'input', dim: 0 }, noise: stage.noise, optimize: stage.optimize }] }).stage(0);
+    const report = node.report().optimizer;
+    assert.match(report.stop, /^auto: /);
+    assert.equal(Number(await fitCard.locator('[data-k=lml]').getAttribute('data-raw')), node.logMarginalLikelihood());
+    await fitCard.locator('[data-k=starts-box] summary').click();
+    assert.equal(await fitCard.locator('[data-k=starts] tr').count(), report.starts.length, 'the starts auto made');
+    assert.ok(report.starts.length <= 7);
+    assert.match(await fitCard.locator('[data-k=starts-box] summary').textContent(), new RegExp(report.stop.replace(/[()]/g, '.')));
+    await page.screenshot({ path: `${artifacts}optima-auto.png` });
+    assert.deepEqual(errors, []);
+  } finally {
+    await browser.close();
+  }
+});

@@ -33,6 +33,7 @@ function stageCard(stage, app) {
   card.className = 'card';
   const nd = stage.inputs.length;
   const shape = builderShape(stage.kernel);
+  const auto = isAuto(stage.optimize?.restarts ?? '');
   card.innerHTML = `
     <h2>${esc(stageLabel(stage))}</h2>
     <div class="row">
@@ -56,7 +57,10 @@ function stageCard(stage, app) {
       <label>lower <input data-k="nlo" value="${stage.noise.bounds?.[0] ?? ''}" placeholder="from data"></label>
       <label>upper <input data-k="nhi" value="${stage.noise.bounds?.[1] ?? ''}" placeholder="from data"></label>
       <label><input type="checkbox" data-k="nfix" ${stage.noise.fixed ? 'checked' : ''}> fixed</label>
-      <label>restarts <input type="number" min="0" data-k="restarts" value="${stage.optimize?.restarts ?? ''}"></label>
+      <label title="Extra starts after the initial values: a whole number, or auto (restart until 'agree' starts reach the best optimum, at most 'max restarts')">restarts <input data-k="restarts" list="restart-choices-${stage.id}" size="5" value="${stage.optimize?.restarts ?? ''}"></label>
+      <datalist id="restart-choices-${stage.id}"><option value="0"></option><option value="2"></option><option value="4"></option><option value="auto"></option></datalist>
+      <label data-k="auto-only" ${auto ? '' : 'hidden'}>agree <input type="number" min="1" data-k="agree" value="${stage.optimize?.agree ?? 2}"></label>
+      <label data-k="auto-only" ${auto ? '' : 'hidden'}>max restarts <input type="number" min="1" data-k="maxRestarts" value="${stage.optimize?.maxRestarts ?? 10}"></label>
       <label>max iter <input type="number" min="1" data-k="maxIter" value="${stage.optimize?.maxIter ?? ''}"></label>
       <label>seed <input type="number" min="0" data-k="seed" value="${stage.optimize?.seed ?? ''}"></label>
       <label title="Fits of at least twice as many rows run their starts on one row in k, at most this many (every k-th on the state-space engine, a random sample on the dense one), and refine on all rows (0: off; empty: 10000 state-space, 500 dense)">starts on ≤ rows <input type="number" min="0" data-k="subsample" value="${stage.optimize?.subsample ?? ''}" placeholder="auto"></label>
@@ -163,13 +167,18 @@ function stageCard(stage, app) {
       const noise = { type: 'gaussian', variance: parseNumber(q('nv').value, 'σn² initial'), fixed: q('nfix').checked,
         ...(unset ? {} : { bounds: [parseNumber(q('nlo').value, 'σn² lower'), parseNumber(q('nhi').value, 'σn² upper')] }) };
       const subsample = q('subsample').value.trim();
-      const optimize = { restarts: parseWhole(q('restarts').value, 'restarts'), maxIter: parseWhole(q('maxIter').value, 'max iter'), seed: parseWhole(q('seed').value, 'seed'),
+      const auto = isAuto(q('restarts').value);
+      card.querySelectorAll('[data-k=auto-only]').forEach((e) => { e.hidden = !auto; });
+      const restarts = auto
+        ? { restarts: 'auto', agree: parseCount(q('agree').value, 'agree'), maxRestarts: parseCount(q('maxRestarts').value, 'max restarts') }
+        : { restarts: parseWhole(q('restarts').value, 'restarts', ' or auto') };
+      const optimize = { ...restarts, maxIter: parseWhole(q('maxIter').value, 'max iter'), seed: parseWhole(q('seed').value, 'seed'),
         ...(subsample === '' ? {} : { subsample: parseWhole(subsample, 'starts on ≤ rows') }) };
       updateStage(stage.id, { noise, optimize, ...(stage.preset === CPA_CASCADE ? { preset: CUSTOM } : {}) });
       err('');
     } catch (e) { err(e.message); }
   };
-  ['nv', 'nlo', 'nhi', 'nfix', 'restarts', 'maxIter', 'seed', 'subsample'].forEach((k) => { q(k).onchange = onNoise; });
+  ['nv', 'nlo', 'nhi', 'nfix', 'restarts', 'agree', 'maxRestarts', 'maxIter', 'seed', 'subsample'].forEach((k) => { q(k).onchange = onNoise; });
   return card;
 }
 
@@ -218,8 +227,17 @@ function parseNumber(text, what) {
   if (String(text).trim() === '' || !Number.isFinite(v)) throw new Error(`${what}: expected a finite number, found "${text}"`);
   return v;
 }
-function parseWhole(text, what) {
-  const v = parseNumber(text, what);
-  if (!Number.isInteger(v) || v < 0) throw new Error(`${what}: expected a whole number ≥ 0, found "${text}"`);
+function parseWhole(text, what, or = '') {
+  const v = Number(String(text).trim());
+  if (String(text).trim() === '' || !Number.isInteger(v) || v < 0) throw new Error(`${what}: expected a whole number ≥ 0${or}, found "${text}"`);
+  return v;
+}
+
+// "auto" restarts: ask until `agree` starts reach the best optimum (the core's spec).
+const isAuto = (text) => String(text).trim().toLowerCase() === 'auto';
+
+function parseCount(text, what) {
+  const v = parseWhole(text, what);
+  if (v < 1) throw new Error(`${what}: expected a whole number ≥ 1, found "${text}"`);
   return v;
 }
