@@ -1,7 +1,7 @@
 // Shared set-up of the browser tests: Debian's Chromium driven by playwright-core, a record
 // of every request the page makes, long tasks observed from the first script on.
 import { createRequire } from 'node:module';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, writeFileSync } from 'node:fs';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 
 const require = createRequire(new URL('../../web/package.json', import.meta.url));
@@ -43,3 +43,22 @@ export async function waitReady(page, state = 'done', timeout = 60000) {
 }
 
 export const raw = (page, sel) => page.$eval(sel, (e) => Number(e.dataset.raw));
+
+// Stage 0 from a CSV of two columns, reading_rad (the input) and reference_rad (the target),
+// written to artifacts/`name` and opened in the Data view, with `kernel` applied as JSON in
+// the Model view (the page is left there).
+export async function openReadingStage(page, name, reading, reference, kernel) {
+  await page.goto(singleFileUrl('#view=data'));
+  await waitReady(page, 'engine');
+  const path = `${artifacts}${name}`;
+  writeFileSync(path, ['reading_rad,reference_rad', ...reading.map((v, k) => `${v},${reference[k]}`)].join('\n') + '\n');
+  await page.setInputFiles('#csv-input', path);
+  await page.waitForFunction((n) => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith(n)), name, { timeout: 60000 });
+  const card = page.locator('#datasets section', { hasText: name });
+  await card.locator('[data-role=in0]').selectOption('reading_rad');
+  await card.locator('[data-role=t0]').selectOption('reference_rad');
+  await page.click('#nav a[data-view=model]');
+  await page.locator('details', { hasText: 'Kernel JSON' }).first().locator('summary').click();
+  await page.locator('[data-k=json]').first().evaluate((el, k) => { el.value = k; }, JSON.stringify(kernel));
+  await page.locator('[data-k=apply-json]').first().click();
+}

@@ -5,8 +5,7 @@
 // atOptimum(1) through the Node API, and the Calibration view follows.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { writeFileSync } from 'node:fs';
-import { launch, openPage, singleFileUrl, waitReady, artifacts } from './helpers.mjs';
+import { launch, openPage, openReadingStage, artifacts } from './helpers.mjs';
 import * as cascal from '../../pkg/cascal.node.js';
 
 const N = 80;
@@ -19,21 +18,8 @@ test('Fit view: the starts table, and Use moves a stage to another optimum', asy
   const browser = await launch();
   try {
     const { page, errors } = await openPage(browser, { height: 1200 });
-    await page.goto(singleFileUrl('#view=data'));
-    await waitReady(page, 'engine');
-    const path = `${artifacts}two-scale.csv`;
-    writeFileSync(path, ['reading_rad,reference_rad', ...x.map((v, k) => `${v},${truth[k]}`)].join('\n') + '\n');
-    await page.setInputFiles('#csv-input', path);
-    await page.waitForFunction(() => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith('two-scale.csv')));
-    const card = page.locator('#datasets section', { hasText: 'two-scale.csv' });
-    await card.locator('[data-role=in0]').selectOption('reading_rad');
-    await card.locator('[data-role=t0]').selectOption('reference_rad');
-
-    // Model view: the kernel as JSON, 8 restarts, σn² 1e-10 learned with bounds from the data
-    await page.click('#nav a[data-view=model]');
-    await page.locator('details', { hasText: 'Kernel JSON' }).first().locator('summary').click();
-    await page.locator('[data-k=json]').first().evaluate((el, k) => { el.value = k; }, JSON.stringify(KERNEL));
-    await page.locator('[data-k=apply-json]').first().click();
+    await openReadingStage(page, 'two-scale.csv', x, truth, KERNEL);
+    // Model view: 8 restarts, σn² 1e-10 learned with bounds from the data
     await page.evaluate(() => {
       const q = (k) => document.querySelector(`[data-k=${k}]`);
       Object.entries({ nv: '1e-10', nlo: '', nhi: '', restarts: '8', seed: '1' }).forEach(([k, v]) => { q(k).value = v; });
@@ -102,19 +88,7 @@ test('Model view: the state-space engine fits a Matérn stage, as fitCascade doe
   const browser = await launch();
   try {
     const { page, errors } = await openPage(browser, { height: 1000 });
-    await page.goto(singleFileUrl('#view=data'));
-    await waitReady(page, 'engine');
-    const path = `${artifacts}two-scale-ss.csv`;
-    writeFileSync(path, ['reading_rad,reference_rad', ...x.map((v, k) => `${v},${truth[k]}`)].join('\n') + '\n');
-    await page.setInputFiles('#csv-input', path);
-    await page.waitForFunction(() => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith('two-scale-ss.csv')));
-    const card = page.locator('#datasets section', { hasText: 'two-scale-ss.csv' });
-    await card.locator('[data-role=in0]').selectOption('reading_rad');
-    await card.locator('[data-role=t0]').selectOption('reference_rad');
-    await page.click('#nav a[data-view=model]');
-    await page.locator('details', { hasText: 'Kernel JSON' }).first().locator('summary').click();
-    await page.locator('[data-k=json]').first().evaluate((el) => { el.value = JSON.stringify({ type: 'matern52', variance: 1e-6, lengthscale: 0.1 }); });
-    await page.locator('[data-k=apply-json]').first().click();
+    await openReadingStage(page, 'two-scale-ss.csv', x, truth, { type: 'matern52', variance: 1e-6, lengthscale: 0.1 });
     await page.locator('[data-k=engine]').first().selectOption('statespace');
     await page.waitForFunction(() => window.cascalApp.state.stages[0].engine === 'statespace');
     const stage = await page.evaluate(() => JSON.parse(JSON.stringify(window.cascalApp.state.stages[0])));
@@ -136,19 +110,7 @@ test('Model view: "auto" restarts, as fitCascade runs them in Node', async () =>
   const browser = await launch();
   try {
     const { page, errors } = await openPage(browser, { height: 1000 });
-    await page.goto(singleFileUrl('#view=data'));
-    await waitReady(page, 'engine');
-    const path = `${artifacts}two-scale-auto.csv`;
-    writeFileSync(path, ['reading_rad,reference_rad', ...x.map((v, k) => `${v},${truth[k]}`)].join('\n') + '\n');
-    await page.setInputFiles('#csv-input', path);
-    await page.waitForFunction(() => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith('two-scale-auto.csv')));
-    const card = page.locator('#datasets section', { hasText: 'two-scale-auto.csv' });
-    await card.locator('[data-role=in0]').selectOption('reading_rad');
-    await card.locator('[data-role=t0]').selectOption('reference_rad');
-    await page.click('#nav a[data-view=model]');
-    await page.locator('details', { hasText: 'Kernel JSON' }).first().locator('summary').click();
-    await page.locator('[data-k=json]').first().evaluate((el, k) => { el.value = k; }, JSON.stringify(KERNEL));
-    await page.locator('[data-k=apply-json]').first().click();
+    await openReadingStage(page, 'two-scale-auto.csv', x, truth, KERNEL);
     const model = page.locator('#stage-cards section').first();
     assert.equal(await model.locator('[data-k=agree]').isVisible(), false, 'agree only shows for auto');
     const set = (fields) => page.evaluate((f) => {

@@ -7,8 +7,7 @@
 // Run: node --test tests/browser/sweep.test.mjs
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { writeFileSync } from 'node:fs';
-import { launch, openPage, singleFileUrl, waitReady, artifacts } from './helpers.mjs';
+import { launch, openPage, openReadingStage, artifacts } from './helpers.mjs';
 import * as cascal from '../../pkg/cascal.node.js';
 import { defaultThreads } from '../../pkg/cascal.starts.js';
 
@@ -27,20 +26,7 @@ test('a 1e5-row sweep calibrates in the Data → Fit flow on the state-space eng
   const browser = await launch();
   try {
     const { page, errors } = await openPage(browser, { height: 1400 });
-    await page.goto(singleFileUrl('#view=data'));
-    await waitReady(page, 'engine');
-    const path = `${artifacts}encoder-sweep.csv`;
-    writeFileSync(path, ['reading_rad,reference_rad', ...reading.map((v, k) => `${v},${reference[k]}`)].join('\n') + '\n');
-    await page.setInputFiles('#csv-input', path);
-    await page.waitForFunction(() => [...document.querySelectorAll('#datasets h2')].some((h) => h.textContent.startsWith('encoder-sweep.csv')), null, { timeout: 60000 });
-    const card = page.locator('#datasets section', { hasText: 'encoder-sweep.csv' });
-    await card.locator('[data-role=in0]').selectOption('reading_rad');
-    await card.locator('[data-role=t0]').selectOption('reference_rad');
-
-    await page.click('#nav a[data-view=model]');
-    await page.locator('details', { hasText: 'Kernel JSON' }).first().locator('summary').click();
-    await page.locator('[data-k=json]').first().evaluate((el, k) => { el.value = k; }, JSON.stringify(KERNEL));
-    await page.locator('[data-k=apply-json]').first().click();
+    await openReadingStage(page, 'encoder-sweep.csv', reading, reference, KERNEL);
     await page.evaluate(() => {
       const q = (k) => document.querySelector(`[data-k=${k}]`);
       Object.entries({ nv: '1e-12', nlo: '', nhi: '' }).forEach(([k, v]) => { q(k).value = v; });
