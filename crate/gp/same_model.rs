@@ -15,10 +15,9 @@
 //! log-likelihood ratio of data drawn from a: at [`SAME_MODEL_NATS`] data of this size favour
 //! either model over the other by a hundredth of a nat on average, far below any evidence.
 
-use crate::kernels::Kernel;
+use crate::kernels::{kernel_matrix_symmetric, Kernel};
 use crate::linalg::{Cholesky, JitterPolicy};
 use crate::points::Points;
-use faer::Mat;
 use std::cell::RefCell;
 
 use super::Noise;
@@ -80,14 +79,7 @@ pub fn same_covariance(
         let used = k.set_theta(theta);
         let mut nz = noise.clone();
         nz.set_theta(&theta[used.min(theta.len())..]);
-        let m = rows.len();
-        let mut c = Mat::<f64>::zeros(m, m);
-        for i in 0..m {
-            for j in 0..=i {
-                c[(i, j)] = k.eval(rows.row(i), rows.row(j), i == j);
-                c[(j, i)] = c[(i, j)];
-            }
-        }
+        let mut c = kernel_matrix_symmetric(k.as_ref(), &rows);
         nz.add_to(&mut c);
         Cholesky::new(c.as_ref(), no_jitter, "the compared covariance").ok()
     };

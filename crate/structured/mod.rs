@@ -353,12 +353,16 @@ impl FourierGp {
             };
             let starts =
                 crate::gp::informed_starts(kernel.as_ref(), !noise.fixed, &scales, &bounds);
-            // the likelihood's covariance: the given F Fᵀ and the learned σ² I
-            let given = Noise {
-                fixed: low_rank.clone().map_or(FixedNoise::None, FixedNoise::LowRank),
-                learned: Some(noise.clone()),
-            };
-            let same = crate::gp::same_covariance(kernel.as_ref(), &given, &x);
+            // the likelihood's covariance: the given F Fᵀ and the learned σ² I (the test keeps
+            // only its compared rows, so the copy of F is dropped here)
+            let same = crate::gp::same_covariance(
+                kernel.as_ref(),
+                &Noise {
+                    fixed: low_rank.clone().map_or(FixedNoise::None, FixedNoise::LowRank),
+                    learned: Some(noise.clone()),
+                },
+                &x,
+            );
             let report = maximize_with(&objective, Some(&same), &theta0, &bounds, &starts, opts)?;
             let (kk, nz) = with_theta(kernel.as_ref(), &noise, &report.theta);
             kernel = kk;
