@@ -170,8 +170,8 @@ function stageCard(stage, app) {
       const auto = isAuto(q('restarts').value);
       card.querySelectorAll('[data-k=auto-only]').forEach((e) => { e.hidden = !auto; });
       const restarts = auto
-        ? { restarts: 'auto', agree: parseCount(q('agree').value, 'agree'), maxRestarts: parseCount(q('maxRestarts').value, 'max restarts') }
-        : { restarts: parseWhole(q('restarts').value, 'restarts', ' or auto') };
+        ? { restarts: 'auto', agree: parseWhole(q('agree').value, 'agree', 1), maxRestarts: parseWhole(q('maxRestarts').value, 'max restarts', 1) }
+        : { restarts: parseWhole(q('restarts').value, 'restarts', 0, ' or auto') };
       const optimize = { ...restarts, maxIter: parseWhole(q('maxIter').value, 'max iter'), seed: parseWhole(q('seed').value, 'seed'),
         ...(subsample === '' ? {} : { subsample: parseWhole(subsample, 'starts on ≤ rows') }) };
       updateStage(stage.id, { noise, optimize, ...(stage.preset === CPA_CASCADE ? { preset: CUSTOM } : {}) });
@@ -227,17 +227,12 @@ function parseNumber(text, what) {
   if (String(text).trim() === '' || !Number.isFinite(v)) throw new Error(`${what}: expected a finite number, found "${text}"`);
   return v;
 }
-function parseWhole(text, what, or = '') {
+// A whole number ≥ `min`; `or` names what else the field takes ("or auto").
+function parseWhole(text, what, min = 0, or = '') {
   const v = Number(String(text).trim());
-  if (String(text).trim() === '' || !Number.isInteger(v) || v < 0) throw new Error(`${what}: expected a whole number ≥ 0${or}, found "${text}"`);
+  if (String(text).trim() === '' || !Number.isInteger(v) || v < min) throw new Error(`${what}: expected a whole number ≥ ${min}${or}, found "${text}"`);
   return v;
 }
 
 // "auto" restarts: ask until `agree` starts reach the best optimum (the core's spec).
 const isAuto = (text) => String(text).trim().toLowerCase() === 'auto';
-
-function parseCount(text, what) {
-  const v = parseWhole(text, what);
-  if (v < 1) throw new Error(`${what}: expected a whole number ≥ 1, found "${text}"`);
-  return v;
-}
