@@ -2,7 +2,7 @@
 //!
 //! 1. choose CPA orientations φ_k and align the PTB with them (θ* = φ*, which puts the spot
 //!    on the OPS origin: with encoder errors η = 0 as in §4.4.1 the aligned PTB angle is the
-//!    CPA angle itself; `tests/ops.rs` checks the spot is at the origin to 1e−12);
+//!    CPA angle itself; `tests/it/ops.rs` checks the spot is at the origin to 1e−12);
 //! 2. perturb the PTB, θ = φ + Δθ;
 //! 3. record D = {φ_k, x_ops,k, y_ops,k, Δθ_k}, with optional white OPS noise ε_opt (eq. 4.7).
 

@@ -17,7 +17,7 @@
 //!   static mirror on the return leg.
 //!
 //! Two changes to the printed Appendix D were needed for a working optical path (both are
-//! plain data here, so the printed values can still be traced; `tests/ops.rs` shows that they
+//! plain data here, so the printed values can still be traced; `tests/it/ops.rs` shows that they
 //! do not align):
 //!
 //! 1. The CPA vectors n_ca = [0, −1, 1], n_ce = [1, 1, 0] and the elevation offset

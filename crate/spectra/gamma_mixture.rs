@@ -23,7 +23,7 @@
 //! The normaliser is α^α/Γ(α) = exp(α + ½ln(α/2π) − μ(α)) with Binet's μ(α) = lnΓ(α) −
 //! (α − ½)ln α + α − ½ln 2π; its e^α joins αu − αe^u into α(1 + u − e^u) = −α(expm1(u) − u),
 //! so nothing of order α ln α is formed and cancels. The result holds ~1e−13 relative
-//! (rounding of E(u*) grows with |E(u*)| ≈ 2√(αb) at high frequencies); tests/spectra.rs
+//! (rounding of E(u*) grows with |E(u*)| ≈ 2√(αb) at high frequencies); tests/it/spectra.rs
 //! checks it against the K_{n+½} closed forms and by Fourier inversion.
 
 use std::f64::consts::PI;

@@ -3,7 +3,9 @@
 // Firefox builds): the single file opened from file://, offline, loads the demo and fits it
 // through the UI, a CSV is uploaded, mapped and fitted, the Case 2.1 cascade runs, and every
 // number shown equals the Node API's for the same data; every request the page makes is
-// recorded and must be file:, blob: or data:. Screenshots go to tests/browser/artifacts/.
+// recorded and must be file:, blob: or data:; every view of the nav renders once. The Case 2.1
+// cascade, a second pass of the Fit view, is in the soak tier (bash .ci/test --full).
+// Screenshots go to tests/browser/artifacts/.
 // Run: node --test tests/browser/firefox.test.mjs   (after `apt-get install firefox-esr`)
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -13,7 +15,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { createServer } from 'node:net';
 import * as cascal from '../../pkg/cascal.js';
-import { singleFileUrl, artifacts, repo } from './helpers.mjs';
+import { singleFileUrl, artifacts, repo, soakOnly } from './helpers.mjs';
 
 const require = createRequire(new URL('../../web/package.json', import.meta.url));
 const puppeteer = require('puppeteer-core');
@@ -165,6 +167,17 @@ test('Firefox: file:// single file loads the demo, fits it through the UI; numbe
   await waitForSelectorIn(page, '#plot-eta canvas', { timeout: 60000 });
   await new Promise((res) => setTimeout(res, 700));
   await shot(page, 'firefox-calibration');
+  // One pass of every view of the nav (the scenarios repeated from Chromium beyond this are
+  // the soak tier's): each renders its root, without an error.
+  const views = await page.evaluate(() => [...document.querySelectorAll('#nav a[data-view]:not(.unavailable)')].map((a) => a.dataset.view));
+  assert.ok(views.length >= 10, `views in the nav: ${views.join(', ')}`);
+  for (const view of views) {
+    await nav(page, view);
+    await waitUntil(page, (v) => { const root = document.getElementById('view'); return root.dataset.view === v && root.children.length > 0; }, { timeout: 30000 }, view);
+    await new Promise((res) => setTimeout(res, view === 'calibration' || view === 'cpa' ? 700 : 250));
+    await shot(page, `firefox-view-${view}`);
+  }
+  console.log(`# Firefox views rendered: ${views.join(', ')}`);
   const foreign = requests.filter((u) => !local(u));
   console.log(`# Firefox requests: ${requests.length} (${[...new Set(requests.map((u) => u.split(':')[0]))].join(', ')}), other than file:/blob:/data:: ${foreign.length}`);
   assert.deepEqual(foreign, [], 'requests other than file:, blob:, data:');
@@ -218,7 +231,7 @@ test('Firefox: a CSV uploaded, mapped in degrees and fitted equals the Node API'
   await page.close();
 });
 
-test('Firefox: Case 2.1 cascade beside its baselines; J equals the Node API', { skip, timeout: 600000 }, async () => {
+test('Firefox: Case 2.1 cascade beside its baselines; J equals the Node API', { skip: skip || soakOnly, timeout: 600000 }, async () => {
   const { page, requests, errors } = await openPage();
   await page.goto(singleFileUrl('#demo=case2.1&view=fit'), { waitUntil: 'load' });
   await waitReady(page);

@@ -10,6 +10,9 @@ const { chromium } = require('playwright-core');
 export const repo = fileURLToPath(new URL('../../', import.meta.url));
 export const artifacts = fileURLToPath(new URL('./artifacts/', import.meta.url));
 mkdirSync(artifacts, { recursive: true });
+// The soak and endurance tier (`bash .ci/test --full` sets CASCAL_TEST_TIER=full): a test
+// marked `{ skip: soakOnly }` runs only there, and says so when skipped.
+export const soakOnly = process.env.CASCAL_TEST_TIER === 'full' ? false : 'soak/endurance tier: bash .ci/test --full';
 export const singleFileUrl = (hash = '') => pathToFileURL(`${repo}pkg/cascal.html`).href + hash;
 
 export async function launch() {

@@ -1,5 +1,5 @@
 //! The bodies of the cargo-fuzz targets (`tests/fuzz/fuzz_targets/*.rs`), shared with the
-//! stable replay test `tests/fuzz_corpus.rs` (native and wasm32) through `#[path]`: each takes
+//! stable replay test `tests/it/fuzz_corpus.rs` (native and wasm32) through `#[path]`: each takes
 //! the raw fuzz input, calls the core entry point that the JS binding of the same name calls
 //! (`crate::wasm` is only a JSON conversion around these), and panics only on a bug:
 //!

@@ -1,4 +1,4 @@
-//! cargo-fuzz target `budget`: the body is `targets::budget` (shared with tests/fuzz_corpus.rs).
+//! cargo-fuzz target `budget`: the body is `targets::budget` (shared with tests/it/fuzz_corpus.rs).
 #![no_main]
 
 #[path = "../targets.rs"]

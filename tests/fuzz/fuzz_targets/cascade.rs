@@ -1,4 +1,4 @@
-//! cargo-fuzz target `cascade`: the body is `targets::cascade` (shared with tests/fuzz_corpus.rs).
+//! cargo-fuzz target `cascade`: the body is `targets::cascade` (shared with tests/it/fuzz_corpus.rs).
 #![no_main]
 
 #[path = "../targets.rs"]

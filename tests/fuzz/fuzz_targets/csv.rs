@@ -1,4 +1,4 @@
-//! cargo-fuzz target `csv`: the body is `targets::csv` (shared with tests/fuzz_corpus.rs).
+//! cargo-fuzz target `csv`: the body is `targets::csv` (shared with tests/it/fuzz_corpus.rs).
 #![no_main]
 
 #[path = "../targets.rs"]

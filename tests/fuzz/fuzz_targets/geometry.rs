@@ -1,4 +1,4 @@
-//! cargo-fuzz target `geometry`: the body is `targets::geometry` (shared with tests/fuzz_corpus.rs).
+//! cargo-fuzz target `geometry`: the body is `targets::geometry` (shared with tests/it/fuzz_corpus.rs).
 #![no_main]
 
 #[path = "../targets.rs"]

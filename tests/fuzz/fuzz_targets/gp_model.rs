@@ -1,4 +1,4 @@
-//! cargo-fuzz target `gp_model`: the body is `targets::gp_model` (shared with tests/fuzz_corpus.rs).
+//! cargo-fuzz target `gp_model`: the body is `targets::gp_model` (shared with tests/it/fuzz_corpus.rs).
 #![no_main]
 
 #[path = "../targets.rs"]

@@ -1,4 +1,4 @@
-//! cargo-fuzz target `kernel_spec`: the body is `targets::kernel_spec` (shared with tests/fuzz_corpus.rs).
+//! cargo-fuzz target `kernel_spec`: the body is `targets::kernel_spec` (shared with tests/it/fuzz_corpus.rs).
 #![no_main]
 
 #[path = "../targets.rs"]

@@ -1,8 +1,8 @@
 //! The state-space (Kalman/RTS) engine against the dense engine (LML, predictive mean and
 //! standard deviation), central finite differences of its LML, and the GpModel plumbing.
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::gp::{DenseGp, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
 use cascal::kernels::KernelExt;

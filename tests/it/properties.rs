@@ -3,7 +3,6 @@
 //! central differences; closed-form spectra integrate to the kernel variance; JSON round trips
 //! of kernel specs and fitted models are exact; a cascade whose upper stage has no uncertainty
 //! equals a direct fit. Case counts are set per block so the whole file runs in seconds.
-#![cfg(not(target_arch = "wasm32"))]
 
 use cascal::cascade::CascadeRequest;
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
@@ -237,7 +236,7 @@ fn integrate_line(g: impl Fn(&[f64]) -> Vec<f64>, c: f64, n: usize) -> f64 {
 /// of up to two periodic or constant factors and at most one se / Matérn factor (products of
 /// two densities over one dimension are convolutions, which kernel_psd refuses). Not
 /// matern12: its ξ^{−2} tail leaves the integrand nonzero at θ = ±π/2, where `integrate_line`
-/// has no nodes (tests/spectra.rs integrates it with the end points).
+/// has no nodes (tests/it/spectra.rs integrates it with the end points).
 fn spectral_kernel() -> BoxedStrategy<Value> {
     let density = leaf(&["se", "matern32", "matern52"], 1, 1.0);
     let line = leaf(&["periodic", "constant"], 1, 0.7);

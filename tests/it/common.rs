@@ -3,6 +3,45 @@
 
 use cascal::Points;
 
+/// Whether the calling test runs its body in this process. Natively, the first call runs the
+/// test `name` (its path in this binary, `module::function`) again, alone, in a child process
+/// of this binary, and returns false once the child passed (it panics with the child's output
+/// otherwise); in the child it returns true. On wasm32, where tests run one at a time in one
+/// thread, it is always true. For tests that change process-wide state, such as the
+/// dense-memory budget, which would otherwise reach the tests running beside them.
+pub fn in_own_process(name: &str) -> bool {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = name;
+        true
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        const CHILD: &str = "CASCAL_TEST_OWN_PROCESS";
+        if std::env::var(CHILD).as_deref() == Ok(name) {
+            return true;
+        }
+        let exe = std::env::current_exe().expect("the test binary's path");
+        let out = std::process::Command::new(exe)
+            .args([name, "--exact", "--test-threads=1", "--nocapture"])
+            .env(CHILD, name)
+            .output()
+            .expect("the test binary runs again");
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            out.status.success() && text.contains("test result: ok. 1 passed"),
+            "{name} in a process of its own ({}):\n{text}",
+            out.status
+        );
+        print!("{text}");
+        false
+    }
+}
+
 /// Deterministic pseudo-random numbers in [0, 1) (no RNG dependency in test data).
 pub fn lcg(seed: u64, n: usize) -> Vec<f64> {
     let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);

@@ -1,7 +1,7 @@
 //! simulateCpa (thesis eq. 4.33–4.35) and cpaPreset.
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::cascade::Propagation;
 use cascal::cpa::{

@@ -2,8 +2,8 @@
 //! bounds, rank-deficient and indefinite likelihood covariances, failing optimiser
 //! evaluations, and angle columns in the wrong unit. Jitter escalates and is reported, failures
 //! are counted and reported, and nothing comes back NaN without an error. (Exact duplicate
-//! inputs without noise: tests/gp.rs; the rank-deficient propagated covariance of the literal
-//! cascade: tests/cascade.rs.)
+//! inputs without noise: tests/it/gp.rs; the rank-deficient propagated covariance of the literal
+//! cascade: tests/it/cascade.rs.)
 
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;

@@ -3,7 +3,7 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
-mod common;
+use crate::common;
 use cascal::kernels::{kernel_matrix_symmetric, parse_kernel, KernelExt};
 use common::*;
 use serde_json::json;

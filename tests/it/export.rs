@@ -1,9 +1,9 @@
 //! Deployable corrections (crate::export): the trigonometric form against the engines' mean,
 //! the lookup tables' stated worst-case deviation against a denser grid, the C header compiled
 //! and run, the CLI, and typed errors for bad input.
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::cascade::{Cascade, CascadeRequest};
 use cascal::export::{

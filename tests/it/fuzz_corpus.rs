@@ -10,24 +10,33 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
-#[path = "fuzz/targets.rs"]
+#[path = "../fuzz/targets.rs"]
 mod targets;
 
 // generated, one entry per line: left as the generator writes it
 #[rustfmt::skip]
-#[path = "fuzz/corpus_index.rs"]
+#[path = "../fuzz/corpus_index.rs"]
 mod corpus_index;
 
+use crate::common;
 use std::cell::RefCell;
-use std::sync::Mutex;
 
-/// The dense-memory budget is process-wide and the test harness runs tests on parallel
-/// threads: every test that sets it or relies on it holds this lock (one of them switches to
-/// the default budget for a moment, which let a concurrent over-budget fit through).
-static BUDGET: Mutex<()> = Mutex::new(());
+/// The replays lower the process-wide dense-memory budget to [`targets::FUZZ_DENSE_BUDGET`], as
+/// the fuzz targets run, which would change the engine choices and budget errors of the tests
+/// running beside them in this binary. So every test here that replays or sets the budget runs
+/// in a process of its own natively ([`common::in_own_process`]) and, on wasm32 (one thread,
+/// tests in turn), restores the default budget when it ends. `None`: the test ran elsewhere.
+#[must_use]
+fn fuzz_budget(test: &str) -> Option<DefaultBudgetOnDrop> {
+    common::in_own_process(test).then_some(DefaultBudgetOnDrop)
+}
 
-fn budget_lock() -> std::sync::MutexGuard<'static, ()> {
-    BUDGET.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+struct DefaultBudgetOnDrop;
+
+impl Drop for DefaultBudgetOnDrop {
+    fn drop(&mut self) {
+        cascal::linalg::set_dense_budget(0);
+    }
 }
 
 thread_local! {
@@ -47,8 +56,7 @@ fn body(target: &str) -> fn(&[u8]) {
 fn replay(target: &str, name: &str, data: &[u8]) -> Result<(), String> {
     CURRENT.with(|c| *c.borrow_mut() = format!("tests/fuzz/corpus/{target}/{name}"));
     let f = body(target);
-    // (the bodies lower the process-wide dense-memory budget to targets::FUZZ_DENSE_BUDGET;
-    // every test of this file runs with that budget)
+    // (the bodies lower the process-wide dense-memory budget: see fuzz_budget)
     std::panic::catch_unwind(|| f(data)).map_err(|e| {
         e.downcast_ref::<String>()
             .cloned()
@@ -60,14 +68,21 @@ fn replay(target: &str, name: &str, data: &[u8]) -> Result<(), String> {
 fn install_hook() {
     let prev = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        CURRENT.with(|c| eprintln!("fuzz corpus replay: panic while running {}", c.borrow()));
+        CURRENT.with(|c| {
+            if !c.borrow().is_empty() {
+                eprintln!("fuzz corpus replay: panic while running {}", c.borrow());
+            }
+        });
         prev(info);
     }));
 }
 
 #[test]
 fn every_corpus_file_replays_without_a_panic() {
-    let _budget = budget_lock();
+    let Some(_budget) = fuzz_budget("fuzz_corpus::every_corpus_file_replays_without_a_panic")
+    else {
+        return;
+    };
     install_hook();
     let mut failures = Vec::new();
     let mut per_target = std::collections::BTreeMap::<&str, usize>::new();
@@ -119,7 +134,11 @@ fn corpus_index_matches_the_corpus_directories() {
 /// guard in BudgetSpec::from_json this allocated until the process died.
 #[test]
 fn a_budget_that_would_need_gigabytes_is_refused_by_the_memory_guard() {
-    let _budget = budget_lock();
+    let Some(_budget) = fuzz_budget(
+        "fuzz_corpus::a_budget_that_would_need_gigabytes_is_refused_by_the_memory_guard",
+    ) else {
+        return;
+    };
     let sources: Vec<serde_json::Value> = (0..300).map(|i| serde_json::json!({"name": format!("s{i}"), "at": "output", "psd": {"white": 1e-9}})).collect();
     let spec = serde_json::json!({"freq": {"from": 1e-3, "to": 1e3, "points": 1_000_000}, "plant": {"num": [1.0], "den": [1.0, 1.0]}, "controller": {"num": [1.0], "den": [1.0, 0.0]}, "sources": sources});
     for budget in [cascal::linalg::DENSE_BUDGET_BYTES, targets::FUZZ_DENSE_BUDGET] {
@@ -137,7 +156,10 @@ fn a_budget_that_would_need_gigabytes_is_refused_by_the_memory_guard() {
 /// structured alternative, before any N × N allocation.
 #[test]
 fn a_fit_over_the_dense_budget_is_refused_at_once() {
-    let _budget = budget_lock();
+    let Some(_budget) = fuzz_budget("fuzz_corpus::a_fit_over_the_dense_budget_is_refused_at_once")
+    else {
+        return;
+    };
     cascal::linalg::set_dense_budget(targets::FUZZ_DENSE_BUDGET);
     let n = 3400; // 3 × 3400² × 8 B = 277 MB > 256 MB
     let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
@@ -159,6 +181,10 @@ fn a_fit_over_the_dense_budget_is_refused_at_once() {
 /// (`: expected no such field; fit takes ...`). Keys are now shown quoted when empty.
 #[test]
 fn an_empty_unknown_key_is_named_in_the_error() {
+    let Some(_budget) = fuzz_budget("fuzz_corpus::an_empty_unknown_key_is_named_in_the_error")
+    else {
+        return;
+    };
     let cases = [
         (
             cascal::spec::FitRequest::from_json(&serde_json::json!({"": 0})).map(|_| ()),

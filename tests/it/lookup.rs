@@ -5,14 +5,14 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
-mod common;
+use crate::common;
 use cascal::cpa::{simulate_cpa, CpaOptions};
 use cascal::lookup::{CpaLookup, Interpolation, LookupCascade, LookupStage, Table};
 use cascal::Points;
 use common::*;
 use serde_json::{json, Value};
 
-const FIXTURES: &str = include_str!("fixtures/scipy_spline.json");
+const FIXTURES: &str = include_str!("../fixtures/scipy_spline.json");
 
 fn list(v: &Value) -> Vec<f64> {
     v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()

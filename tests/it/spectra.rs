@@ -2,9 +2,9 @@
 //! the exact and Monte Carlo uncertainty PSD (Algorithm 2), Case 3 (§3.3.3), spatial →
 //! temporal conversion (§3.4) and cumulative power.
 
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::gp::{FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
 use cascal::kernels::{kernel_matrix_symmetric, parse_kernel};
@@ -17,7 +17,7 @@ use common::{assert_close, lcg};
 use serde_json::{json, Value};
 use std::f64::consts::{PI, TAU};
 
-const FIXTURE: &str = include_str!("fixtures/scipy_spectra.json");
+const FIXTURE: &str = include_str!("../fixtures/scipy_spectra.json");
 
 fn fixture() -> Value {
     serde_json::from_str(FIXTURE).unwrap()

@@ -1,8 +1,8 @@
 //! Structured (Fourier-feature, exact in feature space) GP for periodic-product kernels,
 //! against the dense exact GpModel, finite differences and the kernel itself.
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::gp::Engine;
 use cascal::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise, DEFAULT_NOISE_BOUNDS};

@@ -1,8 +1,8 @@
 //! Dynamic error budget (Procedure 2, eq. 3.1–3.3) against closed forms.
 
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::spectra::budget::{error_budget, BudgetSpec};
 use cascal::spectra::TransferFunction;

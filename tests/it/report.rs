@@ -1,9 +1,9 @@
 //! The calibration report (crate::report): every number it prints recomputed from the engine,
 //! the same bytes for the same inputs apart from the date line, every section present, no
 //! scripts or requests, SHA-256 against the FIPS 180-2 test vectors.
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::cascade::Propagation;
 use cascal::cpa::{calibrate_axis, simulate_cpa, CpaFitOptions, CpaOptions};

@@ -1,9 +1,9 @@
 //! OPS optical kinematics (thesis §4.3–4.4, Appendix D): forward model, optical gain,
 //! singularities, principal cases, alignment data, inverse models (and their model files) and
 //! closed loop.
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::ops::gain::{det2, CENTRAL_STEP};
 use cascal::ops::*;

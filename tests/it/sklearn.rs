@@ -5,14 +5,14 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
-mod common;
+use crate::common;
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::spec::{f64_list, points_from_json};
 use common::*;
 use serde_json::Value;
 
-const FIXTURES: &str = include_str!("fixtures/sklearn_gp.json");
+const FIXTURES: &str = include_str!("../fixtures/sklearn_gp.json");
 
 #[test]
 fn matches_scikit_learn_for_every_kernel() {

@@ -1,8 +1,8 @@
 //! Hall-encoder decoding (thesis Appendix C, eq. C.2–C.3) and per-tooth error statistics
 //! (Figure C.4), on synthetic signals with amplitude, offset and phase errors.
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::hall::*;
 use std::f64::consts::PI;

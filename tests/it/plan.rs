@@ -2,9 +2,9 @@
 //! strategies on thesis Case 3 (§3.3.3), spectral planning, the feature-space (Fourier) form
 //! against the dense form, plans from a fitted model, and typed errors.
 
+use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
-mod common;
 
 use cascal::gp::{FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
 use cascal::kernels::{kernel_matrix, kernel_matrix_symmetric, parse_kernel, Kernel};
@@ -382,7 +382,7 @@ fn case3_model(x: Vec<f64>) -> GpModel {
     .unwrap()
 }
 
-/// P_t of the noisy uncertainty on the Case 3 grid for a design, as tests/spectra.rs computes
+/// P_t of the noisy uncertainty on the Case 3 grid for a design, as tests/it/spectra.rs computes
 /// it (Covariance::from_model with σn²I, exact PSD).
 fn case3_pt(x: Vec<f64>) -> f64 {
     let c = Covariance::from_model(&case3_model(x), &case3_grid(), true).unwrap();

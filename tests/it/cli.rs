@@ -2,7 +2,6 @@
 //! two user CSVs in the documented column names, then `cascal predict` with the cascade file;
 //! the CSV it writes equals the library's prediction from the same file; a lookup-table file
 //! predicts too.
-#![cfg(not(target_arch = "wasm32"))]
 
 use cascal::cascade::Cascade;
 use cascal::cpa::{simulate_cpa, CpaOptions};

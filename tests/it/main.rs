@@ -1,0 +1,34 @@
+//! The integration tests: one binary per target (natively and for wasm32 under
+//! wasm-bindgen-test in Node), one module per area, the helpers they share in [`common`].
+//!
+//! Run one area with a filter on its module path, e.g. `cargo test --test it kernels::`
+//! (natively) or `cargo test --target wasm32-unknown-unknown --test it -- kernels::`.
+
+mod common;
+
+mod budget;
+mod cascade;
+mod case2;
+#[cfg(not(target_arch = "wasm32"))]
+mod cli;
+mod cpa;
+mod csv;
+mod export;
+mod fuzz_corpus;
+mod gp;
+mod hall;
+mod kernels;
+mod lookup;
+mod numerical_safety;
+mod ops;
+mod optimize;
+mod parallel_starts;
+mod plan;
+#[cfg(not(target_arch = "wasm32"))]
+mod properties;
+mod report;
+mod restarts;
+mod sklearn;
+mod spectra;
+mod statespace;
+mod structured;
