@@ -27,6 +27,17 @@ export const PARALLEL_MIN_ROWS = 200;
  * (the upstream stages' fits and predictions at every row, the sweep's preparation). */
 export const PARALLEL_MAX_ROWS = 10_000;
 
+/** Rows of a request's points, in any of the API's forms (`Points` in cascal.d.ts): rows
+ * (number[][]), one column (number[] | Float64Array) or row-major `{data, dims}`; 0 for
+ * anything else (the core names what is wrong with it). */
+export function pointRows(points) {
+  if (points == null) return 0;
+  if (Array.isArray(points) || ArrayBuffer.isView(points)) return points.length;
+  const { data, dims } = points;
+  if ((Array.isArray(data) || ArrayBuffer.isView(data)) && Number.isInteger(dims) && dims >= 1) return Math.floor(data.length / dims);
+  return 0;
+}
+
 /** Threads for a fit whose largest stage has `rows` rows on a machine with `cores` cores,
  * when the caller does not say: the cores, at most DEFAULT_MAX_THREADS, from
  * PARALLEL_MIN_ROWS to PARALLEL_MAX_ROWS rows; else one. */

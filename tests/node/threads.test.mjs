@@ -9,6 +9,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import * as entry from '../../pkg/cascal.node.js';
 import * as web from '../../pkg/cascal.js';
+import { defaultThreads, pointRows, PARALLEL_MIN_ROWS } from '../../pkg/cascal.starts.js';
 
 web.initSync({ module: readFileSync(new URL('../../pkg/cascal_bg.wasm', import.meta.url)) });
 
@@ -67,6 +68,23 @@ test('by default a fit of ≥ 200 rows runs threaded, with the one-thread model'
   const ys = xs.map((t, i) => Math.sin(2 * Math.PI * 3 * t) + 0.05 * Math.sin(1234.567 * i));
   const req = { x: xs, y: ys, kernel: { type: 'se', lengthscale: 0.1 }, noise: { type: 'gaussian', variance: 1e-2 }, optimize: { restarts: 2, seed: 0 } };
   same(entry.fitGp(req), entry.fitGp({ ...req, threads: 1 }), 'default threads');
+});
+
+test('the default thread count counts rows in every form of Points, 2-D {data, dims} included', () => {
+  const m = 300;
+  const col = Array.from({ length: m }, (_, i) => i / m);
+  const rowsOf2 = col.map((v) => [v, 1 - v]);
+  const flat = new Float64Array(rowsOf2.flat());
+  for (const [points, want] of [[col, m], [Float64Array.from(col), m], [rowsOf2, m], [{ data: flat, dims: 2 }, m],
+    [{ data: Array.from(flat), dims: 2 }, m], [{ data: flat, dims: 3 }, 200], [{ data: flat }, 0], [{ data: flat, dims: 0 }, 0], [null, 0], [7, 0]]) {
+    assert.equal(pointRows(points), want, JSON.stringify(points)?.slice(0, 60));
+  }
+  // a 2-D fit of 300 rows is over the threshold, so it runs threaded by default
+  assert.ok(pointRows({ data: flat, dims: 2 }) >= PARALLEL_MIN_ROWS);
+  assert.equal(defaultThreads(4, pointRows({ data: flat, dims: 2 })), 4);
+  const y = Array.from({ length: m }, (_, i) => Math.sin(6 * col[i]) + 0.3 * Math.cos(4 * (1 - col[i])) + 0.01 * Math.sin(999 * i));
+  const req = { x: { data: flat, dims: 2 }, y, kernel: { type: 'se', lengthscale: [0.3, 0.3] }, noise: { type: 'gaussian', variance: 1e-3 }, optimize: { restarts: 2, seed: 0 } };
+  same(entry.fitGp(req), entry.fitGp({ ...req, threads: 1 }), '2-D fit, default threads');
 });
 
 // a two-stage cascade in mode full: stage 0 bench → reference, stage 1 sensor → bench

@@ -16,7 +16,7 @@
 import { Worker, MessageChannel, receiveMessageOnPort } from 'node:worker_threads';
 import { availableParallelism } from 'node:os';
 import { fitGp as fitGpSerial, fitGpStarts, fitCascade as fitCascadeSerial, fitCascadeStarts } from './cascal.js';
-import { parallelPlan, finished, defaultThreads } from './cascal.starts.js';
+import { parallelPlan, finished, defaultThreads, pointRows } from './cascal.starts.js';
 
 let wasmModule = null;
 const pool = [];
@@ -25,14 +25,6 @@ const signal = new Int32Array(new SharedArrayBuffer(4));
 /** Called by the Node entry with the compiled module, which every worker instantiates. */
 export function setModule(module) {
   wasmModule = module;
-}
-
-function rows(x) {
-  if (x == null) return 0;
-  if (Array.isArray(x) || ArrayBuffer.isView(x)) return x.length;
-  if (typeof x === 'object' && Array.isArray(x.data) && Array.isArray(x.shape)) return x.shape[0] ?? 0;
-  if (typeof x === 'object' && ArrayBuffer.isView(x.data) && Array.isArray(x.shape)) return x.shape[0] ?? 0;
-  return 0;
 }
 
 function threadsFor(request, n) {
@@ -198,7 +190,7 @@ export function fitGp(request) {
   if (request === null || typeof request !== 'object' || request.optimize === false || !wasmModule) {
     return fitGpSerial(request);
   }
-  const threads = threadsFor(request, rows(request.x));
+  const threads = threadsFor(request, pointRows(request.x));
   if (threads <= 1) return fitGpSerial(request);
   return onThreads('gp', request, threads).model;
 }
@@ -209,7 +201,7 @@ export function fitCascade(request) {
   if (request === null || typeof request !== 'object' || request.optimize === false || !wasmModule || !Array.isArray(request.stages)) {
     return fitCascadeSerial(request);
   }
-  const threads = threadsFor(request, Math.max(0, ...request.stages.map((s) => rows(s?.input))));
+  const threads = threadsFor(request, Math.max(0, ...request.stages.map((s) => pointRows(s?.input))));
   if (threads <= 1) return fitCascadeSerial(request);
   return onThreads('cascade', request, threads).cascade;
 }
