@@ -2,7 +2,8 @@
 //! wasm-bindgen-test in Node), one module per area, the helpers they share in [`common`].
 //!
 //! Run one area with a filter on its module path, e.g. `cargo test --test it kernels::`
-//! (natively) or `cargo test --target wasm32-unknown-unknown --test it -- kernels::`.
+//! (natively) or `cargo test --profile wasm --target wasm32-unknown-unknown --test it -- kernels::`
+//! (wasm32, in the build the wasm package shares; see `.ci/test`).
 
 mod common;
 
