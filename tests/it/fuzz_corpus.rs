@@ -21,19 +21,24 @@ mod corpus_index;
 use crate::common;
 use std::cell::RefCell;
 
-/// The replays lower the process-wide dense-memory budget to [`targets::FUZZ_DENSE_BUDGET`], as
-/// the fuzz targets run, which would change the engine choices and budget errors of the tests
-/// running beside them in this binary. So every test here that replays or sets the budget runs
-/// in a process of its own natively ([`common::in_own_process`]) and, on wasm32 (one thread,
-/// tests in turn), restores the default budget when it ends. `None`: the test ran elsewhere.
+/// The fuzz targets run with the process-wide dense-memory budget lowered to
+/// [`targets::FUZZ_DENSE_BUDGET`], and so do the replays; in this binary that would change the
+/// engine choices and budget errors of the tests running beside them. So every test here that
+/// replays or sets the budget runs in a process of its own natively
+/// ([`common::in_own_process`]) and holds the fuzz budget until it ends, when the default comes
+/// back (on wasm32 the tests run in turn in one thread). `None`: the test ran elsewhere.
 #[must_use]
-fn fuzz_budget(test: &str) -> Option<DefaultBudgetOnDrop> {
-    common::in_own_process(test).then_some(DefaultBudgetOnDrop)
+fn fuzz_budget(test: &str) -> Option<FuzzBudget> {
+    common::in_own_process(test).then(|| {
+        cascal::linalg::set_dense_budget(targets::FUZZ_DENSE_BUDGET);
+        FuzzBudget
+    })
 }
 
-struct DefaultBudgetOnDrop;
+/// The fuzz budget in force; dropping it restores the default budget.
+struct FuzzBudget;
 
-impl Drop for DefaultBudgetOnDrop {
+impl Drop for FuzzBudget {
     fn drop(&mut self) {
         cascal::linalg::set_dense_budget(0);
     }
@@ -56,7 +61,7 @@ fn body(target: &str) -> fn(&[u8]) {
 fn replay(target: &str, name: &str, data: &[u8]) -> Result<(), String> {
     CURRENT.with(|c| *c.borrow_mut() = format!("tests/fuzz/corpus/{target}/{name}"));
     let f = body(target);
-    // (the bodies lower the process-wide dense-memory budget: see fuzz_budget)
+    // (the bodies set the fuzz budget themselves, as fuzz_budget does)
     std::panic::catch_unwind(|| f(data)).map_err(|e| {
         e.downcast_ref::<String>()
             .cloned()
@@ -160,7 +165,6 @@ fn a_fit_over_the_dense_budget_is_refused_at_once() {
     else {
         return;
     };
-    cascal::linalg::set_dense_budget(targets::FUZZ_DENSE_BUDGET);
     let n = 3400; // 3 × 3400² × 8 B = 277 MB > 256 MB
     let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
     let req = serde_json::json!({"x": x, "y": x, "kernel": {"type": "se"}, "optimize": false});
