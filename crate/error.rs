@@ -160,7 +160,7 @@ impl fmt::Display for Error {
                 "{what} needs about {:.1} MB of dense memory, over the budget of {:.1} MB; \
                  use fewer points (a subset, or one model per region), skip the full covariance, or, \
                  for periodic kernels (products or sums of periodic leaves with fixed periods), the \
-                 structured Fourier-feature engine (fitCpa; crate::structured), whose memory grows \
+                 structured Fourier-feature engine (fitCpa; crate::gp::engines::fourier), whose memory grows \
                  with N × features instead of N²",
                 *bytes as f64 / 1e6,
                 *budget as f64 / 1e6

@@ -28,11 +28,10 @@ pub mod plan;
 pub mod platform;
 pub mod points;
 pub mod report;
+pub mod request;
 pub mod simulate;
-pub mod spec;
+pub mod special;
 pub mod spectra;
-pub mod statespace;
-pub mod structured;
 
 pub use error::{Error, Result};
 pub use points::Points;

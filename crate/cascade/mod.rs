@@ -44,13 +44,13 @@ mod spec;
 pub use spec::CascadeRequest;
 
 use crate::error::{Error, Result};
+use crate::gp::engines::fourier::{compress_factor, FourierBasis};
 use crate::gp::{
     plan_engine, CrossValidation, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean,
     Noise, NoiseForm,
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::points::Points;
-use crate::structured::{compress_factor, FourierBasis};
 use serde_json::{json, Value};
 
 /// Eigen-directions of a propagated covariance below this fraction of its largest eigenvalue
@@ -182,8 +182,8 @@ pub struct ProgressEvent {
     pub expected_evaluations: usize,
     /// The most evaluations the optimiser may make on this stage.
     pub max_evaluations: usize,
-    /// The engine fitting this stage (`dense` or `fourier`).
-    pub engine: String,
+    /// The engine fitting this stage.
+    pub engine: Engine,
     /// The cost model's estimate of this stage's fit, seconds.
     pub estimated_seconds: f64,
 }
@@ -222,7 +222,7 @@ pub struct BandPrediction {
 #[serde(rename_all = "camelCase")]
 pub struct StageEstimate {
     /// The engine the stage would run on.
-    pub engine: String,
+    pub engine: Engine,
     /// Why that engine.
     pub reason: String,
     /// Training rows N of the stage.
@@ -476,10 +476,10 @@ impl Cascade {
             let est = match plan_engine(s.kernel.as_ref(), s.input.dims(), n, form, &s.options) {
                 Ok(plan) => {
                     let message = (!plan.within_budget).then(|| {
-                        over_budget_advice(k, n, plan.bytes, &plan.choice.name, &plan.choice.reason)
+                        over_budget_advice(k, n, plan.bytes, plan.choice.name, &plan.choice.reason)
                     });
                     StageEstimate {
-                        engine: plan.choice.name.clone(),
+                        engine: plan.choice.name,
                         reason: plan.choice.reason.clone(),
                         rows: n,
                         bytes: plan.bytes,
@@ -489,7 +489,7 @@ impl Cascade {
                     }
                 }
                 Err(e) => StageEstimate {
-                    engine: s.options.engine.name().into(),
+                    engine: s.options.engine,
                     reason: String::new(),
                     rows: n,
                     bytes: 0,
@@ -722,7 +722,7 @@ impl Cascade {
                     ))
                 }
                 (_, Some(r)) => {
-                    let r = crate::spec::points_from_json(r, &format!("{at}.reference"))?;
+                    let r = crate::request::points_from_json(r, &format!("{at}.reference"))?;
                     let d = stages[k - 1].model.train_x().dims();
                     if r.dims() != d || r.len() != model.train_x().len() {
                         return Err(Error::shape(
@@ -773,23 +773,23 @@ fn cross_validation_from_json(v: &Value) -> Result<CrossValidation> {
         .as_f64()
         .filter(|r| r.is_finite())
         .ok_or_else(|| Error::field("rms", "a finite number"))?;
-    let fold_rms = crate::spec::f64_list(get("foldRms")?, "foldRms")?;
+    let fold_rms = crate::request::f64_list(get("foldRms")?, "foldRms")?;
     Ok(CrossValidation { folds, seed, rms, fold_rms })
 }
 
 /// The cost model's seconds for the engine a plan chose.
 fn plan_seconds(choice: &crate::gp::EngineChoice) -> f64 {
     let c = &choice.cost;
-    if choice.name == "fourier" {
+    if choice.name == Engine::Fourier {
         c.fourier.unwrap_or(0.0)
-    } else if choice.name == "statespace" {
+    } else if choice.name == Engine::StateSpace {
         c.statespace.unwrap_or(0.0)
     } else {
         c.dense.unwrap_or(0.0)
     }
 }
 
-fn over_budget_advice(k: usize, n: usize, bytes: u64, engine: &str, reason: &str) -> String {
+fn over_budget_advice(k: usize, n: usize, bytes: u64, engine: Engine, reason: &str) -> String {
     let gb = |b: u64| format!("{:.1} GB", b as f64 / 1e9);
     format!(
         "stages[{k}]: the {engine} engine needs about {} for {n} rows, over the memory budget of {} ({reason}). Use a kernel the Fourier engine fits exactly (products of periodic kernels with fixed periods, or sums of them, with gaussian noise and propagation \"none\" or \"full\"), or fewer rows (thin the sweep)",
@@ -808,7 +808,7 @@ impl<'a> Observer<'a> {
     fn new(
         stage: usize,
         stages: usize,
-        engine: &str,
+        engine: Engine,
         estimated_seconds: f64,
         options: &FitOptions,
         subsampled: Option<usize>,
@@ -820,7 +820,7 @@ impl<'a> Observer<'a> {
             evaluation: 0,
             expected_evaluations: options.expected_evaluations(),
             max_evaluations: options.max_evaluations(subsampled),
-            engine: engine.into(),
+            engine,
             estimated_seconds,
         };
         Observer { event: std::cell::RefCell::new(event), on_progress }
@@ -854,7 +854,7 @@ fn fit_on_plan(
     let observer = Observer::new(
         k,
         n_stages,
-        &plan.choice.name,
+        plan.choice.name,
         plan_seconds(&plan.choice),
         options,
         subsampled,
@@ -918,8 +918,12 @@ impl VirtualStage {
             )?;
             let low_rank =
                 Noise { fixed: FixedNoise::LowRank(faer::Mat::zeros(n, 0)), learned: None };
-            let statespace =
-                crate::statespace::unsupported(kernel.as_ref(), input.dims(), &low_rank).is_none();
+            let statespace = crate::gp::engines::statespace::unsupported(
+                kernel.as_ref(),
+                input.dims(),
+                &low_rank,
+            )
+            .is_none();
             if stage_basis.is_ok() || statespace {
                 let (mean, f) = prev
                     .predictive_mean_and_factor(reference, PROPAGATED_RANK_TOL, MAX_PROPAGATED_RANK)
@@ -936,7 +940,7 @@ impl VirtualStage {
                 let plan =
                     plan_engine(kernel.as_ref(), input.dims(), n, NoiseForm::of(&noise), &options)
                         .map_err(|e| e.within(&at))?;
-                if plan.choice.name == "fourier" || plan.choice.name == "statespace" {
+                if plan.choice.name != Engine::Dense {
                     return Ok((
                         fit_on_plan(
                             k,

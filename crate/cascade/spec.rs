@@ -13,7 +13,7 @@ use super::{Cascade, CascadeOptions, Propagation, StageData, StageSpec};
 use crate::error::{Error, Result};
 use crate::gp::{Engine, FitOptions, FixedNoise, FourierOptions, Mean, Noise};
 use crate::kernels::parse_kernel;
-use crate::spec::{f64_list, jitter_policy, optimize_options, points_from_json, threads_option};
+use crate::request::{f64_list, jitter_policy, optimize_options, points_from_json, threads_option};
 use serde_json::{json, Value};
 
 /// A parsed `fitCascade` request: the stages and the cascade options.

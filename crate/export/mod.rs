@@ -5,7 +5,7 @@
 //!
 //! Two forms ([`Correction`]):
 //! - **Trigonometric polynomial** (`kind: "trig"`), for kernels with a Fourier basis (products
-//!   of periodic kernels with fixed periods and sums of them, see [`crate::structured`]):
+//!   of periodic kernels with fixed periods and sums of them, see [`crate::gp::engines::fourier`]):
 //!   f̂(x) = m(x) + Σ_k [a_k cos(2π f_k·x) + b_k sin(2π f_k·x)], with the frequencies f_k in
 //!   **cycles per input unit**, one entry per input dimension (f_kd = j/p_d for order j and
 //!   period p_d). On the Fourier engine the weights are the engine's posterior mean weights; on
@@ -42,11 +42,11 @@ pub use writers::{to_c_header, to_csv, to_json};
 
 use crate::cascade::Cascade;
 use crate::error::{Error, Result};
+use crate::gp::engines::fourier::FourierBasis;
 use crate::gp::{GpModel, Mean};
 use crate::kernels::{parse_kernel, Kernel};
 use crate::lookup::{Interpolation, Table};
 use crate::points::Points;
-use crate::structured::FourierBasis;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::f64::consts::TAU;
@@ -116,7 +116,7 @@ impl Source<'_> {
         };
         SourceInfo {
             format: format.into(),
-            engine: m.engine().into(),
+            engine: m.engine().name().into(),
             stages,
             propagation,
             kernel: m.kernel().to_spec(),

@@ -1,9 +1,11 @@
-//! Gaussian-process regression (thesis eq. 2.26, 2.37): one model type ([`GpModel`]) on
-//! interchangeable engines ([`Engine`]: dense, Fourier), one likelihood type ([`Noise`]).
+//! Gaussian-process regression (thesis eq. 2.26, 2.37): one model type ([`GpModel`]) that owns
+//! the data, the prior and the likelihood ([`Noise`]), on interchangeable [`engines`] (dense,
+//! Fourier, state-space) chosen per fit ([`Engine`], [`plan_engine`]).
 
 mod bounds;
-mod dense;
+pub mod engines;
 mod evidence;
+mod fit;
 mod mean;
 mod model;
 mod noise;
@@ -11,17 +13,19 @@ mod same_model;
 mod starts;
 
 pub use bounds::{data_scaled_bounds, widen_unset_bounds};
-pub(crate) use dense::{optimizer_warnings, validate};
-pub use dense::{theta_names, DenseGp};
+pub(crate) use engines::dense::{optimizer_warnings, validate};
+pub use engines::dense::{theta_names, DenseGp};
+pub use engines::{plan_engine, CostModel, EnginePlan, COST_MODEL};
 pub use evidence::{
     lml_gradient, posterior, posterior_with_gradient, posterior_with_gradient_in, EvidenceScratch,
     Posterior,
 };
-pub use mean::Mean;
-pub use model::{
-    plan_engine, CostEstimate, CostModel, CrossValidation, Engine, EngineChoice, EnginePlan,
-    FitOptions, FitReport, FourierOptions, GpModel, NoiseForm, Prediction, Samples, COST_MODEL,
+pub use fit::{
+    CostEstimate, CrossValidation, Engine, EngineChoice, FitOptions, FitReport, FourierOptions,
+    Prediction, Samples,
 };
-pub use noise::{FixedNoise, LearnedNoise, Noise, DEFAULT_NOISE_BOUNDS};
+pub use mean::Mean;
+pub use model::GpModel;
+pub use noise::{FixedNoise, LearnedNoise, Noise, NoiseForm, DEFAULT_NOISE_BOUNDS};
 pub use same_model::{same_covariance, SAME_MODEL_NATS};
 pub use starts::{informed_starts, DataScales};

@@ -423,3 +423,41 @@ fn covariance(v: Option<&Value>) -> Result<Vec<f64>> {
     }
     Ok(out)
 }
+
+/// The shape of a likelihood covariance, which decides the engines that can take it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NoiseForm {
+    /// σ² I
+    Iid,
+    /// σ² I + F Fᵀ with F of this many columns
+    LowRank(usize),
+    /// per-point variances (+ σ² I)
+    PerPoint,
+    /// a full N × N covariance (+ σ² I)
+    Dense,
+    /// no σ² > 0 at all
+    NoSigma,
+}
+
+impl NoiseForm {
+    /// The form of `noise`'s likelihood covariance.
+    pub fn of(noise: &Noise) -> NoiseForm {
+        let sigma = matches!(&noise.learned, Some(l) if l.variance > 0.0 || !l.fixed);
+        match &noise.fixed {
+            FixedNoise::PerPoint(_) => NoiseForm::PerPoint,
+            FixedNoise::Full { .. } => NoiseForm::Dense,
+            _ if !sigma => NoiseForm::NoSigma,
+            FixedNoise::None => NoiseForm::Iid,
+            FixedNoise::LowRank(f) => NoiseForm::LowRank(f.ncols()),
+        }
+    }
+    /// Whether the Fourier engine's likelihood σ² I + F Fᵀ takes this form; why not, otherwise.
+    pub fn fourier_compatible(self) -> std::result::Result<(), String> {
+        match self {
+            NoiseForm::Iid | NoiseForm::LowRank(_) => Ok(()),
+            NoiseForm::NoSigma => Err("a likelihood without σ² > 0 (the Fourier engine needs σ² I in its likelihood)".into()),
+            NoiseForm::PerPoint => Err("per-point noise variances (the Fourier engine's likelihood is σ² I + F Fᵀ)".into()),
+            NoiseForm::Dense => Err("a full N × N likelihood covariance (the Fourier engine's likelihood is σ² I + F Fᵀ)".into()),
+        }
+    }
+}

@@ -382,7 +382,7 @@ impl LookupCascade {
             }
             let one_d = |name: &str| -> Result<Vec<f64>> {
                 let f = format!("{at}.{name}");
-                let p = crate::spec::points_from_json(
+                let p = crate::request::points_from_json(
                     so.get(name).ok_or_else(|| Error::field(&f, "a list of numbers"))?,
                     &f,
                 )?;
@@ -443,10 +443,14 @@ impl LookupCascade {
                 Error::field(&at, format!("a stage {{nodes, values}} (got {})", got(Some(s))))
             })?;
             let (nf, vf) = (format!("{at}.nodes"), format!("{at}.values"));
-            let nodes =
-                crate::spec::f64_list(required(so, "nodes", &at, "a list of table inputs")?, &nf)?;
-            let values =
-                crate::spec::f64_list(required(so, "values", &at, "a list of table values")?, &vf)?;
+            let nodes = crate::request::f64_list(
+                required(so, "nodes", &at, "a list of table inputs")?,
+                &nf,
+            )?;
+            let values = crate::request::f64_list(
+                required(so, "values", &at, "a list of table values")?,
+                &vf,
+            )?;
             tables.push(Table::build(&nodes, &values, interpolation, &nf, &vf)?);
         }
         Ok(LookupCascade { interpolation, tables })

@@ -112,7 +112,7 @@ impl PeriodicGridTable {
         }
         let vf = format!("{at}.values");
         let values =
-            crate::spec::f64_list(required(o, "values", at, "a list of node values")?, &vf)?;
+            crate::request::f64_list(required(o, "values", at, "a list of node values")?, &vf)?;
         // checked: on wasm32 a usize is 32 bits, so n0 · n1 may not fit.
         if nodes[0].checked_mul(nodes[1]) != Some(values.len()) {
             return Err(Error::shape(

@@ -117,7 +117,7 @@ impl AlignmentData {
         let mut cols: [Vec<f64>; 6] = Default::default();
         for (i, k) in JSON_KEYS.iter().enumerate() {
             let path = format!("{field}.{k}");
-            cols[i] = crate::spec::f64_list(
+            cols[i] = crate::request::f64_list(
                 o.get(*k).ok_or_else(|| Error::field(&path, "an array of numbers"))?,
                 &path,
             )?;

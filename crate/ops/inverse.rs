@@ -512,7 +512,7 @@ impl InverseModel {
                 let mut coef = [Vec::new(), Vec::new()];
                 for r in 0..2 {
                     let f = format!("coefficients[{r}]");
-                    coef[r] = crate::spec::f64_list(&c[r], &f)?;
+                    coef[r] = crate::request::f64_list(&c[r], &f)?;
                     if coef[r].len() != unknowns {
                         return Err(Error::shape(
                             f,
@@ -712,9 +712,8 @@ impl InverseFitSpec {
                 if let Some(opt) = o.get("optimize") {
                     g.optimize = match opt {
                         Value::Bool(false) => None,
-                        other => {
-                            crate::spec::optimize_options(Some(other), "optimize")?.or(g.optimize)
-                        }
+                        other => crate::request::optimize_options(Some(other), "optimize")?
+                            .or(g.optimize),
                     };
                 }
                 if let Some(nv) = o.get("noiseVariance").filter(|v| !v.is_null()) {

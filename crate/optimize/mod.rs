@@ -89,7 +89,7 @@ impl OptimizeOptions {
     }
 }
 
-/// The JSON form of the spec (`crate::spec::optimize_options` reads it back):
+/// The JSON form of the spec (`crate::request::optimize_options` reads it back):
 /// `{restarts: n, maxIter, maxEvaluations, seed, subsample}` or
 /// `{restarts: "auto", agree, maxRestarts, maxIter, maxEvaluations, seed, subsample}`.
 impl serde::Serialize for OptimizeOptions {

@@ -52,7 +52,7 @@
 //!
 //! # Greedy state (feature form, Fourier engine)
 //! For products/sums of periodic kernels with fixed periods f = φᵀw, w ~ N(0, W) after the
-//! existing data (W the K × K posterior weight covariance of [`crate::structured`]), so
+//! existing data (W the K × K posterior weight covariance of [`crate::gp::engines::fourier`]), so
 //! Σ(a, b) = φ_aᵀ W φ_b. Per candidate we keep u_c = W φ_c and t_c = Q u_c with
 //! Q = (AᵀΦ_g)ᵀ(AᵀΦ_g) (K × K): the gain is u_cᵀ t_c/(φ_cᵀu_c + σ²), and choosing c* updates
 //! W' = W − u_c* u_c*ᵀ/δ, i.e. s_c = φ_c*ᵀ u_c, u_c ← u_c − u_c* s_c/δ, t_c ← t_c − t_c* s_c/δ:
@@ -119,10 +119,10 @@ pub use metric::{MetricKind, MetricSpec};
 pub use spec::PlanRequest;
 
 use crate::error::{Error, Result};
+use crate::gp::engines::fourier::FourierBasis;
 use crate::gp::{Engine, GpModel, Noise};
 use crate::kernels::Kernel;
 use crate::points::Points;
-use crate::structured::FourierBasis;
 use metric::Functional;
 use posterior::{pivoted_cholesky, weight_posterior, Problem, Repr};
 

@@ -18,7 +18,7 @@ use crate::error::{key, Error, Result};
 use crate::gp::{Engine, FourierOptions, GpModel, Mean, Noise};
 use crate::kernels::parse_kernel;
 use crate::points::Points;
-use crate::spec::{f64_list, points_from_json};
+use crate::request::{f64_list, points_from_json};
 use crate::spectra::spec::uncertainty_options;
 use serde_json::{Map, Value};
 

@@ -75,7 +75,7 @@ fn stage_html(out: &mut String, id: &str, s: &StageReport, last: bool) {
         let _ = writeln!(out, "<tr><th>{k}</th><td>{v}</td></tr>");
     };
     row(out, "training rows × inputs", format!("{} × {}", s.rows, s.input_dims));
-    row(out, "engine", format!("{} ({})", esc(&s.engine), esc(&s.engine_reason)));
+    row(out, "engine", format!("{} ({})", esc(s.engine.name()), esc(&s.engine_reason)));
     row(out, "kernel", format!("<code>{}</code>", esc(&s.kernel.to_string())));
     row(out, "mean m(x)", format!("<code>{}</code>", esc(&s.mean.to_string())));
     row(out, "noise σ²", num(s.noise_variance));

@@ -248,8 +248,8 @@ pub struct StageReport {
     pub rows: usize,
     /// Input dimensions.
     pub input_dims: usize,
-    /// `dense` or `fourier`, and why it was chosen.
-    pub engine: String,
+    /// The engine that fitted the stage (why it was chosen: `engine_reason`).
+    pub engine: crate::gp::Engine,
     /// Why the engine was chosen.
     pub engine_reason: String,
     /// The kernel spec with fitted values.
@@ -613,7 +613,7 @@ fn stage_report(
         index,
         rows: n,
         input_dims: dims,
-        engine: r.engine.name.clone(),
+        engine: r.engine.name,
         engine_reason: r.engine.reason.clone(),
         kernel: model.kernel().to_spec(),
         mean: mean.to_spec(),

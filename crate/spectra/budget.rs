@@ -173,7 +173,7 @@ fn budget_freq(v: &Value) -> Result<Vec<f64>> {
             }
             (0..n).map(|k| a * (b / a).powf(k as f64 / (n - 1) as f64)).collect()
         }
-        _ => crate::spec::f64_list(v, "freq")?,
+        _ => crate::request::f64_list(v, "freq")?,
     };
     if freq.len() < 2 {
         return Err(Error::field("freq", "at least 2 frequencies"));
@@ -200,7 +200,7 @@ fn source_psd(
     warnings: &mut Vec<String>,
 ) -> Result<(Vec<f64>, Vec<[f64; 2]>)> {
     if v.is_array() {
-        let p = crate::spec::f64_list(v, field)?;
+        let p = crate::request::f64_list(v, field)?;
         if p.len() != freq.len() {
             return Err(Error::shape(
                 field,
@@ -264,12 +264,12 @@ fn source_psd(
         }
         return Ok((s.psd.iter().map(|p| p / speed).collect(), lines));
     }
-    let f = crate::spec::f64_list(
+    let f = crate::request::f64_list(
         obj.get("freq")
             .ok_or_else(|| Error::field(format!("{field}.freq"), "the table's frequencies (Hz)"))?,
         &format!("{field}.freq"),
     )?;
-    let p = crate::spec::f64_list(
+    let p = crate::request::f64_list(
         obj.get("psd").ok_or_else(|| {
             Error::field(format!("{field}.psd"), "the table's one-sided PSD values")
         })?,
@@ -619,13 +619,13 @@ impl Requirement {
             _ => {
                 let m = &o["psdMask"];
                 let field = "requirement.psdMask";
-                let f = crate::spec::f64_list(
+                let f = crate::request::f64_list(
                     m.get("freq").ok_or_else(|| {
                         Error::field(format!("{field}.freq"), "the mask's frequencies (Hz)")
                     })?,
                     &format!("{field}.freq"),
                 )?;
-                let p = crate::spec::f64_list(
+                let p = crate::request::f64_list(
                     m.get("psd").ok_or_else(|| {
                         Error::field(format!("{field}.psd"), "the mask's one-sided PSD values")
                     })?,
@@ -641,7 +641,7 @@ impl Requirement {
         let band = match o.get("band") {
             None | Some(Value::Null) => None,
             Some(b) => {
-                let b = crate::spec::f64_list(b, "requirement.band")?;
+                let b = crate::request::f64_list(b, "requirement.band")?;
                 if b.len() != 2 || !(b[0] >= 0.0 && b[1] > b[0]) {
                     return Err(Error::field(
                         "requirement.band",

@@ -17,15 +17,15 @@
 //! ARD by rescaling; ν = ½ in 1-D is S₀ = σ²·2ℓ/(1 + 4π²ℓ²ξ²)), `rq` as the Gamma scale mixture
 //! of SE spectra (S₀ = σ² Π_d ℓ_d (2π)^{q/2} E[λ^{−q/2} e^{−2π²ρ²/λ}], ρ² = Σ_d ℓ_d²ξ_d², a
 //! K_ν Bessel function in closed form; see [`super::gamma_mixture`]), `periodic` as lines of
-//! power σ²e^{−z}I_j(z) at ξ = j/p, z = 1/ℓ² (see [`super::bessel`]), `constant` as a line at 0, and `white` — the sampled white noise of
+//! power σ²e^{−z}I_j(z) at ξ = j/p, z = 1/ℓ² (see [`crate::special::bessel`]), `constant` as a line at 0, and `white` — the sampled white noise of
 //! eq. 3.15–3.16 — as the flat density σ²·Δx up to the Nyquist frequency 1/(2Δx), which needs
 //! the grid spacing Δx. `linear` is not stationary and has no spectrum.
 
-use super::bessel::ive_significant;
 use super::gamma_mixture::rq_mixture;
 use crate::error::{Error, Result};
 use crate::kernels::parse_kernel;
 use crate::points::Points;
+use crate::special::bessel::ive_significant;
 use serde_json::Value;
 use std::f64::consts::PI;
 

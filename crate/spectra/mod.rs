@@ -9,13 +9,12 @@
 //!   doubled, because each of them has no mirror bin.
 //! - Variances of uncorrelated sources add; every total here is a sum of powers.
 //!
-//! Files: [`bessel`] (e^{−z}I_j(z) for periodic line spectra), [`kernel_psd`](mod@kernel_psd) (Corollary 1 in
+//! Files: [`kernel_psd`](mod@kernel_psd) (Corollary 1 in
 //! closed form), [`gamma_mixture`] (the rational quadratic spectrum), [`estimator`] (welch / periodogram, scipy conventions), [`uncertainty`]
 //! (Algorithm 2 by Monte Carlo, and its exact expectation), [`temporal`] (§3.4, Procedure 3),
 //! [`cumulative`] (total power, cumulative power, RMS), [`transfer`] (transfer functions) and
 //! [`budget`] (Procedure 2, eq. 3.1–3.3).
 
-pub mod bessel;
 pub mod budget;
 pub mod cumulative;
 pub mod estimator;

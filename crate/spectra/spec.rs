@@ -156,7 +156,7 @@ pub fn uncertainty_options(
             "samples" => samples = val.as_u64().filter(|&n| n <= 1 << 24).ok_or_else(|| Error::field(&f, "a whole number of Monte Carlo samples"))? as usize,
             "seed" => seed = val.as_u64().ok_or_else(|| Error::field(&f, "a non-negative whole number"))?,
             "includeNoise" => opts.include_noise = val.as_bool().ok_or_else(|| Error::field(&f, "true or false"))?,
-            "jitter" => opts.jitter = crate::spec::jitter_policy(Some(val)).map_err(|e| e.within("options"))?,
+            "jitter" => opts.jitter = crate::request::jitter_policy(Some(val)).map_err(|e| e.within("options"))?,
             _ if allow.contains(&k.as_str()) => {
                 extra.insert(k.clone(), val.clone());
             }

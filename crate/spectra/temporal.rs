@@ -86,11 +86,11 @@ impl Trajectory {
             };
             return Ok(Trajectory { t, x: Points::from_column(x, &format!("{field}.x"))?, dt });
         }
-        let t = crate::spec::f64_list(
+        let t = crate::request::f64_list(
             obj.get("t").ok_or_else(|| Error::field(format!("{field}.t"), "sample times"))?,
             &format!("{field}.t"),
         )?;
-        let x = crate::spec::points_from_json(
+        let x = crate::request::points_from_json(
             obj.get("x")
                 .ok_or_else(|| Error::field(format!("{field}.x"), "positions, one row per time"))?,
             &format!("{field}.x"),

@@ -40,7 +40,7 @@ pub enum TransferFunction {
 }
 
 fn list(obj: &serde_json::Map<String, Value>, k: &str, field: &str) -> Result<Vec<f64>> {
-    crate::spec::f64_list(
+    crate::request::f64_list(
         obj.get(k).ok_or_else(|| Error::field(format!("{field}.{k}"), "a list of numbers"))?,
         &format!("{field}.{k}"),
     )

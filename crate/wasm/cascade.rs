@@ -7,8 +7,8 @@ use super::convert::{
 use super::gp::JsGpModel;
 use crate::cascade::{Cascade, CascadeRequest};
 use crate::error::Error;
+use crate::request::points_from_json;
 use crate::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
-use crate::spec::points_from_json;
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;

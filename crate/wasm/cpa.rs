@@ -11,7 +11,7 @@ use crate::cpa::{
 };
 use crate::error::Error;
 use crate::points::Points;
-use crate::spec::{f64_list, points_from_json};
+use crate::request::{f64_list, points_from_json};
 use serde_json::{Map, Value};
 use wasm_bindgen::prelude::*;
 

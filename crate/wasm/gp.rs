@@ -3,7 +3,7 @@
 use super::convert::{cov_option, f64s, file_json, js_error, object, or_undefined, plain, to_json};
 use crate::error::Error;
 use crate::gp::GpModel;
-use crate::spec::{points_from_json, FitRequest};
+use crate::request::{points_from_json, FitRequest};
 use js_sys::Float64Array;
 use wasm_bindgen::prelude::*;
 

@@ -16,7 +16,7 @@ mod spectra;
 use crate::error::Error;
 use crate::io::{parse_csv, AngleUnit, CsvOptions};
 use crate::kernels::{kernel_matrix, kernel_matrix_symmetric, parse_kernel, KernelExt};
-use crate::spec::points_from_json;
+use crate::request::points_from_json;
 use convert::{f64s, js_error, object, or_undefined, plain, to_json};
 use js_sys::Float64Array;
 use serde_json::Value;

@@ -13,7 +13,7 @@ use crate::ops::gain::{
 use crate::ops::geometry::OpsGeometry;
 use crate::ops::inverse::{accuracy, InverseFitSpec, InverseModel};
 use crate::ops::trace;
-use crate::spec::f64_list;
+use crate::request::f64_list;
 use js_sys::Array;
 use serde_json::Value;
 use std::f64::consts::PI;

@@ -6,7 +6,7 @@ use super::cascade::JsCascade;
 use super::convert::{f64s, js_error, object, or_undefined, to_json};
 use super::gp::JsGpModel;
 use crate::error::Error;
-use crate::spec::{f64_list, points_from_json};
+use crate::request::{f64_list, points_from_json};
 use crate::spectra::budget::{
     error_budget, BudgetResult, BudgetSpec, ErrorPart, RequirementResult,
 };

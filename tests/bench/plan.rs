@@ -9,7 +9,7 @@
 
 use cascal::cpa::{cpa_preset, simulate_cpa, CpaOptions};
 use cascal::plan::{plan_calibration, PlanRequest, PlanResult};
-use cascal::spec::FitRequest;
+use cascal::request::FitRequest;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 use std::time::Instant;

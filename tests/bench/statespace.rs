@@ -21,9 +21,9 @@
 //! ```
 
 use cascal::cascade::CascadeRequest;
+use cascal::gp::engines::statespace::StateSpaceGp;
 use cascal::gp::{DenseGp, Engine, FitOptions, GpModel, Mean, Noise, COST_MODEL};
 use cascal::kernels::parse_kernel;
-use cascal::statespace::StateSpaceGp;
 use cascal::Points;
 use serde_json::{json, Value};
 use std::time::Instant;

@@ -19,7 +19,7 @@ use cascal::gp::{FitOptions, GpModel};
 use cascal::io::{parse_csv, AngleUnit, CsvOptions};
 use cascal::kernels::{kernel_matrix, kernel_matrix_symmetric, parse_kernel, KernelExt};
 use cascal::ops::{optical_gain, principal_case, trace, GainMethod, OpsGeometry};
-use cascal::spec::FitRequest;
+use cascal::request::FitRequest;
 use cascal::spectra::{error_budget, kernel_psd, BudgetSpec, KernelPsdOptions};
 use cascal::Points;
 use serde_json::Value;

@@ -6,6 +6,7 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 
 use crate::common;
 use cascal::cascade::{Cascade, CascadeRequest, Propagation};
+use cascal::gp::Engine;
 use cascal::gp::{FitOptions, FixedNoise, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::Points;
@@ -320,7 +321,7 @@ fn fourier_and_dense_stages_agree_in_every_mode_they_share() {
         let (f, d) = (run("fourier"), run("dense"));
         assert_eq!(
             (f.stage(1).unwrap().model.engine(), d.stage(1).unwrap().model.engine()),
-            ("fourier", "dense")
+            (Engine::Fourier, Engine::Dense)
         );
         assert_eq!(
             f.stages()[1].propagated_rank > 0,
@@ -430,7 +431,7 @@ fn statespace_and_dense_stages_agree_in_mode_full() {
         let (s, d) = (run("statespace"), run("dense"));
         assert_eq!(
             (s.stage(1).unwrap().model.engine(), d.stage(1).unwrap().model.engine()),
-            ("statespace", "dense")
+            (Engine::StateSpace, Engine::Dense)
         );
         let rank = s.stages()[1].propagated_rank;
         assert!((1..60).contains(&rank), "{k0}: propagated rank {rank}");

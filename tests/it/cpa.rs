@@ -1,5 +1,6 @@
 //! simulateCpa (thesis eq. 4.33–4.35) and cpaPreset.
 use crate::common;
+use cascal::gp::Engine;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
@@ -233,7 +234,7 @@ fn calibration_generalises_between_grid_points() {
             let stages = c.cascade.stages();
             assert_eq!(
                 (stages[0].model.engine(), stages[1].model.engine()),
-                ("dense", "fourier"),
+                (Engine::Dense, Engine::Fourier),
                 "the engine choice at 25 and 1600 points"
             );
             let stage1 = &stages[1].model;

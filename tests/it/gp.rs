@@ -8,7 +8,7 @@ use crate::common;
 use cascal::gp::{FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::optimize::OptimizeOptions;
-use cascal::spec::FitRequest;
+use cascal::request::FitRequest;
 use cascal::Points;
 use common::*;
 use serde_json::json;

@@ -8,7 +8,7 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 use crate::common;
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
-use cascal::spec::{f64_list, points_from_json};
+use cascal::request::{f64_list, points_from_json};
 use common::*;
 use serde_json::Value;
 

@@ -3,12 +3,13 @@
 //! temporal conversion (§3.4) and cumulative power.
 
 use crate::common;
+use cascal::gp::Engine;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
 use cascal::gp::{FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
 use cascal::kernels::{kernel_matrix_symmetric, parse_kernel};
-use cascal::spectra::bessel::{ive_orders, ive_significant};
+use cascal::special::bessel::{ive_orders, ive_significant};
 use cascal::spectra::estimator::Plan;
 use cascal::spectra::uncertainty::grid_spacing;
 use cascal::spectra::*;
@@ -980,7 +981,7 @@ fn uncertainty_psd_is_the_same_on_the_statespace_and_dense_engines() {
         .unwrap()
     };
     let (ss, de) = (fit("statespace"), fit("dense"));
-    assert_eq!((ss.engine(), de.engine()), ("statespace", "dense"));
+    assert_eq!((ss.engine(), de.engine()), (Engine::StateSpace, Engine::Dense));
     let dx = 0.125;
     let grid = Points::from_column((0..256).map(|k| k as f64 * dx).collect(), "grid").unwrap();
     let options = UncertaintyOptions::new(dx, Method::Exact);

@@ -4,11 +4,11 @@ use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
+use cascal::gp::engines::statespace::StateSpaceGp;
 use cascal::gp::{DenseGp, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
 use cascal::kernels::KernelExt;
 use cascal::kernels::{parse_kernel, Kernel};
 use cascal::optimize::OptimizeOptions;
-use cascal::statespace::StateSpaceGp;
 use cascal::Points;
 use common::{assert_close, lcg};
 use serde_json::{json, Value};

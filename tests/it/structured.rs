@@ -4,10 +4,10 @@ use crate::common;
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
+use cascal::gp::engines::fourier::{compress_factor, FourierBasis, FourierGp};
 use cascal::gp::Engine;
 use cascal::gp::{FitOptions, GpModel, LearnedNoise, Mean, Noise, DEFAULT_NOISE_BOUNDS};
 use cascal::kernels::{kernel_matrix_symmetric, parse_kernel, Kernel, KernelExt};
-use cascal::structured::{compress_factor, FourierBasis, FourierGp};
 use cascal::Points;
 use common::{assert_close, lcg, points};
 use faer::Mat;
@@ -645,7 +645,7 @@ fn requests_and_model_files() {
     let fit = |r: &serde_json::Value| -> cascal::Result<GpModel> {
         let mut r = r.clone();
         r["engine"] = json!("fourier");
-        cascal::spec::FitRequest::from_json(&r)?.fit()
+        cascal::request::FitRequest::from_json(&r)?.fit()
     };
     let s = fit(&req).unwrap();
     assert_eq!(s.engine(), "fourier");

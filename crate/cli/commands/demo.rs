@@ -2,7 +2,7 @@
 //! and print what a calibration engineer looks at first.
 
 use cascal::io::{parse_csv, CsvOptions};
-use cascal::spec::FitRequest;
+use cascal::request::FitRequest;
 use clap::Args;
 use serde_json::json;
 

@@ -2,7 +2,7 @@
 
 use super::io::{columns, json_arg, read_csv, read_json, write_text};
 use cascal::gp::GpModel;
-use cascal::spec::FitRequest;
+use cascal::request::FitRequest;
 use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;

@@ -3,7 +3,7 @@
 
 use super::io::{read_csv, read_json, write_text};
 use cascal::gp::GpModel;
-use cascal::spec::{f64_list, points_from_json};
+use cascal::request::{f64_list, points_from_json};
 use cascal::spectra::spec::{estimator_options, uncertainty_options};
 use cascal::spectra::uncertainty::grid_spacing;
 use cascal::spectra::*;

@@ -363,7 +363,7 @@ pub(crate) struct Harmonics {
 impl Harmonics {
     fn new(ls: f64, period: f64, tolerance: f64, grad: bool) -> Result<Harmonics> {
         let z = 1.0 / (ls * ls);
-        let sig = crate::spectra::bessel::ive_significant(z, tolerance)?;
+        let sig = crate::special::bessel::ive_significant(z, tolerance)?;
         let jmax = sig.len() - 1;
         if jmax > MAX_HARMONICS {
             return Err(Error::field(
@@ -378,7 +378,7 @@ impl Harmonics {
         let w: Vec<f64> =
             sig.iter().enumerate().map(|(j, v)| if j == 0 { *v } else { 2.0 * v }).collect();
         let dw = if grad {
-            let all = crate::spectra::bessel::ive_orders(z, jmax + 1)?;
+            let all = crate::special::bessel::ive_orders(z, jmax + 1)?;
             // d(e^{−z}I_j)/dz = e^{−z}(I_j' − I_j), I_j' = (I_{j−1} + I_{j+1})/2 (I_0' = I_1);
             // dz/dln ℓ = −2z.
             (0..=jmax)

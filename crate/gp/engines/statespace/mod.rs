@@ -680,3 +680,74 @@ impl StateSpaceGp {
         Ok(Prediction { mean, variance, cov })
     }
 }
+
+impl super::FittedEngine for StateSpaceGp {
+    fn engine(&self) -> crate::gp::Engine {
+        crate::gp::Engine::StateSpace
+    }
+    fn kernel(&self) -> &dyn Kernel {
+        StateSpaceGp::kernel(self)
+    }
+    fn mean(&self) -> Mean {
+        StateSpaceGp::mean(self)
+    }
+    fn noise(&self) -> &Noise {
+        StateSpaceGp::noise(self)
+    }
+    fn train_x(&self) -> &Points {
+        StateSpaceGp::train_x(self)
+    }
+    fn train_y(&self) -> &[f64] {
+        StateSpaceGp::train_y(self)
+    }
+    fn report(&self) -> &FitReport {
+        StateSpaceGp::report(self)
+    }
+    fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
+        StateSpaceGp::log_marginal_likelihood_at(self, theta)
+    }
+    fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
+        self.prediction(xq, with_cov)
+    }
+    fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
+        Ok(StateSpaceGp::predict(self, xq)?.0)
+    }
+    /// The state-space posterior has no low-rank factor: its covariance is banded in the
+    /// state, not low-rank in the queries.
+    fn predictive_mean_and_factor(
+        &self,
+        xq: &Points,
+        _rel_tol: f64,
+        _max_rank: usize,
+        _options: &FitOptions,
+    ) -> Result<(Vec<f64>, Option<faer::Mat<f64>>)> {
+        Ok((super::FittedEngine::predict_mean(self, xq)?, None))
+    }
+    /// Each fold's complement filtered and smoothed again at the fitted hyperparameters
+    /// (O(N) per fold).
+    fn cross_validate(
+        &self,
+        folds: usize,
+        seed: u64,
+        options: &FitOptions,
+    ) -> Result<crate::gp::CrossValidation> {
+        let opts =
+            FitOptions { optimize: None, engine: crate::gp::Engine::StateSpace, ..options.clone() };
+        let (x, y) = (&self.x, StateSpaceGp::train_y(self));
+        super::cross_validate_by_refit(y, folds, seed, |kept, held| {
+            let without = StateSpaceGp::fit_observed(
+                x.rows(kept),
+                kept.iter().map(|&i| y[i]).collect(),
+                StateSpaceGp::kernel(self).clone_box(),
+                StateSpaceGp::mean(self),
+                StateSpaceGp::noise(self).subset(kept),
+                &opts,
+                &|| {},
+            )?;
+            Ok(without.predict(&x.rows(held))?.0)
+        })
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}

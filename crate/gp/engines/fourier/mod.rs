@@ -32,8 +32,8 @@ pub use basis::FourierBasis;
 
 use crate::error::{Error, Result};
 use crate::gp::{
-    optimizer_warnings, validate, CrossValidation, FitOptions, FitReport, FixedNoise, LearnedNoise,
-    Mean, Noise,
+    optimizer_warnings, validate, CrossValidation, Engine, FitOptions, FitReport, FixedNoise,
+    LearnedNoise, Mean, Noise, NoiseForm, Prediction,
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
@@ -657,4 +657,146 @@ pub fn compress_factor(f: &Mat<f64>, rel_tol: f64) -> Result<Mat<f64>> {
     let mut out = Mat::<f64>::zeros(f.nrows(), keep.len());
     matmul(out.as_mut(), Accum::Replace, f.as_ref(), uk.as_ref(), 1.0, Par::Seq);
     Ok(out)
+}
+
+/// The Fourier engine takes σ² I + F Fᵀ with σ² > 0 (learned or fixed); why not, otherwise.
+pub(crate) fn fourier_noise(
+    noise: &Noise,
+) -> std::result::Result<(LearnedNoise, Option<Mat<f64>>), String> {
+    NoiseForm::of(noise).fourier_compatible()?;
+    let learned = noise.learned.clone().expect("checked: σ² present");
+    match &noise.fixed {
+        FixedNoise::LowRank(f) => Ok((learned, Some(f.clone()))),
+        _ => Ok((learned, None)),
+    }
+}
+
+impl FourierGp {
+    /// The Fourier form of a model another engine fitted, at the same hyperparameters and on
+    /// the same data, when its kernel has a Fourier basis and its likelihood is σ² I (+ F Fᵀ);
+    /// `None` otherwise. Its predictive covariance equals the model's exactly, as a factor of
+    /// rank ≤ features.
+    pub(crate) fn twin_of(
+        kernel: &dyn Kernel,
+        x: &Points,
+        y: &[f64],
+        mean: Mean,
+        noise: &Noise,
+        options: &FitOptions,
+    ) -> Result<Option<FourierGp>> {
+        let Ok((learned, factor)) = fourier_noise(noise) else { return Ok(None) };
+        let fixed = LearnedNoise { fixed: true, ..learned };
+        let opts = FitOptions { optimize: None, ..options.clone() };
+        let tolerance = opts.fourier.tolerance;
+        let Ok(basis) = FourierBasis::new(kernel, x.dims(), tolerance, opts.fourier.max_features)?
+        else {
+            return Ok(None);
+        };
+        let twin = FourierGp::fit_with_basis(
+            basis,
+            x.clone(),
+            y.to_vec(),
+            kernel.clone_box(),
+            mean,
+            fixed,
+            factor,
+            &opts,
+            &|| {},
+        )?;
+        Ok(Some(twin))
+    }
+}
+
+/// A Fourier-engine fit with its likelihood in the common form: the fitted σ² and the fixed
+/// part (F Fᵀ) it was given.
+#[derive(Clone, Debug)]
+pub(crate) struct FourierFit {
+    /// The fitted model.
+    pub(crate) gp: FourierGp,
+    /// σ² I + F Fᵀ as a [`Noise`].
+    pub(crate) noise: Noise,
+}
+
+impl FourierFit {
+    /// Fit on the basis a plan built, with the likelihood `noise` (σ² I + F Fᵀ).
+    pub(crate) fn fit(
+        basis: FourierBasis,
+        x: Points,
+        y: Vec<f64>,
+        kernel: Box<dyn Kernel>,
+        mean: Mean,
+        noise: Noise,
+        options: &FitOptions,
+        on_evaluation: &dyn Fn(),
+    ) -> Result<FourierFit> {
+        let (learned, factor) = fourier_noise(&noise).map_err(|why| Error::field("noise", why))?;
+        let gp = FourierGp::fit_with_basis(
+            basis,
+            x,
+            y,
+            kernel,
+            mean,
+            learned,
+            factor,
+            options,
+            on_evaluation,
+        )?;
+        let noise = Noise { fixed: noise.fixed, learned: Some(gp.noise().clone()) };
+        Ok(FourierFit { gp, noise })
+    }
+}
+
+impl super::FittedEngine for FourierFit {
+    fn engine(&self) -> Engine {
+        Engine::Fourier
+    }
+    fn kernel(&self) -> &dyn Kernel {
+        self.gp.kernel()
+    }
+    fn mean(&self) -> Mean {
+        self.gp.mean()
+    }
+    fn noise(&self) -> &Noise {
+        &self.noise
+    }
+    fn train_x(&self) -> &Points {
+        self.gp.train_x()
+    }
+    fn train_y(&self) -> &[f64] {
+        self.gp.train_y()
+    }
+    fn report(&self) -> &FitReport {
+        self.gp.report()
+    }
+    fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
+        self.gp.log_marginal_likelihood_at(theta)
+    }
+    fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
+        let (mean, variance) = self.gp.predict(xq)?;
+        let cov = if with_cov { Some(self.gp.predictive_covariance(xq)?) } else { None };
+        Ok(Prediction { mean, variance, cov })
+    }
+    fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
+        Ok(self.gp.predict(xq)?.0)
+    }
+    fn predictive_mean_and_factor(
+        &self,
+        xq: &Points,
+        _rel_tol: f64,
+        _max_rank: usize,
+        _options: &FitOptions,
+    ) -> Result<(Vec<f64>, Option<Mat<f64>>)> {
+        Ok((self.predict_mean(xq)?, Some(self.gp.predictive_factor(xq)?)))
+    }
+    fn cross_validate(
+        &self,
+        folds: usize,
+        seed: u64,
+        _options: &FitOptions,
+    ) -> Result<CrossValidation> {
+        self.gp.cross_validate(folds, seed)
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        &self.gp
+    }
 }

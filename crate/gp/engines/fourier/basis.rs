@@ -1,7 +1,7 @@
 //! The fixed Fourier basis of a product of periodic kernels, or of a sum of such products.
 //!
 //! One periodic leaf factorises over its active dimensions, and each factor is a Fourier
-//! series with fixed frequencies j/p and Bessel weights (see `spectra::bessel`):
+//! series with fixed frequencies j/p and Bessel weights (see `crate::special::bessel`):
 //!   σ² exp(−2 sin²(πτ/p)/ℓ²) = σ² Σ_{j∈ℤ} e^{−z} I_|j|(z) e^{i 2π j τ/p},  z = 1/ℓ².
 //! A product of such leaves is a sum over order tuples (one order per leaf dimension, a
 //! "slot") of Π σ²_leaf Π_slot e^{−z} I_|j|(z) times e^{i 2π f·τ}, where f_d sums j/p over the
@@ -20,7 +20,7 @@
 use super::lattice::Lattice;
 use crate::error::{Error, Result};
 use crate::kernels::{Hyperparameter, Kernel, LeafCore, LeafKernel, Periodic};
-use crate::spectra::bessel::ive_orders;
+use crate::special::bessel::ive_orders;
 use serde_json::Value;
 use std::collections::HashMap;
 

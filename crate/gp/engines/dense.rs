@@ -2,13 +2,13 @@
 //! covariance K(X, X) + Σ (eq. 2.26, 2.37), for any kernel and any likelihood covariance;
 //! O(N³) per likelihood evaluation.
 
-use super::evidence::{
+use crate::error::{Error, Result};
+use crate::gp::evidence::{
     posterior, posterior_with_gradient, posterior_with_gradient_in, EvidenceScratch, Posterior,
 };
-use super::mean::Mean;
-use super::model::{FitOptions, FitReport, Prediction};
-use super::noise::Noise;
-use crate::error::{Error, Result};
+use crate::gp::fit::{FitOptions, FitReport, Prediction};
+use crate::gp::mean::Mean;
+use crate::gp::noise::Noise;
 use crate::kernels::{kernel_diagonal, kernel_matrix, Kernel, KernelExt};
 use crate::linalg::{check_dense, JitterPolicy};
 use crate::optimize::{
@@ -66,8 +66,8 @@ impl DenseGp {
         let mut optimizer = None;
         let n_theta = kernel.n_theta() + noise.n_theta();
         if let (Some(opts), true) = (options.optimize.as_ref(), n_theta > 0) {
-            let scales = super::DataScales::of(&x, &residual);
-            super::widen_unset_bounds(kernel.as_mut(), noise.learned.as_mut(), &scales);
+            let scales = crate::gp::DataScales::of(&x, &residual);
+            crate::gp::widen_unset_bounds(kernel.as_mut(), noise.learned.as_mut(), &scales);
             let mut bounds = kernel.bounds_vec();
             noise.bounds(&mut bounds);
             let theta0 = theta_of(kernel.as_ref(), &noise);
@@ -80,8 +80,8 @@ impl DenseGp {
                 on_evaluation,
             );
             let starts =
-                super::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
-            let same = super::same_covariance(kernel.as_ref(), &noise, &x);
+                crate::gp::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
+            let same = crate::gp::same_covariance(kernel.as_ref(), &noise, &x);
             let limit = opts.subsample_limit(DEFAULT_DENSE_SUBSAMPLE);
             let report = match subset_positions(x.len(), limit, Some(opts.seed)) {
                 // the starts on a random subset of the rows (its own block of Σ), refined on all
@@ -469,4 +469,88 @@ fn at_bounds(
         }
     }
     out
+}
+
+impl super::FittedEngine for DenseGp {
+    fn engine(&self) -> crate::gp::Engine {
+        crate::gp::Engine::Dense
+    }
+    fn kernel(&self) -> &dyn Kernel {
+        self.kernel.as_ref()
+    }
+    fn mean(&self) -> Mean {
+        self.mean.clone()
+    }
+    fn noise(&self) -> &Noise {
+        &self.noise
+    }
+    fn train_x(&self) -> &Points {
+        &self.x
+    }
+    fn train_y(&self) -> &[f64] {
+        &self.y
+    }
+    fn report(&self) -> &FitReport {
+        &self.report
+    }
+    fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
+        DenseGp::log_marginal_likelihood_at(self, theta)
+    }
+    fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
+        DenseGp::predict(self, xq, with_cov)
+    }
+    fn predict_mean(&self, xq: &Points) -> Result<Vec<f64>> {
+        DenseGp::predict_mean(self, xq)
+    }
+    /// When the kernel has a Fourier basis and the likelihood is σ² I (+ F Fᵀ), the factor of
+    /// the Fourier form of the same model at the same hyperparameters (exact, rank ≤ features);
+    /// otherwise the pivoted-Cholesky factor of [`DenseGp::predictive_mean_and_factor`].
+    fn predictive_mean_and_factor(
+        &self,
+        xq: &Points,
+        rel_tol: f64,
+        max_rank: usize,
+        options: &FitOptions,
+    ) -> Result<(Vec<f64>, Option<faer::Mat<f64>>)> {
+        let twin = super::fourier::FourierGp::twin_of(
+            self.kernel(),
+            &self.x,
+            &self.y,
+            self.mean(),
+            &self.noise,
+            options,
+        )?;
+        match twin {
+            Some(twin) => Ok((DenseGp::predict_mean(self, xq)?, Some(twin.predictive_factor(xq)?))),
+            None => DenseGp::predictive_mean_and_factor(self, xq, rel_tol, max_rank),
+        }
+    }
+    fn cross_validate(
+        &self,
+        folds: usize,
+        seed: u64,
+        _options: &FitOptions,
+    ) -> Result<crate::gp::CrossValidation> {
+        let opts = FitOptions {
+            optimize: None,
+            jitter: self.jitter_policy,
+            engine: crate::gp::Engine::Dense,
+            ..FitOptions::default()
+        };
+        super::cross_validate_by_refit(&self.y, folds, seed, |kept, held| {
+            let y: Vec<f64> = kept.iter().map(|&i| self.y[i]).collect();
+            let without = DenseGp::fit(
+                self.x.rows(kept),
+                y,
+                self.kernel.clone_box(),
+                self.mean(),
+                self.noise.subset(kept),
+                &opts,
+            )?;
+            without.predict_mean(&self.x.rows(held))
+        })
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
 }
