@@ -10,6 +10,7 @@ pub struct Constant {
 }
 
 impl LeafKernel for Constant {
+    const KIND: super::LeafKind = super::LeafKind::Constant;
     const TYPE: &'static str = "constant";
     const PARAMS: &'static [(&'static str, f64, bool)] = &[("value", 1.0, false)];
     leaf_core_accessors!();

@@ -10,6 +10,7 @@ pub struct Linear {
 }
 
 impl LeafKernel for Linear {
+    const KIND: super::LeafKind = super::LeafKind::Linear;
     const TYPE: &'static str = "linear";
     const PARAMS: &'static [(&'static str, f64, bool)] = &[("lengthscale", 1.0, true)];
     leaf_core_accessors!();

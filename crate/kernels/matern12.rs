@@ -14,6 +14,7 @@ pub struct Matern12 {
 }
 
 impl LeafKernel for Matern12 {
+    const KIND: super::LeafKind = super::LeafKind::Matern12;
     const TYPE: &'static str = "matern12";
     const PARAMS: &'static [(&'static str, f64, bool)] =
         &[("variance", 1.0, false), ("lengthscale", 1.0, true)];

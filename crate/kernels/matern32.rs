@@ -13,6 +13,7 @@ pub struct Matern32 {
 }
 
 impl LeafKernel for Matern32 {
+    const KIND: super::LeafKind = super::LeafKind::Matern32;
     const TYPE: &'static str = "matern32";
     const PARAMS: &'static [(&'static str, f64, bool)] =
         &[("variance", 1.0, false), ("lengthscale", 1.0, true)];

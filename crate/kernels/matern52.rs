@@ -14,6 +14,7 @@ pub struct Matern52 {
 }
 
 impl LeafKernel for Matern52 {
+    const KIND: super::LeafKind = super::LeafKind::Matern52;
     const TYPE: &'static str = "matern52";
     const PARAMS: &'static [(&'static str, f64, bool)] =
         &[("variance", 1.0, false), ("lengthscale", 1.0, true)];

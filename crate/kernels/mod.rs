@@ -21,6 +21,7 @@ mod rq;
 mod se;
 mod spec;
 mod sum;
+mod tree;
 mod white;
 
 pub use constant::Constant;
@@ -37,6 +38,7 @@ pub use rq::RationalQuadratic;
 pub use se::SquaredExponential;
 pub use spec::parse_kernel;
 pub use sum::Sum;
+pub use tree::{leaves, product_factors, sum_terms, KernelNode, Leaf, LeafKind};
 pub use white::White;
 
 use crate::error::{Error, Result};
@@ -78,6 +80,11 @@ pub trait Kernel: std::fmt::Debug + Send + Sync {
     fn min_input_dims(&self) -> usize;
     /// The spec this kernel was built from, with current values.
     fn to_spec(&self) -> Value;
+    /// The kernel's structure: a leaf of a known kind, a sum or a product.
+    fn node(&self) -> KernelNode<'_>;
+    /// Call `f` on every leaf, depth first in spec order, with its kind and its mutable
+    /// dims and hyperparameters (to fix or free parameters without rebuilding the kernel).
+    fn for_each_leaf_mut(&mut self, f: &mut dyn FnMut(LeafKind, &mut LeafCore));
     /// A boxed copy (kernels are used as `Box<dyn Kernel>`).
     fn clone_box(&self) -> Box<dyn Kernel>;
 }
@@ -113,6 +120,8 @@ impl<K: Kernel + ?Sized> KernelExt for K {}
 
 /// The part of a kernel that is specific to one leaf type; [`Kernel`] follows for free.
 pub trait LeafKernel: Clone + std::fmt::Debug + Send + Sync + 'static {
+    /// The leaf's kind ([`LeafKind`] maps it to the name and parameters below).
+    const KIND: LeafKind;
     /// The `type` name in specs.
     const TYPE: &'static str;
     /// Hyperparameters in spec order: (name, default value, may be given per dimension).
@@ -229,6 +238,12 @@ impl<T: LeafKernel> Kernel for T {
     }
     fn to_spec(&self) -> Value {
         self.core().to_spec(T::TYPE)
+    }
+    fn node(&self) -> KernelNode<'_> {
+        KernelNode::Leaf(Leaf { kind: T::KIND, core: self.core() })
+    }
+    fn for_each_leaf_mut(&mut self, f: &mut dyn FnMut(LeafKind, &mut LeafCore)) {
+        f(T::KIND, self.core_mut())
     }
     fn clone_box(&self) -> Box<dyn Kernel> {
         Box::new(self.clone())

@@ -17,6 +17,7 @@ pub struct Periodic {
 }
 
 impl LeafKernel for Periodic {
+    const KIND: super::LeafKind = super::LeafKind::Periodic;
     const TYPE: &'static str = "periodic";
     const PARAMS: &'static [(&'static str, f64, bool)] =
         &[("variance", 1.0, false), ("lengthscale", 1.0, true), ("period", 1.0, true)];

@@ -2,7 +2,7 @@
 //! prefix/suffix products, so a zero factor does not need a division).
 
 use super::sum::theta_offsets;
-use super::{HyperparameterInfo, Kernel, UnsetBounds};
+use super::{HyperparameterInfo, Kernel, KernelNode, LeafCore, LeafKind, UnsetBounds};
 use crate::error::Result;
 use serde_json::{json, Value};
 
@@ -107,6 +107,14 @@ impl Kernel for Product {
     }
     fn to_spec(&self) -> Value {
         json!({"type": "product", "factors": self.factors.iter().map(|f| f.to_spec()).collect::<Vec<_>>()})
+    }
+    fn node(&self) -> KernelNode<'_> {
+        KernelNode::Product(&self.factors)
+    }
+    fn for_each_leaf_mut(&mut self, f: &mut dyn FnMut(LeafKind, &mut LeafCore)) {
+        self.factors.iter_mut().for_each(|c| c.for_each_leaf_mut(f));
+        // fixing or freeing a parameter moves the children's θ offsets
+        self.offsets = theta_offsets(&self.factors);
     }
     fn clone_box(&self) -> Box<dyn Kernel> {
         Box::new(self.clone())

@@ -14,6 +14,7 @@ pub struct RationalQuadratic {
 }
 
 impl LeafKernel for RationalQuadratic {
+    const KIND: super::LeafKind = super::LeafKind::Rq;
     const TYPE: &'static str = "rq";
     const PARAMS: &'static [(&'static str, f64, bool)] =
         &[("variance", 1.0, false), ("lengthscale", 1.0, true), ("alpha", 1.0, false)];

@@ -11,6 +11,7 @@ pub struct SquaredExponential {
 }
 
 impl LeafKernel for SquaredExponential {
+    const KIND: super::LeafKind = super::LeafKind::Se;
     const TYPE: &'static str = "se";
     const PARAMS: &'static [(&'static str, f64, bool)] =
         &[("variance", 1.0, false), ("lengthscale", 1.0, true)];

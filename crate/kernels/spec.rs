@@ -21,19 +21,26 @@ fn parse(spec: &Value, depth: usize) -> Result<Box<dyn Kernel>> {
         Error::field("", "a kernel object such as {\"type\": \"se\", \"lengthscale\": 1.0}")
     })?;
     let ty = obj.get("type").and_then(Value::as_str).ok_or_else(|| Error::field("type", TYPES))?;
-    match ty {
-        "se" | "rbf" => boxed::<SquaredExponential>(obj),
-        "matern12" => boxed::<Matern12>(obj),
-        "matern32" => boxed::<Matern32>(obj),
-        "matern52" => boxed::<Matern52>(obj),
-        "rq" => boxed::<RationalQuadratic>(obj),
-        "periodic" => boxed::<Periodic>(obj),
-        "linear" => boxed::<Linear>(obj),
-        "constant" => boxed::<Constant>(obj),
-        "white" => boxed::<White>(obj),
-        "sum" => Ok(Box::new(Sum::new(children(obj, "terms", depth)?))),
-        "product" => Ok(Box::new(Product::new(children(obj, "factors", depth)?))),
-        other => Err(Error::field("type", format!("{TYPES} (got \"{other}\")"))),
+    match (ty, LeafKind::from_name(ty)) {
+        ("sum", _) => Ok(Box::new(Sum::new(children(obj, "terms", depth)?))),
+        ("product", _) => Ok(Box::new(Product::new(children(obj, "factors", depth)?))),
+        (_, Some(kind)) => leaf(kind, obj),
+        (other, None) => Err(Error::field("type", format!("{TYPES} (got \"{other}\")"))),
+    }
+}
+
+/// The leaf of `kind` from its spec object.
+fn leaf(kind: LeafKind, obj: &serde_json::Map<String, Value>) -> Result<Box<dyn Kernel>> {
+    match kind {
+        LeafKind::Se => boxed::<SquaredExponential>(obj),
+        LeafKind::Matern12 => boxed::<Matern12>(obj),
+        LeafKind::Matern32 => boxed::<Matern32>(obj),
+        LeafKind::Matern52 => boxed::<Matern52>(obj),
+        LeafKind::Rq => boxed::<RationalQuadratic>(obj),
+        LeafKind::Periodic => boxed::<Periodic>(obj),
+        LeafKind::Linear => boxed::<Linear>(obj),
+        LeafKind::Constant => boxed::<Constant>(obj),
+        LeafKind::White => boxed::<White>(obj),
     }
 }
 

@@ -1,6 +1,6 @@
 //! Sum of kernels: k = Σ_i k_i (e.g. k_H + k_L, the alternative to the product of eq. 4.32). Its theta is the concatenation of the terms' thetas.
 
-use super::{HyperparameterInfo, Kernel, UnsetBounds};
+use super::{HyperparameterInfo, Kernel, KernelNode, LeafCore, LeafKind, UnsetBounds};
 use crate::error::Result;
 use serde_json::{json, Value};
 
@@ -80,6 +80,14 @@ impl Kernel for Sum {
     }
     fn to_spec(&self) -> Value {
         json!({"type": "sum", "terms": self.terms.iter().map(|t| t.to_spec()).collect::<Vec<_>>()})
+    }
+    fn node(&self) -> KernelNode<'_> {
+        KernelNode::Sum(&self.terms)
+    }
+    fn for_each_leaf_mut(&mut self, f: &mut dyn FnMut(LeafKind, &mut LeafCore)) {
+        self.terms.iter_mut().for_each(|c| c.for_each_leaf_mut(f));
+        // fixing or freeing a parameter moves the children's θ offsets
+        self.offsets = theta_offsets(&self.terms);
     }
     fn clone_box(&self) -> Box<dyn Kernel> {
         Box::new(self.clone())

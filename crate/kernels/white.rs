@@ -11,6 +11,7 @@ pub struct White {
 }
 
 impl LeafKernel for White {
+    const KIND: super::LeafKind = super::LeafKind::White;
     const TYPE: &'static str = "white";
     const PARAMS: &'static [(&'static str, f64, bool)] = &[("variance", 1.0, false)];
     leaf_core_accessors!();
