@@ -30,7 +30,6 @@
 
 mod calibrate;
 
-pub use crate::lookup::CpaLookup;
 pub(crate) use calibrate::check_stages;
 pub use calibrate::{calibrate_axes, calibrate_axis, cpa_request, AxisCalibration, CpaFitOptions};
 

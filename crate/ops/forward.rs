@@ -4,8 +4,7 @@
 //! the spot in the sensor's in-plane axes. The same trace carries the derivatives of the spot
 //! with respect to the PTB angles, which at Δθ* = 0 is the optical gain G_opt (eq. 4.7).
 
-use super::gain::Mat2;
-use super::geometry::OpsGeometry;
+use super::geometry::{Mat2, OpsGeometry};
 use super::kinematics::{azimuth_mirror, elevation_mirror, ptb_mirror, static_mirror, PlaneWorld};
 use super::trace::{hit_mirror, intersect, reflect, Plane, Ray, TraceFailure, TANGENTS};
 use nalgebra::Vector3;

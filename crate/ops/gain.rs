@@ -3,13 +3,10 @@
 //! determinant map of Figure 4.8 and the principal cases A–D of §4.3.2 (Figure 4.5).
 
 use super::forward::{spot_at, trace};
-use super::geometry::OpsGeometry;
+use super::geometry::{Mat2, OpsGeometry};
 use super::trace::TraceFailure;
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
-
-/// A 2 × 2 matrix, rows first.
-pub type Mat2 = [[f64; 2]; 2];
 
 /// Central-difference step for G_opt: h = ε^(1/3) ≈ 6.1e−6 rad balances the truncation error
 /// (h²/6·|∂³spot|, spot ~ metres) against rounding (ε·|spot|/h) for angles of order one.

@@ -44,6 +44,9 @@ use crate::error::{Error, Result};
 use nalgebra::Vector3;
 use serde_json::{json, Map, Value};
 
+/// A 2 × 2 matrix, rows first.
+pub type Mat2 = [[f64; 2]; 2];
+
 /// A flat circular mirror: unit normal of its reflecting face (pointing into the half-space
 /// the light comes from) in its local frame, and its radius.
 #[derive(Clone, Debug, PartialEq)]

@@ -21,7 +21,8 @@
 //! F̂(φ) and Δθ̂ are bit-identical to the saved model's.
 
 use super::dataset::AlignmentData;
-use super::gain::{det2, inverse2, singular_values, GainMethod, Mat2};
+use super::gain::{det2, inverse2, singular_values, GainMethod};
+use super::geometry::Mat2;
 use super::geometry::OpsGeometry;
 use crate::error::{Error, Result};
 use crate::gp::{FitOptions, GpModel, Mean, Noise};

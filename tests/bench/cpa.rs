@@ -12,7 +12,8 @@
 //! CPA_TEETH (4).
 
 use cascal::cascade::Propagation;
-use cascal::cpa::{calibrate_axis, simulate_cpa, CpaFitOptions, CpaLookup, CpaOptions, KernelForm};
+use cascal::cpa::{calibrate_axis, simulate_cpa, CpaFitOptions, CpaOptions, KernelForm};
+use cascal::lookup::CpaLookup;
 use std::time::Instant;
 
 /// One row of the accuracy table: (kernel form, propagation mode, axis).

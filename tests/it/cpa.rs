@@ -6,11 +6,12 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 
 use cascal::cascade::Propagation;
 use cascal::cpa::{
-    calibrate_axis, cpa_preset, cpa_preset_form, simulate_cpa, CpaFitOptions, CpaLookup,
-    CpaOptions, KernelForm, THEODOLITE_NOISE_VAR,
+    calibrate_axis, cpa_preset, cpa_preset_form, simulate_cpa, CpaFitOptions, CpaOptions,
+    KernelForm, THEODOLITE_NOISE_VAR,
 };
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
 use cascal::kernels::parse_kernel;
+use cascal::lookup::CpaLookup;
 use cascal::Points;
 use common::assert_close;
 use std::f64::consts::PI;
