@@ -18,10 +18,9 @@
 //!   (median-based, so row ends of a grid do not count);
 //! - anything else: the middle of its bounds, spread a quarter of their width.
 
-use crate::kernels::{Kernel, KernelExt};
+use crate::kernels::{Kernel, KernelNode, Leaf, LeafKind};
 use crate::optimize::{StartDistribution, StartPrior};
 use crate::points::Points;
-use serde_json::Value;
 
 const LN_10: f64 = std::f64::consts::LN_10;
 /// Median of a χ²₁ variable: median(z²) for z ~ N(0, 1).
@@ -101,35 +100,30 @@ fn median(v: &mut [f64]) -> Option<f64> {
     Some(v[mid])
 }
 
-/// Splits a hyperparameter path `terms[0].factors[1].lengthscale[1]` into the leaf's path
-/// (`terms[0].factors[1]`, empty for a bare leaf) and the value index (`Some(1)`; `None`
-/// for a shared value).
-fn split_path(path: &str) -> (&str, Option<usize>) {
-    let (leaf, last) = match path.rfind('.') {
-        Some(i) => (&path[..i], &path[i + 1..]),
-        None => ("", path),
-    };
-    let index =
-        last.find('[').and_then(|i| last[i + 1..].strip_suffix(']')).and_then(|s| s.parse().ok());
-    (leaf, index)
-}
-
-/// The spec node at a leaf path such as `terms[0].factors[1]`.
-fn node<'a>(spec: &'a Value, path: &str) -> Option<&'a Value> {
-    if path.is_empty() {
-        return Some(spec);
+/// Every leaf of the kernel in θ order, with the product it is a direct factor of (an index
+/// per product node), or `None` for a leaf that is no product's factor.
+fn leaves_by_product(kernel: &dyn Kernel) -> Vec<(Leaf<'_>, Option<usize>)> {
+    fn walk<'a>(
+        k: &'a dyn Kernel,
+        product: Option<usize>,
+        products: &mut usize,
+        out: &mut Vec<(Leaf<'a>, Option<usize>)>,
+    ) {
+        match k.node() {
+            KernelNode::Leaf(l) => out.push((l, product)),
+            KernelNode::Sum(terms) => {
+                terms.iter().for_each(|t| walk(t.as_ref(), None, products, out))
+            }
+            KernelNode::Product(factors) => {
+                let id = *products;
+                *products += 1;
+                factors.iter().for_each(|f| walk(f.as_ref(), Some(id), products, out));
+            }
+        }
     }
-    path.split('.').try_fold(spec, |v, seg| {
-        let (key, idx) = seg.split_once('[')?;
-        let i: usize = idx.strip_suffix(']')?.parse().ok()?;
-        v.get(key)?.get(i)
-    })
-}
-
-/// The product a leaf is a factor of: `terms[0].factors[1]` → `Some("terms[0]")`.
-fn product_of(leaf: &str) -> Option<&str> {
-    let last = leaf.rsplit('.').next()?;
-    last.starts_with("factors[").then(|| leaf.rsplit_once('.').map_or("", |(p, _)| p))
+    let mut out = Vec::new();
+    walk(kernel, None, &mut 0, &mut out);
+    out
 }
 
 /// Restart distribution for θ = (kernel θ, then ln σ² when `learned_noise` is free), built
@@ -141,8 +135,7 @@ pub fn informed_starts(
     scales: &DataScales,
     bounds: &[(f64, f64)],
 ) -> StartDistribution {
-    let spec = kernel.to_spec();
-    let all = kernel.hyperparameter_list();
+    let leaves = leaves_by_product(kernel);
     let between = |lo: &[f64], hi: &[f64], dims: &[usize]| -> StartPrior {
         // averaged over the dimensions a shared value covers
         let k = dims.len().max(1) as f64;
@@ -152,64 +145,78 @@ pub fn informed_starts(
         });
         StartPrior { centre: 0.5 * (a + b), spread: (0.5 * (b - a)).max(0.5) }
     };
-    let mut out = Vec::with_capacity(bounds.len());
-    for h in all.iter().filter(|h| !h.fixed) {
-        let i = out.len();
-        let (lo, hi) = bounds.get(i).copied().unwrap_or((-1.0, 1.0));
-        let fallback = StartPrior { centre: 0.5 * (lo + hi), spread: (0.25 * (hi - lo)).max(0.5) };
-        let (leaf_path, index) = split_path(&h.path);
-        let leaf = node(&spec, leaf_path);
-        let ty = leaf.and_then(|l| l.get("type")).and_then(Value::as_str).unwrap_or("");
-        let active: Vec<usize> = match leaf.and_then(|l| l.get("dims")).and_then(Value::as_array) {
-            Some(d) => d.iter().filter_map(|v| v.as_u64().map(|v| v as usize)).collect(),
-            None => (0..scales.span.len()).collect(),
-        };
-        let dims: Vec<usize> = match index {
-            Some(k) => active.get(k).copied().into_iter().collect(),
-            None => active,
-        };
-        let dims: Vec<usize> = dims.into_iter().filter(|&d| d < scales.span.len()).collect();
-        let prior = match (h.name.as_str(), ty) {
-            _ if dims.is_empty() && h.name != "variance" && h.name != "value" => fallback,
-            ("lengthscale", "periodic") => StartPrior { centre: 0.0, spread: 3f64.ln() },
-            ("lengthscale", "linear") => {
-                let c = dims
-                    .iter()
-                    .map(|&d| 0.5 * (scales.variance / scales.mean_square[d].max(1e-300)).ln())
-                    .sum::<f64>()
-                    / dims.len() as f64;
-                StartPrior { centre: c, spread: LN_10 }
+    // The free variances of one product share var(r) after the fixed ones: the log of
+    // var(r) each free one starts at, per leaf.
+    let variance_centre = |leaf: usize| -> f64 {
+        let group = leaves[leaf].1;
+        let (mut free, mut fixed_log) = (0usize, 0.0);
+        for (j, (other, product)) in leaves.iter().enumerate() {
+            let same = match group {
+                Some(g) => *product == Some(g),
+                None => j == leaf,
+            };
+            if !same {
+                continue;
             }
-            ("lengthscale", _) => between(&scales.spacing, &scales.span, &dims),
-            ("period", _) => {
-                let nyquist: Vec<f64> = scales.spacing.iter().map(|h| 2.0 * h).collect();
-                between(&nyquist, &scales.span, &dims)
-            }
-            ("variance", "white") => StartPrior { centre: scales.noise.ln(), spread: LN_10 },
-            ("variance" | "value", _) => {
-                // The free variances of one product share var(r) after the fixed ones.
-                let product = product_of(leaf_path);
-                let (mut free, mut fixed_log) = (0usize, 0.0);
-                for o in all.iter().filter(|o| o.name == "variance" || o.name == "value") {
-                    let (p, _) = split_path(&o.path);
-                    let same = match product {
-                        Some(prod) => product_of(p) == Some(prod),
-                        None => p == leaf_path,
-                    };
-                    if same {
-                        if o.fixed {
-                            fixed_log += o.value.ln();
-                        } else {
-                            free += 1;
-                        }
+            for p in other.core.params.iter().filter(|p| p.name == "variance" || p.name == "value")
+            {
+                for v in &p.values {
+                    if p.fixed {
+                        fixed_log += v.ln();
+                    } else {
+                        free += 1;
                     }
                 }
-                let c = (scales.variance.ln() - fixed_log) / free.max(1) as f64;
-                StartPrior { centre: c, spread: LN_10 }
             }
-            _ => fallback,
-        };
-        out.push(prior);
+        }
+        (scales.variance.ln() - fixed_log) / free.max(1) as f64
+    };
+    let mut out = Vec::with_capacity(bounds.len());
+    for (li, (leaf, _)) in leaves.iter().enumerate() {
+        let active = leaf.active(scales.span.len());
+        for p in leaf.core.params.iter().filter(|p| !p.fixed) {
+            for k in 0..p.values.len() {
+                let i = out.len();
+                let (lo, hi) = bounds.get(i).copied().unwrap_or((-1.0, 1.0));
+                let fallback =
+                    StartPrior { centre: 0.5 * (lo + hi), spread: (0.25 * (hi - lo)).max(0.5) };
+                let dims: Vec<usize> = match p.per_dim {
+                    true => active.get(k).copied().into_iter().collect(),
+                    false => active.clone(),
+                };
+                let dims: Vec<usize> =
+                    dims.into_iter().filter(|&d| d < scales.span.len()).collect();
+                let prior = match (p.name, leaf.kind) {
+                    _ if dims.is_empty() && p.name != "variance" && p.name != "value" => fallback,
+                    ("lengthscale", LeafKind::Periodic) => {
+                        StartPrior { centre: 0.0, spread: 3f64.ln() }
+                    }
+                    ("lengthscale", LeafKind::Linear) => {
+                        let c = dims
+                            .iter()
+                            .map(|&d| {
+                                0.5 * (scales.variance / scales.mean_square[d].max(1e-300)).ln()
+                            })
+                            .sum::<f64>()
+                            / dims.len() as f64;
+                        StartPrior { centre: c, spread: LN_10 }
+                    }
+                    ("lengthscale", _) => between(&scales.spacing, &scales.span, &dims),
+                    ("period", _) => {
+                        let nyquist: Vec<f64> = scales.spacing.iter().map(|h| 2.0 * h).collect();
+                        between(&nyquist, &scales.span, &dims)
+                    }
+                    ("variance", LeafKind::White) => {
+                        StartPrior { centre: scales.noise.ln(), spread: LN_10 }
+                    }
+                    ("variance" | "value", _) => {
+                        StartPrior { centre: variance_centre(li), spread: LN_10 }
+                    }
+                    _ => fallback,
+                };
+                out.push(prior);
+            }
+        }
     }
     if learned_noise {
         out.push(StartPrior { centre: scales.noise.ln(), spread: LN_10 });
