@@ -1,7 +1,8 @@
 //! cascal — cascaded Gaussian-process calibration of precision position sensors.
 //!
-//! The core (everything but the `wasm` module, the JS binding layer) knows nothing of JavaScript; the wasm binding layer and
-//! the CLI are thin shells over it. Equation, section and appendix numbers in comments refer to
+//! This crate is the core, and knows nothing of JavaScript (but for the clock and warnings of
+//! [`platform`] on wasm32); the JS bindings (the `cascal-wasm` crate in `crate/wasm/`) and
+//! the command line (`crate/cli/`) are thin shells over it. Equation, section and appendix numbers in comments refer to
 //! E. Deniz, *Enhancing Sensor Calibration through Gaussian Process Regression: Applied to
 //! Coarse Pointing Assemblies for Optical Satellite Communication*, MSc thesis, Eindhoven
 //! University of Technology, 2023 ("the thesis").
@@ -43,8 +44,3 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
-
-// Binding shims: their API is documented by the TypeScript declarations they generate.
-#[cfg(target_arch = "wasm32")]
-#[allow(missing_docs)]
-pub mod wasm;

@@ -31,6 +31,8 @@ pub use estimator::{
     periodogram, welch, Average, Detrend, EstimatorOptions, Scaling, Spectrum, Window,
 };
 pub use kernel_psd::{kernel_psd, KernelPsd, KernelPsdOptions};
+/// The complex numbers of transfer-function responses.
+pub use rustfft::num_complex::Complex64;
 pub use temporal::{constant_speed_psd, Trajectory};
 pub use transfer::TransferFunction;
 pub use uncertainty::{uncertainty_psd, Covariance, Method, UncertaintyOptions, UncertaintyPsd};

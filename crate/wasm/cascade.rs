@@ -5,10 +5,10 @@ use super::convert::{
     cov_option, f64s, file_json, js_error, object, or_undefined, plain, to_json, whole,
 };
 use super::gp::JsGpModel;
-use crate::cascade::{Cascade, CascadeRequest};
-use crate::error::Error;
-use crate::request::points_from_json;
-use crate::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
+use cascal::cascade::{Cascade, CascadeRequest};
+use cascal::error::Error;
+use cascal::request::points_from_json;
+use cascal::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -58,7 +58,7 @@ pub fn fit_cascade_starts(
     }
     let batches = super::gp::start_batches(&list, "batches").map_err(js_error)?;
     let (fit, outcome) =
-        crate::optimize::with_start_batches(batches, || fit_reporting(req, callback.as_ref()));
+        cascal::optimize::with_start_batches(batches, || fit_reporting(req, callback.as_ref()));
     let cascade = match fit {
         Ok(c) => Some(c),
         Err(_) if outcome.pending() => None,
@@ -87,7 +87,7 @@ pub(super) fn fit_reporting(
     callback: Option<&js_sys::Function>,
 ) -> Result<Cascade, JsValue> {
     let thrown: std::cell::RefCell<Option<JsValue>> = Default::default();
-    let on_progress = |e: &crate::cascade::ProgressEvent| {
+    let on_progress = |e: &cascal::cascade::ProgressEvent| {
         if let (Some(f), None) = (callback, thrown.borrow().as_ref()) {
             let event = plain(e).unwrap_or(JsValue::NULL);
             if let Err(err) = f.call1(&JsValue::NULL, &event) {
@@ -206,7 +206,7 @@ pub fn simulate_case2_js(
         .ok_or_else(|| js_error(Error::field("options", "an object {case, seed, n1?, run?}")))?;
     if let Some(k) = obj.keys().find(|k| !["case", "seed", "n1", "run"].contains(&k.as_str())) {
         return Err(js_error(Error::field(
-            crate::error::key(k),
+            cascal::error::key(k),
             "no such option; use case, seed, n1, run",
         )));
     }
@@ -214,7 +214,7 @@ pub fn simulate_case2_js(
         .map_err(js_error)?;
     let seed = whole(obj.get("seed"), "seed", None, u64::MAX)?;
     // at most the core's D1 limit, so the message shows the value given (not a clamped one)
-    let n1 = whole(obj.get("n1"), "n1", Some(100), crate::simulate::MAX_N1 as u64)? as usize;
+    let n1 = whole(obj.get("n1"), "n1", Some(100), cascal::simulate::MAX_N1 as u64)? as usize;
     let run = whole(obj.get("run"), "run", Some(0), u64::MAX)?;
     let d = simulate_case2(case, seed, run, n1).map_err(js_error)?;
     let (gy1, gy3) = d.j_grid();
@@ -283,7 +283,7 @@ pub fn monte_carlo_case2_js(
 }
 
 /// A cascade's band prediction as a JS object.
-pub(super) fn band_js(p: &crate::cascade::BandPrediction) -> JsValue {
+pub(super) fn band_js(p: &cascal::cascade::BandPrediction) -> JsValue {
     let parts = object(&[
         ("latent", f64s(&p.latent)),
         ("noise", JsValue::from(p.noise)),

@@ -2,7 +2,7 @@
 //! lists; NaN, ±Infinity and unsupported types are rejected with the path of the value), and
 //! results become plain objects with `Float64Array`s for bulk data.
 
-use crate::error::Error;
+use cascal::error::Error;
 use js_sys::{Array, Float64Array, Object, Reflect};
 use serde_json::{Map, Number, Value};
 use wasm_bindgen::{JsCast, JsValue};
@@ -24,9 +24,9 @@ pub fn js_error(e: Error) -> JsValue {
     err
 }
 
-/// `path.key` (the empty key shows as `""`, see [`crate::error::key`]).
+/// `path.key` (the empty key shows as `""`, see [`cascal::error::key`]).
 fn join(path: &str, key: &str) -> String {
-    let key = crate::error::key(key);
+    let key = cascal::error::key(key);
     if path.is_empty() {
         key
     } else {
@@ -165,7 +165,7 @@ pub fn cov_option(options: &JsValue) -> Result<bool, JsValue> {
     };
     if let Some(k) = m.keys().find(|k| k.as_str() != "cov") {
         return Err(js_error(Error::field(
-            format!("options.{}", crate::error::key(k)),
+            format!("options.{}", cascal::error::key(k)),
             "no such option; use cov",
         )));
     }

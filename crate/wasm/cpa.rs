@@ -3,15 +3,15 @@
 
 use super::cascade::{fit_reporting, progress_callback, JsCascade};
 use super::convert::{f64s, js_error, object, plain, to_json, whole};
-use crate::cascade::CascadeRequest;
-use crate::cascade::Propagation;
-use crate::cpa::{
+use cascal::cascade::CascadeRequest;
+use cascal::cascade::Propagation;
+use cascal::cpa::{
     cpa_preset_form, cpa_request, simulate_cpa, CpaFitOptions, CpaOptions, CpaSet, KernelForm,
     THEODOLITE_NOISE_VAR,
 };
-use crate::error::Error;
-use crate::points::Points;
-use crate::request::{f64_list, points_from_json};
+use cascal::error::Error;
+use cascal::points::Points;
+use cascal::request::{f64_list, points_from_json};
 use serde_json::{Map, Value};
 use wasm_bindgen::prelude::*;
 
@@ -24,7 +24,7 @@ pub(super) fn check_keys(
 ) -> Result<(), JsValue> {
     match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
         Some(k) => {
-            let k = crate::error::key(k);
+            let k = cascal::error::key(k);
             let field = if parent.is_empty() { k } else { format!("{parent}.{k}") };
             Err(js_error(Error::field(
                 field,
@@ -239,5 +239,5 @@ pub fn kernel_presets_js(
     let dims = whole(obj.get("dims"), "dims", None, 64)? as usize;
     let teeth = whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize;
     let axis = whole(obj.get("axis"), "axis", Some(0), 63)? as usize;
-    plain(&crate::cpa::kernel_presets(dims, teeth, axis).map_err(js_error)?)
+    plain(&cascal::cpa::kernel_presets(dims, teeth, axis).map_err(js_error)?)
 }

@@ -1,13 +1,13 @@
-//! A deployable correction for JavaScript (crate::export): `exportCorrection(source,
+//! A deployable correction for JavaScript (cascal::export): `exportCorrection(source,
 //! options?)` for a `GpModel` or a `Cascade`, returning the `cascal.correction` object and its
 //! JSON, CSV and C-header texts.
 
 use super::cascade::JsCascade;
 use super::convert::{js_error, object, or_undefined, plain, to_json};
 use super::gp::JsGpModel;
-use crate::error::Error;
-use crate::export::{export_correction, to_c_header, to_csv, to_json as correction_json};
-use crate::export::{ExportOptions, Source};
+use cascal::error::Error;
+use cascal::export::{export_correction, to_c_header, to_csv, to_json as correction_json};
+use cascal::export::{ExportOptions, Source};
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;

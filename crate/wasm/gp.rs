@@ -1,9 +1,9 @@
 //! `GpModel` for JavaScript.
 
 use super::convert::{cov_option, f64s, file_json, js_error, object, or_undefined, plain, to_json};
-use crate::error::Error;
-use crate::gp::GpModel;
-use crate::request::{points_from_json, FitRequest};
+use cascal::error::Error;
+use cascal::gp::GpModel;
+use cascal::request::{points_from_json, FitRequest};
 use js_sys::Float64Array;
 use wasm_bindgen::prelude::*;
 
@@ -57,7 +57,7 @@ pub fn fit_gp_starts(
 ) -> Result<JsValue, JsValue> {
     let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
     let batches = start_batches(&to_json(&batch, "batch")?, "batch").map_err(js_error)?;
-    let (fit, outcome) = crate::optimize::with_start_batches(batches, || req.fit());
+    let (fit, outcome) = cascal::optimize::with_start_batches(batches, || req.fit());
     let model = match fit {
         Ok(m) => Some(m),
         Err(_) if outcome.pending() => None,
@@ -69,7 +69,7 @@ pub fn fit_gp_starts(
 /// `{optimization, planned, used, agree, reports}` of a batched fit (`fitGpStarts`,
 /// `fitCascadeStarts`), with `fitted` (its key and value) when the fit completed.
 pub(super) fn batch_result(
-    outcome: &crate::optimize::BatchOutcome,
+    outcome: &cascal::optimize::BatchOutcome,
     fitted: Option<(&str, JsValue)>,
 ) -> Result<JsValue, JsValue> {
     let out = js_sys::Object::new();
@@ -94,7 +94,7 @@ pub(super) fn batch_result(
 pub(super) fn start_batches(
     v: &serde_json::Value,
     at: &str,
-) -> crate::error::Result<Vec<crate::optimize::StartBatch>> {
+) -> cascal::error::Result<Vec<cascal::optimize::StartBatch>> {
     match v.as_array() {
         None => Ok(vec![start_batch(v, at)?]),
         Some(list) => {
@@ -107,12 +107,12 @@ pub(super) fn start_batches(
 pub(super) fn start_batch(
     v: &serde_json::Value,
     at: &str,
-) -> crate::error::Result<crate::optimize::StartBatch> {
+) -> cascal::error::Result<cascal::optimize::StartBatch> {
     let obj = v.as_object().ok_or_else(|| Error::field(at, "an object {run, done?}"))?;
     for k in obj.keys() {
         if k != "run" && k != "done" {
             return Err(Error::field(
-                format!("{at}.{}", crate::error::key(k)),
+                format!("{at}.{}", cascal::error::key(k)),
                 "no such field; use run, done",
             ));
         }
@@ -128,7 +128,7 @@ pub(super) fn start_batch(
                 Error::field(format!("{at}.run[{i}]"), "a non-negative whole number")
             })
         })
-        .collect::<crate::error::Result<Vec<usize>>>()?;
+        .collect::<cascal::error::Result<Vec<usize>>>()?;
     let done = match obj.get("done") {
         None | Some(serde_json::Value::Null) => Vec::new(),
         Some(d) => d
@@ -141,9 +141,9 @@ pub(super) fn start_batch(
                     Error::field(format!("{at}.done[{i}]"), format!("a start report ({e})"))
                 })
             })
-            .collect::<crate::error::Result<Vec<crate::optimize::StartReport>>>()?,
+            .collect::<cascal::error::Result<Vec<cascal::optimize::StartReport>>>()?,
     };
-    Ok(crate::optimize::StartBatch { done, run })
+    Ok(cascal::optimize::StartBatch { done, run })
 }
 
 #[wasm_bindgen(js_class = GpModel)]

@@ -3,9 +3,9 @@
 
 use super::convert::{f64s, file_json, js_error, object, plain, to_json};
 use super::cpa::{check_keys, output_axis, stages};
-use crate::error::Error;
-use crate::lookup::{CpaLookup, LookupCascade};
-use crate::request::points_from_json;
+use cascal::error::Error;
+use cascal::lookup::{CpaLookup, LookupCascade};
+use cascal::request::points_from_json;
 use wasm_bindgen::prelude::*;
 
 /// A cascade of 1-D lookup tables (Alternative 2 of thesis §2.5.1), from `fitLookupCascade` or

@@ -1,19 +1,19 @@
-//! JS bindings for the OPS optical kinematics (crate::ops) and Hall decoding (crate::hall).
+//! JS bindings for the OPS optical kinematics (cascal::ops) and Hall decoding (cascal::hall).
 
 use super::convert::{f64s, file_json, js_error, object, or_undefined, plain, to_json};
 use super::cpa::points_js;
-use crate::error::Error;
-use crate::hall;
-use crate::ops::closed_loop::{simulate_closed_loop, ClosedLoopRun, ClosedLoopSpec};
-use crate::ops::dataset::{simulate_alignment_data, AlignmentData, AlignmentSpec};
-use crate::ops::gain::{
+use cascal::error::Error;
+use cascal::hall;
+use cascal::ops::closed_loop::{simulate_closed_loop, ClosedLoopRun, ClosedLoopSpec};
+use cascal::ops::dataset::{simulate_alignment_data, AlignmentData, AlignmentSpec};
+use cascal::ops::gain::{
     check_angles, determinant_map, optical_gain, principal_case, GainMethod, CENTRAL_STEP,
     DEFAULT_MAX_COND,
 };
-use crate::ops::geometry::OpsGeometry;
-use crate::ops::inverse::{accuracy, InverseFitSpec, InverseModel};
-use crate::ops::trace;
-use crate::request::f64_list;
+use cascal::ops::geometry::OpsGeometry;
+use cascal::ops::inverse::{accuracy, InverseFitSpec, InverseModel};
+use cascal::ops::trace;
+use cascal::request::f64_list;
 use js_sys::Array;
 use serde_json::Value;
 use std::f64::consts::PI;
@@ -145,7 +145,7 @@ pub fn optical_gain_js(
                 "step" | "maxCond" => {}
                 _ => {
                     return Err(js_error(Error::field(
-                        format!("options.{}", crate::error::key(k)),
+                        format!("options.{}", cascal::error::key(k)),
                         "no such option; use method, step, maxCond",
                     )))
                 }

@@ -1,14 +1,14 @@
 //! `planCalibration` for JavaScript (thesis ch. 6, efficient exploration): where to measure
 //! next, on an explicit prior, a fitted `GpModel` or a stage of a `Cascade`. The core is
-//! [`crate::plan`] (metrics, strategies and the rank-1 update algebra are derived there);
+//! [`cascal::plan`] (metrics, strategies and the rank-1 update algebra are derived there);
 //! this shell converts the request and gives the result the API's shapes (Points as
 //! `{data, dims}`, bulk numbers as `Float64Array`).
 
 use super::cascade::JsCascade;
 use super::convert::{f64s, js_error, object, to_json};
 use super::gp::JsGpModel;
-use crate::error::Error;
-use crate::plan::{plan_calibration, PlanRequest, PlanResult};
+use cascal::error::Error;
+use cascal::plan::{plan_calibration, PlanRequest, PlanResult};
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;

@@ -1,16 +1,16 @@
-//! The calibration report for JavaScript (crate::report): `calibrationReport(request)` →
+//! The calibration report for JavaScript (cascal::report): `calibrationReport(request)` →
 //! `{html, report}`, from fitted `GpModel` / `Cascade` instances or their saved files and the
 //! measurement CSV texts.
 
 use super::cascade::JsCascade;
 use super::convert::{js_error, object, plain, to_json};
 use super::gp::JsGpModel;
-use crate::cascade::Cascade;
-use crate::error::Error;
-use crate::export::Source;
-use crate::gp::GpModel;
-use crate::io::{AngleUnit, CsvOptions};
-use crate::report::{
+use cascal::cascade::Cascade;
+use cascal::error::Error;
+use cascal::export::Source;
+use cascal::gp::GpModel;
+use cascal::io::{AngleUnit, CsvOptions};
+use cascal::report::{
     file_report, render_html, sha256_hex, subject_report, FileReport, Report, ReportOptions,
     SubjectReport,
 };
@@ -81,7 +81,7 @@ fn report_options(request: &JsValue) -> Result<ReportOptions, JsValue> {
             o.insert(k.into(), j);
         }
     }
-    ReportOptions::from_json(&Value::Object(o), &crate::platform::today()).map_err(js_error)
+    ReportOptions::from_json(&Value::Object(o), &cascal::platform::today()).map_err(js_error)
 }
 
 fn get(v: &JsValue, key: &str) -> JsValue {
@@ -165,7 +165,7 @@ fn input_file(i: usize, f: &JsValue) -> Result<FileReport, JsValue> {
         Value::Null => {}
         Value::Object(m) => {
             for (col, u) in m {
-                let field = format!("{at}.units.{}", crate::error::key(col));
+                let field = format!("{at}.units.{}", cascal::error::key(col));
                 let unit = u.as_str().ok_or_else(|| {
                     js_error(Error::field(&field, "a unit name (rad, mrad, urad, deg, arcsec)"))
                 })?;
@@ -197,7 +197,7 @@ pub fn calibration_report_js(
         for k in keys.iter().filter_map(|k| k.as_string()) {
             if k != "subjects" && k != "files" && !OPTION_KEYS.contains(&k.as_str()) {
                 return Err(js_error(Error::field(
-                    crate::error::key(&k),
+                    cascal::error::key(&k),
                     "no such field; calibrationReport takes subjects, files, title, date, correction, budget, validation",
                 )));
             }

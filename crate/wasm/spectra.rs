@@ -5,14 +5,14 @@
 use super::cascade::JsCascade;
 use super::convert::{f64s, js_error, object, or_undefined, to_json};
 use super::gp::JsGpModel;
-use crate::error::Error;
-use crate::request::{f64_list, points_from_json};
-use crate::spectra::budget::{
+use cascal::error::Error;
+use cascal::request::{f64_list, points_from_json};
+use cascal::spectra::budget::{
     error_budget, BudgetResult, BudgetSpec, ErrorPart, RequirementResult,
 };
-use crate::spectra::spec::{estimator_options, integration_rule, uncertainty_options};
-use crate::spectra::uncertainty::grid_spacing;
-use crate::spectra::*;
+use cascal::spectra::spec::{estimator_options, integration_rule, uncertainty_options};
+use cascal::spectra::uncertainty::grid_spacing;
+use cascal::spectra::*;
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -80,7 +80,7 @@ pub fn kernel_psd_js(
                 }
                 _ => {
                     return Err(js_error(Error::field(
-                        format!("options.{}", crate::error::key(key)),
+                        format!("options.{}", cascal::error::key(key)),
                         "no such option; use oneSided, dx",
                     )))
                 }
@@ -123,7 +123,7 @@ pub fn welch(
 ) -> Result<JsValue, JsValue> {
     let x = signal(&signal_values)?;
     let o = estimator_options(&to_json(&options, "options")?, false).map_err(js_error)?;
-    Ok(psd_object(&crate::spectra::welch(&x, &o).map_err(js_error)?))
+    Ok(psd_object(&cascal::spectra::welch(&x, &o).map_err(js_error)?))
 }
 
 /// The periodogram of an evenly sampled signal, as scipy.signal.periodogram → `{freq, psd}`
@@ -136,7 +136,7 @@ pub fn periodogram(
 ) -> Result<JsValue, JsValue> {
     let x = signal(&signal_values)?;
     let o = estimator_options(&to_json(&options, "options")?, true).map_err(js_error)?;
-    Ok(psd_object(&crate::spectra::periodogram(&x, &o).map_err(js_error)?))
+    Ok(psd_object(&cascal::spectra::periodogram(&x, &o).map_err(js_error)?))
 }
 
 fn uncertainty_object(u: &UncertaintyPsd, dt: Option<f64>) -> JsValue {
@@ -161,8 +161,8 @@ fn uncertainty_object(u: &UncertaintyPsd, dt: Option<f64>) -> JsValue {
 }
 
 fn model_psd(
-    model: &crate::gp::GpModel,
-    grid: &crate::Points,
+    model: &cascal::gp::GpModel,
+    grid: &cascal::Points,
     options: &Value,
     dx: Option<f64>,
 ) -> Result<UncertaintyPsd, Error> {
@@ -220,8 +220,8 @@ impl JsCascade {
 }
 
 fn cascade_psd(
-    cascade: &crate::cascade::Cascade,
-    grid: &crate::Points,
+    cascade: &cascal::cascade::Cascade,
+    grid: &cascal::Points,
     options: &Value,
 ) -> Result<UncertaintyPsd, Error> {
     let dx = if options.get("dx").is_some() { None } else { Some(grid_spacing(grid, "grid")?) };
@@ -252,7 +252,7 @@ fn explicit_psd(source: &Value, grid: &JsValue, options: &Value) -> Result<Uncer
         .ok_or_else(|| Error::field("source", "a GpModel, a Cascade or {cov}"))?;
     if let Some(k) = obj.keys().find(|k| k.as_str() != "cov") {
         return Err(Error::field(
-            format!("source.{}", crate::error::key(k)),
+            format!("source.{}", cascal::error::key(k)),
             "no such field; an explicit covariance is {cov} (give dx in options)",
         ));
     }
@@ -369,11 +369,11 @@ pub fn temporal_psd_js(
         "source.psd",
     )
     .map_err(js_error)?;
-    crate::spectra::cumulative::check_psd(&freq, &psd, "source").map_err(js_error)?;
+    cascal::spectra::cumulative::check_psd(&freq, &psd, "source").map_err(js_error)?;
     let speed = o.get("speed").and_then(Value::as_f64).ok_or_else(|| js_error(Error::field("options.speed", "the constant speed v (input units per second); for other motions pass a GpModel and options.trajectory")))?;
     if let Some(k) = o.as_object().and_then(|m| m.keys().find(|k| k.as_str() != "speed").cloned()) {
         return Err(js_error(Error::field(
-            format!("options.{}", crate::error::key(&k)),
+            format!("options.{}", cascal::error::key(&k)),
             "no such option for a constant speed; use speed",
         )));
     }
@@ -406,7 +406,7 @@ pub fn cumulative_power_js(
     ]))
 }
 
-fn response(h: &[rustfft::num_complex::Complex64]) -> JsValue {
+fn response(h: &[cascal::spectra::Complex64]) -> JsValue {
     let re: Vec<f64> = h.iter().map(|c| c.re).collect();
     let im: Vec<f64> = h.iter().map(|c| c.im).collect();
     let mag: Vec<f64> = h.iter().map(|c| c.norm()).collect();

@@ -1,6 +1,8 @@
 //! The JavaScript interface (`pkg/cascal.js`). A thin shell: each export converts its
 //! arguments, calls the core, and converts the result; every core error becomes a JS
-//! `Error` with the core's field-level message.
+//! `Error` with the core's field-level message. The crate is empty but on wasm32.
+
+#![cfg(target_arch = "wasm32")]
 
 mod cascade;
 mod convert;
@@ -13,10 +15,10 @@ mod plan;
 mod report;
 mod spectra;
 
-use crate::error::Error;
-use crate::io::{parse_csv, AngleUnit, CsvOptions};
-use crate::kernels::{kernel_matrix, kernel_matrix_symmetric, parse_kernel, KernelExt};
-use crate::request::points_from_json;
+use cascal::error::Error;
+use cascal::io::{parse_csv, AngleUnit, CsvOptions};
+use cascal::kernels::{kernel_matrix, kernel_matrix_symmetric, parse_kernel, KernelExt};
+use cascal::request::points_from_json;
 use convert::{f64s, js_error, object, or_undefined, plain, to_json};
 use js_sys::Float64Array;
 use serde_json::Value;
@@ -132,7 +134,7 @@ export interface CsvOptions { delimiter?: "," | ";" | "\t"; units?: string | Rec
 /// The version of cascal this package was built from (Cargo.toml's, e.g. "0.1.0").
 #[wasm_bindgen]
 pub fn version() -> String {
-    crate::VERSION.to_string()
+    cascal::VERSION.to_string()
 }
 
 /// Parse CSV text with a header row → `{columns, rows, data: {name: Float64Array}, warnings}`.
@@ -194,7 +196,7 @@ fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {
                 Value::String(s) => o.default_unit = Some(AngleUnit::parse(s, "options.units")?),
                 Value::Object(per) => {
                     for (col, u) in per {
-                        let f = format!("options.units.{}", crate::error::key(col));
+                        let f = format!("options.units.{}", cascal::error::key(col));
                         let u = u.as_str().ok_or_else(|| Error::field(&f, "a unit name"))?;
                         o.units.push((col.clone(), AngleUnit::parse(u, &f)?));
                     }
@@ -208,7 +210,7 @@ fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {
             },
             _ => {
                 return Err(Error::field(
-                    format!("options.{}", crate::error::key(k)),
+                    format!("options.{}", cascal::error::key(k)),
                     "no such option; use delimiter, units, name",
                 ))
             }
@@ -241,7 +243,7 @@ pub fn kernel_matrix_js(
     let a = points_from_json(&to_json(&xa, "xa")?, "xa").map_err(js_error)?;
     k.check_input_dims(a.dims()).map_err(|e| js_error(e.within("kernel")))?;
     let m = if xb.is_undefined() || xb.is_null() {
-        crate::linalg::check_dense("kernelMatrix", a.len(), a.len(), 1).map_err(js_error)?;
+        cascal::linalg::check_dense("kernelMatrix", a.len(), a.len(), 1).map_err(js_error)?;
         kernel_matrix_symmetric(k.as_ref(), &a)
     } else {
         let b = points_from_json(&to_json(&xb, "xb")?, "xb").map_err(js_error)?;
@@ -252,7 +254,7 @@ pub fn kernel_matrix_js(
                 format!("{} columns", b.dims()),
             )));
         }
-        crate::linalg::check_dense("kernelMatrix", a.len(), b.len(), 1).map_err(js_error)?;
+        cascal::linalg::check_dense("kernelMatrix", a.len(), b.len(), 1).map_err(js_error)?;
         kernel_matrix(k.as_ref(), &a, &b)
     };
     let mut out = Vec::with_capacity(m.nrows() * m.ncols());
