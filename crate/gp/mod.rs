@@ -9,6 +9,7 @@ mod fit;
 mod mean;
 mod model;
 mod noise;
+mod request;
 mod same_model;
 mod starts;
 
@@ -27,5 +28,6 @@ pub use fit::{
 pub use mean::Mean;
 pub use model::GpModel;
 pub use noise::{FixedNoise, LearnedNoise, Noise, NoiseForm, DEFAULT_NOISE_BOUNDS};
+pub use request::FitRequest;
 pub use same_model::{same_covariance, SAME_MODEL_NATS};
 pub use starts::{informed_starts, DataScales};

@@ -1,9 +1,8 @@
-//! JSON requests shared by the JS bindings and the CLI: inputs, fit requests and options.
+//! The parts of JSON requests that every request shares (number lists, points, optimiser,
+//! jitter and thread options), for the JS bindings, the CLI and the core's own request types.
 //! Every error names the field at fault.
 
 use crate::error::{Error, Result};
-use crate::gp::{Engine, FitOptions, FourierOptions, Mean, Noise};
-use crate::kernels::{parse_kernel, Kernel};
 use crate::linalg::JitterPolicy;
 use crate::optimize::OptimizeOptions;
 use crate::points::Points;
@@ -193,26 +192,6 @@ pub fn jitter_policy(v: Option<&Value>) -> Result<JitterPolicy> {
     }
 }
 
-/// A parsed `GpModel.fit` request.
-#[derive(Debug, Clone)]
-pub struct FitRequest {
-    /// Training inputs X.
-    pub x: Points,
-    /// Training targets y.
-    pub y: Vec<f64>,
-    /// The kernel, with its initial hyperparameters.
-    pub kernel: Box<dyn Kernel>,
-    /// The prior mean.
-    pub mean: Mean,
-    /// The likelihood.
-    pub noise: Noise,
-    /// Optimiser, jitter and engine options.
-    pub options: FitOptions,
-    /// Threads the optimiser's starts run on (1: this thread; see
-    /// [`fit_on_threads`](crate::optimize::fit_on_threads)).
-    pub threads: usize,
-}
-
 /// A request's `threads`: how many threads the optimiser's starts run on natively (1 when
 /// absent); the wasm build has one (the Node entry runs the starts on worker threads itself).
 pub fn threads_option(v: Option<&Value>) -> Result<usize> {
@@ -223,58 +202,5 @@ pub fn threads_option(v: Option<&Value>) -> Result<usize> {
             .filter(|t| (1..=256).contains(t))
             .ok_or_else(|| Error::field("threads", "a whole number from 1 to 256"))?
             as usize),
-    }
-}
-
-impl FitRequest {
-    /// Parse a request `{x, y, kernel, mean, noise, optimize, jitter, engine, fourier}`.
-    pub fn from_json(v: &Value) -> Result<Self> {
-        let obj = v.as_object().ok_or_else(|| {
-            Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}")
-        })?;
-        for k in obj.keys() {
-            if ![
-                "x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier",
-                "threads",
-            ]
-            .contains(&k.as_str())
-            {
-                return Err(Error::field(crate::error::key(k), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter, engine, fourier, threads"));
-            }
-        }
-        let threads = threads_option(obj.get("threads"))?;
-        let x = points_from_json(
-            obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?,
-            "x",
-        )?;
-        let y = f64_list(obj.get("y").ok_or_else(|| Error::field("y", "training targets"))?, "y")?;
-        let kernel =
-            parse_kernel(obj.get("kernel").ok_or_else(|| Error::field("kernel", "a kernel spec"))?)
-                .map_err(|e| e.within("kernel"))?;
-        let mean = match obj.get("mean") {
-            None | Some(Value::Null) => Mean::Zero,
-            Some(m) => Mean::from_spec(m)?,
-        };
-        let noise = match obj.get("noise") {
-            None | Some(Value::Null) => Noise::default(),
-            Some(n) => Noise::from_spec(n)?,
-        };
-        let options = FitOptions {
-            optimize: optimize_options(obj.get("optimize"), "optimize")?,
-            jitter: jitter_policy(obj.get("jitter"))?,
-            engine: Engine::parse(obj.get("engine"), "engine")?,
-            fourier: FourierOptions::parse(obj.get("fourier"), "fourier")?,
-        };
-        Ok(FitRequest { x, y, kernel, mean, noise, options, threads })
-    }
-
-    /// Fit the GP the request describes, the optimiser's starts on `threads` threads (the
-    /// same model as on one).
-    pub fn fit(self) -> Result<crate::gp::GpModel> {
-        let fit = || {
-            let r = self.clone();
-            crate::gp::GpModel::fit(r.x, r.y, r.kernel, r.mean, r.noise, &r.options)
-        };
-        crate::optimize::fit_on_threads(self.threads, &fit)
     }
 }

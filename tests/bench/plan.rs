@@ -8,8 +8,8 @@
 //!     cargo bench --bench plan
 
 use cascal::cpa::{cpa_preset, simulate_cpa, CpaOptions};
+use cascal::gp::FitRequest;
 use cascal::plan::{plan_calibration, PlanRequest, PlanResult};
-use cascal::request::FitRequest;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 use std::time::Instant;

@@ -15,11 +15,11 @@
 
 use cascal::cascade::{Cascade, CascadeRequest};
 use cascal::error::Error;
+use cascal::gp::FitRequest;
 use cascal::gp::{FitOptions, GpModel};
 use cascal::io::{parse_csv, AngleUnit, CsvOptions};
 use cascal::kernels::{kernel_matrix, kernel_matrix_symmetric, parse_kernel, KernelExt};
 use cascal::ops::{optical_gain, principal_case, trace, GainMethod, OpsGeometry};
-use cascal::request::FitRequest;
 use cascal::spectra::{error_budget, kernel_psd, BudgetSpec, KernelPsdOptions};
 use cascal::Points;
 use serde_json::Value;

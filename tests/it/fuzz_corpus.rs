@@ -168,7 +168,7 @@ fn a_fit_over_the_dense_budget_is_refused_at_once() {
     let n = 3400; // 3 × 3400² × 8 B = 277 MB > 256 MB
     let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
     let req = serde_json::json!({"x": x, "y": x, "kernel": {"type": "se"}, "optimize": false});
-    let e = cascal::request::FitRequest::from_json(&req).unwrap().fit().unwrap_err();
+    let e = cascal::gp::FitRequest::from_json(&req).unwrap().fit().unwrap_err();
     let msg = e.to_string();
     assert!(
         matches!(e, cascal::Error::TooLarge { .. })
@@ -191,7 +191,7 @@ fn an_empty_unknown_key_is_named_in_the_error() {
     };
     let cases = [
         (
-            cascal::request::FitRequest::from_json(&serde_json::json!({"": 0})).map(|_| ()),
+            cascal::gp::FitRequest::from_json(&serde_json::json!({"": 0})).map(|_| ()),
             r#""": expected no such field; fit takes"#,
         ),
         (

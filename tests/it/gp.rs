@@ -5,10 +5,10 @@
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
 use crate::common;
+use cascal::gp::FitRequest;
 use cascal::gp::{FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
 use cascal::kernels::parse_kernel;
 use cascal::optimize::OptimizeOptions;
-use cascal::request::FitRequest;
 use cascal::Points;
 use common::*;
 use serde_json::json;

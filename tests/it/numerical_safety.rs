@@ -8,10 +8,10 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
+use cascal::gp::FitRequest;
 use cascal::gp::{FitOptions, GpModel, Mean, Noise};
 use cascal::io::{parse_csv, AngleUnit, CsvOptions};
 use cascal::kernels::parse_kernel;
-use cascal::request::FitRequest;
 use cascal::{Error, Points};
 use serde_json::json;
 

@@ -191,7 +191,7 @@ fn a_fit_request_on_several_threads_equals_the_one_thread_fit() {
         json!({"restarts": "auto", "agree": 2, "maxRestarts": 6, "seed": 9}),
     ] {
         let fit = |threads: usize| {
-            cascal::request::FitRequest::from_json(&json!({
+            cascal::gp::FitRequest::from_json(&json!({
                 "x": x, "y": y, "kernel": {"type": "se", "lengthscale": 0.3},
                 "optimize": optimize, "threads": threads}))
             .unwrap()
@@ -205,7 +205,7 @@ fn a_fit_request_on_several_threads_equals_the_one_thread_fit() {
             assert_eq!(par.log_marginal_likelihood(), serial.log_marginal_likelihood());
         }
     }
-    let bad = cascal::request::FitRequest::from_json(&json!({
+    let bad = cascal::gp::FitRequest::from_json(&json!({
         "x": [0.0, 1.0], "y": [0.0, 1.0], "kernel": {"type": "se"}, "threads": 0}));
     assert_eq!(bad.unwrap_err().to_string(), "threads: expected a whole number from 1 to 256");
 }
@@ -284,7 +284,7 @@ fn a_subsampled_fit_on_several_threads_equals_the_one_thread_fit() {
     ] {
         let (x, y) = (&x[..rows], &y[..rows]);
         let fit = |threads: usize| {
-            cascal::request::FitRequest::from_json(&json!({
+            cascal::gp::FitRequest::from_json(&json!({
                 "x": x, "y": y, "kernel": {"type": "matern52", "lengthscale": 2.0},
                 "engine": engine, "optimize": optimize, "threads": threads}))
             .unwrap()

@@ -645,7 +645,7 @@ fn requests_and_model_files() {
     let fit = |r: &serde_json::Value| -> cascal::Result<GpModel> {
         let mut r = r.clone();
         r["engine"] = json!("fourier");
-        cascal::request::FitRequest::from_json(&r)?.fit()
+        cascal::gp::FitRequest::from_json(&r)?.fit()
     };
     let s = fit(&req).unwrap();
     assert_eq!(s.engine(), "fourier");

@@ -1,8 +1,8 @@
 //! `cascal demo`: fit the bundled demo calibration (a bench against a reference, one axis)
 //! and print what a calibration engineer looks at first.
 
+use cascal::gp::FitRequest;
 use cascal::io::{parse_csv, CsvOptions};
-use cascal::request::FitRequest;
 use clap::Args;
 use serde_json::json;
 

@@ -1,8 +1,8 @@
 //! `cascal fit` and `cascal predict`.
 
 use super::io::{columns, json_arg, read_csv, read_json, write_text};
+use cascal::gp::FitRequest;
 use cascal::gp::GpModel;
-use cascal::request::FitRequest;
 use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
