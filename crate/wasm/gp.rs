@@ -2,8 +2,9 @@
 
 use super::convert::{cov_option, f64s, file_json, js_error, object, or_undefined, plain, to_json};
 use cascal::error::Error;
+use cascal::gp::FitRequest;
 use cascal::gp::GpModel;
-use cascal::request::{points_from_json, FitRequest};
+use cascal::request::points_from_json;
 use js_sys::Float64Array;
 use wasm_bindgen::prelude::*;
 
