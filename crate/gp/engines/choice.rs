@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::gp::engines::fourier::FourierBasis;
 use crate::gp::fit::{CostEstimate, Engine, EngineChoice, FitOptions};
-use crate::gp::noise::NoiseForm;
+use crate::gp::noise::{Noise, NoiseForm};
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::dense_budget;
 
@@ -341,4 +341,26 @@ fn seconds(s: f64) -> String {
     } else {
         format!("{:.1} h", s / 3600.0)
     }
+}
+
+/// Whether a fit of `kernel` on inputs of `dims` columns can take a likelihood σ² I + F Fᵀ
+/// with a low-rank F exactly on an engine other than the dense one (the Fourier engine when
+/// the kernel has a Fourier basis, or the state-space engine), so that a cascade stage's
+/// propagated covariance is worth factoring.
+pub fn takes_low_rank_exactly(
+    kernel: &dyn Kernel,
+    dims: usize,
+    options: &FitOptions,
+) -> Result<bool> {
+    if options.engine == Engine::Dense {
+        return Ok(false);
+    }
+    let fourier =
+        FourierBasis::new(kernel, dims, options.fourier.tolerance, options.fourier.max_features)?;
+    if fourier.is_ok() {
+        return Ok(true);
+    }
+    let low_rank =
+        Noise { fixed: crate::gp::FixedNoise::LowRank(faer::Mat::zeros(0, 0)), learned: None };
+    Ok(crate::gp::engines::statespace::unsupported(kernel, dims, &low_rank).is_none())
 }

@@ -9,7 +9,7 @@ pub mod statespace;
 
 mod choice;
 pub(crate) use choice::PlannedEngine;
-pub use choice::{plan_engine, CostModel, EnginePlan, COST_MODEL};
+pub use choice::{plan_engine, takes_low_rank_exactly, CostModel, EnginePlan, COST_MODEL};
 
 use crate::error::{Error, Result};
 use crate::gp::fit::{CrossValidation, Engine, FitOptions, FitReport, Prediction};
