@@ -13,6 +13,9 @@ use super::{Cascade, CascadeOptions, Propagation, StageData, StageSpec};
 use crate::error::{Error, Result};
 use crate::gp::{Engine, FitOptions, FixedNoise, FourierOptions, Mean, Noise};
 use crate::kernels::parse_kernel;
+use crate::linalg::JitterPolicy;
+use crate::optimize::OptimizeOptions;
+use crate::points::Points;
 use crate::request::{f64_list, jitter_policy, optimize_options, points_from_json, threads_option};
 use serde_json::{json, Value};
 
@@ -43,9 +46,38 @@ const TOP: &[&str] = &[
 const STAGE: &[&str] =
     &["input", "target", "reference", "kernel", "mean", "noise", "optimize", "engine", "fourier"];
 
+/// One stage's readings: the sensor's inputs, and the target (stage 0) or the reference
+/// readings of the sensor above (later stages).
+#[derive(Debug, Clone)]
+pub struct StageReadings {
+    /// The stage's sensor readings.
+    pub input: Points,
+    /// Its target or reference.
+    pub data: StageData,
+}
+
+/// The settings every stage takes from the top of the request unless it gives its own.
+struct Defaults {
+    optimize: Option<OptimizeOptions>,
+    jitter: JitterPolicy,
+    engine: Engine,
+    fourier: FourierOptions,
+}
+
 impl CascadeRequest {
     /// Parse a request `{stages: [{input, target | reference, kernel, mean, noise, ...}], propagation, ...}`.
     pub fn from_json(v: &Value) -> Result<Self> {
+        Self::parse(v, None)
+    }
+
+    /// Parse a request whose stages carry only their settings, with the readings given here,
+    /// one per stage: for callers that hold them as arrays already (the bindings' typed
+    /// arrays, the CPA preset), so they are not written out as JSON numbers first.
+    pub fn from_json_with_readings(v: &Value, readings: Vec<StageReadings>) -> Result<Self> {
+        Self::parse(v, Some(readings))
+    }
+
+    fn parse(v: &Value, readings: Option<Vec<StageReadings>>) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| {
             Error::field("cascade", "an object {stages, propagation?, optimize?, warmStart?}")
         })?;
@@ -75,6 +107,7 @@ impl CascadeRequest {
         let jitter = jitter_policy(obj.get("jitter"))?;
         let engine = Engine::parse(obj.get("engine"), "engine")?;
         let fourier = FourierOptions::parse(obj.get("fourier"), "fourier")?;
+        let defaults = Defaults { optimize, jitter, engine, fourier };
         let cv_folds = match obj.get("cvFolds") {
             None | Some(Value::Null) => 0,
             Some(v) => v.as_u64().filter(|f| *f <= 1000 && *f != 1).ok_or_else(|| {
@@ -89,96 +122,23 @@ impl CascadeRequest {
             .and_then(Value::as_array)
             .filter(|l| !l.is_empty())
             .ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
-        let mut stages = Vec::with_capacity(list.len());
-        for (k, s) in list.iter().enumerate() {
-            let at = format!("stages[{k}]");
-            let so = s.as_object().ok_or_else(|| {
-                Error::field(
-                    &at,
-                    "a stage object {input, target | reference, kernel?, mean?, noise?, optimize?}",
-                )
-            })?;
-            if let Some(key) = so.keys().find(|key| !STAGE.contains(&key.as_str())) {
-                return Err(Error::field(
-                    format!("{at}.{}", crate::error::key(key)),
-                    format!("no such field; a stage takes {}", STAGE.join(", ")),
-                ));
+        let mut given: Vec<Option<StageReadings>> = match readings {
+            Some(r) if r.len() != list.len() => {
+                return Err(Error::shape(
+                    "stages",
+                    format!("{} stages, one per stage's readings", r.len()),
+                    list.len().to_string(),
+                ))
             }
-            let input = points_from_json(
-                so.get("input").ok_or_else(|| {
-                    Error::field(format!("{at}.input"), "the stage's sensor readings")
-                })?,
-                &format!("{at}.input"),
-            )?;
-            let data = match (k, so.get("target"), so.get("reference")) {
-                (0, Some(t), None) => StageData::Target(f64_list(t, &format!("{at}.target"))?),
-                (0, _, Some(_)) => {
-                    return Err(Error::field(
-                        format!("{at}.reference"),
-                        "absent: stage 0 is the first-stage regression and takes target",
-                    ))
-                }
-                (0, None, None) => {
-                    return Err(Error::field(
-                        format!("{at}.target"),
-                        "the reference sensor's readings (one per input row)",
-                    ))
-                }
-                (_, None, Some(r)) => {
-                    StageData::Reference(points_from_json(r, &format!("{at}.reference"))?)
-                }
-                (_, Some(_), _) => {
-                    return Err(Error::field(
-                        format!("{at}.target"),
-                        "absent: later stages take reference (readings of the sensor above)",
-                    ))
-                }
-                (_, None, None) => {
-                    return Err(Error::field(
-                        format!("{at}.reference"),
-                        "readings of the sensor above, one row per input row",
-                    ))
-                }
-            };
-            let kernel = parse_kernel(so.get("kernel").unwrap_or(&json!({"type": "se"})))
-                .map_err(|e| e.within(&format!("{at}.kernel")))?;
-            let mean = match so.get("mean") {
-                None | Some(Value::Null) => Mean::Input(0),
-                Some(m) => Mean::from_spec(m).map_err(|e| e.within(&at))?,
-            };
-            let noise = match so.get("noise") {
-                None | Some(Value::Null) => Noise::default(),
-                Some(n) => Noise::from_spec(n).map_err(|e| e.within(&at))?,
-            };
-            if k > 0 && (noise.fixed != FixedNoise::None) {
-                return Err(Error::field(format!("{at}.noise"), "a gaussian noise: a later stage's likelihood covariance comes from the cascade (propagation)"));
-            }
-            let opt = match so.get("optimize") {
-                None => optimize,
-                v => optimize_options(v, &format!("{at}.optimize"))?,
-            };
-            let stage_engine = match so.get("engine") {
-                None => engine,
-                v => Engine::parse(v, &format!("{at}.engine"))?,
-            };
-            let stage_fourier = match so.get("fourier") {
-                None => fourier,
-                v => FourierOptions::parse(v, &format!("{at}.fourier"))?,
-            };
-            stages.push(StageSpec {
-                input,
-                data,
-                kernel,
-                mean,
-                noise,
-                options: FitOptions {
-                    optimize: opt,
-                    jitter,
-                    engine: stage_engine,
-                    fourier: stage_fourier,
-                },
-            });
-        }
+            Some(r) => r.into_iter().map(Some).collect(),
+            None => vec![None; list.len()],
+        };
+        let stages = list
+            .iter()
+            .zip(given.iter_mut())
+            .enumerate()
+            .map(|(k, (s, r))| stage(k, s, r.take(), &defaults))
+            .collect::<Result<Vec<_>>>()?;
         Ok(CascadeRequest {
             stages,
             options: CascadeOptions { propagation, warm_start, cv_folds },
@@ -203,4 +163,112 @@ impl CascadeRequest {
     pub fn estimate(&self) -> Result<Vec<super::StageEstimate>> {
         Cascade::estimate(&self.stages, self.options.propagation)
     }
+}
+
+/// Stage `k` of the request: its readings (given, or read from its object) and its settings,
+/// each defaulting to the request's.
+fn stage(
+    k: usize,
+    s: &Value,
+    readings: Option<StageReadings>,
+    defaults: &Defaults,
+) -> Result<StageSpec> {
+    let at = format!("stages[{k}]");
+    let so = s.as_object().ok_or_else(|| {
+        Error::field(
+            &at,
+            "a stage object {input, target | reference, kernel?, mean?, noise?, optimize?}",
+        )
+    })?;
+    if let Some(key) = so.keys().find(|key| !STAGE.contains(&key.as_str())) {
+        return Err(Error::field(
+            format!("{at}.{}", crate::error::key(key)),
+            format!("no such field; a stage takes {}", STAGE.join(", ")),
+        ));
+    }
+    let StageReadings { input, data } = match readings {
+        None => stage_readings(k, so, &at)?,
+        Some(r) => {
+            let in_request =
+                ["input", "target", "reference"].into_iter().find(|key| so.contains_key(*key));
+            if let Some(key) = in_request {
+                return Err(Error::field(
+                    format!("{at}.{key}"),
+                    "absent: this stage's readings are given apart from its settings",
+                ));
+            }
+            r
+        }
+    };
+    let kernel = parse_kernel(so.get("kernel").unwrap_or(&json!({"type": "se"})))
+        .map_err(|e| e.within(&format!("{at}.kernel")))?;
+    let mean = match so.get("mean") {
+        None | Some(Value::Null) => Mean::Input(0),
+        Some(m) => Mean::from_spec(m).map_err(|e| e.within(&at))?,
+    };
+    let noise = match so.get("noise") {
+        None | Some(Value::Null) => Noise::default(),
+        Some(n) => Noise::from_spec(n).map_err(|e| e.within(&at))?,
+    };
+    if k > 0 && (noise.fixed != FixedNoise::None) {
+        return Err(Error::field(format!("{at}.noise"), "a gaussian noise: a later stage's likelihood covariance comes from the cascade (propagation)"));
+    }
+    let optimize = match so.get("optimize") {
+        None => defaults.optimize.clone(),
+        v => optimize_options(v, &format!("{at}.optimize"))?,
+    };
+    let engine = match so.get("engine") {
+        None => defaults.engine,
+        v => Engine::parse(v, &format!("{at}.engine"))?,
+    };
+    let fourier = match so.get("fourier") {
+        None => defaults.fourier,
+        v => FourierOptions::parse(v, &format!("{at}.fourier"))?,
+    };
+    let options = FitOptions { optimize, jitter: defaults.jitter, engine, fourier };
+    Ok(StageSpec { input, data, kernel, mean, noise, options })
+}
+
+/// Stage `k`'s readings from its object: `input`, and `target` (stage 0) or `reference`.
+fn stage_readings(
+    k: usize,
+    so: &serde_json::Map<String, Value>,
+    at: &str,
+) -> Result<StageReadings> {
+    let input = points_from_json(
+        so.get("input")
+            .ok_or_else(|| Error::field(format!("{at}.input"), "the stage's sensor readings"))?,
+        &format!("{at}.input"),
+    )?;
+    let data = match (k, so.get("target"), so.get("reference")) {
+        (0, Some(t), None) => StageData::Target(f64_list(t, &format!("{at}.target"))?),
+        (0, _, Some(_)) => {
+            return Err(Error::field(
+                format!("{at}.reference"),
+                "absent: stage 0 is the first-stage regression and takes target",
+            ))
+        }
+        (0, None, None) => {
+            return Err(Error::field(
+                format!("{at}.target"),
+                "the reference sensor's readings (one per input row)",
+            ))
+        }
+        (_, None, Some(r)) => {
+            StageData::Reference(points_from_json(r, &format!("{at}.reference"))?)
+        }
+        (_, Some(_), _) => {
+            return Err(Error::field(
+                format!("{at}.target"),
+                "absent: later stages take reference (readings of the sensor above)",
+            ))
+        }
+        (_, None, None) => {
+            return Err(Error::field(
+                format!("{at}.reference"),
+                "readings of the sensor above, one row per input row",
+            ))
+        }
+    };
+    Ok(StageReadings { input, data })
 }

@@ -5,8 +5,9 @@
 //! Fourier engine; in mode "full" the stage-0 predictive covariance enters stage 1 as a
 //! compressed low-rank term.
 
-use super::{cpa_preset_form, KernelForm, THEODOLITE_NOISE_VAR};
-use crate::cascade::{BandPrediction, Cascade, CascadeRequest, Propagation};
+use super::request::{cpa_cascade_request, cpa_settings, CpaReadings};
+use super::{KernelForm, THEODOLITE_NOISE_VAR};
+use crate::cascade::{BandPrediction, Cascade, Propagation};
 use crate::error::{Error, Result};
 use crate::points::Points;
 use serde_json::{json, Value};
@@ -80,8 +81,8 @@ fn points_json(p: &Points) -> Value {
     json!({"dims": p.dims(), "data": p.data()})
 }
 
-/// The `fitCascade` request of the CPA preset with these readings: stage 0 (`ptb0`,
-/// `theodolite0`), stage 1 (`cpa1`, `ptb1`).
+/// The `fitCascade` request of the CPA preset with these readings, as JSON: stage 0 (`ptb0`,
+/// `theodolite0`), stage 1 (`cpa1`, `ptb1`), the settings of [`cpa_settings`].
 pub fn cpa_request(
     ptb0: &Points,
     theodolite0: &[f64],
@@ -90,19 +91,12 @@ pub fn cpa_request(
     opts: &CpaFitOptions,
 ) -> Result<Value> {
     check_stages(ptb0, cpa1, ptb1)?;
-    let mut req = cpa_preset_form(opts.teeth, opts.axis, opts.form, opts.reference_noise_variance)?;
+    let mut req = cpa_settings(opts)?;
     let stages = req["stages"].as_array_mut().expect("the preset has stages");
     stages[0]["input"] = points_json(ptb0);
     stages[0]["target"] = json!(theodolite0);
     stages[1]["input"] = points_json(cpa1);
     stages[1]["reference"] = points_json(ptb1);
-    if let Some(o) = &opts.optimize {
-        for s in stages.iter_mut() {
-            s["optimize"] = o.clone();
-        }
-    }
-    req["propagation"] = Value::from(opts.propagation.name());
-    req["cvFolds"] = Value::from(opts.cv_folds);
     Ok(req)
 }
 
@@ -114,8 +108,13 @@ pub fn calibrate_axis(
     ptb1: &Points,
     opts: &CpaFitOptions,
 ) -> Result<AxisCalibration> {
-    let req = cpa_request(ptb0, theodolite0, cpa1, ptb1, opts)?;
-    let cascade = CascadeRequest::from_json(&req)?.fit()?;
+    let readings = CpaReadings {
+        ptb0: ptb0.clone(),
+        theodolite0: theodolite0.to_vec(),
+        cpa1: cpa1.clone(),
+        ptb1: ptb1.clone(),
+    };
+    let cascade = cpa_cascade_request(&readings, opts)?.fit()?;
     Ok(AxisCalibration { options: opts.clone(), cascade })
 }
 

@@ -29,9 +29,14 @@
 //! (interleaved) then a_L,1, b_L,1; then the theodolite noise for every stage-0 point, z then x.
 
 mod calibrate;
+mod request;
 
 pub(crate) use calibrate::check_stages;
 pub use calibrate::{calibrate_axes, calibrate_axis, cpa_request, AxisCalibration, CpaFitOptions};
+pub use request::{
+    cpa_cascade_request, cpa_preset_request, cpa_settings, output_axis, over_preset,
+    reference_noise, CpaReadings, CpaRequest,
+};
 
 use crate::error::{Error, Result};
 use crate::points::Points;

@@ -2,6 +2,10 @@
 //! jitter and thread options), for the JS bindings, the CLI and the core's own request types.
 //! Every error names the field at fault.
 
+mod fields;
+
+pub use fields::{Fields, FromRequest};
+
 use crate::error::{Error, Result};
 use crate::linalg::JitterPolicy;
 use crate::optimize::OptimizeOptions;

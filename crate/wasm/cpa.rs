@@ -3,15 +3,9 @@
 
 use super::cascade::{fit_reporting, progress_callback, JsCascade};
 use super::convert::{f64s, js_error, object, plain, to_json, whole};
-use cascal::cascade::CascadeRequest;
-use cascal::cascade::Propagation;
-use cascal::cpa::{
-    cpa_preset_form, cpa_request, simulate_cpa, CpaFitOptions, CpaOptions, CpaSet, KernelForm,
-    THEODOLITE_NOISE_VAR,
-};
+use cascal::cpa::{cpa_preset_request, simulate_cpa, CpaOptions, CpaRequest, CpaSet};
 use cascal::error::Error;
 use cascal::points::Points;
-use cascal::request::{f64_list, points_from_json};
 use serde_json::{Map, Value};
 use wasm_bindgen::prelude::*;
 
@@ -90,84 +84,8 @@ pub fn simulate_cpa_js(
 pub fn cpa_preset_js(
     #[wasm_bindgen(unchecked_param_type = "CpaPresetOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let o = to_json(&options, "options")?;
-    let obj = o.as_object().ok_or_else(|| {
-        js_error(Error::field(
-            "options",
-            "an object {teeth?, axis, form?, referenceNoiseVariance?}",
-        ))
-    })?;
-    check_keys(obj, &["teeth", "axis", "form", "referenceNoiseVariance"], "cpaPreset", "")?;
-    let form = match obj.get("form") {
-        None | Some(Value::Null) => KernelForm::default(),
-        Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
-    };
-    let axis = obj
-        .get("axis")
-        .and_then(Value::as_u64)
-        .ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))?;
-    let preset = cpa_preset_form(
-        whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize,
-        axis as usize,
-        form,
-        reference_noise(obj)?,
-    )
-    .map_err(js_error)?;
+    let preset = cpa_preset_request(&to_json(&options, "options")?).map_err(js_error)?;
     plain(&preset)
-}
-
-/// `referenceNoiseVariance` of a CPA request (default: §4.5.4's theodolite, 1e-6 rad²).
-fn reference_noise(obj: &Map<String, Value>) -> Result<f64, JsValue> {
-    match obj.get("referenceNoiseVariance") {
-        None | Some(Value::Null) => Ok(THEODOLITE_NOISE_VAR),
-        // the value's range is checked by the core's preset (cpa_preset_form)
-        Some(v) => v.as_f64().ok_or_else(|| {
-            js_error(Error::field(
-                "referenceNoiseVariance",
-                format!("a number: the theodolite's noise variance in rad² (got {v})"),
-            ))
-        }),
-    }
-}
-
-/// Stage data of a CPA request: stage0 {input, target}, stage1 {input, reference}.
-pub(super) fn stages(
-    obj: &Map<String, Value>,
-) -> Result<(Points, Vec<f64>, Points, Points), JsValue> {
-    let s0 = obj.get("stage0").and_then(Value::as_object).ok_or_else(|| {
-        js_error(Error::field(
-            "stage0",
-            "an object {input, target}: PTB readings and the theodolite's for this axis",
-        ))
-    })?;
-    let s1 = obj.get("stage1").and_then(Value::as_object).ok_or_else(|| {
-        js_error(Error::field("stage1", "an object {input, reference}: CPA readings and the PTB's"))
-    })?;
-    let get = |o: &Map<String, Value>, k: &str, at: &str| {
-        o.get(k).cloned().ok_or_else(|| js_error(Error::field(format!("{at}.{k}"), "present")))
-    };
-    let ptb0 = points_from_json(&get(s0, "input", "stage0")?, "stage0.input").map_err(js_error)?;
-    let target = f64_list(&get(s0, "target", "stage0")?, "stage0.target").map_err(js_error)?;
-    if target.len() != ptb0.len() {
-        return Err(js_error(Error::shape(
-            "stage0.target",
-            format!("{} values, one per row of stage0.input", ptb0.len()),
-            target.len().to_string(),
-        )));
-    }
-    let cpa1 = points_from_json(&get(s1, "input", "stage1")?, "stage1.input").map_err(js_error)?;
-    let ptb1 =
-        points_from_json(&get(s1, "reference", "stage1")?, "stage1.reference").map_err(js_error)?;
-    Ok((ptb0, target, cpa1, ptb1))
-}
-
-/// The `axis` field of a CPA request: 0 (z) or 1 (x).
-pub(super) fn output_axis(obj: &Map<String, Value>) -> Result<usize, JsValue> {
-    obj.get("axis")
-        .and_then(Value::as_u64)
-        .filter(|a| *a <= 1)
-        .map(|a| a as usize)
-        .ok_or_else(|| js_error(Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)")))
 }
 
 /// Fit one CPA axis, `{stage0: {input, target}, stage1: {input, reference}, axis, teeth?,
@@ -179,48 +97,8 @@ pub fn fit_cpa(
     #[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue,
 ) -> Result<JsCascade, JsValue> {
     let callback = progress_callback(&request)?;
-    let o = to_json(&request, "")?;
-    let obj = o.as_object().ok_or_else(|| {
-        js_error(Error::field("request", "an object {stage0, stage1, axis, ...}"))
-    })?;
-    check_keys(
-        obj,
-        &[
-            "stage0",
-            "stage1",
-            "axis",
-            "teeth",
-            "form",
-            "propagation",
-            "optimize",
-            "cvFolds",
-            "referenceNoiseVariance",
-            "onProgress",
-        ],
-        "fitCpa",
-        "",
-    )?;
-    let (ptb0, target, cpa1, ptb1) = stages(obj)?;
-    let d = CpaFitOptions::default();
-    let form = match obj.get("form") {
-        None | Some(Value::Null) => d.form,
-        Some(v) => KernelForm::parse(v.as_str().unwrap_or(""), "form").map_err(js_error)?,
-    };
-    let propagation = match obj.get("propagation") {
-        None | Some(Value::Null) => d.propagation,
-        Some(v) => Propagation::parse(v.as_str().unwrap_or(""), "propagation").map_err(js_error)?,
-    };
-    let opts = CpaFitOptions {
-        axis: output_axis(obj)?,
-        teeth: whole(obj.get("teeth"), "teeth", Some(d.teeth as u64), 10_000)? as usize,
-        form,
-        propagation,
-        optimize: obj.get("optimize").filter(|v| !v.is_null()).cloned(),
-        cv_folds: whole(obj.get("cvFolds"), "cvFolds", Some(d.cv_folds as u64), 1000)? as usize,
-        reference_noise_variance: reference_noise(obj)?,
-    };
-    let req = cpa_request(&ptb0, &target, &cpa1, &ptb1, &opts).map_err(js_error)?;
-    let req = CascadeRequest::from_json(&req).map_err(js_error)?;
+    let req = CpaRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let req = req.cascade_request().map_err(js_error)?;
     Ok(JsCascade::new(fit_reporting(req, callback.as_ref())?))
 }
 

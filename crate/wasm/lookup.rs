@@ -2,10 +2,11 @@
 //! lookup-table cascades (Alternative 2 of thesis §2.5.1).
 
 use super::convert::{f64s, file_json, js_error, object, plain, to_json};
-use super::cpa::{check_keys, output_axis, stages};
+use cascal::cpa::{output_axis, CpaReadings};
 use cascal::error::Error;
 use cascal::lookup::{CpaLookup, LookupCascade};
 use cascal::request::points_from_json;
+use cascal::request::Fields;
 use wasm_bindgen::prelude::*;
 
 /// A cascade of 1-D lookup tables (Alternative 2 of thesis §2.5.1), from `fitLookupCascade` or
@@ -82,13 +83,18 @@ pub fn fit_cpa_lookup(
     #[wasm_bindgen(unchecked_param_type = "CpaLookupRequest")] request: JsValue,
 ) -> Result<JsCpaLookup, JsValue> {
     let o = to_json(&request, "")?;
-    let obj = o
-        .as_object()
-        .ok_or_else(|| js_error(Error::field("request", "an object {stage0, stage1, axis}")))?;
-    check_keys(obj, &["stage0", "stage1", "axis"], "fitCpaLookup", "")?;
-    let (ptb0, target, cpa1, ptb1) = stages(obj)?;
-    let axis = output_axis(obj)?;
-    Ok(JsCpaLookup { inner: CpaLookup::fit(&ptb0, &target, &cpa1, &ptb1, axis).map_err(js_error)? })
+    let lookup = || -> cascal::Result<CpaLookup> {
+        let r = Fields::top(
+            &o,
+            "request",
+            "an object {stage0, stage1, axis}",
+            &["stage0", "stage1", "axis"],
+            "no such fitCpaLookup option; use",
+        )?;
+        let CpaReadings { ptb0, theodolite0, cpa1, ptb1 } = CpaReadings::from_fields(&r)?;
+        CpaLookup::fit(&ptb0, &theodolite0, &cpa1, &ptb1, output_axis(&r)?)
+    };
+    Ok(JsCpaLookup { inner: lookup().map_err(js_error)? })
 }
 
 #[wasm_bindgen(js_class = CpaLookup)]

@@ -427,3 +427,78 @@ fn encoder_preset_models_the_tooth_harmonic_of_one_angle() {
     assert!(with_teeth < 1e-6, "encoder preset: held-out RMS {with_teeth:e} rad");
     assert!(with_teeth < 0.1 * per_turn, "encoder {with_teeth:e} vs ptb {per_turn:e} rad");
 }
+
+/// One rule for a request over the preset: given options go over the preset's key by key, so
+/// `optimize: {restarts: 2}` keeps the preset's `maxIter` (60) and `seed`, in the JSON request
+/// and in the typed one alike.
+#[test]
+fn optimize_overrides_merge_over_the_preset_key_by_key() {
+    let opts = CpaFitOptions {
+        optimize: Some(serde_json::json!({"restarts": 2})),
+        ..CpaFitOptions::default()
+    };
+    let settings = cascal::cpa::cpa_settings(&opts).unwrap();
+    for s in settings["stages"].as_array().unwrap() {
+        assert_eq!(s["optimize"], serde_json::json!({"restarts": 2, "maxIter": 60, "seed": 0}));
+    }
+    let s = simulate_cpa(small(1)).unwrap();
+    let readings = cascal::cpa::CpaReadings {
+        ptb0: s.stage0.ptb.clone(),
+        theodolite0: s.stage0.theodolite[0].clone(),
+        cpa1: s.stage1.cpa.clone(),
+        ptb1: s.stage1.ptb.clone(),
+    };
+    let typed = cascal::cpa::cpa_cascade_request(&readings, &opts).unwrap();
+    let json = cascal::cascade::CascadeRequest::from_json(
+        &cascal::cpa::cpa_request(
+            &readings.ptb0,
+            &readings.theodolite0,
+            &readings.cpa1,
+            &readings.ptb1,
+            &opts,
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    for (a, b) in typed.stages.iter().zip(&json.stages) {
+        let o = a.options.optimize.as_ref().unwrap();
+        assert_eq!((o.restarts, o.max_iter, o.seed), (2, 60, 0));
+        assert_eq!(a.options, b.options);
+        assert_eq!(a.input, b.input);
+        assert_eq!(a.kernel.to_spec(), b.kernel.to_spec());
+    }
+    assert_eq!(typed.options, json.options);
+    // optimize: false turns the optimiser off on both stages
+    let off =
+        CpaFitOptions { optimize: Some(serde_json::json!(false)), ..CpaFitOptions::default() };
+    let typed = cascal::cpa::cpa_cascade_request(&readings, &off).unwrap();
+    assert!(typed.stages.iter().all(|s| s.options.optimize.is_none()));
+}
+
+/// A fitCpa request names every field it does not take, inside stage0 and stage1 too.
+#[test]
+fn cpa_requests_reject_unknown_fields_with_their_path() {
+    let s = simulate_cpa(small(2)).unwrap();
+    let pts = |p: &cascal::Points| serde_json::json!({"dims": p.dims(), "data": p.data()});
+    let request = |extra0: serde_json::Value| {
+        let mut stage0 =
+            serde_json::json!({"input": pts(&s.stage0.ptb), "target": s.stage0.theodolite[0]});
+        if let (Some(o), Some(e)) = (stage0.as_object_mut(), extra0.as_object()) {
+            o.extend(e.clone());
+        }
+        serde_json::json!({"stage0": stage0, "stage1": {"input": pts(&s.stage1.cpa), "reference": pts(&s.stage1.ptb)}, "axis": 0})
+    };
+    assert!(cascal::cpa::CpaRequest::from_json(&request(serde_json::json!({}))).is_ok());
+    let e = cascal::cpa::CpaRequest::from_json(&request(serde_json::json!({"taget": [1.0]})))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "stage0.taget: expected no such field; stage0 takes input, target");
+    let mut r = request(serde_json::json!({}));
+    r["stage1"]["optimize"] = serde_json::json!({});
+    let e = cascal::cpa::CpaRequest::from_json(&r).unwrap_err().to_string();
+    assert_eq!(e, "stage1.optimize: expected no such field; stage1 takes input, reference");
+    r["stage1"].as_object_mut().unwrap().remove("optimize");
+    r["stage0"] = serde_json::json!(3);
+    let e = cascal::cpa::CpaRequest::from_json(&r).unwrap_err().to_string();
+    assert!(e.starts_with("stage0: expected an object {input, target}"), "{e}");
+}

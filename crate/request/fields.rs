@@ -1,0 +1,110 @@
+//! Request objects read field by field: keys outside the ones a request takes are rejected,
+//! each field is read as a typed value ([`FromRequest`]), and every error names its path.
+
+use crate::error::{Error, Result};
+use crate::points::Points;
+use serde_json::{Map, Value};
+
+/// A value a request field can hold, read with the field's path for its errors.
+pub trait FromRequest: Sized {
+    /// Read `v`, the value of the field `field`.
+    fn from_request(v: &Value, field: &str) -> Result<Self>;
+}
+
+impl FromRequest for Points {
+    fn from_request(v: &Value, field: &str) -> Result<Self> {
+        super::points_from_json(v, field)
+    }
+}
+
+impl FromRequest for Vec<f64> {
+    fn from_request(v: &Value, field: &str) -> Result<Self> {
+        super::f64_list(v, field)
+    }
+}
+
+impl FromRequest for bool {
+    fn from_request(v: &Value, field: &str) -> Result<Self> {
+        v.as_bool().ok_or_else(|| Error::field(field, "true or false"))
+    }
+}
+
+impl FromRequest for f64 {
+    fn from_request(v: &Value, field: &str) -> Result<Self> {
+        v.as_f64()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| Error::field(field, format!("a finite number (got {v})")))
+    }
+}
+
+/// One request object: its fields by name, and its path in the request.
+#[derive(Clone, Copy, Debug)]
+pub struct Fields<'a> {
+    map: &'a Map<String, Value>,
+    at: &'a str,
+}
+
+impl<'a> Fields<'a> {
+    /// `v` read as an object at path `at` that takes only `keys`. `what` says what it should be
+    /// when it is no object; an unknown key is an error on its path saying `unknown` followed
+    /// by the keys it takes (`"no such option; use"` → `no such option; use a, b`).
+    pub fn new(
+        v: &'a Value,
+        at: &'a str,
+        what: &str,
+        keys: &[&str],
+        unknown: &str,
+    ) -> Result<Self> {
+        Self::named(v, at, at, what, keys, unknown)
+    }
+
+    /// A request itself (its fields at the top, `key` rather than `at.key`), which is called
+    /// `name` in the error when it is no object.
+    pub fn top(v: &'a Value, name: &str, what: &str, keys: &[&str], unknown: &str) -> Result<Self> {
+        Self::named(v, "", name, what, keys, unknown)
+    }
+
+    fn named(
+        v: &'a Value,
+        at: &'a str,
+        name: &str,
+        what: &str,
+        keys: &[&str],
+        unknown: &str,
+    ) -> Result<Self> {
+        let map = v.as_object().ok_or_else(|| Error::field(name, what))?;
+        let fields = Fields { map, at };
+        if let Some(k) = map.keys().find(|k| !keys.contains(&k.as_str())) {
+            return Err(Error::field(
+                fields.path(&crate::error::key(k)),
+                format!("{unknown} {}", keys.join(", ")),
+            ));
+        }
+        Ok(fields)
+    }
+
+    /// The path of field `key` (`at.key`, or `key` at the top).
+    pub fn path(&self, key: &str) -> String {
+        if self.at.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.at)
+        }
+    }
+
+    /// The value of `key`; `None` when it is absent or null.
+    pub fn get(&self, key: &str) -> Option<&'a Value> {
+        self.map.get(key).filter(|v| !v.is_null())
+    }
+
+    /// The typed value of `key`; `None` when it is absent or null.
+    pub fn read<T: FromRequest>(&self, key: &str) -> Result<Option<T>> {
+        self.get(key).map(|v| T::from_request(v, &self.path(key))).transpose()
+    }
+
+    /// The typed value of `key`, which must be given; `what` says what it holds.
+    pub fn require<T: FromRequest>(&self, key: &str, what: &str) -> Result<T> {
+        let v = self.get(key).ok_or_else(|| Error::field(self.path(key), what))?;
+        T::from_request(v, &self.path(key))
+    }
+}
