@@ -70,14 +70,18 @@ impl CascadeRequest {
         Self::parse(v, None)
     }
 
-    /// Parse a request whose stages carry only their settings, with the readings given here,
-    /// one per stage: for callers that hold them as arrays already (the bindings' typed
-    /// arrays, the CPA preset), so they are not written out as JSON numbers first.
-    pub fn from_json_with_readings(v: &Value, readings: Vec<StageReadings>) -> Result<Self> {
+    /// Parse a request with the readings of the stages that have `Some` given here (one entry
+    /// per stage) rather than in their objects, which then carry only settings: for callers
+    /// that hold the readings as arrays already (the bindings' typed arrays, the CPA preset),
+    /// so they are not written out as JSON numbers first.
+    pub fn from_json_with_readings(
+        v: &Value,
+        readings: Vec<Option<StageReadings>>,
+    ) -> Result<Self> {
         Self::parse(v, Some(readings))
     }
 
-    fn parse(v: &Value, readings: Option<Vec<StageReadings>>) -> Result<Self> {
+    fn parse(v: &Value, readings: Option<Vec<Option<StageReadings>>>) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| {
             Error::field("cascade", "an object {stages, propagation?, optimize?, warmStart?}")
         })?;
@@ -130,7 +134,7 @@ impl CascadeRequest {
                     list.len().to_string(),
                 ))
             }
-            Some(r) => r.into_iter().map(Some).collect(),
+            Some(r) => r,
             None => vec![None; list.len()],
         };
         let stages = list

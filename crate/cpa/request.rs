@@ -47,8 +47,9 @@ pub struct CpaReadings {
 }
 
 impl CpaReadings {
-    /// `stage0` and `stage1` of a request.
-    pub fn from_fields(r: &Fields) -> Result<CpaReadings> {
+    /// `stage0` and `stage1` of a request; with `given`, the stage objects are only checked
+    /// for fields they do not take and the readings are `given`.
+    pub fn from_fields(r: &Fields, given: Option<CpaReadings>) -> Result<CpaReadings> {
         let s0 = r.get("stage0").unwrap_or(&Value::Null);
         let s0 = Fields::new(
             s0,
@@ -65,8 +66,21 @@ impl CpaReadings {
             &["input", "reference"],
             "no such field; stage1 takes",
         )?;
+        if let Some(given) = given {
+            return Ok(given);
+        }
         let ptb0: Points = s0.require("input", "present")?;
         let theodolite0: Vec<f64> = s0.require("target", "present")?;
+        CpaReadings::new(
+            ptb0,
+            theodolite0,
+            s1.require("input", "present")?,
+            s1.require("reference", "present")?,
+        )
+    }
+
+    /// The readings, with one theodolite reading per stage-0 row.
+    pub fn new(ptb0: Points, theodolite0: Vec<f64>, cpa1: Points, ptb1: Points) -> Result<Self> {
         if theodolite0.len() != ptb0.len() {
             return Err(Error::shape(
                 "stage0.target",
@@ -74,8 +88,6 @@ impl CpaReadings {
                 theodolite0.len().to_string(),
             ));
         }
-        let cpa1 = s1.require("input", "present")?;
-        let ptb1 = s1.require("reference", "present")?;
         Ok(CpaReadings { ptb0, theodolite0, cpa1, ptb1 })
     }
 }
@@ -115,6 +127,12 @@ impl CpaRequest {
 
     /// Parse a `fitCpa` request.
     pub fn from_json(v: &Value) -> Result<CpaRequest> {
+        Self::from_json_with(v, None)
+    }
+
+    /// Parse a `fitCpa` request whose `stage0` and `stage1`, when `readings` is given, are
+    /// taken from the caller rather than from `v` (the bindings' typed arrays).
+    pub fn from_json_with(v: &Value, readings: Option<CpaReadings>) -> Result<CpaRequest> {
         let r = Fields::top(
             v,
             "request",
@@ -122,7 +140,7 @@ impl CpaRequest {
             Self::KEYS,
             "no such fitCpa option; use",
         )?;
-        let readings = CpaReadings::from_fields(&r)?;
+        let readings = CpaReadings::from_fields(&r, readings)?;
         let d = CpaFitOptions::default();
         let text = |key: &str| r.get(key).map(|v| v.as_str().unwrap_or(""));
         let options = CpaFitOptions {
@@ -212,8 +230,8 @@ pub fn cpa_cascade_request(readings: &CpaReadings, opts: &CpaFitOptions) -> Resu
     let CpaReadings { ptb0, theodolite0, cpa1, ptb1 } = readings;
     check_stages(ptb0, cpa1, ptb1)?;
     let stages = vec![
-        StageReadings { input: ptb0.clone(), data: StageData::Target(theodolite0.clone()) },
-        StageReadings { input: cpa1.clone(), data: StageData::Reference(ptb1.clone()) },
+        Some(StageReadings { input: ptb0.clone(), data: StageData::Target(theodolite0.clone()) }),
+        Some(StageReadings { input: cpa1.clone(), data: StageData::Reference(ptb1.clone()) }),
     ];
     CascadeRequest::from_json_with_readings(&cpa_settings(opts)?, stages)
 }

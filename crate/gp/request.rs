@@ -31,6 +31,12 @@ pub struct FitRequest {
 impl FitRequest {
     /// Parse a request `{x, y, kernel, mean, noise, optimize, jitter, engine, fourier}`.
     pub fn from_json(v: &Value) -> Result<Self> {
+        Self::from_json_with(v, None, None)
+    }
+
+    /// Parse a request with `x` and `y`, when given here, taken from the caller rather than
+    /// from `v` (the bindings' typed arrays: no JSON value per number on the way in).
+    pub fn from_json_with(v: &Value, x: Option<Points>, y: Option<Vec<f64>>) -> Result<Self> {
         let obj = v.as_object().ok_or_else(|| {
             Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}")
         })?;
@@ -45,11 +51,19 @@ impl FitRequest {
             }
         }
         let threads = threads_option(obj.get("threads"))?;
-        let x = points_from_json(
-            obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?,
-            "x",
-        )?;
-        let y = f64_list(obj.get("y").ok_or_else(|| Error::field("y", "training targets"))?, "y")?;
+        let x = match x {
+            Some(x) => x,
+            None => points_from_json(
+                obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?,
+                "x",
+            )?,
+        };
+        let y = match y {
+            Some(y) => y,
+            None => {
+                f64_list(obj.get("y").ok_or_else(|| Error::field("y", "training targets"))?, "y")?
+            }
+        };
         let kernel =
             parse_kernel(obj.get("kernel").ok_or_else(|| Error::field("kernel", "a kernel spec"))?)
                 .map_err(|e| e.within("kernel"))?;

@@ -55,12 +55,7 @@ pub fn points_from_json(v: &Value, field: &str) -> Result<Points> {
         }
         Value::Array(_) => Points::from_column(f64_list(v, field)?, field),
         Value::Object(o) => {
-            let dims = o
-                .get("dims")
-                .and_then(Value::as_u64)
-                .filter(|&d| (1..1 << 16).contains(&d))
-                .ok_or_else(|| Error::field(format!("{field}.dims"), "a positive integer"))?
-                as usize;
+            let dims = dims_of(o.get("dims"), field)?;
             let data = f64_list(
                 o.get("data").ok_or_else(|| {
                     Error::field(format!("{field}.data"), "a row-major list of numbers")
@@ -70,6 +65,37 @@ pub fn points_from_json(v: &Value, field: &str) -> Result<Points> {
             Points::new(data, dims, field)
         }
         _ => Err(Error::field(field, "rows (number[][]), a column (number[]) or {data, dims}")),
+    }
+}
+
+/// The `dims` of `{data, dims}` points.
+fn dims_of(v: Option<&Value>, field: &str) -> Result<usize> {
+    v.and_then(Value::as_u64)
+        .filter(|&d| (1..1 << 16).contains(&d))
+        .map(|d| d as usize)
+        .ok_or_else(|| Error::field(format!("{field}.dims"), "a positive integer"))
+}
+
+/// Numbers that arrived in one block (a JS typed array), checked as [`f64_list`] checks a
+/// list, without a JSON value per number.
+pub fn numbers_from_block(data: Vec<f64>, field: &str) -> Result<Vec<f64>> {
+    match data.iter().position(|x| !x.is_finite()) {
+        Some(i) => {
+            Err(Error::field(format!("{field}[{i}]"), format!("a finite number (got {})", data[i])))
+        }
+        None => Ok(data),
+    }
+}
+
+/// Points that arrived in one block: a column (`dims` absent), or the `data` of
+/// `{data, dims}` with its `dims`; checked as [`points_from_json`] checks them.
+pub fn points_from_block(data: Vec<f64>, dims: Option<&Value>, field: &str) -> Result<Points> {
+    match dims {
+        None => Points::from_column(numbers_from_block(data, field)?, field),
+        Some(d) => {
+            let dims = dims_of(Some(d), field)?;
+            Points::new(numbers_from_block(data, &format!("{field}.data"))?, dims, field)
+        }
     }
 }
 

@@ -2,10 +2,11 @@
 //! JavaScript.
 
 use super::convert::{
-    cov_option, f64s, file_json, js_error, object, or_undefined, plain, to_json, whole,
+    block_numbers, block_points, cov_option, f64s, file_json, js_error, object, or_undefined,
+    plain, to_json, to_json_skipping, whole,
 };
 use super::gp::JsGpModel;
-use cascal::cascade::{Cascade, CascadeRequest};
+use cascal::cascade::{Cascade, CascadeRequest, StageData, StageReadings};
 use cascal::error::Error;
 use cascal::request::points_from_json;
 use cascal::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
@@ -32,7 +33,7 @@ pub fn fit_cascade(
     #[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue,
 ) -> Result<JsCascade, JsValue> {
     let callback = progress_callback(&request)?;
-    let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let req = cascade_request(&request)?;
     Ok(JsCascade { inner: fit_reporting(req, callback.as_ref())? })
 }
 
@@ -51,7 +52,7 @@ pub fn fit_cascade_starts(
     #[wasm_bindgen(unchecked_param_type = "StartBatch[]")] batches: JsValue,
 ) -> Result<JsValue, JsValue> {
     let callback = progress_callback(&request)?;
-    let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let req = cascade_request(&request)?;
     let list = to_json(&batches, "batches")?;
     if !list.is_array() {
         return Err(js_error(Error::field("batches", "an array of batches {run, done?}")));
@@ -109,7 +110,7 @@ pub(super) fn fit_reporting(
 pub fn estimate_cascade(
     #[wasm_bindgen(unchecked_param_type = "CascadeRequest")] request: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let req = CascadeRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let req = cascade_request(&request)?;
     let stages = req.estimate().map_err(js_error)?;
     let ok = stages.iter().all(|s| s.message.is_none());
     plain(&serde_json::json!({"ok": ok, "stages": stages}))
@@ -295,4 +296,44 @@ pub(super) fn band_js(p: &cascal::cascade::BandPrediction) -> JsValue {
         pairs.push(("cov", f64s(c)));
     }
     object(&pairs)
+}
+
+/// A `fitCascade` request from JS: the readings of every stage whose readings are all typed
+/// arrays (`input`, and `target` on stage 0 or `reference` later) cross as blocks of numbers;
+/// the rest as JSON.
+pub(super) fn cascade_request(request: &JsValue) -> Result<CascadeRequest, JsValue> {
+    let stages = if request.is_object() {
+        js_sys::Reflect::get(request, &JsValue::from_str("stages")).unwrap_or(JsValue::UNDEFINED)
+    } else {
+        JsValue::UNDEFINED
+    };
+    let Some(stages) = stages.dyn_ref::<js_sys::Array>() else {
+        return CascadeRequest::from_json(&to_json(request, "")?).map_err(js_error);
+    };
+    let mut skip = Vec::new();
+    let mut readings = Vec::with_capacity(stages.length() as usize);
+    for (k, stage) in stages.iter().enumerate() {
+        let at = format!("stages[{k}]");
+        let key = if k == 0 { "target" } else { "reference" };
+        let other = if k == 0 { "reference" } else { "target" };
+        let absent = |key: &str| {
+            !stage.is_object()
+                || js_sys::Reflect::get(&stage, &JsValue::from_str(key))
+                    .map_or(true, |v| v.is_undefined())
+        };
+        let input = block_points(&stage, "input", &format!("{at}.input"))?;
+        let data = match k {
+            0 => block_numbers(&stage, key, &format!("{at}.{key}"))?.map(StageData::Target),
+            _ => block_points(&stage, key, &format!("{at}.{key}"))?.map(StageData::Reference),
+        };
+        readings.push(match (input, data) {
+            (Some(input), Some(data)) if absent(other) => {
+                skip.extend([format!("{at}.input"), format!("{at}.{key}")]);
+                Some(StageReadings { input, data })
+            }
+            _ => None,
+        });
+    }
+    let v = to_json_skipping(request, &skip)?;
+    CascadeRequest::from_json_with_readings(&v, readings).map_err(js_error)
 }

@@ -3,6 +3,7 @@
 //! results become plain objects with `Float64Array`s for bulk data.
 
 use cascal::error::Error;
+use cascal::points::Points;
 use js_sys::{Array, Float64Array, Object, Reflect};
 use serde_json::{Map, Number, Value};
 use wasm_bindgen::{JsCast, JsValue};
@@ -36,7 +37,54 @@ fn join(path: &str, key: &str) -> String {
 
 /// Convert a JS value to JSON. `path` names it in errors (`x[3][0]`).
 pub fn to_json(v: &JsValue, path: &str) -> Result<Value, JsValue> {
-    walk(v, path, 0).map_err(js_error)
+    walk(v, path, 0, &[]).map_err(js_error)
+}
+
+/// [`to_json`] leaving out the object fields at the paths `skip` (`x`, `stages[1].input`):
+/// the ones a caller took as blocks of numbers.
+pub fn to_json_skipping(v: &JsValue, skip: &[String]) -> Result<Value, JsValue> {
+    walk(v, "", 0, skip).map_err(js_error)
+}
+
+/// The numbers of a typed array (a `Float64Array`, or another numeric view converted), copied
+/// in one block; `None` for any other value.
+fn typed_numbers(v: &JsValue) -> Option<Vec<f64>> {
+    if let Some(a) = v.dyn_ref::<Float64Array>() {
+        return Some(a.to_vec());
+    }
+    if js_sys::ArrayBuffer::is_view(v) && !v.is_instance_of::<js_sys::DataView>() {
+        return Some(Float64Array::new(v).to_vec());
+    }
+    None
+}
+
+/// Field `key` of the object `obj`, `undefined` when `obj` is no object.
+fn field(obj: &JsValue, key: &str) -> JsValue {
+    if obj.is_object() {
+        Reflect::get(obj, &JsValue::from_str(key)).unwrap_or(JsValue::UNDEFINED)
+    } else {
+        JsValue::UNDEFINED
+    }
+}
+
+/// Field `key` of `obj` as numbers when it is a typed array (checked by the core as a list is),
+/// else `None` (it goes through JSON with the rest).
+pub fn block_numbers(obj: &JsValue, key: &str, path: &str) -> Result<Option<Vec<f64>>, JsValue> {
+    typed_numbers(&field(obj, key))
+        .map(|data| cascal::request::numbers_from_block(data, path).map_err(js_error))
+        .transpose()
+}
+
+/// Field `key` of `obj` as points when its numbers are a typed array: a column, or
+/// `{data: typed array, dims}`; else `None` (it goes through JSON with the rest).
+pub fn block_points(obj: &JsValue, key: &str, path: &str) -> Result<Option<Points>, JsValue> {
+    let v = field(obj, key);
+    if let Some(data) = typed_numbers(&v) {
+        return cascal::request::points_from_block(data, None, path).map(Some).map_err(js_error);
+    }
+    let Some(data) = typed_numbers(&field(&v, "data")) else { return Ok(None) };
+    let dims = walk(&field(&v, "dims"), &format!("{path}.dims"), 0, &[]).map_err(js_error)?;
+    cascal::request::points_from_block(data, Some(&dims), path).map(Some).map_err(js_error)
 }
 
 /// `path` names the value only when it is rejected: building it for each element of a
@@ -61,7 +109,7 @@ fn numbers(data: Vec<f64>, path: &str) -> Result<Value, Error> {
         .map(Value::Array)
 }
 
-fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
+fn walk(v: &JsValue, path: &str, depth: usize, skip: &[String]) -> Result<Value, Error> {
     if depth > MAX_DEPTH {
         return Err(Error::field(path, format!("values nested at most {MAX_DEPTH} deep")));
     }
@@ -90,7 +138,7 @@ fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
         for (i, item) in a.iter().enumerate() {
             out.push(match item.as_f64() {
                 Some(x) => number(x, || format!("{path}[{i}]"))?,
-                None => walk(&item, &format!("{path}[{i}]"), depth + 1)?,
+                None => walk(&item, &format!("{path}[{i}]"), depth + 1, skip)?,
             });
         }
         return Ok(Value::Array(out));
@@ -109,7 +157,10 @@ fn walk(v: &JsValue, path: &str, depth: usize) -> Result<Value, Error> {
                 continue; // absent options and methods (e.g. onProgress callbacks) are not data
             }
             let p = join(path, &key);
-            m.insert(key, walk(&val, &p, depth + 1)?);
+            if skip.contains(&p) {
+                continue;
+            }
+            m.insert(key, walk(&val, &p, depth + 1, skip)?);
         }
         return Ok(Value::Object(m));
     }

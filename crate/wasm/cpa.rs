@@ -2,8 +2,10 @@
 //! the 2-DOF CPA case of thesis §4.5 at the thesis's scale (structured stage 1).
 
 use super::cascade::{fit_reporting, progress_callback, JsCascade};
-use super::convert::{f64s, js_error, object, plain, to_json, whole};
-use cascal::cpa::{cpa_preset_request, simulate_cpa, CpaOptions, CpaRequest, CpaSet};
+use super::convert::{
+    block_numbers, block_points, f64s, js_error, object, plain, to_json, to_json_skipping, whole,
+};
+use cascal::cpa::{cpa_preset_request, simulate_cpa, CpaOptions, CpaReadings, CpaRequest, CpaSet};
 use cascal::error::Error;
 use cascal::points::Points;
 use serde_json::{Map, Value};
@@ -97,7 +99,7 @@ pub fn fit_cpa(
     #[wasm_bindgen(unchecked_param_type = "CpaRequest")] request: JsValue,
 ) -> Result<JsCascade, JsValue> {
     let callback = progress_callback(&request)?;
-    let req = CpaRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let req = cpa_request(&request)?;
     let req = req.cascade_request().map_err(js_error)?;
     Ok(JsCascade::new(fit_reporting(req, callback.as_ref())?))
 }
@@ -118,4 +120,30 @@ pub fn kernel_presets_js(
     let teeth = whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize;
     let axis = whole(obj.get("axis"), "axis", Some(0), 63)? as usize;
     plain(&cascal::cpa::kernel_presets(dims, teeth, axis).map_err(js_error)?)
+}
+
+/// A `fitCpa` request from JS: `stage0` and `stage1`, when all their readings are typed
+/// arrays, cross as blocks of numbers; the rest as JSON.
+fn cpa_request(request: &JsValue) -> Result<CpaRequest, JsValue> {
+    let stage = |k: &str| {
+        js_sys::Reflect::get(request, &JsValue::from_str(k)).unwrap_or(JsValue::UNDEFINED)
+    };
+    let (s0, s1) =
+        if request.is_object() { (stage("stage0"), stage("stage1")) } else { Default::default() };
+    let blocks = (
+        block_points(&s0, "input", "stage0.input")?,
+        block_numbers(&s0, "target", "stage0.target")?,
+        block_points(&s1, "input", "stage1.input")?,
+        block_points(&s1, "reference", "stage1.reference")?,
+    );
+    let (readings, skip) = match blocks {
+        (Some(ptb0), Some(theodolite0), Some(cpa1), Some(ptb1)) => (
+            Some(CpaReadings::new(ptb0, theodolite0, cpa1, ptb1).map_err(js_error)?),
+            ["stage0.input", "stage0.target", "stage1.input", "stage1.reference"]
+                .map(String::from)
+                .to_vec(),
+        ),
+        _ => (None, vec![]),
+    };
+    CpaRequest::from_json_with(&to_json_skipping(request, &skip)?, readings).map_err(js_error)
 }

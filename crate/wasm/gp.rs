@@ -1,6 +1,9 @@
 //! `GpModel` for JavaScript.
 
-use super::convert::{cov_option, f64s, file_json, js_error, object, or_undefined, plain, to_json};
+use super::convert::{
+    block_numbers, block_points, cov_option, f64s, file_json, js_error, object, or_undefined,
+    plain, to_json, to_json_skipping,
+};
 use cascal::error::Error;
 use cascal::gp::FitRequest;
 use cascal::gp::GpModel;
@@ -36,7 +39,7 @@ impl JsGpModel {
 pub fn fit_gp(
     #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
 ) -> Result<JsGpModel, JsValue> {
-    let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let req = fit_request(&request)?;
     Ok(JsGpModel { inner: req.fit().map_err(js_error)? })
 }
 
@@ -56,7 +59,7 @@ pub fn fit_gp_starts(
     #[wasm_bindgen(unchecked_param_type = "FitRequest")] request: JsValue,
     #[wasm_bindgen(unchecked_param_type = "StartBatch | StartBatch[]")] batch: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let req = FitRequest::from_json(&to_json(&request, "")?).map_err(js_error)?;
+    let req = fit_request(&request)?;
     let batches = start_batches(&to_json(&batch, "batch")?, "batch").map_err(js_error)?;
     let (fit, outcome) = cascal::optimize::with_start_batches(batches, || req.fit());
     let model = match fit {
@@ -285,4 +288,17 @@ fn whole(x: f64, field: &str) -> Result<u64, JsValue> {
     } else {
         Err(js_error(Error::field(field, "a non-negative whole number")))
     }
+}
+
+/// A `fitGp` request from JS: `x` and `y`, when they are typed arrays, cross as blocks of
+/// numbers; the rest as JSON.
+pub(super) fn fit_request(request: &JsValue) -> Result<FitRequest, JsValue> {
+    let x = block_points(request, "x", "x")?;
+    let y = block_numbers(request, "y", "y")?;
+    let skip: Vec<String> = [("x", x.is_some()), ("y", y.is_some())]
+        .into_iter()
+        .filter(|(_, taken)| *taken)
+        .map(|(k, _)| k.to_string())
+        .collect();
+    FitRequest::from_json_with(&to_json_skipping(request, &skip)?, x, y).map_err(js_error)
 }

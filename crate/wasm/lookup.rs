@@ -91,7 +91,7 @@ pub fn fit_cpa_lookup(
             &["stage0", "stage1", "axis"],
             "no such fitCpaLookup option; use",
         )?;
-        let CpaReadings { ptb0, theodolite0, cpa1, ptb1 } = CpaReadings::from_fields(&r)?;
+        let CpaReadings { ptb0, theodolite0, cpa1, ptb1 } = CpaReadings::from_fields(&r, None)?;
         CpaLookup::fit(&ptb0, &theodolite0, &cpa1, &ptb1, output_axis(&r)?)
     };
     Ok(JsCpaLookup { inner: lookup().map_err(js_error)? })
