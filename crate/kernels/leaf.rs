@@ -201,68 +201,9 @@ impl LeafCore {
         spec: &Map<String, Value>,
         names: &[(&'static str, f64, bool)],
     ) -> Result<Self> {
-        for key in spec.keys() {
-            let known = key == "type"
-                || key == "dims"
-                || key == "bounds"
-                || key == "fixed"
-                || names.iter().any(|(n, _, _)| n == key);
-            if !known {
-                let allowed: Vec<&str> = names.iter().map(|(n, _, _)| *n).collect();
-                return Err(Error::field(
-                    crate::error::key(key),
-                    format!(
-                        "no such field; a leaf takes type, dims, bounds, fixed, {}",
-                        allowed.join(", ")
-                    ),
-                ));
-            }
-        }
-        let dims = match spec.get("dims") {
-            None | Some(Value::Null) => None,
-            Some(Value::Array(a)) => {
-                let mut d = Vec::with_capacity(a.len());
-                for (i, v) in a.iter().enumerate() {
-                    let k = v.as_u64().filter(|&k| k < 1 << 16).ok_or_else(|| {
-                        Error::field(format!("dims[{i}]"), "a non-negative integer input dimension")
-                    })?;
-                    if d.contains(&(k as usize)) {
-                        return Err(Error::field(
-                            format!("dims[{i}]"),
-                            "each dimension at most once",
-                        ));
-                    }
-                    d.push(k as usize);
-                }
-                if d.is_empty() {
-                    return Err(Error::field("dims", "a non-empty list of input dimensions"));
-                }
-                Some(d)
-            }
-            Some(_) => return Err(Error::field("dims", "a list of input dimensions, e.g. [0, 1]")),
-        };
-        let fixed_names: Vec<String> = match spec.get("fixed") {
-            None | Some(Value::Null) => vec![],
-            Some(Value::Array(a)) => a
-                .iter()
-                .enumerate()
-                .map(|(i, v)| {
-                    v.as_str()
-                        .filter(|s| names.iter().any(|(n, _, _)| n == s))
-                        .map(str::to_string)
-                        .ok_or_else(|| {
-                            Error::field(
-                                format!("fixed[{i}]"),
-                                format!(
-                                    "one of the hyperparameter names {:?}",
-                                    names.iter().map(|n| n.0).collect::<Vec<_>>()
-                                ),
-                            )
-                        })
-                })
-                .collect::<Result<_>>()?,
-            Some(_) => return Err(Error::field("fixed", "a list of hyperparameter names")),
-        };
+        check_fields(spec, names)?;
+        let dims = dims_from_spec(spec.get("dims"))?;
+        let fixed_names = fixed_from_spec(spec.get("fixed"), names)?;
         let bounds_spec = match spec.get("bounds") {
             None | Some(Value::Null) => Map::new(),
             Some(Value::Object(b)) => b.clone(),
@@ -278,62 +219,11 @@ impl LeafCore {
         }
         let mut params = Vec::with_capacity(names.len());
         for &(name, default, may_be_list) in names {
-            let (values, per_dim) = match spec.get(name) {
-                None | Some(Value::Null) => (vec![default], false),
-                Some(Value::Array(a)) if may_be_list => {
-                    if a.is_empty() {
-                        return Err(Error::field(
-                            name,
-                            "a positive number or a non-empty list of them",
-                        ));
-                    }
-                    let v = a
-                        .iter()
-                        .enumerate()
-                        .map(|(i, v)| {
-                            positive(v).ok_or_else(|| {
-                                Error::field(format!("{name}[{i}]"), "a finite number > 0")
-                            })
-                        })
-                        .collect::<Result<Vec<f64>>>()?;
-                    (v, true)
-                }
-                Some(v) => {
-                    let x = positive(v).ok_or_else(|| {
-                        Error::field(
-                            name,
-                            if may_be_list {
-                                "a finite number > 0, or a list of them (one per dimension)"
-                            } else {
-                                "a finite number > 0"
-                            },
-                        )
-                    })?;
-                    (vec![x], false)
-                }
-            };
+            let (values, per_dim) = values_from_spec(spec.get(name), name, default, may_be_list)?;
             let unset_bounds = bounds_spec.get(name).is_none();
             let bounds = match bounds_spec.get(name) {
                 None => DEFAULT_BOUNDS,
-                Some(Value::Array(b)) if b.len() == 2 => {
-                    let lo = positive(&b[0]);
-                    let hi = positive(&b[1]);
-                    match (lo, hi) {
-                        (Some(lo), Some(hi)) if lo <= hi => (lo, hi),
-                        _ => {
-                            return Err(Error::field(
-                                format!("bounds.{name}"),
-                                "[lo, hi] with 0 < lo <= hi, both finite",
-                            ))
-                        }
-                    }
-                }
-                Some(_) => {
-                    return Err(Error::field(
-                        format!("bounds.{name}"),
-                        "[lo, hi] with 0 < lo <= hi, both finite",
-                    ))
-                }
+                Some(b) => bounds_from_spec(b, name)?,
             };
             let fixed = fixed_names.iter().any(|f| f == name);
             // unset bounds are widened to hold the value when a fit sets them from the data
@@ -348,8 +238,15 @@ impl LeafCore {
             params.push(Hyperparameter { name, values, per_dim, bounds, fixed, unset_bounds });
         }
         let core = LeafCore { dims, params };
-        if let Some(d) = &core.dims {
-            for p in &core.params {
+        core.check_value_counts()?;
+        Ok(core)
+    }
+
+    /// Per-dimension values: one per entry of `dims` when dims are given, and the same count
+    /// for every parameter.
+    fn check_value_counts(&self) -> Result<()> {
+        if let Some(d) = &self.dims {
+            for p in &self.params {
                 if p.values.len() > 1 && p.values.len() != d.len() {
                     return Err(Error::shape(
                         p.name,
@@ -360,7 +257,7 @@ impl LeafCore {
             }
         }
         let lens: Vec<usize> =
-            core.params.iter().map(|p| p.values.len()).filter(|&n| n > 1).collect();
+            self.params.iter().map(|p| p.values.len()).filter(|&n| n > 1).collect();
         if lens.windows(2).any(|w| w[0] != w[1]) {
             return Err(Error::shape(
                 "lengthscale",
@@ -368,7 +265,128 @@ impl LeafCore {
                 format!("{lens:?}"),
             ));
         }
-        Ok(core)
+        Ok(())
+    }
+}
+
+/// A leaf spec takes `type`, `dims`, `bounds`, `fixed` and its parameters' names.
+fn check_fields(spec: &Map<String, Value>, names: &[(&'static str, f64, bool)]) -> Result<()> {
+    for key in spec.keys() {
+        let known = key == "type"
+            || key == "dims"
+            || key == "bounds"
+            || key == "fixed"
+            || names.iter().any(|(n, _, _)| n == key);
+        if !known {
+            let allowed: Vec<&str> = names.iter().map(|(n, _, _)| *n).collect();
+            return Err(Error::field(
+                crate::error::key(key),
+                format!(
+                    "no such field; a leaf takes type, dims, bounds, fixed, {}",
+                    allowed.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `dims`: absent (all input dimensions) or a non-empty list of distinct dimensions.
+fn dims_from_spec(v: Option<&Value>) -> Result<Option<Vec<usize>>> {
+    match v {
+        None | Some(Value::Null) => Ok(None),
+        Some(Value::Array(a)) => {
+            let mut d = Vec::with_capacity(a.len());
+            for (i, v) in a.iter().enumerate() {
+                let k = v.as_u64().filter(|&k| k < 1 << 16).ok_or_else(|| {
+                    Error::field(format!("dims[{i}]"), "a non-negative integer input dimension")
+                })?;
+                if d.contains(&(k as usize)) {
+                    return Err(Error::field(format!("dims[{i}]"), "each dimension at most once"));
+                }
+                d.push(k as usize);
+            }
+            if d.is_empty() {
+                return Err(Error::field("dims", "a non-empty list of input dimensions"));
+            }
+            Ok(Some(d))
+        }
+        Some(_) => Err(Error::field("dims", "a list of input dimensions, e.g. [0, 1]")),
+    }
+}
+
+/// `fixed`: the names of the parameters the optimiser leaves alone.
+fn fixed_from_spec(v: Option<&Value>, names: &[(&'static str, f64, bool)]) -> Result<Vec<String>> {
+    match v {
+        None | Some(Value::Null) => Ok(vec![]),
+        Some(Value::Array(a)) => a
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                v.as_str()
+                    .filter(|s| names.iter().any(|(n, _, _)| n == s))
+                    .map(str::to_string)
+                    .ok_or_else(|| {
+                        Error::field(
+                            format!("fixed[{i}]"),
+                            format!(
+                                "one of the hyperparameter names {:?}",
+                                names.iter().map(|n| n.0).collect::<Vec<_>>()
+                            ),
+                        )
+                    })
+            })
+            .collect(),
+        Some(_) => Err(Error::field("fixed", "a list of hyperparameter names")),
+    }
+}
+
+/// A parameter's values (its `default` when absent) and whether they were given per
+/// dimension (a list, where `may_be_list`).
+fn values_from_spec(
+    v: Option<&Value>,
+    name: &str,
+    default: f64,
+    may_be_list: bool,
+) -> Result<(Vec<f64>, bool)> {
+    match v {
+        None | Some(Value::Null) => Ok((vec![default], false)),
+        Some(Value::Array(a)) if may_be_list => {
+            if a.is_empty() {
+                return Err(Error::field(name, "a positive number or a non-empty list of them"));
+            }
+            let v = a
+                .iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    positive(v)
+                        .ok_or_else(|| Error::field(format!("{name}[{i}]"), "a finite number > 0"))
+                })
+                .collect::<Result<Vec<f64>>>()?;
+            Ok((v, true))
+        }
+        Some(v) => {
+            let x = positive(v).ok_or_else(|| {
+                Error::field(
+                    name,
+                    if may_be_list {
+                        "a finite number > 0, or a list of them (one per dimension)"
+                    } else {
+                        "a finite number > 0"
+                    },
+                )
+            })?;
+            Ok((vec![x], false))
+        }
+    }
+}
+
+/// `bounds.<name>`: `[lo, hi]` with 0 < lo <= hi, both finite.
+fn bounds_from_spec(b: &Value, name: &str) -> Result<(f64, f64)> {
+    let pair = b.as_array().filter(|b| b.len() == 2).map(|b| (positive(&b[0]), positive(&b[1])));
+    match pair {
+        Some((Some(lo), Some(hi))) if lo <= hi => Ok((lo, hi)),
+        _ => Err(Error::field(format!("bounds.{name}"), "[lo, hi] with 0 < lo <= hi, both finite")),
     }
 }
 

@@ -408,141 +408,134 @@ impl InverseModel {
         out
     }
 
-    /// Reload a file written by [`InverseModel::to_json`]. Checks `format` and `version`
-    /// first, then every field of the method; errors name the field
+    /// Reload a file written by [`InverseModel::to_json`] (`cascal.ops-inverse`). Checks
+    /// `format` and `version` first, then every field of the method; errors name the field
     /// (`coefficients[1][7]: expected a finite number`, `models[0].kernel...`). The GP models
     /// are reloaded with `GpModel::from_json` (conditioned again, not refitted).
-    /// Reload an inverse model file (`cascal.ops-inverse`).
     pub fn from_json(v: &Value) -> Result<Self> {
         let obj = open_file(v, OPS_INVERSE_FORMAT, "inverse")?;
         let method = field(obj, "method", "\"gp\", \"ols\" or \"true\"")?;
         match method.as_str() {
-            Some("gp") => {
-                let target = file_target(obj)?;
-                if target == FourierTarget::InverseOverCos {
-                    return Err(Error::field("target", GP_TARGETS));
-                }
-                let list = field(obj, "models", "the two cascal.gp model files")?
-                    .as_array()
-                    .ok_or_else(|| {
-                        Error::field(
-                            "models",
-                            format!(
-                                "a list of the two cascal.gp model files (got {})",
-                                got(obj.get("models"))
-                            ),
-                        )
-                    })?;
-                if list.len() != 2 {
-                    return Err(Error::shape(
-                        "models",
-                        "2 cascal.gp model files",
-                        format!("{} files", list.len()),
-                    ));
-                }
-                let mut models = Vec::with_capacity(2);
-                for (k, m) in list.iter().enumerate() {
-                    let at = format!("models[{k}]");
-                    if !m.is_object() {
-                        return Err(Error::field(
-                            &at,
-                            format!("a cascal.gp model file (got {})", got(Some(m))),
-                        ));
-                    }
-                    let model = GpModel::from_json(m).map_err(|e| e.within(&at))?;
-                    if model.train_x().dims() != 4 {
-                        return Err(Error::shape(
-                            format!("{at}.x"),
-                            "4 input columns [φz, φx, and the regressor pair]",
-                            format!("{} columns", model.train_x().dims()),
-                        ));
-                    }
-                    models.push(model);
-                }
-                let [a, b]: [GpModel; 2] = models.try_into().map_err(|_| Error::Numerical {
-                    what: "internal: two GP models expected".into(),
-                })?;
-                Ok(InverseModel::Gp { models: Box::new([a, b]), target })
-            }
-            Some("ols") => {
-                let target = file_target(obj)?;
-                let o = field(obj, "order", "a pair [M, N] of Fourier orders")?;
-                let o = o.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
-                    Error::field(
-                        "order",
-                        format!("a pair [M, N] of Fourier orders (got {})", got(Some(o))),
-                    )
-                })?;
-                let mut order = [0usize; 2];
-                for (i, m) in o.iter().enumerate() {
-                    order[i] = m.as_u64().filter(|m| *m <= 20).ok_or_else(|| {
-                        Error::field(
-                            format!("order[{i}]"),
-                            format!(
-                                "a whole Fourier order between 0 and 20 (got {})",
-                                got(Some(m))
-                            ),
-                        )
-                    })? as usize;
-                }
-                let unknowns = 2 * (2 * order[0] + 1) * (2 * order[1] + 1);
-                let r = field(obj, "rank", "the rank of the least-squares fit")?;
-                let rank = r.as_u64().filter(|r| *r <= unknowns as u64).ok_or_else(|| {
-                    Error::field(
-                        "rank",
-                        format!("a whole number between 0 and {unknowns} (got {})", got(Some(r))),
-                    )
-                })? as usize;
-                let c = field(obj, "coefficients", "two lists of coefficients")?;
-                let c = c.as_array().ok_or_else(|| {
-                    Error::field(
-                        "coefficients",
-                        format!(
-                            "two lists of coefficients, one per row of F̂ (got {})",
-                            got(Some(c))
-                        ),
-                    )
-                })?;
-                if c.len() != 2 {
-                    return Err(Error::shape(
-                        "coefficients",
-                        "2 lists, one per row of F̂",
-                        format!("{} lists", c.len()),
-                    ));
-                }
-                let mut coef = [Vec::new(), Vec::new()];
-                for r in 0..2 {
-                    let f = format!("coefficients[{r}]");
-                    coef[r] = crate::request::f64_list(&c[r], &f)?;
-                    if coef[r].len() != unknowns {
-                        return Err(Error::shape(
-                            f,
-                            format!("{unknowns} values for order [{}, {}]", order[0], order[1]),
-                            format!("{} values", coef[r].len()),
-                        ));
-                    }
-                }
-                Ok(InverseModel::Fourier { order, target, coef, rank })
-            }
-            Some("true") => {
-                let geometry =
-                    OpsGeometry::from_json(field(obj, "geometry", "the optical set-up")?)?;
-                let d = field(obj, "damping", "a non-negative damping factor")?;
-                let damping =
-                    d.as_f64().filter(|d| d.is_finite() && *d >= 0.0).ok_or_else(|| {
-                        Error::field(
-                            "damping",
-                            format!("a non-negative finite damping factor (got {})", got(Some(d))),
-                        )
-                    })?;
-                Ok(InverseModel::True { geometry: Box::new(geometry), damping })
-            }
+            Some("gp") => gp_from_file(obj),
+            Some("ols") => ols_from_file(obj),
+            Some("true") => true_from_file(obj),
             _ => Err(Error::field(
                 "method",
                 format!("\"gp\", \"ols\" or \"true\" (got {})", got(Some(method))),
             )),
         }
     }
+}
+
+/// The GP inverse of a file: its target and its two `cascal.gp` models.
+fn gp_from_file(obj: &Map<String, Value>) -> Result<InverseModel> {
+    let target = file_target(obj)?;
+    if target == FourierTarget::InverseOverCos {
+        return Err(Error::field("target", GP_TARGETS));
+    }
+    let list =
+        field(obj, "models", "the two cascal.gp model files")?.as_array().ok_or_else(|| {
+            Error::field(
+                "models",
+                format!("a list of the two cascal.gp model files (got {})", got(obj.get("models"))),
+            )
+        })?;
+    if list.len() != 2 {
+        return Err(Error::shape(
+            "models",
+            "2 cascal.gp model files",
+            format!("{} files", list.len()),
+        ));
+    }
+    let mut models = Vec::with_capacity(2);
+    for (k, m) in list.iter().enumerate() {
+        let at = format!("models[{k}]");
+        if !m.is_object() {
+            return Err(Error::field(
+                &at,
+                format!("a cascal.gp model file (got {})", got(Some(m))),
+            ));
+        }
+        let model = GpModel::from_json(m).map_err(|e| e.within(&at))?;
+        if model.train_x().dims() != 4 {
+            return Err(Error::shape(
+                format!("{at}.x"),
+                "4 input columns [φz, φx, and the regressor pair]",
+                format!("{} columns", model.train_x().dims()),
+            ));
+        }
+        models.push(model);
+    }
+    let [a, b]: [GpModel; 2] = models
+        .try_into()
+        .map_err(|_| Error::Numerical { what: "internal: two GP models expected".into() })?;
+    Ok(InverseModel::Gp { models: Box::new([a, b]), target })
+}
+
+/// The least-squares Fourier inverse of a file: order, rank and coefficients.
+fn ols_from_file(obj: &Map<String, Value>) -> Result<InverseModel> {
+    let target = file_target(obj)?;
+    let o = field(obj, "order", "a pair [M, N] of Fourier orders")?;
+    let o = o.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
+        Error::field("order", format!("a pair [M, N] of Fourier orders (got {})", got(Some(o))))
+    })?;
+    let mut order = [0usize; 2];
+    for (i, m) in o.iter().enumerate() {
+        order[i] = m.as_u64().filter(|m| *m <= 20).ok_or_else(|| {
+            Error::field(
+                format!("order[{i}]"),
+                format!("a whole Fourier order between 0 and 20 (got {})", got(Some(m))),
+            )
+        })? as usize;
+    }
+    let unknowns = 2 * (2 * order[0] + 1) * (2 * order[1] + 1);
+    let r = field(obj, "rank", "the rank of the least-squares fit")?;
+    let rank = r.as_u64().filter(|r| *r <= unknowns as u64).ok_or_else(|| {
+        Error::field(
+            "rank",
+            format!("a whole number between 0 and {unknowns} (got {})", got(Some(r))),
+        )
+    })? as usize;
+    let c = field(obj, "coefficients", "two lists of coefficients")?;
+    let c = c.as_array().ok_or_else(|| {
+        Error::field(
+            "coefficients",
+            format!("two lists of coefficients, one per row of F̂ (got {})", got(Some(c))),
+        )
+    })?;
+    if c.len() != 2 {
+        return Err(Error::shape(
+            "coefficients",
+            "2 lists, one per row of F̂",
+            format!("{} lists", c.len()),
+        ));
+    }
+    let mut coef = [Vec::new(), Vec::new()];
+    for r in 0..2 {
+        let f = format!("coefficients[{r}]");
+        coef[r] = crate::request::f64_list(&c[r], &f)?;
+        if coef[r].len() != unknowns {
+            return Err(Error::shape(
+                f,
+                format!("{unknowns} values for order [{}, {}]", order[0], order[1]),
+                format!("{} values", coef[r].len()),
+            ));
+        }
+    }
+    Ok(InverseModel::Fourier { order, target, coef, rank })
+}
+
+/// The exact inverse of a file: the optical set-up and the damping.
+fn true_from_file(obj: &Map<String, Value>) -> Result<InverseModel> {
+    let geometry = OpsGeometry::from_json(field(obj, "geometry", "the optical set-up")?)?;
+    let d = field(obj, "damping", "a non-negative damping factor")?;
+    let damping = d.as_f64().filter(|d| d.is_finite() && *d >= 0.0).ok_or_else(|| {
+        Error::field(
+            "damping",
+            format!("a non-negative finite damping factor (got {})", got(Some(d))),
+        )
+    })?;
+    Ok(InverseModel::True { geometry: Box::new(geometry), damping })
 }
 
 /// The file's `target`.

@@ -27,7 +27,7 @@ export interface CorrectionFile {
   interpolation: "trigonometric" | "linear" | "cubic" | "bilinear";
   domain: { lo: number; hi: number; periodic: boolean }[];
   maxDeviation: CorrectionDeviation; band99Max: number; band99At: number[]; bandCheckPoints: number;
-  source: { format: "cascal.gp" | "cascal.cascade"; engine: "dense" | "fourier"; stages: number; propagation?: Propagation; kernel: KernelSpec; trainingPoints: number; features?: number; tolerance?: number };
+  source: { format: "cascal.gp" | "cascal.cascade"; engine: EngineName; stages: number; propagation?: Propagation; kernel: KernelSpec; trainingPoints: number; features?: number; tolerance?: number };
 }
 /** exportCorrection's result: the correction and its three file texts (c: a C99 header with <prefix>_correction and <prefix>_correction_f). */
 export interface ExportedCorrection { correction: CorrectionFile; json: string; csv: string; c: string }

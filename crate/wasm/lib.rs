@@ -32,12 +32,14 @@ pub use lookup::JsLookupCascade;
 #[wasm_bindgen(typescript_custom_section)]
 const TS_CASCADE_TYPES: &'static str = r#"
 /** Stage 0: {input, target}; later stages: {input, reference} (readings of the sensor above). */
-export type Engine = "auto" | "dense" | "fourier";
+/** The engine a fit asks for; `EngineName` is the one that ran. */
+export type Engine = "auto" | "dense" | "fourier" | "statespace";
+export type EngineName = "dense" | "fourier" | "statespace";
 export interface FourierOptions { tolerance?: number; maxFeatures?: number }
 export interface CascadeStage { input: Points; target?: number[] | Float64Array; reference?: Points; kernel?: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; engine?: Engine; fourier?: FourierOptions }
 export type Propagation = "full" | "literal" | "diagonal" | "none";
 /** One likelihood evaluation while fitting (onProgress). */
-export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: string; estimatedSeconds: number }
+export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: EngineName; estimatedSeconds: number }
 export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; threads?: number; onProgress?: (event: ProgressEvent) => void }
 /** The parts of a cascade's band: the final stage's latent variance, its noise variance σ² and the variance carried from the stages above. */
 export interface BandParts { latent: Float64Array; noise: number; upstream: Float64Array }
@@ -54,12 +56,12 @@ export interface OptimizerOptimum { theta: number[]; value: number; starts: numb
 export interface OptimizerSubsample { rows: number; total: number; stride: number; random: boolean; starts: number; rejected: boolean }
 export interface OptimizerReport { theta: number[]; value: number; starts: OptimizerStart[]; optima: OptimizerOptimum[]; stop: string; subsample?: OptimizerSubsample }
 export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
-export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }
+export interface EngineChoice { name: EngineName; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null; statespace: number | null } }
 /** optimizer: null when the fit kept the given hyperparameters (optimize: false). */
 export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: OptimizerReport | null; warnings: string[]; optimum: number }
-export interface CascadeStageReport { engine: "dense" | "fourier"; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: OptimizerReport | null; crossValidation: CrossValidation | null }
+export interface CascadeStageReport { engine: EngineName; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: OptimizerReport | null; crossValidation: CrossValidation | null }
 export interface CascadeReport { propagation: Propagation; seconds: number; stages: CascadeStageReport[] }
-export interface StageEstimate { engine: string; reason: string; rows: number; bytes: number; withinBudget: boolean; estimatedSeconds: number; message?: string }
+export interface StageEstimate { engine: EngineName; reason: string; rows: number; bytes: number; withinBudget: boolean; estimatedSeconds: number; message?: string }
 export interface CascadeEstimate { ok: boolean; stages: StageEstimate[] }
 export interface KernelPreset { id: string; label: string; kernel: KernelSpec; noise: NoiseSpec; optimize: OptimizeOptions; mean: MeanSpec; fourier?: FourierOptions }
 export interface LookupRequest { stages: { input: number[] | Float64Array; target?: number[] | Float64Array; reference?: number[] | Float64Array }[]; interpolation?: "cubic" | "linear" }
@@ -92,7 +94,7 @@ export interface MonteCarloResult { case: string; seed: number; firstRun: number
 const TS_TYPES: &'static str = r#"
 /** Inputs: rows (number[][]), one column (number[] | Float64Array) or row-major {data, dims}. */
 export type Points = number[][] | number[] | Float64Array | { data: number[] | Float64Array; dims: number };
-/** A kernel spec, see API.md: leaves se|rbf|matern12|matern32|matern52|rq|periodic|linear|constant|white, composites sum|product. */
+/** A kernel spec (pkg/README.md, "Data and kernels"): leaves se|rbf|matern12|matern32|matern52|rq|periodic|linear|constant|white, composites sum|product. */
 export type KernelSpec =
   | { type: "se" | "rbf" | "matern12" | "matern32" | "matern52"; variance?: number; lengthscale?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
   | { type: "rq"; variance?: number; lengthscale?: number | number[]; alpha?: number; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
@@ -126,7 +128,7 @@ export interface PredictOptions { cov?: boolean }
 /** variance: the latent function's (likelihood noise not included); cov: row-major M × M when asked for. */
 export interface Prediction { mean: Float64Array; variance: Float64Array; cov?: Float64Array }
 /** A GP model file; `fit` holds the fit report. Older files: format "cascal.structured-gp" (version 1), "cascal.gp" version 1 (dense). */
-export interface GpModelFile { format: "cascal.gp" | "cascal.structured-gp"; version: number; engine?: "dense" | "fourier"; kernel: KernelSpec; mean: MeanSpec; noise: NoiseSpec; x: { dims: number; data: number[] }; y: number[]; jitter?: JitterPolicy; fourier?: { tolerance: number; maxFeatures: number }; fit?: { [key: string]: unknown } }
+export interface GpModelFile { format: "cascal.gp" | "cascal.structured-gp"; version: number; engine?: EngineName; kernel: KernelSpec; mean: MeanSpec; noise: NoiseSpec; x: { dims: number; data: number[] }; y: number[]; jitter?: JitterPolicy; fourier?: { tolerance: number; maxFeatures: number }; fit?: { [key: string]: unknown } }
 export interface CsvTable { columns: string[]; rows: number; data: Record<string, Float64Array>; warnings: string[] }
 export interface CsvOptions { delimiter?: "," | ";" | "\t"; units?: string | Record<string, string>; name?: string }
 "#;
