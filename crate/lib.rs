@@ -23,6 +23,7 @@ pub mod io;
 pub mod kernels;
 pub mod linalg;
 pub mod lookup;
+pub mod model_file;
 pub mod ops;
 pub mod optimize;
 pub mod plan;

@@ -38,7 +38,10 @@ pub use rq::RationalQuadratic;
 pub use se::SquaredExponential;
 pub use spec::parse_kernel;
 pub use sum::Sum;
-pub use tree::{leaves, product_factors, sum_terms, KernelNode, Leaf, LeafKind};
+pub use tree::{
+    leaf_table, leaves, product_factors, sum_terms, KernelNode, Leaf, LeafInfo, LeafKind,
+    LeafParamInfo,
+};
 pub use white::White;
 
 use crate::error::{Error, Result};

@@ -163,3 +163,41 @@ pub fn leaves(kernel: &dyn Kernel) -> Vec<Leaf<'_>> {
     walk(kernel, &mut out);
     out
 }
+
+/// One leaf kind's row of the leaf table, as the bindings hand it to the page and tests.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct LeafInfo {
+    /// The `type` name in specs.
+    #[serde(rename = "type")]
+    pub kind: &'static str,
+    /// Its hyperparameters in spec and θ order.
+    pub params: Vec<LeafParamInfo>,
+}
+
+/// One hyperparameter of a leaf kind.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct LeafParamInfo {
+    /// `variance`, `lengthscale`, `period`, `alpha` or `value`.
+    pub name: &'static str,
+    /// The value a spec that leaves it out gets.
+    pub default: f64,
+    /// Whether it may be given per input dimension (a list).
+    pub per_dimension: bool,
+}
+
+/// The leaf table: every leaf kind with its hyperparameters.
+pub fn leaf_table() -> Vec<LeafInfo> {
+    LeafKind::ALL
+        .iter()
+        .map(|k| LeafInfo {
+            kind: k.name(),
+            params: k
+                .params()
+                .iter()
+                .map(|&(name, default, per_dimension)| LeafParamInfo { name, default, per_dimension })
+                .collect(),
+        })
+        .collect()
+}

@@ -95,6 +95,8 @@ const TS_TYPES: &'static str = r#"
 /** Inputs: rows (number[][]), one column (number[] | Float64Array) or row-major {data, dims}. */
 export type Points = number[][] | number[] | Float64Array | { data: number[] | Float64Array; dims: number };
 /** A kernel spec (pkg/README.md, "Data and kernels"): leaves se|rbf|matern12|matern32|matern52|rq|periodic|linear|constant|white, composites sum|product. */
+/** One row of the core's leaf table (`kernelLeaves()`). */
+export interface KernelLeaf { type: string; params: { name: string; default: number; perDimension: boolean }[] }
 export type KernelSpec =
   | { type: "se" | "rbf" | "matern12" | "matern32" | "matern52"; variance?: number; lengthscale?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
   | { type: "rq"; variance?: number; lengthscale?: number | number[]; alpha?: number; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
@@ -219,6 +221,13 @@ fn csv_options(v: &Value) -> Result<(String, CsvOptions), Error> {
         }
     }
     Ok((name, o))
+}
+
+/// The kernel leaves the core knows, `[{type, params: [{name, default, perDimension}]}]`: the
+/// one leaf table, which the page's kernel builder and the TypeScript types follow.
+#[wasm_bindgen(js_name = kernelLeaves, unchecked_return_type = "KernelLeaf[]")]
+pub fn kernel_leaves() -> Result<JsValue, JsValue> {
+    plain(&cascal::kernels::leaf_table())
 }
 
 /// Validate a kernel spec and name every hyperparameter → `{hyperparameters: [{path, name,

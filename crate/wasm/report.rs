@@ -5,10 +5,9 @@
 use super::cascade::JsCascade;
 use super::convert::{js_error, object, plain, to_json};
 use super::gp::JsGpModel;
-use cascal::cascade::Cascade;
 use cascal::error::Error;
 use cascal::export::Source;
-use cascal::gp::GpModel;
+use cascal::model_file::ModelFile;
 use cascal::io::{AngleUnit, CsvOptions};
 use cascal::report::{
     file_report, render_html, sha256_hex, subject_report, FileReport, Report, ReportOptions,
@@ -139,16 +138,11 @@ fn subject(i: usize, s: &JsValue, request: &JsValue) -> Result<SubjectReport, Js
     let opts = report_options(request)?;
     let within = |e: Error| js_error(e.within(&format!("{at}.source")));
     let sha = sha256_hex(&bytes);
-    match file.get("format").and_then(Value::as_str) {
-        Some("cascal.cascade") => {
-            let c = Cascade::from_json(&file).map_err(within)?;
-            subject_report(&name, &sha, Source::Cascade(&c), &opts).map_err(js_error)
-        }
-        _ => {
-            let m = GpModel::from_json(&file).map_err(within)?;
-            subject_report(&name, &sha, Source::Model(&m), &opts).map_err(js_error)
-        }
-    }
+    let loaded = ModelFile::gp_or_cascade(&file).map_err(within)?;
+    let source = loaded.source().ok_or_else(|| {
+        js_error(Error::field(format!("{at}.source"), "a GpModel or Cascade model file"))
+    })?;
+    subject_report(&name, &sha, source, &opts).map_err(js_error)
 }
 
 fn input_file(i: usize, f: &JsValue) -> Result<FileReport, JsValue> {
