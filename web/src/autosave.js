@@ -5,7 +5,7 @@
 // user has chosen; Dismiss keeps it until the next change is saved over it.
 import { state, subscribe } from './store.js';
 import { sessionJSON, openSession } from './session.js';
-import { status } from './app.js';
+import { status } from './jobs.js';
 import { esc } from './dom.js';
 
 const DB = 'cascal', STORE = 'autosave', KEY = 'session';

@@ -1,8 +1,13 @@
 // The page: left nav of views, a status bar, hash parameters (#view=…&demo=…&data=…&embed),
 // and re-rendering of the current view when the state changes.
 import { state, set, subscribe } from './store.js';
-import * as app from './app.js';
-import { DEMOS } from './demos.js';
+import * as compute from './compute.js';
+import * as jobs from './jobs.js';
+import * as datasets from './datasets.js';
+import * as requests from './requests.js';
+import * as fitDriver from './fit-driver.js';
+import * as demos from './demos.js';
+import { DEMOS, startDemo as shownDemo } from './demos.js';
 import { CUSTOM, fallbackKernel } from './kernels.js';
 import { openText } from './views/data.js';
 import { esc } from './dom.js';
@@ -25,14 +30,17 @@ import { autosave, startAutosave, unsaved } from './autosave.js';
 const VIEWS = [data, model, fit, calibration, spectra, plan, kinematics, cpa, montecarlo, exporter];
 VIEWS.splice(VIEWS.indexOf(data) + 1, 0, hall); // Hall decoding (App. C) comes before a stage exists
 
+// What views and demos get as `app`: the page's services (compute, jobs, data model,
+// requests, fit driver, demo loaders) and the page's own actions.
 const ctx = {
-  ...app,
+  ...compute, ...jobs, ...datasets, ...requests, ...fitDriver,
+  loadCase2: demos.loadCase2, loadAlignment: demos.loadAlignment, ALIGNMENT_SPEC: demos.ALIGNMENT_SPEC,
   openText,
   rerender: () => renderView(),
   // The model of a stage whose input count changed: the core's preset of the same id for nd
   // inputs, else the core's first preset, else the builder's default leaf.
   presetFor: async (stage, nd) => {
-    const list = await app.presetList(nd, stage.teeth || undefined).catch(() => []);
+    const list = await datasets.presetList(nd, stage.teeth || undefined).catch(() => []);
     const p = list.find((x) => x.id === stage.preset) || list[0];
     return p ? { preset: p.id, kernel: p.kernel, noise: p.noise ?? stage.noise, optimize: p.optimize ?? stage.optimize } : { preset: CUSTOM, kernel: fallbackKernel(nd) };
   },
@@ -41,24 +49,25 @@ const ctx = {
     if (!d) throw new Error(`#demo=${demoId}: unknown demo (known: ${DEMOS.map((x) => x.id).join(', ')})`);
     if (!d.available()) throw new Error(`demo ${d.label}: ${d.note()}`);
     const r = await d.load(ctx);
-    if (r && r.fit) for (const s of state.stages) await app.fitStage(s);
+    if (r && r.fit) for (const s of state.stages) await fitDriver.fitStage(s);
   },
-  openHall: (datasetId) => { hall.select(datasetId); set({ view: 'hall' }); },
+  openHall: (datasetId, opts) => { hall.select(datasetId, opts); set({ view: 'hall' }); },
+  runCpaStudy: (patch) => cpa.runStudy(patch),
 };
 
 // With no hash and no autosaved session on offer, the page opens on the bench demo, fitted,
 // under the Data view's "open your CSV" prompt; it is not autosaved (unsaved) and the user's
 // first file replaces it (data.js).
 async function startDemo() {
-  data.startDemo.shown = true;
-  try { await unsaved(() => ctx.loadDemo('bench')); } catch (e) { data.startDemo.shown = false; app.status(e.message, 'error'); }
+  shownDemo.shown = true;
+  try { await unsaved(() => ctx.loadDemo('bench')); } catch (e) { shownDemo.shown = false; jobs.status(e.message, 'error'); }
   renderView();
 }
 
 function renderNav() {
   const nav = document.getElementById('nav');
   nav.innerHTML = VIEWS.map((v) => {
-    const off = v.needs && !app.has(...v.needs);
+    const off = v.needs && !compute.has(...v.needs);
     return `<a href="#view=${v.id}" data-view="${v.id}" class="${state.view === v.id ? 'active' : ''} ${off ? 'unavailable' : ''}" title="${off ? esc(`needs ${v.needs.join(', ')} (not in this build)`) : ''}">${esc(v.title)}</a>`;
   }).join('');
   nav.querySelectorAll('a').forEach((a) => {
@@ -78,7 +87,7 @@ function renderView() {
     const t0 = performance.now();
     disposePlots();
     v.render(root, ctx);
-    app.syncBusy();
+    jobs.syncBusy();
     // Kept for the browser test's long-task diagnosis: how long each view render took.
     (window.__renders ||= []).push({ view: v.id, start: t0, ms: performance.now() - t0 });
   } finally {
@@ -108,7 +117,7 @@ function decodeDataUrl(url) {
 
 async function boot() {
   const t0 = performance.now();
-  app.bindStatus(document);
+  jobs.bindStatus(document);
   const params = hashParams();
   if ('embed' in params) document.body.classList.add('embed');
   if (params.view && VIEWS.some((v) => v.id === params.view)) state.view = params.view;
@@ -116,11 +125,11 @@ async function boot() {
   renderView();
   window.__uiReadyAt = performance.now();
   try {
-    const info = await app.startEngine();
+    const info = await compute.startQuickWorker();
     document.getElementById('engine').textContent = `cascal ${info.version} · ${mode} · ${info.exports.length} API exports`;
-    app.status(`engine ready in ${(performance.now() - t0).toFixed(0)} ms`, 'ok');
+    jobs.status(`engine ready in ${(performance.now() - t0).toFixed(0)} ms`, 'ok');
   } catch (e) {
-    app.status(`engine failed to start: ${e.message}`, 'error');
+    jobs.status(`engine failed to start: ${e.message}`, 'error');
     return;
   }
   window.__engineReadyAt = performance.now();
@@ -131,11 +140,11 @@ async function boot() {
   if (!('embed' in params)) await startAutosave(document.getElementById('banner'), () => renderView(), () => { if (bare) startDemo(); });
   try {
     if (params.data) await openText(params.name || 'inline.csv', decodeDataUrl(params.data), params.units ? { ...Object.fromEntries(decodeUnits(params.units)) } : {});
-    if (params.data && 'fit' in params) for (const s of state.stages) await app.fitStage(s);
+    if (params.data && 'fit' in params) for (const s of state.stages) await fitDriver.fitStage(s);
     if (params.demo) await ctx.loadDemo(params.demo);
     if (bare && !autosave.offered) await startDemo();
   } catch (e) {
-    app.status(e.message, 'error');
+    jobs.status(e.message, 'error');
   }
   document.body.dataset.ready = 'done';
   renderView();

@@ -4,7 +4,7 @@
 // with their units); the CPA view's held-out checks against the simulation's truth; the
 // Spectra view's last error budget with its requirement. One self-contained HTML file.
 import { state } from './store.js';
-import { engine } from './app.js';
+import { quickWorker } from './compute.js';
 import { methodRows } from './views/cpa.js';
 import { lastBudget } from './views/spectra.js';
 
@@ -41,6 +41,6 @@ export function reportRequest({ cascades, stages, title }) {
 // Build the report in the worker → {html, report, seconds}.
 export async function buildReport(args) {
   const t0 = performance.now();
-  const r = await engine.call('calibrationReport', reportRequest(args));
+  const r = await quickWorker.call('calibrationReport', reportRequest(args));
   return { ...r, seconds: (performance.now() - t0) / 1000 };
 }

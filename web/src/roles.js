@@ -18,6 +18,8 @@ export const KNOWN_LAYOUTS = [
 // angle (one of HALL_REFERENCES by name, e.g. the Renishaw encoder's φ_ren of App. C.3).
 export const HALL_ANGLE = 'hall_phi';
 export const HALL_REFERENCES = ['ref', 'reference', 'phi_ref', 'phi_ren', 'renishaw', 'encoder'];
+// The tooth count of simulateCpa and the CPA view (4); the single-axis CPA of App. C.1 has 131.
+export const DEFAULT_TEETH = 4;
 export const isHallSignals = (columns) => ['d1', 'd2'].every((c) => columns.some((x) => x.toLowerCase() === c));
 export const hallReference = (columns) => HALL_REFERENCES.map((r) => columns.find((c) => c.toLowerCase() === r)).find((c) => c !== undefined) ?? null;
 

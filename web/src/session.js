@@ -4,7 +4,8 @@
 // predictions are bit-identical; the cascade's predictions and J are stored as numbers,
 // which JSON round-trips exactly). The autosave (autosave.js) stores this same text.
 import { state, set } from './store.js';
-import { engine, tables, caps } from './app.js';
+import { quickWorker, caps } from './compute.js';
+import { tables } from './datasets.js';
 
 export const FORMAT = 'cascal-session';
 const SAVED = ['view', 'datasets', 'stages', 'propagation', 'truth', 'fits', 'previousFits', 'cascade', 'cpa', 'cpaResult', 'display', 'sweep', 'mc', 'spectra'];
@@ -25,7 +26,7 @@ export async function openSession(text, name = 'session.json') {
   for (const k of ['datasets', 'stages', 'fits']) if (typeof s[k] !== 'object' || s[k] === null) throw new Error(`${name}: field "${k}": missing`);
   const parsed = new Map();
   for (const [i, d] of s.datasets.entries()) {
-    try { parsed.set(d.id, await engine.call('parseCsv', { text: d.text, name: d.name, units: d.units || {} })); } catch (e) { throw new Error(`${name}: datasets[${i}]: ${e.message}`); }
+    try { parsed.set(d.id, await quickWorker.call('parseCsv', { text: d.text, name: d.name, units: d.units || {} })); } catch (e) { throw new Error(`${name}: datasets[${i}]: ${e.message}`); }
   }
   for (const [i, st] of s.stages.entries()) {
     const t = parsed.get(st.dataset);
@@ -33,7 +34,7 @@ export async function openSession(text, name = 'session.json') {
     for (const c of [...st.inputs, ...(st.targets || [st.target])]) if (!t.columns.includes(c)) throw new Error(`${name}: stages[${i}]: column "${c}" not in ${t.columns.join(', ')}`);
   }
   for (const [sid, f] of Object.entries(s.fits)) {
-    try { await engine.call('load', { ref: { key: f.key, json: f.json, kind: 'gp' } }); } catch (e) { throw new Error(`${name}: fits.${sid}: ${e.message}`); }
+    try { await quickWorker.call('load', { ref: { key: f.key, json: f.json, kind: 'gp' } }); } catch (e) { throw new Error(`${name}: fits.${sid}: ${e.message}`); }
   }
   const c = s.cascade;
   if (c !== undefined && c !== null && !(Array.isArray(c.methods) && c.methods.every((m) => Array.isArray(m.mean) && typeof m.name === 'string') && c.xq)) {

@@ -2,7 +2,7 @@
 // 100 000-row argsort took ~70 ms): the x range is cut into `bins` equal-width bins and each
 // keeps the rows of its smallest and largest x and y (y − x when `err`), so the envelope,
 // extremes and outliers stay; the kept rows (≤ 4·bins) come back in x order. At most 4·bins
-// rows: all of them, sorted by x. Used by the engine's worker (worker.js) and the Data view.
+// rows: all of them, sorted by x. Used by the compute worker (worker-composites.js) and the Data view.
 export function overviewRows(x, y, err, bins = 1000) {
   const n = x.length;
   if (n <= 4 * bins) return Array.from({ length: n }, (_, i) => i).sort((a, b) => x[a] - x[b]);

@@ -1,4 +1,4 @@
-// Talks to compute workers started from blob: URLs. A `Engine` owns one worker; a call is a
+// Talks to compute workers started from blob: URLs. A `ComputeWorker` owns one worker; a call is a
 // promise; `cancel()` terminates the worker (the only way to stop a running wasm call) and
 // the next call starts a fresh one. `pool(n)` spreads independent jobs over n workers.
 import { workerSource, wasmBytes } from './platform.js';
@@ -10,7 +10,7 @@ function workerUrl() {
   return { url: blobUrl, type };
 }
 
-export class Engine {
+export class ComputeWorker {
   constructor(name) {
     this.name = name;
     this.worker = null;
@@ -70,23 +70,23 @@ export class Engine {
   }
 }
 
-// Runs `jobs` (functions engine => promise) on up to n workers; cancel() stops them all.
+// Runs `jobs` (functions worker => promise) on up to n workers; cancel() stops them all.
 export function pool(n, name = 'pool') {
-  const engines = Array.from({ length: n }, (_, i) => new Engine(`${name}-${i}`));
+  const workers = Array.from({ length: n }, (_, i) => new ComputeWorker(`${name}-${i}`));
   return {
-    engines,
+    workers,
     async run(jobs) {
       const results = new Array(jobs.length);
       let next = 0;
-      await Promise.all(engines.map(async (engine) => {
+      await Promise.all(workers.map(async (worker) => {
         while (next < jobs.length) {
           const k = next++;
-          results[k] = await jobs[k](engine);
+          results[k] = await jobs[k](worker);
         }
       }));
       return results;
     },
-    cancel() { engines.forEach((e) => e.cancel()); },
-    close() { engines.forEach((e) => e.cancel()); },
+    cancel() { workers.forEach((w) => w.cancel()); },
+    close() { workers.forEach((w) => w.cancel()); },
   };
 }

@@ -2,7 +2,9 @@
 // sweep (thesis Figures 4.14–4.15), training points, residuals, and for two input angles the
 // heatmaps of correction and σ over (x₁, x₂).
 import { state, set } from '../store.js';
-import { engine, stageLabel, stageInputs, tables, modelRef } from '../app.js';
+import { quickWorker } from '../compute.js';
+import { stageLabel, tables } from '../datasets.js';
+import { stageInputs, modelRef } from '../requests.js';
 import { linePlot, heatmap } from '../plot.js';
 import { toUnit, label, unitNames, UNITS, num } from '../units.js';
 import { esc } from '../dom.js';
@@ -79,7 +81,7 @@ async function draw(root, stage, axis, fixed, live = () => true) {
   const { errorUnit: eu, angleUnit: au } = state.display;
   const { xs, xq } = sweepGrid(stage, axis, fixed, state.sweep.points);
   const md = stage.meanDim;
-  const p = await engine.call('predict', { ref: modelRef(fit), xq });
+  const p = await quickWorker.call('predict', { ref: modelRef(fit), xq });
   if (!live()) return;
   const n = xs.length;
   const base = (i) => (md === null ? 0 : (xq.data ? xq.data[i * xq.dims + md] : xs[i]));
@@ -136,7 +138,7 @@ async function drawHeatmaps(root, stage, fit, cols, live) {
   const { errorUnit: eu } = state.display;
   const n = 60;
   const { gx, gy, xq } = grid2(cols, n);
-  const p = await engine.call('predict', { ref: modelRef(fit), xq });
+  const p = await quickWorker.call('predict', { ref: modelRef(fit), xq });
   if (!live()) return;
   const md = stage.meanDim;
   const corr = new Float64Array(n * n), sig = new Float64Array(n * n);

@@ -13,7 +13,12 @@
 // CPA angle with the 99 % band, stage 0's beside it, and both η̂ surfaces. All fitting runs in
 // workers, one per axis, both at once, with progress and the time left.
 import { state, set } from '../store.js';
-import { has, runAxes, tables, points, stageTargets, stageInputs, sweepQueries, chainProblem, preflight, coreCall, status } from '../app.js';
+import { has, coreCall } from '../compute.js';
+import { runAxes, status } from '../jobs.js';
+import { tables, stageTargets, chainProblem } from '../datasets.js';
+import { points, stageInputs, sweepQueries, cpaAxisRequest, cpaEstimateRequest } from '../requests.js';
+import { preflight } from '../fit-driver.js';
+import { loadCpaPreset } from '../kernels.js';
 import { linePlot, heatmap, color } from '../plot.js';
 import { toUnit, label, num } from '../units.js';
 import { esc } from '../dom.js';
@@ -78,16 +83,15 @@ export async function runStudy(patch = {}) {
   const estimates = [];
   try {
     if (loaded) {
-      const requests = await Promise.all([0, 1].map(async (axis) => {
-        const p = await coreCall('cpaPreset', [{ axis, ...(teeth ? { teeth } : {}), form }]);
-        const data = loaded.axis(axis);
-        return { ...p, propagation, stages: p.stages.map((s, k) => ({ ...s, ...(k === 0 ? data.stage0 : data.stage1) })) };
-      }));
+      const requests = await Promise.all([0, 1].map(async (axis) => cpaEstimateRequest(await coreCall('cpaPreset', [{ axis, ...(teeth ? { teeth } : {}), form }]), propagation, loaded.axis(axis))));
       const refusal = await preflight(requests, AXES.map((a) => `axis ${a}: `), estimates);
       if (refusal) throw new Error(`${what}: not started — ${refusal.join('; ')}`);
     }
-    result = await runAxes(what, AXES.map((name, axis) => ({ axis, name })), 1, (eng, a, onEvent) =>
-      eng.call('cpaAxis', { seed, teeth, n1, propagation, form, optimize, cvFolds, axis: a.axis, loaded: loaded ? loaded.axis(a.axis) : null, sweeps: sweeps.map((q) => q.xq), surface: surface ? surface.xq : null }, { onProgress: onEvent }), estimates)
+    // each axis's cascade request: the core's cpaPreset of the axis with this study's settings
+    const axisRequests = await Promise.all([0, 1].map((axis) => loadCpaPreset(coreCall, axis, teeth, form)
+      .then((p) => cpaAxisRequest(p, { propagation, cvFolds, optimize }), (e) => { e.message = `axis ${AXES[axis]}: ${e.message}`; throw e; })));
+    result = await runAxes(what, AXES.map((name, axis) => ({ axis, name })), 1, (worker, a, onEvent) =>
+      worker.call('cpaAxis', { seed, teeth, n1, form, axis: a.axis, request: axisRequests[a.axis], loaded: loaded ? loaded.axis(a.axis) : null, sweeps: sweeps.map((q) => q.xq), surface: surface ? surface.xq : null }, { onProgress: onEvent }), estimates)
       .then((parts) => assemble(parts, { source: loaded ? 'loaded' : 'simulate', files: loaded ? loaded.files : null, seed, teeth, n1: n1 || null, propagation, form, cvFolds: cvFolds || null, optimize: optimize || null }, sweeps, surface));
     lastError = null;
   } catch (e) {
@@ -112,18 +116,6 @@ function assemble([z, x], spec, sweeps, surface) {
 const SURFACE = 40;
 // |v| on the circle (v an angle difference).
 const circ = (v) => Math.abs(((((v + Math.PI) % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI)) - Math.PI);
-
-// #demo=cpa&n1=1600&seed=…&teeth=…&propagation=…&form=…
-export function hashOverrides() {
-  const out = {};
-  for (const part of location.hash.replace(/^#/, '').split('&')) {
-    const [k, v] = part.split('=').map(decodeURIComponent);
-    if (['seed', 'teeth', 'n1', 'restarts', 'maxIter'].includes(k) && Number.isFinite(Number(v))) out[k] = Number(v);
-    if (k === 'propagation' && ['full', 'none'].includes(v)) out[k] = v;
-    if (k === 'form' && ['product', 'sum'].includes(v)) out[k] = v;
-  }
-  return out;
-}
 
 // Per axis and method: {train, held, seconds, ...} against the simulation's truth; on loaded
 // data the correction's size (RMS of f̂ − x at the training inputs) and the RMS difference to

@@ -1,27 +1,19 @@
 // Data: open CSVs (picker, drag-and-drop, demos), preview, column roles and units.
 import { state, set } from '../store.js';
-import { loadDataset, tables, updateStage, status, engine, stageTargets } from '../app.js';
+import { quickWorker } from '../compute.js';
+import { status } from '../jobs.js';
+import { loadDataset, tables, updateStage, stageTargets } from '../datasets.js';
 import { axisName, isHallSignals, HALL_ANGLE } from '../roles.js';
 import { overviewRows } from '../thin.js';
 import { UNITS, unitNames, num, toUnit, label } from '../units.js';
 import { linePlot } from '../plot.js';
-import { DEMOS } from '../demos.js';
+import { DEMOS, startDemo, leaveStartDemo } from '../demos.js';
 import { esc } from '../dom.js';
 
 export const id = 'data';
 export const title = 'Data';
 
 let lastError = null;
-
-// The bench demo the page opened on (main.js, no hash, no autosave): the user's first file
-// or demo replaces it instead of being chained to it as a later stage.
-export const startDemo = { shown: false };
-export function leaveStartDemo() {
-  if (!startDemo.shown) return;
-  startDemo.shown = false;
-  tables.clear();
-  set({ datasets: [], stages: [], fits: {}, previousFits: {}, cascade: null, truth: null });
-}
 
 // Files opened here; a file of Hall signals (d1, d2, not yet decoded) opens the Hall view.
 // When none of them opens, the start-up demo comes back (the error stays on screen).
@@ -194,8 +186,8 @@ async function overview(el, ds, stage, t) {
   const err = stage.meanDim === 0;
   let rows;
   try {
-    rows = x.length > 4000 ? (await engine.call('overviewRows', { x, y, err })).rows : overviewRows(x, y, err);
-  } catch { return; } // a cancelled engine: the next render draws it
+    rows = x.length > 4000 ? (await quickWorker.call('overviewRows', { x, y, err })).rows : overviewRows(x, y, err);
+  } catch { return; } // a cancelled worker: the next render draws it
   if (!el.isConnected) return;
   const xs = Array.from(rows, (i) => toUnit(x[i], xu));
   const ys = Array.from(rows, (i) => (err ? toUnit(y[i] - x[i], eu) : toUnit(y[i], yu)));

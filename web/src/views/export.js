@@ -4,7 +4,10 @@
 // JSON, CSV or a C header), PNG of every plot drawn, and the whole session as one JSON file
 // that re-opens identically.
 import { state, set } from '../store.js';
-import { engine, stageLabel, stageInputs, modelRef, tables, status, fitRequest, cascadeQuery } from '../app.js';
+import { quickWorker } from '../compute.js';
+import { status } from '../jobs.js';
+import { stageLabel, tables } from '../datasets.js';
+import { stageInputs, modelRef, fitRequest, cascadeQuery } from '../requests.js';
 import { plots, download, downloadCanvas } from '../plot.js';
 import { sessionJSON, openSession } from '../session.js';
 import { grid2 } from './calibration.js';
@@ -114,7 +117,7 @@ export function render(root, app) {
     try {
       if (!source) throw new Error('model: no longer fitted');
       const { options, format, prefix } = firmwareOptions(q('#fw-kind').value, q('#fw-res').value, q('#fw-value').value, q('#fw-interp').value, q('#fw-format').value, q('#fw-prefix').value);
-      const r = await engine.call('exportCorrection', { ref: source.ref(), options: { ...options, prefix } });
+      const r = await quickWorker.call('exportCorrection', { ref: source.ref(), options: { ...options, prefix } });
       const types = { json: ['application/json', 'json'], csv: ['text/csv', 'csv'], c: ['text/x-c', 'h'] };
       download(new Blob([r[format]], { type: types[format][0] }), `${prefix}-correction.${types[format][1]}`);
       out.className = 'small ok';
@@ -146,7 +149,7 @@ function warmCascades() {
   for (const e of modelFiles()) {
     if (e.kind !== 'cascade' || warmed.has(e.owner)) continue;
     warmed.add(e.owner);
-    engine.call('warm', { ref: cascadeRef(e) }).catch(() => warmed.delete(e.owner));
+    quickWorker.call('warm', { ref: cascadeRef(e) }).catch(() => warmed.delete(e.owner));
   }
 }
 export function correctionSources() {
@@ -197,7 +200,7 @@ export async function correctionCsv(stage, n) {
     xq = grid2(cols, n).xq;
     rows = (i) => [xq.data[2 * i], xq.data[2 * i + 1]];
   }
-  const p = await engine.call('predict', { ref: modelRef(fit), xq });
+  const p = await quickWorker.call('predict', { ref: modelRef(fit), xq });
   const md = stage.meanDim;
   const lines = [[...stage.inputs, `${stage.target}_hat`, 'correction', 'sigma'].join(',')];
   for (let i = 0; i < p.mean.length; i++) {
@@ -212,9 +215,9 @@ async function loadModelInto(stageId, text, name) {
   const stage = state.stages.find((s) => s.id === stageId);
   const key = `file-${name}-${Date.now()}`;
   const json = JSON.parse(text);
-  const info = await engine.call('load', { ref: { key, json, kind: 'gp' } });
+  const info = await quickWorker.call('load', { ref: { key, json, kind: 'gp' } });
   const req = fitRequest(stage);
-  const p = await engine.call('predict', { ref: { key, json, kind: 'gp' }, xq: req.x });
+  const p = await quickWorker.call('predict', { ref: { key, json, kind: 'gp' }, xq: req.x });
   const residual = Array.from(req.y, (v, i) => v - p.mean[i]);
   const residualRms = Math.sqrt(residual.reduce((a, r) => a + r * r, 0) / residual.length);
   set({ fits: { ...state.fits, [stageId]: { key, json, ...info, residual, residualRms, seconds: 0, n: req.y.length } } });
@@ -282,7 +285,7 @@ const maxAbsDiff = (a, b) => {
 export async function reopenModelFile(id, text, name) {
   const e = modelFiles().find((x) => x.id === id);
   if (!e) throw new Error(`no fitted model ${id}`);
-  const r = await engine.call('openModel', { key: `open-${id}-${Date.now()}`, kind: e.kind, text, xq: e.xq(), sweeps: e.sweeps.map((s) => s.xq) });
+  const r = await quickWorker.call('openModel', { key: `open-${id}-${Date.now()}`, kind: e.kind, text, xq: e.xq(), sweeps: e.sweeps.map((s) => s.xq) });
   let maxMean = maxAbsDiff(r.at.mean, e.mean), maxVariance = e.variance ? maxAbsDiff(r.at.variance, e.variance) : 0;
   e.sweeps.forEach((s, i) => {
     maxMean = Math.max(maxMean, maxAbsDiff(r.sweeps[i].mean, s.mean));

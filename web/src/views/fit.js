@@ -2,7 +2,10 @@
 // likelihood, jitter, residual RMS, optimiser report and warnings; baselines beside it when
 // the cascade and lookup APIs are in this build.
 import { state, set } from '../store.js';
-import { fitStage, useOptimum, fitErrors, stageLabel, engine, has, fitRequest, fitCascadeBaselines, cascadeQuery, lookupRequest, cascadeAxes, chainProblem, preflightRefusal } from '../app.js';
+import { quickWorker, has } from '../compute.js';
+import { stageLabel, cascadeAxes, chainProblem } from '../datasets.js';
+import { fitRequest, cascadeQuery, lookupRequest } from '../requests.js';
+import { fitStage, useOptimum, fitErrors, fitCascadeBaselines, preflightRefusal } from '../fit-driver.js';
 import { linePlot, color } from '../plot.js';
 import { num, angle, toUnit, label } from '../units.js';
 import { esc } from '../dom.js';
@@ -70,7 +73,7 @@ function stageResult(stage, app) {
       const req = fitRequest(stage);
       card.querySelector('[data-k="request"]').textContent = JSON.stringify({ ...req, x: `${stage.inputs.join(', ')} (${req.y.length} rows, rad)`, y: `${stage.target} (rad)` }, null, 1);
     } else card.querySelector('details').hidden = true;
-    engine.call('kernelInfo', { kernel: fit.kernel }).then((info) => {
+    quickWorker.call('kernelInfo', { kernel: fit.kernel }).then((info) => {
       card.querySelector('[data-k="hyper"]').innerHTML = info.hyperparameters.map((h) => {
         const atBound = !h.fixed && (Math.abs(Math.log(h.value / h.bounds[0])) < 1e-3 || Math.abs(Math.log(h.value / h.bounds[1])) < 1e-3);
         return `<tr><td>${esc(h.path)}</td><td data-raw="${h.value}" data-path="${esc(h.path)}">${num(h.value, 6)}</td><td>[${num(h.bounds[0])}, ${num(h.bounds[1])}]</td><td>${h.fixed ? 'fixed' : atBound ? '<span class="warn">at bound</span>' : ''}</td></tr>`;

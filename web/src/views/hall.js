@@ -8,25 +8,26 @@
 // to a loaded data set as the column hall_phi (radians), a stage input for the Data and Model
 // views. Every number comes from the core; this module only arranges and draws them.
 import { state, set } from '../store.js';
-import { tables, coreCall, engine, status, loadDataset, stageTargets, updateStage } from '../app.js';
-import { HALL_ANGLE, HALL_REFERENCES, isHallSignals, hallReference } from '../roles.js';
+import { coreCall, quickWorker } from '../compute.js';
+import { status } from '../jobs.js';
+import { tables, loadDataset, stageTargets, updateStage } from '../datasets.js';
+import { HALL_ANGLE, HALL_REFERENCES, isHallSignals, hallReference, DEFAULT_TEETH } from '../roles.js';
 import { linePlot, color } from '../plot.js';
 import { UNITS, unitNames, num } from '../units.js';
-import { leaveStartDemo } from './data.js';
+import { leaveStartDemo } from '../demos.js';
 import { esc } from '../dom.js';
 
 export const id = 'hall';
 export const title = 'Hall';
 export const needs = ['hallAngle', 'hallEllipse', 'hallToothStats'];
 
-// The tooth count of simulateCpa and the CPA view (4); the single-axis CPA of App. C.1 has 131.
-export const DEFAULT_TEETH = 4;
 const DEFAULT_BINS = 64; // hallToothStats' default number of phase bins
 
 let selected = null;  // the data set shown (default: the last one with d1, d2)
 let cache = null;     // {key, text, result} of the last decoding
 let sent = null;      // {dataset, name, stage} after "send on", for the confirmation line
-export function select(datasetId) { selected = datasetId; }
+// Shows data set `datasetId`; forgetSent: drop the last "send on" confirmation (a new file).
+export function select(datasetId, { forgetSent = false } = {}) { selected = datasetId; if (forgetSent) sent = null; }
 // The decoding on screen (the browser test compares it with the Node API).
 export const lastDecoding = () => cache?.result ?? null;
 
@@ -241,7 +242,7 @@ async function sendOn(target, phi, teeth, app) {
 // A reference angle from a second CSV (the same number of rows): its column named like a
 // reference (HALL_REFERENCES), or its only column, is added to the Hall file.
 async function addReferenceFile(ds, name, text) {
-  const t = await engine.call('parseCsv', { text, name, units: {} });
+  const t = await quickWorker.call('parseCsv', { text, name, units: {} });
   const c = hallReference(t.columns) ?? (t.columns.length === 1 ? t.columns[0] : null);
   if (!c) throw new Error(`${name}: no reference column (named ${HALL_REFERENCES.join(', ')}, or a file of one column); found ${t.columns.join(', ')}`);
   if (t.rows !== ds.rows) throw new Error(`${name}: ${t.rows} rows, the Hall file ${ds.name} has ${ds.rows}`);
@@ -358,37 +359,4 @@ function draw(root, ds, s, r) {
     series: [{ label: 'as measured', stroke: color(0), points: true, size: 7 }, ...(r.statsCorrected ? [{ label: 'ellipse-corrected', stroke: color(2), points: true, size: 7 }] : [])],
     data: [teeth, r.statsRaw.toothMean, ...(r.statsCorrected ? [r.statsCorrected.toothMean] : [])],
   });
-}
-
-// ---- demo ---------------------------------------------------------------------------------
-// Simulated Hall signals in closed form, made at load time: one rotor rotation at constant
-// velocity (the measurement of App. C.2), K samples of φ; the motor phase ψ = Nφ + η(φ) with a
-// tooth-repeating error η_H (period 2π/N in φ) and a once-per-rotation error η_L (the two
-// categories of §4.1, eq. 4.1), channels with offsets, amplitudes and a phase error (the
-// ellipse), Gaussian noise; the reference `ref` is φ itself (App. C.3's Renishaw encoder,
-// taken as exact).
-export const HALL_DEMO = { teeth: DEFAULT_TEETH, samples: 2000, seed: 1, offsetSin: 0.06, offsetCos: -0.04, amplitudeSin: 1.15, amplitudeCos: 0.9, phase: 0.08, noise: 0.004 };
-export function hallDemoCsv(o = HALL_DEMO) {
-  let a = o.seed >>> 0;
-  const uniform = () => { a = (a + 0x6d2b79f5) >>> 0; let z = a; z = Math.imul(z ^ (z >>> 15), z | 1); z ^= z + Math.imul(z ^ (z >>> 7), z | 61); return ((z ^ (z >>> 14)) >>> 0) / 4294967296; };
-  const gauss = () => Math.sqrt(-2 * Math.log(1 - uniform())) * Math.cos(2 * Math.PI * uniform());
-  const lines = ['d1,d2,ref'];
-  for (let i = 0; i < o.samples; i++) {
-    const phi = (2 * Math.PI * i) / o.samples;
-    const etaH = 0.03 * Math.sin(3 * o.teeth * phi + 0.4);
-    const etaL = 0.02 * Math.sin(phi + 0.5);
-    const psi = o.teeth * phi + etaH + etaL;
-    const d1 = o.offsetSin + o.amplitudeSin * Math.sin(psi + o.phase) + o.noise * gauss();
-    const d2 = o.offsetCos + o.amplitudeCos * Math.cos(psi) + o.noise * gauss();
-    lines.push(`${d1.toPrecision(10)},${d2.toPrecision(10)},${phi.toPrecision(15)}`);
-  }
-  return lines.join('\n') + '\n';
-}
-
-export async function loadHallDemo(app) {
-  const d = await app.openText('hall_demo.csv', hallDemoCsv(), {});
-  selected = d.id;
-  sent = null;
-  set({ view: 'hall' });
-  return { fit: false };
 }

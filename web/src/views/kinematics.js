@@ -4,7 +4,9 @@
 // 4.8), an alignment data set, the inverse-model fit F̂ with its error on held-out
 // orientations, F̂ queried along the principal sweeps beside the true inverse (Figure 4.11),
 // and the closed-loop alignment trace.
-import { has, engine, runJob, ALIGNMENT_SPEC } from '../app.js';
+import { has, quickWorker } from '../compute.js';
+import { runJob } from '../jobs.js';
+import { ALIGNMENT_SPEC } from '../demos.js';
 import { linePlot, heatmap, color, download } from '../plot.js';
 import { num } from '../units.js';
 import { esc } from '../dom.js';
@@ -83,8 +85,8 @@ export function render(root, app) {
   root.querySelector('#kin-method').onchange = (e) => { method = e.target.value; };
   root.querySelector('#kin-fit').onclick = async () => {
     try {
-      const geometry = await engine.call('call', { fn: 'opsDefaultGeometry', args: [] });
-      study = await runJob(`Fitting the inverse model (${method})`, (eng) => eng.call('opsInverseStudy', { geometry, spec: ALIGNMENT_SPEC, heldoutSpec: HELDOUT, method, closedLoop: LOOP, spiral: spiralQuery() }));
+      const geometry = await quickWorker.call('call', { fn: 'opsDefaultGeometry', args: [] });
+      study = await runJob(`Fitting the inverse model (${method})`, (worker) => worker.call('opsInverseStudy', { geometry, spec: ALIGNMENT_SPEC, heldoutSpec: HELDOUT, method, closedLoop: LOOP, spiral: spiralQuery() }));
       reopened = null;
     } catch { return; }
     app.rerender();
@@ -105,7 +107,7 @@ function scatterData(curves) {
 }
 
 async function draw(root, live) {
-  const call = (fn, ...args) => engine.call('call', { fn, args });
+  const call = (fn, ...args) => quickWorker.call('call', { fn, args });
   const geometry = await call('opsDefaultGeometry');
   const cases = [];
   for (const c of ['A', 'B', 'C', 'D']) cases.push(await call('principalCase', geometry, c, 200));
@@ -153,7 +155,7 @@ async function draw(root, live) {
 async function drawGains(root, geometry, live) {
   const phiZ = Array.from({ length: GAIN_N }, (_, i) => (2 * Math.PI * i) / (GAIN_N - 1));
   const phi = GAIN_PHI_X.flatMap((px) => phiZ.map((pz) => [pz, px]));
-  const g = await engine.call('opticalGains', { geometry, phi });
+  const g = await quickWorker.call('opticalGains', { geometry, phi });
   if (!live()) return;
   const box = root.querySelector('#kin-gains');
   const panels = GAIN_PHI_X.map((px, k) => {
@@ -222,7 +224,7 @@ function drawStudy(root, s) {
       if (!f) return;
       try {
         // predicted where the study predicted: a file of the same model gives identical numbers
-        const r = await engine.call('openModel', { key: `open-inverse-${Date.now()}`, kind: 'inverse', text: await f.text(), xq: s.heldout });
+        const r = await quickWorker.call('openModel', { key: `open-inverse-${Date.now()}`, kind: 'inverse', text: await f.text(), xq: s.heldout });
         const d = maxDiff(r.inverse, s.prediction);
         reopened = { name: f.name, identical: d === 0, maxDiff: d };
       } catch (err) {

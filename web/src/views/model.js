@@ -2,7 +2,9 @@
 // JSON for anything deeper), initial values, bounds and fixed flags, noise, optimiser, and
 // the propagation mode between stages (when the cascade is in this build).
 import { state, set } from '../store.js';
-import { updateStage, stageLabel, has, engine, status, presetList, coreCall } from '../app.js';
+import { has, quickWorker, coreCall } from '../compute.js';
+import { status } from '../jobs.js';
+import { updateStage, stageLabel, presetList } from '../datasets.js';
 import { LEAF_TYPES, LEAF_PARAMS, newLeaf, builderShape, fromBuilder, leaves, clone, cachedPresets, loadCpaPreset, CUSTOM, CPA_CASCADE, CPA_CASCADE_LABEL } from '../kernels.js';
 import { esc } from '../dom.js';
 
@@ -70,7 +72,7 @@ function stageCard(stage, app) {
   const err = (m) => { q('error').textContent = m || ''; };
   const setKernel = async (kernel, extra = {}) => {
     try {
-      await engine.call('kernelInfo', { kernel }); // validates, names paths in its error
+      await quickWorker.call('kernelInfo', { kernel }); // validates, names paths in its error
       updateStage(stage.id, { kernel, ...extra });
       app.rerender();
     } catch (e) { err(e.message); status(e.message, 'error'); }

@@ -2,7 +2,8 @@
 // firstRun keeps every run's seed independent of the sharding), live progress, PDF and CDF
 // of the cost J per method (thesis Figures 2.12–2.13).
 import { state, set } from '../store.js';
-import { has, runJob, status } from '../app.js';
+import { has } from '../compute.js';
+import { runJob, status } from '../jobs.js';
 import { pool } from '../worker-client.js';
 import { linePlot, color } from '../plot.js';
 import { num } from '../units.js';
@@ -67,8 +68,8 @@ export async function runMonteCarlo({ case: c, runs, workers, seed }) {
     m.samples++;
   };
   try {
-    return await runJob(`Monte Carlo ${c}, ${runs} runs on ${n} workers`, async (_eng, onProgress) => {
-      const results = await p.run(shards.map((sh, k) => (engine) => engine.call('monteCarlo', { spec: { case: c, seed, ...sh } }, {
+    return await runJob(`Monte Carlo ${c}, ${runs} runs on ${n} workers`, async (_worker, onProgress) => {
+      const results = await p.run(shards.map((sh, k) => (worker) => worker.call('monteCarlo', { spec: { case: c, seed, ...sh } }, {
         onProgress: ({ done: d, wasmBytes }) => { done[k] = d; sample(k, wasmBytes); onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); },
       }).then((r) => { done[k] = sh.runs; sample(k, r.wasmBytes); onProgress({ done: done.reduce((a, b) => a + b, 0), total: runs }); return r; })));
       // Shards are consecutive runs in order, so concatenating gives run 0 … runs−1.

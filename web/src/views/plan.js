@@ -5,7 +5,10 @@
 // job worker, plots the metric against the number of added points, shows the recommended
 // points over the existing data and exports the measurement plan as CSV.
 import { state, set } from '../store.js';
-import { has, stageLabel, stageInputs, tables, modelRef, runJob, syncBusy, status, engine } from '../app.js';
+import { has, quickWorker } from '../compute.js';
+import { runJob, syncBusy, status } from '../jobs.js';
+import { stageLabel, tables } from '../datasets.js';
+import { stageInputs, modelRef } from '../requests.js';
 import { linePlot, color, download } from '../plot.js';
 import { num, toUnit, label } from '../units.js';
 import { esc } from '../dom.js';
@@ -136,7 +139,7 @@ export function render(root) {
 async function run(root, stage, opts) {
   const fit = state.fits[stage.id];
   const { cand, requests } = planRequests(stage, opts, fit);
-  const results = await runJob('Planning measurements', (eng, onProgress) => eng.call('plan', { ref: modelRef(fit), requests }, {
+  const results = await runJob('Planning measurements', (worker, onProgress) => worker.call('plan', { ref: modelRef(fit), requests }, {
     onProgress: (p) => onProgress({ done: p.done, total: p.total, text: `${p.done} of ${p.total} plans` }),
   }));
   lastPlan = { stageId: stage.id, stage, inputs: stage.inputs.slice(), opts, cand, results };
@@ -204,8 +207,8 @@ async function pointsPlot(el, p) {
     const [lo, hi] = span([...cols[0], ...g.points.data]);
     const xs = linspace(lo, hi, 300);
     const meanOf = (x) => (stage.meanDim === null || stage.meanDim === undefined ? 0 : x);
-    const pr = await engine.call('predict', { ref: modelRef(fit), xq: xs });
-    const at = await engine.call('predict', { ref: modelRef(fit), xq: g.points.data });
+    const pr = await quickWorker.call('predict', { ref: modelRef(fit), xq: xs });
+    const at = await quickWorker.call('predict', { ref: modelRef(fit), xq: g.points.data });
     const eta = Array.from(pr.mean, (m, i) => toUnit(m - meanOf(xs[i]), eu));
     const band = Array.from(pr.variance, (v) => toUnit(Z99 * Math.sqrt(v), eu));
     const y = t.data[stage.target];

@@ -7,7 +7,10 @@
 // share and shrink factor (step 5). A 2-D stage is taken along a path: a sweep of one input at
 // a fixed value of the other (e.g. azimuth at fixed elevation), spaced evenly.
 import { state, set } from '../store.js';
-import { has, engine, stageLabel, stageInputs, modelRef, status, syncBusy } from '../app.js';
+import { has, quickWorker } from '../compute.js';
+import { status, syncBusy } from '../jobs.js';
+import { stageLabel } from '../datasets.js';
+import { stageInputs, modelRef } from '../requests.js';
 import { linePlot, color, download } from '../plot.js';
 import { num, UNITS, unitNames } from '../units.js';
 import { esc } from '../dom.js';
@@ -127,7 +130,7 @@ export function render(root) {
 // A trajectory file: parsed in the worker (so a malformed file is named with line and
 // column); the time column is "t"/"time…" if there is one, the position the next column.
 async function trajectoryFile(name, text) {
-  const t = await engine.call('parseCsv', { text, name, units: {} });
+  const t = await quickWorker.call('parseCsv', { text, name, units: {} });
   if (t.columns.length < 2) throw new Error(`${name}: a trajectory needs two columns (time in s, position), found ${t.columns.length}`);
   const time = t.columns.find((c) => /^(t|time)\b/i.test(c)) || t.columns[0];
   const position = t.columns.find((c) => c !== time);
@@ -136,7 +139,7 @@ async function trajectoryFile(name, text) {
 
 // A PSD mask file: the first two columns, frequency (Hz) and PSD (rad²/Hz), parsed in the worker.
 async function maskFile(name, text) {
-  const t = await engine.call('parseCsv', { text, name, units: {} });
+  const t = await quickWorker.call('parseCsv', { text, name, units: {} });
   if (t.columns.length < 2) throw new Error(`${name}: a PSD mask needs two columns (frequency in Hz, PSD in rad²/Hz), found ${t.columns.length}`);
   return { name, freq: Array.from(t.data[t.columns[0]]), psd: Array.from(t.data[t.columns[1]]) };
 }
@@ -162,7 +165,7 @@ function requirementSpec(rq) {
   return { psdMask: { freq: rq.mask.freq, psd: rq.mask.psd }, ...(band ? { band } : {}) };
 }
 
-const call = (fn, ...args) => engine.call('call', { fn, args });
+const call = (fn, ...args) => quickWorker.call('call', { fn, args });
 const U2 = 1e12; // rad² → µrad² on the plots (the tables and exports stay in rad)
 
 async function draw(root, stage, token, opts) {
@@ -189,8 +192,8 @@ async function draw(root, stage, token, opts) {
   }
   const pathDx = dims === 2 ? { dx } : {};
   const ref = modelRef(fit);
-  const exact = await engine.call('posteriorPsd', { ref, grid, options: { method: 'exact', ...pathDx } });
-  const mc = await engine.call('posteriorPsd', { ref, grid, options: { method: 'montecarlo', samples: opts.samples, seed: opts.seed, ...pathDx } });
+  const exact = await quickWorker.call('posteriorPsd', { ref, grid, options: { method: 'exact', ...pathDx } });
+  const mc = await quickWorker.call('posteriorPsd', { ref, grid, options: { method: 'montecarlo', samples: opts.samples, seed: opts.seed, ...pathDx } });
   // The prior of a 2-D kernel along a line is not its 1-D spectrum: shown for 1-D stages only.
   const prior = dims === 1 ? await call('kernelPsd', fit.kernel, exact.freq, { oneSided: true, dx }) : { psd: new Float64Array(exact.freq.length) };
   alive();
@@ -228,18 +231,18 @@ async function draw(root, stage, token, opts) {
   });
   // The budget lists sensor noise as its own source, so the calibration source is the
   // modelling uncertainty alone (includeNoise: false), else σn² would be counted twice.
-  const model = await engine.call('posteriorPsd', { ref, grid, options: { method: 'exact', includeNoise: false, ...pathDx } });
+  const model = await quickWorker.call('posteriorPsd', { ref, grid, options: { method: 'exact', includeNoise: false, ...pathDx } });
   let temporal, dt, motion;
   if (opts.motion === 'trajectory') {
     // Procedure 3 (§3.4): the modelling uncertainty sampled along x(t) at uniform Δt, its
     // exact expected PSD (temporalPsd(model, {trajectory})), in rad²/Hz.
     const tr = opts.trajectory;
     if (!tr) throw new Error('trajectory: open a CSV with the sample times t (s) and the sensor angle x(t)');
-    const t = await engine.call('parseCsv', { text: tr.text, name: tr.name, units: { [tr.position]: tr.unit } });
+    const t = await quickWorker.call('parseCsv', { text: tr.text, name: tr.name, units: { [tr.position]: tr.unit } });
     const x = t.data[tr.position];
     let xlo = Infinity, xhi = -Infinity;
     for (const v of x) { xlo = Math.min(xlo, v); xhi = Math.max(xhi, v); }
-    temporal = await engine.call('trajectoryPsd', { ref, trajectory: { t: t.data[tr.time], x }, options: { method: 'exact', includeNoise: false } });
+    temporal = await quickWorker.call('trajectoryPsd', { ref, trajectory: { t: t.data[tr.time], x }, options: { method: 'exact', includeNoise: false } });
     dt = temporal.dt;
     const outside = xlo < lo || xhi > hi;
     motion = { kind: 'trajectory', label: `along ${tr.name} (${t.rows} samples, Δt = ${num(dt)} s)`,
