@@ -1036,7 +1036,7 @@ test('a large CSV in the page (CRLF, blank lines, units) gives the numbers and e
 
 // The 2-DOF CPA demo from the single file, with N1 = 1600 and a short optimizer run (the
 // default optimizer takes minutes per axis on this machine): the page's numbers equal the
-// same simulateCpa, fitCascade(cpaPreset) and fitCpaLookup calls in Node, and the cascade beats the raw reading.
+// same simulateCpa, fitCascade(cpaPreset) (= fitCpa) and fitCpaLookup calls in Node, and the cascade beats the raw reading.
 test('CPA demo (N1 = 1600) from file:// matches fitCascade(cpaPreset) and fitCpaLookup in Node', async () => {
   const { context, page, errors } = await openPage(browser, { height: 1100 });
   const spec = { seed: 0, teeth: 4, n1: 1600, propagation: 'none', form: 'product', optimize: { restarts: 0, maxIter: 3 } };
@@ -1072,6 +1072,10 @@ test('CPA demo (N1 = 1600) from file:// matches fitCascade(cpaPreset) and fitCpa
     const preset = cascal.cpaPreset({ axis, teeth: spec.teeth, form: spec.form });
     const cal = cascal.fitCascade({ ...preset, propagation: spec.propagation, cvFolds: 5, stages: preset.stages.map((s, k) => ({ ...s, optimize: { ...(s.optimize || {}), ...spec.optimize }, ...(k ? stage1 : stage0) })) });
     const report = cal.report();
+    // fitCpa with the page's settings is the same cascade, bit for bit (one preset rule)
+    const viaFitCpa = cascal.fitCpa({ stage0, stage1, axis, teeth: spec.teeth, form: spec.form, propagation: spec.propagation, optimize: spec.optimize, cvFolds: 5 });
+    assert.deepEqual(viaFitCpa.predict(sim.heldOut.cpa, {}).mean, cal.predict(sim.heldOut.cpa, {}).mean, `${name}: fitCpa equals fitCascade(cpaPreset) with the page's settings`);
+    viaFitCpa.free();
     const lut = cascal.fitCpaLookup({ stage0, stage1, axis });
     const tTrain = col(sim.stage1.truth, axis), tHeld = col(sim.heldOut.truth, axis);
     const want = {

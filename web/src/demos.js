@@ -126,8 +126,8 @@ export const DEMOS = [
   {
     // Settings from the CPA view (seed 0, 4 teeth, N1 = 6400, propagation none, product
     // kernel by default); a link may override them: #demo=cpa&n1=1600&propagation=full&….
-    id: 'cpa', label: '2-DOF CPA (N1 = 6400)', needs: ['simulateCpa', 'cpaPreset', 'fitCascade', 'fitCpaLookup'],
-    available: () => has('simulateCpa', 'cpaPreset', 'fitCascade', 'fitCpaLookup'), note: () => (has('simulateCpa', 'cpaPreset', 'fitCascade', 'fitCpaLookup') ? 'simulateCpa, then per axis fitCascade with cpaPreset and fitCpaLookup (CPA view)' : 'needs simulateCpa, cpaPreset, fitCascade and fitCpaLookup, not in this build of pkg/'),
+    id: 'cpa', label: '2-DOF CPA (N1 = 6400)', needs: ['simulateCpa', 'cpaPreset', 'fitCpa', 'fitCpaLookup'],
+    available: () => has('simulateCpa', 'cpaPreset', 'fitCpa', 'fitCpaLookup'), note: () => (has('simulateCpa', 'cpaPreset', 'fitCpa', 'fitCpaLookup') ? 'simulateCpa, then per axis fitCpa and fitCpaLookup (CPA view)' : 'needs simulateCpa, cpaPreset, fitCpa and fitCpaLookup, not in this build of pkg/'),
     load: async (app) => { await app.runCpaStudy({ source: 'simulate', ...hashOverrides() }); return { fit: false }; },
   },
   {

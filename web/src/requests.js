@@ -125,16 +125,19 @@ export function sweepQueries(n = 300) {
   });
 }
 
-// The CPA study's cascade request of one output axis, without its data: the core's
-// cpaPreset of the axis (`preset`) in the study's propagation mode (the preset's own when
-// unset), with its cross-validation folds and the optimizer settings that override the
-// preset's. The worker adds each stage's readings (the loaded files' or simulateCpa's).
-export function cpaAxisRequest(preset, { propagation, cvFolds, optimize }) {
+// The CPA study's fitCpa request of one output axis, without its data: the axis, the rotor
+// teeth and kernel form of the core's preset, the study's propagation mode (the preset's own
+// when unset), its cross-validation folds and the optimizer settings, which the core merges
+// over the preset's (pkg/README.md, "Settings over the preset"). The worker adds the stages'
+// readings (the loaded files' or simulateCpa's).
+export function cpaAxisRequest({ axis, teeth, form, propagation, cvFolds, optimize }) {
   return {
-    ...preset,
-    propagation: propagation || preset.propagation,
-    ...(cvFolds ? { cvFolds } : {}),
-    stages: preset.stages.map((s) => ({ ...s, ...(optimize ? { optimize: { ...(s.optimize || {}), ...optimize } } : {}) })),
+    axis,
+    ...(teeth ? { teeth } : {}),
+    ...(form ? { form } : {}),
+    ...(propagation ? { propagation } : {}),
+    cvFolds: cvFolds || 0,
+    ...(optimize ? { optimize } : {}),
   };
 }
 

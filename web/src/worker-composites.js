@@ -206,8 +206,8 @@ export function opsInverseStudy({ geometry, spec, heldoutSpec, method, closedLoo
 }
 
 // One axis of the 2-DOF CPA case (thesis §4.5.4), axis 0 = z or 1 = x: the GP cascade of
-// `request` (the core's cpaPreset with the page's settings, built by requests.js
-// cpaAxisRequest: stage 0 PTB → theodolite, stage 1 CPA → PTB) fitted by fitCascade, and
+// the core's fitCpa for `request` (the page's settings over the core's preset, built by
+// requests.js cpaAxisRequest: stage 0 PTB → theodolite, stage 1 CPA → PTB), and
 // the bilinear lookup table fitCpaLookup, on `loaded` data ({stage0: {input, target},
 // stage1: {input, reference}} from the page's files) or on simulateCpa (it depends on the
 // seed alone, so the two axes' workers draw the same data). Predictions on the training
@@ -221,16 +221,16 @@ export function cpaAxis({ seed, teeth, n1, form, axis, request: spec, loaded, sw
   const stage0 = loaded ? loaded.stage0 : { input: sim.stage0.ptb, target: col(sim.stage0.theodolite, axis) };
   const stage1 = loaded ? loaded.stage1 : { input: sim.stage1.cpa, reference: sim.stage1.ptb };
   const onProgress = io.relay(0);
-  // the page's request with each stage's readings
-  const request = { ...spec, stages: spec.stages.map((s, k) => ({ ...s, ...(k === 0 ? stage0 : stage1) })), onProgress };
+  // the page's fitCpa request with the stages' readings
+  const request = { ...spec, stage0, stage1, onProgress };
   let t0 = performance.now();
-  const c = cascal.fitCascade(request);
+  const c = cascal.fitCpa(request);
   const seconds = (performance.now() - t0) / 1000;
   const file = JSON.stringify(c);
   const report = typeof c.report === 'function' ? c.report() : null;
   const train = c.predict(stage1.input, {});
   const held = sim ? c.predict(sim.heldOut.cpa, {}) : null;
-  const sweep = sweeps.map((q) => { const p = c.predict(q, {}); return { propagation: request.propagation, mean: p.mean, variance: p.variance }; });
+  const sweep = sweeps.map((q) => { const p = c.predict(q, {}); return { propagation: request.propagation || 'none', mean: p.mean, variance: p.variance }; });
   // Stage 0 alone, the PTB calibration f̂_0 (thesis Figures 4.12, 4.14a, 4.15a): its
   // estimated inaccuracy η̂_θ = f̂_0(θ) − θ at PTB readings θ, with the latent variance
   // cov(θ̂_t) of its band: at the held-out cells' PTB readings (simulation), along `sweeps`
@@ -267,7 +267,7 @@ export function cpaAxis({ seed, teeth, n1, form, axis, request: spec, loaded, sw
     n0: stage0.target.length, n1: trainInput.data.length / 2, nHeld: sim ? sim.heldOut.truth.data.length / 2 : 0, heldTruth: sim ? sim.heldOut.truth.data : null,
     axis: {
       axis,
-      cascade: { file, report, hyper, seconds, propagation: request.propagation, form: form || 'product', trainMean: train.mean, trainVariance: train.variance, heldMean: held ? held.mean : null, heldVariance: held ? held.variance : null, sweeps: sweep, surface: surfaceFit },
+      cascade: { file, report, hyper, seconds, propagation: request.propagation || 'none', form: form || 'product', trainMean: train.mean, trainVariance: train.variance, heldMean: held ? held.mean : null, heldVariance: held ? held.variance : null, sweeps: sweep, surface: surfaceFit },
       stage0: stage0Fit,
       lookup,
       trainTruth: sim ? col(sim.stage1.truth, axis) : null, trainCpa: col(trainInput, axis),

@@ -1,6 +1,6 @@
 // The 2-DOF coarse pointing assembly (thesis §4.5.4), on the loaded files (two chained
 // 2-DOF stages, Data view) or on simulateCpa: per axis the GP cascade of the core's
-// cpaPreset fitted by fitCascade (propagation and kernel form as chosen) beside the bilinear
+// cpaPreset fitted by fitCpa (propagation and kernel form as chosen) beside the bilinear
 // lookup table fitCpaLookup and the uncalibrated CPA reading. On the simulation: RMS on the
 // training grid and at the held-out cell centres against the truth, η̂ along an azimuth and
 // a diagonal sweep with the 99 % band (Figures 4.14–4.15) and the error surfaces over the
@@ -28,7 +28,7 @@ import { grid2 } from './calibration.js';
 
 export const id = 'cpa';
 export const title = 'CPA (2-DOF)';
-export const needs = ['cpaPreset', 'fitCascade', 'fitCpaLookup'];
+export const needs = ['cpaPreset', 'fitCpa', 'fitCpaLookup'];
 const Z99 = 2.5758293035489004;
 const AXES = ['z', 'x'];
 export const DEFAULTS = { seed: 0, teeth: 4, n1: 6400, propagation: 'none', form: 'product', cvFolds: 5 };
@@ -87,9 +87,9 @@ export async function runStudy(patch = {}) {
       const refusal = await preflight(requests, AXES.map((a) => `axis ${a}: `), estimates);
       if (refusal) throw new Error(`${what}: not started — ${refusal.join('; ')}`);
     }
-    // each axis's cascade request: the core's cpaPreset of the axis with this study's settings
+    // each axis's fitCpa request (the preset is loaded first so that its errors name the axis)
     const axisRequests = await Promise.all([0, 1].map((axis) => loadCpaPreset(coreCall, axis, teeth, form)
-      .then((p) => cpaAxisRequest(p, { propagation, cvFolds, optimize }), (e) => { e.message = `axis ${AXES[axis]}: ${e.message}`; throw e; })));
+      .then(() => cpaAxisRequest({ axis, teeth, form, propagation, cvFolds, optimize }), (e) => { e.message = `axis ${AXES[axis]}: ${e.message}`; throw e; })));
     result = await runAxes(what, AXES.map((name, axis) => ({ axis, name })), 1, (worker, a, onEvent) =>
       worker.call('cpaAxis', { seed, teeth, n1, form, axis: a.axis, request: axisRequests[a.axis], loaded: loaded ? loaded.axis(a.axis) : null, sweeps: sweeps.map((q) => q.xq), surface: surface ? surface.xq : null }, { onProgress: onEvent }), estimates)
       .then((parts) => assemble(parts, { source: loaded ? 'loaded' : 'simulate', files: loaded ? loaded.files : null, seed, teeth, n1: n1 || null, propagation, form, cvFolds: cvFolds || null, optimize: optimize || null }, sweeps, surface));
@@ -163,7 +163,7 @@ export function render(root) {
       <label>kernel form ${sel('cpa-form', ['product', 'sum'], s.form)}</label>
       <button id="cpa-run" class="primary" data-compute>${sim ? 'Simulate and fit' : 'Fit both axes'}</button>
     </div>
-    <div class="muted small">${sim ? 'simulateCpa({seed, teeth, n1}) → ' : ''}per axis fitCascade with the core's cpaPreset({axis, teeth, form}) (stage 0: PTB → theodolite, stage 1: CPA → PTB; engine chosen by the core) and fitCpaLookup, one worker per axis, both at once; Cancel in the status bar stops both.</div>
+    <div class="muted small">${sim ? 'simulateCpa({seed, teeth, n1}) → ' : ''}per axis fitCpa, the core's cpaPreset({axis, teeth, form}) with these settings (stage 0: PTB → theodolite, stage 1: CPA → PTB; engine chosen by the core) and fitCpaLookup, one worker per axis, both at once; Cancel in the status bar stops both.</div>
     <div id="cpa-error" class="error" ${lastError ? '' : 'hidden'}>${esc(lastError || '')}</div></section>
     <div id="cpa-results">${state.cpaResult ? '' : '<section class="card"><p class="muted">Not fitted yet.</p></section>'}</div>`;
   const q = (x) => root.querySelector(x);
