@@ -1,19 +1,16 @@
-// Kernel presets and the custom builder's data model. The kernel itself is always an API.md
-// spec (the model file format); the builder edits one level of sum/product of leaves, and a
-// JSON editor takes anything deeper.
-export const LEAF_PARAMS = {
-  se: ['variance', 'lengthscale'],
-  rbf: ['variance', 'lengthscale'],
-  matern12: ['variance', 'lengthscale'],
-  matern32: ['variance', 'lengthscale'],
-  matern52: ['variance', 'lengthscale'],
-  rq: ['variance', 'lengthscale', 'alpha'],
-  periodic: ['variance', 'lengthscale', 'period'],
-  linear: ['lengthscale'],
-  constant: ['value'],
-  white: ['variance'],
-};
-export const LEAF_TYPES = ['se', 'matern12', 'matern32', 'matern52', 'rq', 'periodic', 'linear', 'constant', 'white'];
+// Kernel presets and the custom builder's data model. The kernel itself is always a kernel
+// spec of pkg/README.md (the model file format); the builder edits one level of sum/product
+// of leaves, and a JSON editor takes anything deeper.
+
+// The leaf table (each leaf type and its parameters) is the core's (kernelLeaves), read when
+// the page starts (setLeafTable), so the builder offers exactly what the engine takes.
+export const LEAF_PARAMS = {};
+export const LEAF_TYPES = [];
+export function setLeafTable(leaves) {
+  LEAF_TYPES.splice(0, LEAF_TYPES.length, ...leaves.map((l) => l.type));
+  for (const l of leaves) LEAF_PARAMS[l.type] = l.params.map((p) => p.name);
+  LEAF_PARAMS.rbf = LEAF_PARAMS.se; // the specs' alias of se
+}
 const TWO_PI = 2 * Math.PI;
 
 // Typical calibration errors are ~1e-3 rad, hence a variance start of 1e-6 rad².

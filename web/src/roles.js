@@ -2,7 +2,7 @@
 // which are its targets (the readings of the better sensor above it). A stage has one target
 // per output axis: stage 0's are the reference instrument's readings (theo_z, theo_x), a later
 // stage's are the readings of the sensor above — the previous stage's input columns, found
-// here by name (`chainTargets`), so the stages chain. The default names are API.md's;
+// here by name (`chainTargets`), so the stages chain. The default names are those of pkg/README.md;
 // anything else the user maps in the Data view.
 export const KNOWN_LAYOUTS = [
   { kind: 'bench vs reference (2-D)', columns: ['ptb_z', 'ptb_x', 'theo_z', 'theo_x'], inputs: ['ptb_z', 'ptb_x'], targets: ['theo_z', 'theo_x'], meanDim: 0 },

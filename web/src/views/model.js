@@ -49,7 +49,7 @@ function stageCard(stage, app) {
     <h3>Hyperparameters <span class="muted small">initial values, bounds (natural units) and fixed flags</span></h3>
     <table class="params"><thead><tr><th>leaf</th><th>name</th><th>initial value</th><th>lower</th><th>upper</th><th>fixed</th></tr></thead>
       <tbody>${paramRows(stage.kernel)}</tbody></table>
-    <details><summary>Kernel JSON (API.md spec)</summary>
+    <details><summary>Kernel JSON (the spec of pkg/README.md)</summary>
       <textarea data-k="json" rows="8" spellcheck="false">${esc(JSON.stringify(stage.kernel, null, 1))}</textarea>
       <button class="small" data-k="apply-json">Apply JSON</button> <span class="error small" data-k="json-error"></span>
     </details>
