@@ -218,7 +218,7 @@ fn stage(
         return Err(Error::field(format!("{at}.noise"), "a gaussian noise: a later stage's likelihood covariance comes from the cascade (propagation)"));
     }
     let optimize = match so.get("optimize") {
-        None => defaults.optimize.clone(),
+        None => defaults.optimize,
         v => optimize_options(v, &format!("{at}.optimize"))?,
     };
     let engine = match so.get("engine") {

@@ -479,7 +479,7 @@ impl super::FittedEngine for DenseGp {
         self.kernel.as_ref()
     }
     fn mean(&self) -> Mean {
-        self.mean.clone()
+        self.mean
     }
     fn noise(&self) -> &Noise {
         &self.noise
