@@ -196,7 +196,11 @@ pub fn leaf_table() -> Vec<LeafInfo> {
             params: k
                 .params()
                 .iter()
-                .map(|&(name, default, per_dimension)| LeafParamInfo { name, default, per_dimension })
+                .map(|&(name, default, per_dimension)| LeafParamInfo {
+                    name,
+                    default,
+                    per_dimension,
+                })
                 .collect(),
         })
         .collect()

@@ -7,8 +7,8 @@ use super::convert::{js_error, object, plain, to_json};
 use super::gp::JsGpModel;
 use cascal::error::Error;
 use cascal::export::Source;
-use cascal::model_file::ModelFile;
 use cascal::io::{AngleUnit, CsvOptions};
+use cascal::model_file::ModelFile;
 use cascal::report::{
     file_report, render_html, sha256_hex, subject_report, FileReport, Report, ReportOptions,
     SubjectReport,
