@@ -19,9 +19,8 @@
 
 use super::lattice::Lattice;
 use crate::error::{Error, Result};
-use crate::kernels::{Hyperparameter, Kernel, LeafCore, LeafKernel, Periodic};
+use crate::kernels::{sum_terms, Hyperparameter, Kernel, KernelNode, LeafCore, LeafKind};
 use crate::special::bessel::ive_orders;
-use serde_json::Value;
 use std::collections::HashMap;
 
 /// Points of the log-z grid on which the envelope of e^{−z}I_j(z) is taken.
@@ -69,26 +68,30 @@ struct ProductBasis {
 /// Why a kernel has no Fourier basis here (the caller then uses the dense path).
 pub type NotStructured = String;
 
-fn collect_leaves(spec: &Value, out: &mut Vec<LeafCore>) -> std::result::Result<(), NotStructured> {
-    let ty = spec.get("type").and_then(Value::as_str).unwrap_or("");
-    match ty {
-        "periodic" => {
-            let obj = spec.as_object().ok_or("a periodic leaf that is not an object")?;
-            let core = LeafCore::from_spec(obj, Periodic::PARAMS).map_err(|e| e.to_string())?;
-            if !core.param("period").fixed {
+/// The periodic leaves of a product term (nested products flattened, in θ order), or why the
+/// term is not a product of periodic leaves with fixed periods.
+fn collect_leaves<'a>(
+    term: &'a dyn Kernel,
+    out: &mut Vec<&'a LeafCore>,
+) -> std::result::Result<(), NotStructured> {
+    let other = match term.node() {
+        KernelNode::Leaf(leaf) if leaf.kind == LeafKind::Periodic => {
+            if !leaf.is_fixed("period") {
                 return Err("a periodic leaf with a free period (the Fourier frequencies j/p must be fixed)".into());
             }
-            out.push(core);
-            Ok(())
+            out.push(leaf.core);
+            return Ok(());
         }
-        "product" => {
-            for f in spec.get("factors").and_then(Value::as_array).ok_or("a product without factors")? {
-                collect_leaves(f, out)?;
+        KernelNode::Product(factors) => {
+            for f in factors {
+                collect_leaves(f.as_ref(), out)?;
             }
-            Ok(())
+            return Ok(());
         }
-        other => Err(format!("a \"{other}\" kernel (only products of periodic kernels with fixed periods, and sums of such products, have a fixed Fourier basis)")),
-    }
+        KernelNode::Leaf(leaf) => leaf.kind.name(),
+        KernelNode::Sum(_) => "sum",
+    };
+    Err(format!("a \"{other}\" kernel (only products of periodic kernels with fixed periods, and sums of such products, have a fixed Fourier basis)"))
 }
 
 fn free_count(core: &LeafCore) -> usize {
@@ -101,159 +104,46 @@ fn weights(lengthscale: f64, jmax: usize) -> Result<Vec<f64>> {
 }
 
 impl ProductBasis {
-    /// The basis of the product kernel `spec` for inputs with `input_dims` columns, or why
+    /// The basis of the product kernel `term` for inputs with `input_dims` columns, or why
     /// there is none.
     fn new(
-        spec: &Value,
+        term: &dyn Kernel,
         input_dims: usize,
         tol: f64,
         max_features: usize,
     ) -> Result<std::result::Result<ProductBasis, NotStructured>> {
         let mut cores = Vec::new();
-        if let Err(why) = collect_leaves(spec, &mut cores) {
+        if let Err(why) = collect_leaves(term, &mut cores) {
             return Ok(Err(why));
         }
         let mut leaves = Vec::new();
         let mut off = 0;
         for core in cores {
-            let n = free_count(&core);
-            leaves.push(Leaf { core, theta_offset: off });
+            let n = free_count(core);
+            leaves.push(Leaf { core: core.clone(), theta_offset: off });
             off += n;
         }
-        // Per slot: envelope over the lengthscale range, and the orders it keeps.
-        let mut slots = Vec::new();
-        let mut envelopes: Vec<Vec<f64>> = Vec::new();
-        for (li, leaf) in leaves.iter().enumerate() {
-            let c = &leaf.core;
-            let ls = c.param("lengthscale");
-            let period = c.param("period");
-            for k in 0..c.n_active(input_dims) {
-                let dim = c.dim(k);
-                if dim >= input_dims {
-                    return Err(Error::shape(
-                        "dims",
-                        format!("input dimensions below {input_dims}"),
-                        dim.to_string(),
-                    ));
-                }
-                let (lo, hi) = if ls.fixed {
-                    (ls.at(k), ls.at(k))
-                } else {
-                    (ls.bounds.0.min(ls.at(k)), ls.bounds.1.max(ls.at(k)))
-                };
-                // Orders with any weight at the shortest lengthscale (see bessel::start_order).
-                let z_max = 1.0 / (lo * lo);
-                let j_all = (200.0 * z_max).sqrt().ceil() as usize + 40;
-                if j_all > 100_000 {
-                    return Ok(Err(format!("a periodic lengthscale lower bound {lo:e} (needs ≈ {j_all} Fourier orders; raise bounds.lengthscale)")));
-                }
-                let mut env = weights(lo, j_all)?;
-                if hi > lo {
-                    let (a, b) = ((1.0 / (hi * hi)).ln(), z_max.ln());
-                    for g in 0..ENVELOPE_GRID {
-                        let z = (a + (b - a) * g as f64 / (ENVELOPE_GRID - 1) as f64).exp();
-                        for (e, w) in env.iter_mut().zip(ive_orders(z, j_all)?) {
-                            *e = e.max(w);
-                        }
-                    }
-                }
-                // e^{−z}I_j decreases in j, and for orders this high it increases in z on the
-                // range (its maximum sits near z = j² > z_max), so the tail is below tol too.
-                let jmax = env.iter().rposition(|&w| w >= tol).unwrap_or(0);
-                env.truncate(jmax + 1);
-                slots.push(Slot { leaf: li, local: k, dim, period: period.at(k), jmax });
-                envelopes.push(env);
-            }
-        }
-        // Enumerate tuples with envelope product ≥ tol (every envelope is ≤ 1, so a partial
-        // product below tol can be pruned), keep the canonical half space, merge equal f.
-        let mut key_of: HashMap<Vec<i64>, usize> = HashMap::new();
-        let mut freqs: Vec<Vec<f64>> = Vec::new();
-        let mut tuples: Vec<(usize, Vec<i32>)> = Vec::new();
-        let mut orders = vec![0i32; slots.len()];
-        let mut count = 0usize;
-        let mut stack_ok = true;
-        #[allow(clippy::too_many_arguments)]
-        fn rec(
-            s: usize,
-            partial: f64,
-            tol: f64,
-            slots: &[Slot],
-            env: &[Vec<f64>],
-            orders: &mut Vec<i32>,
-            input_dims: usize,
-            key_of: &mut HashMap<Vec<i64>, usize>,
-            freqs: &mut Vec<Vec<f64>>,
-            tuples: &mut Vec<(usize, Vec<i32>)>,
-            count: &mut usize,
-            ok: &mut bool,
-        ) {
-            if !*ok {
-                return;
-            }
-            if s == slots.len() {
-                *count += 1;
-                if *count > MAX_TUPLES {
-                    *ok = false;
-                    return;
-                }
-                let mut f = vec![0.0; input_dims];
-                for (sl, &j) in slots.iter().zip(orders.iter()) {
-                    f[sl.dim] += j as f64 / sl.period;
-                }
-                // canonical half space: first non-zero component positive (or f = 0)
-                let first = f.iter().find(|v| v.abs() > 1e-12);
-                if matches!(first, Some(v) if *v < 0.0) {
-                    return;
-                }
-                let key: Vec<i64> = f.iter().map(|v| (v * 1e9).round() as i64).collect();
-                let idx = *key_of.entry(key).or_insert_with(|| {
-                    freqs.push(f.iter().map(|v| if v.abs() > 1e-12 { *v } else { 0.0 }).collect());
-                    freqs.len() - 1
-                });
-                tuples.push((idx, orders.clone()));
-                return;
-            }
-            let jmax = slots[s].jmax as i32;
-            for j in -jmax..=jmax {
-                let p = partial * env[s][j.unsigned_abs() as usize];
-                if p < tol {
-                    continue;
-                }
-                orders[s] = j;
-                rec(
-                    s + 1,
-                    p,
-                    tol,
-                    slots,
-                    env,
-                    orders,
-                    input_dims,
-                    key_of,
-                    freqs,
-                    tuples,
-                    count,
-                    ok,
-                );
-            }
-        }
-        rec(
-            0,
-            1.0,
+        let (slots, envelopes) = match slot_envelopes(&leaves, input_dims, tol)? {
+            Ok(found) => found,
+            Err(why) => return Ok(Err(why)),
+        };
+        let mut search = TupleSearch {
             tol,
-            &slots,
-            &envelopes,
-            &mut orders,
+            slots: &slots,
+            env: &envelopes,
             input_dims,
-            &mut key_of,
-            &mut freqs,
-            &mut tuples,
-            &mut count,
-            &mut stack_ok,
-        );
-        if !stack_ok {
+            orders: vec![0i32; slots.len()],
+            key_of: HashMap::new(),
+            freqs: Vec::new(),
+            tuples: Vec::new(),
+            count: 0,
+            ok: true,
+        };
+        search.visit(0, 1.0);
+        if !search.ok {
             return Ok(Err(format!("more than {MAX_TUPLES} Fourier order combinations above the tolerance (raise the lengthscale lower bounds)")));
         }
+        let TupleSearch { freqs, tuples, .. } = search;
         let basis = ProductBasis { input_dims, leaves, slots, freqs, tuples, n_theta: off };
         if basis.n_columns() > max_features {
             return Ok(Err(format!("{} Fourier features (more than the {max_features} allowed; raise the lengthscale lower bounds or the tolerance)", basis.n_columns())));
@@ -296,11 +186,11 @@ impl ProductBasis {
         }
     }
 
-    /// Prior variance λ of every column at the hyperparameters in `spec`, and, when `grad`
+    /// Prior variance λ of every column at the hyperparameters of `term`, and, when `grad`
     /// is set, ∂λ/∂θ over this product's theta (theta-major: `grad[t][col]`).
-    fn column_variances(&self, spec: &Value, grad: bool) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    fn column_variances(&self, term: &dyn Kernel, grad: bool) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
         let mut cores = Vec::new();
-        collect_leaves(spec, &mut cores).map_err(|why| {
+        collect_leaves(term, &mut cores).map_err(|why| {
             Error::field("kernel", format!("the kernel the basis was built for (got {why})"))
         })?;
         if cores.len() != self.leaves.len() {
@@ -370,11 +260,134 @@ impl ProductBasis {
         Ok((lam, dlam))
     }
 
-    /// Prior variance k(0) of the product at the hyperparameters in `spec`: Π σ².
-    fn total_variance(spec: &Value) -> Result<f64> {
+    /// Prior variance k(0) of the product `term` at its hyperparameters: Π σ².
+    fn total_variance(term: &dyn Kernel) -> Result<f64> {
         let mut cores = Vec::new();
-        collect_leaves(spec, &mut cores).map_err(|why| Error::field("kernel", why))?;
+        collect_leaves(term, &mut cores).map_err(|why| Error::field("kernel", why))?;
         Ok(cores.iter().map(|c| c.param("variance").values[0]).product())
+    }
+}
+
+/// Per slot (leaf, active dimension) of `leaves`: the envelope of its normalised weights
+/// e^{−z}I_j(z) over the lengthscale range and the orders it keeps (envelope ≥ `tol`), or why
+/// the range needs too many orders.
+#[allow(clippy::type_complexity)]
+fn slot_envelopes(
+    leaves: &[Leaf],
+    input_dims: usize,
+    tol: f64,
+) -> Result<std::result::Result<(Vec<Slot>, Vec<Vec<f64>>), NotStructured>> {
+    let mut slots = Vec::new();
+    let mut envelopes: Vec<Vec<f64>> = Vec::new();
+    for (li, leaf) in leaves.iter().enumerate() {
+        let c = &leaf.core;
+        let ls = c.param("lengthscale");
+        let period = c.param("period");
+        for k in 0..c.n_active(input_dims) {
+            let dim = c.dim(k);
+            if dim >= input_dims {
+                return Err(Error::shape(
+                    "dims",
+                    format!("input dimensions below {input_dims}"),
+                    dim.to_string(),
+                ));
+            }
+            let (lo, hi) = if ls.fixed {
+                (ls.at(k), ls.at(k))
+            } else {
+                (ls.bounds.0.min(ls.at(k)), ls.bounds.1.max(ls.at(k)))
+            };
+            // Orders with any weight at the shortest lengthscale (see bessel::start_order).
+            let z_max = 1.0 / (lo * lo);
+            let j_all = (200.0 * z_max).sqrt().ceil() as usize + 40;
+            if j_all > 100_000 {
+                return Ok(Err(format!("a periodic lengthscale lower bound {lo:e} (needs ≈ {j_all} Fourier orders; raise bounds.lengthscale)")));
+            }
+            let mut env = weights(lo, j_all)?;
+            if hi > lo {
+                let (a, b) = ((1.0 / (hi * hi)).ln(), z_max.ln());
+                for g in 0..ENVELOPE_GRID {
+                    let z = (a + (b - a) * g as f64 / (ENVELOPE_GRID - 1) as f64).exp();
+                    for (e, w) in env.iter_mut().zip(ive_orders(z, j_all)?) {
+                        *e = e.max(w);
+                    }
+                }
+            }
+            // e^{−z}I_j decreases in j, and for orders this high it increases in z on the
+            // range (its maximum sits near z = j² > z_max), so the tail is below tol too.
+            let jmax = env.iter().rposition(|&w| w >= tol).unwrap_or(0);
+            env.truncate(jmax + 1);
+            slots.push(Slot { leaf: li, local: k, dim, period: period.at(k), jmax });
+            envelopes.push(env);
+        }
+    }
+    Ok(Ok((slots, envelopes)))
+}
+
+/// The depth-first enumeration of order tuples (one order per slot) whose envelope product is
+/// ≥ `tol` (every envelope is ≤ 1, so a partial product below tol is pruned), keeping the
+/// canonical half space and merging tuples of equal frequency f.
+struct TupleSearch<'a> {
+    tol: f64,
+    slots: &'a [Slot],
+    env: &'a [Vec<f64>],
+    input_dims: usize,
+    /// The orders of the slots visited so far.
+    orders: Vec<i32>,
+    /// Merged frequency index by f rounded to 1e-9.
+    key_of: HashMap<Vec<i64>, usize>,
+    freqs: Vec<Vec<f64>>,
+    tuples: Vec<(usize, Vec<i32>)>,
+    /// Complete tuples met so far.
+    count: usize,
+    /// False once more than [`MAX_TUPLES`] tuples were met (the search then stops).
+    ok: bool,
+}
+
+impl TupleSearch<'_> {
+    /// Every order of slot `s` whose product with the slots before (`partial`) stays ≥ tol.
+    fn visit(&mut self, s: usize, partial: f64) {
+        if !self.ok {
+            return;
+        }
+        if s == self.slots.len() {
+            self.record();
+            return;
+        }
+        let jmax = self.slots[s].jmax as i32;
+        for j in -jmax..=jmax {
+            let p = partial * self.env[s][j.unsigned_abs() as usize];
+            if p < self.tol {
+                continue;
+            }
+            self.orders[s] = j;
+            self.visit(s + 1, p);
+        }
+    }
+
+    /// The complete tuple `orders`: its frequency f (kept when in the canonical half space).
+    fn record(&mut self) {
+        self.count += 1;
+        if self.count > MAX_TUPLES {
+            self.ok = false;
+            return;
+        }
+        let mut f = vec![0.0; self.input_dims];
+        for (sl, &j) in self.slots.iter().zip(self.orders.iter()) {
+            f[sl.dim] += j as f64 / sl.period;
+        }
+        // canonical half space: first non-zero component positive (or f = 0)
+        let first = f.iter().find(|v| v.abs() > 1e-12);
+        if matches!(first, Some(v) if *v < 0.0) {
+            return;
+        }
+        let key: Vec<i64> = f.iter().map(|v| (v * 1e9).round() as i64).collect();
+        let freqs = &mut self.freqs;
+        let idx = *self.key_of.entry(key).or_insert_with(|| {
+            freqs.push(f.iter().map(|v| if v.abs() > 1e-12 { *v } else { 0.0 }).collect());
+            freqs.len() - 1
+        });
+        self.tuples.push((idx, self.orders.clone()));
     }
 }
 
@@ -395,14 +408,6 @@ pub struct FourierBasis {
     lattice: Option<Lattice>,
 }
 
-/// The product terms of a kernel spec: the terms of a sum, or the kernel itself.
-fn product_terms(spec: &Value) -> Vec<&Value> {
-    match (spec.get("type").and_then(Value::as_str), spec.get("terms").and_then(Value::as_array)) {
-        (Some("sum"), Some(terms)) => terms.iter().collect(),
-        _ => vec![spec],
-    }
-}
-
 impl FourierBasis {
     /// The basis of `kernel` for inputs with `input_dims` columns, or why there is none.
     /// `max_features` caps the number of real feature columns (beyond it the structured path
@@ -416,12 +421,11 @@ impl FourierBasis {
         if !(tol > 0.0 && tol < 1.0) {
             return Err(Error::field("tolerance", format!("a number in (0, 1) (got {tol})")));
         }
-        let spec = kernel.to_spec();
         let mut terms = Vec::new();
         let mut theta_offsets = Vec::new();
         let mut off = 0;
         let mut columns = 0;
-        for term in product_terms(&spec) {
+        for term in sum_terms(kernel) {
             let basis = match ProductBasis::new(term, input_dims, tol, max_features)? {
                 Ok(b) => b,
                 Err(why) => return Ok(Err(why)),
@@ -532,8 +536,7 @@ impl FourierBasis {
         kernel: &dyn Kernel,
         grad: bool,
     ) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
-        let spec = kernel.to_spec();
-        let specs = product_terms(&spec);
+        let specs = sum_terms(kernel);
         if specs.len() != self.terms.len() {
             return Err(Error::field(
                 "kernel",
@@ -558,11 +561,8 @@ impl FourierBasis {
     /// hyperparameters: 1 − Σ_cols λ / Σ_terms Π σ².
     pub fn neglected(&self, kernel: &dyn Kernel) -> Result<f64> {
         let (lam, _) = self.column_variances(kernel, false)?;
-        let spec = kernel.to_spec();
-        let total: f64 = product_terms(&spec)
-            .into_iter()
-            .map(ProductBasis::total_variance)
-            .sum::<Result<f64>>()?;
+        let total: f64 =
+            sum_terms(kernel).into_iter().map(ProductBasis::total_variance).sum::<Result<f64>>()?;
         Ok((1.0 - lam.iter().sum::<f64>() / total).max(0.0))
     }
 }

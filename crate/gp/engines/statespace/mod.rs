@@ -68,7 +68,7 @@ struct LowRankTerm {
 /// Why the state-space engine cannot fit this kernel and likelihood on inputs of `dims`
 /// columns (`None`: it can).
 pub fn unsupported(kernel: &dyn Kernel, dims: usize, noise: &Noise) -> Option<String> {
-    match Structure::from_spec(&kernel.to_spec()) {
+    match Structure::of(kernel) {
         Err(why) => Some(why),
         Ok(s) => {
             if let Err(why) = s.input_column(dims) {
@@ -263,7 +263,7 @@ impl StateSpaceGp {
             ));
         }
         let mut structure =
-            Structure::from_spec(&kernel.to_spec()).map_err(|w| Error::field("kernel", w))?;
+            Structure::of(kernel.as_ref()).map_err(|w| Error::field("kernel", w))?;
         let n_kernel = kernel.n_theta();
         if structure.n_theta() != n_kernel {
             return Err(Error::Numerical {
@@ -288,8 +288,7 @@ impl StateSpaceGp {
             let scales = crate::gp::DataScales::of(&x, &r);
             crate::gp::widen_unset_bounds(kernel.as_mut(), noise.learned.as_mut(), &scales);
             // the structure reads each θ clamped into its bounds: the widened ones
-            structure =
-                Structure::from_spec(&kernel.to_spec()).map_err(|w| Error::field("kernel", w))?;
+            structure = Structure::of(kernel.as_ref()).map_err(|w| Error::field("kernel", w))?;
             let mut bounds = kernel.bounds_vec();
             noise.bounds(&mut bounds);
             let mut theta0 = kernel.theta_vec();

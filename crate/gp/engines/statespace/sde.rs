@@ -20,10 +20,7 @@
 //! blocks on the diagonal; `white` terms are observation noise.
 
 use crate::error::{Error, Result};
-use crate::kernels::{
-    Constant, LeafKernel, Matern12, Matern32, Matern52, Periodic, White, DEFAULT_BOUNDS,
-};
-use serde_json::{Map, Value};
+use crate::kernels::{Kernel, KernelNode, Leaf, LeafKind, DEFAULT_BOUNDS};
 
 /// Most harmonics per periodic factor (the state grows by two per harmonic).
 pub const MAX_HARMONICS: usize = 40;
@@ -74,68 +71,20 @@ pub struct Structure {
 }
 
 impl Structure {
-    /// Read the structure from a kernel spec (`Kernel::to_spec`); `Ok(Err(why))` when the kernel
+    /// Read the structure from the kernel's tree ([`Kernel::node`]); `Err(why)` when the kernel
     /// has no exact state-space form here.
-    pub fn from_spec(spec: &Value) -> std::result::Result<Structure, String> {
+    pub fn of(kernel: &dyn Kernel) -> std::result::Result<Structure, String> {
         let mut s = Structure { components: vec![], white: vec![], dim: None, n_theta: 0 };
         let mut dims: Option<Option<usize>> = None;
         let mut terms = Vec::new();
-        flatten_sum(spec, &mut terms, 0)?;
+        flatten_sum(kernel, &mut terms, 0)?;
         for t in terms {
             let mut factors = Vec::new();
             flatten_product(t, &mut factors, 0)?;
             let mut comp = ComponentSpec { variance: vec![], matern: None, periodic: None };
             let mut white: Option<Vec<Param>> = None;
-            for f in factors {
-                let obj = f.as_object().ok_or("a kernel object")?;
-                let ty = obj.get("type").and_then(Value::as_str).unwrap_or("");
-                let (params, leaf_dims): (&[(&str, f64, bool)], bool) = match ty {
-                    "matern12" => (Matern12::PARAMS, true),
-                    "matern32" => (Matern32::PARAMS, true),
-                    "matern52" => (Matern52::PARAMS, true),
-                    "periodic" => (Periodic::PARAMS, true),
-                    "constant" => (Constant::PARAMS, false),
-                    "white" => (White::PARAMS, false),
-                    other => return Err(format!("a {other} kernel (the state-space engine takes matern12/32/52, periodic, constant and white leaves)")),
-                };
-                let p = leaf_params(obj, params, &mut s.n_theta)?;
-                if leaf_dims {
-                    let d = leaf_dim(obj)?;
-                    match dims {
-                        None => dims = Some(d),
-                        Some(prev) if prev == d => {}
-                        Some(_) => {
-                            return Err(
-                                "leaves on different input dimensions (the state-space engine \
-                                 is for one input dimension)"
-                                    .into(),
-                            )
-                        }
-                    }
-                }
-                match ty {
-                    "constant" => comp.variance.push(p[0]),
-                    "white" => white.get_or_insert_with(Vec::new).push(p[0]),
-                    "periodic" => {
-                        if comp.periodic.is_some() {
-                            return Err("a product of two periodic kernels".into());
-                        }
-                        comp.variance.push(p[0]);
-                        comp.periodic = Some((p[1], p[2]));
-                    }
-                    _ => {
-                        if comp.matern.is_some() {
-                            return Err("a product of two Matérn kernels".into());
-                        }
-                        let order = match ty {
-                            "matern12" => 0,
-                            "matern32" => 1,
-                            _ => 2,
-                        };
-                        comp.variance.push(p[0]);
-                        comp.matern = Some((order, p[1]));
-                    }
-                }
+            for leaf in factors {
+                s.add_factor(leaf, &mut dims, &mut comp, &mut white)?;
             }
             match white {
                 Some(mut w) => {
@@ -155,6 +104,69 @@ impl Structure {
         }
         s.dim = dims.flatten();
         Ok(s)
+    }
+
+    /// [`Structure::of`] the kernel a spec describes (a spec that does not parse is a reason
+    /// too).
+    pub fn from_spec(spec: &serde_json::Value) -> std::result::Result<Structure, String> {
+        let kernel = crate::kernels::parse_kernel(spec).map_err(|e| e.to_string())?;
+        Structure::of(kernel.as_ref())
+    }
+
+    /// One factor of a product term: its θ indices, its input dimension (the same for every
+    /// Matérn and periodic leaf: `dims`, `None` until the first), and its part of the term's
+    /// σ²·Matérn·periodic component `comp`, or of the term's white-noise product `white`.
+    fn add_factor(
+        &mut self,
+        leaf: Leaf<'_>,
+        dims: &mut Option<Option<usize>>,
+        comp: &mut ComponentSpec,
+        white: &mut Option<Vec<Param>>,
+    ) -> std::result::Result<(), String> {
+        let leaf_dims = match leaf.kind {
+            LeafKind::Matern12 | LeafKind::Matern32 | LeafKind::Matern52 | LeafKind::Periodic => {
+                true
+            }
+            LeafKind::Constant | LeafKind::White => false,
+            other => return Err(format!("a {} kernel (the state-space engine takes matern12/32/52, periodic, constant and white leaves)", other.name())),
+        };
+        let p = leaf_params(&leaf, &mut self.n_theta)?;
+        if leaf_dims {
+            let d = leaf_dim(&leaf)?;
+            match *dims {
+                None => *dims = Some(d),
+                Some(prev) if prev == d => {}
+                Some(_) => {
+                    return Err("leaves on different input dimensions (the state-space engine \
+                                is for one input dimension)"
+                        .into())
+                }
+            }
+        }
+        match leaf.kind {
+            LeafKind::Constant => comp.variance.push(p[0]),
+            LeafKind::White => white.get_or_insert_with(Vec::new).push(p[0]),
+            LeafKind::Periodic => {
+                if comp.periodic.is_some() {
+                    return Err("a product of two periodic kernels".into());
+                }
+                comp.variance.push(p[0]);
+                comp.periodic = Some((p[1], p[2]));
+            }
+            kind => {
+                if comp.matern.is_some() {
+                    return Err("a product of two Matérn kernels".into());
+                }
+                let order = match kind {
+                    LeafKind::Matern12 => 0,
+                    LeafKind::Matern32 => 1,
+                    _ => 2,
+                };
+                comp.variance.push(p[0]);
+                comp.matern = Some((order, p[1]));
+            }
+        }
+        Ok(())
     }
 
     /// Whether a term has a Matérn factor (else it is periodic and constant terms only, which
@@ -260,80 +272,69 @@ impl Structure {
     }
 }
 
+/// The terms of nested sums, in θ order.
 fn flatten_sum<'a>(
-    v: &'a Value,
-    out: &mut Vec<&'a Value>,
+    kernel: &'a dyn Kernel,
+    out: &mut Vec<&'a dyn Kernel>,
     depth: usize,
 ) -> std::result::Result<(), String> {
     if depth > 32 {
         return Err("kernels nested too deep".into());
     }
-    match v.get("type").and_then(Value::as_str) {
-        Some("sum") => {
-            for t in v.get("terms").and_then(Value::as_array).ok_or("sum terms")? {
-                flatten_sum(t, out, depth + 1)?;
+    match kernel.node() {
+        KernelNode::Sum(terms) => {
+            for t in terms {
+                flatten_sum(t.as_ref(), out, depth + 1)?;
             }
         }
-        _ => out.push(v),
+        _ => out.push(kernel),
     }
     Ok(())
 }
 
+/// The leaves of nested products, in θ order.
 fn flatten_product<'a>(
-    v: &'a Value,
-    out: &mut Vec<&'a Value>,
+    kernel: &'a dyn Kernel,
+    out: &mut Vec<Leaf<'a>>,
     depth: usize,
 ) -> std::result::Result<(), String> {
     if depth > 32 {
         return Err("kernels nested too deep".into());
     }
-    match v.get("type").and_then(Value::as_str) {
-        Some("product") => {
-            for t in v.get("factors").and_then(Value::as_array).ok_or("product factors")? {
-                flatten_product(t, out, depth + 1)?;
+    match kernel.node() {
+        KernelNode::Product(factors) => {
+            for f in factors {
+                flatten_product(f.as_ref(), out, depth + 1)?;
             }
         }
-        Some("sum") => {
+        KernelNode::Sum(_) => {
             return Err("a sum inside a product (expand it into a sum of products)".into())
         }
-        _ => out.push(v),
+        KernelNode::Leaf(leaf) => out.push(leaf),
     }
     Ok(())
 }
 
 /// The leaf's parameters in `PARAMS` order (θ order of `Kernel::theta`), numbering the free ones.
-fn leaf_params(
-    obj: &Map<String, Value>,
-    names: &[(&str, f64, bool)],
-    counter: &mut usize,
-) -> std::result::Result<Vec<Param>, String> {
-    let fixed: Vec<&str> = obj
-        .get("fixed")
-        .and_then(Value::as_array)
-        .map(|a| a.iter().filter_map(Value::as_str).collect())
-        .unwrap_or_default();
+fn leaf_params(leaf: &Leaf<'_>, counter: &mut usize) -> std::result::Result<Vec<Param>, String> {
+    let names = leaf.kind.params();
     let mut out = Vec::with_capacity(names.len());
-    for &(name, default, _) in names {
-        let value = match obj.get(name) {
-            None | Some(Value::Null) => default,
-            Some(Value::Array(a)) if a.len() == 1 => a[0].as_f64().ok_or("a number")?,
-            Some(Value::Array(_)) => {
+    for &(name, _, _) in names {
+        let value = match leaf.values(name) {
+            [v] => *v,
+            _ => {
                 return Err(format!(
                     "per-dimension {name} values (the state-space engine is for one input \
                      dimension)"
                 ))
             }
-            Some(v) => v.as_f64().ok_or("a number")?,
         };
-        if fixed.contains(&name) {
+        if leaf.is_fixed(name) {
             out.push(Param::Fixed(value));
         } else {
-            let (lo, hi) = obj
-                .get("bounds")
-                .and_then(|b| b.get(name))
-                .and_then(Value::as_array)
-                .and_then(|b| Some((b.first()?.as_f64()?, b.get(1)?.as_f64()?)))
-                .unwrap_or(DEFAULT_BOUNDS);
+            // bounds a spec left unset are the defaults until a fit widens them
+            let p = leaf.core.param(name);
+            let (lo, hi) = if p.unset_bounds { DEFAULT_BOUNDS } else { p.bounds };
             out.push(Param::Free { index: *counter, lo, hi });
             *counter += 1;
         }
@@ -341,10 +342,11 @@ fn leaf_params(
     Ok(out)
 }
 
-fn leaf_dim(obj: &Map<String, Value>) -> std::result::Result<Option<usize>, String> {
-    match obj.get("dims").and_then(Value::as_array) {
+/// The leaf's one input dimension (`None`: no `dims`, so all columns).
+fn leaf_dim(leaf: &Leaf<'_>) -> std::result::Result<Option<usize>, String> {
+    match leaf.dims() {
         None => Ok(None),
-        Some(d) if d.len() == 1 => Ok(d[0].as_u64().map(|k| k as usize)),
+        Some(&[k]) => Ok(Some(k)),
         Some(d) => Err(format!(
             "a leaf on {} input dimensions (the state-space engine is for one)",
             d.len()
