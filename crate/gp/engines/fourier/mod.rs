@@ -25,8 +25,12 @@
 
 pub mod basis;
 mod lattice;
+mod likelihood;
 
 use lattice::CoefficientBox;
+use likelihood::{
+    evaluate, gram, posterior_weight_covariance, posterior_weights, Evaluation, Gram,
+};
 
 pub use basis::FourierBasis;
 
@@ -40,43 +44,12 @@ use crate::linalg::check_dense;
 use crate::optimize::{maximize_with, OptimizeReport};
 use crate::points::Points;
 use faer::linalg::matmul::matmul;
-use faer::linalg::solvers::DenseSolveCore;
 use faer::{Accum, Mat, Par, Side};
-
-const LN_2PI: f64 = 1.837_877_066_409_345_5;
 
 /// Default truncation tolerance (normalised weight per order combination).
 pub const DEFAULT_TOLERANCE: f64 = 1e-12;
 /// Default cap on feature columns: above it O(K³) per evaluation stops paying off.
 pub const DEFAULT_MAX_FEATURES: usize = 3000;
-
-/// The θ-independent precomputation.
-#[derive(Clone, Debug)]
-struct Gram {
-    /// GᵀG (K × K)
-    gtg: Mat<f64>,
-    /// Gᵀ r
-    gtr: Vec<f64>,
-    rtr: f64,
-    n: usize,
-    m: usize,
-}
-
-/// The factorised posterior at one θ.
-#[derive(Clone, Debug)]
-struct Evaluation {
-    lml: f64,
-    grad: Vec<f64>,
-    /// √λ per Φ column
-    e: Vec<f64>,
-    /// v = A⁻¹ g
-    v: Vec<f64>,
-    /// Cholesky factor of A (A⁻¹ is formed only where the posterior covariance is needed)
-    llt: faer::linalg::solvers::Llt<f64>,
-    /// L⁻¹ when the gradient needed it (then A⁻¹ = L⁻ᵀ L⁻¹ needs no second inversion)
-    l_inv: Option<Mat<f64>>,
-    s: f64,
-}
 
 /// A fitted structured GP.
 #[derive(Clone, Debug)]
@@ -97,175 +70,22 @@ pub struct FourierGp {
     report: FitReport,
 }
 
-/// GᵀG, Gᵀr and rᵀr for G = [Φ F] at the points `x` (rows of F in `low_rank_rows`): the ΦᵀΦ
-/// block and Φᵀr from the basis (by its frequency lattice when it has one: then Φ is formed
-/// only for the blocks with F), the blocks with F by matmul. `phi` is Φ at `x` when the caller
-/// has it already.
-fn gram(
-    basis: &FourierBasis,
-    x: &Points,
-    phi: Option<&Mat<f64>>,
-    low_rank_rows: Option<&Mat<f64>>,
-    r: &[f64],
-) -> Gram {
-    let n = x.len();
-    let m = basis.n_columns();
-    let rr = low_rank_rows.map_or(0, |f| f.ncols());
-    let k = m + rr;
-    // Φ itself is needed for the F blocks and on the lattice-free path.
-    let formed;
-    let phi = match phi {
-        Some(p) => Some(p),
-        None if low_rank_rows.is_some() || !basis.has_lattice() => {
-            formed = basis.features(x.data(), n);
-            Some(&formed)
-        }
-        None => None,
-    };
-    let mut gtg = Mat::<f64>::zeros(k, k);
-    match (basis.has_lattice(), phi) {
-        (false, Some(p)) => gtg.as_mut().submatrix_mut(0, 0, m, m).copy_from(basis::gram_direct(p)),
-        _ => gtg.as_mut().submatrix_mut(0, 0, m, m).copy_from(basis.gram(x.data(), n)),
-    }
-    let mut gtr = match phi {
-        Some(p) => basis::project_direct(p, r),
-        None => basis.project(x.data(), n, r, || basis.features(x.data(), n)),
-    };
-    if let (Some(f), Some(phi)) = (low_rank_rows, phi) {
-        matmul(
-            gtg.as_mut().submatrix_mut(m, 0, rr, m),
-            Accum::Replace,
-            f.transpose(),
-            phi.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        matmul(
-            gtg.as_mut().submatrix_mut(m, m, rr, rr),
-            Accum::Replace,
-            f.transpose(),
-            f.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        for i in 0..rr {
-            for j in 0..m {
-                gtg[(j, m + i)] = gtg[(m + i, j)];
-            }
-        }
-        gtr.extend((0..rr).map(|j| (0..n).map(|i| f[(i, j)] * r[i]).sum::<f64>()));
-    }
-    Gram { gtg, gtr, rtr: r.iter().map(|v| v * v).sum(), n, m }
-}
-
-/// LML and gradient (kernel theta, then ln σ² when `noise_free`) at column variances λ.
-fn evaluate(
-    gram: &Gram,
-    lam: &[f64],
-    dlam: &[Vec<f64>],
-    s: f64,
-    noise_free: bool,
-) -> Result<Evaluation> {
-    let k = gram.gtg.nrows();
-    let m = gram.m;
-    let n = gram.n as f64;
-    if !(s.is_finite() && s > 0.0) {
-        return Err(Error::field(
-            "noise.variance",
-            "a finite variance > 0 (the structured engine needs σ² > 0)",
+/// A low-rank likelihood factor F has one finite row per training point (of `n`).
+fn check_factor(f: &Mat<f64>, n: usize) -> Result<()> {
+    if f.nrows() != n {
+        return Err(Error::shape(
+            "noise.factor",
+            format!("{n} rows, one per training point"),
+            f.nrows().to_string(),
         ));
     }
-    let e: Vec<f64> = lam.iter().map(|l| l.max(0.0).sqrt()).collect();
-    let ek = |i: usize| if i < m { e[i] } else { 1.0 };
-    let a = Mat::from_fn(k, k, |i, j| {
-        ek(i) * gram.gtg[(i, j)] * ek(j) / s + if i == j { 1.0 } else { 0.0 }
-    });
-    let llt = a.llt(Side::Lower).map_err(|_| Error::NotPositiveDefinite {
-        what: "I + E GᵀG E / σ² (structured GP)".into(),
-        max_jitter: 0.0,
-    })?;
-    let g: Vec<f64> = (0..k).map(|i| ek(i) * gram.gtr[i]).collect();
-    let mut vm = Mat::from_fn(k, 1, |i, _| g[i]);
-    faer::linalg::solvers::Solve::solve_in_place(&llt, vm.as_mut());
-    let v: Vec<f64> = (0..k).map(|i| vm[(i, 0)]).collect();
-    let l = llt.L();
-    let log_det_a = 2.0 * (0..k).map(|i| l[(i, i)].ln()).sum::<f64>();
-    let gv: f64 = g.iter().zip(&v).map(|(a, b)| a * b).sum();
-    let fit = (gram.rtr - gv / s) / s;
-    let lml = -0.5 * fit - 0.5 * (n * s.ln() + log_det_a) - 0.5 * n * LN_2PI;
-    if !lml.is_finite() {
-        return Err(Error::Numerical {
-            what: "the structured log marginal likelihood is not finite".into(),
-        });
+    if let Some(bad) = (0..f.ncols())
+        .flat_map(|j| (0..f.nrows()).map(move |i| (i, j)))
+        .find(|&(i, j)| !f[(i, j)].is_finite())
+    {
+        return Err(Error::field(format!("noise.factor[{}][{}]", bad.0, bad.1), "a finite number"));
     }
-    // The gradient needs only diag(A⁻¹) (and its trace): with Z = L⁻¹, (A⁻¹)_ii = Σ_r Z_ri²,
-    // a triangular inverse (K³/6) instead of the full inverse (K³/2) per evaluation.
-    let n_theta = dlam.len();
-    let mut diag_inv = vec![0.0; k];
-    let mut l_inv = None;
-    if n_theta > 0 || noise_free {
-        let mut z = Mat::<f64>::zeros(k, k);
-        faer::linalg::triangular_inverse::invert_lower_triangular(
-            z.as_mut(),
-            l,
-            faer::get_global_parallelism(),
-        );
-        for (i, d) in diag_inv.iter_mut().enumerate() {
-            *d = (i..k).map(|r| z[(r, i)] * z[(r, i)]).sum();
-        }
-        l_inv = Some(z);
-    }
-    let mut grad = vec![0.0; n_theta + noise_free as usize];
-    for col in 0..m {
-        if lam[col] <= 1e-300 {
-            continue;
-        }
-        let d_ln = 0.5 * v[col] * v[col] / (s * s) - 0.5 * (1.0 - diag_inv[col]);
-        let per_lambda = d_ln / lam[col];
-        for (t, d) in dlam.iter().enumerate() {
-            grad[t] += per_lambda * d[col];
-        }
-    }
-    if noise_free {
-        // vᵀ(A − I)v = vᵀg − vᵀv
-        let vv: f64 = v.iter().map(|x| x * x).sum();
-        let ata = (gram.rtr - 2.0 * gv / s + (gv - vv) / s) / (s * s);
-        let tr_a_inv: f64 = diag_inv.iter().sum();
-        let tr_c_inv = (n - k as f64 + tr_a_inv) / s;
-        grad[n_theta] = 0.5 * s * ata - 0.5 * s * tr_c_inv;
-    }
-    Ok(Evaluation { lml, grad, e, v, llt, l_inv, s })
-}
-
-/// Posterior weight covariance E (A⁻¹)_ΦΦ E (M × M), from L⁻¹ when the evaluation kept it:
-/// (A⁻¹)_ΦΦ = (L⁻¹)_{:,Φ}ᵀ (L⁻¹)_{:,Φ}.
-fn posterior_weight_covariance(eval: &Evaluation, m: usize) -> Mat<f64> {
-    let a_inv_phi = match &eval.l_inv {
-        Some(z) => {
-            use faer::linalg::matmul::triangular::{matmul as tri_matmul, BlockStructure};
-            let k = z.nrows();
-            let mut full = Mat::<f64>::zeros(k, k);
-            tri_matmul(
-                full.as_mut(),
-                BlockStructure::TriangularLower,
-                Accum::Replace,
-                z.transpose(),
-                BlockStructure::TriangularUpper,
-                z.as_ref(),
-                BlockStructure::TriangularLower,
-                1.0,
-                faer::get_global_parallelism(),
-            );
-            Mat::from_fn(m, m, |i, j| if i >= j { full[(i, j)] } else { full[(j, i)] })
-        }
-        None => eval.llt.inverse().as_ref().submatrix(0, 0, m, m).to_owned(),
-    };
-    Mat::from_fn(m, m, |i, j| eval.e[i] * a_inv_phi[(i, j)] * eval.e[j])
-}
-
-/// Posterior mean weights E v / σ² of the Φ columns.
-fn posterior_weights(eval: &Evaluation, m: usize) -> Vec<f64> {
-    (0..m).map(|c| eval.e[c] * eval.v[c] / eval.s).collect()
+    Ok(())
 }
 
 fn with_theta(
@@ -300,22 +120,7 @@ impl FourierGp {
     ) -> Result<FourierGp> {
         validate(&x, &y, kernel.as_ref(), &mean, &Noise::from(noise.clone()))?;
         if let Some(f) = &low_rank {
-            if f.nrows() != x.len() {
-                return Err(Error::shape(
-                    "noise.factor",
-                    format!("{} rows, one per training point", x.len()),
-                    f.nrows().to_string(),
-                ));
-            }
-            if let Some(bad) = (0..f.ncols())
-                .flat_map(|j| (0..f.nrows()).map(move |i| (i, j)))
-                .find(|&(i, j)| !f[(i, j)].is_finite())
-            {
-                return Err(Error::field(
-                    format!("noise.factor[{}][{}]", bad.0, bad.1),
-                    "a finite number",
-                ));
-            }
+            check_factor(f, x.len())?;
         }
         let k = basis.n_columns() + low_rank.as_ref().map_or(0, |f| f.ncols());
         check_dense("the structured features [Φ F]", x.len(), k, 2)?;

@@ -31,7 +31,10 @@ use crate::gp::{
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
-use crate::optimize::{maximize_subsampled, maximize_with, subsample_warning, subset_positions};
+use crate::optimize::{
+    maximize_subsampled, maximize_with, subsample_warning, subset_positions, OptimizeOptions,
+    OptimizeReport, SameModel, StartDistribution,
+};
 use crate::points::Points;
 use filter::{Data, Smoothed, Store};
 
@@ -110,7 +113,60 @@ struct Problem<'a> {
     low_rank: Option<&'a woodbury::Stacked>,
 }
 
+/// Where a maximisation of the LML starts and what bounds it: θ₀, the bounds, the start
+/// distribution, and the test whether two θ give the same covariance.
+struct Start<'a> {
+    theta0: &'a [f64],
+    bounds: &'a [(f64, f64)],
+    starts: &'a StartDistribution,
+    same: &'a SameModel<'a>,
+}
+
 impl Problem<'_> {
+    /// Maximise the LML over θ from `start`: with more observations than the subsample limit,
+    /// first on every k-th of them in input order (of the fit's inputs `t` and residuals `r`),
+    /// whose likelihood is the marginal of the full one.
+    fn maximise(
+        &self,
+        t: &[f64],
+        r: &[f64],
+        start: Start<'_>,
+        opts: &OptimizeOptions,
+        on_evaluation: &dyn Fn(),
+    ) -> Result<OptimizeReport> {
+        let Start { theta0, bounds, starts, same } = start;
+        let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
+            let (lml, g, _, _) = self.evaluate(theta, true, None)?;
+            on_evaluation();
+            Ok((lml, g))
+        };
+        let n = self.data.r.len();
+        let limit = opts.subsample_limit(crate::optimize::DEFAULT_SUBSAMPLE);
+        if let Some((positions, subset)) = subset_positions(n, limit, None) {
+            // every k-th observation in input order
+            let keep: Vec<usize> = positions.iter().map(|&p| self.data.order[p]).collect();
+            let (thinned, thinned_columns) = observations(t, r, self.noise, &keep);
+            let coarse_problem =
+                Problem { data: &thinned, low_rank: thinned_columns.as_ref(), ..*self };
+            let coarse = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
+                let (lml, g, _, _) = coarse_problem.evaluate(theta, true, None)?;
+                on_evaluation();
+                Ok((lml, g))
+            };
+            maximize_subsampled(
+                (&coarse, subset),
+                &objective,
+                Some(same),
+                theta0,
+                bounds,
+                starts,
+                opts,
+            )
+        } else {
+            maximize_with(&objective, Some(same), theta0, bounds, starts, opts)
+        }
+    }
+
     /// LML (and gradient) at θ, escalating jitter on the observation variance when the filter
     /// meets a non-positive innovation variance (repeated inputs without noise).
     fn evaluate(
@@ -238,6 +294,29 @@ fn observations(
     (thinned, columns)
 }
 
+/// The structure of `kernel` and the input column it reads, for a fit on `x` with `noise`, or
+/// why the state-space engine cannot fit them.
+fn fit_structure(kernel: &dyn Kernel, x: &Points, noise: &Noise) -> Result<(Structure, usize)> {
+    if let Some(why) = unsupported(kernel, x.dims(), noise) {
+        return Err(Error::field(
+            "engine",
+            format!("a kernel and likelihood the state-space engine fits exactly (got {why}); use engine \"dense\" or \"auto\""),
+        ));
+    }
+    let structure = Structure::of(kernel).map_err(|w| Error::field("kernel", w))?;
+    let n_kernel = kernel.n_theta();
+    if structure.n_theta() != n_kernel {
+        return Err(Error::Numerical {
+            what: format!(
+                "the state-space structure reads {} hyperparameters of a kernel with {n_kernel}",
+                structure.n_theta()
+            ),
+        });
+    }
+    let column = structure.input_column(x.dims()).map_err(|w| Error::field("kernel.dims", w))?;
+    Ok((structure, column))
+}
+
 fn residual(x: &Points, y: &[f64], mean: &Mean) -> Vec<f64> {
     (0..x.len()).map(|i| y[i] - mean.eval(x.row(i))).collect()
 }
@@ -256,25 +335,8 @@ impl StateSpaceGp {
         on_evaluation: &dyn Fn(),
     ) -> Result<StateSpaceGp> {
         validate(&x, &y, kernel.as_ref(), &mean, &noise)?;
-        if let Some(why) = unsupported(kernel.as_ref(), x.dims(), &noise) {
-            return Err(Error::field(
-                "engine",
-                format!("a kernel and likelihood the state-space engine fits exactly (got {why}); use engine \"dense\" or \"auto\""),
-            ));
-        }
-        let mut structure =
-            Structure::of(kernel.as_ref()).map_err(|w| Error::field("kernel", w))?;
+        let (mut structure, column) = fit_structure(kernel.as_ref(), &x, &noise)?;
         let n_kernel = kernel.n_theta();
-        if structure.n_theta() != n_kernel {
-            return Err(Error::Numerical {
-                what: format!(
-                    "the state-space structure reads {} hyperparameters of a kernel with {n_kernel}",
-                    structure.n_theta()
-                ),
-            });
-        }
-        let column =
-            structure.input_column(x.dims()).map_err(|w| Error::field("kernel.dims", w))?;
         let r = residual(&x, &y, &mean);
         let t = x.column(column);
         let (data, columns) = observations(&t, &r, &noise, &(0..t.len()).collect::<Vec<_>>());
@@ -302,39 +364,11 @@ impl StateSpaceGp {
                 jitter: options.jitter,
                 low_rank: columns.as_ref(),
             };
-            let objective = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
-                let (lml, g, _, _) = problem.evaluate(theta, true, None)?;
-                on_evaluation();
-                Ok((lml, g))
-            };
             let starts =
                 crate::gp::informed_starts(kernel.as_ref(), noise.n_theta() == 1, &scales, &bounds);
             let same = crate::gp::same_covariance(kernel.as_ref(), &noise, &x);
-            let n = data.r.len();
-            let limit = opts.subsample_limit(crate::optimize::DEFAULT_SUBSAMPLE);
-            let report = if let Some((positions, subset)) = subset_positions(n, limit, None) {
-                // every k-th observation in input order
-                let keep: Vec<usize> = positions.iter().map(|&p| data.order[p]).collect();
-                let (thinned, thinned_columns) = observations(&t, &r, &noise, &keep);
-                let coarse_problem =
-                    Problem { data: &thinned, low_rank: thinned_columns.as_ref(), ..problem };
-                let coarse = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
-                    let (lml, g, _, _) = coarse_problem.evaluate(theta, true, None)?;
-                    on_evaluation();
-                    Ok((lml, g))
-                };
-                maximize_subsampled(
-                    (&coarse, subset),
-                    &objective,
-                    Some(&same),
-                    &theta0,
-                    &bounds,
-                    &starts,
-                    opts,
-                )?
-            } else {
-                maximize_with(&objective, Some(&same), &theta0, &bounds, &starts, opts)?
-            };
+            let start = Start { theta0: &theta0, bounds: &bounds, starts: &starts, same: &same };
+            let report = problem.maximise(&t, &r, start, opts, on_evaluation)?;
             let used = kernel.set_theta(&report.theta);
             noise.set_theta(&report.theta[used..]);
             warnings.extend(optimizer_warnings(&report, kernel.as_ref(), &noise, &bounds));
