@@ -524,6 +524,7 @@ pub(crate) struct FourierFit {
 
 impl FourierFit {
     /// Fit on the basis a plan built, with the likelihood `noise` (σ² I + F Fᵀ).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn fit(
         basis: FourierBasis,
         x: Points,
