@@ -20,10 +20,12 @@
 //! blocks on the diagonal; `white` terms are observation noise.
 
 use crate::error::{Error, Result};
-use crate::kernels::{
-    Constant, LeafKernel, Matern12, Matern32, Matern52, Periodic, White, DEFAULT_BOUNDS,
-};
-use serde_json::{Map, Value};
+use crate::kernels::{Kernel, KernelNode, Leaf, LeafKind, DEFAULT_BOUNDS};
+
+mod matern;
+
+pub(crate) use matern::matern_aq;
+use matern::{matern_fixed, matern_step, P_INF};
 
 /// Most harmonics per periodic factor (the state grows by two per harmonic).
 pub const MAX_HARMONICS: usize = 40;
@@ -74,68 +76,20 @@ pub struct Structure {
 }
 
 impl Structure {
-    /// Read the structure from a kernel spec (`Kernel::to_spec`); `Ok(Err(why))` when the kernel
+    /// Read the structure from the kernel's tree ([`Kernel::node`]); `Err(why)` when the kernel
     /// has no exact state-space form here.
-    pub fn from_spec(spec: &Value) -> std::result::Result<Structure, String> {
+    pub fn of(kernel: &dyn Kernel) -> std::result::Result<Structure, String> {
         let mut s = Structure { components: vec![], white: vec![], dim: None, n_theta: 0 };
         let mut dims: Option<Option<usize>> = None;
         let mut terms = Vec::new();
-        flatten_sum(spec, &mut terms, 0)?;
+        flatten_sum(kernel, &mut terms, 0)?;
         for t in terms {
             let mut factors = Vec::new();
             flatten_product(t, &mut factors, 0)?;
             let mut comp = ComponentSpec { variance: vec![], matern: None, periodic: None };
             let mut white: Option<Vec<Param>> = None;
-            for f in factors {
-                let obj = f.as_object().ok_or("a kernel object")?;
-                let ty = obj.get("type").and_then(Value::as_str).unwrap_or("");
-                let (params, leaf_dims): (&[(&str, f64, bool)], bool) = match ty {
-                    "matern12" => (Matern12::PARAMS, true),
-                    "matern32" => (Matern32::PARAMS, true),
-                    "matern52" => (Matern52::PARAMS, true),
-                    "periodic" => (Periodic::PARAMS, true),
-                    "constant" => (Constant::PARAMS, false),
-                    "white" => (White::PARAMS, false),
-                    other => return Err(format!("a {other} kernel (the state-space engine takes matern12/32/52, periodic, constant and white leaves)")),
-                };
-                let p = leaf_params(obj, params, &mut s.n_theta)?;
-                if leaf_dims {
-                    let d = leaf_dim(obj)?;
-                    match dims {
-                        None => dims = Some(d),
-                        Some(prev) if prev == d => {}
-                        Some(_) => {
-                            return Err(
-                                "leaves on different input dimensions (the state-space engine \
-                                 is for one input dimension)"
-                                    .into(),
-                            )
-                        }
-                    }
-                }
-                match ty {
-                    "constant" => comp.variance.push(p[0]),
-                    "white" => white.get_or_insert_with(Vec::new).push(p[0]),
-                    "periodic" => {
-                        if comp.periodic.is_some() {
-                            return Err("a product of two periodic kernels".into());
-                        }
-                        comp.variance.push(p[0]);
-                        comp.periodic = Some((p[1], p[2]));
-                    }
-                    _ => {
-                        if comp.matern.is_some() {
-                            return Err("a product of two Matérn kernels".into());
-                        }
-                        let order = match ty {
-                            "matern12" => 0,
-                            "matern32" => 1,
-                            _ => 2,
-                        };
-                        comp.variance.push(p[0]);
-                        comp.matern = Some((order, p[1]));
-                    }
-                }
+            for leaf in factors {
+                s.add_factor(leaf, &mut dims, &mut comp, &mut white)?;
             }
             match white {
                 Some(mut w) => {
@@ -155,6 +109,69 @@ impl Structure {
         }
         s.dim = dims.flatten();
         Ok(s)
+    }
+
+    /// [`Structure::of`] the kernel a spec describes (a spec that does not parse is a reason
+    /// too).
+    pub fn from_spec(spec: &serde_json::Value) -> std::result::Result<Structure, String> {
+        let kernel = crate::kernels::parse_kernel(spec).map_err(|e| e.to_string())?;
+        Structure::of(kernel.as_ref())
+    }
+
+    /// One factor of a product term: its θ indices, its input dimension (the same for every
+    /// Matérn and periodic leaf: `dims`, `None` until the first), and its part of the term's
+    /// σ²·Matérn·periodic component `comp`, or of the term's white-noise product `white`.
+    fn add_factor(
+        &mut self,
+        leaf: Leaf<'_>,
+        dims: &mut Option<Option<usize>>,
+        comp: &mut ComponentSpec,
+        white: &mut Option<Vec<Param>>,
+    ) -> std::result::Result<(), String> {
+        let leaf_dims = match leaf.kind {
+            LeafKind::Matern12 | LeafKind::Matern32 | LeafKind::Matern52 | LeafKind::Periodic => {
+                true
+            }
+            LeafKind::Constant | LeafKind::White => false,
+            other => return Err(format!("a {} kernel (the state-space engine takes matern12/32/52, periodic, constant and white leaves)", other.name())),
+        };
+        let p = leaf_params(&leaf, &mut self.n_theta)?;
+        if leaf_dims {
+            let d = leaf_dim(&leaf)?;
+            match *dims {
+                None => *dims = Some(d),
+                Some(prev) if prev == d => {}
+                Some(_) => {
+                    return Err("leaves on different input dimensions (the state-space engine \
+                                is for one input dimension)"
+                        .into())
+                }
+            }
+        }
+        match leaf.kind {
+            LeafKind::Constant => comp.variance.push(p[0]),
+            LeafKind::White => white.get_or_insert_with(Vec::new).push(p[0]),
+            LeafKind::Periodic => {
+                if comp.periodic.is_some() {
+                    return Err("a product of two periodic kernels".into());
+                }
+                comp.variance.push(p[0]);
+                comp.periodic = Some((p[1], p[2]));
+            }
+            kind => {
+                if comp.matern.is_some() {
+                    return Err("a product of two Matérn kernels".into());
+                }
+                let order = match kind {
+                    LeafKind::Matern12 => 0,
+                    LeafKind::Matern32 => 1,
+                    _ => 2,
+                };
+                comp.variance.push(p[0]);
+                comp.matern = Some((order, p[1]));
+            }
+        }
+        Ok(())
     }
 
     /// Whether a term has a Matérn factor (else it is periodic and constant terms only, which
@@ -260,80 +277,69 @@ impl Structure {
     }
 }
 
+/// The terms of nested sums, in θ order.
 fn flatten_sum<'a>(
-    v: &'a Value,
-    out: &mut Vec<&'a Value>,
+    kernel: &'a dyn Kernel,
+    out: &mut Vec<&'a dyn Kernel>,
     depth: usize,
 ) -> std::result::Result<(), String> {
     if depth > 32 {
         return Err("kernels nested too deep".into());
     }
-    match v.get("type").and_then(Value::as_str) {
-        Some("sum") => {
-            for t in v.get("terms").and_then(Value::as_array).ok_or("sum terms")? {
-                flatten_sum(t, out, depth + 1)?;
+    match kernel.node() {
+        KernelNode::Sum(terms) => {
+            for t in terms {
+                flatten_sum(t.as_ref(), out, depth + 1)?;
             }
         }
-        _ => out.push(v),
+        _ => out.push(kernel),
     }
     Ok(())
 }
 
+/// The leaves of nested products, in θ order.
 fn flatten_product<'a>(
-    v: &'a Value,
-    out: &mut Vec<&'a Value>,
+    kernel: &'a dyn Kernel,
+    out: &mut Vec<Leaf<'a>>,
     depth: usize,
 ) -> std::result::Result<(), String> {
     if depth > 32 {
         return Err("kernels nested too deep".into());
     }
-    match v.get("type").and_then(Value::as_str) {
-        Some("product") => {
-            for t in v.get("factors").and_then(Value::as_array).ok_or("product factors")? {
-                flatten_product(t, out, depth + 1)?;
+    match kernel.node() {
+        KernelNode::Product(factors) => {
+            for f in factors {
+                flatten_product(f.as_ref(), out, depth + 1)?;
             }
         }
-        Some("sum") => {
+        KernelNode::Sum(_) => {
             return Err("a sum inside a product (expand it into a sum of products)".into())
         }
-        _ => out.push(v),
+        KernelNode::Leaf(leaf) => out.push(leaf),
     }
     Ok(())
 }
 
 /// The leaf's parameters in `PARAMS` order (θ order of `Kernel::theta`), numbering the free ones.
-fn leaf_params(
-    obj: &Map<String, Value>,
-    names: &[(&str, f64, bool)],
-    counter: &mut usize,
-) -> std::result::Result<Vec<Param>, String> {
-    let fixed: Vec<&str> = obj
-        .get("fixed")
-        .and_then(Value::as_array)
-        .map(|a| a.iter().filter_map(Value::as_str).collect())
-        .unwrap_or_default();
+fn leaf_params(leaf: &Leaf<'_>, counter: &mut usize) -> std::result::Result<Vec<Param>, String> {
+    let names = leaf.kind.params();
     let mut out = Vec::with_capacity(names.len());
-    for &(name, default, _) in names {
-        let value = match obj.get(name) {
-            None | Some(Value::Null) => default,
-            Some(Value::Array(a)) if a.len() == 1 => a[0].as_f64().ok_or("a number")?,
-            Some(Value::Array(_)) => {
+    for &(name, _, _) in names {
+        let value = match leaf.values(name) {
+            [v] => *v,
+            _ => {
                 return Err(format!(
                     "per-dimension {name} values (the state-space engine is for one input \
                      dimension)"
                 ))
             }
-            Some(v) => v.as_f64().ok_or("a number")?,
         };
-        if fixed.contains(&name) {
+        if leaf.is_fixed(name) {
             out.push(Param::Fixed(value));
         } else {
-            let (lo, hi) = obj
-                .get("bounds")
-                .and_then(|b| b.get(name))
-                .and_then(Value::as_array)
-                .and_then(|b| Some((b.first()?.as_f64()?, b.get(1)?.as_f64()?)))
-                .unwrap_or(DEFAULT_BOUNDS);
+            // bounds a spec left unset are the defaults until a fit widens them
+            let p = leaf.core.param(name);
+            let (lo, hi) = if p.unset_bounds { DEFAULT_BOUNDS } else { p.bounds };
             out.push(Param::Free { index: *counter, lo, hi });
             *counter += 1;
         }
@@ -341,10 +347,11 @@ fn leaf_params(
     Ok(out)
 }
 
-fn leaf_dim(obj: &Map<String, Value>) -> std::result::Result<Option<usize>, String> {
-    match obj.get("dims").and_then(Value::as_array) {
+/// The leaf's one input dimension (`None`: no `dims`, so all columns).
+fn leaf_dim(leaf: &Leaf<'_>) -> std::result::Result<Option<usize>, String> {
+    match leaf.dims() {
         None => Ok(None),
-        Some(d) if d.len() == 1 => Ok(d[0].as_u64().map(|k| k as usize)),
+        Some(&[k]) => Ok(Some(k)),
         Some(d) => Err(format!(
             "a leaf on {} input dimensions (the state-space engine is for one)",
             d.len()
@@ -658,276 +665,4 @@ fn kron_diag(a: &[f64], m: usize, w: Option<&[f64]>, s: f64) -> Vec<f64> {
         }
     }
     out
-}
-
-/// F̂ of Matérn p = 0, 1, 2 (d = p + 1), row-major (padded to 3 × 3).
-const F_HAT: [[f64; 9]; 3] = [
-    [-1.0, 0., 0., 0., 0., 0., 0., 0., 0.],
-    [0.0, 1.0, -1.0, -2.0, 0., 0., 0., 0., 0.],
-    [0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -1.0, -3.0, -3.0],
-];
-/// P̂∞ (unit variance), row-major.
-const P_INF: [[f64; 9]; 3] = [
-    [1.0, 0., 0., 0., 0., 0., 0., 0., 0.],
-    [1.0, 0.0, 0.0, 1.0, 0., 0., 0., 0., 0.],
-    [1.0, 0.0, -1.0 / 3.0, 0.0, 1.0 / 3.0, 0.0, -1.0 / 3.0, 0.0, 1.0],
-];
-/// q̂, the white-noise density of the last scaled state (2, 4, 16/3; Hartikainen & Särkkä 2010
-/// eq. 15 in scaled time and state).
-const Q_HAT: [f64; 3] = [2.0, 4.0, 16.0 / 3.0];
-
-/// The scaled Matérn step at x = λΔt: Â, F̂Â, Q̂ and dQ̂/dx, each dm × dm row-major.
-pub(crate) struct MaternStep {
-    pub a: Vec<f64>,
-    pub fa: Vec<f64>,
-    pub q: Vec<f64>,
-    pub dq: Vec<f64>,
-}
-
-/// [`MaternStep`] in 3 × 3 storage with stride dm, without heap allocation.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct MaternFixed {
-    pub a: [f64; 9],
-    pub fa: [f64; 9],
-    pub q: [f64; 9],
-    pub dq: [f64; 9],
-}
-
-/// The unit-variance scaled Matérn matrices of `dm` states at x (`matern` false: a constant
-/// state, Â = 1, Q̂ = 0).
-pub(crate) fn matern_step(dm: usize, x: f64, matern: bool) -> MaternStep {
-    let f = matern_fixed(dm, x, matern);
-    let n = if matern { dm * dm } else { 1 };
-    MaternStep {
-        a: f.a[..n].to_vec(),
-        fa: f.fa[..n].to_vec(),
-        q: f.q[..n].to_vec(),
-        dq: f.dq[..n].to_vec(),
-    }
-}
-
-/// N̂^k/k! (N̂ = F̂ + I, nilpotent) for k < dm, per state count dm = 1, 2, 3, row-major with
-/// stride dm: the constants of every step's Â = e^{−x} Σ_k N̂^k x^k/k!.
-const N_POWERS: [[[f64; 9]; 3]; 3] = n_powers();
-
-const fn n_powers() -> [[[f64; 9]; 3]; 3] {
-    let mut out = [[[0.0; 9]; 3]; 3];
-    let mut dm = 1;
-    while dm <= 3 {
-        let f = &F_HAT[dm - 1];
-        let mut nh = [0.0; 9];
-        let mut i = 0;
-        while i < dm * dm {
-            nh[i] = f[i];
-            i += 1;
-        }
-        i = 0;
-        while i < dm {
-            nh[i * dm + i] += 1.0;
-            i += 1;
-        }
-        let p = &mut out[dm - 1];
-        i = 0;
-        while i < dm {
-            p[0][i * dm + i] = 1.0;
-            i += 1;
-        }
-        let mut k = 1;
-        while k < dm {
-            // N̂^k/k! = (N̂^{k−1}/(k−1)!) N̂ / k
-            let mut i = 0;
-            while i < dm {
-                let mut l = 0;
-                while l < dm {
-                    let mut sum = 0.0;
-                    let mut j = 0;
-                    while j < dm {
-                        sum += p[k - 1][i * dm + j] * nh[j * dm + l];
-                        j += 1;
-                    }
-                    p[k][i * dm + l] = sum / k as f64;
-                    l += 1;
-                }
-                i += 1;
-            }
-            k += 1;
-        }
-        dm += 1;
-    }
-    out
-}
-
-/// Â and Q̂ of a Matérn step at x in fixed storage (stride dm), with e^{−2x} and the
-/// coefficients a(x) = Â(x) e_d of dQ̂/dx: Â = e^{−x} Σ_k N̂^k x^k/k!, Q̂ = q̂ ∫₀ˣ a(s) a(s)ᵀ ds
-/// with a(s) = e^{−s} Σ_k c_k s^k, c_k = N̂^k e_d / k! (the last column of N_POWERS[k]).
-fn matern_a_q(dm: usize, x: f64) -> ([f64; 9], [f64; 9], f64, [f64; 3]) {
-    let pows = &N_POWERS[dm - 1];
-    let (mut a, mut q) = ([0.0; 9], [0.0; 9]);
-    let e = (-x).exp();
-    let mut xk = 1.0;
-    for p in pows.iter().take(dm) {
-        for i in 0..dm * dm {
-            a[i] += p[i] * xk;
-        }
-        xk *= x;
-    }
-    for v in a.iter_mut().take(dm * dm) {
-        *v *= e;
-    }
-    let c = |k: usize, i: usize| pows[k][i * dm + dm - 1];
-    let e2 = e * e;
-    let mut g = [0.0; 5];
-    for (n, gn) in g.iter_mut().enumerate().take(2 * dm - 1) {
-        *gn = gamma_integral(n, x, e2);
-    }
-    let qh = Q_HAT[dm - 1];
-    let mut ax = [0.0; 3];
-    let mut xk = 1.0;
-    for k in 0..dm {
-        for l in 0..dm {
-            let w = qh * g[k + l];
-            for i in 0..dm {
-                for j in 0..dm {
-                    q[i * dm + j] += w * c(k, i) * c(l, j);
-                }
-            }
-        }
-        for (i, v) in ax.iter_mut().enumerate().take(dm) {
-            *v += c(k, i) * xk;
-        }
-        xk *= x;
-    }
-    (a, q, e2, ax)
-}
-
-/// [`matern_step`] in fixed storage: Â and Q̂ ([`matern_a_q`]), F̂Â, and dQ̂/dx = q̂ a(x) a(x)ᵀ.
-pub(crate) fn matern_fixed(dm: usize, x: f64, matern: bool) -> MaternFixed {
-    let mut out = MaternFixed::default();
-    if !matern {
-        out.a[0] = 1.0;
-        return out;
-    }
-    let f = &F_HAT[dm - 1];
-    let (a, q, e2, ax) = matern_a_q(dm, x);
-    out.a = a;
-    out.q = q;
-    for i in 0..dm {
-        for l in 0..dm {
-            out.fa[i * dm + l] = (0..dm).map(|j| f[i * dm + j] * out.a[j * dm + l]).sum();
-        }
-    }
-    let qh = Q_HAT[dm - 1];
-    for i in 0..dm {
-        for j in 0..dm {
-            out.dq[i * dm + j] = qh * e2 * ax[i] * ax[j];
-        }
-    }
-    out
-}
-
-/// Â(x) and σ²Q̂(x) of a one-block Matérn (or constant, `matern` false) model without heap
-/// allocation, row-major with stride `dm` in 3 × 3 storage (the prediction hot path, which
-/// needs neither F̂Â nor dQ̂/dx).
-pub(crate) fn matern_aq(dm: usize, x: f64, sigma2: f64, matern: bool) -> ([f64; 9], [f64; 9]) {
-    if !matern {
-        let mut a = [0.0; 9];
-        a[0] = 1.0;
-        return (a, [0.0; 9]);
-    }
-    let (a, mut q, _, _) = matern_a_q(dm, x);
-    q.iter_mut().for_each(|v| *v *= sigma2);
-    (a, q)
-}
-
-/// ∫₀ˣ sⁿ e^{−2s} ds = γ(n + 1, 2x)/2^{n+1}: the positive series
-/// γ(n+1, y) = e^{−y} y^{n+1} Σ_m y^m/((n+1)…(n+1+m)) for y < 8 (no cancellation as y → 0),
-/// else n!(1 − e^{−y} Σ_{m≤n} y^m/m!) (the subtracted part is below e^{−8}·poly, no cancellation).
-/// `e2` is e^{−2x}, which every n shares (one exponential per step of the filter).
-fn gamma_integral(n: usize, x: f64, e2: f64) -> f64 {
-    // 1/i for small i: the series' divisions become products (the filter's hot path)
-    const RECIPROCALS: [f64; 64] = {
-        let mut r = [0.0; 64];
-        let mut i = 1;
-        while i < 64 {
-            r[i] = 1.0 / i as f64;
-            i += 1;
-        }
-        r
-    };
-    let y = 2.0 * x;
-    let scale = 0.5f64.powi(n as i32 + 1);
-    if y <= 0.0 {
-        return 0.0;
-    }
-    if y < 8.0 {
-        let mut term = 1.0 / (n as f64 + 1.0);
-        let mut sum = term;
-        let mut k = n + 2;
-        while term > 1e-18 * sum {
-            term *= y * RECIPROCALS.get(k).copied().unwrap_or(1.0 / k as f64);
-            sum += term;
-            k += 1;
-        }
-        scale * e2 * y.powi(n as i32 + 1) * sum
-    } else {
-        let mut fact = 1.0;
-        let mut term = 1.0;
-        let mut sum = 1.0;
-        for m in 1..=n {
-            fact *= m as f64;
-            term *= y / m as f64;
-            sum += term;
-        }
-        scale * fact * (1.0 - e2 * sum)
-    }
-}
-
-#[cfg(test)]
-fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
-    let mut out = vec![0.0; n * n];
-    for i in 0..n {
-        for k in 0..n {
-            let aik = a[i * n + k];
-            for j in 0..n {
-                out[i * n + j] += aik * b[k * n + j];
-            }
-        }
-    }
-    out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn matern_step_matches_kernel_and_difference_form() {
-        for dm in 1..=3 {
-            for &x in &[1e-6, 0.01, 0.7, 3.0, 9.0, 40.0] {
-                let s = matern_step(dm, x, true);
-                let p = &P_INF[dm - 1][..dm * dm];
-                // Q̂ = P̂∞ − Â P̂∞ Âᵀ
-                let ap = matmul(&s.a, p, dm);
-                for i in 0..dm {
-                    for j in 0..dm {
-                        let apa: f64 = (0..dm).map(|k| ap[i * dm + k] * s.a[j * dm + k]).sum();
-                        let diff = p[i * dm + j] - apa;
-                        assert!(
-                            (diff - s.q[i * dm + j]).abs() < 1e-13,
-                            "dm {dm} x {x}: {diff} vs {}",
-                            s.q[i * dm + j]
-                        );
-                    }
-                }
-                // (Â P̂∞)₁₁ is the unit kernel at r = x/√(2ν)
-                let r = x;
-                let k = match dm {
-                    1 => (-r).exp(),
-                    2 => (1.0 + r) * (-r).exp(),
-                    _ => (1.0 + r + r * r / 3.0) * (-r).exp(),
-                };
-                assert!((ap[0] - k).abs() < 1e-15, "dm {dm} x {x}");
-            }
-        }
-    }
 }
