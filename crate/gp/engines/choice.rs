@@ -252,19 +252,16 @@ fn plan_statespace(
     let requested = options.engine;
     let why_not: std::result::Result<usize, String> = match noise {
         NoiseForm::Dense => Err("a full N × N likelihood covariance".into()),
-        _ => {
-            crate::gp::engines::statespace::Structure::from_spec(&kernel.to_spec()).and_then(|s| {
-                s.input_column(dims)?;
-                if requested == Engine::Auto && !s.has_matern() {
-                    return Err(
-                        "no Matérn term (auto leaves periodic-only kernels to the other engines)"
-                            .into(),
-                    );
-                }
-                s.state_dim(&kernel.theta_vec(), options.fourier.tolerance)
-                    .map_err(|e| e.to_string())
-            })
-        }
+        _ => crate::gp::engines::statespace::Structure::of(kernel).and_then(|s| {
+            s.input_column(dims)?;
+            if requested == Engine::Auto && !s.has_matern() {
+                return Err(
+                    "no Matérn term (auto leaves periodic-only kernels to the other engines)"
+                        .into(),
+                );
+            }
+            s.state_dim(&kernel.theta_vec(), options.fourier.tolerance).map_err(|e| e.to_string())
+        }),
     };
     let d = match (requested, why_not) {
         (Engine::StateSpace, Err(why)) => {

@@ -111,13 +111,6 @@ impl Structure {
         Ok(s)
     }
 
-    /// [`Structure::of`] the kernel a spec describes (a spec that does not parse is a reason
-    /// too).
-    pub fn from_spec(spec: &serde_json::Value) -> std::result::Result<Structure, String> {
-        let kernel = crate::kernels::parse_kernel(spec).map_err(|e| e.to_string())?;
-        Structure::of(kernel.as_ref())
-    }
-
     /// One factor of a product term: its θ indices, its input dimension (the same for every
     /// Matérn and periodic leaf: `dims`, `None` until the first), and its part of the term's
     /// σ²·Matérn·periodic component `comp`, or of the term's white-noise product `white`.
