@@ -174,17 +174,7 @@ impl DenseGp {
 
     /// Log marginal likelihood and its gradient at another theta, on this model's data.
     pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
-        let n = self.kernel.n_theta() + self.noise.n_theta();
-        if theta.len() != n {
-            return Err(Error::shape(
-                "theta",
-                format!("{n} log-space values"),
-                theta.len().to_string(),
-            ));
-        }
-        if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
-            return Err(Error::field(format!("theta[{i}]"), "a finite number"));
-        }
+        super::check_theta(theta, self.kernel.n_theta() + self.noise.n_theta())?;
         let (k, nz) = with_theta(self.kernel.as_ref(), &self.noise, theta);
         let residual = residual(&self.x, &self.y, &self.mean);
         // The optimiser's one-pass path, so that gradient tests cover what fitting runs.

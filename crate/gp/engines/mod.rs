@@ -66,6 +66,22 @@ pub(crate) trait FittedEngine: std::fmt::Debug + Send + Sync {
     fn as_any(&self) -> &dyn std::any::Any;
 }
 
+/// A θ at which an engine evaluates its evidence: `n` log-space values (kernel θ, then ln σ²
+/// when the noise is free), all finite.
+pub(crate) fn check_theta(theta: &[f64], n: usize) -> Result<()> {
+    if theta.len() != n {
+        return Err(Error::shape(
+            "theta",
+            format!("{n} log-space values"),
+            theta.len().to_string(),
+        ));
+    }
+    match theta.iter().position(|t| !t.is_finite()) {
+        Some(i) => Err(Error::field(format!("theta[{i}]"), "a finite number")),
+        None => Ok(()),
+    }
+}
+
 /// k-fold cross-validation by conditioning again: points dealt into `folds` folds by a seeded
 /// shuffle of `0..n`, and each fold predicted by `predict_without(kept, held)`, the predictive
 /// mean at the held-out rows of the model conditioned on the kept ones.

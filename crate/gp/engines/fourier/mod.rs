@@ -290,17 +290,7 @@ impl FourierGp {
 
     /// LML and gradient at another theta on the same data, O(K³).
     pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
-        let n = self.kernel.n_theta() + (!self.noise.fixed) as usize;
-        if theta.len() != n {
-            return Err(Error::shape(
-                "theta",
-                format!("{n} log-space values"),
-                theta.len().to_string(),
-            ));
-        }
-        if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
-            return Err(Error::field(format!("theta[{i}]"), "a finite number"));
-        }
+        super::check_theta(theta, self.kernel.n_theta() + (!self.noise.fixed) as usize)?;
         let (k, nz) = with_theta(self.kernel.as_ref(), &self.noise, theta);
         let (lam, dlam) = self.basis.column_variances(k.as_ref(), true)?;
         let ev = evaluate(&self.gram, &lam, &dlam, nz.variance, !nz.fixed)?;

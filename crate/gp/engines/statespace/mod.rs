@@ -471,17 +471,7 @@ impl StateSpaceGp {
 
     /// LML and gradient at another θ (kernel θ, then ln σ² if free), on this model's data.
     pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
-        let n = self.kernel.n_theta() + self.noise.n_theta();
-        if theta.len() != n {
-            return Err(Error::shape(
-                "theta",
-                format!("{n} log-space values"),
-                theta.len().to_string(),
-            ));
-        }
-        if let Some(i) = theta.iter().position(|t| !t.is_finite()) {
-            return Err(Error::field(format!("theta[{i}]"), "a finite number"));
-        }
+        super::check_theta(theta, self.kernel.n_theta() + self.noise.n_theta())?;
         let problem = Problem {
             structure: &self.structure,
             data: &self.data,
