@@ -16,7 +16,9 @@ use crate::kernels::parse_kernel;
 use crate::linalg::JitterPolicy;
 use crate::optimize::OptimizeOptions;
 use crate::points::Points;
-use crate::request::{f64_list, jitter_policy, optimize_options, points_from_json, threads_option};
+use crate::request::{
+    f64_list, jitter_policy, optimize_options, points_from_json, threads_option, Fields,
+};
 use serde_json::{json, Value};
 
 /// A parsed `fitCascade` request: the stages and the cascade options.
@@ -82,16 +84,14 @@ impl CascadeRequest {
     }
 
     fn parse(v: &Value, readings: Option<Vec<Option<StageReadings>>>) -> Result<Self> {
-        let obj = v.as_object().ok_or_else(|| {
-            Error::field("cascade", "an object {stages, propagation?, optimize?, warmStart?}")
-        })?;
-        if let Some(k) = obj.keys().find(|k| !TOP.contains(&k.as_str())) {
-            return Err(Error::field(
-                crate::error::key(k),
-                format!("no such field; fitCascade takes {}", TOP.join(", ")),
-            ));
-        }
-        let propagation = match obj.get("propagation") {
+        let obj = Fields::top(
+            v,
+            "cascade",
+            "an object {stages, propagation?, optimize?, warmStart?}",
+            TOP,
+            "no such field; fitCascade takes",
+        )?;
+        let propagation = match obj.raw("propagation") {
             None | Some(Value::Null) => Propagation::Full,
             Some(Value::String(s)) => Propagation::parse(s, "propagation")?,
             Some(_) => {
@@ -101,18 +101,18 @@ impl CascadeRequest {
                 ))
             }
         };
-        let warm_start = match obj.get("warmStart") {
+        let warm_start = match obj.raw("warmStart") {
             None | Some(Value::Null) => false,
             Some(Value::Bool(b)) => *b,
             Some(_) => return Err(Error::field("warmStart", "true or false")),
         };
-        let optimize = optimize_options(obj.get("optimize"), "optimize")?;
-        let threads = threads_option(obj.get("threads"))?;
-        let jitter = jitter_policy(obj.get("jitter"))?;
-        let engine = Engine::parse(obj.get("engine"), "engine")?;
-        let fourier = FourierOptions::parse(obj.get("fourier"), "fourier")?;
+        let optimize = optimize_options(obj.raw("optimize"), "optimize")?;
+        let threads = threads_option(obj.raw("threads"))?;
+        let jitter = jitter_policy(obj.raw("jitter"))?;
+        let engine = Engine::parse(obj.raw("engine"), "engine")?;
+        let fourier = FourierOptions::parse(obj.raw("fourier"), "fourier")?;
         let defaults = Defaults { optimize, jitter, engine, fourier };
-        let cv_folds = match obj.get("cvFolds") {
+        let cv_folds = match obj.raw("cvFolds") {
             None | Some(Value::Null) => 0,
             Some(v) => v.as_u64().filter(|f| *f <= 1000 && *f != 1).ok_or_else(|| {
                 Error::field(
@@ -122,7 +122,7 @@ impl CascadeRequest {
             })? as usize,
         };
         let list = obj
-            .get("stages")
+            .raw("stages")
             .and_then(Value::as_array)
             .filter(|l| !l.is_empty())
             .ok_or_else(|| Error::field("stages", "a non-empty list of stages"))?;
@@ -178,23 +178,18 @@ fn stage(
     defaults: &Defaults,
 ) -> Result<StageSpec> {
     let at = format!("stages[{k}]");
-    let so = s.as_object().ok_or_else(|| {
-        Error::field(
-            &at,
-            "a stage object {input, target | reference, kernel?, mean?, noise?, optimize?}",
-        )
-    })?;
-    if let Some(key) = so.keys().find(|key| !STAGE.contains(&key.as_str())) {
-        return Err(Error::field(
-            format!("{at}.{}", crate::error::key(key)),
-            format!("no such field; a stage takes {}", STAGE.join(", ")),
-        ));
-    }
+    let so = Fields::new(
+        s,
+        &at,
+        "a stage object {input, target | reference, kernel?, mean?, noise?, optimize?}",
+        STAGE,
+        "no such field; a stage takes",
+    )?;
     let StageReadings { input, data } = match readings {
-        None => stage_readings(k, so, &at)?,
+        None => stage_readings(k, &so, &at)?,
         Some(r) => {
             let in_request =
-                ["input", "target", "reference"].into_iter().find(|key| so.contains_key(*key));
+                ["input", "target", "reference"].into_iter().find(|key| so.raw(key).is_some());
             if let Some(key) = in_request {
                 return Err(Error::field(
                     format!("{at}.{key}"),
@@ -204,28 +199,28 @@ fn stage(
             r
         }
     };
-    let kernel = parse_kernel(so.get("kernel").unwrap_or(&json!({"type": "se"})))
+    let kernel = parse_kernel(so.raw("kernel").unwrap_or(&json!({"type": "se"})))
         .map_err(|e| e.within(&format!("{at}.kernel")))?;
-    let mean = match so.get("mean") {
+    let mean = match so.raw("mean") {
         None | Some(Value::Null) => Mean::Input(0),
         Some(m) => Mean::from_spec(m).map_err(|e| e.within(&at))?,
     };
-    let noise = match so.get("noise") {
+    let noise = match so.raw("noise") {
         None | Some(Value::Null) => Noise::default(),
         Some(n) => Noise::from_spec(n).map_err(|e| e.within(&at))?,
     };
     if k > 0 && (noise.fixed != FixedNoise::None) {
         return Err(Error::field(format!("{at}.noise"), "a gaussian noise: a later stage's likelihood covariance comes from the cascade (propagation)"));
     }
-    let optimize = match so.get("optimize") {
+    let optimize = match so.raw("optimize") {
         None => defaults.optimize,
         v => optimize_options(v, &format!("{at}.optimize"))?,
     };
-    let engine = match so.get("engine") {
+    let engine = match so.raw("engine") {
         None => defaults.engine,
         v => Engine::parse(v, &format!("{at}.engine"))?,
     };
-    let fourier = match so.get("fourier") {
+    let fourier = match so.raw("fourier") {
         None => defaults.fourier,
         v => FourierOptions::parse(v, &format!("{at}.fourier"))?,
     };
@@ -234,17 +229,13 @@ fn stage(
 }
 
 /// Stage `k`'s readings from its object: `input`, and `target` (stage 0) or `reference`.
-fn stage_readings(
-    k: usize,
-    so: &serde_json::Map<String, Value>,
-    at: &str,
-) -> Result<StageReadings> {
+fn stage_readings(k: usize, so: &Fields, at: &str) -> Result<StageReadings> {
     let input = points_from_json(
-        so.get("input")
+        so.raw("input")
             .ok_or_else(|| Error::field(format!("{at}.input"), "the stage's sensor readings"))?,
         &format!("{at}.input"),
     )?;
-    let data = match (k, so.get("target"), so.get("reference")) {
+    let data = match (k, so.raw("target"), so.raw("reference")) {
         (0, Some(t), None) => StageData::Target(f64_list(t, &format!("{at}.target"))?),
         (0, _, Some(_)) => {
             return Err(Error::field(

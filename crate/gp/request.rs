@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 use crate::gp::{Engine, FitOptions, FourierOptions, Mean, Noise};
 use crate::kernels::{parse_kernel, Kernel};
 use crate::points::Points;
-use crate::request::{f64_list, jitter_policy, optimize_options, points_from_json, threads_option};
+use crate::request::{jitter_policy, optimize_options, threads_option, Fields};
 use serde_json::Value;
 
 /// A parsed `GpModel.fit` request.
@@ -28,6 +28,10 @@ pub struct FitRequest {
     pub threads: usize,
 }
 
+/// The fields a `fitGp` request takes.
+const KEYS: &[&str] =
+    &["x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier", "threads"];
+
 impl FitRequest {
     /// Parse a request `{x, y, kernel, mean, noise, optimize, jitter, engine, fourier}`.
     pub fn from_json(v: &Value) -> Result<Self> {
@@ -37,49 +41,38 @@ impl FitRequest {
     /// Parse a request with `x` and `y`, when given here, taken from the caller rather than
     /// from `v` (the bindings' typed arrays: no JSON value per number on the way in).
     pub fn from_json_with(v: &Value, x: Option<Points>, y: Option<Vec<f64>>) -> Result<Self> {
-        let obj = v.as_object().ok_or_else(|| {
-            Error::field("fit", "an object {x, y, kernel, mean?, noise?, optimize?}")
-        })?;
-        for k in obj.keys() {
-            if ![
-                "x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier",
-                "threads",
-            ]
-            .contains(&k.as_str())
-            {
-                return Err(Error::field(crate::error::key(k), "no such field; fit takes x, y, kernel, mean, noise, optimize, jitter, engine, fourier, threads"));
-            }
-        }
-        let threads = threads_option(obj.get("threads"))?;
+        let r = Fields::top(
+            v,
+            "fit",
+            "an object {x, y, kernel, mean?, noise?, optimize?}",
+            KEYS,
+            "no such field; fit takes",
+        )?;
+        let threads = threads_option(r.raw("threads"))?;
         let x = match x {
             Some(x) => x,
-            None => points_from_json(
-                obj.get("x").ok_or_else(|| Error::field("x", "training inputs"))?,
-                "x",
-            )?,
+            None => r.require("x", "training inputs")?,
         };
         let y = match y {
             Some(y) => y,
-            None => {
-                f64_list(obj.get("y").ok_or_else(|| Error::field("y", "training targets"))?, "y")?
-            }
+            None => r.require("y", "training targets")?,
         };
         let kernel =
-            parse_kernel(obj.get("kernel").ok_or_else(|| Error::field("kernel", "a kernel spec"))?)
+            parse_kernel(r.raw("kernel").ok_or_else(|| Error::field("kernel", "a kernel spec"))?)
                 .map_err(|e| e.within("kernel"))?;
-        let mean = match obj.get("mean") {
-            None | Some(Value::Null) => Mean::Zero,
+        let mean = match r.get("mean") {
+            None => Mean::Zero,
             Some(m) => Mean::from_spec(m)?,
         };
-        let noise = match obj.get("noise") {
-            None | Some(Value::Null) => Noise::default(),
+        let noise = match r.get("noise") {
+            None => Noise::default(),
             Some(n) => Noise::from_spec(n)?,
         };
         let options = FitOptions {
-            optimize: optimize_options(obj.get("optimize"), "optimize")?,
-            jitter: jitter_policy(obj.get("jitter"))?,
-            engine: Engine::parse(obj.get("engine"), "engine")?,
-            fourier: FourierOptions::parse(obj.get("fourier"), "fourier")?,
+            optimize: optimize_options(r.raw("optimize"), "optimize")?,
+            jitter: jitter_policy(r.raw("jitter"))?,
+            engine: Engine::parse(r.raw("engine"), "engine")?,
+            fourier: FourierOptions::parse(r.raw("fourier"), "fourier")?,
         };
         Ok(FitRequest { x, y, kernel, mean, noise, options, threads })
     }

@@ -102,9 +102,15 @@ impl<'a> Fields<'a> {
         self.get(key).map(|v| T::from_request(v, &self.path(key))).transpose()
     }
 
-    /// The typed value of `key`, which must be given; `what` says what it holds.
+    /// The value of `key` as given, null included; `None` when it is absent.
+    pub fn raw(&self, key: &str) -> Option<&'a Value> {
+        self.map.get(key)
+    }
+
+    /// The typed value of `key`, which must be present (`what` says what it holds; a null is
+    /// read, and rejected, as a value).
     pub fn require<T: FromRequest>(&self, key: &str, what: &str) -> Result<T> {
-        let v = self.get(key).ok_or_else(|| Error::field(self.path(key), what))?;
+        let v = self.raw(key).ok_or_else(|| Error::field(self.path(key), what))?;
         T::from_request(v, &self.path(key))
     }
 }
