@@ -19,6 +19,7 @@ use argmin::solver::quasinewton::{BFGS, LBFGS};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
 use std::cell::RefCell;
+use std::ops::ControlFlow;
 
 /// Options of the multi-start L-BFGS maximisation of the log marginal likelihood (thesis §2.4.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -447,8 +448,19 @@ const SATURATED: f64 = 1e-2;
 const RELEASE: f64 = 1e-2;
 /// Message of the error that ends a start whose evaluations ran out.
 const EVALUATION_CAP: &str = "the per-start evaluation cap was reached";
-/// Message of the error that ends a round at a saturated point.
-const SATURATION_STOP: &str = "a coordinate reached its bound";
+/// The error a cost or gradient evaluation returns to argmin to end a round at a saturated
+/// point (the coordinates are in [`Tracker::saturated`]); [`run_start`] recognises it by its
+/// type, downcast from argmin's error.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct SaturationStop;
+
+impl std::fmt::Display for SaturationStop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a coordinate reached its bound")
+    }
+}
+
+impl std::error::Error for SaturationStop {}
 
 fn logistic(u: f64) -> f64 {
     1.0 / (1.0 + (-u).exp())
@@ -562,7 +574,7 @@ impl Reparam<'_> {
                 .collect();
             if !saturated.is_empty() {
                 *self.track.saturated.borrow_mut() = saturated;
-                return Err(argmin::core::Error::msg(SATURATION_STOP));
+                return Err(argmin::core::Error::new(SaturationStop));
             }
         }
         Ok((-v / self.scale, gu))
@@ -623,11 +635,12 @@ pub fn maximize_with(
     options: &OptimizeOptions,
 ) -> Result<OptimizeReport> {
     let points = plan_starts(theta0, bounds, starts, options);
-    maximize_points(f, None, same, &points, bounds, options)
+    settled(maximize_points(f, None, same, &points, bounds, options))
 }
 
 /// Maximise `f` from the planned starts `points` (see [`plan_starts`]), in batches inside
-/// [`with_start_batches`]; `curvature` as in [`run_start`].
+/// [`with_start_batches`]; `curvature` as in [`run_start`]. `Break` when the optimisation ran
+/// one batch of its starts and needs more.
 fn maximize_points(
     f: &Objective<'_>,
     curvature: Option<&Curvature<'_>>,
@@ -635,7 +648,7 @@ fn maximize_points(
     points: &[Vec<f64>],
     bounds: &[(f64, f64)],
     options: &OptimizeOptions,
-) -> Result<OptimizeReport> {
+) -> Batched<Result<OptimizeReport>> {
     let batch = BATCHES.with(|b| {
         b.borrow_mut().as_mut().map(|(queue, taken)| {
             *taken += 1;
@@ -649,7 +662,7 @@ fn maximize_points(
     while starts_used(&reports, bounds, same, options).is_none() {
         reports.extend(run_starts(f, curvature, points, &[reports.len()], bounds, options));
     }
-    finish(f, reports, bounds, same, options)
+    ControlFlow::Continue(finish(f, reports, bounds, same, options))
 }
 
 /// [`maximize_with`] for an objective that is a sum over many rows, coarse to fine: the
@@ -689,9 +702,11 @@ pub fn maximize_subsampled(
         let h = central_hessian(coarse, theta, bounds)?;
         Some(h.into_iter().map(|row| row.into_iter().map(|v| v * rows_ratio).collect()).collect())
     };
+    // A refinement that fails numerically (every start failed) rejects the subset below.
     let refined = match maximize_points(fine, Some(&curvature), same, &points, bounds, &refine) {
-        Err(Error::Numerical { what }) if what != BATCH_PENDING => None,
-        r => Some(r?),
+        ControlFlow::Break(pending) => return Err(pending.into()),
+        ControlFlow::Continue(Err(Error::Numerical { .. })) => None,
+        ControlFlow::Continue(r) => Some(r?),
     };
     let offset = explored.starts.len();
     let mut summary = format!(
@@ -1023,8 +1038,34 @@ thread_local! {
     static OUTCOME: std::cell::RefCell<Option<BatchOutcome>> = const { std::cell::RefCell::new(None) };
 }
 
-/// Message of the error that ends a fit whose optimisation ran only part of its starts.
+/// Message of the error that ends a fit whose optimisation ran only part of its starts (the
+/// [`Error`] a [`BatchPending`] becomes).
 pub const BATCH_PENDING: &str = "the optimisation ran one batch of its starts; more are needed";
+
+/// An optimisation inside [`with_start_batches`] ran one batch of its starts and needs more,
+/// so the fit stops there. A fit returns [`Result`], so it leaves the fit as an
+/// [`Error::Numerical`] with the message [`BATCH_PENDING`]; the fit's caller tells it apart by
+/// [`BatchOutcome::pending`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BatchPending;
+
+impl From<BatchPending> for Error {
+    fn from(_: BatchPending) -> Self {
+        Error::Numerical { what: BATCH_PENDING.into() }
+    }
+}
+
+/// An optimisation's outcome inside or outside [`with_start_batches`]: `Continue` with its
+/// result, or `Break` when it ran one batch of its starts and needs more.
+type Batched<T> = ControlFlow<BatchPending, T>;
+
+/// A [`Batched`] result as a fit's [`Result`]: a pending batch becomes its [`Error`].
+fn settled<T>(batched: Batched<Result<T>>) -> Result<T> {
+    match batched {
+        ControlFlow::Continue(r) => r,
+        ControlFlow::Break(pending) => Err(pending.into()),
+    }
+}
 
 impl BatchOutcome {
     /// Whether the optimisation needs more starts (the fit stopped there with
@@ -1060,7 +1101,7 @@ fn run_batch(
     bounds: &[(f64, f64)],
     options: &OptimizeOptions,
     (batch, optimization): (StartBatch, usize),
-) -> Result<OptimizeReport> {
+) -> Batched<Result<OptimizeReport>> {
     let used = starts_used(&batch.done, bounds, same, options);
     let mut outcome = BatchOutcome {
         optimization,
@@ -1071,11 +1112,11 @@ fn run_batch(
     };
     if used.is_some() {
         OUTCOME.with(|o| *o.borrow_mut() = Some(outcome));
-        return finish(f, batch.done, bounds, same, options);
+        return ControlFlow::Continue(finish(f, batch.done, bounds, same, options));
     }
     outcome.reports = run_starts(f, curvature, points, &batch.run, bounds, options);
     OUTCOME.with(|o| *o.borrow_mut() = Some(outcome));
-    Err(Error::Numerical { what: BATCH_PENDING.into() })
+    ControlFlow::Break(BatchPending)
 }
 
 /// One start: L-BFGS rounds over an active set. Coordinates at a bound whose gradient pushes
@@ -1193,7 +1234,7 @@ fn run_start(
         problem.u_start = u0.clone();
         let (c0, g0u) = match problem.eval(&u0) {
             Ok(r) => r,
-            Err(e) if e.to_string() == SATURATION_STOP => {
+            Err(e) if e.is::<SaturationStop>() => {
                 theta = track.best.borrow().as_ref().map(|(t, _, _)| t.clone()).unwrap_or(theta);
                 for i in std::mem::take(&mut *track.saturated.borrow_mut()) {
                     let frac = fraction(theta[i], bounds[i]);
