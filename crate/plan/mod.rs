@@ -111,6 +111,8 @@
 //! variance removed. For coverage plan `rmsStd` (or `equidistant`), and check `maxStd` on
 //! the result.
 
+mod greedy;
+mod greedy_max;
 mod metric;
 mod posterior;
 pub mod spec;
@@ -121,7 +123,7 @@ pub use spec::PlanRequest;
 use crate::error::{Error, Result};
 use crate::gp::engines::fourier::FourierBasis;
 use crate::gp::{Engine, GpModel, Noise};
-use crate::kernels::Kernel;
+use crate::kernels::{Kernel, LeafKind};
 use crate::points::Points;
 use metric::Functional;
 use posterior::{pivoted_cholesky, weight_posterior, Problem, Repr};
@@ -364,7 +366,7 @@ fn build(
     let homoscedastic = matches!(noise.fixed, crate::gp::FixedNoise::None);
     // The basis of the kernel at its current hyperparameters (fixed during a plan), not over
     // its bounds: the truncation then keeps only the orders these lengthscales need.
-    let frozen = frozen_kernel(kernel)?;
+    let frozen = frozen_kernel(kernel);
     let basis = if req.engine == Engine::Dense {
         Err("the dense engine was requested".to_string())
     } else if !homoscedastic {
@@ -421,25 +423,14 @@ fn build(
 }
 
 /// `kernel` with every periodic leaf's hyperparameters fixed at their values.
-fn frozen_kernel(kernel: &dyn Kernel) -> Result<Box<dyn Kernel>> {
-    fn freeze(v: &mut serde_json::Value) {
-        match v.get("type").and_then(serde_json::Value::as_str) {
-            Some("periodic") => {
-                v["fixed"] = serde_json::json!(["period", "lengthscale", "variance"]);
-            }
-            Some("sum") | Some("product") => {
-                for k in ["terms", "factors"] {
-                    if let Some(a) = v.get_mut(k).and_then(serde_json::Value::as_array_mut) {
-                        a.iter_mut().for_each(freeze);
-                    }
-                }
-            }
-            _ => {}
+fn frozen_kernel(kernel: &dyn Kernel) -> Box<dyn Kernel> {
+    let mut frozen = kernel.clone_box();
+    frozen.for_each_leaf_mut(&mut |kind, core| {
+        if kind == LeafKind::Periodic {
+            core.params.iter_mut().for_each(|p| p.fixed = true);
         }
-    }
-    let mut spec = kernel.to_spec();
-    freeze(&mut spec);
-    crate::kernels::parse_kernel(&spec).map_err(|e| e.within("kernel"))
+    });
+    frozen
 }
 
 /// The n candidates nearest to an equally spaced design over their bounding box (module docs).

@@ -23,7 +23,7 @@
 
 use super::gamma_mixture::rq_mixture;
 use crate::error::{Error, Result};
-use crate::kernels::parse_kernel;
+use crate::kernels::{parse_kernel, Kernel, KernelNode, Leaf, LeafKind};
 use crate::points::Points;
 use crate::special::bessel::ive_significant;
 use serde_json::Value;
@@ -101,8 +101,8 @@ struct Atom {
 /// dimensions the spectrum lives in).
 pub fn kernel_psd(kernel: &Value, freqs: &Points, options: &KernelPsdOptions) -> Result<KernelPsd> {
     let d = freqs.dims();
-    // The kernel module validates the spec (field paths, bounds); its canonical spec, with
-    // aliases resolved, is what the spectrum is read from.
+    // The kernel module validates the spec (field paths, bounds); the parsed kernel's tree,
+    // with aliases resolved, is what the spectrum is read from.
     // Bounds only matter to the optimiser: every hyperparameter is marked fixed so a spectrum
     // of, say, variance 1e-8 does not trip the default bounds [1e-5, 1e5].
     let parsed = parse_kernel(&all_fixed(kernel)).map_err(|e| e.within("kernel"))?;
@@ -119,7 +119,7 @@ pub fn kernel_psd(kernel: &Value, freqs: &Points, options: &KernelPsdOptions) ->
             return Err(Error::field(format!("options.dx[{i}]"), "a finite spacing > 0"));
         }
     }
-    let atoms = build(&parsed.to_spec(), d, options, "kernel")?;
+    let atoms = build(parsed.as_ref(), d, options, "kernel")?;
     let variance: f64 = atoms.iter().map(|a| a.weight).sum();
     let mut continuous = Vec::new();
     let mut lines = Vec::new();
@@ -264,55 +264,97 @@ fn merge_lines(mut lines: Vec<Line>) -> Vec<Line> {
 fn all_fixed(spec: &Value) -> Value {
     let mut v = spec.clone();
     if let Some(o) = v.as_object_mut() {
-        let names: &[&str] = match o.get("type").and_then(Value::as_str) {
-            Some("se" | "rbf" | "matern12" | "matern32" | "matern52") => {
-                &["variance", "lengthscale"]
-            }
-            Some("rq") => &["variance", "lengthscale", "alpha"],
-            Some("periodic") => &["variance", "lengthscale", "period"],
-            Some("constant") => &["value"],
-            Some("white") => &["variance"],
-            Some("linear") => &["lengthscale"],
-            Some("sum") | Some("product") => {
-                for key in ["terms", "factors"] {
-                    if let Some(Value::Array(children)) = o.get_mut(key) {
-                        for c in children.iter_mut() {
-                            *c = all_fixed(c);
-                        }
+        let ty = o.get("type").and_then(Value::as_str).unwrap_or("");
+        if ty == "sum" || ty == "product" {
+            for key in ["terms", "factors"] {
+                if let Some(Value::Array(children)) = o.get_mut(key) {
+                    for c in children.iter_mut() {
+                        *c = all_fixed(c);
                     }
                 }
-                &[]
             }
-            _ => &[],
-        };
-        if !names.is_empty() {
-            o.insert("fixed".into(), Value::from(names.to_vec()));
+        } else if let Some(kind) = LeafKind::from_name(ty) {
+            let names: Vec<&str> = kind.params().iter().map(|(name, _, _)| *name).collect();
+            o.insert("fixed".into(), Value::from(names));
         }
     }
     v
 }
 
-fn num(obj: &serde_json::Map<String, Value>, name: &str) -> f64 {
-    obj.get(name).and_then(Value::as_f64).unwrap_or(1.0)
-}
-
-/// A per-dimension hyperparameter (number or list) at each active dimension.
-fn per_dim(obj: &serde_json::Map<String, Value>, name: &str, n: usize) -> Vec<f64> {
-    match obj.get(name) {
-        Some(Value::Array(a)) => a.iter().map(|v| v.as_f64().unwrap_or(1.0)).collect(),
-        Some(v) => vec![v.as_f64().unwrap_or(1.0); n],
-        None => vec![1.0; n],
+/// A per-dimension hyperparameter (one value, or one per dimension) at each of the leaf's `n`
+/// active dimensions: a list as it is, a single value repeated.
+fn per_dim(leaf: &Leaf<'_>, name: &str, n: usize) -> Vec<f64> {
+    let p = leaf.core.param(name);
+    if p.per_dim {
+        p.values.clone()
+    } else {
+        vec![p.values[0]; n]
     }
 }
 
-fn build(spec: &Value, d: usize, options: &KernelPsdOptions, path: &str) -> Result<Vec<Atom>> {
-    let obj = spec.as_object().ok_or_else(|| Error::field(path, "a kernel object"))?;
-    let ty = obj.get("type").and_then(Value::as_str).unwrap_or("");
-    let zero = vec![0.0; d];
-    let active: Vec<usize> = match obj.get("dims").and_then(Value::as_array) {
-        Some(a) => a.iter().filter_map(Value::as_u64).map(|k| k as usize).collect(),
-        None => (0..d).collect(),
+/// The atoms of `kernel`'s spectrum over `d` input dimensions: a leaf's own, a sum's terms'
+/// concatenated, a product's factors' multiplied pairwise. `path` names the node in errors.
+fn build(
+    kernel: &dyn Kernel,
+    d: usize,
+    options: &KernelPsdOptions,
+    path: &str,
+) -> Result<Vec<Atom>> {
+    let atoms = match kernel.node() {
+        KernelNode::Leaf(leaf) => leaf_atoms(&leaf, d, options, path)?,
+        KernelNode::Sum(terms) => {
+            let mut all = Vec::new();
+            for (i, t) in terms.iter().enumerate() {
+                all.extend(build(t.as_ref(), d, options, &format!("{path}.terms[{i}]"))?);
+                if all.len() > MAX_ATOMS {
+                    return Err(Error::field(
+                        path,
+                        format!("a spectrum of at most {MAX_ATOMS} terms"),
+                    ));
+                }
+            }
+            all
+        }
+        KernelNode::Product(factors) => {
+            let mut acc: Vec<Atom> =
+                vec![Atom { weight: 1.0, shift: vec![0.0; d], factors: vec![] }];
+            for (i, f) in factors.iter().enumerate() {
+                let p = format!("{path}.factors[{i}]");
+                let other = build(f.as_ref(), d, options, &p)?;
+                if acc.len().saturating_mul(other.len()) > MAX_ATOMS {
+                    return Err(Error::field(
+                        &p,
+                        format!(
+                            "a product spectrum of at most {MAX_ATOMS} terms ({} × {})",
+                            acc.len(),
+                            other.len()
+                        ),
+                    ));
+                }
+                let mut next = Vec::with_capacity(acc.len() * other.len());
+                for a in &acc {
+                    for b in &other {
+                        next.push(multiply(a, b, &p)?);
+                    }
+                }
+                acc = next;
+            }
+            acc
+        }
     };
+    Ok(atoms)
+}
+
+/// The atoms of one leaf's spectrum: a density over its active dimensions (`se`, Matérn,
+/// `rq`, `white`), a line at 0 (`constant`) or the lines of a periodic leaf.
+fn leaf_atoms(
+    leaf: &Leaf<'_>,
+    d: usize,
+    options: &KernelPsdOptions,
+    path: &str,
+) -> Result<Vec<Atom>> {
+    let zero = vec![0.0; d];
+    let active = leaf.active(d);
     if let Some(&k) = active.iter().find(|&&k| k >= d) {
         return Err(Error::field(
             format!("{path}.dims"),
@@ -321,29 +363,29 @@ fn build(spec: &Value, d: usize, options: &KernelPsdOptions, path: &str) -> Resu
     }
     let continuous = |shape: Shape| {
         vec![Atom {
-            weight: num(obj, "variance"),
+            weight: leaf.value("variance"),
             shift: zero.clone(),
             factors: vec![Factor { dims: active.clone(), shape }],
         }]
     };
-    let atoms = match ty {
-        "se" => continuous(Shape::Se(per_dim(obj, "lengthscale", active.len()))),
-        "matern12" => continuous(Shape::Matern(0.5, per_dim(obj, "lengthscale", active.len()))),
-        "matern32" => continuous(Shape::Matern(1.5, per_dim(obj, "lengthscale", active.len()))),
-        "matern52" => continuous(Shape::Matern(2.5, per_dim(obj, "lengthscale", active.len()))),
-        "rq" => continuous(Shape::Rq(num(obj, "alpha"), per_dim(obj, "lengthscale", active.len()))),
-        "white" => {
+    let atoms = match leaf.kind {
+        LeafKind::Se => continuous(Shape::Se(per_dim(leaf, "lengthscale", active.len()))),
+        LeafKind::Matern12 => continuous(Shape::Matern(0.5, per_dim(leaf, "lengthscale", active.len()))),
+        LeafKind::Matern32 => continuous(Shape::Matern(1.5, per_dim(leaf, "lengthscale", active.len()))),
+        LeafKind::Matern52 => continuous(Shape::Matern(2.5, per_dim(leaf, "lengthscale", active.len()))),
+        LeafKind::Rq => continuous(Shape::Rq(leaf.value("alpha"), per_dim(leaf, "lengthscale", active.len()))),
+        LeafKind::White => {
             let dx = options.dx.as_ref().ok_or_else(|| {
                 Error::field("options.dx", format!("the grid spacing, because {path} is white noise: its PSD is σ²·Δx up to the Nyquist frequency 1/(2Δx) (eq. 3.16)"))
             })?;
             let h = active.iter().map(|&k| if dx.len() == 1 { dx[0] } else { dx[k] }).collect();
             continuous(Shape::White(h))
         }
-        "constant" => vec![Atom { weight: num(obj, "value"), shift: zero, factors: vec![] }],
-        "periodic" => {
-            let ls = per_dim(obj, "lengthscale", active.len());
-            let period = per_dim(obj, "period", active.len());
-            let mut atoms = vec![Atom { weight: num(obj, "variance"), shift: zero, factors: vec![] }];
+        LeafKind::Constant => vec![Atom { weight: leaf.value("value"), shift: zero, factors: vec![] }],
+        LeafKind::Periodic => {
+            let ls = per_dim(leaf, "lengthscale", active.len());
+            let period = per_dim(leaf, "period", active.len());
+            let mut atoms = vec![Atom { weight: leaf.value("variance"), shift: zero, factors: vec![] }];
             // exp(−2 Σ_d sin²/ℓ_d²) = Π_d exp(−2 sin²/ℓ_d²): a product of 1-D line spectra.
             for (k, &dim) in active.iter().enumerate() {
                 let z = 1.0 / (ls[k] * ls[k]);
@@ -364,38 +406,7 @@ fn build(spec: &Value, d: usize, options: &KernelPsdOptions, path: &str) -> Resu
             }
             atoms
         }
-        "linear" => return Err(Error::field(format!("{path}.type"), "a stationary kernel: linear is not stationary (k depends on the inputs, not their difference), so it has no PSD")),
-        "sum" => {
-            let terms = obj.get("terms").and_then(Value::as_array).cloned().unwrap_or_default();
-            let mut all = Vec::new();
-            for (i, t) in terms.iter().enumerate() {
-                all.extend(build(t, d, options, &format!("{path}.terms[{i}]"))?);
-                if all.len() > MAX_ATOMS {
-                    return Err(Error::field(path, format!("a spectrum of at most {MAX_ATOMS} terms")));
-                }
-            }
-            all
-        }
-        "product" => {
-            let factors = obj.get("factors").and_then(Value::as_array).cloned().unwrap_or_default();
-            let mut acc: Vec<Atom> = vec![Atom { weight: 1.0, shift: zero, factors: vec![] }];
-            for (i, f) in factors.iter().enumerate() {
-                let p = format!("{path}.factors[{i}]");
-                let other = build(f, d, options, &p)?;
-                if acc.len().saturating_mul(other.len()) > MAX_ATOMS {
-                    return Err(Error::field(&p, format!("a product spectrum of at most {MAX_ATOMS} terms ({} × {})", acc.len(), other.len())));
-                }
-                let mut next = Vec::with_capacity(acc.len() * other.len());
-                for a in &acc {
-                    for b in &other {
-                        next.push(multiply(a, b, &p)?);
-                    }
-                }
-                acc = next;
-            }
-            acc
-        }
-        other => return Err(Error::field(format!("{path}.type"), format!("a kernel with a spectrum (got {other})"))),
+        LeafKind::Linear => return Err(Error::field(format!("{path}.type"), "a stationary kernel: linear is not stationary (k depends on the inputs, not their difference), so it has no PSD")),
     };
     Ok(atoms)
 }
