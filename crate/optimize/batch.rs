@@ -108,15 +108,14 @@ pub fn with_start_batches<R>(
     (r, OUTCOME.with(|o| o.borrow_mut().take()).unwrap_or_default())
 }
 
+/// Run `plan`'s optimisation as its `optimization`-th inside [`with_start_batches`] with
+/// `batch`: finish from the batch's reports when they decide it, or run the batch's starts
+/// and break, recording what it did for the caller of [`with_start_batches`] either way.
 pub(super) fn run_batch(
-    f: &Objective<'_>,
-    curvature: Option<&Curvature<'_>>,
-    same: Option<&SameModel<'_>>,
-    points: &[Vec<f64>],
-    bounds: &[(f64, f64)],
-    options: &OptimizeOptions,
+    plan: &Planned<'_>,
     (batch, optimization): (StartBatch, usize),
 ) -> Batched<Result<OptimizeReport>> {
+    let Planned { f, curvature, same, points, bounds, options } = *plan;
     let used = starts_used(&batch.done, bounds, same, options);
     let mut outcome = BatchOutcome {
         optimization,

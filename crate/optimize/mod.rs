@@ -33,9 +33,11 @@ pub use report::{
     Optimum, SameModel, StartReport, MULTIMODAL_NATS, SAME_MODEL_CHECK_NATS, SAME_VALUE_RELATIVE,
     THETA_RESOLUTION,
 };
+
 pub use starts::{
     draw_starts, plan_starts, run_planned, starts_used, StartDistribution, StartPrior,
 };
+
 pub use subsample::{
     maximize_subsampled, subsample_warning, subset_positions, subset_size, SubsampleReport,
     SUBSET_MOVE,
@@ -70,6 +72,7 @@ pub struct OptimizeOptions {
     /// all rows).
     pub subsample: Option<usize>,
 }
+
 /// "auto" restarts: starts that must agree on the best optimum, by default.
 pub const DEFAULT_AGREE: usize = 2;
 /// "auto" restarts: the most extra starts, by default.
@@ -87,6 +90,7 @@ pub const DEFAULT_SUBSAMPLE: usize = 10_000;
 /// 7–15 evaluations where a start takes 25–40 (tests/bench/README.md). Fits of fewer than
 /// 1000 rows run every start on all rows.
 pub const DEFAULT_DENSE_SUBSAMPLE: usize = 500;
+
 impl Default for OptimizeOptions {
     fn default() -> Self {
         OptimizeOptions {
@@ -99,6 +103,7 @@ impl Default for OptimizeOptions {
         }
     }
 }
+
 impl OptimizeOptions {
     /// "auto" restarts: stop once `agree` starts reached the best optimum, or after
     /// `max_restarts` extra starts.
@@ -112,6 +117,7 @@ impl OptimizeOptions {
         self.subsample.unwrap_or(engine_default)
     }
 }
+
 /// The JSON form of the spec (`crate::request::optimize_options` reads it back):
 /// `{restarts: n, maxIter, maxEvaluations, seed, subsample}` or
 /// `{restarts: "auto", agree, maxRestarts, maxIter, maxEvaluations, seed, subsample}`.
@@ -136,11 +142,13 @@ impl serde::Serialize for OptimizeOptions {
         m.end()
     }
 }
+
 /// Objective: value and gradient at theta, to be maximised.
 pub type Objective<'a> = dyn Fn(&[f64]) -> Result<(f64, Vec<f64>)> + 'a;
 /// An estimate of the objective's Hessian ∇²f at θ (n × n, row by row), or `None`: the
 /// curvature a refinement starts its quasi-Newton model from.
 pub type Curvature<'a> = dyn Fn(&[f64]) -> Option<Vec<Vec<f64>>> + 'a;
+
 /// Maximise `f` over the box `bounds` from `theta0` and log-uniform seeded restarts.
 pub fn maximize(
     f: &Objective<'_>,
@@ -150,6 +158,7 @@ pub fn maximize(
 ) -> Result<OptimizeReport> {
     maximize_from(f, theta0, bounds, &StartDistribution::LogUniform, options)
 }
+
 /// Maximise `f` over the box `bounds` from `theta0` and seeded restarts drawn from `starts`:
 /// `options.restarts` of them, or with `options.agree = Some(k)` until k starts reached the
 /// best optimum (at most `options.restarts`). Distinct optima are grouped; when the best two
@@ -165,6 +174,7 @@ pub fn maximize_from(
 ) -> Result<OptimizeReport> {
     maximize_with(f, None, theta0, bounds, starts, options)
 }
+
 /// [`maximize_from`], grouping end points that `same` calls the same model into one optimum
 /// ([`group_optima`]): they count as agreeing for "auto" restarts, and two of them are not
 /// competing optima.
@@ -177,22 +187,36 @@ pub fn maximize_with(
     options: &OptimizeOptions,
 ) -> Result<OptimizeReport> {
     let points = plan_starts(theta0, bounds, starts, options);
-    settled(maximize_points(f, None, same, &points, bounds, options))
+    settled(maximize_points(&Planned {
+        f,
+        curvature: None,
+        same,
+        points: &points,
+        bounds,
+        options,
+    }))
 }
-/// Maximise `f` from the planned starts `points` (see [`plan_starts`]), in batches inside
-/// [`with_start_batches`]; `curvature` as in [`run_start`]. `Break` when the optimisation ran
-/// one batch of its starts and needs more.
-fn maximize_points(
-    f: &Objective<'_>,
-    curvature: Option<&Curvature<'_>>,
-    same: Option<&SameModel<'_>>,
-    points: &[Vec<f64>],
-    bounds: &[(f64, f64)],
-    options: &OptimizeOptions,
-) -> Batched<Result<OptimizeReport>> {
+
+/// One optimisation: the objective, the planned starts and how the end points are judged.
+#[derive(Clone, Copy)]
+struct Planned<'a> {
+    f: &'a Objective<'a>,
+    /// The curvature each start's first round starts from (see [`run_start`]).
+    curvature: Option<&'a Curvature<'a>>,
+    same: Option<&'a SameModel<'a>>,
+    /// The planned starts ([`plan_starts`]).
+    points: &'a [Vec<f64>],
+    bounds: &'a [(f64, f64)],
+    options: &'a OptimizeOptions,
+}
+
+/// Maximise the planned starts' objective, in batches inside [`with_start_batches`]. `Break`
+/// when the optimisation ran one batch of its starts and needs more.
+fn maximize_points(plan: &Planned<'_>) -> Batched<Result<OptimizeReport>> {
     if let Some((batch, optimization)) = take_batch() {
-        return run_batch(f, curvature, same, points, bounds, options, (batch, optimization));
+        return run_batch(plan, (batch, optimization));
     }
+    let Planned { f, curvature, same, points, bounds, options } = *plan;
     let mut reports = Vec::new();
     while starts_used(&reports, bounds, same, options).is_none() {
         reports.extend(run_starts(f, curvature, points, &[reports.len()], bounds, options));

@@ -67,7 +67,15 @@ pub fn maximize_subsampled(
         Some(h.into_iter().map(|row| row.into_iter().map(|v| v * rows_ratio).collect()).collect())
     };
     // A refinement that fails numerically (every start failed) rejects the subset below.
-    let refined = match maximize_points(fine, Some(&curvature), same, &points, bounds, &refine) {
+    let plan = Planned {
+        f: fine,
+        curvature: Some(&curvature),
+        same,
+        points: &points,
+        bounds,
+        options: &refine,
+    };
+    let refined = match maximize_points(&plan) {
         ControlFlow::Break(pending) => return Err(pending.into()),
         ControlFlow::Continue(Err(Error::Numerical { .. })) => None,
         ControlFlow::Continue(r) => Some(r?),
