@@ -28,7 +28,7 @@ pub struct CpaFitOptions {
     /// Folds of the cross-validation reported per stage (0: none).
     pub cv_folds: usize,
     /// The theodolite's noise variance σ_n² (rad²): stage 0's fixed noise and stage 1's
-    /// noise floor (see [`cpa_preset_form`]).
+    /// noise floor (see [`cpa_preset_form`](super::cpa_preset_form)).
     pub reference_noise_variance: f64,
 }
 

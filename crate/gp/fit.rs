@@ -16,11 +16,11 @@ pub enum Engine {
     /// The exact engine that the cost model expects to be cheapest.
     #[default]
     Auto,
-    /// The dense engine ([`DenseGp`]): any kernel and likelihood, O(N³).
+    /// The dense engine ([`DenseGp`](crate::gp::DenseGp)): any kernel and likelihood, O(N³).
     Dense,
-    /// The Fourier engine ([`FourierGp`]): periodic products with fixed periods and sums of them, O(N K²) once and O(K³) per evaluation.
+    /// The Fourier engine ([`FourierGp`](crate::gp::engines::fourier::FourierGp)): periodic products with fixed periods and sums of them, O(N K²) once and O(K³) per evaluation.
     Fourier,
-    /// The state-space engine ([`StateSpaceGp`]): 1-D Matérn-family kernels by Kalman filtering, O(N).
+    /// The state-space engine ([`StateSpaceGp`](crate::gp::engines::statespace::StateSpaceGp)): 1-D Matérn-family kernels by Kalman filtering, O(N).
     StateSpace,
 }
 
@@ -238,7 +238,7 @@ pub struct FitReport {
     /// Anything the user should know about the fit (bounds hit, jitter, failed starts).
     pub warnings: Vec<String>,
     /// Which of the optimiser's distinct optima (`optimizer.optima`, best first) the model's
-    /// hyperparameters are: 0 for a fit, k after [`GpModel::at_optimum`]`(k)`.
+    /// hyperparameters are: 0 for a fit, k after [`GpModel::at_optimum`](crate::gp::GpModel::at_optimum)`(k)`.
     pub optimum: usize,
 }
 

@@ -91,7 +91,7 @@ pub(crate) enum PlannedEngine {
 }
 
 /// The engine decision for a fit, before it runs: what `estimateCascade` reports and what
-/// [`GpModel::fit`] follows.
+/// [`GpModel::fit`](crate::gp::GpModel::fit) follows.
 #[derive(Debug)]
 pub struct EnginePlan {
     /// The engine that will run, with its reason and cost estimate.
