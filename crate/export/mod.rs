@@ -44,7 +44,7 @@ use crate::cascade::Cascade;
 use crate::error::{Error, Result};
 use crate::gp::engines::fourier::FourierBasis;
 use crate::gp::{GpModel, Mean};
-use crate::kernels::{parse_kernel, Kernel};
+use crate::kernels::{leaves, Kernel, LeafKind};
 use crate::lookup::{Interpolation, Table};
 use crate::points::Points;
 use serde::{Deserialize, Serialize};
@@ -771,33 +771,18 @@ pub fn export_correction_with(
 pub fn kernel_periods(kernel: &dyn Kernel, dims: usize) -> Vec<Option<f64>> {
     let mut periods = vec![Vec::new(); dims];
     let mut broken = vec![false; dims];
-    fn walk(v: &Value, dims: usize, periods: &mut [Vec<f64>], broken: &mut [bool]) {
-        let ty = v.get("type").and_then(Value::as_str).unwrap_or("");
-        let active: Vec<usize> = match v.get("dims").and_then(Value::as_array) {
-            Some(a) => a.iter().filter_map(Value::as_u64).map(|d| d as usize).collect(),
-            None => (0..dims).collect(),
-        };
-        match ty {
-            "sum" | "product" => {
-                let key = if ty == "sum" { "terms" } else { "factors" };
-                for t in v.get(key).and_then(Value::as_array).into_iter().flatten() {
-                    walk(t, dims, periods, broken);
-                }
-            }
+    for leaf in leaves(kernel) {
+        let active = leaf.active(dims);
+        match leaf.kind {
             // a constant or white leaf adds no variation along any input
-            "constant" | "white" => {}
-            "periodic" => {
-                let fixed = v
-                    .get("fixed")
-                    .and_then(Value::as_array)
-                    .is_some_and(|f| f.iter().any(|s| s == "period"));
-                let p = v.get("period");
+            LeafKind::Constant | LeafKind::White => {}
+            LeafKind::Periodic => {
+                let fixed = leaf.is_fixed("period");
+                let p = leaf.core.param("period");
                 for (k, &d) in active.iter().enumerate() {
-                    let pk = match p {
-                        Some(Value::Array(a)) => a.get(k).and_then(Value::as_f64),
-                        Some(x) => x.as_f64(),
-                        None => None,
-                    };
+                    // a per-dimension period has one value per active dimension, a shared one
+                    // serves them all
+                    let pk = if p.per_dim { p.values.get(k).copied() } else { Some(p.values[0]) };
                     match (fixed, pk) {
                         (true, Some(pk)) if d < dims && pk > 0.0 => periods[d].push(pk),
                         _ if d < dims => broken[d] = true,
@@ -812,7 +797,6 @@ pub fn kernel_periods(kernel: &dyn Kernel, dims: usize) -> Vec<Option<f64>> {
             }
         }
     }
-    walk(&kernel.to_spec(), dims, &mut periods, &mut broken);
     (0..dims)
         .map(|d| {
             if broken[d] || periods[d].is_empty() {
@@ -933,27 +917,16 @@ fn compare(a: &[f64], b: &[f64]) -> (f64, usize, f64) {
     (worst, at, hi - lo)
 }
 
-/// The kernel with every hyperparameter fixed at its value: its Fourier basis is then sized
-/// for these values, not for the whole optimisation range.
-fn fixed_kernel(kernel: &dyn Kernel) -> Result<Box<dyn Kernel>> {
-    fn fix(v: &mut Value) {
-        match v.get("type").and_then(Value::as_str) {
-            Some("sum") | Some("product") => {
-                for key in ["terms", "factors"] {
-                    if let Some(Value::Array(a)) = v.get_mut(key) {
-                        a.iter_mut().for_each(fix);
-                    }
-                }
-            }
-            Some("periodic") => {
-                v["fixed"] = serde_json::json!(["period", "lengthscale", "variance"]);
-            }
-            _ => {}
+/// The kernel with every hyperparameter of its periodic leaves fixed at its value: its Fourier
+/// basis is then sized for these values, not for the whole optimisation range.
+fn fixed_kernel(kernel: &dyn Kernel) -> Box<dyn Kernel> {
+    let mut k = kernel.clone_box();
+    k.for_each_leaf_mut(&mut |kind, core| {
+        if kind == LeafKind::Periodic {
+            core.params.iter_mut().for_each(|p| p.fixed = true);
         }
-    }
-    let mut spec = kernel.to_spec();
-    fix(&mut spec);
-    parse_kernel(&spec)
+    });
+    k
 }
 
 /// The Fourier basis a trig export of `model` uses at tolerance `tol` (the engine's own for a
@@ -962,7 +935,7 @@ fn trig_basis(model: &GpModel, tol: f64) -> Result<FourierBasis> {
     if let Some(f) = model.as_fourier() {
         return Ok(f.basis().clone());
     }
-    let k = fixed_kernel(model.kernel())?;
+    let k = fixed_kernel(model.kernel());
     let dims = model.train_x().dims();
     match FourierBasis::new(k.as_ref(), dims, tol, 50_000)? {
         Ok(b) => Ok(b),
@@ -982,7 +955,7 @@ fn trig_terms(model: &GpModel, tol: f64) -> Result<(TrigTerms, usize, f64)> {
     let w = match (model.as_fourier(), model.as_dense()) {
         (Some(f), _) => f.mean_weights(),
         (None, Some(d)) => {
-            let k = fixed_kernel(model.kernel())?;
+            let k = fixed_kernel(model.kernel());
             let (lam, _) = basis.column_variances(k.as_ref(), false)?;
             let x = d.train_x();
             crate::linalg::check_dense(

@@ -35,7 +35,7 @@
 use crate::cascade::{Cascade, Propagation, StageData, StageSpec};
 use crate::error::{Error, Result};
 use crate::gp::{FitOptions, Mean, Noise};
-use crate::kernels::parse_kernel;
+use crate::kernels::{parse_kernel, KernelNode, LeafKind};
 use crate::linalg::JitterPolicy;
 use crate::lookup::{Interpolation, LookupCascade, LookupStage};
 use crate::optimize::OptimizeOptions;
@@ -432,16 +432,21 @@ fn sim_noise() -> Noise {
 /// Terms are dropped once e_j < 1e−40 (outwards from the peak they only shrink). `None` when
 /// the model is not of that form.
 fn se_mean_on_grid(model: &crate::gp::GpModel, a: f64, step: f64, m: usize) -> Option<Vec<f64>> {
-    let spec = model.kernel().to_spec();
-    if spec.get("type")?.as_str()? != "se"
+    let KernelNode::Leaf(leaf) = model.kernel().node() else { return None };
+    if leaf.kind != LeafKind::Se
         || model.mean() != Mean::Input(0)
         || model.train_x().dims() != 1
         || !(step > 0.0)
     {
         return None;
     }
-    let s2 = spec.get("variance")?.as_f64()?;
-    let l = spec.get("lengthscale")?.as_f64()?;
+    let s2 = leaf.value("variance");
+    // one lengthscale for the one input; a per-dimension list is left to the general path
+    let lengthscale = leaf.core.param("lengthscale");
+    if lengthscale.per_dim {
+        return None;
+    }
+    let l = lengthscale.values[0];
     let c = 0.5 / (l * l);
     let mut acc: Vec<f64> = (0..m).map(|j| a + j as f64 * step).collect();
     let x = model.train_x().data();

@@ -2,6 +2,7 @@
 //! and print what a calibration engineer looks at first.
 
 use cascal::io::{parse_csv, CsvOptions};
+use cascal::kernels::KernelNode;
 use cascal::request::FitRequest;
 use clap::Args;
 use serde_json::json;
@@ -29,7 +30,17 @@ pub fn demo(a: DemoArgs) -> Result<String, String> {
         "optimize": {"restarts": 4, "seed": a.seed},
     });
     let model = FitRequest::from_json(&req).and_then(FitRequest::fit).map_err(|e| e.to_string())?;
-    let hp = model.kernel().to_spec();
+    // the fitted kernel is the one periodic leaf of the request; its scalar variance and
+    // lengthscale are printed (NaN if the kernel were of another form)
+    let scalar = |name: &str| match model.kernel().node() {
+        KernelNode::Leaf(l) => l
+            .core
+            .params
+            .iter()
+            .find(|p| p.name == name && !p.per_dim)
+            .map_or(f64::NAN, |p| p.values[0]),
+        _ => f64::NAN,
+    };
     let x = cascal::Points::from_column(y2.clone(), "y2").map_err(|e| e.to_string())?;
     let p = model.predict(&x, false).map_err(|e| e.to_string())?;
     let raw_rms =
@@ -48,8 +59,8 @@ pub fn demo(a: DemoArgs) -> Result<String, String> {
         y2.len(),
         raw_rms,
         res_rms,
-        hp["variance"].as_f64().unwrap_or(f64::NAN),
-        hp["lengthscale"].as_f64().unwrap_or(f64::NAN),
+        scalar("variance"),
+        scalar("lengthscale"),
         model.noise().homoscedastic_variance(),
         model.log_marginal_likelihood(),
         model.jitter(),
