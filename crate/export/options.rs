@@ -51,7 +51,7 @@ impl Interp {
     }
 }
 
-/// Options of [`export_correction`].
+/// Options of [`export_correction`](super::export_correction).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct ExportOptions {
     /// The form to export.
