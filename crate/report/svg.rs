@@ -422,8 +422,40 @@ impl Heatmap<'_> {
         let (ylo, yhi) = (self.y[0] - sy / 2.0, self.y[ny - 1] + sy / 2.0);
         let ax = Axis { lo: xlo, hi: xhi, log: false, from: LEFT, to: right };
         let ay = Axis { lo: ylo, hi: yhi, log: false, from: HEIGHT - BOTTOM, to: TOP };
+        let (lo, hi) = self.value_range();
+        let paths = self.level_paths(right, lo, hi);
+        let mut out = String::new();
+        frame(&mut out, self.title, self.x_label, self.y_label);
+        for (k, d) in paths.iter().enumerate() {
+            if !d.is_empty() {
+                let _ = write!(out, r#"<path fill="{}" d="{d}"/>"#, level_color(self.scale, k));
+            }
+        }
+        if !self.markers.is_empty() {
+            out.push_str(r##"<g fill="none" stroke="#000" stroke-width="0.6">"##);
+            for m in self.markers.iter().take(MAX_MARKERS) {
+                if m[0] >= xlo && m[0] <= xhi && m[1] >= ylo && m[1] <= yhi {
+                    let _ = write!(
+                        out,
+                        r#"<circle cx="{}" cy="{}" r="1.6"/>"#,
+                        c(ax.px(m[0])),
+                        c(ay.px(m[1]))
+                    );
+                }
+            }
+            out.push_str("</g>");
+        }
+        axes(&mut out, &ax, &ay);
+        self.color_bar(&mut out, right, lo, hi);
+        out.push_str("</svg>");
+        out
+    }
+
+    /// The ends of the colour scale: ±max|v| (diverging), or the finite values' range, widened
+    /// when it is one value (sequential).
+    fn value_range(&self) -> (f64, f64) {
         let finite = self.values.iter().copied().filter(|v| v.is_finite());
-        let (lo, hi) = match self.scale {
+        match self.scale {
             Scale::Diverging => {
                 let m = finite.fold(0.0_f64, |m, v| m.max(v.abs()));
                 let m = if m > 0.0 { m } else { 1.0 };
@@ -440,7 +472,13 @@ impl Heatmap<'_> {
                     (a - 0.5 * a.abs().max(1e-300), b + 0.5 * b.abs().max(1e-300))
                 }
             }
-        };
+        }
+    }
+
+    /// One SVG path per colour level over the plot area that ends at `right`, for the scale
+    /// `lo..hi`.
+    fn level_paths(&self, right: f64, lo: f64, hi: f64) -> Vec<String> {
+        let (nx, ny) = (self.x.len(), self.y.len());
         let level = |v: f64| {
             (((v - lo) / (hi - lo) * LEVELS as f64).floor() as isize).clamp(0, LEVELS as isize - 1)
                 as usize
@@ -499,30 +537,15 @@ impl Heatmap<'_> {
         };
         let (by_rows, n_rows) = runs(true);
         let (by_columns, n_columns) = runs(false);
-        let paths = if n_columns < n_rows { by_columns } else { by_rows };
-        let mut out = String::new();
-        frame(&mut out, self.title, self.x_label, self.y_label);
-        for (k, d) in paths.iter().enumerate() {
-            if !d.is_empty() {
-                let _ = write!(out, r#"<path fill="{}" d="{d}"/>"#, level_color(self.scale, k));
-            }
+        if n_columns < n_rows {
+            by_columns
+        } else {
+            by_rows
         }
-        if !self.markers.is_empty() {
-            out.push_str(r##"<g fill="none" stroke="#000" stroke-width="0.6">"##);
-            for m in self.markers.iter().take(MAX_MARKERS) {
-                if m[0] >= xlo && m[0] <= xhi && m[1] >= ylo && m[1] <= yhi {
-                    let _ = write!(
-                        out,
-                        r#"<circle cx="{}" cy="{}" r="1.6"/>"#,
-                        c(ax.px(m[0])),
-                        c(ay.px(m[1]))
-                    );
-                }
-            }
-            out.push_str("</g>");
-        }
-        axes(&mut out, &ax, &ay);
-        // colour bar
+    }
+
+    /// The colour bar right of the plot area, with its ticks over `lo..hi`.
+    fn color_bar(&self, out: &mut String, right: f64, lo: f64, hi: f64) {
         let (bx, bw) = (right + 8.0, 8.0);
         let bh = (HEIGHT - BOTTOM - TOP) / LEVELS as f64;
         for k in 0..LEVELS {
@@ -545,8 +568,6 @@ impl Heatmap<'_> {
                 escape(&l)
             );
         }
-        out.push_str("</svg>");
-        out
     }
 }
 
