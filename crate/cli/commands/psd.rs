@@ -55,103 +55,11 @@ pub fn psd(a: PsdArgs) -> Result<String, String> {
     let spec = read_json(&a.spec)?;
     let options = spec.get("options").cloned().unwrap_or(Value::Null);
     let (out, summary) = if let Some(k) = spec.get("kernel") {
-        let freqs =
-            points_from_json(spec.get("freqs").ok_or("freqs: expected the frequencies")?, "freqs")
-                .map_err(e)?;
-        let one_sided = options.get("oneSided").and_then(Value::as_bool).unwrap_or(true);
-        let dx = options.get("dx").and_then(Value::as_f64).map(|d| vec![d]);
-        let s = kernel_psd(k, &freqs, &KernelPsdOptions { one_sided, dx }).map_err(e)?;
-        let lines: Vec<Value> =
-            s.lines.iter().map(|l| json!({"freq": l.freq, "power": l.power})).collect();
-        let summary = format!(
-            "kernel PSD at {} frequencies, variance {:.4e}, {} lines",
-            freqs.len(),
-            s.variance,
-            lines.len()
-        );
-        (
-            json!({"freq": freqs.data(), "psd": s.psd, "lines": lines, "variance": s.variance}),
-            summary,
-        )
+        kernel_spectrum(&spec, k, &options)?
     } else if let Some(sig) = spec.get("signal") {
-        let x = if sig.is_object() {
-            column(&a.spec, sig, "column")?
-        } else {
-            f64_list(sig, "signal").map_err(e)?
-        };
-        let pg = spec.get("estimator").and_then(Value::as_str) == Some("periodogram");
-        let o = estimator_options(&options, pg).map_err(e)?;
-        let s = if pg { periodogram(&x, &o) } else { welch(&x, &o) }.map_err(e)?;
-        let c = cumulative_power(&s.freq, &s.psd, None).map_err(e)?;
-        (
-            json!({"freq": s.freq, "psd": s.psd, "totalPower": c.total}),
-            format!(
-                "{} of {} samples: {} bins, P_t {:.4e}, RMS {:.4e}",
-                if pg { "periodogram" } else { "welch" },
-                x.len(),
-                s.freq.len(),
-                c.total,
-                c.rms
-            ),
-        )
+        signal_spectrum(&a.spec, &spec, sig, &options)?
     } else if let Some(m) = spec.get("model") {
-        let model_json = match m {
-            Value::String(p) => read_json(&relative(&a.spec, p))?,
-            other => other.clone(),
-        };
-        let model = GpModel::from_json(&model_json).map_err(|x| format!("model: {x}"))?;
-        let (grid, dx) = if let Some(t) = spec.get("trajectory") {
-            let traj = if t.get("csv").is_some() {
-                let tt = column(&a.spec, t, "t")?;
-                let cols =
-                    t["x"].as_array().ok_or("trajectory.x: expected a list of column names")?;
-                let mut xs = Vec::new();
-                for c in cols {
-                    xs.push(column(&a.spec, &json!({"csv": t["csv"], "c": c}), "c")?);
-                }
-                let mut data = Vec::new();
-                for i in 0..tt.len() {
-                    for c in &xs {
-                        data.push(c[i]);
-                    }
-                }
-                Trajectory::new(
-                    tt,
-                    cascal::Points::new(data, xs.len(), "trajectory.x").map_err(e)?,
-                    "trajectory",
-                )
-                .map_err(e)?
-            } else {
-                Trajectory::from_json(t, "trajectory").map_err(e)?
-            };
-            (traj.x.clone(), traj.dt)
-        } else {
-            let g = points_from_json(
-                spec.get("grid").ok_or("grid: expected grid points (or a trajectory)")?,
-                "grid",
-            )
-            .map_err(e)?;
-            let dx = match options.get("dx").and_then(Value::as_f64) {
-                Some(d) => d,
-                None => grid_spacing(&g, "grid").map_err(e)?,
-            };
-            (g, dx)
-        };
-        let (opts, _) = uncertainty_options(&options, Some(dx), &[]).map_err(e)?;
-        let cov = Covariance::from_model(&model, &grid, opts.include_noise).map_err(e)?;
-        let u = uncertainty_psd(&cov, &opts).map_err(e)?;
-        let summary = format!(
-            "uncertainty PSD on {} points ({}): P_t {:.4e}, RMS {:.4e}{}",
-            grid.len(),
-            if u.stderr.is_some() { "Monte Carlo" } else { "exact" },
-            u.total_power,
-            u.total_power.sqrt(),
-            u.jitter.map_or(String::new(), |j| format!(", jitter {j:.1e}"))
-        );
-        (
-            json!({"freq": u.freq, "psd": u.psd, "stderr": u.stderr, "totalPower": u.total_power, "jitter": u.jitter, "noiseVariance": u.noise_variance}),
-            summary,
-        )
+        model_spectrum(&a.spec, &spec, m, &options)?
     } else {
         return Err(format!(
             "{}: expected a spec with \"kernel\", \"signal\" or \"model\"",
@@ -161,25 +69,155 @@ pub fn psd(a: PsdArgs) -> Result<String, String> {
     let text = if a.out.extension().and_then(|x| x.to_str()) == Some("json") {
         serde_json::to_string_pretty(&out).map_err(|x| x.to_string())?
     } else {
-        let freq = out["freq"].as_array().cloned().unwrap_or_default();
-        let psd = out["psd"].as_array().cloned().unwrap_or_default();
-        let se = out["stderr"].as_array().cloned();
-        let dims = if psd.is_empty() { 1 } else { freq.len() / psd.len() };
-        let mut s = String::new();
-        s.push_str(if dims == 1 { "freq" } else { "freq..." });
-        s.push_str(if se.is_some() { ",psd,stderr\n" } else { ",psd\n" });
-        for k in 0..psd.len() {
-            for d in 0..dims {
-                s.push_str(&format!("{},", freq[k * dims + d]));
-            }
-            s.push_str(&psd[k].to_string());
-            if let Some(se) = &se {
-                s.push_str(&format!(",{}", se[k]));
-            }
-            s.push('\n');
-        }
-        s
+        csv_text(&out)
     };
     write_text(&a.out, &text)?;
     Ok(format!("{summary} -> {}", a.out.display()))
+}
+
+/// The prior spectrum of the spec's kernel `k` at its `freqs`, and the summary line.
+fn kernel_spectrum(spec: &Value, k: &Value, options: &Value) -> Result<(Value, String), String> {
+    let freqs =
+        points_from_json(spec.get("freqs").ok_or("freqs: expected the frequencies")?, "freqs")
+            .map_err(e)?;
+    let one_sided = options.get("oneSided").and_then(Value::as_bool).unwrap_or(true);
+    let dx = options.get("dx").and_then(Value::as_f64).map(|d| vec![d]);
+    let s = kernel_psd(k, &freqs, &KernelPsdOptions { one_sided, dx }).map_err(e)?;
+    let lines: Vec<Value> =
+        s.lines.iter().map(|l| json!({"freq": l.freq, "power": l.power})).collect();
+    let summary = format!(
+        "kernel PSD at {} frequencies, variance {:.4e}, {} lines",
+        freqs.len(),
+        s.variance,
+        lines.len()
+    );
+    Ok((
+        json!({"freq": freqs.data(), "psd": s.psd, "lines": lines, "variance": s.variance}),
+        summary,
+    ))
+}
+
+/// The Welch (or periodogram) estimate of the spec's signal `sig` (a list, or a CSV column
+/// relative to the spec file `base`), and the summary line.
+fn signal_spectrum(
+    base: &Path,
+    spec: &Value,
+    sig: &Value,
+    options: &Value,
+) -> Result<(Value, String), String> {
+    let x = if sig.is_object() {
+        column(base, sig, "column")?
+    } else {
+        f64_list(sig, "signal").map_err(e)?
+    };
+    let pg = spec.get("estimator").and_then(Value::as_str) == Some("periodogram");
+    let o = estimator_options(options, pg).map_err(e)?;
+    let s = if pg { periodogram(&x, &o) } else { welch(&x, &o) }.map_err(e)?;
+    let c = cumulative_power(&s.freq, &s.psd, None).map_err(e)?;
+    Ok((
+        json!({"freq": s.freq, "psd": s.psd, "totalPower": c.total}),
+        format!(
+            "{} of {} samples: {} bins, P_t {:.4e}, RMS {:.4e}",
+            if pg { "periodogram" } else { "welch" },
+            x.len(),
+            s.freq.len(),
+            c.total,
+            c.rms
+        ),
+    ))
+}
+
+/// The modelling-uncertainty PSD (Algorithm 2) of the saved model `m` (a file relative to the
+/// spec file `base`, or the model inline) on the spec's grid or trajectory, and the summary.
+fn model_spectrum(
+    base: &Path,
+    spec: &Value,
+    m: &Value,
+    options: &Value,
+) -> Result<(Value, String), String> {
+    let model_json = match m {
+        Value::String(p) => read_json(&relative(base, p))?,
+        other => other.clone(),
+    };
+    let model = GpModel::from_json(&model_json).map_err(|x| format!("model: {x}"))?;
+    let (grid, dx) = if let Some(t) = spec.get("trajectory") {
+        let traj = if t.get("csv").is_some() {
+            trajectory_from_csv(base, t)?
+        } else {
+            Trajectory::from_json(t, "trajectory").map_err(e)?
+        };
+        (traj.x.clone(), traj.dt)
+    } else {
+        let g = points_from_json(
+            spec.get("grid").ok_or("grid: expected grid points (or a trajectory)")?,
+            "grid",
+        )
+        .map_err(e)?;
+        let dx = match options.get("dx").and_then(Value::as_f64) {
+            Some(d) => d,
+            None => grid_spacing(&g, "grid").map_err(e)?,
+        };
+        (g, dx)
+    };
+    let (opts, _) = uncertainty_options(options, Some(dx), &[]).map_err(e)?;
+    let cov = Covariance::from_model(&model, &grid, opts.include_noise).map_err(e)?;
+    let u = uncertainty_psd(&cov, &opts).map_err(e)?;
+    let summary = format!(
+        "uncertainty PSD on {} points ({}): P_t {:.4e}, RMS {:.4e}{}",
+        grid.len(),
+        if u.stderr.is_some() { "Monte Carlo" } else { "exact" },
+        u.total_power,
+        u.total_power.sqrt(),
+        u.jitter.map_or(String::new(), |j| format!(", jitter {j:.1e}"))
+    );
+    Ok((
+        json!({"freq": u.freq, "psd": u.psd, "stderr": u.stderr, "totalPower": u.total_power, "jitter": u.jitter, "noiseVariance": u.noise_variance}),
+        summary,
+    ))
+}
+
+/// A trajectory `{"csv": file, "t": col, "x": [cols]}` read from the CSV file (relative to the
+/// spec file `base`).
+fn trajectory_from_csv(base: &Path, t: &Value) -> Result<Trajectory, String> {
+    let tt = column(base, t, "t")?;
+    let cols = t["x"].as_array().ok_or("trajectory.x: expected a list of column names")?;
+    let mut xs = Vec::new();
+    for c in cols {
+        xs.push(column(base, &json!({"csv": t["csv"], "c": c}), "c")?);
+    }
+    let mut data = Vec::new();
+    for i in 0..tt.len() {
+        for c in &xs {
+            data.push(c[i]);
+        }
+    }
+    Trajectory::new(
+        tt,
+        cascal::Points::new(data, xs.len(), "trajectory.x").map_err(e)?,
+        "trajectory",
+    )
+    .map_err(e)
+}
+
+/// The CSV output: `freq,psd[,stderr]`, one row per bin (`freq...` with one column per
+/// input dimension when the frequencies are multi-dimensional).
+fn csv_text(out: &Value) -> String {
+    let freq = out["freq"].as_array().cloned().unwrap_or_default();
+    let psd = out["psd"].as_array().cloned().unwrap_or_default();
+    let se = out["stderr"].as_array().cloned();
+    let dims = if psd.is_empty() { 1 } else { freq.len() / psd.len() };
+    let mut s = String::new();
+    s.push_str(if dims == 1 { "freq" } else { "freq..." });
+    s.push_str(if se.is_some() { ",psd,stderr\n" } else { ",psd\n" });
+    for k in 0..psd.len() {
+        for d in 0..dims {
+            s.push_str(&format!("{},", freq[k * dims + d]));
+        }
+        s.push_str(&psd[k].to_string());
+        if let Some(se) = &se {
+            s.push_str(&format!(",{}", se[k]));
+        }
+        s.push('\n');
+    }
+    s
 }
