@@ -108,33 +108,7 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
         .clone();
     let header_line = line_at(headers.position()).max(1);
     let columns: Vec<String> = headers.iter().map(str::to_string).collect();
-    if columns.is_empty() || columns.iter().all(|c| c.is_empty()) {
-        return Err(err(header_line, 0, "expected a header row naming the columns".into()));
-    }
-    for (j, c) in columns.iter().enumerate() {
-        if c.is_empty() {
-            return Err(err(
-                header_line,
-                j + 1,
-                "expected a column name, found an empty header cell".into(),
-            ));
-        }
-        if let Some(k) = columns[..j].iter().position(|p| p == c) {
-            return Err(err(
-                header_line,
-                j + 1,
-                format!("column name \"{c}\" repeats column {}", k + 1),
-            ));
-        }
-    }
-    for (name, _) in &options.units {
-        if !columns.contains(name) {
-            return Err(Error::field(
-                format!("units.{name}"),
-                format!("a column of {source} (columns: {})", columns.join(", ")),
-            ));
-        }
-    }
+    check_columns(&columns, header_line, options, source, &err)?;
     let unit_of: Vec<Option<AngleUnit>> = columns
         .iter()
         .map(|c| {
@@ -166,28 +140,7 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
             ));
         }
         for (j, cell) in record.iter().enumerate() {
-            let v: f64 = cell.parse().map_err(|_| {
-                let shown = if cell.is_empty() {
-                    "an empty cell".to_string()
-                } else {
-                    format!("\"{cell}\"")
-                };
-                err(
-                    line,
-                    j + 1,
-                    format!("column \"{}\": expected a number, found {shown}", columns[j]),
-                )
-            })?;
-            if !v.is_finite() {
-                return Err(err(
-                    line,
-                    j + 1,
-                    format!(
-                        "column \"{}\": expected a finite number, found \"{cell}\"",
-                        columns[j]
-                    ),
-                ));
-            }
+            let v = parse_cell(cell, &columns[j], line, j, &err)?;
             data[j].push(v * scale[j]);
         }
     }
@@ -203,4 +156,67 @@ pub fn parse_csv(text: &str, source: &str, options: &CsvOptions) -> Result<Table
         .filter_map(|((c, values), u)| angle_span_warning(c, values, *u))
         .collect();
     Ok(Table { columns, data, rows, warnings })
+}
+
+/// The header's checks: a name in every cell, each name once, and every column `options`
+/// gives a unit for present.
+fn check_columns(
+    columns: &[String],
+    header_line: u64,
+    options: &CsvOptions,
+    source: &str,
+    err: &impl Fn(u64, usize, String) -> Error,
+) -> Result<()> {
+    if columns.is_empty() || columns.iter().all(|c| c.is_empty()) {
+        return Err(err(header_line, 0, "expected a header row naming the columns".into()));
+    }
+    for (j, c) in columns.iter().enumerate() {
+        if c.is_empty() {
+            return Err(err(
+                header_line,
+                j + 1,
+                "expected a column name, found an empty header cell".into(),
+            ));
+        }
+        if let Some(k) = columns[..j].iter().position(|p| p == c) {
+            return Err(err(
+                header_line,
+                j + 1,
+                format!("column name \"{c}\" repeats column {}", k + 1),
+            ));
+        }
+    }
+    for (name, _) in &options.units {
+        if !columns.contains(name) {
+            return Err(Error::field(
+                format!("units.{name}"),
+                format!("a column of {source} (columns: {})", columns.join(", ")),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The number in `cell` (column `j`, 0-based, named `column`, on `line`): finite, else an
+/// error naming the cell.
+fn parse_cell(
+    cell: &str,
+    column: &str,
+    line: u64,
+    j: usize,
+    err: &impl Fn(u64, usize, String) -> Error,
+) -> Result<f64> {
+    let v: f64 = cell.parse().map_err(|_| {
+        let shown =
+            if cell.is_empty() { "an empty cell".to_string() } else { format!("\"{cell}\"") };
+        err(line, j + 1, format!("column \"{column}\": expected a number, found {shown}"))
+    })?;
+    if !v.is_finite() {
+        return Err(err(
+            line,
+            j + 1,
+            format!("column \"{column}\": expected a finite number, found \"{cell}\""),
+        ));
+    }
+    Ok(v)
 }
