@@ -286,7 +286,6 @@ fn line_figures(field: &Field, x: &Points, measured: &[f64], res: &[f64]) -> Vec
 /// A 2-D stage's figures: heat maps of η̂ and of the band's half-width (`band_label` says what
 /// it includes), with the training inputs `x` marked when there are few enough.
 fn surface_figures(field: &Field, x: &Points, band_label: &str) -> Vec<String> {
-    let mut figures = Vec::new();
     // the grid lays dimension 1 fastest: transpose to rows of constant x1
     let (nx, ny) = (field.axes[0].len(), field.axes[1].len());
     let at = |values: &[f64]| -> Vec<f64> {
@@ -303,33 +302,25 @@ fn surface_figures(field: &Field, x: &Points, band_label: &str) -> Vec<String> {
     } else {
         Vec::new()
     };
-    let eta_grid = at(field.eta);
-    let half_grid = at(field.half);
-    figures.push(
+    let heatmap = |title: &str, values: &[f64], scale: Scale| {
         Heatmap {
-            title: field.title,
+            title,
             x_label: &axis_label(0, 2),
             y_label: &axis_label(1, 2),
             x: &field.axes[0],
             y: &field.axes[1],
-            values: &eta_grid,
-            scale: Scale::Diverging,
+            values: &at(values),
+            scale,
             markers: &markers,
         }
-        .render(),
-    );
-    figures.push(
-        Heatmap {
-            title: &format!("stage {}: 99 % band half-width ({band_label})", field.index),
-            x_label: &axis_label(0, 2),
-            y_label: &axis_label(1, 2),
-            x: &field.axes[0],
-            y: &field.axes[1],
-            values: &half_grid,
-            scale: Scale::Sequential,
-            markers: &markers,
-        }
-        .render(),
-    );
-    figures
+        .render()
+    };
+    vec![
+        heatmap(field.title, field.eta, Scale::Diverging),
+        heatmap(
+            &format!("stage {}: 99 % band half-width ({band_label})", field.index),
+            field.half,
+            Scale::Sequential,
+        ),
+    ]
 }
