@@ -98,11 +98,11 @@ fn apply_preset(spec: &mut Value) -> Result<(), String> {
     if stages.len() != ps.len() {
         return Err(format!("stages: expected {} stages for the CPA preset (PTB vs theodolite, CPA vs PTB), found {}", ps.len(), stages.len()));
     }
+    // the stage's own settings over the preset's, by the core's one rule
     for (s, d) in stages.iter_mut().zip(ps) {
-        if let (Some(s), Value::Object(d)) = (s.as_object_mut(), d) {
-            for (k, v) in d {
-                s.entry(k).or_insert(v);
-            }
+        if let (Some(given), Value::Object(mut merged)) = (s.as_object(), d) {
+            cascal::cpa::over_preset(&mut merged, given);
+            *s = Value::Object(merged);
         }
     }
     if let Some(o) = spec.as_object_mut() {

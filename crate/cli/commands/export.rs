@@ -2,9 +2,8 @@
 //! `cascal.correction` JSON, CSV or a C99 header.
 
 use super::io::{read_json, write_text};
-use cascal::cascade::Cascade;
-use cascal::export::{export_correction, to_c_header, to_csv, to_json, ExportOptions, Source};
-use cascal::gp::GpModel;
+use cascal::export::{export_correction, to_c_header, to_csv, to_json, ExportOptions};
+use cascal::model_file::ModelFile;
 use clap::Args;
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -57,17 +56,9 @@ pub fn export(a: ExportArgs) -> Result<String, String> {
         o.insert("interpolation".into(), json!(i));
     }
     let options = ExportOptions::from_json(&Value::Object(o)).map_err(|e| e.to_string())?;
-    let c = match file.get("format").and_then(Value::as_str) {
-        Some("cascal.cascade") => {
-            let c = Cascade::from_json(&file).map_err(at)?;
-            export_correction(Source::Cascade(&c), &options)
-        }
-        _ => {
-            let m = GpModel::from_json(&file).map_err(at)?;
-            export_correction(Source::Model(&m), &options)
-        }
-    }
-    .map_err(|e| e.to_string())?;
+    let loaded = ModelFile::gp_or_cascade(&file).map_err(at)?;
+    let source = loaded.source().ok_or("expected a cascal.gp or cascal.cascade model file")?;
+    let c = export_correction(source, &options).map_err(|e| e.to_string())?;
     let text = match a.format.as_str() {
         "json" => to_json(&c),
         "csv" => to_csv(&c),

@@ -2,7 +2,7 @@
 
 use super::io::{columns, json_arg, read_csv, read_json, write_text};
 use cascal::gp::FitRequest;
-use cascal::gp::GpModel;
+use cascal::model_file::ModelFile;
 use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
@@ -219,9 +219,8 @@ pub fn predict(a: PredictArgs) -> Result<String, String> {
     let xq = columns(&table, &a.x, &a.data)?;
     // every column: (name, values)
     let mut cols: Vec<(&str, Vec<f64>)> = Vec::new();
-    match file.get("format").and_then(serde_json::Value::as_str) {
-        Some("cascal.cascade") => {
-            let c = cascal::cascade::Cascade::from_json(&file).map_err(at)?;
+    match ModelFile::from_json(&file).map_err(at)? {
+        ModelFile::Cascade(c) => {
             let p = c.predict(&xq, false).map_err(|e| e.to_string())?;
             let sqrt = |v: &[f64]| v.iter().map(|x| x.sqrt()).collect::<Vec<_>>();
             cols.push(("mean", p.mean.clone()));
@@ -230,8 +229,7 @@ pub fn predict(a: PredictArgs) -> Result<String, String> {
             cols.push(("noise_std", vec![p.noise.sqrt(); xq.len()]));
             cols.push(("upstream_std", sqrt(&p.upstream)));
         }
-        Some("cascal.lookup-cascade") => {
-            let l = cascal::lookup::LookupCascade::from_json(&file).map_err(at)?;
+        ModelFile::LookupCascade(l) => {
             if xq.dims() != 1 {
                 return Err(format!(
                     "--x: expected one column for a 1-D lookup table, found {}",
@@ -240,15 +238,13 @@ pub fn predict(a: PredictArgs) -> Result<String, String> {
             }
             cols.push(("mean", l.predict(xq.data())));
         }
-        Some("cascal.cpa-lookup") => {
-            let l = cascal::lookup::CpaLookup::from_json(&file).map_err(at)?;
+        ModelFile::CpaLookup(l) => {
             if xq.dims() != 2 {
                 return Err(format!("--x: expected the two CPA reading columns (φ_z, φ_x) for a CPA lookup table, found {}", xq.dims()));
             }
             cols.push(("mean", l.predict(&xq)));
         }
-        _ => {
-            let model = GpModel::from_json(&file).map_err(at)?;
+        ModelFile::Gp(model) => {
             let p = model.predict(&xq, false).map_err(|e| e.to_string())?;
             cols.push(("mean", p.mean));
             cols.push(("std", p.variance.iter().map(|v| v.sqrt()).collect()));

@@ -2,10 +2,8 @@
 //! files and the measurement files behind them, as one self-contained HTML file.
 
 use super::io::{json_arg, read_text, write_text};
-use cascal::cascade::Cascade;
-use cascal::export::Source;
-use cascal::gp::GpModel;
 use cascal::io::{AngleUnit, CsvOptions};
+use cascal::model_file::ModelFile;
 use cascal::report::{file_report, render_html, sha256_hex, subject_report, Report, ReportOptions};
 use clap::Args;
 use serde_json::{json, Value};
@@ -44,11 +42,6 @@ pub struct ReportArgs {
     pub correction: Option<String>,
 }
 
-enum Loaded {
-    Model(Box<GpModel>),
-    Cascade(Box<Cascade>),
-}
-
 pub fn report(a: ReportArgs) -> Result<String, String> {
     let mut o = serde_json::Map::new();
     if let Some(t) = &a.title {
@@ -84,16 +77,8 @@ pub fn report(a: ReportArgs) -> Result<String, String> {
         let at = |e: cascal::Error| format!("{}: {e}", path.display());
         let file: Value = serde_json::from_str(&text)
             .map_err(|e| format!("{}: not valid JSON: {e}", path.display()))?;
-        let loaded = match file.get("format").and_then(Value::as_str) {
-            Some("cascal.cascade") => {
-                Loaded::Cascade(Box::new(Cascade::from_json(&file).map_err(at)?))
-            }
-            _ => Loaded::Model(Box::new(GpModel::from_json(&file).map_err(at)?)),
-        };
-        let source = match &loaded {
-            Loaded::Model(m) => Source::Model(m),
-            Loaded::Cascade(c) => Source::Cascade(c),
-        };
+        let loaded = ModelFile::gp_or_cascade(&file).map_err(at)?;
+        let source = loaded.source().ok_or("expected a cascal.gp or cascal.cascade model file")?;
         subjects.push(
             subject_report(&file_name(path), &sha256_hex(text.as_bytes()), source, &options)
                 .map_err(at)?,
