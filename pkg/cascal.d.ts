@@ -8,7 +8,7 @@ export interface ReportFile { name: string; text: string; units?: Record<string,
 /** A held-out check measured by the caller. */
 export interface ReportValidation { label: string; points: number; rms: number; coverage99?: number; subject?: string }
 export interface CalibrationReportRequest { subjects: ReportSubject[]; files?: ReportFile[]; title?: string; date?: string; correction?: ExportCorrectionOptions; budget?: BudgetSpec; validation?: ReportValidation[] }
-export interface ReportStage { index: number; rows: number; inputDims: number; engine: string; engineReason: string; kernel: KernelSpec; mean: MeanSpec; hyperparameters: { path: string; value: number; bounds: [number, number]; fixed: boolean; atBound?: "lower" | "upper" }[]; noiseVariance: number; logMarginalLikelihood: number; jitter: number; optimizer?: [number, number]; seconds?: number; propagatedRank: number; warnings: string[]; residualRms: number; residualMax: number; readingDim?: number; etaRms: number; band99Max: number; band: string; crossValidation?: [number, number] }
+export interface ReportStage { index: number; rows: number; inputDims: number; engine: EngineName; engineReason: string; kernel: KernelSpec; mean: MeanSpec; hyperparameters: { path: string; value: number; bounds: [number, number]; fixed: boolean; atBound?: "lower" | "upper" }[]; noiseVariance: number; logMarginalLikelihood: number; jitter: number; optimizer?: [number, number]; seconds?: number; propagatedRank: number; warnings: string[]; residualRms: number; residualMax: number; readingDim?: number; etaRms: number; band99Max: number; band: string; crossValidation?: [number, number] }
 export interface ReportSubjectSummary { name: string; sha256: string; format: "cascal.gp" | "cascal.cascade"; propagation?: Propagation; stages: ReportStage[]; psd: { path: string; dx: number; totalPower: number } | null; psdError?: string; correction: { kind: "trig" | "table"; size: string; interpolation: string; bound: number; measured: number; relative: number; checkPoints: number; band99Max: number } | null; correctionError?: string }
 export interface ReportFileSummary { name: string; bytes: number; rows: number; columns: { name: string; unit: string; min: number; max: number }[]; sha256: string; warnings: string[] }
 export interface ReportSummary { title: string; date: string; version: string; files: ReportFileSummary[]; subjects: ReportSubjectSummary[]; validation: ReportValidation[]; budget: { rows: { name: string; at: string; rms: number; share: number }[]; totalRms: number; performanceRms: number; knowledgeRms: number; requirement: BudgetRequirementResult | null; warnings: string[] } | null }
@@ -46,7 +46,9 @@ export interface BudgetResult { freq: Float64Array; sensitivity: FrequencyRespon
 
 /** Inputs: rows (number[][]), one column (number[] | Float64Array) or row-major {data, dims}. */
 export type Points = number[][] | number[] | Float64Array | { data: number[] | Float64Array; dims: number };
-/** A kernel spec, see API.md: leaves se|rbf|matern12|matern32|matern52|rq|periodic|linear|constant|white, composites sum|product. */
+/** A kernel spec (pkg/README.md, "Data and kernels"): leaves se|rbf|matern12|matern32|matern52|rq|periodic|linear|constant|white, composites sum|product. */
+/** One row of the core's leaf table (`kernelLeaves()`). */
+export interface KernelLeaf { type: string; params: { name: string; default: number; perDimension: boolean }[] }
 export type KernelSpec =
 | { type: "se" | "rbf" | "matern12" | "matern32" | "matern52"; variance?: number; lengthscale?: number | number[]; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
 | { type: "rq"; variance?: number; lengthscale?: number | number[]; alpha?: number; dims?: number[]; bounds?: Record<string, [number, number]>; fixed?: string[] }
@@ -80,7 +82,7 @@ export interface PredictOptions { cov?: boolean }
 /** variance: the latent function's (likelihood noise not included); cov: row-major M × M when asked for. */
 export interface Prediction { mean: Float64Array; variance: Float64Array; cov?: Float64Array }
 /** A GP model file; `fit` holds the fit report. Older files: format "cascal.structured-gp" (version 1), "cascal.gp" version 1 (dense). */
-export interface GpModelFile { format: "cascal.gp" | "cascal.structured-gp"; version: number; engine?: "dense" | "fourier"; kernel: KernelSpec; mean: MeanSpec; noise: NoiseSpec; x: { dims: number; data: number[] }; y: number[]; jitter?: JitterPolicy; fourier?: { tolerance: number; maxFeatures: number }; fit?: { [key: string]: unknown } }
+export interface GpModelFile { format: "cascal.gp" | "cascal.structured-gp"; version: number; engine?: EngineName; kernel: KernelSpec; mean: MeanSpec; noise: NoiseSpec; x: { dims: number; data: number[] }; y: number[]; jitter?: JitterPolicy; fourier?: { tolerance: number; maxFeatures: number }; fit?: { [key: string]: unknown } }
 export interface CsvTable { columns: string[]; rows: number; data: Record<string, Float64Array>; warnings: string[] }
 export interface CsvOptions { delimiter?: "," | ";" | "\t"; units?: string | Record<string, string>; name?: string }
 
@@ -139,7 +141,7 @@ export interface CorrectionFile {
     interpolation: "trigonometric" | "linear" | "cubic" | "bilinear";
     domain: { lo: number; hi: number; periodic: boolean }[];
     maxDeviation: CorrectionDeviation; band99Max: number; band99At: number[]; bandCheckPoints: number;
-    source: { format: "cascal.gp" | "cascal.cascade"; engine: "dense" | "fourier"; stages: number; propagation?: Propagation; kernel: KernelSpec; trainingPoints: number; features?: number; tolerance?: number };
+    source: { format: "cascal.gp" | "cascal.cascade"; engine: EngineName; stages: number; propagation?: Propagation; kernel: KernelSpec; trainingPoints: number; features?: number; tolerance?: number };
 }
 /** exportCorrection's result: the correction and its three file texts (c: a C99 header with <prefix>_correction and <prefix>_correction_f). */
 export interface ExportedCorrection { correction: CorrectionFile; json: string; csv: string; c: string }
@@ -147,12 +149,14 @@ export interface ExportedCorrection { correction: CorrectionFile; json: string; 
 
 
 /** Stage 0: {input, target}; later stages: {input, reference} (readings of the sensor above). */
-export type Engine = "auto" | "dense" | "fourier";
+/** The engine a fit asks for; `EngineName` is the one that ran. */
+export type Engine = "auto" | "dense" | "fourier" | "statespace";
+export type EngineName = "dense" | "fourier" | "statespace";
 export interface FourierOptions { tolerance?: number; maxFeatures?: number }
 export interface CascadeStage { input: Points; target?: number[] | Float64Array; reference?: Points; kernel?: KernelSpec; mean?: MeanSpec; noise?: NoiseSpec; optimize?: OptimizeOptions | false; engine?: Engine; fourier?: FourierOptions }
 export type Propagation = "full" | "literal" | "diagonal" | "none";
 /** One likelihood evaluation while fitting (onProgress). */
-export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: string; estimatedSeconds: number }
+export interface ProgressEvent { stage: number; stages: number; evaluation: number; expectedEvaluations: number; maxEvaluations: number; engine: EngineName; estimatedSeconds: number }
 export interface CascadeRequest { stages: CascadeStage[]; propagation?: Propagation; optimize?: OptimizeOptions | false; warmStart?: boolean; jitter?: JitterPolicy; engine?: Engine; fourier?: FourierOptions; cvFolds?: number; threads?: number; onProgress?: (event: ProgressEvent) => void }
 /** The parts of a cascade's band: the final stage's latent variance, its noise variance σ² and the variance carried from the stages above. */
 export interface BandParts { latent: Float64Array; noise: number; upstream: Float64Array }
@@ -169,12 +173,12 @@ export interface OptimizerOptimum { theta: number[]; value: number; starts: numb
 export interface OptimizerSubsample { rows: number; total: number; stride: number; random: boolean; starts: number; rejected: boolean }
 export interface OptimizerReport { theta: number[]; value: number; starts: OptimizerStart[]; optima: OptimizerOptimum[]; stop: string; subsample?: OptimizerSubsample }
 export interface CrossValidation { folds: number; seed: number; rms: number; foldRms: number[] }
-export interface EngineChoice { name: "dense" | "fourier"; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null } }
+export interface EngineChoice { name: EngineName; requested: Engine; reason: string; features: number; cost: { dense: number | null; fourier: number | null; statespace: number | null } }
 /** optimizer: null when the fit kept the given hyperparameters (optimize: false). */
 export interface FitReport { engine: EngineChoice; jitter: number; logMarginalLikelihood: number; optimizer: OptimizerReport | null; warnings: string[]; optimum: number }
-export interface CascadeStageReport { engine: "dense" | "fourier"; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: OptimizerReport | null; crossValidation: CrossValidation | null }
+export interface CascadeStageReport { engine: EngineName; reason: string; features: number; rows: number; seconds: number; logMarginalLikelihood: number; noiseVariance: number; kernel: KernelSpec; propagatedRank: number; jitter: number; warnings: string[]; optimizer: OptimizerReport | null; crossValidation: CrossValidation | null }
 export interface CascadeReport { propagation: Propagation; seconds: number; stages: CascadeStageReport[] }
-export interface StageEstimate { engine: string; reason: string; rows: number; bytes: number; withinBudget: boolean; estimatedSeconds: number; message?: string }
+export interface StageEstimate { engine: EngineName; reason: string; rows: number; bytes: number; withinBudget: boolean; estimatedSeconds: number; message?: string }
 export interface CascadeEstimate { ok: boolean; stages: StageEstimate[] }
 export interface KernelPreset { id: string; label: string; kernel: KernelSpec; noise: NoiseSpec; optimize: OptimizeOptions; mean: MeanSpec; fourier?: FourierOptions }
 export interface LookupRequest { stages: { input: number[] | Float64Array; target?: number[] | Float64Array; reference?: number[] | Float64Array }[]; interpolation?: "cubic" | "linear" }
@@ -634,6 +638,12 @@ export function hallToothStats(hallPhi: number[] | Float64Array, reference: numb
 export function kernelInfo(kernel: KernelSpec): KernelInfo;
 
 /**
+ * The kernel leaves the core knows, `[{type, params: [{name, default, perDimension}]}]`: the
+ * one leaf table, which the page's kernel builder and the TypeScript types follow.
+ */
+export function kernelLeaves(): KernelLeaf[];
+
+/**
  * The kernel matrix K(xa, xb) as a row-major Float64Array (`xb` omitted: K(xa, xa), with
  * white-noise terms on its diagonal).
  */
@@ -830,6 +840,7 @@ export interface InitOutput {
     readonly hallEllipse: (a: any, b: any) => [number, number, number];
     readonly hallToothStats: (a: any, b: any, c: number, d: number) => [number, number, number];
     readonly kernelInfo: (a: any) => [number, number, number];
+    readonly kernelLeaves: () => [number, number, number];
     readonly kernelMatrix: (a: any, b: any, c: number) => [number, number, number];
     readonly kernelPresets: (a: any) => [number, number, number];
     readonly kernelPsd: (a: any, b: any, c: number) => [number, number, number];

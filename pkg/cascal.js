@@ -1010,6 +1010,19 @@ export function kernelInfo(kernel) {
 }
 
 /**
+ * The kernel leaves the core knows, `[{type, params: [{name, default, perDimension}]}]`: the
+ * one leaf table, which the page's kernel builder and the TypeScript types follow.
+ * @returns {KernelLeaf[]}
+ */
+export function kernelLeaves() {
+    const ret = wasm.kernelLeaves();
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
  * The kernel matrix K(xa, xb) as a row-major Float64Array (`xb` omitted: K(xa, xa), with
  * white-noise terms on its diagonal).
  * @param {KernelSpec} kernel

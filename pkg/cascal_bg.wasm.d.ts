@@ -57,6 +57,7 @@ export const hallAngle: (a: any, b: any, c: number, d: number) => [number, numbe
 export const hallEllipse: (a: any, b: any) => [number, number, number];
 export const hallToothStats: (a: any, b: any, c: number, d: number) => [number, number, number];
 export const kernelInfo: (a: any) => [number, number, number];
+export const kernelLeaves: () => [number, number, number];
 export const kernelMatrix: (a: any, b: any, c: number) => [number, number, number];
 export const kernelPresets: (a: any) => [number, number, number];
 export const kernelPsd: (a: any, b: any, c: number) => [number, number, number];
