@@ -53,7 +53,7 @@ use crate::gp::engines::fourier::{compress_factor, FourierBasis};
 use crate::gp::engines::takes_low_rank_exactly;
 use crate::gp::{
     plan_engine, CrossValidation, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean,
-    Noise, NoiseForm,
+    Noise, NoiseForm, Problem,
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::points::Points;
@@ -297,11 +297,13 @@ impl Cascade {
                         k,
                         n_stages,
                         plan,
-                        s.input,
-                        t,
-                        s.kernel,
-                        s.mean,
-                        s.noise,
+                        Problem {
+                            x: s.input,
+                            y: t,
+                            kernel: s.kernel,
+                            mean: s.mean,
+                            noise: s.noise,
+                        },
                         &s.options,
                         on_progress,
                     )?;

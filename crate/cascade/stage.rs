@@ -71,18 +71,14 @@ pub(super) fn fit_on_plan(
     k: usize,
     n_stages: usize,
     plan: crate::gp::EnginePlan,
-    x: Points,
-    y: Vec<f64>,
-    kernel: Box<dyn Kernel>,
-    mean: Mean,
-    noise: Noise,
+    problem: Problem,
     options: &FitOptions,
     on_progress: &dyn Fn(&ProgressEvent),
 ) -> Result<GpModel> {
     let subsampled = plan
         .subsample_default()
-        .and_then(|rows| options.subset_rows(x.len(), rows))
-        .map(|_| kernel.n_theta() + noise.n_theta());
+        .and_then(|rows| options.subset_rows(problem.x.len(), rows))
+        .map(|_| problem.kernel.n_theta() + problem.noise.n_theta());
     let observer = Observer::new(
         k,
         n_stages,
@@ -92,7 +88,7 @@ pub(super) fn fit_on_plan(
         subsampled,
         on_progress,
     );
-    GpModel::fit_planned(plan, x, y, kernel, mean, noise, options, &|| observer.tick())
+    GpModel::fit_planned(plan, problem, options, &|| observer.tick())
         .map_err(|e| e.within(&format!("stages[{k}]")))
 }
 
@@ -194,11 +190,7 @@ impl VirtualStage {
             k,
             n_stages,
             plan,
-            input,
-            targets,
-            kernel,
-            mean,
-            noise,
+            Problem { x: input, y: targets, kernel, mean, noise },
             &options,
             on_progress,
         )?;

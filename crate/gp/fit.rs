@@ -5,8 +5,11 @@
 
 use crate::error::{Error, Result};
 use crate::gp::engines::fourier::{DEFAULT_MAX_FEATURES, DEFAULT_TOLERANCE};
+use crate::gp::{Mean, Noise};
+use crate::kernels::Kernel;
 use crate::linalg::JitterPolicy;
 use crate::optimize::{OptimizeOptions, OptimizeReport};
+use crate::points::Points;
 use serde_json::{json, Value};
 
 /// Which engine fits a model: asked for in a request, and reported as the one that ran.
@@ -69,6 +72,21 @@ impl PartialEq<&str> for Engine {
     fn eq(&self, name: &&str) -> bool {
         self.name() == *name
     }
+}
+
+/// What a fit conditions on: the data (x, y), the prior (kernel and mean) and the likelihood.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// Training inputs X.
+    pub x: Points,
+    /// Training targets y.
+    pub y: Vec<f64>,
+    /// The prior covariance, with its initial hyperparameters.
+    pub kernel: Box<dyn Kernel>,
+    /// The prior mean m(x).
+    pub mean: Mean,
+    /// The likelihood.
+    pub noise: Noise,
 }
 
 /// Options of the Fourier engine's basis (see `structured::basis`).

@@ -23,7 +23,7 @@ pub use evidence::{
 };
 pub use fit::{
     CostEstimate, CrossValidation, Engine, EngineChoice, FitOptions, FitReport, FourierOptions,
-    Prediction, Samples,
+    Prediction, Problem, Samples,
 };
 pub use mean::Mean;
 pub use model::GpModel;

@@ -22,7 +22,7 @@ use super::engines::fourier::{FourierFit, FourierGp};
 use super::engines::statespace::StateSpaceGp;
 use super::engines::{plan_engine, EnginePlan, FittedEngine, PlannedEngine};
 use super::fit::{
-    CrossValidation, Engine, FitOptions, FitReport, FourierOptions, Prediction, Samples,
+    CrossValidation, Engine, FitOptions, FitReport, FourierOptions, Prediction, Problem, Samples,
 };
 use super::mean::Mean;
 use super::noise::{Noise, NoiseForm};
@@ -72,37 +72,26 @@ impl GpModel {
         kernel.check_input_dims(x.dims()).map_err(|e| e.within("kernel"))?;
         noise.check_len(x.len())?;
         let plan = plan_engine(kernel.as_ref(), x.dims(), x.len(), NoiseForm::of(&noise), options)?;
-        Self::fit_planned(plan, x, y, kernel, mean, noise, options, on_evaluation)
+        Self::fit_planned(plan, Problem { x, y, kernel, mean, noise }, options, on_evaluation)
     }
 
-    /// Fit on the engine of an [`EnginePlan`] made for these inputs.
-    #[allow(clippy::too_many_arguments)]
+    /// Fit `problem` on the engine of an [`EnginePlan`] made for its inputs.
     pub fn fit_planned(
         plan: EnginePlan,
-        x: Points,
-        y: Vec<f64>,
-        kernel: Box<dyn Kernel>,
-        mean: Mean,
-        noise: Noise,
+        problem: Problem,
         options: &FitOptions,
         on_evaluation: &dyn Fn(),
     ) -> Result<Self> {
         let EnginePlan { choice, engine, .. } = plan;
         let fitted: Arc<dyn FittedEngine> = match engine {
-            PlannedEngine::StateSpace => Arc::new(StateSpaceGp::fit_observed(
-                x,
-                y,
-                kernel,
-                mean,
-                noise,
-                options,
-                on_evaluation,
-            )?),
+            PlannedEngine::StateSpace => {
+                Arc::new(StateSpaceGp::fit_observed(problem, options, on_evaluation)?)
+            }
             PlannedEngine::Dense => {
-                Arc::new(DenseGp::fit_observed(x, y, kernel, mean, noise, options, on_evaluation)?)
+                Arc::new(DenseGp::fit_observed(problem, options, on_evaluation)?)
             }
             PlannedEngine::Fourier(basis) => {
-                Arc::new(FourierFit::fit(basis, x, y, kernel, mean, noise, options, on_evaluation)?)
+                Arc::new(FourierFit::fit(basis, problem, options, on_evaluation)?)
             }
         };
         let mut report = fitted.report().clone();

@@ -22,7 +22,7 @@
 
 use cascal::cascade::CascadeRequest;
 use cascal::gp::engines::statespace::StateSpaceGp;
-use cascal::gp::{DenseGp, Engine, FitOptions, GpModel, Mean, Noise, COST_MODEL};
+use cascal::gp::{DenseGp, Engine, FitOptions, GpModel, Mean, Noise, Problem, COST_MODEL};
 use cascal::kernels::parse_kernel;
 use cascal::Points;
 use serde_json::{json, Value};
@@ -107,21 +107,25 @@ fn agreement() {
     let xq = Points::from_column(q, "xq").unwrap();
     for (name, spec) in kernels {
         let ss = StateSpaceGp::fit_observed(
-            x.clone(),
-            y.clone(),
-            parse_kernel(&spec).unwrap(),
-            Mean::Zero,
-            Noise::gaussian(0.04),
+            Problem {
+                x: x.clone(),
+                y: y.clone(),
+                kernel: parse_kernel(&spec).unwrap(),
+                mean: Mean::Zero,
+                noise: Noise::gaussian(0.04),
+            },
             &fixed,
             &|| {},
         )
         .unwrap();
         let de = DenseGp::fit(
-            x.clone(),
-            y.clone(),
-            parse_kernel(&spec).unwrap(),
-            Mean::Zero,
-            Noise::gaussian(0.04),
+            Problem {
+                x: x.clone(),
+                y: y.clone(),
+                kernel: parse_kernel(&spec).unwrap(),
+                mean: Mean::Zero,
+                noise: Noise::gaussian(0.04),
+            },
             &fixed,
         )
         .unwrap();
@@ -153,21 +157,25 @@ fn per_evaluation() {
         let x2 = Points::from_column(xs, "x").unwrap();
         let _ = x;
         let ss = StateSpaceGp::fit_observed(
-            x2.clone(),
-            y.clone(),
-            parse_kernel(&m52()).unwrap(),
-            Mean::Zero,
-            Noise::gaussian(0.04),
+            Problem {
+                x: x2.clone(),
+                y: y.clone(),
+                kernel: parse_kernel(&m52()).unwrap(),
+                mean: Mean::Zero,
+                noise: Noise::gaussian(0.04),
+            },
             &fixed,
             &|| {},
         )
         .unwrap();
         let de = DenseGp::fit(
-            x2,
-            y,
-            parse_kernel(&m52()).unwrap(),
-            Mean::Zero,
-            Noise::gaussian(0.04),
+            Problem {
+                x: x2,
+                y,
+                kernel: parse_kernel(&m52()).unwrap(),
+                mean: Mean::Zero,
+                noise: Noise::gaussian(0.04),
+            },
             &fixed,
         )
         .unwrap();

@@ -5,7 +5,9 @@ use crate::common;
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
 use cascal::gp::engines::statespace::StateSpaceGp;
-use cascal::gp::{DenseGp, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise};
+use cascal::gp::{
+    DenseGp, Engine, FitOptions, FixedNoise, GpModel, LearnedNoise, Mean, Noise, Problem,
+};
 use cascal::kernels::KernelExt;
 use cascal::kernels::{parse_kernel, Kernel};
 use cascal::optimize::OptimizeOptions;
@@ -46,16 +48,22 @@ fn kernel(spec: Value) -> Box<dyn Kernel> {
 fn agree(spec: Value, nz: Noise, mean: Mean, n: usize, span: f64, tol: f64) {
     let (x, y) = sweep(n, span, 7);
     let ss = StateSpaceGp::fit_observed(
-        x.clone(),
-        y.clone(),
-        kernel(spec.clone()),
-        mean,
-        nz.clone(),
+        Problem {
+            x: x.clone(),
+            y: y.clone(),
+            kernel: kernel(spec.clone()),
+            mean,
+            noise: nz.clone(),
+        },
         &fixed_options(),
         &|| {},
     )
     .unwrap();
-    let de = DenseGp::fit(x.clone(), y, kernel(spec.clone()), mean, nz, &fixed_options()).unwrap();
+    let de = DenseGp::fit(
+        Problem { x: x.clone(), y, kernel: kernel(spec.clone()), mean, noise: nz },
+        &fixed_options(),
+    )
+    .unwrap();
     assert_close(
         ss.log_marginal_likelihood(),
         de.log_marginal_likelihood(),
@@ -170,18 +178,22 @@ fn gradient_matches_central_differences_and_dense() {
     for spec in specs {
         let (x, y) = sweep(300, 20.0, 3);
         let ss = StateSpaceGp::fit_observed(
-            x.clone(),
-            y.clone(),
-            kernel(spec.clone()),
-            Mean::Zero,
-            noise(1e-3),
+            Problem {
+                x: x.clone(),
+                y: y.clone(),
+                kernel: kernel(spec.clone()),
+                mean: Mean::Zero,
+                noise: noise(1e-3),
+            },
             &fixed_options(),
             &|| {},
         )
         .unwrap();
-        let de =
-            DenseGp::fit(x, y, kernel(spec.clone()), Mean::Zero, noise(1e-3), &fixed_options())
-                .unwrap();
+        let de = DenseGp::fit(
+            Problem { x, y, kernel: kernel(spec.clone()), mean: Mean::Zero, noise: noise(1e-3) },
+            &fixed_options(),
+        )
+        .unwrap();
         gradient_agrees(&ss, &de, &spec.to_string());
     }
 }
@@ -223,17 +235,22 @@ fn low_rank_likelihood_term_agrees_with_dense_in_value_gradient_and_posterior() 
             {"type": "matern12", "lengthscale": 9.0}]}]});
     agree(spec.clone(), nz.clone(), Mean::Input(0), 300, 20.0, 1e-9);
     let ss = StateSpaceGp::fit_observed(
-        x.clone(),
-        y.clone(),
-        kernel(spec.clone()),
-        Mean::Zero,
-        nz.clone(),
+        Problem {
+            x: x.clone(),
+            y: y.clone(),
+            kernel: kernel(spec.clone()),
+            mean: Mean::Zero,
+            noise: nz.clone(),
+        },
         &fixed_options(),
         &|| {},
     )
     .unwrap();
-    let de =
-        DenseGp::fit(x.clone(), y, kernel(spec.clone()), Mean::Zero, nz, &fixed_options()).unwrap();
+    let de = DenseGp::fit(
+        Problem { x: x.clone(), y, kernel: kernel(spec.clone()), mean: Mean::Zero, noise: nz },
+        &fixed_options(),
+    )
+    .unwrap();
     gradient_agrees(&ss, &de, "low-rank");
     // the joint predictive covariance (samples draw from it)
     let q = Points::from_column(vec![-1.0, 0.5, 3.3, 7.25, 12.0, 19.9, 22.0], "q").unwrap();
@@ -259,21 +276,25 @@ fn extreme_lengthscale_to_spacing_ratios_agree_with_dense() {
             let spec = json!({"type": ty, "variance": 1.0, "lengthscale": ls, "bounds": {"lengthscale": [1e-8, 1e8]}});
             let nz = Noise::gaussian(1e-6);
             let ss = StateSpaceGp::fit_observed(
-                xp.clone(),
-                y.clone(),
-                kernel(spec.clone()),
-                Mean::Zero,
-                nz.clone(),
+                Problem {
+                    x: xp.clone(),
+                    y: y.clone(),
+                    kernel: kernel(spec.clone()),
+                    mean: Mean::Zero,
+                    noise: nz.clone(),
+                },
                 &fixed_options(),
                 &|| {},
             )
             .unwrap();
             let de = DenseGp::fit(
-                xp.clone(),
-                y.clone(),
-                kernel(spec.clone()),
-                Mean::Zero,
-                nz,
+                Problem {
+                    x: xp.clone(),
+                    y: y.clone(),
+                    kernel: kernel(spec.clone()),
+                    mean: Mean::Zero,
+                    noise: nz,
+                },
                 &fixed_options(),
             )
             .unwrap();
@@ -483,11 +504,13 @@ fn steady_state_sweep_matches_dense_and_finite_differences() {
     for ty in ["matern12", "matern32", "matern52"] {
         let spec = json!({"type": ty, "variance": 0.6, "lengthscale": 1.7});
         let ss = StateSpaceGp::fit_observed(
-            xp.clone(),
-            y.clone(),
-            kernel(spec.clone()),
-            Mean::Zero,
-            noise(1e-3),
+            Problem {
+                x: xp.clone(),
+                y: y.clone(),
+                kernel: kernel(spec.clone()),
+                mean: Mean::Zero,
+                noise: noise(1e-3),
+            },
             &fixed_options(),
             &|| {},
         )
@@ -498,11 +521,13 @@ fn steady_state_sweep_matches_dense_and_finite_differences() {
             ss.stored_covariances()
         );
         let de = DenseGp::fit(
-            xp.clone(),
-            y.clone(),
-            kernel(spec),
-            Mean::Zero,
-            noise(1e-3),
+            Problem {
+                x: xp.clone(),
+                y: y.clone(),
+                kernel: kernel(spec),
+                mean: Mean::Zero,
+                noise: noise(1e-3),
+            },
             &fixed_options(),
         )
         .unwrap();

@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::gp::evidence::{
     posterior, posterior_with_gradient, posterior_with_gradient_in, EvidenceScratch, Posterior,
 };
-use crate::gp::fit::{FitOptions, FitReport, Prediction};
+use crate::gp::fit::{FitOptions, FitReport, Prediction, Problem};
 use crate::gp::mean::Mean;
 use crate::gp::noise::Noise;
 use crate::kernels::{kernel_diagonal, kernel_matrix, Kernel, KernelExt};
@@ -34,28 +34,18 @@ pub struct DenseGp {
 
 impl DenseGp {
     /// Condition a GP on (x, y), optimising hyperparameters when `options.optimize` is set.
-    pub fn fit(
-        x: Points,
-        y: Vec<f64>,
-        kernel: Box<dyn Kernel>,
-        mean: Mean,
-        noise: Noise,
-        options: &FitOptions,
-    ) -> Result<Self> {
-        Self::fit_observed(x, y, kernel, mean, noise, options, &|| {})
+    pub fn fit(problem: Problem, options: &FitOptions) -> Result<Self> {
+        Self::fit_observed(problem, options, &|| {})
     }
 
     /// [`fit`](Self::fit), calling `on_evaluation` after every likelihood evaluation of the
     /// optimiser (progress reporting).
     pub fn fit_observed(
-        x: Points,
-        y: Vec<f64>,
-        kernel: Box<dyn Kernel>,
-        mean: Mean,
-        noise: Noise,
+        problem: Problem,
         options: &FitOptions,
         on_evaluation: &dyn Fn(),
     ) -> Result<Self> {
+        let Problem { x, y, kernel, mean, noise } = problem;
         validate(&x, &y, kernel.as_ref(), &mean, &noise)?;
         // K̃, its factor, and K̃⁻¹ for the gradient
         check_dense("the training covariance", x.len(), x.len(), 3)?;
@@ -530,11 +520,13 @@ impl super::FittedEngine for DenseGp {
         super::cross_validate_by_refit(&self.y, folds, seed, |kept, held| {
             let y: Vec<f64> = kept.iter().map(|&i| self.y[i]).collect();
             let without = DenseGp::fit(
-                self.x.rows(kept),
-                y,
-                self.kernel.clone_box(),
-                self.mean(),
-                self.noise.subset(kept),
+                Problem {
+                    x: self.x.rows(kept),
+                    y,
+                    kernel: self.kernel.clone_box(),
+                    mean: self.mean(),
+                    noise: self.noise.subset(kept),
+                },
                 &opts,
             )?;
             without.predict_mean(&self.x.rows(held))

@@ -37,7 +37,7 @@ pub use basis::FourierBasis;
 use crate::error::{Error, Result};
 use crate::gp::{
     optimizer_warnings, validate, CrossValidation, Engine, FitOptions, FitReport, FixedNoise,
-    LearnedNoise, Mean, Noise, NoiseForm, Prediction,
+    LearnedNoise, Mean, Noise, NoiseForm, Prediction, Problem,
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
@@ -513,18 +513,14 @@ pub(crate) struct FourierFit {
 }
 
 impl FourierFit {
-    /// Fit on the basis a plan built, with the likelihood `noise` (σ² I + F Fᵀ).
-    #[allow(clippy::too_many_arguments)]
+    /// Fit on the basis a plan built, with the problem's likelihood σ² I + F Fᵀ.
     pub(crate) fn fit(
         basis: FourierBasis,
-        x: Points,
-        y: Vec<f64>,
-        kernel: Box<dyn Kernel>,
-        mean: Mean,
-        noise: Noise,
+        problem: Problem,
         options: &FitOptions,
         on_evaluation: &dyn Fn(),
     ) -> Result<FourierFit> {
+        let Problem { x, y, kernel, mean, noise } = problem;
         let (learned, factor) = fourier_noise(&noise).map_err(|why| Error::field("noise", why))?;
         let gp = FourierGp::fit_with_basis(
             basis,

@@ -28,6 +28,7 @@ pub use sde::{Structure, MAX_HARMONICS};
 use crate::error::{Error, Result};
 use crate::gp::{
     optimizer_warnings, validate, FitOptions, FitReport, FixedNoise, Mean, Noise, Prediction,
+    Problem,
 };
 use crate::kernels::{Kernel, KernelExt};
 use crate::linalg::check_dense;
@@ -101,7 +102,7 @@ struct Evaluation {
 }
 
 /// One likelihood evaluation's inputs, shared by fitting and `log_marginal_likelihood_at`.
-struct Problem<'a> {
+struct FilterProblem<'a> {
     structure: &'a Structure,
     data: &'a Data,
     noise: &'a Noise,
@@ -122,7 +123,7 @@ struct Start<'a> {
     same: &'a SameModel<'a>,
 }
 
-impl Problem<'_> {
+impl FilterProblem<'_> {
     /// Maximise the LML over θ from `start`: with more observations than the subsample limit,
     /// first on every k-th of them in input order (of the fit's inputs `t` and residuals `r`),
     /// whose likelihood is the marginal of the full one.
@@ -147,7 +148,7 @@ impl Problem<'_> {
             let keep: Vec<usize> = positions.iter().map(|&p| self.data.order[p]).collect();
             let (thinned, thinned_columns) = observations(t, r, self.noise, &keep);
             let coarse_problem =
-                Problem { data: &thinned, low_rank: thinned_columns.as_ref(), ..*self };
+                FilterProblem { data: &thinned, low_rank: thinned_columns.as_ref(), ..*self };
             let coarse = |theta: &[f64]| -> Result<(f64, Vec<f64>)> {
                 let (lml, g, _, _) = coarse_problem.evaluate(theta, true, None)?;
                 on_evaluation();
@@ -179,7 +180,7 @@ impl Problem<'_> {
         Ok((e.lml, e.grad, e.jitter, e.model))
     }
 
-    /// [`Problem::evaluate`], also returning the low-rank term's Woodbury pieces.
+    /// [`FilterProblem::evaluate`], also returning the low-rank term's Woodbury pieces.
     fn evaluate_with(
         &self,
         theta: &[f64],
@@ -326,14 +327,11 @@ impl StateSpaceGp {
     /// `options.optimize` is set; `options.fourier.tolerance` is the periodic factors'
     /// truncation tolerance. Calls `on_evaluation` after every likelihood evaluation.
     pub fn fit_observed(
-        x: Points,
-        y: Vec<f64>,
-        kernel: Box<dyn Kernel>,
-        mean: Mean,
-        noise: Noise,
+        problem: Problem,
         options: &FitOptions,
         on_evaluation: &dyn Fn(),
     ) -> Result<StateSpaceGp> {
+        let Problem { x, y, kernel, mean, noise } = problem;
         validate(&x, &y, kernel.as_ref(), &mean, &noise)?;
         let (mut structure, column) = fit_structure(kernel.as_ref(), &x, &noise)?;
         let n_kernel = kernel.n_theta();
@@ -355,7 +353,7 @@ impl StateSpaceGp {
             noise.bounds(&mut bounds);
             let mut theta0 = kernel.theta_vec();
             noise.theta(&mut theta0);
-            let problem = Problem {
+            let problem = FilterProblem {
                 structure: &structure,
                 data: &data,
                 noise: &noise,
@@ -379,7 +377,7 @@ impl StateSpaceGp {
         noise.theta(&mut theta);
         let d = structure.state_dim(&theta, tolerance)?;
         check_dense("the Kalman filter's stored moments", data.times.len(), d * (d + 1), 2)?;
-        let problem = Problem {
+        let problem = FilterProblem {
             structure: &structure,
             data: &data,
             noise: &noise,
@@ -472,7 +470,7 @@ impl StateSpaceGp {
     /// LML and gradient at another θ (kernel θ, then ln σ² if free), on this model's data.
     pub fn log_marginal_likelihood_at(&self, theta: &[f64]) -> Result<(f64, Vec<f64>)> {
         super::check_theta(theta, self.kernel.n_theta() + self.noise.n_theta())?;
-        let problem = Problem {
+        let problem = FilterProblem {
             structure: &self.structure,
             data: &self.data,
             noise: &self.noise,
@@ -759,11 +757,13 @@ impl super::FittedEngine for StateSpaceGp {
         let (x, y) = (&self.x, StateSpaceGp::train_y(self));
         super::cross_validate_by_refit(y, folds, seed, |kept, held| {
             let without = StateSpaceGp::fit_observed(
-                x.rows(kept),
-                kept.iter().map(|&i| y[i]).collect(),
-                StateSpaceGp::kernel(self).clone_box(),
-                StateSpaceGp::mean(self),
-                StateSpaceGp::noise(self).subset(kept),
+                Problem {
+                    x: x.rows(kept),
+                    y: kept.iter().map(|&i| y[i]).collect(),
+                    kernel: StateSpaceGp::kernel(self).clone_box(),
+                    mean: StateSpaceGp::mean(self),
+                    noise: StateSpaceGp::noise(self).subset(kept),
+                },
                 &opts,
                 &|| {},
             )?;
