@@ -42,11 +42,11 @@ pub use case::{
     cost_j, run_seed, simulate_case2, simulate_case2_with, Candidates, Case, Case2Data, Generator,
     SensorMap,
 };
-#[cfg(not(target_arch = "wasm32"))]
-pub use monte_carlo::monte_carlo_case2_parallel;
 pub use monte_carlo::{
     monte_carlo_case2, run_one, McOptions, RunOutcome, MAX_N1, MAX_RESTARTS, MAX_RUNS,
 };
+#[cfg(not(target_arch = "wasm32"))]
+pub use monte_carlo::{monte_carlo_case2_parallel, parallel_threads};
 pub use result::{quantile, McResult, Summary};
 pub use run::{band_coverage_run, evaluate_run, fit_stage0, BandCoverage, FitEffort, Method, Z99};
 

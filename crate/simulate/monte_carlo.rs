@@ -258,6 +258,12 @@ pub fn monte_carlo_case2(opts: &McOptions, progress: &mut dyn FnMut(usize, usize
     McResult::collect(opts, outcomes)
 }
 
+/// The threads [`monte_carlo_case2_parallel`] spreads its runs over (native only).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn parallel_threads() -> usize {
+    rayon::current_num_threads()
+}
+
 /// The same on all cores (native only). `progress` may be called from any thread.
 #[cfg(not(target_arch = "wasm32"))]
 pub fn monte_carlo_case2_parallel(

@@ -89,3 +89,28 @@ pub const QUIET: f64 = 0.01;
 /// the ripple either as signal (short lengthscale, little noise) or as noise (long
 /// lengthscale), two different models within a nat of each other.
 pub const AMBIGUOUS: f64 = 0.15 * std::f64::consts::SQRT_2;
+
+/// A 1-D periodic model on 60 jittered points of one period: a reading x with a small
+/// periodic error, fitted (hyperparameters kept, noise fixed at 1e-8) on `engine`.
+pub fn periodic_model_1d(engine: cascal::gp::Engine) -> cascal::gp::GpModel {
+    use cascal::gp::{FitOptions, GpModel, Mean, Noise};
+    use std::f64::consts::TAU;
+    let n = 60;
+    let e = lcg(3, n);
+    let x: Vec<f64> = (0..n).map(|i| TAU * (i as f64 + 0.3 * e[i]) / n as f64).collect();
+    let y: Vec<f64> = x
+        .iter()
+        .zip(&e)
+        .map(|(x, e)| x + 0.01 * (3.0 * x).sin() + 0.004 * (5.0 * x + 1.0).cos() + 1e-4 * (e - 0.5))
+        .collect();
+    let k = serde_json::json!({"type": "periodic", "period": TAU, "lengthscale": 0.8, "variance": 1e-4,
+                   "fixed": ["period"], "bounds": {"lengthscale": [0.3, 10.0]}});
+    let options = FitOptions { optimize: None, engine, ..FitOptions::default() };
+    let mut noise = Noise::gaussian(1e-8);
+    if let Some(l) = noise.learned.as_mut() {
+        l.fixed = true;
+    }
+    let kernel = cascal::kernels::parse_kernel(&k).unwrap();
+    GpModel::fit(Points::from_column(x, "x").unwrap(), y, kernel, Mean::Input(0), noise, &options)
+        .unwrap()
+}

@@ -31,21 +31,6 @@ fn fit(x: Points, y: Vec<f64>, kernel: Value, mean: Mean, noise: f64, engine: En
     GpModel::fit(x, y, parse_kernel(&kernel).unwrap(), mean, n, &options).unwrap()
 }
 
-/// 1-D periodic calibration data with the mean m(x) = x (thesis §2.4.4).
-fn periodic_1d(engine: Engine) -> GpModel {
-    let n = 60;
-    let e = lcg(3, n);
-    let x: Vec<f64> = (0..n).map(|i| TAU * (i as f64 + 0.3 * e[i]) / n as f64).collect();
-    let y: Vec<f64> = x
-        .iter()
-        .zip(&e)
-        .map(|(x, e)| x + 0.01 * (3.0 * x).sin() + 0.004 * (5.0 * x + 1.0).cos() + 1e-4 * (e - 0.5))
-        .collect();
-    let k = json!({"type": "periodic", "period": TAU, "lengthscale": 0.8, "variance": 1e-4,
-                   "fixed": ["period"], "bounds": {"lengthscale": [0.3, 10.0]}});
-    fit(Points::from_column(x, "x").unwrap(), y, k, Mean::Input(0), 1e-8, engine)
-}
-
 /// The CPA preset's stage-1 kernel (k_H(φ_z; 2π/4) · k_L(φ; 2π), eq. 4.32) on a 2-D grid.
 fn cpa_2d(engine: Engine, side: usize) -> GpModel {
     let mut data = Vec::new();
@@ -93,7 +78,7 @@ fn worst_relative(c: &Correction, q: &Points, want: &[f64]) -> f64 {
 #[test]
 fn trig_reproduces_the_mean_of_both_engines_1d_with_input_mean() {
     for engine in [Engine::Dense, Engine::Fourier] {
-        let m = periodic_1d(engine);
+        let m = common::periodic_model_1d(engine);
         assert_eq!(m.engine(), engine.name());
         let c = export_correction(Source::Model(&m), &opts(json!({"kind": "trig"}))).unwrap();
         assert_eq!(c.kind, "trig");
@@ -210,7 +195,7 @@ fn dense_deviation(m: &GpModel, c: &Correction) -> f64 {
 #[test]
 fn table_worst_case_bounds_a_ten_times_denser_grid_and_requests_are_met() {
     let se = se_1d();
-    let p1 = periodic_1d(Engine::Fourier);
+    let p1 = common::periodic_model_1d(Engine::Fourier);
     let p2 = cpa_2d(Engine::Fourier, 14);
     let cases: Vec<(&str, &GpModel, Value)> = vec![
         ("se linear 33", &se, json!({"kind": "table", "interpolation": "linear", "points": 33})),
@@ -255,7 +240,7 @@ fn table_worst_case_bounds_a_ten_times_denser_grid_and_requests_are_met() {
 
 #[test]
 fn writers_describe_the_same_function() {
-    let m = periodic_1d(Engine::Fourier);
+    let m = common::periodic_model_1d(Engine::Fourier);
     let c = export_correction(Source::Model(&m), &opts(json!({"kind": "trig"}))).unwrap();
     let csv = to_csv(&c).unwrap();
     let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
@@ -306,7 +291,7 @@ fn err(m: &GpModel, o: Value) -> cascal::Error {
 #[test]
 fn bad_input_is_a_typed_error_naming_the_field() {
     let se = se_1d();
-    let p = periodic_1d(Engine::Dense);
+    let p = common::periodic_model_1d(Engine::Dense);
     let e = err(&se, json!({"kind": "trig"}));
     assert_eq!(e.field_path(), "kind");
     assert!(e.to_string().contains("Fourier basis") && e.to_string().contains("\"se\""), "{e}");
@@ -434,7 +419,7 @@ mod native {
             println!("no C compiler (cc, gcc, clang) found: the C header test is skipped");
             return;
         };
-        let p1 = periodic_1d(Engine::Dense);
+        let p1 = common::periodic_model_1d(Engine::Dense);
         let p2 = cpa_2d(Engine::Fourier, 14);
         let se = se_1d();
         let q1 = random_points(200, 1, 31, -1.0, TAU + 1.0);
@@ -453,71 +438,5 @@ mod native {
             let c = export_correction(Source::Model(m), &opts(o)).unwrap();
             check_header(&cc, name, m, &c, q);
         }
-    }
-
-    #[test]
-    fn cli_exports_a_model_file() {
-        let dir = scratch("cli");
-        let m = periodic_1d(Engine::Fourier);
-        let model = dir.join("model.json");
-        std::fs::write(&model, serde_json::to_string(&m.to_json()).unwrap()).unwrap();
-        let bin = env!("CARGO_BIN_EXE_cascal");
-        let run = |args: &[&str]| {
-            Command::new(bin).arg("export").arg(&model).args(args).output().unwrap()
-        };
-        let out_json = dir.join("corr.json");
-        let o = run(&["--format", "json", "-o", out_json.to_str().unwrap()]);
-        let summary = String::from_utf8_lossy(&o.stdout).to_string();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        assert!(
-            summary.contains("trig") && summary.contains("terms") && summary.contains("band"),
-            "{summary}"
-        );
-        let c = Correction::from_json(
-            &serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap(),
-        )
-        .unwrap();
-        assert!(
-            (c.evaluate(&[1.0])
-                - m.predict_mean(&Points::from_column(vec![1.0], "q").unwrap()).unwrap()[0])
-                .abs()
-                < 1e-12
-        );
-        let out_h = dir.join("corr.h");
-        let o = run(&[
-            "--format",
-            "c",
-            "-o",
-            out_h.to_str().unwrap(),
-            "--kind",
-            "table",
-            "--max-deviation",
-            "1e-7",
-            "--interpolation",
-            "linear",
-            "--prefix",
-            "axis_z",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let summary = String::from_utf8_lossy(&o.stdout).to_string();
-        assert!(summary.contains("table") && summary.contains("points"), "{summary}");
-        let h = std::fs::read_to_string(&out_h).unwrap();
-        assert!(
-            h.contains("#ifndef AXIS_Z_CORRECTION_H")
-                && h.contains("axis_z_correction_f")
-                && !h.contains("cascal_")
-        );
-        let out_csv = dir.join("corr.csv");
-        let o = run(&["--format", "csv", "-o", out_csv.to_str().unwrap(), "--points", "32"]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        assert!(std::fs::read_to_string(&out_csv).unwrap().contains("x_0,value,b,c,d"));
-        // bad input: a message naming the field, exit code 1
-        let o =
-            run(&["--format", "json", "-o", out_json.to_str().unwrap(), "--max-deviation", "0"]);
-        assert_eq!(o.status.code(), Some(1));
-        assert!(String::from_utf8_lossy(&o.stderr).contains("maxDeviation"));
-        let o = run(&["--format", "c", "-o", out_h.to_str().unwrap(), "--prefix", "1x"]);
-        assert_eq!(o.status.code(), Some(1));
-        assert!(String::from_utf8_lossy(&o.stderr).contains("prefix"));
     }
 }

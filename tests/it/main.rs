@@ -10,8 +10,6 @@ mod common;
 mod budget;
 mod cascade;
 mod case2;
-#[cfg(not(target_arch = "wasm32"))]
-mod cli;
 mod cpa;
 mod csv;
 mod export;

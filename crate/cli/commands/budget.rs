@@ -31,7 +31,7 @@ pub fn budget(a: BudgetArgs) -> Result<String, String> {
     }
     let text = if a.out.extension().and_then(|x| x.to_str()) == Some("json") {
         let part = |p: &cascal::spectra::budget::ErrorPart| json!({"psd": p.psd, "variance": p.variance, "rms": p.rms});
-        let cx = |h: &[rustfft::num_complex::Complex64]| json!({"re": h.iter().map(|c| c.re).collect::<Vec<_>>(), "im": h.iter().map(|c| c.im).collect::<Vec<_>>()});
+        let cx = |h: &[cascal::spectra::Complex64]| json!({"re": h.iter().map(|c| c.re).collect::<Vec<_>>(), "im": h.iter().map(|c| c.im).collect::<Vec<_>>()});
         serde_json::to_string_pretty(&json!({
             "freq": r.freq, "sensitivity": cx(&r.sensitivity), "complementary": cx(&r.complementary), "processSensitivity": cx(&r.process_sensitivity),
             "contributions": r.contributions.iter().map(|c| json!({"name": c.name, "at": c.at.name(), "psd": c.total.psd, "variance": c.total.variance, "rms": c.total.rms,

@@ -184,7 +184,7 @@ pub fn mc(a: McArgs) -> Result<String, String> {
         "{} runs in {wall:.1} s ({:.4} s/run wall, {} threads) -> {}",
         res.runs,
         wall / res.runs.max(1) as f64,
-        rayon::current_num_threads(),
+        cascal::simulate::parallel_threads(),
         a.out.display()
     ))
 }

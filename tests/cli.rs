@@ -1,10 +1,20 @@
 //! The CLI end to end on CSV files (native only): `cascal cascade` with the CPA preset from
 //! two user CSVs in the documented column names, then `cascal predict` with the cascade file;
 //! the CSV it writes equals the library's prediction from the same file; a lookup-table file
-//! predicts too.
+//! predicts too; `cascal export` and `cascal plan` write what the library computes.
+
+#[path = "it/common.rs"]
+mod common;
 
 use cascal::cascade::Cascade;
 use cascal::cpa::{simulate_cpa, CpaOptions};
+use cascal::export::Correction;
+use cascal::gp::{Engine, FitOptions, GpModel, Mean, Noise};
+use cascal::kernels::parse_kernel;
+use cascal::plan::{plan_calibration, PlanRequest};
+use cascal::Points;
+use common::assert_close;
+use serde_json::{json, Value};
 use std::process::Command;
 
 fn write_csv(path: &std::path::Path, header: &str, rows: impl Iterator<Item = Vec<f64>>) {
@@ -275,7 +285,8 @@ fn monte_carlo_shards_merge_into_the_unsplit_result() {
 ///   A..=B with `SLURM_ARRAY_TASK_ID` set, one after the other.
 #[test]
 fn readme_shell_examples_run() {
-    let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    // the repository root: this test belongs to crate/cli
+    let repo = &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let readme = std::fs::read_to_string(repo.join("README.md")).unwrap();
     let blocks = shell_blocks(&readme);
     assert!(blocks.iter().any(|b| !b.setup), "README.md: no ```sh example found");
@@ -596,4 +607,154 @@ fn fit_runs_a_long_sweeps_starts_on_a_subset() {
     assert!(!stdout.contains("subset: "), "{stdout}");
     let (a, b) = (lml(&sampled), lml(&every));
     assert!((a - b).abs() < 1e-6 * b.abs(), "{a} vs {b}");
+}
+
+#[test]
+fn cli_exports_a_model_file() {
+    let dir = std::env::temp_dir().join(format!("cascal-export-{}-cli", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let m = common::periodic_model_1d(Engine::Fourier);
+    let model = dir.join("model.json");
+    std::fs::write(&model, serde_json::to_string(&m.to_json()).unwrap()).unwrap();
+    let bin = env!("CARGO_BIN_EXE_cascal");
+    let run =
+        |args: &[&str]| Command::new(bin).arg("export").arg(&model).args(args).output().unwrap();
+    let out_json = dir.join("corr.json");
+    let o = run(&["--format", "json", "-o", out_json.to_str().unwrap()]);
+    let summary = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        summary.contains("trig") && summary.contains("terms") && summary.contains("band"),
+        "{summary}"
+    );
+    let c = Correction::from_json(
+        &serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        (c.evaluate(&[1.0])
+            - m.predict_mean(&Points::from_column(vec![1.0], "q").unwrap()).unwrap()[0])
+            .abs()
+            < 1e-12
+    );
+    let out_h = dir.join("corr.h");
+    let o = run(&[
+        "--format",
+        "c",
+        "-o",
+        out_h.to_str().unwrap(),
+        "--kind",
+        "table",
+        "--max-deviation",
+        "1e-7",
+        "--interpolation",
+        "linear",
+        "--prefix",
+        "axis_z",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(summary.contains("table") && summary.contains("points"), "{summary}");
+    let h = std::fs::read_to_string(&out_h).unwrap();
+    assert!(
+        h.contains("#ifndef AXIS_Z_CORRECTION_H")
+            && h.contains("axis_z_correction_f")
+            && !h.contains("cascal_")
+    );
+    let out_csv = dir.join("corr.csv");
+    let o = run(&["--format", "csv", "-o", out_csv.to_str().unwrap(), "--points", "32"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read_to_string(&out_csv).unwrap().contains("x_0,value,b,c,d"));
+    // bad input: a message naming the field, exit code 1
+    let o = run(&["--format", "json", "-o", out_json.to_str().unwrap(), "--max-deviation", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("maxDeviation"));
+    let o = run(&["--format", "c", "-o", out_h.to_str().unwrap(), "--prefix", "1x"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("prefix"));
+}
+
+#[test]
+fn cli_plan_prints_the_table_and_writes_the_plan_csv() {
+    use std::process::Command;
+    let dir = std::env::temp_dir().join(format!("cascal-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let x: Vec<f64> = (0..41).map(|i| i as f64 * 0.025).collect();
+    let mut csv = String::from("theta,unused\n");
+    for v in &x {
+        csv.push_str(&format!("{v:?},0\n"));
+    }
+    std::fs::write(dir.join("cand.csv"), csv).unwrap();
+    let kernel = json!({"type": "se", "variance": 1.0, "lengthscale": 0.1});
+    let noise = json!({"type": "gaussian", "variance": 1e-4, "fixed": true});
+    let req = json!({"kernel": kernel, "noise": noise, "existing": [0.2], "candidates": {"csv": "cand.csv", "columns": ["theta"]},
+        "metric": {"type": "rmsStd"}, "maxPoints": 4});
+    std::fs::write(dir.join("req.json"), req.to_string()).unwrap();
+    let bin = env!("CARGO_BIN_EXE_cascal");
+    let out = Command::new(bin)
+        .args([
+            "plan",
+            dir.join("req.json").to_str().unwrap(),
+            "--csv",
+            dir.join("plan.csv").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("plan: 4 points by greedy on rmsStd"), "{stdout}");
+    let mut lib_req = req.clone();
+    lib_req["candidates"] = json!(x);
+    let lib = plan_calibration(&PlanRequest::from_json(&lib_req).unwrap()).unwrap();
+    let text = std::fs::read_to_string(dir.join("plan.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("order,candidate,theta,metric"));
+    for (k, l) in lines.enumerate() {
+        let cells: Vec<&str> = l.split(',').collect();
+        assert_eq!(cells[1].parse::<usize>().unwrap(), lib.indices[k]);
+        assert_close(cells[3].parse::<f64>().unwrap(), lib.metric[k + 1], 1e-15, 0.0, "CSV metric");
+    }
+    // on a saved model, as JSON
+    let model = GpModel::fit(
+        Points::from_column(vec![0.2], "x").unwrap(),
+        vec![0.0],
+        parse_kernel(&kernel).unwrap(),
+        Mean::Zero,
+        Noise::from_spec(&noise).unwrap(),
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap();
+    std::fs::write(dir.join("model.json"), model.to_json().to_string()).unwrap();
+    let mreq = json!({"candidates": x, "metric": {"type": "rmsStd"}, "maxPoints": 4});
+    std::fs::write(dir.join("mreq.json"), mreq.to_string()).unwrap();
+    let out = Command::new(bin)
+        .args([
+            "plan",
+            dir.join("mreq.json").to_str().unwrap(),
+            "--model",
+            dir.join("model.json").to_str().unwrap(),
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["indices"], json!(lib.indices));
+    // a bad request names the field
+    std::fs::write(
+        dir.join("bad.json"),
+        json!({"candidates": x, "metric": {"type": "rmsStd"}}).to_string(),
+    )
+    .unwrap();
+    let out = Command::new(bin)
+        .args([
+            "plan",
+            dir.join("bad.json").to_str().unwrap(),
+            "--model",
+            dir.join("model.json").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("maxPoints"));
 }
