@@ -44,7 +44,7 @@ mod spec;
 mod stage;
 mod validate;
 
-pub use spec::{CascadeRequest, StageReadings};
+pub use spec::{CascadeRequest, StageReadings, REQUEST_KEYS, STAGE_KEYS};
 use stage::{fit_on_plan, over_budget_advice, plan_seconds, VirtualStage};
 use validate::validate_stage;
 

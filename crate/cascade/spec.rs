@@ -33,7 +33,8 @@ pub struct CascadeRequest {
     pub threads: usize,
 }
 
-const TOP: &[&str] = &[
+/// The fields a `fitCascade` request takes (the d.ts `CascadeRequest` has exactly these).
+pub const REQUEST_KEYS: &[&str] = &[
     "stages",
     "propagation",
     "optimize",
@@ -45,7 +46,8 @@ const TOP: &[&str] = &[
     "threads",
     "onProgress",
 ];
-const STAGE: &[&str] =
+/// The fields a `fitCascade` stage takes (the d.ts `CascadeStage` has exactly these).
+pub const STAGE_KEYS: &[&str] =
     &["input", "target", "reference", "kernel", "mean", "noise", "optimize", "engine", "fourier"];
 
 /// One stage's readings: the sensor's inputs, and the target (stage 0) or the reference
@@ -88,7 +90,7 @@ impl CascadeRequest {
             v,
             "cascade",
             "an object {stages, propagation?, optimize?, warmStart?}",
-            TOP,
+            REQUEST_KEYS,
             "no such field; fitCascade takes",
         )?;
         let propagation = match obj.raw("propagation") {
@@ -182,7 +184,7 @@ fn stage(
         s,
         &at,
         "a stage object {input, target | reference, kernel?, mean?, noise?, optimize?}",
-        STAGE,
+        STAGE_KEYS,
         "no such field; a stage takes",
     )?;
     let StageReadings { input, data } = match readings {

@@ -28,11 +28,12 @@ pub struct FitRequest {
     pub threads: usize,
 }
 
-/// The fields a `fitGp` request takes.
-const KEYS: &[&str] =
-    &["x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier", "threads"];
-
 impl FitRequest {
+    /// The fields a `fitGp` request takes (the d.ts `FitRequest` has exactly these).
+    pub const KEYS: &'static [&'static str] = &[
+        "x", "y", "kernel", "mean", "noise", "optimize", "jitter", "engine", "fourier", "threads",
+    ];
+
     /// Parse a request `{x, y, kernel, mean, noise, optimize, jitter, engine, fourier}`.
     pub fn from_json(v: &Value) -> Result<Self> {
         Self::from_json_with(v, None, None)
@@ -45,7 +46,7 @@ impl FitRequest {
             v,
             "fit",
             "an object {x, y, kernel, mean?, noise?, optimize?}",
-            KEYS,
+            Self::KEYS,
             "no such field; fit takes",
         )?;
         let threads = threads_option(r.raw("threads"))?;

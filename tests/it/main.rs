@@ -26,6 +26,8 @@ mod plan;
 #[cfg(not(target_arch = "wasm32"))]
 mod properties;
 mod report;
+#[cfg(not(target_arch = "wasm32"))]
+mod request_types;
 mod restarts;
 mod sklearn;
 mod spectra;
