@@ -34,8 +34,8 @@ mod request;
 pub(crate) use calibrate::check_stages;
 pub use calibrate::{calibrate_axes, calibrate_axis, cpa_request, AxisCalibration, CpaFitOptions};
 pub use request::{
-    cpa_cascade_request, cpa_preset_request, cpa_settings, output_axis, over_preset,
-    reference_noise, CpaReadings, CpaRequest,
+    cpa_cascade_request, cpa_preset_request, cpa_settings, cpa_simulation_request,
+    kernel_presets_request, output_axis, over_preset, reference_noise, CpaReadings, CpaRequest,
 };
 
 use crate::error::{Error, Result};

@@ -3,7 +3,9 @@
 //! referenceNoiseVariance?}` and `fitCpaLookup` `{stage0, stage1, axis}`, and the one rule by
 //! which a request's settings go over the preset's ([`over_preset`]).
 
-use super::{check_stages, cpa_preset_form, CpaFitOptions, KernelForm, THEODOLITE_NOISE_VAR};
+use super::{
+    check_stages, cpa_preset_form, CpaFitOptions, CpaOptions, KernelForm, THEODOLITE_NOISE_VAR,
+};
 use crate::cascade::{CascadeRequest, Propagation, StageData, StageReadings};
 use crate::error::{Error, Result};
 use crate::points::Points;
@@ -145,12 +147,12 @@ impl CpaRequest {
         let text = |key: &str| r.get(key).map(|v| v.as_str().unwrap_or(""));
         let options = CpaFitOptions {
             axis: output_axis(&r)?,
-            teeth: whole(&r, "teeth", d.teeth as u64, 10_000)? as usize,
+            teeth: r.whole("teeth", Some(d.teeth as u64), 10_000)? as usize,
             form: text("form").map_or(Ok(d.form), |f| KernelForm::parse(f, "form"))?,
             propagation: text("propagation")
                 .map_or(Ok(d.propagation), |p| Propagation::parse(p, "propagation"))?,
             optimize: r.get("optimize").cloned(),
-            cv_folds: whole(&r, "cvFolds", d.cv_folds as u64, 1000)? as usize,
+            cv_folds: r.whole("cvFolds", Some(d.cv_folds as u64), 1000)? as usize,
             reference_noise_variance: reference_noise(&r)?,
         };
         Ok(CpaRequest { readings, options })
@@ -180,19 +182,8 @@ pub fn cpa_preset_request(v: &Value) -> Result<Value> {
         .get("axis")
         .and_then(Value::as_u64)
         .ok_or_else(|| Error::field("axis", "0 (z, azimuth) or 1 (x, elevation)"))?;
-    let teeth = whole(&r, "teeth", 4, 10_000)? as usize;
+    let teeth = r.whole("teeth", Some(4), 10_000)? as usize;
     cpa_preset_form(teeth, axis as usize, form, reference_noise(&r)?)
-}
-
-/// A whole-number field: `default` when absent, at most `max`.
-fn whole(r: &Fields, key: &str, default: u64, max: u64) -> Result<u64> {
-    match r.get(key) {
-        None => Ok(default),
-        Some(v) => v
-            .as_u64()
-            .filter(|n| *n <= max)
-            .ok_or_else(|| Error::field(r.path(key), format!("a whole number in 0..={max}"))),
-    }
 }
 
 /// `referenceNoiseVariance` (default: §4.5.4's theodolite, 1e-6 rad²); its range is checked
@@ -234,4 +225,38 @@ pub fn cpa_cascade_request(readings: &CpaReadings, opts: &CpaFitOptions) -> Resu
         Some(StageReadings { input: cpa1.clone(), data: StageData::Reference(ptb1.clone()) }),
     ];
     CascadeRequest::from_json_with_readings(&cpa_settings(opts)?, stages)
+}
+
+/// A `simulateCpa` request `{seed, teeth?, n2?, n1?}` (defaults of [`CpaOptions`]).
+pub fn cpa_simulation_request(v: &Value) -> Result<CpaOptions> {
+    let r = Fields::top(
+        v,
+        "options",
+        "an object {seed, teeth?, n2?, n1?}",
+        &["seed", "teeth", "n2", "n1"],
+        "no such simulateCpa option; use",
+    )?;
+    let d = CpaOptions::default();
+    Ok(CpaOptions {
+        seed: r.whole("seed", None, u64::MAX)?,
+        teeth: r.whole("teeth", Some(d.teeth as u64), 10_000)? as usize,
+        n2: r.whole("n2", Some(d.n2 as u64), 1_000_000)? as usize,
+        n1: r.whole("n1", Some(d.n1 as u64), 4_000_000)? as usize,
+    })
+}
+
+/// A `kernelPresets` request `{dims, teeth?: 4, axis?: 0}` → the presets of
+/// [`kernel_presets`](super::kernel_presets).
+pub fn kernel_presets_request(v: &Value) -> Result<Value> {
+    let r = Fields::top(
+        v,
+        "options",
+        "an object {dims, teeth?, axis?}",
+        &["dims", "teeth", "axis"],
+        "no such kernelPresets option; use",
+    )?;
+    let dims = r.whole("dims", None, 64)? as usize;
+    let teeth = r.whole("teeth", Some(4), 10_000)? as usize;
+    let axis = r.whole("axis", Some(0), 63)? as usize;
+    super::kernel_presets(dims, teeth, axis)
 }

@@ -3,33 +3,14 @@
 
 use super::cascade::{fit_reporting, progress_callback, JsCascade};
 use super::convert::{
-    block_numbers, block_points, f64s, js_error, object, plain, to_json, to_json_skipping, whole,
+    block_numbers, block_points, f64s, js_error, object, plain, to_json, to_json_skipping,
 };
-use cascal::cpa::{cpa_preset_request, simulate_cpa, CpaOptions, CpaReadings, CpaRequest, CpaSet};
-use cascal::error::Error;
+use cascal::cpa::{
+    cpa_preset_request, cpa_simulation_request, kernel_presets_request, simulate_cpa, CpaReadings,
+    CpaRequest, CpaSet,
+};
 use cascal::points::Points;
-use serde_json::{Map, Value};
 use wasm_bindgen::prelude::*;
-
-/// Reject keys of `obj` outside `allowed`; `parent` is the field path of `obj` ("" at the top).
-pub(super) fn check_keys(
-    obj: &Map<String, Value>,
-    allowed: &[&str],
-    what: &str,
-    parent: &str,
-) -> Result<(), JsValue> {
-    match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-        Some(k) => {
-            let k = cascal::error::key(k);
-            let field = if parent.is_empty() { k } else { format!("{parent}.{k}") };
-            Err(js_error(Error::field(
-                field,
-                format!("no such {what} option; use {}", allowed.join(", ")),
-            )))
-        }
-        None => Ok(()),
-    }
-}
 
 /// Row-major `{data, dims}` points, the shape every 2-D point set is returned in.
 pub(super) fn points_js(data: &[f64], dims: usize) -> JsValue {
@@ -57,18 +38,7 @@ fn set_js(s: &CpaSet) -> JsValue {
 pub fn simulate_cpa_js(
     #[wasm_bindgen(unchecked_param_type = "CpaSimulationOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let o = to_json(&options, "options")?;
-    let obj = o
-        .as_object()
-        .ok_or_else(|| js_error(Error::field("options", "an object {seed, teeth?, n2?, n1?}")))?;
-    check_keys(obj, &["seed", "teeth", "n2", "n1"], "simulateCpa", "")?;
-    let d = CpaOptions::default();
-    let opts = CpaOptions {
-        seed: whole(obj.get("seed"), "seed", None, u64::MAX)?,
-        teeth: whole(obj.get("teeth"), "teeth", Some(d.teeth as u64), 10_000)? as usize,
-        n2: whole(obj.get("n2"), "n2", Some(d.n2 as u64), 1_000_000)? as usize,
-        n1: whole(obj.get("n1"), "n1", Some(d.n1 as u64), 4_000_000)? as usize,
-    };
+    let opts = cpa_simulation_request(&to_json(&options, "options")?).map_err(js_error)?;
     let sim = simulate_cpa(opts).map_err(js_error)?;
     Ok(object(&[
         ("stage0", set_js(&sim.stage0)),
@@ -111,15 +81,7 @@ pub fn fit_cpa(
 pub fn kernel_presets_js(
     #[wasm_bindgen(unchecked_param_type = "KernelPresetOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let o = to_json(&options, "options")?;
-    let obj = o
-        .as_object()
-        .ok_or_else(|| js_error(Error::field("options", "an object {dims, teeth?, axis?}")))?;
-    check_keys(obj, &["dims", "teeth", "axis"], "kernelPresets", "")?;
-    let dims = whole(obj.get("dims"), "dims", None, 64)? as usize;
-    let teeth = whole(obj.get("teeth"), "teeth", Some(4), 10_000)? as usize;
-    let axis = whole(obj.get("axis"), "axis", Some(0), 63)? as usize;
-    plain(&cascal::cpa::kernel_presets(dims, teeth, axis).map_err(js_error)?)
+    plain(&kernel_presets_request(&to_json(&options, "options")?).map_err(js_error)?)
 }
 
 /// A `fitCpa` request from JS: `stage0` and `stage1`, when all their readings are typed
