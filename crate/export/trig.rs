@@ -84,7 +84,7 @@ fn trig_terms(model: &GpModel, tol: f64) -> Result<(TrigTerms, usize, f64)> {
         (None, Some(d)) => {
             let k = fixed_kernel(model.kernel());
             let (lam, _) = basis.column_variances(k.as_ref(), false)?;
-            let x = d.train_x();
+            let x = model.train_x();
             crate::linalg::check_dense(
                 "the Fourier features of the training inputs",
                 x.len(),

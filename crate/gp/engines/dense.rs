@@ -119,30 +119,8 @@ impl DenseGp {
         Ok(DenseGp { kernel, mean, noise, x, y, jitter_policy: options.jitter, post, report })
     }
 
-    /// The kernel with fitted hyperparameters.
-    pub fn kernel(&self) -> &dyn Kernel {
-        self.kernel.as_ref()
-    }
-    /// The prior mean function m(x).
-    pub fn mean(&self) -> Mean {
-        self.mean
-    }
-    /// The likelihood with fitted values.
-    pub fn noise(&self) -> &Noise {
-        &self.noise
-    }
-    /// The training inputs X.
-    pub fn train_x(&self) -> &Points {
-        &self.x
-    }
-    /// The training targets y.
-    pub fn train_y(&self) -> &[f64] {
-        &self.y
-    }
-    /// How the fit went.
-    pub fn report(&self) -> &FitReport {
-        &self.report
-    }
+    // The kernel, prior mean, likelihood, data and fit report are read through the engine
+    // interface (FittedEngine, as GpModel does), as for every engine.
     /// Absolute jitter added to the diagonal of K̃ (0 when none was needed).
     pub fn jitter(&self) -> f64 {
         self.post.chol.jitter
