@@ -78,6 +78,7 @@ const T = 'type', M = 'missing', E = 'empty', N = 'nonfinite', L = 'length', H =
 const SWEEP = {
   version: { noArgs: true },
   opsDefaultGeometry: { noArgs: true },
+  kernelLeaves: { noArgs: true },
   parseCsv: { cases: [
     [T, () => cascal.parseCsv(5), /^text: expected the CSV text/],
     [T, () => cascal.parseCsv({ a: 1 }), /^text: expected the CSV text/],

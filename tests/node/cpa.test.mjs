@@ -86,8 +86,9 @@ test('the CPA cascade calibrates between the grid points; band parts; model file
   assert.ok(upstream.every((v) => v > 0), 'mode none carries stage 0');
   const inside = held.mean.filter((m, i) => Math.abs(m - truth[i]) <= 2.5758293035489004 * Math.sqrt(held.variance[i])).length / truth.length;
   assert.ok(inside >= 0.95, `99 % band holds the truth at ${inside}`);
-  // fitCpa is the shorthand of fitCascade(cpaPreset) with the same readings
-  const direct = fitCascade({ ...withData(cpaPreset({ axis: 0, teeth: 2 }), s, 0), optimize: { maxIter: 15 }, stages: withData(cpaPreset({ axis: 0, teeth: 2 }), s, 0).stages.map((st) => ({ ...st, optimize: { maxIter: 15 } })) });
+  // fitCpa is the shorthand of fitCascade(cpaPreset) with the same readings, its optimize
+  // merged over each stage's key by key (the one preset rule, pkg/README.md)
+  const direct = fitCascade({ ...withData(cpaPreset({ axis: 0, teeth: 2 }), s, 0), optimize: { maxIter: 15 }, stages: withData(cpaPreset({ axis: 0, teeth: 2 }), s, 0).stages.map((st) => ({ ...st, optimize: { ...st.optimize, maxIter: 15 } })) });
   assert.deepEqual(direct.predict(s.heldOut.cpa).mean, held.mean);
   // the model file reloads to bit-identical predictions (and the mode full cascade too)
   const back = Cascade.fromJSON(JSON.stringify(c));
