@@ -226,6 +226,43 @@ pub fn simulate_case2(case: Case, seed: u64, run: u64, n1: usize) -> Result<Case
     simulate_case2_with(&Generator::default(), case, seed, run, n1)
 }
 
+/// A `simulateCase2` request `{case, seed, n1?: 100, run?: 0}`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Case2Request {
+    /// Case 2.1 or 2.2.
+    pub case: Case,
+    /// The Monte Carlo seed.
+    pub seed: u64,
+    /// The run under that seed.
+    pub run: u64,
+    /// Points of D1.
+    pub n1: usize,
+}
+
+impl Case2Request {
+    /// Parse the request; errors name the field.
+    pub fn from_json(v: &serde_json::Value) -> Result<Case2Request> {
+        let r = crate::request::Fields::top(
+            v,
+            "options",
+            "an object {case, seed, n1?, run?}",
+            &["case", "seed", "n1", "run"],
+            "no such option; use",
+        )?;
+        let case = Case::parse(r.get("case").and_then(|c| c.as_str()).unwrap_or(""), "case")?;
+        let seed = r.whole("seed", None, u64::MAX)?;
+        // at most the D1 limit, so the message shows the value given (not a clamped one)
+        let n1 = r.whole("n1", Some(100), MAX_N1 as u64)? as usize;
+        let run = r.whole("run", Some(0), u64::MAX)?;
+        Ok(Case2Request { case, seed, run, n1 })
+    }
+
+    /// The run's data ([`simulate_case2`]).
+    pub fn simulate(&self) -> Result<Case2Data> {
+        simulate_case2(self.case, self.seed, self.run, self.n1)
+    }
+}
+
 /// [`simulate_case2`] with other generator variances (tests of the rejection step).
 pub fn simulate_case2_with(
     gen: &Generator,

@@ -39,8 +39,8 @@ mod result;
 mod run;
 
 pub use case::{
-    cost_j, run_seed, simulate_case2, simulate_case2_with, Candidates, Case, Case2Data, Generator,
-    SensorMap,
+    cost_j, run_seed, simulate_case2, simulate_case2_with, Candidates, Case, Case2Data,
+    Case2Request, Generator, SensorMap,
 };
 pub use monte_carlo::{
     monte_carlo_case2, run_one, McOptions, RunOutcome, MAX_N1, MAX_RESTARTS, MAX_RUNS,

@@ -3,14 +3,13 @@
 
 use super::convert::{
     block_numbers, block_points, cov_option, f64s, file_json, js_error, object, or_undefined,
-    plain, to_json, to_json_skipping, whole,
+    plain, to_json, to_json_skipping,
 };
 use super::gp::JsGpModel;
 use cascal::cascade::{Cascade, CascadeRequest, StageData, StageReadings};
 use cascal::error::Error;
 use cascal::request::points_from_json;
-use cascal::simulate::{monte_carlo_case2, simulate_case2, Case, McOptions};
-use serde_json::Value;
+use cascal::simulate::{monte_carlo_case2, Case2Request, McOptions};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
@@ -201,23 +200,8 @@ impl JsCascade {
 pub fn simulate_case2_js(
     #[wasm_bindgen(unchecked_param_type = "Case2Options")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let o = to_json(&options, "options")?;
-    let obj = o
-        .as_object()
-        .ok_or_else(|| js_error(Error::field("options", "an object {case, seed, n1?, run?}")))?;
-    if let Some(k) = obj.keys().find(|k| !["case", "seed", "n1", "run"].contains(&k.as_str())) {
-        return Err(js_error(Error::field(
-            cascal::error::key(k),
-            "no such option; use case, seed, n1, run",
-        )));
-    }
-    let case = Case::parse(obj.get("case").and_then(Value::as_str).unwrap_or(""), "case")
-        .map_err(js_error)?;
-    let seed = whole(obj.get("seed"), "seed", None, u64::MAX)?;
-    // at most the core's D1 limit, so the message shows the value given (not a clamped one)
-    let n1 = whole(obj.get("n1"), "n1", Some(100), cascal::simulate::MAX_N1 as u64)? as usize;
-    let run = whole(obj.get("run"), "run", Some(0), u64::MAX)?;
-    let d = simulate_case2(case, seed, run, n1).map_err(js_error)?;
+    let req = Case2Request::from_json(&to_json(&options, "options")?).map_err(js_error)?;
+    let (case, d) = (req.case, req.simulate().map_err(js_error)?);
     let (gy1, gy3) = d.j_grid();
     Ok(object(&[
         ("case", JsValue::from_str(case.name())),
