@@ -28,7 +28,9 @@ pub enum Engine {
 }
 
 impl Engine {
-    /// The engine's name in specs and reports (`auto`, `dense`, `fourier`).
+    /// Every engine choice, in the order the spec error messages list them.
+    pub const ALL: [Engine; 4] = [Engine::Auto, Engine::Dense, Engine::Fourier, Engine::StateSpace];
+    /// The engine's name in specs and reports (`auto`, `dense`, `fourier`, `statespace`).
     pub fn name(self) -> &'static str {
         match self {
             Engine::Auto => "auto",
@@ -41,15 +43,12 @@ impl Engine {
     pub fn parse(v: Option<&Value>, field: &str) -> Result<Self> {
         match v {
             None | Some(Value::Null) => Ok(Engine::Auto),
-            Some(Value::String(s)) => match s.as_str() {
-                "auto" => Ok(Engine::Auto),
-                "dense" => Ok(Engine::Dense),
-                "fourier" => Ok(Engine::Fourier),
-                "statespace" => Ok(Engine::StateSpace),
-                other => Err(Error::field(
+            Some(Value::String(s)) => match Engine::ALL.into_iter().find(|e| e.name() == s) {
+                Some(e) => Ok(e),
+                None => Err(Error::field(
                     field,
                     format!(
-                        "one of \"auto\", \"dense\", \"fourier\", \"statespace\" (got \"{other}\")"
+                        "one of \"auto\", \"dense\", \"fourier\", \"statespace\" (got \"{s}\")"
                     ),
                 )),
             },

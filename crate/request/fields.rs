@@ -105,20 +105,7 @@ impl<'a> Fields<'a> {
     /// A whole number in 0..=`max` at `key`: `default` when absent or null (an error naming
     /// the field when there is none).
     pub fn whole(&self, key: &str, default: Option<u64>, max: u64) -> Result<u64> {
-        let expected = || {
-            Error::field(
-                self.path(key),
-                if max == u64::MAX {
-                    "a non-negative whole number".to_string()
-                } else {
-                    format!("a whole number in 0..={max}")
-                },
-            )
-        };
-        match self.get(key) {
-            None => default.ok_or_else(expected),
-            Some(v) => v.as_u64().filter(|n| *n <= max).ok_or_else(expected),
-        }
+        super::whole_number(self.raw(key), &self.path(key), default, max)
     }
 
     /// The value of `key` as given, null included; `None` when it is absent.

@@ -68,6 +68,25 @@ pub fn points_from_json(v: &Value, field: &str) -> Result<Points> {
     }
 }
 
+/// A whole number in 0..=`max`: `default` when absent or null (an error naming `field` when
+/// there is none).
+pub fn whole_number(v: Option<&Value>, field: &str, default: Option<u64>, max: u64) -> Result<u64> {
+    let expected = || {
+        Error::field(
+            field,
+            if max == u64::MAX {
+                "a non-negative whole number".to_string()
+            } else {
+                format!("a whole number in 0..={max}")
+            },
+        )
+    };
+    match v {
+        None | Some(Value::Null) => default.ok_or_else(expected),
+        Some(x) => x.as_u64().filter(|n| *n <= max).ok_or_else(expected),
+    }
+}
+
 /// The `dims` of `{data, dims}` points.
 fn dims_of(v: Option<&Value>, field: &str) -> Result<usize> {
     v.and_then(Value::as_u64)

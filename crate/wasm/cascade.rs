@@ -2,8 +2,8 @@
 //! JavaScript.
 
 use super::convert::{
-    block_numbers, block_points, cov_option, f64s, file_json, js_error, object, or_undefined,
-    plain, to_json, to_json_skipping,
+    block_numbers, block_points, cov_option, f64s, field, file_json, js_error, object,
+    or_undefined, plain, to_json, to_json_skipping,
 };
 use super::gp::JsGpModel;
 use cascal::cascade::{Cascade, CascadeRequest, StageData, StageReadings};
@@ -286,11 +286,7 @@ pub(super) fn band_js(p: &cascal::cascade::BandPrediction) -> JsValue {
 /// arrays (`input`, and `target` on stage 0 or `reference` later) cross as blocks of numbers;
 /// the rest as JSON.
 pub(super) fn cascade_request(request: &JsValue) -> Result<CascadeRequest, JsValue> {
-    let stages = if request.is_object() {
-        js_sys::Reflect::get(request, &JsValue::from_str("stages")).unwrap_or(JsValue::UNDEFINED)
-    } else {
-        JsValue::UNDEFINED
-    };
+    let stages = field(request, "stages");
     let Some(stages) = stages.dyn_ref::<js_sys::Array>() else {
         return CascadeRequest::from_json(&to_json(request, "")?).map_err(js_error);
     };
@@ -300,18 +296,13 @@ pub(super) fn cascade_request(request: &JsValue) -> Result<CascadeRequest, JsVal
         let at = format!("stages[{k}]");
         let key = if k == 0 { "target" } else { "reference" };
         let other = if k == 0 { "reference" } else { "target" };
-        let absent = |key: &str| {
-            !stage.is_object()
-                || js_sys::Reflect::get(&stage, &JsValue::from_str(key))
-                    .map_or(true, |v| v.is_undefined())
-        };
         let input = block_points(&stage, "input", &format!("{at}.input"))?;
         let data = match k {
             0 => block_numbers(&stage, key, &format!("{at}.{key}"))?.map(StageData::Target),
             _ => block_points(&stage, key, &format!("{at}.{key}"))?.map(StageData::Reference),
         };
         readings.push(match (input, data) {
-            (Some(input), Some(data)) if absent(other) => {
+            (Some(input), Some(data)) if field(&stage, other).is_undefined() => {
                 skip.extend([format!("{at}.input"), format!("{at}.{key}")]);
                 Some(StageReadings { input, data })
             }

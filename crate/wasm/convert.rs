@@ -59,7 +59,7 @@ fn typed_numbers(v: &JsValue) -> Option<Vec<f64>> {
 }
 
 /// Field `key` of the object `obj`, `undefined` when `obj` is no object.
-fn field(obj: &JsValue, key: &str) -> JsValue {
+pub fn field(obj: &JsValue, key: &str) -> JsValue {
     if obj.is_object() {
         Reflect::get(obj, &JsValue::from_str(key)).unwrap_or(JsValue::UNDEFINED)
     } else {
@@ -235,20 +235,7 @@ pub fn whole(
     default: Option<u64>,
     max: u64,
 ) -> Result<u64, JsValue> {
-    let expected = || {
-        js_error(Error::field(
-            field,
-            if max == u64::MAX {
-                "a non-negative whole number".to_string()
-            } else {
-                format!("a whole number in 0..={max}")
-            },
-        ))
-    };
-    match v {
-        None | Some(Value::Null) => default.ok_or_else(expected),
-        Some(x) => x.as_u64().filter(|n| *n <= max).ok_or_else(expected),
-    }
+    cascal::request::whole_number(v, field, default, max).map_err(js_error)
 }
 
 /// An optional trailing argument (`Option<JsValue>` with `unchecked_optional_param_type`, so the

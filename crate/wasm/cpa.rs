@@ -3,7 +3,7 @@
 
 use super::cascade::{fit_reporting, progress_callback, JsCascade};
 use super::convert::{
-    block_numbers, block_points, f64s, js_error, object, plain, to_json, to_json_skipping,
+    block_numbers, block_points, f64s, field, js_error, object, plain, to_json, to_json_skipping,
 };
 use cascal::cpa::{
     cpa_preset_request, cpa_simulation_request, kernel_presets_request, simulate_cpa, CpaReadings,
@@ -87,11 +87,7 @@ pub fn kernel_presets_js(
 /// A `fitCpa` request from JS: `stage0` and `stage1`, when all their readings are typed
 /// arrays, cross as blocks of numbers; the rest as JSON.
 fn cpa_request(request: &JsValue) -> Result<CpaRequest, JsValue> {
-    let stage = |k: &str| {
-        js_sys::Reflect::get(request, &JsValue::from_str(k)).unwrap_or(JsValue::UNDEFINED)
-    };
-    let (s0, s1) =
-        if request.is_object() { (stage("stage0"), stage("stage1")) } else { Default::default() };
+    let (s0, s1) = (field(request, "stage0"), field(request, "stage1"));
     let blocks = (
         block_points(&s0, "input", "stage0.input")?,
         block_numbers(&s0, "target", "stage0.target")?,
