@@ -20,7 +20,7 @@ impl Cascade {
                     "kernel": s.model.kernel().to_spec(),
                     "propagatedRank": s.propagated_rank, "jitter": r.jitter, "warnings": r.warnings,
                     "optimizer": r.optimizer, "crossValidation": s.cross_validation,
-                    "bandScale": r.band_scale, "selection": s.selection,
+                    "bandScale": r.band_scale, "bandFloor": r.band_floor, "selection": s.selection,
                 })
             })
             .collect();
@@ -149,9 +149,11 @@ fn cross_validation_from_json(v: &Value) -> Result<CrossValidation> {
         block,
         rms,
         fold_rms,
+        paired_rms: v.get("pairedRms").and_then(Value::as_f64),
         coverage90: score("coverage90"),
         coverage99: score("coverage99"),
         band_scale: score("bandScale"),
+        band_floor: v.get("bandFloor").and_then(Value::as_f64).unwrap_or(0.0),
         calibrated_coverage90: score("calibratedCoverage90"),
         calibrated_coverage99: score("calibratedCoverage99"),
     })

@@ -603,11 +603,7 @@ fn select_stage_kernel(
         crate::gp::select::DEFAULT_FOLDS,
     )
     .map_err(|e| e.within(&at))?;
-    stage.kernel = chosen.model.kernel().clone_box();
-    if chosen.interpolating {
-        // the table itself: its pinned noise and variances, as scored
-        stage.noise.learned = chosen.model.noise().learned.clone();
-        stage.options.optimize = None;
-    }
+    let (kernel, noise, options) = chosen.start(&stage.noise, &stage.options);
+    (stage.kernel, stage.noise, stage.options) = (kernel, noise, options);
     Ok(chosen.selection)
 }

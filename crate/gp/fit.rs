@@ -281,6 +281,10 @@ pub struct FitReport {
     /// raw posterior; see [`Band`]).
     #[serde(skip_serializing_if = "is_one")]
     pub band_scale: f64,
+    /// The white variance the model's latent band carries on top of s² v (0: none; see
+    /// [`CrossValidation::band_floor`](crate::gp::CrossValidation::band_floor)).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub band_floor: f64,
     /// What `kernel: "auto"` compared and chose (not kept in model files).
     #[serde(skip_deserializing, skip_serializing_if = "Option::is_none")]
     pub selection: Option<crate::gp::select::Selection>,
@@ -297,9 +301,14 @@ impl Default for FitReport {
             optimum: 0,
             cross_validation: None,
             band_scale: 1.0,
+            band_floor: 0.0,
             selection: None,
         }
     }
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn is_one(v: &f64) -> bool {

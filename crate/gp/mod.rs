@@ -33,4 +33,7 @@ pub use noise::{FixedNoise, LearnedNoise, Noise, NoiseForm, DEFAULT_NOISE_BOUNDS
 pub use request::{FitRequest, KernelChoice, CV_BY_DEFAULT_MAX_ROWS};
 pub use same_model::{same_covariance, SAME_MODEL_NATS};
 pub use starts::{informed_starts, DataScales};
-pub use validation::{band_scale, coverage, CrossValidation, Folds, HeldOut, Z90, Z99};
+pub use validation::{
+    band_scale, coverage, gapless_variance, interpolation_error_parts, white_variance,
+    CrossValidation, Folds, HeldOut, Z90, Z99,
+};

@@ -26,7 +26,7 @@ use super::fit::{
 };
 use super::mean::Mean;
 use super::noise::{Noise, NoiseForm};
-use super::validation::{CrossValidation, Folds};
+use super::validation::{gapless_variance, white_variance, CrossValidation, Folds};
 use crate::error::{Error, Result};
 use crate::kernels::{parse_kernel, Kernel, KernelExt};
 use crate::linalg::{check_dense, Cholesky, JitterPolicy};
@@ -230,13 +230,18 @@ impl GpModel {
     }
 
     /// Predictive mean and latent variance (and covariance when `with_cov`) at `xq`, eq. (2.26).
-    /// Latent variances carry the band factor ([`GpModel::with_band_scale`]).
+    /// Latent variances carry the band ([`GpModel::with_band`]): s² v + floor.
     pub fn predict(&self, xq: &Points, with_cov: bool) -> Result<Prediction> {
         let mut p = self.fitted.predict(xq, with_cov)?;
         let s2 = self.report.band_scale.powi(2);
-        if s2 != 1.0 {
-            p.variance.iter_mut().for_each(|v| *v *= s2);
-            p.cov.iter_mut().flatten().for_each(|c| *c *= s2);
+        let floor = self.report.band_floor;
+        if s2 != 1.0 || floor != 0.0 {
+            p.variance.iter_mut().for_each(|v| *v = s2 * *v + floor);
+            let m = p.variance.len();
+            if let Some(cov) = p.cov.as_mut() {
+                cov.iter_mut().for_each(|c| *c *= s2);
+                (0..m).for_each(|i| cov[i * m + i] += floor);
+            }
         }
         Ok(p)
     }
@@ -247,13 +252,24 @@ impl GpModel {
         self.report.band_scale
     }
 
-    /// The same model with its latent predictive standard deviation widened by `scale` (≥ 1,
-    /// finite): the calibrated band of [`Band::Calibrated`](crate::gp::Band).
-    pub fn with_band_scale(mut self, scale: f64) -> Result<Self> {
+    /// The white variance every latent predictive variance of this model carries on top of
+    /// its scaled posterior variance (0: none; see [`CrossValidation::band_floor`]).
+    pub fn band_floor(&self) -> f64 {
+        self.report.band_floor
+    }
+
+    /// The same model with its latent predictive variance widened to s² v + `floor`, where
+    /// `scale` = s ≥ 1 and `floor` ≥ 0 are finite: the calibrated band of
+    /// [`Band::Calibrated`](crate::gp::Band).
+    pub fn with_band(mut self, scale: f64, floor: f64) -> Result<Self> {
         if !(scale.is_finite() && scale >= 1.0) {
             return Err(Error::field("band", format!("a finite band factor ≥ 1 (got {scale})")));
         }
+        if !(floor.is_finite() && floor >= 0.0) {
+            return Err(Error::field("band", format!("a finite band floor ≥ 0 (got {floor})")));
+        }
         self.report.band_scale = scale;
+        self.report.band_floor = floor;
         Ok(self)
     }
 
@@ -269,7 +285,7 @@ impl GpModel {
                 self.cross_validate_folds(&folds).map_err(|e| e.within("band"))?
             }
         };
-        let mut m = self.with_band_scale(cv.band_scale)?;
+        let mut m = self.with_band(cv.band_scale, cv.band_floor)?;
         m.report.cross_validation = Some(cv.clone());
         Ok((m, cv))
     }
@@ -307,6 +323,10 @@ impl GpModel {
     ) -> Result<(Vec<f64>, Option<Mat<f64>>)> {
         let (mean, mut factor) =
             self.fitted.predictive_mean_and_factor(xq, rel_tol, max_rank, &self.options)?;
+        if self.report.band_floor > 0.0 {
+            // s² F Fᵀ + floor · I is not of low rank
+            return Ok((mean, None));
+        }
         let s = self.report.band_scale;
         if s != 1.0 {
             factor.iter_mut().for_each(|f| *f *= s);
@@ -326,10 +346,44 @@ impl GpModel {
     /// the coverage of the 90 % and 99 % predictive bands (latent + noise variance) and the
     /// band factor that would make them hold. Hyperparameters are not re-optimised per fold.
     pub fn cross_validate_folds(&self, folds: &Folds) -> Result<CrossValidation> {
-        let Conditioned { y, noise, .. } = self.conditioned();
-        let assigned = folds.assign(y.len())?;
+        let Conditioned { x, y, noise, mean, .. } = self.conditioned();
+        let assigned = folds.assign_within_range(x)?;
         let held = self.fitted.held_out(&assigned, &self.options)?;
-        Ok(CrossValidation::score(folds, &assigned, y, &noise.variances(y.len()), &held))
+        let variances = noise.variances(y.len());
+        let residual: Vec<f64> = (0..y.len()).map(|i| y[i] - mean.eval(x.row(i))).collect();
+        // blocked folds of single rows along one input: the same with pairs held out, whose
+        // wider gaps tell the part of the held-out error that a narrower gap would not shrink
+        let paired = match *folds {
+            Folds::Blocked { folds: k, block: 1 } if x.dims() == 1 => {
+                let pairs = Folds::Blocked { folds: k, block: 2 }.assign_within_range(x);
+                match pairs {
+                    Ok(p) if 2 * k + 2 < y.len() => Some(self.held_out_rms(&p)?),
+                    _ => None,
+                }
+            }
+            _ => None,
+        };
+        let carried = variances.iter().sum::<f64>() / variances.len().max(1) as f64;
+        let white = white_variance(x, &residual);
+        let mut cv = CrossValidation::score(folds, &assigned, y, &variances, &held, 0.0);
+        let gapless = paired.map_or(0.0, |p| gapless_variance(cv.rms, p));
+        let floor = (white.max(gapless) - carried).max(0.0);
+        if floor > 0.0 {
+            cv = CrossValidation::score(folds, &assigned, y, &variances, &held, floor);
+        }
+        cv.paired_rms = paired;
+        Ok(cv)
+    }
+
+    /// RMS of the held-out targets of the rows in `assigned` (held-out rows per fold), each
+    /// fold predicted by the model conditioned on the other rows at the fitted
+    /// hyperparameters (the mean of [`GpModel::cross_validate_folds`] on other folds).
+    pub fn held_out_rms(&self, assigned: &[Vec<usize>]) -> Result<f64> {
+        let y = self.conditioned().y;
+        let held = self.fitted.held_out(assigned, &self.options)?;
+        let rows: Vec<usize> = assigned.iter().flatten().copied().collect();
+        let sq: f64 = rows.iter().map(|&r| (y[r] - held.mean[r]).powi(2)).sum();
+        Ok((sq / rows.len().max(1) as f64).sqrt())
     }
 
     /// `n` posterior samples of f(xq) via the Cholesky factor of the predictive covariance
@@ -463,6 +517,9 @@ impl GpModel {
             model.report.optimum = saved.optimum;
             if saved.band_scale.is_finite() && saved.band_scale >= 1.0 {
                 model.report.band_scale = saved.band_scale;
+            }
+            if saved.band_floor.is_finite() && saved.band_floor >= 0.0 {
+                model.report.band_floor = saved.band_floor;
             }
         }
         if version == Some(1) {

@@ -138,11 +138,24 @@ impl FitRequest {
     /// blocked cross-validation; a calibrated band is widened by its band factor.
     pub fn fit(self) -> Result<crate::gp::GpModel> {
         let folds = self.cv_folds;
-        // `auto` chooses the kernel; the fit then runs from the chosen kernel as for a given
-        // one (the same model a cascade stage with `kernel: "auto"` fits)
-        let mut request = self.clone();
-        let selection = match &self.kernel {
-            KernelChoice::Given(_) => None,
+        let (model, cv, selection) = match &self.kernel {
+            KernelChoice::Given(kernel) => {
+                let fit = || {
+                    let r = self.clone();
+                    crate::gp::GpModel::fit(r.x, r.y, kernel.clone_box(), r.mean, r.noise, &r.options)
+                };
+                let model = crate::optimize::fit_on_threads(self.threads, &fit)?;
+                if folds < 2 {
+                    return Ok(model);
+                }
+                let scheme = Folds::blocked(folds.min(self.y.len()));
+                let cv =
+                    model.cross_validate_folds(&scheme).map_err(|e| e.within("crossValidation"))?;
+                (model, cv, None)
+            }
+            // `auto` fits every candidate with these options and cross-validates it on blocked
+            // folds: the chosen one is shipped as selected (a second fit from its optimum would
+            // end where it started)
             KernelChoice::Auto => {
                 let s = crate::gp::select::select(
                     &self.x,
@@ -152,28 +165,9 @@ impl FitRequest {
                     &self.options,
                     folds.max(2),
                 )?;
-                request.kernel = KernelChoice::Given(s.model.kernel().clone_box());
-                if s.interpolating {
-                    // the table itself: its pinned noise and variances, as scored
-                    request.noise = s.model.noise().clone();
-                    request.options.optimize = None;
-                }
-                Some(s.selection)
+                (s.model, s.cross_validation, Some(s.selection))
             }
         };
-        let KernelChoice::Given(kernel) = &request.kernel else {
-            return Err(Error::field("kernel", "a kernel the selection resolved"));
-        };
-        let fit = || {
-            let r = request.clone();
-            crate::gp::GpModel::fit(r.x, r.y, kernel.clone_box(), r.mean, r.noise, &r.options)
-        };
-        let model = crate::optimize::fit_on_threads(self.threads, &fit)?;
-        if folds < 2 && selection.is_none() {
-            return Ok(model);
-        }
-        let scheme = Folds::blocked(folds.max(2).min(self.y.len()));
-        let cv = model.cross_validate_folds(&scheme).map_err(|e| e.within("crossValidation"))?;
         let model = model.with_validation(cv, selection);
         match self.band {
             Band::Raw => Ok(model),

@@ -9,6 +9,7 @@
 
 use crate::error::{Error, Result};
 use rand::seq::SliceRandom;
+use crate::points::Points;
 use rand::SeedableRng;
 
 /// The standard normal's 95th percentile: the 90 % band is mean ± Z90 σ.
@@ -88,6 +89,67 @@ impl Folds {
         }
         Ok(held)
     }
+
+    /// [`Folds::assign`] for the rows of `x`, except that blocked folds on one input column
+    /// never hold out the row with the least or the greatest input: a held-out end would be
+    /// extrapolated, and a calibration's range ends at its outermost samples (its firmware
+    /// table clamps there). Those rows stay in every fold's kept rows.
+    pub fn assign_within_range(&self, x: &Points) -> Result<Vec<Vec<usize>>> {
+        let n = x.len();
+        let mut held = self.assign(n)?;
+        if matches!(self, Folds::Blocked { .. }) && x.dims() == 1 && n > 2 * self.count() + 2 {
+            let column = x.column(0);
+            let ends = [
+                (0..n).min_by(|&a, &b| column[a].total_cmp(&column[b])),
+                (0..n).max_by(|&a, &b| column[a].total_cmp(&column[b])),
+            ];
+            for end in ends.into_iter().flatten() {
+                held.iter_mut().for_each(|rows| rows.retain(|&r| r != end));
+            }
+        }
+        Ok(held)
+    }
+}
+
+/// The white scatter of `y` about a smooth function of one input column, estimated from the
+/// pseudo-residuals of Gasser, Sroka & Jennen-Steinmetz (Biometrika 73, 1986): each row's
+/// target against the straight line through its two neighbours along the sorted input,
+/// e_i = (h₊ y₋ + h₋ y₊)/(h₋ + h₊) − y_i, scaled to unit noise by c_i² = a_i² + b_i² + 1 and
+/// averaged. A structure resolved by the sampling cancels in e_i; what is left is what no
+/// interpolation between the samples recovers (reading noise, a ripple the sampling
+/// aliases). Rows with equal inputs count as replicates, (y_a − y_b)²/2. 0 for several input
+/// columns or fewer than three rows.
+pub fn white_variance(x: &Points, y: &[f64]) -> f64 {
+    if x.dims() != 1 {
+        return 0.0;
+    }
+    let column = x.column(0);
+    let mut order: Vec<usize> = (0..y.len()).collect();
+    order.sort_by(|&a, &b| column[a].total_cmp(&column[b]));
+    let (mut sum, mut count) = (0.0, 0usize);
+    // replicates (equal inputs): their difference is noise alone, of variance 2σ²
+    for w in order.windows(2) {
+        if column[w[0]] == column[w[1]] {
+            sum += (y[w[0]] - y[w[1]]).powi(2) / 2.0;
+            count += 1;
+        }
+    }
+    for w in order.windows(3) {
+        let (x0, x1, x2) = (column[w[0]], column[w[1]], column[w[2]]);
+        let (hl, hr) = (x1 - x0, x2 - x1);
+        if !(hl > 0.0 && hr > 0.0) {
+            continue;
+        }
+        let (a, b) = (hr / (hl + hr), hl / (hl + hr));
+        let e = a * y[w[0]] + b * y[w[2]] - y[w[1]];
+        sum += e * e / (a * a + b * b + 1.0);
+        count += 1;
+    }
+    if count == 0 {
+        0.0
+    } else {
+        sum / count as f64
+    }
 }
 
 /// What one engine predicts for every row from the model conditioned on the other folds:
@@ -129,6 +191,11 @@ pub struct CrossValidation {
     pub rms: f64,
     /// The same RMS per fold.
     pub fold_rms: Vec<f64>,
+    /// The held-out RMS with pairs of neighbouring rows held out instead of single ones
+    /// (blocked folds of one row on one input column; `None` otherwise): the wider gaps
+    /// tell how the error grows with the distance to the kept samples.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paired_rms: Option<f64>,
     /// Fraction of held-out targets inside mean ± Z90 √(latent variance + noise variance).
     pub coverage90: f64,
     /// Fraction of held-out targets inside mean ± Z99 √(latent variance + noise variance).
@@ -137,6 +204,11 @@ pub struct CrossValidation {
     /// mean ± z √(s² latent variance + noise variance), hold at least their nominal share of
     /// the held-out targets (1 when they already do; see [`band_scale`]).
     pub band_scale: f64,
+    /// The variance added to the calibrated band's latent variance, s² latent + floor: the
+    /// targets' white scatter ([`white_variance`]) that the model's noise variance does not
+    /// carry (0 when it does). A model that interpolates its samples has no latent variance
+    /// at them, but a new reading there still scatters as its neighbours did.
+    pub band_floor: f64,
     /// [`coverage90`](Self::coverage90) of the band widened by `band_scale`.
     pub calibrated_coverage90: f64,
     /// [`coverage99`](Self::coverage99) of the band widened by `band_scale`.
@@ -145,23 +217,28 @@ pub struct CrossValidation {
 
 impl CrossValidation {
     /// Score `held` (from folds `assigned`, made by `folds`) against the targets `y`, whose
-    /// noise variances are `noise`.
+    /// noise variances are `noise`; rows in no fold are not scored. `floor` is the calibrated
+    /// band's [`band_floor`](Self::band_floor).
     pub fn score(
         folds: &Folds,
         assigned: &[Vec<usize>],
         y: &[f64],
         noise: &[f64],
         held: &HeldOut,
+        floor: f64,
     ) -> CrossValidation {
-        let n = y.len();
         let sq = |r: usize| (y[r] - held.mean[r]).powi(2);
         let fold_rms = assigned
             .iter()
-            .map(|rows| (rows.iter().map(|&r| sq(r)).sum::<f64>() / rows.len() as f64).sqrt())
+            .map(|rows| (rows.iter().map(|&r| sq(r)).sum::<f64>() / rows.len().max(1) as f64).sqrt())
             .collect();
-        let rms = ((0..n).map(sq).sum::<f64>() / n as f64).sqrt();
-        let residual: Vec<f64> = (0..n).map(|r| y[r] - held.mean[r]).collect();
-        let scale = band_scale(&residual, &held.variance, noise);
+        let rows: Vec<usize> = assigned.iter().flatten().copied().collect();
+        let rms = (rows.iter().map(|&r| sq(r)).sum::<f64>() / rows.len().max(1) as f64).sqrt();
+        let residual: Vec<f64> = rows.iter().map(|&r| y[r] - held.mean[r]).collect();
+        let latent: Vec<f64> = rows.iter().map(|&r| held.variance[r]).collect();
+        let raw: Vec<f64> = rows.iter().map(|&r| noise[r]).collect();
+        let floored: Vec<f64> = raw.iter().map(|e| e + floor).collect();
+        let scale = band_scale(&residual, &latent, &floored);
         let (seed, block) = match *folds {
             Folds::Shuffled { seed, .. } => (seed, None),
             Folds::Blocked { block, .. } => (0, Some(block)),
@@ -172,13 +249,44 @@ impl CrossValidation {
             block,
             rms,
             fold_rms,
-            coverage90: coverage(&residual, &held.variance, noise, 1.0, Z90),
-            coverage99: coverage(&residual, &held.variance, noise, 1.0, Z99),
+            paired_rms: None,
+            coverage90: coverage(&residual, &latent, &raw, 1.0, Z90),
+            coverage99: coverage(&residual, &latent, &raw, 1.0, Z99),
             band_scale: scale,
-            calibrated_coverage90: coverage(&residual, &held.variance, noise, scale, Z90),
-            calibrated_coverage99: coverage(&residual, &held.variance, noise, scale, Z99),
+            band_floor: floor,
+            calibrated_coverage90: coverage(&residual, &latent, &floored, scale, Z90),
+            calibrated_coverage99: coverage(&residual, &latent, &floored, scale, Z99),
         }
     }
+}
+
+/// The held-out squared error of an interpolation between neighbouring samples, split into
+/// the samples' white scatter W and a Brownian wander B per spacing: at fraction t of a gap
+/// of g spacings, the target's own scatter, the neighbours' interpolated scatter and the
+/// bridge give e² = W (1 + t² + (1 − t)²) + B t (1 − t) g. With single rows held out (t = ½,
+/// g = 2: 1.5 W + 0.5 B = `single`²) and pairs (t = ⅓, g = 3: 14/9 W + 2/3 B = `paired`²),
+/// (W, B) follow, both at least 0 (one of them alone when the other would be negative).
+pub fn interpolation_error_parts(single: f64, paired: f64) -> (f64, f64) {
+    let (e1, e2) = (single * single, paired * paired);
+    let (a1, b1, a2, b2) = (1.5, 0.5, 14.0 / 9.0, 2.0 / 3.0);
+    let det = a1 * b2 - b1 * a2;
+    let w = (e1 * b2 - b1 * e2) / det;
+    let b = (a1 * e2 - a2 * e1) / det;
+    if w < 0.0 {
+        (0.0, (e1 * b1 + e2 * b2) / (b1 * b1 + b2 * b2))
+    } else if b < 0.0 {
+        ((e1 * a1 + e2 * a2) / (a1 * a1 + a2 * a2), 0.0)
+    } else {
+        (w, b)
+    }
+}
+
+/// The variance of a new reading right beside a sample that an interpolation between the
+/// samples misses, 2 W ([`interpolation_error_parts`]): the reading's own scatter and the
+/// sample's. An interpolating model has no latent variance there; a band floor of this size
+/// covers it.
+pub fn gapless_variance(single: f64, paired: f64) -> f64 {
+    2.0 * interpolation_error_parts(single, paired).0
 }
 
 /// Fraction of `residual`s inside ± z √(s² latent + noise).

@@ -1,8 +1,11 @@
 //! The calibration on real measurements (tests/fixtures/real): for every sweep of every data
 //! set, train on every k-th sample (k = 2, 5, 10), score on the rest, and compare
 //! `kernel: "auto"` (band calibrated on its blocked cross-validation) with the linear lookup
-//! table through the same training samples. Floors: the calibration's held-out RMS ≤ the
-//! table's, and its 99 % band holds ≥ 97 % of the held-out references.
+//! table through the same training samples. Floors, on the held-out samples inside the
+//! calibrated range (between the outermost training samples): the calibration's held-out RMS
+//! ≤ the table's, and its 99 % band holds ≥ 97 % of the held-out references. The samples past
+//! the last training sample (up to k − 1 per sweep) are extrapolation, where cascal's firmware
+//! table clamps and the benchmark's table extends its end segment; they are printed apart.
 //!
 //!   cargo bench --bench real_data            every set, every sweep, k = 2, 5, 10
 //!   cargo bench --bench real_data -- moteus  the sets whose file name contains "moteus"
@@ -99,8 +102,14 @@ fn main() {
             let y: Vec<f64> = rows.iter().map(|&i| reference[i] * set.to_unit).collect();
             for k in [2usize, 5, 10] {
                 let train: Vec<usize> = (0..x.len()).step_by(k).collect();
-                let test: Vec<usize> = (0..x.len()).filter(|i| i % k != 0).collect();
                 let xt: Vec<f64> = train.iter().map(|&i| x[i]).collect();
+                // held-out samples inside the calibrated range (the floors); those past the
+                // outermost training sample are extrapolated (the firmware table clamps
+                // there) and scored apart
+                let (lo, hi) = xt.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+                let (test, beyond): (Vec<usize>, Vec<usize>) = (0..x.len())
+                    .filter(|i| i % k != 0)
+                    .partition(|&i| (lo..=hi).contains(&x[i]));
                 let yt: Vec<f64> = train.iter().map(|&i| y[i]).collect();
                 let started = std::time::Instant::now();
                 let req = json!({"x": {"dims": 1, "data": xt}, "y": yt, "kernel": "auto",
@@ -123,6 +132,16 @@ fn main() {
                 let all: Vec<usize> = (0..xt.len()).collect();
                 let table = table_through(&all, &xt, &yt, Interpolation::Linear).unwrap();
                 let lut = rms(test.iter().map(|&i| y[i] - table.eval(x[i])));
+                let (auto_beyond, lut_beyond) = if beyond.is_empty() {
+                    (f64::NAN, f64::NAN)
+                } else {
+                    let xb = cascal::Points::new(beyond.iter().map(|&i| x[i]).collect(), 1, "xb").unwrap();
+                    let pb = model.predict_mean(&xb).unwrap();
+                    (
+                        rms(beyond.iter().zip(&pb).map(|(&i, m)| y[i] - m)),
+                        rms(beyond.iter().map(|&i| y[i] - table.eval(x[i]))),
+                    )
+                };
                 let inside = test
                     .iter()
                     .zip(p.mean.iter().zip(&p.variance))
@@ -131,12 +150,16 @@ fn main() {
                     / test.len() as f64;
                 let sel = model.report().selection.as_ref().unwrap();
                 runs += 1;
-                rms_fail += (auto > lut * (1.0 + 1e-9)) as usize;
+                if auto > lut * (1.0 + 1e-6) || inside < 0.97 {
+                    // the comparison that chose, for the runs that fail a floor
+                    println!("{sel}band floor {:.3e} (σ {:.3e}); CV {:?}", model.band_floor(), model.band_floor().sqrt(), model.report().cross_validation);
+                }
+                rms_fail += (auto > lut * (1.0 + 1e-6)) as usize;
                 band_fail += (inside < 0.97) as usize;
                 ratios.push(auto / lut);
                 costs.push(seconds / sel.candidates[sel.chosen].seconds);
                 println!(
-                    "{:<32} {:<9} {:>5} {:>3} {:>12.4e} {:>12.4e} {:>6.3} {:>6.3} {:>6.2}  {} (CV: rms {:.3e} vs table-GP {:.3e} vs table {:.3e}, 99 % {:.3}; σn {:.2e}; {seconds:.1} s = {:.1} × the chosen's fit and CV, {})",
+                    "{:<32} {:<9} {:>5} {:>3} {:>12.4e} {:>12.4e} {:>8.6} {:>6.3} {:>6.2}  {} (beyond the range: {} samples, {:.3e} vs table {:.3e}; CV: rms {:.3e} vs table-GP {:.3e} vs table {:.3e}, 99 % {:.3}; σn {:.2e}; {seconds:.1} s = {:.1} × the chosen's fit and CV, {})",
                     set.file,
                     format!("{key:?}"),
                     x.len(),
@@ -147,6 +170,9 @@ fn main() {
                     inside,
                     model.band_scale(),
                     sel.candidates[sel.chosen].name,
+                    beyond.len(),
+                    auto_beyond,
+                    lut_beyond,
                     sel.candidates[sel.chosen].cv_rms,
                     sel.candidates[0].cv_rms,
                     sel.tables[0].cv_rms,

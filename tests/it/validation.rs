@@ -138,3 +138,75 @@ fn bands_of_a_well_specified_model_hold_at_their_nominal_rate() {
     assert!(cv.coverage99 >= 0.97, "99 % band holds {}", cv.coverage99);
     assert!(cv.band_scale < 1.3, "factor {}", cv.band_scale);
 }
+
+/// The white-scatter estimate recovers the noise of a smooth curve, replicates included, and
+/// is blind to a straight line; the two-gap decomposition inverts its own closed form.
+#[test]
+fn white_scatter_and_the_interpolation_error_parts() {
+    use cascal::gp::{gapless_variance, interpolation_error_parts, white_variance};
+    let n = 4000;
+    let sigma = 1e-3;
+    let x: Vec<f64> = (0..n).map(|i| (i / 2) as f64 * 1e-3).collect(); // every input twice
+    let mut state = 7u64;
+    let mut normal = || {
+        // Box–Muller from a 64-bit LCG
+        let mut u = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (a, b) = (u(), u());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    };
+    let y: Vec<f64> = x.iter().map(|t| (3.0 * t).sin() + 2.0 * t + sigma * normal()).collect();
+    let p = Points::new(x.clone(), 1, "x").unwrap();
+    let w = white_variance(&p, &y);
+    assert!((w / (sigma * sigma) - 1.0).abs() < 0.08, "white variance {w:e}");
+    let line: Vec<f64> = x.iter().map(|t| 0.5 - 3.0 * t).collect();
+    assert!(white_variance(&p, &line) < 1e-20);
+    // e² = W (1 + t² + (1 − t)²) + B t (1 − t) g at (t, g) = (½, 2) and (⅓, 3)
+    let (w0, b0) = (2.0e-6_f64, 5.0e-6_f64);
+    let single = (1.5 * w0 + 0.5 * b0).sqrt();
+    let paired = (14.0 / 9.0 * w0 + 2.0 / 3.0 * b0).sqrt();
+    let (w1, b1) = interpolation_error_parts(single, paired);
+    assert_close(w1, w0, 1e-9, 0.0, "W");
+    assert_close(b1, b0, 1e-9, 0.0, "B");
+    assert_close(gapless_variance(single, paired), 2.0 * w0, 1e-9, 0.0, "2W");
+    // pure wander: no white part, never a negative one
+    let (w2, _) = interpolation_error_parts((0.5 * b0).sqrt(), (2.0 / 3.0 * b0).sqrt());
+    assert!(w2.abs() < 1e-18, "{w2:e}");
+    assert!(interpolation_error_parts(1.0, 0.1).0 >= 0.0);
+}
+
+/// Blocked folds on one input never hold out its least or greatest input; a calibrated band
+/// carries its floor in every variance and covariance the model hands out.
+#[test]
+fn folds_keep_the_ends_and_the_band_carries_its_floor() {
+    let n = 40;
+    let x: Vec<f64> = (0..n).map(|i| ((i * 17) % n) as f64 * 0.1).collect(); // shuffled order
+    let p = Points::new(x.clone(), 1, "x").unwrap();
+    let held = Folds::blocked(5).assign_within_range(&p).unwrap();
+    let rows: Vec<usize> = held.iter().flatten().copied().collect();
+    assert_eq!(rows.len(), n - 2);
+    let lo = (0..n).min_by(|&a, &b| x[a].total_cmp(&x[b])).unwrap();
+    let hi = (0..n).max_by(|&a, &b| x[a].total_cmp(&x[b])).unwrap();
+    assert!(!rows.contains(&lo) && !rows.contains(&hi));
+    let y: Vec<f64> = x.iter().map(|t| (2.0 * t).sin()).collect();
+    let kernel = cascal::kernels::parse_kernel(&serde_json::json!(
+        {"type": "matern32", "variance": 1.0, "lengthscale": 0.5})).unwrap();
+    let m = GpModel::fit(p.clone(), y, kernel, Mean::Zero, Noise::gaussian(1e-4),
+        &FitOptions { optimize: None, ..FitOptions::default() }).unwrap();
+    let q = Points::new(vec![0.05, 1.23, 2.5], 1, "q").unwrap();
+    let raw = m.predict(&q, true).unwrap();
+    let banded = m.clone().with_band(2.0, 3e-3).unwrap();
+    let b = banded.predict(&q, true).unwrap();
+    for i in 0..3 {
+        assert_close(b.variance[i], 4.0 * raw.variance[i] + 3e-3, 1e-12, 0.0, "variance");
+        let (rc, bc) = (raw.cov.as_ref().unwrap(), b.cov.as_ref().unwrap());
+        for j in 0..3 {
+            let want = 4.0 * rc[i * 3 + j] + if i == j { 3e-3 } else { 0.0 };
+            assert_close(bc[i * 3 + j], want, 1e-12, 1e-18, "covariance");
+        }
+    }
+    assert!(banded.predictive_mean_and_factor(&q, 1e-9, 10).unwrap().1.is_none());
+    assert!(m.clone().with_band(1.0, -1.0).is_err() && m.with_band(0.5, 0.0).is_err());
+}

@@ -30,6 +30,9 @@ pub struct CandidateScore {
     pub kernel: serde_json::Value,
     /// Blocked-CV RMS of the held-out targets (NaN when the fit failed).
     pub cv_rms: f64,
+    /// The RMS the choice compares: [`query_rms`] for the table-equivalent candidate, the
+    /// CV RMS for the others.
+    pub query_rms: f64,
     /// Blocked-CV coverage of the raw 90 % band.
     pub cv_coverage90: f64,
     /// Blocked-CV coverage of the raw 99 % band.
@@ -54,6 +57,8 @@ pub struct TableScore {
     pub interpolation: String,
     /// Blocked-CV RMS of the held-out targets.
     pub cv_rms: f64,
+    /// The RMS expected at a query between the samples ([`query_rms`]).
+    pub query_rms: f64,
 }
 
 /// What `auto` compared and what it chose.
@@ -89,6 +94,22 @@ pub struct Selected {
     pub interpolating: bool,
 }
 
+impl Selected {
+    /// The chosen kernel and the likelihood and optimiser options a fit from it takes: the
+    /// table-equivalent candidate is the table itself, shipped with its pinned noise and
+    /// unoptimised variances as scored; any other candidate is fitted as usual from its
+    /// fitted hyperparameters.
+    pub fn start(&self, noise: &Noise, options: &FitOptions) -> (Box<dyn crate::kernels::Kernel>, Noise, FitOptions) {
+        let kernel = self.model.kernel().clone_box();
+        if self.interpolating {
+            let pinned = Noise { learned: self.model.noise().learned.clone(), ..noise.clone() };
+            (kernel, pinned, FitOptions { optimize: None, ..options.clone() })
+        } else {
+            (kernel, noise.clone(), options.clone())
+        }
+    }
+}
+
 /// Fit every candidate for (x, y) with prior mean `mean` and likelihood `noise`, score each by
 /// blocked `folds`-fold cross-validation, and return the best with the comparison.
 pub fn select(
@@ -109,22 +130,30 @@ pub fn select(
         ));
     }
     let scheme = Folds::blocked(folds);
-    let assigned = scheme.assign(n)?;
+    let assigned = scheme.assign_within_range(x)?;
+    let pairs = Folds::Blocked { folds, block: 2 }.assign_within_range(x)?;
     let residual: Vec<f64> = (0..n).map(|i| y[i] - mean.eval(x.row(i))).collect();
     let mut scores = Vec::new();
-    let mut fitted: Vec<Option<(GpModel, CrossValidation, bool)>> = Vec::new();
+    let mut fitted: Vec<Option<(GpModel, f64, bool)>> = Vec::new();
     for candidate in candidates(x, &residual) {
         let started = crate::platform::now();
         // whole (no start batches): a batched fit splits only the chosen model's optimisation
         let fit = crate::optimize::outside_start_batches(|| {
-            fit_candidate(&candidate, x, y, mean, noise, options)
-                .and_then(|m| m.cross_validate_folds(&scheme).map(|cv| (m, cv)))
+            fit_candidate(&candidate, x, y, mean, noise, options).and_then(|m| {
+                let cv = m.cross_validate_folds(&scheme)?;
+                // only an interpolant's error is the gap's (see query_rms)
+                let q = match cv.paired_rms {
+                    Some(wide) if candidate.interpolating => query_rms(cv.rms, wide),
+                    _ => cv.rms,
+                };
+                Ok((m.with_validation(cv.clone(), None), cv, q))
+            })
         });
         let seconds = crate::platform::now() - started;
         match fit {
-            Ok((m, cv)) => {
-                scores.push(score(&candidate, &m, &cv, seconds));
-                fitted.push(Some((m, cv, candidate.interpolating)));
+            Ok((m, cv, q)) => {
+                scores.push(score(&candidate, &m, &cv, q, seconds));
+                fitted.push(Some((m, q, candidate.interpolating)));
             }
             Err(e) => {
                 scores.push(failed(&candidate, seconds, e.to_string()));
@@ -132,23 +161,24 @@ pub fn select(
             }
         }
     }
-    let tables = if x.dims() == 1 { table_scores(&x.column(0), y, &assigned) } else { vec![] };
-    let best_table = tables.iter().min_by(|a, b| a.cv_rms.total_cmp(&b.cv_rms));
-    let Some(chosen) = choose(&fitted, best_table.map(|t| t.cv_rms)) else {
+    let tables =
+        if x.dims() == 1 { table_scores(&x.column(0), y, &assigned, &pairs) } else { vec![] };
+    let best_table = tables.iter().min_by(|a, b| a.query_rms.total_cmp(&b.query_rms));
+    let Some(chosen) = choose(&fitted, best_table.map(|t| t.query_rms)) else {
         let why: Vec<String> = scores.iter().filter_map(|s| s.error.clone()).collect();
         return Err(Error::field("kernel", format!("a kernel auto can fit ({})", why.join("; "))));
     };
-    let (model, cross_validation, interpolating) =
-        fitted.swap_remove(chosen).expect("chosen was fitted");
-    let table_wins = best_table.is_some_and(|t| t.cv_rms < cross_validation.rms);
+    let (model, _, interpolating) = fitted.swap_remove(chosen).expect("chosen was fitted");
+    let cross_validation = model.report().cross_validation.clone().expect("scored");
+    let table_wins = best_table.is_some_and(|t| t.query_rms < scores[chosen].query_rms);
     let lowest = (0..scores.len())
         .filter(|&i| scores[i].error.is_none())
-        .min_by(|&a, &b| scores[a].cv_rms.total_cmp(&scores[b].cv_rms));
-    let mut reason = reason(&scores[chosen], cross_validation.rms, best_table, table_wins);
+        .min_by(|&a, &b| scores[a].query_rms.total_cmp(&scores[b].query_rms));
+    let mut reason = reason(&scores[chosen], best_table, table_wins);
     if let Some(l) = lowest.filter(|&l| l != chosen) {
         reason = format!(
-            "{} is kept over {} (CV RMS {:.4e}): a smoother kernel is chosen over the table only when its CV RMS is below {MARGIN_OVER_TABLE} × the table's; {reason}",
-            scores[chosen].name, scores[l].name, scores[l].cv_rms
+            "{} is kept over {} (query RMS {:.4e}): a smoother kernel is chosen over the table only when its query RMS is below {MARGIN_OVER_TABLE} × the table's; {reason}",
+            scores[chosen].name, scores[l].name, scores[l].query_rms
         );
     }
     let selection = Selection {
@@ -166,21 +196,38 @@ pub fn select(
     Ok(Selected { model, cross_validation, selection, interpolating })
 }
 
-/// A smoothing candidate must beat the table by this factor of CV RMS to be chosen over the
-/// table-equivalent one.
-pub const MARGIN_OVER_TABLE: f64 = 0.95;
+/// A smoothing candidate must beat the table by this factor of query RMS to be chosen over
+/// the table-equivalent one.
+pub const MARGIN_OVER_TABLE: f64 = 0.96;
 
-/// The candidate to ship: the lowest CV RMS, except that a candidate that does not interpolate
-/// is chosen over the table-equivalent one (which does) only when its CV RMS is below
-/// [`MARGIN_OVER_TABLE`] × the better of the table-equivalent's and the lookup table's. The CV
-/// predicts each held-out row from neighbours twice as far apart as the calibration's own
-/// samples are from a query, and on real sweeps a small CV lead of a smoother kernel over the
-/// table does not survive that halving; the table is what the user keeps otherwise.
-fn choose(
-    fitted: &[Option<(GpModel, CrossValidation, bool)>],
-    table_rms: Option<f64>,
-) -> Option<usize> {
-    let rms = |i: usize| fitted[i].as_ref().map_or(f64::INFINITY, |(_, cv, _)| cv.rms);
+/// The RMS an interpolation between the samples errs by at a query spread evenly between
+/// neighbouring samples, from the held-out RMS with single rows held out (`single`, a query
+/// at the middle of a gap of 2 spacings) and with pairs (`paired`, at the thirds of a gap of
+/// 3). Cross-validation cannot hold a row out without widening the gap around it. For an
+/// error that wanders like Brownian motion (a rough sensor's), the squared error at
+/// fraction t of a gap of g spacings grows as β = t(1 − t) g: 1/2 for `single`, 2/3 for
+/// `paired`, 1/6 on average at the calibration's own queries. The squared RMS is extrapolated
+/// linearly in β to 1/6 and kept between β's proportional share (1/3 of `single`'s) and
+/// `single`'s. Where the samples scatter white, an interpolant errs slightly more beside a
+/// sample than between two (W (1 + t² + (1 − t)²), see
+/// [`interpolation_error_parts`](crate::gp::interpolation_error_parts)), so this credits the
+/// table with more than it gains: the choice leans to the table, the baseline a calibration
+/// must not lose to. (The two-part decomposition itself is too ill-conditioned on a few
+/// hundred rows to rank by.) Only the linear interpolants (the linear table and the
+/// table-equivalent candidate) are scored so; every other candidate keeps its CV RMS.
+pub fn query_rms(single: f64, paired: f64) -> f64 {
+    let (e1, e2) = (single * single, paired * paired);
+    let (b1, b2, bq) = (0.5, 2.0 / 3.0, 1.0 / 6.0);
+    let eq = e1 + (e2 - e1) * (bq - b1) / (b2 - b1);
+    eq.clamp(e1 * bq / b1, e1).sqrt()
+}
+
+/// The candidate to ship: the lowest query RMS ([`query_rms`]), except that a candidate that
+/// does not interpolate is chosen over the table-equivalent one (which does) only when its
+/// query RMS is below [`MARGIN_OVER_TABLE`] × the better of the table-equivalent's and the
+/// lookup table's: the table is what the user keeps otherwise.
+fn choose(fitted: &[Option<(GpModel, f64, bool)>], table_rms: Option<f64>) -> Option<usize> {
+    let rms = |i: usize| fitted[i].as_ref().map_or(f64::INFINITY, |(_, q, _)| *q);
     let ok = (0..fitted.len()).filter(|&i| fitted[i].is_some());
     let best = ok.clone().min_by(|&a, &b| rms(a).total_cmp(&rms(b)))?;
     let table_like = ok
@@ -214,7 +261,7 @@ fn fit_candidate(
         let centre = r.iter().sum::<f64>() / n;
         let spread = r.iter().map(|v| (v - centre).powi(2)).sum::<f64>() / n;
         noise.learned = Some(LearnedNoise {
-            variance: (1e-6 * spread).max(1e-300),
+            variance: (1e-10 * spread).max(1e-300),
             bounds: (0.0, f64::INFINITY),
             fixed: true,
             unset_bounds: false,
@@ -230,11 +277,18 @@ fn fit_candidate(
     GpModel::fit(x.clone(), y.to_vec(), kernel, mean, noise, &options)
 }
 
-fn score(candidate: &Candidate, m: &GpModel, cv: &CrossValidation, seconds: f64) -> CandidateScore {
+fn score(
+    candidate: &Candidate,
+    m: &GpModel,
+    cv: &CrossValidation,
+    query_rms: f64,
+    seconds: f64,
+) -> CandidateScore {
     CandidateScore {
         name: candidate.name.clone(),
         kernel: m.kernel().to_spec(),
         cv_rms: cv.rms,
+        query_rms,
         cv_coverage90: cv.coverage90,
         cv_coverage99: cv.coverage99,
         band_scale: cv.band_scale,
@@ -250,6 +304,7 @@ fn failed(candidate: &Candidate, seconds: f64, error: String) -> CandidateScore 
         name: candidate.name.clone(),
         kernel: serde_json::Value::Null,
         cv_rms: f64::NAN,
+        query_rms: f64::NAN,
         cv_coverage90: f64::NAN,
         cv_coverage99: f64::NAN,
         band_scale: f64::NAN,
@@ -260,46 +315,69 @@ fn failed(candidate: &Candidate, seconds: f64, error: String) -> CandidateScore 
     }
 }
 
-fn reason(chosen: &CandidateScore, rms: f64, table: Option<&TableScore>, wins: bool) -> String {
+fn reason(chosen: &CandidateScore, table: Option<&TableScore>, wins: bool) -> String {
     let mut s = format!(
-        "{}: blocked-CV RMS {rms:.4e}; its raw 99 % band holds {:.1} % of the held-out targets, ×{:.3} makes both bands hold",
+        "{}: query RMS {:.4e} (blocked-CV RMS {:.4e}); its raw 99 % band holds {:.1} % of the held-out targets, ×{:.3} makes both bands hold",
         chosen.name,
+        chosen.query_rms,
+        chosen.cv_rms,
         100.0 * chosen.cv_coverage99,
         chosen.band_scale
     );
     if let Some(t) = table {
         if wins {
             s += &format!(
-                "; the {} lookup table does better on the same folds ({:.4e}): a table is the better correction for these data",
-                t.interpolation, t.cv_rms
+                "; the {} lookup table does better on the same folds (query RMS {:.4e}): a table is the better correction for these data",
+                t.interpolation, t.query_rms
             );
         } else {
-            s += &format!("; the best lookup table ({}) scores {:.4e}", t.interpolation, t.cv_rms);
+            s += &format!(
+                "; the best lookup table ({}) scores {:.4e}",
+                t.interpolation, t.query_rms
+            );
         }
     }
     s
 }
 
 /// The lookup tables through each fold's complement, evaluated at the fold: inputs sorted,
-/// the targets of equal inputs averaged.
-fn table_scores(x: &[f64], y: &[f64], assigned: &[Vec<usize>]) -> Vec<TableScore> {
-    let n = y.len();
-    let mut in_fold = vec![0usize; n];
-    for (f, rows) in assigned.iter().enumerate() {
-        rows.iter().for_each(|&r| in_fold[r] = f);
-    }
+/// the targets of equal inputs averaged; scored on the single-row folds `assigned` and the
+/// paired ones `pairs` ([`query_rms`] for the linear table).
+fn table_scores(
+    x: &[f64],
+    y: &[f64],
+    assigned: &[Vec<usize>],
+    pairs: &[Vec<usize>],
+) -> Vec<TableScore> {
     [Interpolation::Linear, Interpolation::Cubic]
         .into_iter()
         .filter_map(|kind| {
-            let mut sq = 0.0;
-            for (f, held) in assigned.iter().enumerate() {
-                let kept: Vec<usize> = (0..n).filter(|&r| in_fold[r] != f).collect();
-                let table = table_through(&kept, x, y, kind).ok()?;
-                sq += held.iter().map(|&r| (y[r] - table.eval(x[r])).powi(2)).sum::<f64>();
-            }
-            Some(TableScore { interpolation: kind.name().into(), cv_rms: (sq / n as f64).sqrt() })
+            let cv_rms = table_held_out_rms(x, y, assigned, kind)?;
+            // the query law is the linear interpolant's: the cubic table keeps its CV RMS
+            let query_rms = match kind {
+                Interpolation::Linear => query_rms(cv_rms, table_held_out_rms(x, y, pairs, kind)?),
+                _ => cv_rms,
+            };
+            Some(TableScore { interpolation: kind.name().into(), cv_rms, query_rms })
         })
         .collect()
+}
+
+fn table_held_out_rms(x: &[f64], y: &[f64], assigned: &[Vec<usize>], kind: Interpolation) -> Option<f64> {
+    let n = y.len();
+    // rows in no fold are kept by every fold
+    let mut in_fold = vec![usize::MAX; n];
+    for (f, rows) in assigned.iter().enumerate() {
+        rows.iter().for_each(|&r| in_fold[r] = f);
+    }
+    let scored = assigned.iter().map(Vec::len).sum::<usize>().max(1);
+    let mut sq = 0.0;
+    for (f, held) in assigned.iter().enumerate() {
+        let kept: Vec<usize> = (0..n).filter(|&r| in_fold[r] != f).collect();
+        let table = table_through(&kept, x, y, kind).ok()?;
+        sq += held.iter().map(|&r| (y[r] - table.eval(x[r])).powi(2)).sum::<f64>();
+    }
+    Some((sq / scored as f64).sqrt())
 }
 
 /// The lookup table through rows `rows` of (x, y): sorted by x, equal inputs averaged.
@@ -327,8 +405,8 @@ impl std::fmt::Display for Selection {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "kernel auto: {} blocked folds ({} rows per block)\n  {:<30} {:>12} {:>8} {:>8} {:>7} {:>14} {:>8}",
-            self.folds, self.block, "candidate", "CV RMS", "cov 90", "cov 99", "factor", "log ML", "seconds"
+            "kernel auto: {} blocked folds ({} rows per block)\n  {:<30} {:>12} {:>12} {:>8} {:>8} {:>7} {:>14} {:>8}",
+            self.folds, self.block, "candidate", "query RMS", "CV RMS", "cov 90", "cov 99", "factor", "log ML", "seconds"
         )?;
         for (i, c) in self.candidates.iter().enumerate() {
             let mark = if i == self.chosen { "*" } else { " " };
@@ -336,8 +414,9 @@ impl std::fmt::Display for Selection {
                 Some(e) => writeln!(f, "{mark} {:<30} failed: {e}", c.name)?,
                 None => writeln!(
                     f,
-                    "{mark} {:<30} {:>12.4e} {:>7.1}% {:>7.1}% {:>7.3} {:>14.4} {:>8.2}",
+                    "{mark} {:<30} {:>12.4e} {:>12.4e} {:>7.1}% {:>7.1}% {:>7.3} {:>14.4} {:>8.2}",
                     c.name,
+                    c.query_rms,
                     c.cv_rms,
                     100.0 * c.cv_coverage90,
                     100.0 * c.cv_coverage99,
@@ -350,8 +429,9 @@ impl std::fmt::Display for Selection {
         for t in &self.tables {
             writeln!(
                 f,
-                "  {:<30} {:>12.4e}",
+                "  {:<30} {:>12.4e} {:>12.4e}",
                 format!("lookup table ({})", t.interpolation),
+                t.query_rms,
                 t.cv_rms
             )?;
         }
