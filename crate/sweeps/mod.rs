@@ -17,6 +17,9 @@
 //!   positions (x̄↑, x̄↓, B_i, B, B̄, s, R, E, M, A), with the standard's formulas.
 //! - [`targets`](crate::sweeps::targets): the targets of continuous sweeps and each sweep's
 //!   error interpolated at them.
+//! - [`calibrate`](crate::sweeps::calibrate): the sensor → reference map fitted pooled,
+//!   per direction and with the direction as an input, compared by cross-validation, the
+//!   samples at rest or turning left out;
 //! - [`analysis`](crate::sweeps::analysis): one call, with warnings;
 //!   [`request`](crate::sweeps::request): the `analyzeSweeps` request.
 //!
@@ -26,6 +29,7 @@
 //! column's.
 
 pub mod analysis;
+pub mod calibrate;
 pub mod direction;
 pub mod iso230;
 pub mod request;
@@ -35,6 +39,10 @@ pub mod targets;
 pub use analysis::{analyze, SweepAnalysis};
 pub use direction::{Basis, Detection, DetectionOptions, Direction};
 pub use iso230::{positioning_statistics, Bidirectional, Iso230, Unidirectional};
-pub use request::{Columns, SweepsRequest};
+pub use calibrate::{
+    calibrate, CalibrationOptions, DirectedPrediction, DirectionMaps, DirectionModel,
+    DirectionScore, SweepCalibration, SweepCalibrationReport,
+};
+pub use request::{CalibrateRequest, Columns, SweepsRequest};
 pub use segments::{segment, Record, Segmentation, Standstill, Sweep};
 pub use targets::{iso230_2, target_grid, IsoOptions};

@@ -3,6 +3,8 @@
 //! every error naming its field.
 
 use super::analysis::{analyze, SweepAnalysis};
+use super::calibrate::{calibrate, CalibrationOptions, DirectionModel, SweepCalibration};
+use crate::gp::FitRequest;
 use super::segments::Record;
 use super::targets::IsoOptions;
 use super::DetectionOptions;
@@ -72,6 +74,11 @@ impl SweepsRequest {
             Self::KEYS,
             "no such analyzeSweeps field; use",
         )?;
+        Self::from_fields(&r, columns)
+    }
+
+    /// The record and options of `r`, a request with (at least) these [`KEYS`](Self::KEYS).
+    pub fn from_fields(r: &Fields, columns: Columns) -> Result<SweepsRequest> {
         let column = |given: Option<Vec<f64>>, key: &str| match given {
             Some(c) => Ok(Some(c)),
             None => r.read::<Vec<f64>>(key),
@@ -121,5 +128,83 @@ impl SweepsRequest {
     /// Analyse the record ([`analyze`]).
     pub fn analyze(&self) -> Result<SweepAnalysis> {
         analyze(&self.record(), &self.detection, &self.iso)
+    }
+}
+
+/// A parsed `calibrateSweeps` request: an `analyzeSweeps` request (`sensor` required) and
+/// `fit?` (the `fitGp` fields every map is fitted with, without `x` and `y`; default
+/// `{kernel: "auto", mean: {type: "input", dim: 0}}`) and `directionModel?` (`"auto"`,
+/// `"pooled"`, `"perDirection"`, `"directionInput"`).
+#[derive(Clone, Debug)]
+pub struct CalibrateRequest {
+    /// The record and its segmentation and ISO 230-2 options.
+    pub sweeps: SweepsRequest,
+    /// The maps' fit and the way to treat the direction.
+    pub options: CalibrationOptions,
+}
+
+impl CalibrateRequest {
+    /// The keys a `calibrateSweeps` request takes.
+    pub const KEYS: &'static [&'static str] = &[
+        "reference",
+        "sensor",
+        "velocity",
+        "time",
+        "targets",
+        "grid",
+        "minCoverage",
+        "deadBand",
+        "deadBandFraction",
+        "minSweep",
+        "minStandstill",
+        "fit",
+        "directionModel",
+    ];
+
+    /// Parse a request whose `columns`, where given, are taken from the caller.
+    pub fn from_json_with(v: &Value, columns: Columns) -> Result<CalibrateRequest> {
+        let r = Fields::top(
+            v,
+            "request",
+            "an object {reference, sensor, velocity?, time?, fit?, directionModel?, ...}",
+            Self::KEYS,
+            "no such calibrateSweeps field; use",
+        )?;
+        let sweeps = SweepsRequest::from_fields(&r, columns)?;
+        if sweeps.sensor.is_none() {
+            return Err(Error::field("sensor", "the sensor's readings, one per reference"));
+        }
+        let mut options = CalibrationOptions::default();
+        match r.raw("fit") {
+            None => {}
+            Some(Value::Object(fit)) => {
+                for key in ["x", "y"] {
+                    if fit.contains_key(key) {
+                        return Err(Error::field(
+                            format!("fit.{key}"),
+                            "no data: the maps' inputs and targets are the record's sensor and reference",
+                        ));
+                    }
+                }
+                let mut merged = options.fit.clone();
+                for (k, v) in fit {
+                    merged[k] = v.clone();
+                }
+                // checked here, with paths under `fit`, before any map is fitted
+                let mut probe = merged.clone();
+                probe["x"] = serde_json::json!([0.0, 1.0]);
+                probe["y"] = serde_json::json!([0.0, 1.0]);
+                FitRequest::from_json(&probe).map_err(|e| e.within("fit"))?;
+                options.fit = merged;
+            }
+            Some(_) => return Err(Error::field("fit", "an object of fitGp fields")),
+        }
+        options.model = DirectionModel::parse(r.raw("directionModel"), "directionModel")?;
+        Ok(CalibrateRequest { sweeps, options })
+    }
+
+    /// Calibrate the record ([`calibrate`]).
+    pub fn calibrate(&self) -> Result<SweepCalibration> {
+        calibrate(&self.sweeps.record(), &self.sweeps.detection, &self.sweeps.iso, &self.options)
     }
 }

@@ -1,8 +1,9 @@
 //! `analyzeSweeps` for JavaScript: a record's direction of travel, sweeps and standstills,
 //! and the ISO 230-2 figures of the sensor's error (the core's `cascal::sweeps`).
 
-use super::convert::{block_numbers, js_error, plain, to_json_skipping};
-use cascal::sweeps::{Columns, SweepsRequest};
+use super::convert::{block_numbers, f64s, js_error, object, plain, to_json_skipping};
+use super::gp::JsGpModel;
+use cascal::sweeps::{CalibrateRequest, Columns, SweepCalibration, SweepsRequest};
 use wasm_bindgen::prelude::*;
 
 #[wasm_bindgen(typescript_custom_section)]
@@ -101,6 +102,20 @@ export interface BidirectionalStats {
 }
 /** ISO 230-2:2014 figures at the target positions; a direction without runs is null. */
 export interface Iso230Stats { targets: number[]; increasing: UnidirectionalStats | null; decreasing: UnidirectionalStats | null; bidirectional: BidirectionalStats | null; excludedSweeps: number[] }
+/** A `calibrateSweeps` request: an `analyzeSweeps` request with `sensor` required, and how to fit. */
+export interface CalibrateSweepsRequest extends SweepsRequest {
+  sensor: number[] | Float64Array;
+  /** The `fitGp` fields every map is fitted with, without `x` and `y` (default `{ kernel: "auto", mean: { type: "input", dim: 0 } }`; given fields replace those). */
+  fit?: Partial<Omit<FitRequest, "x" | "y">>;
+  /** How to treat the direction of travel (default `"auto"`: fit all three, keep the lowest CV RMS). */
+  directionModel?: "auto" | DirectionModel;
+}
+/** `pooled`: one map for both directions; `perDirection`: one per direction; `directionInput`: one map of (reading, direction ±1), the pooled kernel on the reading plus a linear term on the direction (a reversal offset). */
+export type DirectionModel = "pooled" | "perDirection" | "directionInput";
+/** One way of treating the direction, fitted and scored by blocked cross-validation over every sample in motion. */
+export interface DirectionScore { model: DirectionModel; cvRms: number; cvCoverage99: number; kernel: string; seconds: number; error: string | null }
+/** What `calibrateSweeps` found, tried and chose. `used`: samples in motion the maps were fitted on; `leftOut`: samples at rest or turning, left out. */
+export interface SweepCalibrationReport { analysis: SweepAnalysis; used: number; leftOut: number; scores: DirectionScore[]; chosen: DirectionModel; reason: string }
 /** `analyzeSweeps`' result. labels: +1 increasing, −1 decreasing, 0 at rest or turning, one per sample. iso230: null without `sensor` (or without sweeps). */
 export interface SweepAnalysis { labels: Int8Array; sweeps: Sweep[]; standstills: Standstill[]; detection: SweepDetection; iso230: Iso230Stats | null; warnings: string[] }
 "#;
@@ -140,4 +155,73 @@ pub fn analyze_sweeps(
     let labels = js_sys::Int8Array::from(labels.as_slice());
     js_sys::Reflect::set(&out, &JsValue::from_str("labels"), &labels)?;
     Ok(out)
+}
+
+/// A calibration of bidirectional sweeps ([`calibrate_sweeps`]).
+#[wasm_bindgen(js_name = SweepCalibration)]
+pub struct JsSweepCalibration {
+    inner: SweepCalibration,
+}
+
+/// Calibrate a record of sweeps: directions found, samples at rest or turning left out, the
+/// sensor → reference map fitted pooled, per direction and with the direction as an input,
+/// and the lowest blocked-CV RMS kept: `{reference, sensor, velocity?, time?, fit?,
+/// directionModel?, ...analyzeSweeps options}` → `SweepCalibration`. Throws an `Error`
+/// naming the field.
+#[wasm_bindgen(js_name = calibrateSweeps)]
+pub fn calibrate_sweeps(
+    #[wasm_bindgen(unchecked_param_type = "CalibrateSweepsRequest")] request: JsValue,
+) -> Result<JsSweepCalibration, JsValue> {
+    let columns = Columns {
+        reference: block_numbers(&request, "reference", "reference")?,
+        sensor: block_numbers(&request, "sensor", "sensor")?,
+        velocity: block_numbers(&request, "velocity", "velocity")?,
+        time: block_numbers(&request, "time", "time")?,
+    };
+    let skip: Vec<String> = [
+        ("reference", columns.reference.is_some()),
+        ("sensor", columns.sensor.is_some()),
+        ("velocity", columns.velocity.is_some()),
+        ("time", columns.time.is_some()),
+    ]
+    .into_iter()
+    .filter(|(_, taken)| *taken)
+    .map(|(k, _)| k.to_string())
+    .collect();
+    let req = CalibrateRequest::from_json_with(&to_json_skipping(&request, &skip)?, columns)
+        .map_err(js_error)?;
+    Ok(JsSweepCalibration { inner: req.calibrate().map_err(js_error)? })
+}
+
+#[wasm_bindgen(js_class = SweepCalibration)]
+impl JsSweepCalibration {
+    /// What was found, tried and chosen (`labels` as an Int8Array).
+    #[wasm_bindgen(unchecked_return_type = "SweepCalibrationReport")]
+    pub fn report(&self) -> Result<JsValue, JsValue> {
+        let mut report = self.inner.report.clone();
+        let labels = std::mem::take(&mut report.analysis.segmentation.labels);
+        let out = plain(&report)?;
+        let analysis = js_sys::Reflect::get(&out, &JsValue::from_str("analysis"))?;
+        js_sys::Reflect::set(
+            &analysis,
+            &JsValue::from_str("labels"),
+            &js_sys::Int8Array::from(labels.as_slice()),
+        )?;
+        Ok(out)
+    }
+
+    /// The calibrated positions at `sensor` readings taken moving in `direction` (+1, −1, or
+    /// 0 when unknown: the mean of both directions, the variance widened by half their
+    /// difference squared) → `{mean, variance}` (latent, the calibrated band).
+    #[wasm_bindgen(unchecked_return_type = "{ mean: Float64Array; variance: Float64Array }")]
+    pub fn predict(&self, sensor: &[f64], direction: &[f64]) -> Result<JsValue, JsValue> {
+        let p = self.inner.predict(sensor, direction).map_err(js_error)?;
+        Ok(object(&[("mean", f64s(&p.mean)), ("variance", f64s(&p.variance))]))
+    }
+
+    /// The map fitted for `direction` (+1 or −1; the one map when pooled or with the
+    /// direction as an input, whose inputs are then (reading, direction)).
+    pub fn model(&self, direction: f64) -> JsGpModel {
+        JsGpModel::new(self.inner.model(if direction < 0.0 { -1 } else { 1 }).clone())
+    }
 }

@@ -36,5 +36,6 @@ mod sklearn;
 mod spectra;
 mod statespace;
 mod structured;
+mod sweep_calibration;
 mod sweeps;
 mod validation;
