@@ -142,7 +142,14 @@ impl FitRequest {
             KernelChoice::Given(kernel) => {
                 let fit = || {
                     let r = self.clone();
-                    crate::gp::GpModel::fit(r.x, r.y, kernel.clone_box(), r.mean, r.noise, &r.options)
+                    crate::gp::GpModel::fit(
+                        r.x,
+                        r.y,
+                        kernel.clone_box(),
+                        r.mean,
+                        r.noise,
+                        &r.options,
+                    )
                 };
                 let model = crate::optimize::fit_on_threads(self.threads, &fit)?;
                 if folds < 2 {

@@ -8,8 +8,8 @@
 //! judge the conditioned model, which is what a calibration ships.
 
 use crate::error::{Error, Result};
-use rand::seq::SliceRandom;
 use crate::points::Points;
+use rand::seq::SliceRandom;
 use rand::SeedableRng;
 
 /// The standard normal's 95th percentile: the 90 % band is mean ± Z90 σ.
@@ -230,7 +230,9 @@ impl CrossValidation {
         let sq = |r: usize| (y[r] - held.mean[r]).powi(2);
         let fold_rms = assigned
             .iter()
-            .map(|rows| (rows.iter().map(|&r| sq(r)).sum::<f64>() / rows.len().max(1) as f64).sqrt())
+            .map(|rows| {
+                (rows.iter().map(|&r| sq(r)).sum::<f64>() / rows.len().max(1) as f64).sqrt()
+            })
             .collect();
         let rows: Vec<usize> = assigned.iter().flatten().copied().collect();
         let rms = (rows.iter().map(|&r| sq(r)).sum::<f64>() / rows.len().max(1) as f64).sqrt();

@@ -3,13 +3,15 @@
 //! of treating the direction of travel fitted and compared by blocked cross-validation:
 //!
 //! - **pooled**: one map for both directions (what a calibration that ignores the direction
-//!   fits; where the sensor lags while moving, it splits the reversal between them);
+//!   fits; where the sensor lags while moving, it splits the reversal between them; fitted
+//!   when asked for, or when the record moves one way only);
 //! - **per direction**: one map per direction, each with its own kernel choice;
-//! - **direction as input**: one map of (reading, direction), the kernel the pooled fit
-//!   chose on the reading plus a linear term on the direction (±1): a shared shape and a
-//!   constant reversal offset learned from both directions at once.
+//! - **direction as input**: one map of (reading, direction), the kernel fitted for the
+//!   direction with more samples on the reading plus a linear term on the direction (±1): a
+//!   shared shape and a constant reversal offset learned from both directions at once.
 //!
-//! The lowest CV RMS over all used samples is chosen (unless the request names one). The
+//! By default the last two are fitted and the lower CV RMS over all used samples is chosen
+//! (the request can name one way instead). The
 //! report carries the ISO 230-2 figures of the record (reversal B, repeatability R) beside
 //! the fit, the standstills that were left out and each way's scores.
 
@@ -106,7 +108,7 @@ pub struct SweepCalibrationReport {
     pub used: usize,
     /// Samples left out: at rest (standstills) or turning (label 0).
     pub left_out: usize,
-    /// Every way tried, in the order pooled, per direction, direction as input.
+    /// Every way fitted, in the order pooled, per direction, direction as input.
     pub scores: Vec<DirectionScore>,
     /// The way chosen.
     pub chosen: DirectionModel,
@@ -156,7 +158,8 @@ pub fn calibrate(
         .ok_or_else(|| Error::field("sensor", "the sensor's readings, one per reference"))?;
     let analysis = analyze(record, detection, iso)?;
     let labels = &analysis.segmentation.labels;
-    let rows = |want: i8| -> Vec<usize> { (0..labels.len()).filter(|&i| labels[i] == want).collect() };
+    let rows =
+        |want: i8| -> Vec<usize> { (0..labels.len()).filter(|&i| labels[i] == want).collect() };
     let (up, down) = (rows(1), rows(-1));
     let moving: Vec<usize> = (0..labels.len()).filter(|&i| labels[i] != 0).collect();
     if moving.len() < 20 {
@@ -177,63 +180,75 @@ pub fn calibrate(
         let y: Vec<f64> = rows.iter().map(|&i| record.reference[i]).collect();
         FitRequest::from_json_with(request, Some(Points::new(x, dims, "sensor")?), Some(y))?.fit()
     };
-    let wanted = |m: DirectionModel| options.model.is_none_or(|w| w == m);
+    let both_ways = up.len() >= 10 && down.len() >= 10;
+    // compared by default: a map per direction and one with the direction as input (a
+    // pooled map serves one direction only, and is fitted when asked for or when the record
+    // has one direction)
+    let wanted = |m: DirectionModel| match options.model {
+        Some(w) => w == m,
+        None => (m == DirectionModel::Pooled) != both_ways,
+    };
     let mut tried: Vec<Tried> = vec![];
-    // pooled first: its chosen kernel is the direction-as-input map's shape
-    let mut pooled = None;
-    if wanted(DirectionModel::Pooled) || wanted(DirectionModel::DirectionInput) {
+    if wanted(DirectionModel::Pooled) {
         let started = crate::platform::now();
-        let out = fit(&moving, false, &options.fit).map_err(|e| e.within("pooled"));
-        let seconds = crate::platform::now() - started;
-        if let Ok(m) = &out {
-            pooled = Some(m.clone());
-        }
-        if wanted(DirectionModel::Pooled) {
-            let out = out.map(|m| {
-                let (rms, cov) = scores(&m);
-                let name = kernel_name(&m);
-                (DirectionMaps::Pooled(m), rms, cov, name)
-            });
-            tried.push((DirectionModel::Pooled, out, seconds));
-        }
+        let out = fit(&moving, false, &options.fit).map_err(|e| e.within("pooled")).map(|m| {
+            let (rms, cov) = scores(&m);
+            let name = kernel_name(&m);
+            (DirectionMaps::Pooled(m), rms, cov, name)
+        });
+        tried.push((DirectionModel::Pooled, out, crate::platform::now() - started));
     }
+    let one_way_error = || {
+        Error::field(
+            "reference",
+            format!(
+                "at least 10 samples each way for maps of both directions (found {} increasing, {} decreasing)",
+                up.len(),
+                down.len()
+            ),
+        )
+    };
+    // the direction-as-input map takes its shape from the direction with more samples
+    let mut shape: Option<GpModel> = None;
     if wanted(DirectionModel::PerDirection) {
         let started = crate::platform::now();
-        let out = if up.len() < 10 || down.len() < 10 {
-            Err(Error::field(
-                "reference",
-                format!(
-                    "at least 10 samples each way for a map per direction (found {} increasing, {} decreasing)",
-                    up.len(),
-                    down.len()
-                ),
-            ))
+        let out = if !both_ways {
+            Err(one_way_error())
         } else {
             fit(&up, false, &options.fit).map_err(|e| e.within("increasing")).and_then(|inc| {
                 let dec = fit(&down, false, &options.fit).map_err(|e| e.within("decreasing"))?;
+                shape = Some(if up.len() >= down.len() { inc.clone() } else { dec.clone() });
                 let ((ri, ci), (rd, cd)) = (scores(&inc), scores(&dec));
                 let (ni, nd) = (up.len() as f64, down.len() as f64);
                 let rms = ((ni * ri * ri + nd * rd * rd) / (ni + nd)).sqrt();
                 let cov = (ni * ci + nd * cd) / (ni + nd);
                 let name = format!("{} / {}", kernel_name(&inc), kernel_name(&dec));
-                Ok((DirectionMaps::PerDirection { increasing: inc, decreasing: dec }, rms, cov, name))
+                Ok((
+                    DirectionMaps::PerDirection { increasing: inc, decreasing: dec },
+                    rms,
+                    cov,
+                    name,
+                ))
             })
         };
         tried.push((DirectionModel::PerDirection, out, crate::platform::now() - started));
     }
     if wanted(DirectionModel::DirectionInput) {
         let started = crate::platform::now();
-        let out = match &pooled {
-            None => Err(Error::field("directionInput", "a pooled fit to take its kernel from")),
-            Some(shape) => {
-                let request = direction_input_request(&options.fit, shape, record, sensor, labels);
-                fit(&moving, true, &request).map_err(|e| e.within("directionInput")).map(|m| {
-                    let (rms, cov) = scores(&m);
-                    let name = format!("{} + linear(direction)", kernel_name(shape));
-                    (DirectionMaps::DirectionInput(m), rms, cov, name)
-                })
-            }
+        let longer = if up.len() >= down.len() { &up } else { &down };
+        let shape = match shape {
+            Some(m) => Ok(m),
+            None if !both_ways => Err(one_way_error()),
+            None => fit(longer, false, &options.fit).map_err(|e| e.within("directionInput")),
         };
+        let out = shape.and_then(|shape| {
+            let request = direction_input_request(&options.fit, &shape, record, sensor, labels);
+            fit(&moving, true, &request).map_err(|e| e.within("directionInput")).map(|m| {
+                let (rms, cov) = scores(&m);
+                let name = format!("{} + linear(direction)", kernel_name(&shape));
+                (DirectionMaps::DirectionInput(m), rms, cov, name)
+            })
+        });
         tried.push((DirectionModel::DirectionInput, out, crate::platform::now() - started));
     }
     let (used, left_out) = (moving.len(), labels.len() - moving.len());
@@ -260,15 +275,16 @@ fn kernel_name_of(spec: &Value) -> String {
     spec["type"].as_str().unwrap_or("kernel").to_string()
 }
 
-/// The `fitGp` request of the direction-as-input map: the pooled map's fitted kernel on the
+/// The `fitGp` request of the direction-as-input map: the fitted kernel of `shape` (a map of
+/// one direction) on the
 /// reading (dims [0]) plus a linear term on the direction (dims [1]) whose ℓ² is the prior
 /// variance of half the reversal offset, started at half the mean difference between the
-/// directions' errors. When `auto` chose the table-equivalent kernel for the pooled map, its
+/// directions' errors. When `auto` chose the table-equivalent kernel for that map, its
 /// pinned noise and unoptimised variances are kept (it interpolates each direction), with the
 /// offset's scale fixed at that start.
 fn direction_input_request(
     fit: &Value,
-    pooled: &GpModel,
+    shape: &GpModel,
     record: &Record,
     sensor: &[f64],
     labels: &[i8],
@@ -294,18 +310,18 @@ fn direction_input_request(
         request["crossValidation"] = json!(crate::gp::select::DEFAULT_FOLDS);
     }
     request["kernel"] = json!({"type": "sum", "terms": [
-        with_dims(pooled.kernel().to_spec(), 0),
+        with_dims(shape.kernel().to_spec(), 0),
         {"type": "linear", "lengthscale": scale, "dims": [1],
          "bounds": {"lengthscale": [scale * 1e-6, scale * 1e6]}}
     ]});
-    let table = pooled
+    let table = shape
         .report()
         .selection
         .as_ref()
         .is_some_and(|s| s.candidates[s.chosen].name.contains("(table)"));
     if table {
         request["noise"] = json!({"type": "gaussian",
-            "variance": pooled.noise().homoscedastic_variance(), "fixed": true});
+            "variance": shape.noise().homoscedastic_variance(), "fixed": true});
         request["optimize"] = json!(false);
     }
     request
@@ -336,7 +352,14 @@ fn choose(
     for (model, out, seconds) in tried {
         match out {
             Ok((m, cv_rms, cv_coverage99, kernel)) => {
-                scores.push(DirectionScore { model, cv_rms, cv_coverage99, kernel, seconds, error: None });
+                scores.push(DirectionScore {
+                    model,
+                    cv_rms,
+                    cv_coverage99,
+                    kernel,
+                    seconds,
+                    error: None,
+                });
                 maps.push(Some(m));
             }
             Err(e) => {
@@ -357,13 +380,13 @@ fn choose(
         .min_by(|&a, &b| scores[a].cv_rms.total_cmp(&scores[b].cv_rms));
     let Some(best) = best else {
         let why: Vec<String> = scores.iter().filter_map(|s| s.error.clone()).collect();
-        return Err(Error::field("calibration", format!("a way to fit these sweeps ({})", why.join("; "))));
+        return Err(Error::field(
+            "calibration",
+            format!("a way to fit these sweeps ({})", why.join("; ")),
+        ));
     };
-    let reversal = analysis
-        .iso230
-        .as_ref()
-        .and_then(|s| s.bidirectional.as_ref())
-        .map(|b| b.axis_reversal);
+    let reversal =
+        analysis.iso230.as_ref().and_then(|s| s.bidirectional.as_ref()).map(|b| b.axis_reversal);
     let mut reason = format!(
         "{}: blocked-CV RMS {:.4e} over {used} samples in motion ({left_out} at rest or turning left out)",
         scores[best].model.name(),
@@ -413,7 +436,9 @@ impl SweepCalibration {
         }
         let at = |d: f64| -> Result<(Vec<f64>, Vec<f64>)> {
             let p = match &self.maps {
-                DirectionMaps::Pooled(m) => m.predict(&Points::new(sensor.to_vec(), 1, "sensor")?, false)?,
+                DirectionMaps::Pooled(m) => {
+                    m.predict(&Points::new(sensor.to_vec(), 1, "sensor")?, false)?
+                }
                 DirectionMaps::PerDirection { increasing, decreasing } => {
                     let m = if d > 0.0 { increasing } else { decreasing };
                     m.predict(&Points::new(sensor.to_vec(), 1, "sensor")?, false)?

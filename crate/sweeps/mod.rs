@@ -37,12 +37,12 @@ pub mod segments;
 pub mod targets;
 
 pub use analysis::{analyze, SweepAnalysis};
-pub use direction::{Basis, Detection, DetectionOptions, Direction};
-pub use iso230::{positioning_statistics, Bidirectional, Iso230, Unidirectional};
 pub use calibrate::{
     calibrate, CalibrationOptions, DirectedPrediction, DirectionMaps, DirectionModel,
     DirectionScore, SweepCalibration, SweepCalibrationReport,
 };
+pub use direction::{Basis, Detection, DetectionOptions, Direction};
+pub use iso230::{positioning_statistics, Bidirectional, Iso230, Unidirectional};
 pub use request::{CalibrateRequest, Columns, SweepsRequest};
 pub use segments::{segment, Record, Segmentation, Standstill, Sweep};
 pub use targets::{iso230_2, target_grid, IsoOptions};

@@ -4,11 +4,11 @@
 
 use super::analysis::{analyze, SweepAnalysis};
 use super::calibrate::{calibrate, CalibrationOptions, DirectionModel, SweepCalibration};
-use crate::gp::FitRequest;
 use super::segments::Record;
 use super::targets::IsoOptions;
 use super::DetectionOptions;
 use crate::error::{Error, Result};
+use crate::gp::FitRequest;
 use crate::request::Fields;
 use serde_json::Value;
 

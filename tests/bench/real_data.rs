@@ -106,10 +106,11 @@ fn main() {
                 // held-out samples inside the calibrated range (the floors); those past the
                 // outermost training sample are extrapolated (the firmware table clamps
                 // there) and scored apart
-                let (lo, hi) = xt.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-                let (test, beyond): (Vec<usize>, Vec<usize>) = (0..x.len())
-                    .filter(|i| i % k != 0)
-                    .partition(|&i| (lo..=hi).contains(&x[i]));
+                let (lo, hi) = xt
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+                let (test, beyond): (Vec<usize>, Vec<usize>) =
+                    (0..x.len()).filter(|i| i % k != 0).partition(|&i| (lo..=hi).contains(&x[i]));
                 let yt: Vec<f64> = train.iter().map(|&i| y[i]).collect();
                 let started = std::time::Instant::now();
                 let req = json!({"x": {"dims": 1, "data": xt}, "y": yt, "kernel": "auto",
@@ -135,7 +136,8 @@ fn main() {
                 let (auto_beyond, lut_beyond) = if beyond.is_empty() {
                     (f64::NAN, f64::NAN)
                 } else {
-                    let xb = cascal::Points::new(beyond.iter().map(|&i| x[i]).collect(), 1, "xb").unwrap();
+                    let xb = cascal::Points::new(beyond.iter().map(|&i| x[i]).collect(), 1, "xb")
+                        .unwrap();
                     let pb = model.predict_mean(&xb).unwrap();
                     (
                         rms(beyond.iter().zip(&pb).map(|(&i, m)| y[i] - m)),
@@ -152,7 +154,12 @@ fn main() {
                 runs += 1;
                 if auto > lut * (1.0 + 1e-6) || inside < 0.97 {
                     // the comparison that chose, for the runs that fail a floor
-                    println!("{sel}band floor {:.3e} (σ {:.3e}); CV {:?}", model.band_floor(), model.band_floor().sqrt(), model.report().cross_validation);
+                    println!(
+                        "{sel}band floor {:.3e} (σ {:.3e}); CV {:?}",
+                        model.band_floor(),
+                        model.band_floor().sqrt(),
+                        model.report().cross_validation
+                    );
                 }
                 rms_fail += (auto > lut * (1.0 + 1e-6)) as usize;
                 band_fail += (inside < 0.97) as usize;

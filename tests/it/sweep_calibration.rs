@@ -36,7 +36,8 @@ fn rms(v: impl Iterator<Item = f64>) -> f64 {
 fn directions_are_found_and_fitted_apart() {
     let (reference, sensor, velocity, direction) = amci_run0();
     // calibrate on every 4th sample, check on the samples two after each
-    let every = |v: &[f64], from: usize| v.iter().skip(from).step_by(4).copied().collect::<Vec<f64>>();
+    let every =
+        |v: &[f64], from: usize| v.iter().skip(from).step_by(4).copied().collect::<Vec<f64>>();
     let columns = Columns {
         reference: Some(every(&reference, 0)),
         sensor: Some(every(&sensor, 0)),
@@ -55,14 +56,14 @@ fn directions_are_found_and_fitted_apart() {
     assert_eq!(r.used, moving);
     assert_eq!(r.used + r.left_out, labels.len());
     assert_eq!(r.analysis.segmentation.sweeps.len(), 2, "{:?}", r.analysis.segmentation.sweeps);
-    // three ways fitted; a map that ignores the direction splits the reversal and loses
-    assert_eq!(r.scores.len(), 3);
+    // both ways of fitting the directions apart, compared; the lower CV RMS is chosen
+    assert_eq!(r.scores.len(), 2);
     assert!(r.scores.iter().all(|s| s.error.is_none()), "{:?}", r.scores);
-    assert_ne!(r.chosen, DirectionModel::Pooled, "{}", r.reason);
+    let models: Vec<DirectionModel> = r.scores.iter().map(|s| s.model).collect();
+    assert_eq!(models, [DirectionModel::PerDirection, DirectionModel::DirectionInput]);
     let score = |m: DirectionModel| r.scores.iter().find(|s| s.model == m).unwrap().cv_rms;
     let best = r.scores.iter().map(|s| s.cv_rms).fold(f64::INFINITY, f64::min);
     assert_eq!(best, score(r.chosen));
-    assert!(score(DirectionModel::Pooled) > 3.0 * best, "{}", r.reason);
     // ISO 230-2's mean reversal is the directions' mean error difference, ≈ −2.4°
     let b = r.analysis.iso230.as_ref().unwrap().bidirectional.as_ref().unwrap();
     assert!((b.mean_reversal.abs() / DEG - 2.44).abs() < 0.3, "B̄ {}°", b.mean_reversal / DEG);
@@ -84,6 +85,8 @@ fn directions_are_found_and_fitted_apart() {
     .unwrap();
     let pooled = pooled_req.calibrate().unwrap();
     assert_eq!(pooled.report.scores.len(), 1);
+    // a map that ignores the direction splits the reversal: it loses by CV and held out
+    assert!(pooled.report.scores[0].cv_rms > 3.0 * best, "{}", pooled.report.reason);
     let pp = pooled.predict(&xs, &ds).unwrap();
     let pooled_err = rms(pp.mean.iter().zip(&ys).map(|(m, y)| m - y));
     assert!(err < 0.3 * pooled_err && pooled_err < raw, "{err:e} {pooled_err:e} {raw:e}");
@@ -111,7 +114,8 @@ fn directions_are_found_and_fitted_apart() {
 fn calibration_requests_name_their_fields() {
     let n = 60;
     let reference: Vec<f64> = (0..n).map(|i| (i as f64 * 0.1).sin()).collect();
-    let sensor: Vec<f64> = reference.iter().enumerate().map(|(i, r)| r + 1e-3 * (7.0 * i as f64).sin()).collect();
+    let sensor: Vec<f64> =
+        reference.iter().enumerate().map(|(i, r)| r + 1e-3 * (7.0 * i as f64).sin()).collect();
     let err = |v: serde_json::Value| {
         let mut v = v;
         v["reference"] = json!(reference);
@@ -119,7 +123,9 @@ fn calibration_requests_name_their_fields() {
     };
     assert!(err(json!({})).contains("sensor"));
     assert!(err(json!({"sensor": sensor, "fit": {"x": [1]}})).contains("fit.x"));
-    assert!(err(json!({"sensor": sensor, "fit": {"kernel": {"type": "nope"}}})).contains("fit.kernel"));
+    assert!(
+        err(json!({"sensor": sensor, "fit": {"kernel": {"type": "nope"}}})).contains("fit.kernel")
+    );
     assert!(err(json!({"sensor": sensor, "directionModel": "both"})).contains("directionModel"));
     assert!(err(json!({"sensor": sensor, "fits": {}})).contains("fits"));
     let ok = CalibrateRequest::from_json_with(

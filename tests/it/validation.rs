@@ -192,9 +192,17 @@ fn folds_keep_the_ends_and_the_band_carries_its_floor() {
     assert!(!rows.contains(&lo) && !rows.contains(&hi));
     let y: Vec<f64> = x.iter().map(|t| (2.0 * t).sin()).collect();
     let kernel = cascal::kernels::parse_kernel(&serde_json::json!(
-        {"type": "matern32", "variance": 1.0, "lengthscale": 0.5})).unwrap();
-    let m = GpModel::fit(p.clone(), y, kernel, Mean::Zero, Noise::gaussian(1e-4),
-        &FitOptions { optimize: None, ..FitOptions::default() }).unwrap();
+        {"type": "matern32", "variance": 1.0, "lengthscale": 0.5}))
+    .unwrap();
+    let m = GpModel::fit(
+        p.clone(),
+        y,
+        kernel,
+        Mean::Zero,
+        Noise::gaussian(1e-4),
+        &FitOptions { optimize: None, ..FitOptions::default() },
+    )
+    .unwrap();
     let q = Points::new(vec![0.05, 1.23, 2.5], 1, "q").unwrap();
     let raw = m.predict(&q, true).unwrap();
     let banded = m.clone().with_band(2.0, 3e-3).unwrap();

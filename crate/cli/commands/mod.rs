@@ -11,6 +11,7 @@ mod ops;
 mod plan;
 mod psd;
 mod report;
+mod sweeps;
 
 use clap::{Parser, Subcommand};
 
@@ -51,6 +52,8 @@ enum Command {
     Export(export::ExportArgs),
     /// A calibration report (self-contained HTML) of model or cascade files and their data files.
     Report(report::ReportArgs),
+    /// Calibrate bidirectional sweeps of a CSV record: directions found, samples at rest left out, maps pooled / per direction / with direction as input compared by cross-validation.
+    Sweeps(sweeps::SweepsArgs),
 }
 
 pub fn run() -> i32 {
@@ -68,6 +71,7 @@ pub fn run() -> i32 {
         Command::Plan(a) => plan::plan(a),
         Command::Export(a) => export::export(a),
         Command::Report(a) => report::report(a),
+        Command::Sweeps(a) => sweeps::sweeps(a),
     };
     match result {
         Ok(summary) => {

@@ -99,7 +99,11 @@ impl Selected {
     /// table-equivalent candidate is the table itself, shipped with its pinned noise and
     /// unoptimised variances as scored; any other candidate is fitted as usual from its
     /// fitted hyperparameters.
-    pub fn start(&self, noise: &Noise, options: &FitOptions) -> (Box<dyn crate::kernels::Kernel>, Noise, FitOptions) {
+    pub fn start(
+        &self,
+        noise: &Noise,
+        options: &FitOptions,
+    ) -> (Box<dyn crate::kernels::Kernel>, Noise, FitOptions) {
         let kernel = self.model.kernel().clone_box();
         if self.interpolating {
             let pinned = Noise { learned: self.model.noise().learned.clone(), ..noise.clone() };
@@ -363,7 +367,12 @@ fn table_scores(
         .collect()
 }
 
-fn table_held_out_rms(x: &[f64], y: &[f64], assigned: &[Vec<usize>], kind: Interpolation) -> Option<f64> {
+fn table_held_out_rms(
+    x: &[f64],
+    y: &[f64],
+    assigned: &[Vec<usize>],
+    kind: Interpolation,
+) -> Option<f64> {
     let n = y.len();
     // rows in no fold are kept by every fold
     let mut in_fold = vec![usize::MAX; n];
