@@ -12,7 +12,7 @@
 //!
 //! Prints one line per (set, sweep, k) and a summary; exits non-zero when a floor fails.
 
-use cascal::gp::select::table_through;
+use cascal::gp::select::{candidates, table_through};
 use cascal::gp::{FitRequest, Z99};
 use cascal::io::{parse_csv, CsvOptions};
 use cascal::lookup::Interpolation;
@@ -151,6 +151,26 @@ fn main() {
                     .count() as f64
                     / test.len() as f64;
                 let sel = model.report().selection.as_ref().unwrap();
+                // one fit of the chosen kernel from its data-informed start, the request's other
+                // options as auto's (the table-equivalent one is a conditioning, not a fit)
+                let one_fit = if sel.candidates[sel.chosen].name.contains("(table)") {
+                    None
+                } else {
+                    let xp = cascal::Points::new(xt.clone(), 1, "x").unwrap();
+                    let r: Vec<f64> = xt.iter().zip(&yt).map(|(a, b)| b - a).collect();
+                    let start = candidates(&xp, &r)
+                        .into_iter()
+                        .find(|c| c.name == sel.candidates[sel.chosen].name)
+                        .unwrap();
+                    let req = json!({"x": {"dims": 1, "data": xt}, "y": yt, "kernel": start.kernel,
+                                     "mean": {"type": "input", "dim": 0}, "crossValidation": false});
+                    let t0 = std::time::Instant::now();
+                    FitRequest::from_json(&req).and_then(FitRequest::fit).unwrap();
+                    Some(t0.elapsed().as_secs_f64())
+                };
+                if let Some(t) = one_fit {
+                    costs.push(seconds / t);
+                }
                 runs += 1;
                 if auto > lut * (1.0 + 1e-6) || inside < 0.97 {
                     // the comparison that chose, for the runs that fail a floor
@@ -164,9 +184,8 @@ fn main() {
                 rms_fail += (auto > lut * (1.0 + 1e-6)) as usize;
                 band_fail += (inside < 0.97) as usize;
                 ratios.push(auto / lut);
-                costs.push(seconds / sel.candidates[sel.chosen].seconds);
                 println!(
-                    "{:<32} {:<9} {:>5} {:>3} {:>12.4e} {:>12.4e} {:>8.6} {:>6.3} {:>6.2}  {} (beyond the range: {} samples, {:.3e} vs table {:.3e}; CV: rms {:.3e} vs table-GP {:.3e} vs table {:.3e}, 99 % {:.3}; σn {:.2e}; {seconds:.1} s = {:.1} × the chosen's fit and CV, {})",
+                    "{:<32} {:<9} {:>5} {:>3} {:>12.4e} {:>12.4e} {:>8.6} {:>6.3} {:>6.2}  {} (beyond the range: {} samples, {:.3e} vs table {:.3e}; CV: rms {:.3e} vs table-GP {:.3e} vs table {:.3e}, 99 % {:.3}; σn {:.2e}; {seconds:.1} s = {} one fit of the chosen kernel, {})",
                     set.file,
                     format!("{key:?}"),
                     x.len(),
@@ -185,7 +204,7 @@ fn main() {
                     sel.tables[0].cv_rms,
                     sel.candidates[sel.chosen].cv_coverage99,
                     sn2.sqrt(),
-                    seconds / sel.candidates[sel.chosen].seconds,
+                    one_fit.map_or("(table: no fit)".to_string(), |t| format!("{:.1} ×", seconds / t)),
                     set.unit
                 );
             }
@@ -199,7 +218,8 @@ fn main() {
     );
     costs.sort_by(f64::total_cmp);
     println!(
-        "auto's seconds / the chosen candidate's fit and CV: median {:.1}, worst {:.1}",
+        "auto's seconds / one fit of the chosen kernel ({} runs where a fitted kernel was chosen): median {:.1}, worst {:.1}",
+        costs.len(),
         costs.get(costs.len() / 2).copied().unwrap_or(f64::NAN),
         costs.last().copied().unwrap_or(f64::NAN)
     );

@@ -139,11 +139,21 @@ pub fn select(
     let residual: Vec<f64> = (0..n).map(|i| y[i] - mean.eval(x.row(i))).collect();
     let mut scores = Vec::new();
     let mut fitted: Vec<Option<(GpModel, f64, bool)>> = Vec::new();
+    // every candidate from its data-informed start alone; the chosen one is then fitted again
+    // with the request's restarts, from its optimum
+    let single_start = FitOptions {
+        optimize: options.optimize.clone().map(|o| crate::optimize::OptimizeOptions {
+            restarts: 0,
+            agree: None,
+            ..o
+        }),
+        ..options.clone()
+    };
     for candidate in candidates(x, &residual) {
         let started = crate::platform::now();
         // whole (no start batches): a batched fit splits only the chosen model's optimisation
         let fit = crate::optimize::outside_start_batches(|| {
-            fit_candidate(&candidate, x, y, mean, noise, options).and_then(|m| {
+            fit_candidate(&candidate, x, y, mean, noise, &single_start).and_then(|m| {
                 let cv = m.cross_validate_folds(&scheme)?;
                 // only an interpolant's error is the gap's (see query_rms)
                 let q = match cv.paired_rms {
@@ -156,7 +166,7 @@ pub fn select(
         let seconds = crate::platform::now() - started;
         match fit {
             Ok((m, cv, q)) => {
-                scores.push(score(&candidate, &m, &cv, q, seconds));
+                scores.push(score(&candidate.name, &m, &cv, q, seconds));
                 fitted.push(Some((m, q, candidate.interpolating)));
             }
             Err(e) => {
@@ -172,7 +182,32 @@ pub fn select(
         let why: Vec<String> = scores.iter().filter_map(|s| s.error.clone()).collect();
         return Err(Error::field("kernel", format!("a kernel auto can fit ({})", why.join("; "))));
     };
-    let (model, _, interpolating) = fitted.swap_remove(chosen).expect("chosen was fitted");
+    let (mut model, _, interpolating) = fitted.swap_remove(chosen).expect("chosen was fitted");
+    let restarts = options.optimize.as_ref().is_some_and(|o| o.restarts > 0 || o.agree.is_some());
+    if restarts && !interpolating {
+        let started = crate::platform::now();
+        let again = crate::optimize::outside_start_batches(|| {
+            let m = GpModel::fit(
+                x.clone(),
+                y.to_vec(),
+                model.kernel().clone_box(),
+                mean,
+                model.noise().clone(),
+                options,
+            )?;
+            let cv = m.cross_validate_folds(&scheme)?;
+            Ok::<_, Error>((m.with_validation(cv.clone(), None), cv))
+        });
+        // kept when its restarts found an optimum at least as high (they start from this one)
+        if let Ok((m, cv)) = again {
+            if m.log_marginal_likelihood() >= model.log_marginal_likelihood() - 1e-9 {
+                let seconds = scores[chosen].seconds + crate::platform::now() - started;
+                let name = scores[chosen].name.clone();
+                scores[chosen] = score(&name, &m, &cv, cv.rms, seconds);
+                model = m;
+            }
+        }
+    }
     let cross_validation = model.report().cross_validation.clone().expect("scored");
     let table_wins = best_table.is_some_and(|t| t.query_rms < scores[chosen].query_rms);
     let lowest = (0..scores.len())
@@ -282,14 +317,14 @@ fn fit_candidate(
 }
 
 fn score(
-    candidate: &Candidate,
+    name: &str,
     m: &GpModel,
     cv: &CrossValidation,
     query_rms: f64,
     seconds: f64,
 ) -> CandidateScore {
     CandidateScore {
-        name: candidate.name.clone(),
+        name: name.to_string(),
         kernel: m.kernel().to_spec(),
         cv_rms: cv.rms,
         query_rms,
