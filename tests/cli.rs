@@ -758,3 +758,57 @@ fn cli_plan_prints_the_table_and_writes_the_plan_csv() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("maxPoints"));
 }
+
+/// `cascal sweeps` on a scope-like export (units in the headers, a velocity column): the
+/// directions found, both ways of fitting them apart compared, the ISO 230-2 reversal
+/// printed, and the report written is the library's on the same columns.
+#[test]
+fn sweeps_calibrates_a_bidirectional_record() {
+    let dir = std::env::temp_dir().join(format!("cascal-cli-sweeps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = include_str!("fixtures/real/amci_resolver_el7211.csv");
+    let t = cascal::io::parse_csv(text, "amci", &cascal::io::CsvOptions::default()).unwrap();
+    let col = |c: &str| t.column(c).unwrap().to_vec();
+    let (reference, sensor, velocity, run) =
+        (col("reference_deg"), col("sensor_deg"), col("velocity_deg_s"), col("run"));
+    let rows: Vec<usize> = (0..t.rows).filter(|&i| run[i] == 0.0 && i % 8 == 0).collect();
+    write_csv(
+        &dir.join("scope.csv"),
+        "Stepper [deg],Velocity [deg/s],Resolver [deg]",
+        rows.iter().map(|&i| vec![reference[i], velocity[i], sensor[i]]),
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_cascal"))
+        .args(["sweeps", "scope.csv", "--reference", "Stepper", "--sensor", "Resolver"])
+        .args(["--velocity", "Velocity", "--out", "sweeps.json"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("2 sweeps (1 increasing, 1 decreasing)"), "{stdout}");
+    assert!(stdout.contains("perDirection") && stdout.contains("directionInput"), "{stdout}");
+    assert!(stdout.contains("reversal B ="), "{stdout}");
+    let file: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweeps.json")).unwrap()).unwrap();
+    let deg = std::f64::consts::PI / 180.0;
+    let pick = |v: &[f64]| rows.iter().map(|&i| v[i] * deg).collect::<Vec<f64>>();
+    let columns = cascal::sweeps::Columns {
+        reference: Some(pick(&reference)),
+        sensor: Some(pick(&sensor)),
+        velocity: Some(pick(&velocity)),
+        time: None,
+    };
+    let lib = cascal::sweeps::CalibrateRequest::from_json_with(&json!({}), columns)
+        .unwrap()
+        .calibrate()
+        .unwrap();
+    let report = &file["report"];
+    assert_eq!(report["chosen"], json!(lib.report.chosen));
+    assert_eq!(report["used"], json!(lib.report.used));
+    for (i, s) in lib.report.scores.iter().enumerate() {
+        assert_close(report["scores"][i]["cvRms"].as_f64().unwrap(), s.cv_rms, 1e-9, 0.0, "cvRms");
+    }
+    let maps = file["maps"].as_object().unwrap();
+    assert!(maps.contains_key("increasing") || maps.contains_key("directionInput"), "{maps:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
