@@ -274,8 +274,13 @@ pub struct FitReport {
     /// hyperparameters are: 0 for a fit, k after [`GpModel::at_optimum`](crate::gp::GpModel::at_optimum)`(k)`.
     pub optimum: usize,
     /// Blocked cross-validation of the fitted model: held-out RMS and how often its 90 % and
-    /// 99 % bands hold the held-out targets (not kept in model files).
-    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none")]
+    /// 99 % bands hold the held-out targets (kept in model files; one a file cannot give is
+    /// left out, not an error).
+    #[serde(
+        default,
+        deserialize_with = "kept_if_readable",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub cross_validation: Option<crate::gp::CrossValidation>,
     /// The factor on the latent predictive standard deviation the model's bands carry (1: the
     /// raw posterior; see [`Band`]).
@@ -285,8 +290,12 @@ pub struct FitReport {
     /// [`CrossValidation::band_floor`](crate::gp::CrossValidation::band_floor)).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub band_floor: f64,
-    /// What `kernel: "auto"` compared and chose (not kept in model files).
-    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none")]
+    /// What `kernel: "auto"` compared and chose (kept in model files, as the cross-validation).
+    #[serde(
+        default,
+        deserialize_with = "kept_if_readable",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub selection: Option<crate::gp::select::Selection>,
 }
 
@@ -305,6 +314,16 @@ impl Default for FitReport {
             selection: None,
         }
     }
+}
+
+/// A field of an older or foreign model file that does not read as `T` is left out.
+fn kept_if_readable<'de, D, T>(d: D) -> std::result::Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::de::DeserializeOwned,
+{
+    let v = <serde_json::Value as serde::Deserialize>::deserialize(d)?;
+    Ok(serde_json::from_value(v).ok())
 }
 
 fn is_zero(v: &f64) -> bool {

@@ -521,6 +521,8 @@ impl GpModel {
             if saved.band_floor.is_finite() && saved.band_floor >= 0.0 {
                 model.report.band_floor = saved.band_floor;
             }
+            model.report.cross_validation = saved.cross_validation;
+            model.report.selection = saved.selection;
         }
         if version == Some(1) {
             // Read as before, but the caller should know the file is of an older format.

@@ -178,7 +178,7 @@ impl HeldOut {
 }
 
 /// k-fold cross-validation at the fitted hyperparameters.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub struct CrossValidation {
     /// Number of folds k.
@@ -194,7 +194,7 @@ pub struct CrossValidation {
     /// The held-out RMS with pairs of neighbouring rows held out instead of single ones
     /// (blocked folds of one row on one input column; `None` otherwise): the wider gaps
     /// tell how the error grows with the distance to the kept samples.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paired_rms: Option<f64>,
     /// Fraction of held-out targets inside mean ± Z90 √(latent variance + noise variance).
     pub coverage90: f64,
@@ -208,6 +208,7 @@ pub struct CrossValidation {
     /// targets' white scatter ([`white_variance`]) that the model's noise variance does not
     /// carry (0 when it does). A model that interpolates its samples has no latent variance
     /// at them, but a new reading there still scatters as its neighbours did.
+    #[serde(default)]
     pub band_floor: f64,
     /// [`coverage90`](Self::coverage90) of the band widened by `band_scale`.
     pub calibrated_coverage90: f64,

@@ -121,7 +121,17 @@ fn stage_html(out: &mut String, id: &str, s: &StageReport, last: bool) {
             None => "not run".into(),
         },
     );
+    if let Some((scale, floor)) = s.calibrated_band {
+        row(
+            out,
+            "calibrated band",
+            format!("latent variance × {} + {} (factor², floor)", num(scale * scale), num(floor)),
+        );
+    }
     out.push_str("</table>\n");
+    if let Some(sel) = &s.selection {
+        selection_table(out, sel);
+    }
     let at_bound: Vec<_> = s.hyperparameters.iter().filter(|h| h.at_bound.is_some()).collect();
     out.push_str("<table><tr><th>hyperparameter</th><th>value</th><th>bounds</th><th></th></tr>\n");
     for h in &s.hyperparameters {
@@ -327,4 +337,51 @@ pub fn render_html(r: &Report) -> String {
     }
     out.push_str("</body>\n</html>\n");
     out
+}
+
+/// What `kernel: "auto"` compared for a stage: one row per candidate and lookup table, the
+/// chosen one marked, then the reason.
+fn selection_table(out: &mut String, sel: &crate::gp::select::Selection) {
+    let _ = writeln!(
+        out,
+        "<table class=\"selection\"><caption>kernel auto: {} blocked folds</caption><tr><th></th><th>candidate</th><th>query RMS</th><th>CV RMS</th><th>CV coverage 90 % · 99 %</th><th>band factor</th><th>log ML</th><th>s</th></tr>",
+        sel.folds
+    );
+    for (i, c) in sel.candidates.iter().enumerate() {
+        let mark = if i == sel.chosen { "✔" } else { "" };
+        match &c.error {
+            Some(e) => {
+                let _ = writeln!(
+                    out,
+                    "<tr><td>{mark}</td><td>{}</td><td colspan=\"6\">failed: {}</td></tr>",
+                    esc(&c.name),
+                    esc(e)
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    out,
+                    "<tr><td>{mark}</td><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{:.1} % · {:.1} %</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td></tr>",
+                    esc(&c.name),
+                    num(c.query_rms),
+                    num(c.cv_rms),
+                    100.0 * c.cv_coverage90,
+                    100.0 * c.cv_coverage99,
+                    num(c.band_scale),
+                    num(c.log_marginal_likelihood),
+                    num(c.seconds)
+                );
+            }
+        }
+    }
+    for t in &sel.tables {
+        let _ = writeln!(
+            out,
+            "<tr><td></td><td>lookup table ({})</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td colspan=\"4\"></td></tr>",
+            esc(&t.interpolation),
+            num(t.query_rms),
+            num(t.cv_rms)
+        );
+    }
+    let _ = writeln!(out, "</table>\n<p class=\"reason\">{}</p>", esc(&sel.reason));
 }

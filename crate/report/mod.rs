@@ -375,7 +375,8 @@ pub fn subject_report(
     let final_band = BandGrid::of(source, &options.correction)?;
     let (format, propagation, stages) = match source {
         Source::Model(m) => {
-            ("cascal.gp", None, vec![stage_report(0, m, &final_band, LATENT, None, 0, None)?])
+            let cv = m.report().cross_validation.as_ref().map(|cv| (cv.folds, cv.rms));
+            ("cascal.gp", None, vec![stage_report(0, m, &final_band, LATENT, None, 0, cv)?])
         }
         Source::Cascade(c) => {
             let n = c.n_stages();

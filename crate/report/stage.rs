@@ -82,6 +82,12 @@ pub struct StageReport {
     /// k-fold cross-validation: folds and RMS.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cross_validation: Option<(usize, f64)>,
+    /// What `kernel: "auto"` compared and chose for the stage, when it chose.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selection: Option<crate::gp::select::Selection>,
+    /// The calibrated band's factor and floor (s, floor) when the band is calibrated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibrated_band: Option<(f64, f64)>,
     /// The stage's figures (inline SVG).
     pub figures: Vec<String>,
 }
@@ -218,6 +224,9 @@ pub(super) fn stage_report(
         band99_max,
         band: band_label.into(),
         cross_validation,
+        selection: model.report().selection.clone(),
+        calibrated_band: (model.band_scale() != 1.0 || model.band_floor() != 0.0)
+            .then(|| (model.band_scale(), model.band_floor())),
         figures,
     })
 }

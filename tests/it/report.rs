@@ -243,3 +243,39 @@ fn the_cpa_cascade_reports_both_stages_with_the_honest_band() {
     let html = render_html(&Report::new(&options("d"), vec![], vec![rep]).unwrap());
     assert!(html.len() < 400_000, "{} bytes", html.len());
 }
+
+/// A model chosen by `kernel: "auto"` keeps its selection and cross-validation through its
+/// model file, and the report shows them: every candidate, both lookup tables, the choice and
+/// the calibrated band's factor and floor.
+#[test]
+fn the_report_shows_the_model_selection_of_a_saved_auto_model() {
+    let x: Vec<f64> = (0..80).map(|i| 2.0 * PI * i as f64 / 80.0).collect();
+    let y: Vec<f64> = x
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v + 1e-3 * (2.0 * v).sin() + 2e-5 * ((i * 7 % 5) as f64 - 2.0))
+        .collect();
+    let req = json!({"x": {"dims": 1, "data": x}, "y": y, "kernel": "auto",
+                     "mean": {"type": "input", "dim": 0}});
+    let fitted = cascal::gp::FitRequest::from_json(&req).unwrap().fit().unwrap();
+    let loaded = GpModel::from_json(&fitted.to_json()).unwrap();
+    let (a, b) = (fitted.report(), loaded.report());
+    assert_eq!(a.selection, b.selection);
+    assert_eq!(a.cross_validation, b.cross_validation);
+    let sel = b.selection.as_ref().unwrap();
+    let (r, html) = report_of(&loaded, &options("2026-12-25"));
+    assert_eq!(r.subjects[0].stages[0].selection.as_ref(), Some(sel));
+    assert!(html.contains("kernel auto: 5 blocked folds"), "no selection table");
+    for c in &sel.candidates {
+        assert!(html.contains(&c.name.replace('+', "+")), "{} missing", c.name);
+    }
+    assert!(html.contains("lookup table (linear)") && html.contains("lookup table (cubic)"));
+    assert_eq!(html.matches("<td>✔</td>").count(), 1);
+    assert!(html.contains("cross-validation</th><td>5-fold"), "the CV row");
+    // an unreadable selection in a file is left out, the rest of the file still loads
+    let mut file = fitted.to_json();
+    file["fit"]["selection"] = json!({"folds": "five"});
+    let partial = GpModel::from_json(&file).unwrap();
+    assert!(partial.report().selection.is_none());
+    assert_eq!(partial.report().cross_validation, a.cross_validation);
+}
