@@ -111,6 +111,20 @@ export interface BidirectionalStats {
 }
 /** ISO 230-2:2014 figures at the target positions; a direction without runs is null. */
 export interface Iso230Stats { targets: number[]; increasing: UnidirectionalStats | null; decreasing: UnidirectionalStats | null; bidirectional: BidirectionalStats | null; excludedSweeps: number[] }
+/** A `calibrateSweeps` request: an `analyzeSweeps` request with `sensor` required, and how to fit. */
+export interface CalibrateSweepsRequest extends SweepsRequest {
+    sensor: number[] | Float64Array;
+    /** The `fitGp` fields every map is fitted with, without `x` and `y` (default `{ kernel: "auto", mean: { type: "input", dim: 0 } }`; given fields replace those). */
+    fit?: Partial<Omit<FitRequest, "x" | "y">>;
+    /** How to treat the direction of travel (default `"auto"`: fit all three, keep the lowest CV RMS). */
+    directionModel?: "auto" | DirectionModel;
+}
+/** `pooled`: one map for both directions; `perDirection`: one per direction; `directionInput`: one map of (reading, direction ±1), the pooled kernel on the reading plus a linear term on the direction (a reversal offset). */
+export type DirectionModel = "pooled" | "perDirection" | "directionInput";
+/** One way of treating the direction, fitted and scored by blocked cross-validation over every sample in motion. */
+export interface DirectionScore { model: DirectionModel; cvRms: number; cvCoverage99: number; kernel: string; seconds: number; error: string | null }
+/** What `calibrateSweeps` found, tried and chose. `used`: samples in motion the maps were fitted on; `leftOut`: samples at rest or turning, left out. */
+export interface SweepCalibrationReport { analysis: SweepAnalysis; used: number; leftOut: number; scores: DirectionScore[]; chosen: DirectionModel; reason: string }
 /** `analyzeSweeps`' result. labels: +1 increasing, −1 decreasing, 0 at rest or turning, one per sample. iso230: null without `sensor` (or without sweeps). */
 export interface SweepAnalysis { labels: Int8Array; sweeps: Sweep[]; standstills: Standstill[]; detection: SweepDetection; iso230: Iso230Stats | null; warnings: string[] }
 
@@ -619,6 +633,31 @@ export class OpsInverse {
 }
 
 /**
+ * A calibration of bidirectional sweeps ([`calibrate_sweeps`]).
+ */
+export class SweepCalibration {
+    private constructor();
+    free(): void;
+    [Symbol.dispose](): void;
+    /**
+     * The map fitted for `direction` (+1 or −1; the one map when pooled or with the
+     * direction as an input, whose inputs are then (reading, direction)).
+     */
+    model(direction: number): GpModel;
+    /**
+     * The calibrated positions at `sensor` readings taken moving in `direction` (+1, −1, or
+     * 0 when unknown: the mean of both directions, the variance widened by half their
+     * difference squared) → `{mean, variance}` (latent, the calibrated band). Both lists are
+     * read here, so a missing or malformed one is an `Error` naming it.
+     */
+    predict(sensor: number[] | Float64Array, direction: number[] | Float64Array): { mean: Float64Array; variance: Float64Array };
+    /**
+     * What was found, tried and chosen (`labels` as an Int8Array).
+     */
+    report(): SweepCalibrationReport;
+}
+
+/**
  * The direction of travel, sweeps and standstills of a record, and with `sensor` the
  * ISO 230-2 figures of e = sensor − reference at target positions: `{reference, sensor?,
  * velocity?, time?, targets?, grid?, minCoverage?, deadBand?, deadBandFraction?, minSweep?,
@@ -627,6 +666,15 @@ export class OpsInverse {
  * `time[5]` not increasing, `targets[1]` outside the range the sweeps cover, …).
  */
 export function analyzeSweeps(request: SweepsRequest): SweepAnalysis;
+
+/**
+ * Calibrate a record of sweeps: directions found, samples at rest or turning left out, the
+ * sensor → reference map fitted pooled, per direction and with the direction as an input,
+ * and the lowest blocked-CV RMS kept: `{reference, sensor, velocity?, time?, fit?,
+ * directionModel?, ...analyzeSweeps options}` → `SweepCalibration`. Throws an `Error`
+ * naming the field.
+ */
+export function calibrateSweeps(request: CalibrateSweepsRequest): SweepCalibration;
 
 /**
  * The calibration report (see the crate's `report` module): one self-contained HTML file
@@ -950,7 +998,9 @@ export interface InitOutput {
     readonly __wbg_gpmodel_free: (a: number, b: number) => void;
     readonly __wbg_lookupcascade_free: (a: number, b: number) => void;
     readonly __wbg_opsinverse_free: (a: number, b: number) => void;
+    readonly __wbg_sweepcalibration_free: (a: number, b: number) => void;
     readonly analyzeSweeps: (a: any) => [number, number, number];
+    readonly calibrateSweeps: (a: any) => [number, number, number];
     readonly calibrationReport: (a: any) => [number, number, number];
     readonly cascade___exportCorrection: (a: number, b: any) => [number, number, number];
     readonly cascade___reportSection: (a: number, b: any, c: any) => [number, number, number];
@@ -1029,6 +1079,9 @@ export interface InitOutput {
     readonly simulateCase2: (a: any) => [number, number, number];
     readonly simulateCpa: (a: any) => [number, number, number];
     readonly simulateOpsClosedLoop: (a: any, b: any) => [number, number, number];
+    readonly sweepcalibration_model: (a: number, b: number) => number;
+    readonly sweepcalibration_predict: (a: number, b: any, c: any) => [number, number, number];
+    readonly sweepcalibration_report: (a: number) => [number, number, number];
     readonly temporalPsd: (a: any, b: any) => [number, number, number];
     readonly uncertaintyPsd: (a: any, b: number, c: number) => [number, number, number];
     readonly version: () => [number, number];

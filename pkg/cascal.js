@@ -679,6 +679,66 @@ export class OpsInverse {
 if (Symbol.dispose) OpsInverse.prototype[Symbol.dispose] = OpsInverse.prototype.free;
 
 /**
+ * A calibration of bidirectional sweeps ([`calibrate_sweeps`]).
+ */
+export class SweepCalibration {
+    static __wrap(ptr) {
+        const obj = Object.create(SweepCalibration.prototype);
+        obj.__wbg_ptr = ptr;
+        SweepCalibrationFinalization.register(obj, obj.__wbg_ptr, obj);
+        return obj;
+    }
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        SweepCalibrationFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_sweepcalibration_free(ptr, 0);
+    }
+    /**
+     * The map fitted for `direction` (+1 or −1; the one map when pooled or with the
+     * direction as an input, whose inputs are then (reading, direction)).
+     * @param {number} direction
+     * @returns {GpModel}
+     */
+    model(direction) {
+        const ret = wasm.sweepcalibration_model(this.__wbg_ptr, direction);
+        return GpModel.__wrap(ret);
+    }
+    /**
+     * The calibrated positions at `sensor` readings taken moving in `direction` (+1, −1, or
+     * 0 when unknown: the mean of both directions, the variance widened by half their
+     * difference squared) → `{mean, variance}` (latent, the calibrated band). Both lists are
+     * read here, so a missing or malformed one is an `Error` naming it.
+     * @param {number[] | Float64Array} sensor
+     * @param {number[] | Float64Array} direction
+     * @returns {{ mean: Float64Array; variance: Float64Array }}
+     */
+    predict(sensor, direction) {
+        const ret = wasm.sweepcalibration_predict(this.__wbg_ptr, sensor, direction);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * What was found, tried and chosen (`labels` as an Int8Array).
+     * @returns {SweepCalibrationReport}
+     */
+    report() {
+        const ret = wasm.sweepcalibration_report(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+}
+if (Symbol.dispose) SweepCalibration.prototype[Symbol.dispose] = SweepCalibration.prototype.free;
+
+/**
  * The direction of travel, sweeps and standstills of a record, and with `sensor` the
  * ISO 230-2 figures of e = sensor − reference at target positions: `{reference, sensor?,
  * velocity?, time?, targets?, grid?, minCoverage?, deadBand?, deadBandFraction?, minSweep?,
@@ -694,6 +754,23 @@ export function analyzeSweeps(request) {
         throw takeFromExternrefTable0(ret[1]);
     }
     return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Calibrate a record of sweeps: directions found, samples at rest or turning left out, the
+ * sensor → reference map fitted pooled, per direction and with the direction as an input,
+ * and the lowest blocked-CV RMS kept: `{reference, sensor, velocity?, time?, fit?,
+ * directionModel?, ...analyzeSweeps options}` → `SweepCalibration`. Throws an `Error`
+ * naming the field.
+ * @param {CalibrateSweepsRequest} request
+ * @returns {SweepCalibration}
+ */
+export function calibrateSweeps(request) {
+    const ret = wasm.calibrateSweeps(request);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return SweepCalibration.__wrap(ret[0]);
 }
 
 /**
@@ -1640,6 +1717,9 @@ const LookupCascadeFinalization = (typeof FinalizationRegistry === 'undefined')
 const OpsInverseFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_opsinverse_free(ptr, 1));
+const SweepCalibrationFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_sweepcalibration_free(ptr, 1));
 
 function addToExternrefTable0(obj) {
     const idx = wasm.__externref_table_alloc();

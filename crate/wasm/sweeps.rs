@@ -1,7 +1,7 @@
 //! `analyzeSweeps` for JavaScript: a record's direction of travel, sweeps and standstills,
 //! and the ISO 230-2 figures of the sensor's error (the core's `cascal::sweeps`).
 
-use super::convert::{block_numbers, f64s, js_error, object, plain, to_json_skipping};
+use super::convert::{block_numbers, f64s, js_error, numbers_arg, object, plain, to_json_skipping};
 use super::gp::JsGpModel;
 use cascal::sweeps::{CalibrateRequest, Columns, SweepCalibration, SweepsRequest};
 use wasm_bindgen::prelude::*;
@@ -212,10 +212,17 @@ impl JsSweepCalibration {
 
     /// The calibrated positions at `sensor` readings taken moving in `direction` (+1, −1, or
     /// 0 when unknown: the mean of both directions, the variance widened by half their
-    /// difference squared) → `{mean, variance}` (latent, the calibrated band).
+    /// difference squared) → `{mean, variance}` (latent, the calibrated band). Both lists are
+    /// read here, so a missing or malformed one is an `Error` naming it.
     #[wasm_bindgen(unchecked_return_type = "{ mean: Float64Array; variance: Float64Array }")]
-    pub fn predict(&self, sensor: &[f64], direction: &[f64]) -> Result<JsValue, JsValue> {
-        let p = self.inner.predict(sensor, direction).map_err(js_error)?;
+    pub fn predict(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] sensor: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number[] | Float64Array")] direction: JsValue,
+    ) -> Result<JsValue, JsValue> {
+        let sensor = numbers_arg(&sensor, "sensor")?;
+        let direction = numbers_arg(&direction, "direction")?;
+        let p = self.inner.predict(&sensor, &direction).map_err(js_error)?;
         Ok(object(&[("mean", f64s(&p.mean)), ("variance", f64s(&p.variance))]))
     }
 

@@ -68,6 +68,14 @@ const GRID = lin(16);
 const HUGE = 1e12;
 const big = (n) => new Float64Array(n);
 const ptbOpts = (o) => ({ ...o });
+// a record of one sweep up and one down (30 samples each), the sensor lagging by ±0.005
+const UP = lin(30);
+const REC = [...UP, ...UP.slice().reverse()];
+const SWEEPS = {
+  reference: REC, sensor: REC.map((r, i) => r + 0.01 * Math.sin(6 * r) + (i < 30 ? -0.005 : 0.005)),
+  fit: { kernel: se, mean: { type: 'input', dim: 0 }, noise: { type: 'gaussian', variance: 1e-6, fixed: true }, optimize: false, crossValidation: 3 },
+};
+const sweeps = () => cascal.calibrateSweeps(SWEEPS);
 
 // ---- the sweep table ----------------------------------------------------------------------
 // name → { make?: () => instance (instance methods), noArgs?: true, cases: [[kind, call, /message/]] }
@@ -87,6 +95,30 @@ const SWEEP = {
     [L, () => cascal.analyzeSweeps({ reference: [0, 1, 2], sensor: [0, 1] }), /^sensor: expected 3 values/],
     [T, () => cascal.analyzeSweeps({ reference: [0, 1, 2], foo: 1 }), /^foo: expected no such analyzeSweeps field/],
   ] },
+  calibrateSweeps: { cases: [
+    [T, () => cascal.calibrateSweeps('x'), /^request: expected an object/],
+    [M, () => cascal.calibrateSweeps(), /^request: expected an object/],
+    [M, () => cascal.calibrateSweeps({ reference: REC }), /^sensor: expected the sensor's readings/],
+    [E, () => cascal.calibrateSweeps({ reference: [], sensor: [] }), /^reference: expected at least 2 readings/],
+    [E, () => cascal.calibrateSweeps({ reference: [0, 1, 2, 3], sensor: [0, 1, 2, 3] }), /^reference: expected at least 20 samples in motion/],
+    [N, () => cascal.calibrateSweeps({ ...SWEEPS, sensor: [NaN, ...SWEEPS.sensor.slice(1)] }), /^sensor\[0\]: expected a finite number/],
+    [L, () => cascal.calibrateSweeps({ ...SWEEPS, sensor: SWEEPS.sensor.slice(1) }), /^sensor: expected 60 values/],
+    [T, () => cascal.calibrateSweeps({ ...SWEEPS, fit: 5 }), /^fit: expected an object of fitGp fields/],
+    [T, () => cascal.calibrateSweeps({ ...SWEEPS, fit: { x: [1] } }), /^fit\.x: expected no data/],
+    [T, () => cascal.calibrateSweeps({ ...SWEEPS, directionModel: 1 }), /^directionModel: expected "auto", "pooled"/],
+    [H, () => cascal.calibrateSweeps({ ...SWEEPS, grid: HUGE }), /^grid: expected a whole number/],
+  ] },
+  'SweepCalibration#report': { make: sweeps, cases: [] },
+  'SweepCalibration#predict': { make: sweeps, cases: [
+    [M, (m) => m.predict(), /^sensor: expected a list of numbers/],
+    [M, (m) => m.predict([0.5]), /^direction: expected a list of numbers/],
+    [T, (m) => m.predict('x', [1]), /^sensor: expected a list of numbers/],
+    [T, (m) => m.predict([0.5], [2]), /^direction\[0\]: expected -1, 0 or \+1/],
+    [N, (m) => m.predict([NaN], [1]), /^sensor\[0\]: expected a finite number/],
+    [L, (m) => m.predict([0.5, 0.6], [1]), /^direction: expected one direction per reading \(2\), found 1/],
+  ] },
+  'SweepCalibration#model': { make: sweeps, cases: [] },
+  'SweepCalibration#free': { make: sweeps, cases: [] },
   parseCsv: { cases: [
     [T, () => cascal.parseCsv(5), /^text: expected the CSV text/],
     [T, () => cascal.parseCsv({ a: 1 }), /^text: expected the CSV text/],

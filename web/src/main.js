@@ -15,6 +15,7 @@ import * as data from './views/data.js';
 import * as hall from './views/hall.js';
 import * as model from './views/model.js';
 import * as fit from './views/fit.js';
+import * as sweeps from './views/sweeps.js';
 import * as calibration from './views/calibration.js';
 import * as spectra from './views/spectra.js';
 import * as plan from './views/plan.js';
@@ -27,7 +28,7 @@ import { disposePlots } from './plot.js';
 import { autosave, startAutosave, unsaved } from './autosave.js';
 
 // To add a view: write a module exporting {id, title, needs?, render(root, ctx)} and list it here.
-const VIEWS = [data, model, fit, calibration, spectra, plan, kinematics, cpa, montecarlo, exporter];
+const VIEWS = [data, model, fit, sweeps, calibration, spectra, plan, kinematics, cpa, montecarlo, exporter];
 VIEWS.splice(VIEWS.indexOf(data) + 1, 0, hall); // Hall decoding (App. C) comes before a stage exists
 
 // What views and demos get as `app`: the page's services (compute, jobs, data model,
@@ -53,6 +54,8 @@ const ctx = {
   },
   openHall: (datasetId, opts) => { hall.select(datasetId, opts); set({ view: 'hall' }); },
   runCpaStudy: (patch) => cpa.runStudy(patch),
+  // A record of sweeps in both directions calibrated (the Sweeps view shows it).
+  calibrateSweeps: (datasetId) => sweeps.run(datasetId, ctx),
 };
 
 // With no hash and no autosaved session on offer, the page opens on the bench demo, fitted,
@@ -159,5 +162,5 @@ window.addEventListener('hashchange', () => {
   const p = hashParams();
   if (p.view && p.view !== state.view && VIEWS.some((v) => v.id === p.view)) set({ view: p.view });
 });
-window.cascalApp = { state, ctx, autosave, get lastMonteCarlo() { return montecarlo.lastResult(); }, get lastSpectra() { return spectra.lastSpectra; }, get lastCpa() { return cpa.lastStudy(); }, get lastKinematics() { return kinematics.lastFigures(); }, get lastHall() { return hall.lastDecoding(); } };
+window.cascalApp = { state, ctx, autosave, get lastMonteCarlo() { return montecarlo.lastResult(); }, get lastSpectra() { return spectra.lastSpectra; }, get lastCpa() { return cpa.lastStudy(); }, get lastKinematics() { return kinematics.lastFigures(); }, get lastHall() { return hall.lastDecoding(); }, get lastSweeps() { return sweeps.lastSweeps(); } };
 boot();

@@ -23,11 +23,42 @@ export const DEFAULT_TEETH = 4;
 export const isHallSignals = (columns) => ['d1', 'd2'].every((c) => columns.some((x) => x.toLowerCase() === c));
 export const hallReference = (columns) => HALL_REFERENCES.map((r) => columns.find((c) => c.toLowerCase() === r)).find((c) => c !== undefined) ?? null;
 
+// Roles by the words of a column's name (case-insensitive; the name split at anything not a
+// letter or digit, so `reference_deg`, `Stepper position [deg]` and `fActPosition (Resolver)`
+// all have their words): the position the sensor is calibrated against, the sensor under
+// test, and the velocity of the motion (a record of sweeps: its sign is the direction).
+//   reference: reference, ref, stepper, counter (a stepper's step count), commanded, setpoint
+//   sensor:    sensor, resolver, encoder, reading, measured
+//   velocity:  velocity, vel, speed
+// A time column is the parser's (`timeColumn`). The Hall view's HALL_REFERENCES (`encoder`
+// among them) are another layout: they apply only to files of Hall signals.
+export const ROLE_WORDS = {
+  reference: ['reference', 'ref', 'stepper', 'counter', 'commanded', 'setpoint'],
+  sensor: ['sensor', 'resolver', 'encoder', 'reading', 'measured'],
+  velocity: ['velocity', 'vel', 'speed'],
+};
+const words = (name) => String(name).toLowerCase().split(/[^\p{L}\p{N}]+/u).filter(Boolean);
+// The first column (not in `skip`) one of whose words is a `role` word, else null.
+export function columnByRole(columns, role, skip = new Set()) {
+  return columns.find((c) => !skip.has(c) && words(c).some((w) => ROLE_WORDS[role].includes(w))) ?? null;
+}
+
+// The columns of a record of sweeps: reference, sensor (angles: not in `notAngle`), velocity
+// and time (`timeColumn`); each null when no column is named for it.
+export function sweepColumns(columns, { timeColumn = null, notAngle = new Set() } = {}) {
+  const skip = new Set([...notAngle, ...(timeColumn ? [timeColumn] : [])]);
+  const reference = columnByRole(columns, 'reference', skip);
+  const sensor = columnByRole(columns, 'sensor', new Set([...skip, reference]));
+  const velocity = columnByRole(columns, 'velocity', new Set([reference, sensor, timeColumn]));
+  return { reference, sensor, velocity, time: timeColumn };
+}
+
 // The first layout all of whose columns are present (case-insensitive); then Hall signals
 // (`hall: true`, no stage until decoded; once decoded, hall_phi against the reference);
-// otherwise the first column as input and the second as target, flagged as a guess, leaving
-// out the columns in `skip` (the time column, columns whose unit is no angle) when at least
-// one other column is left.
+// then a sensor and a reference column by name (ROLE_WORDS: the sensor is the input, the
+// reference the target); otherwise the first column as input and the second as target,
+// flagged as a guess. Both of the last leave out the columns in `skip` (the time column,
+// columns whose unit is no angle) when at least one other column is left.
 export function detectRoles(columns, skip = new Set()) {
   const lower = columns.map((c) => c.toLowerCase());
   const find = (name) => columns[lower.indexOf(name)];
@@ -42,6 +73,10 @@ export function detectRoles(columns, skip = new Set()) {
     const named = hallReference(columns);
     const ref = named ?? columns.find((c) => !['d1', 'd2', HALL_ANGLE].includes(c.toLowerCase())) ?? find('d1');
     return { kind: 'Hall angle vs reference', inputs: [find(HALL_ANGLE)], targets: [ref], target: ref, meanDim: 0, guessed: !named };
+  }
+  const named = sweepColumns(columns, { notAngle: skip });
+  if (named.reference && named.sensor) {
+    return { kind: 'sensor vs reference (by name)', inputs: [named.sensor], targets: [named.reference], target: named.reference, meanDim: 0, guessed: false };
   }
   const angles = columns.filter((c) => !skip.has(c));
   const pick = angles.length ? angles : columns;

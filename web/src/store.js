@@ -15,6 +15,8 @@ export const state = {
   previousFits: {},    // stage id -> the fit its settings changed away from (Fit view only)
   display: { errorUnit: 'urad', angleUnit: 'rad' },
   sweep: { stage: null, axis: 0, fixed: 0, points: 400 },
+  // The Sweeps view: its data set, the columns picked by hand ({} : by name), the maps' fit.
+  sweeps: { dataset: null, columns: {}, maps: 'quick' },
   mc: { case: '2.1', runs: 40, workers: 2, seed: 1 },
   // Spectra view settings; motion 'speed' (constant v) or 'trajectory' (a CSV of t, x(t)).
   spectra: { stage: null, points: 512, samples: 64, seed: 1, speed: 1, motion: 'speed', trajectory: null,

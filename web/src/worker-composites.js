@@ -1,6 +1,7 @@
 // The compute worker's operations that are more than one call into the wasm API: a fit with
 // the residuals the Fit view shows, the cascade method comparison of one axis, the CPA and
-// OPS studies, measurement plans, model files opened in the page (and, with no wasm call at
+// OPS studies, measurement plans, model files opened in the page, a calibration of sweeps
+// with the curves the Sweeps view draws (and, with no wasm call at
 // all, the Data view's overview thinning). worker.js dispatches to them; each is written so
 // that it can later become one call into the Rust core.
 //
@@ -286,4 +287,34 @@ export function plan({ ref, requests }, io) {
     io.progress({ done: i + 1, total: requests.length });
     return { ...res, seconds: (performance.now() - t0) / 1000 };
   });
+}
+
+// A calibration of a record of sweeps (calibrateSweeps) and what the Sweeps view draws of it:
+// the report, and each direction's calibrated map (mean and latent variance) on `points`
+// readings spread evenly over the sensor range that direction covered.
+export function calibrateSweeps({ request, points = 200 }) {
+  const started = performance.now();
+  const cal = cascal.calibrateSweeps(request);
+  try {
+    const seconds = (performance.now() - started) / 1000;
+    const report = cal.report();
+    const labels = report.analysis.labels;
+    const maps = [1, -1].map((direction) => {
+      let lo = Infinity, hi = -Infinity;
+      for (let i = 0; i < labels.length; i++) {
+        if (labels[i] !== direction) continue;
+        lo = Math.min(lo, request.sensor[i]);
+        hi = Math.max(hi, request.sensor[i]);
+      }
+      if (!(hi >= lo)) return { direction, x: new Float64Array(0), mean: new Float64Array(0), variance: new Float64Array(0) };
+      const x = Float64Array.from({ length: points }, (_, k) => lo + ((hi - lo) * k) / (points - 1));
+      const p = cal.predict(x, new Float64Array(points).fill(direction));
+      return { direction, x, mean: p.mean, variance: p.variance };
+    });
+    // the calibrated position and its band at every sample, in its own direction (0: both maps')
+    const at = cal.predict(request.sensor, Float64Array.from(labels));
+    return { report, maps, fitted: at.mean, fittedVariance: at.variance, seconds };
+  } finally {
+    cal.free();
+  }
 }

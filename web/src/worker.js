@@ -126,6 +126,8 @@ const ops = {
   trajectoryPsd({ ref, trajectory, options }) {
     return cascal.temporalPsd(modelFor(ref), { ...options, trajectory });
   },
+  // A record of sweeps in both directions calibrated (the Sweeps view).
+  calibrateSweeps: (args) => composites.calibrateSweeps(args),
   // Measurement plans on one fitted model (thesis ch. 6).
   plan: (args, progress) => composites.plan(args, io(progress)),
 };

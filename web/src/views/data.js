@@ -9,6 +9,7 @@ import { UNITS, unitNames, num, label } from '../units.js';
 import { linePlot } from '../plot.js';
 import { DEMOS, startDemo, leaveStartDemo } from '../demos.js';
 import { esc } from '../dom.js';
+import { offerHtml, bindOffers } from './sweeps.js';
 
 export const id = 'data';
 export const title = 'Data';
@@ -113,6 +114,7 @@ function datasetCard(ds, app) {
     ${layoutHtml(t)}
     ${isHallSignals(ds.columns) ? `<div class="row" data-k="hall">${stage ? `Hall signals with their decoded angle <code>${HALL_ANGLE}</code>.` : 'Hall encoder signals <code>d1</code>, <code>d2</code> (thesis App. C.2): decoded to the rotor angle in the Hall view, then sent on as a stage input.'}
       <button class="small" data-k="hall-open">Hall view</button></div>` : ''}
+    ${offerHtml(ds)}
     ${stage ? rolesHtml(stage, colOpts) : ''}
     <div class="table-wrap"><table class="preview">
       <thead><tr>${ds.columns.map((c) => `<th>${esc(c)}<br>${unitCell(c)}</th>`).join('')}</tr></thead>
@@ -125,6 +127,7 @@ function datasetCard(ds, app) {
     const el = card.querySelector('[data-k="overview"]');
     setTimeout(() => { if (el.isConnected) overview(el, ds, stage, t); }, 0);
   }
+  bindOffers(card, app);
   const hallOpen = card.querySelector('[data-k="hall-open"]');
   if (hallOpen) hallOpen.onclick = () => app.openHall(ds.id);
   card.querySelectorAll('[data-unit]').forEach((sel) => {

@@ -9,6 +9,7 @@ import { fitStage, useOptimum, fitErrors, fitCascadeBaselines, preflightRefusal 
 import { linePlot, color } from '../plot.js';
 import { num, angle, toUnit, label } from '../units.js';
 import { esc } from '../dom.js';
+import { offerHtml, bindOffers } from './sweeps.js';
 import { bandCoverage, case2Sentence, case2Footnote, overConfident, pct } from '../coverage.js';
 
 export const id = 'fit';
@@ -21,6 +22,7 @@ export function render(root, app) {
       <h2>Fit</h2>
       <div class="row"><button id="fit-all" class="primary" data-compute>Fit all stages</button>
       <span class="muted small">Runs in workers (a fit of ≥ 200 rows spreads its optimiser starts over one per core); Cancel in the status bar stops it.</span></div>
+      ${state.datasets.map(offerHtml).join('')}
     </section>
     <div id="fit-cards"></div>
     <section class="card"><h2>Cascade and baselines</h2><div id="baselines"></div></section>`;
@@ -30,6 +32,7 @@ export function render(root, app) {
       app.rerender();
     }
   };
+  bindOffers(root, app);
   const cards = root.querySelector('#fit-cards');
   state.stages.forEach((s) => cards.appendChild(stageResult(s, app)));
   baselines(root.querySelector('#baselines'), app);
