@@ -5,7 +5,7 @@
 // reversal and a plot of the error against the reading with each direction's map and band.
 // The Data and Fit views offer it (`offerHtml`) when a file has a velocity column.
 import { state, set } from '../store.js';
-import { has } from '../compute.js';
+import { has, jobWorker } from '../compute.js';
 import { status, runJob } from '../jobs.js';
 import { tables, columnUnit, notAngles } from '../datasets.js';
 import { sweepColumns } from '../roles.js';
@@ -59,10 +59,14 @@ export function offerHtml(ds) {
   return `<div class="row" data-k="sweeps-offer"><span>${esc(ds.name)} has a velocity column, <code>${esc(c.velocity)}</code>: sweeps of <code>${esc(c.sensor)}</code> against <code>${esc(c.reference)}</code>, in both directions?</span>
     <button class="small primary" data-k="calibrate-sweeps" data-dataset="${esc(ds.id)}" data-compute>Calibrate sweeps (both directions)</button></div>`;
 }
+// An offer on screen starts the job worker (it instantiates the wasm), so a click on it runs
+// the calibration at once.
 export function bindOffers(root, app) {
-  root.querySelectorAll('[data-k="calibrate-sweeps"][data-dataset]').forEach((b) => {
+  const offers = root.querySelectorAll('[data-k="calibrate-sweeps"][data-dataset]');
+  offers.forEach((b) => {
     b.onclick = () => { app.calibrateSweeps(b.dataset.dataset).catch(() => {}); };
   });
+  if (offers.length) jobWorker.start().catch(() => {});
 }
 
 // The maps' fit: "auto" is the core's default (kernel auto); "quick" one Matérn 3/2 map plus
