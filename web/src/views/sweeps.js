@@ -38,15 +38,16 @@ let lastError = null;
 export const lastSweeps = () => last;
 
 // The record's columns: the ones picked in this view for this dataset, else the ones named
-// for the roles (roles.js sweepColumns).
+// for the roles (roles.js sweepColumns), else the dataset's stage's (its one input is the
+// sensor, its target the reference).
 export function recordColumns(ds) {
   const t = tables.get(ds.id);
   const found = sweepColumns(ds.columns, { timeColumn: t?.timeColumn ?? null, notAngle: notAngles(t) });
+  const stage = state.stages.find((s) => s.dataset === ds.id && s.inputs.length === 1);
+  if (stage && !(found.reference && found.sensor)) Object.assign(found, { reference: stage.target, sensor: stage.inputs[0] });
   const picked = state.sweeps?.dataset === ds.id ? state.sweeps.columns : {};
   const out = {};
   for (const [role] of ROLES) out[role] = role in picked ? picked[role] : found[role];
-  // a column picked for the reference or the sensor is not taken as the other
-  if (out.sensor === null && out.reference !== null) out.sensor = ds.columns.find((c) => c !== out.reference && c !== out.velocity && c !== out.time && !notAngles(t).has(c)) ?? null;
   return out;
 }
 
@@ -134,7 +135,7 @@ export function render(root, app) {
   const ds = state.datasets.find((d) => d.id === state.sweeps?.dataset) || state.datasets.find((d) => offerHtml(d)) || state.datasets[0];
   const t = tables.get(ds.id);
   const columns = recordColumns(ds);
-  const opts = (sel, optional) => (optional ? '<option value="">—</option>' : '') + ds.columns.map((c) => `<option ${c === sel ? 'selected' : ''}>${esc(c)}</option>`).join('');
+  const opts = (sel, optional) => (optional || !sel ? '<option value="">—</option>' : '') + ds.columns.map((c) => `<option ${c === sel ? 'selected' : ''}>${esc(c)}</option>`).join('');
   const maps = state.sweeps?.maps ?? 'quick';
   const shown = last && last.dataset === ds.id && last.text === ds.text ? last : null;
   root.innerHTML = `
