@@ -90,9 +90,9 @@ pub enum DirectionMaps {
     /// One map per direction.
     PerDirection {
         /// Fitted on the increasing sweeps.
-        increasing: GpModel,
+        increasing: Box<GpModel>,
         /// Fitted on the decreasing sweeps.
-        decreasing: GpModel,
+        decreasing: Box<GpModel>,
     },
     /// One map of (reading, direction).
     DirectionInput(GpModel),
@@ -224,7 +224,10 @@ pub fn calibrate(
                 let cov = (ni * ci + nd * cd) / (ni + nd);
                 let name = format!("{} / {}", kernel_name(&inc), kernel_name(&dec));
                 Ok((
-                    DirectionMaps::PerDirection { increasing: inc, decreasing: dec },
+                    DirectionMaps::PerDirection {
+                        increasing: Box::new(inc),
+                        decreasing: Box::new(dec),
+                    },
                     rms,
                     cov,
                     name,

@@ -178,7 +178,10 @@ pub fn select(
     let tables =
         if x.dims() == 1 { table_scores(&x.column(0), y, &assigned, &pairs) } else { vec![] };
     let best_table = tables.iter().min_by(|a, b| a.query_rms.total_cmp(&b.query_rms));
-    let Some(chosen) = choose(&fitted, best_table.map(|t| t.query_rms)) else {
+    // the smoother's bar is the table the table-equivalent candidate is (the linear one): a
+    // better cubic table is reported (`table_wins`), but no GP here reproduces it
+    let linear = tables.iter().find(|t| t.interpolation == Interpolation::Linear.name());
+    let Some(chosen) = choose(&fitted, linear.map(|t| t.query_rms)) else {
         let why: Vec<String> = scores.iter().filter_map(|s| s.error.clone()).collect();
         return Err(Error::field("kernel", format!("a kernel auto can fit ({})", why.join("; "))));
     };
@@ -264,7 +267,7 @@ pub fn query_rms(single: f64, paired: f64) -> f64 {
 /// The candidate to ship: the lowest query RMS ([`query_rms`]), except that a candidate that
 /// does not interpolate is chosen over the table-equivalent one (which does) only when its
 /// query RMS is below [`MARGIN_OVER_TABLE`] × the better of the table-equivalent's and the
-/// lookup table's: the table is what the user keeps otherwise.
+/// linear lookup table's (`table_rms`): the table is what the user keeps otherwise.
 fn choose(fitted: &[Option<(GpModel, f64, bool)>], table_rms: Option<f64>) -> Option<usize> {
     let rms = |i: usize| fitted[i].as_ref().map_or(f64::INFINITY, |(_, q, _)| *q);
     let ok = (0..fitted.len()).filter(|&i| fitted[i].is_some());
