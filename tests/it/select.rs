@@ -165,3 +165,41 @@ fn a_cascade_stage_chooses_its_kernel() {
     }
     assert!(c.report()["stages"][1]["selection"]["candidates"].is_array());
 }
+
+/// On the CPA's first stage (a 5 × 5 grid of bench angles over the turn, thesis §4.5.4) the
+/// candidates include a periodic kernel over both angles, and `auto` then calibrates the
+/// cascade as well as the hand-made preset does (held-out RMS against the truth at the cell
+/// centres within 1 %).
+#[test]
+fn cpa_stage0_auto_finds_the_periodic_kernel() {
+    use cascal::cpa::{cpa_cascade_request, simulate_cpa, CpaFitOptions, CpaOptions, CpaReadings};
+    for (seed, axis) in [(1u64, 0usize), (2, 0)] {
+        let s = simulate_cpa(CpaOptions { seed, ..CpaOptions::default() }).unwrap();
+        let readings = CpaReadings {
+            ptb0: s.stage0.ptb.clone(),
+            theodolite0: s.stage0.theodolite[axis].clone(),
+            cpa1: s.stage1.cpa.clone(),
+            ptb1: s.stage1.ptb.clone(),
+        };
+        let truth = s.held_out.truth_axis(axis);
+        let held_out_rms = |auto: bool| {
+            let mut req =
+                cpa_cascade_request(&readings, &CpaFitOptions { axis, ..Default::default() })
+                    .unwrap();
+            req.stages[0].auto = auto;
+            let c = req.fit().unwrap();
+            let p = c.predict(&s.held_out.cpa, false).unwrap();
+            let sq: f64 = p.mean.iter().zip(&truth).map(|(a, b)| (a - b).powi(2)).sum();
+            let chosen =
+                c.stages()[0].selection.as_ref().map(|sel| sel.candidates[sel.chosen].name.clone());
+            ((sq / truth.len() as f64).sqrt(), chosen)
+        };
+        let (preset, _) = held_out_rms(false);
+        let (auto, chosen) = held_out_rms(true);
+        assert_eq!(chosen.as_deref(), Some("periodic+constant"), "seed {seed}");
+        assert!(
+            auto <= 1.01 * preset,
+            "seed {seed}: auto {auto:e} against the preset's {preset:e}"
+        );
+    }
+}

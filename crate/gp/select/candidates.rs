@@ -28,12 +28,33 @@ struct Scales {
     variance: f64,
 }
 
-/// An input column spans a turn when its range covers at least 95 % of 2π and at most two
-/// turns (radians inside: angle columns are converted at the edges).
+/// An input column spans a turn when its range is at most two turns and either covers at
+/// least 95 % of 2π or leaves a gap across the wrap (2π − range) no wider than 1.5 × its
+/// widest gap inside (radians inside: angle columns are converted at the edges). A grid over
+/// a turn leaves its endpoint out (it is the start again): n equidistant angles, or clusters
+/// of readings about them, span (n − 1)/n of the turn with the wrap as wide as a step.
 pub fn spans_a_turn(column: &[f64]) -> bool {
     let (lo, hi) = min_max(column);
     let span = hi - lo;
-    (0.95 * TAU..=2.0 * TAU).contains(&span)
+    if !(span <= 2.0 * TAU) {
+        return false;
+    }
+    if span >= 0.95 * TAU {
+        return true;
+    }
+    let mut sorted = column.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let widest = sorted.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+    span >= 0.5 * TAU && TAU - span <= 1.5 * widest
+}
+
+/// The median positive gap between sorted values.
+fn median_spacing(column: &[f64]) -> Option<f64> {
+    let mut sorted = column.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let mut gaps: Vec<f64> = sorted.windows(2).map(|w| w[1] - w[0]).filter(|g| *g > 0.0).collect();
+    gaps.sort_by(f64::total_cmp);
+    gaps.get(gaps.len() / 2).copied()
 }
 
 fn min_max(v: &[f64]) -> (f64, f64) {
@@ -42,12 +63,8 @@ fn min_max(v: &[f64]) -> (f64, f64) {
 
 fn scales(column: &[f64], residual: &[f64]) -> Scales {
     let (lo, hi) = min_max(column);
-    let mut sorted = column.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let mut gaps: Vec<f64> = sorted.windows(2).map(|w| w[1] - w[0]).filter(|g| *g > 0.0).collect();
-    gaps.sort_by(f64::total_cmp);
     let span = (hi - lo).max(f64::MIN_POSITIVE);
-    let spacing = gaps.get(gaps.len() / 2).copied().unwrap_or(span);
+    let spacing = median_spacing(column).unwrap_or(span);
     let n = residual.len().max(1) as f64;
     let mean = residual.iter().sum::<f64>() / n;
     let variance = (residual.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).max(1e-300);
@@ -57,7 +74,8 @@ fn scales(column: &[f64], residual: &[f64]) -> Scales {
 /// The candidates for inputs `x` and targets' residuals about the prior mean `residual`.
 /// One input column: Matérn ½, 3/2 and 5/2, a smooth-plus-rough sum and the table-equivalent
 /// Brownian motion, each with a constant offset; periodic forms when the input spans a turn.
-/// More columns: Matérn 3/2, 5/2 and SE with one lengthscale per column.
+/// More columns: Matérn 3/2, 5/2 and SE with one lengthscale per column, and a periodic
+/// kernel over the turn when every column spans one.
 pub fn candidates(x: &Points, residual: &[f64]) -> Vec<Candidate> {
     let dims = x.dims();
     let columns: Vec<Vec<f64>> = (0..dims).map(|d| x.column(d)).collect();
@@ -74,7 +92,7 @@ pub fn candidates(x: &Points, residual: &[f64]) -> Vec<Candidate> {
         let ell: Vec<f64> = s.iter().map(|s| s.span / 4.0).collect();
         let lo = s.iter().map(|s| s.spacing).fold(f64::INFINITY, f64::min);
         let hi = s.iter().map(|s| 100.0 * s.span).fold(0.0, f64::max);
-        return ["matern32", "matern52", "se"]
+        let mut out: Vec<Candidate> = ["matern32", "matern52", "se"]
             .iter()
             .map(|t| {
                 let k = json!({"type": t, "variance": v, "lengthscale": ell,
@@ -82,6 +100,15 @@ pub fn candidates(x: &Points, residual: &[f64]) -> Vec<Candidate> {
                 c(&format!("{t}+constant"), with_constant(k), false)
             })
             .collect();
+        if columns.iter().all(|col| spans_a_turn(col)) {
+            // every input an angle over a turn (a 2-axis mechanism's): periodic in each,
+            // one lengthscale per angle (relative to the period)
+            let k = json!({"type": "periodic", "variance": v, "lengthscale": vec![1.0; dims],
+                           "period": TAU, "fixed": ["period"],
+                           "bounds": {"lengthscale": [0.05, 100.0]}});
+            out.push(c("periodic+constant", with_constant(k), false));
+        }
+        return out;
     }
     let s = s[0];
     let ell = (s.span / 10.0).max(2.0 * s.spacing);
