@@ -107,10 +107,10 @@ export interface CalibrateSweepsRequest extends SweepsRequest {
   sensor: number[] | Float64Array;
   /** The `fitGp` fields every map is fitted with, without `x` and `y` (default `{ kernel: "auto", mean: { type: "input", dim: 0 } }`; given fields replace those). */
   fit?: Partial<Omit<FitRequest, "x" | "y">>;
-  /** How to treat the direction of travel (default `"auto"`: fit all three, keep the lowest CV RMS). */
+  /** How to treat the direction of travel (default `"auto"`: fit `perDirection` and `directionInput` — only `pooled` when the record moves one way — and keep the lower CV RMS). */
   directionModel?: "auto" | DirectionModel;
 }
-/** `pooled`: one map for both directions; `perDirection`: one per direction; `directionInput`: one map of (reading, direction ±1), the pooled kernel on the reading plus a linear term on the direction (a reversal offset). */
+/** `pooled`: one map for both directions; `perDirection`: one per direction; `directionInput`: one map of (reading, direction ±1), the kernel fitted for the direction with more samples on the reading plus a linear term on the direction (a reversal offset). */
 export type DirectionModel = "pooled" | "perDirection" | "directionInput";
 /** One way of treating the direction, fitted and scored by blocked cross-validation over every sample in motion. */
 export interface DirectionScore { model: DirectionModel; cvRms: number; cvCoverage99: number; kernel: string; seconds: number; error: string | null }

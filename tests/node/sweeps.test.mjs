@@ -1,7 +1,8 @@
 // Node tests of calibrateSweeps through pkg/ on a real record (the AMCI resolver against the
 // stepper's count, tests/fixtures/real/amci_scope_export.csv: one sweep up, one down): the
 // scope export holds the committed AMCI run 0, the directions and standstill are found, the
-// three ways are scored and the lowest CV RMS is kept, predict and model per direction; bad
+// maps per direction and with the direction as input are scored (one pooled map on request)
+// and the lowest CV RMS is kept, predict and model per direction; bad
 // requests are JS Errors naming the field, and the instance keeps working.
 // Run: node --test tests/node/
 import { test } from 'node:test';
@@ -42,7 +43,7 @@ test('the scope export is run 0 of the AMCI record, every 4th sample, in radians
   }
 });
 
-test('calibrateSweeps on the AMCI scope export: two sweeps, three ways, the lowest CV RMS kept', () => {
+test('calibrateSweeps on the AMCI scope export: two sweeps, both ways of fitting them apart, the lowest CV RMS kept', () => {
   const cal = calibrateSweeps({ ...record, fit: QUICK });
   const r = cal.report();
   const a = r.analysis;
@@ -52,7 +53,7 @@ test('calibrateSweeps on the AMCI scope export: two sweeps, three ways, the lowe
   assert.equal(r.used + r.leftOut, 518);
   assert.equal(r.used, a.labels.filter((l) => l !== 0).length);
   assert.ok(a.standstills.length >= 1, 'the dwell at 360° is a standstill');
-  assert.deepEqual(r.scores.map((s) => s.model), ['pooled', 'perDirection', 'directionInput']);
+  assert.deepEqual(r.scores.map((s) => s.model), ['perDirection', 'directionInput']);
   for (const s of r.scores) {
     assert.equal(s.error, null, s.model);
     assert.ok(s.cvRms > 0 && Number.isFinite(s.cvRms), s.model);
@@ -66,8 +67,11 @@ test('calibrateSweeps on the AMCI scope export: two sweeps, three ways, the lowe
   assert.ok(Math.abs(b.meanReversal) * 180 / Math.PI > 1.5 && Math.abs(b.meanReversal) * 180 / Math.PI < 3.5, `${b.meanReversal}`);
   assert.ok(b.axisReversal >= Math.abs(b.meanReversal));
   // the directions' maps: the one that knows the direction beats one map for both
-  const pooled = r.scores.find((s) => s.model === 'pooled');
+  const one = calibrateSweeps({ ...record, fit: QUICK, directionModel: 'pooled' });
+  const pooled = one.report().scores[0];
+  assert.equal(pooled.model, 'pooled');
   assert.ok(best.cvRms < pooled.cvRms / 2, `${best.model} ${best.cvRms} vs pooled ${pooled.cvRms}`);
+  one.free();
   // predictions per direction, and the mean of both for an unknown one
   const x = Float64Array.from([1, 2, 3]);
   const up = cal.predict(x, Float64Array.from([1, 1, 1]));

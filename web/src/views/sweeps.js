@@ -141,7 +141,7 @@ export function render(root, app) {
   root.innerHTML = `
     <section class="card">
       <h2>Calibrate sweeps (both directions)</h2>
-      <p class="muted small">A record of the sensor moving up and down its range against a reference: the directions are found (from the velocity's sign, else the reference's rate or steps), samples at rest or turning are left out, and the sensor → reference map is fitted three ways — one map for both directions, one per direction, and one map with the direction as an input — compared by blocked cross-validation; the lowest CV RMS is kept.</p>
+      <p class="muted small">A record of the sensor moving up and down its range against a reference: the directions are found (from the velocity's sign, else the reference's rate or steps), samples at rest or turning are left out, and the sensor → reference map is fitted one map per direction and one map with the direction as an input (one map for both directions when the record moves one way), compared by blocked cross-validation; the lower CV RMS is kept.</p>
       <div class="grid roles">
         <label>Data set <select data-k="sweeps-dataset">${state.datasets.map((d) => `<option value="${esc(d.id)}" ${d.id === ds.id ? 'selected' : ''}>${esc(d.name)}</option>`).join('')}</select></label>
         ${ROLES.map(([role, text, optional]) => `<label>${esc(text)} <select data-sweep-role="${role}">${opts(columns[role], optional)}</select></label>`).join('')}
