@@ -312,6 +312,10 @@ fn direction_input_request(
     if request.get("crossValidation").is_none() {
         request["crossValidation"] = json!(crate::gp::select::DEFAULT_FOLDS);
     }
+    // it starts at the other map's optimum: one start, unless the request asks for restarts
+    if request.get("optimize").is_none() {
+        request["optimize"] = json!({"restarts": 0});
+    }
     request["kernel"] = json!({"type": "sum", "terms": [
         with_dims(shape.kernel().to_spec(), 0),
         {"type": "linear", "lengthscale": scale, "dims": [1],
