@@ -130,24 +130,8 @@ export interface SweepAnalysis { labels: Int8Array; sweeps: Sweep[]; standstills
 pub fn analyze_sweeps(
     #[wasm_bindgen(unchecked_param_type = "SweepsRequest")] request: JsValue,
 ) -> Result<JsValue, JsValue> {
-    let columns = Columns {
-        reference: block_numbers(&request, "reference", "reference")?,
-        sensor: block_numbers(&request, "sensor", "sensor")?,
-        velocity: block_numbers(&request, "velocity", "velocity")?,
-        time: block_numbers(&request, "time", "time")?,
-    };
-    let skip: Vec<String> = [
-        ("reference", columns.reference.is_some()),
-        ("sensor", columns.sensor.is_some()),
-        ("velocity", columns.velocity.is_some()),
-        ("time", columns.time.is_some()),
-    ]
-    .into_iter()
-    .filter(|(_, taken)| *taken)
-    .map(|(k, _)| k.to_string())
-    .collect();
-    let req = SweepsRequest::from_json_with(&to_json_skipping(&request, &skip)?, columns)
-        .map_err(js_error)?;
+    let (columns, rest) = record_columns(&request)?;
+    let req = SweepsRequest::from_json_with(&rest, columns).map_err(js_error)?;
     let mut analysis = req.analyze().map_err(js_error)?;
     // one label per sample: a typed array, as long as the record (not a JS array first)
     let labels = std::mem::take(&mut analysis.segmentation.labels);
@@ -172,24 +156,8 @@ pub struct JsSweepCalibration {
 pub fn calibrate_sweeps(
     #[wasm_bindgen(unchecked_param_type = "CalibrateSweepsRequest")] request: JsValue,
 ) -> Result<JsSweepCalibration, JsValue> {
-    let columns = Columns {
-        reference: block_numbers(&request, "reference", "reference")?,
-        sensor: block_numbers(&request, "sensor", "sensor")?,
-        velocity: block_numbers(&request, "velocity", "velocity")?,
-        time: block_numbers(&request, "time", "time")?,
-    };
-    let skip: Vec<String> = [
-        ("reference", columns.reference.is_some()),
-        ("sensor", columns.sensor.is_some()),
-        ("velocity", columns.velocity.is_some()),
-        ("time", columns.time.is_some()),
-    ]
-    .into_iter()
-    .filter(|(_, taken)| *taken)
-    .map(|(k, _)| k.to_string())
-    .collect();
-    let req = CalibrateRequest::from_json_with(&to_json_skipping(&request, &skip)?, columns)
-        .map_err(js_error)?;
+    let (columns, rest) = record_columns(&request)?;
+    let req = CalibrateRequest::from_json_with(&rest, columns).map_err(js_error)?;
     Ok(JsSweepCalibration { inner: req.calibrate().map_err(js_error)? })
 }
 
@@ -231,4 +199,26 @@ impl JsSweepCalibration {
     pub fn model(&self, direction: f64) -> JsGpModel {
         JsGpModel::new(self.inner.model(if direction < 0.0 { -1 } else { 1 }).clone())
     }
+}
+
+/// A record request's columns that arrived as blocks of numbers (typed arrays or number
+/// lists, read without a JSON value per number), and the rest of the request as JSON.
+fn record_columns(request: &JsValue) -> Result<(Columns, serde_json::Value), JsValue> {
+    let columns = Columns {
+        reference: block_numbers(request, "reference", "reference")?,
+        sensor: block_numbers(request, "sensor", "sensor")?,
+        velocity: block_numbers(request, "velocity", "velocity")?,
+        time: block_numbers(request, "time", "time")?,
+    };
+    let skip: Vec<String> = [
+        ("reference", columns.reference.is_some()),
+        ("sensor", columns.sensor.is_some()),
+        ("velocity", columns.velocity.is_some()),
+        ("time", columns.time.is_some()),
+    ]
+    .into_iter()
+    .filter(|(_, taken)| *taken)
+    .map(|(k, _)| k.to_string())
+    .collect();
+    Ok((columns, to_json_skipping(request, &skip)?))
 }
