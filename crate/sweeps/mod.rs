@@ -17,9 +17,9 @@
 //!   positions (x̄↑, x̄↓, B_i, B, B̄, s, R, E, M, A), with the standard's formulas.
 //! - [`targets`](crate::sweeps::targets): the targets of continuous sweeps and each sweep's
 //!   error interpolated at them.
-//! - [`calibrate`](crate::sweeps::calibrate): the sensor → reference map fitted pooled,
-//!   per direction and with the direction as an input, compared by cross-validation, the
-//!   samples at rest or turning left out;
+//! - [`calibrate`](mod@crate::sweeps::calibrate): the sensor → reference map fitted per
+//!   direction and with the direction as an input (one pooled map on request), compared by
+//!   cross-validation, the samples at rest or turning left out;
 //! - [`analysis`](crate::sweeps::analysis): one call, with warnings;
 //!   [`request`](crate::sweeps::request): the `analyzeSweeps` request.
 //!

@@ -267,7 +267,7 @@ fn the_report_shows_the_model_selection_of_a_saved_auto_model() {
     assert_eq!(r.subjects[0].stages[0].selection.as_ref(), Some(sel));
     assert!(html.contains("kernel auto: 5 blocked folds"), "no selection table");
     for c in &sel.candidates {
-        assert!(html.contains(&c.name.replace('+', "+")), "{} missing", c.name);
+        assert!(html.contains(&c.name), "{} missing", c.name);
     }
     assert!(html.contains("lookup table (linear)") && html.contains("lookup table (cubic)"));
     assert_eq!(html.matches("<td>✔</td>").count(), 1);

@@ -142,7 +142,7 @@ pub fn select(
     // every candidate from its data-informed start alone; the chosen one is then fitted again
     // with the request's restarts, from its optimum
     let single_start = FitOptions {
-        optimize: options.optimize.clone().map(|o| crate::optimize::OptimizeOptions {
+        optimize: options.optimize.map(|o| crate::optimize::OptimizeOptions {
             restarts: 0,
             agree: None,
             ..o
