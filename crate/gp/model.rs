@@ -365,12 +365,9 @@ impl GpModel {
         };
         let carried = variances.iter().sum::<f64>() / variances.len().max(1) as f64;
         let white = white_variance(x, &residual);
-        let mut cv = CrossValidation::score(folds, &assigned, y, &variances, &held, 0.0);
-        let gapless = paired.map_or(0.0, |p| gapless_variance(cv.rms, p));
+        let gapless = paired.map_or(0.0, |p| gapless_variance(held.rms(y, &assigned), p));
         let floor = (white.max(gapless) - carried).max(0.0);
-        if floor > 0.0 {
-            cv = CrossValidation::score(folds, &assigned, y, &variances, &held, floor);
-        }
+        let mut cv = CrossValidation::score(folds, &assigned, y, &variances, &held, floor);
         cv.paired_rms = paired;
         Ok(cv)
     }
@@ -379,11 +376,8 @@ impl GpModel {
     /// fold predicted by the model conditioned on the other rows at the fitted
     /// hyperparameters (the mean of [`GpModel::cross_validate_folds`] on other folds).
     pub fn held_out_rms(&self, assigned: &[Vec<usize>]) -> Result<f64> {
-        let y = self.conditioned().y;
         let held = self.fitted.held_out(assigned, &self.options)?;
-        let rows: Vec<usize> = assigned.iter().flatten().copied().collect();
-        let sq: f64 = rows.iter().map(|&r| (y[r] - held.mean[r]).powi(2)).sum();
-        Ok((sq / rows.len().max(1) as f64).sqrt())
+        Ok(held.rms(self.conditioned().y, assigned))
     }
 
     /// `n` posterior samples of f(xq) via the Cholesky factor of the predictive covariance

@@ -171,6 +171,12 @@ impl FitRequest {
                     &self.noise,
                     &self.options,
                     folds.max(2),
+                )?
+                .refit_with_restarts(
+                    &self.x,
+                    &self.y,
+                    self.mean,
+                    &self.options,
                 )?;
                 (s.model, s.cross_validation, Some(s.selection))
             }

@@ -152,6 +152,16 @@ pub fn white_variance(x: &Points, y: &[f64]) -> f64 {
     }
 }
 
+/// The kept rows of each fold of `assigned` (held-out rows per fold) among `n` rows: every row
+/// not held out by that fold, rows in no fold included.
+pub fn kept_rows(n: usize, assigned: &[Vec<usize>]) -> Vec<Vec<usize>> {
+    let mut in_fold = vec![usize::MAX; n];
+    for (f, rows) in assigned.iter().enumerate() {
+        rows.iter().for_each(|&r| in_fold[r] = f);
+    }
+    (0..assigned.len()).map(|f| (0..n).filter(|&r| in_fold[r] != f).collect()).collect()
+}
+
 /// What one engine predicts for every row from the model conditioned on the other folds:
 /// the predictive mean and latent variance of f at that row (no noise).
 #[derive(Clone, Debug, PartialEq)]
@@ -166,6 +176,14 @@ impl HeldOut {
     /// Room for `n` rows, filled fold by fold with [`HeldOut::set`].
     pub fn with_rows(n: usize) -> HeldOut {
         HeldOut { mean: vec![f64::NAN; n], variance: vec![f64::NAN; n] }
+    }
+
+    /// RMS of (target − held-out mean) over the rows of `assigned` (rows in no fold are not
+    /// scored).
+    pub fn rms(&self, y: &[f64], assigned: &[Vec<usize>]) -> f64 {
+        let rows = assigned.iter().flatten();
+        let count = assigned.iter().map(Vec::len).sum::<usize>().max(1);
+        (rows.map(|&r| (y[r] - self.mean[r]).powi(2)).sum::<f64>() / count as f64).sqrt()
     }
 
     /// Store one fold's predictions at its held-out `rows`.
@@ -236,7 +254,7 @@ impl CrossValidation {
             })
             .collect();
         let rows: Vec<usize> = assigned.iter().flatten().copied().collect();
-        let rms = (rows.iter().map(|&r| sq(r)).sum::<f64>() / rows.len().max(1) as f64).sqrt();
+        let rms = held.rms(y, assigned);
         let residual: Vec<f64> = rows.iter().map(|&r| y[r] - held.mean[r]).collect();
         let latent: Vec<f64> = rows.iter().map(|&r| held.variance[r]).collect();
         let raw: Vec<f64> = rows.iter().map(|&r| noise[r]).collect();

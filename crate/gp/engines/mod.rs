@@ -76,14 +76,10 @@ pub(crate) fn held_out_by_refit(
     mut predict_without: impl FnMut(&[usize], &[usize]) -> Result<(Vec<f64>, Vec<f64>)>,
 ) -> Result<HeldOut> {
     let mut out = HeldOut::with_rows(n);
-    let mut in_fold = vec![usize::MAX; n];
-    for (f, rows) in assigned.iter().enumerate() {
-        rows.iter().for_each(|&r| in_fold[r] = f);
-    }
-    for (f, held) in assigned.iter().enumerate() {
-        let kept: Vec<usize> = (0..n).filter(|&r| in_fold[r] != f).collect();
+    let kept = crate::gp::validation::kept_rows(n, assigned);
+    for (f, (held, kept)) in assigned.iter().zip(&kept).enumerate() {
         let (mean, variance) =
-            predict_without(&kept, held).map_err(|e| e.within(&format!("fold {f}")))?;
+            predict_without(kept, held).map_err(|e| e.within(&format!("fold {f}")))?;
         out.set(held, &mean, &variance);
     }
     Ok(out)

@@ -114,6 +114,74 @@ impl Selected {
     }
 }
 
+impl Selection {
+    /// Set [`table_wins`](Self::table_wins) and [`reason`](Self::reason) from the scores.
+    fn explain(&mut self) {
+        let (scores, chosen) = (&self.candidates, self.chosen);
+        let best_table = self.tables.iter().min_by(|a, b| a.query_rms.total_cmp(&b.query_rms));
+        self.table_wins = best_table.is_some_and(|t| t.query_rms < scores[chosen].query_rms);
+        let lowest = (0..scores.len())
+            .filter(|&i| scores[i].error.is_none())
+            .min_by(|&a, &b| scores[a].query_rms.total_cmp(&scores[b].query_rms));
+        let mut reason = reason(&scores[chosen], best_table, self.table_wins);
+        if let Some(l) = lowest.filter(|&l| l != chosen) {
+            reason = format!(
+                "{} is kept over {} (query RMS {:.4e}): a smoother kernel is chosen over the table only when its query RMS is below {MARGIN_OVER_TABLE} × the table's; {reason}",
+                scores[chosen].name, scores[l].name, scores[l].query_rms
+            );
+        }
+        self.reason = reason;
+    }
+}
+
+impl Selected {
+    /// The chosen candidate fitted again to (x, y) with `options` (the request's restarts),
+    /// from its optimum, when they ask for restarts and it is not the table-equivalent one
+    /// (shipped as scored): kept, with its cross-validation and its row of the selection
+    /// updated, when it ends at least as high. [`select`] fits every candidate from one start;
+    /// a fit that takes the chosen kernel on from there (a cascade stage's) needs no refit.
+    pub fn refit_with_restarts(
+        mut self,
+        x: &Points,
+        y: &[f64],
+        mean: Mean,
+        options: &FitOptions,
+    ) -> Result<Selected> {
+        let restarts =
+            options.optimize.as_ref().is_some_and(|o| o.restarts > 0 || o.agree.is_some());
+        if !restarts || self.interpolating {
+            return Ok(self);
+        }
+        let started = crate::platform::now();
+        let scheme = Folds::blocked(self.selection.folds);
+        let again = crate::optimize::outside_start_batches(|| {
+            let m = GpModel::fit(
+                x.clone(),
+                y.to_vec(),
+                self.model.kernel().clone_box(),
+                mean,
+                self.model.noise().clone(),
+                options,
+            )?;
+            let cv = m.cross_validate_folds(&scheme)?;
+            Ok::<_, Error>((m.with_validation(cv.clone(), None), cv))
+        });
+        // the restarts start from the chosen optimum: kept when they end at least as high (a
+        // refit that fails keeps the selected fit)
+        let Ok((m, cv)) = again else { return Ok(self) };
+        if m.log_marginal_likelihood() >= self.model.log_marginal_likelihood() - 1e-9 {
+            let chosen = self.selection.chosen;
+            let row = &self.selection.candidates[chosen];
+            let seconds = row.seconds + crate::platform::now() - started;
+            self.selection.candidates[chosen] = score(&row.name.clone(), &m, &cv, cv.rms, seconds);
+            self.model = m;
+            self.cross_validation = cv;
+            self.selection.explain();
+        }
+        Ok(self)
+    }
+}
+
 /// Fit every candidate for (x, y) with prior mean `mean` and likelihood `noise`, score each by
 /// blocked `folds`-fold cross-validation, and return the best with the comparison.
 pub fn select(
@@ -139,8 +207,8 @@ pub fn select(
     let residual: Vec<f64> = (0..n).map(|i| y[i] - mean.eval(x.row(i))).collect();
     let mut scores = Vec::new();
     let mut fitted: Vec<Option<(GpModel, f64, bool)>> = Vec::new();
-    // every candidate from its data-informed start alone; the chosen one is then fitted again
-    // with the request's restarts, from its optimum
+    // every candidate from its data-informed start alone (a fit of the chosen one with the
+    // request's restarts: `Selected::refit_with_restarts`)
     let single_start = FitOptions {
         optimize: options.optimize.map(|o| crate::optimize::OptimizeOptions {
             restarts: 0,
@@ -177,7 +245,6 @@ pub fn select(
     }
     let tables =
         if x.dims() == 1 { table_scores(&x.column(0), y, &assigned, &pairs) } else { vec![] };
-    let best_table = tables.iter().min_by(|a, b| a.query_rms.total_cmp(&b.query_rms));
     // the smoother's bar is the table the table-equivalent candidate is (the linear one): a
     // better cubic table is reported (`table_wins`), but no GP here reproduces it
     let linear = tables.iter().find(|t| t.interpolation == Interpolation::Linear.name());
@@ -185,45 +252,9 @@ pub fn select(
         let why: Vec<String> = scores.iter().filter_map(|s| s.error.clone()).collect();
         return Err(Error::field("kernel", format!("a kernel auto can fit ({})", why.join("; "))));
     };
-    let (mut model, _, interpolating) = fitted.swap_remove(chosen).expect("chosen was fitted");
-    let restarts = options.optimize.as_ref().is_some_and(|o| o.restarts > 0 || o.agree.is_some());
-    if restarts && !interpolating {
-        let started = crate::platform::now();
-        let again = crate::optimize::outside_start_batches(|| {
-            let m = GpModel::fit(
-                x.clone(),
-                y.to_vec(),
-                model.kernel().clone_box(),
-                mean,
-                model.noise().clone(),
-                options,
-            )?;
-            let cv = m.cross_validate_folds(&scheme)?;
-            Ok::<_, Error>((m.with_validation(cv.clone(), None), cv))
-        });
-        // kept when its restarts found an optimum at least as high (they start from this one)
-        if let Ok((m, cv)) = again {
-            if m.log_marginal_likelihood() >= model.log_marginal_likelihood() - 1e-9 {
-                let seconds = scores[chosen].seconds + crate::platform::now() - started;
-                let name = scores[chosen].name.clone();
-                scores[chosen] = score(&name, &m, &cv, cv.rms, seconds);
-                model = m;
-            }
-        }
-    }
+    let (model, _, interpolating) = fitted.swap_remove(chosen).expect("chosen was fitted");
     let cross_validation = model.report().cross_validation.clone().expect("scored");
-    let table_wins = best_table.is_some_and(|t| t.query_rms < scores[chosen].query_rms);
-    let lowest = (0..scores.len())
-        .filter(|&i| scores[i].error.is_none())
-        .min_by(|&a, &b| scores[a].query_rms.total_cmp(&scores[b].query_rms));
-    let mut reason = reason(&scores[chosen], best_table, table_wins);
-    if let Some(l) = lowest.filter(|&l| l != chosen) {
-        reason = format!(
-            "{} is kept over {} (query RMS {:.4e}): a smoother kernel is chosen over the table only when its query RMS is below {MARGIN_OVER_TABLE} × the table's; {reason}",
-            scores[chosen].name, scores[l].name, scores[l].query_rms
-        );
-    }
-    let selection = Selection {
+    let mut selection = Selection {
         folds,
         block: match scheme {
             Folds::Blocked { block, .. } => block,
@@ -232,9 +263,10 @@ pub fn select(
         candidates: scores,
         tables,
         chosen,
-        table_wins,
-        reason,
+        table_wins: false,
+        reason: String::new(),
     };
+    selection.explain();
     Ok(Selected { model, cross_validation, selection, interpolating })
 }
 
@@ -411,16 +443,9 @@ fn table_held_out_rms(
     assigned: &[Vec<usize>],
     kind: Interpolation,
 ) -> Option<f64> {
-    let n = y.len();
-    // rows in no fold are kept by every fold
-    let mut in_fold = vec![usize::MAX; n];
-    for (f, rows) in assigned.iter().enumerate() {
-        rows.iter().for_each(|&r| in_fold[r] = f);
-    }
     let scored = assigned.iter().map(Vec::len).sum::<usize>().max(1);
     let mut sq = 0.0;
-    for (f, held) in assigned.iter().enumerate() {
-        let kept: Vec<usize> = (0..n).filter(|&r| in_fold[r] != f).collect();
+    for (held, kept) in assigned.iter().zip(crate::gp::validation::kept_rows(y.len(), assigned)) {
         let table = table_through(&kept, x, y, kind).ok()?;
         sq += held.iter().map(|&r| (y[r] - table.eval(x[r])).powi(2)).sum::<f64>();
     }
